@@ -1,0 +1,249 @@
+//! The command line: one small function per subcommand.
+//!
+//! In: arguments. Out: text on stdout/stderr and an exit code (see `docs/language.md`): 0 success
+//! (warnings allowed), 1 errors in the input, 2 usage or I/O error, 3 infeasible, 4 time limit
+//! with no assignment, 101 internal error. Diagnostics go to stderr in text/short form and to
+//! stdout in JSON form, so scripts can parse stdout alone.
+
+use crate::codes::Code;
+use crate::diagnostic::{self, Diagnostic, Label};
+use crate::source::{Source, Span};
+use crate::{compile, corners, Compiled, Options, Stage};
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use std::io::{IsTerminal, Read, Write};
+
+const AFTER_HELP: &str = "\
+Exit codes: 0 success (warnings allowed), 1 errors in the input, 2 usage or I/O error,
+3 well-formed but infeasible, 4 time limit with no assignment, 101 internal error.
+
+Examples:
+  meshc check examples/plate.mesh
+  meshc check --format short models/*.mesh
+  meshc corners examples/l-bracket.mesh";
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "meshc",
+    version,
+    about = "Compile .mesh models: pick the corners of mapped surfaces and assign intervals to curves",
+    after_help = AFTER_HELP
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Run every stage and print only diagnostics.
+    #[command(after_help = "Examples:
+  meshc check examples/plate.mesh
+  meshc check a.mesh b.mesh --format short      # one line per problem, for editors
+  cat model.mesh | meshc check -                # read standard input
+  meshc check model.mesh --format json          # machine-readable diagnostics on stdout")]
+    Check(CheckArgs),
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct CommonArgs {
+    /// How to print diagnostics (text and short go to stderr, json to stdout).
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
+    /// When to colour text output.
+    #[arg(long, value_enum, default_value_t = ColorChoice::Auto)]
+    pub color: ColorChoice,
+    /// How corners of mapped surfaces are chosen.
+    #[arg(long, value_enum, default_value_t = CornerStrategy::Auto)]
+    pub corners: CornerStrategy,
+}
+
+#[derive(Args, Debug)]
+pub struct CheckArgs {
+    /// `.mesh` files to check; `-` reads standard input.
+    #[arg(required = true, value_name = "FILE")]
+    pub files: Vec<String>,
+    #[command(flatten)]
+    pub common: CommonArgs,
+}
+
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// Human-readable reports with source excerpts.
+    Text,
+    /// JSON on stdout.
+    Json,
+    /// `file:line:col: severity[CODE]: message`, one per line.
+    Short,
+}
+
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ColorChoice {
+    Auto,
+    Always,
+    Never,
+}
+
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CornerStrategy {
+    /// The paper's cascade: exhaustive below nine curves, then heuristic, then provable.
+    Auto,
+    /// The paper's two-pass O(n²) heuristic only.
+    Heuristic,
+    /// Try every choice of corners.
+    Exhaustive,
+    /// The provable algorithm of §2.2.
+    Provable,
+    /// The smallest interior angles, ties in loop order (the method the paper replaced).
+    SmallestAngle,
+}
+
+impl CommonArgs {
+    pub fn options(&self) -> Options {
+        let strategy = match self.corners {
+            CornerStrategy::Auto => corners::Strategy::Auto,
+            CornerStrategy::Heuristic => corners::Strategy::Heuristic,
+            CornerStrategy::Exhaustive => corners::Strategy::Exhaustive,
+            CornerStrategy::Provable => corners::Strategy::Provable,
+            CornerStrategy::SmallestAngle => corners::Strategy::SmallestAngle,
+        };
+        Options {
+            corners: corners::CornerOptions { strategy },
+        }
+    }
+
+    fn color(&self) -> bool {
+        match self.color {
+            ColorChoice::Always => true,
+            ColorChoice::Never => false,
+            ColorChoice::Auto => {
+                std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none()
+            }
+        }
+    }
+}
+
+/// Parse arguments and run; returns the process exit code.
+pub fn run(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 {
+    let cli = match Cli::try_parse_from(args) {
+        Ok(cli) => cli,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() { 2 } else { 0 };
+        }
+    };
+    match cli.command {
+        Command::Check(args) => check(&args),
+    }
+}
+
+/// Read a file (or stdin for `-`) into a [`Source`], or explain why not.
+pub fn read_source(path: &str) -> Result<Source, (Source, Diagnostic)> {
+    let (name, bytes) = if path == "-" {
+        let mut buf = Vec::new();
+        let r = std::io::stdin().read_to_end(&mut buf);
+        ("<stdin>".to_string(), r.map(|_| buf))
+    } else {
+        (path.to_string(), std::fs::read(path))
+    };
+    let bytes = match bytes {
+        Ok(b) => b,
+        Err(e) => {
+            let reason = match e.kind() {
+                std::io::ErrorKind::NotFound => "no such file".to_string(),
+                std::io::ErrorKind::PermissionDenied => "permission denied".to_string(),
+                _ => e.to_string(),
+            };
+            let d = Diagnostic::new(
+                Code::E0001,
+                format!("cannot read `{name}`: {reason}"),
+                Label::bare(Span::new(0, 0)),
+            )
+            .with_help("check the path; use `-` to read standard input");
+            return Err((Source::new(name, ""), d));
+        }
+    };
+    match String::from_utf8(bytes) {
+        Ok(text) => Ok(Source::new(name, text)),
+        Err(e) => {
+            let at = e.utf8_error().valid_up_to();
+            let bad = e.utf8_error().error_len().unwrap_or(1);
+            let text = String::from_utf8_lossy(e.as_bytes()).into_owned();
+            // In the lossy text, the first bad byte became U+FFFD (3 bytes) at the same offset.
+            let _ = bad;
+            let d = Diagnostic::at(
+                Code::E0002,
+                format!("`{name}` is not valid UTF-8"),
+                Span::new(at, at + '\u{FFFD}'.len_utf8()),
+                format!("invalid byte at offset {at}"),
+            )
+            .with_help("save the file as UTF-8; .mesh files are text");
+            Err((Source::new(name, text), d))
+        }
+    }
+}
+
+/// Print diagnostics for one source in the chosen format. JSON is collected by the caller.
+fn print_diagnostics(source: &Source, diagnostics: &[Diagnostic], common: &CommonArgs) {
+    let stderr = std::io::stderr();
+    let mut err = stderr.lock();
+    match common.format {
+        Format::Text => {
+            let color = common.color();
+            for d in diagnostics {
+                let _ = err.write_all(diagnostic::render_text(source, d, color).as_bytes());
+            }
+        }
+        Format::Short => {
+            for d in diagnostics {
+                let _ = writeln!(err, "{}", diagnostic::render_short(source, d));
+            }
+        }
+        Format::Json => {}
+    }
+}
+
+/// Run the pipeline on every file given, collecting each source with its result.
+fn compile_files(files: &[String], options: &Options, until: Stage) -> Vec<(Source, Compiled)> {
+    files
+        .iter()
+        .map(|path| match read_source(path) {
+            Ok(source) => {
+                let compiled = compile(&source, options, until);
+                (source, compiled)
+            }
+            Err((source, d)) => (
+                source,
+                Compiled {
+                    diagnostics: vec![d],
+                    ..Compiled::default()
+                },
+            ),
+        })
+        .collect()
+}
+
+/// `meshc check`: run every stage, print diagnostics only.
+pub fn check(args: &CheckArgs) -> i32 {
+    let options = args.common.options();
+    let results = compile_files(&args.files, &options, Stage::Corners);
+    let mut exit = 0;
+    let mut json = Vec::new();
+    for (source, compiled) in &results {
+        print_diagnostics(source, &compiled.diagnostics, &args.common);
+        json.extend(
+            compiled
+                .diagnostics
+                .iter()
+                .map(|d| diagnostic::to_json(source, d)),
+        );
+        exit = diagnostic::most_urgent(exit, compiled.exit_code());
+    }
+    if args.common.format == Format::Json {
+        let doc = serde_json::json!({ "version": 1, "diagnostics": json });
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&doc).expect("diagnostics serialize")
+        );
+    }
+    exit
+}

@@ -1,0 +1,99 @@
+//! The table of diagnostic codes.
+//!
+//! Every diagnostic meshc prints has one of these codes. Each entry says what kind of failure it
+//! is (which decides the exit code) and gives a one-line title; `docs/errors.md` lists every code
+//! with an example, and a test keeps the two in step. Add a code here, then document it there.
+
+use serde::{Serialize, Serializer};
+
+/// What a code means for the exit status (see `docs/language.md`, "Exit codes").
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Class {
+    /// A mistake in the input: exit 1.
+    Input,
+    /// Usage or I/O trouble: exit 2.
+    Io,
+    /// Well-formed but no mesh exists: exit 3.
+    Infeasible,
+    /// The time limit ran out with no assignment: exit 4.
+    TimeLimit,
+    /// A bug in meshc: exit 101.
+    Internal,
+    /// Warnings and notes: never change the exit status.
+    Advice,
+}
+
+macro_rules! codes {
+    ($($name:ident, $class:ident, $title:literal;)*) => {
+        /// A diagnostic code such as `E0202`.
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+        pub enum Code { $($name,)* }
+
+        impl Code {
+            /// Every code, in table order.
+            pub const ALL: &'static [Code] = &[$(Code::$name,)*];
+
+            pub fn as_str(self) -> &'static str {
+                match self { $(Code::$name => stringify!($name),)* }
+            }
+
+            /// A short title, as in `docs/errors.md`.
+            pub fn title(self) -> &'static str {
+                match self { $(Code::$name => $title,)* }
+            }
+
+            pub fn class(self) -> Class {
+                match self { $(Code::$name => Class::$class,)* }
+            }
+        }
+    };
+}
+
+codes! {
+    // --- input and I/O (E00xx) ---
+    E0001, Io, "file cannot be read";
+    E0002, Io, "file is not valid UTF-8";
+    W0001, Advice, "file defines nothing";
+    // --- syntax (E01xx) ---
+    E0101, Input, "syntax error";
+    E0102, Input, "number out of range";
+    E0103, Input, "keyword used as a name";
+    E0104, Input, "unclosed block";
+    E0105, Input, "invalid interval count";
+    E0106, Input, "invalid goal or size";
+    E0107, Input, "attribute given twice or in conflict";
+    E0108, Input, "invalid constraint";
+    E0109, Input, "invalid angle";
+    // --- names and topology (E02xx) ---
+    E0201, Input, "duplicate name";
+    E0202, Input, "unknown name";
+    E0203, Input, "loop does not close";
+    E0204, Input, "curve used twice in one surface";
+    E0205, Input, "hole not allowed by the scheme";
+    E0206, Input, "curve without geometry in a loop";
+    E0207, Input, "vertex is not on the surface";
+    E0208, Input, "bounds in conflict";
+    E0209, Input, "surface used twice in a volume";
+    W0201, Advice, "unused vertex";
+    W0202, Advice, "unused curve";
+    // --- geometry (E03xx) ---
+    E0301, Input, "arc direction is ambiguous";
+    E0302, Input, "arc in 3D needs a normal";
+    E0303, Input, "arc ends are not on one circle";
+    E0304, Input, "degenerate curve";
+    E0305, Input, "degenerate surface";
+    E0306, Input, "mixed 2D and 3D coordinates";
+    W0301, Advice, "surface is not planar";
+}
+
+impl std::fmt::Display for Code {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl Serialize for Code {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.as_str())
+    }
+}

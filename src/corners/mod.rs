@@ -1,0 +1,97 @@
+//! Corner picking: which loop vertices become the corners of each surface's primitive.
+//!
+//! In: a [`Model`](crate::model::Model) and [`CornerOptions`]. Out: [`Corners`], one
+//! [`Layout`] per surface (same order as `model.surfaces`), or diagnostics (exit 3 when a pinned
+//! or forced choice is infeasible). Interval assignment turns each layout into constraints.
+
+use crate::model::SurfaceId;
+use crate::syntax::ast::Scheme;
+
+/// `--corners`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Strategy {
+    /// The paper's cascade: exhaustive below nine curves, else the heuristic, else provable.
+    #[default]
+    Auto,
+    Heuristic,
+    Exhaustive,
+    Provable,
+    SmallestAngle,
+}
+
+#[derive(Debug, Clone, Copy, Default)]
+pub struct CornerOptions {
+    pub strategy: Strategy,
+}
+
+/// The quality of a corner choice, broken into the paper's three terms (smaller is better).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Quality {
+    pub corner_angle: f64,
+    pub turn_angle: f64,
+    pub interval_ratio: f64,
+}
+
+impl Quality {
+    pub fn total(&self) -> f64 {
+        self.corner_angle + self.turn_angle + self.interval_ratio
+    }
+}
+
+/// A side of a primitive: consecutive uses of the outer loop, `first..first+len` (cyclic).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Side {
+    pub first: usize,
+    pub len: usize,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum LayoutKind {
+    /// Corner k sits at the start vertex of outer-loop use `corners[k]`; side k runs from
+    /// corner k to corner k+1. Opposite sides (0,2) and (1,3) must have equal sums.
+    Map {
+        corners: [usize; 4],
+        quality: Quality,
+    },
+    /// Three corners; sides a, b, c with a + b + c even and each ≤ the other two − 2.
+    Triangle {
+        corners: [usize; 3],
+        quality: Quality,
+    },
+    /// Unstructured: every loop ≥ 3, total even, a disk ≥ 4.
+    Pave,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Layout {
+    pub surface: SurfaceId,
+    /// The scheme actually used (never `Auto`).
+    pub scheme: Scheme,
+    pub kind: LayoutKind,
+}
+
+impl Layout {
+    /// The sides, in corner order (empty for pave).
+    pub fn sides(&self, loop_len: usize) -> Vec<Side> {
+        let corners: &[usize] = match &self.kind {
+            LayoutKind::Map { corners, .. } => corners,
+            LayoutKind::Triangle { corners, .. } => corners,
+            LayoutKind::Pave => return Vec::new(),
+        };
+        (0..corners.len())
+            .map(|k| {
+                let a = corners[k];
+                let b = corners[(k + 1) % corners.len()];
+                Side {
+                    first: a,
+                    len: (b + loop_len - a) % loop_len,
+                }
+            })
+            .collect()
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Corners {
+    pub layouts: Vec<Layout>,
+}

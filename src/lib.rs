@@ -1,0 +1,85 @@
+//! meshc: a compiler for `.mesh` files.
+//!
+//! The pipeline, one typed stage at a time (see `ARCHITECTURE.md`):
+//!
+//! ```text
+//! Source ──syntax::parse──▶ Ast ──model::resolve──▶ Model ──corners::pick──▶ Corners
+//!        ──intervals::assign──▶ Assignment ──emit::*──▶ text / JSON / LP / MPS / .geo
+//! ```
+//!
+//! Each stage returns what it could build plus every diagnostic it found, so one run reports as
+//! many problems as possible. [`compile`] chains the stages; the CLI and the tests call it.
+
+pub mod cli;
+pub mod codes;
+pub mod corners;
+pub mod diagnostic;
+pub mod model;
+pub mod source;
+pub mod syntax;
+
+use diagnostic::Diagnostic;
+use source::Source;
+
+/// How far to run the pipeline.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Stage {
+    Parse,
+    Resolve,
+    Corners,
+}
+
+/// Everything that changes what the stages compute.
+#[derive(Debug, Clone, Default)]
+pub struct Options {
+    pub corners: corners::CornerOptions,
+}
+
+/// What a run produced: each stage's output if it got that far, and all diagnostics, sorted.
+#[derive(Debug, Default)]
+pub struct Compiled {
+    pub ast: Option<syntax::ast::Ast>,
+    pub model: Option<model::Model>,
+    pub corners: Option<corners::Corners>,
+    pub diagnostics: Vec<Diagnostic>,
+}
+
+impl Compiled {
+    pub fn exit_code(&self) -> i32 {
+        diagnostic::exit_code(&self.diagnostics)
+    }
+}
+
+/// Run the pipeline on one source, up to and including `until`.
+///
+/// A stage runs only if the one before it produced output without errors, so a later stage
+/// never sees a half-resolved model.
+pub fn compile(source: &Source, options: &Options, until: Stage) -> Compiled {
+    let mut out = Compiled::default();
+    let finish = |mut out: Compiled| {
+        diagnostic::sort(&mut out.diagnostics);
+        out
+    };
+    match syntax::parse(source) {
+        Ok(ast) => out.ast = Some(ast),
+        Err(diags) => {
+            out.diagnostics = diags;
+            return finish(out);
+        }
+    }
+    if until < Stage::Resolve {
+        return finish(out);
+    }
+    let (model, diags) = model::resolve(out.ast.as_ref().expect("parsed above"), source);
+    let failed = diags.iter().any(Diagnostic::is_error);
+    out.diagnostics.extend(diags);
+    if failed || model.is_none() {
+        return finish(out);
+    }
+    out.model = model;
+    if until < Stage::Corners {
+        return finish(out);
+    }
+    let _ = options;
+    finish(out)
+}
