@@ -1,8 +1,1436 @@
-//! pest binding and lowering to the AST (placeholder until the syntax stage lands).
-use super::ast::Ast;
-use crate::diagnostic::Diagnostic;
-use crate::source::Source;
+//! pest binding, error recovery and lowering to the AST.
+//!
+//! In: a [`Source`]. Out: an [`Ast`] whose nodes carry byte spans, or every syntax diagnostic
+//! found (E01xx). The parser runs the grammar's `next` rule once per statement on the rest of the
+//! text, so a failed statement costs nothing but itself: after an error it resynchronises at the
+//! next line that starts with a statement keyword and carries on. The work is linear in the size
+//! of the input (each statement is parsed once; pest only indexes the text it consumed).
+//!
+//! pest reports a failure as the set of rules it tried at the furthest position; [`expectation`]
+//! turns each rule into the words a user would use, in one place.
 
-pub fn parse(_source: &Source) -> Result<Ast, Vec<Diagnostic>> {
-    Ok(Ast { statements: vec![] })
+use super::ast::*;
+use super::errors::{resync, skip_trivia, syntax_error};
+use crate::codes::Code;
+use crate::diagnostic::Diagnostic;
+use crate::source::{Source, Span};
+use pest::iterators::Pair;
+use pest::Parser as _;
+
+#[derive(pest_derive::Parser)]
+#[grammar = "../grammar/mesh.pest"]
+struct MeshParser;
+
+/// Every keyword of the language; none of them can be used as a name.
+pub const KEYWORDS: &[&str] = &[
+    "angle",
+    "arc",
+    "auto",
+    "ccw",
+    "center",
+    "circle",
+    "constrain",
+    "corners",
+    "curve",
+    "cw",
+    "default",
+    "even",
+    "hard",
+    "hexable",
+    "hole",
+    "loop",
+    "map",
+    "max",
+    "min",
+    "normal",
+    "pave",
+    "scheme",
+    "size",
+    "soft",
+    "submap",
+    "surface",
+    "surfaces",
+    "triangle",
+    "vertex",
+    "via",
+    "volume",
+];
+
+/// The keywords that start a statement (and where the parser resynchronises after an error).
+pub const STATEMENT_KEYWORDS: &[&str] = &[
+    "default",
+    "vertex",
+    "curve",
+    "surface",
+    "volume",
+    "constrain",
+];
+
+pub fn is_keyword(word: &str) -> bool {
+    KEYWORDS.binary_search(&word).is_ok()
+}
+
+pub fn parse(source: &Source) -> Result<Ast, Vec<Diagnostic>> {
+    let text = source.text.as_str();
+    let mut lower = Lower {
+        base: 0,
+        diagnostics: Vec::new(),
+    };
+    let mut statements = Vec::new();
+    let mut pos = 0;
+    while pos <= text.len() {
+        match MeshParser::parse(Rule::next, &text[pos..]) {
+            Ok(mut pairs) => {
+                let Some(pair) = pairs.next() else { break };
+                if pair.as_rule() != Rule::statement {
+                    break; // EOI: only whitespace and comments were left
+                }
+                let end = pos + pair.as_span().end();
+                lower.base = pos;
+                statements.push(lower.statement(pair));
+                pos = end;
+            }
+            Err(error) => {
+                let start = skip_trivia(text, pos);
+                let at = match error.location {
+                    pest::error::InputLocation::Pos(p) => pos + p,
+                    pest::error::InputLocation::Span((p, _)) => pos + p,
+                };
+                let positives = match &error.variant {
+                    pest::error::ErrorVariant::ParsingError { positives, .. } => positives.clone(),
+                    pest::error::ErrorVariant::CustomError { .. } => Vec::new(),
+                };
+                lower
+                    .diagnostics
+                    .push(syntax_error(text, start, at.min(text.len()), &positives));
+                match resync(text, start, at) {
+                    Some(next) => pos = next,
+                    None => break,
+                }
+            }
+        }
+    }
+    if lower.diagnostics.is_empty() {
+        Ok(Ast { statements })
+    } else {
+        Err(lower.diagnostics)
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Lowering: pest pairs to AST nodes. The grammar guarantees the shape of each pair, so the
+// accessors below only skip punctuation and keywords; values are checked where they are read.
+
+struct Lower {
+    /// Offset of the text pest was given within the whole source.
+    base: usize,
+    diagnostics: Vec<Diagnostic>,
+}
+
+/// The meaningful children of a pair: punctuation and keyword tokens dropped.
+fn parts(pair: Pair<'_, Rule>) -> impl Iterator<Item = Pair<'_, Rule>> {
+    pair.into_inner().filter(|p| !is_token(p.as_rule()))
+}
+
+fn is_token(rule: Rule) -> bool {
+    use Rule::*;
+    matches!(
+        rule,
+        lparen
+            | rparen
+            | comma
+            | arrow
+            | lbrace
+            | rbrace
+            | kw_default
+            | kw_vertex
+            | kw_curve
+            | kw_surface
+            | kw_volume
+            | kw_constrain
+            | kw_size
+            | kw_scheme
+            | kw_arc
+            | kw_circle
+            | kw_via
+            | kw_center
+            | kw_normal
+            | kw_soft
+            | kw_hard
+            | kw_min
+            | kw_max
+            | kw_loop
+            | kw_hole
+            | kw_corners
+            | kw_angle
+            | kw_surfaces
+    )
+}
+
+impl Lower {
+    /// The pair's span in the whole source, without trailing whitespace and comments (pest
+    /// includes the whitespace it skipped before an empty trailing repetition).
+    fn span(&self, pair: &Pair<'_, Rule>) -> Span {
+        let s = pair.as_span();
+        let start = self.base + s.start();
+        Span::new(start, start + without_trailing_trivia(s.as_str()).len())
+    }
+
+    fn statement(&mut self, pair: Pair<'_, Rule>) -> Statement {
+        let inner = first(pair);
+        let span = self.span(&inner);
+        match inner.as_rule() {
+            Rule::default_stmt => {
+                let setting = first_part(inner);
+                match setting.as_rule() {
+                    Rule::default_size => Statement::DefaultSize {
+                        size: self.number(first_part(setting)),
+                        span,
+                    },
+                    _ => {
+                        let (scheme, scheme_span) = self.scheme(first_part(setting));
+                        Statement::DefaultScheme {
+                            scheme,
+                            scheme_span,
+                            span,
+                        }
+                    }
+                }
+            }
+            Rule::vertex_stmt => {
+                let mut it = parts(inner);
+                let name = self.name(next_pair(&mut it), "vertex");
+                let position = self.point(next_pair(&mut it));
+                Statement::Vertex(VertexDecl {
+                    name,
+                    position,
+                    span,
+                })
+            }
+            Rule::curve_stmt => Statement::Curve(self.curve(inner, span)),
+            Rule::surface_stmt => Statement::Surface(self.surface(inner, span)),
+            Rule::volume_stmt => Statement::Volume(self.volume(inner, span)),
+            _ => Statement::Constrain(self.constrain(inner, span)),
+        }
+    }
+
+    fn curve(&mut self, pair: Pair<'_, Rule>, span: Span) -> CurveDecl {
+        let mut name = None;
+        let mut ends = None;
+        let mut shape = CurveShape::Line;
+        let mut attrs = Vec::new();
+        for part in parts(pair) {
+            match part.as_rule() {
+                Rule::curve_decl_name => name = Some(self.name(part, "curve")),
+                Rule::curve_geometry => {
+                    let mut it = parts(part);
+                    let from = self.name(next_pair(&mut it), "vertex");
+                    let to = self.name(next_pair(&mut it), "vertex");
+                    ends = Some((from, to));
+                    if let Some(s) = it.next() {
+                        shape = self.shape(first(s));
+                    }
+                }
+                _ => attrs.push(self.curve_attr(part)),
+            }
+        }
+        CurveDecl {
+            name: name.unwrap_or_else(|| missing(span)),
+            ends,
+            shape,
+            attrs,
+            span,
+        }
+    }
+
+    fn shape(&mut self, pair: Pair<'_, Rule>) -> CurveShape {
+        let span = self.span(&pair);
+        let rule = pair.as_rule();
+        let mut points = Vec::new();
+        let mut sense = None;
+        let mut normal = None;
+        for part in parts(pair) {
+            match part.as_rule() {
+                Rule::point => points.push(self.point(part)),
+                Rule::sense => {
+                    let kw = first(part);
+                    let s = if kw.as_rule() == Rule::kw_ccw {
+                        Sense::Ccw
+                    } else {
+                        Sense::Cw
+                    };
+                    sense = Some((s, self.span(&kw)));
+                }
+                _ => normal = Some(self.point(first_part(part))),
+            }
+        }
+        match rule {
+            Rule::via => CurveShape::Via { points, span },
+            _ => {
+                let center = points.into_iter().next().unwrap_or(Point {
+                    coords: Vec::new(),
+                    span,
+                });
+                if rule == Rule::arc {
+                    CurveShape::Arc {
+                        center,
+                        sense,
+                        normal,
+                        span,
+                    }
+                } else {
+                    CurveShape::Circle {
+                        center,
+                        sense,
+                        normal,
+                        span,
+                    }
+                }
+            }
+        }
+    }
+
+    fn curve_attr(&mut self, pair: Pair<'_, Rule>) -> CurveAttr {
+        let span = self.span(&pair);
+        let attr = first(pair);
+        let rule = attr.as_rule();
+        let kind = if rule == Rule::even_attr {
+            CurveAttrKind::Even
+        } else {
+            let n = self.number(first_part(attr));
+            match rule {
+                Rule::soft_attr => CurveAttrKind::Soft(n),
+                Rule::hard_attr => CurveAttrKind::Hard(n),
+                Rule::size_attr => CurveAttrKind::Size(n),
+                Rule::min_attr => CurveAttrKind::Min(n),
+                _ => CurveAttrKind::Max(n),
+            }
+        };
+        CurveAttr { kind, span }
+    }
+
+    fn surface(&mut self, pair: Pair<'_, Rule>, span: Span) -> SurfaceDecl {
+        let mut name = None;
+        let mut scheme = None;
+        let mut items = Vec::new();
+        for part in parts(pair) {
+            match part.as_rule() {
+                Rule::surface_decl_name => name = Some(self.name(part, "surface")),
+                Rule::scheme => scheme = Some(self.scheme(part)),
+                _ => items.push(self.surface_item(first(part))),
+            }
+        }
+        SurfaceDecl {
+            name: name.unwrap_or_else(|| missing(span)),
+            scheme,
+            items,
+            span,
+        }
+    }
+
+    fn surface_item(&mut self, pair: Pair<'_, Rule>) -> SurfaceItem {
+        let span = self.span(&pair);
+        let rule = pair.as_rule();
+        match rule {
+            Rule::loop_item | Rule::hole_item => {
+                let curves = parts(pair).map(|r| self.curve_ref(r)).collect();
+                if rule == Rule::loop_item {
+                    SurfaceItem::Loop { curves, span }
+                } else {
+                    SurfaceItem::Hole { curves, span }
+                }
+            }
+            Rule::corners_item => SurfaceItem::Corners {
+                vertices: parts(pair).map(|v| self.name(v, "vertex")).collect(),
+                span,
+            },
+            _ => {
+                let mut it = parts(pair);
+                let vertex = self.name(next_pair(&mut it), "vertex");
+                let degrees = self.number(next_pair(&mut it));
+                SurfaceItem::Angle {
+                    vertex,
+                    degrees,
+                    span,
+                }
+            }
+        }
+    }
+
+    fn curve_ref(&mut self, pair: Pair<'_, Rule>) -> CurveRef {
+        let span = self.span(&pair);
+        let mut reversed = false;
+        let mut name = None;
+        for part in pair.into_inner() {
+            match part.as_rule() {
+                Rule::minus => reversed = true,
+                _ => name = Some(self.name(part, "curve")),
+            }
+        }
+        CurveRef {
+            name: name.unwrap_or_else(|| missing(span)),
+            reversed,
+            span,
+        }
+    }
+
+    fn volume(&mut self, pair: Pair<'_, Rule>, span: Span) -> VolumeDecl {
+        let mut name = None;
+        let mut hexable = None;
+        let mut surfaces = Vec::new();
+        for part in parts(pair) {
+            match part.as_rule() {
+                Rule::volume_decl_name => name = Some(self.name(part, "volume")),
+                Rule::kw_hexable => hexable = Some(self.span(&part)),
+                _ => {
+                    for s in parts(part) {
+                        surfaces.push(self.name(s, "surface"));
+                    }
+                }
+            }
+        }
+        VolumeDecl {
+            name: name.unwrap_or_else(|| missing(span)),
+            hexable,
+            surfaces,
+            span,
+        }
+    }
+
+    fn constrain(&mut self, pair: Pair<'_, Rule>, span: Span) -> ConstrainDecl {
+        let mut sums = Vec::new();
+        let mut relation = (Relation::Even, span);
+        for part in parts(pair) {
+            match part.as_rule() {
+                Rule::sum => sums.push(self.sum(part)),
+                Rule::kw_even => relation = (Relation::Even, self.span(&part)),
+                _ => {
+                    let op = first(part);
+                    let r = match op.as_rule() {
+                        Rule::le => Relation::Le,
+                        Rule::ge => Relation::Ge,
+                        _ => Relation::Eq,
+                    };
+                    relation = (r, self.span(&op));
+                }
+            }
+        }
+        let mut sums = sums.into_iter();
+        ConstrainDecl {
+            lhs: sums.next().unwrap_or_default(),
+            relation: relation.0,
+            relation_span: relation.1,
+            rhs: sums.next().unwrap_or_default(),
+            span,
+        }
+    }
+
+    fn sum(&mut self, pair: Pair<'_, Rule>) -> Vec<Term> {
+        let mut terms = Vec::new();
+        let mut sign: Option<(bool, Span)> = None;
+        for part in pair.into_inner() {
+            if part.as_rule() == Rule::sign {
+                sign = Some((part.as_str() == "-", self.span(&part)));
+                continue;
+            }
+            let mut span = self.span(&part);
+            let negative = match sign.take() {
+                Some((negative, sign_span)) => {
+                    span = sign_span.to(span);
+                    negative
+                }
+                None => false,
+            };
+            let mut coefficient = if negative { -1 } else { 1 };
+            let mut curve = None;
+            for piece in part.into_inner() {
+                if piece.as_rule() == Rule::coefficient {
+                    coefficient = self.coefficient(&piece, negative);
+                } else {
+                    curve = Some(self.name(piece, "curve"));
+                }
+            }
+            terms.push(Term {
+                coefficient,
+                curve,
+                span,
+            });
+        }
+        terms
+    }
+
+    /// An integer coefficient or constant, sign applied; E0108 when it is not an integer
+    /// written in digits or does not fit in an `i64`.
+    fn coefficient(&mut self, pair: &Pair<'_, Rule>, negative: bool) -> i64 {
+        let text = pair.as_str();
+        let span = self.span(pair);
+        if !text.bytes().all(|b| b.is_ascii_digit()) {
+            self.diagnostics.push(
+                Diagnostic::at(
+                    Code::E0108,
+                    format!("constraint coefficient `{text}` is not an integer"),
+                    span,
+                    "coefficients and constants are whole numbers",
+                )
+                .with_help("write a whole number in digits, e.g. `2 top` or `+ 10`"),
+            );
+            return 0;
+        }
+        let magnitude: i128 = text.parse().unwrap_or(i128::MAX);
+        let value = if negative { -magnitude } else { magnitude };
+        match i64::try_from(value) {
+            Ok(v) => v,
+            Err(_) => {
+                self.diagnostics.push(
+                    Diagnostic::at(
+                        Code::E0108,
+                        format!("constraint coefficient `{text}` is too large"),
+                        span,
+                        "does not fit in a 64-bit integer",
+                    )
+                    .with_help(format!(
+                        "use a whole number between {} and {}",
+                        i64::MIN,
+                        i64::MAX
+                    )),
+                );
+                0
+            }
+        }
+    }
+
+    fn scheme(&self, pair: Pair<'_, Rule>) -> (Scheme, Span) {
+        let span = self.span(&pair);
+        let scheme = match first(pair).as_rule() {
+            Rule::kw_map => Scheme::Map,
+            Rule::kw_submap => Scheme::Submap,
+            Rule::kw_triangle => Scheme::Triangle,
+            Rule::kw_pave => Scheme::Pave,
+            _ => Scheme::Auto,
+        };
+        (scheme, span)
+    }
+
+    fn point(&mut self, pair: Pair<'_, Rule>) -> Point {
+        let span = self.span(&pair);
+        let coords = parts(pair).map(|n| self.number(n)).collect();
+        Point { coords, span }
+    }
+
+    /// A numeric literal; E0102 when it does not fit in a 64-bit float (`1e400`) or is so small
+    /// that it would silently become zero (`1e-400`).
+    fn number(&mut self, pair: Pair<'_, Rule>) -> Number {
+        let text = pair.as_str();
+        let span = self.span(&pair);
+        // The grammar only admits literals Rust's float parser accepts; NaN marks the impossible.
+        let value: f64 = text.parse().unwrap_or(f64::NAN);
+        let mantissa = text.split(['e', 'E']).next().unwrap_or("");
+        let underflow = value == 0.0 && mantissa.bytes().any(|b| matches!(b, b'1'..=b'9'));
+        if !value.is_finite() || underflow {
+            let (message, label) = if underflow {
+                (
+                    format!("number `{text}` is too small to represent"),
+                    "would round to zero",
+                )
+            } else {
+                (
+                    format!("number `{text}` is out of range"),
+                    "too large for a 64-bit float",
+                )
+            };
+            self.diagnostics
+                .push(Diagnostic::at(Code::E0102, message, span, label).with_help(
+                    "numbers must lie between about 1e-308 and 1e308 in magnitude, or be 0",
+                ));
+        }
+        Number {
+            value,
+            text: text.to_string(),
+            span,
+        }
+    }
+
+    /// A name; E0103 when it is a keyword (the grammar lets keywords through where nothing
+    /// else could follow, so that this gets its own message).
+    fn name(&mut self, pair: Pair<'_, Rule>, kind: &str) -> Ident {
+        let name = pair.as_str();
+        let span = self.span(&pair);
+        if is_keyword(name) {
+            self.diagnostics.push(
+                Diagnostic::at(
+                    Code::E0103,
+                    format!("keyword `{name}` used as a {kind} name"),
+                    span,
+                    format!("`{name}` is a keyword"),
+                )
+                .with_help(format!("rename it, e.g. `{name}_1`")),
+            );
+        }
+        Ident {
+            name: name.to_string(),
+            span,
+        }
+    }
+}
+
+// Pair accessors. The grammar fixes how many children each rule has, so a missing child would be
+// a mismatch between the grammar and this file (a bug, caught by the tests), never bad input.
+
+fn first(pair: Pair<'_, Rule>) -> Pair<'_, Rule> {
+    pair.into_inner()
+        .next()
+        .expect("the grammar gives this rule a child")
+}
+
+fn first_part(pair: Pair<'_, Rule>) -> Pair<'_, Rule> {
+    parts(pair)
+        .next()
+        .expect("the grammar gives this rule a child")
+}
+
+fn next_pair<'i>(it: &mut impl Iterator<Item = Pair<'i, Rule>>) -> Pair<'i, Rule> {
+    it.next()
+        .expect("the grammar gives this rule a fixed number of children")
+}
+
+/// `text` without the whitespace and comments at its end. The language has no strings, so a
+/// `#` always starts a comment.
+fn without_trailing_trivia(text: &str) -> &str {
+    let mut text = text;
+    loop {
+        text = text.trim_end_matches([' ', '\t', '\r', '\n', '\u{feff}']);
+        let line = text.rfind('\n').map_or(0, |i| i + 1);
+        match text[line..].find('#') {
+            Some(hash) => text = &text[..line + hash],
+            None => return text,
+        }
+    }
+}
+
+fn missing(span: Span) -> Ident {
+    Ident {
+        name: String::new(),
+        span,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::diagnostic::Label;
+
+    fn parse_ok(text: &str) -> Vec<Statement> {
+        match parse(&Source::new("t.mesh", text)) {
+            Ok(ast) => ast.statements,
+            Err(d) => panic!("unexpected diagnostics for {text:?}: {d:#?}"),
+        }
+    }
+
+    fn parse_err(text: &str) -> Vec<Diagnostic> {
+        match parse(&Source::new("t.mesh", text)) {
+            Ok(ast) => panic!("expected errors for {text:?}, got {ast:#?}"),
+            Err(d) => d,
+        }
+    }
+
+    fn only_error(text: &str) -> Diagnostic {
+        let mut d = parse_err(text);
+        assert_eq!(d.len(), 1, "{d:#?}");
+        d.remove(0)
+    }
+
+    /// The span of the `nth` (0-based) occurrence of `needle` in `text`.
+    fn span_of(text: &str, needle: &str, nth: usize) -> Span {
+        let start = text
+            .match_indices(needle)
+            .nth(nth)
+            .unwrap_or_else(|| panic!("`{needle}` #{nth} not in {text:?}"))
+            .0;
+        Span::new(start, start + needle.len())
+    }
+
+    /// The span of the `nth` (0-based) occurrence of `word` as a whole token (`a` is not found
+    /// inside `map`).
+    fn word_of(text: &str, word: &str, nth: usize) -> Span {
+        let word_char = |c: Option<char>| c.is_some_and(|c| c.is_ascii_alphanumeric() || c == '_');
+        let start = text
+            .match_indices(word)
+            .map(|(i, _)| i)
+            .filter(|&i| {
+                !word_char(text[..i].chars().next_back())
+                    && !word_char(text[i + word.len()..].chars().next())
+            })
+            .nth(nth)
+            .unwrap_or_else(|| panic!("word `{word}` #{nth} not in {text:?}"));
+        Span::new(start, start + word.len())
+    }
+
+    fn ident(text: &str, name: &str, nth: usize) -> Ident {
+        Ident {
+            name: name.to_string(),
+            span: word_of(text, name, nth),
+        }
+    }
+
+    fn num(text: &str, literal: &str, nth: usize, value: f64) -> Number {
+        Number {
+            value,
+            text: literal.to_string(),
+            span: word_of(text, literal, nth),
+        }
+    }
+
+    // --- statements -------------------------------------------------------------------------
+
+    #[test]
+    fn empty_and_comment_only_files_parse_to_nothing() {
+        assert!(parse_ok("").is_empty());
+        assert!(parse_ok("  \n\t# just a comment\n# another").is_empty());
+        assert!(parse_ok("\u{feff}# a byte-order mark is whitespace\n").is_empty());
+    }
+
+    #[test]
+    fn default_statements() {
+        let t = "default size 0.5\ndefault scheme pave # trailing comment\n";
+        assert_eq!(
+            parse_ok(t),
+            vec![
+                Statement::DefaultSize {
+                    size: num(t, "0.5", 0, 0.5),
+                    span: Span::new(0, 16),
+                },
+                Statement::DefaultScheme {
+                    scheme: Scheme::Pave,
+                    scheme_span: Span::new(32, 36),
+                    span: Span::new(17, 36),
+                },
+            ]
+        );
+    }
+
+    #[test]
+    fn vertex_2d_and_3d_with_signed_and_exponent_numbers() {
+        let t = "vertex a (0, -1.5e-3)\nvertex b_2 ( +4 ,0,1E2 )";
+        let s = parse_ok(t);
+        assert_eq!(
+            s[0],
+            Statement::Vertex(VertexDecl {
+                name: Ident {
+                    name: "a".into(),
+                    span: Span::new(7, 8)
+                },
+                position: Point {
+                    coords: vec![num(t, "0", 0, 0.0), num(t, "-1.5e-3", 0, -1.5e-3)],
+                    span: Span::new(9, 21),
+                },
+                span: Span::new(0, 21),
+            })
+        );
+        let Statement::Vertex(b) = &s[1] else {
+            panic!("{s:?}")
+        };
+        assert_eq!(b.name, ident(t, "b_2", 0));
+        let values: Vec<f64> = b.position.coords.iter().map(|n| n.value).collect();
+        assert_eq!(values, vec![4.0, 0.0, 100.0]);
+        assert_eq!(b.position.coords[0].text, "+4");
+        assert_eq!(b.position.span, span_of(t, "( +4 ,0,1E2 )", 0));
+        assert_eq!(b.span, Span::new(22, t.len()));
+    }
+
+    #[test]
+    fn straight_curve_with_every_attribute_in_any_order() {
+        let t = "curve seam e -> f max 40 even soft 7.5 min 0 size 0.1 hard 2";
+        let s = parse_ok(t);
+        let Statement::Curve(c) = &s[0] else {
+            panic!("{s:?}")
+        };
+        assert_eq!(c.name, ident(t, "seam", 0));
+        assert_eq!(c.ends, Some((ident(t, "e", 0), ident(t, "f", 0))));
+        assert_eq!(c.shape, CurveShape::Line);
+        assert_eq!(c.span, Span::new(0, t.len()));
+        let attrs: Vec<(CurveAttrKind, Span)> =
+            c.attrs.iter().map(|a| (a.kind.clone(), a.span)).collect();
+        assert_eq!(
+            attrs,
+            vec![
+                (
+                    CurveAttrKind::Max(num(t, "40", 0, 40.0)),
+                    span_of(t, "max 40", 0)
+                ),
+                (CurveAttrKind::Even, span_of(t, "even", 0)),
+                (
+                    CurveAttrKind::Soft(num(t, "7.5", 0, 7.5)),
+                    span_of(t, "soft 7.5", 0)
+                ),
+                (
+                    CurveAttrKind::Min(num(t, "0", 0, 0.0)),
+                    span_of(t, "min 0", 0)
+                ),
+                (
+                    CurveAttrKind::Size(num(t, "0.1", 0, 0.1)),
+                    span_of(t, "size 0.1", 0)
+                ),
+                (
+                    CurveAttrKind::Hard(num(t, "2", 0, 2.0)),
+                    span_of(t, "hard 2", 0)
+                ),
+            ]
+        );
+    }
+
+    #[test]
+    fn curve_without_geometry() {
+        let t = "curve free soft 3\ncurve bare";
+        let s = parse_ok(t);
+        let Statement::Curve(free) = &s[0] else {
+            panic!("{s:?}")
+        };
+        assert_eq!(free.ends, None);
+        assert_eq!(free.span, Span::new(0, 17));
+        assert_eq!(free.attrs.len(), 1);
+        let Statement::Curve(bare) = &s[1] else {
+            panic!("{s:?}")
+        };
+        assert_eq!(bare.name, ident(t, "bare", 0));
+        assert!(bare.ends.is_none() && bare.attrs.is_empty());
+        assert_eq!(bare.span, span_of(t, "curve bare", 0));
+    }
+
+    #[test]
+    fn arcs_with_sense_and_normal_in_either_order() {
+        let t = "curve t c -> d arc center (2, 3)\n\
+                 curve u c -> d arc center (2, 3) ccw normal (0, 0, 1) hard 4\n\
+                 curve v c -> d arc center (2, 3) normal (0, 0, -1) cw";
+        let s = parse_ok(t);
+        let shapes: Vec<&CurveShape> = s
+            .iter()
+            .map(|st| match st {
+                Statement::Curve(c) => &c.shape,
+                other => panic!("{other:?}"),
+            })
+            .collect();
+        assert_eq!(
+            *shapes[0],
+            CurveShape::Arc {
+                center: Point {
+                    coords: vec![num(t, "2", 0, 2.0), num(t, "3", 0, 3.0)],
+                    span: span_of(t, "(2, 3)", 0),
+                },
+                sense: None,
+                normal: None,
+                span: span_of(t, "arc center (2, 3)", 0),
+            }
+        );
+        let CurveShape::Arc {
+            sense,
+            normal,
+            span,
+            ..
+        } = shapes[1]
+        else {
+            panic!()
+        };
+        assert_eq!(*sense, Some((Sense::Ccw, span_of(t, "ccw", 0))));
+        assert_eq!(
+            normal.as_ref().map(|p| p.span),
+            Some(span_of(t, "(0, 0, 1)", 0))
+        );
+        assert_eq!(
+            *span,
+            span_of(t, "arc center (2, 3) ccw normal (0, 0, 1)", 0)
+        );
+        let CurveShape::Arc { sense, normal, .. } = shapes[2] else {
+            panic!()
+        };
+        assert_eq!(*sense, Some((Sense::Cw, span_of(t, "cw", 1))));
+        let z: Vec<f64> = normal
+            .as_ref()
+            .map_or(vec![], |p| p.coords.iter().map(|n| n.value).collect());
+        assert_eq!(z, vec![0.0, 0.0, -1.0]);
+        let Statement::Curve(u) = &s[1] else { panic!() };
+        assert_eq!(u.attrs[0].span, span_of(t, "hard 4", 0));
+    }
+
+    #[test]
+    fn circle_and_via_polyline() {
+        let t =
+            "curve rim e -> e circle center (0, 0) cw\ncurve w d -> a via (1, 2) (0.5, 1) soft 2";
+        let s = parse_ok(t);
+        let Statement::Curve(rim) = &s[0] else {
+            panic!()
+        };
+        assert_eq!(
+            rim.shape,
+            CurveShape::Circle {
+                center: Point {
+                    coords: vec![num(t, "0", 0, 0.0), num(t, "0", 1, 0.0)],
+                    span: span_of(t, "(0, 0)", 0),
+                },
+                sense: Some((Sense::Cw, span_of(t, "cw", 0))),
+                normal: None,
+                span: span_of(t, "circle center (0, 0) cw", 0),
+            }
+        );
+        assert_eq!(rim.ends, Some((ident(t, "e", 0), ident(t, "e", 1))));
+        let Statement::Curve(w) = &s[1] else { panic!() };
+        let CurveShape::Via { points, span } = &w.shape else {
+            panic!("{w:?}")
+        };
+        assert_eq!(*span, span_of(t, "via (1, 2) (0.5, 1)", 0));
+        let spans: Vec<Span> = points.iter().map(|p| p.span).collect();
+        assert_eq!(
+            spans,
+            vec![span_of(t, "(1, 2)", 0), span_of(t, "(0.5, 1)", 0)]
+        );
+        assert_eq!(w.attrs.len(), 1);
+    }
+
+    #[test]
+    fn surface_with_every_item() {
+        let t = "surface plate submap {\n  loop bottom -right top\n  hole h1 h2\n  hole h3\n  \
+                 corners a c\n  angle b 90 # reflex\n}";
+        let s = parse_ok(t);
+        let Statement::Surface(p) = &s[0] else {
+            panic!()
+        };
+        assert_eq!(p.name, ident(t, "plate", 0));
+        assert_eq!(p.scheme, Some((Scheme::Submap, span_of(t, "submap", 0))));
+        assert_eq!(p.span, Span::new(0, t.len()));
+        let r = |name: &str, reversed: bool, text: &str| CurveRef {
+            name: ident(t, name, 0),
+            reversed,
+            span: span_of(t, text, 0),
+        };
+        assert_eq!(
+            p.items,
+            vec![
+                SurfaceItem::Loop {
+                    curves: vec![
+                        r("bottom", false, "bottom"),
+                        r("right", true, "-right"),
+                        r("top", false, "top"),
+                    ],
+                    span: span_of(t, "loop bottom -right top", 0),
+                },
+                SurfaceItem::Hole {
+                    curves: vec![r("h1", false, "h1"), r("h2", false, "h2")],
+                    span: span_of(t, "hole h1 h2", 0),
+                },
+                SurfaceItem::Hole {
+                    curves: vec![r("h3", false, "h3")],
+                    span: span_of(t, "hole h3", 0),
+                },
+                SurfaceItem::Corners {
+                    vertices: vec![ident(t, "a", 0), ident(t, "c", 0)],
+                    span: span_of(t, "corners a c", 0),
+                },
+                SurfaceItem::Angle {
+                    vertex: ident(t, "b", 0),
+                    degrees: num(t, "90", 0, 90.0),
+                    span: span_of(t, "angle b 90", 0),
+                },
+            ]
+        );
+    }
+
+    #[test]
+    fn surface_without_scheme_and_every_scheme_word() {
+        let t = "surface d { loop rim }";
+        let Statement::Surface(d) = &parse_ok(t)[0] else {
+            panic!()
+        };
+        assert_eq!(d.scheme, None);
+        for (word, scheme) in [
+            ("map", Scheme::Map),
+            ("submap", Scheme::Submap),
+            ("triangle", Scheme::Triangle),
+            ("pave", Scheme::Pave),
+            ("auto", Scheme::Auto),
+        ] {
+            let t = format!("surface s {word} {{ loop a }}");
+            let Statement::Surface(s) = &parse_ok(&t)[0] else {
+                panic!()
+            };
+            assert_eq!(s.scheme, Some((scheme, Span::new(10, 10 + word.len()))));
+            assert_eq!(scheme.as_str(), word);
+        }
+    }
+
+    #[test]
+    fn volume_hexable_and_plain() {
+        let t = "volume box hexable { surfaces a b\n surfaces c }\nvolume v {surfaces s}";
+        let s = parse_ok(t);
+        assert_eq!(
+            s[0],
+            Statement::Volume(VolumeDecl {
+                name: ident(t, "box", 0),
+                hexable: Some(span_of(t, "hexable", 0)),
+                surfaces: vec![ident(t, "a", 0), ident(t, "b", 0), ident(t, "c", 0)],
+                span: span_of(t, "volume box hexable { surfaces a b\n surfaces c }", 0),
+            })
+        );
+        let Statement::Volume(v) = &s[1] else {
+            panic!()
+        };
+        assert_eq!(v.hexable, None);
+        assert_eq!(v.surfaces, vec![ident(t, "s", 0)]);
+    }
+
+    fn term(
+        t: &str,
+        coefficient: i64,
+        curve: Option<(&str, usize)>,
+        text: &str,
+        nth: usize,
+    ) -> Term {
+        Term {
+            coefficient,
+            curve: curve.map(|(name, n)| ident(t, name, n)),
+            span: span_of(t, text, nth),
+        }
+    }
+
+    #[test]
+    fn constraints_with_coefficients_constants_and_signs() {
+        let t = "constrain top + right = bottom + 2";
+        assert_eq!(
+            parse_ok(t)[0],
+            Statement::Constrain(ConstrainDecl {
+                lhs: vec![
+                    term(t, 1, Some(("top", 0)), "top", 0),
+                    term(t, 1, Some(("right", 0)), "+ right", 0),
+                ],
+                relation: Relation::Eq,
+                relation_span: span_of(t, "=", 0),
+                rhs: vec![
+                    term(t, 1, Some(("bottom", 0)), "bottom", 0),
+                    term(t, 2, None, "+ 2", 0),
+                ],
+                span: Span::new(0, t.len()),
+            })
+        );
+        let t = "constrain -4 <= 3 a - 2 b -c";
+        let Statement::Constrain(c) = &parse_ok(t)[0] else {
+            panic!()
+        };
+        assert_eq!(c.lhs, vec![term(t, -4, None, "-4", 0)]);
+        assert_eq!(
+            (c.relation, c.relation_span),
+            (Relation::Le, span_of(t, "<=", 0))
+        );
+        assert_eq!(
+            c.rhs,
+            vec![
+                term(t, 3, Some(("a", 0)), "3 a", 0),
+                term(t, -2, Some(("b", 0)), "- 2 b", 0),
+                term(t, -1, Some(("c", 0)), "-c", 0),
+            ]
+        );
+        let t = "constrain 2 top >= left";
+        let Statement::Constrain(c) = &parse_ok(t)[0] else {
+            panic!()
+        };
+        assert_eq!(c.relation, Relation::Ge);
+        assert_eq!(c.lhs, vec![term(t, 2, Some(("top", 0)), "2 top", 0)]);
+    }
+
+    #[test]
+    fn even_constraint_has_an_empty_right_side() {
+        let t = "constrain a1 + a2 + a3 even";
+        let Statement::Constrain(c) = &parse_ok(t)[0] else {
+            panic!()
+        };
+        assert_eq!(c.relation, Relation::Even);
+        assert_eq!(c.relation_span, span_of(t, "even", 0));
+        assert_eq!(c.lhs.len(), 3);
+        assert!(c.rhs.is_empty());
+        assert_eq!(c.span, Span::new(0, t.len()));
+    }
+
+    #[test]
+    fn extreme_coefficients_fit_exactly() {
+        let t = "constrain -9223372036854775808 a + 9223372036854775807 b = 0";
+        let Statement::Constrain(c) = &parse_ok(t)[0] else {
+            panic!()
+        };
+        let k: Vec<i64> = c.lhs.iter().map(|t| t.coefficient).collect();
+        assert_eq!(k, vec![i64::MIN, i64::MAX]);
+    }
+
+    #[test]
+    fn statements_need_no_separators_and_names_may_contain_keywords() {
+        let t = "vertex a(0,0)vertex softer (1,1) curve curve_1 a->softer curve mapped";
+        let s = parse_ok(t);
+        assert_eq!(s.len(), 4);
+        let Statement::Curve(c) = &s[2] else { panic!() };
+        assert_eq!(c.name, ident(t, "curve_1", 0));
+        assert_eq!(c.ends, Some((ident(t, "a", 1), ident(t, "softer", 1))));
+        let Statement::Curve(c) = &s[3] else { panic!() };
+        assert_eq!(c.name.name, "mapped");
+    }
+
+    #[test]
+    fn statement_spans_exclude_trailing_whitespace_and_comments() {
+        let t = "  vertex a (0, 0)   # here\n\n";
+        assert_eq!(parse_ok(t)[0].span(), Span::new(2, 17));
+    }
+
+    // --- errors -----------------------------------------------------------------------------
+
+    #[test]
+    fn e0102_number_out_of_range() {
+        let t = "vertex a (1e400, 0)";
+        let d = only_error(t);
+        assert_eq!(d.code, Code::E0102);
+        assert_eq!(d.message, "number `1e400` is out of range");
+        assert_eq!(
+            d.primary,
+            Label::new(span_of(t, "1e400", 0), "too large for a 64-bit float")
+        );
+        assert!(d.help.is_some());
+        let d = only_error("curve c soft -1E999");
+        assert_eq!((d.code, d.primary.span), (Code::E0102, Span::new(13, 19)));
+        let d = only_error("default size 1e-400");
+        assert_eq!(d.message, "number `1e-400` is too small to represent");
+        assert_eq!(d.primary.span, Span::new(13, 19));
+        // zero written with an exponent is just zero
+        parse_ok("vertex z (0e-400, 0.0e5)");
+    }
+
+    #[test]
+    fn e0103_keyword_used_as_a_name() {
+        let t = "vertex curve (0,0)";
+        let d = only_error(t);
+        assert_eq!(d.code, Code::E0103);
+        assert_eq!(d.message, "keyword `curve` used as a vertex name");
+        assert_eq!(
+            d.primary,
+            Label::new(Span::new(7, 12), "`curve` is a keyword")
+        );
+        assert_eq!(d.help.as_deref(), Some("rename it, e.g. `curve_1`"));
+
+        let d = only_error("curve loop a -> b");
+        assert_eq!(d.message, "keyword `loop` used as a curve name");
+        assert_eq!(d.primary.span, Span::new(6, 10));
+        assert_eq!(d.help.as_deref(), Some("rename it, e.g. `loop_1`"));
+
+        // in every place a name goes, and the rest of the statement is still read
+        let t = "curve c map -> hole\nsurface map { loop soft -max b corners auto angle cw 90 }\n\
+                 volume hexable { surfaces min }\nconstrain size + 2 arc = 3";
+        let d = parse_err(t);
+        let got: Vec<(&str, &str)> = d
+            .iter()
+            .map(|d| {
+                assert_eq!(d.code, Code::E0103, "{d:?}");
+                (&t[d.primary.span.range()], d.message.as_str())
+            })
+            .collect();
+        assert_eq!(
+            got,
+            vec![
+                ("map", "keyword `map` used as a vertex name"),
+                ("hole", "keyword `hole` used as a vertex name"),
+                ("map", "keyword `map` used as a surface name"),
+                ("soft", "keyword `soft` used as a curve name"),
+                ("max", "keyword `max` used as a curve name"),
+                ("auto", "keyword `auto` used as a vertex name"),
+                ("cw", "keyword `cw` used as a vertex name"),
+                ("hexable", "keyword `hexable` used as a volume name"),
+                ("min", "keyword `min` used as a surface name"),
+                ("size", "keyword `size` used as a curve name"),
+                ("arc", "keyword `arc` used as a curve name"),
+            ]
+        );
+    }
+
+    #[test]
+    fn every_keyword_is_rejected_as_a_name_and_the_list_matches_the_grammar() {
+        let mut sorted = KEYWORDS.to_vec();
+        sorted.sort_unstable();
+        assert_eq!(
+            sorted, KEYWORDS,
+            "KEYWORDS must stay sorted (binary search)"
+        );
+        let grammar = include_str!("../../grammar/mesh.pest");
+        let mut in_grammar: Vec<&str> = grammar
+            .lines()
+            .filter(|l| l.starts_with("kw_"))
+            .filter_map(|l| l.split('"').nth(1))
+            .collect();
+        in_grammar.sort_unstable();
+        assert_eq!(in_grammar, KEYWORDS);
+        for kw in KEYWORDS {
+            let d = only_error(&format!("vertex {kw} (0, 0)"));
+            assert_eq!(d.code, Code::E0103, "{kw}");
+            assert_eq!(d.primary.span, Span::new(7, 7 + kw.len()));
+            parse_ok(&format!("vertex {kw}x (0, 0)"));
+        }
+    }
+
+    #[test]
+    fn e0104_unclosed_block_at_end_of_file() {
+        let t = "surface s map { loop a b c\n";
+        let d = only_error(t);
+        assert_eq!(d.code, Code::E0104);
+        assert_eq!(d.message, "unclosed `{` in surface `s`");
+        assert_eq!(
+            d.primary,
+            Label::new(Span::new(14, 15), "this `{` is never closed")
+        );
+        assert_eq!(
+            d.secondary,
+            vec![Label::new(Span::new(26, 26), "file ends here")]
+        );
+        assert_eq!(d.help.as_deref(), Some("add `}` to close surface `s`"));
+    }
+
+    #[test]
+    fn e0104_unclosed_block_before_the_next_statement_then_parsing_goes_on() {
+        let t = "volume v { surfaces a b\n# note\nvertex x (0, 0)\nvertex y (1e400, 0)\n";
+        let d = parse_err(t);
+        assert_eq!(d.len(), 2, "{d:#?}");
+        assert_eq!(d[0].code, Code::E0104);
+        assert_eq!(d[0].message, "unclosed `{` in volume `v`");
+        assert_eq!(d[0].primary.span, span_of(t, "{", 0));
+        assert_eq!(
+            d[0].secondary,
+            vec![Label::new(
+                span_of(t, "vertex", 0),
+                "the next statement starts here, inside the volume"
+            )]
+        );
+        assert_eq!(d[1].code, Code::E0102);
+    }
+
+    #[test]
+    fn closed_blocks_and_comments_with_braces_are_not_unclosed() {
+        let t = "surface s { # } not a brace\n loop a b\n";
+        assert_eq!(only_error(t).code, Code::E0104);
+        let d = only_error("surface s { loop a } }");
+        assert_eq!(d.code, Code::E0101);
+        assert_eq!(d.message, "expected a new statement, found `}`");
+    }
+
+    #[test]
+    fn e0101_stray_token_points_at_the_token() {
+        let t = "vertex a (0, 0)\n   @ vertex b (1, 1)\nvertex c (2, 2)";
+        let d = only_error(t);
+        assert_eq!(d.code, Code::E0101);
+        assert_eq!(d.message, "expected a new statement, found `@`");
+        assert_eq!(d.primary, Label::new(Span::new(19, 20), "unexpected `@`"));
+        assert_eq!(
+            d.help.as_deref(),
+            Some(
+                "every statement starts with a keyword: `vertex`, `curve`, `surface`, `volume`, \
+                 `constrain` or `default`"
+            )
+        );
+        let d = only_error("@");
+        assert_eq!(
+            d.message,
+            "expected a statement (`vertex`, `curve`, `surface`, `volume`, `constrain` or \
+             `default`), found `@`"
+        );
+    }
+
+    #[test]
+    fn e0101_missing_arrow() {
+        let t = "curve c a   b";
+        let d = only_error(t);
+        assert_eq!(d.message, "expected `->` and the end vertex, found `b`");
+        assert_eq!(
+            d.primary.span,
+            Span::new(12, 13),
+            "caret on `b`, not the spaces"
+        );
+        assert_eq!(
+            d.help.as_deref(),
+            Some("a curve with geometry is written `curve NAME FROM -> TO`, e.g. `curve bottom a -> b`")
+        );
+    }
+
+    #[test]
+    fn e0101_bad_scheme_word_suggests_the_nearest() {
+        let t = "surface s mapp { loop a }";
+        let d = only_error(t);
+        assert_eq!(
+            d.message,
+            "expected a scheme (`map`, `submap`, `triangle`, `pave` or `auto`) or `{`, found `mapp`"
+        );
+        assert_eq!(d.primary.span, span_of(t, "mapp", 0));
+        assert_eq!(d.help.as_deref(), Some("did you mean `map`?"));
+        let d = only_error("surface s quads { loop a }");
+        assert_eq!(
+            d.help.as_deref(),
+            Some(
+                "write `map`, `submap`, `triangle`, `pave` or `auto` after the surface name, \
+                 or none for the default scheme"
+            )
+        );
+    }
+
+    #[test]
+    fn e0101_curve_attribute_expected() {
+        let t = "curve c a -> b sfot 4";
+        let d = only_error(t);
+        assert_eq!(
+            d.message,
+            "expected a shape (`arc`, `circle` or `via`), a curve attribute such as `soft 4` \
+             or a new statement, found `sfot`"
+        );
+        assert_eq!(d.help.as_deref(), Some("did you mean `soft`?"));
+        let d = only_error("curve c 4");
+        assert_eq!(
+            d.message,
+            "expected the start vertex, a curve attribute such as `soft 4` or a new statement, \
+             found `4`"
+        );
+    }
+
+    #[test]
+    fn e0101_keyword_where_a_name_must_be_gets_a_note() {
+        let t = "curve c a -> arc center (0, 0)";
+        let d = only_error(t);
+        assert_eq!(d.message, "expected the end vertex, found keyword `arc`");
+        assert_eq!(d.primary.span, span_of(t, "arc", 0));
+        assert_eq!(
+            d.notes,
+            vec!["`arc` is a keyword, so it cannot be used as a name"]
+        );
+    }
+
+    #[test]
+    fn e0101_at_the_start_of_a_later_line_also_shows_where_the_statement_stopped() {
+        let t = "vertex q (1, 2\n\n# c\nvertex r (1, 2)";
+        let d = only_error(t);
+        assert_eq!(
+            d.message,
+            "expected `,` and the next coordinate or `)`, found keyword `vertex`"
+        );
+        assert_eq!(d.primary.span, span_of(t, "vertex", 1));
+        assert_eq!(
+            d.secondary,
+            vec![Label::new(Span::new(13, 14), "the statement stops here")]
+        );
+    }
+
+    #[test]
+    fn e0101_at_end_of_file() {
+        let t = "constrain a + b  # no relation\n";
+        let d = only_error(t);
+        assert_eq!(
+            d.message,
+            "expected `+`, `-`, a comparison (`=`, `<=` or `>=`) or `even`, found end of file"
+        );
+        assert_eq!(d.primary, Label::new(Span::new(30, 30), "file ends here"));
+    }
+
+    #[test]
+    fn e0101_messages_for_other_places() {
+        let cases = [
+            ("vertex a 0, 0)", "expected coordinates such as `(0, 0)`, found `0`"),
+            ("vertex a (0)", "expected `,` and the next coordinate, found `)`"),
+            ("vertex a (0, 0, 0, 0)", "expected `)`, found `,`"),
+            ("vertex (0, 0)", "expected a vertex name, found `(`"),
+            ("vertex 1a (0, 0)", "expected a vertex name, found `1a`"),
+            ("default", "expected `size` or `scheme`, found end of file"),
+            ("curve c a -> b arc (0, 0)", "expected `center (x, y)`, found `(`"),
+            (
+                "curve c a -> b arc center (0, 0) up",
+                "expected `ccw` or `cw`, `normal (x, y, z)`, a curve attribute such as `soft 4`, \
+                 or a new statement, found `up`",
+            ),
+            ("curve c a -> b via", "expected coordinates such as `(0, 0)`, found end of file"),
+            ("curve c a -> b hard", "expected a number, found end of file"),
+            ("curve c a -> b soft x", "expected a number, found `x`"),
+            ("surface s map loop a }", "expected `{`, found keyword `loop`"),
+            (
+                "surface s { lop a }",
+                "expected a surface item (`loop`, `hole`, `corners` or `angle`) or `}`, found `lop`",
+            ),
+            ("surface s { loop }", "expected a curve name, found `}`"),
+            ("surface s { loop - }", "expected a curve name, found `}`"),
+            ("surface s { loop -1 }", "expected a curve name, found `1`"),
+            ("surface s { angle b }", "expected a number, found `}`"),
+            ("volume v surfaces a", "expected `hexable` or `{`, found keyword `surfaces`"),
+            ("volume v { }", "expected `surfaces` and the surface names, found `}`"),
+            ("constrain = 2", "expected a term such as `top`, `2 top` or `4`, found `=`"),
+            ("constrain a == b", "expected a term such as `top`, `2 top` or `4`, found `=`"),
+            ("constrain a < b", "expected `+`, `-`, a comparison (`=`, `<=` or `>=`) or `even`, found `<`"),
+            ("constrain a = b c", "expected `+`, `-` or a new statement, found `c`"),
+            ("constrain a = 2x", "expected a term such as `top`, `2 top` or `4`, found `2x`"),
+        ];
+        for (text, message) in cases {
+            let d = only_error(text);
+            assert_eq!(d.code, Code::E0101, "{text}");
+            assert_eq!(d.message, message, "{text}");
+            assert!(d.help.is_some(), "{text}");
+            let caret = &text[d.primary.span.range()];
+            assert!(!caret.starts_with(' '), "{text}: caret on whitespace");
+        }
+    }
+
+    #[test]
+    fn e0108_fractional_and_overflowing_coefficients() {
+        let t = "constrain 2.5 top + 99999999999999999999 b = 1e3";
+        let d = parse_err(t);
+        assert_eq!(d.len(), 3, "{d:#?}");
+        assert!(d.iter().all(|d| d.code == Code::E0108));
+        assert_eq!(
+            d[0].message,
+            "constraint coefficient `2.5` is not an integer"
+        );
+        assert_eq!(d[0].primary.span, span_of(t, "2.5", 0));
+        assert_eq!(
+            d[1].message,
+            "constraint coefficient `99999999999999999999` is too large"
+        );
+        assert_eq!(d[1].primary.span, span_of(t, "99999999999999999999", 0));
+        assert_eq!(d[2].primary.span, span_of(t, "1e3", 0));
+        let d = only_error("constrain a = -9223372036854775809");
+        assert_eq!(d.code, Code::E0108);
+        assert_eq!(d.primary.span, Span::new(15, 34));
+    }
+
+    #[test]
+    fn recovery_reports_each_error_once_and_keeps_going() {
+        let t = "vertex a (0 0)\n\
+                 curve c a b\n\
+                 vertex ok (0, 0)\n\
+                 surface s mapp {\n  loop a\n  vertex_like b\n}\n\
+                 @@@\n\
+                 curve loop a -> b\n\
+                 constrain a = 2.5\n";
+        let d = parse_err(t);
+        let got: Vec<(Code, &str)> = d
+            .iter()
+            .map(|d| (d.code, &t[d.primary.span.range()]))
+            .collect();
+        assert_eq!(
+            got,
+            vec![
+                (Code::E0101, "0"),
+                (Code::E0101, "b"),
+                (Code::E0101, "mapp"),
+                (Code::E0103, "loop"),
+                (Code::E0108, "2.5"),
+            ]
+        );
+        assert_eq!(d[0].primary.span, span_of(t, "0", 1));
+    }
+
+    #[test]
+    fn many_statements_parse_in_order() {
+        let mut t = String::new();
+        for i in 0..2000 {
+            t.push_str(&format!("curve c{i} v{i} -> v{} soft 3\n", i + 1));
+        }
+        let s = parse_ok(&t);
+        assert_eq!(s.len(), 2000);
+        let Statement::Curve(last) = &s[1999] else {
+            panic!()
+        };
+        assert_eq!(last.name.name, "c1999");
+        assert_eq!(last.span.end, t.len() - 1);
+    }
 }
