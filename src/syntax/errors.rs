@@ -289,9 +289,9 @@ pub(super) fn syntax_error(text: &str, start: usize, at: usize, tried: &[Rule]) 
         None => (end_of_file(text), "file ends here".to_string()),
     };
     let mut d = Diagnostic::at(Code::E0101, message, span, label);
-    // An error at the start of a later line usually means the statement above is unfinished:
-    // show where it stopped too.
-    if let Some(t) = found {
+    // An error at the start of a later line, where no new statement could start, means the
+    // statement above is unfinished: show where it stopped too.
+    if let Some(t) = found.filter(|_| !expected.contains(&&NEW_STATEMENT)) {
         let stopped = last_token_end(text, start, at);
         if stopped > start && text[stopped..t.span.start].contains('\n') {
             let last = token_before(text, stopped);
@@ -336,18 +336,16 @@ fn unclosed_block(text: &str, start: usize, open: usize, found: Option<Token<'_>
     d.with_help(format!("add `}}` to close {what}"))
 }
 
-/// Where to resume after an error in the statement at `start` detected at `at`: the first line,
-/// from the one holding `at` on (but after the failed statement's first line), whose first token
-/// is a statement keyword. `None` when there is none left.
+/// Where to resume after an error in the statement at `start` detected at `at`: the first
+/// statement keyword at or after `at` (and after `start`) that is the first token on its line.
+/// `None` when there is none left. Never before `at`, so no text is read twice and each error
+/// is reported once.
 pub(super) fn resync(text: &str, start: usize, at: usize) -> Option<usize> {
     let at = at.min(text.len());
     let mut line = line_start(text, at);
-    if line <= start {
-        line = next_line(text, at)?;
-    }
     loop {
         let first = line + text[line..].len() - text[line..].trim_start_matches([' ', '\t']).len();
-        if word_at(text, first).is_some_and(is_statement) {
+        if first >= at && first > start && word_at(text, first).is_some_and(is_statement) {
             return Some(first);
         }
         line = next_line(text, line)?;

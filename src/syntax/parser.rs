@@ -527,21 +527,21 @@ impl Lower {
         let mantissa = text.split(['e', 'E']).next().unwrap_or("");
         let underflow = value == 0.0 && mantissa.bytes().any(|b| matches!(b, b'1'..=b'9'));
         if !value.is_finite() || underflow {
-            let (message, label) = if underflow {
+            let (message, label, help) = if underflow {
                 (
                     format!("number `{text}` is too small to represent"),
                     "would round to zero",
+                    "write 0, or a number above 1e-300 in magnitude",
                 )
             } else {
                 (
                     format!("number `{text}` is out of range"),
                     "too large for a 64-bit float",
+                    "write a number below 1e308 in magnitude",
                 )
             };
-            self.diagnostics
-                .push(Diagnostic::at(Code::E0102, message, span, label).with_help(
-                    "numbers must lie between about 1e-308 and 1e308 in magnitude, or be 0",
-                ));
+            let d = Diagnostic::at(Code::E0102, message, span, label).with_help(help);
+            self.diagnostics.push(d);
         }
         Number {
             value,
@@ -1087,11 +1087,15 @@ mod tests {
             d.primary,
             Label::new(span_of(t, "1e400", 0), "too large for a 64-bit float")
         );
-        assert!(d.help.is_some());
+        assert_eq!(
+            d.help.as_deref(),
+            Some("write a number below 1e308 in magnitude")
+        );
         let d = only_error("curve c soft -1E999");
         assert_eq!((d.code, d.primary.span), (Code::E0102, Span::new(13, 19)));
         let d = only_error("default size 1e-400");
         assert_eq!(d.message, "number `1e-400` is too small to represent");
+        assert_eq!(d.primary.message.as_deref(), Some("would round to zero"));
         assert_eq!(d.primary.span, Span::new(13, 19));
         // zero written with an exponent is just zero
         parse_ok("vertex z (0e-400, 0.0e5)");
@@ -1315,6 +1319,19 @@ mod tests {
     }
 
     #[test]
+    fn e0101_misspelt_statement_after_a_complete_one_is_not_called_unfinished() {
+        let t = "curve c a -> b hard 2\nvertx d (4, 2)";
+        let d = only_error(t);
+        assert_eq!(
+            d.message,
+            "expected a curve attribute such as `soft 4` or a new statement, found `vertx`"
+        );
+        assert_eq!(d.primary.span, span_of(t, "vertx", 0));
+        assert!(d.secondary.is_empty(), "{d:?}");
+        assert_eq!(d.help.as_deref(), Some("did you mean `vertex`?"));
+    }
+
+    #[test]
     fn e0101_at_end_of_file() {
         let t = "constrain a + b  # no relation\n";
         let d = only_error(t);
@@ -1432,5 +1449,157 @@ mod tests {
         };
         assert_eq!(last.name.name, "c1999");
         assert_eq!(last.span.end, t.len() - 1);
+    }
+
+    mod properties {
+        use super::*;
+        use proptest::prelude::*;
+
+        const VOCABULARY: &[&str] = &[
+            "vertex",
+            "curve",
+            "surface",
+            "volume",
+            "constrain",
+            "default",
+            "size",
+            "scheme",
+            "arc",
+            "circle",
+            "via",
+            "center",
+            "ccw",
+            "cw",
+            "normal",
+            "soft",
+            "hard",
+            "even",
+            "min",
+            "max",
+            "map",
+            "submap",
+            "triangle",
+            "pave",
+            "auto",
+            "loop",
+            "hole",
+            "corners",
+            "angle",
+            "hexable",
+            "surfaces",
+            "a",
+            "b",
+            "top",
+            "x_1",
+            "0",
+            "-1.5e-3",
+            "1e400",
+            "2.5",
+            "99999999999999999999",
+            "(",
+            ")",
+            ",",
+            "->",
+            "{",
+            "}",
+            "-",
+            "+",
+            "=",
+            "<=",
+            ">=",
+            "# note\n",
+            "\n",
+            "@",
+            ".",
+            "ç",
+            "\u{feff}",
+            "-a",
+            "2top",
+        ];
+
+        fn internal_name(text: &str) -> bool {
+            [
+                "kw_",
+                "_stmt",
+                "_attr",
+                "_item",
+                "_name",
+                "Rule",
+                "EOI",
+                "curve_ref",
+                "statement_start",
+            ]
+            .iter()
+            .any(|n| text.contains(n))
+        }
+
+        proptest! {
+            #![proptest_config(ProptestConfig::with_cases(400))]
+
+            /// Any token soup gets diagnostics in words with valid spans, each reported once,
+            /// and never a panic.
+            #[test]
+            fn token_soup_never_panics_and_errors_are_well_formed(
+                tokens in proptest::collection::vec(proptest::sample::select(VOCABULARY), 0..40),
+                newlines in proptest::collection::vec(any::<bool>(), 40),
+            ) {
+                let mut text = String::new();
+                for (t, nl) in tokens.iter().zip(&newlines) {
+                    text.push_str(t);
+                    text.push(if *nl { '\n' } else { ' ' });
+                }
+                if let Err(diagnostics) = parse(&Source::new("t.mesh", text.as_str())) {
+                    prop_assert!(!diagnostics.is_empty());
+                    let mut seen = std::collections::BTreeSet::new();
+                    for d in &diagnostics {
+                        for label in std::iter::once(&d.primary).chain(&d.secondary) {
+                            let sp = label.span;
+                            prop_assert!(sp.start <= sp.end && sp.end <= text.len(), "{sp:?} {text:?}");
+                            prop_assert!(text.is_char_boundary(sp.start) && text.is_char_boundary(sp.end));
+                            prop_assert!(!internal_name(label.message.as_deref().unwrap_or("")));
+                        }
+                        prop_assert!(d.help.is_some(), "{d:?}");
+                        prop_assert!(!internal_name(&d.message), "{}", d.message);
+                        prop_assert!(!internal_name(d.help.as_deref().unwrap_or("")));
+                        prop_assert!(d.message.starts_with(|c: char| c.is_ascii_lowercase()));
+                        prop_assert!(!d.message.ends_with('.'));
+                        prop_assert!(seen.insert((d.code, d.primary.span)), "twice: {d:?}");
+                        if d.code == Code::E0101 {
+                            let caret = &text[d.primary.span.range()];
+                            prop_assert!(!caret.starts_with(char::is_whitespace), "{d:?} in {text:?}");
+                        }
+                    }
+                }
+            }
+
+            /// Valid statements, separated by any whitespace and comments, all parse.
+            #[test]
+            fn generated_valid_files_parse_statement_by_statement(
+                picks in proptest::collection::vec((0usize..9, 0usize..4, any::<bool>()), 0..30),
+            ) {
+                let forms = [
+                    "vertex v (1, -2.5e1)",
+                    "vertex w (0, 0, 1)",
+                    "curve c a -> b soft 2 even",
+                    "curve d a -> b arc center (0, 1) cw normal (0, 0, 1)",
+                    "curve e a -> a circle center (0, 0)",
+                    "curve f a -> b via (1, 1) (2, 2) hard 3",
+                    "surface s pave { loop a -b hole c corners a angle a 90 }",
+                    "volume box hexable { surfaces s t }",
+                    "constrain 2 a - b + 3 >= 4 - c",
+                ];
+                let separators = [" ", "\n", "\t# comment {\n", "\r\n\n"];
+                let mut text = String::new();
+                for (form, sep, _) in &picks {
+                    text.push_str(forms[*form]);
+                    text.push_str(separators[*sep]);
+                }
+                let statements = parse_ok(&text);
+                prop_assert_eq!(statements.len(), picks.len());
+                for (st, (form, _, _)) in statements.iter().zip(&picks) {
+                    prop_assert_eq!(&text[st.span().range()], forms[*form]);
+                }
+            }
+        }
     }
 }
