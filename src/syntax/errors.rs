@@ -201,12 +201,11 @@ fn expectation(rule: Rule) -> Option<&'static Expectation> {
     use Rule::*;
     Some(match rule {
         // Silent rules: pest never reports them.
-        WHITESPACE | COMMENT | ident_char | word | unsigned | statement_keyword | attr_keyword
-        | shape_keyword | item_keyword | next | arc_options => return None,
+        WHITESPACE | COMMENT | ident_char | word | unsigned | sign_char | statement_word | attr_word
+        | shape_word | item_word | next | next_checked | arc_options | curve_geometry => return None,
         EOI => &END_OF_FILE,
-        statement | default_stmt | vertex_stmt | curve_stmt | surface_stmt | volume_stmt
-        | constrain_stmt | kw_default | kw_vertex | kw_curve | kw_surface | kw_volume
-        | kw_constrain => &STATEMENT,
+        statement | statement_guard | default_stmt | vertex_stmt | curve_stmt | surface_stmt
+        | volume_stmt | constrain_stmt => &STATEMENT,
         statement_start => &NEW_STATEMENT,
         number => &NUMBER,
         lparen | point => &POINT,
@@ -232,13 +231,12 @@ fn expectation(rule: Rule) -> Option<&'static Expectation> {
         curve_decl_name => &CURVE_NAME,
         surface_decl_name => &SURFACE_NAME,
         volume_decl_name => &VOLUME_NAME,
-        start_vertex | curve_geometry => &START_VERTEX,
+        start_vertex => &START_VERTEX,
         end_vertex => &END_VERTEX,
-        curve_shape | arc | circle | via | kw_arc | kw_circle | kw_via => &SHAPE,
-        curve_attr | soft_attr | hard_attr | size_attr | even_attr | min_attr | max_attr
-        | kw_soft | kw_hard | kw_min | kw_max => &CURVE_ATTRIBUTE,
+        curve_shape | shape_guard | arc | circle | via | kw_arc | kw_circle | kw_via => &SHAPE,
+        curve_attr | attr_guard => &CURVE_ATTRIBUTE,
         scheme | kw_map | kw_submap | kw_triangle | kw_pave | kw_auto => &SCHEME,
-        surface_item | loop_item | hole_item | corners_item | angle_item | kw_loop | kw_hole
+        surface_item | item_guard | loop_item | hole_item | corners_item | angle_item | kw_loop | kw_hole
         | kw_corners | kw_angle => &SURFACE_ITEM,
         curve_ref | ref_name => &LOOP_CURVE,
         minus => &MINUS,
@@ -357,7 +355,7 @@ pub(super) fn skip_trivia(text: &str, mut pos: usize) -> usize {
     let bytes = text.as_bytes();
     loop {
         let rest = &text[pos..];
-        let trimmed = rest.trim_start_matches([' ', '\t', '\r', '\n', '\u{feff}']);
+        let trimmed = rest.trim_start_matches([' ', '\t', '\r', '\n']);
         pos += rest.len() - trimmed.len();
         if bytes.get(pos) == Some(&b'#') {
             pos = text[pos..].find('\n').map_or(text.len(), |i| pos + i);

@@ -67,7 +67,42 @@ pub const STATEMENT_KEYWORDS: &[&str] = &[
 ];
 
 pub fn is_keyword(word: &str) -> bool {
-    KEYWORDS.binary_search(&word).is_ok()
+    // A `match` on strings compiles to a length switch and a compare: cheaper than a search,
+    // and every name goes through here. A test keeps it equal to `KEYWORDS`.
+    matches!(
+        word,
+        "angle"
+            | "arc"
+            | "auto"
+            | "ccw"
+            | "center"
+            | "circle"
+            | "constrain"
+            | "corners"
+            | "curve"
+            | "cw"
+            | "default"
+            | "even"
+            | "hard"
+            | "hexable"
+            | "hole"
+            | "loop"
+            | "map"
+            | "max"
+            | "min"
+            | "normal"
+            | "pave"
+            | "scheme"
+            | "size"
+            | "soft"
+            | "submap"
+            | "surface"
+            | "surfaces"
+            | "triangle"
+            | "vertex"
+            | "via"
+            | "volume"
+    )
 }
 
 pub fn parse(source: &Source) -> Result<Ast, Vec<Diagnostic>> {
@@ -76,38 +111,53 @@ pub fn parse(source: &Source) -> Result<Ast, Vec<Diagnostic>> {
         base: 0,
         diagnostics: Vec::new(),
     };
-    let mut statements = Vec::new();
-    let mut pos = 0;
+    // Room for one statement a line, the usual layout: growing a vector of 200,000 statements
+    // by doubling would copy it several times over.
+    let mut statements = Vec::with_capacity(text.bytes().filter(|&b| b == b'\n').count() + 1);
+    // A byte-order mark, which some editors write, is not part of the text.
+    let mut pos = if text.starts_with('\u{feff}') { 3 } else { 0 };
     while pos <= text.len() {
-        match MeshParser::parse(Rule::next, &text[pos..]) {
-            Ok(mut pairs) => {
-                let Some(pair) = pairs.next() else { break };
-                if pair.as_rule() != Rule::statement {
-                    break; // EOI: only whitespace and comments were left
+        let rest = &text[pos..];
+        let error = match MeshParser::parse(Rule::next, rest) {
+            Ok(mut pairs) => match pairs.next() {
+                Some(pair) if pair.as_rule() != Rule::EOI => {
+                    let end = pos + pair.as_span().end();
+                    // When something that cannot start a statement follows, parse again with
+                    // the lookahead so that pest reports all that could have come instead.
+                    let checked = if can_follow_a_statement(text, end) {
+                        Ok(())
+                    } else {
+                        MeshParser::parse(Rule::next_checked, rest).map(|_| ())
+                    };
+                    match checked {
+                        Ok(()) => {
+                            lower.base = pos;
+                            statements.push(lower.statement(pair));
+                            pos = end;
+                            continue;
+                        }
+                        Err(error) => error,
+                    }
                 }
-                let end = pos + pair.as_span().end();
-                lower.base = pos;
-                statements.push(lower.statement(pair));
-                pos = end;
-            }
-            Err(error) => {
-                let start = skip_trivia(text, pos);
-                let at = match error.location {
-                    pest::error::InputLocation::Pos(p) => pos + p,
-                    pest::error::InputLocation::Span((p, _)) => pos + p,
-                };
-                let positives = match &error.variant {
-                    pest::error::ErrorVariant::ParsingError { positives, .. } => positives.clone(),
-                    pest::error::ErrorVariant::CustomError { .. } => Vec::new(),
-                };
-                lower
-                    .diagnostics
-                    .push(syntax_error(text, start, at.min(text.len()), &positives));
-                match resync(text, start, at) {
-                    Some(next) => pos = next,
-                    None => break,
-                }
-            }
+                _ => break, // EOI: only whitespace and comments were left
+            },
+            Err(error) => error,
+        };
+        let start = skip_trivia(text, pos);
+        let at = match error.location {
+            pest::error::InputLocation::Pos(p) => pos + p,
+            pest::error::InputLocation::Span((p, _)) => pos + p,
+        };
+        let positives = match &error.variant {
+            pest::error::ErrorVariant::ParsingError { positives, .. } => positives.clone(),
+            pest::error::ErrorVariant::CustomError { .. } => Vec::new(),
+        };
+        lower
+            .diagnostics
+            .push(syntax_error(text, start, at.min(text.len()), &positives));
+        match resync(text, start, at) {
+            Some(next) => pos = next,
+            None => break,
         }
     }
     if lower.diagnostics.is_empty() {
@@ -115,6 +165,20 @@ pub fn parse(source: &Source) -> Result<Ast, Vec<Diagnostic>> {
     } else {
         Err(lower.diagnostics)
     }
+}
+
+/// True at the end of the text or before a statement keyword (after whitespace and comments):
+/// the same test as the grammar's `&(statement_start | EOI)`, without a second parse.
+fn can_follow_a_statement(text: &str, end: usize) -> bool {
+    let next = skip_trivia(text, end);
+    let rest = &text[next..];
+    if rest.is_empty() {
+        return true;
+    }
+    let word_len = rest
+        .find(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+        .unwrap_or(rest.len());
+    STATEMENT_KEYWORDS.contains(&&rest[..word_len])
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -142,12 +206,6 @@ fn is_token(rule: Rule) -> bool {
             | arrow
             | lbrace
             | rbrace
-            | kw_default
-            | kw_vertex
-            | kw_curve
-            | kw_surface
-            | kw_volume
-            | kw_constrain
             | kw_size
             | kw_scheme
             | kw_arc
@@ -155,10 +213,6 @@ fn is_token(rule: Rule) -> bool {
             | kw_via
             | kw_center
             | kw_normal
-            | kw_soft
-            | kw_hard
-            | kw_min
-            | kw_max
             | kw_loop
             | kw_hole
             | kw_corners
@@ -176,8 +230,14 @@ impl Lower {
         Span::new(start, start + without_trailing_trivia(s.as_str()).len())
     }
 
-    fn statement(&mut self, pair: Pair<'_, Rule>) -> Statement {
-        let inner = first(pair);
+    /// The span of an atomic pair (a name, a number, a keyword): pest skips no whitespace
+    /// inside those, so its span needs no trimming.
+    fn span_exact(&self, pair: &Pair<'_, Rule>) -> Span {
+        let s = pair.as_span();
+        Span::new(self.base + s.start(), self.base + s.end())
+    }
+
+    fn statement(&mut self, inner: Pair<'_, Rule>) -> Statement {
         let span = self.span(&inner);
         match inner.as_rule() {
             Rule::default_stmt => {
@@ -216,27 +276,24 @@ impl Lower {
 
     fn curve(&mut self, pair: Pair<'_, Rule>, span: Span) -> CurveDecl {
         let mut name = None;
-        let mut ends = None;
+        let mut from = None;
+        let mut to = None;
         let mut shape = CurveShape::Line;
-        let mut attrs = Vec::new();
+        // Exact capacity: the AST of a large model should not hold unused slots.
+        let count = pair.clone().into_inner();
+        let mut attrs = Vec::with_capacity(count.filter(|p| p.as_rule() == Rule::curve_attr).count());
         for part in parts(pair) {
             match part.as_rule() {
                 Rule::curve_decl_name => name = Some(self.name(part, "curve")),
-                Rule::curve_geometry => {
-                    let mut it = parts(part);
-                    let from = self.name(next_pair(&mut it), "vertex");
-                    let to = self.name(next_pair(&mut it), "vertex");
-                    ends = Some((from, to));
-                    if let Some(s) = it.next() {
-                        shape = self.shape(first(s));
-                    }
-                }
+                Rule::start_vertex => from = Some(self.name(part, "vertex")),
+                Rule::end_vertex => to = Some(self.name(part, "vertex")),
+                Rule::curve_shape => shape = self.shape(first(part)),
                 _ => attrs.push(self.curve_attr(part)),
             }
         }
         CurveDecl {
             name: name.unwrap_or_else(|| missing(span)),
-            ends,
+            ends: from.zip(to),
             shape,
             attrs,
             span,
@@ -292,18 +349,19 @@ impl Lower {
 
     fn curve_attr(&mut self, pair: Pair<'_, Rule>) -> CurveAttr {
         let span = self.span(&pair);
-        let attr = first(pair);
-        let rule = attr.as_rule();
-        let kind = if rule == Rule::even_attr {
-            CurveAttrKind::Even
-        } else {
-            let n = self.number(first_part(attr));
-            match rule {
-                Rule::soft_attr => CurveAttrKind::Soft(n),
-                Rule::hard_attr => CurveAttrKind::Hard(n),
-                Rule::size_attr => CurveAttrKind::Size(n),
-                Rule::min_attr => CurveAttrKind::Min(n),
-                _ => CurveAttrKind::Max(n),
+        // The attribute's keyword is a plain string in the grammar: read it from the text.
+        let keyword = pair.as_str().get(..4).unwrap_or("even");
+        let kind = match pair.into_inner().next() {
+            None => CurveAttrKind::Even,
+            Some(value) => {
+                let n = self.number(value);
+                match keyword {
+                    "soft" => CurveAttrKind::Soft(n),
+                    "hard" => CurveAttrKind::Hard(n),
+                    "size" => CurveAttrKind::Size(n),
+                    k if k.starts_with("min") => CurveAttrKind::Min(n),
+                    _ => CurveAttrKind::Max(n),
+                }
             }
         };
         CurveAttr { kind, span }
@@ -513,7 +571,9 @@ impl Lower {
 
     fn point(&mut self, pair: Pair<'_, Rule>) -> Point {
         let span = self.span(&pair);
-        let coords = parts(pair).map(|n| self.number(n)).collect();
+        // `(`, then a number and a `,` or `)` for each coordinate.
+        let mut coords = Vec::with_capacity(pair.clone().into_inner().len() / 2);
+        coords.extend(parts(pair).map(|n| self.number(n)));
         Point { coords, span }
     }
 
@@ -521,7 +581,7 @@ impl Lower {
     /// that it would silently become zero (`1e-400`).
     fn number(&mut self, pair: Pair<'_, Rule>) -> Number {
         let text = pair.as_str();
-        let span = self.span(&pair);
+        let span = self.span_exact(&pair);
         // The grammar only admits literals Rust's float parser accepts; NaN marks the impossible.
         let value: f64 = text.parse().unwrap_or(f64::NAN);
         let mantissa = text.split(['e', 'E']).next().unwrap_or("");
@@ -554,7 +614,7 @@ impl Lower {
     /// else could follow, so that this gets its own message).
     fn name(&mut self, pair: Pair<'_, Rule>, kind: &str) -> Ident {
         let name = pair.as_str();
-        let span = self.span(&pair);
+        let span = self.span_exact(&pair);
         if is_keyword(name) {
             self.diagnostics.push(
                 Diagnostic::at(
@@ -1153,15 +1213,23 @@ mod tests {
         sorted.sort_unstable();
         assert_eq!(
             sorted, KEYWORDS,
-            "KEYWORDS must stay sorted (binary search)"
+            "KEYWORDS is listed in alphabetical order"
         );
+        assert!(KEYWORDS.iter().all(|k| is_keyword(k)));
+        for word in ["", "a", "curves", "Curve", "soft_", "mapp", "surfac"] {
+            assert!(!is_keyword(word), "{word}");
+        }
         let grammar = include_str!("../../grammar/mesh.pest");
+        // every quoted word in the grammar (outside comments) is a keyword, but for the
+        // exponent's `e`
         let mut in_grammar: Vec<&str> = grammar
             .lines()
-            .filter(|l| l.starts_with("kw_"))
-            .filter_map(|l| l.split('"').nth(1))
+            .filter(|l| !l.trim_start().starts_with("//"))
+            .flat_map(|l| l.split('"').skip(1).step_by(2))
+            .filter(|w| w.len() > 1 && w.starts_with(|c: char| c.is_ascii_alphabetic()))
             .collect();
         in_grammar.sort_unstable();
+        in_grammar.dedup();
         assert_eq!(in_grammar, KEYWORDS);
         for kw in KEYWORDS {
             let d = only_error(&format!("vertex {kw} (0, 0)"));
