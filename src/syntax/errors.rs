@@ -201,8 +201,10 @@ fn expectation(rule: Rule) -> Option<&'static Expectation> {
     use Rule::*;
     Some(match rule {
         // Silent rules: pest never reports them.
-        WHITESPACE | COMMENT | ident_char | word | unsigned | sign_char | statement_word | attr_word
-        | shape_word | item_word | next | next_checked | arc_options | curve_geometry => return None,
+        WHITESPACE | ident_char | word | unsigned | sign_char | statement_word | attr_word
+        | shape_word | item_word | next | next_checked | chunk | arc_options | curve_geometry => {
+            return None
+        }
         EOI => &END_OF_FILE,
         statement | statement_guard | default_stmt | vertex_stmt | curve_stmt | surface_stmt
         | volume_stmt | constrain_stmt => &STATEMENT,
@@ -236,8 +238,8 @@ fn expectation(rule: Rule) -> Option<&'static Expectation> {
         curve_shape | shape_guard | arc | circle | via | kw_arc | kw_circle | kw_via => &SHAPE,
         curve_attr | attr_guard => &CURVE_ATTRIBUTE,
         scheme | kw_map | kw_submap | kw_triangle | kw_pave | kw_auto => &SCHEME,
-        surface_item | item_guard | loop_item | hole_item | corners_item | angle_item | kw_loop | kw_hole
-        | kw_corners | kw_angle => &SURFACE_ITEM,
+        surface_item | item_guard | loop_item | hole_item | corners_item | angle_item | kw_loop
+        | kw_hole | kw_corners | kw_angle => &SURFACE_ITEM,
         curve_ref | ref_name => &LOOP_CURVE,
         minus => &MINUS,
         corner_vertex => &CORNER_VERTEX,

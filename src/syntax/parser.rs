@@ -105,65 +105,273 @@ pub fn is_keyword(word: &str) -> bool {
     )
 }
 
+/// How much text the parser hands pest at once when it expects no errors (see [`parse`]).
+const CHUNK_BYTES: usize = 32 * 1024;
+
+/// Below this size a file is parsed on the calling thread alone.
+const PARALLEL_BYTES: usize = 512 * 1024;
+
+/// Parse a whole file: every statement, or every syntax error.
+///
+/// Most files have no errors, so the text is parsed a chunk at a time (about [`CHUNK_BYTES`],
+/// cut before a line that starts with a statement keyword), one pest call per chunk. Only a
+/// chunk that fails is parsed again one statement at a time, which finds the same statements
+/// (in a chunk that parses, no statement can reach past its end: nothing but a declared name can
+/// be a statement keyword) and resynchronises after each error.
+///
+/// Large files are cut into one range per core and the ranges' chunks parsed on threads; the
+/// results are joined in order by the same rules, so the answer does not depend on the number
+/// of threads.
 pub fn parse(source: &Source) -> Result<Ast, Vec<Diagnostic>> {
-    let text = source.text.as_str();
-    let mut lower = Lower {
-        base: 0,
-        diagnostics: Vec::new(),
+    let threads = if source.text.len() >= PARALLEL_BYTES {
+        std::thread::available_parallelism().map_or(1, |n| n.get().min(8))
+    } else {
+        1
     };
-    // Room for one statement a line, the usual layout: growing a vector of 200,000 statements
-    // by doubling would copy it several times over.
-    let mut statements = Vec::with_capacity(text.bytes().filter(|&b| b == b'\n').count() + 1);
+    parse_in_chunks(source, Some(CHUNK_BYTES), threads)
+}
+
+/// What a worker thread found in one chunk: `None` if the chunk does not parse.
+struct ChunkResult {
+    start: usize,
+    end: usize,
+    parsed: Option<(Vec<Statement>, Vec<Diagnostic>)>,
+}
+
+/// [`parse`] with a given chunk size, or statement by statement throughout (`None`), on up to
+/// `threads` threads; the tests check that every choice gives the same answer.
+fn parse_in_chunks(
+    source: &Source,
+    chunk_bytes: Option<usize>,
+    threads: usize,
+) -> Result<Ast, Vec<Diagnostic>> {
+    let text = source.text.as_str();
+    let mut parser = StatementParser {
+        text,
+        lower: Lower {
+            base: 0,
+            diagnostics: Vec::new(),
+        },
+        // Room for one statement a line, the usual layout: growing a vector of 200,000
+        // statements by doubling would copy it several times over.
+        statements: Vec::with_capacity(line_count(text)),
+    };
     // A byte-order mark, which some editors write, is not part of the text.
-    let mut pos = if text.starts_with('\u{feff}') { 3 } else { 0 };
-    while pos <= text.len() {
-        let rest = &text[pos..];
-        let error = match MeshParser::parse(Rule::next, rest) {
-            Ok(mut pairs) => match pairs.next() {
-                Some(pair) if pair.as_rule() != Rule::EOI => {
-                    let end = pos + pair.as_span().end();
-                    // When something that cannot start a statement follows, parse again with
-                    // the lookahead so that pest reports all that could have come instead.
-                    let checked = if can_follow_a_statement(text, end) {
-                        Ok(())
-                    } else {
-                        MeshParser::parse(Rule::next_checked, rest).map(|_| ())
-                    };
-                    match checked {
-                        Ok(()) => {
-                            lower.base = pos;
-                            statements.push(lower.statement(pair));
-                            pos = end;
-                            continue;
-                        }
-                        Err(error) => error,
-                    }
+    let start = if text.starts_with('\u{feff}') { 3 } else { 0 };
+    let Some(bytes) = chunk_bytes else {
+        parser.one_by_one(start, text.len());
+        return parser.finish();
+    };
+
+    // The calling thread parses the first range; one worker each the others.
+    let mut ranges = vec![start];
+    let step = (text.len() - start) / threads.max(1);
+    while ranges.len() < threads.max(1) {
+        let last = ranges[ranges.len() - 1];
+        let next = chunk_end(text, (last + step).max(last + 1));
+        if next >= text.len() {
+            break;
+        }
+        ranges.push(next);
+    }
+    ranges.push(text.len());
+
+    std::thread::scope(|scope| {
+        let workers: Vec<_> = ranges[1..]
+            .windows(2)
+            .map(|w| {
+                let (from, to) = (w[0], w[1]);
+                scope.spawn(move || parse_range(text, from, to, bytes))
+            })
+            .collect();
+
+        let mut pos = start;
+        while pos < ranges[1] {
+            let end = chunk_end(text, pos + bytes).min(ranges[1]);
+            pos = if parser.chunk(pos, end) {
+                end
+            } else {
+                parser.one_by_one(pos, end)
+            };
+        }
+        for worker in workers {
+            let chunks = worker
+                .join()
+                .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+            for chunk in chunks {
+                if pos >= chunk.end {
+                    continue; // an error's recovery already read past this chunk
                 }
-                _ => break, // EOI: only whitespace and comments were left
+                match chunk.parsed {
+                    Some((statements, diagnostics)) if pos == chunk.start => {
+                        parser.statements.extend(statements);
+                        parser.lower.diagnostics.extend(diagnostics);
+                        pos = chunk.end;
+                    }
+                    _ => pos = parser.one_by_one(pos, chunk.end),
+                }
+            }
+        }
+    });
+    parser.finish()
+}
+
+/// Parse the chunks of `from..to` on their own (on a worker thread).
+fn parse_range(text: &str, from: usize, to: usize, bytes: usize) -> Vec<ChunkResult> {
+    let mut chunks = Vec::new();
+    let mut start = from;
+    while start < to {
+        let end = chunk_end(text, start + bytes).min(to);
+        let mut parser = StatementParser {
+            text,
+            lower: Lower {
+                base: 0,
+                diagnostics: Vec::new(),
             },
-            Err(error) => error,
+            statements: Vec::with_capacity(line_count(&text[start..end])),
         };
-        let start = skip_trivia(text, pos);
-        let at = match error.location {
-            pest::error::InputLocation::Pos(p) => pos + p,
-            pest::error::InputLocation::Span((p, _)) => pos + p,
+        let parsed = if parser.chunk(start, end) {
+            Some((parser.statements, parser.lower.diagnostics))
+        } else {
+            None
         };
-        let positives = match &error.variant {
-            pest::error::ErrorVariant::ParsingError { positives, .. } => positives.clone(),
-            pest::error::ErrorVariant::CustomError { .. } => Vec::new(),
+        chunks.push(ChunkResult { start, end, parsed });
+        start = end;
+    }
+    chunks
+}
+
+fn line_count(text: &str) -> usize {
+    text.bytes().filter(|&b| b == b'\n').count() + 1
+}
+
+/// The first position from `from` on where a line starts with a statement keyword (the
+/// keyword's offset), or the end of the text.
+fn chunk_end(text: &str, from: usize) -> usize {
+    if from >= text.len() {
+        return text.len();
+    }
+    let mut line = match text.as_bytes()[from..].iter().position(|&b| b == b'\n') {
+        Some(i) => from + i + 1,
+        None => return text.len(),
+    };
+    while line < text.len() {
+        let first = skip_blanks(text, line);
+        if starts_statement(text, first) {
+            return first;
+        }
+        line = match text.as_bytes()[line..].iter().position(|&b| b == b'\n') {
+            Some(i) => line + i + 1,
+            None => return text.len(),
         };
-        lower
-            .diagnostics
-            .push(syntax_error(text, start, at.min(text.len()), &positives));
-        match resync(text, start, at) {
-            Some(next) => pos = next,
-            None => break,
+    }
+    text.len()
+}
+
+/// Skip spaces and tabs (not newlines) from `pos`.
+fn skip_blanks(text: &str, pos: usize) -> usize {
+    pos + text.as_bytes()[pos..]
+        .iter()
+        .take_while(|&&b| b == b' ' || b == b'\t')
+        .count()
+}
+
+/// True if a statement keyword, as a whole word, starts at `pos`.
+fn starts_statement(text: &str, pos: usize) -> bool {
+    let rest = &text.as_bytes()[pos.min(text.len())..];
+    let len = rest
+        .iter()
+        .take_while(|b| b.is_ascii_alphanumeric() || **b == b'_')
+        .count();
+    std::str::from_utf8(&rest[..len]).is_ok_and(|w| STATEMENT_KEYWORDS.contains(&w))
+}
+
+struct StatementParser<'t> {
+    text: &'t str,
+    lower: Lower,
+    statements: Vec<Statement>,
+}
+
+impl StatementParser<'_> {
+    fn finish(self) -> Result<Ast, Vec<Diagnostic>> {
+        if self.lower.diagnostics.is_empty() {
+            Ok(Ast {
+                statements: self.statements,
+            })
+        } else {
+            Err(self.lower.diagnostics)
         }
     }
-    if lower.diagnostics.is_empty() {
-        Ok(Ast { statements })
-    } else {
-        Err(lower.diagnostics)
+
+    /// Parse `start..end` in one go; false (and nothing kept) if it does not parse.
+    fn chunk(&mut self, start: usize, end: usize) -> bool {
+        let Ok(pairs) = MeshParser::parse(Rule::chunk, &self.text[start..end]) else {
+            return false;
+        };
+        self.lower.base = start;
+        for pair in pairs {
+            if pair.as_rule() != Rule::EOI {
+                let statement = self.lower.statement(pair);
+                self.statements.push(statement);
+            }
+        }
+        true
+    }
+
+    /// Parse statement by statement from `pos` until the next one would start at or after
+    /// `until`, reporting each syntax error and resynchronising after it. Returns where it
+    /// stopped.
+    fn one_by_one(&mut self, mut pos: usize, until: usize) -> usize {
+        let text = self.text;
+        loop {
+            let start = skip_trivia(text, pos);
+            if start >= until || start >= text.len() {
+                return start;
+            }
+            let rest = &text[pos..];
+            let error = match MeshParser::parse(Rule::next, rest) {
+                Ok(mut pairs) => match pairs.next() {
+                    Some(pair) if pair.as_rule() != Rule::EOI => {
+                        let end = pos + pair.as_span().end();
+                        // When something that cannot start a statement follows, parse again
+                        // with the lookahead so that pest reports all that could have come
+                        // instead.
+                        let checked = if can_follow_a_statement(text, end) {
+                            Ok(())
+                        } else {
+                            MeshParser::parse(Rule::next_checked, rest).map(|_| ())
+                        };
+                        match checked {
+                            Ok(()) => {
+                                self.lower.base = pos;
+                                let statement = self.lower.statement(pair);
+                                self.statements.push(statement);
+                                pos = end;
+                                continue;
+                            }
+                            Err(error) => error,
+                        }
+                    }
+                    _ => return text.len(), // only whitespace and comments were left
+                },
+                Err(error) => error,
+            };
+            let at = match error.location {
+                pest::error::InputLocation::Pos(p) => pos + p,
+                pest::error::InputLocation::Span((p, _)) => pos + p,
+            };
+            let positives = match &error.variant {
+                pest::error::ErrorVariant::ParsingError { positives, .. } => positives.as_slice(),
+                pest::error::ErrorVariant::CustomError { .. } => &[],
+            };
+            let at = at.min(text.len());
+            let diagnostic = syntax_error(text, start, at, positives);
+            self.lower.diagnostics.push(diagnostic);
+            match resync(text, start, at) {
+                Some(next) => pos = next,
+                None => return text.len(),
+            }
+        }
     }
 }
 
@@ -171,14 +379,7 @@ pub fn parse(source: &Source) -> Result<Ast, Vec<Diagnostic>> {
 /// the same test as the grammar's `&(statement_start | EOI)`, without a second parse.
 fn can_follow_a_statement(text: &str, end: usize) -> bool {
     let next = skip_trivia(text, end);
-    let rest = &text[next..];
-    if rest.is_empty() {
-        return true;
-    }
-    let word_len = rest
-        .find(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
-        .unwrap_or(rest.len());
-    STATEMENT_KEYWORDS.contains(&&rest[..word_len])
+    next >= text.len() || starts_statement(text, next)
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -281,7 +482,8 @@ impl Lower {
         let mut shape = CurveShape::Line;
         // Exact capacity: the AST of a large model should not hold unused slots.
         let count = pair.clone().into_inner();
-        let mut attrs = Vec::with_capacity(count.filter(|p| p.as_rule() == Rule::curve_attr).count());
+        let mut attrs =
+            Vec::with_capacity(count.filter(|p| p.as_rule() == Rule::curve_attr).count());
         for part in parts(pair) {
             match part.as_rule() {
                 Rule::curve_decl_name => name = Some(self.name(part, "curve")),
@@ -1211,10 +1413,7 @@ mod tests {
     fn every_keyword_is_rejected_as_a_name_and_the_list_matches_the_grammar() {
         let mut sorted = KEYWORDS.to_vec();
         sorted.sort_unstable();
-        assert_eq!(
-            sorted, KEYWORDS,
-            "KEYWORDS is listed in alphabetical order"
-        );
+        assert_eq!(sorted, KEYWORDS, "KEYWORDS is listed in alphabetical order");
         assert!(KEYWORDS.iter().all(|k| is_keyword(k)));
         for word in ["", "a", "curves", "Curve", "soft_", "mapp", "surfac"] {
             assert!(!is_keyword(word), "{word}");
@@ -1505,6 +1704,38 @@ mod tests {
     }
 
     #[test]
+    fn errors_far_into_a_large_file_are_found_with_their_spans() {
+        let mut t = String::new();
+        for i in 0..3000 {
+            t.push_str(&format!("vertex v{i} ({i}, 0)\n"));
+        }
+        let bad = t.len();
+        t.push_str("vertex broken (1 2)\ncurve loop a -> b\n");
+        for i in 0..3000 {
+            t.push_str(&format!("curve c{i} v{i} -> v{} soft 3\n", i + 1));
+        }
+        assert!(t.len() > 3 * CHUNK_BYTES);
+        let d = parse_err(&t);
+        let source = Source::new("t.mesh", t.as_str());
+        for threads in 2..5 {
+            assert_eq!(
+                parse_in_chunks(&source, Some(CHUNK_BYTES), threads),
+                Err(d.clone())
+            );
+        }
+        let got: Vec<(Code, Span)> = d.iter().map(|d| (d.code, d.primary.span)).collect();
+        let two = bad + "vertex broken (1 ".len();
+        let keyword = bad + "vertex broken (1 2)\ncurve ".len();
+        assert_eq!(
+            got,
+            vec![
+                (Code::E0101, Span::new(two, two + 1)),
+                (Code::E0103, Span::new(keyword, keyword + 4)),
+            ]
+        );
+    }
+
+    #[test]
     fn many_statements_parse_in_order() {
         let mut t = String::new();
         for i in 0..2000 {
@@ -1640,6 +1871,24 @@ mod tests {
                 }
             }
 
+            /// Parsing in chunks of any size gives exactly what parsing statement by statement
+            /// gives, statements and diagnostics alike.
+            #[test]
+            fn chunked_parsing_equals_statement_by_statement(
+                tokens in proptest::collection::vec(proptest::sample::select(VOCABULARY), 0..60),
+                newlines in proptest::collection::vec(any::<bool>(), 60),
+                chunk in 0usize..80,
+                threads in 1usize..5,
+            ) {
+                let mut text = String::new();
+                for (t, nl) in tokens.iter().zip(&newlines) {
+                    text.push_str(t);
+                    text.push(if *nl { '\n' } else { ' ' });
+                }
+                let source = Source::new("t.mesh", text.as_str());
+                prop_assert_eq!(parse_in_chunks(&source, Some(chunk), threads), parse_in_chunks(&source, None, 1));
+            }
+
             /// Valid statements, separated by any whitespace and comments, all parse.
             #[test]
             fn generated_valid_files_parse_statement_by_statement(
@@ -1664,6 +1913,13 @@ mod tests {
                 }
                 let statements = parse_ok(&text);
                 prop_assert_eq!(statements.len(), picks.len());
+                let source = Source::new("t.mesh", text.as_str());
+                for chunk in [0, 1, 40, 200] {
+                    prop_assert_eq!(
+                        parse_in_chunks(&source, Some(chunk), 3).map(|a| a.statements),
+                        Ok(statements.clone())
+                    );
+                }
                 for (st, (form, _, _)) in statements.iter().zip(&picks) {
                     prop_assert_eq!(&text[st.span().range()], forms[*form]);
                 }
