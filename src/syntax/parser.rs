@@ -1,13 +1,13 @@
 //! pest binding, error recovery and lowering to the AST.
 //!
 //! In: a [`Source`]. Out: an [`Ast`] whose nodes carry byte spans, or every syntax diagnostic
-//! found (E01xx). The parser runs the grammar's `next` rule once per statement on the rest of the
-//! text, so a failed statement costs nothing but itself: after an error it resynchronises at the
-//! next line that starts with a statement keyword and carries on. The work is linear in the size
-//! of the input (each statement is parsed once; pest only indexes the text it consumed).
+//! found (E01xx). Text is parsed in chunks of whole statements (large files on several threads);
+//! a chunk that fails is parsed again statement by statement with the grammar's `next` rule,
+//! resynchronising after each error at the next line that starts with a statement keyword, so
+//! every syntax error is reported once. The work is linear in the size of the input.
 //!
-//! pest reports a failure as the set of rules it tried at the furthest position; [`expectation`]
-//! turns each rule into the words a user would use, in one place.
+//! pest reports a failure as the set of rules it tried at the furthest position;
+//! `errors::expectation` turns each rule into the words a user would use, in one place.
 
 use super::ast::*;
 use super::errors::{resync, skip_trivia, syntax_error};
