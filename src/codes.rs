@@ -83,6 +83,7 @@ codes! {
     E0304, Input, "degenerate curve";
     E0305, Input, "degenerate surface";
     E0306, Input, "mixed 2D and 3D coordinates";
+    E0307, Input, "circle does not close";
     W0301, Advice, "surface is not planar";
 }
 

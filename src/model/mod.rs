@@ -5,8 +5,16 @@
 //! interval assignment can point at the text that caused a problem. Index types ([`VertexId`],
 //! [`CurveId`], ...) index the model's vectors; nothing here is global.
 
+mod curves;
 pub mod geometry;
+mod loops;
+mod names;
 pub mod resolve;
+#[cfg(test)]
+mod test_parse;
+#[cfg(test)]
+mod tests;
+mod topology;
 
 use crate::source::Span;
 use crate::syntax::ast::{Relation, Scheme};

@@ -1,9 +1,937 @@
-//! Name resolution, topology and loop building (placeholder until the model stage lands).
-use super::Model;
-use crate::diagnostic::Diagnostic;
-use crate::source::Source;
-use crate::syntax::ast::Ast;
+//! Name resolution, topology and loop building: the AST becomes a [`Model`].
+//!
+//! In: an [`Ast`] and its source. Out: the model, or `None` when any error was found, plus
+//! every diagnostic found in one pass (E02xx names and topology, E01xx attribute values, E03xx
+//! geometry, W0001/W02xx/W03xx warnings). Statements are declarative: order in the file does
+//! not matter, and `default size` / `default scheme` apply to every curve and surface.
+//!
+//! Order of work: defaults; names of every kind (so references may point forwards); vertices;
+//! curves (ends, geometry, attributes); the model size and goals; surfaces (loops walked,
+//! holes, pins, angles); volumes; per-surface geometry (orientation, hexable cuts, angles);
+//! constraints; unused-item warnings; the graph and components.
 
-pub fn resolve(_ast: &Ast, _source: &Source) -> (Option<Model>, Vec<Diagnostic>) {
-    (None, vec![])
+use super::curves::{self, Attrs, ShapeSite};
+use super::geometry::Bounds;
+use super::loops::{self, Cut};
+use super::names::{self, Kind, Names, SUGGESTION_LIMIT};
+use super::topology::{self, BoundRef};
+use super::{
+    Curve, CurveId, Firmness, Loop, LoopKind, Model, Pin, Surface, SurfaceId, UserConstraint,
+    Vertex, VertexId, Volume, VolumeId, MAX_INTERVALS,
+};
+use crate::codes::Code;
+use crate::diagnostic::Diagnostic;
+use crate::source::{Source, Span};
+use crate::syntax::ast::{
+    Ast, ConstrainDecl, CurveDecl, CurveRef, CurveShape, Ident, Number, Point, Scheme, Statement,
+    SurfaceDecl, SurfaceItem, VolumeDecl,
+};
+use std::collections::{BTreeMap, HashMap, HashSet};
+
+/// Resolve a parsed file. See the module docs.
+pub fn resolve(ast: &Ast, _source: &Source) -> (Option<Model>, Vec<Diagnostic>) {
+    let mut r = Resolver::new();
+    let model = r.run(ast);
+    let failed = r.diags.iter().any(Diagnostic::is_error);
+    (if failed { None } else { model }, r.diags)
+}
+
+struct Resolver {
+    diags: Vec<Diagnostic>,
+    vertex_names: Names,
+    curve_names: Names,
+    surface_names: Names,
+    volume_names: Names,
+    suggestions_left: usize,
+}
+
+/// A surface while it is being built: `None` fields failed and were reported.
+struct Draft<'a> {
+    decl: &'a SurfaceDecl,
+    scheme: Scheme,
+    scheme_span: Option<Span>,
+    outer: Option<Loop>,
+    holes: Vec<Loop>,
+    /// False when a loop or hole could not be walked.
+    walked: bool,
+    pins: Vec<Pin>,
+    overrides: Vec<(VertexId, f64, Span)>,
+    volumes: Vec<VolumeId>,
+}
+
+fn point_is_flat(p: &Point) -> bool {
+    p.coords.len() < 3 || p.coords[2].value == 0.0
+}
+
+impl Resolver {
+    fn new() -> Resolver {
+        Resolver {
+            diags: Vec::new(),
+            vertex_names: Names::new(Kind::Vertex),
+            curve_names: Names::new(Kind::Curve),
+            surface_names: Names::new(Kind::Surface),
+            volume_names: Names::new(Kind::Volume),
+            suggestions_left: SUGGESTION_LIMIT,
+        }
+    }
+
+    fn lookup(&mut self, kind: Kind, ident: &Ident) -> Option<usize> {
+        let (table, others): (&Names, [&Names; 3]) = match kind {
+            Kind::Vertex => (
+                &self.vertex_names,
+                [&self.curve_names, &self.surface_names, &self.volume_names],
+            ),
+            Kind::Curve => (
+                &self.curve_names,
+                [&self.vertex_names, &self.surface_names, &self.volume_names],
+            ),
+            Kind::Surface => (
+                &self.surface_names,
+                [&self.volume_names, &self.curve_names, &self.vertex_names],
+            ),
+            Kind::Volume => (
+                &self.volume_names,
+                [&self.surface_names, &self.curve_names, &self.vertex_names],
+            ),
+        };
+        if let Some(i) = table.get(&ident.name) {
+            return Some(i);
+        }
+        let suggest = self.suggestions_left > 0;
+        self.suggestions_left = self.suggestions_left.saturating_sub(1);
+        let d = names::unknown(kind, table, &others, ident, suggest);
+        self.diags.push(d);
+        None
+    }
+
+    fn run(&mut self, ast: &Ast) -> Option<Model> {
+        if ast.statements.is_empty() {
+            self.diags.push(
+                Diagnostic::at(
+                    Code::W0001,
+                    "file defines nothing",
+                    Span::new(0, 0),
+                    "empty",
+                )
+                .with_help(
+                    "define vertices, curves and surfaces, starting with e.g. `vertex a (0, 0)`",
+                ),
+            );
+            return Some(Model {
+                vertices: vec![],
+                curves: vec![],
+                surfaces: vec![],
+                volumes: vec![],
+                constraints: vec![],
+                topology: petgraph::graph::UnGraph::default(),
+                components: vec![],
+                size: 1.0,
+                size_is_automatic: true,
+            });
+        }
+
+        // --- defaults ---
+        let mut default_size: Option<(f64, &Number, Span)> = None;
+        let mut default_size_bad = false;
+        let mut default_scheme: Option<(Scheme, Span, Span)> = None;
+        for st in &ast.statements {
+            match st {
+                Statement::DefaultSize { size, span } => {
+                    if let Some((_, _, first)) = default_size {
+                        self.twice("default size", *span, first);
+                        continue;
+                    }
+                    if !(size.value.is_finite() && size.value > 0.0) {
+                        self.diags.push(
+                            Diagnostic::at(
+                                Code::E0106,
+                                "invalid default size",
+                                size.span,
+                                format!("`default size {}`: must be greater than 0", size.text),
+                            )
+                            .with_help("give the wanted mesh edge length, e.g. `default size 0.5`"),
+                        );
+                        default_size_bad = true;
+                    }
+                    default_size = Some((size.value, size, *span));
+                }
+                Statement::DefaultScheme {
+                    scheme,
+                    scheme_span,
+                    span,
+                } => {
+                    if let Some((_, _, first)) = default_scheme {
+                        self.twice("default scheme", *span, first);
+                        continue;
+                    }
+                    default_scheme = Some((*scheme, *scheme_span, *span));
+                }
+                _ => {}
+            }
+        }
+
+        // --- names, so every reference can point anywhere in the file ---
+        let mut vertex_decls = Vec::new();
+        let mut curve_decls: Vec<&CurveDecl> = Vec::new();
+        let mut surface_decls: Vec<&SurfaceDecl> = Vec::new();
+        let mut volume_decls: Vec<&VolumeDecl> = Vec::new();
+        let mut constrain_decls: Vec<&ConstrainDecl> = Vec::new();
+        let mut model_is_2d = true;
+        for st in &ast.statements {
+            match st {
+                Statement::Vertex(v) => {
+                    model_is_2d &= point_is_flat(&v.position);
+                    match self.vertex_names.define(&v.name) {
+                        Ok(_) => vertex_decls.push(v),
+                        Err(d) => self.diags.push(*d),
+                    }
+                }
+                Statement::Curve(c) => {
+                    model_is_2d &= match &c.shape {
+                        CurveShape::Line => true,
+                        CurveShape::Arc { center, .. } | CurveShape::Circle { center, .. } => {
+                            point_is_flat(center)
+                        }
+                        CurveShape::Via { points, .. } => points.iter().all(point_is_flat),
+                    };
+                    match self.curve_names.define(&c.name) {
+                        Ok(_) => curve_decls.push(c),
+                        Err(d) => {
+                            self.diags.push(*d);
+                            // Still report problems in its attributes.
+                            curves::check_attrs(&c.name.name, &c.attrs, &mut self.diags);
+                        }
+                    }
+                }
+                Statement::Surface(s) => match self.surface_names.define(&s.name) {
+                    Ok(_) => surface_decls.push(s),
+                    Err(d) => self.diags.push(*d),
+                },
+                Statement::Volume(v) => match self.volume_names.define(&v.name) {
+                    Ok(_) => volume_decls.push(v),
+                    Err(d) => self.diags.push(*d),
+                },
+                Statement::Constrain(c) => constrain_decls.push(c),
+                Statement::DefaultSize { .. } | Statement::DefaultScheme { .. } => {}
+            }
+        }
+
+        // --- vertices ---
+        let mut vertices: Vec<Vertex> = Vec::with_capacity(vertex_decls.len());
+        for v in &vertex_decls {
+            let position = curves::position(&v.position, &mut self.diags).unwrap_or([0.0; 3]);
+            vertices.push(Vertex {
+                name: v.name.name.clone(),
+                name_span: v.name.span,
+                span: v.span,
+                position,
+            });
+        }
+        let mut vertex_used = vec![false; vertices.len()];
+
+        // --- curves: ends, geometry, attributes ---
+        let mut model_curves: Vec<Curve> = Vec::with_capacity(curve_decls.len());
+        let mut curve_attrs: Vec<Attrs> = Vec::with_capacity(curve_decls.len());
+        // Whether the curve was meant to have geometry (it has ends), even if it failed.
+        let mut has_ends: Vec<bool> = Vec::with_capacity(curve_decls.len());
+        for c in &curve_decls {
+            let attrs = curves::check_attrs(&c.name.name, &c.attrs, &mut self.diags);
+            let mut ends = None;
+            let mut geometry = None;
+            if let Some((from, to)) = &c.ends {
+                let a = self.lookup(Kind::Vertex, from).map(VertexId);
+                let b = self.lookup(Kind::Vertex, to).map(VertexId);
+                if let (Some(a), Some(b)) = (a, b) {
+                    vertex_used[a.0] = true;
+                    vertex_used[b.0] = true;
+                    ends = Some((a, b));
+                    let site = ShapeSite {
+                        name: &c.name.name,
+                        from: (&from.name, from.span),
+                        to: (&to.name, to.span),
+                        same_vertex: a == b,
+                    };
+                    geometry = curves::build(
+                        &site,
+                        &c.shape,
+                        vertices[a.0].position,
+                        vertices[b.0].position,
+                        &mut self.diags,
+                    );
+                } else {
+                    for v in [a, b].into_iter().flatten() {
+                        vertex_used[v.0] = true;
+                    }
+                }
+            }
+            has_ends.push(c.ends.is_some());
+            model_curves.push(Curve {
+                name: c.name.name.clone(),
+                name_span: c.name.span,
+                span: c.span,
+                ends,
+                geometry,
+                firmness: Firmness::Free,
+                goal: None,
+                hard: attrs.hard,
+                even: attrs.even,
+                min: attrs.min,
+                max: attrs.max,
+                attrs: attrs.spans.clone(),
+                generated: false,
+            });
+            curve_attrs.push(attrs);
+        }
+
+        // --- model size and goals ---
+        let mut bounds = Bounds::empty();
+        vertices.iter().for_each(|v| bounds.include(v.position));
+        for c in &model_curves {
+            if let Some(g) = &c.geometry {
+                g.extend_bounds(&mut bounds);
+            }
+        }
+        let given_size = default_size.filter(|_| !default_size_bad).map(|d| d.0);
+        let (size, size_is_automatic) = curves::model_size(given_size, &bounds);
+        let mut longest_default: Option<(f64, usize)> = None;
+        for (i, c) in model_curves.iter_mut().enumerate() {
+            let a = &curve_attrs[i];
+            let length = c.geometry.as_ref().map(|g| g.length);
+            let (firmness, goal) =
+                curves::goal(&c.name, a, length, size, has_ends[i], &mut self.diags);
+            c.firmness = firmness;
+            c.goal = goal;
+            let own_goal = a.hard.is_some() || a.soft.is_some() || a.size.is_some();
+            if let (false, Some(len)) = (own_goal, length) {
+                if longest_default.is_none_or(|(l, _)| len > l) {
+                    longest_default = Some((len, i));
+                }
+            }
+        }
+        if let (Some((_, number, _)), Some((len, i)), false) =
+            (default_size, longest_default, size_is_automatic)
+        {
+            let g = len / size;
+            if g > f64::from(MAX_INTERVALS) {
+                self.diags.push(
+                    Diagnostic::at(
+                        Code::E0106,
+                        "invalid default size",
+                        number.span,
+                        format!(
+                            "gives curve `{}` a goal of {g:.3e} intervals, more than the {MAX_INTERVALS} allowed",
+                            model_curves[i].name
+                        ),
+                    )
+                    .with_secondary(model_curves[i].name_span, "the longest curve without a goal")
+                    .with_help(format!(
+                        "use a default size of at least {}",
+                        curves::show(len / f64::from(MAX_INTERVALS))
+                    )),
+                );
+            }
+        }
+        let mut curve_used = vec![false; model_curves.len()];
+
+        // --- surfaces ---
+        let mut drafts: Vec<Draft> = Vec::with_capacity(surface_decls.len());
+        for s in &surface_decls {
+            let draft = self.surface(
+                s,
+                default_scheme,
+                &model_curves,
+                &has_ends,
+                &vertices,
+                &mut curve_used,
+            );
+            drafts.push(draft);
+        }
+
+        // --- volumes ---
+        let mut volumes: Vec<Volume> = Vec::with_capacity(volume_decls.len());
+        for (vi, v) in volume_decls.iter().enumerate() {
+            let mut listed: HashMap<usize, Span> = HashMap::new();
+            let mut surfaces = Vec::with_capacity(v.surfaces.len());
+            for ident in &v.surfaces {
+                let Some(si) = self.lookup(Kind::Surface, ident) else {
+                    continue;
+                };
+                if let Some(&first) = listed.get(&si) {
+                    self.diags.push(
+                        Diagnostic::at(
+                            Code::E0209,
+                            format!(
+                                "surface `{}` is listed twice in volume `{}`",
+                                ident.name, v.name.name
+                            ),
+                            ident.span,
+                            "listed again here",
+                        )
+                        .with_secondary(first, "first listed here")
+                        .with_help("list each surface of a volume once"),
+                    );
+                    continue;
+                }
+                listed.insert(si, ident.span);
+                surfaces.push(SurfaceId(si));
+                drafts[si].volumes.push(VolumeId(vi));
+            }
+            volumes.push(Volume {
+                name: v.name.name.clone(),
+                name_span: v.name.span,
+                span: v.span,
+                hexable: v.hexable,
+                surfaces,
+            });
+        }
+
+        // --- per-surface geometry ---
+        let mut built: Vec<Option<Surface>> = Vec::with_capacity(drafts.len());
+        for d in drafts {
+            let Some(outer) = d.outer else {
+                built.push(None);
+                continue;
+            };
+            let mut surface = Surface {
+                name: d.decl.name.name.clone(),
+                name_span: d.decl.name.span,
+                span: d.decl.span,
+                scheme: d.scheme,
+                scheme_span: d.scheme_span,
+                outer,
+                holes: d.holes,
+                pins: d.pins,
+                normal: [0.0, 0.0, 1.0],
+                planar: true,
+                volumes: d.volumes,
+            };
+            let usable = d.walked
+                && surface
+                    .loops()
+                    .flat_map(|l| l.uses.iter())
+                    .all(|u| model_curves[u.curve.0].geometry.is_some());
+            if !usable {
+                built.push(Some(surface));
+                continue;
+            }
+            if !loops::orient(&mut surface, &model_curves, model_is_2d, &mut self.diags) {
+                built.push(Some(surface));
+                continue;
+            }
+            let hexable = surface
+                .volumes
+                .iter()
+                .any(|v| volumes[v.0].hexable.is_some());
+            if hexable && !surface.holes.is_empty() {
+                let surface_name = surface.name.clone();
+                let mut k = 0;
+                let curve_names = &mut self.curve_names;
+                let cut_name = || loop {
+                    k += 1;
+                    let name = format!("{surface_name}_cut{k}");
+                    if curve_names.get(&name).is_none() {
+                        return name;
+                    }
+                };
+                let make_cut = |curves: &mut Vec<Curve>, cut: Cut| {
+                    let id = CurveId(curves.len());
+                    let goal = (cut.geometry.length / size).clamp(1.0, f64::from(MAX_INTERVALS));
+                    curves.push(Curve {
+                        name: cut.name,
+                        name_span: cut.span,
+                        span: cut.span,
+                        ends: Some((cut.from, cut.to)),
+                        geometry: Some(cut.geometry),
+                        firmness: Firmness::Soft,
+                        goal: Some(goal),
+                        hard: None,
+                        even: false,
+                        min: 1,
+                        max: None,
+                        attrs: Default::default(),
+                        generated: true,
+                    });
+                    id
+                };
+                let ok = loops::cut_holes(
+                    &mut surface,
+                    &mut model_curves,
+                    &vertices,
+                    make_cut,
+                    cut_name,
+                    &mut self.diags,
+                );
+                if !ok {
+                    built.push(Some(surface));
+                    continue;
+                }
+            }
+            loops::measure(
+                &mut surface,
+                &model_curves,
+                &vertices,
+                &d.overrides,
+                model_is_2d,
+                &mut self.diags,
+            );
+            built.push(Some(surface));
+        }
+        // Register generated names so constraints can refer to them.
+        for c in model_curves.iter().filter(|c| c.generated) {
+            let ident = Ident {
+                name: c.name.clone(),
+                span: c.name_span,
+            };
+            let _ = self.curve_names.define(&ident);
+        }
+        curve_used.resize(model_curves.len(), true);
+
+        // --- constraints ---
+        let mut constraints = Vec::with_capacity(constrain_decls.len());
+        for c in &constrain_decls {
+            if let Some(uc) = self.constraint(c, &mut curve_used) {
+                constraints.push(uc);
+            }
+        }
+
+        // --- warnings for unused items ---
+        for (v, used) in vertices.iter().zip(&vertex_used) {
+            if !used {
+                self.diags.push(
+                    Diagnostic::at(
+                        Code::W0201,
+                        format!("vertex `{}` is not used", v.name),
+                        v.name_span,
+                        "no curve starts or ends here",
+                    )
+                    .with_help(format!(
+                        "remove it, or use it as a curve end, e.g. `curve c {} -> OTHER`",
+                        v.name
+                    )),
+                );
+            }
+        }
+        for (c, used) in model_curves.iter().zip(&curve_used) {
+            if !used && !c.generated {
+                self.diags.push(
+                    Diagnostic::at(
+                        Code::W0202,
+                        format!("curve `{}` is not used", c.name),
+                        c.name_span,
+                        "in no loop and no constraint",
+                    )
+                    .with_help("add it to a surface's `loop`, use it in `constrain`, or remove it"),
+                );
+            }
+        }
+
+        if self.diags.iter().any(Diagnostic::is_error) {
+            return None;
+        }
+        let surfaces: Vec<Surface> = built.into_iter().map(|s| s.expect("no errors")).collect();
+        let topology = topology::graph(&vertices, &model_curves);
+        let mut model = Model {
+            vertices,
+            curves: model_curves,
+            surfaces,
+            volumes,
+            constraints,
+            topology,
+            components: vec![],
+            size,
+            size_is_automatic,
+        };
+        model.components = topology::components(&model);
+        Some(model)
+    }
+
+    /// E0107 for a statement or item given twice.
+    fn twice(&mut self, what: &str, again: Span, first: Span) {
+        self.diags.push(
+            Diagnostic::at(
+                Code::E0107,
+                format!("`{what}` is given twice"),
+                again,
+                "given again here",
+            )
+            .with_secondary(first, "first given here")
+            .with_help(format!("keep one `{what}`")),
+        );
+    }
+
+    /// Bind a loop's curve references. Unknown names (E0202), curves without geometry (E0206)
+    /// and curves already used in this surface (E0204) are reported and left out; the result
+    /// is `None` if anything other than a repeat was wrong (the loop cannot be walked).
+    fn bind_loop(
+        &mut self,
+        refs: &[CurveRef],
+        surface: &str,
+        curves: &[Curve],
+        has_ends: &[bool],
+        seen: &mut HashMap<CurveId, Span>,
+        curve_used: &mut [bool],
+    ) -> Option<Vec<BoundRef>> {
+        let mut bound = Vec::with_capacity(refs.len());
+        let mut ok = true;
+        for r in refs {
+            let Some(ci) = self.lookup(Kind::Curve, &r.name) else {
+                ok = false;
+                continue;
+            };
+            curve_used[ci] = true;
+            let id = CurveId(ci);
+            let curve = &curves[ci];
+            if curve.ends.is_none() && has_ends[ci] {
+                // Its ends did not resolve (already reported): the loop cannot be walked.
+                ok = false;
+                continue;
+            }
+            if curve.ends.is_none() {
+                self.diags.push(
+                    Diagnostic::at(
+                        Code::E0206,
+                        format!(
+                            "curve `{}` has no geometry, so it cannot bound a surface",
+                            curve.name
+                        ),
+                        r.span,
+                        "no ends",
+                    )
+                    .with_secondary(curve.name_span, "defined without ends here")
+                    .with_help(format!(
+                        "give it ends (`curve {} FROM -> TO`), or use it only in `constrain`",
+                        curve.name
+                    )),
+                );
+                ok = false;
+                continue;
+            }
+            if let Some(&first) = seen.get(&id) {
+                self.diags.push(
+                    Diagnostic::at(
+                        Code::E0204,
+                        format!("curve `{}` is used twice in surface `{surface}`", curve.name),
+                        r.span,
+                        "used again here",
+                    )
+                    .with_secondary(first, "first used here")
+                    .with_help(
+                        "a surface's boundary uses each curve once; split the curve if it must appear twice",
+                    ),
+                );
+                continue;
+            }
+            seen.insert(id, r.span);
+            bound.push(BoundRef {
+                curve: id,
+                forced_reverse: r.reversed,
+                span: r.span,
+            });
+        }
+        (ok && !bound.is_empty()).then_some(bound)
+    }
+
+    fn surface<'a>(
+        &mut self,
+        s: &'a SurfaceDecl,
+        default_scheme: Option<(Scheme, Span, Span)>,
+        curves: &[Curve],
+        has_ends: &[bool],
+        vertices: &[Vertex],
+        curve_used: &mut [bool],
+    ) -> Draft<'a> {
+        let name = s.name.name.as_str();
+        let (scheme, scheme_span) = match (s.scheme, default_scheme) {
+            (Some((sc, span)), _) => (sc, Some(span)),
+            (None, Some((sc, span, _))) => (sc, Some(span)),
+            (None, None) => (Scheme::Auto, None),
+        };
+        let mut draft = Draft {
+            decl: s,
+            scheme,
+            scheme_span,
+            outer: None,
+            holes: Vec::new(),
+            walked: true,
+            pins: Vec::new(),
+            overrides: Vec::new(),
+            volumes: Vec::new(),
+        };
+        let mut seen: HashMap<CurveId, Span> = HashMap::new();
+        let mut outer_span: Option<Span> = None;
+        let holes_allowed = matches!(scheme, Scheme::Submap | Scheme::Pave | Scheme::Auto);
+        // Loops first (pins and angles are checked against them).
+        for item in &s.items {
+            let (refs, span, kind) = match item {
+                SurfaceItem::Loop { curves, span } => (curves, *span, LoopKind::Outer),
+                SurfaceItem::Hole { curves, span } => (curves, *span, LoopKind::Hole),
+                _ => continue,
+            };
+            if kind == LoopKind::Outer {
+                if let Some(first) = outer_span {
+                    self.diags.push(
+                        Diagnostic::at(
+                            Code::E0107,
+                            format!("surface `{name}` has two outer loops"),
+                            span,
+                            "second `loop`",
+                        )
+                        .with_secondary(first, "first `loop`")
+                        .with_help("a surface has one `loop`; write inner boundaries with `hole`"),
+                    );
+                    draft.walked = false;
+                    continue;
+                }
+                outer_span = Some(span);
+            } else if !holes_allowed {
+                let mut d = Diagnostic::at(
+                    Code::E0205,
+                    format!(
+                        "surface `{name}` has a hole, but `{}` allows none",
+                        scheme.as_str()
+                    ),
+                    span,
+                    "hole here",
+                );
+                if let Some(ss) = scheme_span {
+                    d = d.with_secondary(ss, format!("`{}` chosen here", scheme.as_str()));
+                }
+                self.diags.push(d.with_help(format!(
+                    "mesh `{name}` with `submap` or `pave`, or remove the hole"
+                )));
+                draft.walked = false;
+            }
+            let Some(bound) = self.bind_loop(refs, name, curves, has_ends, &mut seen, curve_used)
+            else {
+                draft.walked = false;
+                continue;
+            };
+            match topology::walk(name, kind, &bound, curves, vertices) {
+                Ok(uses) => {
+                    let l = Loop { kind, uses, span };
+                    match kind {
+                        LoopKind::Outer => draft.outer = Some(l),
+                        LoopKind::Hole => draft.holes.push(l),
+                    }
+                }
+                Err(d) => {
+                    self.diags.push(*d);
+                    draft.walked = false;
+                }
+            }
+        }
+        if outer_span.is_none() {
+            self.diags.push(
+                Diagnostic::at(
+                    Code::E0305,
+                    format!("surface `{name}` has no outer loop"),
+                    s.name.span,
+                    "no `loop` in this surface",
+                )
+                .with_help("list its boundary curves in order with `loop CURVES`"),
+            );
+        }
+        if outer_span.is_none() || draft.outer.is_none() {
+            draft.walked = false;
+        }
+        // Vertices of the outer loop and of all loops, for pin and angle checks.
+        let outer_vertices: HashSet<VertexId> = draft
+            .outer
+            .iter()
+            .flat_map(|l| l.uses.iter().map(|u| u.start))
+            .collect();
+        let all_vertices: HashSet<VertexId> = draft
+            .holes
+            .iter()
+            .flat_map(|l| l.uses.iter().map(|u| u.start))
+            .chain(outer_vertices.iter().copied())
+            .collect();
+        let mut pinned: HashMap<VertexId, Span> = HashMap::new();
+        let mut angle_seen: HashMap<VertexId, Span> = HashMap::new();
+        for item in &s.items {
+            match item {
+                SurfaceItem::Corners { vertices: pins, .. } => {
+                    for ident in pins {
+                        let Some(vi) = self.lookup(Kind::Vertex, ident) else {
+                            continue;
+                        };
+                        let v = VertexId(vi);
+                        if let Some(&first) = pinned.get(&v) {
+                            self.diags.push(
+                                Diagnostic::at(
+                                    Code::E0107,
+                                    format!(
+                                        "vertex `{}` is pinned twice in surface `{name}`",
+                                        ident.name
+                                    ),
+                                    ident.span,
+                                    "pinned again here",
+                                )
+                                .with_secondary(first, "first pinned here")
+                                .with_help("list each corner once"),
+                            );
+                            continue;
+                        }
+                        // Only judge membership once the loop is known.
+                        if draft.walked && !outer_vertices.contains(&v) {
+                            let label = if all_vertices.contains(&v) {
+                                "on a hole, not on the outer loop".to_string()
+                            } else {
+                                format!("not a vertex of `{name}`")
+                            };
+                            let mut d = Diagnostic::at(
+                                Code::E0207,
+                                format!(
+                                    "corner `{}` is not on the outer loop of surface `{name}`",
+                                    ident.name
+                                ),
+                                ident.span,
+                                label,
+                            );
+                            if let Some(os) = outer_span {
+                                d = d.with_secondary(os, "the outer loop");
+                            }
+                            self.diags.push(
+                                d.with_help("pin vertices where two curves of the outer loop meet"),
+                            );
+                            continue;
+                        }
+                        pinned.insert(v, ident.span);
+                        draft.pins.push(Pin {
+                            vertex: v,
+                            span: ident.span,
+                        });
+                    }
+                }
+                SurfaceItem::Angle {
+                    vertex,
+                    degrees,
+                    span,
+                } => {
+                    let vi = self.lookup(Kind::Vertex, vertex);
+                    let deg = degrees.value;
+                    let valid = deg.is_finite() && deg > 0.0 && deg < 360.0;
+                    if !valid {
+                        self.diags.push(
+                            Diagnostic::at(
+                                Code::E0109,
+                                format!("invalid angle at vertex `{}`", vertex.name),
+                                degrees.span,
+                                format!("`{}` is not between 0 and 360 degrees", degrees.text),
+                            )
+                            .with_help("give the interior angle in degrees, strictly between 0 and 360, e.g. `angle b 90`"),
+                        );
+                    }
+                    let Some(vi) = vi else { continue };
+                    let v = VertexId(vi);
+                    if let Some(&first) = angle_seen.get(&v) {
+                        self.twice(&format!("angle {}", vertex.name), *span, first);
+                        continue;
+                    }
+                    angle_seen.insert(v, *span);
+                    if draft.walked && !all_vertices.contains(&v) {
+                        let mut d = Diagnostic::at(
+                            Code::E0207,
+                            format!("angle vertex `{}` is not on surface `{name}`", vertex.name),
+                            vertex.span,
+                            format!("not a vertex of `{name}`'s loops"),
+                        );
+                        if let Some(os) = outer_span {
+                            d = d.with_secondary(os, "the outer loop");
+                        }
+                        self.diags.push(d.with_help(
+                            "give angles only at vertices where two curves of the surface meet",
+                        ));
+                        continue;
+                    }
+                    if valid {
+                        draft.overrides.push((v, deg.to_radians(), *span));
+                    }
+                }
+                SurfaceItem::Loop { .. } | SurfaceItem::Hole { .. } => {}
+            }
+        }
+        draft
+    }
+
+    /// Bring a constraint to `Σ coefficient·curve relation constant` form.
+    fn constraint(&mut self, c: &ConstrainDecl, curve_used: &mut [bool]) -> Option<UserConstraint> {
+        let mut terms: BTreeMap<CurveId, i64> = BTreeMap::new();
+        let mut constant: i64 = 0;
+        let mut ok = true;
+        let mut overflow = false;
+        let sides = c
+            .lhs
+            .iter()
+            .map(|t| (t, 1i64))
+            .chain(c.rhs.iter().map(|t| (t, -1i64)));
+        for (t, side) in sides {
+            match &t.curve {
+                Some(ident) => {
+                    let Some(ci) = self.lookup(Kind::Curve, ident) else {
+                        ok = false;
+                        continue;
+                    };
+                    if let Some(u) = curve_used.get_mut(ci) {
+                        *u = true;
+                    }
+                    let e = terms.entry(CurveId(ci)).or_insert(0);
+                    match t
+                        .coefficient
+                        .checked_mul(side)
+                        .and_then(|k| e.checked_add(k))
+                    {
+                        Some(v) => *e = v,
+                        None => overflow = true,
+                    }
+                }
+                None => match t
+                    .coefficient
+                    .checked_mul(-side)
+                    .and_then(|k| constant.checked_add(k))
+                {
+                    Some(v) => constant = v,
+                    None => overflow = true,
+                },
+            }
+        }
+        if overflow {
+            self.diags.push(
+                Diagnostic::at(
+                    Code::E0108,
+                    "constraint coefficients are too large",
+                    c.span,
+                    "the sums overflow 64-bit integers",
+                )
+                .with_help("use smaller coefficients and constants"),
+            );
+            return None;
+        }
+        if !ok {
+            return None;
+        }
+        let terms: Vec<(i64, CurveId)> = terms
+            .into_iter()
+            .filter(|&(_, k)| k != 0)
+            .map(|(id, k)| (k, id))
+            .collect();
+        if terms.is_empty() {
+            self.diags.push(
+                Diagnostic::at(
+                    Code::E0108,
+                    "constraint has no curves left",
+                    c.span,
+                    "the curves cancel out",
+                )
+                .with_help("remove it, or fix the coefficients so some curve remains"),
+            );
+            return None;
+        }
+        Some(UserConstraint {
+            terms,
+            relation: c.relation,
+            constant,
+            span: c.span,
+        })
+    }
 }

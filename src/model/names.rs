@@ -1,0 +1,233 @@
+//! Name tables, one per kind of item, and the "unknown name" diagnostic.
+//!
+//! In: definitions (name and span) in file order, then references. Out: the id a reference
+//! binds to, or an E0202 diagnostic that suggests a close name of the same kind ("did you
+//! mean"), says when the name belongs to another kind, and shows how to define it.
+
+use crate::codes::Code;
+use crate::diagnostic::Diagnostic;
+use crate::source::Span;
+use crate::syntax::ast::Ident;
+use std::collections::HashMap;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    Vertex,
+    Curve,
+    Surface,
+    Volume,
+}
+
+impl Kind {
+    pub fn word(self) -> &'static str {
+        match self {
+            Kind::Vertex => "vertex",
+            Kind::Curve => "curve",
+            Kind::Surface => "surface",
+            Kind::Volume => "volume",
+        }
+    }
+
+    /// An example definition of `name`, for help lines.
+    pub fn definition_example(self, name: &str) -> String {
+        match self {
+            Kind::Vertex => format!("`vertex {name} (x, y)`"),
+            Kind::Curve => format!("`curve {name} FROM -> TO`"),
+            Kind::Surface => format!("`surface {name} {{ loop CURVES }}`"),
+            Kind::Volume => format!("`volume {name} {{ surfaces SURFACES }}`"),
+        }
+    }
+}
+
+/// The names of one kind: a hash map for lookups, plus definition order for suggestions.
+#[derive(Debug)]
+pub struct Names {
+    kind: Kind,
+    map: HashMap<String, (usize, Span)>,
+    order: Vec<String>,
+}
+
+impl Names {
+    pub fn new(kind: Kind) -> Names {
+        Names {
+            kind,
+            map: HashMap::new(),
+            order: Vec::new(),
+        }
+    }
+
+    /// Bind `ident` to the next index, or report E0201 (labelling both) if it is taken.
+    /// Returns the new index.
+    pub fn define(&mut self, ident: &Ident) -> Result<usize, Box<Diagnostic>> {
+        if let Some(&(_, first)) = self.map.get(&ident.name) {
+            let word = self.kind.word();
+            return Err(Box::new(
+                Diagnostic::at(
+                    Code::E0201,
+                    format!("{word} `{}` is defined twice", ident.name),
+                    ident.span,
+                    format!("second definition of `{}`", ident.name),
+                )
+                .with_secondary(first, "first defined here")
+                .with_help(format!(
+                    "rename one of them; each {word} needs its own name"
+                )),
+            ));
+        }
+        let index = self.order.len();
+        self.map.insert(ident.name.clone(), (index, ident.span));
+        self.order.push(ident.name.clone());
+        Ok(index)
+    }
+
+    pub fn get(&self, name: &str) -> Option<usize> {
+        self.map.get(name).map(|&(i, _)| i)
+    }
+
+    pub fn span(&self, name: &str) -> Option<Span> {
+        self.map.get(name).map(|&(_, s)| s)
+    }
+
+    /// The closest defined name, if it is close enough to be a likely typo (optimal string
+    /// alignment distance at most a third of the longer name; ties go to the first defined).
+    pub fn suggest(&self, name: &str) -> Option<&str> {
+        let len = name.chars().count();
+        let mut best: Option<(usize, &str)> = None;
+        for candidate in &self.order {
+            let longer = len.max(candidate.chars().count());
+            let limit = longer / 3;
+            if limit == 0 || len.abs_diff(candidate.chars().count()) > limit {
+                continue;
+            }
+            let d = strsim::osa_distance(name, candidate);
+            if d <= limit && best.is_none_or(|(b, _)| d < b) {
+                best = Some((d, candidate));
+            }
+        }
+        best.map(|(_, n)| n)
+    }
+}
+
+/// How many unknown names get a spelling suggestion per run: each one scans every name of its
+/// kind, so the cap keeps a file full of bad references from taking quadratic time.
+pub const SUGGESTION_LIMIT: usize = 20;
+
+/// E0202 for a reference to an undefined `kind`. `others` are the tables of the other kinds
+/// (to say "`a` is a vertex, not a curve"); `suggest` turns the spelling suggestion on.
+pub fn unknown(
+    kind: Kind,
+    table: &Names,
+    others: &[&Names],
+    ident: &Ident,
+    suggest: bool,
+) -> Diagnostic {
+    let word = kind.word();
+    let name = &ident.name;
+    let mut d;
+    if let Some(other) = others.iter().find(|t| t.get(name).is_some()) {
+        d = Diagnostic::at(
+            Code::E0202,
+            format!("unknown {word} `{name}`"),
+            ident.span,
+            format!("`{name}` is a {}, not a {word}", other.kind.word()),
+        );
+        if let Some(span) = other.span(name) {
+            d = d.with_secondary(
+                span,
+                format!("{} `{name}` is defined here", other.kind.word()),
+            );
+        }
+    } else if let Some(close) = suggest.then(|| table.suggest(name)).flatten() {
+        d = Diagnostic::at(
+            Code::E0202,
+            format!("unknown {word} `{name}`"),
+            ident.span,
+            format!("did you mean `{close}`?"),
+        );
+        if let Some(span) = table.span(close) {
+            d = d.with_secondary(span, format!("{word} `{close}` is defined here"));
+        }
+    } else {
+        d = Diagnostic::at(
+            Code::E0202,
+            format!("unknown {word} `{name}`"),
+            ident.span,
+            format!("no {word} is named `{name}`"),
+        );
+    }
+    d.with_help(format!("define it with {}", kind.definition_example(name)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ident(name: &str, at: usize) -> Ident {
+        Ident {
+            name: name.to_string(),
+            span: Span::new(at, at + name.len()),
+        }
+    }
+
+    #[test]
+    fn duplicate_labels_both_definitions() {
+        let mut t = Names::new(Kind::Curve);
+        assert_eq!(t.define(&ident("top", 10)), Ok(0));
+        let d = t.define(&ident("top", 40)).unwrap_err();
+        assert_eq!(d.code, Code::E0201);
+        assert_eq!(d.message, "curve `top` is defined twice");
+        assert_eq!(d.primary.span, Span::new(40, 43));
+        assert_eq!(d.secondary[0].span, Span::new(10, 13));
+        assert_eq!(
+            d.secondary[0].message.as_deref(),
+            Some("first defined here")
+        );
+        assert_eq!(t.get("top"), Some(0));
+    }
+
+    #[test]
+    fn suggestions_only_when_close() {
+        let mut t = Names::new(Kind::Curve);
+        for (i, n) in ["bottom", "right", "top", "left", "a"].iter().enumerate() {
+            t.define(&ident(n, i * 10)).unwrap();
+        }
+        assert_eq!(t.suggest("botom"), Some("bottom"));
+        assert_eq!(t.suggest("rigth"), Some("right"));
+        assert_eq!(t.suggest("Top"), Some("top"));
+        assert_eq!(t.suggest("b"), None, "one-letter names are never typos");
+        assert_eq!(t.suggest("middle"), None);
+    }
+
+    #[test]
+    fn unknown_name_says_how_to_define_it() {
+        let mut curves = Names::new(Kind::Curve);
+        curves.define(&ident("bottom", 0)).unwrap();
+        let mut vertices = Names::new(Kind::Vertex);
+        vertices.define(&ident("a", 20)).unwrap();
+        let d = unknown(
+            Kind::Curve,
+            &curves,
+            &[&vertices],
+            &ident("botom", 50),
+            true,
+        );
+        assert_eq!(d.message, "unknown curve `botom`");
+        assert_eq!(d.primary.span, Span::new(50, 55));
+        assert_eq!(d.primary.message.as_deref(), Some("did you mean `bottom`?"));
+        assert_eq!(d.secondary[0].span, Span::new(0, 6));
+        assert_eq!(
+            d.help.as_deref(),
+            Some("define it with `curve botom FROM -> TO`")
+        );
+        let d = unknown(Kind::Curve, &curves, &[&vertices], &ident("a", 60), true);
+        assert_eq!(
+            d.primary.message.as_deref(),
+            Some("`a` is a vertex, not a curve")
+        );
+        let d = unknown(Kind::Curve, &curves, &[&vertices], &ident("zzz", 70), true);
+        assert_eq!(
+            d.primary.message.as_deref(),
+            Some("no curve is named `zzz`")
+        );
+    }
+}

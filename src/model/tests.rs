@@ -1,0 +1,852 @@
+//! Model tests written as `.mesh` text: angles, turning, orientation, goals, components, and
+//! every diagnostic's message and span.
+
+use super::*;
+use crate::codes::Code;
+use crate::diagnostic::Diagnostic;
+use crate::source::Source;
+use std::f64::consts::{PI, TAU};
+
+fn resolve_text(text: &str) -> (Option<Model>, Vec<Diagnostic>) {
+    let source = Source::new("test.mesh", text);
+    let ast = super::test_parse::parse(text);
+    resolve(&ast, &source)
+}
+
+/// The model of text that must resolve without errors (warnings allowed).
+fn model(text: &str) -> Model {
+    let (m, d) = resolve_text(text);
+    let errors: Vec<_> = d.iter().filter(|d| d.is_error()).collect();
+    assert!(errors.is_empty(), "unexpected errors: {errors:#?}");
+    m.expect("a model")
+}
+
+/// All diagnostics of text that must fail.
+fn diagnostics(text: &str) -> Vec<Diagnostic> {
+    let (m, d) = resolve_text(text);
+    assert!(m.is_none() || d.iter().all(|d| !d.is_error()));
+    d
+}
+
+/// The one diagnostic with `code`.
+fn only(text: &str, code: Code) -> Diagnostic {
+    let d = diagnostics(text);
+    let found: Vec<_> = d.iter().filter(|d| d.code == code).collect();
+    assert_eq!(found.len(), 1, "expected one {code}, got {d:#?}");
+    found[0].clone()
+}
+
+/// The text under a span.
+fn under(text: &str, span: crate::source::Span) -> &str {
+    &text[span.range()]
+}
+
+fn degrees(l: &Loop) -> Vec<f64> {
+    l.uses
+        .iter()
+        .map(|u| (u.angle.to_degrees() * 1e9).round() / 1e9)
+        .collect()
+}
+
+fn starts(m: &Model, l: &Loop) -> Vec<String> {
+    l.uses
+        .iter()
+        .map(|u| m.vertex(u.start).name.clone())
+        .collect()
+}
+
+/// Σ(π − angle) + Σ turning, which is 2π for an outer loop and −2π for a hole.
+fn loop_sum(l: &Loop) -> f64 {
+    l.uses.iter().map(|u| PI - u.angle + u.turning).sum()
+}
+
+const L_BRACKET: &str = "
+vertex a (0, 0)
+vertex b (2, 0)
+vertex c (2, 1)
+vertex d (1, 1)
+vertex e (1, 2)
+vertex f (0, 2)
+curve c1 a -> b
+curve c2 b -> c
+curve c3 c -> d
+curve c4 d -> e
+curve c5 e -> f
+curve c6 f -> a
+surface bracket map { loop c1 c2 c3 c4 c5 c6 }
+";
+
+#[test]
+fn l_bracket_has_five_right_angles_and_one_reflex() {
+    let m = model(L_BRACKET);
+    let s = &m.surfaces[0];
+    assert_eq!(s.normal, [0.0, 0.0, 1.0]);
+    assert!(s.planar);
+    assert_eq!(starts(&m, &s.outer), ["a", "b", "c", "d", "e", "f"]);
+    assert_eq!(degrees(&s.outer), [90.0, 90.0, 90.0, 270.0, 90.0, 90.0]);
+    assert!(s.outer.uses.iter().all(|u| u.turning == 0.0 && !u.reversed));
+    assert!((loop_sum(&s.outer) - TAU).abs() < 1e-12);
+}
+
+#[test]
+fn clockwise_loop_is_reoriented_counter_clockwise() {
+    // The bracket walked the other way round, starting with `c6` backwards.
+    let text = L_BRACKET.replace("loop c1 c2 c3 c4 c5 c6", "loop -c1 c6 c5 c4 c3 c2");
+    let m = model(&text);
+    let l = &m.surfaces[0].outer;
+    // Reversed: the first curve written stays first, now walked forwards.
+    let names: Vec<_> = l
+        .uses
+        .iter()
+        .map(|u| m.curve(u.curve).name.clone())
+        .collect();
+    assert_eq!(names, ["c1", "c2", "c3", "c4", "c5", "c6"]);
+    assert!(l.uses.iter().all(|u| !u.reversed));
+    assert_eq!(starts(&m, l), ["a", "b", "c", "d", "e", "f"]);
+    assert_eq!(degrees(l), [90.0, 90.0, 90.0, 270.0, 90.0, 90.0]);
+    // Spans still point at what was written.
+    assert_eq!(under(&text, l.uses[0].span), "-c1");
+}
+
+#[test]
+fn regular_octagon_has_135_degrees_everywhere() {
+    let mut text = String::new();
+    for k in 0..8 {
+        let t = (k as f64) * PI / 4.0;
+        text += &format!("vertex v{k} ({}, {})\n", t.cos(), t.sin());
+    }
+    for k in 0..8 {
+        text += &format!("curve s{k} v{k} -> v{}\n", (k + 1) % 8);
+    }
+    text += "surface oct { loop s0 s1 s2 s3 s4 s5 s6 s7 }\n";
+    let m = model(&text);
+    assert_eq!(degrees(&m.surfaces[0].outer), [135.0; 8]);
+}
+
+const BOX: &str = "
+vertex a (0, 0, 0)
+vertex b (1, 0, 0)
+vertex c (1, 1, 0)
+vertex d (0, 1, 0)
+vertex e (0, 0, 2)
+vertex f (1, 0, 2)
+vertex g (1, 1, 2)
+vertex h (0, 1, 2)
+curve ab a -> b
+curve bc b -> c
+curve cd c -> d
+curve da d -> a
+curve ef e -> f
+curve fg f -> g
+curve gh g -> h
+curve he h -> e
+curve ae a -> e
+curve bf b -> f
+curve cg c -> g
+curve dh d -> h
+surface bottom { loop ab bc cd da }
+surface top { loop ef fg gh he }
+surface front { loop ab bf ef ae }
+surface right { loop bc cg fg bf }
+surface back { loop cd dh gh cg }
+surface left { loop da ae he dh }
+volume box hexable { surfaces bottom top front right back left }
+";
+
+#[test]
+fn box_faces_have_right_angles_in_their_own_planes() {
+    let m = model(BOX);
+    let front = &m.surfaces[m.surface_named("front").unwrap().0];
+    // The front face (y = 0) is walked a → b → f → e: its normal is −y.
+    let n = front.normal;
+    assert!(
+        (n[0]).abs() < 1e-12 && (n[1] + 1.0).abs() < 1e-12 && n[2].abs() < 1e-12,
+        "{n:?}"
+    );
+    for s in &m.surfaces {
+        assert!(s.planar, "{}", s.name);
+        assert_eq!(degrees(&s.outer), [90.0; 4], "{}", s.name);
+        assert!((loop_sum(&s.outer) - TAU).abs() < 1e-12);
+    }
+    assert_eq!(m.volumes[0].surfaces.len(), 6);
+    assert!(m.surfaces.iter().all(|s| s.volumes == [VolumeId(0)]));
+    // Every curve is coupled through the volume.
+    assert_eq!(m.components.len(), 1);
+    assert_eq!(m.components[0].curves.len(), 12);
+    assert_eq!(m.components[0].surfaces.len(), 6);
+}
+
+#[test]
+fn circle_loop_has_one_vertex_at_180_degrees() {
+    let m = model(
+        "vertex p (1, 0)\ncurve rim p -> p circle center (0, 0)\nsurface disk { loop rim }\n",
+    );
+    let l = &m.surfaces[0].outer;
+    assert_eq!(l.uses.len(), 1);
+    assert_eq!(degrees(l), [180.0]);
+    assert!((l.uses[0].turning - TAU).abs() < 1e-12);
+    assert!((loop_sum(l) - TAU).abs() < 1e-12);
+    assert!(m.curve(CurveId(0)).is_closed());
+    // A clockwise circle is walked backwards so the disk is on the left.
+    let m = model(
+        "vertex p (1, 0)\ncurve rim p -> p circle center (0, 0) cw\nsurface disk { loop rim }\n",
+    );
+    let u = &m.surfaces[0].outer.uses[0];
+    assert!(u.reversed);
+    assert!((u.turning - TAU).abs() < 1e-12);
+}
+
+#[test]
+fn arc_turning_has_the_sign_of_its_direction() {
+    // A quarter disk: two radii and a quarter arc (counter-clockwise when walked b → c).
+    let text = "
+vertex o (0, 0)
+vertex b (1, 0)
+vertex c (0, 1)
+curve r1 o -> b
+curve q b -> c arc center (0, 0)
+curve r2 c -> o
+surface quarter { loop r1 q r2 }
+";
+    let m = model(text);
+    let l = &m.surfaces[0].outer;
+    assert!((l.uses[1].turning - PI / 2.0).abs() < 1e-12);
+    assert_eq!(degrees(l), [90.0, 90.0, 90.0]);
+    assert!((loop_sum(l) - TAU).abs() < 1e-12);
+    // Written the other way round, meshc reverses the loop and the arc still turns left.
+    let m = model(&text.replace("loop r1 q r2", "loop -r2 q r1"));
+    let l = &m.surfaces[0].outer;
+    let q = l
+        .uses
+        .iter()
+        .find(|u| m.curve(u.curve).name == "q")
+        .unwrap();
+    assert!(!q.reversed);
+    assert!((q.turning - PI / 2.0).abs() < 1e-12);
+    // As a hole the arc is walked clockwise: the turning is negative.
+    let hole = "
+vertex a (-3, -3)
+vertex b2 (3, -3)
+vertex c2 (3, 3)
+vertex d (-3, 3)
+curve s1 a -> b2
+curve s2 b2 -> c2
+curve s3 c2 -> d
+curve s4 d -> a
+vertex o (0, 0)
+vertex b (1, 0)
+vertex c (0, 1)
+curve r1 o -> b
+curve q b -> c arc center (0, 0)
+curve r2 c -> o
+surface plate pave { loop s1 s2 s3 s4 hole r1 q r2 }
+";
+    let m = model(hole);
+    let h = &m.surfaces[0].holes[0];
+    let q = h
+        .uses
+        .iter()
+        .find(|u| m.curve(u.curve).name == "q")
+        .unwrap();
+    assert!(q.reversed);
+    assert!((q.turning + PI / 2.0).abs() < 1e-12);
+    // Seen from inside the plate, the hole's corners are reflex: 270° at each.
+    assert_eq!(degrees(h), [270.0; 3]);
+    assert!((loop_sum(h) + TAU).abs() < 1e-12);
+    assert!((loop_sum(&m.surfaces[0].outer) - TAU).abs() < 1e-12);
+}
+
+#[test]
+fn loop_sum_invariant_holds_for_mixed_curves() {
+    // A slot: two half circles (with explicit sense) and a wiggly polyline side.
+    let text = "
+vertex a (0, 0)
+vertex b (4, 0)
+vertex c (4, 2)
+vertex d (0, 2)
+curve bottom a -> b via (1, -0.5) (2, 0.3) (3, -0.2)
+curve right b -> c arc center (4, 1) ccw
+curve top c -> d
+curve left d -> a arc center (0, 1) ccw
+surface slot pave { loop bottom right top left }
+";
+    let m = model(text);
+    let l = &m.surfaces[0].outer;
+    assert!((l.uses[1].turning - PI).abs() < 1e-12);
+    assert!((loop_sum(l) - TAU).abs() < 1e-12, "{}", loop_sum(l));
+    // Tangent-continuous joins: the half circles meet the straight top at 180°.
+    assert_eq!(degrees(l)[2], 180.0);
+    assert_eq!(degrees(l)[3], 180.0);
+}
+
+#[test]
+fn angle_overrides_and_non_planar_warning() {
+    // A quad with one vertex lifted out of the plane.
+    let text = "
+vertex a (0, 0, 0)
+vertex b (1, 0, 0)
+vertex c (1, 1, 0.5)
+vertex d (0, 1, 0)
+curve ab a -> b
+curve bc b -> c
+curve cd c -> d
+curve da d -> a
+surface warped { loop ab bc cd da angle c 80 }
+";
+    let (m, d) = resolve_text(text);
+    let m = m.expect("warnings only");
+    assert!(!m.surfaces[0].planar);
+    let w: Vec<_> = d.iter().filter(|d| d.code == Code::W0301).collect();
+    assert_eq!(w.len(), 1);
+    assert_eq!(
+        w[0].message,
+        "surface `warped` is not planar, so its angles are estimates"
+    );
+    assert_eq!(under(text, w[0].primary.span), "warped");
+    assert!(
+        w[0].notes[0].ends_with("no `angle` at `a`, `b`, `d`"),
+        "{:?}",
+        w[0].notes
+    );
+    let c = &m.surfaces[0].outer.uses[2];
+    assert!((c.angle - 80f64.to_radians()).abs() < 1e-12);
+    assert_eq!(under(text, c.angle_span.unwrap()), "angle c 80");
+    // With every angle given, no warning.
+    let all = text.replace("angle c 80", "angle a 90 angle b 90 angle c 90 angle d 90");
+    let (_, d) = resolve_text(&all);
+    assert!(d.iter().all(|d| d.code != Code::W0301), "{d:#?}");
+}
+
+#[test]
+fn goals_follow_hard_soft_size_default_and_automatic_rules() {
+    let text = "
+vertex a (0, 0)
+vertex b (10, 0)
+vertex c (10, 5)
+vertex d (0, 5)
+curve bottom a -> b hard 8 min 2 max 10
+curve right b -> c soft 3.5
+curve top c -> d size 2
+curve left d -> a
+curve slack min 0
+curve knob soft 2
+surface plate { loop bottom right top left }
+constrain slack + knob = bottom
+";
+    let m = model(text);
+    let c = |n: &str| m.curve(m.curve_named(n).unwrap()).clone();
+    assert!(m.size_is_automatic);
+    // Automatic size: the 10 × 5 box's diagonal / 20.
+    let size = (125f64).sqrt() / 20.0;
+    assert!((m.size - size).abs() < 1e-12);
+    assert_eq!(
+        (c("bottom").firmness, c("bottom").goal),
+        (Firmness::Hard, Some(8.0))
+    );
+    assert_eq!(
+        (c("bottom").min, c("bottom").max, c("bottom").hard),
+        (2, Some(10), Some(8))
+    );
+    assert_eq!(under(text, c("bottom").attrs.hard.unwrap()), "hard 8");
+    assert_eq!(
+        (c("right").firmness, c("right").goal),
+        (Firmness::Soft, Some(3.5))
+    );
+    assert_eq!(c("top").goal, Some(5.0));
+    assert!((c("left").goal.unwrap() - 5.0 / size).abs() < 1e-12);
+    assert_eq!(
+        (c("slack").firmness, c("slack").goal, c("slack").min),
+        (Firmness::Free, None, 0)
+    );
+    assert_eq!(c("knob").firmness, Firmness::Soft);
+    // With a default size, it replaces the automatic one; goals are at least 1.
+    let m = model(&format!("default size 4\n{text}"));
+    assert!(!m.size_is_automatic);
+    assert_eq!(m.size, 4.0);
+    let left = m.curve(m.curve_named("left").unwrap());
+    assert_eq!(left.goal, Some(1.25));
+    let m = model(&format!("default size 100\n{text}"));
+    assert_eq!(m.curve(m.curve_named("left").unwrap()).goal, Some(1.0));
+    // The constraint, normalised: slack + knob − bottom = 0.
+    let uc = &model(text).constraints[0];
+    let ids = |n: &str| m.curve_named(n).unwrap();
+    assert_eq!(
+        uc.terms,
+        vec![(-1, ids("bottom")), (1, ids("slack")), (1, ids("knob"))]
+    );
+    assert_eq!(uc.constant, 0);
+}
+
+#[test]
+fn components_couple_curves_through_surfaces_and_constraints() {
+    let text = "
+vertex a (0, 0)
+vertex b (1, 0)
+vertex c (1, 1)
+vertex d (0, 1)
+vertex e (5, 0)
+vertex f (6, 0)
+vertex g (5, 1)
+curve ab a -> b
+curve bc b -> c
+curve cd c -> d
+curve da d -> a
+curve ef e -> f
+curve fg f -> g
+curve ge g -> e
+curve lonely soft 3
+curve x soft 2
+surface sq { loop ab bc cd da }
+surface tri { loop ef fg ge }
+constrain x = 2 ef
+";
+    let (m, d) = resolve_text(text);
+    let m = m.unwrap();
+    let comps: Vec<Vec<&str>> = m
+        .components
+        .iter()
+        .map(|c| {
+            c.curves
+                .iter()
+                .map(|&id| m.curve(id).name.as_str())
+                .collect()
+        })
+        .collect();
+    assert_eq!(
+        comps,
+        vec![
+            vec!["ab", "bc", "cd", "da"],
+            vec!["ef", "fg", "ge", "x"],
+            vec!["lonely"]
+        ]
+    );
+    assert_eq!(m.components[0].surfaces, [SurfaceId(0)]);
+    assert_eq!(m.components[1].surfaces, [SurfaceId(1)]);
+    assert_eq!(m.topology.node_count(), 7);
+    assert_eq!(m.topology.edge_count(), 7);
+    let w = d.iter().find(|d| d.code == Code::W0202).unwrap();
+    assert_eq!(w.message, "curve `lonely` is not used");
+    assert_eq!(under(text, w.primary.span), "lonely");
+}
+
+#[test]
+fn hexable_volume_cuts_holes_into_the_outer_loop() {
+    let text = "
+vertex a (0, 0)
+vertex b (3, 0)
+vertex c (3, 3)
+vertex d (0, 3)
+vertex p (1, 1)
+vertex q (2, 1)
+vertex r (2, 2)
+vertex s (1, 2)
+curve ab a -> b
+curve bc b -> c
+curve cd c -> d
+curve da d -> a
+curve pq p -> q
+curve qr q -> r
+curve rs r -> s
+curve sp s -> p
+surface plate pave { loop ab bc cd da hole pq qr rs sp }
+volume slab hexable { surfaces plate }
+";
+    let m = model(text);
+    let s = &m.surfaces[0];
+    assert!(s.holes.is_empty());
+    let cut = m.curve_named("plate_cut1").expect("a cut");
+    let cc = m.curve(cut);
+    assert!(cc.generated);
+    assert_eq!(
+        cc.ends,
+        Some((m.vertex_named("a").unwrap(), m.vertex_named("p").unwrap()))
+    );
+    assert!((cc.geometry.as_ref().unwrap().length - 2f64.sqrt()).abs() < 1e-12);
+    assert_eq!(cc.firmness, Firmness::Soft);
+    assert!(cc.goal.unwrap() >= 1.0);
+    let uses: Vec<(String, bool)> = s
+        .outer
+        .uses
+        .iter()
+        .map(|u| (m.curve(u.curve).name.clone(), u.reversed))
+        .collect();
+    let expect = [
+        ("plate_cut1", false),
+        ("sp", true),
+        ("rs", true),
+        ("qr", true),
+        ("pq", true),
+        ("plate_cut1", true),
+        ("ab", false),
+        ("bc", false),
+        ("cd", false),
+        ("da", false),
+    ];
+    let expect: Vec<(String, bool)> = expect.iter().map(|(n, r)| (n.to_string(), *r)).collect();
+    assert_eq!(uses, expect);
+    // 90° at `a` split in two by the cut; the hole's reflex 270° at `p` too.
+    assert_eq!(
+        degrees(&s.outer),
+        [45.0, 135.0, 270.0, 270.0, 270.0, 135.0, 45.0, 90.0, 90.0, 90.0]
+    );
+    assert!((loop_sum(&s.outer) - TAU).abs() < 1e-12);
+    // The cut couples the hole's curves with the outer ones.
+    assert_eq!(m.components.len(), 1);
+    assert_eq!(m.components[0].curves.len(), 9);
+}
+
+#[test]
+fn empty_file_warns_at_the_start() {
+    let (m, d) = resolve_text("# nothing here\n");
+    assert!(m.is_some());
+    assert_eq!(d.len(), 1);
+    assert_eq!(d[0].code, Code::W0001);
+    assert_eq!(d[0].primary.span, crate::source::Span::new(0, 0));
+    assert!(d[0].help.is_some());
+}
+
+// --- diagnostics: message and span of each code ---
+
+const SQUARE: &str = "
+vertex a (0, 0)
+vertex b (1, 0)
+vertex c (1, 1)
+vertex d (0, 1)
+curve bottom a -> b
+curve right b -> c
+curve top c -> d
+curve left d -> a
+";
+
+#[test]
+fn e0201_duplicate_labels_both() {
+    let text = format!("{SQUARE}vertex b (5, 5)\nsurface s {{ loop bottom right top left }}\n");
+    let d = only(&text, Code::E0201);
+    assert_eq!(d.message, "vertex `b` is defined twice");
+    assert_eq!(d.primary.span.start, text.rfind("vertex b").unwrap() + 7);
+    assert_eq!(
+        d.secondary[0].span.start,
+        text.find("vertex b").unwrap() + 7
+    );
+}
+
+#[test]
+fn e0202_unknown_names_are_all_reported_with_suggestions() {
+    let text = format!(
+        "{SQUARE}curve extra a -> zz\nsurface s {{ loop botom right top left corners a q }}\n"
+    );
+    let d = diagnostics(&text);
+    let unknown: Vec<_> = d.iter().filter(|d| d.code == Code::E0202).collect();
+    assert_eq!(unknown.len(), 3, "{d:#?}");
+    assert_eq!(unknown[0].message, "unknown vertex `zz`");
+    assert_eq!(under(&text, unknown[0].primary.span), "zz");
+    assert_eq!(unknown[1].message, "unknown curve `botom`");
+    assert_eq!(
+        unknown[1].primary.message.as_deref(),
+        Some("did you mean `bottom`?")
+    );
+    assert_eq!(
+        unknown[1].help.as_deref(),
+        Some("define it with `curve botom FROM -> TO`")
+    );
+    assert_eq!(unknown[2].message, "unknown vertex `q`");
+    assert_eq!(
+        unknown[2].help.as_deref(),
+        Some("define it with `vertex q (x, y)`")
+    );
+}
+
+#[test]
+fn e0203_loop_gap_labels_the_curve_and_the_previous_end() {
+    let text = format!("{SQUARE}surface s {{ loop bottom top right left }}\n");
+    let d = only(&text, Code::E0203);
+    assert_eq!(d.message, "loop of surface `s` does not close");
+    assert_eq!(d.primary.span.start, text.find("top right").unwrap());
+    assert_eq!(under(&text, d.primary.span), "top");
+    assert_eq!(
+        d.primary.message.as_deref(),
+        Some("`top` runs between `c` and `d`, not from `b`")
+    );
+    assert_eq!(under(&text, d.secondary[0].span), "bottom");
+    assert_eq!(
+        d.secondary[0].message.as_deref(),
+        Some("ends at vertex `b`")
+    );
+    // An open chain: the closure gap is on the last curve.
+    let text = format!("{SQUARE}surface s {{ loop bottom right top }}\n");
+    let d = only(&text, Code::E0203);
+    assert_eq!(under(&text, d.primary.span), "top");
+    assert_eq!(d.primary.message.as_deref(), Some("ends at vertex `d`"));
+    assert_eq!(
+        d.secondary[0].message.as_deref(),
+        Some("the loop starts at vertex `a`")
+    );
+    // The first curve written the wrong way: the help suggests `-`.
+    let text = format!("{SQUARE}surface s {{ loop right bottom left top }}\n");
+    let d = only(&text, Code::E0203);
+    assert_eq!(
+        d.help.as_deref(),
+        Some("write `-right` to walk the first curve backwards, from `c` to `b`")
+    );
+    let fixed = text.replace("loop right", "loop -right");
+    model(&fixed);
+}
+
+#[test]
+fn e0204_curve_listed_twice() {
+    let text = format!("{SQUARE}surface s pave {{ loop bottom right top left bottom }}\n");
+    let d = diagnostics(&text);
+    assert_eq!(d.len(), 1, "only the repeat, not a gap: {d:#?}");
+    assert_eq!(d[0].code, Code::E0204);
+    assert_eq!(d[0].message, "curve `bottom` is used twice in surface `s`");
+    assert_eq!(d[0].primary.span.start, text.rfind("bottom").unwrap());
+    assert_eq!(
+        d[0].secondary[0].span.start,
+        text.find("bottom right top").unwrap()
+    );
+}
+
+#[test]
+fn e0205_hole_in_a_map_points_at_the_scheme() {
+    let text = format!("default scheme map\n{SQUARE}vertex p (0.5, 0.5)\ncurve o p -> p circle center (0.5, 0.4)\nsurface s {{ loop bottom right top left hole o }}\n");
+    let d = only(&text, Code::E0205);
+    assert_eq!(d.message, "surface `s` has a hole, but `map` allows none");
+    assert_eq!(under(&text, d.primary.span), "hole o");
+    assert_eq!(under(&text, d.secondary[0].span), "map");
+}
+
+#[test]
+fn e0206_geometry_less_curve_in_a_loop() {
+    let text =
+        format!("{SQUARE}curve ghost soft 2\nsurface s {{ loop bottom right top left ghost }}\n");
+    let d = only(&text, Code::E0206);
+    assert_eq!(
+        d.message,
+        "curve `ghost` has no geometry, so it cannot bound a surface"
+    );
+    assert_eq!(d.primary.span.start, text.rfind("ghost").unwrap());
+    assert_eq!(d.secondary[0].span.start, text.find("ghost").unwrap());
+}
+
+#[test]
+fn e0207_pin_and_angle_off_the_surface() {
+    let text = format!("{SQUARE}vertex far (9, 9)\ncurve stick far -> a\nsurface s {{ loop bottom right top left corners a far angle far 90 }}\n");
+    let d = diagnostics(&text);
+    let e: Vec<_> = d.iter().filter(|d| d.code == Code::E0207).collect();
+    assert_eq!(e.len(), 2, "{d:#?}");
+    assert_eq!(
+        e[0].message,
+        "corner `far` is not on the outer loop of surface `s`"
+    );
+    assert_eq!(e[0].primary.span.start, text.find("far angle").unwrap());
+    assert_eq!(e[1].message, "angle vertex `far` is not on surface `s`");
+}
+
+#[test]
+fn e0208_bounds_in_conflict() {
+    let d = only("curve x min 5 max 3\nconstrain x >= 1\n", Code::E0208);
+    assert_eq!(d.message, "curve `x` has `max 3` below its minimum 5");
+    assert_eq!(d.primary.span, crate::source::Span::new(14, 19));
+    assert_eq!(d.secondary[0].span, crate::source::Span::new(8, 13));
+    let text = "curve x hard 3 even\nconstrain x >= 1\n";
+    let d = only(text, Code::E0208);
+    assert_eq!(
+        d.message,
+        "curve `x` is hard-set to an odd count but must be even"
+    );
+    assert_eq!(under(text, d.primary.span), "hard 3");
+    assert_eq!(under(text, d.secondary[0].span), "even");
+    let d = only("curve x hard 12 max 10\nconstrain x >= 1\n", Code::E0208);
+    assert_eq!(d.message, "curve `x` is hard-set to 12, above its `max 10`");
+    let d = only("curve x even min 3 max 3\nconstrain x >= 1\n", Code::E0208);
+    assert_eq!(
+        d.message,
+        "curve `x` must be even, but no even count lies between 3 and 3"
+    );
+}
+
+#[test]
+fn e0209_surface_twice_in_a_volume() {
+    let text = format!(
+        "{SQUARE}surface s {{ loop bottom right top left }}\nvolume v {{ surfaces s s }}\n"
+    );
+    let d = only(&text, Code::E0209);
+    assert_eq!(d.message, "surface `s` is listed twice in volume `v`");
+    assert_eq!(d.primary.span.start, text.rfind('s').unwrap());
+}
+
+#[test]
+fn e0105_hard_counts_point_at_the_value() {
+    for (value, problem) in [
+        ("0", "`hard 0`: a curve needs at least 1 interval"),
+        ("-3", "`hard -3`: a curve needs at least 1 interval"),
+        ("2.5", "`hard` needs a whole number of intervals, not `2.5`"),
+        (
+            "2000000",
+            "`hard 2000000` is more than the 1000000 intervals meshc allows on one curve",
+        ),
+    ] {
+        let text = format!("curve x hard {value}\nconstrain x >= 1\n");
+        let d = only(&text, Code::E0105);
+        assert_eq!(d.message, "invalid interval count for curve `x`");
+        assert_eq!(under(&text, d.primary.span), value);
+        assert_eq!(d.primary.message.as_deref(), Some(problem));
+        assert!(d.help.is_some());
+    }
+    let d = only("curve x min -1\nconstrain x >= 1\n", Code::E0105);
+    assert_eq!(
+        d.primary.message.as_deref(),
+        Some("`min -1`: an interval count cannot be negative")
+    );
+}
+
+#[test]
+fn e0106_goals_must_be_positive_and_bounded() {
+    for (value, problem) in [
+        ("0", "`soft 0`: must be greater than 0"),
+        (
+            "1e30",
+            "`soft 1e30` is more than the 1000000 intervals meshc allows on one curve",
+        ),
+        ("-2", "`soft -2`: must be greater than 0"),
+    ] {
+        let text = format!("curve x soft {value}\nconstrain x >= 1\n");
+        let d = only(&text, Code::E0106);
+        assert_eq!(under(&text, d.primary.span), value);
+        assert_eq!(d.primary.message.as_deref(), Some(problem));
+    }
+    let text = format!("{SQUARE}curve far a -> c size 1e-9\nconstrain far >= 1\n");
+    let d = only(&text, Code::E0106);
+    assert_eq!(under(&text, d.primary.span), "1e-9");
+    let d = only("default size 0\n", Code::E0106);
+    assert_eq!(d.message, "invalid default size");
+}
+
+#[test]
+fn e0107_conflicting_or_repeated_attributes() {
+    let text = "curve x hard 2 soft 3\nconstrain x >= 1\n";
+    let d = only(text, Code::E0107);
+    assert_eq!(d.message, "curve `x` has both `hard` and `soft`");
+    assert_eq!(under(text, d.primary.span), "soft 3");
+    assert_eq!(under(text, d.secondary[0].span), "hard 2");
+    let text = "curve x min 1 min 2\nconstrain x >= 1\n";
+    let d = only(text, Code::E0107);
+    assert_eq!(d.message, "`min` is given twice for curve `x`");
+    assert_eq!(under(text, d.primary.span), "min 2");
+}
+
+#[test]
+fn e0108_constraint_that_cancels() {
+    let text = "curve x soft 2\nconstrain x + 1 = x\n";
+    let d = only(text, Code::E0108);
+    assert_eq!(d.message, "constraint has no curves left");
+    assert_eq!(under(text, d.primary.span), "constrain x + 1 = x");
+}
+
+#[test]
+fn e0109_angle_out_of_range() {
+    let text = format!("{SQUARE}surface s {{ loop bottom right top left angle a 400 }}\n");
+    let d = only(&text, Code::E0109);
+    assert_eq!(under(&text, d.primary.span), "400");
+    assert_eq!(d.message, "invalid angle at vertex `a`");
+}
+
+#[test]
+fn e0301_half_circle_needs_a_sense() {
+    let text = "vertex a (0, 0)\nvertex b (2, 0)\ncurve top a -> b arc center (1, 0)\ncurve base b -> a\nsurface s { loop top base }\n";
+    let d = only(text, Code::E0301);
+    assert_eq!(
+        d.message,
+        "arc `top` is exactly half a circle, so its way round is ambiguous"
+    );
+    assert_eq!(under(text, d.primary.span), "arc center (1, 0)");
+    model(&text.replace("(1, 0)\n", "(1, 0) cw\n"));
+}
+
+#[test]
+fn e0302_tilted_arc_needs_a_normal() {
+    let text = "vertex a (1, 0, 0)\nvertex b (0, 0, 1)\ncurve q a -> b arc center (0, 0, 0)\nconstrain q >= 1\n";
+    let d = only(text, Code::E0302);
+    assert_eq!(
+        d.message,
+        "arc `q` is not in a plane z = const, so it needs a normal"
+    );
+    assert_eq!(under(text, d.primary.span), "arc center (0, 0, 0)");
+    model(&text.replace("(0, 0, 0)\n", "(0, 0, 0) normal (0, -1, 0)\n"));
+}
+
+#[test]
+fn e0303_arc_radii_differ() {
+    let text =
+        "vertex a (1, 0)\nvertex b (0, 2)\ncurve q a -> b arc center (0, 0)\nconstrain q >= 1\n";
+    let d = only(text, Code::E0303);
+    assert_eq!(d.message, "the ends of arc `q` are not on one circle");
+    assert_eq!(under(text, d.primary.span), "(0, 0)");
+    assert_eq!(
+        d.primary.message.as_deref(),
+        Some("`a` is 1 from this centre but `b` is 2")
+    );
+    assert_eq!(under(text, d.secondary[0].span), "a");
+    assert_eq!(d.secondary[1].message.as_deref(), Some("radius 2"));
+}
+
+#[test]
+fn e0304_degenerate_curves() {
+    let text = "vertex a (1, 0)\nvertex b (1, 0)\ncurve z a -> b\nconstrain z >= 1\n";
+    let d = only(text, Code::E0304);
+    assert_eq!(d.message, "line `z` has zero length");
+    assert_eq!(d.primary.span.start, text.find("-> b").unwrap() + 3);
+    let text = "vertex a (0, 0)\nvertex b (1, 0)\ncurve z a -> b via (2, 0)\nconstrain z >= 1\n";
+    let d = only(text, Code::E0304);
+    assert_eq!(d.message, "polyline `z` turns straight back on itself");
+    assert_eq!(under(text, d.primary.span), "(2, 0)");
+    let d = only(
+        "vertex a (0, 0)\ncurve r a -> a circle center (0, 0)\nconstrain r >= 1\n",
+        Code::E0304,
+    );
+    assert_eq!(d.message, "circle `r` has radius 0");
+}
+
+#[test]
+fn e0305_loop_without_area() {
+    let text = "vertex a (0, 0)\nvertex b (1, 0)\ncurve p a -> b\ncurve q b -> a via (0.5, 0)\nsurface flat { loop p q }\n";
+    let d = only(text, Code::E0305);
+    assert_eq!(d.message, "the loop of surface `flat` encloses no area");
+    assert_eq!(under(text, d.primary.span), "loop p q");
+}
+
+#[test]
+fn e0307_circle_must_close() {
+    let text =
+        "vertex a (1, 0)\nvertex b (0, 1)\ncurve c a -> b circle center (0, 0)\nconstrain c >= 1\n";
+    let d = only(text, Code::E0307);
+    assert_eq!(d.message, "circle `c` must start and end at one vertex");
+    assert_eq!(d.primary.span.start, text.find("-> b").unwrap() + 3);
+}
+
+#[test]
+fn w0201_unused_vertex() {
+    let text = format!("{SQUARE}vertex lost (7, 7)\nsurface s {{ loop bottom right top left }}\n");
+    let (m, d) = resolve_text(&text);
+    assert!(m.is_some());
+    assert_eq!(d.len(), 1);
+    assert_eq!(d[0].code, Code::W0201);
+    assert_eq!(d[0].message, "vertex `lost` is not used");
+    assert_eq!(under(&text, d[0].primary.span), "lost");
+}
+
+#[test]
+fn many_errors_in_one_run() {
+    let text = "vertex a (0, 0)\nvertex a (1, 1)\ncurve x a -> nowhere hard 0\ncurve y soft 0\nsurface s { loop x y }\n";
+    let d = diagnostics(text);
+    let codes: Vec<Code> = d.iter().map(|d| d.code).collect();
+    for c in [
+        Code::E0201,
+        Code::E0202,
+        Code::E0105,
+        Code::E0106,
+        Code::E0206,
+    ] {
+        assert!(codes.contains(&c), "{c} missing from {codes:?}");
+    }
+}
