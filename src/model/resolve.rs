@@ -24,7 +24,7 @@ use crate::diagnostic::Diagnostic;
 use crate::source::{Source, Span};
 use crate::syntax::ast::{
     Ast, ConstrainDecl, CurveDecl, CurveRef, CurveShape, Ident, Number, Point, Scheme, Statement,
-    SurfaceDecl, SurfaceItem, VolumeDecl,
+    SurfaceDecl, SurfaceItem, VertexDecl, VolumeDecl,
 };
 use std::collections::{BTreeMap, HashMap, HashSet};
 
@@ -59,6 +59,35 @@ struct Draft<'a> {
     volumes: Vec<VolumeId>,
 }
 
+/// `default size` and `default scheme`.
+struct Defaults<'a> {
+    size: Option<&'a Number>,
+    /// False when the size was reported as invalid (the automatic size is used instead).
+    size_valid: bool,
+    /// The scheme and where its keyword was written.
+    scheme: Option<(Scheme, Span)>,
+}
+
+/// The statements whose names were defined (repeats left out), by kind.
+struct Declarations<'a> {
+    vertices: Vec<&'a VertexDecl>,
+    curves: Vec<&'a CurveDecl>,
+    surfaces: Vec<&'a SurfaceDecl>,
+    volumes: Vec<&'a VolumeDecl>,
+    constraints: Vec<&'a ConstrainDecl>,
+    /// Every written point has z = 0 (surface normals are then +z).
+    model_is_2d: bool,
+}
+
+/// What per-surface geometry needs from the rest of the model.
+struct GeometryContext<'a> {
+    vertices: &'a [Vertex],
+    volumes: &'a [Volume],
+    size: f64,
+    model_is_2d: bool,
+}
+
+/// Whether a point lies in z = 0 (2D points do).
 fn point_is_flat(p: &Point) -> bool {
     p.coords.len() < 3 || p.coords[2].value == 0.0
 }
@@ -129,18 +158,98 @@ impl Resolver {
                 size_is_automatic: true,
             });
         }
+        let defaults = self.defaults(ast);
+        let decls = self.declare(ast);
+        let vertices = self.vertices(&decls.vertices);
+        let mut vertex_used = vec![false; vertices.len()];
+        let (mut curves, attrs, has_ends) = self.curves(&decls.curves, &vertices, &mut vertex_used);
+        let (size, size_is_automatic) =
+            self.goals(&mut curves, &attrs, &has_ends, &vertices, &defaults);
+        let mut curve_used = vec![false; curves.len()];
+        let mut drafts: Vec<Draft> = decls
+            .surfaces
+            .iter()
+            .map(|s| {
+                self.surface(
+                    s,
+                    defaults.scheme,
+                    &curves,
+                    &has_ends,
+                    &vertices,
+                    &mut curve_used,
+                )
+            })
+            .collect();
+        let volumes = self.volumes(&decls.volumes, &mut drafts);
+        let surfaces: Vec<Option<Surface>> = drafts
+            .into_iter()
+            .map(|d| {
+                let ctx = GeometryContext {
+                    vertices: &vertices,
+                    volumes: &volumes,
+                    size,
+                    model_is_2d: decls.model_is_2d,
+                };
+                self.surface_geometry(d, &mut curves, &ctx)
+            })
+            .collect();
+        // Generated cuts are used by construction, and constraints may name them.
+        for c in curves.iter().filter(|c| c.generated) {
+            let ident = Ident {
+                name: c.name.clone(),
+                span: c.name_span,
+            };
+            let _ = self.curve_names.define(&ident);
+        }
+        curve_used.resize(curves.len(), true);
+        let constraints: Vec<UserConstraint> = decls
+            .constraints
+            .iter()
+            .filter_map(|c| self.constraint(c, &mut curve_used))
+            .collect();
+        // An unresolved name may be the missing use: warn only when every name resolved.
+        if !self.diags.iter().any(|d| d.code == Code::E0202) {
+            self.warn_unused(&vertices, &vertex_used, &curves, &curve_used);
+        }
 
-        // --- defaults ---
-        let mut default_size: Option<(f64, &Number, Span)> = None;
-        let mut default_size_bad = false;
-        let mut default_scheme: Option<(Scheme, Span, Span)> = None;
+        if self.diags.iter().any(Diagnostic::is_error) {
+            return None;
+        }
+        // Without errors every surface was built.
+        let surfaces: Vec<Surface> = surfaces.into_iter().collect::<Option<_>>()?;
+        let topology = topology::graph(&vertices, &curves);
+        let mut model = Model {
+            vertices,
+            curves,
+            surfaces,
+            volumes,
+            constraints,
+            topology,
+            components: vec![],
+            size,
+            size_is_automatic,
+        };
+        model.components = topology::components(&model);
+        Some(model)
+    }
+
+    /// `default size` and `default scheme`, each at most once (E0107), the size positive (E0106).
+    fn defaults<'a>(&mut self, ast: &'a Ast) -> Defaults<'a> {
+        let mut out = Defaults {
+            size: None,
+            size_valid: true,
+            scheme: None,
+        };
+        let mut size_span = None;
+        let mut scheme_statement = None;
         for st in &ast.statements {
             match st {
                 Statement::DefaultSize { size, span } => {
-                    if let Some((_, _, first)) = default_size {
+                    if let Some(first) = size_span {
                         self.twice("default size", *span, first);
                         continue;
                     }
+                    size_span = Some(*span);
                     if !(size.value.is_finite() && size.value > 0.0) {
                         self.diags.push(
                             Diagnostic::at(
@@ -151,43 +260,49 @@ impl Resolver {
                             )
                             .with_help("give the wanted mesh edge length, e.g. `default size 0.5`"),
                         );
-                        default_size_bad = true;
+                        out.size_valid = false;
                     }
-                    default_size = Some((size.value, size, *span));
+                    out.size = Some(size);
                 }
                 Statement::DefaultScheme {
                     scheme,
                     scheme_span,
                     span,
                 } => {
-                    if let Some((_, _, first)) = default_scheme {
+                    if let Some(first) = scheme_statement {
                         self.twice("default scheme", *span, first);
                         continue;
                     }
-                    default_scheme = Some((*scheme, *scheme_span, *span));
+                    scheme_statement = Some(*span);
+                    out.scheme = Some((*scheme, *scheme_span));
                 }
                 _ => {}
             }
         }
+        out
+    }
 
-        // --- names, so every reference can point anywhere in the file ---
-        let mut vertex_decls = Vec::new();
-        let mut curve_decls: Vec<&CurveDecl> = Vec::new();
-        let mut surface_decls: Vec<&SurfaceDecl> = Vec::new();
-        let mut volume_decls: Vec<&VolumeDecl> = Vec::new();
-        let mut constrain_decls: Vec<&ConstrainDecl> = Vec::new();
-        let mut model_is_2d = true;
+    /// Define every name (E0201 for repeats), so references may point anywhere in the file.
+    fn declare<'a>(&mut self, ast: &'a Ast) -> Declarations<'a> {
+        let mut d = Declarations {
+            vertices: Vec::new(),
+            curves: Vec::new(),
+            surfaces: Vec::new(),
+            volumes: Vec::new(),
+            constraints: Vec::new(),
+            model_is_2d: true,
+        };
         for st in &ast.statements {
             match st {
                 Statement::Vertex(v) => {
-                    model_is_2d &= point_is_flat(&v.position);
+                    d.model_is_2d &= point_is_flat(&v.position);
                     match self.vertex_names.define(&v.name) {
-                        Ok(_) => vertex_decls.push(v),
-                        Err(d) => self.diags.push(*d),
+                        Ok(_) => d.vertices.push(v),
+                        Err(e) => self.diags.push(*e),
                     }
                 }
                 Statement::Curve(c) => {
-                    model_is_2d &= match &c.shape {
+                    d.model_is_2d &= match &c.shape {
                         CurveShape::Line => true,
                         CurveShape::Arc { center, .. } | CurveShape::Circle { center, .. } => {
                             point_is_flat(center)
@@ -195,55 +310,64 @@ impl Resolver {
                         CurveShape::Via { points, .. } => points.iter().all(point_is_flat),
                     };
                     match self.curve_names.define(&c.name) {
-                        Ok(_) => curve_decls.push(c),
-                        Err(d) => {
-                            self.diags.push(*d);
+                        Ok(_) => d.curves.push(c),
+                        Err(e) => {
+                            self.diags.push(*e);
                             // Still report problems in its attributes.
                             curves::check_attrs(&c.name.name, &c.attrs, &mut self.diags);
                         }
                     }
                 }
                 Statement::Surface(s) => match self.surface_names.define(&s.name) {
-                    Ok(_) => surface_decls.push(s),
-                    Err(d) => self.diags.push(*d),
+                    Ok(_) => d.surfaces.push(s),
+                    Err(e) => self.diags.push(*e),
                 },
                 Statement::Volume(v) => match self.volume_names.define(&v.name) {
-                    Ok(_) => volume_decls.push(v),
-                    Err(d) => self.diags.push(*d),
+                    Ok(_) => d.volumes.push(v),
+                    Err(e) => self.diags.push(*e),
                 },
-                Statement::Constrain(c) => constrain_decls.push(c),
+                Statement::Constrain(c) => d.constraints.push(c),
                 Statement::DefaultSize { .. } | Statement::DefaultScheme { .. } => {}
             }
         }
+        d
+    }
 
-        // --- vertices ---
-        let mut vertices: Vec<Vertex> = Vec::with_capacity(vertex_decls.len());
-        for v in &vertex_decls {
-            let position = curves::position(&v.position, &mut self.diags).unwrap_or([0.0; 3]);
-            vertices.push(Vertex {
+    fn vertices(&mut self, decls: &[&VertexDecl]) -> Vec<Vertex> {
+        decls
+            .iter()
+            .map(|v| Vertex {
                 name: v.name.name.clone(),
                 name_span: v.name.span,
                 span: v.span,
-                position,
-            });
-        }
-        let mut vertex_used = vec![false; vertices.len()];
+                // A bad point was reported; the origin keeps the ids in step.
+                position: curves::position(&v.position, &mut self.diags).unwrap_or([0.0; 3]),
+            })
+            .collect()
+    }
 
-        // --- curves: ends, geometry, attributes ---
-        let mut model_curves: Vec<Curve> = Vec::with_capacity(curve_decls.len());
-        let mut curve_attrs: Vec<Attrs> = Vec::with_capacity(curve_decls.len());
-        // Whether the curve was meant to have geometry (it has ends), even if it failed.
-        let mut has_ends: Vec<bool> = Vec::with_capacity(curve_decls.len());
-        for c in &curve_decls {
+    /// Each curve's ends, geometry and checked attributes (goals come later, once the model
+    /// size is known). Also returns whether each curve was written with ends.
+    fn curves(
+        &mut self,
+        decls: &[&CurveDecl],
+        vertices: &[Vertex],
+        vertex_used: &mut [bool],
+    ) -> (Vec<Curve>, Vec<Attrs>, Vec<bool>) {
+        let mut out = Vec::with_capacity(decls.len());
+        let mut all_attrs = Vec::with_capacity(decls.len());
+        let mut has_ends = Vec::with_capacity(decls.len());
+        for c in decls {
             let attrs = curves::check_attrs(&c.name.name, &c.attrs, &mut self.diags);
             let mut ends = None;
             let mut geometry = None;
             if let Some((from, to)) = &c.ends {
                 let a = self.lookup(Kind::Vertex, from).map(VertexId);
                 let b = self.lookup(Kind::Vertex, to).map(VertexId);
+                for v in [a, b].into_iter().flatten() {
+                    vertex_used[v.0] = true;
+                }
                 if let (Some(a), Some(b)) = (a, b) {
-                    vertex_used[a.0] = true;
-                    vertex_used[b.0] = true;
                     ends = Some((a, b));
                     let site = ShapeSite {
                         name: &c.name.name,
@@ -258,14 +382,10 @@ impl Resolver {
                         vertices[b.0].position,
                         &mut self.diags,
                     );
-                } else {
-                    for v in [a, b].into_iter().flatten() {
-                        vertex_used[v.0] = true;
-                    }
                 }
             }
             has_ends.push(c.ends.is_some());
-            model_curves.push(Curve {
+            out.push(Curve {
                 name: c.name.name.clone(),
                 name_span: c.name.span,
                 span: c.span,
@@ -280,27 +400,37 @@ impl Resolver {
                 attrs: attrs.spans.clone(),
                 generated: false,
             });
-            curve_attrs.push(attrs);
+            all_attrs.push(attrs);
         }
+        (out, all_attrs, has_ends)
+    }
 
-        // --- model size and goals ---
+    /// The model size ([`curves::model_size`]) and every curve's firmness and goal. A
+    /// `default size` so small that some curve's goal passes the limit is E0106.
+    fn goals(
+        &mut self,
+        model_curves: &mut [Curve],
+        attrs: &[Attrs],
+        has_ends: &[bool],
+        vertices: &[Vertex],
+        defaults: &Defaults,
+    ) -> (f64, bool) {
         let mut bounds = Bounds::empty();
         vertices.iter().for_each(|v| bounds.include(v.position));
-        for c in &model_curves {
-            if let Some(g) = &c.geometry {
-                g.extend_bounds(&mut bounds);
-            }
+        for g in model_curves.iter().filter_map(|c| c.geometry.as_ref()) {
+            g.extend_bounds(&mut bounds);
         }
-        let given_size = default_size.filter(|_| !default_size_bad).map(|d| d.0);
-        let (size, size_is_automatic) = curves::model_size(given_size, &bounds);
+        let given = defaults
+            .size
+            .filter(|_| defaults.size_valid)
+            .map(|n| n.value);
+        let (size, automatic) = curves::model_size(given, &bounds);
         let mut longest_default: Option<(f64, usize)> = None;
         for (i, c) in model_curves.iter_mut().enumerate() {
-            let a = &curve_attrs[i];
+            let a = &attrs[i];
             let length = c.geometry.as_ref().map(|g| g.length);
-            let (firmness, goal) =
+            (c.firmness, c.goal) =
                 curves::goal(&c.name, a, length, size, has_ends[i], &mut self.diags);
-            c.firmness = firmness;
-            c.goal = goal;
             let own_goal = a.hard.is_some() || a.soft.is_some() || a.size.is_some();
             if let (false, Some(len)) = (own_goal, length) {
                 if longest_default.is_none_or(|(l, _)| len > l) {
@@ -308,9 +438,7 @@ impl Resolver {
                 }
             }
         }
-        if let (Some((_, number, _)), Some((len, i)), false) =
-            (default_size, longest_default, size_is_automatic)
-        {
+        if let (Some(number), Some((len, i)), false) = (defaults.size, longest_default, automatic) {
             let g = len / size;
             if g > f64::from(MAX_INTERVALS) {
                 self.diags.push(
@@ -331,25 +459,13 @@ impl Resolver {
                 );
             }
         }
-        let mut curve_used = vec![false; model_curves.len()];
+        (size, automatic)
+    }
 
-        // --- surfaces ---
-        let mut drafts: Vec<Draft> = Vec::with_capacity(surface_decls.len());
-        for s in &surface_decls {
-            let draft = self.surface(
-                s,
-                default_scheme,
-                &model_curves,
-                &has_ends,
-                &vertices,
-                &mut curve_used,
-            );
-            drafts.push(draft);
-        }
-
-        // --- volumes ---
-        let mut volumes: Vec<Volume> = Vec::with_capacity(volume_decls.len());
-        for (vi, v) in volume_decls.iter().enumerate() {
+    /// Bind each volume's surfaces (E0202, E0209) and tell the surfaces their volumes.
+    fn volumes(&mut self, decls: &[&VolumeDecl], drafts: &mut [Draft]) -> Vec<Volume> {
+        let mut volumes = Vec::with_capacity(decls.len());
+        for (vi, v) in decls.iter().enumerate() {
             let mut listed: HashMap<usize, Span> = HashMap::new();
             let mut surfaces = Vec::with_capacity(v.surfaces.len());
             for ident in &v.surfaces {
@@ -384,165 +500,133 @@ impl Resolver {
                 surfaces,
             });
         }
+        volumes
+    }
 
-        // --- per-surface geometry ---
-        let mut built: Vec<Option<Surface>> = Vec::with_capacity(drafts.len());
-        for d in drafts {
-            let Some(outer) = d.outer else {
-                built.push(None);
-                continue;
-            };
-            let mut surface = Surface {
-                name: d.decl.name.name.clone(),
-                name_span: d.decl.name.span,
-                span: d.decl.span,
-                scheme: d.scheme,
-                scheme_span: d.scheme_span,
-                outer,
-                holes: d.holes,
-                pins: d.pins,
-                normal: [0.0, 0.0, 1.0],
-                planar: true,
-                volumes: d.volumes,
-            };
-            let usable = d.walked
-                && surface
-                    .loops()
-                    .flat_map(|l| l.uses.iter())
-                    .all(|u| model_curves[u.curve.0].geometry.is_some());
-            if !usable {
-                built.push(Some(surface));
-                continue;
-            }
-            if !loops::orient(&mut surface, &model_curves, model_is_2d, &mut self.diags) {
-                built.push(Some(surface));
-                continue;
-            }
-            let hexable = surface
-                .volumes
-                .iter()
-                .any(|v| volumes[v.0].hexable.is_some());
-            if hexable && !surface.holes.is_empty() {
-                let surface_name = surface.name.clone();
-                let mut k = 0;
-                let curve_names = &mut self.curve_names;
-                let cut_name = || loop {
-                    k += 1;
-                    let name = format!("{surface_name}_cut{k}");
-                    if curve_names.get(&name).is_none() {
-                        return name;
-                    }
-                };
-                let make_cut = |curves: &mut Vec<Curve>, cut: Cut| {
-                    let id = CurveId(curves.len());
-                    let goal = (cut.geometry.length / size).clamp(1.0, f64::from(MAX_INTERVALS));
-                    curves.push(Curve {
-                        name: cut.name,
-                        name_span: cut.span,
-                        span: cut.span,
-                        ends: Some((cut.from, cut.to)),
-                        geometry: Some(cut.geometry),
-                        firmness: Firmness::Soft,
-                        goal: Some(goal),
-                        hard: None,
-                        even: false,
-                        min: 1,
-                        max: None,
-                        attrs: Default::default(),
-                        generated: true,
-                    });
-                    id
-                };
-                let ok = loops::cut_holes(
-                    &mut surface,
-                    &mut model_curves,
-                    &vertices,
-                    make_cut,
-                    cut_name,
-                    &mut self.diags,
-                );
-                if !ok {
-                    built.push(Some(surface));
-                    continue;
-                }
-            }
-            loops::measure(
-                &mut surface,
-                &model_curves,
-                &vertices,
-                &d.overrides,
-                model_is_2d,
-                &mut self.diags,
-            );
-            built.push(Some(surface));
-        }
-        // Register generated names so constraints can refer to them.
-        for c in model_curves.iter().filter(|c| c.generated) {
-            let ident = Ident {
-                name: c.name.clone(),
-                span: c.name_span,
-            };
-            let _ = self.curve_names.define(&ident);
-        }
-        curve_used.resize(model_curves.len(), true);
-
-        // --- constraints ---
-        let mut constraints = Vec::with_capacity(constrain_decls.len());
-        for c in &constrain_decls {
-            if let Some(uc) = self.constraint(c, &mut curve_used) {
-                constraints.push(uc);
-            }
-        }
-
-        // --- warnings for unused items ---
-        for (v, used) in vertices.iter().zip(&vertex_used) {
-            if !used {
-                self.diags.push(
-                    Diagnostic::at(
-                        Code::W0201,
-                        format!("vertex `{}` is not used", v.name),
-                        v.name_span,
-                        "no curve starts or ends here",
-                    )
-                    .with_help(format!(
-                        "remove it, or use it as a curve end, e.g. `curve c {} -> OTHER`",
-                        v.name
-                    )),
-                );
-            }
-        }
-        for (c, used) in model_curves.iter().zip(&curve_used) {
-            if !used && !c.generated {
-                self.diags.push(
-                    Diagnostic::at(
-                        Code::W0202,
-                        format!("curve `{}` is not used", c.name),
-                        c.name_span,
-                        "in no loop and no constraint",
-                    )
-                    .with_help("add it to a surface's `loop`, use it in `constrain`, or remove it"),
-                );
-            }
-        }
-
-        if self.diags.iter().any(Diagnostic::is_error) {
-            return None;
-        }
-        let surfaces: Vec<Surface> = built.into_iter().map(|s| s.expect("no errors")).collect();
-        let topology = topology::graph(&vertices, &model_curves);
-        let mut model = Model {
-            vertices,
-            curves: model_curves,
-            surfaces,
-            volumes,
-            constraints,
-            topology,
-            components: vec![],
-            size,
-            size_is_automatic,
+    /// Orient a walked surface, cut its holes if a hexable volume lists it, and measure its
+    /// angles. `None` if it has no outer loop (already reported).
+    fn surface_geometry(
+        &mut self,
+        d: Draft,
+        model_curves: &mut Vec<Curve>,
+        ctx: &GeometryContext,
+    ) -> Option<Surface> {
+        let mut surface = Surface {
+            name: d.decl.name.name.clone(),
+            name_span: d.decl.name.span,
+            span: d.decl.span,
+            scheme: d.scheme,
+            scheme_span: d.scheme_span,
+            outer: d.outer?,
+            holes: d.holes,
+            pins: d.pins,
+            normal: [0.0, 0.0, 1.0],
+            planar: true,
+            volumes: d.volumes,
         };
-        model.components = topology::components(&model);
-        Some(model)
+        let usable = d.walked
+            && surface
+                .loops()
+                .flat_map(|l| l.uses.iter())
+                .all(|u| model_curves[u.curve.0].geometry.is_some());
+        if !usable || !loops::orient(&mut surface, model_curves, ctx.model_is_2d, &mut self.diags) {
+            return Some(surface);
+        }
+        let hexable = surface
+            .volumes
+            .iter()
+            .any(|v| ctx.volumes[v.0].hexable.is_some());
+        if hexable && !surface.holes.is_empty() {
+            let surface_name = surface.name.clone();
+            let mut k = 0;
+            let curve_names = &self.curve_names;
+            let cut_name = || loop {
+                k += 1;
+                let name = format!("{surface_name}_cut{k}");
+                if curve_names.get(&name).is_none() {
+                    return name;
+                }
+            };
+            let size = ctx.size;
+            let make_cut = |curves: &mut Vec<Curve>, cut: Cut| {
+                let id = CurveId(curves.len());
+                let goal = (cut.geometry.length / size).clamp(1.0, f64::from(MAX_INTERVALS));
+                curves.push(Curve {
+                    name: cut.name,
+                    name_span: cut.span,
+                    span: cut.span,
+                    ends: Some((cut.from, cut.to)),
+                    geometry: Some(cut.geometry),
+                    firmness: Firmness::Soft,
+                    goal: Some(goal),
+                    hard: None,
+                    even: false,
+                    min: 1,
+                    max: None,
+                    attrs: Default::default(),
+                    generated: true,
+                });
+                id
+            };
+            if !loops::cut_holes(
+                &mut surface,
+                model_curves,
+                ctx.vertices,
+                make_cut,
+                cut_name,
+                &mut self.diags,
+            ) {
+                return Some(surface);
+            }
+        }
+        loops::measure(
+            &mut surface,
+            model_curves,
+            ctx.vertices,
+            &d.overrides,
+            ctx.model_is_2d,
+            &mut self.diags,
+        );
+        Some(surface)
+    }
+
+    /// W0201 for vertices no curve uses, W0202 for curves in no loop and no constraint.
+    fn warn_unused(
+        &mut self,
+        vertices: &[Vertex],
+        vertex_used: &[bool],
+        model_curves: &[Curve],
+        curve_used: &[bool],
+    ) {
+        for (v, _) in vertices.iter().zip(vertex_used).filter(|(_, &used)| !used) {
+            self.diags.push(
+                Diagnostic::at(
+                    Code::W0201,
+                    format!("vertex `{}` is not used", v.name),
+                    v.name_span,
+                    "no curve starts or ends here",
+                )
+                .with_help(format!(
+                    "remove it, or use it as a curve end, e.g. `curve c {} -> OTHER`",
+                    v.name
+                )),
+            );
+        }
+        for (c, _) in model_curves
+            .iter()
+            .zip(curve_used)
+            .filter(|(c, &used)| !used && !c.generated)
+        {
+            self.diags.push(
+                Diagnostic::at(
+                    Code::W0202,
+                    format!("curve `{}` is not used", c.name),
+                    c.name_span,
+                    "in no loop and no constraint",
+                )
+                .with_help("add it to a surface's `loop`, use it in `constrain`, or remove it"),
+            );
+        }
     }
 
     /// E0107 for a statement or item given twice.
@@ -634,7 +718,7 @@ impl Resolver {
     fn surface<'a>(
         &mut self,
         s: &'a SurfaceDecl,
-        default_scheme: Option<(Scheme, Span, Span)>,
+        default_scheme: Option<(Scheme, Span)>,
         curves: &[Curve],
         has_ends: &[bool],
         vertices: &[Vertex],
@@ -643,7 +727,7 @@ impl Resolver {
         let name = s.name.name.as_str();
         let (scheme, scheme_span) = match (s.scheme, default_scheme) {
             (Some((sc, span)), _) => (sc, Some(span)),
-            (None, Some((sc, span, _))) => (sc, Some(span)),
+            (None, Some((sc, span))) => (sc, Some(span)),
             (None, None) => (Scheme::Auto, None),
         };
         let mut draft = Draft {
