@@ -155,6 +155,43 @@ pub fn newell(points: &[Vec3]) -> Vec3 {
     sum
 }
 
+/// Newell's sum over a closed polygon given one point at a time (no allocation): twice the
+/// area vector, about the first point for accuracy, plus the polygon's bounds.
+#[derive(Debug, Clone, Copy)]
+pub struct NewellSum {
+    first: Option<Vec3>,
+    prev: Vec3,
+    sum: Vec3,
+    pub bounds: Bounds,
+}
+
+impl Default for NewellSum {
+    fn default() -> Self {
+        NewellSum {
+            first: None,
+            prev: [0.0; 3],
+            sum: [0.0; 3],
+            bounds: Bounds::empty(),
+        }
+    }
+}
+
+impl NewellSum {
+    pub fn add(&mut self, p: Vec3) {
+        self.bounds.include(p);
+        match self.first {
+            None => self.first = Some(p),
+            Some(o) => self.sum = add(self.sum, cross(sub(self.prev, o), sub(p, o))),
+        }
+        self.prev = p;
+    }
+    /// The area vector (×2) of the polygon closed back to its first point.
+    pub fn area(&self) -> Vec3 {
+        // The closing edge (prev → first) contributes (prev − o) × (o − o) = 0.
+        self.sum
+    }
+}
+
 /// An axis-aligned bounding box, for the model's extent.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Bounds {
@@ -368,9 +405,26 @@ impl Geometry {
     /// Points along the curve in the walking direction, from its start (included) to its end
     /// (excluded): consecutive curves of a loop then list each vertex once.
     pub fn samples(&self, reversed: bool) -> Vec<Vec3> {
-        let mut pts = match &self.shape {
-            Shape::Line => vec![self.start, self.end],
-            Shape::Polyline { points } => points.clone(),
+        let mut pts = Vec::new();
+        self.for_each_sample(reversed, |p| pts.push(p));
+        pts
+    }
+
+    /// [`Geometry::samples`] without the allocation.
+    pub fn for_each_sample(&self, reversed: bool, mut f: impl FnMut(Vec3)) {
+        match &self.shape {
+            Shape::Line => f(if reversed { self.end } else { self.start }),
+            Shape::Polyline { points } => {
+                if reversed {
+                    points
+                        .iter()
+                        .rev()
+                        .take(points.len() - 1)
+                        .for_each(|p| f(*p));
+                } else {
+                    points.iter().take(points.len() - 1).for_each(|p| f(*p));
+                }
+            }
             Shape::Arc {
                 center,
                 axis,
@@ -378,18 +432,15 @@ impl Geometry {
                 ..
             } => {
                 let n = ((sweep / TAU) * SAMPLES_PER_TURN).ceil().max(2.0) as usize;
-                let mut p: Vec<Vec3> = (0..n)
-                    .map(|k| self.arc_point(*center, *axis, sweep * k as f64 / n as f64))
-                    .collect();
-                p.push(self.end);
-                p
+                let at = |k: usize| self.arc_point(*center, *axis, sweep * k as f64 / n as f64);
+                if reversed {
+                    f(self.end);
+                    (1..n).rev().for_each(|k| f(at(k)));
+                } else {
+                    (0..n).for_each(|k| f(at(k)));
+                }
             }
-        };
-        if reversed {
-            pts.reverse();
         }
-        pts.pop();
-        pts
     }
 
     /// Extend `bounds` by the whole curve (arcs by their exact extreme points).
@@ -657,6 +708,26 @@ mod tests {
         // A circle's samples enclose its area: 2·area ≈ 2π.
         let area2 = newell(&s)[2];
         assert!((area2 - TAU).abs() < 0.02, "{area2}");
+    }
+
+    #[test]
+    fn streamed_newell_sum_matches_the_centroid_form() {
+        let pts = [
+            [1.0, 1.0, 0.0],
+            [4.0, 1.5, 0.5],
+            [3.0, 5.0, 1.0],
+            [0.5, 3.0, 0.2],
+        ];
+        let mut sum = NewellSum::default();
+        pts.iter().for_each(|p| sum.add(*p));
+        assert_vec_close(sum.area(), newell(&pts));
+        let c = Geometry::circle([1.0, 0.0, 0.0], [0.0; 3], None, None).unwrap();
+        let mut sum = NewellSum::default();
+        c.for_each_sample(true, |p| sum.add(p));
+        assert_eq!(c.samples(true).len(), 64);
+        assert_eq!(c.samples(true)[0], [1.0, 0.0, 0.0]);
+        // Walked backwards the circle is clockwise.
+        assert!((sum.area()[2] + newell(&c.samples(false))[2]).abs() < 1e-12);
     }
 
     #[test]

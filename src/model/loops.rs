@@ -15,7 +15,7 @@
 //! projecting both onto the surface's plane. So, around an outer loop,
 //! Σ(π − angle) + Σ turning = 2π, and −2π around a hole.
 
-use super::geometry::{self, interior_angle, newell, normalize, signed_angle, Bounds, Vec3};
+use super::geometry::{self, interior_angle, normalize, signed_angle, Bounds, NewellSum, Vec3};
 use super::{Curve, CurveUse, Loop, Surface, Vertex, VertexId};
 use crate::codes::Code;
 use crate::diagnostic::Diagnostic;
@@ -37,6 +37,15 @@ fn samples(uses: &[CurveUse], curves: &[Curve]) -> Vec<Vec3> {
     uses.iter()
         .flat_map(|u| geometry_of(curves, u).samples(u.reversed))
         .collect()
+}
+
+/// Twice the area vector of a loop, and its bounds.
+fn loop_area(uses: &[CurveUse], curves: &[Curve]) -> NewellSum {
+    let mut sum = NewellSum::default();
+    for u in uses {
+        geometry_of(curves, u).for_each_sample(u.reversed, |p| sum.add(p));
+    }
+    sum
 }
 
 /// Walk a loop the other way: the first use stays first, every use is flipped.
@@ -61,11 +70,9 @@ pub fn orient(
     model_is_2d: bool,
     diags: &mut Vec<Diagnostic>,
 ) -> bool {
-    let outer = samples(&surface.outer.uses, curves);
-    let mut bounds = Bounds::empty();
-    outer.iter().for_each(|p| bounds.include(*p));
-    let extent = bounds.diagonal();
-    let area = newell(&outer);
+    let outer = loop_area(&surface.outer.uses, curves);
+    let extent = outer.bounds.diagonal();
+    let area = outer.area();
     let tiny = 1e-12 * extent * extent;
     let no_area = |span: Span, what: &str| {
         Diagnostic::at(
@@ -97,8 +104,7 @@ pub fn orient(
     surface.normal = normal;
     let mut ok = true;
     for hole in &mut surface.holes {
-        let pts = samples(&hole.uses, curves);
-        let a = geometry::dot(newell(&pts), normal);
+        let a = geometry::dot(loop_area(&hole.uses, curves).area(), normal);
         if a.abs() <= tiny {
             diags.push(no_area(hole.span, "a hole"));
             ok = false;

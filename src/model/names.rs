@@ -8,7 +8,12 @@ use crate::codes::Code;
 use crate::diagnostic::Diagnostic;
 use crate::source::Span;
 use crate::syntax::ast::Ident;
+use std::borrow::Cow;
 use std::collections::HashMap;
+
+/// Names are hashed with foldhash: lookups dominate resolution of large models, and a fixed
+/// seed keeps runs identical (iteration order never reaches the output anyway).
+type NameMap<'a> = HashMap<Cow<'a, str>, (usize, Span), foldhash::fast::FixedState>;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kind {
@@ -39,34 +44,42 @@ impl Kind {
     }
 }
 
-/// The names of one kind: a hash map for lookups, plus definition order for suggestions.
+/// The names of one kind: name → (index in definition order, span of the definition).
+/// Names borrow the AST's strings; generated names are owned.
 #[derive(Debug)]
-pub struct Names {
+pub struct Names<'a> {
     kind: Kind,
-    map: HashMap<String, (usize, Span)>,
-    order: Vec<String>,
+    map: NameMap<'a>,
 }
 
-impl Names {
-    pub fn new(kind: Kind) -> Names {
+impl<'a> Names<'a> {
+    pub fn with_capacity(kind: Kind, capacity: usize) -> Names<'a> {
         Names {
             kind,
-            map: HashMap::new(),
-            order: Vec::new(),
+            map: NameMap::with_capacity_and_hasher(capacity, Default::default()),
         }
     }
 
     /// Bind `ident` to the next index, or report E0201 (labelling both) if it is taken.
     /// Returns the new index.
-    pub fn define(&mut self, ident: &Ident) -> Result<usize, Box<Diagnostic>> {
-        if let Some(&(_, first)) = self.map.get(&ident.name) {
+    pub fn define(&mut self, ident: &'a Ident) -> Result<usize, Box<Diagnostic>> {
+        self.define_name(Cow::Borrowed(&ident.name), ident.span)
+    }
+
+    /// [`Names::define`] for a name that is not in the AST (a generated curve).
+    pub fn define_owned(&mut self, name: String, span: Span) -> Result<usize, Box<Diagnostic>> {
+        self.define_name(Cow::Owned(name), span)
+    }
+
+    fn define_name(&mut self, name: Cow<'a, str>, span: Span) -> Result<usize, Box<Diagnostic>> {
+        if let Some(&(_, first)) = self.map.get(name.as_ref()) {
             let word = self.kind.word();
             return Err(Box::new(
                 Diagnostic::at(
                     Code::E0201,
-                    format!("{word} `{}` is defined twice", ident.name),
-                    ident.span,
-                    format!("second definition of `{}`", ident.name),
+                    format!("{word} `{name}` is defined twice"),
+                    span,
+                    format!("second definition of `{name}`"),
                 )
                 .with_secondary(first, "first defined here")
                 .with_help(format!(
@@ -74,9 +87,8 @@ impl Names {
                 )),
             ));
         }
-        let index = self.order.len();
-        self.map.insert(ident.name.clone(), (index, ident.span));
-        self.order.push(ident.name.clone());
+        let index = self.map.len();
+        self.map.insert(name, (index, span));
         Ok(index)
     }
 
@@ -92,19 +104,19 @@ impl Names {
     /// alignment distance at most a third of the longer name; ties go to the first defined).
     pub fn suggest(&self, name: &str) -> Option<&str> {
         let len = name.chars().count();
-        let mut best: Option<(usize, &str)> = None;
-        for candidate in &self.order {
-            let longer = len.max(candidate.chars().count());
-            let limit = longer / 3;
-            if limit == 0 || len.abs_diff(candidate.chars().count()) > limit {
+        let mut best: Option<(usize, usize, &str)> = None;
+        for (candidate, &(index, _)) in &self.map {
+            let clen = candidate.chars().count();
+            let limit = len.max(clen) / 3;
+            if limit == 0 || len.abs_diff(clen) > limit {
                 continue;
             }
             let d = strsim::osa_distance(name, candidate);
-            if d <= limit && best.is_none_or(|(b, _)| d < b) {
-                best = Some((d, candidate));
+            if d <= limit && best.is_none_or(|b| (d, index) < (b.0, b.1)) {
+                best = Some((d, index, candidate.as_ref()));
             }
         }
-        best.map(|(_, n)| n)
+        best.map(|(_, _, n)| n)
     }
 }
 
@@ -116,8 +128,8 @@ pub const SUGGESTION_LIMIT: usize = 20;
 /// (to say "`a` is a vertex, not a curve"); `suggest` turns the spelling suggestion on.
 pub fn unknown(
     kind: Kind,
-    table: &Names,
-    others: &[&Names],
+    table: &Names<'_>,
+    others: &[&Names<'_>],
     ident: &Ident,
     suggest: bool,
 ) -> Diagnostic {
@@ -162,6 +174,10 @@ pub fn unknown(
 mod tests {
     use super::*;
 
+    fn def(t: &mut Names<'_>, name: &str, at: usize) -> Result<usize, Box<Diagnostic>> {
+        t.define_owned(name.to_string(), Span::new(at, at + name.len()))
+    }
+
     fn ident(name: &str, at: usize) -> Ident {
         Ident {
             name: name.to_string(),
@@ -171,9 +187,9 @@ mod tests {
 
     #[test]
     fn duplicate_labels_both_definitions() {
-        let mut t = Names::new(Kind::Curve);
-        assert_eq!(t.define(&ident("top", 10)), Ok(0));
-        let d = t.define(&ident("top", 40)).unwrap_err();
+        let mut t = Names::with_capacity(Kind::Curve, 0);
+        assert_eq!(def(&mut t, "top", 10), Ok(0));
+        let d = def(&mut t, "top", 40).unwrap_err();
         assert_eq!(d.code, Code::E0201);
         assert_eq!(d.message, "curve `top` is defined twice");
         assert_eq!(d.primary.span, Span::new(40, 43));
@@ -187,9 +203,9 @@ mod tests {
 
     #[test]
     fn suggestions_only_when_close() {
-        let mut t = Names::new(Kind::Curve);
+        let mut t = Names::with_capacity(Kind::Curve, 0);
         for (i, n) in ["bottom", "right", "top", "left", "a"].iter().enumerate() {
-            t.define(&ident(n, i * 10)).unwrap();
+            def(&mut t, n, i * 10).unwrap();
         }
         assert_eq!(t.suggest("botom"), Some("bottom"));
         assert_eq!(t.suggest("rigth"), Some("right"));
@@ -200,10 +216,10 @@ mod tests {
 
     #[test]
     fn unknown_name_says_how_to_define_it() {
-        let mut curves = Names::new(Kind::Curve);
-        curves.define(&ident("bottom", 0)).unwrap();
-        let mut vertices = Names::new(Kind::Vertex);
-        vertices.define(&ident("a", 20)).unwrap();
+        let mut curves = Names::with_capacity(Kind::Curve, 0);
+        def(&mut curves, "bottom", 0).unwrap();
+        let mut vertices = Names::with_capacity(Kind::Vertex, 0);
+        def(&mut vertices, "a", 20).unwrap();
         let d = unknown(
             Kind::Curve,
             &curves,

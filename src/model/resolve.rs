@@ -30,19 +30,25 @@ use std::collections::{BTreeMap, HashMap, HashSet};
 
 /// Resolve a parsed file. See the module docs.
 pub fn resolve(ast: &Ast, _source: &Source) -> (Option<Model>, Vec<Diagnostic>) {
-    let mut r = Resolver::new();
+    let mut r = Resolver::new(ast);
     let model = r.run(ast);
     let failed = r.diags.iter().any(Diagnostic::is_error);
     (if failed { None } else { model }, r.diags)
 }
 
-struct Resolver {
+struct Resolver<'a> {
     diags: Vec<Diagnostic>,
-    vertex_names: Names,
-    curve_names: Names,
-    surface_names: Names,
-    volume_names: Names,
+    vertex_names: Names<'a>,
+    curve_names: Names<'a>,
+    surface_names: Names<'a>,
+    volume_names: Names<'a>,
     suggestions_left: usize,
+    /// Per curve: the stamp of the last surface that used it, and where (E0204 without a
+    /// per-surface map).
+    first_use: Vec<(usize, Span)>,
+    surface_stamp: usize,
+    /// Each curve's ends, compact (loop walking reads nothing else of a curve).
+    ends: Vec<Option<(VertexId, VertexId)>>,
 }
 
 /// A surface while it is being built: `None` fields failed and were reported.
@@ -92,15 +98,29 @@ fn point_is_flat(p: &Point) -> bool {
     p.coords.len() < 3 || p.coords[2].value == 0.0
 }
 
-impl Resolver {
-    fn new() -> Resolver {
+impl<'a> Resolver<'a> {
+    fn new(ast: &Ast) -> Resolver<'a> {
+        // Size the name tables up front: rehashing 100,000 names shows in the profile.
+        let mut counts = [0usize; 4];
+        for st in &ast.statements {
+            match st {
+                Statement::Vertex(_) => counts[0] += 1,
+                Statement::Curve(_) => counts[1] += 1,
+                Statement::Surface(_) => counts[2] += 1,
+                Statement::Volume(_) => counts[3] += 1,
+                _ => {}
+            }
+        }
         Resolver {
             diags: Vec::new(),
-            vertex_names: Names::new(Kind::Vertex),
-            curve_names: Names::new(Kind::Curve),
-            surface_names: Names::new(Kind::Surface),
-            volume_names: Names::new(Kind::Volume),
+            vertex_names: Names::with_capacity(Kind::Vertex, counts[0]),
+            curve_names: Names::with_capacity(Kind::Curve, counts[1]),
+            surface_names: Names::with_capacity(Kind::Surface, counts[2]),
+            volume_names: Names::with_capacity(Kind::Volume, counts[3]),
             suggestions_left: SUGGESTION_LIMIT,
+            first_use: Vec::new(),
+            surface_stamp: 0,
+            ends: Vec::new(),
         }
     }
 
@@ -133,7 +153,7 @@ impl Resolver {
         None
     }
 
-    fn run(&mut self, ast: &Ast) -> Option<Model> {
+    fn run(&mut self, ast: &'a Ast) -> Option<Model> {
         if ast.statements.is_empty() {
             self.diags.push(
                 Diagnostic::at(
@@ -166,6 +186,7 @@ impl Resolver {
         let (size, size_is_automatic) =
             self.goals(&mut curves, &attrs, &has_ends, &vertices, &defaults);
         let mut curve_used = vec![false; curves.len()];
+        self.ends = curves.iter().map(|c| c.ends).collect();
         let mut drafts: Vec<Draft> = decls
             .surfaces
             .iter()
@@ -195,11 +216,8 @@ impl Resolver {
             .collect();
         // Generated cuts are used by construction, and constraints may name them.
         for c in curves.iter().filter(|c| c.generated) {
-            let ident = Ident {
-                name: c.name.clone(),
-                span: c.name_span,
-            };
-            let _ = self.curve_names.define(&ident);
+            // Cut names were chosen to be free, so this cannot clash.
+            let _ = self.curve_names.define_owned(c.name.clone(), c.name_span);
         }
         curve_used.resize(curves.len(), true);
         let constraints: Vec<UserConstraint> = decls
@@ -234,7 +252,7 @@ impl Resolver {
     }
 
     /// `default size` and `default scheme`, each at most once (E0107), the size positive (E0106).
-    fn defaults<'a>(&mut self, ast: &'a Ast) -> Defaults<'a> {
+    fn defaults(&mut self, ast: &'a Ast) -> Defaults<'a> {
         let mut out = Defaults {
             size: None,
             size_valid: true,
@@ -283,7 +301,7 @@ impl Resolver {
     }
 
     /// Define every name (E0201 for repeats), so references may point anywhere in the file.
-    fn declare<'a>(&mut self, ast: &'a Ast) -> Declarations<'a> {
+    fn declare(&mut self, ast: &'a Ast) -> Declarations<'a> {
         let mut d = Declarations {
             vertices: Vec::new(),
             curves: Vec::new(),
@@ -652,7 +670,6 @@ impl Resolver {
         surface: &str,
         curves: &[Curve],
         has_ends: &[bool],
-        seen: &mut HashMap<CurveId, Span>,
         curve_used: &mut [bool],
     ) -> Option<Vec<BoundRef>> {
         let mut bound = Vec::with_capacity(refs.len());
@@ -664,13 +681,13 @@ impl Resolver {
             };
             curve_used[ci] = true;
             let id = CurveId(ci);
-            let curve = &curves[ci];
-            if curve.ends.is_none() && has_ends[ci] {
+            if self.ends[ci].is_none() && has_ends[ci] {
                 // Its ends did not resolve (already reported): the loop cannot be walked.
                 ok = false;
                 continue;
             }
-            if curve.ends.is_none() {
+            if self.ends[ci].is_none() {
+                let curve = &curves[ci];
                 self.diags.push(
                     Diagnostic::at(
                         Code::E0206,
@@ -690,7 +707,9 @@ impl Resolver {
                 ok = false;
                 continue;
             }
-            if let Some(&first) = seen.get(&id) {
+            let (stamp, first) = self.first_use[ci];
+            if stamp == self.surface_stamp {
+                let curve = &curves[ci];
                 self.diags.push(
                     Diagnostic::at(
                         Code::E0204,
@@ -705,7 +724,7 @@ impl Resolver {
                 );
                 continue;
             }
-            seen.insert(id, r.span);
+            self.first_use[ci] = (self.surface_stamp, r.span);
             bound.push(BoundRef {
                 curve: id,
                 forced_reverse: r.reversed,
@@ -715,7 +734,7 @@ impl Resolver {
         (ok && !bound.is_empty()).then_some(bound)
     }
 
-    fn surface<'a>(
+    fn surface(
         &mut self,
         s: &'a SurfaceDecl,
         default_scheme: Option<(Scheme, Span)>,
@@ -741,7 +760,9 @@ impl Resolver {
             overrides: Vec::new(),
             volumes: Vec::new(),
         };
-        let mut seen: HashMap<CurveId, Span> = HashMap::new();
+        // A new stamp: no curve has been used in this surface yet.
+        self.surface_stamp += 1;
+        self.first_use.resize(curves.len(), (0, Span::default()));
         let mut outer_span: Option<Span> = None;
         let holes_allowed = matches!(scheme, Scheme::Submap | Scheme::Pave | Scheme::Auto);
         // Loops first (pins and angles are checked against them).
@@ -785,12 +806,11 @@ impl Resolver {
                 )));
                 draft.walked = false;
             }
-            let Some(bound) = self.bind_loop(refs, name, curves, has_ends, &mut seen, curve_used)
-            else {
+            let Some(bound) = self.bind_loop(refs, name, curves, has_ends, curve_used) else {
                 draft.walked = false;
                 continue;
             };
-            match topology::walk(name, kind, &bound, curves, vertices) {
+            match topology::walk(name, kind, &bound, &self.ends, curves, vertices) {
                 Ok(uses) => {
                     let l = Loop { kind, uses, span };
                     match kind {
@@ -817,6 +837,13 @@ impl Resolver {
         }
         if outer_span.is_none() || draft.outer.is_none() {
             draft.walked = false;
+        }
+        let pins_or_angles = s
+            .items
+            .iter()
+            .any(|i| matches!(i, SurfaceItem::Corners { .. } | SurfaceItem::Angle { .. }));
+        if !pins_or_angles {
+            return draft;
         }
         // Vertices of the outer loop and of all loops, for pin and angle checks.
         let outer_vertices: HashSet<VertexId> = draft

@@ -33,14 +33,17 @@ fn loop_word(kind: LoopKind) -> &'static str {
 }
 
 /// Walk one loop. Every referenced curve must have ends (the caller reports E0206 first).
+/// `ends[i]` is curve i's ends: a compact copy of the curves' `ends`, since the walk of a large
+/// model is bound by memory traffic; `curves` is read only for messages.
 pub fn walk(
     surface: &str,
     kind: LoopKind,
     refs: &[BoundRef],
+    ends: &[Option<(VertexId, VertexId)>],
     curves: &[Curve],
     vertices: &[Vertex],
 ) -> Result<Vec<CurveUse>, Box<Diagnostic>> {
-    let ends = |r: &BoundRef| curves[r.curve.0].ends.expect("caller checked the ends");
+    let ends = |r: &BoundRef| ends[r.curve.0].expect("caller checked the ends");
     let vname = |v: VertexId| vertices[v.0].name.as_str();
     let cname = |r: &BoundRef| curves[r.curve.0].name.as_str();
     let gap = |message_span: Span, label: String| {
