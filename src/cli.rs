@@ -137,6 +137,8 @@ pub fn run(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 {
 }
 
 /// Read a file (or stdin for `-`) into a [`Source`], or explain why not.
+// Called once per file, so the large error (it carries the source for rendering) costs nothing.
+#[allow(clippy::result_large_err)]
 pub fn read_source(path: &str) -> Result<Source, (Source, Diagnostic)> {
     let (name, bytes) = if path == "-" {
         let mut buf = Vec::new();

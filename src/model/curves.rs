@@ -108,7 +108,7 @@ fn positive(n: &Number, what: &str, is_goal: bool, curve: &str) -> Result<f64, B
         return Ok(v);
     };
     let help = if is_goal {
-        format!("give a goal from 0 to {MAX_INTERVALS} intervals, e.g. `soft 4`")
+        format!("give a goal greater than 0 and at most {MAX_INTERVALS}, e.g. `soft 4`")
     } else {
         "give the wanted mesh edge length, a positive number such as `size 0.5`".to_string()
     };

@@ -11,8 +11,8 @@
 //! - An arc or circle turns counter-clockwise about its unit `axis` (right-hand rule).
 //! - An arc whose start, end and centre share one z value lies in a plane z = const and turns
 //!   about +z unless `normal` says otherwise; any other arc (or circle) needs `normal`
-//!   ([`GeometryError::NeedsNormal`]). Vertices written in 2D have z = 0, so 2D and 3D vertices
-//!   mix freely.
+//!   ([`GeometryError::NeedsNormal`]). Points written in 2D have z = 0 (a model is 2D or 3D
+//!   throughout; the resolver reports a mix, E0306).
 //! - Turning and angles are measured about a surface normal `n`, positive to the left
 //!   (counter-clockwise seen from the tip of `n`).
 

@@ -11,8 +11,6 @@ mod loops;
 mod names;
 pub mod resolve;
 #[cfg(test)]
-mod test_parse;
-#[cfg(test)]
 mod tests;
 mod topology;
 

@@ -136,7 +136,12 @@ pub fn unknown(
     let word = kind.word();
     let name = &ident.name;
     let mut d;
+    let mut help = format!("define it with {}", kind.definition_example(name));
     if let Some(other) = others.iter().find(|t| t.get(name).is_some()) {
+        help = format!(
+            "name a {word} here, or define one with {}",
+            kind.definition_example(name)
+        );
         d = Diagnostic::at(
             Code::E0202,
             format!("unknown {word} `{name}`"),
@@ -167,7 +172,7 @@ pub fn unknown(
             format!("no {word} is named `{name}`"),
         );
     }
-    d.with_help(format!("define it with {}", kind.definition_example(name)))
+    d.with_help(help)
 }
 
 #[cfg(test)]

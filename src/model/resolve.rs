@@ -310,23 +310,31 @@ impl<'a> Resolver<'a> {
             constraints: Vec::new(),
             model_is_2d: true,
         };
+        // The first point written fixes whether the model is 2D or 3D.
+        let mut first_point: Option<(usize, Span)> = None;
         for st in &ast.statements {
             match st {
                 Statement::Vertex(v) => {
                     d.model_is_2d &= point_is_flat(&v.position);
+                    self.check_dimension(&v.position, &mut first_point);
                     match self.vertex_names.define(&v.name) {
                         Ok(_) => d.vertices.push(v),
                         Err(e) => self.diags.push(*e),
                     }
                 }
                 Statement::Curve(c) => {
-                    d.model_is_2d &= match &c.shape {
-                        CurveShape::Line => true,
+                    // Normals are directions, always (x, y, z): only points count.
+                    let points: &[Point] = match &c.shape {
+                        CurveShape::Line => &[],
                         CurveShape::Arc { center, .. } | CurveShape::Circle { center, .. } => {
-                            point_is_flat(center)
+                            std::slice::from_ref(center)
                         }
-                        CurveShape::Via { points, .. } => points.iter().all(point_is_flat),
+                        CurveShape::Via { points, .. } => points,
                     };
+                    for p in points {
+                        d.model_is_2d &= point_is_flat(p);
+                        self.check_dimension(p, &mut first_point);
+                    }
                     match self.curve_names.define(&c.name) {
                         Ok(_) => d.curves.push(c),
                         Err(e) => {
@@ -349,6 +357,32 @@ impl<'a> Resolver<'a> {
             }
         }
         d
+    }
+
+    /// E0306 when `p` has a different number of coordinates than the model's first point.
+    fn check_dimension(&mut self, p: &Point, first: &mut Option<(usize, Span)>) {
+        let n = p.coords.len();
+        match *first {
+            None => *first = Some((n, p.span)),
+            Some((m, first_span)) if m != n && (2..=3).contains(&n) => {
+                let dim = |k: usize| if k == 2 { "2D" } else { "3D" };
+                self.diags.push(
+                    Diagnostic::at(
+                        Code::E0306,
+                        format!("a {} point in a {} model", dim(n), dim(m)),
+                        p.span,
+                        format!("{n} coordinates"),
+                    )
+                    .with_secondary(first_span, format!("the first point is {}", dim(m)))
+                    .with_help(if m == 3 {
+                        "give every point three coordinates, e.g. `(x, y, 0)`"
+                    } else {
+                        "give every point two coordinates, or every point three"
+                    }),
+                );
+            }
+            Some(_) => {}
+        }
     }
 
     fn vertices(&mut self, decls: &[&VertexDecl]) -> Vec<Vertex> {
@@ -810,7 +844,8 @@ impl<'a> Resolver<'a> {
                 draft.walked = false;
                 continue;
             };
-            match topology::walk(name, kind, &bound, &self.ends, curves, vertices) {
+            let search_all = self.suggestions_left > 0;
+            match topology::walk(name, kind, &bound, &self.ends, curves, vertices, search_all) {
                 Ok(uses) => {
                     let l = Loop { kind, uses, span };
                     match kind {
@@ -819,6 +854,7 @@ impl<'a> Resolver<'a> {
                     }
                 }
                 Err(d) => {
+                    self.suggestions_left = self.suggestions_left.saturating_sub(1);
                     self.diags.push(*d);
                     draft.walked = false;
                 }

@@ -9,7 +9,8 @@ use std::f64::consts::{PI, TAU};
 
 fn resolve_text(text: &str) -> (Option<Model>, Vec<Diagnostic>) {
     let source = Source::new("test.mesh", text);
-    let ast = super::test_parse::parse(text);
+    let ast = crate::syntax::parse(&source)
+        .unwrap_or_else(|d| panic!("test text does not parse: {d:#?}"));
     resolve(&ast, &source)
 }
 
@@ -493,6 +494,11 @@ volume slab hexable { surfaces plate }
     // The cut couples the hole's curves with the outer ones.
     assert_eq!(m.components.len(), 1);
     assert_eq!(m.components[0].curves.len(), 9);
+    // Constraints may name a cut.
+    let m = model(&format!("{text}constrain plate_cut1 = 2\n"));
+    let cut = m.curve_named("plate_cut1").unwrap();
+    assert_eq!(m.constraints[0].terms, vec![(1, cut)]);
+    assert_eq!(m.constraints[0].constant, 2);
 }
 
 #[test]
@@ -572,6 +578,10 @@ fn e0203_loop_gap_labels_the_curve_and_the_previous_end() {
         d.secondary[0].message.as_deref(),
         Some("ends at vertex `b`")
     );
+    assert_eq!(
+        d.help.as_deref(),
+        Some("`right` continues from `b`: list the curves in order around the loop")
+    );
     // An open chain: the closure gap is on the last curve.
     let text = format!("{SQUARE}surface s {{ loop bottom right top }}\n");
     let d = only(&text, Code::E0203);
@@ -580,6 +590,10 @@ fn e0203_loop_gap_labels_the_curve_and_the_previous_end() {
     assert_eq!(
         d.secondary[0].message.as_deref(),
         Some("the loop starts at vertex `a`")
+    );
+    assert_eq!(
+        d.help.as_deref(),
+        Some("add `left` to the loop: it runs between `d` and `a`")
     );
     // The first curve written the wrong way: the help suggests `-`.
     let text = format!("{SQUARE}surface s {{ loop right bottom left top }}\n");
@@ -849,4 +863,16 @@ fn many_errors_in_one_run() {
     ] {
         assert!(codes.contains(&c), "{c} missing from {codes:?}");
     }
+}
+
+#[test]
+fn e0306_mixed_dimensions() {
+    let text =
+        "vertex a (0, 0, 0)\nvertex b (1, 0)\ncurve q a -> b via (0.5, 1, 0)\nconstrain q >= 1\n";
+    let d = only(text, Code::E0306);
+    assert_eq!(d.message, "a 2D point in a 3D model");
+    assert_eq!(under(text, d.primary.span), "(1, 0)");
+    assert_eq!(under(text, d.secondary[0].span), "(0, 0, 0)");
+    // A normal is a direction: (x, y, z) in a 2D model is fine.
+    model("vertex a (1, 0)\nvertex b (0, 1)\ncurve q a -> b arc center (0, 0) normal (0, 0, -1)\nconstrain q >= 1\n");
 }

@@ -34,16 +34,19 @@ fn loop_word(kind: LoopKind) -> &'static str {
 
 /// Walk one loop. Every referenced curve must have ends (the caller reports E0206 first).
 /// `ends[i]` is curve i's ends: a compact copy of the curves' `ends`, since the walk of a large
-/// model is bound by memory traffic; `curves` is read only for messages.
+/// model is bound by memory traffic; `curves` is read only for messages. With `search_all`, a
+/// loop that fails to close gets a help naming a curve of the model that would close it (a
+/// scan of every curve, so the caller limits how often it asks).
 pub fn walk(
     surface: &str,
     kind: LoopKind,
     refs: &[BoundRef],
-    ends: &[Option<(VertexId, VertexId)>],
+    ends_of: &[Option<(VertexId, VertexId)>],
     curves: &[Curve],
     vertices: &[Vertex],
+    search_all: bool,
 ) -> Result<Vec<CurveUse>, Box<Diagnostic>> {
-    let ends = |r: &BoundRef| ends[r.curve.0].expect("caller checked the ends");
+    let ends = |r: &BoundRef| ends_of[r.curve.0].expect("caller checked the ends");
     let vname = |v: VertexId| vertices[v.0].name.as_str();
     let cname = |r: &BoundRef| curves[r.curve.0].name.as_str();
     let gap = |message_span: Span, label: String| {
@@ -98,12 +101,22 @@ pub fn walk(
                     vname(at)
                 );
                 let first_backwards = i == 1 && !first.forced_reverse && (f == f0 || t == f0);
+                let continues = refs[i + 1..].iter().find(|r| {
+                    let (a, b) = ends(r);
+                    a == at || b == at
+                });
                 let help = if first_backwards {
                     format!(
                         "write `-{}` to walk the first curve backwards, from `{}` to `{}`",
                         cname(first),
                         vname(t0),
                         vname(f0)
+                    )
+                } else if let Some(next) = continues {
+                    format!(
+                        "`{}` continues from `{}`: list the curves in order around the loop",
+                        cname(next),
+                        vname(at)
                     )
                 } else {
                     "list the curves in order around the loop, each starting where the previous one ends"
@@ -122,7 +135,22 @@ pub fn walk(
     }
     if at != start {
         let last = refs.last().expect("not empty");
-        let help = if refs.len() == 1 {
+        let closing = search_all
+            .then(|| {
+                ends_of
+                    .iter()
+                    .position(|e| *e == Some((at, start)) || *e == Some((start, at)))
+            })
+            .flatten();
+        let help = if let Some(c) = closing {
+            format!(
+                "add `{}` to the {}: it runs between `{}` and `{}`",
+                curves[c].name,
+                loop_word(kind),
+                vname(at),
+                vname(start)
+            )
+        } else if refs.len() == 1 {
             "a loop of one curve needs a closed curve: a `circle`, or `via` points back to its start"
                 .to_string()
         } else {
