@@ -50,6 +50,32 @@ pub struct Attrs {
     pub spans: AttrSpans,
 }
 
+/// The attributes a goal is computed from (a compact copy kept until the model size is known).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct GoalSource {
+    pub hard: Option<u32>,
+    pub soft: Option<f64>,
+    /// The size and the span of its value.
+    pub size: Option<(f64, Span)>,
+}
+
+impl Attrs {
+    pub fn goal_source(&self) -> GoalSource {
+        GoalSource {
+            hard: self.hard,
+            soft: self.soft,
+            size: self.size,
+        }
+    }
+}
+
+impl GoalSource {
+    /// Whether the curve gives a goal (or count) of its own.
+    pub fn is_own(&self) -> bool {
+        self.hard.is_some() || self.soft.is_some() || self.size.is_some()
+    }
+}
+
 fn keyword(kind: &CurveAttrKind) -> &'static str {
     match kind {
         CurveAttrKind::Soft(_) => "soft",
@@ -299,7 +325,7 @@ fn check_bounds(name: &str, a: &Attrs, diags: &mut Vec<Diagnostic>) {
 /// (valid) geometry. A `size` whose goal leaves the allowed range is reported (E0106).
 pub fn goal(
     name: &str,
-    a: &Attrs,
+    a: &GoalSource,
     length: Option<f64>,
     size: f64,
     has_geometry: bool,

@@ -16,7 +16,7 @@
 //! Σ(π − angle) + Σ turning = 2π, and −2π around a hole.
 
 use super::geometry::{self, interior_angle, normalize, signed_angle, Bounds, NewellSum, Vec3};
-use super::{Curve, CurveUse, Loop, Surface, Vertex, VertexId};
+use super::{Curve, CurveUse, Surface, Vertex, VertexId};
 use crate::codes::Code;
 use crate::diagnostic::Diagnostic;
 use crate::source::Span;
@@ -258,6 +258,37 @@ pub fn cut_holes(
     true
 }
 
+/// The interior angle at the start of use `i`, from the tangents, or from the chords to the
+/// neighbouring sample points when a tangent is along the normal (a curved 3D face). `None` at
+/// a cusp.
+fn measured_angle(
+    uses: &[CurveUse],
+    i: usize,
+    normal: Vec3,
+    curves: &[Curve],
+    vertices: &[Vertex],
+) -> Option<f64> {
+    let (incoming, outgoing) = tangents_at(uses, i, curves);
+    interior_angle(incoming, outgoing, normal).or_else(|| {
+        let n = uses.len();
+        let prev = &uses[(i + n - 1) % n];
+        let before = *samples(std::slice::from_ref(prev), curves).last()?;
+        let here = vertices[uses[i].start.0].position;
+        let next = &uses[i];
+        let g = geometry_of(curves, next);
+        let after = g
+            .samples(next.reversed)
+            .get(1)
+            .copied()
+            .unwrap_or(if next.reversed { g.start } else { g.end });
+        interior_angle(
+            geometry::sub(here, before),
+            geometry::sub(after, here),
+            normal,
+        )
+    })
+}
+
 /// Compute every use's interior angle and turning, apply `angle` overrides, and decide
 /// planarity (W0301). Returns false with E0305 at a cusp of a planar surface.
 pub fn measure(
@@ -286,32 +317,15 @@ pub fn measure(
             .all(|p| geometry::dot(geometry::sub(*p, c), normal).abs() <= limit)
     };
     let planar = surface.planar;
-    let name = surface.name.clone();
     let mut ok = true;
-    let mut measure_loop = |l: &mut Loop| {
+    // Disjoint borrows: the name for messages, the loops to fill in.
+    let Surface {
+        name, outer, holes, ..
+    } = surface;
+    for l in std::iter::once(outer).chain(holes.iter_mut()) {
         let n = l.uses.len();
-        let mut angles = Vec::with_capacity(n);
         for i in 0..n {
-            let (incoming, outgoing) = tangents_at(&l.uses, i, curves);
-            let angle = interior_angle(incoming, outgoing, normal).or_else(|| {
-                // A tangent along the normal (a curved 3D face): fall back to the chords.
-                let prev = &l.uses[(i + n - 1) % n];
-                let before = *samples(std::slice::from_ref(prev), curves).last()?;
-                let here = vertices[l.uses[i].start.0].position;
-                let next = &l.uses[i];
-                let g = geometry_of(curves, next);
-                let after = g
-                    .samples(next.reversed)
-                    .get(1)
-                    .copied()
-                    .unwrap_or(if next.reversed { g.start } else { g.end });
-                interior_angle(
-                    geometry::sub(here, before),
-                    geometry::sub(after, here),
-                    normal,
-                )
-            });
-            let angle = match angle {
+            let angle = match measured_angle(&l.uses, i, normal, curves, vertices) {
                 Some(a) => a,
                 None if !planar => PI,
                 None => {
@@ -331,17 +345,12 @@ pub fn measure(
                     PI
                 }
             };
-            angles.push(angle);
-        }
-        for (u, a) in l.uses.iter_mut().zip(angles) {
-            u.angle = a;
+            let u = &mut l.uses[i];
+            u.angle = angle;
             u.turning = geometry_of(curves, u).turning(normal, u.reversed);
         }
-    };
-    measure_loop(&mut surface.outer);
-    for h in &mut surface.holes {
-        measure_loop(h);
     }
+    let name = surface.name.as_str();
     // Overrides: a vertex visited k times (a cut end, a pinch) keeps the proportions of its
     // computed angles, scaled so they sum to the given angle.
     for &(v, angle, span) in overrides {

@@ -8,12 +8,13 @@ use crate::codes::Code;
 use crate::diagnostic::Diagnostic;
 use crate::source::Span;
 use crate::syntax::ast::Ident;
-use std::borrow::Cow;
 use std::collections::HashMap;
 
 /// Names are hashed with foldhash: lookups dominate resolution of large models, and a fixed
-/// seed keeps runs identical (iteration order never reaches the output anyway).
-type NameMap<'a> = HashMap<Cow<'a, str>, (usize, Span), foldhash::fast::FixedState>;
+/// seed keeps runs identical (iteration order never reaches the output anyway). Buckets are
+/// kept small (a borrowed `&str` and a `u32`), since a large model's lookups are bound by
+/// cache misses.
+type NameMap<'a> = HashMap<&'a str, u32, foldhash::fast::FixedState>;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kind {
@@ -44,12 +45,14 @@ impl Kind {
     }
 }
 
-/// The names of one kind: name → (index in definition order, span of the definition).
-/// Names borrow the AST's strings; generated names are owned.
+/// The names of one kind: name → index in definition order, and each definition's span.
+/// Names borrow the AST's strings; generated names (cutting curves) are owned, in a second map.
 #[derive(Debug)]
 pub struct Names<'a> {
     kind: Kind,
     map: NameMap<'a>,
+    generated: HashMap<String, u32>,
+    spans: Vec<Span>,
 }
 
 impl<'a> Names<'a> {
@@ -57,55 +60,70 @@ impl<'a> Names<'a> {
         Names {
             kind,
             map: NameMap::with_capacity_and_hasher(capacity, Default::default()),
+            generated: HashMap::new(),
+            spans: Vec::with_capacity(capacity),
         }
     }
 
     /// Bind `ident` to the next index, or report E0201 (labelling both) if it is taken.
     /// Returns the new index.
     pub fn define(&mut self, ident: &'a Ident) -> Result<usize, Box<Diagnostic>> {
-        self.define_name(Cow::Borrowed(&ident.name), ident.span)
+        self.check_free(&ident.name, ident.span)?;
+        self.map.insert(&ident.name, self.spans.len() as u32);
+        self.spans.push(ident.span);
+        Ok(self.spans.len() - 1)
     }
 
     /// [`Names::define`] for a name that is not in the AST (a generated curve).
     pub fn define_owned(&mut self, name: String, span: Span) -> Result<usize, Box<Diagnostic>> {
-        self.define_name(Cow::Owned(name), span)
+        self.check_free(&name, span)?;
+        self.generated.insert(name, self.spans.len() as u32);
+        self.spans.push(span);
+        Ok(self.spans.len() - 1)
     }
 
-    fn define_name(&mut self, name: Cow<'a, str>, span: Span) -> Result<usize, Box<Diagnostic>> {
-        if let Some(&(_, first)) = self.map.get(name.as_ref()) {
-            let word = self.kind.word();
-            return Err(Box::new(
-                Diagnostic::at(
-                    Code::E0201,
-                    format!("{word} `{name}` is defined twice"),
-                    span,
-                    format!("second definition of `{name}`"),
-                )
-                .with_secondary(first, "first defined here")
-                .with_help(format!(
-                    "rename one of them; each {word} needs its own name"
-                )),
-            ));
-        }
-        let index = self.map.len();
-        self.map.insert(name, (index, span));
-        Ok(index)
+    fn check_free(&self, name: &str, span: Span) -> Result<(), Box<Diagnostic>> {
+        let Some(first) = self.span(name) else {
+            return Ok(());
+        };
+        let word = self.kind.word();
+        Err(Box::new(
+            Diagnostic::at(
+                Code::E0201,
+                format!("{word} `{name}` is defined twice"),
+                span,
+                format!("second definition of `{name}`"),
+            )
+            .with_secondary(first, "first defined here")
+            .with_help(format!(
+                "rename one of them; each {word} needs its own name"
+            )),
+        ))
     }
 
     pub fn get(&self, name: &str) -> Option<usize> {
-        self.map.get(name).map(|&(i, _)| i)
+        match self.map.get(name) {
+            Some(&i) => Some(i as usize),
+            None if self.generated.is_empty() => None,
+            None => self.generated.get(name).map(|&i| i as usize),
+        }
     }
 
     pub fn span(&self, name: &str) -> Option<Span> {
-        self.map.get(name).map(|&(_, s)| s)
+        self.get(name).map(|i| self.spans[i])
     }
 
     /// The closest defined name, if it is close enough to be a likely typo (optimal string
     /// alignment distance at most a third of the longer name; ties go to the first defined).
     pub fn suggest(&self, name: &str) -> Option<&str> {
         let len = name.chars().count();
-        let mut best: Option<(usize, usize, &str)> = None;
-        for (candidate, &(index, _)) in &self.map {
+        let mut best: Option<(usize, u32, &str)> = None;
+        let all = self
+            .map
+            .iter()
+            .map(|(n, &i)| (*n, i))
+            .chain(self.generated.iter().map(|(n, &i)| (n.as_str(), i)));
+        for (candidate, index) in all {
             let clen = candidate.chars().count();
             let limit = len.max(clen) / 3;
             if limit == 0 || len.abs_diff(clen) > limit {
@@ -113,7 +131,7 @@ impl<'a> Names<'a> {
             }
             let d = strsim::osa_distance(name, candidate);
             if d <= limit && best.is_none_or(|b| (d, index) < (b.0, b.1)) {
-                best = Some((d, index, candidate.as_ref()));
+                best = Some((d, index, candidate));
             }
         }
         best.map(|(_, _, n)| n)

@@ -10,7 +10,7 @@
 //! holes, pins, angles); volumes; per-surface geometry (orientation, hexable cuts, angles);
 //! constraints; unused-item warnings; the graph and components.
 
-use super::curves::{self, Attrs, ShapeSite};
+use super::curves::{self, GoalSource, ShapeSite};
 use super::geometry::Bounds;
 use super::loops::{self, Cut};
 use super::names::{self, Kind, Names, SUGGESTION_LIMIT};
@@ -202,17 +202,16 @@ impl<'a> Resolver<'a> {
             })
             .collect();
         let volumes = self.volumes(&decls.volumes, &mut drafts);
-        let surfaces: Vec<Option<Surface>> = drafts
+        let ctx = GeometryContext {
+            vertices: &vertices,
+            volumes: &volumes,
+            size,
+            model_is_2d: decls.model_is_2d,
+        };
+        // A surface without an outer loop is left out (and was reported, so no model is made).
+        let surfaces: Vec<Surface> = drafts
             .into_iter()
-            .map(|d| {
-                let ctx = GeometryContext {
-                    vertices: &vertices,
-                    volumes: &volumes,
-                    size,
-                    model_is_2d: decls.model_is_2d,
-                };
-                self.surface_geometry(d, &mut curves, &ctx)
-            })
+            .filter_map(|d| self.surface_geometry(d, &mut curves, &ctx))
             .collect();
         // Generated cuts are used by construction, and constraints may name them.
         for c in curves.iter().filter(|c| c.generated) {
@@ -233,8 +232,10 @@ impl<'a> Resolver<'a> {
         if self.diags.iter().any(Diagnostic::is_error) {
             return None;
         }
-        // Without errors every surface was built.
-        let surfaces: Vec<Surface> = surfaces.into_iter().collect::<Option<_>>()?;
+        // Without errors every surface was built, so ids still index `surfaces`.
+        if surfaces.len() != decls.surfaces.len() {
+            return None;
+        }
         let topology = topology::graph(&vertices, &curves);
         let mut model = Model {
             vertices,
@@ -405,12 +406,13 @@ impl<'a> Resolver<'a> {
         decls: &[&CurveDecl],
         vertices: &[Vertex],
         vertex_used: &mut [bool],
-    ) -> (Vec<Curve>, Vec<Attrs>, Vec<bool>) {
+    ) -> (Vec<Curve>, Vec<GoalSource>, Vec<bool>) {
         let mut out = Vec::with_capacity(decls.len());
         let mut all_attrs = Vec::with_capacity(decls.len());
         let mut has_ends = Vec::with_capacity(decls.len());
         for c in decls {
             let attrs = curves::check_attrs(&c.name.name, &c.attrs, &mut self.diags);
+            let goal_source = attrs.goal_source();
             let mut ends = None;
             let mut geometry = None;
             if let Some((from, to)) = &c.ends {
@@ -449,10 +451,10 @@ impl<'a> Resolver<'a> {
                 even: attrs.even,
                 min: attrs.min,
                 max: attrs.max,
-                attrs: attrs.spans.clone(),
+                attrs: attrs.spans,
                 generated: false,
             });
-            all_attrs.push(attrs);
+            all_attrs.push(goal_source);
         }
         (out, all_attrs, has_ends)
     }
@@ -462,7 +464,7 @@ impl<'a> Resolver<'a> {
     fn goals(
         &mut self,
         model_curves: &mut [Curve],
-        attrs: &[Attrs],
+        attrs: &[GoalSource],
         has_ends: &[bool],
         vertices: &[Vertex],
         defaults: &Defaults,
@@ -483,8 +485,7 @@ impl<'a> Resolver<'a> {
             let length = c.geometry.as_ref().map(|g| g.length);
             (c.firmness, c.goal) =
                 curves::goal(&c.name, a, length, size, has_ends[i], &mut self.diags);
-            let own_goal = a.hard.is_some() || a.soft.is_some() || a.size.is_some();
-            if let (false, Some(len)) = (own_goal, length) {
+            if let (false, Some(len)) = (a.is_own(), length) {
                 if longest_default.is_none_or(|(l, _)| len > l) {
                     longest_default = Some((len, i));
                 }
