@@ -225,6 +225,23 @@ mod tests {
     }
 
     #[test]
+    fn long_and_generated_names_are_found() {
+        let mut t = Names::with_capacity(Kind::Curve, 0);
+        let long = "a_rather_long_curve_name_beyond_sixteen_bytes";
+        let ident = ident(long, 20);
+        t.define(&ident).unwrap();
+        def(&mut t, "plate_cut1", 90).unwrap();
+        assert_eq!(t.get(long), Some(0));
+        assert_eq!(t.get("plate_cut1"), Some(1));
+        assert_eq!(t.span("plate_cut1"), Some(Span::new(90, 100)));
+        assert_eq!(t.suggest("plate_cut2"), Some("plate_cut1"));
+        assert!(
+            def(&mut t, long, 200).is_err(),
+            "generated names cannot clash"
+        );
+    }
+
+    #[test]
     fn suggestions_only_when_close() {
         let mut t = Names::with_capacity(Kind::Curve, 0);
         for (i, n) in ["bottom", "right", "top", "left", "a"].iter().enumerate() {
