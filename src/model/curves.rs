@@ -434,6 +434,34 @@ pub fn build(
     end: Vec3,
     diags: &mut Vec<Diagnostic>,
 ) -> Option<Geometry> {
+    let g = build_shape(site, shape, start, end, diags)?;
+    let finite = |v: Vec3| v.iter().all(|x| x.is_finite());
+    if g.length.is_finite() && finite(g.start_tangent) && finite(g.end_tangent) {
+        return Some(g);
+    }
+    diags.push(too_large(site));
+    None
+}
+
+/// E0304 for coordinates near the float limit (1e200 and beyond), whose distances overflow.
+fn too_large(site: &ShapeSite<'_>) -> Diagnostic {
+    Diagnostic::at(
+        Code::E0304,
+        format!("curve `{}` is too large to measure", site.name),
+        site.to.1,
+        "its length overflows",
+    )
+    .with_secondary(site.from.1, "starts here")
+    .with_help("scale the model's coordinates down")
+}
+
+fn build_shape(
+    site: &ShapeSite<'_>,
+    shape: &CurveShape,
+    start: Vec3,
+    end: Vec3,
+    diags: &mut Vec<Diagnostic>,
+) -> Option<Geometry> {
     let name = site.name;
     match shape {
         CurveShape::Line => {
@@ -454,6 +482,10 @@ pub fn build(
             }
             match Geometry::line(start, end) {
                 Ok(g) => Some(g),
+                Err(GeometryError::TooLarge) => {
+                    diags.push(too_large(site));
+                    None
+                }
                 Err(_) => {
                     diags.push(
                         Diagnostic::at(
@@ -561,6 +593,10 @@ pub fn build(
             };
             match Geometry::polyline(pts) {
                 Ok(g) => Some(g),
+                Err(GeometryError::TooLarge) => {
+                    diags.push(too_large(site));
+                    None
+                }
                 Err(GeometryError::RepeatedPoint { index }) => {
                     diags.push(
                         Diagnostic::at(
@@ -617,6 +653,7 @@ fn arc_error(site: &ShapeSite<'_>, parts: &ArcParts, e: GeometryError) -> Diagno
     let (name, kind) = (site.name, parts.kind);
     let (from, to) = (site.from.0, site.to.0);
     match e {
+        GeometryError::TooLarge => too_large(site),
         GeometryError::ZeroRadius => Diagnostic::at(
             Code::E0304,
             format!("{kind} `{name}` has radius 0"),

@@ -61,6 +61,8 @@ pub struct Geometry {
 pub enum GeometryError {
     /// Start and end coincide (a line or an arc), or the whole polyline has no length.
     ZeroLength,
+    /// Coordinates so large that distances overflow.
+    TooLarge,
     /// A circle (or arc) whose vertex sits on its centre.
     ZeroRadius,
     /// The arc's ends are at different distances from the centre.
@@ -253,6 +255,9 @@ impl Geometry {
     /// A straight line.
     pub fn line(start: Vec3, end: Vec3) -> Result<Geometry, GeometryError> {
         let d = sub(end, start);
+        if !norm(d).is_finite() {
+            return Err(GeometryError::TooLarge);
+        }
         let t = normalize(d).ok_or(GeometryError::ZeroLength)?;
         Ok(Geometry {
             shape: Shape::Line,
@@ -275,6 +280,9 @@ impl Geometry {
     ) -> Result<Geometry, GeometryError> {
         let (u, v) = (sub(start, center), sub(end, center));
         let (r1, r2) = (norm(u), norm(v));
+        if !(r1.is_finite() && r2.is_finite() && norm(center).is_finite()) {
+            return Err(GeometryError::TooLarge);
+        }
         if r1 == 0.0 || r2 == 0.0 {
             return Err(GeometryError::ZeroRadius);
         }
@@ -322,6 +330,9 @@ impl Geometry {
     ) -> Result<Geometry, GeometryError> {
         let u = sub(point, center);
         let r = norm(u);
+        if !(r.is_finite() && norm(center).is_finite()) {
+            return Err(GeometryError::TooLarge);
+        }
         if r == 0.0 {
             return Err(GeometryError::ZeroRadius);
         }
@@ -360,6 +371,9 @@ impl Geometry {
         for (index, w) in points.windows(2).enumerate() {
             let d = sub(w[1], w[0]);
             let l = norm(d);
+            if !l.is_finite() {
+                return Err(GeometryError::TooLarge);
+            }
             if l <= f64::EPSILON * extent || l == 0.0 {
                 return Err(GeometryError::RepeatedPoint { index });
             }
@@ -549,6 +563,10 @@ mod tests {
         assert_eq!(
             Geometry::line([1.0, 1.0, 0.0], [1.0, 1.0, 0.0]),
             Err(GeometryError::ZeroLength)
+        );
+        assert_eq!(
+            Geometry::line([-1e200, 0.0, 0.0], [1e200, 1e200, 0.0]),
+            Err(GeometryError::TooLarge)
         );
     }
 

@@ -20,6 +20,7 @@ use super::{Curve, CurveUse, Surface, Vertex, VertexId};
 use crate::codes::Code;
 use crate::diagnostic::Diagnostic;
 use crate::source::Span;
+use std::collections::HashMap;
 use std::f64::consts::{PI, TAU};
 
 /// A loop is out of plane when a point is farther than this times its extent from the plane.
@@ -352,29 +353,29 @@ pub fn measure(
     }
     let name = surface.name.as_str();
     // Overrides: a vertex visited k times (a cut end, a pinch) keeps the proportions of its
-    // computed angles, scaled so they sum to the given angle.
-    for &(v, angle, span) in overrides {
-        let mut total = 0.0;
-        let mut count = 0usize;
-        for u in surface
-            .loops()
-            .flat_map(|l| l.uses.iter())
-            .filter(|u| u.start == v)
-        {
-            total += u.angle;
-            count += 1;
+    // computed angles, scaled so they sum to the given angle. One pass to total, one to scale.
+    if !overrides.is_empty() {
+        // vertex → (given angle, its span, sum of measured angles, visits)
+        let mut given: HashMap<VertexId, (f64, Span, f64, usize)> = overrides
+            .iter()
+            .map(|&(v, angle, span)| (v, (angle, span, 0.0, 0)))
+            .collect();
+        for u in surface.loops().flat_map(|l| l.uses.iter()) {
+            if let Some(g) = given.get_mut(&u.start) {
+                g.2 += u.angle;
+                g.3 += 1;
+            }
         }
         let loops = std::iter::once(&mut surface.outer).chain(surface.holes.iter_mut());
-        for u in loops
-            .flat_map(|l| l.uses.iter_mut())
-            .filter(|u| u.start == v)
-        {
-            u.angle = if total > 0.0 {
-                u.angle * angle / total
-            } else {
-                angle / count as f64
-            };
-            u.angle_span = Some(span);
+        for u in loops.flat_map(|l| l.uses.iter_mut()) {
+            if let Some(&(angle, span, total, count)) = given.get(&u.start) {
+                u.angle = if total > 0.0 {
+                    u.angle * angle / total
+                } else {
+                    angle / count as f64
+                };
+                u.angle_span = Some(span);
+            }
         }
     }
     if !planar {

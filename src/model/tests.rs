@@ -494,6 +494,16 @@ volume slab hexable { surfaces plate }
     // The cut couples the hole's curves with the outer ones.
     assert_eq!(m.components.len(), 1);
     assert_eq!(m.components[0].curves.len(), 9);
+    // An angle at `a`, visited twice, is shared in proportion to the measured 45° + 45°.
+    let m = model(&text.replace("hole pq", "angle a 60 hole pq"));
+    let at_a: Vec<f64> = m.surfaces[0]
+        .outer
+        .uses
+        .iter()
+        .filter(|u| m.vertex(u.start).name == "a")
+        .map(|u| (u.angle.to_degrees() * 1e9).round() / 1e9)
+        .collect();
+    assert_eq!(at_a, [30.0, 30.0]);
     // Constraints may name a cut.
     let m = model(&format!("{text}constrain plate_cut1 = 2\n"));
     let cut = m.curve_named("plate_cut1").unwrap();
@@ -819,6 +829,15 @@ fn e0304_degenerate_curves() {
         Code::E0304,
     );
     assert_eq!(d.message, "circle `r` has radius 0");
+}
+
+#[test]
+fn e0304_coordinates_too_large_to_measure() {
+    let text =
+        "vertex a (-1e200, 0)\nvertex b (1e200, 1e200)\ncurve huge a -> b\nconstrain huge >= 1\n";
+    let d = only(text, Code::E0304);
+    assert_eq!(d.message, "curve `huge` is too large to measure");
+    assert_eq!(under(text, d.primary.span), "b");
 }
 
 #[test]
