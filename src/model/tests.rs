@@ -605,6 +605,13 @@ fn e0203_loop_gap_labels_the_curve_and_the_previous_end() {
         d.help.as_deref(),
         Some("add `left` to the loop: it runs between `d` and `a`")
     );
+    // One open curve alone: no other curve closes it.
+    let text = format!("{SQUARE}surface s {{ loop bottom }}\n");
+    let d = only(&text, Code::E0203);
+    assert_eq!(
+        d.help.as_deref(),
+        Some("a loop of one curve needs a closed curve: a `circle`, or `via` points back to its start")
+    );
     // The first curve written the wrong way: the help suggests `-`.
     let text = format!("{SQUARE}surface s {{ loop right bottom left top }}\n");
     let d = only(&text, Code::E0203);

@@ -137,9 +137,12 @@ pub fn walk(
         let last = refs.last().expect("not empty");
         let closing = search_all
             .then(|| {
-                ends_of
-                    .iter()
-                    .position(|e| *e == Some((at, start)) || *e == Some((start, at)))
+                // A curve between the loose ends that the loop does not already use.
+                (0..ends_of.len()).find(|&c| {
+                    let e = ends_of[c];
+                    (e == Some((at, start)) || e == Some((start, at)))
+                        && !refs.iter().any(|r| r.curve.0 == c)
+                })
             })
             .flatten();
         let help = if let Some(c) = closing {
