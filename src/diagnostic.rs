@@ -165,6 +165,19 @@ pub fn sort(diagnostics: &mut [Diagnostic]) {
 pub fn render_text(source: &Source, diagnostic: &Diagnostic, color: bool) -> String {
     use ariadne::{Config, IndexType, Report, ReportKind};
     let name = source.name.as_str();
+    if source.text.is_empty() && diagnostic.code.class() == Class::Io {
+        // Nothing was read (a missing file): there is no excerpt to show.
+        let mut out = format!(
+            "[{}] {}: {}\n",
+            diagnostic.code,
+            if diagnostic.is_error() { "Error" } else { "Warning" },
+            diagnostic.message
+        );
+        if let Some(help) = &diagnostic.help {
+            out.push_str(&format!("    Help: {help}\n"));
+        }
+        return out;
+    }
     let clamp = |span: Span| {
         let len = source.text.len();
         let start = span.start.min(len);
