@@ -42,6 +42,18 @@ pub enum Command {
   cat model.mesh | meshc check -                # read standard input
   meshc check model.mesh --format json          # machine-readable diagnostics on stdout")]
     Check(CheckArgs),
+    /// Pick the corners of every surface and print them, side by side, with their quality.
+    #[command(
+        after_help = "Prints per surface its scheme and how the corners were chosen, the corner
+vertices, each side's curves in loop order (`-name`: walked against the curve's own direction),
+and the quality (smaller is better) as corner angle + turn angle + interval ratio.
+
+Examples:
+  meshc corners examples/plate.mesh
+  meshc corners plate.mesh --corners smallest-angle   # the baseline the paper replaced
+  meshc corners plate.mesh --format json              # surfaces and diagnostics on stdout"
+    )]
+    Corners(CornersArgs),
 }
 
 #[derive(Args, Debug, Clone)]
@@ -62,6 +74,15 @@ pub struct CheckArgs {
     /// `.mesh` files to check; `-` reads standard input.
     #[arg(required = true, value_name = "FILE")]
     pub files: Vec<String>,
+    #[command(flatten)]
+    pub common: CommonArgs,
+}
+
+#[derive(Args, Debug)]
+pub struct CornersArgs {
+    /// The `.mesh` file; `-` reads standard input.
+    #[arg(value_name = "FILE")]
+    pub file: String,
     #[command(flatten)]
     pub common: CommonArgs,
 }
@@ -131,12 +152,30 @@ pub fn run(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 {
             return if e.use_stderr() { 2 } else { 0 };
         }
     };
+    let common = match &cli.command {
+        Command::Check(args) => &args.common,
+        Command::Corners(args) => &args.common,
+    };
+    if common.corners == CornerStrategy::Provable {
+        let mut cmd = <Cli as clap::CommandFactory>::command();
+        let _ = cmd
+            .error(
+                clap::error::ErrorKind::InvalidValue,
+                "`--corners provable` is not available yet (it arrives with provable corner \
+                 picking, §2.2 of the paper); use `--corners auto`",
+            )
+            .print();
+        return 2;
+    }
     match cli.command {
         Command::Check(args) => check(&args),
+        Command::Corners(args) => corners_command(&args),
     }
 }
 
 /// Read a file (or stdin for `-`) into a [`Source`], or explain why not.
+// Called once per file; boxing the error would buy nothing.
+#[allow(clippy::result_large_err)]
 pub fn read_source(path: &str) -> Result<Source, (Source, Diagnostic)> {
     let (name, bytes) = if path == "-" {
         let mut buf = Vec::new();
@@ -246,4 +285,37 @@ pub fn check(args: &CheckArgs) -> i32 {
         );
     }
     exit
+}
+
+/// `meshc corners`: pick corners and print them (text on stdout, or JSON with the diagnostics).
+pub fn corners_command(args: &CornersArgs) -> i32 {
+    let options = args.common.options();
+    let results = compile_files(std::slice::from_ref(&args.file), &options, Stage::Corners);
+    let Some((source, compiled)) = results.first() else {
+        return 2;
+    };
+    print_diagnostics(source, &compiled.diagnostics, &args.common);
+    let report = compiled.model.as_ref().zip(compiled.corners.as_ref());
+    if args.common.format == Format::Json {
+        let diagnostics: Vec<_> = compiled
+            .diagnostics
+            .iter()
+            .map(|d| diagnostic::to_json(source, d))
+            .collect();
+        let surfaces = report.map_or(serde_json::Value::Array(Vec::new()), |(m, c)| {
+            corners::report::json(m, c)
+        });
+        let doc = serde_json::json!({
+            "version": 1,
+            "surfaces": surfaces,
+            "diagnostics": diagnostics,
+        });
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&doc).expect("report serializes")
+        );
+    } else if let Some((model, corners)) = report {
+        print!("{}", corners::report::text(model, corners));
+    }
+    compiled.exit_code()
 }

@@ -53,6 +53,7 @@ codes! {
     // --- input and I/O (E00xx) ---
     E0001, Io, "file cannot be read";
     E0002, Io, "file is not valid UTF-8";
+    E0003, Io, "option not available yet";
     W0001, Advice, "file defines nothing";
     // --- syntax (E01xx) ---
     E0101, Input, "syntax error";
@@ -84,6 +85,14 @@ codes! {
     E0305, Input, "degenerate surface";
     E0306, Input, "mixed 2D and 3D coordinates";
     W0301, Advice, "surface is not planar";
+    // --- corners (E04xx) ---
+    E0401, Input, "too many pinned corners";
+    E0402, Input, "corner pinned twice";
+    E0403, Infeasible, "pinned corners cannot be mapped";
+    E0404, Infeasible, "no feasible corners";
+    W0401, Advice, "pinned corners have no effect";
+    W0402, Advice, "too few vertices for corners";
+    W0403, Advice, "too many curves for exhaustive corner search";
 }
 
 impl std::fmt::Display for Code {

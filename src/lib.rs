@@ -80,6 +80,11 @@ pub fn compile(source: &Source, options: &Options, until: Stage) -> Compiled {
     if until < Stage::Corners {
         return finish(out);
     }
-    let _ = options;
+    let (corners, diags) = corners::pick(
+        out.model.as_ref().expect("resolved above"),
+        &options.corners,
+    );
+    out.diagnostics.extend(diags);
+    out.corners = corners;
     finish(out)
 }

@@ -3,6 +3,32 @@
 //! In: a [`Model`](crate::model::Model) and [`CornerOptions`]. Out: [`Corners`], one
 //! [`Layout`] per surface (same order as `model.surfaces`), or diagnostics (exit 3 when a pinned
 //! or forced choice is infeasible). Interval assignment turns each layout into constraints.
+//!
+//! The algorithms work on a [`view::LoopView`] (angles, turning and interval data of one loop),
+//! never on the model: [`pick()`] builds the views, runs the chosen strategy per surface and turns
+//! failures into diagnostics.
+//!
+//! | file | what |
+//! |---|---|
+//! | `view.rs` | loop view, per-curve [`view::Count`], additive [`view::Tally`], feasibility of two sides |
+//! | `quality.rs` | the paper's three functions, the full quality of a choice |
+//! | `heuristic.rs` | the two O(n²) passes of §2.1 |
+//! | `exhaustive.rs` | exhaustive search below nine curves; the bounded fallback search |
+//! | `smallest_angle.rs` | the baseline the paper replaced |
+//! | `pick.rs` | per-surface strategy, pins, schemes, diagnostics |
+//! | `report.rs` | `meshc corners` output (text and JSON) |
+
+pub mod exhaustive;
+pub mod heuristic;
+#[cfg(test)]
+mod paper_tests;
+mod pick;
+pub mod quality;
+pub mod report;
+pub mod smallest_angle;
+pub mod view;
+
+pub use pick::{pick, pick_map, MapPick, AUTO_MAP_THRESHOLD};
 
 use crate::model::SurfaceId;
 use crate::syntax::ast::Scheme;
@@ -62,12 +88,55 @@ pub enum LayoutKind {
     Pave,
 }
 
+/// How the corners of a layout were chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// Every corner was pinned with `corners`.
+    Pinned,
+    /// Every choice was tried (fewer than nine curves, or `--corners exhaustive`).
+    Exhaustive,
+    /// The two-pass heuristic of §2.1.
+    Heuristic,
+    /// The heuristic found nothing feasible; a bounded search over all choices did.
+    FallbackSearch,
+    /// The smallest interior angles (`--corners smallest-angle`).
+    SmallestAngle,
+    /// Provisional triangle choice: the angles closest to 60°, ties in loop order.
+    ClosestTo60,
+}
+
+impl Method {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Method::Pinned => "pinned",
+            Method::Exhaustive => "exhaustive",
+            Method::Heuristic => "heuristic",
+            Method::FallbackSearch => "fallback-search",
+            Method::SmallestAngle => "smallest-angle",
+            Method::ClosestTo60 => "closest-to-60",
+        }
+    }
+}
+
+/// Why `auto` chose the scheme it did (provisional rule, see [`AUTO_MAP_THRESHOLD`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AutoChoice {
+    /// The total quality of the best feasible map choice, if there was one.
+    pub map_quality: Option<f64>,
+    /// Map was chosen when `map_quality <= threshold`.
+    pub threshold: f64,
+}
+
 #[derive(Debug, Clone, PartialEq)]
 pub struct Layout {
     pub surface: SurfaceId,
     /// The scheme actually used (never `Auto`).
     pub scheme: Scheme,
     pub kind: LayoutKind,
+    /// How the corners were chosen (`None` for pave).
+    pub method: Option<Method>,
+    /// Set when the surface's scheme was `auto`.
+    pub auto: Option<AutoChoice>,
 }
 
 impl Layout {

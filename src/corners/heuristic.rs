@@ -1,0 +1,360 @@
+//! The paper's two-pass heuristic (§2.1): O(n²) in the number of curves.
+//!
+//! In: a [`LoopView`] and [`Pins`]. Out: four corner positions in cyclic order, or `None` when
+//! neither pass finds a feasible choice (the caller then falls back to a search).
+//!
+//! Pass 1 picks opposite corners 1 and 3 over all pairs `(a, b)`, `a < b`. Its quality is
+//! `corner(a) + corner(b) + turn(a→b, π/2) + turn(b→a, π/2) + ratio(goal a→b, goal b→a)`: the
+//! tangent should turn by π/2 strictly between them (room for one more corner) and the two halves
+//! should carry equal intervals. Walking `b` forward updates the chain `a→b` in O(1): one use's
+//! tally and turning plus the exterior turn at the vertex passed; the other half is the loop
+//! total minus it. A pair is excluded when the two halves cannot carry equal counts (a necessary
+//! condition for opposite sides to match), or when the pins cannot all be corners with it.
+//!
+//! Pass 2 picks corner 2 in `(a, b)` and corner 4 in `(b, a)`. Its quality is
+//! `corner(c) + corner(d)` + turning inside each of the four sides (ideally 0) + the ratios of
+//! both pairs of opposite sides. The terms that depend on `c` alone or `d` alone are tabulated in
+//! O(n) (again incrementally), so the O(n²) loop over `(c, d)` only adds two ratios and checks
+//! that both pairs of opposite sides can match.
+//!
+//! Pass 2 can find nothing feasible for pass 1's best pair even though the halves matched; it is
+//! then run on the next best pairs, up to [`PAIRS_TRIED`] in all.
+
+use super::quality::{better, corner_angle_function, interval_ratio_function, turn_angle_function};
+use super::view::{compatible, Achievable, LoopView, Pins, Tally};
+use std::f64::consts::PI;
+
+/// How many of pass 1's best pairs pass 2 tries before giving up.
+pub const PAIRS_TRIED: usize = 4;
+
+/// A candidate with its pass quality; ties go to the first in loop order.
+#[derive(Debug, Clone, Copy)]
+struct Ranked<T> {
+    quality: f64,
+    item: T,
+}
+
+/// The best `k` by quality, earliest first among equals.
+struct Best<T> {
+    k: usize,
+    items: Vec<Ranked<T>>,
+}
+
+impl<T: Copy> Best<T> {
+    fn new(k: usize) -> Self {
+        Best {
+            k,
+            items: Vec::with_capacity(k + 1),
+        }
+    }
+
+    /// Anything worse than this cannot get in.
+    #[inline]
+    fn bar(&self) -> f64 {
+        if self.items.len() < self.k {
+            f64::INFINITY
+        } else {
+            self.items[self.k - 1].quality
+        }
+    }
+
+    #[inline]
+    fn offer(&mut self, quality: f64, item: T) {
+        if self.items.len() >= self.k && !better(quality, self.bar()) {
+            return;
+        }
+        let at = self.items.partition_point(|r| !better(quality, r.quality));
+        self.items.insert(at, Ranked { quality, item });
+        self.items.truncate(self.k);
+    }
+}
+
+/// Per-vertex corner cost at the right-angle target.
+pub(crate) fn corner_costs(view: &LoopView) -> Vec<f64> {
+    view.uses
+        .iter()
+        .map(|u| corner_angle_function(u.angle, PI / 2.0))
+        .collect()
+}
+
+/// Whether `feasible` filtering applies: the caller may ask for the best shape regardless of
+/// counts (to explain why it fails).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Require {
+    Feasible,
+    Anything,
+}
+
+/// The two passes; corners in cyclic order starting at corner 1.
+pub fn pick(view: &LoopView, pins: &Pins, require: Require) -> Option<[usize; 4]> {
+    if view.len() < 4 || pins.len() > 4 {
+        return None;
+    }
+    let costs = corner_costs(view);
+    let pairs = pass_one(view, pins, &costs, require, PAIRS_TRIED);
+    pairs
+        .into_iter()
+        .find_map(|(a, b)| pass_two(view, pins, &costs, a, b, require))
+}
+
+/// Pass 1: the best `k` pairs of opposite corners.
+fn pass_one(
+    view: &LoopView,
+    pins: &Pins,
+    costs: &[f64],
+    require: Require,
+    k: usize,
+) -> Vec<(usize, usize)> {
+    let n = view.len();
+    let total = view.total();
+    let total_turn = view.total_turn();
+    let least_cost = costs.iter().copied().fold(f64::INFINITY, f64::min);
+    let mut best = Best::new(k);
+    for a in 0..n - 2 {
+        if costs[a] + least_cost > best.bar() {
+            continue;
+        }
+        // The chain a→b starts as the single use a; `turn` is the turning strictly inside it.
+        let mut run: Tally = view.tallies[a];
+        let mut turn = view.uses[a].turning;
+        let last = if a == 0 { n - 2 } else { n - 1 };
+        for b in a + 2..=last {
+            // (a, b−1) → (a, b): pass vertex b−1 and walk use b−1.
+            run = run + view.tallies[b - 1];
+            turn += view.exterior[b - 1] + view.uses[b - 1].turning;
+            let lower = costs[a] + costs[b];
+            if lower > best.bar() {
+                continue;
+            }
+            if !pins.is_empty() && !pins_fit_pair(pins, a, b) {
+                continue;
+            }
+            let other = total - run;
+            let ratio = interval_ratio_function(run.goal, other.goal);
+            if lower + ratio > best.bar() {
+                continue;
+            }
+            if require == Require::Feasible && !compatible(&run, &other) {
+                continue;
+            }
+            let other_turn = total_turn - turn - view.exterior[a] - view.exterior[b];
+            let quality = lower
+                + ratio
+                + turn_angle_function(turn, PI / 2.0)
+                + turn_angle_function(other_turn, PI / 2.0);
+            best.offer(quality, (a, b));
+        }
+    }
+    best.items.into_iter().map(|r| r.item).collect()
+}
+
+/// Whether every pin can be a corner when `a` and `b` are opposite corners: pins other than `a`
+/// and `b` must be at most one on each half.
+#[inline]
+fn pins_fit_pair(pins: &Pins, a: usize, b: usize) -> bool {
+    pins.between(a, b) <= 1 && pins.between(b, a) <= 1
+}
+
+/// What pass 2 needs about one candidate for corner 2 (or 4).
+#[derive(Debug, Clone, Copy)]
+struct Candidate {
+    position: usize,
+    /// Corner cost plus the turning costs of the two sides it splits its half into.
+    cost: f64,
+    /// Goals of the first and second side.
+    goals: (f64, f64),
+    /// Counts the first and second side can take.
+    sets: (Option<Achievable>, Option<Achievable>),
+}
+
+/// The candidates for the corner between `from` and `to` (cyclic), with their own costs.
+fn candidates(
+    view: &LoopView,
+    pins: &Pins,
+    costs: &[f64],
+    from: usize,
+    to: usize,
+) -> Vec<Candidate> {
+    let half = view.chain(from, to);
+    let half_turn = view.turn_between(from, to);
+    let forced = pins.first_between(from, to);
+    let mut out = Vec::new();
+    let mut side: Tally = view.tallies[from];
+    let mut turn = view.uses[from].turning;
+    let mut c = view.next(from);
+    while c != to {
+        if forced.is_none_or(|f| f == c) {
+            let rest = half - side;
+            let rest_turn = half_turn - turn - view.exterior[c];
+            out.push(Candidate {
+                position: c,
+                cost: costs[c]
+                    + turn_angle_function(turn, 0.0)
+                    + turn_angle_function(rest_turn, 0.0),
+                goals: (side.goal, rest.goal),
+                sets: (side.achievable(), rest.achievable()),
+            });
+        }
+        side = side + view.tallies[c];
+        turn += view.exterior[c] + view.uses[c].turning;
+        c = view.next(c);
+    }
+    out
+}
+
+#[inline]
+fn meet(p: &Option<Achievable>, q: &Option<Achievable>) -> bool {
+    match (p, q) {
+        (Some(a), Some(b)) => a.common(b).is_some(),
+        _ => false,
+    }
+}
+
+/// Pass 2: corners 2 and 4 for opposite corners `a < b`.
+fn pass_two(
+    view: &LoopView,
+    pins: &Pins,
+    costs: &[f64],
+    a: usize,
+    b: usize,
+    require: Require,
+) -> Option<[usize; 4]> {
+    let twos = candidates(view, pins, costs, a, b);
+    let fours = candidates(view, pins, costs, b, a);
+    let least_four = fours.iter().map(|d| d.cost).fold(f64::INFINITY, f64::min);
+    let mut best: Option<Ranked<(usize, usize)>> = None;
+    let bar = |best: &Option<Ranked<(usize, usize)>>| best.map_or(f64::INFINITY, |r| r.quality);
+    for c in &twos {
+        if c.cost + least_four > bar(&best) {
+            continue;
+        }
+        for d in &fours {
+            let lower = c.cost + d.cost;
+            if lower > bar(&best) {
+                continue;
+            }
+            // Sides: a→c (c.goals.0) opposite b→d (d.goals.0); c→b opposite d→a.
+            let quality = lower
+                + interval_ratio_function(c.goals.0, d.goals.0)
+                + interval_ratio_function(c.goals.1, d.goals.1);
+            if !better(quality, bar(&best)) {
+                continue;
+            }
+            if require == Require::Feasible
+                && !(meet(&c.sets.0, &d.sets.0) && meet(&c.sets.1, &d.sets.1))
+            {
+                continue;
+            }
+            best = Some(Ranked {
+                quality,
+                item: (c.position, d.position),
+            });
+        }
+    }
+    best.map(|r| {
+        let (c, d) = r.item;
+        [a, c, b, d]
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::corners::quality::map_feasible;
+    use crate::corners::view::Count;
+
+    fn sorted(mut c: [usize; 4]) -> [usize; 4] {
+        c.sort_unstable();
+        c
+    }
+
+    /// A rectangle `w × h` whose sides are split into `split[k]` equal straight curves.
+    fn rectangle(
+        w: f64,
+        h: f64,
+        split: [usize; 4],
+        count: impl Fn(usize) -> Count,
+    ) -> (LoopView, [usize; 4]) {
+        let corners = [[0.0, 0.0], [w, 0.0], [w, h], [0.0, h]];
+        let mut pts = Vec::new();
+        let mut at = [0; 4];
+        for k in 0..4 {
+            at[k] = pts.len();
+            let (p, q) = (corners[k], corners[(k + 1) % 4]);
+            for i in 0..split[k] {
+                let t = i as f64 / split[k] as f64;
+                pts.push([p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])]);
+            }
+        }
+        let counts: Vec<Count> = (0..pts.len()).map(count).collect();
+        (LoopView::polygon(&pts, &counts), at)
+    }
+
+    #[test]
+    fn a_long_slab_gets_its_four_right_angles() {
+        let (v, at) = rectangle(10.0, 1.0, [5, 1, 5, 1], |_| Count::soft(2.0));
+        let got = pick(&v, &Pins::none(v.len()), Require::Feasible).unwrap();
+        assert_eq!(sorted(got), at);
+    }
+
+    #[test]
+    fn pass_one_excludes_pairs_whose_halves_cannot_match() {
+        // A square of four curves; hard counts make {0, 2} impossible as opposite corners:
+        // halves 0→2 = 3 + 3 and 2→0 = 1 + 1.
+        let pts = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+        let counts = [
+            Count::hard(3),
+            Count::hard(3),
+            Count::hard(1),
+            Count::hard(1),
+        ];
+        let v = LoopView::polygon(&pts, &counts);
+        assert!(pick(&v, &Pins::none(4), Require::Feasible).is_none());
+        // Without the feasibility test the shape alone picks the square's corners.
+        assert_eq!(
+            sorted(pick(&v, &Pins::none(4), Require::Anything).unwrap()),
+            [0, 1, 2, 3]
+        );
+    }
+
+    #[test]
+    fn hard_counts_move_a_corner_to_where_the_sides_can_match() {
+        // 2 × 1 rectangle, bottom and top split into two curves each; the bottom's are hard 3
+        // and the top's hard 1, so the true corners give 6 against 2. Other corners can work.
+        let (v, at) = rectangle(2.0, 1.0, [2, 1, 2, 1], |i| match i {
+            0 | 1 => Count::hard(3),
+            3 | 4 => Count::hard(1),
+            _ => Count::soft(1.0),
+        });
+        assert!(!map_feasible(&v, at));
+        let got = pick(&v, &Pins::none(v.len()), Require::Feasible).unwrap();
+        assert!(map_feasible(&v, got), "{got:?}");
+    }
+
+    #[test]
+    fn pins_are_always_among_the_corners() {
+        let (v, _) = rectangle(4.0, 4.0, [2, 2, 2, 2], |_| Count::soft(1.0));
+        for p in 0..v.len() {
+            let got = pick(&v, &Pins::new(v.len(), &[p]), Require::Feasible).unwrap();
+            assert!(got.contains(&p), "pin {p}: {got:?}");
+        }
+        let got = pick(&v, &Pins::new(v.len(), &[1, 5]), Require::Feasible).unwrap();
+        assert!(got.contains(&1) && got.contains(&5), "{got:?}");
+        let got = pick(&v, &Pins::new(v.len(), &[1, 2, 3]), Require::Feasible).unwrap();
+        assert!(
+            got.contains(&1) && got.contains(&2) && got.contains(&3),
+            "{got:?}"
+        );
+    }
+
+    #[test]
+    fn best_keeps_the_earliest_of_equals() {
+        let mut b = Best::new(2);
+        b.offer(1.0, 'a');
+        b.offer(1.0, 'b');
+        b.offer(0.5, 'c');
+        b.offer(1.0, 'd');
+        let got: Vec<char> = b.items.iter().map(|r| r.item).collect();
+        assert_eq!(got, ['c', 'a']);
+    }
+}

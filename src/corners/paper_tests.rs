@@ -1,0 +1,154 @@
+//! The paper's figures, on loop views (the `.mesh` fixtures under `tests/cases/corners/` repeat
+//! them end to end).
+
+use super::exhaustive::{self, EXHAUSTIVE_BELOW};
+use super::heuristic::{self, Require};
+use super::quality::{map_feasible, map_quality};
+use super::view::{Count, LoopView, Pins};
+use super::{pick_map, Method, Strategy};
+use std::f64::consts::PI;
+
+fn regular(n: usize, count: Count) -> LoopView {
+    let pts: Vec<[f64; 2]> = (0..n)
+        .map(|k| {
+            let t = PI / n as f64 + k as f64 * 2.0 * PI / n as f64;
+            [t.cos(), t.sin()]
+        })
+        .collect();
+    LoopView::polygon(&pts, &[count])
+}
+
+fn sorted(mut c: [usize; 4]) -> [usize; 4] {
+    c.sort_unstable();
+    c
+}
+
+/// Figure 2, right: both octagon choices have corner angles of 3π/4 and equal opposite sides;
+/// only the turn_angle term tells them apart, and it prefers two curves per side.
+#[test]
+fn figure_2_octagons_are_decided_by_the_turn_angle_term() {
+    let v = regular(8, Count::soft(2.0));
+    let regular_choice = [0, 2, 4, 6];
+    let lopsided = [0, 1, 4, 5];
+    let (r, l) = (map_quality(&v, regular_choice), map_quality(&v, lopsided));
+    assert!(
+        (r.corner_angle - l.corner_angle).abs() < 1e-9,
+        "{r:?} {l:?}"
+    );
+    assert!((r.corner_angle - 4.0 * 2.0 * 0.5f64.powf(1.7)).abs() < 1e-9);
+    assert_eq!(r.interval_ratio, 0.0);
+    assert_eq!(l.interval_ratio, 0.0);
+    // Regular: four sides turning π/4 each; lopsided: two sides turning π/2, two not at all.
+    let expected_regular = 4.0 * (PI / 4.0).powf(1.7) / 2.0;
+    let expected_lopsided = 2.0 * (PI / 2.0).powf(1.7) / 2.0;
+    assert!((r.turn_angle - expected_regular).abs() < 1e-9);
+    assert!((l.turn_angle - expected_lopsided).abs() < 1e-9);
+    assert!(r.total() < l.total());
+    // Every strategy picks two curves per side.
+    let none = Pins::none(8);
+    let two_per_side = |c: [usize; 4]| (0..4).all(|k| (c[(k + 1) % 4] + 8 - c[k]) % 8 == 2);
+    let picked = pick_map(&v, &none, Strategy::Auto);
+    assert_eq!(picked.method, Method::Exhaustive);
+    assert!(two_per_side(picked.choice.unwrap().0));
+    let heuristic = heuristic::pick(&v, &none, Require::Feasible).unwrap();
+    assert!(two_per_side(sorted(heuristic)), "{heuristic:?}");
+}
+
+/// Figure 1, left: with its corners, right (hard 3) faces left (hard 2), and the bottom's four
+/// soft curves face a top hard-set to 3. Neither pair can match.
+#[test]
+fn figure_1_left_fails_on_both_pairs() {
+    let pts = [
+        [0.0, 0.0],
+        [1.0, 0.0],
+        [2.0, 0.0],
+        [3.0, 0.0],
+        [4.0, 0.0],
+        [4.0, 2.0],
+        [0.0, 2.0],
+    ];
+    let counts = [
+        Count::soft(1.0),
+        Count::soft(1.0),
+        Count::soft(1.0),
+        Count::soft(1.0),
+        Count::hard(3),
+        Count::hard(3),
+        Count::hard(2),
+    ];
+    let v = LoopView::polygon(&pts, &counts);
+    let corners = [0, 4, 5, 6];
+    assert!(!super::view::compatible(&v.chain(0, 4), &v.chain(5, 6)));
+    assert!(!super::view::compatible(&v.chain(4, 5), &v.chain(6, 0)));
+    assert!(!map_feasible(&v, corners));
+    let pinned = pick_map(&v, &Pins::new(7, &corners), Strategy::Auto);
+    assert_eq!(pinned.choice, None);
+    assert!(pinned.proven);
+    // Unpinned, corners exist: e.g. moving a corner onto the bottom splits it into 1 + 3 curves.
+    let free = pick_map(&v, &Pins::none(7), Strategy::Auto);
+    assert!(map_feasible(&v, free.choice.unwrap().0));
+}
+
+/// The long slab: a 10 × 1 rectangle whose long sides are chains of five curves. All 180°
+/// vertices blow up, so the four right angles win under every strategy.
+#[test]
+fn the_long_slab_picks_its_four_right_angles() {
+    let mut pts = Vec::new();
+    for i in 0..5 {
+        pts.push([2.0 * f64::from(i), 0.0]);
+    }
+    pts.push([10.0, 0.0]);
+    for i in 0..5 {
+        pts.push([10.0 - 2.0 * f64::from(i), 1.0]);
+    }
+    pts.push([0.0, 1.0]);
+    let v = LoopView::polygon(&pts, &[Count::soft(2.0)]);
+    assert_eq!(v.len(), 12);
+    assert!(v.len() >= EXHAUSTIVE_BELOW, "exercise the heuristic");
+    let right_angles = [0, 5, 6, 11];
+    for strategy in [
+        Strategy::Auto,
+        Strategy::Heuristic,
+        Strategy::Exhaustive,
+        Strategy::SmallestAngle,
+    ] {
+        let got = pick_map(&v, &Pins::none(12), strategy);
+        assert_eq!(got.choice.unwrap().0, right_angles, "{strategy:?}");
+    }
+    let best = exhaustive::search(&v, &Pins::none(12), Require::Feasible, u64::MAX);
+    assert!(best.best.unwrap().1.total() < 1e-9);
+}
+
+/// Smallest-angle is the baseline the paper improved on: a plate with a sharp spike on its top
+/// side lures it to the spike's tip (37°); the quality function sees that the spike turns the
+/// tangent both ways along the side and keeps the four right angles.
+#[test]
+fn smallest_angle_is_fooled_where_the_quality_function_is_not() {
+    let pts: [[f64; 2]; 7] = [
+        [0.0, 0.0],
+        [6.0, 0.0],
+        [6.0, 2.0],
+        [3.5, 2.0],
+        [3.0, 3.5],
+        [2.5, 2.0],
+        [0.0, 2.0],
+    ];
+    // Goals from lengths at size 0.5, as a `default size` would give.
+    let counts: Vec<Count> = (0..pts.len())
+        .map(|i| {
+            let (p, q) = (pts[i], pts[(i + 1) % pts.len()]);
+            Count::soft(((q[0] - p[0]).hypot(q[1] - p[1]) / 0.5).max(1.0))
+        })
+        .collect();
+    let v = LoopView::polygon(&pts, &counts);
+    assert!(v.uses[4].angle < 0.7, "{}", v.uses[4].angle);
+    let baseline = pick_map(&v, &Pins::none(7), Strategy::SmallestAngle)
+        .choice
+        .unwrap()
+        .0;
+    assert_eq!(baseline, [0, 1, 2, 4]);
+    for strategy in [Strategy::Auto, Strategy::Heuristic] {
+        let chosen = pick_map(&v, &Pins::none(7), strategy).choice.unwrap().0;
+        assert_eq!(chosen, [0, 1, 2, 6], "{strategy:?}");
+    }
+}
