@@ -17,15 +17,17 @@
 //! O(n) (again incrementally), so the O(n²) loop over `(c, d)` only adds two ratios and checks
 //! that both pairs of opposite sides can match.
 //!
-//! Pass 2 can find nothing feasible for pass 1's best pair even though the halves matched; it is
-//! then run on the next best pairs, up to [`PAIRS_TRIED`] in all.
+//! Pass 2 runs on pass 1's [`PAIRS_TRIED`] best pairs, not just the best, and the result with the
+//! best full quality wins: the best pair may admit no feasible corners 2 and 4 (the halves
+//! matching is necessary, not sufficient), or only bad ones.
 
+use super::quality::map_quality;
 use super::quality::{better, corner_angle_function, interval_ratio_function, turn_angle_function};
 use super::view::{compatible, Achievable, LoopView, Pins, Tally};
 use std::f64::consts::PI;
 
 /// How many of pass 1's best pairs pass 2 tries before giving up.
-pub const PAIRS_TRIED: usize = 4;
+pub const PAIRS_TRIED: usize = 8;
 
 /// A candidate with its pass quality; ties go to the first in loop order.
 #[derive(Debug, Clone, Copy)]
@@ -86,15 +88,27 @@ pub enum Require {
 }
 
 /// The two passes; corners in cyclic order starting at corner 1.
+///
+/// Pass 2 runs on each of pass 1's [`PAIRS_TRIED`] best pairs and the result with the best full
+/// quality ([`map_quality`]) wins: pass 1 cannot see that its favourite pair leaves only a flat
+/// or reflex vertex for corner 2 or 4 once the hard counts are taken into account.
 pub fn pick(view: &LoopView, pins: &Pins, require: Require) -> Option<[usize; 4]> {
     if view.len() < 4 || pins.len() > 4 {
         return None;
     }
     let costs = corner_costs(view);
     let pairs = pass_one(view, pins, &costs, require, PAIRS_TRIED);
-    pairs
-        .into_iter()
-        .find_map(|(a, b)| pass_two(view, pins, &costs, a, b, require))
+    let mut best: Option<(f64, [usize; 4])> = None;
+    for (a, b) in pairs {
+        let Some(corners) = pass_two(view, pins, &costs, a, b, require) else {
+            continue;
+        };
+        let quality = map_quality(view, corners).total();
+        if best.is_none_or(|(q, _)| better(quality, q)) {
+            best = Some((quality, corners));
+        }
+    }
+    best.map(|(_, c)| c)
 }
 
 /// Pass 1: the best `k` pairs of opposite corners.
@@ -109,36 +123,54 @@ fn pass_one(
     let total = view.total();
     let total_turn = view.total_turn();
     let least_cost = costs.iter().copied().fold(f64::INFINITY, f64::min);
+    let (least_ext, most_ext) = view
+        .exterior
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &e| {
+            (lo.min(e), hi.max(e))
+        });
     let mut best = Best::new(k);
     for a in 0..n - 2 {
-        if costs[a] + least_cost > best.bar() {
+        // The two turn terms have t1 + t2 = total − ext(a) − ext(b); being convex, their sum is at
+        // least twice the term at the mean. Its least value over every b bounds all pairs of a
+        // from below without a power per pair.
+        let floor = turn_floor(
+            total_turn - view.exterior[a] - most_ext,
+            total_turn - view.exterior[a] - least_ext,
+        );
+        if costs[a] + least_cost + floor > best.bar() {
             continue;
         }
-        // The chain a→b starts as the single use a; `turn` is the turning strictly inside it.
-        let mut run: Tally = view.tallies[a];
+        // Walking b forward updates the goal and turning of the chain a→b in O(1); the full
+        // tally (for the feasibility test) comes from prefix sums, also O(1), for the few pairs
+        // that survive the bounds.
+        let mut goal = view.tallies[a].goal;
         let mut turn = view.uses[a].turning;
         let last = if a == 0 { n - 2 } else { n - 1 };
         for b in a + 2..=last {
             // (a, b−1) → (a, b): pass vertex b−1 and walk use b−1.
-            run = run + view.tallies[b - 1];
+            goal += view.tallies[b - 1].goal;
             turn += view.exterior[b - 1] + view.uses[b - 1].turning;
-            let lower = costs[a] + costs[b];
+            let lower = costs[a] + costs[b] + floor;
             if lower > best.bar() {
                 continue;
             }
             if !pins.is_empty() && !pins_fit_pair(pins, a, b) {
                 continue;
             }
-            let other = total - run;
-            let ratio = interval_ratio_function(run.goal, other.goal);
+            let ratio = interval_ratio_function(goal, total.goal - goal);
             if lower + ratio > best.bar() {
                 continue;
             }
-            if require == Require::Feasible && !compatible(&run, &other) {
-                continue;
+            if require == Require::Feasible {
+                let run = view.chain(a, b);
+                if !compatible(&run, &(total - run)) {
+                    continue;
+                }
             }
             let other_turn = total_turn - turn - view.exterior[a] - view.exterior[b];
-            let quality = lower
+            let quality = costs[a]
+                + costs[b]
                 + ratio
                 + turn_angle_function(turn, PI / 2.0)
                 + turn_angle_function(other_turn, PI / 2.0);
@@ -146,6 +178,14 @@ fn pass_one(
         }
     }
     best.items.into_iter().map(|r| r.item).collect()
+}
+
+/// The least of `2 · turn_angle_function(s / 2, π/2)` for `s` in `[low, high]`: a lower bound on
+/// pass 1's two turn terms when their turns add up to `s`.
+fn turn_floor(low: f64, high: f64) -> f64 {
+    let s = PI.clamp(low.min(high), high.max(low));
+    // Shaved a little so rounding in the incremental sums can never make it exceed the truth.
+    (2.0 * turn_angle_function(s / 2.0, PI / 2.0) - 1e-9).max(0.0)
 }
 
 /// Whether every pin can be a corner when `a` and `b` are opposite corners: pins other than `a`
@@ -220,24 +260,37 @@ fn pass_two(
     require: Require,
 ) -> Option<[usize; 4]> {
     let twos = candidates(view, pins, costs, a, b);
-    let fours = candidates(view, pins, costs, b, a);
-    let least_four = fours.iter().map(|d| d.cost).fold(f64::INFINITY, f64::min);
+    let mut fours = candidates(view, pins, costs, b, a);
+    // Corner 4 candidates cheapest first (loop order among equals), so the scan for each corner
+    // 2 stops at the first whose own cost already loses; ties between choices go to the earliest
+    // in loop order, whatever order they were met in.
+    let order = |d: &Candidate| (d.position + view.len() - b) % view.len();
+    fours.sort_by(|x, y| x.cost.total_cmp(&y.cost).then(order(x).cmp(&order(y))));
+    let least_four = fours.first().map_or(f64::INFINITY, |d| d.cost);
     let mut best: Option<Ranked<(usize, usize)>> = None;
     let bar = |best: &Option<Ranked<(usize, usize)>>| best.map_or(f64::INFINITY, |r| r.quality);
-    for c in &twos {
-        if c.cost + least_four > bar(&best) {
+    for (ci, c) in twos.iter().enumerate() {
+        if better(bar(&best), c.cost + least_four) {
             continue;
         }
         for d in &fours {
             let lower = c.cost + d.cost;
-            if lower > bar(&best) {
-                continue;
+            if better(bar(&best), lower) {
+                break;
             }
             // Sides: a→c (c.goals.0) opposite b→d (d.goals.0); c→b opposite d→a.
             let quality = lower
                 + interval_ratio_function(c.goals.0, d.goals.0)
                 + interval_ratio_function(c.goals.1, d.goals.1);
-            if !better(quality, bar(&best)) {
+            let key = (ci, order(d));
+            let wins = match &best {
+                None => true,
+                Some(r) => {
+                    better(quality, r.quality)
+                        || (!better(r.quality, quality) && key < (r.item.0, r.item.1))
+                }
+            };
+            if !wins {
                 continue;
             }
             if require == Require::Feasible
@@ -245,15 +298,13 @@ fn pass_two(
             {
                 continue;
             }
-            best = Some(Ranked {
-                quality,
-                item: (c.position, d.position),
-            });
+            best = Some(Ranked { quality, item: key });
         }
     }
+    let position_of_four = |rank: usize| (b + rank) % view.len();
     best.map(|r| {
-        let (c, d) = r.item;
-        [a, c, b, d]
+        let (ci, rank) = r.item;
+        [a, twos[ci].position, b, position_of_four(rank)]
     })
 }
 

@@ -152,3 +152,42 @@ fn smallest_angle_is_fooled_where_the_quality_function_is_not() {
         assert_eq!(chosen, [0, 1, 2, 6], "{strategy:?}");
     }
 }
+
+/// A loop where the heuristic's best pairs all admit no feasible corners 2 and 4 (found by a
+/// random search: about 1 loop in 20,000 of this kind), so the fallback search has to find the
+/// one choice that works.
+#[test]
+fn the_fallback_search_finds_what_the_heuristic_misses() {
+    let pts = [
+        [0.848, 0.0],
+        [0.786, 0.571],
+        [0.282, 0.867],
+        [-0.302, 0.928],
+        [-0.663, 0.482],
+        [-1.116, 0.0],
+        [-0.890, -0.647],
+        [-0.297, -0.913],
+        [0.297, -0.913],
+        [0.741, -0.538],
+    ];
+    let hard = [6, 6, 2, 2, 6, 4, 0, 4, 5, 2];
+    let counts: Vec<Count> = hard
+        .iter()
+        .map(|&h| {
+            if h == 0 {
+                Count::soft(3.0)
+            } else {
+                Count::hard(h)
+            }
+        })
+        .collect();
+    let v = LoopView::polygon(&pts, &counts);
+    let none = Pins::none(v.len());
+    assert_eq!(heuristic::pick(&v, &none, Require::Feasible), None);
+    let got = pick_map(&v, &none, Strategy::Auto);
+    assert_eq!(got.method, Method::FallbackSearch);
+    let (corners, _) = got.choice.unwrap();
+    assert!(map_feasible(&v, corners));
+    assert_eq!(corners, [5, 6, 7, 8]);
+    assert_eq!(got.examined, 210);
+}
