@@ -91,8 +91,7 @@ codes! {
     E0403, Infeasible, "pinned corners cannot be mapped";
     E0404, Infeasible, "no feasible corners";
     W0401, Advice, "pinned corners have no effect";
-    W0402, Advice, "too few vertices for corners";
-    W0403, Advice, "too many curves for exhaustive corner search";
+    W0402, Advice, "too many curves for exhaustive corner search";
 }
 
 impl std::fmt::Display for Code {

@@ -118,6 +118,38 @@ impl Method {
     }
 }
 
+/// A stand-in used until the corner picking it stands for exists (issue 4 replaces each).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Provisional {
+    /// A `map` or `triangle` loop with too few vertices for its corners (a disk bounded by one
+    /// circle) is paved until corners can sit on mesh nodes.
+    TooFewVertices,
+    /// `submap` surfaces are paved until vertex typing exists.
+    SubmapAsPave,
+    /// Triangle corners are the angles closest to 60°, with no interval feasibility check.
+    TriangleByAngle,
+    /// `auto` decides between map and pave by [`AUTO_MAP_THRESHOLD`] only.
+    AutoThreshold,
+}
+
+impl Provisional {
+    /// What the stand-in does, for reports.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Provisional::TooFewVertices => {
+                "paved for now: too few vertices, and corners on mesh nodes are not supported yet"
+            }
+            Provisional::SubmapAsPave => "paved for now: submap is not supported yet",
+            Provisional::TriangleByAngle => {
+                "provisional: the three angles closest to 60 degrees, counts not checked"
+            }
+            Provisional::AutoThreshold => {
+                "provisional: map if its quality is within the threshold, else pave"
+            }
+        }
+    }
+}
+
 /// Why `auto` chose the scheme it did (provisional rule, see [`AUTO_MAP_THRESHOLD`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AutoChoice {
@@ -137,6 +169,8 @@ pub struct Layout {
     pub method: Option<Method>,
     /// Set when the surface's scheme was `auto`.
     pub auto: Option<AutoChoice>,
+    /// Set when a stand-in produced this layout.
+    pub provisional: Option<Provisional>,
 }
 
 impl Layout {

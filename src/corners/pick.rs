@@ -14,15 +14,18 @@
 //!   - `auto`: map when a feasible choice has total quality at most [`AUTO_MAP_THRESHOLD`],
 //!     else pave;
 //!   - a map or triangle loop with too few vertices for its corners (a disk bounded by one
-//!     circle) is paved, with a warning, until corners on mesh nodes exist.
+//!     circle) is paved until corners on mesh nodes exist (silently, so the examples still
+//!     check clean; `meshc corners` says so).
+//!
+//! Each stand-in marks its layout with a [`Provisional`] value.
 
 use super::exhaustive::{self, choice_count, EXHAUSTIVE_BELOW, EXHAUSTIVE_LIMIT, FALLBACK_BUDGET};
 use super::heuristic::{self, Require};
 use super::quality::{better, map_feasible, map_quality, triangle_quality};
 use super::view::{Achievable, LoopView, Pins, Step, Tally};
 use super::{
-    smallest_angle, AutoChoice, CornerOptions, Corners, Layout, LayoutKind, Method, Quality,
-    Strategy,
+    smallest_angle, AutoChoice, CornerOptions, Corners, Layout, LayoutKind, Method, Provisional,
+    Quality, Strategy,
 };
 use crate::codes::Code;
 use crate::diagnostic::{Diagnostic, Label};
@@ -183,11 +186,11 @@ impl SurfaceCtx<'_> {
         match self.surface.scheme {
             Scheme::Pave => {
                 self.warn_pins_unused("a paved surface has no corners");
-                Some(self.pave(None))
+                Some(self.pave(None, None))
             }
             Scheme::Submap => {
                 self.warn_pins_unused("submap surfaces are meshed as pave for now");
-                Some(self.pave(None))
+                Some(self.pave(None, Some(Provisional::SubmapAsPave)))
             }
             Scheme::Triangle => self.triangle(),
             Scheme::Map => self.map(strategy),
@@ -199,13 +202,14 @@ impl SurfaceCtx<'_> {
         &self.surface.name
     }
 
-    fn pave(&self, auto: Option<AutoChoice>) -> Layout {
+    fn pave(&self, auto: Option<AutoChoice>, provisional: Option<Provisional>) -> Layout {
         Layout {
             surface: self.id,
             scheme: Scheme::Pave,
             kind: LayoutKind::Pave,
             method: None,
             auto,
+            provisional,
         }
     }
 
@@ -227,26 +231,6 @@ impl SurfaceCtx<'_> {
         for p in &self.surface.pins[1..] {
             d = d.with_secondary(p.span, "ignored");
         }
-        self.diagnostics.push(d);
-    }
-
-    fn warn_too_few_vertices(&mut self, corners: usize, scheme: &str) {
-        let n = self.view.len();
-        let d = Diagnostic::at(
-            Code::W0402,
-            format!(
-                "`{}` has {} but a {scheme} needs {corners} corners; it is paved",
-                self.name(),
-                plural(n, "vertex", "vertices")
-            ),
-            self.surface.name_span,
-            "meshed as pave",
-        )
-        .with_note("corners placed on mesh nodes inside a curve are not supported yet")
-        .with_help(format!(
-            "split a curve of `{}` with a vertex so it has {corners}, or mesh it with pave",
-            self.name()
-        ));
         self.diagnostics.push(d);
     }
 
@@ -359,8 +343,8 @@ impl SurfaceCtx<'_> {
     fn triangle(&mut self) -> Option<Layout> {
         let placements = self.pins(3, "triangle")?;
         if self.view.len() < 3 {
-            self.warn_too_few_vertices(3, "triangle");
-            return Some(self.pave(None));
+            self.warn_pins_unused("corners on mesh nodes are not supported yet, so it is paved");
+            return Some(self.pave(None, Some(Provisional::TooFewVertices)));
         }
         let key = |angle: f64| (angle - PI / 3.0).abs();
         let chosen = placements
@@ -380,6 +364,7 @@ impl SurfaceCtx<'_> {
             },
             method: Some(Method::ClosestTo60),
             auto: None,
+            provisional: Some(Provisional::TriangleByAngle),
         })
     }
 
@@ -409,7 +394,7 @@ impl SurfaceCtx<'_> {
         if got.exhaustive_too_large {
             self.diagnostics.push(
                 Diagnostic::at(
-                    Code::W0403,
+                    Code::W0402,
                     format!(
                         "`{}` has too many choices of corners to try them all",
                         self.name()
@@ -429,8 +414,8 @@ impl SurfaceCtx<'_> {
     fn map(&mut self, strategy: Strategy) -> Option<Layout> {
         let placements = self.pins(4, "map")?;
         if self.view.len() < 4 {
-            self.warn_too_few_vertices(4, "map");
-            return Some(self.pave(None));
+            self.warn_pins_unused("corners on mesh nodes are not supported yet, so it is paved");
+            return Some(self.pave(None, Some(Provisional::TooFewVertices)));
         }
         let (got, pins) = self.best_map(&placements, strategy);
         match got.choice {
@@ -440,6 +425,7 @@ impl SurfaceCtx<'_> {
                 kind: LayoutKind::Map { corners, quality },
                 method: Some(got.method),
                 auto: None,
+                provisional: None,
             }),
             None => {
                 let d = self.infeasible(&got, &pins);
@@ -456,7 +442,7 @@ impl SurfaceCtx<'_> {
                 threshold: AUTO_MAP_THRESHOLD,
             };
             self.warn_pins_unused("`auto` paves a surface with fewer than four vertices");
-            return Some(self.pave(Some(auto)));
+            return Some(self.pave(Some(auto), Some(Provisional::AutoThreshold)));
         }
         let placements = self.pins(4, "map")?;
         let (got, _) = self.best_map(&placements, strategy);
@@ -471,6 +457,7 @@ impl SurfaceCtx<'_> {
                 kind: LayoutKind::Map { corners, quality },
                 method: Some(got.method),
                 auto: Some(auto),
+                provisional: Some(Provisional::AutoThreshold),
             }),
             _ => {
                 self.warn_pins_unused(&match auto.map_quality {
@@ -480,7 +467,7 @@ impl SurfaceCtx<'_> {
                     ),
                     None => format!("`auto` paves `{}`: no choice of map corners is feasible", self.name()),
                 });
-                Some(self.pave(Some(auto)))
+                Some(self.pave(Some(auto), Some(Provisional::AutoThreshold)))
             }
         }
     }

@@ -84,6 +84,9 @@ pub fn text(model: &Model, corners: &Corners) -> String {
         let surface = model.surface(layout.surface);
         let _ = writeln!(out, "surface {}: {}", surface.name, how(layout));
         let positions = corner_positions(layout);
+        if let Some(p) = layout.provisional {
+            let _ = writeln!(out, "  {}", p.describe());
+        }
         if positions.is_empty() {
             let _ = writeln!(out, "  no corners");
             continue;
@@ -170,6 +173,9 @@ pub fn json(model: &Model, corners: &Corners) -> Value {
                 "sides": sides,
                 "quality": quality,
             });
+            if let Some(p) = layout.provisional {
+                v["provisional"] = json!(p.describe());
+            }
             if let Some(auto) = &layout.auto {
                 v["auto"] = json!({
                     "map_quality": auto.map_quality.map(round),
