@@ -87,9 +87,8 @@ codes! {
     W0301, Advice, "surface is not planar";
     // --- corners (E04xx) ---
     E0401, Input, "too many pinned corners";
-    E0402, Input, "corner pinned twice";
-    E0403, Infeasible, "pinned corners cannot be mapped";
-    E0404, Infeasible, "no feasible corners";
+    E0402, Infeasible, "pinned corners cannot be mapped";
+    E0403, Infeasible, "no feasible corners";
     W0401, Advice, "pinned corners have no effect";
     W0402, Advice, "too many curves for exhaustive corner search";
 }

@@ -297,21 +297,20 @@ impl SurfaceCtx<'_> {
                 continue;
             }
             if spans.len() > occurs.len() {
-                let mut d = Diagnostic::at(
-                    Code::E0402,
-                    format!("vertex `{vname}` is pinned {} times", spans.len()),
-                    spans[occurs.len()],
-                    "pinned again",
-                )
-                .with_secondary(spans[0], "first pinned here")
-                .with_help(format!("remove the repeated `{vname}`"));
-                if occurs.len() > 1 {
-                    d = d.with_note(format!(
-                        "`{vname}` occurs {} times on the loop",
-                        occurs.len()
-                    ));
-                }
-                self.diagnostics.push(d);
+                // The model reports repeated pins; this guards models built some other way.
+                self.diagnostics.push(
+                    Diagnostic::at(
+                        Code::E0107,
+                        format!(
+                            "vertex `{vname}` is pinned twice in surface `{}`",
+                            self.name()
+                        ),
+                        spans[occurs.len()],
+                        "pinned again here",
+                    )
+                    .with_secondary(spans[0], "first pinned here")
+                    .with_help("list each corner once"),
+                );
                 ok = false;
                 continue;
             }
@@ -498,22 +497,22 @@ impl SurfaceCtx<'_> {
         };
         let (code, message, label) = match (got.method, pins.len()) {
             (_, 4) => (
-                Code::E0403,
+                Code::E0402,
                 format!("`{name}` cannot be mapped with its pinned corners"),
                 "opposite sides cannot match",
             ),
             (Method::SmallestAngle, _) => (
-                Code::E0404,
+                Code::E0403,
                 format!("`{name}` cannot be mapped with its smallest-angle corners"),
                 "opposite sides cannot match",
             ),
             (_, 0) if got.proven => (
-                Code::E0404,
+                Code::E0403,
                 format!("no choice of corners lets `{name}` be mapped"),
                 "no feasible corners",
             ),
             (_, _) if got.proven => (
-                Code::E0403,
+                Code::E0402,
                 format!(
                     "no choice of corners lets `{name}` be mapped with {} pinned",
                     pinned_names.join(", ")
@@ -521,7 +520,7 @@ impl SurfaceCtx<'_> {
                 "no feasible corners",
             ),
             (_, _) => (
-                Code::E0404,
+                Code::E0403,
                 format!("found no feasible corners for `{name}`"),
                 "no feasible corners found",
             ),
@@ -632,6 +631,13 @@ impl SurfaceCtx<'_> {
         }
     }
 
+    fn side_uses(&self, (first, len): (usize, usize)) -> Vec<&crate::model::CurveUse> {
+        let n = self.view.len();
+        (0..len)
+            .map(|k| &self.surface.outer.uses[(first + k) % n])
+            .collect()
+    }
+
     fn curve_names(&self, (first, len): (usize, usize)) -> Vec<String> {
         let n = self.view.len();
         (0..len)
@@ -698,6 +704,7 @@ impl SurfaceCtx<'_> {
                 let small_names = self.curve_names(small.0);
                 let big_names = self.curve_names(big.0);
                 let target = big.1.lo;
+                let or_more = if big.1.is_fixed() { "" } else { " or more" };
                 if small.1.is_fixed() && all_hard(&small.1) && small_names.len() == 1 {
                     if big.1.is_fixed() && all_hard(&big.1) && big_names.len() == 1 {
                         format!(
@@ -706,13 +713,13 @@ impl SurfaceCtx<'_> {
                         )
                     } else {
                         format!(
-                            "hard-set {} to {target} or more, or make it soft",
+                            "hard-set {} to {target}{or_more}, or make it soft",
                             small_names[0]
                         )
                     }
                 } else if small.1.is_fixed() && all_hard(&small.1) {
                     format!(
-                        "make one of {} soft, or raise their hard counts to {target} in all",
+                        "make one of {} soft, or raise their hard counts to {target}{or_more} in all",
                         small_names.join(", ")
                     )
                 } else {
@@ -724,12 +731,40 @@ impl SurfaceCtx<'_> {
                     )
                 }
             }
-            Conflict::Parity { p, q, .. } => format!(
-                "change a hard count on {} or {} by one, or drop `even` from one of their curves",
-                self.side_words(p.0),
-                self.side_words(q.0)
-            ),
+            Conflict::Parity { p, q, .. } => {
+                let (mut hard, mut even) = (Vec::new(), Vec::new());
+                for side in [p.0, q.0] {
+                    for u in self.side_uses(side) {
+                        let curve = self.model.curve(u.curve);
+                        let name = format!("`{}`", curve.name);
+                        if curve.hard.is_some() {
+                            hard.push(name);
+                        } else if curve.even {
+                            even.push(name);
+                        }
+                    }
+                }
+                let mut ways = Vec::new();
+                if !hard.is_empty() {
+                    ways.push(format!("change the hard count of {} by one", one_of(&hard)));
+                }
+                if !even.is_empty() {
+                    ways.push(format!("drop `even` from {}", one_of(&even)));
+                }
+                if ways.is_empty() {
+                    ways.push("make a curve of either side soft and not even".to_string());
+                }
+                ways.join(", or ")
+            }
         }
+    }
+}
+
+/// `` `a` `` or "one of `a`, `b`".
+fn one_of(names: &[String]) -> String {
+    match names {
+        [one] => one.clone(),
+        many => format!("one of {}", many.join(", ")),
     }
 }
 
