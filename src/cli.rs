@@ -106,13 +106,13 @@ pub enum ColorChoice {
 
 #[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
 pub enum CornerStrategy {
-    /// The paper's cascade: exhaustive below nine curves, then heuristic, then provable.
+    /// Every choice below nine curves, else the heuristic, then a bounded search if it fails.
     Auto,
-    /// The paper's two-pass O(n²) heuristic only.
+    /// The paper's two-pass O(n²) heuristic (then the bounded search), whatever the size.
     Heuristic,
-    /// Try every choice of corners.
+    /// Try every choice of corners (up to 20 million per surface).
     Exhaustive,
-    /// The provable algorithm of §2.2.
+    /// The provable algorithm of §2.2 (not available yet).
     Provable,
     /// The smallest interior angles, ties in loop order (the method the paper replaced).
     SmallestAngle,

@@ -40,11 +40,12 @@ pub fn choice_count(n: usize, pins: usize) -> u64 {
     if pins > 4 || n < 4 {
         return 0;
     }
-    let (m, r) = ((n - pins) as u64, (4 - pins) as u64);
+    let (m, r) = ((n - pins) as u128, (4 - pins) as u128);
     if m < r {
         return 0;
     }
-    (0..r).fold(1u64, |acc, i| acc * (m - i) / (i + 1))
+    let count = (0..r).fold(1u128, |acc, i| acc * (m - i) / (i + 1));
+    u64::try_from(count).unwrap_or(u64::MAX)
 }
 
 /// Examine up to `budget` choices and keep the best (first in order among equals).
@@ -130,6 +131,12 @@ mod tests {
         assert_eq!(choice_count(10, 2), 28);
         assert_eq!(choice_count(10, 4), 1);
         assert_eq!(choice_count(3, 0), 0);
+        assert_eq!(choice_count(100_000, 0), 4_166_416_671_249_975_000);
+        assert_eq!(
+            choice_count(1_000_000, 0),
+            u64::MAX,
+            "saturates instead of overflowing"
+        );
     }
 
     #[test]

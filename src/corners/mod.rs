@@ -36,12 +36,17 @@ use crate::syntax::ast::Scheme;
 /// `--corners`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Strategy {
-    /// The paper's cascade: exhaustive below nine curves, else the heuristic, else provable.
+    /// Exhaustive below nine curves, else the heuristic, else the bounded fallback search
+    /// (the paper's provable algorithm is not available yet).
     #[default]
     Auto,
+    /// The heuristic, then the bounded fallback search, at any size.
     Heuristic,
+    /// Every choice (up to `exhaustive::EXHAUSTIVE_LIMIT`, else the heuristic with a warning).
     Exhaustive,
+    /// Not available yet: [`pick()`] refuses it (E0003), the CLI exits 2.
     Provable,
+    /// The four smallest interior angles, ties in loop order.
     SmallestAngle,
 }
 

@@ -435,6 +435,14 @@ impl SurfaceCtx<'_> {
     }
 
     fn auto(&mut self, strategy: Strategy) -> Option<Layout> {
+        if !self.surface.holes.is_empty() {
+            let auto = AutoChoice {
+                map_quality: None,
+                threshold: AUTO_MAP_THRESHOLD,
+            };
+            self.warn_pins_unused("`auto` paves a surface with holes");
+            return Some(self.pave(Some(auto), Some(Provisional::AutoThreshold)));
+        }
         if self.view.len() < 4 {
             let auto = AutoChoice {
                 map_quality: None,
