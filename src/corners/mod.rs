@@ -23,6 +23,8 @@ pub mod heuristic;
 #[cfg(test)]
 mod paper_tests;
 mod pick;
+#[cfg(test)]
+mod pick_tests;
 pub mod quality;
 pub mod report;
 pub mod smallest_angle;
