@@ -7,9 +7,12 @@
 //! `corner(a) + corner(b) + turn(a→b, π/2) + turn(b→a, π/2) + ratio(goal a→b, goal b→a)`: the
 //! tangent should turn by π/2 strictly between them (room for one more corner) and the two halves
 //! should carry equal intervals. Walking `b` forward updates the chain `a→b` in O(1): one use's
-//! tally and turning plus the exterior turn at the vertex passed; the other half is the loop
+//! goal and turning plus the exterior turn at the vertex passed; the other half is the loop
 //! total minus it. A pair is excluded when the two halves cannot carry equal counts (a necessary
-//! condition for opposite sides to match), or when the pins cannot all be corners with it.
+//! condition for opposite sides to match; their tallies come from prefix sums, also O(1)), or
+//! when the pins cannot all be corners with it. Bounds skip the powers for most pairs: the
+//! corner costs, the ratio, and (by convexity) a floor under the two turn terms that depends on
+//! `a` only.
 //!
 //! Pass 2 picks corner 2 in `(a, b)` and corner 4 in `(b, a)`. Its quality is
 //! `corner(c) + corner(d)` + turning inside each of the four sides (ideally 0) + the ratios of
@@ -26,7 +29,10 @@ use super::quality::{better, corner_angle_function, interval_ratio_function, tur
 use super::view::{compatible, Achievable, LoopView, Pins, Tally};
 use std::f64::consts::PI;
 
-/// How many of pass 1's best pairs pass 2 tries before giving up.
+/// How many of pass 1's best pairs pass 2 runs on (the best full result wins). One is the paper's
+/// literal reading; eight found the exhaustive optimum on 98.6% of random loops of up to 12
+/// curves with random hard sets (`tests/corners_properties.rs`), against 71% for one, which also
+/// found nothing feasible on 6% of the feasible loops (four: 95%, 0.2%).
 pub const PAIRS_TRIED: usize = 8;
 
 /// A candidate with its pass quality; ties go to the first in loop order.

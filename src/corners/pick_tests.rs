@@ -13,14 +13,14 @@ use crate::syntax::ast::Scheme;
 use std::f64::consts::PI;
 
 /// A curve of the test loop: name, `hard n` or a soft goal, and `even`.
-struct C(&'static str, Option<u32>, f64, bool);
+struct C(String, Option<u32>, f64, bool);
 
-fn soft(name: &'static str, goal: f64) -> C {
-    C(name, None, goal, false)
+fn soft(name: &str, goal: f64) -> C {
+    C(name.to_string(), None, goal, false)
 }
 
-fn hard(name: &'static str, n: u32) -> C {
-    C(name, Some(n), f64::from(n), false)
+fn hard(name: &str, n: u32) -> C {
+    C(name.to_string(), Some(n), f64::from(n), false)
 }
 
 /// Spans are fake but distinct: vertex i at 1000 + 10 i, curve i at 2000 + 10 i (its `hard`
@@ -369,7 +369,7 @@ fn parity_conflicts_say_which_side_is_odd_and_how_to_fix_it() {
         ],
         &[
             hard("bw", 3),
-            C("be", None, 2.0, true),
+            C("be".to_string(), None, 2.0, true),
             soft("right", 2.0),
             hard("top", 6),
             soft("left", 2.0),
@@ -541,4 +541,26 @@ fn the_report_lists_corners_sides_and_quality_terms() {
     assert_eq!(json[0]["sides"][3]["pieces"][0]["reversed"], true);
     assert_eq!(json[0]["quality"]["total"], 0.0);
     assert!(json[0].get("provisional").is_none());
+}
+
+#[test]
+fn exhaustive_on_a_huge_loop_warns_and_uses_the_heuristic() {
+    let names: Vec<String> = (0..200).map(|k| format!("v{k}")).collect();
+    let pts: Vec<(&str, [f64; 2])> = names
+        .iter()
+        .enumerate()
+        .map(|(k, n)| {
+            let t = 2.0 * PI * k as f64 / 200.0;
+            (n.as_str(), [t.cos(), t.sin()])
+        })
+        .collect();
+    let curves: Vec<C> = (0..200).map(|k| soft(&format!("c{k}"), 1.0)).collect();
+    let (c, d) = pick(
+        &model(&pts, &curves, Scheme::Map, &[]),
+        &CornerOptions {
+            strategy: Strategy::Exhaustive,
+        },
+    );
+    assert_eq!(only(&d).code, Code::W0402);
+    assert_eq!(c.unwrap().layouts[0].method, Some(Method::Heuristic));
 }
