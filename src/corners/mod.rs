@@ -15,6 +15,7 @@
 //! | `heuristic.rs` | the two O(n²) passes of §2.1 |
 //! | `exhaustive.rs` | exhaustive search below nine curves; the bounded fallback search |
 //! | `smallest_angle.rs` | the baseline the paper replaced |
+//! | `triangle.rs` | triangle corners: quality, the triangle rules, search |
 //! | `pick.rs` | per-surface strategy, pins, schemes, diagnostics |
 //! | `report.rs` | `meshc corners` output (text and JSON) |
 
@@ -28,6 +29,7 @@ mod pick_tests;
 pub mod quality;
 pub mod report;
 pub mod smallest_angle;
+pub mod triangle;
 pub mod view;
 
 pub use pick::{pick, pick_map, MapPick, AUTO_MAP_THRESHOLD};
@@ -108,8 +110,9 @@ pub enum Method {
     FallbackSearch,
     /// The smallest interior angles (`--corners smallest-angle`).
     SmallestAngle,
-    /// Provisional triangle choice: the angles closest to 60°, ties in loop order.
-    ClosestTo60,
+    /// Too many choices to try all: only the vertices with the best corner costs were combined
+    /// (triangle, see `triangle::CANDIDATES`).
+    BestCandidates,
 }
 
 impl Method {
@@ -120,7 +123,7 @@ impl Method {
             Method::Heuristic => "heuristic",
             Method::FallbackSearch => "fallback-search",
             Method::SmallestAngle => "smallest-angle",
-            Method::ClosestTo60 => "closest-to-60",
+            Method::BestCandidates => "best-candidates",
         }
     }
 }
@@ -133,8 +136,6 @@ pub enum Provisional {
     TooFewVertices,
     /// `submap` surfaces are paved until vertex typing exists.
     SubmapAsPave,
-    /// Triangle corners are the angles closest to 60°, with no interval feasibility check.
-    TriangleByAngle,
     /// `auto` decides between map and pave by [`AUTO_MAP_THRESHOLD`] only.
     AutoThreshold,
 }
@@ -147,9 +148,6 @@ impl Provisional {
                 "paved for now: too few vertices, and corners on mesh nodes are not supported yet"
             }
             Provisional::SubmapAsPave => "paved for now: submap is not supported yet",
-            Provisional::TriangleByAngle => {
-                "provisional: the three angles closest to 60 degrees, counts not checked"
-            }
             Provisional::AutoThreshold => {
                 "provisional: map if its quality is within the threshold, else pave"
             }

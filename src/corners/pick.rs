@@ -21,7 +21,8 @@
 
 use super::exhaustive::{self, choice_count, EXHAUSTIVE_BELOW, EXHAUSTIVE_LIMIT, FALLBACK_BUDGET};
 use super::heuristic::{self, Require};
-use super::quality::{better, map_feasible, map_quality, triangle_quality};
+use super::quality::{better, map_feasible, map_quality};
+use super::triangle::{pick_triangle, TrianglePick};
 use super::view::{Achievable, LoopView, Pins, Step, Tally};
 use super::{
     smallest_angle, AutoChoice, CornerOptions, Corners, Layout, LayoutKind, Method, Provisional,
@@ -33,7 +34,6 @@ use crate::model::{Model, Surface, SurfaceId, VertexId};
 use crate::source::Span;
 use crate::syntax::ast::Scheme;
 use std::collections::BTreeMap;
-use std::f64::consts::PI;
 
 /// `auto` maps a surface when its best feasible map choice has at most this total quality
 /// (provisional). 2.5 is about four corners of 135° (4 · 2 · 0.5^1.7 ≈ 2.46): a surface whose
@@ -345,26 +345,92 @@ impl SurfaceCtx<'_> {
             self.warn_pins_unused("corners on mesh nodes are not supported yet, so it is paved");
             return Some(self.pave(None, Some(Provisional::TooFewVertices)));
         }
-        let key = |angle: f64| (angle - PI / 3.0).abs();
-        let chosen = placements
-            .iter()
-            .filter_map(|pins| smallest_angle::pick_by(&self.view, pins, 3, key))
-            .map(|c| {
-                let c: [usize; 3] = [c[0], c[1], c[2]];
-                (c, triangle_quality(&self.view, c))
-            })
-            .min_by(|x, y| x.1.total().total_cmp(&y.1.total()))?;
+        let mut best: Option<(TrianglePick, Pins)> = None;
+        for pins in placements {
+            let got = pick_triangle(&self.view, &pins);
+            let improves = match (&best, &got.choice) {
+                (None, _) => true,
+                (Some((b, _)), Some((_, q))) => b
+                    .choice
+                    .as_ref()
+                    .is_none_or(|(_, bq)| better(q.total(), bq.total())),
+                (Some(_), None) => false,
+            };
+            if improves {
+                best = Some((got, pins));
+            }
+        }
+        let (got, pins) = best?;
+        let Some((corners, quality)) = got.choice else {
+            let d = self.triangle_infeasible(&pins);
+            self.diagnostics.push(d);
+            return None;
+        };
+        let method = if pins.len() == 3 {
+            Method::Pinned
+        } else if got.narrowed {
+            Method::BestCandidates
+        } else {
+            Method::Exhaustive
+        };
         Some(Layout {
             surface: self.id,
             scheme: Scheme::Triangle,
-            kind: LayoutKind::Triangle {
-                corners: chosen.0,
-                quality: chosen.1,
-            },
-            method: Some(Method::ClosestTo60),
+            kind: LayoutKind::Triangle { corners, quality },
+            method: Some(method),
             auto: None,
-            provisional: Some(Provisional::TriangleByAngle),
+            provisional: None,
         })
+    }
+
+    /// The error for a triangle surface whose every choice of corners breaks the rules.
+    fn triangle_infeasible(&self, pins: &Pins) -> Diagnostic {
+        let name = self.name();
+        let (code, message) = if pins.is_empty() {
+            (
+                Code::E0403,
+                format!("no choice of three corners lets `{name}` be meshed as a triangle"),
+            )
+        } else {
+            let pinned: Vec<String> = pins
+                .positions()
+                .iter()
+                .map(|&p| format!("`{}`", self.vertex_name(p)))
+                .collect();
+            (
+                Code::E0402,
+                format!(
+                    "no choice of three corners lets `{name}` be meshed as a triangle with {} pinned",
+                    pinned.join(", ")
+                ),
+            )
+        };
+        let mut d = Diagnostic::at(code, message, self.surface.name_span, "no feasible corners")
+            .with_note(
+                "a triangle needs sides a, b, c with a + b + c even and each side at most the other two minus 2",
+            );
+        for pin in &self.surface.pins {
+            d = d.with_secondary(pin.span, "pinned corner");
+        }
+        let mut labelled = Vec::new();
+        for u in &self.surface.outer.uses {
+            let curve = self.model.curve(u.curve);
+            if let (Some(n), false) = (curve.hard, labelled.contains(&u.curve)) {
+                labelled.push(u.curve);
+                d = d.with_secondary(
+                    curve.attrs.hard.unwrap_or(curve.name_span),
+                    format!("`{}` hard-set to {n}", curve.name),
+                );
+            }
+        }
+        let also = if pins.is_empty() {
+            format!("or mesh `{name}` with pave")
+        } else {
+            "or remove some pins".to_string()
+        };
+        d.with_help(format!(
+            "change the hard counts so that no side needs more intervals than the other two minus 2, {also}"
+        ))
     }
 
     /// The best map pick over every placement of the pins.

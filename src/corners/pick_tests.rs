@@ -481,7 +481,7 @@ fn provisional_schemes_are_marked() {
         ),
         "{l:?}"
     );
-    assert_eq!(l.provisional, Some(Provisional::TriangleByAngle));
+    assert_eq!((l.provisional, l.method), (None, Some(Method::Exhaustive)));
 
     // Three vertices cannot hold four map corners: paved, silently, until node corners exist.
     let three = model(

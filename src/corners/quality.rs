@@ -164,19 +164,6 @@ pub fn map_quality(view: &LoopView, corners: [usize; 4]) -> Quality {
     weigh(q)
 }
 
-/// The full quality of three triangle corners: corner angles against π/3 and turning inside the
-/// sides; no interval term (a triangle has no opposite sides). Provisional until triangle corner
-/// picking (issue 4) defines its own.
-pub fn triangle_quality(view: &LoopView, corners: [usize; 3]) -> Quality {
-    let mut q = Quality::default();
-    for k in 0..3 {
-        let (a, b) = (corners[k], corners[(k + 1) % 3]);
-        q.corner_angle += corner_angle_function(view.uses[a].angle, PI / 3.0);
-        q.turn_angle += turn_angle_function(view.turn_between(a, b), 0.0);
-    }
-    weigh(q)
-}
-
 fn weigh(q: Quality) -> Quality {
     Quality {
         corner_angle: q.corner_angle * WEIGHTS.corner_angle,
