@@ -18,7 +18,8 @@
 //! `corner(c) + corner(d)` + turning inside each of the four sides (ideally 0) + the ratios of
 //! both pairs of opposite sides. The terms that depend on `c` alone or `d` alone are tabulated in
 //! O(n) (again incrementally), so the O(n²) loop over `(c, d)` only adds two ratios and checks
-//! that both pairs of opposite sides can match.
+//! that both pairs of opposite sides can match; bounds on the corner costs and on the first
+//! ratio cut that loop short on most loops (see `pass_two`).
 //!
 //! Pass 2 runs on pass 1's [`PAIRS_TRIED`] best pairs, not just the best, and the result with the
 //! best full quality wins: the best pair may admit no feasible corners 2 and 4 (the halves
@@ -256,6 +257,35 @@ fn meet(p: &Option<Achievable>, q: &Option<Achievable>) -> bool {
     }
 }
 
+/// Offer corners 2 = `c` and 4 = `d` (with their ranks in loop order) to `best`.
+#[inline]
+fn consider(
+    best: &mut Option<Ranked<(usize, usize)>>,
+    require: Require,
+    (ci, c): (usize, &Candidate),
+    (di, d): (usize, &Candidate),
+    first_ratio: f64,
+) {
+    let lower = c.cost + d.cost;
+    if best.is_some_and(|r| better(r.quality, lower)) {
+        return;
+    }
+    // Sides: a→c (c.goals.0) opposite b→d (d.goals.0); c→b opposite d→a.
+    let quality = lower + first_ratio + interval_ratio_function(c.goals.1, d.goals.1);
+    let key = (ci, di);
+    let wins = match best {
+        None => true,
+        Some(r) => better(quality, r.quality) || (!better(r.quality, quality) && key < r.item),
+    };
+    if !wins {
+        return;
+    }
+    if require == Require::Feasible && !(meet(&c.sets.0, &d.sets.0) && meet(&c.sets.1, &d.sets.1)) {
+        return;
+    }
+    *best = Some(Ranked { quality, item: key });
+}
+
 /// Pass 2: corners 2 and 4 for opposite corners `a < b`.
 fn pass_two(
     view: &LoopView,
@@ -266,45 +296,58 @@ fn pass_two(
     require: Require,
 ) -> Option<[usize; 4]> {
     let twos = candidates(view, pins, costs, a, b);
-    let mut fours = candidates(view, pins, costs, b, a);
-    // Corner 4 candidates cheapest first (loop order among equals), so the scan for each corner
-    // 2 stops at the first whose own cost already loses; ties between choices go to the earliest
-    // in loop order, whatever order they were met in.
-    let order = |d: &Candidate| (d.position + view.len() - b) % view.len();
-    fours.sort_by(|x, y| x.cost.total_cmp(&y.cost).then(order(x).cmp(&order(y))));
-    let least_four = fours.first().map_or(f64::INFINITY, |d| d.cost);
+    // Every choice that can win has both `cost(c) + cost(d)` and `cost(c) + least cost(d) +
+    // ratio(a→c, b→d)` within the best so far. Two orders of the corner 4 candidates serve
+    // these bounds: by cost (the scan stops at the first that loses), and in loop order from b,
+    // along which the goal of side b→d only grows, so the ratio is least near one place and
+    // grows away from it (the scan starts there and walks outwards). For each corner 2 the
+    // shorter of the two scans runs. Ties go to the earliest choice in loop order, whatever
+    // order they were met in.
+    let fours = candidates(view, pins, costs, b, a);
+    let rank = |d: &Candidate| (d.position + view.len() - b) % view.len();
+    let mut by_cost: Vec<usize> = (0..fours.len()).collect();
+    by_cost.sort_by(|&x, &y| fours[x].cost.total_cmp(&fours[y].cost).then(x.cmp(&y)));
+    let least_four = by_cost.first().map_or(f64::INFINITY, |&i| fours[i].cost);
     let mut best: Option<Ranked<(usize, usize)>> = None;
-    let bar = |best: &Option<Ranked<(usize, usize)>>| best.map_or(f64::INFINITY, |r| r.quality);
     for (ci, c) in twos.iter().enumerate() {
-        if better(bar(&best), c.cost + least_four) {
+        let floor = c.cost + least_four;
+        let bar = best.map_or(f64::INFINITY, |r| r.quality);
+        if better(bar, floor) {
             continue;
         }
-        for d in &fours {
-            let lower = c.cost + d.cost;
-            if better(bar(&best), lower) {
-                break;
-            }
-            // Sides: a→c (c.goals.0) opposite b→d (d.goals.0); c→b opposite d→a.
-            let quality = lower
-                + interval_ratio_function(c.goals.0, d.goals.0)
-                + interval_ratio_function(c.goals.1, d.goals.1);
-            let key = (ci, order(d));
-            let wins = match &best {
-                None => true,
-                Some(r) => {
-                    better(quality, r.quality)
-                        || (!better(r.quality, quality) && key < (r.item.0, r.item.1))
+        let start = fours.partition_point(|d| d.goals.0 < c.goals.0);
+        // How many each scan would visit at the current bar.
+        let cheap = by_cost.partition_point(|&i| !better(bar, c.cost + fours[i].cost));
+        let slack = bar - floor;
+        let g = c.goals.0;
+        let window = if slack.is_finite() {
+            let (low, high) = (g / (1.0 + slack), g * (1.0 + slack));
+            fours.partition_point(|d| d.goals.0 <= high)
+                - fours.partition_point(|d| d.goals.0 < low)
+        } else {
+            fours.len()
+        };
+        if cheap <= window {
+            for &i in &by_cost {
+                let d = &fours[i];
+                if best.is_some_and(|r| better(r.quality, c.cost + d.cost)) {
+                    break;
                 }
-            };
-            if !wins {
-                continue;
+                let first_ratio = interval_ratio_function(c.goals.0, d.goals.0);
+                consider(&mut best, require, (ci, c), (rank(d), d), first_ratio);
             }
-            if require == Require::Feasible
-                && !(meet(&c.sets.0, &d.sets.0) && meet(&c.sets.1, &d.sets.1))
-            {
-                continue;
+        } else {
+            let walks: [&mut dyn Iterator<Item = &Candidate>; 2] =
+                [&mut fours[start..].iter(), &mut fours[..start].iter().rev()];
+            for walk in walks {
+                for d in walk {
+                    let first_ratio = interval_ratio_function(c.goals.0, d.goals.0);
+                    if best.is_some_and(|r| better(r.quality, floor + first_ratio)) {
+                        break;
+                    }
+                    consider(&mut best, require, (ci, c), (rank(d), d), first_ratio);
+                }
             }
-            best = Some(Ranked { quality, item: key });
         }
     }
     let position_of_four = |rank: usize| (b + rank) % view.len();
