@@ -564,3 +564,103 @@ fn exhaustive_on_a_huge_loop_warns_and_uses_the_heuristic() {
     assert_eq!(only(&d).code, Code::W0402);
     assert_eq!(c.unwrap().layouts[0].method, Some(Method::Heuristic));
 }
+
+/// The whole pipeline on `.mesh` text, up to corners.
+fn compile(text: &str, strategy: Strategy) -> (crate::source::Source, crate::Compiled) {
+    let source = crate::source::Source::new("t.mesh", text);
+    let options = crate::Options {
+        corners: CornerOptions { strategy },
+    };
+    let compiled = crate::compile(&source, &options, crate::Stage::Corners);
+    (source, compiled)
+}
+
+fn corner_names(compiled: &crate::Compiled, surface: usize) -> Vec<String> {
+    let model = compiled.model.as_ref().expect("resolved");
+    let layout = &compiled.corners.as_ref().expect("corners").layouts[surface];
+    let uses = &model.surfaces[surface].outer.uses;
+    let positions: &[usize] = match &layout.kind {
+        LayoutKind::Map { corners, .. } => corners,
+        LayoutKind::Triangle { corners, .. } => corners,
+        LayoutKind::Pave => &[],
+    };
+    positions
+        .iter()
+        .map(|&p| model.vertex(uses[p].start).name.clone())
+        .collect()
+}
+
+#[test]
+fn from_text_the_examples_get_the_corners_the_paper_expects() {
+    let read = |name: &str| {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        std::fs::read_to_string(root.join("examples").join(name)).expect("example")
+    };
+    for strategy in [Strategy::Auto, Strategy::Heuristic] {
+        let (_, c) = compile(&read("octagon.mesh"), strategy);
+        assert!(c.diagnostics.is_empty(), "{:#?}", c.diagnostics);
+        let names = corner_names(&c, 0);
+        assert!(
+            names == ["p0", "p2", "p4", "p6"] || names == ["p1", "p3", "p5", "p7"],
+            "{strategy:?}: {names:?}"
+        );
+        let (_, c) = compile(&read("long-slab.mesh"), strategy);
+        assert_eq!(
+            corner_names(&c, 0),
+            ["b0", "b5", "t5", "t0"],
+            "{strategy:?}"
+        );
+        let (_, c) = compile(&read("l-bracket.mesh"), strategy);
+        let names = corner_names(&c, 0);
+        assert!(!names.contains(&"inner".to_string()), "{names:?}");
+    }
+}
+
+#[test]
+fn from_text_figure_1_labels_sit_on_the_pins_and_the_hard_counts() {
+    let text = "\
+vertex a (0, 0)
+vertex p (1, 0)
+vertex q (2, 0)
+vertex r (3, 0)
+vertex b (4, 0)
+vertex c (4, 2)
+vertex d (0, 2)
+curve b1 a -> p
+curve b2 p -> q
+curve b3 q -> r
+curve b4 r -> b
+curve right b -> c hard 3
+curve top   c -> d hard 3
+curve left  d -> a hard 2
+surface plate map {
+    loop b1 b2 b3 b4 right top left
+    corners a b c d
+}
+";
+    let (source, c) = compile(text, Strategy::Auto);
+    assert_eq!(c.exit_code(), 3);
+    let d = only(&c.diagnostics);
+    let at = |span: Span| &source.text[span.range()];
+    assert_eq!(at(d.primary.span), "plate");
+    let labelled: Vec<(&str, &str)> = d
+        .secondary
+        .iter()
+        .map(|l| (at(l.span), l.message.as_deref().unwrap_or("")))
+        .collect();
+    assert_eq!(
+        labelled,
+        [
+            ("a", "pinned corner"),
+            ("b", "pinned corner"),
+            ("c", "pinned corner"),
+            ("d", "pinned corner"),
+            ("hard 3", "`top` hard-set to 3"),
+            ("hard 3", "`right` hard-set to 3"),
+            ("hard 2", "`left` hard-set to 2"),
+        ]
+    );
+    // The pins' labels point into the `corners` line, not at the vertex declarations.
+    let pins_line = text.find("corners a b c d").unwrap();
+    assert!(d.secondary[..4].iter().all(|l| l.span.start > pins_line));
+}
