@@ -108,6 +108,9 @@ pub fn is_keyword(word: &str) -> bool {
 /// How much text the parser hands pest at once when it expects no errors (see [`parse`]).
 const CHUNK_BYTES: usize = 32 * 1024;
 
+/// The text pest is first given to parse one statement after an error (see `parse_window`).
+const WINDOW_BYTES: usize = 256;
+
 /// Below this size a file is parsed on the calling thread alone.
 const PARALLEL_BYTES: usize = 512 * 1024;
 
@@ -148,6 +151,9 @@ fn parse_in_chunks(
     let text = source.text.as_str();
     let mut parser = StatementParser {
         text,
+        // Statement by statement throughout, the windows start as the whole text: the plain
+        // algorithm the chunked one is tested against.
+        window: chunk_bytes.map_or(usize::MAX / 4, |bytes| bytes.min(WINDOW_BYTES)),
         lower: Lower {
             base: 0,
             diagnostics: Vec::new(),
@@ -224,6 +230,7 @@ fn parse_range(text: &str, from: usize, to: usize, bytes: usize) -> Vec<ChunkRes
         let end = chunk_end(text, start + bytes).min(to);
         let mut parser = StatementParser {
             text,
+            window: bytes.min(WINDOW_BYTES),
             lower: Lower {
                 base: 0,
                 diagnostics: Vec::new(),
@@ -288,6 +295,8 @@ fn starts_statement(text: &str, pos: usize) -> bool {
 
 struct StatementParser<'t> {
     text: &'t str,
+    /// The first window `parse_window` tries.
+    window: usize,
     lower: Lower,
     statements: Vec<Statement>,
 }
@@ -328,8 +337,8 @@ impl StatementParser<'_> {
             if start >= until || start >= text.len() {
                 return start;
             }
-            let rest = &text[pos..];
-            let error = match MeshParser::parse(Rule::next, rest) {
+            let (result, window_end) = parse_window(text, Rule::next, pos, self.window);
+            let error = match result {
                 Ok(mut pairs) => match pairs.next() {
                     Some(pair) if pair.as_rule() != Rule::EOI => {
                         let end = pos + pair.as_span().end();
@@ -339,7 +348,7 @@ impl StatementParser<'_> {
                         let checked = if can_follow_a_statement(text, end) {
                             Ok(())
                         } else {
-                            MeshParser::parse(Rule::next_checked, rest).map(|_| ())
+                            parse_window(text, Rule::next_checked, pos, self.window).0.map(|_| ())
                         };
                         match checked {
                             Ok(()) => {
@@ -352,19 +361,20 @@ impl StatementParser<'_> {
                             Err(error) => error,
                         }
                     }
-                    _ => return text.len(), // only whitespace and comments were left
+                    // Only whitespace and comments up to the window's end.
+                    _ if window_end < text.len() => {
+                        pos = window_end;
+                        continue;
+                    }
+                    _ => return text.len(),
                 },
                 Err(error) => error,
             };
-            let at = match error.location {
-                pest::error::InputLocation::Pos(p) => pos + p,
-                pest::error::InputLocation::Span((p, _)) => pos + p,
-            };
+            let at = (pos + error_offset(&error)).min(text.len());
             let positives = match &error.variant {
                 pest::error::ErrorVariant::ParsingError { positives, .. } => positives.as_slice(),
                 pest::error::ErrorVariant::CustomError { .. } => &[],
             };
-            let at = at.min(text.len());
             let diagnostic = syntax_error(text, start, at, positives);
             self.lower.diagnostics.push(diagnostic);
             match resync(text, start, at) {
@@ -372,6 +382,46 @@ impl StatementParser<'_> {
                 None => return text.len(),
             }
         }
+    }
+}
+
+/// pest's `rule` at `pos`, given as little of the text as yields the answer the whole rest
+/// would. (pest's error constructor scans its input from the end, so handing it the rest of
+/// a large file at every error would make a file full of errors quadratic.) The window ends
+/// before a line that starts with a statement keyword, and grows until the answer does not
+/// depend on what lies past it: a success (no statement reaches past such a line), or an
+/// error before the window's end (pest would have tried, and failed, at the end otherwise).
+/// Also returns where the window ended.
+fn parse_window(
+    text: &str,
+    rule: Rule,
+    pos: usize,
+    first_window: usize,
+) -> (
+    Result<pest::iterators::Pairs<'_, Rule>, pest::error::Error<Rule>>,
+    usize,
+) {
+    let mut size = first_window.max(1);
+    loop {
+        let end = chunk_end(text, pos.saturating_add(size));
+        let result = MeshParser::parse(rule, &text[pos..end]);
+        let decided = end >= text.len()
+            || match &result {
+                Ok(_) => true,
+                Err(error) => pos + error_offset(error) < end,
+            };
+        if decided {
+            return (result, end);
+        }
+        size *= 2;
+    }
+}
+
+/// Where, from the start of the text pest was given, it gave up.
+fn error_offset(error: &pest::error::Error<Rule>) -> usize {
+    match error.location {
+        pest::error::InputLocation::Pos(p) => p,
+        pest::error::InputLocation::Span((p, _)) => p,
     }
 }
 
