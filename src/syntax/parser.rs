@@ -348,7 +348,9 @@ impl StatementParser<'_> {
                         let checked = if can_follow_a_statement(text, end) {
                             Ok(())
                         } else {
-                            parse_window(text, Rule::next_checked, pos, self.window).0.map(|_| ())
+                            parse_window(text, Rule::next_checked, pos, self.window)
+                                .0
+                                .map(|_| ())
                         };
                         match checked {
                             Ok(()) => {
