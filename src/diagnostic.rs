@@ -204,7 +204,11 @@ pub fn render_text(source: &Source, diagnostic: &Diagnostic, color: bool) -> Str
         Severity::Warning => ariadne::Color::Yellow,
         Severity::Note => ariadne::Color::Cyan,
     };
-    let mut label = ariadne::Label::new((name, clamp(diagnostic.primary.span))).with_order(0);
+    // ariadne starts a new excerpt whenever a label sits on an earlier line than the one before
+    // it, so order labels by position rather than primary first.
+    let order = |span: Span| i32::try_from(span.start).unwrap_or(i32::MAX);
+    let mut label = ariadne::Label::new((name, clamp(diagnostic.primary.span)))
+        .with_order(order(diagnostic.primary.span));
     if color {
         label = label.with_color(primary_color);
     }
@@ -212,8 +216,8 @@ pub fn render_text(source: &Source, diagnostic: &Diagnostic, color: bool) -> Str
         label = label.with_message(m);
     }
     report = report.with_label(label);
-    for (i, l) in diagnostic.secondary.iter().enumerate() {
-        let mut label = ariadne::Label::new((name, clamp(l.span))).with_order(i as i32 + 1);
+    for l in &diagnostic.secondary {
+        let mut label = ariadne::Label::new((name, clamp(l.span))).with_order(order(l.span));
         if color {
             label = label.with_color(ariadne::Color::Blue);
         }
