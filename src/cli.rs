@@ -284,6 +284,8 @@ pub fn check(args: &CheckArgs) -> i32 {
             serde_json::to_string_pretty(&doc).expect("diagnostics serialize")
         );
     }
+    // The process exits next: freeing a large model piece by piece would only cost time.
+    std::mem::forget(results);
     exit
 }
 
