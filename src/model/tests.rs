@@ -902,3 +902,242 @@ fn e0306_mixed_dimensions() {
     // A normal is a direction: (x, y, z) in a 2D model is fine.
     model("vertex a (1, 0)\nvertex b (0, 1)\ncurve q a -> b arc center (0, 0) normal (0, 0, -1)\nconstrain q >= 1\n");
 }
+
+/// Random small models from a tiny vocabulary (so names often resolve and positions often
+/// coincide): resolution never panics, labels stay inside the text, and a model without errors
+/// is consistent.
+mod properties {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn coord() -> impl Strategy<Value = String> {
+        (-2i32..=2).prop_map(|v| v.to_string())
+    }
+
+    fn point(three: bool) -> impl Strategy<Value = String> {
+        (coord(), coord(), coord()).prop_map(move |(x, y, z)| {
+            if three {
+                format!("({x}, {y}, {z})")
+            } else {
+                format!("({x}, {y})")
+            }
+        })
+    }
+
+    fn name(prefix: &'static str) -> impl Strategy<Value = String> {
+        (0..4u8).prop_map(move |i| format!("{prefix}{i}"))
+    }
+
+    fn statement(three: bool) -> impl Strategy<Value = String> {
+        let shape = prop_oneof![
+            Just(String::new()),
+            (
+                point(three),
+                prop_oneof![Just(""), Just(" ccw"), Just(" cw")]
+            )
+                .prop_map(|(p, s)| format!(" arc center {p}{s}")),
+            point(three).prop_map(|p| format!(" circle center {p}")),
+            proptest::collection::vec(point(three), 1..3)
+                .prop_map(|ps| format!(" via {}", ps.join(" "))),
+        ];
+        let attr = prop_oneof![
+            Just(""),
+            Just(" hard 2"),
+            Just(" soft 3.5"),
+            Just(" size 0.5"),
+            Just(" even"),
+            Just(" min 0 max 4"),
+            Just(" hard 0"),
+        ];
+        let refs = || {
+            let reference =
+                (any::<bool>(), name("c")).prop_map(
+                    |(neg, n)| {
+                        if neg {
+                            format!("-{n}")
+                        } else {
+                            n
+                        }
+                    },
+                );
+            proptest::collection::vec(reference, 1..5).prop_map(|r| r.join(" "))
+        };
+        let scheme = prop_oneof![Just(""), Just(" map"), Just(" pave"), Just(" submap")];
+        prop_oneof![
+            (name("v"), point(three)).prop_map(|(n, p)| format!("vertex {n} {p}")),
+            (name("c"), name("v"), name("v"), shape, attr.clone())
+                .prop_map(|(c, a, b, s, t)| format!("curve {c} {a} -> {b}{s}{t}")),
+            (name("c"), attr).prop_map(|(c, t)| format!("curve {c}{t}")),
+            (
+                name("s"),
+                scheme,
+                refs(),
+                proptest::option::of(refs()),
+                proptest::option::of(name("v"))
+            )
+                .prop_map(|(s, sc, l, h, pin)| {
+                    let hole = h.map(|h| format!(" hole {h}")).unwrap_or_default();
+                    let pin = pin
+                        .map(|v| format!(" corners {v} angle {v} 90"))
+                        .unwrap_or_default();
+                    format!("surface {s}{sc} {{ loop {l}{hole}{pin} }}")
+                }),
+            (any::<bool>(), name("s"), name("s")).prop_map(|(hex, a, b)| {
+                let h = if hex { " hexable" } else { "" };
+                format!("volume w{h} {{ surfaces {a} {b} }}")
+            }),
+            (name("c"), name("c")).prop_map(|(a, b)| format!("constrain {a} + 2 {b} = 3")),
+        ]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(300))]
+        #[test]
+        fn resolution_never_panics_and_models_are_consistent(
+            three in any::<bool>(),
+            statements in proptest::collection::vec(statement(false), 0..14),
+            statements3 in proptest::collection::vec(statement(true), 0..14),
+        ) {
+            let text = if three { statements3.join("\n") } else { statements.join("\n") };
+            let source = Source::new("random.mesh", text.as_str());
+            let Ok(ast) = crate::syntax::parse(&source) else { return Ok(()); };
+            let (model, diags) = resolve(&ast, &source);
+            for d in &diags {
+                for l in std::iter::once(&d.primary).chain(&d.secondary) {
+                    prop_assert!(l.span.end <= text.len() && l.span.start <= l.span.end, "{d:?}");
+                }
+                prop_assert!(d.help.is_some(), "no help: {d:?}");
+            }
+            let errors = diags.iter().any(Diagnostic::is_error);
+            prop_assert_eq!(model.is_some(), !errors);
+            let Some(m) = model else { return Ok(()); };
+            for c in &m.curves {
+                if c.firmness != Firmness::Free {
+                    prop_assert!(c.goal.is_some_and(|g| g > 0.0 && g.is_finite()), "{c:?}");
+                }
+            }
+            for s in &m.surfaces {
+                prop_assert!((geometry::norm(s.normal) - 1.0).abs() < 1e-9);
+                for l in s.loops() {
+                    for (i, u) in l.uses.iter().enumerate() {
+                        let next = &l.uses[(i + 1) % l.uses.len()];
+                        let (a, b) = m.curve(u.curve).ends.unwrap();
+                        let (from, to) = if u.reversed { (b, a) } else { (a, b) };
+                        prop_assert_eq!(from, u.start);
+                        prop_assert_eq!(to, next.start);
+                        prop_assert!(u.angle > 0.0 && u.angle < TAU && u.turning.is_finite());
+                    }
+                }
+            }
+            let mut all: Vec<CurveId> = m.components.iter().flat_map(|c| c.curves.clone()).collect();
+            all.sort();
+            prop_assert_eq!(all, (0..m.curves.len()).map(CurveId).collect::<Vec<_>>());
+        }
+    }
+
+    /// A random star-shaped (hence simple) polygon, some sides bent by a `via` point, written
+    /// in either direction from any curve; optionally rotated into 3D.
+    fn polygon_text(
+        corners: &[(f64, f64)],
+        bends: &[f64],
+        reverse: bool,
+        first: usize,
+        rotation: Option<(f64, f64)>,
+    ) -> String {
+        let n = corners.len();
+        let place = |x: f64, y: f64| -> String {
+            match rotation {
+                None => format!("({x}, {y})"),
+                Some((a, b)) => {
+                    // Rotate about x by a, then about z by b.
+                    let (y1, z1) = (y * a.cos(), y * a.sin());
+                    let (x2, y2) = (x * b.cos() - y1 * b.sin(), x * b.sin() + y1 * b.cos());
+                    format!("({x2}, {y2}, {z1})")
+                }
+            }
+        };
+        let mut text = String::new();
+        for (k, &(x, y)) in corners.iter().enumerate() {
+            text += &format!("vertex v{k} {}\n", place(x, y));
+        }
+        for k in 0..n {
+            let (a, b) = (corners[k], corners[(k + 1) % n]);
+            let bend = bends[k];
+            let shape = if bend == 0.0 {
+                String::new()
+            } else {
+                // Offset the midpoint along the side's normal by a small fraction of it.
+                let (mx, my) = ((a.0 + b.0) / 2.0, (a.1 + b.1) / 2.0);
+                let (nx, ny) = (-(b.1 - a.1), b.0 - a.0);
+                format!(" via {}", place(mx + bend * nx, my + bend * ny))
+            };
+            text += &format!("curve c{k} v{k} -> v{}{shape}\n", (k + 1) % n);
+        }
+        let order: Vec<String> = (0..n)
+            .map(|i| {
+                if reverse {
+                    let k = (first + n - i) % n;
+                    if i == 0 {
+                        format!("-c{k}")
+                    } else {
+                        format!("c{k}")
+                    }
+                } else {
+                    format!("c{}", (first + i) % n)
+                }
+            })
+            .collect();
+        text += &format!("surface p {{ loop {} }}\n", order.join(" "));
+        text
+    }
+
+    fn angles_by_vertex(m: &Model) -> Vec<(String, f64)> {
+        let mut v: Vec<(String, f64)> = m.surfaces[0]
+            .outer
+            .uses
+            .iter()
+            .map(|u| (m.vertex(u.start).name.clone(), u.angle))
+            .collect();
+        v.sort_by(|a, b| a.0.cmp(&b.0));
+        v
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(200))]
+        #[test]
+        fn simple_polygons_sum_to_one_turn_in_any_plane_and_direction(
+            n in 3usize..9,
+            radii in proptest::collection::vec(1.0f64..3.0, 9),
+            jitter in proptest::collection::vec(-0.3f64..0.3, 9),
+            bends in proptest::collection::vec(prop_oneof![Just(0.0), -0.15f64..0.15], 9),
+            reverse in any::<bool>(),
+            first in 0usize..9,
+            a in 0.1f64..3.0,
+            b in 0.0f64..6.2,
+        ) {
+            let corners: Vec<(f64, f64)> = (0..n)
+                .map(|k| {
+                    let t = (k as f64 + jitter[k]) * TAU / n as f64;
+                    (radii[k] * t.cos(), radii[k] * t.sin())
+                })
+                .collect();
+            let flat = model(&polygon_text(&corners, &bends, reverse, first % n, None));
+            let tilted = model(&polygon_text(&corners, &bends, reverse, first % n, Some((a, b))));
+            for m in [&flat, &tilted] {
+                let s = &m.surfaces[0];
+                prop_assert!(s.planar);
+                prop_assert!((loop_sum(&s.outer) - TAU).abs() < 1e-9, "{}", loop_sum(&s.outer));
+            }
+            // A rigid rotation changes no angle.
+            for ((va, x), (vb, y)) in angles_by_vertex(&flat).iter().zip(angles_by_vertex(&tilted)) {
+                prop_assert_eq!(va, &vb);
+                prop_assert!((x - y).abs() < 1e-9, "{va}: {x} vs {y}");
+            }
+            // Interior angles of a polygon with bent sides: (n − 2)·π minus the bends' turning.
+            let s = &flat.surfaces[0];
+            let total: f64 = s.outer.uses.iter().map(|u| u.angle).sum();
+            let turning: f64 = s.outer.uses.iter().map(|u| u.turning).sum();
+            prop_assert!((total - ((n as f64 - 2.0) * PI + turning)).abs() < 1e-9);
+        }
+    }
+}
