@@ -1141,3 +1141,39 @@ mod properties {
         }
     }
 }
+
+#[test]
+fn hexable_cut_in_a_tilted_face() {
+    // The plate-with-hole of the 2D test, stood up in the plane x = 0.
+    let text = "
+vertex a (0, 0, 0)
+vertex b (0, 3, 0)
+vertex c (0, 3, 3)
+vertex d (0, 0, 3)
+vertex p (0, 1, 1)
+vertex q (0, 2, 1)
+vertex r (0, 2, 2)
+vertex s (0, 1, 2)
+curve ab a -> b
+curve bc b -> c
+curve cd c -> d
+curve da d -> a
+curve pq p -> q
+curve qr q -> r
+curve rs r -> s
+curve sp s -> p
+surface wall pave { loop ab bc cd da hole pq qr rs sp }
+volume slab hexable { surfaces wall }
+";
+    let m = model(text);
+    let s = &m.surfaces[0];
+    assert_eq!(s.normal, [1.0, 0.0, 0.0]);
+    assert!(s.holes.is_empty() && s.planar);
+    assert_eq!(s.outer.uses.len(), 10);
+    assert!(m.curve_named("wall_cut1").is_some());
+    assert_eq!(
+        degrees(&s.outer),
+        [45.0, 135.0, 270.0, 270.0, 270.0, 135.0, 45.0, 90.0, 90.0, 90.0]
+    );
+    assert!((loop_sum(&s.outer) - TAU).abs() < 1e-12);
+}
