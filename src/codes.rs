@@ -53,6 +53,7 @@ codes! {
     // --- input and I/O (E00xx) ---
     E0001, Io, "file cannot be read";
     E0002, Io, "file is not valid UTF-8";
+    E0003, Io, "option not available yet";
     W0001, Advice, "file defines nothing";
     // --- syntax (E01xx) ---
     E0101, Input, "syntax error";
@@ -85,6 +86,12 @@ codes! {
     E0306, Input, "mixed 2D and 3D coordinates";
     E0307, Input, "circle does not close";
     W0301, Advice, "surface is not planar";
+    // --- corners (E04xx) ---
+    E0401, Input, "too many pinned corners";
+    E0402, Infeasible, "pinned corners cannot be mapped";
+    E0403, Infeasible, "no feasible corners";
+    W0401, Advice, "pinned corners have no effect";
+    W0402, Advice, "too many curves for exhaustive corner search";
 }
 
 impl std::fmt::Display for Code {
