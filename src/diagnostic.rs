@@ -170,7 +170,11 @@ pub fn render_text(source: &Source, diagnostic: &Diagnostic, color: bool) -> Str
         let mut out = format!(
             "[{}] {}: {}\n",
             diagnostic.code,
-            if diagnostic.is_error() { "Error" } else { "Warning" },
+            if diagnostic.is_error() {
+                "Error"
+            } else {
+                "Warning"
+            },
             diagnostic.message
         );
         if let Some(help) = &diagnostic.help {
