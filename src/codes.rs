@@ -90,8 +90,10 @@ codes! {
     E0401, Input, "too many pinned corners";
     E0402, Infeasible, "pinned corners cannot be mapped";
     E0403, Infeasible, "no feasible corners";
+    E0404, Infeasible, "submap vertex types cannot satisfy the loop rule";
     W0401, Advice, "pinned corners have no effect";
     W0402, Advice, "too many curves for exhaustive corner search";
+    W0403, Advice, "submap logical shape overlaps itself";
 }
 
 impl std::fmt::Display for Code {

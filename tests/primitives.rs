@@ -123,3 +123,120 @@ fn the_triangle_example_keeps_its_three_vertices() {
         }
     ));
 }
+
+/// The example with every surface's scheme rewritten to `auto`.
+fn as_auto(name: &str) -> String {
+    let mut out = String::new();
+    for line in example(name).lines() {
+        let mut words: Vec<&str> = line.split(' ').collect();
+        if words.first() == Some(&"surface") && words.len() > 2 {
+            words[2] = "auto";
+        }
+        out.push_str(&words.join(" "));
+        out.push('\n');
+    }
+    out
+}
+
+#[test]
+fn auto_chooses_the_scheme_an_engineer_would_on_every_example() {
+    let expected = [
+        ("plate.mesh", Scheme::Map),
+        ("long-slab.mesh", Scheme::Map),
+        ("octagon.mesh", Scheme::Map),
+        ("l-bracket.mesh", Scheme::Map),
+        ("heat-sink.mesh", Scheme::Submap),
+        ("plate-with-hole.mesh", Scheme::Pave),
+    ];
+    for (name, scheme) in expected {
+        let text = as_auto(name);
+        assert!(text.contains(" auto"), "{name} was not rewritten");
+        let out = corners_of(&text);
+        let corners = out
+            .corners
+            .unwrap_or_else(|| panic!("{name}: {:?}", out.diagnostics));
+        let l = &corners.layouts[0];
+        assert_eq!(l.scheme, scheme, "{name}: {:?}", l.auto);
+        let why = &l.auto.as_ref().expect("auto recorded").why;
+        assert!(!why.is_empty() && !why.contains('\n'), "{name}: {why:?}");
+    }
+}
+
+#[test]
+fn auto_says_why_in_one_line_per_surface() {
+    let out = corners_of(&as_auto("heat-sink.mesh"));
+    let l = &out.corners.expect("laid out").layouts[0];
+    assert_eq!(
+        l.auto.as_ref().map(|a| a.why.as_str()),
+        Some("map sides would pass 6 reflex vertices; angles near multiples of 90 degrees: submap")
+    );
+    let out = corners_of(&as_auto("plate-with-hole.mesh"));
+    let l = &out.corners.expect("laid out").layouts[0];
+    assert_eq!(
+        l.auto.as_ref().map(|a| a.why.as_str()),
+        Some("map cannot have holes; curve `bore` turns 360 degrees: pave")
+    );
+}
+
+#[test]
+fn the_heat_sink_vertex_types_and_directions() {
+    use meshc::corners::submap::{Direction::*, VertexType::*};
+    let out = corners_of(&example("heat-sink.mesh"));
+    let corners = out.corners.expect("laid out");
+    let l = &corners.layouts[0];
+    let LayoutKind::Submap { typing } = &l.kind else {
+        panic!("{l:?}")
+    };
+    // base_sw base_se base_ne f3_root_e f3_tip_e f3_tip_w f3_root_w f2_root_e f2_tip_e
+    // f2_tip_w f2_root_w f1_root_e f1_tip_e f1_tip_w f1_root_w base_nw
+    assert_eq!(
+        typing.vertex_types[0],
+        vec![
+            End, End, End, Corner, End, End, Corner, Corner, End, End, Corner, Corner, End, End,
+            Corner, End
+        ]
+    );
+    assert!(typing.repaired.is_empty());
+    assert_eq!(
+        typing.directions[0],
+        vec![
+            PlusI, PlusJ, MinusI, PlusJ, MinusI, MinusJ, MinusI, PlusJ, MinusI, MinusJ, MinusI,
+            PlusJ, MinusI, MinusJ, MinusI, MinusJ
+        ]
+    );
+    // +i: bottom; −i: shoulder_e, f3_tip, gap_32, f2_tip, gap_21, f1_tip, shoulder_w.
+    let pairs = l.equal_sums();
+    assert_eq!(pairs[0].0, vec![(0, 0)]);
+    assert_eq!(
+        pairs[0].1,
+        vec![(0, 2), (0, 4), (0, 6), (0, 8), (0, 10), (0, 12), (0, 14)]
+    );
+    // +j: east and the fins' east walls; −j: the fins' west walls and west.
+    assert_eq!(pairs[1].0, vec![(0, 1), (0, 3), (0, 7), (0, 11)]);
+    assert_eq!(pairs[1].1, vec![(0, 5), (0, 9), (0, 13), (0, 15)]);
+    // The real shape is simple: no overlap warning.
+    assert!(out.diagnostics.is_empty(), "{:?}", out.diagnostics);
+}
+
+#[test]
+fn a_u_whose_notch_is_deeper_than_its_arms_is_warned_about() {
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/cases/corners/w0403-deep-notch.mesh");
+    let text = std::fs::read_to_string(path).expect("fixture");
+    let out = corners_of(&text);
+    assert!(out.corners.is_some());
+    let d: Vec<_> = out
+        .diagnostics
+        .iter()
+        .filter(|d| d.code.as_str() == "W0403")
+        .collect();
+    assert_eq!(d.len(), 1, "{:?}", out.diagnostics);
+    assert!(
+        d[0].notes.iter().any(|n| n.contains("`d`, `f`")),
+        "{:?}",
+        d[0].notes
+    );
+    // The same U with uniform sizes is simple.
+    let uniform = text.replace(" size 0.25", "");
+    assert!(corners_of(&uniform).diagnostics.is_empty());
+}

@@ -15,6 +15,7 @@
 //! | `heuristic.rs` | the two O(n²) passes of §2.1 |
 //! | `exhaustive.rs` | exhaustive search below nine curves; the bounded fallback search |
 //! | `smallest_angle.rs` | the baseline the paper replaced |
+//! | `submap.rs` | submap vertex types, logical directions, equal-sum pairs |
 //! | `triangle.rs` | triangle corners: quality, the triangle rules, search |
 //! | `pick.rs` | per-surface strategy, pins, schemes, diagnostics |
 //! | `report.rs` | `meshc corners` output (text and JSON) |
@@ -29,6 +30,7 @@ mod pick_tests;
 pub mod quality;
 pub mod report;
 pub mod smallest_angle;
+pub mod submap;
 pub mod triangle;
 pub mod view;
 
@@ -93,6 +95,9 @@ pub enum LayoutKind {
         corners: [usize; 3],
         quality: Quality,
     },
+    /// Submap: every vertex of every loop typed, every use given a logical direction; per
+    /// axis the uses running one way sum to the uses running the other ([`Layout::equal_sums`]).
+    Submap { typing: submap::SubmapTyping },
     /// Unstructured: every loop ≥ 3, total even, a disk ≥ 4.
     Pave,
 }
@@ -134,10 +139,6 @@ pub enum Provisional {
     /// A `map` or `triangle` loop with too few vertices for its corners (a disk bounded by one
     /// circle) is paved until corners can sit on mesh nodes.
     TooFewVertices,
-    /// `submap` surfaces are paved until vertex typing exists.
-    SubmapAsPave,
-    /// `auto` decides between map and pave by [`AUTO_MAP_THRESHOLD`] only.
-    AutoThreshold,
 }
 
 impl Provisional {
@@ -147,21 +148,20 @@ impl Provisional {
             Provisional::TooFewVertices => {
                 "paved for now: too few vertices, and corners on mesh nodes are not supported yet"
             }
-            Provisional::SubmapAsPave => "paved for now: submap is not supported yet",
-            Provisional::AutoThreshold => {
-                "provisional: map if its quality is within the threshold, else pave"
-            }
         }
     }
 }
 
-/// Why `auto` chose the scheme it did (provisional rule, see [`AUTO_MAP_THRESHOLD`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Why `auto` chose the scheme it did (see [`AUTO_MAP_THRESHOLD`] and `pick.rs`).
+#[derive(Debug, Clone, PartialEq)]
 pub struct AutoChoice {
     /// The total quality of the best feasible map choice, if there was one.
     pub map_quality: Option<f64>,
-    /// Map was chosen when `map_quality <= threshold`.
+    /// Map was chosen when `map_quality <= threshold` (and its sides pass at most one reflex
+    /// vertex).
     pub threshold: f64,
+    /// Why this scheme, in one line for the report.
+    pub why: String,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -184,7 +184,7 @@ impl Layout {
         let corners: &[usize] = match &self.kind {
             LayoutKind::Map { corners, .. } => corners,
             LayoutKind::Triangle { corners, .. } => corners,
-            LayoutKind::Pave => return Vec::new(),
+            LayoutKind::Pave | LayoutKind::Submap { .. } => return Vec::new(),
         };
         (0..corners.len())
             .map(|k| {
@@ -196,6 +196,18 @@ impl Layout {
                 }
             })
             .collect()
+    }
+}
+
+impl Layout {
+    /// For submap: the pairs of use lists whose interval sums must be equal (+i with −i, +j
+    /// with −j); each use is (loop index, 0 = outer then the holes in order; position). Empty
+    /// for the other kinds.
+    pub fn equal_sums(&self) -> Vec<(Vec<submap::UseRef>, Vec<submap::UseRef>)> {
+        match &self.kind {
+            LayoutKind::Submap { typing } => typing.equal_sums(),
+            _ => Vec::new(),
+        }
     }
 }
 

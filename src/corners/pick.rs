@@ -7,38 +7,50 @@
 //! - `map`: [`pick_map`] with the chosen [`Strategy`]; infeasible pins or no feasible choice is an
 //!   error of class infeasible (exit 3) naming the sides that cannot match and why.
 //! - `pave`: no corners.
-//! - Provisional until issue 4 (triangle, submap, node corners, auto) replaces them:
-//!   - `triangle`: the three vertices whose angles are closest to 60°, ties in loop order
-//!     (no interval feasibility check yet);
-//!   - `submap`: laid out as pave;
-//!   - `auto`: map when a feasible choice has total quality at most [`AUTO_MAP_THRESHOLD`],
-//!     else pave;
-//!   - a map or triangle loop with too few vertices for its corners (a disk bounded by one
-//!     circle) is paved until corners on mesh nodes exist (silently, so the examples still
-//!     check clean; `meshc corners` says so).
+//! - `triangle`: [`pick_triangle`] (every choice, best quality among those the triangle rules
+//!   allow); none is an error of class infeasible.
+//! - `submap`: [`type_loops`]: vertex types, logical directions, equal-sum pairs; a loop whose
+//!   rule no types can meet is E0404, a self-overlapping logical shape W0403.
+//! - `auto`: map when the best feasible map corners score at most [`AUTO_MAP_THRESHOLD`] and
+//!   the map's sides pass at most one vertex above [`AUTO_REFLEX_DEGREES`]; else submap when
+//!   every angle is within [`SUBMAP_ANGLE_TOLERANCE`] of a multiple of 90° and no curve turns
+//!   more; else pave. [`AutoChoice::why`] says which test decided, in one line.
+//! - Still provisional: a map or triangle loop with too few vertices for its corners (a disk
+//!   bounded by one circle) is paved until corners on mesh nodes exist (silently, so the
+//!   examples still check clean; `meshc corners` says so).
 //!
 //! Each stand-in marks its layout with a [`Provisional`] value.
 
 use super::exhaustive::{self, choice_count, EXHAUSTIVE_BELOW, EXHAUSTIVE_LIMIT, FALLBACK_BUDGET};
 use super::heuristic::{self, Require};
 use super::quality::{better, map_feasible, map_quality};
+use super::submap::{self_touching_vertices, type_loops, SubmapError, SubmapLoop, SubmapTyping};
 use super::triangle::{pick_triangle, TrianglePick};
-use super::view::{Achievable, LoopView, Pins, Step, Tally};
+use super::view::{Achievable, Count, LoopView, Pins, Step, Tally};
 use super::{
     smallest_angle, AutoChoice, CornerOptions, Corners, Layout, LayoutKind, Method, Provisional,
     Quality, Strategy,
 };
 use crate::codes::Code;
 use crate::diagnostic::{Diagnostic, Label};
-use crate::model::{Model, Surface, SurfaceId, VertexId};
+use crate::model::geometry::signed_angle;
+use crate::model::{LoopKind, Model, Surface, SurfaceId, VertexId};
 use crate::source::Span;
 use crate::syntax::ast::Scheme;
 use std::collections::BTreeMap;
 
-/// `auto` maps a surface when its best feasible map choice has at most this total quality
-/// (provisional). 2.5 is about four corners of 135° (4 · 2 · 0.5^1.7 ≈ 2.46): a surface whose
-/// corners are on average worse than that is paved.
-pub const AUTO_MAP_THRESHOLD: f64 = 2.5;
+/// `auto` maps a surface when its best feasible map choice has at most this total quality.
+/// Four corners of 150° alone cost 4 · 2 · (2/3 · 7/6)^1.7 ≈ 5.2, so 5.0 maps the octagon of
+/// Figure 2 (3.79: corners of 135° plus turning) and rejects coarse circles (a 12-gon: 7.38).
+pub const AUTO_MAP_THRESHOLD: f64 = 5.0;
+
+/// `auto` does not map a surface whose map sides would pass more than one vertex above this
+/// angle (degrees): an L bends its side around one reflex vertex well, a comb of fins does not.
+pub const AUTO_REFLEX_DEGREES: f64 = 225.0;
+
+/// `auto` submaps only when every vertex angle is within this many degrees of a multiple of
+/// 90 and no curve turns by more.
+pub const SUBMAP_ANGLE_TOLERANCE: f64 = 20.0;
 
 /// At most this many ways of placing pins on repeated vertices are tried.
 const PIN_ASSIGNMENTS: usize = 64;
@@ -188,10 +200,7 @@ impl SurfaceCtx<'_> {
                 self.warn_pins_unused("a paved surface has no corners");
                 Some(self.pave(None, None))
             }
-            Scheme::Submap => {
-                self.warn_pins_unused("submap surfaces are meshed as pave for now");
-                Some(self.pave(None, Some(Provisional::SubmapAsPave)))
-            }
+            Scheme::Submap => self.submap(None),
             Scheme::Triangle => self.triangle(),
             Scheme::Map => self.map(strategy),
             Scheme::Auto => self.auto(strategy),
@@ -500,47 +509,194 @@ impl SurfaceCtx<'_> {
         }
     }
 
-    fn auto(&mut self, strategy: Strategy) -> Option<Layout> {
-        if !self.surface.holes.is_empty() {
-            let auto = AutoChoice {
-                map_quality: None,
-                threshold: AUTO_MAP_THRESHOLD,
-            };
-            self.warn_pins_unused("`auto` paves a surface with holes");
-            return Some(self.pave(Some(auto), Some(Provisional::AutoThreshold)));
-        }
-        if self.view.len() < 4 {
-            let auto = AutoChoice {
-                map_quality: None,
-                threshold: AUTO_MAP_THRESHOLD,
-            };
-            self.warn_pins_unused("`auto` paves a surface with fewer than four vertices");
-            return Some(self.pave(Some(auto), Some(Provisional::AutoThreshold)));
-        }
-        let placements = self.pins(4, "map")?;
-        let (got, _) = self.best_map(&placements, strategy);
-        let auto = AutoChoice {
-            map_quality: got.choice.as_ref().map(|(_, q)| q.total()),
-            threshold: AUTO_MAP_THRESHOLD,
+    /// The loops of the surface as submapping sees them.
+    fn submap_loops(&self) -> Vec<SubmapLoop> {
+        let first_tangent = |l: &crate::model::Loop| -> Option<[f64; 3]> {
+            let u = l.uses.first()?;
+            let g = self.model.curve(u.curve).geometry.as_ref()?;
+            Some(g.tangents(u.reversed).0)
         };
-        match got.choice {
-            Some((corners, quality)) if quality.total() <= AUTO_MAP_THRESHOLD => Some(Layout {
-                surface: self.id,
-                scheme: Scheme::Map,
-                kind: LayoutKind::Map { corners, quality },
-                method: Some(got.method),
-                auto: Some(auto),
-                provisional: Some(Provisional::AutoThreshold),
-            }),
-            _ => {
-                self.warn_pins_unused(&match auto.map_quality {
-                    Some(q) => format!(
-                        "`auto` paves `{}`: its best map corners score {q:.2}, above {AUTO_MAP_THRESHOLD}",
-                        self.name()
-                    ),
-                    None => format!("`auto` paves `{}`: no choice of map corners is feasible", self.name()),
-                });
-                Some(self.pave(Some(auto), Some(Provisional::AutoThreshold)))
+        let reference = first_tangent(&self.surface.outer);
+        self.surface
+            .loops()
+            .map(|l| SubmapLoop {
+                angles: l.uses.iter().map(|u| u.angle).collect(),
+                turning: l.uses.iter().map(|u| u.turning).collect(),
+                start_angle: match (reference, first_tangent(l)) {
+                    (Some(a), Some(b)) => signed_angle(a, b, self.surface.normal),
+                    _ => 0.0,
+                },
+                goals: l
+                    .uses
+                    .iter()
+                    .map(|u| Count::of_curve(self.model.curve(u.curve)).goal)
+                    .collect(),
+                hole: l.kind == LoopKind::Hole,
+            })
+            .collect()
+    }
+
+    /// Why `auto` cannot submap this surface: a vertex or curve far from the 90° grid.
+    fn not_submappable(&self) -> Option<String> {
+        let off = |radians: f64| {
+            let d = radians.to_degrees();
+            (d - 90.0 * (d / 90.0).round()).abs() > SUBMAP_ANGLE_TOLERANCE
+        };
+        for l in self.surface.loops() {
+            for u in &l.uses {
+                if off(u.angle) {
+                    return Some(format!(
+                        "vertex `{}` is {:.0} degrees, not near a multiple of 90",
+                        self.model.vertex(u.start).name,
+                        u.angle.to_degrees()
+                    ));
+                }
+                if u.turning.to_degrees().abs() > SUBMAP_ANGLE_TOLERANCE {
+                    return Some(format!(
+                        "curve `{}` turns {:.0} degrees",
+                        self.model.curve(u.curve).name,
+                        u.turning.to_degrees().abs()
+                    ));
+                }
+            }
+        }
+        None
+    }
+
+    fn submap(&mut self, auto: Option<AutoChoice>) -> Option<Layout> {
+        let capacity = self.surface.pins.len();
+        let placements = self.pins(capacity, "submap")?;
+        let pins = placements
+            .first()
+            .cloned()
+            .unwrap_or_else(|| Pins::none(self.view.len()));
+        let loops = self.submap_loops();
+        let typing = match type_loops(&loops, pins.positions()) {
+            Ok(t) => t,
+            Err(SubmapError::RuleUnreachable {
+                loop_index,
+                sum,
+                needed,
+            }) => {
+                let l = self
+                    .surface
+                    .loops()
+                    .nth(loop_index)
+                    .unwrap_or(&self.surface.outer);
+                let which = if loop_index == 0 {
+                    "outer loop".to_string()
+                } else {
+                    format!("hole {loop_index}")
+                };
+                self.diagnostics.push(
+                    Diagnostic::at(
+                        Code::E0404,
+                        format!("the {which} of `{}` cannot be submapped", self.name()),
+                        l.span,
+                        format!("ends - corners - 2 x reversals is {sum}, needs {needed}"),
+                    )
+                    .with_note(format!("each vertex counts 1 as an end (90 degrees), 0 as a side (180), -1 as a corner (270) or -2 as a reversal (360); no choice of types sums to {needed} on this loop"))
+                    .with_help(format!("split a curve of the loop with a vertex, or mesh `{}` with pave", self.name())),
+                );
+                return None;
+            }
+        };
+        self.warn_if_overlapping(&typing, &loops[0]);
+        Some(Layout {
+            surface: self.id,
+            scheme: Scheme::Submap,
+            kind: LayoutKind::Submap { typing },
+            method: None,
+            auto,
+            provisional: None,
+        })
+    }
+
+    fn warn_if_overlapping(&mut self, typing: &SubmapTyping, outer: &SubmapLoop) {
+        let at = self_touching_vertices(&typing.directions[0], &outer.goals);
+        if at.is_empty() {
+            return;
+        }
+        let uses = &self.surface.outer.uses;
+        let names: Vec<String> = at
+            .iter()
+            .map(|&i| format!("`{}`", self.model.vertex(uses[i].start).name))
+            .collect();
+        let mut d = Diagnostic::at(
+            Code::W0403,
+            format!("the submap shape of `{}` overlaps itself", self.name()),
+            uses[at[0]].span,
+            "runs into an earlier side",
+        )
+        .with_note(format!(
+            "with each curve as long as its interval goal, the logical polygon meets itself after {}",
+            names.join(", ")
+        ));
+        for &i in &at[1..] {
+            d = d.with_secondary(uses[i].span, "also runs into an earlier side");
+        }
+        self.diagnostics.push(d.with_help(format!(
+            "make the goals of the notch sides shorter than the sides beside them, or mesh `{}` with pave",
+            self.name()
+        )));
+    }
+
+    /// `auto`: map if the best feasible map corners score at most [`AUTO_MAP_THRESHOLD`] and its
+    /// sides pass at most one reflex vertex; else submap if every angle is near a multiple of
+    /// 90° and no curve turns much; else pave.
+    fn auto(&mut self, strategy: Strategy) -> Option<Layout> {
+        let mut auto = AutoChoice {
+            map_quality: None,
+            threshold: AUTO_MAP_THRESHOLD,
+            why: String::new(),
+        };
+        let not_map = if !self.surface.holes.is_empty() {
+            "map cannot have holes".to_string()
+        } else if self.view.len() < 4 {
+            format!(
+                "{} cannot hold four map corners",
+                plural(self.view.len(), "vertex", "vertices")
+            )
+        } else {
+            let placements = self.pins(4, "map")?;
+            let (got, _) = self.best_map(&placements, strategy);
+            match got.choice {
+                Some((corners, quality)) => {
+                    let q = quality.total();
+                    auto.map_quality = Some(q);
+                    let reflex = (0..self.view.len())
+                        .filter(|i| !corners.contains(i))
+                        .filter(|&i| self.view.uses[i].angle.to_degrees() > AUTO_REFLEX_DEGREES)
+                        .count();
+                    if q <= AUTO_MAP_THRESHOLD && reflex <= 1 {
+                        auto.why = format!("map corners score {q:.3} <= {AUTO_MAP_THRESHOLD}");
+                        return Some(Layout {
+                            surface: self.id,
+                            scheme: Scheme::Map,
+                            kind: LayoutKind::Map { corners, quality },
+                            method: Some(got.method),
+                            auto: Some(auto),
+                            provisional: None,
+                        });
+                    }
+                    if q > AUTO_MAP_THRESHOLD {
+                        format!("map corners score {q:.3} > {AUTO_MAP_THRESHOLD}")
+                    } else {
+                        format!("map sides would pass {reflex} reflex vertices")
+                    }
+                }
+                None => "no feasible map corners".to_string(),
+            }
+        };
+        match self.not_submappable() {
+            None => {
+                auto.why = format!("{not_map}; angles near multiples of 90 degrees: submap");
+                self.submap(Some(auto))
+            }
+            Some(reason) => {
+                auto.why = format!("{not_map}; {reason}: pave");
+                self.warn_pins_unused(&format!("`auto` paves `{}`: {}", self.name(), auto.why));
+                Some(self.pave(Some(auto), None))
             }
         }
     }

@@ -452,16 +452,14 @@ fn provisional_schemes_are_marked() {
     let (c, d) = pick(&square(Scheme::Submap, &[]), &auto());
     assert!(d.is_empty());
     let l = &c.unwrap().layouts[0];
-    assert_eq!(
-        (l.kind.clone(), l.provisional),
-        (LayoutKind::Pave, Some(Provisional::SubmapAsPave))
-    );
+    assert!(matches!(l.kind, LayoutKind::Submap { .. }), "{l:?}");
+    assert_eq!(l.provisional, None);
 
     let (c, _) = pick(&square(Scheme::Auto, &[]), &auto());
     let l = &c.unwrap().layouts[0];
     assert!(matches!(l.kind, LayoutKind::Map { .. }));
-    assert_eq!(l.provisional, Some(Provisional::AutoThreshold));
-    assert_eq!(l.auto.unwrap().map_quality, Some(0.0));
+    assert_eq!(l.provisional, None);
+    assert_eq!(l.auto.as_ref().unwrap().map_quality, Some(0.0));
 
     let tri = model(
         &[("l", [0.0, 0.0]), ("r", [6.0, 0.0]), ("x", [2.0, 4.0])],
@@ -518,7 +516,7 @@ fn auto_paves_a_coarse_circle() {
     assert!(d.is_empty());
     let l = &c.unwrap().layouts[0];
     assert_eq!(l.kind, LayoutKind::Pave);
-    assert!(l.auto.unwrap().map_quality.unwrap() > super::AUTO_MAP_THRESHOLD);
+    assert!(l.auto.as_ref().unwrap().map_quality.unwrap() > super::AUTO_MAP_THRESHOLD);
 }
 
 #[test]
@@ -582,7 +580,7 @@ fn corner_names(compiled: &crate::Compiled, surface: usize) -> Vec<String> {
     let positions: &[usize] = match &layout.kind {
         LayoutKind::Map { corners, .. } => corners,
         LayoutKind::Triangle { corners, .. } => corners,
-        LayoutKind::Pave => &[],
+        LayoutKind::Pave | LayoutKind::Submap { .. } => &[],
     };
     positions
         .iter()

@@ -44,14 +44,14 @@ fn corner_positions(layout: &Layout) -> &[usize] {
     match &layout.kind {
         LayoutKind::Map { corners, .. } => corners,
         LayoutKind::Triangle { corners, .. } => corners,
-        LayoutKind::Pave => &[],
+        LayoutKind::Pave | LayoutKind::Submap { .. } => &[],
     }
 }
 
 fn quality(layout: &Layout) -> Option<Quality> {
     match &layout.kind {
         LayoutKind::Map { quality, .. } | LayoutKind::Triangle { quality, .. } => Some(*quality),
-        LayoutKind::Pave => None,
+        LayoutKind::Pave | LayoutKind::Submap { .. } => None,
     }
 }
 
@@ -59,13 +59,7 @@ fn quality(layout: &Layout) -> Option<Quality> {
 fn how(layout: &Layout) -> String {
     let mut parts = Vec::new();
     if let Some(auto) = &layout.auto {
-        parts.push(match auto.map_quality {
-            Some(q) if q <= auto.threshold => {
-                format!("auto: map quality {q:.3} <= {}", auto.threshold)
-            }
-            Some(q) => format!("auto: map quality {q:.3} > {}", auto.threshold),
-            None => "auto: no feasible map corners".to_string(),
-        });
+        parts.push(format!("auto: {}", auto.why));
     }
     if let Some(m) = layout.method {
         parts.push(m.as_str().to_string());
@@ -86,6 +80,32 @@ pub fn text(model: &Model, corners: &Corners) -> String {
         let positions = corner_positions(layout);
         if let Some(p) = layout.provisional {
             let _ = writeln!(out, "  {}", p.describe());
+        }
+        if let LayoutKind::Submap { typing } = &layout.kind {
+            for (l, lp) in surface.loops().enumerate() {
+                let words: Vec<String> = lp
+                    .uses
+                    .iter()
+                    .enumerate()
+                    .map(|(i, u)| {
+                        format!(
+                            "{} {} {}{} {}",
+                            model.vertex(u.start).name,
+                            typing.vertex_types[l][i].as_str(),
+                            if u.reversed { "-" } else { "" },
+                            model.curve(u.curve).name,
+                            typing.directions[l][i].as_str()
+                        )
+                    })
+                    .collect();
+                let what = if l == 0 {
+                    "loop".to_string()
+                } else {
+                    format!("hole {l}")
+                };
+                let _ = writeln!(out, "  {what}  {}", words.join(", "));
+            }
+            continue;
         }
         if positions.is_empty() {
             let _ = writeln!(out, "  no corners");
@@ -176,8 +196,33 @@ pub fn json(model: &Model, corners: &Corners) -> Value {
             if let Some(p) = layout.provisional {
                 v["provisional"] = json!(p.describe());
             }
+            if let LayoutKind::Submap { typing } = &layout.kind {
+                let loops: Vec<Value> = surface
+                    .loops()
+                    .enumerate()
+                    .map(|(l, lp)| {
+                        let uses: Vec<Value> = lp
+                            .uses
+                            .iter()
+                            .enumerate()
+                            .map(|(i, u)| {
+                                json!({
+                                    "vertex": model.vertex(u.start).name,
+                                    "type": typing.vertex_types[l][i].as_str(),
+                                    "curve": model.curve(u.curve).name,
+                                    "reversed": u.reversed,
+                                    "direction": typing.directions[l][i].as_str(),
+                                })
+                            })
+                            .collect();
+                        Value::Array(uses)
+                    })
+                    .collect();
+                v["loops"] = Value::Array(loops);
+            }
             if let Some(auto) = &layout.auto {
                 v["auto"] = json!({
+                    "why": auto.why,
                     "map_quality": auto.map_quality.map(round),
                     "threshold": auto.threshold,
                 });
