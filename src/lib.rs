@@ -14,6 +14,7 @@ pub mod cli;
 pub mod codes;
 pub mod corners;
 pub mod diagnostic;
+pub mod intervals;
 pub mod model;
 pub mod source;
 pub mod syntax;

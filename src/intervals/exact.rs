@@ -1,0 +1,510 @@
+//! The exact reference solver: the integer lexicographic optimum of one independent block.
+//!
+//! In: a [`Problem`], one of its [`Block`]s, the objective and an optional deadline. Out: the
+//! block's values (in `block.variables` order) whose deviation vector — the soft curves'
+//! deviations sorted from worst to best — is lexicographically smallest among all integer
+//! solutions, or "infeasible". Every point a backend returns is re-checked here in integers.
+//!
+//! # The method
+//! Deviations only take values from a curve's integer range, and "deviation ≤ v" is a box on
+//! the count ([`counts_within`]). Level by level, with `A` the curves whose place in the
+//! vector is not settled yet and `c` how many of them may stay above the level being sought:
+//!
+//! 1. **Least level.** Find the least `t` such that some solution has at most `c` curves of
+//!    `A` above `t`. The candidates are the deviation values of `A`'s curves inside their
+//!    boxes; a weighted median of them is tested each step, and a feasible test jumps straight
+//!    down to the level its solution reached, so each step drops at least a quarter of them.
+//! 2. **Fewest at the level.** Minimise `k`, the number of curves of `A` at `t` or above
+//!    (binary indicators, big-M from the curves' own boxes), keeping "at most `c` above `t`".
+//! 3. **Held or not.** Two optimal solutions may each put a different curve at `t` with no
+//!    solution putting neither there, so "the curves at `t`" is not a fact of the problem. Each
+//!    curve at `t` in one optimal solution is tested: can it go below `t` while at most `k`
+//!    curves stay at `t` or above? If none can, exactly those curves are held at `t` in every
+//!    optimal solution: they leave `A`, the rest of `A` gets the strict box "below `t`", and no
+//!    counting constraint survives. Otherwise the counting constraint "at most `k` of `A` at
+//!    `t` or above" is kept for good and `c = k`.
+//!
+//! The loop ends when every curve of `A` is at its level. Every point satisfying the
+//! constraints then in force has an element-wise no-worse sorted vector than the optimum,
+//! hence the same one; among those a last query picks the one closest to the goals in sum (a
+//! tie-break only). `tests` check the whole method against brute force.
+//!
+//! # Size
+//! Each level costs a logarithmic number of MILP queries plus one per curve held at it, so the
+//! work grows with the square of the number of soft curves in a block times the MILP cost. See
+//! `docs/solver.md` for measured sizes; beyond them this path still runs (with a warning from
+//! [`super::assign`]), only slowly.
+
+use super::milp::{self, Backend, Base, CountLimit, Failure, LocalRow};
+use super::objective::{counts_within, deviation, Level, ObjectiveKind};
+use super::problem::{Block, Problem};
+use num_bigint::BigInt;
+use num_rational::BigRational;
+use num_traits::ToPrimitive;
+use std::time::Instant;
+
+#[derive(Debug, Clone, Copy)]
+pub struct Settings {
+    pub objective: ObjectiveKind,
+    pub backend: Backend,
+    pub deadline: Option<Instant>,
+}
+
+/// "At most `max` of `members` have a deviation outside `≤ level`" (`< level` when `strict`).
+#[derive(Debug, Clone)]
+struct Count {
+    level: Level,
+    strict: bool,
+    max: usize,
+    members: Vec<usize>,
+}
+
+struct Lex<'a> {
+    settings: Settings,
+    base: Base,
+    goals: Vec<Option<BigRational>>,
+    counts: Vec<Count>,
+    best: Option<(Vec<Level>, Vec<i64>)>,
+    report: &'a mut dyn FnMut(&[i64]),
+}
+
+/// Solve one block exactly. `report` is called with every strictly better solution found on
+/// the way (the first feasible one included), so a caller with a deadline has an answer.
+pub fn solve_block(
+    problem: &Problem,
+    block: &Block,
+    settings: Settings,
+    report: &mut dyn FnMut(&[i64]),
+) -> Result<Option<Vec<i64>>, Failure> {
+    let local_of = |v: usize| {
+        block
+            .variables
+            .binary_search_by_key(&v, |id| id.0)
+            .expect("block rows only use block variables")
+    };
+    let mut lo = Vec::with_capacity(block.variables.len());
+    let mut hi = Vec::with_capacity(block.variables.len());
+    let mut goals = Vec::with_capacity(block.variables.len());
+    for &id in &block.variables {
+        let var = problem.variable(id);
+        let (a, b) = var.range();
+        lo.push(a);
+        hi.push(b);
+        goals.push(var.goal.as_ref().map(|g| g.exact.clone()));
+    }
+    let rows = block
+        .rows
+        .iter()
+        .map(|&r| {
+            let row = &problem.rows[r];
+            LocalRow {
+                terms: row.terms.iter().map(|&(c, v)| (c, local_of(v.0))).collect(),
+                relation: row.relation,
+                constant: row.constant,
+            }
+        })
+        .collect();
+    let mut lex = Lex {
+        settings,
+        base: Base { lo, hi, rows },
+        goals,
+        counts: Vec::new(),
+        best: None,
+        report,
+    };
+    lex.run()
+}
+
+impl Lex<'_> {
+    fn kind(&self) -> ObjectiveKind {
+        self.settings.objective
+    }
+
+    fn goal(&self, i: usize) -> &BigRational {
+        self.goals[i].as_ref().expect("only soft curves are ranked")
+    }
+
+    fn dev(&self, i: usize, x: &[i64]) -> Level {
+        deviation(self.kind(), self.goal(i), x[i])
+    }
+
+    /// The box of counts of curve `i` within `level`.
+    fn within(&self, i: usize, level: &Level, strict: bool) -> Option<(i64, i64)> {
+        counts_within(self.kind(), self.goal(i), level, strict)
+    }
+
+    fn limit(&self, count: &Count) -> CountLimit {
+        CountLimit {
+            members: count
+                .members
+                .iter()
+                .map(|&i| {
+                    let (a, b) = self
+                        .within(i, &count.level, count.strict)
+                        .unwrap_or((i64::MAX, i64::MIN));
+                    (i, a, b)
+                })
+                .collect(),
+            max: count.max,
+        }
+    }
+
+    /// One MILP query under everything in force plus `boxes` and `extra` counts; the answer is
+    /// verified in integers and offered as an incumbent.
+    fn query(
+        &mut self,
+        boxes: &[(usize, i64, i64)],
+        extra: &[Count],
+        goal: &milp::Goal,
+    ) -> Result<Option<Vec<i64>>, Failure> {
+        let limits: Vec<CountLimit> = self
+            .counts
+            .iter()
+            .chain(extra)
+            .map(|c| self.limit(c))
+            .collect();
+        let goal = match goal {
+            milp::Goal::FewestOutside(i) => milp::Goal::FewestOutside(self.counts.len() + i),
+            g => g.clone(),
+        };
+        let answer = milp::solve(
+            self.settings.backend,
+            &self.base,
+            boxes,
+            &limits,
+            &goal,
+            self.settings.deadline,
+        )?;
+        let Some(x) = answer else { return Ok(None) };
+        if let Some(problem) = self.violation(&x, boxes, &limits) {
+            return Err(Failure::Backend(format!(
+                "the MILP backend returned a point that violates {problem}"
+            )));
+        }
+        self.offer(&x);
+        Ok(Some(x))
+    }
+
+    fn violation(
+        &self,
+        x: &[i64],
+        boxes: &[(usize, i64, i64)],
+        limits: &[CountLimit],
+    ) -> Option<String> {
+        for i in 0..x.len() {
+            if x[i] < self.base.lo[i] || x[i] > self.base.hi[i] {
+                return Some(format!("the bounds of variable {i}"));
+            }
+        }
+        for &(i, a, b) in boxes {
+            if x[i] < a || x[i] > b {
+                return Some(format!("a level box on variable {i}"));
+            }
+        }
+        for (r, row) in self.base.rows.iter().enumerate() {
+            let lhs: i128 = row
+                .terms
+                .iter()
+                .map(|&(c, v)| c as i128 * x[v] as i128)
+                .sum();
+            let k = row.constant as i128;
+            let ok = match row.relation {
+                super::problem::RowRelation::Eq => lhs == k,
+                super::problem::RowRelation::Le => lhs <= k,
+                super::problem::RowRelation::Ge => lhs >= k,
+                super::problem::RowRelation::Even => (lhs - k).rem_euclid(2) == 0,
+            };
+            if !ok {
+                return Some(format!("row {r}"));
+            }
+        }
+        for limit in limits {
+            let outside = limit
+                .members
+                .iter()
+                .filter(|&&(i, a, b)| x[i] < a || x[i] > b)
+                .count();
+            if outside > limit.max {
+                return Some("a counting constraint".to_string());
+            }
+        }
+        None
+    }
+
+    /// The soft curves' deviations at `x`, worst first.
+    fn vector(&self, x: &[i64]) -> Vec<Level> {
+        let mut v: Vec<Level> = (0..x.len())
+            .filter(|&i| self.goals[i].is_some())
+            .map(|i| self.dev(i, x))
+            .collect();
+        v.sort_by(|a, b| b.cmp(a));
+        v
+    }
+
+    fn offer(&mut self, x: &[i64]) {
+        let v = self.vector(x);
+        if self.best.as_ref().is_none_or(|(b, _)| v < *b) {
+            (self.report)(x);
+            self.best = Some((v, x.to_vec()));
+        }
+    }
+
+    /// The deviation of rank `rank` (0 = worst) among `active` at `x`.
+    fn ranked(&self, active: &[usize], x: &[i64], rank: usize) -> Level {
+        let mut v: Vec<Level> = active.iter().map(|&i| self.dev(i, x)).collect();
+        v.sort_by(|a, b| b.cmp(a));
+        v.swap_remove(rank)
+    }
+
+    /// Is there a point with at most `carry` curves of `active` outside `level`?
+    fn test(
+        &mut self,
+        active: &[usize],
+        carry: usize,
+        level: &Level,
+        strict: bool,
+    ) -> Result<Option<Vec<i64>>, Failure> {
+        if carry == 0 {
+            let mut boxes = Vec::with_capacity(active.len());
+            for &i in active {
+                match self.within(i, level, strict) {
+                    Some((a, b)) => boxes.push((i, a, b)),
+                    None => return Ok(None),
+                }
+            }
+            self.query(&boxes, &[], &milp::Goal::Feasible)
+        } else {
+            let count = Count {
+                level: level.clone(),
+                strict,
+                max: carry,
+                members: active.to_vec(),
+            };
+            self.query(&[], &[count], &milp::Goal::Feasible)
+        }
+    }
+
+    /// Step 1: the least level `t` with at most `carry` of `active` above it, and a point there.
+    fn least_level(
+        &mut self,
+        active: &[usize],
+        carry: usize,
+        start: Vec<i64>,
+    ) -> Result<(Level, Vec<i64>), Failure> {
+        let mut hi = self.ranked(active, &start, carry);
+        let mut point = start;
+        let mut lo: Option<Level> = None;
+        loop {
+            if hi == Level::Infinite {
+                match self.test(active, carry, &Level::Infinite, true)? {
+                    Some(x) => {
+                        hi = self.ranked(active, &x, carry);
+                        point = x;
+                        continue;
+                    }
+                    None => return Ok((hi, point)),
+                }
+            }
+            let Some(pivot) = self.pivot(active, lo.as_ref(), &hi) else {
+                return Ok((hi, point));
+            };
+            match self.test(active, carry, &pivot, false)? {
+                Some(x) => {
+                    hi = self.ranked(active, &x, carry);
+                    point = x;
+                }
+                None => lo = Some(pivot),
+            }
+        }
+    }
+
+    /// A weighted median of the deviation values strictly between `lo` and `hi` that the
+    /// curves of `active` can take within their boxes; `None` when there is none.
+    fn pivot(&self, active: &[usize], lo: Option<&Level>, hi: &Level) -> Option<Level> {
+        let mut runs: Vec<(Level, u128)> = Vec::new();
+        for &i in active {
+            let Some((a, b)) = self.within(i, hi, true) else {
+                continue;
+            };
+            let (a, b) = (a.max(self.base.lo[i]), b.min(self.base.hi[i]));
+            if a > b {
+                continue;
+            }
+            let excluded = lo.and_then(|l| self.within(i, l, false));
+            let split = floor(self.goal(i));
+            // Deviation falls on x ≤ ⌊g⌋ and rises after it, so within each side the counts at
+            // or below `lo` are one end of the side.
+            let mut low_end = b.min(split);
+            let mut high_start = a.max(split.saturating_add(1));
+            if let Some((ea, eb)) = excluded {
+                if ea <= split {
+                    low_end = low_end.min(ea.saturating_sub(1));
+                }
+                if eb > split {
+                    high_start = high_start.max(eb.saturating_add(1));
+                }
+            }
+            for (s, e) in [(a, low_end), (high_start, b)] {
+                if s <= e {
+                    let len = (e as i128 - s as i128 + 1) as u128;
+                    let mid = s + ((e as i128 - s as i128) / 2) as i64;
+                    runs.push((deviation(self.kind(), self.goal(i), mid), len));
+                }
+            }
+        }
+        let total: u128 = runs.iter().map(|r| r.1).sum();
+        if total == 0 {
+            return None;
+        }
+        runs.sort();
+        let mut seen = 0u128;
+        for (level, len) in runs {
+            seen += len;
+            if 2 * seen >= total {
+                return Some(level);
+            }
+        }
+        None
+    }
+
+    fn run(&mut self) -> Result<Option<Vec<i64>>, Failure> {
+        let Some(mut current) = self.query(&[], &[], &milp::Goal::Feasible)? else {
+            return Ok(None);
+        };
+        let mut active: Vec<usize> = (0..self.goals.len())
+            .filter(|&i| self.goals[i].is_some())
+            .collect();
+        let mut carry = 0usize;
+        while !active.is_empty() {
+            let (t, at_t) = self.least_level(&active, carry, current)?;
+            // Keep "at most `carry` of `active` above t".
+            if carry == 0 {
+                for &i in &active {
+                    let (a, b) = self
+                        .within(i, &t, false)
+                        .expect("a point within the level exists");
+                    self.base.lo[i] = self.base.lo[i].max(a);
+                    self.base.hi[i] = self.base.hi[i].min(b);
+                }
+            } else {
+                self.counts.push(Count {
+                    level: t.clone(),
+                    strict: false,
+                    max: carry,
+                    members: active.clone(),
+                });
+            }
+            // Step 2: as few as possible at t or above.
+            let at_or_above = Count {
+                level: t.clone(),
+                strict: true,
+                max: active.len(),
+                members: active.clone(),
+            };
+            let fewest = match self.query(&[], &[at_or_above], &milp::Goal::FewestOutside(0))? {
+                Some(x) => x,
+                None => {
+                    return Err(Failure::Backend(format!(
+                        "the MILP backend found no point although one exists ({at_t:?})"
+                    )))
+                }
+            };
+            let held: Vec<usize> = active
+                .iter()
+                .copied()
+                .filter(|&i| self.dev(i, &fewest) >= t)
+                .collect();
+            let k = held.len();
+            if k == active.len() {
+                current = fewest;
+                break;
+            }
+            // Step 3: is each of them held at t in every solution?
+            let limit = Count {
+                level: t.clone(),
+                strict: true,
+                max: k,
+                members: active.clone(),
+            };
+            let mut escaped = None;
+            for &i in &held {
+                let Some((a, b)) = self.within(i, &t, true) else {
+                    continue; // its box admits nothing below t
+                };
+                if let Some(x) = self.query(
+                    &[(i, a, b)],
+                    std::slice::from_ref(&limit),
+                    &milp::Goal::Feasible,
+                )? {
+                    escaped = Some(x);
+                    break;
+                }
+            }
+            match escaped {
+                None => {
+                    let rest: Vec<usize> = active
+                        .iter()
+                        .copied()
+                        .filter(|i| !held.contains(i))
+                        .collect();
+                    for &j in &rest {
+                        let (a, b) = self
+                            .within(j, &t, true)
+                            .expect("the point with fewest at t has j below t");
+                        self.base.lo[j] = self.base.lo[j].max(a);
+                        self.base.hi[j] = self.base.hi[j].min(b);
+                    }
+                    // The rest can no longer reach any earlier level: drop them from counts.
+                    for count in &mut self.counts {
+                        count.members.retain(|m| !rest.contains(m));
+                    }
+                    self.counts.retain(|c| c.members.len() > c.max);
+                    active = rest;
+                    carry = 0;
+                    current = fewest;
+                }
+                Some(x) => {
+                    self.counts.push(limit);
+                    carry = k;
+                    current = x;
+                }
+            }
+        }
+        Ok(Some(self.polish(current)?))
+    }
+
+    /// Among points with the optimal vector, the one closest to the goals in sum (don't-care
+    /// variables as low as they may go). A failed polish keeps `current`: it is already optimal.
+    fn polish(&mut self, current: Vec<i64>) -> Result<Vec<i64>, Failure> {
+        let soft_weight = |g: &BigRational| 1.0 / g.to_f64().unwrap_or(1.0);
+        let least_weight = self
+            .goals
+            .iter()
+            .flatten()
+            .map(soft_weight)
+            .fold(1.0f64, f64::min);
+        let targets: Vec<(usize, f64, f64)> = (0..self.goals.len())
+            .filter(|&i| self.base.lo[i] < self.base.hi[i])
+            .map(|i| match &self.goals[i] {
+                Some(g) => (i, g.to_f64().unwrap_or(1.0), soft_weight(g)),
+                None => (i, self.base.lo[i] as f64, least_weight * 1e-3),
+            })
+            .collect();
+        if targets.is_empty() {
+            return Ok(current);
+        }
+        match self.query(&[], &[], &milp::Goal::Closest(targets)) {
+            Ok(Some(x)) if self.vector(&x) == self.vector(&current) => Ok(x),
+            Err(Failure::TimeLimit) => Err(Failure::TimeLimit),
+            _ => Ok(current),
+        }
+    }
+}
+
+fn floor(q: &BigRational) -> i64 {
+    let f: BigInt = q.floor().to_integer();
+    f.to_i64().unwrap_or(i64::MAX)
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,275 @@
+//! One mixed-integer feasibility or optimisation query, handed to a MILP backend via good_lp.
+//!
+//! In: integer variables with bounds, the rows of a block (parity rows become `Σ − c = 2k`),
+//! extra boxes and "at most K of these are outside their ranges" limits (binary indicators with
+//! big-M taken from the variables' own bounds), and an objective. Out: integer values that the
+//! caller re-verifies exactly, or "infeasible". Backends: microlp (pure Rust, the default) and
+//! HiGHS behind the `highs` cargo feature. Nothing here is trusted: the solver in
+//! [`super::exact`] checks every returned point in integers before using it.
+
+use super::problem::RowRelation;
+use good_lp::{variable, Expression, ProblemVariables, ResolutionError, Solution, SolverModel};
+use std::time::Instant;
+
+/// No MILP variable goes above this (MILP backends work in 32-bit integers or doubles).
+pub const VALUE_CAP: i64 = 1 << 30;
+
+/// A row over local variable indices.
+#[derive(Debug, Clone)]
+pub struct LocalRow {
+    pub terms: Vec<(i64, usize)>,
+    pub relation: RowRelation,
+    pub constant: i64,
+}
+
+/// At most `max` of `members` lie outside their range `[lo, hi]`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct CountLimit {
+    pub members: Vec<(usize, i64, i64)>,
+    pub max: usize,
+}
+
+/// What to optimise among feasible points.
+#[derive(Debug, Clone)]
+pub enum Goal {
+    /// Any feasible point.
+    Feasible,
+    /// As few members of `counts[index]` outside their ranges as possible.
+    FewestOutside(usize),
+    /// Σ weight·|x − target| (ties among equally good assignments, for a tidy answer).
+    Closest(Vec<(usize, f64, f64)>),
+}
+
+/// Which MILP backend runs the queries.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Backend {
+    Microlp,
+    #[cfg(feature = "highs")]
+    Highs,
+}
+
+impl Default for Backend {
+    fn default() -> Self {
+        #[cfg(feature = "highs")]
+        return Backend::Highs;
+        #[cfg(not(feature = "highs"))]
+        Backend::Microlp
+    }
+}
+
+/// The base system: variable bounds and rows.
+#[derive(Debug, Clone)]
+pub struct Base {
+    pub lo: Vec<i64>,
+    pub hi: Vec<i64>,
+    pub rows: Vec<LocalRow>,
+}
+
+/// Why a query gave no answer.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Failure {
+    /// The deadline passed.
+    TimeLimit,
+    /// The backend failed (reported as an internal error).
+    Backend(String),
+}
+
+/// Solve `base` with the given extra boxes (intersected with the bounds) and count limits.
+/// `Ok(None)` means infeasible.
+pub fn solve(
+    backend: Backend,
+    base: &Base,
+    boxes: &[(usize, i64, i64)],
+    counts: &[CountLimit],
+    goal: &Goal,
+    deadline: Option<Instant>,
+) -> Result<Option<Vec<i64>>, Failure> {
+    let n = base.lo.len();
+    let mut lo: Vec<i64> = base
+        .lo
+        .iter()
+        .map(|&v| v.clamp(-VALUE_CAP, VALUE_CAP))
+        .collect();
+    let mut hi: Vec<i64> = base
+        .hi
+        .iter()
+        .map(|&v| v.clamp(-VALUE_CAP, VALUE_CAP))
+        .collect();
+    for &(i, a, b) in boxes {
+        lo[i] = lo[i].max(a);
+        hi[i] = hi[i].min(b);
+    }
+    if (0..n).any(|i| lo[i] > hi[i]) {
+        return Ok(None);
+    }
+    let mut vars = ProblemVariables::new();
+    let x: Vec<good_lp::Variable> = (0..n)
+        .map(|i| vars.add(variable().integer().min(lo[i] as f64).max(hi[i] as f64)))
+        .collect();
+    let mut constraints = Vec::new();
+    for row in &base.rows {
+        let mut e = Expression::with_capacity(row.terms.len() + 1);
+        for &(c, v) in &row.terms {
+            e.add_mul(c as f64, x[v]);
+        }
+        let k = row.constant as f64;
+        match row.relation {
+            RowRelation::Eq => constraints.push(e.eq(k)),
+            RowRelation::Le => constraints.push(e.leq(k)),
+            RowRelation::Ge => constraints.push(e.geq(k)),
+            RowRelation::Even => {
+                // Σ c·x − constant = 2·half, half an integer within what the bounds allow.
+                let (min, max) = sum_range(&row.terms, &lo, &hi);
+                let c = row.constant as i128;
+                let cap = VALUE_CAP as i128;
+                // ⌈(min − c)/2⌉ ≤ half ≤ ⌊(max − c)/2⌋
+                let half_lo = min.map_or(-cap, |m| (m - c + 1).div_euclid(2)).max(-cap) as f64;
+                let half_hi = max.map_or(cap, |m| (m - c).div_euclid(2)).min(cap) as f64;
+                if half_lo > half_hi {
+                    return Ok(None);
+                }
+                let half = vars.add(variable().integer().min(half_lo).max(half_hi));
+                e.add_mul(-2.0, half);
+                constraints.push(e.eq(k));
+            }
+        }
+    }
+    let mut indicator_sets: Vec<Vec<good_lp::Variable>> = Vec::with_capacity(counts.len());
+    for count in counts {
+        let mut indicators = Vec::new();
+        let mut forced_outside = 0usize;
+        for &(i, a, b) in &count.members {
+            let (a, b) = (a.max(lo[i]), b.min(hi[i]));
+            if a > b {
+                forced_outside += 1;
+                continue;
+            }
+            if a <= lo[i] && b >= hi[i] {
+                continue; // always inside
+            }
+            let y = vars.add(variable().binary());
+            // y = 0 ⇒ a ≤ x ≤ b; y = 1 leaves x anywhere within its bounds.
+            if a > lo[i] {
+                constraints.push((x[i] + (a - lo[i]) as f64 * y).geq(a as f64));
+            }
+            if b < hi[i] {
+                constraints.push((x[i] - (hi[i] - b) as f64 * y).leq(b as f64));
+            }
+            indicators.push(y);
+        }
+        if forced_outside > count.max {
+            return Ok(None);
+        }
+        let room = (count.max - forced_outside) as f64;
+        if !indicators.is_empty() {
+            let total: Expression = indicators.iter().copied().sum();
+            constraints.push(total.leq(room));
+        }
+        indicator_sets.push(indicators);
+    }
+    let objective: Expression = match goal {
+        Goal::Feasible => Expression::from(0.0),
+        Goal::FewestOutside(index) => indicator_sets
+            .get(*index)
+            .map(|ys| ys.iter().copied().sum())
+            .unwrap_or_else(|| Expression::from(0.0)),
+        Goal::Closest(targets) => {
+            let mut e = Expression::from(0.0);
+            for &(i, target, weight) in targets {
+                // d ≥ |x − target|
+                let d = vars.add(variable().min(0.0));
+                constraints.push((d - x[i]).geq(-target));
+                constraints.push((d + x[i]).geq(target));
+                e.add_mul(weight, d);
+            }
+            e
+        }
+    };
+    let seconds = match deadline {
+        Some(d) => {
+            let left = d.saturating_duration_since(Instant::now()).as_secs_f64();
+            if left <= 0.0 {
+                return Err(Failure::TimeLimit);
+            }
+            Some(left)
+        }
+        None => None,
+    };
+    let unsolved = vars.minimise(objective);
+    let result: Result<Vec<f64>, ResolutionError> = match backend {
+        Backend::Microlp => {
+            let mut model = unsolved.using(good_lp::microlp);
+            if let Some(s) = seconds {
+                model = good_lp::WithTimeLimit::with_time_limit(model, s);
+            }
+            for c in constraints {
+                model.add_constraint(c);
+            }
+            model.solve().and_then(|s| {
+                time_limit_is_failure(&s).map(|()| x.iter().map(|&v| s.value(v)).collect())
+            })
+        }
+        #[cfg(feature = "highs")]
+        Backend::Highs => {
+            let mut model = unsolved
+                .using(good_lp::highs)
+                .set_threads(1)
+                .set_parallel(good_lp::solvers::highs::HighsParallelType::Off);
+            if let Some(s) = seconds {
+                model = model.set_time_limit(s);
+            }
+            model = model
+                .set_mip_rel_gap(0.0)
+                .map_err(|e| Failure::Backend(e.to_string()))?;
+            for c in constraints {
+                model.add_constraint(c);
+            }
+            model.solve().and_then(|s| {
+                time_limit_is_failure(&s).map(|()| x.iter().map(|&v| s.value(v)).collect())
+            })
+        }
+    };
+    match result {
+        Ok(values) => Ok(Some(values.iter().map(|v| v.round() as i64).collect())),
+        Err(ResolutionError::Infeasible) => Ok(None),
+        Err(ResolutionError::Other(m)) if m.contains("Time limit") => Err(Failure::TimeLimit),
+        Err(e) => {
+            if deadline.is_some_and(|d| Instant::now() >= d) {
+                Err(Failure::TimeLimit)
+            } else {
+                Err(Failure::Backend(e.to_string()))
+            }
+        }
+    }
+}
+
+/// A solution stopped by the time limit may not be optimal: treat it as running out of time.
+fn time_limit_is_failure(s: &impl Solution) -> Result<(), ResolutionError> {
+    match s.status() {
+        good_lp::solvers::SolutionStatus::Optimal => Ok(()),
+        _ => Err(ResolutionError::Other("Time limit reached")),
+    }
+}
+
+/// The least and greatest value of Σ c·x over the box, `None` where unbounded.
+fn sum_range(terms: &[(i64, usize)], lo: &[i64], hi: &[i64]) -> (Option<i128>, Option<i128>) {
+    let mut min = Some(0i128);
+    let mut max = Some(0i128);
+    for &(c, v) in terms {
+        let (a, b) = (lo[v] as i128 * c as i128, hi[v] as i128 * c as i128);
+        let (small, large) = if c >= 0 { (a, b) } else { (b, a) };
+        let unbounded_low = (c > 0 && lo[v] <= -VALUE_CAP) || (c < 0 && hi[v] >= VALUE_CAP);
+        let unbounded_high = (c > 0 && hi[v] >= VALUE_CAP) || (c < 0 && lo[v] <= -VALUE_CAP);
+        min = if unbounded_low {
+            None
+        } else {
+            min.map(|m| m + small)
+        };
+        max = if unbounded_high {
+            None
+        } else {
+            max.map(|m| m + large)
+        };
+    }
+    (min, max)
+}

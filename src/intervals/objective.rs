@@ -1,0 +1,244 @@
+//! What "close to the goals" means: per-curve deviation, exactly.
+//!
+//! In: a goal (an exact fraction, see [`super::problem::Goal`]) and an interval count. Out: the
+//! curve's deviation as a [`Level`] — an exact fraction, or infinity for the ratio of a curve
+//! with 0 intervals — and the inverse: the integer range of counts whose deviation stays within
+//! a level. The solver only ever compares levels exactly; floats appear only when printing.
+//!
+//! * `relative` (the default, the paper's weighting): `|x − g| / g`, so `dev ≤ v` exactly when
+//!   `⌈g(1 − v)⌉ ≤ x ≤ ⌊g(1 + v)⌋`.
+//! * `ratio` (what Cubit minimises): `max(x / g, g / x)`, so `dev ≤ v` exactly when
+//!   `⌈g / v⌉ ≤ x ≤ ⌊g · v⌋`.
+//!
+//! Both are quasi-convex in `x` (falling up to the goal, rising after it), which is what lets
+//! the solver describe "deviation at most v" as a box on `x`.
+
+use num_bigint::BigInt;
+use num_integer::Integer;
+use num_rational::BigRational;
+use num_traits::{One, Signed, ToPrimitive, Zero};
+use std::cmp::Ordering;
+
+/// `--objective`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ObjectiveKind {
+    /// `|x − g| / g`.
+    #[default]
+    Relative,
+    /// `max(x / g, g / x)`.
+    Ratio,
+}
+
+impl ObjectiveKind {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ObjectiveKind::Relative => "relative",
+            ObjectiveKind::Ratio => "ratio",
+        }
+    }
+}
+
+/// A deviation value. `Finite` levels compare as exact fractions; `Infinite` (the ratio of a
+/// curve with no intervals) is above all of them.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Level {
+    Finite(BigRational),
+    Infinite,
+}
+
+impl Level {
+    pub fn to_f64(&self) -> f64 {
+        match self {
+            Level::Finite(r) => r.to_f64().unwrap_or(f64::INFINITY),
+            Level::Infinite => f64::INFINITY,
+        }
+    }
+
+    /// The smallest deviation any count can have under `kind` (0, or 1 for the ratio).
+    pub fn best(kind: ObjectiveKind) -> Level {
+        match kind {
+            ObjectiveKind::Relative => Level::Finite(BigRational::zero()),
+            ObjectiveKind::Ratio => Level::Finite(BigRational::one()),
+        }
+    }
+}
+
+/// The deviation of `x` intervals from `goal`.
+pub fn deviation(kind: ObjectiveKind, goal: &BigRational, x: i64) -> Level {
+    let x = BigRational::from_integer(BigInt::from(x));
+    match kind {
+        ObjectiveKind::Relative => Level::Finite((&x - goal).abs() / goal),
+        ObjectiveKind::Ratio => {
+            if !x.is_positive() {
+                Level::Infinite
+            } else {
+                let up = &x / goal;
+                let down = goal / &x;
+                Level::Finite(if up >= down { up } else { down })
+            }
+        }
+    }
+}
+
+/// The counts `x` with `deviation(x) ≤ level` (or `< level` when `strict`), as a closed range
+/// `(lo, hi)` clamped to `i64`; `None` when no count qualifies. Every such set is an interval
+/// because both deviations fall and then rise.
+pub fn counts_within(
+    kind: ObjectiveKind,
+    goal: &BigRational,
+    level: &Level,
+    strict: bool,
+) -> Option<(i64, i64)> {
+    let v = match level {
+        Level::Infinite => {
+            return match (kind, strict) {
+                (_, false) | (ObjectiveKind::Relative, true) => Some((i64::MIN, i64::MAX)),
+                // every positive count has a finite ratio
+                (ObjectiveKind::Ratio, true) => Some((1, i64::MAX)),
+            };
+        }
+        Level::Finite(v) => v,
+    };
+    // The real interval [a, b] where the deviation is ≤ v; the integer range is [⌈a⌉, ⌊b⌋],
+    // or with `strict` the open (a, b): [⌊a⌋ + 1, ⌈b⌉ − 1].
+    let (a, b) = match kind {
+        ObjectiveKind::Relative => {
+            if v.is_negative() || (strict && v.is_zero()) {
+                return None;
+            }
+            let one = BigRational::one();
+            (goal * (&one - v), goal * (&one + v))
+        }
+        ObjectiveKind::Ratio => {
+            let one = BigRational::one();
+            match v.cmp(&one) {
+                Ordering::Less => return None,
+                Ordering::Equal if strict => return None,
+                _ => {}
+            }
+            (goal / v, goal * v)
+        }
+    };
+    let (lo, hi) = if strict {
+        (a.floor().to_integer() + 1, b.ceil().to_integer() - 1)
+    } else {
+        (a.ceil().to_integer(), b.floor().to_integer())
+    };
+    let (lo, hi) = (saturate(&lo), saturate(&hi));
+    (lo <= hi).then_some((lo, hi))
+}
+
+fn saturate(n: &BigInt) -> i64 {
+    n.to_i64()
+        .unwrap_or(if n.is_negative() { i64::MIN } else { i64::MAX })
+}
+
+/// An exact fraction from a decimal such as `7.5`, `-0.125` or `1e-3`.
+pub fn decimal_to_rational(text: &str) -> Option<BigRational> {
+    let text = text.trim();
+    let (mantissa, exponent) = match text.find(['e', 'E']) {
+        Some(i) => (&text[..i], text[i + 1..].parse::<i32>().ok()?),
+        None => (text, 0),
+    };
+    let (negative, digits) = match mantissa.strip_prefix('-') {
+        Some(rest) => (true, rest),
+        None => (false, mantissa.strip_prefix('+').unwrap_or(mantissa)),
+    };
+    let (whole, fraction) = match digits.split_once('.') {
+        Some((w, f)) => (w, f),
+        None => (digits, ""),
+    };
+    if whole.is_empty() && fraction.is_empty()
+        || !whole
+            .bytes()
+            .chain(fraction.bytes())
+            .all(|b| b.is_ascii_digit())
+    {
+        return None;
+    }
+    let all: String = format!("{whole}{fraction}");
+    let mut numerator: BigInt = all.parse().ok()?;
+    if negative {
+        numerator = -numerator;
+    }
+    let scale = exponent.checked_sub(i32::try_from(fraction.len()).ok()?)?;
+    let ten = BigInt::from(10);
+    let power = num_traits::pow(ten, scale.unsigned_abs() as usize);
+    Some(if scale >= 0 {
+        BigRational::from_integer(numerator * power)
+    } else {
+        BigRational::new(numerator, power)
+    })
+}
+
+/// Deviations sorted from worst to best: the vector the solver minimises lexicographically.
+pub fn sorted_descending(mut levels: Vec<Level>) -> Vec<Level> {
+    levels.sort_by(|a, b| b.cmp(a));
+    levels
+}
+
+/// `⌊a / b⌋` for i128 (used for parity-variable bounds).
+pub fn div_floor(a: i128, b: i128) -> i128 {
+    a.div_floor(&b)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn q(text: &str) -> BigRational {
+        decimal_to_rational(text).unwrap()
+    }
+
+    fn fin(text: &str) -> Level {
+        Level::Finite(q(text))
+    }
+
+    #[test]
+    fn decimals_read_exactly() {
+        assert_eq!(q("7.5"), BigRational::new(15.into(), 2.into()));
+        assert_eq!(q("0.1"), BigRational::new(1.into(), 10.into()));
+        assert_eq!(q("-1.5e-3"), BigRational::new((-3).into(), 2000.into()));
+        assert_eq!(q("12"), BigRational::from_integer(12.into()));
+        assert_eq!(q("2e3"), BigRational::from_integer(2000.into()));
+        assert!(decimal_to_rational("1.2.3").is_none());
+        assert!(decimal_to_rational("").is_none());
+        assert!(decimal_to_rational("x").is_none());
+    }
+
+    #[test]
+    fn relative_and_ratio_deviations_are_exact() {
+        let g = q("2.5");
+        assert_eq!(deviation(ObjectiveKind::Relative, &g, 3), fin("0.2"));
+        assert_eq!(deviation(ObjectiveKind::Relative, &g, 2), fin("0.2"));
+        assert_eq!(deviation(ObjectiveKind::Ratio, &g, 5), fin("2"));
+        assert_eq!(deviation(ObjectiveKind::Ratio, &g, 2), fin("1.25"));
+        assert_eq!(deviation(ObjectiveKind::Ratio, &g, 0), Level::Infinite);
+        assert_eq!(deviation(ObjectiveKind::Relative, &g, 0), fin("1"));
+    }
+
+    /// The ranges agree with the deviation, count by count, for both objectives.
+    #[test]
+    fn counts_within_matches_deviation_everywhere() {
+        for kind in [ObjectiveKind::Relative, ObjectiveKind::Ratio] {
+            for goal in ["1", "2", "2.5", "7.3", "0.4", "10"] {
+                let g = q(goal);
+                let mut levels: Vec<Level> = (0..30).map(|x| deviation(kind, &g, x)).collect();
+                levels.push(fin("0.3333"));
+                levels.push(fin("0"));
+                levels.push(fin("1"));
+                for level in &levels {
+                    for strict in [false, true] {
+                        let range = counts_within(kind, &g, level, strict);
+                        for x in 0..30 {
+                            let d = deviation(kind, &g, x);
+                            let inside = if strict { d < *level } else { d <= *level };
+                            let in_range = range.is_some_and(|(lo, hi)| lo <= x && x <= hi);
+                            assert_eq!(inside, in_range, "{kind:?} g={goal} x={x} {level:?}");
+                        }
+                    }
+                }
+            }
+        }
+    }
+}

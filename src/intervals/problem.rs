@@ -1,0 +1,286 @@
+//! The interval-assignment problem as plain data: integer variables with bounds, goals and
+//! linear rows, each row and bound remembering where it came from.
+//!
+//! In: nothing (built by [`super::assemble`] from a Model and its Corners, or by hand in tests).
+//! Out: a [`Problem`] that the solvers, the explanation of infeasibility and the LP/MPS exports
+//! read. Nothing here interprets the model: an [`Origin`] is carried along untouched so that a
+//! later stage can say "side 1 of surface `plate`" and point at the spans it lists.
+
+use crate::model::{CurveId, SurfaceId, VolumeId};
+use crate::source::Span;
+use num_rational::BigRational;
+
+/// Index of a variable in [`Problem::variables`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct VarId(pub usize);
+
+/// Why a bound or a row exists, for explanations; the solver never looks inside.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Cause {
+    /// `hard N` fixes both bounds of the curve.
+    Hard { curve: CurveId },
+    /// `min N` as written.
+    Min { curve: CurveId },
+    /// The built-in lower bound of one interval.
+    DefaultMin { curve: CurveId },
+    /// `max N`.
+    Max { curve: CurveId },
+    /// `even` on the curve.
+    Even { curve: CurveId },
+    /// Map: side `sides.0` and the opposite side `sides.1` have equal sums.
+    MapOpposite {
+        surface: SurfaceId,
+        sides: (usize, usize),
+    },
+    /// Triangle: the three sides sum to an even number.
+    TriangleParity { surface: SurfaceId },
+    /// Triangle: side `side` is at most the sum of the other two minus 2.
+    TriangleInequality { surface: SurfaceId, side: usize },
+    /// Pave: the sum over all loops is even.
+    PaveParity { surface: SurfaceId },
+    /// Pave: loop `index` (0 = outer) has at least 3 intervals.
+    PaveLoopMinimum { surface: SurfaceId, index: usize },
+    /// Pave: a surface without holes has at least 4 intervals.
+    PaveDiskMinimum { surface: SurfaceId },
+    /// A `constrain` statement (index into `Model::constraints`).
+    Constrain { index: usize },
+    /// A hexable volume makes a curve of one of its surfaces even.
+    HexableEven {
+        volume: VolumeId,
+        surface: SurfaceId,
+        curve: CurveId,
+    },
+    /// The pieces of a curve split by mesh-node corners add up to the curve.
+    PieceSum { curve: CurveId },
+}
+
+/// A cause and the source spans an explanation should point at (most relevant first).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Origin {
+    pub cause: Cause,
+    pub spans: Vec<Span>,
+}
+
+impl Origin {
+    pub fn new(cause: Cause, spans: Vec<Span>) -> Self {
+        Origin { cause, spans }
+    }
+}
+
+/// A bound on one variable and why it holds.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Bound {
+    pub value: i64,
+    pub origin: Origin,
+}
+
+/// What a variable stands for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VarKind {
+    /// The interval count of a whole curve.
+    Curve(CurveId),
+    /// Piece `index` of a curve split by mesh-node corners (counted in the curve's direction).
+    Piece { curve: CurveId, index: usize },
+}
+
+/// A soft goal, exactly: the decimal the goal prints as, read as a fraction (`7.5` is 15/2).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Goal {
+    pub exact: BigRational,
+    pub value: f64,
+}
+
+impl Goal {
+    /// The goal from its floating-point value: the shortest decimal that reads back as the same
+    /// `f64` (so a goal written `0.1` is exactly 1/10). `None` unless finite and > 0.
+    pub fn from_f64(value: f64) -> Option<Goal> {
+        if !(value.is_finite() && value > 0.0) {
+            return None;
+        }
+        let exact = super::objective::decimal_to_rational(&format!("{value}"))?;
+        Some(Goal { exact, value })
+    }
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Variable {
+    /// The curve's name (pieces: `name[k]`), for messages and exports.
+    pub name: String,
+    pub kind: VarKind,
+    pub lower: Bound,
+    pub upper: Option<Bound>,
+    /// `None` for hard and don't-care curves: they add nothing to the objective.
+    pub goal: Option<Goal>,
+}
+
+impl Variable {
+    /// The bounds as a closed range (`i64::MAX` when there is no upper bound).
+    pub fn range(&self) -> (i64, i64) {
+        (
+            self.lower.value,
+            self.upper.as_ref().map_or(i64::MAX, |b| b.value),
+        )
+    }
+}
+
+/// `Σ c·x  relation  constant`; for [`RowRelation::Even`], `Σ c·x − constant` is even.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RowRelation {
+    Eq,
+    Le,
+    Ge,
+    Even,
+}
+
+impl RowRelation {
+    pub fn symbol(self) -> &'static str {
+        match self {
+            RowRelation::Eq => "=",
+            RowRelation::Le => "<=",
+            RowRelation::Ge => ">=",
+            RowRelation::Even => "even",
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Row {
+    /// Like terms merged, zero coefficients dropped, sorted by variable.
+    pub terms: Vec<(i64, VarId)>,
+    pub relation: RowRelation,
+    pub constant: i64,
+    pub origin: Origin,
+}
+
+impl Row {
+    /// A row with its terms normalised (merged, sorted, zeros dropped).
+    pub fn new(
+        terms: impl IntoIterator<Item = (i64, VarId)>,
+        relation: RowRelation,
+        constant: i64,
+        origin: Origin,
+    ) -> Row {
+        let mut merged: Vec<(i64, VarId)> = Vec::new();
+        let mut all: Vec<(i64, VarId)> = terms.into_iter().collect();
+        all.sort_by_key(|&(_, v)| v);
+        for (c, v) in all {
+            match merged.last_mut() {
+                Some((mc, mv)) if *mv == v => *mc += c,
+                _ => merged.push((c, v)),
+            }
+        }
+        merged.retain(|&(c, _)| c != 0);
+        Row {
+            terms: merged,
+            relation,
+            constant,
+            origin,
+        }
+    }
+
+    /// Whether integer values satisfy the row (computed in i128, so it cannot overflow for any
+    /// values meshc accepts).
+    pub fn holds(&self, values: &[i64]) -> bool {
+        let lhs: i128 = self
+            .terms
+            .iter()
+            .map(|&(c, v)| c as i128 * values[v.0] as i128)
+            .sum();
+        let k = self.constant as i128;
+        match self.relation {
+            RowRelation::Eq => lhs == k,
+            RowRelation::Le => lhs <= k,
+            RowRelation::Ge => lhs >= k,
+            RowRelation::Even => (lhs - k).rem_euclid(2) == 0,
+        }
+    }
+}
+
+/// Variables and rows. Variables of curves come first, in curve order.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Problem {
+    pub variables: Vec<Variable>,
+    pub rows: Vec<Row>,
+}
+
+/// A set of variables and the rows among them that share no variable with any other block.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Block {
+    /// Sorted.
+    pub variables: Vec<VarId>,
+    /// Indices into [`Problem::rows`], sorted.
+    pub rows: Vec<usize>,
+}
+
+impl Problem {
+    pub fn add_variable(&mut self, variable: Variable) -> VarId {
+        self.variables.push(variable);
+        VarId(self.variables.len() - 1)
+    }
+
+    pub fn variable(&self, id: VarId) -> &Variable {
+        &self.variables[id.0]
+    }
+
+    /// Whether integer values meet every bound and row.
+    pub fn is_satisfied_by(&self, values: &[i64]) -> bool {
+        values.len() == self.variables.len()
+            && self.variables.iter().zip(values).all(|(v, &x)| {
+                let (lo, hi) = v.range();
+                lo <= x && x <= hi
+            })
+            && self.rows.iter().all(|r| r.holds(values))
+    }
+
+    /// Rows without variables that fail as written (`0 = 3`): no block holds them, and any one
+    /// makes the whole problem infeasible.
+    pub fn failing_constant_rows(&self) -> Vec<usize> {
+        (0..self.rows.len())
+            .filter(|&r| self.rows[r].terms.is_empty() && !self.rows[r].holds(&[]))
+            .collect()
+    }
+
+    /// Independent blocks (connected through rows), ordered by their first variable, so each
+    /// can be solved alone and the answer does not depend on any hash order.
+    pub fn blocks(&self) -> Vec<Block> {
+        let n = self.variables.len();
+        let mut parent: Vec<usize> = (0..n).collect();
+        fn find(parent: &mut [usize], mut i: usize) -> usize {
+            while parent[i] != i {
+                parent[i] = parent[parent[i]];
+                i = parent[i];
+            }
+            i
+        }
+        for row in &self.rows {
+            if let Some(&(_, first)) = row.terms.first() {
+                for &(_, v) in &row.terms[1..] {
+                    let (a, b) = (find(&mut parent, first.0), find(&mut parent, v.0));
+                    if a != b {
+                        parent[a.max(b)] = a.min(b);
+                    }
+                }
+            }
+        }
+        let mut index_of_root = vec![usize::MAX; n];
+        let mut blocks: Vec<Block> = Vec::new();
+        for v in 0..n {
+            let root = find(&mut parent, v);
+            if index_of_root[root] == usize::MAX {
+                index_of_root[root] = blocks.len();
+                blocks.push(Block {
+                    variables: Vec::new(),
+                    rows: Vec::new(),
+                });
+            }
+            blocks[index_of_root[root]].variables.push(VarId(v));
+        }
+        for (r, row) in self.rows.iter().enumerate() {
+            if let Some(&(_, first)) = row.terms.first() {
+                let root = find(&mut parent, first.0);
+                blocks[index_of_root[root]].rows.push(r);
+            }
+        }
+        blocks
+    }
+}
