@@ -8,7 +8,7 @@
 use crate::codes::Code;
 use crate::diagnostic::{self, Diagnostic, Label};
 use crate::source::{Source, Span};
-use crate::{compile, corners, Compiled, Options, Stage};
+use crate::{compile, corners, emit, intervals, Compiled, Options, Stage};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::io::{IsTerminal, Read, Write};
 
@@ -19,7 +19,8 @@ Exit codes: 0 success (warnings allowed), 1 errors in the input, 2 usage or I/O 
 Examples:
   meshc check examples/plate.mesh
   meshc check --format short models/*.mesh
-  meshc corners examples/l-bracket.mesh";
+  meshc corners examples/l-bracket.mesh
+  meshc solve examples/plate.mesh --format json -o plate.json";
 
 #[derive(Parser, Debug)]
 #[command(
@@ -42,6 +43,17 @@ pub enum Command {
   cat model.mesh | meshc check -                # read standard input
   meshc check model.mesh --format json          # machine-readable diagnostics on stdout")]
     Check(CheckArgs),
+    /// Assign intervals to every curve and print the result.
+    #[command(after_help = "Examples:
+  meshc solve examples/plate.mesh                        # report: surfaces, curves, worst curves
+  meshc solve plate.mesh --format json -o plate.json     # the JSON result, written atomically
+  meshc solve plate.mesh --objective ratio               # minimise max(x/g, g/x) instead
+  meshc solve big.mesh --time-limit 30                   # best assignment found in 30 s
+
+Exit codes: 0 solved (also when the time limit stopped the search after an assignment was
+found: status `time_limit` and a warning), 1 errors in the input, 2 usage or I/O error,
+3 no assignment exists, 4 the time limit ran out before any assignment, 101 internal error.")]
+    Solve(SolveArgs),
 }
 
 #[derive(Args, Debug, Clone)]
@@ -64,6 +76,62 @@ pub struct CheckArgs {
     pub files: Vec<String>,
     #[command(flatten)]
     pub common: CommonArgs,
+    #[command(flatten)]
+    pub assign: AssignArgs,
+}
+
+/// Options of the interval assignment stage.
+#[derive(Args, Debug, Clone)]
+pub struct AssignArgs {
+    /// What "close to the goals" means.
+    #[arg(long, value_enum, default_value_t = Objective::Relative)]
+    pub objective: Objective,
+    /// Stop the interval search after this many seconds (the best assignment found is kept).
+    #[arg(long, value_name = "SECONDS", value_parser = parse_seconds)]
+    pub time_limit: Option<std::time::Duration>,
+}
+
+#[derive(Args, Debug)]
+pub struct SolveArgs {
+    /// The `.mesh` file to solve; `-` reads standard input.
+    #[arg(value_name = "FILE")]
+    pub file: String,
+    /// Write the result here instead of standard output (atomically: an existing file is only
+    /// replaced by a complete result).
+    #[arg(short, long, value_name = "FILE")]
+    pub output: Option<String>,
+    #[command(flatten)]
+    pub common: CommonArgs,
+    #[command(flatten)]
+    pub assign: AssignArgs,
+}
+
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Objective {
+    /// |x − g| / g, the paper's weighting.
+    Relative,
+    /// max(x / g, g / x), what Cubit minimises.
+    Ratio,
+}
+
+fn parse_seconds(text: &str) -> Result<std::time::Duration, String> {
+    match text.parse::<f64>() {
+        Ok(s) if s.is_finite() && s > 0.0 && s < 1e9 => Ok(std::time::Duration::from_secs_f64(s)),
+        _ => Err(format!("`{text}` is not a positive number of seconds")),
+    }
+}
+
+impl AssignArgs {
+    pub fn options(&self) -> intervals::IntervalOptions {
+        intervals::IntervalOptions {
+            objective: match self.objective {
+                Objective::Relative => intervals::ObjectiveKind::Relative,
+                Objective::Ratio => intervals::ObjectiveKind::Ratio,
+            },
+            time_limit: self.time_limit,
+            ..Default::default()
+        }
+    }
 }
 
 #[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
@@ -108,6 +176,7 @@ impl CommonArgs {
         };
         Options {
             corners: corners::CornerOptions { strategy },
+            ..Options::default()
         }
     }
 
@@ -133,10 +202,12 @@ pub fn run(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 {
     };
     match cli.command {
         Command::Check(args) => check(&args),
+        Command::Solve(args) => solve(&args),
     }
 }
 
 /// Read a file (or stdin for `-`) into a [`Source`], or explain why not.
+#[allow(clippy::result_large_err)] // called once per file; boxing would only add noise
 pub fn read_source(path: &str) -> Result<Source, (Source, Diagnostic)> {
     let (name, bytes) = if path == "-" {
         let mut buf = Vec::new();
@@ -224,8 +295,11 @@ fn compile_files(files: &[String], options: &Options, until: Stage) -> Vec<(Sour
 
 /// `meshc check`: run every stage, print diagnostics only.
 pub fn check(args: &CheckArgs) -> i32 {
-    let options = args.common.options();
-    let results = compile_files(&args.files, &options, Stage::Corners);
+    let options = Options {
+        intervals: args.assign.options(),
+        ..args.common.options()
+    };
+    let results = compile_files(&args.files, &options, Stage::Intervals);
     let mut exit = 0;
     let mut json = Vec::new();
     for (source, compiled) in &results {
@@ -246,4 +320,88 @@ pub fn check(args: &CheckArgs) -> i32 {
         );
     }
     exit
+}
+
+/// `meshc solve`: run every stage and print the assignment (report or JSON), to stdout or
+/// atomically to `-o FILE`.
+pub fn solve(args: &SolveArgs) -> i32 {
+    let options = Options {
+        intervals: args.assign.options(),
+        ..args.common.options()
+    };
+    let Some((source, compiled)) =
+        compile_files(std::slice::from_ref(&args.file), &options, Stage::Intervals).pop()
+    else {
+        return 2;
+    };
+    let mut exit = compiled.exit_code();
+    print_diagnostics(&source, &compiled.diagnostics, &args.common);
+    let json_diagnostics = || {
+        compiled
+            .diagnostics
+            .iter()
+            .map(|d| diagnostic::to_json(&source, d))
+            .collect::<Vec<_>>()
+    };
+    let solved = match (&compiled.model, &compiled.corners, &compiled.assignment) {
+        (Some(model), Some(corners), Some(assignment)) if exit == 0 => {
+            Some(match args.common.format {
+                Format::Json => emit::json::solved(model, corners, assignment, json_diagnostics()),
+                Format::Text | Format::Short => emit::text::report(model, corners, assignment),
+            })
+        }
+        _ => None,
+    };
+    match solved {
+        Some(text) => match &args.output {
+            Some(path) => {
+                if let Err(d) = write_atomically(path, &text) {
+                    let empty = Source::new(path.clone(), "");
+                    print_diagnostics(&empty, std::slice::from_ref(&*d), &args.common);
+                    if args.common.format == Format::Json {
+                        print!(
+                            "{}",
+                            emit::json::unsolved("error", vec![diagnostic::to_json(&empty, &d)])
+                        );
+                    }
+                    exit = diagnostic::most_urgent(exit, 2);
+                }
+            }
+            None => print!("{text}"),
+        },
+        None => {
+            if args.common.format == Format::Json {
+                let status = match exit {
+                    3 => "infeasible",
+                    4 => "time_limit",
+                    _ => "error",
+                };
+                print!("{}", emit::json::unsolved(status, json_diagnostics()));
+            }
+        }
+    }
+    exit
+}
+
+/// Write `text` to `path` through a temporary file in the same directory, so readers never see
+/// a half-written file and an existing one survives any failure.
+fn write_atomically(path: &str, text: &str) -> Result<(), Box<Diagnostic>> {
+    let target = std::path::Path::new(path);
+    let dir = match target.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    };
+    let fail = |e: std::io::Error| {
+        Diagnostic::new(
+            Code::E0003,
+            format!("cannot write `{path}`: {e}"),
+            Label::bare(Span::new(0, 0)),
+        )
+        .with_help("check that the directory exists and is writable")
+    };
+    let mut file = tempfile::NamedTempFile::new_in(&dir).map_err(fail)?;
+    file.write_all(text.as_bytes()).map_err(fail)?;
+    file.as_file().sync_all().map_err(fail)?;
+    file.persist(target).map_err(|e| fail(e.error))?;
+    Ok(())
 }

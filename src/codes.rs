@@ -53,6 +53,7 @@ codes! {
     // --- input and I/O (E00xx) ---
     E0001, Io, "file cannot be read";
     E0002, Io, "file is not valid UTF-8";
+    E0003, Io, "output file cannot be written";
     W0001, Advice, "file defines nothing";
     // --- syntax (E01xx) ---
     E0101, Input, "syntax error";
@@ -84,6 +85,14 @@ codes! {
     E0305, Input, "degenerate surface";
     E0306, Input, "mixed 2D and 3D coordinates";
     W0301, Advice, "surface is not planar";
+    // --- interval assignment (E05xx) ---
+    E0501, Infeasible, "no interval assignment exists";
+    E0502, TimeLimit, "time limit reached before any assignment";
+    W0501, Advice, "time limit reached before the optimum";
+    W0502, Advice, "model is large for the exact solver";
+    // --- internal errors (E09xx) ---
+    E0901, Internal, "assignment breaks a rule";
+    E0902, Internal, "solver failure";
 }
 
 impl std::fmt::Display for Code {

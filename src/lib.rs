@@ -14,6 +14,7 @@ pub mod cli;
 pub mod codes;
 pub mod corners;
 pub mod diagnostic;
+pub mod emit;
 pub mod intervals;
 pub mod model;
 pub mod source;
@@ -28,12 +29,14 @@ pub enum Stage {
     Parse,
     Resolve,
     Corners,
+    Intervals,
 }
 
 /// Everything that changes what the stages compute.
 #[derive(Debug, Clone, Default)]
 pub struct Options {
     pub corners: corners::CornerOptions,
+    pub intervals: intervals::IntervalOptions,
 }
 
 /// What a run produced: each stage's output if it got that far, and all diagnostics, sorted.
@@ -42,6 +45,7 @@ pub struct Compiled {
     pub ast: Option<syntax::ast::Ast>,
     pub model: Option<model::Model>,
     pub corners: Option<corners::Corners>,
+    pub assignment: Option<intervals::Assignment>,
     pub diagnostics: Vec<Diagnostic>,
 }
 
@@ -82,5 +86,13 @@ pub fn compile(source: &Source, options: &Options, until: Stage) -> Compiled {
         return finish(out);
     }
     let _ = options;
+    if until < Stage::Intervals {
+        return finish(out);
+    }
+    if let (Some(model), Some(corners)) = (&out.model, &out.corners) {
+        let (assignment, diags) = intervals::assign(model, corners, &options.intervals);
+        out.diagnostics.extend(diags);
+        out.assignment = assignment;
+    }
     finish(out)
 }

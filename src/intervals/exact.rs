@@ -76,43 +76,62 @@ pub fn solve_block(
     settings: Settings,
     report: &mut dyn FnMut(&[i64]),
 ) -> Result<Option<Vec<i64>>, Failure> {
-    let local_of = |v: usize| {
-        block
-            .variables
-            .binary_search_by_key(&v, |id| id.0)
-            .expect("block rows only use block variables")
-    };
-    let mut lo = Vec::with_capacity(block.variables.len());
-    let mut hi = Vec::with_capacity(block.variables.len());
-    let mut goals = Vec::with_capacity(block.variables.len());
-    for &id in &block.variables {
-        let var = problem.variable(id);
-        let (a, b) = var.range();
-        lo.push(a);
-        hi.push(b);
-        goals.push(var.goal.as_ref().map(|g| g.exact.clone()));
+    Lex::new(problem, block, settings, report).run()
+}
+
+/// Any point of the block (values in `block.variables` order), or `None` if it has none.
+pub fn feasible_point(
+    problem: &Problem,
+    block: &Block,
+    settings: Settings,
+) -> Result<Option<Vec<i64>>, Failure> {
+    Lex::new(problem, block, settings, &mut |_| {}).query(&[], &[], &milp::Goal::Feasible)
+}
+
+impl<'a> Lex<'a> {
+    fn new(
+        problem: &Problem,
+        block: &Block,
+        settings: Settings,
+        report: &'a mut dyn FnMut(&[i64]),
+    ) -> Lex<'a> {
+        let local_of = |v: usize| {
+            block
+                .variables
+                .binary_search_by_key(&v, |id| id.0)
+                .expect("block rows only use block variables")
+        };
+        let mut lo = Vec::with_capacity(block.variables.len());
+        let mut hi = Vec::with_capacity(block.variables.len());
+        let mut goals = Vec::with_capacity(block.variables.len());
+        for &id in &block.variables {
+            let var = problem.variable(id);
+            let (a, b) = var.range();
+            lo.push(a);
+            hi.push(b);
+            goals.push(var.goal.as_ref().map(|g| g.exact.clone()));
+        }
+        let rows = block
+            .rows
+            .iter()
+            .map(|&r| {
+                let row = &problem.rows[r];
+                LocalRow {
+                    terms: row.terms.iter().map(|&(c, v)| (c, local_of(v.0))).collect(),
+                    relation: row.relation,
+                    constant: row.constant,
+                }
+            })
+            .collect();
+        Lex {
+            settings,
+            base: Base { lo, hi, rows },
+            goals,
+            counts: Vec::new(),
+            best: None,
+            report,
+        }
     }
-    let rows = block
-        .rows
-        .iter()
-        .map(|&r| {
-            let row = &problem.rows[r];
-            LocalRow {
-                terms: row.terms.iter().map(|&(c, v)| (c, local_of(v.0))).collect(),
-                relation: row.relation,
-                constant: row.constant,
-            }
-        })
-        .collect();
-    let mut lex = Lex {
-        settings,
-        base: Base { lo, hi, rows },
-        goals,
-        counts: Vec::new(),
-        best: None,
-        report,
-    };
-    lex.run()
 }
 
 impl Lex<'_> {
@@ -191,8 +210,8 @@ impl Lex<'_> {
         boxes: &[(usize, i64, i64)],
         limits: &[CountLimit],
     ) -> Option<String> {
-        for i in 0..x.len() {
-            if x[i] < self.base.lo[i] || x[i] > self.base.hi[i] {
+        for (i, &xi) in x.iter().enumerate() {
+            if xi < self.base.lo[i] || xi > self.base.hi[i] {
                 return Some(format!("the bounds of variable {i}"));
             }
         }

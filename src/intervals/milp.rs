@@ -40,21 +40,14 @@ pub enum Goal {
     Closest(Vec<(usize, f64, f64)>),
 }
 
-/// Which MILP backend runs the queries.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Which MILP backend runs the queries: HiGHS when built with the `highs` feature, else microlp.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Backend {
+    #[cfg_attr(not(feature = "highs"), default)]
     Microlp,
     #[cfg(feature = "highs")]
+    #[default]
     Highs,
-}
-
-impl Default for Backend {
-    fn default() -> Self {
-        #[cfg(feature = "highs")]
-        return Backend::Highs;
-        #[cfg(not(feature = "highs"))]
-        Backend::Microlp
-    }
 }
 
 /// The base system: variable bounds and rows.

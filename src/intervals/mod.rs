@@ -1,7 +1,500 @@
-//! Interval assignment (placeholder while the solver is being built).
+//! Interval assignment: how many mesh edges each curve gets (paper §3).
+//!
+//! In: the [`Model`], its [`Corners`] and [`IntervalOptions`]. Out: an [`Assignment`] (one count
+//! per curve, every scheme rule, bound and `constrain` satisfied, the soft curves' deviation
+//! vector lexicographically least) or diagnostics: E0501 when a group of coupled curves has no
+//! assignment (exit 3), E0502/W0501 for the time limit, E0901/E0902 for internal failures.
+//!
+//! The stage: [`assemble`] turns model and layouts into a [`problem::Problem`] (rows with
+//! origins), [`problem::Problem::blocks`] splits it into independent groups, [`exact`] solves
+//! each one exactly in a fixed order (no thread pool: the answer cannot depend on the number of
+//! threads), and [`check`] re-evaluates every rule from the model before anything is printed.
+//! With a time limit the solve runs on a worker thread that is abandoned at the deadline (a MILP
+//! call cannot always be interrupted); the best complete assignment found so far is then
+//! reported with a warning.
+//!
+//! Size: the exact path is the default for blocks of up to [`EXACT_COMFORT`] soft curves (see
+//! `docs/solver.md` for the measurements); larger blocks are still solved exactly, with a
+//! warning that it may take long.
+
+pub mod assemble;
+pub mod check;
 pub mod exact;
 pub mod milp;
 pub mod objective;
 pub mod problem;
 #[cfg(test)]
 pub(crate) mod testing;
+#[cfg(test)]
+mod tests;
+
+use crate::codes::Code;
+use crate::corners::Corners;
+use crate::diagnostic::{Diagnostic, Label};
+use crate::model::{CurveId, Firmness, Model, SurfaceId};
+use crate::source::Span;
+pub use milp::Backend;
+pub use objective::{Level, ObjectiveKind};
+use problem::{Block, Cause, Goal, Problem, VarKind};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+/// Blocks with more soft curves than this get a warning that the exact solver may be slow.
+pub const EXACT_COMFORT: usize = 400;
+
+/// Everything that changes what the stage computes.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct IntervalOptions {
+    pub objective: ObjectiveKind,
+    /// `--time-limit`: wall-clock time for the whole stage.
+    pub time_limit: Option<Duration>,
+    pub backend: Backend,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Status {
+    /// The lexicographic optimum.
+    Solved,
+    /// Feasible, but the time limit stopped the search for the optimum.
+    TimeLimit,
+}
+
+impl Status {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Status::Solved => "solved",
+            Status::TimeLimit => "time_limit",
+        }
+    }
+}
+
+/// The stage's output.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Assignment {
+    pub status: Status,
+    pub objective: ObjectiveKind,
+    /// One count per curve, in curve order.
+    pub intervals: Vec<i64>,
+    /// One value per problem variable (curves first, then any pieces).
+    pub values: Vec<i64>,
+}
+
+/// How far one soft curve is from its goal, both ways of measuring.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CurveDeviation {
+    pub curve: CurveId,
+    pub goal: f64,
+    pub intervals: i64,
+    pub relative: Level,
+    pub ratio: Level,
+}
+
+impl Assignment {
+    /// The soft curves' deviations, in curve order (hard and don't-care curves have none).
+    pub fn deviations(&self, model: &Model) -> Vec<CurveDeviation> {
+        model
+            .curves
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| c.firmness == Firmness::Soft)
+            .filter_map(|(i, c)| {
+                let goal = Goal::from_f64(c.goal?)?;
+                let x = *self.intervals.get(i)?;
+                Some(CurveDeviation {
+                    curve: CurveId(i),
+                    goal: goal.value,
+                    intervals: x,
+                    relative: objective::deviation(ObjectiveKind::Relative, &goal.exact, x),
+                    ratio: objective::deviation(ObjectiveKind::Ratio, &goal.exact, x),
+                })
+            })
+            .collect()
+    }
+
+    /// The largest relative deviation (0 with no soft curve) and the largest ratio (1).
+    pub fn maxima(&self, model: &Model) -> (Level, Level) {
+        let d = self.deviations(model);
+        let rel = d.iter().map(|c| c.relative.clone()).max();
+        let ratio = d.iter().map(|c| c.ratio.clone()).max();
+        (
+            rel.unwrap_or_else(|| Level::best(ObjectiveKind::Relative)),
+            ratio.unwrap_or_else(|| Level::best(ObjectiveKind::Ratio)),
+        )
+    }
+
+    /// The `n` soft curves furthest from their goals under the chosen objective (ties in curve
+    /// order).
+    pub fn worst(&self, model: &Model, n: usize) -> Vec<CurveDeviation> {
+        let mut d = self.deviations(model);
+        let key = |c: &CurveDeviation| match self.objective {
+            ObjectiveKind::Relative => c.relative.clone(),
+            ObjectiveKind::Ratio => c.ratio.clone(),
+        };
+        d.sort_by(|a, b| key(b).cmp(&key(a)).then(a.curve.cmp(&b.curve)));
+        d.truncate(n);
+        d
+    }
+}
+
+/// What the worker has found so far.
+#[derive(Debug)]
+struct Progress {
+    best: Vec<Option<Vec<i64>>>,
+    infeasible: Vec<usize>,
+    failure: Option<String>,
+    finished: bool,
+}
+
+/// Solve every block: first a feasible point for each (so a deadline still finds a complete
+/// assignment), then each one's optimum, in block order.
+fn solve_blocks(
+    problem: &Problem,
+    blocks: &[Block],
+    settings: exact::Settings,
+    progress: &Mutex<Progress>,
+) {
+    let update = |f: &mut dyn FnMut(&mut Progress)| {
+        let mut p = progress.lock().unwrap_or_else(|e| e.into_inner());
+        f(&mut p);
+    };
+    for (b, block) in blocks.iter().enumerate() {
+        match exact::feasible_point(problem, block, settings) {
+            Ok(Some(x)) => update(&mut |p| p.best[b] = Some(x.clone())),
+            Ok(None) => update(&mut |p| p.infeasible.push(b)),
+            Err(milp::Failure::TimeLimit) => return,
+            Err(milp::Failure::Backend(m)) => {
+                update(&mut |p| p.failure = Some(m.clone()));
+                return;
+            }
+        }
+    }
+    let infeasible = progress
+        .lock()
+        .map(|p| !p.infeasible.is_empty())
+        .unwrap_or(true);
+    if !infeasible {
+        for (b, block) in blocks.iter().enumerate() {
+            let mut report = |x: &[i64]| update(&mut |p| p.best[b] = Some(x.to_vec()));
+            match exact::solve_block(problem, block, settings, &mut report) {
+                Ok(Some(x)) => update(&mut |p| p.best[b] = Some(x.clone())),
+                Ok(None) => update(&mut |p| p.infeasible.push(b)),
+                Err(milp::Failure::TimeLimit) => return,
+                Err(milp::Failure::Backend(m)) => {
+                    update(&mut |p| p.failure = Some(m.clone()));
+                    return;
+                }
+            }
+        }
+    }
+    update(&mut |p| p.finished = true);
+}
+
+/// Run the worker, on this thread or (with a deadline) on one that is abandoned when time is
+/// up; returns what it found and whether it finished.
+fn run(problem: Problem, blocks: Vec<Block>, settings: exact::Settings) -> Progress {
+    let fresh = || Progress {
+        best: vec![None; blocks.len()],
+        infeasible: Vec::new(),
+        failure: None,
+        finished: false,
+    };
+    let Some(deadline) = settings.deadline else {
+        let progress = Mutex::new(fresh());
+        solve_blocks(&problem, &blocks, settings, &progress);
+        return progress.into_inner().unwrap_or_else(|e| e.into_inner());
+    };
+    let progress = Arc::new(Mutex::new(fresh()));
+    let (done_tx, done_rx) = std::sync::mpsc::channel();
+    let worker_progress = Arc::clone(&progress);
+    let problem = Arc::new(problem);
+    let worker_problem = Arc::clone(&problem);
+    let worker_blocks = blocks.clone();
+    let spawned = std::thread::Builder::new()
+        .name("meshc-intervals".into())
+        .spawn(move || {
+            solve_blocks(&worker_problem, &worker_blocks, settings, &worker_progress);
+            let _ = done_tx.send(());
+        });
+    if spawned.is_err() {
+        solve_blocks(&problem, &blocks, settings, &progress);
+    } else {
+        let left = deadline.saturating_duration_since(Instant::now());
+        let _ = done_rx.recv_timeout(left);
+    }
+    let p = progress.lock().unwrap_or_else(|e| e.into_inner());
+    Progress {
+        best: p.best.clone(),
+        infeasible: p.infeasible.clone(),
+        failure: p.failure.clone(),
+        finished: p.finished,
+    }
+}
+
+/// Assign intervals to every curve.
+pub fn assign(
+    model: &Model,
+    corners: &Corners,
+    options: &IntervalOptions,
+) -> (Option<Assignment>, Vec<Diagnostic>) {
+    let started = Instant::now();
+    let problem = assemble::assemble(model, corners);
+    let mut diagnostics = Vec::new();
+    let failing = problem.failing_constant_rows();
+    if !failing.is_empty() {
+        for r in failing {
+            let span = problem.rows[r]
+                .origin
+                .spans
+                .first()
+                .copied()
+                .unwrap_or_default();
+            diagnostics.push(
+                Diagnostic::at(
+                    Code::E0501,
+                    "this constraint can never hold",
+                    span,
+                    "no curve values can change it",
+                )
+                .with_help("remove the constraint or correct its constants"),
+            );
+        }
+        return (None, diagnostics);
+    }
+    let blocks = problem.blocks();
+    let soft_in = |b: &Block| {
+        b.variables
+            .iter()
+            .filter(|v| problem.variable(**v).goal.is_some())
+            .count()
+    };
+    if let Some(largest) = blocks
+        .iter()
+        .max_by_key(|b| soft_in(b))
+        .filter(|b| soft_in(b) > EXACT_COMFORT)
+    {
+        let names = group_names(model, &problem, largest);
+        diagnostics.push(
+            Diagnostic::new(
+                Code::W0502,
+                format!(
+                    "{} coupled soft curves: the exact solver may take long beyond {EXACT_COMFORT}",
+                    soft_in(largest)
+                ),
+                Label::new(names.span, "this group is solved as one"),
+            )
+            .with_help("use --time-limit to get the best assignment found in a given time"),
+        );
+    }
+    let settings = exact::Settings {
+        objective: options.objective,
+        backend: options.backend,
+        deadline: options.time_limit.map(|t| started + t),
+    };
+    let outcome = run(problem.clone(), blocks.clone(), settings);
+    if let Some(message) = outcome.failure {
+        diagnostics.push(
+            Diagnostic::new(
+                Code::E0902,
+                format!("the interval solver failed: {message}"),
+                Label::bare(Span::new(0, 0)),
+            )
+            .with_help("this is a bug in meshc: please report it with this input file"),
+        );
+        return (None, diagnostics);
+    }
+    if !outcome.infeasible.is_empty() {
+        let mut infeasible = outcome.infeasible.clone();
+        infeasible.sort();
+        for b in infeasible {
+            diagnostics.push(infeasible_group(model, &problem, &blocks[b]));
+        }
+        return (None, diagnostics);
+    }
+    if outcome.best.iter().any(Option::is_none) {
+        let seconds = options.time_limit.map_or(0.0, |t| t.as_secs_f64());
+        diagnostics.push(
+            Diagnostic::new(
+                Code::E0502,
+                format!("the time limit of {seconds} s ran out before any interval assignment was found"),
+                Label::bare(Span::new(0, 0)),
+            )
+            .with_help("raise --time-limit"),
+        );
+        return (None, diagnostics);
+    }
+    let mut values: Vec<i64> = problem.variables.iter().map(|v| v.lower.value).collect();
+    for (block, best) in blocks.iter().zip(&outcome.best) {
+        for (k, id) in block.variables.iter().enumerate() {
+            values[id.0] = best.as_ref().expect("checked above")[k];
+        }
+    }
+    let intervals: Vec<i64> = (0..model.curves.len())
+        .map(|c| {
+            problem
+                .variables
+                .iter()
+                .position(|v| v.kind == VarKind::Curve(CurveId(c)))
+                .map_or(0, |i| values[i])
+        })
+        .collect();
+    let violations = check::check(model, corners, &intervals);
+    if !violations.is_empty() {
+        for v in violations {
+            diagnostics.push(
+                Diagnostic::at(
+                    Code::E0901,
+                    format!(
+                        "internal error: the assignment breaks a rule: {}",
+                        v.message
+                    ),
+                    v.span,
+                    "rule broken here",
+                )
+                .with_help("this is a bug in meshc: please report it with this input file"),
+            );
+        }
+        return (None, diagnostics);
+    }
+    let status = if outcome.finished {
+        Status::Solved
+    } else {
+        let seconds = options.time_limit.map_or(0.0, |t| t.as_secs_f64());
+        diagnostics.push(
+            Diagnostic::new(
+                Code::W0501,
+                format!("the time limit of {seconds} s ran out: this assignment meets every rule but may not be the closest to the goals"),
+                Label::bare(Span::new(0, 0)),
+            )
+            .with_help("raise --time-limit for the optimum"),
+        );
+        Status::TimeLimit
+    };
+    (
+        Some(Assignment {
+            status,
+            objective: options.objective,
+            intervals,
+            values,
+        }),
+        diagnostics,
+    )
+}
+
+/// The surfaces and curves of the model component a block belongs to, and a span to point at.
+struct GroupNames {
+    surfaces: Vec<SurfaceId>,
+    curves: Vec<CurveId>,
+    span: Span,
+}
+
+fn group_names(model: &Model, problem: &Problem, block: &Block) -> GroupNames {
+    let block_curves: Vec<CurveId> = block
+        .variables
+        .iter()
+        .filter_map(|v| match problem.variable(*v).kind {
+            VarKind::Curve(c) => Some(c),
+            VarKind::Piece { .. } => None,
+        })
+        .collect();
+    let component = block_curves
+        .first()
+        .and_then(|c| model.components.iter().find(|comp| comp.curves.contains(c)));
+    let (surfaces, curves) = match component {
+        Some(comp) => (comp.surfaces.clone(), comp.curves.clone()),
+        None => {
+            let mut surfaces: Vec<SurfaceId> = block
+                .rows
+                .iter()
+                .filter_map(|&r| surface_of(&problem.rows[r].origin.cause))
+                .collect();
+            surfaces.sort();
+            surfaces.dedup();
+            (surfaces, block_curves)
+        }
+    };
+    let span = surfaces
+        .first()
+        .map(|s| model.surfaces[s.0].name_span)
+        .or_else(|| curves.first().map(|c| model.curves[c.0].name_span))
+        .unwrap_or_default();
+    GroupNames {
+        surfaces,
+        curves,
+        span,
+    }
+}
+
+fn surface_of(cause: &Cause) -> Option<SurfaceId> {
+    match cause {
+        Cause::MapOpposite { surface, .. }
+        | Cause::TriangleParity { surface }
+        | Cause::TriangleInequality { surface, .. }
+        | Cause::PaveParity { surface }
+        | Cause::PaveLoopMinimum { surface, .. }
+        | Cause::PaveDiskMinimum { surface }
+        | Cause::HexableEven { surface, .. } => Some(*surface),
+        _ => None,
+    }
+}
+
+/// "`a`, `b` and `c`"
+pub fn name_list<'a>(names: impl IntoIterator<Item = &'a str>) -> String {
+    let names: Vec<String> = names.into_iter().map(|n| format!("`{n}`")).collect();
+    match names.as_slice() {
+        [] => String::new(),
+        [one] => one.clone(),
+        [init @ .., last] => format!("{} and {last}", init.join(", ")),
+    }
+}
+
+/// E0501 for one block: names its surfaces and curves and points at the hard sets and
+/// `constrain` statements in it (the explanation issue narrows this to a minimal reason).
+fn infeasible_group(model: &Model, problem: &Problem, block: &Block) -> Diagnostic {
+    let group = group_names(model, problem, block);
+    let surface_names = name_list(
+        group
+            .surfaces
+            .iter()
+            .map(|s| model.surfaces[s.0].name.as_str()),
+    );
+    let curve_names = name_list(group.curves.iter().map(|c| model.curves[c.0].name.as_str()));
+    let message = if group.surfaces.is_empty() {
+        format!("no interval assignment exists for curves {curve_names}")
+    } else if group.surfaces.len() == 1 {
+        format!("no interval assignment exists for surface {surface_names}")
+    } else {
+        format!("no interval assignment exists for surfaces {surface_names}")
+    };
+    let label = if group.surfaces.is_empty() {
+        "these curves cannot meet every rule"
+    } else {
+        "cannot be meshed with the others in its group"
+    };
+    let mut d = Diagnostic::at(Code::E0501, message, group.span, label);
+    for s in group.surfaces.iter().skip(1) {
+        d = d.with_secondary(
+            model.surfaces[s.0].name_span,
+            "coupled through shared curves",
+        );
+    }
+    for c in &group.curves {
+        let curve = &model.curves[c.0];
+        if let Some(span) = curve.attrs.hard {
+            d = d.with_secondary(span, format!("`{}` is hard-set here", curve.name));
+        }
+    }
+    let mut constraint_spans: Vec<Span> = block
+        .rows
+        .iter()
+        .filter_map(|&r| match problem.rows[r].origin.cause {
+            Cause::Constrain { index } => model.constraints.get(index).map(|c| c.span),
+            _ => None,
+        })
+        .collect();
+    constraint_spans.dedup();
+    for span in constraint_spans {
+        d = d.with_secondary(span, "constraint in the same group");
+    }
+    d.with_note(format!("the group's curves: {curve_names}"))
+        .with_help("make a hard-set curve soft, drop a constraint, or give one of these surfaces another scheme or other corners")
+}

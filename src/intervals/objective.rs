@@ -14,7 +14,6 @@
 //! the solver describe "deviation at most v" as a box on `x`.
 
 use num_bigint::BigInt;
-use num_integer::Integer;
 use num_rational::BigRational;
 use num_traits::{One, Signed, ToPrimitive, Zero};
 use std::cmp::Ordering;
@@ -175,11 +174,6 @@ pub fn decimal_to_rational(text: &str) -> Option<BigRational> {
 pub fn sorted_descending(mut levels: Vec<Level>) -> Vec<Level> {
     levels.sort_by(|a, b| b.cmp(a));
     levels
-}
-
-/// `⌊a / b⌋` for i128 (used for parity-variable bounds).
-pub fn div_floor(a: i128, b: i128) -> i128 {
-    a.div_floor(&b)
 }
 
 #[cfg(test)]

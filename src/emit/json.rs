@@ -1,0 +1,158 @@
+//! The `meshc solve --format json` document (shape in `docs/language.md`, fields in
+//! `docs/json.md`).
+//!
+//! In: model, corners, assignment and the run's diagnostics already in JSON form. Out: a
+//! pretty-printed JSON string with fields in a fixed order, so output is byte-identical
+//! across runs.
+
+use super::{layouts, surface_sides, CornerAt};
+use crate::corners::Corners;
+use crate::diagnostic::JsonDiagnostic;
+use crate::intervals::Assignment;
+use crate::model::Model;
+use serde::Serialize;
+
+#[derive(Serialize)]
+struct Document<'a> {
+    version: u32,
+    status: &'a str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    curves: Option<Vec<CurveJson<'a>>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    surfaces: Option<Vec<SurfaceJson<'a>>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    objective: Option<ObjectiveJson>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    diagnostics: Vec<JsonDiagnostic>,
+}
+
+#[derive(Serialize)]
+struct CurveJson<'a> {
+    name: &'a str,
+    goal: Option<f64>,
+    firmness: &'a str,
+    intervals: i64,
+}
+
+#[derive(Serialize)]
+#[serde(untagged)]
+enum CornerJson<'a> {
+    Vertex { vertex: &'a str },
+    Node { curve: &'a str, node: i64 },
+}
+
+#[derive(Serialize)]
+struct PieceJson<'a> {
+    curve: &'a str,
+    reversed: bool,
+    from_node: i64,
+    to_node: i64,
+}
+
+#[derive(Serialize)]
+struct SideJson<'a> {
+    intervals: i64,
+    pieces: Vec<PieceJson<'a>>,
+}
+
+#[derive(Serialize)]
+struct SurfaceJson<'a> {
+    name: &'a str,
+    scheme: &'a str,
+    corners: Vec<CornerJson<'a>>,
+    sides: Vec<SideJson<'a>>,
+}
+
+#[derive(Serialize)]
+struct ObjectiveJson {
+    max_relative_deviation: f64,
+    max_ratio: f64,
+}
+
+/// The document for a solved model (status `solved` or `time_limit`).
+pub fn solved(
+    model: &Model,
+    corners: &Corners,
+    assignment: &Assignment,
+    diagnostics: Vec<JsonDiagnostic>,
+) -> String {
+    let curves = model
+        .curves
+        .iter()
+        .enumerate()
+        .map(|(i, c)| CurveJson {
+            name: &c.name,
+            goal: c.goal,
+            firmness: c.firmness.as_str(),
+            intervals: assignment.intervals[i],
+        })
+        .collect();
+    let surfaces = layouts(model, corners)
+        .map(|(surface, layout)| {
+            let (corner_list, sides) = surface_sides(surface, layout, &assignment.intervals);
+            SurfaceJson {
+                name: &surface.name,
+                scheme: layout.scheme.as_str(),
+                corners: corner_list
+                    .iter()
+                    .map(|c| match *c {
+                        CornerAt::Vertex(v) => CornerJson::Vertex {
+                            vertex: &model.vertex(v).name,
+                        },
+                        CornerAt::Node { curve, node } => CornerJson::Node {
+                            curve: &model.curve(curve).name,
+                            node,
+                        },
+                    })
+                    .collect(),
+                sides: sides
+                    .iter()
+                    .map(|s| SideJson {
+                        intervals: s.intervals,
+                        pieces: s
+                            .pieces
+                            .iter()
+                            .map(|p| PieceJson {
+                                curve: &model.curve(p.curve).name,
+                                reversed: p.reversed,
+                                from_node: p.from_node,
+                                to_node: p.to_node,
+                            })
+                            .collect(),
+                    })
+                    .collect(),
+            }
+        })
+        .collect();
+    let (relative, ratio) = assignment.maxima(model);
+    render(&Document {
+        version: 1,
+        status: assignment.status.as_str(),
+        curves: Some(curves),
+        surfaces: Some(surfaces),
+        objective: Some(ObjectiveJson {
+            max_relative_deviation: relative.to_f64(),
+            max_ratio: ratio.to_f64(),
+        }),
+        diagnostics,
+    })
+}
+
+/// The document when there is no assignment: `status` is `infeasible`, `time_limit` or
+/// `error`, and `diagnostics` says why.
+pub fn unsolved(status: &str, diagnostics: Vec<JsonDiagnostic>) -> String {
+    render(&Document {
+        version: 1,
+        status,
+        curves: None,
+        surfaces: None,
+        objective: None,
+        diagnostics,
+    })
+}
+
+fn render(doc: &Document) -> String {
+    let mut s = serde_json::to_string_pretty(doc).expect("plain data serializes");
+    s.push('\n');
+    s
+}

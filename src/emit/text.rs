@@ -1,0 +1,150 @@
+//! The text report of `meshc solve`.
+//!
+//! In: model, corners and assignment. Out: a report for people: each surface's scheme, corners
+//! and side sums (loop sums for pave), each curve's firmness, goal and assigned count, both
+//! maxima and the five curves furthest from their goals. Columns are padded to fixed widths
+//! computed from the content, so the text is stable across runs.
+
+use super::{layouts, number, surface_sides, CornerAt};
+use crate::corners::{Corners, LayoutKind};
+use crate::intervals::{Assignment, Level, ObjectiveKind, Status};
+use crate::model::Model;
+
+/// A deviation for people: `0.125`, `1.333`, `inf`.
+pub fn level(level: &Level) -> String {
+    match level {
+        Level::Infinite => "inf".to_string(),
+        l => {
+            let s = format!("{:.3}", l.to_f64());
+            s
+        }
+    }
+}
+
+fn table(rows: &[Vec<String>]) -> String {
+    let columns = rows.iter().map(Vec::len).max().unwrap_or(0);
+    let widths: Vec<usize> = (0..columns)
+        .map(|c| {
+            rows.iter()
+                .filter_map(|r| r.get(c))
+                .map(|s| s.chars().count())
+                .max()
+                .unwrap_or(0)
+        })
+        .collect();
+    let mut out = String::new();
+    for r in rows {
+        let mut line = String::from("  ");
+        for (c, cell) in r.iter().enumerate() {
+            line.push_str(cell);
+            if c + 1 < r.len() {
+                line.push_str(&" ".repeat(widths[c] - cell.chars().count() + 2));
+            }
+        }
+        out.push_str(line.trim_end());
+        out.push('\n');
+    }
+    out
+}
+
+pub fn report(model: &Model, corners: &Corners, assignment: &Assignment) -> String {
+    let mut out = String::new();
+    if assignment.status == Status::TimeLimit {
+        out.push_str(
+            "status: time limit reached (every rule holds; the optimum is not proven)\n\n",
+        );
+    }
+    out.push_str("surfaces\n");
+    let mut rows = vec![vec![
+        "name".to_string(),
+        "scheme".into(),
+        "corners".into(),
+        "sides".into(),
+    ]];
+    for (surface, layout) in layouts(model, corners) {
+        let (corner_list, sides) = surface_sides(surface, layout, &assignment.intervals);
+        let corner_text: Vec<String> = corner_list
+            .iter()
+            .map(|c| match *c {
+                CornerAt::Vertex(v) => model.vertex(v).name.clone(),
+                CornerAt::Node { curve, node } => format!("{}@{node}", model.curve(curve).name),
+            })
+            .collect();
+        let sums: Vec<String> = match layout.kind {
+            LayoutKind::Pave => surface
+                .loops()
+                .map(|l| {
+                    let s: i64 = l.uses.iter().map(|u| assignment.intervals[u.curve.0]).sum();
+                    s.to_string()
+                })
+                .collect(),
+            _ => sides.iter().map(|s| s.intervals.to_string()).collect(),
+        };
+        let sums = match layout.kind {
+            LayoutKind::Pave => format!("loops {}", sums.join(" ")),
+            _ => sums.join(" "),
+        };
+        rows.push(vec![
+            surface.name.clone(),
+            layout.scheme.as_str().to_string(),
+            if corner_text.is_empty() {
+                "-".into()
+            } else {
+                corner_text.join(" ")
+            },
+            sums,
+        ]);
+    }
+    out.push_str(&table(&rows));
+    out.push_str("\ncurves\n");
+    let mut rows = vec![vec![
+        "name".to_string(),
+        "firmness".into(),
+        "goal".into(),
+        "intervals".into(),
+    ]];
+    for (i, c) in model.curves.iter().enumerate() {
+        rows.push(vec![
+            c.name.clone(),
+            c.firmness.as_str().to_string(),
+            c.goal.map_or("-".to_string(), number),
+            assignment.intervals[i].to_string(),
+        ]);
+    }
+    out.push_str(&table(&rows));
+    let (relative, ratio) = assignment.maxima(model);
+    out.push_str(&format!(
+        "\nobjective {}: max relative deviation {}, max ratio {}\n",
+        assignment.objective.as_str(),
+        level(&relative),
+        level(&ratio)
+    ));
+    let worst = assignment.worst(model, 5);
+    if !worst.is_empty() {
+        let heading = match assignment.objective {
+            ObjectiveKind::Relative => "relative deviation",
+            ObjectiveKind::Ratio => "ratio",
+        };
+        out.push_str("\nfurthest from their goals\n");
+        let mut rows = vec![vec![
+            "name".to_string(),
+            "goal".into(),
+            "intervals".into(),
+            heading.into(),
+        ]];
+        for d in worst {
+            let shown = match assignment.objective {
+                ObjectiveKind::Relative => &d.relative,
+                ObjectiveKind::Ratio => &d.ratio,
+            };
+            rows.push(vec![
+                model.curve(d.curve).name.clone(),
+                number(d.goal),
+                d.intervals.to_string(),
+                level(shown),
+            ]);
+        }
+        out.push_str(&table(&rows));
+    }
+    out
+}

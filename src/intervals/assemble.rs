@@ -1,0 +1,259 @@
+//! Constraint assembly: a Model and its Corners become a [`Problem`].
+//!
+//! In: the resolved [`Model`] and the corner stage's [`Corners`]. Out: one variable per curve
+//! (in curve order, so `VarId(i)` is `CurveId(i)`) and one row per rule, each with its
+//! [`Origin`]: bounds from `hard`/`min`/`max`, `even`, every surface's scheme rule (map: opposite
+//! sides equal; triangle: even total, each side at most the other two − 2; pave: even total,
+//! every loop ≥ 3, a disk ≥ 4), `constrain` statements and hexable volumes (every curve of their
+//! surfaces even). Mesh-node corners (pieces) and submap add their rows in [`side_terms`] and
+//! [`scheme_rows`] when the corner stage produces them.
+
+use super::problem::{
+    Bound, Cause, Goal, Origin, Problem, Row, RowRelation, VarId, VarKind, Variable,
+};
+use crate::corners::{Corners, Layout, LayoutKind, Side};
+use crate::model::{CurveId, Firmness, Model, Surface, SurfaceId};
+use crate::source::Span;
+use crate::syntax::ast::Relation;
+
+/// Build the problem. Every curve gets a variable, even one no rule mentions.
+pub fn assemble(model: &Model, corners: &Corners) -> Problem {
+    let mut problem = Problem::default();
+    for (i, curve) in model.curves.iter().enumerate() {
+        let id = CurveId(i);
+        let bound = |value: i64, cause: Cause, span: Option<Span>| Bound {
+            value,
+            origin: Origin::new(cause, vec![span.unwrap_or(curve.name_span)]),
+        };
+        let (lower, upper) = match curve.hard {
+            Some(n) => {
+                let b = bound(n as i64, Cause::Hard { curve: id }, curve.attrs.hard);
+                (b.clone(), Some(b))
+            }
+            None => {
+                let lower = match curve.attrs.min {
+                    Some(span) => bound(curve.min as i64, Cause::Min { curve: id }, Some(span)),
+                    None => bound(curve.min as i64, Cause::DefaultMin { curve: id }, None),
+                };
+                let upper = curve
+                    .max
+                    .map(|m| bound(m as i64, Cause::Max { curve: id }, curve.attrs.max));
+                (lower, upper)
+            }
+        };
+        let goal = match curve.firmness {
+            Firmness::Soft => curve.goal.and_then(Goal::from_f64),
+            Firmness::Hard | Firmness::Free => None,
+        };
+        problem.add_variable(Variable {
+            name: curve.name.clone(),
+            kind: VarKind::Curve(id),
+            lower,
+            upper,
+            goal,
+        });
+        if let Some(n) = curve.hard {
+            // `hard` beside `min`/`max` that contradict it: keep both so the conflict is seen.
+            let x = VarId(i);
+            if curve.attrs.min.is_some() && curve.min > n {
+                problem.rows.push(Row::new(
+                    [(1, x)],
+                    RowRelation::Ge,
+                    curve.min as i64,
+                    Origin::new(Cause::Min { curve: id }, spans(&[curve.attrs.min])),
+                ));
+            }
+            if let Some(m) = curve.max.filter(|&m| m < n) {
+                problem.rows.push(Row::new(
+                    [(1, x)],
+                    RowRelation::Le,
+                    m as i64,
+                    Origin::new(Cause::Max { curve: id }, spans(&[curve.attrs.max])),
+                ));
+            }
+        }
+        if curve.even {
+            problem.rows.push(Row::new(
+                [(1, VarId(i))],
+                RowRelation::Even,
+                0,
+                Origin::new(
+                    Cause::Even { curve: id },
+                    vec![curve.attrs.even.unwrap_or(curve.name_span)],
+                ),
+            ));
+        }
+    }
+    for layout in &corners.layouts {
+        if let Some(surface) = model.surfaces.get(layout.surface.0) {
+            scheme_rows(&mut problem, surface, layout);
+        }
+    }
+    for (index, c) in model.constraints.iter().enumerate() {
+        let relation = match c.relation {
+            Relation::Eq => RowRelation::Eq,
+            Relation::Le => RowRelation::Le,
+            Relation::Ge => RowRelation::Ge,
+            Relation::Even => RowRelation::Even,
+        };
+        problem.rows.push(Row::new(
+            c.terms.iter().map(|&(k, curve)| (k, VarId(curve.0))),
+            relation,
+            c.constant,
+            Origin::new(Cause::Constrain { index }, vec![c.span]),
+        ));
+    }
+    for (v, volume) in model.volumes.iter().enumerate() {
+        let Some(hexable) = volume.hexable else {
+            continue;
+        };
+        let mut seen: Vec<CurveId> = Vec::new();
+        for &s in &volume.surfaces {
+            let Some(surface) = model.surfaces.get(s.0) else {
+                continue;
+            };
+            for u in surface.loops().flat_map(|l| &l.uses) {
+                if seen.contains(&u.curve) {
+                    continue;
+                }
+                seen.push(u.curve);
+                problem.rows.push(Row::new(
+                    [(1, VarId(u.curve.0))],
+                    RowRelation::Even,
+                    0,
+                    Origin::new(
+                        Cause::HexableEven {
+                            volume: crate::model::VolumeId(v),
+                            surface: s,
+                            curve: u.curve,
+                        },
+                        vec![hexable, u.span, volume.name_span],
+                    ),
+                ));
+            }
+        }
+    }
+    problem
+}
+
+fn spans(list: &[Option<Span>]) -> Vec<Span> {
+    list.iter().flatten().copied().collect()
+}
+
+/// The terms a side contributes: each curve use on it, once per use (a cutting curve walked
+/// both ways counts twice). With mesh-node corners this is where pieces come in.
+pub fn side_terms(surface: &Surface, side: Side) -> Vec<(i64, VarId)> {
+    let uses = &surface.outer.uses;
+    (0..side.len)
+        .map(|k| (1, VarId(uses[(side.first + k) % uses.len()].curve.0)))
+        .collect()
+}
+
+fn side_spans(surface: &Surface, side: Side) -> Vec<Span> {
+    let uses = &surface.outer.uses;
+    (0..side.len)
+        .map(|k| uses[(side.first + k) % uses.len()].span)
+        .collect()
+}
+
+/// The rows of one surface's scheme.
+pub fn scheme_rows(problem: &mut Problem, surface: &Surface, layout: &Layout) {
+    let id: SurfaceId = layout.surface;
+    let n = surface.outer.uses.len();
+    let sides = if n == 0 { Vec::new() } else { layout.sides(n) };
+    let negate = |terms: Vec<(i64, VarId)>| terms.into_iter().map(|(c, v)| (-c, v));
+    match &layout.kind {
+        LayoutKind::Map { .. } if sides.len() == 4 => {
+            for (a, b) in [(0, 2), (1, 3)] {
+                let mut spans = vec![surface.name_span];
+                spans.extend(side_spans(surface, sides[a]));
+                spans.extend(side_spans(surface, sides[b]));
+                let terms = side_terms(surface, sides[a])
+                    .into_iter()
+                    .chain(negate(side_terms(surface, sides[b])));
+                problem.rows.push(Row::new(
+                    terms,
+                    RowRelation::Eq,
+                    0,
+                    Origin::new(
+                        Cause::MapOpposite {
+                            surface: id,
+                            sides: (a, b),
+                        },
+                        spans,
+                    ),
+                ));
+            }
+        }
+        LayoutKind::Triangle { .. } if sides.len() == 3 => {
+            let all: Vec<(i64, VarId)> =
+                sides.iter().flat_map(|&s| side_terms(surface, s)).collect();
+            problem.rows.push(Row::new(
+                all,
+                RowRelation::Even,
+                0,
+                Origin::new(
+                    Cause::TriangleParity { surface: id },
+                    vec![surface.name_span],
+                ),
+            ));
+            for k in 0..3 {
+                // side k − (the other two) ≤ −2
+                let mut terms = side_terms(surface, sides[k]);
+                for j in (0..3).filter(|&j| j != k) {
+                    terms.extend(negate(side_terms(surface, sides[j])));
+                }
+                let mut spans = vec![surface.name_span];
+                spans.extend(side_spans(surface, sides[k]));
+                problem.rows.push(Row::new(
+                    terms,
+                    RowRelation::Le,
+                    -2,
+                    Origin::new(
+                        Cause::TriangleInequality {
+                            surface: id,
+                            side: k,
+                        },
+                        spans,
+                    ),
+                ));
+            }
+        }
+        LayoutKind::Pave => {
+            let loop_terms = |l: &crate::model::Loop| -> Vec<(i64, VarId)> {
+                l.uses.iter().map(|u| (1, VarId(u.curve.0))).collect()
+            };
+            let all: Vec<(i64, VarId)> = surface.loops().flat_map(loop_terms).collect();
+            problem.rows.push(Row::new(
+                all,
+                RowRelation::Even,
+                0,
+                Origin::new(Cause::PaveParity { surface: id }, vec![surface.name_span]),
+            ));
+            for (index, l) in surface.loops().enumerate() {
+                problem.rows.push(Row::new(
+                    loop_terms(l),
+                    RowRelation::Ge,
+                    3,
+                    Origin::new(
+                        Cause::PaveLoopMinimum { surface: id, index },
+                        vec![l.span, surface.name_span],
+                    ),
+                ));
+            }
+            if surface.holes.is_empty() {
+                problem.rows.push(Row::new(
+                    loop_terms(&surface.outer),
+                    RowRelation::Ge,
+                    4,
+                    Origin::new(
+                        Cause::PaveDiskMinimum { surface: id },
+                        vec![surface.outer.span, surface.name_span],
+                    ),
+                ));
+            }
+        }
+        // A layout whose corners do not make its sides: the checker reports it.
+        LayoutKind::Map { .. } | LayoutKind::Triangle { .. } => {}
+    }
+}

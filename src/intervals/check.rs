@@ -1,0 +1,380 @@
+//! The independent checker: does an assignment really let every surface be meshed?
+//!
+//! In: the [`Model`], its [`Corners`] and one interval count per curve. Out: every broken rule,
+//! in words and with a span. It reads the rules straight from the model and the layouts — it
+//! shares no code with [`super::assemble`] or the solvers — so a bug there shows up here as an
+//! internal error instead of a wrong answer. [`Rules`] also lets the brute-force oracle in the
+//! tests evaluate rules as soon as their curves have values.
+
+use crate::corners::{Corners, LayoutKind};
+use crate::model::{CurveId, Model, SurfaceId};
+use crate::source::Span;
+use crate::syntax::ast::Relation;
+
+/// A broken rule.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Violation {
+    pub message: String,
+    pub span: Span,
+}
+
+#[derive(Debug, Clone)]
+enum Test {
+    AtLeast(CurveId, i64),
+    AtMost(CurveId, i64),
+    Exactly(CurveId, i64),
+    /// The sum of these curve uses is even (a curve may appear twice).
+    EvenSum(Vec<CurveId>),
+    /// Opposite map sides.
+    EqualSums(Vec<CurveId>, Vec<CurveId>),
+    /// Each side at most the other two minus 2.
+    TriangleSides([Vec<CurveId>; 3]),
+    SumAtLeast(Vec<CurveId>, i64),
+    Linear(Vec<(i64, CurveId)>, Relation, i64),
+}
+
+/// One rule, what it is about (for the message) and where it comes from.
+#[derive(Debug, Clone)]
+pub struct Rule {
+    test: Test,
+    what: String,
+    span: Span,
+    curves: Vec<CurveId>,
+}
+
+impl Rule {
+    fn new(test: Test, what: String, span: Span) -> Rule {
+        let mut curves: Vec<CurveId> = match &test {
+            Test::AtLeast(c, _) | Test::AtMost(c, _) | Test::Exactly(c, _) => vec![*c],
+            Test::EvenSum(cs) | Test::SumAtLeast(cs, _) => cs.clone(),
+            Test::EqualSums(a, b) => a.iter().chain(b).copied().collect(),
+            Test::TriangleSides(s) => s.iter().flatten().copied().collect(),
+            Test::Linear(terms, _, _) => terms.iter().map(|t| t.1).collect(),
+        };
+        curves.sort();
+        curves.dedup();
+        Rule {
+            test,
+            what,
+            span,
+            curves,
+        }
+    }
+
+    /// The curves whose values the rule reads, sorted.
+    pub fn curves(&self) -> &[CurveId] {
+        &self.curves
+    }
+
+    /// Whether the rule holds (what [`Rule::broken`] says, without building a message).
+    pub fn holds(&self, x: &[i64]) -> bool {
+        let sum = |cs: &[CurveId]| -> i128 { cs.iter().map(|c| x[c.0] as i128).sum() };
+        match &self.test {
+            Test::AtLeast(c, n) => x[c.0] >= *n,
+            Test::AtMost(c, n) => x[c.0] <= *n,
+            Test::Exactly(c, n) => x[c.0] == *n,
+            Test::EvenSum(cs) => sum(cs) % 2 == 0,
+            Test::EqualSums(a, b) => sum(a) == sum(b),
+            Test::TriangleSides(sides) => {
+                let s = [sum(&sides[0]), sum(&sides[1]), sum(&sides[2])];
+                (0..3).all(|k| s[k] <= s[(k + 1) % 3] + s[(k + 2) % 3] - 2)
+            }
+            Test::SumAtLeast(cs, n) => sum(cs) >= *n as i128,
+            Test::Linear(..) => self.broken(x).is_none(),
+        }
+    }
+
+    /// Whether some values of the curves not yet `assigned`, each within its `(lo, hi)`
+    /// range, could still make the rule hold (a sound relaxation: `false` only when no values
+    /// can). The brute-force oracle uses it to cut dead branches early.
+    pub fn may_hold(
+        &self,
+        x: &[i64],
+        assigned: impl Fn(CurveId) -> bool,
+        ranges: &[(i64, i64)],
+    ) -> bool {
+        if self.curves.iter().all(|&c| assigned(c)) {
+            return self.holds(x);
+        }
+        // The range of Σ c·x over the unassigned curves' boxes.
+        let span = |terms: &mut dyn Iterator<Item = (i128, CurveId)>| -> (i128, i128) {
+            let (mut lo, mut hi) = (0i128, 0i128);
+            for (c, v) in terms {
+                if assigned(v) {
+                    lo += c * x[v.0] as i128;
+                    hi += c * x[v.0] as i128;
+                } else {
+                    let (a, b) = (c * ranges[v.0].0 as i128, c * ranges[v.0].1 as i128);
+                    lo += a.min(b);
+                    hi += a.max(b);
+                }
+            }
+            (lo, hi)
+        };
+        match &self.test {
+            Test::EqualSums(a, b) => {
+                let (lo, hi) =
+                    span(&mut a.iter().map(|&c| (1, c)).chain(b.iter().map(|&c| (-1, c))));
+                lo <= 0 && 0 <= hi
+            }
+            Test::SumAtLeast(cs, n) => span(&mut cs.iter().map(|&c| (1, c))).1 >= *n as i128,
+            Test::Linear(terms, relation, k) => {
+                let (lo, hi) = span(&mut terms.iter().map(|&(c, v)| (c as i128, v)));
+                let k = *k as i128;
+                match relation {
+                    Relation::Eq => lo <= k && k <= hi,
+                    Relation::Le => lo <= k,
+                    Relation::Ge => hi >= k,
+                    Relation::Even => true,
+                }
+            }
+            _ => true,
+        }
+    }
+
+    /// `None` if the rule holds, else what is wrong.
+    pub fn broken(&self, x: &[i64]) -> Option<String> {
+        let sum = |cs: &[CurveId]| -> i128 { cs.iter().map(|c| x[c.0] as i128).sum() };
+        match &self.test {
+            Test::AtLeast(c, n) => {
+                (x[c.0] < *n).then(|| format!("has {} intervals, fewer than {n}", x[c.0]))
+            }
+            Test::AtMost(c, n) => {
+                (x[c.0] > *n).then(|| format!("has {} intervals, more than {n}", x[c.0]))
+            }
+            Test::Exactly(c, n) => {
+                (x[c.0] != *n).then(|| format!("has {} intervals, not {n}", x[c.0]))
+            }
+            Test::EvenSum(cs) => {
+                let s = sum(cs);
+                (s % 2 != 0).then(|| format!("adds up to {s}, which is odd"))
+            }
+            Test::EqualSums(a, b) => {
+                let (sa, sb) = (sum(a), sum(b));
+                (sa != sb).then(|| format!("has sides of {sa} and {sb} intervals"))
+            }
+            Test::TriangleSides(sides) => {
+                let s: Vec<i128> = sides.iter().map(|cs| sum(cs)).collect();
+                (0..3)
+                    .find(|&k| s[k] > s[(k + 1) % 3] + s[(k + 2) % 3] - 2)
+                    .map(|k| {
+                        format!(
+                            "has side {k} of {} intervals, more than the other two minus 2",
+                            s[k]
+                        )
+                    })
+            }
+            Test::SumAtLeast(cs, n) => {
+                let s = sum(cs);
+                (s < *n as i128).then(|| format!("adds up to {s}, fewer than {n}"))
+            }
+            Test::Linear(terms, relation, k) => {
+                let lhs: i128 = terms.iter().map(|&(c, v)| c as i128 * x[v.0] as i128).sum();
+                let k = *k as i128;
+                let ok = match relation {
+                    Relation::Eq => lhs == k,
+                    Relation::Le => lhs <= k,
+                    Relation::Ge => lhs >= k,
+                    Relation::Even => (lhs - k) % 2 == 0,
+                };
+                (!ok).then(|| format!("evaluates to {lhs} against {k}"))
+            }
+        }
+    }
+
+    pub fn violation(&self, x: &[i64]) -> Option<Violation> {
+        self.broken(x).map(|why| Violation {
+            message: format!("{} {why}", self.what),
+            span: self.span,
+        })
+    }
+}
+
+/// Every rule of a model and its layouts, plus what is wrong with the layouts themselves.
+#[derive(Debug, Clone)]
+pub struct Rules {
+    pub rules: Vec<Rule>,
+    pub structural: Vec<Violation>,
+}
+
+impl Rules {
+    pub fn new(model: &Model, corners: &Corners) -> Rules {
+        let mut rules = Vec::new();
+        let mut structural = Vec::new();
+        for (i, c) in model.curves.iter().enumerate() {
+            let id = CurveId(i);
+            let what = format!("curve `{}`", c.name);
+            if let Some(n) = c.hard {
+                rules.push(Rule::new(
+                    Test::Exactly(id, n as i64),
+                    what.clone(),
+                    c.attrs.hard.unwrap_or(c.name_span),
+                ));
+            }
+            rules.push(Rule::new(
+                Test::AtLeast(id, c.min as i64),
+                what.clone(),
+                c.attrs.min.unwrap_or(c.name_span),
+            ));
+            if let Some(m) = c.max {
+                rules.push(Rule::new(
+                    Test::AtMost(id, m as i64),
+                    what.clone(),
+                    c.attrs.max.unwrap_or(c.name_span),
+                ));
+            }
+            if c.even {
+                rules.push(Rule::new(
+                    Test::EvenSum(vec![id]),
+                    what,
+                    c.attrs.even.unwrap_or(c.name_span),
+                ));
+            }
+        }
+        for (s, surface) in model.surfaces.iter().enumerate() {
+            let layouts: Vec<_> = corners
+                .layouts
+                .iter()
+                .filter(|l| l.surface == SurfaceId(s))
+                .collect();
+            let what = format!("surface `{}`", surface.name);
+            let [layout] = layouts.as_slice() else {
+                structural.push(Violation {
+                    message: format!("{what} has {} layouts instead of one", layouts.len()),
+                    span: surface.name_span,
+                });
+                continue;
+            };
+            let uses: Vec<CurveId> = surface.outer.uses.iter().map(|u| u.curve).collect();
+            // The uses from corner `a` up to (not including) corner `b`, walking the loop.
+            let walk = |a: usize, b: usize| -> Vec<CurveId> {
+                let mut out = vec![uses[a]];
+                let mut k = (a + 1) % uses.len();
+                while k != b {
+                    out.push(uses[k]);
+                    k = (k + 1) % uses.len();
+                }
+                out
+            };
+            let corner_list: &[usize] = match &layout.kind {
+                LayoutKind::Map { corners, .. } => corners,
+                LayoutKind::Triangle { corners, .. } => corners,
+                LayoutKind::Pave => &[],
+            };
+            // Distinct and increasing around the loop: exactly one wrap-around.
+            let wraps = (0..corner_list.len())
+                .filter(|&k| corner_list[k] >= corner_list[(k + 1) % corner_list.len()])
+                .count();
+            let in_order = corner_list.iter().all(|&c| c < uses.len())
+                && (corner_list.is_empty() || wraps == 1);
+            if !in_order {
+                structural.push(Violation {
+                    message: format!("{what} has corners {corner_list:?} that do not go round its loop of {} curves", uses.len()),
+                    span: surface.name_span,
+                });
+                continue;
+            }
+            let sides: Vec<Vec<CurveId>> = (0..corner_list.len())
+                .map(|k| walk(corner_list[k], corner_list[(k + 1) % corner_list.len()]))
+                .collect();
+            match &layout.kind {
+                LayoutKind::Map { .. } => {
+                    for (a, b) in [(0, 2), (1, 3)] {
+                        rules.push(Rule::new(
+                            Test::EqualSums(sides[a].clone(), sides[b].clone()),
+                            format!("mapped {what} (sides {a} and {b})"),
+                            surface.name_span,
+                        ));
+                    }
+                }
+                LayoutKind::Triangle { .. } => {
+                    rules.push(Rule::new(
+                        Test::EvenSum(sides.concat()),
+                        format!("triangle {what}"),
+                        surface.name_span,
+                    ));
+                    rules.push(Rule::new(
+                        Test::TriangleSides([sides[0].clone(), sides[1].clone(), sides[2].clone()]),
+                        format!("triangle {what}"),
+                        surface.name_span,
+                    ));
+                }
+                LayoutKind::Pave => {
+                    let all: Vec<CurveId> = surface
+                        .loops()
+                        .flat_map(|l| l.uses.iter().map(|u| u.curve))
+                        .collect();
+                    rules.push(Rule::new(
+                        Test::EvenSum(all),
+                        format!("paved {what}"),
+                        surface.name_span,
+                    ));
+                    for (k, l) in surface.loops().enumerate() {
+                        let cs: Vec<CurveId> = l.uses.iter().map(|u| u.curve).collect();
+                        rules.push(Rule::new(
+                            Test::SumAtLeast(cs.clone(), 3),
+                            format!("loop {k} of paved {what}"),
+                            l.span,
+                        ));
+                        if surface.holes.is_empty() {
+                            rules.push(Rule::new(
+                                Test::SumAtLeast(cs, 4),
+                                format!("paved {what}"),
+                                l.span,
+                            ));
+                        }
+                    }
+                }
+            }
+        }
+        for c in &model.constraints {
+            rules.push(Rule::new(
+                Test::Linear(c.terms.clone(), c.relation, c.constant),
+                "constraint".to_string(),
+                c.span,
+            ));
+        }
+        for volume in &model.volumes {
+            let Some(hexable) = volume.hexable else {
+                continue;
+            };
+            for &s in &volume.surfaces {
+                for l in model.surfaces[s.0].loops() {
+                    for u in &l.uses {
+                        rules.push(Rule::new(
+                            Test::EvenSum(vec![u.curve]),
+                            format!(
+                                "curve `{}` of hexable volume `{}`",
+                                model.curves[u.curve.0].name, volume.name
+                            ),
+                            hexable,
+                        ));
+                    }
+                }
+            }
+        }
+        Rules { rules, structural }
+    }
+
+    /// Every broken rule for these interval counts (one per curve).
+    pub fn violations(&self, intervals: &[i64]) -> Vec<Violation> {
+        let mut out = self.structural.clone();
+        out.extend(self.rules.iter().filter_map(|r| r.violation(intervals)));
+        out
+    }
+}
+
+/// Check an assignment from scratch.
+pub fn check(model: &Model, corners: &Corners, intervals: &[i64]) -> Vec<Violation> {
+    if intervals.len() != model.curves.len() {
+        return vec![Violation {
+            message: format!(
+                "{} interval counts for {} curves",
+                intervals.len(),
+                model.curves.len()
+            ),
+            span: Span::new(0, 0),
+        }];
+    }
+    Rules::new(model, corners).violations(intervals)
+}

@@ -1,0 +1,628 @@
+//! The whole stage on models built in code: the brute-force oracle over Model + Corners (so
+//! assembly is covered too), the acceptance cases, the checker and the time limit.
+
+use super::check::Rules;
+use super::testing::{Builder, Rng};
+use super::*;
+use crate::corners::LayoutKind;
+use crate::syntax::ast::Relation;
+
+fn options(objective: ObjectiveKind) -> IntervalOptions {
+    IntervalOptions {
+        objective,
+        ..IntervalOptions::default()
+    }
+}
+
+/// A compact description of a model for failure messages.
+fn describe(model: &Model, corners: &Corners) -> String {
+    let mut s = String::new();
+    for c in &model.curves {
+        s += &format!(
+            "curve {} {} goal={:?} min={} max={:?}{}\n",
+            c.name,
+            c.firmness.as_str(),
+            c.goal,
+            c.min,
+            c.max,
+            if c.even { " even" } else { "" }
+        );
+    }
+    for (surface, layout) in model.surfaces.iter().zip(&corners.layouts) {
+        let loops: Vec<Vec<&str>> = surface
+            .loops()
+            .map(|l| {
+                l.uses
+                    .iter()
+                    .map(|u| model.curves[u.curve.0].name.as_str())
+                    .collect()
+            })
+            .collect();
+        s += &format!("surface {} {:?} {:?}\n", surface.name, loops, layout.kind);
+    }
+    for c in &model.constraints {
+        s += &format!("constrain {:?} {:?} {}\n", c.terms, c.relation, c.constant);
+    }
+    for v in &model.volumes {
+        s += &format!("volume {} {:?}\n", v.name, v.surfaces);
+    }
+    s
+}
+
+/// Brute force straight from the checker's rules: depth-first over curves in order, each rule
+/// tested once all its curves have values, cut off only where no values of the remaining
+/// curves can make a rule hold ([`check::Rule::may_hold`]) or even their best conceivable
+/// deviations could not beat the best vector found. Deviations are replaced by
+/// their rank among all deviations that occur, so comparing vectors is cheap.
+fn brute_force(model: &Model, corners: &Corners, objective: ObjectiveKind) -> Option<Vec<Level>> {
+    let rules = Rules::new(model, corners);
+    assert!(rules.structural.is_empty(), "{:?}", rules.structural);
+    let n = model.curves.len();
+    // The rules reading each curve.
+    let mut by_curve: Vec<Vec<&check::Rule>> = vec![Vec::new(); n];
+    for r in &rules.rules {
+        if r.curves().is_empty() && !r.holds(&vec![0; n]) {
+            return None;
+        }
+        for c in r.curves() {
+            by_curve[c.0].push(r);
+        }
+    }
+    let ranges: Vec<(i64, i64)> = model
+        .curves
+        .iter()
+        .map(|c| match c.hard {
+            Some(h) => (h as i64, h as i64),
+            None => (
+                c.min as i64,
+                c.max.expect("every oracle curve has a max") as i64,
+            ),
+        })
+        .collect();
+    let goals: Vec<Option<Goal>> = model
+        .curves
+        .iter()
+        .map(|c| {
+            if c.firmness == Firmness::Soft {
+                c.goal.and_then(Goal::from_f64)
+            } else {
+                None
+            }
+        })
+        .collect();
+    let mut all_levels: Vec<Level> = Vec::new();
+    for (i, g) in goals.iter().enumerate() {
+        if let Some(g) = g {
+            for x in ranges[i].0..=ranges[i].1 {
+                all_levels.push(objective::deviation(objective, &g.exact, x));
+            }
+        }
+    }
+    all_levels.sort();
+    all_levels.dedup();
+    let rank: Vec<Option<Vec<usize>>> = goals
+        .iter()
+        .enumerate()
+        .map(|(i, g)| {
+            g.as_ref().map(|g| {
+                (ranges[i].0..=ranges[i].1)
+                    .map(|x| {
+                        all_levels
+                            .binary_search(&objective::deviation(objective, &g.exact, x))
+                            .unwrap()
+                    })
+                    .collect()
+            })
+        })
+        .collect();
+    // Each soft curve's best conceivable rank, for the bound below.
+    let least: Vec<Option<usize>> = rank
+        .iter()
+        .map(|r| r.as_ref().map(|r| *r.iter().min().unwrap()))
+        .collect();
+    // Hard curves first: they do not branch, and rules among them fail at once.
+    let mut order: Vec<usize> = (0..n).filter(|&c| model.curves[c].hard.is_some()).collect();
+    order.extend((0..n).filter(|&c| model.curves[c].hard.is_none()));
+    let mut position = vec![0; n];
+    for (k, &c) in order.iter().enumerate() {
+        position[c] = k;
+    }
+    struct Search<'a> {
+        by_curve: Vec<Vec<&'a check::Rule>>,
+        ranges: Vec<(i64, i64)>,
+        rank: Vec<Option<Vec<usize>>>,
+        least: Vec<Option<usize>>,
+        order: Vec<usize>,
+        position: Vec<usize>,
+        x: Vec<i64>,
+        best: Option<Vec<usize>>,
+    }
+    impl Search<'_> {
+        /// Ranks of the curves assigned before depth `d` as they are, the rest at their best,
+        /// worst first: no completion of the current values can do better than this.
+        fn bound(&self, d: usize) -> Vec<usize> {
+            let mut v: Vec<usize> = (0..self.x.len())
+                .filter_map(|i| match &self.rank[i] {
+                    Some(r) if self.position[i] < d => {
+                        Some(r[(self.x[i] - self.ranges[i].0) as usize])
+                    }
+                    Some(_) => self.least[i],
+                    None => None,
+                })
+                .collect();
+            v.sort_by(|a, b| b.cmp(a));
+            v
+        }
+
+        fn go(&mut self, d: usize) {
+            let bound = self.bound(d);
+            if self.best.as_ref().is_some_and(|b| bound >= *b) {
+                return;
+            }
+            if d == self.x.len() {
+                self.best = Some(bound);
+                return;
+            }
+            let c = self.order[d];
+            // Best values first, so good vectors are found early and the bound cuts more.
+            let mut values: Vec<i64> = (self.ranges[c].0..=self.ranges[c].1).collect();
+            if let Some(r) = &self.rank[c] {
+                let lo = self.ranges[c].0;
+                values.sort_by_key(|&v| r[(v - lo) as usize]);
+            }
+            for value in values {
+                self.x[c] = value;
+                let ok = self.by_curve[c]
+                    .iter()
+                    .all(|r| r.may_hold(&self.x, |k| self.position[k.0] <= d, &self.ranges));
+                if ok {
+                    self.go(d + 1);
+                }
+            }
+        }
+    }
+    let mut search = Search {
+        by_curve,
+        ranges,
+        rank,
+        least,
+        order,
+        position,
+        x: vec![0; n],
+        best: None,
+    };
+    search.go(0);
+    search
+        .best
+        .map(|v| v.into_iter().map(|r| all_levels[r].clone()).collect())
+}
+
+fn solved_vector(model: &Model, a: &Assignment, objective: ObjectiveKind) -> Vec<Level> {
+    objective::sorted_descending(
+        a.deviations(model)
+            .into_iter()
+            .map(|d| match objective {
+                ObjectiveKind::Relative => d.relative,
+                ObjectiveKind::Ratio => d.ratio,
+            })
+            .collect(),
+    )
+}
+
+fn random_model(rng: &mut Rng) -> (Model, Corners) {
+    const GOALS: [f64; 14] = [
+        1.0, 1.5, 2.0, 2.5, 3.0, 3.3, 4.0, 4.5, 5.0, 6.0, 7.5, 8.0, 9.0, 0.7,
+    ];
+    let mut b = Builder::new();
+    let movable = rng.range(1, 6);
+    let hard = [0, 0, 1, 1, 2, 3][rng.range(0, 5) as usize];
+    let mut curves = Vec::new();
+    for i in 0..movable {
+        let c = if rng.range(0, 7) == 0 {
+            b.curve(&format!("f{i}"), None, None)
+        } else {
+            b.soft(
+                &format!("s{i}"),
+                GOALS[rng.range(0, GOALS.len() as u64 - 1) as usize],
+            )
+        };
+        if rng.range(0, 9) == 0 {
+            b.set_even(c);
+        }
+        if rng.range(0, 9) == 0 {
+            b.set_min(c, 0);
+        } else if rng.range(0, 9) == 0 {
+            b.set_min(c, 2);
+        }
+        curves.push(c);
+    }
+    for i in 0..hard {
+        curves.push(b.hard(&format!("h{i}"), rng.range(1, 8) as u32));
+    }
+    for &c in &curves {
+        b.set_max(c, 10);
+    }
+    // Shuffle so hard curves are not always last in loops.
+    for i in (1..curves.len()).rev() {
+        let j = rng.range(0, i as u64) as usize;
+        curves.swap(i, j);
+    }
+    let pick = |rng: &mut Rng, k: usize| -> Vec<CurveId> {
+        let mut pool = curves.clone();
+        let mut out = Vec::new();
+        for _ in 0..k.min(pool.len()) {
+            let j = rng.range(0, pool.len() as u64 - 1) as usize;
+            out.push(pool.swap_remove(j));
+        }
+        out
+    };
+    let mut surfaces = Vec::new();
+    for s in 0..[1, 1, 2, 2, 3][rng.range(0, 4) as usize] {
+        let name = format!("p{s}");
+        match rng.range(0, 3) {
+            0 | 1 if curves.len() >= 4 => {
+                let k = rng.range(4, 6) as usize;
+                let outer = pick(rng, k);
+                let mut corners: Vec<usize> = (0..outer.len()).collect();
+                while corners.len() > 4 {
+                    let j = rng.range(0, corners.len() as u64 - 1) as usize;
+                    corners.remove(j);
+                }
+                surfaces.push(b.map(
+                    &name,
+                    &outer,
+                    [corners[0], corners[1], corners[2], corners[3]],
+                ));
+            }
+            2 if curves.len() >= 3 => {
+                let k = rng.range(3, 5) as usize;
+                let outer = pick(rng, k);
+                let mut corners: Vec<usize> = (0..outer.len()).collect();
+                while corners.len() > 3 {
+                    let j = rng.range(0, corners.len() as u64 - 1) as usize;
+                    corners.remove(j);
+                }
+                surfaces.push(b.triangle(&name, &outer, [corners[0], corners[1], corners[2]]));
+            }
+            _ => {
+                let k = rng.range(2, 6) as usize;
+                let all = pick(rng, k);
+                let split = if all.len() > 2 && rng.range(0, 2) == 0 {
+                    rng.range(1, all.len() as u64 - 1) as usize
+                } else {
+                    all.len()
+                };
+                let (outer, hole) = all.split_at(split);
+                let holes: Vec<Vec<CurveId>> = if hole.is_empty() {
+                    vec![]
+                } else {
+                    vec![hole.to_vec()]
+                };
+                surfaces.push(b.pave(&name, outer, &holes));
+            }
+        }
+    }
+    for _ in 0..[0, 0, 1, 1, 2][rng.range(0, 4) as usize] {
+        // `lhs relation rhs + k`, as a user would write it, then normalised.
+        let k = rng.range(2, 3) as usize;
+        let chosen = pick(rng, k);
+        let split = if chosen.len() > 1 {
+            rng.range(1, chosen.len() as u64 - 1) as usize
+        } else {
+            1
+        };
+        let mut terms: Vec<(i64, CurveId)> = Vec::new();
+        for (j, &c) in chosen.iter().enumerate() {
+            let coefficient = [1, 1, 1, 2][rng.range(0, 3) as usize];
+            terms.push((if j < split { coefficient } else { -coefficient }, c));
+        }
+        let relation =
+            [Relation::Eq, Relation::Le, Relation::Ge, Relation::Even][rng.range(0, 3) as usize];
+        b.constrain(&terms, relation, rng.range(0, 3) as i64 - 1);
+    }
+    if rng.range(0, 7) == 0 {
+        let s = surfaces[rng.range(0, surfaces.len() as u64 - 1) as usize];
+        b.hexable("v", &[s]);
+    }
+    b.finish()
+}
+
+/// The acceptance oracle: 500 random models with at most 6 movable curves, every curve
+/// `max 10`; the sorted deviation vector equals brute force for both objectives.
+#[test]
+fn random_models_match_brute_force() {
+    let mut rng = Rng::new(20240611);
+    let (mut feasible, mut infeasible) = (0, 0);
+    for case in 0..500 {
+        let (model, corners) = random_model(&mut rng);
+        for objective in [ObjectiveKind::Relative, ObjectiveKind::Ratio] {
+            let expected = brute_force(&model, &corners, objective);
+            let (assignment, diags) = assign(&model, &corners, &options(objective));
+            match (&expected, &assignment) {
+                (Some(e), Some(a)) => {
+                    feasible += 1;
+                    assert!(check::check(&model, &corners, &a.intervals).is_empty());
+                    assert_eq!(
+                        &solved_vector(&model, a, objective),
+                        e,
+                        "case {case} {objective:?}\n{}\n{:?}",
+                        describe(&model, &corners),
+                        a.intervals
+                    );
+                }
+                (None, None) => {
+                    infeasible += 1;
+                    assert!(
+                        diags.iter().any(|d| d.code == Code::E0501),
+                        "case {case}: {diags:?}"
+                    );
+                    assert_eq!(crate::diagnostic::exit_code(&diags), 3);
+                }
+                _ => panic!(
+                    "case {case} {objective:?}: brute force {expected:?}, meshc {assignment:?} {diags:?}\n{}",
+                    describe(&model, &corners)
+                ),
+            }
+        }
+    }
+    // The generator must exercise both outcomes.
+    assert!(
+        feasible > 500 && infeasible > 50,
+        "{feasible} feasible, {infeasible} infeasible"
+    );
+}
+
+/// Two curves on opposite sides of a map, the other sides hard: goals 2 and 8.
+fn two_and_eight() -> (Model, Corners) {
+    let mut b = Builder::new();
+    let bottom = b.soft("bottom", 2.0);
+    let right = b.hard("right", 5);
+    let top = b.soft("top", 8.0);
+    let left = b.hard("left", 5);
+    b.map("plate", &[bottom, right, top, left], [0, 1, 2, 3]);
+    b.finish()
+}
+
+#[test]
+fn goals_two_and_eight_meet_at_three_relative_and_four_ratio() {
+    let (model, corners) = two_and_eight();
+    for (objective, expected) in [(ObjectiveKind::Relative, 3), (ObjectiveKind::Ratio, 4)] {
+        let (a, diags) = assign(&model, &corners, &options(objective));
+        assert!(diags.is_empty(), "{diags:?}");
+        let a = a.unwrap();
+        assert_eq!(a.intervals, vec![expected, 5, expected, 5], "{objective:?}");
+        assert_eq!(a.status, Status::Solved);
+    }
+}
+
+/// Figure 1 right: a + b = c on one surface and c = a on another reduce to b = 0.
+fn figure_one_right() -> (Model, Corners) {
+    let mut b = Builder::new();
+    let a = b.soft("a", 4.0);
+    let bb = b.soft("b", 2.0);
+    let c = b.soft("c", 6.0);
+    let d = b.soft("d", 3.0);
+    let e = b.soft("e", 3.0);
+    let f = b.soft("f", 3.0);
+    let g = b.soft("g", 3.0);
+    // upper: sides (a b) | d | c | e
+    b.map("upper", &[a, bb, d, c, e], [0, 2, 3, 4]);
+    // lower: sides c | f | a | g
+    b.map("lower", &[c, f, a, g], [0, 1, 2, 3]);
+    b.finish()
+}
+
+#[test]
+fn figure_one_right_is_infeasible_and_names_the_group() {
+    let (model, corners) = figure_one_right();
+    let (a, diags) = assign(&model, &corners, &IntervalOptions::default());
+    assert!(a.is_none());
+    assert_eq!(crate::diagnostic::exit_code(&diags), 3);
+    assert_eq!(diags.len(), 1, "{diags:?}");
+    let d = &diags[0];
+    assert_eq!(d.code, Code::E0501);
+    assert_eq!(
+        d.message,
+        "no interval assignment exists for surfaces `upper` and `lower`"
+    );
+    assert_eq!(d.primary.span, model.surfaces[0].name_span);
+    assert_eq!(d.secondary[0].span, model.surfaces[1].name_span);
+    assert_eq!(
+        d.notes,
+        vec!["the group's curves: `a`, `b`, `c`, `d`, `e`, `f` and `g`".to_string()]
+    );
+}
+
+#[test]
+fn independent_groups_are_solved_and_named_separately() {
+    let mut b = Builder::new();
+    let x = b.hard("x", 3);
+    let y = b.hard("y", 4);
+    let p = b.soft("p", 2.0);
+    let q = b.soft("q", 2.0);
+    b.map("bad", &[x, p, y, q], [0, 1, 2, 3]);
+    let r = b.soft("r", 5.0);
+    let s = b.soft("s", 7.0);
+    b.constrain(&[(1, r), (-1, s)], Relation::Eq, 0);
+    let (model, corners) = b.finish();
+    let (a, diags) = assign(&model, &corners, &IntervalOptions::default());
+    assert!(a.is_none());
+    assert_eq!(diags.len(), 1, "{diags:?}");
+    assert_eq!(
+        diags[0].message,
+        "no interval assignment exists for surface `bad`"
+    );
+    assert!(diags[0]
+        .secondary
+        .iter()
+        .any(|l| Some(l.span) == model.curves[0].attrs.hard));
+}
+
+#[test]
+fn pave_triangle_and_hexable_rules_are_enforced() {
+    let mut b = Builder::new();
+    let o1 = b.soft("o1", 3.0);
+    let o2 = b.soft("o2", 3.0);
+    let h = b.soft("h", 1.0);
+    let t1 = b.soft("t1", 1.0);
+    let t2 = b.soft("t2", 1.0);
+    b.pave("ring", &[o1, o2], &[vec![h]]);
+    let tri = b.triangle("tri", &[o1, t1, t2], [0, 1, 2]);
+    b.hexable("block", &[tri]);
+    let (model, corners) = b.finish();
+    let (a, diags) = assign(&model, &corners, &IntervalOptions::default());
+    assert!(diags.is_empty(), "{diags:?}");
+    let a = a.unwrap();
+    let x = &a.intervals;
+    assert!(x[2] >= 3, "hole loop ≥ 3: {x:?}");
+    assert_eq!((x[0] + x[1] + x[2]) % 2, 0);
+    assert!(
+        x[0] % 2 == 0 && x[3] % 2 == 0 && x[4] % 2 == 0,
+        "hexable: {x:?}"
+    );
+    assert!(x[0] <= x[3] + x[4] - 2 && x[3] <= x[0] + x[4] - 2 && x[4] <= x[0] + x[3] - 2);
+}
+
+#[test]
+fn the_checker_catches_every_kind_of_broken_rule() {
+    let (model, corners) = two_and_eight();
+    assert!(check::check(&model, &corners, &[3, 5, 3, 5]).is_empty());
+    let v = check::check(&model, &corners, &[3, 5, 4, 5]);
+    assert_eq!(v.len(), 1);
+    assert_eq!(
+        v[0].message,
+        "mapped surface `plate` (sides 0 and 2) has sides of 3 and 4 intervals"
+    );
+    let v = check::check(&model, &corners, &[3, 4, 3, 4]);
+    assert_eq!(v.len(), 2);
+    assert_eq!(v[0].message, "curve `right` has 4 intervals, not 5");
+    assert_eq!(v[0].span, model.curves[1].attrs.hard.unwrap());
+    let v = check::check(&model, &corners, &[0, 5, 0, 5]);
+    assert_eq!(v[0].message, "curve `bottom` has 0 intervals, fewer than 1");
+    let mut broken = corners.clone();
+    broken.layouts[0].kind = LayoutKind::Map {
+        corners: [0, 2, 1, 3],
+        quality: Default::default(),
+    };
+    let v = check::check(&model, &broken, &[3, 5, 3, 5]);
+    assert!(v[0].message.contains("do not go round its loop"), "{v:?}");
+}
+
+#[test]
+fn a_model_with_only_hard_and_free_curves_solves() {
+    let mut b = Builder::new();
+    let a = b.hard("a", 4);
+    let f = b.curve("f", None, None);
+    b.constrain(&[(1, a), (-1, f)], Relation::Le, 0);
+    let lonely = b.curve("lonely", None, None);
+    b.set_min(lonely, 0);
+    let (model, corners) = b.finish();
+    let (a, diags) = assign(&model, &corners, &IntervalOptions::default());
+    assert!(diags.is_empty(), "{diags:?}");
+    // don't-care curves go as low as their rules allow
+    assert_eq!(a.unwrap().intervals, vec![4, 4, 0]);
+}
+
+#[test]
+fn a_constant_constraint_that_fails_is_infeasible() {
+    let mut b = Builder::new();
+    b.soft("a", 2.0);
+    b.constrain(&[], Relation::Eq, 3);
+    let (model, corners) = b.finish();
+    let (a, diags) = assign(&model, &corners, &IntervalOptions::default());
+    assert!(a.is_none());
+    assert_eq!(diags[0].code, Code::E0501);
+    assert_eq!(diags[0].primary.span, model.constraints[0].span);
+}
+
+#[test]
+fn a_deadline_in_the_past_gives_no_assignment_and_exit_4() {
+    let (model, corners) = figure_one_right();
+    let opts = IntervalOptions {
+        time_limit: Some(Duration::from_nanos(1)),
+        ..IntervalOptions::default()
+    };
+    let (a, diags) = assign(&model, &corners, &opts);
+    assert!(a.is_none());
+    assert_eq!(diags[0].code, Code::E0502);
+    assert_eq!(crate::diagnostic::exit_code(&diags), 4);
+}
+
+#[test]
+fn a_generous_time_limit_gives_the_same_answer_through_the_worker_thread() {
+    let (model, corners) = two_and_eight();
+    let opts = IntervalOptions {
+        time_limit: Some(Duration::from_secs(60)),
+        ..IntervalOptions::default()
+    };
+    let (a, diags) = assign(&model, &corners, &opts);
+    assert!(diags.is_empty());
+    let a = a.unwrap();
+    assert_eq!(a.status, Status::Solved);
+    assert_eq!(a.intervals, vec![3, 5, 3, 5]);
+}
+
+#[test]
+fn report_lists_surfaces_curves_and_the_worst_curves() {
+    let (model, corners) = two_and_eight();
+    let (a, _) = assign(&model, &corners, &IntervalOptions::default());
+    let text = crate::emit::text::report(&model, &corners, &a.unwrap());
+    assert_eq!(
+        text,
+        "\
+surfaces
+  name   scheme  corners                          sides
+  plate  map     plate_0 plate_1 plate_2 plate_3  3 5 3 5
+
+curves
+  name    firmness  goal  intervals
+  bottom  soft      2     3
+  right   hard      5     5
+  top     soft      8     3
+  left    hard      5     5
+
+objective relative: max relative deviation 0.625, max ratio 2.667
+
+furthest from their goals
+  name    goal  intervals  relative deviation
+  top     8     3          0.625
+  bottom  2     3          0.500
+"
+    );
+}
+
+#[test]
+fn json_has_the_documented_shape() {
+    let (model, corners) = two_and_eight();
+    let (a, _) = assign(&model, &corners, &IntervalOptions::default());
+    let text = crate::emit::json::solved(&model, &corners, &a.unwrap(), Vec::new());
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(v["version"], 1);
+    assert_eq!(v["status"], "solved");
+    assert_eq!(
+        v["curves"][1],
+        serde_json::json!({"name": "right", "goal": 5.0, "firmness": "hard", "intervals": 5})
+    );
+    let plate = &v["surfaces"][0];
+    assert_eq!(plate["scheme"], "map");
+    assert_eq!(
+        plate["corners"][0],
+        serde_json::json!({"vertex": "plate_0"})
+    );
+    // the builder walks every second use backwards
+    assert_eq!(
+        plate["sides"][1],
+        serde_json::json!({"intervals": 5, "pieces": [
+            {"curve": "right", "reversed": true, "from_node": 5, "to_node": 0}]})
+    );
+    assert_eq!(v["objective"]["max_relative_deviation"], 0.625);
+    assert_eq!(
+        v.as_object().unwrap().len(),
+        5,
+        "no diagnostics key without diagnostics"
+    );
+    // the fields come out in the documented order, not alphabetically
+    let at = |key: &str| text.find(&format!("\"{key}\"")).unwrap();
+    assert!(at("version") < at("status") && at("status") < at("curves"));
+    assert!(at("curves") < at("surfaces") && at("surfaces") < at("objective"));
+}
