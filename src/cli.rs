@@ -393,7 +393,7 @@ fn write_atomically(path: &str, text: &str) -> Result<(), Box<Diagnostic>> {
     };
     let fail = |e: std::io::Error| {
         Diagnostic::new(
-            Code::E0003,
+            Code::E0004,
             format!("cannot write `{path}`: {e}"),
             Label::bare(Span::new(0, 0)),
         )

@@ -53,7 +53,7 @@ codes! {
     // --- input and I/O (E00xx) ---
     E0001, Io, "file cannot be read";
     E0002, Io, "file is not valid UTF-8";
-    E0003, Io, "output file cannot be written";
+    E0004, Io, "output file cannot be written";
     W0001, Advice, "file defines nothing";
     // --- syntax (E01xx) ---
     E0101, Input, "syntax error";

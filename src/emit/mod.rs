@@ -98,7 +98,13 @@ pub fn layouts<'a>(
     })
 }
 
-/// Shortest decimal for a float (`8`, `7.5`); what the report prints for goals.
+/// A goal for people: at most three decimals, no trailing zeros (`8`, `7.5`, `5.657`).
 pub fn number(value: f64) -> String {
-    format!("{value}")
+    let s = format!("{value:.3}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" {
+        "0".to_string()
+    } else {
+        s.to_string()
+    }
 }

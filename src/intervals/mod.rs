@@ -40,7 +40,7 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 /// Blocks with more soft curves than this get a warning that the exact solver may be slow.
-pub const EXACT_COMFORT: usize = 400;
+pub const EXACT_COMFORT: usize = 150;
 
 /// Everything that changes what the stage computes.
 #[derive(Debug, Clone, Copy, Default)]
