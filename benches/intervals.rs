@@ -72,15 +72,16 @@ pub fn grid(r: usize, seed: u64) -> Problem {
         }
     }
     // Hard-set one curve in about 30% of the column and row chains.
+    #[allow(clippy::needless_range_loop)] // j picks a column across the rows of `h`
     for j in 0..r {
         if rng.next() % 10 < 3 {
             let x = h[(rng.next() as usize) % (r + 1)][j];
             hard(&mut p, x, 2 + (rng.next() % 8) as i64);
         }
     }
-    for i in 0..r {
+    for row in &v {
         if rng.next() % 10 < 3 {
-            let x = v[i][(rng.next() as usize) % (r + 1)];
+            let x = row[(rng.next() as usize) % (r + 1)];
             hard(&mut p, x, 2 + (rng.next() % 8) as i64);
         }
     }
