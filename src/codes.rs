@@ -54,6 +54,7 @@ codes! {
     E0001, Io, "file cannot be read";
     E0002, Io, "file is not valid UTF-8";
     E0003, Io, "option not available yet";
+    E0004, Io, "output file cannot be written";
     W0001, Advice, "file defines nothing";
     // --- syntax (E01xx) ---
     E0101, Input, "syntax error";
@@ -94,6 +95,14 @@ codes! {
     W0401, Advice, "pinned corners have no effect";
     W0402, Advice, "too many curves for exhaustive corner search";
     W0403, Advice, "submap logical shape overlaps itself";
+    // --- interval assignment (E05xx) ---
+    E0501, Infeasible, "no interval assignment exists";
+    E0502, TimeLimit, "time limit reached before any assignment";
+    W0501, Advice, "time limit reached before the optimum";
+    W0502, Advice, "model is large for the exact solver";
+    // --- internal errors (E09xx) ---
+    E0901, Internal, "assignment breaks a rule";
+    E0902, Internal, "solver failure";
 }
 
 impl std::fmt::Display for Code {

@@ -22,6 +22,11 @@ fn corners_of(text: &str) -> Compiled {
     compile(&source, &Options::default(), Stage::Corners)
 }
 
+fn solved(text: &str) -> Compiled {
+    let source = Source::new("test.mesh", text.to_string());
+    compile(&source, &Options::default(), Stage::Intervals)
+}
+
 /// Every triple of side counts up to `bound` that the triangle rules accept, for sides whose
 /// curves are `hard` (Some) or free soft curves (None, at least 1).
 fn rule_abiding(sides: &[Vec<Option<u32>>; 3], bound: u32) -> Vec<[u32; 3]> {
@@ -88,6 +93,18 @@ fn the_triangle_example_obeys_the_triangle_rules_under_every_hard_setting() {
                             "{l:?}"
                         );
                         assert!(!abiding.is_empty(), "{hard:?}: corners but no valid counts");
+                        // The interval stage's answer obeys the rules and the hard counts.
+                        let s = solved(&text);
+                        let got = s
+                            .assignment
+                            .unwrap_or_else(|| panic!("{hard:?}: {:?}", s.diagnostics));
+                        let [x, y, z] = [0, 1, 2].map(|k| got.intervals[k] as u32);
+                        assert!(abiding.contains(&[x, y, z]), "{hard:?}: {x} {y} {z}");
+                        for (k, h) in hard.iter().enumerate() {
+                            if let Some(n) = h {
+                                assert_eq!(got.intervals[k], i64::from(*n));
+                            }
+                        }
                         feasible_runs += 1;
                     }
                     None => {
@@ -216,6 +233,38 @@ fn the_heat_sink_vertex_types_and_directions() {
     assert_eq!(pairs[1].1, vec![(0, 5), (0, 9), (0, 13), (0, 15)]);
     // The real shape is simple: no overlap warning.
     assert!(out.diagnostics.is_empty(), "{:?}", out.diagnostics);
+}
+
+#[test]
+fn the_heat_sink_assignment_has_equal_opposite_sums_even_when_a_fin_is_hard_set() {
+    for text in [
+        example("heat-sink.mesh"),
+        example("heat-sink.mesh").replace(
+            "curve f2_tip     f2_tip_e -> f2_tip_w",
+            "curve f2_tip     f2_tip_e -> f2_tip_w hard 7",
+        ),
+    ] {
+        let out = solved(&text);
+        let model = out.model.as_ref().expect("model");
+        let got = out
+            .assignment
+            .as_ref()
+            .unwrap_or_else(|| panic!("{:?}", out.diagnostics));
+        let layout = &out.corners.as_ref().expect("corners").layouts[0];
+        let uses = &model.surfaces[0].outer.uses;
+        let sum = |list: &[(usize, usize)]| -> i64 {
+            list.iter()
+                .map(|&(_, i)| got.intervals[uses[i].curve.0])
+                .sum()
+        };
+        for (plus, minus) in layout.equal_sums() {
+            assert_eq!(sum(&plus), sum(&minus));
+        }
+        if text.contains("hard 7") {
+            let f2_tip = model.curve_named("f2_tip").expect("curve");
+            assert_eq!(got.intervals[f2_tip.0], 7);
+        }
+    }
 }
 
 #[test]
