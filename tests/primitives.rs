@@ -289,3 +289,29 @@ fn a_u_whose_notch_is_deeper_than_its_arms_is_warned_about() {
     let uniform = text.replace(" size 0.25", "");
     assert!(corners_of(&uniform).diagnostics.is_empty());
 }
+
+#[test]
+fn a_square_hole_is_typed_corners_with_directions_from_its_own_tangent() {
+    use meshc::corners::submap::{Direction::*, VertexType::*};
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/cases/corners/submap-square-hole.mesh");
+    let text = std::fs::read_to_string(path).expect("fixture");
+    let out = solved(&text.replace("curve h1 p -> q", "curve h1 p -> q hard 3"));
+    let layout = &out.corners.as_ref().expect("corners").layouts[0];
+    let LayoutKind::Submap { typing } = &layout.kind else {
+        panic!("{layout:?}")
+    };
+    assert_eq!(typing.vertex_types[1], vec![Corner; 4]);
+    // Walked clockwise from q: -h1 runs -i, -h4 +j, -h3 +i, -h2 -j.
+    assert_eq!(typing.directions[1], vec![MinusI, PlusJ, PlusI, MinusJ]);
+    let model = out.model.as_ref().expect("model");
+    let got = out
+        .assignment
+        .as_ref()
+        .unwrap_or_else(|| panic!("{:?}", out.diagnostics));
+    let n = |name: &str| got.intervals[model.curve_named(name).expect("curve").0];
+    // +i: bottom and h3; -i: top and h1 (hard 3).
+    assert_eq!(n("h1"), 3);
+    assert_eq!(n("bottom") + n("h3"), n("top") + n("h1"));
+    assert_eq!(n("right") + n("h4"), n("left") + n("h2"));
+}
