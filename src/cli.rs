@@ -49,6 +49,12 @@ pub enum Command {
   meshc solve plate.mesh --format json -o plate.json     # the JSON result, written atomically
   meshc solve plate.mesh --objective ratio               # minimise max(x/g, g/x) instead
   meshc solve big.mesh --time-limit 30                   # best assignment found in 30 s
+  meshc solve plate.mesh --emit lp -o plate.lp           # the MILP, for any MILP solver
+  meshc solve plate.mesh --emit mps -o plate.mps         # the same in free MPS
+  meshc solve plate.mesh --emit geo -o plate.geo         # gmsh geometry with the counts
+
+`--emit lp|mps` writes the file also when no assignment exists (exit 3, or 4 for the time
+limit): the solver will then report the model infeasible. `--emit geo` needs an assignment.
 
 Exit codes: 0 solved (also when the time limit stopped the search after an assignment was
 found: status `time_limit` and a warning), 1 errors in the input, 2 usage or I/O error,
@@ -100,10 +106,38 @@ pub struct SolveArgs {
     /// replaced by a complete result).
     #[arg(short, long, value_name = "FILE")]
     pub output: Option<String>,
+    /// What to write instead of the report: the solve JSON, the interval problem as a MILP
+    /// (CPLEX LP or free MPS, also for infeasible models), or a gmsh `.geo` script.
+    #[arg(long, value_enum, value_name = "KIND")]
+    pub emit: Option<Emit>,
     #[command(flatten)]
     pub common: CommonArgs,
     #[command(flatten)]
     pub assign: AssignArgs,
+}
+
+/// `solve --emit`.
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Emit {
+    /// The solve JSON document (`docs/json.md`).
+    Json,
+    /// The interval problem as a CPLEX LP file (`docs/lp.md`).
+    Lp,
+    /// The interval problem as a free-format MPS file (`docs/lp.md`).
+    Mps,
+    /// A gmsh `.geo` script that meshes every curve with its intervals (`docs/gmsh.md`).
+    Geo,
+}
+
+impl Emit {
+    fn as_str(self) -> &'static str {
+        match self {
+            Emit::Json => "json",
+            Emit::Lp => "lp",
+            Emit::Mps => "mps",
+            Emit::Geo => "geo",
+        }
+    }
 }
 
 #[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
@@ -322,9 +356,25 @@ pub fn check(args: &CheckArgs) -> i32 {
     exit
 }
 
-/// `meshc solve`: run every stage and print the assignment (report or JSON), to stdout or
-/// atomically to `-o FILE`.
+/// `meshc solve`: run every stage and print the assignment (report, JSON or an export), to
+/// stdout or atomically to `-o FILE`. With `--format json` and an export, stdout carries the
+/// JSON document and the export needs `-o`.
 pub fn solve(args: &SolveArgs) -> i32 {
+    let json_format = args.common.format == Format::Json;
+    let export = args.emit.filter(|e| *e != Emit::Json);
+    if json_format && export.is_some() && args.output.is_none() {
+        let mut cmd = <Cli as clap::CommandFactory>::command();
+        let _ = cmd
+            .error(
+                clap::error::ErrorKind::ArgumentConflict,
+                format!(
+                    "`--format json` prints the result on standard output, so `--emit {}` needs `-o FILE`",
+                    export.map_or("", Emit::as_str)
+                ),
+            )
+            .print();
+        return 2;
+    }
     let options = Options {
         intervals: args.assign.options(),
         ..args.common.options()
@@ -345,40 +395,98 @@ pub fn solve(args: &SolveArgs) -> i32 {
     };
     let solved = match (&compiled.model, &compiled.corners, &compiled.assignment) {
         (Some(model), Some(corners), Some(assignment)) if exit == 0 => {
-            Some(match args.common.format {
-                Format::Json => emit::json::solved(model, corners, assignment, json_diagnostics()),
-                Format::Text | Format::Short => emit::text::report(model, corners, assignment),
-            })
+            Some((model, corners, assignment))
         }
         _ => None,
     };
-    match solved {
+    let status = match exit {
+        3 => "infeasible",
+        4 => "time_limit",
+        _ => "error",
+    };
+    let json_document = || match solved {
+        Some((model, corners, assignment)) => {
+            emit::json::solved(model, corners, assignment, json_diagnostics())
+        }
+        None => emit::json::unsolved(status, json_diagnostics()),
+    };
+    let mut note: Option<String> = None;
+    let text: Option<String> = match args.emit {
+        None if json_format => solved.map(|_| json_document()),
+        None => solved.map(|(m, c, a)| emit::text::report(m, c, a)),
+        Some(Emit::Json) => Some(json_document()),
+        Some(kind @ (Emit::Lp | Emit::Mps)) => match (&compiled.model, &compiled.corners) {
+            (Some(model), Some(corners)) if matches!(exit, 0 | 3 | 4) => {
+                let problem = intervals::assemble::assemble(model, corners);
+                let formulation = emit::formulation::build(model, &source, &problem);
+                if exit != 0 {
+                    note = Some(format!(
+                        "the {} file was written although meshc found no assignment: a MILP solver will report why",
+                        kind.as_str()
+                    ));
+                }
+                if options.intervals.objective != intervals::ObjectiveKind::Relative {
+                    note = Some(format!(
+                        "the {} file minimises the relative deviation: the ratio measure is not linear",
+                        kind.as_str()
+                    ));
+                }
+                Some(match kind {
+                    Emit::Lp => emit::lp::render(&formulation),
+                    _ => emit::mps::render(&formulation),
+                })
+            }
+            _ => {
+                note = Some(format!(
+                    "no {} file was written: the model did not get as far as corner picking",
+                    kind.as_str()
+                ));
+                None
+            }
+        },
+        Some(Emit::Geo) => match solved {
+            Some((model, corners, assignment)) => {
+                Some(emit::geo::render(model, corners, assignment, &source.name))
+            }
+            None => {
+                note = Some("no geo file was written: it needs an interval assignment".to_string());
+                None
+            }
+        },
+    };
+    if let Some(note) = &note {
+        if !json_format {
+            eprintln!("note: {note}");
+        }
+    }
+    let mut write_failed = false;
+    match text {
         Some(text) => match &args.output {
             Some(path) => {
                 if let Err(d) = write_atomically(path, &text) {
                     let empty = Source::new(path.clone(), "");
                     print_diagnostics(&empty, std::slice::from_ref(&*d), &args.common);
-                    if args.common.format == Format::Json {
+                    if json_format {
                         print!(
                             "{}",
                             emit::json::unsolved("error", vec![diagnostic::to_json(&empty, &d)])
                         );
                     }
+                    write_failed = true;
                     exit = diagnostic::most_urgent(exit, 2);
                 }
             }
             None => print!("{text}"),
         },
         None => {
-            if args.common.format == Format::Json {
-                let status = match exit {
-                    3 => "infeasible",
-                    4 => "time_limit",
-                    _ => "error",
-                };
-                print!("{}", emit::json::unsolved(status, json_diagnostics()));
+            if json_format && export.is_none() {
+                print!("{}", json_document());
             }
         }
+    }
+    // With `--format json` and an export, the JSON document still goes to stdout.
+    if json_format && export.is_some() && !write_failed {
+        print!("{}", json_document());
     }
     exit
 }

@@ -1,10 +1,16 @@
-//! Emitters: what `meshc solve` prints.
+//! Emitters: what `meshc solve` prints and exports.
 //!
 //! In: the model, its corners and an [`Assignment`](crate::intervals::Assignment). Out: the
 //! solve JSON of `docs/language.md` ([`json`]) or a text report ([`text`]). Both walk the same
-//! [`surface_sides`] so the side sums they print always agree.
+//! [`surface_sides`] so the side sums they print always agree. The exports for other tools:
+//! the interval problem as a MILP ([`formulation`], rendered by [`lp`] and [`mps`]) and the
+//! gmsh geometry ([`geo`]).
 
+pub mod formulation;
+pub mod geo;
 pub mod json;
+pub mod lp;
+pub mod mps;
 pub mod text;
 
 use crate::corners::{Corners, Layout, LayoutKind};
