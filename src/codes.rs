@@ -53,6 +53,7 @@ codes! {
     // --- input and I/O (E00xx) ---
     E0001, Io, "file cannot be read";
     E0002, Io, "file is not valid UTF-8";
+    E0003, Io, "option not available yet";
     E0004, Io, "output file cannot be written";
     W0001, Advice, "file defines nothing";
     // --- syntax (E01xx) ---
@@ -84,7 +85,14 @@ codes! {
     E0304, Input, "degenerate curve";
     E0305, Input, "degenerate surface";
     E0306, Input, "mixed 2D and 3D coordinates";
+    E0307, Input, "circle does not close";
     W0301, Advice, "surface is not planar";
+    // --- corners (E04xx) ---
+    E0401, Input, "too many pinned corners";
+    E0402, Infeasible, "pinned corners cannot be mapped";
+    E0403, Infeasible, "no feasible corners";
+    W0401, Advice, "pinned corners have no effect";
+    W0402, Advice, "too many curves for exhaustive corner search";
     // --- interval assignment (E05xx) ---
     E0501, Infeasible, "no interval assignment exists";
     E0502, TimeLimit, "time limit reached before any assignment";

@@ -85,8 +85,14 @@ pub fn compile(source: &Source, options: &Options, until: Stage) -> Compiled {
     if until < Stage::Corners {
         return finish(out);
     }
-    let _ = options;
-    if until < Stage::Intervals {
+    let (corners, diags) = corners::pick(
+        out.model.as_ref().expect("resolved above"),
+        &options.corners,
+    );
+    let failed = diags.iter().any(Diagnostic::is_error);
+    out.diagnostics.extend(diags);
+    out.corners = corners;
+    if failed || until < Stage::Intervals {
         return finish(out);
     }
     if let (Some(model), Some(corners)) = (&out.model, &out.corners) {

@@ -3,6 +3,34 @@
 //! In: a [`Model`](crate::model::Model) and [`CornerOptions`]. Out: [`Corners`], one
 //! [`Layout`] per surface (same order as `model.surfaces`), or diagnostics (exit 3 when a pinned
 //! or forced choice is infeasible). Interval assignment turns each layout into constraints.
+//!
+//! The algorithms work on a [`view::LoopView`] (angles, turning and interval data of one loop),
+//! never on the model: [`pick()`] builds the views, runs the chosen strategy per surface and turns
+//! failures into diagnostics.
+//!
+//! | file | what |
+//! |---|---|
+//! | `view.rs` | loop view, per-curve [`view::Count`], additive [`view::Tally`], feasibility of two sides |
+//! | `quality.rs` | the paper's three functions, the full quality of a choice |
+//! | `heuristic.rs` | the two O(n²) passes of §2.1 |
+//! | `exhaustive.rs` | exhaustive search below nine curves; the bounded fallback search |
+//! | `smallest_angle.rs` | the baseline the paper replaced |
+//! | `pick.rs` | per-surface strategy, pins, schemes, diagnostics |
+//! | `report.rs` | `meshc corners` output (text and JSON) |
+
+pub mod exhaustive;
+pub mod heuristic;
+#[cfg(test)]
+mod paper_tests;
+mod pick;
+#[cfg(test)]
+mod pick_tests;
+pub mod quality;
+pub mod report;
+pub mod smallest_angle;
+pub mod view;
+
+pub use pick::{pick, pick_map, MapPick, AUTO_MAP_THRESHOLD};
 
 use crate::model::SurfaceId;
 use crate::syntax::ast::Scheme;
@@ -10,12 +38,17 @@ use crate::syntax::ast::Scheme;
 /// `--corners`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Strategy {
-    /// The paper's cascade: exhaustive below nine curves, else the heuristic, else provable.
+    /// Exhaustive below nine curves, else the heuristic, else the bounded fallback search
+    /// (the paper's provable algorithm is not available yet).
     #[default]
     Auto,
+    /// The heuristic, then the bounded fallback search, at any size.
     Heuristic,
+    /// Every choice (up to `exhaustive::EXHAUSTIVE_LIMIT`, else the heuristic with a warning).
     Exhaustive,
+    /// Not available yet: [`pick()`] refuses it (E0003), the CLI exits 2.
     Provable,
+    /// The four smallest interior angles, ties in loop order.
     SmallestAngle,
 }
 
@@ -62,12 +95,89 @@ pub enum LayoutKind {
     Pave,
 }
 
+/// How the corners of a layout were chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// Every corner was pinned with `corners`.
+    Pinned,
+    /// Every choice was tried (fewer than nine curves, or `--corners exhaustive`).
+    Exhaustive,
+    /// The two-pass heuristic of §2.1.
+    Heuristic,
+    /// The heuristic found nothing feasible; a bounded search over all choices did.
+    FallbackSearch,
+    /// The smallest interior angles (`--corners smallest-angle`).
+    SmallestAngle,
+    /// Provisional triangle choice: the angles closest to 60°, ties in loop order.
+    ClosestTo60,
+}
+
+impl Method {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Method::Pinned => "pinned",
+            Method::Exhaustive => "exhaustive",
+            Method::Heuristic => "heuristic",
+            Method::FallbackSearch => "fallback-search",
+            Method::SmallestAngle => "smallest-angle",
+            Method::ClosestTo60 => "closest-to-60",
+        }
+    }
+}
+
+/// A stand-in used until the corner picking it stands for exists (issue 4 replaces each).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Provisional {
+    /// A `map` or `triangle` loop with too few vertices for its corners (a disk bounded by one
+    /// circle) is paved until corners can sit on mesh nodes.
+    TooFewVertices,
+    /// `submap` surfaces are paved until vertex typing exists.
+    SubmapAsPave,
+    /// Triangle corners are the angles closest to 60°, with no interval feasibility check.
+    TriangleByAngle,
+    /// `auto` decides between map and pave by [`AUTO_MAP_THRESHOLD`] only.
+    AutoThreshold,
+}
+
+impl Provisional {
+    /// What the stand-in does, for reports.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Provisional::TooFewVertices => {
+                "paved for now: too few vertices, and corners on mesh nodes are not supported yet"
+            }
+            Provisional::SubmapAsPave => "paved for now: submap is not supported yet",
+            Provisional::TriangleByAngle => {
+                "provisional: the three angles closest to 60 degrees, counts not checked"
+            }
+            Provisional::AutoThreshold => {
+                "provisional: map if its quality is within the threshold, else pave"
+            }
+        }
+    }
+}
+
+/// Why `auto` chose the scheme it did (provisional rule, see [`AUTO_MAP_THRESHOLD`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AutoChoice {
+    /// The total quality of the best feasible map choice, if there was one.
+    pub map_quality: Option<f64>,
+    /// Map was chosen when `map_quality <= threshold`.
+    pub threshold: f64,
+}
+
 #[derive(Debug, Clone, PartialEq)]
 pub struct Layout {
     pub surface: SurfaceId,
     /// The scheme actually used (never `Auto`).
     pub scheme: Scheme,
     pub kind: LayoutKind,
+    /// How the corners were chosen (`None` for pave).
+    pub method: Option<Method>,
+    /// Set when the surface's scheme was `auto`.
+    pub auto: Option<AutoChoice>,
+    /// Set when a stand-in produced this layout.
+    pub provisional: Option<Provisional>,
 }
 
 impl Layout {
