@@ -479,7 +479,7 @@ pub fn solve(args: &SolveArgs) -> i32 {
             }
             _ => {
                 note = Some(format!(
-                    "no {} file was written: the model did not get as far as corner picking",
+                    "no {} file was written: there is no interval problem before every surface has corners",
                     kind.as_str()
                 ));
                 None

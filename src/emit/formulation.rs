@@ -12,10 +12,10 @@
 //!   with a free integer `k_<row>`.
 //! * The objective is the relative measure: each soft curve gets a continuous `d_<curve>` with
 //!   `g·d ≥ x − g` and `g·d ≥ g − x` (so `d ≥ |x − g| / g`), `max_dev ≥ d` for every one, and
-//!   the file minimises `max_dev + ε·Σ d` with `ε = 10^-(6 + digits(n))` for `n` soft curves.
-//!   Since `ε·n ≤ 10⁻⁶`, the optimum's largest deviation is meshc's unless another achievable
-//!   largest deviation lies within a factor `1 + 10⁻⁶` of it; the sum only pulls the other curves
-//!   towards their goals.
+//!   the file minimises `W·max_dev + Σ d` with `W = 10^(6 + digits(n))` for `n` soft curves
+//!   (the same as `max_dev + ε·Σ d` with `ε = 1/W`). Since `n/W ≤ 10⁻⁶`, the optimum's largest
+//!   deviation is meshc's unless another achievable largest deviation lies within a factor
+//!   `1 + 10⁻⁶` of it; the sum only pulls the other curves towards their goals.
 //!
 //! Names: columns carry a prefix per kind (`c_`, `p_`, `k_`, `d_`) followed by the user's name,
 //! so they never read as a number (`e1`), a keyword (`free`, `inf`, `st`) or each other; rows
@@ -216,9 +216,12 @@ fn digits(mut n: usize) -> u32 {
     d
 }
 
-/// The weight of the sum of deviations: `10^-(6 + digits(n))`, so `ε·n ≤ 10⁻⁶`.
-pub fn epsilon(soft_curves: usize) -> f64 {
-    10f64.powi(-(6 + digits(soft_curves) as i32))
+/// The weight of `max_dev` against the sum of deviations: `W = 10^(6 + digits(n))` for `n` soft
+/// curves, so `n / W ≤ 10⁻⁶`. (Weighting the maximum up rather than the sum down keeps every
+/// objective coefficient at least 1, well above solvers' dual tolerances, so the sum really
+/// does pull the other curves to their goals.)
+pub fn max_weight(soft_curves: usize) -> i64 {
+    10i64.pow(6 + digits(soft_curves))
 }
 
 /// What a row is for and what it is called, from its origin.
@@ -418,8 +421,8 @@ pub fn build(model: &Model, source: &Source, problem: &Problem) -> Formulation {
         upper: None,
         comment: "the largest relative deviation |x - g| / g of any soft curve".to_string(),
     });
-    let eps = epsilon(soft.len());
-    let mut objective = vec![(Num::Int(1), max_dev)];
+    let weight = max_weight(soft.len());
+    let mut objective = vec![(Num::Int(weight), max_dev)];
     for &i in &soft {
         let v = &problem.variables[i];
         let Some(goal) = &v.goal else { continue };
@@ -467,7 +470,7 @@ pub fn build(model: &Model, source: &Source, problem: &Problem) -> Formulation {
             rhs: Num::Int(0),
             comment: format!("{user}: max_dev >= d"),
         });
-        objective.push((Num::Real(eps), d));
+        objective.push((Num::Int(1), d));
     }
     let header = vec![
         "meshc interval assignment as a mixed-integer linear program".to_string(),
@@ -475,8 +478,7 @@ pub fn build(model: &Model, source: &Source, problem: &Problem) -> Formulation {
         "integer columns c_<curve>: intervals per curve; k_<row>: half of an even sum".to_string(),
         "continuous d_<curve> >= |x - g| / g for each soft curve, max_dev >= every d".to_string(),
         format!(
-            "objective: minimise max_dev + {} * (sum of d) over {} soft curves (relative measure)",
-            Num::Real(eps),
+            "objective: minimise {weight} max_dev + (sum of d) over {} soft curves (relative measure)",
             soft.len()
         ),
         "any optimum is a valid assignment; solve with a relative MIP gap of 0 for meshc's largest deviation".to_string(),

@@ -1,9 +1,11 @@
 #!/usr/bin/env python3
-"""Solve an LP or MPS file with the real HiGHS solver (highspy) and print the result as JSON.
+"""Solve an LP or MPS file with HiGHS (highspy) and print the result as JSON.
 
 Usage: highs_solve.py FILE.lp|FILE.mps
 
-Output: {"status": "<HiGHS model status>", "objective": x, "values": {column name: value}}
+Prints, as the last line of stdout, {"status": ..., "objective": ..., "columns": {name: value}} on stdout. The MIP gaps
+are set to 0 so the optimum is proven, not just within HiGHS's default 0.01 %. Exits 0 when
+HiGHS ran (whatever the model status), 2 when the file could not be read.
 """
 import json
 import sys
@@ -11,31 +13,31 @@ import sys
 import highspy
 
 
-def main(path):
+def main() -> int:
+    if len(sys.argv) != 2:
+        print(__doc__, file=sys.stderr)
+        return 2
     h = highspy.Highs()
     h.setOptionValue("output_flag", False)
-    status = h.readModel(path)
-    if status != highspy.HighsStatus.kOk and status != highspy.HighsStatus.kWarning:
-        json.dump({"status": "read_error", "objective": None, "values": {}}, sys.stdout)
-        print()
-        return
+    h.setOptionValue("mip_rel_gap", 0.0)
+    h.setOptionValue("mip_abs_gap", 0.0)
+    h.setOptionValue("threads", 1)
+    if h.readModel(sys.argv[1]) != highspy.HighsStatus.kOk:
+        print(f"HiGHS could not read {sys.argv[1]}", file=sys.stderr)
+        return 2
     h.run()
-    model_status = h.modelStatusToString(h.getModelStatus())
-    values = {}
+    status = h.modelStatusToString(h.getModelStatus())
+    lp = h.getLp()
+    names = [lp.col_names_[i] for i in range(lp.num_col_)]
+    result = {"status": status, "objective": None, "columns": {}}
     if h.getModelStatus() == highspy.HighsModelStatus.kOptimal:
-        sol = h.getSolution()
-        lp = h.getLp()
-        for i, name in enumerate(lp.col_names_):
-            values[name] = sol.col_value[i]
-    info = h.getInfo()
-    json.dump(
-        {"status": model_status, "objective": info.objective_function_value, "values": values},
-        sys.stdout,
-        indent=1,
-        sort_keys=True,
-    )
-    print()
+        values = h.getSolution().col_value
+        result["objective"] = h.getInfo().objective_function_value
+        result["columns"] = {n: v for n, v in zip(names, values)}
+    # One line, last: highspy prints a banner on stdout when it starts.
+    print(json.dumps(result, sort_keys=True))
+    return 0
 
 
 if __name__ == "__main__":
-    main(sys.argv[1])
+    sys.exit(main())

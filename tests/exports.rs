@@ -1,0 +1,360 @@
+//! The exports are accepted by the real programs they are for.
+//!
+//! * LP and MPS: every example's file, written by `meshc solve --emit lp|mps -o`, is solved by
+//!   HiGHS (`tests/tools/highs_solve.py`); the solution read back passes meshc's independent
+//!   checker and has exactly meshc's largest relative deviation (compared as fractions).
+//! * `.geo`: every example's file, written by `meshc solve --emit geo -o`, is meshed by gmsh
+//!   (`tests/tools/gmsh_stats.py`); gmsh's own counts show every curve with its intervals, every
+//!   mapped surface as a structured i × j grid, every other surface all quads, and gmsh prints no
+//!   warning or error.
+//!
+//! The Python tools need `highspy` and `gmsh`. The interpreter comes from `MESHC_TEST_PYTHON`
+//! (`.ci/run` makes a venv and sets it), else `python3` if it can import both; otherwise the
+//! tests print why and skip, except under `CI=true`, where a missing tool fails them.
+
+use meshc::corners::{Corners, LayoutKind};
+use meshc::intervals::problem::{Problem, VarKind};
+use meshc::intervals::{check, Assignment, Level, ObjectiveKind, Status};
+use meshc::model::{CurveId, Model};
+use meshc::source::Source;
+use meshc::{compile, Options, Stage};
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// A Python that can import `modules`, or `None` (after saying why) when the tests may skip.
+fn python(modules: &str) -> Option<PathBuf> {
+    let can_import = |python: &Path| {
+        Command::new(python)
+            .args(["-c", &format!("import {modules}")])
+            .output()
+            .is_ok_and(|o| o.status.success())
+    };
+    let in_ci = std::env::var("CI").is_ok_and(|v| v == "true");
+    if let Some(p) = std::env::var_os("MESHC_TEST_PYTHON") {
+        let p = PathBuf::from(p);
+        assert!(
+            can_import(&p),
+            "MESHC_TEST_PYTHON={} cannot import {modules}",
+            p.display()
+        );
+        return Some(p);
+    }
+    let fallback = PathBuf::from("python3");
+    if can_import(&fallback) {
+        return Some(fallback);
+    }
+    let reason = format!(
+        "no Python with {modules}: set MESHC_TEST_PYTHON to an interpreter that has them \
+         (`.ci/run` makes one: python3 -m venv target/ci-venv && target/ci-venv/bin/pip install highspy gmsh)"
+    );
+    if in_ci {
+        panic!("{reason}");
+    }
+    eprintln!("skipping: {reason}");
+    None
+}
+
+fn examples() -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(root().join("examples"))
+        .expect("examples/ exists")
+        .map(|e| e.expect("readable entry").path())
+        .filter(|p| p.extension().is_some_and(|e| e == "mesh"))
+        .collect();
+    v.sort();
+    assert!(v.len() >= 10, "the examples are missing");
+    v
+}
+
+/// What meshc itself makes of a file: model, corners, its assignment (if any) and the problem.
+struct Reference {
+    source: Source,
+    model: Model,
+    corners: Corners,
+    assignment: Option<Assignment>,
+    problem: Problem,
+}
+
+fn reference(path: &Path) -> Reference {
+    let text = std::fs::read_to_string(path).expect("readable");
+    let source = Source::new(path.display().to_string(), text);
+    let compiled = compile(&source, &Options::default(), Stage::Intervals);
+    let model = compiled
+        .model
+        .unwrap_or_else(|| panic!("{} resolves", path.display()));
+    let corners = compiled
+        .corners
+        .unwrap_or_else(|| panic!("{} gets corners", path.display()));
+    let problem = meshc::intervals::assemble::assemble(&model, &corners);
+    Reference {
+        source,
+        model,
+        corners,
+        assignment: compiled.assignment,
+        problem,
+    }
+}
+
+/// Run `meshc solve FILE --emit KIND -o OUT`; returns the exit code.
+fn emit(path: &Path, kind: &str, out: &Path) -> i32 {
+    let o = Command::new(env!("CARGO_BIN_EXE_meshc"))
+        .arg("solve")
+        .arg(path)
+        .args(["--emit", kind, "-o"])
+        .arg(out)
+        .output()
+        .expect("meshc runs");
+    assert!(
+        out.exists(),
+        "meshc wrote no {kind} file for {}: {}",
+        path.display(),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    o.status.code().unwrap_or(-1)
+}
+
+/// Run a tool script and parse the JSON on its last stdout line.
+fn tool(python: &Path, script: &str, file: &Path) -> Value {
+    let o = Command::new(python)
+        .arg(root().join("tests/tools").join(script))
+        .arg(file)
+        .output()
+        .expect("python runs");
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{script} {} failed: {}{}",
+        file.display(),
+        stdout,
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let last = stdout.lines().last().unwrap_or("");
+    serde_json::from_str(last)
+        .unwrap_or_else(|e| panic!("{script} printed no JSON ({e}): {stdout}"))
+}
+
+/// The solver's column values as interval counts per curve (every problem variable must be
+/// there and integral).
+fn intervals_from(solution: &Value, reference: &Reference, what: &str) -> Vec<i64> {
+    let formulation =
+        meshc::emit::formulation::build(&reference.model, &reference.source, &reference.problem);
+    let names = formulation.variable_names();
+    let columns = &solution["columns"];
+    let values: Vec<i64> = names
+        .iter()
+        .map(|name| {
+            let v = columns[*name]
+                .as_f64()
+                .unwrap_or_else(|| panic!("{what}: no value for column {name}"));
+            let r = v.round();
+            assert!((v - r).abs() < 1e-6, "{what}: {name} = {v} is not integral");
+            r as i64
+        })
+        .collect();
+    (0..reference.model.curves.len())
+        .map(|c| {
+            let i = reference
+                .problem
+                .variables
+                .iter()
+                .position(|v| v.kind == VarKind::Curve(CurveId(c)))
+                .expect("every curve has a variable");
+            values[i]
+        })
+        .collect()
+}
+
+/// Whether two largest deviations agree: exactly, or within 1e-9 (goals that are in exact
+/// proportion in the model, like two lengths over one size, become decimals that are not, so
+/// two choices can differ in the 16th digit and a solver's tolerances cannot tell them apart).
+fn same_level(a: &Level, b: &Level) -> bool {
+    a == b || (a.to_f64() - b.to_f64()).abs() <= 1e-9
+}
+
+fn max_relative(model: &Model, intervals: Vec<i64>) -> Level {
+    Assignment {
+        status: Status::Solved,
+        objective: ObjectiveKind::Relative,
+        values: intervals.clone(),
+        intervals,
+    }
+    .maxima(model)
+    .0
+}
+
+#[test]
+fn highs_solves_every_example_lp_and_mps_to_meshcs_largest_deviation() {
+    let Some(python) = python("highspy") else {
+        return;
+    };
+    let dir = tempfile::tempdir().expect("temp dir");
+    let (mut checked, mut exact) = (0, 0);
+    for path in examples() {
+        let reference = reference(&path);
+        let assignment = reference
+            .assignment
+            .as_ref()
+            .unwrap_or_else(|| panic!("{} solves", path.display()));
+        let expected = max_relative(&reference.model, assignment.intervals.clone());
+        for kind in ["lp", "mps"] {
+            let stem = path.file_stem().unwrap().to_string_lossy();
+            let out = dir.path().join(format!("{stem}.{kind}"));
+            assert_eq!(emit(&path, kind, &out), 0, "{}", path.display());
+            let what = format!("{} ({kind})", path.display());
+            let solution = tool(&python, "highs_solve.py", &out);
+            assert_eq!(solution["status"], "Optimal", "{what}: {solution}");
+            let intervals = intervals_from(&solution, &reference, &what);
+            let violations = check::check(&reference.model, &reference.corners, &intervals);
+            assert!(violations.is_empty(), "{what}: {violations:?}");
+            let got = max_relative(&reference.model, intervals);
+            assert!(
+                same_level(&got, &expected),
+                "{what}: largest relative deviation {got:?}, meshc {expected:?}"
+            );
+            exact += usize::from(got == expected);
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 2 * examples().len());
+    eprintln!("{checked} files solved by HiGHS, {exact} with exactly meshc's largest deviation");
+}
+
+/// Names that LP readers treat specially, a negative constant and an even user constraint: the
+/// files still read back as the same problem.
+#[test]
+fn awkward_names_and_constraints_survive_both_formats() {
+    let Some(python) = python("highspy") else {
+        return;
+    };
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = dir.path().join("names.mesh");
+    std::fs::write(
+        &path,
+        "vertex a (0, 0)\nvertex b (10, 0)\nvertex c (10, 4)\nvertex d (0, 4)\n\
+         curve e1 a -> b soft 9.5\ncurve inf b -> c soft 3\ncurve st c -> d\ncurve free d -> a\n\
+         curve e2 soft 2.5\ncurve E3 soft 4\ncurve nan min 0 max 7\n\
+         surface bounds map { loop e1 inf st free }\n\
+         constrain e2 + E3 = nan + 3\nconstrain e2 - E3 <= -1\nconstrain e2 + inf even\n",
+    )
+    .expect("write model");
+    let reference = reference(&path);
+    let assignment = reference.assignment.as_ref().expect("the model solves");
+    let expected = max_relative(&reference.model, assignment.intervals.clone());
+    for kind in ["lp", "mps"] {
+        let out = dir.path().join(format!("names.{kind}"));
+        assert_eq!(emit(&path, kind, &out), 0);
+        let text = std::fs::read_to_string(&out).expect("written");
+        for column in ["c_e1", "c_inf", "c_st", "c_free", "c_nan", "c_E3"] {
+            assert!(text.contains(column), "{kind} lacks {column}");
+        }
+        let solution = tool(&python, "highs_solve.py", &out);
+        assert_eq!(solution["status"], "Optimal", "{kind}: {solution}");
+        let intervals = intervals_from(&solution, &reference, kind);
+        assert!(check::check(&reference.model, &reference.corners, &intervals).is_empty());
+        let got = max_relative(&reference.model, intervals);
+        assert!(same_level(&got, &expected), "{kind}: {got:?} {expected:?}");
+    }
+}
+
+/// An infeasible model still gets its file (exit 3), and the solver finds it infeasible too.
+#[test]
+fn infeasible_models_are_written_and_stay_infeasible() {
+    let Some(python) = python("highspy") else {
+        return;
+    };
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = dir.path().join("infeasible.mesh");
+    std::fs::write(
+        &path,
+        "vertex a (0, 0)\nvertex b (10, 0)\nvertex c (10, 4)\nvertex d (0, 4)\n\
+         curve bottom a -> b hard 10\ncurve right b -> c hard 3\ncurve top c -> d\ncurve left d -> a hard 4\n\
+         surface plate pave { loop bottom right top left }\n\
+         constrain top = 6\n",
+    )
+    .expect("write model");
+    for kind in ["lp", "mps"] {
+        let out = dir.path().join(format!("infeasible.{kind}"));
+        assert_eq!(emit(&path, kind, &out), 3, "{kind}");
+        let solution = tool(&python, "highs_solve.py", &out);
+        assert_eq!(solution["status"], "Infeasible", "{kind}: {solution}");
+    }
+}
+
+#[test]
+fn gmsh_meshes_every_example_with_meshcs_counts() {
+    let Some(python) = python("gmsh") else {
+        return;
+    };
+    let dir = tempfile::tempdir().expect("temp dir");
+    for path in examples() {
+        let reference = reference(&path);
+        let assignment = reference
+            .assignment
+            .as_ref()
+            .unwrap_or_else(|| panic!("{} solves", path.display()));
+        let stem = path.file_stem().unwrap().to_string_lossy();
+        let out = dir.path().join(format!("{stem}.geo"));
+        assert_eq!(emit(&path, "geo", &out), 0, "{}", path.display());
+        let what = path.display().to_string();
+        let stats = tool(&python, "gmsh_stats.py", &out);
+        assert_eq!(stats["errors"], Value::Array(vec![]), "{what}: {stats}");
+        assert_eq!(stats["warnings"], Value::Array(vec![]), "{what}: {stats}");
+        let model = &reference.model;
+        for (i, curve) in model.curves.iter().enumerate() {
+            if curve.geometry.is_none() {
+                continue;
+            }
+            let n = assignment.intervals[i];
+            let got = &stats["curves"][&curve.name];
+            assert_eq!(
+                got["elements"], n,
+                "{what}: curve `{}` elements",
+                curve.name
+            );
+            let nodes = if curve.is_closed() { n } else { n + 1 };
+            assert_eq!(got["nodes"], nodes, "{what}: curve `{}` nodes", curve.name);
+        }
+        for layout in &reference.corners.layouts {
+            let surface = &model.surfaces[layout.surface.0];
+            let got = &stats["surfaces"][&surface.name];
+            assert_eq!(got["triangles"], 0, "{what}: surface `{}`", surface.name);
+            match layout.kind {
+                LayoutKind::Map { .. } => {
+                    let (_, sides) =
+                        meshc::emit::surface_sides(surface, layout, &assignment.intervals);
+                    let (i, j) = (sides[0].intervals, sides[1].intervals);
+                    assert_eq!(
+                        got["quads"],
+                        i * j,
+                        "{what}: surface `{}` quads",
+                        surface.name
+                    );
+                    assert_eq!(
+                        got["nodes"],
+                        (i + 1) * (j + 1),
+                        "{what}: surface `{}` nodes",
+                        surface.name
+                    );
+                    // Structured: every interior node is shared by exactly four quads.
+                    let valence = got["interior_valence"].as_object().expect("valences");
+                    let interior = (i - 1).max(0) * (j - 1).max(0);
+                    if interior > 0 {
+                        assert_eq!(valence.len(), 1, "{what}: {valence:?}");
+                        assert_eq!(valence["4"], interior, "{what}: {valence:?}");
+                    }
+                }
+                LayoutKind::Triangle { .. } | LayoutKind::Pave => {
+                    assert!(
+                        got["quads"].as_i64().is_some_and(|q| q > 0),
+                        "{what}: surface `{}` has no quads: {got}",
+                        surface.name
+                    );
+                }
+            }
+        }
+    }
+}
