@@ -257,8 +257,8 @@ pub fn run(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 {
     };
     let common = match &cli.command {
         Command::Check(args) => &args.common,
-        Command::Solve(args) => &args.common,
         Command::Corners(args) => &args.common,
+        Command::Solve(args) => &args.common,
     };
     if common.corners == CornerStrategy::Provable {
         let mut cmd = <Cli as clap::CommandFactory>::command();

@@ -89,10 +89,9 @@ pub fn compile(source: &Source, options: &Options, until: Stage) -> Compiled {
         out.model.as_ref().expect("resolved above"),
         &options.corners,
     );
-    let failed = diags.iter().any(Diagnostic::is_error);
     out.diagnostics.extend(diags);
     out.corners = corners;
-    if failed || until < Stage::Intervals {
+    if until < Stage::Intervals {
         return finish(out);
     }
     if let (Some(model), Some(corners)) = (&out.model, &out.corners) {
