@@ -459,8 +459,16 @@ pub fn solve(args: &SolveArgs) -> i32 {
         Some(kind @ (Emit::Lp | Emit::Mps)) => match (&compiled.model, &compiled.corners) {
             (Some(model), Some(corners)) if matches!(exit, 0 | 3 | 4) => {
                 let problem = intervals::assemble::assemble(model, corners);
-                let formulation = emit::formulation::build(model, &source, &problem);
+                let mut formulation = emit::formulation::build(model, &source, &problem);
                 if exit != 0 {
+                    formulation.header.push(format!(
+                        "meshc found no assignment (exit {exit}): {}",
+                        if exit == 3 {
+                            "a solver should report this model infeasible"
+                        } else {
+                            "its time limit ran out first"
+                        }
+                    ));
                     note = Some(format!(
                         "the {} file was written although meshc found no assignment: a MILP solver will report why",
                         kind.as_str()

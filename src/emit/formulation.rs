@@ -478,8 +478,9 @@ pub fn build(model: &Model, source: &Source, problem: &Problem) -> Formulation {
         "integer columns c_<curve>: intervals per curve; k_<row>: half of an even sum".to_string(),
         "continuous d_<curve> >= |x - g| / g for each soft curve, max_dev >= every d".to_string(),
         format!(
-            "objective: minimise {weight} max_dev + (sum of d) over {} soft curves (relative measure)",
-            soft.len()
+            "objective: minimise {weight} max_dev + (sum of d), the relative measure over {} soft curve{}",
+            soft.len(),
+            if soft.len() == 1 { "" } else { "s" }
         ),
         "any optimum is a valid assignment; solve with a relative MIP gap of 0 for meshc's largest deviation".to_string(),
     ];
@@ -489,5 +490,217 @@ pub fn build(model: &Model, source: &Source, problem: &Problem) -> Formulation {
         rows,
         objective,
         variable_columns,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::intervals::assemble::assemble;
+    use crate::intervals::testing::Builder;
+    use crate::syntax::ast::Relation;
+
+    fn formulation(b: Builder) -> Formulation {
+        let (model, corners) = b.finish();
+        let problem = assemble(&model, &corners);
+        build(&model, &Source::new("t.mesh", ""), &problem)
+    }
+
+    fn row<'a>(f: &'a Formulation, name: &str) -> &'a LinearRow {
+        f.rows
+            .iter()
+            .find(|r| r.name == name)
+            .unwrap_or_else(|| panic!("no row {name} in {:?}", names(f)))
+    }
+
+    fn names(f: &Formulation) -> Vec<&str> {
+        f.rows.iter().map(|r| r.name.as_str()).collect()
+    }
+
+    #[test]
+    fn columns_are_prefixed_and_rows_named_after_their_origin() {
+        let mut b = Builder::new();
+        let e1 = b.soft("e1", 4.0);
+        let free = b.soft("free", 2.5);
+        let inf = b.hard("inf", 4);
+        let st = b.soft("st", 2.5);
+        b.map("e2", &[e1, free, inf, st], [0, 1, 2, 3]);
+        b.constrain(&[(1, e1), (-2, st)], Relation::Ge, -3);
+        let f = formulation(b);
+        assert_eq!(f.variable_names(), ["c_e1", "c_free", "c_inf", "c_st"]);
+        // `e2_...` could read as a number: prefixed.
+        let side = row(&f, "r_e2_side0_eq_side2");
+        assert_eq!(side.sense, Sense::Eq);
+        assert_eq!(side.terms, [(Num::Int(1), 0), (Num::Int(-1), 2)]);
+        let con = row(&f, "con_line1");
+        assert_eq!(con.sense, Sense::Ge);
+        assert_eq!(con.rhs, Num::Int(-3));
+        assert_eq!(con.comment, "`constrain` on line 1");
+        // The hard curve is fixed by its bounds and has no deviation.
+        let c_inf = &f.columns[2];
+        assert_eq!(
+            (c_inf.lower, c_inf.upper),
+            (Some(Num::Int(4)), Some(Num::Int(4)))
+        );
+        assert!(f.columns.iter().all(|c| c.name != "d_inf"));
+        assert!(f.columns.iter().any(|c| c.name == "d_free"));
+    }
+
+    #[test]
+    fn even_rows_get_a_free_integer_half() {
+        let mut b = Builder::new();
+        let a = b.soft("a", 3.0);
+        let c = b.soft("c", 2.0);
+        b.pave("plate", &[a, c], &[]);
+        let f = formulation(b);
+        let even = row(&f, "plate_pave_even");
+        let (k, half) = *even.terms.last().unwrap();
+        assert_eq!(k, Num::Int(-2));
+        let half = &f.columns[half];
+        assert_eq!(half.name, "k_plate_pave_even");
+        assert!(half.integer && half.lower.is_none() && half.upper.is_none());
+        assert_eq!(even.rhs, Num::Int(0));
+    }
+
+    #[test]
+    fn clashing_names_are_numbered() {
+        let mut b = Builder::new();
+        let a = b.soft("a", 1.0);
+        let slab_c = b.soft("slab_c", 1.0);
+        let c = b.soft("c", 1.0);
+        let d = b.soft("d", 1.0);
+        b.set_even(slab_c);
+        let s = b.map("s", &[a, slab_c, c, d], [0, 1, 2, 3]);
+        b.hexable("slab", &[s]);
+        b.constrain(&[(1, a)], Relation::Le, 9);
+        b.constrain(&[(1, d)], Relation::Le, 9);
+        let f = formulation(b);
+        let all = names(&f);
+        // curve `slab_c` even and volume `slab` making curve `c` even
+        assert!(all.contains(&"slab_c_even") && all.contains(&"slab_c_even_2"));
+        // two constraints on one line
+        assert!(all.contains(&"con_line1") && all.contains(&"con_line1_2"));
+        let mut unique: Vec<&str> = f.columns.iter().map(|c| c.name.as_str()).collect();
+        unique.extend(all.iter());
+        unique.push(OBJECTIVE);
+        let n = unique.len();
+        unique.sort();
+        unique.dedup();
+        assert_eq!(unique.len(), n, "every column and row name is unique");
+    }
+
+    #[test]
+    fn special_names_are_recognised() {
+        for name in [
+            "free", "INF", "Infinity", "st", "end", "bounds", "e1", "E2x", "1a", "e+",
+        ] {
+            assert!(looks_special(name), "{name}");
+        }
+        for name in ["c_free", "e", "ex1", "plate_side0_eq_side2", "con_line3"] {
+            assert!(!looks_special(name), "{name}");
+        }
+        let mut names = Names::new();
+        let long = "x".repeat(400);
+        let first = names.give(&long, "r_");
+        let second = names.give(&long, "r_");
+        assert!(first.len() <= MAX_NAME && second.len() <= MAX_NAME);
+        assert_ne!(first, second);
+        assert_eq!(names.give("a[2]", "p_"), "a_2_");
+        assert_eq!(names.give("obj", "r_"), "obj_2");
+    }
+
+    #[test]
+    fn the_maximum_outweighs_the_sum() {
+        assert_eq!(max_weight(0), 10_000_000);
+        assert_eq!(max_weight(9), 10_000_000);
+        assert_eq!(max_weight(10), 100_000_000);
+        assert_eq!(max_weight(12_345), 100_000_000_000);
+        // plain positional decimals, never exponents
+        assert_eq!(Num::Real(1e-7).to_string(), "0.0000001");
+        assert_eq!(Num::Real(1e21).to_string(), "1000000000000000000000");
+        assert_eq!(
+            Num::Real(37.69911184307752).to_string(),
+            "37.69911184307752"
+        );
+    }
+
+    /// Both renderers write negative and one-sided bounds in full, and a row without terms.
+    #[test]
+    fn bounds_and_empty_rows_render_in_both_formats() {
+        let column = |name: &str, lower, upper| Column {
+            name: name.to_string(),
+            integer: true,
+            lower,
+            upper,
+            comment: String::new(),
+        };
+        let f = Formulation {
+            header: vec!["test".to_string()],
+            columns: vec![
+                column("c_a", Some(Num::Int(-3)), Some(Num::Int(5))),
+                column("c_b", None, Some(Num::Int(5))),
+                column("c_c", Some(Num::Int(-2)), None),
+                column("c_d", None, None),
+                column("c_e", Some(Num::Int(4)), Some(Num::Int(4))),
+                Column {
+                    integer: false,
+                    ..column(MAX_DEVIATION, Some(Num::Int(0)), None)
+                },
+            ],
+            rows: vec![
+                LinearRow {
+                    name: "never".to_string(),
+                    terms: Vec::new(),
+                    sense: Sense::Ge,
+                    rhs: Num::Int(3),
+                    comment: "0 >= 3".to_string(),
+                },
+                LinearRow {
+                    name: "mixed".to_string(),
+                    terms: vec![(Num::Int(-1), 0), (Num::Real(2.5), 1), (Num::Int(1), 2)],
+                    sense: Sense::Le,
+                    rhs: Num::Int(-7),
+                    comment: String::new(),
+                },
+            ],
+            objective: vec![(Num::Int(1), 5)],
+            variable_columns: vec![0, 1, 2, 3, 4],
+        };
+        let lp = super::super::lp::render(&f);
+        for line in [
+            " -3 <= c_a <= 5",
+            " -inf <= c_b <= 5",
+            " c_c >= -2",
+            " c_d free",
+            " c_e = 4",
+            " never: 0 max_dev >= 3",
+            " mixed: -c_a + 2.5 c_b + c_c <= -7",
+            // c_d and c_e are in no row: zero costs declare them
+            " obj: max_dev + 0 c_d + 0 c_e",
+        ] {
+            assert!(lp.lines().any(|l| l == line), "LP lacks `{line}`:\n{lp}");
+        }
+        let mps = super::super::mps::render(&f);
+        for line in [
+            " LO BND c_a -3",
+            " UP BND c_a 5",
+            " MI BND c_b",
+            " UP BND c_b 5",
+            " LO BND c_c -2",
+            " PL BND c_c",
+            " FR BND c_d",
+            " FX BND c_e 4",
+            "    c_d obj 0",
+            "    RHS mixed -7",
+            "    RHS never 3",
+            " G never",
+        ] {
+            assert!(mps.lines().any(|l| l == line), "MPS lacks `{line}`:\n{mps}");
+        }
+        let markers: Vec<&str> = mps.lines().filter(|l| l.contains("'MARKER'")).collect();
+        assert_eq!(
+            markers,
+            ["    M0 'MARKER' 'INTORG'", "    M1 'MARKER' 'INTEND'"]
+        );
     }
 }
