@@ -358,3 +358,120 @@ fn gmsh_meshes_every_example_with_meshcs_counts() {
         }
     }
 }
+
+/// Mesh one model's `.geo` and check every curve's counts; returns gmsh's statistics.
+fn mesh_and_check_curves(python: &Path, path: &Path, dir: &Path) -> (Reference, Value) {
+    let reference = reference(path);
+    let assignment = reference.assignment.clone().expect("the model solves");
+    let out = dir.join("model.geo");
+    assert_eq!(emit(path, "geo", &out), 0);
+    let stats = tool(python, "gmsh_stats.py", &out);
+    assert_eq!(stats["errors"], Value::Array(vec![]), "{stats}");
+    assert_eq!(stats["warnings"], Value::Array(vec![]), "{stats}");
+    for (i, curve) in reference.model.curves.iter().enumerate() {
+        if curve.geometry.is_some() {
+            let n = assignment.intervals[i];
+            let got = &stats["curves"][&curve.name];
+            assert_eq!(got["elements"], n, "curve `{}`: {stats}", curve.name);
+            let nodes = if curve.is_closed() { n } else { n + 1 };
+            assert_eq!(got["nodes"], nodes, "curve `{}`: {stats}", curve.name);
+        }
+    }
+    (reference, stats)
+}
+
+/// A polyline side stays one transfinite curve of a structured grid; arcs beyond half a turn
+/// are cut on their nodes; a 270° arc of one interval (in no surface) becomes a spline.
+#[test]
+fn gmsh_meshes_polylines_and_long_arcs_with_their_counts() {
+    let Some(python) = python("gmsh") else {
+        return;
+    };
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = dir.path().join("shapes.mesh");
+    std::fs::write(
+        &path,
+        "default size 0.5\n\
+         vertex a (0, 0)\nvertex b (6, 0)\nvertex c (6, 3)\nvertex d (0, 3)\n\
+         curve bottom a -> b via (2, -0.5) (4, 0.5)\ncurve right b -> c\ncurve top c -> d\ncurve left d -> a\n\
+         surface plate map { loop bottom right top left }\n\
+         vertex e (10, 0)\nvertex f (10, 2)\nvertex g (14, 0)\n\
+         curve bow e -> f arc center (10, 1) cw\ncurve back f -> e\n\
+         surface lens pave { loop bow back }\n\
+         vertex u (22, 0)\nvertex w (20, 2)\n\
+         curve hook u -> w arc center (20, 0) cw hard 1\n",
+    )
+    .expect("write model");
+    let (reference, stats) = mesh_and_check_curves(&python, &path, dir.path());
+    let intervals = &reference.assignment.as_ref().unwrap().intervals;
+    let n = |name: &str| intervals[reference.model.curve_named(name).unwrap().0];
+    let (i, j) = (n("bottom"), n("right"));
+    let plate = &stats["surfaces"]["plate"];
+    assert_eq!(plate["quads"], i * j, "{stats}");
+    assert_eq!(plate["nodes"], (i + 1) * (j + 1), "{stats}");
+    assert!(
+        stats["surfaces"]["lens"]["quads"].as_i64().unwrap() > 0,
+        "{stats}"
+    );
+    assert_eq!(stats["surfaces"]["lens"]["triangles"], 0, "{stats}");
+    let geo = std::fs::read_to_string(dir.path().join("model.geo")).unwrap();
+    assert!(geo.contains("BSpline("), "the polyline is one B-spline");
+    assert!(
+        geo.lines().any(|l| l.starts_with("Spline(")),
+        "the one-interval hook is a spline"
+    );
+    assert!(
+        geo.lines().any(|l| l.starts_with("Circle(")),
+        "the lens's half turn is cut"
+    );
+}
+
+/// A hexable volume's cut is embedded in its surface and keeps its count (Delaunay with blossom
+/// may leave a few triangles here: `docs/gmsh.md`).
+#[test]
+fn gmsh_embeds_a_hexable_cut_with_its_count() {
+    let Some(python) = python("gmsh") else {
+        return;
+    };
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = root().join("tests/cases/model/hexable-plate-with-hole.mesh");
+    let (reference, stats) = mesh_and_check_curves(&python, &path, dir.path());
+    assert!(reference.model.curves.iter().any(|c| c.generated));
+    let geo = std::fs::read_to_string(dir.path().join("model.geo")).unwrap();
+    assert!(geo.contains("} In Surface {1};"), "{geo}");
+    assert!(stats["surfaces"]["plate"]["quads"].as_i64().unwrap() > 0);
+}
+
+/// `-o` replaces a file only with a complete export, and a failed write leaves it alone.
+#[test]
+fn exports_are_written_atomically() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let plate = root().join("examples/plate.mesh");
+    let out = dir.path().join("plate.lp");
+    std::fs::write(&out, "old").unwrap();
+    assert_eq!(emit(&plate, "lp", &out), 0);
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        text.starts_with("\\ meshc") && text.ends_with("End\n"),
+        "{text}"
+    );
+    let missing = dir.path().join("no/such/dir/plate.mps");
+    let o = Command::new(env!("CARGO_BIN_EXE_meshc"))
+        .arg("solve")
+        .arg(&plate)
+        .args(["--emit", "mps", "-o"])
+        .arg(&missing)
+        .output()
+        .expect("meshc runs");
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("E0004"));
+    // Without `-o` the export goes to stdout.
+    let o = Command::new(env!("CARGO_BIN_EXE_meshc"))
+        .arg("solve")
+        .arg(&plate)
+        .args(["--emit", "geo"])
+        .output()
+        .expect("meshc runs");
+    assert_eq!(o.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("Transfinite Surface {1} = {1, 2, 3, 4};"));
+}
