@@ -570,6 +570,7 @@ fn compile(text: &str, strategy: Strategy) -> (crate::source::Source, crate::Com
     let source = crate::source::Source::new("t.mesh", text);
     let options = crate::Options {
         corners: CornerOptions { strategy },
+        ..crate::Options::default()
     };
     let compiled = crate::compile(&source, &options, crate::Stage::Corners);
     (source, compiled)
