@@ -143,7 +143,7 @@ fn intervals_from(solution: &Value, reference: &Reference, what: &str) -> Vec<i6
     let formulation =
         meshc::emit::formulation::build(&reference.model, &reference.source, &reference.problem);
     let names = formulation.variable_names();
-    let columns = &solution["columns"];
+    let columns = &solution["values"];
     let values: Vec<i64> = names
         .iter()
         .map(|name| {

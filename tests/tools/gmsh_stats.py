@@ -4,7 +4,8 @@
 Usage: gmsh_stats.py FILE.geo
 
 Prints {"warnings": [...], "errors": [...], "curves": {name: {"nodes": n, "elements": e}},
-"surfaces": {name: {"quads": q, "triangles": t, "nodes": n, "interior_valence": {...}}}},
+"surfaces": {name: {"quads": q, "triangles": t, "other": o, "nodes": n,
+"interior_valence": {...}}}},
 keyed by the names of the file's physical groups. Node counts include the entity's boundary
 (a curve of n intervals has n + 1 nodes). `interior_valence` counts the interior nodes of a
 surface by how many of its elements meet there (a structured grid has only 4). Exits 0 when
@@ -70,6 +71,7 @@ def main() -> int:
             result["surfaces"][name] = {
                 "quads": counts[QUAD],
                 "triangles": counts[TRIANGLE],
+                "other": sum(v for k, v in counts.items() if k not in (TRIANGLE, QUAD)),
                 "nodes": len(nodes),
                 "interior_valence": {str(k): v for k, v in sorted(Counter(valence.values()).items())},
             }
