@@ -4,9 +4,8 @@
 Usage: highs_solve.py FILE.lp|FILE.mps
 
 Prints, as the last line of stdout, {"status": ..., "objective": ..., "values": {column: value}}.
-The MIP gaps
-are set to 0 so the optimum is proven, not just within HiGHS's default 0.01 %. Exits 0 when
-HiGHS ran (whatever the model status), 2 when the file could not be read.
+The MIP gaps are set to 0 so the optimum is proven, not just within HiGHS's default 0.01 %.
+Exits 0 when HiGHS ran (whatever the model status), 2 when the file could not be read.
 """
 import json
 import sys
