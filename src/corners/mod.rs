@@ -17,11 +17,13 @@
 //! | `smallest_angle.rs` | the baseline the paper replaced |
 //! | `submap.rs` | submap vertex types, logical directions, equal-sum pairs |
 //! | `triangle.rs` | triangle corners: quality, the triangle rules, search |
+//! | `nodes.rs` | corners on mesh nodes: the piece plan before assignment (not wired in yet) |
 //! | `pick.rs` | per-surface strategy, pins, schemes, diagnostics |
 //! | `report.rs` | `meshc corners` output (text and JSON) |
 
 pub mod exhaustive;
 pub mod heuristic;
+pub mod nodes;
 #[cfg(test)]
 mod paper_tests;
 mod pick;
