@@ -387,10 +387,7 @@ pub fn check(args: &CheckArgs) -> i32 {
     }
     if args.common.format == Format::Json {
         let doc = serde_json::json!({ "version": 1, "diagnostics": json });
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&doc).expect("diagnostics serialize")
-        );
+        out(&(serde_json::to_string_pretty(&doc).expect("diagnostics serialize") + "\n"));
     }
     // The process exits next: freeing a large model piece by piece would only cost time.
     std::mem::forget(results);
@@ -516,28 +513,37 @@ pub fn solve(args: &SolveArgs) -> i32 {
                     let empty = Source::new(path.clone(), "");
                     print_diagnostics(&empty, std::slice::from_ref(&*d), &args.common);
                     if json_format {
-                        print!(
-                            "{}",
-                            emit::json::unsolved("error", vec![diagnostic::to_json(&empty, &d)])
-                        );
+                        out(&emit::json::unsolved(
+                            "error",
+                            vec![diagnostic::to_json(&empty, &d)],
+                        ));
                     }
                     write_failed = true;
                     exit = diagnostic::most_urgent(exit, 2);
                 }
             }
-            None => print!("{text}"),
+            None => out(&text),
         },
         None => {
             if json_format && export.is_none() {
-                print!("{}", json_document());
+                out(&json_document());
             }
         }
     }
     // With `--format json` and an export, the JSON document still goes to stdout.
     if json_format && export.is_some() && !write_failed {
-        print!("{}", json_document());
+        out(&json_document());
     }
     exit
+}
+
+/// Write to stdout. A reader that stops early (`meshc solve m.mesh | head`) closes the pipe;
+/// that is no reason to panic, so write errors are ignored here.
+fn out(text: &str) {
+    let mut stdout = std::io::stdout().lock();
+    let _ = stdout
+        .write_all(text.as_bytes())
+        .and_then(|()| stdout.flush());
 }
 
 /// Write `text` to `path` through a temporary file in the same directory, so readers never see
@@ -559,6 +565,16 @@ fn write_atomically(path: &str, text: &str) -> Result<(), Box<Diagnostic>> {
     let mut file = tempfile::NamedTempFile::new_in(&dir).map_err(fail)?;
     file.write_all(text.as_bytes()).map_err(fail)?;
     file.as_file().sync_all().map_err(fail)?;
+    // A temporary file is private (0600); give the result the permissions an ordinary new file
+    // gets, or keep those of the file it replaces.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let mode = std::fs::metadata(target).map_or(0o644, |m| m.permissions().mode() & 0o777);
+        file.as_file()
+            .set_permissions(std::fs::Permissions::from_mode(mode))
+            .map_err(fail)?;
+    }
     file.persist(target).map_err(|e| fail(e.error))?;
     Ok(())
 }
@@ -586,12 +602,9 @@ pub fn corners_command(args: &CornersArgs) -> i32 {
             "surfaces": surfaces,
             "diagnostics": diagnostics,
         });
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&doc).expect("report serializes")
-        );
+        out(&(serde_json::to_string_pretty(&doc).expect("report serializes") + "\n"));
     } else if let Some((model, corners)) = report {
-        print!("{}", corners::report::text(model, corners));
+        out(&corners::report::text(model, corners));
     }
     compiled.exit_code()
 }
