@@ -1,5 +1,5 @@
 //! How long the exact interval solver takes on grids of mapped surfaces (the benchmark of
-//! `/docs/solver.md`): an R×R grid of cells, each mapped (opposite sides equal) or, one in ten,
+//! `docs/solver.md`): an R×R grid of cells, each mapped (opposite sides equal) or, one in ten,
 //! paved (even total, at least 4); about 30% of the equality chains hold a hard-set curve; goals
 //! are decimals between 2 and 10. `cargo bench --bench intervals` runs it; the sizes are the
 //! ones `docs/solver.md` reports.
@@ -113,7 +113,7 @@ fn solve(p: &Problem, objective: ObjectiveKind) {
 fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("exact_grid");
     group.sample_size(10);
-    for r in [4, 7, 10] {
+    for r in [4, 7] {
         let p = grid(r, 7);
         group.bench_with_input(
             BenchmarkId::new("relative", p.variables.len()),

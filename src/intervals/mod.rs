@@ -291,6 +291,28 @@ pub fn assign(
         deadline: options.time_limit.map(|t| started + t),
     };
     let outcome = run(problem.clone(), blocks.clone(), settings);
+    conclude(
+        model,
+        corners,
+        options,
+        &problem,
+        &blocks,
+        outcome,
+        diagnostics,
+    )
+}
+
+/// Turn what the worker found into the stage's answer: diagnostics for failure, infeasible
+/// blocks or a deadline with nothing found; otherwise the assignment, once the checker agrees.
+fn conclude(
+    model: &Model,
+    corners: &Corners,
+    options: &IntervalOptions,
+    problem: &Problem,
+    blocks: &[Block],
+    outcome: Progress,
+    mut diagnostics: Vec<Diagnostic>,
+) -> (Option<Assignment>, Vec<Diagnostic>) {
     if let Some(message) = outcome.failure {
         diagnostics.push(
             Diagnostic::new(
@@ -306,7 +328,7 @@ pub fn assign(
         let mut infeasible = outcome.infeasible.clone();
         infeasible.sort();
         for b in infeasible {
-            diagnostics.push(infeasible_group(model, &problem, &blocks[b]));
+            diagnostics.push(infeasible_group(model, problem, &blocks[b]));
         }
         return (None, diagnostics);
     }

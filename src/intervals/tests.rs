@@ -626,3 +626,62 @@ fn json_has_the_documented_shape() {
     assert!(at("version") < at("status") && at("status") < at("curves"));
     assert!(at("curves") < at("surfaces") && at("surfaces") < at("objective"));
 }
+
+/// A deadline that passes after every block has a point but before the optimum is proven:
+/// the point is kept (after the checker), with status `time_limit` and a warning, exit 0.
+#[test]
+fn a_deadline_after_a_feasible_point_keeps_it_with_a_warning() {
+    let (model, corners) = two_and_eight();
+    let problem = assemble::assemble(&model, &corners);
+    let blocks = problem.blocks();
+    let opts = IntervalOptions {
+        time_limit: Some(Duration::from_secs(2)),
+        ..IntervalOptions::default()
+    };
+    let feasible_not_optimal = |x: i64| Progress {
+        best: blocks
+            .iter()
+            .map(|b| {
+                Some(
+                    b.variables
+                        .iter()
+                        .map(|v| if v.0 % 2 == 0 { x } else { 5 })
+                        .collect(),
+                )
+            })
+            .collect(),
+        infeasible: Vec::new(),
+        failure: None,
+        finished: false,
+    };
+    let (a, diags) = conclude(
+        &model,
+        &corners,
+        &opts,
+        &problem,
+        &blocks,
+        feasible_not_optimal(6),
+        Vec::new(),
+    );
+    let a = a.expect("the feasible point is kept");
+    assert_eq!(a.status, Status::TimeLimit);
+    assert_eq!(a.intervals, vec![6, 5, 6, 5]);
+    assert_eq!(diags.len(), 1);
+    assert_eq!(diags[0].code, Code::W0501);
+    assert_eq!(crate::diagnostic::exit_code(&diags), 0);
+    // A point that breaks a rule never gets out, deadline or not: internal error, exit 101.
+    let mut broken = feasible_not_optimal(6);
+    broken.best[0].as_mut().unwrap()[0] = 7;
+    let (a, diags) = conclude(
+        &model,
+        &corners,
+        &opts,
+        &problem,
+        &blocks,
+        broken,
+        Vec::new(),
+    );
+    assert!(a.is_none());
+    assert_eq!(diags[0].code, Code::E0901);
+    assert_eq!(crate::diagnostic::exit_code(&diags), 101);
+}
