@@ -347,7 +347,7 @@ fn gmsh_meshes_every_example_with_meshcs_counts() {
                         assert_eq!(valence["4"], interior, "{what}: {valence:?}");
                     }
                 }
-                LayoutKind::Triangle { .. } | LayoutKind::Pave => {
+                LayoutKind::Triangle { .. } | LayoutKind::Pave | LayoutKind::Submap { .. } => {
                     assert!(
                         got["quads"].as_i64().is_some_and(|q| q > 0),
                         "{what}: surface `{}` has no quads: {got}",

@@ -264,6 +264,16 @@ fn describe(model: &Model, source: &Source, cause: &Cause) -> (String, String) {
                 sides.1
             ),
         ),
+        Cause::SubmapOpposite { surface: s, axis } => {
+            let axis = if *axis == 0 { "i" } else { "j" };
+            (
+                format!("{}_submap_{axis}", surface(*s)),
+                format!(
+                    "submapped surface `{}`: curves running +{axis} sum to those running -{axis}",
+                    surface(*s)
+                ),
+            )
+        }
         Cause::TriangleParity { surface: s } => (
             format!("{}_triangle_even", surface(*s)),
             format!(

@@ -385,6 +385,12 @@ pub fn render(
                     "// not a disk for gmsh (holes or cuts): meshed unstructured with the same counts"
                 );
             }
+            LayoutKind::Submap { .. } => {
+                let _ = writeln!(
+                    geo.out,
+                    "// submapped in meshc: gmsh meshes it unstructured with the same counts"
+                );
+            }
             LayoutKind::Triangle { .. } | LayoutKind::Pave => {}
         }
         let _ = writeln!(geo.out, "Recombine Surface {{{tag}}};");

@@ -54,7 +54,7 @@ pub fn surface_sides(
     let corner_uses: &[usize] = match &layout.kind {
         LayoutKind::Map { corners, .. } => corners,
         LayoutKind::Triangle { corners, .. } => corners,
-        LayoutKind::Pave => &[],
+        LayoutKind::Pave | LayoutKind::Submap { .. } => &[],
     };
     let corners = corner_uses
         .iter()

@@ -253,6 +253,29 @@ pub fn scheme_rows(problem: &mut Problem, surface: &Surface, layout: &Layout) {
                 ));
             }
         }
+        LayoutKind::Submap { .. } => {
+            let loops: Vec<&crate::model::Loop> = surface.loops().collect();
+            let uses = |list: &[(usize, usize)]| -> Vec<&crate::model::CurveUse> {
+                list.iter()
+                    .filter_map(|&(l, i)| loops.get(l)?.uses.get(i))
+                    .collect()
+            };
+            for (axis, (plus, minus)) in layout.equal_sums().iter().enumerate() {
+                let (plus, minus) = (uses(plus), uses(minus));
+                let terms = plus
+                    .iter()
+                    .map(|u| (1, VarId(u.curve.0)))
+                    .chain(minus.iter().map(|u| (-1, VarId(u.curve.0))));
+                let mut spans = vec![surface.name_span];
+                spans.extend(plus.iter().chain(&minus).map(|u| u.span));
+                problem.rows.push(Row::new(
+                    terms,
+                    RowRelation::Eq,
+                    0,
+                    Origin::new(Cause::SubmapOpposite { surface: id, axis }, spans),
+                ));
+            }
+        }
         // A layout whose corners do not make its sides: the checker reports it.
         LayoutKind::Map { .. } | LayoutKind::Triangle { .. } => {}
     }

@@ -454,6 +454,7 @@ fn surface_of(cause: &Cause) -> Option<SurfaceId> {
         | Cause::PaveParity { surface }
         | Cause::PaveLoopMinimum { surface, .. }
         | Cause::PaveDiskMinimum { surface }
+        | Cause::SubmapOpposite { surface, .. }
         | Cause::HexableEven { surface, .. } => Some(*surface),
         _ => None,
     }
