@@ -1035,8 +1035,47 @@ mod properties {
         }
     }
 
-    /// A random star-shaped (hence simple) polygon, some sides bent by a `via` point, written
-    /// in either direction from any curve; optionally rotated into 3D.
+    /// The flat outline `polygon_text` writes: each corner, then its side's `via` point if bent.
+    fn outline(corners: &[(f64, f64)], bends: &[f64]) -> Vec<(f64, f64)> {
+        let n = corners.len();
+        let mut points = Vec::new();
+        for k in 0..n {
+            let (a, b) = (corners[k], corners[(k + 1) % n]);
+            points.push(a);
+            if bends[k] != 0.0 {
+                let (mx, my) = ((a.0 + b.0) / 2.0, (a.1 + b.1) / 2.0);
+                points.push((mx - bends[k] * (b.1 - a.1), my + bends[k] * (b.0 - a.0)));
+            }
+        }
+        points
+    }
+
+    /// Whether a closed polyline is simple: no two non-adjacent segments touch.
+    fn is_simple(points: &[(f64, f64)]) -> bool {
+        let n = points.len();
+        let orient = |p: (f64, f64), q: (f64, f64), r: (f64, f64)| {
+            (q.0 - p.0) * (r.1 - p.1) - (q.1 - p.1) * (r.0 - p.0)
+        };
+        for i in 0..n {
+            for j in i + 1..n {
+                if j == i + 1 || (i == 0 && j == n - 1) {
+                    continue;
+                }
+                let (a, b) = (points[i], points[(i + 1) % n]);
+                let (c, d) = (points[j], points[(j + 1) % n]);
+                let crosses = orient(a, b, c) * orient(a, b, d) <= 0.0
+                    && orient(c, d, a) * orient(c, d, b) <= 0.0;
+                if crosses {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+
+    /// A random star-shaped polygon, some sides bent by a `via` point (which can make it
+    /// self-intersecting: callers check [`is_simple`]), written in either direction from any
+    /// curve; optionally rotated into 3D.
     fn polygon_text(
         corners: &[(f64, f64)],
         bends: &[f64],
@@ -1121,6 +1160,8 @@ mod properties {
                     (radii[k] * t.cos(), radii[k] * t.sin())
                 })
                 .collect();
+            // The property holds for simple polygons; a bend can fold a sharp corner over.
+            prop_assume!(is_simple(&outline(&corners, &bends[..n])));
             let flat = model(&polygon_text(&corners, &bends, reverse, first % n, None));
             let tilted = model(&polygon_text(&corners, &bends, reverse, first % n, Some((a, b))));
             for m in [&flat, &tilted] {
