@@ -1,0 +1,595 @@
+//! Why a block has no interval assignment: a small contradiction and its exact certificate.
+//!
+//! In: a [`Problem`] and one of its [`Block`]s that the exact solver found infeasible. Out: an
+//! [`Explanation`]: a set of rows and bounds ([`Item`]s) that is infeasible on its own and, when
+//! the search finished, irreducible (dropping any one item makes the rest feasible), plus a
+//! [`Certificate`] that proves it in integers:
+//!
+//! - [`Certificate::Farkas`]: integer multipliers whose combination of the items cancels every
+//!   curve and leaves `0 ≥ k` with `k > 0` (or `0 = k`, `k ≠ 0`) — the linear relaxation is
+//!   already infeasible (`a + b = c`, `c = a`, `b ≥ 1`).
+//! - [`Certificate::Modular`]: integer multipliers whose combination has every coefficient
+//!   divisible by `m` but a constant that is not: parity with `m = 2` (an `even` rule against an
+//!   odd hard sum), a gcd with `m = 3` for `3 a = 3 b + 1`.
+//! - [`Certificate::IntegerOnly`]: the relaxation has a point but no integer point exists, and no
+//!   certificate of the two kinds above was found.
+//!
+//! The subset comes from deletion filtering: each item in turn is dropped if the rest stay
+//! infeasible, asked of the exact MILP feasibility query ([`super::exact::feasible_point`]). A
+//! dropped bound becomes "no bound" (`±2^30`, the MILP cap). Certificates are found in exact
+//! rational arithmetic (the null space of the subset's coefficients; Gaussian elimination mod
+//! small primes) and every one is re-checked in integers by [`verify`] before anyone prints it.
+//! [`render`] turns an explanation into a diagnostic in the user's words.
+
+pub mod render;
+#[cfg(test)]
+mod tests;
+
+use super::exact::{self, Settings};
+use super::milp::{Failure, VALUE_CAP};
+use super::problem::{Block, Bound, Origin, Problem, RowRelation, VarId};
+use num_bigint::BigInt;
+use num_rational::BigRational;
+use num_traits::{One, Signed, Zero};
+
+/// One row or one bound of the problem.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Item {
+    /// Index into [`Problem::rows`].
+    Row(usize),
+    /// The variable's lower bound.
+    Lower(VarId),
+    /// The variable's upper bound.
+    Upper(VarId),
+}
+
+/// The proof that the items have no common integer point.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Certificate {
+    /// `multipliers[i]` times the linear form of `items[i]` (see [`linear_form`]) sum to `0 ≥ total`
+    /// (or `0 = total` when every item with a nonzero multiplier is an equality), `total > 0`
+    /// (`≠ 0` for equalities).
+    Farkas {
+        multipliers: Vec<BigInt>,
+        total: BigInt,
+    },
+    /// The same combination has every coefficient divisible by `modulus` and a constant `total`
+    /// that is not. Only equalities and (for `modulus` 2) parity rows take part.
+    Modular {
+        multipliers: Vec<BigInt>,
+        modulus: BigInt,
+        total: BigInt,
+    },
+    /// The linear relaxation is feasible, and no integer point exists.
+    IntegerOnly,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Explanation {
+    /// The contradicting items, rows first (in problem order), then bounds.
+    pub items: Vec<Item>,
+    /// Whether dropping any one item was checked to make the rest feasible.
+    pub irreducible: bool,
+    pub certificate: Certificate,
+}
+
+/// How an item reads as `Σ c·x  relation  constant`, with `≤` turned into `≥`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct LinearForm {
+    pub terms: Vec<(i64, VarId)>,
+    /// `Eq`, `Ge` or `Even`.
+    pub relation: RowRelation,
+    pub constant: i64,
+}
+
+/// The linear form of an item.
+pub fn linear_form(problem: &Problem, item: Item) -> LinearForm {
+    match item {
+        Item::Row(r) => {
+            let row = &problem.rows[r];
+            match row.relation {
+                RowRelation::Le => LinearForm {
+                    terms: row.terms.iter().map(|&(c, v)| (-c, v)).collect(),
+                    relation: RowRelation::Ge,
+                    constant: -row.constant,
+                },
+                relation => LinearForm {
+                    terms: row.terms.clone(),
+                    relation,
+                    constant: row.constant,
+                },
+            }
+        }
+        Item::Lower(v) => LinearForm {
+            terms: vec![(1, v)],
+            relation: RowRelation::Ge,
+            constant: problem.variable(v).lower.value,
+        },
+        Item::Upper(v) => LinearForm {
+            terms: vec![(-1, v)],
+            relation: RowRelation::Ge,
+            constant: -problem.variable(v).upper.as_ref().map_or(i64::MAX, |b| b.value),
+        },
+    }
+}
+
+/// The origin of an item (a bound's origin, or a row's).
+pub fn origin(problem: &Problem, item: Item) -> Option<&Origin> {
+    match item {
+        Item::Row(r) => Some(&problem.rows[r].origin),
+        Item::Lower(v) => Some(&problem.variable(v).lower.origin),
+        Item::Upper(v) => problem.variable(v).upper.as_ref().map(|b| &b.origin),
+    }
+}
+
+/// Find a small contradiction in an infeasible block. `settings.deadline` bounds the search: when
+/// it passes, the items found so far are returned with `irreducible: false`. `Ok(None)` if the
+/// block is feasible after all.
+pub fn explain(
+    problem: &Problem,
+    block: &Block,
+    settings: Settings,
+) -> Result<Option<Explanation>, Failure> {
+    let mut items: Vec<Item> = block.rows.iter().map(|&r| Item::Row(r)).collect();
+    for &v in &block.variables {
+        items.push(Item::Lower(v));
+        if problem.variable(v).upper.is_some() {
+            items.push(Item::Upper(v));
+        }
+    }
+    let sub = |kept: &[Item]| subproblem(problem, block, kept);
+    let (p, b) = sub(&items);
+    if exact::feasible_point(&p, &b, settings)?.is_some() {
+        return Ok(None);
+    }
+    let mut irreducible = true;
+    let mut k = 0;
+    while k < items.len() {
+        let mut trial = items.clone();
+        trial.remove(k);
+        let (p, b) = sub(&trial);
+        match exact::feasible_point(&p, &b, settings) {
+            Ok(None) => items = trial,
+            Ok(Some(_)) => k += 1,
+            Err(Failure::TimeLimit) => {
+                irreducible = false;
+                break;
+            }
+            Err(e) => return Err(e),
+        }
+    }
+    let certificate = certify(problem, &items);
+    Ok(Some(Explanation {
+        items,
+        irreducible,
+        certificate,
+    }))
+}
+
+/// The block restricted to `kept`: rows not kept are left out, bounds not kept become the MILP
+/// cap. Variables keep their ids (every other variable of the problem is left out of the block).
+pub fn subproblem(problem: &Problem, block: &Block, kept: &[Item]) -> (Problem, Block) {
+    let mut p = Problem {
+        variables: problem.variables.clone(),
+        rows: Vec::new(),
+    };
+    for &v in &block.variables {
+        let var = &mut p.variables[v.0];
+        if !kept.contains(&Item::Lower(v)) {
+            var.lower = Bound {
+                value: -VALUE_CAP,
+                origin: var.lower.origin.clone(),
+            };
+        }
+        if !kept.contains(&Item::Upper(v)) {
+            var.upper = None;
+        }
+    }
+    let mut rows = Vec::new();
+    for item in kept {
+        if let Item::Row(r) = *item {
+            rows.push(p.rows.len());
+            p.rows.push(problem.rows[r].clone());
+        }
+    }
+    let b = Block {
+        variables: block.variables.clone(),
+        rows,
+    };
+    (p, b)
+}
+
+/// A certificate for the items, verified; [`Certificate::IntegerOnly`] when none is found.
+pub fn certify(problem: &Problem, items: &[Item]) -> Certificate {
+    let forms: Vec<LinearForm> = items.iter().map(|&i| linear_form(problem, i)).collect();
+    if let Some(c) = farkas(&forms) {
+        if verify_forms(&forms, &c) {
+            return c;
+        }
+    }
+    if let Some(c) = modular(&forms) {
+        if verify_forms(&forms, &c) {
+            return c;
+        }
+    }
+    Certificate::IntegerOnly
+}
+
+/// Check an explanation's certificate exactly, in integers. `IntegerOnly` passes (it claims
+/// nothing that can be checked this way).
+pub fn verify(problem: &Problem, explanation: &Explanation) -> bool {
+    let forms: Vec<LinearForm> = explanation
+        .items
+        .iter()
+        .map(|&i| linear_form(problem, i))
+        .collect();
+    verify_forms(&forms, &explanation.certificate)
+}
+
+/// The combination `Σ y_i·form_i`: coefficients per variable (sorted, zeros dropped) and the
+/// constant.
+pub fn combine(forms: &[LinearForm], multipliers: &[BigInt]) -> (Vec<(BigInt, VarId)>, BigInt) {
+    let mut coefficients: std::collections::BTreeMap<VarId, BigInt> = Default::default();
+    let mut constant = BigInt::zero();
+    for (form, y) in forms.iter().zip(multipliers) {
+        if y.is_zero() {
+            continue;
+        }
+        for &(c, v) in &form.terms {
+            *coefficients.entry(v).or_insert_with(BigInt::zero) += y * BigInt::from(c);
+        }
+        constant += y * BigInt::from(form.constant);
+    }
+    let terms = coefficients
+        .into_iter()
+        .filter(|(_, c)| !c.is_zero())
+        .map(|(v, c)| (c, v))
+        .collect();
+    (terms, constant)
+}
+
+fn verify_forms(forms: &[LinearForm], certificate: &Certificate) -> bool {
+    match certificate {
+        Certificate::IntegerOnly => true,
+        Certificate::Farkas { multipliers, total } => {
+            if multipliers.len() != forms.len() || multipliers.iter().all(Zero::is_zero) {
+                return false;
+            }
+            let mut all_equal = true;
+            for (form, y) in forms.iter().zip(multipliers) {
+                match form.relation {
+                    RowRelation::Ge if y.is_negative() => return false,
+                    RowRelation::Ge if y.is_positive() => all_equal = false,
+                    RowRelation::Even if !y.is_zero() => return false,
+                    _ => {}
+                }
+            }
+            let (terms, constant) = combine(forms, multipliers);
+            terms.is_empty()
+                && &constant == total
+                && if all_equal {
+                    !constant.is_zero()
+                } else {
+                    constant.is_positive()
+                }
+        }
+        Certificate::Modular {
+            multipliers,
+            modulus,
+            total,
+        } => {
+            if multipliers.len() != forms.len() || *modulus < BigInt::from(2) {
+                return false;
+            }
+            for (i, (form, y)) in forms.iter().zip(multipliers).enumerate() {
+                match form.relation {
+                    RowRelation::Ge if !y.is_zero() && !fixes_variable(forms, i) => return false,
+                    // y·(Σ c·x − k) is a multiple of 2y, so it is 0 mod `modulus` only if
+                    // `modulus` divides 2y.
+                    RowRelation::Even if !(BigInt::from(2) * y % modulus).is_zero() => {
+                        return false
+                    }
+                    _ => {}
+                }
+            }
+            let (terms, constant) = combine(forms, multipliers);
+            terms.iter().all(|(c, _)| (c % modulus).is_zero())
+                && &constant == total
+                && !(constant % modulus).is_zero()
+        }
+    }
+}
+
+/// The variables the forms mention, sorted.
+fn variables(forms: &[LinearForm]) -> Vec<VarId> {
+    let mut vars: Vec<VarId> = forms
+        .iter()
+        .flat_map(|f| f.terms.iter().map(|&(_, v)| v))
+        .collect();
+    vars.sort();
+    vars.dedup();
+    vars
+}
+
+/// A Farkas certificate from the null space of the items' coefficients (parity rows left out):
+/// for an irreducible infeasible linear system it is one-dimensional.
+fn farkas(forms: &[LinearForm]) -> Option<Certificate> {
+    let linear: Vec<usize> = (0..forms.len())
+        .filter(|&i| forms[i].relation != RowRelation::Even)
+        .collect();
+    let vars = variables(forms);
+    // Matrix: one row per variable, one column per linear item.
+    let matrix: Vec<Vec<BigRational>> = vars
+        .iter()
+        .map(|&v| {
+            linear
+                .iter()
+                .map(|&i| {
+                    let c = forms[i]
+                        .terms
+                        .iter()
+                        .find(|&&(_, w)| w == v)
+                        .map_or(0, |&(c, _)| c);
+                    BigRational::from_integer(BigInt::from(c))
+                })
+                .collect()
+        })
+        .collect();
+    let basis = null_space(matrix, linear.len());
+    for y in &basis {
+        let y = primitive(y);
+        for sign in [BigInt::one(), -BigInt::one()] {
+            let mut multipliers = vec![BigInt::zero(); forms.len()];
+            for (k, &i) in linear.iter().enumerate() {
+                multipliers[i] = &y[k] * &sign;
+            }
+            let (terms, total) = combine(forms, &multipliers);
+            let c = Certificate::Farkas {
+                multipliers,
+                total: total.clone(),
+            };
+            if terms.is_empty() && verify_forms(forms, &c) {
+                return Some(c);
+            }
+        }
+    }
+    None
+}
+
+/// A basis of `{y : M y = 0}` for an `m × n` rational matrix, by reduced row echelon form.
+fn null_space(mut m: Vec<Vec<BigRational>>, n: usize) -> Vec<Vec<BigRational>> {
+    let mut pivots: Vec<usize> = Vec::new();
+    let mut row = 0;
+    for col in 0..n {
+        let Some(p) = (row..m.len()).find(|&r| !m[r][col].is_zero()) else {
+            continue;
+        };
+        m.swap(row, p);
+        let pivot = m[row][col].clone();
+        for x in m[row].iter_mut() {
+            *x = &*x / &pivot;
+        }
+        for r in 0..m.len() {
+            if r != row && !m[r][col].is_zero() {
+                let f = m[r][col].clone();
+                for c in 0..n {
+                    let sub = &f * &m[row][c];
+                    m[r][c] = &m[r][c] - sub;
+                }
+            }
+        }
+        pivots.push(col);
+        row += 1;
+        if row == m.len() {
+            break;
+        }
+    }
+    let free: Vec<usize> = (0..n).filter(|c| !pivots.contains(c)).collect();
+    free.iter()
+        .map(|&f| {
+            let mut y = vec![BigRational::zero(); n];
+            y[f] = BigRational::one();
+            for (r, &p) in pivots.iter().enumerate() {
+                y[p] = -m[r][f].clone();
+            }
+            y
+        })
+        .collect()
+}
+
+/// The rational vector scaled to coprime integers.
+fn primitive(y: &[BigRational]) -> Vec<BigInt> {
+    let lcm = y.iter().fold(BigInt::one(), |acc, q| {
+        let g = gcd(&acc, q.denom());
+        &acc / g * q.denom()
+    });
+    let ints: Vec<BigInt> = y.iter().map(|q| (q * &lcm).to_integer()).collect();
+    let g = ints.iter().fold(BigInt::zero(), |acc, x| gcd(&acc, x));
+    if g.is_zero() {
+        return ints;
+    }
+    ints.into_iter().map(|x| x / &g).collect()
+}
+
+/// The non-negative greatest common divisor (Euclid).
+fn gcd(a: &BigInt, b: &BigInt) -> BigInt {
+    let (mut a, mut b) = (a.abs(), b.abs());
+    while !b.is_zero() {
+        let r = &a % &b;
+        a = b;
+        b = r;
+    }
+    a
+}
+
+/// A modular certificate: multipliers mod a prime `p` that cancel every coefficient mod `p` and
+/// leave a constant that is not `0 mod p`. Equalities take part for every `p`; parity rows only
+/// for `p = 2`. A variable whose lower and upper bounds are both items and equal counts as the
+/// equality `x = value` (its two bound items carry multipliers `y` and `−y`).
+fn modular(forms: &[LinearForm]) -> Option<Certificate> {
+    // Equalities usable mod p: (form indices with their signs, terms, constant).
+    let mut equalities: Vec<(Vec<(usize, i64)>, Vec<(i64, VarId)>, i64)> = Vec::new();
+    let mut parities: Vec<usize> = Vec::new();
+    for (i, f) in forms.iter().enumerate() {
+        match f.relation {
+            RowRelation::Eq => equalities.push((vec![(i, 1)], f.terms.clone(), f.constant)),
+            RowRelation::Even => parities.push(i),
+            _ => {}
+        }
+    }
+    // Fixed variables: `x ≥ a` and `−x ≥ −a`.
+    for (i, f) in forms.iter().enumerate() {
+        if fixes_variable(forms, i) {
+            // The multiplier goes on the lower bound, read as `x = a`.
+            equalities.push((vec![(i, 1)], f.terms.clone(), f.constant));
+        }
+    }
+    let mut candidates: Vec<u64> = vec![2];
+    let mut push_factors = |mut x: u64| {
+        let mut d = 2;
+        while d * d <= x && d < 100_000 {
+            while x % d == 0 {
+                candidates.push(d);
+                x /= d;
+            }
+            d += 1;
+        }
+        if x > 1 && x < 1 << 31 {
+            candidates.push(x);
+        }
+    };
+    for f in forms {
+        for &(c, _) in &f.terms {
+            push_factors(c.unsigned_abs());
+        }
+    }
+    for p in [3u64, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47] {
+        candidates.push(p);
+    }
+    candidates.sort();
+    candidates.dedup();
+    let vars = variables(forms);
+    for p in candidates {
+        // Unknowns: one multiplier per equality, plus one per parity row when p = 2.
+        let mut columns: Vec<(Vec<(usize, i64)>, Vec<(i64, VarId)>, i64)> = equalities.clone();
+        if p == 2 {
+            for &i in &parities {
+                columns.push((vec![(i, 1)], forms[i].terms.clone(), forms[i].constant));
+            }
+        }
+        if columns.is_empty() {
+            continue;
+        }
+        // Equations mod p: for each variable Σ y_j c_jv ≡ 0, and Σ y_j k_j ≡ 1.
+        let mut rows: Vec<Vec<u64>> = vars
+            .iter()
+            .map(|&v| {
+                columns
+                    .iter()
+                    .map(|(_, terms, _)| {
+                        let c = terms.iter().find(|&&(_, w)| w == v).map_or(0, |&(c, _)| c);
+                        c.rem_euclid(p as i64) as u64
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut rhs = vec![0u64; rows.len()];
+        rows.push(
+            columns
+                .iter()
+                .map(|(_, _, k)| k.rem_euclid(p as i64) as u64)
+                .collect(),
+        );
+        rhs.push(1);
+        let Some(y) = solve_mod(rows, rhs, p) else {
+            continue;
+        };
+        let mut multipliers = vec![BigInt::zero(); forms.len()];
+        for (j, (uses, _, _)) in columns.iter().enumerate() {
+            // Prefer small signed multipliers: y or y − p.
+            let yj = y[j] as i64;
+            let yj = if yj > p as i64 / 2 { yj - p as i64 } else { yj };
+            for &(i, s) in uses {
+                multipliers[i] += BigInt::from(yj * s);
+            }
+        }
+        let (_, total) = combine(forms, &multipliers);
+        let c = Certificate::Modular {
+            multipliers,
+            modulus: BigInt::from(p),
+            total,
+        };
+        if verify_forms(forms, &c) {
+            return Some(c);
+        }
+    }
+    None
+}
+
+/// Whether form `i` is `x ≥ a` and some other form is `−x ≥ −a`: together they fix `x = a`,
+/// so a modular certificate may use the lower bound as that equality.
+fn fixes_variable(forms: &[LinearForm], i: usize) -> bool {
+    let f = &forms[i];
+    f.relation == RowRelation::Ge
+        && matches!(f.terms.as_slice(), [(1, _)])
+        && forms.iter().any(|g| {
+            g.relation == RowRelation::Ge
+                && g.terms.as_slice() == [(-1, f.terms[0].1)]
+                && g.constant == -f.constant
+        })
+}
+
+/// Solve `A y = b` mod a prime `p` (any solution), or `None`.
+fn solve_mod(mut a: Vec<Vec<u64>>, mut b: Vec<u64>, p: u64) -> Option<Vec<u64>> {
+    let n = a.first().map_or(0, Vec::len);
+    let mul = |x: u64, y: u64| ((x as u128 * y as u128) % p as u128) as u64;
+    let inv = |x: u64| {
+        // Fermat: x^(p−2) mod p.
+        let (mut base, mut e, mut r) = (x % p, p - 2, 1u64);
+        while e > 0 {
+            if e & 1 == 1 {
+                r = mul(r, base);
+            }
+            base = mul(base, base);
+            e >>= 1;
+        }
+        r
+    };
+    let mut pivots = Vec::new();
+    let mut row = 0;
+    for col in 0..n {
+        let Some(pr) = (row..a.len()).find(|&r| a[r][col] != 0) else {
+            continue;
+        };
+        a.swap(row, pr);
+        b.swap(row, pr);
+        let iv = inv(a[row][col]);
+        for x in a[row].iter_mut() {
+            *x = mul(*x, iv);
+        }
+        b[row] = mul(b[row], iv);
+        for r in 0..a.len() {
+            if r != row && a[r][col] != 0 {
+                let f = a[r][col];
+                for c in 0..n {
+                    a[r][c] = (a[r][c] + p - mul(f, a[row][c])) % p;
+                }
+                b[r] = (b[r] + p - mul(f, b[row])) % p;
+            }
+        }
+        pivots.push(col);
+        row += 1;
+        if row == a.len() {
+            break;
+        }
+    }
+    if (row..a.len()).any(|r| b[r] != 0) {
+        return None;
+    }
+    let mut y = vec![0u64; n];
+    for (r, &col) in pivots.iter().enumerate() {
+        y[col] = b[r];
+    }
+    Some(y)
+}
+
