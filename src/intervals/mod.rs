@@ -20,6 +20,7 @@
 pub mod assemble;
 pub mod check;
 pub mod exact;
+pub mod explain;
 pub mod milp;
 pub mod objective;
 pub mod problem;
@@ -41,6 +42,9 @@ use std::time::{Duration, Instant};
 
 /// Blocks with more soft curves than this get a warning that the exact solver may be slow.
 pub const EXACT_COMFORT: usize = 150;
+
+/// At most this many seconds go into explaining each infeasible block.
+pub const EXPLAIN_SECONDS: u64 = 10;
 
 /// Everything that changes what the stage computes.
 #[derive(Debug, Clone, Copy, Default)]
@@ -305,8 +309,26 @@ pub fn assign(
     if !outcome.infeasible.is_empty() {
         let mut infeasible = outcome.infeasible.clone();
         infeasible.sort();
+        // Explaining costs one feasibility query per rule of the block: give it its own budget
+        // (what is left of the time limit, at most EXPLAIN_SECONDS).
+        let explain_deadline = {
+            let own = Instant::now() + Duration::from_secs(EXPLAIN_SECONDS);
+            Some(settings.deadline.map_or(own, |d| d.max(Instant::now()).min(own)))
+        };
+        let explain_settings = exact::Settings {
+            deadline: explain_deadline,
+            ..settings
+        };
         for b in infeasible {
-            diagnostics.push(infeasible_group(model, &problem, &blocks[b]));
+            let block = &blocks[b];
+            let explained = explain::explain(&problem, block, explain_settings)
+                .ok()
+                .flatten()
+                .filter(|e| explain::verify(&problem, e));
+            diagnostics.push(match explained {
+                Some(e) => explain::render::diagnostic(model, corners, &problem, block, &e),
+                None => infeasible_group(model, &problem, block),
+            });
         }
         return (None, diagnostics);
     }

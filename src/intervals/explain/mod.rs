@@ -16,7 +16,7 @@
 //!
 //! The subset comes from deletion filtering: each item in turn is dropped if the rest stay
 //! infeasible, asked of the exact MILP feasibility query ([`super::exact::feasible_point`]). A
-//! dropped bound becomes "no bound" (`±2^30`, the MILP cap). Certificates are found in exact
+//! dropped lower bound becomes [`RELAXED_LOWER`], a dropped upper bound none. Certificates are found in exact
 //! rational arithmetic (the null space of the subset's coefficients; Gaussian elimination mod
 //! small primes) and every one is re-checked in integers by [`verify`] before anyone prints it.
 //! [`render`] turns an explanation into a diagnostic in the user's words.
@@ -26,7 +26,11 @@ pub mod render;
 mod tests;
 
 use super::exact::{self, Settings};
-use super::milp::{Failure, VALUE_CAP};
+use super::milp::Failure;
+
+/// What a dropped lower bound becomes: far below any count (not the MILP cap, which makes
+/// parity queries blow up in microlp).
+pub const RELAXED_LOWER: i64 = -1000;
 use super::problem::{Block, Bound, Origin, Problem, RowRelation, VarId};
 use num_bigint::BigInt;
 use num_rational::BigRational;
@@ -166,8 +170,8 @@ pub fn explain(
     }))
 }
 
-/// The block restricted to `kept`: rows not kept are left out, bounds not kept become the MILP
-/// cap. Variables keep their ids (every other variable of the problem is left out of the block).
+/// The block restricted to `kept`: rows not kept are left out, lower bounds not kept become
+/// [`RELAXED_LOWER`], upper bounds not kept go. Variables keep their ids (every other variable of the problem is left out of the block).
 pub fn subproblem(problem: &Problem, block: &Block, kept: &[Item]) -> (Problem, Block) {
     let mut p = Problem {
         variables: problem.variables.clone(),
@@ -177,7 +181,7 @@ pub fn subproblem(problem: &Problem, block: &Block, kept: &[Item]) -> (Problem, 
         let var = &mut p.variables[v.0];
         if !kept.contains(&Item::Lower(v)) {
             var.lower = Bound {
-                value: -VALUE_CAP,
+                value: RELAXED_LOWER,
                 origin: var.lower.origin.clone(),
             };
         }

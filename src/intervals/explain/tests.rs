@@ -1,0 +1,287 @@
+//! Explanations of hand-built infeasible problems: the subset, the certificate, the words; and a
+//! property test on random infeasible problems (the certificate checks in integers, the subset
+//! is irreducible).
+
+use super::*;
+use crate::intervals::assemble::assemble;
+use crate::intervals::exact::Settings;
+use crate::intervals::problem::{Cause, Goal, Origin, Problem, Row, RowRelation, VarKind, Variable};
+use crate::intervals::testing::{Builder, Rng};
+use crate::intervals::{Backend, ObjectiveKind};
+use crate::model::CurveId;
+use crate::source::Span;
+use crate::syntax::ast::Relation;
+
+fn settings() -> Settings {
+    Settings {
+        objective: ObjectiveKind::Relative,
+        backend: Backend::default(),
+        deadline: None,
+    }
+}
+
+/// Explain the only infeasible block of a built model; returns the problem too.
+fn explain_built(b: Builder) -> (crate::model::Model, crate::corners::Corners, Problem, Explanation) {
+    let (model, corners) = b.finish();
+    let problem = assemble(&model, &corners);
+    let blocks = problem.blocks();
+    let mut found = None;
+    for block in &blocks {
+        if let Some(e) = explain(&problem, block, settings()).expect("no backend failure") {
+            found = Some((block.clone(), e));
+            break;
+        }
+    }
+    let (block, e) = found.expect("some block is infeasible");
+    assert!(verify(&problem, &e), "{e:?}");
+    let d = render::diagnostic(&model, &corners, &problem, &block, &e);
+    eprintln!("{d:#?}");
+    (model, corners, problem, e)
+}
+
+#[test]
+fn figure_1_right_reduces_to_a_plus_b_equals_a() {
+    let mut b = Builder::new();
+    let [a, bb, d, c, e, f, g] =
+        ["a", "b", "d", "c", "e", "f", "g"].map(|n| b.soft(n, 2.0));
+    // upper: a b | d | c | e ; lower: c | f | a | g
+    b.map("upper", &[a, bb, d, c, e], [0, 2, 3, 4]);
+    b.map("lower", &[c, f, a, g], [0, 1, 2, 3]);
+    let (model, corners, problem, ex) = explain_built(b);
+    assert!(ex.irreducible);
+    assert!(matches!(ex.certificate, Certificate::Farkas { .. }));
+    // a + b = c, c = a, b ≥ 1
+    assert_eq!(ex.items.len(), 3, "{:?}", ex.items);
+    assert!(ex.items.contains(&Item::Lower(VarId(bb.0))));
+    let blocks = problem.blocks();
+    let block = blocks.iter().find(|bl| bl.variables.contains(&VarId(a.0))).unwrap();
+    let d = render::diagnostic(&model, &corners, &problem, block, &ex);
+    assert_eq!(d.code, crate::codes::Code::E0503);
+    assert_eq!(d.message, "`b` must be 0, but needs at least 1 interval");
+    assert_eq!(d.primary.span, model.curves[bb.0].name_span);
+    let note = d.notes.join("\n");
+    assert!(note.contains("together: a + b = a, so b = 0"), "{note}");
+    assert!(d.help.as_deref().unwrap_or("").contains("mesh"), "{:?}", d.help);
+}
+
+#[test]
+fn hard_odd_pave_is_a_parity_certificate() {
+    let mut b = Builder::new();
+    let x = b.hard("x", 3);
+    let y = b.hard("y", 2);
+    let z = b.hard("z", 2);
+    b.pave("p", &[x, y, z], &[]);
+    let (model, corners, problem, ex) = explain_built(b);
+    match &ex.certificate {
+        Certificate::Modular { modulus, .. } => assert_eq!(*modulus, BigInt::from(2)),
+        c => panic!("{c:?}"),
+    }
+    let block = problem.blocks().into_iter().next().unwrap();
+    let d = render::diagnostic(&model, &corners, &problem, &block, &ex);
+    assert_eq!(d.code, crate::codes::Code::E0504);
+    assert!(d.message.contains("must be even"), "{}", d.message);
+    assert!(d.help.as_deref().unwrap().contains("make `x` soft"), "{:?}", d.help);
+}
+
+#[test]
+fn three_a_equals_three_b_plus_one_has_a_gcd_certificate() {
+    let mut b = Builder::new();
+    let a = b.soft("a", 2.0);
+    let c = b.soft("c", 2.0);
+    b.constrain(&[(3, a), (-3, c)], Relation::Eq, 1);
+    let (_, _, _, ex) = explain_built(b);
+    match &ex.certificate {
+        Certificate::Modular { modulus, .. } => assert_eq!(*modulus, BigInt::from(3)),
+        c => panic!("{c:?}"),
+    }
+    assert_eq!(ex.items, vec![Item::Row(0)]);
+}
+
+#[test]
+fn bounds_only_integer_gap_says_so_plainly() {
+    // 3a ≥ 1 and 3a ≤ 2 with a ≥ 0 free: fractional a = 1/2 fits, no integer does.
+    let mut b = Builder::new();
+    let a = b.soft("a", 2.0);
+    b.set_min(a, 0);
+    b.constrain(&[(3, a)], Relation::Ge, 1);
+    b.constrain(&[(3, a)], Relation::Le, 2);
+    let (_, _, _, ex) = explain_built(b);
+    assert_eq!(ex.certificate, Certificate::IntegerOnly);
+    assert_eq!(ex.items, vec![Item::Row(0), Item::Row(1)]);
+}
+
+#[test]
+fn a_wrong_certificate_fails_verification() {
+    let mut b = Builder::new();
+    let a = b.soft("a", 2.0);
+    let c = b.soft("c", 2.0);
+    b.constrain(&[(1, a), (-1, c)], Relation::Eq, 1);
+    b.constrain(&[(1, a), (-1, c)], Relation::Eq, 0);
+    let (_, _, problem, ex) = explain_built(b);
+    let Certificate::Farkas { multipliers, total } = ex.certificate.clone() else {
+        panic!("{:?}", ex.certificate)
+    };
+    let mut bad = multipliers.clone();
+    bad[0] *= 2;
+    let wrong = Explanation {
+        certificate: Certificate::Farkas {
+            multipliers: bad,
+            total,
+        },
+        ..ex.clone()
+    };
+    assert!(!verify(&problem, &wrong));
+}
+
+/// A random small problem over `n` curves (bounds 0..=6 or hard), with equalities,
+/// inequalities and parity rows; returned only if infeasible.
+fn random_problem(rng: &mut Rng) -> Problem {
+    let n = rng.range(2, 4) as usize;
+    let mut p = Problem::default();
+    let origin = |cause| Origin::new(cause, vec![Span::new(0, 1)]);
+    for i in 0..n {
+        let curve = CurveId(i);
+        let (lo, hi) = if rng.range(0, 3) == 0 {
+            let h = rng.range(1, 5) as i64;
+            (h, Some(h))
+        } else {
+            (rng.range(0, 2) as i64, Some(rng.range(3, 6) as i64))
+        };
+        let cause = if hi == Some(lo) {
+            Cause::Hard { curve }
+        } else {
+            Cause::Min { curve }
+        };
+        p.add_variable(Variable {
+            name: format!("x{i}"),
+            kind: VarKind::Curve(curve),
+            lower: Bound {
+                value: lo,
+                origin: origin(cause.clone()),
+            },
+            upper: hi.map(|h| Bound {
+                value: h,
+                origin: origin(if h == lo { cause.clone() } else { Cause::Max { curve } }),
+            }),
+            goal: Goal::from_f64(2.0),
+        });
+    }
+    for r in 0..rng.range(1, 4) {
+        let mut terms: Vec<(i64, VarId)> = Vec::new();
+        for i in 0..n {
+            if rng.range(0, 2) > 0 {
+                terms.push((rng.range(0, 4) as i64 - 2, VarId(i)));
+            }
+        }
+        let relation = match rng.range(0, 3) {
+            0 => RowRelation::Eq,
+            1 => RowRelation::Le,
+            2 => RowRelation::Ge,
+            _ => RowRelation::Even,
+        };
+        let constant = rng.range(0, 8) as i64 - 3;
+        p.rows.push(Row::new(
+            terms,
+            relation,
+            constant,
+            origin(Cause::Constrain { index: r as usize }),
+        ));
+    }
+    p
+}
+
+fn brute_force_feasible(p: &Problem, block: &Block, kept: &[Item]) -> bool {
+    let (sub, _) = subproblem(p, block, kept);
+    // Dropped bounds become the cap; for a brute force, a dropped bound widens to −20..=20.
+    let ranges: Vec<(i64, i64)> = sub
+        .variables
+        .iter()
+        .map(|v| {
+            let (lo, hi) = v.range();
+            (lo.max(-20), hi.min(20))
+        })
+        .collect();
+    let mut x: Vec<i64> = ranges.iter().map(|r| r.0).collect();
+    loop {
+        if ranges.iter().zip(&x).all(|(r, &v)| r.0 <= v && v <= r.1)
+            && sub.rows.iter().all(|r| r.holds(&x))
+        {
+            return true;
+        }
+        let mut i = 0;
+        loop {
+            if i == x.len() {
+                return false;
+            }
+            x[i] += 1;
+            if x[i] <= ranges[i].1 {
+                break;
+            }
+            x[i] = ranges[i].0;
+            i += 1;
+        }
+    }
+}
+
+#[test]
+fn random_infeasible_problems_get_checked_irreducible_explanations() {
+    let mut rng = Rng::new(0x5eed_e4a1);
+    let mut explained = (0, 0, 0);
+    let mut tried = 0;
+    while explained.0 + explained.1 + explained.2 < 60 && tried < 5000 {
+        tried += 1;
+        let p = random_problem(&mut rng);
+        let block = Block {
+            variables: (0..p.variables.len()).map(VarId).collect(),
+            rows: (0..p.rows.len()).collect(),
+        };
+        let all: Vec<Item> = (0..p.rows.len())
+            .map(Item::Row)
+            .chain(block.variables.iter().flat_map(|&v| [Item::Lower(v), Item::Upper(v)]))
+            .collect();
+        if brute_force_feasible(&p, &block, &all) {
+            continue;
+        }
+        let e = explain(&p, &block, settings())
+            .expect("no backend failure")
+            .expect("brute force says infeasible");
+        assert!(e.irreducible);
+        assert!(verify(&p, &e), "{e:?} for {p:?}");
+        // The printed combination really gives the contradiction, in integers.
+        let forms: Vec<LinearForm> = e.items.iter().map(|&i| linear_form(&p, i)).collect();
+        match &e.certificate {
+            Certificate::Farkas { multipliers, total } => {
+                let (terms, constant) = combine(&forms, multipliers);
+                assert!(terms.is_empty());
+                assert_eq!(&constant, total);
+                assert!(!total.is_zero());
+                explained.0 += 1;
+            }
+            Certificate::Modular {
+                multipliers,
+                modulus,
+                total,
+            } => {
+                let (terms, constant) = combine(&forms, multipliers);
+                assert!(terms.iter().all(|(c, _)| (c % modulus).is_zero()));
+                assert!(!(constant.clone() % modulus).is_zero());
+                assert_eq!(&constant, total);
+                explained.1 += 1;
+            }
+            Certificate::IntegerOnly => explained.2 += 1,
+        }
+        // Still infeasible as a whole, and dropping any one item makes the rest feasible.
+        assert!(!brute_force_feasible(&p, &block, &e.items));
+        for k in 0..e.items.len() {
+            let mut fewer = e.items.clone();
+            fewer.remove(k);
+            assert!(
+                brute_force_feasible(&p, &block, &fewer),
+                "dropping {:?} leaves {fewer:?} infeasible in {p:?}",
+                e.items[k]
+            );
+        }
+    }
+    eprintln!("farkas, modular, integer-only: {explained:?} after {tried} problems");
+    assert!(explained.0 >= 20 && explained.1 >= 5, "{explained:?}");
+}
