@@ -54,6 +54,18 @@ Exit codes: 0 solved (also when the time limit stopped the search after an assig
 found: status `time_limit` and a warning), 1 errors in the input, 2 usage or I/O error,
 3 no assignment exists, 4 the time limit ran out before any assignment, 101 internal error.")]
     Solve(SolveArgs),
+    /// Pick the corners of every surface and print them, side by side, with their quality.
+    #[command(
+        after_help = "Prints per surface its scheme and how the corners were chosen, the corner
+vertices, each side's curves in loop order (`-name`: walked against the curve's own direction),
+and the quality (smaller is better) as corner angle + turn angle + interval ratio.
+
+Examples:
+  meshc corners examples/plate.mesh
+  meshc corners plate.mesh --corners smallest-angle   # the baseline the paper replaced
+  meshc corners plate.mesh --format json              # surfaces and diagnostics on stdout"
+    )]
+    Corners(CornersArgs),
 }
 
 #[derive(Args, Debug, Clone)]
@@ -134,6 +146,15 @@ impl AssignArgs {
     }
 }
 
+#[derive(Args, Debug)]
+pub struct CornersArgs {
+    /// The `.mesh` file; `-` reads standard input.
+    #[arg(value_name = "FILE")]
+    pub file: String,
+    #[command(flatten)]
+    pub common: CommonArgs,
+}
+
 #[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Format {
     /// Human-readable reports with source excerpts.
@@ -153,13 +174,13 @@ pub enum ColorChoice {
 
 #[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
 pub enum CornerStrategy {
-    /// The paper's cascade: exhaustive below nine curves, then heuristic, then provable.
+    /// Every choice below nine curves, else the heuristic, then a bounded search if it fails.
     Auto,
-    /// The paper's two-pass O(n²) heuristic only.
+    /// The paper's two-pass O(n²) heuristic (then the bounded search), whatever the size.
     Heuristic,
-    /// Try every choice of corners.
+    /// Try every choice of corners (up to 20 million per surface).
     Exhaustive,
-    /// The provable algorithm of §2.2.
+    /// The provable algorithm of §2.2 (not available yet).
     Provable,
     /// The smallest interior angles, ties in loop order (the method the paper replaced).
     SmallestAngle,
@@ -200,14 +221,32 @@ pub fn run(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 {
             return if e.use_stderr() { 2 } else { 0 };
         }
     };
+    let common = match &cli.command {
+        Command::Check(args) => &args.common,
+        Command::Corners(args) => &args.common,
+        Command::Solve(args) => &args.common,
+    };
+    if common.corners == CornerStrategy::Provable {
+        let mut cmd = <Cli as clap::CommandFactory>::command();
+        let _ = cmd
+            .error(
+                clap::error::ErrorKind::InvalidValue,
+                "`--corners provable` is not available yet (it arrives with provable corner \
+                 picking, §2.2 of the paper); use `--corners auto`",
+            )
+            .print();
+        return 2;
+    }
     match cli.command {
         Command::Check(args) => check(&args),
         Command::Solve(args) => solve(&args),
+        Command::Corners(args) => corners_command(&args),
     }
 }
 
 /// Read a file (or stdin for `-`) into a [`Source`], or explain why not.
-#[allow(clippy::result_large_err)] // called once per file; boxing would only add noise
+// Called once per file, so the large error (it carries the source for rendering) costs nothing.
+#[allow(clippy::result_large_err)]
 pub fn read_source(path: &str) -> Result<Source, (Source, Diagnostic)> {
     let (name, bytes) = if path == "-" {
         let mut buf = Vec::new();
@@ -404,4 +443,37 @@ fn write_atomically(path: &str, text: &str) -> Result<(), Box<Diagnostic>> {
     file.as_file().sync_all().map_err(fail)?;
     file.persist(target).map_err(|e| fail(e.error))?;
     Ok(())
+}
+
+/// `meshc corners`: pick corners and print them (text on stdout, or JSON with the diagnostics).
+pub fn corners_command(args: &CornersArgs) -> i32 {
+    let options = args.common.options();
+    let results = compile_files(std::slice::from_ref(&args.file), &options, Stage::Corners);
+    let Some((source, compiled)) = results.first() else {
+        return 2;
+    };
+    print_diagnostics(source, &compiled.diagnostics, &args.common);
+    let report = compiled.model.as_ref().zip(compiled.corners.as_ref());
+    if args.common.format == Format::Json {
+        let diagnostics: Vec<_> = compiled
+            .diagnostics
+            .iter()
+            .map(|d| diagnostic::to_json(source, d))
+            .collect();
+        let surfaces = report.map_or(serde_json::Value::Array(Vec::new()), |(m, c)| {
+            corners::report::json(m, c)
+        });
+        let doc = serde_json::json!({
+            "version": 1,
+            "surfaces": surfaces,
+            "diagnostics": diagnostics,
+        });
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&doc).expect("report serializes")
+        );
+    } else if let Some((model, corners)) = report {
+        print!("{}", corners::report::text(model, corners));
+    }
+    compiled.exit_code()
 }

@@ -188,10 +188,14 @@ impl Builder {
             volumes: Vec::new(),
         });
         let id = SurfaceId(self.model.surfaces.len() - 1);
+        let method = (kind != LayoutKind::Pave).then_some(crate::corners::Method::Pinned);
         self.layouts.push(Layout {
             surface: id,
             scheme,
             kind,
+            method,
+            auto: None,
+            provisional: None,
         });
         id
     }

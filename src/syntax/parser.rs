@@ -1,13 +1,13 @@
 //! pest binding, error recovery and lowering to the AST.
 //!
 //! In: a [`Source`]. Out: an [`Ast`] whose nodes carry byte spans, or every syntax diagnostic
-//! found (E01xx). The parser runs the grammar's `next` rule once per statement on the rest of the
-//! text, so a failed statement costs nothing but itself: after an error it resynchronises at the
-//! next line that starts with a statement keyword and carries on. The work is linear in the size
-//! of the input (each statement is parsed once; pest only indexes the text it consumed).
+//! found (E01xx). Text is parsed in chunks of whole statements (large files on several threads);
+//! a chunk that fails is parsed again statement by statement with the grammar's `next` rule,
+//! resynchronising after each error at the next line that starts with a statement keyword, so
+//! every syntax error is reported once. The work is linear in the size of the input.
 //!
-//! pest reports a failure as the set of rules it tried at the furthest position; [`expectation`]
-//! turns each rule into the words a user would use, in one place.
+//! pest reports a failure as the set of rules it tried at the furthest position;
+//! `errors::expectation` turns each rule into the words a user would use, in one place.
 
 use super::ast::*;
 use super::errors::{resync, skip_trivia, syntax_error};
@@ -67,54 +67,319 @@ pub const STATEMENT_KEYWORDS: &[&str] = &[
 ];
 
 pub fn is_keyword(word: &str) -> bool {
-    KEYWORDS.binary_search(&word).is_ok()
+    // A `match` on strings compiles to a length switch and a compare: cheaper than a search,
+    // and every name goes through here. A test keeps it equal to `KEYWORDS`.
+    matches!(
+        word,
+        "angle"
+            | "arc"
+            | "auto"
+            | "ccw"
+            | "center"
+            | "circle"
+            | "constrain"
+            | "corners"
+            | "curve"
+            | "cw"
+            | "default"
+            | "even"
+            | "hard"
+            | "hexable"
+            | "hole"
+            | "loop"
+            | "map"
+            | "max"
+            | "min"
+            | "normal"
+            | "pave"
+            | "scheme"
+            | "size"
+            | "soft"
+            | "submap"
+            | "surface"
+            | "surfaces"
+            | "triangle"
+            | "vertex"
+            | "via"
+            | "volume"
+    )
 }
 
+/// How much text the parser hands pest at once when it expects no errors (see [`parse`]).
+const CHUNK_BYTES: usize = 32 * 1024;
+
+/// Below this size a file is parsed on the calling thread alone.
+const PARALLEL_BYTES: usize = 512 * 1024;
+
+/// Parse a whole file: every statement, or every syntax error.
+///
+/// Most files have no errors, so the text is parsed a chunk at a time (about [`CHUNK_BYTES`],
+/// cut before a line that starts with a statement keyword), one pest call per chunk. Only a
+/// chunk that fails is parsed again one statement at a time, which finds the same statements
+/// (in a chunk that parses, no statement can reach past its end: nothing but a declared name can
+/// be a statement keyword) and resynchronises after each error.
+///
+/// Large files are cut into one range per core and the ranges' chunks parsed on threads; the
+/// results are joined in order by the same rules, so the answer does not depend on the number
+/// of threads.
 pub fn parse(source: &Source) -> Result<Ast, Vec<Diagnostic>> {
-    let text = source.text.as_str();
-    let mut lower = Lower {
-        base: 0,
-        diagnostics: Vec::new(),
+    let threads = if source.text.len() >= PARALLEL_BYTES {
+        std::thread::available_parallelism().map_or(1, |n| n.get().min(8))
+    } else {
+        1
     };
-    let mut statements = Vec::new();
-    let mut pos = 0;
-    while pos <= text.len() {
-        match MeshParser::parse(Rule::next, &text[pos..]) {
-            Ok(mut pairs) => {
-                let Some(pair) = pairs.next() else { break };
-                if pair.as_rule() != Rule::statement {
-                    break; // EOI: only whitespace and comments were left
+    parse_in_chunks(source, Some(CHUNK_BYTES), threads)
+}
+
+/// What a worker thread found in one chunk: `None` if the chunk does not parse.
+struct ChunkResult {
+    start: usize,
+    end: usize,
+    parsed: Option<(Vec<Statement>, Vec<Diagnostic>)>,
+}
+
+/// [`parse`] with a given chunk size, or statement by statement throughout (`None`), on up to
+/// `threads` threads; the tests check that every choice gives the same answer.
+fn parse_in_chunks(
+    source: &Source,
+    chunk_bytes: Option<usize>,
+    threads: usize,
+) -> Result<Ast, Vec<Diagnostic>> {
+    let text = source.text.as_str();
+    let mut parser = StatementParser {
+        text,
+        lower: Lower {
+            base: 0,
+            diagnostics: Vec::new(),
+        },
+        // Room for one statement a line, the usual layout: growing a vector of 200,000
+        // statements by doubling would copy it several times over.
+        statements: Vec::with_capacity(line_count(text)),
+    };
+    // A byte-order mark, which some editors write, is not part of the text.
+    let start = if text.starts_with('\u{feff}') { 3 } else { 0 };
+    let Some(bytes) = chunk_bytes else {
+        parser.one_by_one(start, text.len());
+        return parser.finish();
+    };
+
+    // The calling thread parses the first range; one worker each the others.
+    let mut ranges = vec![start];
+    let step = (text.len() - start) / threads.max(1);
+    while ranges.len() < threads.max(1) {
+        let last = ranges[ranges.len() - 1];
+        let next = chunk_end(text, (last + step).max(last + 1));
+        if next >= text.len() {
+            break;
+        }
+        ranges.push(next);
+    }
+    ranges.push(text.len());
+
+    std::thread::scope(|scope| {
+        let workers: Vec<_> = ranges[1..]
+            .windows(2)
+            .map(|w| {
+                let (from, to) = (w[0], w[1]);
+                scope.spawn(move || parse_range(text, from, to, bytes))
+            })
+            .collect();
+
+        let mut pos = start;
+        while pos < ranges[1] {
+            let end = chunk_end(text, pos + bytes).min(ranges[1]);
+            pos = if parser.chunk(pos, end) {
+                end
+            } else {
+                parser.one_by_one(pos, end)
+            };
+        }
+        for worker in workers {
+            let chunks = worker
+                .join()
+                .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+            for chunk in chunks {
+                if pos >= chunk.end {
+                    continue; // an error's recovery already read past this chunk
                 }
-                let end = pos + pair.as_span().end();
-                lower.base = pos;
-                statements.push(lower.statement(pair));
-                pos = end;
-            }
-            Err(error) => {
-                let start = skip_trivia(text, pos);
-                let at = match error.location {
-                    pest::error::InputLocation::Pos(p) => pos + p,
-                    pest::error::InputLocation::Span((p, _)) => pos + p,
-                };
-                let positives = match &error.variant {
-                    pest::error::ErrorVariant::ParsingError { positives, .. } => positives.clone(),
-                    pest::error::ErrorVariant::CustomError { .. } => Vec::new(),
-                };
-                lower
-                    .diagnostics
-                    .push(syntax_error(text, start, at.min(text.len()), &positives));
-                match resync(text, start, at) {
-                    Some(next) => pos = next,
-                    None => break,
+                match chunk.parsed {
+                    Some((statements, diagnostics)) if pos == chunk.start => {
+                        parser.statements.extend(statements);
+                        parser.lower.diagnostics.extend(diagnostics);
+                        pos = chunk.end;
+                    }
+                    _ => pos = parser.one_by_one(pos, chunk.end),
                 }
             }
         }
+    });
+    parser.finish()
+}
+
+/// Parse the chunks of `from..to` on their own (on a worker thread).
+fn parse_range(text: &str, from: usize, to: usize, bytes: usize) -> Vec<ChunkResult> {
+    let mut chunks = Vec::new();
+    let mut start = from;
+    while start < to {
+        let end = chunk_end(text, start + bytes).min(to);
+        let mut parser = StatementParser {
+            text,
+            lower: Lower {
+                base: 0,
+                diagnostics: Vec::new(),
+            },
+            statements: Vec::with_capacity(line_count(&text[start..end])),
+        };
+        let parsed = if parser.chunk(start, end) {
+            Some((parser.statements, parser.lower.diagnostics))
+        } else {
+            None
+        };
+        chunks.push(ChunkResult { start, end, parsed });
+        start = end;
     }
-    if lower.diagnostics.is_empty() {
-        Ok(Ast { statements })
-    } else {
-        Err(lower.diagnostics)
+    chunks
+}
+
+fn line_count(text: &str) -> usize {
+    text.bytes().filter(|&b| b == b'\n').count() + 1
+}
+
+/// The first position from `from` on where a line starts with a statement keyword (the
+/// keyword's offset), or the end of the text.
+fn chunk_end(text: &str, from: usize) -> usize {
+    if from >= text.len() {
+        return text.len();
     }
+    let mut line = match text.as_bytes()[from..].iter().position(|&b| b == b'\n') {
+        Some(i) => from + i + 1,
+        None => return text.len(),
+    };
+    while line < text.len() {
+        let first = skip_blanks(text, line);
+        if starts_statement(text, first) {
+            return first;
+        }
+        line = match text.as_bytes()[line..].iter().position(|&b| b == b'\n') {
+            Some(i) => line + i + 1,
+            None => return text.len(),
+        };
+    }
+    text.len()
+}
+
+/// Skip spaces and tabs (not newlines) from `pos`.
+fn skip_blanks(text: &str, pos: usize) -> usize {
+    pos + text.as_bytes()[pos..]
+        .iter()
+        .take_while(|&&b| b == b' ' || b == b'\t')
+        .count()
+}
+
+/// True if a statement keyword, as a whole word, starts at `pos`.
+fn starts_statement(text: &str, pos: usize) -> bool {
+    let rest = &text.as_bytes()[pos.min(text.len())..];
+    let len = rest
+        .iter()
+        .take_while(|b| b.is_ascii_alphanumeric() || **b == b'_')
+        .count();
+    std::str::from_utf8(&rest[..len]).is_ok_and(|w| STATEMENT_KEYWORDS.contains(&w))
+}
+
+struct StatementParser<'t> {
+    text: &'t str,
+    lower: Lower,
+    statements: Vec<Statement>,
+}
+
+impl StatementParser<'_> {
+    fn finish(self) -> Result<Ast, Vec<Diagnostic>> {
+        if self.lower.diagnostics.is_empty() {
+            Ok(Ast {
+                statements: self.statements,
+            })
+        } else {
+            Err(self.lower.diagnostics)
+        }
+    }
+
+    /// Parse `start..end` in one go; false (and nothing kept) if it does not parse.
+    fn chunk(&mut self, start: usize, end: usize) -> bool {
+        let Ok(pairs) = MeshParser::parse(Rule::chunk, &self.text[start..end]) else {
+            return false;
+        };
+        self.lower.base = start;
+        for pair in pairs {
+            if pair.as_rule() != Rule::EOI {
+                let statement = self.lower.statement(pair);
+                self.statements.push(statement);
+            }
+        }
+        true
+    }
+
+    /// Parse statement by statement from `pos` until the next one would start at or after
+    /// `until`, reporting each syntax error and resynchronising after it. Returns where it
+    /// stopped.
+    fn one_by_one(&mut self, mut pos: usize, until: usize) -> usize {
+        let text = self.text;
+        loop {
+            let start = skip_trivia(text, pos);
+            if start >= until || start >= text.len() {
+                return start;
+            }
+            let rest = &text[pos..];
+            let error = match MeshParser::parse(Rule::next, rest) {
+                Ok(mut pairs) => match pairs.next() {
+                    Some(pair) if pair.as_rule() != Rule::EOI => {
+                        let end = pos + pair.as_span().end();
+                        // When something that cannot start a statement follows, parse again
+                        // with the lookahead so that pest reports all that could have come
+                        // instead.
+                        let checked = if can_follow_a_statement(text, end) {
+                            Ok(())
+                        } else {
+                            MeshParser::parse(Rule::next_checked, rest).map(|_| ())
+                        };
+                        match checked {
+                            Ok(()) => {
+                                self.lower.base = pos;
+                                let statement = self.lower.statement(pair);
+                                self.statements.push(statement);
+                                pos = end;
+                                continue;
+                            }
+                            Err(error) => error,
+                        }
+                    }
+                    _ => return text.len(), // only whitespace and comments were left
+                },
+                Err(error) => error,
+            };
+            let at = match error.location {
+                pest::error::InputLocation::Pos(p) => pos + p,
+                pest::error::InputLocation::Span((p, _)) => pos + p,
+            };
+            let positives = match &error.variant {
+                pest::error::ErrorVariant::ParsingError { positives, .. } => positives.as_slice(),
+                pest::error::ErrorVariant::CustomError { .. } => &[],
+            };
+            let at = at.min(text.len());
+            let diagnostic = syntax_error(text, start, at, positives);
+            self.lower.diagnostics.push(diagnostic);
+            match resync(text, start, at) {
+                Some(next) => pos = next,
+                None => return text.len(),
+            }
+        }
+    }
+}
+
+/// True at the end of the text or before a statement keyword (after whitespace and comments):
+/// the same test as the grammar's `&(statement_start | EOI)`, without a second parse.
+fn can_follow_a_statement(text: &str, end: usize) -> bool {
+    let next = skip_trivia(text, end);
+    next >= text.len() || starts_statement(text, next)
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -142,12 +407,6 @@ fn is_token(rule: Rule) -> bool {
             | arrow
             | lbrace
             | rbrace
-            | kw_default
-            | kw_vertex
-            | kw_curve
-            | kw_surface
-            | kw_volume
-            | kw_constrain
             | kw_size
             | kw_scheme
             | kw_arc
@@ -155,10 +414,6 @@ fn is_token(rule: Rule) -> bool {
             | kw_via
             | kw_center
             | kw_normal
-            | kw_soft
-            | kw_hard
-            | kw_min
-            | kw_max
             | kw_loop
             | kw_hole
             | kw_corners
@@ -176,8 +431,14 @@ impl Lower {
         Span::new(start, start + without_trailing_trivia(s.as_str()).len())
     }
 
-    fn statement(&mut self, pair: Pair<'_, Rule>) -> Statement {
-        let inner = first(pair);
+    /// The span of an atomic pair (a name, a number, a keyword): pest skips no whitespace
+    /// inside those, so its span needs no trimming.
+    fn span_exact(&self, pair: &Pair<'_, Rule>) -> Span {
+        let s = pair.as_span();
+        Span::new(self.base + s.start(), self.base + s.end())
+    }
+
+    fn statement(&mut self, inner: Pair<'_, Rule>) -> Statement {
         let span = self.span(&inner);
         match inner.as_rule() {
             Rule::default_stmt => {
@@ -216,27 +477,25 @@ impl Lower {
 
     fn curve(&mut self, pair: Pair<'_, Rule>, span: Span) -> CurveDecl {
         let mut name = None;
-        let mut ends = None;
+        let mut from = None;
+        let mut to = None;
         let mut shape = CurveShape::Line;
-        let mut attrs = Vec::new();
+        // Exact capacity: the AST of a large model should not hold unused slots.
+        let count = pair.clone().into_inner();
+        let mut attrs =
+            Vec::with_capacity(count.filter(|p| p.as_rule() == Rule::curve_attr).count());
         for part in parts(pair) {
             match part.as_rule() {
                 Rule::curve_decl_name => name = Some(self.name(part, "curve")),
-                Rule::curve_geometry => {
-                    let mut it = parts(part);
-                    let from = self.name(next_pair(&mut it), "vertex");
-                    let to = self.name(next_pair(&mut it), "vertex");
-                    ends = Some((from, to));
-                    if let Some(s) = it.next() {
-                        shape = self.shape(first(s));
-                    }
-                }
+                Rule::start_vertex => from = Some(self.name(part, "vertex")),
+                Rule::end_vertex => to = Some(self.name(part, "vertex")),
+                Rule::curve_shape => shape = self.shape(first(part)),
                 _ => attrs.push(self.curve_attr(part)),
             }
         }
         CurveDecl {
             name: name.unwrap_or_else(|| missing(span)),
-            ends,
+            ends: from.zip(to),
             shape,
             attrs,
             span,
@@ -292,18 +551,19 @@ impl Lower {
 
     fn curve_attr(&mut self, pair: Pair<'_, Rule>) -> CurveAttr {
         let span = self.span(&pair);
-        let attr = first(pair);
-        let rule = attr.as_rule();
-        let kind = if rule == Rule::even_attr {
-            CurveAttrKind::Even
-        } else {
-            let n = self.number(first_part(attr));
-            match rule {
-                Rule::soft_attr => CurveAttrKind::Soft(n),
-                Rule::hard_attr => CurveAttrKind::Hard(n),
-                Rule::size_attr => CurveAttrKind::Size(n),
-                Rule::min_attr => CurveAttrKind::Min(n),
-                _ => CurveAttrKind::Max(n),
+        // The attribute's keyword is a plain string in the grammar: read it from the text.
+        let keyword = pair.as_str().get(..4).unwrap_or("even");
+        let kind = match pair.into_inner().next() {
+            None => CurveAttrKind::Even,
+            Some(value) => {
+                let n = self.number(value);
+                match keyword {
+                    "soft" => CurveAttrKind::Soft(n),
+                    "hard" => CurveAttrKind::Hard(n),
+                    "size" => CurveAttrKind::Size(n),
+                    k if k.starts_with("min") => CurveAttrKind::Min(n),
+                    _ => CurveAttrKind::Max(n),
+                }
             }
         };
         CurveAttr { kind, span }
@@ -513,7 +773,9 @@ impl Lower {
 
     fn point(&mut self, pair: Pair<'_, Rule>) -> Point {
         let span = self.span(&pair);
-        let coords = parts(pair).map(|n| self.number(n)).collect();
+        // `(`, then a number and a `,` or `)` for each coordinate.
+        let mut coords = Vec::with_capacity(pair.clone().into_inner().len() / 2);
+        coords.extend(parts(pair).map(|n| self.number(n)));
         Point { coords, span }
     }
 
@@ -521,7 +783,7 @@ impl Lower {
     /// that it would silently become zero (`1e-400`).
     fn number(&mut self, pair: Pair<'_, Rule>) -> Number {
         let text = pair.as_str();
-        let span = self.span(&pair);
+        let span = self.span_exact(&pair);
         // The grammar only admits literals Rust's float parser accepts; NaN marks the impossible.
         let value: f64 = text.parse().unwrap_or(f64::NAN);
         let mantissa = text.split(['e', 'E']).next().unwrap_or("");
@@ -554,7 +816,7 @@ impl Lower {
     /// else could follow, so that this gets its own message).
     fn name(&mut self, pair: Pair<'_, Rule>, kind: &str) -> Ident {
         let name = pair.as_str();
-        let span = self.span(&pair);
+        let span = self.span_exact(&pair);
         if is_keyword(name) {
             self.diagnostics.push(
                 Diagnostic::at(
@@ -1151,17 +1413,22 @@ mod tests {
     fn every_keyword_is_rejected_as_a_name_and_the_list_matches_the_grammar() {
         let mut sorted = KEYWORDS.to_vec();
         sorted.sort_unstable();
-        assert_eq!(
-            sorted, KEYWORDS,
-            "KEYWORDS must stay sorted (binary search)"
-        );
+        assert_eq!(sorted, KEYWORDS, "KEYWORDS is listed in alphabetical order");
+        assert!(KEYWORDS.iter().all(|k| is_keyword(k)));
+        for word in ["", "a", "curves", "Curve", "soft_", "mapp", "surfac"] {
+            assert!(!is_keyword(word), "{word}");
+        }
         let grammar = include_str!("../../grammar/mesh.pest");
+        // every quoted word in the grammar (outside comments) is a keyword, but for the
+        // exponent's `e`
         let mut in_grammar: Vec<&str> = grammar
             .lines()
-            .filter(|l| l.starts_with("kw_"))
-            .filter_map(|l| l.split('"').nth(1))
+            .filter(|l| !l.trim_start().starts_with("//"))
+            .flat_map(|l| l.split('"').skip(1).step_by(2))
+            .filter(|w| w.len() > 1 && w.starts_with(|c: char| c.is_ascii_alphabetic()))
             .collect();
         in_grammar.sort_unstable();
+        in_grammar.dedup();
         assert_eq!(in_grammar, KEYWORDS);
         for kw in KEYWORDS {
             let d = only_error(&format!("vertex {kw} (0, 0)"));
@@ -1437,6 +1704,38 @@ mod tests {
     }
 
     #[test]
+    fn errors_far_into_a_large_file_are_found_with_their_spans() {
+        let mut t = String::new();
+        for i in 0..3000 {
+            t.push_str(&format!("vertex v{i} ({i}, 0)\n"));
+        }
+        let bad = t.len();
+        t.push_str("vertex broken (1 2)\ncurve loop a -> b\n");
+        for i in 0..3000 {
+            t.push_str(&format!("curve c{i} v{i} -> v{} soft 3\n", i + 1));
+        }
+        assert!(t.len() > 3 * CHUNK_BYTES);
+        let d = parse_err(&t);
+        let source = Source::new("t.mesh", t.as_str());
+        for threads in 2..5 {
+            assert_eq!(
+                parse_in_chunks(&source, Some(CHUNK_BYTES), threads),
+                Err(d.clone())
+            );
+        }
+        let got: Vec<(Code, Span)> = d.iter().map(|d| (d.code, d.primary.span)).collect();
+        let two = bad + "vertex broken (1 ".len();
+        let keyword = bad + "vertex broken (1 2)\ncurve ".len();
+        assert_eq!(
+            got,
+            vec![
+                (Code::E0101, Span::new(two, two + 1)),
+                (Code::E0103, Span::new(keyword, keyword + 4)),
+            ]
+        );
+    }
+
+    #[test]
     fn many_statements_parse_in_order() {
         let mut t = String::new();
         for i in 0..2000 {
@@ -1572,6 +1871,24 @@ mod tests {
                 }
             }
 
+            /// Parsing in chunks of any size gives exactly what parsing statement by statement
+            /// gives, statements and diagnostics alike.
+            #[test]
+            fn chunked_parsing_equals_statement_by_statement(
+                tokens in proptest::collection::vec(proptest::sample::select(VOCABULARY), 0..60),
+                newlines in proptest::collection::vec(any::<bool>(), 60),
+                chunk in 0usize..80,
+                threads in 1usize..5,
+            ) {
+                let mut text = String::new();
+                for (t, nl) in tokens.iter().zip(&newlines) {
+                    text.push_str(t);
+                    text.push(if *nl { '\n' } else { ' ' });
+                }
+                let source = Source::new("t.mesh", text.as_str());
+                prop_assert_eq!(parse_in_chunks(&source, Some(chunk), threads), parse_in_chunks(&source, None, 1));
+            }
+
             /// Valid statements, separated by any whitespace and comments, all parse.
             #[test]
             fn generated_valid_files_parse_statement_by_statement(
@@ -1596,6 +1913,13 @@ mod tests {
                 }
                 let statements = parse_ok(&text);
                 prop_assert_eq!(statements.len(), picks.len());
+                let source = Source::new("t.mesh", text.as_str());
+                for chunk in [0, 1, 40, 200] {
+                    prop_assert_eq!(
+                        parse_in_chunks(&source, Some(chunk), 3).map(|a| a.statements),
+                        Ok(statements.clone())
+                    );
+                }
                 for (st, (form, _, _)) in statements.iter().zip(&picks) {
                     prop_assert_eq!(&text[st.span().range()], forms[*form]);
                 }
