@@ -313,7 +313,11 @@ pub fn assign(
         // (what is left of the time limit, at most EXPLAIN_SECONDS).
         let explain_deadline = {
             let own = Instant::now() + Duration::from_secs(EXPLAIN_SECONDS);
-            Some(settings.deadline.map_or(own, |d| d.max(Instant::now()).min(own)))
+            Some(
+                settings
+                    .deadline
+                    .map_or(own, |d| d.max(Instant::now()).min(own)),
+            )
         };
         let explain_settings = exact::Settings {
             deadline: explain_deadline,

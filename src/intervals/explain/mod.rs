@@ -30,7 +30,7 @@ use super::milp::Failure;
 
 /// What a dropped lower bound becomes: far below any count (not the MILP cap, which makes
 /// parity queries blow up in microlp).
-pub const RELAXED_LOWER: i64 = -1000;
+pub const RELAXED_LOWER: i64 = -64;
 use super::problem::{Block, Bound, Origin, Problem, RowRelation, VarId};
 use num_bigint::BigInt;
 use num_rational::BigRational;
@@ -112,7 +112,11 @@ pub fn linear_form(problem: &Problem, item: Item) -> LinearForm {
         Item::Upper(v) => LinearForm {
             terms: vec![(-1, v)],
             relation: RowRelation::Ge,
-            constant: -problem.variable(v).upper.as_ref().map_or(i64::MAX, |b| b.value),
+            constant: -problem
+                .variable(v)
+                .upper
+                .as_ref()
+                .map_or(i64::MAX, |b| b.value),
         },
     }
 }
@@ -361,6 +365,7 @@ fn farkas(forms: &[LinearForm]) -> Option<Certificate> {
 }
 
 /// A basis of `{y : M y = 0}` for an `m × n` rational matrix, by reduced row echelon form.
+#[allow(clippy::needless_range_loop)] // row operations read one row while writing another
 fn null_space(mut m: Vec<Vec<BigRational>>, n: usize) -> Vec<Vec<BigRational>> {
     let mut pivots: Vec<usize> = Vec::new();
     let mut row = 0;
@@ -432,7 +437,7 @@ fn gcd(a: &BigInt, b: &BigInt) -> BigInt {
 /// equality `x = value` (its two bound items carry multipliers `y` and `−y`).
 fn modular(forms: &[LinearForm]) -> Option<Certificate> {
     // Equalities usable mod p: (form indices with their signs, terms, constant).
-    let mut equalities: Vec<(Vec<(usize, i64)>, Vec<(i64, VarId)>, i64)> = Vec::new();
+    let mut equalities: Vec<Column> = Vec::new();
     let mut parities: Vec<usize> = Vec::new();
     for (i, f) in forms.iter().enumerate() {
         match f.relation {
@@ -475,7 +480,7 @@ fn modular(forms: &[LinearForm]) -> Option<Certificate> {
     let vars = variables(forms);
     for p in candidates {
         // Unknowns: one multiplier per equality, plus one per parity row when p = 2.
-        let mut columns: Vec<(Vec<(usize, i64)>, Vec<(i64, VarId)>, i64)> = equalities.clone();
+        let mut columns: Vec<Column> = equalities.clone();
         if p == 2 {
             for &i in &parities {
                 columns.push((vec![(i, 1)], forms[i].terms.clone(), forms[i].constant));
@@ -543,7 +548,12 @@ fn fixes_variable(forms: &[LinearForm], i: usize) -> bool {
         })
 }
 
+/// One unknown of the modular system: the items it multiplies (with signs), its terms and its
+/// constant.
+type Column = (Vec<(usize, i64)>, Vec<(i64, VarId)>, i64);
+
 /// Solve `A y = b` mod a prime `p` (any solution), or `None`.
+#[allow(clippy::needless_range_loop)] // row operations read one row while writing another
 fn solve_mod(mut a: Vec<Vec<u64>>, mut b: Vec<u64>, p: u64) -> Option<Vec<u64>> {
     let n = a.first().map_or(0, Vec::len);
     let mul = |x: u64, y: u64| ((x as u128 * y as u128) % p as u128) as u64;
@@ -596,4 +606,3 @@ fn solve_mod(mut a: Vec<Vec<u64>>, mut b: Vec<u64>, p: u64) -> Option<Vec<u64>> 
     }
     Some(y)
 }
-

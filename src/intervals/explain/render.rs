@@ -12,8 +12,8 @@ use super::{combine, linear_form, Certificate, Explanation, Item, LinearForm};
 use crate::codes::Code;
 use crate::corners::Corners;
 use crate::diagnostic::Diagnostic;
-use crate::intervals::problem::{Block, Cause, Problem, RowRelation, VarId};
 use crate::intervals::name_list;
+use crate::intervals::problem::{Block, Cause, Problem, RowRelation, VarId};
 use crate::model::Model;
 use crate::source::Span;
 use num_bigint::BigInt;
@@ -58,7 +58,10 @@ pub fn relation_text(
         .map(|(c, v)| term(&-c, &names(*v)))
         .collect();
     if relation == RowRelation::Even {
-        let all: Vec<String> = terms.iter().map(|(c, v)| term(&c.abs(), &names(*v))).collect();
+        let all: Vec<String> = terms
+            .iter()
+            .map(|(c, v)| term(&c.abs(), &names(*v)))
+            .collect();
         let parity = if (constant % BigInt::from(2)).is_zero() {
             "even"
         } else {
@@ -106,8 +109,11 @@ impl Ctx<'_> {
 
     fn row_text(&self, r: usize) -> String {
         let row = &self.problem.rows[r];
-        let terms: Vec<(BigInt, VarId)> =
-            row.terms.iter().map(|&(c, v)| (BigInt::from(c), v)).collect();
+        let terms: Vec<(BigInt, VarId)> = row
+            .terms
+            .iter()
+            .map(|&(c, v)| (BigInt::from(c), v))
+            .collect();
         self.text(&terms, row.relation, &BigInt::from(row.constant))
     }
 
@@ -119,7 +125,10 @@ impl Ctx<'_> {
     fn row_reason(&self, r: usize) -> String {
         match &self.problem.rows[r].origin.cause {
             Cause::MapOpposite { surface, .. } => {
-                format!("`{}` is mapped: opposite sides are equal", self.surface_name(*surface))
+                format!(
+                    "`{}` is mapped: opposite sides are equal",
+                    self.surface_name(*surface)
+                )
             }
             Cause::TriangleParity { surface } => format!(
                 "`{}` is a triangle: its sides add up to an even number",
@@ -152,7 +161,10 @@ impl Ctx<'_> {
             Cause::Min { curve } => format!("the `min` of `{}`", self.model.curves[curve.0].name),
             Cause::Max { curve } => format!("the `max` of `{}`", self.model.curves[curve.0].name),
             Cause::DefaultMin { curve } => {
-                format!("`{}` needs at least 1 interval", self.model.curves[curve.0].name)
+                format!(
+                    "`{}` needs at least 1 interval",
+                    self.model.curves[curve.0].name
+                )
             }
             Cause::PieceSum { curve } => format!(
                 "the pieces of `{}` add up to the curve",
@@ -170,7 +182,11 @@ impl Ctx<'_> {
         };
         let var = self.problem.variable(v);
         let name = &var.name;
-        let bound = if lower { Some(&var.lower) } else { var.upper.as_ref() };
+        let bound = if lower {
+            Some(&var.lower)
+        } else {
+            var.upper.as_ref()
+        };
         let Some(bound) = bound else {
             return format!("`{name}` has no bound");
         };
@@ -362,13 +378,18 @@ impl Labels {
     }
 }
 
+/// A relation kept as written: left terms, right terms, relation, constant on the right.
+type Sided = (
+    Vec<(BigInt, VarId)>,
+    Vec<(BigInt, VarId)>,
+    RowRelation,
+    BigInt,
+);
+
 /// Rename variables that two-term equalities `x = y` identify, so a chain reads as one relation:
 /// `a + b = c` with `c = a` becomes `a + b = a`. Returns the remaining row (uncancelled terms,
 /// left and right) when exactly one is left.
-fn substituted(
-    problem: &Problem,
-    rows: &[(usize, BigInt)],
-) -> Option<(Vec<(BigInt, VarId)>, Vec<(BigInt, VarId)>, RowRelation, BigInt)> {
+fn substituted(problem: &Problem, rows: &[(usize, BigInt)]) -> Option<Sided> {
     let is_rename = |r: usize| {
         let row = &problem.rows[r];
         row.relation == RowRelation::Eq
@@ -423,7 +444,17 @@ fn substituted(
         (RowRelation::Ge, -1) => RowRelation::Le,
         (r, _) => r,
     };
-    Some((left, right, relation, BigInt::from(row.constant * sign)))
+    let constant = BigInt::from(row.constant * sign);
+    if right.len() > left.len() {
+        // `left = right + k` reads as `right = left − k`: the longer side first.
+        let flipped = match relation {
+            RowRelation::Le => RowRelation::Ge,
+            RowRelation::Ge => RowRelation::Le,
+            r => r,
+        };
+        return Some((right, left, flipped, -constant));
+    }
+    Some((left, right, relation, constant))
 }
 
 fn side_text(names: &dyn Fn(VarId) -> String, terms: &[(BigInt, VarId)]) -> String {
@@ -505,7 +536,11 @@ pub fn diagnostic(
     }
     let fixes = ctx.fixes(items);
     if !fixes.is_empty() {
-        let ways: Vec<String> = fixes.iter().take(4).map(|f| f.description.clone()).collect();
+        let ways: Vec<String> = fixes
+            .iter()
+            .take(4)
+            .map(|f| f.description.clone())
+            .collect();
         d = d.with_help(ways.join(", or "));
     } else {
         d = d.with_help("change one of the rules pointed at above");
@@ -635,7 +670,10 @@ fn farkas_text(
         lines.push(format!("but {}", reasons.join(" and ")));
     }
     notes.push(lines.join("\n"));
-    let decisive = bounds.last().copied().or_else(|| rows.last().map(|(r, _)| Item::Row(*r)));
+    let decisive = bounds
+        .last()
+        .copied()
+        .or_else(|| rows.last().map(|(r, _)| Item::Row(*r)));
     let span = decisive.map(|i| ctx.item_span(i)).unwrap_or_default();
     let label = decisive.map(|i| ctx.bound_reason(i)).unwrap_or_default();
     let message = match terms.as_slice() {
@@ -662,10 +700,7 @@ fn farkas_text(
                     .join(" and ")
             )
         }
-        _ => format!(
-            "these rules need {derived}, but {}",
-            reasons.join(" and ")
-        ),
+        _ => format!("these rules need {derived}, but {}", reasons.join(" and ")),
     };
     (Code::E0503, message, span, label)
 }
@@ -705,7 +740,11 @@ fn modular_text(
         }
     }
     if !reasons.is_empty() {
-        lines.push(format!("with {}", reasons.join(" and ")));
+        let with: Vec<String> = reasons
+            .iter()
+            .map(|r| r.replacen(" is hard-set", " hard-set", 1))
+            .collect();
+        lines.push(format!("with {}", with.join(", ")));
     }
     let derived = if terms.first().is_some_and(|(c, _)| c.is_negative()) {
         let t: Vec<(BigInt, VarId)> = terms.iter().map(|(c, v)| (-c, *v)).collect();
@@ -738,7 +777,9 @@ fn modular_text(
         lines.push(format!("but {}", parity_reasons.join(" and ")));
         notes.push(lines.join("\n"));
         let decisive = parity_rows.last().copied();
-        let span = decisive.map(|r| ctx.item_span(Item::Row(r))).unwrap_or_default();
+        let span = decisive
+            .map(|r| ctx.item_span(Item::Row(r)))
+            .unwrap_or_default();
         let label = decisive.map(|r| ctx.row_reason(r)).unwrap_or_default();
         let message = if sum_names.is_empty() {
             format!(
@@ -765,7 +806,7 @@ fn modular_text(
             .zip(multipliers)
             .filter(|(i, y)| matches!(i, Item::Row(_)) && !y.is_zero())
             .map(|(i, _)| *i)
-            .last();
+            .next_back();
         let span = decisive.map(|i| ctx.item_span(i)).unwrap_or_default();
         (
             Code::E0504,
