@@ -16,7 +16,7 @@
 //!
 //! The subset comes from deletion filtering: each item in turn is dropped if the rest stay
 //! infeasible, asked of the exact MILP feasibility query ([`super::exact::feasible_point`]). A
-//! dropped lower bound becomes [`RELAXED_LOWER`], a dropped upper bound none. Certificates are found in exact
+//! dropped lower bound becomes [`RELAXED_LOWER`], a dropped upper bound moves up by [`RELAXED_MARGIN`]. Certificates are found in exact
 //! rational arithmetic (the null space of the subset's coefficients; Gaussian elimination mod
 //! small primes) and every one is re-checked in integers by [`verify`] before anyone prints it.
 //! [`render`] turns an explanation into a diagnostic in the user's words.
@@ -31,6 +31,9 @@ use super::milp::Failure;
 /// What a dropped lower bound becomes: far below any count (not the MILP cap, which makes
 /// parity queries blow up in microlp).
 pub const RELAXED_LOWER: i64 = -64;
+
+/// How far a dropped upper bound moves up.
+pub const RELAXED_MARGIN: i64 = 64;
 use super::problem::{Block, Bound, Origin, Problem, RowRelation, VarId};
 use num_bigint::BigInt;
 use num_rational::BigRational;
@@ -175,7 +178,8 @@ pub fn explain(
 }
 
 /// The block restricted to `kept`: rows not kept are left out, lower bounds not kept become
-/// [`RELAXED_LOWER`], upper bounds not kept go. Variables keep their ids (every other variable of the problem is left out of the block).
+/// [`RELAXED_LOWER`], upper bounds not kept move up by
+/// [`RELAXED_MARGIN`]. Variables keep their ids (every other variable of the problem is left out of the block).
 pub fn subproblem(problem: &Problem, block: &Block, kept: &[Item]) -> (Problem, Block) {
     let mut p = Problem {
         variables: problem.variables.clone(),
@@ -190,7 +194,11 @@ pub fn subproblem(problem: &Problem, block: &Block, kept: &[Item]) -> (Problem, 
             };
         }
         if !kept.contains(&Item::Upper(v)) {
-            var.upper = None;
+            // Not "no bound": microlp's branch and bound can exhaust memory on an unbounded
+            // integer-only subset, so a dropped upper bound moves RELAXED_MARGIN further out.
+            if let Some(b) = var.upper.as_mut() {
+                b.value = b.value.saturating_add(RELAXED_MARGIN);
+            }
         }
     }
     let mut rows = Vec::new();

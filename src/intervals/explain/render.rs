@@ -796,9 +796,19 @@ fn modular_text(
         };
         (Code::E0504, message, span, label)
     } else {
+        // Every term on the left: `3 a - 3 b`, always a multiple of the modulus.
+        let mut lhs = String::new();
+        for (k, (c, v)) in terms.iter().enumerate() {
+            let t = term(&c.abs(), &ctx.name(*v));
+            lhs += &match (k, c.is_negative()) {
+                (0, false) => t,
+                (0, true) => format!("-{t}"),
+                (_, false) => format!(" + {t}"),
+                (_, true) => format!(" - {t}"),
+            };
+        }
         lines.push(format!(
-            "together: {derived}, where every coefficient on the left is a multiple of {modulus} but {} is not",
-            derived.split_once(" = ").map_or("the constant", |(_, r)| r)
+            "together: {lhs} = {constant}, but {lhs} is always a multiple of {modulus} and {constant} is not"
         ));
         notes.push(lines.join("\n"));
         let decisive = items
@@ -810,7 +820,7 @@ fn modular_text(
         let span = decisive.map(|i| ctx.item_span(i)).unwrap_or_default();
         (
             Code::E0504,
-            format!("no whole numbers satisfy {derived}: the left side is always a multiple of {modulus}"),
+            format!("no whole numbers satisfy {derived}: both sides differ by a multiple of {modulus}, never by {}", constant.abs()),
             span,
             format!("a multiple of {modulus} cannot equal this"),
         )
