@@ -353,7 +353,9 @@ fn random_models_match_brute_force() {
                 (None, None) => {
                     infeasible += 1;
                     assert!(
-                        diags.iter().any(|d| d.code == Code::E0501),
+                        diags
+                            .iter()
+                            .any(|d| d.code.class() == crate::codes::Class::Infeasible),
                         "case {case}: {diags:?}"
                     );
                     assert_eq!(crate::diagnostic::exit_code(&diags), 3);
@@ -419,17 +421,23 @@ fn figure_one_right_is_infeasible_and_names_the_group() {
     assert!(a.is_none());
     assert_eq!(crate::diagnostic::exit_code(&diags), 3);
     assert_eq!(diags.len(), 1, "{diags:?}");
+    // The explanation narrows the group to a + b = c, c = a and b ≥ 1.
     let d = &diags[0];
-    assert_eq!(d.code, Code::E0501);
-    assert_eq!(
-        d.message,
-        "no interval assignment exists for surfaces `upper` and `lower`"
-    );
-    assert_eq!(d.primary.span, model.surfaces[0].name_span);
-    assert_eq!(d.secondary[0].span, model.surfaces[1].name_span);
-    assert_eq!(
-        d.notes,
-        vec!["the group's curves: `a`, `b`, `c`, `d`, `e`, `f` and `g`".to_string()]
+    assert_eq!(d.code, Code::E0503);
+    assert_eq!(d.message, "`b` must be 0, but needs at least 1 interval");
+    assert_eq!(d.primary.span, model.curves[1].name_span);
+    assert!(d
+        .secondary
+        .iter()
+        .any(|l| l.span == model.surfaces[0].name_span));
+    assert!(d
+        .secondary
+        .iter()
+        .any(|l| l.span == model.surfaces[1].name_span));
+    assert!(
+        d.notes[0].contains("together: a + b = a, so b = 0"),
+        "{:?}",
+        d.notes
     );
 }
 
@@ -450,7 +458,7 @@ fn independent_groups_are_solved_and_named_separately() {
     assert_eq!(diags.len(), 1, "{diags:?}");
     assert_eq!(
         diags[0].message,
-        "no interval assignment exists for surface `bad`"
+        "these rules need x = y, but `x` is hard-set to 3 and `y` is hard-set to 4"
     );
     assert!(diags[0]
         .secondary

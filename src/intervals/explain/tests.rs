@@ -246,7 +246,7 @@ fn brute_force_feasible(p: &Problem, block: &Block, kept: &[Item]) -> bool {
 }
 
 #[test]
-#[ignore = "slow in debug builds (microlp branch and bound on the relaxed subsets); run with --ignored"]
+
 fn random_infeasible_problems_get_checked_irreducible_explanations() {
     let mut rng = Rng::new(0x5eed_e4a1);
     let mut explained = (0, 0, 0);
@@ -312,4 +312,79 @@ fn random_infeasible_problems_get_checked_irreducible_explanations() {
     }
     eprintln!("farkas, modular, integer-only: {explained:?} after {tried} problems");
     assert!(explained.0 >= 15 && explained.1 >= 3, "{explained:?}");
+}
+
+/// Apply edits (non-overlapping) to a text, last first so earlier spans stay valid.
+fn apply(text: &str, fixes: &[&render::Fix]) -> String {
+    let mut sorted: Vec<&&render::Fix> = fixes.iter().collect();
+    sorted.sort_by_key(|f| std::cmp::Reverse(f.span.start));
+    let mut out = text.to_string();
+    for f in sorted {
+        out.replace_range(f.span.start..f.span.end, &f.replacement);
+    }
+    out
+}
+
+#[test]
+fn every_help_fix_of_every_infeasible_fixture_makes_it_solve() {
+    use crate::source::Source;
+    use crate::{compile, Options, Stage};
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/cases/infeasible");
+    let mut entries: Vec<_> = std::fs::read_dir(&dir)
+        .expect("fixture directory")
+        .filter_map(Result::ok)
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x == "mesh"))
+        .collect();
+    entries.sort();
+    let mut checked = 0;
+    for path in entries {
+        let text = std::fs::read_to_string(&path).expect("fixture readable");
+        let source = Source::new(path.display().to_string(), text.clone());
+        let out = compile(&source, &Options::default(), Stage::Corners);
+        // Fixtures the corner stage rejects carry its own (text) help.
+        let (Some(model), Some(corners)) = (out.model, out.corners) else {
+            continue;
+        };
+        let problem = assemble(&model, &corners);
+        let mut per_block: Vec<Vec<render::Fix>> = Vec::new();
+        for block in problem.blocks() {
+            if let Some(e) = explain(&problem, &block, settings()).expect("no backend failure") {
+                let fixes = render::fixes(&model, &corners, &problem, &e);
+                assert!(!fixes.is_empty(), "{}: no fix offered", path.display());
+                per_block.push(fixes);
+            }
+        }
+        assert!(
+            !per_block.is_empty(),
+            "{} solves as written",
+            path.display()
+        );
+        for (b, fixes) in per_block.iter().enumerate() {
+            for fix in fixes {
+                // This fix, plus the first fix of every other contradiction in the file.
+                let mut chosen: Vec<&render::Fix> = vec![fix];
+                for (o, others) in per_block.iter().enumerate() {
+                    if o != b {
+                        chosen.push(&others[0]);
+                    }
+                }
+                let edited = apply(&text, &chosen);
+                let solved = compile(
+                    &Source::new(path.display().to_string(), edited.clone()),
+                    &Options::default(),
+                    Stage::Intervals,
+                );
+                assert!(
+                    solved.assignment.is_some() && solved.exit_code() == 0,
+                    "{}: `{}` does not make it solve:\n{edited}\n{:#?}",
+                    path.display(),
+                    fix.description,
+                    solved.diagnostics
+                );
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked >= 10, "only {checked} fixes checked");
 }
