@@ -15,11 +15,15 @@
 //! | `heuristic.rs` | the two O(n²) passes of §2.1 |
 //! | `exhaustive.rs` | exhaustive search below nine curves; the bounded fallback search |
 //! | `smallest_angle.rs` | the baseline the paper replaced |
+//! | `submap.rs` | submap vertex types, logical directions, equal-sum pairs |
+//! | `triangle.rs` | triangle corners: quality, the triangle rules, search |
+//! | `nodes.rs` | corners on mesh nodes: the piece plan before assignment (not wired in yet) |
 //! | `pick.rs` | per-surface strategy, pins, schemes, diagnostics |
 //! | `report.rs` | `meshc corners` output (text and JSON) |
 
 pub mod exhaustive;
 pub mod heuristic;
+pub mod nodes;
 #[cfg(test)]
 mod paper_tests;
 mod pick;
@@ -28,6 +32,8 @@ mod pick_tests;
 pub mod quality;
 pub mod report;
 pub mod smallest_angle;
+pub mod submap;
+pub mod triangle;
 pub mod view;
 
 pub use pick::{pick, pick_map, MapPick, AUTO_MAP_THRESHOLD};
@@ -91,6 +97,9 @@ pub enum LayoutKind {
         corners: [usize; 3],
         quality: Quality,
     },
+    /// Submap: every vertex of every loop typed, every use given a logical direction; per
+    /// axis the uses running one way sum to the uses running the other ([`Layout::equal_sums`]).
+    Submap { typing: submap::SubmapTyping },
     /// Unstructured: every loop ≥ 3, total even, a disk ≥ 4.
     Pave,
 }
@@ -108,8 +117,9 @@ pub enum Method {
     FallbackSearch,
     /// The smallest interior angles (`--corners smallest-angle`).
     SmallestAngle,
-    /// Provisional triangle choice: the angles closest to 60°, ties in loop order.
-    ClosestTo60,
+    /// Too many choices to try all: only the vertices with the best corner costs were combined
+    /// (triangle, see `triangle::CANDIDATES`).
+    BestCandidates,
 }
 
 impl Method {
@@ -120,7 +130,7 @@ impl Method {
             Method::Heuristic => "heuristic",
             Method::FallbackSearch => "fallback-search",
             Method::SmallestAngle => "smallest-angle",
-            Method::ClosestTo60 => "closest-to-60",
+            Method::BestCandidates => "best-candidates",
         }
     }
 }
@@ -131,12 +141,6 @@ pub enum Provisional {
     /// A `map` or `triangle` loop with too few vertices for its corners (a disk bounded by one
     /// circle) is paved until corners can sit on mesh nodes.
     TooFewVertices,
-    /// `submap` surfaces are paved until vertex typing exists.
-    SubmapAsPave,
-    /// Triangle corners are the angles closest to 60°, with no interval feasibility check.
-    TriangleByAngle,
-    /// `auto` decides between map and pave by [`AUTO_MAP_THRESHOLD`] only.
-    AutoThreshold,
 }
 
 impl Provisional {
@@ -146,24 +150,20 @@ impl Provisional {
             Provisional::TooFewVertices => {
                 "paved for now: too few vertices, and corners on mesh nodes are not supported yet"
             }
-            Provisional::SubmapAsPave => "paved for now: submap is not supported yet",
-            Provisional::TriangleByAngle => {
-                "provisional: the three angles closest to 60 degrees, counts not checked"
-            }
-            Provisional::AutoThreshold => {
-                "provisional: map if its quality is within the threshold, else pave"
-            }
         }
     }
 }
 
-/// Why `auto` chose the scheme it did (provisional rule, see [`AUTO_MAP_THRESHOLD`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Why `auto` chose the scheme it did (see [`AUTO_MAP_THRESHOLD`] and `pick.rs`).
+#[derive(Debug, Clone, PartialEq)]
 pub struct AutoChoice {
     /// The total quality of the best feasible map choice, if there was one.
     pub map_quality: Option<f64>,
-    /// Map was chosen when `map_quality <= threshold`.
+    /// Map was chosen when `map_quality <= threshold` (and its sides pass at most one reflex
+    /// vertex).
     pub threshold: f64,
+    /// Why this scheme, in one line for the report.
+    pub why: String,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -186,7 +186,7 @@ impl Layout {
         let corners: &[usize] = match &self.kind {
             LayoutKind::Map { corners, .. } => corners,
             LayoutKind::Triangle { corners, .. } => corners,
-            LayoutKind::Pave => return Vec::new(),
+            LayoutKind::Pave | LayoutKind::Submap { .. } => return Vec::new(),
         };
         (0..corners.len())
             .map(|k| {
@@ -198,6 +198,18 @@ impl Layout {
                 }
             })
             .collect()
+    }
+}
+
+impl Layout {
+    /// For submap: the pairs of use lists whose interval sums must be equal (+i with −i, +j
+    /// with −j); each use is (loop index, 0 = outer then the holes in order; position). Empty
+    /// for the other kinds.
+    pub fn equal_sums(&self) -> Vec<(Vec<submap::UseRef>, Vec<submap::UseRef>)> {
+        match &self.kind {
+            LayoutKind::Submap { typing } => typing.equal_sums(),
+            _ => Vec::new(),
+        }
     }
 }
 

@@ -259,7 +259,7 @@ impl Rules {
             let corner_list: &[usize] = match &layout.kind {
                 LayoutKind::Map { corners, .. } => corners,
                 LayoutKind::Triangle { corners, .. } => corners,
-                LayoutKind::Pave => &[],
+                LayoutKind::Pave | LayoutKind::Submap { .. } => &[],
             };
             // Distinct and increasing around the loop: exactly one wrap-around.
             let wraps = (0..corner_list.len())
@@ -298,6 +298,21 @@ impl Rules {
                         format!("triangle {what}"),
                         surface.name_span,
                     ));
+                }
+                LayoutKind::Submap { .. } => {
+                    let loops: Vec<&crate::model::Loop> = surface.loops().collect();
+                    let curves = |list: &[(usize, usize)]| -> Vec<CurveId> {
+                        list.iter()
+                            .filter_map(|&(l, i)| loops.get(l)?.uses.get(i).map(|u| u.curve))
+                            .collect()
+                    };
+                    for (axis, (plus, minus)) in layout.equal_sums().iter().enumerate() {
+                        rules.push(Rule::new(
+                            Test::EqualSums(curves(plus), curves(minus)),
+                            format!("submapped {what} (axis {})", ["i", "j"][axis]),
+                            surface.name_span,
+                        ));
+                    }
                 }
                 LayoutKind::Pave => {
                     let all: Vec<CurveId> = surface

@@ -295,6 +295,28 @@ pub fn assign(
         deadline: options.time_limit.map(|t| started + t),
     };
     let outcome = run(problem.clone(), blocks.clone(), settings);
+    conclude(
+        model,
+        corners,
+        options,
+        &problem,
+        &blocks,
+        outcome,
+        diagnostics,
+    )
+}
+
+/// Turn what the worker found into the stage's answer: diagnostics for failure, infeasible
+/// blocks or a deadline with nothing found; otherwise the assignment, once the checker agrees.
+fn conclude(
+    model: &Model,
+    corners: &Corners,
+    options: &IntervalOptions,
+    problem: &Problem,
+    blocks: &[Block],
+    outcome: Progress,
+    mut diagnostics: Vec<Diagnostic>,
+) -> (Option<Assignment>, Vec<Diagnostic>) {
     if let Some(message) = outcome.failure {
         diagnostics.push(
             Diagnostic::new(
@@ -310,28 +332,23 @@ pub fn assign(
         let mut infeasible = outcome.infeasible.clone();
         infeasible.sort();
         // Explaining costs one feasibility query per rule of the block: give it its own budget
-        // (what is left of the time limit, at most EXPLAIN_SECONDS).
-        let explain_deadline = {
-            let own = Instant::now() + Duration::from_secs(EXPLAIN_SECONDS);
-            Some(
-                settings
-                    .deadline
-                    .map_or(own, |d| d.max(Instant::now()).min(own)),
-            )
-        };
+        // (EXPLAIN_SECONDS, or the time limit if that is shorter).
+        let budget = Duration::from_secs(EXPLAIN_SECONDS);
+        let budget = options.time_limit.map_or(budget, |t| t.min(budget));
         let explain_settings = exact::Settings {
-            deadline: explain_deadline,
-            ..settings
+            objective: options.objective,
+            backend: options.backend,
+            deadline: Some(Instant::now() + budget),
         };
         for b in infeasible {
             let block = &blocks[b];
-            let explained = explain::explain(&problem, block, explain_settings)
+            let explained = explain::explain(problem, block, explain_settings)
                 .ok()
                 .flatten()
-                .filter(|e| explain::verify(&problem, e));
+                .filter(|e| explain::verify(problem, e));
             diagnostics.push(match explained {
-                Some(e) => explain::render::diagnostic(model, corners, &problem, block, &e),
-                None => infeasible_group(model, &problem, block),
+                Some(e) => explain::render::diagnostic(model, corners, problem, block, &e),
+                None => infeasible_group(model, problem, block),
             });
         }
         return (None, diagnostics);
@@ -458,6 +475,7 @@ fn surface_of(cause: &Cause) -> Option<SurfaceId> {
         | Cause::PaveParity { surface }
         | Cause::PaveLoopMinimum { surface, .. }
         | Cause::PaveDiskMinimum { surface }
+        | Cause::SubmapOpposite { surface, .. }
         | Cause::HexableEven { surface, .. } => Some(*surface),
         _ => None,
     }

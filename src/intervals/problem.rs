@@ -52,6 +52,8 @@ pub enum Cause {
     },
     /// The pieces of a curve split by mesh-node corners add up to the curve.
     PieceSum { curve: CurveId },
+    /// Submap: the curves running +i (axis 0) or +j (axis 1) sum to those running the other way.
+    SubmapOpposite { surface: SurfaceId, axis: usize },
 }
 
 /// A cause and the source spans an explanation should point at (most relevant first).

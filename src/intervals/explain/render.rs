@@ -130,6 +130,10 @@ impl Ctx<'_> {
                     self.surface_name(*surface)
                 )
             }
+            Cause::SubmapOpposite { surface, .. } => format!(
+                "`{}` is submapped: opposite interval sums are equal in each direction",
+                self.surface_name(*surface)
+            ),
             Cause::TriangleParity { surface } => format!(
                 "`{}` is a triangle: its sides add up to an even number",
                 self.surface_name(*surface)
@@ -301,6 +305,7 @@ impl Ctx<'_> {
                 }
                 Item::Row(r) => match &self.problem.rows[r].origin.cause {
                     Cause::MapOpposite { surface, .. }
+                    | Cause::SubmapOpposite { surface, .. }
                     | Cause::TriangleInequality { surface, .. }
                     | Cause::TriangleParity { surface } => {
                         let s = &self.model.surfaces[surface.0];
