@@ -43,6 +43,9 @@ use num_rational::BigRational;
 use num_traits::ToPrimitive;
 use std::time::Instant;
 
+#[path = "chain.rs"]
+mod chain;
+
 #[derive(Debug, Clone, Copy)]
 pub struct Settings {
     pub objective: ObjectiveKind,
@@ -76,6 +79,20 @@ pub fn solve_block(
     settings: Settings,
     report: &mut dyn FnMut(&[i64]),
 ) -> Result<Option<Vec<i64>>, Failure> {
+    if let Some(answer) = chain::solve(problem, block, settings.objective) {
+        answer.iter().for_each(|x| report(x));
+        return Ok(answer);
+    }
+    solve_block_general(problem, block, settings, report)
+}
+
+/// [`solve_block`] without the chain fast path: the MILP method for every block.
+fn solve_block_general(
+    problem: &Problem,
+    block: &Block,
+    settings: Settings,
+    report: &mut dyn FnMut(&[i64]),
+) -> Result<Option<Vec<i64>>, Failure> {
     Lex::new(problem, block, settings, report).run()
 }
 
@@ -85,6 +102,9 @@ pub fn feasible_point(
     block: &Block,
     settings: Settings,
 ) -> Result<Option<Vec<i64>>, Failure> {
+    if let Some(answer) = chain::solve(problem, block, settings.objective) {
+        return Ok(answer);
+    }
     Lex::new(problem, block, settings, &mut |_| {}).query(&[], &[], &milp::Goal::Feasible)
 }
 
