@@ -7,7 +7,7 @@
 //! tests evaluate rules as soon as their curves have values.
 
 use crate::corners::{Corners, LayoutKind};
-use crate::model::{CurveId, Model, SurfaceId};
+use crate::model::{CurveId, Model};
 use crate::source::Span;
 use crate::syntax::ast::Relation;
 
@@ -231,12 +231,15 @@ impl Rules {
                 ));
             }
         }
-        for (s, surface) in model.surfaces.iter().enumerate() {
-            let layouts: Vec<_> = corners
-                .layouts
-                .iter()
-                .filter(|l| l.surface == SurfaceId(s))
-                .collect();
+        // Group the layouts by surface once (a scan per surface would be quadratic).
+        let mut layouts_of: Vec<Vec<&crate::corners::Layout>> =
+            vec![Vec::new(); model.surfaces.len()];
+        for l in &corners.layouts {
+            if let Some(list) = layouts_of.get_mut(l.surface.0) {
+                list.push(l);
+            }
+        }
+        for (surface, layouts) in model.surfaces.iter().zip(&layouts_of) {
             let what = format!("surface `{}`", surface.name);
             let [layout] = layouts.as_slice() else {
                 structural.push(Violation {

@@ -96,6 +96,22 @@ fn solve_block_general(
     Lex::new(problem, block, settings, report).run()
 }
 
+/// The block's exact optimum when it is one equality class ([`chain`]): `Some(None)` when
+/// infeasible, `None` when the block is not such a class.
+pub fn chain_solution(
+    problem: &Problem,
+    block: &Block,
+    objective: ObjectiveKind,
+) -> Option<Option<Vec<i64>>> {
+    chain::solve(problem, block, objective)
+}
+
+/// Whether the block is one equality class, solved directly by [`chain`] whatever its size (so
+/// the large-block warning does not apply to it).
+pub fn takes_chain_path(problem: &Problem, block: &Block) -> bool {
+    chain::solve(problem, block, ObjectiveKind::Relative).is_some()
+}
+
 /// Any point of the block (values in `block.variables` order), or `None` if it has none.
 pub fn feasible_point(
     problem: &Problem,

@@ -161,7 +161,18 @@ fn solve_blocks(
         let mut p = progress.lock().unwrap_or_else(|e| e.into_inner());
         f(&mut p);
     };
+    // Blocks that are one equality class are solved outright here (see `exact::chain_solution`),
+    // so the second pass skips them.
+    let mut settled = vec![false; blocks.len()];
     for (b, block) in blocks.iter().enumerate() {
+        if let Some(answer) = exact::chain_solution(problem, block, settings.objective) {
+            match answer {
+                Some(x) => update(&mut |p| p.best[b] = Some(x.clone())),
+                None => update(&mut |p| p.infeasible.push(b)),
+            }
+            settled[b] = true;
+            continue;
+        }
         match exact::feasible_point(problem, block, settings) {
             Ok(Some(x)) => update(&mut |p| p.best[b] = Some(x.clone())),
             Ok(None) => update(&mut |p| p.infeasible.push(b)),
@@ -178,6 +189,9 @@ fn solve_blocks(
         .unwrap_or(true);
     if !infeasible {
         for (b, block) in blocks.iter().enumerate() {
+            if settled[b] {
+                continue;
+            }
             let mut report = |x: &[i64]| update(&mut |p| p.best[b] = Some(x.to_vec()));
             match exact::solve_block(problem, block, settings, &mut report) {
                 Ok(Some(x)) => update(&mut |p| p.best[b] = Some(x.clone())),
@@ -195,7 +209,7 @@ fn solve_blocks(
 
 /// Run the worker, on this thread or (with a deadline) on one that is abandoned when time is
 /// up; returns what it found and whether it finished.
-fn run(problem: Problem, blocks: Vec<Block>, settings: exact::Settings) -> Progress {
+fn run(problem: &Problem, blocks: &[Block], settings: exact::Settings) -> Progress {
     let fresh = || Progress {
         best: vec![None; blocks.len()],
         infeasible: Vec::new(),
@@ -204,9 +218,11 @@ fn run(problem: Problem, blocks: Vec<Block>, settings: exact::Settings) -> Progr
     };
     let Some(deadline) = settings.deadline else {
         let progress = Mutex::new(fresh());
-        solve_blocks(&problem, &blocks, settings, &progress);
+        solve_blocks(problem, blocks, settings, &progress);
         return progress.into_inner().unwrap_or_else(|e| e.into_inner());
     };
+    // The worker may outlive this call (it is abandoned at the deadline), so it owns copies.
+    let (problem, blocks) = (problem.clone(), blocks.to_vec());
     let progress = Arc::new(Mutex::new(fresh()));
     let (done_tx, done_rx) = std::sync::mpsc::channel();
     let worker_progress = Arc::clone(&progress);
@@ -274,7 +290,7 @@ pub fn assign(
     if let Some(largest) = blocks
         .iter()
         .max_by_key(|b| soft_in(b))
-        .filter(|b| soft_in(b) > EXACT_COMFORT)
+        .filter(|b| soft_in(b) > EXACT_COMFORT && !exact::takes_chain_path(&problem, b))
     {
         let names = group_names(model, &problem, largest);
         diagnostics.push(
@@ -294,7 +310,7 @@ pub fn assign(
         backend: options.backend,
         deadline: options.time_limit.map(|t| started + t),
     };
-    let outcome = run(problem.clone(), blocks.clone(), settings);
+    let outcome = run(&problem, &blocks, settings);
     conclude(
         model,
         corners,
@@ -371,15 +387,12 @@ fn conclude(
             values[id.0] = best.as_ref().expect("checked above")[k];
         }
     }
-    let intervals: Vec<i64> = (0..model.curves.len())
-        .map(|c| {
-            problem
-                .variables
-                .iter()
-                .position(|v| v.kind == VarKind::Curve(CurveId(c)))
-                .map_or(0, |i| values[i])
-        })
-        .collect();
+    let mut intervals = vec![0; model.curves.len()];
+    for (variable, &value) in problem.variables.iter().zip(&values) {
+        if let VarKind::Curve(c) = variable.kind {
+            intervals[c.0] = value;
+        }
+    }
     let violations = check::check(model, corners, &intervals);
     if !violations.is_empty() {
         for v in violations {
