@@ -324,8 +324,13 @@ fn gmsh_meshes_every_example_with_meshcs_counts() {
             assert_eq!(got["triangles"], 0, "{what}: surface `{}`", surface.name);
             match layout.kind {
                 LayoutKind::Map { .. } => {
-                    let (_, sides) =
-                        meshc::emit::surface_sides(surface, layout, &assignment.intervals);
+                    let (_, sides) = meshc::emit::surface_sides(
+                        model,
+                        &reference.corners,
+                        surface,
+                        layout,
+                        &assignment.values,
+                    );
                     let (i, j) = (sides[0].intervals, sides[1].intervals);
                     assert_eq!(
                         got["quads"],
@@ -347,7 +352,10 @@ fn gmsh_meshes_every_example_with_meshcs_counts() {
                         assert_eq!(valence["4"], interior, "{what}: {valence:?}");
                     }
                 }
-                LayoutKind::Triangle { .. } | LayoutKind::Pave | LayoutKind::Submap { .. } => {
+                LayoutKind::Triangle { .. }
+                | LayoutKind::Pave
+                | LayoutKind::Submap { .. }
+                | LayoutKind::NodeMap { .. } => {
                     assert!(
                         got["quads"].as_i64().is_some_and(|q| q > 0),
                         "{what}: surface `{}` has no quads: {got}",

@@ -17,7 +17,7 @@
 //! | `smallest_angle.rs` | the baseline the paper replaced |
 //! | `submap.rs` | submap vertex types, logical directions, equal-sum pairs |
 //! | `triangle.rs` | triangle corners: quality, the triangle rules, search |
-//! | `nodes.rs` | corners on mesh nodes: the piece plan before assignment (not wired in yet) |
+//! | `nodes.rs` | corners on mesh nodes: the piece plan before assignment, node positions after |
 //! | `pick.rs` | per-surface strategy, pins, schemes, diagnostics |
 //! | `report.rs` | `meshc corners` output (text and JSON) |
 
@@ -100,6 +100,10 @@ pub enum LayoutKind {
     /// Submap: every vertex of every loop typed, every use given a logical direction; per
     /// axis the uses running one way sum to the uses running the other ([`Layout::equal_sums`]).
     Submap { typing: submap::SubmapTyping },
+    /// Map with its corners on mesh nodes (fewer than four usable vertices): each outer-loop
+    /// use is split into pieces, the pieces make the four sides ([`nodes::PiecePlan`]); the
+    /// node indices follow from the piece counts after assignment.
+    NodeMap { plan: nodes::PiecePlan },
     /// Unstructured: every loop ≥ 3, total even, a disk ≥ 4.
     Pave,
 }
@@ -120,6 +124,9 @@ pub enum Method {
     /// Too many choices to try all: only the vertices with the best corner costs were combined
     /// (triangle, see `triangle::CANDIDATES`).
     BestCandidates,
+    /// Too few usable vertices: four corners on mesh nodes, spread by turning
+    /// ([`nodes::plan`]).
+    MeshNodes,
 }
 
 impl Method {
@@ -131,6 +138,7 @@ impl Method {
             Method::FallbackSearch => "fallback-search",
             Method::SmallestAngle => "smallest-angle",
             Method::BestCandidates => "best-candidates",
+            Method::MeshNodes => "mesh-nodes",
         }
     }
 }
@@ -181,12 +189,15 @@ pub struct Layout {
 }
 
 impl Layout {
-    /// The sides, in corner order (empty for pave).
+    /// The sides, in corner order (empty for pave, submap and node maps, whose sides are
+    /// pieces).
     pub fn sides(&self, loop_len: usize) -> Vec<Side> {
         let corners: &[usize] = match &self.kind {
             LayoutKind::Map { corners, .. } => corners,
             LayoutKind::Triangle { corners, .. } => corners,
-            LayoutKind::Pave | LayoutKind::Submap { .. } => return Vec::new(),
+            LayoutKind::Pave | LayoutKind::Submap { .. } | LayoutKind::NodeMap { .. } => {
+                return Vec::new()
+            }
         };
         (0..corners.len())
             .map(|k| {

@@ -11,9 +11,9 @@
 //! quarter turn, so each use gets its share of the four corners by largest remainder of
 //! `4 · |turning| / Σ|turning|` (ties in loop order).
 //!
-//! Not wired into [`pick`](super::pick) yet: the layout kind that carries a plan, the piece
-//! variables and `Cause::PieceSum` rows in interval assembly, and the O(m) placement pass after
-//! assignment are what remains (see the branch report).
+//! After assignment, [`place`] chooses among the exact divisions of the loop (sides a, b, a, b
+//! with every corner strictly inside its use) the one whose sides turn closest to a quarter of
+//! the loop's turning each; [`piece_lengths`] turns those node positions into pieces.
 
 /// A piece: (use position in the loop, piece index along the use in walking order).
 pub type PieceRef = (usize, usize);
@@ -90,6 +90,86 @@ pub fn plan(turning: &[f64]) -> Option<PiecePlan> {
     })
 }
 
+/// Corner positions on the loop's nodes (counted from the start of use 0), or `None` when no
+/// exact division exists. `lengths`: intervals per use; `turning`: turning along each use;
+/// `exterior`: the exterior turn at each use's start vertex (π − interior angle). The turning
+/// inside a use is taken as growing evenly with its nodes. Ties go to the first division found.
+pub fn place(
+    lengths: &[i64],
+    corners_per_use: &[usize],
+    turning: &[f64],
+    exterior: &[f64],
+) -> Option<[i64; 4]> {
+    let n = lengths.len();
+    if n == 0 || corners_per_use.len() != n || turning.len() != n || exterior.len() != n {
+        return None;
+    }
+    if lengths.iter().any(|&l| l < 1) || corners_per_use.iter().sum::<usize>() != 4 {
+        return None;
+    }
+    let total: i64 = lengths.iter().sum();
+    if total % 2 != 0 {
+        return None;
+    }
+    let mut starts = Vec::with_capacity(n);
+    let mut ranges: Vec<(usize, i64, i64)> = Vec::new();
+    let mut at = 0;
+    for u in 0..n {
+        starts.push(at);
+        for _ in 0..corners_per_use[u] {
+            ranges.push((u, at, at + lengths[u]));
+        }
+        at += lengths[u];
+    }
+    let full: f64 = turning.iter().chain(exterior).sum();
+    // Turning from just after vertex 0 up to node p of use u.
+    let turn_at = |u: usize, p: i64| -> f64 {
+        let before: f64 = (0..u).map(|v| turning[v] + exterior[(v + 1) % n]).sum();
+        before + turning[u] * (p - starts[u]) as f64 / lengths[u] as f64
+    };
+    let half = total / 2;
+    let mut best: Option<(f64, [i64; 4])> = None;
+    for c in ranges[0].1 + 1..ranges[0].2 {
+        for a in 1..half {
+            let p = [c, c + a, c + half, c + half + a];
+            if !(0..4).all(|k| ranges[k].1 < p[k] && p[k] < ranges[k].2) {
+                continue;
+            }
+            let t: Vec<f64> = (0..4).map(|k| turn_at(ranges[k].0, p[k])).collect();
+            let sides = [t[1] - t[0], t[2] - t[1], t[3] - t[2], full - (t[3] - t[0])];
+            let cost: f64 = sides.iter().map(|s| (s - full / 4.0).powi(2)).sum();
+            if best.as_ref().is_none_or(|(b, _)| cost < *b - 1e-12) {
+                best = Some((cost, p));
+            }
+        }
+    }
+    best.map(|(_, p)| p)
+}
+
+/// The pieces of each use, in walking order, for corners at loop positions `corners`.
+pub fn piece_lengths(lengths: &[i64], corners: &[i64; 4]) -> Vec<Vec<i64>> {
+    let mut out = Vec::with_capacity(lengths.len());
+    let mut start = 0;
+    for &len in lengths {
+        let mut cuts: Vec<i64> = corners
+            .iter()
+            .filter(|&&p| start < p && p < start + len)
+            .map(|&p| p - start)
+            .collect();
+        cuts.sort_unstable();
+        let mut prev = 0;
+        let mut pieces = Vec::with_capacity(cuts.len() + 1);
+        for c in cuts {
+            pieces.push(c - prev);
+            prev = c;
+        }
+        pieces.push(len - prev);
+        out.push(pieces);
+        start += len;
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -130,6 +210,23 @@ mod tests {
                 vec![(1, 2), (0, 0)]
             ]
         );
+    }
+
+    #[test]
+    fn the_disk_is_placed_a_quarter_apart_and_odd_totals_do_not_divide() {
+        let p = plan(&[2.0 * PI]).expect("plan");
+        let at = place(&[38], &p.corners_per_use, &[2.0 * PI], &[0.0]).expect("placed");
+        let sides = [
+            at[1] - at[0],
+            at[2] - at[1],
+            at[3] - at[2],
+            38 - (at[3] - at[0]),
+        ];
+        assert_eq!(sides[0], sides[2]);
+        assert_eq!(sides[1], sides[3]);
+        assert!(sides.iter().all(|&s| (s - 9).abs() <= 1), "{sides:?}");
+        assert_eq!(piece_lengths(&[38], &at)[0].iter().sum::<i64>(), 38);
+        assert!(place(&[37], &p.corners_per_use, &[2.0 * PI], &[0.0]).is_none());
     }
 
     #[test]

@@ -53,6 +53,9 @@ pub const AUTO_REFLEX_DEGREES: f64 = 225.0;
 pub const SUBMAP_ANGLE_TOLERANCE: f64 = 20.0;
 
 /// At most this many ways of placing pins on repeated vertices are tried.
+/// A vertex whose interior angle exceeds 180° by more than this is reflex (radians, 1°).
+const REFLEX_TOLERANCE: f64 = std::f64::consts::PI / 180.0;
+
 const PIN_ASSIGNMENTS: usize = 64;
 
 /// What [`pick_map`] found for one loop with fixed pins.
@@ -487,8 +490,29 @@ impl SurfaceCtx<'_> {
 
     fn map(&mut self, strategy: Strategy) -> Option<Layout> {
         let placements = self.pins(4, "map")?;
-        if self.view.len() < 4 {
-            self.warn_pins_unused("corners on mesh nodes are not supported yet, so it is paved");
+        // Reflex vertices cannot hold a map corner; with fewer than four vertices, or none but
+        // reflex ones, the corners go on mesh nodes along the curves.
+        let all_reflex = self
+            .view
+            .uses
+            .iter()
+            .all(|u| u.angle > std::f64::consts::PI + REFLEX_TOLERANCE);
+        if self.view.len() < 4 || all_reflex {
+            let turning: Vec<f64> = self.view.uses.iter().map(|u| u.turning).collect();
+            if let Some(plan) = super::nodes::plan(&turning) {
+                self.warn_pins_unused(
+                    "the corners of this map sit on mesh nodes, spread by the turning of its curves",
+                );
+                return Some(Layout {
+                    surface: self.id,
+                    scheme: Scheme::Map,
+                    kind: LayoutKind::NodeMap { plan },
+                    method: Some(Method::MeshNodes),
+                    auto: None,
+                    provisional: None,
+                });
+            }
+            self.warn_pins_unused("corners on mesh nodes need curves that turn, so it is paved");
             return Some(self.pave(None, Some(Provisional::TooFewVertices)));
         }
         let (got, pins) = self.best_map(&placements, strategy);

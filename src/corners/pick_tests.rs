@@ -581,7 +581,7 @@ fn corner_names(compiled: &crate::Compiled, surface: usize) -> Vec<String> {
     let positions: &[usize] = match &layout.kind {
         LayoutKind::Map { corners, .. } => corners,
         LayoutKind::Triangle { corners, .. } => corners,
-        LayoutKind::Pave | LayoutKind::Submap { .. } => &[],
+        LayoutKind::Pave | LayoutKind::Submap { .. } | LayoutKind::NodeMap { .. } => &[],
     };
     positions
         .iter()

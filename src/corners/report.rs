@@ -44,14 +44,14 @@ fn corner_positions(layout: &Layout) -> &[usize] {
     match &layout.kind {
         LayoutKind::Map { corners, .. } => corners,
         LayoutKind::Triangle { corners, .. } => corners,
-        LayoutKind::Pave | LayoutKind::Submap { .. } => &[],
+        LayoutKind::Pave | LayoutKind::Submap { .. } | LayoutKind::NodeMap { .. } => &[],
     }
 }
 
 fn quality(layout: &Layout) -> Option<Quality> {
     match &layout.kind {
         LayoutKind::Map { quality, .. } | LayoutKind::Triangle { quality, .. } => Some(*quality),
-        LayoutKind::Pave | LayoutKind::Submap { .. } => None,
+        LayoutKind::Pave | LayoutKind::Submap { .. } | LayoutKind::NodeMap { .. } => None,
     }
 }
 

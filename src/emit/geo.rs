@@ -385,6 +385,12 @@ pub fn render(
                     "// not a disk for gmsh (holes or cuts): meshed unstructured with the same counts"
                 );
             }
+            LayoutKind::NodeMap { .. } => {
+                let _ = writeln!(
+                    geo.out,
+                    "// corners on mesh nodes in meshc: gmsh meshes it unstructured with the same counts"
+                );
+            }
             LayoutKind::Submap { .. } => {
                 let _ = writeln!(
                     geo.out,

@@ -89,7 +89,8 @@ pub fn solved(
         .collect();
     let surfaces = layouts(model, corners)
         .map(|(surface, layout)| {
-            let (corner_list, sides) = surface_sides(surface, layout, &assignment.intervals);
+            let (corner_list, sides) =
+                surface_sides(model, corners, surface, layout, &assignment.values);
             SurfaceJson {
                 name: &surface.name,
                 scheme: layout.scheme.as_str(),

@@ -13,6 +13,7 @@ pub mod lp;
 pub mod mps;
 pub mod text;
 
+use crate::corners::nodes::PiecePlan;
 use crate::corners::{Corners, Layout, LayoutKind};
 use crate::model::{CurveId, Model, Surface, VertexId};
 
@@ -44,17 +45,28 @@ pub struct SideOut {
     pub pieces: Vec<Piece>,
 }
 
-/// The corners and sides of one surface under an assignment (none for pave).
+/// The corners and sides of one surface under an assignment (none for pave). `values` is one
+/// value per problem variable (curves first, then pieces, as in
+/// [`Assignment::values`](crate::intervals::Assignment)); a node map reads its pieces there.
 pub fn surface_sides(
+    model: &Model,
+    corners: &Corners,
     surface: &Surface,
     layout: &Layout,
-    intervals: &[i64],
+    values: &[i64],
 ) -> (Vec<CornerAt>, Vec<SideOut>) {
     let uses = &surface.outer.uses;
+    if let LayoutKind::NodeMap { plan } = &layout.kind {
+        let base = crate::intervals::assemble::piece_base(model, corners, layout.surface);
+        return match base {
+            Some(base) => node_sides(surface, plan, values, base),
+            None => (Vec::new(), Vec::new()),
+        };
+    }
     let corner_uses: &[usize] = match &layout.kind {
         LayoutKind::Map { corners, .. } => corners,
         LayoutKind::Triangle { corners, .. } => corners,
-        LayoutKind::Pave | LayoutKind::Submap { .. } => &[],
+        LayoutKind::Pave | LayoutKind::Submap { .. } | LayoutKind::NodeMap { .. } => &[],
     };
     let corners = corner_uses
         .iter()
@@ -70,7 +82,7 @@ pub fn surface_sides(
                 let pieces: Vec<Piece> = (0..side.len)
                     .map(|k| {
                         let u = &uses[(side.first + k) % uses.len()];
-                        let n = intervals.get(u.curve.0).copied().unwrap_or(0);
+                        let n = values.get(u.curve.0).copied().unwrap_or(0);
                         let (from_node, to_node) = if u.reversed { (n, 0) } else { (0, n) };
                         Piece {
                             curve: u.curve,
@@ -80,13 +92,83 @@ pub fn surface_sides(
                         }
                     })
                     .collect();
-                SideOut {
-                    intervals: pieces.iter().map(|p| (p.to_node - p.from_node).abs()).sum(),
-                    pieces,
-                }
+                side_out(pieces)
             })
             .collect()
     };
+    (corners, sides)
+}
+
+fn side_out(pieces: Vec<Piece>) -> SideOut {
+    SideOut {
+        intervals: pieces.iter().map(|p| (p.to_node - p.from_node).abs()).sum(),
+        pieces,
+    }
+}
+
+/// Node map: the corners go where [`nodes::place`](crate::corners::nodes::place) puts them on
+/// the assigned curve counts (the solver's pieces are one exact division; placement picks the
+/// one closest to a quarter turn per side, falling back to the solver's pieces); piece nodes
+/// are prefix sums along each use, counted in the curve's direction; corner k is where side
+/// k's first piece starts.
+fn node_sides(
+    surface: &Surface,
+    plan: &PiecePlan,
+    values: &[i64],
+    base: usize,
+) -> (Vec<CornerAt>, Vec<SideOut>) {
+    let uses = &surface.outer.uses;
+    let value = |i: usize| values.get(i).copied().unwrap_or(0);
+    let lengths: Vec<i64> = uses.iter().map(|u| value(u.curve.0)).collect();
+    let turning: Vec<f64> = uses.iter().map(|u| u.turning).collect();
+    let exterior: Vec<f64> = uses
+        .iter()
+        .map(|u| std::f64::consts::PI - u.angle)
+        .collect();
+    let placed = crate::corners::nodes::place(&lengths, &plan.corners_per_use, &turning, &exterior)
+        .map(|at| crate::corners::nodes::piece_lengths(&lengths, &at));
+    let pieces: Vec<Vec<i64>> = placed.unwrap_or_else(|| {
+        let mut next = base;
+        (0..uses.len())
+            .map(|u| {
+                let k = plan.pieces_of(u);
+                next += k;
+                (next - k..next).map(value).collect()
+            })
+            .collect()
+    });
+    // Walking piece j of use u as curve nodes (from, to).
+    let piece = |u: usize, j: usize| -> Piece {
+        let cu = &uses[u];
+        let n = lengths[u];
+        let of_use = pieces.get(u).map_or(&[][..], |p| p.as_slice());
+        let before: i64 = of_use.iter().take(j).sum();
+        let after = before + of_use.get(j).copied().unwrap_or(0);
+        let (from_node, to_node) = if cu.reversed {
+            (n - before, n - after)
+        } else {
+            (before, after)
+        };
+        Piece {
+            curve: cu.curve,
+            reversed: cu.reversed,
+            from_node,
+            to_node,
+        }
+    };
+    let sides: Vec<SideOut> = plan
+        .sides
+        .iter()
+        .map(|side| side_out(side.iter().map(|&(u, j)| piece(u, j)).collect()))
+        .collect();
+    let corners = sides
+        .iter()
+        .filter_map(|s| s.pieces.first())
+        .map(|p| CornerAt::Node {
+            curve: p.curve,
+            node: p.from_node,
+        })
+        .collect();
     (corners, sides)
 }
 

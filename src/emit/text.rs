@@ -62,7 +62,8 @@ pub fn report(model: &Model, corners: &Corners, assignment: &Assignment) -> Stri
         "sides".into(),
     ]];
     for (surface, layout) in layouts(model, corners) {
-        let (corner_list, sides) = surface_sides(surface, layout, &assignment.intervals);
+        let (corner_list, sides) =
+            surface_sides(model, corners, surface, layout, &assignment.values);
         let corner_text: Vec<String> = corner_list
             .iter()
             .map(|c| match *c {

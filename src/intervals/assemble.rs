@@ -253,6 +253,7 @@ pub fn scheme_rows(problem: &mut Problem, surface: &Surface, layout: &Layout) {
                 ));
             }
         }
+        LayoutKind::NodeMap { plan } => node_map_rows(problem, surface, id, plan),
         LayoutKind::Submap { .. } => {
             let loops: Vec<&crate::model::Loop> = surface.loops().collect();
             let uses = |list: &[(usize, usize)]| -> Vec<&crate::model::CurveUse> {
@@ -278,5 +279,107 @@ pub fn scheme_rows(problem: &mut Problem, surface: &Surface, layout: &Layout) {
         }
         // A layout whose corners do not make its sides: the checker reports it.
         LayoutKind::Map { .. } | LayoutKind::Triangle { .. } => {}
+    }
+}
+
+/// The first piece variable of `surface`'s node map: piece variables follow the curves, one
+/// block per node-map layout in layout order, each use's pieces in walking order (the order
+/// [`assemble`] adds them in). `None` unless the surface has a node-map layout.
+pub fn piece_base(model: &Model, corners: &Corners, surface: SurfaceId) -> Option<usize> {
+    let mut base = model.curves.len();
+    for layout in &corners.layouts {
+        if let LayoutKind::NodeMap { plan } = &layout.kind {
+            if layout.surface == surface {
+                return Some(base);
+            }
+            let surface = model.surfaces.get(layout.surface.0);
+            if surface.is_some_and(|s| s.outer.uses.len() == plan.corners_per_use.len()) {
+                base += plan.corners_per_use.iter().map(|k| k + 1).sum::<usize>();
+            }
+        }
+    }
+    None
+}
+
+/// Node map: a variable per piece (≥ 1), the pieces of a use add up to its curve, and the
+/// opposite sides made of pieces have equal sums (which also makes the total even).
+fn node_map_rows(
+    problem: &mut Problem,
+    surface: &Surface,
+    id: SurfaceId,
+    plan: &crate::corners::nodes::PiecePlan,
+) {
+    let uses = &surface.outer.uses;
+    if plan.corners_per_use.len() != uses.len() {
+        return; // a plan for another loop: the checker reports it
+    }
+    let mut first_of_use: Vec<usize> = Vec::with_capacity(uses.len());
+    for (u, curve_use) in uses.iter().enumerate() {
+        let pieces = plan.pieces_of(u);
+        let curve = curve_use.curve;
+        // Piece numbers per curve continue past earlier splits of the same curve.
+        let earlier = problem
+            .variables
+            .iter()
+            .filter(|v| matches!(v.kind, VarKind::Piece { curve: c, .. } if c == curve))
+            .count();
+        let name = problem.variables[curve.0].name.clone();
+        first_of_use.push(problem.variables.len());
+        for j in 0..pieces {
+            let along_curve = if curve_use.reversed {
+                pieces - 1 - j
+            } else {
+                j
+            };
+            let index = earlier + along_curve;
+            problem.add_variable(Variable {
+                name: format!("{name}[{index}]"),
+                kind: VarKind::Piece { curve, index },
+                lower: Bound {
+                    value: 1,
+                    origin: Origin::new(Cause::DefaultMin { curve }, vec![curve_use.span]),
+                },
+                upper: None,
+                goal: None,
+            });
+        }
+        let terms = (0..pieces)
+            .map(|j| (1, VarId(first_of_use[u] + j)))
+            .chain([(-1, VarId(curve.0))]);
+        problem.rows.push(Row::new(
+            terms,
+            RowRelation::Eq,
+            0,
+            Origin::new(
+                Cause::PieceSum { curve },
+                vec![curve_use.span, surface.name_span],
+            ),
+        ));
+    }
+    for (a, b) in [(0, 2), (1, 3)] {
+        let side = |k: usize| {
+            plan.sides[k]
+                .iter()
+                .map(|&(u, j)| VarId(first_of_use[u] + j))
+        };
+        let terms = side(a).map(|v| (1, v)).chain(side(b).map(|v| (-1, v)));
+        let mut spans = vec![surface.name_span];
+        for &(u, _) in plan.sides[a].iter().chain(&plan.sides[b]) {
+            if !spans.contains(&uses[u].span) {
+                spans.push(uses[u].span);
+            }
+        }
+        problem.rows.push(Row::new(
+            terms,
+            RowRelation::Eq,
+            0,
+            Origin::new(
+                Cause::MapOpposite {
+                    surface: id,
+                    sides: (a, b),
+                },
+                spans,
+            ),
+        ));
     }
 }

@@ -30,6 +30,9 @@ enum Test {
     /// Each side at most the other two minus 2.
     TriangleSides([Vec<CurveId>; 3]),
     SumAtLeast(Vec<CurveId>, i64),
+    /// Corners on mesh nodes: the loop's uses in order, each with how many corners sit on its
+    /// interior nodes; some node positions must split the loop into sides a, b, a, b.
+    NodeCorners(Vec<(CurveId, usize)>),
     Linear(Vec<(i64, CurveId)>, Relation, i64),
 }
 
@@ -50,6 +53,7 @@ impl Rule {
             Test::EqualSums(a, b) => a.iter().chain(b).copied().collect(),
             Test::TriangleSides(s) => s.iter().flatten().copied().collect(),
             Test::Linear(terms, _, _) => terms.iter().map(|t| t.1).collect(),
+            Test::NodeCorners(uses) => uses.iter().map(|u| u.0).collect(),
         };
         curves.sort();
         curves.dedup();
@@ -80,6 +84,7 @@ impl Rule {
                 (0..3).all(|k| s[k] <= s[(k + 1) % 3] + s[(k + 2) % 3] - 2)
             }
             Test::SumAtLeast(cs, n) => sum(cs) >= *n as i128,
+            Test::NodeCorners(uses) => node_corners_fit(uses, x),
             Test::Linear(..) => self.broken(x).is_none(),
         }
     }
@@ -168,6 +173,12 @@ impl Rule {
                 let s = sum(cs);
                 (s < *n as i128).then(|| format!("adds up to {s}, fewer than {n}"))
             }
+            Test::NodeCorners(uses) => (!node_corners_fit(uses, x)).then(|| {
+                let total: i128 = uses.iter().map(|u| x[u.0 .0] as i128).sum();
+                format!(
+                    "has no four mesh nodes making opposite sides equal on its {total} intervals"
+                )
+            }),
             Test::Linear(terms, relation, k) => {
                 let lhs: i128 = terms.iter().map(|&(c, v)| c as i128 * x[v.0] as i128).sum();
                 let k = *k as i128;
@@ -259,8 +270,27 @@ impl Rules {
             let corner_list: &[usize] = match &layout.kind {
                 LayoutKind::Map { corners, .. } => corners,
                 LayoutKind::Triangle { corners, .. } => corners,
-                LayoutKind::Pave | LayoutKind::Submap { .. } => &[],
+                LayoutKind::Pave | LayoutKind::Submap { .. } | LayoutKind::NodeMap { .. } => &[],
             };
+            if let LayoutKind::NodeMap { plan } = &layout.kind {
+                let per_use = &plan.corners_per_use;
+                if per_use.len() != uses.len() || per_use.iter().sum::<usize>() != 4 {
+                    structural.push(Violation {
+                        message: format!(
+                            "{what} has node corners {per_use:?} that do not fit its loop of {} curves",
+                            uses.len()
+                        ),
+                        span: surface.name_span,
+                    });
+                    continue;
+                }
+                rules.push(Rule::new(
+                    Test::NodeCorners(uses.iter().copied().zip(per_use.iter().copied()).collect()),
+                    format!("mapped {what} (corners on mesh nodes)"),
+                    surface.name_span,
+                ));
+                continue;
+            }
             // Distinct and increasing around the loop: exactly one wrap-around.
             let wraps = (0..corner_list.len())
                 .filter(|&k| corner_list[k] >= corner_list[(k + 1) % corner_list.len()])
@@ -314,6 +344,8 @@ impl Rules {
                         ));
                     }
                 }
+                // Handled above, before the corner order check.
+                LayoutKind::NodeMap { .. } => {}
                 LayoutKind::Pave => {
                     let all: Vec<CurveId> = surface
                         .loops()
@@ -392,4 +424,57 @@ pub fn check(model: &Model, corners: &Corners, intervals: &[i64]) -> Vec<Violati
         }];
     }
     Rules::new(model, corners).violations(intervals)
+}
+
+/// Whether four corners fit on interior nodes of their uses (in loop order, each use's share
+/// of corners strictly inside it and apart) so that the sides are a, b, a, b. Positions are
+/// loop nodes counted from the start of the first use; corner 0 at `c`, corner 1 at `c + a`,
+/// corner 2 at `c + N/2`, corner 3 at `c + N/2 + a`. O(N²) over (c, a).
+fn node_corners_fit(uses: &[(CurveId, usize)], x: &[i64]) -> bool {
+    let lengths: Vec<i64> = uses.iter().map(|u| x[u.0 .0]).collect();
+    if lengths.iter().any(|&n| n < 1) {
+        return false;
+    }
+    let total: i64 = lengths.iter().sum();
+    if total % 2 != 0 || uses.iter().map(|u| u.1).sum::<usize>() != 4 {
+        return false;
+    }
+    // The open node range of the use each corner belongs to.
+    let mut ranges: Vec<(i64, i64)> = Vec::new();
+    let mut start = 0;
+    for (u, &(_, k)) in uses.iter().enumerate() {
+        for _ in 0..k {
+            ranges.push((start, start + lengths[u]));
+        }
+        start += lengths[u];
+    }
+    let half = total / 2;
+    let inside = |p: i64, r: (i64, i64)| r.0 < p && p < r.1;
+    (ranges[0].0 + 1..ranges[0].1).any(|c| {
+        (1..half).any(|a| {
+            let p = [c, c + a, c + half, c + half + a];
+            // Positions must stay on the loop without wrapping past corner 0.
+            p[3] < c + total && (0..4).all(|k| inside(p[k], ranges[k]))
+        })
+    })
+}
+
+#[cfg(test)]
+mod node_corner_tests {
+    use super::*;
+
+    #[test]
+    fn node_corners_need_an_even_loop_with_room_inside_each_use() {
+        let disk = [(CurveId(0), 4)];
+        assert!(node_corners_fit(&disk, &[38]));
+        assert!(node_corners_fit(&disk, &[6]));
+        // Odd, or too short for four corners strictly inside the circle plus its vertex.
+        assert!(!node_corners_fit(&disk, &[37]));
+        assert!(!node_corners_fit(&disk, &[4]));
+        let lens = [(CurveId(0), 2), (CurveId(1), 2)];
+        assert!(node_corners_fit(&lens, &[35, 35]));
+        // Two corners strictly inside an arc of 2 intervals have only node 1 to share.
+        assert!(!node_corners_fit(&lens, &[2, 36]));
+        assert!(node_corners_fit(&lens, &[3, 35]));
+    }
 }
