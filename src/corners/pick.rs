@@ -360,15 +360,10 @@ impl SurfaceCtx<'_> {
         let mut best: Option<(TrianglePick, Pins)> = None;
         for pins in placements {
             let got = pick_triangle(&self.view, &pins);
-            let improves = match (&best, &got.choice) {
-                (None, _) => true,
-                (Some((b, _)), Some((_, q))) => b
-                    .choice
-                    .as_ref()
-                    .is_none_or(|(_, bq)| better(q.total(), bq.total())),
-                (Some(_), None) => false,
-            };
-            if improves {
+            let kept = best
+                .as_ref()
+                .map(|(b, _)| b.choice.as_ref().map(|(_, q)| q.total()));
+            if replaces(kept, got.choice.as_ref().map(|(_, q)| q.total())) {
                 best = Some((got, pins));
             }
         }
@@ -450,15 +445,10 @@ impl SurfaceCtx<'_> {
         let mut best: Option<(MapPick, Pins)> = None;
         for pins in placements {
             let got = pick_map(&self.view, pins, strategy);
-            let better = match (&best, &got.choice) {
-                (None, _) => true,
-                (Some((b, _)), Some((_, q))) => b
-                    .choice
-                    .as_ref()
-                    .is_none_or(|(_, bq)| better(q.total(), bq.total())),
-                (Some(_), None) => false,
-            };
-            if better {
+            let kept = best
+                .as_ref()
+                .map(|(b, _)| b.choice.as_ref().map(|(_, q)| q.total()));
+            if replaces(kept, got.choice.as_ref().map(|(_, q)| q.total())) {
                 best = Some((got, pins.clone()));
             }
         }
@@ -1196,6 +1186,17 @@ fn combinations(items: &[usize], k: usize) -> Vec<Vec<usize>> {
         }
     }
     out
+}
+
+/// Whether a pick of quality `got` (`None`: it found no choice) replaces the one kept so far
+/// (`kept`: `None` when nothing is kept yet, `Some(None)` when the kept pick found no choice),
+/// over the placements of the pins.
+fn replaces(kept: Option<Option<f64>>, got: Option<f64>) -> bool {
+    match (kept, got) {
+        (None, _) => true,
+        (Some(kept), Some(q)) => kept.is_none_or(|k| better(q, k)),
+        (Some(_), None) => false,
+    }
 }
 
 #[cfg(test)]
