@@ -31,7 +31,7 @@ pub fn grid(r: usize, seed: u64) -> Problem {
         let id = p.variables.len();
         let goal = 2.0 + (rng.next() % 80) as f64 / 10.0;
         p.add_variable(Variable {
-            name: format!("c{id}"),
+            name: compact_str::format_compact!("c{id}"),
             kind: VarKind::Curve(CurveId(id)),
             lower: Bound {
                 value: 1,

@@ -11,7 +11,7 @@ use meshc::syntax::ast::*;
 
 fn ident(name: String) -> Ident {
     Ident {
-        name,
+        name: name.into(),
         span: Span::default(),
     }
 }
@@ -19,7 +19,7 @@ fn ident(name: String) -> Ident {
 fn number(v: f64) -> Number {
     Number {
         value: v,
-        text: v.to_string(),
+        text: v.to_string().into(),
         span: Span::default(),
     }
 }

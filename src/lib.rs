@@ -42,6 +42,7 @@ pub struct Options {
 /// What a run produced: each stage's output if it got that far, and all diagnostics, sorted.
 #[derive(Debug, Default)]
 pub struct Compiled {
+    /// Kept only when the run stops after parsing.
     pub ast: Option<syntax::ast::Ast>,
     pub model: Option<model::Model>,
     pub corners: Option<corners::Corners>,
@@ -65,17 +66,21 @@ pub fn compile(source: &Source, options: &Options, until: Stage) -> Compiled {
         diagnostic::sort(&mut out.diagnostics);
         out
     };
-    match syntax::parse(source) {
-        Ok(ast) => out.ast = Some(ast),
+    let ast = match syntax::parse(source) {
+        Ok(ast) => ast,
         Err(diags) => {
             out.diagnostics = diags;
             return finish(out);
         }
-    }
+    };
     if until < Stage::Resolve {
+        out.ast = Some(ast);
         return finish(out);
     }
-    let (model, diags) = model::resolve(out.ast.as_ref().expect("parsed above"), source);
+    // The model carries every span later stages need; the syntax tree (a third of the memory
+    // on large files) is dropped before corners and intervals allocate theirs.
+    let (model, diags) = model::resolve(&ast, source);
+    drop(ast);
     let failed = diags.iter().any(Diagnostic::is_error);
     out.diagnostics.extend(diags);
     if failed || model.is_none() {

@@ -309,7 +309,7 @@ fn gmsh_meshes_every_example_with_meshcs_counts() {
                 continue;
             }
             let n = assignment.intervals[i];
-            let got = &stats["curves"][&curve.name];
+            let got = &stats["curves"][curve.name.as_str()];
             assert_eq!(
                 got["elements"], n,
                 "{what}: curve `{}` elements",
@@ -320,7 +320,7 @@ fn gmsh_meshes_every_example_with_meshcs_counts() {
         }
         for layout in &reference.corners.layouts {
             let surface = &model.surfaces[layout.surface.0];
-            let got = &stats["surfaces"][&surface.name];
+            let got = &stats["surfaces"][surface.name.as_str()];
             assert_eq!(got["triangles"], 0, "{what}: surface `{}`", surface.name);
             match layout.kind {
                 LayoutKind::Map { .. } => {
@@ -379,7 +379,7 @@ fn mesh_and_check_curves(python: &Path, path: &Path, dir: &Path) -> (Reference, 
     for (i, curve) in reference.model.curves.iter().enumerate() {
         if curve.geometry.is_some() {
             let n = assignment.intervals[i];
-            let got = &stats["curves"][&curve.name];
+            let got = &stats["curves"][curve.name.as_str()];
             assert_eq!(got["elements"], n, "curve `{}`: {stats}", curve.name);
             let nodes = if curve.is_closed() { n } else { n + 1 };
             assert_eq!(got["nodes"], nodes, "curve `{}`: {stats}", curve.name);

@@ -47,7 +47,7 @@ fn model(points: &[(&str, [f64; 2])], curves: &[C], scheme: Scheme, pins: &[&str
         .iter()
         .enumerate()
         .map(|(i, (name, p))| Vertex {
-            name: name.to_string(),
+            name: (*name).into(),
             name_span: vertex_span(i),
             span: vertex_span(i),
             position: [p[0], p[1], 0.0],
@@ -57,7 +57,7 @@ fn model(points: &[(&str, [f64; 2])], curves: &[C], scheme: Scheme, pins: &[&str
         .iter()
         .enumerate()
         .map(|(i, C(name, h, goal, even))| Curve {
-            name: name.to_string(),
+            name: name.into(),
             name_span: curve_span(i),
             span: curve_span(i),
             ends: Some((VertexId(i), VertexId((i + 1) % n))),
@@ -115,7 +115,7 @@ fn model(points: &[(&str, [f64; 2])], curves: &[C], scheme: Scheme, pins: &[&str
         vertices,
         curves,
         surfaces: vec![Surface {
-            name: "plate".to_string(),
+            name: "plate".into(),
             name_span: SURFACE_NAME,
             span: Span::new(4000, 4100),
             scheme,
@@ -585,7 +585,7 @@ fn corner_names(compiled: &crate::Compiled, surface: usize) -> Vec<String> {
     };
     positions
         .iter()
-        .map(|&p| model.vertex(uses[p].start).name.clone())
+        .map(|&p| model.vertex(uses[p].start).name.to_string())
         .collect()
 }
 

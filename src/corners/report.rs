@@ -25,14 +25,14 @@ fn sides(model: &Model, layout: &Layout) -> Vec<SideText> {
         .sides(n)
         .iter()
         .map(|side| {
-            let vertex = |p: usize| model.vertex(uses[p % n].start).name.clone();
+            let vertex = |p: usize| model.vertex(uses[p % n].start).name.to_string();
             SideText {
                 from: vertex(side.first),
                 to: vertex(side.first + side.len),
                 curves: (0..side.len)
                     .map(|k| {
                         let u = &uses[(side.first + k) % n];
-                        (model.curve(u.curve).name.clone(), u.reversed)
+                        (model.curve(u.curve).name.to_string(), u.reversed)
                     })
                     .collect(),
             }

@@ -230,13 +230,13 @@ fn describe(model: &Model, source: &Source, cause: &Cause) -> (String, String) {
         model
             .curves
             .get(c.0)
-            .map_or("?".to_string(), |c| c.name.clone())
+            .map_or("?".to_string(), |c| c.name.to_string())
     };
     let surface = |s: crate::model::SurfaceId| {
         model
             .surfaces
             .get(s.0)
-            .map_or("?".to_string(), |s| s.name.clone())
+            .map_or("?".to_string(), |s| s.name.to_string())
     };
     match cause {
         Cause::Hard { curve: c } => (
@@ -327,7 +327,7 @@ fn describe(model: &Model, source: &Source, cause: &Cause) -> (String, String) {
             let v = model
                 .volumes
                 .get(volume.0)
-                .map_or("?".to_string(), |v| v.name.clone());
+                .map_or("?".to_string(), |v| v.name.to_string());
             (
                 format!("{v}_{}_even", curve(*c)),
                 format!(
@@ -352,7 +352,7 @@ pub fn build(model: &Model, source: &Source, problem: &Problem) -> Formulation {
         model
             .curves
             .get(c.0)
-            .map_or("?".to_string(), |c| c.name.clone())
+            .map_or("?".to_string(), |c| c.name.to_string())
     };
     // Columns of the problem's variables first, in problem order.
     let mut variable_columns = Vec::with_capacity(problem.variables.len());

@@ -67,7 +67,7 @@ pub fn report(model: &Model, corners: &Corners, assignment: &Assignment) -> Stri
         let corner_text: Vec<String> = corner_list
             .iter()
             .map(|c| match *c {
-                CornerAt::Vertex(v) => model.vertex(v).name.clone(),
+                CornerAt::Vertex(v) => model.vertex(v).name.to_string(),
                 CornerAt::Node { curve, node } => format!("{}@{node}", model.curve(curve).name),
             })
             .collect();
@@ -86,7 +86,7 @@ pub fn report(model: &Model, corners: &Corners, assignment: &Assignment) -> Stri
             _ => sums.join(" "),
         };
         rows.push(vec![
-            surface.name.clone(),
+            surface.name.to_string(),
             layout.scheme.as_str().to_string(),
             if corner_text.is_empty() {
                 "-".into()
@@ -106,7 +106,7 @@ pub fn report(model: &Model, corners: &Corners, assignment: &Assignment) -> Stri
     ]];
     for (i, c) in model.curves.iter().enumerate() {
         rows.push(vec![
-            c.name.clone(),
+            c.name.to_string(),
             c.firmness.as_str().to_string(),
             c.goal.map_or("-".to_string(), number),
             assignment.intervals[i].to_string(),
@@ -139,7 +139,7 @@ pub fn report(model: &Model, corners: &Corners, assignment: &Assignment) -> Stri
                 ObjectiveKind::Ratio => &d.ratio,
             };
             rows.push(vec![
-                model.curve(d.curve).name.clone(),
+                model.curve(d.curve).name.to_string(),
                 number(d.goal),
                 d.intervals.to_string(),
                 level(shown),

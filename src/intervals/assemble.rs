@@ -333,7 +333,7 @@ fn node_map_rows(
             };
             let index = earlier + along_curve;
             problem.add_variable(Variable {
-                name: format!("{name}[{index}]"),
+                name: compact_str::format_compact!("{name}[{index}]"),
                 kind: VarKind::Piece { curve, index },
                 lower: Bound {
                     value: 1,

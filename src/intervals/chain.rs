@@ -33,7 +33,9 @@ struct Chain {
     /// An `even` row that no value can meet (an even coefficient with an odd constant, or two
     /// opposite parities).
     contradictory: bool,
-    goals: Vec<BigRational>,
+    /// The distinct goals of the soft curves, each with how many curves have it (a strip of
+    /// equal cells has one goal many times over: each is evaluated once).
+    goals: Vec<(BigRational, usize)>,
     /// Lower bounds of the don't-care curves that can move: the tie-break pulls them down.
     free_lows: Vec<i64>,
 }
@@ -78,7 +80,7 @@ fn chain_of(problem: &Problem, block: &Block) -> Option<Chain> {
         return None;
     }
     let (mut lo, mut hi) = (i64::MIN, i64::MAX);
-    let mut goals = Vec::new();
+    let mut goals: Vec<&BigRational> = Vec::new();
     let mut free_lows = Vec::new();
     for &id in &block.variables {
         let var = problem.variable(id);
@@ -86,9 +88,17 @@ fn chain_of(problem: &Problem, block: &Block) -> Option<Chain> {
         lo = lo.max(a);
         hi = hi.min(b);
         match &var.goal {
-            Some(g) => goals.push(g.exact.clone()),
+            Some(g) => goals.push(&g.exact),
             None if a < b => free_lows.push(a),
             None => {}
+        }
+    }
+    goals.sort();
+    let mut runs: Vec<(BigRational, usize)> = Vec::new();
+    for g in goals {
+        match runs.last_mut() {
+            Some((last, count)) if last == g => *count += 1,
+            _ => runs.push((g.clone(), 1)),
         }
     }
     Some(Chain {
@@ -96,7 +106,7 @@ fn chain_of(problem: &Problem, block: &Block) -> Option<Chain> {
         hi,
         parity,
         contradictory,
-        goals,
+        goals: runs,
         free_lows,
     })
 }
@@ -133,8 +143,18 @@ pub(super) fn solve(
     } else {
         let floor = |q: &BigRational| q.floor().to_integer();
         let ceil = |q: &BigRational| q.ceil().to_integer();
-        let least = chain.goals.iter().map(floor).min().unwrap_or_default();
-        let most = chain.goals.iter().map(ceil).max().unwrap_or_default();
+        let least = chain
+            .goals
+            .iter()
+            .map(|g| floor(&g.0))
+            .min()
+            .unwrap_or_default();
+        let most = chain
+            .goals
+            .iter()
+            .map(|g| ceil(&g.0))
+            .max()
+            .unwrap_or_default();
         (to_i128(&least), to_i128(&most))
     };
     let (a, b) = (want_lo.clamp(first, last), want_hi.clamp(first, last));
@@ -145,20 +165,21 @@ pub(super) fn solve(
     if (to - from) / step + 1 > MAX_CANDIDATES {
         return None;
     }
-    let mut best: Option<(Vec<Level>, BigRational, i64)> = None;
+    let mut best: Option<(Runs, BigRational, i64)> = None;
     let mut v = from;
     while v <= to {
         let x = i64::try_from(v).ok()?;
-        let mut vector: Vec<Level> = chain
+        // The sorted deviation vector, as runs of equal entries.
+        let mut vector: Runs = chain
             .goals
             .iter()
-            .map(|g| deviation(objective, g, x))
+            .map(|(g, count)| (deviation(objective, g, x), *count))
             .collect();
-        vector.sort_by(|p, q| q.cmp(p));
+        vector.sort_by(|p, q| q.0.cmp(&p.0));
         let cost = closeness(&chain, x);
         let better = match &best {
             None => true,
-            Some((bv, bc, _)) => (&vector, &cost) < (bv, bc),
+            Some((bv, bc, _)) => cmp_runs(&vector, bv).then_with(|| cost.cmp(bc)).is_lt(),
         };
         if better {
             best = Some((vector, cost, x));
@@ -169,14 +190,43 @@ pub(super) fn solve(
     Some(Some(vec![x; n]))
 }
 
+/// A sorted deviation vector as runs `(entry, repeats)`.
+type Runs = Vec<(Level, usize)>;
+
+/// Compare two sorted vectors of the same length given as runs `(entry, repeats)`, as the
+/// vectors themselves would compare (lexicographically).
+fn cmp_runs(a: &[(Level, usize)], b: &[(Level, usize)]) -> std::cmp::Ordering {
+    let (mut i, mut j) = (0, 0);
+    let (mut left_a, mut left_b) = (a.first().map_or(0, |r| r.1), b.first().map_or(0, |r| r.1));
+    while i < a.len() && j < b.len() {
+        let order = a[i].0.cmp(&b[j].0);
+        if order.is_ne() {
+            return order;
+        }
+        let step = left_a.min(left_b);
+        left_a -= step;
+        left_b -= step;
+        if left_a == 0 {
+            i += 1;
+            left_a = a.get(i).map_or(0, |r| r.1);
+        }
+        if left_b == 0 {
+            j += 1;
+            left_b = b.get(j).map_or(0, |r| r.1);
+        }
+    }
+    // Equal on the common part: the longer vector is the larger, as for slices.
+    (i < a.len()).cmp(&(j < b.len()))
+}
+
 /// The general path's tie-break, exactly: `Σ |v − g| / g` over the soft curves plus, for each
 /// movable don't-care curve, `|v − lo|` weighted by a thousandth of the least soft weight.
 fn closeness(chain: &Chain, v: i64) -> BigRational {
     let x = BigRational::from_integer(BigInt::from(v));
     let mut sum = BigRational::zero();
     let mut least_weight = BigRational::one();
-    for g in &chain.goals {
-        sum += (&x - g).abs() / g;
+    for (g, count) in &chain.goals {
+        sum += (&x - g).abs() / g * BigRational::from_integer(BigInt::from(*count));
         let w = g.recip();
         if w < least_weight {
             least_weight = w;
@@ -215,7 +265,7 @@ mod tests {
     fn var(p: &mut Problem, lo: i64, hi: Option<i64>, goal: Option<f64>) -> VarId {
         let id = p.variables.len();
         p.add_variable(Variable {
-            name: format!("v{id}"),
+            name: compact_str::format_compact!("v{id}"),
             kind: VarKind::Curve(CurveId(id)),
             lower: Bound {
                 value: lo,
@@ -279,6 +329,8 @@ mod tests {
     fn random_chain(rng: &mut Rng) -> Problem {
         let mut p = Problem::default();
         let n = rng.range(1, 8) as usize;
+        // Strips of equal cells repeat one goal: a third of the soft curves reuse the last one.
+        let mut last_goal: Option<f64> = None;
         for _ in 0..n {
             let lo = rng.range(1, 6) as i64;
             let kind = rng.range(0, 9);
@@ -290,8 +342,13 @@ mod tests {
                 1 => var(&mut p, lo, None, None),
                 _ => {
                     let hi = (kind <= 4).then(|| lo + rng.range(0, 14) as i64);
-                    let goal =
+                    let fresh =
                         rng.range(2, 60) as f64 / [1.0, 2.0, 4.0, 10.0][rng.range(0, 3) as usize];
+                    let goal = match last_goal {
+                        Some(g) if rng.range(0, 2) == 0 => g,
+                        _ => fresh,
+                    };
+                    last_goal = Some(goal);
                     var(&mut p, lo, hi, Some(goal))
                 }
             };
@@ -346,6 +403,41 @@ mod tests {
             solved > 300 && infeasible > 10,
             "{solved} solved, {infeasible} infeasible"
         );
+    }
+
+    /// Runs compare as the vectors they stand for, however the same vector is cut into runs.
+    #[test]
+    fn runs_compare_like_the_expanded_vectors() {
+        let mut rng = Rng::new(0x5EED);
+        let level = |k: u64| Level::Finite(BigRational::from_integer(BigInt::from(k)));
+        let expand = |runs: &[(Level, usize)]| -> Vec<Level> {
+            runs.iter()
+                .flat_map(|(l, n)| std::iter::repeat_n(l.clone(), *n))
+                .collect()
+        };
+        for _ in 0..2000 {
+            let len = rng.range(0, 6) as usize;
+            let draw = |rng: &mut Rng| -> Vec<Level> {
+                let mut v: Vec<Level> = (0..len).map(|_| level(rng.range(0, 3))).collect();
+                v.sort_by(|p, q| q.cmp(p));
+                v
+            };
+            // Cut a vector into runs at random places (equal neighbours may stay apart).
+            let cut = |rng: &mut Rng, v: &[Level]| -> Vec<(Level, usize)> {
+                let mut runs: Vec<(Level, usize)> = Vec::new();
+                for l in v {
+                    match runs.last_mut() {
+                        Some((last, n)) if last == l && rng.range(0, 1) == 0 => *n += 1,
+                        _ => runs.push((l.clone(), 1)),
+                    }
+                }
+                runs
+            };
+            let (a, b) = (draw(&mut rng), draw(&mut rng));
+            let (ra, rb) = (cut(&mut rng, &a), cut(&mut rng, &b));
+            assert_eq!(expand(&ra), a);
+            assert_eq!(cmp_runs(&ra, &rb), a.cmp(&b), "{a:?} {b:?}");
+        }
     }
 
     /// Ties in the vector go to the one closest to the goals in sum, then the smaller value.

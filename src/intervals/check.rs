@@ -10,6 +10,7 @@ use crate::corners::{Corners, LayoutKind};
 use crate::model::{CurveId, Model};
 use crate::source::Span;
 use crate::syntax::ast::Relation;
+use compact_str::CompactString;
 
 /// A broken rule.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -36,18 +37,70 @@ enum Test {
     Linear(Vec<(i64, CurveId)>, Relation, i64),
 }
 
+/// What a rule is about, for its message: `mapped surface `plate` (sides 0 and 2)`. Kept in
+/// parts and written out only for a broken rule, since a large model has hundreds of thousands
+/// of rules and almost all of them hold.
+#[derive(Debug, Clone)]
+enum What {
+    Named {
+        before: &'static str,
+        kind: &'static str,
+        name: CompactString,
+        after: &'static str,
+    },
+    Text(String),
+}
+
+impl What {
+    fn curve(name: &CompactString) -> What {
+        What::named("", "curve", name, "")
+    }
+
+    fn named(
+        before: &'static str,
+        kind: &'static str,
+        name: &CompactString,
+        after: &'static str,
+    ) -> What {
+        What::Named {
+            before,
+            kind,
+            name: name.clone(),
+            after,
+        }
+    }
+}
+
+impl std::fmt::Display for What {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            What::Named {
+                before,
+                kind,
+                name,
+                after,
+            } => write!(f, "{before}{kind} `{name}`{after}"),
+            What::Text(t) => f.write_str(t),
+        }
+    }
+}
+
 /// One rule, what it is about (for the message) and where it comes from.
 #[derive(Debug, Clone)]
 pub struct Rule {
     test: Test,
-    what: String,
+    what: What,
     span: Span,
-    curves: Vec<CurveId>,
 }
 
 impl Rule {
-    fn new(test: Test, what: String, span: Span) -> Rule {
-        let mut curves: Vec<CurveId> = match &test {
+    fn new(test: Test, what: What, span: Span) -> Rule {
+        Rule { test, what, span }
+    }
+
+    /// The curves whose values the rule reads, sorted and without repeats.
+    pub fn curves(&self) -> Vec<CurveId> {
+        let mut curves: Vec<CurveId> = match &self.test {
             Test::AtLeast(c, _) | Test::AtMost(c, _) | Test::Exactly(c, _) => vec![*c],
             Test::EvenSum(cs) | Test::SumAtLeast(cs, _) => cs.clone(),
             Test::EqualSums(a, b) => a.iter().chain(b).copied().collect(),
@@ -57,17 +110,7 @@ impl Rule {
         };
         curves.sort();
         curves.dedup();
-        Rule {
-            test,
-            what,
-            span,
-            curves,
-        }
-    }
-
-    /// The curves whose values the rule reads, sorted.
-    pub fn curves(&self) -> &[CurveId] {
-        &self.curves
+        curves
     }
 
     /// Whether the rule holds (what [`Rule::broken`] says, without building a message).
@@ -98,7 +141,7 @@ impl Rule {
         assigned: impl Fn(CurveId) -> bool,
         ranges: &[(i64, i64)],
     ) -> bool {
-        if self.curves.iter().all(|&c| assigned(c)) {
+        if self.curves().iter().all(|&c| assigned(c)) {
             return self.holds(x);
         }
         // The range of Σ c·x over the unassigned curves' boxes.
@@ -211,198 +254,7 @@ pub struct Rules {
 impl Rules {
     pub fn new(model: &Model, corners: &Corners) -> Rules {
         let mut rules = Vec::new();
-        let mut structural = Vec::new();
-        for (i, c) in model.curves.iter().enumerate() {
-            let id = CurveId(i);
-            let what = format!("curve `{}`", c.name);
-            if let Some(n) = c.hard {
-                rules.push(Rule::new(
-                    Test::Exactly(id, n as i64),
-                    what.clone(),
-                    c.attrs.hard.unwrap_or(c.name_span),
-                ));
-            }
-            rules.push(Rule::new(
-                Test::AtLeast(id, c.min as i64),
-                what.clone(),
-                c.attrs.min.unwrap_or(c.name_span),
-            ));
-            if let Some(m) = c.max {
-                rules.push(Rule::new(
-                    Test::AtMost(id, m as i64),
-                    what.clone(),
-                    c.attrs.max.unwrap_or(c.name_span),
-                ));
-            }
-            if c.even {
-                rules.push(Rule::new(
-                    Test::EvenSum(vec![id]),
-                    what,
-                    c.attrs.even.unwrap_or(c.name_span),
-                ));
-            }
-        }
-        // Group the layouts by surface once (a scan per surface would be quadratic).
-        let mut layouts_of: Vec<Vec<&crate::corners::Layout>> =
-            vec![Vec::new(); model.surfaces.len()];
-        for l in &corners.layouts {
-            if let Some(list) = layouts_of.get_mut(l.surface.0) {
-                list.push(l);
-            }
-        }
-        for (surface, layouts) in model.surfaces.iter().zip(&layouts_of) {
-            let what = format!("surface `{}`", surface.name);
-            let [layout] = layouts.as_slice() else {
-                structural.push(Violation {
-                    message: format!("{what} has {} layouts instead of one", layouts.len()),
-                    span: surface.name_span,
-                });
-                continue;
-            };
-            let uses: Vec<CurveId> = surface.outer.uses.iter().map(|u| u.curve).collect();
-            // The uses from corner `a` up to (not including) corner `b`, walking the loop.
-            let walk = |a: usize, b: usize| -> Vec<CurveId> {
-                let mut out = vec![uses[a]];
-                let mut k = (a + 1) % uses.len();
-                while k != b {
-                    out.push(uses[k]);
-                    k = (k + 1) % uses.len();
-                }
-                out
-            };
-            let corner_list: &[usize] = match &layout.kind {
-                LayoutKind::Map { corners, .. } => corners,
-                LayoutKind::Triangle { corners, .. } => corners,
-                LayoutKind::Pave | LayoutKind::Submap { .. } | LayoutKind::NodeMap { .. } => &[],
-            };
-            if let LayoutKind::NodeMap { plan } = &layout.kind {
-                let per_use = &plan.corners_per_use;
-                if per_use.len() != uses.len() || per_use.iter().sum::<usize>() != 4 {
-                    structural.push(Violation {
-                        message: format!(
-                            "{what} has node corners {per_use:?} that do not fit its loop of {} curves",
-                            uses.len()
-                        ),
-                        span: surface.name_span,
-                    });
-                    continue;
-                }
-                rules.push(Rule::new(
-                    Test::NodeCorners(uses.iter().copied().zip(per_use.iter().copied()).collect()),
-                    format!("mapped {what} (corners on mesh nodes)"),
-                    surface.name_span,
-                ));
-                continue;
-            }
-            // Distinct and increasing around the loop: exactly one wrap-around.
-            let wraps = (0..corner_list.len())
-                .filter(|&k| corner_list[k] >= corner_list[(k + 1) % corner_list.len()])
-                .count();
-            let in_order = corner_list.iter().all(|&c| c < uses.len())
-                && (corner_list.is_empty() || wraps == 1);
-            if !in_order {
-                structural.push(Violation {
-                    message: format!("{what} has corners {corner_list:?} that do not go round its loop of {} curves", uses.len()),
-                    span: surface.name_span,
-                });
-                continue;
-            }
-            let sides: Vec<Vec<CurveId>> = (0..corner_list.len())
-                .map(|k| walk(corner_list[k], corner_list[(k + 1) % corner_list.len()]))
-                .collect();
-            match &layout.kind {
-                LayoutKind::Map { .. } => {
-                    for (a, b) in [(0, 2), (1, 3)] {
-                        rules.push(Rule::new(
-                            Test::EqualSums(sides[a].clone(), sides[b].clone()),
-                            format!("mapped {what} (sides {a} and {b})"),
-                            surface.name_span,
-                        ));
-                    }
-                }
-                LayoutKind::Triangle { .. } => {
-                    rules.push(Rule::new(
-                        Test::EvenSum(sides.concat()),
-                        format!("triangle {what}"),
-                        surface.name_span,
-                    ));
-                    rules.push(Rule::new(
-                        Test::TriangleSides([sides[0].clone(), sides[1].clone(), sides[2].clone()]),
-                        format!("triangle {what}"),
-                        surface.name_span,
-                    ));
-                }
-                LayoutKind::Submap { .. } => {
-                    let loops: Vec<&crate::model::Loop> = surface.loops().collect();
-                    let curves = |list: &[(usize, usize)]| -> Vec<CurveId> {
-                        list.iter()
-                            .filter_map(|&(l, i)| loops.get(l)?.uses.get(i).map(|u| u.curve))
-                            .collect()
-                    };
-                    for (axis, (plus, minus)) in layout.equal_sums().iter().enumerate() {
-                        rules.push(Rule::new(
-                            Test::EqualSums(curves(plus), curves(minus)),
-                            format!("submapped {what} (axis {})", ["i", "j"][axis]),
-                            surface.name_span,
-                        ));
-                    }
-                }
-                // Handled above, before the corner order check.
-                LayoutKind::NodeMap { .. } => {}
-                LayoutKind::Pave => {
-                    let all: Vec<CurveId> = surface
-                        .loops()
-                        .flat_map(|l| l.uses.iter().map(|u| u.curve))
-                        .collect();
-                    rules.push(Rule::new(
-                        Test::EvenSum(all),
-                        format!("paved {what}"),
-                        surface.name_span,
-                    ));
-                    for (k, l) in surface.loops().enumerate() {
-                        let cs: Vec<CurveId> = l.uses.iter().map(|u| u.curve).collect();
-                        rules.push(Rule::new(
-                            Test::SumAtLeast(cs.clone(), 3),
-                            format!("loop {k} of paved {what}"),
-                            l.span,
-                        ));
-                        if surface.holes.is_empty() {
-                            rules.push(Rule::new(
-                                Test::SumAtLeast(cs, 4),
-                                format!("paved {what}"),
-                                l.span,
-                            ));
-                        }
-                    }
-                }
-            }
-        }
-        for c in &model.constraints {
-            rules.push(Rule::new(
-                Test::Linear(c.terms.clone(), c.relation, c.constant),
-                "constraint".to_string(),
-                c.span,
-            ));
-        }
-        for volume in &model.volumes {
-            let Some(hexable) = volume.hexable else {
-                continue;
-            };
-            for &s in &volume.surfaces {
-                for l in model.surfaces[s.0].loops() {
-                    for u in &l.uses {
-                        rules.push(Rule::new(
-                            Test::EvenSum(vec![u.curve]),
-                            format!(
-                                "curve `{}` of hexable volume `{}`",
-                                model.curves[u.curve.0].name, volume.name
-                            ),
-                            hexable,
-                        ));
-                    }
-                }
-            }
-        }
+        let structural = each_rule(model, corners, &mut |r| rules.push(r));
         Rules { rules, structural }
     }
 
@@ -412,6 +264,207 @@ impl Rules {
         out.extend(self.rules.iter().filter_map(|r| r.violation(intervals)));
         out
     }
+}
+
+/// Hand every rule of the model and its layouts to `emit`, in a fixed order; returns what is
+/// wrong with the layouts themselves.
+fn each_rule(model: &Model, corners: &Corners, emit: &mut dyn FnMut(Rule)) -> Vec<Violation> {
+    let mut structural = Vec::new();
+    for (i, c) in model.curves.iter().enumerate() {
+        let id = CurveId(i);
+        let what = What::curve(&c.name);
+        if let Some(n) = c.hard {
+            emit(Rule::new(
+                Test::Exactly(id, n as i64),
+                what.clone(),
+                c.attrs.hard.unwrap_or(c.name_span),
+            ));
+        }
+        emit(Rule::new(
+            Test::AtLeast(id, c.min as i64),
+            what.clone(),
+            c.attrs.min.unwrap_or(c.name_span),
+        ));
+        if let Some(m) = c.max {
+            emit(Rule::new(
+                Test::AtMost(id, m as i64),
+                what.clone(),
+                c.attrs.max.unwrap_or(c.name_span),
+            ));
+        }
+        if c.even {
+            emit(Rule::new(
+                Test::EvenSum(vec![id]),
+                what,
+                c.attrs.even.unwrap_or(c.name_span),
+            ));
+        }
+    }
+    // Group the layouts by surface once (a scan per surface would be quadratic).
+    let mut layouts_of: Vec<Vec<&crate::corners::Layout>> = vec![Vec::new(); model.surfaces.len()];
+    for l in &corners.layouts {
+        if let Some(list) = layouts_of.get_mut(l.surface.0) {
+            list.push(l);
+        }
+    }
+    for (surface, layouts) in model.surfaces.iter().zip(&layouts_of) {
+        let what = What::named("", "surface", &surface.name, "");
+        let about = |before, after| What::named(before, "surface", &surface.name, after);
+        let [layout] = layouts.as_slice() else {
+            structural.push(Violation {
+                message: format!("{what} has {} layouts instead of one", layouts.len()),
+                span: surface.name_span,
+            });
+            continue;
+        };
+        let uses: Vec<CurveId> = surface.outer.uses.iter().map(|u| u.curve).collect();
+        // The uses from corner `a` up to (not including) corner `b`, walking the loop.
+        let walk = |a: usize, b: usize| -> Vec<CurveId> {
+            let mut out = vec![uses[a]];
+            let mut k = (a + 1) % uses.len();
+            while k != b {
+                out.push(uses[k]);
+                k = (k + 1) % uses.len();
+            }
+            out
+        };
+        let corner_list: &[usize] = match &layout.kind {
+            LayoutKind::Map { corners, .. } => corners,
+            LayoutKind::Triangle { corners, .. } => corners,
+            LayoutKind::Pave | LayoutKind::Submap { .. } | LayoutKind::NodeMap { .. } => &[],
+        };
+        if let LayoutKind::NodeMap { plan } = &layout.kind {
+            let per_use = &plan.corners_per_use;
+            if per_use.len() != uses.len() || per_use.iter().sum::<usize>() != 4 {
+                structural.push(Violation {
+                    message: format!(
+                        "{what} has node corners {per_use:?} that do not fit its loop of {} curves",
+                        uses.len()
+                    ),
+                    span: surface.name_span,
+                });
+                continue;
+            }
+            emit(Rule::new(
+                Test::NodeCorners(uses.iter().copied().zip(per_use.iter().copied()).collect()),
+                about("mapped ", " (corners on mesh nodes)"),
+                surface.name_span,
+            ));
+            continue;
+        }
+        // Distinct and increasing around the loop: exactly one wrap-around.
+        let wraps = (0..corner_list.len())
+            .filter(|&k| corner_list[k] >= corner_list[(k + 1) % corner_list.len()])
+            .count();
+        let in_order =
+            corner_list.iter().all(|&c| c < uses.len()) && (corner_list.is_empty() || wraps == 1);
+        if !in_order {
+            structural.push(Violation {
+                message: format!(
+                    "{what} has corners {corner_list:?} that do not go round its loop of {} curves",
+                    uses.len()
+                ),
+                span: surface.name_span,
+            });
+            continue;
+        }
+        let sides: Vec<Vec<CurveId>> = (0..corner_list.len())
+            .map(|k| walk(corner_list[k], corner_list[(k + 1) % corner_list.len()]))
+            .collect();
+        match &layout.kind {
+            LayoutKind::Map { .. } => {
+                for (a, b) in [(0, 2), (1, 3)] {
+                    emit(Rule::new(
+                        Test::EqualSums(sides[a].clone(), sides[b].clone()),
+                        about("mapped ", [" (sides 0 and 2)", " (sides 1 and 3)"][a]),
+                        surface.name_span,
+                    ));
+                }
+            }
+            LayoutKind::Triangle { .. } => {
+                emit(Rule::new(
+                    Test::EvenSum(sides.concat()),
+                    about("triangle ", ""),
+                    surface.name_span,
+                ));
+                emit(Rule::new(
+                    Test::TriangleSides([sides[0].clone(), sides[1].clone(), sides[2].clone()]),
+                    about("triangle ", ""),
+                    surface.name_span,
+                ));
+            }
+            LayoutKind::Submap { .. } => {
+                let loops: Vec<&crate::model::Loop> = surface.loops().collect();
+                let curves = |list: &[(usize, usize)]| -> Vec<CurveId> {
+                    list.iter()
+                        .filter_map(|&(l, i)| loops.get(l)?.uses.get(i).map(|u| u.curve))
+                        .collect()
+                };
+                for (axis, (plus, minus)) in layout.equal_sums().iter().enumerate() {
+                    emit(Rule::new(
+                        Test::EqualSums(curves(plus), curves(minus)),
+                        about("submapped ", [" (axis i)", " (axis j)"][axis]),
+                        surface.name_span,
+                    ));
+                }
+            }
+            // Handled above, before the corner order check.
+            LayoutKind::NodeMap { .. } => {}
+            LayoutKind::Pave => {
+                let all: Vec<CurveId> = surface
+                    .loops()
+                    .flat_map(|l| l.uses.iter().map(|u| u.curve))
+                    .collect();
+                emit(Rule::new(
+                    Test::EvenSum(all),
+                    about("paved ", ""),
+                    surface.name_span,
+                ));
+                for (k, l) in surface.loops().enumerate() {
+                    let cs: Vec<CurveId> = l.uses.iter().map(|u| u.curve).collect();
+                    emit(Rule::new(
+                        Test::SumAtLeast(cs.clone(), 3),
+                        What::Text(format!("loop {k} of paved {what}")),
+                        l.span,
+                    ));
+                    if surface.holes.is_empty() {
+                        emit(Rule::new(
+                            Test::SumAtLeast(cs, 4),
+                            about("paved ", ""),
+                            l.span,
+                        ));
+                    }
+                }
+            }
+        }
+    }
+    for c in &model.constraints {
+        emit(Rule::new(
+            Test::Linear(c.terms.clone(), c.relation, c.constant),
+            What::Text("constraint".to_string()),
+            c.span,
+        ));
+    }
+    for volume in &model.volumes {
+        let Some(hexable) = volume.hexable else {
+            continue;
+        };
+        for &s in &volume.surfaces {
+            for l in model.surfaces[s.0].loops() {
+                for u in &l.uses {
+                    emit(Rule::new(
+                        Test::EvenSum(vec![u.curve]),
+                        What::Text(format!(
+                            "curve `{}` of hexable volume `{}`",
+                            model.curves[u.curve.0].name, volume.name
+                        )),
+                        hexable,
+                    ));
+                }
+            }
+        }
+    }
+    structural
 }
 
 /// Check an assignment from scratch.
@@ -426,7 +479,12 @@ pub fn check(model: &Model, corners: &Corners, intervals: &[i64]) -> Vec<Violati
             span: Span::new(0, 0),
         }];
     }
-    Rules::new(model, corners).violations(intervals)
+    // Rules are tested as they are made: a large model's rules are never all in memory.
+    let mut broken = Vec::new();
+    let structural = each_rule(model, corners, &mut |r| {
+        broken.extend(r.violation(intervals))
+    });
+    [structural, broken].concat()
 }
 
 /// Whether four corners fit on interior nodes of their uses (in loop order, each use's share

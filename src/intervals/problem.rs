@@ -107,7 +107,7 @@ impl Goal {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Variable {
     /// The curve's name (pieces: `name[k]`), for messages and exports.
-    pub name: String,
+    pub name: compact_str::CompactString,
     pub kind: VarKind,
     pub lower: Bound,
     pub upper: Option<Bound>,

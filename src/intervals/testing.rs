@@ -81,7 +81,7 @@ impl Builder {
         };
         let name_span = self.span();
         self.model.curves.push(Curve {
-            name: name.to_string(),
+            name: name.into(),
             name_span,
             span: name_span,
             ends: None,
@@ -134,7 +134,7 @@ impl Builder {
             .map(|(k, &curve)| {
                 let span = self.span();
                 self.model.vertices.push(Vertex {
-                    name: format!(
+                    name: compact_str::format_compact!(
                         "{surface}_{}{k}",
                         if kind == LoopKind::Hole { "h" } else { "" }
                     ),
@@ -175,7 +175,7 @@ impl Builder {
             .map(|h| self.make_loop(name, LoopKind::Hole, h))
             .collect();
         self.model.surfaces.push(Surface {
-            name: name.to_string(),
+            name: name.into(),
             name_span,
             span: name_span,
             scheme,
@@ -244,7 +244,7 @@ impl Builder {
         let span = self.span();
         let hexable = Some(self.span());
         self.model.volumes.push(Volume {
-            name: name.to_string(),
+            name: name.into(),
             name_span: span,
             span,
             hexable,

@@ -16,6 +16,7 @@ mod topology;
 
 use crate::source::Span;
 use crate::syntax::ast::{Relation, Scheme};
+use compact_str::CompactString;
 
 pub use resolve::resolve;
 
@@ -53,7 +54,7 @@ pub struct Model {
 
 #[derive(Debug, Clone)]
 pub struct Vertex {
-    pub name: String,
+    pub name: CompactString,
     pub name_span: Span,
     pub span: Span,
     /// 2D vertices have z = 0.
@@ -93,7 +94,7 @@ pub struct AttrSpans {
 
 #[derive(Debug, Clone)]
 pub struct Curve {
-    pub name: String,
+    pub name: CompactString,
     pub name_span: Span,
     pub span: Span,
     /// `(from, to)`; `None` for a curve without geometry.
@@ -164,7 +165,7 @@ pub struct Pin {
 
 #[derive(Debug, Clone)]
 pub struct Surface {
-    pub name: String,
+    pub name: CompactString,
     pub name_span: Span,
     pub span: Span,
     /// As written, or from `default scheme`, or `auto`.
@@ -193,7 +194,7 @@ impl Surface {
 
 #[derive(Debug, Clone)]
 pub struct Volume {
-    pub name: String,
+    pub name: CompactString,
     pub name_span: Span,
     pub span: Span,
     /// Span of `hexable`, if given.

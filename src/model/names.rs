@@ -203,7 +203,7 @@ mod tests {
 
     fn ident(name: &str, at: usize) -> Ident {
         Ident {
-            name: name.to_string(),
+            name: name.into(),
             span: Span::new(at, at + name.len()),
         }
     }

@@ -216,7 +216,9 @@ impl<'a> Resolver<'a> {
         // Generated cuts are used by construction, and constraints may name them.
         for c in curves.iter().filter(|c| c.generated) {
             // Cut names were chosen to be free, so this cannot clash.
-            let _ = self.curve_names.define_owned(c.name.clone(), c.name_span);
+            let _ = self
+                .curve_names
+                .define_owned(c.name.to_string(), c.name_span);
         }
         curve_used.resize(curves.len(), true);
         let constraints: Vec<UserConstraint> = decls
@@ -605,7 +607,7 @@ impl<'a> Resolver<'a> {
                 let id = CurveId(curves.len());
                 let goal = (cut.geometry.length / size).clamp(1.0, f64::from(MAX_INTERVALS));
                 curves.push(Curve {
-                    name: cut.name,
+                    name: cut.name.into(),
                     name_span: cut.span,
                     span: cut.span,
                     ends: Some((cut.from, cut.to)),

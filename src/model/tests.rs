@@ -52,7 +52,7 @@ fn degrees(l: &Loop) -> Vec<f64> {
 fn starts(m: &Model, l: &Loop) -> Vec<String> {
     l.uses
         .iter()
-        .map(|u| m.vertex(u.start).name.clone())
+        .map(|u| m.vertex(u.start).name.to_string())
         .collect()
 }
 
@@ -469,7 +469,7 @@ volume slab hexable { surfaces plate }
         .outer
         .uses
         .iter()
-        .map(|u| (m.curve(u.curve).name.clone(), u.reversed))
+        .map(|u| (m.curve(u.curve).name.to_string(), u.reversed))
         .collect();
     let expect = [
         ("plate_cut1", false),
@@ -1135,7 +1135,7 @@ mod properties {
             .outer
             .uses
             .iter()
-            .map(|u| (m.vertex(u.start).name.clone(), u.angle))
+            .map(|u| (m.vertex(u.start).name.to_string(), u.angle))
             .collect();
         v.sort_by(|a, b| a.0.cmp(&b.0));
         v

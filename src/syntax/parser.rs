@@ -859,7 +859,7 @@ impl Lower {
         }
         Number {
             value,
-            text: text.to_string(),
+            text: text.into(),
             span,
         }
     }
@@ -881,7 +881,7 @@ impl Lower {
             );
         }
         Ident {
-            name: name.to_string(),
+            name: name.into(),
             span,
         }
     }
@@ -923,7 +923,7 @@ fn without_trailing_trivia(text: &str) -> &str {
 
 fn missing(span: Span) -> Ident {
     Ident {
-        name: String::new(),
+        name: Default::default(),
         span,
     }
 }
@@ -981,7 +981,7 @@ mod tests {
 
     fn ident(text: &str, name: &str, nth: usize) -> Ident {
         Ident {
-            name: name.to_string(),
+            name: name.into(),
             span: word_of(text, name, nth),
         }
     }
@@ -989,7 +989,7 @@ mod tests {
     fn num(text: &str, literal: &str, nth: usize, value: f64) -> Number {
         Number {
             value,
-            text: literal.to_string(),
+            text: literal.into(),
             span: word_of(text, literal, nth),
         }
     }

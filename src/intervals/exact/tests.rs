@@ -16,7 +16,7 @@ fn origin() -> Origin {
 fn var(p: &mut Problem, lo: i64, hi: i64, goal: Option<&str>) -> VarId {
     let id = p.variables.len();
     p.add_variable(Variable {
-        name: format!("v{id}"),
+        name: compact_str::format_compact!("v{id}"),
         kind: VarKind::Curve(CurveId(id)),
         lower: Bound {
             value: lo,

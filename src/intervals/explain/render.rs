@@ -100,7 +100,7 @@ struct Ctx<'a> {
 
 impl Ctx<'_> {
     fn name(&self, v: VarId) -> String {
-        self.problem.variable(v).name.clone()
+        self.problem.variable(v).name.to_string()
     }
 
     fn text(&self, terms: &[(BigInt, VarId)], relation: RowRelation, k: &BigInt) -> String {
@@ -230,7 +230,7 @@ impl Ctx<'_> {
                         let names: Vec<String> = (0..side.len)
                             .map(|j| {
                                 let u = &s.outer.uses[(side.first + j) % n];
-                                self.model.curves[u.curve.0].name.clone()
+                                self.model.curves[u.curve.0].name.to_string()
                             })
                             .collect();
                         let text = format!("{which} `{}`", names.join(" "));

@@ -171,7 +171,7 @@ fn random_problem(rng: &mut Rng) -> Problem {
             Cause::Min { curve }
         };
         p.add_variable(Variable {
-            name: format!("x{i}"),
+            name: compact_str::format_compact!("x{i}"),
             kind: VarKind::Curve(curve),
             lower: Bound {
                 value: lo,
