@@ -4,9 +4,10 @@
 //!   HiGHS (`tests/tools/highs_solve.py`); the solution read back passes meshc's independent
 //!   checker and has exactly meshc's largest relative deviation (compared as fractions).
 //! * `.geo`: every example's file, written by `meshc solve --emit geo -o`, is meshed by gmsh
-//!   (`tests/tools/gmsh_stats.py`); gmsh's own counts show every curve with its intervals, every
-//!   mapped surface as a structured i × j grid, every other surface all quads, and gmsh prints no
-//!   warning or error.
+//!   (`tests/tools/gmsh_stats.py`); gmsh's own counts show every curve with its intervals (and
+//!   every piece of a cut curve with its own count), every mapped surface (corners on vertices
+//!   or on mesh nodes) as a structured i × j grid, every other surface all quads, and gmsh
+//!   prints no warning or error.
 //!
 //! The Python tools need `highspy` and `gmsh`. The interpreter comes from `MESHC_TEST_PYTHON`
 //! (`.ci/run` makes a venv and sets it), else `python3` if it can import both; otherwise the
@@ -290,99 +291,135 @@ fn gmsh_meshes_every_example_with_meshcs_counts() {
         return;
     };
     let dir = tempfile::tempdir().expect("temp dir");
+    let mut grids = Vec::new();
     for path in examples() {
-        let reference = reference(&path);
-        let assignment = reference
-            .assignment
-            .as_ref()
-            .unwrap_or_else(|| panic!("{} solves", path.display()));
-        let stem = path.file_stem().unwrap().to_string_lossy();
+        let stem = path.file_stem().unwrap().to_string_lossy().to_string();
         let out = dir.path().join(format!("{stem}.geo"));
-        assert_eq!(emit(&path, "geo", &out), 0, "{}", path.display());
-        let what = path.display().to_string();
-        let stats = tool(&python, "gmsh_stats.py", &out);
-        assert_eq!(stats["errors"], Value::Array(vec![]), "{what}: {stats}");
-        assert_eq!(stats["warnings"], Value::Array(vec![]), "{what}: {stats}");
-        let model = &reference.model;
-        for (i, curve) in model.curves.iter().enumerate() {
-            if curve.geometry.is_none() {
-                continue;
-            }
-            let n = assignment.intervals[i];
-            let got = &stats["curves"][&curve.name];
-            assert_eq!(
-                got["elements"], n,
-                "{what}: curve `{}` elements",
-                curve.name
-            );
-            let nodes = if curve.is_closed() { n } else { n + 1 };
-            assert_eq!(got["nodes"], nodes, "{what}: curve `{}` nodes", curve.name);
-        }
-        for layout in &reference.corners.layouts {
-            let surface = &model.surfaces[layout.surface.0];
-            let got = &stats["surfaces"][&surface.name];
-            assert_eq!(got["triangles"], 0, "{what}: surface `{}`", surface.name);
-            match layout.kind {
-                LayoutKind::Map { .. } => {
-                    let (_, sides) = meshc::emit::surface_sides(
-                        model,
-                        &reference.corners,
-                        surface,
-                        layout,
-                        &assignment.values,
-                    );
-                    let (i, j) = (sides[0].intervals, sides[1].intervals);
-                    assert_eq!(
-                        got["quads"],
-                        i * j,
-                        "{what}: surface `{}` quads",
-                        surface.name
-                    );
-                    assert_eq!(
-                        got["nodes"],
-                        (i + 1) * (j + 1),
-                        "{what}: surface `{}` nodes",
-                        surface.name
-                    );
-                    // Structured: every interior node is shared by exactly four quads.
-                    let valence = got["interior_valence"].as_object().expect("valences");
-                    let interior = (i - 1).max(0) * (j - 1).max(0);
-                    if interior > 0 {
-                        assert_eq!(valence.len(), 1, "{what}: {valence:?}");
-                        assert_eq!(valence["4"], interior, "{what}: {valence:?}");
-                    }
-                }
-                LayoutKind::Triangle { .. }
-                | LayoutKind::Pave
-                | LayoutKind::Submap { .. }
-                | LayoutKind::NodeMap { .. } => {
-                    assert!(
-                        got["quads"].as_i64().is_some_and(|q| q > 0),
-                        "{what}: surface `{}` has no quads: {got}",
-                        surface.name
-                    );
-                }
-            }
-        }
+        let (reference, stats) = mesh_and_check_curves(&python, &path, &out);
+        grids.extend(
+            check_surfaces(&reference, &stats, &path.display().to_string())
+                .into_iter()
+                .map(|(name, kind)| format!("{stem}/{name} {kind}")),
+        );
+    }
+    // The corners-on-nodes examples are among the structured grids checked.
+    for grid in ["disk/disk node-map", "circle-union/lens_union node-map"] {
+        assert!(grids.iter().any(|g| g == grid), "{grid} not in {grids:?}");
     }
 }
 
-/// Mesh one model's `.geo` and check every curve's counts; returns gmsh's statistics.
-fn mesh_and_check_curves(python: &Path, path: &Path, dir: &Path) -> (Reference, Value) {
+/// Every surface as gmsh meshed it: no triangles; a mapped surface (corners on vertices or on
+/// mesh nodes) exactly the i × j grid of meshc's side sums, (i + 1)(j + 1) nodes, every interior
+/// node in four quads; any other surface some quads. Returns the mapped surfaces checked, with
+/// `map` or `node-map`.
+fn check_surfaces(reference: &Reference, stats: &Value, what: &str) -> Vec<(String, &'static str)> {
+    let model = &reference.model;
+    let assignment = reference.assignment.as_ref().expect("the model solves");
+    let mut grids = Vec::new();
+    for layout in &reference.corners.layouts {
+        let surface = &model.surfaces[layout.surface.0];
+        let got = &stats["surfaces"][&surface.name];
+        assert_eq!(got["triangles"], 0, "{what}: surface `{}`", surface.name);
+        let kind = match layout.kind {
+            LayoutKind::Map { .. } => "map",
+            LayoutKind::NodeMap { .. } => "node-map",
+            LayoutKind::Triangle { .. } | LayoutKind::Pave | LayoutKind::Submap { .. } => {
+                assert!(
+                    got["quads"].as_i64().is_some_and(|q| q > 0),
+                    "{what}: surface `{}` has no quads: {got}",
+                    surface.name
+                );
+                continue;
+            }
+        };
+        let (_, sides) = meshc::emit::surface_sides(
+            model,
+            &reference.corners,
+            surface,
+            layout,
+            &assignment.values,
+        );
+        let (i, j) = (sides[0].intervals, sides[1].intervals);
+        assert_eq!(
+            got["quads"],
+            i * j,
+            "{what}: surface `{}` quads",
+            surface.name
+        );
+        assert_eq!(
+            got["nodes"],
+            (i + 1) * (j + 1),
+            "{what}: surface `{}` nodes",
+            surface.name
+        );
+        // Structured: every interior node is shared by exactly four quads.
+        let valence = got["interior_valence"].as_object().expect("valences");
+        let interior = (i - 1).max(0) * (j - 1).max(0);
+        if interior > 0 {
+            assert_eq!(valence.len(), 1, "{what}: {valence:?}");
+            assert_eq!(valence["4"], interior, "{what}: {valence:?}");
+        }
+        grids.push((surface.name.clone(), kind));
+    }
+    grids
+}
+
+/// Every gmsh curve (each piece of a model curve that was cut) has the nodes its
+/// `Transfinite Curve` line asks for: gmsh honoured every count, piece by piece.
+fn check_pieces(geo: &str, stats: &Value, what: &str) {
+    let mut checked = 0;
+    for line in geo.lines() {
+        let Some(rest) = line.strip_prefix("Transfinite Curve {") else {
+            continue;
+        };
+        let (tag, nodes) = rest
+            .trim_end_matches(';')
+            .split_once("} = ")
+            .unwrap_or_else(|| panic!("{what}: odd line {line}"));
+        let nodes: i64 = nodes.parse().expect("a node count");
+        let got = &stats["curve_entities"][tag];
+        assert_eq!(got["nodes"], nodes, "{what}: gmsh curve {tag}: {got}");
+        assert_eq!(
+            got["elements"],
+            nodes - 1,
+            "{what}: gmsh curve {tag}: {got}"
+        );
+        checked += 1;
+    }
+    assert!(checked > 0, "{what}: no transfinite curve");
+}
+
+/// Write one model's `.geo` to `out`, mesh it, and check that gmsh printed no warning or error,
+/// every gmsh curve (piece) has its transfinite count and every model curve its intervals
+/// (+ 1 nodes, or as many for a closed curve); returns meshc's reference and gmsh's statistics.
+fn mesh_and_check_curves(python: &Path, path: &Path, out: &Path) -> (Reference, Value) {
+    let what = path.display().to_string();
     let reference = reference(path);
-    let assignment = reference.assignment.clone().expect("the model solves");
-    let out = dir.join("model.geo");
-    assert_eq!(emit(path, "geo", &out), 0);
-    let stats = tool(python, "gmsh_stats.py", &out);
-    assert_eq!(stats["errors"], Value::Array(vec![]), "{stats}");
-    assert_eq!(stats["warnings"], Value::Array(vec![]), "{stats}");
+    let assignment = reference
+        .assignment
+        .clone()
+        .unwrap_or_else(|| panic!("{what} solves"));
+    assert_eq!(emit(path, "geo", out), 0, "{what}");
+    let stats = tool(python, "gmsh_stats.py", out);
+    assert_eq!(stats["errors"], Value::Array(vec![]), "{what}: {stats}");
+    assert_eq!(stats["warnings"], Value::Array(vec![]), "{what}: {stats}");
+    let geo = std::fs::read_to_string(out).expect("written");
+    check_pieces(&geo, &stats, &what);
     for (i, curve) in reference.model.curves.iter().enumerate() {
         if curve.geometry.is_some() {
             let n = assignment.intervals[i];
             let got = &stats["curves"][&curve.name];
-            assert_eq!(got["elements"], n, "curve `{}`: {stats}", curve.name);
+            assert_eq!(
+                got["elements"], n,
+                "{what}: curve `{}`: {stats}",
+                curve.name
+            );
             let nodes = if curve.is_closed() { n } else { n + 1 };
-            assert_eq!(got["nodes"], nodes, "curve `{}`: {stats}", curve.name);
+            assert_eq!(
+                got["nodes"], nodes,
+                "{what}: curve `{}`: {stats}",
+                curve.name
+            );
         }
     }
     (reference, stats)
@@ -410,7 +447,7 @@ fn gmsh_meshes_polylines_and_long_arcs_with_their_counts() {
          curve hook u -> w arc center (20, 0) cw hard 1\n",
     )
     .expect("write model");
-    let (reference, stats) = mesh_and_check_curves(&python, &path, dir.path());
+    let (reference, stats) = mesh_and_check_curves(&python, &path, &dir.path().join("model.geo"));
     let intervals = &reference.assignment.as_ref().unwrap().intervals;
     let n = |name: &str| intervals[reference.model.curve_named(name).unwrap().0];
     let (i, j) = (n("bottom"), n("right"));
@@ -434,6 +471,102 @@ fn gmsh_meshes_polylines_and_long_arcs_with_their_counts() {
     );
 }
 
+/// Corners on mesh nodes of curves that two surfaces share: a union of two circles meshed as a
+/// lens and two crescents, all mapped with only two vertices each. Each inner arc is cut at the
+/// corners of both surfaces it bounds, and both surfaces' loops list the same pieces. A closed
+/// polyline (an octagon) is cut on its nodes too.
+#[test]
+fn gmsh_maps_surfaces_whose_corners_sit_on_shared_curves() {
+    let Some(python) = python("gmsh") else {
+        return;
+    };
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = dir.path().join("lens.mesh");
+    std::fs::write(
+        &path,
+        "default size 0.4\n\
+         vertex upper (0, 2.2360679775)\nvertex lower (0, -2.2360679775)\n\
+         curve west_arc upper -> lower arc center (-2, 0) ccw\n\
+         curve east_arc lower -> upper arc center (2, 0) ccw\n\
+         curve inner_w upper -> lower arc center (2, 0) ccw\n\
+         curve inner_e lower -> upper arc center (-2, 0) ccw\n\
+         surface west map { loop west_arc -inner_w }\n\
+         surface lens map { loop inner_w inner_e }\n\
+         surface east map { loop east_arc -inner_e }\n\
+         vertex s (13, 0)\n\
+         curve rim s -> s via (12.1213, 2.1213) (10, 3) (7.8787, 2.1213) (7, 0) \
+         (7.8787, -2.1213) (10, -3) (12.1213, -2.1213)\n\
+         surface octagon map { loop rim }\n",
+    )
+    .expect("write model");
+    let (reference, stats) = mesh_and_check_curves(&python, &path, &dir.path().join("model.geo"));
+    let grids = check_surfaces(&reference, &stats, "lens");
+    let names: Vec<&str> = grids
+        .iter()
+        .filter(|(_, kind)| *kind == "node-map")
+        .map(|(name, _)| name.as_str())
+        .collect();
+    assert_eq!(names, ["west", "lens", "east", "octagon"]);
+    // Each inner arc holds corners of two surfaces, so it is cut at both surfaces' nodes.
+    let corners_on = |surface: &str, curve: &str| -> Vec<i64> {
+        let model = &reference.model;
+        let s = model
+            .surfaces
+            .iter()
+            .position(|s| s.name == surface)
+            .unwrap();
+        let layout = reference
+            .corners
+            .layouts
+            .iter()
+            .find(|l| l.surface.0 == s)
+            .unwrap();
+        let (at, _) = meshc::emit::surface_sides(
+            model,
+            &reference.corners,
+            &model.surfaces[s],
+            layout,
+            &reference.assignment.as_ref().unwrap().values,
+        );
+        at.iter()
+            .filter_map(|c| match c {
+                meshc::emit::CornerAt::Node { curve: c, node }
+                    if model.curves[c.0].name == curve =>
+                {
+                    Some(*node)
+                }
+                _ => None,
+            })
+            .collect()
+    };
+    let geo = std::fs::read_to_string(dir.path().join("model.geo")).unwrap();
+    for (curve, a, b) in [("inner_w", "lens", "west"), ("inner_e", "lens", "east")] {
+        let mut nodes = corners_on(a, curve);
+        let theirs = corners_on(b, curve);
+        assert!(
+            !nodes.is_empty() && !theirs.is_empty(),
+            "{curve}: {nodes:?} {theirs:?}"
+        );
+        nodes.extend(theirs);
+        nodes.sort_unstable();
+        nodes.dedup();
+        let cut = format!(
+            "// cut at nodes {} for corners on mesh nodes",
+            nodes
+                .iter()
+                .map(|n| n.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        let header = format!("// curve {curve}: ");
+        let at = geo.find(&header).expect("curve written");
+        assert!(
+            geo[at..].lines().nth(1) == Some(cut.as_str()),
+            "{curve}: {geo}"
+        );
+    }
+}
+
 /// A hexable volume's cut is embedded in its surface and keeps its count (Delaunay with blossom
 /// may leave a few triangles here: `docs/gmsh.md`).
 #[test]
@@ -443,7 +576,7 @@ fn gmsh_embeds_a_hexable_cut_with_its_count() {
     };
     let dir = tempfile::tempdir().expect("temp dir");
     let path = root().join("tests/cases/model/hexable-plate-with-hole.mesh");
-    let (reference, stats) = mesh_and_check_curves(&python, &path, dir.path());
+    let (reference, stats) = mesh_and_check_curves(&python, &path, &dir.path().join("model.geo"));
     assert!(reference.model.curves.iter().any(|c| c.generated));
     let geo = std::fs::read_to_string(dir.path().join("model.geo")).unwrap();
     assert!(geo.contains("} In Surface {1};"), "{geo}");

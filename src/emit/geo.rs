@@ -17,15 +17,23 @@
 //! * each surface is a `Plane Surface` of its loops (outer first, holes after); a curve walked
 //!   twice by one surface (a cut that meshc inserted for a hexable volume) is left out of the
 //!   loops and embedded with `Curve {..} In Surface {..}`;
+//! * a map whose corners sit on mesh nodes (a disk bounded by one circle, a union of circles)
+//!   gets a point on each corner node, where gmsh's uniform spacing puts that node (fraction
+//!   k / n of the curve's length; on a `Circle` that is the angle at k / n); its curves are cut
+//!   there into pieces whose counts add up to the curve's (a curve two surfaces share is cut at
+//!   both surfaces' corners, and both loops list the same pieces), and those points are the
+//!   corners of its `Transfinite Surface`;
 //! * mapped surfaces get `Transfinite Surface {..} = {corners}`; every surface gets
 //!   `Recombine Surface`; unstructured ones are meshed with Delaunay (`Mesh.Algorithm = 5`) and
 //!   blossom recombination, with sizes taken from the boundary only;
 //! * `Physical Curve("name")` and `Physical Surface("name")` name every curve and surface.
 
 use crate::corners::{Corners, LayoutKind};
+use crate::emit::{surface_sides, CornerAt};
 use crate::intervals::Assignment;
-use crate::model::geometry::{Shape, Vec3};
+use crate::model::geometry::{add, cross, distance, dot, scale, sub, Geometry, Shape, Vec3};
 use crate::model::{CurveId, Model, Surface};
+use std::collections::{BTreeMap, BTreeSet};
 use std::f64::consts::PI;
 use std::fmt::Write;
 
@@ -35,26 +43,6 @@ pub const MAX_PIECE_SWEEP: f64 = 0.9 * PI;
 
 /// Samples per full turn when an arc has to be written as a spline.
 const SPLINE_SAMPLES_PER_TURN: f64 = 64.0;
-
-fn sub(a: Vec3, b: Vec3) -> Vec3 {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn add(a: Vec3, b: Vec3) -> Vec3 {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
-fn scale(a: Vec3, s: f64) -> Vec3 {
-    [a[0] * s, a[1] * s, a[2] * s]
-}
-fn dot(a: Vec3, b: Vec3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-fn cross(a: Vec3, b: Vec3) -> Vec3 {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
 
 /// `p` rotated by `angle` about the unit `axis` through `center` (Rodrigues' formula).
 fn rotate(p: Vec3, center: Vec3, axis: Vec3, angle: f64) -> Vec3 {
@@ -138,81 +126,204 @@ fn list(tags: impl IntoIterator<Item = impl std::fmt::Display>) -> String {
 /// The gmsh curves of one model curve, in the curve's own direction, with their intervals.
 type Pieces = Vec<(usize, i64)>;
 
-/// Write the curves; returns each model curve's pieces (empty for curves without geometry).
-fn write_curves(geo: &mut Geo, model: &Model, intervals: &[i64]) -> Vec<Pieces> {
+/// One model curve as written: its pieces, and the point at every node where a piece ends
+/// (node 0 and n are the curve's vertices).
+struct Written {
+    pieces: Pieces,
+    points: BTreeMap<i64, usize>,
+}
+
+/// Where node `k` of `n` sits on the curve: at fraction `k / n` of its length. gmsh spaces a
+/// transfinite curve's nodes uniformly in arc length (for a `Circle` that is uniform in angle),
+/// so cutting a curve at these points keeps every node where one curve would put it.
+fn fraction_of(k: i64, n: i64) -> f64 {
+    if n > 0 {
+        k as f64 / n as f64
+    } else {
+        0.0
+    }
+}
+
+/// The point at `fraction` of the curve's length.
+fn point_at(g: &Geometry, fraction: f64) -> Vec3 {
+    match &g.shape {
+        Shape::Line => add(g.start, scale(sub(g.end, g.start), fraction)),
+        Shape::Arc {
+            center,
+            axis,
+            sweep,
+            ..
+        } => rotate(g.start, *center, *axis, sweep * fraction),
+        Shape::Polyline { points } => {
+            let mut left = g.length * fraction;
+            for w in points.windows(2) {
+                let l = distance(w[0], w[1]);
+                if left <= l {
+                    return add(w[0], scale(sub(w[1], w[0]), left / l));
+                }
+                left -= l;
+            }
+            g.end
+        }
+    }
+}
+
+/// A polyline's interior points strictly between fractions `from` and `to` of its length
+/// (a point within a billionth of the length of a cut is the cut itself).
+fn polyline_between(points: &[Vec3], length: f64, from: f64, to: f64) -> Vec<Vec3> {
+    let tolerance = 1e-9 * length;
+    let mut at = 0.0;
+    let mut inside = Vec::new();
+    for w in points.windows(2).take(points.len().saturating_sub(2)) {
+        at += distance(w[0], w[1]);
+        if length * from + tolerance < at && at < length * to - tolerance {
+            inside.push(w[1]);
+        }
+    }
+    inside
+}
+
+/// One stretch of an arc that starts at `first`, from angle `from` to `to` with `count` intervals, between points
+/// `start` and `end`: `Circle`s cut on the arc's own nodes ([`arc_pieces`]), or one `Spline`
+/// when its intervals are too few for that. `center` is the centre's point, written on first
+/// use.
+fn write_arc(
+    geo: &mut Geo,
+    (first, center, axis): (Vec3, Vec3, Vec3),
+    (from, to): (f64, f64),
+    count: i64,
+    (start, end): (usize, usize),
+    center_tag: &mut Option<usize>,
+    pieces: &mut Pieces,
+) {
+    let stretch = to - from;
+    match arc_pieces(stretch, count) {
+        Some(counts) => {
+            let c = *center_tag.get_or_insert_with(|| geo.point(center));
+            let mut at = start;
+            let mut done = 0;
+            for (k, &n) in counts.iter().enumerate() {
+                done += n;
+                let next = if k + 1 == counts.len() {
+                    end
+                } else {
+                    let angle = from + stretch * done as f64 / count as f64;
+                    geo.point(rotate(first, center, axis, angle))
+                };
+                let t = geo.curve();
+                let _ = writeln!(geo.out, "Circle({t}) = {{{at}, {c}, {next}}};");
+                pieces.push((t, n));
+                at = next;
+            }
+        }
+        None => {
+            let _ = writeln!(
+                geo.out,
+                "// too few intervals to cut this arc on its nodes: a spline through points on it"
+            );
+            let samples = ((stretch / (2.0 * PI)) * SPLINE_SAMPLES_PER_TURN).ceil() as usize;
+            let samples = samples.max(4);
+            let mut tags = vec![start];
+            for k in 1..samples {
+                let angle = from + stretch * k as f64 / samples as f64;
+                tags.push(geo.point(rotate(first, center, axis, angle)));
+            }
+            tags.push(end);
+            let t = geo.curve();
+            let _ = writeln!(geo.out, "Spline({t}) = {{{}}};", list(&tags));
+            pieces.push((t, count));
+        }
+    }
+}
+
+/// Write the curves, each cut at the interior nodes `cuts[curve]` (corners on mesh nodes);
+/// returns each model curve as written (no pieces for curves without geometry).
+fn write_curves(
+    geo: &mut Geo,
+    model: &Model,
+    intervals: &[i64],
+    cuts: &[BTreeSet<i64>],
+) -> Vec<Written> {
     let vertex_tag = |v: crate::model::VertexId| v.0 + 1;
     let mut all = Vec::with_capacity(model.curves.len());
     for (i, curve) in model.curves.iter().enumerate() {
         let n = intervals.get(i).copied().unwrap_or(0);
         let (Some(g), Some((from, to))) = (&curve.geometry, curve.ends) else {
             let _ = writeln!(geo.out, "// curve {} has no geometry", curve.name);
-            all.push(Vec::new());
+            all.push(Written {
+                pieces: Vec::new(),
+                points: BTreeMap::new(),
+            });
             continue;
         };
         let (a, b) = (vertex_tag(from), vertex_tag(to));
         let _ = writeln!(geo.out, "// curve {}: {n} intervals", curve.name);
+        let mut bounds = vec![0];
+        if let Some(cut) = cuts.get(i).filter(|c| !c.is_empty()) {
+            bounds.extend(cut.iter().copied().filter(|&k| 0 < k && k < n));
+            let _ = writeln!(
+                geo.out,
+                "// cut at nodes {} for corners on mesh nodes",
+                list(&bounds[1..])
+            );
+        }
+        bounds.push(n);
+        let mut points = BTreeMap::from([(0, a), (n, b)]);
         let mut pieces: Pieces = Vec::new();
-        match &g.shape {
-            Shape::Line => {
-                let t = geo.curve();
-                let _ = writeln!(geo.out, "Line({t}) = {{{a}, {b}}};");
-                pieces.push((t, n));
-            }
-            Shape::Arc {
-                center,
-                axis,
-                sweep,
-                ..
-            } => match arc_pieces(*sweep, n) {
-                Some(counts) => {
-                    let c = geo.point(*center);
-                    let mut start = a;
-                    let mut done = 0;
-                    for (k, &count) in counts.iter().enumerate() {
-                        done += count;
-                        let end = if k + 1 == counts.len() {
-                            b
-                        } else {
-                            let angle = sweep * done as f64 / n as f64;
-                            geo.point(rotate(g.start, *center, *axis, angle))
-                        };
-                        let t = geo.curve();
-                        let _ = writeln!(geo.out, "Circle({t}) = {{{start}, {c}, {end}}};");
-                        pieces.push((t, count));
-                        start = end;
-                    }
-                }
-                None => {
-                    let _ = writeln!(
-                        geo.out,
-                        "// too few intervals to cut this arc on its nodes: a spline through points on it"
-                    );
-                    let samples = ((sweep / (2.0 * PI)) * SPLINE_SAMPLES_PER_TURN).ceil() as usize;
-                    let samples = samples.max(4);
-                    let mut tags = vec![a];
-                    for k in 1..samples {
-                        let angle = sweep * k as f64 / samples as f64;
-                        tags.push(geo.point(rotate(g.start, *center, *axis, angle)));
-                    }
-                    tags.push(b);
+        let mut center_tag = None;
+        let mut start = a;
+        for w in bounds.windows(2) {
+            let (k0, k1) = (w[0], w[1]);
+            let (f0, f1) = (
+                fraction_of(k0, n),
+                if k1 == n { 1.0 } else { fraction_of(k1, n) },
+            );
+            let end = if k1 == n {
+                b
+            } else {
+                let t = geo.point(point_at(g, f1));
+                points.insert(k1, t);
+                t
+            };
+            match &g.shape {
+                Shape::Line => {
                     let t = geo.curve();
-                    let _ = writeln!(geo.out, "Spline({t}) = {{{}}};", list(&tags));
-                    pieces.push((t, n));
+                    let _ = writeln!(geo.out, "Line({t}) = {{{start}, {end}}};");
+                    pieces.push((t, k1 - k0));
                 }
-            },
-            Shape::Polyline { points } => {
-                let mut tags = vec![a];
-                let inner = points.len().saturating_sub(2);
-                for p in points.iter().skip(1).take(inner) {
-                    let tag = geo.point(*p);
-                    // Tripled: the cubic B-spline passes through it with straight spans.
-                    tags.extend([tag, tag, tag]);
+                Shape::Arc {
+                    center,
+                    axis,
+                    sweep,
+                    ..
+                } => write_arc(
+                    geo,
+                    (g.start, *center, *axis),
+                    (sweep * f0, sweep * f1),
+                    k1 - k0,
+                    (start, end),
+                    &mut center_tag,
+                    &mut pieces,
+                ),
+                Shape::Polyline { points } => {
+                    let inside = polyline_between(points, g.length, f0, f1);
+                    let t = geo.curve();
+                    if inside.is_empty() {
+                        let _ = writeln!(geo.out, "Line({t}) = {{{start}, {end}}};");
+                    } else {
+                        let mut tags = vec![start];
+                        for p in inside {
+                            let tag = geo.point(p);
+                            // Tripled: the cubic B-spline passes through it with straight spans.
+                            tags.extend([tag, tag, tag]);
+                        }
+                        tags.push(end);
+                        let _ = writeln!(geo.out, "BSpline({t}) = {{{}}};", list(&tags));
+                    }
+                    pieces.push((t, k1 - k0));
                 }
-                tags.push(b);
-                let t = geo.curve();
-                let _ = writeln!(geo.out, "BSpline({t}) = {{{}}};", list(&tags));
-                pieces.push((t, n));
             }
+            start = end;
         }
         for &(t, count) in &pieces {
             if count >= 1 {
@@ -225,14 +336,14 @@ fn write_curves(geo: &mut Geo, model: &Model, intervals: &[i64]) -> Vec<Pieces> 
                 );
             }
         }
-        all.push(pieces);
+        all.push(Written { pieces, points });
     }
     all
 }
 
 /// The loops of a surface as gmsh needs them: closed cycles of signed curve tags (the first is
 /// the outer boundary), and the curves walked twice (cuts), to be embedded instead.
-fn surface_loops(surface: &Surface, pieces: &[Pieces]) -> (Vec<Vec<i64>>, Vec<CurveId>) {
+fn surface_loops(surface: &Surface, curves: &[Written]) -> (Vec<Vec<i64>>, Vec<CurveId>) {
     let mut count = std::collections::BTreeMap::<CurveId, usize>::new();
     for u in surface.loops().flat_map(|l| &l.uses) {
         *count.entry(u.curve).or_default() += 1;
@@ -243,7 +354,9 @@ fn surface_loops(surface: &Surface, pieces: &[Pieces]) -> (Vec<Vec<i64>>, Vec<Cu
         .map(|(&c, _)| c)
         .collect();
     let signed = |u: &crate::model::CurveUse| -> Vec<i64> {
-        let p = pieces.get(u.curve.0).map_or(&[][..], Vec::as_slice);
+        let p = curves
+            .get(u.curve.0)
+            .map_or(&[][..], |c| c.pieces.as_slice());
         if u.reversed {
             p.iter().rev().map(|&(t, _)| -(t as i64)).collect()
         } else {
@@ -286,6 +399,38 @@ fn surface_loops(surface: &Surface, pieces: &[Pieces]) -> (Vec<Vec<i64>>, Vec<Cu
         }
     }
     (loops, slits)
+}
+
+/// Where the corners of each node-map surface sit, for the surfaces gmsh can map (one loop,
+/// no curve walked twice): four corners in walking order, as the solve output names them
+/// ([`surface_sides`], which places them with [`nodes::place`](crate::corners::nodes::place)).
+/// `None` for every other surface, and when the corners cannot be placed.
+fn corners_on_nodes(
+    model: &Model,
+    corners: &Corners,
+    assignment: &Assignment,
+) -> Vec<Option<Vec<CornerAt>>> {
+    model
+        .surfaces
+        .iter()
+        .enumerate()
+        .map(|(s, surface)| {
+            let layout = corners.layouts.iter().find(|l| l.surface.0 == s)?;
+            let LayoutKind::NodeMap { .. } = layout.kind else {
+                return None;
+            };
+            let uses = &surface.outer.uses;
+            let walked_twice = uses
+                .iter()
+                .enumerate()
+                .any(|(k, u)| uses[..k].iter().any(|v| v.curve == u.curve));
+            if !surface.holes.is_empty() || walked_twice {
+                return None;
+            }
+            let (at, _) = surface_sides(model, corners, surface, layout, &assignment.values);
+            (at.len() == 4).then_some(at)
+        })
+        .collect()
 }
 
 /// Render the `.geo` script.
@@ -336,7 +481,16 @@ pub fn render(
         }
     }
     geo.out.push('\n');
-    let pieces = write_curves(&mut geo, model, &assignment.intervals);
+    let node_corners = corners_on_nodes(model, corners, assignment);
+    let mut cuts = vec![BTreeSet::new(); model.curves.len()];
+    for at in node_corners.iter().flatten().flatten() {
+        if let CornerAt::Node { curve, node } = at {
+            if let Some(cut) = cuts.get_mut(curve.0) {
+                cut.insert(*node);
+            }
+        }
+    }
+    let curves = write_curves(&mut geo, model, &assignment.intervals, &cuts);
     geo.out.push('\n');
     for (s, surface) in model.surfaces.iter().enumerate() {
         let tag = s + 1;
@@ -344,7 +498,7 @@ pub fn render(
             let _ = writeln!(geo.out, "// surface {} has no layout", surface.name);
             continue;
         };
-        let (loops, slits) = surface_loops(surface, &pieces);
+        let (loops, slits) = surface_loops(surface, &curves);
         let _ = writeln!(
             geo.out,
             "// surface {}: {}",
@@ -362,7 +516,7 @@ pub fn render(
         if !slits.is_empty() {
             let tags: Vec<usize> = slits
                 .iter()
-                .flat_map(|c| pieces[c.0].iter().map(|&(t, _)| t))
+                .flat_map(|c| curves[c.0].pieces.iter().map(|&(t, _)| t))
                 .collect();
             let _ = writeln!(geo.out, "Curve {{{}}} In Surface {{{tag}}};", list(tags));
         }
@@ -385,10 +539,38 @@ pub fn render(
                     "// not a disk for gmsh (holes or cuts): meshed unstructured with the same counts"
                 );
             }
+            LayoutKind::NodeMap { .. } if loops.len() == 1 && slits.is_empty() => {
+                // The corners are the points written where the curves were cut on them.
+                let points: Option<Vec<usize>> = node_corners[s].as_ref().and_then(|at| {
+                    at.iter()
+                        .map(|c| match c {
+                            CornerAt::Vertex(v) => Some(v.0 + 1),
+                            CornerAt::Node { curve, node } => {
+                                curves.get(curve.0)?.points.get(node).copied()
+                            }
+                        })
+                        .collect()
+                });
+                match points {
+                    Some(points) => {
+                        let _ = writeln!(
+                            geo.out,
+                            "Transfinite Surface {{{tag}}} = {{{}}}; // corners on mesh nodes",
+                            list(points)
+                        );
+                    }
+                    None => {
+                        let _ = writeln!(
+                            geo.out,
+                            "// its corners could not be placed on nodes: meshed unstructured with the same counts"
+                        );
+                    }
+                }
+            }
             LayoutKind::NodeMap { .. } => {
                 let _ = writeln!(
                     geo.out,
-                    "// corners on mesh nodes in meshc: gmsh meshes it unstructured with the same counts"
+                    "// not a disk for gmsh (holes or cuts): meshed unstructured with the same counts"
                 );
             }
             LayoutKind::Submap { .. } => {
@@ -403,12 +585,12 @@ pub fn render(
     }
     geo.out.push('\n');
     for (i, curve) in model.curves.iter().enumerate() {
-        if !pieces[i].is_empty() {
+        if !curves[i].pieces.is_empty() {
             let _ = writeln!(
                 geo.out,
                 "Physical Curve(\"{}\") = {{{}}};",
                 curve.name,
-                list(pieces[i].iter().map(|&(t, _)| t))
+                list(curves[i].pieces.iter().map(|&(t, _)| t))
             );
         }
     }
@@ -464,6 +646,26 @@ mod tests {
         assert_eq!(arc_pieces(2.0 * PI, 2), None);
         assert_eq!(arc_pieces(1.2 * PI, 1), None);
         assert_eq!(arc_pieces(1.2 * PI, 0), None);
+    }
+
+    #[test]
+    fn nodes_sit_at_their_fraction_of_the_length() {
+        let line = Geometry::line([0.0; 3], [4.0, 0.0, 0.0]).unwrap();
+        assert_eq!(point_at(&line, fraction_of(3, 8)), [1.5, 0.0, 0.0]);
+        // A circle: node 1 of 4 a quarter turn on, counter-clockwise.
+        let circle = Geometry::circle([1.0, 0.0, 0.0], [0.0; 3], None, None).unwrap();
+        let p = point_at(&circle, fraction_of(1, 4));
+        assert!(p[0].abs() < 1e-12 && (p[1] - 1.0).abs() < 1e-12, "{p:?}");
+        // A polyline of length 4: node 3 of 8 lies past its bend at length 1.
+        let bent = vec![[0.0; 3], [1.0, 0.0, 0.0], [1.0, 3.0, 0.0]];
+        let polyline = Geometry::polyline(bent.clone()).unwrap();
+        assert_eq!(point_at(&polyline, fraction_of(3, 8)), [1.0, 0.5, 0.0]);
+        assert_eq!(fraction_of(2, 0), 0.0);
+        // Its bend is inside the first half, not the second; a cut on the bend keeps it out.
+        assert_eq!(polyline_between(&bent, 4.0, 0.0, 0.5), vec![bent[1]]);
+        assert!(polyline_between(&bent, 4.0, 0.5, 1.0).is_empty());
+        assert!(polyline_between(&bent, 4.0, 0.25, 1.0).is_empty());
+        assert!(polyline_between(&bent, 4.0, 0.0, 0.25).is_empty());
     }
 
     #[test]

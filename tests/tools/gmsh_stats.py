@@ -4,9 +4,11 @@
 Usage: gmsh_stats.py FILE.geo
 
 Prints {"warnings": [...], "errors": [...], "curves": {name: {"nodes": n, "elements": e}},
+"curve_entities": {tag: {"nodes": n, "elements": e}},
 "surfaces": {name: {"quads": q, "triangles": t, "other": o, "nodes": n,
 "interior_valence": {...}}}},
-keyed by the names of the file's physical groups. Node counts include the entity's boundary
+keyed by the names of the file's physical groups (`curve_entities`: every gmsh curve, by tag,
+so the pieces of one named curve can be checked one by one). Node counts include the entity's boundary
 (a curve of n intervals has n + 1 nodes). `interior_valence` counts the interior nodes of a
 surface by how many of its elements meet there (a structured grid has only 4). Exits 0 when
 gmsh ran, even if meshing failed (that shows in "errors").
@@ -27,7 +29,7 @@ def main() -> int:
     gmsh.initialize(["gmsh", "-nopopup"], readConfigFiles=False)
     gmsh.option.setNumber("General.Terminal", 0)
     gmsh.logger.start()
-    result = {"warnings": [], "errors": [], "curves": {}, "surfaces": {}}
+    result = {"warnings": [], "errors": [], "curves": {}, "curve_entities": {}, "surfaces": {}}
     try:
         gmsh.open(sys.argv[1])
         gmsh.model.mesh.generate(2)
@@ -39,6 +41,11 @@ def main() -> int:
         elif line.startswith("Error"):
             result["errors"].append(line)
     gmsh.logger.stop()
+    for _, tag in gmsh.model.getEntities(1):
+        node_tags, _, _ = gmsh.model.mesh.getNodes(1, tag, includeBoundary=True)
+        types, _, conn = gmsh.model.mesh.getElements(1, tag)
+        lines = sum(len(c) // 2 for t, c in zip(types, conn) if int(t) == LINE)
+        result["curve_entities"][str(tag)] = {"nodes": len(set(node_tags)), "elements": lines}
     for dim, tag in gmsh.model.getPhysicalGroups():
         name = gmsh.model.getPhysicalName(dim, tag)
         nodes = set()
