@@ -474,7 +474,8 @@ fn gmsh_meshes_polylines_and_long_arcs_with_their_counts() {
 /// Corners on mesh nodes of curves that two surfaces share: a union of two circles meshed as a
 /// lens and two crescents, all mapped with only two vertices each. Each inner arc is cut at the
 /// corners of both surfaces it bounds, and both surfaces' loops list the same pieces. A closed
-/// polyline (an octagon) is cut on its nodes too.
+/// polyline (an octagon) is cut on its nodes too, and a half disk's arc, cut for its corners,
+/// is part of one side of a mapped frame with corners on vertices.
 #[test]
 fn gmsh_maps_surfaces_whose_corners_sit_on_shared_curves() {
     let Some(python) = python("gmsh") else {
@@ -493,10 +494,16 @@ fn gmsh_maps_surfaces_whose_corners_sit_on_shared_curves() {
          surface west map { loop west_arc -inner_w }\n\
          surface lens map { loop inner_w inner_e }\n\
          surface east map { loop east_arc -inner_e }\n\
-         vertex s (13, 0)\n\
-         curve rim s -> s via (12.1213, 2.1213) (10, 3) (7.8787, 2.1213) (7, 0) \
+         vertex o (13, 0)\n\
+         curve rim o -> o via (12.1213, 2.1213) (10, 3) (7.8787, 2.1213) (7, 0) \
          (7.8787, -2.1213) (10, -3) (12.1213, -2.1213)\n\
-         surface octagon map { loop rim }\n",
+         surface octagon map { loop rim }\n\
+         vertex a (0, 10)\nvertex b (4, 10)\nvertex p (-2, 10)\nvertex q (6, 10)\n\
+         vertex r (6, 15)\nvertex s (-2, 15)\n\
+         curve chord a -> b\ncurve bulge b -> a arc center (2, 10) ccw\n\
+         curve pa p -> a\ncurve bq b -> q\ncurve qr q -> r\ncurve rs r -> s\ncurve sp s -> p\n\
+         surface cap map { loop chord bulge }\n\
+         surface frame map { loop pa -bulge bq qr rs sp }\n",
     )
     .expect("write model");
     let (reference, stats) = mesh_and_check_curves(&python, &path, &dir.path().join("model.geo"));
@@ -506,7 +513,9 @@ fn gmsh_maps_surfaces_whose_corners_sit_on_shared_curves() {
         .filter(|(_, kind)| *kind == "node-map")
         .map(|(name, _)| name.as_str())
         .collect();
-    assert_eq!(names, ["west", "lens", "east", "octagon"]);
+    assert_eq!(names, ["west", "lens", "east", "octagon", "cap"]);
+    // The frame's corners are vertices; its side p -> q runs over the cut bulge.
+    assert!(grids.contains(&("frame".to_string(), "map")), "{grids:?}");
     // Each inner arc holds corners of two surfaces, so it is cut at both surfaces' nodes.
     let corners_on = |surface: &str, curve: &str| -> Vec<i64> {
         let model = &reference.model;
@@ -540,6 +549,8 @@ fn gmsh_maps_surfaces_whose_corners_sit_on_shared_curves() {
             .collect()
     };
     let geo = std::fs::read_to_string(dir.path().join("model.geo")).unwrap();
+    assert_eq!(corners_on("cap", "bulge").len(), 4);
+    assert!(corners_on("frame", "bulge").is_empty());
     for (curve, a, b) in [("inner_w", "lens", "west"), ("inner_e", "lens", "east")] {
         let mut nodes = corners_on(a, curve);
         let theirs = corners_on(b, curve);
