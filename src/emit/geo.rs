@@ -183,10 +183,10 @@ fn polyline_between(points: &[Vec3], length: f64, from: f64, to: f64) -> Vec<Vec
     inside
 }
 
-/// One stretch of an arc that starts at `first`, from angle `from` to `to` with `count` intervals, between points
-/// `start` and `end`: `Circle`s cut on the arc's own nodes ([`arc_pieces`]), or one `Spline`
-/// when its intervals are too few for that. `center` is the centre's point, written on first
-/// use.
+/// One stretch of the arc that starts at `first`, from angle `from` to `to` with `count`
+/// intervals, between points `start` and `end`: `Circle`s cut on the arc's own nodes
+/// ([`arc_pieces`]), or one `Spline` when its intervals are too few for that. `center_tag` is
+/// the centre's point, written on first use.
 fn write_arc(
     geo: &mut Geo,
     (first, center, axis): (Vec3, Vec3, Vec3),
