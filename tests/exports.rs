@@ -306,6 +306,14 @@ fn gmsh_meshes_every_example_with_meshcs_counts() {
     for grid in ["disk/disk node-map", "circle-union/lens_union node-map"] {
         assert!(grids.iter().any(|g| g == grid), "{grid} not in {grids:?}");
     }
+    // The one map left unchecked for folds: the L-bracket, whose side runs over its reflex
+    // corner (corner picking on vertices, not corners on nodes, would have to change).
+    let folded: Vec<&String> = grids.iter().filter(|g| g.contains(" folded ")).collect();
+    assert_eq!(folded.len(), 1, "{folded:?}");
+    assert!(
+        folded[0].starts_with("l-bracket/bracket folded -"),
+        "{folded:?}"
+    );
 }
 
 /// Every surface as gmsh meshed it: no triangles; a mapped surface (corners on vertices or on
@@ -359,9 +367,42 @@ fn check_surfaces(reference: &Reference, stats: &Value, what: &str) -> Vec<(Stri
             assert_eq!(valence.len(), 1, "{what}: {valence:?}");
             assert_eq!(valence["4"], interior, "{what}: {valence:?}");
         }
+        // Not folded: every quad convex and well shaped, by gmsh's own quality and by its
+        // corner angles against the surface's orientation (gmsh's minSICN measures each
+        // element against its own normal, so it misses a region folded over as a whole).
+        let sicn = got["min_sicn"].as_f64().expect("min_sicn");
+        let sine = got["min_corner_sine"].as_f64().expect("min_corner_sine");
+        if reflex_vertex_in_a_side(surface, &layout.kind) {
+            // A map whose side runs over a reflex vertex (an L-shape's inner corner): the
+            // patch folds there whatever the corners; only reported (`docs/gmsh.md`).
+            grids.push((format!("{} folded {sine}", surface.name), kind));
+            continue;
+        }
+        assert!(
+            sicn > MIN_QUALITY && sine > MIN_QUALITY && got["folded"] == 0,
+            "{what}: surface `{}` has folded or poor quads: {got}",
+            surface.name
+        );
         grids.push((surface.name.to_string(), kind));
     }
     grids
+}
+
+/// The worst quad a mapped surface may have, as gmsh's minSICN and as the sine of its worst
+/// corner angle (1 for a square, 0 for a degenerate quad, below for a folded one).
+const MIN_QUALITY: f64 = 0.1;
+
+/// Whether a map with corners on vertices has a reflex vertex inside one of its sides.
+fn reflex_vertex_in_a_side(surface: &meshc::model::Surface, kind: &LayoutKind) -> bool {
+    let LayoutKind::Map { corners, .. } = kind else {
+        return false;
+    };
+    surface
+        .outer
+        .uses
+        .iter()
+        .enumerate()
+        .any(|(i, u)| !corners.contains(&i) && u.angle > std::f64::consts::PI + 1e-6)
 }
 
 /// Every gmsh curve (each piece of a model curve that was cut) has the nodes its
@@ -472,8 +513,9 @@ fn gmsh_meshes_polylines_and_long_arcs_with_their_counts() {
 }
 
 /// Corners on mesh nodes of curves that two surfaces share: a union of two circles meshed as a
-/// lens and two crescents, all mapped with only two vertices each. Each inner arc is cut at the
-/// corners of both surfaces it bounds, and both surfaces' loops list the same pieces. A closed
+/// lens and two crescents, all mapped with only two vertices each, none folded. Each inner arc
+/// is cut at the lens's corners (the crescents hold none on their concave side), and both
+/// surfaces' loops list the same pieces. A closed
 /// polyline (an octagon) is cut on its nodes too, and a half disk's arc, cut for its corners,
 /// is part of one side of a mapped frame with corners on vertices.
 #[test]
@@ -552,13 +594,15 @@ fn gmsh_maps_surfaces_whose_corners_sit_on_shared_curves() {
     assert_eq!(corners_on("cap", "bulge").len(), 4);
     assert!(corners_on("frame", "bulge").is_empty());
     for (curve, a, b) in [("inner_w", "lens", "west"), ("inner_e", "lens", "east")] {
+        // The inner arc is convex for the lens, which holds corners there, and concave for the
+        // crescent, which holds none (a corner there would make a non-convex cell); the
+        // crescent's loop runs over the lens's pieces and is still a clean grid (above).
         let mut nodes = corners_on(a, curve);
         let theirs = corners_on(b, curve);
         assert!(
-            !nodes.is_empty() && !theirs.is_empty(),
+            !nodes.is_empty() && theirs.is_empty(),
             "{curve}: {nodes:?} {theirs:?}"
         );
-        nodes.extend(theirs);
         nodes.sort_unstable();
         nodes.dedup();
         let cut = format!(

@@ -79,6 +79,11 @@ fn the_disk_maps_with_four_node_corners_a_quarter_apart() {
     let sides = side_sums(&doc, 0);
     assert_eq!(sides.iter().sum::<i64>(), rim);
     assert_eq!((sides[0], sides[1]), (sides[2], sides[3]), "{sides:?}");
+    // Every rotation is as good; the tie goes to the circle's own vertex (node 0) in the
+    // middle of the side that runs over it.
+    assert_eq!(rim, 38);
+    assert_eq!(sides, [9, 10, 9, 10]);
+    assert_eq!(nodes, [5, 14, 24, 33]);
 }
 
 #[test]
@@ -97,4 +102,26 @@ fn the_union_of_circles_maps_with_node_corners_away_from_its_reflex_vertices() {
     }
     let sides = side_sums(&doc, 0);
     assert_eq!((sides[0], sides[1]), (sides[2], sides[3]), "{sides:?}");
+    // Each reflex vertex sits in the middle of its side, 9 and 10 nodes from its corners (a
+    // corner one node from a reflex vertex folds the grid: `tests/exports.rs`).
+    let at: Vec<(String, i64)> = corners
+        .iter()
+        .map(|c| {
+            (
+                c["curve"].as_str().unwrap().to_string(),
+                c["node"].as_i64().unwrap(),
+            )
+        })
+        .collect();
+    let arc = |name: &str, node: i64| (name.to_string(), node);
+    assert_eq!(
+        at,
+        [
+            arc("west_arc", 9),
+            arc("west_arc", 25),
+            arc("east_arc", 9),
+            arc("east_arc", 25)
+        ]
+    );
+    assert_eq!(sides, [16, 19, 16, 19]);
 }

@@ -9,11 +9,42 @@
 //!
 //! Corners are spread by turning: the tangent turns 2π around the loop and a corner is due every
 //! quarter turn, so each use gets its share of the four corners by largest remainder of
-//! `4 · |turning| / Σ|turning|` (ties in loop order).
+//! `4 · turning / Σ turning` over the convex uses (ties in loop order). A concave use (turning
+//! against the loop, like the inner arc of a crescent) holds none: each of its interior nodes
+//! has an interior angle above π, and a corner there leaves a non-convex corner cell.
 //!
 //! After assignment, [`place`] chooses among the exact divisions of the loop (sides a, b, a, b
-//! with every corner strictly inside its use) the one whose sides turn closest to a quarter of
-//! the loop's turning each; [`piece_lengths`] turns those node positions into pieces.
+//! with every corner strictly inside its use; O(N²) of them for N intervals, as in §2.1 of the
+//! paper, which places corners on meshed curves the same way) and [`piece_lengths`] turns the
+//! chosen node positions into pieces. gmsh meshes the map as a transfinite (Coons) patch of the
+//! boundary nodes, and a Coons patch folds when the boundary turns inwards near a corner or a
+//! side bends far from straight, so a division is chosen in two steps:
+//!
+//! 1. A cheap measure, O(1) per division plus O(vertices), ranks them all (smaller is better):
+//!    - per side, the paper's turn-angle function of its turning against a quarter of the loop's
+//!      (a side should be a quarter of the way round, no more: the old measure, alone);
+//!    - per corner, the paper's corner-angle function (target π/2, blowing up towards π) twice:
+//!      of the angle the patch sees, π minus the turning over a quarter of the shorter adjacent
+//!      side on either side of the corner node (a sharp vertex there makes a good corner), and
+//!      of the corner cell's own angle, π minus the turning at the node (π inside a straight
+//!      stretch: a degenerate cell; above π on a concave stretch);
+//!    - per reflex vertex inside a side, |exterior turn| · (1 − 2t)² / (4t(1 − t)) for its
+//!      position t ∈ (0, 1) along the side: 0 in the middle, unbounded at the side's ends. The
+//!      turning terms alone are blind to where a reflex vertex sits (the union of circles tied
+//!      every rotation and took corners one node from its reflex vertices: 8 of 276 quads
+//!      inverted);
+//!    - ties (within a billionth) go to the division whose vertices sit closest to the middles
+//!      of their sides (the disk's vertex in the middle of a side), then to loop order.
+//! 2. The Coons patch itself decides: in that order, the first division whose patch has no cell
+//!    angle with a sine below [`SAFE_PATCH`] (the patch's four corner angles aside, they are the
+//!    boundary's and scored above) is taken; the patch is built like gmsh's (`u`, `v` by node
+//!    spacing averaged over opposite sides) on the nodes where gmsh puts them. If none is safe
+//!    within [`PATCH_BUDGET`] cells, the division with the best worst cell is taken. The budget
+//!    counts cells, not time, so the choice is the same on every machine; for the examples it
+//!    checks every division.
+//!
+//! Without geometry the nodes are rebuilt from the uses' lengths and turning (exact for lines and
+//! arcs, up to a rigid motion).
 
 /// A piece: (use position in the loop, piece index along the use in walking order).
 pub type PieceRef = (usize, usize);
@@ -42,13 +73,17 @@ impl PiecePlan {
 }
 
 /// Spread four corners over the uses by turning, and cut the loop into sides of pieces.
-/// `None` for an empty loop or one that does not turn.
+/// Only curves that turn the loop's way (convex ones) hold corners: every interior node of a
+/// concave curve has an interior angle above π, so a corner there makes a non-convex cell.
+/// `None` for an empty loop or one whose curves do not turn.
 pub fn plan(turning: &[f64]) -> Option<PiecePlan> {
-    let total: f64 = turning.iter().map(|t| t.abs()).sum();
+    let way = turning.iter().sum::<f64>().signum();
+    let convex: Vec<f64> = turning.iter().map(|t| (t * way).max(0.0)).collect();
+    let total: f64 = convex.iter().sum();
     if turning.is_empty() || total <= 0.0 {
         return None;
     }
-    let shares: Vec<f64> = turning.iter().map(|t| 4.0 * t.abs() / total).collect();
+    let shares: Vec<f64> = convex.iter().map(|t| 4.0 * t / total).collect();
     let mut corners: Vec<usize> = shares.iter().map(|s| s.floor() as usize).collect();
     let mut left = 4 - corners.iter().sum::<usize>();
     let mut order: Vec<usize> = (0..turning.len()).collect();
@@ -90,18 +125,53 @@ pub fn plan(turning: &[f64]) -> Option<PiecePlan> {
     })
 }
 
+/// The loop as [`place`] sees it: per use its intervals, corner share, turning, the exterior
+/// turn at its start vertex and its length.
+#[derive(Debug, Clone, Copy)]
+pub struct LoopShape<'a> {
+    /// Intervals per use (after assignment).
+    pub lengths: &'a [i64],
+    pub corners_per_use: &'a [usize],
+    /// Signed turning along each use (positive = left).
+    pub turning: &'a [f64],
+    /// π − interior angle at each use's start vertex (negative at a reflex vertex).
+    pub exterior: &'a [f64],
+    /// Length of each use in model units (the node spacing of its curve is length / intervals).
+    pub arc_lengths: &'a [f64],
+    /// The loop's nodes in its plane (counter-clockwise, node x at index x, one per interval),
+    /// when the geometry is known; else they are rebuilt from lengths and turning.
+    pub nodes: Option<&'a [[f64; 2]]>,
+}
+
+/// How many Coons-patch cells [`place`] may evaluate in all (the candidates best by the cheap
+/// measure first). A budget in cells, not time, keeps the choice the same on every machine.
+pub const PATCH_BUDGET: u64 = 4_000_000;
+
+/// How many divisions, best by the cheap measure, [`place`] keeps for the patch check.
+pub const KEPT: usize = 1 << 14;
+
+/// A Coons patch whose worst cell angle has at least this sine is fold-free with a margin: a
+/// cell angle within 6° of 0 or π is nearly degenerate even where it does not fold.
+pub const SAFE_PATCH: f64 = 0.1;
+
 /// Corner positions on the loop's nodes (counted from the start of use 0), or `None` when no
-/// exact division exists. `lengths`: intervals per use; `turning`: turning along each use;
-/// `exterior`: the exterior turn at each use's start vertex (π − interior angle). The turning
-/// inside a use is taken as growing evenly with its nodes. Ties go to the first division found.
-pub fn place(
-    lengths: &[i64],
-    corners_per_use: &[usize],
-    turning: &[f64],
-    exterior: &[f64],
-) -> Option<[i64; 4]> {
+/// exact division exists. See the module docs for how a division is chosen.
+pub fn place(shape: &LoopShape) -> Option<[i64; 4]> {
+    let LoopShape {
+        lengths,
+        corners_per_use,
+        turning,
+        exterior,
+        arc_lengths,
+        ..
+    } = *shape;
     let n = lengths.len();
-    if n == 0 || corners_per_use.len() != n || turning.len() != n || exterior.len() != n {
+    if n == 0
+        || corners_per_use.len() != n
+        || turning.len() != n
+        || exterior.len() != n
+        || arc_lengths.len() != n
+    {
         return None;
     }
     if lengths.iter().any(|&l| l < 1) || corners_per_use.iter().sum::<usize>() != 4 {
@@ -111,39 +181,323 @@ pub fn place(
     if total % 2 != 0 {
         return None;
     }
-    let mut starts = Vec::with_capacity(n);
-    let mut ranges: Vec<(usize, i64, i64)> = Vec::new();
-    let mut at = 0;
+    let profile = Profile::new(shape);
+    let mut ranges: Vec<(i64, i64)> = Vec::new();
     for u in 0..n {
-        starts.push(at);
         for _ in 0..corners_per_use[u] {
-            ranges.push((u, at, at + lengths[u]));
+            ranges.push((profile.starts[u], profile.starts[u] + lengths[u]));
         }
-        at += lengths[u];
     }
-    let full: f64 = turning.iter().chain(exterior).sum();
-    // Turning from just after vertex 0 up to node p of use u.
-    let turn_at = |u: usize, p: i64| -> f64 {
-        let before: f64 = (0..u).map(|v| turning[v] + exterior[(v + 1) % n]).sum();
-        before + turning[u] * (p - starts[u]) as f64 / lengths[u] as f64
-    };
     let half = total / 2;
-    let mut best: Option<(f64, [i64; 4])> = None;
-    for c in ranges[0].1 + 1..ranges[0].2 {
+    // Costs within a billionth are ties (rounding noise must not break a symmetric shape's
+    // ties differently), then balance, then loop order: a total order.
+    let key = |cost: f64, balance: f64, p: [i64; 4]| {
+        (
+            (cost * 1e9).round() as i64,
+            (balance * 1e9).round() as i64,
+            p,
+        )
+    };
+    let mut candidates: Vec<(i64, i64, [i64; 4])> = Vec::new();
+    for c in ranges[0].0 + 1..ranges[0].1 {
         for a in 1..half {
             let p = [c, c + a, c + half, c + half + a];
-            if !(0..4).all(|k| ranges[k].1 < p[k] && p[k] < ranges[k].2) {
-                continue;
-            }
-            let t: Vec<f64> = (0..4).map(|k| turn_at(ranges[k].0, p[k])).collect();
-            let sides = [t[1] - t[0], t[2] - t[1], t[3] - t[2], full - (t[3] - t[0])];
-            let cost: f64 = sides.iter().map(|s| (s - full / 4.0).powi(2)).sum();
-            if best.as_ref().is_none_or(|(b, _)| cost < *b - 1e-12) {
-                best = Some((cost, p));
+            if (0..4).all(|k| ranges[k].0 < p[k] && p[k] < ranges[k].1) {
+                let (cost, balance) = profile.cost(&p);
+                candidates.push(key(cost, balance, p));
+                // Only the best [`KEPT`] can be checked within the budget: keep memory bounded.
+                if candidates.len() >= 2 * KEPT {
+                    candidates.select_nth_unstable(KEPT);
+                    candidates.truncate(KEPT);
+                }
             }
         }
     }
-    best.map(|(_, p)| p)
+    candidates.sort_unstable();
+    let first = candidates.first()?.2;
+    let nodes = profile.nodes.clone();
+    let mut spent: u64 = 0;
+    let mut best: Option<(f64, [i64; 4])> = None;
+    for &(_, _, p) in &candidates {
+        let cells = (p[1] - p[0]) as u64 * (p[2] - p[1]) as u64;
+        if spent > 0 && spent + cells > PATCH_BUDGET {
+            break;
+        }
+        spent += cells;
+        let worst = coons_worst_cell(&nodes, total, &p);
+        if worst >= SAFE_PATCH {
+            return Some(p);
+        }
+        if best.as_ref().is_none_or(|(b, _)| worst > *b + 1e-9) {
+            best = Some((worst, p));
+        }
+    }
+    Some(best.map_or(first, |(_, p)| p))
+}
+
+/// The turning along the loop as a function of the loop position (intervals from vertex 0).
+struct Profile<'a> {
+    shape: &'a LoopShape<'a>,
+    starts: Vec<i64>,
+    /// Turning from just after vertex 0 to the start of each use (its start vertex included).
+    before: Vec<f64>,
+    total: i64,
+    /// The whole loop's turning (2π for a simple loop).
+    full: f64,
+    /// The loop's nodes in the plane (given, or rebuilt).
+    nodes: Vec<[f64; 2]>,
+    /// With given nodes: the turning up to each node (x = 0..=total), measured on the chords
+    /// between nodes, which sees a polyline's bends where they are.
+    at_nodes: Option<Vec<f64>>,
+}
+
+impl<'a> Profile<'a> {
+    fn new(shape: &'a LoopShape<'a>) -> Profile<'a> {
+        let n = shape.lengths.len();
+        let mut starts = Vec::with_capacity(n);
+        let mut before = Vec::with_capacity(n);
+        let (mut at, mut turned) = (0, 0.0);
+        for u in 0..n {
+            if u > 0 {
+                turned += shape.exterior[u];
+            }
+            starts.push(at);
+            before.push(turned);
+            at += shape.lengths[u];
+            turned += shape.turning[u];
+        }
+        let mut profile = Profile {
+            shape,
+            starts,
+            before,
+            total: at,
+            full: turned + shape.exterior[0],
+            nodes: Vec::new(),
+            at_nodes: None,
+        };
+        match shape.nodes {
+            Some(nodes) if nodes.len() as i64 == profile.total && nodes.len() >= 3 => {
+                let m = nodes.len();
+                let chord = |i: usize| {
+                    let (a, b) = (nodes[i % m], nodes[(i + 1) % m]);
+                    [b[0] - a[0], b[1] - a[1]]
+                };
+                let mut at_nodes = vec![0.0; m + 1];
+                for x in 1..=m {
+                    let (d, e) = (chord(x - 1), chord(x));
+                    let turn = (d[0] * e[1] - d[1] * e[0]).atan2(d[0] * e[0] + d[1] * e[1]);
+                    at_nodes[x] = at_nodes[x - 1] + turn;
+                }
+                profile.full = at_nodes[m];
+                profile.nodes = nodes.to_vec();
+                profile.at_nodes = Some(at_nodes);
+            }
+            _ => profile.nodes = profile.rebuilt_nodes(),
+        }
+        profile
+    }
+
+    /// Turning up to loop position `x` (any real; a vertex's turn counts once `x` reaches it).
+    fn turn_at(&self, x: f64) -> f64 {
+        let total = self.total as f64;
+        let laps = (x / total).floor();
+        let r = x - laps * total;
+        if let Some(at) = &self.at_nodes {
+            let i = (r.floor() as usize).min(at.len() - 2);
+            let f = r - i as f64;
+            return laps * self.full + at[i] + f * (at[i + 1] - at[i]);
+        }
+        let u = self.starts.partition_point(|&s| (s as f64) <= r).max(1) - 1;
+        let into = r - self.starts[u] as f64;
+        laps * self.full
+            + self.before[u]
+            + self.shape.turning[u] * into / self.shape.lengths[u] as f64
+    }
+
+    /// The turning at node `x` itself (between the chords on either side of it).
+    fn turn_of_node(&self, x: i64) -> f64 {
+        match &self.at_nodes {
+            Some(at) => {
+                let i = x.rem_euclid(self.total) as usize;
+                let i = if i == 0 { at.len() - 1 } else { i };
+                at[i] - at[i - 1]
+            }
+            None => self.turn_at(x as f64 + 0.5) - self.turn_at(x as f64 - 0.5),
+        }
+    }
+
+    /// The cheap measure of a division (module docs) and its balance (tie-breaker: how far
+    /// the loop's vertices sit from the middles of their sides).
+    fn cost(&self, p: &[i64; 4]) -> (f64, f64) {
+        use super::quality::{corner_angle_function, turn_angle_function};
+        use std::f64::consts::{FRAC_PI_2, PI};
+        let total = self.total;
+        let end = |k: usize| if k == 4 { p[0] + total } else { p[k] };
+        let len = |k: usize| (end(k + 1) - end(k)) as f64;
+        let mut cost = 0.0;
+        for (k, &corner) in p.iter().enumerate() {
+            let turn = self.turn_at(end(k + 1) as f64) - self.turn_at(end(k) as f64);
+            cost += turn_angle_function(turn, self.full / 4.0);
+            // The corner as the patch sees it: the turning over a quarter of the shorter side
+            // on either side of the corner node (a vertex there turns the corner too).
+            let reach = (len(k).min(len((k + 3) % 4)) / 4.0).max(1.0);
+            let x = corner as f64;
+            let angle = PI - (self.turn_at(x + reach) - self.turn_at(x - reach));
+            cost += corner_angle_function(angle, FRAC_PI_2);
+            // The corner cell's own angle: at π (a corner inside a straight stretch) the cell
+            // is degenerate, beyond it not convex.
+            cost += corner_angle_function(PI - self.turn_of_node(corner), FRAC_PI_2);
+        }
+        let mut balance = 0.0;
+        for (v, &e) in self.shape.exterior.iter().enumerate() {
+            let at = self.starts[v];
+            // The side holding vertex v (no corner sits on a vertex).
+            let k = (0..4)
+                .find(|&k| {
+                    let (a, b) = (end(k), end(k + 1));
+                    (a < at && at < b) || (a < at + total && at + total < b)
+                })
+                .unwrap_or(0);
+            let from = (at - end(k)).rem_euclid(total) as f64;
+            let t = from / len(k);
+            balance += (t - 0.5).powi(2);
+            if e < 0.0 {
+                // A reflex vertex pulls the patch inwards: near a corner that folds it.
+                cost += -e * (1.0 - 2.0 * t).powi(2) / (4.0 * t * (1.0 - t));
+            }
+        }
+        (cost, balance)
+    }
+
+    /// The loop's nodes rebuilt in the plane from lengths and turning (exact for lines and
+    /// arcs, up to a rigid motion): node `x` at index `x`.
+    fn rebuilt_nodes(&self) -> Vec<[f64; 2]> {
+        let s = self.shape;
+        let mut out = Vec::with_capacity(self.total as usize + 1);
+        let (mut x, mut y, mut heading) = (0.0f64, 0.0f64, 0.0f64);
+        out.push([x, y]);
+        // Without every length, one unit per interval.
+        let measured = s.arc_lengths.iter().all(|&l| l > 0.0);
+        for u in 0..s.lengths.len() {
+            if u > 0 {
+                heading += s.exterior[u];
+            }
+            let steps = s.lengths[u] as f64;
+            let delta = s.turning[u] / steps;
+            let spacing = if measured {
+                s.arc_lengths[u] / steps
+            } else {
+                1.0
+            };
+            // The chord of an arc of turn δ is its length times sin(δ/2) / (δ/2).
+            let chord = if delta.abs() > 1e-12 {
+                spacing * (delta / 2.0).sin() / (delta / 2.0)
+            } else {
+                spacing
+            };
+            for _ in 0..s.lengths[u] {
+                let mid = heading + delta / 2.0;
+                x += chord * mid.cos();
+                y += chord * mid.sin();
+                heading += delta;
+                out.push([x, y]);
+            }
+        }
+        out.pop(); // back at node 0
+        out
+    }
+}
+
+/// The worst cell of the Coons patch (transfinite interpolation) that the four corners at loop
+/// positions `p` make of the boundary nodes, as the smallest scaled Jacobian (sine of a cell's
+/// angle, negative for a folded or non-convex cell) over all cell corners but the patch's four
+/// (boundary angles, which the cheap measure scores). The patch is gmsh's: `u` and `v` run by
+/// the node spacing averaged over the two opposite sides (`meshGFaceTransfinite.cpp`).
+fn coons_worst_cell(nodes: &[[f64; 2]], total: i64, p: &[i64; 4]) -> f64 {
+    let at = |x: i64| nodes[x.rem_euclid(total) as usize];
+    let (a, b) = ((p[1] - p[0]) as usize, (p[2] - p[1]) as usize);
+    let bottom = |i: usize| at(p[0] + i as i64);
+    let right = |j: usize| at(p[1] + j as i64);
+    let top = |i: usize| at(p[3] - i as i64);
+    let left = |j: usize| at(p[0] - j as i64);
+    // gmsh's parameters: cumulative spacing averaged over the two opposite sides.
+    let fractions =
+        |count: usize, one: &dyn Fn(usize) -> [f64; 2], other: &dyn Fn(usize) -> [f64; 2]| {
+            let step = |f: &dyn Fn(usize) -> [f64; 2], i: usize| {
+                let (q, r) = (f(i - 1), f(i));
+                (r[0] - q[0]).hypot(r[1] - q[1])
+            };
+            let mut t = vec![0.0; count + 1];
+            for i in 1..=count {
+                t[i] = t[i - 1] + 0.5 * (step(one, i) + step(other, i));
+            }
+            let last = t[count];
+            if last > 0.0 {
+                t.iter_mut().for_each(|x| *x /= last);
+            }
+            t
+        };
+    let us = fractions(a, &bottom, &top);
+    let vs = fractions(b, &right, &left);
+    let (c00, c10, c11, c01) = (bottom(0), bottom(a), top(a), top(0));
+    let mut grid = vec![[0.0f64; 2]; (a + 1) * (b + 1)];
+    for j in 0..=b {
+        for i in 0..=a {
+            let (u, v) = (us[i], vs[j]);
+            let point = if j == 0 {
+                bottom(i)
+            } else if j == b {
+                top(i)
+            } else if i == 0 {
+                left(j)
+            } else if i == a {
+                right(j)
+            } else {
+                let (bo, to, le, ri) = (bottom(i), top(i), left(j), right(j));
+                let mut q = [0.0; 2];
+                for d in 0..2 {
+                    q[d] = (1.0 - v) * bo[d] + v * to[d] + (1.0 - u) * le[d] + u * ri[d]
+                        - ((1.0 - u) * (1.0 - v) * c00[d]
+                            + u * (1.0 - v) * c10[d]
+                            + u * v * c11[d]
+                            + (1.0 - u) * v * c01[d]);
+                }
+                q
+            };
+            grid[j * (a + 1) + i] = point;
+        }
+    }
+    let g = |i: usize, j: usize| grid[j * (a + 1) + i];
+    let mut worst = f64::INFINITY;
+    for j in 0..b {
+        for i in 0..a {
+            let cell = [g(i, j), g(i + 1, j), g(i + 1, j + 1), g(i, j + 1)];
+            for k in 0..4 {
+                // The patch's own corners are boundary angles the cheap measure scores.
+                let patch_corner = matches!(
+                    (k, i == 0, i + 1 == a, j == 0, j + 1 == b),
+                    (0, true, _, true, _)
+                        | (1, _, true, true, _)
+                        | (2, _, true, _, true)
+                        | (3, true, _, _, true)
+                );
+                if patch_corner {
+                    continue;
+                }
+                let (o, next, prev) = (cell[k], cell[(k + 1) % 4], cell[(k + 3) % 4]);
+                let e1 = [next[0] - o[0], next[1] - o[1]];
+                let e2 = [prev[0] - o[0], prev[1] - o[1]];
+                let l = e1[0].hypot(e1[1]) * e2[0].hypot(e2[1]);
+                let sine = if l > 0.0 {
+                    (e1[0] * e2[1] - e1[1] * e2[0]) / l
+                } else {
+                    0.0
+                };
+                worst = worst.min(sine);
+            }
+        }
+    }
+    worst
 }
 
 /// The pieces of each use, in walking order, for corners at loop positions `corners`.
@@ -174,6 +528,32 @@ pub fn piece_lengths(lengths: &[i64], corners: &[i64; 4]) -> Vec<Vec<i64>> {
 mod tests {
     use super::*;
     use std::f64::consts::PI;
+
+    fn shape<'a>(
+        lengths: &'a [i64],
+        corners_per_use: &'a [usize],
+        turning: &'a [f64],
+        exterior: &'a [f64],
+        arc_lengths: &'a [f64],
+    ) -> LoopShape<'a> {
+        LoopShape {
+            lengths,
+            corners_per_use,
+            turning,
+            exterior,
+            arc_lengths,
+            nodes: None,
+        }
+    }
+
+    fn sides(at: &[i64; 4], total: i64) -> [i64; 4] {
+        [
+            at[1] - at[0],
+            at[2] - at[1],
+            at[3] - at[2],
+            total - (at[3] - at[0]),
+        ]
+    }
 
     #[test]
     fn a_one_circle_disk_gets_four_corners_and_five_pieces() {
@@ -213,20 +593,66 @@ mod tests {
     }
 
     #[test]
-    fn the_disk_is_placed_a_quarter_apart_and_odd_totals_do_not_divide() {
+    fn the_disk_is_placed_a_quarter_apart_around_its_vertex_and_odd_totals_do_not_divide() {
         let p = plan(&[2.0 * PI]).expect("plan");
-        let at = place(&[38], &p.corners_per_use, &[2.0 * PI], &[0.0]).expect("placed");
-        let sides = [
-            at[1] - at[0],
-            at[2] - at[1],
-            at[3] - at[2],
-            38 - (at[3] - at[0]),
-        ];
-        assert_eq!(sides[0], sides[2]);
-        assert_eq!(sides[1], sides[3]);
-        assert!(sides.iter().all(|&s| (s - 9).abs() <= 1), "{sides:?}");
+        let r = 3.0;
+        let circle = [2.0 * PI * r];
+        let at = place(&shape(
+            &[38],
+            &p.corners_per_use,
+            &[2.0 * PI],
+            &[0.0],
+            &circle,
+        ))
+        .expect("placed");
+        // 9, 10, 9, 10, and the circle's vertex (node 0) in the middle of the last side.
+        assert_eq!(sides(&at, 38), [9, 10, 9, 10]);
+        assert_eq!(at, [5, 14, 24, 33]);
         assert_eq!(piece_lengths(&[38], &at)[0].iter().sum::<i64>(), 38);
-        assert!(place(&[37], &p.corners_per_use, &[2.0 * PI], &[0.0]).is_none());
+        assert!(place(&shape(
+            &[37],
+            &p.corners_per_use,
+            &[2.0 * PI],
+            &[0.0],
+            &circle
+        ))
+        .is_none());
+    }
+
+    /// The union of two circles of radius 3, centres 4 apart (`examples/circle-union.mesh`).
+    fn union_arcs() -> ([f64; 2], [f64; 2], [f64; 2]) {
+        let half = (2.0f64).atan2(5f64.sqrt()); // half the angle between the radii at a vertex
+        let sweep = PI + 2.0 * half;
+        let reflex = -(PI - 2.0 * (PI / 2.0 - half));
+        ([sweep, sweep], [reflex, reflex], [3.0 * sweep, 3.0 * sweep])
+    }
+
+    #[test]
+    fn union_corners_keep_away_from_the_reflex_vertices() {
+        let (turning, exterior, arcs) = union_arcs();
+        let total = turning.iter().sum::<f64>() + exterior.iter().sum::<f64>();
+        assert!((total - 2.0 * PI).abs() < 1e-9, "{total}");
+        let at = place(&shape(&[35, 35], &[2, 2], &turning, &exterior, &arcs)).expect("placed");
+        // Each reflex vertex in the middle of its side: the side from corner 1 to corner 2
+        // holds node 35 (vertex `lower`), the last side node 70 (vertex `upper`).
+        let s = sides(&at, 70);
+        assert_eq!((s[0], s[1]), (s[2], s[3]));
+        assert!((35 - at[1] - at[0]).abs() <= 1, "{at:?}");
+        assert!(at[0] >= 7 && 35 - at[1] >= 7, "{at:?}");
+        // Right next to a reflex vertex the patch folds; the cheap measure alone would tie.
+        let nodes = Profile::new(&shape(&[35, 35], &[2, 2], &turning, &exterior, &arcs)).nodes;
+        assert!(coons_worst_cell(&nodes, 70, &at) >= SAFE_PATCH);
+        assert!(coons_worst_cell(&nodes, 70, &[1, 13, 36, 48]) < 0.0);
+    }
+
+    #[test]
+    fn a_concave_curve_holds_no_corner() {
+        // A crescent: a convex arc of 264° and a concave one of -96° meeting at two tips. By
+        // |turning| the concave arc would get one corner, whose cell could not be convex.
+        let p = plan(&[263.6f64.to_radians(), -96.4f64.to_radians()]).expect("plan");
+        assert_eq!(p.corners_per_use, vec![4, 0]);
+        // The concave arc lies inside the last side, between the two pieces at the tips.
+        assert_eq!(p.sides[3], vec![(0, 4), (1, 0), (0, 0)]);
     }
 
     #[test]

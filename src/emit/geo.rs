@@ -145,7 +145,7 @@ fn fraction_of(k: i64, n: i64) -> f64 {
 }
 
 /// The point at `fraction` of the curve's length.
-fn point_at(g: &Geometry, fraction: f64) -> Vec3 {
+pub(crate) fn point_at(g: &Geometry, fraction: f64) -> Vec3 {
     match &g.shape {
         Shape::Line => add(g.start, scale(sub(g.end, g.start), fraction)),
         Shape::Arc {

@@ -59,7 +59,7 @@ pub fn surface_sides(
     if let LayoutKind::NodeMap { plan } = &layout.kind {
         let base = crate::intervals::assemble::piece_base(model, corners, layout.surface);
         return match base {
-            Some(base) => node_sides(surface, plan, values, base),
+            Some(base) => node_sides(model, surface, plan, values, base),
             None => (Vec::new(), Vec::new()),
         };
     }
@@ -106,12 +106,38 @@ fn side_out(pieces: Vec<Piece>) -> SideOut {
     }
 }
 
+/// The outer loop's mesh nodes where gmsh puts them (node k of n at fraction k / n of its
+/// curve's length, [`geo::point_at`]), in the loop's plane with the loop counter-clockwise:
+/// node x of the loop at index x. `None` when a curve has no geometry or the loop has no
+/// plane.
+fn loop_nodes(model: &Model, surface: &Surface, lengths: &[i64]) -> Option<Vec<[f64; 2]>> {
+    use crate::model::geometry::{cross, dot, newell, normalize};
+    let mut points = Vec::new();
+    for (u, n) in surface.outer.uses.iter().zip(lengths) {
+        let g = model.curve(u.curve).geometry.as_ref()?;
+        for k in 0..*n {
+            let along = if u.reversed { n - k } else { k };
+            points.push(geo::point_at(g, along as f64 / *n as f64));
+        }
+    }
+    let normal = normalize(newell(&points))?;
+    let axis = if normal[0].abs() < 0.9 {
+        [1.0, 0.0, 0.0]
+    } else {
+        [0.0, 1.0, 0.0]
+    };
+    let e1 = normalize(cross(axis, normal))?;
+    let e2 = cross(normal, e1);
+    Some(points.iter().map(|p| [dot(*p, e1), dot(*p, e2)]).collect())
+}
+
 /// Node map: the corners go where [`nodes::place`](crate::corners::nodes::place) puts them on
 /// the assigned curve counts (the solver's pieces are one exact division; placement picks the
 /// one closest to a quarter turn per side, falling back to the solver's pieces); piece nodes
 /// are prefix sums along each use, counted in the curve's direction; corner k is where side
 /// k's first piece starts.
 fn node_sides(
+    model: &Model,
     surface: &Surface,
     plan: &PiecePlan,
     values: &[i64],
@@ -125,8 +151,26 @@ fn node_sides(
         .iter()
         .map(|u| std::f64::consts::PI - u.angle)
         .collect();
-    let placed = crate::corners::nodes::place(&lengths, &plan.corners_per_use, &turning, &exterior)
-        .map(|at| crate::corners::nodes::piece_lengths(&lengths, &at));
+    let arc_lengths: Vec<f64> = uses
+        .iter()
+        .map(|u| {
+            model
+                .curve(u.curve)
+                .geometry
+                .as_ref()
+                .map_or(0.0, |g| g.length)
+        })
+        .collect();
+    let nodes = loop_nodes(model, surface, &lengths);
+    let placed = crate::corners::nodes::place(&crate::corners::nodes::LoopShape {
+        lengths: &lengths,
+        corners_per_use: &plan.corners_per_use,
+        turning: &turning,
+        exterior: &exterior,
+        arc_lengths: &arc_lengths,
+        nodes: nodes.as_deref(),
+    })
+    .map(|at| crate::corners::nodes::piece_lengths(&lengths, &at));
     let pieces: Vec<Vec<i64>> = placed.unwrap_or_else(|| {
         let mut next = base;
         (0..uses.len())

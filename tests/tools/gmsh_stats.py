@@ -6,18 +6,58 @@ Usage: gmsh_stats.py FILE.geo
 Prints {"warnings": [...], "errors": [...], "curves": {name: {"nodes": n, "elements": e}},
 "curve_entities": {tag: {"nodes": n, "elements": e}},
 "surfaces": {name: {"quads": q, "triangles": t, "other": o, "nodes": n,
-"interior_valence": {...}}}},
+"interior_valence": {...}, "min_sicn": m, "inverted": k, "min_corner_sine": c,
+"folded": f}}},
 keyed by the names of the file's physical groups (`curve_entities`: every gmsh curve, by tag,
 so the pieces of one named curve can be checked one by one). Node counts include the entity's boundary
 (a curve of n intervals has n + 1 nodes). `interior_valence` counts the interior nodes of a
-surface by how many of its elements meet there (a structured grid has only 4). Exits 0 when
-gmsh ran, even if meshing failed (that shows in "errors").
+surface by how many of its elements meet there (a structured grid has only 4). `min_sicn` is
+the smallest of gmsh's `minSICN` element qualities (signed inverse condition number: 1 for a
+square, <= 0 for an inverted or degenerate element; null without elements) and `inverted` how
+many elements have `minSICN` <= 0. gmsh measures each element against its own normal, so a
+region of the grid folded over as a whole still scores well there; `min_corner_sine` is the
+smallest sine of an element's corner angle signed against the orientation of the surface's
+mesh (by total area, about the surface normal): <= 0 where an element is flipped or not
+convex, and `folded` counts those elements. Exits 0 when gmsh ran, even if meshing failed
+(that shows in "errors").
 """
 import json
 import sys
 from collections import Counter
 
 import gmsh
+
+def corner_sines(points, normal):
+    """Sine of each corner angle of a planar polygon, signed about `normal`."""
+    out = []
+    k = len(points)
+    for i in range(k):
+        o, nxt, prv = points[i], points[(i + 1) % k], points[(i - 1) % k]
+        e1 = [nxt[d] - o[d] for d in range(3)]
+        e2 = [prv[d] - o[d] for d in range(3)]
+        cross = [
+            e1[1] * e2[2] - e1[2] * e2[1],
+            e1[2] * e2[0] - e1[0] * e2[2],
+            e1[0] * e2[1] - e1[1] * e2[0],
+        ]
+        l1 = sum(x * x for x in e1) ** 0.5
+        l2 = sum(x * x for x in e2) ** 0.5
+        out.append(sum(c * n for c, n in zip(cross, normal)) / (l1 * l2) if l1 * l2 > 0 else 0.0)
+    return out
+
+
+def element_sines(entity, element_nodes):
+    """Per element, its corner sines signed so that the mesh's own orientation is positive."""
+    lo, hi = gmsh.model.getParametrizationBounds(2, entity)
+    mid = [(a + b) / 2 for a, b in zip(lo, hi)]
+    normal = list(gmsh.model.getNormal(entity, mid))
+    result = []
+    for element in element_nodes:
+        points = [list(gmsh.model.mesh.getNode(n)[0]) for n in element[:4]]
+        result.append(corner_sines(points, normal))
+    # Orientation by total (sine-weighted) vote: folded elements are the minority.
+    sign = 1.0 if sum(sum(s) for s in result) >= 0 else -1.0
+    return [[sign * x for x in s] for s in result]
 
 LINE, TRIANGLE, QUAD = 1, 2, 3
 
@@ -52,16 +92,23 @@ def main() -> int:
         counts = Counter()
         boundary_nodes = set()
         element_nodes = []
+        element_tags = []
+        sines = []
         for entity in gmsh.model.getEntitiesForPhysicalGroup(dim, tag):
             node_tags, _, _ = gmsh.model.mesh.getNodes(dim, entity, includeBoundary=True)
             nodes.update(int(n) for n in node_tags)
-            types, _, conn = gmsh.model.mesh.getElements(dim, entity)
+            types, tags, conn = gmsh.model.mesh.getElements(dim, entity)
+            if dim == 2:
+                for t, e in zip(types, tags):
+                    element_tags.extend(int(x) for x in e)
+            own = []
             for t, c in zip(types, conn):
                 per = gmsh.model.mesh.getElementProperties(t)[3]
                 counts[int(t)] += len(c) // per
-                element_nodes.extend(
-                    [int(x) for x in c[i : i + per]] for i in range(0, len(c), per)
-                )
+                own.extend([int(x) for x in c[i : i + per]] for i in range(0, len(c), per))
+            element_nodes.extend(own)
+            if dim == 2 and own:
+                sines.extend(element_sines(entity, own))
             if dim == 2:
                 for bdim, btag in gmsh.model.getBoundary([(dim, entity)], oriented=False):
                     bn, _, _ = gmsh.model.mesh.getNodes(bdim, abs(btag), includeBoundary=True)
@@ -75,7 +122,16 @@ def main() -> int:
                 for n in element:
                     if n not in boundary_nodes:
                         valence[n] += 1
+            qualities = (
+                list(gmsh.model.mesh.getElementQualities(element_tags, "minSICN"))
+                if element_tags
+                else []
+            )
             result["surfaces"][name] = {
+                "min_sicn": round(min(qualities), 4) if qualities else None,
+                "inverted": sum(1 for q in qualities if q <= 0),
+                "min_corner_sine": round(min(min(x) for x in sines), 4) if sines else None,
+                "folded": sum(1 for x in sines if min(x) <= 0),
                 "quads": counts[QUAD],
                 "triangles": counts[TRIANGLE],
                 "other": sum(v for k, v in counts.items() if k not in (TRIANGLE, QUAD)),
