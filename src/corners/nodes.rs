@@ -189,12 +189,13 @@ pub fn place(shape: &LoopShape) -> Option<[i64; 4]> {
         }
     }
     let half = total / 2;
-    // Costs within a billionth are ties (rounding noise must not break a symmetric shape's
-    // ties differently), then balance, then loop order: a total order.
+    // Costs within about a billionth of each other (relative: ln(1 + cost) in steps of 1e-9)
+    // are ties, so rounding noise cannot break a symmetric shape's ties; then balance, then
+    // loop order: a total order.
     let key = |cost: f64, balance: f64, p: [i64; 4]| {
         (
-            (cost * 1e9).round() as i64,
-            (balance * 1e9).round() as i64,
+            (cost.max(0.0).ln_1p() * 1e9).round() as i64,
+            (balance * 1e6).round() as i64,
             p,
         )
     };

@@ -133,7 +133,8 @@ fn loop_nodes(model: &Model, surface: &Surface, lengths: &[i64]) -> Option<Vec<[
 
 /// Node map: the corners go where [`nodes::place`](crate::corners::nodes::place) puts them on
 /// the assigned curve counts (the solver's pieces are one exact division; placement picks the
-/// one closest to a quarter turn per side, falling back to the solver's pieces); piece nodes
+/// one whose Coons patch does not fold, on the nodes [`loop_nodes`] puts where gmsh does,
+/// falling back to the solver's pieces); piece nodes
 /// are prefix sums along each use, counted in the curve's direction; corner k is where side
 /// k's first piece starts.
 fn node_sides(
