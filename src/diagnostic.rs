@@ -4,6 +4,10 @@
 //! terminal (ariadne, byte-indexed spans), JSON (stable field names, line/column and byte
 //! offsets) or one `file:line:col: severity[CODE]: message` line each. The language server
 //! converts the same values to LSP ranges. Each message is written once, where it is raised.
+//!
+//! A diagnostic may carry [`Fix`]es: machine-applicable edits of the source, each of which makes
+//! this diagnostic go away (like rustc's suggestions; the language server turns them into code
+//! actions). Where a diagnostic has fixes, its help line is written from their descriptions.
 
 use crate::codes::{Class, Code};
 use crate::source::{Source, Span};
@@ -49,6 +53,94 @@ impl Label {
     }
 }
 
+/// One replacement of source text: `span` (byte offsets) becomes `replacement`. An empty
+/// replacement deletes; an empty span inserts.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord)]
+pub struct Edit {
+    pub span: Span,
+    pub replacement: String,
+}
+
+/// A concrete fix: edits that, applied together, remove the cause of a diagnostic (`make `top`
+/// soft`: `hard` becomes `soft`). Most fixes are one edit; a fix for a surface with two
+/// conflicts (`hard-set `top` to 4 and `left` to 3`) has one per place to change. The edits
+/// of one fix never overlap.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Fix {
+    /// What the help line says, in the user's words: "make `top` soft".
+    pub description: String,
+    pub edits: Vec<Edit>,
+}
+
+impl Fix {
+    /// A fix of one edit: replace `span` with `replacement`.
+    pub fn replace(
+        span: Span,
+        replacement: impl Into<String>,
+        description: impl Into<String>,
+    ) -> Self {
+        Fix {
+            description: description.into(),
+            edits: vec![Edit {
+                span,
+                replacement: replacement.into(),
+            }],
+        }
+    }
+
+    /// A fix of one edit that deletes `span`.
+    pub fn delete(span: Span, description: impl Into<String>) -> Self {
+        Fix::replace(span, "", description)
+    }
+
+    /// Several fixes applied together, as one (their descriptions joined with "and"); `None`
+    /// when two of their edits overlap.
+    pub fn all(fixes: &[Fix]) -> Option<Fix> {
+        let mut edits: Vec<Edit> = fixes.iter().flat_map(|f| f.edits.clone()).collect();
+        edits.sort();
+        edits.dedup();
+        if edits.windows(2).any(|w| w[1].span.start < w[0].span.end) {
+            return None;
+        }
+        // "hard-set `a` to 4 and `b` to 3": a verb said once for a run of fixes that share it.
+        let mut words: Vec<&str> = Vec::new();
+        let mut verb = "";
+        for f in fixes {
+            let d = f.description.as_str();
+            let (first, rest) = d.split_once(' ').unwrap_or((d, ""));
+            words.push(if first == verb && !rest.is_empty() {
+                rest
+            } else {
+                d
+            });
+            verb = first;
+        }
+        Some(Fix {
+            description: words.join(" and "),
+            edits,
+        })
+    }
+
+    /// The text with this fix applied (edits that do not fit the text are skipped).
+    pub fn apply(&self, text: &str) -> String {
+        apply_edits(text, self.edits.iter())
+    }
+}
+
+/// Apply non-overlapping edits to a text, last first so earlier offsets stay valid. An edit
+/// whose span does not fit the text (or splits a character) is skipped.
+pub fn apply_edits<'a>(text: &str, edits: impl Iterator<Item = &'a Edit>) -> String {
+    let mut sorted: Vec<&Edit> = edits.collect();
+    sorted.sort_by_key(|e| std::cmp::Reverse((e.span.start, e.span.end)));
+    let mut out = text.to_string();
+    for e in sorted {
+        if out.get(e.span.range()).is_some() {
+            out.replace_range(e.span.range(), &e.replacement);
+        }
+    }
+    out
+}
+
 /// A problem found in the input, with where it is and what to do about it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Diagnostic {
@@ -59,8 +151,15 @@ pub struct Diagnostic {
     pub primary: Label,
     pub secondary: Vec<Label>,
     pub notes: Vec<String>,
+    /// One line saying what to do. With [`fixes`](Self::fixes), their descriptions joined
+    /// with ", or " (set by [`with_fix`](Self::with_fix)).
     pub help: Option<String>,
+    /// Machine-applicable alternatives, best first: applying any one removes this diagnostic.
+    pub fixes: Vec<Fix>,
 }
+
+/// At most this many fixes are offered per diagnostic (the help line stays one line).
+pub const MAX_FIXES: usize = 4;
 
 impl Diagnostic {
     /// An error, or a warning/note if the code's class says so.
@@ -78,6 +177,7 @@ impl Diagnostic {
             secondary: Vec::new(),
             notes: Vec::new(),
             help: None,
+            fixes: Vec::new(),
         }
     }
 
@@ -104,6 +204,22 @@ impl Diagnostic {
     pub fn with_help(mut self, help: impl Into<String>) -> Self {
         self.help = Some(help.into());
         self
+    }
+
+    /// Offer one more fix (ignored beyond [`MAX_FIXES`], or when a fix with the same edits is
+    /// offered already); the help line becomes the fixes' descriptions.
+    pub fn with_fix(mut self, fix: Fix) -> Self {
+        if self.fixes.len() < MAX_FIXES && !self.fixes.iter().any(|f| f.edits == fix.edits) {
+            self.fixes.push(fix);
+            let ways: Vec<&str> = self.fixes.iter().map(|f| f.description.as_str()).collect();
+            self.help = Some(ways.join(", or "));
+        }
+        self
+    }
+
+    /// [`with_fix`](Self::with_fix) for each fix in turn.
+    pub fn with_fixes(self, fixes: impl IntoIterator<Item = Fix>) -> Self {
+        fixes.into_iter().fold(self, Diagnostic::with_fix)
     }
 
     pub fn with_severity(mut self, severity: Severity) -> Self {
@@ -277,6 +393,20 @@ pub struct JsonLabel {
     pub message: Option<String>,
 }
 
+/// One edit of a fix: the text from `start` to `end` becomes `replacement`.
+#[derive(Serialize)]
+pub struct JsonEdit {
+    pub start: JsonPosition,
+    pub end: JsonPosition,
+    pub replacement: String,
+}
+
+#[derive(Serialize)]
+pub struct JsonFix {
+    pub description: String,
+    pub edits: Vec<JsonEdit>,
+}
+
 /// The JSON shape of one diagnostic (documented in `docs/json.md`).
 #[derive(Serialize)]
 pub struct JsonDiagnostic {
@@ -288,21 +418,38 @@ pub struct JsonDiagnostic {
     pub secondary: Vec<JsonLabel>,
     pub notes: Vec<String>,
     pub help: Option<String>,
+    pub fixes: Vec<JsonFix>,
+}
+
+fn json_position(source: &Source, offset: usize) -> JsonPosition {
+    let lc = source.line_col(offset);
+    JsonPosition {
+        line: lc.line,
+        column: lc.column,
+        offset: offset.min(source.text.len()),
+    }
 }
 
 fn json_label(source: &Source, label: &Label) -> JsonLabel {
-    let pos = |offset: usize| {
-        let lc = source.line_col(offset);
-        JsonPosition {
-            line: lc.line,
-            column: lc.column,
-            offset: offset.min(source.text.len()),
-        }
-    };
     JsonLabel {
-        start: pos(label.span.start),
-        end: pos(label.span.end),
+        start: json_position(source, label.span.start),
+        end: json_position(source, label.span.end),
         message: label.message.clone(),
+    }
+}
+
+fn json_fix(source: &Source, fix: &Fix) -> JsonFix {
+    JsonFix {
+        description: fix.description.clone(),
+        edits: fix
+            .edits
+            .iter()
+            .map(|e| JsonEdit {
+                start: json_position(source, e.span.start),
+                end: json_position(source, e.span.end),
+                replacement: e.replacement.clone(),
+            })
+            .collect(),
     }
 }
 
@@ -320,6 +467,11 @@ pub fn to_json(source: &Source, diagnostic: &Diagnostic) -> JsonDiagnostic {
             .collect(),
         notes: diagnostic.notes.clone(),
         help: diagnostic.help.clone(),
+        fixes: diagnostic
+            .fixes
+            .iter()
+            .map(|f| json_fix(source, f))
+            .collect(),
     }
 }
 
@@ -378,6 +530,52 @@ mod tests {
         );
         let text = render_text(&src, &d, false);
         assert!(text.contains("W0001"));
+    }
+
+    #[test]
+    fn fixes_write_the_help_line_and_apply_as_edits() {
+        let (src, d) = sample();
+        let d = d
+            .with_fix(Fix::replace(Span::new(29, 30), "a", "use `a`"))
+            .with_fix(Fix::delete(
+                Span::new(29, 30),
+                "same edits, not offered twice",
+            ))
+            .with_fix(Fix::replace(
+                Span::new(0, 0),
+                "vertex b (1, 0)\n",
+                "define `b`",
+            ));
+        assert_eq!(d.help.as_deref(), Some("use `a`, or define `b`"));
+        assert_eq!(d.fixes.len(), 2);
+        assert_eq!(
+            d.fixes[0].apply(&src.text),
+            "vertex a (0, 0)\ncurve c a -> a\n"
+        );
+        let both = Fix::all(&d.fixes).unwrap();
+        assert_eq!(both.description, "use `a` and define `b`");
+        let two = Fix::all(&[
+            Fix::replace(Span::new(1, 2), "4", "hard-set `a` to 4"),
+            Fix::replace(Span::new(5, 6), "3", "hard-set `b` to 3"),
+        ])
+        .unwrap();
+        assert_eq!(two.description, "hard-set `a` to 4 and `b` to 3");
+        assert_eq!(
+            both.apply(&src.text),
+            "vertex b (1, 0)\nvertex a (0, 0)\ncurve c a -> a\n"
+        );
+        let overlapping = [
+            Fix::delete(Span::new(0, 6), "x"),
+            Fix::delete(Span::new(3, 9), "y"),
+        ];
+        assert!(Fix::all(&overlapping).is_none());
+        let json = serde_json::to_value(to_json(&src, &d)).unwrap();
+        let edit = &json["fixes"][0]["edits"][0];
+        assert_eq!(edit["replacement"], "a");
+        assert_eq!(edit["start"]["line"], 2);
+        assert_eq!(edit["start"]["column"], 14);
+        assert_eq!(edit["end"]["offset"], 30);
+        assert_eq!(json["fixes"][1]["description"], "define `b`");
     }
 
     #[test]

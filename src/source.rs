@@ -86,6 +86,32 @@ impl Source {
         }
     }
 
+    /// What deleting `span` should remove: its whole line, indentation and line break included,
+    /// when only blanks share the line with it; otherwise the span alone.
+    pub fn line_removal(&self, span: Span) -> Span {
+        let text = self.text.as_str();
+        if text.get(span.range()).is_none() {
+            return span;
+        }
+        let blank = |c: char| c == ' ' || c == '\t' || c == '\r';
+        let line_start = text[..span.start].rfind('\n').map_or(0, |i| i + 1);
+        let line_end = text[span.end..]
+            .find('\n')
+            .map_or(text.len(), |i| span.end + i);
+        if text[line_start..span.start].chars().all(blank)
+            && text[span.end..line_end].chars().all(blank)
+        {
+            let end = if line_end < text.len() {
+                line_end + 1
+            } else {
+                line_end
+            };
+            Span::new(line_start, end)
+        } else {
+            span
+        }
+    }
+
     /// Number of lines (a trailing newline does not start a new line).
     pub fn line_count(&self) -> usize {
         if self.text.ends_with('\n') {
@@ -117,5 +143,15 @@ mod tests {
         assert_eq!(s.line_col(4).column, 1, "inside a char snaps back");
         assert_eq!(s.line_col(100).line, 3);
         assert_eq!(s.line_count(), 2);
+    }
+
+    #[test]
+    fn line_removal_takes_a_line_of_its_own_whole() {
+        let s = Source::new("t", "a {\n    corners a b\n}\nx y\n");
+        let corners = Span::new(8, 19);
+        assert_eq!(s.slice(corners), "corners a b");
+        assert_eq!(s.slice(s.line_removal(corners)), "    corners a b\n");
+        let y = Span::new(24, 25);
+        assert_eq!(s.line_removal(y), y, "`x` shares the line");
     }
 }

@@ -38,6 +38,10 @@ use crate::model::{LoopKind, Model, Surface, SurfaceId, VertexId};
 use crate::source::Span;
 use crate::syntax::ast::Scheme;
 use std::collections::BTreeMap;
+use surface_fixes::Shape;
+
+#[path = "pick_fixes.rs"]
+mod surface_fixes;
 
 /// `auto` maps a surface when its best feasible map choice has at most this total quality.
 /// Four corners of 150° alone cost 4 · 2 · (2/3 · 7/6)^1.7 ≈ 5.2, so 5.0 maps the octagon of
@@ -358,18 +362,18 @@ impl SurfaceCtx<'_> {
             return Some(self.pave(None, Some(Provisional::TooFewVertices)));
         }
         let mut best: Option<(TrianglePick, Pins)> = None;
-        for pins in placements {
-            let got = pick_triangle(&self.view, &pins);
+        for pins in &placements {
+            let got = pick_triangle(&self.view, pins);
             let kept = best
                 .as_ref()
                 .map(|(b, _)| b.choice.as_ref().map(|(_, q)| q.total()));
             if replaces(kept, got.choice.as_ref().map(|(_, q)| q.total())) {
-                best = Some((got, pins));
+                best = Some((got, pins.clone()));
             }
         }
         let (got, pins) = best?;
         let Some((corners, quality)) = got.choice else {
-            let d = self.triangle_infeasible(&pins);
+            let d = self.triangle_infeasible(&pins, &placements);
             self.diagnostics.push(d);
             return None;
         };
@@ -391,7 +395,7 @@ impl SurfaceCtx<'_> {
     }
 
     /// The error for a triangle surface whose every choice of corners breaks the rules.
-    fn triangle_infeasible(&self, pins: &Pins) -> Diagnostic {
+    fn triangle_infeasible(&self, pins: &Pins, placements: &[Pins]) -> Diagnostic {
         let name = self.name();
         let (code, message) = if pins.is_empty() {
             (
@@ -429,6 +433,10 @@ impl SurfaceCtx<'_> {
                     format!("`{}` hard-set to {n}", curve.name),
                 );
             }
+        }
+        let fixes = self.triangle_fixes(&Shape::Triangle { placements });
+        if !fixes.is_empty() {
+            return d.with_fixes(fixes);
         }
         let also = if pins.is_empty() {
             format!("or mesh `{name}` with pave")
@@ -516,7 +524,7 @@ impl SurfaceCtx<'_> {
                 provisional: None,
             }),
             None => {
-                let d = self.infeasible(&got, &pins);
+                let d = self.infeasible(&got, &pins, &placements, strategy);
                 self.diagnostics.push(d);
                 None
             }
@@ -716,7 +724,13 @@ impl SurfaceCtx<'_> {
     }
 
     /// The error for a map surface with no feasible corners.
-    fn infeasible(&self, got: &MapPick, pins: &Pins) -> Diagnostic {
+    fn infeasible(
+        &self,
+        got: &MapPick,
+        pins: &Pins,
+        placements: &[Pins],
+        strategy: Strategy,
+    ) -> Diagnostic {
         let name = self.name();
         let pinned_names: Vec<String> = pins
             .positions()
@@ -787,6 +801,7 @@ impl SurfaceCtx<'_> {
             ));
         }
         let mut fixes = Vec::new();
+        let mut all_conflicts = Vec::new();
         if let Some(corners) = example {
             let conflicts = self.conflicts(corners);
             let lead = if pins.len() == 4 || got.method == Method::SmallestAngle {
@@ -816,6 +831,17 @@ impl SurfaceCtx<'_> {
                     }
                 }
             }
+            all_conflicts = conflicts;
+        }
+        let checked = self.map_fixes(
+            &all_conflicts,
+            &Shape::Map {
+                placements,
+                strategy,
+            },
+        );
+        if !checked.is_empty() {
+            return d.with_fixes(checked);
         }
         let also = match (got.method, pins.len()) {
             (_, 4) => "pin other corners".to_string(),

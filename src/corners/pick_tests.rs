@@ -74,6 +74,7 @@ fn model(points: &[(&str, [f64; 2])], curves: &[C], scheme: Scheme, pins: &[&str
             max: *h,
             attrs: AttrSpans {
                 hard: h.map(|_| hard_span(i)),
+                hard_value: h.map(|_| hard_span(i)),
                 ..AttrSpans::default()
             },
             generated: false,
@@ -120,6 +121,7 @@ fn model(points: &[(&str, [f64; 2])], curves: &[C], scheme: Scheme, pins: &[&str
             span: Span::new(4000, 4100),
             scheme,
             scheme_span: None,
+            corners_items: Vec::new(),
             outer: Loop {
                 kind: LoopKind::Outer,
                 uses,

@@ -268,15 +268,20 @@ pub fn assign(
                 .first()
                 .copied()
                 .unwrap_or_default();
-            diagnostics.push(
-                Diagnostic::at(
-                    Code::E0501,
-                    "this constraint can never hold",
-                    span,
-                    "no curve values can change it",
-                )
-                .with_help("remove the constraint or correct its constants"),
+            let d = Diagnostic::at(
+                Code::E0501,
+                "this constraint can never hold",
+                span,
+                "no curve values can change it",
             );
+            let written = match problem.rows[r].origin.cause {
+                problem::Cause::Constrain { index } => model.constraints.get(index),
+                _ => None,
+            };
+            diagnostics.push(match written {
+                Some(c) => d.with_fix(crate::model::fixes::remove_constraint(c)),
+                None => d.with_help("remove the constraint or correct its constants"),
+            });
         }
         return (None, diagnostics);
     }

@@ -183,6 +183,7 @@ impl Builder {
             outer,
             holes,
             pins: Vec::new(),
+            corners_items: Vec::new(),
             normal: [0.0, 0.0, 1.0],
             planar: true,
             volumes: Vec::new(),
@@ -237,6 +238,7 @@ impl Builder {
             relation,
             constant,
             span,
+            removal: span,
         });
     }
 
@@ -248,6 +250,7 @@ impl Builder {
             name_span: span,
             span,
             hexable,
+            hexable_removal: hexable,
             surfaces: surfaces.to_vec(),
         });
     }

@@ -206,6 +206,7 @@ pub fn check_attrs(name: &str, attrs: &[CurveAttr], diags: &mut Vec<Diagnostic>)
             CurveAttrKind::Hard(n) => count(n, "hard", 1, name).map(|v| {
                 out.hard = Some(v);
                 out.spans.hard = Some(attr.span);
+                out.spans.hard_value = Some(n.span);
             }),
             CurveAttrKind::Soft(n) => positive(n, "soft", true, name).map(|v| {
                 out.soft = Some(v);

@@ -6,6 +6,7 @@
 //! [`CurveId`], ...) index the model's vectors; nothing here is global.
 
 mod curves;
+pub mod fixes;
 pub mod geometry;
 mod loops;
 mod names;
@@ -89,6 +90,23 @@ pub struct AttrSpans {
     pub even: Option<Span>,
     pub min: Option<Span>,
     pub max: Option<Span>,
+    /// The number of `hard N` (what setting another count replaces).
+    pub hard_value: Option<Span>,
+    /// Each attribute as deleting it removes it: from the end of the token before it, so
+    /// deleting `even` from `curve c a -> b even` removes ` even`. See [`AttrSpans::removal`].
+    pub removals: Vec<Span>,
+}
+
+impl AttrSpans {
+    /// What deleting the attribute written at `attr` removes (the attribute with the blanks
+    /// before it; `attr` itself when unknown).
+    pub fn removal(&self, attr: Span) -> Span {
+        self.removals
+            .iter()
+            .copied()
+            .find(|r| r.end == attr.end && r.start <= attr.start)
+            .unwrap_or(attr)
+    }
 }
 
 #[derive(Debug, Clone)]
@@ -175,6 +193,8 @@ pub struct Surface {
     pub holes: Vec<Loop>,
     /// `corners` pins, in the order written.
     pub pins: Vec<Pin>,
+    /// Each `corners` item as deleting it removes it (its whole line when it has one).
+    pub corners_items: Vec<Span>,
     /// Unit Newell normal of the outer loop (+z for 2D models).
     pub normal: [f64; 3],
     /// False when the loop's vertices leave its plane (angles are then estimates unless every
@@ -198,6 +218,8 @@ pub struct Volume {
     pub span: Span,
     /// Span of `hexable`, if given.
     pub hexable: Option<Span>,
+    /// What deleting `hexable` removes (with the blanks before it).
+    pub hexable_removal: Option<Span>,
     pub surfaces: Vec<SurfaceId>,
 }
 
@@ -209,6 +231,8 @@ pub struct UserConstraint {
     pub relation: Relation,
     pub constant: i64,
     pub span: Span,
+    /// What deleting the `constrain` statement removes (its whole line when it has one).
+    pub removal: Span,
 }
 
 #[derive(Debug, Clone, Default)]

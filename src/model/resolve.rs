@@ -29,11 +29,66 @@ use crate::syntax::ast::{
 use std::collections::{BTreeMap, HashMap, HashSet};
 
 /// Resolve a parsed file. See the module docs.
-pub fn resolve(ast: &Ast, _source: &Source) -> (Option<Model>, Vec<Diagnostic>) {
+pub fn resolve(ast: &Ast, source: &Source) -> (Option<Model>, Vec<Diagnostic>) {
     let mut r = Resolver::new(ast);
-    let model = r.run(ast);
+    let mut model = r.run(ast);
+    if let Some(m) = model.as_mut() {
+        line_removals(m, ast, source);
+    }
     let failed = r.diags.iter().any(Diagnostic::is_error);
     (if failed { None } else { model }, r.diags)
+}
+
+/// What deleting a `corners` item or a `constrain` statement removes: its whole line when it
+/// has one of its own (fixes delete lines cleanly). Surfaces are matched to their declarations
+/// by name, in declaration order.
+fn line_removals(model: &mut Model, ast: &Ast, source: &Source) {
+    let mut surfaces = model.surfaces.iter_mut().peekable();
+    for st in &ast.statements {
+        let Statement::Surface(decl) = st else {
+            continue;
+        };
+        let Some(surface) = surfaces.next_if(|s| s.name == decl.name.name) else {
+            continue;
+        };
+        surface.corners_items = decl
+            .items
+            .iter()
+            .filter_map(|item| match item {
+                SurfaceItem::Corners { span, .. } => Some(source.line_removal(*span)),
+                _ => None,
+            })
+            .collect();
+    }
+    for c in &mut model.constraints {
+        c.removal = source.line_removal(c.span);
+    }
+}
+
+/// Each attribute of a curve declaration with the blanks before it: from the end of the token
+/// before it (the previous attribute, the shape, the `to` vertex or the name).
+fn attribute_removals(c: &CurveDecl) -> Vec<Span> {
+    let mut before = match &c.shape {
+        CurveShape::Arc { span, .. }
+        | CurveShape::Circle { span, .. }
+        | CurveShape::Via { span, .. }
+            if c.ends.is_some() =>
+        {
+            span.end
+        }
+        _ => c
+            .ends
+            .as_ref()
+            .map_or(c.name.span.end, |(_, to)| to.span.end),
+    };
+    c.attrs
+        .iter()
+        .map(|a| {
+            let r = Span::new(before.min(a.span.start), a.span.end);
+            before = a.span.end;
+            r
+        })
+        .collect()
 }
 
 struct Resolver<'a> {
@@ -451,7 +506,10 @@ impl<'a> Resolver<'a> {
                 even: attrs.even,
                 min: attrs.min,
                 max: attrs.max,
-                attrs: attrs.spans,
+                attrs: crate::model::AttrSpans {
+                    removals: attribute_removals(c),
+                    ..attrs.spans
+                },
                 generated: false,
             });
             all_attrs.push(goal_source);
@@ -550,6 +608,9 @@ impl<'a> Resolver<'a> {
                 name_span: v.name.span,
                 span: v.span,
                 hexable: v.hexable,
+                hexable_removal: v
+                    .hexable
+                    .map(|h| Span::new(v.name.span.end.min(h.start), h.end)),
                 surfaces,
             });
         }
@@ -573,6 +634,7 @@ impl<'a> Resolver<'a> {
             outer: d.outer?,
             holes: d.holes,
             pins: d.pins,
+            corners_items: Vec::new(),
             normal: [0.0, 0.0, 1.0],
             planar: true,
             volumes: d.volumes,
@@ -1080,6 +1142,7 @@ impl<'a> Resolver<'a> {
             relation: c.relation,
             constant,
             span: c.span,
+            removal: c.span,
         })
     }
 }

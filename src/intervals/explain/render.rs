@@ -11,23 +11,15 @@
 use super::{combine, linear_form, Certificate, Explanation, Item, LinearForm};
 use crate::codes::Code;
 use crate::corners::Corners;
-use crate::diagnostic::Diagnostic;
+use crate::diagnostic::{Diagnostic, Fix};
 use crate::intervals::name_list;
 use crate::intervals::problem::{Block, Cause, Problem, RowRelation, VarId};
+use crate::model::fixes;
 use crate::model::Model;
 use crate::source::Span;
 use num_bigint::BigInt;
 use num_rational::BigRational;
 use num_traits::{One, Signed, Zero};
-
-/// One concrete edit that removes an item of the contradiction: replace `span` with
-/// `replacement`. `description` is what the help line says.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Fix {
-    pub span: Span,
-    pub replacement: String,
-    pub description: String,
-}
 
 /// `3 a`, `a`, `-2 b` for one term (the sign handled by the caller).
 fn term(c: &BigInt, name: &str) -> String {
@@ -257,14 +249,9 @@ impl Ctx<'_> {
 
     /// The concrete edits that each remove one item.
     fn fixes(&self, items: &[Item]) -> Vec<Fix> {
-        let mut fixes: Vec<Fix> = Vec::new();
-        let mut push = |f: Fix| {
-            if !fixes.iter().any(|g| g.span == f.span) {
-                fixes.push(f);
-            }
-        };
+        let mut out: Vec<Fix> = Vec::new();
         for &item in items {
-            match item {
+            let fix = match item {
                 Item::Lower(v) | Item::Upper(v) => {
                     let var = self.problem.variable(v);
                     let bound = match item {
@@ -273,34 +260,10 @@ impl Ctx<'_> {
                     };
                     let Some(bound) = bound else { continue };
                     match bound.origin.cause {
-                        Cause::Hard { curve } => {
-                            if let Some(span) = self.model.curves[curve.0].attrs.hard {
-                                push(Fix {
-                                    span,
-                                    replacement: String::new(),
-                                    description: format!("make `{}` soft", var.name),
-                                });
-                            }
-                        }
-                        Cause::Min { curve } => {
-                            if let Some(span) = self.model.curves[curve.0].attrs.min {
-                                push(Fix {
-                                    span,
-                                    replacement: String::new(),
-                                    description: format!("drop the `min` of `{}`", var.name),
-                                });
-                            }
-                        }
-                        Cause::Max { curve } => {
-                            if let Some(span) = self.model.curves[curve.0].attrs.max {
-                                push(Fix {
-                                    span,
-                                    replacement: String::new(),
-                                    description: format!("drop the `max` of `{}`", var.name),
-                                });
-                            }
-                        }
-                        _ => {}
+                        Cause::Hard { curve } => fixes::make_soft(&self.model.curves[curve.0]),
+                        Cause::Min { curve } => fixes::drop_min(&self.model.curves[curve.0]),
+                        Cause::Max { curve } => fixes::drop_max(&self.model.curves[curve.0]),
+                        _ => None,
                     }
                 }
                 Item::Row(r) => match &self.problem.rows[r].origin.cause {
@@ -308,49 +271,27 @@ impl Ctx<'_> {
                     | Cause::SubmapOpposite { surface, .. }
                     | Cause::TriangleInequality { surface, .. }
                     | Cause::TriangleParity { surface } => {
-                        let s = &self.model.surfaces[surface.0];
-                        if let Some(span) = s.scheme_span {
-                            push(Fix {
-                                span,
-                                replacement: "pave".to_string(),
-                                description: format!("mesh `{}` with pave", s.name),
-                            });
-                        }
+                        Some(fixes::mesh_with(&self.model.surfaces[surface.0], "pave"))
                     }
-                    Cause::Even { curve } => {
-                        let c = &self.model.curves[curve.0];
-                        if let Some(span) = c.attrs.even {
-                            push(Fix {
-                                span,
-                                replacement: String::new(),
-                                description: format!("drop `even` from `{}`", c.name),
-                            });
-                        }
-                    }
-                    Cause::Constrain { index } => {
-                        if let Some(c) = self.model.constraints.get(*index) {
-                            push(Fix {
-                                span: c.span,
-                                replacement: String::new(),
-                                description: "remove this `constrain` line".to_string(),
-                            });
-                        }
-                    }
+                    Cause::Even { curve } => fixes::drop_even(&self.model.curves[curve.0]),
+                    Cause::Constrain { index } => self
+                        .model
+                        .constraints
+                        .get(*index)
+                        .map(fixes::remove_constraint),
                     Cause::HexableEven { volume, .. } => {
-                        let v = &self.model.volumes[volume.0];
-                        if let Some(span) = v.hexable {
-                            push(Fix {
-                                span,
-                                replacement: String::new(),
-                                description: format!("drop `hexable` from `{}`", v.name),
-                            });
-                        }
+                        fixes::drop_hexable(&self.model.volumes[volume.0])
                     }
-                    _ => {}
+                    _ => None,
                 },
+            };
+            if let Some(f) = fix {
+                if !out.iter().any(|g| g.edits == f.edits) {
+                    out.push(f);
+                }
             }
         }
-        fixes
+        out
     }
 }
 
@@ -540,27 +481,11 @@ pub fn diagnostic(
         d = d.with_note(n);
     }
     let fixes = ctx.fixes(items);
-    if !fixes.is_empty() {
-        let ways: Vec<String> = fixes
-            .iter()
-            .take(4)
-            .map(|f| f.description.clone())
-            .collect();
-        d = d.with_help(ways.join(", or "));
+    if fixes.is_empty() {
+        d.with_help("change one of the rules pointed at above")
     } else {
-        d = d.with_help("change one of the rules pointed at above");
+        d.with_fixes(fixes)
     }
-    d
-}
-
-/// The fixes the help line of [`diagnostic`] offers, as edits.
-pub fn fixes(model: &Model, corners: &Corners, problem: &Problem, e: &Explanation) -> Vec<Fix> {
-    let ctx = Ctx {
-        model,
-        corners,
-        problem,
-    };
-    ctx.fixes(&e.items).into_iter().take(4).collect()
 }
 
 type Headline = (Code, String, Span, String);

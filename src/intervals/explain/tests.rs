@@ -314,19 +314,12 @@ fn random_infeasible_problems_get_checked_irreducible_explanations() {
     assert!(explained.0 >= 15 && explained.1 >= 3, "{explained:?}");
 }
 
-/// Apply edits (non-overlapping) to a text, last first so earlier spans stay valid.
-fn apply(text: &str, fixes: &[&render::Fix]) -> String {
-    let mut sorted: Vec<&&render::Fix> = fixes.iter().collect();
-    sorted.sort_by_key(|f| std::cmp::Reverse(f.span.start));
-    let mut out = text.to_string();
-    for f in sorted {
-        out.replace_range(f.span.start..f.span.end, &f.replacement);
-    }
-    out
-}
-
+/// For every infeasible fixture, through the whole pipeline: every error carries fixes, and
+/// each fix, applied with the first fix of every other error of the file, makes it solve.
 #[test]
 fn every_help_fix_of_every_infeasible_fixture_makes_it_solve() {
+    use crate::codes::Class;
+    use crate::diagnostic::{apply_edits, Fix};
     use crate::source::Source;
     use crate::{compile, Options, Stage};
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/cases/infeasible");
@@ -337,48 +330,42 @@ fn every_help_fix_of_every_infeasible_fixture_makes_it_solve() {
         .filter(|p| p.extension().is_some_and(|x| x == "mesh"))
         .collect();
     entries.sort();
-    let mut checked = 0;
+    let (mut checked, mut fixtures) = (0, 0);
     for path in entries {
+        let name = path.display().to_string();
         let text = std::fs::read_to_string(&path).expect("fixture readable");
-        let source = Source::new(path.display().to_string(), text.clone());
-        let out = compile(&source, &Options::default(), Stage::Corners);
-        // Fixtures the corner stage rejects carry its own (text) help.
-        let (Some(model), Some(corners)) = (out.model, out.corners) else {
-            continue;
-        };
-        let problem = assemble(&model, &corners);
-        let mut per_block: Vec<Vec<render::Fix>> = Vec::new();
-        for block in problem.blocks() {
-            if let Some(e) = explain(&problem, &block, settings()).expect("no backend failure") {
-                let fixes = render::fixes(&model, &corners, &problem, &e);
-                assert!(!fixes.is_empty(), "{}: no fix offered", path.display());
-                per_block.push(fixes);
-            }
-        }
-        assert!(
-            !per_block.is_empty(),
-            "{} solves as written",
-            path.display()
+        let out = compile(
+            &Source::new(name.clone(), text.clone()),
+            &Options::default(),
+            Stage::Intervals,
         );
-        for (b, fixes) in per_block.iter().enumerate() {
-            for fix in fixes {
-                // This fix, plus the first fix of every other contradiction in the file.
-                let mut chosen: Vec<&render::Fix> = vec![fix];
-                for (o, others) in per_block.iter().enumerate() {
-                    if o != b {
-                        chosen.push(&others[0]);
+        let errors: Vec<_> = out.diagnostics.iter().filter(|d| d.is_error()).collect();
+        assert!(!errors.is_empty(), "{name} solves as written");
+        for d in &errors {
+            assert_eq!(d.code.class(), Class::Infeasible, "{name}: {d:#?}");
+            assert!(!d.fixes.is_empty(), "{name}: no fix offered for {d:#?}");
+            let words: Vec<&str> = d.fixes.iter().map(|f| f.description.as_str()).collect();
+            assert_eq!(d.help.as_deref(), Some(words.join(", or ").as_str()));
+        }
+        fixtures += 1;
+        for (e, d) in errors.iter().enumerate() {
+            for fix in &d.fixes {
+                // This fix, plus the first fix of every other error in the file.
+                let mut chosen: Vec<&Fix> = vec![fix];
+                for (o, other) in errors.iter().enumerate() {
+                    if o != e {
+                        chosen.push(&other.fixes[0]);
                     }
                 }
-                let edited = apply(&text, &chosen);
+                let edited = apply_edits(&text, chosen.iter().flat_map(|f| f.edits.iter()));
                 let solved = compile(
-                    &Source::new(path.display().to_string(), edited.clone()),
+                    &Source::new(name.clone(), edited.clone()),
                     &Options::default(),
                     Stage::Intervals,
                 );
                 assert!(
                     solved.assignment.is_some() && solved.exit_code() == 0,
-                    "{}: `{}` does not make it solve:\n{edited}\n{:#?}",
-                    path.display(),
+                    "{name}: `{}` does not make it solve:\n{edited}\n{:#?}",
                     fix.description,
                     solved.diagnostics
                 );
@@ -386,5 +373,7 @@ fn every_help_fix_of_every_infeasible_fixture_makes_it_solve() {
             }
         }
     }
-    assert!(checked >= 10, "only {checked} fixes checked");
+    eprintln!("{checked} fixes checked on {fixtures} fixtures");
+    assert!(fixtures >= 12, "only {fixtures} infeasible fixtures");
+    assert!(checked >= 35, "only {checked} fixes checked");
 }
