@@ -537,8 +537,9 @@ mod tests {
         let (src, d) = sample();
         let d = d
             .with_fix(Fix::replace(Span::new(29, 30), "a", "use `a`"))
-            .with_fix(Fix::delete(
+            .with_fix(Fix::replace(
                 Span::new(29, 30),
+                "a",
                 "same edits, not offered twice",
             ))
             .with_fix(Fix::replace(

@@ -20,6 +20,9 @@ use crate::model::{CurveId, Firmness, MAX_INTERVALS};
 /// New counts for some curves.
 type Changes = Vec<(CurveId, Count)>;
 
+/// Whether some new counts settle what a candidate is for.
+type Settles<'f> = &'f dyn Fn(&[(CurveId, Count)]) -> bool;
+
 /// One edit and what it changes.
 #[derive(Debug, Clone)]
 struct Candidate {
@@ -98,11 +101,7 @@ impl SurfaceCtx<'_> {
 
     /// Fixes that change one curve, each settling what `settles` checks: the nearest hard
     /// count that does, `soft` instead of `hard`, no `even`, no `max`, no `min`.
-    fn curve_candidates(
-        &self,
-        id: CurveId,
-        settles: &dyn Fn(&[(CurveId, Count)]) -> bool,
-    ) -> Vec<Candidate> {
+    fn curve_candidates(&self, id: CurveId, settles: Settles) -> Vec<Candidate> {
         let curve = self.model.curve(id);
         if curve.generated {
             return Vec::new();
@@ -118,9 +117,17 @@ impl SurfaceCtx<'_> {
             }
         };
         if let (Firmness::Hard, Some(n)) = (curve.firmness, curve.hard) {
+            // Only the bounds the user wrote bind a new count (the model may mirror the hard
+            // count in `min`/`max`).
+            let min = if curve.attrs.min.is_some() {
+                curve.min
+            } else {
+                1
+            };
+            let max = curve.max.filter(|_| curve.attrs.max.is_some());
             let allowed = |v: u32| {
-                v >= curve.min.max(1)
-                    && curve.max.is_none_or(|m| v <= m)
+                v >= min.max(1)
+                    && max.is_none_or(|m| v <= m)
                     && (!curve.even || v % 2 == 0)
                     && v <= MAX_INTERVALS
             };
@@ -151,8 +158,8 @@ impl SurfaceCtx<'_> {
                     fixes::make_soft(curve),
                     Count {
                         hard: None,
-                        min: curve.min,
-                        max: curve.max,
+                        min,
+                        max,
                         even: curve.even,
                         goal: f64::from(n),
                     },

@@ -232,8 +232,8 @@ fn figure_1_pinned_names_both_reasons_the_pins_and_the_hard_curves() {
     assert_eq!(
         d.help.as_deref(),
         Some(
-            "hard-set `top` to 4 or more, or make it soft; hard-set `left` to 3 like `right`, \
-             or make one of them soft; or pin other corners"
+            "hard-set `top` to 4 and `left` to 3, or hard-set `top` to 4 and `right` to 2, \
+             or hard-set `top` to 4 and make `left` soft, or mesh `plate` with pave"
         )
     );
 }
@@ -354,7 +354,8 @@ fn an_odd_total_of_hard_counts_has_no_feasible_corners() {
         );
         assert_eq!(
             d.help.as_deref(),
-            Some("hard-set `top` to 6, or make it soft; or mesh `plate` with pave")
+            // An odd total of hard counts: pave would not work either, so it is not offered.
+            Some("hard-set `top` to 6, or hard-set `bw` to 2, or hard-set `be` to 2, or make `top` soft")
         );
     }
 }
@@ -391,8 +392,7 @@ fn parity_conflicts_say_which_side_is_odd_and_how_to_fix_it() {
     assert_eq!(
         d.help.as_deref(),
         Some(
-            "change the hard count of one of `bw`, `top` by one, or drop `even` from `be`; \
-             or pin other corners"
+            "hard-set `bw` to 4, or hard-set `top` to 7, or make `bw` soft, or mesh `plate` with pave"
         )
     );
 }

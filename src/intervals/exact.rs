@@ -93,6 +93,10 @@ fn solve_block_general(
     settings: Settings,
     report: &mut dyn FnMut(&[i64]),
 ) -> Result<Option<Vec<i64>>, Failure> {
+    // No integer point at all: say so before a MILP backend searches forever for one.
+    if super::explain::lattice_contradiction(problem, block).is_some() {
+        return Ok(None);
+    }
     Lex::new(problem, block, settings, report).run()
 }
 
@@ -120,6 +124,9 @@ pub fn feasible_point(
 ) -> Result<Option<Vec<i64>>, Failure> {
     if let Some(answer) = chain::solve(problem, block, settings.objective) {
         return Ok(answer);
+    }
+    if super::explain::lattice_contradiction(problem, block).is_some() {
+        return Ok(None);
     }
     Lex::new(problem, block, settings, &mut |_| {}).query(&[], &[], &milp::Goal::Feasible)
 }

@@ -279,7 +279,7 @@ pub fn assign(
                 _ => None,
             };
             diagnostics.push(match written {
-                Some(c) => d.with_fix(crate::model::fixes::remove_constraint(c)),
+                Some(c) => d.with_fix(crate::model::fixes::remove_constraint(model, c)),
                 None => d.with_help("remove the constraint or correct its constants"),
             });
         }

@@ -6,9 +6,10 @@
 //! item was not written that way (a generated curve, a surface without pins). Every stage that
 //! explains a failure builds its fixes here, so the edits and their wording agree.
 
-use super::{Curve, Surface, UserConstraint, Volume};
+use super::{Curve, Model, Surface, UserConstraint, Volume};
 use crate::diagnostic::Fix;
 use crate::source::Span;
+use crate::syntax::ast::Relation;
 
 /// `hard 4` → `soft 4`: the count becomes a goal.
 pub fn make_soft(curve: &Curve) -> Option<Fix> {
@@ -94,8 +95,62 @@ pub fn unpin(surface: &Surface) -> Option<Fix> {
 }
 
 /// Delete the `constrain` statement (its whole line).
-pub fn remove_constraint(constraint: &UserConstraint) -> Fix {
-    Fix::delete(constraint.removal, "remove this `constrain` line")
+pub fn remove_constraint(model: &Model, constraint: &UserConstraint) -> Fix {
+    Fix::delete(
+        constraint.removal,
+        format!("remove `constrain {}`", constraint_text(model, constraint)),
+    )
+}
+
+/// A constraint as it reads after merging like terms: positive terms on the left, the rest and
+/// the constant on the right (`top = bottom + 2`, `a + b even`).
+pub fn constraint_text(model: &Model, c: &UserConstraint) -> String {
+    let term = |k: i64, id: super::CurveId| {
+        let name = &model.curve(id).name;
+        if k.unsigned_abs() == 1 {
+            name.clone()
+        } else {
+            format!("{} {name}", k.unsigned_abs())
+        }
+    };
+    let join = |ts: Vec<String>| ts.join(" + ");
+    if c.relation == Relation::Even {
+        let all: Vec<String> = c.terms.iter().map(|&(k, id)| term(k, id)).collect();
+        return match c.constant {
+            0 => format!("{} even", join(all)),
+            k if k > 0 => format!("{} - {k} even", join(all)),
+            k => format!("{} + {} even", join(all), k.unsigned_abs()),
+        };
+    }
+    let left: Vec<String> = c
+        .terms
+        .iter()
+        .filter(|t| t.0 > 0)
+        .map(|&(k, id)| term(k, id))
+        .collect();
+    let right: Vec<String> = c
+        .terms
+        .iter()
+        .filter(|t| t.0 < 0)
+        .map(|&(k, id)| term(k, id))
+        .collect();
+    let left = if left.is_empty() {
+        "0".to_string()
+    } else {
+        join(left)
+    };
+    let right = match (right.is_empty(), c.constant) {
+        (true, k) => k.to_string(),
+        (false, 0) => join(right),
+        (false, k) if k > 0 => format!("{} + {k}", join(right)),
+        (false, k) => format!("{} - {}", join(right), k.unsigned_abs()),
+    };
+    let symbol = match c.relation {
+        Relation::Eq => "=",
+        Relation::Le => "<=",
+        _ => ">=",
+    };
+    format!("{left} {symbol} {right}")
 }
 
 /// Delete `hexable`.

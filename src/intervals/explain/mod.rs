@@ -149,9 +149,15 @@ pub fn explain(
         }
     }
     let sub = |kept: &[Item]| subproblem(problem, block, kept);
-    let (p, b) = sub(&items);
-    if exact::feasible_point(&p, &b, settings)?.is_some() {
-        return Ok(None);
+    if let Some((support, _)) = lattice_contradiction(problem, block) {
+        // The equalities alone have no integer point: search among them only, so every query
+        // below is small (and those that keep the contradiction never reach a MILP backend).
+        items = support;
+    } else {
+        let (p, b) = sub(&items);
+        if exact::feasible_point(&p, &b, settings)?.is_some() {
+            return Ok(None);
+        }
     }
     let mut irreducible = true;
     let mut k = 0;
@@ -175,6 +181,76 @@ pub fn explain(
         irreducible,
         certificate,
     }))
+}
+
+/// Blocks with at most this many variables get the lattice check ([`lattice_contradiction`])
+/// before any MILP query: dense elimination mod a few primes, cheap at this size.
+pub const LATTICE_CHECK_LIMIT: usize = 64;
+
+/// A modular certificate built from the block's equalities, parity rows and fixed variables
+/// alone, bounds aside: then no integer point exists at all (`3 a = 3 b + 1`), whatever the
+/// bounds. Asking a MILP backend instead can take forever: with unbounded variables microlp's
+/// branch and bound never ends on such a block (and grows to gigabytes). Returns the items with
+/// a nonzero multiplier and the verified certificate over them; `None` for blocks above
+/// [`LATTICE_CHECK_LIMIT`] variables or without such a certificate.
+pub fn lattice_contradiction(problem: &Problem, block: &Block) -> Option<(Vec<Item>, Certificate)> {
+    if block.variables.len() > LATTICE_CHECK_LIMIT {
+        return None;
+    }
+    let mut items: Vec<Item> = block
+        .rows
+        .iter()
+        .filter(|&&r| {
+            matches!(
+                problem.rows[r].relation,
+                RowRelation::Eq | RowRelation::Even
+            )
+        })
+        .map(|&r| Item::Row(r))
+        .collect();
+    for &v in &block.variables {
+        let var = problem.variable(v);
+        if var
+            .upper
+            .as_ref()
+            .is_some_and(|u| u.value == var.lower.value)
+        {
+            items.push(Item::Lower(v));
+            items.push(Item::Upper(v));
+        }
+    }
+    if items.is_empty() {
+        return None;
+    }
+    let forms: Vec<LinearForm> = items.iter().map(|&i| linear_form(problem, i)).collect();
+    let Certificate::Modular {
+        multipliers,
+        modulus,
+        total,
+    } = modular(&forms)?
+    else {
+        return None;
+    };
+    // Keep the items the certificate uses; a fixed variable keeps both of its bounds.
+    let used = |k: usize| {
+        !multipliers[k].is_zero()
+            || match items[k] {
+                Item::Upper(v) => items
+                    .iter()
+                    .zip(&multipliers)
+                    .any(|(i, y)| *i == Item::Lower(v) && !y.is_zero()),
+                _ => false,
+            }
+    };
+    let keep: Vec<usize> = (0..items.len()).filter(|&k| used(k)).collect();
+    let support: Vec<Item> = keep.iter().map(|&k| items[k]).collect();
+    let certificate = Certificate::Modular {
+        multipliers: keep.iter().map(|&k| multipliers[k].clone()).collect(),
+        modulus,
+        total,
+    };
+    let support_forms: Vec<LinearForm> = support.iter().map(|&i| linear_form(problem, i)).collect();
+    verify_forms(&support_forms, &certificate).then_some((support, certificate))
 }
 
 /// The block restricted to `kept`: rows not kept are left out, lower bounds not kept become

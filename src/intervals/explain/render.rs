@@ -278,7 +278,7 @@ impl Ctx<'_> {
                         .model
                         .constraints
                         .get(*index)
-                        .map(fixes::remove_constraint),
+                        .map(|c| fixes::remove_constraint(self.model, c)),
                     Cause::HexableEven { volume, .. } => {
                         fixes::drop_hexable(&self.model.volumes[volume.0])
                     }

@@ -116,6 +116,54 @@ fn three_a_equals_three_b_plus_one_has_a_gcd_certificate() {
 }
 
 #[test]
+fn unbounded_three_a_equals_three_b_plus_one_is_settled_without_a_milp_query() {
+    let mut b = Builder::new();
+    let a = b.soft("a", 2.0);
+    let c = b.soft("c", 2.0);
+    let other = b.soft("other", 2.0);
+    // No `max`: microlp's branch and bound alone would never end on this.
+    b.constrain(&[(3, a), (-3, c)], Relation::Eq, 1);
+    b.constrain(&[(1, a), (1, other)], Relation::Ge, 2);
+    let (model, corners) = b.finish();
+    let problem = assemble(&model, &corners);
+    let block = problem
+        .blocks()
+        .into_iter()
+        .find(|bl| bl.variables.contains(&VarId(a.0)))
+        .unwrap();
+    let (support, certificate) =
+        lattice_contradiction(&problem, &block).expect("a gcd certificate");
+    assert_eq!(support, vec![Item::Row(0)]);
+    match &certificate {
+        Certificate::Modular { modulus, .. } => assert_eq!(*modulus, BigInt::from(3)),
+        c => panic!("{c:?}"),
+    }
+    // No deadline at all: the answer must not depend on one.
+    let no_deadline = Settings {
+        deadline: None,
+        ..settings()
+    };
+    assert_eq!(
+        crate::intervals::exact::feasible_point(&problem, &block, no_deadline),
+        Ok(None)
+    );
+    let e = explain(&problem, &block, no_deadline).unwrap().unwrap();
+    assert!(e.irreducible);
+    assert_eq!(e.items, vec![Item::Row(0)]);
+    assert!(verify(&problem, &e));
+    assert!(matches!(e.certificate, Certificate::Modular { .. }));
+    // A feasible block with the same shape has no lattice contradiction.
+    let mut fine = Builder::new();
+    let x = fine.soft("x", 2.0);
+    let y = fine.soft("y", 2.0);
+    fine.constrain(&[(3, x), (-3, y)], Relation::Eq, 3);
+    let (model, corners) = fine.finish();
+    let problem = assemble(&model, &corners);
+    let block = problem.blocks().into_iter().next().unwrap();
+    assert!(lattice_contradiction(&problem, &block).is_none());
+}
+
+#[test]
 fn bounds_only_integer_gap_says_so_plainly() {
     // 3a ≥ 1 and 3a ≤ 2 with a ≥ 0 free: fractional a = 1/2 fits, no integer does.
     let mut b = Builder::new();
