@@ -94,7 +94,7 @@ fn solve_block_general(
     report: &mut dyn FnMut(&[i64]),
 ) -> Result<Option<Vec<i64>>, Failure> {
     // No integer point at all: say so before a MILP backend searches forever for one.
-    if super::explain::lattice_contradiction(problem, block).is_some() {
+    if super::explain::integer_contradiction(problem, block).is_some() {
         return Ok(None);
     }
     Lex::new(problem, block, settings, report).run()
@@ -125,7 +125,7 @@ pub fn feasible_point(
     if let Some(answer) = chain::solve(problem, block, settings.objective) {
         return Ok(answer);
     }
-    if super::explain::lattice_contradiction(problem, block).is_some() {
+    if super::explain::integer_contradiction(problem, block).is_some() {
         return Ok(None);
     }
     Lex::new(problem, block, settings, &mut |_| {}).query(&[], &[], &milp::Goal::Feasible)

@@ -67,9 +67,70 @@ pub enum Failure {
     Backend(String),
 }
 
+/// How far above the largest number of a feasibility query its unbounded variables are capped
+/// for the first try (see [`solve`]).
+pub const FEASIBILITY_CAP_MARGIN: i64 = 1024;
+
 /// Solve `base` with the given extra boxes (intersected with the bounds) and count limits.
 /// `Ok(None)` means infeasible.
+///
+/// A feasibility query with unbounded variables is first tried with them capped a little above
+/// every number of the query: a point found there is a point, and microlp's branch and bound
+/// can run without end (and into gigabytes) on the unbounded form even when a small point
+/// exists (`3 a − 3 b ≥ 1` alone). Only when the capped query finds nothing is the query asked
+/// as it is.
 pub fn solve(
+    backend: Backend,
+    base: &Base,
+    boxes: &[(usize, i64, i64)],
+    counts: &[CountLimit],
+    goal: &Goal,
+    deadline: Option<Instant>,
+) -> Result<Option<Vec<i64>>, Failure> {
+    if matches!(goal, Goal::Feasible) {
+        if let Some(capped) = capped(base, boxes) {
+            if let Some(point) = solve_once(backend, &capped, boxes, counts, goal, deadline)? {
+                return Ok(Some(point));
+            }
+        }
+    }
+    solve_once(backend, base, boxes, counts, goal, deadline)
+}
+
+/// `base` with every variable that has no upper bound (and no box giving one) capped at the
+/// largest number of the query plus [`FEASIBILITY_CAP_MARGIN`]; `None` if there is none.
+fn capped(base: &Base, boxes: &[(usize, i64, i64)]) -> Option<Base> {
+    let unbounded = |i: usize| {
+        base.hi[i] >= VALUE_CAP && !boxes.iter().any(|&(j, _, b)| j == i && b < VALUE_CAP)
+    };
+    if !(0..base.hi.len()).any(unbounded) {
+        return None;
+    }
+    let finite = |v: i64| v.abs() < VALUE_CAP;
+    let largest = base
+        .lo
+        .iter()
+        .chain(&base.hi)
+        .copied()
+        .chain(boxes.iter().flat_map(|&(_, a, b)| [a, b]))
+        .chain(base.rows.iter().map(|r| r.constant))
+        .filter(|&v| finite(v))
+        .map(i64::abs)
+        .max()
+        .unwrap_or(0);
+    let cap = largest
+        .saturating_add(FEASIBILITY_CAP_MARGIN)
+        .min(VALUE_CAP);
+    let mut capped = base.clone();
+    for i in 0..capped.hi.len() {
+        if unbounded(i) {
+            capped.hi[i] = cap.max(capped.lo[i]);
+        }
+    }
+    Some(capped)
+}
+
+fn solve_once(
     backend: Backend,
     base: &Base,
     boxes: &[(usize, i64, i64)],

@@ -149,13 +149,13 @@ pub fn explain(
         }
     }
     let sub = |kept: &[Item]| subproblem(problem, block, kept);
-    if let Some((support, _)) = lattice_contradiction(problem, block) {
-        // The equalities alone have no integer point: search among them only, so every query
+    if let Some(support) = integer_contradiction(problem, block) {
+        // These items alone have no integer point: search among them only, so every query
         // below is small (and those that keep the contradiction never reach a MILP backend).
         items = support;
     } else {
         let (p, b) = sub(&items);
-        if exact::feasible_point(&p, &b, settings)?.is_some() {
+        if trial_feasible(&p, &b, settings)?.is_some() {
             return Ok(None);
         }
     }
@@ -165,7 +165,7 @@ pub fn explain(
         let mut trial = items.clone();
         trial.remove(k);
         let (p, b) = sub(&trial);
-        match exact::feasible_point(&p, &b, settings) {
+        match trial_feasible(&p, &b, settings) {
             Ok(None) => items = trial,
             Ok(Some(_)) => k += 1,
             Err(Failure::TimeLimit) => {
@@ -181,6 +181,20 @@ pub fn explain(
         irreducible,
         certificate,
     }))
+}
+
+/// Whether a trial subset has an integer point: the checks without a MILP first
+/// ([`integer_contradiction`]), then the exact query (which tries unbounded curves capped
+/// first, see [`super::milp::solve`]).
+fn trial_feasible(
+    problem: &Problem,
+    block: &Block,
+    settings: Settings,
+) -> Result<Option<Vec<i64>>, Failure> {
+    if integer_contradiction(problem, block).is_some() {
+        return Ok(None);
+    }
+    exact::feasible_point(problem, block, settings)
 }
 
 /// Blocks with at most this many variables get the lattice check ([`lattice_contradiction`])
@@ -251,6 +265,104 @@ pub fn lattice_contradiction(problem: &Problem, block: &Block) -> Option<(Vec<It
     };
     let support_forms: Vec<LinearForm> = support.iter().map(|&i| linear_form(problem, i)).collect();
     verify_forms(&support_forms, &certificate).then_some((support, certificate))
+}
+
+/// Items of the block that have no integer point on their own, found without a MILP query:
+/// a [`lattice_contradiction`], or a [`rounding_gap`]. `None` does not mean feasible.
+pub fn integer_contradiction(problem: &Problem, block: &Block) -> Option<Vec<Item>> {
+    lattice_contradiction(problem, block)
+        .map(|(support, _)| support)
+        .or_else(|| rounding_gap(problem, block))
+}
+
+/// Two rows or bounds on the same combination of curves, up to a factor, that leave it no whole
+/// value: `3 a − 3 b ≥ 1` and `3 a − 3 b ≤ 2` put `a − b` between 1/3 and 2/3. The LP
+/// relaxation is feasible, and with unbounded curves a MILP backend would branch forever.
+/// Linear in the block's rows.
+pub fn rounding_gap(problem: &Problem, block: &Block) -> Option<Vec<Item>> {
+    // Per primitive combination (sorted terms, coprime, first coefficient positive): the
+    // greatest lower and least upper bound on its value, with the item that gives each.
+    type Range = (Option<(i128, Item)>, Option<(i128, Item)>);
+    let mut ranges: std::collections::BTreeMap<Vec<(i64, VarId)>, Range> = Default::default();
+    let mut tighten = |key: Vec<(i64, VarId)>, lo: Option<i128>, hi: Option<i128>, item: Item| {
+        let range = ranges.entry(key).or_insert((None, None));
+        if let Some(lo) = lo {
+            if range.0.is_none_or(|(l, _)| lo > l) {
+                range.0 = Some((lo, item));
+            }
+        }
+        if let Some(hi) = hi {
+            if range.1.is_none_or(|(h, _)| hi < h) {
+                range.1 = Some((hi, item));
+            }
+        }
+    };
+    let floor_div = |a: i128, b: i128| a.div_euclid(b);
+    let ceil_div = |a: i128, b: i128| -(-a).div_euclid(b);
+    for &r in &block.rows {
+        let row = &problem.rows[r];
+        if row.relation == RowRelation::Even || row.terms.is_empty() {
+            continue;
+        }
+        let mut terms = row.terms.clone();
+        terms.sort_by_key(|t| t.1);
+        let g = terms
+            .iter()
+            .fold(0i64, |acc, &(c, _)| gcd_i64(acc, c))
+            .max(1);
+        let sign = if terms[0].0 < 0 { -1 } else { 1 };
+        let key: Vec<(i64, VarId)> = terms.iter().map(|&(c, v)| (c / g * sign, v)).collect();
+        // The row bounds sign·L/g, with L = Σ c·x.
+        let k = i128::from(row.constant) * i128::from(sign);
+        let g = i128::from(g);
+        let (at_least, at_most) = match (row.relation, sign) {
+            (RowRelation::Eq, _) => (true, true),
+            (RowRelation::Ge, 1) | (RowRelation::Le, -1) => (true, false),
+            _ => (false, true),
+        };
+        tighten(
+            key,
+            at_least.then(|| ceil_div(k, g)),
+            at_most.then(|| floor_div(k, g)),
+            Item::Row(r),
+        );
+    }
+    for &v in &block.variables {
+        let var = problem.variable(v);
+        tighten(
+            vec![(1, v)],
+            Some(i128::from(var.lower.value)),
+            None,
+            Item::Lower(v),
+        );
+        if let Some(upper) = &var.upper {
+            tighten(
+                vec![(1, v)],
+                None,
+                Some(i128::from(upper.value)),
+                Item::Upper(v),
+            );
+        }
+    }
+    ranges.into_values().find_map(|range| match range {
+        (Some((lo, a)), Some((hi, b))) if lo > hi => {
+            let mut items = vec![a];
+            if b != a {
+                items.push(b);
+            }
+            items.sort();
+            Some(items)
+        }
+        _ => None,
+    })
+}
+
+fn gcd_i64(a: i64, b: i64) -> i64 {
+    let (mut a, mut b) = (a.unsigned_abs(), b.unsigned_abs());
+    while b != 0 {
+        (a, b) = (b, a % b);
+    }
+    i64::try_from(a).unwrap_or(i64::MAX)
 }
 
 /// The block restricted to `kept`: rows not kept are left out, lower bounds not kept become

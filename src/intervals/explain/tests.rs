@@ -164,6 +164,37 @@ fn unbounded_three_a_equals_three_b_plus_one_is_settled_without_a_milp_query() {
 }
 
 #[test]
+fn an_unbounded_range_without_a_whole_value_is_settled_without_a_milp_query() {
+    // 1 ≤ 3 a − 3 b ≤ 2: a − b would lie between 1/3 and 2/3; no curve has a `max`.
+    let mut b = Builder::new();
+    let a = b.soft("a", 2.0);
+    let c = b.soft("c", 2.0);
+    b.constrain(&[(3, a), (-3, c)], Relation::Ge, 1);
+    b.constrain(&[(-3, a), (3, c)], Relation::Ge, -2);
+    let (model, corners) = b.finish();
+    let problem = assemble(&model, &corners);
+    let block = problem.blocks().into_iter().next().unwrap();
+    assert_eq!(
+        rounding_gap(&problem, &block),
+        Some(vec![Item::Row(0), Item::Row(1)])
+    );
+    let no_deadline = Settings {
+        deadline: None,
+        ..settings()
+    };
+    assert_eq!(
+        crate::intervals::exact::feasible_point(&problem, &block, no_deadline),
+        Ok(None)
+    );
+    let started = std::time::Instant::now();
+    let e = explain(&problem, &block, settings()).unwrap().unwrap();
+    eprintln!("explained in {:?}", started.elapsed());
+    assert!(e.irreducible, "{e:?}");
+    assert_eq!(e.items, vec![Item::Row(0), Item::Row(1)]);
+    assert_eq!(e.certificate, Certificate::IntegerOnly);
+}
+
+#[test]
 fn bounds_only_integer_gap_says_so_plainly() {
     // 3a ≥ 1 and 3a ≤ 2 with a ≥ 0 free: fractional a = 1/2 fits, no integer does.
     let mut b = Builder::new();
