@@ -368,7 +368,10 @@ fn conclude(
                 .flatten()
                 .filter(|e| explain::verify(problem, e));
             diagnostics.push(match explained {
-                Some(e) => explain::render::diagnostic(model, corners, problem, block, &e),
+                Some(e) => {
+                    let counts = explain::hard_counts(model, problem, block, &e, explain_settings);
+                    explain::render::diagnostic(model, corners, problem, block, &e, &counts)
+                }
                 None => infeasible_group(model, problem, block),
             });
         }

@@ -74,8 +74,11 @@ impl Builder {
             (None, Some(_)) => Firmness::Soft,
             (None, None) => Firmness::Free,
         };
+        let hard_span = hard.map(|_| self.span());
         let attrs = AttrSpans {
-            hard: hard.map(|_| self.span()),
+            hard: hard_span,
+            // `hard N`: the number after the keyword.
+            hard_value: hard_span.map(|s| Span::new(s.start + 4, s.end)),
             soft: goal.map(|_| self.span()),
             ..AttrSpans::default()
         };

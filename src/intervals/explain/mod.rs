@@ -34,7 +34,8 @@ pub const RELAXED_LOWER: i64 = -64;
 
 /// How far a dropped upper bound moves up.
 pub const RELAXED_MARGIN: i64 = 64;
-use super::problem::{Block, Bound, Origin, Problem, RowRelation, VarId};
+use super::problem::{Block, Bound, Cause, Origin, Problem, RowRelation, VarId};
+use crate::model::Model;
 use num_bigint::BigInt;
 use num_rational::BigRational;
 use num_traits::{One, Signed, Zero};
@@ -181,6 +182,85 @@ pub fn explain(
         irreducible,
         certificate,
     }))
+}
+
+/// How far from its count a hard-set curve's new count is searched by [`hard_counts`].
+pub const HARD_COUNT_SEARCH: i64 = 8;
+
+/// For each hard-set curve whose count takes part in the contradiction, the nearest count (within
+/// [`HARD_COUNT_SEARCH`], allowed by the curve's own `min`, `max` and `even`) with which the whole
+/// block has a solution, every other rule unchanged: what "hard-set `top` to 5" offers. Each
+/// value is an exact feasibility query on the block; the search stops at the deadline.
+pub fn hard_counts(
+    model: &Model,
+    problem: &Problem,
+    block: &Block,
+    explanation: &Explanation,
+    settings: Settings,
+) -> Vec<(VarId, i64)> {
+    let mut hard: Vec<(VarId, crate::model::CurveId)> = Vec::new();
+    for &item in &explanation.items {
+        if let Item::Lower(v) | Item::Upper(v) = item {
+            if let Cause::Hard { curve } = problem.variable(v).lower.origin.cause {
+                if !hard.iter().any(|&(w, _)| w == v) {
+                    hard.push((v, curve));
+                }
+            }
+        }
+    }
+    let mut trial = Problem {
+        variables: problem.variables.clone(),
+        rows: block
+            .rows
+            .iter()
+            .map(|&r| problem.rows[r].clone())
+            .collect(),
+    };
+    let trial_block = Block {
+        variables: block.variables.clone(),
+        rows: (0..block.rows.len()).collect(),
+    };
+    let mut out = Vec::new();
+    'curves: for (v, curve) in hard {
+        let c = &model.curves[curve.0];
+        let n = problem.variable(v).lower.value;
+        // Only the bounds written on the curve bind its new count.
+        let min = if c.attrs.min.is_some() { c.min } else { 1 };
+        let max = c.max.filter(|_| c.attrs.max.is_some());
+        let allowed = |x: i64| {
+            x >= i64::from(min.max(1))
+                && max.is_none_or(|m| x <= i64::from(m))
+                && (!c.even || x % 2 == 0)
+                && x <= i64::from(crate::model::MAX_INTERVALS)
+        };
+        for d in 1..=HARD_COUNT_SEARCH {
+            for x in [n + d, n - d] {
+                if !allowed(x) {
+                    continue;
+                }
+                let var = &mut trial.variables[v.0];
+                var.lower.value = x;
+                if let Some(u) = var.upper.as_mut() {
+                    u.value = x;
+                }
+                let answer = trial_feasible(&trial, &trial_block, settings);
+                let var = &mut trial.variables[v.0];
+                var.lower.value = n;
+                if let Some(u) = var.upper.as_mut() {
+                    u.value = n;
+                }
+                match answer {
+                    Ok(Some(_)) => {
+                        out.push((v, x));
+                        continue 'curves;
+                    }
+                    Ok(None) => {}
+                    Err(_) => return out,
+                }
+            }
+        }
+    }
+    out
 }
 
 /// Whether a trial subset has an integer point: the checks without a MILP first

@@ -88,6 +88,8 @@ struct Ctx<'a> {
     model: &'a Model,
     corners: &'a Corners,
     problem: &'a Problem,
+    /// Hard-set curves' counts that make the block solvable ([`super::hard_counts`]).
+    counts: &'a [(VarId, i64)],
 }
 
 impl Ctx<'_> {
@@ -249,6 +251,7 @@ impl Ctx<'_> {
 
     /// The concrete edits that each remove one item.
     fn fixes(&self, items: &[Item]) -> Vec<Fix> {
+        let mut counts_first: Vec<Fix> = Vec::new();
         let mut out: Vec<Fix> = Vec::new();
         for &item in items {
             let fix = match item {
@@ -260,7 +263,22 @@ impl Ctx<'_> {
                     };
                     let Some(bound) = bound else { continue };
                     match bound.origin.cause {
-                        Cause::Hard { curve } => fixes::make_soft(&self.model.curves[curve.0]),
+                        Cause::Hard { curve } => {
+                            let c = &self.model.curves[curve.0];
+                            let set = self
+                                .counts
+                                .iter()
+                                .find(|&&(w, _)| w == v)
+                                .and_then(|&(_, x)| u32::try_from(x).ok())
+                                .and_then(|x| fixes::set_hard(c, x));
+                            // A count that works keeps what the user meant: offered first.
+                            if let Some(f) = set {
+                                if !counts_first.iter().any(|g| g.edits == f.edits) {
+                                    counts_first.push(f);
+                                }
+                            }
+                            fixes::make_soft(c)
+                        }
                         Cause::Min { curve } => fixes::drop_min(&self.model.curves[curve.0]),
                         Cause::Max { curve } => fixes::drop_max(&self.model.curves[curve.0]),
                         _ => None,
@@ -291,7 +309,8 @@ impl Ctx<'_> {
                 }
             }
         }
-        out
+        counts_first.extend(out);
+        counts_first
     }
 }
 
@@ -414,18 +433,21 @@ fn side_text(names: &dyn Fn(VarId) -> String, terms: &[(BigInt, VarId)]) -> Stri
         .join(" + ")
 }
 
-/// The diagnostic for one infeasible block.
+/// The diagnostic for one infeasible block. `counts`: hard-set curves' counts known to make the
+/// block solvable ([`super::hard_counts`]), offered first among the fixes.
 pub fn diagnostic(
     model: &Model,
     corners: &Corners,
     problem: &Problem,
     block: &Block,
     explanation: &Explanation,
+    counts: &[(VarId, i64)],
 ) -> Diagnostic {
     let ctx = Ctx {
         model,
         corners,
         problem,
+        counts,
     };
     let items = &explanation.items;
     let forms: Vec<LinearForm> = items.iter().map(|&i| linear_form(problem, i)).collect();

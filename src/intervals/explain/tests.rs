@@ -44,7 +44,7 @@ fn explain_built(
     }
     let (block, e) = found.expect("some block is infeasible");
     assert!(verify(&problem, &e), "{e:?}");
-    let d = render::diagnostic(&model, &corners, &problem, &block, &e);
+    let d = render::diagnostic(&model, &corners, &problem, &block, &e, &[]);
     eprintln!("{d:#?}");
     (model, corners, problem, e)
 }
@@ -67,7 +67,7 @@ fn figure_1_right_reduces_to_a_plus_b_equals_a() {
         .iter()
         .find(|bl| bl.variables.contains(&VarId(a.0)))
         .unwrap();
-    let d = render::diagnostic(&model, &corners, &problem, block, &ex);
+    let d = render::diagnostic(&model, &corners, &problem, block, &ex, &[]);
     assert_eq!(d.code, crate::codes::Code::E0503);
     assert_eq!(d.message, "`b` must be 0, but needs at least 1 interval");
     assert_eq!(d.primary.span, model.curves[bb.0].name_span);
@@ -88,7 +88,18 @@ fn hard_odd_pave_is_a_parity_certificate() {
         c => panic!("{c:?}"),
     }
     let block = problem.blocks().into_iter().next().unwrap();
-    let d = render::diagnostic(&model, &corners, &problem, &block, &ex);
+    // x = 3 → 4 makes the boundary even; so do y = 2 → 3 and z = 2 → 3.
+    let counts = hard_counts(&model, &problem, &block, &ex, settings());
+    assert_eq!(
+        counts,
+        vec![(VarId(x.0), 4), (VarId(y.0), 3), (VarId(z.0), 3)]
+    );
+    let with_counts = render::diagnostic(&model, &corners, &problem, &block, &ex, &counts);
+    assert_eq!(
+        with_counts.help.as_deref(),
+        Some("hard-set `x` to 4, or hard-set `y` to 3, or hard-set `z` to 3, or make `x` soft")
+    );
+    let d = render::diagnostic(&model, &corners, &problem, &block, &ex, &[]);
     assert_eq!(d.code, crate::codes::Code::E0504);
     assert!(d.message.contains("must be even"), "{}", d.message);
     assert!(
