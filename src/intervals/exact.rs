@@ -45,6 +45,8 @@ use std::time::Instant;
 
 #[path = "chain.rs"]
 mod chain;
+#[path = "ideal.rs"]
+mod ideal;
 
 #[derive(Debug, Clone, Copy)]
 pub struct Settings {
@@ -79,14 +81,14 @@ pub fn solve_block(
     settings: Settings,
     report: &mut dyn FnMut(&[i64]),
 ) -> Result<Option<Vec<i64>>, Failure> {
-    if let Some(answer) = chain::solve(problem, block, settings.objective) {
+    if let Some(answer) = direct_solution(problem, block, settings.objective) {
         answer.iter().for_each(|x| report(x));
         return Ok(answer);
     }
     solve_block_general(problem, block, settings, report)
 }
 
-/// [`solve_block`] without the chain fast path: the MILP method for every block.
+/// [`solve_block`] without the direct paths: the MILP method for every block.
 fn solve_block_general(
     problem: &Problem,
     block: &Block,
@@ -96,20 +98,16 @@ fn solve_block_general(
     Lex::new(problem, block, settings, report).run()
 }
 
-/// The block's exact optimum when it is one equality class ([`chain`]): `Some(None)` when
-/// infeasible, `None` when the block is not such a class.
-pub fn chain_solution(
+/// The block's exact optimum when a direct path settles it in linear time, whatever its size:
+/// it is one equality class ([`chain`]) or its ideal point is feasible ([`ideal`]). `Some(None)`
+/// when infeasible, `None` when neither applies (the general path must run).
+pub fn direct_solution(
     problem: &Problem,
     block: &Block,
     objective: ObjectiveKind,
 ) -> Option<Option<Vec<i64>>> {
     chain::solve(problem, block, objective)
-}
-
-/// Whether the block is one equality class, solved directly by [`chain`] whatever its size (so
-/// the large-block warning does not apply to it).
-pub fn takes_chain_path(problem: &Problem, block: &Block) -> bool {
-    chain::solve(problem, block, ObjectiveKind::Relative).is_some()
+        .or_else(|| ideal::solve(problem, block, objective).map(Some))
 }
 
 /// Any point of the block (values in `block.variables` order), or `None` if it has none.
@@ -118,7 +116,7 @@ pub fn feasible_point(
     block: &Block,
     settings: Settings,
 ) -> Result<Option<Vec<i64>>, Failure> {
-    if let Some(answer) = chain::solve(problem, block, settings.objective) {
+    if let Some(answer) = direct_solution(problem, block, settings.objective) {
         return Ok(answer);
     }
     Lex::new(problem, block, settings, &mut |_| {}).query(&[], &[], &milp::Goal::Feasible)

@@ -154,6 +154,7 @@ struct Progress {
 fn solve_blocks(
     problem: &Problem,
     blocks: &[Block],
+    direct: &[Option<Option<Vec<i64>>>],
     settings: exact::Settings,
     progress: &Mutex<Progress>,
 ) {
@@ -161,11 +162,11 @@ fn solve_blocks(
         let mut p = progress.lock().unwrap_or_else(|e| e.into_inner());
         f(&mut p);
     };
-    // Blocks that are one equality class are solved outright here (see `exact::chain_solution`),
-    // so the second pass skips them.
+    // Blocks a direct path settled (see `exact::direct_solution`) are done: the second pass
+    // skips them.
     let mut settled = vec![false; blocks.len()];
     for (b, block) in blocks.iter().enumerate() {
-        if let Some(answer) = exact::chain_solution(problem, block, settings.objective) {
+        if let Some(answer) = &direct[b] {
             match answer {
                 Some(x) => update(&mut |p| p.best[b] = Some(x.clone())),
                 None => update(&mut |p| p.infeasible.push(b)),
@@ -209,7 +210,12 @@ fn solve_blocks(
 
 /// Run the worker, on this thread or (with a deadline) on one that is abandoned when time is
 /// up; returns what it found and whether it finished.
-fn run(problem: &Problem, blocks: &[Block], settings: exact::Settings) -> Progress {
+fn run(
+    problem: &Problem,
+    blocks: &[Block],
+    direct: &[Option<Option<Vec<i64>>>],
+    settings: exact::Settings,
+) -> Progress {
     let fresh = || Progress {
         best: vec![None; blocks.len()],
         infeasible: Vec::new(),
@@ -218,25 +224,32 @@ fn run(problem: &Problem, blocks: &[Block], settings: exact::Settings) -> Progre
     };
     let Some(deadline) = settings.deadline else {
         let progress = Mutex::new(fresh());
-        solve_blocks(problem, blocks, settings, &progress);
+        solve_blocks(problem, blocks, direct, settings, &progress);
         return progress.into_inner().unwrap_or_else(|e| e.into_inner());
     };
     // The worker may outlive this call (it is abandoned at the deadline), so it owns copies.
-    let (problem, blocks) = (problem.clone(), blocks.to_vec());
+    let (problem, blocks, direct) = (problem.clone(), blocks.to_vec(), direct.to_vec());
     let progress = Arc::new(Mutex::new(fresh()));
     let (done_tx, done_rx) = std::sync::mpsc::channel();
     let worker_progress = Arc::clone(&progress);
     let problem = Arc::new(problem);
     let worker_problem = Arc::clone(&problem);
     let worker_blocks = blocks.clone();
+    let worker_direct = direct.clone();
     let spawned = std::thread::Builder::new()
         .name("meshc-intervals".into())
         .spawn(move || {
-            solve_blocks(&worker_problem, &worker_blocks, settings, &worker_progress);
+            solve_blocks(
+                &worker_problem,
+                &worker_blocks,
+                &worker_direct,
+                settings,
+                &worker_progress,
+            );
             let _ = done_tx.send(());
         });
     if spawned.is_err() {
-        solve_blocks(&problem, &blocks, settings, &progress);
+        solve_blocks(&problem, &blocks, &direct, settings, &progress);
     } else {
         let left = deadline.saturating_duration_since(Instant::now());
         let _ = done_rx.recv_timeout(left);
@@ -287,10 +300,18 @@ pub fn assign(
             .filter(|v| problem.variable(**v).goal.is_some())
             .count()
     };
+    // Linear-time answers first: they need no deadline and decide the large-block warning.
+    let direct: Vec<Option<Option<Vec<i64>>>> = blocks
+        .iter()
+        .map(|b| exact::direct_solution(&problem, b, options.objective))
+        .collect();
     if let Some(largest) = blocks
         .iter()
+        .zip(&direct)
+        .filter(|(_, d)| d.is_none())
+        .map(|(b, _)| b)
         .max_by_key(|b| soft_in(b))
-        .filter(|b| soft_in(b) > EXACT_COMFORT && !exact::takes_chain_path(&problem, b))
+        .filter(|b| soft_in(b) > EXACT_COMFORT)
     {
         let names = group_names(model, &problem, largest);
         diagnostics.push(
@@ -310,7 +331,7 @@ pub fn assign(
         backend: options.backend,
         deadline: options.time_limit.map(|t| started + t),
     };
-    let outcome = run(&problem, &blocks, settings);
+    let outcome = run(&problem, &blocks, &direct, settings);
     conclude(
         model,
         corners,

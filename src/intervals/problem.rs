@@ -183,10 +183,15 @@ impl Row {
     /// Whether integer values satisfy the row (computed in i128, so it cannot overflow for any
     /// values meshc accepts).
     pub fn holds(&self, values: &[i64]) -> bool {
+        self.holds_with(|v| values[v.0])
+    }
+
+    /// [`Row::holds`] with the values given by a function (a block's local values).
+    pub fn holds_with(&self, value: impl Fn(VarId) -> i64) -> bool {
         let lhs: i128 = self
             .terms
             .iter()
-            .map(|&(c, v)| c as i128 * values[v.0] as i128)
+            .map(|&(c, v)| c as i128 * value(v) as i128)
             .sum();
         let k = self.constant as i128;
         match self.relation {

@@ -274,3 +274,36 @@ fn random_problems_match_brute_force() {
         check_against_brute_force(&p);
     }
 }
+
+/// Where the ideal point settles a block, the general path returns the very same values (not
+/// only the same deviation vector), for both objectives: the fast path changes no answer.
+#[test]
+fn the_ideal_point_is_what_the_general_path_returns() {
+    let mut rng = Rng::new(0x1dea);
+    let mut settled = 0;
+    for case in 0..600 {
+        let p = random_problem(&mut rng);
+        if !p.failing_constant_rows().is_empty() {
+            continue;
+        }
+        for block in p.blocks() {
+            for objective in [ObjectiveKind::Relative, ObjectiveKind::Ratio] {
+                let Some(x) = ideal::solve(&p, &block, objective) else {
+                    continue;
+                };
+                let general =
+                    solve_block_general(&p, &block, settings(objective), &mut |_| {}).unwrap();
+                assert_eq!(
+                    Some(&x),
+                    general.as_ref(),
+                    "case {case} {objective:?}: {p:#?}"
+                );
+                settled += 1;
+            }
+        }
+    }
+    assert!(
+        settled >= 100,
+        "only {settled} blocks had a feasible ideal point"
+    );
+}
