@@ -84,7 +84,7 @@ impl Builder {
         };
         let name_span = self.span();
         self.model.curves.push(Curve {
-            name: name.to_string(),
+            name: name.into(),
             name_span,
             span: name_span,
             ends: None,
@@ -137,7 +137,7 @@ impl Builder {
             .map(|(k, &curve)| {
                 let span = self.span();
                 self.model.vertices.push(Vertex {
-                    name: format!(
+                    name: compact_str::format_compact!(
                         "{surface}_{}{k}",
                         if kind == LoopKind::Hole { "h" } else { "" }
                     ),
@@ -178,7 +178,7 @@ impl Builder {
             .map(|h| self.make_loop(name, LoopKind::Hole, h))
             .collect();
         self.model.surfaces.push(Surface {
-            name: name.to_string(),
+            name: name.into(),
             name_span,
             span: name_span,
             scheme,
@@ -249,7 +249,7 @@ impl Builder {
         let span = self.span();
         let hexable = Some(self.span());
         self.model.volumes.push(Volume {
-            name: name.to_string(),
+            name: name.into(),
             name_span: span,
             span,
             hexable,

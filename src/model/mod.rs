@@ -17,6 +17,7 @@ mod topology;
 
 use crate::source::Span;
 use crate::syntax::ast::{Relation, Scheme};
+use compact_str::CompactString;
 
 pub use resolve::resolve;
 
@@ -54,7 +55,7 @@ pub struct Model {
 
 #[derive(Debug, Clone)]
 pub struct Vertex {
-    pub name: String,
+    pub name: CompactString,
     pub name_span: Span,
     pub span: Span,
     /// 2D vertices have z = 0.
@@ -111,7 +112,7 @@ impl AttrSpans {
 
 #[derive(Debug, Clone)]
 pub struct Curve {
-    pub name: String,
+    pub name: CompactString,
     pub name_span: Span,
     pub span: Span,
     /// `(from, to)`; `None` for a curve without geometry.
@@ -182,7 +183,7 @@ pub struct Pin {
 
 #[derive(Debug, Clone)]
 pub struct Surface {
-    pub name: String,
+    pub name: CompactString,
     pub name_span: Span,
     pub span: Span,
     /// As written, or from `default scheme`, or `auto`.
@@ -213,7 +214,7 @@ impl Surface {
 
 #[derive(Debug, Clone)]
 pub struct Volume {
-    pub name: String,
+    pub name: CompactString,
     pub name_span: Span,
     pub span: Span,
     /// Span of `hexable`, if given.

@@ -16,7 +16,7 @@ fn origin() -> Origin {
 fn var(p: &mut Problem, lo: i64, hi: i64, goal: Option<&str>) -> VarId {
     let id = p.variables.len();
     p.add_variable(Variable {
-        name: format!("v{id}"),
+        name: compact_str::format_compact!("v{id}"),
         kind: VarKind::Curve(CurveId(id)),
         lower: Bound {
             value: lo,
@@ -273,4 +273,37 @@ fn random_problems_match_brute_force() {
         let p = random_problem(&mut rng);
         check_against_brute_force(&p);
     }
+}
+
+/// Where the ideal point settles a block, the general path returns the very same values (not
+/// only the same deviation vector), for both objectives: the fast path changes no answer.
+#[test]
+fn the_ideal_point_is_what_the_general_path_returns() {
+    let mut rng = Rng::new(0x1dea);
+    let mut settled = 0;
+    for case in 0..600 {
+        let p = random_problem(&mut rng);
+        if !p.failing_constant_rows().is_empty() {
+            continue;
+        }
+        for block in p.blocks() {
+            for objective in [ObjectiveKind::Relative, ObjectiveKind::Ratio] {
+                let Some(x) = ideal::solve(&p, &block, objective) else {
+                    continue;
+                };
+                let general =
+                    solve_block_general(&p, &block, settings(objective), &mut |_| {}).unwrap();
+                assert_eq!(
+                    Some(&x),
+                    general.as_ref(),
+                    "case {case} {objective:?}: {p:#?}"
+                );
+                settled += 1;
+            }
+        }
+    }
+    assert!(
+        settled >= 100,
+        "only {settled} blocks had a feasible ideal point"
+    );
 }
