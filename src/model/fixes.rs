@@ -108,7 +108,7 @@ pub fn constraint_text(model: &Model, c: &UserConstraint) -> String {
     let term = |k: i64, id: super::CurveId| {
         let name = &model.curve(id).name;
         if k.unsigned_abs() == 1 {
-            name.clone()
+            name.to_string()
         } else {
             format!("{} {name}", k.unsigned_abs())
         }
