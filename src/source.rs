@@ -87,7 +87,7 @@ impl Source {
     }
 
     /// What deleting `span` should remove: its whole line, indentation and line break included,
-    /// when only blanks share the line with it; otherwise the span alone.
+    /// when only blanks share the line with it; otherwise the span with the blanks before it.
     pub fn line_removal(&self, span: Span) -> Span {
         let text = self.text.as_str();
         if text.get(span.range()).is_none() {
@@ -108,7 +108,8 @@ impl Source {
             };
             Span::new(line_start, end)
         } else {
-            span
+            let before = text[line_start..span.start].trim_end_matches(blank).len();
+            Span::new(line_start + before, span.end)
         }
     }
 
@@ -152,6 +153,6 @@ mod tests {
         assert_eq!(s.slice(corners), "corners a b");
         assert_eq!(s.slice(s.line_removal(corners)), "    corners a b\n");
         let y = Span::new(24, 25);
-        assert_eq!(s.line_removal(y), y, "`x` shares the line");
+        assert_eq!(s.line_removal(y), Span::new(23, 25), "`x` shares the line");
     }
 }

@@ -1218,3 +1218,69 @@ volume slab hexable { surfaces wall }
     );
     assert!((loop_sum(&s.outer) - TAU).abs() < 1e-12);
 }
+
+/// The fixes the model's spans support edit exactly the tokens concerned, and deletions take
+/// the blanks before an attribute or a whole line of its own.
+#[test]
+fn fixes_edit_exactly_the_tokens_they_name() {
+    let text = "default scheme map\n\
+vertex a (0, 0)\nvertex b (4, 0)\nvertex c (4, 2)\nvertex d (0, 2)\n\
+curve bottom a -> b hard 4 even\n\
+curve right b -> c  min 2   max 9\n\
+curve top c -> d arc center (2, 1) ccw even\n\
+curve left d -> a hard 4\n\
+surface plate {\n    loop bottom right top left\n    corners a b c d\n}\n\
+surface other pave { loop bottom right top left corners a b }\n\
+volume v hexable { surfaces plate }\n\
+constrain top = bottom + 2\n";
+    let m = model(text);
+    let edit = |f: crate::diagnostic::Fix| f.apply(text);
+    let curve = |name: &str| &m.curves[m.curve_named(name).unwrap().0];
+    let line_of = |t: &str, k: usize| t.lines().nth(k).unwrap().to_string();
+    let bottom = curve("bottom");
+    let soft = fixes::make_soft(bottom).unwrap();
+    assert_eq!(soft.description, "make `bottom` soft");
+    assert_eq!(line_of(&edit(soft), 5), "curve bottom a -> b soft 4 even");
+    let six = fixes::set_hard(bottom, 6).unwrap();
+    assert_eq!(six.description, "hard-set `bottom` to 6");
+    assert_eq!(line_of(&edit(six), 5), "curve bottom a -> b hard 6 even");
+    assert_eq!(
+        line_of(&edit(fixes::drop_even(bottom).unwrap()), 5),
+        "curve bottom a -> b hard 4"
+    );
+    let right = curve("right");
+    assert_eq!(
+        line_of(&edit(fixes::drop_min(right).unwrap()), 6),
+        "curve right b -> c   max 9"
+    );
+    assert_eq!(
+        line_of(&edit(fixes::drop_max(right).unwrap()), 6),
+        "curve right b -> c  min 2"
+    );
+    assert_eq!(
+        line_of(&edit(fixes::drop_even(curve("top")).unwrap()), 7),
+        "curve top c -> d arc center (2, 1) ccw"
+    );
+    // The scheme came from `default scheme`: the surface gets its own keyword.
+    let plate = &m.surfaces[m.surface_named("plate").unwrap().0];
+    assert_eq!(
+        line_of(&edit(fixes::mesh_with(plate, "pave")), 9),
+        "surface plate pave {"
+    );
+    let unpinned = edit(fixes::unpin(plate).unwrap());
+    assert_eq!(line_of(&unpinned, 10), "    loop bottom right top left");
+    assert_eq!(line_of(&unpinned, 11), "}", "the whole `corners` line goes");
+    // `corners` sharing a line with the loop: only the item goes.
+    let other = &m.surfaces[m.surface_named("other").unwrap().0];
+    assert_eq!(
+        line_of(&edit(fixes::unpin(other).unwrap()), 13),
+        "surface other pave { loop bottom right top left }"
+    );
+    assert_eq!(
+        line_of(&edit(fixes::drop_hexable(&m.volumes[0]).unwrap()), 14),
+        "volume v { surfaces plate }"
+    );
+    let removed = fixes::remove_constraint(&m, &m.constraints[0]);
+    assert_eq!(removed.description, "remove `constrain top = bottom + 2`");
+    assert!(edit(removed).ends_with("volume v hexable { surfaces plate }\n"));
+}
