@@ -11,8 +11,10 @@
 //! - [`Certificate::Modular`]: integer multipliers whose combination has every coefficient
 //!   divisible by `m` but a constant that is not: parity with `m = 2` (an `even` rule against an
 //!   odd hard sum), a gcd with `m = 3` for `3 a = 3 b + 1`.
+//! - [`Certificate::Rounding`]: two items bound one combination of curves from both sides with
+//!   no whole number in between (`1 ≤ 3 a − 3 b ≤ 2`: `a − b` between 1/3 and 2/3).
 //! - [`Certificate::IntegerOnly`]: the relaxation has a point but no integer point exists, and no
-//!   certificate of the two kinds above was found.
+//!   certificate of the kinds above was found.
 //!
 //! The subset comes from deletion filtering: each item in turn is dropped if the rest stay
 //! infeasible, asked of the exact MILP feasibility query ([`super::exact::feasible_point`]). A
@@ -68,8 +70,76 @@ pub enum Certificate {
         modulus: BigInt,
         total: BigInt,
     },
+    /// Two items bound one combination `P` of curves (coprime integer coefficients) from both
+    /// sides, `m·P ≥ k` and `n·P ≤ l`, and no whole number lies between `k/m` and `l/n`
+    /// (`1 ≤ 3 a − 3 b ≤ 2` puts `a − b` between 1/3 and 2/3). Indices into the items.
+    Rounding { lower: usize, upper: usize },
     /// The linear relaxation is feasible, and no integer point exists.
     IntegerOnly,
+}
+
+/// The factor `m ≠ 0` with which a form's terms are `m·P` for a combination `P` (sorted by
+/// curve); `None` when they are not a multiple of `P`.
+fn multiple_of(form: &LinearForm, p: &[(i64, VarId)]) -> Option<i64> {
+    let mut terms = form.terms.clone();
+    terms.sort_by_key(|t| t.1);
+    let (&(c0, v0), &(p0, w0)) = (terms.first()?, p.first()?);
+    if terms.len() != p.len() || v0 != w0 || c0 % p0 != 0 {
+        return None;
+    }
+    let m = c0 / p0;
+    terms
+        .iter()
+        .zip(p)
+        .all(|(&(c, v), &(q, w))| v == w && c == m * q)
+        .then_some(m)
+}
+
+/// The coprime combination of a form's terms, sorted by variable, first coefficient positive.
+fn primitive_terms(form: &LinearForm) -> Vec<(i64, VarId)> {
+    let mut terms = form.terms.clone();
+    terms.sort_by_key(|t| t.1);
+    let g = terms
+        .iter()
+        .fold(0i64, |acc, &(c, _)| gcd_i64(acc, c))
+        .max(1);
+    let sign = if terms.first().is_some_and(|t| t.0 < 0) {
+        -1
+    } else {
+        1
+    };
+    terms.iter().map(|&(c, v)| (c / g * sign, v)).collect()
+}
+
+/// The whole-number range a form gives `P` (`lo`, `hi`; `None` for no limit), if its terms are
+/// a multiple of `P`.
+fn range_of(form: &LinearForm, p: &[(i64, VarId)]) -> Option<(Option<BigInt>, Option<BigInt>)> {
+    let m = multiple_of(form, p)?;
+    let k = BigRational::new(BigInt::from(form.constant), BigInt::from(m));
+    let (ceil, floor) = (k.ceil().to_integer(), k.floor().to_integer());
+    match (form.relation, m > 0) {
+        (RowRelation::Eq, _) => Some((Some(ceil), Some(floor))),
+        (RowRelation::Ge, true) => Some((Some(ceil), None)),
+        (RowRelation::Ge, false) => Some((None, Some(floor))),
+        _ => None,
+    }
+}
+
+/// A combination of curves (coprime coefficients, sorted by curve) with the least and the
+/// greatest whole value two items allow it.
+pub type Rounded = (Vec<(i64, VarId)>, BigInt, BigInt);
+
+/// The combination, least whole value from `lower` and greatest from `upper`, when the
+/// certificate holds (least > greatest).
+pub fn rounding_bounds(forms: &[LinearForm], lower: usize, upper: usize) -> Option<Rounded> {
+    let (f, g) = (forms.get(lower)?, forms.get(upper)?);
+    if lower == upper || f.terms.is_empty() {
+        return None;
+    }
+    let p = primitive_terms(f);
+    let lo = range_of(f, &p)?.0?;
+    let hi = range_of(g, &p)?.1?;
+    (lo > hi).then_some((p, lo, hi))
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -496,6 +566,14 @@ pub fn certify(problem: &Problem, items: &[Item]) -> Certificate {
             return c;
         }
     }
+    for lower in 0..forms.len() {
+        for upper in 0..forms.len() {
+            let c = Certificate::Rounding { lower, upper };
+            if verify_forms(&forms, &c) {
+                return c;
+            }
+        }
+    }
     Certificate::IntegerOnly
 }
 
@@ -535,6 +613,7 @@ pub fn combine(forms: &[LinearForm], multipliers: &[BigInt]) -> (Vec<(BigInt, Va
 fn verify_forms(forms: &[LinearForm], certificate: &Certificate) -> bool {
     match certificate {
         Certificate::IntegerOnly => true,
+        Certificate::Rounding { lower, upper } => rounding_bounds(forms, *lower, *upper).is_some(),
         Certificate::Farkas { multipliers, total } => {
             if multipliers.len() != forms.len() || multipliers.iter().all(Zero::is_zero) {
                 return false;

@@ -2,7 +2,8 @@
 //!
 //! In: the [`Model`], its [`Corners`], the [`Problem`] and an explanation of one infeasible
 //! block. Out: a [`Diagnostic`] — E0503 (the counts contradict: a linear certificate), E0504
-//! (parity or divisibility: a modular certificate) or E0505 (no integer point, no certificate) —
+//! (parity or divisibility: a modular or rounding certificate) or E0505 (no integer point, no
+//! certificate) —
 //! whose primary label sits on the decisive curve or rule, with a secondary label on every
 //! surface side, hard set and `constrain` line involved, a note with the derivation in curve
 //! names (`a + b = c` and `c = a` give `a + b = a`, so `b = 0`) and help built from [`Fix`]es:
@@ -462,6 +463,9 @@ pub fn diagnostic(
             modulus,
             ..
         } => modular_text(&ctx, items, &forms, multipliers, modulus, &mut notes),
+        Certificate::Rounding { lower, upper } => {
+            rounding_text(&ctx, items, &forms, *lower, *upper, &mut notes)
+        }
         Certificate::IntegerOnly => {
             let curves = name_list(
                 block
@@ -777,4 +781,72 @@ fn modular_text(
             format!("a multiple of {modulus} cannot equal this"),
         )
     }
+}
+
+/// `a - b`, `3 a + b`: a combination with its signs, first term as is.
+fn signed_text(ctx: &Ctx, terms: &[(i64, VarId)]) -> String {
+    let mut out = String::new();
+    for (k, &(c, v)) in terms.iter().enumerate() {
+        let t = term(&BigInt::from(c.unsigned_abs()), &ctx.name(v));
+        out += &match (k, c < 0) {
+            (0, false) => t,
+            (0, true) => format!("-{t}"),
+            (_, false) => format!(" + {t}"),
+            (_, true) => format!(" - {t}"),
+        };
+    }
+    out
+}
+
+/// `k / m` as `1/3`, or `2` when whole.
+fn fraction_text(k: i64, m: i64) -> String {
+    let q = BigRational::new(BigInt::from(k), BigInt::from(m));
+    if q.is_integer() {
+        q.to_integer().to_string()
+    } else {
+        q.to_string()
+    }
+}
+
+fn rounding_text(
+    ctx: &Ctx,
+    items: &[Item],
+    forms: &[LinearForm],
+    lower: usize,
+    upper: usize,
+    notes: &mut Vec<String>,
+) -> Headline {
+    let Some((p, lo, hi)) = super::rounding_bounds(forms, lower, upper) else {
+        // Verified before rendering; keep a plain headline if it is not.
+        return (
+            Code::E0505,
+            "these rules have no solution in whole numbers".to_string(),
+            ctx.item_span(items[upper]),
+            "no whole-number interval counts meet these rules".to_string(),
+        );
+    };
+    let combination = signed_text(ctx, &p);
+    // The fractional limits the two items put on the combination, as written.
+    let limit = |i: usize| {
+        let m = super::multiple_of(&forms[i], &p).unwrap_or(1);
+        fraction_text(forms[i].constant, m)
+    };
+    let (low, high) = (limit(lower), limit(upper));
+    let mut lines: Vec<String> = [items[lower], items[upper]]
+        .iter()
+        .map(|&i| match i {
+            Item::Row(r) => format!("{}: {}", ctx.row_reason(r), ctx.row_text(r)),
+            bound => ctx.bound_reason(bound),
+        })
+        .collect();
+    lines.push(format!(
+        "together: `{combination}` is at least {low} and at most {high}; as a whole number it would be at least {lo} and at most {hi}"
+    ));
+    notes.push(lines.join("\n"));
+    (
+        Code::E0504,
+        format!("`{combination}` must be a whole number, but these rules put it between {low} and {high}"),
+        ctx.item_span(items[upper]),
+        format!("leaves `{combination}` no whole value"),
+    )
 }

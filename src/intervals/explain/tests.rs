@@ -202,7 +202,7 @@ fn an_unbounded_range_without_a_whole_value_is_settled_without_a_milp_query() {
     eprintln!("explained in {:?}", started.elapsed());
     assert!(e.irreducible, "{e:?}");
     assert_eq!(e.items, vec![Item::Row(0), Item::Row(1)]);
-    assert_eq!(e.certificate, Certificate::IntegerOnly);
+    assert_eq!(e.certificate, Certificate::Rounding { lower: 0, upper: 1 });
 }
 
 #[test]
@@ -213,9 +213,41 @@ fn bounds_only_integer_gap_says_so_plainly() {
     b.set_min(a, 0);
     b.constrain(&[(3, a)], Relation::Ge, 1);
     b.constrain(&[(3, a)], Relation::Le, 2);
-    let (_, _, _, ex) = explain_built(b);
-    assert_eq!(ex.certificate, Certificate::IntegerOnly);
+    let (model, corners, problem, ex) = explain_built(b);
+    assert_eq!(ex.certificate, Certificate::Rounding { lower: 0, upper: 1 });
     assert_eq!(ex.items, vec![Item::Row(0), Item::Row(1)]);
+    let block = problem.blocks().into_iter().next().unwrap();
+    let d = render::diagnostic(&model, &corners, &problem, &block, &ex, &[]);
+    assert_eq!(d.code, crate::codes::Code::E0504);
+    assert_eq!(
+        d.message,
+        "`a` must be a whole number, but these rules put it between 1/3 and 2/3"
+    );
+    assert!(
+        d.notes[0].ends_with("as a whole number it would be at least 1 and at most 0"),
+        "{:?}",
+        d.notes
+    );
+}
+
+#[test]
+fn a_lattice_free_triangle_says_plainly_that_no_whole_numbers_fit() {
+    // a + 3 b ≤ 2 and 3 b ≥ 2 a + 1 with a, b ≥ 0: (0, 1/2) fits, no whole point does, and no
+    // two rules bound one combination from both sides.
+    let mut b = Builder::new();
+    let a = b.soft("a", 2.0);
+    let c = b.soft("c", 2.0);
+    b.set_min(a, 0);
+    b.set_min(c, 0);
+    b.constrain(&[(1, a), (3, c)], Relation::Le, 2);
+    b.constrain(&[(-2, a), (3, c)], Relation::Ge, 1);
+    let (model, corners, problem, ex) = explain_built(b);
+    assert_eq!(ex.certificate, Certificate::IntegerOnly);
+    assert!(ex.irreducible);
+    assert!(ex.items.contains(&Item::Row(0)) && ex.items.contains(&Item::Row(1)));
+    let block = problem.blocks().into_iter().next().unwrap();
+    let d = render::diagnostic(&model, &corners, &problem, &block, &ex, &[]);
+    assert_eq!(d.code, crate::codes::Code::E0505);
 }
 
 #[test]
@@ -385,6 +417,12 @@ fn random_infeasible_problems_get_checked_irreducible_explanations() {
                 assert!(!(constant.clone() % modulus).is_zero());
                 assert_eq!(&constant, total);
                 explained.1 += 1;
+            }
+            Certificate::Rounding { lower, upper } => {
+                // One combination, bounded from both sides with no whole number between.
+                let (_, lo, hi) = rounding_bounds(&forms, *lower, *upper).expect("verified");
+                assert!(lo > hi);
+                explained.2 += 1;
             }
             Certificate::IntegerOnly => explained.2 += 1,
         }
