@@ -74,11 +74,12 @@ pub const FEASIBILITY_CAP_MARGIN: i64 = 1024;
 /// Solve `base` with the given extra boxes (intersected with the bounds) and count limits.
 /// `Ok(None)` means infeasible.
 ///
-/// A feasibility query with unbounded variables is first tried with them capped a little above
-/// every number of the query: a point found there is a point, and microlp's branch and bound
-/// can run without end (and into gigabytes) on the unbounded form even when a small point
-/// exists (`3 a − 3 b ≥ 1` alone). Only when the capped query finds nothing is the query asked
-/// as it is.
+/// A plain feasibility query (no boxes, no count limits: "any point") with unbounded variables
+/// is first tried with them capped a little above every number of the query: a point found
+/// there is a point, and microlp's branch and bound can run without end (and into gigabytes)
+/// on the unbounded form even when a small point exists (`3 a − 3 b ≥ 1` alone). Only when the
+/// capped query finds nothing is the query asked as it is. The level queries of the exact
+/// method (with boxes or limits) are asked once, as before, so they cost no second query.
 pub fn solve(
     backend: Backend,
     base: &Base,
@@ -87,7 +88,7 @@ pub fn solve(
     goal: &Goal,
     deadline: Option<Instant>,
 ) -> Result<Option<Vec<i64>>, Failure> {
-    if matches!(goal, Goal::Feasible) {
+    if matches!(goal, Goal::Feasible) && boxes.is_empty() && counts.is_empty() {
         if let Some(capped) = capped(base, boxes) {
             if let Some(point) = solve_once(backend, &capped, boxes, counts, goal, deadline)? {
                 return Ok(Some(point));

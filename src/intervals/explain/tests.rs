@@ -203,6 +203,23 @@ fn an_unbounded_range_without_a_whole_value_is_settled_without_a_milp_query() {
     assert!(e.irreducible, "{e:?}");
     assert_eq!(e.items, vec![Item::Row(0), Item::Row(1)]);
     assert_eq!(e.certificate, Certificate::Rounding { lower: 0, upper: 1 });
+    // Either row alone is feasible, and found without a deadline (microlp alone did not end on
+    // `3 a − 3 b ≥ 1` with unbounded curves).
+    for kept in [0usize, 1] {
+        let (sub, sub_block) = subproblem(&problem, &block, &[Item::Row(kept)]);
+        let point = crate::intervals::exact::feasible_point(&sub, &sub_block, no_deadline)
+            .unwrap()
+            .expect("one row alone has a point");
+        assert!(sub.rows.iter().all(|r| r.holds(&point)), "{point:?}");
+    }
+    use crate::source::Source;
+    let text = "curve a soft 4\ncurve b soft 4\nconstrain 3 a >= 3 b + 1\n";
+    let out = crate::compile(
+        &Source::new("t.mesh", text),
+        &crate::Options::default(),
+        crate::Stage::Intervals,
+    );
+    assert_eq!(out.exit_code(), 0, "{:#?}", out.diagnostics);
 }
 
 #[test]
