@@ -47,6 +47,14 @@ const HARD_SEARCH: u32 = 64;
 /// Of the combinations of per-conflict candidates, at most this many are tried.
 const COMBINATIONS: usize = 16;
 
+/// At most this many curves of each conflict (in loop order) are tried for a fix, so an error
+/// on a long loop stays quick.
+const CURVES_PER_CONFLICT: usize = 8;
+
+/// Triangle loops up to this many curves get curve fixes (each candidate reruns the search
+/// over all choices of three corners).
+const TRIANGLE_CURVE_FIX_LIMIT: usize = 12;
+
 impl SurfaceCtx<'_> {
     /// The loop with some curves' counts changed.
     fn view_with(&self, changes: &[(CurveId, Count)]) -> LoopView {
@@ -221,6 +229,8 @@ impl SurfaceCtx<'_> {
                 let lists: Vec<Vec<Candidate>> = self
                     .curves_of(&sides)
                     .into_iter()
+                    .filter(|&id| self.may_change(id))
+                    .take(CURVES_PER_CONFLICT)
                     .map(|id| self.curve_candidates(id, &|ch| self.conflict_settled(c, ch)))
                     .collect();
                 interleave(lists)
@@ -234,12 +244,22 @@ impl SurfaceCtx<'_> {
         self.checked(curve_level, shape)
     }
 
+    /// Whether a curve has something a fix could change (a hard count, `even`, `max`, `min`).
+    fn may_change(&self, id: CurveId) -> bool {
+        let c = self.model.curve(id);
+        !c.generated && (c.hard.is_some() || c.even || c.max.is_some() || c.min > 1)
+    }
+
     /// Fixes for a triangle surface: any one curve whose change makes it meshable.
     pub(super) fn triangle_fixes(&self, shape: &Shape) -> Vec<Fix> {
         let n = self.view.len();
+        if n > TRIANGLE_CURVE_FIX_LIMIT {
+            return self.checked(Vec::new(), shape);
+        }
         let lists: Vec<Vec<Candidate>> = self
             .curves_of(&[(0, n)])
             .into_iter()
+            .filter(|&id| self.may_change(id))
             .map(|id| self.curve_candidates(id, &|ch| self.meshable(shape, ch, false)))
             .collect();
         self.checked(interleave(lists), shape)
