@@ -141,21 +141,13 @@ pub(super) fn solve(
             _ => (first, first),
         }
     } else {
-        let floor = |q: &BigRational| q.floor().to_integer();
-        let ceil = |q: &BigRational| q.ceil().to_integer();
-        let least = chain
-            .goals
-            .iter()
-            .map(|g| floor(&g.0))
-            .min()
-            .unwrap_or_default();
-        let most = chain
-            .goals
-            .iter()
-            .map(|g| ceil(&g.0))
-            .max()
-            .unwrap_or_default();
-        (to_i128(&least), to_i128(&most))
+        // The goals are sorted: the first one's floor and the last one's ceiling.
+        let least = chain.goals.first().map(|g| g.0.floor().to_integer());
+        let most = chain.goals.last().map(|g| g.0.ceil().to_integer());
+        (
+            to_i128(&least.unwrap_or_default()),
+            to_i128(&most.unwrap_or_default()),
+        )
     };
     let (a, b) = (want_lo.clamp(first, last), want_hi.clamp(first, last));
     // Largest feasible value ≤ a and smallest feasible value ≥ b (both exist: a, b ∈ [first,
