@@ -519,6 +519,6 @@ fn every_help_fix_of_every_infeasible_fixture_makes_it_solve() {
         }
     }
     eprintln!("{checked} fixes checked on {fixtures} fixtures");
-    assert!(fixtures >= 12, "only {fixtures} infeasible fixtures");
-    assert!(checked >= 35, "only {checked} fixes checked");
+    assert!(fixtures >= 13, "only {fixtures} infeasible fixtures");
+    assert!(checked >= 38, "only {checked} fixes checked");
 }
