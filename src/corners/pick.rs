@@ -33,6 +33,7 @@ use super::{
 };
 use crate::codes::Code;
 use crate::diagnostic::{Diagnostic, Label};
+use crate::model::fixes;
 use crate::model::geometry::signed_angle;
 use crate::model::{LoopKind, Model, Surface, SurfaceId, VertexId};
 use crate::source::Span;
@@ -610,16 +611,23 @@ impl SurfaceCtx<'_> {
                 } else {
                     format!("hole {loop_index}")
                 };
-                self.diagnostics.push(
-                    Diagnostic::at(
-                        Code::E0404,
-                        format!("the {which} of `{}` cannot be submapped", self.name()),
-                        l.span,
-                        format!("ends - corners - 2 x reversals is {sum}, needs {needed}"),
-                    )
-                    .with_note(format!("each vertex counts 1 as an end (90 degrees), 0 as a side (180), -1 as a corner (270) or -2 as a reversal (360); no choice of types sums to {needed} on this loop"))
-                    .with_help(format!("split a curve of the loop with a vertex, or mesh `{}` with pave", self.name())),
-                );
+                let error = Diagnostic::at(
+                    Code::E0404,
+                    format!("the {which} of `{}` cannot be submapped", self.name()),
+                    l.span,
+                    format!("ends - corners - 2 x reversals is {sum}, needs {needed}"),
+                )
+                .with_note(format!("each vertex counts 1 as an end (90 degrees), 0 as a side (180), -1 as a corner (270) or -2 as a reversal (360); no choice of types sums to {needed} on this loop"));
+                // Pave is offered as an edit only where it works; splitting a curve needs a
+                // position for the new vertex, which only the user can choose.
+                let error = if self.pave_works() {
+                    error
+                        .with_fix(fixes::mesh_with(self.surface, "pave"))
+                        .with_note("splitting a curve of the loop with a vertex also works: the new vertex can be an end or a corner")
+                } else {
+                    error.with_help("split a curve of the loop with a vertex, so that it can serve as an end or a corner")
+                };
+                self.diagnostics.push(error);
                 return None;
             }
         };

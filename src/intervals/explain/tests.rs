@@ -467,24 +467,42 @@ fn every_help_fix_of_every_infeasible_fixture_makes_it_solve() {
     use crate::diagnostic::{apply_edits, Fix};
     use crate::source::Source;
     use crate::{compile, Options, Stage};
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/cases/infeasible");
-    let mut entries: Vec<_> = std::fs::read_dir(&dir)
-        .expect("fixture directory")
-        .filter_map(Result::ok)
-        .map(|e| e.path())
-        .filter(|p| p.extension().is_some_and(|x| x == "mesh"))
-        .collect();
+    // Every fixture: those in `infeasible/` must fail with infeasibility errors only; any
+    // other fixture whose errors are all infeasibility (a corner-stage fixture) is held to
+    // the same rule.
+    fn fixtures(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
+        for entry in std::fs::read_dir(dir).expect("fixture directory").flatten() {
+            let path = entry.path();
+            if path.is_dir() {
+                fixtures(&path, out);
+            } else if path.extension().is_some_and(|x| x == "mesh") {
+                out.push(path);
+            }
+        }
+    }
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/cases");
+    let mut entries = Vec::new();
+    fixtures(&root, &mut entries);
     entries.sort();
     let (mut checked, mut fixtures) = (0, 0);
     for path in entries {
         let name = path.display().to_string();
-        let text = std::fs::read_to_string(&path).expect("fixture readable");
+        // Fixtures of unreadable input (not UTF-8) have nothing to fix.
+        let Ok(text) = std::fs::read_to_string(&path) else {
+            continue;
+        };
         let out = compile(
             &Source::new(name.clone(), text.clone()),
             &Options::default(),
             Stage::Intervals,
         );
         let errors: Vec<_> = out.diagnostics.iter().filter(|d| d.is_error()).collect();
+        let in_infeasible = path.parent().is_some_and(|p| p.ends_with("infeasible"));
+        if !in_infeasible
+            && (errors.is_empty() || errors.iter().any(|d| d.code.class() != Class::Infeasible))
+        {
+            continue;
+        }
         assert!(!errors.is_empty(), "{name} solves as written");
         for d in &errors {
             assert_eq!(d.code.class(), Class::Infeasible, "{name}: {d:#?}");
@@ -519,6 +537,6 @@ fn every_help_fix_of_every_infeasible_fixture_makes_it_solve() {
         }
     }
     eprintln!("{checked} fixes checked on {fixtures} fixtures");
-    assert!(fixtures >= 13, "only {fixtures} infeasible fixtures");
-    assert!(checked >= 38, "only {checked} fixes checked");
+    assert!(fixtures >= 23, "only {fixtures} infeasible fixtures");
+    assert!(checked >= 75, "only {checked} fixes checked");
 }
