@@ -33,11 +33,16 @@ use super::{
 };
 use crate::codes::Code;
 use crate::diagnostic::{Diagnostic, Label};
+use crate::model::fixes;
 use crate::model::geometry::signed_angle;
 use crate::model::{LoopKind, Model, Surface, SurfaceId, VertexId};
 use crate::source::Span;
 use crate::syntax::ast::Scheme;
 use std::collections::BTreeMap;
+use surface_fixes::Shape;
+
+#[path = "pick_fixes.rs"]
+mod surface_fixes;
 
 /// `auto` maps a surface when its best feasible map choice has at most this total quality.
 /// Four corners of 150° alone cost 4 · 2 · (2/3 · 7/6)^1.7 ≈ 5.2, so 5.0 maps the octagon of
@@ -358,18 +363,18 @@ impl SurfaceCtx<'_> {
             return Some(self.pave(None, Some(Provisional::TooFewVertices)));
         }
         let mut best: Option<(TrianglePick, Pins)> = None;
-        for pins in placements {
-            let got = pick_triangle(&self.view, &pins);
+        for pins in &placements {
+            let got = pick_triangle(&self.view, pins);
             let kept = best
                 .as_ref()
                 .map(|(b, _)| b.choice.as_ref().map(|(_, q)| q.total()));
             if replaces(kept, got.choice.as_ref().map(|(_, q)| q.total())) {
-                best = Some((got, pins));
+                best = Some((got, pins.clone()));
             }
         }
         let (got, pins) = best?;
         let Some((corners, quality)) = got.choice else {
-            let d = self.triangle_infeasible(&pins);
+            let d = self.triangle_infeasible(&pins, &placements);
             self.diagnostics.push(d);
             return None;
         };
@@ -391,7 +396,7 @@ impl SurfaceCtx<'_> {
     }
 
     /// The error for a triangle surface whose every choice of corners breaks the rules.
-    fn triangle_infeasible(&self, pins: &Pins) -> Diagnostic {
+    fn triangle_infeasible(&self, pins: &Pins, placements: &[Pins]) -> Diagnostic {
         let name = self.name();
         let (code, message) = if pins.is_empty() {
             (
@@ -429,6 +434,10 @@ impl SurfaceCtx<'_> {
                     format!("`{}` hard-set to {n}", curve.name),
                 );
             }
+        }
+        let fixes = self.triangle_fixes(&Shape::Triangle { placements });
+        if !fixes.is_empty() {
+            return d.with_fixes(fixes);
         }
         let also = if pins.is_empty() {
             format!("or mesh `{name}` with pave")
@@ -516,7 +525,7 @@ impl SurfaceCtx<'_> {
                 provisional: None,
             }),
             None => {
-                let d = self.infeasible(&got, &pins);
+                let d = self.infeasible(&got, &pins, &placements, strategy);
                 self.diagnostics.push(d);
                 None
             }
@@ -602,16 +611,23 @@ impl SurfaceCtx<'_> {
                 } else {
                     format!("hole {loop_index}")
                 };
-                self.diagnostics.push(
-                    Diagnostic::at(
-                        Code::E0404,
-                        format!("the {which} of `{}` cannot be submapped", self.name()),
-                        l.span,
-                        format!("ends - corners - 2 x reversals is {sum}, needs {needed}"),
-                    )
-                    .with_note(format!("each vertex counts 1 as an end (90 degrees), 0 as a side (180), -1 as a corner (270) or -2 as a reversal (360); no choice of types sums to {needed} on this loop"))
-                    .with_help(format!("split a curve of the loop with a vertex, or mesh `{}` with pave", self.name())),
-                );
+                let error = Diagnostic::at(
+                    Code::E0404,
+                    format!("the {which} of `{}` cannot be submapped", self.name()),
+                    l.span,
+                    format!("ends - corners - 2 x reversals is {sum}, needs {needed}"),
+                )
+                .with_note(format!("each vertex counts 1 as an end (90 degrees), 0 as a side (180), -1 as a corner (270) or -2 as a reversal (360); no choice of types sums to {needed} on this loop"));
+                // Pave is offered as an edit only where it works; splitting a curve needs a
+                // position for the new vertex, which only the user can choose.
+                let error = if self.pave_works() {
+                    error
+                        .with_fix(fixes::mesh_with(self.surface, "pave"))
+                        .with_note("splitting a curve of the loop with a vertex also works: the new vertex can be an end or a corner")
+                } else {
+                    error.with_help("split a curve of the loop with a vertex, so that it can serve as an end or a corner")
+                };
+                self.diagnostics.push(error);
                 return None;
             }
         };
@@ -716,7 +732,13 @@ impl SurfaceCtx<'_> {
     }
 
     /// The error for a map surface with no feasible corners.
-    fn infeasible(&self, got: &MapPick, pins: &Pins) -> Diagnostic {
+    fn infeasible(
+        &self,
+        got: &MapPick,
+        pins: &Pins,
+        placements: &[Pins],
+        strategy: Strategy,
+    ) -> Diagnostic {
         let name = self.name();
         let pinned_names: Vec<String> = pins
             .positions()
@@ -787,6 +809,7 @@ impl SurfaceCtx<'_> {
             ));
         }
         let mut fixes = Vec::new();
+        let mut all_conflicts = Vec::new();
         if let Some(corners) = example {
             let conflicts = self.conflicts(corners);
             let lead = if pins.len() == 4 || got.method == Method::SmallestAngle {
@@ -816,6 +839,17 @@ impl SurfaceCtx<'_> {
                     }
                 }
             }
+            all_conflicts = conflicts;
+        }
+        let checked = self.map_fixes(
+            &all_conflicts,
+            &Shape::Map {
+                placements,
+                strategy,
+            },
+        );
+        if !checked.is_empty() {
+            return d.with_fixes(checked);
         }
         let also = match (got.method, pins.len()) {
             (_, 4) => "pin other corners".to_string(),

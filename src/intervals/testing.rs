@@ -74,8 +74,11 @@ impl Builder {
             (None, Some(_)) => Firmness::Soft,
             (None, None) => Firmness::Free,
         };
+        let hard_span = hard.map(|_| self.span());
         let attrs = AttrSpans {
-            hard: hard.map(|_| self.span()),
+            hard: hard_span,
+            // `hard N`: the number after the keyword.
+            hard_value: hard_span.map(|s| Span::new(s.start + 4, s.end)),
             soft: goal.map(|_| self.span()),
             ..AttrSpans::default()
         };
@@ -183,6 +186,7 @@ impl Builder {
             outer,
             holes,
             pins: Vec::new(),
+            corners_items: Vec::new(),
             normal: [0.0, 0.0, 1.0],
             planar: true,
             volumes: Vec::new(),
@@ -237,6 +241,7 @@ impl Builder {
             relation,
             constant,
             span,
+            removal: span,
         });
     }
 
@@ -248,6 +253,7 @@ impl Builder {
             name_span: span,
             span,
             hexable,
+            hexable_removal: hexable,
             surfaces: surfaces.to_vec(),
         });
     }

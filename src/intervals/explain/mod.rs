@@ -11,8 +11,10 @@
 //! - [`Certificate::Modular`]: integer multipliers whose combination has every coefficient
 //!   divisible by `m` but a constant that is not: parity with `m = 2` (an `even` rule against an
 //!   odd hard sum), a gcd with `m = 3` for `3 a = 3 b + 1`.
+//! - [`Certificate::Rounding`]: two items bound one combination of curves from both sides with
+//!   no whole number in between (`1 ≤ 3 a − 3 b ≤ 2`: `a − b` between 1/3 and 2/3).
 //! - [`Certificate::IntegerOnly`]: the relaxation has a point but no integer point exists, and no
-//!   certificate of the two kinds above was found.
+//!   certificate of the kinds above was found.
 //!
 //! The subset comes from deletion filtering: each item in turn is dropped if the rest stay
 //! infeasible, asked of the exact MILP feasibility query ([`super::exact::feasible_point`]). A
@@ -34,7 +36,8 @@ pub const RELAXED_LOWER: i64 = -64;
 
 /// How far a dropped upper bound moves up.
 pub const RELAXED_MARGIN: i64 = 64;
-use super::problem::{Block, Bound, Origin, Problem, RowRelation, VarId};
+use super::problem::{Block, Bound, Cause, Origin, Problem, RowRelation, VarId};
+use crate::model::Model;
 use num_bigint::BigInt;
 use num_rational::BigRational;
 use num_traits::{One, Signed, Zero};
@@ -67,8 +70,76 @@ pub enum Certificate {
         modulus: BigInt,
         total: BigInt,
     },
+    /// Two items bound one combination `P` of curves (coprime integer coefficients) from both
+    /// sides, `m·P ≥ k` and `n·P ≤ l`, and no whole number lies between `k/m` and `l/n`
+    /// (`1 ≤ 3 a − 3 b ≤ 2` puts `a − b` between 1/3 and 2/3). Indices into the items.
+    Rounding { lower: usize, upper: usize },
     /// The linear relaxation is feasible, and no integer point exists.
     IntegerOnly,
+}
+
+/// The factor `m ≠ 0` with which a form's terms are `m·P` for a combination `P` (sorted by
+/// curve); `None` when they are not a multiple of `P`.
+fn multiple_of(form: &LinearForm, p: &[(i64, VarId)]) -> Option<i64> {
+    let mut terms = form.terms.clone();
+    terms.sort_by_key(|t| t.1);
+    let (&(c0, v0), &(p0, w0)) = (terms.first()?, p.first()?);
+    if terms.len() != p.len() || v0 != w0 || c0 % p0 != 0 {
+        return None;
+    }
+    let m = c0 / p0;
+    terms
+        .iter()
+        .zip(p)
+        .all(|(&(c, v), &(q, w))| v == w && c == m * q)
+        .then_some(m)
+}
+
+/// The coprime combination of a form's terms, sorted by variable, first coefficient positive.
+fn primitive_terms(form: &LinearForm) -> Vec<(i64, VarId)> {
+    let mut terms = form.terms.clone();
+    terms.sort_by_key(|t| t.1);
+    let g = terms
+        .iter()
+        .fold(0i64, |acc, &(c, _)| gcd_i64(acc, c))
+        .max(1);
+    let sign = if terms.first().is_some_and(|t| t.0 < 0) {
+        -1
+    } else {
+        1
+    };
+    terms.iter().map(|&(c, v)| (c / g * sign, v)).collect()
+}
+
+/// The whole-number range a form gives `P` (`lo`, `hi`; `None` for no limit), if its terms are
+/// a multiple of `P`.
+fn range_of(form: &LinearForm, p: &[(i64, VarId)]) -> Option<(Option<BigInt>, Option<BigInt>)> {
+    let m = multiple_of(form, p)?;
+    let k = BigRational::new(BigInt::from(form.constant), BigInt::from(m));
+    let (ceil, floor) = (k.ceil().to_integer(), k.floor().to_integer());
+    match (form.relation, m > 0) {
+        (RowRelation::Eq, _) => Some((Some(ceil), Some(floor))),
+        (RowRelation::Ge, true) => Some((Some(ceil), None)),
+        (RowRelation::Ge, false) => Some((None, Some(floor))),
+        _ => None,
+    }
+}
+
+/// A combination of curves (coprime coefficients, sorted by curve) with the least and the
+/// greatest whole value two items allow it.
+pub type Rounded = (Vec<(i64, VarId)>, BigInt, BigInt);
+
+/// The combination, least whole value from `lower` and greatest from `upper`, when the
+/// certificate holds (least > greatest).
+pub fn rounding_bounds(forms: &[LinearForm], lower: usize, upper: usize) -> Option<Rounded> {
+    let (f, g) = (forms.get(lower)?, forms.get(upper)?);
+    if lower == upper || f.terms.is_empty() {
+        return None;
+    }
+    let p = primitive_terms(f);
+    let lo = range_of(f, &p)?.0?;
+    let hi = range_of(g, &p)?.1?;
+    (lo > hi).then_some((p, lo, hi))
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -149,9 +220,15 @@ pub fn explain(
         }
     }
     let sub = |kept: &[Item]| subproblem(problem, block, kept);
-    let (p, b) = sub(&items);
-    if exact::feasible_point(&p, &b, settings)?.is_some() {
-        return Ok(None);
+    if let Some(support) = integer_contradiction(problem, block) {
+        // These items alone have no integer point: search among them only, so every query
+        // below is small (and those that keep the contradiction never reach a MILP backend).
+        items = support;
+    } else {
+        let (p, b) = sub(&items);
+        if trial_feasible(&p, &b, settings)?.is_some() {
+            return Ok(None);
+        }
     }
     let mut irreducible = true;
     let mut k = 0;
@@ -159,7 +236,7 @@ pub fn explain(
         let mut trial = items.clone();
         trial.remove(k);
         let (p, b) = sub(&trial);
-        match exact::feasible_point(&p, &b, settings) {
+        match trial_feasible(&p, &b, settings) {
             Ok(None) => items = trial,
             Ok(Some(_)) => k += 1,
             Err(Failure::TimeLimit) => {
@@ -175,6 +252,267 @@ pub fn explain(
         irreducible,
         certificate,
     }))
+}
+
+/// How far from its count a hard-set curve's new count is searched by [`hard_counts`].
+pub const HARD_COUNT_SEARCH: i64 = 8;
+
+/// For each hard-set curve whose count takes part in the contradiction, the nearest count (within
+/// [`HARD_COUNT_SEARCH`], allowed by the curve's own `min`, `max` and `even`) with which the whole
+/// block has a solution, every other rule unchanged: what "hard-set `top` to 5" offers. Each
+/// value is an exact feasibility query on the block; the search stops at the deadline.
+pub fn hard_counts(
+    model: &Model,
+    problem: &Problem,
+    block: &Block,
+    explanation: &Explanation,
+    settings: Settings,
+) -> Vec<(VarId, i64)> {
+    let mut hard: Vec<(VarId, crate::model::CurveId)> = Vec::new();
+    for &item in &explanation.items {
+        if let Item::Lower(v) | Item::Upper(v) = item {
+            if let Cause::Hard { curve } = problem.variable(v).lower.origin.cause {
+                if !hard.iter().any(|&(w, _)| w == v) {
+                    hard.push((v, curve));
+                }
+            }
+        }
+    }
+    let mut trial = Problem {
+        variables: problem.variables.clone(),
+        rows: block
+            .rows
+            .iter()
+            .map(|&r| problem.rows[r].clone())
+            .collect(),
+    };
+    let trial_block = Block {
+        variables: block.variables.clone(),
+        rows: (0..block.rows.len()).collect(),
+    };
+    let mut out = Vec::new();
+    'curves: for (v, curve) in hard {
+        let c = &model.curves[curve.0];
+        let n = problem.variable(v).lower.value;
+        // Only the bounds written on the curve bind its new count.
+        let min = if c.attrs.min.is_some() { c.min } else { 1 };
+        let max = c.max.filter(|_| c.attrs.max.is_some());
+        let allowed = |x: i64| {
+            x >= i64::from(min.max(1))
+                && max.is_none_or(|m| x <= i64::from(m))
+                && (!c.even || x % 2 == 0)
+                && x <= i64::from(crate::model::MAX_INTERVALS)
+        };
+        for d in 1..=HARD_COUNT_SEARCH {
+            for x in [n + d, n - d] {
+                if !allowed(x) {
+                    continue;
+                }
+                let var = &mut trial.variables[v.0];
+                var.lower.value = x;
+                if let Some(u) = var.upper.as_mut() {
+                    u.value = x;
+                }
+                let answer = trial_feasible(&trial, &trial_block, settings);
+                let var = &mut trial.variables[v.0];
+                var.lower.value = n;
+                if let Some(u) = var.upper.as_mut() {
+                    u.value = n;
+                }
+                match answer {
+                    Ok(Some(_)) => {
+                        out.push((v, x));
+                        continue 'curves;
+                    }
+                    Ok(None) => {}
+                    Err(_) => return out,
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Whether a trial subset has an integer point: the checks without a MILP first
+/// ([`integer_contradiction`]), then the exact query (which tries unbounded curves capped
+/// first, see [`super::milp::solve`]).
+fn trial_feasible(
+    problem: &Problem,
+    block: &Block,
+    settings: Settings,
+) -> Result<Option<Vec<i64>>, Failure> {
+    if integer_contradiction(problem, block).is_some() {
+        return Ok(None);
+    }
+    exact::feasible_point(problem, block, settings)
+}
+
+/// Blocks with at most this many variables get the lattice check ([`lattice_contradiction`])
+/// before any MILP query: dense elimination mod a few primes, cheap at this size.
+pub const LATTICE_CHECK_LIMIT: usize = 64;
+
+/// A modular certificate built from the block's equalities, parity rows and fixed variables
+/// alone, bounds aside: then no integer point exists at all (`3 a = 3 b + 1`), whatever the
+/// bounds. Asking a MILP backend instead can take forever: with unbounded variables microlp's
+/// branch and bound never ends on such a block (and grows to gigabytes). Returns the items with
+/// a nonzero multiplier and the verified certificate over them; `None` for blocks above
+/// [`LATTICE_CHECK_LIMIT`] variables or without such a certificate.
+pub fn lattice_contradiction(problem: &Problem, block: &Block) -> Option<(Vec<Item>, Certificate)> {
+    if block.variables.len() > LATTICE_CHECK_LIMIT {
+        return None;
+    }
+    let mut items: Vec<Item> = block
+        .rows
+        .iter()
+        .filter(|&&r| {
+            matches!(
+                problem.rows[r].relation,
+                RowRelation::Eq | RowRelation::Even
+            )
+        })
+        .map(|&r| Item::Row(r))
+        .collect();
+    for &v in &block.variables {
+        let var = problem.variable(v);
+        if var
+            .upper
+            .as_ref()
+            .is_some_and(|u| u.value == var.lower.value)
+        {
+            items.push(Item::Lower(v));
+            items.push(Item::Upper(v));
+        }
+    }
+    if items.is_empty() {
+        return None;
+    }
+    let forms: Vec<LinearForm> = items.iter().map(|&i| linear_form(problem, i)).collect();
+    let Certificate::Modular {
+        multipliers,
+        modulus,
+        total,
+    } = modular(&forms)?
+    else {
+        return None;
+    };
+    // Keep the items the certificate uses; a fixed variable keeps both of its bounds.
+    let used = |k: usize| {
+        !multipliers[k].is_zero()
+            || match items[k] {
+                Item::Upper(v) => items
+                    .iter()
+                    .zip(&multipliers)
+                    .any(|(i, y)| *i == Item::Lower(v) && !y.is_zero()),
+                _ => false,
+            }
+    };
+    let keep: Vec<usize> = (0..items.len()).filter(|&k| used(k)).collect();
+    let support: Vec<Item> = keep.iter().map(|&k| items[k]).collect();
+    let certificate = Certificate::Modular {
+        multipliers: keep.iter().map(|&k| multipliers[k].clone()).collect(),
+        modulus,
+        total,
+    };
+    let support_forms: Vec<LinearForm> = support.iter().map(|&i| linear_form(problem, i)).collect();
+    verify_forms(&support_forms, &certificate).then_some((support, certificate))
+}
+
+/// Items of the block that have no integer point on their own, found without a MILP query:
+/// a [`lattice_contradiction`], or a [`rounding_gap`]. `None` does not mean feasible.
+pub fn integer_contradiction(problem: &Problem, block: &Block) -> Option<Vec<Item>> {
+    lattice_contradiction(problem, block)
+        .map(|(support, _)| support)
+        .or_else(|| rounding_gap(problem, block))
+}
+
+/// Two rows or bounds on the same combination of curves, up to a factor, that leave it no whole
+/// value: `3 a − 3 b ≥ 1` and `3 a − 3 b ≤ 2` put `a − b` between 1/3 and 2/3. The LP
+/// relaxation is feasible, and with unbounded curves a MILP backend would branch forever.
+/// Linear in the block's rows.
+pub fn rounding_gap(problem: &Problem, block: &Block) -> Option<Vec<Item>> {
+    // Per primitive combination (sorted terms, coprime, first coefficient positive): the
+    // greatest lower and least upper bound on its value, with the item that gives each.
+    type Range = (Option<(i128, Item)>, Option<(i128, Item)>);
+    let mut ranges: std::collections::BTreeMap<Vec<(i64, VarId)>, Range> = Default::default();
+    let mut tighten = |key: Vec<(i64, VarId)>, lo: Option<i128>, hi: Option<i128>, item: Item| {
+        let range = ranges.entry(key).or_insert((None, None));
+        if let Some(lo) = lo {
+            if range.0.is_none_or(|(l, _)| lo > l) {
+                range.0 = Some((lo, item));
+            }
+        }
+        if let Some(hi) = hi {
+            if range.1.is_none_or(|(h, _)| hi < h) {
+                range.1 = Some((hi, item));
+            }
+        }
+    };
+    let floor_div = |a: i128, b: i128| a.div_euclid(b);
+    let ceil_div = |a: i128, b: i128| -(-a).div_euclid(b);
+    for &r in &block.rows {
+        let row = &problem.rows[r];
+        if row.relation == RowRelation::Even || row.terms.is_empty() {
+            continue;
+        }
+        let mut terms = row.terms.clone();
+        terms.sort_by_key(|t| t.1);
+        let g = terms
+            .iter()
+            .fold(0i64, |acc, &(c, _)| gcd_i64(acc, c))
+            .max(1);
+        let sign = if terms[0].0 < 0 { -1 } else { 1 };
+        let key: Vec<(i64, VarId)> = terms.iter().map(|&(c, v)| (c / g * sign, v)).collect();
+        // The row bounds sign·L/g, with L = Σ c·x.
+        let k = i128::from(row.constant) * i128::from(sign);
+        let g = i128::from(g);
+        let (at_least, at_most) = match (row.relation, sign) {
+            (RowRelation::Eq, _) => (true, true),
+            (RowRelation::Ge, 1) | (RowRelation::Le, -1) => (true, false),
+            _ => (false, true),
+        };
+        tighten(
+            key,
+            at_least.then(|| ceil_div(k, g)),
+            at_most.then(|| floor_div(k, g)),
+            Item::Row(r),
+        );
+    }
+    for &v in &block.variables {
+        let var = problem.variable(v);
+        tighten(
+            vec![(1, v)],
+            Some(i128::from(var.lower.value)),
+            None,
+            Item::Lower(v),
+        );
+        if let Some(upper) = &var.upper {
+            tighten(
+                vec![(1, v)],
+                None,
+                Some(i128::from(upper.value)),
+                Item::Upper(v),
+            );
+        }
+    }
+    ranges.into_values().find_map(|range| match range {
+        (Some((lo, a)), Some((hi, b))) if lo > hi => {
+            let mut items = vec![a];
+            if b != a {
+                items.push(b);
+            }
+            items.sort();
+            Some(items)
+        }
+        _ => None,
+    })
+}
+
+fn gcd_i64(a: i64, b: i64) -> i64 {
+    let (mut a, mut b) = (a.unsigned_abs(), b.unsigned_abs());
+    while b != 0 {
+        (a, b) = (b, a % b);
+    }
+    i64::try_from(a).unwrap_or(i64::MAX)
 }
 
 /// The block restricted to `kept`: rows not kept are left out, lower bounds not kept become
@@ -228,6 +566,14 @@ pub fn certify(problem: &Problem, items: &[Item]) -> Certificate {
             return c;
         }
     }
+    for lower in 0..forms.len() {
+        for upper in 0..forms.len() {
+            let c = Certificate::Rounding { lower, upper };
+            if verify_forms(&forms, &c) {
+                return c;
+            }
+        }
+    }
     Certificate::IntegerOnly
 }
 
@@ -267,6 +613,7 @@ pub fn combine(forms: &[LinearForm], multipliers: &[BigInt]) -> (Vec<(BigInt, Va
 fn verify_forms(forms: &[LinearForm], certificate: &Certificate) -> bool {
     match certificate {
         Certificate::IntegerOnly => true,
+        Certificate::Rounding { lower, upper } => rounding_bounds(forms, *lower, *upper).is_some(),
         Certificate::Farkas { multipliers, total } => {
             if multipliers.len() != forms.len() || multipliers.iter().all(Zero::is_zero) {
                 return false;

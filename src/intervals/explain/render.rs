@@ -2,7 +2,8 @@
 //!
 //! In: the [`Model`], its [`Corners`], the [`Problem`] and an explanation of one infeasible
 //! block. Out: a [`Diagnostic`] — E0503 (the counts contradict: a linear certificate), E0504
-//! (parity or divisibility: a modular certificate) or E0505 (no integer point, no certificate) —
+//! (parity or divisibility: a modular or rounding certificate) or E0505 (no integer point, no
+//! certificate) —
 //! whose primary label sits on the decisive curve or rule, with a secondary label on every
 //! surface side, hard set and `constrain` line involved, a note with the derivation in curve
 //! names (`a + b = c` and `c = a` give `a + b = a`, so `b = 0`) and help built from [`Fix`]es:
@@ -11,23 +12,15 @@
 use super::{combine, linear_form, Certificate, Explanation, Item, LinearForm};
 use crate::codes::Code;
 use crate::corners::Corners;
-use crate::diagnostic::Diagnostic;
+use crate::diagnostic::{Diagnostic, Fix};
 use crate::intervals::name_list;
 use crate::intervals::problem::{Block, Cause, Problem, RowRelation, VarId};
+use crate::model::fixes;
 use crate::model::Model;
 use crate::source::Span;
 use num_bigint::BigInt;
 use num_rational::BigRational;
 use num_traits::{One, Signed, Zero};
-
-/// One concrete edit that removes an item of the contradiction: replace `span` with
-/// `replacement`. `description` is what the help line says.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Fix {
-    pub span: Span,
-    pub replacement: String,
-    pub description: String,
-}
 
 /// `3 a`, `a`, `-2 b` for one term (the sign handled by the caller).
 fn term(c: &BigInt, name: &str) -> String {
@@ -96,6 +89,8 @@ struct Ctx<'a> {
     model: &'a Model,
     corners: &'a Corners,
     problem: &'a Problem,
+    /// Hard-set curves' counts that make the block solvable ([`super::hard_counts`]).
+    counts: &'a [(VarId, i64)],
 }
 
 impl Ctx<'_> {
@@ -257,14 +252,10 @@ impl Ctx<'_> {
 
     /// The concrete edits that each remove one item.
     fn fixes(&self, items: &[Item]) -> Vec<Fix> {
-        let mut fixes: Vec<Fix> = Vec::new();
-        let mut push = |f: Fix| {
-            if !fixes.iter().any(|g| g.span == f.span) {
-                fixes.push(f);
-            }
-        };
+        let mut counts_first: Vec<Fix> = Vec::new();
+        let mut out: Vec<Fix> = Vec::new();
         for &item in items {
-            match item {
+            let fix = match item {
                 Item::Lower(v) | Item::Upper(v) => {
                     let var = self.problem.variable(v);
                     let bound = match item {
@@ -274,33 +265,24 @@ impl Ctx<'_> {
                     let Some(bound) = bound else { continue };
                     match bound.origin.cause {
                         Cause::Hard { curve } => {
-                            if let Some(span) = self.model.curves[curve.0].attrs.hard {
-                                push(Fix {
-                                    span,
-                                    replacement: String::new(),
-                                    description: format!("make `{}` soft", var.name),
-                                });
+                            let c = &self.model.curves[curve.0];
+                            let set = self
+                                .counts
+                                .iter()
+                                .find(|&&(w, _)| w == v)
+                                .and_then(|&(_, x)| u32::try_from(x).ok())
+                                .and_then(|x| fixes::set_hard(c, x));
+                            // A count that works keeps what the user meant: offered first.
+                            if let Some(f) = set {
+                                if !counts_first.iter().any(|g| g.edits == f.edits) {
+                                    counts_first.push(f);
+                                }
                             }
+                            fixes::make_soft(c)
                         }
-                        Cause::Min { curve } => {
-                            if let Some(span) = self.model.curves[curve.0].attrs.min {
-                                push(Fix {
-                                    span,
-                                    replacement: String::new(),
-                                    description: format!("drop the `min` of `{}`", var.name),
-                                });
-                            }
-                        }
-                        Cause::Max { curve } => {
-                            if let Some(span) = self.model.curves[curve.0].attrs.max {
-                                push(Fix {
-                                    span,
-                                    replacement: String::new(),
-                                    description: format!("drop the `max` of `{}`", var.name),
-                                });
-                            }
-                        }
-                        _ => {}
+                        Cause::Min { curve } => fixes::drop_min(&self.model.curves[curve.0]),
+                        Cause::Max { curve } => fixes::drop_max(&self.model.curves[curve.0]),
+                        _ => None,
                     }
                 }
                 Item::Row(r) => match &self.problem.rows[r].origin.cause {
@@ -308,49 +290,28 @@ impl Ctx<'_> {
                     | Cause::SubmapOpposite { surface, .. }
                     | Cause::TriangleInequality { surface, .. }
                     | Cause::TriangleParity { surface } => {
-                        let s = &self.model.surfaces[surface.0];
-                        if let Some(span) = s.scheme_span {
-                            push(Fix {
-                                span,
-                                replacement: "pave".to_string(),
-                                description: format!("mesh `{}` with pave", s.name),
-                            });
-                        }
+                        Some(fixes::mesh_with(&self.model.surfaces[surface.0], "pave"))
                     }
-                    Cause::Even { curve } => {
-                        let c = &self.model.curves[curve.0];
-                        if let Some(span) = c.attrs.even {
-                            push(Fix {
-                                span,
-                                replacement: String::new(),
-                                description: format!("drop `even` from `{}`", c.name),
-                            });
-                        }
-                    }
-                    Cause::Constrain { index } => {
-                        if let Some(c) = self.model.constraints.get(*index) {
-                            push(Fix {
-                                span: c.span,
-                                replacement: String::new(),
-                                description: "remove this `constrain` line".to_string(),
-                            });
-                        }
-                    }
+                    Cause::Even { curve } => fixes::drop_even(&self.model.curves[curve.0]),
+                    Cause::Constrain { index } => self
+                        .model
+                        .constraints
+                        .get(*index)
+                        .map(|c| fixes::remove_constraint(self.model, c)),
                     Cause::HexableEven { volume, .. } => {
-                        let v = &self.model.volumes[volume.0];
-                        if let Some(span) = v.hexable {
-                            push(Fix {
-                                span,
-                                replacement: String::new(),
-                                description: format!("drop `hexable` from `{}`", v.name),
-                            });
-                        }
+                        fixes::drop_hexable(&self.model.volumes[volume.0])
                     }
-                    _ => {}
+                    _ => None,
                 },
+            };
+            if let Some(f) = fix {
+                if !out.iter().any(|g| g.edits == f.edits) {
+                    out.push(f);
+                }
             }
         }
-        fixes
+        counts_first.extend(out);
+        counts_first
     }
 }
 
@@ -473,18 +434,21 @@ fn side_text(names: &dyn Fn(VarId) -> String, terms: &[(BigInt, VarId)]) -> Stri
         .join(" + ")
 }
 
-/// The diagnostic for one infeasible block.
+/// The diagnostic for one infeasible block. `counts`: hard-set curves' counts known to make the
+/// block solvable ([`super::hard_counts`]), offered first among the fixes.
 pub fn diagnostic(
     model: &Model,
     corners: &Corners,
     problem: &Problem,
     block: &Block,
     explanation: &Explanation,
+    counts: &[(VarId, i64)],
 ) -> Diagnostic {
     let ctx = Ctx {
         model,
         corners,
         problem,
+        counts,
     };
     let items = &explanation.items;
     let forms: Vec<LinearForm> = items.iter().map(|&i| linear_form(problem, i)).collect();
@@ -499,6 +463,9 @@ pub fn diagnostic(
             modulus,
             ..
         } => modular_text(&ctx, items, &forms, multipliers, modulus, &mut notes),
+        Certificate::Rounding { lower, upper } => {
+            rounding_text(&ctx, items, &forms, *lower, *upper, &mut notes)
+        }
         Certificate::IntegerOnly => {
             let curves = name_list(
                 block
@@ -540,27 +507,11 @@ pub fn diagnostic(
         d = d.with_note(n);
     }
     let fixes = ctx.fixes(items);
-    if !fixes.is_empty() {
-        let ways: Vec<String> = fixes
-            .iter()
-            .take(4)
-            .map(|f| f.description.clone())
-            .collect();
-        d = d.with_help(ways.join(", or "));
+    if fixes.is_empty() {
+        d.with_help("change one of the rules pointed at above")
     } else {
-        d = d.with_help("change one of the rules pointed at above");
+        d.with_fixes(fixes)
     }
-    d
-}
-
-/// The fixes the help line of [`diagnostic`] offers, as edits.
-pub fn fixes(model: &Model, corners: &Corners, problem: &Problem, e: &Explanation) -> Vec<Fix> {
-    let ctx = Ctx {
-        model,
-        corners,
-        problem,
-    };
-    ctx.fixes(&e.items).into_iter().take(4).collect()
 }
 
 type Headline = (Code, String, Span, String);
@@ -830,4 +781,72 @@ fn modular_text(
             format!("a multiple of {modulus} cannot equal this"),
         )
     }
+}
+
+/// `a - b`, `3 a + b`: a combination with its signs, first term as is.
+fn signed_text(ctx: &Ctx, terms: &[(i64, VarId)]) -> String {
+    let mut out = String::new();
+    for (k, &(c, v)) in terms.iter().enumerate() {
+        let t = term(&BigInt::from(c.unsigned_abs()), &ctx.name(v));
+        out += &match (k, c < 0) {
+            (0, false) => t,
+            (0, true) => format!("-{t}"),
+            (_, false) => format!(" + {t}"),
+            (_, true) => format!(" - {t}"),
+        };
+    }
+    out
+}
+
+/// `k / m` as `1/3`, or `2` when whole.
+fn fraction_text(k: i64, m: i64) -> String {
+    let q = BigRational::new(BigInt::from(k), BigInt::from(m));
+    if q.is_integer() {
+        q.to_integer().to_string()
+    } else {
+        q.to_string()
+    }
+}
+
+fn rounding_text(
+    ctx: &Ctx,
+    items: &[Item],
+    forms: &[LinearForm],
+    lower: usize,
+    upper: usize,
+    notes: &mut Vec<String>,
+) -> Headline {
+    let Some((p, lo, hi)) = super::rounding_bounds(forms, lower, upper) else {
+        // Verified before rendering; keep a plain headline if it is not.
+        return (
+            Code::E0505,
+            "these rules have no solution in whole numbers".to_string(),
+            ctx.item_span(items[upper]),
+            "no whole-number interval counts meet these rules".to_string(),
+        );
+    };
+    let combination = signed_text(ctx, &p);
+    // The fractional limits the two items put on the combination, as written.
+    let limit = |i: usize| {
+        let m = super::multiple_of(&forms[i], &p).unwrap_or(1);
+        fraction_text(forms[i].constant, m)
+    };
+    let (low, high) = (limit(lower), limit(upper));
+    let mut lines: Vec<String> = [items[lower], items[upper]]
+        .iter()
+        .map(|&i| match i {
+            Item::Row(r) => format!("{}: {}", ctx.row_reason(r), ctx.row_text(r)),
+            bound => ctx.bound_reason(bound),
+        })
+        .collect();
+    lines.push(format!(
+        "together: `{combination}` is at least {low} and at most {high}; as a whole number it would be at least {lo} and at most {hi}"
+    ));
+    notes.push(lines.join("\n"));
+    (
+        Code::E0504,
+        format!("`{combination}` must be a whole number, but these rules put it between {low} and {high}"),
+        ctx.item_span(items[upper]),
+        format!("leaves `{combination}` no whole value"),
+    )
 }

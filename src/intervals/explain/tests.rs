@@ -44,7 +44,7 @@ fn explain_built(
     }
     let (block, e) = found.expect("some block is infeasible");
     assert!(verify(&problem, &e), "{e:?}");
-    let d = render::diagnostic(&model, &corners, &problem, &block, &e);
+    let d = render::diagnostic(&model, &corners, &problem, &block, &e, &[]);
     eprintln!("{d:#?}");
     (model, corners, problem, e)
 }
@@ -67,7 +67,7 @@ fn figure_1_right_reduces_to_a_plus_b_equals_a() {
         .iter()
         .find(|bl| bl.variables.contains(&VarId(a.0)))
         .unwrap();
-    let d = render::diagnostic(&model, &corners, &problem, block, &ex);
+    let d = render::diagnostic(&model, &corners, &problem, block, &ex, &[]);
     assert_eq!(d.code, crate::codes::Code::E0503);
     assert_eq!(d.message, "`b` must be 0, but needs at least 1 interval");
     assert_eq!(d.primary.span, model.curves[bb.0].name_span);
@@ -88,7 +88,18 @@ fn hard_odd_pave_is_a_parity_certificate() {
         c => panic!("{c:?}"),
     }
     let block = problem.blocks().into_iter().next().unwrap();
-    let d = render::diagnostic(&model, &corners, &problem, &block, &ex);
+    // x = 3 → 4 makes the boundary even; so do y = 2 → 3 and z = 2 → 3.
+    let counts = hard_counts(&model, &problem, &block, &ex, settings());
+    assert_eq!(
+        counts,
+        vec![(VarId(x.0), 4), (VarId(y.0), 3), (VarId(z.0), 3)]
+    );
+    let with_counts = render::diagnostic(&model, &corners, &problem, &block, &ex, &counts);
+    assert_eq!(
+        with_counts.help.as_deref(),
+        Some("hard-set `x` to 4, or hard-set `y` to 3, or hard-set `z` to 3, or make `x` soft")
+    );
+    let d = render::diagnostic(&model, &corners, &problem, &block, &ex, &[]);
     assert_eq!(d.code, crate::codes::Code::E0504);
     assert!(d.message.contains("must be even"), "{}", d.message);
     assert!(
@@ -116,6 +127,102 @@ fn three_a_equals_three_b_plus_one_has_a_gcd_certificate() {
 }
 
 #[test]
+fn unbounded_three_a_equals_three_b_plus_one_is_settled_without_a_milp_query() {
+    let mut b = Builder::new();
+    let a = b.soft("a", 2.0);
+    let c = b.soft("c", 2.0);
+    let other = b.soft("other", 2.0);
+    // No `max`: microlp's branch and bound alone would never end on this.
+    b.constrain(&[(3, a), (-3, c)], Relation::Eq, 1);
+    b.constrain(&[(1, a), (1, other)], Relation::Ge, 2);
+    let (model, corners) = b.finish();
+    let problem = assemble(&model, &corners);
+    let block = problem
+        .blocks()
+        .into_iter()
+        .find(|bl| bl.variables.contains(&VarId(a.0)))
+        .unwrap();
+    let (support, certificate) =
+        lattice_contradiction(&problem, &block).expect("a gcd certificate");
+    assert_eq!(support, vec![Item::Row(0)]);
+    match &certificate {
+        Certificate::Modular { modulus, .. } => assert_eq!(*modulus, BigInt::from(3)),
+        c => panic!("{c:?}"),
+    }
+    // No deadline at all: the answer must not depend on one.
+    let no_deadline = Settings {
+        deadline: None,
+        ..settings()
+    };
+    assert_eq!(
+        crate::intervals::exact::feasible_point(&problem, &block, no_deadline),
+        Ok(None)
+    );
+    let e = explain(&problem, &block, no_deadline).unwrap().unwrap();
+    assert!(e.irreducible);
+    assert_eq!(e.items, vec![Item::Row(0)]);
+    assert!(verify(&problem, &e));
+    assert!(matches!(e.certificate, Certificate::Modular { .. }));
+    // A feasible block with the same shape has no lattice contradiction.
+    let mut fine = Builder::new();
+    let x = fine.soft("x", 2.0);
+    let y = fine.soft("y", 2.0);
+    fine.constrain(&[(3, x), (-3, y)], Relation::Eq, 3);
+    let (model, corners) = fine.finish();
+    let problem = assemble(&model, &corners);
+    let block = problem.blocks().into_iter().next().unwrap();
+    assert!(lattice_contradiction(&problem, &block).is_none());
+}
+
+#[test]
+fn an_unbounded_range_without_a_whole_value_is_settled_without_a_milp_query() {
+    // 1 ≤ 3 a − 3 b ≤ 2: a − b would lie between 1/3 and 2/3; no curve has a `max`.
+    let mut b = Builder::new();
+    let a = b.soft("a", 2.0);
+    let c = b.soft("c", 2.0);
+    b.constrain(&[(3, a), (-3, c)], Relation::Ge, 1);
+    b.constrain(&[(-3, a), (3, c)], Relation::Ge, -2);
+    let (model, corners) = b.finish();
+    let problem = assemble(&model, &corners);
+    let block = problem.blocks().into_iter().next().unwrap();
+    assert_eq!(
+        rounding_gap(&problem, &block),
+        Some(vec![Item::Row(0), Item::Row(1)])
+    );
+    let no_deadline = Settings {
+        deadline: None,
+        ..settings()
+    };
+    assert_eq!(
+        crate::intervals::exact::feasible_point(&problem, &block, no_deadline),
+        Ok(None)
+    );
+    let started = std::time::Instant::now();
+    let e = explain(&problem, &block, settings()).unwrap().unwrap();
+    eprintln!("explained in {:?}", started.elapsed());
+    assert!(e.irreducible, "{e:?}");
+    assert_eq!(e.items, vec![Item::Row(0), Item::Row(1)]);
+    assert_eq!(e.certificate, Certificate::Rounding { lower: 0, upper: 1 });
+    // Either row alone is feasible, and found without a deadline (microlp alone did not end on
+    // `3 a − 3 b ≥ 1` with unbounded curves).
+    for kept in [0usize, 1] {
+        let (sub, sub_block) = subproblem(&problem, &block, &[Item::Row(kept)]);
+        let point = crate::intervals::exact::feasible_point(&sub, &sub_block, no_deadline)
+            .unwrap()
+            .expect("one row alone has a point");
+        assert!(sub.rows.iter().all(|r| r.holds(&point)), "{point:?}");
+    }
+    use crate::source::Source;
+    let text = "curve a soft 4\ncurve b soft 4\nconstrain 3 a >= 3 b + 1\n";
+    let out = crate::compile(
+        &Source::new("t.mesh", text),
+        &crate::Options::default(),
+        crate::Stage::Intervals,
+    );
+    assert_eq!(out.exit_code(), 0, "{:#?}", out.diagnostics);
+}
+
+#[test]
 fn bounds_only_integer_gap_says_so_plainly() {
     // 3a ≥ 1 and 3a ≤ 2 with a ≥ 0 free: fractional a = 1/2 fits, no integer does.
     let mut b = Builder::new();
@@ -123,9 +230,41 @@ fn bounds_only_integer_gap_says_so_plainly() {
     b.set_min(a, 0);
     b.constrain(&[(3, a)], Relation::Ge, 1);
     b.constrain(&[(3, a)], Relation::Le, 2);
-    let (_, _, _, ex) = explain_built(b);
-    assert_eq!(ex.certificate, Certificate::IntegerOnly);
+    let (model, corners, problem, ex) = explain_built(b);
+    assert_eq!(ex.certificate, Certificate::Rounding { lower: 0, upper: 1 });
     assert_eq!(ex.items, vec![Item::Row(0), Item::Row(1)]);
+    let block = problem.blocks().into_iter().next().unwrap();
+    let d = render::diagnostic(&model, &corners, &problem, &block, &ex, &[]);
+    assert_eq!(d.code, crate::codes::Code::E0504);
+    assert_eq!(
+        d.message,
+        "`a` must be a whole number, but these rules put it between 1/3 and 2/3"
+    );
+    assert!(
+        d.notes[0].ends_with("as a whole number it would be at least 1 and at most 0"),
+        "{:?}",
+        d.notes
+    );
+}
+
+#[test]
+fn a_lattice_free_triangle_says_plainly_that_no_whole_numbers_fit() {
+    // a + 3 b ≤ 2 and 3 b ≥ 2 a + 1 with a, b ≥ 0: (0, 1/2) fits, no whole point does, and no
+    // two rules bound one combination from both sides.
+    let mut b = Builder::new();
+    let a = b.soft("a", 2.0);
+    let c = b.soft("c", 2.0);
+    b.set_min(a, 0);
+    b.set_min(c, 0);
+    b.constrain(&[(1, a), (3, c)], Relation::Le, 2);
+    b.constrain(&[(-2, a), (3, c)], Relation::Ge, 1);
+    let (model, corners, problem, ex) = explain_built(b);
+    assert_eq!(ex.certificate, Certificate::IntegerOnly);
+    assert!(ex.irreducible);
+    assert!(ex.items.contains(&Item::Row(0)) && ex.items.contains(&Item::Row(1)));
+    let block = problem.blocks().into_iter().next().unwrap();
+    let d = render::diagnostic(&model, &corners, &problem, &block, &ex, &[]);
+    assert_eq!(d.code, crate::codes::Code::E0505);
 }
 
 #[test]
@@ -296,6 +435,12 @@ fn random_infeasible_problems_get_checked_irreducible_explanations() {
                 assert_eq!(&constant, total);
                 explained.1 += 1;
             }
+            Certificate::Rounding { lower, upper } => {
+                // One combination, bounded from both sides with no whole number between.
+                let (_, lo, hi) = rounding_bounds(&forms, *lower, *upper).expect("verified");
+                assert!(lo > hi);
+                explained.2 += 1;
+            }
             Certificate::IntegerOnly => explained.2 += 1,
         }
         // Still infeasible as a whole, and dropping any one item makes the rest feasible.
@@ -314,71 +459,76 @@ fn random_infeasible_problems_get_checked_irreducible_explanations() {
     assert!(explained.0 >= 15 && explained.1 >= 3, "{explained:?}");
 }
 
-/// Apply edits (non-overlapping) to a text, last first so earlier spans stay valid.
-fn apply(text: &str, fixes: &[&render::Fix]) -> String {
-    let mut sorted: Vec<&&render::Fix> = fixes.iter().collect();
-    sorted.sort_by_key(|f| std::cmp::Reverse(f.span.start));
-    let mut out = text.to_string();
-    for f in sorted {
-        out.replace_range(f.span.start..f.span.end, &f.replacement);
-    }
-    out
-}
-
+/// For every infeasible fixture, through the whole pipeline: every error carries fixes, and
+/// each fix, applied with the first fix of every other error of the file, makes it solve.
 #[test]
 fn every_help_fix_of_every_infeasible_fixture_makes_it_solve() {
+    use crate::codes::Class;
+    use crate::diagnostic::{apply_edits, Fix};
     use crate::source::Source;
     use crate::{compile, Options, Stage};
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/cases/infeasible");
-    let mut entries: Vec<_> = std::fs::read_dir(&dir)
-        .expect("fixture directory")
-        .filter_map(Result::ok)
-        .map(|e| e.path())
-        .filter(|p| p.extension().is_some_and(|x| x == "mesh"))
-        .collect();
-    entries.sort();
-    let mut checked = 0;
-    for path in entries {
-        let text = std::fs::read_to_string(&path).expect("fixture readable");
-        let source = Source::new(path.display().to_string(), text.clone());
-        let out = compile(&source, &Options::default(), Stage::Corners);
-        // Fixtures the corner stage rejects carry its own (text) help.
-        let (Some(model), Some(corners)) = (out.model, out.corners) else {
-            continue;
-        };
-        let problem = assemble(&model, &corners);
-        let mut per_block: Vec<Vec<render::Fix>> = Vec::new();
-        for block in problem.blocks() {
-            if let Some(e) = explain(&problem, &block, settings()).expect("no backend failure") {
-                let fixes = render::fixes(&model, &corners, &problem, &e);
-                assert!(!fixes.is_empty(), "{}: no fix offered", path.display());
-                per_block.push(fixes);
+    // Every fixture: those in `infeasible/` must fail with infeasibility errors only; any
+    // other fixture whose errors are all infeasibility (a corner-stage fixture) is held to
+    // the same rule.
+    fn fixtures(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
+        for entry in std::fs::read_dir(dir).expect("fixture directory").flatten() {
+            let path = entry.path();
+            if path.is_dir() {
+                fixtures(&path, out);
+            } else if path.extension().is_some_and(|x| x == "mesh") {
+                out.push(path);
             }
         }
-        assert!(
-            !per_block.is_empty(),
-            "{} solves as written",
-            path.display()
+    }
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/cases");
+    let mut entries = Vec::new();
+    fixtures(&root, &mut entries);
+    entries.sort();
+    let (mut checked, mut fixtures) = (0, 0);
+    for path in entries {
+        let name = path.display().to_string();
+        // Fixtures of unreadable input (not UTF-8) have nothing to fix.
+        let Ok(text) = std::fs::read_to_string(&path) else {
+            continue;
+        };
+        let out = compile(
+            &Source::new(name.clone(), text.clone()),
+            &Options::default(),
+            Stage::Intervals,
         );
-        for (b, fixes) in per_block.iter().enumerate() {
-            for fix in fixes {
-                // This fix, plus the first fix of every other contradiction in the file.
-                let mut chosen: Vec<&render::Fix> = vec![fix];
-                for (o, others) in per_block.iter().enumerate() {
-                    if o != b {
-                        chosen.push(&others[0]);
+        let errors: Vec<_> = out.diagnostics.iter().filter(|d| d.is_error()).collect();
+        let in_infeasible = path.parent().is_some_and(|p| p.ends_with("infeasible"));
+        if !in_infeasible
+            && (errors.is_empty() || errors.iter().any(|d| d.code.class() != Class::Infeasible))
+        {
+            continue;
+        }
+        assert!(!errors.is_empty(), "{name} solves as written");
+        for d in &errors {
+            assert_eq!(d.code.class(), Class::Infeasible, "{name}: {d:#?}");
+            assert!(!d.fixes.is_empty(), "{name}: no fix offered for {d:#?}");
+            let words: Vec<&str> = d.fixes.iter().map(|f| f.description.as_str()).collect();
+            assert_eq!(d.help.as_deref(), Some(words.join(", or ").as_str()));
+        }
+        fixtures += 1;
+        for (e, d) in errors.iter().enumerate() {
+            for fix in &d.fixes {
+                // This fix, plus the first fix of every other error in the file.
+                let mut chosen: Vec<&Fix> = vec![fix];
+                for (o, other) in errors.iter().enumerate() {
+                    if o != e {
+                        chosen.push(&other.fixes[0]);
                     }
                 }
-                let edited = apply(&text, &chosen);
+                let edited = apply_edits(&text, chosen.iter().flat_map(|f| f.edits.iter()));
                 let solved = compile(
-                    &Source::new(path.display().to_string(), edited.clone()),
+                    &Source::new(name.clone(), edited.clone()),
                     &Options::default(),
                     Stage::Intervals,
                 );
                 assert!(
                     solved.assignment.is_some() && solved.exit_code() == 0,
-                    "{}: `{}` does not make it solve:\n{edited}\n{:#?}",
-                    path.display(),
+                    "{name}: `{}` does not make it solve:\n{edited}\n{:#?}",
                     fix.description,
                     solved.diagnostics
                 );
@@ -386,5 +536,7 @@ fn every_help_fix_of_every_infeasible_fixture_makes_it_solve() {
             }
         }
     }
-    assert!(checked >= 10, "only {checked} fixes checked");
+    eprintln!("{checked} fixes checked on {fixtures} fixtures");
+    assert!(fixtures >= 23, "only {fixtures} infeasible fixtures");
+    assert!(checked >= 75, "only {checked} fixes checked");
 }
