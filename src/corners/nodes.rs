@@ -657,6 +657,41 @@ mod tests {
     }
 
     #[test]
+    fn on_a_closed_polyline_corners_sit_next_to_its_bends() {
+        // A regular octagon as one closed polyline of 46 intervals: its bends (45° each) fall
+        // between nodes, and a corner inside a straight stretch makes a degenerate cell.
+        let (r, total) = (3.0f64, 46usize);
+        let bend = |k: usize| {
+            let a = -PI / 8.0 + k as f64 * PI / 4.0;
+            [r * a.cos(), r * a.sin()]
+        };
+        let side = 2.0 * r * (PI / 8.0).sin();
+        let nodes: Vec<[f64; 2]> = (0..total)
+            .map(|x| {
+                // Node 0 (the polyline's vertex) in the middle of a segment, as in the test
+                // `gmsh_maps_surfaces_whose_corners_sit_on_shared_curves`.
+                let along = x as f64 * 8.0 * side / total as f64 + side / 2.0;
+                let k = (along / side).floor() as usize;
+                let f = along / side - k as f64;
+                let (a, b) = (bend(k % 8), bend((k + 1) % 8));
+                [a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])]
+            })
+            .collect();
+        let perimeter = [8.0 * side];
+        let loop_shape = LoopShape {
+            nodes: Some(&nodes),
+            ..shape(&[46], &[4], &[2.0 * PI], &[0.0], &perimeter)
+        };
+        let at = place(&loop_shape).expect("placed");
+        let profile = Profile::new(&loop_shape);
+        for corner in at {
+            let turn = profile.turn_of_node(corner);
+            assert!(turn > 0.1, "corner at node {corner} of {at:?} turns {turn}");
+        }
+        assert!(coons_worst_cell(&profile.nodes, 46, &at) >= SAFE_PATCH);
+    }
+
+    #[test]
     fn corners_follow_the_turning() {
         // Three quarter-turns on the first use, one on the second.
         let p = plan(&[1.5 * PI, 0.5 * PI]).expect("plan");
