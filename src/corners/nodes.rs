@@ -2,7 +2,7 @@
 //! hold the four map corners (a disk bounded by one circle; a union of circles whose vertices
 //! are all reflex).
 //!
-//! In: the turning along each use of the loop. Out: a [`PiecePlan`]: how many corners each use
+//! In ([`plan`]): the turning along each use of the loop. Out: a [`PiecePlan`]: how many corners each use
 //! holds, its pieces (a use holding k corners splits into k + 1 pieces of at least one interval
 //! each; the loop's vertices stay piece boundaries but are not corners), and the map rule on the
 //! pieces (the two pairs of opposite sides, as piece lists, with equal sums).
@@ -22,7 +22,7 @@
 //!
 //! 1. A cheap measure, O(1) per division plus O(vertices), ranks them all (smaller is better):
 //!    - per side, the paper's turn-angle function of its turning against a quarter of the loop's
-//!      (a side should be a quarter of the way round, no more: the old measure, alone);
+//!      (the measure meshc used alone before);
 //!    - per corner, the paper's corner-angle function (target π/2, blowing up towards π) twice:
 //!      of the angle the patch sees, π minus the turning over a quarter of the shorter adjacent
 //!      side on either side of the corner node (a sharp vertex there makes a good corner), and
@@ -33,8 +33,9 @@
 //!      turning terms alone are blind to where a reflex vertex sits (the union of circles tied
 //!      every rotation and took corners one node from its reflex vertices: 8 of 276 quads
 //!      inverted);
-//!    - ties (within a billionth) go to the division whose vertices sit closest to the middles
-//!      of their sides (the disk's vertex in the middle of a side), then to loop order.
+//!    - ties (costs within about a billionth, relatively) go to the division whose vertices sit
+//!      closest to the middles of their sides (the disk's vertex in the middle of a side), then
+//!      to loop order.
 //! 2. The Coons patch itself decides: in that order, the first division whose patch has no cell
 //!    angle with a sine below [`SAFE_PATCH`] (the patch's four corner angles aside, they are the
 //!    boundary's and scored above) is taken; the patch is built like gmsh's (`u`, `v` by node
@@ -43,8 +44,14 @@
 //!    counts cells, not time, so the choice is the same on every machine; for the examples it
 //!    checks every division.
 //!
-//! Without geometry the nodes are rebuilt from the uses' lengths and turning (exact for lines and
-//! arcs, up to a rigid motion).
+//! In ([`place`]): a [`LoopShape`] (counts, corner shares, turning, vertex angles, lengths and,
+//! from the export, the nodes where gmsh puts them; without them the nodes are rebuilt from
+//! lengths and turning, exact for lines and arcs up to a rigid motion). Out: the four corner
+//! positions.
+//!
+//! Not every loop can avoid a poor cell: opposite corners are half the loop apart, so on a
+//! closed polyline with an odd number of bends (a pentagon) one corner always lands inside a
+//! straight stretch, where its cell is degenerate (angle π).
 
 /// A piece: (use position in the loop, piece index along the use in walking order).
 pub type PieceRef = (usize, usize);
