@@ -122,9 +122,9 @@ const PARALLEL_BYTES: usize = 512 * 1024;
 /// (in a chunk that parses, no statement can reach past its end: nothing but a declared name can
 /// be a statement keyword) and resynchronises after each error.
 ///
-/// Large files are cut into one range per core and the ranges' chunks parsed on threads; the
+/// On large files one thread per core takes the next unparsed chunk until none is left; the
 /// results are joined in order by the same rules, so the answer does not depend on the number
-/// of threads.
+/// of threads or on which thread parsed what.
 pub fn parse(source: &Source) -> Result<Ast, Vec<Diagnostic>> {
     let threads = if source.text.len() >= PARALLEL_BYTES {
         std::thread::available_parallelism().map_or(1, |n| n.get().min(8))
@@ -169,83 +169,113 @@ fn parse_in_chunks(
         return parser.finish();
     };
 
-    // The calling thread parses the first range; one worker each the others.
-    let mut ranges = vec![start];
-    let step = (text.len() - start) / threads.max(1);
-    while ranges.len() < threads.max(1) {
-        let last = ranges[ranges.len() - 1];
-        let next = chunk_end(text, (last + step).max(last + 1));
-        if next >= text.len() {
-            break;
-        }
-        ranges.push(next);
-    }
-    ranges.push(text.len());
-
-    std::thread::scope(|scope| {
-        let workers: Vec<_> = ranges[1..]
-            .windows(2)
-            .map(|w| {
-                let (from, to) = (w[0], w[1]);
-                scope.spawn(move || parse_range(text, from, to, bytes))
-            })
-            .collect();
-
+    if threads <= 1 {
         let mut pos = start;
-        while pos < ranges[1] {
-            let end = chunk_end(text, pos + bytes).min(ranges[1]);
+        while pos < text.len() {
+            let end = chunk_end(text, pos + bytes);
             pos = if parser.chunk(pos, end) {
                 end
             } else {
                 parser.one_by_one(pos, end)
             };
         }
-        for worker in workers {
-            let chunks = worker
-                .join()
-                .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
-            for chunk in chunks {
-                if pos >= chunk.end {
-                    continue; // an error's recovery already read past this chunk
-                }
-                match chunk.parsed {
-                    Some((statements, diagnostics)) if pos == chunk.start => {
-                        parser.statements.extend(statements);
-                        parser.lower.diagnostics.extend(diagnostics);
-                        pos = chunk.end;
+        return parser.finish();
+    }
+
+    // The chunks are handed out one at a time to whichever thread is free, so that a thread
+    // the system holds back does not hold up the others: the calling thread takes them from the
+    // front and parses them straight into the statement list, the workers take them from the
+    // back, and when the two meet the workers' chunks are joined on in order. A chunk that did
+    // not parse, or that an error's recovery entered, is read one statement at a time from
+    // where the text before it ended.
+    let mut bounds = Vec::new();
+    let mut pos = start;
+    while pos < text.len() {
+        let end = chunk_end(text, pos + bytes);
+        bounds.push((pos, end));
+        pos = end;
+    }
+    // (next chunk from the front, end of the chunks not yet taken from the back)
+    let claims = std::sync::Mutex::new((0usize, bounds.len()));
+    let claim = |from_front: bool| {
+        let mut c = claims.lock().unwrap_or_else(|e| e.into_inner());
+        if c.0 >= c.1 {
+            return None;
+        }
+        Some(if from_front {
+            c.0 += 1;
+            c.0 - 1
+        } else {
+            c.1 -= 1;
+            c.1
+        })
+    };
+    let mut pos = start;
+    let mut taken: Vec<(usize, ChunkResult)> = Vec::new();
+    std::thread::scope(|scope| {
+        let workers: Vec<_> = (1..threads)
+            .map(|_| {
+                scope.spawn(|| {
+                    let mut done = Vec::new();
+                    while let Some(k) = claim(false) {
+                        let (from, to) = bounds[k];
+                        done.push((k, parse_chunk(text, from, to)));
                     }
-                    _ => pos = parser.one_by_one(pos, chunk.end),
-                }
+                    done
+                })
+            })
+            .collect();
+        while let Some(k) = claim(true) {
+            let (from, to) = bounds[k];
+            if pos >= to {
+                continue; // an error's recovery already read past this chunk
             }
+            pos = if pos == from && parser.chunk(from, to) {
+                to
+            } else {
+                parser.one_by_one(pos, to)
+            };
+        }
+        for worker in workers {
+            taken.extend(
+                worker
+                    .join()
+                    .unwrap_or_else(|panic| std::panic::resume_unwind(panic)),
+            );
         }
     });
+    taken.sort_by_key(|(k, _)| *k);
+    for (_, chunk) in taken {
+        if pos >= chunk.end {
+            continue;
+        }
+        match chunk.parsed {
+            Some((statements, diagnostics)) if pos == chunk.start => {
+                parser.statements.extend(statements);
+                parser.lower.diagnostics.extend(diagnostics);
+                pos = chunk.end;
+            }
+            _ => pos = parser.one_by_one(pos, chunk.end),
+        }
+    }
     parser.finish()
 }
 
-/// Parse the chunks of `from..to` on their own (on a worker thread).
-fn parse_range(text: &str, from: usize, to: usize, bytes: usize) -> Vec<ChunkResult> {
-    let mut chunks = Vec::new();
-    let mut start = from;
-    while start < to {
-        let end = chunk_end(text, start + bytes).min(to);
-        let mut parser = StatementParser {
-            text,
-            window: bytes.min(WINDOW_BYTES),
-            lower: Lower {
-                base: 0,
-                diagnostics: Vec::new(),
-            },
-            statements: Vec::with_capacity(line_count(&text[start..end])),
-        };
-        let parsed = if parser.chunk(start, end) {
-            Some((parser.statements, parser.lower.diagnostics))
-        } else {
-            None
-        };
-        chunks.push(ChunkResult { start, end, parsed });
-        start = end;
-    }
-    chunks
+/// Parse one chunk on its own (on any thread).
+fn parse_chunk(text: &str, start: usize, end: usize) -> ChunkResult {
+    let mut parser = StatementParser {
+        text,
+        window: WINDOW_BYTES,
+        lower: Lower {
+            base: 0,
+            diagnostics: Vec::new(),
+        },
+        statements: Vec::with_capacity(line_count(&text[start..end])),
+    };
+    let parsed = parser
+        .chunk(start, end)
+        .then_some((parser.statements, parser.lower.diagnostics));
+    ChunkResult { start, end, parsed }
 }
 
 fn line_count(text: &str) -> usize {
