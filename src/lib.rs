@@ -23,6 +23,9 @@ pub mod syntax;
 use diagnostic::Diagnostic;
 use source::Source;
 
+/// Syntax trees of at least this many statements are freed on a thread of their own.
+const BACKGROUND_DROP: usize = 20_000;
+
 /// How far to run the pipeline.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Stage {
@@ -78,9 +81,16 @@ pub fn compile(source: &Source, options: &Options, until: Stage) -> Compiled {
         return finish(out);
     }
     // The model carries every span later stages need; the syntax tree (a third of the memory
-    // on large files) is dropped before corners and intervals allocate theirs.
+    // on large files) goes before intervals allocate theirs. Freeing 200,000 statements takes
+    // a while, so a large tree is freed on another thread while corners are picked, and that
+    // thread is waited for before the interval stage.
     let (model, diags) = model::resolve(&ast, source);
-    drop(ast);
+    let freeing = if ast.statements.len() >= BACKGROUND_DROP {
+        Some(std::thread::spawn(move || drop(ast)))
+    } else {
+        drop(ast);
+        None
+    };
     let failed = diags.iter().any(Diagnostic::is_error);
     out.diagnostics.extend(diags);
     if failed || model.is_none() {
@@ -98,6 +108,10 @@ pub fn compile(source: &Source, options: &Options, until: Stage) -> Compiled {
     out.corners = corners;
     if until < Stage::Intervals {
         return finish(out);
+    }
+    if let Some(thread) = freeing {
+        // Only freeing memory: a panic there would have nothing to report.
+        let _ = thread.join();
     }
     if let (Some(model), Some(corners)) = (&out.model, &out.corners) {
         let (assignment, diags) = intervals::assign(model, corners, &options.intervals);
