@@ -423,19 +423,32 @@ pub fn solve(args: &SolveArgs) -> i32 {
         return 2;
     };
     let mut exit = compiled.exit_code();
-    print_diagnostics(&source, &compiled.diagnostics, &args.common);
-    let json_diagnostics = || {
-        compiled
-            .diagnostics
-            .iter()
-            .map(|d| diagnostic::to_json(&source, d))
-            .collect::<Vec<_>>()
-    };
     let solved = match (&compiled.model, &compiled.corners, &compiled.assignment) {
         (Some(model), Some(corners), Some(assignment)) if exit == 0 => {
             Some((model, corners, assignment))
         }
         _ => None,
+    };
+    // Warnings about what the export's reader will make of it (only for that export; they
+    // never change the exit status).
+    let export_warnings = match (args.emit, solved) {
+        (Some(Emit::Geo), Some((model, corners, assignment))) => {
+            emit::geo::fold_warnings(model, corners, assignment)
+        }
+        _ => Vec::new(),
+    };
+    let diagnostics: Vec<Diagnostic> = compiled
+        .diagnostics
+        .iter()
+        .cloned()
+        .chain(export_warnings)
+        .collect();
+    print_diagnostics(&source, &diagnostics, &args.common);
+    let json_diagnostics = || {
+        diagnostics
+            .iter()
+            .map(|d| diagnostic::to_json(&source, d))
+            .collect::<Vec<_>>()
     };
     let status = match exit {
         3 => "infeasible",

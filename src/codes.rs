@@ -103,6 +103,8 @@ codes! {
     E0503, Infeasible, "interval counts contradict each other";
     E0504, Infeasible, "parity or divisibility contradiction";
     E0505, Infeasible, "no whole-number interval counts";
+    // --- exports (W06xx) ---
+    W0601, Advice, "gmsh's transfinite mesh folds";
     // --- internal errors (E09xx) ---
     E0901, Internal, "assignment breaks a rule";
     E0902, Internal, "solver failure";

@@ -420,8 +420,10 @@ impl<'a> Profile<'a> {
 /// positions `p` make of the boundary nodes, as the smallest scaled Jacobian (sine of a cell's
 /// angle, negative for a folded or non-convex cell) over all cell corners but the patch's four
 /// (boundary angles, which the cheap measure scores). The patch is gmsh's: `u` and `v` run by
-/// the node spacing averaged over the two opposite sides (`meshGFaceTransfinite.cpp`).
-fn coons_worst_cell(nodes: &[[f64; 2]], total: i64, p: &[i64; 4]) -> f64 {
+/// the node spacing averaged over the two opposite sides (`meshGFaceTransfinite.cpp`). `p` must
+/// divide the loop into sides a, b, a, b (`total` = 2(a + b)), nodes counter-clockwise; the
+/// `.geo` export checks the patch gmsh will build with it too (`emit::geo::fold_warnings`).
+pub(crate) fn coons_worst_cell(nodes: &[[f64; 2]], total: i64, p: &[i64; 4]) -> f64 {
     let at = |x: i64| nodes[x.rem_euclid(total) as usize];
     let (a, b) = ((p[1] - p[0]) as usize, (p[2] - p[1]) as usize);
     let bottom = |i: usize| at(p[0] + i as i64);

@@ -27,9 +27,16 @@
 //!   `Recombine Surface`; unstructured ones are meshed with Delaunay (`Mesh.Algorithm = 5`) and
 //!   blossom recombination, with sizes taken from the boundary only;
 //! * `Physical Curve("name")` and `Physical Surface("name")` name every curve and surface.
+//!
+//! gmsh meshes a `Transfinite Surface` by transfinite (Coons) interpolation of its four sides
+//! with no smoothing, so a map whose side runs over a reflex vertex (an L-shape) folds.
+//! [`fold_warnings`] builds the same patch on the same nodes and warns (`W0601`) for every
+//! mapped surface whose patch has a folded or non-convex cell; the file is written anyway.
 
-use crate::corners::{Corners, LayoutKind};
-use crate::emit::{surface_sides, CornerAt};
+use crate::codes::Code;
+use crate::corners::{Corners, Layout, LayoutKind};
+use crate::diagnostic::Diagnostic;
+use crate::emit::{loop_nodes, surface_sides, CornerAt};
 use crate::intervals::Assignment;
 use crate::model::geometry::{add, cross, distance, dot, scale, sub, Geometry, Shape, Vec3};
 use crate::model::{CurveId, Model, Surface};
@@ -419,18 +426,169 @@ fn corners_on_nodes(
             let LayoutKind::NodeMap { .. } = layout.kind else {
                 return None;
             };
-            let uses = &surface.outer.uses;
-            let walked_twice = uses
-                .iter()
-                .enumerate()
-                .any(|(k, u)| uses[..k].iter().any(|v| v.curve == u.curve));
-            if !surface.holes.is_empty() || walked_twice {
+            if !one_disk_for_gmsh(surface) {
                 return None;
             }
             let (at, _) = surface_sides(model, corners, surface, layout, &assignment.values);
             (at.len() == 4).then_some(at)
         })
         .collect()
+}
+
+/// Whether gmsh sees the surface as one disk it can map: no holes and no curve walked twice
+/// (a cut), so its `Plane Surface` has one curve loop.
+fn one_disk_for_gmsh(surface: &Surface) -> bool {
+    let uses = &surface.outer.uses;
+    let walked_twice = uses
+        .iter()
+        .enumerate()
+        .any(|(k, u)| uses[..k].iter().any(|v| v.curve == u.curve));
+    !uses.is_empty() && surface.holes.is_empty() && !walked_twice
+}
+
+/// Below this sine a cell angle counts as folded or not convex (0 up to rounding: a cell angle
+/// of exactly π, a corner inside a straight stretch, is degenerate).
+const FOLDED_SINE: f64 = 1e-9;
+
+/// The patch gmsh builds for a mapped surface under the assignment: the loop's nodes where gmsh
+/// puts them (counter-clockwise), their count, and the four corners as loop positions (node x
+/// of the loop at index x; sides a, b, a, b). `None` when gmsh does not map it (holes, cuts, a
+/// scheme other than map, corners that could not be placed) or the patch cannot be built.
+fn gmsh_patch(
+    model: &Model,
+    corners: &Corners,
+    (surface, layout): (&Surface, &Layout),
+    assignment: &Assignment,
+) -> Option<(Vec<[f64; 2]>, i64, [i64; 4])> {
+    if !matches!(layout.kind, LayoutKind::Map { .. } | LayoutKind::NodeMap { .. })
+        || !one_disk_for_gmsh(surface)
+    {
+        return None;
+    }
+    let uses = &surface.outer.uses;
+    let values = &assignment.values;
+    let lengths: Vec<i64> = uses
+        .iter()
+        .map(|u| values.get(u.curve.0).copied().unwrap_or(0))
+        .collect();
+    if lengths.iter().any(|&n| n < 1) {
+        return None;
+    }
+    let total: i64 = lengths.iter().sum();
+    let (_, sides) = surface_sides(model, corners, surface, layout, values);
+    if sides.len() != 4 || sides.iter().any(|s| s.intervals < 1) {
+        return None;
+    }
+    // Corner 0 is where side 0's first piece starts; the others follow by side sums.
+    let first = sides[0].pieces.first()?;
+    let mut start = 0;
+    let mut p0 = None;
+    for (u, n) in uses.iter().zip(&lengths) {
+        if u.curve == first.curve && u.reversed == first.reversed {
+            p0 = Some(start + if u.reversed { n - first.from_node } else { first.from_node });
+            break;
+        }
+        start += n;
+    }
+    let p0 = p0?;
+    let s: Vec<i64> = sides.iter().map(|s| s.intervals).collect();
+    if s[0] != s[2] || s[1] != s[3] || 2 * (s[0] + s[1]) != total {
+        return None;
+    }
+    let p = [p0, p0 + s[0], p0 + s[0] + s[1], p0 + s[0] + s[1] + s[2]];
+    let nodes = loop_nodes(model, surface, &lengths)?;
+    (nodes.len() as i64 == total).then_some((nodes, total, p))
+}
+
+/// The smallest sine of any cell angle of gmsh's transfinite mesh of a surface with its layout
+/// (the patch's own four corners included, as gmsh's elements have them), or `None` when gmsh
+/// does not map it ([`gmsh_patch`]). Negative where a cell is folded, at most 0 where one is
+/// not convex.
+pub fn gmsh_worst_sine(
+    model: &Model,
+    corners: &Corners,
+    surface: (&Surface, &Layout),
+    assignment: &Assignment,
+) -> Option<f64> {
+    let (nodes, total, p) = gmsh_patch(model, corners, surface, assignment)?;
+    let inside = crate::corners::nodes::coons_worst_cell(&nodes, total, &p);
+    // The corner cells' angles at the patch corners are the boundary's own.
+    let at = |x: i64| nodes[x.rem_euclid(total) as usize];
+    let corner = p
+        .iter()
+        .map(|&x| {
+            let (o, next, prev) = (at(x), at(x + 1), at(x - 1));
+            let e1 = [next[0] - o[0], next[1] - o[1]];
+            let e2 = [prev[0] - o[0], prev[1] - o[1]];
+            let l = e1[0].hypot(e1[1]) * e2[0].hypot(e2[1]);
+            if l > 0.0 {
+                (e1[0] * e2[1] - e1[1] * e2[0]) / l
+            } else {
+                0.0
+            }
+        })
+        .fold(f64::INFINITY, f64::min);
+    Some(inside.min(corner))
+}
+
+/// `W0601` for every surface that gmsh will map (`Transfinite Surface`) into a grid with a
+/// folded or non-convex cell, on the surface's name; it names the sharpest reflex vertex
+/// inside a side, where such a patch folds, when there is one.
+pub fn fold_warnings(model: &Model, corners: &Corners, assignment: &Assignment) -> Vec<Diagnostic> {
+    let mut out = Vec::new();
+    for (surface, layout) in crate::emit::layouts(model, corners) {
+        let Some(worst) = gmsh_worst_sine(model, corners, (surface, layout), assignment) else {
+            continue;
+        };
+        if worst > FOLDED_SINE {
+            continue;
+        }
+        // Reflex vertices that are not corners (a node map has none on vertices).
+        let corner_vertices: &[usize] = match &layout.kind {
+            LayoutKind::Map { corners, .. } => corners,
+            _ => &[],
+        };
+        let reflex = surface
+            .outer
+            .uses
+            .iter()
+            .enumerate()
+            .filter(|(k, u)| !corner_vertices.contains(k) && u.angle > PI + 1e-6)
+            .map(|(_, u)| u)
+            .fold(None::<&crate::model::CurveUse>, |best, u| match best {
+                Some(b) if b.angle >= u.angle => Some(b),
+                _ => Some(u),
+            })
+            .and_then(|u| model.vertices.get(u.start.0));
+        let name = &surface.name;
+        let d = match reflex {
+            Some(v) => Diagnostic::at(
+                Code::W0601,
+                format!("gmsh's transfinite mesh of `{name}` folds near `{}`", v.name),
+                surface.name_span,
+                "gmsh maps this surface by pure transfinite interpolation",
+            )
+            .with_secondary(v.name_span, "this reflex vertex lies inside a side of the map"),
+            None => Diagnostic::at(
+                Code::W0601,
+                format!("gmsh's transfinite mesh of `{name}` folds"),
+                surface.name_span,
+                "gmsh maps this surface by pure transfinite interpolation",
+            ),
+        };
+        out.push(
+            d.with_note(format!(
+                "its worst cell angle has a sine of {} (at most 0: folded or not convex); \
+                 the file is written as asked",
+                crate::emit::number(worst)
+            ))
+            .with_help(format!(
+                "mesh `{name}` with `submap` or `pave` instead of `map`: the export writes \
+                 either as unstructured quads with the same curve counts"
+            )),
+        );
+    }
+    out
 }
 
 /// Render the `.geo` script.

@@ -109,8 +109,9 @@ fn side_out(pieces: Vec<Piece>) -> SideOut {
 /// The outer loop's mesh nodes where gmsh puts them (node k of n at fraction k / n of its
 /// curve's length, [`geo::point_at`]), in the loop's plane with the loop counter-clockwise:
 /// node x of the loop at index x. `None` when a curve has no geometry or the loop has no
-/// plane.
-fn loop_nodes(model: &Model, surface: &Surface, lengths: &[i64]) -> Option<Vec<[f64; 2]>> {
+/// plane. Shared by corner placement ([`node_sides`]) and the `.geo` export's fold check
+/// ([`geo::fold_warnings`]), so both see the nodes gmsh will mesh.
+pub(crate) fn loop_nodes(model: &Model, surface: &Surface, lengths: &[i64]) -> Option<Vec<[f64; 2]>> {
     use crate::model::geometry::{cross, dot, newell, normalize};
     let mut points = Vec::new();
     for (u, n) in surface.outer.uses.iter().zip(lengths) {
