@@ -102,6 +102,12 @@ fn reference(path: &Path) -> Reference {
 
 /// Run `meshc solve FILE --emit KIND -o OUT`; returns the exit code.
 fn emit(path: &Path, kind: &str, out: &Path) -> i32 {
+    emit_with_stderr(path, kind, out).0
+}
+
+/// Run `meshc solve FILE --emit KIND -o OUT`; returns the exit code and what it printed on
+/// stderr (its diagnostics).
+fn emit_with_stderr(path: &Path, kind: &str, out: &Path) -> (i32, String) {
     let o = Command::new(env!("CARGO_BIN_EXE_meshc"))
         .arg("solve")
         .arg(path)
@@ -115,7 +121,10 @@ fn emit(path: &Path, kind: &str, out: &Path) -> i32 {
         path.display(),
         String::from_utf8_lossy(&o.stderr)
     );
-    o.status.code().unwrap_or(-1)
+    (
+        o.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
 }
 
 /// Run a tool script and parse the JSON on its last stdout line.
@@ -306,8 +315,9 @@ fn gmsh_meshes_every_example_with_meshcs_counts() {
     for grid in ["disk/disk node-map", "circle-union/lens_union node-map"] {
         assert!(grids.iter().any(|g| g == grid), "{grid} not in {grids:?}");
     }
-    // The one map left unchecked for folds: the L-bracket, whose side runs over its reflex
-    // corner (corner picking on vertices, not corners on nodes, would have to change).
+    // The one map that folds: the L-bracket, whose side runs over its reflex corner (corner
+    // picking on vertices cannot avoid it); meshc warns for it and for no other surface
+    // (`check_fold_warnings`, in `mesh_and_check_curves`).
     let folded: Vec<&String> = grids.iter().filter(|g| g.contains(" folded ")).collect();
     assert_eq!(folded.len(), 1, "{folded:?}");
     assert!(
@@ -405,6 +415,45 @@ fn reflex_vertex_in_a_side(surface: &meshc::model::Surface, kind: &LayoutKind) -
         .any(|(i, u)| !corners.contains(&i) && u.angle > std::f64::consts::PI + 1e-6)
 }
 
+/// meshc warns (`W0601`) exactly for the surfaces whose gmsh mesh has folded or non-convex
+/// quads (`gmsh_stats.py`'s `folded`), and only for mapped ones (the transfinite surfaces).
+fn check_fold_warnings(reference: &Reference, stats: &Value, stderr: &str, what: &str) {
+    let mut folded = 0;
+    for layout in &reference.corners.layouts {
+        let surface = &reference.model.surfaces[layout.surface.0];
+        let name = surface.name.as_str();
+        let gmsh_folds = stats["surfaces"][name]["folded"]
+            .as_i64()
+            .unwrap_or_else(|| panic!("{what}: no `folded` for `{name}`: {stats}"))
+            > 0;
+        let warned = stderr.contains(&format!("gmsh's transfinite mesh of `{name}` folds"));
+        assert_eq!(
+            warned,
+            gmsh_folds,
+            "{what}: surface `{name}` ({}): gmsh {}, meshc {}: {}\n{stderr}",
+            layout.scheme.as_str(),
+            if gmsh_folds {
+                "folds it"
+            } else {
+                "does not fold it"
+            },
+            if warned { "warns" } else { "does not warn" },
+            stats["surfaces"][name]
+        );
+        if warned {
+            assert!(
+                matches!(
+                    layout.kind,
+                    LayoutKind::Map { .. } | LayoutKind::NodeMap { .. }
+                ),
+                "{what}: `{name}` is not mapped"
+            );
+            folded += 1;
+        }
+    }
+    assert_eq!(stderr.matches("W0601").count(), folded, "{what}: {stderr}");
+}
+
 /// Every gmsh curve (each piece of a model curve that was cut) has the nodes its
 /// `Transfinite Curve` line asks for: gmsh honoured every count, piece by piece.
 fn check_pieces(geo: &str, stats: &Value, what: &str) {
@@ -440,10 +489,12 @@ fn mesh_and_check_curves(python: &Path, path: &Path, out: &Path) -> (Reference, 
         .assignment
         .clone()
         .unwrap_or_else(|| panic!("{what} solves"));
-    assert_eq!(emit(path, "geo", out), 0, "{what}");
+    let (exit, stderr) = emit_with_stderr(path, "geo", out);
+    assert_eq!(exit, 0, "{what}: {stderr}");
     let stats = tool(python, "gmsh_stats.py", out);
     assert_eq!(stats["errors"], Value::Array(vec![]), "{what}: {stats}");
     assert_eq!(stats["warnings"], Value::Array(vec![]), "{what}: {stats}");
+    check_fold_warnings(&reference, &stats, &stderr, &what);
     let geo = std::fs::read_to_string(out).expect("written");
     check_pieces(&geo, &stats, &what);
     for (i, curve) in reference.model.curves.iter().enumerate() {
@@ -670,4 +721,68 @@ fn exports_are_written_atomically() {
         .expect("meshc runs");
     assert_eq!(o.status.code(), Some(0));
     assert!(String::from_utf8_lossy(&o.stdout).contains("Transfinite Surface {1} = {1, 2, 3, 4};"));
+}
+
+/// The fold warning is about the `.geo` file: `solve` (report or JSON) and `check` stay quiet
+/// on the L-bracket; with `--emit geo` it is printed, also in the JSON document's diagnostics
+/// with `--format json`, and the file is written (exit 0).
+#[test]
+fn only_the_geo_export_warns_that_gmsh_folds() {
+    let bracket = root().join("examples/l-bracket.mesh");
+    let run = |args: &[&str]| {
+        let o = Command::new(env!("CARGO_BIN_EXE_meshc"))
+            .args(args)
+            .arg(&bracket)
+            .output()
+            .expect("meshc runs");
+        (
+            o.status.code(),
+            String::from_utf8_lossy(&o.stdout).into_owned(),
+            String::from_utf8_lossy(&o.stderr).into_owned(),
+        )
+    };
+    for args in [
+        &["check"][..],
+        &["solve"],
+        &["solve", "--format", "json"],
+        &["solve", "--emit", "json"],
+        &["solve", "--emit", "lp"],
+    ] {
+        let (code, stdout, stderr) = run(args);
+        assert_eq!(code, Some(0), "{args:?}: {stderr}");
+        assert!(
+            !stdout.contains("W0601") && !stderr.contains("W0601"),
+            "{args:?}: {stdout}{stderr}"
+        );
+    }
+    let (code, stdout, stderr) = run(&["solve", "--emit", "geo"]);
+    assert_eq!(code, Some(0), "{stderr}");
+    assert!(stdout.contains("Transfinite Surface {1}"), "{stdout}");
+    assert!(
+        stderr.contains("warning") || stderr.contains("Warning"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("gmsh's transfinite mesh of `bracket` folds near `inner`"),
+        "{stderr}"
+    );
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("bracket.geo");
+    let o = Command::new(env!("CARGO_BIN_EXE_meshc"))
+        .arg("solve")
+        .arg(&bracket)
+        .args(["--format", "json", "--emit", "geo", "-o"])
+        .arg(&out)
+        .output()
+        .expect("meshc runs");
+    assert_eq!(o.status.code(), Some(0));
+    assert!(out.exists());
+    let doc: Value = serde_json::from_slice(&o.stdout).expect("JSON on stdout");
+    let codes: Vec<&str> = doc["diagnostics"]
+        .as_array()
+        .expect("diagnostics")
+        .iter()
+        .filter_map(|d| d["code"].as_str())
+        .collect();
+    assert_eq!(codes, ["W0601"], "{doc}");
 }

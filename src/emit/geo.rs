@@ -460,8 +460,10 @@ fn gmsh_patch(
     (surface, layout): (&Surface, &Layout),
     assignment: &Assignment,
 ) -> Option<(Vec<[f64; 2]>, i64, [i64; 4])> {
-    if !matches!(layout.kind, LayoutKind::Map { .. } | LayoutKind::NodeMap { .. })
-        || !one_disk_for_gmsh(surface)
+    if !matches!(
+        layout.kind,
+        LayoutKind::Map { .. } | LayoutKind::NodeMap { .. }
+    ) || !one_disk_for_gmsh(surface)
     {
         return None;
     }
@@ -485,7 +487,14 @@ fn gmsh_patch(
     let mut p0 = None;
     for (u, n) in uses.iter().zip(&lengths) {
         if u.curve == first.curve && u.reversed == first.reversed {
-            p0 = Some(start + if u.reversed { n - first.from_node } else { first.from_node });
+            p0 = Some(
+                start
+                    + if u.reversed {
+                        n - first.from_node
+                    } else {
+                        first.from_node
+                    },
+            );
             break;
         }
         start += n;
@@ -564,11 +573,17 @@ pub fn fold_warnings(model: &Model, corners: &Corners, assignment: &Assignment) 
         let d = match reflex {
             Some(v) => Diagnostic::at(
                 Code::W0601,
-                format!("gmsh's transfinite mesh of `{name}` folds near `{}`", v.name),
+                format!(
+                    "gmsh's transfinite mesh of `{name}` folds near `{}`",
+                    v.name
+                ),
                 surface.name_span,
                 "gmsh maps this surface by pure transfinite interpolation",
             )
-            .with_secondary(v.name_span, "this reflex vertex lies inside a side of the map"),
+            .with_secondary(
+                v.name_span,
+                "this reflex vertex lies inside a side of the map",
+            ),
             None => Diagnostic::at(
                 Code::W0601,
                 format!("gmsh's transfinite mesh of `{name}` folds"),
@@ -824,6 +839,65 @@ mod tests {
         assert!(polyline_between(&bent, 4.0, 0.5, 1.0).is_empty());
         assert!(polyline_between(&bent, 4.0, 0.25, 1.0).is_empty());
         assert!(polyline_between(&bent, 4.0, 0.0, 0.25).is_empty());
+    }
+
+    /// The warnings `--emit geo` adds for an example, and the worst sine of each mapped
+    /// surface's patch.
+    fn folds_of(example: &str) -> (Vec<Diagnostic>, Vec<(String, f64)>, crate::source::Source) {
+        let path = format!("{}/examples/{example}.mesh", env!("CARGO_MANIFEST_DIR"));
+        let text = std::fs::read_to_string(&path).expect("example readable");
+        let source = crate::source::Source::new(path, text);
+        let compiled = crate::compile(&source, &crate::Options::default(), crate::Stage::Intervals);
+        let (model, corners, assignment) = (
+            compiled.model.expect("model"),
+            compiled.corners.expect("corners"),
+            compiled.assignment.expect("assignment"),
+        );
+        let sines = crate::emit::layouts(&model, &corners)
+            .filter_map(|(s, l)| {
+                gmsh_worst_sine(&model, &corners, (s, l), &assignment)
+                    .map(|w| (s.name.to_string(), w))
+            })
+            .collect();
+        (fold_warnings(&model, &corners, &assignment), sines, source)
+    }
+
+    #[test]
+    fn node_maps_and_the_plate_do_not_fold() {
+        for (example, surface, kind) in [
+            ("disk", "disk", "node map"),
+            ("circle-union", "lens_union", "node map"),
+            ("plate", "plate", "map"),
+        ] {
+            let (warnings, sines, _) = folds_of(example);
+            assert!(warnings.is_empty(), "{example}: {warnings:?}");
+            // The patch was built (a mapped disk for gmsh) and is well clear of folding.
+            let worst = sines.iter().find(|(n, _)| n == surface).map(|(_, w)| *w);
+            assert!(
+                worst.is_some_and(|w| w > 0.1),
+                "{example} ({kind}): worst sine {worst:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_l_bracket_folds_at_its_reflex_vertex() {
+        let (warnings, sines, source) = folds_of("l-bracket");
+        assert_eq!(warnings.len(), 1, "{warnings:?}");
+        let w = &warnings[0];
+        assert_eq!(w.code, Code::W0601);
+        assert_eq!(w.severity, crate::diagnostic::Severity::Warning);
+        assert_eq!(
+            w.message,
+            "gmsh's transfinite mesh of `bracket` folds near `inner`"
+        );
+        assert_eq!(source.slice(w.primary.span), "bracket");
+        assert_eq!(w.secondary.len(), 1);
+        assert_eq!(source.slice(w.secondary[0].span), "inner");
+        assert!(w.help.as_deref().is_some_and(|h| h.contains("`submap`")));
+        // gmsh 4.15 measures the same worst corner sine on its mesh: -0.6247.
+        let worst = sines[0].1;
+        assert!((worst + 0.6247).abs() < 1e-3, "{worst}");
     }
 
     #[test]

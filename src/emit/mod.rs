@@ -111,7 +111,11 @@ fn side_out(pieces: Vec<Piece>) -> SideOut {
 /// node x of the loop at index x. `None` when a curve has no geometry or the loop has no
 /// plane. Shared by corner placement ([`node_sides`]) and the `.geo` export's fold check
 /// ([`geo::fold_warnings`]), so both see the nodes gmsh will mesh.
-pub(crate) fn loop_nodes(model: &Model, surface: &Surface, lengths: &[i64]) -> Option<Vec<[f64; 2]>> {
+pub(crate) fn loop_nodes(
+    model: &Model,
+    surface: &Surface,
+    lengths: &[i64],
+) -> Option<Vec<[f64; 2]>> {
     use crate::model::geometry::{cross, dot, newell, normalize};
     let mut points = Vec::new();
     for (u, n) in surface.outer.uses.iter().zip(lengths) {
