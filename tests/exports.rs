@@ -673,6 +673,62 @@ fn gmsh_maps_surfaces_whose_corners_sit_on_shared_curves() {
     }
 }
 
+/// Mapped squares whose top is a polyline notched towards the bottom (no reflex vertex: the
+/// bend is inside one curve): a centred notch meshes cleanly, notches pushed towards a
+/// corner fold gmsh's transfinite grid, and meshc warns for exactly those
+/// (`check_fold_warnings`), without naming a vertex.
+#[test]
+fn gmsh_folds_a_notched_map_exactly_where_meshc_warns() {
+    let Some(python) = python("gmsh") else {
+        return;
+    };
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = dir.path().join("notches.mesh");
+    let mut text = String::from("default size 0.4\n");
+    for (k, (name, notch)) in [
+        ("centred", (2.0, 1.0)),
+        ("skew", (3.0, 1.0)),
+        ("deep", (3.5, 0.8)),
+    ]
+    .iter()
+    .enumerate()
+    {
+        let x = 10.0 * k as f64;
+        text += &format!(
+            "vertex {name}_a ({x}, 0)\nvertex {name}_b ({}, 0)\nvertex {name}_c ({}, 4)\n\
+             vertex {name}_d ({x}, 4)\n\
+             curve {name}_bottom {name}_a -> {name}_b\ncurve {name}_right {name}_b -> {name}_c\n\
+             curve {name}_top {name}_c -> {name}_d via ({}, {})\n\
+             curve {name}_left {name}_d -> {name}_a\n\
+             surface {name} map {{ loop {name}_bottom {name}_right {name}_top {name}_left }}\n",
+            x + 4.0,
+            x + 4.0,
+            x + notch.0,
+            notch.1
+        );
+    }
+    std::fs::write(&path, text).expect("write model");
+    let out = dir.path().join("notches.geo");
+    let (reference, stats) = mesh_and_check_curves(&python, &path, &out);
+    let folded: Vec<&str> = ["centred", "skew", "deep"]
+        .into_iter()
+        .filter(|name| stats["surfaces"][name]["folded"].as_i64().unwrap_or(0) > 0)
+        .collect();
+    assert_eq!(folded, ["skew", "deep"], "{stats}");
+    // Every square is mapped on its four vertices: the warning is about gmsh's patch.
+    assert!(reference
+        .corners
+        .layouts
+        .iter()
+        .all(|l| matches!(l.kind, LayoutKind::Map { .. })));
+    let (_, stderr) = emit_with_stderr(&path, "geo", &out);
+    assert!(
+        stderr.contains("gmsh's transfinite mesh of `skew` folds\n")
+            || stderr.contains("gmsh's transfinite mesh of `skew` folds\u{1b}"),
+        "{stderr}"
+    );
+}
+
 /// A hexable volume's cut is embedded in its surface and keeps its count (Delaunay with blossom
 /// may leave a few triangles here: `docs/gmsh.md`).
 #[test]
