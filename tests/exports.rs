@@ -676,7 +676,7 @@ fn gmsh_maps_surfaces_whose_corners_sit_on_shared_curves() {
 /// Mapped squares whose top is a polyline notched towards the bottom (no reflex vertex: the
 /// bend is inside one curve): a centred notch meshes cleanly, notches pushed towards a
 /// corner fold gmsh's transfinite grid, and meshc warns for exactly those
-/// (`check_fold_warnings`), without naming a vertex.
+/// (`check_fold_warnings`), naming the notched curve.
 #[test]
 fn gmsh_folds_a_notched_map_exactly_where_meshc_warns() {
     let Some(python) = python("gmsh") else {
@@ -722,11 +722,11 @@ fn gmsh_folds_a_notched_map_exactly_where_meshc_warns() {
         .iter()
         .all(|l| matches!(l.kind, LayoutKind::Map { .. })));
     let (_, stderr) = emit_with_stderr(&path, "geo", &out);
-    assert!(
-        stderr.contains("gmsh's transfinite mesh of `skew` folds\n")
-            || stderr.contains("gmsh's transfinite mesh of `skew` folds\u{1b}"),
-        "{stderr}"
-    );
+    // No reflex vertex to name: the curve nearest the worst cell, the notched top.
+    for name in ["skew", "deep"] {
+        let message = format!("gmsh's transfinite mesh of `{name}` folds near curve `{name}_top`");
+        assert!(stderr.contains(&message), "{stderr}");
+    }
 }
 
 /// A hexable volume's cut is embedded in its surface and keeps its count (Delaunay with blossom

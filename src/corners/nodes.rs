@@ -424,6 +424,12 @@ impl<'a> Profile<'a> {
 /// divide the loop into sides a, b, a, b (`total` = 2(a + b)), nodes counter-clockwise; the
 /// `.geo` export checks the patch gmsh will build with it too (`emit::geo::fold_warnings`).
 pub(crate) fn coons_worst_cell(nodes: &[[f64; 2]], total: i64, p: &[i64; 4]) -> f64 {
+    coons_worst_corner(nodes, total, p).0
+}
+
+/// [`coons_worst_cell`] and where that worst cell angle is (the grid point at its vertex),
+/// so a warning can say which part of the boundary it is near.
+pub(crate) fn coons_worst_corner(nodes: &[[f64; 2]], total: i64, p: &[i64; 4]) -> (f64, [f64; 2]) {
     let at = |x: i64| nodes[x.rem_euclid(total) as usize];
     let (a, b) = ((p[1] - p[0]) as usize, (p[2] - p[1]) as usize);
     let bottom = |i: usize| at(p[0] + i as i64);
@@ -478,7 +484,7 @@ pub(crate) fn coons_worst_cell(nodes: &[[f64; 2]], total: i64, p: &[i64; 4]) -> 
         }
     }
     let g = |i: usize, j: usize| grid[j * (a + 1) + i];
-    let mut worst = f64::INFINITY;
+    let mut worst = (f64::INFINITY, c00);
     for j in 0..b {
         for i in 0..a {
             let cell = [g(i, j), g(i + 1, j), g(i + 1, j + 1), g(i, j + 1)];
@@ -503,7 +509,9 @@ pub(crate) fn coons_worst_cell(nodes: &[[f64; 2]], total: i64, p: &[i64; 4]) -> 
                 } else {
                     0.0
                 };
-                worst = worst.min(sine);
+                if sine < worst.0 {
+                    worst = (sine, o);
+                }
             }
         }
     }

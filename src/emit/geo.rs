@@ -450,16 +450,24 @@ fn one_disk_for_gmsh(surface: &Surface) -> bool {
 /// of exactly π, a corner inside a straight stretch, is degenerate).
 const FOLDED_SINE: f64 = 1e-9;
 
-/// The patch gmsh builds for a mapped surface under the assignment: the loop's nodes where gmsh
-/// puts them (counter-clockwise), their count, and the four corners as loop positions (node x
-/// of the loop at index x; sides a, b, a, b). `None` when gmsh does not map it (holes, cuts, a
-/// scheme other than map, corners that could not be placed) or the patch cannot be built.
+/// The patch gmsh builds for a mapped surface under the assignment.
+struct Patch {
+    /// The outer loop's nodes where gmsh puts them, counter-clockwise: node x at index x.
+    nodes: Vec<[f64; 2]>,
+    /// Intervals of each use of the outer loop (their sum is the number of nodes).
+    lengths: Vec<i64>,
+    /// The four corners as loop positions (sides a, b, a, b).
+    corners: [i64; 4],
+}
+
+/// The [`Patch`] of a surface, or `None` when gmsh does not map it (holes, cuts, a scheme
+/// other than map, corners that could not be placed) or the patch cannot be built.
 fn gmsh_patch(
     model: &Model,
     corners: &Corners,
     (surface, layout): (&Surface, &Layout),
     assignment: &Assignment,
-) -> Option<(Vec<[f64; 2]>, i64, [i64; 4])> {
+) -> Option<Patch> {
     if !matches!(
         layout.kind,
         LayoutKind::Map { .. } | LayoutKind::NodeMap { .. }
@@ -506,7 +514,11 @@ fn gmsh_patch(
     }
     let p = [p0, p0 + s[0], p0 + s[0] + s[1], p0 + s[0] + s[1] + s[2]];
     let nodes = loop_nodes(model, surface, &lengths)?;
-    (nodes.len() as i64 == total).then_some((nodes, total, p))
+    (nodes.len() as i64 == total).then_some(Patch {
+        nodes,
+        lengths,
+        corners: p,
+    })
 }
 
 /// The smallest sine of any cell angle of gmsh's transfinite mesh of a surface with its layout
@@ -519,25 +531,53 @@ pub fn gmsh_worst_sine(
     surface: (&Surface, &Layout),
     assignment: &Assignment,
 ) -> Option<f64> {
-    let (nodes, total, p) = gmsh_patch(model, corners, surface, assignment)?;
-    let inside = crate::corners::nodes::coons_worst_cell(&nodes, total, &p);
+    worst_cell(model, corners, surface, assignment).map(|(sine, _)| sine)
+}
+
+/// [`gmsh_worst_sine`], and the use of the outer loop whose nodes lie nearest to that angle.
+fn worst_cell(
+    model: &Model,
+    corners: &Corners,
+    surface: (&Surface, &Layout),
+    assignment: &Assignment,
+) -> Option<(f64, usize)> {
+    let Patch {
+        nodes,
+        lengths,
+        corners: p,
+    } = gmsh_patch(model, corners, surface, assignment)?;
+    let total = nodes.len() as i64;
+    let inside = crate::corners::nodes::coons_worst_corner(&nodes, total, &p);
     // The corner cells' angles at the patch corners are the boundary's own.
     let at = |x: i64| nodes[x.rem_euclid(total) as usize];
-    let corner = p
+    let (sine, point) = p
         .iter()
         .map(|&x| {
             let (o, next, prev) = (at(x), at(x + 1), at(x - 1));
             let e1 = [next[0] - o[0], next[1] - o[1]];
             let e2 = [prev[0] - o[0], prev[1] - o[1]];
             let l = e1[0].hypot(e1[1]) * e2[0].hypot(e2[1]);
-            if l > 0.0 {
+            let sine = if l > 0.0 {
                 (e1[0] * e2[1] - e1[1] * e2[0]) / l
             } else {
                 0.0
-            }
+            };
+            (sine, o)
         })
-        .fold(f64::INFINITY, f64::min);
-    Some(inside.min(corner))
+        .fold(inside, |w, c| if c.0 < w.0 { c } else { w });
+    let far = |q: &[f64; 2]| (q[0] - point[0]).hypot(q[1] - point[1]);
+    let nearest = (0..nodes.len()).min_by(|&a, &b| far(&nodes[a]).total_cmp(&far(&nodes[b])))?;
+    // The use holding loop node `nearest` (node 0 of a use is its start vertex).
+    let mut start = 0;
+    let mut near_use = 0;
+    for (u, n) in lengths.iter().enumerate() {
+        if (start..start + n).contains(&(nearest as i64)) {
+            near_use = u;
+            break;
+        }
+        start += n;
+    }
+    Some((sine, near_use))
 }
 
 /// `W0601` for every surface that gmsh will map (`Transfinite Surface`) into a grid with a
@@ -546,7 +586,8 @@ pub fn gmsh_worst_sine(
 pub fn fold_warnings(model: &Model, corners: &Corners, assignment: &Assignment) -> Vec<Diagnostic> {
     let mut out = Vec::new();
     for (surface, layout) in crate::emit::layouts(model, corners) {
-        let Some(worst) = gmsh_worst_sine(model, corners, (surface, layout), assignment) else {
+        let Some((worst, near_use)) = worst_cell(model, corners, (surface, layout), assignment)
+        else {
             continue;
         };
         if worst > FOLDED_SINE {
@@ -584,11 +625,37 @@ pub fn fold_warnings(model: &Model, corners: &Corners, assignment: &Assignment) 
                 v.name_span,
                 "this reflex vertex lies inside a side of the map",
             ),
-            None => Diagnostic::at(
-                Code::W0601,
-                format!("gmsh's transfinite mesh of `{name}` folds"),
-                surface.name_span,
-                "gmsh maps this surface by pure transfinite interpolation",
+            None => {
+                // No reflex vertex to blame: name the curve nearest the worst cell angle.
+                let d = Diagnostic::at(
+                    Code::W0601,
+                    format!("gmsh's transfinite mesh of `{name}` folds"),
+                    surface.name_span,
+                    "gmsh maps this surface by pure transfinite interpolation",
+                );
+                match surface.outer.uses.get(near_use) {
+                    Some(u) => {
+                        let curve = &model.curve(u.curve).name;
+                        Diagnostic {
+                            message: format!(
+                                "gmsh's transfinite mesh of `{name}` folds near curve `{curve}`"
+                            ),
+                            ..d
+                        }
+                        .with_secondary(u.span, "the worst cell of the grid is next to this curve")
+                    }
+                    None => d,
+                }
+            }
+        };
+        let help = match layout.kind {
+            LayoutKind::NodeMap { .. } => format!(
+                "mesh `{name}` with `pave` instead of `map`: the export writes it as \
+                 unstructured quads with the same curve counts"
+            ),
+            _ => format!(
+                "mesh `{name}` with `submap` or `pave` instead of `map`: the export writes \
+                 either as unstructured quads with the same curve counts"
             ),
         };
         out.push(
@@ -597,10 +664,7 @@ pub fn fold_warnings(model: &Model, corners: &Corners, assignment: &Assignment) 
                  the file is written as asked",
                 crate::emit::number(worst)
             ))
-            .with_help(format!(
-                "mesh `{name}` with `submap` or `pave` instead of `map`: the export writes \
-                 either as unstructured quads with the same curve counts"
-            )),
+            .with_help(help),
         );
     }
     out
