@@ -27,9 +27,16 @@
 //!   `Recombine Surface`; unstructured ones are meshed with Delaunay (`Mesh.Algorithm = 5`) and
 //!   blossom recombination, with sizes taken from the boundary only;
 //! * `Physical Curve("name")` and `Physical Surface("name")` name every curve and surface.
+//!
+//! gmsh meshes a `Transfinite Surface` by transfinite (Coons) interpolation of its four sides
+//! with no smoothing, so a map whose side runs over a reflex vertex (an L-shape) folds.
+//! [`fold_warnings`] builds the same patch on the same nodes and warns (`W0601`) for every
+//! mapped surface whose patch has a folded or non-convex cell; the file is written anyway.
 
-use crate::corners::{Corners, LayoutKind};
-use crate::emit::{surface_sides, CornerAt};
+use crate::codes::Code;
+use crate::corners::{Corners, Layout, LayoutKind};
+use crate::diagnostic::Diagnostic;
+use crate::emit::{loop_nodes, surface_sides, CornerAt};
 use crate::intervals::Assignment;
 use crate::model::geometry::{add, cross, distance, dot, scale, sub, Geometry, Shape, Vec3};
 use crate::model::{CurveId, Model, Surface};
@@ -419,18 +426,248 @@ fn corners_on_nodes(
             let LayoutKind::NodeMap { .. } = layout.kind else {
                 return None;
             };
-            let uses = &surface.outer.uses;
-            let walked_twice = uses
-                .iter()
-                .enumerate()
-                .any(|(k, u)| uses[..k].iter().any(|v| v.curve == u.curve));
-            if !surface.holes.is_empty() || walked_twice {
+            if !one_disk_for_gmsh(surface) {
                 return None;
             }
             let (at, _) = surface_sides(model, corners, surface, layout, &assignment.values);
             (at.len() == 4).then_some(at)
         })
         .collect()
+}
+
+/// Whether gmsh sees the surface as one disk it can map: no holes and no curve walked twice
+/// (a cut), so its `Plane Surface` has one curve loop.
+fn one_disk_for_gmsh(surface: &Surface) -> bool {
+    let uses = &surface.outer.uses;
+    let walked_twice = uses
+        .iter()
+        .enumerate()
+        .any(|(k, u)| uses[..k].iter().any(|v| v.curve == u.curve));
+    !uses.is_empty() && surface.holes.is_empty() && !walked_twice
+}
+
+/// Below this sine a cell angle counts as folded or not convex (0 up to rounding: a cell angle
+/// of exactly π, a corner inside a straight stretch, is degenerate).
+const FOLDED_SINE: f64 = 1e-9;
+
+/// The patch gmsh builds for a mapped surface under the assignment.
+struct Patch {
+    /// The outer loop's nodes where gmsh puts them, counter-clockwise: node x at index x.
+    nodes: Vec<[f64; 2]>,
+    /// Intervals of each use of the outer loop (their sum is the number of nodes).
+    lengths: Vec<i64>,
+    /// The four corners as loop positions (sides a, b, a, b).
+    corners: [i64; 4],
+}
+
+/// The [`Patch`] of a surface, or `None` when gmsh does not map it (holes, cuts, a scheme
+/// other than map, corners that could not be placed) or the patch cannot be built.
+fn gmsh_patch(
+    model: &Model,
+    corners: &Corners,
+    (surface, layout): (&Surface, &Layout),
+    assignment: &Assignment,
+) -> Option<Patch> {
+    if !matches!(
+        layout.kind,
+        LayoutKind::Map { .. } | LayoutKind::NodeMap { .. }
+    ) || !one_disk_for_gmsh(surface)
+    {
+        return None;
+    }
+    let uses = &surface.outer.uses;
+    let values = &assignment.values;
+    let lengths: Vec<i64> = uses
+        .iter()
+        .map(|u| values.get(u.curve.0).copied().unwrap_or(0))
+        .collect();
+    if lengths.iter().any(|&n| n < 1) {
+        return None;
+    }
+    let total: i64 = lengths.iter().sum();
+    let (_, sides) = surface_sides(model, corners, surface, layout, values);
+    if sides.len() != 4 || sides.iter().any(|s| s.intervals < 1) {
+        return None;
+    }
+    // Corner 0 is where side 0's first piece starts; the others follow by side sums.
+    let first = sides[0].pieces.first()?;
+    let mut start = 0;
+    let mut p0 = None;
+    for (u, n) in uses.iter().zip(&lengths) {
+        if u.curve == first.curve && u.reversed == first.reversed {
+            p0 = Some(
+                start
+                    + if u.reversed {
+                        n - first.from_node
+                    } else {
+                        first.from_node
+                    },
+            );
+            break;
+        }
+        start += n;
+    }
+    let p0 = p0?;
+    let s: Vec<i64> = sides.iter().map(|s| s.intervals).collect();
+    if s[0] != s[2] || s[1] != s[3] || 2 * (s[0] + s[1]) != total {
+        return None;
+    }
+    let p = [p0, p0 + s[0], p0 + s[0] + s[1], p0 + s[0] + s[1] + s[2]];
+    let nodes = loop_nodes(model, surface, &lengths)?;
+    (nodes.len() as i64 == total).then_some(Patch {
+        nodes,
+        lengths,
+        corners: p,
+    })
+}
+
+/// The smallest sine of any cell angle of gmsh's transfinite mesh of a surface with its layout
+/// (the patch's own four corners included, as gmsh's elements have them), or `None` when gmsh
+/// does not map it ([`gmsh_patch`]). Negative where a cell is folded, at most 0 where one is
+/// not convex.
+pub fn gmsh_worst_sine(
+    model: &Model,
+    corners: &Corners,
+    surface: (&Surface, &Layout),
+    assignment: &Assignment,
+) -> Option<f64> {
+    worst_cell(model, corners, surface, assignment).map(|(sine, _)| sine)
+}
+
+/// [`gmsh_worst_sine`], and the use of the outer loop whose nodes lie nearest to that angle.
+fn worst_cell(
+    model: &Model,
+    corners: &Corners,
+    surface: (&Surface, &Layout),
+    assignment: &Assignment,
+) -> Option<(f64, usize)> {
+    let Patch {
+        nodes,
+        lengths,
+        corners: p,
+    } = gmsh_patch(model, corners, surface, assignment)?;
+    let total = nodes.len() as i64;
+    let inside = crate::corners::nodes::coons_worst_corner(&nodes, total, &p);
+    // The corner cells' angles at the patch corners are the boundary's own.
+    let at = |x: i64| nodes[x.rem_euclid(total) as usize];
+    let (sine, point) = p
+        .iter()
+        .map(|&x| {
+            let (o, next, prev) = (at(x), at(x + 1), at(x - 1));
+            let e1 = [next[0] - o[0], next[1] - o[1]];
+            let e2 = [prev[0] - o[0], prev[1] - o[1]];
+            let l = e1[0].hypot(e1[1]) * e2[0].hypot(e2[1]);
+            let sine = if l > 0.0 {
+                (e1[0] * e2[1] - e1[1] * e2[0]) / l
+            } else {
+                0.0
+            };
+            (sine, o)
+        })
+        .fold(inside, |w, c| if c.0 < w.0 { c } else { w });
+    let far = |q: &[f64; 2]| (q[0] - point[0]).hypot(q[1] - point[1]);
+    let nearest = (0..nodes.len()).min_by(|&a, &b| far(&nodes[a]).total_cmp(&far(&nodes[b])))?;
+    // The use holding loop node `nearest` (node 0 of a use is its start vertex).
+    let mut start = 0;
+    let mut near_use = 0;
+    for (u, n) in lengths.iter().enumerate() {
+        if (start..start + n).contains(&(nearest as i64)) {
+            near_use = u;
+            break;
+        }
+        start += n;
+    }
+    Some((sine, near_use))
+}
+
+/// `W0601` for every surface that gmsh will map (`Transfinite Surface`) into a grid with a
+/// folded or non-convex cell, on the surface's name; it names the sharpest reflex vertex
+/// inside a side, where such a patch folds, when there is one.
+pub fn fold_warnings(model: &Model, corners: &Corners, assignment: &Assignment) -> Vec<Diagnostic> {
+    let mut out = Vec::new();
+    for (surface, layout) in crate::emit::layouts(model, corners) {
+        let Some((worst, near_use)) = worst_cell(model, corners, (surface, layout), assignment)
+        else {
+            continue;
+        };
+        if worst > FOLDED_SINE {
+            continue;
+        }
+        // Reflex vertices that are not corners (a node map has none on vertices).
+        let corner_vertices: &[usize] = match &layout.kind {
+            LayoutKind::Map { corners, .. } => corners,
+            _ => &[],
+        };
+        let reflex = surface
+            .outer
+            .uses
+            .iter()
+            .enumerate()
+            .filter(|(k, u)| !corner_vertices.contains(k) && u.angle > PI + 1e-6)
+            .map(|(_, u)| u)
+            .fold(None::<&crate::model::CurveUse>, |best, u| match best {
+                Some(b) if b.angle >= u.angle => Some(b),
+                _ => Some(u),
+            })
+            .and_then(|u| model.vertices.get(u.start.0));
+        let name = &surface.name;
+        let d = match reflex {
+            Some(v) => Diagnostic::at(
+                Code::W0601,
+                format!(
+                    "gmsh's transfinite mesh of `{name}` folds near `{}`",
+                    v.name
+                ),
+                surface.name_span,
+                "gmsh maps this surface by pure transfinite interpolation",
+            )
+            .with_secondary(
+                v.name_span,
+                "this reflex vertex lies inside a side of the map",
+            ),
+            None => {
+                // No reflex vertex to blame: name the curve nearest the worst cell angle.
+                let d = Diagnostic::at(
+                    Code::W0601,
+                    format!("gmsh's transfinite mesh of `{name}` folds"),
+                    surface.name_span,
+                    "gmsh maps this surface by pure transfinite interpolation",
+                );
+                match surface.outer.uses.get(near_use) {
+                    Some(u) => {
+                        let curve = &model.curve(u.curve).name;
+                        Diagnostic {
+                            message: format!(
+                                "gmsh's transfinite mesh of `{name}` folds near curve `{curve}`"
+                            ),
+                            ..d
+                        }
+                        .with_secondary(u.span, "the worst cell of the grid is next to this curve")
+                    }
+                    None => d,
+                }
+            }
+        };
+        let help = match layout.kind {
+            LayoutKind::NodeMap { .. } => format!(
+                "mesh `{name}` with `pave` instead of `map`: the export writes it as \
+                 unstructured quads with the same curve counts"
+            ),
+            _ => format!(
+                "mesh `{name}` with `submap` or `pave` instead of `map`: the export writes \
+                 either as unstructured quads with the same curve counts"
+            ),
+        };
+        out.push(
+            d.with_note(format!(
+                "its worst cell angle has a sine of {} (at most 0: folded or not convex); \
+                 the file is written as asked",
+                crate::emit::number(worst)
+            ))
+            .with_help(help),
+        );
+    }
+    out
 }
 
 /// Render the `.geo` script.
@@ -666,6 +903,65 @@ mod tests {
         assert!(polyline_between(&bent, 4.0, 0.5, 1.0).is_empty());
         assert!(polyline_between(&bent, 4.0, 0.25, 1.0).is_empty());
         assert!(polyline_between(&bent, 4.0, 0.0, 0.25).is_empty());
+    }
+
+    /// The warnings `--emit geo` adds for an example, and the worst sine of each mapped
+    /// surface's patch.
+    fn folds_of(example: &str) -> (Vec<Diagnostic>, Vec<(String, f64)>, crate::source::Source) {
+        let path = format!("{}/examples/{example}.mesh", env!("CARGO_MANIFEST_DIR"));
+        let text = std::fs::read_to_string(&path).expect("example readable");
+        let source = crate::source::Source::new(path, text);
+        let compiled = crate::compile(&source, &crate::Options::default(), crate::Stage::Intervals);
+        let (model, corners, assignment) = (
+            compiled.model.expect("model"),
+            compiled.corners.expect("corners"),
+            compiled.assignment.expect("assignment"),
+        );
+        let sines = crate::emit::layouts(&model, &corners)
+            .filter_map(|(s, l)| {
+                gmsh_worst_sine(&model, &corners, (s, l), &assignment)
+                    .map(|w| (s.name.to_string(), w))
+            })
+            .collect();
+        (fold_warnings(&model, &corners, &assignment), sines, source)
+    }
+
+    #[test]
+    fn node_maps_and_the_plate_do_not_fold() {
+        for (example, surface, kind) in [
+            ("disk", "disk", "node map"),
+            ("circle-union", "lens_union", "node map"),
+            ("plate", "plate", "map"),
+        ] {
+            let (warnings, sines, _) = folds_of(example);
+            assert!(warnings.is_empty(), "{example}: {warnings:?}");
+            // The patch was built (a mapped disk for gmsh) and is well clear of folding.
+            let worst = sines.iter().find(|(n, _)| n == surface).map(|(_, w)| *w);
+            assert!(
+                worst.is_some_and(|w| w > 0.1),
+                "{example} ({kind}): worst sine {worst:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_l_bracket_folds_at_its_reflex_vertex() {
+        let (warnings, sines, source) = folds_of("l-bracket");
+        assert_eq!(warnings.len(), 1, "{warnings:?}");
+        let w = &warnings[0];
+        assert_eq!(w.code, Code::W0601);
+        assert_eq!(w.severity, crate::diagnostic::Severity::Warning);
+        assert_eq!(
+            w.message,
+            "gmsh's transfinite mesh of `bracket` folds near `inner`"
+        );
+        assert_eq!(source.slice(w.primary.span), "bracket");
+        assert_eq!(w.secondary.len(), 1);
+        assert_eq!(source.slice(w.secondary[0].span), "inner");
+        assert!(w.help.as_deref().is_some_and(|h| h.contains("`submap`")));
+        // gmsh 4.15 measures the same worst corner sine on its mesh: -0.6247.
+        let worst = sines[0].1;
+        assert!((worst + 0.6247).abs() < 1e-3, "{worst}");
     }
 
     #[test]
