@@ -500,15 +500,8 @@ pub(crate) fn coons_worst_corner(nodes: &[[f64; 2]], total: i64, p: &[i64; 4]) -
                 if patch_corner {
                     continue;
                 }
-                let (o, next, prev) = (cell[k], cell[(k + 1) % 4], cell[(k + 3) % 4]);
-                let e1 = [next[0] - o[0], next[1] - o[1]];
-                let e2 = [prev[0] - o[0], prev[1] - o[1]];
-                let l = e1[0].hypot(e1[1]) * e2[0].hypot(e2[1]);
-                let sine = if l > 0.0 {
-                    (e1[0] * e2[1] - e1[1] * e2[0]) / l
-                } else {
-                    0.0
-                };
+                let o = cell[k];
+                let sine = corner_sine(o, cell[(k + 1) % 4], cell[(k + 3) % 4]);
                 if sine < worst.0 {
                     worst = (sine, o);
                 }
@@ -516,6 +509,19 @@ pub(crate) fn coons_worst_corner(nodes: &[[f64; 2]], total: i64, p: &[i64; 4]) -
         }
     }
     worst
+}
+
+/// The sine of the angle at `o` from the edge towards `next` to the edge towards `prev`
+/// (positive for a convex corner of a counter-clockwise cell; 0 for a degenerate one).
+pub(crate) fn corner_sine(o: [f64; 2], next: [f64; 2], prev: [f64; 2]) -> f64 {
+    let e1 = [next[0] - o[0], next[1] - o[1]];
+    let e2 = [prev[0] - o[0], prev[1] - o[1]];
+    let l = e1[0].hypot(e1[1]) * e2[0].hypot(e2[1]);
+    if l > 0.0 {
+        (e1[0] * e2[1] - e1[1] * e2[0]) / l
+    } else {
+        0.0
+    }
 }
 
 /// The pieces of each use, in walking order, for corners at loop positions `corners`.

@@ -553,16 +553,11 @@ fn worst_cell(
     let (sine, point) = p
         .iter()
         .map(|&x| {
-            let (o, next, prev) = (at(x), at(x + 1), at(x - 1));
-            let e1 = [next[0] - o[0], next[1] - o[1]];
-            let e2 = [prev[0] - o[0], prev[1] - o[1]];
-            let l = e1[0].hypot(e1[1]) * e2[0].hypot(e2[1]);
-            let sine = if l > 0.0 {
-                (e1[0] * e2[1] - e1[1] * e2[0]) / l
-            } else {
-                0.0
-            };
-            (sine, o)
+            let o = at(x);
+            (
+                crate::corners::nodes::corner_sine(o, at(x + 1), at(x - 1)),
+                o,
+            )
         })
         .fold(inside, |w, c| if c.0 < w.0 { c } else { w });
     let far = |q: &[f64; 2]| (q[0] - point[0]).hypot(q[1] - point[1]);
