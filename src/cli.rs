@@ -137,7 +137,8 @@ pub enum Emit {
     Lp,
     /// The interval problem as a free-format MPS file (`docs/lp.md`).
     Mps,
-    /// A gmsh `.geo` script that meshes every curve with its intervals (`docs/gmsh.md`).
+    /// A gmsh `.geo` script that meshes every curve with its intervals (`docs/gmsh.md`); warns
+    /// (W0601) where gmsh's transfinite mesh of a mapped surface would fold
     Geo,
 }
 
