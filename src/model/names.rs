@@ -68,10 +68,22 @@ impl<'a> Names<'a> {
     /// Bind `ident` to the next index, or report E0201 (labelling both) if it is taken.
     /// Returns the new index.
     pub fn define(&mut self, ident: &'a Ident) -> Result<usize, Box<Diagnostic>> {
-        self.check_free(&ident.name, ident.span)?;
-        self.map.insert(&ident.name, self.spans.len() as u32);
-        self.spans.push(ident.span);
-        Ok(self.spans.len() - 1)
+        if let Some(&i) = self.generated.get(ident.name.as_str()) {
+            return Err(self.duplicate(&ident.name, ident.span, self.spans[i as usize]));
+        }
+        // One probe of the table, not a lookup and then an insert: 200,000 names show.
+        let next = self.spans.len() as u32;
+        match self.map.entry(&ident.name) {
+            std::collections::hash_map::Entry::Occupied(taken) => {
+                let first = self.spans[*taken.get() as usize];
+                Err(self.duplicate(&ident.name, ident.span, first))
+            }
+            std::collections::hash_map::Entry::Vacant(free) => {
+                free.insert(next);
+                self.spans.push(ident.span);
+                Ok(next as usize)
+            }
+        }
     }
 
     /// [`Names::define`] for a name that is not in the AST (a generated curve).
@@ -83,11 +95,16 @@ impl<'a> Names<'a> {
     }
 
     fn check_free(&self, name: &str, span: Span) -> Result<(), Box<Diagnostic>> {
-        let Some(first) = self.span(name) else {
-            return Ok(());
-        };
+        match self.span(name) {
+            Some(first) => Err(self.duplicate(name, span, first)),
+            None => Ok(()),
+        }
+    }
+
+    /// E0201 for `name`, defined again at `span`, first at `first`.
+    fn duplicate(&self, name: &str, span: Span, first: Span) -> Box<Diagnostic> {
         let word = self.kind.word();
-        Err(Box::new(
+        Box::new(
             Diagnostic::at(
                 Code::E0201,
                 format!("{word} `{name}` is defined twice"),
@@ -98,7 +115,7 @@ impl<'a> Names<'a> {
             .with_help(format!(
                 "rename one of them; each {word} needs its own name"
             )),
-        ))
+        )
     }
 
     pub fn get(&self, name: &str) -> Option<usize> {
