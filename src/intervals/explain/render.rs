@@ -290,7 +290,9 @@ impl Ctx<'_> {
                     | Cause::SubmapOpposite { surface, .. }
                     | Cause::TriangleInequality { surface, .. }
                     | Cause::TriangleParity { surface } => {
-                        Some(fixes::mesh_with(&self.model.surfaces[surface.0], "pave"))
+                        let surface = &self.model.surfaces[surface.0];
+                        pave_could_work(self.model, surface)
+                            .then(|| fixes::mesh_with(surface, "pave"))
                     }
                     Cause::Even { curve } => fixes::drop_even(&self.model.curves[curve.0]),
                     Cause::Constrain { index } => self
@@ -313,6 +315,36 @@ impl Ctx<'_> {
         counts_first.extend(out);
         counts_first
     }
+}
+
+/// Whether paving `surface` could work as far as its own curves go: the boundary's total can
+/// be even and each loop can reach 3 intervals (4 without holes). Hard curves fix their count
+/// and `even` curves their parity; any other curve can move the total by one.
+fn pave_could_work(model: &Model, surface: &crate::model::Surface) -> bool {
+    let mut parity_free = false;
+    let mut fixed_total: u64 = 0;
+    for l in surface.loops() {
+        let mut loop_fixed: u64 = 0;
+        let mut loop_free = false;
+        for u in &l.uses {
+            let c = &model.curves[u.curve.0];
+            match c.hard {
+                Some(n) => {
+                    fixed_total += u64::from(n);
+                    loop_fixed += u64::from(n);
+                }
+                None => {
+                    parity_free |= !c.even;
+                    loop_free = true;
+                }
+            }
+        }
+        let least = if surface.holes.is_empty() { 4 } else { 3 };
+        if !loop_free && loop_fixed < least {
+            return false;
+        }
+    }
+    parity_free || fixed_total % 2 == 0
 }
 
 /// Spans of consecutive uses merged when they follow each other in order in the text.
@@ -708,16 +740,18 @@ fn modular_text(
     } else {
         ctx.text(&terms, RowRelation::Eq, &constant)
     };
-    if *modulus == two {
-        let parity_rows: Vec<usize> = items
-            .iter()
-            .zip(forms)
-            .zip(multipliers)
-            .filter_map(|((i, f), y)| match i {
-                Item::Row(r) if f.relation == RowRelation::Even && !y.is_zero() => Some(*r),
-                _ => None,
-            })
-            .collect();
+    let parity_rows: Vec<usize> = items
+        .iter()
+        .zip(forms)
+        .zip(multipliers)
+        .filter_map(|((i, f), y)| match i {
+            Item::Row(r) if f.relation == RowRelation::Even && !y.is_zero() => Some(*r),
+            _ => None,
+        })
+        .collect();
+    // Without an `even` rule in it, a contradiction mod 2 is one of divisibility: the
+    // equalities add up to even coefficients and an odd constant (`2 x + 2 y = 7`).
+    if *modulus == two && !parity_rows.is_empty() {
         let parity_reasons: Vec<String> = parity_rows.iter().map(|&r| ctx.row_reason(r)).collect();
         let sum_names: Vec<String> = terms.iter().map(|(_, v)| ctx.name(*v)).collect();
         let parity_of_constant = if (&constant % &two).is_zero() {
