@@ -511,6 +511,40 @@ pub(crate) fn coons_worst_corner(nodes: &[[f64; 2]], total: i64, p: &[i64; 4]) -
     worst
 }
 
+/// Whether four corners fit on interior nodes of the uses of a loop of `lengths` intervals,
+/// each use holding `shares[u]` of them (strictly inside it), so that the sides are a, b, a, b.
+/// Positions are loop nodes counted from the start of the first use: corner 0 at `c`, 1 at
+/// `c + a`, 2 at `c + N/2`, 3 at `c + N/2 + a` with `0 < a < N/2`. For each `c` the choices of
+/// `a` form one open range, so the test is linear in the first corner's use.
+pub fn corners_fit(lengths: &[i64], shares: &[usize]) -> bool {
+    if lengths.len() != shares.len() || lengths.iter().any(|&n| n < 1) {
+        return false;
+    }
+    let total: i64 = lengths.iter().sum();
+    if total % 2 != 0 || shares.iter().sum::<usize>() != 4 {
+        return false;
+    }
+    // The open node range of the use each corner belongs to.
+    let mut ranges: Vec<(i64, i64)> = Vec::with_capacity(4);
+    let mut start = 0;
+    for (&n, &k) in lengths.iter().zip(shares) {
+        ranges.extend(std::iter::repeat_n((start, start + n), k));
+        start += n;
+    }
+    let half = total / 2;
+    let (r0, r1, r2, r3) = (ranges[0], ranges[1], ranges[2], ranges[3]);
+    (r0.0 + 1..r0.1).any(|c| {
+        let opposite = c + half;
+        if !(r2.0 < opposite && opposite < r2.1) {
+            return false;
+        }
+        // a > lo and a < hi, both strict.
+        let lo = 0.max(r1.0 - c).max(r3.0 - opposite);
+        let hi = half.min(r1.1 - c).min(r3.1 - opposite);
+        hi - lo >= 2
+    })
+}
+
 /// The sine of the angle at `o` from the edge towards `next` to the edge towards `prev`
 /// (positive for a convex corner of a counter-clockwise cell; 0 for a degenerate one).
 pub(crate) fn corner_sine(o: [f64; 2], next: [f64; 2], prev: [f64; 2]) -> f64 {

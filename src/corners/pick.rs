@@ -487,6 +487,88 @@ impl SurfaceCtx<'_> {
         (got, pins)
     }
 
+    /// How far a curve's count is searched for a fit before "make it soft" is offered.
+    const SOFT_FIT_SEARCH: i64 = 4096;
+
+    /// A map with its corners on mesh nodes whose curves are all hard-set either fits its four
+    /// corners or never will: say so here, in the loop's own terms, before any global solve,
+    /// with the hard counts that would fit.
+    fn node_corners_cannot_fit(
+        &self,
+        plan: &super::nodes::PiecePlan,
+        all_reflex: bool,
+    ) -> Option<Diagnostic> {
+        let uses = &self.surface.outer.uses;
+        let lengths: Vec<i64> = uses
+            .iter()
+            .map(|u| self.model.curve(u.curve).hard.map(i64::from))
+            .collect::<Option<_>>()?;
+        let shares = &plan.corners_per_use;
+        if super::nodes::corners_fit(&lengths, shares) {
+            return None;
+        }
+        let total: i64 = lengths.iter().sum();
+        let why = if all_reflex {
+            "its vertices are all reflex"
+        } else {
+            "it has fewer than four vertices"
+        };
+        let mut error = Diagnostic::at(
+            Code::E0403,
+            format!("`{}` cannot be mapped with its corners on mesh nodes", self.name()),
+            self.surface.name_span,
+            "every curve of its loop is hard-set",
+        )
+        .with_note(format!(
+            "{why}, so its four corners sit on mesh nodes strictly inside its curves and cut the loop into sides a, b, a, b: {}",
+            if total % 2 != 0 {
+                format!("the loop needs an even number of intervals, but these hard counts add up to {total}")
+            } else {
+                "these hard counts leave no nodes where the four corners make opposite sides equal (a curve holding k corners needs at least k + 1 intervals)".to_string()
+            }
+        ));
+        let mut seen: Vec<crate::model::CurveId> = Vec::new();
+        let (mut fixes, mut soft) = (Vec::new(), Vec::new());
+        for u in uses {
+            if seen.contains(&u.curve) {
+                continue;
+            }
+            seen.push(u.curve);
+            let c = self.model.curve(u.curve);
+            let Some(n) = c.hard else { continue };
+            error = error.with_secondary(
+                c.attrs.hard.unwrap_or(c.name_span),
+                format!("`{}` hard-set to {n}", c.name),
+            );
+            // The nearest count of this curve that fits, the others as they are.
+            let fits_with = |m: i64| {
+                let changed: Vec<i64> = uses
+                    .iter()
+                    .zip(&lengths)
+                    .map(|(w, &l)| if w.curve == u.curve { m } else { l })
+                    .collect();
+                super::nodes::corners_fit(&changed, shares)
+            };
+            let n = i64::from(n);
+            let nearest = (1..=64i64)
+                .flat_map(|d| [n + d, n - d])
+                .find(|&m| m >= 1 && m <= i64::from(crate::model::MAX_INTERVALS) && fits_with(m));
+            if let Some(m) = nearest.and_then(|m| u32::try_from(m).ok()) {
+                fixes.extend(fixes::set_hard(c, m));
+            }
+            // A soft curve takes whatever count fits, if some count does (searched up to a
+            // bound: each test is linear in the loop, and an error must stay quick).
+            if (1..=(2 * total + 64).min(Self::SOFT_FIT_SEARCH)).any(fits_with) {
+                soft.extend(fixes::make_soft(c));
+            }
+        }
+        fixes.extend(soft);
+        if self.pave_works() {
+            fixes.push(fixes::mesh_with(self.surface, "pave"));
+        }
+        Some(error.with_fixes(fixes))
+    }
+
     fn map(&mut self, strategy: Strategy) -> Option<Layout> {
         let placements = self.pins(4, "map")?;
         // Reflex vertices cannot hold a map corner; with fewer than four vertices, or none but
@@ -499,6 +581,10 @@ impl SurfaceCtx<'_> {
         if self.view.len() < 4 || all_reflex {
             let turning: Vec<f64> = self.view.uses.iter().map(|u| u.turning).collect();
             if let Some(plan) = super::nodes::plan(&turning) {
+                if let Some(error) = self.node_corners_cannot_fit(&plan, all_reflex) {
+                    self.diagnostics.push(error);
+                    return None;
+                }
                 self.warn_pins_unused(
                     "the corners of this map sit on mesh nodes, spread by the turning of its curves",
                 );

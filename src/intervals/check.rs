@@ -487,37 +487,13 @@ pub fn check(model: &Model, corners: &Corners, intervals: &[i64]) -> Vec<Violati
     [structural, broken].concat()
 }
 
-/// Whether four corners fit on interior nodes of their uses (in loop order, each use's share
-/// of corners strictly inside it and apart) so that the sides are a, b, a, b. Positions are
-/// loop nodes counted from the start of the first use; corner 0 at `c`, corner 1 at `c + a`,
-/// corner 2 at `c + N/2`, corner 3 at `c + N/2 + a`. O(N²) over (c, a).
+/// Whether four corners fit on interior nodes of their uses so that the sides are a, b, a, b
+/// ([`crate::corners::nodes::corners_fit`]: the rule itself, which the corner stage also uses
+/// on hard-set loops).
 fn node_corners_fit(uses: &[(CurveId, usize)], x: &[i64]) -> bool {
     let lengths: Vec<i64> = uses.iter().map(|u| x[u.0 .0]).collect();
-    if lengths.iter().any(|&n| n < 1) {
-        return false;
-    }
-    let total: i64 = lengths.iter().sum();
-    if total % 2 != 0 || uses.iter().map(|u| u.1).sum::<usize>() != 4 {
-        return false;
-    }
-    // The open node range of the use each corner belongs to.
-    let mut ranges: Vec<(i64, i64)> = Vec::new();
-    let mut start = 0;
-    for (u, &(_, k)) in uses.iter().enumerate() {
-        for _ in 0..k {
-            ranges.push((start, start + lengths[u]));
-        }
-        start += lengths[u];
-    }
-    let half = total / 2;
-    let inside = |p: i64, r: (i64, i64)| r.0 < p && p < r.1;
-    (ranges[0].0 + 1..ranges[0].1).any(|c| {
-        (1..half).any(|a| {
-            let p = [c, c + a, c + half, c + half + a];
-            // Positions must stay on the loop without wrapping past corner 0.
-            p[3] < c + total && (0..4).all(|k| inside(p[k], ranges[k]))
-        })
-    })
+    let shares: Vec<usize> = uses.iter().map(|u| u.1).collect();
+    crate::corners::nodes::corners_fit(&lengths, &shares)
 }
 
 #[cfg(test)]
@@ -537,5 +513,50 @@ mod node_corner_tests {
         // Two corners strictly inside an arc of 2 intervals have only node 1 to share.
         assert!(!node_corners_fit(&lens, &[2, 36]));
         assert!(node_corners_fit(&lens, &[3, 35]));
+    }
+
+    /// Every placement of the four corners tried one by one (the definition).
+    fn brute_force(lengths: &[i64], shares: &[usize]) -> bool {
+        let total: i64 = lengths.iter().sum();
+        if lengths.iter().any(|&n| n < 1) || total % 2 != 0 || shares.iter().sum::<usize>() != 4 {
+            return false;
+        }
+        let mut ranges = Vec::new();
+        let mut start = 0;
+        for (&n, &k) in lengths.iter().zip(shares) {
+            ranges.extend(std::iter::repeat_n((start, start + n), k));
+            start += n;
+        }
+        let half = total / 2;
+        let inside = |p: i64, r: (i64, i64)| r.0 < p && p < r.1;
+        (ranges[0].0 + 1..ranges[0].1).any(|c| {
+            (1..half).any(|a| {
+                let p = [c, c + a, c + half, c + half + a];
+                (0..4).all(|k| inside(p[k], ranges[k]))
+            })
+        })
+    }
+
+    #[test]
+    fn the_linear_fit_test_agrees_with_trying_every_placement() {
+        let mut rng = crate::intervals::testing::Rng::new(0xF17);
+        let mut fits = 0;
+        for _ in 0..3000 {
+            let uses = rng.range(1, 4) as usize;
+            let lengths: Vec<i64> = (0..uses).map(|_| rng.range(1, 14) as i64).collect();
+            // Four corners shared out over the uses at random.
+            let mut shares = vec![0usize; uses];
+            for _ in 0..4 {
+                shares[rng.range(0, uses as u64 - 1) as usize] += 1;
+            }
+            let expected = brute_force(&lengths, &shares);
+            assert_eq!(
+                crate::corners::nodes::corners_fit(&lengths, &shares),
+                expected,
+                "{lengths:?} {shares:?}"
+            );
+            fits += usize::from(expected);
+        }
+        assert!(fits > 300, "only {fits} fitting cases");
     }
 }

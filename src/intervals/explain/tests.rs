@@ -537,6 +537,6 @@ fn every_help_fix_of_every_infeasible_fixture_makes_it_solve() {
         }
     }
     eprintln!("{checked} fixes checked on {fixtures} fixtures");
-    assert!(fixtures >= 25, "only {fixtures} infeasible fixtures");
-    assert!(checked >= 79, "only {checked} fixes checked");
+    assert!(fixtures >= 26, "only {fixtures} infeasible fixtures");
+    assert!(checked >= 81, "only {checked} fixes checked");
 }
