@@ -8,10 +8,14 @@
 //!   heuristic's pruning.
 //! - `plate`: a 3 × 1 rectangle whose sides are split into n/4 curves with goals from length, a
 //!   typical mapped surface.
+//!
+//! Plus `nodes::place` (corners on mesh nodes, after assignment) on a disk of 38, 1,884 and
+//! 31,416 intervals: the cheap measure over the exact divisions (on a stride beyond about a
+//! million), then the Coons-patch check within its cell budget.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use meshc::corners::view::{Count, LoopView, Pins};
-use meshc::corners::{pick_map, Strategy};
+use meshc::corners::{nodes, pick_map, Strategy};
 use std::f64::consts::PI;
 use std::hint::black_box;
 use std::time::Duration;
@@ -78,6 +82,26 @@ fn bench(c: &mut Criterion) {
                 })
             });
         }
+    }
+    group.finish();
+
+    let mut group = c.benchmark_group("place");
+    group.sample_size(10);
+    group.measurement_time(Duration::from_secs(3));
+    let plan = nodes::plan(&[2.0 * PI]).expect("a disk has a plan");
+    for total in [38i64, 1_884, 31_416] {
+        let lengths = [total];
+        let shape = nodes::LoopShape {
+            lengths: &lengths,
+            corners_per_use: &plan.corners_per_use,
+            turning: &[2.0 * PI],
+            exterior: &[0.0],
+            arc_lengths: &[2.0 * PI],
+            nodes: None,
+        };
+        group.bench_with_input(BenchmarkId::new("disk", total), &shape, |b, shape| {
+            b.iter(|| nodes::place(black_box(shape)).expect("placed"))
+        });
     }
     group.finish();
 }

@@ -154,6 +154,9 @@ pub struct LoopShape<'a> {
 /// measure first). A budget in cells, not time, keeps the choice the same on every machine.
 pub const PATCH_BUDGET: u64 = 4_000_000;
 
+/// How many divisions [`place`] scores with the cheap measure at most (a stride beyond).
+pub const MAX_DIVISIONS: u64 = 1 << 20;
+
 /// How many divisions, best by the cheap measure, [`place`] keeps for the patch check.
 pub const KEPT: usize = 1 << 14;
 
@@ -207,8 +210,16 @@ pub fn place(shape: &LoopShape) -> Option<[i64; 4]> {
         )
     };
     let mut candidates: Vec<(i64, i64, [i64; 4])> = Vec::new();
-    for c in ranges[0].0 + 1..ranges[0].1 {
-        for a in 1..half {
+    // Every (c, a) up to [`MAX_DIVISIONS`]; beyond, both run on an even stride (a disk of
+    // 31,416 intervals has 123 million divisions: the corners move by a few nodes at most).
+    let pairs = (ranges[0].1 - ranges[0].0 - 1).max(0) as u128 * (half - 1).max(0) as u128;
+    let stride = if pairs > MAX_DIVISIONS as u128 {
+        ((pairs as f64 / MAX_DIVISIONS as f64).sqrt().ceil() as i64).max(1)
+    } else {
+        1
+    };
+    for c in (ranges[0].0 + 1..ranges[0].1).step_by(stride as usize) {
+        for a in (1..half).step_by(stride as usize) {
             let p = [c, c + a, c + half, c + half + a];
             if (0..4).all(|k| ranges[k].0 < p[k] && p[k] < ranges[k].1) {
                 let (cost, balance) = profile.cost(&p);
@@ -228,7 +239,9 @@ pub fn place(shape: &LoopShape) -> Option<[i64; 4]> {
     let mut best: Option<(f64, [i64; 4])> = None;
     for &(_, _, p) in &candidates {
         let cells = (p[1] - p[0]) as u64 * (p[2] - p[1]) as u64;
-        if spent > 0 && spent + cells > PATCH_BUDGET {
+        // A patch beyond the budget is not built at all (a 7,854 × 7,854 grid is a gigabyte):
+        // the cheap measure's choice stands.
+        if spent + cells > PATCH_BUDGET {
             break;
         }
         spent += cells;
@@ -683,6 +696,32 @@ mod tests {
         let sweep = PI + 2.0 * half;
         let reflex = -(PI - 2.0 * (PI / 2.0 - half));
         ([sweep, sweep], [reflex, reflex], [3.0 * sweep, 3.0 * sweep])
+    }
+
+    /// A disk of 31,416 intervals has 123 million exact divisions: they are scored on a stride
+    /// and no patch beyond the budget is built, and the corners still divide the loop exactly,
+    /// about a quarter apart.
+    #[test]
+    fn a_fine_disk_is_still_divided_exactly() {
+        let p = plan(&[2.0 * PI]).expect("plan");
+        let total = 31_416;
+        let at = place(&shape(
+            &[total],
+            &p.corners_per_use,
+            &[2.0 * PI],
+            &[0.0],
+            &[2.0 * PI],
+        ))
+        .expect("placed");
+        assert!(corners_fit(&[total], &p.corners_per_use));
+        let half = total / 2;
+        assert_eq!(at[2] - at[0], half, "{at:?}");
+        assert_eq!(at[3] - at[1], half, "{at:?}");
+        assert!(0 < at[0] && at[3] < total, "{at:?}");
+        for k in 0..3 {
+            let side = at[k + 1] - at[k];
+            assert!((side - total / 4).abs() <= 8, "{at:?}");
+        }
     }
 
     #[test]
