@@ -469,38 +469,41 @@ pub(crate) fn coons_worst_corner(nodes: &[[f64; 2]], total: i64, p: &[i64; 4]) -
     let us = fractions(a, &bottom, &top);
     let vs = fractions(b, &right, &left);
     let (c00, c10, c11, c01) = (bottom(0), bottom(a), top(a), top(0));
-    let mut grid = vec![[0.0f64; 2]; (a + 1) * (b + 1)];
-    for j in 0..=b {
-        for i in 0..=a {
-            let (u, v) = (us[i], vs[j]);
-            let point = if j == 0 {
-                bottom(i)
-            } else if j == b {
-                top(i)
-            } else if i == 0 {
-                left(j)
-            } else if i == a {
-                right(j)
-            } else {
-                let (bo, to, le, ri) = (bottom(i), top(i), left(j), right(j));
-                let mut q = [0.0; 2];
-                for d in 0..2 {
-                    q[d] = (1.0 - v) * bo[d] + v * to[d] + (1.0 - u) * le[d] + u * ri[d]
-                        - ((1.0 - u) * (1.0 - v) * c00[d]
-                            + u * (1.0 - v) * c10[d]
-                            + u * v * c11[d]
-                            + (1.0 - u) * v * c01[d]);
+    // Grid row j, point by point; two rows are kept at a time, so a fine patch (a 12,000 ×
+    // 4,000 plate) costs time in its cells but memory only in its width.
+    let row = |j: usize| -> Vec<[f64; 2]> {
+        (0..=a)
+            .map(|i| {
+                let (u, v) = (us[i], vs[j]);
+                if j == 0 {
+                    bottom(i)
+                } else if j == b {
+                    top(i)
+                } else if i == 0 {
+                    left(j)
+                } else if i == a {
+                    right(j)
+                } else {
+                    let (bo, to, le, ri) = (bottom(i), top(i), left(j), right(j));
+                    let mut q = [0.0; 2];
+                    for d in 0..2 {
+                        q[d] = (1.0 - v) * bo[d] + v * to[d] + (1.0 - u) * le[d] + u * ri[d]
+                            - ((1.0 - u) * (1.0 - v) * c00[d]
+                                + u * (1.0 - v) * c10[d]
+                                + u * v * c11[d]
+                                + (1.0 - u) * v * c01[d]);
+                    }
+                    q
                 }
-                q
-            };
-            grid[j * (a + 1) + i] = point;
-        }
-    }
-    let g = |i: usize, j: usize| grid[j * (a + 1) + i];
+            })
+            .collect()
+    };
     let mut worst = (f64::INFINITY, c00);
+    let mut lower = row(0);
     for j in 0..b {
+        let upper = row(j + 1);
         for i in 0..a {
-            let cell = [g(i, j), g(i + 1, j), g(i + 1, j + 1), g(i, j + 1)];
+            let cell = [lower[i], lower[i + 1], upper[i + 1], upper[i]];
             for k in 0..4 {
                 // The patch's own corners are boundary angles the cheap measure scores.
                 let patch_corner = matches!(
@@ -520,6 +523,7 @@ pub(crate) fn coons_worst_corner(nodes: &[[f64; 2]], total: i64, p: &[i64; 4]) -
                 }
             }
         }
+        lower = upper;
     }
     worst
 }
