@@ -417,12 +417,13 @@ fn corners_on_nodes(
     corners: &Corners,
     assignment: &Assignment,
 ) -> Vec<Option<Vec<CornerAt>>> {
+    let layouts = crate::emit::layout_of_surface(model, corners);
     model
         .surfaces
         .iter()
-        .enumerate()
-        .map(|(s, surface)| {
-            let layout = corners.layouts.iter().find(|l| l.surface.0 == s)?;
+        .zip(layouts)
+        .map(|(surface, layout)| {
+            let layout = layout?;
             let LayoutKind::NodeMap { .. } = layout.kind else {
                 return None;
             };
@@ -724,9 +725,10 @@ pub fn render(
     }
     let curves = write_curves(&mut geo, model, &assignment.intervals, &cuts);
     geo.out.push('\n');
+    let layouts = crate::emit::layout_of_surface(model, corners);
     for (s, surface) in model.surfaces.iter().enumerate() {
         let tag = s + 1;
-        let Some(layout) = corners.layouts.iter().find(|l| l.surface.0 == s) else {
+        let Some(layout) = layouts[s] else {
             let _ = writeln!(geo.out, "// surface {} has no layout", surface.name);
             continue;
         };
@@ -827,7 +829,7 @@ pub fn render(
         }
     }
     for (s, surface) in model.surfaces.iter().enumerate() {
-        if corners.layouts.iter().any(|l| l.surface.0 == s) {
+        if layouts[s].is_some() {
             let _ = writeln!(
                 geo.out,
                 "Physical Surface(\"{}\") = {{{}}};",

@@ -227,13 +227,23 @@ pub fn layouts<'a>(
     model: &'a Model,
     corners: &'a Corners,
 ) -> impl Iterator<Item = (&'a Surface, &'a Layout)> + 'a {
-    model.surfaces.iter().enumerate().filter_map(move |(i, s)| {
-        corners
-            .layouts
-            .iter()
-            .find(|l| l.surface.0 == i)
-            .map(|l| (s, l))
-    })
+    model
+        .surfaces
+        .iter()
+        .zip(layout_of_surface(model, corners))
+        .filter_map(|(s, l)| l.map(|l| (s, l)))
+}
+
+/// Each surface's layout, indexed by surface (the first if there were several). Built once:
+/// a search of the layouts per surface was quadratic (50,000 surfaces: seconds).
+pub fn layout_of_surface<'a>(model: &Model, corners: &'a Corners) -> Vec<Option<&'a Layout>> {
+    let mut of_surface: Vec<Option<&Layout>> = vec![None; model.surfaces.len()];
+    for l in &corners.layouts {
+        if let Some(slot) = of_surface.get_mut(l.surface.0) {
+            slot.get_or_insert(l);
+        }
+    }
+    of_surface
 }
 
 /// A goal for people: at most three decimals, no trailing zeros (`8`, `7.5`, `5.657`).
