@@ -36,7 +36,7 @@ pub const RELAXED_LOWER: i64 = -64;
 
 /// How far a dropped upper bound moves up.
 pub const RELAXED_MARGIN: i64 = 64;
-use super::problem::{Block, Bound, Cause, Origin, Problem, RowRelation, VarId};
+use super::problem::{Block, Cause, Origin, Problem, Row, RowRelation, VarId};
 use crate::model::Model;
 use num_bigint::BigInt;
 use num_rational::BigRational;
@@ -278,18 +278,12 @@ pub fn hard_counts(
             }
         }
     }
-    let mut trial = Problem {
-        variables: problem.variables.clone(),
-        rows: block
-            .rows
-            .iter()
-            .map(|&r| problem.rows[r].clone())
-            .collect(),
-    };
-    let trial_block = Block {
-        variables: block.variables.clone(),
-        rows: (0..block.rows.len()).collect(),
-    };
+    // The whole block, every rule kept, on the block's own variables.
+    let mut every: Vec<Item> = block.rows.iter().map(|&r| Item::Row(r)).collect();
+    for &v in &block.variables {
+        every.extend([Item::Lower(v), Item::Upper(v)]);
+    }
+    let (mut trial, trial_block) = subproblem(problem, block, &every);
     let mut out = Vec::new();
     'curves: for (v, curve) in hard {
         let c = &model.curves[curve.0];
@@ -303,18 +297,21 @@ pub fn hard_counts(
                 && (!c.even || x % 2 == 0)
                 && x <= i64::from(crate::model::MAX_INTERVALS)
         };
+        let Ok(local) = block.variables.binary_search(&v) else {
+            continue;
+        };
         for d in 1..=HARD_COUNT_SEARCH {
             for x in [n + d, n - d] {
                 if !allowed(x) {
                     continue;
                 }
-                let var = &mut trial.variables[v.0];
+                let var = &mut trial.variables[local];
                 var.lower.value = x;
                 if let Some(u) = var.upper.as_mut() {
                     u.value = x;
                 }
                 let answer = trial_feasible(&trial, &trial_block, settings);
-                let var = &mut trial.variables[v.0];
+                let var = &mut trial.variables[local];
                 var.lower.value = n;
                 if let Some(u) = var.upper.as_mut() {
                     u.value = n;
@@ -344,7 +341,41 @@ fn trial_feasible(
     if integer_contradiction(problem, block).is_some() {
         return Ok(None);
     }
-    exact::feasible_point(problem, block, settings)
+    // A trial often falls apart into independent pieces (dropping one row of a chain of equal
+    // curves cuts it in two): each piece is decided on its own, most of them by a direct path
+    // instead of one MILP over the whole block.
+    // (Rows with no curve left belong to no piece: they hold or fail on their own.)
+    if block
+        .rows
+        .iter()
+        .any(|&r| problem.rows[r].terms.is_empty() && !problem.rows[r].holds(&[]))
+    {
+        return Ok(None);
+    }
+    let parts: Vec<Block> = problem
+        .blocks()
+        .into_iter()
+        .filter(|part| {
+            part.variables
+                .iter()
+                .all(|v| block.variables.binary_search(v).is_ok())
+        })
+        .collect();
+    if parts.len() <= 1 {
+        return exact::feasible_point(problem, block, settings);
+    }
+    let mut point = vec![0; block.variables.len()];
+    for part in &parts {
+        let Some(x) = exact::feasible_point(problem, part, settings)? else {
+            return Ok(None);
+        };
+        for (v, value) in part.variables.iter().zip(x) {
+            if let Ok(k) = block.variables.binary_search(v) {
+                point[k] = value;
+            }
+        }
+    }
+    Ok(Some(point))
 }
 
 /// Blocks with at most this many variables get the lattice check ([`lattice_contradiction`])
@@ -516,41 +547,59 @@ fn gcd_i64(a: i64, b: i64) -> i64 {
 }
 
 /// The block restricted to `kept`: rows not kept are left out, lower bounds not kept become
-/// [`RELAXED_LOWER`], upper bounds not kept move up by
-/// [`RELAXED_MARGIN`]. Variables keep their ids (every other variable of the problem is left out of the block).
+/// [`RELAXED_LOWER`], upper bounds not kept move up by [`RELAXED_MARGIN`]. Only the block's
+/// variables are copied, renumbered `0..k` in block order (the returned block is all of them),
+/// because deletion filtering builds one subproblem per item: a copy of every variable of a
+/// 100,000-curve model each time made explaining one contradiction take seconds.
 pub fn subproblem(problem: &Problem, block: &Block, kept: &[Item]) -> (Problem, Block) {
-    let mut p = Problem {
-        variables: problem.variables.clone(),
-        rows: Vec::new(),
-    };
-    for &v in &block.variables {
-        let var = &mut p.variables[v.0];
-        if !kept.contains(&Item::Lower(v)) {
-            var.lower = Bound {
-                value: RELAXED_LOWER,
-                origin: var.lower.origin.clone(),
-            };
-        }
-        if !kept.contains(&Item::Upper(v)) {
-            // Not "no bound": microlp's branch and bound can exhaust memory on an unbounded
-            // integer-only subset, so a dropped upper bound moves RELAXED_MARGIN further out.
-            if let Some(b) = var.upper.as_mut() {
-                b.value = b.value.saturating_add(RELAXED_MARGIN);
-            }
-        }
-    }
-    let mut rows = Vec::new();
+    let k = block.variables.len();
+    let local = |v: VarId| block.variables.binary_search(&v).ok();
+    let (mut lower_kept, mut upper_kept) = (vec![false; k], vec![false; k]);
     for item in kept {
-        if let Item::Row(r) = *item {
-            rows.push(p.rows.len());
-            p.rows.push(problem.rows[r].clone());
+        match *item {
+            Item::Lower(v) => local(v).into_iter().for_each(|i| lower_kept[i] = true),
+            Item::Upper(v) => local(v).into_iter().for_each(|i| upper_kept[i] = true),
+            Item::Row(_) => {}
         }
     }
+    let variables = block
+        .variables
+        .iter()
+        .enumerate()
+        .map(|(i, &v)| {
+            let mut var = problem.variables[v.0].clone();
+            if !lower_kept[i] {
+                var.lower.value = RELAXED_LOWER;
+            }
+            if !upper_kept[i] {
+                // Not "no bound": microlp's branch and bound can exhaust memory on an unbounded
+                // integer-only subset, so a dropped upper bound moves RELAXED_MARGIN further out.
+                if let Some(b) = var.upper.as_mut() {
+                    b.value = b.value.saturating_add(RELAXED_MARGIN);
+                }
+            }
+            var
+        })
+        .collect();
+    let rows: Vec<Row> = kept
+        .iter()
+        .filter_map(|item| match *item {
+            Item::Row(r) => {
+                let mut row = problem.rows[r].clone();
+                // Terms stay sorted: block order is variable order.
+                for term in &mut row.terms {
+                    term.1 = VarId(local(term.1).unwrap_or(0));
+                }
+                Some(row)
+            }
+            _ => None,
+        })
+        .collect();
     let b = Block {
-        variables: block.variables.clone(),
-        rows,
+        variables: (0..k).map(VarId).collect(),
+        rows: (0..rows.len()).collect(),
     };
-    (p, b)
+    (Problem { variables, rows }, b)
 }
 
 /// A certificate for the items, verified; [`Certificate::IntegerOnly`] when none is found.

@@ -6,7 +6,7 @@ use super::*;
 use crate::intervals::assemble::assemble;
 use crate::intervals::exact::Settings;
 use crate::intervals::problem::{
-    Cause, Goal, Origin, Problem, Row, RowRelation, VarKind, Variable,
+    Bound, Cause, Goal, Origin, Problem, Row, RowRelation, VarKind, Variable,
 };
 use crate::intervals::testing::{Builder, Rng};
 use crate::intervals::{Backend, ObjectiveKind};
