@@ -35,7 +35,7 @@ use crate::codes::Code;
 use crate::diagnostic::{Diagnostic, Label};
 use crate::model::fixes;
 use crate::model::geometry::signed_angle;
-use crate::model::{LoopKind, Model, Surface, SurfaceId, VertexId};
+use crate::model::{CurveId, LoopKind, Model, Surface, SurfaceId, VertexId};
 use crate::source::Span;
 use crate::syntax::ast::Scheme;
 use std::collections::BTreeMap;
@@ -424,17 +424,8 @@ impl SurfaceCtx<'_> {
         for pin in &self.surface.pins {
             d = d.with_secondary(pin.span, "pinned corner");
         }
-        let mut labelled = Vec::new();
-        for u in &self.surface.outer.uses {
-            let curve = self.model.curve(u.curve);
-            if let (Some(n), false) = (curve.hard, labelled.contains(&u.curve)) {
-                labelled.push(u.curve);
-                d = d.with_secondary(
-                    curve.attrs.hard.unwrap_or(curve.name_span),
-                    format!("`{}` hard-set to {n}", curve.name),
-                );
-            }
-        }
+        let uses = self.surface.outer.uses.iter().map(|u| u.curve);
+        d = self.with_hard_labels(d, uses, &mut Vec::new());
         let fixes = self.triangle_fixes(&Shape::Triangle { placements });
         if !fixes.is_empty() {
             return d.with_fixes(fixes);
@@ -487,6 +478,27 @@ impl SurfaceCtx<'_> {
         (got, pins)
     }
 
+    /// `d` with a secondary label on the hard count of each of `curves` not yet `labelled`
+    /// ("`top` hard-set to 4"), once per curve.
+    fn with_hard_labels(
+        &self,
+        mut d: Diagnostic,
+        curves: impl IntoIterator<Item = CurveId>,
+        labelled: &mut Vec<CurveId>,
+    ) -> Diagnostic {
+        for id in curves {
+            let curve = self.model.curve(id);
+            if let (Some(n), false) = (curve.hard, labelled.contains(&id)) {
+                labelled.push(id);
+                d = d.with_secondary(
+                    curve.attrs.hard.unwrap_or(curve.name_span),
+                    format!("`{}` hard-set to {n}", curve.name),
+                );
+            }
+        }
+        d
+    }
+
     /// How far a curve's count is searched for a fit before "make it soft" is offered.
     const SOFT_FIT_SEARCH: i64 = 4096;
 
@@ -513,7 +525,7 @@ impl SurfaceCtx<'_> {
         } else {
             "it has fewer than four vertices"
         };
-        let mut error = Diagnostic::at(
+        let error = Diagnostic::at(
             Code::E0403,
             format!("`{}` cannot be mapped with its corners on mesh nodes", self.name()),
             self.surface.name_span,
@@ -527,7 +539,8 @@ impl SurfaceCtx<'_> {
                 "these hard counts leave no nodes where the four corners make opposite sides equal (a curve holding k corners needs at least k + 1 intervals)".to_string()
             }
         ));
-        let mut seen: Vec<crate::model::CurveId> = Vec::new();
+        let error = self.with_hard_labels(error, uses.iter().map(|u| u.curve), &mut Vec::new());
+        let mut seen: Vec<CurveId> = Vec::new();
         let (mut fixes, mut soft) = (Vec::new(), Vec::new());
         for u in uses {
             if seen.contains(&u.curve) {
@@ -536,10 +549,6 @@ impl SurfaceCtx<'_> {
             seen.push(u.curve);
             let c = self.model.curve(u.curve);
             let Some(n) = c.hard else { continue };
-            error = error.with_secondary(
-                c.attrs.hard.unwrap_or(c.name_span),
-                format!("`{}` hard-set to {n}", c.name),
-            );
             // The nearest count of this curve that fits, the others as they are.
             let fits_with = |m: i64| {
                 let changed: Vec<i64> = uses
@@ -912,17 +921,9 @@ impl SurfaceCtx<'_> {
                 d = d.with_note(format!("{lead}{}", self.conflict_note(c)));
                 fixes.push(self.conflict_fix(c));
                 for &(first, len) in &c.sides() {
-                    for k in 0..len {
-                        let u = &self.surface.outer.uses[(first + k) % self.view.len()];
-                        let curve = self.model.curve(u.curve);
-                        if let (Some(n), false) = (curve.hard, labelled.contains(&u.curve)) {
-                            labelled.push(u.curve);
-                            d = d.with_secondary(
-                                curve.attrs.hard.unwrap_or(curve.name_span),
-                                format!("`{}` hard-set to {n}", curve.name),
-                            );
-                        }
-                    }
+                    let uses = &self.surface.outer.uses;
+                    let side = (0..len).map(|k| uses[(first + k) % self.view.len()].curve);
+                    d = self.with_hard_labels(d, side, &mut labelled);
                 }
             }
             all_conflicts = conflicts;
