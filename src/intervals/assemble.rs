@@ -171,18 +171,9 @@ pub fn scheme_rows(problem: &mut Problem, surface: &Surface, layout: &Layout) {
                 let terms = side_terms(surface, sides[a])
                     .into_iter()
                     .chain(negate(side_terms(surface, sides[b])));
-                problem.rows.push(Row::new(
-                    terms,
-                    RowRelation::Eq,
-                    0,
-                    Origin::new(
-                        Cause::MapOpposite {
-                            surface: id,
-                            sides: (a, b),
-                        },
-                        spans,
-                    ),
-                ));
+                problem
+                    .rows
+                    .push(opposite_sides_equal(id, (a, b), terms, spans));
             }
         }
         LayoutKind::Triangle { .. } if sides.len() == 3 => {
@@ -369,17 +360,24 @@ fn node_map_rows(
                 spans.push(uses[u].span);
             }
         }
-        problem.rows.push(Row::new(
-            terms,
-            RowRelation::Eq,
-            0,
-            Origin::new(
-                Cause::MapOpposite {
-                    surface: id,
-                    sides: (a, b),
-                },
-                spans,
-            ),
-        ));
+        problem
+            .rows
+            .push(opposite_sides_equal(id, (a, b), terms, spans));
     }
+}
+
+/// The map rule on one pair of opposite sides of surface `id`: `terms` (one side's minus the
+/// other's) sum to 0.
+fn opposite_sides_equal(
+    id: SurfaceId,
+    sides: (usize, usize),
+    terms: impl IntoIterator<Item = (i64, VarId)>,
+    spans: Vec<Span>,
+) -> Row {
+    Row::new(
+        terms,
+        RowRelation::Eq,
+        0,
+        Origin::new(Cause::MapOpposite { surface: id, sides }, spans),
+    )
 }
