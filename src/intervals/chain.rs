@@ -243,16 +243,13 @@ fn to_i128(n: &BigInt) -> i128 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::intervals::exact::{solve_block, solve_block_general, Settings};
-    use crate::intervals::milp::Backend;
+    // The exact solver's test helpers: the same problems are built the same way.
+    use super::super::tests::{origin, row, settings};
+    use crate::intervals::exact::{solve_block, solve_block_general};
     use crate::intervals::objective::sorted_descending;
-    use crate::intervals::problem::{Bound, Cause, Goal, Origin, Row, VarId, VarKind, Variable};
+    use crate::intervals::problem::{Bound, Goal, VarId, VarKind, Variable};
     use crate::intervals::testing::Rng;
     use crate::model::CurveId;
-
-    fn origin() -> Origin {
-        Origin::new(Cause::Constrain { index: 0 }, vec![])
-    }
 
     fn var(p: &mut Problem, lo: i64, hi: Option<i64>, goal: Option<f64>) -> VarId {
         let id = p.variables.len();
@@ -269,23 +266,6 @@ mod tests {
             }),
             goal: goal.map(|g| Goal::from_f64(g).unwrap()),
         })
-    }
-
-    fn row(p: &mut Problem, terms: &[(i64, VarId)], relation: RowRelation, constant: i64) {
-        p.rows.push(Row::new(
-            terms.iter().copied(),
-            relation,
-            constant,
-            origin(),
-        ));
-    }
-
-    fn settings(objective: ObjectiveKind) -> Settings {
-        Settings {
-            objective,
-            backend: Backend::default(),
-            deadline: None,
-        }
     }
 
     fn vector(p: &Problem, block: &Block, kind: ObjectiveKind, x: &[i64]) -> Vec<Level> {

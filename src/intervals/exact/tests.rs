@@ -9,7 +9,7 @@ use crate::intervals::problem::{
 use crate::intervals::testing::Rng;
 use crate::model::CurveId;
 
-fn origin() -> Origin {
+pub(super) fn origin() -> Origin {
     Origin::new(Cause::Constrain { index: 0 }, vec![])
 }
 
@@ -30,7 +30,7 @@ fn var(p: &mut Problem, lo: i64, hi: i64, goal: Option<&str>) -> VarId {
     })
 }
 
-fn row(p: &mut Problem, terms: &[(i64, VarId)], relation: RowRelation, constant: i64) {
+pub(super) fn row(p: &mut Problem, terms: &[(i64, VarId)], relation: RowRelation, constant: i64) {
     p.rows.push(Row::new(
         terms.iter().copied(),
         relation,
@@ -39,7 +39,7 @@ fn row(p: &mut Problem, terms: &[(i64, VarId)], relation: RowRelation, constant:
     ));
 }
 
-fn settings(objective: ObjectiveKind) -> Settings {
+pub(super) fn settings(objective: ObjectiveKind) -> Settings {
     Settings {
         objective,
         backend: Backend::default(),
