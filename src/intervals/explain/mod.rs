@@ -330,7 +330,8 @@ pub fn hard_counts(
     out
 }
 
-/// Whether a trial subset has an integer point: the checks without a MILP first
+/// Whether a trial subset (a [`subproblem`], all of whose variables form `block`) has an
+/// integer point: the checks without a MILP first
 /// ([`integer_contradiction`]), then the exact query (which tries unbounded curves capped
 /// first, see [`super::milp::solve`]).
 fn trial_feasible(
@@ -343,24 +344,13 @@ fn trial_feasible(
     }
     // A trial often falls apart into independent pieces (dropping one row of a chain of equal
     // curves cuts it in two): each piece is decided on its own, most of them by a direct path
-    // instead of one MILP over the whole block.
-    // (Rows with no curve left belong to no piece: they hold or fail on their own.)
-    if block
-        .rows
-        .iter()
-        .any(|&r| problem.rows[r].terms.is_empty() && !problem.rows[r].holds(&[]))
-    {
+    // instead of one MILP over the whole block. `problem` is a [`subproblem`], so its blocks
+    // are the pieces of `block`; rows left with no curve belong to no piece and are checked
+    // on their own.
+    if !problem.failing_constant_rows().is_empty() {
         return Ok(None);
     }
-    let parts: Vec<Block> = problem
-        .blocks()
-        .into_iter()
-        .filter(|part| {
-            part.variables
-                .iter()
-                .all(|v| block.variables.binary_search(v).is_ok())
-        })
-        .collect();
+    let parts = problem.blocks();
     if parts.len() <= 1 {
         return exact::feasible_point(problem, block, settings);
     }
