@@ -169,25 +169,12 @@ fn parse_in_chunks(
         return parser.finish();
     };
 
-    if threads <= 1 {
-        let mut pos = start;
-        while pos < text.len() {
-            let end = chunk_end(text, pos + bytes);
-            pos = if parser.chunk(pos, end) {
-                end
-            } else {
-                parser.one_by_one(pos, end)
-            };
-        }
-        return parser.finish();
-    }
-
     // The chunks are handed out one at a time to whichever thread is free, so that a thread
     // the system holds back does not hold up the others: the calling thread takes them from the
-    // front and parses them straight into the statement list, the workers take them from the
-    // back, and when the two meet the workers' chunks are joined on in order. A chunk that did
-    // not parse, or that an error's recovery entered, is read one statement at a time from
-    // where the text before it ended.
+    // front and parses them straight into the statement list, the workers (none for a small
+    // file) take them from the back, and when the two meet the workers' chunks are joined on in
+    // order. A chunk that did not parse, or that an error's recovery entered, is read one
+    // statement at a time from where the text before it ended.
     let mut bounds = Vec::new();
     let mut pos = start;
     while pos < text.len() {
