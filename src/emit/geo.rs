@@ -754,8 +754,10 @@ pub fn render(
                 .collect();
             let _ = writeln!(geo.out, "Curve {{{}}} In Surface {{{tag}}};", list(tags));
         }
+        // The same test the fold check uses (`gmsh_patch`): only a disk gets a transfinite grid.
+        let disk = one_disk_for_gmsh(surface);
         match &layout.kind {
-            LayoutKind::Map { corners, .. } if loops.len() == 1 && slits.is_empty() => {
+            LayoutKind::Map { corners, .. } if disk => {
                 let uses = &surface.outer.uses;
                 let points: Vec<usize> = corners
                     .iter()
@@ -773,7 +775,7 @@ pub fn render(
                     "// not a disk for gmsh (holes or cuts): meshed unstructured with the same counts"
                 );
             }
-            LayoutKind::NodeMap { .. } if loops.len() == 1 && slits.is_empty() => {
+            LayoutKind::NodeMap { .. } if disk => {
                 // The corners are the points written where the curves were cut on them.
                 let points: Option<Vec<usize>> = node_corners[s].as_ref().and_then(|at| {
                     at.iter()
