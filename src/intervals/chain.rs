@@ -12,13 +12,14 @@
 //! rises after it, so below `⌊min goal⌋` (above `⌈max goal⌉`) a value is strictly worse than
 //! the nearest feasible value towards the goals: only the values between, plus the nearest
 //! feasible one on each side, are evaluated — exactly, with the same deviation vector and the
-//! same tie-break ("closest to the goals in sum", then the smaller `v`) as the general path.
+//! same tie-break (the smallest values in variable order, here the smaller `v`) as the general
+//! path.
 
 use crate::intervals::objective::{deviation, Level, ObjectiveKind};
 use crate::intervals::problem::{Block, Problem, RowRelation};
 use num_bigint::BigInt;
 use num_rational::BigRational;
-use num_traits::{One, Signed, ToPrimitive, Zero};
+use num_traits::{Signed, ToPrimitive};
 
 /// Wider candidate windows go to the general path: evaluating them would not be fast.
 const MAX_CANDIDATES: i128 = 100_000;
@@ -36,8 +37,6 @@ struct Chain {
     /// The distinct goals of the soft curves, each with how many curves have it (a strip of
     /// equal cells has one goal many times over: each is evaluated once).
     goals: Vec<(BigRational, usize)>,
-    /// Lower bounds of the don't-care curves that can move: the tie-break pulls them down.
-    free_lows: Vec<i64>,
 }
 
 /// The block as a chain, or `None` if some row is not one of the two chain forms or the rows
@@ -81,16 +80,13 @@ fn chain_of(problem: &Problem, block: &Block) -> Option<Chain> {
     }
     let (mut lo, mut hi) = (i64::MIN, i64::MAX);
     let mut goals: Vec<&BigRational> = Vec::new();
-    let mut free_lows = Vec::new();
     for &id in &block.variables {
         let var = problem.variable(id);
         let (a, b) = var.range();
         lo = lo.max(a);
         hi = hi.min(b);
-        match &var.goal {
-            Some(g) => goals.push(&g.exact),
-            None if a < b => free_lows.push(a),
-            None => {}
+        if let Some(g) = &var.goal {
+            goals.push(&g.exact);
         }
     }
     goals.sort();
@@ -107,7 +103,6 @@ fn chain_of(problem: &Problem, block: &Block) -> Option<Chain> {
         parity,
         contradictory,
         goals: runs,
-        free_lows,
     })
 }
 
@@ -134,12 +129,10 @@ pub(super) fn solve(
     if first > last {
         return Some(None);
     }
-    // The window the optimum lies in: goals, or with no soft curve the tie-break's targets.
+    // The window the optimum lies in: goals, or with no soft curve the tie-break's smallest
+    // feasible value.
     let (want_lo, want_hi): (i128, i128) = if chain.goals.is_empty() {
-        match (chain.free_lows.iter().min(), chain.free_lows.iter().max()) {
-            (Some(&a), Some(&b)) => (a as i128, b as i128),
-            _ => (first, first),
-        }
+        (first, first)
     } else {
         // The goals are sorted: the first one's floor and the last one's ceiling.
         let least = chain.goals.first().map(|g| g.0.floor().to_integer());
@@ -157,7 +150,7 @@ pub(super) fn solve(
     if (to - from) / step + 1 > MAX_CANDIDATES {
         return None;
     }
-    let mut best: Option<(Runs, BigRational, i64)> = None;
+    let mut best: Option<(Runs, i64)> = None;
     let mut v = from;
     while v <= to {
         let x = i64::try_from(v).ok()?;
@@ -168,17 +161,17 @@ pub(super) fn solve(
             .map(|(g, count)| (deviation(objective, g, x), *count))
             .collect();
         vector.sort_by(|p, q| q.0.cmp(&p.0));
-        let cost = closeness(&chain, x);
+        // Values rise with `v`: on a tie the earlier (smaller) value stays, the tie-break.
         let better = match &best {
             None => true,
-            Some((bv, bc, _)) => cmp_runs(&vector, bv).then_with(|| cost.cmp(bc)).is_lt(),
+            Some((bv, _)) => cmp_runs(&vector, bv).is_lt(),
         };
         if better {
-            best = Some((vector, cost, x));
+            best = Some((vector, x));
         }
         v += step;
     }
-    let (_, _, x) = best?;
+    let (_, x) = best?;
     Some(Some(vec![x; n]))
 }
 
@@ -209,27 +202,6 @@ fn cmp_runs(a: &[(Level, usize)], b: &[(Level, usize)]) -> std::cmp::Ordering {
     }
     // Equal on the common part: the longer vector is the larger, as for slices.
     (i < a.len()).cmp(&(j < b.len()))
-}
-
-/// The general path's tie-break, exactly: `Σ |v − g| / g` over the soft curves plus, for each
-/// movable don't-care curve, `|v − lo|` weighted by a thousandth of the least soft weight.
-fn closeness(chain: &Chain, v: i64) -> BigRational {
-    let x = BigRational::from_integer(BigInt::from(v));
-    let mut sum = BigRational::zero();
-    let mut least_weight = BigRational::one();
-    for (g, count) in &chain.goals {
-        sum += (&x - g).abs() / g * BigRational::from_integer(BigInt::from(*count));
-        let w = g.recip();
-        if w < least_weight {
-            least_weight = w;
-        }
-    }
-    let weight = least_weight / BigRational::from_integer(BigInt::from(1000));
-    for &lo in &chain.free_lows {
-        let gap = BigRational::from_integer(BigInt::from(v) - BigInt::from(lo));
-        sum += &weight * gap.abs();
-    }
-    sum
 }
 
 fn to_i128(n: &BigInt) -> i128 {
@@ -412,9 +384,9 @@ mod tests {
         }
     }
 
-    /// Ties in the vector go to the one closest to the goals in sum, then the smaller value.
+    /// Ties in the vector go to the smaller value (the smallest values in variable order).
     #[test]
-    fn ties_are_broken_by_closeness_then_the_smaller_value() {
+    fn ties_are_broken_by_the_smaller_value() {
         // One curve with goal 5: 4 and 6 both deviate by 0.2 (relative); equal sums, take 4.
         let mut p = Problem::default();
         var(&mut p, 1, None, Some(5.0));

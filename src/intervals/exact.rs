@@ -26,8 +26,9 @@
 //!
 //! The loop ends when every curve of `A` is at its level. Every point satisfying the
 //! constraints then in force has an element-wise no-worse sorted vector than the optimum,
-//! hence the same one; among those a last query picks the one closest to the goals in sum (a
-//! tie-break only). `tests` check the whole method against brute force.
+//! hence the same one; among those the tie-break takes the smallest values in variable order
+//! (one minimisation per variable that is not already at its lower bound). `tests` check the
+//! whole method against brute force, tie-break included.
 //!
 //! # Size
 //! Each level costs a logarithmic number of MILP queries plus one per curve held at it, so the
@@ -47,6 +48,10 @@ use std::time::Instant;
 mod chain;
 #[path = "ideal.rs"]
 mod ideal;
+#[path = "parity.rs"]
+mod parity;
+#[path = "star.rs"]
+mod star;
 
 #[derive(Debug, Clone, Copy)]
 pub struct Settings {
@@ -112,6 +117,8 @@ pub fn direct_solution(
 ) -> Option<Option<Vec<i64>>> {
     chain::solve(problem, block, objective)
         .or_else(|| ideal::solve(problem, block, objective).map(Some))
+        .or_else(|| parity::solve(problem, block, objective))
+        .or_else(|| star::solve(problem, block, objective))
 }
 
 /// Any point of the block (values in `block.variables` order), or `None` if it has none.
@@ -533,31 +540,29 @@ impl Lex<'_> {
         Ok(Some(self.polish(current)?))
     }
 
-    /// Among points with the optimal vector, the one closest to the goals in sum (don't-care
-    /// variables as low as they may go). A failed polish keeps `current`: it is already optimal.
+    /// Among points with the optimal vector, the one with the smallest values in variable order
+    /// (the tie-break of `docs/solver.md`): each variable in turn is minimised and fixed. A
+    /// variable already at its lower bound in the best point so far needs no query.
     fn polish(&mut self, current: Vec<i64>) -> Result<Vec<i64>, Failure> {
-        let soft_weight = |g: &BigRational| 1.0 / g.to_f64().unwrap_or(1.0);
-        let least_weight = self
-            .goals
-            .iter()
-            .flatten()
-            .map(soft_weight)
-            .fold(1.0f64, f64::min);
-        let targets: Vec<(usize, f64, f64)> = (0..self.goals.len())
-            .filter(|&i| self.base.lo[i] < self.base.hi[i])
-            .map(|i| match &self.goals[i] {
-                Some(g) => (i, g.to_f64().unwrap_or(1.0), soft_weight(g)),
-                None => (i, self.base.lo[i] as f64, least_weight * 1e-3),
-            })
-            .collect();
-        if targets.is_empty() {
-            return Ok(current);
+        let target = self.vector(&current);
+        let mut point = current;
+        for i in 0..point.len() {
+            if point[i] > self.base.lo[i] {
+                let lo = self.base.lo[i];
+                let goal = milp::Goal::Closest(vec![(i, lo as f64, 1.0)]);
+                match self.query(&[], &[], &goal)? {
+                    Some(x) if self.vector(&x) == target && x[i] <= point[i] => point = x,
+                    Some(_) | None => {
+                        return Err(Failure::Backend(
+                            "the tie-break query lost the optimal vector".to_string(),
+                        ))
+                    }
+                }
+            }
+            self.base.lo[i] = point[i];
+            self.base.hi[i] = point[i];
         }
-        match self.query(&[], &[], &milp::Goal::Closest(targets)) {
-            Ok(Some(x)) if self.vector(&x) == self.vector(&current) => Ok(x),
-            Err(Failure::TimeLimit) => Err(Failure::TimeLimit),
-            _ => Ok(current),
-        }
+        Ok(point)
     }
 }
 

@@ -44,8 +44,8 @@ pub(super) fn solve(
             match deviation(objective, &goal.exact, a).cmp(&deviation(objective, &goal.exact, b)) {
                 std::cmp::Ordering::Less => a,
                 std::cmp::Ordering::Greater => b,
-                // Two counts deviate equally: the tie-break decides, leave it to the general path.
-                std::cmp::Ordering::Equal => return None,
+                // Two counts deviate equally: the tie-break takes the smaller.
+                std::cmp::Ordering::Equal => a,
             }
         };
         values.push(best);

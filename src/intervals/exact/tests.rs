@@ -72,8 +72,12 @@ fn vector(p: &Problem, objective: ObjectiveKind, x: &[i64]) -> Vec<Level> {
     )
 }
 
-/// The lexicographically least sorted deviation vector over every integer point in the bounds.
-fn brute_force(p: &Problem, objective: ObjectiveKind) -> Option<Vec<Level>> {
+/// The optimum of `docs/solver.md` by enumeration: the least sorted deviation vector and,
+/// among the points that have it, the smallest values in variable order (the tie-break).
+pub(crate) fn brute_force_point(
+    p: &Problem,
+    objective: ObjectiveKind,
+) -> Option<(Vec<Level>, Vec<i64>)> {
     // Deviations tabulated once per variable and count: exact fractions are slow to build.
     let table: Vec<Option<Vec<Level>>> = p
         .variables
@@ -88,7 +92,7 @@ fn brute_force(p: &Problem, objective: ObjectiveKind) -> Option<Vec<Level>> {
         })
         .collect();
     let mut x: Vec<i64> = p.variables.iter().map(|v| v.range().0).collect();
-    let mut best: Option<Vec<Level>> = None;
+    let mut best: Option<(Vec<Level>, Vec<i64>)> = None;
     loop {
         if p.is_satisfied_by(&x) {
             let mut v: Vec<&Level> = table
@@ -100,8 +104,15 @@ fn brute_force(p: &Problem, objective: ObjectiveKind) -> Option<Vec<Level>> {
                 })
                 .collect();
             v.sort_by(|a, b| b.cmp(a));
-            if best.as_ref().is_none_or(|b| v.iter().copied().lt(b.iter())) {
-                best = Some(v.into_iter().cloned().collect());
+            let better = best.as_ref().is_none_or(|(b, bx)| {
+                v.iter()
+                    .copied()
+                    .cmp(b.iter())
+                    .then_with(|| x.cmp(bx))
+                    .is_lt()
+            });
+            if better {
+                best = Some((v.into_iter().cloned().collect(), x.clone()));
             }
         }
         let mut i = 0;
@@ -121,13 +132,14 @@ fn brute_force(p: &Problem, objective: ObjectiveKind) -> Option<Vec<Level>> {
 
 fn check_against_brute_force(p: &Problem) {
     for objective in [ObjectiveKind::Relative, ObjectiveKind::Ratio] {
-        let expected = brute_force(p, objective);
+        let expected = brute_force_point(p, objective);
         let got = solve_all(p, objective);
         match (&expected, &got) {
             (None, None) => {}
-            (Some(e), Some(x)) => {
+            (Some((e, ex)), Some(x)) => {
                 assert!(p.is_satisfied_by(x), "{p:#?}\n{x:?}");
                 assert_eq!(&vector(p, objective, x), e, "{objective:?} {p:#?}\n{x:?}");
+                assert_eq!(x, ex, "tie-break, {objective:?} {p:#?}");
             }
             _ => panic!("{objective:?}: brute force {expected:?}, solver {got:?}\n{p:#?}"),
         }
@@ -305,5 +317,173 @@ fn the_ideal_point_is_what_the_general_path_returns() {
     assert!(
         settled >= 100,
         "only {settled} blocks had a feasible ideal point"
+    );
+}
+
+/// A random parity block: paved cells sharing curves (every curve in at most two `even` rows,
+/// some with one), pave minimums the lower bounds meet, goals below and above 1 and halfway
+/// between counts, some hard and don't-care curves.
+fn random_parity_problem(rng: &mut Rng) -> Problem {
+    const GOALS: [&str; 10] = ["0.5", "0.7", "1.3", "2", "2.5", "3", "3.5", "4", "1", "5.5"];
+    let mut p = Problem::default();
+    let n = rng.range(2, 5) as usize;
+    for _ in 0..n {
+        let lo = rng.range(0, 1) as i64;
+        let hi = rng.range(3, 5) as i64;
+        match rng.range(0, 9) {
+            0 => {
+                let v = rng.range(lo as u64, hi as u64) as i64;
+                var(&mut p, v, v, None);
+            }
+            1 => {
+                var(&mut p, lo, hi, None);
+            }
+            _ => {
+                let g = GOALS[rng.range(0, GOALS.len() as u64 - 1) as usize];
+                var(&mut p, lo, hi, Some(g));
+            }
+        };
+    }
+    let rows = rng.range(1, 4) as usize;
+    let mut uses = vec![0; n];
+    for _ in 0..rows {
+        let mut terms = Vec::new();
+        for (v, used) in uses.iter_mut().enumerate() {
+            if *used < 2 && rng.range(0, 2) == 0 {
+                *used += 1;
+                terms.push(([1, 1, 1, 3, -1, 2][rng.range(0, 5) as usize], VarId(v)));
+            }
+        }
+        let k = rng.range(0, 3) as i64;
+        row(&mut p, &terms, RowRelation::Even, k);
+        if rng.range(0, 3) == 0 && !terms.is_empty() {
+            // A pave minimum the lower bounds may or may not meet.
+            let ones: Vec<(i64, VarId)> = terms.iter().map(|&(_, v)| (1, v)).collect();
+            row(&mut p, &ones, RowRelation::Ge, rng.range(0, 3) as i64);
+        }
+    }
+    p
+}
+
+/// The parity path, wherever it claims a block, returns exactly the brute-force optimum
+/// (vector and tie-break), and it claims most of them; the general path agrees too.
+#[test]
+fn parity_blocks_match_brute_force() {
+    let mut rng = Rng::new(0x9a71);
+    let (mut claimed, mut blocks) = (0, 0);
+    for case in 0..1500 {
+        let p = random_parity_problem(&mut rng);
+        if !p.failing_constant_rows().is_empty() {
+            continue;
+        }
+        for objective in [ObjectiveKind::Relative, ObjectiveKind::Ratio] {
+            // Blocks are independent: the optimum's restriction to a block is its optimum.
+            let expected = brute_force_point(&p, objective).map(|(_, x)| x);
+            for block in p.blocks() {
+                let parity_rows = block
+                    .rows
+                    .iter()
+                    .all(|&r| p.rows[r].relation == RowRelation::Even);
+                if block.rows.is_empty() || !parity_rows {
+                    continue;
+                }
+                blocks += 1;
+                let want = expected
+                    .as_ref()
+                    .map(|x| block.variables.iter().map(|v| x[v.0]).collect::<Vec<_>>());
+                let Some(got) = parity::solve(&p, &block, objective) else {
+                    continue;
+                };
+                claimed += 1;
+                if expected.is_some() {
+                    assert_eq!(got, want, "case {case} {objective:?}: {p:#?}");
+                } else {
+                    // Some block is infeasible; this one may or may not be.
+                    assert!(got.is_none() || p.blocks().len() > 1, "case {case}: {p:#?}");
+                }
+                if case % 5 == 0 {
+                    let general =
+                        solve_block_general(&p, &block, settings(objective), &mut |_| {}).unwrap();
+                    assert_eq!(general, got, "general, case {case} {objective:?}: {p:#?}");
+                }
+            }
+        }
+    }
+    assert!(
+        claimed * 10 >= blocks * 8 && blocks >= 1000,
+        "the parity path claimed only {claimed} of {blocks} blocks"
+    );
+}
+
+/// A random column of map cells: a chain of equal sides (some tied as `x + y = k`), sides split
+/// in two facing it (`F = p + q`), random bounds, goals and hard counts.
+fn random_star_problem(rng: &mut Rng) -> Problem {
+    const GOALS: [&str; 9] = ["1", "1.5", "2", "2.5", "3", "3.3", "4", "5", "0.5"];
+    let mut p = Problem::default();
+    let fresh = |p: &mut Problem, rng: &mut Rng| {
+        let lo = rng.range(0, 1) as i64;
+        let hi = rng.range(5, 8) as i64;
+        match rng.range(0, 9) {
+            0 => {
+                let v = rng.range(2, 4) as i64;
+                var(p, v, v, None)
+            }
+            1 => var(p, lo, hi, None),
+            _ => var(p, lo, hi, Some(GOALS[rng.range(0, 8) as usize])),
+        }
+    };
+    let chain = rng.range(1, 2) as usize;
+    let hub: Vec<VarId> = (0..chain).map(|_| fresh(&mut p, rng)).collect();
+    for w in hub.windows(2) {
+        if rng.range(0, 3) == 0 {
+            row(&mut p, &[(1, w[0]), (1, w[1])], RowRelation::Eq, 6);
+        } else {
+            row(&mut p, &[(1, w[0]), (-1, w[1])], RowRelation::Eq, 0);
+        }
+    }
+    for _ in 0..rng.range(1, 2) {
+        let (a, b) = (fresh(&mut p, rng), fresh(&mut p, rng));
+        let f = hub[rng.range(0, chain as u64 - 1) as usize];
+        let sign = if rng.range(0, 4) == 0 { 1 } else { -1 };
+        row(
+            &mut p,
+            &[(1, f), (sign, a), (-1, b)],
+            RowRelation::Eq,
+            rng.range(0, 1) as i64,
+        );
+    }
+    p
+}
+
+/// The star path, wherever it claims a block, returns exactly the brute-force optimum (vector
+/// and tie-break); the general path agrees on a sample.
+#[test]
+fn star_blocks_match_brute_force() {
+    let mut rng = Rng::new(0x57a2);
+    let (mut claimed, mut cases) = (0, 0);
+    for case in 0..700 {
+        let p = random_star_problem(&mut rng);
+        for objective in [ObjectiveKind::Relative, ObjectiveKind::Ratio] {
+            cases += 1;
+            let expected = brute_force_point(&p, objective).map(|(_, x)| x);
+            let blocks = p.blocks();
+            if blocks.len() != 1 {
+                continue;
+            }
+            let Some(got) = star::solve(&p, &blocks[0], objective) else {
+                continue;
+            };
+            claimed += 1;
+            assert_eq!(got, expected, "case {case} {objective:?}: {p:#?}");
+            if case % 5 == 0 {
+                let general =
+                    solve_block_general(&p, &blocks[0], settings(objective), &mut |_| {}).unwrap();
+                assert_eq!(general, got, "general, case {case} {objective:?}");
+            }
+        }
+    }
+    assert!(
+        claimed * 10 >= cases * 7,
+        "the star path claimed only {claimed} of {cases} cases"
     );
 }

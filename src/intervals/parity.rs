@@ -1,0 +1,440 @@
+//! The exact fast path for a block of parity rows: paved surfaces (and hexable evenness)
+//! sharing curves, with no map or `constrain` equalities among them.
+//!
+//! In: a [`Problem`], one of its [`Block`]s and the objective. Out: `None` when the block is not
+//! of this class or the optimum is not proven by the method below (the caller goes on to the
+//! general path), otherwise what [`super::solve_block`] returns: `Some(None)` when no integer
+//! point exists, `Some(Some(values))` in `block.variables` order.
+//!
+//! # The class
+//! Every row is `Σ c·x − k even` (terms with even `c` only shift `k`), or a `≥` row with
+//! positive coefficients that the lower bounds already meet (a pave loop's minimum); every
+//! variable has an odd coefficient in at most two parity rows. Rows are the nodes of a graph
+//! and each variable is an edge between its rows (to a node `FREE`, whose parity is free, when it
+//! is in one row).
+//!
+//! # The method (a T-join under the ranked cost)
+//! Start from the *ideal point* `x*`: each soft curve at the smaller of its best counts, every
+//! other variable at its lower bound; `T` is the set of rows whose sum is odd there. Changing a
+//! variable by ±1 flips its two rows, by 2 flips none and costs more, so an optimum moves each
+//! variable by at most one step, in its cheaper direction, and the moved variables form a
+//! **T-join**: an edge set with odd degree exactly at `T` (and anything at `FREE`).
+//!
+//! The order of `docs/solver.md` (sorted deviation vector, then the smallest values in variable
+//! order) is the order of one cost, `Σ W^rank(dev) + Σ ε^i x_i` for a large `W` and a tiny `ε`,
+//! and a step's cost is the change it makes: a signed pair of levels (the new deviation in,
+//! the old one out) and `±ε^i`. Every step costs more than nothing (`x*` is each variable's own
+//! best), so the optimum is the least-cost T-join, found level by level from the top:
+//!
+//! 1. **Bottleneck.** Add edges in increasing cost; the first level `L` at which every
+//!    connected component holds an even number of `T` nodes (or `FREE`) is the highest level
+//!    any optimum uses, since one edge at `L` outweighs every cheaper edge together.
+//! 2. **Fewest at `L`.** Contract the components of the cheaper edges; an optimum's edges at
+//!    `L` form a `T'`-join of the contracted graph (`T'`: contracted nodes with odd `T`), and as
+//!    few as possible. Of parallel edges only the cheapest can be in an optimum. When the
+//!    remaining level-`L` edges form a forest wherever a `T'` node is, the `T'`-join is unique:
+//!    it is forced, applied, and the method goes on below `L` with the new `T`. If they close a
+//!    cycle there, several joins tie on the count and this method proves nothing: `None`.
+//! 3. **Free steps** (a tie: a goal halfway between two counts, or a don't-care curve) cost
+//!    only `ε^i`, distinct and each larger than all later ones together, so a minimum spanning
+//!    forest in cost order holds the unique optimal join (the cycle argument).
+//!
+//! Each level costs one union-find pass over the edges: near-linear per level.
+
+use crate::intervals::objective::{deviation, Level, ObjectiveKind};
+use crate::intervals::problem::{Block, Problem, RowRelation};
+use std::cmp::Ordering;
+
+/// A step of one variable from the ideal point: its cost and the rows it flips.
+#[derive(Debug, Clone)]
+struct Step {
+    /// Local index of the variable.
+    var: usize,
+    /// +1 or −1.
+    delta: i64,
+    /// The new deviation (in) and the old one (out); empty for a free step.
+    levels: Option<(Level, Level)>,
+    /// Row nodes (the second may be `FREE`).
+    ends: (usize, usize),
+}
+
+/// The new deviation of a step, `None` for a free step.
+fn top(s: &Step) -> Option<&Level> {
+    s.levels.as_ref().map(|l| &l.0)
+}
+
+/// Compare two steps' costs exactly (see the module doc).
+fn cmp_steps(a: &Step, b: &Step) -> Ordering {
+    cmp_levels(&a.levels, &b.levels).then_with(|| {
+        // ε^i·delta: a smaller index weighs more.
+        match (a.delta > 0, b.delta > 0) {
+            (false, true) => Ordering::Less,
+            (true, false) => Ordering::Greater,
+            (true, true) => b.var.cmp(&a.var),
+            (false, false) => a.var.cmp(&b.var),
+        }
+    })
+}
+
+/// `W^in − W^out` against another such pair (`None` is zero).
+fn cmp_levels(a: &Option<(Level, Level)>, b: &Option<(Level, Level)>) -> Ordering {
+    let mut terms: Vec<(&Level, i32)> = Vec::with_capacity(4);
+    if let Some((i, o)) = a {
+        terms.push((i, 1));
+        terms.push((o, -1));
+    }
+    if let Some((i, o)) = b {
+        terms.push((i, -1));
+        terms.push((o, 1));
+    }
+    terms.sort_by(|x, y| y.0.cmp(x.0));
+    let mut k = 0;
+    while k < terms.len() {
+        let mut net = 0;
+        let mut j = k;
+        while j < terms.len() && terms[j].0 == terms[k].0 {
+            net += terms[j].1;
+            j += 1;
+        }
+        if net != 0 {
+            return net.cmp(&0);
+        }
+        k = j;
+    }
+    Ordering::Equal
+}
+
+struct UnionFind {
+    parent: Vec<usize>,
+}
+
+impl UnionFind {
+    fn new(n: usize) -> UnionFind {
+        UnionFind {
+            parent: (0..n).collect(),
+        }
+    }
+    fn find(&mut self, mut i: usize) -> usize {
+        while self.parent[i] != i {
+            self.parent[i] = self.parent[self.parent[i]];
+            i = self.parent[i];
+        }
+        i
+    }
+    /// Joins the two sets; returns the new root and the absorbed one, or `None` if they were
+    /// one set already.
+    fn union(&mut self, a: usize, b: usize) -> Option<(usize, usize)> {
+        let (ra, rb) = (self.find(a), self.find(b));
+        if ra == rb {
+            return None;
+        }
+        let (keep, gone) = (ra.min(rb), ra.max(rb));
+        self.parent[gone] = keep;
+        Some((keep, gone))
+    }
+}
+
+/// The ideal count of a variable: the smaller best count of a soft curve, else the lower bound.
+fn ideal(
+    objective: ObjectiveKind,
+    goal: Option<&num_rational::BigRational>,
+    lo: i64,
+    hi: i64,
+) -> Option<i64> {
+    let Some(g) = goal else { return Some(lo) };
+    let floor = i64::try_from(g.floor().to_integer()).ok()?;
+    let ceil = i64::try_from(g.ceil().to_integer()).ok()?;
+    let (a, b) = (floor.clamp(lo, hi), ceil.clamp(lo, hi));
+    Some(if deviation(objective, g, b) < deviation(objective, g, a) {
+        b
+    } else {
+        a
+    })
+}
+
+/// Solve the block if it is of the parity class (see the module doc for the return value).
+pub(super) fn solve(
+    problem: &Problem,
+    block: &Block,
+    objective: ObjectiveKind,
+) -> Option<Option<Vec<i64>>> {
+    let local = |v: usize| block.variables.binary_search_by_key(&v, |id| id.0).ok();
+    let n = block.variables.len();
+    let mut x = Vec::with_capacity(n);
+    let mut ranges = Vec::with_capacity(n);
+    for &id in &block.variables {
+        let var = problem.variable(id);
+        let (lo, hi) = var.range();
+        x.push(ideal(
+            objective,
+            var.goal.as_ref().map(|g| &g.exact),
+            lo,
+            hi,
+        )?);
+        ranges.push((lo, hi));
+    }
+    // Rows: parity rows become nodes; implied `≥` rows are dropped; anything else is not ours.
+    let mut incidence: Vec<Vec<usize>> = vec![Vec::new(); n];
+    let mut odd_rows: Vec<bool> = Vec::new();
+    for &r in &block.rows {
+        let row = &problem.rows[r];
+        match row.relation {
+            RowRelation::Even => {
+                let node = odd_rows.len();
+                let mut sum: i128 = -(row.constant as i128);
+                for &(c, v) in &row.terms {
+                    let k = local(v.0)?;
+                    sum += c as i128 * x[k] as i128;
+                    if c.rem_euclid(2) == 1 {
+                        incidence[k].push(node);
+                        if incidence[k].len() > 2 {
+                            return None;
+                        }
+                    }
+                }
+                odd_rows.push(sum.rem_euclid(2) == 1);
+            }
+            RowRelation::Ge => {
+                let mut least: i128 = 0;
+                for &(c, v) in &row.terms {
+                    let k = local(v.0)?;
+                    if c <= 0 {
+                        return None;
+                    }
+                    least += c as i128 * ranges[k].0 as i128;
+                }
+                if least < row.constant as i128 {
+                    return None;
+                }
+            }
+            _ => return None,
+        }
+    }
+    if odd_rows.is_empty() {
+        return None;
+    }
+    let free = odd_rows.len();
+    let mut steps: Vec<Step> = Vec::new();
+    for k in 0..n {
+        let ends = match incidence[k].as_slice() {
+            [] => continue,
+            [a] => (*a, free),
+            [a, b] if a == b => continue, // twice in one row: its parity never changes it
+            [a, b] => (*a, *b),
+            _ => unreachable!("at most two rows per variable"),
+        };
+        let goal = problem.variable(block.variables[k]).goal.as_ref();
+        let mut best: Option<Step> = None;
+        for delta in [-1i64, 1] {
+            let to = x[k] + delta;
+            if to < ranges[k].0 || to > ranges[k].1 {
+                continue;
+            }
+            let levels = goal.and_then(|g| {
+                let (now, then) = (
+                    deviation(objective, &g.exact, x[k]),
+                    deviation(objective, &g.exact, to),
+                );
+                (now != then).then_some((then, now))
+            });
+            let step = Step {
+                var: k,
+                delta,
+                levels,
+                ends,
+            };
+            if best.as_ref().is_none_or(|b| cmp_steps(&step, b).is_lt()) {
+                best = Some(step);
+            }
+        }
+        steps.extend(best);
+    }
+    steps.sort_by(cmp_steps);
+    let nodes = free + 1;
+    let mut t = odd_rows;
+    t.push(false);
+    // Steps still allowed: a prefix of `steps` (everything at the levels already done is gone).
+    let mut allowed = steps.len();
+    loop {
+        if !t.iter().any(|&b| b) {
+            break;
+        }
+        // 1. The bottleneck: the first prefix of steps after which no component is odd.
+        let mut uf = UnionFind::new(nodes);
+        let mut odd: Vec<bool> = t.clone();
+        let mut has_free = vec![false; nodes];
+        has_free[free] = true;
+        let mut bad = t.iter().filter(|&&b| b).count();
+        let mut reached = None;
+        for (i, s) in steps[..allowed].iter().enumerate() {
+            if let Some((keep, gone)) = uf.union(s.ends.0, s.ends.1) {
+                let was_bad = |o: bool, f: bool| usize::from(o && !f);
+                bad -= was_bad(odd[keep], has_free[keep]) + was_bad(odd[gone], has_free[gone]);
+                odd[keep] ^= odd[gone];
+                has_free[keep] |= has_free[gone];
+                bad += was_bad(odd[keep], has_free[keep]);
+            }
+            if bad == 0 {
+                reached = Some(i);
+                break;
+            }
+        }
+        let Some(i) = reached else {
+            return Some(None); // some component has an odd number of odd rows: no point
+        };
+        let level = steps[i].levels.as_ref().map(|l| l.0.clone());
+        // The steps of this level: [first, last).
+        let first = steps[..allowed].partition_point(|s| match (top(s), level.as_ref()) {
+            (_, None) => false,
+            (None, Some(_)) => true,
+            (Some(a), Some(l)) => a < l,
+        });
+        let last = if level.is_none() {
+            steps[..allowed].partition_point(|s| s.levels.is_none())
+        } else {
+            steps[..allowed].partition_point(|s| top(s) <= level.as_ref())
+        };
+        let chosen = if level.is_none() {
+            // 3. Free steps only: Kruskal in cost order, then the forest's unique join.
+            let mut forest_uf = UnionFind::new(nodes);
+            let forest: Vec<usize> = (first..last)
+                .filter(|&j| forest_uf.union(steps[j].ends.0, steps[j].ends.1).is_some())
+                .collect();
+            forest_join(&steps, &forest, (0..nodes).collect(), &t, free)?
+        } else {
+            // 2. Contract the cheaper steps, keep the cheapest of parallel steps, join.
+            let mut below = UnionFind::new(nodes);
+            for s in &steps[..first] {
+                below.union(s.ends.0, s.ends.1);
+            }
+            let comp: Vec<usize> = (0..nodes).map(|v| below.find(v)).collect();
+            let mut seen = std::collections::HashSet::new();
+            let mut candidates = Vec::new();
+            for j in first..last {
+                let (a, b) = (comp[steps[j].ends.0], comp[steps[j].ends.1]);
+                if a != b && seen.insert((a.min(b), a.max(b))) {
+                    candidates.push(j);
+                }
+            }
+            // A cycle among the candidates where it matters: not proven, leave it.
+            let mut cycle_uf = UnionFind::new(nodes);
+            let mut cyclic = Vec::new();
+            for &j in &candidates {
+                if cycle_uf
+                    .union(comp[steps[j].ends.0], comp[steps[j].ends.1])
+                    .is_none()
+                {
+                    cyclic.push(j);
+                }
+            }
+            if !cyclic.is_empty() {
+                // Harmless only where the cycle's component needs no step of this level: no
+                // contracted node in it (other than the one holding FREE) is odd.
+                let mut odd_contracted = vec![false; nodes];
+                for v in 0..nodes {
+                    odd_contracted[comp[v]] ^= t[v];
+                }
+                let mut needs = vec![false; nodes];
+                for v in 0..nodes {
+                    if comp[v] == v && v != comp[free] && odd_contracted[v] {
+                        needs[cycle_uf.find(v)] = true;
+                    }
+                }
+                if cyclic
+                    .iter()
+                    .any(|&j| needs[cycle_uf.find(comp[steps[j].ends.0])])
+                {
+                    return None;
+                }
+            }
+            forest_join(&steps, &candidates, comp, &t, free)?
+        };
+        for j in chosen {
+            let s = &steps[j];
+            x[s.var] += s.delta;
+            t[s.ends.0] ^= true;
+            t[s.ends.1] ^= true;
+        }
+        t[free] = false;
+        if level.is_none() {
+            break;
+        }
+        allowed = first;
+    }
+    // The join is checked: every row of the block holds.
+    let value = |v: crate::intervals::problem::VarId| local(v.0).map_or(0, |k| x[k]);
+    block
+        .rows
+        .iter()
+        .all(|&r| problem.rows[r].holds_with(value))
+        .then_some(Some(x))
+}
+
+/// The unique join of a forest of steps over contracted nodes (`comp[v]`: the node `v` is
+/// contracted into): a step is taken when the subtree it leads to holds an odd number of `T`
+/// nodes. A tree with `FREE` in it absorbs any parity; one without must be even (the
+/// bottleneck search guarantees it), else `None`.
+fn forest_join(
+    steps: &[Step],
+    forest: &[usize],
+    comp: Vec<usize>,
+    t: &[bool],
+    free: usize,
+) -> Option<Vec<usize>> {
+    let nodes = comp.len();
+    let mut odd = vec![false; nodes];
+    for v in 0..nodes {
+        odd[comp[v]] ^= t[v];
+    }
+    let free_node = comp[free];
+    let mut adjacency: Vec<Vec<(usize, usize)>> = vec![Vec::new(); nodes];
+    for &j in forest {
+        let (a, b) = (comp[steps[j].ends.0], comp[steps[j].ends.1]);
+        adjacency[a].push((b, j));
+        adjacency[b].push((a, j));
+    }
+    let mut visited = vec![false; nodes];
+    let mut chosen = Vec::new();
+    // Root each tree at FREE when it holds it, so the root is the one node that may stay odd.
+    let roots = std::iter::once(free_node).chain((0..nodes).filter(|&v| comp[v] == v));
+    for root in roots {
+        if visited[root] || adjacency[root].is_empty() && !odd[root] {
+            continue;
+        }
+        // Iterative DFS: order of discovery with parents, then parities bottom-up.
+        let mut order = Vec::new();
+        let mut parent_step = Vec::new();
+        let mut stack = vec![(root, usize::MAX)];
+        visited[root] = true;
+        while let Some((v, via)) = stack.pop() {
+            order.push(v);
+            parent_step.push(via);
+            for &(w, j) in &adjacency[v] {
+                if !visited[w] {
+                    visited[w] = true;
+                    stack.push((w, j));
+                }
+            }
+        }
+        let mut parity = vec![false; order.len()];
+        let position: std::collections::HashMap<usize, usize> =
+            order.iter().enumerate().map(|(i, &v)| (v, i)).collect();
+        for i in (0..order.len()).rev() {
+            parity[i] ^= odd[order[i]];
+            if parent_step[i] == usize::MAX {
+                if parity[i] && order[i] != free_node {
+                    return None;
+                }
+                continue;
+            }
+            if parity[i] {
+                let j = parent_step[i];
+                chosen.push(j);
+                let (a, b) = (comp[steps[j].ends.0], comp[steps[j].ends.1]);
+                let up = if a == order[i] { b } else { a };
+                parity[position[&up]] ^= true;
+            }
+        }
+    }
+    Some(chosen)
+}
