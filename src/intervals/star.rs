@@ -1,154 +1,191 @@
-//! The exact fast path for a block of map equalities that is one chain of equal sides with
-//! split sides hanging off it (a column of mapped cells in which some sides are two curves).
+//! The exact fast path for a *necklace*: a block of map equalities whose rows, as a network,
+//! are one cycle of bundles (a column of mapped cells, some of whose sides are split into two
+//! curves; a ring of mapped cells).
 //!
 //! In: a [`Problem`], one of its [`Block`]s and the objective. Out: `None` when the block is not
-//! of this form, otherwise what [`super::solve_block`] returns: `Some(None)` when infeasible,
+//! a necklace, otherwise what [`super::solve_block`] returns: `Some(None)` when infeasible,
 //! `Some(Some(values))` in `block.variables` order, the optimum of `docs/solver.md` (sorted
 //! deviation vector, then the smallest values in variable order).
 //!
 //! # The form
-//! Every row is an equality with coefficients ±1. Two-term rows `x ± y = k` tie one variable
-//! to another (`x = ∓y + k`): they are merged into *classes*, each variable an affine image
-//! `s·r + b` (`s = ±1`) of its class's value `r`. What is left must be rows of three classes
-//! each: one *hub* class in every row and two *leaf* classes that appear in no other row
-//! (`F = p + q`: a side split in two facing a side that is not).
+//! Every row is `Σ ±x = 0` and every variable is in at most two rows; a variable in one row
+//! joins it to an outside node. Rows (and the outside node) are nodes, variables are edges, and
+//! the edges between the same two nodes are a *bundle*. The block is a necklace when every row
+//! node meets exactly two bundles and the bundles form one cycle: walking round it, each
+//! row says "what comes in goes out", so every bundle carries the same signed sum `F`
+//! (`Σ d·x = F`, `d = ±1` the edge's direction along the walk). Bundles of one or two edges are
+//! handled (a side, or a side split in two).
 //!
 //! # Why scanning is exact
-//! The rows are a network matrix (every variable in at most two rows, signable into a
-//! circulation), so with the ranked cost of `docs/solver.md` (a separable convex function; the
-//! tie-break adds `ε^i·x_i`) the best cost of the rest given the hub's value `F` is a convex
-//! function of `F`, and for each leaf row given `F` the cost is convex in `p`. A walk downhill
-//! from any feasible start therefore stops at the unique minimum: first over `p` for each leaf
-//! (`q` follows), then over `F`. The feasible `F` are an interval computed exactly from the
-//! leaves' bounds. Each comparison is exact (deviations as fractions, then values).
+//! The rows are a network matrix, so with the ranked cost of `docs/solver.md` (separable
+//! convex; the tie-break adds `ε^i·x_i`) the best cost given `F` is convex in `F`, and within a
+//! two-edge bundle the cost is convex in its first edge. Distinct points never tie (their
+//! values differ), so a walk downhill from any feasible start stops at the unique minimum:
+//! over the first edge of each two-edge bundle for a given `F`, then over `F`. The feasible `F`
+//! are an interval, computed exactly from the bundles' bounds.
 
 use crate::intervals::objective::{deviation, Level, ObjectiveKind};
 use crate::intervals::problem::{Block, Problem, RowRelation, VarId};
 use num_rational::BigRational;
 use std::cmp::Ordering;
 
-/// A variable as `s·r + b` of its class value `r`.
-#[derive(Debug, Clone, Copy)]
-struct Affine {
-    class: usize,
-    s: i64,
-    b: i64,
-}
+/// Edges of one bundle with their directions along the walk: `Σ d·x = F`.
+type Bundle = Vec<(usize, i64)>;
 
-/// One class: its members and the bounds on its value.
-#[derive(Debug, Default, Clone)]
-struct Class {
-    members: Vec<usize>,
-    lo: i64,
-    hi: i64,
-}
+/// An edge: the variable and its coefficients at the bundle's lower and higher node.
+type Edge = (usize, i64, i64);
 
-/// Merge `x = s·y + b` chains; `None` if a merge would tie a class to itself.
-fn classes(n: usize, ties: &[(usize, usize, i64, i64)]) -> Option<Vec<Affine>> {
-    // Union-find with offsets: var = s·parent + b.
-    let mut parent: Vec<(usize, i64, i64)> = (0..n).map(|i| (i, 1, 0)).collect();
-    fn find(parent: &mut [(usize, i64, i64)], i: usize) -> (usize, i64, i64) {
-        let (p, s, b) = parent[i];
-        if p == i {
-            return (i, 1, 0);
-        }
-        let (root, s2, b2) = find(parent, p);
-        // i = s·p + b, p = s2·root + b2
-        let composed = (root, s * s2, s * b2 + b);
-        parent[i] = composed;
-        composed
+/// The bundles of a necklace, or `None` if the block is not one.
+fn necklace(problem: &Problem, block: &Block) -> Option<Vec<Bundle>> {
+    let n = block.variables.len();
+    let rows = block.rows.len();
+    if rows < 1 {
+        return None;
     }
-    for &(x, y, s, b) in ties {
-        // x = s·y + b
-        let (rx, sx, bx) = find(&mut parent, x);
-        let (ry, sy, by) = find(&mut parent, y);
-        if rx == ry {
-            // Consistent ties are redundant; any other makes the class a fixed value or empty.
-            if sx == s * sy && bx == s * by + b {
-                continue;
-            }
+    let local = |v: VarId| block.variables.binary_search(&v).ok();
+    let outside = rows;
+    // Each variable's rows with its coefficient there.
+    let mut ends: Vec<Vec<(usize, i64)>> = vec![Vec::new(); n];
+    for (k, &r) in block.rows.iter().enumerate() {
+        let row = &problem.rows[r];
+        if row.relation != RowRelation::Eq || row.constant != 0 {
             return None;
         }
-        // sx·rx + bx = s·(sy·ry + by) + b  ⇒  rx = (s·sy)/sx·ry + (s·by + b − bx)/sx
-        let s_new = s * sy * sx;
-        let b_new = (s * by + b - bx) * sx;
-        parent[rx] = (ry, s_new, b_new);
-    }
-    let mut index = vec![usize::MAX; n];
-    let mut out = Vec::with_capacity(n);
-    let mut count = 0;
-    for i in 0..n {
-        let (root, s, b) = find(&mut parent, i);
-        if index[root] == usize::MAX {
-            index[root] = count;
-            count += 1;
-        }
-        out.push(Affine {
-            class: index[root],
-            s,
-            b,
-        });
-    }
-    Some(out)
-}
-
-struct Star<'a> {
-    objective: ObjectiveKind,
-    goals: Vec<Option<&'a BigRational>>,
-    map: Vec<Affine>,
-    classes: Vec<Class>,
-}
-
-impl Star<'_> {
-    fn value(&self, i: usize, class_value: i64) -> i64 {
-        let a = self.map[i];
-        a.s * class_value + a.b
-    }
-
-    /// Compare two assignments of the given classes' members: sorted deviations (worst first),
-    /// then the values in variable order.
-    fn cmp(&self, class_ids: &[usize], a: &[i64], b: &[i64]) -> Ordering {
-        let mut members: Vec<(usize, i64, i64)> = Vec::new();
-        for (k, &c) in class_ids.iter().enumerate() {
-            for &i in &self.classes[c].members {
-                members.push((i, self.value(i, a[k]), self.value(i, b[k])));
+        for &(c, v) in &row.terms {
+            if c.abs() != 1 {
+                return None;
+            }
+            let i = local(v)?;
+            ends[i].push((k, c));
+            if ends[i].len() > 2 {
+                return None;
             }
         }
-        let devs = |pick: fn(&(usize, i64, i64)) -> i64| {
-            let mut d: Vec<Level> = members
+    }
+    // Sign the rows (a row times −1 says the same) so that every edge between two rows has
+    // opposite signs there: then each row reads "what enters = what leaves". A conflict means
+    // the rows are not a network.
+    let mut sign = vec![0i64; rows];
+    let mut by_row: Vec<Vec<usize>> = vec![Vec::new(); rows];
+    for (i, e) in ends.iter().enumerate() {
+        for &(r, _) in e {
+            by_row[r].push(i);
+        }
+    }
+    for root in 0..rows {
+        if sign[root] != 0 {
+            continue;
+        }
+        sign[root] = 1;
+        let mut stack = vec![root];
+        while let Some(r) = stack.pop() {
+            for &i in &by_row[r] {
+                if let &[(a, ca), (b, cb)] = ends[i].as_slice() {
+                    let (here, there, c_here, c_there) = if a == r {
+                        (a, b, ca, cb)
+                    } else {
+                        (b, a, cb, ca)
+                    };
+                    let want = -sign[here] * c_here * c_there;
+                    if sign[there] == 0 {
+                        sign[there] = want;
+                        stack.push(there);
+                    } else if sign[there] != want {
+                        return None;
+                    }
+                }
+            }
+        }
+    }
+    for e in &mut ends {
+        for t in e.iter_mut() {
+            t.1 *= sign[t.0];
+        }
+    }
+    // Bundles by node pair, each edge with its coefficients at the two ends.
+    let mut bundles: std::collections::BTreeMap<(usize, usize), Vec<Edge>> = Default::default();
+    for (i, e) in ends.iter().enumerate() {
+        let (a, ca, b, cb) = match e.as_slice() {
+            [] => return None,
+            &[(a, ca)] => (a, ca, outside, 0),
+            &[(a, ca), (b, cb)] => (a, ca, b, cb),
+            _ => return None,
+        };
+        let key = (a.min(b), a.max(b));
+        let (ca, cb) = if a <= b { (ca, cb) } else { (cb, ca) };
+        bundles.entry(key).or_default().push((i, ca, cb));
+    }
+    // Every row node meets exactly two bundles; the outside node two or none.
+    let mut at_node: Vec<Vec<(usize, usize)>> = vec![Vec::new(); rows + 1];
+    for &(a, b) in bundles.keys() {
+        if a == b {
+            return None;
+        }
+        at_node[a].push((a, b));
+        at_node[b].push((a, b));
+    }
+    if at_node[..rows].iter().any(|k| k.len() != 2)
+        || !(at_node[outside].is_empty() || at_node[outside].len() == 2)
+    {
+        return None;
+    }
+    // Walk the cycle from row 0. Leaving row `at` through a bundle, an edge's direction is
+    // minus its coefficient at `at`; leaving the outside node, it is its coefficient at the
+    // row it enters. Then each row says: Σ d·x entering = Σ d·x leaving.
+    let mut walk: Vec<Bundle> = Vec::with_capacity(bundles.len());
+    let (mut at, mut came) = (0usize, None::<(usize, usize)>);
+    loop {
+        let key = *at_node[at].iter().find(|&&k| Some(k) != came)?;
+        let next = if key.0 == at { key.1 } else { key.0 };
+        let bundle: Bundle = bundles[&key]
+            .iter()
+            .map(|&(i, ca, cb)| {
+                let (c_at, c_next) = if key.0 == at { (ca, cb) } else { (cb, ca) };
+                (i, if at == outside { c_next } else { -c_at })
+            })
+            .collect();
+        walk.push(bundle);
+        if walk.len() > bundles.len() {
+            return None;
+        }
+        came = Some(key);
+        at = next;
+        if at == 0 {
+            break;
+        }
+    }
+    // One cycle through every bundle, or the block is something else.
+    (walk.len() == bundles.len()).then_some(walk)
+}
+
+struct Costs<'a> {
+    objective: ObjectiveKind,
+    goals: Vec<Option<&'a BigRational>>,
+}
+
+impl Costs<'_> {
+    /// Compare two assignments of the same variables: sorted deviations (worst first), then the
+    /// values in variable order.
+    fn cmp(&self, vars: &[usize], a: &[i64], b: &[i64]) -> Ordering {
+        let devs = |x: &[i64]| {
+            let mut d: Vec<Level> = vars
                 .iter()
-                .filter_map(|m| self.goals[m.0].map(|g| deviation(self.objective, g, pick(m))))
+                .zip(x)
+                .filter_map(|(&i, &v)| self.goals[i].map(|g| deviation(self.objective, g, v)))
                 .collect();
-            d.sort_by(|x, y| y.cmp(x));
+            d.sort_by(|p, q| q.cmp(p));
             d
         };
-        devs(|m| m.1).cmp(&devs(|m| m.2)).then_with(|| {
-            members.sort_by_key(|m| m.0);
-            members.iter().map(|m| m.1).cmp(members.iter().map(|m| m.2))
+        devs(a).cmp(&devs(b)).then_with(|| {
+            let mut order: Vec<usize> = (0..vars.len()).collect();
+            order.sort_by_key(|&k| vars[k]);
+            order.iter().map(|&k| a[k]).cmp(order.iter().map(|&k| b[k]))
         })
-    }
-
-    /// A start for a class: its first soft member's best count, clamped to `[lo, hi]`.
-    fn start(&self, c: usize, lo: i64, hi: i64) -> i64 {
-        let guess = self.classes[c]
-            .members
-            .iter()
-            .find_map(|&i| {
-                self.goals[i].map(|g| {
-                    let x = g.round().to_integer();
-                    let x = i64::try_from(x).unwrap_or(i64::MAX / 4);
-                    let a = self.map[i];
-                    // x = s·r + b  ⇒  r = s·(x − b)
-                    a.s * (x - a.b)
-                })
-            })
-            .unwrap_or(lo);
-        guess.clamp(lo, hi)
     }
 }
 
-/// Walk downhill over `lo..=hi` from `start` under `better(a, b)` (a strictly better than b);
-/// exact for a convex cost (see the module doc).
+/// Walk downhill over `lo..=hi` from `start` under `cmp`; exact for a convex cost whose
+/// distinct points never tie (see the module doc).
 fn walk(lo: i64, hi: i64, start: i64, mut cmp: impl FnMut(i64, i64) -> Ordering) -> i64 {
     let mut at = start.clamp(lo, hi);
     for dir in [1i64, -1] {
@@ -163,189 +200,104 @@ fn walk(lo: i64, hi: i64, start: i64, mut cmp: impl FnMut(i64, i64) -> Ordering)
     at
 }
 
-/// Solve the block if it has the form (see the module doc for the return value).
+/// A start for `d·x`: the variable's goal rounded (or its lower bound), as a value of `d·x`.
+fn start(problem: &Problem, id: VarId, d: i64) -> i64 {
+    let var = problem.variable(id);
+    let x = var
+        .goal
+        .as_ref()
+        .and_then(|g| i64::try_from(g.exact.round().to_integer()).ok())
+        .unwrap_or(var.lower.value);
+    d * x
+}
+
+/// Solve the block if it is a necklace (see the module doc for the return value).
 pub(super) fn solve(
     problem: &Problem,
     block: &Block,
     objective: ObjectiveKind,
 ) -> Option<Option<Vec<i64>>> {
+    let bundles = necklace(problem, block)?;
+    if bundles.iter().any(|b| b.len() > 2) {
+        return None;
+    }
     let n = block.variables.len();
-    let local = |v: VarId| block.variables.binary_search(&v).ok();
-    let mut ties = Vec::new();
-    let mut wide = Vec::new();
-    for &r in &block.rows {
-        let row = &problem.rows[r];
-        if row.relation != RowRelation::Eq || row.terms.iter().any(|t| t.0.abs() != 1) {
-            return None;
-        }
-        match row.terms.as_slice() {
-            &[(c, x), (d, y)] => {
-                // c·x + d·y = k  ⇒  x = −c·d·y + c·k
-                ties.push((local(x)?, local(y)?, -c * d, c * row.constant));
-            }
-            t if t.len() == 3 => wide.push(r),
-            _ => return None,
-        }
-    }
-    if wide.is_empty() {
-        // One class: the chain path's case (or an affine chain); leave it to the others unless
-        // there are ties with offsets.
-        if ties.iter().all(|t| t.2 == 1 && t.3 == 0) {
-            return None;
-        }
-    }
-    let map = classes(n, &ties)?;
-    let count = map.iter().map(|a| a.class).max().map_or(0, |m| m + 1);
-    let mut classes = vec![
-        Class {
-            members: Vec::new(),
-            lo: i64::MIN / 4,
-            hi: i64::MAX / 4,
-        };
-        count
-    ];
-    for (i, &id) in block.variables.iter().enumerate() {
-        let (lo, hi) = problem.variable(id).range();
-        let hi = hi.min(i64::MAX / 4);
-        let a = map[i];
-        let c = &mut classes[a.class];
-        c.members.push(i);
-        // lo ≤ s·r + b ≤ hi
-        let (rlo, rhi) = if a.s == 1 {
-            (lo - a.b, hi - a.b)
+    let cap = i64::MAX / 8;
+    let range = |i: usize| {
+        let (lo, hi) = problem.variable(block.variables[i]).range();
+        (lo.max(-cap), hi.min(cap))
+    };
+    // d·x over [lo, hi] as a range.
+    let signed = |i: usize, d: i64| {
+        let (lo, hi) = range(i);
+        if d == 1 {
+            (lo, hi)
         } else {
-            (a.b - hi, a.b - lo)
-        };
-        c.lo = c.lo.max(rlo);
-        c.hi = c.hi.min(rhi);
-    }
-    if classes.iter().any(|c| c.lo > c.hi) {
-        return Some(None);
-    }
-    // Wide rows over classes: hub + two leaves each.
-    let mut rows: Vec<(Vec<(i64, usize)>, i64)> = Vec::new();
-    let mut uses = vec![0usize; count];
-    for &r in &wide {
-        let row = &problem.rows[r];
-        let mut terms: Vec<(i64, usize)> = Vec::new();
-        let mut k = row.constant;
-        for &(c, v) in &row.terms {
-            let a = map[local(v)?];
-            k -= c * a.b;
-            match terms.iter_mut().find(|t| t.1 == a.class) {
-                Some(t) => t.0 += c * a.s,
-                None => terms.push((c * a.s, a.class)),
-            }
+            (-hi, -lo)
         }
-        terms.retain(|t| t.0 != 0);
-        if terms.len() != 3 || terms.iter().any(|t| t.0.abs() != 1) {
-            return None;
-        }
-        for t in &terms {
-            uses[t.1] += 1;
-        }
-        rows.push((terms, k));
-    }
-    let goals: Vec<Option<&BigRational>> = block
-        .variables
-        .iter()
-        .map(|&id| problem.variable(id).goal.as_ref().map(|g| &g.exact))
-        .collect();
-    let star = Star {
-        objective,
-        goals,
-        map,
-        classes,
     };
-    if rows.is_empty() && count != 1 {
-        return None;
-    }
-    let hub = if rows.is_empty() {
-        0
-    } else {
-        (0..count).find(|&c| uses[c] == rows.len())?
-    };
-    if !rows.is_empty() && (0..count).any(|c| c != hub && uses[c] != 1) {
-        return None;
-    }
-    // Leaves: (p, q, coefficient of F, of p, of q, constant): a·F + sp·p + sq·q = k.
-    struct Leaf {
-        p: usize,
-        q: usize,
-        a: i64,
-        sp: i64,
-        sq: i64,
-        k: i64,
-    }
-    let leaves: Vec<Leaf> = rows
-        .iter()
-        .map(|(terms, k)| {
-            let a = terms.iter().find(|t| t.1 == hub).map_or(0, |t| t.0);
-            let others: Vec<&(i64, usize)> = terms.iter().filter(|t| t.1 != hub).collect();
-            Leaf {
-                p: others[0].1,
-                q: others[1].1,
-                a,
-                sp: others[0].0,
-                sq: others[1].0,
-                k: *k,
-            }
-        })
-        .collect();
-    // The feasible F: for each leaf, sp·p + sq·q = k − a·F has a solution in the boxes.
-    let (mut flo, mut fhi) = (star.classes[hub].lo, star.classes[hub].hi);
-    for l in &leaves {
-        let span = |s: i64, c: &Class| if s == 1 { (c.lo, c.hi) } else { (-c.hi, -c.lo) };
-        let (a1, b1) = span(l.sp, &star.classes[l.p]);
-        let (a2, b2) = span(l.sq, &star.classes[l.q]);
-        // k − a·F ∈ [a1 + a2, b1 + b2]  ⇒  a·F ∈ [k − b1 − b2, k − a1 − a2]
-        let (lo, hi) = (l.k - b1 - b2, l.k - a1 - a2);
-        let (lo, hi) = if l.a == 1 { (lo, hi) } else { (-hi, -lo) };
+    let (mut flo, mut fhi) = (-cap, cap);
+    for b in &bundles {
+        let (mut lo, mut hi) = (0i64, 0i64);
+        for &(i, d) in b {
+            let (a, c) = signed(i, d);
+            lo += a;
+            hi += c;
+        }
         flo = flo.max(lo);
         fhi = fhi.min(hi);
     }
     if flo > fhi {
         return Some(None);
     }
-    // Given F: each leaf's p, walking downhill; q follows.
-    let q_of = |l: &Leaf, f: i64, p: i64| (l.k - l.a * f - l.sp * p) * l.sq;
-    let leaf_best = |l: &Leaf, f: i64| -> i64 {
-        let (cp, cq) = (&star.classes[l.p], &star.classes[l.q]);
-        // q = (k − a·F − sp·p)·sq within [cq.lo, cq.hi]  ⇒  bounds on p
-        let rest = l.k - l.a * f;
-        // sq·q = rest − sp·p, q ∈ [lo, hi] ⇒ sp·p ∈ [rest − sq·hi', rest − sq·lo'] ordered
-        let (qa, qb) = if l.sq == 1 {
-            (cq.lo, cq.hi)
-        } else {
-            (-cq.hi, -cq.lo)
-        };
-        let (spa, spb) = (rest - qb, rest - qa);
-        let (pa, pb) = if l.sp == 1 { (spa, spb) } else { (-spb, -spa) };
-        let (lo, hi) = (cp.lo.max(pa), cp.hi.min(pb));
-        let ids = [l.p, l.q];
-        walk(lo, hi, star.start(l.p, lo, hi), |x, y| {
-            star.cmp(&ids, &[x, q_of(l, f, x)], &[y, q_of(l, f, y)])
-        })
+    let costs = Costs {
+        objective,
+        goals: block
+            .variables
+            .iter()
+            .map(|&id| problem.variable(id).goal.as_ref().map(|g| &g.exact))
+            .collect(),
     };
-    let assemble = |f: i64| -> Vec<i64> {
-        let mut class_values = vec![0i64; count];
-        class_values[hub] = f;
-        for l in &leaves {
-            let p = leaf_best(l, f);
-            class_values[l.p] = p;
-            class_values[l.q] = q_of(l, f, p);
+    // Given F, each bundle's values.
+    let fill = |f: i64, values: &mut [i64]| {
+        for b in &bundles {
+            match *b.as_slice() {
+                [(i, d)] => values[i] = d * f,
+                [(i, di), (j, dj)] => {
+                    // di·xi + dj·xj = F: xj = dj·(F − di·xi)
+                    let (jlo, jhi) = signed(j, dj);
+                    let (ilo, ihi) = signed(i, di);
+                    // di·xi ∈ [F − jhi, F − jlo] ∩ [ilo, ihi]
+                    let (lo, hi) = (ilo.max(f - jhi), ihi.min(f - jlo));
+                    let pair = [i, j];
+                    let both = |u: i64| [di * u, dj * (f - u)];
+                    let u = walk(lo, hi, start(problem, block.variables[i], di), |a, b| {
+                        costs.cmp(&pair, &both(a), &both(b))
+                    });
+                    let [xi, xj] = both(u);
+                    values[i] = xi;
+                    values[j] = xj;
+                }
+                _ => unreachable!("bundles of one or two edges"),
+            }
         }
-        class_values
     };
-    let all: Vec<usize> = (0..count).collect();
-    let f = walk(flo, fhi, star.start(hub, flo, fhi), |x, y| {
-        star.cmp(&all, &assemble(x), &assemble(y))
-    });
-    let class_values = assemble(f);
-    let values: Vec<i64> = (0..n)
-        .map(|i| star.value(i, class_values[star.map[i].class]))
-        .collect();
-    let value = |v: VarId| local(v).map_or(0, |k| values[k]);
+    let all: Vec<usize> = (0..n).collect();
+    let (mut here, mut there) = (vec![0i64; n], vec![0i64; n]);
+    let first = bundles[0][0];
+    let f = walk(
+        flo,
+        fhi,
+        start(problem, block.variables[first.0], first.1),
+        |a, b| {
+            fill(a, &mut here);
+            fill(b, &mut there);
+            costs.cmp(&all, &here, &there)
+        },
+    );
+    let mut values = vec![0i64; n];
+    fill(f, &mut values);
+    let value = |v: VarId| block.variables.binary_search(&v).map_or(0, |k| values[k]);
     let bounds_hold = block.variables.iter().zip(&values).all(|(&id, &x)| {
         let (lo, hi) = problem.variable(id).range();
         lo <= x && x <= hi

@@ -415,14 +415,15 @@ fn parity_blocks_match_brute_force() {
     );
 }
 
-/// A random column of map cells: a chain of equal sides (some tied as `x + y = k`), sides split
-/// in two facing it (`F = p + q`), random bounds, goals and hard counts.
+/// A random column of map cells: bundles of one or two curves (a side, or a side split in
+/// two), each cell's row "bottom = top", sometimes closed into a ring, some curves written
+/// reversed, random bounds, goals and hard counts.
 fn random_star_problem(rng: &mut Rng) -> Problem {
     const GOALS: [&str; 9] = ["1", "1.5", "2", "2.5", "3", "3.3", "4", "5", "0.5"];
     let mut p = Problem::default();
     let fresh = |p: &mut Problem, rng: &mut Rng| {
         let lo = rng.range(0, 1) as i64;
-        let hi = rng.range(5, 8) as i64;
+        let hi = rng.range(4, 6) as i64;
         match rng.range(0, 9) {
             0 => {
                 let v = rng.range(2, 4) as i64;
@@ -432,25 +433,29 @@ fn random_star_problem(rng: &mut Rng) -> Problem {
             _ => var(p, lo, hi, Some(GOALS[rng.range(0, 8) as usize])),
         }
     };
-    let chain = rng.range(1, 2) as usize;
-    let hub: Vec<VarId> = (0..chain).map(|_| fresh(&mut p, rng)).collect();
-    for w in hub.windows(2) {
-        if rng.range(0, 3) == 0 {
-            row(&mut p, &[(1, w[0]), (1, w[1])], RowRelation::Eq, 6);
-        } else {
-            row(&mut p, &[(1, w[0]), (-1, w[1])], RowRelation::Eq, 0);
-        }
-    }
-    for _ in 0..rng.range(1, 2) {
-        let (a, b) = (fresh(&mut p, rng), fresh(&mut p, rng));
-        let f = hub[rng.range(0, chain as u64 - 1) as usize];
-        let sign = if rng.range(0, 4) == 0 { 1 } else { -1 };
-        row(
-            &mut p,
-            &[(1, f), (sign, a), (-1, b)],
-            RowRelation::Eq,
-            rng.range(0, 1) as i64,
-        );
+    // At most five curves, so that brute force stays quick.
+    let count = rng.range(3, 4) as usize;
+    let mut curves = 0;
+    let bundles: Vec<Vec<VarId>> = (0..count)
+        .map(|b| {
+            let room = 5 - curves - (count - b - 1);
+            let k = if room >= 2 && rng.range(0, 1) == 0 {
+                2
+            } else {
+                1
+            };
+            curves += k;
+            (0..k).map(|_| fresh(&mut p, rng)).collect()
+        })
+        .collect();
+    let ring = count >= 3 && rng.range(0, 3) == 0;
+    let cells = if ring { count } else { count - 1 };
+    for c in 0..cells {
+        let (bottom, top) = (&bundles[c], &bundles[(c + 1) % count]);
+        let flip = if rng.range(0, 3) == 0 { -1 } else { 1 };
+        let mut terms: Vec<(i64, VarId)> = bottom.iter().map(|&v| (flip, v)).collect();
+        terms.extend(top.iter().map(|&v| (-flip, v)));
+        row(&mut p, &terms, RowRelation::Eq, 0);
     }
     p
 }
@@ -483,7 +488,7 @@ fn star_blocks_match_brute_force() {
         }
     }
     assert!(
-        claimed * 10 >= cases * 7,
+        claimed * 10 >= cases * 9,
         "the star path claimed only {claimed} of {cases} cases"
     );
 }

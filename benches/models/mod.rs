@@ -1,0 +1,165 @@
+//! Generated `.mesh` models for the interval benchmarks (`benches/scale.rs`) and the tests that
+//! run them end to end. Each function returns the model's text; the size is given in cells or
+//! curves, and a seed makes the random choices repeatable.
+//!
+//! * [`mapped_grid`]: generator (a) of issue 11, an R × R grid of mapped unit cells, about 15%
+//!   of the horizontal sides split into two curves, about 10% of the column and row chains
+//!   hard-set (on one unsplit curve, so the hard sets are consistent), goals 2.0–10.0.
+//! * [`paved_grid`]: generator (b), an R × R grid of paved cells, every inner curve on two of
+//!   them, goals below and above 1 and halfway between counts, so odd sums are common.
+//! * [`paved_ring`]: one paved polygon of `n` curves, each with goal `goal`.
+#![allow(dead_code)] // each bench or test uses some of these
+
+use std::fmt::Write;
+
+pub struct Lcg(pub u64);
+impl Lcg {
+    pub fn next(&mut self) -> u64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        self.0 >> 33
+    }
+    fn below(&mut self, n: u64) -> u64 {
+        self.next() % n
+    }
+}
+
+fn vertices(t: &mut String, r: usize) {
+    for i in 0..=r {
+        for j in 0..=r {
+            let _ = writeln!(t, "vertex v{i}_{j} ({i}, {j})");
+        }
+    }
+}
+
+/// Generator (a): mapped cells, split sides, consistent hard sets.
+pub fn mapped_grid(r: usize, seed: u64) -> String {
+    let mut rng = Lcg(seed);
+    let mut t = String::with_capacity(r * r * 200);
+    vertices(&mut t, r);
+    let goal = |rng: &mut Lcg| format!("soft {}.{}", 2 + rng.below(8), rng.below(10));
+    // Horizontal sides h{i}_{j}: from (i, j) to (i+1, j); split ones are h{i}_{j}a + h{i}_{j}b.
+    let mut split = vec![vec![false; r + 1]; r];
+    // One hard count per column chain (on an unsplit side) in about 10% of the columns.
+    let mut hard_h = vec![None; r];
+    for (i, column) in split.iter_mut().enumerate() {
+        for s in column.iter_mut() {
+            *s = rng.below(100) < 15;
+        }
+        if rng.below(10) == 0 {
+            if let Some(j) = (0..=r).find(|&j| !column[j]) {
+                hard_h[i] = Some((j, 2 + rng.below(8)));
+            }
+        }
+    }
+    for (i, column) in split.iter().enumerate() {
+        for (j, &is_split) in column.iter().enumerate() {
+            if is_split {
+                let _ = writeln!(t, "vertex m{i}_{j} ({i}.5, {j})");
+                let (ga, gb) = (goal(&mut rng), goal(&mut rng));
+                let _ = writeln!(t, "curve h{i}_{j}a v{i}_{j} -> m{i}_{j} {ga}");
+                let _ = writeln!(t, "curve h{i}_{j}b m{i}_{j} -> v{}_{j} {gb}", i + 1);
+            } else {
+                let g = match hard_h[i] {
+                    Some((hj, n)) if hj == j => format!("hard {n}"),
+                    _ => goal(&mut rng),
+                };
+                let _ = writeln!(t, "curve h{i}_{j} v{i}_{j} -> v{}_{j} {g}", i + 1);
+            }
+        }
+    }
+    // Vertical sides w{i}_{j}: from (i, j) to (i, j+1).
+    for j in 0..r {
+        let hard =
+            (rng.below(10) == 0).then(|| (rng.below(r as u64 + 1) as usize, 2 + rng.below(8)));
+        for i in 0..=r {
+            let g = match hard {
+                Some((hi, n)) if hi == i => format!("hard {n}"),
+                _ => goal(&mut rng),
+            };
+            let _ = writeln!(t, "curve w{i}_{j} v{i}_{j} -> v{i}_{} {g}", j + 1);
+        }
+    }
+    let side = |i: usize, j: usize, reversed: bool| -> String {
+        match (split[i][j], reversed) {
+            (false, false) => format!("h{i}_{j}"),
+            (false, true) => format!("-h{i}_{j}"),
+            (true, false) => format!("h{i}_{j}a h{i}_{j}b"),
+            (true, true) => format!("-h{i}_{j}b -h{i}_{j}a"),
+        }
+    };
+    for i in 0..r {
+        for j in 0..r {
+            let _ = writeln!(
+                t,
+                "surface s{i}_{j} map {{ loop {} w{}_{j} {} -w{i}_{j} corners v{i}_{j} v{}_{j} v{}_{} v{i}_{} }}",
+                side(i, j, false),
+                i + 1,
+                side(i, j + 1, true),
+                i + 1,
+                i + 1,
+                j + 1,
+                j + 1
+            );
+        }
+    }
+    t
+}
+
+/// Generator (b): paved cells only.
+pub fn paved_grid(r: usize, seed: u64) -> String {
+    const GOALS: [&str; 10] = [
+        "0.5", "0.667", "0.8", "1.3", "1.5", "2.5", "3", "3.5", "4", "5.5",
+    ];
+    let mut rng = Lcg(seed);
+    let mut t = String::with_capacity(r * r * 160);
+    vertices(&mut t, r);
+    for i in 0..r {
+        for j in 0..=r {
+            let g = GOALS[rng.below(GOALS.len() as u64) as usize];
+            let _ = writeln!(t, "curve h{i}_{j} v{i}_{j} -> v{}_{j} soft {g}", i + 1);
+        }
+    }
+    for j in 0..r {
+        for i in 0..=r {
+            let g = GOALS[rng.below(GOALS.len() as u64) as usize];
+            let _ = writeln!(t, "curve w{i}_{j} v{i}_{j} -> v{i}_{} soft {g}", j + 1);
+        }
+    }
+    for i in 0..r {
+        for j in 0..r {
+            let _ = writeln!(
+                t,
+                "surface s{i}_{j} pave {{ loop h{i}_{j} w{}_{j} -h{i}_{} -w{i}_{j} }}",
+                i + 1,
+                j + 1
+            );
+        }
+    }
+    t
+}
+
+/// One paved polygon of `n` straight curves with the same goal.
+pub fn paved_ring(n: usize, goal: u32) -> String {
+    let mut t = String::with_capacity(n * 80);
+    for k in 0..n {
+        let a = std::f64::consts::TAU * k as f64 / n as f64;
+        let _ = writeln!(
+            t,
+            "vertex p{k} ({:.9}, {:.9})",
+            1000.0 * a.cos(),
+            1000.0 * a.sin()
+        );
+    }
+    for k in 0..n {
+        let _ = writeln!(t, "curve c{k} p{k} -> p{} soft {goal}", (k + 1) % n);
+    }
+    t.push_str("surface ring pave { loop");
+    for k in 0..n {
+        let _ = write!(t, " c{k}");
+    }
+    t.push_str(" }\n");
+    t
+}

@@ -1,0 +1,70 @@
+//! Interval assignment at scale, end to end through the pipeline (parse → corners →
+//! intervals → checker), on the generated models of `benches/models.rs`.
+//!
+//! `cargo bench --bench scale` runs criterion on the 10,000-curve sizes. With
+//! `MESHC_MODEL_DIR=dir` it first writes every size of every generator there (for timing the
+//! binary: `/usr/bin/time -v target/release/meshc solve dir/a-100000.mesh`), the sizes of
+//! BENCHMARKS.md.
+
+use criterion::{criterion_group, Criterion};
+use meshc::source::Source;
+use meshc::{compile, Options, Stage};
+
+#[path = "models/mod.rs"]
+mod models;
+
+/// Grid sizes giving about 1,000, 10,000, 100,000 and 1,000,000 curves.
+const SIZES: [(usize, usize, &str); 4] = [
+    (22, 22, "1000"),
+    (68, 70, "10000"),
+    (216, 223, "100000"),
+    (682, 706, "1000000"),
+];
+
+fn solve(name: &str, text: String) {
+    let source = Source::new(name, text);
+    let out = compile(&source, &Options::default(), Stage::Intervals);
+    assert_eq!(out.exit_code(), 0, "{:?}", out.diagnostics.first());
+}
+
+fn bench(c: &mut Criterion) {
+    let mut group = c.benchmark_group("scale");
+    group.sample_size(10);
+    let (ra, rb, _) = SIZES[1];
+    let a = models::mapped_grid(ra, 11);
+    let b = models::paved_grid(rb, 12);
+    group.bench_function("a mapped+split+hard 10k", |bench| {
+        bench.iter(|| solve("a.mesh", a.clone()))
+    });
+    group.bench_function("b pave-only 10k", |bench| {
+        bench.iter(|| solve("b.mesh", b.clone()))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+
+fn main() {
+    if let Some(dir) = std::env::var_os("MESHC_MODEL_DIR") {
+        let dir = std::path::PathBuf::from(dir);
+        std::fs::create_dir_all(&dir).expect("model directory");
+        for (ra, rb, label) in SIZES {
+            std::fs::write(
+                dir.join(format!("a-{label}.mesh")),
+                models::mapped_grid(ra, 11),
+            )
+            .expect("written");
+            std::fs::write(
+                dir.join(format!("b-{label}.mesh")),
+                models::paved_grid(rb, 12),
+            )
+            .expect("written");
+        }
+        std::fs::write(dir.join("ring-99999.mesh"), models::paved_ring(99_999, 3))
+            .expect("written");
+        std::fs::write(dir.join("ring-100000.mesh"), models::paved_ring(100_000, 3))
+            .expect("written");
+    }
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}
