@@ -76,8 +76,13 @@ codes! {
     E0207, Input, "vertex is not on the surface";
     E0208, Input, "bounds in conflict";
     E0209, Input, "surface used twice in a volume";
+    E0210, Input, "hexable volume is not a closed shell";
+    E0211, Input, "surface faces the other way in a hexable volume";
+    E0212, Input, "surface of a hexable volume is not a disk";
     W0201, Advice, "unused vertex";
     W0202, Advice, "unused curve";
+    W0203, Advice, "volume is not a closed shell";
+    W0204, Advice, "surface faces the other way in a volume";
     // --- geometry (E03xx) ---
     E0301, Input, "arc direction is ambiguous";
     E0302, Input, "arc in 3D needs a normal";

@@ -820,6 +820,7 @@ pub fn render(
         let _ = writeln!(geo.out, "Recombine Surface {{{tag}}};");
     }
     geo.out.push('\n');
+    let written_volumes = write_volumes(&mut geo, model, &layouts);
     for (i, curve) in model.curves.iter().enumerate() {
         if !curves[i].pieces.is_empty() {
             let _ = writeln!(
@@ -840,7 +841,152 @@ pub fn render(
             );
         }
     }
+    for &v in &written_volumes {
+        let _ = writeln!(
+            geo.out,
+            "Physical Volume(\"{}\") = {{{}}};",
+            model.volumes[v].name,
+            v + 1
+        );
+    }
     geo.out
+}
+
+/// Write each volume whose surfaces close into one shell as a `Surface Loop` (a surface that
+/// faces against the rest is listed negated) and a `Volume` (tag = volume index + 1), and a
+/// hexable volume of six mapped surfaces whose corners make a cube as a `Transfinite Volume`
+/// ([`cube_corners`]). Returns the indices of the volumes written.
+fn write_volumes(
+    geo: &mut Geo,
+    model: &Model,
+    layouts: &[Option<&Layout>],
+) -> Vec<usize> {
+    let mut written = Vec::new();
+    for (v, volume) in model.volumes.iter().enumerate() {
+        let shell = crate::model::shell::analyze(model, crate::model::VolumeId(v));
+        let hexable = volume.hexable.is_some();
+        if volume.surfaces.is_empty() || !shell.closed() || shell.twisted.is_some() {
+            let _ = writeln!(
+                geo.out,
+                "// volume {}: not written, its surfaces do not close into one shell\n",
+                volume.name
+            );
+            continue;
+        }
+        let _ = writeln!(
+            geo.out,
+            "// volume {}{}: a closed shell of {} surfaces",
+            volume.name,
+            if hexable { " (hexable)" } else { "" },
+            volume.surfaces.len()
+        );
+        let t = geo.next_loop;
+        geo.next_loop += 1;
+        let tags = volume.surfaces.iter().zip(&shell.agrees).map(|(s, &agrees)| {
+            let tag = s.0 as i64 + 1;
+            if agrees {
+                tag
+            } else {
+                -tag
+            }
+        });
+        let _ = writeln!(geo.out, "Surface Loop({t}) = {{{}}};", list(tags));
+        let _ = writeln!(geo.out, "Volume({}) = {{{t}}};", v + 1);
+        let cube = hexable
+            .then(|| cube_corners(model, layouts, &volume.surfaces))
+            .flatten();
+        match cube {
+            Some(points) => {
+                let _ = writeln!(
+                    geo.out,
+                    "Transfinite Volume {{{}}} = {{{}}};",
+                    v + 1,
+                    list(points.iter().map(|p| p.0 + 1))
+                );
+            }
+            None if hexable => {
+                let _ = writeln!(
+                    geo.out,
+                    "// not six mapped faces on eight corners: gmsh meshes it unstructured (a hex mesh exists, Theorem 1)"
+                );
+            }
+            None => {}
+        }
+        geo.out.push('\n');
+        written.push(v);
+    }
+    written
+}
+
+/// The eight corners of a volume gmsh can mesh as a `Transfinite Volume`, in gmsh's order (the
+/// first face's four corners, then the corner across the volume from each): six surfaces, each
+/// mapped on four vertex corners with one loop, whose corners are eight vertices each on
+/// three faces, joined like a cube's. `None` otherwise.
+fn cube_corners(
+    model: &Model,
+    layouts: &[Option<&Layout>],
+    surfaces: &[crate::model::SurfaceId],
+) -> Option<Vec<crate::model::VertexId>> {
+    use crate::model::VertexId;
+    if surfaces.len() != 6 {
+        return None;
+    }
+    let mut faces: Vec<[VertexId; 4]> = Vec::with_capacity(6);
+    for &s in surfaces {
+        let surface = model.surface(s);
+        let LayoutKind::Map { corners: at, .. } = layouts.get(s.0).copied().flatten()?.kind else {
+            return None;
+        };
+        if !one_disk_for_gmsh(surface) {
+            return None;
+        }
+        let uses = &surface.outer.uses;
+        faces.push(at.map(|k| uses[k].start));
+    }
+    // Corner edges: consecutive corners of each face; each must be on exactly two faces.
+    let mut edges: BTreeMap<(VertexId, VertexId), usize> = BTreeMap::new();
+    for f in &faces {
+        for k in 0..4 {
+            let (a, b) = (f[k], f[(k + 1) % 4]);
+            *edges.entry((a.min(b), a.max(b))).or_default() += 1;
+        }
+    }
+    if edges.len() != 12 || edges.values().any(|&n| n != 2) {
+        return None;
+    }
+    let mut neighbours: BTreeMap<VertexId, Vec<VertexId>> = BTreeMap::new();
+    for &(a, b) in edges.keys() {
+        neighbours.entry(a).or_default().push(b);
+        neighbours.entry(b).or_default().push(a);
+    }
+    if neighbours.len() != 8 || neighbours.values().any(|n| n.len() != 3) {
+        return None;
+    }
+    let bottom = faces[0];
+    let mut top = Vec::with_capacity(4);
+    for c in bottom {
+        let up: Vec<VertexId> = neighbours[&c]
+            .iter()
+            .copied()
+            .filter(|n| !bottom.contains(n))
+            .collect();
+        if up.len() != 1 {
+            return None;
+        }
+        top.push(up[0]);
+    }
+    let mut sorted_top = top.clone();
+    sorted_top.sort();
+    sorted_top.dedup();
+    let is_face = faces.iter().any(|f| {
+        let mut g = f.to_vec();
+        g.sort();
+        g == sorted_top
+    });
+    if sorted_top.len() != 4 || !is_face {
+        return None;
+    }
+    Some(bottom.iter().copied().chain(top).collect())
 }
 
 #[cfg(test)]

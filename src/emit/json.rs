@@ -21,6 +21,8 @@ struct Document<'a> {
     #[serde(skip_serializing_if = "Option::is_none")]
     surfaces: Option<Vec<SurfaceJson<'a>>>,
     #[serde(skip_serializing_if = "Option::is_none")]
+    volumes: Option<Vec<VolumeJson<'a>>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     objective: Option<ObjectiveJson>,
     #[serde(skip_serializing_if = "Vec::is_empty")]
     diagnostics: Vec<JsonDiagnostic>,
@@ -61,6 +63,17 @@ struct SurfaceJson<'a> {
     scheme: &'a str,
     corners: Vec<CornerJson<'a>>,
     sides: Vec<SideJson<'a>>,
+}
+
+#[derive(Serialize)]
+struct VolumeJson<'a> {
+    name: &'a str,
+    hexable: bool,
+    surfaces: Vec<&'a str>,
+    cuts: Vec<&'a str>,
+    theorem1: bool,
+    reasons: Vec<String>,
+    notes: Vec<String>,
 }
 
 #[derive(Serialize)]
@@ -125,12 +138,33 @@ pub fn solved(
             }
         })
         .collect();
+    let volumes: Vec<VolumeJson> = super::volumes::statements(model, corners, assignment)
+        .into_iter()
+        .map(|st| VolumeJson {
+            name: &model.volumes[st.volume.0].name,
+            hexable: st.hexable,
+            surfaces: st
+                .surfaces
+                .iter()
+                .map(|&s| model.surface(s).name.as_str())
+                .collect(),
+            cuts: st
+                .cuts
+                .iter()
+                .map(|&c| model.curve(c).name.as_str())
+                .collect(),
+            theorem1: st.theorem1,
+            reasons: st.reasons,
+            notes: st.notes,
+        })
+        .collect();
     let (relative, ratio) = assignment.maxima(model);
     render(&Document {
         version: 1,
         status: assignment.status.as_str(),
         curves: Some(curves),
         surfaces: Some(surfaces),
+        volumes: (!volumes.is_empty()).then_some(volumes),
         objective: Some(ObjectiveJson {
             max_relative_deviation: relative.to_f64(),
             max_ratio: ratio.to_f64(),
@@ -147,6 +181,7 @@ pub fn unsolved(status: &str, diagnostics: Vec<JsonDiagnostic>) -> String {
         status,
         curves: None,
         surfaces: None,
+        volumes: None,
         objective: None,
         diagnostics,
     })

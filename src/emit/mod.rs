@@ -2,7 +2,8 @@
 //!
 //! In: the model, its corners and an [`Assignment`](crate::intervals::Assignment). Out: the
 //! solve JSON of `docs/language.md` ([`json`]) or a text report ([`text`]). Both walk the same
-//! [`surface_sides`] so the side sums they print always agree. The exports for other tools:
+//! [`surface_sides`] so the side sums they print always agree, and both state Theorem 1 per
+//! volume from the same [`volumes::statements`]. The exports for other tools:
 //! the interval problem as a MILP ([`formulation`], rendered by [`lp`] and [`mps`]) and the
 //! gmsh geometry ([`geo`]).
 
@@ -12,6 +13,7 @@ pub mod json;
 pub mod lp;
 pub mod mps;
 pub mod text;
+pub mod volumes;
 
 use crate::corners::nodes::PiecePlan;
 use crate::corners::{Corners, Layout, LayoutKind};

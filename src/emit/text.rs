@@ -1,7 +1,8 @@
 //! The text report of `meshc solve`.
 //!
 //! In: model, corners and assignment. Out: a report for people: each surface's scheme, corners
-//! and side sums (loop sums for pave), each curve's firmness, goal and assigned count, both
+//! and side sums (loop sums for pave), per volume what Theorem 1 says (with its cuts and the
+//! §3.1 notes, [`super::volumes`]), each curve's firmness, goal and assigned count, both
 //! maxima and the five curves furthest from their goals. Columns are padded to fixed widths
 //! computed from the content, so the text is stable across runs.
 
@@ -97,6 +98,25 @@ pub fn report(model: &Model, corners: &Corners, assignment: &Assignment) -> Stri
         ]);
     }
     out.push_str(&table(&rows));
+    let statements = super::volumes::statements(model, corners, assignment);
+    if !statements.is_empty() {
+        out.push_str("\nvolumes\n");
+        for st in &statements {
+            let name = &model.volumes[st.volume.0].name;
+            out.push_str(&format!("  {name}: {}\n", st.sentence()));
+            if !st.cuts.is_empty() {
+                let cuts: Vec<String> = st
+                    .cuts
+                    .iter()
+                    .map(|&c| format!("`{}` ({})", model.curve(c).name, assignment.intervals[c.0]))
+                    .collect();
+                out.push_str(&format!("    holes cut by {}\n", cuts.join(", ")));
+            }
+            for note in &st.notes {
+                out.push_str(&format!("    note: {note}\n"));
+            }
+        }
+    }
     out.push_str("\ncurves\n");
     let mut rows = vec![vec![
         "name".to_string(),

@@ -11,6 +11,7 @@ pub mod geometry;
 mod loops;
 mod names;
 pub mod resolve;
+pub mod shell;
 #[cfg(test)]
 mod tests;
 mod topology;

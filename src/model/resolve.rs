@@ -8,7 +8,8 @@
 //! Order of work: defaults; names of every kind (so references may point forwards); vertices;
 //! curves (ends, geometry, attributes); the model size and goals; surfaces (loops walked,
 //! holes, pins, angles); volumes; per-surface geometry (orientation, hexable cuts, angles);
-//! constraints; unused-item warnings; the graph and components.
+//! constraints; unused-item warnings; the graph and components; last, on the finished model,
+//! each volume's shell ([`super::shell::check`]: closed, facing one way, disks).
 
 use super::curves::{self, GoalSource, ShapeSite};
 use super::geometry::Bounds;
@@ -306,7 +307,10 @@ impl<'a> Resolver<'a> {
             size_is_automatic,
         };
         model.components = topology::components(&model);
-        Some(model)
+        let shells = super::shell::check(&model);
+        let closed = !shells.iter().any(Diagnostic::is_error);
+        self.diags.extend(shells);
+        closed.then_some(model)
     }
 
     /// `default size` and `default scheme`, each at most once (E0107), the size positive (E0106).

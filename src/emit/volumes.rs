@@ -1,0 +1,214 @@
+//! Theorem 1, stated per volume: does a hex mesh compatible with the surfaces' quads exist?
+//!
+//! In: the model, its corners and an assignment. Out: one [`Statement`] per volume, in
+//! declaration order, which the text report prints and the solve JSON carries as `volumes[]`.
+//! Theorem 1 (§3.1 of the paper) holds for a volume when its surfaces close into one shell,
+//! every surface is a topological disk (a hexable volume's holes are cut) and every curve of its
+//! surfaces, cuts included, has an even number of intervals. A hexable volume that breaks a
+//! shell rule never gets this far (E0210–E0212), and its evenness is a rule of the assignment,
+//! so for it the statement always holds; for a plain volume it says which condition fails.
+//!
+//! The theorem needs the quad mesh to be even in total. Mapped and submapped surfaces with even
+//! sides always are (i × j with i, j sums of even curves); a triangle primitive of sides
+//! a, b, c has l_a·l_b + l_b·l_c + l_c·l_a quads with l_a = (b + c − a) / 2, which can be odd,
+//! and so can a map with corners on mesh nodes (its sides are pieces of curves) or a paved
+//! surface (the paver decides). Such surfaces of a hexable volume get the paper's remark as a
+//! note: an odd total is made even by opening a pair of mesh edges that share a node into a quad.
+
+use super::{layout_of_surface, surface_sides};
+use crate::corners::{Corners, LayoutKind};
+use crate::intervals::Assignment;
+use crate::model::shell::{self, NotDisk};
+use crate::model::{CurveId, Model, SurfaceId, VolumeId};
+
+/// Odd curves named in a reason before the rest are counted.
+const MAX_NAMED: usize = 5;
+
+/// What Theorem 1 says about one volume under an assignment.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Statement {
+    pub volume: VolumeId,
+    pub hexable: bool,
+    pub surfaces: Vec<SurfaceId>,
+    /// Cutting curves meshc inserted in its surfaces.
+    pub cuts: Vec<CurveId>,
+    /// Every surface a disk, every curve even, one closed shell.
+    pub theorem1: bool,
+    /// Why Theorem 1 does not apply (empty when it does), one condition each.
+    pub reasons: Vec<String>,
+    /// The §3.1 remark for surfaces whose quad count can be odd (hexable volumes only).
+    pub notes: Vec<String>,
+}
+
+/// The sentence for people: what holds, or which conditions fail.
+impl Statement {
+    pub fn sentence(&self) -> String {
+        const HOLDS: &str =
+            "every surface a disk, every curve even: a compatible hex mesh exists (Theorem 1)";
+        match (self.hexable, self.theorem1) {
+            (true, true) => format!("hexable: {HOLDS}"),
+            (false, true) => format!("not marked hexable, but {HOLDS}"),
+            (h, false) => format!(
+                "{}Theorem 1 does not apply: {}",
+                if h { "hexable, but " } else { "not hexable: " },
+                self.reasons.join("; ")
+            ),
+        }
+    }
+}
+
+fn names(model: &Model, curves: &[CurveId]) -> String {
+    let v: Vec<String> = curves
+        .iter()
+        .map(|&c| format!("`{}`", model.curve(c).name))
+        .collect();
+    match v.len() {
+        0 => String::new(),
+        1 => v[0].clone(),
+        n => format!("{} and {}", v[..n - 1].join(", "), v[n - 1]),
+    }
+}
+
+/// The statement for every volume, in declaration order.
+pub fn statements(model: &Model, corners: &Corners, assignment: &Assignment) -> Vec<Statement> {
+    let layouts = layout_of_surface(model, corners);
+    (0..model.volumes.len())
+        .map(|v| {
+            let volume = &model.volumes[v];
+            let shell = shell::analyze(model, VolumeId(v));
+            let mut reasons = Vec::new();
+            if !shell.open.is_empty() {
+                let open: Vec<CurveId> = shell.open.iter().map(|(c, _)| *c).collect();
+                reasons.push(format!(
+                    "its surfaces do not close: open along {}",
+                    names(model, &open)
+                ));
+            }
+            if !shell.crowded.is_empty() {
+                let crowded: Vec<CurveId> = shell.crowded.iter().map(|(c, _)| *c).collect();
+                reasons.push(format!(
+                    "more than two of its surfaces meet along {}",
+                    names(model, &crowded)
+                ));
+            }
+            if shell.pieces.len() > 1 {
+                reasons.push(format!(
+                    "its surfaces form {} separate shells",
+                    shell.pieces.len()
+                ));
+            }
+            for nd in &shell.not_disks {
+                let s = &model.surface(nd.surface()).name;
+                reasons.push(match nd {
+                    NotDisk::Holes { count, .. } => format!(
+                        "surface `{s}` is not a disk: it has {count} hole{}",
+                        if *count == 1 { "" } else { "s" }
+                    ),
+                    NotDisk::Touches { vertex, .. } => format!(
+                        "surface `{s}` is not a disk: its boundary touches itself at `{}`",
+                        model.vertex(*vertex).name
+                    ),
+                });
+            }
+            let mut curves: Vec<CurveId> = volume
+                .surfaces
+                .iter()
+                .flat_map(|&s| model.surface(s).loops().flat_map(|l| &l.uses))
+                .map(|u| u.curve)
+                .collect();
+            curves.sort();
+            curves.dedup();
+            let odd: Vec<CurveId> = curves
+                .into_iter()
+                .filter(|c| assignment.intervals[c.0] % 2 != 0)
+                .collect();
+            if !odd.is_empty() {
+                let shown: Vec<String> = odd
+                    .iter()
+                    .take(MAX_NAMED)
+                    .map(|&c| {
+                        format!(
+                            "`{}` ({})",
+                            model.curve(c).name,
+                            assignment.intervals[c.0]
+                        )
+                    })
+                    .collect();
+                let more = odd.len().saturating_sub(MAX_NAMED);
+                reasons.push(format!(
+                    "{} odd: {}{}",
+                    if odd.len() == 1 {
+                        "one curve is"
+                    } else {
+                        "curves are"
+                    },
+                    shown.join(", "),
+                    if more > 0 {
+                        format!(" and {more} more")
+                    } else {
+                        String::new()
+                    }
+                ));
+            }
+            let hexable = volume.hexable.is_some();
+            let notes = if hexable {
+                volume
+                    .surfaces
+                    .iter()
+                    .filter_map(|&s| {
+                        let layout = layouts.get(s.0).copied().flatten()?;
+                        odd_quads(model, corners, s, layout, assignment)
+                    })
+                    .collect()
+            } else {
+                Vec::new()
+            };
+            Statement {
+                volume: VolumeId(v),
+                hexable,
+                surfaces: volume.surfaces.clone(),
+                cuts: shell.cuts,
+                theorem1: reasons.is_empty(),
+                reasons,
+                notes,
+            }
+        })
+        .collect()
+}
+
+/// The §3.1 remark for a surface whose number of quads is odd or cannot be known here.
+fn odd_quads(
+    model: &Model,
+    corners: &Corners,
+    s: SurfaceId,
+    layout: &crate::corners::Layout,
+    assignment: &Assignment,
+) -> Option<String> {
+    const OPEN: &str = "if the volume's quads are odd in total, opening a pair of mesh edges \
+                        that share a node into a quad makes them even (§3.1)";
+    let surface = model.surface(s);
+    let name = &surface.name;
+    let sides = || surface_sides(model, corners, surface, layout, &assignment.values).1;
+    match &layout.kind {
+        LayoutKind::Map { .. } | LayoutKind::Submap { .. } => None,
+        LayoutKind::NodeMap { .. } => {
+            let sides = sides();
+            let (i, j) = (sides.first()?.intervals, sides.get(1)?.intervals);
+            (i * j % 2 != 0).then(|| {
+                format!("`{name}` is a {i} × {j} grid (corners on mesh nodes): {} quads, an odd number; {OPEN}", i * j)
+            })
+        }
+        LayoutKind::Triangle { .. } => {
+            let sides = sides();
+            let [a, b, c] = [0, 1, 2].map(|k| sides.get(k).map_or(0, |s| s.intervals));
+            let (la, lb, lc) = ((b + c - a) / 2, (c + a - b) / 2, (a + b - c) / 2);
+            let quads = la * lb + lb * lc + lc * la;
+            (quads % 2 != 0).then(|| {
+                format!("`{name}` is a triangle primitive of sides {a}, {b} and {c}: {quads} quads, an odd number; {OPEN}")
+            })
+        }
+        LayoutKind::Pave => Some(format!(
+            "`{name}` is paved, so its number of quads is the paver's and can be odd; {OPEN}"
+        )),
+    }
+}
