@@ -856,11 +856,7 @@ pub fn render(
 /// faces against the rest is listed negated) and a `Volume` (tag = volume index + 1), and a
 /// hexable volume of six mapped surfaces whose corners make a cube as a `Transfinite Volume`
 /// ([`cube_corners`]). Returns the indices of the volumes written.
-fn write_volumes(
-    geo: &mut Geo,
-    model: &Model,
-    layouts: &[Option<&Layout>],
-) -> Vec<usize> {
+fn write_volumes(geo: &mut Geo, model: &Model, layouts: &[Option<&Layout>]) -> Vec<usize> {
     let mut written = Vec::new();
     for (v, volume) in model.volumes.iter().enumerate() {
         let shell = crate::model::shell::analyze(model, crate::model::VolumeId(v));
@@ -882,14 +878,18 @@ fn write_volumes(
         );
         let t = geo.next_loop;
         geo.next_loop += 1;
-        let tags = volume.surfaces.iter().zip(&shell.agrees).map(|(s, &agrees)| {
-            let tag = s.0 as i64 + 1;
-            if agrees {
-                tag
-            } else {
-                -tag
-            }
-        });
+        let tags = volume
+            .surfaces
+            .iter()
+            .zip(&shell.agrees)
+            .map(|(s, &agrees)| {
+                let tag = s.0 as i64 + 1;
+                if agrees {
+                    tag
+                } else {
+                    -tag
+                }
+            });
         let _ = writeln!(geo.out, "Surface Loop({t}) = {{{}}};", list(tags));
         let _ = writeln!(geo.out, "Volume({}) = {{{t}}};", v + 1);
         let cube = hexable

@@ -126,13 +126,7 @@ pub fn statements(model: &Model, corners: &Corners, assignment: &Assignment) -> 
                 let shown: Vec<String> = odd
                     .iter()
                     .take(MAX_NAMED)
-                    .map(|&c| {
-                        format!(
-                            "`{}` ({})",
-                            model.curve(c).name,
-                            assignment.intervals[c.0]
-                        )
-                    })
+                    .map(|&c| format!("`{}` ({})", model.curve(c).name, assignment.intervals[c.0]))
                     .collect();
                 let more = odd.len().saturating_sub(MAX_NAMED);
                 reasons.push(format!(

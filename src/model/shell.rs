@@ -309,10 +309,7 @@ pub fn check(model: &Model) -> Vec<Diagnostic> {
                 shell_code,
                 format!("the surfaces of {kind} `{vname}` do not close"),
                 volume.name_span,
-                format!(
-                    "open along {n} curve{}",
-                    if n == 1 { "" } else { "s" }
-                ),
+                format!("open along {n} curve{}", if n == 1 { "" } else { "s" }),
             );
             for (c, side) in shell.open.iter().take(MAX_LABELS) {
                 d = d.with_secondary(
@@ -365,10 +362,7 @@ pub fn check(model: &Model) -> Vec<Diagnostic> {
                 let first = piece[0];
                 d = d.with_secondary(
                     model.surface(first).name_span,
-                    format!(
-                        "one shell: {}",
-                        names(piece.iter().map(|&s| surface(s)))
-                    ),
+                    format!("one shell: {}", names(piece.iter().map(|&s| surface(s)))),
                 );
             }
             out.push(

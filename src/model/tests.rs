@@ -145,7 +145,7 @@ curve ae a -> e
 curve bf b -> f
 curve cg c -> g
 curve dh d -> h
-surface bottom { loop ab bc cd da }
+surface bottom { loop -da -cd -bc -ab }
 surface top { loop ef fg gh he }
 surface front { loop ab bf ef ae }
 surface right { loop bc cg fg bf }
@@ -430,28 +430,68 @@ constrain x = 2 ef
     assert_eq!(under(text, w.primary.span), "lonely");
 }
 
+/// The 3 × 3 plate with a 1 × 1 hole of the cut tests (outer `a b c d`, hole `p q r s`, plane
+/// coordinates placed in space by `place(x, y, height)`), made a closed hexable slab one unit
+/// thick: `plate_statement` (a surface on the curves `ab`..`da`, `pq`..`sp`), a top copy and a
+/// wall on every curve, each facing into the slab as the plate's loop as written does.
+fn slab(place: impl Fn(f64, f64, f64) -> [f64; 3], plate: &str, plate_statement: &str) -> String {
+    let points = [
+        ("a", 0.0, 0.0),
+        ("b", 3.0, 0.0),
+        ("c", 3.0, 3.0),
+        ("d", 0.0, 3.0),
+        ("p", 1.0, 1.0),
+        ("q", 2.0, 1.0),
+        ("r", 2.0, 2.0),
+        ("s", 1.0, 2.0),
+    ];
+    let mut t = String::from("\n");
+    for (h, suffix) in [(0.0, ""), (1.0, "_t")] {
+        for (n, x, y) in points {
+            let [x, y, z] = place(x, y, h);
+            t += &format!("vertex {n}{suffix} ({x}, {y}, {z})\n");
+        }
+    }
+    let rings = [["a", "b", "c", "d"], ["p", "q", "r", "s"]];
+    for ring in rings {
+        for k in 0..4 {
+            let (x, y) = (ring[k], ring[(k + 1) % 4]);
+            t += &format!("curve {x}{y} {x} -> {y}\ncurve t_{x}{y} {x}_t -> {y}_t\n");
+        }
+        for v in ring {
+            t += &format!("curve v_{v} {v} -> {v}_t\n");
+        }
+    }
+    t += plate_statement;
+    t += "\nsurface top pave { loop -t_da -t_cd -t_bc -t_ab hole t_pq t_qr t_rs t_sp }\n";
+    let mut walls = Vec::new();
+    for (i, ring) in rings.iter().enumerate() {
+        for k in 0..4 {
+            let (x, y) = (ring[k], ring[(k + 1) % 4]);
+            // The plate walks the outer ring forwards and the hole backwards.
+            t += &if i == 0 {
+                format!("surface w_{x}{y} map {{ loop -{x}{y} v_{x} t_{x}{y} -v_{y} }}\n")
+            } else {
+                format!("surface w_{x}{y} map {{ loop {x}{y} v_{y} -t_{x}{y} -v_{x} }}\n")
+            };
+            walls.push(format!("w_{x}{y}"));
+        }
+    }
+    t += &format!(
+        "volume slab hexable {{ surfaces {plate} top {} }}\n",
+        walls.join(" ")
+    );
+    t
+}
+
 #[test]
 fn hexable_volume_cuts_holes_into_the_outer_loop() {
-    let text = "
-vertex a (0, 0)
-vertex b (3, 0)
-vertex c (3, 3)
-vertex d (0, 3)
-vertex p (1, 1)
-vertex q (2, 1)
-vertex r (2, 2)
-vertex s (1, 2)
-curve ab a -> b
-curve bc b -> c
-curve cd c -> d
-curve da d -> a
-curve pq p -> q
-curve qr q -> r
-curve rs r -> s
-curve sp s -> p
-surface plate pave { loop ab bc cd da hole pq qr rs sp }
-volume slab hexable { surfaces plate }
-";
+    let text = slab(
+        |x, y, h| [x, y, h],
+        "plate",
+        "surface plate pave { loop ab bc cd da hole pq qr rs sp }",
+    );
+    let text = text.as_str();
     let m = model(text);
     let s = &m.surfaces[0];
     assert!(s.holes.is_empty());
@@ -491,9 +531,10 @@ volume slab hexable { surfaces plate }
         [45.0, 135.0, 270.0, 270.0, 270.0, 135.0, 45.0, 90.0, 90.0, 90.0]
     );
     assert!((loop_sum(&s.outer) - TAU).abs() < 1e-12);
-    // The cut couples the hole's curves with the outer ones.
+    // The volume couples all 24 curves and both cuts (the plate's and the top's).
     assert_eq!(m.components.len(), 1);
-    assert_eq!(m.components[0].curves.len(), 9);
+    assert_eq!(m.components[0].curves.len(), 26);
+    assert!(m.curve_named("top_cut1").is_some());
     // An angle at `a`, visited twice, is shared in proportion to the measured 45° + 45°.
     let m = model(&text.replace("hole pq", "angle a 60 hole pq"));
     let at_a: Vec<f64> = m.surfaces[0]
@@ -1186,26 +1227,12 @@ mod properties {
 #[test]
 fn hexable_cut_in_a_tilted_face() {
     // The plate-with-hole of the 2D test, stood up in the plane x = 0.
-    let text = "
-vertex a (0, 0, 0)
-vertex b (0, 3, 0)
-vertex c (0, 3, 3)
-vertex d (0, 0, 3)
-vertex p (0, 1, 1)
-vertex q (0, 2, 1)
-vertex r (0, 2, 2)
-vertex s (0, 1, 2)
-curve ab a -> b
-curve bc b -> c
-curve cd c -> d
-curve da d -> a
-curve pq p -> q
-curve qr q -> r
-curve rs r -> s
-curve sp s -> p
-surface wall pave { loop ab bc cd da hole pq qr rs sp }
-volume slab hexable { surfaces wall }
-";
+    let text = slab(
+        |x, y, h| [h, x, y],
+        "wall",
+        "surface wall pave { loop ab bc cd da hole pq qr rs sp }",
+    );
+    let text = text.as_str();
     let m = model(text);
     let s = &m.surfaces[0];
     assert_eq!(s.normal, [1.0, 0.0, 0.0]);
@@ -1231,7 +1258,6 @@ curve top c -> d arc center (2, 1) ccw even\n\
 curve left d -> a hard 4\n\
 surface plate {\n    loop bottom right top left\n    corners a b c d\n}\n\
 surface other pave { loop bottom right top left corners a b }\n\
-volume v hexable { surfaces plate }\n\
 constrain top = bottom + 2\n";
     let m = model(text);
     let edit = |f: crate::diagnostic::Fix| f.apply(text);
@@ -1276,11 +1302,222 @@ constrain top = bottom + 2\n";
         line_of(&edit(fixes::unpin(other).unwrap()), 13),
         "surface other pave { loop bottom right top left }"
     );
-    assert_eq!(
-        line_of(&edit(fixes::drop_hexable(&m.volumes[0]).unwrap()), 14),
-        "volume v { surfaces plate }"
-    );
     let removed = fixes::remove_constraint(&m, &m.constraints[0]);
     assert_eq!(removed.description, "remove `constrain top = bottom + 2`");
-    assert!(edit(removed).ends_with("volume v hexable { surfaces plate }\n"));
+    assert!(edit(removed).ends_with("corners a b }\n"));
+    // `hexable` goes with the blank before it.
+    let m = model(BOX);
+    let dropped = fixes::drop_hexable(&m.volumes[0]).unwrap().apply(BOX);
+    assert_eq!(
+        dropped.lines().last().unwrap(),
+        "volume box { surfaces bottom top front right back left }"
+    );
+}
+
+/// The box of `BOX` without its top face.
+fn open_box() -> String {
+    BOX.replace("surface top { loop ef fg gh he }\n", "")
+        .replace("surfaces bottom top front", "surfaces bottom front")
+}
+
+#[test]
+fn e0210_an_open_hexable_shell_names_its_open_curves() {
+    let text = open_box();
+    let d = only(&text, Code::E0210);
+    assert_eq!(
+        d.message,
+        "the surfaces of hexable volume `box` do not close"
+    );
+    assert_eq!(under(&text, d.primary.span), "box");
+    assert_eq!(d.primary.message.as_deref(), Some("open along 4 curves"));
+    let labels: Vec<(&str, &str)> = d
+        .secondary
+        .iter()
+        .map(|l| (under(&text, l.span), l.message.as_deref().unwrap()))
+        .collect();
+    assert_eq!(
+        labels,
+        [
+            ("ef", "`ef` lies only on `front`"),
+            ("fg", "`fg` lies only on `right`"),
+            ("gh", "`gh` lies only on `back`"),
+            ("he", "`he` lies only on `left`"),
+        ]
+    );
+    // Each label is in the loop of the surface it names.
+    let front = text.find("surface front").unwrap();
+    assert!(d.secondary[0].span.start > front);
+    assert_eq!(d.notes[1], "open curves: `ef`, `fg`, `gh` and `he`");
+    assert!(d.help.as_deref().unwrap().contains("drop `hexable`"));
+}
+
+#[test]
+fn w0203_a_plain_volume_may_be_open() {
+    let text = open_box().replace("volume box hexable", "volume box");
+    let (m, d) = resolve_text(&text);
+    assert!(m.is_some());
+    let w: Vec<_> = d.iter().filter(|d| d.code == Code::W0203).collect();
+    assert_eq!(w.len(), 1);
+    assert_eq!(w[0].message, "the surfaces of volume `box` do not close");
+    assert!(!w[0].is_error());
+    let shell = shell::analyze(m.as_ref().unwrap(), VolumeId(0));
+    assert!(!shell.closed() && shell.oriented());
+    assert_eq!(shell.open.len(), 4);
+}
+
+#[test]
+fn e0211_a_flipped_face_is_named_and_its_fix_turns_it_round() {
+    let text = BOX.replace("loop -da -cd -bc -ab", "loop ab bc cd da");
+    let d = only(&text, Code::E0211);
+    assert_eq!(
+        d.message,
+        "surface `bottom` faces the other way from the rest of hexable volume `box`"
+    );
+    assert_eq!(under(&text, d.primary.span), "ab");
+    assert_eq!(
+        d.primary.message.as_deref(),
+        Some("`bottom` walks `ab` from `a` to `b`")
+    );
+    assert_eq!(d.secondary[0].message.as_deref(), Some("so does `front`"));
+    assert_eq!(
+        d.help.as_deref(),
+        Some("write the loop of `bottom` the other way round: `loop -da -cd -bc -ab`")
+    );
+    let fixed = d.fixes[0].apply(&text);
+    assert!(fixed.contains("surface bottom { loop -da -cd -bc -ab }"));
+    let (m, after) = resolve_text(&fixed);
+    assert!(m.is_some() && after.is_empty(), "{after:#?}");
+    // Every face turned inwards is one orientation too.
+    let inwards = [
+        ("-da -cd -bc -ab", "ab bc cd da"),
+        ("ef fg gh he", "-he -gh -fg -ef"),
+        ("ab bf ef ae", "ae ef -bf -ab"),
+        ("bc cg fg bf", "bf fg -cg -bc"),
+        ("cd dh gh cg", "cg gh -dh -cd"),
+        ("da ae he dh", "dh he -ae -da"),
+    ]
+    .iter()
+    .fold(fixed.clone(), |t, (from, to)| {
+        t.replace(&format!("loop {from} }}"), &format!("loop {to} }}"))
+    });
+    assert!(inwards.contains("surface top { loop -he -gh -fg -ef }"));
+    let (m, after) = resolve_text(&inwards);
+    assert!(m.is_some() && after.is_empty(), "{after:#?}");
+}
+
+#[test]
+fn e0210_three_surfaces_on_a_curve_and_two_shells() {
+    // A fin along `ab`: a third surface on it.
+    let fin = BOX.to_string()
+        + "vertex x (0.5, -1, 0)\ncurve bx b -> x\ncurve xa x -> a\n\
+           surface fin { loop ab bx xa }\n";
+    let text = fin.replace("right back left }", "right back left fin }");
+    let d = diagnostics(&text);
+    let crowded = d
+        .iter()
+        .find(|d| d.message.starts_with("curve `ab`"))
+        .expect("the crowded curve");
+    assert_eq!(crowded.code, Code::E0210);
+    assert_eq!(
+        crowded.message,
+        "curve `ab` lies on 3 surfaces of hexable volume `box`"
+    );
+    assert_eq!(crowded.secondary.len(), 3);
+    // The box and a tetrahedron beside it listed as one volume: two shells.
+    let text = BOX.replace(
+        "right back left }",
+        "right back left t_base t_y0 t_x0 t_slant }",
+    ) + TETRAHEDRON.split("volume").next().unwrap();
+    let d = only(&text, Code::E0210);
+    assert_eq!(
+        d.message,
+        "the surfaces of hexable volume `box` form 2 separate shells"
+    );
+    let shells: Vec<&str> = d
+        .secondary
+        .iter()
+        .map(|l| l.message.as_deref().unwrap())
+        .collect();
+    assert_eq!(
+        shells,
+        [
+            "one shell: `bottom`, `top`, `front`, `right`, `back` and `left`",
+            "one shell: `t_base`, `t_y0`, `t_x0` and `t_slant`"
+        ]
+    );
+}
+
+/// A tetrahedron of four triangles, every face facing out.
+const TETRAHEDRON: &str = "
+vertex t0 (10, 0, 0)
+vertex t1 (11, 0, 0)
+vertex t2 (10, 1, 0)
+vertex t3 (10, 0, 1)
+curve e01 t0 -> t1
+curve e02 t0 -> t2
+curve e03 t0 -> t3
+curve e12 t1 -> t2
+curve e13 t1 -> t3
+curve e23 t2 -> t3
+surface t_base triangle { loop e02 -e12 -e01 }
+surface t_y0 triangle { loop e01 e13 -e03 }
+surface t_x0 triangle { loop e03 -e23 -e02 }
+surface t_slant triangle { loop e12 e23 -e13 }
+volume tet hexable { surfaces t_base t_y0 t_x0 t_slant }
+";
+
+#[test]
+fn a_closed_tetrahedron_is_one_oriented_shell() {
+    let m = model(TETRAHEDRON);
+    let shell = shell::analyze(&m, VolumeId(0));
+    assert!(shell.closed() && shell.oriented());
+    assert_eq!(shell.pieces.len(), 1);
+    assert_eq!(shell.agrees, [true; 4]);
+    assert!(shell.not_disks.is_empty() && shell.cuts.is_empty());
+}
+
+#[test]
+fn e0212_a_hole_touching_the_outer_loop_is_not_a_disk() {
+    let text = "
+vertex a (0, 0)
+vertex b (3, 0)
+vertex c (3, 3)
+vertex d (0, 3)
+vertex p (2, 1)
+vertex s (1, 2)
+curve ab a -> b
+curve bc b -> c
+curve cd c -> d
+curve da d -> a
+curve ap a -> p
+curve ps p -> s
+curve sa s -> a
+surface plate pave { loop ab bc cd da hole ap ps sa }
+volume v hexable { surfaces plate }
+";
+    let d = only(text, Code::E0212);
+    assert_eq!(
+        d.message,
+        "surface `plate` of hexable volume `v` is not a disk"
+    );
+    assert_eq!(
+        d.primary.message.as_deref(),
+        Some("its boundary comes back to `a` here")
+    );
+    assert_eq!(
+        d.secondary[0].message.as_deref(),
+        Some("and passes `a` here")
+    );
+    // Without `hexable` nothing is cut and nothing is reported about disks.
+    let (m, d) = resolve_text(&text.replace(" hexable", ""));
+    let m = m.expect("a plain volume resolves");
+    assert!(d.iter().all(|d| d.code != Code::E0212));
+    let shell = shell::analyze(&m, VolumeId(0));
+    assert_eq!(
+        shell.not_disks,
+        [shell::NotDisk::Holes {
+            surface: SurfaceId(0),
+            count: 1
+        }]
+    );
 }
