@@ -129,9 +129,15 @@ fn emit_with_stderr(path: &Path, kind: &str, out: &Path) -> (i32, String) {
 
 /// Run a tool script and parse the JSON on its last stdout line.
 fn tool(python: &Path, script: &str, file: &Path) -> Value {
+    tool_with(python, script, file, &[])
+}
+
+/// [`tool`] with more arguments after the file.
+fn tool_with(python: &Path, script: &str, file: &Path, args: &[&str]) -> Value {
     let o = Command::new(python)
         .arg(root().join("tests/tools").join(script))
         .arg(file)
+        .args(args)
         .output()
         .expect("python runs");
     let stdout = String::from_utf8_lossy(&o.stdout);
@@ -729,20 +735,112 @@ fn gmsh_folds_a_notched_map_exactly_where_meshc_warns() {
     }
 }
 
-/// A hexable volume's cut is embedded in its surface and keeps its count (Delaunay with blossom
-/// may leave a few triangles here: `docs/gmsh.md`).
+/// A hexable volume's cuts are embedded in their surfaces and keep their counts: the tunnel
+/// block's two holed end faces (`left`, `right`: surfaces 5 and 6), each cut to its hole.
 #[test]
 fn gmsh_embeds_a_hexable_cut_with_its_count() {
     let Some(python) = python("gmsh") else {
         return;
     };
     let dir = tempfile::tempdir().expect("temp dir");
-    let path = root().join("tests/cases/model/hexable-plate-with-hole.mesh");
+    let path = root().join("examples/box-with-hole.mesh");
     let (reference, stats) = mesh_and_check_curves(&python, &path, &dir.path().join("model.geo"));
-    assert!(reference.model.curves.iter().any(|c| c.generated));
+    let cuts: Vec<&str> = reference
+        .model
+        .curves
+        .iter()
+        .filter(|c| c.generated)
+        .map(|c| c.name.as_str())
+        .collect();
+    assert_eq!(cuts, ["left_cut1", "right_cut1"]);
     let geo = std::fs::read_to_string(dir.path().join("model.geo")).unwrap();
-    assert!(geo.contains("} In Surface {1};"), "{geo}");
-    assert!(stats["surfaces"]["plate"]["quads"].as_i64().unwrap() > 0);
+    assert!(geo.contains("} In Surface {5};"), "{geo}");
+    assert!(geo.contains("} In Surface {6};"), "{geo}");
+    for face in ["left", "right"] {
+        assert!(stats["surfaces"][face]["quads"].as_i64().unwrap() > 0);
+        assert_eq!(stats["surfaces"][face]["triangles"], 0, "{stats}");
+    }
+}
+
+/// The intervals of the named curve in meshc's own assignment.
+fn intervals_of(reference: &Reference, name: &str) -> i64 {
+    let c = reference.model.curve_named(name).expect("the curve exists");
+    reference.assignment.as_ref().expect("solved").intervals[c.0]
+}
+
+/// Theorem 1 made concrete: gmsh meshes the hexable box from meshc's `.geo` (its six mapped
+/// faces, the `Surface Loop`, `Volume` and `Transfinite Volume`) into hexahedra only, an
+/// nx × ny × nz grid of meshc's even counts, with (nx + 1)(ny + 1)(nz + 1) nodes.
+#[test]
+fn gmsh_meshes_the_hexable_box_into_hexahedra() {
+    let Some(python) = python("gmsh") else {
+        return;
+    };
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = root().join("examples/box.mesh");
+    let out = dir.path().join("box.geo");
+    let reference = reference(&path);
+    assert_eq!(emit(&path, "geo", &out), 0);
+    let geo = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        geo.contains("Surface Loop(7) = {1, 2, 3, 4, 5, 6};"),
+        "{geo}"
+    );
+    assert!(geo.contains("Volume(1) = {7};"), "{geo}");
+    assert!(geo.contains("Transfinite Volume {1} = {"), "{geo}");
+    assert!(geo.contains("Physical Volume(\"box\") = {1};"), "{geo}");
+    let stats = tool_with(&python, "gmsh_stats.py", &out, &["3"]);
+    assert_eq!(stats["errors"], Value::Array(vec![]), "{stats}");
+    assert_eq!(stats["warnings"], Value::Array(vec![]), "{stats}");
+    let (nx, ny, nz) = (
+        intervals_of(&reference, "bx0"),
+        intervals_of(&reference, "by1"),
+        intervals_of(&reference, "z00"),
+    );
+    assert_eq!((nx, ny, nz), (8, 6, 4));
+    let volume = &stats["volumes"]["box"];
+    assert_eq!(volume["hexahedra"], nx * ny * nz, "{stats}");
+    for other in ["tetrahedra", "prisms", "pyramids", "other"] {
+        assert_eq!(volume[other], 0, "{other}: {stats}");
+    }
+    assert_eq!(volume["nodes"], (nx + 1) * (ny + 1) * (nz + 1), "{stats}");
+    assert!(volume["min_sicn"].as_f64().unwrap() > 0.99, "{stats}");
+}
+
+/// The other hexable examples are no six-faced blocks, so gmsh has no hexahedral algorithm
+/// for them (Theorem 1 says a hex mesh exists; building it is not gmsh's): their `Volume` is
+/// meshed with tetrahedra, one pyramid on each boundary quad, and nothing inverted.
+#[test]
+fn gmsh_meshes_the_other_hexable_examples_in_3d() {
+    let Some(python) = python("gmsh") else {
+        return;
+    };
+    let dir = tempfile::tempdir().expect("temp dir");
+    for (example, volume) in [("box-with-hole", "block"), ("l-block", "bracket")] {
+        let path = root().join(format!("examples/{example}.mesh"));
+        let out = dir.path().join(format!("{example}.geo"));
+        assert_eq!(emit(&path, "geo", &out), 0);
+        let geo = std::fs::read_to_string(&out).unwrap();
+        assert!(geo.contains("Volume(1) = {"), "{geo}");
+        assert!(!geo.contains("Transfinite Volume"), "{geo}");
+        let stats = tool_with(&python, "gmsh_stats.py", &out, &["3"]);
+        assert_eq!(stats["errors"], Value::Array(vec![]), "{example}: {stats}");
+        assert_eq!(
+            stats["warnings"],
+            Value::Array(vec![]),
+            "{example}: {stats}"
+        );
+        let quads: i64 = stats["surfaces"]
+            .as_object()
+            .unwrap()
+            .values()
+            .map(|s| s["quads"].as_i64().unwrap())
+            .sum();
+        let v = &stats["volumes"][volume];
+        assert_eq!(v["pyramids"], quads, "{example}: {stats}");
+        assert!(v["tetrahedra"].as_i64().unwrap() > 0, "{example}: {stats}");
+        assert!(v["min_sicn"].as_f64().unwrap() > 0.0, "{example}: {stats}");
+    }
 }
 
 /// `-o` replaces a file only with a complete export, and a failed write leaves it alone.

@@ -50,7 +50,11 @@ impl Statement {
             (false, true) => format!("not marked hexable, but {HOLDS}"),
             (h, false) => format!(
                 "{}Theorem 1 does not apply: {}",
-                if h { "hexable, but " } else { "not hexable: " },
+                if h {
+                    "hexable, but "
+                } else {
+                    "not marked hexable, and "
+                },
                 self.reasons.join("; ")
             ),
         }
@@ -146,13 +150,8 @@ pub fn statements(model: &Model, corners: &Corners, assignment: &Assignment) -> 
             }
             let hexable = volume.hexable.is_some();
             let notes = if hexable {
-                volume
-                    .surfaces
-                    .iter()
-                    .filter_map(|&s| {
-                        let layout = layouts.get(s.0).copied().flatten()?;
-                        odd_quads(model, corners, s, layout, assignment)
-                    })
+                quad_note(model, corners, &layouts, &volume.surfaces, assignment)
+                    .into_iter()
                     .collect()
             } else {
                 Vec::new()
@@ -170,39 +169,109 @@ pub fn statements(model: &Model, corners: &Corners, assignment: &Assignment) -> 
         .collect()
 }
 
-/// The §3.1 remark for a surface whose number of quads is odd or cannot be known here.
-fn odd_quads(
+/// How many quads a surface gets, as far as the assignment decides it.
+enum Quads {
+    /// Known: a triangle primitive, or a map on mesh-node corners.
+    Count(i64),
+    /// Even whatever the counts (a map or submap whose sides are sums of even curves).
+    Even,
+    /// Up to the paver.
+    Unknown,
+}
+
+fn quads(
     model: &Model,
     corners: &Corners,
     s: SurfaceId,
     layout: &crate::corners::Layout,
     assignment: &Assignment,
-) -> Option<String> {
-    const OPEN: &str = "if the volume's quads are odd in total, opening a pair of mesh edges \
-                        that share a node into a quad makes them even (§3.1)";
+) -> Quads {
     let surface = model.surface(s);
-    let name = &surface.name;
     let sides = || surface_sides(model, corners, surface, layout, &assignment.values).1;
+    let side = |sides: &[super::SideOut], k: usize| sides.get(k).map_or(0, |s| s.intervals);
     match &layout.kind {
-        LayoutKind::Map { .. } | LayoutKind::Submap { .. } => None,
+        LayoutKind::Map { .. } | LayoutKind::Submap { .. } => Quads::Even,
         LayoutKind::NodeMap { .. } => {
             let sides = sides();
-            let (i, j) = (sides.first()?.intervals, sides.get(1)?.intervals);
-            (i * j % 2 != 0).then(|| {
-                format!("`{name}` is a {i} × {j} grid (corners on mesh nodes): {} quads, an odd number; {OPEN}", i * j)
-            })
+            Quads::Count(side(&sides, 0) * side(&sides, 1))
         }
         LayoutKind::Triangle { .. } => {
             let sides = sides();
-            let [a, b, c] = [0, 1, 2].map(|k| sides.get(k).map_or(0, |s| s.intervals));
+            let [a, b, c] = [0, 1, 2].map(|k| side(&sides, k));
             let (la, lb, lc) = ((b + c - a) / 2, (c + a - b) / 2, (a + b - c) / 2);
-            let quads = la * lb + lb * lc + lc * la;
-            (quads % 2 != 0).then(|| {
-                format!("`{name}` is a triangle primitive of sides {a}, {b} and {c}: {quads} quads, an odd number; {OPEN}")
-            })
+            Quads::Count(la * lb + lb * lc + lc * la)
         }
-        LayoutKind::Pave => Some(format!(
-            "`{name}` is paved, so its number of quads is the paver's and can be odd; {OPEN}"
-        )),
+        LayoutKind::Pave => Quads::Unknown,
     }
+}
+
+/// The §3.1 remark for a hexable volume some of whose surfaces get (or may get) an odd number
+/// of quads: whether the total is even, odd, or up to the paver. `None` when every surface's
+/// count is even.
+fn quad_note(
+    model: &Model,
+    corners: &Corners,
+    layouts: &[Option<&crate::corners::Layout>],
+    surfaces: &[SurfaceId],
+    assignment: &Assignment,
+) -> Option<String> {
+    const OPEN: &str = "open a pair of mesh edges that share a node into a quad (§3.1)";
+    let mut odd: Vec<(SurfaceId, i64)> = Vec::new();
+    let mut paved: Vec<SurfaceId> = Vec::new();
+    for &s in surfaces {
+        let Some(layout) = layouts.get(s.0).copied().flatten() else {
+            continue;
+        };
+        match quads(model, corners, s, layout, assignment) {
+            Quads::Count(n) if n % 2 != 0 => odd.push((s, n)),
+            Quads::Count(_) | Quads::Even => {}
+            Quads::Unknown => paved.push(s),
+        }
+    }
+    let list = |ids: &mut dyn Iterator<Item = SurfaceId>| {
+        let v: Vec<String> = ids
+            .map(|s| format!("`{}`", model.surface(s).name))
+            .collect();
+        match v.len() {
+            0 => String::new(),
+            1 => v[0].clone(),
+            n => format!("{} and {}", v[..n - 1].join(", "), v[n - 1]),
+        }
+    };
+    let odd_text = || {
+        let counts: Vec<String> = odd.iter().map(|(_, n)| n.to_string()).collect();
+        format!(
+            "{} {} an odd number of quads ({})",
+            list(&mut odd.iter().map(|(s, _)| *s)),
+            if odd.len() == 1 { "gets" } else { "each get" },
+            counts.join(", ")
+        )
+    };
+    if !paved.is_empty() {
+        let also = if odd.is_empty() {
+            String::new()
+        } else {
+            format!(", and {}", odd_text())
+        };
+        return Some(format!(
+            "{} {} paved, so {} number of quads is the paver's and can be odd{also}; if the volume's total is odd, {OPEN} to make it even",
+            list(&mut paved.iter().copied()),
+            if paved.len() == 1 { "is" } else { "are" },
+            if paved.len() == 1 { "its" } else { "their" },
+        ));
+    }
+    if odd.is_empty() {
+        return None;
+    }
+    Some(if odd.len() % 2 == 0 {
+        format!(
+            "{}, but the volume's total is even, as Theorem 1 needs",
+            odd_text()
+        )
+    } else {
+        format!(
+            "{}, so the volume's total is odd: {OPEN} to make it even",
+            odd_text()
+        )
+    })
 }

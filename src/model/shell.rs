@@ -100,6 +100,11 @@ impl Shell {
     }
 }
 
+/// Across a curve on two surfaces: the other surface (its index in the volume's list), whether
+/// the two walk the curve the same way (so they face opposite ways), the curve, this side and
+/// the other side.
+type Neighbour = (usize, bool, CurveId, Side, Side);
+
 /// Analyse one volume's surfaces.
 pub fn analyze(model: &Model, volume: VolumeId) -> Shell {
     let surfaces = &model.volumes[volume.0].surfaces;
@@ -132,19 +137,18 @@ pub fn analyze(model: &Model, volume: VolumeId) -> Shell {
         }
     }
     let mut piece_of: BTreeMap<usize, usize> = BTreeMap::new();
-    for i in 0..surfaces.len() {
+    for (i, &s) in surfaces.iter().enumerate() {
         let root = union.find(i);
         let next = piece_of.len();
         let p = *piece_of.entry(root).or_insert(next);
         if p == shell.pieces.len() {
             shell.pieces.push(Vec::new());
         }
-        shell.pieces[p].push(surfaces[i]);
+        shell.pieces[p].push(s);
     }
     // Facing: propagate "same as the first surface of the piece" across curves on two
     // different surfaces; two sides agree when they walk the curve opposite ways.
-    let mut neighbours: Vec<Vec<(usize, bool, CurveId, Side, Side)>> =
-        vec![Vec::new(); surfaces.len()];
+    let mut neighbours: Vec<Vec<Neighbour>> = vec![Vec::new(); surfaces.len()];
     for (&c, list) in &sides {
         match list.as_slice() {
             [only] => shell.open.push((c, *only)),

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
-"""Mesh a .geo file with gmsh (2D) and print what came out, as JSON, on the last stdout line.
+"""Mesh a .geo file with gmsh (2D, or 3D) and print what came out, as JSON, on the last stdout line.
 
-Usage: gmsh_stats.py FILE.geo
+Usage: gmsh_stats.py FILE.geo [3]
 
 Prints {"warnings": [...], "errors": [...], "curves": {name: {"nodes": n, "elements": e}},
 "curve_entities": {tag: {"nodes": n, "elements": e}},
@@ -18,7 +18,9 @@ many elements have `minSICN` <= 0. gmsh measures each element against its own no
 region of the grid folded over as a whole still scores well there; `min_corner_sine` is the
 smallest sine of an element's corner angle signed against the orientation of the surface's
 mesh (by total area, about the surface normal): <= 0 where an element is flipped or not
-convex, and `folded` counts those elements. Exits 0 when gmsh ran, even if meshing failed
+convex, and `folded` counts those elements. With `3` the file is meshed in 3D and "volumes":
+{name: {"hexahedra": h, "tetrahedra": t, "prisms": p, "pyramids": y, "other": o, "nodes": n,
+"min_sicn": m}} is added for its physical volumes. Exits 0 when gmsh ran, even if meshing failed
 (that shows in "errors").
 """
 import json
@@ -60,19 +62,23 @@ def element_sines(entity, element_nodes):
     return [[sign * x for x in s] for s in result]
 
 LINE, TRIANGLE, QUAD = 1, 2, 3
+TETRAHEDRON, HEXAHEDRON, PRISM, PYRAMID = 4, 5, 6, 7
 
 
 def main() -> int:
-    if len(sys.argv) != 2:
+    if len(sys.argv) not in (2, 3) or sys.argv[2:] not in ([], ["3"]):
         print(__doc__, file=sys.stderr)
         return 2
+    dimension = int(sys.argv[2]) if len(sys.argv) == 3 else 2
     gmsh.initialize(["gmsh", "-nopopup"], readConfigFiles=False)
     gmsh.option.setNumber("General.Terminal", 0)
     gmsh.logger.start()
     result = {"warnings": [], "errors": [], "curves": {}, "curve_entities": {}, "surfaces": {}}
+    if dimension == 3:
+        result["volumes"] = {}
     try:
         gmsh.open(sys.argv[1])
-        gmsh.model.mesh.generate(2)
+        gmsh.model.mesh.generate(dimension)
     except Exception as e:  # gmsh raises on errors; they are in the log too
         result["errors"].append(f"exception: {e}")
     for line in gmsh.logger.get():
@@ -98,7 +104,7 @@ def main() -> int:
             node_tags, _, _ = gmsh.model.mesh.getNodes(dim, entity, includeBoundary=True)
             nodes.update(int(n) for n in node_tags)
             types, tags, conn = gmsh.model.mesh.getElements(dim, entity)
-            if dim == 2:
+            if dim in (2, 3):
                 for t, e in zip(types, tags):
                     element_tags.extend(int(x) for x in e)
             own = []
@@ -137,6 +143,22 @@ def main() -> int:
                 "other": sum(v for k, v in counts.items() if k not in (TRIANGLE, QUAD)),
                 "nodes": len(nodes),
                 "interior_valence": {str(k): v for k, v in sorted(Counter(valence.values()).items())},
+            }
+        elif dim == 3 and dimension == 3:
+            qualities = (
+                list(gmsh.model.mesh.getElementQualities(element_tags, "minSICN"))
+                if element_tags
+                else []
+            )
+            solid = (TETRAHEDRON, HEXAHEDRON, PRISM, PYRAMID)
+            result["volumes"][name] = {
+                "hexahedra": counts[HEXAHEDRON],
+                "tetrahedra": counts[TETRAHEDRON],
+                "prisms": counts[PRISM],
+                "pyramids": counts[PYRAMID],
+                "other": sum(v for k, v in counts.items() if k not in solid),
+                "nodes": len(nodes),
+                "min_sicn": round(min(qualities), 4) if qualities else None,
             }
     gmsh.finalize()
     print(json.dumps(result, sort_keys=True))

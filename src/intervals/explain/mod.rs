@@ -439,11 +439,46 @@ pub fn lattice_contradiction(problem: &Problem, block: &Block) -> Option<(Vec<It
 }
 
 /// Items of the block that have no integer point on their own, found without a MILP query:
-/// a [`lattice_contradiction`], or a [`rounding_gap`]. `None` does not mean feasible.
+/// a [`fixed_row_contradiction`], a [`lattice_contradiction`], or a [`rounding_gap`]. `None`
+/// does not mean feasible.
 pub fn integer_contradiction(problem: &Problem, block: &Block) -> Option<Vec<Item>> {
-    lattice_contradiction(problem, block)
-        .map(|(support, _)| support)
+    fixed_row_contradiction(problem, block)
+        .or_else(|| lattice_contradiction(problem, block).map(|(support, _)| support))
         .or_else(|| rounding_gap(problem, block))
+}
+
+/// The most direct contradiction: one row of the block all of whose curves are fixed (hard-set)
+/// and which fails at those counts (`x` hard-set to 5 against "`x` is even"), with the bounds
+/// that fix them. Preferred to a [`lattice_contradiction`], whose certificate may route the
+/// same parity through other rows (a mapped side, then another curve's `even`), so that a
+/// fix of one of those rows would leave the direct contradiction standing.
+pub fn fixed_row_contradiction(problem: &Problem, block: &Block) -> Option<Vec<Item>> {
+    let fixed = |v: VarId| {
+        let var = problem.variable(v);
+        var.upper
+            .as_ref()
+            .filter(|u| u.value == var.lower.value)
+            .map(|_| var.lower.value)
+    };
+    block.rows.iter().find_map(|&r| {
+        let row = &problem.rows[r];
+        if row.terms.is_empty() || !row.terms.iter().all(|&(_, v)| fixed(v).is_some()) {
+            return None;
+        }
+        if row.holds_with(|v| fixed(v).unwrap_or(0)) {
+            return None;
+        }
+        // The row, then each variable's bounds in variable order (as the other searches list
+        // them, so explanations name the curves in the same order).
+        let mut vars: Vec<VarId> = row.terms.iter().map(|&(_, v)| v).collect();
+        vars.sort();
+        vars.dedup();
+        let mut items = vec![Item::Row(r)];
+        for v in vars {
+            items.extend([Item::Lower(v), Item::Upper(v)]);
+        }
+        Some(items)
+    })
 }
 
 /// Two rows or bounds on the same combination of curves, up to a factor, that leave it no whole
