@@ -907,7 +907,7 @@ fn write_volumes(geo: &mut Geo, model: &Model, layouts: &[Option<&Layout>]) -> V
             None if hexable => {
                 let _ = writeln!(
                     geo.out,
-                    "// not six mapped faces on eight corners: gmsh meshes it unstructured (a hex mesh exists, Theorem 1)"
+                    "// not six mapped faces on eight corners: gmsh meshes it with tetrahedra and pyramids, though a compatible hex mesh exists (Theorem 1)"
                 );
             }
             None => {}
@@ -1107,6 +1107,62 @@ mod tests {
         // gmsh 4.15 measures the same worst corner sine on its mesh: -0.6247.
         let worst = sines[0].1;
         assert!((worst + 0.6247).abs() < 1e-3, "{worst}");
+    }
+
+    fn geo_of(text: &str) -> String {
+        let source = crate::source::Source::new("test.mesh", text);
+        let c = crate::compile(&source, &crate::Options::default(), crate::Stage::Intervals);
+        let (m, corners, a) = (c.model.unwrap(), c.corners.unwrap(), c.assignment.unwrap());
+        render(&m, &corners, &a, "test.mesh")
+    }
+
+    fn example(name: &str) -> String {
+        std::fs::read_to_string(format!(
+            "{}/examples/{name}.mesh",
+            env!("CARGO_MANIFEST_DIR")
+        ))
+        .expect("example readable")
+    }
+
+    #[test]
+    fn a_hexable_box_is_a_transfinite_volume_on_its_cube_corners() {
+        let geo = geo_of(&example("box"));
+        assert!(geo.contains("Surface Loop(7) = {1, 2, 3, 4, 5, 6};\nVolume(1) = {7};\n"));
+        // The bottom face's corners in its loop order (v000 v010 v110 v100), then the vertex
+        // above each (v001 v011 v111 v101).
+        assert!(
+            geo.contains("Transfinite Volume {1} = {1, 4, 3, 2, 5, 8, 7, 6};"),
+            "{geo}"
+        );
+        assert!(geo.contains("Physical Volume(\"box\") = {1};"));
+        // Not hexable: the volume, and no transfinite one.
+        let plain = geo_of(&example("box").replace("volume box hexable", "volume box"));
+        assert!(plain.contains("Volume(1) = {7};") && !plain.contains("Transfinite Volume"));
+    }
+
+    #[test]
+    fn other_volumes_are_written_without_a_transfinite_volume_and_open_ones_not_at_all() {
+        let geo = geo_of(&example("l-block"));
+        assert!(
+            geo.contains("Surface Loop(9) = {1, 2, 3, 4, 5, 6, 7, 8};"),
+            "{geo}"
+        );
+        assert!(geo.contains("// not six mapped faces on eight corners"));
+        assert!(!geo.contains("Transfinite Volume"));
+        let open = example("box")
+            .replace("volume box hexable", "volume box")
+            .replace("surface top_face    map { loop tx0 ty1 tx1 ty0 }\n", "")
+            .replace("surfaces bottom_face top_face", "surfaces bottom_face");
+        let geo = geo_of(&open);
+        assert!(
+            geo.contains("// volume box: not written, its surfaces do not close into one shell")
+        );
+        assert!(!geo.contains("Volume(") && !geo.contains("Physical Volume"));
+        // A face turned round in a plain volume is listed negated.
+        let flipped = example("box")
+            .replace("volume box hexable", "volume box")
+            .replace("loop -by0 -bx1 -by1 -bx0", "loop bx0 by1 bx1 by0");
+        assert!(geo_of(&flipped).contains("Surface Loop(7) = {-1, 2, 3, 4, 5, 6};"));
     }
 
     #[test]

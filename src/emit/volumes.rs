@@ -12,8 +12,9 @@
 //! sides always are (i × j with i, j sums of even curves); a triangle primitive of sides
 //! a, b, c has l_a·l_b + l_b·l_c + l_c·l_a quads with l_a = (b + c − a) / 2, which can be odd,
 //! and so can a map with corners on mesh nodes (its sides are pieces of curves) or a paved
-//! surface (the paver decides). Such surfaces of a hexable volume get the paper's remark as a
-//! note: an odd total is made even by opening a pair of mesh edges that share a node into a quad.
+//! surface (the paver decides). A hexable volume with such surfaces gets the paper's remark as
+//! one note: which surfaces are odd, whether the total is then even or odd, and that an odd
+//! total is made even by opening a pair of mesh edges that share a node into a quad.
 
 use super::{layout_of_surface, surface_sides};
 use crate::corners::{Corners, LayoutKind};
@@ -36,7 +37,8 @@ pub struct Statement {
     pub theorem1: bool,
     /// Why Theorem 1 does not apply (empty when it does), one condition each.
     pub reasons: Vec<String>,
-    /// The §3.1 remark for surfaces whose quad count can be odd (hexable volumes only).
+    /// The §3.1 remark when some surfaces' quad counts are, or can be, odd (hexable volumes
+    /// only; at most one).
     pub notes: Vec<String>,
 }
 
@@ -274,4 +276,91 @@ fn quad_note(
             odd_text()
         )
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn statements_of(text: &str) -> (Model, Vec<Statement>) {
+        let source = crate::source::Source::new("test.mesh", text);
+        let c = crate::compile(&source, &crate::Options::default(), crate::Stage::Intervals);
+        assert!(
+            c.diagnostics.iter().all(|d| !d.is_error()),
+            "{:#?}",
+            c.diagnostics
+        );
+        let (m, corners, a) = (c.model.unwrap(), c.corners.unwrap(), c.assignment.unwrap());
+        let s = statements(&m, &corners, &a);
+        (m, s)
+    }
+
+    fn example(name: &str) -> String {
+        std::fs::read_to_string(format!(
+            "{}/examples/{name}.mesh",
+            env!("CARGO_MANIFEST_DIR")
+        ))
+        .expect("example readable")
+    }
+
+    #[test]
+    fn the_tunnel_block_holds_with_its_cuts_and_a_note_on_its_paved_ends() {
+        let (m, s) = statements_of(&example("box-with-hole"));
+        assert_eq!(s.len(), 1);
+        let st = &s[0];
+        assert!(st.hexable && st.theorem1 && st.reasons.is_empty());
+        assert_eq!(st.surfaces.len(), 10);
+        let cuts: Vec<&str> = st.cuts.iter().map(|&c| m.curve(c).name.as_str()).collect();
+        assert_eq!(cuts, ["left_cut1", "right_cut1"]);
+        assert_eq!(st.notes.len(), 1);
+        assert!(
+            st.notes[0].starts_with("`left` and `right` are paved"),
+            "{}",
+            st.notes[0]
+        );
+        assert_eq!(
+            st.sentence(),
+            "hexable: every surface a disk, every curve even: a compatible hex mesh exists (Theorem 1)"
+        );
+    }
+
+    #[test]
+    fn a_mapped_box_needs_no_note_and_a_plain_odd_box_says_why_not() {
+        let text = example("box");
+        let (_, s) = statements_of(&text);
+        assert!(s[0].theorem1 && s[0].notes.is_empty() && s[0].cuts.is_empty());
+        let plain = text
+            .replace("default size 0.5", "default size 0.7")
+            .replace("volume box hexable", "volume box");
+        let (_, s) = statements_of(&plain);
+        let st = &s[0];
+        assert!(!st.hexable && !st.theorem1);
+        assert_eq!(
+            st.reasons,
+            ["curves are odd: `z00` (3), `z10` (3), `z11` (3), `z01` (3)"]
+        );
+        assert!(st.notes.is_empty(), "notes are for hexable volumes");
+        assert!(st
+            .sentence()
+            .starts_with("not marked hexable, and Theorem 1 does not apply: curves are odd"));
+        // A plain open box: the shell reason, and its curves' parity still checked.
+        let open = plain
+            .replace("surface top_face    map { loop tx0 ty1 tx1 ty0 }\n", "")
+            .replace("surfaces bottom_face top_face", "surfaces bottom_face");
+        let (_, s) = statements_of(&open);
+        assert_eq!(
+            s[0].reasons[0],
+            "its surfaces do not close: open along `tx0`, `ty1`, `tx1` and `ty0`"
+        );
+    }
+
+    #[test]
+    fn a_plain_plate_with_a_hole_is_not_a_disk() {
+        let text = example("plate-with-hole") + "volume v { surfaces plate }\n";
+        let (_, s) = statements_of(&text);
+        assert!(!s[0].theorem1);
+        assert!(s[0]
+            .reasons
+            .contains(&"surface `plate` is not a disk: it has 1 hole".to_string()));
+    }
 }
