@@ -1,4 +1,5 @@
-//! Every example in `examples/` must check clean: exit 0 and no diagnostic at all.
+//! Every example in `examples/` must check and solve clean: exit 0 and no diagnostic at all. The
+//! hexable examples state Theorem 1, with every curve even.
 
 use std::process::Command;
 
@@ -35,5 +36,59 @@ fn every_example_checks_clean() {
             path.display(),
             String::from_utf8_lossy(&out.stderr)
         );
+        let solved = Command::new(env!("CARGO_BIN_EXE_meshc"))
+            .arg("solve")
+            .arg(&path)
+            .output()
+            .expect("meshc runs");
+        assert_eq!(solved.status.code(), Some(0), "{} solve", path.display());
+        assert!(
+            solved.stderr.is_empty(),
+            "{} solve prints diagnostics:\n{}",
+            path.display(),
+            String::from_utf8_lossy(&solved.stderr)
+        );
+    }
+}
+
+/// The box, the tunnel block and the L block: `solve` states that Theorem 1 applies, the JSON
+/// says the same, and every curve (cuts included) is even.
+#[test]
+fn hexable_examples_state_theorem_1_with_every_curve_even() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    for (example, volume, cuts) in [
+        ("box", "box", 0),
+        ("box-with-hole", "block", 2),
+        ("l-block", "bracket", 0),
+    ] {
+        let path = root.join(format!("examples/{example}.mesh"));
+        let text = Command::new(env!("CARGO_BIN_EXE_meshc"))
+            .arg("solve")
+            .arg(&path)
+            .output()
+            .expect("meshc runs");
+        let stdout = String::from_utf8_lossy(&text.stdout);
+        let statement = format!(
+            "\nvolumes\n  {volume}: hexable: every surface a disk, every curve even: a compatible hex mesh exists (Theorem 1)\n"
+        );
+        assert!(stdout.contains(&statement), "{example}:\n{stdout}");
+        let json = Command::new(env!("CARGO_BIN_EXE_meshc"))
+            .args(["solve", "--format", "json"])
+            .arg(&path)
+            .output()
+            .expect("meshc runs");
+        let doc: serde_json::Value = serde_json::from_slice(&json.stdout).expect("JSON");
+        let v = &doc["volumes"][0];
+        assert_eq!(v["name"], volume);
+        assert_eq!(v["hexable"], true);
+        assert_eq!(v["theorem1"], true, "{example}: {v}");
+        assert_eq!(v["reasons"], serde_json::json!([]));
+        assert_eq!(v["cuts"].as_array().unwrap().len(), cuts, "{example}: {v}");
+        let curves = doc["curves"].as_array().unwrap();
+        assert!(curves.len() >= 12);
+        for c in curves {
+            let n = c["intervals"].as_i64().unwrap();
+            assert!(n > 0 && n % 2 == 0, "{example}: {c}");
+        }
     }
 }
