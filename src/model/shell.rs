@@ -128,7 +128,10 @@ pub fn analyze(model: &Model, volume: VolumeId) -> Shell {
         }
     }
     shell.cuts.sort();
-    let index = |s: SurfaceId| surfaces.iter().position(|&t| t == s).expect("listed");
+    // Listing position of each surface (a search per side would be quadratic on big shells).
+    let positions: BTreeMap<SurfaceId, usize> =
+        surfaces.iter().enumerate().map(|(i, &s)| (s, i)).collect();
+    let index = |s: SurfaceId| positions[&s];
     // Pieces: surfaces joined by any shared curve.
     let mut union = petgraph::unionfind::UnionFind::<usize>::new(surfaces.len());
     for list in sides.values() {
