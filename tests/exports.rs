@@ -197,6 +197,7 @@ fn max_relative(model: &Model, intervals: Vec<i64>) -> Level {
         objective: ObjectiveKind::Relative,
         values: intervals.clone(),
         intervals,
+        proof: meshc::intervals::Proof::default(),
     }
     .maxima(model)
     .0

@@ -24,8 +24,26 @@ struct Document<'a> {
     volumes: Option<Vec<VolumeJson<'a>>>,
     #[serde(skip_serializing_if = "Option::is_none")]
     objective: Option<ObjectiveJson>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    solver: Option<SolverJson>,
     #[serde(skip_serializing_if = "Vec::is_empty")]
     diagnostics: Vec<JsonDiagnostic>,
+}
+
+/// How the interval stage settled the model's independent blocks.
+#[derive(Serialize)]
+struct SolverJson {
+    blocks: usize,
+    exact_blocks: usize,
+    methods: Vec<MethodJson>,
+}
+
+#[derive(Serialize)]
+struct MethodJson {
+    method: &'static str,
+    blocks: usize,
+    exact: bool,
+    exact_blocks: usize,
 }
 
 #[derive(Serialize)]
@@ -80,6 +98,10 @@ struct VolumeJson<'a> {
 struct ObjectiveJson {
     max_relative_deviation: f64,
     max_ratio: f64,
+    /// Every block's values are its exact optimum.
+    exact: bool,
+    /// A proven lower bound on the optimum's worst deviation under the chosen objective.
+    lower_bound: f64,
 }
 
 /// The document for a solved model (status `solved` or `time_limit`).
@@ -168,6 +190,27 @@ pub fn solved(
         objective: Some(ObjectiveJson {
             max_relative_deviation: relative.to_f64(),
             max_ratio: ratio.to_f64(),
+            exact: assignment.proof.exact,
+            lower_bound: assignment
+                .proof
+                .lower_bound
+                .as_ref()
+                .map_or(0.0, |l| l.to_f64()),
+        }),
+        solver: Some(SolverJson {
+            blocks: assignment.proof.blocks.len(),
+            exact_blocks: assignment.proof.blocks.iter().filter(|b| b.exact).count(),
+            methods: assignment
+                .proof
+                .by_method()
+                .into_iter()
+                .map(|(m, blocks, exact_blocks)| MethodJson {
+                    method: m.as_str(),
+                    blocks,
+                    exact: exact_blocks == blocks,
+                    exact_blocks,
+                })
+                .collect(),
         }),
         diagnostics,
     })
@@ -183,6 +226,7 @@ pub fn unsolved(status: &str, diagnostics: Vec<JsonDiagnostic>) -> String {
         surfaces: None,
         volumes: None,
         objective: None,
+        solver: None,
         diagnostics,
     })
 }

@@ -140,6 +140,7 @@ pub fn report(model: &Model, corners: &Corners, assignment: &Assignment) -> Stri
         level(&relative),
         level(&ratio)
     ));
+    out.push_str(&proof_line(assignment, &relative, &ratio));
     let worst = assignment.worst(model, 5);
     if !worst.is_empty() {
         let heading = match assignment.objective {
@@ -168,4 +169,43 @@ pub fn report(model: &Model, corners: &Corners, assignment: &Assignment) -> Stri
         out.push_str(&table(&rows));
     }
     out
+}
+
+/// "exact" or "within X of optimal", with how the blocks were settled.
+fn proof_line(assignment: &Assignment, relative: &Level, ratio: &Level) -> String {
+    let proof = &assignment.proof;
+    let methods: Vec<String> = proof
+        .by_method()
+        .iter()
+        .map(|(m, n, _)| format!("{} {n}", m.as_str()))
+        .collect();
+    let blocks = proof.blocks.len();
+    let settled = format!(
+        "{blocks} block{} ({})",
+        if blocks == 1 { "" } else { "s" },
+        methods.join(", ")
+    );
+    if proof.exact {
+        return format!("optimum: exact, {settled}\n");
+    }
+    let worst = match assignment.objective {
+        ObjectiveKind::Relative => relative,
+        ObjectiveKind::Ratio => ratio,
+    };
+    let exact = proof.blocks.iter().filter(|b| b.exact).count();
+    match &proof.lower_bound {
+        Some(bound) => format!(
+            "optimum: not proven; the worst deviation is within {} of optimal (lower bound {}), {settled}, {exact} exact\n",
+            level(&gap(worst, bound)),
+            level(bound)
+        ),
+        None => format!("optimum: not proven, {settled}, {exact} exact\n"),
+    }
+}
+
+fn gap(worst: &Level, bound: &Level) -> Level {
+    match (worst, bound) {
+        (Level::Finite(w), Level::Finite(b)) => Level::Finite(w - b),
+        _ => Level::Infinite,
+    }
 }

@@ -107,18 +107,69 @@ fn solve_block_general(
     Lex::new(problem, block, settings, report).run()
 }
 
-/// The block's exact optimum when a direct path settles it in linear time, whatever its size:
-/// it is one equality class ([`chain`]) or its ideal point is feasible ([`ideal`]). `Some(None)`
-/// when infeasible, `None` when neither applies (the general path must run).
+/// Which method settled a block.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Method {
+    /// One equality class ([`chain`]).
+    Chain,
+    /// The ideal point is feasible ([`ideal`]).
+    Ideal,
+    /// Parity rows only, a T-join ([`parity`]).
+    Parity,
+    /// One cycle of bundles ([`star`]).
+    Necklace,
+    /// The MILP method of this module.
+    General,
+}
+
+impl Method {
+    pub const ALL: [Method; 5] = [
+        Method::Chain,
+        Method::Ideal,
+        Method::Parity,
+        Method::Necklace,
+        Method::General,
+    ];
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Method::Chain => "chain",
+            Method::Ideal => "ideal",
+            Method::Parity => "parity",
+            Method::Necklace => "necklace",
+            Method::General => "general",
+        }
+    }
+}
+
+/// The block's exact optimum when a direct method proves it, whatever the block's size, with
+/// the method: one equality class ([`chain`]), a feasible ideal point ([`ideal`]), parity rows
+/// ([`parity`]) or one cycle of bundles ([`star`]). `Some((_, None))` when infeasible, `None`
+/// when none applies (the general path must run).
+pub fn direct_method(
+    problem: &Problem,
+    block: &Block,
+    objective: ObjectiveKind,
+) -> Option<(Method, Option<Vec<i64>>)> {
+    if let Some(a) = chain::solve(problem, block, objective) {
+        return Some((Method::Chain, a));
+    }
+    if let Some(x) = ideal::solve(problem, block, objective) {
+        return Some((Method::Ideal, Some(x)));
+    }
+    if let Some(a) = parity::solve(problem, block, objective) {
+        return Some((Method::Parity, a));
+    }
+    star::solve(problem, block, objective).map(|a| (Method::Necklace, a))
+}
+
+/// [`direct_method`] without the method.
 pub fn direct_solution(
     problem: &Problem,
     block: &Block,
     objective: ObjectiveKind,
 ) -> Option<Option<Vec<i64>>> {
-    chain::solve(problem, block, objective)
-        .or_else(|| ideal::solve(problem, block, objective).map(Some))
-        .or_else(|| parity::solve(problem, block, objective))
-        .or_else(|| star::solve(problem, block, objective))
+    direct_method(problem, block, objective).map(|(_, a)| a)
 }
 
 /// Any point of the block (values in `block.variables` order), or `None` if it has none.

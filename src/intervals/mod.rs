@@ -81,6 +81,43 @@ pub struct Assignment {
     pub intervals: Vec<i64>,
     /// One value per problem variable (curves first, then any pieces).
     pub values: Vec<i64>,
+    /// What is proven about the assignment.
+    pub proof: Proof,
+}
+
+/// How one independent block was settled.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BlockSummary {
+    pub method: exact::Method,
+    /// The method finished: the block's values are its exact optimum.
+    pub exact: bool,
+    pub variables: usize,
+    pub soft_curves: usize,
+}
+
+/// What is proven about an assignment: whether it is the exact optimum of `docs/solver.md`, a
+/// proven lower bound on the optimum's worst deviation (under the chosen objective), and how
+/// each block was settled (in block order).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Proof {
+    pub exact: bool,
+    pub lower_bound: Option<Level>,
+    pub blocks: Vec<BlockSummary>,
+}
+
+impl Proof {
+    /// How many blocks each method settled, and how many of those are exact.
+    pub fn by_method(&self) -> Vec<(exact::Method, usize, usize)> {
+        exact::Method::ALL
+            .iter()
+            .map(|&m| {
+                let of = self.blocks.iter().filter(|b| b.method == m);
+                let exact = of.clone().filter(|b| b.exact).count();
+                (m, of.count(), exact)
+            })
+            .filter(|&(_, n, _)| n > 0)
+            .collect()
+    }
 }
 
 /// How far one soft curve is from its goal, both ways of measuring.
@@ -144,6 +181,8 @@ impl Assignment {
 #[derive(Debug)]
 struct Progress {
     best: Vec<Option<Vec<i64>>>,
+    /// Blocks whose optimum (not only a point) is in `best`.
+    optimal: Vec<bool>,
     infeasible: Vec<usize>,
     failure: Option<String>,
     finished: bool,
@@ -195,7 +234,10 @@ fn solve_blocks(
             }
             let mut report = |x: &[i64]| update(&mut |p| p.best[b] = Some(x.to_vec()));
             match exact::solve_block(problem, block, settings, &mut report) {
-                Ok(Some(x)) => update(&mut |p| p.best[b] = Some(x.clone())),
+                Ok(Some(x)) => update(&mut |p| {
+                    p.best[b] = Some(x.clone());
+                    p.optimal[b] = true;
+                }),
                 Ok(None) => update(&mut |p| p.infeasible.push(b)),
                 Err(milp::Failure::TimeLimit) => return,
                 Err(milp::Failure::Backend(m)) => {
@@ -218,6 +260,7 @@ fn run(
 ) -> Progress {
     let fresh = || Progress {
         best: vec![None; blocks.len()],
+        optimal: vec![false; blocks.len()],
         infeasible: Vec::new(),
         failure: None,
         finished: false,
@@ -257,6 +300,7 @@ fn run(
     let p = progress.lock().unwrap_or_else(|e| e.into_inner());
     Progress {
         best: p.best.clone(),
+        optimal: p.optimal.clone(),
         infeasible: p.infeasible.clone(),
         failure: p.failure.clone(),
         finished: p.finished,
@@ -305,10 +349,11 @@ pub fn assign(
             .filter(|v| problem.variable(**v).goal.is_some())
             .count()
     };
-    // Linear-time answers first: they need no deadline and decide the large-block warning.
-    let direct: Vec<Option<Option<Vec<i64>>>> = blocks
+    // Direct answers first: they need no deadline and decide the large-block warning.
+    let methods = direct_methods(&problem, &blocks, options.objective);
+    let direct: Vec<Option<Option<Vec<i64>>>> = methods
         .iter()
-        .map(|b| exact::direct_solution(&problem, b, options.objective))
+        .map(|m| m.as_ref().map(|(_, a)| a.clone()))
         .collect();
     if let Some(largest) = blocks
         .iter()
@@ -337,6 +382,16 @@ pub fn assign(
         deadline: options.time_limit.map(|t| started + t),
     };
     let outcome = run(&problem, &blocks, &direct, settings);
+    let summaries: Vec<BlockSummary> = blocks
+        .iter()
+        .zip(&methods)
+        .map(|(b, m)| BlockSummary {
+            method: m.as_ref().map_or(exact::Method::General, |(m, _)| *m),
+            exact: m.is_some(),
+            variables: b.variables.len(),
+            soft_curves: soft_in(b),
+        })
+        .collect();
     conclude(
         model,
         corners,
@@ -344,10 +399,71 @@ pub fn assign(
         &problem,
         &blocks,
         outcome,
+        summaries,
         diagnostics,
     )
 }
 
+/// A direct method's answer for one block (see [`exact::direct_method`]).
+type Direct = Option<(exact::Method, Option<Vec<i64>>)>;
+
+/// [`exact::direct_method`] for every block, on up to [`threads`] threads. Each thread takes
+/// the next block from a shared counter and the answers are put back in block order, so the
+/// result is the same for any number of threads.
+fn direct_methods(problem: &Problem, blocks: &[Block], objective: ObjectiveKind) -> Vec<Direct> {
+    let workers = threads().min(blocks.len().max(1));
+    if workers <= 1 || problem.variables.len() < 2_000 {
+        return blocks
+            .iter()
+            .map(|b| exact::direct_method(problem, b, objective))
+            .collect();
+    }
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let mut answers: Vec<Direct> = vec![None; blocks.len()];
+    let parts: Vec<Vec<(usize, Direct)>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..workers)
+            .map(|_| {
+                scope.spawn(|| {
+                    let mut mine = Vec::new();
+                    loop {
+                        let b = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        if b >= blocks.len() {
+                            return mine;
+                        }
+                        mine.push((b, exact::direct_method(problem, &blocks[b], objective)));
+                    }
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().unwrap_or_default())
+            .collect()
+    });
+    let mut filled = vec![false; blocks.len()];
+    for (b, answer) in parts.into_iter().flatten() {
+        answers[b] = answer;
+        filled[b] = true;
+    }
+    // A thread that panicked left its blocks unfilled: decide them here (the same answer).
+    for (b, done) in filled.iter().enumerate() {
+        if !done {
+            answers[b] = exact::direct_method(problem, &blocks[b], objective);
+        }
+    }
+    answers
+}
+
+/// Threads for the interval stage: `MESHC_THREADS` if set (at least 1), else the machine's.
+pub fn threads() -> usize {
+    std::env::var("MESHC_THREADS")
+        .ok()
+        .and_then(|v| v.parse::<usize>().ok())
+        .map(|n| n.max(1))
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+}
+
+#[allow(clippy::too_many_arguments)] // the stage's pieces, passed through once
 /// Turn what the worker found into the stage's answer: diagnostics for failure, infeasible
 /// blocks or a deadline with nothing found; otherwise the assignment, once the checker agrees.
 fn conclude(
@@ -357,6 +473,7 @@ fn conclude(
     problem: &Problem,
     blocks: &[Block],
     outcome: Progress,
+    mut summaries: Vec<BlockSummary>,
     mut diagnostics: Vec<Diagnostic>,
 ) -> (Option<Assignment>, Vec<Diagnostic>) {
     if let Some(message) = outcome.failure {
@@ -454,15 +571,62 @@ fn conclude(
         );
         Status::TimeLimit
     };
+    if outcome.finished {
+        summaries.iter_mut().for_each(|b| b.exact = true);
+    } else {
+        // Blocks the general path finished before the deadline are exact too.
+        for (b, done) in summaries.iter_mut().zip(&outcome.optimal) {
+            b.exact |= *done;
+        }
+    }
+    let lower_bound = lower_bound(problem, blocks, &summaries, &values, options.objective);
+    let proof = Proof {
+        exact: summaries.iter().all(|b| b.exact),
+        lower_bound: Some(lower_bound),
+        blocks: summaries,
+    };
     (
         Some(Assignment {
             status,
             objective: options.objective,
             intervals,
             values,
+            proof,
         }),
         diagnostics,
     )
+}
+
+/// A proven lower bound on the optimum's worst deviation: an exact block contributes its own
+/// worst deviation (it is the optimum's), any other block the least deviation each of its soft
+/// curves can have within its bounds (no point does better).
+fn lower_bound(
+    problem: &Problem,
+    blocks: &[Block],
+    summaries: &[BlockSummary],
+    values: &[i64],
+    objective: ObjectiveKind,
+) -> Level {
+    let mut bound = Level::best(objective);
+    for (block, summary) in blocks.iter().zip(summaries) {
+        for &id in &block.variables {
+            let var = problem.variable(id);
+            let Some(goal) = &var.goal else { continue };
+            let level = if summary.exact {
+                objective::deviation(objective, &goal.exact, values[id.0])
+            } else {
+                let (lo, hi) = var.range();
+                let best = |x: i64| objective::deviation(objective, &goal.exact, x.clamp(lo, hi));
+                let floor = goal.exact.floor().to_integer();
+                let floor = i64::try_from(floor).unwrap_or(i64::MAX / 2);
+                best(floor).min(best(floor.saturating_add(1)))
+            };
+            if level > bound {
+                bound = level;
+            }
+        }
+    }
+    bound
 }
 
 /// The surfaces and curves of the model component a block belongs to, and a span to point at.

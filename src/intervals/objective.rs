@@ -132,6 +132,70 @@ fn saturate(n: &BigInt) -> i64 {
         .unwrap_or(if n.is_negative() { i64::MIN } else { i64::MAX })
 }
 
+/// A deviation compared exactly but cheaply: by its floating-point value when two values are
+/// clearly apart (more than a billionth relative, far above the rounding of one division),
+/// and otherwise by the exact fractions, built only then. The fast paths sort and compare
+/// millions of deviations; this keeps them exact without a big-number division each time.
+#[derive(Debug, Clone, Copy)]
+pub struct FastLevel<'a> {
+    approx: f64,
+    kind: ObjectiveKind,
+    goal: &'a BigRational,
+    x: i64,
+}
+
+impl<'a> FastLevel<'a> {
+    /// The deviation of `x` intervals from `goal`, whose value as a float is `goal_f64`.
+    pub fn new(kind: ObjectiveKind, goal: &'a BigRational, goal_f64: f64, x: i64) -> Self {
+        let xf = x as f64;
+        let approx = match kind {
+            ObjectiveKind::Relative => (xf - goal_f64).abs() / goal_f64,
+            ObjectiveKind::Ratio if x <= 0 => f64::INFINITY,
+            ObjectiveKind::Ratio => (xf / goal_f64).max(goal_f64 / xf),
+        };
+        FastLevel {
+            approx,
+            kind,
+            goal,
+            x,
+        }
+    }
+
+    pub fn exact(&self) -> Level {
+        deviation(self.kind, self.goal, self.x)
+    }
+}
+
+impl Ord for FastLevel<'_> {
+    fn cmp(&self, other: &Self) -> Ordering {
+        let (a, b) = (self.approx, other.approx);
+        if a.is_finite() && b.is_finite() {
+            let scale = a.abs().max(b.abs());
+            if (a - b).abs() > 1e-9 * scale && scale > 1e-12 {
+                return a.partial_cmp(&b).unwrap_or(Ordering::Equal);
+            }
+        }
+        if self.goal == other.goal && self.x == other.x {
+            return Ordering::Equal;
+        }
+        self.exact().cmp(&other.exact())
+    }
+}
+
+impl PartialOrd for FastLevel<'_> {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl PartialEq for FastLevel<'_> {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
+
+impl Eq for FastLevel<'_> {}
+
 /// An exact fraction from a decimal such as `7.5`, `-0.125` or `1e-3`.
 pub fn decimal_to_rational(text: &str) -> Option<BigRational> {
     let text = text.trim();
@@ -209,6 +273,38 @@ mod tests {
         assert_eq!(deviation(ObjectiveKind::Ratio, &g, 2), fin("1.25"));
         assert_eq!(deviation(ObjectiveKind::Ratio, &g, 0), Level::Infinite);
         assert_eq!(deviation(ObjectiveKind::Relative, &g, 0), fin("1"));
+    }
+
+    /// The fast comparison orders deviations exactly as the fractions do, near ties included.
+    #[test]
+    fn fast_levels_compare_like_exact_ones() {
+        let goals: Vec<BigRational> = [
+            "2.5",
+            "3",
+            "7.3",
+            "0.1",
+            "0.30000000000000004",
+            "10",
+            "1e-3",
+            "6.6",
+        ]
+        .iter()
+        .map(|g| q(g))
+        .collect();
+        for kind in [ObjectiveKind::Relative, ObjectiveKind::Ratio] {
+            let mut all = Vec::new();
+            for g in &goals {
+                let gf = g.to_f64().unwrap();
+                for x in 0..25 {
+                    all.push(FastLevel::new(kind, g, gf, x));
+                }
+            }
+            for a in &all {
+                for b in &all {
+                    assert_eq!(a.cmp(b), a.exact().cmp(&b.exact()), "{kind:?} {a:?} {b:?}");
+                }
+            }
+        }
     }
 
     /// The ranges agree with the deviation, count by count, for both objectives.

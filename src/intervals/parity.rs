@@ -41,30 +41,30 @@
 //!
 //! Each level costs one union-find pass over the edges: near-linear per level.
 
-use crate::intervals::objective::{deviation, Level, ObjectiveKind};
+use crate::intervals::objective::{deviation, FastLevel, ObjectiveKind};
 use crate::intervals::problem::{Block, Problem, RowRelation};
 use std::cmp::Ordering;
 
 /// A step of one variable from the ideal point: its cost and the rows it flips.
 #[derive(Debug, Clone)]
-struct Step {
+struct Step<'a> {
     /// Local index of the variable.
     var: usize,
     /// +1 or −1.
     delta: i64,
     /// The new deviation (in) and the old one (out); empty for a free step.
-    levels: Option<(Level, Level)>,
+    levels: Option<(FastLevel<'a>, FastLevel<'a>)>,
     /// Row nodes (the second may be `FREE`).
     ends: (usize, usize),
 }
 
 /// The new deviation of a step, `None` for a free step.
-fn top(s: &Step) -> Option<&Level> {
+fn top<'s, 'a>(s: &'s Step<'a>) -> Option<&'s FastLevel<'a>> {
     s.levels.as_ref().map(|l| &l.0)
 }
 
 /// Compare two steps' costs exactly (see the module doc).
-fn cmp_steps(a: &Step, b: &Step) -> Ordering {
+fn cmp_steps(a: &Step<'_>, b: &Step<'_>) -> Ordering {
     cmp_levels(&a.levels, &b.levels).then_with(|| {
         // ε^i·delta: a smaller index weighs more.
         match (a.delta > 0, b.delta > 0) {
@@ -77,8 +77,11 @@ fn cmp_steps(a: &Step, b: &Step) -> Ordering {
 }
 
 /// `W^in − W^out` against another such pair (`None` is zero).
-fn cmp_levels(a: &Option<(Level, Level)>, b: &Option<(Level, Level)>) -> Ordering {
-    let mut terms: Vec<(&Level, i32)> = Vec::with_capacity(4);
+fn cmp_levels(
+    a: &Option<(FastLevel<'_>, FastLevel<'_>)>,
+    b: &Option<(FastLevel<'_>, FastLevel<'_>)>,
+) -> Ordering {
+    let mut terms: Vec<(&FastLevel<'_>, i32)> = Vec::with_capacity(4);
     if let Some((i, o)) = a {
         terms.push((i, 1));
         terms.push((o, -1));
@@ -231,10 +234,8 @@ pub(super) fn solve(
                 continue;
             }
             let levels = goal.and_then(|g| {
-                let (now, then) = (
-                    deviation(objective, &g.exact, x[k]),
-                    deviation(objective, &g.exact, to),
-                );
+                let now = FastLevel::new(objective, &g.exact, g.value, x[k]);
+                let then = FastLevel::new(objective, &g.exact, g.value, to);
                 (now != then).then_some((then, now))
             });
             let step = Step {
@@ -282,7 +283,7 @@ pub(super) fn solve(
         let Some(i) = reached else {
             return Some(None); // some component has an odd number of odd rows: no point
         };
-        let level = steps[i].levels.as_ref().map(|l| l.0.clone());
+        let level = steps[i].levels.as_ref().map(|l| l.0);
         // The steps of this level: [first, last).
         let first = steps[..allowed].partition_point(|s| match (top(s), level.as_ref()) {
             (_, None) => false,
@@ -375,7 +376,7 @@ pub(super) fn solve(
 /// nodes. A tree with `FREE` in it absorbs any parity; one without must be even (the
 /// bottleneck search guarantees it), else `None`.
 fn forest_join(
-    steps: &[Step],
+    steps: &[Step<'_>],
     forest: &[usize],
     comp: Vec<usize>,
     t: &[bool],

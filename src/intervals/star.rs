@@ -24,7 +24,7 @@
 //! over the first edge of each two-edge bundle for a given `F`, then over `F`. The feasible `F`
 //! are an interval, computed exactly from the bundles' bounds.
 
-use crate::intervals::objective::{deviation, Level, ObjectiveKind};
+use crate::intervals::objective::{FastLevel, ObjectiveKind};
 use crate::intervals::problem::{Block, Problem, RowRelation, VarId};
 use num_rational::BigRational;
 use std::cmp::Ordering;
@@ -160,7 +160,7 @@ fn necklace(problem: &Problem, block: &Block) -> Option<Vec<Bundle>> {
 
 struct Costs<'a> {
     objective: ObjectiveKind,
-    goals: Vec<Option<&'a BigRational>>,
+    goals: Vec<Option<(&'a BigRational, f64)>>,
 }
 
 impl Costs<'_> {
@@ -168,10 +168,12 @@ impl Costs<'_> {
     /// values in variable order.
     fn cmp(&self, vars: &[usize], a: &[i64], b: &[i64]) -> Ordering {
         let devs = |x: &[i64]| {
-            let mut d: Vec<Level> = vars
+            let mut d: Vec<FastLevel> = vars
                 .iter()
                 .zip(x)
-                .filter_map(|(&i, &v)| self.goals[i].map(|g| deviation(self.objective, g, v)))
+                .filter_map(|(&i, &v)| {
+                    self.goals[i].map(|(g, gf)| FastLevel::new(self.objective, g, gf, v))
+                })
                 .collect();
             d.sort_by(|p, q| q.cmp(p));
             d
@@ -255,7 +257,10 @@ pub(super) fn solve(
         goals: block
             .variables
             .iter()
-            .map(|&id| problem.variable(id).goal.as_ref().map(|g| &g.exact))
+            .map(|&id| {
+                let goal = problem.variable(id).goal.as_ref();
+                goal.map(|g| (&g.exact, g.value))
+            })
             .collect(),
     };
     // Given F, each bundle's values.

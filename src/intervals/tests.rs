@@ -590,6 +590,7 @@ curves
   left    hard      5     5
 
 objective relative: max relative deviation 0.625, max ratio 2.667
+optimum: exact, 2 blocks (chain 2)
 
 furthest from their goals
   name    goal  intervals  relative deviation
@@ -624,15 +625,23 @@ fn json_has_the_documented_shape() {
             {"curve": "right", "reversed": true, "from_node": 5, "to_node": 0}]})
     );
     assert_eq!(v["objective"]["max_relative_deviation"], 0.625);
+    assert_eq!(v["objective"]["exact"], true);
+    assert_eq!(v["objective"]["lower_bound"], 0.625);
+    assert_eq!(
+        v["solver"],
+        serde_json::json!({"blocks": 2, "exact_blocks": 2, "methods": [
+            {"method": "chain", "blocks": 2, "exact": true, "exact_blocks": 2}]})
+    );
     assert_eq!(
         v.as_object().unwrap().len(),
-        5,
+        6,
         "no diagnostics key without diagnostics"
     );
     // the fields come out in the documented order, not alphabetically
     let at = |key: &str| text.find(&format!("\"{key}\"")).unwrap();
     assert!(at("version") < at("status") && at("status") < at("curves"));
     assert!(at("curves") < at("surfaces") && at("surfaces") < at("objective"));
+    assert!(at("objective") < at("solver"));
 }
 
 /// A deadline that passes after every block has a point but before the optimum is proven:
@@ -658,9 +667,21 @@ fn a_deadline_after_a_feasible_point_keeps_it_with_a_warning() {
                 )
             })
             .collect(),
+        optimal: vec![false; blocks.len()],
         infeasible: Vec::new(),
         failure: None,
         finished: false,
+    };
+    let general = || {
+        blocks
+            .iter()
+            .map(|b| BlockSummary {
+                method: exact::Method::General,
+                exact: false,
+                variables: b.variables.len(),
+                soft_curves: b.variables.len(),
+            })
+            .collect::<Vec<_>>()
     };
     let (a, diags) = conclude(
         &model,
@@ -669,10 +690,17 @@ fn a_deadline_after_a_feasible_point_keeps_it_with_a_warning() {
         &problem,
         &blocks,
         feasible_not_optimal(6),
+        general(),
         Vec::new(),
     );
     let a = a.expect("the feasible point is kept");
     assert_eq!(a.status, Status::TimeLimit);
+    // Not proven: the bound is what each curve could reach alone (every goal is reachable: 0).
+    assert!(!a.proof.exact);
+    assert_eq!(
+        a.proof.lower_bound,
+        Some(Level::best(ObjectiveKind::Relative))
+    );
     assert_eq!(a.intervals, vec![6, 5, 6, 5]);
     assert_eq!(diags.len(), 1);
     assert_eq!(diags[0].code, Code::W0501);
@@ -687,6 +715,7 @@ fn a_deadline_after_a_feasible_point_keeps_it_with_a_warning() {
         &problem,
         &blocks,
         broken,
+        general(),
         Vec::new(),
     );
     assert!(a.is_none());
