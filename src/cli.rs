@@ -20,7 +20,9 @@ Examples:
   meshc check examples/plate.mesh
   meshc check --format short models/*.mesh
   meshc corners examples/l-bracket.mesh
-  meshc solve examples/plate.mesh --format json -o plate.json";
+  meshc solve examples/plate.mesh --format json -o plate.json
+  meshc fmt --check examples/*.mesh
+  meshc lsp                                   # started by an editor, see editors/README.md";
 
 #[derive(Parser, Debug)]
 #[command(
@@ -72,6 +74,59 @@ Examples:
   meshc corners plate.mesh --format json              # surfaces and diagnostics on stdout"
     )]
     Corners(CornersArgs),
+    /// Print files in the canonical layout (or rewrite them, or check them).
+    #[command(
+        after_help = "One canonical layout: one statement per line; runs of vertices, curves and
+one-line surfaces aligned on their names; surfaces and volumes as blocks with one item per line
+(a surface written on one line that fits in 100 columns stays on one line); `loop`, `hole`,
+`corners` and `surfaces` lists keep their line breaks and wrap at 100 columns; comments and
+single blank lines kept. The result parses to the same model. Files with syntax errors are
+reported and left alone.
+
+Exit codes: 0 done (with --check: every file is formatted), 1 a file has syntax errors (with
+--check: or would change; each such file is named on stdout), 2 usage or I/O error.
+
+Examples:
+  meshc fmt model.mesh                  # print the formatted text
+  meshc fmt --write examples/*.mesh     # rewrite files in place (atomically)
+  meshc fmt --check models/*.mesh       # CI: list files that are not formatted"
+    )]
+    Fmt(FmtArgs),
+    /// Run the language server on standard input and output (for editors).
+    #[command(
+        after_help = "Speaks the Language Server Protocol over stdin/stdout: diagnostics on open,
+change and save (parse and resolve at once, corners and intervals when they are ready, within
+--time-budget), hover (what meshc decided about a curve, surface or vertex), go to definition,
+references, rename, document symbols, completion, inlay hints (interval counts, chosen
+corners), quick fixes from meshc's `Help:` edits, and formatting (`meshc fmt`).
+
+Editors start it themselves: see editors/README.md for VS Code and (Neo)Vim.
+
+Exit codes: 0 after the editor's shutdown and exit, 1 on exit without shutdown, 2 if the
+connection failed."
+    )]
+    Lsp(LspArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct FmtArgs {
+    /// `.mesh` files to format; `-` reads standard input.
+    #[arg(required = true, value_name = "FILE")]
+    pub files: Vec<String>,
+    /// Rewrite each file that changes (atomically) instead of printing it.
+    #[arg(long, conflicts_with = "check")]
+    pub write: bool,
+    /// Print nothing but the names of files that would change; exit 1 if there are any.
+    #[arg(long)]
+    pub check: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct LspArgs {
+    /// Time limit for the interval stage of each analysis; requests that need it (hover,
+    /// inlay hints, code actions) wait at most this long plus a second.
+    #[arg(long, value_name = "SECONDS", value_parser = parse_seconds, default_value = "5")]
+    pub time_budget: std::time::Duration,
 }
 
 #[derive(Args, Debug, Clone)]
@@ -257,11 +312,12 @@ pub fn run(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 {
         }
     };
     let common = match &cli.command {
-        Command::Check(args) => &args.common,
-        Command::Corners(args) => &args.common,
-        Command::Solve(args) => &args.common,
+        Command::Check(args) => Some(&args.common),
+        Command::Corners(args) => Some(&args.common),
+        Command::Solve(args) => Some(&args.common),
+        Command::Fmt(_) | Command::Lsp(_) => None,
     };
-    if common.corners == CornerStrategy::Provable {
+    if common.is_some_and(|c| c.corners == CornerStrategy::Provable) {
         let mut cmd = <Cli as clap::CommandFactory>::command();
         let _ = cmd
             .error(
@@ -276,7 +332,75 @@ pub fn run(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 {
         Command::Check(args) => check(&args),
         Command::Solve(args) => solve(&args),
         Command::Corners(args) => corners_command(&args),
+        Command::Fmt(args) => fmt(&args),
+        Command::Lsp(args) => lsp(&args),
     }
+}
+
+/// `meshc fmt`: each file in the canonical layout, printed, rewritten or checked.
+pub fn fmt(args: &FmtArgs) -> i32 {
+    if args.write && args.files.iter().any(|f| f == "-") {
+        let mut cmd = <Cli as clap::CommandFactory>::command();
+        let _ = cmd
+            .error(
+                clap::error::ErrorKind::ArgumentConflict,
+                "`--write` cannot rewrite standard input; leave out `--write` to print the result",
+            )
+            .print();
+        return 2;
+    }
+    let text_diagnostics = CommonArgs {
+        format: Format::Text,
+        color: ColorChoice::Auto,
+        corners: CornerStrategy::Auto,
+    };
+    let mut exit = 0;
+    for path in &args.files {
+        let source = match read_source(path) {
+            Ok(source) => source,
+            Err((source, d)) => {
+                print_diagnostics(&source, std::slice::from_ref(&d), &text_diagnostics);
+                exit = diagnostic::most_urgent(exit, 2);
+                continue;
+            }
+        };
+        let formatted = match crate::syntax::format::format(&source) {
+            Ok(text) => text,
+            Err(diags) => {
+                print_diagnostics(&source, &diags, &text_diagnostics);
+                exit = diagnostic::most_urgent(exit, 1);
+                continue;
+            }
+        };
+        let changes = formatted != source.text;
+        if args.check {
+            if changes {
+                out(&format!("{path}\n"));
+                exit = diagnostic::most_urgent(exit, 1);
+            }
+        } else if args.write {
+            if changes {
+                if let Err(d) = write_atomically(path, &formatted) {
+                    let empty = Source::new(path.clone(), "");
+                    print_diagnostics(&empty, std::slice::from_ref(&*d), &text_diagnostics);
+                    exit = diagnostic::most_urgent(exit, 2);
+                }
+            }
+        } else {
+            out(&formatted);
+        }
+    }
+    exit
+}
+
+/// `meshc lsp`: the language server on stdio until the editor exits it.
+pub fn lsp(args: &LspArgs) -> i32 {
+    let mut options = Options::default();
+    options.intervals.time_limit = Some(args.time_budget);
+    crate::lsp::run(crate::lsp::Config {
+        options,
+        budget: args.time_budget,
+    })
 }
 
 /// Read a file (or stdin for `-`) into a [`Source`], or explain why not.

@@ -8,7 +8,8 @@
 //! ```
 //!
 //! Each stage returns what it could build plus every diagnostic it found, so one run reports as
-//! many problems as possible. [`compile`] chains the stages; the CLI and the tests call it.
+//! many problems as possible. [`compile`] chains the stages; the CLI, the language server
+//! ([`lsp`]) and the tests call it. [`syntax::format`] is the formatter of `meshc fmt`.
 
 pub mod cli;
 pub mod codes;
@@ -16,6 +17,7 @@ pub mod corners;
 pub mod diagnostic;
 pub mod emit;
 pub mod intervals;
+pub mod lsp;
 pub mod model;
 pub mod source;
 pub mod syntax;

@@ -5,6 +5,7 @@
 
 pub mod ast;
 mod errors;
+pub mod format;
 mod parser;
 
 use crate::diagnostic::Diagnostic;
@@ -16,4 +17,10 @@ pub use parser::{is_keyword, KEYWORDS, STATEMENT_KEYWORDS};
 /// resynchronises at the next statement after each one).
 pub fn parse(source: &Source) -> Result<ast::Ast, Vec<Diagnostic>> {
     parser::parse(source)
+}
+
+/// Parse a whole file, keeping every statement that parsed next to every syntax error (for
+/// tools that work on half-typed files, such as the language server).
+pub fn parse_recovering(source: &Source) -> (ast::Ast, Vec<Diagnostic>) {
+    parser::parse_recovering(source)
 }

@@ -134,6 +134,23 @@ pub fn parse(source: &Source) -> Result<Ast, Vec<Diagnostic>> {
     parse_in_chunks(source, Some(CHUNK_BYTES), threads)
 }
 
+/// Parse a whole file and keep what parsed: every statement that parsed (in order) and every
+/// syntax error. The language server reads names from the statements of a half-typed file.
+pub fn parse_recovering(source: &Source) -> (Ast, Vec<Diagnostic>) {
+    let threads = if source.text.len() >= PARALLEL_BYTES {
+        std::thread::available_parallelism().map_or(1, |n| n.get().min(8))
+    } else {
+        1
+    };
+    let parser = parse_statements(source, Some(CHUNK_BYTES), threads);
+    (
+        Ast {
+            statements: parser.statements,
+        },
+        parser.lower.diagnostics,
+    )
+}
+
 /// What a worker thread found in one chunk: `None` if the chunk does not parse.
 struct ChunkResult {
     start: usize,
@@ -148,6 +165,15 @@ fn parse_in_chunks(
     chunk_bytes: Option<usize>,
     threads: usize,
 ) -> Result<Ast, Vec<Diagnostic>> {
+    parse_statements(source, chunk_bytes, threads).finish()
+}
+
+/// The statement loop behind [`parse_in_chunks`] and [`parse_recovering`].
+fn parse_statements(
+    source: &Source,
+    chunk_bytes: Option<usize>,
+    threads: usize,
+) -> StatementParser<'_> {
     let text = source.text.as_str();
     let mut parser = StatementParser {
         text,
@@ -166,7 +192,7 @@ fn parse_in_chunks(
     let start = if text.starts_with('\u{feff}') { 3 } else { 0 };
     let Some(bytes) = chunk_bytes else {
         parser.one_by_one(start, text.len());
-        return parser.finish();
+        return parser;
     };
 
     // The chunks are handed out one at a time to whichever thread is free, so that a thread
@@ -245,7 +271,7 @@ fn parse_in_chunks(
             _ => pos = parser.one_by_one(pos, chunk.end),
         }
     }
-    parser.finish()
+    parser
 }
 
 /// Parse one chunk on its own (on any thread).

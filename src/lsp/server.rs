@@ -1,0 +1,447 @@
+//! The stdio loop: receive, keep documents, run analyses, send.
+//!
+//! In: messages from the editor (through lsp-server's reader thread) and finished analyses
+//! (from one analysis thread per document at a time). Out: responses and notifications. A
+//! change replaces the document's snapshot at once with [`Snapshot::quick`] and publishes its
+//! diagnostics; if the model resolved, the whole pipeline runs on a thread, and its result is
+//! kept only if the document has not changed since (otherwise the newest version is analysed
+//! next). Hover, inlay hints and code actions wait for that result, up to the time budget and
+//! a second; a change answers waiting requests from the version they were asked about.
+
+use super::handlers;
+use super::snapshot::{analyse, Snapshot};
+use crate::{Compiled, Options};
+use lsp_server::{Connection, ErrorCode, Message, Notification, Request, RequestId, Response};
+use lsp_types as lsp;
+use lsp_types::notification::Notification as _;
+use lsp_types::request::Request as _;
+use std::collections::HashMap;
+use std::sync::mpsc;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+/// What the server is started with.
+#[derive(Debug, Clone)]
+pub struct Config {
+    /// Options of the pipeline; `intervals.time_limit` bounds each analysis.
+    pub options: Options,
+    /// How long a request that needs the whole pipeline may wait for it.
+    pub budget: Duration,
+}
+
+/// Run the server on standard input and output until the editor says `exit`. Returns the
+/// process exit code: 0 after `shutdown` then `exit`, 1 for `exit` without `shutdown` (as the
+/// protocol asks), 2 if the connection failed.
+pub fn run(config: Config) -> i32 {
+    let (connection, io_threads) = Connection::stdio();
+    let code = match serve(&connection, &config) {
+        Ok(true) => 0,
+        Ok(false) => 1,
+        Err(e) => {
+            eprintln!("meshc lsp: {e}");
+            2
+        }
+    };
+    drop(connection);
+    if let Err(e) = io_threads.join() {
+        eprintln!("meshc lsp: {e}");
+    }
+    code
+}
+
+pub fn capabilities() -> lsp::ServerCapabilities {
+    lsp::ServerCapabilities {
+        text_document_sync: Some(lsp::TextDocumentSyncCapability::Options(
+            lsp::TextDocumentSyncOptions {
+                open_close: Some(true),
+                change: Some(lsp::TextDocumentSyncKind::FULL),
+                save: Some(lsp::TextDocumentSyncSaveOptions::Supported(true)),
+                ..lsp::TextDocumentSyncOptions::default()
+            },
+        )),
+        hover_provider: Some(lsp::HoverProviderCapability::Simple(true)),
+        definition_provider: Some(lsp::OneOf::Left(true)),
+        references_provider: Some(lsp::OneOf::Left(true)),
+        document_symbol_provider: Some(lsp::OneOf::Left(true)),
+        rename_provider: Some(lsp::OneOf::Right(lsp::RenameOptions {
+            prepare_provider: Some(true),
+            work_done_progress_options: lsp::WorkDoneProgressOptions::default(),
+        })),
+        completion_provider: Some(lsp::CompletionOptions::default()),
+        inlay_hint_provider: Some(lsp::OneOf::Left(true)),
+        code_action_provider: Some(lsp::CodeActionProviderCapability::Options(
+            lsp::CodeActionOptions {
+                code_action_kinds: Some(vec![lsp::CodeActionKind::QUICKFIX]),
+                ..lsp::CodeActionOptions::default()
+            },
+        )),
+        document_formatting_provider: Some(lsp::OneOf::Left(true)),
+        ..lsp::ServerCapabilities::default()
+    }
+}
+
+enum Event {
+    Message(Message),
+    Analysed {
+        uri: String,
+        version: i32,
+        compiled: Option<Compiled>,
+    },
+    Disconnected,
+}
+
+struct Document {
+    snapshot: Arc<Snapshot>,
+    /// An analysis thread is running for this document (of this or an older version).
+    running: bool,
+    /// Requests waiting for the whole pipeline, with the time they stop waiting.
+    waiting: Vec<(Request, Instant)>,
+}
+
+struct Server<'c> {
+    connection: &'c Connection,
+    config: &'c Config,
+    documents: HashMap<String, Document>,
+    events: mpsc::Sender<Event>,
+    shutdown: bool,
+}
+
+/// Initialize, then handle events until `exit`; true if `shutdown` came first.
+fn serve(connection: &Connection, config: &Config) -> Result<bool, String> {
+    let caps = serde_json::to_value(capabilities()).map_err(|e| e.to_string())?;
+    connection.initialize(caps).map_err(|e| e.to_string())?;
+    let (events, inbox) = mpsc::channel();
+    // lsp-server's receiver and the analysis threads feed one queue.
+    let forward = events.clone();
+    let receiver = connection.receiver.clone();
+    std::thread::spawn(move || {
+        for message in receiver {
+            if forward.send(Event::Message(message)).is_err() {
+                return;
+            }
+        }
+        let _ = forward.send(Event::Disconnected);
+    });
+    let mut server = Server {
+        connection,
+        config,
+        documents: HashMap::new(),
+        events,
+        shutdown: false,
+    };
+    loop {
+        let next_deadline = server
+            .documents
+            .values()
+            .flat_map(|d| d.waiting.iter().map(|(_, t)| *t))
+            .min();
+        let event = match next_deadline {
+            Some(t) => match inbox.recv_timeout(t.saturating_duration_since(Instant::now())) {
+                Ok(e) => e,
+                Err(mpsc::RecvTimeoutError::Timeout) => {
+                    server.answer_overdue();
+                    continue;
+                }
+                Err(mpsc::RecvTimeoutError::Disconnected) => return Ok(server.shutdown),
+            },
+            None => match inbox.recv() {
+                Ok(e) => e,
+                Err(_) => return Ok(server.shutdown),
+            },
+        };
+        match event {
+            Event::Message(Message::Request(req)) => server.request(req),
+            Event::Message(Message::Notification(n)) => {
+                if n.method == lsp::notification::Exit::METHOD {
+                    return Ok(server.shutdown);
+                }
+                server.notification(n);
+            }
+            Event::Message(Message::Response(_)) => {}
+            Event::Analysed {
+                uri,
+                version,
+                compiled,
+            } => server.analysed(&uri, version, compiled),
+            Event::Disconnected => return Ok(server.shutdown),
+        }
+    }
+}
+
+/// Requests answered only once the whole pipeline has run (or the budget is spent).
+fn needs_analysis(method: &str) -> bool {
+    method == lsp::request::HoverRequest::METHOD
+        || method == lsp::request::InlayHintRequest::METHOD
+        || method == lsp::request::CodeActionRequest::METHOD
+}
+
+/// The document a request is about.
+fn request_uri(req: &Request) -> Option<String> {
+    let p = &req.params;
+    p.pointer("/textDocument/uri")
+        .and_then(|u| u.as_str())
+        .map(str::to_string)
+}
+
+impl Server<'_> {
+    fn send(&self, message: Message) {
+        // The writer only fails when the editor has gone; the loop ends on the next read.
+        let _ = self.connection.sender.send(message);
+    }
+
+    fn request(&mut self, req: Request) {
+        if req.method == lsp::request::Shutdown::METHOD {
+            self.shutdown = true;
+            self.send(Response::new_ok(req.id, ()).into());
+            return;
+        }
+        let Some(uri) = request_uri(&req) else {
+            let message = format!("meshc lsp does not handle `{}`", req.method);
+            self.send(Response::new_err(req.id, ErrorCode::MethodNotFound as i32, message).into());
+            return;
+        };
+        let Some(doc) = self.documents.get_mut(&uri) else {
+            let message = format!("`{uri}` is not open");
+            self.send(Response::new_err(req.id, ErrorCode::InvalidParams as i32, message).into());
+            return;
+        };
+        if needs_analysis(&req.method) && !doc.snapshot.complete {
+            let deadline = Instant::now() + self.config.budget + Duration::from_secs(1);
+            doc.waiting.push((req, deadline));
+            return;
+        }
+        let snapshot = Arc::clone(&doc.snapshot);
+        self.send(answer(&snapshot, req).into());
+    }
+
+    fn notification(&mut self, n: Notification) {
+        use lsp::notification::*;
+        match n.method.as_str() {
+            DidOpenTextDocument::METHOD => {
+                if let Ok(p) = serde_json::from_value::<lsp::DidOpenTextDocumentParams>(n.params) {
+                    let d = p.text_document;
+                    self.update(d.uri, d.version, d.text);
+                }
+            }
+            DidChangeTextDocument::METHOD => {
+                if let Ok(p) = serde_json::from_value::<lsp::DidChangeTextDocumentParams>(n.params)
+                {
+                    // Full synchronisation: the last change holds the whole text.
+                    if let Some(change) = p.content_changes.into_iter().last() {
+                        self.update(p.text_document.uri, p.text_document.version, change.text);
+                    }
+                }
+            }
+            DidSaveTextDocument::METHOD => {
+                if let Ok(p) = serde_json::from_value::<lsp::DidSaveTextDocumentParams>(n.params) {
+                    let key = p.text_document.uri.as_str().to_string();
+                    let current = self.documents.get(&key).map(|d| Arc::clone(&d.snapshot));
+                    let text = p
+                        .text
+                        .or_else(|| current.as_ref().map(|s| s.source.text.clone()));
+                    if let (Some(text), Some(s)) = (text, current) {
+                        self.update(p.text_document.uri, s.version, text);
+                    }
+                }
+            }
+            DidCloseTextDocument::METHOD => {
+                if let Ok(p) = serde_json::from_value::<lsp::DidCloseTextDocumentParams>(n.params) {
+                    let key = p.text_document.uri.as_str().to_string();
+                    if let Some(doc) = self.documents.remove(&key) {
+                        for (req, _) in doc.waiting {
+                            self.send(answer(&doc.snapshot, req).into());
+                        }
+                    }
+                    let clear =
+                        lsp::PublishDiagnosticsParams::new(p.text_document.uri, Vec::new(), None);
+                    self.send(
+                        lsp_server::Notification::new(
+                            PublishDiagnostics::METHOD.to_string(),
+                            clear,
+                        )
+                        .into(),
+                    );
+                }
+            }
+            _ => {}
+        }
+    }
+
+    /// A new text for a document: quick snapshot, diagnostics, analysis.
+    fn update(&mut self, uri: lsp::Uri, version: i32, text: String) {
+        let key = uri.as_str().to_string();
+        let snapshot = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            Snapshot::quick(uri.clone(), version, text)
+        }));
+        let Ok(snapshot) = snapshot else {
+            eprintln!("meshc lsp: analysing {key} failed (a bug in meshc)");
+            return;
+        };
+        let snapshot = Arc::new(snapshot);
+        let mut running = false;
+        if let Some(doc) = self.documents.remove(&key) {
+            running = doc.running;
+            // Requests asked about the old text are answered from it.
+            for (req, _) in doc.waiting {
+                self.send(answer(&doc.snapshot, req).into());
+            }
+        }
+        self.publish(&snapshot);
+        self.documents.insert(
+            key.clone(),
+            Document {
+                snapshot,
+                running,
+                waiting: Vec::new(),
+            },
+        );
+        self.start_analysis(&key);
+    }
+
+    fn publish(&self, snapshot: &Snapshot) {
+        let params = handlers::publish(snapshot);
+        self.send(
+            Notification::new(
+                lsp::notification::PublishDiagnostics::METHOD.to_string(),
+                params,
+            )
+            .into(),
+        );
+    }
+
+    /// Start the whole pipeline on the document's current text, unless it has run already or
+    /// a thread is still busy with an older text (its result will start the next one).
+    fn start_analysis(&mut self, key: &str) {
+        let Some(doc) = self.documents.get_mut(key) else {
+            return;
+        };
+        if doc.running || doc.snapshot.complete {
+            return;
+        }
+        doc.running = true;
+        let snapshot = Arc::clone(&doc.snapshot);
+        let options = self.config.options.clone();
+        let events = self.events.clone();
+        let uri = key.to_string();
+        std::thread::spawn(move || {
+            let compiled = analyse(&snapshot.source, &options);
+            let _ = events.send(Event::Analysed {
+                uri,
+                version: snapshot.version,
+                compiled,
+            });
+        });
+    }
+
+    fn analysed(&mut self, key: &str, version: i32, compiled: Option<Compiled>) {
+        let Some(doc) = self.documents.get_mut(key) else {
+            return;
+        };
+        doc.running = false;
+        if doc.snapshot.version != version || doc.snapshot.complete {
+            // The editor has moved on: this result is stale; analyse the newest text.
+            self.start_analysis(key);
+            return;
+        }
+        let Some(compiled) = compiled else {
+            eprintln!("meshc lsp: the corner or interval stage failed on {key} (a bug in meshc)");
+            return;
+        };
+        let full = Arc::new(doc.snapshot.with_full(compiled));
+        doc.snapshot = Arc::clone(&full);
+        let waiting = std::mem::take(&mut doc.waiting);
+        self.publish(&full);
+        for (req, _) in waiting {
+            self.send(answer(&full, req).into());
+        }
+    }
+
+    /// Answer requests that have waited out the budget with what is known.
+    fn answer_overdue(&mut self) {
+        let now = Instant::now();
+        let mut due = Vec::new();
+        for doc in self.documents.values_mut() {
+            let (late, keep): (Vec<_>, Vec<_>) = std::mem::take(&mut doc.waiting)
+                .into_iter()
+                .partition(|(_, t)| *t <= now);
+            doc.waiting = keep;
+            due.extend(
+                late.into_iter()
+                    .map(|(r, _)| (Arc::clone(&doc.snapshot), r)),
+            );
+        }
+        for (snapshot, req) in due {
+            self.send(answer(&snapshot, req).into());
+        }
+    }
+}
+
+/// Run a request's handler on a snapshot (a panic becomes an error response).
+fn answer(s: &Snapshot, req: Request) -> Response {
+    let id = req.id.clone();
+    let method = req.method.clone();
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| dispatch(s, req))) {
+        Ok(response) => response,
+        Err(_) => Response::new_err(
+            id,
+            ErrorCode::InternalError as i32,
+            format!("meshc lsp failed on `{method}` (a bug in meshc)"),
+        ),
+    }
+}
+
+fn ok<T: serde::Serialize>(id: RequestId, value: T) -> Response {
+    Response::new_ok(id, value)
+}
+
+fn dispatch(s: &Snapshot, req: Request) -> Response {
+    use lsp::request::*;
+    fn params<R: lsp::request::Request>(
+        req: lsp_server::Request,
+    ) -> Result<(RequestId, R::Params), Response> {
+        let id = req.id.clone();
+        req.extract::<R::Params>(R::METHOD)
+            .map_err(|e| Response::new_err(id, ErrorCode::InvalidParams as i32, format!("{e:?}")))
+    }
+    let result = match req.method.as_str() {
+        HoverRequest::METHOD => {
+            params::<HoverRequest>(req).map(|(id, p)| ok(id, handlers::hover(s, &p)))
+        }
+        GotoDefinition::METHOD => {
+            params::<GotoDefinition>(req).map(|(id, p)| ok(id, handlers::definition(s, &p)))
+        }
+        References::METHOD => {
+            params::<References>(req).map(|(id, p)| ok(id, handlers::references(s, &p)))
+        }
+        PrepareRenameRequest::METHOD => params::<PrepareRenameRequest>(req)
+            .map(|(id, p)| ok(id, handlers::prepare_rename(s, &p))),
+        Rename::METHOD => params::<Rename>(req).map(|(id, p)| match handlers::rename(s, &p) {
+            Ok(edit) => ok(id, edit),
+            Err(why) => Response::new_err(id, ErrorCode::RequestFailed as i32, why),
+        }),
+        DocumentSymbolRequest::METHOD => params::<DocumentSymbolRequest>(req).map(|(id, _)| {
+            ok(
+                id,
+                lsp::DocumentSymbolResponse::Nested(handlers::document_symbols(s)),
+            )
+        }),
+        Completion::METHOD => {
+            params::<Completion>(req).map(|(id, p)| ok(id, handlers::completion(s, &p)))
+        }
+        InlayHintRequest::METHOD => {
+            params::<InlayHintRequest>(req).map(|(id, p)| ok(id, handlers::inlay_hints(s, &p)))
+        }
+        CodeActionRequest::METHOD => {
+            params::<CodeActionRequest>(req).map(|(id, p)| ok(id, handlers::code_actions(s, &p)))
+        }
+        Formatting::METHOD => {
+            params::<Formatting>(req).map(|(id, _)| ok(id, handlers::formatting(s)))
+        }
+        _ => Err(Response::new_err(
+            req.id,
+            ErrorCode::MethodNotFound as i32,
+            format!("meshc lsp does not handle `{}`", req.method),
+        )),
+    };
+    result.unwrap_or_else(|e| e)
+}
