@@ -23,5 +23,7 @@ pub mod position;
 pub mod server;
 pub mod snapshot;
 pub mod symbols;
+#[cfg(test)]
+mod tests;
 
 pub use server::{run, Config};
