@@ -70,7 +70,7 @@ fn wants(before: &str) -> Vec<Want> {
         return out;
     };
     let open = st.iter().position(|t| *t == "{");
-    let closed = st.iter().any(|t| *t == "}");
+    let closed = st.contains(&"}");
     let last = st.last().copied().unwrap_or("");
     match (keyword, open) {
         ("default", _) => match st {
@@ -94,16 +94,12 @@ fn wants(before: &str) -> Vec<Want> {
                 out.push(Want::Keywords(SHAPE_OPTIONS));
                 out.push(Want::Keywords(ATTRIBUTES));
             }
-            _ if st.iter().any(|t| *t == "->") && !ATTRIBUTES.contains(&last) => {
+            _ if st.contains(&"->") && !ATTRIBUTES.contains(&last) => {
                 out.push(Want::Keywords(ATTRIBUTES))
             }
             _ => {}
         },
-        ("surface", None) => {
-            if st.len() == 2 {
-                out.push(Want::Keywords(SCHEMES));
-            }
-        }
+        ("surface", None) if st.len() == 2 => out.push(Want::Keywords(SCHEMES)),
         ("surface", Some(brace)) if !closed => {
             let item = st[brace..]
                 .iter()
@@ -121,11 +117,7 @@ fn wants(before: &str) -> Vec<Want> {
             }
             return out;
         }
-        ("volume", None) => {
-            if st.len() == 2 {
-                out.push(Want::Keywords(&["hexable"]));
-            }
-        }
+        ("volume", None) if st.len() == 2 => out.push(Want::Keywords(&["hexable"])),
         ("volume", Some(brace)) if !closed => {
             if st[brace..].contains(&"surfaces") {
                 out.push(Want::Names(NameKind::Surface));

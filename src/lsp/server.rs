@@ -85,7 +85,7 @@ enum Event {
     Analysed {
         uri: String,
         version: i32,
-        compiled: Option<Compiled>,
+        compiled: Option<Box<Compiled>>,
     },
     Disconnected,
 }
@@ -324,7 +324,7 @@ impl Server<'_> {
         let events = self.events.clone();
         let uri = key.to_string();
         std::thread::spawn(move || {
-            let compiled = analyse(&snapshot.source, &options);
+            let compiled = analyse(&snapshot.source, &options).map(Box::new);
             let _ = events.send(Event::Analysed {
                 uri,
                 version: snapshot.version,
@@ -333,7 +333,7 @@ impl Server<'_> {
         });
     }
 
-    fn analysed(&mut self, key: &str, version: i32, compiled: Option<Compiled>) {
+    fn analysed(&mut self, key: &str, version: i32, compiled: Option<Box<Compiled>>) {
         let Some(doc) = self.documents.get_mut(key) else {
             return;
         };
@@ -347,7 +347,7 @@ impl Server<'_> {
             eprintln!("meshc lsp: the corner or interval stage failed on {key} (a bug in meshc)");
             return;
         };
-        let full = Arc::new(doc.snapshot.with_full(compiled));
+        let full = Arc::new(doc.snapshot.with_full(*compiled));
         doc.snapshot = Arc::clone(&full);
         let waiting = std::mem::take(&mut doc.waiting);
         self.publish(&full);

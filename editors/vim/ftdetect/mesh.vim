@@ -1,0 +1,2 @@
+" .mesh files are meshc models.
+autocmd BufRead,BufNewFile *.mesh setfiletype mesh
