@@ -502,6 +502,98 @@ fn an_editor_session_over_stdio() {
     assert_eq!(status.code(), Some(0));
 }
 
+/// An n × n grid of mapped squares: enough work for the corner and interval stages that its
+/// analysis is still running when the next change arrives.
+fn grid(n: usize) -> String {
+    let mut t = String::from("default size 1\n");
+    for i in 0..=n {
+        for j in 0..=n {
+            t += &format!("vertex v{i}_{j} ({i}, {j})\n");
+        }
+    }
+    for i in 0..=n {
+        for j in 0..=n {
+            if i < n {
+                t += &format!("curve h{i}_{j} v{i}_{j} -> v{}_{j}\n", i + 1);
+            }
+            if j < n {
+                t += &format!("curve w{i}_{j} v{i}_{j} -> v{i}_{}\n", j + 1);
+            }
+        }
+    }
+    for i in 0..n {
+        for j in 0..n {
+            t += &format!(
+                "surface s{i}_{j} map {{ loop h{i}_{j} w{}_{j} -h{i}_{} -w{i}_{j} }}\n",
+                i + 1,
+                j + 1
+            );
+        }
+    }
+    t
+}
+
+#[test]
+fn results_for_a_version_the_editor_has_left_are_dropped() {
+    let mut client = Client::start();
+    client.request(
+        "initialize",
+        json!({"processId": null, "rootUri": null, "capabilities": {}}),
+    );
+    client.notify("initialized", json!({}));
+    let fixed = MISSPELT.replace("rigth", "right");
+    // Infeasible once corners are picked: `s0_0`'s opposite sides are hard-set to 2 and 3.
+    let big = grid(24)
+        .replace(
+            "curve h0_0 v0_0 -> v1_0\n",
+            "curve h0_0 v0_0 -> v1_0 hard 2\n",
+        )
+        .replace(
+            "curve h0_1 v0_1 -> v1_1\n",
+            "curve h0_1 v0_1 -> v1_1 hard 3\n",
+        );
+    assert_ne!(big, grid(24));
+    client.notify(
+        "textDocument/didOpen",
+        json!({"textDocument": {"uri": URI, "languageId": "mesh", "version": 1, "text": big}}),
+    );
+    client.change(2, &fixed.replace("hard 4", "hard 5"));
+    client.change(3, &fixed);
+    assert_eq!(client.diagnostics(3), Vec::<Value>::new());
+    let versions: Vec<i64> = client.published.iter().filter_map(|(v, _)| *v).collect();
+    assert!(versions.windows(2).all(|w| w[0] <= w[1]), "{versions:?}");
+    assert_eq!(
+        versions.iter().filter(|v| **v == 1).count(),
+        1,
+        "version 1: parse and resolve only, its whole analysis dropped: {versions:?}"
+    );
+    assert!(versions.contains(&2), "{versions:?}");
+    assert_eq!(versions.last(), Some(&3));
+    assert!(client.published.last().unwrap().1.is_empty());
+    let curve = hover_text(&mut client, 14, 18);
+    assert!(
+        curve.contains("- intervals: **4**\n"),
+        "version 3's own analysis: {curve}"
+    );
+    // The grid's own analysis when it is current again: its error, and hover on its names.
+    client.change(4, &big);
+    let diags = client.diagnostics(4);
+    assert_eq!(diags.len(), 1, "{diags:?}");
+    assert_eq!(diags[0]["code"], "E0403");
+    let hover = hover_text(&mut client, 1, 8);
+    assert!(
+        hover.starts_with("**vertex `v0_0`** at (0, 0, 0)\n"),
+        "{hover}"
+    );
+    assert!(
+        hover.contains("- in `s0_0`: angle 90°, corner: not available"),
+        "{hover}"
+    );
+    assert_eq!(client.request("shutdown", Value::Null), Value::Null);
+    client.notify("exit", Value::Null);
+    assert_eq!(wait(&mut client.child).code(), Some(0));
+}
+
 #[test]
 fn exit_without_shutdown_is_status_1() {
     let mut client = Client::start();
