@@ -343,11 +343,15 @@ impl Server<'_> {
             self.start_analysis(key);
             return;
         }
-        let Some(compiled) = compiled else {
+        let compiled = compiled.map(|c| *c).unwrap_or_else(|| {
             eprintln!("meshc lsp: the corner or interval stage failed on {key} (a bug in meshc)");
-            return;
-        };
-        let full = Arc::new(doc.snapshot.with_full(*compiled));
+            // Nothing more will come for this version: keep what parse and resolve found.
+            Compiled {
+                diagnostics: doc.snapshot.diagnostics.clone(),
+                ..Compiled::default()
+            }
+        });
+        let full = Arc::new(doc.snapshot.with_full(compiled));
         doc.snapshot = Arc::clone(&full);
         let waiting = std::mem::take(&mut doc.waiting);
         self.publish(&full);
