@@ -139,6 +139,10 @@ fn neovim_receives_diagnostics_and_hover_from_meshc_lsp() {
     assert_eq!(syntax[14], "meshStatement", "`surface`: {syntax:?}");
     assert_eq!(syntax[15], "meshKeyword", "`loop`: {syntax:?}");
 
+    assert_eq!(
+        got["declared"], "meshDeclared",
+        "the name in `vertex a (0, 0)`"
+    );
     assert_eq!(got["received"], true, "{got}");
     assert_eq!(
         got["diagnostics"],

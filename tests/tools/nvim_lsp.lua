@@ -19,6 +19,8 @@ local function run()
     table.insert(out.syntax, vim.fn.synIDattr(vim.fn.synID(l, col, 1), 'name'))
   end
 
+  -- The name a `vertex` line declares (line 5 of examples/plate.mesh: `vertex a (0, 0)`).
+  out.declared = vim.fn.synIDattr(vim.fn.synID(5, 8, 1), 'name')
   out.received = vim.wait(30000, function() return #vim.diagnostic.get(0) > 0 end, 20)
   out.diagnostics = {}
   for _, d in ipairs(vim.diagnostic.get(0)) do

@@ -10,7 +10,7 @@ syntax keyword meshKeyword soft hard even min max loop hole corners angle hexabl
 syntax keyword meshScheme map submap triangle pave auto
 syntax match meshNumber "\v(<|[-+])@<![-+]?<\d+(\.\d+)?([eE][-+]?\d+)?>"
 syntax match meshOperator "->\|<=\|>=\|="
-syntax match meshDeclared "\v<(vertex|curve|surface|volume)>\s+\zs\h\w*"
+syntax match meshDeclared "\v(<(vertex|curve|surface|volume)\s+)@<=\h\w*"
 syntax match meshComment "#.*$" contains=@Spell
 
 highlight default link meshStatement Statement
