@@ -6,7 +6,8 @@
 //! inlay hints; definition; references; rename (and its refusals); document symbols;
 //! completion; a half-typed file (syntax diagnostics, the server survives); an infeasible
 //! change whose quick fix is applied (diagnostics cleared again); formatting (the same text as
-//! `meshc fmt`, the edit's range ending after a non-ASCII comment in UTF-16 units); shutdown
+//! `meshc fmt`, the edit's range ending after a non-ASCII comment in UTF-16 units); save (checked
+//! again, from the text it carries); shutdown
 //! and exit with status 0.
 
 use serde_json::{json, Value};
@@ -490,6 +491,18 @@ fn an_editor_session_over_stdio() {
         json!({"textDocument": {"uri": URI}, "options": {"tabSize": 4, "insertSpaces": true}}),
     );
     assert_eq!(again, json!([]), "formatted text needs no edit");
+
+    // Save: the file is checked again (its text from the notification).
+    client.diagnostics(7);
+    let before = client.published.len();
+    client.notify(
+        "textDocument/didSave",
+        json!({"textDocument": {"uri": URI}, "text": formatted.replace("hard 4", "hard 0")}),
+    );
+    let diags = client.diagnostics(7);
+    assert!(client.published.len() > before, "saving publishes again");
+    assert_eq!(diags.len(), 1, "{diags:?}");
+    assert_eq!(diags[0]["code"], "E0105", "{diags:?}");
 
     // Every publication carried the version it was computed for, in order.
     let versions: Vec<i64> = client.published.iter().filter_map(|(v, _)| *v).collect();
