@@ -6,9 +6,9 @@
 //! inlay hints; definition; references; rename (and its refusals); document symbols;
 //! completion; a half-typed file (syntax diagnostics, the server survives); an infeasible
 //! change whose quick fix is applied (diagnostics cleared again); formatting (the same text as
-//! `meshc fmt`, the edit's range ending after a non-ASCII comment in UTF-16 units); save (checked
-//! again, from the text it carries); shutdown
-//! and exit with status 0.
+//! `meshc fmt`, the edit's range ending after a non-ASCII comment in UTF-16 units); save
+//! (checked again, from the text it carries); shutdown and exit with status 0. Two more
+//! sessions: a stale analysis is dropped; `exit` without `shutdown` is status 1.
 
 use serde_json::{json, Value};
 use std::io::{BufRead, BufReader, Read, Write};
