@@ -163,6 +163,24 @@ pub fn direct_method(
     star::solve(problem, block, objective).map(|a| (Method::Necklace, a))
 }
 
+/// A point for a block no direct method proves, from a fast method that settles it without a
+/// proof (parity blocks whose joins tie at some level), with a proven lower bound on the
+/// optimum's worst deviation among the curves it moves; `None` if no such method applies.
+pub fn approximate(
+    problem: &Problem,
+    block: &Block,
+    objective: ObjectiveKind,
+) -> Option<(Vec<i64>, Level)> {
+    let settled = parity::settle(problem, block, objective, false)?;
+    let values = settled.values?;
+    Some((
+        values,
+        settled
+            .worst_moved
+            .unwrap_or_else(|| Level::best(objective)),
+    ))
+}
+
 /// [`direct_method`] without the method.
 pub fn direct_solution(
     problem: &Problem,

@@ -93,6 +93,8 @@ pub struct BlockSummary {
     pub exact: bool,
     pub variables: usize,
     pub soft_curves: usize,
+    /// For a block settled without proof: a proven lower bound on its optimum's worst deviation.
+    pub bound: Option<Level>,
 }
 
 /// What is proven about an assignment: whether it is the exact optimum of `docs/solver.md`, a
@@ -154,19 +156,79 @@ impl Assignment {
 
     /// The largest relative deviation (0 with no soft curve) and the largest ratio (1).
     pub fn maxima(&self, model: &Model) -> (Level, Level) {
-        let d = self.deviations(model);
-        let rel = d.iter().map(|c| c.relative.clone()).max();
-        let ratio = d.iter().map(|c| c.ratio.clone()).max();
         (
-            rel.unwrap_or_else(|| Level::best(ObjectiveKind::Relative)),
-            ratio.unwrap_or_else(|| Level::best(ObjectiveKind::Ratio)),
+            self.largest(model, ObjectiveKind::Relative)
+                .unwrap_or_else(|| Level::best(ObjectiveKind::Relative)),
+            self.largest(model, ObjectiveKind::Ratio)
+                .unwrap_or_else(|| Level::best(ObjectiveKind::Ratio)),
         )
+    }
+
+    /// The largest deviation under `kind`, exactly: floats pick the few curves that can be the
+    /// largest (within a billionth of the float maximum), fractions decide among them.
+    fn largest(&self, model: &Model, kind: ObjectiveKind) -> Option<Level> {
+        let approx = self.approximate(model, kind);
+        let top = approx.iter().map(|a| a.1).fold(f64::NEG_INFINITY, f64::max);
+        approx
+            .iter()
+            .filter(|a| near_or_above(a.1, top))
+            .filter_map(|a| self.exact_deviation(model, a.0, kind))
+            .max()
+    }
+
+    /// Each soft curve's deviation under `kind` as a float (infinite for a ratio at 0).
+    fn approximate(&self, model: &Model, kind: ObjectiveKind) -> Vec<(usize, f64)> {
+        model
+            .curves
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| c.firmness == Firmness::Soft)
+            .filter_map(|(i, c)| {
+                let g = c.goal.filter(|g| g.is_finite() && *g > 0.0)?;
+                let x = *self.intervals.get(i)? as f64;
+                Some((
+                    i,
+                    match kind {
+                        ObjectiveKind::Relative => (x - g).abs() / g,
+                        ObjectiveKind::Ratio if x <= 0.0 => f64::INFINITY,
+                        ObjectiveKind::Ratio => (x / g).max(g / x),
+                    },
+                ))
+            })
+            .collect()
+    }
+
+    fn exact_deviation(&self, model: &Model, i: usize, kind: ObjectiveKind) -> Option<Level> {
+        let goal = Goal::from_f64(model.curves[i].goal?)?;
+        Some(objective::deviation(kind, &goal.exact, self.intervals[i]))
     }
 
     /// The `n` soft curves furthest from their goals under the chosen objective (ties in curve
     /// order).
     pub fn worst(&self, model: &Model, n: usize) -> Vec<CurveDeviation> {
-        let mut d = self.deviations(model);
+        let mut approx = self.approximate(model, self.objective);
+        approx.sort_by(|a, b| b.1.total_cmp(&a.1));
+        // Every curve that could be among the first n exactly: down to the n-th float, less a
+        // billionth.
+        let Some(&(_, nth)) = approx.get(n.saturating_sub(1)).or(approx.last()) else {
+            return Vec::new();
+        };
+        let mut d: Vec<CurveDeviation> = approx
+            .iter()
+            .filter(|a| near_or_above(a.1, nth))
+            .filter_map(|a| {
+                let c = &model.curves[a.0];
+                let goal = Goal::from_f64(c.goal?)?;
+                let x = self.intervals[a.0];
+                Some(CurveDeviation {
+                    curve: CurveId(a.0),
+                    goal: goal.value,
+                    intervals: x,
+                    relative: objective::deviation(ObjectiveKind::Relative, &goal.exact, x),
+                    ratio: objective::deviation(ObjectiveKind::Ratio, &goal.exact, x),
+                })
+            })
+            .collect();
         let key = |c: &CurveDeviation| match self.objective {
             ObjectiveKind::Relative => c.relative.clone(),
             ObjectiveKind::Ratio => c.ratio.clone(),
@@ -175,6 +237,11 @@ impl Assignment {
         d.truncate(n);
         d
     }
+}
+
+/// Whether a float deviation may equal or exceed `reference` once computed exactly.
+fn near_or_above(value: f64, reference: f64) -> bool {
+    value >= reference || (reference - value) <= 1e-9 * reference.abs().max(1e-12)
 }
 
 /// What the worker has found so far.
@@ -351,10 +418,37 @@ pub fn assign(
     };
     // Direct answers first: they need no deadline and decide the large-block warning.
     let methods = direct_methods(&problem, &blocks, options.objective);
-    let direct: Vec<Option<Option<Vec<i64>>>> = methods
+    let mut direct: Vec<Option<Option<Vec<i64>>>> = methods
         .iter()
         .map(|m| m.as_ref().map(|(_, a)| a.clone()))
         .collect();
+    // A block too large for the general path that a fast method settles without proving it
+    // optimal: its point is used, with what is proven (the worst deviation, for parity).
+    let mut approximated: Vec<Option<Level>> = vec![None; blocks.len()];
+    for (b, block) in blocks.iter().enumerate() {
+        if direct[b].is_some() || soft_in(block) <= EXACT_COMFORT {
+            continue;
+        }
+        let Some((x, worst)) = exact::approximate(&problem, block, options.objective) else {
+            continue;
+        };
+        let bound = block_bound(&problem, block, options.objective).max(worst);
+        let names = group_names(model, &problem, block);
+        diagnostics.push(
+            Diagnostic::new(
+                Code::W0502,
+                format!(
+                    "{} coupled soft curves settled by the fast parity method without a proof of optimality: the worst deviation, {}, is optimal; the rest of the vector is not proven",
+                    soft_in(block),
+                    crate::emit::text::level(&bound),
+                ),
+                Label::new(names.span, "this group is solved as one"),
+            )
+            .with_help("the assignment meets every rule; for a proven optimum of the rest, mesh fewer of these surfaces with pave"),
+        );
+        direct[b] = Some(Some(x));
+        approximated[b] = Some(bound);
+    }
     if let Some(largest) = blocks
         .iter()
         .zip(&direct)
@@ -368,12 +462,12 @@ pub fn assign(
             Diagnostic::new(
                 Code::W0502,
                 format!(
-                    "{} coupled soft curves: the exact solver may take long beyond {EXACT_COMFORT}",
+                    "{} coupled soft curves that no fast method settles: the exact solver may take long beyond {EXACT_COMFORT}",
                     soft_in(largest)
                 ),
                 Label::new(names.span, "this group is solved as one"),
             )
-            .with_help("use --time-limit to get the best assignment found in a given time"),
+            .with_help("use --time-limit to get the best assignment found in a given time, with a proven bound"),
         );
     }
     let settings = exact::Settings {
@@ -385,11 +479,17 @@ pub fn assign(
     let summaries: Vec<BlockSummary> = blocks
         .iter()
         .zip(&methods)
-        .map(|(b, m)| BlockSummary {
-            method: m.as_ref().map_or(exact::Method::General, |(m, _)| *m),
+        .zip(approximated)
+        .map(|((b, m), bound)| BlockSummary {
+            method: match (m, &bound) {
+                (Some((m, _)), _) => *m,
+                (None, Some(_)) => exact::Method::Parity,
+                (None, None) => exact::Method::General,
+            },
             exact: m.is_some(),
             variables: b.variables.len(),
             soft_curves: soft_in(b),
+            bound,
         })
         .collect();
     conclude(
@@ -609,24 +709,46 @@ fn lower_bound(
 ) -> Level {
     let mut bound = Level::best(objective);
     for (block, summary) in blocks.iter().zip(summaries) {
-        for &id in &block.variables {
-            let var = problem.variable(id);
-            let Some(goal) = &var.goal else { continue };
-            let level = if summary.exact {
-                objective::deviation(objective, &goal.exact, values[id.0])
-            } else {
-                let (lo, hi) = var.range();
-                let best = |x: i64| objective::deviation(objective, &goal.exact, x.clamp(lo, hi));
-                let floor = goal.exact.floor().to_integer();
-                let floor = i64::try_from(floor).unwrap_or(i64::MAX / 2);
-                best(floor).min(best(floor.saturating_add(1)))
-            };
-            if level > bound {
-                bound = level;
+        let level = if summary.exact {
+            let mut worst: Option<objective::FastLevel> = None;
+            for &id in &block.variables {
+                let var = problem.variable(id);
+                let Some(goal) = &var.goal else { continue };
+                let at =
+                    objective::FastLevel::new(objective, &goal.exact, goal.value, values[id.0]);
+                if worst.is_none_or(|w| at > w) {
+                    worst = Some(at);
+                }
             }
-        }
+            worst.map_or_else(|| Level::best(objective), |w| w.exact())
+        } else {
+            let own = block_bound(problem, block, objective);
+            match &summary.bound {
+                Some(b) => own.max(b.clone()),
+                None => own,
+            }
+        };
+        bound = bound.max(level);
     }
     bound
+}
+
+/// The least deviation each soft curve of the block can have within its bounds, the largest of
+/// them: no point of the block does better.
+fn block_bound(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Level {
+    let mut bound: Option<objective::FastLevel> = None;
+    for &id in &block.variables {
+        let var = problem.variable(id);
+        let Some(goal) = &var.goal else { continue };
+        let at = |x: i64| objective::FastLevel::new(objective, &goal.exact, goal.value, x);
+        let (lo, hi) = var.range();
+        let floor = i64::try_from(goal.exact.floor().to_integer()).unwrap_or(i64::MAX / 2);
+        let level = at(floor.clamp(lo, hi)).min(at(floor.saturating_add(1).clamp(lo, hi)));
+        if bound.is_none_or(|b| level > b) {
+            bound = Some(level);
+        }
+    }
+    bound.map_or_else(|| Level::best(objective), |b| b.exact())
 }
 
 /// The surfaces and curves of the model component a block belongs to, and a span to point at.

@@ -41,7 +41,7 @@
 //!
 //! Each level costs one union-find pass over the edges: near-linear per level.
 
-use crate::intervals::objective::{deviation, FastLevel, ObjectiveKind};
+use crate::intervals::objective::{deviation, FastLevel, Level, ObjectiveKind};
 use crate::intervals::problem::{Block, Problem, RowRelation};
 use std::cmp::Ordering;
 
@@ -161,6 +161,29 @@ pub(super) fn solve(
     block: &Block,
     objective: ObjectiveKind,
 ) -> Option<Option<Vec<i64>>> {
+    settle(problem, block, objective, true).map(|s| s.values)
+}
+
+/// What [`settle`] found.
+pub(crate) struct Settled {
+    /// `None`: the block has no integer point.
+    pub values: Option<Vec<i64>>,
+    /// The optimum's worst deviation among the curves that move (the first bottleneck level),
+    /// which the values reach: `None` when no curve needs to move or a free step suffices.
+    pub worst_moved: Option<Level>,
+}
+
+/// A parity block's best join. With `prove`, `None` wherever a level's join is not unique;
+/// without, such a level takes the join of a minimum spanning forest of its steps instead (a
+/// valid join, not proven least), and everything above it stays exact: the first bottleneck
+/// level, and so the optimum's worst deviation, is exact either way.
+pub(crate) fn settle(
+    problem: &Problem,
+    block: &Block,
+    objective: ObjectiveKind,
+    prove: bool,
+) -> Option<Settled> {
+    let mut worst_moved: Option<Level> = None;
     let local = |v: usize| block.variables.binary_search_by_key(&v, |id| id.0).ok();
     let n = block.variables.len();
     let mut x = Vec::with_capacity(n);
@@ -281,9 +304,16 @@ pub(super) fn solve(
             }
         }
         let Some(i) = reached else {
-            return Some(None); // some component has an odd number of odd rows: no point
+            // Some component has an odd number of odd rows: no point.
+            return Some(Settled {
+                values: None,
+                worst_moved: None,
+            });
         };
         let level = steps[i].levels.as_ref().map(|l| l.0);
+        if worst_moved.is_none() {
+            worst_moved = level.map(|l| l.exact());
+        }
         // The steps of this level: [first, last).
         let first = steps[..allowed].partition_point(|s| match (top(s), level.as_ref()) {
             (_, None) => false,
@@ -341,14 +371,20 @@ pub(super) fn solve(
                         needs[cycle_uf.find(v)] = true;
                     }
                 }
-                if cyclic
-                    .iter()
-                    .any(|&j| needs[cycle_uf.find(comp[steps[j].ends.0])])
+                if prove
+                    && cyclic
+                        .iter()
+                        .any(|&j| needs[cycle_uf.find(comp[steps[j].ends.0])])
                 {
                     return None;
                 }
             }
-            forest_join(&steps, &candidates, comp, &t, free)?
+            let forest: Vec<usize> = candidates
+                .iter()
+                .copied()
+                .filter(|j| !cyclic.contains(j))
+                .collect();
+            forest_join(&steps, &forest, comp, &t, free)?
         };
         for j in chosen {
             let s = &steps[j];
@@ -368,7 +404,10 @@ pub(super) fn solve(
         .rows
         .iter()
         .all(|&r| problem.rows[r].holds_with(value))
-        .then_some(Some(x))
+        .then_some(Settled {
+            values: Some(x),
+            worst_moved,
+        })
 }
 
 /// The unique join of a forest of steps over contracted nodes (`comp[v]`: the node `v` is

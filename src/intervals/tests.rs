@@ -680,6 +680,7 @@ fn a_deadline_after_a_feasible_point_keeps_it_with_a_warning() {
                 exact: false,
                 variables: b.variables.len(),
                 soft_curves: b.variables.len(),
+                bound: None,
             })
             .collect::<Vec<_>>()
     };
