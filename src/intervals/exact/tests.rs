@@ -492,3 +492,31 @@ fn star_blocks_match_brute_force() {
         "the star path claimed only {claimed} of {cases} cases"
     );
 }
+
+/// Six paved cells in a ring, every curve at goal 3, two cells opposite each other odd: the two
+/// ways round tie on the number of curves moved, so the parity path proves nothing and leaves
+/// the block to the general path; the approximation still meets every row, and its worst
+/// deviation is the optimum's (brute force), which is what it claims.
+#[test]
+fn tied_parity_joins_are_not_claimed_and_the_approximation_keeps_the_worst_deviation() {
+    let mut p = Problem::default();
+    let curves: Vec<VarId> = (0..6).map(|_| var(&mut p, 1, 5, Some("3"))).collect();
+    for r in 0..6 {
+        let (a, b) = (curves[r], curves[(r + 1) % 6]);
+        let odd = i64::from(r == 0 || r == 3);
+        row(&mut p, &[(1, a), (1, b)], RowRelation::Even, odd);
+    }
+    let block = &p.blocks()[0];
+    for objective in [ObjectiveKind::Relative, ObjectiveKind::Ratio] {
+        assert_eq!(parity::solve(&p, block, objective), None);
+        let (x, worst) = approximate(&p, block, objective).expect("a parity block");
+        assert!(p.is_satisfied_by(&x), "{x:?}");
+        let (best, _) = brute_force_point(&p, objective).expect("feasible");
+        assert_eq!(vector(&p, objective, &x)[0], best[0]);
+        assert_eq!(worst, best[0]);
+        assert_eq!(
+            solve_block(&p, block, settings(objective), &mut |_| {}).unwrap(),
+            brute_force_point(&p, objective).map(|(_, x)| x)
+        );
+    }
+}
