@@ -159,7 +159,8 @@ pub struct AssignArgs {
     /// What "close to the goals" means.
     #[arg(long, value_enum, default_value_t = Objective::Relative)]
     pub objective: Objective,
-    /// Stop the interval search after this many seconds (the best assignment found is kept).
+    /// Stop the interval search after this many seconds (the best assignment found is kept,
+    /// with a proven bound). Default: none for `solve`, 10 seconds for `check`.
     #[arg(long, value_name = "SECONDS", value_parser = parse_seconds)]
     pub time_limit: Option<std::time::Duration>,
 }
@@ -471,6 +472,18 @@ fn print_diagnostics(source: &Source, diagnostics: &[Diagnostic], common: &Commo
     }
 }
 
+/// The interval stage of `check`, printing its early warnings as they come.
+fn meshc_assign(
+    source: &Source,
+    compiled: &mut Compiled,
+    options: &Options,
+    common: &CommonArgs,
+) -> usize {
+    crate::assign_intervals(compiled, options, &mut |d| {
+        print_diagnostics(source, std::slice::from_ref(d), common);
+    })
+}
+
 /// Run the pipeline on every file given, collecting each source with its result.
 fn compile_files(files: &[String], options: &Options, until: Stage) -> Vec<(Source, Compiled)> {
     files
@@ -491,17 +504,47 @@ fn compile_files(files: &[String], options: &Options, until: Stage) -> Vec<(Sour
         .collect()
 }
 
-/// `meshc check`: run every stage, print diagnostics only.
+/// The interval stage's time limit for `meshc check` when `--time-limit` is not given, so that
+/// an editor's check always returns (the best assignment found is kept, with W0501).
+pub const CHECK_TIME_BUDGET: std::time::Duration = std::time::Duration::from_secs(10);
+
+/// `meshc check`: run every stage, print diagnostics only. Those of the stages before interval
+/// assignment, and the interval stage's warnings known before its search (W0502), are printed
+/// before the search starts; the interval stage has a default time limit.
 pub fn check(args: &CheckArgs) -> i32 {
-    let options = Options {
+    let mut options = Options {
         intervals: args.assign.options(),
         ..args.common.options()
     };
-    let results = compile_files(&args.files, &options, Stage::Intervals);
+    options.intervals.time_limit = options.intervals.time_limit.or(Some(CHECK_TIME_BUDGET));
     let mut exit = 0;
     let mut json = Vec::new();
+    let mut results = Vec::with_capacity(args.files.len());
+    for path in &args.files {
+        let (source, compiled) = match read_source(path) {
+            Ok(source) => {
+                let mut compiled = compile(&source, &options, Stage::Corners);
+                print_diagnostics(&source, &compiled.diagnostics, &args.common);
+                let printed = compiled.diagnostics.len();
+                let early = meshc_assign(&source, &mut compiled, &options, &args.common);
+                let mut late = compiled.diagnostics.split_off(printed + early);
+                diagnostic::sort(&mut late);
+                print_diagnostics(&source, &late, &args.common);
+                compiled.diagnostics.extend(late);
+                (source, compiled)
+            }
+            Err((source, d)) => {
+                let compiled = Compiled {
+                    diagnostics: vec![d],
+                    ..Compiled::default()
+                };
+                print_diagnostics(&source, &compiled.diagnostics, &args.common);
+                (source, compiled)
+            }
+        };
+        results.push((source, compiled));
+    }
     for (source, compiled) in &results {
-        print_diagnostics(source, &compiled.diagnostics, &args.common);
         json.extend(
             compiled
                 .diagnostics

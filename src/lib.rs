@@ -108,17 +108,39 @@ pub fn compile(source: &Source, options: &Options, until: Stage) -> Compiled {
     );
     out.diagnostics.extend(diags);
     out.corners = corners;
+    if let Some(thread) = freeing {
+        // Only freeing memory: a panic there would have nothing to report. Waited for here so
+        // that the interval stage, run now or by [`assign_intervals`], starts with it freed.
+        let _ = thread.join();
+    }
     if until < Stage::Intervals {
         return finish(out);
     }
-    if let Some(thread) = freeing {
-        // Only freeing memory: a panic there would have nothing to report.
-        let _ = thread.join();
-    }
-    if let (Some(model), Some(corners)) = (&out.model, &out.corners) {
-        let (assignment, diags) = intervals::assign(model, corners, &options.intervals);
-        out.diagnostics.extend(diags);
-        out.assignment = assignment;
-    }
+    assign_intervals(&mut out, options, &mut |_| {});
     finish(out)
+}
+
+/// The interval stage, on a run that [`compile`] stopped after corners (it is what `compile`
+/// does last): assigns intervals if the model and its corners are there, appending the
+/// stage's diagnostics. `early` sees each diagnostic the stage knows before its search starts
+/// (W0502), as soon as it is known, so `meshc check` can print it before a long search; those
+/// diagnostics are appended too. Returns how many of the appended ones `early` saw (they come
+/// first).
+pub fn assign_intervals(
+    out: &mut Compiled,
+    options: &Options,
+    early: &mut dyn FnMut(&Diagnostic),
+) -> usize {
+    let (Some(model), Some(corners)) = (&out.model, &out.corners) else {
+        return 0;
+    };
+    let mut seen = 0;
+    let (assignment, diags) =
+        intervals::assign_with(model, corners, &options.intervals, &mut |d| {
+            seen += 1;
+            early(d);
+        });
+    out.diagnostics.extend(diags);
+    out.assignment = assignment;
+    seen
 }

@@ -36,6 +36,15 @@ fn vertices(t: &mut String, r: usize) {
 
 /// Generator (a): mapped cells, split sides, consistent hard sets.
 pub fn mapped_grid(r: usize, seed: u64) -> String {
+    grid(r, seed, false)
+}
+
+/// Generator (c): generator (a) with paved cells, triangles and `constrain` rows.
+pub fn mixed_grid(r: usize, seed: u64) -> String {
+    grid(r, seed, true)
+}
+
+fn grid(r: usize, seed: u64, mixed: bool) -> String {
     let mut rng = Lcg(seed);
     let mut t = String::with_capacity(r * r * 200);
     vertices(&mut t, r);
@@ -92,6 +101,32 @@ pub fn mapped_grid(r: usize, seed: u64) -> String {
     };
     for i in 0..r {
         for j in 0..r {
+            let pick = if mixed { rng.below(100) } else { 99 };
+            if pick < 10 {
+                let _ = writeln!(
+                    t,
+                    "surface s{i}_{j} pave {{ loop {} w{}_{j} {} -w{i}_{j} }}",
+                    side(i, j, false),
+                    i + 1,
+                    side(i, j + 1, true),
+                );
+                continue;
+            }
+            if pick < 13 && !split[i][j] && !split[i][j + 1] {
+                // Two triangles split by the diagonal from (i, j) to (i+1, j+1).
+                let _ = writeln!(t, "curve d{i}_{j} v{i}_{j} -> v{}_{} {}", i + 1, j + 1, goal(&mut rng));
+                let _ = writeln!(
+                    t,
+                    "surface s{i}_{j} triangle {{ loop h{i}_{j} w{}_{j} -d{i}_{j} }}",
+                    i + 1
+                );
+                let _ = writeln!(
+                    t,
+                    "surface u{i}_{j} triangle {{ loop d{i}_{j} -h{i}_{} -w{i}_{j} }}",
+                    j + 1
+                );
+                continue;
+            }
             let _ = writeln!(
                 t,
                 "surface s{i}_{j} map {{ loop {} w{}_{j} {} -w{i}_{j} corners v{i}_{j} v{}_{j} v{}_{} v{i}_{} }}",
@@ -103,6 +138,16 @@ pub fn mapped_grid(r: usize, seed: u64) -> String {
                 j + 1,
                 j + 1
             );
+        }
+    }
+    if mixed {
+        // Every 50 columns, a column's first side is at least its neighbour's.
+        for i in (1..r).step_by(50) {
+            if hard_h[i].is_some() || hard_h[i - 1].is_some() {
+                continue;
+            }
+            let name = |i: usize| if split[i][0] { format!("h{i}_0a") } else { format!("h{i}_0") };
+            let _ = writeln!(t, "constrain {} >= {}", name(i), name(i - 1));
         }
     }
     t

@@ -380,6 +380,17 @@ pub fn assign(
     corners: &Corners,
     options: &IntervalOptions,
 ) -> (Option<Assignment>, Vec<Diagnostic>) {
+    assign_with(model, corners, options, &mut |_| {})
+}
+
+/// [`assign`], handing each diagnostic known before the search starts (W0502) to `early` as
+/// soon as it is known; they are also the first of the diagnostics returned.
+pub fn assign_with(
+    model: &Model,
+    corners: &Corners,
+    options: &IntervalOptions,
+    early: &mut dyn FnMut(&Diagnostic),
+) -> (Option<Assignment>, Vec<Diagnostic>) {
     let started = Instant::now();
     let problem = assemble::assemble(model, corners);
     let mut diagnostics = Vec::new();
@@ -475,6 +486,7 @@ pub fn assign(
         backend: options.backend,
         deadline: options.time_limit.map(|t| started + t),
     };
+    diagnostics.iter().for_each(|d| early(d));
     let outcome = run(&problem, &blocks, &direct, settings);
     let summaries: Vec<BlockSummary> = blocks
         .iter()
