@@ -209,13 +209,16 @@ pub enum ColorChoice {
 
 #[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
 pub enum CornerStrategy {
-    /// Every choice below nine curves, else the heuristic, then a bounded search if it fails.
+    /// Every choice below nine curves, else the heuristic, then the provable algorithm if it
+    /// finds nothing feasible; then incremental shifting.
     Auto,
-    /// The paper's two-pass O(n²) heuristic (then the bounded search), whatever the size.
+    /// The paper's two-pass O(n²) heuristic (then a bounded search), whatever the size; then
+    /// shifting.
     Heuristic,
     /// Try every choice of corners (up to 20 million per surface).
     Exhaustive,
-    /// The provable algorithm of §2.2 (not available yet).
+    /// The provable algorithm of §2.2 (finds a feasible choice whenever one exists), then
+    /// shifting.
     Provable,
     /// The smallest interior angles, ties in loop order (the method the paper replaced).
     SmallestAngle,
@@ -256,22 +259,6 @@ pub fn run(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 {
             return if e.use_stderr() { 2 } else { 0 };
         }
     };
-    let common = match &cli.command {
-        Command::Check(args) => &args.common,
-        Command::Corners(args) => &args.common,
-        Command::Solve(args) => &args.common,
-    };
-    if common.corners == CornerStrategy::Provable {
-        let mut cmd = <Cli as clap::CommandFactory>::command();
-        let _ = cmd
-            .error(
-                clap::error::ErrorKind::InvalidValue,
-                "`--corners provable` is not available yet (it arrives with provable corner \
-                 picking, §2.2 of the paper); use `--corners auto`",
-            )
-            .print();
-        return 2;
-    }
     match cli.command {
         Command::Check(args) => check(&args),
         Command::Solve(args) => solve(&args),

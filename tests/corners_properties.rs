@@ -7,12 +7,19 @@
 //!   and whatever it returns is feasible.
 //! - On near-rectangular loops without hard curves the heuristic's choice is the exhaustive
 //!   optimum.
+//! - The provable path (`--corners provable`, §2.2) finds a feasible choice exactly when brute
+//!   force over every choice finds one, on loops of up to 14 curves with random hard counts and
+//!   0–4 soft curves, some with `max`, `even` or another `min` (those take its search fallback).
+//! - Incremental shifting never loses feasibility and never raises the quality, from any
+//!   feasible start, pins or not.
 //! - `heuristic_quality_distribution` measures how far the heuristic is from the optimum on
 //!   random loops with hard sets and prints percentiles (run with `--nocapture` to see them).
 
 use meshc::corners::exhaustive;
 use meshc::corners::heuristic::{self, Require};
+use meshc::corners::provable::{self, Case};
 use meshc::corners::quality::map_quality;
+use meshc::corners::shift::shift;
 use meshc::corners::view::{Count, LoopView, Pins};
 use meshc::corners::{pick_map, Strategy as Corners};
 use proptest::prelude::*;
@@ -184,6 +191,127 @@ proptest! {
             .unwrap();
         let got = pick_map(&view, &Pins::none(n), Corners::Heuristic).choice.unwrap();
         prop_assert_eq!(got.0, optimum.0, "heuristic {:?} vs optimum {:?}", got.1, optimum.1);
+    }
+}
+
+/// A loop of `n` curves of which `soft` (0–4) are soft, the rest hard-set to 1–`top`; with
+/// `bounded`, soft curves may carry `max`, `even` or a `min` above 1.
+fn provable_loop() -> impl Strategy<Value = (Vec<[f64; 2]>, Vec<Count>, bool)> {
+    (4usize..=14, 0usize..=4, 1u32..=9, any::<bool>()).prop_flat_map(|(n, soft, top, bounded)| {
+        let soft = soft.min(n);
+        let curve = if bounded {
+            soft_curve()
+                .prop_union(
+                    (2u32..=3, 1.0f64..8.0)
+                        .prop_map(|(min, g)| Count::soft(g).with_bounds(min, None))
+                        .boxed(),
+                )
+                .boxed()
+        } else {
+            (1.0f64..10.0).prop_map(Count::soft).boxed()
+        };
+        (
+            proptest::collection::vec(0.2f64..1.0, n),
+            proptest::collection::vec(0.6f64..1.4, n),
+            proptest::collection::vec(1u32..=top, n),
+            proptest::sample::subsequence((0..n).collect::<Vec<_>>(), soft),
+            proptest::collection::vec(curve, soft),
+        )
+            .prop_map(move |(gaps, radii, hard, at, softs)| {
+                let mut counts: Vec<Count> = hard.into_iter().map(Count::hard).collect();
+                for (&p, c) in at.iter().zip(softs) {
+                    counts[p] = c;
+                }
+                (star(&gaps, &radii), counts, bounded)
+            })
+    })
+}
+
+/// A feasible choice, if any, by brute force (the oracle's own side arithmetic).
+fn brute_force(counts: &[Count], pins: &Pins) -> Option<[usize; 4]> {
+    quadruples(counts.len())
+        .filter(|q| pins.positions().iter().all(|p| q.contains(p)))
+        .find(|&q| oracle_feasible(counts, q))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(1000))]
+
+    #[test]
+    fn the_provable_path_finds_a_choice_exactly_when_one_exists(
+        (points, counts, bounded) in provable_loop(),
+    ) {
+        let n = points.len();
+        let view = LoopView::polygon(&points, &counts);
+        let none = Pins::none(n);
+        let exists = brute_force(&counts, &none);
+        let got = provable::pick(&view, &none);
+        let simple = counts.iter().all(|c| c.hard.is_some() || (c.min == 1 && c.max.is_none() && !c.even));
+        if !bounded {
+            prop_assert!(simple);
+        }
+        if simple {
+            prop_assert!(!matches!(got.case, Case::SearchForBounds | Case::SearchForPins), "{:?}", got.case);
+        }
+        match got.choice {
+            Some(c) => prop_assert!(oracle_feasible(&counts, c), "infeasible {:?} in case {:?}", c, got.case),
+            None => {
+                prop_assert!(exists.is_none(), "case {:?} missed {:?}", got.case, exists);
+                prop_assert!(got.why.is_some(), "not proven in case {:?}", got.case);
+            }
+        }
+        prop_assert_eq!(got.choice.is_some(), exists.is_some());
+        // The whole `--corners provable` path, shifting included, agrees.
+        let whole = pick_map(&view, &none, Corners::Provable);
+        prop_assert_eq!(whole.choice.is_some(), exists.is_some());
+        if let Some((c, _)) = whole.choice {
+            prop_assert!(oracle_feasible(&counts, c));
+        } else {
+            prop_assert!(whole.proven);
+        }
+    }
+
+    #[test]
+    fn the_provable_path_respects_pins(
+        (points, counts, _) in provable_loop(),
+        pin_seed in 0usize..1000,
+        pin_count in 1usize..=3,
+    ) {
+        let n = points.len();
+        let view = LoopView::polygon(&points, &counts);
+        let pins: Vec<usize> = (0..pin_count).map(|k| (pin_seed + 3 * k) % n).collect();
+        let pins = Pins::new(n, &pins);
+        let exists = brute_force(&counts, &pins);
+        let got = pick_map(&view, &pins, Corners::Provable);
+        prop_assert_eq!(got.choice.is_some(), exists.is_some());
+        match got.choice {
+            Some((c, _)) => {
+                prop_assert!(oracle_feasible(&counts, c));
+                prop_assert!(pins.positions().iter().all(|p| c.contains(p)), "{:?} lost a pin", c);
+            }
+            None => prop_assert!(got.proven),
+        }
+    }
+
+    #[test]
+    fn shifting_keeps_feasibility_and_never_raises_the_quality(
+        (points, counts) in random_loop(14),
+        start_seed in 0usize..10_000,
+        pin_count in 0usize..3,
+    ) {
+        let n = points.len();
+        let view = LoopView::polygon(&points, &counts);
+        let feasible: Vec<[usize; 4]> = quadruples(n).filter(|&q| oracle_feasible(&counts, q)).collect();
+        prop_assume!(!feasible.is_empty());
+        let start = feasible[start_seed % feasible.len()];
+        let pins = Pins::new(n, &start[..pin_count]);
+        let got = shift(&view, &pins, start);
+        prop_assert!(oracle_feasible(&counts, got.corners), "{:?} → {:?}", start, got.corners);
+        prop_assert!(got.quality.total() <= got.before.total());
+        prop_assert_eq!(got.before, map_quality(&view, start));
+        prop_assert_eq!(got.quality, map_quality(&view, got.corners));
+        prop_assert!(pins.positions().iter().all(|p| got.corners.contains(p)));
+        prop_assert_eq!(got.moves == 0, got.corners == start);
     }
 }
 

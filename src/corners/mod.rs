@@ -14,6 +14,8 @@
 //! | `quality.rs` | the paper's three functions, the full quality of a choice |
 //! | `heuristic.rs` | the two O(n²) passes of §2.1 |
 //! | `exhaustive.rs` | exhaustive search below nine curves; the bounded fallback search |
+//! | `provable.rs` | §2.2: a feasible choice whenever one exists, by the number of soft curves |
+//! | `shift.rs` | incremental shifting: one or two corners at a time while the quality improves |
 //! | `smallest_angle.rs` | the baseline the paper replaced |
 //! | `submap.rs` | submap vertex types, logical directions, equal-sum pairs |
 //! | `triangle.rs` | triangle corners: quality, the triangle rules, search |
@@ -29,14 +31,16 @@ mod paper_tests;
 mod pick;
 #[cfg(test)]
 mod pick_tests;
+pub mod provable;
 pub mod quality;
 pub mod report;
+pub mod shift;
 pub mod smallest_angle;
 pub mod submap;
 pub mod triangle;
 pub mod view;
 
-pub use pick::{pick, pick_map, MapPick, AUTO_MAP_THRESHOLD};
+pub use pick::{pick, pick_map, pick_map_unshifted, MapPick, AUTO_MAP_THRESHOLD};
 
 use crate::model::SurfaceId;
 use crate::syntax::ast::Scheme;
@@ -44,15 +48,15 @@ use crate::syntax::ast::Scheme;
 /// `--corners`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Strategy {
-    /// Exhaustive below nine curves, else the heuristic, else the bounded fallback search
-    /// (the paper's provable algorithm is not available yet).
+    /// Exhaustive below nine curves, else the heuristic, else (nothing feasible) the provable
+    /// path of §2.2; then incremental shifting.
     #[default]
     Auto,
-    /// The heuristic, then the bounded fallback search, at any size.
+    /// The heuristic, then the bounded fallback search, at any size; then shifting.
     Heuristic,
     /// Every choice (up to `exhaustive::EXHAUSTIVE_LIMIT`, else the heuristic with a warning).
     Exhaustive,
-    /// Not available yet: [`pick()`] refuses it (E0003), the CLI exits 2.
+    /// The provable path of §2.2 ([`provable`]) at any size, then shifting.
     Provable,
     /// The four smallest interior angles, ties in loop order.
     SmallestAngle,
@@ -109,7 +113,7 @@ pub enum LayoutKind {
 }
 
 /// How the corners of a layout were chosen.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Method {
     /// Every corner was pinned with `corners`.
     Pinned,
@@ -119,6 +123,11 @@ pub enum Method {
     Heuristic,
     /// The heuristic found nothing feasible; a bounded search over all choices did.
     FallbackSearch,
+    /// The provable path of §2.2, in the case named (`--corners provable`, or `auto` after the
+    /// heuristic found nothing feasible).
+    Provable(provable::Case),
+    /// `from` found a feasible choice and incremental shifting ([`shift`]) improved it.
+    Shifted { from: Origin, shift: ShiftGain },
     /// The smallest interior angles (`--corners smallest-angle`).
     SmallestAngle,
     /// Too many choices to try all: only the vertices with the best corner costs were combined
@@ -136,11 +145,58 @@ impl Method {
             Method::Exhaustive => "exhaustive",
             Method::Heuristic => "heuristic",
             Method::FallbackSearch => "fallback-search",
+            Method::Provable(_) => "provable",
+            Method::Shifted { from, .. } => from.method().as_str(),
             Method::SmallestAngle => "smallest-angle",
             Method::BestCandidates => "best-candidates",
             Method::MeshNodes => "mesh-nodes",
         }
     }
+}
+
+impl Method {
+    /// The case of the provable path, if it chose the corners.
+    pub fn provable_case(self) -> Option<provable::Case> {
+        match self {
+            Method::Provable(c) => Some(c),
+            Method::Shifted { from, .. } => from.method().provable_case(),
+            _ => None,
+        }
+    }
+
+    /// What shifting changed, if it changed anything.
+    pub fn shift(self) -> Option<ShiftGain> {
+        match self {
+            Method::Shifted { shift, .. } => Some(shift),
+            _ => None,
+        }
+    }
+}
+
+/// The methods whose choice shifting improves.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Origin {
+    Heuristic,
+    FallbackSearch,
+    Provable(provable::Case),
+}
+
+impl Origin {
+    pub fn method(self) -> Method {
+        match self {
+            Origin::Heuristic => Method::Heuristic,
+            Origin::FallbackSearch => Method::FallbackSearch,
+            Origin::Provable(c) => Method::Provable(c),
+        }
+    }
+}
+
+/// What shifting did to a choice: how many moves, and the total quality before them (the
+/// quality after is the layout's).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShiftGain {
+    pub moves: u32,
+    pub before: f64,
 }
 
 /// A stand-in used until the corner picking it stands for exists (issue 4 replaces each).

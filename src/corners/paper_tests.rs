@@ -3,6 +3,7 @@
 
 use super::exhaustive::{self, EXHAUSTIVE_BELOW};
 use super::heuristic::{self, Require};
+use super::provable::Case;
 use super::quality::{map_feasible, map_quality};
 use super::view::{Count, LoopView, Pins};
 use super::{pick_map, Method, Strategy};
@@ -154,10 +155,11 @@ fn smallest_angle_is_fooled_where_the_quality_function_is_not() {
 }
 
 /// A loop where the heuristic's best pairs all admit no feasible corners 2 and 4 (found by a
-/// random search: about 1 loop in 20,000 of this kind), so the fallback search has to find the
-/// one choice that works.
+/// random search: about 1 loop in 20,000 of this kind), so the provable path (one soft curve,
+/// under `auto`) or the fallback search (`--corners heuristic`) has to find the one choice that
+/// works.
 #[test]
-fn the_fallback_search_finds_what_the_heuristic_misses() {
+fn the_provable_path_and_the_fallback_search_find_what_the_heuristic_misses() {
     let pts = [
         [0.848, 0.0],
         [0.786, 0.571],
@@ -185,9 +187,93 @@ fn the_fallback_search_finds_what_the_heuristic_misses() {
     let none = Pins::none(v.len());
     assert_eq!(heuristic::pick(&v, &none, Require::Feasible), None);
     let got = pick_map(&v, &none, Strategy::Auto);
-    assert_eq!(got.method, Method::FallbackSearch);
+    assert_eq!(got.method, Method::Provable(Case::OneSoft));
+    assert_eq!(got.examined, 0);
     let (corners, _) = got.choice.unwrap();
     assert!(map_feasible(&v, corners));
     assert_eq!(corners, [5, 6, 7, 8]);
-    assert_eq!(got.examined, 210);
+    let searched = pick_map(&v, &none, Strategy::Heuristic);
+    assert_eq!(searched.method, Method::FallbackSearch);
+    assert_eq!(searched.choice.unwrap().0, corners);
+    assert_eq!(searched.examined, 210);
+}
+
+/// The loops of `tests/cases/corners/provable-{one,two}-soft.mesh` (Figures 3 and 5 of the
+/// paper: few soft curves among hard ones): the heuristic finds nothing feasible, the provable
+/// path does, in its one- and two-soft cases, and its choice is the best feasible one there is.
+#[test]
+fn the_provable_path_finds_what_the_heuristic_misses_with_one_and_two_soft_curves() {
+    let one = (
+        [3, 2, 0, 6, 6, 6, 5, 4, 2],
+        vec![
+            [0.846, 0.0],
+            [0.743, 0.272],
+            [0.658, 0.57],
+            [-0.489, 0.644],
+            [-1.024, 0.143],
+            [-1.026, -0.724],
+            [0.081, -0.888],
+            [0.466, -0.442],
+            [1.262, -0.495],
+        ],
+        Case::OneSoft,
+    );
+    let two = (
+        [5, 5, 0, 6, 6, 6, 0, 1, 3],
+        vec![
+            [1.069, 0.0],
+            [1.094, 0.504],
+            [-0.069, 0.942],
+            [-0.541, 0.649],
+            [-1.129, 0.149],
+            [-0.903, -0.124],
+            [-0.857, -1.042],
+            [0.372, -0.961],
+            [1.304, -0.447],
+        ],
+        Case::TwoSoft,
+    );
+    for (hard, pts, case) in [one, two] {
+        let counts: Vec<Count> = hard
+            .iter()
+            .map(|&h| {
+                if h == 0 {
+                    Count::soft(3.0)
+                } else {
+                    Count::hard(h)
+                }
+            })
+            .collect();
+        let v = LoopView::polygon(&pts, &counts);
+        let none = Pins::none(v.len());
+        assert!(v.len() >= EXHAUSTIVE_BELOW);
+        assert_eq!(
+            heuristic::pick(&v, &none, Require::Feasible),
+            None,
+            "{case:?}"
+        );
+        let got = pick_map(&v, &none, Strategy::Auto);
+        assert_eq!(got.method.provable_case(), Some(case));
+        let (corners, quality) = got.choice.unwrap();
+        assert!(map_feasible(&v, corners));
+        let best = exhaustive::search(&v, &none, Require::Feasible, u64::MAX)
+            .best
+            .unwrap();
+        assert_eq!((corners, quality), best, "{case:?}");
+    }
+}
+
+/// With no soft curves the heuristic cannot miss (pass 1 admits only pairs of vertices that
+/// halve the loop, and pass 2 tries every second pair), as the paper says; the provable path
+/// finds a choice as well, in O(n), and on a regular 12-gon of hard 2s any two of the six
+/// halving pairs work: it takes the quarter points.
+#[test]
+fn with_no_soft_curves_any_two_halving_pairs_are_a_choice() {
+    let v = regular(12, Count::hard(2));
+    let none = Pins::none(12);
+    let got = pick_map(&v, &none, Strategy::Provable);
+    assert_eq!(got.method.provable_case(), Some(Case::NoSoft));
+    let (c, _) = got.choice.unwrap();
+    assert_eq!((c[1] - c[0], c[2] - c[1], c[3] - c[2]), (3, 3, 3), "{c:?}");
+    assert!(heuristic::pick(&v, &none, Require::Feasible).is_some());
 }

@@ -23,16 +23,18 @@
 
 use super::exhaustive::{self, choice_count, EXHAUSTIVE_BELOW, EXHAUSTIVE_LIMIT, FALLBACK_BUDGET};
 use super::heuristic::{self, Require};
+use super::provable::{self, Why};
 use super::quality::{better, map_feasible, map_quality};
+use super::shift;
 use super::submap::{self_touching_vertices, type_loops, SubmapError, SubmapLoop, SubmapTyping};
 use super::triangle::{pick_triangle, TrianglePick};
 use super::view::{Achievable, Count, LoopView, Pins, Step, Tally};
 use super::{
-    smallest_angle, AutoChoice, CornerOptions, Corners, Layout, LayoutKind, Method, Provisional,
-    Quality, Strategy,
+    smallest_angle, AutoChoice, CornerOptions, Corners, Layout, LayoutKind, Method, Origin,
+    Provisional, Quality, ShiftGain, Strategy,
 };
 use crate::codes::Code;
-use crate::diagnostic::{Diagnostic, Label};
+use crate::diagnostic::Diagnostic;
 use crate::model::fixes;
 use crate::model::geometry::signed_angle;
 use crate::model::{CurveId, LoopKind, Model, Surface, SurfaceId, VertexId};
@@ -69,12 +71,15 @@ pub struct MapPick {
     /// Corner positions (sorted) and the full quality.
     pub choice: Option<([usize; 4], Quality)>,
     pub method: Method,
-    /// With no choice: true when every choice was examined (so none exists).
+    /// With no choice: true when no choice exists (every choice was examined, or the provable
+    /// path proved it).
     pub proven: bool,
     /// Choices examined by a search (0 for the heuristic alone).
     pub examined: u64,
     /// `--corners exhaustive` was asked for but the loop has too many choices.
     pub exhaustive_too_large: bool,
+    /// With no choice from the provable path: why none exists.
+    pub why: Option<Why>,
 }
 
 impl MapPick {
@@ -85,6 +90,7 @@ impl MapPick {
             proven: false,
             examined: 0,
             exhaustive_too_large: false,
+            why: None,
         }
     }
 
@@ -95,15 +101,47 @@ impl MapPick {
             proven,
             examined: 0,
             exhaustive_too_large: false,
+            why: None,
         }
     }
 }
 
-/// Pick four corners of one loop with the given strategy. Auto: exhaustive below nine curves,
-/// else the heuristic, and if it finds nothing feasible a fallback search of at most
-/// [`FALLBACK_BUDGET`] choices. `Heuristic` skips the exhaustive step; `Provable` is not
-/// available yet and behaves like `Heuristic` here ([`pick`] refuses it earlier).
+/// Pick four corners of one loop with the given strategy, then shift them
+/// ([`shift::shift`]) when the heuristic, the fallback search or the provable path chose them.
+///
+/// Auto: exhaustive below nine curves, else the heuristic, and if it finds nothing feasible the
+/// provable path ([`provable::pick`]). `Heuristic` skips the exhaustive step and falls back on a
+/// search of at most [`FALLBACK_BUDGET`] choices; `Provable` runs the provable path alone.
 pub fn pick_map(view: &LoopView, pins: &Pins, strategy: Strategy) -> MapPick {
+    let got = pick_map_unshifted(view, pins, strategy);
+    let origin = match got.method {
+        Method::Heuristic => Origin::Heuristic,
+        Method::FallbackSearch => Origin::FallbackSearch,
+        Method::Provable(case) => Origin::Provable(case),
+        _ => return got,
+    };
+    let Some((corners, _)) = got.choice else {
+        return got;
+    };
+    let shifted = shift::shift(view, pins, corners);
+    if shifted.moves == 0 {
+        return got;
+    }
+    MapPick {
+        choice: Some((shifted.corners, shifted.quality)),
+        method: Method::Shifted {
+            from: origin,
+            shift: ShiftGain {
+                moves: shifted.moves,
+                before: shifted.before.total(),
+            },
+        },
+        ..got
+    }
+}
+
+/// [`pick_map`] without the shifting step (what the strategy alone chooses).
+pub fn pick_map_unshifted(view: &LoopView, pins: &Pins, strategy: Strategy) -> MapPick {
     let n = view.len();
     if n < 4 || pins.len() > 4 {
         return MapPick::none(Method::Exhaustive, true);
@@ -124,6 +162,7 @@ pub fn pick_map(view: &LoopView, pins: &Pins, strategy: Strategy) -> MapPick {
             proven: search.complete,
             examined: search.examined,
             exhaustive_too_large: false,
+            why: None,
         }
     };
     match strategy {
@@ -139,15 +178,26 @@ pub fn pick_map(view: &LoopView, pins: &Pins, strategy: Strategy) -> MapPick {
             ..heuristic_path(view, pins)
         },
         Strategy::Auto if n < EXHAUSTIVE_BELOW => exhaustive(u64::MAX, Method::Exhaustive),
-        Strategy::Auto | Strategy::Heuristic | Strategy::Provable => heuristic_path(view, pins),
+        Strategy::Auto => match heuristic_only(view, pins) {
+            Some(got) => got,
+            None => provable_path(view, pins),
+        },
+        Strategy::Heuristic => heuristic_path(view, pins),
+        Strategy::Provable => provable_path(view, pins),
     }
+}
+
+/// The heuristic's choice, if it found a feasible one.
+fn heuristic_only(view: &LoopView, pins: &Pins) -> Option<MapPick> {
+    let mut c = heuristic::pick(view, pins, Require::Feasible)?;
+    c.sort_unstable();
+    Some(MapPick::found(c, view, Method::Heuristic))
 }
 
 /// The heuristic, then the bounded fallback search.
 fn heuristic_path(view: &LoopView, pins: &Pins) -> MapPick {
-    if let Some(mut c) = heuristic::pick(view, pins, Require::Feasible) {
-        c.sort_unstable();
-        return MapPick::found(c, view, Method::Heuristic);
+    if let Some(got) = heuristic_only(view, pins) {
+        return got;
     }
     let search = exhaustive::search(view, pins, Require::Feasible, FALLBACK_BUDGET);
     MapPick {
@@ -156,21 +206,29 @@ fn heuristic_path(view: &LoopView, pins: &Pins) -> MapPick {
         proven: search.complete,
         examined: search.examined,
         exhaustive_too_large: false,
+        why: None,
+    }
+}
+
+/// The provable path of §2.2.
+fn provable_path(view: &LoopView, pins: &Pins) -> MapPick {
+    let got = provable::pick(view, pins);
+    let method = Method::Provable(got.case);
+    match got.choice {
+        Some(c) => MapPick {
+            examined: got.examined,
+            ..MapPick::found(c, view, method)
+        },
+        None => MapPick {
+            examined: got.examined,
+            why: got.why.clone(),
+            ..MapPick::none(method, got.why.is_some())
+        },
     }
 }
 
 /// The corners of every surface, or diagnostics saying why some surface has none.
 pub fn pick(model: &Model, options: &CornerOptions) -> (Option<Corners>, Vec<Diagnostic>) {
-    if options.strategy == Strategy::Provable {
-        let d = Diagnostic::new(
-            Code::E0003,
-            "`--corners provable` is not available yet",
-            Label::new(Span::new(0, 0), "while picking corners for this file"),
-        )
-        .with_note("provable corner picking (§2.2 of the paper) arrives with a later release")
-        .with_help("use `--corners auto`: exhaustive below nine curves, else the heuristic with a fallback search");
-        return (None, vec![d]);
-    }
     let mut diagnostics = Vec::new();
     let mut layouts = Vec::with_capacity(model.surfaces.len());
     let mut failed = false;
@@ -897,11 +955,21 @@ impl SurfaceCtx<'_> {
                 "opposite sides need equal interval counts, and every choice of corners leaves a pair that cannot have them",
             );
         } else if pins.len() < 4 {
-            d = d.with_note(format!(
-                "the heuristic found none, and the fallback search stopped after {} of {} choices",
+            let searched = format!(
+                "stopped after {} of {} choices",
                 got.examined,
                 choice_count(self.view.len(), pins.len())
-            ));
+            );
+            d = d.with_note(match got.method.provable_case() {
+                Some(provable::Case::SearchForBounds) => format!(
+                    "the provable cases need soft curves with `min` 1 and no `max` or `even`; the search for other bounds {searched}"
+                ),
+                Some(_) => format!("the search over every choice containing the pins {searched}"),
+                None => format!("the heuristic found none, and the fallback search {searched}"),
+            });
+        }
+        if let Some(why) = got.why.as_ref().and_then(|w| self.why_words(w)) {
+            d = d.with_note(why);
         }
         let mut fixes = Vec::new();
         let mut all_conflicts = Vec::new();
@@ -948,6 +1016,61 @@ impl SurfaceCtx<'_> {
         };
         fixes.push(format!("or {also}"));
         d.with_help(fixes.join("; "))
+    }
+
+    /// The provable path's reason why no choice exists, in the loop's words.
+    fn why_words(&self, why: &Why) -> Option<String> {
+        let curve = |p: usize| {
+            format!(
+                "`{}`",
+                self.model.curve(self.surface.outer.uses[p].curve).name
+            )
+        };
+        let vertex = |p: usize| format!("`{}`", self.vertex_name(p));
+        Some(match why {
+            Why::OddTotal { total } => format!(
+                "every curve is hard-set, so opposite sides are equal only if both pairs of opposite corners halve the loop, and its hard counts add up to {total}, which is odd"
+            ),
+            Why::TooFewHalvings { total, pairs } => {
+                let lead = format!(
+                    "every curve is hard-set, so both pairs of opposite corners must halve the loop's {total} intervals"
+                );
+                let pinned = if self.surface.pins.is_empty() {
+                    ""
+                } else {
+                    " through the pinned corners"
+                };
+                match pairs.as_slice() {
+                    [] => format!("{lead}, and no two vertices{pinned} do"),
+                    [(a, b)] => format!(
+                        "{lead}, and only {} and {} do",
+                        vertex(*a),
+                        vertex(*b)
+                    ),
+                    many => {
+                        let list: Vec<String> = many
+                            .iter()
+                            .map(|&(a, b)| format!("{} and {}", vertex(a), vertex(b)))
+                            .collect();
+                        format!("{lead}; the pairs that do ({}) cannot all be corners with the pins", list.join(", "))
+                    }
+                }
+            }
+            Why::NoEqualSides { soft } => match soft.as_slice() {
+                [s] => format!(
+                    "only {} is soft, so three sides are hard-set: two opposite ones need equal sums, and the side with {} needs at most the intervals of the side opposite it; no choice of corners does both",
+                    curve(*s),
+                    curve(*s)
+                ),
+                [s, t] => format!(
+                    "only {} and {} are soft: no choice puts them on adjacent sides that each need at most the intervals of the hard-set side opposite, and none puts them on one side or on opposite sides with the other two sides hard-set to equal sums",
+                    curve(*s),
+                    curve(*t)
+                ),
+                _ => return None,
+            },
+            Why::EmptyCurve { .. } | Why::Searched => return None,
+        })
     }
 
     fn vertex_name(&self, position: usize) -> &str {

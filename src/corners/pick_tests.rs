@@ -408,19 +408,6 @@ fn pins_on_a_paved_surface_warn_and_are_ignored() {
 }
 
 #[test]
-fn provable_is_refused_until_it_exists() {
-    let (corners, diags) = pick(
-        &square(Scheme::Map, &[]),
-        &CornerOptions {
-            strategy: Strategy::Provable,
-        },
-    );
-    assert!(corners.is_none());
-    assert_eq!(only(&diags).code, Code::E0003);
-    assert_eq!(crate::diagnostic::exit_code(&diags), 2);
-}
-
-#[test]
 fn pins_choose_among_equally_good_corners() {
     // A 4 × 2 rectangle with a vertex in the middle of the bottom: pinning it makes it a corner.
     let m = model(

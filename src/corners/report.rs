@@ -3,7 +3,10 @@
 //!
 //! In: the [`Model`] and its [`Corners`]. Out: text (one block per surface) or a JSON value
 //! (`{"surfaces": [...]}`, the same `corners`/`sides` shape as `solve --format json`, without
-//! interval counts). Numbers are rounded (text 3 decimals, JSON 6) so output is stable.
+//! interval counts). Numbers are rounded (text 3 decimals, JSON 6) so output is stable. When the
+//! provable path chose the corners its case is named (`provable: one soft curve`); when
+//! incremental shifting moved them, a `shifted` line (JSON: object) gives the moves and the
+//! quality before and after.
 
 use super::{Corners, Layout, LayoutKind, Quality};
 use crate::model::Model;
@@ -62,7 +65,10 @@ fn how(layout: &Layout) -> String {
         parts.push(format!("auto: {}", auto.why));
     }
     if let Some(m) = layout.method {
-        parts.push(m.as_str().to_string());
+        match m.provable_case() {
+            Some(case) => parts.push(format!("{}: {}", m.as_str(), case.as_str())),
+            None => parts.push(m.as_str().to_string()),
+        }
     }
     if parts.is_empty() {
         layout.scheme.as_str().to_string()
@@ -146,6 +152,20 @@ pub fn text(model: &Model, corners: &Corners) -> String {
                 q.turn_angle,
                 q.interval_ratio
             );
+            if let Some(shift) = layout.method.and_then(|m| m.shift()) {
+                let _ = writeln!(
+                    out,
+                    "  shifted  {}: quality {:.3} -> {:.3}, {:.3} better",
+                    if shift.moves == 1 {
+                        "1 move".to_string()
+                    } else {
+                        format!("{} moves", shift.moves)
+                    },
+                    shift.before,
+                    q.total(),
+                    shift.before - q.total()
+                );
+            }
         }
     }
     out
@@ -177,6 +197,7 @@ pub fn json(model: &Model, corners: &Corners) -> Value {
                     json!({"from": s.from, "to": s.to, "pieces": pieces})
                 })
                 .collect();
+            let total = quality(layout).map(|q| q.total());
             let quality = quality(layout).map(|q| {
                 json!({
                     "total": round(q.total()),
@@ -195,6 +216,16 @@ pub fn json(model: &Model, corners: &Corners) -> Value {
             });
             if let Some(p) = layout.provisional {
                 v["provisional"] = json!(p.describe());
+            }
+            if let Some(case) = layout.method.and_then(|m| m.provable_case()) {
+                v["provable_case"] = json!(case.as_str());
+            }
+            if let (Some(shift), Some(total)) = (layout.method.and_then(|m| m.shift()), total) {
+                v["shifted"] = json!({
+                    "moves": shift.moves,
+                    "quality_before": round(shift.before),
+                    "improvement": round(shift.before - total),
+                });
             }
             if let LayoutKind::Submap { typing } = &layout.kind {
                 let loops: Vec<Value> = surface
