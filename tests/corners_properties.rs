@@ -18,7 +18,7 @@
 use meshc::corners::exhaustive;
 use meshc::corners::heuristic::{self, Require};
 use meshc::corners::provable::{self, Case};
-use meshc::corners::quality::map_quality;
+use meshc::corners::quality::{map_feasible, map_quality};
 use meshc::corners::shift::shift;
 use meshc::corners::view::{Count, LoopView, Pins};
 use meshc::corners::{pick_map, Strategy as Corners};
@@ -200,13 +200,12 @@ fn provable_loop() -> impl Strategy<Value = (Vec<[f64; 2]>, Vec<Count>, bool)> {
     (4usize..=14, 0usize..=4, 1u32..=9, any::<bool>()).prop_flat_map(|(n, soft, top, bounded)| {
         let soft = soft.min(n);
         let curve = if bounded {
-            soft_curve()
-                .prop_union(
-                    (2u32..=3, 1.0f64..8.0)
-                        .prop_map(|(min, g)| Count::soft(g).with_bounds(min, None))
-                        .boxed(),
-                )
-                .boxed()
+            prop_oneof![
+                5 => soft_curve(),
+                1 => (2u32..=3, 1.0f64..8.0)
+                    .prop_map(|(min, g)| Count::soft(g).with_bounds(min, None)),
+            ]
+            .boxed()
         } else {
             (1.0f64..10.0).prop_map(Count::soft).boxed()
         };
@@ -301,7 +300,9 @@ proptest! {
     ) {
         let n = points.len();
         let view = LoopView::polygon(&points, &counts);
-        let feasible: Vec<[usize; 4]> = quadruples(n).filter(|&q| oracle_feasible(&counts, q)).collect();
+        // Starts from the exact O(1) test (checked against the oracle above); the result is
+        // checked with the oracle.
+        let feasible: Vec<[usize; 4]> = quadruples(n).filter(|&q| map_feasible(&view, q)).collect();
         prop_assume!(!feasible.is_empty());
         let start = feasible[start_seed % feasible.len()];
         let pins = Pins::new(n, &start[..pin_count]);

@@ -1041,7 +1041,7 @@ impl SurfaceCtx<'_> {
                     " through the pinned corners"
                 };
                 match pairs.as_slice() {
-                    [] => format!("{lead}, and no two vertices{pinned} do"),
+                    [] => format!("{lead}, and no pair of vertices{pinned} does"),
                     [(a, b)] => format!(
                         "{lead}, and only {} and {} do",
                         vertex(*a),

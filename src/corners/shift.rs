@@ -48,25 +48,12 @@ pub fn shift(view: &LoopView, pins: &Pins, start: [usize; 4]) -> Shifted {
     if n <= 4 || !map_feasible(view, start) {
         return out;
     }
-    let free: Vec<usize> = (0..4).filter(|&k| !pins.contains(start[k])).collect();
-    let mut moves: Vec<Vec<(usize, isize)>> = Vec::new();
-    for &k in &free {
-        for d in [1, -1] {
-            moves.push(vec![(k, d)]);
-        }
-    }
-    for (x, &k) in free.iter().enumerate() {
-        for &l in &free[x + 1..] {
-            for d in [1, -1] {
-                for e in [1, -1] {
-                    moves.push(vec![(k, d), (l, e)]);
-                }
-            }
-        }
-    }
     // Each round strictly lowers the quality; the bound only guards against a float surprise.
     let rounds = 64 * n + 1024;
     for _ in 0..rounds {
+        // Sorting after a move across position 0 reorders the corners: which indices are
+        // pinned is recomputed every round.
+        let moves = moves(pins, out.corners);
         let mut best: Option<([usize; 4], Quality)> = None;
         for m in &moves {
             let mut c = out.corners;
@@ -91,6 +78,27 @@ pub fn shift(view: &LoopView, pins: &Pins, start: [usize; 4]) -> Shifted {
         out.corners = c;
         out.quality = q;
         out.moves += 1;
+    }
+    out
+}
+
+/// Every single and double move of the unpinned corners, in a fixed order.
+fn moves(pins: &Pins, corners: [usize; 4]) -> Vec<Vec<(usize, isize)>> {
+    let free: Vec<usize> = (0..4).filter(|&k| !pins.contains(corners[k])).collect();
+    let mut out: Vec<Vec<(usize, isize)>> = Vec::new();
+    for &k in &free {
+        for d in [1, -1] {
+            out.push(vec![(k, d)]);
+        }
+    }
+    for (x, &k) in free.iter().enumerate() {
+        for &l in &free[x + 1..] {
+            for d in [1, -1] {
+                for e in [1, -1] {
+                    out.push(vec![(k, d), (l, e)]);
+                }
+            }
+        }
     }
     out
 }
@@ -149,6 +157,15 @@ mod tests {
         assert!(map_feasible(&v, got.corners));
         assert_eq!(got.corners, [0, 4, 5, 9]);
         assert!(got.moves >= 1);
+    }
+
+    #[test]
+    fn a_pin_stays_when_a_corner_moves_across_position_zero() {
+        // Corner 0 moving back to 9 re-sorts the corners; the pinned 4 must stay.
+        let v = slab(&[Count::soft(1.0)]);
+        let got = shift(&v, &Pins::new(10, &[4]), [0, 3, 4, 8]);
+        assert!(got.corners.contains(&4), "{:?}", got.corners);
+        assert!(got.quality.total() <= got.before.total());
     }
 
     #[test]
