@@ -397,11 +397,11 @@ fn adjacent(w: &[u64], a: usize, b: usize) -> Option<[usize; 4]> {
     }
     let (after_y, total) = (rp[d + 1], rp[n]);
     let fours = &rp[d + 2..n];
-    for c in 1..=d {
-        // X = [0, c): least count rp[c]; Y = [c, d + 1): rp[d + 1] − rp[c].
+    for (c, &x) in rp.iter().enumerate().take(d + 1).skip(1) {
+        // X = [0, c): least count x = rp[c]; Y = [c, d + 1): rp[d + 1] − x.
         // X' = [d + 1, t) ≥ X and Y' = [t, n) ≥ Y.
-        let low = rp[c] + after_y;
-        let high = total - after_y + rp[c];
+        let low = x + after_y;
+        let high = total - after_y + x;
         let at = fours.partition_point(|&x| x < low);
         if at < fours.len() && fours[at] <= high {
             let t = d + 2 + at;
