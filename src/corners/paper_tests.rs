@@ -277,3 +277,48 @@ fn with_no_soft_curves_any_two_halving_pairs_are_a_choice() {
     assert_eq!((c[1] - c[0], c[2] - c[1], c[3] - c[2]), (3, 3, 3), "{c:?}");
     assert!(heuristic::pick(&v, &none, Require::Feasible).is_some());
 }
+
+/// The loop of `tests/cases/corners/provable-three-soft-heuristic-misses.mesh` (found by a
+/// random search: 2 in 250,000 loops of small hard counts and one large one): with three soft
+/// curves a feasible choice always exists, yet the heuristic's best pairs of opposite corners
+/// all leave the hard 14 facing a side it cannot match. The provable path's construction finds
+/// one, and shifting improves it.
+#[test]
+fn the_provable_path_finds_what_the_heuristic_misses_with_three_soft_curves() {
+    let hard = [1, 2, 1, 2, 2, 1, 1, 0, 14, 0, 0, 1];
+    let pts = [
+        [1.356, 0.0],
+        [1.192, 0.425],
+        [0.489, 0.888],
+        [-0.336, 1.162],
+        [-1.08, 0.4],
+        [-1.295, -0.292],
+        [-1.207, -0.631],
+        [-0.372, -0.708],
+        [0.602, -1.252],
+        [0.548, -0.641],
+        [0.581, -0.297],
+        [1.153, -0.306],
+    ];
+    let counts: Vec<Count> = hard
+        .iter()
+        .map(|&h| {
+            if h == 0 {
+                Count::soft(3.0)
+            } else {
+                Count::hard(h)
+            }
+        })
+        .collect();
+    let v = LoopView::polygon(&pts, &counts);
+    let none = Pins::none(v.len());
+    assert_eq!(heuristic::pick(&v, &none, Require::Feasible), None);
+    let got = pick_map(&v, &none, Strategy::Auto);
+    assert_eq!(got.method.provable_case(), Some(Case::ThreeOrMore));
+    let shift = got.method.shift().expect("shifting moved the corners");
+    let (corners, quality) = got.choice.unwrap();
+    assert!(map_feasible(&v, corners));
+    assert_eq!(corners, [1, 8, 9, 10]);
+    assert_eq!(shift.moves, 2);
+    assert!(quality.total() < shift.before);
+}

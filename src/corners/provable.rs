@@ -15,7 +15,8 @@
 //!
 //! - **k ≥ 3, O(n)**: a choice always exists. With four or more soft curves every side gets
 //!   one. With three, one soft curve alone on a side, opposite a run of hard curves between the
-//!   other two (its sum is at least 1), and the other two on the remaining opposite sides.
+//!   other two (its sum is at least 1), and the other two on the remaining opposite sides; of
+//!   the (at most three) runs, the one giving the best quality.
 //! - **k = 0, O(n)** (the paper states O(n log n) and left it unimplemented): opposite sides
 //!   are equal exactly when both pairs of opposite corners halve the loop's total `W`. Walking
 //!   two corners in lock-step over the prefix sums of the hard counts finds every halving pair
@@ -185,7 +186,7 @@ pub fn pick(view: &LoopView, pins: &Pins) -> Provable {
             Case::TwoSoft,
             two_soft(&simple.weight, simple.soft[0], simple.soft[1]),
         ),
-        _ => (Case::ThreeOrMore, Some(three_or_more(n, &simple.soft))),
+        _ => (Case::ThreeOrMore, Some(three_or_more(view, &simple.soft))),
     };
     match got {
         // The arguments guarantee feasibility; the check guards the implementation.
@@ -411,19 +412,28 @@ fn adjacent(w: &[u64], a: usize, b: usize) -> Option<[usize; 4]> {
     None
 }
 
-/// Three or more soft curves (positions sorted): always feasible.
-fn three_or_more(n: usize, soft: &[usize]) -> [usize; 4] {
+/// Three or more soft curves (positions sorted): always feasible. With three, each hard gap
+/// gives a construction; the one of best quality is kept.
+fn three_or_more(view: &LoopView, soft: &[usize]) -> [usize; 4] {
+    let n = view.len();
     if soft.len() >= 4 {
         return [soft[0], soft[1], soft[2], soft[3]];
     }
     // A gap of hard curves after soft curve c and before a; b is the third. Then b alone, the
     // side from b + 1 through c, the gap, and the side from a up to b.
     let next = |k: usize| soft[(k + 1) % 3];
-    let g = (0..3)
-        .find(|&k| (soft[k] + 1) % n != next(k))
-        .expect("three soft curves and at least four curves leave a hard gap");
-    let (c, a, b) = (soft[g], next(g), soft[(g + 2) % 3]);
-    [b, (b + 1) % n, (c + 1) % n, a]
+    let mut best: Option<(f64, [usize; 4])> = None;
+    for g in (0..3).filter(|&k| (soft[k] + 1) % n != next(k)) {
+        let (c, a, b) = (soft[g], next(g), soft[(g + 2) % 3]);
+        let mut choice = [b, (b + 1) % n, (c + 1) % n, a];
+        choice.sort_unstable();
+        let q = map_quality(view, choice).total();
+        if best.is_none_or(|(x, _)| better(q, x)) {
+            best = Some((q, choice));
+        }
+    }
+    best.expect("three soft curves and at least four curves leave a hard gap")
+        .1
 }
 
 #[cfg(test)]
