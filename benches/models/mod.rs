@@ -114,7 +114,13 @@ fn grid(r: usize, seed: u64, mixed: bool) -> String {
             }
             if pick < 13 && !split[i][j] && !split[i][j + 1] {
                 // Two triangles split by the diagonal from (i, j) to (i+1, j+1).
-                let _ = writeln!(t, "curve d{i}_{j} v{i}_{j} -> v{}_{} {}", i + 1, j + 1, goal(&mut rng));
+                let _ = writeln!(
+                    t,
+                    "curve d{i}_{j} v{i}_{j} -> v{}_{} {}",
+                    i + 1,
+                    j + 1,
+                    goal(&mut rng)
+                );
                 let _ = writeln!(
                     t,
                     "surface s{i}_{j} triangle {{ loop h{i}_{j} w{}_{j} -d{i}_{j} }}",
@@ -146,7 +152,13 @@ fn grid(r: usize, seed: u64, mixed: bool) -> String {
             if hard_h[i].is_some() || hard_h[i - 1].is_some() {
                 continue;
             }
-            let name = |i: usize| if split[i][0] { format!("h{i}_0a") } else { format!("h{i}_0") };
+            let name = |i: usize| {
+                if split[i][0] {
+                    format!("h{i}_0a")
+                } else {
+                    format!("h{i}_0")
+                }
+            };
             let _ = writeln!(t, "constrain {} >= {}", name(i), name(i - 1));
         }
     }
