@@ -486,7 +486,7 @@ pub fn assign_with(
         backend: options.backend,
         deadline: options.time_limit.map(|t| started + t),
     };
-    diagnostics.iter().for_each(|d| early(d));
+    diagnostics.iter().for_each(&mut *early);
     let outcome = run(&problem, &blocks, &direct, settings);
     let summaries: Vec<BlockSummary> = blocks
         .iter()
