@@ -99,6 +99,7 @@ fn grid(r: usize, seed: u64, mixed: bool) -> String {
             (true, true) => format!("-h{i}_{j}b -h{i}_{j}a"),
         }
     };
+    #[allow(clippy::needless_range_loop)] // a cell reads the sides below and above it
     for i in 0..r {
         for j in 0..r {
             let pick = if mixed { rng.below(100) } else { 99 };
