@@ -59,6 +59,11 @@ fn main() {
                 models::paved_grid(rb, 12),
             )
             .expect("written");
+            std::fs::write(
+                dir.join(format!("c-{label}.mesh")),
+                models::mixed_grid(ra, 13),
+            )
+            .expect("written");
         }
         std::fs::write(dir.join("ring-99999.mesh"), models::paved_ring(99_999, 3))
             .expect("written");
