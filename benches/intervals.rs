@@ -103,6 +103,7 @@ fn solve(p: &Problem, objective: ObjectiveKind) {
         objective,
         backend: Backend::default(),
         deadline: None,
+        general_only: false,
     };
     for block in p.blocks() {
         let x = solve_block(p, &block, settings, &mut |_| {}).expect("solver runs");

@@ -58,6 +58,8 @@ pub struct Settings {
     pub objective: ObjectiveKind,
     pub backend: Backend,
     pub deadline: Option<Instant>,
+    /// Skip the direct methods: the MILP method on every block (for comparisons).
+    pub general_only: bool,
 }
 
 /// "At most `max` of `members` have a deviation outside `≤ level`" (`< level` when `strict`).
@@ -86,9 +88,11 @@ pub fn solve_block(
     settings: Settings,
     report: &mut dyn FnMut(&[i64]),
 ) -> Result<Option<Vec<i64>>, Failure> {
-    if let Some(answer) = direct_solution(problem, block, settings.objective) {
-        answer.iter().for_each(|x| report(x));
-        return Ok(answer);
+    if !settings.general_only {
+        if let Some(answer) = direct_solution(problem, block, settings.objective) {
+            answer.iter().for_each(|x| report(x));
+            return Ok(answer);
+        }
     }
     solve_block_general(problem, block, settings, report)
 }
@@ -196,8 +200,10 @@ pub fn feasible_point(
     block: &Block,
     settings: Settings,
 ) -> Result<Option<Vec<i64>>, Failure> {
-    if let Some(answer) = direct_solution(problem, block, settings.objective) {
-        return Ok(answer);
+    if !settings.general_only {
+        if let Some(answer) = direct_solution(problem, block, settings.objective) {
+            return Ok(answer);
+        }
     }
     if super::explain::integer_contradiction(problem, block).is_some() {
         return Ok(None);

@@ -53,6 +53,9 @@ pub struct IntervalOptions {
     /// `--time-limit`: wall-clock time for the whole stage.
     pub time_limit: Option<Duration>,
     pub backend: Backend,
+    /// Run the exact general path on every block, none of the direct methods: for comparing
+    /// them with it (tests, benchmarks); the answer is the same, only slower.
+    pub general_only: bool,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -428,7 +431,11 @@ pub fn assign_with(
             .count()
     };
     // Direct answers first: they need no deadline and decide the large-block warning.
-    let methods = direct_methods(&problem, &blocks, options.objective);
+    let methods = if options.general_only {
+        vec![None; blocks.len()]
+    } else {
+        direct_methods(&problem, &blocks, options.objective)
+    };
     let mut direct: Vec<Option<Option<Vec<i64>>>> = methods
         .iter()
         .map(|m| m.as_ref().map(|(_, a)| a.clone()))
@@ -437,7 +444,7 @@ pub fn assign_with(
     // optimal: its point is used, with what is proven (the worst deviation, for parity).
     let mut approximated: Vec<Option<Level>> = vec![None; blocks.len()];
     for (b, block) in blocks.iter().enumerate() {
-        if direct[b].is_some() || soft_in(block) <= EXACT_COMFORT {
+        if options.general_only || direct[b].is_some() || soft_in(block) <= EXACT_COMFORT {
             continue;
         }
         let Some((x, worst)) = exact::approximate(&problem, block, options.objective) else {
@@ -485,6 +492,7 @@ pub fn assign_with(
         objective: options.objective,
         backend: options.backend,
         deadline: options.time_limit.map(|t| started + t),
+        general_only: options.general_only,
     };
     diagnostics.iter().for_each(&mut *early);
     let outcome = run(&problem, &blocks, &direct, settings);
@@ -610,6 +618,7 @@ fn conclude(
             objective: options.objective,
             backend: options.backend,
             deadline: Some(Instant::now() + budget),
+            general_only: false,
         };
         for b in infeasible {
             let block = &blocks[b];

@@ -339,17 +339,37 @@ pub(crate) fn settle(
                 below.union(s.ends.0, s.ends.1);
             }
             let comp: Vec<usize> = (0..nodes).map(|v| below.find(v)).collect();
-            let mut seen = std::collections::HashSet::new();
+            // Of steps joining the same two contracted nodes, the cheapest is enough only when
+            // they join the same two rows: otherwise each leaves a different row of a
+            // contracted node odd, and the levels below may prefer either. Such a pair is a
+            // cycle for what follows.
+            let mut seen: std::collections::HashMap<(usize, usize), usize> = Default::default();
             let mut candidates = Vec::new();
+            let mut parallel = Vec::new();
+            let rows_of = |j: usize| {
+                let (a, b) = steps[j].ends;
+                (a.min(b), a.max(b))
+            };
             for j in first..last {
                 let (a, b) = (comp[steps[j].ends.0], comp[steps[j].ends.1]);
-                if a != b && seen.insert((a.min(b), a.max(b))) {
-                    candidates.push(j);
+                if a == b {
+                    continue;
+                }
+                match seen.entry((a.min(b), a.max(b))) {
+                    std::collections::hash_map::Entry::Vacant(e) => {
+                        e.insert(j);
+                        candidates.push(j);
+                    }
+                    std::collections::hash_map::Entry::Occupied(e) => {
+                        if rows_of(*e.get()) != rows_of(j) {
+                            parallel.push(j);
+                        }
+                    }
                 }
             }
             // A cycle among the candidates where it matters: not proven, leave it.
             let mut cycle_uf = UnionFind::new(nodes);
-            let mut cyclic = Vec::new();
+            let mut cyclic = parallel;
             for &j in &candidates {
                 if cycle_uf
                     .union(comp[steps[j].ends.0], comp[steps[j].ends.1])

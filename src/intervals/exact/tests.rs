@@ -44,6 +44,7 @@ pub(super) fn settings(objective: ObjectiveKind) -> Settings {
         objective,
         backend: Backend::default(),
         deadline: None,
+        general_only: false,
     }
 }
 

@@ -20,6 +20,7 @@ fn settings() -> Settings {
         backend: Backend::default(),
         // microlp's branch and bound may not end on integer-only problems: stop it.
         deadline: Some(std::time::Instant::now() + std::time::Duration::from_secs(20)),
+        general_only: false,
     }
 }
 

@@ -1,0 +1,97 @@
+//! The fast interval methods against the exact general path, end to end: small models from the
+//! benchmark generators (mapped grids with split sides and hard sets, pave-only grids, mixed
+//! grids, paved rings) go through the whole pipeline twice, once as `meshc solve` runs and once
+//! with every block on the general path, and must get the same counts (the same optimum and
+//! the same tie-break), both checked by the independent checker inside the stage.
+
+use meshc::intervals::{self, IntervalOptions, ObjectiveKind};
+use meshc::source::Source;
+use meshc::{compile, Options, Stage};
+
+#[path = "../benches/models/mod.rs"]
+mod models;
+
+fn both_ways(name: &str, text: String, objective: ObjectiveKind) -> (bool, Vec<String>) {
+    let source = Source::new(name, text);
+    let out = compile(&source, &Options::default(), Stage::Corners);
+    assert_eq!(out.exit_code(), 0, "{name}: {:?}", out.diagnostics.first());
+    let (model, corners) = (out.model.unwrap(), out.corners.unwrap());
+    let fast = IntervalOptions {
+        objective,
+        ..IntervalOptions::default()
+    };
+    let general = IntervalOptions {
+        general_only: true,
+        ..fast
+    };
+    let (a, da) = intervals::assign(&model, &corners, &fast);
+    let (b, db) = intervals::assign(&model, &corners, &general);
+    let (a, b) = (
+        a.unwrap_or_else(|| panic!("{name}: {da:?}")),
+        b.unwrap_or_else(|| panic!("{name}: {db:?}")),
+    );
+    assert_eq!(
+        a.intervals, b.intervals,
+        "{name} {objective:?}:\n{}",
+        source.text
+    );
+    assert_eq!(a.values, b.values, "{name} {objective:?}");
+    assert!(
+        b.proof.exact,
+        "{name}: the general path finished, so it is exact"
+    );
+    let methods = a
+        .proof
+        .by_method()
+        .iter()
+        .filter(|(m, _, _)| *m != intervals::exact::Method::General)
+        .map(|(m, n, _)| format!("{} {n}", m.as_str()))
+        .collect();
+    (a.proof.exact, methods)
+}
+
+#[test]
+fn fast_methods_equal_the_general_path_on_generated_models() {
+    let mut cases = 0;
+    let mut fast_blocks = std::collections::BTreeMap::<String, usize>::new();
+    for seed in 0..std::env::var("MESHC_SEEDS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(40u64)
+    {
+        for objective in [ObjectiveKind::Relative, ObjectiveKind::Ratio] {
+            // MESHC_GRID=r runs larger grids (slow: the general path is the reference).
+            let r = std::env::var("MESHC_GRID")
+                .ok()
+                .and_then(|s| s.parse().ok())
+                .unwrap_or(2usize);
+            let models = [
+                ("a", models::mapped_grid(r + (seed % 2) as usize, seed)),
+                ("b", models::paved_grid(r, seed)),
+                ("c", models::mixed_grid(r, seed)),
+                ("ring", models::paved_ring(5 + (seed % 4) as usize, 3)),
+            ];
+            for (kind, text) in models {
+                let (exact, methods) = both_ways(&format!("{kind}-{seed}.mesh"), text, objective);
+                assert!(exact, "{kind}-{seed}");
+                for m in methods {
+                    *fast_blocks
+                        .entry(format!("{kind}: {}", m.split(' ').next().unwrap()))
+                        .or_default() += 1;
+                }
+                cases += 1;
+            }
+        }
+    }
+    assert!(
+        cases >= 8 * 40 || std::env::var("MESHC_SEEDS").is_ok(),
+        "{cases}"
+    );
+    // The fast methods were exercised, not only the general path.
+    for key in ["a: necklace", "a: chain", "b: parity", "ring: parity"] {
+        assert!(
+            fast_blocks.get(key).copied().unwrap_or(0) >= 10,
+            "{key}: {fast_blocks:?}"
+        );
+    }
+}
