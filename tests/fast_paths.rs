@@ -87,8 +87,15 @@ fn fast_methods_equal_the_general_path_on_generated_models() {
         cases >= 8 * 40 || std::env::var("MESHC_SEEDS").is_ok(),
         "{cases}"
     );
+    eprintln!("fast blocks per generator and method: {fast_blocks:?}");
     // The fast methods were exercised, not only the general path.
-    for key in ["a: necklace", "a: chain", "b: parity", "ring: parity"] {
+    for key in [
+        "a: necklace",
+        "a: chain",
+        "b: parity",
+        "c: relaxation",
+        "ring: parity",
+    ] {
         assert!(
             fast_blocks.get(key).copied().unwrap_or(0) >= 10,
             "{key}: {fast_blocks:?}"

@@ -49,6 +49,14 @@ fn grid(r: usize, seed: u64, mixed: bool) -> String {
     let mut t = String::with_capacity(r * r * 200);
     vertices(&mut t, r);
     let goal = |rng: &mut Lcg| format!("soft {}.{}", 2 + rng.below(8), rng.below(10));
+    // Each side's goal or hard count, for the triangles' diagonals.
+    let mut goals: std::collections::HashMap<String, f64> = Default::default();
+    let value = |g: &str| {
+        g.rsplit(' ')
+            .next()
+            .and_then(|v| v.parse::<f64>().ok())
+            .unwrap_or(1.0)
+    };
     // Horizontal sides h{i}_{j}: from (i, j) to (i+1, j); split ones are h{i}_{j}a + h{i}_{j}b.
     let mut split = vec![vec![false; r + 1]; r];
     // One hard count per column chain (on an unsplit side) in about 10% of the columns.
@@ -75,6 +83,7 @@ fn grid(r: usize, seed: u64, mixed: bool) -> String {
                     Some((hj, n)) if hj == j => format!("hard {n}"),
                     _ => goal(&mut rng),
                 };
+                goals.insert(format!("h{i}_{j}"), value(&g));
                 let _ = writeln!(t, "curve h{i}_{j} v{i}_{j} -> v{}_{j} {g}", i + 1);
             }
         }
@@ -88,6 +97,7 @@ fn grid(r: usize, seed: u64, mixed: bool) -> String {
                 Some((hi, n)) if hi == i => format!("hard {n}"),
                 _ => goal(&mut rng),
             };
+            goals.insert(format!("w{i}_{j}"), value(&g));
             let _ = writeln!(t, "curve w{i}_{j} v{i}_{j} -> v{i}_{} {g}", j + 1);
         }
     }
@@ -114,13 +124,17 @@ fn grid(r: usize, seed: u64, mixed: bool) -> String {
                 continue;
             }
             if pick < 13 && !split[i][j] && !split[i][j + 1] {
-                // Two triangles split by the diagonal from (i, j) to (i+1, j+1).
+                // Two triangles split by the diagonal from (i, j) to (i+1, j+1), whose goal sits
+                // in the middle of what the triangle rules allow for the sides' goals.
+                let g = |name: String| goals.get(&name).copied().unwrap_or(4.0);
+                let (a1, b1) = (g(format!("h{i}_{j}")), g(format!("w{}_{j}", i + 1)));
+                let (a2, b2) = (g(format!("h{i}_{}", j + 1)), g(format!("w{i}_{j}")));
+                let d = (a1.max(b1) + a2.max(b2)) / 2.0;
                 let _ = writeln!(
                     t,
-                    "curve d{i}_{j} v{i}_{j} -> v{}_{} {}",
+                    "curve d{i}_{j} v{i}_{j} -> v{}_{} soft {d:.1}",
                     i + 1,
                     j + 1,
-                    goal(&mut rng)
                 );
                 let _ = writeln!(
                     t,

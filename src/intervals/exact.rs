@@ -50,6 +50,8 @@ mod chain;
 mod ideal;
 #[path = "parity.rs"]
 mod parity;
+#[path = "relax.rs"]
+mod relax;
 #[path = "star.rs"]
 mod star;
 
@@ -122,16 +124,19 @@ pub enum Method {
     Parity,
     /// One cycle of bundles ([`star`]).
     Necklace,
+    /// The network relaxation, whose optimum meets the other rows too ([`relax`]).
+    Relaxation,
     /// The MILP method of this module.
     General,
 }
 
 impl Method {
-    pub const ALL: [Method; 5] = [
+    pub const ALL: [Method; 6] = [
         Method::Chain,
         Method::Ideal,
         Method::Parity,
         Method::Necklace,
+        Method::Relaxation,
         Method::General,
     ];
 
@@ -141,6 +146,7 @@ impl Method {
             Method::Ideal => "ideal",
             Method::Parity => "parity",
             Method::Necklace => "necklace",
+            Method::Relaxation => "relaxation",
             Method::General => "general",
         }
     }
@@ -164,25 +170,36 @@ pub fn direct_method(
     if let Some(a) = parity::solve(problem, block, objective) {
         return Some((Method::Parity, a));
     }
-    star::solve(problem, block, objective).map(|a| (Method::Necklace, a))
+    if let Some(a) = star::solve(problem, block, objective) {
+        return Some((Method::Necklace, a));
+    }
+    if let Some(a) = star::single_row(problem, block, objective) {
+        return Some((Method::Necklace, a));
+    }
+    relax::solve(problem, block, objective)
+        .filter(|r| r.exact)
+        .map(|r| (Method::Relaxation, Some(r.values)))
 }
 
 /// A point for a block no direct method proves, from a fast method that settles it without a
-/// proof (parity blocks whose joins tie at some level), with a proven lower bound on the
-/// optimum's worst deviation among the curves it moves; `None` if no such method applies.
+/// proof, with a proven lower bound on the optimum's worst deviation: parity blocks whose joins
+/// tie at some level (the bound is the worst deviation of the curves that must move, exact),
+/// else a repair of the network relaxation (the bound is the relaxation's worst deviation);
+/// `None` if neither applies.
 pub fn approximate(
     problem: &Problem,
     block: &Block,
     objective: ObjectiveKind,
-) -> Option<(Vec<i64>, Level)> {
-    let settled = parity::settle(problem, block, objective, false)?;
-    let values = settled.values?;
-    Some((
-        values,
-        settled
+) -> Option<(Method, Vec<i64>, Level)> {
+    // Parity first: it keeps the optimum's worst deviation exact.
+    if let Some(settled) = parity::settle(problem, block, objective, false) {
+        let values = settled.values?;
+        let worst = settled
             .worst_moved
-            .unwrap_or_else(|| Level::best(objective)),
-    ))
+            .unwrap_or_else(|| Level::best(objective));
+        return Some((Method::Parity, values, worst));
+    }
+    relax::solve(problem, block, objective).map(|r| (Method::Relaxation, r.values, r.bound))
 }
 
 /// [`direct_method`] without the method.

@@ -442,30 +442,35 @@ pub fn assign_with(
         .collect();
     // A block too large for the general path that a fast method settles without proving it
     // optimal: its point is used, with what is proven (the worst deviation, for parity).
-    let mut approximated: Vec<Option<Level>> = vec![None; blocks.len()];
+    let mut approximated: Vec<Option<(exact::Method, Level)>> = vec![None; blocks.len()];
     for (b, block) in blocks.iter().enumerate() {
         if options.general_only || direct[b].is_some() || soft_in(block) <= EXACT_COMFORT {
             continue;
         }
-        let Some((x, worst)) = exact::approximate(&problem, block, options.objective) else {
+        let Some((method, x, worst)) = exact::approximate(&problem, block, options.objective)
+        else {
             continue;
         };
         let bound = block_bound(&problem, block, options.objective).max(worst);
         let names = group_names(model, &problem, block);
+        let how = match method {
+            exact::Method::Parity => "the fast parity method",
+            _ => "a repair of its network relaxation",
+        };
         diagnostics.push(
             Diagnostic::new(
                 Code::W0502,
                 format!(
-                    "{} coupled soft curves settled by the fast parity method without a proof of optimality: the worst deviation, {}, is optimal; the rest of the vector is not proven",
+                    "{} coupled soft curves settled by {how} without a proof of optimality: the optimum's worst deviation is at least {}",
                     soft_in(block),
                     crate::emit::text::level(&bound),
                 ),
                 Label::new(names.span, "this group is solved as one"),
             )
-            .with_help("the assignment meets every rule; for a proven optimum of the rest, mesh fewer of these surfaces with pave"),
+            .with_help("the assignment meets every rule; `meshc solve` reports how far it can be from the optimum"),
         );
         direct[b] = Some(Some(x));
-        approximated[b] = Some(bound);
+        approximated[b] = Some((method, bound));
     }
     if let Some(largest) = blocks
         .iter()
@@ -500,16 +505,16 @@ pub fn assign_with(
         .iter()
         .zip(&methods)
         .zip(approximated)
-        .map(|((b, m), bound)| BlockSummary {
-            method: match (m, &bound) {
+        .map(|((b, m), approx)| BlockSummary {
+            method: match (m, &approx) {
                 (Some((m, _)), _) => *m,
-                (None, Some(_)) => exact::Method::Parity,
+                (None, Some((m, _))) => *m,
                 (None, None) => exact::Method::General,
             },
             exact: m.is_some(),
             variables: b.variables.len(),
             soft_curves: soft_in(b),
-            bound,
+            bound: approx.map(|a| a.1),
         })
         .collect();
     conclude(

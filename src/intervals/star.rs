@@ -314,3 +314,115 @@ pub(super) fn solve(
             .all(|&r| problem.rows[r].holds_with(value)))
     .then_some(Some(values))
 }
+
+/// The exact optimum of a block that is one equality `Σ ±x = k` over all its variables (a side
+/// split in two at the edge of the model, facing a paved cell): from each variable's own best
+/// count, the missing units are added one at a time where the next step costs least. Each
+/// variable's cost is convex along its direction, so the greedy choice is the optimum of a
+/// separable convex allocation; steps are compared exactly (the new deviation in, the old one
+/// out, then `±ε^i` for the tie-break). `None` when the block is not of this form.
+pub(super) fn single_row(
+    problem: &Problem,
+    block: &Block,
+    objective: ObjectiveKind,
+) -> Option<Option<Vec<i64>>> {
+    let [r] = block.rows.as_slice() else {
+        return None;
+    };
+    let row = &problem.rows[*r];
+    if row.relation != RowRelation::Eq
+        || row.terms.len() != block.variables.len()
+        || row.terms.iter().any(|t| t.0.abs() != 1)
+    {
+        return None;
+    }
+    let n = block.variables.len();
+    let vars: Vec<&crate::intervals::problem::Variable> = block
+        .variables
+        .iter()
+        .map(|&id| problem.variable(id))
+        .collect();
+    let mut x: Vec<i64> = Vec::with_capacity(n);
+    for v in &vars {
+        let (lo, hi) = v.range();
+        let best = match &v.goal {
+            None => lo,
+            Some(g) => {
+                let floor = i64::try_from(g.exact.floor().to_integer()).ok()?;
+                let (a, b) = (floor.clamp(lo, hi), floor.saturating_add(1).clamp(lo, hi));
+                let dev = |x: i64| FastLevel::new(objective, &g.exact, g.value, x);
+                if dev(b) < dev(a) {
+                    b
+                } else {
+                    a
+                }
+            }
+        };
+        x.push(best);
+    }
+    // Terms are sorted by variable, as the block's variables are.
+    let coefficient: Vec<i64> = row.terms.iter().map(|t| t.0).collect();
+    let sum: i128 = (0..n).map(|i| coefficient[i] as i128 * x[i] as i128).sum();
+    let missing = row.constant as i128 - sum;
+    if missing.abs() > 1_000_000 {
+        return None;
+    }
+    let unit = missing.signum() as i64;
+    // The step of variable i: Δx = unit·c_i, so that c_i·Δx = unit.
+    let step_cost = |i: usize, at: i64| {
+        let delta = unit * coefficient[i];
+        let to = at + delta;
+        let (lo, hi) = vars[i].range();
+        if to < lo || to > hi {
+            return None;
+        }
+        let levels = vars[i].goal.as_ref().map(|g| {
+            (
+                FastLevel::new(objective, &g.exact, g.value, to),
+                FastLevel::new(objective, &g.exact, g.value, at),
+            )
+        });
+        Some((levels, delta, i))
+    };
+    for _ in 0..missing.unsigned_abs() {
+        let best = (0..n).filter_map(|i| step_cost(i, x[i])).min_by(cmp_step)?;
+        x[best.2] += best.1;
+    }
+    Some(Some(x))
+}
+
+type StepCost<'a> = (Option<(FastLevel<'a>, FastLevel<'a>)>, i64, usize);
+
+/// `W^in − W^out + delta·ε^i` of two steps, compared exactly.
+fn cmp_step(a: &StepCost<'_>, b: &StepCost<'_>) -> Ordering {
+    let mut terms: Vec<(&FastLevel<'_>, i32)> = Vec::with_capacity(4);
+    if let Some((i, o)) = &a.0 {
+        terms.push((i, 1));
+        terms.push((o, -1));
+    }
+    if let Some((i, o)) = &b.0 {
+        terms.push((i, -1));
+        terms.push((o, 1));
+    }
+    terms.sort_by(|x, y| y.0.cmp(x.0));
+    let mut k = 0;
+    while k < terms.len() {
+        let mut net = 0;
+        let mut j = k;
+        while j < terms.len() && terms[j].0 == terms[k].0 {
+            net += terms[j].1;
+            j += 1;
+        }
+        if net != 0 {
+            return net.cmp(&0);
+        }
+        k = j;
+    }
+    // ε^i·delta: a smaller index weighs more.
+    match (a.1 > 0, b.1 > 0) {
+        (false, true) => Ordering::Less,
+        (true, false) => Ordering::Greater,
+        (true, true) => b.2.cmp(&a.2),
+        (false, false) => a.2.cmp(&b.2),
+    }
+}

@@ -510,14 +510,50 @@ fn tied_parity_joins_are_not_claimed_and_the_approximation_keeps_the_worst_devia
     let block = &p.blocks()[0];
     for objective in [ObjectiveKind::Relative, ObjectiveKind::Ratio] {
         assert_eq!(parity::solve(&p, block, objective), None);
-        let (x, worst) = approximate(&p, block, objective).expect("a parity block");
-        assert!(p.is_satisfied_by(&x), "{x:?}");
         let (best, _) = brute_force_point(&p, objective).expect("feasible");
+        // The parity method without proof: a valid point whose worst deviation is the optimum's.
+        let settled = parity::settle(&p, block, objective, false).expect("a parity block");
+        let x = settled.values.expect("feasible");
+        assert!(p.is_satisfied_by(&x), "{x:?}");
         assert_eq!(vector(&p, objective, &x)[0], best[0]);
-        assert_eq!(worst, best[0]);
+        assert_eq!(settled.worst_moved.as_ref(), Some(&best[0]));
+        // What the stage uses for a large block: a valid point and a bound below the optimum.
+        let (_, x, bound) = approximate(&p, block, objective).expect("a point");
+        assert!(p.is_satisfied_by(&x), "{x:?}");
+        assert!(bound <= best[0] && best[0] <= vector(&p, objective, &x)[0]);
         assert_eq!(
             solve_block(&p, block, settings(objective), &mut |_| {}).unwrap(),
             brute_force_point(&p, objective).map(|(_, x)| x)
         );
     }
+}
+
+/// A paved cell next to a chain of equal sides: the network relaxation (the chain alone) puts
+/// the cell's sum odd; the repair moves the cell's free side, meets every row, and its bound
+/// (the relaxation's worst deviation) is below the optimum's, which is below the point's.
+#[test]
+fn the_relaxation_repair_meets_every_row_within_its_bound() {
+    let mut p = Problem::default();
+    let a = var(&mut p, 1, 9, Some("3"));
+    let b = var(&mut p, 1, 9, Some("2.2"));
+    let c = var(&mut p, 1, 9, Some("4"));
+    let d = var(&mut p, 1, 9, Some("3.4"));
+    // a = b (a map cell), a + c + d even (a paved cell), c + d ≥ 4.
+    row(&mut p, &[(1, a), (-1, b)], RowRelation::Eq, 0);
+    row(&mut p, &[(1, a), (1, c), (1, d)], RowRelation::Even, 0);
+    row(&mut p, &[(1, c), (1, d)], RowRelation::Ge, 4);
+    let block = &p.blocks()[0];
+    let mut repaired = 0;
+    for objective in [ObjectiveKind::Relative, ObjectiveKind::Ratio] {
+        let (best, best_x) = brute_force_point(&p, objective).expect("feasible");
+        let r = relax::solve(&p, block, objective).expect("the relaxation applies");
+        assert!(p.is_satisfied_by(&r.values), "{:?}", r.values);
+        assert!(r.bound <= best[0] && best[0] <= vector(&p, objective, &r.values)[0]);
+        if r.exact {
+            assert_eq!(r.values, best_x);
+        } else {
+            repaired += 1;
+        }
+    }
+    assert!(repaired >= 1, "the repair was not exercised");
 }
