@@ -102,3 +102,43 @@ fn fast_methods_equal_the_general_path_on_generated_models() {
         );
     }
 }
+
+/// A pave-only grid too large for the general path whose parity joins tie: it is settled
+/// without proof, and says so everywhere: W0502, `exact: false`, a lower bound no larger than
+/// the worst deviation reached (here equal: the parity method keeps the worst exact).
+#[test]
+fn a_large_block_settled_without_proof_says_so() {
+    let source = Source::new("b.mesh", models::paved_grid(10, 12));
+    let out = compile(&source, &Options::default(), Stage::Intervals);
+    assert_eq!(out.exit_code(), 0, "{:?}", out.diagnostics.first());
+    let a = out.assignment.as_ref().expect("solved");
+    assert!(!a.proof.exact);
+    assert_eq!(a.proof.blocks.len(), 1);
+    assert_eq!(a.proof.blocks[0].method.as_str(), "parity");
+    let bound = a.proof.lower_bound.clone().expect("a bound");
+    let (worst, _) = a.maxima(out.model.as_ref().unwrap());
+    assert!(bound <= worst, "{bound:?} {worst:?}");
+    assert_eq!(
+        bound, worst,
+        "the parity method keeps the worst deviation exact"
+    );
+    let w = out
+        .diagnostics
+        .iter()
+        .find(|d| d.code.to_string() == "W0502")
+        .expect("W0502");
+    assert!(
+        w.message.contains("without a proof of optimality"),
+        "{}",
+        w.message
+    );
+    let text = meshc::emit::text::report(
+        out.model.as_ref().unwrap(),
+        out.corners.as_ref().unwrap(),
+        a,
+    );
+    assert!(
+        text.contains("optimum: not proven; the worst deviation is within 0.000 of optimal"),
+        "{text}"
+    );
+}

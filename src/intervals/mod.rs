@@ -697,13 +697,9 @@ fn conclude(
         );
         Status::TimeLimit
     };
-    if outcome.finished {
-        summaries.iter_mut().for_each(|b| b.exact = true);
-    } else {
-        // Blocks the general path finished before the deadline are exact too.
-        for (b, done) in summaries.iter_mut().zip(&outcome.optimal) {
-            b.exact |= *done;
-        }
+    // Blocks the general path finished are exact too; a block settled without proof never is.
+    for (b, done) in summaries.iter_mut().zip(&outcome.optimal) {
+        b.exact |= *done && b.bound.is_none();
     }
     let lower_bound = lower_bound(problem, blocks, &summaries, &values, options.objective);
     let proof = Proof {
