@@ -382,7 +382,16 @@ fn the_textmate_grammar_scopes_every_token_like_meshc_parses_it() {
             "tokens": tokens.iter().map(|(l, s, e, scope)| json!({"line": l, "start": s, "end": e, "scope": scope})).collect::<Vec<_>>(),
         }));
     }
-    assert_eq!(examples, 10);
+    // Every example was scoped (none failed to parse or was skipped).
+    let on_disk = std::fs::read_dir(root().join("examples"))
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .is_ok_and(|e| e.path().extension().is_some_and(|x| x == "mesh"))
+        })
+        .count();
+    assert!(on_disk >= 10, "{on_disk} examples");
+    assert_eq!(examples, on_disk);
     let dir = tempfile::tempdir().unwrap();
     let expected = dir.path().join("expected.json");
     std::fs::write(&expected, serde_json::to_string(&docs).unwrap()).unwrap();
