@@ -399,10 +399,12 @@ pub(crate) fn settle(
                     return None;
                 }
             }
+            // (A set, not a search of the list: there can be hundreds of thousands.)
+            let closes: std::collections::HashSet<usize> = cyclic.iter().copied().collect();
             let forest: Vec<usize> = candidates
                 .iter()
                 .copied()
-                .filter(|j| !cyclic.contains(j))
+                .filter(|j| !closes.contains(j))
                 .collect();
             forest_join(&steps, &forest, comp, &t, free)?
         };

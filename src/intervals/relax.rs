@@ -137,13 +137,24 @@ pub(crate) fn solve(problem: &Problem, block: &Block, objective: ObjectiveKind) 
         if !one_class {
             continue;
         }
-        let mut flips = vec![false; free + 1];
-        for &i in &vars {
-            for &k in &rows_of_var[i] {
-                flips[k] ^= true;
+        // The rows met an odd number of times (sparse: a sub-block meets few rows).
+        let mut met: Vec<usize> = vars
+            .iter()
+            .flat_map(|&i| rows_of_var[i].iter().copied())
+            .collect();
+        met.sort_unstable();
+        let mut flipped: Vec<usize> = Vec::new();
+        let mut k = 0;
+        while k < met.len() {
+            let mut j = k;
+            while j < met.len() && met[j] == met[k] {
+                j += 1;
             }
+            if (j - k) % 2 == 1 {
+                flipped.push(met[k]);
+            }
+            k = j;
         }
-        let flipped: Vec<usize> = (0..free).filter(|&k| flips[k]).collect();
         let ends = match flipped.as_slice() {
             [a] => (*a, free),
             [a, b] => (*a, *b),
