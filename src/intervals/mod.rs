@@ -138,23 +138,23 @@ pub struct CurveDeviation {
 impl Assignment {
     /// The soft curves' deviations, in curve order (hard and don't-care curves have none).
     pub fn deviations(&self, model: &Model) -> Vec<CurveDeviation> {
-        model
-            .curves
-            .iter()
-            .enumerate()
-            .filter(|(_, c)| c.firmness == Firmness::Soft)
-            .filter_map(|(i, c)| {
-                let goal = Goal::from_f64(c.goal?)?;
-                let x = *self.intervals.get(i)?;
-                Some(CurveDeviation {
-                    curve: CurveId(i),
-                    goal: goal.value,
-                    intervals: x,
-                    relative: objective::deviation(ObjectiveKind::Relative, &goal.exact, x),
-                    ratio: objective::deviation(ObjectiveKind::Ratio, &goal.exact, x),
-                })
-            })
+        (0..model.curves.len())
+            .filter(|&i| model.curves[i].firmness == Firmness::Soft)
+            .filter_map(|i| self.deviation_of(model, i))
             .collect()
+    }
+
+    /// Curve `i`'s deviations, exactly (`None` without a goal).
+    fn deviation_of(&self, model: &Model, i: usize) -> Option<CurveDeviation> {
+        let goal = Goal::from_f64(model.curves[i].goal?)?;
+        let x = *self.intervals.get(i)?;
+        Some(CurveDeviation {
+            curve: CurveId(i),
+            goal: goal.value,
+            intervals: x,
+            relative: objective::deviation(ObjectiveKind::Relative, &goal.exact, x),
+            ratio: objective::deviation(ObjectiveKind::Ratio, &goal.exact, x),
+        })
     }
 
     /// The largest relative deviation (0 with no soft curve) and the largest ratio (1).
@@ -219,18 +219,7 @@ impl Assignment {
         let mut d: Vec<CurveDeviation> = approx
             .iter()
             .filter(|a| near_or_above(a.1, nth))
-            .filter_map(|a| {
-                let c = &model.curves[a.0];
-                let goal = Goal::from_f64(c.goal?)?;
-                let x = self.intervals[a.0];
-                Some(CurveDeviation {
-                    curve: CurveId(a.0),
-                    goal: goal.value,
-                    intervals: x,
-                    relative: objective::deviation(ObjectiveKind::Relative, &goal.exact, x),
-                    ratio: objective::deviation(ObjectiveKind::Ratio, &goal.exact, x),
-                })
-            })
+            .filter_map(|a| self.deviation_of(model, a.0))
             .collect();
         let key = |c: &CurveDeviation| match self.objective {
             ObjectiveKind::Relative => c.relative.clone(),

@@ -196,6 +196,46 @@ impl PartialEq for FastLevel<'_> {
 
 impl Eq for FastLevel<'_> {}
 
+/// A unit step of one variable under the ranked cost of `docs/solver.md`: the deviation it
+/// moves to and the one it leaves (`None` when it has no goal or the deviation stays), its
+/// direction (±1) and the variable's index.
+pub type UnitStep<'a> = (Option<(FastLevel<'a>, FastLevel<'a>)>, i64, usize);
+
+/// Compare the costs of two unit steps exactly: `W^to − W^from` (a larger deviation weighs more
+/// than any number of smaller ones), then the tie-break's `delta·ε^index` (a smaller index
+/// weighs more).
+pub fn cmp_unit_steps(a: &UnitStep<'_>, b: &UnitStep<'_>) -> Ordering {
+    let mut terms: Vec<(&FastLevel<'_>, i32)> = Vec::with_capacity(4);
+    if let Some((to, from)) = &a.0 {
+        terms.push((to, 1));
+        terms.push((from, -1));
+    }
+    if let Some((to, from)) = &b.0 {
+        terms.push((to, -1));
+        terms.push((from, 1));
+    }
+    terms.sort_by(|x, y| y.0.cmp(x.0));
+    let mut k = 0;
+    while k < terms.len() {
+        let mut net = 0;
+        let mut j = k;
+        while j < terms.len() && terms[j].0 == terms[k].0 {
+            net += terms[j].1;
+            j += 1;
+        }
+        if net != 0 {
+            return net.cmp(&0);
+        }
+        k = j;
+    }
+    match (a.1 > 0, b.1 > 0) {
+        (false, true) => Ordering::Less,
+        (true, false) => Ordering::Greater,
+        (true, true) => b.2.cmp(&a.2),
+        (false, false) => a.2.cmp(&b.2),
+    }
+}
+
 /// An exact fraction from a decimal such as `7.5`, `-0.125` or `1e-3`.
 pub fn decimal_to_rational(text: &str) -> Option<BigRational> {
     let text = text.trim();

@@ -41,7 +41,7 @@
 //!
 //! Each level costs one union-find pass over the edges: near-linear per level.
 
-use crate::intervals::objective::{deviation, FastLevel, Level, ObjectiveKind};
+use crate::intervals::objective::{cmp_unit_steps, deviation, FastLevel, Level, ObjectiveKind};
 use crate::intervals::problem::{Block, Problem, RowRelation};
 use std::cmp::Ordering;
 
@@ -63,48 +63,9 @@ fn top<'s, 'a>(s: &'s Step<'a>) -> Option<&'s FastLevel<'a>> {
     s.levels.as_ref().map(|l| &l.0)
 }
 
-/// Compare two steps' costs exactly (see the module doc).
+/// Compare two steps' costs exactly (see [`cmp_unit_steps`]).
 fn cmp_steps(a: &Step<'_>, b: &Step<'_>) -> Ordering {
-    cmp_levels(&a.levels, &b.levels).then_with(|| {
-        // ε^i·delta: a smaller index weighs more.
-        match (a.delta > 0, b.delta > 0) {
-            (false, true) => Ordering::Less,
-            (true, false) => Ordering::Greater,
-            (true, true) => b.var.cmp(&a.var),
-            (false, false) => a.var.cmp(&b.var),
-        }
-    })
-}
-
-/// `W^in − W^out` against another such pair (`None` is zero).
-fn cmp_levels(
-    a: &Option<(FastLevel<'_>, FastLevel<'_>)>,
-    b: &Option<(FastLevel<'_>, FastLevel<'_>)>,
-) -> Ordering {
-    let mut terms: Vec<(&FastLevel<'_>, i32)> = Vec::with_capacity(4);
-    if let Some((i, o)) = a {
-        terms.push((i, 1));
-        terms.push((o, -1));
-    }
-    if let Some((i, o)) = b {
-        terms.push((i, -1));
-        terms.push((o, 1));
-    }
-    terms.sort_by(|x, y| y.0.cmp(x.0));
-    let mut k = 0;
-    while k < terms.len() {
-        let mut net = 0;
-        let mut j = k;
-        while j < terms.len() && terms[j].0 == terms[k].0 {
-            net += terms[j].1;
-            j += 1;
-        }
-        if net != 0 {
-            return net.cmp(&0);
-        }
-        k = j;
-    }
-    Ordering::Equal
+    cmp_unit_steps(&(a.levels, a.delta, a.var), &(b.levels, b.delta, b.var))
 }
 
 struct UnionFind {

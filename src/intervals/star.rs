@@ -24,7 +24,7 @@
 //! over the first edge of each two-edge bundle for a given `F`, then over `F`. The feasible `F`
 //! are an interval, computed exactly from the bundles' bounds.
 
-use crate::intervals::objective::{FastLevel, ObjectiveKind};
+use crate::intervals::objective::{cmp_unit_steps, FastLevel, ObjectiveKind};
 use crate::intervals::problem::{Block, Problem, RowRelation, VarId};
 use num_rational::BigRational;
 use std::cmp::Ordering;
@@ -385,44 +385,10 @@ pub(super) fn single_row(
         Some((levels, delta, i))
     };
     for _ in 0..missing.unsigned_abs() {
-        let best = (0..n).filter_map(|i| step_cost(i, x[i])).min_by(cmp_step)?;
+        let best = (0..n)
+            .filter_map(|i| step_cost(i, x[i]))
+            .min_by(cmp_unit_steps)?;
         x[best.2] += best.1;
     }
     Some(Some(x))
-}
-
-type StepCost<'a> = (Option<(FastLevel<'a>, FastLevel<'a>)>, i64, usize);
-
-/// `W^in − W^out + delta·ε^i` of two steps, compared exactly.
-fn cmp_step(a: &StepCost<'_>, b: &StepCost<'_>) -> Ordering {
-    let mut terms: Vec<(&FastLevel<'_>, i32)> = Vec::with_capacity(4);
-    if let Some((i, o)) = &a.0 {
-        terms.push((i, 1));
-        terms.push((o, -1));
-    }
-    if let Some((i, o)) = &b.0 {
-        terms.push((i, -1));
-        terms.push((o, 1));
-    }
-    terms.sort_by(|x, y| y.0.cmp(x.0));
-    let mut k = 0;
-    while k < terms.len() {
-        let mut net = 0;
-        let mut j = k;
-        while j < terms.len() && terms[j].0 == terms[k].0 {
-            net += terms[j].1;
-            j += 1;
-        }
-        if net != 0 {
-            return net.cmp(&0);
-        }
-        k = j;
-    }
-    // ε^i·delta: a smaller index weighs more.
-    match (a.1 > 0, b.1 > 0) {
-        (false, true) => Ordering::Less,
-        (true, false) => Ordering::Greater,
-        (true, true) => b.2.cmp(&a.2),
-        (false, false) => a.2.cmp(&b.2),
-    }
 }
