@@ -30,6 +30,35 @@ fn var(p: &mut Problem, lo: i64, hi: i64, goal: Option<&str>) -> VarId {
     })
 }
 
+/// A random variable: one in nine hard-set (to a value in `hard`, else in its bounds), one in
+/// nine don't-care, the rest soft with a goal from `goals`; `lo` drawn from `lo_range`, `hi`
+/// from `hi_range`.
+fn random_var(
+    p: &mut Problem,
+    rng: &mut Rng,
+    lo_range: (u64, u64),
+    hi_range: (u64, u64),
+    hard: Option<(u64, u64)>,
+    goals: &[&str],
+) -> VarId {
+    let lo = rng.range(lo_range.0, lo_range.1) as i64;
+    let hi = rng.range(hi_range.0, hi_range.1) as i64;
+    match rng.range(0, 9) {
+        0 => {
+            let (a, b) = hard.unwrap_or((lo as u64, hi as u64));
+            let v = rng.range(a, b) as i64;
+            var(p, v, v, None)
+        }
+        1 => var(p, lo, hi, None),
+        _ => var(
+            p,
+            lo,
+            hi,
+            Some(goals[rng.range(0, goals.len() as u64 - 1) as usize]),
+        ),
+    }
+}
+
 pub(super) fn row(p: &mut Problem, terms: &[(i64, VarId)], relation: RowRelation, constant: i64) {
     p.rows.push(Row::new(
         terms.iter().copied(),
@@ -228,25 +257,7 @@ fn random_problem(rng: &mut Rng) -> Problem {
     let mut p = Problem::default();
     let n = rng.range(1, 5) as usize;
     for _ in 0..n {
-        let lo = rng.range(0, 2) as i64;
-        let hi = rng.range(5, 9) as i64;
-        match rng.range(0, 9) {
-            0 => {
-                let v = rng.range(lo as u64, hi as u64) as i64;
-                var(&mut p, v, v, None);
-            }
-            1 => {
-                var(&mut p, lo, hi, None);
-            }
-            _ => {
-                var(
-                    &mut p,
-                    lo,
-                    hi,
-                    Some(GOALS[rng.range(0, GOALS.len() as u64 - 1) as usize]),
-                );
-            }
-        };
+        random_var(&mut p, rng, (0, 2), (5, 9), None, &GOALS);
     }
     if n >= 2 && rng.range(0, 2) == 0 {
         // Two curves sharing an odd total: one of them must take the worse level.
@@ -329,21 +340,7 @@ fn random_parity_problem(rng: &mut Rng) -> Problem {
     let mut p = Problem::default();
     let n = rng.range(2, 5) as usize;
     for _ in 0..n {
-        let lo = rng.range(0, 1) as i64;
-        let hi = rng.range(3, 5) as i64;
-        match rng.range(0, 9) {
-            0 => {
-                let v = rng.range(lo as u64, hi as u64) as i64;
-                var(&mut p, v, v, None);
-            }
-            1 => {
-                var(&mut p, lo, hi, None);
-            }
-            _ => {
-                let g = GOALS[rng.range(0, GOALS.len() as u64 - 1) as usize];
-                var(&mut p, lo, hi, Some(g));
-            }
-        };
+        random_var(&mut p, rng, (0, 1), (3, 5), None, &GOALS);
     }
     let rows = rng.range(1, 4) as usize;
     let mut uses = vec![0; n];
@@ -422,18 +419,8 @@ fn parity_blocks_match_brute_force() {
 fn random_star_problem(rng: &mut Rng) -> Problem {
     const GOALS: [&str; 9] = ["1", "1.5", "2", "2.5", "3", "3.3", "4", "5", "0.5"];
     let mut p = Problem::default();
-    let fresh = |p: &mut Problem, rng: &mut Rng| {
-        let lo = rng.range(0, 1) as i64;
-        let hi = rng.range(4, 6) as i64;
-        match rng.range(0, 9) {
-            0 => {
-                let v = rng.range(2, 4) as i64;
-                var(p, v, v, None)
-            }
-            1 => var(p, lo, hi, None),
-            _ => var(p, lo, hi, Some(GOALS[rng.range(0, 8) as usize])),
-        }
-    };
+    let fresh =
+        |p: &mut Problem, rng: &mut Rng| random_var(p, rng, (0, 1), (4, 6), Some((2, 4)), &GOALS);
     // At most five curves, so that brute force stays quick.
     let count = rng.range(3, 4) as usize;
     let mut curves = 0;
