@@ -142,3 +142,29 @@ fn a_large_block_settled_without_proof_says_so() {
         "{text}"
     );
 }
+
+/// The direct methods run on several threads above 2,000 variables; the answer, merged in block
+/// order, is byte for byte the same on one thread and on two.
+#[test]
+fn the_answer_does_not_depend_on_the_number_of_threads() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = dir.path().join("a.mesh");
+    std::fs::write(&path, models::mapped_grid(34, 5)).expect("written");
+    let run = |threads: &str| {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_meshc"))
+            .args(["solve", "--format", "json"])
+            .arg(&path)
+            .env("MESHC_THREADS", threads)
+            .output()
+            .expect("meshc runs");
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        out.stdout
+    };
+    let one = run("1");
+    assert!(String::from_utf8_lossy(&one).contains("\"exact\": true"));
+    assert_eq!(one, run("2"));
+}
