@@ -93,16 +93,7 @@ fn hard_disk(hard: &[u32]) -> LoopView {
             [t.cos(), t.sin()]
         })
         .collect();
-    let counts: Vec<Count> = hard
-        .iter()
-        .map(|&h| {
-            if h == 0 {
-                Count::soft(3.0)
-            } else {
-                Count::hard(h)
-            }
-        })
-        .collect();
+    let counts = Count::hard_or_soft(hard, 3.0);
     LoopView::polygon(&points, &counts)
 }
 

@@ -173,16 +173,7 @@ fn the_provable_path_and_the_fallback_search_find_what_the_heuristic_misses() {
         [0.741, -0.538],
     ];
     let hard = [6, 6, 2, 2, 6, 4, 0, 4, 5, 2];
-    let counts: Vec<Count> = hard
-        .iter()
-        .map(|&h| {
-            if h == 0 {
-                Count::soft(3.0)
-            } else {
-                Count::hard(h)
-            }
-        })
-        .collect();
+    let counts = Count::hard_or_soft(&hard, 3.0);
     let v = LoopView::polygon(&pts, &counts);
     let none = Pins::none(v.len());
     assert_eq!(heuristic::pick(&v, &none, Require::Feasible), None);
@@ -234,16 +225,7 @@ fn the_provable_path_finds_what_the_heuristic_misses_with_one_and_two_soft_curve
         Case::TwoSoft,
     );
     for (hard, pts, case) in [one, two] {
-        let counts: Vec<Count> = hard
-            .iter()
-            .map(|&h| {
-                if h == 0 {
-                    Count::soft(3.0)
-                } else {
-                    Count::hard(h)
-                }
-            })
-            .collect();
+        let counts = Count::hard_or_soft(&hard, 3.0);
         let v = LoopView::polygon(&pts, &counts);
         let none = Pins::none(v.len());
         assert!(v.len() >= EXHAUSTIVE_BELOW);
@@ -300,16 +282,7 @@ fn the_provable_path_finds_what_the_heuristic_misses_with_three_soft_curves() {
         [0.581, -0.297],
         [1.153, -0.306],
     ];
-    let counts: Vec<Count> = hard
-        .iter()
-        .map(|&h| {
-            if h == 0 {
-                Count::soft(3.0)
-            } else {
-                Count::hard(h)
-            }
-        })
-        .collect();
+    let counts = Count::hard_or_soft(&hard, 3.0);
     let v = LoopView::polygon(&pts, &counts);
     let none = Pins::none(v.len());
     assert_eq!(heuristic::pick(&v, &none, Require::Feasible), None);

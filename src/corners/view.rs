@@ -39,6 +39,20 @@ impl Count {
         }
     }
 
+    /// One count per entry: hard-set to it, or soft with goal `soft_goal` where it is 0 (the
+    /// short way tests and benchmarks write a loop's hard counts).
+    pub fn hard_or_soft(hard: &[u32], soft_goal: f64) -> Vec<Self> {
+        hard.iter()
+            .map(|&h| {
+                if h == 0 {
+                    Count::soft(soft_goal)
+                } else {
+                    Count::hard(h)
+                }
+            })
+            .collect()
+    }
+
     /// A hard-set curve.
     pub fn hard(n: u32) -> Self {
         Count {
