@@ -1116,13 +1116,7 @@ mod tests {
         render(&m, &corners, &a, "test.mesh")
     }
 
-    fn example(name: &str) -> String {
-        std::fs::read_to_string(format!(
-            "{}/examples/{name}.mesh",
-            env!("CARGO_MANIFEST_DIR")
-        ))
-        .expect("example readable")
-    }
+    use super::super::tests::example;
 
     #[test]
     fn a_hexable_box_is_a_transfinite_volume_on_its_cube_corners() {

@@ -258,3 +258,15 @@ pub fn number(value: f64) -> String {
         s.to_string()
     }
 }
+
+#[cfg(test)]
+pub(crate) mod tests {
+    /// The text of `examples/NAME.mesh`, for the exports' unit tests.
+    pub(crate) fn example(name: &str) -> String {
+        std::fs::read_to_string(format!(
+            "{}/examples/{name}.mesh",
+            env!("CARGO_MANIFEST_DIR")
+        ))
+        .expect("example readable")
+    }
+}

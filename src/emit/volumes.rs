@@ -295,13 +295,7 @@ mod tests {
         (m, s)
     }
 
-    fn example(name: &str) -> String {
-        std::fs::read_to_string(format!(
-            "{}/examples/{name}.mesh",
-            env!("CARGO_MANIFEST_DIR")
-        ))
-        .expect("example readable")
-    }
+    use super::super::tests::example;
 
     #[test]
     fn the_tunnel_block_holds_with_its_cuts_and_a_note_on_its_paved_ends() {
