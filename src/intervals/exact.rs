@@ -152,54 +152,75 @@ impl Method {
     }
 }
 
-/// The block's exact optimum when a direct method proves it, whatever the block's size, with
-/// the method: one equality class ([`chain`]), a feasible ideal point ([`ideal`]), parity rows
-/// ([`parity`]) or one cycle of bundles ([`star`]). `Some((_, None))` when infeasible, `None`
-/// when none applies (the general path must run).
+/// What the direct methods make of a block.
+#[derive(Debug, Clone)]
+pub enum Settlement {
+    /// Proven: the block's optimum (`None`: it has no integer point).
+    Exact(Method, Option<Vec<i64>>),
+    /// A point that meets every row, not proven optimal, with a proven lower bound on the
+    /// optimum's worst deviation.
+    Unproven(Method, Vec<i64>, Level),
+}
+
+/// The direct methods in turn, whatever the block's size: one equality class ([`chain`]), a
+/// feasible ideal point ([`ideal`]), parity rows ([`parity`]: exact, or a join not proven
+/// least with the optimum's worst deviation exact), one cycle of bundles or one equality
+/// ([`star`]), the network relaxation ([`relax`]: exact when it fits, else a repair bounded by
+/// the relaxation's worst deviation). `None` when none applies (the general path must run).
+pub fn settle(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Option<Settlement> {
+    use Settlement::{Exact, Unproven};
+    if let Some(a) = chain::solve(problem, block, objective) {
+        return Some(Exact(Method::Chain, a));
+    }
+    if let Some(x) = ideal::solve(problem, block, objective) {
+        return Some(Exact(Method::Ideal, Some(x)));
+    }
+    if let Some(s) = parity::settle(problem, block, objective) {
+        return Some(match s.values {
+            Some(x) if !s.proven => {
+                let worst = s.worst_moved.unwrap_or_else(|| Level::best(objective));
+                Unproven(Method::Parity, x, worst)
+            }
+            values => Exact(Method::Parity, values),
+        });
+    }
+    if let Some(a) = star::solve(problem, block, objective) {
+        return Some(Exact(Method::Necklace, a));
+    }
+    if let Some(a) = star::single_row(problem, block, objective) {
+        return Some(Exact(Method::Necklace, a));
+    }
+    relax::solve(problem, block, objective).map(|r| match r.exact {
+        true => Exact(Method::Relaxation, Some(r.values)),
+        false => Unproven(Method::Relaxation, r.values, r.bound),
+    })
+}
+
+/// The block's exact optimum when a direct method proves it ([`settle`]), with the method.
+/// `Some((_, None))` when infeasible, `None` when no direct method proves it.
 pub fn direct_method(
     problem: &Problem,
     block: &Block,
     objective: ObjectiveKind,
 ) -> Option<(Method, Option<Vec<i64>>)> {
-    if let Some(a) = chain::solve(problem, block, objective) {
-        return Some((Method::Chain, a));
+    match settle(problem, block, objective)? {
+        Settlement::Exact(m, a) => Some((m, a)),
+        Settlement::Unproven(..) => None,
     }
-    if let Some(x) = ideal::solve(problem, block, objective) {
-        return Some((Method::Ideal, Some(x)));
-    }
-    if let Some(a) = parity::solve(problem, block, objective) {
-        return Some((Method::Parity, a));
-    }
-    if let Some(a) = star::solve(problem, block, objective) {
-        return Some((Method::Necklace, a));
-    }
-    if let Some(a) = star::single_row(problem, block, objective) {
-        return Some((Method::Necklace, a));
-    }
-    relax::solve(problem, block, objective)
-        .filter(|r| r.exact)
-        .map(|r| (Method::Relaxation, Some(r.values)))
 }
 
-/// A point for a block no direct method proves, from a fast method that settles it without a
-/// proof, with a proven lower bound on the optimum's worst deviation: parity blocks whose joins
-/// tie at some level (the bound is the worst deviation of the curves that must move, exact),
-/// else a repair of the network relaxation (the bound is the relaxation's worst deviation);
-/// `None` if neither applies.
+/// A point for a block no direct method proves, from [`settle`]: a parity join that ties at
+/// some level (its bound, the worst deviation of the curves that must move, is exact) or a
+/// repair of the network relaxation (bounded by the relaxation's worst deviation).
 pub fn approximate(
     problem: &Problem,
     block: &Block,
     objective: ObjectiveKind,
 ) -> Option<(Method, Vec<i64>, Level)> {
-    // Parity first: it keeps the optimum's worst deviation exact.
-    if let Some(settled) = parity::settle(problem, block, objective, false) {
-        let values = settled.values?;
-        let worst = settled
-            .worst_moved
-            .unwrap_or_else(|| Level::best(objective));
-        return Some((Method::Parity, values, worst));
+    match settle(problem, block, objective)? {
+        Settlement::Unproven(m, x, bound) => Some((m, x, bound)),
+        Settlement::Exact(..) => None,
     }
-    relax::solve(problem, block, objective).map(|r| (Method::Relaxation, r.values, r.bound))
 }
 
 /// [`direct_method`] without the method.

@@ -420,11 +420,22 @@ pub fn assign_with(
             .count()
     };
     // Direct answers first: they need no deadline and decide the large-block warning.
-    let methods = if options.general_only {
+    let settled = if options.general_only {
         vec![None; blocks.len()]
     } else {
-        direct_methods(&problem, &blocks, options.objective)
+        settle_all(&problem, &blocks, options.objective)
     };
+    let mut methods: Vec<Option<(exact::Method, Option<Vec<i64>>)>> = Vec::new();
+    let mut unproven = Vec::new();
+    for s in settled {
+        let (exact, rest) = match s {
+            Some(exact::Settlement::Exact(m, a)) => (Some((m, a)), None),
+            Some(exact::Settlement::Unproven(m, x, bound)) => (None, Some((m, x, bound))),
+            None => (None, None),
+        };
+        methods.push(exact);
+        unproven.push(rest);
+    }
     let mut direct: Vec<Option<Option<Vec<i64>>>> = methods
         .iter()
         .map(|m| m.as_ref().map(|(_, a)| a.clone()))
@@ -433,11 +444,10 @@ pub fn assign_with(
     // optimal: its point is used, with what is proven (the worst deviation, for parity).
     let mut approximated: Vec<Option<(exact::Method, Level)>> = vec![None; blocks.len()];
     for (b, block) in blocks.iter().enumerate() {
-        if options.general_only || direct[b].is_some() || soft_in(block) <= EXACT_COMFORT {
+        if soft_in(block) <= EXACT_COMFORT {
             continue;
         }
-        let Some((method, x, worst)) = exact::approximate(&problem, block, options.objective)
-        else {
+        let Some((method, x, worst)) = unproven[b].take() else {
             continue;
         };
         let bound = block_bound(&problem, block, options.objective).max(worst);
@@ -518,18 +528,18 @@ pub fn assign_with(
     )
 }
 
-/// A direct method's answer for one block (see [`exact::direct_method`]).
-type Direct = Option<(exact::Method, Option<Vec<i64>>)>;
+/// What the direct methods make of one block (see [`exact::settle`]).
+type Direct = Option<exact::Settlement>;
 
-/// [`exact::direct_method`] for every block, on up to [`threads`] threads. Each thread takes
+/// [`exact::settle`] for every block, on up to [`threads`] threads. Each thread takes
 /// the next block from a shared counter and the answers are put back in block order, so the
 /// result is the same for any number of threads.
-fn direct_methods(problem: &Problem, blocks: &[Block], objective: ObjectiveKind) -> Vec<Direct> {
+fn settle_all(problem: &Problem, blocks: &[Block], objective: ObjectiveKind) -> Vec<Direct> {
     let workers = threads().min(blocks.len().max(1));
     if workers <= 1 || problem.variables.len() < 2_000 {
         return blocks
             .iter()
-            .map(|b| exact::direct_method(problem, b, objective))
+            .map(|b| exact::settle(problem, b, objective))
             .collect();
     }
     let next = std::sync::atomic::AtomicUsize::new(0);
@@ -544,7 +554,7 @@ fn direct_methods(problem: &Problem, blocks: &[Block], objective: ObjectiveKind)
                         if b >= blocks.len() {
                             return mine;
                         }
-                        mine.push((b, exact::direct_method(problem, &blocks[b], objective)));
+                        mine.push((b, exact::settle(problem, &blocks[b], objective)));
                     }
                 })
             })
@@ -562,7 +572,7 @@ fn direct_methods(problem: &Problem, blocks: &[Block], objective: ObjectiveKind)
     // A thread that panicked left its blocks unfilled: decide them here (the same answer).
     for (b, done) in filled.iter().enumerate() {
         if !done {
-            answers[b] = exact::direct_method(problem, &blocks[b], objective);
+            answers[b] = exact::settle(problem, &blocks[b], objective);
         }
     }
     answers

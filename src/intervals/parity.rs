@@ -1,10 +1,10 @@
 //! The exact fast path for a block of parity rows: paved surfaces (and hexable evenness)
 //! sharing curves, with no map or `constrain` equalities among them.
 //!
-//! In: a [`Problem`], one of its [`Block`]s and the objective. Out: `None` when the block is not
-//! of this class or the optimum is not proven by the method below (the caller goes on to the
-//! general path), otherwise what [`super::solve_block`] returns: `Some(None)` when no integer
-//! point exists, `Some(Some(values))` in `block.variables` order.
+//! In: a [`Problem`], one of its [`Block`]s and the objective. Out ([`settle`]): `None` when the
+//! block is not of this class, otherwise its values in `block.variables` order (or "no integer
+//! point"), whether they are proven optimal, and the optimum's worst deviation among the curves
+//! that move.
 //!
 //! # The class
 //! Every row is `Σ c·x − k even` (terms with even `c` only shift `k`), or a `≥` row with
@@ -31,10 +31,12 @@
 //!    any optimum uses, since one edge at `L` outweighs every cheaper edge together.
 //! 2. **Fewest at `L`.** Contract the components of the cheaper edges; an optimum's edges at
 //!    `L` form a `T'`-join of the contracted graph (`T'`: contracted nodes with odd `T`), and as
-//!    few as possible. Of parallel edges only the cheapest can be in an optimum. When the
-//!    remaining level-`L` edges form a forest wherever a `T'` node is, the `T'`-join is unique:
-//!    it is forced, applied, and the method goes on below `L` with the new `T`. If they close a
-//!    cycle there, several joins tie on the count and this method proves nothing: `None`.
+//!    few as possible. Of parallel edges between the same two rows only the cheapest can be in an
+//!    optimum (parallel edges through different rows of a contracted node count as a cycle:
+//!    each leaves a different row odd below `L`). When the remaining level-`L` edges form a
+//!    forest wherever a `T'` node is, the `T'`-join is unique: it is forced, applied, and the
+//!    method goes on below `L` with the new `T`. If they close a cycle there, several joins tie
+//!    on the count: the join of a minimum spanning forest is taken, and the result is not proven.
 //! 3. **Free steps** (a tie: a goal halfway between two counts, or a don't-care curve) cost
 //!    only `ε^i`, distinct and each larger than all later ones together, so a minimum spanning
 //!    forest in cost order holds the unique optimal join (the cycle argument).
@@ -116,13 +118,17 @@ fn ideal(
     })
 }
 
-/// Solve the block if it is of the parity class (see the module doc for the return value).
+/// The block's proven optimum if it is of the parity class (see the module doc for the return
+/// value; a join that ties is `None`).
+#[cfg(test)]
 pub(super) fn solve(
     problem: &Problem,
     block: &Block,
     objective: ObjectiveKind,
 ) -> Option<Option<Vec<i64>>> {
-    settle(problem, block, objective, true).map(|s| s.values)
+    settle(problem, block, objective)
+        .filter(|s| s.proven)
+        .map(|s| s.values)
 }
 
 /// What [`settle`] found.
@@ -132,19 +138,21 @@ pub(crate) struct Settled {
     /// The optimum's worst deviation among the curves that move (the first bottleneck level),
     /// which the values reach: `None` when no curve needs to move or a free step suffices.
     pub worst_moved: Option<Level>,
+    /// The values are the block's optimum (no level's join was a tie).
+    pub proven: bool,
 }
 
-/// A parity block's best join. With `prove`, `None` wherever a level's join is not unique;
-/// without, such a level takes the join of a minimum spanning forest of its steps instead (a
-/// valid join, not proven least), and everything above it stays exact: the first bottleneck
-/// level, and so the optimum's worst deviation, is exact either way.
+/// A parity block's best join, `None` if the block is not of the class. Where a level's join is
+/// not unique, that level takes the join of a minimum spanning forest of its steps (a valid
+/// join, not proven least: `proven` is false), and everything above it stays exact: the first
+/// bottleneck level, and so the optimum's worst deviation, is exact either way.
 pub(crate) fn settle(
     problem: &Problem,
     block: &Block,
     objective: ObjectiveKind,
-    prove: bool,
 ) -> Option<Settled> {
     let mut worst_moved: Option<Level> = None;
+    let mut proven = true;
     let local = |v: usize| block.variables.binary_search_by_key(&v, |id| id.0).ok();
     let n = block.variables.len();
     let mut x = Vec::with_capacity(n);
@@ -269,6 +277,7 @@ pub(crate) fn settle(
             return Some(Settled {
                 values: None,
                 worst_moved: None,
+                proven: true,
             });
         };
         let level = steps[i].levels.as_ref().map(|l| l.0);
@@ -352,12 +361,11 @@ pub(crate) fn settle(
                         needs[cycle_uf.find(v)] = true;
                     }
                 }
-                if prove
-                    && cyclic
-                        .iter()
-                        .any(|&j| needs[cycle_uf.find(comp[steps[j].ends.0])])
+                if cyclic
+                    .iter()
+                    .any(|&j| needs[cycle_uf.find(comp[steps[j].ends.0])])
                 {
-                    return None;
+                    proven = false;
                 }
             }
             // (A set, not a search of the list: there can be hundreds of thousands.)
@@ -390,6 +398,7 @@ pub(crate) fn settle(
         .then_some(Settled {
             values: Some(x),
             worst_moved,
+            proven,
         })
 }
 

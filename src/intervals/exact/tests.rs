@@ -499,7 +499,7 @@ fn tied_parity_joins_are_not_claimed_and_the_approximation_keeps_the_worst_devia
         assert_eq!(parity::solve(&p, block, objective), None);
         let (best, _) = brute_force_point(&p, objective).expect("feasible");
         // The parity method without proof: a valid point whose worst deviation is the optimum's.
-        let settled = parity::settle(&p, block, objective, false).expect("a parity block");
+        let settled = parity::settle(&p, block, objective).expect("a parity block");
         let x = settled.values.expect("feasible");
         assert!(p.is_satisfied_by(&x), "{x:?}");
         assert_eq!(vector(&p, objective, &x)[0], best[0]);
