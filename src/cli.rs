@@ -458,18 +458,6 @@ fn print_diagnostics(source: &Source, diagnostics: &[Diagnostic], common: &Commo
     }
 }
 
-/// The interval stage of `check`, printing its early warnings as they come.
-fn meshc_assign(
-    source: &Source,
-    compiled: &mut Compiled,
-    options: &Options,
-    common: &CommonArgs,
-) -> usize {
-    crate::assign_intervals(compiled, options, &mut |d| {
-        print_diagnostics(source, std::slice::from_ref(d), common);
-    })
-}
-
 /// Run the pipeline on every file given, collecting each source with its result.
 fn compile_files(files: &[String], options: &Options, until: Stage) -> Vec<(Source, Compiled)> {
     files
@@ -512,7 +500,9 @@ pub fn check(args: &CheckArgs) -> i32 {
                 let mut compiled = compile(&source, &options, Stage::Corners);
                 print_diagnostics(&source, &compiled.diagnostics, &args.common);
                 let printed = compiled.diagnostics.len();
-                let early = meshc_assign(&source, &mut compiled, &options, &args.common);
+                let early = crate::assign_intervals(&mut compiled, &options, &mut |d| {
+                    print_diagnostics(&source, std::slice::from_ref(d), &args.common);
+                });
                 let mut late = compiled.diagnostics.split_off(printed + early);
                 diagnostic::sort(&mut late);
                 print_diagnostics(&source, &late, &args.common);
@@ -528,16 +518,14 @@ pub fn check(args: &CheckArgs) -> i32 {
                 (source, compiled)
             }
         };
-        results.push((source, compiled));
-    }
-    for (source, compiled) in &results {
         json.extend(
             compiled
                 .diagnostics
                 .iter()
-                .map(|d| diagnostic::to_json(source, d)),
+                .map(|d| diagnostic::to_json(&source, d)),
         );
         exit = diagnostic::most_urgent(exit, compiled.exit_code());
+        results.push((source, compiled));
     }
     if args.common.format == Format::Json {
         let doc = serde_json::json!({ "version": 1, "diagnostics": json });
