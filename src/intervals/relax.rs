@@ -20,11 +20,30 @@
 //!    (every variable equal, or a single variable) by one flips the parity rows it meets an odd
 //!    number of times. Such moves that flip at most two rows are the edges of a graph on the
 //!    parity rows; a join of the odd rows in a minimum spanning forest (costs: the largest
-//!    deviation the move creates) repairs them. The result is checked against every row; it is
-//!    not proven optimal, and the bound of step 1 says how far it can be.
+//!    deviation the move creates) repairs them.
+//! 4. **Local repair.** Rows that still fail (triangle inequalities, `constrain` rows, parity
+//!    the join could not reach) are repaired one neighbourhood at a time: the sub-blocks of
+//!    the failing row's curves are freed, every other curve keeps its value, and one MILP finds
+//!    the point of the freed curves, under every row that meets them, closest to the relaxed
+//!    values (least total change relative to the goals). Where there is none, the
+//!    neighbourhood grows by the sub-blocks those rows meet, up to [`LOCAL_VARIABLES`] curves.
+//!    Each repair keeps every row it touches, so one pass over the failing rows repairs them
+//!    all or gives up.
+//!
+//! The result of 3 and 4 is checked against every row; it is not proven optimal, and the bound
+//! of step 1 says how far it can be.
 
+use crate::intervals::milp::{self, Backend, Base, Goal, LocalRow};
 use crate::intervals::objective::{deviation, Level, ObjectiveKind};
-use crate::intervals::problem::{Block, Problem, RowRelation, VarId};
+use crate::intervals::problem::{Block, Problem, Row, RowRelation, VarId, Variable};
+
+/// The most curves one local repair frees: its MILP grows quickly with size.
+pub(crate) const LOCAL_VARIABLES: usize = 160;
+
+/// A safety net for one local repair's general path. The neighbourhoods are small and finish in
+/// milliseconds; a pathological one gives up here (the block then goes to the general path)
+/// instead of stalling the whole model.
+const LOCAL_SECONDS: u64 = 5;
 
 /// What [`solve`] found.
 pub(crate) struct Relaxed {
@@ -89,14 +108,62 @@ pub(crate) fn solve(problem: &Problem, block: &Block, objective: ObjectiveKind) 
             bound,
         });
     }
-    if failing
+    let holds_all = |x: &[i64]| {
+        block.rows.iter().all(|&r| holds(x, r))
+            && relaxed.variables.iter().zip(x).all(|(v, &xi)| {
+                let (lo, hi) = v.range();
+                lo <= xi && xi <= hi
+            })
+    };
+    // 3. The parity join, kept where it leaves fewer rows failing.
+    let failing_at = |x: &[i64]| dropped.iter().filter(|&&r| !holds(x, r)).count();
+    let odd: Vec<usize> = failing
         .iter()
-        .any(|&r| problem.rows[r].relation != RowRelation::Even)
-    {
-        return None;
+        .copied()
+        .filter(|&r| problem.rows[r].relation == RowRelation::Even)
+        .collect();
+    if !odd.is_empty() {
+        let joined = repair_parity(
+            problem, block, &relaxed, &subs, &x, &dropped, &odd, objective,
+        );
+        if let Some(y) = joined.filter(|y| failing_at(y) < failing.len()) {
+            if holds_all(&y) {
+                return Some(Relaxed {
+                    values: y,
+                    exact: false,
+                    bound,
+                });
+            }
+            x = y;
+        }
     }
-    // Repair: parity rows are nodes (FREE last), one-class sub-blocks that flip at most two
-    // of them are edges.
+    // 4. Local repair of whatever fails.
+    let y = repair_locally(problem, block, &relaxed, &subs, x, &dropped)?;
+    holds_all(&y).then_some(Relaxed {
+        values: y,
+        exact: false,
+        bound,
+    })
+}
+
+/// Step 3 of the module doc: the relaxed point `x` with a join of the odd parity rows applied
+/// (`None` when the join cannot reach them). The caller checks every row.
+#[allow(clippy::too_many_arguments)] // the relaxation's pieces, computed once by `solve`
+fn repair_parity(
+    problem: &Problem,
+    block: &Block,
+    relaxed: &Problem,
+    subs: &[Block],
+    x: &[i64],
+    dropped: &[usize],
+    failing: &[usize],
+    objective: ObjectiveKind,
+) -> Option<Vec<i64>> {
+    let n = block.variables.len();
+    let local = |v: VarId| block.variables.binary_search(&v).ok();
+    let mut x = x.to_vec();
+    // Parity rows are nodes (FREE last), one-class sub-blocks that flip at most two of them
+    // are edges.
     let parity: Vec<usize> = dropped
         .iter()
         .copied()
@@ -115,7 +182,7 @@ pub(crate) fn solve(problem: &Problem, block: &Block, objective: ObjectiveKind) 
         }
     }
     let mut odd = vec![false; free + 1];
-    for &r in &failing {
+    for &r in failing {
         odd[node_of_row[&r]] = true;
     }
     struct Move {
@@ -125,7 +192,7 @@ pub(crate) fn solve(problem: &Problem, block: &Block, objective: ObjectiveKind) 
         cost: f64,
     }
     let mut moves: Vec<Move> = Vec::new();
-    for sub in &subs {
+    for sub in subs {
         let vars: Vec<usize> = sub.variables.iter().map(|v| v.0).collect();
         // One class: no rows, or all values equal with every row `x − y = 0`.
         let one_class = sub.rows.is_empty()
@@ -245,14 +312,181 @@ pub(crate) fn solve(problem: &Problem, block: &Block, objective: ObjectiveKind) 
             x[i] += moves[m].delta;
         }
     }
-    let all_hold = block.rows.iter().all(|&r| holds(&x, r))
-        && relaxed.variables.iter().zip(&x).all(|(v, &xi)| {
-            let (lo, hi) = v.range();
-            lo <= xi && xi <= hi
-        });
-    all_hold.then_some(Relaxed {
-        values: x,
-        exact: false,
-        bound,
-    })
+    Some(x)
+}
+
+/// Step 4 of the module doc: every dropped row that fails at `x` repaired in a neighbourhood
+/// of freed sub-blocks, in row order. `None` when a neighbourhood outgrows
+/// [`LOCAL_VARIABLES`], has no point however far it grows, or the general path gives up.
+fn repair_locally(
+    problem: &Problem,
+    block: &Block,
+    relaxed: &Problem,
+    subs: &[Block],
+    mut x: Vec<i64>,
+    dropped: &[usize],
+) -> Option<Vec<i64>> {
+    let local = |v: VarId| block.variables.binary_search(&v).ok();
+    let mut sub_of = vec![0usize; block.variables.len()];
+    for (s, sub) in subs.iter().enumerate() {
+        for v in &sub.variables {
+            sub_of[v.0] = s;
+        }
+    }
+    // The dropped rows in local numbering, and the dropped rows each sub-block meets.
+    let rows: Vec<Row> = dropped
+        .iter()
+        .map(|&r| {
+            let mut row = problem.rows[r].clone();
+            for t in &mut row.terms {
+                t.1 = VarId(local(t.1)?);
+            }
+            Some(row)
+        })
+        .collect::<Option<_>>()?;
+    let mut rows_of_sub: Vec<Vec<usize>> = vec![Vec::new(); subs.len()];
+    for (k, row) in rows.iter().enumerate() {
+        for &(_, v) in &row.terms {
+            let list = &mut rows_of_sub[sub_of[v.0]];
+            if list.last() != Some(&k) {
+                list.push(k);
+            }
+        }
+    }
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(LOCAL_SECONDS);
+    for k in 0..rows.len() {
+        if rows[k].holds(&x) {
+            continue;
+        }
+        let mut free: Vec<usize> = rows[k].terms.iter().map(|&(_, v)| sub_of[v.0]).collect();
+        free.sort_unstable();
+        free.dedup();
+        loop {
+            let (sub_problem, variables) =
+                neighbourhood(relaxed, subs, &rows, &rows_of_sub, &free, &x);
+            if variables.len() > LOCAL_VARIABLES {
+                return None;
+            }
+            match closest(&sub_problem, &variables, &x, deadline) {
+                Ok(Some(values)) => {
+                    for (i, &v) in variables.iter().enumerate() {
+                        x[v] = values[i];
+                    }
+                    break;
+                }
+                Ok(None) => {
+                    // Free the sub-blocks the neighbourhood's rows meet, if any are left.
+                    let mut grown = free.clone();
+                    for &s in &free {
+                        for &r in &rows_of_sub[s] {
+                            grown.extend(rows[r].terms.iter().map(|&(_, v)| sub_of[v.0]));
+                        }
+                    }
+                    grown.sort_unstable();
+                    grown.dedup();
+                    if grown == free {
+                        return None;
+                    }
+                    free = grown;
+                }
+                Err(_) => return None,
+            }
+        }
+    }
+    Some(x)
+}
+
+/// The point of a neighbourhood closest to the relaxed values `x` (Σ |change| / goal, one MILP),
+/// in the order of `variables`; `Ok(None)` if it has none.
+fn closest(
+    sub_problem: &Problem,
+    variables: &[usize],
+    x: &[i64],
+    deadline: std::time::Instant,
+) -> Result<Option<Vec<i64>>, super::Failure> {
+    let (lo, hi) = sub_problem.variables.iter().map(Variable::range).unzip();
+    let rows = sub_problem
+        .rows
+        .iter()
+        .map(|row| LocalRow {
+            terms: row.terms.iter().map(|&(c, v)| (c, v.0)).collect(),
+            relation: row.relation,
+            constant: row.constant,
+        })
+        .collect();
+    // Relative change on soft curves; the others (hard sets are fixed anyway, don't-care
+    // curves) count a little, so they move only when that helps.
+    let targets = variables
+        .iter()
+        .zip(&sub_problem.variables)
+        .enumerate()
+        .map(|(i, (&v, var))| {
+            let weight = var.goal.as_ref().map_or(0.01, |g| 1.0 / g.value.max(0.01));
+            (i, x[v] as f64, weight)
+        })
+        .collect();
+    let all = Block {
+        variables: (0..variables.len()).map(VarId).collect(),
+        rows: (0..sub_problem.rows.len()).collect(),
+    };
+    if crate::intervals::explain::integer_contradiction(sub_problem, &all).is_some() {
+        return Ok(None);
+    }
+    let base = Base { lo, hi, rows };
+    // Feasibility first: it caps unbounded counts, so "no point" is found quickly, where the
+    // closest-point search could branch on without end.
+    let solve =
+        |goal: &Goal| milp::solve(Backend::default(), &base, &[], &[], goal, Some(deadline));
+    if solve(&Goal::Feasible)?.is_none() {
+        return Ok(None);
+    }
+    solve(&Goal::Closest(targets))
+}
+
+/// The problem of the curves of the `free` sub-blocks (numbered `0..`, in the order of the
+/// returned local indices) under their own equality rows and every dropped row that meets
+/// them, the other curves fixed at `x` (moved into the rows' constants).
+fn neighbourhood(
+    relaxed: &Problem,
+    subs: &[Block],
+    rows: &[Row],
+    rows_of_sub: &[Vec<usize>],
+    free: &[usize],
+    x: &[i64],
+) -> (Problem, Vec<usize>) {
+    let mut variables: Vec<usize> = free
+        .iter()
+        .flat_map(|&s| subs[s].variables.iter().map(|v| v.0))
+        .collect();
+    variables.sort_unstable();
+    let index = |v: usize| variables.binary_search(&v).ok();
+    let mut met: Vec<usize> = free
+        .iter()
+        .flat_map(|&s| rows_of_sub[s].iter().copied())
+        .collect();
+    met.sort_unstable();
+    met.dedup();
+    let own = free
+        .iter()
+        .flat_map(|&s| subs[s].rows.iter().map(|&r| &relaxed.rows[r]));
+    let mut sub_rows = Vec::new();
+    for row in own.chain(met.iter().map(|&r| &rows[r])) {
+        let mut kept = row.clone();
+        kept.terms.clear();
+        for &(c, v) in &row.terms {
+            match index(v.0) {
+                Some(i) => kept.terms.push((c, VarId(i))),
+                None => kept.constant -= c * x[v.0],
+            }
+        }
+        sub_rows.push(kept);
+    }
+    let sub_problem = Problem {
+        variables: variables
+            .iter()
+            .map(|&v| relaxed.variables[v].clone())
+            .collect(),
+        rows: sub_rows,
+    };
+    (sub_problem, variables)
 }

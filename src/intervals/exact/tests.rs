@@ -544,3 +544,62 @@ fn the_relaxation_repair_meets_every_row_within_its_bound() {
     }
     assert!(repaired >= 1, "the repair was not exercised");
 }
+
+/// Two triangles sharing a diagonal `d`, each beside a map chain (`a = b`, `c = e`): the
+/// relaxation sets every curve alone, so with random goals it often breaks a triangle's
+/// inequality or parity. Whatever the relaxation settles meets every row: exact (then it is
+/// brute force's point), or repaired (parity join or local repair) within its bound, never
+/// presented as exact when it is not.
+#[test]
+fn the_relaxation_repairs_triangle_rules_within_its_bound() {
+    const GOALS: [&str; 8] = ["1.5", "2", "2.5", "3", "4.2", "5", "6.5", "7"];
+    let mut rng = Rng::new(7);
+    let (mut repaired, mut exact) = (0, 0);
+    for _ in 0..300 {
+        let mut p = Problem::default();
+        let v: Vec<VarId> = (0..5)
+            .map(|_| random_var(&mut p, &mut rng, (1, 2), (6, 9), Some((1, 6)), &GOALS))
+            .collect();
+        let [a, b, c, e, d] = [v[0], v[1], v[2], v[3], v[4]];
+        row(&mut p, &[(1, a), (-1, b)], RowRelation::Eq, 0);
+        row(&mut p, &[(1, c), (-1, e)], RowRelation::Eq, 0);
+        // Triangle (a, c, d) and triangle (b, e, d): even sums, each side ≤ the others − 2.
+        for (s, t) in [(a, c), (b, e)] {
+            let mut sides = [(1, s), (1, t), (1, d)];
+            sides.sort_by_key(|&(_, v)| v);
+            row(&mut p, &sides, RowRelation::Even, 0);
+            for k in 0..3 {
+                let mut terms: Vec<(i64, VarId)> = sides
+                    .iter()
+                    .enumerate()
+                    .map(|(j, &(_, v))| (if j == k { 1 } else { -1 }, v))
+                    .collect();
+                terms.sort_by_key(|&(_, v)| v);
+                row(&mut p, &terms, RowRelation::Le, -2);
+            }
+        }
+        let block = &p.blocks()[0];
+        for objective in [ObjectiveKind::Relative, ObjectiveKind::Ratio] {
+            let best = brute_force_point(&p, objective);
+            let Some(r) = relax::solve(&p, block, objective) else {
+                continue;
+            };
+            let (best, best_x) = best.expect("the relaxation found a point, so one exists");
+            assert!(p.is_satisfied_by(&r.values), "{:?}", r.values);
+            if best[0] > Level::best(objective) {
+                assert!(r.bound <= best[0], "{:?} {:?}", r.bound, best[0]);
+            }
+            assert!(best <= vector(&p, objective, &r.values));
+            if r.exact {
+                assert_eq!(r.values, best_x);
+                exact += 1;
+            } else {
+                repaired += 1;
+            }
+        }
+    }
+    assert!(
+        repaired >= 100 && exact >= 20,
+        "{repaired} repaired, {exact} exact"
+    );
+}
