@@ -247,12 +247,25 @@ struct Progress {
     finished: bool,
 }
 
+/// Where the worker starts for one block.
+#[derive(Debug, Clone)]
+enum Start {
+    /// Decided before the search (a direct method's answer, or the point of a large block no
+    /// direct method proves): nothing to search.
+    Done(Option<Vec<i64>>),
+    /// A valid point no direct method proves optimal: the general path looks for the optimum.
+    From(Vec<i64>),
+    /// No direct method applies: the general path finds a point, then the optimum.
+    Nothing,
+}
+
 /// Solve every block: first a feasible point for each (so a deadline still finds a complete
-/// assignment), then each one's optimum, in block order.
+/// assignment), then each one's optimum. Blocks are solved on up to [`threads`] threads; each
+/// block's answer goes to its own slot, so the result does not depend on their number.
 fn solve_blocks(
     problem: &Problem,
     blocks: &[Block],
-    direct: &[Option<Option<Vec<i64>>>],
+    start: &[Start],
     settings: exact::Settings,
     progress: &Mutex<Progress>,
 ) {
@@ -260,53 +273,95 @@ fn solve_blocks(
         let mut p = progress.lock().unwrap_or_else(|e| e.into_inner());
         f(&mut p);
     };
-    // Blocks a direct path settled (see `exact::direct_solution`) are done: the second pass
-    // skips them.
-    let mut settled = vec![false; blocks.len()];
-    for (b, block) in blocks.iter().enumerate() {
-        if let Some(answer) = &direct[b] {
-            match answer {
-                Some(x) => update(&mut |p| p.best[b] = Some(x.clone())),
-                None => update(&mut |p| p.infeasible.push(b)),
+    // The direct methods ran before: the general path alone from here.
+    let settings = exact::Settings {
+        general_only: true,
+        ..settings
+    };
+    let mut open = Vec::new();
+    for (b, how) in start.iter().enumerate() {
+        match how {
+            Start::Done(Some(x)) => update(&mut |p| p.best[b] = Some(x.clone())),
+            Start::Done(None) => update(&mut |p| p.infeasible.push(b)),
+            Start::From(x) => {
+                update(&mut |p| p.best[b] = Some(x.clone()));
+                open.push(b);
             }
-            settled[b] = true;
-            continue;
-        }
-        match exact::feasible_point(problem, block, settings) {
-            Ok(Some(x)) => update(&mut |p| p.best[b] = Some(x.clone())),
-            Ok(None) => update(&mut |p| p.infeasible.push(b)),
-            Err(milp::Failure::TimeLimit) => return,
-            Err(milp::Failure::Backend(m)) => {
-                update(&mut |p| p.failure = Some(m.clone()));
-                return;
-            }
+            Start::Nothing => open.push(b),
         }
     }
+    // A failure stops every thread; the deadline stops each at its next query.
+    let stop = |failure: milp::Failure| {
+        if let milp::Failure::Backend(m) = failure {
+            update(&mut |p| p.failure = Some(m.clone()));
+        }
+        false
+    };
+    let unseeded: Vec<usize> = open
+        .iter()
+        .copied()
+        .filter(|&b| matches!(start[b], Start::Nothing))
+        .collect();
+    let seeded = in_parallel(&unseeded, |b| {
+        match exact::feasible_point(problem, &blocks[b], settings) {
+            Ok(Some(x)) => update(&mut |p| p.best[b] = Some(x.clone())),
+            Ok(None) => update(&mut |p| p.infeasible.push(b)),
+            Err(f) => return stop(f),
+        }
+        true
+    });
     let infeasible = progress
         .lock()
         .map(|p| !p.infeasible.is_empty())
         .unwrap_or(true);
-    if !infeasible {
-        for (b, block) in blocks.iter().enumerate() {
-            if settled[b] {
-                continue;
-            }
-            let mut report = |x: &[i64]| update(&mut |p| p.best[b] = Some(x.to_vec()));
-            match exact::solve_block(problem, block, settings, &mut report) {
-                Ok(Some(x)) => update(&mut |p| {
-                    p.best[b] = Some(x.clone());
-                    p.optimal[b] = true;
-                }),
-                Ok(None) => update(&mut |p| p.infeasible.push(b)),
-                Err(milp::Failure::TimeLimit) => return,
-                Err(milp::Failure::Backend(m)) => {
-                    update(&mut |p| p.failure = Some(m.clone()));
-                    return;
-                }
-            }
+    if !seeded || infeasible {
+        if seeded {
+            update(&mut |p| p.finished = true);
         }
+        return;
     }
-    update(&mut |p| p.finished = true);
+    let solved = in_parallel(&open, |b| {
+        let mut report = |x: &[i64]| update(&mut |p| p.best[b] = Some(x.to_vec()));
+        match exact::solve_block(problem, &blocks[b], settings, &mut report) {
+            Ok(Some(x)) => update(&mut |p| {
+                p.best[b] = Some(x.clone());
+                p.optimal[b] = true;
+            }),
+            Ok(None) => update(&mut |p| p.infeasible.push(b)),
+            Err(f) => return stop(f),
+        }
+        true
+    });
+    if solved {
+        update(&mut |p| p.finished = true);
+    }
+}
+
+/// `work(item)` for each of `items`, on up to [`threads`] threads that take the next item from
+/// a shared counter. Once `work` returns false no further item is started; the result says
+/// whether every item was worked through.
+fn in_parallel(items: &[usize], work: impl Fn(usize) -> bool + Sync) -> bool {
+    use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering::Relaxed};
+    let workers = threads().min(items.len());
+    if workers <= 1 {
+        return items.iter().all(|&i| work(i));
+    }
+    let (next, stopped) = (AtomicUsize::new(0), AtomicBool::new(false));
+    std::thread::scope(|scope| {
+        for _ in 0..workers {
+            scope.spawn(|| {
+                while !stopped.load(Relaxed) {
+                    let Some(&item) = items.get(next.fetch_add(1, Relaxed)) else {
+                        return;
+                    };
+                    if !work(item) {
+                        stopped.store(true, Relaxed);
+                    }
+                }
+            });
+        }
+    });
+    !stopped.load(Relaxed)
 }
 
 /// Run the worker, on this thread or (with a deadline) on one that is abandoned when time is
@@ -314,7 +369,7 @@ fn solve_blocks(
 fn run(
     problem: &Problem,
     blocks: &[Block],
-    direct: &[Option<Option<Vec<i64>>>],
+    direct: &[Start],
     settings: exact::Settings,
 ) -> Progress {
     let fresh = || Progress {
@@ -436,9 +491,14 @@ pub fn assign_with(
         methods.push(exact);
         unproven.push(rest);
     }
-    let mut direct: Vec<Option<Option<Vec<i64>>>> = methods
+    let mut direct: Vec<Start> = methods
         .iter()
-        .map(|m| m.as_ref().map(|(_, a)| a.clone()))
+        .zip(&unproven)
+        .map(|(m, u)| match (m, u) {
+            (Some((_, a)), _) => Start::Done(a.clone()),
+            (None, Some((_, x, _))) => Start::From(x.clone()),
+            (None, None) => Start::Nothing,
+        })
         .collect();
     // A block too large for the general path that a fast method settles without proving it
     // optimal: its point is used, with what is proven (the worst deviation, for parity).
@@ -468,13 +528,13 @@ pub fn assign_with(
             )
             .with_help("the assignment meets every rule; `meshc solve` reports how far it can be from the optimum"),
         );
-        direct[b] = Some(Some(x));
+        direct[b] = Start::Done(Some(x));
         approximated[b] = Some((method, bound));
     }
     if let Some(largest) = blocks
         .iter()
         .zip(&direct)
-        .filter(|(_, d)| d.is_none())
+        .filter(|(_, d)| !matches!(d, Start::Done(_)))
         .map(|(b, _)| b)
         .max_by_key(|b| soft_in(b))
         .filter(|b| soft_in(b) > EXACT_COMFORT)
