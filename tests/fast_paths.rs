@@ -2,9 +2,12 @@
 //! benchmark generators (mapped grids with split sides and hard sets, pave-only grids, mixed
 //! grids, paved rings) go through the whole pipeline twice, once as `meshc solve` runs and once
 //! with every block on the general path, and must get the same counts (the same optimum and
-//! the same tie-break), both checked by the independent checker inside the stage.
+//! the same tie-break), both checked by the independent checker inside the stage. Every
+//! network block is also certified optimal by residual cycles
+//! (`meshc::intervals::certificate`), which needs no solver and so reaches larger grids.
 
-use meshc::intervals::{self, IntervalOptions, ObjectiveKind};
+use meshc::intervals::certificate::{certify, Verdict};
+use meshc::intervals::{self, assemble, IntervalOptions, ObjectiveKind};
 use meshc::source::Source;
 use meshc::{compile, Options, Stage};
 
@@ -40,6 +43,7 @@ fn both_ways(name: &str, text: String, objective: ObjectiveKind) -> (bool, Vec<S
         b.proof.exact,
         "{name}: the general path finished, so it is exact"
     );
+    certified(name, &model, &corners, objective, &a.values);
     let methods = a
         .proof
         .by_method()
@@ -50,21 +54,56 @@ fn both_ways(name: &str, text: String, objective: ObjectiveKind) -> (bool, Vec<S
     (a.proof.exact, methods)
 }
 
+/// Every network block of the solved model certified optimal (the others are not of the
+/// certificate's class); returns how many were.
+fn certified(
+    name: &str,
+    model: &meshc::model::Model,
+    corners: &meshc::corners::Corners,
+    objective: ObjectiveKind,
+    values: &[i64],
+) -> usize {
+    let problem = assemble::assemble(model, corners);
+    let mut networks = 0;
+    for block in problem.blocks() {
+        let x: Vec<i64> = block.variables.iter().map(|v| values[v.0]).collect();
+        match certify(&problem, &block, objective, &x) {
+            Verdict::Optimal => networks += 1,
+            Verdict::NotNetwork => {}
+            Verdict::Improvable(steps) => panic!("{name}: not optimal, improved by {steps:?}"),
+        }
+    }
+    networks
+}
+
+/// At least 1,000 models by default (`MESHC_SEEDS` seeds × 2 objectives × 4 generators).
 #[test]
 fn fast_methods_equal_the_general_path_on_generated_models() {
+    fast_methods_equal_the_general_path(125);
+}
+
+/// The long run: `cargo test --release --test fast_paths -- --ignored` (about 10,000 models on
+/// grids one size larger).
+#[test]
+#[ignore]
+fn fast_methods_equal_the_general_path_long_run() {
+    fast_methods_equal_the_general_path(1250);
+}
+
+fn fast_methods_equal_the_general_path(default_seeds: u64) {
     let mut cases = 0;
     let mut fast_blocks = std::collections::BTreeMap::<String, usize>::new();
-    for seed in 0..std::env::var("MESHC_SEEDS")
+    let seeds = std::env::var("MESHC_SEEDS")
         .ok()
         .and_then(|s| s.parse().ok())
-        .unwrap_or(40u64)
-    {
+        .unwrap_or(default_seeds);
+    for seed in 0..seeds {
         for objective in [ObjectiveKind::Relative, ObjectiveKind::Ratio] {
             // MESHC_GRID=r runs larger grids (slow: the general path is the reference).
             let r = std::env::var("MESHC_GRID")
                 .ok()
                 .and_then(|s| s.parse().ok())
-                .unwrap_or(2usize);
+                .unwrap_or(if default_seeds > 1000 { 3 } else { 2 });
             let models = [
                 ("a", models::mapped_grid(r + (seed % 2) as usize, seed)),
                 ("b", models::paved_grid(r, seed)),
@@ -84,7 +123,7 @@ fn fast_methods_equal_the_general_path_on_generated_models() {
         }
     }
     assert!(
-        cases >= 8 * 40 || std::env::var("MESHC_SEEDS").is_ok(),
+        cases >= 1_000 || std::env::var("MESHC_SEEDS").is_ok(),
         "{cases}"
     );
     eprintln!("fast blocks per generator and method: {fast_blocks:?}");
@@ -101,6 +140,24 @@ fn fast_methods_equal_the_general_path_on_generated_models() {
             "{key}: {fast_blocks:?}"
         );
     }
+}
+
+/// Mapped grids with split sides and hard sets too large for the general path in a test: every
+/// block the fast methods settle is certified optimal by residual cycles.
+#[test]
+fn mapped_grids_beyond_the_general_path_are_certified_optimal() {
+    let mut networks = 0;
+    for seed in 0..24u64 {
+        let r = 5 + (seed % 4) as usize;
+        let source = Source::new("a.mesh", models::mapped_grid(r, seed));
+        let out = compile(&source, &Options::default(), Stage::Intervals);
+        assert_eq!(out.exit_code(), 0, "{:?}", out.diagnostics.first());
+        let a = out.assignment.as_ref().expect("solved");
+        assert!(a.proof.exact);
+        let (model, corners) = (out.model.as_ref().unwrap(), out.corners.as_ref().unwrap());
+        networks += certified("a.mesh", model, corners, ObjectiveKind::Relative, &a.values);
+    }
+    assert!(networks >= 100, "{networks} network blocks certified");
 }
 
 /// A pave-only grid too large for the general path whose parity joins tie: it is settled

@@ -18,6 +18,7 @@
 //! warning that it may take long.
 
 pub mod assemble;
+pub mod certificate;
 pub mod check;
 pub mod exact;
 pub mod explain;
