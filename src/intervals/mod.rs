@@ -321,8 +321,31 @@ fn solve_blocks(
         }
         return;
     }
+    let vector = |b: usize, x: &[i64]| {
+        objective::sorted_descending(
+            blocks[b]
+                .variables
+                .iter()
+                .zip(x)
+                .filter_map(|(v, &xi)| {
+                    let g = problem.variable(*v).goal.as_ref()?;
+                    Some(objective::deviation(settings.objective, &g.exact, xi))
+                })
+                .collect(),
+        )
+    };
     let solved = in_parallel(&open, |b| {
-        let mut report = |x: &[i64]| update(&mut |p| p.best[b] = Some(x.to_vec()));
+        // The search's first points can be worse than a fast method's: keep the better.
+        let mut report = |x: &[i64]| {
+            update(&mut |p| {
+                if p.best[b]
+                    .as_ref()
+                    .is_none_or(|y| vector(b, x) < vector(b, y))
+                {
+                    p.best[b] = Some(x.to_vec());
+                }
+            })
+        };
         match exact::solve_block(problem, &blocks[b], settings, &mut report) {
             Ok(Some(x)) => update(&mut |p| {
                 p.best[b] = Some(x.clone());
