@@ -316,12 +316,76 @@ pub fn run(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 {
         }
     };
     match cli.command {
-        Command::Check(args) => check(&args),
-        Command::Solve(args) => solve(&args),
-        Command::Corners(args) => corners_command(&args),
-        Command::Fmt(args) => fmt(&args),
+        Command::Check(args) => guarded(|| check(&args)),
+        Command::Solve(args) => guarded(|| solve(&args)),
+        Command::Corners(args) => guarded(|| corners_command(&args)),
+        Command::Fmt(args) => guarded(|| fmt(&args)),
+        // The server catches panics per request and logs them to the client (stderr).
         Command::Lsp(args) => lsp(&args),
     }
+}
+
+/// Where the panic hook leaves the message and location of the last panic on this process.
+static LAST_PANIC: std::sync::Mutex<Option<String>> = std::sync::Mutex::new(None);
+
+/// Run a command so that a panic anywhere in it (a bug in meshc) ends in an E0903 diagnostic
+/// and exit 101, never a raw backtrace. Output files are written atomically, so a panic before
+/// the rename leaves an existing file as it was.
+pub fn guarded(command: impl FnOnce() -> i32) -> i32 {
+    let previous = std::panic::take_hook();
+    std::panic::set_hook(Box::new(|info| {
+        let payload = info.payload();
+        let message = payload
+            .downcast_ref::<&str>()
+            .copied()
+            .or_else(|| payload.downcast_ref::<String>().map(String::as_str))
+            .unwrap_or("(no message)");
+        let mut what = message.to_string();
+        if let Some(at) = info.location() {
+            what = format!("{what} (at {}:{})", at.file(), at.line());
+        }
+        if std::env::var_os("RUST_BACKTRACE").is_some_and(|v| v != "0") {
+            what = format!("{what}\n{}", std::backtrace::Backtrace::force_capture());
+        }
+        let mut last = LAST_PANIC.lock().unwrap_or_else(|e| e.into_inner());
+        // The first panic is the cause; a panic in another thread that follows is an echo.
+        last.get_or_insert(what);
+    }));
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(command));
+    std::panic::set_hook(previous);
+    match result {
+        Ok(code) => code,
+        Err(_) => {
+            let what = LAST_PANIC
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .take()
+                .unwrap_or_else(|| "(no message)".to_string());
+            let d = internal_error(&what);
+            let stderr = std::io::stderr();
+            let _ = stderr
+                .lock()
+                .write_all(diagnostic::render_text(&Source::new("meshc", ""), &d, false).as_bytes());
+            101
+        }
+    }
+}
+
+/// The E0903 diagnostic for a panic whose message (and location) is `what`.
+fn internal_error(what: &str) -> Diagnostic {
+    Diagnostic::new(
+        Code::E0903,
+        format!("internal error: meshc crashed: {what}"),
+        Label::bare(Span::new(0, 0)),
+    )
+    .with_note(format!(
+        "meshc {} on {}; set RUST_BACKTRACE=1 for a backtrace",
+        env!("CARGO_PKG_VERSION"),
+        std::env::consts::OS
+    ))
+    .with_help(
+        "this is a bug in meshc: please report it with the input file and the command line; no output file was changed",
+    )
 }
 
 /// `meshc fmt`: each file in the canonical layout, printed, rewritten or checked.
@@ -762,4 +826,35 @@ pub fn corners_command(args: &CornersArgs) -> i32 {
         out(&corners::report::text(model, corners));
     }
     compiled.exit_code()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_panic_becomes_exit_101_and_the_previous_hook_is_restored() {
+        assert_eq!(guarded(|| 7), 7);
+        let code = guarded(|| panic!("index 9 out of range"));
+        assert_eq!(code, 101);
+        // The message went into the diagnostic, not into the slot for the next panic.
+        assert!(LAST_PANIC.lock().unwrap().is_none());
+        assert_eq!(guarded(|| 0), 0);
+    }
+
+    #[test]
+    fn the_internal_error_names_the_cause_and_asks_for_a_report() {
+        let d = internal_error("index 9 out of range (at src/x.rs:3)");
+        assert_eq!(d.code, Code::E0903);
+        assert_eq!(d.code.class(), crate::codes::Class::Internal);
+        let text = diagnostic::render_text(&Source::new("meshc", ""), &d, false);
+        assert!(
+            text.starts_with(
+                "[E0903] Error: internal error: meshc crashed: index 9 out of range (at src/x.rs:3)\n"
+            ),
+            "{text}"
+        );
+        assert!(text.contains("Help: this is a bug in meshc: please report it"), "{text}");
+        assert!(text.contains("RUST_BACKTRACE=1"), "{text}");
+    }
 }

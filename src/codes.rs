@@ -112,6 +112,7 @@ codes! {
     // --- internal errors (E09xx) ---
     E0901, Internal, "assignment breaks a rule";
     E0902, Internal, "solver failure";
+    E0903, Internal, "meshc crashed";
 }
 
 impl std::fmt::Display for Code {

@@ -281,8 +281,8 @@ pub fn sort(diagnostics: &mut [Diagnostic]) {
 pub fn render_text(source: &Source, diagnostic: &Diagnostic, color: bool) -> String {
     use ariadne::{Config, IndexType, Report, ReportKind};
     let name = source.name.as_str();
-    if source.text.is_empty() && diagnostic.code.class() == Class::Io {
-        // Nothing was read (a missing file): there is no excerpt to show.
+    if source.text.is_empty() && matches!(diagnostic.code.class(), Class::Io | Class::Internal) {
+        // Nothing was read (a missing file) or nothing is to blame (a crash): no excerpt.
         let mut out = format!(
             "[{}] {}: {}\n",
             diagnostic.code,
@@ -293,6 +293,9 @@ pub fn render_text(source: &Source, diagnostic: &Diagnostic, color: bool) -> Str
             },
             diagnostic.message
         );
+        for note in &diagnostic.notes {
+            out.push_str(&format!("    Note: {note}\n"));
+        }
         if let Some(help) = &diagnostic.help {
             out.push_str(&format!("    Help: {help}\n"));
         }
