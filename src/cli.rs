@@ -7,6 +7,7 @@
 
 use crate::codes::Code;
 use crate::diagnostic::{self, Diagnostic, Label};
+use crate::limits::MAX_FILE_BYTES;
 use crate::source::{Source, Span};
 use crate::{compile, corners, emit, intervals, Compiled, Options, Stage};
 use clap::{Args, Parser, Subcommand, ValueEnum};
@@ -458,12 +459,20 @@ pub fn lsp(args: &LspArgs) -> i32 {
 // Called once per file, so the large error (it carries the source for rendering) costs nothing.
 #[allow(clippy::result_large_err)]
 pub fn read_source(path: &str) -> Result<Source, (Source, Diagnostic)> {
-    let (name, bytes) = if path == "-" {
+    // One byte past the limit is read, to tell a file of exactly the limit from a larger one
+    // without reading (or holding) all of a huge one.
+    let read_limited = |reader: &mut dyn Read| {
         let mut buf = Vec::new();
-        let r = std::io::stdin().read_to_end(&mut buf);
-        ("<stdin>".to_string(), r.map(|_| buf))
+        reader
+            .take(MAX_FILE_BYTES + 1)
+            .read_to_end(&mut buf)
+            .map(|_| buf)
+    };
+    let (name, bytes) = if path == "-" {
+        ("<stdin>".to_string(), read_limited(&mut std::io::stdin()))
     } else {
-        (path.to_string(), std::fs::read(path))
+        let file = std::fs::File::open(path);
+        (path.to_string(), file.and_then(|mut f| read_limited(&mut f)))
     };
     let bytes = match bytes {
         Ok(b) => b,
@@ -482,6 +491,18 @@ pub fn read_source(path: &str) -> Result<Source, (Source, Diagnostic)> {
             return Err((Source::new(name, ""), d));
         }
     };
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        let d = Diagnostic::new(
+            Code::E0003,
+            format!(
+                "`{name}` is larger than the {} MiB meshc reads",
+                MAX_FILE_BYTES >> 20
+            ),
+            Label::bare(Span::new(0, 0)),
+        )
+        .with_help("split the model into several files");
+        return Err((Source::new(name, ""), d));
+    }
     match String::from_utf8(bytes) {
         Ok(text) => Ok(Source::new(name, text)),
         Err(e) => {

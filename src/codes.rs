@@ -53,6 +53,7 @@ codes! {
     // --- input and I/O (E00xx) ---
     E0001, Io, "file cannot be read";
     E0002, Io, "file is not valid UTF-8";
+    E0003, Io, "file is too large";
     E0004, Io, "output file cannot be written";
     W0001, Advice, "file defines nothing";
     // --- syntax (E01xx) ---
@@ -65,6 +66,7 @@ codes! {
     E0107, Input, "attribute given twice or in conflict";
     E0108, Input, "invalid constraint";
     E0109, Input, "invalid angle";
+    E0110, Input, "input exceeds a limit";
     // --- names and topology (E02xx) ---
     E0201, Input, "duplicate name";
     E0202, Input, "unknown name";

@@ -17,6 +17,7 @@ pub mod corners;
 pub mod diagnostic;
 pub mod emit;
 pub mod intervals;
+pub mod limits;
 pub mod lsp;
 pub mod model;
 pub mod source;

@@ -22,6 +22,7 @@ use super::{
 };
 use crate::codes::Code;
 use crate::diagnostic::Diagnostic;
+use crate::limits::{MAX_CURVES_PER_LOOP, MAX_SURFACES};
 use crate::source::{Source, Span};
 use crate::syntax::ast::{
     Ast, ConstrainDecl, CurveDecl, CurveRef, CurveShape, Ident, Number, Point, Scheme, Statement,
@@ -210,6 +211,9 @@ impl<'a> Resolver<'a> {
     }
 
     fn run(&mut self, ast: &'a Ast) -> Option<Model> {
+        if !self.within_limits(ast) {
+            return None;
+        }
         if ast.statements.is_empty() {
             self.diags.push(
                 Diagnostic::at(
@@ -314,6 +318,51 @@ impl<'a> Resolver<'a> {
     }
 
     /// `default size` and `default scheme`, each at most once (E0107), the size positive (E0106).
+    /// E0110 for a loop of more than [`MAX_CURVES_PER_LOOP`] curves and for the surface past
+    /// [`MAX_SURFACES`]; such a model is not resolved further (it would not fit the later
+    /// stages' time and memory).
+    fn within_limits(&mut self, ast: &Ast) -> bool {
+        let before = self.diags.len();
+        let mut surfaces = 0usize;
+        for st in &ast.statements {
+            let Statement::Surface(s) = st else { continue };
+            surfaces += 1;
+            if surfaces == MAX_SURFACES + 1 {
+                self.diags.push(
+                    Diagnostic::at(
+                        Code::E0110,
+                        format!("surface `{}` is one more than the {MAX_SURFACES} surfaces meshc allows in one model", s.name.name),
+                        s.name.span,
+                        "too many surfaces",
+                    )
+                    .with_help("split the model into several files"),
+                );
+            }
+            for item in &s.items {
+                let (SurfaceItem::Loop { curves, span } | SurfaceItem::Hole { curves, span }) = item
+                else {
+                    continue;
+                };
+                if curves.len() > MAX_CURVES_PER_LOOP {
+                    self.diags.push(
+                        Diagnostic::at(
+                            Code::E0110,
+                            format!(
+                                "a loop of surface `{}` has {} curves, more than the {MAX_CURVES_PER_LOOP} meshc allows in one loop",
+                                s.name.name,
+                                curves.len()
+                            ),
+                            *span,
+                            "too many curves",
+                        )
+                        .with_help("join runs of curves into fewer, longer curves, or split the surface"),
+                    );
+                }
+            }
+        }
+        self.diags.len() == before
+    }
+
     fn defaults(&mut self, ast: &'a Ast) -> Defaults<'a> {
         let mut out = Defaults {
             size: None,

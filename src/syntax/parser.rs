@@ -13,6 +13,7 @@ use super::ast::*;
 use super::errors::{resync, skip_trivia, syntax_error};
 use crate::codes::Code;
 use crate::diagnostic::Diagnostic;
+use crate::limits::{abbreviate, MAX_NAME_BYTES, MAX_NUMBER_CHARS};
 use crate::source::{Source, Span};
 use pest::iterators::Pair;
 use pest::Parser as _;
@@ -819,6 +820,10 @@ impl Lower {
     fn coefficient(&mut self, pair: &Pair<'_, Rule>, negative: bool) -> i64 {
         let text = pair.as_str();
         let span = self.span(pair);
+        if text.len() > MAX_NUMBER_CHARS {
+            self.diagnostics.push(too_many_digits(Code::E0108, text, span));
+            return 0;
+        }
         if !text.bytes().all(|b| b.is_ascii_digit()) {
             self.diagnostics.push(
                 Diagnostic::at(
@@ -879,6 +884,14 @@ impl Lower {
     fn number(&mut self, pair: Pair<'_, Rule>) -> Number {
         let text = pair.as_str();
         let span = self.span_exact(&pair);
+        if text.len() > MAX_NUMBER_CHARS {
+            self.diagnostics.push(too_many_digits(Code::E0102, text, span));
+            return Number {
+                value: f64::NAN,
+                text: abbreviate(text).into(),
+                span,
+            };
+        }
         // The grammar only admits literals Rust's float parser accepts; NaN marks the impossible.
         let value: f64 = text.parse().unwrap_or(f64::NAN);
         let mantissa = text.split(['e', 'E']).next().unwrap_or("");
@@ -912,6 +925,25 @@ impl Lower {
     fn name(&mut self, pair: Pair<'_, Rule>, kind: &str) -> Ident {
         let name = pair.as_str();
         let span = self.span_exact(&pair);
+        if name.len() > MAX_NAME_BYTES {
+            self.diagnostics.push(
+                Diagnostic::at(
+                    Code::E0110,
+                    format!(
+                        "{kind} name `{}` is {} bytes long, more than the {MAX_NAME_BYTES} meshc allows",
+                        abbreviate(name),
+                        name.len()
+                    ),
+                    span,
+                    "name too long",
+                )
+                .with_help(format!("use a name of at most {MAX_NAME_BYTES} letters, digits and `_`")),
+            );
+            return Ident {
+                name: abbreviate(name).into(),
+                span,
+            };
+        }
         if is_keyword(name) {
             self.diagnostics.push(
                 Diagnostic::at(
@@ -928,6 +960,22 @@ impl Lower {
             span,
         }
     }
+}
+
+/// E0102 (a number) or E0108 (a coefficient) for a literal longer than [`MAX_NUMBER_CHARS`]:
+/// no float or integer meshc can use needs that many characters.
+fn too_many_digits(code: Code, text: &str, span: Span) -> Diagnostic {
+    Diagnostic::at(
+        code,
+        format!(
+            "number `{}` has {} characters, more than the {MAX_NUMBER_CHARS} meshc reads",
+            abbreviate(text),
+            text.len()
+        ),
+        span,
+        "number literal too long",
+    )
+    .with_help("write the number with fewer digits, e.g. `1.5e30` instead of 1 and thirty zeros")
 }
 
 // Pair accessors. The grammar fixes how many children each rule has, so a missing child would be
