@@ -364,9 +364,9 @@ pub fn guarded(command: impl FnOnce() -> i32) -> i32 {
                 .unwrap_or_else(|| "(no message)".to_string());
             let d = internal_error(&what);
             let stderr = std::io::stderr();
-            let _ = stderr
-                .lock()
-                .write_all(diagnostic::render_text(&Source::new("meshc", ""), &d, false).as_bytes());
+            let _ = stderr.lock().write_all(
+                diagnostic::render_text(&Source::new("meshc", ""), &d, false).as_bytes(),
+            );
             101
         }
     }
@@ -472,7 +472,10 @@ pub fn read_source(path: &str) -> Result<Source, (Source, Diagnostic)> {
         ("<stdin>".to_string(), read_limited(&mut std::io::stdin()))
     } else {
         let file = std::fs::File::open(path);
-        (path.to_string(), file.and_then(|mut f| read_limited(&mut f)))
+        (
+            path.to_string(),
+            file.and_then(|mut f| read_limited(&mut f)),
+        )
     };
     let bytes = match bytes {
         Ok(b) => b,
@@ -875,7 +878,10 @@ mod tests {
             ),
             "{text}"
         );
-        assert!(text.contains("Help: this is a bug in meshc: please report it"), "{text}");
+        assert!(
+            text.contains("Help: this is a bug in meshc: please report it"),
+            "{text}"
+        );
         assert!(text.contains("RUST_BACKTRACE=1"), "{text}");
     }
 }

@@ -109,6 +109,7 @@ codes! {
     E0503, Infeasible, "interval counts contradict each other";
     E0504, Infeasible, "parity or divisibility contradiction";
     E0505, Infeasible, "no whole-number interval counts";
+    E0506, TimeLimit, "search for whole-number counts gave up";
     // --- exports (W06xx) ---
     W0601, Advice, "gmsh's transfinite mesh folds";
     // --- internal errors (E09xx) ---

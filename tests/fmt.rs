@@ -7,6 +7,9 @@
 //! the same solve JSON. The examples are in the canonical layout already. The CLI's `--check`,
 //! `--write` and error exits are checked on files in a temporary directory.
 
+#[path = "support/spans.rs"]
+mod spans;
+
 use meshc::source::Source;
 use meshc::{compile, Options, Stage};
 use std::path::{Path, PathBuf};
@@ -29,20 +32,6 @@ fn mesh_files(dir: &Path, out: &mut Vec<PathBuf>) {
             out.push(p);
         }
     }
-}
-
-/// A syntax tree's Debug text with every `Span { start: .., end: .. }` replaced by `Span`.
-fn without_spans(debug: &str) -> String {
-    let mut out = String::new();
-    let mut rest = debug;
-    while let Some(i) = rest.find("Span { start: ") {
-        out.push_str(&rest[..i]);
-        out.push_str("Span");
-        let tail = &rest[i..];
-        rest = &tail[tail.find('}').expect("closing brace") + 1..];
-    }
-    out.push_str(rest);
-    out
 }
 
 /// What the pipeline made of a text, without positions.
@@ -91,8 +80,8 @@ fn formatting_is_idempotent_and_keeps_the_model_on_every_example_and_fixture() {
         assert_eq!(twice, once, "{}: not idempotent", path.display());
         let ast2 = meshc::syntax::parse(&formatted).expect("formatted text parses");
         assert_eq!(
-            without_spans(&format!("{ast2:?}")),
-            without_spans(&format!("{ast:?}")),
+            spans::without_spans(&format!("{ast2:?}")),
+            spans::without_spans(&format!("{ast:?}")),
             "{}: the syntax tree changed",
             path.display()
         );

@@ -63,6 +63,9 @@ pub struct Base {
 pub enum Failure {
     /// The deadline passed.
     TimeLimit,
+    /// No deadline was given, and a query with unbounded variables ran past
+    /// [`UNBOUNDED_QUERY_BUDGET`] (branch and bound on it need not end).
+    Undecided,
     /// The backend failed (reported as an internal error).
     Backend(String),
 }
@@ -80,6 +83,12 @@ pub const FEASIBILITY_CAP_MARGIN: i64 = 1024;
 /// on the unbounded form even when a small point exists (`3 a − 3 b ≥ 1` alone). Only when the
 /// capped query finds nothing is the query asked as it is. The level queries of the exact
 /// method (with boxes or limits) are asked once, as before, so they cost no second query.
+///
+/// Without a deadline, a query that still has unbounded variables runs for at most
+/// [`UNBOUNDED_QUERY_BUDGET`] and then fails with [`Failure::Undecided`]: branch and bound on
+/// `3 a ≥ 3 c + 1, c ≥ b, 3 a ≤ 3 b + 2` (no whole-number point, but none of its rows alone
+/// shows it) never ends and grows by hundreds of megabytes a second. Queries whose variables are
+/// all bounded are finite and run to the end.
 pub fn solve(
     backend: Backend,
     base: &Base,
@@ -88,15 +97,29 @@ pub fn solve(
     goal: &Goal,
     deadline: Option<Instant>,
 ) -> Result<Option<Vec<i64>>, Failure> {
+    let capped_base = capped(base, boxes);
     if matches!(goal, Goal::Feasible) && boxes.is_empty() && counts.is_empty() {
-        if let Some(capped) = capped(base, boxes) {
-            if let Some(point) = solve_once(backend, &capped, boxes, counts, goal, deadline)? {
+        if let Some(capped) = &capped_base {
+            if let Some(point) = solve_once(backend, capped, boxes, counts, goal, deadline)? {
                 return Ok(Some(point));
             }
         }
     }
-    solve_once(backend, base, boxes, counts, goal, deadline)
+    match (deadline, &capped_base) {
+        (None, Some(_)) => {
+            let budget = Some(Instant::now() + UNBOUNDED_QUERY_BUDGET);
+            match solve_once(backend, base, boxes, counts, goal, budget) {
+                Err(Failure::TimeLimit) => Err(Failure::Undecided),
+                other => other,
+            }
+        }
+        _ => solve_once(backend, base, boxes, counts, goal, deadline),
+    }
 }
+
+/// How long a query with unbounded variables may run when the caller set no deadline (see
+/// [`solve`]); up to about a gigabyte of branch and bound at the rate measured on microlp (0.9 GB/s).
+pub const UNBOUNDED_QUERY_BUDGET: std::time::Duration = std::time::Duration::from_secs(1);
 
 /// `base` with every variable that has no upper bound (and no box giving one) capped at the
 /// largest number of the query plus [`FEASIBILITY_CAP_MARGIN`]; `None` if there is none.
@@ -260,9 +283,12 @@ fn solve_once(
             for c in constraints {
                 model.add_constraint(c);
             }
-            model.solve().and_then(|s| {
-                time_limit_is_failure(&s).map(|()| x.iter().map(|&v| s.value(v)).collect())
-            })
+            let solve = move || {
+                model.solve().and_then(|s| {
+                    time_limit_is_failure(&s).map(|()| x.iter().map(|&v| s.value(v)).collect())
+                })
+            };
+            within_memory_budget(solve)?
         }
         #[cfg(feature = "highs")]
         Backend::Highs => {
@@ -296,6 +322,57 @@ fn solve_once(
             }
         }
     }
+}
+
+/// How much one microlp query may grow the process: its branch and bound keeps every open
+/// node with a copy of its bound changes, so on a problem it cannot close it grows without end
+/// (0.9 GB/s measured) even under a time limit.
+pub const MEMORY_BUDGET_BYTES: u64 = 2 << 30;
+
+/// Run `solve` on a thread of its own while this one watches the process's resident memory;
+/// past [`MEMORY_BUDGET_BYTES`] of growth the query is abandoned ([`Failure::Undecided`]): the
+/// thread runs on until its own time limit (every query that can grow without end has one, see
+/// [`solve`]) or the process ends, and its memory is no longer used for anything new.
+fn within_memory_budget<T: Send + 'static>(
+    solve: impl FnOnce() -> T + Send + 'static,
+) -> Result<T, Failure> {
+    let Some(start) = resident_bytes() else {
+        return Ok(solve());
+    };
+    let (tx, rx) = std::sync::mpsc::channel();
+    let spawned = std::thread::Builder::new()
+        .name("meshc-milp".into())
+        .spawn(move || {
+            let _ = tx.send(solve());
+        });
+    if spawned.is_err() {
+        return Err(Failure::Backend(
+            "cannot start a thread for the MILP query".into(),
+        ));
+    }
+    loop {
+        match rx.recv_timeout(std::time::Duration::from_millis(20)) {
+            Ok(answer) => return Ok(answer),
+            Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
+                // The query panicked; its message is already with the panic hook.
+                return Err(Failure::Backend("the MILP backend crashed".into()));
+            }
+            Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
+                if resident_bytes()
+                    .is_some_and(|now| now.saturating_sub(start) > MEMORY_BUDGET_BYTES)
+                {
+                    return Err(Failure::Undecided);
+                }
+            }
+        }
+    }
+}
+
+/// The process's resident set in bytes (Linux; `None` elsewhere, where queries are unwatched).
+fn resident_bytes() -> Option<u64> {
+    let statm = std::fs::read_to_string("/proc/self/statm").ok()?;
+    let pages: u64 = statm.split_whitespace().nth(1)?.parse().ok()?;
+    Some(pages * 4096)
 }
 
 /// A solution stopped by the time limit may not be optimal: treat it as running out of time.

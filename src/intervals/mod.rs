@@ -244,6 +244,8 @@ struct Progress {
     optimal: Vec<bool>,
     infeasible: Vec<usize>,
     failure: Option<String>,
+    /// A block whose search was given up without a deadline ([`milp::Failure::Undecided`]).
+    undecided: Option<usize>,
     finished: bool,
 }
 
@@ -276,6 +278,10 @@ fn solve_blocks(
             Ok(Some(x)) => update(&mut |p| p.best[b] = Some(x.clone())),
             Ok(None) => update(&mut |p| p.infeasible.push(b)),
             Err(milp::Failure::TimeLimit) => return,
+            Err(milp::Failure::Undecided) => {
+                update(&mut |p| p.undecided = Some(b));
+                return;
+            }
             Err(milp::Failure::Backend(m)) => {
                 update(&mut |p| p.failure = Some(m.clone()));
                 return;
@@ -299,6 +305,10 @@ fn solve_blocks(
                 }),
                 Ok(None) => update(&mut |p| p.infeasible.push(b)),
                 Err(milp::Failure::TimeLimit) => return,
+                Err(milp::Failure::Undecided) => {
+                    update(&mut |p| p.undecided = Some(b));
+                    return;
+                }
                 Err(milp::Failure::Backend(m)) => {
                     update(&mut |p| p.failure = Some(m.clone()));
                     return;
@@ -322,6 +332,7 @@ fn run(
         optimal: vec![false; blocks.len()],
         infeasible: Vec::new(),
         failure: None,
+        undecided: None,
         finished: false,
     };
     let Some(deadline) = settings.deadline else {
@@ -362,6 +373,7 @@ fn run(
         optimal: p.optimal.clone(),
         infeasible: p.infeasible.clone(),
         failure: p.failure.clone(),
+        undecided: p.undecided,
         finished: p.finished,
     }
 }
@@ -520,6 +532,7 @@ pub fn assign_with(
         model,
         corners,
         options,
+        settings.deadline,
         &problem,
         &blocks,
         outcome,
@@ -594,6 +607,7 @@ fn conclude(
     model: &Model,
     corners: &Corners,
     options: &IntervalOptions,
+    deadline: Option<Instant>,
     problem: &Problem,
     blocks: &[Block],
     outcome: Progress,
@@ -611,17 +625,22 @@ fn conclude(
         );
         return (None, diagnostics);
     }
+    if let Some(b) = outcome.undecided {
+        diagnostics.push(undecided_group(model, problem, &blocks[b]));
+        return (None, diagnostics);
+    }
     if !outcome.infeasible.is_empty() {
         let mut infeasible = outcome.infeasible.clone();
         infeasible.sort();
         // Explaining costs one feasibility query per rule of the block: give it its own budget
-        // (EXPLAIN_SECONDS, or the time limit if that is shorter).
-        let budget = Duration::from_secs(EXPLAIN_SECONDS);
-        let budget = options.time_limit.map_or(budget, |t| t.min(budget));
+        // (EXPLAIN_SECONDS), within the time limit if there is one (what is left of it, so
+        // that `--time-limit` bounds the whole stage; a proof cut short falls back to naming
+        // the group).
+        let explain_deadline = Instant::now() + Duration::from_secs(EXPLAIN_SECONDS);
         let explain_settings = exact::Settings {
             objective: options.objective,
             backend: options.backend,
-            deadline: Some(Instant::now() + budget),
+            deadline: Some(deadline.map_or(explain_deadline, |d| d.min(explain_deadline))),
             general_only: false,
         };
         for b in infeasible {
@@ -838,6 +857,31 @@ pub fn name_list<'a>(names: impl IntoIterator<Item = &'a str>) -> String {
         [one] => one.clone(),
         [init @ .., last] => format!("{} and {last}", init.join(", ")),
     }
+}
+
+/// E0506 for a block whose search was given up ([`milp::Failure::Undecided`]).
+fn undecided_group(model: &Model, problem: &Problem, block: &Block) -> Diagnostic {
+    let group = group_names(model, problem, block);
+    let unbounded: Vec<&str> = group
+        .curves
+        .iter()
+        .map(|c| &model.curves[c.0])
+        .filter(|c| c.max.is_none())
+        .map(|c| c.name.as_str())
+        .collect();
+    let curve_names = name_list(unbounded.iter().copied());
+    Diagnostic::at(
+        Code::E0506,
+        format!(
+            "meshc cannot decide whether curves {curve_names} have whole-number counts: the search over counts without `max` did not end within its budget ({} s without `--time-limit`, {} GiB of memory)",
+            milp::UNBOUNDED_QUERY_BUDGET.as_secs(),
+            milp::MEMORY_BUDGET_BYTES >> 30
+        ),
+        group.span,
+        "the search gave up on this group",
+    )
+    .with_note("the counts' real-valued relaxation has points, and a branch and bound over unbounded whole numbers need not end")
+    .with_help("give these curves a `max` (the search is then finite), or run with `--time-limit` to search longer")
 }
 
 /// E0501 for one block: names its surfaces and curves and points at the hard sets and

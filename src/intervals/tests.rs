@@ -670,6 +670,7 @@ fn a_deadline_after_a_feasible_point_keeps_it_with_a_warning() {
         optimal: vec![false; blocks.len()],
         infeasible: Vec::new(),
         failure: None,
+        undecided: None,
         finished: false,
     };
     let general = || {
@@ -688,6 +689,7 @@ fn a_deadline_after_a_feasible_point_keeps_it_with_a_warning() {
         &model,
         &corners,
         &opts,
+        None,
         &problem,
         &blocks,
         feasible_not_optimal(6),
@@ -713,6 +715,7 @@ fn a_deadline_after_a_feasible_point_keeps_it_with_a_warning() {
         &model,
         &corners,
         &opts,
+        None,
         &problem,
         &blocks,
         broken,

@@ -339,7 +339,8 @@ impl<'a> Resolver<'a> {
                 );
             }
             for item in &s.items {
-                let (SurfaceItem::Loop { curves, span } | SurfaceItem::Hole { curves, span }) = item
+                let (SurfaceItem::Loop { curves, span } | SurfaceItem::Hole { curves, span }) =
+                    item
                 else {
                     continue;
                 };

@@ -821,7 +821,8 @@ impl Lower {
         let text = pair.as_str();
         let span = self.span(pair);
         if text.len() > MAX_NUMBER_CHARS {
-            self.diagnostics.push(too_many_digits(Code::E0108, text, span));
+            self.diagnostics
+                .push(too_many_digits(Code::E0108, text, span));
             return 0;
         }
         if !text.bytes().all(|b| b.is_ascii_digit()) {
@@ -885,7 +886,8 @@ impl Lower {
         let text = pair.as_str();
         let span = self.span_exact(&pair);
         if text.len() > MAX_NUMBER_CHARS {
-            self.diagnostics.push(too_many_digits(Code::E0102, text, span));
+            self.diagnostics
+                .push(too_many_digits(Code::E0102, text, span));
             return Number {
                 value: f64::NAN,
                 text: abbreviate(text).into(),
