@@ -432,7 +432,7 @@ pub fn fmt(args: &FmtArgs) -> i32 {
             }
         } else if args.write {
             if changes {
-                if let Err(d) = write_atomically(path, &formatted) {
+                if let Err(d) = write_atomically(path, |w| w.write_all(formatted.as_bytes())) {
                     let empty = Source::new(path.clone(), "");
                     print_diagnostics(&empty, std::slice::from_ref(&*d), &text_diagnostics);
                     exit = diagnostic::most_urgent(exit, 2);
@@ -692,10 +692,10 @@ pub fn solve(args: &SolveArgs) -> i32 {
         None => emit::json::unsolved(status, json_diagnostics()),
     };
     let mut note: Option<String> = None;
-    let text: Option<String> = match args.emit {
-        None if json_format => solved.map(|_| json_document()),
-        None => solved.map(|(m, c, a)| emit::text::report(m, c, a)),
-        Some(Emit::Json) => Some(json_document()),
+    let text: Option<Document> = match args.emit {
+        None if json_format => solved.map(|_| Document::Text(json_document())),
+        None => solved.map(|(m, c, a)| Document::Text(emit::text::report(m, c, a))),
+        Some(Emit::Json) => Some(Document::Text(json_document())),
         Some(kind @ (Emit::Lp | Emit::Mps)) => match (&compiled.model, &compiled.corners) {
             (Some(model), Some(corners)) if matches!(exit, 0 | 3 | 4) => {
                 let problem = intervals::assemble::assemble(model, corners);
@@ -720,10 +720,7 @@ pub fn solve(args: &SolveArgs) -> i32 {
                         kind.as_str()
                     ));
                 }
-                Some(match kind {
-                    Emit::Lp => emit::lp::render(&formulation),
-                    _ => emit::mps::render(&formulation),
-                })
+                Some(Document::Formulation(kind, formulation))
             }
             _ => {
                 note = Some(format!(
@@ -734,9 +731,12 @@ pub fn solve(args: &SolveArgs) -> i32 {
             }
         },
         Some(Emit::Geo) => match solved {
-            Some((model, corners, assignment)) => {
-                Some(emit::geo::render(model, corners, assignment, &source.name))
-            }
+            Some((model, corners, assignment)) => Some(Document::Text(emit::geo::render(
+                model,
+                corners,
+                assignment,
+                &source.name,
+            ))),
             None => {
                 note = Some("no geo file was written: it needs an interval assignment".to_string());
                 None
@@ -752,7 +752,7 @@ pub fn solve(args: &SolveArgs) -> i32 {
     match text {
         Some(text) => match &args.output {
             Some(path) => {
-                if let Err(d) = write_atomically(path, &text) {
+                if let Err(d) = write_atomically(path, |w| text.write_to(w)) {
                     let empty = Source::new(path.clone(), "");
                     print_diagnostics(&empty, std::slice::from_ref(&*d), &args.common);
                     if json_format {
@@ -765,7 +765,12 @@ pub fn solve(args: &SolveArgs) -> i32 {
                     exit = diagnostic::most_urgent(exit, 2);
                 }
             }
-            None => out(&text),
+            None => {
+                // As with `out`: a reader that closed the pipe early is not an error.
+                let stdout = std::io::stdout();
+                let mut w = std::io::BufWriter::new(stdout.lock());
+                let _ = text.write_to(&mut w).and_then(|()| w.flush());
+            }
         },
         None => {
             if json_format && export.is_none() {
@@ -789,9 +794,30 @@ fn out(text: &str) {
         .and_then(|()| stdout.flush());
 }
 
-/// Write `text` to `path` through a temporary file in the same directory, so readers never see
-/// a half-written file and an existing one survives any failure.
-fn write_atomically(path: &str, text: &str) -> Result<(), Box<Diagnostic>> {
+/// What `meshc solve` writes: text made whole, or an LP or MPS file written as it is produced
+/// (on the largest models the file is larger than everything else meshc holds).
+enum Document {
+    Text(String),
+    Formulation(Emit, emit::formulation::Formulation),
+}
+
+impl Document {
+    fn write_to(&self, w: &mut dyn Write) -> std::io::Result<()> {
+        match self {
+            Document::Text(text) => w.write_all(text.as_bytes()),
+            Document::Formulation(Emit::Lp, f) => emit::lp::write(f, w),
+            Document::Formulation(_, f) => emit::mps::write(f, w),
+        }
+    }
+}
+
+/// Write to `path` through a temporary file in the same directory, so readers never see a
+/// half-written file and an existing one survives any failure: `write` fills the temporary
+/// file (buffered), which replaces `path` only once complete and synced.
+fn write_atomically(
+    path: &str,
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<(), Box<Diagnostic>> {
     let target = std::path::Path::new(path);
     let dir = match target.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
@@ -806,7 +832,12 @@ fn write_atomically(path: &str, text: &str) -> Result<(), Box<Diagnostic>> {
         .with_help("check that the directory exists and is writable")
     };
     let mut file = tempfile::NamedTempFile::new_in(&dir).map_err(fail)?;
-    file.write_all(text.as_bytes()).map_err(fail)?;
+    {
+        let mut buffered = std::io::BufWriter::with_capacity(1 << 16, file.as_file_mut());
+        write(&mut buffered)
+            .and_then(|()| buffered.flush())
+            .map_err(fail)?;
+    }
     file.as_file().sync_all().map_err(fail)?;
     // A temporary file is private (0600); give the result the permissions an ordinary new file
     // gets, or keep those of the file it replaces.

@@ -1,57 +1,91 @@
 //! The CPLEX LP export (`meshc solve --emit lp`).
 //!
-//! In: a [`Formulation`]. Out: the text of an LP file: `\` comment lines (the header, then one
-//! before each row and bound saying why it exists), `Minimize`, `Subject To`, `Bounds`,
+//! In: a [`Formulation`]. Out: the text of an LP file, written to any `io::Write` as it is
+//! produced (a large model's file is never held in memory whole): `\` comment lines (the header,
+//! then one before each row and bound saying why it exists), `Minimize`, `Subject To`, `Bounds`,
 //! `General` and `End`. Bounds are written in full (`-inf <= x <= 5`, `x free`), since a lone
 //! `x <= 5` would leave readers a lower bound of 0; numbers never use exponent notation; long
 //! expressions are wrapped well below the readers' line limits.
 
 use super::formulation::{Formulation, Num};
-use std::fmt::Write;
+use std::io::{self, Write};
 
 /// Wrap expressions before a line grows past this many bytes.
 const WRAP: usize = 100;
 
-/// `+ 3 x`, `- y`, `2.5 z` (the first term has no leading `+`).
-fn push_term(out: &mut String, line_start: &mut usize, first: bool, coefficient: Num, name: &str) {
-    let mut term = String::new();
-    let magnitude = coefficient.abs();
-    if coefficient.is_negative() {
-        term.push_str(if first { "-" } else { " - " });
-    } else if !first {
-        term.push_str(" + ");
-    }
-    if !magnitude.is_one() {
-        let _ = write!(term, "{magnitude} ");
-    }
-    term.push_str(name);
-    if out.len() - *line_start + term.len() > WRAP {
-        out.push_str("\n   ");
-        *line_start = out.len() - 3;
-    }
-    out.push_str(&term);
+/// An expression's output and the length of the line it is on so far.
+struct Line<'w> {
+    out: &'w mut dyn Write,
+    column: usize,
 }
 
-fn expression(out: &mut String, terms: &[(Num, usize)], f: &Formulation) {
-    let mut line_start = out.rfind('\n').map_or(0, |i| i + 1);
-    if terms.is_empty() {
+impl Line<'_> {
+    /// `+ 3 x`, `- y`, `2.5 z` (the first term has no leading `+`), on a new line if this one
+    /// would grow past [`WRAP`].
+    fn term(&mut self, first: bool, coefficient: Num, name: &str) -> io::Result<()> {
+        let sign = if coefficient.is_negative() {
+            if first {
+                "-"
+            } else {
+                " - "
+            }
+        } else if first {
+            ""
+        } else {
+            " + "
+        };
+        let magnitude = coefficient.abs();
+        let factor = if magnitude.is_one() {
+            String::new()
+        } else {
+            format!("{magnitude} ")
+        };
+        let length = sign.len() + factor.len() + name.len();
+        if self.column + length > WRAP {
+            self.out.write_all(b"\n   ")?;
+            self.column = 3;
+        }
+        write!(self.out, "{sign}{factor}{name}")?;
+        self.column += length;
+        Ok(())
+    }
+}
+
+/// ` label: terms` (no line feed).
+fn expression(
+    out: &mut dyn Write,
+    label: &str,
+    terms: impl ExactSizeIterator<Item = (Num, usize)>,
+    f: &Formulation,
+) -> io::Result<()> {
+    write!(out, " {label}: ")?;
+    if terms.len() == 0 {
         // A row without variables still needs one; max_dev is always there.
-        let _ = write!(out, "0 {}", super::formulation::MAX_DEVIATION);
-        return;
+        return write!(out, "0 {}", super::formulation::MAX_DEVIATION);
     }
-    for (k, &(c, col)) in terms.iter().enumerate() {
-        push_term(out, &mut line_start, k == 0, c, &f.columns[col].name);
+    let mut line = Line {
+        out,
+        column: label.len() + 3,
+    };
+    for (k, (c, col)) in terms.enumerate() {
+        line.term(k == 0, c, &f.columns[col].name)?;
     }
+    Ok(())
 }
 
-/// Render the LP file.
+/// The LP file as text (for tests and small models; the CLI streams with [`write`]).
 pub fn render(f: &Formulation) -> String {
-    let mut out = String::new();
+    let mut out = Vec::new();
+    write(f, &mut out).expect("writing to memory cannot fail");
+    String::from_utf8(out).expect("the LP file is ASCII and UTF-8")
+}
+
+/// Write the LP file to `out`.
+pub fn write(f: &Formulation, out: &mut dyn Write) -> io::Result<()> {
     for line in &f.header {
-        let _ = writeln!(out, "\\ {line}");
+        writeln!(out, "\\ {line}")?;
     }
-    out.push_str("Minimize\n");
-    let _ = write!(out, " {}: ", super::formulation::OBJECTIVE);
+    out.write_all(b"Minimize\n")?;
     // Columns that appear nowhere else get a zero cost, so every reader creates them.
     let mut used = vec![false; f.columns.len()];
     for r in &f.rows {
@@ -59,55 +93,53 @@ pub fn render(f: &Formulation) -> String {
             used[c] = true;
         }
     }
-    let mut objective = f.objective.clone();
     for &(_, c) in &f.objective {
         used[c] = true;
     }
-    objective.extend(
-        (0..f.columns.len())
-            .filter(|&c| !used[c])
-            .map(|c| (Num::Int(0), c)),
-    );
-    expression(&mut out, &objective, f);
-    out.push_str("\nSubject To\n");
-    for r in &f.rows {
-        let _ = writeln!(out, "\\ {}", r.comment);
-        let _ = write!(out, " {}: ", r.name);
-        expression(&mut out, &r.terms, f);
-        let _ = writeln!(out, " {} {}", r.sense.lp(), r.rhs);
-    }
-    out.push_str("Bounds\n");
-    for c in &f.columns {
-        let _ = writeln!(out, "\\ {}", c.comment);
-        let line = match (c.lower, c.upper) {
-            (Some(lo), Some(hi)) if lo == hi => format!(" {} = {lo}", c.name),
-            (Some(lo), Some(hi)) => format!(" {lo} <= {} <= {hi}", c.name),
-            (Some(lo), None) => format!(" {} >= {lo}", c.name),
-            (None, Some(hi)) => format!(" -inf <= {} <= {hi}", c.name),
-            (None, None) => format!(" {} free", c.name),
-        };
-        out.push_str(&line);
-        out.push('\n');
-    }
-    let integers: Vec<&str> = f
-        .columns
+    let unused: Vec<usize> = (0..f.columns.len()).filter(|&c| !used[c]).collect();
+    let objective = f
+        .objective
         .iter()
-        .filter(|c| c.integer)
-        .map(|c| c.name.as_str())
-        .collect();
-    if !integers.is_empty() {
-        out.push_str("General\n");
-        let mut line = String::new();
-        for name in integers {
-            if !line.is_empty() && line.len() + name.len() + 1 > WRAP {
-                let _ = writeln!(out, "{line}");
-                line.clear();
-            }
-            line.push(' ');
-            line.push_str(name);
-        }
-        let _ = writeln!(out, "{line}");
+        .copied()
+        .chain(unused.iter().map(|&c| (Num::Int(0), c)));
+    let objective: Vec<(Num, usize)> = objective.collect();
+    expression(
+        out,
+        super::formulation::OBJECTIVE,
+        objective.iter().copied(),
+        f,
+    )?;
+    out.write_all(b"\nSubject To\n")?;
+    for r in &f.rows {
+        writeln!(out, "\\ {}", r.comment)?;
+        expression(out, &r.name, r.terms.iter().copied(), f)?;
+        writeln!(out, " {} {}", r.sense.lp(), r.rhs)?;
     }
-    out.push_str("End\n");
-    out
+    out.write_all(b"Bounds\n")?;
+    for c in &f.columns {
+        writeln!(out, "\\ {}", c.comment)?;
+        match (c.lower, c.upper) {
+            (Some(lo), Some(hi)) if lo == hi => writeln!(out, " {} = {lo}", c.name),
+            (Some(lo), Some(hi)) => writeln!(out, " {lo} <= {} <= {hi}", c.name),
+            (Some(lo), None) => writeln!(out, " {} >= {lo}", c.name),
+            (None, Some(hi)) => writeln!(out, " -inf <= {} <= {hi}", c.name),
+            (None, None) => writeln!(out, " {} free", c.name),
+        }?;
+    }
+    let mut integers = f.columns.iter().filter(|c| c.integer).peekable();
+    if integers.peek().is_some() {
+        out.write_all(b"General\n")?;
+        let mut column = 0;
+        for c in integers {
+            let name = c.name.as_str();
+            if column > 0 && column + name.len() + 1 > WRAP {
+                out.write_all(b"\n")?;
+                column = 0;
+            }
+            write!(out, " {name}")?;
+            column += name.len() + 1;
+        }
+        out.write_all(b"\n")?;
+    }
+    out.write_all(b"End\n")
 }

@@ -464,11 +464,29 @@ fn token_at(text: &str, at: usize) -> Option<Token<'_>> {
     })
 }
 
+/// Zero-width and format characters (U+200B, U+FEFF, U+2060 ...), which show as nothing.
+fn is_invisible(c: char) -> bool {
+    matches!(c, '\u{200B}'..='\u{200F}' | '\u{2028}'..='\u{202E}' | '\u{2060}'..='\u{2064}' | '\u{FEFF}' | '\u{00AD}')
+}
+
 /// `` `b` ``, ``keyword `arc` `` or `end of file`.
 fn describe(token: Option<Token<'_>>) -> String {
     match token {
         None => "end of file".to_string(),
         Some(t) if is_keyword(t.text) => format!("keyword `{}`", t.text),
+        // A control character or an invisible one would print as nothing between the quotes.
+        Some(t)
+            if t.text
+                .chars()
+                .all(|c| c.is_control() || c.is_whitespace() || is_invisible(c)) =>
+        {
+            let codes: Vec<String> = t
+                .text
+                .chars()
+                .map(|c| format!("U+{:04X}", c as u32))
+                .collect();
+            format!("invisible character {}", codes.join(" "))
+        }
         Some(t) if t.text.chars().count() > 32 => {
             let short: String = t.text.chars().take(32).collect();
             format!("`{short}…`")
