@@ -7,6 +7,7 @@
 
 use crate::codes::Code;
 use crate::diagnostic::{self, Diagnostic, Label};
+use crate::limits::MAX_FILE_BYTES;
 use crate::source::{Source, Span};
 use crate::{compile, corners, emit, intervals, Compiled, Options, Stage};
 use clap::{Args, Parser, Subcommand, ValueEnum};
@@ -316,12 +317,76 @@ pub fn run(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 {
         }
     };
     match cli.command {
-        Command::Check(args) => check(&args),
-        Command::Solve(args) => solve(&args),
-        Command::Corners(args) => corners_command(&args),
-        Command::Fmt(args) => fmt(&args),
+        Command::Check(args) => guarded(|| check(&args)),
+        Command::Solve(args) => guarded(|| solve(&args)),
+        Command::Corners(args) => guarded(|| corners_command(&args)),
+        Command::Fmt(args) => guarded(|| fmt(&args)),
+        // The server catches panics per request and logs them to the client (stderr).
         Command::Lsp(args) => lsp(&args),
     }
+}
+
+/// Where the panic hook leaves the message and location of the last panic on this process.
+static LAST_PANIC: std::sync::Mutex<Option<String>> = std::sync::Mutex::new(None);
+
+/// Run a command so that a panic anywhere in it (a bug in meshc) ends in an E0903 diagnostic
+/// and exit 101, never a raw backtrace. Output files are written atomically, so a panic before
+/// the rename leaves an existing file as it was.
+pub fn guarded(command: impl FnOnce() -> i32) -> i32 {
+    let previous = std::panic::take_hook();
+    std::panic::set_hook(Box::new(|info| {
+        let payload = info.payload();
+        let message = payload
+            .downcast_ref::<&str>()
+            .copied()
+            .or_else(|| payload.downcast_ref::<String>().map(String::as_str))
+            .unwrap_or("(no message)");
+        let mut what = message.to_string();
+        if let Some(at) = info.location() {
+            what = format!("{what} (at {}:{})", at.file(), at.line());
+        }
+        if std::env::var_os("RUST_BACKTRACE").is_some_and(|v| v != "0") {
+            what = format!("{what}\n{}", std::backtrace::Backtrace::force_capture());
+        }
+        let mut last = LAST_PANIC.lock().unwrap_or_else(|e| e.into_inner());
+        // The first panic is the cause; a panic in another thread that follows is an echo.
+        last.get_or_insert(what);
+    }));
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(command));
+    std::panic::set_hook(previous);
+    match result {
+        Ok(code) => code,
+        Err(_) => {
+            let what = LAST_PANIC
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .take()
+                .unwrap_or_else(|| "(no message)".to_string());
+            let d = internal_error(&what);
+            let stderr = std::io::stderr();
+            let _ = stderr.lock().write_all(
+                diagnostic::render_text(&Source::new("meshc", ""), &d, false).as_bytes(),
+            );
+            101
+        }
+    }
+}
+
+/// The E0903 diagnostic for a panic whose message (and location) is `what`.
+fn internal_error(what: &str) -> Diagnostic {
+    Diagnostic::new(
+        Code::E0903,
+        format!("internal error: meshc crashed: {what}"),
+        Label::bare(Span::new(0, 0)),
+    )
+    .with_note(format!(
+        "meshc {} on {}; set RUST_BACKTRACE=1 for a backtrace",
+        env!("CARGO_PKG_VERSION"),
+        std::env::consts::OS
+    ))
+    .with_help(
+        "this is a bug in meshc: please report it with the input file and the command line; no output file was changed",
+    )
 }
 
 /// `meshc fmt`: each file in the canonical layout, printed, rewritten or checked.
@@ -367,7 +432,7 @@ pub fn fmt(args: &FmtArgs) -> i32 {
             }
         } else if args.write {
             if changes {
-                if let Err(d) = write_atomically(path, &formatted) {
+                if let Err(d) = write_atomically(path, |w| w.write_all(formatted.as_bytes())) {
                     let empty = Source::new(path.clone(), "");
                     print_diagnostics(&empty, std::slice::from_ref(&*d), &text_diagnostics);
                     exit = diagnostic::most_urgent(exit, 2);
@@ -394,12 +459,23 @@ pub fn lsp(args: &LspArgs) -> i32 {
 // Called once per file, so the large error (it carries the source for rendering) costs nothing.
 #[allow(clippy::result_large_err)]
 pub fn read_source(path: &str) -> Result<Source, (Source, Diagnostic)> {
-    let (name, bytes) = if path == "-" {
+    // One byte past the limit is read, to tell a file of exactly the limit from a larger one
+    // without reading (or holding) all of a huge one.
+    let read_limited = |reader: &mut dyn Read| {
         let mut buf = Vec::new();
-        let r = std::io::stdin().read_to_end(&mut buf);
-        ("<stdin>".to_string(), r.map(|_| buf))
+        reader
+            .take(MAX_FILE_BYTES + 1)
+            .read_to_end(&mut buf)
+            .map(|_| buf)
+    };
+    let (name, bytes) = if path == "-" {
+        ("<stdin>".to_string(), read_limited(&mut std::io::stdin()))
     } else {
-        (path.to_string(), std::fs::read(path))
+        let file = std::fs::File::open(path);
+        (
+            path.to_string(),
+            file.and_then(|mut f| read_limited(&mut f)),
+        )
     };
     let bytes = match bytes {
         Ok(b) => b,
@@ -418,6 +494,18 @@ pub fn read_source(path: &str) -> Result<Source, (Source, Diagnostic)> {
             return Err((Source::new(name, ""), d));
         }
     };
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        let d = Diagnostic::new(
+            Code::E0003,
+            format!(
+                "`{name}` is larger than the {} MiB meshc reads",
+                MAX_FILE_BYTES >> 20
+            ),
+            Label::bare(Span::new(0, 0)),
+        )
+        .with_help("split the model into several files");
+        return Err((Source::new(name, ""), d));
+    }
     match String::from_utf8(bytes) {
         Ok(text) => Ok(Source::new(name, text)),
         Err(e) => {
@@ -604,10 +692,10 @@ pub fn solve(args: &SolveArgs) -> i32 {
         None => emit::json::unsolved(status, json_diagnostics()),
     };
     let mut note: Option<String> = None;
-    let text: Option<String> = match args.emit {
-        None if json_format => solved.map(|_| json_document()),
-        None => solved.map(|(m, c, a)| emit::text::report(m, c, a)),
-        Some(Emit::Json) => Some(json_document()),
+    let text: Option<Document> = match args.emit {
+        None if json_format => solved.map(|_| Document::Text(json_document())),
+        None => solved.map(|(m, c, a)| Document::Text(emit::text::report(m, c, a))),
+        Some(Emit::Json) => Some(Document::Text(json_document())),
         Some(kind @ (Emit::Lp | Emit::Mps)) => match (&compiled.model, &compiled.corners) {
             (Some(model), Some(corners)) if matches!(exit, 0 | 3 | 4) => {
                 let problem = intervals::assemble::assemble(model, corners);
@@ -632,10 +720,7 @@ pub fn solve(args: &SolveArgs) -> i32 {
                         kind.as_str()
                     ));
                 }
-                Some(match kind {
-                    Emit::Lp => emit::lp::render(&formulation),
-                    _ => emit::mps::render(&formulation),
-                })
+                Some(Document::Formulation(kind, formulation))
             }
             _ => {
                 note = Some(format!(
@@ -646,9 +731,12 @@ pub fn solve(args: &SolveArgs) -> i32 {
             }
         },
         Some(Emit::Geo) => match solved {
-            Some((model, corners, assignment)) => {
-                Some(emit::geo::render(model, corners, assignment, &source.name))
-            }
+            Some((model, corners, assignment)) => Some(Document::Text(emit::geo::render(
+                model,
+                corners,
+                assignment,
+                &source.name,
+            ))),
             None => {
                 note = Some("no geo file was written: it needs an interval assignment".to_string());
                 None
@@ -664,7 +752,7 @@ pub fn solve(args: &SolveArgs) -> i32 {
     match text {
         Some(text) => match &args.output {
             Some(path) => {
-                if let Err(d) = write_atomically(path, &text) {
+                if let Err(d) = write_atomically(path, |w| text.write_to(w)) {
                     let empty = Source::new(path.clone(), "");
                     print_diagnostics(&empty, std::slice::from_ref(&*d), &args.common);
                     if json_format {
@@ -677,7 +765,12 @@ pub fn solve(args: &SolveArgs) -> i32 {
                     exit = diagnostic::most_urgent(exit, 2);
                 }
             }
-            None => out(&text),
+            None => {
+                // As with `out`: a reader that closed the pipe early is not an error.
+                let stdout = std::io::stdout();
+                let mut w = std::io::BufWriter::new(stdout.lock());
+                let _ = text.write_to(&mut w).and_then(|()| w.flush());
+            }
         },
         None => {
             if json_format && export.is_none() {
@@ -701,9 +794,30 @@ fn out(text: &str) {
         .and_then(|()| stdout.flush());
 }
 
-/// Write `text` to `path` through a temporary file in the same directory, so readers never see
-/// a half-written file and an existing one survives any failure.
-fn write_atomically(path: &str, text: &str) -> Result<(), Box<Diagnostic>> {
+/// What `meshc solve` writes: text made whole, or an LP or MPS file written as it is produced
+/// (on the largest models the file is larger than everything else meshc holds).
+enum Document {
+    Text(String),
+    Formulation(Emit, emit::formulation::Formulation),
+}
+
+impl Document {
+    fn write_to(&self, w: &mut dyn Write) -> std::io::Result<()> {
+        match self {
+            Document::Text(text) => w.write_all(text.as_bytes()),
+            Document::Formulation(Emit::Lp, f) => emit::lp::write(f, w),
+            Document::Formulation(_, f) => emit::mps::write(f, w),
+        }
+    }
+}
+
+/// Write to `path` through a temporary file in the same directory, so readers never see a
+/// half-written file and an existing one survives any failure: `write` fills the temporary
+/// file (buffered), which replaces `path` only once complete and synced.
+fn write_atomically(
+    path: &str,
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<(), Box<Diagnostic>> {
     let target = std::path::Path::new(path);
     let dir = match target.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
@@ -718,7 +832,12 @@ fn write_atomically(path: &str, text: &str) -> Result<(), Box<Diagnostic>> {
         .with_help("check that the directory exists and is writable")
     };
     let mut file = tempfile::NamedTempFile::new_in(&dir).map_err(fail)?;
-    file.write_all(text.as_bytes()).map_err(fail)?;
+    {
+        let mut buffered = std::io::BufWriter::with_capacity(1 << 16, file.as_file_mut());
+        write(&mut buffered)
+            .and_then(|()| buffered.flush())
+            .map_err(fail)?;
+    }
     file.as_file().sync_all().map_err(fail)?;
     // A temporary file is private (0600); give the result the permissions an ordinary new file
     // gets, or keep those of the file it replaces.
@@ -762,4 +881,38 @@ pub fn corners_command(args: &CornersArgs) -> i32 {
         out(&corners::report::text(model, corners));
     }
     compiled.exit_code()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_panic_becomes_exit_101_and_the_previous_hook_is_restored() {
+        assert_eq!(guarded(|| 7), 7);
+        let code = guarded(|| panic!("index 9 out of range"));
+        assert_eq!(code, 101);
+        // The message went into the diagnostic, not into the slot for the next panic.
+        assert!(LAST_PANIC.lock().unwrap().is_none());
+        assert_eq!(guarded(|| 0), 0);
+    }
+
+    #[test]
+    fn the_internal_error_names_the_cause_and_asks_for_a_report() {
+        let d = internal_error("index 9 out of range (at src/x.rs:3)");
+        assert_eq!(d.code, Code::E0903);
+        assert_eq!(d.code.class(), crate::codes::Class::Internal);
+        let text = diagnostic::render_text(&Source::new("meshc", ""), &d, false);
+        assert!(
+            text.starts_with(
+                "[E0903] Error: internal error: meshc crashed: index 9 out of range (at src/x.rs:3)\n"
+            ),
+            "{text}"
+        );
+        assert!(
+            text.contains("Help: this is a bug in meshc: please report it"),
+            "{text}"
+        );
+        assert!(text.contains("RUST_BACKTRACE=1"), "{text}");
+    }
 }

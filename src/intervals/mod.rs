@@ -245,6 +245,8 @@ struct Progress {
     optimal: Vec<bool>,
     infeasible: Vec<usize>,
     failure: Option<String>,
+    /// A block whose search was given up without a deadline ([`milp::Failure::Undecided`]).
+    undecided: Option<usize>,
     finished: bool,
 }
 
@@ -292,9 +294,13 @@ fn solve_blocks(
         }
     }
     // A failure stops every thread; the deadline stops each at its next query.
-    let stop = |failure: milp::Failure| {
-        if let milp::Failure::Backend(m) = failure {
-            update(&mut |p| p.failure = Some(m.clone()));
+    let stop = |b: usize, failure: milp::Failure| {
+        match failure {
+            milp::Failure::TimeLimit => {}
+            milp::Failure::Undecided => {
+                update(&mut |p| p.undecided = Some(p.undecided.map_or(b, |u| u.min(b))))
+            }
+            milp::Failure::Backend(m) => update(&mut |p| p.failure = Some(m.clone())),
         }
         false
     };
@@ -307,7 +313,7 @@ fn solve_blocks(
         match exact::feasible_point(problem, &blocks[b], settings) {
             Ok(Some(x)) => update(&mut |p| p.best[b] = Some(x.clone())),
             Ok(None) => update(&mut |p| p.infeasible.push(b)),
-            Err(f) => return stop(f),
+            Err(f) => return stop(b, f),
         }
         true
     });
@@ -352,7 +358,7 @@ fn solve_blocks(
                 p.optimal[b] = true;
             }),
             Ok(None) => update(&mut |p| p.infeasible.push(b)),
-            Err(f) => return stop(f),
+            Err(f) => return stop(b, f),
         }
         true
     });
@@ -401,6 +407,7 @@ fn run(
         optimal: vec![false; blocks.len()],
         infeasible: Vec::new(),
         failure: None,
+        undecided: None,
         finished: false,
     };
     let Some(deadline) = settings.deadline else {
@@ -441,6 +448,7 @@ fn run(
         optimal: p.optimal.clone(),
         infeasible: p.infeasible.clone(),
         failure: p.failure.clone(),
+        undecided: p.undecided,
         finished: p.finished,
     }
 }
@@ -604,6 +612,7 @@ pub fn assign_with(
         model,
         corners,
         options,
+        settings.deadline,
         &problem,
         &blocks,
         outcome,
@@ -678,6 +687,7 @@ fn conclude(
     model: &Model,
     corners: &Corners,
     options: &IntervalOptions,
+    deadline: Option<Instant>,
     problem: &Problem,
     blocks: &[Block],
     outcome: Progress,
@@ -695,17 +705,22 @@ fn conclude(
         );
         return (None, diagnostics);
     }
+    if let Some(b) = outcome.undecided {
+        diagnostics.push(undecided_group(model, problem, &blocks[b]));
+        return (None, diagnostics);
+    }
     if !outcome.infeasible.is_empty() {
         let mut infeasible = outcome.infeasible.clone();
         infeasible.sort();
         // Explaining costs one feasibility query per rule of the block: give it its own budget
-        // (EXPLAIN_SECONDS, or the time limit if that is shorter).
-        let budget = Duration::from_secs(EXPLAIN_SECONDS);
-        let budget = options.time_limit.map_or(budget, |t| t.min(budget));
+        // (EXPLAIN_SECONDS), within the time limit if there is one (what is left of it, so
+        // that `--time-limit` bounds the whole stage; a proof cut short falls back to naming
+        // the group).
+        let explain_deadline = Instant::now() + Duration::from_secs(EXPLAIN_SECONDS);
         let explain_settings = exact::Settings {
             objective: options.objective,
             backend: options.backend,
-            deadline: Some(Instant::now() + budget),
+            deadline: Some(deadline.map_or(explain_deadline, |d| d.min(explain_deadline))),
             general_only: false,
         };
         for b in infeasible {
@@ -922,6 +937,31 @@ pub fn name_list<'a>(names: impl IntoIterator<Item = &'a str>) -> String {
         [one] => one.clone(),
         [init @ .., last] => format!("{} and {last}", init.join(", ")),
     }
+}
+
+/// E0506 for a block whose search was given up ([`milp::Failure::Undecided`]).
+fn undecided_group(model: &Model, problem: &Problem, block: &Block) -> Diagnostic {
+    let group = group_names(model, problem, block);
+    let unbounded: Vec<&str> = group
+        .curves
+        .iter()
+        .map(|c| &model.curves[c.0])
+        .filter(|c| c.max.is_none())
+        .map(|c| c.name.as_str())
+        .collect();
+    let curve_names = name_list(unbounded.iter().copied());
+    Diagnostic::at(
+        Code::E0506,
+        format!(
+            "meshc cannot decide whether curves {curve_names} have whole-number counts: the search over counts without `max` did not end within its budget ({} s without `--time-limit`, {} GiB of memory)",
+            milp::UNBOUNDED_QUERY_BUDGET.as_secs(),
+            milp::MEMORY_BUDGET_BYTES >> 30
+        ),
+        group.span,
+        "the search gave up on this group",
+    )
+    .with_note("the counts' real-valued relaxation has points, and a branch and bound over unbounded whole numbers need not end")
+    .with_help("give these curves a `max` (the search is then finite), or run with `--time-limit` to search longer")
 }
 
 /// E0501 for one block: names its surfaces and curves and points at the hard sets and
