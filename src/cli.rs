@@ -174,6 +174,11 @@ pub struct SolveArgs {
     /// replaced by a complete result).
     #[arg(short, long, value_name = "FILE")]
     pub output: Option<String>,
+    /// Add the quality of each mapped surface's preview grid (transfinite interpolation with the
+    /// assigned intervals, as gmsh meshes it): cells, min and mean scaled Jacobian, inverted
+    /// cells; in the report and in the solve JSON (`"quality"`).
+    #[arg(long)]
+    pub quality: bool,
     /// What to write instead of the report: the solve JSON, the interval problem as a MILP
     /// (CPLEX LP or free MPS, also for infeasible models), or a gmsh `.geo` script.
     #[arg(long, value_enum, value_name = "KIND")]
@@ -599,14 +604,14 @@ pub fn solve(args: &SolveArgs) -> i32 {
     };
     let json_document = || match solved {
         Some((model, corners, assignment)) => {
-            emit::json::solved(model, corners, assignment, json_diagnostics())
+            emit::json::solved_with(model, corners, assignment, json_diagnostics(), args.quality)
         }
         None => emit::json::unsolved(status, json_diagnostics()),
     };
     let mut note: Option<String> = None;
     let text: Option<String> = match args.emit {
         None if json_format => solved.map(|_| json_document()),
-        None => solved.map(|(m, c, a)| emit::text::report(m, c, a)),
+        None => solved.map(|(m, c, a)| emit::text::report_with(m, c, a, args.quality)),
         Some(Emit::Json) => Some(json_document()),
         Some(kind @ (Emit::Lp | Emit::Mps)) => match (&compiled.model, &compiled.corners) {
             (Some(model), Some(corners)) if matches!(exit, 0 | 3 | 4) => {

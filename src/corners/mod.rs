@@ -20,6 +20,7 @@
 //! | `submap.rs` | submap vertex types, logical directions, equal-sum pairs |
 //! | `triangle.rs` | triangle corners: quality, the triangle rules, search |
 //! | `nodes.rs` | corners on mesh nodes: the piece plan before assignment, node positions after |
+//! | `tfi.rs` | the transfinite (Coons) patch of a mapped surface as gmsh builds it; cell quality |
 //! | `pick.rs` | per-surface strategy, pins, schemes, diagnostics |
 //! | `report.rs` | `meshc corners` output (text and JSON) |
 
@@ -37,6 +38,7 @@ pub mod report;
 pub mod shift;
 pub mod smallest_angle;
 pub mod submap;
+pub mod tfi;
 pub mod triangle;
 pub mod view;
 

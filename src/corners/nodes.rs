@@ -430,102 +430,15 @@ impl<'a> Profile<'a> {
 }
 
 /// The worst cell of the Coons patch (transfinite interpolation) that the four corners at loop
-/// positions `p` make of the boundary nodes, as the smallest scaled Jacobian (sine of a cell's
-/// angle, negative for a folded or non-convex cell) over all cell corners but the patch's four
-/// (boundary angles, which the cheap measure scores). The patch is gmsh's: `u` and `v` run by
-/// the node spacing averaged over the two opposite sides (`meshGFaceTransfinite.cpp`). `p` must
-/// divide the loop into sides a, b, a, b (`total` = 2(a + b)), nodes counter-clockwise; the
-/// `.geo` export checks the patch gmsh will build with it too (`emit::geo::fold_warnings`).
+/// positions `p` make of the boundary nodes, as the smallest sine of a cell angle over all cell
+/// corners but the patch's four (boundary angles, which the cheap measure scores): negative for
+/// a folded or non-convex cell. The patch is gmsh's, built by [`tfi`](super::tfi), which the
+/// `.geo` export's fold check (`emit::geo::fold_warnings`) uses too. `p` must divide the loop
+/// into sides a, b, a, b (`total` = 2(a + b)), nodes counter-clockwise; otherwise the patch is
+/// as bad as can be (-1).
 pub(crate) fn coons_worst_cell(nodes: &[[f64; 2]], total: i64, p: &[i64; 4]) -> f64 {
-    coons_worst_corner(nodes, total, p).0
-}
-
-/// [`coons_worst_cell`] and where that worst cell angle is (the grid point at its vertex),
-/// so a warning can say which part of the boundary it is near.
-pub(crate) fn coons_worst_corner(nodes: &[[f64; 2]], total: i64, p: &[i64; 4]) -> (f64, [f64; 2]) {
-    let at = |x: i64| nodes[x.rem_euclid(total) as usize];
-    let (a, b) = ((p[1] - p[0]) as usize, (p[2] - p[1]) as usize);
-    let bottom = |i: usize| at(p[0] + i as i64);
-    let right = |j: usize| at(p[1] + j as i64);
-    let top = |i: usize| at(p[3] - i as i64);
-    let left = |j: usize| at(p[0] - j as i64);
-    // gmsh's parameters: cumulative spacing averaged over the two opposite sides.
-    let fractions =
-        |count: usize, one: &dyn Fn(usize) -> [f64; 2], other: &dyn Fn(usize) -> [f64; 2]| {
-            let step = |f: &dyn Fn(usize) -> [f64; 2], i: usize| {
-                let (q, r) = (f(i - 1), f(i));
-                (r[0] - q[0]).hypot(r[1] - q[1])
-            };
-            let mut t = vec![0.0; count + 1];
-            for i in 1..=count {
-                t[i] = t[i - 1] + 0.5 * (step(one, i) + step(other, i));
-            }
-            let last = t[count];
-            if last > 0.0 {
-                t.iter_mut().for_each(|x| *x /= last);
-            }
-            t
-        };
-    let us = fractions(a, &bottom, &top);
-    let vs = fractions(b, &right, &left);
-    let (c00, c10, c11, c01) = (bottom(0), bottom(a), top(a), top(0));
-    // Grid row j, point by point; two rows are kept at a time, so a fine patch (a 12,000 ×
-    // 4,000 plate) costs time in its cells but memory only in its width.
-    let row = |j: usize| -> Vec<[f64; 2]> {
-        (0..=a)
-            .map(|i| {
-                let (u, v) = (us[i], vs[j]);
-                if j == 0 {
-                    bottom(i)
-                } else if j == b {
-                    top(i)
-                } else if i == 0 {
-                    left(j)
-                } else if i == a {
-                    right(j)
-                } else {
-                    let (bo, to, le, ri) = (bottom(i), top(i), left(j), right(j));
-                    let mut q = [0.0; 2];
-                    for d in 0..2 {
-                        q[d] = (1.0 - v) * bo[d] + v * to[d] + (1.0 - u) * le[d] + u * ri[d]
-                            - ((1.0 - u) * (1.0 - v) * c00[d]
-                                + u * (1.0 - v) * c10[d]
-                                + u * v * c11[d]
-                                + (1.0 - u) * v * c01[d]);
-                    }
-                    q
-                }
-            })
-            .collect()
-    };
-    let mut worst = (f64::INFINITY, c00);
-    let mut lower = row(0);
-    for j in 0..b {
-        let upper = row(j + 1);
-        for i in 0..a {
-            let cell = [lower[i], lower[i + 1], upper[i + 1], upper[i]];
-            for k in 0..4 {
-                // The patch's own corners are boundary angles the cheap measure scores.
-                let patch_corner = matches!(
-                    (k, i == 0, i + 1 == a, j == 0, j + 1 == b),
-                    (0, true, _, true, _)
-                        | (1, _, true, true, _)
-                        | (2, _, true, _, true)
-                        | (3, true, _, _, true)
-                );
-                if patch_corner {
-                    continue;
-                }
-                let o = cell[k];
-                let sine = corner_sine(o, cell[(k + 1) % 4], cell[(k + 3) % 4]);
-                if sine < worst.0 {
-                    worst = (sine, o);
-                }
-            }
-        }
-        lower = upper;
-    }
-    worst
+    let nodes = nodes.get(..total.max(0) as usize).unwrap_or(nodes);
+    super::tfi::worst_interior_corner(nodes, *p).map_or(-1.0, |(sine, _)| sine)
 }
 
 /// Whether four corners fit on interior nodes of the uses of a loop of `lengths` intervals,
@@ -560,19 +473,6 @@ pub fn corners_fit(lengths: &[i64], shares: &[usize]) -> bool {
         let hi = half.min(r1.1 - c).min(r3.1 - opposite);
         hi - lo >= 2
     })
-}
-
-/// The sine of the angle at `o` from the edge towards `next` to the edge towards `prev`
-/// (positive for a convex corner of a counter-clockwise cell; 0 for a degenerate one).
-pub(crate) fn corner_sine(o: [f64; 2], next: [f64; 2], prev: [f64; 2]) -> f64 {
-    let e1 = [next[0] - o[0], next[1] - o[1]];
-    let e2 = [prev[0] - o[0], prev[1] - o[1]];
-    let l = e1[0].hypot(e1[1]) * e2[0].hypot(e2[1]);
-    if l > 0.0 {
-        (e1[0] * e2[1] - e1[1] * e2[0]) / l
-    } else {
-        0.0
-    }
 }
 
 /// The pieces of each use, in walking order, for corners at loop positions `corners`.

@@ -36,7 +36,9 @@
 use crate::codes::Code;
 use crate::corners::{Corners, Layout, LayoutKind};
 use crate::diagnostic::Diagnostic;
-use crate::emit::{loop_nodes, surface_sides, CornerAt};
+use crate::corners::tfi;
+use crate::emit::preview::{mapped_patch, MappedPatch};
+use crate::emit::{surface_sides, CornerAt};
 use crate::intervals::Assignment;
 use crate::model::geometry::{add, cross, distance, dot, scale, sub, Geometry, Shape, Vec3};
 use crate::model::{CurveId, Model, Surface};
@@ -438,7 +440,7 @@ fn corners_on_nodes(
 
 /// Whether gmsh sees the surface as one disk it can map: no holes and no curve walked twice
 /// (a cut), so its `Plane Surface` has one curve loop.
-fn one_disk_for_gmsh(surface: &Surface) -> bool {
+pub(crate) fn one_disk_for_gmsh(surface: &Surface) -> bool {
     let uses = &surface.outer.uses;
     let walked_twice = uses
         .iter()
@@ -451,80 +453,9 @@ fn one_disk_for_gmsh(surface: &Surface) -> bool {
 /// of exactly π, a corner inside a straight stretch, is degenerate).
 const FOLDED_SINE: f64 = 1e-9;
 
-/// The patch gmsh builds for a mapped surface under the assignment.
-struct Patch {
-    /// The outer loop's nodes where gmsh puts them, counter-clockwise: node x at index x.
-    nodes: Vec<[f64; 2]>,
-    /// Intervals of each use of the outer loop (their sum is the number of nodes).
-    lengths: Vec<i64>,
-    /// The four corners as loop positions (sides a, b, a, b).
-    corners: [i64; 4],
-}
-
-/// The [`Patch`] of a surface, or `None` when gmsh does not map it (holes, cuts, a scheme
-/// other than map, corners that could not be placed) or the patch cannot be built.
-fn gmsh_patch(
-    model: &Model,
-    corners: &Corners,
-    (surface, layout): (&Surface, &Layout),
-    assignment: &Assignment,
-) -> Option<Patch> {
-    if !matches!(
-        layout.kind,
-        LayoutKind::Map { .. } | LayoutKind::NodeMap { .. }
-    ) || !one_disk_for_gmsh(surface)
-    {
-        return None;
-    }
-    let uses = &surface.outer.uses;
-    let values = &assignment.values;
-    let lengths: Vec<i64> = uses
-        .iter()
-        .map(|u| values.get(u.curve.0).copied().unwrap_or(0))
-        .collect();
-    if lengths.iter().any(|&n| n < 1) {
-        return None;
-    }
-    let total: i64 = lengths.iter().sum();
-    let (_, sides) = surface_sides(model, corners, surface, layout, values);
-    if sides.len() != 4 || sides.iter().any(|s| s.intervals < 1) {
-        return None;
-    }
-    // Corner 0 is where side 0's first piece starts; the others follow by side sums.
-    let first = sides[0].pieces.first()?;
-    let mut start = 0;
-    let mut p0 = None;
-    for (u, n) in uses.iter().zip(&lengths) {
-        if u.curve == first.curve && u.reversed == first.reversed {
-            p0 = Some(
-                start
-                    + if u.reversed {
-                        n - first.from_node
-                    } else {
-                        first.from_node
-                    },
-            );
-            break;
-        }
-        start += n;
-    }
-    let p0 = p0?;
-    let s: Vec<i64> = sides.iter().map(|s| s.intervals).collect();
-    if s[0] != s[2] || s[1] != s[3] || 2 * (s[0] + s[1]) != total {
-        return None;
-    }
-    let p = [p0, p0 + s[0], p0 + s[0] + s[1], p0 + s[0] + s[1] + s[2]];
-    let nodes = loop_nodes(model, surface, &lengths)?;
-    (nodes.len() as i64 == total).then_some(Patch {
-        nodes,
-        lengths,
-        corners: p,
-    })
-}
-
 /// The smallest sine of any cell angle of gmsh's transfinite mesh of a surface with its layout
 /// (the patch's own four corners included, as gmsh's elements have them), or `None` when gmsh
-/// does not map it ([`gmsh_patch`]). Negative where a cell is folded, at most 0 where one is
+/// does not map it ([`mapped_patch`]). Negative where a cell is folded, at most 0 where one is
 /// not convex.
 pub fn gmsh_worst_sine(
     model: &Model,
@@ -542,13 +473,14 @@ fn worst_cell(
     surface: (&Surface, &Layout),
     assignment: &Assignment,
 ) -> Option<(f64, usize)> {
-    let Patch {
+    let MappedPatch {
         nodes,
         lengths,
         corners: p,
-    } = gmsh_patch(model, corners, surface, assignment)?;
+        ..
+    } = mapped_patch(model, corners, surface, assignment)?;
     let total = nodes.len() as i64;
-    let inside = crate::corners::nodes::coons_worst_corner(&nodes, total, &p);
+    let inside = tfi::worst_interior_corner(&nodes, p)?;
     // The corner cells' angles at the patch corners are the boundary's own.
     let at = |x: i64| nodes[x.rem_euclid(total) as usize];
     let (sine, point) = p
@@ -556,7 +488,7 @@ fn worst_cell(
         .map(|&x| {
             let o = at(x);
             (
-                crate::corners::nodes::corner_sine(o, at(x + 1), at(x - 1)),
+                tfi::corner_sine(o, at(x + 1), at(x - 1)),
                 o,
             )
         })
@@ -754,7 +686,7 @@ pub fn render(
                 .collect();
             let _ = writeln!(geo.out, "Curve {{{}}} In Surface {{{tag}}};", list(tags));
         }
-        // The same test the fold check uses (`gmsh_patch`): only a disk gets a transfinite grid.
+        // The same test the fold check uses (`mapped_patch`): only a disk gets a transfinite grid.
         let disk = one_disk_for_gmsh(surface);
         match &layout.kind {
             LayoutKind::Map { corners, .. } if disk => {

@@ -5,8 +5,11 @@
 //! pretty-printed JSON string with fields in a fixed order, so output is byte-identical
 //! across runs.
 
-use super::{layouts, surface_sides, CornerAt};
-use crate::corners::Corners;
+use super::{
+    layouts, preview, submap_sides, submap_vertex_types, surface_sides, CornerAt, SideOut,
+};
+use crate::corners::submap::Direction;
+use crate::corners::{Corners, LayoutKind};
 use crate::diagnostic::JsonDiagnostic;
 use crate::intervals::Assignment;
 use crate::model::Model;
@@ -71,6 +74,11 @@ struct PieceJson<'a> {
 
 #[derive(Serialize)]
 struct SideJson<'a> {
+    /// Submap only: the loop (0 outer, then the holes) and the logical direction.
+    #[serde(rename = "loop", skip_serializing_if = "Option::is_none")]
+    loop_index: Option<usize>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    direction: Option<&'static str>,
     intervals: i64,
     pieces: Vec<PieceJson<'a>>,
 }
@@ -81,6 +89,27 @@ struct SurfaceJson<'a> {
     scheme: &'a str,
     corners: Vec<CornerJson<'a>>,
     sides: Vec<SideJson<'a>>,
+    /// Submap only: per loop, the type of each vertex in walking order.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    vertex_types: Option<Vec<Vec<VertexTypeJson<'a>>>>,
+    /// With `--quality`, for surfaces with a preview grid.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    quality: Option<QualityJson>,
+}
+
+#[derive(Serialize)]
+struct VertexTypeJson<'a> {
+    vertex: &'a str,
+    #[serde(rename = "type")]
+    kind: &'static str,
+}
+
+#[derive(Serialize)]
+struct QualityJson {
+    min_scaled_jacobian: f64,
+    mean_scaled_jacobian: f64,
+    inverted: usize,
+    cells: usize,
 }
 
 #[derive(Serialize)]
@@ -104,12 +133,47 @@ struct ObjectiveJson {
     lower_bound: f64,
 }
 
+/// One side: its sum and pieces, and for a submap its loop and direction.
+fn side_json<'a>(
+    model: &'a Model,
+    submap: Option<(usize, Direction)>,
+    side: &SideOut,
+) -> SideJson<'a> {
+    SideJson {
+        loop_index: submap.map(|(l, _)| l),
+        direction: submap.map(|(_, d)| d.as_str()),
+        intervals: side.intervals,
+        pieces: side
+            .pieces
+            .iter()
+            .map(|p| PieceJson {
+                curve: &model.curve(p.curve).name,
+                reversed: p.reversed,
+                from_node: p.from_node,
+                to_node: p.to_node,
+            })
+            .collect(),
+    }
+}
+
 /// The document for a solved model (status `solved` or `time_limit`).
 pub fn solved(
     model: &Model,
     corners: &Corners,
     assignment: &Assignment,
     diagnostics: Vec<JsonDiagnostic>,
+) -> String {
+    solved_with(model, corners, assignment, diagnostics, false)
+}
+
+/// [`solved`]; `with_quality` adds each previewed surface's quality
+/// ([`preview::surface_quality`], `meshc solve --quality`).
+pub fn solved_with(
+    model: &Model,
+    corners: &Corners,
+    assignment: &Assignment,
+    diagnostics: Vec<JsonDiagnostic>,
+    with_quality: bool,
 ) -> String {
     let curves = model
         .curves
@@ -143,20 +207,36 @@ pub fn solved(
                     .collect(),
                 sides: sides
                     .iter()
-                    .map(|s| SideJson {
-                        intervals: s.intervals,
-                        pieces: s
-                            .pieces
+                    .map(|s| side_json(model, None, s))
+                    .chain(
+                        submap_sides(surface, layout, &assignment.values)
                             .iter()
-                            .map(|p| PieceJson {
-                                curve: &model.curve(p.curve).name,
-                                reversed: p.reversed,
-                                from_node: p.from_node,
-                                to_node: p.to_node,
-                            })
-                            .collect(),
-                    })
+                            .map(|s| side_json(model, Some((s.loop_index, s.direction)), &s.side)),
+                    )
                     .collect(),
+                vertex_types: matches!(layout.kind, LayoutKind::Submap { .. }).then(|| {
+                    submap_vertex_types(surface, layout)
+                        .into_iter()
+                        .map(|types| {
+                            types
+                                .into_iter()
+                                .map(|(v, t)| VertexTypeJson {
+                                    vertex: &model.vertex(v).name,
+                                    kind: t.as_str(),
+                                })
+                                .collect()
+                        })
+                        .collect()
+                }),
+                quality: with_quality
+                    .then(|| preview::surface_quality(model, corners, (surface, layout), assignment))
+                    .flatten()
+                    .map(|q| QualityJson {
+                        min_scaled_jacobian: q.min_scaled_jacobian,
+                        mean_scaled_jacobian: q.mean_scaled_jacobian,
+                        inverted: q.inverted,
+                        cells: q.cells,
+                    }),
             }
         })
         .collect();

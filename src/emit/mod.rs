@@ -12,10 +12,12 @@ pub mod geo;
 pub mod json;
 pub mod lp;
 pub mod mps;
+pub mod preview;
 pub mod text;
 pub mod volumes;
 
 use crate::corners::nodes::PiecePlan;
+use crate::corners::submap::{Direction, VertexType};
 use crate::corners::{Corners, Layout, LayoutKind};
 use crate::model::{CurveId, Model, Surface, VertexId};
 
@@ -101,6 +103,71 @@ pub fn surface_sides(
     (corners, sides)
 }
 
+/// A side of a submapped surface: a maximal run of uses of one loop that run in one logical
+/// direction.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SubmapSide {
+    /// The loop: 0 for the outer one, then the holes in order.
+    pub loop_index: usize,
+    pub direction: Direction,
+    pub side: SideOut,
+}
+
+/// The sides of a submapped surface, loop by loop in walking order (each loop's first side
+/// starts where its direction changes, so a run is never split across the loop's start), or
+/// none for another scheme. Per axis the +i sides sum to the −i sides, and +j to −j: those are
+/// the rows interval assembly wrote.
+pub fn submap_sides(surface: &Surface, layout: &Layout, values: &[i64]) -> Vec<SubmapSide> {
+    let LayoutKind::Submap { typing } = &layout.kind else {
+        return Vec::new();
+    };
+    let mut out = Vec::new();
+    for (l, (lp, directions)) in surface.loops().zip(&typing.directions).enumerate() {
+        let n = lp.uses.len().min(directions.len());
+        if n == 0 {
+            continue;
+        }
+        let first = (0..n)
+            .find(|&i| directions[i] != directions[(i + n - 1) % n])
+            .unwrap_or(0);
+        let mut run: Vec<Piece> = Vec::new();
+        for k in 0..n {
+            let i = (first + k) % n;
+            let u = &lp.uses[i];
+            let count = values.get(u.curve.0).copied().unwrap_or(0);
+            let (from_node, to_node) = if u.reversed { (count, 0) } else { (0, count) };
+            run.push(Piece {
+                curve: u.curve,
+                reversed: u.reversed,
+                from_node,
+                to_node,
+            });
+            let next = (i + 1) % n;
+            if k + 1 == n || directions[next] != directions[i] {
+                out.push(SubmapSide {
+                    loop_index: l,
+                    direction: directions[i],
+                    side: side_out(std::mem::take(&mut run)),
+                });
+            }
+        }
+    }
+    out
+}
+
+/// The type of every vertex of a submapped surface, per loop (outer first) in walking order
+/// (the start vertex of each use), or none for another scheme.
+pub fn submap_vertex_types(surface: &Surface, layout: &Layout) -> Vec<Vec<(VertexId, VertexType)>> {
+    let LayoutKind::Submap { typing } = &layout.kind else {
+        return Vec::new();
+    };
+    surface
+        .loops()
+        .zip(&typing.vertex_types)
+        .map(|(lp, types)| lp.uses.iter().zip(types).map(|(u, &t)| (u.start, t)).collect())
+        .collect()
+}
+
 fn side_out(pieces: Vec<Piece>) -> SideOut {
     SideOut {
         intervals: pieces.iter().map(|p| (p.to_node - p.from_node).abs()).sum(),
@@ -111,13 +178,43 @@ fn side_out(pieces: Vec<Piece>) -> SideOut {
 /// The outer loop's mesh nodes where gmsh puts them (node k of n at fraction k / n of its
 /// curve's length, [`geo::point_at`]), in the loop's plane with the loop counter-clockwise:
 /// node x of the loop at index x. `None` when a curve has no geometry or the loop has no
-/// plane. Shared by corner placement ([`node_sides`]) and the `.geo` export's fold check
-/// ([`geo::fold_warnings`]), so both see the nodes gmsh will mesh.
+/// plane. Shared by corner placement ([`node_sides`]), the `.geo` export's fold check
+/// ([`geo::fold_warnings`]) and the preview ([`preview`]), so all see the nodes gmsh will mesh.
 pub(crate) fn loop_nodes(
     model: &Model,
     surface: &Surface,
     lengths: &[i64],
 ) -> Option<Vec<[f64; 2]>> {
+    loop_nodes_in_plane(model, surface, lengths).map(|(nodes, _)| nodes)
+}
+
+/// The plane [`loop_nodes`] puts a loop's nodes in: plane point `[s, t]` is the space point
+/// `s · e1 + t · e2 + offset · normal`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Plane {
+    pub e1: crate::model::geometry::Vec3,
+    pub e2: crate::model::geometry::Vec3,
+    pub normal: crate::model::geometry::Vec3,
+    pub offset: f64,
+}
+
+impl Plane {
+    /// The space point of a plane point.
+    pub fn lift(&self, p: [f64; 2]) -> crate::model::geometry::Vec3 {
+        use crate::model::geometry::{add, scale};
+        add(
+            add(scale(self.e1, p[0]), scale(self.e2, p[1])),
+            scale(self.normal, self.offset),
+        )
+    }
+}
+
+/// [`loop_nodes`] and the plane they are in.
+pub(crate) fn loop_nodes_in_plane(
+    model: &Model,
+    surface: &Surface,
+    lengths: &[i64],
+) -> Option<(Vec<[f64; 2]>, Plane)> {
     use crate::model::geometry::{cross, dot, newell, normalize};
     let mut points = Vec::new();
     for (u, n) in surface.outer.uses.iter().zip(lengths) {
@@ -135,7 +232,17 @@ pub(crate) fn loop_nodes(
     };
     let e1 = normalize(cross(axis, normal))?;
     let e2 = cross(normal, e1);
-    Some(points.iter().map(|p| [dot(*p, e1), dot(*p, e2)]).collect())
+    let offset = points.iter().map(|p| dot(*p, normal)).sum::<f64>() / points.len() as f64;
+    let nodes = points.iter().map(|p| [dot(*p, e1), dot(*p, e2)]).collect();
+    Some((
+        nodes,
+        Plane {
+            e1,
+            e2,
+            normal,
+            offset,
+        },
+    ))
 }
 
 /// Node map: the corners go where [`nodes::place`](crate::corners::nodes::place) puts them on

@@ -49,6 +49,17 @@ fn table(rows: &[Vec<String>]) -> String {
 }
 
 pub fn report(model: &Model, corners: &Corners, assignment: &Assignment) -> String {
+    report_with(model, corners, assignment, false)
+}
+
+/// [`report`]; `with_quality` adds the quality of each surface's preview grid
+/// (`meshc solve --quality`, [`super::preview`]).
+pub fn report_with(
+    model: &Model,
+    corners: &Corners,
+    assignment: &Assignment,
+    with_quality: bool,
+) -> String {
     let mut out = String::new();
     if assignment.status == Status::TimeLimit {
         out.push_str(
@@ -80,6 +91,22 @@ pub fn report(model: &Model, corners: &Corners, assignment: &Assignment) -> Stri
                     s.to_string()
                 })
                 .collect(),
+            LayoutKind::Submap { .. } => {
+                // Per direction, the sum of its sides (opposite directions are equal).
+                use crate::corners::submap::Direction::*;
+                let submap = super::submap_sides(surface, layout, &assignment.values);
+                [PlusI, MinusI, PlusJ, MinusJ]
+                    .iter()
+                    .map(|&d| {
+                        let sum: i64 = submap
+                            .iter()
+                            .filter(|s| s.direction == d)
+                            .map(|s| s.side.intervals)
+                            .sum();
+                        format!("{}:{sum}", d.as_str())
+                    })
+                    .collect()
+            }
             _ => sides.iter().map(|s| s.intervals.to_string()).collect(),
         };
         let sums = match layout.kind {
@@ -98,6 +125,9 @@ pub fn report(model: &Model, corners: &Corners, assignment: &Assignment) -> Stri
         ]);
     }
     out.push_str(&table(&rows));
+    if with_quality {
+        out.push_str(&quality_table(model, corners, assignment));
+    }
     let statements = super::volumes::statements(model, corners, assignment);
     if !statements.is_empty() {
         out.push_str("\nvolumes\n");
@@ -169,6 +199,41 @@ pub fn report(model: &Model, corners: &Corners, assignment: &Assignment) -> Stri
         out.push_str(&table(&rows));
     }
     out
+}
+
+/// The quality of every preview grid: cells, min and mean scaled Jacobian, inverted cells.
+fn quality_table(model: &Model, corners: &Corners, assignment: &Assignment) -> String {
+    let mut rows = vec![vec![
+        "name".to_string(),
+        "cells".into(),
+        "min".into(),
+        "mean".into(),
+        "inverted".into(),
+    ]];
+    for (surface, layout) in layouts(model, corners) {
+        let quality = super::preview::surface_quality(model, corners, (surface, layout), assignment);
+        rows.push(match quality {
+            Some(q) => vec![
+                surface.name.to_string(),
+                q.cells.to_string(),
+                format!("{:.3}", q.min_scaled_jacobian),
+                format!("{:.3}", q.mean_scaled_jacobian),
+                q.inverted.to_string(),
+            ],
+            None => vec![
+                surface.name.to_string(),
+                "-".into(),
+                "-".into(),
+                "-".into(),
+                "-".into(),
+                super::preview::no_grid_reason(surface, layout).to_string(),
+            ],
+        });
+    }
+    format!(
+        "\nquality of the preview grids (scaled Jacobian of each cell as gmsh's minSJ)\n{}",
+        table(&rows)
+    )
 }
 
 /// "exact" or "within X of optimal", with how the blocks were settled.
