@@ -74,6 +74,23 @@ Examples:
   meshc corners plate.mesh --format json              # surfaces and diagnostics on stdout"
     )]
     Corners(CornersArgs),
+    /// Draw the model with its corners, sides, mesh nodes and preview grids (SVG or PNG).
+    #[command(
+        after_help = "Draws every surface (a 3D model: each in its own plane, side by side): the
+sides of each surface in colour on its side of the curves, the chosen corners, every curve's
+mesh nodes at its assigned intervals, for every mapped surface the transfinite grid gmsh makes
+of exactly those intervals with its smallest scaled Jacobian (as `solve --quality`), submapped
+surfaces with their vertex types (E end, S side, C corner, R reversal) and sides coloured by
+direction, and surfaces whose corners or intervals fail in red with the reason. The picture is
+written also when the model is infeasible (exit 3); input errors leave nothing to draw (exit 1).
+`-o` ending in `.png` writes PNG (text drawn with the system's fonts), anything else SVG.
+
+Examples:
+  meshc render examples/l-bracket.mesh -o bracket.svg
+  meshc render examples/octagon.mesh -o octagon.png
+  meshc render examples/octagon.mesh --corners smallest-angle -o baseline.svg"
+    )]
+    Render(RenderArgs),
     /// Print files in the canonical layout (or rewrite them, or check them).
     #[command(
         after_help = "One canonical layout: one statement per line; runs of vertices, curves and
@@ -119,6 +136,30 @@ pub struct FmtArgs {
     /// Print nothing but the names of files that would change; exit 1 if there are any.
     #[arg(long)]
     pub check: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    /// The `.mesh` file to draw; `-` reads standard input.
+    #[arg(value_name = "FILE")]
+    pub file: String,
+    /// Where to write the picture (atomically): PNG when it ends in `.png`, else SVG.
+    #[arg(short, long, value_name = "FILE")]
+    pub output: String,
+    /// Pixels per SVG unit in a PNG (the SVG is about 1,330 units wide).
+    #[arg(long, value_name = "FACTOR", default_value = "1", value_parser = parse_zoom)]
+    pub zoom: f32,
+    #[command(flatten)]
+    pub common: CommonArgs,
+    #[command(flatten)]
+    pub assign: AssignArgs,
+}
+
+fn parse_zoom(text: &str) -> Result<f32, String> {
+    match text.parse::<f32>() {
+        Ok(z) if z.is_finite() && (0.1..=8.0).contains(&z) => Ok(z),
+        _ => Err(format!("`{text}` is not a zoom between 0.1 and 8")),
+    }
 }
 
 #[derive(Args, Debug)]
@@ -324,6 +365,7 @@ pub fn run(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 {
         Command::Check(args) => check(&args),
         Command::Solve(args) => solve(&args),
         Command::Corners(args) => corners_command(&args),
+        Command::Render(args) => render(&args),
         Command::Fmt(args) => fmt(&args),
         Command::Lsp(args) => lsp(&args),
     }
@@ -697,6 +739,72 @@ pub fn solve(args: &SolveArgs) -> i32 {
     exit
 }
 
+/// `meshc render`: draw what every stage decided ([`emit::render`]) and write it atomically to
+/// `-o` as SVG or PNG. Corners are picked surface by surface, so a surface that fails is drawn
+/// (in red, with its diagnostic) beside the others; without an assignment there are no mesh
+/// nodes or grids. Diagnostics are printed as `--format` says (JSON on stdout).
+pub fn render(args: &RenderArgs) -> i32 {
+    let options = Options {
+        intervals: args.assign.options(),
+        ..args.common.options()
+    };
+    let Some((source, compiled)) =
+        compile_files(std::slice::from_ref(&args.file), &options, Stage::Intervals).pop()
+    else {
+        return 2;
+    };
+    print_diagnostics(&source, &compiled.diagnostics, &args.common);
+    let mut diagnostics: Vec<diagnostic::JsonDiagnostic> = compiled
+        .diagnostics
+        .iter()
+        .map(|d| diagnostic::to_json(&source, d))
+        .collect();
+    let mut exit = compiled.exit_code();
+    if let Some(model) = &compiled.model {
+        let each;
+        let layouts = match &compiled.corners {
+            Some(corners) => emit::layout_of_surface(model, corners),
+            None => {
+                each = corners::pick_each(model, &options.corners).0;
+                each.iter().map(Option::as_ref).collect()
+            }
+        };
+        let picture = emit::render::Picture {
+            model,
+            layouts,
+            solved: compiled.corners.as_ref().zip(compiled.assignment.as_ref()),
+            errors: compiled.diagnostics.iter().filter(|d| d.is_error()).collect(),
+            title: &source.name,
+        };
+        let svg = emit::render::svg(&picture);
+        let bytes = if args.output.to_ascii_lowercase().ends_with(".png") {
+            emit::render::png(&svg, args.zoom).map_err(|reason| {
+                Diagnostic::new(
+                    Code::E0005,
+                    format!("cannot draw `{}` as PNG: {reason}", args.output),
+                    Label::bare(Span::new(0, 0)),
+                )
+                .with_help("write SVG instead (`-o FILE.svg`), or lower `--zoom`")
+            })
+        } else {
+            Ok(svg.into_bytes())
+        };
+        if let Err(d) = bytes.and_then(|b| write_atomically(&args.output, &b).map_err(|d| *d)) {
+            let empty = Source::new(args.output.clone(), "");
+            print_diagnostics(&empty, std::slice::from_ref(&d), &args.common);
+            diagnostics.push(diagnostic::to_json(&empty, &d));
+            exit = diagnostic::most_urgent(exit, 2);
+        }
+    } else if args.common.format != Format::Json {
+        eprintln!("note: nothing was drawn: the model has errors");
+    }
+    if args.common.format == Format::Json {
+        let doc = serde_json::json!({ "version": 1, "diagnostics": diagnostics });
+        out(&(serde_json::to_string_pretty(&doc).expect("diagnostics serialize") + "\n"));
+    }
+    exit
+}
+
 /// Write to stdout. A reader that stops early (`meshc solve m.mesh | head`) closes the pipe;
 /// that is no reason to panic, so write errors are ignored here.
 fn out(text: &str) {
@@ -708,7 +816,7 @@ fn out(text: &str) {
 
 /// Write `text` to `path` through a temporary file in the same directory, so readers never see
 /// a half-written file and an existing one survives any failure.
-fn write_atomically(path: &str, text: &str) -> Result<(), Box<Diagnostic>> {
+fn write_atomically(path: &str, text: impl AsRef<[u8]>) -> Result<(), Box<Diagnostic>> {
     let target = std::path::Path::new(path);
     let dir = match target.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
@@ -723,7 +831,7 @@ fn write_atomically(path: &str, text: &str) -> Result<(), Box<Diagnostic>> {
         .with_help("check that the directory exists and is writable")
     };
     let mut file = tempfile::NamedTempFile::new_in(&dir).map_err(fail)?;
-    file.write_all(text.as_bytes()).map_err(fail)?;
+    file.write_all(text.as_ref()).map_err(fail)?;
     file.as_file().sync_all().map_err(fail)?;
     // A temporary file is private (0600); give the result the permissions an ordinary new file
     // gets, or keep those of the file it replaces.

@@ -54,6 +54,7 @@ codes! {
     E0001, Io, "file cannot be read";
     E0002, Io, "file is not valid UTF-8";
     E0004, Io, "output file cannot be written";
+    E0005, Io, "picture cannot be rasterised";
     W0001, Advice, "file defines nothing";
     // --- syntax (E01xx) ---
     E0101, Input, "syntax error";

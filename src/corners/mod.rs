@@ -42,7 +42,7 @@ pub mod tfi;
 pub mod triangle;
 pub mod view;
 
-pub use pick::{pick, pick_map, pick_map_unshifted, MapPick, AUTO_MAP_THRESHOLD};
+pub use pick::{pick, pick_each, pick_map, pick_map_unshifted, MapPick, AUTO_MAP_THRESHOLD};
 
 use crate::model::SurfaceId;
 use crate::syntax::ast::Scheme;

@@ -229,9 +229,24 @@ fn provable_path(view: &LoopView, pins: &Pins) -> MapPick {
 
 /// The corners of every surface, or diagnostics saying why some surface has none.
 pub fn pick(model: &Model, options: &CornerOptions) -> (Option<Corners>, Vec<Diagnostic>) {
+    let (layouts, diagnostics) = pick_each(model, options);
+    if layouts.iter().any(Option::is_none) || diagnostics.iter().any(Diagnostic::is_error) {
+        return (None, diagnostics);
+    }
+    (
+        Some(Corners {
+            layouts: layouts.into_iter().flatten().collect(),
+        }),
+        diagnostics,
+    )
+}
+
+/// [`pick`] surface by surface: the layout of every surface that has one (`None` where the
+/// surface failed), even when another failed, for tools that show what could be decided
+/// (`meshc render`).
+pub fn pick_each(model: &Model, options: &CornerOptions) -> (Vec<Option<Layout>>, Vec<Diagnostic>) {
     let mut diagnostics = Vec::new();
     let mut layouts = Vec::with_capacity(model.surfaces.len());
-    let mut failed = false;
     for (i, surface) in model.surfaces.iter().enumerate() {
         let mut ctx = SurfaceCtx {
             model,
@@ -240,15 +255,9 @@ pub fn pick(model: &Model, options: &CornerOptions) -> (Option<Corners>, Vec<Dia
             view: LoopView::of_surface(model, surface),
             diagnostics: &mut diagnostics,
         };
-        match ctx.layout(options.strategy) {
-            Some(layout) => layouts.push(layout),
-            None => failed = true,
-        }
+        layouts.push(ctx.layout(options.strategy));
     }
-    if failed || diagnostics.iter().any(Diagnostic::is_error) {
-        return (None, diagnostics);
-    }
-    (Some(Corners { layouts }), diagnostics)
+    (layouts, diagnostics)
 }
 
 struct SurfaceCtx<'a> {

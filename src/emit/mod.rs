@@ -13,6 +13,7 @@ pub mod json;
 pub mod lp;
 pub mod mps;
 pub mod preview;
+pub mod render;
 pub mod text;
 pub mod volumes;
 
