@@ -308,15 +308,32 @@ fn gmsh_meshes_every_example_with_meshcs_counts() {
     };
     let dir = tempfile::tempdir().expect("temp dir");
     let mut grids = Vec::new();
+    let mut compared = Vec::new();
     for path in examples() {
         let stem = path.file_stem().unwrap().to_string_lossy().to_string();
         let out = dir.path().join(format!("{stem}.geo"));
         let (reference, stats) = mesh_and_check_curves(&python, &path, &out);
+        compared.extend(
+            check_quality(&reference, &stats, &stem)
+                .into_iter()
+                .map(|name| format!("{stem}/{name}")),
+        );
         grids.extend(
             check_surfaces(&reference, &stats, &path.display().to_string())
                 .into_iter()
                 .map(|(name, kind)| format!("{stem}/{name} {kind}")),
         );
+    }
+    // Every mapped example was compared, corners on vertices and on mesh nodes, 2D and 3D.
+    for surface in [
+        "plate/plate",
+        "octagon/octagon",
+        "l-bracket/bracket",
+        "disk/disk",
+        "circle-union/lens_union",
+        "box/bottom_face",
+    ] {
+        assert!(compared.iter().any(|c| c == surface), "{surface} not in {compared:?}");
     }
     // The corners-on-nodes examples are among the structured grids checked.
     for grid in ["disk/disk node-map", "circle-union/lens_union node-map"] {
@@ -331,6 +348,37 @@ fn gmsh_meshes_every_example_with_meshcs_counts() {
         folded[0].starts_with("l-bracket/bracket folded -"),
         "{folded:?}"
     );
+}
+
+/// meshc's preview quality of every mapped surface (`solve --quality`) is gmsh's own: the
+/// smallest and the mean `minSJ` of the elements gmsh made from the `.geo`, to 1e-6. Returns the
+/// surfaces compared.
+fn check_quality(reference: &Reference, stats: &Value, what: &str) -> Vec<String> {
+    let assignment = reference.assignment.as_ref().expect("the model solves");
+    let mut compared = Vec::new();
+    for (surface, layout) in meshc::emit::layouts(&reference.model, &reference.corners) {
+        let Some(q) = meshc::emit::preview::surface_quality(
+            &reference.model,
+            &reference.corners,
+            (surface, layout),
+            assignment,
+        ) else {
+            continue;
+        };
+        let got = &stats["surfaces"][surface.name.as_str()];
+        let (min, mean) = (
+            got["min_sj"].as_f64().expect("min_sj"),
+            got["mean_sj"].as_f64().expect("mean_sj"),
+        );
+        assert!(
+            (q.min_scaled_jacobian - min).abs() < 1e-6 && (q.mean_scaled_jacobian - mean).abs() < 1e-6,
+            "{what}: surface `{}`: meshc {q:?}, gmsh min {min} mean {mean}",
+            surface.name
+        );
+        assert_eq!(got["quads"], q.cells, "{what}: `{}`", surface.name);
+        compared.push(surface.name.to_string());
+    }
+    compared
 }
 
 /// Every surface as gmsh meshed it: no triangles; a mapped surface (corners on vertices or on

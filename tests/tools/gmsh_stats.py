@@ -7,14 +7,15 @@ Prints {"warnings": [...], "errors": [...], "curves": {name: {"nodes": n, "eleme
 "curve_entities": {tag: {"nodes": n, "elements": e}},
 "surfaces": {name: {"quads": q, "triangles": t, "other": o, "nodes": n,
 "interior_valence": {...}, "min_sicn": m, "inverted": k, "min_corner_sine": c,
-"folded": f}}},
+"folded": f, "min_sj": j, "mean_sj": s}}},
 keyed by the names of the file's physical groups (`curve_entities`: every gmsh curve, by tag,
 so the pieces of one named curve can be checked one by one). Node counts include the entity's boundary
 (a curve of n intervals has n + 1 nodes). `interior_valence` counts the interior nodes of a
 surface by how many of its elements meet there (a structured grid has only 4). `min_sicn` is
 the smallest of gmsh's `minSICN` element qualities (signed inverse condition number: 1 for a
 square, <= 0 for an inverted or degenerate element; null without elements) and `inverted` how
-many elements have `minSICN` <= 0. gmsh measures each element against its own normal, so a
+many elements have `minSICN` <= 0. `min_sj` and `mean_sj` are the smallest and the mean of
+gmsh's `minSJ` element qualities (scaled Jacobian), unrounded. gmsh measures each element against its own normal, so a
 region of the grid folded over as a whole still scores well there; `min_corner_sine` is the
 smallest sine of an element's corner angle signed against the orientation of the surface's
 mesh (by total area, about the surface normal): <= 0 where an element is flipped or not
@@ -133,7 +134,14 @@ def main() -> int:
                 if element_tags
                 else []
             )
+            jacobians = (
+                list(gmsh.model.mesh.getElementQualities(element_tags, "minSJ"))
+                if element_tags
+                else []
+            )
             result["surfaces"][name] = {
+                "min_sj": min(jacobians) if jacobians else None,
+                "mean_sj": sum(jacobians) / len(jacobians) if jacobians else None,
                 "min_sicn": round(min(qualities), 4) if qualities else None,
                 "inverted": sum(1 for q in qualities if q <= 0),
                 "min_corner_sine": round(min(min(x) for x in sines), 4) if sines else None,
