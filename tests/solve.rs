@@ -144,3 +144,76 @@ fn time_limit_must_be_a_positive_number() {
         "{stderr}"
     );
 }
+
+/// The solve JSON of a submapped surface lists its sides with their loop, direction and
+/// pieces, and its vertex types: per axis the +i sides sum to the −i sides and +j to −j, and
+/// every side's sum is its pieces' counts, which are the curves'.
+#[test]
+fn submapped_surfaces_have_four_directions_with_equal_opposite_sums() {
+    let mut seen = 0;
+    for path in examples()
+        .into_iter()
+        .chain([root().join("tests/cases/corners/submap-square-hole.mesh")])
+        .filter(|p| p.exists())
+    {
+        let out = meshc(
+            &["solve", path.to_str().unwrap(), "--format", "json"],
+            &[],
+        );
+        let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
+        let intervals: std::collections::BTreeMap<String, i64> = doc["curves"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .map(|c| (c["name"].as_str().unwrap().to_string(), c["intervals"].as_i64().unwrap()))
+            .collect();
+        for surface in doc["surfaces"].as_array().into_iter().flatten() {
+            if surface["scheme"] != "submap" {
+                assert!(surface.get("vertex_types").is_none(), "{surface}");
+                continue;
+            }
+            seen += 1;
+            let mut sums = std::collections::BTreeMap::<&str, i64>::new();
+            for side in surface["sides"].as_array().expect("sides") {
+                let direction = side["direction"].as_str().expect("direction");
+                assert!(["+i", "-i", "+j", "-j"].contains(&direction), "{side}");
+                let pieces: i64 = side["pieces"]
+                    .as_array()
+                    .expect("pieces")
+                    .iter()
+                    .map(|p| {
+                        let n = intervals[p["curve"].as_str().unwrap()];
+                        assert_eq!((p["from_node"].as_i64().unwrap() - p["to_node"].as_i64().unwrap()).abs(), n);
+                        n
+                    })
+                    .sum();
+                assert_eq!(side["intervals"], pieces, "{side}");
+                *sums.entry(direction).or_default() += pieces;
+            }
+            assert_eq!(sums.len(), 4, "{}: {sums:?}", path.display());
+            assert_eq!(sums["+i"], sums["-i"], "{}: {sums:?}", path.display());
+            assert_eq!(sums["+j"], sums["-j"], "{}: {sums:?}", path.display());
+            assert!(sums["+i"] > 0 && sums["+j"] > 0);
+            let loops = surface["vertex_types"].as_array().expect("vertex types");
+            let types: Vec<&str> = loops
+                .iter()
+                .flat_map(|l| l.as_array().unwrap())
+                .map(|v| v["type"].as_str().unwrap())
+                .collect();
+            assert!(types.iter().all(|t| ["end", "side", "corner", "reversal"].contains(t)));
+            // The outer loop's rule: ends − corners − 2 reversals = 4.
+            let outer = loops[0].as_array().unwrap();
+            let rule: i64 = outer
+                .iter()
+                .map(|v| match v["type"].as_str().unwrap() {
+                    "end" => 1,
+                    "side" => 0,
+                    "corner" => -1,
+                    _ => -2,
+                })
+                .sum();
+            assert_eq!(rule, 4, "{surface}");
+        }
+    }
+    assert!(seen >= 1, "no submapped surface among the examples");
+}
