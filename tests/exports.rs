@@ -335,8 +335,12 @@ fn gmsh_meshes_every_example_with_meshcs_counts() {
     ] {
         assert!(compared.iter().any(|c| c == surface), "{surface} not in {compared:?}");
     }
-    // The corners-on-nodes examples are among the structured grids checked.
-    for grid in ["disk/disk node-map", "circle-union/lens_union node-map"] {
+    // The corners-on-nodes examples and the triangle are among the structured grids checked.
+    for grid in [
+        "disk/disk node-map",
+        "circle-union/lens_union node-map",
+        "triangle/gusset triangle",
+    ] {
         assert!(grids.iter().any(|g| g == grid), "{grid} not in {grids:?}");
     }
     // The one map that folds: the L-bracket, whose side runs over its reflex corner (corner
@@ -396,6 +400,28 @@ fn check_surfaces(reference: &Reference, stats: &Value, what: &str) -> Vec<(Stri
         let kind = match layout.kind {
             LayoutKind::Map { .. } => "map",
             LayoutKind::NodeMap { .. } => "node-map",
+            LayoutKind::Triangle { .. } if surface.holes.is_empty() => {
+                // Three transfinite quads meeting at a centre: with sides a, b, c and s half
+                // their sum, the quads are (s − a)(s − b) + (s − b)(s − c) + (s − c)(s − a).
+                let (_, sides) = meshc::emit::surface_sides(
+                    model,
+                    &reference.corners,
+                    surface,
+                    layout,
+                    &assignment.values,
+                );
+                let s: i64 = sides.iter().map(|x| x.intervals).sum::<i64>() / 2;
+                let k: Vec<i64> = sides.iter().map(|x| s - x.intervals).collect();
+                assert_eq!(
+                    got["quads"],
+                    k[0] * k[1] + k[1] * k[2] + k[2] * k[0],
+                    "{what}: triangle `{}`: {got}",
+                    surface.name
+                );
+                assert_eq!(got["folded"], 0, "{what}: triangle `{}`: {got}", surface.name);
+                grids.push((surface.name.to_string(), "triangle"));
+                continue;
+            }
             LayoutKind::Triangle { .. } | LayoutKind::Pave | LayoutKind::Submap { .. } => {
                 assert!(
                     got["quads"].as_i64().is_some_and(|q| q > 0),
@@ -988,4 +1014,34 @@ fn only_the_geo_export_warns_that_gmsh_folds() {
         .filter_map(|d| d["code"].as_str())
         .collect();
     assert_eq!(codes, ["W0601"], "{doc}");
+}
+
+/// Triangle primitives are written as three transfinite quads meeting at a centre point, so
+/// gmsh meshes them all quads with meshc's counts (Delaunay and blossom left 2 triangles on
+/// each of these, `docs/gmsh.md`), also as faces of a volume.
+#[test]
+fn gmsh_meshes_triangle_primitives_as_three_structured_quads() {
+    let Some(python) = python("gmsh") else {
+        return;
+    };
+    let dir = tempfile::tempdir().expect("temp dir");
+    let mut triangles = Vec::new();
+    for fixture in ["solve/schemes", "solve/hexable-tetrahedron-json"] {
+        let path = root().join(format!("tests/cases/{fixture}.mesh"));
+        let out = dir.path().join("triangles.geo");
+        let (reference, stats) = mesh_and_check_curves(&python, &path, &out);
+        triangles.extend(
+            check_surfaces(&reference, &stats, fixture)
+                .into_iter()
+                .filter(|(_, kind)| *kind == "triangle")
+                .map(|(name, _)| name),
+        );
+        if fixture.contains("tetrahedron") {
+            let solid = tool_with(&python, "gmsh_stats.py", &out, &["3"]);
+            assert_eq!(solid["errors"], Value::Array(vec![]), "{solid}");
+            let tet = &solid["volumes"]["tet"];
+            assert!(tet["tetrahedra"].as_i64().is_some_and(|n| n > 0), "{solid}");
+        }
+    }
+    assert_eq!(triangles, ["wedge", "base", "y0", "x0", "slant"]);
 }

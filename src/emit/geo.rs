@@ -26,12 +26,18 @@
 //! * mapped surfaces get `Transfinite Surface {..} = {corners}`; every surface gets
 //!   `Recombine Surface`; unstructured ones are meshed with Delaunay (`Mesh.Algorithm = 5`) and
 //!   blossom recombination, with sizes taken from the boundary only;
+//! * a triangle primitive that is one disk for gmsh is written as three transfinite quads that
+//!   meet at a centre point (the primitive's own decomposition, [`TriangleSplit`]): its sides
+//!   are cut on the nodes where the quads meet, like corners on mesh nodes, and its
+//!   `Physical Surface` (and any `Surface Loop`) lists the three; blossom left triangles on
+//!   such surfaces;
 //! * `Physical Curve("name")` and `Physical Surface("name")` name every curve and surface.
 //!
 //! gmsh meshes a `Transfinite Surface` by transfinite (Coons) interpolation of its four sides
 //! with no smoothing, so a map whose side runs over a reflex vertex (an L-shape) folds.
 //! [`fold_warnings`] builds the same patch on the same nodes and warns (`W0601`) for every
-//! mapped surface whose patch has a folded or non-convex cell; the file is written anyway.
+//! mapped surface whose patch has a folded or non-convex cell; the file is written anyway. The
+//! patch is [`emit::preview`](crate::emit::preview)'s, on [`corners::tfi`](crate::corners::tfi).
 
 use crate::codes::Code;
 use crate::corners::{Corners, Layout, LayoutKind};
@@ -272,7 +278,7 @@ fn write_curves(
             bounds.extend(cut.iter().copied().filter(|&k| 0 < k && k < n));
             let _ = writeln!(
                 geo.out,
-                "// cut at nodes {} for corners on mesh nodes",
+                "// cut at nodes {} (corners on mesh nodes, or where a triangle's quads meet)",
                 list(&bounds[1..])
             );
         }
@@ -438,6 +444,91 @@ fn corners_on_nodes(
         .collect()
 }
 
+/// A triangle primitive as gmsh can mesh it: three transfinite quads that meet at an interior
+/// point, one at each corner (the primitive's own decomposition). Side k (corner k to k + 1)
+/// is split where the quads meet: after `ks[(k + 2) % 3]` of its intervals. The interior edge
+/// from side k's split point to the centre has `ks[k]` intervals, `ks[k] = s − side k` with `s`
+/// half the boundary, so each quad's opposite sides are equal (and `ks[k] ≥ 1` is the triangle
+/// rule).
+struct TriangleSplit {
+    /// Loop positions (intervals from the start of the outer loop) of the three corners.
+    corners: [i64; 3],
+    /// Where each side is split, as a corner on a mesh node (or a vertex).
+    splits: [CornerAt; 3],
+    /// Intervals of each interior edge.
+    ks: [i64; 3],
+}
+
+/// The [`TriangleSplit`] of a triangle surface gmsh sees as one disk, or `None`.
+fn triangle_split(
+    model: &Model,
+    corners: &Corners,
+    (surface, layout): (&Surface, &Layout),
+    assignment: &Assignment,
+) -> Option<TriangleSplit> {
+    let LayoutKind::Triangle { corners: at, .. } = layout.kind else {
+        return None;
+    };
+    if !one_disk_for_gmsh(surface) {
+        return None;
+    }
+    let uses = &surface.outer.uses;
+    let (_, sides) = surface_sides(model, corners, surface, layout, &assignment.values);
+    let lengths: Vec<i64> = sides.iter().map(|s| s.intervals).collect();
+    if lengths.len() != 3 {
+        return None;
+    }
+    let half = lengths.iter().sum::<i64>() / 2;
+    let ks = [half - lengths[0], half - lengths[1], half - lengths[2]];
+    if 2 * half != lengths.iter().sum::<i64>() || ks.iter().any(|&k| k < 1) {
+        return None;
+    }
+    let position = |k: usize| -> i64 {
+        uses[..at[k]]
+            .iter()
+            .map(|u| assignment.intervals[u.curve.0])
+            .sum()
+    };
+    let mut splits = Vec::with_capacity(3);
+    for (k, side) in sides.iter().enumerate() {
+        // The node `ks[(k + 2) % 3]` intervals into the side.
+        let mut left = ks[(k + 2) % 3];
+        let mut split = None;
+        for p in &side.pieces {
+            let n = (p.to_node - p.from_node).abs();
+            if left < n {
+                let node = if p.reversed {
+                    p.from_node - left
+                } else {
+                    p.from_node + left
+                };
+                split = Some(if left == 0 {
+                    CornerAt::Vertex(model.curve(p.curve).ends.map(|(a, b)| {
+                        if p.reversed {
+                            b
+                        } else {
+                            a
+                        }
+                    })?)
+                } else {
+                    CornerAt::Node {
+                        curve: p.curve,
+                        node,
+                    }
+                });
+                break;
+            }
+            left -= n;
+        }
+        splits.push(split?);
+    }
+    Some(TriangleSplit {
+        corners: [position(0), position(1), position(2)],
+        splits: [splits[0].clone(), splits[1].clone(), splits[2].clone()],
+        ks,
+    })
+}
+
 /// Whether gmsh sees the surface as one disk it can map: no holes and no curve walked twice
 /// (a cut), so its `Plane Surface` has one curve loop.
 pub(crate) fn one_disk_for_gmsh(surface: &Surface) -> bool {
@@ -598,6 +689,111 @@ pub fn fold_warnings(model: &Model, corners: &Corners, assignment: &Assignment) 
     out
 }
 
+/// Write a triangle surface as three transfinite quads ([`TriangleSplit`]) with gmsh surface
+/// tags `tags` (the first is the model surface's own): the centre point, the three interior
+/// lines and one `Plane Surface`, `Transfinite Surface` and `Recombine Surface` per quad.
+fn write_triangle(
+    geo: &mut Geo,
+    model: &Model,
+    surface: &Surface,
+    curves: &[Written],
+    split: &TriangleSplit,
+    split_points: &[usize],
+    tags: [usize; 3],
+) {
+    let _ = writeln!(
+        geo.out,
+        "// surface {}: triangle, as three transfinite quads meeting at a centre point",
+        surface.name
+    );
+    // The outer loop's gmsh pieces with their loop positions.
+    let mut pieces: Vec<(i64, i64, i64)> = Vec::new(); // (start, count, signed tag)
+    let mut at = 0;
+    for u in &surface.outer.uses {
+        let p = curves.get(u.curve.0).map_or(&[][..], |c| c.pieces.as_slice());
+        let walk: Vec<(usize, i64)> = if u.reversed {
+            p.iter().rev().copied().collect()
+        } else {
+            p.to_vec()
+        };
+        for (t, n) in walk {
+            let signed = if u.reversed { -(t as i64) } else { t as i64 };
+            pieces.push((at, n, signed));
+            at += n;
+        }
+    }
+    let total = at;
+    // Pieces from loop position `from` to `to`, walking forward (wrapping).
+    let stretch = |from: i64, to: i64| -> Vec<i64> {
+        let length = (to - from).rem_euclid(total);
+        let mut out = Vec::new();
+        let start = pieces.iter().position(|&(p, _, _)| p == from.rem_euclid(total));
+        if let Some(start) = start {
+            let mut walked = 0;
+            let mut k = start;
+            while walked < length {
+                let (_, n, t) = pieces[k % pieces.len()];
+                out.push(t);
+                walked += n;
+                k += 1;
+            }
+        }
+        out
+    };
+    let splits_at: [i64; 3] = [0, 1, 2].map(|k| split.corners[k] + split.ks[(k + 2) % 3]);
+    // The centre: the mean of the three split points (they lie on the boundary).
+    let mut centre = [0.0; 3];
+    for at in &split.splits {
+        let q = match *at {
+            CornerAt::Vertex(v) => model.vertex(v).position,
+            CornerAt::Node { curve, node } => {
+                let c = model.curve(curve);
+                let n = curves.get(curve.0).map_or(1, |w| w.pieces.iter().map(|&(_, n)| n).sum::<i64>());
+                c.geometry.as_ref().map_or([0.0; 3], |g| point_at(g, fraction_of(node, n)))
+            }
+        };
+        centre = add(centre, scale(q, 1.0 / 3.0));
+    }
+    let o = geo.point(centre);
+    let mut lines = [0usize; 3];
+    for k in 0..3 {
+        let t = geo.curve();
+        let _ = writeln!(geo.out, "Line({t}) = {{{}, {o}}};", split_points[k]);
+        let _ = writeln!(geo.out, "Transfinite Curve {{{t}}} = {};", split.ks[k] + 1);
+        lines[k] = t;
+    }
+    let corner_point = |k: usize| surface.outer.uses.iter().scan(0i64, |acc, u| {
+        let here = *acc;
+        *acc += curves
+            .get(u.curve.0)
+            .map_or(0, |c| c.pieces.iter().map(|&(_, n)| n).sum::<i64>());
+        Some((here, u.start.0 + 1))
+    })
+    .find(|&(p, _)| p == split.corners[k])
+    .map_or(0, |(_, t)| t);
+    for k in 0..3 {
+        // Quad at corner k: corner → split of side k → centre → split of side k − 1 → corner.
+        let prev = (k + 2) % 3;
+        let mut loop_tags = stretch(split.corners[k], splits_at[k]);
+        loop_tags.push(lines[k] as i64);
+        loop_tags.push(-(lines[prev] as i64));
+        loop_tags.extend(stretch(splits_at[prev], split.corners[k]));
+        let l = geo.next_loop;
+        geo.next_loop += 1;
+        let t = tags[k];
+        let _ = writeln!(geo.out, "Curve Loop({l}) = {{{}}};", list(&loop_tags));
+        let _ = writeln!(geo.out, "Plane Surface({t}) = {{{l}}};");
+        let _ = writeln!(
+            geo.out,
+            "Transfinite Surface {{{t}}} = {{{}, {}, {o}, {}}};",
+            corner_point(k),
+            split_points[k],
+            split_points[prev]
+        );
+        let _ = writeln!(geo.out, "Recombine Surface {{{t}}};");
+    }
+}
+
 /// Render the `.geo` script.
 pub fn render(
     model: &Model,
@@ -647,8 +843,16 @@ pub fn render(
     }
     geo.out.push('\n');
     let node_corners = corners_on_nodes(model, corners, assignment);
+    let layouts = crate::emit::layout_of_surface(model, corners);
+    let triangles: Vec<Option<TriangleSplit>> = model
+        .surfaces
+        .iter()
+        .zip(&layouts)
+        .map(|(surface, layout)| triangle_split(model, corners, (surface, (*layout)?), assignment))
+        .collect();
     let mut cuts = vec![BTreeSet::new(); model.curves.len()];
-    for at in node_corners.iter().flatten().flatten() {
+    let split_points = triangles.iter().flatten().flat_map(|t| t.splits.iter());
+    for at in node_corners.iter().flatten().flatten().chain(split_points) {
         if let CornerAt::Node { curve, node } = at {
             if let Some(cut) = cuts.get_mut(curve.0) {
                 cut.insert(*node);
@@ -657,13 +861,38 @@ pub fn render(
     }
     let curves = write_curves(&mut geo, model, &assignment.intervals, &cuts);
     geo.out.push('\n');
-    let layouts = crate::emit::layout_of_surface(model, corners);
+    // The gmsh surfaces of each model surface: its own tag, and for a triangle split into
+    // three quads two more after every model surface's.
+    let mut surface_tags: Vec<Vec<usize>> = (1..=model.surfaces.len()).map(|t| vec![t]).collect();
+    let mut next_surface = model.surfaces.len() + 1;
     for (s, surface) in model.surfaces.iter().enumerate() {
         let tag = s + 1;
         let Some(layout) = layouts[s] else {
             let _ = writeln!(geo.out, "// surface {} has no layout", surface.name);
             continue;
         };
+        if let Some(split) = &triangles[s] {
+            let point = |at: &CornerAt| match at {
+                CornerAt::Vertex(v) => Some(v.0 + 1),
+                CornerAt::Node { curve, node } => curves.get(curve.0)?.points.get(node).copied(),
+            };
+            let points: Option<Vec<usize>> = split.splits.iter().map(point).collect();
+            if let Some(points) = points {
+                let extra = [next_surface, next_surface + 1];
+                next_surface += 2;
+                write_triangle(
+                    &mut geo,
+                    model,
+                    surface,
+                    &curves,
+                    split,
+                    &points,
+                    [tag, extra[0], extra[1]],
+                );
+                surface_tags[s] = vec![tag, extra[0], extra[1]];
+                continue;
+            }
+        }
         let (loops, slits) = surface_loops(surface, &curves);
         let _ = writeln!(
             geo.out,
@@ -752,7 +981,7 @@ pub fn render(
         let _ = writeln!(geo.out, "Recombine Surface {{{tag}}};");
     }
     geo.out.push('\n');
-    let written_volumes = write_volumes(&mut geo, model, &layouts);
+    let written_volumes = write_volumes(&mut geo, model, &layouts, &surface_tags);
     for (i, curve) in model.curves.iter().enumerate() {
         if !curves[i].pieces.is_empty() {
             let _ = writeln!(
@@ -769,7 +998,7 @@ pub fn render(
                 geo.out,
                 "Physical Surface(\"{}\") = {{{}}};",
                 surface.name,
-                s + 1
+                list(&surface_tags[s])
             );
         }
     }
@@ -788,7 +1017,12 @@ pub fn render(
 /// faces against the rest is listed negated) and a `Volume` (tag = volume index + 1), and a
 /// hexable volume of six mapped surfaces whose corners make a cube as a `Transfinite Volume`
 /// ([`cube_corners`]). Returns the indices of the volumes written.
-fn write_volumes(geo: &mut Geo, model: &Model, layouts: &[Option<&Layout>]) -> Vec<usize> {
+fn write_volumes(
+    geo: &mut Geo,
+    model: &Model,
+    layouts: &[Option<&Layout>],
+    surface_tags: &[Vec<usize>],
+) -> Vec<usize> {
     let mut written = Vec::new();
     for (v, volume) in model.volumes.iter().enumerate() {
         let shell = crate::model::shell::analyze(model, crate::model::VolumeId(v));
@@ -814,13 +1048,9 @@ fn write_volumes(geo: &mut Geo, model: &Model, layouts: &[Option<&Layout>]) -> V
             .surfaces
             .iter()
             .zip(&shell.agrees)
-            .map(|(s, &agrees)| {
-                let tag = s.0 as i64 + 1;
-                if agrees {
-                    tag
-                } else {
-                    -tag
-                }
+            .flat_map(|(s, &agrees)| {
+                let sign = if agrees { 1 } else { -1 };
+                surface_tags[s.0].iter().map(move |&t| sign * t as i64)
             });
         let _ = writeln!(geo.out, "Surface Loop({t}) = {{{}}};", list(tags));
         let _ = writeln!(geo.out, "Volume({}) = {{{t}}};", v + 1);
