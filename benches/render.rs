@@ -26,7 +26,12 @@ fn picture_of(compiled: &meshc::Compiled, title: &str) -> String {
 fn bench(c: &mut Criterion) {
     let source = Source::new("grid.mesh", models::mapped_grid(32, 7));
     let compiled = compile(&source, &Options::default(), Stage::Intervals);
-    assert_eq!(compiled.exit_code(), 0, "{:?}", compiled.diagnostics.first());
+    assert_eq!(
+        compiled.exit_code(),
+        0,
+        "{:?}",
+        compiled.diagnostics.first()
+    );
     let surfaces = compiled.model.as_ref().unwrap().surfaces.len();
     assert_eq!(surfaces, 1024);
     let once = picture_of(&compiled, "grid");

@@ -773,23 +773,29 @@ pub fn render(args: &RenderArgs) -> i32 {
             model,
             layouts,
             solved: compiled.corners.as_ref().zip(compiled.assignment.as_ref()),
-            errors: compiled.diagnostics.iter().filter(|d| d.is_error()).collect(),
+            errors: compiled
+                .diagnostics
+                .iter()
+                .filter(|d| d.is_error())
+                .collect(),
             title: &source.name,
         };
         let svg = emit::render::svg(&picture);
         let bytes = if args.output.to_ascii_lowercase().ends_with(".png") {
             emit::render::png(&svg, args.zoom).map_err(|reason| {
-                Diagnostic::new(
-                    Code::E0005,
-                    format!("cannot draw `{}` as PNG: {reason}", args.output),
-                    Label::bare(Span::new(0, 0)),
+                Box::new(
+                    Diagnostic::new(
+                        Code::E0005,
+                        format!("cannot draw `{}` as PNG: {reason}", args.output),
+                        Label::bare(Span::new(0, 0)),
+                    )
+                    .with_help("write SVG instead (`-o FILE.svg`), or lower `--zoom`"),
                 )
-                .with_help("write SVG instead (`-o FILE.svg`), or lower `--zoom`")
             })
         } else {
             Ok(svg.into_bytes())
         };
-        if let Err(d) = bytes.and_then(|b| write_atomically(&args.output, &b).map_err(|d| *d)) {
+        if let Err(d) = bytes.and_then(|b| write_atomically(&args.output, &b)) {
             let empty = Source::new(args.output.clone(), "");
             print_diagnostics(&empty, std::slice::from_ref(&d), &args.common);
             diagnostics.push(diagnostic::to_json(&empty, &d));

@@ -333,7 +333,10 @@ fn gmsh_meshes_every_example_with_meshcs_counts() {
         "circle-union/lens_union",
         "box/bottom_face",
     ] {
-        assert!(compared.iter().any(|c| c == surface), "{surface} not in {compared:?}");
+        assert!(
+            compared.iter().any(|c| c == surface),
+            "{surface} not in {compared:?}"
+        );
     }
     // The corners-on-nodes examples and the triangle are among the structured grids checked.
     for grid in [
@@ -375,7 +378,8 @@ fn check_quality(reference: &Reference, stats: &Value, what: &str) -> Vec<String
             got["mean_sj"].as_f64().expect("mean_sj"),
         );
         assert!(
-            (q.min_scaled_jacobian - min).abs() < 1e-6 && (q.mean_scaled_jacobian - mean).abs() < 1e-6,
+            (q.min_scaled_jacobian - min).abs() < 1e-6
+                && (q.mean_scaled_jacobian - mean).abs() < 1e-6,
             "{what}: surface `{}`: meshc {q:?}, gmsh min {min} mean {mean}",
             surface.name
         );
@@ -418,7 +422,11 @@ fn check_surfaces(reference: &Reference, stats: &Value, what: &str) -> Vec<(Stri
                     "{what}: triangle `{}`: {got}",
                     surface.name
                 );
-                assert_eq!(got["folded"], 0, "{what}: triangle `{}`: {got}", surface.name);
+                assert_eq!(
+                    got["folded"], 0,
+                    "{what}: triangle `{}`: {got}",
+                    surface.name
+                );
                 grids.push((surface.name.to_string(), "triangle"));
                 continue;
             }

@@ -51,9 +51,7 @@ fn a_mapped_surface_shows_its_grid_corners_and_quality() {
 
 /// The text of the SVG group of that class.
 fn group<'a>(svg: &'a str, class: &str) -> &'a str {
-    let start = svg
-        .find(&format!("<g class=\"{class}\""))
-        .expect("group");
+    let start = svg.find(&format!("<g class=\"{class}\"")).expect("group");
     let end = svg[start..].find("</g>").expect("group closes");
     &svg[start..start + end]
 }
@@ -62,13 +60,25 @@ fn group<'a>(svg: &'a str, class: &str) -> &'a str {
 fn a_surface_without_corners_is_drawn_in_red_with_the_reason() {
     let dir = tempfile::tempdir().expect("temp dir");
     let out = dir.path().join("out.svg");
-    let (code, stderr) = render(&["tests/cases/corners/e0403-no-feasible-corners.mesh"], &out);
+    let (code, stderr) = render(
+        &["tests/cases/corners/e0403-no-feasible-corners.mesh"],
+        &out,
+    );
     assert_eq!(code, 3, "{stderr}");
-    assert!(stderr.contains("[E0403] Error: no choice of corners"), "{stderr}");
+    assert!(
+        stderr.contains("[E0403] Error: no choice of corners"),
+        "{stderr}"
+    );
     let svg = std::fs::read_to_string(&out).expect("svg written");
-    assert!(svg.contains("stroke=\"#d62728\" stroke-width=\"3\""), "{svg}");
+    assert!(
+        svg.contains("stroke=\"#d62728\" stroke-width=\"3\""),
+        "{svg}"
+    );
     assert!(svg.contains("no choice of corners lets `plate` be mapped"));
-    assert!(svg.contains(">no interval assignment: no mesh nodes or<"), "{svg}");
+    assert!(
+        svg.contains(">no interval assignment: no mesh nodes or<"),
+        "{svg}"
+    );
 }
 
 #[test]

@@ -156,16 +156,18 @@ fn submapped_surfaces_have_four_directions_with_equal_opposite_sums() {
         .chain([root().join("tests/cases/corners/submap-square-hole.mesh")])
         .filter(|p| p.exists())
     {
-        let out = meshc(
-            &["solve", path.to_str().unwrap(), "--format", "json"],
-            &[],
-        );
+        let out = meshc(&["solve", path.to_str().unwrap(), "--format", "json"], &[]);
         let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
         let intervals: std::collections::BTreeMap<String, i64> = doc["curves"]
             .as_array()
             .into_iter()
             .flatten()
-            .map(|c| (c["name"].as_str().unwrap().to_string(), c["intervals"].as_i64().unwrap()))
+            .map(|c| {
+                (
+                    c["name"].as_str().unwrap().to_string(),
+                    c["intervals"].as_i64().unwrap(),
+                )
+            })
             .collect();
         for surface in doc["surfaces"].as_array().into_iter().flatten() {
             if surface["scheme"] != "submap" {
@@ -183,7 +185,11 @@ fn submapped_surfaces_have_four_directions_with_equal_opposite_sums() {
                     .iter()
                     .map(|p| {
                         let n = intervals[p["curve"].as_str().unwrap()];
-                        assert_eq!((p["from_node"].as_i64().unwrap() - p["to_node"].as_i64().unwrap()).abs(), n);
+                        assert_eq!(
+                            (p["from_node"].as_i64().unwrap() - p["to_node"].as_i64().unwrap())
+                                .abs(),
+                            n
+                        );
                         n
                     })
                     .sum();
@@ -200,7 +206,9 @@ fn submapped_surfaces_have_four_directions_with_equal_opposite_sums() {
                 .flat_map(|l| l.as_array().unwrap())
                 .map(|v| v["type"].as_str().unwrap())
                 .collect();
-            assert!(types.iter().all(|t| ["end", "side", "corner", "reversal"].contains(t)));
+            assert!(types
+                .iter()
+                .all(|t| ["end", "side", "corner", "reversal"].contains(t)));
             // The outer loop's rule: ends − corners − 2 reversals = 4.
             let outer = loops[0].as_array().unwrap();
             let rule: i64 = outer

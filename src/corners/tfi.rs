@@ -248,7 +248,10 @@ pub fn grid_quality(grid: &Grid) -> CellQuality {
 fn corner_crosses(cell: &[[f64; 2]; 4]) -> [f64; 4] {
     let cross = |k: usize| {
         let (o, next, prev) = (cell[k], cell[(k + 1) % 4], cell[(k + 3) % 4]);
-        let (e1, e2) = ([next[0] - o[0], next[1] - o[1]], [prev[0] - o[0], prev[1] - o[1]]);
+        let (e1, e2) = (
+            [next[0] - o[0], next[1] - o[1]],
+            [prev[0] - o[0], prev[1] - o[1]],
+        );
         e1[0] * e2[1] - e1[1] * e2[0]
     };
     [cross(0), cross(1), cross(2), cross(3)]
@@ -365,9 +368,15 @@ mod tests {
         let cases: [([[f64; 2]; 4], f64); 5] = [
             ([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]], 1.0),
             ([[0.0, 0.0], [1.0, 0.0], [1.5, 1.0], [0.5, 1.0]], 1.0),
-            ([[0.0, 0.0], [0.4, 0.0], [4.0 / 9.0, 1.0], [0.0, 1.0]], 0.947_368_421_052_631_4),
+            (
+                [[0.0, 0.0], [0.4, 0.0], [4.0 / 9.0, 1.0], [0.0, 1.0]],
+                0.947_368_421_052_631_4,
+            ),
             ([[0.0, 0.0], [2.0, 0.0], [1.0, 1.0], [0.0, 1.0]], 2.0 / 3.0),
-            ([[0.0, 0.0], [1.0, 0.0], [0.3, 0.3], [0.0, 1.0]], -1.333_333_333_333_333),
+            (
+                [[0.0, 0.0], [1.0, 0.0], [0.3, 0.3], [0.0, 1.0]],
+                -1.333_333_333_333_333,
+            ),
         ];
         for (cell, gmsh) in cases {
             assert!((scaled_jacobian(&cell) - gmsh).abs() < 1e-12, "{cell:?}");
@@ -399,7 +408,14 @@ mod tests {
     fn an_l_whose_side_runs_over_its_reflex_vertex_folds() {
         // An L of 2 × 2 without the square (1..2, 1..2), mapped on (0,0), (2,0), (2,1), (1,2):
         // side 2 runs over the reflex vertex (1,1), and the patch folds there.
-        let path = [[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [1.0, 1.0], [1.0, 2.0], [0.0, 2.0]];
+        let path = [
+            [0.0, 0.0],
+            [2.0, 0.0],
+            [2.0, 1.0],
+            [1.0, 1.0],
+            [1.0, 2.0],
+            [0.0, 2.0],
+        ];
         let counts = [4, 4, 1, 3, 3, 1];
         let mut nodes = Vec::new();
         for k in 0..6 {

@@ -40,9 +40,9 @@
 //! patch is [`emit::preview`](crate::emit::preview)'s, on [`corners::tfi`](crate::corners::tfi).
 
 use crate::codes::Code;
+use crate::corners::tfi;
 use crate::corners::{Corners, Layout, LayoutKind};
 use crate::diagnostic::Diagnostic;
-use crate::corners::tfi;
 use crate::emit::preview::{mapped_patch, MappedPatch};
 use crate::emit::{surface_sides, CornerAt};
 use crate::intervals::Assignment;
@@ -578,10 +578,7 @@ fn worst_cell(
         .iter()
         .map(|&x| {
             let o = at(x);
-            (
-                tfi::corner_sine(o, at(x + 1), at(x - 1)),
-                o,
-            )
+            (tfi::corner_sine(o, at(x + 1), at(x - 1)), o)
         })
         .fold(inside, |w, c| if c.0 < w.0 { c } else { w });
     let far = |q: &[f64; 2]| (q[0] - point[0]).hypot(q[1] - point[1]);
@@ -710,7 +707,9 @@ fn write_triangle(
     let mut pieces: Vec<(i64, i64, i64)> = Vec::new(); // (start, count, signed tag)
     let mut at = 0;
     for u in &surface.outer.uses {
-        let p = curves.get(u.curve.0).map_or(&[][..], |c| c.pieces.as_slice());
+        let p = curves
+            .get(u.curve.0)
+            .map_or(&[][..], |c| c.pieces.as_slice());
         let walk: Vec<(usize, i64)> = if u.reversed {
             p.iter().rev().copied().collect()
         } else {
@@ -727,7 +726,9 @@ fn write_triangle(
     let stretch = |from: i64, to: i64| -> Vec<i64> {
         let length = (to - from).rem_euclid(total);
         let mut out = Vec::new();
-        let start = pieces.iter().position(|&(p, _, _)| p == from.rem_euclid(total));
+        let start = pieces
+            .iter()
+            .position(|&(p, _, _)| p == from.rem_euclid(total));
         if let Some(start) = start {
             let mut walked = 0;
             let mut k = start;
@@ -748,8 +749,12 @@ fn write_triangle(
             CornerAt::Vertex(v) => model.vertex(v).position,
             CornerAt::Node { curve, node } => {
                 let c = model.curve(curve);
-                let n = curves.get(curve.0).map_or(1, |w| w.pieces.iter().map(|&(_, n)| n).sum::<i64>());
-                c.geometry.as_ref().map_or([0.0; 3], |g| point_at(g, fraction_of(node, n)))
+                let n = curves
+                    .get(curve.0)
+                    .map_or(1, |w| w.pieces.iter().map(|&(_, n)| n).sum::<i64>());
+                c.geometry
+                    .as_ref()
+                    .map_or([0.0; 3], |g| point_at(g, fraction_of(node, n)))
             }
         };
         centre = add(centre, scale(q, 1.0 / 3.0));
@@ -762,15 +767,21 @@ fn write_triangle(
         let _ = writeln!(geo.out, "Transfinite Curve {{{t}}} = {};", split.ks[k] + 1);
         lines[k] = t;
     }
-    let corner_point = |k: usize| surface.outer.uses.iter().scan(0i64, |acc, u| {
-        let here = *acc;
-        *acc += curves
-            .get(u.curve.0)
-            .map_or(0, |c| c.pieces.iter().map(|&(_, n)| n).sum::<i64>());
-        Some((here, u.start.0 + 1))
-    })
-    .find(|&(p, _)| p == split.corners[k])
-    .map_or(0, |(_, t)| t);
+    let corner_point = |k: usize| {
+        surface
+            .outer
+            .uses
+            .iter()
+            .scan(0i64, |acc, u| {
+                let here = *acc;
+                *acc += curves
+                    .get(u.curve.0)
+                    .map_or(0, |c| c.pieces.iter().map(|&(_, n)| n).sum::<i64>());
+                Some((here, u.start.0 + 1))
+            })
+            .find(|&(p, _)| p == split.corners[k])
+            .map_or(0, |(_, t)| t)
+    };
     for k in 0..3 {
         // Quad at corner k: corner → split of side k → centre → split of side k − 1 → corner.
         let prev = (k + 2) % 3;

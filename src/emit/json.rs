@@ -229,7 +229,9 @@ pub fn solved_with(
                         .collect()
                 }),
                 quality: with_quality
-                    .then(|| preview::surface_quality(model, corners, (surface, layout), assignment))
+                    .then(|| {
+                        preview::surface_quality(model, corners, (surface, layout), assignment)
+                    })
                     .flatten()
                     .map(|q| QualityJson {
                         min_scaled_jacobian: q.min_scaled_jacobian,

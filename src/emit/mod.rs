@@ -165,7 +165,13 @@ pub fn submap_vertex_types(surface: &Surface, layout: &Layout) -> Vec<Vec<(Verte
     surface
         .loops()
         .zip(&typing.vertex_types)
-        .map(|(lp, types)| lp.uses.iter().zip(types).map(|(u, &t)| (u.start, t)).collect())
+        .map(|(lp, types)| {
+            lp.uses
+                .iter()
+                .zip(types)
+                .map(|(u, &t)| (u.start, t))
+                .collect()
+        })
         .collect()
 }
 

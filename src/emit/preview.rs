@@ -180,7 +180,10 @@ mod tests {
         };
         let first = m.vertex(s.outer.uses[at[0]].start).position;
         let p = g.points[0];
-        assert!((0..3).all(|d| (p[d] - first[d]).abs() < 1e-9), "{p:?} {first:?}");
+        assert!(
+            (0..3).all(|d| (p[d] - first[d]).abs() < 1e-9),
+            "{p:?} {first:?}"
+        );
         assert_eq!(g.quality.inverted, 0);
         assert!((g.quality.min_scaled_jacobian - 1.0).abs() < 1e-9);
     }
@@ -189,7 +192,10 @@ mod tests {
     fn meshcs_corners_beat_the_smallest_angles() {
         use crate::corners::Strategy::{Auto, SmallestAngle};
         // The octagon: strictly better; the L-bracket: at least as good.
-        let (ours, theirs) = (quality_of("octagon", Auto), quality_of("octagon", SmallestAngle));
+        let (ours, theirs) = (
+            quality_of("octagon", Auto),
+            quality_of("octagon", SmallestAngle),
+        );
         assert!(
             ours.min_scaled_jacobian > theirs.min_scaled_jacobian + 1e-9,
             "{ours:?} {theirs:?}"

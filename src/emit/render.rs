@@ -153,7 +153,13 @@ fn samples(g: &crate::model::geometry::Geometry, from: f64, to: f64) -> Vec<Vec3
 fn path_of(points: &[[f64; 2]]) -> String {
     let mut d = String::with_capacity(points.len() * 14);
     for (k, p) in points.iter().enumerate() {
-        let _ = write!(d, "{}{} {}", if k == 0 { "M" } else { "L" }, c(p[0]), c(p[1]));
+        let _ = write!(
+            d,
+            "{}{} {}",
+            if k == 0 { "M" } else { "L" },
+            c(p[0]),
+            c(p[1])
+        );
     }
     d
 }
@@ -214,7 +220,12 @@ pub fn svg(picture: &Picture) -> String {
     let extents: Vec<[f64; 4]> = groups
         .iter()
         .map(|(surfaces, e1, e2)| {
-            let mut b = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+            let mut b = [
+                f64::INFINITY,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::NEG_INFINITY,
+            ];
             let mut add = |p: Vec3| {
                 let (u, v) = (dot(p, *e1), dot(p, *e2));
                 b = [b[0].min(u), b[1].min(v), b[2].max(u), b[3].max(v)];
@@ -264,7 +275,7 @@ pub fn svg(picture: &Picture) -> String {
         .collect();
     let mut panels = Vec::with_capacity(groups.len());
     let mut y = MARGIN + 40.0;
-    for r in 0..rows {
+    for (r, height) in row_height.iter().enumerate() {
         for k in 0..columns {
             let g = r * columns + k;
             if g >= groups.len() {
@@ -281,7 +292,7 @@ pub fn svg(picture: &Picture) -> String {
                 s: scale,
             });
         }
-        y += row_height[r];
+        y += height;
     }
     let drawing_height = y - (MARGIN + 40.0);
     let mut panel_of = vec![0usize; model.surfaces.len()];
@@ -362,7 +373,9 @@ pub fn svg(picture: &Picture) -> String {
                 ));
             }
             for i in (step(g.columns)..g.columns).step_by(step(g.columns)) {
-                d.push_str(&path_of(&(0..=g.rows).map(|j| at(i, j)).collect::<Vec<_>>()));
+                d.push_str(&path_of(
+                    &(0..=g.rows).map(|j| at(i, j)).collect::<Vec<_>>(),
+                ));
             }
             let _ = writeln!(
                 body,
@@ -431,7 +444,10 @@ pub fn svg(picture: &Picture) -> String {
         }
         // Submap vertex types.
         if let Some(layout) = layout.filter(|_| failed.is_none()) {
-            for (l, types) in super::submap_vertex_types(surface, layout).iter().enumerate() {
+            for (l, types) in super::submap_vertex_types(surface, layout)
+                .iter()
+                .enumerate()
+            {
                 let outline = loop_points(model, surface.loops().nth(l).expect("loop"));
                 let inner = centroid(&outline.iter().map(|&p| panel.at(p)).collect::<Vec<_>>());
                 for &(v, t) in types {
@@ -574,6 +590,9 @@ pub fn svg(picture: &Picture) -> String {
     out
 }
 
+/// A stretch of one curve: from one fraction of its length to another.
+type Stretch = (crate::model::CurveId, f64, f64);
+
 /// The stretches of a surface's boundary by side, with their colours: each a list of
 /// (curve, from fraction, to fraction) in walking order.
 fn side_stretches(
@@ -581,7 +600,7 @@ fn side_stretches(
     surface: &Surface,
     layout: &Layout,
     solved: Option<(&crate::corners::Corners, &Assignment)>,
-) -> Vec<(&'static str, Vec<(crate::model::CurveId, f64, f64)>)> {
+) -> Vec<(&'static str, Vec<Stretch>)> {
     let whole = |u: &crate::model::CurveUse| {
         if u.reversed {
             (u.curve, 1.0, 0.0)
@@ -617,7 +636,8 @@ fn side_stretches(
             let Some((corners, assignment)) = solved else {
                 return Vec::new();
             };
-            let (_, sides) = super::surface_sides(model, corners, surface, layout, &assignment.values);
+            let (_, sides) =
+                super::surface_sides(model, corners, surface, layout, &assignment.values);
             sides
                 .iter()
                 .enumerate()
@@ -777,7 +797,12 @@ fn legend(x: f64, y: f64, unsolved: bool, errors: &[&Diagnostic]) -> String {
         line(&mut out, row, swatch(MAP_SIDES[k], row), text);
         row += 20.0;
     }
-    line(&mut out, row, swatch(TRIANGLE_SIDES[2], row), "triangle side 2");
+    line(
+        &mut out,
+        row,
+        swatch(TRIANGLE_SIDES[2], row),
+        "triangle side 2",
+    );
     row += 24.0;
     line(
         &mut out,
@@ -873,7 +898,11 @@ fn legend(x: f64, y: f64, unsolved: bool, errors: &[&Diagnostic]) -> String {
     if unsolved {
         notes.push("no interval assignment: no mesh nodes or grids".to_string());
     }
-    notes.extend(errors.iter().map(|d| format!("{}: {}", d.code.as_str(), d.message)));
+    notes.extend(
+        errors
+            .iter()
+            .map(|d| format!("{}: {}", d.code.as_str(), d.message)),
+    );
     for note in notes {
         for text in wrap(&note, 40) {
             let _ = writeln!(

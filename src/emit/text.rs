@@ -211,7 +211,8 @@ fn quality_table(model: &Model, corners: &Corners, assignment: &Assignment) -> S
         "inverted".into(),
     ]];
     for (surface, layout) in layouts(model, corners) {
-        let quality = super::preview::surface_quality(model, corners, (surface, layout), assignment);
+        let quality =
+            super::preview::surface_quality(model, corners, (surface, layout), assignment);
         rows.push(match quality {
             Some(q) => vec![
                 surface.name.to_string(),
