@@ -79,7 +79,8 @@ Examples:
         after_help = "Draws every surface (a 3D model: each in its own plane, side by side): the
 sides of each surface in colour on its side of the curves, the chosen corners, every curve's
 mesh nodes at its assigned intervals, for every mapped surface the transfinite grid gmsh makes
-of exactly those intervals with its smallest scaled Jacobian (as `solve --quality`), submapped
+of exactly those intervals (a triangle: its three quads) with its smallest scaled Jacobian (as
+`solve --quality`), submapped
 surfaces with their vertex types (E end, S side, C corner, R reversal) and sides coloured by
 direction, and surfaces whose corners or intervals fail in red with the reason. The picture is
 written also when the model is infeasible (exit 3); input errors leave nothing to draw (exit 1).
@@ -215,9 +216,10 @@ pub struct SolveArgs {
     /// replaced by a complete result).
     #[arg(short, long, value_name = "FILE")]
     pub output: Option<String>,
-    /// Add the quality of each mapped surface's preview grid (transfinite interpolation with the
-    /// assigned intervals, as gmsh meshes it): cells, min and mean scaled Jacobian, inverted
-    /// cells; in the report and in the solve JSON (`"quality"`).
+    /// Add the quality of each mapped or triangle surface's preview grids (transfinite
+    /// interpolation with the assigned intervals, as gmsh meshes them from `--emit geo`): cells,
+    /// min and mean scaled Jacobian (gmsh's minSJ), inverted cells; in the report and in the
+    /// solve JSON (`"quality"`).
     #[arg(long)]
     pub quality: bool,
     /// What to write instead of the report: the solve JSON, the interval problem as a MILP

@@ -324,7 +324,8 @@ fn gmsh_meshes_every_example_with_meshcs_counts() {
                 .map(|(name, kind)| format!("{stem}/{name} {kind}")),
         );
     }
-    // Every mapped example was compared, corners on vertices and on mesh nodes, 2D and 3D.
+    // Every mapped example was compared, corners on vertices and on mesh nodes, 2D and 3D, and
+    // the triangle (its three quads together).
     for surface in [
         "plate/plate",
         "octagon/octagon",
@@ -332,6 +333,7 @@ fn gmsh_meshes_every_example_with_meshcs_counts() {
         "disk/disk",
         "circle-union/lens_union",
         "box/bottom_face",
+        "triangle/gusset",
     ] {
         assert!(
             compared.iter().any(|c| c == surface),
@@ -1038,6 +1040,11 @@ fn gmsh_meshes_triangle_primitives_as_three_structured_quads() {
         let path = root().join(format!("tests/cases/{fixture}.mesh"));
         let out = dir.path().join("triangles.geo");
         let (reference, stats) = mesh_and_check_curves(&python, &path, &out);
+        let compared = check_quality(&reference, &stats, fixture);
+        assert!(
+            compared.iter().any(|s| s == "wedge" || s == "slant"),
+            "{compared:?}"
+        );
         triangles.extend(
             check_surfaces(&reference, &stats, fixture)
                 .into_iter()

@@ -43,7 +43,7 @@ use crate::codes::Code;
 use crate::corners::tfi;
 use crate::corners::{Corners, Layout, LayoutKind};
 use crate::diagnostic::Diagnostic;
-use crate::emit::preview::{mapped_patch, MappedPatch};
+use crate::emit::preview::{mapped_patch, triangle_split, MappedPatch, TriangleSplit};
 use crate::emit::{surface_sides, CornerAt};
 use crate::intervals::Assignment;
 use crate::model::geometry::{add, cross, distance, dot, scale, sub, Geometry, Shape, Vec3};
@@ -442,91 +442,6 @@ fn corners_on_nodes(
             (at.len() == 4).then_some(at)
         })
         .collect()
-}
-
-/// A triangle primitive as gmsh can mesh it: three transfinite quads that meet at an interior
-/// point, one at each corner (the primitive's own decomposition). Side k (corner k to k + 1)
-/// is split where the quads meet: after `ks[(k + 2) % 3]` of its intervals. The interior edge
-/// from side k's split point to the centre has `ks[k]` intervals, `ks[k] = s − side k` with `s`
-/// half the boundary, so each quad's opposite sides are equal (and `ks[k] ≥ 1` is the triangle
-/// rule).
-struct TriangleSplit {
-    /// Loop positions (intervals from the start of the outer loop) of the three corners.
-    corners: [i64; 3],
-    /// Where each side is split, as a corner on a mesh node (or a vertex).
-    splits: [CornerAt; 3],
-    /// Intervals of each interior edge.
-    ks: [i64; 3],
-}
-
-/// The [`TriangleSplit`] of a triangle surface gmsh sees as one disk, or `None`.
-fn triangle_split(
-    model: &Model,
-    corners: &Corners,
-    (surface, layout): (&Surface, &Layout),
-    assignment: &Assignment,
-) -> Option<TriangleSplit> {
-    let LayoutKind::Triangle { corners: at, .. } = layout.kind else {
-        return None;
-    };
-    if !one_disk_for_gmsh(surface) {
-        return None;
-    }
-    let uses = &surface.outer.uses;
-    let (_, sides) = surface_sides(model, corners, surface, layout, &assignment.values);
-    let lengths: Vec<i64> = sides.iter().map(|s| s.intervals).collect();
-    if lengths.len() != 3 {
-        return None;
-    }
-    let half = lengths.iter().sum::<i64>() / 2;
-    let ks = [half - lengths[0], half - lengths[1], half - lengths[2]];
-    if 2 * half != lengths.iter().sum::<i64>() || ks.iter().any(|&k| k < 1) {
-        return None;
-    }
-    let position = |k: usize| -> i64 {
-        uses[..at[k]]
-            .iter()
-            .map(|u| assignment.intervals[u.curve.0])
-            .sum()
-    };
-    let mut splits = Vec::with_capacity(3);
-    for (k, side) in sides.iter().enumerate() {
-        // The node `ks[(k + 2) % 3]` intervals into the side.
-        let mut left = ks[(k + 2) % 3];
-        let mut split = None;
-        for p in &side.pieces {
-            let n = (p.to_node - p.from_node).abs();
-            if left < n {
-                let node = if p.reversed {
-                    p.from_node - left
-                } else {
-                    p.from_node + left
-                };
-                split = Some(if left == 0 {
-                    CornerAt::Vertex(model.curve(p.curve).ends.map(|(a, b)| {
-                        if p.reversed {
-                            b
-                        } else {
-                            a
-                        }
-                    })?)
-                } else {
-                    CornerAt::Node {
-                        curve: p.curve,
-                        node,
-                    }
-                });
-                break;
-            }
-            left -= n;
-        }
-        splits.push(split?);
-    }
-    Some(TriangleSplit {
-        corners: [position(0), position(1), position(2)],
-        splits: [splits[0].clone(), splits[1].clone(), splits[2].clone()],
-        ks,
-    })
 }
 
 /// Whether gmsh sees the surface as one disk it can map: no holes and no curve walked twice

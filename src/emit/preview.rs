@@ -8,12 +8,13 @@
 //! checks the same patch for folds (`geo::fold_warnings`): all see the mesh gmsh will make.
 //!
 //! A surface is previewed when gmsh maps it from the `.geo` export: scheme `map` (corners on
-//! vertices or on mesh nodes), one loop and no curve walked twice ([`geo::one_disk_for_gmsh`]).
+//! vertices or on mesh nodes) or `triangle` (three quads meeting at a centre), one loop and no
+//! curve walked twice ([`geo::one_disk_for_gmsh`]).
 
 use super::geo;
 use crate::corners::tfi::{self, CellQuality};
 use crate::corners::{Corners, Layout, LayoutKind};
-use crate::emit::{loop_nodes_in_plane, surface_sides, Plane};
+use crate::emit::{loop_nodes_in_plane, surface_sides, CornerAt, Plane};
 use crate::intervals::Assignment;
 use crate::model::geometry::Vec3;
 use crate::model::{Model, Surface};
@@ -24,7 +25,8 @@ pub struct MappedPatch {
     /// The outer loop's nodes where gmsh puts them, in the loop's plane, counter-clockwise:
     /// node x at index x.
     pub nodes: Vec<[f64; 2]>,
-    /// Intervals of each use of the outer loop (their sum is the number of nodes).
+    /// Intervals of each use of the outer loop (their sum is the number of nodes); empty for
+    /// the quads of a triangle.
     pub lengths: Vec<i64>,
     /// The four corners as loop positions (sides a, b, a, b).
     pub corners: [i64; 4],
@@ -94,6 +96,91 @@ pub fn mapped_patch(
     })
 }
 
+/// A triangle primitive as gmsh can mesh it: three transfinite quads that meet at an interior
+/// point, one at each corner (the primitive's own decomposition). Side k (corner k to k + 1)
+/// is split where the quads meet: after `ks[(k + 2) % 3]` of its intervals. The interior edge
+/// from side k's split point to the centre has `ks[k]` intervals, `ks[k] = s − side k` with `s`
+/// half the boundary, so each quad's opposite sides are equal (and `ks[k] ≥ 1` is the triangle
+/// rule).
+pub(crate) struct TriangleSplit {
+    /// Loop positions (intervals from the start of the outer loop) of the three corners.
+    pub corners: [i64; 3],
+    /// Where each side is split, as a corner on a mesh node (or a vertex).
+    pub splits: [CornerAt; 3],
+    /// Intervals of each interior edge.
+    pub ks: [i64; 3],
+}
+
+/// The [`TriangleSplit`] of a triangle surface gmsh sees as one disk, or `None`.
+pub(crate) fn triangle_split(
+    model: &Model,
+    corners: &Corners,
+    (surface, layout): (&Surface, &Layout),
+    assignment: &Assignment,
+) -> Option<TriangleSplit> {
+    let LayoutKind::Triangle { corners: at, .. } = layout.kind else {
+        return None;
+    };
+    if !geo::one_disk_for_gmsh(surface) {
+        return None;
+    }
+    let uses = &surface.outer.uses;
+    let (_, sides) = surface_sides(model, corners, surface, layout, &assignment.values);
+    let lengths: Vec<i64> = sides.iter().map(|s| s.intervals).collect();
+    if lengths.len() != 3 {
+        return None;
+    }
+    let half = lengths.iter().sum::<i64>() / 2;
+    let ks = [half - lengths[0], half - lengths[1], half - lengths[2]];
+    if 2 * half != lengths.iter().sum::<i64>() || ks.iter().any(|&k| k < 1) {
+        return None;
+    }
+    let position = |k: usize| -> i64 {
+        uses[..at[k]]
+            .iter()
+            .map(|u| assignment.intervals[u.curve.0])
+            .sum()
+    };
+    let mut splits = Vec::with_capacity(3);
+    for (k, side) in sides.iter().enumerate() {
+        // The node `ks[(k + 2) % 3]` intervals into the side.
+        let mut left = ks[(k + 2) % 3];
+        let mut split = None;
+        for p in &side.pieces {
+            let n = (p.to_node - p.from_node).abs();
+            if left < n {
+                let node = if p.reversed {
+                    p.from_node - left
+                } else {
+                    p.from_node + left
+                };
+                split = Some(if left == 0 {
+                    CornerAt::Vertex(model.curve(p.curve).ends.map(|(a, b)| {
+                        if p.reversed {
+                            b
+                        } else {
+                            a
+                        }
+                    })?)
+                } else {
+                    CornerAt::Node {
+                        curve: p.curve,
+                        node,
+                    }
+                });
+                break;
+            }
+            left -= n;
+        }
+        splits.push(split?);
+    }
+    Some(TriangleSplit {
+        corners: [position(0), position(1), position(2)],
+        splits: [splits[0].clone(), splits[1].clone(), splits[2].clone()],
+        ks,
+    })
+}
+
 /// Why a surface has no preview grid, in a few words for reports.
 pub fn no_grid_reason(surface: &Surface, layout: &Layout) -> &'static str {
     match layout.kind {
@@ -102,24 +189,120 @@ pub fn no_grid_reason(surface: &Surface, layout: &Layout) -> &'static str {
         }
         LayoutKind::Map { .. } | LayoutKind::NodeMap { .. } => "its corners make no grid",
         LayoutKind::Submap { .. } => "submapped: no single grid",
-        LayoutKind::Triangle { .. } => "triangle primitive: no single grid",
+        LayoutKind::Triangle { .. } if !geo::one_disk_for_gmsh(surface) => {
+            "triangle, but holes or cuts: gmsh meshes it unstructured"
+        }
+        LayoutKind::Triangle { .. } => "its corners make no grid",
         LayoutKind::Pave => "paved: unstructured",
     }
 }
 
-/// The quality of a surface's preview grid, or `None` when it has none ([`mapped_patch`]).
+/// The three quads of a triangle primitive as gmsh meshes them from the `.geo` export
+/// ([`TriangleSplit`]): each quad's boundary is the loop from its corner to the split point of
+/// the corner's side, the straight interior edge to the centre (the mean of the three split
+/// points) and back to the split point of the side before, nodes evenly spaced on the interior
+/// edges as on any `Line`. `None` when the export writes the surface unstructured.
+pub fn triangle_patches(
+    model: &Model,
+    corners: &Corners,
+    (surface, layout): (&Surface, &Layout),
+    assignment: &Assignment,
+) -> Option<Vec<MappedPatch>> {
+    let split = triangle_split(model, corners, (surface, layout), assignment)?;
+    let lengths: Vec<i64> = surface
+        .outer
+        .uses
+        .iter()
+        .map(|u| assignment.values.get(u.curve.0).copied().unwrap_or(0))
+        .collect();
+    let (nodes, plane) = loop_nodes_in_plane(model, surface, &lengths)?;
+    let total = nodes.len() as i64;
+    if total == 0 {
+        return None;
+    }
+    let at = |x: i64| nodes[x.rem_euclid(total) as usize];
+    let splits_at: [i64; 3] = [0, 1, 2].map(|k| split.corners[k] + split.ks[(k + 2) % 3]);
+    let centre = splits_at
+        .iter()
+        .map(|&x| at(x))
+        .fold([0.0, 0.0], |c, p| [c[0] + p[0] / 3.0, c[1] + p[1] / 3.0]);
+    let lerp =
+        |p: [f64; 2], q: [f64; 2], t: f64| [p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])];
+    let mut patches = Vec::with_capacity(3);
+    for k in 0..3 {
+        let prev = (k + 2) % 3;
+        let (a, b) = (split.ks[prev], split.ks[k]);
+        let mut quad = Vec::with_capacity(2 * (a + b) as usize);
+        quad.extend((0..a).map(|x| at(split.corners[k] + x)));
+        let m = at(splits_at[k]);
+        quad.extend((0..b).map(|t| lerp(m, centre, t as f64 / b as f64)));
+        let m = at(splits_at[prev]);
+        quad.extend((0..a).map(|t| lerp(centre, m, t as f64 / a as f64)));
+        quad.extend((0..b).map(|x| at(splits_at[prev] + x)));
+        patches.push(MappedPatch {
+            nodes: quad,
+            lengths: Vec::new(),
+            corners: [0, a, a + b, 2 * a + b],
+            plane,
+        });
+    }
+    Some(patches)
+}
+
+/// Every structured patch gmsh meshes a surface with from the `.geo` export: one for a map
+/// ([`mapped_patch`]), three for a triangle ([`triangle_patches`]), none for the others.
+pub fn surface_patches(
+    model: &Model,
+    corners: &Corners,
+    surface: (&Surface, &Layout),
+    assignment: &Assignment,
+) -> Vec<MappedPatch> {
+    match surface.1.kind {
+        LayoutKind::Triangle { .. } => {
+            triangle_patches(model, corners, surface, assignment).unwrap_or_default()
+        }
+        _ => mapped_patch(model, corners, surface, assignment)
+            .into_iter()
+            .collect(),
+    }
+}
+
+/// The quality of a surface's preview grids together (the smallest scaled Jacobian of any
+/// cell, the mean over all cells, every inverted cell), or `None` when it has none
+/// ([`surface_patches`]).
 pub fn surface_quality(
     model: &Model,
     corners: &Corners,
     surface: (&Surface, &Layout),
     assignment: &Assignment,
 ) -> Option<CellQuality> {
-    let patch = mapped_patch(model, corners, surface, assignment)?;
-    tfi::quality(&patch.nodes, patch.corners)
+    let qualities: Vec<CellQuality> = surface_patches(model, corners, surface, assignment)
+        .iter()
+        .map(|p| tfi::quality(&p.nodes, p.corners))
+        .collect::<Option<_>>()?;
+    combine(&qualities)
 }
 
-/// A surface's preview grid in space: `(columns + 1) × (rows + 1)` points, row by row, with
-/// its quality.
+/// Qualities of several grids as one.
+fn combine(qualities: &[CellQuality]) -> Option<CellQuality> {
+    let cells: usize = qualities.iter().map(|q| q.cells).sum();
+    (cells > 0).then(|| CellQuality {
+        min_scaled_jacobian: qualities
+            .iter()
+            .map(|q| q.min_scaled_jacobian)
+            .fold(f64::INFINITY, f64::min),
+        mean_scaled_jacobian: qualities
+            .iter()
+            .map(|q| q.mean_scaled_jacobian * q.cells as f64)
+            .sum::<f64>()
+            / cells as f64,
+        inverted: qualities.iter().map(|q| q.inverted).sum(),
+        cells,
+    })
+}
+
+/// One preview grid in space: `(columns + 1) × (rows + 1)` points, row by row, with its
+/// quality.
 #[derive(Debug, Clone)]
 pub struct SpaceGrid {
     pub columns: usize,
@@ -128,21 +311,28 @@ pub struct SpaceGrid {
     pub quality: CellQuality,
 }
 
-/// The preview grid of a surface, or `None` when it has none ([`mapped_patch`]).
-pub fn surface_grid(
+/// A surface's preview grids (one for a map, three for a triangle, none for the others) and
+/// their quality together.
+pub fn surface_grids(
     model: &Model,
     corners: &Corners,
     surface: (&Surface, &Layout),
     assignment: &Assignment,
-) -> Option<SpaceGrid> {
-    let patch = mapped_patch(model, corners, surface, assignment)?;
-    let grid = tfi::grid(&patch.nodes, patch.corners)?;
-    Some(SpaceGrid {
-        columns: grid.columns,
-        rows: grid.rows,
-        quality: tfi::grid_quality(&grid),
-        points: grid.points().iter().map(|&p| patch.plane.lift(p)).collect(),
-    })
+) -> Option<(Vec<SpaceGrid>, CellQuality)> {
+    let grids: Vec<SpaceGrid> = surface_patches(model, corners, surface, assignment)
+        .iter()
+        .map(|patch| {
+            let grid = tfi::grid(&patch.nodes, patch.corners)?;
+            Some(SpaceGrid {
+                columns: grid.columns,
+                rows: grid.rows,
+                quality: tfi::grid_quality(&grid),
+                points: grid.points().iter().map(|&p| patch.plane.lift(p)).collect(),
+            })
+        })
+        .collect::<Option<_>>()?;
+    let quality = combine(&grids.iter().map(|g| g.quality).collect::<Vec<_>>())?;
+    Some((grids, quality))
 }
 
 #[cfg(test)]
@@ -168,7 +358,8 @@ mod tests {
     fn the_plate_previews_as_its_exact_grid_in_its_own_coordinates() {
         let (m, c, a) = solved("plate", crate::corners::Strategy::Auto);
         let (s, l) = crate::emit::layouts(&m, &c).next().unwrap();
-        let g = surface_grid(&m, &c, (s, l), &a).unwrap();
+        let (grids, _) = surface_grids(&m, &c, (s, l), &a).unwrap();
+        let g = &grids[0];
         let (_, sides) = surface_sides(&m, &c, s, l, &a.values);
         assert_eq!(
             (g.columns as i64, g.rows as i64),

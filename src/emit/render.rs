@@ -7,8 +7,9 @@
 //! What is drawn, per surface: its area, lightly filled; each side's stretch of the boundary in
 //! the side's colour on the surface's side of the curve (a clip to the surface keeps the half
 //! of a wide stroke that lies inside, so a curve two surfaces share shows both surfaces'
-//! sides); for a mapped surface the structured grid of exactly the assigned intervals
-//! ([`preview::surface_grid`], the patch gmsh builds) with its minimum scaled Jacobian; for a
+//! sides); for a mapped surface the structured grid of exactly the assigned intervals (for a
+//! triangle its three, [`preview::surface_grids`], the patches gmsh builds) with the smallest
+//! scaled Jacobian; for a
 //! submapped one its vertex types (E, S, C, R) and its sides coloured by direction; chosen
 //! corners as squares; every curve's mesh nodes as dots; surfaces that failed outlined in red
 //! with the diagnostic's message. A legend on the right explains every mark; all sizes are in
@@ -357,22 +358,24 @@ pub fn svg(picture: &Picture) -> String {
             }
         );
         // The grid.
-        let grid = match (layout, picture.solved) {
+        let grids = match (layout, picture.solved) {
             (Some(layout), Some((corners, assignment))) => {
-                preview::surface_grid(model, corners, (surface, layout), assignment)
+                preview::surface_grids(model, corners, (surface, layout), assignment)
             }
             _ => None,
         };
-        if let Some(g) = &grid {
+        for g in grids.iter().flat_map(|(g, _)| g) {
             let at = |i: usize, j: usize| panel.at(g.points[j * (g.columns + 1) + i]);
             let step = |n: usize| n.div_ceil(MAX_GRID_LINES).max(1);
             let mut d = String::new();
-            for j in (step(g.rows)..g.rows).step_by(step(g.rows)) {
+            // Every grid line, the grid's own boundary too: where grids meet inside a surface
+            // (a triangle's three quads) it is no curve.
+            for j in (0..=g.rows).step_by(step(g.rows)) {
                 d.push_str(&path_of(
                     &(0..=g.columns).map(|i| at(i, j)).collect::<Vec<_>>(),
                 ));
             }
-            for i in (step(g.columns)..g.columns).step_by(step(g.columns)) {
+            for i in (0..=g.columns).step_by(step(g.columns)) {
                 d.push_str(&path_of(
                     &(0..=g.rows).map(|j| at(i, j)).collect::<Vec<_>>(),
                 ));
@@ -417,14 +420,16 @@ pub fn svg(picture: &Picture) -> String {
         }];
         if let Some(d) = failed {
             lines.extend(wrap(&d.message, 44));
-        } else if let Some(g) = &grid {
+        } else if let Some((grids, quality)) = &grids {
+            let size = match grids.as_slice() {
+                [g] => format!("{}×{}", g.columns, g.rows),
+                _ => format!("{} quads in {} grids", quality.cells, grids.len()),
+            };
             lines.push(format!(
-                "{}×{}, min SJ {:.3}{}",
-                g.columns,
-                g.rows,
-                g.quality.min_scaled_jacobian,
-                if g.quality.inverted > 0 {
-                    format!(", {} inverted", g.quality.inverted)
+                "{size}, min SJ {:.3}{}",
+                quality.min_scaled_jacobian,
+                if quality.inverted > 0 {
+                    format!(", {} inverted", quality.inverted)
                 } else {
                     String::new()
                 }
