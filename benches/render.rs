@@ -1,6 +1,7 @@
 //! `meshc render` of a 2D model of 1,024 mapped surfaces (target: under 2 s), generator (a)
-//! of `benches/models` at 32 × 32 cells. Two figures: the SVG alone from a compiled model
-//! (preview grids included), and the whole run as the command does it (compile, then SVG).
+//! of `benches/models` at 32 × 32 cells. Three figures: the SVG alone from a compiled model
+//! (preview grids included), the whole run as the command does it (compile, then SVG), and
+//! rasterising that SVG to PNG (`-o FILE.png`, resvg).
 //! Figures and the machine go in `BENCHMARKS.md`.
 
 mod models;
@@ -47,6 +48,9 @@ fn bench(c: &mut Criterion) {
             let compiled = compile(&source, &Options::default(), Stage::Intervals);
             black_box(picture_of(&compiled, "grid"))
         })
+    });
+    group.bench_function("png of that svg", |b| {
+        b.iter(|| black_box(meshc::emit::render::png(&once, 1.0).expect("rasterised")))
     });
     group.finish();
 }

@@ -748,7 +748,7 @@ fn gmsh_maps_surfaces_whose_corners_sit_on_shared_curves() {
         nodes.sort_unstable();
         nodes.dedup();
         let cut = format!(
-            "// cut at nodes {} for corners on mesh nodes",
+            "// cut at nodes {} (corners on mesh nodes, or where a triangle's quads meet)",
             nodes
                 .iter()
                 .map(|n| n.to_string())
