@@ -216,10 +216,10 @@ pub struct SolveArgs {
     /// replaced by a complete result).
     #[arg(short, long, value_name = "FILE")]
     pub output: Option<String>,
-    /// Add the quality of each mapped or triangle surface's preview grids (transfinite
-    /// interpolation with the assigned intervals, as gmsh meshes them from `--emit geo`): cells,
-    /// min and mean scaled Jacobian (gmsh's minSJ), inverted cells; in the report and in the
-    /// solve JSON (`"quality"`).
+    /// Add to the report the quality of each mapped or triangle surface's preview grids
+    /// (transfinite interpolation with the assigned intervals, as gmsh meshes them from `--emit
+    /// geo`): cells, min and mean scaled Jacobian (gmsh's minSJ), inverted cells. The solve JSON
+    /// always has them (`"quality"`).
     #[arg(long)]
     pub quality: bool,
     /// What to write instead of the report: the solve JSON, the interval problem as a MILP
@@ -648,7 +648,7 @@ pub fn solve(args: &SolveArgs) -> i32 {
     };
     let json_document = || match solved {
         Some((model, corners, assignment)) => {
-            emit::json::solved_with(model, corners, assignment, json_diagnostics(), args.quality)
+            emit::json::solved(model, corners, assignment, json_diagnostics())
         }
         None => emit::json::unsolved(status, json_diagnostics()),
     };

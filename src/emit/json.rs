@@ -92,7 +92,7 @@ struct SurfaceJson<'a> {
     /// Submap only: per loop, the type of each vertex in walking order.
     #[serde(skip_serializing_if = "Option::is_none")]
     vertex_types: Option<Vec<Vec<VertexTypeJson<'a>>>>,
-    /// With `--quality`, for surfaces with a preview grid.
+    /// For surfaces with preview grids.
     #[serde(skip_serializing_if = "Option::is_none")]
     quality: Option<QualityJson>,
 }
@@ -156,24 +156,13 @@ fn side_json<'a>(
     }
 }
 
-/// The document for a solved model (status `solved` or `time_limit`).
+/// The document for a solved model (status `solved` or `time_limit`), with the quality of
+/// every surface that has preview grids ([`preview::surface_quality`]).
 pub fn solved(
     model: &Model,
     corners: &Corners,
     assignment: &Assignment,
     diagnostics: Vec<JsonDiagnostic>,
-) -> String {
-    solved_with(model, corners, assignment, diagnostics, false)
-}
-
-/// [`solved`]; `with_quality` adds each previewed surface's quality
-/// ([`preview::surface_quality`], `meshc solve --quality`).
-pub fn solved_with(
-    model: &Model,
-    corners: &Corners,
-    assignment: &Assignment,
-    diagnostics: Vec<JsonDiagnostic>,
-    with_quality: bool,
 ) -> String {
     let curves = model
         .curves
@@ -228,11 +217,7 @@ pub fn solved_with(
                         })
                         .collect()
                 }),
-                quality: with_quality
-                    .then(|| {
-                        preview::surface_quality(model, corners, (surface, layout), assignment)
-                    })
-                    .flatten()
+                quality: preview::surface_quality(model, corners, (surface, layout), assignment)
                     .map(|q| QualityJson {
                         min_scaled_jacobian: q.min_scaled_jacobian,
                         mean_scaled_jacobian: q.mean_scaled_jacobian,
