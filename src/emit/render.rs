@@ -198,7 +198,9 @@ fn plane_of(surface: &Surface) -> (Vec3, Vec3) {
 /// The document.
 pub fn svg(picture: &Picture) -> String {
     let model = picture.model;
-    let flat = model.vertices.iter().all(|v| v.position[2].abs() < 1e-12);
+    // Without surfaces there is nothing to lay out in planes: the curves as seen from +z.
+    let flat =
+        model.surfaces.is_empty() || model.vertices.iter().all(|v| v.position[2].abs() < 1e-12);
     // Panels: one for a 2D model, one per surface otherwise.
     let groups: Vec<(Vec<usize>, Vec3, Vec3)> = if flat {
         vec![(
@@ -944,4 +946,63 @@ pub fn png(svg: &str, zoom: f32) -> Result<Vec<u8>, String> {
         &mut pixmap.as_mut(),
     );
     pixmap.encode_png().map_err(|e| e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn picture_of(text: &str) -> String {
+        let source = crate::source::Source::new("t.mesh", text);
+        let c = crate::compile(&source, &crate::Options::default(), crate::Stage::Intervals);
+        let model = c.model.expect("model");
+        let layouts = match &c.corners {
+            Some(corners) => super::super::layout_of_surface(&model, corners),
+            None => vec![None; model.surfaces.len()],
+        };
+        svg(&Picture {
+            model: &model,
+            layouts,
+            solved: c.corners.as_ref().zip(c.assignment.as_ref()),
+            errors: Vec::new(),
+            title: "t <&>",
+        })
+    }
+
+    #[test]
+    fn curves_in_space_without_surfaces_are_drawn_from_above() {
+        let svg = picture_of("vertex a (0, 0, 0)\nvertex b (1, 2, 3)\ncurve ab a -> b soft 4\n");
+        // The title is escaped; the curve and its three interior nodes are there.
+        assert!(svg.contains(">t &lt;&amp;&gt;</text>"), "{svg}");
+        assert_eq!(group(&svg, "nodes").matches("<circle").count(), 3);
+        assert_eq!(group(&svg, "curves").matches("<path").count(), 1);
+    }
+
+    #[test]
+    fn a_3d_model_gets_one_panel_per_surface() {
+        let svg = picture_of(&super::super::tests::example("box"));
+        // Six faces, each with its own clip and its own grid with four corners.
+        assert_eq!(svg.matches("<clipPath").count(), 6);
+        assert_eq!(group(&svg, "corners").matches("<rect").count(), 24);
+        assert_eq!(svg.matches(", min SJ 1.000").count(), 6);
+    }
+
+    fn group<'a>(svg: &'a str, class: &str) -> &'a str {
+        let start = svg.find(&format!("<g class=\"{class}\"")).expect("group");
+        let end = svg[start..].find("</g>").expect("closed");
+        &svg[start..start + end]
+    }
+
+    #[test]
+    fn long_messages_wrap_on_words() {
+        assert_eq!(
+            wrap("no choice of corners lets `plate` be mapped", 20),
+            ["no choice of corners", "lets `plate` be", "mapped"]
+        );
+        assert_eq!(c(-0.001), "0.00");
+        assert_eq!(
+            centroid(&[[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]]),
+            [1.0, 1.0]
+        );
+    }
 }
