@@ -5,9 +5,8 @@
 //! is; in a 3D model each surface is drawn in its own plane, the surfaces side by side.
 //!
 //! What is drawn, per surface: its area, lightly filled; each side's stretch of the boundary in
-//! the side's colour on the surface's side of the curve (a clip to the surface keeps the half
-//! of a wide stroke that lies inside, so a curve two surfaces share shows both surfaces'
-//! sides); for a mapped surface the structured grid of exactly the assigned intervals (for a
+//! the side's colour as a band along the curve on the surface's side (so a curve two
+//! surfaces share shows both surfaces' sides); for a mapped surface the structured grid of exactly the assigned intervals (for a
 //! triangle its three, [`preview::surface_grids`], the patches gmsh builds) with the smallest
 //! scaled Jacobian; for a
 //! submapped one its vertex types (E, S, C, R) and its sides coloured by direction; chosen
@@ -165,6 +164,46 @@ fn path_of(points: &[[f64; 2]]) -> String {
     d
 }
 
+/// Width of a side's band along the boundary, in document units.
+const SIDE_WIDTH: f64 = 6.0;
+
+/// A polyline of the document moved by `by` towards the surface it bounds. The surface is on
+/// the left of a loop's walking direction in its plane, and the document's y axis points down,
+/// so it is on the right here: direction (dx, dy) moves along (dy, −dx). Each point moves
+/// along the mean of its two segments' normals.
+fn inside(points: &[[f64; 2]], by: f64) -> Vec<[f64; 2]> {
+    let normal = |a: [f64; 2], b: [f64; 2]| {
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        let l = dx.hypot(dy);
+        if l > 0.0 {
+            [dy / l, -dx / l]
+        } else {
+            [0.0, 0.0]
+        }
+    };
+    let n = points.len();
+    (0..n)
+        .map(|k| {
+            let before = (k > 0).then(|| normal(points[k - 1], points[k]));
+            let after = (k + 1 < n).then(|| normal(points[k], points[k + 1]));
+            let m = match (before, after) {
+                (Some(a), Some(b)) => {
+                    let m = [a[0] + b[0], a[1] + b[1]];
+                    let l = m[0].hypot(m[1]);
+                    if l > 1e-9 {
+                        [m[0] / l, m[1] / l]
+                    } else {
+                        a
+                    }
+                }
+                (Some(a), None) | (None, Some(a)) => a,
+                (None, None) => [0.0, 0.0],
+            };
+            [points[k][0] + by * m[0], points[k][1] + by * m[1]]
+        })
+        .collect()
+}
+
 /// The points of a surface's loop in walking order.
 fn loop_points(model: &Model, l: &crate::model::Loop) -> Vec<Vec3> {
     let mut out = Vec::new();
@@ -320,7 +359,6 @@ pub fn svg(picture: &Picture) -> String {
     }
 
     let mut body = String::new();
-    let mut defs = String::new();
     let counts = |curve: crate::model::CurveId| -> Option<i64> {
         picture
             .solved
@@ -341,10 +379,6 @@ pub fn svg(picture: &Picture) -> String {
             .collect();
         let d: String = outline.iter().map(|l| path_of(l) + "Z").collect();
         let failed = failure[s];
-        let _ = writeln!(
-            defs,
-            "<clipPath id=\"s{s}\"><path d=\"{d}\" clip-rule=\"evenodd\"/></clipPath>"
-        );
         let _ = writeln!(
             body,
             "<g class=\"surface\" id=\"surface-{}\">",
@@ -397,16 +431,15 @@ pub fn svg(picture: &Picture) -> String {
                         points.extend(samples(g, from, to).into_iter().map(|p| panel.at(p)));
                     }
                 }
+                points.dedup();
                 let _ = writeln!(
                     strokes,
-                    "<path d=\"{}\" fill=\"none\" stroke=\"{colour}\" stroke-width=\"12\" stroke-linejoin=\"round\"/>",
-                    path_of(&points)
+                    "<path d=\"{}\" fill=\"none\" stroke=\"{colour}\" stroke-width=\"{SIDE_WIDTH}\"/>",
+                    path_of(&inside(&points, SIDE_WIDTH / 2.0))
                 );
             }
         }
-        if !strokes.is_empty() {
-            let _ = writeln!(body, "<g clip-path=\"url(#s{s})\">\n{strokes}</g>");
-        }
+        body.push_str(&strokes);
         if failed.is_some() {
             let _ = writeln!(
                 body,
@@ -565,7 +598,7 @@ pub fn svg(picture: &Picture) -> String {
         out,
         "<style>.label {{ paint-order: stroke; stroke: #ffffff; stroke-width: 3px; stroke-linejoin: round; }}</style>"
     );
-    let _ = writeln!(out, "<defs>\n{defs}</defs>");
+
     let _ = writeln!(
         out,
         "<rect width=\"{}\" height=\"{}\" fill=\"#ffffff\"/>",
@@ -981,8 +1014,8 @@ mod tests {
     #[test]
     fn a_3d_model_gets_one_panel_per_surface() {
         let svg = picture_of(&super::super::tests::example("box"));
-        // Six faces, each with its own clip and its own grid with four corners.
-        assert_eq!(svg.matches("<clipPath").count(), 6);
+        // Six faces, each with its own four sides and its own grid with four corners.
+        assert_eq!(svg.matches("stroke-width=\"6\"").count(), 24);
         assert_eq!(group(&svg, "corners").matches("<rect").count(), 24);
         assert_eq!(svg.matches(", min SJ 1.000").count(), 6);
     }
