@@ -114,3 +114,44 @@ fn input_errors_draw_nothing_and_bad_paths_are_reported() {
     assert_eq!(code, 2);
     assert!(stderr.contains("[E0004] Error: cannot write"), "{stderr}");
 }
+
+/// Every fixture and example, whatever stage it fails at, renders without a panic: exit 0, or
+/// the code of its diagnostics (1 input errors and nothing drawn, 3 infeasible and drawn, 4
+/// time limit), and a picture whenever there is a model.
+#[test]
+fn every_fixture_renders_or_says_why() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files: Vec<std::path::PathBuf> = Vec::new();
+    for dir in ["examples"].iter().map(|d| root.join(d)).chain(
+        std::fs::read_dir(root.join("tests/cases"))
+            .unwrap()
+            .map(|e| e.unwrap().path()),
+    ) {
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().is_some_and(|e| e == "mesh") {
+                files.push(path);
+            }
+        }
+    }
+    files.sort();
+    assert!(files.len() > 100, "{}", files.len());
+    let dir = tempfile::tempdir().expect("temp dir");
+    let mut drawn = 0;
+    for (k, path) in files.iter().enumerate() {
+        let out = dir.path().join(format!("{k}.svg"));
+        let (code, stderr) = render(&[path.to_str().unwrap(), "--time-limit", "5"], &out);
+        assert!(
+            [0, 1, 2, 3, 4].contains(&code) && !stderr.contains("panicked"),
+            "{}: exit {code}\n{stderr}",
+            path.display()
+        );
+        if code == 0 || code == 3 {
+            let svg =
+                std::fs::read_to_string(&out).unwrap_or_else(|_| panic!("{}", path.display()));
+            assert!(svg.ends_with("</svg>\n"), "{}", path.display());
+            drawn += 1;
+        }
+    }
+    assert!(drawn > 60, "{drawn} of {}", files.len());
+}
