@@ -21,6 +21,7 @@ Examples:
   meshc check --format short models/*.mesh
   meshc corners examples/l-bracket.mesh
   meshc solve examples/plate.mesh --format json -o plate.json
+  meshc render examples/l-bracket.mesh -o bracket.svg
   meshc fmt --check examples/*.mesh
   meshc lsp                                   # started by an editor, see editors/README.md";
 
@@ -147,7 +148,7 @@ pub struct RenderArgs {
     /// Where to write the picture (atomically): PNG when it ends in `.png`, else SVG.
     #[arg(short, long, value_name = "FILE")]
     pub output: String,
-    /// Pixels per SVG unit in a PNG (the SVG is about 1,330 units wide).
+    /// Pixels per SVG unit in a PNG (the SVG is 1,370 units wide).
     #[arg(long, value_name = "FACTOR", default_value = "1", value_parser = parse_zoom)]
     pub zoom: f32,
     #[command(flatten)]
