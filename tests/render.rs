@@ -102,6 +102,20 @@ fn png_output_is_a_png_of_the_documents_size() {
 }
 
 #[test]
+fn a_png_too_large_is_refused_and_nothing_is_written() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("big.png");
+    let (code, stderr) = render(&["examples/l-bracket.mesh", "--zoom", "8"], &out);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(
+        stderr.contains("[E0005] Error: cannot draw")
+            && stderr.contains("a picture of 10960 × 8800 pixels is too large (at most 64000000)"),
+        "{stderr}"
+    );
+    assert!(!out.exists());
+}
+
+#[test]
 fn input_errors_draw_nothing_and_bad_paths_are_reported() {
     let dir = tempfile::tempdir().expect("temp dir");
     let out = dir.path().join("out.svg");

@@ -960,6 +960,9 @@ fn legend(x: f64, y: f64, unsolved: bool, errors: &[&Diagnostic]) -> String {
     out
 }
 
+/// The most pixels a PNG may have (256 MB of pixmap).
+pub const MAX_PIXELS: u64 = 64_000_000;
+
 /// The document rasterised to PNG at `zoom` pixels per unit, with the system's fonts for its
 /// text (none found: the picture without text).
 pub fn png(svg: &str, zoom: f32) -> Result<Vec<u8>, String> {
@@ -971,8 +974,11 @@ pub fn png(svg: &str, zoom: f32) -> Result<Vec<u8>, String> {
         (size.width() * zoom).ceil() as u32,
         (size.height() * zoom).ceil() as u32,
     );
-    let mut pixmap = resvg::tiny_skia::Pixmap::new(w, h)
-        .ok_or_else(|| format!("a picture of {w} × {h} pixels is too large"))?;
+    let too_large = || format!("a picture of {w} × {h} pixels is too large (at most {MAX_PIXELS})");
+    if u64::from(w) * u64::from(h) > MAX_PIXELS {
+        return Err(too_large());
+    }
+    let mut pixmap = resvg::tiny_skia::Pixmap::new(w, h).ok_or_else(too_large)?;
     resvg::render(
         &tree,
         resvg::tiny_skia::Transform::from_scale(zoom, zoom),
