@@ -55,6 +55,7 @@ codes! {
     E0002, Io, "file is not valid UTF-8";
     E0003, Io, "file is too large";
     E0004, Io, "output file cannot be written";
+    E0005, Io, "picture cannot be rasterised";
     W0001, Advice, "file defines nothing";
     // --- syntax (E01xx) ---
     E0101, Input, "syntax error";

@@ -308,18 +308,44 @@ fn gmsh_meshes_every_example_with_meshcs_counts() {
     };
     let dir = tempfile::tempdir().expect("temp dir");
     let mut grids = Vec::new();
+    let mut compared = Vec::new();
     for path in examples() {
         let stem = path.file_stem().unwrap().to_string_lossy().to_string();
         let out = dir.path().join(format!("{stem}.geo"));
         let (reference, stats) = mesh_and_check_curves(&python, &path, &out);
+        compared.extend(
+            check_quality(&reference, &stats, &stem)
+                .into_iter()
+                .map(|name| format!("{stem}/{name}")),
+        );
         grids.extend(
             check_surfaces(&reference, &stats, &path.display().to_string())
                 .into_iter()
                 .map(|(name, kind)| format!("{stem}/{name} {kind}")),
         );
     }
-    // The corners-on-nodes examples are among the structured grids checked.
-    for grid in ["disk/disk node-map", "circle-union/lens_union node-map"] {
+    // Every mapped example was compared, corners on vertices and on mesh nodes, 2D and 3D, and
+    // the triangle (its three quads together).
+    for surface in [
+        "plate/plate",
+        "octagon/octagon",
+        "l-bracket/bracket",
+        "disk/disk",
+        "circle-union/lens_union",
+        "box/bottom_face",
+        "triangle/gusset",
+    ] {
+        assert!(
+            compared.iter().any(|c| c == surface),
+            "{surface} not in {compared:?}"
+        );
+    }
+    // The corners-on-nodes examples and the triangle are among the structured grids checked.
+    for grid in [
+        "disk/disk node-map",
+        "circle-union/lens_union node-map",
+        "triangle/gusset triangle",
+    ] {
         assert!(grids.iter().any(|g| g == grid), "{grid} not in {grids:?}");
     }
     // The one map that folds: the L-bracket, whose side runs over its reflex corner (corner
@@ -331,6 +357,38 @@ fn gmsh_meshes_every_example_with_meshcs_counts() {
         folded[0].starts_with("l-bracket/bracket folded -"),
         "{folded:?}"
     );
+}
+
+/// meshc's preview quality of every mapped surface (`solve --quality`) is gmsh's own: the
+/// smallest and the mean `minSJ` of the elements gmsh made from the `.geo`, to 1e-6. Returns the
+/// surfaces compared.
+fn check_quality(reference: &Reference, stats: &Value, what: &str) -> Vec<String> {
+    let assignment = reference.assignment.as_ref().expect("the model solves");
+    let mut compared = Vec::new();
+    for (surface, layout) in meshc::emit::layouts(&reference.model, &reference.corners) {
+        let Some(q) = meshc::emit::preview::surface_quality(
+            &reference.model,
+            &reference.corners,
+            (surface, layout),
+            assignment,
+        ) else {
+            continue;
+        };
+        let got = &stats["surfaces"][surface.name.as_str()];
+        let (min, mean) = (
+            got["min_sj"].as_f64().expect("min_sj"),
+            got["mean_sj"].as_f64().expect("mean_sj"),
+        );
+        assert!(
+            (q.min_scaled_jacobian - min).abs() < 1e-6
+                && (q.mean_scaled_jacobian - mean).abs() < 1e-6,
+            "{what}: surface `{}`: meshc {q:?}, gmsh min {min} mean {mean}",
+            surface.name
+        );
+        assert_eq!(got["quads"], q.cells, "{what}: `{}`", surface.name);
+        compared.push(surface.name.to_string());
+    }
+    compared
 }
 
 /// Every surface as gmsh meshed it: no triangles; a mapped surface (corners on vertices or on
@@ -348,6 +406,32 @@ fn check_surfaces(reference: &Reference, stats: &Value, what: &str) -> Vec<(Stri
         let kind = match layout.kind {
             LayoutKind::Map { .. } => "map",
             LayoutKind::NodeMap { .. } => "node-map",
+            LayoutKind::Triangle { .. } if surface.holes.is_empty() => {
+                // Three transfinite quads meeting at a centre: with sides a, b, c and s half
+                // their sum, the quads are (s − a)(s − b) + (s − b)(s − c) + (s − c)(s − a).
+                let (_, sides) = meshc::emit::surface_sides(
+                    model,
+                    &reference.corners,
+                    surface,
+                    layout,
+                    &assignment.values,
+                );
+                let s: i64 = sides.iter().map(|x| x.intervals).sum::<i64>() / 2;
+                let k: Vec<i64> = sides.iter().map(|x| s - x.intervals).collect();
+                assert_eq!(
+                    got["quads"],
+                    k[0] * k[1] + k[1] * k[2] + k[2] * k[0],
+                    "{what}: triangle `{}`: {got}",
+                    surface.name
+                );
+                assert_eq!(
+                    got["folded"], 0,
+                    "{what}: triangle `{}`: {got}",
+                    surface.name
+                );
+                grids.push((surface.name.to_string(), "triangle"));
+                continue;
+            }
             LayoutKind::Triangle { .. } | LayoutKind::Pave | LayoutKind::Submap { .. } => {
                 assert!(
                     got["quads"].as_i64().is_some_and(|q| q > 0),
@@ -664,7 +748,7 @@ fn gmsh_maps_surfaces_whose_corners_sit_on_shared_curves() {
         nodes.sort_unstable();
         nodes.dedup();
         let cut = format!(
-            "// cut at nodes {} for corners on mesh nodes",
+            "// cut at nodes {} (corners on mesh nodes, or where a triangle's quads meet)",
             nodes
                 .iter()
                 .map(|n| n.to_string())
@@ -940,4 +1024,39 @@ fn only_the_geo_export_warns_that_gmsh_folds() {
         .filter_map(|d| d["code"].as_str())
         .collect();
     assert_eq!(codes, ["W0601"], "{doc}");
+}
+
+/// Triangle primitives are written as three transfinite quads meeting at a centre point, so
+/// gmsh meshes them all quads with meshc's counts (Delaunay and blossom left 2 triangles on
+/// each of these, `docs/gmsh.md`), also as faces of a volume.
+#[test]
+fn gmsh_meshes_triangle_primitives_as_three_structured_quads() {
+    let Some(python) = python("gmsh") else {
+        return;
+    };
+    let dir = tempfile::tempdir().expect("temp dir");
+    let mut triangles = Vec::new();
+    for fixture in ["solve/schemes", "solve/hexable-tetrahedron-json"] {
+        let path = root().join(format!("tests/cases/{fixture}.mesh"));
+        let out = dir.path().join("triangles.geo");
+        let (reference, stats) = mesh_and_check_curves(&python, &path, &out);
+        let compared = check_quality(&reference, &stats, fixture);
+        assert!(
+            compared.iter().any(|s| s == "wedge" || s == "slant"),
+            "{compared:?}"
+        );
+        triangles.extend(
+            check_surfaces(&reference, &stats, fixture)
+                .into_iter()
+                .filter(|(_, kind)| *kind == "triangle")
+                .map(|(name, _)| name),
+        );
+        if fixture.contains("tetrahedron") {
+            let solid = tool_with(&python, "gmsh_stats.py", &out, &["3"]);
+            assert_eq!(solid["errors"], Value::Array(vec![]), "{solid}");
+            let tet = &solid["volumes"]["tet"];
+            assert!(tet["tetrahedra"].as_i64().is_some_and(|n| n > 0), "{solid}");
+        }
+    }
+    assert_eq!(triangles, ["wedge", "base", "y0", "x0", "slant"]);
 }

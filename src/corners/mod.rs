@@ -20,6 +20,7 @@
 //! | `submap.rs` | submap vertex types, logical directions, equal-sum pairs |
 //! | `triangle.rs` | triangle corners: quality, the triangle rules, search |
 //! | `nodes.rs` | corners on mesh nodes: the piece plan before assignment, node positions after |
+//! | `tfi.rs` | the transfinite (Coons) patch of a mapped surface as gmsh builds it; cell quality |
 //! | `pick.rs` | per-surface strategy, pins, schemes, diagnostics |
 //! | `report.rs` | `meshc corners` output (text and JSON) |
 
@@ -37,10 +38,11 @@ pub mod report;
 pub mod shift;
 pub mod smallest_angle;
 pub mod submap;
+pub mod tfi;
 pub mod triangle;
 pub mod view;
 
-pub use pick::{pick, pick_map, pick_map_unshifted, MapPick, AUTO_MAP_THRESHOLD};
+pub use pick::{pick, pick_each, pick_map, pick_map_unshifted, MapPick, AUTO_MAP_THRESHOLD};
 
 use crate::model::SurfaceId;
 use crate::syntax::ast::Scheme;
