@@ -653,15 +653,33 @@ fn e0203_loop_gap_labels_the_curve_and_the_previous_end() {
         d.help.as_deref(),
         Some("a loop of one curve needs a closed curve: a `circle`, or `via` points back to its start")
     );
-    // The first curve written the wrong way: the help suggests `-`.
+    // The first curve written the wrong way round: the second curve meets only its start, so
+    // it is walked backwards, exactly as `-right` would walk it.
     let text = format!("{SQUARE}surface s {{ loop right bottom left top }}\n");
-    let d = only(&text, Code::E0203);
-    assert_eq!(
-        d.help.as_deref(),
-        Some("write `-right` to walk the first curve backwards, from `c` to `b`")
-    );
-    let fixed = text.replace("loop right", "loop -right");
-    model(&fixed);
+    let inferred = model(&text);
+    let forced = model(&text.replace("loop right", "loop -right"));
+    let walk = |m: &Model| -> Vec<(String, bool)> {
+        m.surfaces[0]
+            .outer
+            .uses
+            .iter()
+            .map(|u| (m.curve(u.curve).name.to_string(), u.reversed))
+            .collect()
+    };
+    assert_eq!(walk(&inferred), walk(&forced));
+}
+
+#[test]
+fn first_curve_runs_forward_when_both_directions_connect() {
+    // A lens in the plane z = 1: both ends of `upper` meet `lower`. In 3D the normal follows
+    // the loop as written, so the walking direction shows: forward (over the top from a to b,
+    // back along the bottom) is clockwise seen from +z, `-upper` counter-clockwise.
+    let text = "vertex a (0, 0, 1)\nvertex b (4, 0, 1)\ncurve lower a -> b\n\
+                curve upper a -> b via (2, 2, 1)\n\
+                surface s pave { loop upper lower }\nsurface t pave { loop -upper lower }\n";
+    let m = model(text);
+    assert!(m.surfaces[0].normal[2] < -0.99, "{:?}", m.surfaces[0].normal);
+    assert!(m.surfaces[1].normal[2] > 0.99, "{:?}", m.surfaces[1].normal);
 }
 
 #[test]

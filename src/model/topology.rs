@@ -5,7 +5,8 @@
 //! gap; the petgraph graph (vertices are nodes, curves with geometry are edges); and the
 //! [`Component`]s of curves whose interval counts are coupled.
 //!
-//! Walking rule (the language's): the first curve runs forward unless written `-name`; each
+//! Walking rule (the language's): the first curve runs forward unless written `-name`, or unless
+//! only its backward direction connects to the second curve (then it runs backwards); each
 //! next curve runs in whichever direction continues from where the previous one ended (`-name`
 //! forces backwards); the last must end where the first started.
 
@@ -61,8 +62,15 @@ pub fn walk(
         return Ok(Vec::new());
     };
     let (f0, t0) = ends(first);
-    let start = if first.forced_reverse { t0 } else { f0 };
-    let mut at = if first.forced_reverse { f0 } else { t0 };
+    let first_reversed = first.forced_reverse || refs.get(1).is_some_and(|second| {
+        let leaves = |v: VertexId| {
+            let (f, t) = ends(second);
+            t == v || (!second.forced_reverse && f == v)
+        };
+        !leaves(t0) && leaves(f0)
+    });
+    let start = if first_reversed { t0 } else { f0 };
+    let mut at = if first_reversed { f0 } else { t0 };
     let new_use = |r: &BoundRef, reversed: bool, start: VertexId| CurveUse {
         curve: r.curve,
         reversed,
@@ -73,7 +81,7 @@ pub fn walk(
         turning: 0.0,
     };
     let mut uses = Vec::with_capacity(refs.len());
-    uses.push(new_use(first, first.forced_reverse, start));
+    uses.push(new_use(first, first_reversed, start));
     for (i, r) in refs.iter().enumerate().skip(1) {
         let (f, t) = ends(r);
         let reversed = if r.forced_reverse {
@@ -100,19 +108,11 @@ pub fn walk(
                     vname(t),
                     vname(at)
                 );
-                let first_backwards = i == 1 && !first.forced_reverse && (f == f0 || t == f0);
                 let continues = refs[i + 1..].iter().find(|r| {
                     let (a, b) = ends(r);
                     a == at || b == at
                 });
-                let help = if first_backwards {
-                    format!(
-                        "write `-{}` to walk the first curve backwards, from `{}` to `{}`",
-                        cname(first),
-                        vname(t0),
-                        vname(f0)
-                    )
-                } else if let Some(next) = continues {
+                let help = if let Some(next) = continues {
                     format!(
                         "`{}` continues from `{}`: list the curves in order around the loop",
                         cname(next),
