@@ -21,6 +21,7 @@
 //! | `triangle.rs` | triangle corners: quality, the triangle rules, search |
 //! | `nodes.rs` | corners on mesh nodes: the piece plan before assignment, node positions after |
 //! | `pick.rs` | per-surface strategy, pins, schemes, diagnostics |
+//! | `auto.rs` | `auto`: each candidate scheme checked on its own rules, the choice and why |
 //! | `report.rs` | `meshc corners` output (text and JSON) |
 
 pub mod exhaustive;
@@ -40,7 +41,9 @@ pub mod submap;
 pub mod triangle;
 pub mod view;
 
-pub use pick::{pick, pick_map, pick_map_unshifted, MapPick, AUTO_MAP_THRESHOLD};
+pub use pick::{
+    pick, pick_map, pick_map_unshifted, MapPick, AUTO_MAP_THRESHOLD, AUTO_TRIANGLE_THRESHOLD,
+};
 
 use crate::model::SurfaceId;
 use crate::syntax::ast::Scheme;
@@ -218,7 +221,7 @@ impl Provisional {
     }
 }
 
-/// Why `auto` chose the scheme it did (see [`AUTO_MAP_THRESHOLD`] and `pick.rs`).
+/// Why `auto` chose the scheme it did (see `auto.rs`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct AutoChoice {
     /// The total quality of the best feasible map choice, if there was one.
@@ -228,6 +231,19 @@ pub struct AutoChoice {
     pub threshold: f64,
     /// Why this scheme, in one line for the report.
     pub why: String,
+    /// The schemes examined, in the order they were: map, then submap, triangle and pave until
+    /// one was good enough.
+    pub candidates: Vec<AutoCandidate>,
+}
+
+/// One scheme `auto` examined for a surface.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AutoCandidate {
+    pub scheme: Scheme,
+    /// Its rules can hold on this surface alone (hard counts, bounds and `even` included).
+    pub feasible: bool,
+    /// What was found, in words (`map corners score 7.380 > 5.0`).
+    pub note: String,
 }
 
 #[derive(Debug, Clone, PartialEq)]

@@ -11,10 +11,8 @@
 //!   allow); none is an error of class infeasible.
 //! - `submap`: [`type_loops`]: vertex types, logical directions, equal-sum pairs; a loop whose
 //!   rule no types can meet is E0404, a self-overlapping logical shape W0403.
-//! - `auto`: map when the best feasible map corners score at most [`AUTO_MAP_THRESHOLD`] and
-//!   the map's sides pass at most one vertex above [`AUTO_REFLEX_DEGREES`]; else submap when
-//!   every angle is within [`SUBMAP_ANGLE_TOLERANCE`] of a multiple of 90° and no curve turns
-//!   more; else pave. [`AutoChoice::why`] says which test decided, in one line.
+//! - `auto`: each candidate scheme is checked on its own rules first; the first good enough
+//!   one that can work is taken (`auto.rs`). [`AutoChoice::why`] says why, in one line.
 //! - Still provisional: a map or triangle loop with too few vertices for its corners (a disk
 //!   bounded by one circle) is paved until corners on mesh nodes exist (silently, so the
 //!   examples still check clean; `meshc corners` says so).
@@ -43,6 +41,9 @@ use crate::syntax::ast::Scheme;
 use std::collections::BTreeMap;
 use surface_fixes::Shape;
 
+#[path = "auto.rs"]
+mod auto;
+pub use auto::AUTO_TRIANGLE_THRESHOLD;
 #[path = "pick_fixes.rs"]
 mod surface_fixes;
 
@@ -420,8 +421,19 @@ impl SurfaceCtx<'_> {
             self.warn_pins_unused("corners on mesh nodes are not supported yet, so it is paved");
             return Some(self.pave(None, Some(Provisional::TooFewVertices)));
         }
+        let (got, pins) = self.best_triangle(&placements)?;
+        let layout = self.triangle_layout(&got, &pins, None);
+        if layout.is_none() {
+            let d = self.triangle_infeasible(&pins, &placements);
+            self.diagnostics.push(d);
+        }
+        layout
+    }
+
+    /// The best triangle pick over every placement of the pins.
+    fn best_triangle(&self, placements: &[Pins]) -> Option<(TrianglePick, Pins)> {
         let mut best: Option<(TrianglePick, Pins)> = None;
-        for pins in &placements {
+        for pins in placements {
             let got = pick_triangle(&self.view, pins);
             let kept = best
                 .as_ref()
@@ -430,12 +442,17 @@ impl SurfaceCtx<'_> {
                 best = Some((got, pins.clone()));
             }
         }
-        let (got, pins) = best?;
-        let Some((corners, quality)) = got.choice else {
-            let d = self.triangle_infeasible(&pins, &placements);
-            self.diagnostics.push(d);
-            return None;
-        };
+        best
+    }
+
+    /// The triangle layout of a pick, if it found corners.
+    fn triangle_layout(
+        &self,
+        got: &TrianglePick,
+        pins: &Pins,
+        auto: Option<AutoChoice>,
+    ) -> Option<Layout> {
+        let (corners, quality) = got.choice?;
         let method = if pins.len() == 3 {
             Method::Pinned
         } else if got.narrowed {
@@ -448,7 +465,7 @@ impl SurfaceCtx<'_> {
             scheme: Scheme::Triangle,
             kind: LayoutKind::Triangle { corners, quality },
             method: Some(method),
-            auto: None,
+            auto,
             provisional: None,
         })
     }
@@ -822,66 +839,6 @@ impl SurfaceCtx<'_> {
             "make the goals of the notch sides shorter than the sides beside them, or mesh `{}` with pave",
             self.name()
         )));
-    }
-
-    /// `auto`: map if the best feasible map corners score at most [`AUTO_MAP_THRESHOLD`] and its
-    /// sides pass at most one reflex vertex; else submap if every angle is near a multiple of
-    /// 90° and no curve turns much; else pave.
-    fn auto(&mut self, strategy: Strategy) -> Option<Layout> {
-        let mut auto = AutoChoice {
-            map_quality: None,
-            threshold: AUTO_MAP_THRESHOLD,
-            why: String::new(),
-        };
-        let not_map = if !self.surface.holes.is_empty() {
-            "map cannot have holes".to_string()
-        } else if self.view.len() < 4 {
-            format!(
-                "{} cannot hold four map corners",
-                plural(self.view.len(), "vertex", "vertices")
-            )
-        } else {
-            let placements = self.pins(4, "map")?;
-            let (got, _) = self.best_map(&placements, strategy);
-            match got.choice {
-                Some((corners, quality)) => {
-                    let q = quality.total();
-                    auto.map_quality = Some(q);
-                    let reflex = (0..self.view.len())
-                        .filter(|i| !corners.contains(i))
-                        .filter(|&i| self.view.uses[i].angle.to_degrees() > AUTO_REFLEX_DEGREES)
-                        .count();
-                    if q <= AUTO_MAP_THRESHOLD && reflex <= 1 {
-                        auto.why = format!("map corners score {q:.3} <= {AUTO_MAP_THRESHOLD}");
-                        return Some(Layout {
-                            surface: self.id,
-                            scheme: Scheme::Map,
-                            kind: LayoutKind::Map { corners, quality },
-                            method: Some(got.method),
-                            auto: Some(auto),
-                            provisional: None,
-                        });
-                    }
-                    if q > AUTO_MAP_THRESHOLD {
-                        format!("map corners score {q:.3} > {AUTO_MAP_THRESHOLD}")
-                    } else {
-                        format!("map sides would pass {reflex} reflex vertices")
-                    }
-                }
-                None => "no feasible map corners".to_string(),
-            }
-        };
-        match self.not_submappable() {
-            None => {
-                auto.why = format!("{not_map}; angles near multiples of 90 degrees: submap");
-                self.submap(Some(auto))
-            }
-            Some(reason) => {
-                auto.why = format!("{not_map}; {reason}: pave");
-                self.warn_pins_unused(&format!("`auto` paves `{}`: {}", self.name(), auto.why));
-                Some(self.pave(Some(auto), None))
-            }
-        }
     }
 
     /// The error for a map surface with no feasible corners.

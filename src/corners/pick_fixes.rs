@@ -11,7 +11,7 @@
 use super::{Conflict, SurfaceCtx};
 use crate::corners::pick::pick_map;
 use crate::corners::triangle::pick_triangle;
-use crate::corners::view::{compatible, Achievable, Count, LoopView, Pins, Step};
+use crate::corners::view::{compatible, Achievable, Count, LoopView, Pins, Step, Tally};
 use crate::corners::Strategy;
 use crate::diagnostic::{Fix, MAX_FIXES};
 use crate::model::fixes;
@@ -93,18 +93,46 @@ impl SurfaceCtx<'_> {
 
     /// Whether the surface could be paved: one loop whose count can be even and at least 4.
     pub(super) fn pave_works(&self) -> bool {
-        if !self.surface.holes.is_empty() {
-            return false;
+        self.surface.holes.is_empty() && self.pave_feasible()
+    }
+
+    /// Whether pave's rules can hold on this surface alone: every loop at least 3 intervals,
+    /// a disk at least 4, the total even (loops share no curves, so each loop's counts are
+    /// independent of the others').
+    pub(super) fn pave_feasible(&self) -> bool {
+        let least = if self.surface.holes.is_empty() { 4 } else { 3 };
+        let mut forced_parity = 0;
+        let mut free_parity = false;
+        for l in self.surface.loops() {
+            let tally = l
+                .uses
+                .iter()
+                .map(|u| Count::of_curve(self.model.curve(u.curve)).tally())
+                .fold(Tally::default(), |a, b| a + b);
+            let Some(reach) = tally.achievable() else {
+                return false;
+            };
+            let at_least = Achievable {
+                lo: least,
+                hi: None,
+                step: Step::Unit,
+            };
+            let Some(low) = reach.common(&at_least) else {
+                return false;
+            };
+            // Both parities are reachable when a unit step fits above the least value.
+            let next = Achievable {
+                lo: low + 1,
+                hi: None,
+                step: Step::Unit,
+            };
+            if reach.step == Step::Unit && reach.common(&next).is_some() {
+                free_parity = true;
+            } else {
+                forced_parity += low % 2;
+            }
         }
-        let even_from_4 = Achievable {
-            lo: 4,
-            hi: None,
-            step: Step::Even,
-        };
-        self.view
-            .total()
-            .achievable()
-            .is_some_and(|a| a.common(&even_from_4).is_some())
+        free_parity || forced_parity % 2 == 0
     }
 
     /// Fixes that change one curve, each settling what `settles` checks: the nearest hard

@@ -252,10 +252,16 @@ pub fn json(model: &Model, corners: &Corners) -> Value {
                 v["loops"] = Value::Array(loops);
             }
             if let Some(auto) = &layout.auto {
+                let candidates: Vec<Value> = auto
+                    .candidates
+                    .iter()
+                    .map(|c| json!({"scheme": c.scheme.as_str(), "feasible": c.feasible, "note": c.note}))
+                    .collect();
                 v["auto"] = json!({
                     "why": auto.why,
                     "map_quality": auto.map_quality.map(round),
                     "threshold": auto.threshold,
+                    "candidates": candidates,
                 });
             }
             v

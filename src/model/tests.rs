@@ -678,7 +678,11 @@ fn first_curve_runs_forward_when_both_directions_connect() {
                 curve upper a -> b via (2, 2, 1)\n\
                 surface s pave { loop upper lower }\nsurface t pave { loop -upper lower }\n";
     let m = model(text);
-    assert!(m.surfaces[0].normal[2] < -0.99, "{:?}", m.surfaces[0].normal);
+    assert!(
+        m.surfaces[0].normal[2] < -0.99,
+        "{:?}",
+        m.surfaces[0].normal
+    );
     assert!(m.surfaces[1].normal[2] > 0.99, "{:?}", m.surfaces[1].normal);
 }
 

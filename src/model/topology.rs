@@ -62,13 +62,14 @@ pub fn walk(
         return Ok(Vec::new());
     };
     let (f0, t0) = ends(first);
-    let first_reversed = first.forced_reverse || refs.get(1).is_some_and(|second| {
-        let leaves = |v: VertexId| {
-            let (f, t) = ends(second);
-            t == v || (!second.forced_reverse && f == v)
-        };
-        !leaves(t0) && leaves(f0)
-    });
+    let first_reversed = first.forced_reverse
+        || refs.get(1).is_some_and(|second| {
+            let leaves = |v: VertexId| {
+                let (f, t) = ends(second);
+                t == v || (!second.forced_reverse && f == v)
+            };
+            !leaves(t0) && leaves(f0)
+        });
     let start = if first_reversed { t0 } else { f0 };
     let mut at = if first_reversed { f0 } else { t0 };
     let new_use = |r: &BoundRef, reversed: bool, start: VertexId| CurveUse {

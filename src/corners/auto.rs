@@ -1,0 +1,306 @@
+//! `auto`: the scheme of a surface, chosen among candidates each checked on its own rules.
+//!
+//! In: one surface's context (loop view, pins, strategy). Out: its [`Layout`], with an
+//! [`AutoChoice`] listing every candidate examined, whether its rules can hold on this surface
+//! alone (corner ranges for map, the vertex-type sum and equal sums for submap, the triangle
+//! rules, pave's loop minimums and even total — hard counts, bounds and `even` included), and in
+//! one line why the chosen one was taken.
+//!
+//! Preferred, in order: map when its best feasible corners score at most
+//! [`AUTO_MAP_THRESHOLD`] and its sides pass at most one vertex above [`AUTO_REFLEX_DEGREES`];
+//! submap when every angle is within [`SUBMAP_ANGLE_TOLERANCE`](super::SUBMAP_ANGLE_TOLERANCE) of a multiple of 90°, no curve
+//! turns more, and its rules hold; triangle when its best feasible corners score at most
+//! [`AUTO_TRIANGLE_THRESHOLD`]; pave when its rules hold. When none of these can work, the first
+//! scheme whose rules hold at all (map, submap, triangle, in that order) is taken, so `auto`
+//! never chooses a scheme that fails where another would not. When no scheme can work, the
+//! surface is paved and the interval stage explains why that fails.
+//!
+//! The checks are exact for one surface; rules that couple surfaces (shared curves,
+//! `constrain`) are the interval stage's.
+
+use super::{plural, SurfaceCtx, AUTO_REFLEX_DEGREES};
+use crate::corners::submap::{type_loops, SubmapError, UseRef};
+use crate::corners::view::{compatible, Count, Pins, Tally};
+use crate::corners::{
+    AutoCandidate, AutoChoice, Layout, LayoutKind, Method, Strategy, AUTO_MAP_THRESHOLD,
+};
+use crate::syntax::ast::Scheme;
+
+/// `auto` takes a triangle when its best feasible corners score at most this (the map's
+/// threshold: a corner between 60° and 90° costs nothing, a sliver's 10° tip about 1.5).
+pub const AUTO_TRIANGLE_THRESHOLD: f64 = 5.0;
+
+/// What one candidate would give, before it is chosen.
+struct Trial {
+    candidate: AutoCandidate,
+    /// Good enough to take when no earlier candidate was.
+    preferred: bool,
+    /// For map and triangle: the corners found, with how they were found.
+    corners: Option<(LayoutKind, Method)>,
+}
+
+impl Trial {
+    fn infeasible(scheme: Scheme, note: String) -> Self {
+        Trial {
+            candidate: AutoCandidate {
+                scheme,
+                feasible: false,
+                note,
+            },
+            preferred: false,
+            corners: None,
+        }
+    }
+
+    fn feasible(scheme: Scheme, note: String, preferred: bool) -> Self {
+        Trial {
+            candidate: AutoCandidate {
+                scheme,
+                feasible: true,
+                note,
+            },
+            preferred,
+            corners: None,
+        }
+    }
+
+    fn with_corners(mut self, kind: LayoutKind, method: Method) -> Self {
+        self.corners = Some((kind, method));
+        self
+    }
+}
+
+impl SurfaceCtx<'_> {
+    /// `auto`: see the module documentation.
+    pub(super) fn auto(&mut self, strategy: Strategy) -> Option<Layout> {
+        let mappable = self.surface.holes.is_empty() && self.view.len() >= 4;
+        let placements = if mappable {
+            self.pins(4, "map")?
+        } else {
+            self.pins(self.surface.pins.len(), "submap")?
+        };
+        let mut auto = AutoChoice {
+            map_quality: None,
+            threshold: AUTO_MAP_THRESHOLD,
+            why: String::new(),
+            candidates: Vec::new(),
+        };
+        let mut trials = vec![self.map_trial(mappable, &placements, strategy, &mut auto)];
+        // Later candidates are examined only when no earlier one is preferred.
+        let next: [&dyn Fn(&Self) -> Trial; 3] = [
+            &|ctx| ctx.submap_trial(&placements),
+            &|ctx| ctx.triangle_trial(&placements),
+            &|ctx| ctx.pave_trial(),
+        ];
+        for trial in next {
+            if trials.last().is_some_and(|t| t.preferred) {
+                break;
+            }
+            trials.push(trial(self));
+        }
+        let chosen = trials
+            .iter()
+            .position(|t| t.preferred)
+            .or_else(|| trials.iter().position(|t| t.candidate.feasible));
+        let scheme = chosen.map_or(Scheme::Pave, |i| trials[i].candidate.scheme);
+        let corners = chosen.and_then(|i| trials[i].corners.take());
+        self.record(
+            &trials,
+            scheme,
+            chosen.is_some_and(|i| trials[i].preferred),
+            &mut auto,
+        );
+        auto.candidates = trials.into_iter().map(|t| t.candidate).collect();
+        match (scheme, corners) {
+            (Scheme::Submap, _) => self.submap(Some(auto)),
+            (Scheme::Map | Scheme::Triangle, Some((kind, method))) => Some(Layout {
+                surface: self.id,
+                scheme,
+                kind,
+                method: Some(method),
+                auto: Some(auto),
+                provisional: None,
+            }),
+            _ => {
+                self.warn_pins_unused(&format!("`auto` paves `{}`: {}", self.name(), auto.why));
+                Some(self.pave(Some(auto), None))
+            }
+        }
+    }
+
+    /// Map: the best feasible corners, their score and how many reflex vertices the sides pass.
+    fn map_trial(
+        &mut self,
+        mappable: bool,
+        placements: &[Pins],
+        strategy: Strategy,
+        auto: &mut AutoChoice,
+    ) -> Trial {
+        if !self.surface.holes.is_empty() {
+            return Trial::infeasible(Scheme::Map, "map cannot have holes".to_string());
+        }
+        if !mappable {
+            return Trial::infeasible(
+                Scheme::Map,
+                format!(
+                    "{} cannot hold four map corners",
+                    plural(self.view.len(), "vertex", "vertices")
+                ),
+            );
+        }
+        let (got, _) = self.best_map(placements, strategy);
+        let Some((corners, quality)) = got.choice else {
+            return Trial::infeasible(Scheme::Map, "no feasible map corners".to_string());
+        };
+        let q = quality.total();
+        auto.map_quality = Some(q);
+        let kind = LayoutKind::Map { corners, quality };
+        let reflex = (0..self.view.len())
+            .filter(|i| !corners.contains(i))
+            .filter(|&i| self.view.uses[i].angle.to_degrees() > AUTO_REFLEX_DEGREES)
+            .count();
+        if q > AUTO_MAP_THRESHOLD {
+            Trial::feasible(
+                Scheme::Map,
+                format!("map corners score {q:.3} > {AUTO_MAP_THRESHOLD}"),
+                false,
+            )
+            .with_corners(kind, got.method)
+        } else if reflex > 1 {
+            Trial::feasible(
+                Scheme::Map,
+                format!("map sides would pass {reflex} reflex vertices"),
+                false,
+            )
+            .with_corners(kind, got.method)
+        } else {
+            Trial::feasible(
+                Scheme::Map,
+                format!("map corners score {q:.3} <= {AUTO_MAP_THRESHOLD}"),
+                true,
+            )
+            .with_corners(kind, got.method)
+        }
+    }
+
+    /// Submap: vertex types meeting each loop's rule, then equal sums the counts can reach.
+    fn submap_trial(&self, placements: &[Pins]) -> Trial {
+        let pins = placements
+            .first()
+            .cloned()
+            .unwrap_or_else(|| Pins::none(self.view.len()));
+        let typing = match type_loops(&self.submap_loops(), pins.positions()) {
+            Ok(t) => t,
+            Err(SubmapError::RuleUnreachable {
+                loop_index,
+                sum,
+                needed,
+            }) => {
+                let which = if loop_index == 0 {
+                    "the outer loop".to_string()
+                } else {
+                    format!("hole {loop_index}")
+                };
+                return Trial::infeasible(
+                    Scheme::Submap,
+                    format!("submap cannot type {which} (ends - corners - 2 x reversals is {sum}, needs {needed})"),
+                );
+            }
+        };
+        for ((plus, minus), axis) in typing.equal_sums().iter().zip(["i", "j"]) {
+            if !compatible(&self.use_tally(plus), &self.use_tally(minus)) {
+                return Trial::infeasible(
+                    Scheme::Submap,
+                    format!("the submap's +{axis} and -{axis} curves cannot have equal sums"),
+                );
+            }
+        }
+        match self.not_submappable() {
+            None => Trial::feasible(
+                Scheme::Submap,
+                "angles near multiples of 90 degrees".to_string(),
+                true,
+            ),
+            Some(reason) => Trial::feasible(Scheme::Submap, reason, false),
+        }
+    }
+
+    /// The interval data of some uses, summed.
+    fn use_tally(&self, uses: &[UseRef]) -> Tally {
+        let loops: Vec<_> = self.surface.loops().collect();
+        uses.iter()
+            .filter_map(|&(l, i)| loops.get(l)?.uses.get(i))
+            .map(|u| Count::of_curve(self.model.curve(u.curve)).tally())
+            .fold(Tally::default(), |a, b| a + b)
+    }
+
+    /// Triangle: the best corners the triangle rules allow, and their score.
+    fn triangle_trial(&self, placements: &[Pins]) -> Trial {
+        if !self.surface.holes.is_empty() {
+            return Trial::infeasible(Scheme::Triangle, "triangle cannot have holes".to_string());
+        }
+        if self.view.len() < 3 || self.surface.pins.len() > 3 {
+            let why = if self.view.len() < 3 {
+                format!(
+                    "{} cannot hold three triangle corners",
+                    plural(self.view.len(), "vertex", "vertices")
+                )
+            } else {
+                "a triangle has at most three pinned corners".to_string()
+            };
+            return Trial::infeasible(Scheme::Triangle, why);
+        }
+        let Some(layout) = self
+            .best_triangle(placements)
+            .and_then(|(got, pins)| self.triangle_layout(&got, &pins, None))
+        else {
+            return Trial::infeasible(Scheme::Triangle, "no feasible triangle corners".to_string());
+        };
+        let (LayoutKind::Triangle { quality, .. }, Some(method)) = (&layout.kind, layout.method)
+        else {
+            return Trial::infeasible(Scheme::Triangle, "no feasible triangle corners".to_string());
+        };
+        let q = quality.total();
+        let preferred = q <= AUTO_TRIANGLE_THRESHOLD;
+        let note = if preferred {
+            format!("triangle corners score {q:.3} <= {AUTO_TRIANGLE_THRESHOLD}")
+        } else {
+            format!("triangle corners score {q:.3} > {AUTO_TRIANGLE_THRESHOLD}")
+        };
+        Trial::feasible(Scheme::Triangle, note, preferred).with_corners(layout.kind, method)
+    }
+
+    /// Pave: every loop at least 3, a disk at least 4, the total even.
+    fn pave_trial(&self) -> Trial {
+        if self.pave_feasible() {
+            Trial::feasible(Scheme::Pave, "pave".to_string(), true)
+        } else {
+            Trial::infeasible(
+                Scheme::Pave,
+                "pave needs every loop at least 3, a disk at least 4 and an even total, which the counts cannot reach".to_string(),
+            )
+        }
+    }
+
+    /// The why line once `scheme` is decided: the notes of the candidates examined (pave's
+    /// only when it cannot work), then the scheme.
+    fn record(&self, trials: &[Trial], scheme: Scheme, preferred: bool, auto: &mut AutoChoice) {
+        let notes: Vec<&str> = trials
+            .iter()
+            .filter(|t| !(t.candidate.scheme == Scheme::Pave && t.candidate.feasible))
+            .map(|t| t.candidate.note.as_str())
+            .collect();
+        let tail = if !trials.iter().any(|t| t.candidate.feasible) {
+            "no scheme's rules can hold: pave".to_string()
+        } else if preferred {
+            scheme.as_str().to_string()
+        } else {
+            format!("only {} can work", scheme.as_str())
+        };
+        auto.why = if scheme == Scheme::Map && preferred {
+            notes.join("; ")
+        } else {
+            format!("{}: {tail}", notes.join("; "))
+        };
+    }
+}
