@@ -1,0 +1,380 @@
+"""`meshc-gmsh MODEL [-o out.msh]`: mesh a gmsh model with meshc's corners and intervals.
+
+In: a model gmsh reads (`.geo`, `.step`/`.stp`, `.brep`, `.msh`) and the options below. Out: the
+mesh (`-o`, default `MODEL` with `.msh`, written atomically), a short report on stdout, and an
+exit code: 0 meshed, 1 meshc found errors in the converted model, 2 usage or I/O error, 3 meshc
+found no assignment, 4 meshc's time limit, 5 a mapped surface did not come out as the grid
+meshc assigned.
+
+`run()` is the same as a function returning a `Result`, for tests and scripts.
+"""
+
+import argparse
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+
+import gmsh
+
+from . import apply as apply_answer
+from . import convert as converter
+from . import report
+
+
+@dataclass
+class Run:
+    """One meshing of the model: per surface its mesh, per curve its edge count."""
+
+    surfaces: dict = field(default_factory=dict)
+    edges: dict = field(default_factory=dict)
+    seconds: float = 0.0
+
+    def mapped(self):
+        return [s for s, m in self.surfaces.items() if m.structured]
+
+
+@dataclass
+class Result:
+    exit_code: int
+    conversion: object = None
+    answer: dict = None
+    mapped: list = field(default_factory=list)
+    notes: list = field(default_factory=list)
+    meshc: Run = None
+    automatic: Run = None
+    errors: list = field(default_factory=list)
+    mesh_text: str = ""
+    solve_seconds: float = 0.0
+    output: str = ""
+    # mapped surfaces whose mesh is not the grid meshc assigned: (tag, expected, got)
+    mismatches: list = field(default_factory=list)
+
+
+MAX_RESOLVES = 8
+"""How many times an infeasible `auto` model is re-solved with more surfaces paved."""
+
+
+def solve(meshc, mesh_path, time_limit):
+    """meshc's JSON answer (or None), its exit code and the seconds it took."""
+    command = [meshc, "solve", mesh_path, "--format", "json"]
+    if time_limit is not None:
+        command += ["--time-limit", str(time_limit)]
+    start = time.perf_counter()
+    done = subprocess.run(command, capture_output=True, text=True)
+    seconds = time.perf_counter() - start
+    try:
+        return json.loads(done.stdout), done.returncode, seconds
+    except ValueError:
+        return None, done.returncode, seconds
+
+
+CURVE_NAME = re.compile(r"\bc(\d+)\b")
+
+
+def surfaces_to_pave(conv, answer, paved):
+    """The `auto` surfaces, not paved yet, that use a curve an infeasibility explanation names."""
+    named = set()
+    for d in answer.get("diagnostics", []):
+        if d["severity"] != "error":
+            continue
+        texts = [d["message"], d["primary"].get("message") or ""]
+        texts += [l.get("message") or "" for l in d.get("secondary", [])] + d.get("notes", [])
+        for t in texts:
+            named.update(int(m) for m in CURVE_NAME.findall(t))
+    out = []
+    for s in conv.surfaces:
+        if s in paved:
+            continue
+        uses = {int(m) for m in CURVE_NAME.findall(conv.items[s])}
+        if uses & named:
+            out.append(s)
+    return out
+
+
+def surfaces_meshc_rejects(conv, answer):
+    """Surfaces whose own statement, or one of whose curves' statements, meshc found an error
+    in (a loop without area, a curve meshc cannot take): surface tag -> the message."""
+    lines = {}
+    for s in conv.surfaces:
+        lines[conv.line_of(f"s{s}")] = [s]
+    for c in conv.curves:
+        users = [s for s in conv.surfaces if re.search(rf"\bc{c}\b", conv.items[s])]
+        lines.setdefault(conv.line_of(f"c{c}"), []).extend(users)
+    out = {}
+    for d in answer.get("diagnostics", []):
+        if d["severity"] == "error":
+            for s in lines.get(d["primary"]["start"]["line"], []):
+                out.setdefault(s, with_tags(conv, d["message"]))
+    return out
+
+
+def find_meshc(given):
+    for candidate in (given, os.environ.get("MESHC"), shutil.which("meshc")):
+        if candidate:
+            return candidate
+    return None
+
+
+def open_model(path):
+    gmsh.open(path)
+    if path.lower().endswith(".msh"):
+        # A mesh file has discrete entities: give them a parametrization so they can be
+        # remeshed. Their existing 1D mesh is the sizing.
+        gmsh.model.mesh.createGeometry()
+
+
+NAME = re.compile(r"`(-?)([pcs])(\d+)`")
+
+
+def with_tags(conv, text):
+    """A meshc message with each entity name followed by its gmsh tag."""
+
+    def named(m):
+        what = conv.gmsh_name(m.group(2) + m.group(3))
+        return m.group(0) + (f" (gmsh {what})" if what else "")
+
+    return NAME.sub(named, text) if text else text
+
+
+def diagnostics_text(conv, answer, path):
+    lines = []
+    for d in answer.get("diagnostics", []):
+        if d["severity"] != "error":
+            continue
+        start = d["primary"]["start"]
+        label = d["primary"].get("message")
+        lines.append(f"error[{d['code']}]: {with_tags(conv, d['message'])}")
+        lines.append(f"  at {path}:{start['line']}:{start['column']}" + (f": {with_tags(conv, label)}" if label else ""))
+        for s in d.get("secondary", []):
+            if s.get("message"):
+                lines.append(f"  also: {with_tags(conv, s['message'])}")
+        for n in d.get("notes", []):
+            lines.append(f"  note: {with_tags(conv, n)}")
+        if d.get("help"):
+            lines.append(f"  help: {with_tags(conv, d['help'])}")
+    return lines
+
+
+def mesh_and_measure(surfaces, curves, dim):
+    start = time.perf_counter()
+    gmsh.model.mesh.generate(dim)
+    run = Run(seconds=time.perf_counter() - start)
+    for s in surfaces:
+        run.surfaces[s] = report.surface_mesh(s)
+    for c in curves:
+        run.edges[c] = report.curve_edges(c)
+    return run
+
+
+def write_atomically(path):
+    directory = os.path.dirname(os.path.abspath(path))
+    stem, ext = os.path.splitext(os.path.basename(path))
+    fd, tmp = tempfile.mkstemp(prefix=f".{stem}.", suffix=ext, dir=directory)
+    os.close(fd)
+    try:
+        gmsh.write(tmp)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+
+
+def run(model, output=None, size=None, keep=False, compare=False, meshc=None, scheme="auto",
+        write_mesh=None, dim=2, time_limit=None):
+    """Convert, solve, apply, mesh; see the module documentation."""
+    meshc = find_meshc(meshc)
+    if meshc is None:
+        return Result(2, errors=["meshc not found: pass --meshc PATH, set MESHC, or put meshc on PATH"])
+    if not os.path.exists(model):
+        return Result(2, errors=[f"cannot read {model}: no such file"])
+    output = output or os.path.splitext(model)[0] + ".msh"
+    gmsh.initialize(["meshc-gmsh"], readConfigFiles=False)
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        return _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, time_limit)
+    finally:
+        gmsh.finalize()
+
+
+def _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, time_limit):
+    try:
+        open_model(model)
+    except Exception as e:  # gmsh raises a bare Exception with its own message
+        return Result(2, errors=[f"gmsh cannot read {model}: {e}"])
+    result = Result(0, output=output)
+    with tempfile.TemporaryDirectory(prefix="meshc-gmsh.") as scratch:
+        script = ""
+        if model.lower().endswith(".geo"):
+            with open(model, errors="replace") as f:
+                script = f.read()
+        conv = converter.convert(scratch, size=size, keep=keep, scheme=scheme, script=script)
+        result.conversion = conv
+        result.mesh_text = conv.text
+        mesh_path = write_mesh or os.path.join(scratch, "model.mesh")
+        if not conv.surfaces:
+            # Nothing for meshc: gmsh meshes the model as it stands, and the report says why.
+            result.notes.append("no surface could be converted: gmsh meshed the model as it stands")
+            result.answer = {"curves": [], "surfaces": []}
+            return finish(result, conv, model, output, compare, dim)
+        paved = {}
+        for _ in range(MAX_RESOLVES + 1):
+            conv.text = conv.render(paved)
+            result.mesh_text = conv.text
+            with open(mesh_path, "w") as f:
+                f.write(conv.text)
+            answer, code, seconds = solve(meshc, mesh_path, time_limit)
+            result.solve_seconds += seconds
+            if answer is None:
+                result.errors.append(f"meshc failed (exit {code})")
+                result.exit_code = 2
+                return result
+            result.answer = answer
+            if answer.get("status") in ("solved", "time_limit"):
+                break
+            if answer.get("status") == "error":
+                dropped = surfaces_meshc_rejects(conv, answer)
+                if dropped:
+                    for s, why in dropped.items():
+                        conv.drop([s], f"meshc: {why}")
+                    if conv.surfaces:
+                        continue
+                    result.notes.append("no surface could be converted: gmsh meshed the model as it stands")
+                    result.answer = {"curves": [], "surfaces": []}
+                    break
+            more = [] if scheme != "auto" else surfaces_to_pave(conv, answer, paved)
+            if answer.get("status") != "infeasible" or not more:
+                result.errors.extend(diagnostics_text(conv, answer, mesh_path if write_mesh else "model.mesh"))
+                result.exit_code = code or 1
+                return result
+            paved.update({s: "pave" for s in more})
+        else:
+            result.errors.extend(diagnostics_text(conv, answer, "model.mesh"))
+            result.exit_code = 3
+            return result
+        if paved:
+            result.notes.append(
+                "meshc found the auto choices infeasible together; paved gmsh surfaces "
+                + ", ".join(str(s) for s in sorted(paved))
+                + " (whose curves its explanation named) and solved again"
+            )
+    result.mapped, notes = apply_answer.apply(conv, answer)
+    result.notes.extend(notes)
+    if gmsh.option.getNumber("Mesh.SubdivisionAlgorithm") != 0:
+        gmsh.option.setNumber("Mesh.SubdivisionAlgorithm", 0)
+        result.notes.append("Mesh.SubdivisionAlgorithm set to 0: subdividing would change every count")
+    return finish(result, conv, model, output, compare, dim)
+
+
+def finish(result, conv, model, output, compare, dim):
+    """Mesh the model as constrained, check the mapped grids and curve counts, write the mesh,
+    and with `compare` mesh it again with gmsh's setTransfiniteAutomatic."""
+    answer = result.answer
+    gmsh.model.mesh.clearHomologyRequests()
+    result.meshc = mesh_and_measure(conv.surfaces, conv.curves, dim)
+    for m in result.mapped:
+        got = result.meshc.surfaces[m.surface]
+        if not got.structured or got.grid != tuple(sorted(m.grid)):
+            result.mismatches.append((f"surface {m.surface}", m.grid, got.grid))
+    for c in answer["curves"]:
+        tag = conv.entities[c["name"]][1]
+        if result.meshc.edges.get(tag) != c["intervals"]:
+            result.mismatches.append((f"curve {tag}", c["intervals"], result.meshc.edges.get(tag)))
+    try:
+        write_atomically(output)
+    except Exception as e:
+        result.errors.append(f"cannot write {output}: {e}")
+        result.exit_code = 2
+        return result
+    if compare:
+        gmsh.clear()
+        open_model(model)
+        gmsh.model.mesh.clearHomologyRequests()
+        gmsh.model.mesh.setTransfiniteAutomatic(recombine=True)
+        result.automatic = mesh_and_measure(conv.surfaces, conv.curves, dim)
+    if result.mismatches:
+        result.exit_code = 5
+    return result
+
+
+def deviation(run, goals):
+    rows = report.furthest(run.edges, goals, count=1)
+    return rows[0][3] if rows else 0.0
+
+
+def text_report(result):
+    conv, out = result.conversion, []
+    if result.errors:
+        return "\n".join(result.errors)
+    m = result.meshc
+    schemes = {}
+    for s in result.answer["surfaces"]:
+        schemes[conv.entities[s["name"]][1]] = s["scheme"]
+    out.append(
+        f"meshed {len(conv.surfaces)} surfaces ({len(result.mapped)} mapped, {len(m.mapped())} structured grids), "
+        f"{len(conv.curves)} curves; meshc solve {result.solve_seconds:.2f} s, gmsh mesh {m.seconds:.2f} s"
+    )
+    out.append(f"wrote {result.output}")
+    for s, why in sorted(conv.skipped.items()):
+        out.append(f"gmsh surface {s} left to gmsh: {why}")
+    out.extend(result.notes)
+    for tag, expected, got in result.mismatches:
+        out.append(f"MISMATCH {tag}: meshc assigned {expected}, gmsh meshed {got}")
+    out.append("")
+    out.append("surface  scheme    grid       quads  other  minSJ")
+    for s in conv.surfaces:
+        sm = m.surfaces[s]
+        grid = f"{sm.grid[0]} x {sm.grid[1]}" if sm.grid else "-"
+        out.append(f"{s:<8} {schemes.get(s, '?'):<9} {grid:<10} {sm.quads:<6} {sm.others:<6} {sm.min_sj:.3f}")
+    if conv.goals:
+        out.append("")
+        out.append("furthest from gmsh's 1D sizing")
+        out.append("curve  goal  edges  relative deviation")
+        for c, g, e, d in report.furthest(m.edges, conv.goals):
+            out.append(f"{c:<6} {g:<5} {e:<6} {d:.3f}")
+    a = result.automatic
+    if a is not None:
+        def worst(run):
+            values = [run.surfaces[s].min_sj for s in conv.surfaces]
+            return min(values) if values else float("nan")
+
+        out.append("")
+        out.append("                          meshc   gmsh setTransfiniteAutomatic")
+        out.append(f"mapped surfaces           {len(m.mapped()):<7} {len(a.mapped())}")
+        out.append(f"minimum scaled Jacobian   {worst(m):<7.3f} {worst(a):.3f}")
+        if conv.goals:
+            out.append(f"largest deviation (1D)    {deviation(m, conv.goals):<7.3f} {deviation(a, conv.goals):.3f}")
+    return "\n".join(out)
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(
+        prog="meshc-gmsh",
+        description="Mesh a gmsh model with meshc's corners and interval counts.",
+    )
+    p.add_argument("model", help="a .geo, .step, .brep or .msh file")
+    p.add_argument("-o", "--output", help="the mesh to write (default: MODEL with .msh)")
+    p.add_argument("--size", type=float, help="goal edge length for every curve instead of gmsh's 1D sizing")
+    p.add_argument("--keep", action="store_true", help="keep the model's Transfinite Curve counts as hard counts")
+    p.add_argument("--compare", action="store_true", help="also mesh with gmsh's setTransfiniteAutomatic and compare")
+    p.add_argument("--scheme", default="auto", choices=["auto", "map", "submap", "triangle", "pave"],
+                   help="the scheme of every surface (default: auto)")
+    p.add_argument("--meshc", help="the meshc binary (default: $MESHC, else meshc on PATH)")
+    p.add_argument("--write-mesh", metavar="FILE", help="also keep the .mesh file meshc solved")
+    p.add_argument("--dim", type=int, default=2, choices=[2, 3], help="mesh dimension (default 2)")
+    p.add_argument("--time-limit", type=float, help="meshc's interval time limit, seconds")
+    args = p.parse_args(argv)
+    result = run(args.model, args.output, args.size, args.keep, args.compare, args.meshc, args.scheme,
+                 args.write_mesh, args.dim, args.time_limit)
+    text = text_report(result)
+    print(text, file=sys.stderr if result.errors else sys.stdout)
+    return result.exit_code
+
+
+if __name__ == "__main__":
+    sys.exit(main())

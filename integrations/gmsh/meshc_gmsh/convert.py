@@ -1,0 +1,328 @@
+"""A gmsh model as a `.mesh` file.
+
+In: the gmsh model currently loaded (any kernel; after `gmsh.open`). Out: a `Conversion`: the
+`.mesh` text, and the maps between meshc names and gmsh tags (`p7` is point 7, `c3` curve 3,
+`s12` surface 12).
+
+- Vertices are the gmsh points that bound the converted curves.
+- A straight curve (gmsh type `Line`) is a meshc line; any other curve is a polyline through
+  points sampled along it (`via`, `SAMPLES` per curve, uniform in its parameter), so angles
+  and turning are those of the real geometry to within half a sample's turn.
+- Each surface's loops come from gmsh's oriented boundary, split where a loop closes; the loop
+  with the largest bounding box is the outer one. Every curve is written with gmsh's sign
+  (`-c3` where gmsh walks curve 3 backwards), so the loops keep gmsh's orientation.
+- Goals: gmsh's own 1D mesh (the model's sizes, fields and constraints) gives each curve's
+  element count, written `soft N`; with `size`, `default size H` instead. With `keep`, a curve
+  that already has a `Transfinite Curve` count is `hard` to it (nodes − 1).
+- A surface meshc cannot describe (a curve walked twice, like a cylinder's seam; a curve of no
+  length; a curve without end points) is left out with the reason, and gmsh meshes it as the
+  model says.
+"""
+
+import math
+import re
+from dataclasses import dataclass, field
+
+import gmsh
+
+SAMPLES = 24
+"""Points sampled along a curved curve (its polyline has this many segments)."""
+
+
+@dataclass
+class Conversion:
+    text: str
+    # meshc name -> (dim, gmsh tag)
+    entities: dict = field(default_factory=dict)
+    # gmsh surface tag -> why it was left out
+    skipped: dict = field(default_factory=dict)
+    # gmsh curve tag -> (goal intervals from gmsh's 1D sizing, or None with --size)
+    goals: dict = field(default_factory=dict)
+    # gmsh curve tag -> (nodes, mesh type, coefficient) of an existing Transfinite Curve
+    transfinite: dict = field(default_factory=dict)
+    surfaces: list = field(default_factory=list)
+    curves: list = field(default_factory=list)
+    # the text before the surfaces, and each surface's items (`loop ... hole ...`)
+    head: str = ""
+    items: dict = field(default_factory=dict)
+    # gmsh curve tag -> its periodic master's tag
+    periodic: dict = field(default_factory=dict)
+
+    def drop(self, surfaces, why):
+        """Leave some surfaces to gmsh (meshc cannot take them), saying why."""
+        for s in surfaces:
+            self.surfaces.remove(s)
+            self.skipped[s] = why
+
+    def line_of(self, name):
+        """The line (from 1) of the `.mesh` statement that defines `name`."""
+        word = {"c": "curve", "s": "surface", "p": "vertex"}[name[0]]
+        for i, line in enumerate(self.text.split("\n")):
+            if line.startswith(f"{word} {name} "):
+                return i + 1
+        return None
+
+    def render(self, schemes=None):
+        """The `.mesh` text, with some surfaces' schemes given explicitly."""
+        schemes = schemes or {}
+        lines = [self.head]
+        for s in self.surfaces:
+            scheme = f" {schemes[s]}" if s in schemes else ""
+            lines.append(f"surface s{s}{scheme} {{ {self.items[s]} }}")
+        for c in self.curves:
+            m = self.periodic.get(c)
+            if m is not None:
+                lines.append(f"constrain c{c} = c{m}")
+        return "\n".join(lines) + "\n"
+
+    def gmsh_name(self, meshc_name):
+        """`surface 12` for `s12`, or None for a name that is not an entity."""
+        dim_tag = self.entities.get(meshc_name)
+        if dim_tag is None:
+            return None
+        return f"{['point', 'curve', 'surface'][dim_tag[0]]} {dim_tag[1]}"
+
+
+def number(x):
+    """A float as the `.mesh` language reads it: decimal, 12 significant digits."""
+    if abs(x) < 1e-300:
+        return "0"
+    text = f"{x:.12g}"
+    if "e" in text:
+        mantissa, exponent = text.split("e")
+        text = f"{mantissa}e{int(exponent)}"
+    return text
+
+
+def point_text(p, three_d):
+    if three_d:
+        return f"({number(p[0])}, {number(p[1])}, {number(p[2])})"
+    return f"({number(p[0])}, {number(p[1])})"
+
+
+def curve_ends(tag):
+    """The start and end point tags of a curve, or None (a curve without end points)."""
+    ends = gmsh.model.getBoundary([(1, tag)], combined=False, oriented=True, recursive=False)
+    if len(ends) == 2:
+        return abs(ends[0][1]), abs(ends[1][1])
+    if len(ends) == 1:
+        return abs(ends[0][1]), abs(ends[0][1])
+    return None
+
+
+def point_of(tag):
+    return list(gmsh.model.getValue(0, tag, []))
+
+
+def distance(a, b):
+    return math.sqrt(sum((x - y) ** 2 for x, y in zip(a, b)))
+
+
+def samples(tag, start, end):
+    """Points strictly inside the curve, in its direction from `start` to `end`."""
+    lo, hi = gmsh.model.getParametrizationBounds(1, tag)
+    lo, hi = lo[0], hi[0]
+    params = [lo + (hi - lo) * k / SAMPLES for k in range(SAMPLES + 1)]
+    flat = gmsh.model.getValue(1, tag, params)
+    pts = [list(flat[3 * k : 3 * k + 3]) for k in range(SAMPLES + 1)]
+    # gmsh's parameter may run against the curve's own start and end (it should not, but
+    # discrete curves are what they are): follow the end points.
+    if distance(pts[0], end) + distance(pts[-1], start) < distance(pts[0], start) + distance(pts[-1], end):
+        pts.reverse()
+    inner = pts[1:-1]
+    # Drop repeated points: the language rejects a polyline that repeats a point.
+    out = []
+    for p in inner:
+        last = out[-1] if out else start
+        if distance(p, last) > 1e-9 * (1 + distance(start, end)):
+            out.append(p)
+    if out and distance(out[-1], end) <= 1e-9 * (1 + distance(start, end)):
+        out.pop()
+    return out
+
+
+def curve_length(tag):
+    """The length of a curve, from points along it."""
+    lo, hi = gmsh.model.getParametrizationBounds(1, tag)
+    params = [lo[0] + (hi[0] - lo[0]) * k / SAMPLES for k in range(SAMPLES + 1)]
+    flat = gmsh.model.getValue(1, tag, params)
+    pts = [flat[3 * k : 3 * k + 3] for k in range(SAMPLES + 1)]
+    return sum(distance(a, b) for a, b in zip(pts, pts[1:]))
+
+
+def split_loops(signed, ends):
+    """The oriented boundary of a surface cut into closed loops, each a list of signed tags."""
+    loops, current, loop_start = [], [], None
+    for s in signed:
+        a, b = ends[abs(s)]
+        first, last = (a, b) if s > 0 else (b, a)
+        if not current:
+            loop_start = first
+        current.append(s)
+        if last == loop_start:
+            loops.append(current)
+            current = []
+    if current:
+        loops.append(current)
+    return loops
+
+
+def loop_extent(loop, coords, ends):
+    pts = [coords[p] for s in loop for p in ends[abs(s)]]
+    return max(max(p[k] for p in pts) - min(p[k] for p in pts) for k in range(3)) + sum(
+        max(p[k] for p in pts) - min(p[k] for p in pts) for k in range(3)
+    )
+
+
+COMPOUND = re.compile(r"Compound (Curve|Line|Surface)\s*\{([^}]*)\}")
+
+
+def tags_in(text):
+    return [abs(int(t)) for t in re.split(r"[,\s]+", text.strip()) if t.lstrip("-").isdigit()]
+
+
+TRANSFINITE_LINE = re.compile(
+    r"Transfinite (?:Curve|Line)\s*\{([^}]*)\}\s*=\s*([0-9.eE+-]+)(?:\s+Using\s+(\w+)\s+([0-9.eE+-]+))?"
+)
+
+
+def unrolled(scratch_dir):
+    """The loaded model as gmsh's own `.geo_unrolled` text: it lists the meshing constraints
+    the API has no getter for."""
+    path = f"{scratch_dir}/model.geo_unrolled"
+    gmsh.write(path)
+    with open(path) as f:
+        return f.read()
+
+
+def existing_transfinite(text):
+    """`Transfinite Curve` settings: curve tag -> (nodes, type, coef)."""
+    out = {}
+    for m in TRANSFINITE_LINE.finditer(text):
+        nodes = int(float(m.group(2)))
+        kind = m.group(3) or "Progression"
+        coef = float(m.group(4)) if m.group(4) else 1.0
+        for t in tags_in(m.group(1)):
+            out[t] = (nodes, kind, coef)
+    return out
+
+
+def compounds(text):
+    """Curves and surfaces under a `Compound` constraint: gmsh meshes each group as one."""
+    curves, surfaces = set(), set()
+    for m in COMPOUND.finditer(text):
+        (surfaces if m.group(1) == "Surface" else curves).update(tags_in(m.group(2)))
+    return curves, surfaces
+
+
+def gmsh_goals():
+    """Each curve's element count in gmsh's own 1D mesh of the model."""
+    # Homology requests run after meshing and fail on a 1D mesh; the bridge meshes surfaces.
+    gmsh.model.mesh.clearHomologyRequests()
+    gmsh.model.mesh.generate(1)
+    goals = {}
+    for _, c in gmsh.model.getEntities(1):
+        _, tags, _ = gmsh.model.mesh.getElements(1, c)
+        goals[c] = sum(len(t) for t in tags)
+    gmsh.model.mesh.clear()
+    return goals
+
+
+def convert(scratch_dir, size=None, keep=False, scheme="auto", script=""):
+    """The loaded gmsh model as `.mesh` text (see the module documentation). `script` is the
+    text of a `.geo` input: gmsh's unrolled export leaves out `Compound` constraints, so they
+    are read from it (with literal tags)."""
+    conv = Conversion(text="")
+    geo = unrolled(scratch_dir) + "\n" + script
+    conv.transfinite = existing_transfinite(geo)
+    compound_curves, compound_surfaces = compounds(geo)
+    goals = gmsh_goals() if size is None else {}
+    ends = {}
+    for _, c in gmsh.model.getEntities(1):
+        e = curve_ends(c)
+        if e is not None:
+            ends[c] = e
+    coords = {p: point_of(p) for _, p in gmsh.model.getEntities(0)}
+    surfaces = []
+    for _, s in gmsh.model.getEntities(2):
+        boundary = gmsh.model.getBoundary([(2, s)], combined=False, oriented=True, recursive=False)
+        signed = [t for _, t in boundary]
+        tags = [abs(t) for t in signed]
+        why = None
+        if "Partition" in gmsh.model.getType(2, s):
+            why = "it is a mesh partition"
+        elif s in compound_surfaces:
+            why = "it is part of a Compound Surface"
+        elif any(t in compound_curves for t in tags):
+            why = "a boundary curve is part of a Compound Curve"
+        elif not signed:
+            why = "it has no boundary curves"
+        elif len(set(tags)) != len(tags):
+            why = "its boundary walks a curve twice (a seam)"
+        elif any(t not in ends for t in tags):
+            why = "a boundary curve has no end points"
+        elif any(curve_length(t) <= 1e-12 for t in tags):
+            why = "a boundary curve has no length (a degenerate edge)"
+        if why is None:
+            loops = split_loops(signed, ends)
+            if any(
+                (ends[abs(l[0])][0 if l[0] > 0 else 1]) != (ends[abs(l[-1])][1 if l[-1] > 0 else 0])
+                for l in loops
+            ):
+                why = "its boundary does not split into closed loops"
+        if why is not None:
+            conv.skipped[s] = why
+            continue
+        loops.sort(key=lambda l: -loop_extent(l, coords, ends))
+        surfaces.append((s, loops))
+    used_curves = sorted({abs(t) for _, loops in surfaces for l in loops for t in l})
+    used_points = sorted({p for c in used_curves for p in ends[c]})
+    three_d = any(abs(coords[p][2]) > 0 for p in used_points)
+    lines = [
+        "# written by meshc-gmsh from a gmsh model: pN is gmsh point N, cN curve N, sN surface N",
+    ]
+    if size is not None:
+        lines.append(f"default size {number(size)}")
+    lines.append(f"default scheme {scheme}")
+    for p in used_points:
+        conv.entities[f"p{p}"] = (0, p)
+        lines.append(f"vertex p{p} {point_text(coords[p], three_d)}")
+    for c in used_curves:
+        conv.entities[f"c{c}"] = (1, c)
+        a, b = ends[c]
+        shape = ""
+        if gmsh.model.getType(1, c) != "Line" or a == b:
+            via = samples(c, coords[a], coords[b])
+            if via:
+                shape = " via " + " ".join(point_text(p, three_d) for p in via)
+        firmness = ""
+        if keep and c in conv.transfinite:
+            firmness = f" hard {max(1, conv.transfinite[c][0] - 1)}"
+        elif size is None:
+            goal = max(1, goals.get(c, 1))
+            conv.goals[c] = goal
+            firmness = f" soft {goal}"
+        lines.append(f"curve c{c} p{a} -> p{b}{shape}{firmness}")
+    for s, loops in surfaces:
+        conv.entities[f"s{s}"] = (2, s)
+        refs = lambda l: " ".join(f"-c{-t}" if t < 0 else f"c{t}" for t in l)
+        conv.items[s] = " ".join([f"loop {refs(loops[0])}"] + [f"hole {refs(l)}" for l in loops[1:]])
+    conv.surfaces = [s for s, _ in surfaces]
+    conv.curves = used_curves
+    conv.periodic = periodic_masters(used_curves)
+    conv.head = "\n".join(lines)
+    conv.text = conv.render()
+    return conv
+
+
+def periodic_masters(curves):
+    """Each periodic curve's master, when both are converted: their counts must be equal."""
+    out = {}
+    if not curves:
+        return out
+    masters = gmsh.model.mesh.getPeriodic(1, curves)
+    used = set(curves)
+    for c, m in zip(curves, masters):
+        if m != c and m in used:
+            out[c] = int(m)
+    return out

@@ -1,0 +1,22 @@
+// A plate with a circular hole: a hole, and arcs (four quarter circles).
+lc = 0.25;
+Point(1) = {0, 0, 0, lc};
+Point(2) = {4, 0, 0, lc};
+Point(3) = {4, 3, 0, lc};
+Point(4) = {0, 3, 0, lc};
+Line(1) = {1, 2};
+Line(2) = {2, 3};
+Line(3) = {3, 4};
+Line(4) = {4, 1};
+Point(5) = {2, 1.5, 0, lc};
+Point(6) = {2.8, 1.5, 0, lc};
+Point(7) = {2, 2.3, 0, lc};
+Point(8) = {1.2, 1.5, 0, lc};
+Point(9) = {2, 0.7, 0, lc};
+Circle(5) = {6, 5, 7};
+Circle(6) = {7, 5, 8};
+Circle(7) = {8, 5, 9};
+Circle(8) = {9, 5, 6};
+Curve Loop(1) = {1, 2, 3, 4};
+Curve Loop(2) = {5, 6, 7, 8};
+Plane Surface(1) = {1, 2};

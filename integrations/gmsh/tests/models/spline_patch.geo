@@ -1,0 +1,24 @@
+// Quads with curved sides: a spline top, a B-spline side and an arc, sharing curves.
+lc = 0.2;
+Point(1) = {0, 0, 0, lc};
+Point(2) = {3, 0, 0, lc};
+Point(3) = {3, 2, 0, lc};
+Point(4) = {0, 2, 0, lc};
+Point(5) = {1, 2.4, 0, lc};
+Point(6) = {2, 1.8, 0, lc};
+Point(7) = {6, 0, 0, lc};
+Point(8) = {6, 2, 0, lc};
+Point(9) = {4.5, -0.5, 0, lc};
+Point(10) = {4.5, 2, 0, lc};
+Line(1) = {1, 2};
+Line(2) = {2, 3};
+Spline(3) = {3, 6, 5, 4};
+Line(4) = {4, 1};
+BSpline(5) = {2, 9, 7};
+Line(6) = {7, 8};
+Line(7) = {8, 10};
+Line(8) = {10, 3};
+Curve Loop(1) = {1, 2, 3, 4};
+Plane Surface(1) = {1};
+Curve Loop(2) = {5, 6, 7, 8, -2};
+Plane Surface(2) = {2};

@@ -1,0 +1,20 @@
+// Two plates with Transfinite Curve counts: kept as hard counts with --keep.
+Point(1) = {0, 0, 0, 0.2};
+Point(2) = {2, 0, 0, 0.2};
+Point(3) = {2, 1, 0, 0.2};
+Point(4) = {0, 1, 0, 0.2};
+Point(5) = {3, 0, 0, 0.2};
+Point(6) = {3, 1, 0, 0.2};
+Line(1) = {1, 2};
+Line(2) = {2, 3};
+Line(3) = {3, 4};
+Line(4) = {4, 1};
+Line(5) = {2, 5};
+Line(6) = {5, 6};
+Line(7) = {6, 3};
+Curve Loop(1) = {1, 2, 3, 4};
+Plane Surface(1) = {1};
+Curve Loop(2) = {5, 6, 7, -2};
+Plane Surface(2) = {2};
+Transfinite Curve {1} = 13;
+Transfinite Curve {2} = 7 Using Progression 1.1;

@@ -1,0 +1,237 @@
+"""The gmsh bridge on gmsh's own tutorial models and on models written for it.
+
+Each model is converted, solved by meshc and meshed by gmsh; the bridge itself checks, from
+gmsh's mesh, that every surface meshc maps is a structured grid with exactly the assigned
+counts and that every curve has exactly its assigned number of edges (`Result.mismatches`).
+The tests assert that, plus what each model is for (holes, arcs, splines, composite sides, a
+3D model, STEP/BREP/MSH input, kept transfinite counts, errors naming gmsh tags, the comparison
+with setTransfiniteAutomatic, and a model of more than 150 surfaces).
+
+Needs `MESHC` (the meshc binary) and the `gmsh` package; `.ci/run` sets both.
+"""
+
+import glob
+import os
+import subprocess
+import sys
+import tempfile
+import time
+import unittest
+
+import gmsh
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.dirname(HERE))
+
+from meshc_gmsh import run  # noqa: E402
+
+MODELS = os.path.join(HERE, "models")
+
+
+def tutorials():
+    """gmsh's tutorial `.geo` files, shipped with the PyPI package under share/doc."""
+    prefix = os.path.dirname(os.path.dirname(os.path.abspath(sys.executable)))
+    found = sorted(glob.glob(os.path.join(prefix, "share", "doc", "gmsh", "tutorials", "t*.geo")))
+    return found
+
+
+def surface_count(path):
+    gmsh.initialize(readConfigFiles=False)
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.open(path)
+        return len(gmsh.model.getEntities(2))
+    finally:
+        gmsh.finalize()
+
+
+class Bridge(unittest.TestCase):
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        self.addCleanup(self.tmp.cleanup)
+
+    def out(self, name):
+        return os.path.join(self.tmp.name, name)
+
+    def meshed(self, model, **options):
+        result = run(model, self.out(os.path.basename(model) + ".msh"), **options)
+        self.assertEqual(result.errors, [], f"{model}: {result.errors}")
+        self.assertEqual(result.mismatches, [], f"{model}: grids or counts differ from meshc's")
+        self.assertEqual(result.exit_code, 0, model)
+        self.assertTrue(os.path.getsize(result.output) > 0)
+        for s in result.conversion.surfaces:
+            m = result.meshc.surfaces[s]
+            self.assertGreater(m.quads + m.others, 0, f"{model}: surface {s} has no elements")
+        for m in result.mapped:
+            got = result.meshc.surfaces[m.surface]
+            self.assertTrue(got.structured, f"{model}: mapped surface {m.surface}")
+            self.assertEqual(got.quads, m.grid[0] * m.grid[1])
+            self.assertEqual(got.nodes, (m.grid[0] + 1) * (m.grid[1] + 1))
+        return result
+
+    def scheme_of(self, result, tag):
+        return next(s["scheme"] for s in result.answer["surfaces"] if s["name"] == f"s{tag}")
+
+    def test_every_tutorial_with_surfaces_converts_solves_and_meshes(self):
+        models = [t for t in tutorials() if surface_count(t) > 0]
+        self.assertGreaterEqual(len(models), 15, "gmsh's tutorials were not found")
+        mapped = 0
+        for t in models:
+            with self.subTest(tutorial=os.path.basename(t)):
+                result = self.meshed(t)
+                mapped += len(result.mapped)
+                if os.path.basename(t) == "t12.geo":
+                    # Every surface is in a Compound Surface, which gmsh meshes as one.
+                    self.assertEqual(result.conversion.surfaces, [])
+                    self.assertEqual(set(result.conversion.skipped.values()), {"it is part of a Compound Surface"})
+                else:
+                    self.assertTrue(result.conversion.surfaces, t)
+        self.assertGreater(mapped, 100)
+
+    def test_plate_with_a_hole_of_arcs_is_paved_with_the_hole(self):
+        result = self.meshed(os.path.join(MODELS, "plate_with_hole.geo"))
+        self.assertIn("hole -c8 -c7 -c6 -c5", result.mesh_text)  # as gmsh orients it
+        self.assertIn(" via ", result.mesh_text)  # the arcs, sampled
+        self.assertEqual(self.scheme_of(result, 1), "pave")
+        self.assertEqual(result.meshc.surfaces[1].others, 0, "all quads")
+
+    def test_spline_sides_are_mapped(self):
+        result = self.meshed(os.path.join(MODELS, "spline_patch.geo"))
+        self.assertEqual(sorted(m.surface for m in result.mapped), [1, 2])
+        for s in (1, 2):
+            self.assertGreater(result.meshc.surfaces[s].min_sj, 0.5)
+
+    def test_composite_sides_map_on_chains_of_curves(self):
+        result = self.meshed(os.path.join(MODELS, "composite_sides.geo"))
+        slab = next(s for s in result.answer["surfaces"] if s["name"] == "s2")
+        self.assertEqual(slab["scheme"], "map")
+        self.assertEqual(sorted(len(side["pieces"]) for side in slab["sides"]), [2, 2, 3, 3])
+        self.assertIn(2, [m.surface for m in result.mapped])
+
+    def test_sliver_is_a_triangle_under_auto(self):
+        result = self.meshed(os.path.join(MODELS, "sliver.geo"))
+        self.assertEqual(self.scheme_of(result, 1), "triangle")
+        self.assertEqual(self.scheme_of(result, 2), "map")
+
+    def test_3d_occ_model_maps_its_planar_faces_and_leaves_the_seam_face(self):
+        result = self.meshed(os.path.join(MODELS, "box_occ.geo"), compare=True)
+        self.assertIn(", 1)", result.mesh_text)  # written in 3D
+        self.assertEqual(list(result.conversion.skipped.values()), ["its boundary walks a curve twice (a seam)"])
+        self.assertGreaterEqual(len(result.mapped), 10)
+        holes = [s for s in result.conversion.surfaces if "hole" in result.conversion.items[s]]
+        self.assertEqual(len(holes), 2)
+
+    def test_step_brep_and_msh_inputs(self):
+        gmsh.initialize(readConfigFiles=False)
+        try:
+            gmsh.option.setNumber("General.Terminal", 0)
+            gmsh.open(os.path.join(MODELS, "box_occ.geo"))
+            gmsh.write(self.out("box.step"))
+            gmsh.write(self.out("box.brep"))
+            gmsh.clear()
+            gmsh.open(os.path.join(MODELS, "spline_patch.geo"))
+            gmsh.model.mesh.generate(2)
+            gmsh.write(self.out("patch.msh"))
+        finally:
+            gmsh.finalize()
+        for name in ("box.step", "box.brep"):
+            with self.subTest(model=name):
+                result = self.meshed(self.out(name))
+                self.assertGreaterEqual(len(result.mapped), 10)
+        result = self.meshed(self.out("patch.msh"))
+        self.assertEqual(len(result.conversion.surfaces), 2)
+
+    def test_keep_makes_transfinite_counts_hard(self):
+        result = self.meshed(os.path.join(MODELS, "transfinite_keep.geo"), keep=True)
+        self.assertIn("curve c1 p1 -> p2 hard 12", result.mesh_text)
+        self.assertIn("curve c2 p2 -> p3 hard 6", result.mesh_text)
+        self.assertEqual(result.meshc.edges[1], 12)
+        self.assertEqual(result.meshc.edges[2], 6)
+        self.assertEqual(result.meshc.edges[3], 12, "opposite c1 in the mapped plate")
+        # Without --keep the counts are goals from gmsh's 1D mesh, which honours them too.
+        result = self.meshed(os.path.join(MODELS, "transfinite_keep.geo"))
+        self.assertIn("curve c1 p1 -> p2 soft 12", result.mesh_text)
+
+    def test_meshc_errors_name_gmsh_tags(self):
+        result = run(os.path.join(MODELS, "conflicting_counts.geo"), self.out("c.msh"), keep=True, scheme="map")
+        self.assertEqual(result.exit_code, 3)
+        text = "\n".join(result.errors)
+        self.assertIn("error[E0403]", text)
+        self.assertIn("`s1` (gmsh surface 1)", text)
+        self.assertIn("(gmsh curve 1)", text)
+        self.assertFalse(os.path.exists(self.out("c.msh")), "no mesh is written on an error")
+
+    def test_compare_meshes_with_set_transfinite_automatic_too(self):
+        t1 = next(t for t in tutorials() if os.path.basename(t) == "t1.geo")
+        result = self.meshed(t1, compare=True)
+        self.assertEqual(result.meshc.mapped(), [1])
+        self.assertEqual(result.automatic.mapped(), [1])
+        out = subprocess.run(
+            [sys.executable, "-m", "meshc_gmsh", t1, "-o", self.out("t1.msh"), "--compare"],
+            capture_output=True, text=True, cwd=os.path.dirname(HERE),
+        )
+        self.assertEqual(out.returncode, 0, out.stderr)
+        self.assertIn("meshed 1 surfaces (1 mapped, 1 structured grids)", out.stdout)
+        self.assertIn("gmsh setTransfiniteAutomatic", out.stdout)
+        self.assertIn("mapped surfaces           1       1", out.stdout)
+
+    def test_a_model_of_more_than_150_surfaces_solves_and_meshes(self):
+        path = self.out("many.geo")
+        with open(path, "w") as f:
+            f.write(many_surfaces(13, 12))
+        start = time.perf_counter()
+        result = self.meshed(path)
+        seconds = time.perf_counter() - start
+        self.assertEqual(len(result.conversion.surfaces), 156)
+        print(
+            f"\n156-surface model: {len(result.mapped)} mapped, meshc solve {result.solve_seconds:.2f} s, "
+            f"gmsh mesh {result.meshc.seconds:.2f} s, end to end {seconds:.2f} s",
+            file=sys.stderr,
+        )
+
+
+def many_surfaces(nx, ny):
+    """A plate of nx x ny cells on a perturbed lattice; every seventh cell has a circular hole
+    (paved), the rest are quads (mapped)."""
+    import math
+
+    lines = ["lc = 0.2;"]
+    pid = lambda i, j: 1 + i + j * (nx + 1)
+    for j in range(ny + 1):
+        for i in range(nx + 1):
+            x = i + 0.15 * math.sin(1.3 * i + 0.7 * j) * (0 < i < nx)
+            y = j + 0.15 * math.cos(0.9 * i + 1.1 * j) * (0 < j < ny)
+            lines.append(f"Point({pid(i, j)}) = {{{x:.6f}, {y:.6f}, 0, lc}};")
+    horizontal = lambda i, j: 1 + i + j * nx
+    vertical = lambda i, j: 1 + nx * (ny + 1) + i + j * (nx + 1)
+    for j in range(ny + 1):
+        for i in range(nx):
+            lines.append(f"Line({horizontal(i, j)}) = {{{pid(i, j)}, {pid(i + 1, j)}}};")
+    for j in range(ny):
+        for i in range(nx + 1):
+            lines.append(f"Line({vertical(i, j)}) = {{{pid(i, j)}, {pid(i, j + 1)}}};")
+    next_tag = 100000
+    for j in range(ny):
+        for i in range(nx):
+            k = i + j * nx
+            loop = [horizontal(i, j), vertical(i + 1, j), -horizontal(i, j + 1), -vertical(i, j)]
+            lines.append(f"Curve Loop({k + 1}) = {{{', '.join(map(str, loop))}}};")
+            loops = [k + 1]
+            if k % 7 == 3:
+                cx, cy, r = i + 0.5, j + 0.5, 0.2
+                c = next_tag
+                lines.append(f"Point({c}) = {{{cx}, {cy}, 0, lc}};")
+                for q in range(4):
+                    a = q * math.pi / 2
+                    lines.append(f"Point({c + 1 + q}) = {{{cx + r * math.cos(a):.6f}, {cy + r * math.sin(a):.6f}, 0, lc}};")
+                for q in range(4):
+                    lines.append(f"Circle({c + q}) = {{{c + 1 + q}, {c}, {c + 1 + (q + 1) % 4}}};")
+                lines.append(f"Curve Loop({c}) = {{{c}, {c + 1}, {c + 2}, {c + 3}}};")
+                loops.append(c)
+                next_tag += 10
+            lines.append(f"Plane Surface({k + 1}) = {{{', '.join(map(str, loops))}}};")
+    return "\n".join(lines) + "\n"
+
+
+if __name__ == "__main__":
+    unittest.main()
