@@ -191,7 +191,7 @@ fn auto_says_why_in_one_line_per_surface() {
     let l = &out.corners.expect("laid out").layouts[0];
     assert_eq!(
         l.auto.as_ref().map(|a| a.why.as_str()),
-        Some("map cannot have holes; curve `bore` turns 360 degrees: pave")
+        Some("map cannot have holes; submap cannot type hole 1 (ends - corners - 2 x reversals is 0, needs -4); triangle cannot have holes: pave")
     );
 }
 

@@ -162,13 +162,15 @@ def diagnostics_text(conv, answer, path):
 
 
 def mesh_and_measure(surfaces, curves, dim):
+    """Mesh; `surfaces` maps each surface's tag as read to its tag now, `curves` each curve's
+    name to its gmsh curves now (pieces after a split). Results are keyed as read."""
     start = time.perf_counter()
     gmsh.model.mesh.generate(dim)
     run = Run(seconds=time.perf_counter() - start)
-    for s in surfaces:
-        run.surfaces[s] = report.surface_mesh(s)
-    for c in curves:
-        run.edges[c] = report.curve_edges(c)
+    for s, now in surfaces.items():
+        run.surfaces[s] = report.surface_mesh(now)
+    for name, tags in curves.items():
+        run.edges[name] = sum(report.curve_edges(t) for t in tags)
     return run
 
 
@@ -276,15 +278,16 @@ def finish(result, conv, model, output, compare, dim):
     and with `compare` mesh it again with gmsh's setTransfiniteAutomatic."""
     answer = result.answer
     gmsh.model.mesh.clearHomologyRequests()
-    result.meshc = mesh_and_measure(conv.surfaces, conv.curves, dim)
+    now = {s: conv.entities[f"s{s}"][1] for s in conv.surfaces}
+    result.meshc = mesh_and_measure(now, conv.curve_parts(), dim)
     for m in result.mapped:
         got = result.meshc.surfaces[m.surface]
         if not got.structured or got.grid != tuple(sorted(m.grid)):
             result.mismatches.append((f"surface {m.surface}", m.grid, got.grid))
     for c in answer["curves"]:
-        tag = conv.entities[c["name"]][1]
-        if result.meshc.edges.get(tag) != c["intervals"]:
-            result.mismatches.append((f"curve {tag}", c["intervals"], result.meshc.edges.get(tag)))
+        got = result.meshc.edges.get(c["name"])
+        if got != c["intervals"]:
+            result.mismatches.append((f"curve {c['name'][1:]}", c["intervals"], got))
     try:
         write_atomically(output)
     except Exception as e:
@@ -296,7 +299,10 @@ def finish(result, conv, model, output, compare, dim):
         open_model(model)
         gmsh.model.mesh.clearHomologyRequests()
         gmsh.model.mesh.setTransfiniteAutomatic(recombine=True)
-        result.automatic = mesh_and_measure(conv.surfaces, conv.curves, dim)
+        # The model as read again: every curve under its own tag.
+        result.automatic = mesh_and_measure(
+            {s: s for s in conv.surfaces}, {f"c{c}": [c] for c in conv.curves}, dim
+        )
     if result.mismatches:
         result.exit_code = 5
     return result
@@ -336,7 +342,7 @@ def text_report(result):
         out.append("furthest from gmsh's 1D sizing")
         out.append("curve  goal  edges  relative deviation")
         for c, g, e, d in report.furthest(m.edges, conv.goals):
-            out.append(f"{c:<6} {g:<5} {e:<6} {d:.3f}")
+            out.append(f"{c[1:]:<6} {g:<5} {e:<6} {d:.3f}")
     a = result.automatic
     if a is not None:
         def worst(run):

@@ -36,7 +36,7 @@ class Conversion:
     entities: dict = field(default_factory=dict)
     # gmsh surface tag -> why it was left out
     skipped: dict = field(default_factory=dict)
-    # gmsh curve tag -> (goal intervals from gmsh's 1D sizing, or None with --size)
+    # curve name -> its goal, gmsh's 1D element count (empty with --size)
     goals: dict = field(default_factory=dict)
     # gmsh curve tag -> (nodes, mesh type, coefficient) of an existing Transfinite Curve
     transfinite: dict = field(default_factory=dict)
@@ -47,6 +47,17 @@ class Conversion:
     items: dict = field(default_factory=dict)
     # gmsh curve tag -> its periodic master's tag
     periodic: dict = field(default_factory=dict)
+
+    # curve name -> its pieces (gmsh tag, intervals) after the bridge split it at corner nodes
+    pieces: dict = field(default_factory=dict)
+
+    def curve_parts(self):
+        """Each converted curve's name and its gmsh curves now: itself, or its pieces after
+        the bridge split it at corner nodes."""
+        return {
+            f"c{c}": [t for t, _ in self.pieces[f"c{c}"]] if f"c{c}" in self.pieces else [self.entities[f"c{c}"][1]]
+            for c in self.curves
+        }
 
     def drop(self, surfaces, why):
         """Leave some surfaces to gmsh (meshc cannot take them), saying why."""
@@ -300,7 +311,7 @@ def convert(scratch_dir, size=None, keep=False, scheme="auto", script=""):
             firmness = f" hard {max(1, conv.transfinite[c][0] - 1)}"
         elif size is None:
             goal = max(1, goals.get(c, 1))
-            conv.goals[c] = goal
+            conv.goals[f"c{c}"] = goal
             firmness = f" soft {goal}"
         lines.append(f"curve c{c} p{a} -> p{b}{shape}{firmness}")
     for s, loops in surfaces:

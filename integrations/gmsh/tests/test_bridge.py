@@ -121,6 +121,23 @@ class Bridge(unittest.TestCase):
         holes = [s for s in result.conversion.surfaces if "hole" in result.conversion.items[s]]
         self.assertEqual(len(holes), 2)
 
+    def test_corners_on_mesh_nodes_split_the_occ_curves_there(self):
+        result = self.meshed(os.path.join(MODELS, "disks_occ.geo"), scheme="map")
+        self.assertEqual(len(result.mapped), 2, result.notes)
+        self.assertEqual(result.notes, [])
+        for surface in result.answer["surfaces"]:
+            self.assertTrue(all("curve" in c for c in surface["corners"]), surface)
+        # Every split curve's pieces add up to its count (checked by `meshed` on the joined
+        # counts), and there are as many pieces as distinct cut nodes.
+        self.assertTrue(result.conversion.pieces)
+        for name, parts in result.conversion.pieces.items():
+            nodes = {c["node"] for s in result.answer["surfaces"] for c in s["corners"] if c.get("curve") == name}
+            count = next(c["intervals"] for c in result.answer["curves"] if c["name"] == name)
+            self.assertEqual(len(parts), len(nodes | {0, count}) - 1, (name, parts))
+            self.assertEqual(sum(k for _, k in parts), count)
+        for m in result.mapped:
+            self.assertGreater(result.meshc.surfaces[m.surface].min_sj, 0.3)
+
     def test_step_brep_and_msh_inputs(self):
         gmsh.initialize(readConfigFiles=False)
         try:
@@ -145,9 +162,9 @@ class Bridge(unittest.TestCase):
         result = self.meshed(os.path.join(MODELS, "transfinite_keep.geo"), keep=True)
         self.assertIn("curve c1 p1 -> p2 hard 12", result.mesh_text)
         self.assertIn("curve c2 p2 -> p3 hard 6", result.mesh_text)
-        self.assertEqual(result.meshc.edges[1], 12)
-        self.assertEqual(result.meshc.edges[2], 6)
-        self.assertEqual(result.meshc.edges[3], 12, "opposite c1 in the mapped plate")
+        self.assertEqual(result.meshc.edges["c1"], 12)
+        self.assertEqual(result.meshc.edges["c2"], 6)
+        self.assertEqual(result.meshc.edges["c3"], 12, "opposite c1 in the mapped plate")
         # Without --keep the counts are goals from gmsh's 1D mesh, which honours them too.
         result = self.meshed(os.path.join(MODELS, "transfinite_keep.geo"))
         self.assertIn("curve c1 p1 -> p2 soft 12", result.mesh_text)
