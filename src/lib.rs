@@ -131,16 +131,53 @@ pub fn assign_intervals(
     options: &Options,
     early: &mut dyn FnMut(&Diagnostic),
 ) -> usize {
-    let (Some(model), Some(corners)) = (&out.model, &out.corners) else {
+    let (Some(model), Some(corners)) = (&out.model, &mut out.corners) else {
         return 0;
     };
-    let mut seen = 0;
-    let (assignment, diags) =
+    let mut seen = Vec::new();
+    let (mut assignment, mut diags) =
         intervals::assign_with(model, corners, &options.intervals, &mut |d| {
-            seen += 1;
+            seen.push(d.clone());
             early(d);
         });
+    // No assignment with `auto`'s choices: the `auto` surfaces of the explanation choose again
+    // (`corners::revisit`). Only the last attempt's diagnostics are kept; those `early` saw
+    // already stay first.
+    let mut revisits = corners::revisit::Revisits::default();
+    for _ in 0..corners::revisit::MAX_ROUNDS {
+        if assignment.is_some() {
+            break;
+        }
+        let core = corners::revisit::core(model, corners, &diags);
+        if core.is_empty()
+            || !corners::revisit::choose_again(
+                model,
+                &options.corners,
+                corners,
+                &core,
+                &mut revisits,
+            )
+        {
+            break;
+        }
+        (assignment, diags) = intervals::assign(model, corners, &options.intervals);
+    }
+    if !revisits.tried.is_empty() {
+        let same = |a: &Diagnostic, b: &Diagnostic| {
+            a.code == b.code && a.message == b.message && a.primary.span == b.primary.span
+        };
+        diags.retain(|d| !seen.iter().any(|e| same(d, e)));
+        if assignment.is_none() {
+            let note = revisits.note(model, corners);
+            for d in diags.iter_mut().filter(|d| d.is_error()) {
+                d.notes.extend(note.clone());
+            }
+        }
+        let mut kept = seen.clone();
+        kept.extend(diags);
+        diags = kept;
+    }
     out.diagnostics.extend(diags);
     out.assignment = assignment;
-    seen
+    seen.len()
 }

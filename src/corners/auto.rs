@@ -85,7 +85,8 @@ impl SurfaceCtx<'_> {
             why: String::new(),
             candidates: Vec::new(),
         };
-        let mut trials = vec![self.map_trial(mappable, &placements, strategy, &mut auto)];
+        let map = self.map_trial(mappable, &placements, strategy, &mut auto);
+        let mut trials = vec![self.unless_excluded(map)];
         // Later candidates are examined only when no earlier one is preferred.
         let next: [&dyn Fn(&Self) -> Trial; 3] = [
             &|ctx| ctx.submap_trial(&placements),
@@ -96,7 +97,8 @@ impl SurfaceCtx<'_> {
             if trials.last().is_some_and(|t| t.preferred) {
                 break;
             }
-            trials.push(trial(self));
+            let t = trial(self);
+            trials.push(self.unless_excluded(t));
         }
         let chosen = trials
             .iter()
@@ -126,6 +128,22 @@ impl SurfaceCtx<'_> {
                 Some(self.pave(Some(auto), None))
             }
         }
+    }
+
+    /// A candidate `auto` chose before for this surface, with which the whole model had no
+    /// interval assignment (`corners::revisit`), is not chosen again.
+    fn unless_excluded(&self, trial: Trial) -> Trial {
+        let scheme = trial.candidate.scheme;
+        if !trial.candidate.feasible || !self.excluded.contains(&scheme) {
+            return trial;
+        }
+        Trial::infeasible(
+            scheme,
+            format!(
+                "{} left the model without an interval assignment",
+                scheme.as_str()
+            ),
+        )
     }
 
     /// Map: the best feasible corners, their score and how many reflex vertices the sides pass.

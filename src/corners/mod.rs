@@ -23,6 +23,7 @@
 //! | `pick.rs` | per-surface strategy, pins, schemes, diagnostics |
 //! | `auto.rs` | `auto`: each candidate scheme checked on its own rules, the choice and why |
 //! | `report.rs` | `meshc corners` output (text and JSON) |
+//! | `revisit.rs` | whole-model feasibility: `auto` surfaces of an infeasible explanation choose again |
 
 pub mod exhaustive;
 pub mod heuristic;
@@ -35,6 +36,7 @@ mod pick_tests;
 pub mod provable;
 pub mod quality;
 pub mod report;
+pub mod revisit;
 pub mod shift;
 pub mod smallest_angle;
 pub mod submap;
@@ -42,7 +44,8 @@ pub mod triangle;
 pub mod view;
 
 pub use pick::{
-    pick, pick_map, pick_map_unshifted, MapPick, AUTO_MAP_THRESHOLD, AUTO_TRIANGLE_THRESHOLD,
+    pick, pick_map, pick_map_unshifted, pick_surface, MapPick, AUTO_MAP_THRESHOLD,
+    AUTO_TRIANGLE_THRESHOLD,
 };
 
 use crate::model::SurfaceId;

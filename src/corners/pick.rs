@@ -233,15 +233,8 @@ pub fn pick(model: &Model, options: &CornerOptions) -> (Option<Corners>, Vec<Dia
     let mut diagnostics = Vec::new();
     let mut layouts = Vec::with_capacity(model.surfaces.len());
     let mut failed = false;
-    for (i, surface) in model.surfaces.iter().enumerate() {
-        let mut ctx = SurfaceCtx {
-            model,
-            surface,
-            id: SurfaceId(i),
-            view: LoopView::of_surface(model, surface),
-            diagnostics: &mut diagnostics,
-        };
-        match ctx.layout(options.strategy) {
+    for i in 0..model.surfaces.len() {
+        match pick_surface(model, SurfaceId(i), options, &[], &mut diagnostics) {
             Some(layout) => layouts.push(layout),
             None => failed = true,
         }
@@ -252,11 +245,34 @@ pub fn pick(model: &Model, options: &CornerOptions) -> (Option<Corners>, Vec<Dia
     (Some(Corners { layouts }), diagnostics)
 }
 
+/// The layout of one surface; an `auto` surface does not choose the schemes in `excluded`
+/// (those it chose before and the rest of the model could not take, `corners::revisit`).
+pub fn pick_surface(
+    model: &Model,
+    id: SurfaceId,
+    options: &CornerOptions,
+    excluded: &[Scheme],
+    diagnostics: &mut Vec<Diagnostic>,
+) -> Option<Layout> {
+    let surface = model.surface(id);
+    let mut ctx = SurfaceCtx {
+        model,
+        surface,
+        id,
+        view: LoopView::of_surface(model, surface),
+        excluded,
+        diagnostics,
+    };
+    ctx.layout(options.strategy)
+}
+
 struct SurfaceCtx<'a> {
     model: &'a Model,
     surface: &'a Surface,
     id: SurfaceId,
     view: LoopView,
+    /// Schemes `auto` may not choose for this surface.
+    excluded: &'a [Scheme],
     diagnostics: &'a mut Vec<Diagnostic>,
 }
 

@@ -57,7 +57,7 @@ class Result:
 
 
 MAX_RESOLVES = 8
-"""How many times an infeasible `auto` model is re-solved with more surfaces paved."""
+"""How many times the model is solved again after leaving to gmsh surfaces meshc rejects."""
 
 
 def solve(meshc, mesh_path, time_limit):
@@ -72,29 +72,6 @@ def solve(meshc, mesh_path, time_limit):
         return json.loads(done.stdout), done.returncode, seconds
     except ValueError:
         return None, done.returncode, seconds
-
-
-CURVE_NAME = re.compile(r"\bc(\d+)\b")
-
-
-def surfaces_to_pave(conv, answer, paved):
-    """The `auto` surfaces, not paved yet, that use a curve an infeasibility explanation names."""
-    named = set()
-    for d in answer.get("diagnostics", []):
-        if d["severity"] != "error":
-            continue
-        texts = [d["message"], d["primary"].get("message") or ""]
-        texts += [l.get("message") or "" for l in d.get("secondary", [])] + d.get("notes", [])
-        for t in texts:
-            named.update(int(m) for m in CURVE_NAME.findall(t))
-    out = []
-    for s in conv.surfaces:
-        if s in paved:
-            continue
-        uses = {int(m) for m in CURVE_NAME.findall(conv.items[s])}
-        if uses & named:
-            out.append(s)
-    return out
 
 
 def surfaces_meshc_rejects(conv, answer):
@@ -224,9 +201,8 @@ def _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, tim
             result.notes.append("no surface could be converted: gmsh meshed the model as it stands")
             result.answer = {"curves": [], "surfaces": []}
             return finish(result, conv, model, output, compare, dim)
-        paved = {}
         for _ in range(MAX_RESOLVES + 1):
-            conv.text = conv.render(paved)
+            conv.text = conv.render()
             result.mesh_text = conv.text
             with open(mesh_path, "w") as f:
                 f.write(conv.text)
@@ -239,32 +215,21 @@ def _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, tim
             result.answer = answer
             if answer.get("status") in ("solved", "time_limit"):
                 break
-            if answer.get("status") == "error":
-                dropped = surfaces_meshc_rejects(conv, answer)
-                if dropped:
-                    for s, why in dropped.items():
-                        conv.drop([s], f"meshc: {why}")
-                    if conv.surfaces:
-                        continue
-                    result.notes.append("no surface could be converted: gmsh meshed the model as it stands")
-                    result.answer = {"curves": [], "surfaces": []}
-                    break
-            more = [] if scheme != "auto" else surfaces_to_pave(conv, answer, paved)
-            if answer.get("status") != "infeasible" or not more:
+            dropped = surfaces_meshc_rejects(conv, answer) if answer.get("status") == "error" else {}
+            if not dropped:
                 result.errors.extend(diagnostics_text(conv, answer, mesh_path if write_mesh else "model.mesh"))
                 result.exit_code = code or 1
                 return result
-            paved.update({s: "pave" for s in more})
+            for s, why in dropped.items():
+                conv.drop([s], f"meshc: {why}")
+            if not conv.surfaces:
+                result.notes.append("no surface could be converted: gmsh meshed the model as it stands")
+                result.answer = answer = {"curves": [], "surfaces": []}
+                break
         else:
             result.errors.extend(diagnostics_text(conv, answer, "model.mesh"))
-            result.exit_code = 3
+            result.exit_code = 1
             return result
-        if paved:
-            result.notes.append(
-                "meshc found the auto choices infeasible together; paved gmsh surfaces "
-                + ", ".join(str(s) for s in sorted(paved))
-                + " (whose curves its explanation named) and solved again"
-            )
     result.mapped, notes = apply_answer.apply(conv, answer)
     result.notes.extend(notes)
     if gmsh.option.getNumber("Mesh.SubdivisionAlgorithm") != 0:
@@ -320,7 +285,7 @@ def text_report(result):
     m = result.meshc
     schemes = {}
     for s in result.answer["surfaces"]:
-        schemes[conv.entities[s["name"]][1]] = s["scheme"]
+        schemes[int(s["name"][1:])] = s["scheme"]
     out.append(
         f"meshed {len(conv.surfaces)} surfaces ({len(result.mapped)} mapped, {len(m.mapped())} structured grids), "
         f"{len(conv.curves)} curves; meshc solve {result.solve_seconds:.2f} s, gmsh mesh {m.seconds:.2f} s"

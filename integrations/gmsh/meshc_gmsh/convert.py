@@ -73,13 +73,11 @@ class Conversion:
                 return i + 1
         return None
 
-    def render(self, schemes=None):
-        """The `.mesh` text, with some surfaces' schemes given explicitly."""
-        schemes = schemes or {}
+    def render(self):
+        """The `.mesh` text of the surfaces still converted."""
         lines = [self.head]
         for s in self.surfaces:
-            scheme = f" {schemes[s]}" if s in schemes else ""
-            lines.append(f"surface s{s}{scheme} {{ {self.items[s]} }}")
+            lines.append(f"surface s{s} {{ {self.items[s]} }}")
         for c in self.curves:
             m = self.periodic.get(c)
             if m is not None:
