@@ -143,24 +143,49 @@ pub fn assign_intervals(
     // No assignment with `auto`'s choices: the `auto` surfaces of the explanation choose again
     // (`corners::revisit`). Only the last attempt's diagnostics are kept; those `early` saw
     // already stay first.
+    // With an assignment, an `auto` map whose grid (as gmsh builds it from the counts) would
+    // fold gives up map the same way.
+    // A model that solved with a folding map is never traded for one that does not solve.
     let mut revisits = corners::revisit::Revisits::default();
+    let mut solved: Option<(corners::Corners, intervals::Assignment, Vec<Diagnostic>)> = None;
     for _ in 0..corners::revisit::MAX_ROUNDS {
-        if assignment.is_some() {
-            break;
+        if let Some(a) = &assignment {
+            solved = Some((corners.clone(), a.clone(), diags.clone()));
         }
-        let core = corners::revisit::core(model, corners, &diags);
-        if core.is_empty()
-            || !corners::revisit::choose_again(
-                model,
-                &options.corners,
-                corners,
-                &core,
-                &mut revisits,
-            )
-        {
+        let changed = match &assignment {
+            None => {
+                let core = corners::revisit::core(model, corners, &diags);
+                corners::revisit::choose_again(
+                    model,
+                    &options.corners,
+                    corners,
+                    &core,
+                    &mut revisits,
+                )
+            }
+            Some(a) => {
+                let folds: Vec<(model::SurfaceId, f64)> =
+                    corners::revisit::maps_at_risk(model, corners)
+                        .into_iter()
+                        .filter_map(|s| {
+                            let surface = (model.surface(s), &corners.layouts[s.0]);
+                            let sine = emit::geo::gmsh_worst_sine(model, corners, surface, a)?;
+                            (sine < corners::revisit::AUTO_MIN_SINE).then_some((s, sine))
+                        })
+                        .collect();
+                corners::revisit::unfold(model, &options.corners, corners, &folds, &mut revisits)
+            }
+        };
+        if !changed {
             break;
         }
         (assignment, diags) = intervals::assign(model, corners, &options.intervals);
+    }
+    if assignment.is_none() {
+        if let Some((c, a, d)) = solved {
+            *corners = c;
+            (assignment, diags) = (Some(a), d);
+        }
     }
     if !revisits.tried.is_empty() {
         let same = |a: &Diagnostic, b: &Diagnostic| {

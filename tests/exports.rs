@@ -736,6 +736,44 @@ fn gmsh_folds_a_notched_map_exactly_where_meshc_warns() {
     }
 }
 
+/// `auto` gives up a map whose gmsh grid would fold (the notched coin, the I-beam flange) and
+/// keeps one that does not (the thin bent strip): meshed by gmsh from the `.geo` export, every
+/// surface `auto` maps has no folded quad and a worst corner sine and minSICN above 0.1, with
+/// no W0601.
+#[test]
+fn auto_maps_only_what_gmsh_meshes_without_folds() {
+    let Some(python) = python("gmsh") else {
+        return;
+    };
+    let dir = tempfile::tempdir().expect("temp dir");
+    for (fixture, surface, scheme) in [
+        ("auto-coin-notch", "coin", "pave"),
+        ("auto-ibeam-flange", "flange", "pave"),
+        ("auto-thin-strip", "strip", "map"),
+    ] {
+        let path = root().join(format!("tests/cases/corners/{fixture}.mesh"));
+        let out = dir.path().join(format!("{fixture}.geo"));
+        let (reference, stats) = mesh_and_check_curves(&python, &path, &out);
+        let (_, stderr) = emit_with_stderr(&path, "geo", &out);
+        assert!(!stderr.contains("W0601"), "{fixture}: {stderr}");
+        for layout in &reference.corners.layouts {
+            let name = reference.model.surfaces[layout.surface.0].name.as_str();
+            assert_eq!(name, surface);
+            assert_eq!(layout.scheme.as_str(), scheme, "{fixture}");
+            let got = &stats["surfaces"][name];
+            assert_eq!(got["triangles"], 0, "{fixture}: {got}");
+            if matches!(layout.kind, LayoutKind::Map { .. }) {
+                let sine = got["min_corner_sine"].as_f64().expect("min_corner_sine");
+                let sicn = got["min_sicn"].as_f64().expect("min_sicn");
+                assert!(
+                    got["folded"] == 0 && sine > MIN_QUALITY && sicn > MIN_QUALITY,
+                    "{fixture}: {got}"
+                );
+            }
+        }
+    }
+}
+
 /// A hexable volume's cuts are embedded in their surfaces and keep their counts: the tunnel
 /// block's two holed end faces (`left`, `right`: surfaces 5 and 6), each cut to its hole.
 #[test]

@@ -130,20 +130,14 @@ impl SurfaceCtx<'_> {
         }
     }
 
-    /// A candidate `auto` chose before for this surface, with which the whole model had no
-    /// interval assignment (`corners::revisit`), is not chosen again.
+    /// A candidate `auto` chose before for this surface and that the whole model could not take
+    /// (no interval assignment, or a folded grid: `corners::revisit`) is not chosen again.
     fn unless_excluded(&self, trial: Trial) -> Trial {
         let scheme = trial.candidate.scheme;
-        if !trial.candidate.feasible || !self.excluded.contains(&scheme) {
-            return trial;
+        match self.excluded.iter().find(|e| e.scheme == scheme) {
+            Some(e) if trial.candidate.feasible => Trial::infeasible(scheme, e.why.clone()),
+            _ => trial,
         }
-        Trial::infeasible(
-            scheme,
-            format!(
-                "{} left the model without an interval assignment",
-                scheme.as_str()
-            ),
-        )
     }
 
     /// Map: the best feasible corners, their score and how many reflex vertices the sides pass.

@@ -239,6 +239,13 @@ pub struct AutoChoice {
     pub candidates: Vec<AutoCandidate>,
 }
 
+/// A scheme `auto` may no longer choose for a surface, and why (`revisit.rs`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Excluded {
+    pub scheme: Scheme,
+    pub why: String,
+}
+
 /// One scheme `auto` examined for a surface.
 #[derive(Debug, Clone, PartialEq)]
 pub struct AutoCandidate {

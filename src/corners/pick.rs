@@ -28,8 +28,8 @@ use super::submap::{self_touching_vertices, type_loops, SubmapError, SubmapLoop,
 use super::triangle::{pick_triangle, TrianglePick};
 use super::view::{Achievable, Count, LoopView, Pins, Step, Tally};
 use super::{
-    smallest_angle, AutoChoice, CornerOptions, Corners, Layout, LayoutKind, Method, Origin,
-    Provisional, Quality, ShiftGain, Strategy,
+    smallest_angle, AutoChoice, CornerOptions, Corners, Excluded, Layout, LayoutKind, Method,
+    Origin, Provisional, Quality, ShiftGain, Strategy,
 };
 use crate::codes::Code;
 use crate::diagnostic::Diagnostic;
@@ -251,7 +251,7 @@ pub fn pick_surface(
     model: &Model,
     id: SurfaceId,
     options: &CornerOptions,
-    excluded: &[Scheme],
+    excluded: &[Excluded],
     diagnostics: &mut Vec<Diagnostic>,
 ) -> Option<Layout> {
     let surface = model.surface(id);
@@ -272,7 +272,7 @@ struct SurfaceCtx<'a> {
     id: SurfaceId,
     view: LoopView,
     /// Schemes `auto` may not choose for this surface.
-    excluded: &'a [Scheme],
+    excluded: &'a [Excluded],
     diagnostics: &'a mut Vec<Diagnostic>,
 }
 

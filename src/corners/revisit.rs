@@ -10,7 +10,7 @@
 //! order is the model's, so the result is deterministic.
 
 use super::pick::pick_surface;
-use super::{CornerOptions, Corners};
+use super::{CornerOptions, Corners, Excluded, LayoutKind};
 use crate::codes::Class;
 use crate::diagnostic::Diagnostic;
 use crate::model::{Model, SurfaceId};
@@ -20,10 +20,15 @@ use std::collections::BTreeMap;
 /// At most this many rounds of choosing again (each changes one surface's scheme).
 pub const MAX_ROUNDS: usize = 64;
 
-/// The schemes each revisited surface had, in order.
+/// `auto` maps a surface only if every cell of the grid gmsh builds from its assigned counts
+/// (transfinite interpolation, no smoothing) has corner angles whose sine is at least this:
+/// below it a cell is folded (negative), not convex (0) or a sliver.
+pub const AUTO_MIN_SINE: f64 = 0.1;
+
+/// The schemes each revisited surface had, in order, and why each was given up.
 #[derive(Debug, Default)]
 pub struct Revisits {
-    pub tried: BTreeMap<SurfaceId, Vec<Scheme>>,
+    pub tried: BTreeMap<SurfaceId, Vec<Excluded>>,
 }
 
 impl Revisits {
@@ -36,7 +41,7 @@ impl Revisits {
             .tried
             .iter()
             .map(|(&s, schemes)| {
-                let mut all: Vec<&str> = schemes.iter().map(|x| x.as_str()).collect();
+                let mut all: Vec<&str> = schemes.iter().map(|x| x.scheme.as_str()).collect();
                 all.push(corners.layouts[s.0].scheme.as_str());
                 format!("`{}` ({})", model.surface(s).name, all.join(", then "))
             })
@@ -89,12 +94,92 @@ pub fn choose_again(
         return false;
     };
     let before = corners.layouts[s.0].scheme;
+    let why = format!(
+        "{} left the model without an interval assignment",
+        before.as_str()
+    );
+    give_up(
+        model,
+        options,
+        corners,
+        s,
+        Excluded {
+            scheme: before,
+            why,
+        },
+        revisits,
+    )
+}
+
+/// The `auto` surfaces mapped on vertex corners whose map is at risk of folding (a vertex
+/// inside a side that is not straight, or a curve that turns): only their grids are checked.
+pub fn maps_at_risk(model: &Model, corners: &Corners) -> Vec<SurfaceId> {
+    let straight = |angle: f64| (angle - std::f64::consts::PI).abs() < 1e-6;
+    corners
+        .layouts
+        .iter()
+        .filter(|l| l.auto.is_some())
+        .filter_map(|l| match &l.kind {
+            LayoutKind::Map { corners: c, .. } => {
+                let uses = &model.surface(l.surface).outer.uses;
+                let risky = uses.iter().enumerate().any(|(i, u)| {
+                    (!c.contains(&i) && !straight(u.angle)) || u.turning.abs() > 1e-6
+                });
+                risky.then_some(l.surface)
+            }
+            _ => None,
+        })
+        .collect()
+}
+
+/// Give up the maps of `folds` (surface and its grid's worst sine, below [`AUTO_MIN_SINE`]):
+/// each chooses again without map. Returns false when none changed.
+pub fn unfold(
+    model: &Model,
+    options: &CornerOptions,
+    corners: &mut Corners,
+    folds: &[(SurfaceId, f64)],
+    revisits: &mut Revisits,
+) -> bool {
+    let mut changed = false;
+    for &(s, sine) in folds {
+        let why = format!(
+            "map's grid with the assigned counts has a cell angle of sine {sine:.3} < {AUTO_MIN_SINE}"
+        );
+        changed |= give_up(
+            model,
+            options,
+            corners,
+            s,
+            Excluded {
+                scheme: Scheme::Map,
+                why,
+            },
+            revisits,
+        );
+    }
+    changed
+}
+
+/// Lay out `s` again without `scheme` (and without the schemes it gave up before).
+fn give_up(
+    model: &Model,
+    options: &CornerOptions,
+    corners: &mut Corners,
+    s: SurfaceId,
+    scheme: Excluded,
+    revisits: &mut Revisits,
+) -> bool {
+    let before = corners.layouts[s.0].scheme;
     let tried = revisits.tried.entry(s).or_default();
-    tried.push(before);
+    tried.push(scheme);
     // Map, submap, then pave: a triangle is `auto`'s choice only where it is the shape's own
     // (it would put a corner of the primitive inside a side of a map-like surface).
     let mut excluded = tried.clone();
-    excluded.push(Scheme::Triangle);
+    excluded.push(Excluded {
+        scheme: Scheme::Triangle,
+        why: "triangle is taken only as the first choice".to_string(),
+    });
     // The diagnostics are the first choice's, already reported, or not errors of its own.
     let mut ignored = Vec::new();
     match pick_surface(model, s, options, &excluded, &mut ignored) {

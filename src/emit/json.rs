@@ -79,6 +79,9 @@ struct SideJson<'a> {
 struct SurfaceJson<'a> {
     name: &'a str,
     scheme: &'a str,
+    /// Why `auto` chose the scheme (surfaces written `auto` only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    auto: Option<&'a str>,
     corners: Vec<CornerJson<'a>>,
     sides: Vec<SideJson<'a>>,
 }
@@ -129,6 +132,7 @@ pub fn solved(
             SurfaceJson {
                 name: &surface.name,
                 scheme: layout.scheme.as_str(),
+                auto: layout.auto.as_ref().map(|a| a.why.as_str()),
                 corners: corner_list
                     .iter()
                     .map(|c| match *c {
