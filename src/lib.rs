@@ -149,9 +149,6 @@ pub fn assign_intervals(
     let mut revisits = corners::revisit::Revisits::default();
     let mut solved: Option<(corners::Corners, intervals::Assignment, Vec<Diagnostic>)> = None;
     for _ in 0..corners::revisit::MAX_ROUNDS {
-        if let Some(a) = &assignment {
-            solved = Some((corners.clone(), a.clone(), diags.clone()));
-        }
         let changed = match &assignment {
             None => {
                 let core = corners::revisit::core(model, corners, &diags);
@@ -173,6 +170,10 @@ pub fn assign_intervals(
                             (sine < corners::revisit::AUTO_MIN_SINE).then_some((s, sine))
                         })
                         .collect();
+                if folds.is_empty() {
+                    break;
+                }
+                solved = Some((corners.clone(), a.clone(), diags.clone()));
                 corners::revisit::unfold(model, &options.corners, corners, &folds, &mut revisits)
             }
         };
