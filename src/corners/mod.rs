@@ -22,7 +22,9 @@
 //! | `nodes.rs` | corners on mesh nodes: the piece plan before assignment, node positions after |
 //! | `tfi.rs` | the transfinite (Coons) patch of a mapped surface as gmsh builds it; cell quality |
 //! | `pick.rs` | per-surface strategy, pins, schemes, diagnostics |
+//! | `auto.rs` | `auto`: each candidate scheme checked on its own rules, the choice and why |
 //! | `report.rs` | `meshc corners` output (text and JSON) |
+//! | `revisit.rs` | whole-model feasibility: `auto` surfaces of an infeasible explanation choose again |
 
 pub mod exhaustive;
 pub mod heuristic;
@@ -35,6 +37,7 @@ mod pick_tests;
 pub mod provable;
 pub mod quality;
 pub mod report;
+pub mod revisit;
 pub mod shift;
 pub mod smallest_angle;
 pub mod submap;
@@ -42,7 +45,10 @@ pub mod tfi;
 pub mod triangle;
 pub mod view;
 
-pub use pick::{pick, pick_each, pick_map, pick_map_unshifted, MapPick, AUTO_MAP_THRESHOLD};
+pub use pick::{
+    pick, pick_each, pick_map, pick_map_unshifted, pick_surface, MapPick, AUTO_MAP_THRESHOLD,
+    AUTO_TRIANGLE_THRESHOLD,
+};
 
 use crate::model::SurfaceId;
 use crate::syntax::ast::Scheme;
@@ -220,7 +226,7 @@ impl Provisional {
     }
 }
 
-/// Why `auto` chose the scheme it did (see [`AUTO_MAP_THRESHOLD`] and `pick.rs`).
+/// Why `auto` chose the scheme it did (see `auto.rs`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct AutoChoice {
     /// The total quality of the best feasible map choice, if there was one.
@@ -230,6 +236,26 @@ pub struct AutoChoice {
     pub threshold: f64,
     /// Why this scheme, in one line for the report.
     pub why: String,
+    /// The schemes examined, in the order they were: map, then submap, triangle and pave until
+    /// one was good enough.
+    pub candidates: Vec<AutoCandidate>,
+}
+
+/// A scheme `auto` may no longer choose for a surface, and why (`revisit.rs`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Excluded {
+    pub scheme: Scheme,
+    pub why: String,
+}
+
+/// One scheme `auto` examined for a surface.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AutoCandidate {
+    pub scheme: Scheme,
+    /// Its rules can hold on this surface alone (hard counts, bounds and `even` included).
+    pub feasible: bool,
+    /// What was found, in words (`map corners score 7.380 > 5.0`).
+    pub note: String,
 }
 
 #[derive(Debug, Clone, PartialEq)]

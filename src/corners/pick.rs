@@ -11,10 +11,8 @@
 //!   allow); none is an error of class infeasible.
 //! - `submap`: [`type_loops`]: vertex types, logical directions, equal-sum pairs; a loop whose
 //!   rule no types can meet is E0404, a self-overlapping logical shape W0403.
-//! - `auto`: map when the best feasible map corners score at most [`AUTO_MAP_THRESHOLD`] and
-//!   the map's sides pass at most one vertex above [`AUTO_REFLEX_DEGREES`]; else submap when
-//!   every angle is within [`SUBMAP_ANGLE_TOLERANCE`] of a multiple of 90° and no curve turns
-//!   more; else pave. [`AutoChoice::why`] says which test decided, in one line.
+//! - `auto`: each candidate scheme is checked on its own rules first; the first good enough
+//!   one that can work is taken (`auto.rs`). [`AutoChoice::why`] says why, in one line.
 //! - Still provisional: a map or triangle loop with too few vertices for its corners (a disk
 //!   bounded by one circle) is paved until corners on mesh nodes exist (silently, so the
 //!   examples still check clean; `meshc corners` says so).
@@ -30,8 +28,8 @@ use super::submap::{self_touching_vertices, type_loops, SubmapError, SubmapLoop,
 use super::triangle::{pick_triangle, TrianglePick};
 use super::view::{Achievable, Count, LoopView, Pins, Step, Tally};
 use super::{
-    smallest_angle, AutoChoice, CornerOptions, Corners, Layout, LayoutKind, Method, Origin,
-    Provisional, Quality, ShiftGain, Strategy,
+    smallest_angle, AutoChoice, CornerOptions, Corners, Excluded, Layout, LayoutKind, Method,
+    Origin, Provisional, Quality, ShiftGain, Strategy,
 };
 use crate::codes::Code;
 use crate::diagnostic::Diagnostic;
@@ -43,6 +41,9 @@ use crate::syntax::ast::Scheme;
 use std::collections::BTreeMap;
 use surface_fixes::Shape;
 
+#[path = "auto.rs"]
+mod auto;
+pub use auto::AUTO_TRIANGLE_THRESHOLD;
 #[path = "pick_fixes.rs"]
 mod surface_fixes;
 
@@ -247,17 +248,37 @@ pub fn pick(model: &Model, options: &CornerOptions) -> (Option<Corners>, Vec<Dia
 pub fn pick_each(model: &Model, options: &CornerOptions) -> (Vec<Option<Layout>>, Vec<Diagnostic>) {
     let mut diagnostics = Vec::new();
     let mut layouts = Vec::with_capacity(model.surfaces.len());
-    for (i, surface) in model.surfaces.iter().enumerate() {
-        let mut ctx = SurfaceCtx {
+    for i in 0..model.surfaces.len() {
+        layouts.push(pick_surface(
             model,
-            surface,
-            id: SurfaceId(i),
-            view: LoopView::of_surface(model, surface),
-            diagnostics: &mut diagnostics,
-        };
-        layouts.push(ctx.layout(options.strategy));
+            SurfaceId(i),
+            options,
+            &[],
+            &mut diagnostics,
+        ));
     }
     (layouts, diagnostics)
+}
+
+/// The layout of one surface; an `auto` surface does not choose the schemes in `excluded`
+/// (those it chose before and the rest of the model could not take, `corners::revisit`).
+pub fn pick_surface(
+    model: &Model,
+    id: SurfaceId,
+    options: &CornerOptions,
+    excluded: &[Excluded],
+    diagnostics: &mut Vec<Diagnostic>,
+) -> Option<Layout> {
+    let surface = model.surface(id);
+    let mut ctx = SurfaceCtx {
+        model,
+        surface,
+        id,
+        view: LoopView::of_surface(model, surface),
+        excluded,
+        diagnostics,
+    };
+    ctx.layout(options.strategy)
 }
 
 struct SurfaceCtx<'a> {
@@ -265,6 +286,8 @@ struct SurfaceCtx<'a> {
     surface: &'a Surface,
     id: SurfaceId,
     view: LoopView,
+    /// Schemes `auto` may not choose for this surface.
+    excluded: &'a [Excluded],
     diagnostics: &'a mut Vec<Diagnostic>,
 }
 
@@ -429,8 +452,19 @@ impl SurfaceCtx<'_> {
             self.warn_pins_unused("corners on mesh nodes are not supported yet, so it is paved");
             return Some(self.pave(None, Some(Provisional::TooFewVertices)));
         }
+        let (got, pins) = self.best_triangle(&placements)?;
+        let layout = self.triangle_layout(&got, &pins, None);
+        if layout.is_none() {
+            let d = self.triangle_infeasible(&pins, &placements);
+            self.diagnostics.push(d);
+        }
+        layout
+    }
+
+    /// The best triangle pick over every placement of the pins.
+    fn best_triangle(&self, placements: &[Pins]) -> Option<(TrianglePick, Pins)> {
         let mut best: Option<(TrianglePick, Pins)> = None;
-        for pins in &placements {
+        for pins in placements {
             let got = pick_triangle(&self.view, pins);
             let kept = best
                 .as_ref()
@@ -439,12 +473,17 @@ impl SurfaceCtx<'_> {
                 best = Some((got, pins.clone()));
             }
         }
-        let (got, pins) = best?;
-        let Some((corners, quality)) = got.choice else {
-            let d = self.triangle_infeasible(&pins, &placements);
-            self.diagnostics.push(d);
-            return None;
-        };
+        best
+    }
+
+    /// The triangle layout of a pick, if it found corners.
+    fn triangle_layout(
+        &self,
+        got: &TrianglePick,
+        pins: &Pins,
+        auto: Option<AutoChoice>,
+    ) -> Option<Layout> {
+        let (corners, quality) = got.choice?;
         let method = if pins.len() == 3 {
             Method::Pinned
         } else if got.narrowed {
@@ -457,7 +496,7 @@ impl SurfaceCtx<'_> {
             scheme: Scheme::Triangle,
             kind: LayoutKind::Triangle { corners, quality },
             method: Some(method),
-            auto: None,
+            auto,
             provisional: None,
         })
     }
@@ -831,66 +870,6 @@ impl SurfaceCtx<'_> {
             "make the goals of the notch sides shorter than the sides beside them, or mesh `{}` with pave",
             self.name()
         )));
-    }
-
-    /// `auto`: map if the best feasible map corners score at most [`AUTO_MAP_THRESHOLD`] and its
-    /// sides pass at most one reflex vertex; else submap if every angle is near a multiple of
-    /// 90° and no curve turns much; else pave.
-    fn auto(&mut self, strategy: Strategy) -> Option<Layout> {
-        let mut auto = AutoChoice {
-            map_quality: None,
-            threshold: AUTO_MAP_THRESHOLD,
-            why: String::new(),
-        };
-        let not_map = if !self.surface.holes.is_empty() {
-            "map cannot have holes".to_string()
-        } else if self.view.len() < 4 {
-            format!(
-                "{} cannot hold four map corners",
-                plural(self.view.len(), "vertex", "vertices")
-            )
-        } else {
-            let placements = self.pins(4, "map")?;
-            let (got, _) = self.best_map(&placements, strategy);
-            match got.choice {
-                Some((corners, quality)) => {
-                    let q = quality.total();
-                    auto.map_quality = Some(q);
-                    let reflex = (0..self.view.len())
-                        .filter(|i| !corners.contains(i))
-                        .filter(|&i| self.view.uses[i].angle.to_degrees() > AUTO_REFLEX_DEGREES)
-                        .count();
-                    if q <= AUTO_MAP_THRESHOLD && reflex <= 1 {
-                        auto.why = format!("map corners score {q:.3} <= {AUTO_MAP_THRESHOLD}");
-                        return Some(Layout {
-                            surface: self.id,
-                            scheme: Scheme::Map,
-                            kind: LayoutKind::Map { corners, quality },
-                            method: Some(got.method),
-                            auto: Some(auto),
-                            provisional: None,
-                        });
-                    }
-                    if q > AUTO_MAP_THRESHOLD {
-                        format!("map corners score {q:.3} > {AUTO_MAP_THRESHOLD}")
-                    } else {
-                        format!("map sides would pass {reflex} reflex vertices")
-                    }
-                }
-                None => "no feasible map corners".to_string(),
-            }
-        };
-        match self.not_submappable() {
-            None => {
-                auto.why = format!("{not_map}; angles near multiples of 90 degrees: submap");
-                self.submap(Some(auto))
-            }
-            Some(reason) => {
-                auto.why = format!("{not_map}; {reason}: pave");
-                self.warn_pins_unused(&format!("`auto` paves `{}`: {}", self.name(), auto.why));
-                Some(self.pave(Some(auto), None))
-            }
-        }
     }
 
     /// The error for a map surface with no feasible corners.

@@ -1,0 +1,192 @@
+//! Whole-model feasibility for `auto`: each surface's choice can work alone while the mix does
+//! not (shared curves tie the maps together). When the interval stage finds no assignment, the
+//! first `auto` surface its explanation touches chooses again without the scheme it had (map,
+//! then submap, then pave), and the model is solved again, one surface per round, until it
+//! solves or no surface in the explanation has a scheme left.
+//!
+//! In: the model, its corners and the interval stage's diagnostics. Out: which surfaces to
+//! revisit ([`core`]), their new layouts ([`choose_again`]), and the note for an explanation
+//! that still fails ([`Revisits::note`]). Surfaces with an explicit scheme never change; the
+//! order is the model's, so the result is deterministic.
+
+use super::pick::pick_surface;
+use super::{CornerOptions, Corners, Excluded, LayoutKind};
+use crate::codes::Class;
+use crate::diagnostic::Diagnostic;
+use crate::model::{Model, SurfaceId};
+use crate::syntax::ast::Scheme;
+use std::collections::BTreeMap;
+
+/// At most this many rounds of choosing again (each changes one surface's scheme).
+pub const MAX_ROUNDS: usize = 64;
+
+/// `auto` maps a surface only if every cell of the grid gmsh builds from its assigned counts
+/// (transfinite interpolation, no smoothing) has corner angles whose sine is at least this:
+/// below it a cell is folded (negative), not convex (0) or a sliver.
+pub const AUTO_MIN_SINE: f64 = 0.1;
+
+/// The schemes each revisited surface had, in order, and why each was given up.
+#[derive(Debug, Default)]
+pub struct Revisits {
+    pub tried: BTreeMap<SurfaceId, Vec<Excluded>>,
+}
+
+impl Revisits {
+    /// A note for a failing explanation: which `auto` surfaces were tried with what.
+    pub fn note(&self, model: &Model, corners: &Corners) -> Option<String> {
+        if self.tried.is_empty() {
+            return None;
+        }
+        let words: Vec<String> = self
+            .tried
+            .iter()
+            .map(|(&s, schemes)| {
+                let mut all: Vec<&str> = schemes.iter().map(|x| x.scheme.as_str()).collect();
+                all.push(corners.layouts[s.0].scheme.as_str());
+                format!("`{}` ({})", model.surface(s).name, all.join(", then "))
+            })
+            .collect();
+        Some(format!(
+            "`auto` tried other schemes for the surfaces of this explanation, and none gave an assignment: {}",
+            words.join(", ")
+        ))
+    }
+}
+
+/// The `auto` surfaces, not paved yet, whose statement holds a label of an infeasibility
+/// diagnostic.
+pub fn core(model: &Model, corners: &Corners, diagnostics: &[Diagnostic]) -> Vec<SurfaceId> {
+    let mut out = Vec::new();
+    // Surfaces are in source order, so each label's surface is found by binary search.
+    let starts: Vec<usize> = model.surfaces.iter().map(|s| s.span.start).collect();
+    let infeasible = diagnostics
+        .iter()
+        .filter(|d| d.is_error() && d.code.class() == Class::Infeasible);
+    for d in infeasible {
+        for label in std::iter::once(&d.primary).chain(&d.secondary) {
+            let span = label.span;
+            let i = starts.partition_point(|&s| s <= span.start);
+            let Some(i) = i.checked_sub(1) else { continue };
+            let surface = &model.surfaces[i];
+            let layout = &corners.layouts[i];
+            let inside = span.end <= surface.span.end;
+            if inside && layout.auto.is_some() && layout.scheme != Scheme::Pave {
+                out.push(SurfaceId(i));
+            }
+        }
+    }
+    out.sort_unstable_by_key(|s| s.0);
+    out.dedup();
+    out
+}
+
+/// Lay out the first surface of `core` (in source order) again without the schemes it had,
+/// so as few surfaces as possible change: one per round, until the model solves. Returns false
+/// when it could not change.
+pub fn choose_again(
+    model: &Model,
+    options: &CornerOptions,
+    corners: &mut Corners,
+    core: &[SurfaceId],
+    revisits: &mut Revisits,
+) -> bool {
+    let Some(&s) = core.first() else {
+        return false;
+    };
+    let before = corners.layouts[s.0].scheme;
+    let why = format!(
+        "{} left the model without an interval assignment",
+        before.as_str()
+    );
+    give_up(
+        model,
+        options,
+        corners,
+        s,
+        Excluded {
+            scheme: before,
+            why,
+        },
+        revisits,
+    )
+}
+
+/// The `auto` surfaces mapped on vertex corners whose map is at risk of folding (a vertex
+/// inside a side that is not straight, or a curve that turns): only their grids are checked.
+pub fn maps_at_risk(model: &Model, corners: &Corners) -> Vec<SurfaceId> {
+    let straight = |angle: f64| (angle - std::f64::consts::PI).abs() < 1e-6;
+    corners
+        .layouts
+        .iter()
+        .filter(|l| l.auto.is_some())
+        .filter_map(|l| match &l.kind {
+            LayoutKind::Map { corners: c, .. } => {
+                let uses = &model.surface(l.surface).outer.uses;
+                let risky = uses.iter().enumerate().any(|(i, u)| {
+                    (!c.contains(&i) && !straight(u.angle)) || u.turning.abs() > 1e-6
+                });
+                risky.then_some(l.surface)
+            }
+            _ => None,
+        })
+        .collect()
+}
+
+/// Give up the maps of `folds` (surface and its grid's worst sine, below [`AUTO_MIN_SINE`]):
+/// each chooses again without map. Returns false when none changed.
+pub fn unfold(
+    model: &Model,
+    options: &CornerOptions,
+    corners: &mut Corners,
+    folds: &[(SurfaceId, f64)],
+    revisits: &mut Revisits,
+) -> bool {
+    let mut changed = false;
+    for &(s, sine) in folds {
+        let why = format!(
+            "map's grid with the assigned counts has a cell angle of sine {sine:.3} < {AUTO_MIN_SINE}"
+        );
+        changed |= give_up(
+            model,
+            options,
+            corners,
+            s,
+            Excluded {
+                scheme: Scheme::Map,
+                why,
+            },
+            revisits,
+        );
+    }
+    changed
+}
+
+/// Lay out `s` again without `scheme` (and without the schemes it gave up before).
+fn give_up(
+    model: &Model,
+    options: &CornerOptions,
+    corners: &mut Corners,
+    s: SurfaceId,
+    scheme: Excluded,
+    revisits: &mut Revisits,
+) -> bool {
+    let before = corners.layouts[s.0].scheme;
+    let tried = revisits.tried.entry(s).or_default();
+    tried.push(scheme);
+    // Map, submap, then pave: a triangle is `auto`'s choice only where it is the shape's own
+    // (it would put a corner of the primitive inside a side of a map-like surface).
+    let mut excluded = tried.clone();
+    excluded.push(Excluded {
+        scheme: Scheme::Triangle,
+        why: "triangle is taken only as the first choice".to_string(),
+    });
+    // The diagnostics are the first choice's, already reported, or not errors of its own.
+    let mut ignored = Vec::new();
+    match pick_surface(model, s, options, &excluded, &mut ignored) {
+        Some(layout) if layout.scheme != before => {
+            corners.layouts[s.0] = layout;
+            true
+        }
+        _ => false,
+    }
+}
