@@ -960,6 +960,61 @@ fn legend(x: f64, y: f64, unsolved: bool, errors: &[&Diagnostic]) -> String {
     out
 }
 
+/// The fonts the picture's text is drawn with: the system's faces for the document's families
+/// (regular and bold), read into memory once. fontdb keeps a system font as its path and reads
+/// the whole file again for every text that uses it (without memory maps): 2,000 labels made
+/// a large picture take seconds. Without such a face, any one the system has; without fonts,
+/// none (the picture without text).
+fn fonts() -> resvg::usvg::fontdb::Database {
+    use resvg::usvg::fontdb::{Database, Family, Query, Source, Weight};
+    let mut system = Database::new();
+    system.load_system_fonts();
+    let families = [
+        Family::Name("DejaVu Sans"),
+        Family::Name("Verdana"),
+        Family::SansSerif,
+    ];
+    let mut chosen = Vec::new();
+    for weight in [Weight::NORMAL, Weight::BOLD] {
+        let query = Query {
+            families: &families,
+            weight,
+            ..Query::default()
+        };
+        if let Some(id) = system
+            .query(&query)
+            .or_else(|| system.faces().next().map(|f| f.id))
+        {
+            if !chosen.contains(&id) {
+                chosen.push(id);
+            }
+        }
+    }
+    let mut db = Database::new();
+    for id in chosen {
+        match system.face_source(id) {
+            Some((Source::File(path), _)) => {
+                if let Ok(bytes) = std::fs::read(path) {
+                    db.load_font_data(bytes);
+                }
+            }
+            Some((source, _)) => {
+                db.load_font_source(source);
+            }
+            None => {}
+        }
+    }
+    let family = db
+        .faces()
+        .next()
+        .and_then(|f| f.families.first())
+        .map(|f| f.0.clone());
+    if let Some(family) = family {
+        db.set_sans_serif_family(family);
+    }
+    db
+}
+
 /// The most pixels a PNG may have (256 MB of pixmap).
 pub const MAX_PIXELS: u64 = 64_000_000;
 
@@ -967,7 +1022,7 @@ pub const MAX_PIXELS: u64 = 64_000_000;
 /// text (none found: the picture without text).
 pub fn png(svg: &str, zoom: f32) -> Result<Vec<u8>, String> {
     let mut options = resvg::usvg::Options::default();
-    options.fontdb_mut().load_system_fonts();
+    options.fontdb = std::sync::Arc::new(fonts());
     let tree = resvg::usvg::Tree::from_str(svg, &options).map_err(|e| e.to_string())?;
     let size = tree.size();
     let (w, h) = (
