@@ -1021,8 +1021,10 @@ pub const MAX_PIXELS: u64 = 64_000_000;
 /// The document rasterised to PNG at `zoom` pixels per unit, with the system's fonts for its
 /// text (none found: the picture without text).
 pub fn png(svg: &str, zoom: f32) -> Result<Vec<u8>, String> {
-    let mut options = resvg::usvg::Options::default();
-    options.fontdb = std::sync::Arc::new(fonts());
+    let options = resvg::usvg::Options {
+        fontdb: std::sync::Arc::new(fonts()),
+        ..Default::default()
+    };
     let tree = resvg::usvg::Tree::from_str(svg, &options).map_err(|e| e.to_string())?;
     let size = tree.size();
     let (w, h) = (
