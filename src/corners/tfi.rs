@@ -7,6 +7,11 @@
 //! [`CellQuality`] ([`quality`], without storing the grid), and the worst cell angle that corner
 //! placement scores ([`worst_interior_corner`]).
 //!
+//! From a model: [`boundary_nodes`] puts a surface's outer-loop nodes where gmsh does for given
+//! counts per use, and [`map_quality`] / [`map_grid`] take a surface, the outer-loop uses whose
+//! start vertices are the four corners, and the counts of each use (assigned, or candidates
+//! before assignment) straight to the grid's quality or to the grid.
+//!
 //! The patch is gmsh's (`meshGFaceTransfinite.cpp`): no smoothing, and the parameters `u` and
 //! `v` run by the node spacing averaged over the two opposite sides. Grid row `j` runs from the
 //! left side to the right one, `j = 0` is side 0 (corner 0 to corner 1), `j = b` is side 2
@@ -20,6 +25,119 @@
 //! trapezoid, 0 for a cell with a straight corner and negative for a non-convex one. Like gmsh,
 //! it measures each cell in its own orientation, so a cell turned over as a whole scores well;
 //! [`inverted`] counts those too (and every non-convex or degenerate cell).
+
+use crate::model::geometry::{add, cross, dot, newell, normalize, scale, Vec3};
+use crate::model::{Model, Surface};
+
+/// The plane a loop's nodes are put in: plane point `[s, t]` is the space point
+/// `s · e1 + t · e2 + offset · normal`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Plane {
+    pub e1: Vec3,
+    pub e2: Vec3,
+    pub normal: Vec3,
+    pub offset: f64,
+}
+
+impl Plane {
+    /// The space point of a plane point.
+    pub fn lift(&self, p: [f64; 2]) -> Vec3 {
+        add(
+            add(scale(self.e1, p[0]), scale(self.e2, p[1])),
+            scale(self.normal, self.offset),
+        )
+    }
+}
+
+/// The outer loop's mesh nodes where gmsh puts them for `counts[u]` intervals on outer-loop
+/// use `u` (node k of n at fraction k / n of its curve's length), in the loop's plane with the
+/// loop counter-clockwise: node x of the loop at index x; and that plane. `None` when a curve
+/// has no geometry, a count is below 1 or the loop has no plane.
+pub fn boundary_nodes(
+    model: &Model,
+    surface: &Surface,
+    counts: &[i64],
+) -> Option<(Vec<[f64; 2]>, Plane)> {
+    let uses = &surface.outer.uses;
+    if counts.len() != uses.len() || counts.iter().any(|&n| n < 1) {
+        return None;
+    }
+    let mut points = Vec::new();
+    for (u, n) in uses.iter().zip(counts) {
+        let g = model.curve(u.curve).geometry.as_ref()?;
+        for k in 0..*n {
+            let along = if u.reversed { n - k } else { k };
+            points.push(g.point_at(along as f64 / *n as f64));
+        }
+    }
+    let normal = normalize(newell(&points))?;
+    let axis = if normal[0].abs() < 0.9 {
+        [1.0, 0.0, 0.0]
+    } else {
+        [0.0, 1.0, 0.0]
+    };
+    let e1 = normalize(cross(axis, normal))?;
+    let e2 = cross(normal, e1);
+    let offset = points.iter().map(|p| dot(*p, normal)).sum::<f64>() / points.len() as f64;
+    let nodes = points.iter().map(|p| [dot(*p, e1), dot(*p, e2)]).collect();
+    Some((
+        nodes,
+        Plane {
+            e1,
+            e2,
+            normal,
+            offset,
+        },
+    ))
+}
+
+/// The boundary and corner positions of a surface mapped on the start vertices of outer-loop
+/// uses `corner_uses` (in loop order) with `counts[u]` intervals on use `u`, or `None` when
+/// they do not make sides a, b, a, b or [`boundary_nodes`] fails.
+fn map_boundary(
+    model: &Model,
+    surface: &Surface,
+    corner_uses: [usize; 4],
+    counts: &[i64],
+) -> Option<(Vec<[f64; 2]>, [i64; 4], Plane)> {
+    let (nodes, plane) = boundary_nodes(model, surface, counts)?;
+    let total = nodes.len() as i64;
+    let at = |u: usize| -> Option<i64> { Some(counts.get(..u)?.iter().sum()) };
+    let mut corners = [0; 4];
+    for k in 0..4 {
+        corners[k] = at(corner_uses[k])?;
+        // Corners in loop order may wrap past the loop's start.
+        if k > 0 && corners[k] <= corners[k - 1] {
+            corners[k] += total;
+        }
+    }
+    Patch::new(&nodes, corners)?;
+    Some((nodes, corners, plane))
+}
+
+/// The [`CellQuality`] of the grid of a surface mapped on the start vertices of outer-loop
+/// uses `corner_uses` with `counts[u]` intervals on use `u`: what gmsh's transfinite mesh of it
+/// would score. `None` when the counts do not make sides a, b, a, b.
+pub fn map_quality(
+    model: &Model,
+    surface: &Surface,
+    corner_uses: [usize; 4],
+    counts: &[i64],
+) -> Option<CellQuality> {
+    let (nodes, corners, _) = map_boundary(model, surface, corner_uses, counts)?;
+    quality(&nodes, corners)
+}
+
+/// The grid of [`map_quality`], in the loop's plane, and the plane.
+pub fn map_grid(
+    model: &Model,
+    surface: &Surface,
+    corner_uses: [usize; 4],
+    counts: &[i64],
+) -> Option<(Grid, Plane)> {
+    let (nodes, corners, plane) = map_boundary(model, surface, corner_uses, counts)?;
+    Some((grid(&nodes, corners)?, plane))
+}
 
 /// One patch: its boundary and gmsh's parameters along each pair of opposite sides.
 struct Patch<'a> {
@@ -393,6 +511,44 @@ mod tests {
         assert!(scaled_jacobian(&mixed) < 0.0 && inverted(&mixed));
         assert!(!inverted(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]));
         assert_eq!(scaled_jacobian(&[[0.0, 0.0]; 4]), 0.0);
+    }
+
+    #[test]
+    fn a_model_surface_goes_straight_to_its_quality() {
+        let path = format!("{}/examples/l-bracket.mesh", env!("CARGO_MANIFEST_DIR"));
+        let source =
+            crate::source::Source::new("l-bracket.mesh", std::fs::read_to_string(path).unwrap());
+        let c = crate::compile(&source, &crate::Options::default(), crate::Stage::Intervals);
+        let (model, corners, a) = (c.model.unwrap(), c.corners.unwrap(), c.assignment.unwrap());
+        let surface = &model.surfaces[0];
+        let crate::corners::LayoutKind::Map { corners: at, .. } = corners.layouts[0].kind else {
+            panic!("mapped")
+        };
+        let counts: Vec<i64> = surface
+            .outer
+            .uses
+            .iter()
+            .map(|u| a.intervals[u.curve.0])
+            .collect();
+        let q = map_quality(&model, surface, at, &counts).unwrap();
+        // As `solve --quality` and gmsh: -12 over 90 cells, 10 inverted.
+        assert!((q.min_scaled_jacobian + 12.0).abs() < 1e-6, "{q:?}");
+        assert_eq!((q.cells, q.inverted), (90, 10));
+        let (g, plane) = map_grid(&model, surface, at, &counts).unwrap();
+        assert_eq!((g.columns, g.rows), (15, 6));
+        // Grid point (0, 0) is corner 0's vertex.
+        let p = plane.lift(g.point(0, 0));
+        let v = model.vertex(surface.outer.uses[at[0]].start).position;
+        assert!((0..3).all(|d| (p[d] - v[d]).abs() < 1e-9), "{p:?} {v:?}");
+        // Counts that do not balance the sides give nothing, and no panic.
+        let mut off = counts.clone();
+        off[0] += 1;
+        assert!(map_quality(&model, surface, at, &off).is_none());
+        assert!(map_quality(&model, surface, at, &counts[1..]).is_none());
+        // The same corners listed from the second one: the same grid, turned.
+        let turned = [at[1], at[2], at[3], at[0]];
+        let t = map_quality(&model, surface, turned, &counts).unwrap();
+        assert_eq!((t.cells, t.inverted), (90, 10));
     }
 
     #[test]

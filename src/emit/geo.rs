@@ -46,7 +46,7 @@ use crate::diagnostic::Diagnostic;
 use crate::emit::preview::{mapped_patch, triangle_split, MappedPatch, TriangleSplit};
 use crate::emit::{surface_sides, CornerAt};
 use crate::intervals::Assignment;
-use crate::model::geometry::{add, cross, distance, dot, scale, sub, Geometry, Shape, Vec3};
+use crate::model::geometry::{add, distance, rotate, scale, Shape, Vec3};
 use crate::model::{CurveId, Model, Surface};
 use std::collections::{BTreeMap, BTreeSet};
 use std::f64::consts::PI;
@@ -58,17 +58,6 @@ pub const MAX_PIECE_SWEEP: f64 = 0.9 * PI;
 
 /// Samples per full turn when an arc has to be written as a spline.
 const SPLINE_SAMPLES_PER_TURN: f64 = 64.0;
-
-/// `p` rotated by `angle` about the unit `axis` through `center` (Rodrigues' formula).
-fn rotate(p: Vec3, center: Vec3, axis: Vec3, angle: f64) -> Vec3 {
-    let v = sub(p, center);
-    let (s, c) = angle.sin_cos();
-    let r = add(
-        add(scale(v, c), scale(cross(axis, v), s)),
-        scale(axis, dot(axis, v) * (1.0 - c)),
-    );
-    add(center, r)
-}
 
 /// A coordinate as gmsh reads it: plain decimal, rounding noise below 1e-12 shown as 0.
 fn coordinate(v: f64) -> String {
@@ -156,30 +145,6 @@ fn fraction_of(k: i64, n: i64) -> f64 {
         k as f64 / n as f64
     } else {
         0.0
-    }
-}
-
-/// The point at `fraction` of the curve's length.
-pub(crate) fn point_at(g: &Geometry, fraction: f64) -> Vec3 {
-    match &g.shape {
-        Shape::Line => add(g.start, scale(sub(g.end, g.start), fraction)),
-        Shape::Arc {
-            center,
-            axis,
-            sweep,
-            ..
-        } => rotate(g.start, *center, *axis, sweep * fraction),
-        Shape::Polyline { points } => {
-            let mut left = g.length * fraction;
-            for w in points.windows(2) {
-                let l = distance(w[0], w[1]);
-                if left <= l {
-                    return add(w[0], scale(sub(w[1], w[0]), left / l));
-                }
-                left -= l;
-            }
-            g.end
-        }
     }
 }
 
@@ -296,7 +261,7 @@ fn write_curves(
             let end = if k1 == n {
                 b
             } else {
-                let t = geo.point(point_at(g, f1));
+                let t = geo.point(g.point_at(f1));
                 points.insert(k1, t);
                 t
             };
@@ -669,7 +634,7 @@ fn write_triangle(
                     .map_or(1, |w| w.pieces.iter().map(|&(_, n)| n).sum::<i64>());
                 c.geometry
                     .as_ref()
-                    .map_or([0.0; 3], |g| point_at(g, fraction_of(node, n)))
+                    .map_or([0.0; 3], |g| g.point_at(fraction_of(node, n)))
             }
         };
         centre = add(centre, scale(q, 1.0 / 3.0));
@@ -1120,16 +1085,17 @@ mod tests {
 
     #[test]
     fn nodes_sit_at_their_fraction_of_the_length() {
+        use crate::model::geometry::Geometry;
         let line = Geometry::line([0.0; 3], [4.0, 0.0, 0.0]).unwrap();
-        assert_eq!(point_at(&line, fraction_of(3, 8)), [1.5, 0.0, 0.0]);
+        assert_eq!(line.point_at(fraction_of(3, 8)), [1.5, 0.0, 0.0]);
         // A circle: node 1 of 4 a quarter turn on, counter-clockwise.
         let circle = Geometry::circle([1.0, 0.0, 0.0], [0.0; 3], None, None).unwrap();
-        let p = point_at(&circle, fraction_of(1, 4));
+        let p = circle.point_at(fraction_of(1, 4));
         assert!(p[0].abs() < 1e-12 && (p[1] - 1.0).abs() < 1e-12, "{p:?}");
         // A polyline of length 4: node 3 of 8 lies past its bend at length 1.
         let bent = vec![[0.0; 3], [1.0, 0.0, 0.0], [1.0, 3.0, 0.0]];
         let polyline = Geometry::polyline(bent.clone()).unwrap();
-        assert_eq!(point_at(&polyline, fraction_of(3, 8)), [1.0, 0.5, 0.0]);
+        assert_eq!(polyline.point_at(fraction_of(3, 8)), [1.0, 0.5, 0.0]);
         assert_eq!(fraction_of(2, 0), 0.0);
         // Its bend is inside the first half, not the second; a cut on the bend keeps it out.
         assert_eq!(polyline_between(&bent, 4.0, 0.0, 0.5), vec![bent[1]]);

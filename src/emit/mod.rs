@@ -182,74 +182,18 @@ fn side_out(pieces: Vec<Piece>) -> SideOut {
     }
 }
 
-/// The outer loop's mesh nodes where gmsh puts them (node k of n at fraction k / n of its
-/// curve's length, [`geo::point_at`]), in the loop's plane with the loop counter-clockwise:
-/// node x of the loop at index x. `None` when a curve has no geometry or the loop has no
-/// plane. Shared by corner placement ([`node_sides`]), the `.geo` export's fold check
-/// ([`geo::fold_warnings`]) and the preview ([`preview`]), so all see the nodes gmsh will mesh.
+/// The outer loop's mesh nodes where gmsh puts them, in the loop's plane with the loop
+/// counter-clockwise: node x of the loop at index x ([`tfi::boundary_nodes`]). Shared by corner
+/// placement ([`node_sides`]), the `.geo` export's fold check ([`geo::fold_warnings`]) and the
+/// preview ([`preview`]), so all see the nodes gmsh will mesh.
+///
+/// [`tfi::boundary_nodes`]: crate::corners::tfi::boundary_nodes
 pub(crate) fn loop_nodes(
     model: &Model,
     surface: &Surface,
     lengths: &[i64],
 ) -> Option<Vec<[f64; 2]>> {
-    loop_nodes_in_plane(model, surface, lengths).map(|(nodes, _)| nodes)
-}
-
-/// The plane [`loop_nodes`] puts a loop's nodes in: plane point `[s, t]` is the space point
-/// `s · e1 + t · e2 + offset · normal`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Plane {
-    pub e1: crate::model::geometry::Vec3,
-    pub e2: crate::model::geometry::Vec3,
-    pub normal: crate::model::geometry::Vec3,
-    pub offset: f64,
-}
-
-impl Plane {
-    /// The space point of a plane point.
-    pub fn lift(&self, p: [f64; 2]) -> crate::model::geometry::Vec3 {
-        use crate::model::geometry::{add, scale};
-        add(
-            add(scale(self.e1, p[0]), scale(self.e2, p[1])),
-            scale(self.normal, self.offset),
-        )
-    }
-}
-
-/// [`loop_nodes`] and the plane they are in.
-pub(crate) fn loop_nodes_in_plane(
-    model: &Model,
-    surface: &Surface,
-    lengths: &[i64],
-) -> Option<(Vec<[f64; 2]>, Plane)> {
-    use crate::model::geometry::{cross, dot, newell, normalize};
-    let mut points = Vec::new();
-    for (u, n) in surface.outer.uses.iter().zip(lengths) {
-        let g = model.curve(u.curve).geometry.as_ref()?;
-        for k in 0..*n {
-            let along = if u.reversed { n - k } else { k };
-            points.push(geo::point_at(g, along as f64 / *n as f64));
-        }
-    }
-    let normal = normalize(newell(&points))?;
-    let axis = if normal[0].abs() < 0.9 {
-        [1.0, 0.0, 0.0]
-    } else {
-        [0.0, 1.0, 0.0]
-    };
-    let e1 = normalize(cross(axis, normal))?;
-    let e2 = cross(normal, e1);
-    let offset = points.iter().map(|p| dot(*p, normal)).sum::<f64>() / points.len() as f64;
-    let nodes = points.iter().map(|p| [dot(*p, e1), dot(*p, e2)]).collect();
-    Some((
-        nodes,
-        Plane {
-            e1,
-            e2,
-            normal,
-            offset,
-        },
-    ))
+    crate::corners::tfi::boundary_nodes(model, surface, lengths).map(|(nodes, _)| nodes)
 }
 
 /// Node map: the corners go where [`nodes::place`](crate::corners::nodes::place) puts them on

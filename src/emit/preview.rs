@@ -13,8 +13,9 @@
 
 use super::geo;
 use crate::corners::tfi::{self, CellQuality};
+use crate::corners::tfi::{boundary_nodes, Plane};
 use crate::corners::{Corners, Layout, LayoutKind};
-use crate::emit::{loop_nodes_in_plane, surface_sides, CornerAt, Plane};
+use crate::emit::{surface_sides, CornerAt};
 use crate::intervals::Assignment;
 use crate::model::geometry::Vec3;
 use crate::model::{Model, Surface};
@@ -87,7 +88,7 @@ pub fn mapped_patch(
         return None;
     }
     let p = [p0, p0 + s[0], p0 + s[0] + s[1], p0 + s[0] + s[1] + s[2]];
-    let (nodes, plane) = loop_nodes_in_plane(model, surface, &lengths)?;
+    let (nodes, plane) = boundary_nodes(model, surface, &lengths)?;
     (nodes.len() as i64 == total).then_some(MappedPatch {
         nodes,
         lengths,
@@ -215,7 +216,7 @@ pub fn triangle_patches(
         .iter()
         .map(|u| assignment.values.get(u.curve.0).copied().unwrap_or(0))
         .collect();
-    let (nodes, plane) = loop_nodes_in_plane(model, surface, &lengths)?;
+    let (nodes, plane) = boundary_nodes(model, surface, &lengths)?;
     let total = nodes.len() as i64;
     if total == 0 {
         return None;

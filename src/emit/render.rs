@@ -115,7 +115,7 @@ impl Panel {
 /// The points along a curve from fraction `from` to `to` of its length, enough for a smooth
 /// line.
 fn samples(g: &crate::model::geometry::Geometry, from: f64, to: f64) -> Vec<Vec3> {
-    let point = |t: f64| super::geo::point_at(g, t);
+    let point = |t: f64| g.point_at(t);
     match &g.shape {
         Shape::Line => vec![point(from), point(to)],
         Shape::Arc { sweep, .. } => {
@@ -540,7 +540,7 @@ pub fn svg(picture: &Picture) -> String {
             );
             if let Some(n) = counts(crate::model::CurveId(i)) {
                 for k in 1..n {
-                    let q = panel.at(super::geo::point_at(g, k as f64 / n as f64));
+                    let q = panel.at(g.point_at(k as f64 / n as f64));
                     let _ = write!(
                         nodes,
                         "<circle cx=\"{}\" cy=\"{}\" r=\"1.8\"/>",
@@ -744,7 +744,7 @@ fn corner_points(
                     super::CornerAt::Node { curve, node } => {
                         let g = model.curve(curve).geometry.as_ref()?;
                         let n = assignment.intervals[curve.0].max(1) as f64;
-                        Some(super::geo::point_at(g, node as f64 / n))
+                        Some(g.point_at(node as f64 / n))
                     }
                 })
                 .collect()

@@ -105,6 +105,17 @@ pub fn cross(a: Vec3, b: Vec3) -> Vec3 {
 pub fn norm(a: Vec3) -> f64 {
     dot(a, a).sqrt()
 }
+/// `p` rotated by `angle` about the unit `axis` through `center` (Rodrigues' formula).
+pub fn rotate(p: Vec3, center: Vec3, axis: Vec3, angle: f64) -> Vec3 {
+    let v = sub(p, center);
+    let (s, c) = angle.sin_cos();
+    let r = add(
+        add(scale(v, c), scale(cross(axis, v), s)),
+        scale(axis, dot(axis, v) * (1.0 - c)),
+    );
+    add(center, r)
+}
+
 pub fn distance(a: Vec3, b: Vec3) -> f64 {
     norm(sub(a, b))
 }
@@ -252,6 +263,32 @@ fn arc_plane(radii: &[Vec3], normal: Option<Vec3>, scale: f64) -> Result<Vec3, G
 }
 
 impl Geometry {
+    /// The point at `fraction` of the curve's length (0 at `start`, 1 at `end`): where a mesh
+    /// node `k` of `n` evenly spaced ones sits for `fraction = k / n`, as gmsh spaces a
+    /// transfinite curve's nodes.
+    pub fn point_at(&self, fraction: f64) -> Vec3 {
+        match &self.shape {
+            Shape::Line => add(self.start, scale(sub(self.end, self.start), fraction)),
+            Shape::Arc {
+                center,
+                axis,
+                sweep,
+                ..
+            } => rotate(self.start, *center, *axis, sweep * fraction),
+            Shape::Polyline { points } => {
+                let mut left = self.length * fraction;
+                for w in points.windows(2) {
+                    let l = distance(w[0], w[1]);
+                    if left <= l {
+                        return add(w[0], scale(sub(w[1], w[0]), left / l));
+                    }
+                    left -= l;
+                }
+                self.end
+            }
+        }
+    }
+
     /// A straight line.
     pub fn line(start: Vec3, end: Vec3) -> Result<Geometry, GeometryError> {
         let d = sub(end, start);
