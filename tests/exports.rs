@@ -736,8 +736,9 @@ fn gmsh_folds_a_notched_map_exactly_where_meshc_warns() {
     }
 }
 
-/// `auto` gives up a map whose gmsh grid would fold (the notched coin, the I-beam flange) and
-/// keeps one that does not (the thin bent strip): meshed by gmsh from the `.geo` export, every
+/// `auto` gives up a map whose gmsh grid would fold (the notched coin, the I-beam flange), takes
+/// other corners that do not (the L), and keeps a map that does not fold (the thin bent strip):
+/// meshed by gmsh from the `.geo` export, every
 /// surface `auto` maps has no folded quad and a worst corner sine and minSICN above 0.1, with
 /// no W0601.
 #[test]
@@ -750,6 +751,7 @@ fn auto_maps_only_what_gmsh_meshes_without_folds() {
         ("auto-coin-notch", "coin", "pave"),
         ("auto-ibeam-flange", "flange", "pave"),
         ("auto-thin-strip", "strip", "map"),
+        ("auto-l-next-corners", "plate", "map"),
     ] {
         let path = root().join(format!("tests/cases/corners/{fixture}.mesh"));
         let out = dir.path().join(format!("{fixture}.geo"));

@@ -19,8 +19,10 @@
 //! `constrain`) are the interval stage's.
 
 use super::{plural, SurfaceCtx, AUTO_REFLEX_DEGREES};
+use crate::corners::quality::{better, map_feasible, map_quality};
 use crate::corners::submap::{type_loops, SubmapError, UseRef};
-use crate::corners::view::{compatible, Count, Pins, Tally};
+use crate::corners::view::{compatible, Count, LoopView, Pins, Tally};
+use crate::corners::MapPick;
 use crate::corners::{
     AutoCandidate, AutoChoice, Layout, LayoutKind, Method, Strategy, AUTO_MAP_THRESHOLD,
 };
@@ -134,7 +136,11 @@ impl SurfaceCtx<'_> {
     /// (no interval assignment, or a folded grid: `corners::revisit`) is not chosen again.
     fn unless_excluded(&self, trial: Trial) -> Trial {
         let scheme = trial.candidate.scheme;
-        match self.excluded.iter().find(|e| e.scheme == scheme) {
+        match self
+            .excluded
+            .iter()
+            .find(|e| e.scheme == scheme && e.corners.is_none())
+        {
             Some(e) if trial.candidate.feasible => Trial::infeasible(scheme, e.why.clone()),
             _ => trial,
         }
@@ -160,9 +166,22 @@ impl SurfaceCtx<'_> {
                 ),
             );
         }
-        let (got, _) = self.best_map(placements, strategy);
+        let banned: Vec<[usize; 4]> = self.excluded.iter().filter_map(|e| e.corners).collect();
+        let got = if banned.is_empty() {
+            self.best_map(placements, strategy).0
+        } else {
+            let pins = placements
+                .first()
+                .cloned()
+                .unwrap_or_else(|| Pins::none(self.view.len()));
+            next_map(&self.view, &pins, &banned)
+        };
         let Some((corners, quality)) = got.choice else {
-            return Trial::infeasible(Scheme::Map, "no feasible map corners".to_string());
+            let why = match self.excluded.iter().rev().find(|e| e.corners.is_some()) {
+                Some(e) => format!("{}; no other map corners", e.why),
+                None => "no feasible map corners".to_string(),
+            };
+            return Trial::infeasible(Scheme::Map, why);
         };
         let q = quality.total();
         auto.map_quality = Some(q);
@@ -171,24 +190,35 @@ impl SurfaceCtx<'_> {
             .filter(|i| !corners.contains(i))
             .filter(|&i| self.view.uses[i].angle.to_degrees() > AUTO_REFLEX_DEGREES)
             .count();
+        let other = match banned.len() {
+            0 => String::new(),
+            _ => format!(
+                "{}; other ",
+                self.excluded
+                    .iter()
+                    .rev()
+                    .find(|e| e.corners.is_some())
+                    .map_or("", |e| e.why.as_str())
+            ),
+        };
         if q > AUTO_MAP_THRESHOLD {
             Trial::feasible(
                 Scheme::Map,
-                format!("map corners score {q:.3} > {AUTO_MAP_THRESHOLD}"),
+                format!("{other}map corners score {q:.3} > {AUTO_MAP_THRESHOLD}"),
                 false,
             )
             .with_corners(kind, got.method)
         } else if reflex > 1 {
             Trial::feasible(
                 Scheme::Map,
-                format!("map sides would pass {reflex} reflex vertices"),
+                format!("{other}map sides would pass {reflex} reflex vertices"),
                 false,
             )
             .with_corners(kind, got.method)
         } else {
             Trial::feasible(
                 Scheme::Map,
-                format!("map corners score {q:.3} <= {AUTO_MAP_THRESHOLD}"),
+                format!("{other}map corners score {q:.3} <= {AUTO_MAP_THRESHOLD}"),
                 true,
             )
             .with_corners(kind, got.method)
@@ -315,4 +345,52 @@ impl SurfaceCtx<'_> {
             format!("{}: {tail}", notes.join("; "))
         };
     }
+}
+
+/// Map corner sets examined for a surface whose best ones were given up: every choice
+/// containing the pins, up to this many (beyond it the map is given up as a whole).
+pub const NEXT_MAP_LIMIT: u64 = 50_000;
+
+/// The best feasible map corners containing the pins, other than the `banned` sets (the map
+/// `auto` gave up because gmsh's grid of it folds): the next corner set.
+fn next_map(view: &LoopView, pins: &Pins, banned: &[[usize; 4]]) -> MapPick {
+    let n = view.len();
+    let mut pick = MapPick {
+        choice: None,
+        method: Method::Exhaustive,
+        proven: true,
+        examined: 0,
+        exhaustive_too_large: false,
+        why: None,
+    };
+    if crate::corners::exhaustive::choice_count(n, pins.len()) > NEXT_MAP_LIMIT {
+        return pick;
+    }
+    for a in 0..n {
+        for b in a + 1..n {
+            for c in b + 1..n {
+                for d in c + 1..n {
+                    let corners = [a, b, c, d];
+                    if pins.positions().iter().any(|p| !corners.contains(p))
+                        || banned.contains(&corners)
+                    {
+                        continue;
+                    }
+                    pick.examined += 1;
+                    if !map_feasible(view, corners) {
+                        continue;
+                    }
+                    let q = map_quality(view, corners);
+                    if pick
+                        .choice
+                        .as_ref()
+                        .is_none_or(|(_, b)| better(q.total(), b.total()))
+                    {
+                        pick.choice = Some((corners, q));
+                    }
+                }
+            }
+        }
+    }
+    pick
 }

@@ -239,10 +239,13 @@ pub struct AutoChoice {
     pub candidates: Vec<AutoCandidate>,
 }
 
-/// A scheme `auto` may no longer choose for a surface, and why (`revisit.rs`).
+/// A scheme, or one map corner set, that `auto` may no longer choose for a surface, and why
+/// (`revisit.rs`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Excluded {
     pub scheme: Scheme,
+    /// Only these map corners (outer-loop positions, sorted); `None`: the whole scheme.
+    pub corners: Option<[usize; 4]>,
     pub why: String,
 }
 

@@ -2,7 +2,9 @@
 //! not (shared curves tie the maps together). When the interval stage finds no assignment, the
 //! first `auto` surface its explanation touches chooses again without the scheme it had (map,
 //! then submap, then pave), and the model is solved again, one surface per round, until it
-//! solves or no surface in the explanation has a scheme left.
+//! solves or no surface in the explanation has a scheme left. Once it solves, an `auto` map
+//! whose grid gmsh would fold (the caller measures it) takes its next corner set, up to
+//! [`MAX_CORNER_SETS`], then submap, then pave ([`unfold`]).
 //!
 //! In: the model, its corners and the interval stage's diagnostics. Out: which surfaces to
 //! revisit ([`core`]), their new layouts ([`choose_again`]), and the note for an explanation
@@ -105,6 +107,7 @@ pub fn choose_again(
         s,
         Excluded {
             scheme: before,
+            corners: None,
             why,
         },
         revisits,
@@ -132,8 +135,12 @@ pub fn maps_at_risk(model: &Model, corners: &Corners) -> Vec<SurfaceId> {
         .collect()
 }
 
+/// A folding map tries at most this many corner sets before map is given up as a whole.
+pub const MAX_CORNER_SETS: usize = 3;
+
 /// Give up the maps of `folds` (surface and its grid's worst sine, below [`AUTO_MIN_SINE`]):
-/// each chooses again without map. Returns false when none changed.
+/// each tries its next corner set, and after [`MAX_CORNER_SETS`] chooses again without map.
+/// Returns false when none changed.
 pub fn unfold(
     model: &Model,
     options: &CornerOptions,
@@ -143,20 +150,29 @@ pub fn unfold(
 ) -> bool {
     let mut changed = false;
     for &(s, sine) in folds {
+        let LayoutKind::Map { corners: at, .. } = corners.layouts[s.0].kind else {
+            continue;
+        };
+        let uses = &model.surface(s).outer.uses;
+        let names: Vec<&str> = at
+            .iter()
+            .map(|&p| model.vertex(uses[p].start).name.as_str())
+            .collect();
+        let sets = revisits
+            .tried
+            .get(&s)
+            .map_or(0, |t| t.iter().filter(|e| e.scheme == Scheme::Map).count());
         let why = format!(
-            "map's grid with the assigned counts has a cell angle of sine {sine:.3} < {AUTO_MIN_SINE}"
+            "the map on {} (corner set {} of at most {MAX_CORNER_SETS}) has a grid cell angle of sine {sine:.3} < {AUTO_MIN_SINE} with the assigned counts",
+            names.join(" "),
+            sets + 1
         );
-        changed |= give_up(
-            model,
-            options,
-            corners,
-            s,
-            Excluded {
-                scheme: Scheme::Map,
-                why,
-            },
-            revisits,
-        );
+        let scheme = Excluded {
+            scheme: Scheme::Map,
+            corners: (sets + 1 < MAX_CORNER_SETS).then_some(at),
+            why,
+        };
+        changed |= give_up(model, options, corners, s, scheme, revisits);
     }
     changed
 }
@@ -170,7 +186,7 @@ fn give_up(
     scheme: Excluded,
     revisits: &mut Revisits,
 ) -> bool {
-    let before = corners.layouts[s.0].scheme;
+    let before = corners.layouts[s.0].kind.clone();
     let tried = revisits.tried.entry(s).or_default();
     tried.push(scheme);
     // Map, submap, then pave: a triangle is `auto`'s choice only where it is the shape's own
@@ -178,12 +194,13 @@ fn give_up(
     let mut excluded = tried.clone();
     excluded.push(Excluded {
         scheme: Scheme::Triangle,
+        corners: None,
         why: "triangle is taken only as the first choice".to_string(),
     });
     // The diagnostics are the first choice's, already reported, or not errors of its own.
     let mut ignored = Vec::new();
     match pick_surface(model, s, options, &excluded, &mut ignored) {
-        Some(layout) if layout.scheme != before => {
+        Some(layout) if layout.kind != before => {
             corners.layouts[s.0] = layout;
             true
         }
