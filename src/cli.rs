@@ -7,6 +7,7 @@
 
 use crate::codes::Code;
 use crate::diagnostic::{self, Diagnostic, Label};
+use crate::limits::MAX_FILE_BYTES;
 use crate::source::{Source, Span};
 use crate::{compile, corners, emit, intervals, Compiled, Options, Stage};
 use clap::{Args, Parser, Subcommand, ValueEnum};
@@ -21,6 +22,7 @@ Examples:
   meshc check --format short models/*.mesh
   meshc corners examples/l-bracket.mesh
   meshc solve examples/plate.mesh --format json -o plate.json
+  meshc render examples/l-bracket.mesh -o bracket.svg
   meshc fmt --check examples/*.mesh
   meshc lsp                                   # started by an editor, see editors/README.md";
 
@@ -74,6 +76,24 @@ Examples:
   meshc corners plate.mesh --format json              # surfaces and diagnostics on stdout"
     )]
     Corners(CornersArgs),
+    /// Draw the model with its corners, sides, mesh nodes and preview grids (SVG or PNG).
+    #[command(
+        after_help = "Draws every surface (a 3D model: each in its own plane, side by side): the
+sides of each surface in colour on its side of the curves, the chosen corners, every curve's
+mesh nodes at its assigned intervals, for every mapped surface the transfinite grid gmsh makes
+of exactly those intervals (a triangle: its three quads) with its smallest scaled Jacobian (as
+`solve --quality`), submapped
+surfaces with their vertex types (E end, S side, C corner, R reversal) and sides coloured by
+direction, and surfaces whose corners or intervals fail in red with the reason. The picture is
+written also when the model is infeasible (exit 3); input errors leave nothing to draw (exit 1).
+`-o` ending in `.png` writes PNG (text drawn with the system's fonts), anything else SVG.
+
+Examples:
+  meshc render examples/l-bracket.mesh -o bracket.svg
+  meshc render examples/octagon.mesh -o octagon.png
+  meshc render examples/octagon.mesh --corners smallest-angle -o baseline.svg"
+    )]
+    Render(RenderArgs),
     /// Print files in the canonical layout (or rewrite them, or check them).
     #[command(
         after_help = "One canonical layout: one statement per line; runs of vertices, curves and
@@ -119,6 +139,30 @@ pub struct FmtArgs {
     /// Print nothing but the names of files that would change; exit 1 if there are any.
     #[arg(long)]
     pub check: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    /// The `.mesh` file to draw; `-` reads standard input.
+    #[arg(value_name = "FILE")]
+    pub file: String,
+    /// Where to write the picture (atomically): PNG when it ends in `.png`, else SVG.
+    #[arg(short, long, value_name = "FILE")]
+    pub output: String,
+    /// Pixels per SVG unit in a PNG (the SVG is 1,370 units wide).
+    #[arg(long, value_name = "FACTOR", default_value = "1", value_parser = parse_zoom)]
+    pub zoom: f32,
+    #[command(flatten)]
+    pub common: CommonArgs,
+    #[command(flatten)]
+    pub assign: AssignArgs,
+}
+
+fn parse_zoom(text: &str) -> Result<f32, String> {
+    match text.parse::<f32>() {
+        Ok(z) if z.is_finite() && (0.1..=8.0).contains(&z) => Ok(z),
+        _ => Err(format!("`{text}` is not a zoom between 0.1 and 8")),
+    }
 }
 
 #[derive(Args, Debug)]
@@ -174,6 +218,12 @@ pub struct SolveArgs {
     /// replaced by a complete result).
     #[arg(short, long, value_name = "FILE")]
     pub output: Option<String>,
+    /// Add to the report the quality of each mapped or triangle surface's preview grids
+    /// (transfinite interpolation with the assigned intervals, as gmsh meshes them from `--emit
+    /// geo`): cells, min and mean scaled Jacobian (gmsh's minSJ), inverted cells. The solve JSON
+    /// always has them (`"quality"`).
+    #[arg(long)]
+    pub quality: bool,
     /// What to write instead of the report: the solve JSON, the interval problem as a MILP
     /// (CPLEX LP or free MPS, also for infeasible models), or a gmsh `.geo` script.
     #[arg(long, value_enum, value_name = "KIND")]
@@ -316,12 +366,77 @@ pub fn run(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 {
         }
     };
     match cli.command {
-        Command::Check(args) => check(&args),
-        Command::Solve(args) => solve(&args),
-        Command::Corners(args) => corners_command(&args),
-        Command::Fmt(args) => fmt(&args),
+        Command::Check(args) => guarded(|| check(&args)),
+        Command::Solve(args) => guarded(|| solve(&args)),
+        Command::Corners(args) => guarded(|| corners_command(&args)),
+        Command::Render(args) => guarded(|| render(&args)),
+        Command::Fmt(args) => guarded(|| fmt(&args)),
+        // The server catches panics per request and logs them to the client (stderr).
         Command::Lsp(args) => lsp(&args),
     }
+}
+
+/// Where the panic hook leaves the message and location of the last panic on this process.
+static LAST_PANIC: std::sync::Mutex<Option<String>> = std::sync::Mutex::new(None);
+
+/// Run a command so that a panic anywhere in it (a bug in meshc) ends in an E0903 diagnostic
+/// and exit 101, never a raw backtrace. Output files are written atomically, so a panic before
+/// the rename leaves an existing file as it was.
+pub fn guarded(command: impl FnOnce() -> i32) -> i32 {
+    let previous = std::panic::take_hook();
+    std::panic::set_hook(Box::new(|info| {
+        let payload = info.payload();
+        let message = payload
+            .downcast_ref::<&str>()
+            .copied()
+            .or_else(|| payload.downcast_ref::<String>().map(String::as_str))
+            .unwrap_or("(no message)");
+        let mut what = message.to_string();
+        if let Some(at) = info.location() {
+            what = format!("{what} (at {}:{})", at.file(), at.line());
+        }
+        if std::env::var_os("RUST_BACKTRACE").is_some_and(|v| v != "0") {
+            what = format!("{what}\n{}", std::backtrace::Backtrace::force_capture());
+        }
+        let mut last = LAST_PANIC.lock().unwrap_or_else(|e| e.into_inner());
+        // The first panic is the cause; a panic in another thread that follows is an echo.
+        last.get_or_insert(what);
+    }));
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(command));
+    std::panic::set_hook(previous);
+    match result {
+        Ok(code) => code,
+        Err(_) => {
+            let what = LAST_PANIC
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .take()
+                .unwrap_or_else(|| "(no message)".to_string());
+            let d = internal_error(&what);
+            let stderr = std::io::stderr();
+            let _ = stderr.lock().write_all(
+                diagnostic::render_text(&Source::new("meshc", ""), &d, false).as_bytes(),
+            );
+            101
+        }
+    }
+}
+
+/// The E0903 diagnostic for a panic whose message (and location) is `what`.
+fn internal_error(what: &str) -> Diagnostic {
+    Diagnostic::new(
+        Code::E0903,
+        format!("internal error: meshc crashed: {what}"),
+        Label::bare(Span::new(0, 0)),
+    )
+    .with_note(format!(
+        "meshc {} on {}; set RUST_BACKTRACE=1 for a backtrace",
+        env!("CARGO_PKG_VERSION"),
+        std::env::consts::OS
+    ))
+    .with_help(
+        "this is a bug in meshc: please report it with the input file and the command line; no output file was changed",
+    )
 }
 
 /// `meshc fmt`: each file in the canonical layout, printed, rewritten or checked.
@@ -367,7 +482,7 @@ pub fn fmt(args: &FmtArgs) -> i32 {
             }
         } else if args.write {
             if changes {
-                if let Err(d) = write_atomically(path, &formatted) {
+                if let Err(d) = write_atomically(path, |w| w.write_all(formatted.as_bytes())) {
                     let empty = Source::new(path.clone(), "");
                     print_diagnostics(&empty, std::slice::from_ref(&*d), &text_diagnostics);
                     exit = diagnostic::most_urgent(exit, 2);
@@ -394,12 +509,23 @@ pub fn lsp(args: &LspArgs) -> i32 {
 // Called once per file, so the large error (it carries the source for rendering) costs nothing.
 #[allow(clippy::result_large_err)]
 pub fn read_source(path: &str) -> Result<Source, (Source, Diagnostic)> {
-    let (name, bytes) = if path == "-" {
+    // One byte past the limit is read, to tell a file of exactly the limit from a larger one
+    // without reading (or holding) all of a huge one.
+    let read_limited = |reader: &mut dyn Read| {
         let mut buf = Vec::new();
-        let r = std::io::stdin().read_to_end(&mut buf);
-        ("<stdin>".to_string(), r.map(|_| buf))
+        reader
+            .take(MAX_FILE_BYTES + 1)
+            .read_to_end(&mut buf)
+            .map(|_| buf)
+    };
+    let (name, bytes) = if path == "-" {
+        ("<stdin>".to_string(), read_limited(&mut std::io::stdin()))
     } else {
-        (path.to_string(), std::fs::read(path))
+        let file = std::fs::File::open(path);
+        (
+            path.to_string(),
+            file.and_then(|mut f| read_limited(&mut f)),
+        )
     };
     let bytes = match bytes {
         Ok(b) => b,
@@ -418,6 +544,18 @@ pub fn read_source(path: &str) -> Result<Source, (Source, Diagnostic)> {
             return Err((Source::new(name, ""), d));
         }
     };
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        let d = Diagnostic::new(
+            Code::E0003,
+            format!(
+                "`{name}` is larger than the {} MiB meshc reads",
+                MAX_FILE_BYTES >> 20
+            ),
+            Label::bare(Span::new(0, 0)),
+        )
+        .with_help("split the model into several files");
+        return Err((Source::new(name, ""), d));
+    }
     match String::from_utf8(bytes) {
         Ok(text) => Ok(Source::new(name, text)),
         Err(e) => {
@@ -604,10 +742,12 @@ pub fn solve(args: &SolveArgs) -> i32 {
         None => emit::json::unsolved(status, json_diagnostics()),
     };
     let mut note: Option<String> = None;
-    let text: Option<String> = match args.emit {
-        None if json_format => solved.map(|_| json_document()),
-        None => solved.map(|(m, c, a)| emit::text::report(m, c, a)),
-        Some(Emit::Json) => Some(json_document()),
+    let text: Option<Document> = match args.emit {
+        None if json_format => solved.map(|_| Document::Text(json_document())),
+        None => {
+            solved.map(|(m, c, a)| Document::Text(emit::text::report_with(m, c, a, args.quality)))
+        }
+        Some(Emit::Json) => Some(Document::Text(json_document())),
         Some(kind @ (Emit::Lp | Emit::Mps)) => match (&compiled.model, &compiled.corners) {
             (Some(model), Some(corners)) if matches!(exit, 0 | 3 | 4) => {
                 let problem = intervals::assemble::assemble(model, corners);
@@ -632,10 +772,7 @@ pub fn solve(args: &SolveArgs) -> i32 {
                         kind.as_str()
                     ));
                 }
-                Some(match kind {
-                    Emit::Lp => emit::lp::render(&formulation),
-                    _ => emit::mps::render(&formulation),
-                })
+                Some(Document::Formulation(kind, formulation))
             }
             _ => {
                 note = Some(format!(
@@ -646,9 +783,12 @@ pub fn solve(args: &SolveArgs) -> i32 {
             }
         },
         Some(Emit::Geo) => match solved {
-            Some((model, corners, assignment)) => {
-                Some(emit::geo::render(model, corners, assignment, &source.name))
-            }
+            Some((model, corners, assignment)) => Some(Document::Text(emit::geo::render(
+                model,
+                corners,
+                assignment,
+                &source.name,
+            ))),
             None => {
                 note = Some("no geo file was written: it needs an interval assignment".to_string());
                 None
@@ -664,7 +804,7 @@ pub fn solve(args: &SolveArgs) -> i32 {
     match text {
         Some(text) => match &args.output {
             Some(path) => {
-                if let Err(d) = write_atomically(path, &text) {
+                if let Err(d) = write_atomically(path, |w| text.write_to(w)) {
                     let empty = Source::new(path.clone(), "");
                     print_diagnostics(&empty, std::slice::from_ref(&*d), &args.common);
                     if json_format {
@@ -677,7 +817,12 @@ pub fn solve(args: &SolveArgs) -> i32 {
                     exit = diagnostic::most_urgent(exit, 2);
                 }
             }
-            None => out(&text),
+            None => {
+                // As with `out`: a reader that closed the pipe early is not an error.
+                let stdout = std::io::stdout();
+                let mut w = std::io::BufWriter::new(stdout.lock());
+                let _ = text.write_to(&mut w).and_then(|()| w.flush());
+            }
         },
         None => {
             if json_format && export.is_none() {
@@ -692,6 +837,78 @@ pub fn solve(args: &SolveArgs) -> i32 {
     exit
 }
 
+/// `meshc render`: draw what every stage decided ([`emit::render`]) and write it atomically to
+/// `-o` as SVG or PNG. Corners are picked surface by surface, so a surface that fails is drawn
+/// (in red, with its diagnostic) beside the others; without an assignment there are no mesh
+/// nodes or grids. Diagnostics are printed as `--format` says (JSON on stdout).
+pub fn render(args: &RenderArgs) -> i32 {
+    let options = Options {
+        intervals: args.assign.options(),
+        ..args.common.options()
+    };
+    let Some((source, compiled)) =
+        compile_files(std::slice::from_ref(&args.file), &options, Stage::Intervals).pop()
+    else {
+        return 2;
+    };
+    print_diagnostics(&source, &compiled.diagnostics, &args.common);
+    let mut diagnostics: Vec<diagnostic::JsonDiagnostic> = compiled
+        .diagnostics
+        .iter()
+        .map(|d| diagnostic::to_json(&source, d))
+        .collect();
+    let mut exit = compiled.exit_code();
+    if let Some(model) = &compiled.model {
+        let each;
+        let layouts = match &compiled.corners {
+            Some(corners) => emit::layout_of_surface(model, corners),
+            None => {
+                each = corners::pick_each(model, &options.corners).0;
+                each.iter().map(Option::as_ref).collect()
+            }
+        };
+        let picture = emit::render::Picture {
+            model,
+            layouts,
+            solved: compiled.corners.as_ref().zip(compiled.assignment.as_ref()),
+            errors: compiled
+                .diagnostics
+                .iter()
+                .filter(|d| d.is_error())
+                .collect(),
+            title: &source.name,
+        };
+        let svg = emit::render::svg(&picture);
+        let bytes = if args.output.to_ascii_lowercase().ends_with(".png") {
+            emit::render::png(&svg, args.zoom).map_err(|reason| {
+                Box::new(
+                    Diagnostic::new(
+                        Code::E0005,
+                        format!("cannot draw `{}` as PNG: {reason}", args.output),
+                        Label::bare(Span::new(0, 0)),
+                    )
+                    .with_help("write SVG instead (`-o FILE.svg`), or lower `--zoom`"),
+                )
+            })
+        } else {
+            Ok(svg.into_bytes())
+        };
+        if let Err(d) = bytes.and_then(|b| write_atomically(&args.output, |w| w.write_all(&b))) {
+            let empty = Source::new(args.output.clone(), "");
+            print_diagnostics(&empty, std::slice::from_ref(&d), &args.common);
+            diagnostics.push(diagnostic::to_json(&empty, &d));
+            exit = diagnostic::most_urgent(exit, 2);
+        }
+    } else if args.common.format != Format::Json {
+        eprintln!("note: nothing was drawn: the model has errors");
+    }
+    if args.common.format == Format::Json {
+        let doc = serde_json::json!({ "version": 1, "diagnostics": diagnostics });
+        out(&(serde_json::to_string_pretty(&doc).expect("diagnostics serialize") + "\n"));
+    }
+    exit
+}
+
 /// Write to stdout. A reader that stops early (`meshc solve m.mesh | head`) closes the pipe;
 /// that is no reason to panic, so write errors are ignored here.
 fn out(text: &str) {
@@ -701,9 +918,30 @@ fn out(text: &str) {
         .and_then(|()| stdout.flush());
 }
 
-/// Write `text` to `path` through a temporary file in the same directory, so readers never see
-/// a half-written file and an existing one survives any failure.
-fn write_atomically(path: &str, text: &str) -> Result<(), Box<Diagnostic>> {
+/// What `meshc solve` writes: text made whole, or an LP or MPS file written as it is produced
+/// (on the largest models the file is larger than everything else meshc holds).
+enum Document {
+    Text(String),
+    Formulation(Emit, emit::formulation::Formulation),
+}
+
+impl Document {
+    fn write_to(&self, w: &mut dyn Write) -> std::io::Result<()> {
+        match self {
+            Document::Text(text) => w.write_all(text.as_bytes()),
+            Document::Formulation(Emit::Lp, f) => emit::lp::write(f, w),
+            Document::Formulation(_, f) => emit::mps::write(f, w),
+        }
+    }
+}
+
+/// Write to `path` through a temporary file in the same directory, so readers never see a
+/// half-written file and an existing one survives any failure: `write` fills the temporary
+/// file (buffered), which replaces `path` only once complete and synced.
+fn write_atomically(
+    path: &str,
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<(), Box<Diagnostic>> {
     let target = std::path::Path::new(path);
     let dir = match target.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
@@ -718,7 +956,12 @@ fn write_atomically(path: &str, text: &str) -> Result<(), Box<Diagnostic>> {
         .with_help("check that the directory exists and is writable")
     };
     let mut file = tempfile::NamedTempFile::new_in(&dir).map_err(fail)?;
-    file.write_all(text.as_bytes()).map_err(fail)?;
+    {
+        let mut buffered = std::io::BufWriter::with_capacity(1 << 16, file.as_file_mut());
+        write(&mut buffered)
+            .and_then(|()| buffered.flush())
+            .map_err(fail)?;
+    }
     file.as_file().sync_all().map_err(fail)?;
     // A temporary file is private (0600); give the result the permissions an ordinary new file
     // gets, or keep those of the file it replaces.
@@ -762,4 +1005,38 @@ pub fn corners_command(args: &CornersArgs) -> i32 {
         out(&corners::report::text(model, corners));
     }
     compiled.exit_code()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_panic_becomes_exit_101_and_the_previous_hook_is_restored() {
+        assert_eq!(guarded(|| 7), 7);
+        let code = guarded(|| panic!("index 9 out of range"));
+        assert_eq!(code, 101);
+        // The message went into the diagnostic, not into the slot for the next panic.
+        assert!(LAST_PANIC.lock().unwrap().is_none());
+        assert_eq!(guarded(|| 0), 0);
+    }
+
+    #[test]
+    fn the_internal_error_names_the_cause_and_asks_for_a_report() {
+        let d = internal_error("index 9 out of range (at src/x.rs:3)");
+        assert_eq!(d.code, Code::E0903);
+        assert_eq!(d.code.class(), crate::codes::Class::Internal);
+        let text = diagnostic::render_text(&Source::new("meshc", ""), &d, false);
+        assert!(
+            text.starts_with(
+                "[E0903] Error: internal error: meshc crashed: index 9 out of range (at src/x.rs:3)\n"
+            ),
+            "{text}"
+        );
+        assert!(
+            text.contains("Help: this is a bug in meshc: please report it"),
+            "{text}"
+        );
+        assert!(text.contains("RUST_BACKTRACE=1"), "{text}");
+    }
 }

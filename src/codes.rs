@@ -53,7 +53,9 @@ codes! {
     // --- input and I/O (E00xx) ---
     E0001, Io, "file cannot be read";
     E0002, Io, "file is not valid UTF-8";
+    E0003, Io, "file is too large";
     E0004, Io, "output file cannot be written";
+    E0005, Io, "picture cannot be rasterised";
     W0001, Advice, "file defines nothing";
     // --- syntax (E01xx) ---
     E0101, Input, "syntax error";
@@ -65,6 +67,7 @@ codes! {
     E0107, Input, "attribute given twice or in conflict";
     E0108, Input, "invalid constraint";
     E0109, Input, "invalid angle";
+    E0110, Input, "input exceeds a limit";
     // --- names and topology (E02xx) ---
     E0201, Input, "duplicate name";
     E0202, Input, "unknown name";
@@ -107,11 +110,13 @@ codes! {
     E0503, Infeasible, "interval counts contradict each other";
     E0504, Infeasible, "parity or divisibility contradiction";
     E0505, Infeasible, "no whole-number interval counts";
+    E0506, TimeLimit, "search for whole-number counts gave up";
     // --- exports (W06xx) ---
     W0601, Advice, "gmsh's transfinite mesh folds";
     // --- internal errors (E09xx) ---
     E0901, Internal, "assignment breaks a rule";
     E0902, Internal, "solver failure";
+    E0903, Internal, "meshc crashed";
 }
 
 impl std::fmt::Display for Code {

@@ -20,6 +20,7 @@
 //! | `submap.rs` | submap vertex types, logical directions, equal-sum pairs |
 //! | `triangle.rs` | triangle corners: quality, the triangle rules, search |
 //! | `nodes.rs` | corners on mesh nodes: the piece plan before assignment, node positions after |
+//! | `tfi.rs` | the transfinite (Coons) patch of a mapped surface as gmsh builds it; cell quality |
 //! | `pick.rs` | per-surface strategy, pins, schemes, diagnostics |
 //! | `auto.rs` | `auto`: each candidate scheme checked on its own rules, the choice and why |
 //! | `report.rs` | `meshc corners` output (text and JSON) |
@@ -40,11 +41,12 @@ pub mod revisit;
 pub mod shift;
 pub mod smallest_angle;
 pub mod submap;
+pub mod tfi;
 pub mod triangle;
 pub mod view;
 
 pub use pick::{
-    pick, pick_map, pick_map_unshifted, pick_surface, MapPick, AUTO_MAP_THRESHOLD,
+    pick, pick_each, pick_map, pick_map_unshifted, pick_surface, MapPick, AUTO_MAP_THRESHOLD,
     AUTO_TRIANGLE_THRESHOLD,
 };
 

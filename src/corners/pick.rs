@@ -230,19 +230,34 @@ fn provable_path(view: &LoopView, pins: &Pins) -> MapPick {
 
 /// The corners of every surface, or diagnostics saying why some surface has none.
 pub fn pick(model: &Model, options: &CornerOptions) -> (Option<Corners>, Vec<Diagnostic>) {
-    let mut diagnostics = Vec::new();
-    let mut layouts = Vec::with_capacity(model.surfaces.len());
-    let mut failed = false;
-    for i in 0..model.surfaces.len() {
-        match pick_surface(model, SurfaceId(i), options, &[], &mut diagnostics) {
-            Some(layout) => layouts.push(layout),
-            None => failed = true,
-        }
-    }
-    if failed || diagnostics.iter().any(Diagnostic::is_error) {
+    let (layouts, diagnostics) = pick_each(model, options);
+    if layouts.iter().any(Option::is_none) || diagnostics.iter().any(Diagnostic::is_error) {
         return (None, diagnostics);
     }
-    (Some(Corners { layouts }), diagnostics)
+    (
+        Some(Corners {
+            layouts: layouts.into_iter().flatten().collect(),
+        }),
+        diagnostics,
+    )
+}
+
+/// [`pick`] surface by surface: the layout of every surface that has one (`None` where the
+/// surface failed), even when another failed, for tools that show what could be decided
+/// (`meshc render`).
+pub fn pick_each(model: &Model, options: &CornerOptions) -> (Vec<Option<Layout>>, Vec<Diagnostic>) {
+    let mut diagnostics = Vec::new();
+    let mut layouts = Vec::with_capacity(model.surfaces.len());
+    for i in 0..model.surfaces.len() {
+        layouts.push(pick_surface(
+            model,
+            SurfaceId(i),
+            options,
+            &[],
+            &mut diagnostics,
+        ));
+    }
+    (layouts, diagnostics)
 }
 
 /// The layout of one surface; an `auto` surface does not choose the schemes in `excluded`
