@@ -15,7 +15,7 @@
 //! same tie-break (the smallest values in variable order, here the smaller `v`) as the general
 //! path.
 
-use crate::intervals::objective::{deviation, Level, ObjectiveKind};
+use crate::intervals::objective::{FastLevel, ObjectiveKind};
 use crate::intervals::problem::{Block, Problem, RowRelation};
 use num_bigint::BigInt;
 use num_rational::BigRational;
@@ -34,9 +34,9 @@ struct Chain {
     /// An `even` row that no value can meet (an even coefficient with an odd constant, or two
     /// opposite parities).
     contradictory: bool,
-    /// The distinct goals of the soft curves, each with how many curves have it (a strip of
-    /// equal cells has one goal many times over: each is evaluated once).
-    goals: Vec<(BigRational, usize)>,
+    /// The distinct goals of the soft curves (exact, and as a float), each with how many curves
+    /// have it (a strip of equal cells has one goal many times over: each is evaluated once).
+    goals: Vec<(BigRational, f64, usize)>,
 }
 
 /// The block as a chain, or `None` if some row is not one of the two chain forms or the rows
@@ -79,22 +79,22 @@ fn chain_of(problem: &Problem, block: &Block) -> Option<Chain> {
         return None;
     }
     let (mut lo, mut hi) = (i64::MIN, i64::MAX);
-    let mut goals: Vec<&BigRational> = Vec::new();
+    let mut goals: Vec<(&BigRational, f64)> = Vec::new();
     for &id in &block.variables {
         let var = problem.variable(id);
         let (a, b) = var.range();
         lo = lo.max(a);
         hi = hi.min(b);
         if let Some(g) = &var.goal {
-            goals.push(&g.exact);
+            goals.push((&g.exact, g.value));
         }
     }
-    goals.sort();
-    let mut runs: Vec<(BigRational, usize)> = Vec::new();
-    for g in goals {
+    goals.sort_by(|a, b| a.0.cmp(b.0));
+    let mut runs: Vec<(BigRational, f64, usize)> = Vec::new();
+    for (g, value) in goals {
         match runs.last_mut() {
-            Some((last, count)) if last == g => *count += 1,
-            _ => runs.push((g.clone(), 1)),
+            Some((last, _, count)) if last == g => *count += 1,
+            _ => runs.push((g.clone(), value, 1)),
         }
     }
     Some(Chain {
@@ -150,15 +150,15 @@ pub(super) fn solve(
     if (to - from) / step + 1 > MAX_CANDIDATES {
         return None;
     }
-    let mut best: Option<(Runs, i64)> = None;
+    let mut best: Option<(Vec<(FastLevel, usize)>, i64)> = None;
     let mut v = from;
     while v <= to {
         let x = i64::try_from(v).ok()?;
         // The sorted deviation vector, as runs of equal entries.
-        let mut vector: Runs = chain
+        let mut vector: Vec<(FastLevel, usize)> = chain
             .goals
             .iter()
-            .map(|(g, count)| (deviation(objective, g, x), *count))
+            .map(|(g, value, count)| (FastLevel::new(objective, g, *value, x), *count))
             .collect();
         vector.sort_by(|p, q| q.0.cmp(&p.0));
         // Values rise with `v`: on a tie the earlier (smaller) value stays, the tie-break.
@@ -175,12 +175,9 @@ pub(super) fn solve(
     Some(Some(vec![x; n]))
 }
 
-/// A sorted deviation vector as runs `(entry, repeats)`.
-type Runs = Vec<(Level, usize)>;
-
 /// Compare two sorted vectors of the same length given as runs `(entry, repeats)`, as the
 /// vectors themselves would compare (lexicographically).
-fn cmp_runs(a: &[(Level, usize)], b: &[(Level, usize)]) -> std::cmp::Ordering {
+fn cmp_runs<L: Ord>(a: &[(L, usize)], b: &[(L, usize)]) -> std::cmp::Ordering {
     let (mut i, mut j) = (0, 0);
     let (mut left_a, mut left_b) = (a.first().map_or(0, |r| r.1), b.first().map_or(0, |r| r.1));
     while i < a.len() && j < b.len() {
@@ -218,7 +215,7 @@ mod tests {
     // The exact solver's test helpers: the same problems are built the same way.
     use super::super::tests::{origin, row, settings};
     use crate::intervals::exact::{solve_block, solve_block_general};
-    use crate::intervals::objective::sorted_descending;
+    use crate::intervals::objective::{deviation, sorted_descending, Level};
     use crate::intervals::problem::{Bound, Goal, VarId, VarKind, Variable};
     use crate::intervals::testing::Rng;
     use crate::model::CurveId;

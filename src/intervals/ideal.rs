@@ -16,7 +16,7 @@
 //! goals — a paved ring whose goals add up to an even number, a grid of consistent cells — is
 //! settled in one linear pass instead of one MILP per level.
 
-use crate::intervals::objective::{deviation, ObjectiveKind};
+use crate::intervals::objective::{FastLevel, ObjectiveKind};
 use crate::intervals::problem::{Block, Problem};
 
 /// The ideal point of the block, if it is feasible and unique (see the module doc).
@@ -41,7 +41,8 @@ pub(super) fn solve(
         let best = if a == b {
             a
         } else {
-            match deviation(objective, &goal.exact, a).cmp(&deviation(objective, &goal.exact, b)) {
+            let level = |x: i64| FastLevel::new(objective, &goal.exact, goal.value, x);
+            match level(a).cmp(&level(b)) {
                 std::cmp::Ordering::Less => a,
                 std::cmp::Ordering::Greater => b,
                 // Two counts deviate equally: the tie-break takes the smaller.

@@ -164,6 +164,21 @@ impl<'a> FastLevel<'a> {
     pub fn exact(&self) -> Level {
         deviation(self.kind, self.goal, self.x)
     }
+
+    /// The exact deviation as a fraction `(p, q)` of machine integers, when the goal's own
+    /// fraction fits: `|x·d − n| / n` (relative) or the larger of `x·d / n` and `n / (x·d)`
+    /// (ratio) for the goal `n / d`. Comparing two of these by cross-multiplication is exact
+    /// and needs no big-number division.
+    fn fraction(&self) -> Option<(i128, i128)> {
+        let n = i128::from(self.goal.numer().to_i64()?);
+        let d = i128::from(self.goal.denom().to_i64()?);
+        let xd = i128::from(self.x).checked_mul(d)?;
+        match self.kind {
+            ObjectiveKind::Relative => Some(((xd - n).abs(), n)),
+            ObjectiveKind::Ratio if self.x <= 0 => None,
+            ObjectiveKind::Ratio => Some(if xd >= n { (xd, n) } else { (n, xd) }),
+        }
+    }
 }
 
 impl Ord for FastLevel<'_> {
@@ -177,6 +192,11 @@ impl Ord for FastLevel<'_> {
         }
         if self.goal == other.goal && self.x == other.x {
             return Ordering::Equal;
+        }
+        if let (Some((p1, q1)), Some((p2, q2))) = (self.fraction(), other.fraction()) {
+            if let (Some(a), Some(b)) = (p1.checked_mul(q2), p2.checked_mul(q1)) {
+                return a.cmp(&b);
+            }
         }
         self.exact().cmp(&other.exact())
     }

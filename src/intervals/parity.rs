@@ -43,7 +43,7 @@
 //!
 //! Each level costs one union-find pass over the edges: near-linear per level.
 
-use crate::intervals::objective::{cmp_unit_steps, deviation, FastLevel, Level, ObjectiveKind};
+use crate::intervals::objective::{cmp_unit_steps, FastLevel, Level, ObjectiveKind};
 use crate::intervals::problem::{Block, Problem, RowRelation};
 use std::cmp::Ordering;
 
@@ -103,19 +103,16 @@ impl UnionFind {
 /// The ideal count of a variable: the smaller best count of a soft curve, else the lower bound.
 fn ideal(
     objective: ObjectiveKind,
-    goal: Option<&num_rational::BigRational>,
+    goal: Option<&crate::intervals::problem::Goal>,
     lo: i64,
     hi: i64,
 ) -> Option<i64> {
     let Some(g) = goal else { return Some(lo) };
-    let floor = i64::try_from(g.floor().to_integer()).ok()?;
-    let ceil = i64::try_from(g.ceil().to_integer()).ok()?;
+    let floor = i64::try_from(g.exact.floor().to_integer()).ok()?;
+    let ceil = i64::try_from(g.exact.ceil().to_integer()).ok()?;
     let (a, b) = (floor.clamp(lo, hi), ceil.clamp(lo, hi));
-    Some(if deviation(objective, g, b) < deviation(objective, g, a) {
-        b
-    } else {
-        a
-    })
+    let level = |x: i64| FastLevel::new(objective, &g.exact, g.value, x);
+    Some(if level(b) < level(a) { b } else { a })
 }
 
 /// The block's proven optimum if it is of the parity class (see the module doc for the return
@@ -160,12 +157,7 @@ pub(crate) fn settle(
     for &id in &block.variables {
         let var = problem.variable(id);
         let (lo, hi) = var.range();
-        x.push(ideal(
-            objective,
-            var.goal.as_ref().map(|g| &g.exact),
-            lo,
-            hi,
-        )?);
+        x.push(ideal(objective, var.goal.as_ref(), lo, hi)?);
         ranges.push((lo, hi));
     }
     // Rows: parity rows become nodes; implied `≥` rows are dropped; anything else is not ours.
