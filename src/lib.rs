@@ -136,11 +136,24 @@ pub fn assign_intervals(
         return 0;
     };
     let mut seen = Vec::new();
-    let (mut assignment, mut diags) =
-        intervals::assign_with(model, corners, &options.intervals, &mut |d| {
+    // Where `auto` may choose again, the direct methods' answers are kept, so that each new
+    // round settles only the blocks its changed surfaces touch.
+    let may_revisit = model
+        .surfaces
+        .iter()
+        .any(|s| s.scheme == syntax::ast::Scheme::Auto);
+    let cache = intervals::BlockCache::default();
+    let cache = may_revisit.then_some(&cache);
+    let (mut assignment, mut diags) = intervals::assign_reusing(
+        model,
+        corners,
+        &options.intervals,
+        &mut |d| {
             seen.push(d.clone());
             early(d);
-        });
+        },
+        cache,
+    );
     // No assignment with `auto`'s choices: the `auto` surfaces of the explanation choose again
     // (`corners::revisit`). Only the last attempt's diagnostics are kept; those `early` saw
     // already stay first.
@@ -181,7 +194,8 @@ pub fn assign_intervals(
         if !changed {
             break;
         }
-        (assignment, diags) = intervals::assign(model, corners, &options.intervals);
+        (assignment, diags) =
+            intervals::assign_reusing(model, corners, &options.intervals, &mut |_| {}, cache);
     }
     if assignment.is_none() {
         if let Some((c, a, d)) = solved {

@@ -225,3 +225,53 @@ fn the_answer_does_not_depend_on_the_number_of_threads() {
     assert!(String::from_utf8_lossy(&one).contains("\"exact\": true"));
     assert_eq!(one, run("2"));
 }
+
+/// Solving again with the same block cache (what `auto`'s revisits do) gives the same answer,
+/// and after one curve's goal changes only the block holding it is settled anew.
+#[test]
+fn a_block_cache_settles_only_the_blocks_that_changed() {
+    let text = models::mapped_grid(8, 3);
+    let changed: String = text
+        .lines()
+        .map(|l| {
+            if l.starts_with("curve w0_0 ") {
+                let cut = l.rfind("soft").expect("a soft curve");
+                format!("{}soft 7.7\n", &l[..cut])
+            } else {
+                format!("{l}\n")
+            }
+        })
+        .collect();
+    assert_ne!(text, changed);
+    let corners_of = |t: &str| {
+        let out = compile(
+            &Source::new("a.mesh", t.to_string()),
+            &Options::default(),
+            Stage::Corners,
+        );
+        (out.model.unwrap(), out.corners.unwrap())
+    };
+    let cache = intervals::BlockCache::default();
+    let options = IntervalOptions::default();
+    let (model, corners) = corners_of(&text);
+    let solve = |m, c| {
+        intervals::assign_reusing(m, c, &options, &mut |_| {}, Some(&cache))
+            .0
+            .unwrap()
+    };
+    let first = solve(&model, &corners);
+    let blocks = cache.len();
+    assert_eq!(blocks, first.proof.blocks.len());
+    let again = solve(&model, &corners);
+    assert_eq!(again.values, first.values);
+    assert_eq!(cache.len(), blocks, "nothing new was settled");
+    let (model2, corners2) = corners_of(&changed);
+    let after = solve(&model2, &corners2);
+    assert_eq!(
+        cache.len(),
+        blocks + 1,
+        "only the changed block was settled"
+    );
+    let fresh = intervals::assign(&model2, &corners2, &options).0.unwrap();
+    assert_eq!(after.values, fresh.values);
+}

@@ -36,6 +36,7 @@ use crate::diagnostic::{Diagnostic, Label};
 use crate::model::{CurveId, Firmness, Model, SurfaceId};
 use crate::source::Span;
 pub use milp::Backend;
+use num_traits::ToPrimitive;
 pub use objective::{Level, ObjectiveKind};
 use problem::{Block, Cause, Goal, Problem, VarKind};
 use std::sync::{Arc, Mutex};
@@ -470,6 +471,76 @@ pub fn assign_with(
     options: &IntervalOptions,
     early: &mut dyn FnMut(&Diagnostic),
 ) -> (Option<Assignment>, Vec<Diagnostic>) {
+    assign_reusing(model, corners, options, early, None)
+}
+
+/// The direct methods' answers for blocks already seen, so that solving a model again after a
+/// change to a few surfaces (`auto` choosing again, `corners::revisit`) settles only the blocks
+/// the change touched. A block is found again only when everything that decides its answer is
+/// the same: the objective, its variables with their bounds and goals, and its rows.
+#[derive(Debug, Default)]
+pub struct BlockCache {
+    answers: Mutex<std::collections::HashMap<Vec<i64>, Direct>>,
+}
+
+impl BlockCache {
+    /// The block's key: every number that decides its answer; `None` (not cached) when a goal's
+    /// fraction does not fit in machine integers.
+    fn key(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Option<Vec<i64>> {
+        let mut key = vec![objective as i64, block.variables.len() as i64];
+        for &v in &block.variables {
+            let var = problem.variable(v);
+            let (lo, hi) = var.range();
+            key.extend([v.0 as i64, lo, hi]);
+            match &var.goal {
+                Some(g) => key.extend([1, g.exact.numer().to_i64()?, g.exact.denom().to_i64()?]),
+                None => key.push(0),
+            }
+        }
+        for &r in &block.rows {
+            let row = &problem.rows[r];
+            key.extend([row.relation as i64, row.constant, row.terms.len() as i64]);
+            for &(c, v) in &row.terms {
+                key.extend([c, v.0 as i64]);
+            }
+        }
+        Some(key)
+    }
+
+    /// How many blocks' answers are kept.
+    pub fn len(&self) -> usize {
+        self.answers.lock().map_or(0, |a| a.len())
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    fn settle(&self, problem: &Problem, block: &Block, objective: ObjectiveKind) -> Direct {
+        let key = BlockCache::key(problem, block, objective);
+        if let Some(k) = &key {
+            let answers = self.answers.lock().unwrap_or_else(|e| e.into_inner());
+            if let Some(answer) = answers.get(k) {
+                return answer.clone();
+            }
+        }
+        let answer = exact::settle(problem, block, objective);
+        if let Some(k) = key {
+            let mut answers = self.answers.lock().unwrap_or_else(|e| e.into_inner());
+            answers.insert(k, answer.clone());
+        }
+        answer
+    }
+}
+
+/// [`assign_with`], reusing (and filling) `cache` for the direct methods' answers.
+pub fn assign_reusing(
+    model: &Model,
+    corners: &Corners,
+    options: &IntervalOptions,
+    early: &mut dyn FnMut(&Diagnostic),
+    cache: Option<&BlockCache>,
+) -> (Option<Assignment>, Vec<Diagnostic>) {
     let started = Instant::now();
     let problem = assemble::assemble(model, corners);
     let mut diagnostics = Vec::new();
@@ -510,7 +581,7 @@ pub fn assign_with(
     let settled = if options.general_only {
         vec![None; blocks.len()]
     } else {
-        settle_all(&problem, &blocks, options.objective)
+        settle_all(&problem, &blocks, options.objective, cache)
     };
     let mut methods: Vec<Option<(exact::Method, Option<Vec<i64>>)>> = Vec::new();
     let mut unproven = Vec::new();
@@ -627,48 +698,28 @@ type Direct = Option<exact::Settlement>;
 /// [`exact::settle`] for every block, on up to [`threads`] threads. Each thread takes
 /// the next block from a shared counter and the answers are put back in block order, so the
 /// result is the same for any number of threads.
-fn settle_all(problem: &Problem, blocks: &[Block], objective: ObjectiveKind) -> Vec<Direct> {
+fn settle_all(
+    problem: &Problem,
+    blocks: &[Block],
+    objective: ObjectiveKind,
+    cache: Option<&BlockCache>,
+) -> Vec<Direct> {
+    let settle = |b: &Block| match cache {
+        Some(c) => c.settle(problem, b, objective),
+        None => exact::settle(problem, b, objective),
+    };
     let workers = threads().min(blocks.len().max(1));
     if workers <= 1 || problem.variables.len() < 2_000 {
-        return blocks
-            .iter()
-            .map(|b| exact::settle(problem, b, objective))
-            .collect();
+        return blocks.iter().map(settle).collect();
     }
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let mut answers: Vec<Direct> = vec![None; blocks.len()];
-    let parts: Vec<Vec<(usize, Direct)>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = (0..workers)
-            .map(|_| {
-                scope.spawn(|| {
-                    let mut mine = Vec::new();
-                    loop {
-                        let b = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                        if b >= blocks.len() {
-                            return mine;
-                        }
-                        mine.push((b, exact::settle(problem, &blocks[b], objective)));
-                    }
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| h.join().unwrap_or_default())
-            .collect()
+    let answers = Mutex::new(vec![None; blocks.len()]);
+    let items: Vec<usize> = (0..blocks.len()).collect();
+    in_parallel(&items, |b| {
+        let answer = settle(&blocks[b]);
+        answers.lock().unwrap_or_else(|e| e.into_inner())[b] = answer;
+        true
     });
-    let mut filled = vec![false; blocks.len()];
-    for (b, answer) in parts.into_iter().flatten() {
-        answers[b] = answer;
-        filled[b] = true;
-    }
-    // A thread that panicked left its blocks unfilled: decide them here (the same answer).
-    for (b, done) in filled.iter().enumerate() {
-        if !done {
-            answers[b] = exact::settle(problem, &blocks[b], objective);
-        }
-    }
-    answers
+    answers.into_inner().unwrap_or_else(|e| e.into_inner())
 }
 
 /// Threads for the interval stage: `MESHC_THREADS` if set (at least 1), else the machine's.
