@@ -161,7 +161,8 @@ pub struct AssignArgs {
     #[arg(long, value_enum, default_value_t = Objective::Relative)]
     pub objective: Objective,
     /// Stop the interval search after this many seconds (the best assignment found is kept,
-    /// with a proven bound). Default: none for `solve`, 10 seconds for `check`.
+    /// with a proven bound). Default: none for `solve`, 10 seconds for `check`. `solve` ends
+    /// within a second of it whatever stage it is in (E0502, exit 4).
     #[arg(long, value_name = "SECONDS", value_parser = parse_seconds)]
     pub time_limit: Option<std::time::Duration>,
 }
@@ -647,11 +648,18 @@ pub fn solve(args: &SolveArgs) -> i32 {
         intervals: args.assign.options(),
         ..args.common.options()
     };
+    let watchdog = args
+        .assign
+        .time_limit
+        .map(|limit| Watchdog::start(limit, &args.file, args.common.format));
     let Some((source, compiled)) =
         compile_files(std::slice::from_ref(&args.file), &options, Stage::Intervals).pop()
     else {
         return 2;
     };
+    if let Some(w) = &watchdog {
+        w.finish();
+    }
     let mut exit = compiled.exit_code();
     let solved = match (&compiled.model, &compiled.corners, &compiled.assignment) {
         (Some(model), Some(corners), Some(assignment)) if exit == 0 => {
@@ -783,6 +791,60 @@ pub fn solve(args: &SolveArgs) -> i32 {
         out(&json_document());
     }
     exit
+}
+
+/// After `--time-limit` seconds and [`Watchdog::GRACE`], `meshc solve` ends with E0502 (exit 4)
+/// whatever stage it is in: the interval stage stops at its deadline, but parsing and corner
+/// picking on a huge model, and the direct methods, are not interrupted. Whichever comes first
+/// claims the output, the watchdog or the command's result, so the two never mix.
+struct Watchdog {
+    claimed: std::sync::Arc<std::sync::atomic::AtomicBool>,
+}
+
+impl Watchdog {
+    /// Past the limit, time to print and exit.
+    const GRACE: std::time::Duration = std::time::Duration::from_millis(700);
+
+    fn start(limit: std::time::Duration, file: &str, format: Format) -> Watchdog {
+        let file = if file == "-" { "<stdin>" } else { file }.to_string();
+        let claimed = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let mine = std::sync::Arc::clone(&claimed);
+        let started = std::thread::Builder::new()
+            .name("meshc-watchdog".into())
+            .spawn(move || {
+                std::thread::sleep(limit + Self::GRACE);
+                if mine.swap(true, std::sync::atomic::Ordering::SeqCst) {
+                    return;
+                }
+                let d = intervals::time_limit_ran_out(limit.as_secs_f64());
+                let empty = Source::new(file, "");
+                if format == Format::Json {
+                    out(&emit::json::unsolved(
+                        "time_limit",
+                        vec![diagnostic::to_json(&empty, &d)],
+                    ));
+                } else {
+                    let _ = std::io::stderr()
+                        .write_all(diagnostic::render_text(&empty, &d, false).as_bytes());
+                }
+                std::process::exit(4);
+            });
+        if started.is_err() {
+            // No watchdog: the interval stage's own deadline still holds.
+            claimed.store(true, std::sync::atomic::Ordering::SeqCst);
+        }
+        Watchdog { claimed }
+    }
+
+    /// The command has its result and prints it; if the watchdog claimed the output first it
+    /// is exiting, so wait for that.
+    fn finish(&self) {
+        if self.claimed.swap(true, std::sync::atomic::Ordering::SeqCst) {
+            loop {
+                std::thread::park();
+            }
+        }
+    }
 }
 
 /// Write to stdout. A reader that stops early (`meshc solve m.mesh | head`) closes the pipe;

@@ -281,8 +281,14 @@ pub fn sort(diagnostics: &mut [Diagnostic]) {
 pub fn render_text(source: &Source, diagnostic: &Diagnostic, color: bool) -> String {
     use ariadne::{Config, IndexType, Report, ReportKind};
     let name = source.name.as_str();
-    if source.text.is_empty() && matches!(diagnostic.code.class(), Class::Io | Class::Internal) {
-        // Nothing was read (a missing file) or nothing is to blame (a crash): no excerpt.
+    if source.text.is_empty()
+        && matches!(
+            diagnostic.code.class(),
+            Class::Io | Class::Internal | Class::TimeLimit
+        )
+    {
+        // Nothing was read (a missing file) or nothing in it is to blame (a crash, the time
+        // limit of the whole run): no excerpt.
         let mut out = format!(
             "[{}] {}: {}\n",
             diagnostic.code,

@@ -27,7 +27,8 @@
 use crate::intervals::problem::{Cause, Problem, RowRelation, VarKind};
 use crate::model::Model;
 use crate::source::Source;
-use std::collections::BTreeSet;
+use compact_str::CompactString;
+use std::collections::HashSet;
 use std::fmt;
 
 /// The longest name any LP reader must accept.
@@ -79,7 +80,8 @@ impl fmt::Display for Num {
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Column {
-    pub name: String,
+    // Names are inline up to 24 bytes (no allocation): a large model has hundreds of thousands.
+    pub name: CompactString,
     pub integer: bool,
     /// `None` is −∞.
     pub lower: Option<Num>,
@@ -108,7 +110,7 @@ impl Sense {
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct LinearRow {
-    pub name: String,
+    pub name: CompactString,
     /// Coefficient and column index; may be empty (a row that fails as written, `0 = 3`).
     pub terms: Vec<(Num, usize)>,
     pub sense: Sense,
@@ -141,7 +143,7 @@ impl Formulation {
 
 /// Hands out names that are unique, bounded and safe for LP readers.
 struct Names {
-    used: BTreeSet<String>,
+    used: HashSet<CompactString, foldhash::fast::FixedState>,
 }
 
 /// Words that LP readers take as section keywords or infinities (compared case-insensitively).
@@ -168,16 +170,16 @@ pub fn looks_special(name: &str) -> bool {
 
 impl Names {
     fn new() -> Names {
-        let mut used = BTreeSet::new();
-        used.insert(OBJECTIVE.to_string());
-        used.insert(MAX_DEVIATION.to_string());
+        let mut used = HashSet::default();
+        used.insert(CompactString::const_new(OBJECTIVE));
+        used.insert(CompactString::const_new(MAX_DEVIATION));
         Names { used }
     }
 
     /// A unique name from `wanted`: characters outside `[A-Za-z0-9_]` become `_`, a name a
     /// reader could misread gets `fallback_prefix`, a long one is cut, a taken one numbered.
-    fn give(&mut self, wanted: &str, fallback_prefix: &str) -> String {
-        let mut base: String = wanted
+    fn give(&mut self, wanted: &str, fallback_prefix: &str) -> CompactString {
+        let mut base: CompactString = wanted
             .chars()
             .map(|c| {
                 if c.is_ascii_alphanumeric() || c == '_' {
@@ -188,7 +190,7 @@ impl Names {
             })
             .collect();
         if looks_special(&base) {
-            base = format!("{fallback_prefix}{base}");
+            base = compact_str::format_compact!("{fallback_prefix}{base}");
         }
         // Leave room for a `_NNNNNN` suffix.
         let cut = MAX_NAME - 8;
@@ -198,7 +200,7 @@ impl Names {
         let mut name = base.clone();
         let mut k = 2;
         while self.used.contains(&name) {
-            name = format!("{base}_{k}");
+            name = compact_str::format_compact!("{base}_{k}");
             k += 1;
         }
         self.used.insert(name.clone());
@@ -425,7 +427,7 @@ pub fn build(model: &Model, source: &Source, problem: &Problem) -> Formulation {
         .collect();
     let max_dev = columns.len();
     columns.push(Column {
-        name: MAX_DEVIATION.to_string(),
+        name: CompactString::const_new(MAX_DEVIATION),
         integer: false,
         lower: Some(Num::Int(0)),
         upper: None,
@@ -638,7 +640,7 @@ mod tests {
     #[test]
     fn bounds_and_empty_rows_render_in_both_formats() {
         let column = |name: &str, lower, upper| Column {
-            name: name.to_string(),
+            name: name.into(),
             integer: true,
             lower,
             upper,
@@ -659,14 +661,14 @@ mod tests {
             ],
             rows: vec![
                 LinearRow {
-                    name: "never".to_string(),
+                    name: "never".into(),
                     terms: Vec::new(),
                     sense: Sense::Ge,
                     rhs: Num::Int(3),
                     comment: "0 >= 3".to_string(),
                 },
                 LinearRow {
-                    name: "mixed".to_string(),
+                    name: "mixed".into(),
                     terms: vec![(Num::Int(-1), 0), (Num::Real(2.5), 1), (Num::Int(1), 2)],
                     sense: Sense::Le,
                     rhs: Num::Int(-7),

@@ -661,14 +661,7 @@ fn conclude(
     }
     if outcome.best.iter().any(Option::is_none) {
         let seconds = options.time_limit.map_or(0.0, |t| t.as_secs_f64());
-        diagnostics.push(
-            Diagnostic::new(
-                Code::E0502,
-                format!("the time limit of {seconds} s ran out before any interval assignment was found"),
-                Label::bare(Span::new(0, 0)),
-            )
-            .with_help("raise --time-limit"),
-        );
+        diagnostics.push(time_limit_ran_out(seconds));
         return (None, diagnostics);
     }
     let mut values: Vec<i64> = problem.variables.iter().map(|v| v.lower.value).collect();
@@ -857,6 +850,17 @@ pub fn name_list<'a>(names: impl IntoIterator<Item = &'a str>) -> String {
         [one] => one.clone(),
         [init @ .., last] => format!("{} and {last}", init.join(", ")),
     }
+}
+
+/// E0502: the time limit of `seconds` ran out with no assignment (also raised by `meshc solve`
+/// when its whole run reaches the limit).
+pub fn time_limit_ran_out(seconds: f64) -> Diagnostic {
+    Diagnostic::new(
+        Code::E0502,
+        format!("the time limit of {seconds} s ran out before any interval assignment was found"),
+        Label::bare(Span::new(0, 0)),
+    )
+    .with_help("raise --time-limit")
 }
 
 /// E0506 for a block whose search was given up ([`milp::Failure::Undecided`]).
