@@ -249,6 +249,17 @@ struct Progress {
     finished: bool,
 }
 
+impl Progress {
+    /// Block `b` stopped the worker with `failure` (the deadline leaves nothing to record).
+    fn stopped(&mut self, b: usize, failure: &milp::Failure) {
+        match failure {
+            milp::Failure::TimeLimit => {}
+            milp::Failure::Undecided => self.undecided = Some(b),
+            milp::Failure::Backend(m) => self.failure = Some(m.clone()),
+        }
+    }
+}
+
 /// Solve every block: first a feasible point for each (so a deadline still finds a complete
 /// assignment), then each one's optimum, in block order.
 fn solve_blocks(
@@ -277,13 +288,8 @@ fn solve_blocks(
         match exact::feasible_point(problem, block, settings) {
             Ok(Some(x)) => update(&mut |p| p.best[b] = Some(x.clone())),
             Ok(None) => update(&mut |p| p.infeasible.push(b)),
-            Err(milp::Failure::TimeLimit) => return,
-            Err(milp::Failure::Undecided) => {
-                update(&mut |p| p.undecided = Some(b));
-                return;
-            }
-            Err(milp::Failure::Backend(m)) => {
-                update(&mut |p| p.failure = Some(m.clone()));
+            Err(failure) => {
+                update(&mut |p| p.stopped(b, &failure));
                 return;
             }
         }
@@ -304,13 +310,8 @@ fn solve_blocks(
                     p.optimal[b] = true;
                 }),
                 Ok(None) => update(&mut |p| p.infeasible.push(b)),
-                Err(milp::Failure::TimeLimit) => return,
-                Err(milp::Failure::Undecided) => {
-                    update(&mut |p| p.undecided = Some(b));
-                    return;
-                }
-                Err(milp::Failure::Backend(m)) => {
-                    update(&mut |p| p.failure = Some(m.clone()));
+                Err(failure) => {
+                    update(&mut |p| p.stopped(b, &failure));
                     return;
                 }
             }
