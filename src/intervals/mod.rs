@@ -251,6 +251,20 @@ struct Progress {
     finished: bool,
 }
 
+impl Progress {
+    /// Block `b` stopped the worker with `failure` (the deadline leaves nothing to record).
+    /// Blocks run in parallel, so of two undecided blocks the first in block order is named.
+    fn stopped(&mut self, b: usize, failure: &milp::Failure) {
+        match failure {
+            milp::Failure::TimeLimit => {}
+            milp::Failure::Undecided => {
+                self.undecided = Some(self.undecided.map_or(b, |u| u.min(b)))
+            }
+            milp::Failure::Backend(m) => self.failure = Some(m.clone()),
+        }
+    }
+}
+
 /// Where the worker starts for one block.
 #[derive(Debug, Clone)]
 enum Start {
@@ -296,13 +310,7 @@ fn solve_blocks(
     }
     // A failure stops every thread; the deadline stops each at its next query.
     let stop = |b: usize, failure: milp::Failure| {
-        match failure {
-            milp::Failure::TimeLimit => {}
-            milp::Failure::Undecided => {
-                update(&mut |p| p.undecided = Some(p.undecided.map_or(b, |u| u.min(b))))
-            }
-            milp::Failure::Backend(m) => update(&mut |p| p.failure = Some(m.clone())),
-        }
+        update(&mut |p| p.stopped(b, &failure));
         false
     };
     let unseeded: Vec<usize> = open
@@ -792,14 +800,7 @@ fn conclude(
     }
     if outcome.best.iter().any(Option::is_none) {
         let seconds = options.time_limit.map_or(0.0, |t| t.as_secs_f64());
-        diagnostics.push(
-            Diagnostic::new(
-                Code::E0502,
-                format!("the time limit of {seconds} s ran out before any interval assignment was found"),
-                Label::bare(Span::new(0, 0)),
-            )
-            .with_help("raise --time-limit"),
-        );
+        diagnostics.push(time_limit_ran_out(seconds));
         return (None, diagnostics);
     }
     let mut values: Vec<i64> = problem.variables.iter().map(|v| v.lower.value).collect();
@@ -988,6 +989,17 @@ pub fn name_list<'a>(names: impl IntoIterator<Item = &'a str>) -> String {
         [one] => one.clone(),
         [init @ .., last] => format!("{} and {last}", init.join(", ")),
     }
+}
+
+/// E0502: the time limit of `seconds` ran out with no assignment (also raised by `meshc solve`
+/// when its whole run reaches the limit).
+pub fn time_limit_ran_out(seconds: f64) -> Diagnostic {
+    Diagnostic::new(
+        Code::E0502,
+        format!("the time limit of {seconds} s ran out before any interval assignment was found"),
+        Label::bare(Span::new(0, 0)),
+    )
+    .with_help("raise --time-limit")
 }
 
 /// E0506 for a block whose search was given up ([`milp::Failure::Undecided`]).
