@@ -152,42 +152,55 @@ pub fn certify(
             }
         }
     }
+    // The cost of stepping variable k by `delta`, `None` when that leaves its bounds.
+    let step = |k: usize, delta: i64| -> Option<Cost> {
+        let var = problem.variable(block.variables[k]);
+        let (lo, hi) = var.range();
+        let to = values[k] + delta;
+        if to < lo || to > hi {
+            return None;
+        }
+        let mut cost = Cost::default();
+        if let Some(g) = &var.goal {
+            let (now, then) = (
+                deviation(objective, &g.exact, values[k]),
+                deviation(objective, &g.exact, to),
+            );
+            if now != then {
+                *cost.levels.entry(then).or_default() += 1;
+                *cost.levels.entry(now).or_default() -= 1;
+            }
+        }
+        cost.steps.insert(k, delta);
+        Some(cost)
+    };
     // Residual arcs. Stepping variable k by `delta` adds `delta · s·c` to each of its signed
-    // rows; a traversal from `p` to `q` takes −1 from `p` and gives +1 to `q`.
+    // rows; a traversal from `p` to `q` takes −1 from `p` and gives +1 to `q`. A variable in no
+    // row is optimal alone exactly when no single step improves it.
     let ground = rows.len();
     let mut arcs = Vec::new();
     for (k, inc) in incidence.iter().enumerate() {
-        let ends: Vec<(usize, i64)> = match inc[..] {
-            [] => continue, // in no row: its own best count is all a certificate can say
-            [(a, ca)] => vec![(a, sign[a] * ca), (ground, -sign[a] * ca)],
-            [(a, ca), (b, cb)] => vec![(a, sign[a] * ca), (b, sign[b] * cb)],
-            _ => unreachable!("at most two rows"),
-        };
-        let var = problem.variable(block.variables[k]);
-        let (lo, hi) = var.range();
-        for delta in [-1i64, 1] {
-            let to = values[k] + delta;
-            if to < lo || to > hi {
+        let ends: [(usize, i64); 2] = match inc[..] {
+            [] => {
+                for delta in [-1i64, 1] {
+                    if step(k, delta).is_some_and(|c| c.sign().is_lt()) {
+                        return Verdict::Improvable(vec![(k, delta)]);
+                    }
+                }
                 continue;
             }
+            [(a, ca)] => [(a, sign[a] * ca), (ground, -sign[a] * ca)],
+            [(a, ca), (b, cb)] => [(a, sign[a] * ca), (b, sign[b] * cb)],
+            _ => unreachable!("at most two rows"),
+        };
+        for delta in [-1i64, 1] {
+            let Some(cost) = step(k, delta) else { continue };
             // The signed row that loses one is the tail.
             let (from, into) = if ends[0].1 * delta < 0 {
                 (ends[0].0, ends[1].0)
             } else {
                 (ends[1].0, ends[0].0)
             };
-            let mut cost = Cost::default();
-            if let Some(g) = &var.goal {
-                let (now, then) = (
-                    deviation(objective, &g.exact, values[k]),
-                    deviation(objective, &g.exact, to),
-                );
-                if now != then {
-                    *cost.levels.entry(then).or_default() += 1;
-                    *cost.levels.entry(now).or_default() -= 1;
-                }
-            }
-            cost.steps.insert(k, delta);
             arcs.push(Arc {
                 var: k,
                 delta,
@@ -195,33 +208,6 @@ pub fn certify(
                 to: into,
                 cost,
             });
-        }
-    }
-    // Variables in no row: optimal alone exactly when no single step improves them.
-    for (k, inc) in incidence.iter().enumerate() {
-        if !inc.is_empty() {
-            continue;
-        }
-        let var = problem.variable(block.variables[k]);
-        let (lo, hi) = var.range();
-        for delta in [-1i64, 1] {
-            let to = values[k] + delta;
-            if to < lo || to > hi {
-                continue;
-            }
-            let better = match &var.goal {
-                Some(g) => {
-                    let (now, then) = (
-                        deviation(objective, &g.exact, values[k]),
-                        deviation(objective, &g.exact, to),
-                    );
-                    then < now || (then == now && delta < 0)
-                }
-                None => delta < 0,
-            };
-            if better {
-                return Verdict::Improvable(vec![(k, delta)]);
-            }
         }
     }
     // Bellman–Ford from a virtual source at cost 0 to every node.
@@ -265,25 +251,9 @@ pub fn certify(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::intervals::exact::tests::{row, var};
     use crate::intervals::exact::{solve_block, Settings};
-    use crate::intervals::problem::{Bound, Cause, Goal, Origin, Row, VarKind, Variable};
     use crate::intervals::testing::Rng;
-    use crate::model::CurveId;
-
-    fn var(p: &mut Problem, lo: i64, hi: i64, goal: Option<f64>) -> VarId {
-        let origin = Origin::new(Cause::Constrain { index: 0 }, vec![]);
-        let id = p.variables.len();
-        p.add_variable(Variable {
-            name: compact_str::format_compact!("v{id}"),
-            kind: VarKind::Curve(CurveId(id)),
-            lower: Bound {
-                value: lo,
-                origin: origin.clone(),
-            },
-            upper: Some(Bound { value: hi, origin }),
-            goal: goal.and_then(Goal::from_f64),
-        })
-    }
 
     fn equal_sums(p: &mut Problem, plus: &[VarId], minus: &[VarId]) {
         let mut terms: Vec<(i64, VarId)> = plus
@@ -292,12 +262,7 @@ mod tests {
             .chain(minus.iter().map(|&v| (-1, v)))
             .collect();
         terms.sort_by_key(|t| t.1);
-        p.rows.push(Row::new(
-            terms,
-            RowRelation::Eq,
-            0,
-            Origin::new(Cause::Constrain { index: 0 }, vec![]),
-        ));
+        row(p, &terms, RowRelation::Eq, 0);
     }
 
     /// A column of mapped cells with split sides: side k is one curve or two, and each cell
@@ -309,13 +274,13 @@ mod tests {
             let pieces = 1 + usize::from(rng.range(0, 3) == 0);
             let side = (0..pieces)
                 .map(|_| {
-                    let goal = rng.range(10, 80) as f64 / 10.0;
+                    let goal = format!("{}", rng.range(10, 80) as f64 / 10.0);
                     match rng.range(0, 9) {
                         0 => {
                             let n = rng.range(2, 6) as i64;
                             var(&mut p, n, n, None)
                         }
-                        _ => var(&mut p, 1, 12, Some(goal)),
+                        _ => var(&mut p, 1, 12, Some(&goal)),
                     }
                 })
                 .collect();

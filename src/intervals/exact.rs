@@ -685,4 +685,4 @@ fn floor(q: &BigRational) -> i64 {
 }
 
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;

@@ -13,7 +13,7 @@ pub(super) fn origin() -> Origin {
     Origin::new(Cause::Constrain { index: 0 }, vec![])
 }
 
-fn var(p: &mut Problem, lo: i64, hi: i64, goal: Option<&str>) -> VarId {
+pub(crate) fn var(p: &mut Problem, lo: i64, hi: i64, goal: Option<&str>) -> VarId {
     let id = p.variables.len();
     p.add_variable(Variable {
         name: compact_str::format_compact!("v{id}"),
@@ -59,7 +59,7 @@ fn random_var(
     }
 }
 
-pub(super) fn row(p: &mut Problem, terms: &[(i64, VarId)], relation: RowRelation, constant: i64) {
+pub(crate) fn row(p: &mut Problem, terms: &[(i64, VarId)], relation: RowRelation, constant: i64) {
     p.rows.push(Row::new(
         terms.iter().copied(),
         relation,
