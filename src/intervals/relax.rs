@@ -40,7 +40,7 @@ use crate::intervals::problem::{Block, Problem, Row, RowRelation, VarId, Variabl
 /// The most curves one local repair frees: its MILP grows quickly with size.
 pub(crate) const LOCAL_VARIABLES: usize = 160;
 
-/// A safety net for one local repair's general path. The neighbourhoods are small and finish in
+/// A safety net for one neighbourhood's MILP. The neighbourhoods are small and finish in
 /// milliseconds; a pathological one gives up here (the block then goes to the general path)
 /// instead of stalling the whole model.
 const LOCAL_SECONDS: u64 = 5;
@@ -353,7 +353,6 @@ fn repair_locally(
             }
         }
     }
-    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(LOCAL_SECONDS);
     for k in 0..rows.len() {
         if rows[k].holds(&x) {
             continue;
@@ -367,6 +366,9 @@ fn repair_locally(
             if variables.len() > LOCAL_VARIABLES {
                 return None;
             }
+            // Each neighbourhood gets its own safety net (a model has thousands of them).
+            let deadline =
+                std::time::Instant::now() + std::time::Duration::from_secs(LOCAL_SECONDS);
             match closest(&sub_problem, &variables, &x, deadline) {
                 Ok(Some(values)) => {
                     for (i, &v) in variables.iter().enumerate() {
