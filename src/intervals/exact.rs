@@ -209,20 +209,6 @@ pub fn direct_method(
     }
 }
 
-/// A point for a block no direct method proves, from [`settle`]: a parity join that ties at
-/// some level (its bound, the worst deviation of the curves that must move, is exact) or a
-/// repair of the network relaxation (bounded by the relaxation's worst deviation).
-pub fn approximate(
-    problem: &Problem,
-    block: &Block,
-    objective: ObjectiveKind,
-) -> Option<(Method, Vec<i64>, Level)> {
-    match settle(problem, block, objective)? {
-        Settlement::Unproven(m, x, bound) => Some((m, x, bound)),
-        Settlement::Exact(..) => None,
-    }
-}
-
 /// [`direct_method`] without the method.
 pub fn direct_solution(
     problem: &Problem,

@@ -505,7 +505,9 @@ fn tied_parity_joins_are_not_claimed_and_the_approximation_keeps_the_worst_devia
         assert_eq!(vector(&p, objective, &x)[0], best[0]);
         assert_eq!(settled.worst_moved.as_ref(), Some(&best[0]));
         // What the stage uses for a large block: a valid point and a bound below the optimum.
-        let (_, x, bound) = approximate(&p, block, objective).expect("a point");
+        let Some(Settlement::Unproven(_, x, bound)) = settle(&p, block, objective) else {
+            panic!("a point settled without proof");
+        };
         assert!(p.is_satisfied_by(&x), "{x:?}");
         assert!(bound <= best[0] && best[0] <= vector(&p, objective, &x)[0]);
         assert_eq!(
