@@ -20,7 +20,7 @@
 
 use super::{plural, SurfaceCtx, AUTO_REFLEX_DEGREES};
 use crate::corners::quality::{better, map_feasible, map_quality};
-use crate::corners::submap::{type_loops, SubmapError, UseRef};
+use crate::corners::submap::{SubmapError, UseRef};
 use crate::corners::view::{compatible, Count, LoopView, Pins, Tally};
 use crate::corners::MapPick;
 use crate::corners::{
@@ -227,11 +227,7 @@ impl SurfaceCtx<'_> {
 
     /// Submap: vertex types meeting each loop's rule, then equal sums the counts can reach.
     fn submap_trial(&self, placements: &[Pins]) -> Trial {
-        let pins = placements
-            .first()
-            .cloned()
-            .unwrap_or_else(|| Pins::none(self.view.len()));
-        let typing = match type_loops(&self.submap_loops(), pins.positions()) {
+        let typing = match self.submap_typing(placements).1 {
             Ok(t) => t,
             Err(SubmapError::RuleUnreachable {
                 loop_index,

@@ -787,15 +787,26 @@ impl SurfaceCtx<'_> {
         None
     }
 
-    fn submap(&mut self, auto: Option<AutoChoice>) -> Option<Layout> {
-        let capacity = self.surface.pins.len();
-        let placements = self.pins(capacity, "submap")?;
+    /// The submap loops and their vertex types, with the first placement of the pins (none
+    /// when nothing is pinned).
+    pub(super) fn submap_typing(
+        &self,
+        placements: &[Pins],
+    ) -> (Vec<SubmapLoop>, Result<SubmapTyping, SubmapError>) {
         let pins = placements
             .first()
             .cloned()
             .unwrap_or_else(|| Pins::none(self.view.len()));
         let loops = self.submap_loops();
-        let typing = match type_loops(&loops, pins.positions()) {
+        let typing = type_loops(&loops, pins.positions());
+        (loops, typing)
+    }
+
+    fn submap(&mut self, auto: Option<AutoChoice>) -> Option<Layout> {
+        let capacity = self.surface.pins.len();
+        let placements = self.pins(capacity, "submap")?;
+        let (loops, typing) = self.submap_typing(&placements);
+        let typing = match typing {
             Ok(t) => t,
             Err(SubmapError::RuleUnreachable {
                 loop_index,
