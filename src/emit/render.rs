@@ -920,20 +920,19 @@ fn legend(x: f64, y: f64, unsolved: bool, errors: &[&Diagnostic]) -> String {
         "failed (with the reason)",
     );
     row += 28.0;
-    let _ = writeln!(
-        out,
-        "<text x=\"{}\" y=\"{}\" font-size=\"11\">min SJ: smallest scaled Jacobian of the</text>",
-        c(x0),
-        c(row)
-    );
-    row += 14.0;
-    let _ = writeln!(
-        out,
-        "<text x=\"{}\" y=\"{}\" font-size=\"11\">preview's cells, as gmsh's minSJ (1 best)</text>",
-        c(x0),
-        c(row)
-    );
-    row += 24.0;
+    for text in [
+        "min SJ: smallest scaled Jacobian of the",
+        "preview's cells, as gmsh's minSJ (1 best)",
+    ] {
+        let _ = writeln!(
+            out,
+            "<text x=\"{}\" y=\"{}\" font-size=\"11\">{text}</text>",
+            c(x0),
+            c(row)
+        );
+        row += 14.0;
+    }
+    row += 10.0;
     let mut notes: Vec<String> = Vec::new();
     if unsolved {
         notes.push("no interval assignment: no mesh nodes or grids".to_string());
