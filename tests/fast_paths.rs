@@ -160,24 +160,29 @@ fn mapped_grids_beyond_the_general_path_are_certified_optimal() {
     assert!(networks >= 100, "{networks} network blocks certified");
 }
 
-/// A pave-only grid too large for the general path whose parity joins tie: it is settled
-/// without proof, and says so everywhere: W0502, `exact: false`, a lower bound no larger than
-/// the worst deviation reached (here equal: the parity method keeps the worst exact).
+/// A mixed grid too large for the general path whose network relaxation breaks triangle and
+/// parity rows: it is repaired without proof, and says so everywhere: W0502, `exact: false`, a
+/// lower bound no larger than the worst deviation reached (here equal).
 #[test]
 fn a_large_block_settled_without_proof_says_so() {
-    let source = Source::new("b.mesh", models::paved_grid(10, 12));
+    let source = Source::new("c.mesh", models::mixed_grid(22, 13));
     let out = compile(&source, &Options::default(), Stage::Intervals);
     assert_eq!(out.exit_code(), 0, "{:?}", out.diagnostics.first());
     let a = out.assignment.as_ref().expect("solved");
     assert!(!a.proof.exact);
-    assert_eq!(a.proof.blocks.len(), 1);
-    assert_eq!(a.proof.blocks[0].method.as_str(), "parity");
+    let big = a
+        .proof
+        .blocks
+        .iter()
+        .max_by_key(|b| b.variables)
+        .expect("a block");
+    assert_eq!(big.method.as_str(), "relaxation");
     let bound = a.proof.lower_bound.clone().expect("a bound");
     let (worst, _) = a.maxima(out.model.as_ref().unwrap());
     assert!(bound <= worst, "{bound:?} {worst:?}");
     assert_eq!(
         bound, worst,
-        "the parity method keeps the worst deviation exact"
+        "the repair reaches the relaxation's worst deviation"
     );
     let w = out
         .diagnostics
@@ -274,4 +279,43 @@ fn a_block_cache_settles_only_the_blocks_that_changed() {
     );
     let fresh = intervals::assign(&model2, &corners2, &options).0.unwrap();
     assert_eq!(after.values, fresh.values);
+}
+
+/// Pave-only grids large enough that the parity method's levels tie (cycles of equally dear
+/// steps), small enough for the general path: the tied components are settled exactly by
+/// matching (`src/intervals/tjoin.rs`), so every block is exact, and the counts are the general
+/// path's, tie-break included.
+#[test]
+fn tied_pave_only_grids_are_matched_exactly() {
+    let seeds: u64 = std::env::var("MESHC_SEEDS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(40);
+    let r: usize = std::env::var("MESHC_GRID")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(4);
+    let mut tied = 0;
+    for seed in 0..seeds {
+        for objective in [ObjectiveKind::Relative, ObjectiveKind::Ratio] {
+            let text = models::paved_grid(r, 1000 + seed);
+            let name = format!("b-{r}-{seed}.mesh");
+            let (exact, methods) = both_ways(&name, text.clone(), objective);
+            assert!(exact, "{name}");
+            assert!(
+                methods.iter().any(|m| m.starts_with("parity")),
+                "{name}: {methods:?}"
+            );
+            let source = Source::new("b.mesh", text);
+            let out = compile(&source, &Options::default(), Stage::Corners);
+            let problem =
+                assemble::assemble(out.model.as_ref().unwrap(), out.corners.as_ref().unwrap());
+            tied += usize::from(intervals::exact::parity_ties(&problem, objective) > 0);
+        }
+    }
+    eprintln!("{tied} of {} solves had tied levels", 2 * seeds);
+    assert!(
+        tied * 4 >= 2 * seeds as usize,
+        "only {tied} solves had a tie to match"
+    );
 }

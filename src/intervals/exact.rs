@@ -54,6 +54,8 @@ mod parity;
 mod relax;
 #[path = "star.rs"]
 mod star;
+#[path = "tjoin.rs"]
+mod tjoin;
 
 #[derive(Debug, Clone, Copy)]
 pub struct Settings {
@@ -160,6 +162,17 @@ pub enum Settlement {
     /// A point that meets every row, not proven optimal, with a proven lower bound on the
     /// optimum's worst deviation.
     Unproven(Method, Vec<i64>, Level),
+}
+
+/// How many components of the problem's parity blocks tie at some level and so go to the
+/// matching of [`tjoin`] (for tests that must know the matching ran).
+pub fn parity_ties(problem: &Problem, objective: ObjectiveKind) -> usize {
+    problem
+        .blocks()
+        .iter()
+        .filter_map(|block| parity::settle(problem, block, objective))
+        .map(|s| s.tied)
+        .sum()
 }
 
 /// The direct methods in turn, whatever the block's size: one equality class ([`chain`]), a

@@ -36,16 +36,21 @@
 //!    each leaves a different row odd below `L`). When the remaining level-`L` edges form a
 //!    forest wherever a `T'` node is, the `T'`-join is unique: it is forced, applied, and the
 //!    method goes on below `L` with the new `T`. If they close a cycle there, several joins tie
-//!    on the count: the join of a minimum spanning forest is taken, and the result is not proven.
+//!    on the count, and the lower levels decide between them: each connected component of the
+//!    steps at `L` and below that holds such a cycle is settled whole, at every level left, by
+//!    the exact matching of [`super::tjoin`]. Only a component too large for it keeps the join
+//!    of a minimum spanning forest, and then the result is not proven.
 //! 3. **Free steps** (a tie: a goal halfway between two counts, or a don't-care curve) cost
 //!    only `ε^i`, distinct and each larger than all later ones together, so a minimum spanning
 //!    forest in cost order holds the unique optimal join (the cycle argument).
 //!
 //! Each level costs one union-find pass over the edges: near-linear per level.
 
+use super::tjoin;
 use crate::intervals::objective::{cmp_unit_steps, FastLevel, Level, ObjectiveKind};
 use crate::intervals::problem::{Block, Problem, RowRelation};
 use std::cmp::Ordering;
+use std::collections::HashMap;
 
 /// A step of one variable from the ideal point: its cost and the rows it flips.
 #[derive(Debug, Clone)]
@@ -135,8 +140,11 @@ pub(crate) struct Settled {
     /// The optimum's worst deviation among the curves that move (the first bottleneck level),
     /// which the values reach: `None` when no curve needs to move or a free step suffices.
     pub worst_moved: Option<Level>,
-    /// The values are the block's optimum (no level's join was a tie).
+    /// The values are the block's optimum (every level's join was forced, or its tie settled
+    /// by the matching).
     pub proven: bool,
+    /// How many components tied and went to the matching.
+    pub tied: usize,
 }
 
 /// A parity block's best join, `None` if the block is not of the class. Where a level's join is
@@ -148,8 +156,20 @@ pub(crate) fn settle(
     block: &Block,
     objective: ObjectiveKind,
 ) -> Option<Settled> {
+    settle_with(problem, block, objective, tjoin::MAX_ODD_KERNEL_NODES)
+}
+
+/// [`settle`], matching tied components only up to `max_odd` odd kernel nodes (0: tied
+/// components are not settled exactly at all).
+pub(crate) fn settle_with(
+    problem: &Problem,
+    block: &Block,
+    objective: ObjectiveKind,
+    max_odd: usize,
+) -> Option<Settled> {
     let mut worst_moved: Option<Level> = None;
     let mut proven = true;
+    let mut tied_components = 0;
     let local = |v: usize| block.variables.binary_search_by_key(&v, |id| id.0).ok();
     let n = block.variables.len();
     let mut x = Vec::with_capacity(n);
@@ -270,6 +290,7 @@ pub(crate) fn settle(
                 values: None,
                 worst_moved: None,
                 proven: true,
+                tied: tied_components,
             });
         };
         let level = steps[i].levels.as_ref().map(|l| l.0);
@@ -353,11 +374,16 @@ pub(crate) fn settle(
                         needs[cycle_uf.find(v)] = true;
                     }
                 }
-                if cyclic
+                let tied: Vec<usize> = cyclic
                     .iter()
-                    .any(|&j| needs[cycle_uf.find(comp[steps[j].ends.0])])
-                {
-                    proven = false;
+                    .copied()
+                    .filter(|&j| needs[cycle_uf.find(comp[steps[j].ends.0])])
+                    .collect();
+                if !tied.is_empty() {
+                    let (all, count) =
+                        join_tied_exactly(&steps[..last], &tied, &mut x, &mut t, max_odd);
+                    proven &= all;
+                    tied_components += count;
                 }
             }
             // (A set, not a search of the list: there can be hundreds of thousands.)
@@ -391,7 +417,99 @@ pub(crate) fn settle(
             values: Some(x),
             worst_moved,
             proven,
+            tied: tied_components,
         })
+}
+
+/// Settles the components of `steps` (every step at the tied level or below) that hold a tied
+/// step exactly, with [`tjoin::solve`]: everything they still need, at every level left. Their
+/// rows are even afterwards, so the forest join and the lower levels leave them alone. Returns
+/// whether every such component was settled, and how many there were (a component too large
+/// is left as it was).
+fn join_tied_exactly(
+    steps: &[Step<'_>],
+    tied: &[usize],
+    x: &mut [i64],
+    t: &mut [bool],
+    max_odd: usize,
+) -> (bool, usize) {
+    if max_odd == 0 {
+        return (false, 0);
+    }
+    let nodes = t.len();
+    let mut uf = UnionFind::new(nodes);
+    for s in steps {
+        uf.union(s.ends.0, s.ends.1);
+    }
+    let mut roots: Vec<usize> = tied.iter().map(|&j| uf.find(steps[j].ends.0)).collect();
+    roots.sort_unstable();
+    roots.dedup();
+    let count = roots.len();
+    let mut all = true;
+    // Members and steps of each tied component, in one pass over the nodes and the steps.
+    let root_of: Vec<usize> = (0..nodes).map(|v| uf.find(v)).collect();
+    let slot: HashMap<usize, usize> = roots.iter().enumerate().map(|(i, &r)| (r, i)).collect();
+    let mut member_lists: Vec<Vec<usize>> = vec![Vec::new(); roots.len()];
+    for (v, r) in root_of.iter().enumerate() {
+        if let Some(&i) = slot.get(r) {
+            member_lists[i].push(v);
+        }
+    }
+    let mut step_lists: Vec<Vec<usize>> = vec![Vec::new(); roots.len()];
+    for (j, s) in steps.iter().enumerate() {
+        if let Some(&i) = slot.get(&root_of[s.ends.0]) {
+            step_lists[i].push(j);
+        }
+    }
+    let mut local = vec![usize::MAX; nodes];
+    for (members, mine) in member_lists.into_iter().zip(step_lists) {
+        for (i, &v) in members.iter().enumerate() {
+            local[v] = i;
+        }
+        let mut levels: Vec<FastLevel<'_>> = mine
+            .iter()
+            .filter_map(|&j| steps[j].levels)
+            .flat_map(|(to, from)| [to, from])
+            .collect();
+        levels.sort();
+        levels.dedup();
+        let rank = |l: &FastLevel<'_>| levels.binary_search(l).unwrap_or_else(|i| i);
+        let arcs: Vec<tjoin::Arc> = mine
+            .iter()
+            .map(|&j| {
+                let s = &steps[j];
+                tjoin::Arc {
+                    a: local[s.ends.0],
+                    b: local[s.ends.1],
+                    levels: s
+                        .levels
+                        .map(|(to, from)| vec![(rank(&to), 1), (rank(&from), -1)])
+                        .unwrap_or_default(),
+                    var: s.var,
+                    delta: s.delta,
+                }
+            })
+            .collect();
+        let mut odd: Vec<bool> = members.iter().map(|&v| t[v]).collect();
+        // FREE, when in the component, takes whatever parity makes the count even.
+        if let Some(f) = members.iter().position(|&v| v == nodes - 1) {
+            odd[f] = false;
+            odd[f] = odd.iter().filter(|&&b| b).count() % 2 == 1;
+        }
+        match tjoin::solve(members.len(), &arcs, &odd, levels.len(), max_odd) {
+            Some(join) => {
+                for i in join {
+                    let s = &steps[mine[i]];
+                    x[s.var] += s.delta;
+                    t[s.ends.0] ^= true;
+                    t[s.ends.1] ^= true;
+                }
+                t[nodes - 1] = false;
+            }
+            None => all = false,
+        }
+    }
+    (all, count)
 }
 
 /// The unique join of a forest of steps over contracted nodes (`comp[v]`: the node `v` is

@@ -482,11 +482,12 @@ fn star_blocks_match_brute_force() {
 }
 
 /// Six paved cells in a ring, every curve at goal 3, two cells opposite each other odd: the two
-/// ways round tie on the number of curves moved, so the parity path proves nothing and leaves
-/// the block to the general path; the approximation still meets every row, and its worst
-/// deviation is the optimum's (brute force), which is what it claims.
+/// ways round tie on the number of curves moved. The matching settles the tie exactly (the
+/// brute-force point, tie-break included). Without it (a component too large for the matching)
+/// the level method proves nothing; its point still meets every row, and its worst deviation is
+/// the optimum's (brute force), which is what it claims.
 #[test]
-fn tied_parity_joins_are_not_claimed_and_the_approximation_keeps_the_worst_deviation() {
+fn tied_parity_joins_are_matched_exactly_and_the_fallback_keeps_the_worst_deviation() {
     let mut p = Problem::default();
     let curves: Vec<VarId> = (0..6).map(|_| var(&mut p, 1, 5, Some("3"))).collect();
     for r in 0..6 {
@@ -496,23 +497,21 @@ fn tied_parity_joins_are_not_claimed_and_the_approximation_keeps_the_worst_devia
     }
     let block = &p.blocks()[0];
     for objective in [ObjectiveKind::Relative, ObjectiveKind::Ratio] {
-        assert_eq!(parity::solve(&p, block, objective), None);
-        let (best, _) = brute_force_point(&p, objective).expect("feasible");
-        // The parity method without proof: a valid point whose worst deviation is the optimum's.
-        let settled = parity::settle(&p, block, objective).expect("a parity block");
+        let (best, point) = brute_force_point(&p, objective).expect("feasible");
+        assert_eq!(
+            parity::solve(&p, block, objective),
+            Some(Some(point.clone()))
+        );
+        // The level method alone, as for a component beyond the matching's size.
+        let settled = parity::settle_with(&p, block, objective, 0).expect("a parity block");
+        assert!(!settled.proven);
         let x = settled.values.expect("feasible");
         assert!(p.is_satisfied_by(&x), "{x:?}");
         assert_eq!(vector(&p, objective, &x)[0], best[0]);
         assert_eq!(settled.worst_moved.as_ref(), Some(&best[0]));
-        // What the stage uses for a large block: a valid point and a bound below the optimum.
-        let Some(Settlement::Unproven(_, x, bound)) = settle(&p, block, objective) else {
-            panic!("a point settled without proof");
-        };
-        assert!(p.is_satisfied_by(&x), "{x:?}");
-        assert!(bound <= best[0] && best[0] <= vector(&p, objective, &x)[0]);
         assert_eq!(
             solve_block(&p, block, settings(objective), &mut |_| {}).unwrap(),
-            brute_force_point(&p, objective).map(|(_, x)| x)
+            Some(point)
         );
     }
 }

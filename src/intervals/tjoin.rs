@@ -1,0 +1,748 @@
+//! The exact least-cost T-join of one connected component of a parity block, under the ranked
+//! cost of `docs/solver.md` (levels first, then the tie-break), for the components where the
+//! level-by-level method of [`super::parity`] meets a tie.
+//!
+//! In: the component's nodes (rows, and `FREE` as an ordinary node whose parity the caller has
+//! made even overall), its arcs (one unit step each: the levels it adds and removes, its variable
+//! and direction) and the set `T` of odd nodes. Out ([`solve`]): the arcs of the unique least
+//! join, or `None` when the component is too large for this method (the caller then keeps its
+//! unproven join and says so).
+//!
+//! # The method (Edmonds–Johnson)
+//! 1. **Exact reductions**, repeated until none applies: a node with one arc takes it iff the
+//!    node is odd; a node with two arcs that is even turns them into one arc (both or neither); an
+//!    odd one takes the cheaper and turns the pair into one arc that *switches* to the dearer at
+//!    the difference of their costs; of parallel arcs only the cheaper can be in a join. What is
+//!    left, the kernel, has every node on at least three arcs.
+//! 2. **Shortest paths** between the kernel's odd nodes, then a **minimum-cost perfect
+//!    matching** on them (`integer-blossom`, the `O(V³)` primal–dual blossom algorithm); the
+//!    join is the symmetric difference of the matched paths.
+//!
+//! # The cost as one integer
+//! A join's cost is a vector: a count per deviation level (highest first), then the tie-break
+//! (`±ε^i` per variable that moves, smaller `i` first). Over sets of kernel arcs it is encoded
+//! exactly as one wide integer: each level rank gets a field wide enough for any sum of counts,
+//! above all tie-break bits; and because kernel arcs stand for disjoint sets of variables, two
+//! joins compare on the tie-break by the arc holding the smallest variable where they differ,
+//! so arc `k` needs only one bit, `±2^pos(k)`, at the position of its smallest variable's rank
+//! among the arcs. Every arc costs more than nothing, so shortest paths and the matching work on
+//! these integers as on any non-negative weights, and distinct joins have distinct costs: the
+//! optimum is unique, which is the tie-break of the general path.
+
+use std::cmp::Ordering;
+use std::collections::{BinaryHeap, HashMap};
+
+/// One unit step of the component, as [`solve`] sees it.
+#[derive(Debug, Clone)]
+pub(crate) struct Arc {
+    pub a: usize,
+    pub b: usize,
+    /// `(rank, coefficient)`: +1 at the deviation it moves to, −1 at the one it leaves.
+    pub levels: Vec<(usize, i64)>,
+    /// The variable's index in the block (its tie-break rank: smaller weighs more).
+    pub var: usize,
+    /// +1 or −1: what taking the step does to the variable.
+    pub delta: i64,
+}
+
+/// A live arc of the reduced graph: what taking it changes.
+#[derive(Debug, Clone)]
+struct KernelArc {
+    a: usize,
+    b: usize,
+    /// Count change per rank.
+    level: Vec<i64>,
+    /// The input arcs whose membership flips when this arc is taken.
+    toggles: Vec<usize>,
+    /// The smallest variable among the toggles, and what taking this arc does to it.
+    lead: (usize, i64),
+    alive: bool,
+}
+
+/// The lexicographic comparison of two kernel arcs' costs (disjoint toggles).
+fn cmp_arcs(x: &KernelArc, y: &KernelArc) -> Ordering {
+    for r in (0..x.level.len()).rev() {
+        match x.level[r].cmp(&y.level[r]) {
+            Ordering::Equal => {}
+            other => return other,
+        }
+    }
+    // The arc with the smaller leading variable decides: it is dearer when it raises it.
+    match x.lead.0.cmp(&y.lead.0) {
+        Ordering::Less => x.lead.1.cmp(&0),
+        Ordering::Greater => 0.cmp(&y.lead.1),
+        Ordering::Equal => Ordering::Equal,
+    }
+}
+
+/// The most odd kernel nodes the matching is run on: its tables take `O(V²)` wide integers and
+/// its time `O(V³)` operations on them.
+pub(crate) const MAX_ODD_KERNEL_NODES: usize = 400;
+
+/// The least-cost join (see the module doc), `None` when the kernel is too large or the
+/// component has no join (an odd number of odd nodes somewhere).
+pub(crate) fn solve(
+    nodes: usize,
+    arcs: &[Arc],
+    t: &[bool],
+    ranks: usize,
+    max_odd: usize,
+) -> Option<Vec<usize>> {
+    let mut t = t.to_vec();
+    let mut chosen = vec![false; arcs.len()];
+    let mut kernel: Vec<KernelArc> = Vec::with_capacity(arcs.len());
+    let mut adjacency: Vec<Vec<usize>> = vec![Vec::new(); nodes];
+    for (i, arc) in arcs.iter().enumerate() {
+        if arc.a == arc.b {
+            continue; // flips no parity and costs more than nothing
+        }
+        let mut level = vec![0; ranks];
+        for &(r, c) in &arc.levels {
+            level[r] += c;
+        }
+        adjacency[arc.a].push(kernel.len());
+        adjacency[arc.b].push(kernel.len());
+        kernel.push(KernelArc {
+            a: arc.a,
+            b: arc.b,
+            level,
+            toggles: vec![i],
+            lead: (arc.var, arc.delta),
+            alive: true,
+        });
+    }
+    // Reductions, then arcs that a cheaper path replaces, until neither finds anything.
+    loop {
+        reduce(&mut kernel, &mut adjacency, &mut t, &mut chosen)?;
+        if !prune_dominated(&mut kernel, &adjacency) {
+            break;
+        }
+    }
+    let odd: Vec<usize> = (0..nodes).filter(|&v| t[v]).collect();
+    if !odd.is_empty() {
+        if odd.len() > max_odd || odd.len() % 2 == 1 {
+            return None;
+        }
+        let taken = match_odd_nodes(&kernel, &adjacency, &odd)?;
+        for k in taken {
+            for &i in &kernel[k].toggles {
+                chosen[i] ^= true;
+            }
+        }
+    }
+    Some((0..arcs.len()).filter(|&i| chosen[i]).collect())
+}
+
+/// Step 1 of the module doc, in place; `None` if a node is left odd with no arc.
+fn reduce(
+    kernel: &mut Vec<KernelArc>,
+    adjacency: &mut [Vec<usize>],
+    t: &mut [bool],
+    chosen: &mut [bool],
+) -> Option<()> {
+    let nodes = adjacency.len();
+    let mut queue: Vec<usize> = (0..nodes).collect();
+    let mut queued = vec![true; nodes];
+    let live = |adjacency: &mut [Vec<usize>], kernel: &[KernelArc], v: usize| {
+        adjacency[v].retain(|&k| kernel[k].alive);
+        adjacency[v].clone()
+    };
+    loop {
+        while let Some(v) = queue.pop() {
+            queued[v] = false;
+            let incident = live(adjacency, kernel, v);
+            let other = |k: usize, kernel: &[KernelArc]| {
+                if kernel[k].a == v {
+                    kernel[k].b
+                } else {
+                    kernel[k].a
+                }
+            };
+            let mut touch = |u: usize, queue: &mut Vec<usize>| {
+                if !queued[u] {
+                    queued[u] = true;
+                    queue.push(u);
+                }
+            };
+            match incident.as_slice() {
+                [] if t[v] => return None,
+                [] => {}
+                [k] => {
+                    let u = other(*k, kernel);
+                    if t[v] {
+                        take(&kernel[*k], chosen);
+                        t[v] = false;
+                        t[u] ^= true;
+                    }
+                    kernel[*k].alive = false;
+                    touch(u, &mut queue);
+                }
+                [k1, k2] => {
+                    let (a, b) = (other(*k1, kernel), other(*k2, kernel));
+                    let (cheap, dear) = if cmp_arcs(&kernel[*k1], &kernel[*k2]).is_le() {
+                        (*k1, *k2)
+                    } else {
+                        (*k2, *k1)
+                    };
+                    kernel[*k1].alive = false;
+                    kernel[*k2].alive = false;
+                    if a == b {
+                        // Parallel: at most the cheaper, and only to fix this node.
+                        if t[v] {
+                            take(&kernel[cheap], chosen);
+                            t[v] = false;
+                            t[a] ^= true;
+                        }
+                        touch(a, &mut queue);
+                        continue;
+                    }
+                    let merged = if t[v] {
+                        // Take the cheaper; the new arc switches to the dearer.
+                        take(&kernel[cheap], chosen);
+                        t[v] = false;
+                        let end = other(cheap, kernel);
+                        t[end] ^= true;
+                        let (c, d) = (&kernel[cheap], &kernel[dear]);
+                        let level = d.level.iter().zip(&c.level).map(|(x, y)| x - y).collect();
+                        let lead = if c.lead.0 < d.lead.0 {
+                            (c.lead.0, -c.lead.1)
+                        } else {
+                            d.lead
+                        };
+                        (level, lead)
+                    } else {
+                        let (c, d) = (&kernel[cheap], &kernel[dear]);
+                        let level = d.level.iter().zip(&c.level).map(|(x, y)| x + y).collect();
+                        (level, c.lead.min(d.lead))
+                    };
+                    let mut toggles = std::mem::take(&mut kernel[cheap].toggles);
+                    toggles.append(&mut kernel[dear].toggles);
+                    let id = kernel.len();
+                    kernel.push(KernelArc {
+                        a,
+                        b,
+                        level: merged.0,
+                        toggles,
+                        lead: merged.1,
+                        alive: true,
+                    });
+                    adjacency[a].push(id);
+                    adjacency[b].push(id);
+                    touch(a, &mut queue);
+                    touch(b, &mut queue);
+                }
+                _ => {}
+            }
+        }
+        // Parallel arcs between nodes of degree three or more: keep the cheaper.
+        let mut best: HashMap<(usize, usize), usize> = HashMap::new();
+        let mut changed = false;
+        for k in 0..kernel.len() {
+            if !kernel[k].alive {
+                continue;
+            }
+            let key = (kernel[k].a.min(kernel[k].b), kernel[k].a.max(kernel[k].b));
+            match best.get(&key).copied() {
+                None => {
+                    best.insert(key, k);
+                }
+                Some(j) => {
+                    let drop = if cmp_arcs(&kernel[k], &kernel[j]).is_lt() {
+                        best.insert(key, k);
+                        j
+                    } else {
+                        k
+                    };
+                    kernel[drop].alive = false;
+                    changed = true;
+                    for u in [key.0, key.1] {
+                        if !queued[u] {
+                            queued[u] = true;
+                            queue.push(u);
+                        }
+                    }
+                }
+            }
+        }
+        if !changed {
+            return Some(());
+        }
+    }
+}
+
+fn take(arc: &KernelArc, chosen: &mut [bool]) {
+    for &i in &arc.toggles {
+        chosen[i] ^= true;
+    }
+}
+
+/// Step 2: the kernel arcs of the least join of the odd nodes, with the cost in the narrowest
+/// wide integer that holds it.
+fn match_odd_nodes(
+    kernel: &[KernelArc],
+    adjacency: &[Vec<usize>],
+    odd: &[usize],
+) -> Option<Vec<usize>> {
+    let (layout, bits) = layout(kernel, odd.len());
+    macro_rules! with_width {
+        ($($n:literal),*) => {
+            $(if bits < 64 * $n - 8 {
+                return Some(paths_and_matching::<$n>(kernel, adjacency, odd, &layout));
+            })*
+        };
+    }
+    with_width!(2, 4, 8, 16, 32, 64);
+    None
+}
+
+/// Where each live arc's cost goes in the wide integer, and how many bits the sums of up to
+/// `terms` sets of live arcs need.
+fn layout(kernel: &[KernelArc], terms: usize) -> (Layout, usize) {
+    let live: Vec<usize> = (0..kernel.len()).filter(|&k| kernel[k].alive).collect();
+    let ranks = live.first().map_or(0, |&k| kernel[k].level.len());
+    // Tie-break bits: one per live arc, the smallest leading variable highest.
+    let mut by_lead = live.clone();
+    by_lead.sort_by_key(|&k| kernel[k].lead.0);
+    let mut position = vec![0usize; kernel.len()];
+    for (i, &k) in by_lead.iter().enumerate() {
+        position[k] = by_lead.len() - 1 - i;
+    }
+    // A rank's field holds any difference of two sums of its counts over sets of live arcs,
+    // with its sign; ranks no live arc changes take no room.
+    let base = live.len() + 2;
+    let mut offset = Vec::with_capacity(ranks);
+    let mut top = base;
+    for r in 0..ranks {
+        let total: i64 = live.iter().map(|&k| kernel[k].level[r].abs()).sum();
+        offset.push(top);
+        if total > 0 {
+            top += (u64::BITS - total.unsigned_abs().leading_zeros()) as usize + 2;
+        }
+    }
+    let bits = top + 16 + 2 * (usize::BITS - terms.leading_zeros()) as usize;
+    (Layout { position, offset }, bits)
+}
+
+/// Each arc's cost as a wide integer (zero for dead arcs).
+fn costs<const N: usize>(kernel: &[KernelArc], layout: &Layout) -> Vec<Wide<N>> {
+    kernel
+        .iter()
+        .enumerate()
+        .map(|(k, arc)| {
+            if !arc.alive {
+                return Wide::ZERO;
+            }
+            let mut w = Wide::ZERO;
+            for (r, &c) in arc.level.iter().enumerate() {
+                w.add_shifted(c, layout.offset[r]);
+            }
+            w.add_shifted(arc.lead.1, layout.position[k]);
+            debug_assert!(w > Wide::ZERO, "every arc costs more than nothing");
+            w
+        })
+        .collect()
+}
+
+/// The cost of a path of kernel arcs as far as [`prune_dominated`] needs it: the count change
+/// per rank, and the smallest leading variable with what the path does to it. Against a single
+/// arc not on the path this is the exact comparison ([`cmp_arcs`]: disjoint variables); between
+/// two paths it is only a consistent order for the search, which can cost completeness, never
+/// soundness.
+#[derive(Clone, PartialEq, Eq)]
+struct PathCost {
+    level: Vec<i64>,
+    lead: (usize, i64),
+}
+
+impl PathCost {
+    fn of(arc: &KernelArc) -> PathCost {
+        PathCost {
+            level: arc.level.clone(),
+            lead: arc.lead,
+        }
+    }
+    fn plus(&self, arc: &KernelArc) -> PathCost {
+        PathCost {
+            level: self
+                .level
+                .iter()
+                .zip(&arc.level)
+                .map(|(a, b)| a + b)
+                .collect(),
+            lead: self.lead.min(arc.lead),
+        }
+    }
+    fn as_arc(&self) -> KernelArc {
+        KernelArc {
+            a: 0,
+            b: 0,
+            level: self.level.clone(),
+            toggles: Vec::new(),
+            lead: self.lead,
+            alive: true,
+        }
+    }
+}
+
+impl Ord for PathCost {
+    fn cmp(&self, other: &Self) -> Ordering {
+        cmp_arcs(&self.as_arc(), &other.as_arc())
+    }
+}
+
+impl PartialOrd for PathCost {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+/// How many nodes one search for a cheaper path may settle before it gives up (and the arc
+/// stays: pruning is only a speed-up, the matching is exact either way).
+const PRUNE_SEARCH_NODES: usize = 64;
+
+/// Removes every live arc for which a path of other live arcs between its ends is cheaper: no
+/// least join uses it (swapping it for the path would cost less). Returns whether any went.
+fn prune_dominated(kernel: &mut [KernelArc], adjacency: &[Vec<usize>]) -> bool {
+    let mut removed = false;
+    let mut best: HashMap<usize, PathCost> = HashMap::new();
+    for k in 0..kernel.len() {
+        if !kernel[k].alive {
+            continue;
+        }
+        let (from, to) = (kernel[k].a, kernel[k].b);
+        best.clear();
+        // The first arc of every path from `from` seeds the search (the empty path has no
+        // cost of this form).
+        let mut heap = BinaryHeap::new();
+        for &j in &adjacency[from] {
+            if j == k || !kernel[j].alive {
+                continue;
+            }
+            let u = if kernel[j].a == from {
+                kernel[j].b
+            } else {
+                kernel[j].a
+            };
+            let d = PathCost::of(&kernel[j]);
+            if cmp_arcs(&d.as_arc(), &kernel[k]).is_lt() && best.get(&u).is_none_or(|b| d < *b) {
+                best.insert(u, d.clone());
+                heap.push(std::cmp::Reverse((d, u)));
+            }
+        }
+        let mut settled = 0;
+        while let Some(std::cmp::Reverse((d, v))) = heap.pop() {
+            if settled == PRUNE_SEARCH_NODES {
+                break;
+            }
+            if best.get(&v).is_some_and(|b| *b < d) || v == from {
+                continue;
+            }
+            if v == to {
+                // A path of other arcs, cheaper than this arc on the exact comparison.
+                kernel[k].alive = false;
+                removed = true;
+                break;
+            }
+            settled += 1;
+            for &j in &adjacency[v] {
+                if j == k || !kernel[j].alive {
+                    continue;
+                }
+                let u = if kernel[j].a == v {
+                    kernel[j].b
+                } else {
+                    kernel[j].a
+                };
+                let nd = d.plus(&kernel[j]);
+                if cmp_arcs(&nd.as_arc(), &kernel[k]).is_lt()
+                    && best.get(&u).is_none_or(|b| nd < *b)
+                {
+                    best.insert(u, nd.clone());
+                    heap.push(std::cmp::Reverse((nd, u)));
+                }
+            }
+        }
+    }
+    removed
+}
+
+/// Where each part of a kernel arc's cost sits in the wide integer.
+struct Layout {
+    /// The tie-break bit of each live arc.
+    position: Vec<usize>,
+    /// The lowest bit of each rank's field, all above the tie-break bits.
+    offset: Vec<usize>,
+}
+
+fn paths_and_matching<const N: usize>(
+    kernel: &[KernelArc],
+    adjacency: &[Vec<usize>],
+    odd: &[usize],
+    layout: &Layout,
+) -> Vec<usize> {
+    let cost = costs::<N>(kernel, layout);
+    let nodes = adjacency.len();
+    let m = odd.len();
+    let mut distance = vec![Wide::<N>::ZERO; m * m];
+    // The arc each node is reached by, per source.
+    let mut via: Vec<Vec<usize>> = Vec::with_capacity(m);
+    for (i, &source) in odd.iter().enumerate() {
+        let mut dist: Vec<Option<Wide<N>>> = vec![None; nodes];
+        let mut pred = vec![usize::MAX; nodes];
+        let mut done = vec![false; nodes];
+        let mut heap = BinaryHeap::new();
+        dist[source] = Some(Wide::ZERO);
+        heap.push(std::cmp::Reverse((Wide::<N>::ZERO, source)));
+        while let Some(std::cmp::Reverse((d, v))) = heap.pop() {
+            if done[v] {
+                continue;
+            }
+            done[v] = true;
+            for &k in &adjacency[v] {
+                if !kernel[k].alive {
+                    continue;
+                }
+                let u = if kernel[k].a == v {
+                    kernel[k].b
+                } else {
+                    kernel[k].a
+                };
+                let nd = d + cost[k];
+                if dist[u].is_none_or(|old| nd < old) {
+                    dist[u] = Some(nd);
+                    pred[u] = k;
+                    heap.push(std::cmp::Reverse((nd, u)));
+                }
+            }
+        }
+        for (j, &target) in odd.iter().enumerate() {
+            // Components are connected: every odd node is reached.
+            distance[i * m + j] = dist[target].unwrap_or(Wide::INF_COST);
+        }
+        via.push(pred);
+    }
+    let mate = integer_blossom::min_weight_perfect_matching(&distance, m);
+    let mut in_join = vec![false; kernel.len()];
+    for i in 0..m {
+        let j = mate[i];
+        if j <= i {
+            continue;
+        }
+        let (mut v, source) = (odd[j], odd[i]);
+        while v != source {
+            let k = via[i][v];
+            in_join[k] ^= true;
+            v = if kernel[k].a == v {
+                kernel[k].b
+            } else {
+                kernel[k].a
+            };
+        }
+    }
+    (0..kernel.len()).filter(|&k| in_join[k]).collect()
+}
+
+/// A signed two's-complement integer of `64·N` bits (little-endian words): the cost of a set of
+/// kernel arcs.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+struct Wide<const N: usize>([u64; N]);
+
+impl<const N: usize> Wide<N> {
+    /// Far above any real distance, used only between nodes that are not connected (never, in
+    /// one component), below the matching's `inf()`.
+    const INF_COST: Self = {
+        let mut w = [0u64; N];
+        w[N - 1] = 1 << 56;
+        Wide(w)
+    };
+
+    fn negative(&self) -> bool {
+        (self.0[N - 1] as i64) < 0
+    }
+
+    /// `self += value · 2^shift`.
+    fn add_shifted(&mut self, value: i64, shift: usize) {
+        if value == 0 {
+            return;
+        }
+        let magnitude = value.unsigned_abs() as u128;
+        let mut term = [0u64; N];
+        let (word, bit) = (shift / 64, shift % 64);
+        let shifted = magnitude << bit; // at most 127 bits
+        if word < N {
+            term[word] = shifted as u64;
+        }
+        if word + 1 < N {
+            term[word + 1] = (shifted >> 64) as u64;
+        }
+        let term = Wide(term);
+        if value > 0 {
+            *self += term;
+        } else {
+            *self -= term;
+        }
+    }
+}
+
+impl<const N: usize> Ord for Wide<N> {
+    fn cmp(&self, other: &Self) -> Ordering {
+        match (self.negative(), other.negative()) {
+            (true, false) => return Ordering::Less,
+            (false, true) => return Ordering::Greater,
+            _ => {}
+        }
+        for i in (0..N).rev() {
+            match self.0[i].cmp(&other.0[i]) {
+                Ordering::Equal => {}
+                o => return o,
+            }
+        }
+        Ordering::Equal
+    }
+}
+
+impl<const N: usize> PartialOrd for Wide<N> {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl<const N: usize> std::ops::Add for Wide<N> {
+    type Output = Self;
+    fn add(self, other: Self) -> Self {
+        let mut out = [0u64; N];
+        let mut carry = false;
+        for (i, slot) in out.iter_mut().enumerate() {
+            let (s, c1) = self.0[i].overflowing_add(other.0[i]);
+            let (s, c2) = s.overflowing_add(u64::from(carry));
+            *slot = s;
+            carry = c1 || c2;
+        }
+        Wide(out)
+    }
+}
+
+impl<const N: usize> std::ops::Sub for Wide<N> {
+    type Output = Self;
+    fn sub(self, other: Self) -> Self {
+        let mut out = [0u64; N];
+        let mut borrow = false;
+        for (i, slot) in out.iter_mut().enumerate() {
+            let (s, b1) = self.0[i].overflowing_sub(other.0[i]);
+            let (s, b2) = s.overflowing_sub(u64::from(borrow));
+            *slot = s;
+            borrow = b1 || b2;
+        }
+        Wide(out)
+    }
+}
+
+impl<const N: usize> std::ops::AddAssign for Wide<N> {
+    fn add_assign(&mut self, other: Self) {
+        *self = *self + other;
+    }
+}
+
+impl<const N: usize> std::ops::SubAssign for Wide<N> {
+    fn sub_assign(&mut self, other: Self) {
+        *self = *self - other;
+    }
+}
+
+impl<const N: usize> Wide<N> {
+    const ZERO: Self = Wide([0; N]);
+}
+
+impl<const N: usize> integer_blossom::Weight for Wide<N> {
+    const ZERO: Self = Wide([0; N]);
+    const ONE: Self = {
+        let mut w = [0u64; N];
+        w[0] = 1;
+        Wide(w)
+    };
+
+    fn inf() -> Self {
+        // MAX / 4, as for the machine integers.
+        let mut w = [u64::MAX; N];
+        w[N - 1] = u64::MAX >> 3;
+        Wide(w)
+    }
+
+    fn double(self) -> Self {
+        let mut out = [0u64; N];
+        let mut carry = 0u64;
+        for (i, slot) in out.iter_mut().enumerate() {
+            *slot = (self.0[i] << 1) | carry;
+            carry = self.0[i] >> 63;
+        }
+        Wide(out)
+    }
+
+    fn half(self) -> Self {
+        // Division by two rounding toward zero, as `/ 2` does for machine integers.
+        let negative = self.negative();
+        let odd = self.0[0] & 1 == 1;
+        let mut out = [0u64; N];
+        for (i, slot) in out.iter_mut().enumerate() {
+            let high = if i + 1 < N {
+                self.0[i + 1] << 63
+            } else if negative {
+                1 << 63
+            } else {
+                0
+            };
+            *slot = (self.0[i] >> 1) | high;
+        }
+        let mut w = Wide(out);
+        if negative && odd {
+            w += <Self as integer_blossom::Weight>::ONE;
+        }
+        w
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use integer_blossom::Weight;
+
+    #[test]
+    fn wide_integers_add_compare_and_halve_like_machine_integers() {
+        let values: [i64; 9] = [
+            0,
+            1,
+            -1,
+            7,
+            -7,
+            i64::MAX / 3,
+            -(i64::MAX / 3),
+            1 << 40,
+            -(1 << 41),
+        ];
+        for &a in &values {
+            for &b in &values {
+                let (mut x, mut y) = (Wide::<2>::ZERO, Wide::<2>::ZERO);
+                x.add_shifted(a, 0);
+                y.add_shifted(b, 0);
+                assert_eq!(x.cmp(&y), a.cmp(&b), "{a} vs {b}");
+                let mut sum = Wide::<2>::ZERO;
+                sum.add_shifted(a / 2 + b / 2, 0);
+                let mut halves = Wide::<2>::ZERO;
+                halves.add_shifted(a / 2, 0);
+                halves.add_shifted(b / 2, 0);
+                assert_eq!(sum, halves);
+                assert_eq!(x.half(), {
+                    let mut h = Wide::<2>::ZERO;
+                    h.add_shifted(a / 2, 0);
+                    h
+                });
+                assert_eq!(x.double(), x + x);
+            }
+        }
+        let mut big = Wide::<4>::ZERO;
+        big.add_shifted(1, 200);
+        let mut small = Wide::<4>::ZERO;
+        small.add_shifted(i64::MAX, 130);
+        assert!(big > small && small > Wide::<4>::ZERO && Wide::<4>::inf() > big);
+    }
+}
