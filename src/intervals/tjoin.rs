@@ -75,9 +75,15 @@ fn cmp_arcs(x: &KernelArc, y: &KernelArc) -> Ordering {
     }
 }
 
-/// The most odd kernel nodes the matching is run on: its tables take `O(V²)` wide integers and
-/// its time `O(V³)` operations on them.
-pub(crate) const MAX_ODD_KERNEL_NODES: usize = 400;
+/// The most odd nodes of one kernel part the matching is run on: its tables take `O(V²)` wide
+/// integers.
+pub(crate) const MAX_ODD_KERNEL_NODES: usize = 600;
+
+/// The most work one matching may take, in `V³ · words` (its time is `O(V³)` operations on
+/// integers of `words` 64-bit words): about 3 s on the 2-core machine of `BENCHMARKS.md`
+/// (measured: 554 odd nodes at 32 words, 5.4·10⁹, took 37 s). A part beyond it keeps the level
+/// method's join, not proven, so that a solve's time stays bounded.
+const MATCHING_WORK: u128 = 400_000_000;
 
 /// The least-cost join (see the module doc), `None` when the kernel is too large or the
 /// component has no join (an odd number of odd nodes somewhere).
@@ -118,19 +124,85 @@ pub(crate) fn solve(
             break;
         }
     }
-    let odd: Vec<usize> = (0..nodes).filter(|&v| t[v]).collect();
-    if !odd.is_empty() {
+    // The reductions can split the kernel: each connected part is matched on its own.
+    for (part, odd) in kernel_parts(&kernel, &t) {
         if odd.len() > max_odd || odd.len() % 2 == 1 {
             return None;
         }
-        let taken = match_odd_nodes(&kernel, &adjacency, &odd)?;
+        let (sub, sub_adjacency, local_odd) = restrict(&kernel, &part, &odd);
+        let taken = match_odd_nodes(&sub, &sub_adjacency, &local_odd)?;
         for k in taken {
-            for &i in &kernel[k].toggles {
+            for &i in &sub[k].toggles {
                 chosen[i] ^= true;
             }
         }
     }
     Some((0..arcs.len()).filter(|&i| chosen[i]).collect())
+}
+
+/// The connected parts of the live kernel that hold odd nodes: each part's live arcs and its
+/// odd nodes, in order of their smallest node.
+fn kernel_parts(kernel: &[KernelArc], t: &[bool]) -> Vec<(Vec<usize>, Vec<usize>)> {
+    let mut parent: Vec<usize> = (0..t.len()).collect();
+    fn find(parent: &mut [usize], mut v: usize) -> usize {
+        while parent[v] != v {
+            parent[v] = parent[parent[v]];
+            v = parent[v];
+        }
+        v
+    }
+    for arc in kernel.iter().filter(|k| k.alive) {
+        let (ra, rb) = (find(&mut parent, arc.a), find(&mut parent, arc.b));
+        if ra != rb {
+            parent[ra.max(rb)] = ra.min(rb);
+        }
+    }
+    let mut slot: HashMap<usize, usize> = HashMap::new();
+    let mut parts: Vec<(Vec<usize>, Vec<usize>)> = Vec::new();
+    for v in (0..t.len()).filter(|&v| t[v]) {
+        let root = find(&mut parent, v);
+        let i = *slot.entry(root).or_insert_with(|| {
+            parts.push((Vec::new(), Vec::new()));
+            parts.len() - 1
+        });
+        parts[i].1.push(v);
+    }
+    for (k, arc) in kernel.iter().enumerate().filter(|(_, k)| k.alive) {
+        if let Some(&i) = slot.get(&find(&mut parent, arc.a)) {
+            parts[i].0.push(k);
+        }
+    }
+    parts
+}
+
+/// One part of the kernel on its own: its arcs, renumbered nodes and adjacency, and its odd
+/// nodes in the new numbering.
+fn restrict(
+    kernel: &[KernelArc],
+    part: &[usize],
+    odd: &[usize],
+) -> (Vec<KernelArc>, Vec<Vec<usize>>, Vec<usize>) {
+    let mut local: HashMap<usize, usize> = HashMap::new();
+    let number = |v: usize, local: &mut HashMap<usize, usize>| {
+        let n = local.len();
+        *local.entry(v).or_insert(n)
+    };
+    for &v in odd {
+        number(v, &mut local);
+    }
+    let mut sub = Vec::with_capacity(part.len());
+    for &k in part {
+        let mut arc = kernel[k].clone();
+        arc.a = number(arc.a, &mut local);
+        arc.b = number(arc.b, &mut local);
+        sub.push(arc);
+    }
+    let mut adjacency = vec![Vec::new(); local.len()];
+    for (k, arc) in sub.iter().enumerate() {
+        adjacency[arc.a].push(k);
+        adjacency[arc.b].push(k);
+    }
+    (sub, adjacency, (0..odd.len()).collect())
 }
 
 /// Step 1 of the module doc, in place; `None` if a node is left odd with no arc.
@@ -284,9 +356,13 @@ fn match_odd_nodes(
     odd: &[usize],
 ) -> Option<Vec<usize>> {
     let (layout, bits) = layout(kernel, odd.len());
+    let work = |words: usize| (odd.len() as u128).pow(3) * words as u128;
     macro_rules! with_width {
         ($($n:literal),*) => {
             $(if bits < 64 * $n - 8 {
+                if work($n) > MATCHING_WORK {
+                    return None;
+                }
                 return Some(paths_and_matching::<$n>(kernel, adjacency, odd, &layout));
             })*
         };
@@ -474,12 +550,21 @@ struct Layout {
     offset: Vec<usize>,
 }
 
+#[cfg(test)]
+thread_local! {
+    /// How many matchings ran on this thread (tests check that the matching, not only the
+    /// reductions, was exercised).
+    static MATCHINGS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+
 fn paths_and_matching<const N: usize>(
     kernel: &[KernelArc],
     adjacency: &[Vec<usize>],
     odd: &[usize],
     layout: &Layout,
 ) -> Vec<usize> {
+    #[cfg(test)]
+    MATCHINGS.with(|m| m.set(m.get() + 1));
     let cost = costs::<N>(kernel, layout);
     let nodes = adjacency.len();
     let m = odd.len();
@@ -704,7 +789,120 @@ impl<const N: usize> integer_blossom::Weight for Wide<N> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::intervals::testing::Rng;
     use integer_blossom::Weight;
+
+    /// The order of `docs/solver.md` on a set of arcs, as brute force sees it: counts per rank
+    /// from the top, then the values in variable order (smaller first).
+    fn brute_cost(arcs: &[Arc], set: &[bool], ranks: usize) -> (Vec<i64>, Vec<i64>) {
+        let mut level = vec![0i64; ranks];
+        let mut values = vec![0i64; arcs.len()];
+        for (i, arc) in arcs.iter().enumerate() {
+            if set[i] {
+                for &(r, c) in &arc.levels {
+                    level[r] += c;
+                }
+                values[arc.var] += arc.delta;
+            }
+        }
+        level.reverse();
+        (level, values)
+    }
+
+    /// Random small graphs (parallel steps and loops included) with random ranked costs and
+    /// random odd sets: the join is brute force's least one, or both find none.
+    #[test]
+    fn the_matched_join_is_the_brute_force_optimum() {
+        let mut rng = Rng::new(0x71a2);
+        let (mut joins, mut kernels) = (0, 0);
+        for case in 0..3000 {
+            // Half the cases: dense graphs of nearly equal steps (one level), where the
+            // reductions leave a kernel and the matching decides.
+            let dense = case % 2 == 0;
+            let nodes = if dense {
+                rng.range(5, 6)
+            } else {
+                rng.range(2, 6)
+            } as usize;
+            let count = if dense {
+                rng.range(11, 13)
+            } else {
+                rng.range(1, 13)
+            } as usize;
+            let ranks = if dense { 1 } else { rng.range(1, 4) as usize };
+            let mut vars: Vec<usize> = (0..count).collect();
+            for i in (1..count).rev() {
+                vars.swap(i, rng.range(0, i as u64) as usize);
+            }
+            let arcs: Vec<Arc> = (0..count)
+                .map(|i| {
+                    let a = rng.range(0, nodes as u64 - 1) as usize;
+                    let b = if dense {
+                        (a + rng.range(1, nodes as u64 - 1) as usize) % nodes
+                    } else {
+                        rng.range(0, nodes as u64 - 1) as usize
+                    };
+                    // A free step (tie-break only, so it raises its variable), or one that
+                    // moves a curve up from one deviation rank to a higher one.
+                    let free = !dense && rng.range(0, 3) == 0;
+                    let (levels, delta) = if free {
+                        (Vec::new(), 1)
+                    } else {
+                        let to = rng.range(1, ranks as u64) as usize;
+                        let from = rng.range(0, to as u64 - 1) as usize;
+                        let delta = if rng.range(0, 1) == 0 { 1 } else { -1 };
+                        (vec![(to, 1), (from, -1)], delta)
+                    };
+                    Arc {
+                        a,
+                        b,
+                        levels,
+                        var: vars[i],
+                        delta,
+                    }
+                })
+                .collect();
+            let t: Vec<bool> = (0..nodes)
+                .map(|_| rng.range(0, 3) < if dense { 3 } else { 2 })
+                .collect();
+            let mut best: Option<(Vec<i64>, Vec<i64>, Vec<usize>)> = None;
+            for mask in 0u32..(1 << count) {
+                let set: Vec<bool> = (0..count).map(|i| mask >> i & 1 == 1).collect();
+                let mut parity = t.clone();
+                for (i, arc) in arcs.iter().enumerate() {
+                    if set[i] {
+                        parity[arc.a] ^= true;
+                        parity[arc.b] ^= true;
+                    }
+                }
+                if parity.iter().any(|&p| p) {
+                    continue;
+                }
+                let (level, values) = brute_cost(&arcs, &set, ranks + 1);
+                let chosen: Vec<usize> = (0..count).filter(|&i| set[i]).collect();
+                if best
+                    .as_ref()
+                    .is_none_or(|(l, v, _)| (&level, &values) < (l, v))
+                {
+                    best = Some((level, values, chosen));
+                }
+            }
+            let got = solve(nodes, &arcs, &t, ranks + 1, MAX_ODD_KERNEL_NODES);
+            match best {
+                None => assert_eq!(got, None, "case {case}: {arcs:?} {t:?}"),
+                Some((_, _, want)) => {
+                    joins += 1;
+                    kernels += usize::from(want.len() > 1);
+                    assert_eq!(got, Some(want), "case {case}: {arcs:?} {t:?}");
+                }
+            }
+        }
+        let matchings = MATCHINGS.with(|m| m.get());
+        assert!(
+            joins >= 1000 && kernels >= 300 && matchings >= 200,
+            "{joins} joins, {kernels} of several arcs, {matchings} matchings"
+        );
+    }
 
     #[test]
     fn wide_integers_add_compare_and_halve_like_machine_integers() {
