@@ -75,17 +75,17 @@ fn cmp_steps(a: &Step<'_>, b: &Step<'_>) -> Ordering {
     cmp_unit_steps(&(a.levels, a.delta, a.var), &(b.levels, b.delta, b.var))
 }
 
-struct UnionFind {
+pub(super) struct UnionFind {
     parent: Vec<usize>,
 }
 
 impl UnionFind {
-    fn new(n: usize) -> UnionFind {
+    pub(super) fn new(n: usize) -> UnionFind {
         UnionFind {
             parent: (0..n).collect(),
         }
     }
-    fn find(&mut self, mut i: usize) -> usize {
+    pub(super) fn find(&mut self, mut i: usize) -> usize {
         while self.parent[i] != i {
             self.parent[i] = self.parent[self.parent[i]];
             i = self.parent[i];
@@ -94,7 +94,7 @@ impl UnionFind {
     }
     /// Joins the two sets; returns the new root and the absorbed one, or `None` if they were
     /// one set already.
-    fn union(&mut self, a: usize, b: usize) -> Option<(usize, usize)> {
+    pub(super) fn union(&mut self, a: usize, b: usize) -> Option<(usize, usize)> {
         let (ra, rb) = (self.find(a), self.find(b));
         if ra == rb {
             return None;

@@ -29,6 +29,7 @@
 //! these integers as on any non-negative weights, and distinct joins have distinct costs: the
 //! optimum is unique, which is the tie-break of the general path.
 
+use super::parity::UnionFind;
 use std::cmp::Ordering;
 use std::collections::{BinaryHeap, HashMap};
 
@@ -143,24 +144,14 @@ pub(crate) fn solve(
 /// The connected parts of the live kernel that hold odd nodes: each part's live arcs and its
 /// odd nodes, in order of their smallest node.
 fn kernel_parts(kernel: &[KernelArc], t: &[bool]) -> Vec<(Vec<usize>, Vec<usize>)> {
-    let mut parent: Vec<usize> = (0..t.len()).collect();
-    fn find(parent: &mut [usize], mut v: usize) -> usize {
-        while parent[v] != v {
-            parent[v] = parent[parent[v]];
-            v = parent[v];
-        }
-        v
-    }
+    let mut uf = UnionFind::new(t.len());
     for arc in kernel.iter().filter(|k| k.alive) {
-        let (ra, rb) = (find(&mut parent, arc.a), find(&mut parent, arc.b));
-        if ra != rb {
-            parent[ra.max(rb)] = ra.min(rb);
-        }
+        uf.union(arc.a, arc.b);
     }
     let mut slot: HashMap<usize, usize> = HashMap::new();
     let mut parts: Vec<(Vec<usize>, Vec<usize>)> = Vec::new();
     for v in (0..t.len()).filter(|&v| t[v]) {
-        let root = find(&mut parent, v);
+        let root = uf.find(v);
         let i = *slot.entry(root).or_insert_with(|| {
             parts.push((Vec::new(), Vec::new()));
             parts.len() - 1
@@ -168,7 +159,7 @@ fn kernel_parts(kernel: &[KernelArc], t: &[bool]) -> Vec<(Vec<usize>, Vec<usize>
         parts[i].1.push(v);
     }
     for (k, arc) in kernel.iter().enumerate().filter(|(_, k)| k.alive) {
-        if let Some(&i) = slot.get(&find(&mut parent, arc.a)) {
+        if let Some(&i) = slot.get(&uf.find(arc.a)) {
             parts[i].0.push(k);
         }
     }
