@@ -367,11 +367,13 @@ pub fn run(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 {
         }
     };
     match cli.command {
-        Command::Check(args) => guarded(|| check(&args)),
-        Command::Solve(args) => guarded(|| solve(&args)),
-        Command::Corners(args) => guarded(|| corners_command(&args)),
-        Command::Render(args) => guarded(|| render(&args)),
-        Command::Fmt(args) => guarded(|| fmt(&args)),
+        Command::Check(args) => guarded(Crash::of(args.common.format, false), || check(&args)),
+        Command::Solve(args) => guarded(Crash::of(args.common.format, true), || solve(&args)),
+        Command::Corners(args) => guarded(Crash::of(args.common.format, false), || {
+            corners_command(&args)
+        }),
+        Command::Render(args) => guarded(Crash::of(args.common.format, false), || render(&args)),
+        Command::Fmt(args) => guarded(Crash::Text, || fmt(&args)),
         // The server catches panics per request and logs them to the client (stderr).
         Command::Lsp(args) => lsp(&args),
     }
@@ -380,10 +382,66 @@ pub fn run(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 {
 /// Where the panic hook leaves the message and location of the last panic on this process.
 static LAST_PANIC: std::sync::Mutex<Option<String>> = std::sync::Mutex::new(None);
 
-/// Run a command so that a panic anywhere in it (a bug in meshc) ends in an E0903 diagnostic
-/// and exit 101, never a raw backtrace. Output files are written atomically, so a panic before
-/// the rename leaves an existing file as it was.
-pub fn guarded(command: impl FnOnce() -> i32) -> i32 {
+/// How a crash is reported: in the format the command was asked for, so that a script reading
+/// `--format json` gets a JSON document here too.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Crash {
+    /// The terminal rendering, on stderr.
+    Text,
+    /// One line, on stderr.
+    Short,
+    /// `{"version": 1, "diagnostics": [...]}` on stdout (`check`, `corners`, `render`).
+    Json,
+    /// The solve document with `"status": "error"` on stdout (`docs/json.md`).
+    SolveJson,
+}
+
+impl Crash {
+    fn of(format: Format, solve: bool) -> Crash {
+        match format {
+            Format::Text => Crash::Text,
+            Format::Short => Crash::Short,
+            Format::Json if solve => Crash::SolveJson,
+            Format::Json => Crash::Json,
+        }
+    }
+
+    /// The text reporting the E0903 diagnostic `d`, and whether it goes to stdout (JSON) or to
+    /// stderr.
+    fn rendered(self, d: &Diagnostic) -> (bool, String) {
+        let empty = Source::new("meshc", "");
+        match self {
+            Crash::Text => (false, diagnostic::render_text(&empty, d, false)),
+            Crash::Short => (false, diagnostic::render_short(&empty, d) + "\n"),
+            Crash::Json => {
+                let doc = serde_json::json!({
+                    "version": 1,
+                    "diagnostics": [diagnostic::to_json(&empty, d)],
+                });
+                let text = serde_json::to_string_pretty(&doc).expect("diagnostics serialize");
+                (true, text + "\n")
+            }
+            Crash::SolveJson => (
+                true,
+                emit::json::unsolved("error", vec![diagnostic::to_json(&empty, d)]),
+            ),
+        }
+    }
+
+    fn report(self, d: &Diagnostic) {
+        match self.rendered(d) {
+            (true, text) => out(&text),
+            (false, text) => {
+                let _ = std::io::stderr().write_all(text.as_bytes());
+            }
+        }
+    }
+}
+
+/// Run a command so that a panic anywhere in it (a bug in meshc) ends in an E0903 diagnostic,
+/// reported as `crash` says, and exit 101, never a raw backtrace. Output files are written
+/// atomically, so a panic before the rename leaves an existing file as it was.
+pub fn guarded(crash: Crash, command: impl FnOnce() -> i32) -> i32 {
     let previous = std::panic::take_hook();
     std::panic::set_hook(Box::new(|info| {
         let payload = info.payload();
@@ -413,11 +471,7 @@ pub fn guarded(command: impl FnOnce() -> i32) -> i32 {
                 .unwrap_or_else(|e| e.into_inner())
                 .take()
                 .unwrap_or_else(|| "(no message)".to_string());
-            let d = internal_error(&what);
-            let stderr = std::io::stderr();
-            let _ = stderr.lock().write_all(
-                diagnostic::render_text(&Source::new("meshc", ""), &d, false).as_bytes(),
-            );
+            crash.report(&internal_error(&what));
             101
         }
     }
@@ -1075,12 +1129,40 @@ mod tests {
 
     #[test]
     fn a_panic_becomes_exit_101_and_the_previous_hook_is_restored() {
-        assert_eq!(guarded(|| 7), 7);
-        let code = guarded(|| panic!("index 9 out of range"));
+        assert_eq!(guarded(Crash::Text, || 7), 7);
+        let code = guarded(Crash::Text, || panic!("index 9 out of range"));
         assert_eq!(code, 101);
         // The message went into the diagnostic, not into the slot for the next panic.
         assert!(LAST_PANIC.lock().unwrap().is_none());
-        assert_eq!(guarded(|| 0), 0);
+        assert_eq!(guarded(Crash::Short, || 0), 0);
+    }
+
+    #[test]
+    fn a_crash_is_reported_in_the_format_asked_for() {
+        let d = internal_error("index 9 out of range (at src/x.rs:3)");
+        let (to_stdout, text) = Crash::Text.rendered(&d);
+        assert!(
+            !to_stdout && text.starts_with("[E0903] Error: internal error"),
+            "{text}"
+        );
+        let (to_stdout, short) = Crash::Short.rendered(&d);
+        assert!(
+            !to_stdout && short.contains("E0903") && short.ends_with('\n'),
+            "{short}"
+        );
+        assert_eq!(short.lines().count(), 1, "{short}");
+        for (crash, status) in [(Crash::Json, None), (Crash::SolveJson, Some("error"))] {
+            let (to_stdout, json) = crash.rendered(&d);
+            assert!(to_stdout);
+            let doc: serde_json::Value = serde_json::from_str(&json).expect("JSON");
+            assert_eq!(doc["version"], 1);
+            assert_eq!(doc["status"].as_str(), status, "{json}");
+            assert_eq!(doc["diagnostics"][0]["code"], "E0903", "{json}");
+            assert!(doc["diagnostics"][0]["message"]
+                .as_str()
+                .unwrap()
+                .contains("index 9 out of range"));
+        }
     }
 
     #[test]
