@@ -118,12 +118,15 @@ pub(crate) fn solve(
             alive: true,
         });
     }
-    // Reductions, then arcs that a cheaper path replaces, until neither finds anything.
-    loop {
-        reduce(&mut kernel, &mut adjacency, &mut t, &mut chosen)?;
+    // Reductions, then arcs that a cheaper path replaces, until neither finds anything (or
+    // for a bounded number of rounds: pruning only shrinks the matching, each round a pass
+    // over every arc).
+    reduce(&mut kernel, &mut adjacency, &mut t, &mut chosen)?;
+    for _ in 0..PRUNE_ROUNDS {
         if !prune_dominated(&mut kernel, &adjacency) {
             break;
         }
+        reduce(&mut kernel, &mut adjacency, &mut t, &mut chosen)?;
     }
     // The reductions can split the kernel: each connected part is matched on its own.
     for (part, odd) in kernel_parts(&kernel, &t) {
@@ -462,6 +465,9 @@ impl PartialOrd for PathCost {
         Some(self.cmp(other))
     }
 }
+
+/// How many rounds of pruning and reductions run at most.
+const PRUNE_ROUNDS: usize = 16;
 
 /// How many nodes one search for a cheaper path may settle before it gives up (and the arc
 /// stays: pruning is only a speed-up, the matching is exact either way).
