@@ -12,10 +12,12 @@
 //! 1. **Exact reductions**, repeated until none applies: a node with one arc takes it iff the
 //!    node is odd; a node with two arcs that is even turns them into one arc (both or neither); an
 //!    odd one takes the cheaper and turns the pair into one arc that *switches* to the dearer at
-//!    the difference of their costs; of parallel arcs only the cheaper can be in a join. What is
-//!    left, the kernel, has every node on at least three arcs.
-//! 2. **Shortest paths** between the kernel's odd nodes, then a **minimum-cost perfect
-//!    matching** on them (`integer-blossom`, the `O(V³)` primal–dual blossom algorithm); the
+//!    the difference of their costs; of parallel arcs only the cheaper can be in a join; an arc
+//!    for which a path of other arcs is cheaper is in no least join; a bridge is taken iff the
+//!    side it cuts off holds an odd number of odd nodes. What is left, the kernel, has every
+//!    node on at least three arcs.
+//! 2. For each connected part of the kernel, **shortest paths** between its odd nodes, then a
+//!    **minimum-cost perfect matching** on them (`integer-blossom`, the `O(V³)` primal–dual blossom algorithm); the
 //!    join is the symmetric difference of the matched paths.
 //!
 //! # The cost as one integer
@@ -123,7 +125,9 @@ pub(crate) fn solve(
     // over every arc).
     reduce(&mut kernel, &mut adjacency, &mut t, &mut chosen)?;
     for _ in 0..PRUNE_ROUNDS {
-        if !prune_dominated(&mut kernel, &adjacency) {
+        let pruned = prune_dominated(&mut kernel, &adjacency);
+        let cut = cut_bridges(&mut kernel, &adjacency, &mut t, &mut chosen);
+        if !pruned && !cut {
             break;
         }
         reduce(&mut kernel, &mut adjacency, &mut t, &mut chosen)?;
@@ -464,6 +468,73 @@ impl PartialOrd for PathCost {
     fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
         Some(self.cmp(other))
     }
+}
+
+/// Settles every bridge of the live kernel (an arc whose removal disconnects its part): a join
+/// takes it iff the side it cuts off holds an odd number of odd nodes. Nested bridges do not
+/// change each other's sides' parity (both ends of a deeper one lie on one side), so all are
+/// decided from one depth-first search. Returns whether there was any.
+fn cut_bridges(
+    kernel: &mut [KernelArc],
+    adjacency: &[Vec<usize>],
+    t: &mut [bool],
+    chosen: &mut [bool],
+) -> bool {
+    let nodes = adjacency.len();
+    let mut order = vec![usize::MAX; nodes];
+    let mut low = vec![0usize; nodes];
+    let mut odd_below = t.to_vec();
+    let mut bridges: Vec<(usize, bool)> = Vec::new();
+    let mut clock = 0;
+    for root in 0..nodes {
+        if order[root] != usize::MAX {
+            continue;
+        }
+        order[root] = clock;
+        low[root] = clock;
+        clock += 1;
+        // (node, the arc it was reached by, next adjacency index)
+        let mut stack = vec![(root, usize::MAX, 0usize)];
+        while let Some(&mut (v, via, ref mut next)) = stack.last_mut() {
+            if let Some(&k) = adjacency[v].get(*next) {
+                *next += 1;
+                if k == via || !kernel[k].alive {
+                    continue;
+                }
+                let w = if kernel[k].a == v {
+                    kernel[k].b
+                } else {
+                    kernel[k].a
+                };
+                if order[w] == usize::MAX {
+                    order[w] = clock;
+                    low[w] = clock;
+                    clock += 1;
+                    stack.push((w, k, 0));
+                } else {
+                    low[v] = low[v].min(order[w]);
+                }
+                continue;
+            }
+            stack.pop();
+            if let Some(&(parent, _, _)) = stack.last() {
+                low[parent] = low[parent].min(low[v]);
+                odd_below[parent] ^= odd_below[v];
+                if low[v] > order[parent] {
+                    bridges.push((via, odd_below[v]));
+                }
+            }
+        }
+    }
+    for &(k, take_it) in &bridges {
+        if take_it {
+            take(&kernel[k], chosen);
+            t[kernel[k].a] ^= true;
+            t[kernel[k].b] ^= true;
+        }
+        kernel[k].alive = false;
+    }
+    !bridges.is_empty()
 }
 
 /// How many rounds of pruning and reductions run at most.
