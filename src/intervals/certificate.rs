@@ -26,7 +26,7 @@
 //! solving.
 
 use crate::intervals::objective::{deviation, Level, ObjectiveKind};
-use crate::intervals::problem::{Block, Problem, RowRelation, VarId};
+use crate::intervals::problem::{network_signs, Block, Problem, RowRelation, VarId};
 use std::cmp::Ordering;
 use std::collections::BTreeMap;
 
@@ -120,38 +120,9 @@ pub fn certify(
         }
     }
     // Sign the rows (a 2-colouring): a variable in two rows has opposite signed coefficients.
-    let mut sign: Vec<i64> = vec![0; rows.len()];
-    let mut by_row: Vec<Vec<usize>> = vec![Vec::new(); rows.len()];
-    for (k, inc) in incidence.iter().enumerate() {
-        for &(node, _) in inc {
-            by_row[node].push(k);
-        }
-    }
-    for first in 0..rows.len() {
-        if sign[first] != 0 {
-            continue;
-        }
-        sign[first] = 1;
-        let mut stack = vec![first];
-        while let Some(node) = stack.pop() {
-            for &k in &by_row[node] {
-                if let [(a, ca), (b, cb)] = incidence[k][..] {
-                    let (here, c_here, there, c_there) = if a == node {
-                        (a, ca, b, cb)
-                    } else {
-                        (b, cb, a, ca)
-                    };
-                    let wanted = -sign[here] * c_here * c_there;
-                    if sign[there] == 0 {
-                        sign[there] = wanted;
-                        stack.push(there);
-                    } else if sign[there] != wanted {
-                        return Verdict::NotNetwork;
-                    }
-                }
-            }
-        }
-    }
+    let Some(sign) = network_signs(rows.len(), &incidence) else {
+        return Verdict::NotNetwork;
+    };
     // The cost of stepping variable k by `delta`, `None` when that leaves its bounds.
     let step = |k: usize, delta: i64| -> Option<Cost> {
         let var = problem.variable(block.variables[k]);

@@ -291,3 +291,43 @@ impl Problem {
         blocks
     }
 }
+
+/// Signs for `rows` rows (each ±1; a row times −1 says the same) such that every variable in
+/// two rows has opposite signed coefficients there: then each row reads "what enters = what
+/// leaves", a circulation. `incidence[k]` holds variable `k`'s `(row, coefficient)` pairs (at
+/// most two). `None` when no such signs exist: the rows are not a network.
+pub(crate) fn network_signs(rows: usize, incidence: &[Vec<(usize, i64)>]) -> Option<Vec<i64>> {
+    let mut sign = vec![0i64; rows];
+    let mut by_row: Vec<Vec<usize>> = vec![Vec::new(); rows];
+    for (k, pairs) in incidence.iter().enumerate() {
+        for &(r, _) in pairs {
+            by_row[r].push(k);
+        }
+    }
+    for root in 0..rows {
+        if sign[root] != 0 {
+            continue;
+        }
+        sign[root] = 1;
+        let mut stack = vec![root];
+        while let Some(r) = stack.pop() {
+            for &k in &by_row[r] {
+                if let [(a, ca), (b, cb)] = incidence[k][..] {
+                    let (here, c_here, there, c_there) = if a == r {
+                        (a, ca, b, cb)
+                    } else {
+                        (b, cb, a, ca)
+                    };
+                    let wanted = -sign[here] * c_here * c_there;
+                    if sign[there] == 0 {
+                        sign[there] = wanted;
+                        stack.push(there);
+                    } else if sign[there] != wanted {
+                        return None;
+                    }
+                }
+            }
+        }
+    }
+    Some(sign)
+}

@@ -25,7 +25,7 @@
 //! are an interval, computed exactly from the bundles' bounds.
 
 use crate::intervals::objective::{cmp_unit_steps, FastLevel, ObjectiveKind};
-use crate::intervals::problem::{Block, Problem, RowRelation, VarId};
+use crate::intervals::problem::{network_signs, Block, Problem, RowRelation, VarId};
 use num_rational::BigRational;
 use std::cmp::Ordering;
 
@@ -62,41 +62,9 @@ fn necklace(problem: &Problem, block: &Block) -> Option<Vec<Bundle>> {
             }
         }
     }
-    // Sign the rows (a row times −1 says the same) so that every edge between two rows has
-    // opposite signs there: then each row reads "what enters = what leaves". A conflict means
-    // the rows are not a network.
-    let mut sign = vec![0i64; rows];
-    let mut by_row: Vec<Vec<usize>> = vec![Vec::new(); rows];
-    for (i, e) in ends.iter().enumerate() {
-        for &(r, _) in e {
-            by_row[r].push(i);
-        }
-    }
-    for root in 0..rows {
-        if sign[root] != 0 {
-            continue;
-        }
-        sign[root] = 1;
-        let mut stack = vec![root];
-        while let Some(r) = stack.pop() {
-            for &i in &by_row[r] {
-                if let &[(a, ca), (b, cb)] = ends[i].as_slice() {
-                    let (here, there, c_here, c_there) = if a == r {
-                        (a, b, ca, cb)
-                    } else {
-                        (b, a, cb, ca)
-                    };
-                    let want = -sign[here] * c_here * c_there;
-                    if sign[there] == 0 {
-                        sign[there] = want;
-                        stack.push(there);
-                    } else if sign[there] != want {
-                        return None;
-                    }
-                }
-            }
-        }
-    }
+    // Sign the rows so that every edge between two rows has opposite signs there: then each
+    // row reads "what enters = what leaves". A conflict means the rows are not a network.
+    let sign = network_signs(rows, &ends)?;
     for e in &mut ends {
         for t in e.iter_mut() {
             t.1 *= sign[t.0];
