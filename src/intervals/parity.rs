@@ -380,8 +380,18 @@ pub(crate) fn settle_with(
                     .filter(|&j| needs[cycle_uf.find(comp[steps[j].ends.0])])
                     .collect();
                 if !tied.is_empty() {
-                    let (all, count) =
-                        join_tied_exactly(&steps[..last], &tied, &mut x, &mut t, max_odd);
+                    // The connected components of the steps at this level and below: the
+                    // cheaper ones are contracted in `comp`, this level's join them.
+                    let component: Vec<usize> =
+                        (0..nodes).map(|v| cycle_uf.find(comp[v])).collect();
+                    let (all, count) = join_tied_exactly(
+                        &steps[..last],
+                        &component,
+                        &tied,
+                        &mut x,
+                        &mut t,
+                        max_odd,
+                    );
                     proven &= all;
                     tied_components += count;
                 }
@@ -421,13 +431,14 @@ pub(crate) fn settle_with(
         })
 }
 
-/// Settles the components of `steps` (every step at the tied level or below) that hold a tied
-/// step exactly, with [`tjoin::solve`]: everything they still need, at every level left. Their
-/// rows are even afterwards, so the forest join and the lower levels leave them alone. Returns
-/// whether every such component was settled, and how many there were (a component too large
-/// is left as it was).
+/// Settles the components of `steps` (every step at the tied level or below; `root_of` names
+/// each node's component) that hold a tied step exactly, with [`tjoin::solve`]: everything they
+/// still need, at every level left. Their rows are even afterwards, so the forest join and the
+/// lower levels leave them alone. Returns whether every such component was settled, and how
+/// many there were (a component too large is left as it was).
 fn join_tied_exactly(
     steps: &[Step<'_>],
+    root_of: &[usize],
     tied: &[usize],
     x: &mut [i64],
     t: &mut [bool],
@@ -437,17 +448,12 @@ fn join_tied_exactly(
         return (false, 0);
     }
     let nodes = t.len();
-    let mut uf = UnionFind::new(nodes);
-    for s in steps {
-        uf.union(s.ends.0, s.ends.1);
-    }
-    let mut roots: Vec<usize> = tied.iter().map(|&j| uf.find(steps[j].ends.0)).collect();
+    let mut roots: Vec<usize> = tied.iter().map(|&j| root_of[steps[j].ends.0]).collect();
     roots.sort_unstable();
     roots.dedup();
     let count = roots.len();
     let mut all = true;
     // Members and steps of each tied component, in one pass over the nodes and the steps.
-    let root_of: Vec<usize> = (0..nodes).map(|v| uf.find(v)).collect();
     let slot: HashMap<usize, usize> = roots.iter().enumerate().map(|(i, &r)| (r, i)).collect();
     let mut member_lists: Vec<Vec<usize>> = vec![Vec::new(); roots.len()];
     for (v, r) in root_of.iter().enumerate() {
