@@ -62,6 +62,17 @@ struct KernelArc {
     alive: bool,
 }
 
+impl KernelArc {
+    /// The end of this arc that is not `v`.
+    fn across(&self, v: usize) -> usize {
+        if self.a == v {
+            self.b
+        } else {
+            self.a
+        }
+    }
+}
+
 /// The lexicographic comparison of two kernel arcs' costs (disjoint toggles).
 fn cmp_arcs(x: &KernelArc, y: &KernelArc) -> Ordering {
     for r in (0..x.level.len()).rev() {
@@ -140,9 +151,7 @@ pub(crate) fn solve(
         let (sub, sub_adjacency, local_odd) = restrict(&kernel, &part, &odd);
         let taken = match_odd_nodes(&sub, &sub_adjacency, &local_odd)?;
         for k in taken {
-            for &i in &sub[k].toggles {
-                chosen[i] ^= true;
-            }
+            take(&sub[k], &mut chosen);
         }
     }
     Some((0..arcs.len()).filter(|&i| chosen[i]).collect())
@@ -221,34 +230,21 @@ fn reduce(
         while let Some(v) = queue.pop() {
             queued[v] = false;
             let incident = live(adjacency, kernel, v);
-            let other = |k: usize, kernel: &[KernelArc]| {
-                if kernel[k].a == v {
-                    kernel[k].b
-                } else {
-                    kernel[k].a
-                }
-            };
-            let mut touch = |u: usize, queue: &mut Vec<usize>| {
-                if !queued[u] {
-                    queued[u] = true;
-                    queue.push(u);
-                }
-            };
             match incident.as_slice() {
                 [] if t[v] => return None,
                 [] => {}
                 [k] => {
-                    let u = other(*k, kernel);
+                    let u = kernel[*k].across(v);
                     if t[v] {
                         take(&kernel[*k], chosen);
                         t[v] = false;
                         t[u] ^= true;
                     }
                     kernel[*k].alive = false;
-                    touch(u, &mut queue);
+                    enqueue(&mut queue, &mut queued, u);
                 }
                 [k1, k2] => {
-                    let (a, b) = (other(*k1, kernel), other(*k2, kernel));
+                    let (a, b) = (kernel[*k1].across(v), kernel[*k2].across(v));
                     let (cheap, dear) = if cmp_arcs(&kernel[*k1], &kernel[*k2]).is_le() {
                         (*k1, *k2)
                     } else {
@@ -263,14 +259,14 @@ fn reduce(
                             t[v] = false;
                             t[a] ^= true;
                         }
-                        touch(a, &mut queue);
+                        enqueue(&mut queue, &mut queued, a);
                         continue;
                     }
                     let merged = if t[v] {
                         // Take the cheaper; the new arc switches to the dearer.
                         take(&kernel[cheap], chosen);
                         t[v] = false;
-                        let end = other(cheap, kernel);
+                        let end = kernel[cheap].across(v);
                         t[end] ^= true;
                         let (c, d) = (&kernel[cheap], &kernel[dear]);
                         let level = d.level.iter().zip(&c.level).map(|(x, y)| x - y).collect();
@@ -298,8 +294,8 @@ fn reduce(
                     });
                     adjacency[a].push(id);
                     adjacency[b].push(id);
-                    touch(a, &mut queue);
-                    touch(b, &mut queue);
+                    enqueue(&mut queue, &mut queued, a);
+                    enqueue(&mut queue, &mut queued, b);
                 }
                 _ => {}
             }
@@ -325,12 +321,8 @@ fn reduce(
                     };
                     kernel[drop].alive = false;
                     changed = true;
-                    for u in [key.0, key.1] {
-                        if !queued[u] {
-                            queued[u] = true;
-                            queue.push(u);
-                        }
-                    }
+                    enqueue(&mut queue, &mut queued, key.0);
+                    enqueue(&mut queue, &mut queued, key.1);
                 }
             }
         }
@@ -340,6 +332,15 @@ fn reduce(
     }
 }
 
+/// Puts `u` on the queue of nodes to look at again, unless it is there.
+fn enqueue(queue: &mut Vec<usize>, queued: &mut [bool], u: usize) {
+    if !queued[u] {
+        queued[u] = true;
+        queue.push(u);
+    }
+}
+
+/// Takes `arc`: flips the membership of the input arcs it stands for.
 fn take(arc: &KernelArc, chosen: &mut [bool]) {
     for &i in &arc.toggles {
         chosen[i] ^= true;
@@ -501,11 +502,7 @@ fn cut_bridges(
                 if k == via || !kernel[k].alive {
                     continue;
                 }
-                let w = if kernel[k].a == v {
-                    kernel[k].b
-                } else {
-                    kernel[k].a
-                };
+                let w = kernel[k].across(v);
                 if order[w] == usize::MAX {
                     order[w] = clock;
                     low[w] = clock;
@@ -562,11 +559,7 @@ fn prune_dominated(kernel: &mut [KernelArc], adjacency: &[Vec<usize>]) -> bool {
             if j == k || !kernel[j].alive {
                 continue;
             }
-            let u = if kernel[j].a == from {
-                kernel[j].b
-            } else {
-                kernel[j].a
-            };
+            let u = kernel[j].across(from);
             let d = PathCost::of(&kernel[j]);
             if cmp_arcs(&d.as_arc(), &kernel[k]).is_lt() && best.get(&u).is_none_or(|b| d < *b) {
                 best.insert(u, d.clone());
@@ -592,11 +585,7 @@ fn prune_dominated(kernel: &mut [KernelArc], adjacency: &[Vec<usize>]) -> bool {
                 if j == k || !kernel[j].alive {
                     continue;
                 }
-                let u = if kernel[j].a == v {
-                    kernel[j].b
-                } else {
-                    kernel[j].a
-                };
+                let u = kernel[j].across(v);
                 let nd = d.plus(&kernel[j]);
                 if cmp_arcs(&nd.as_arc(), &kernel[k]).is_lt()
                     && best.get(&u).is_none_or(|b| nd < *b)
@@ -655,11 +644,7 @@ fn paths_and_matching<const N: usize>(
                 if !kernel[k].alive {
                     continue;
                 }
-                let u = if kernel[k].a == v {
-                    kernel[k].b
-                } else {
-                    kernel[k].a
-                };
+                let u = kernel[k].across(v);
                 let nd = d + cost[k];
                 if dist[u].is_none_or(|old| nd < old) {
                     dist[u] = Some(nd);
@@ -685,11 +670,7 @@ fn paths_and_matching<const N: usize>(
         while v != source {
             let k = via[i][v];
             in_join[k] ^= true;
-            v = if kernel[k].a == v {
-                kernel[k].b
-            } else {
-                kernel[k].a
-            };
+            v = kernel[k].across(v);
         }
     }
     (0..kernel.len()).filter(|&k| in_join[k]).collect()
