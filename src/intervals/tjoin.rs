@@ -75,16 +75,22 @@ impl KernelArc {
 
 /// The lexicographic comparison of two kernel arcs' costs (disjoint toggles).
 fn cmp_arcs(x: &KernelArc, y: &KernelArc) -> Ordering {
-    for r in (0..x.level.len()).rev() {
-        match x.level[r].cmp(&y.level[r]) {
+    cmp_costs((&x.level, x.lead), (&y.level, y.lead))
+}
+
+/// The comparison of two costs given as count changes per rank and leading variable (exact for
+/// disjoint sets of variables): the highest rank that differs, then the smaller leading
+/// variable, which makes its side dearer when it raises it.
+fn cmp_costs(x: (&[i64], (usize, i64)), y: (&[i64], (usize, i64))) -> Ordering {
+    for r in (0..x.0.len()).rev() {
+        match x.0[r].cmp(&y.0[r]) {
             Ordering::Equal => {}
             other => return other,
         }
     }
-    // The arc with the smaller leading variable decides: it is dearer when it raises it.
-    match x.lead.0.cmp(&y.lead.0) {
-        Ordering::Less => x.lead.1.cmp(&0),
-        Ordering::Greater => 0.cmp(&y.lead.1),
+    match x.1 .0.cmp(&y.1 .0) {
+        Ordering::Less => x.1 .1.cmp(&0),
+        Ordering::Greater => 0.cmp(&y.1 .1),
         Ordering::Equal => Ordering::Equal,
     }
 }
@@ -430,10 +436,11 @@ struct PathCost {
 }
 
 impl PathCost {
-    fn of(arc: &KernelArc) -> PathCost {
+    /// The empty path: no change, and a leading variable after every real one.
+    fn empty(ranks: usize) -> PathCost {
         PathCost {
-            level: arc.level.clone(),
-            lead: arc.lead,
+            level: vec![0; ranks],
+            lead: (usize::MAX, 0),
         }
     }
     fn plus(&self, arc: &KernelArc) -> PathCost {
@@ -447,21 +454,15 @@ impl PathCost {
             lead: self.lead.min(arc.lead),
         }
     }
-    fn as_arc(&self) -> KernelArc {
-        KernelArc {
-            a: 0,
-            b: 0,
-            level: self.level.clone(),
-            toggles: Vec::new(),
-            lead: self.lead,
-            alive: true,
-        }
+    /// Against one arc not on the path: exact ([`cmp_costs`]).
+    fn cmp_arc(&self, arc: &KernelArc) -> Ordering {
+        cmp_costs((&self.level, self.lead), (&arc.level, arc.lead))
     }
 }
 
 impl Ord for PathCost {
     fn cmp(&self, other: &Self) -> Ordering {
-        cmp_arcs(&self.as_arc(), &other.as_arc())
+        cmp_costs((&self.level, self.lead), (&other.level, other.lead))
     }
 }
 
@@ -552,26 +553,17 @@ fn prune_dominated(kernel: &mut [KernelArc], adjacency: &[Vec<usize>]) -> bool {
         }
         let (from, to) = (kernel[k].a, kernel[k].b);
         best.clear();
-        // The first arc of every path from `from` seeds the search (the empty path has no
-        // cost of this form).
+        // The empty path is cheaper than any other, so no path back to `from` is kept.
+        let start = PathCost::empty(kernel[k].level.len());
+        best.insert(from, start.clone());
         let mut heap = BinaryHeap::new();
-        for &j in &adjacency[from] {
-            if j == k || !kernel[j].alive {
-                continue;
-            }
-            let u = kernel[j].across(from);
-            let d = PathCost::of(&kernel[j]);
-            if cmp_arcs(&d.as_arc(), &kernel[k]).is_lt() && best.get(&u).is_none_or(|b| d < *b) {
-                best.insert(u, d.clone());
-                heap.push(std::cmp::Reverse((d, u)));
-            }
-        }
+        heap.push(std::cmp::Reverse((start, from)));
         let mut settled = 0;
         while let Some(std::cmp::Reverse((d, v))) = heap.pop() {
             if settled == PRUNE_SEARCH_NODES {
                 break;
             }
-            if best.get(&v).is_some_and(|b| *b < d) || v == from {
+            if best.get(&v).is_some_and(|b| *b < d) {
                 continue;
             }
             if v == to {
@@ -580,16 +572,15 @@ fn prune_dominated(kernel: &mut [KernelArc], adjacency: &[Vec<usize>]) -> bool {
                 removed = true;
                 break;
             }
-            settled += 1;
+            // (The search's own start does not count against its budget.)
+            settled += usize::from(v != from);
             for &j in &adjacency[v] {
                 if j == k || !kernel[j].alive {
                     continue;
                 }
                 let u = kernel[j].across(v);
                 let nd = d.plus(&kernel[j]);
-                if cmp_arcs(&nd.as_arc(), &kernel[k]).is_lt()
-                    && best.get(&u).is_none_or(|b| nd < *b)
-                {
+                if nd.cmp_arc(&kernel[k]).is_lt() && best.get(&u).is_none_or(|b| nd < *b) {
                     best.insert(u, nd.clone());
                     heap.push(std::cmp::Reverse((nd, u)));
                 }
