@@ -16,7 +16,7 @@
 //! path.
 
 use crate::intervals::objective::{FastLevel, ObjectiveKind};
-use crate::intervals::problem::{Block, Problem, RowRelation};
+use crate::intervals::problem::{Block, Problem, RowRelation, UnionFind};
 use num_bigint::BigInt;
 use num_rational::BigRational;
 use num_traits::{Signed, ToPrimitive};
@@ -44,14 +44,7 @@ struct Chain {
 fn chain_of(problem: &Problem, block: &Block) -> Option<Chain> {
     let n = block.variables.len();
     let local_of = |v: usize| block.variables.binary_search_by_key(&v, |id| id.0).ok();
-    let mut parent: Vec<usize> = (0..n).collect();
-    fn find(parent: &mut [usize], mut i: usize) -> usize {
-        while parent[i] != i {
-            parent[i] = parent[parent[i]];
-            i = parent[i];
-        }
-        i
-    }
+    let mut sets = UnionFind::new(n);
     let mut parity: Option<i64> = None;
     let mut contradictory = false;
     for &r in &block.rows {
@@ -59,8 +52,7 @@ fn chain_of(problem: &Problem, block: &Block) -> Option<Chain> {
         match (row.relation, row.terms.as_slice()) {
             (RowRelation::Eq, &[(c, a), (d, b)]) if row.constant == 0 && c == -d && c != 0 => {
                 let (a, b) = (local_of(a.0)?, local_of(b.0)?);
-                let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
-                parent[ra.max(rb)] = ra.min(rb);
+                sets.union(a, b);
             }
             (RowRelation::Even, &[(c, a)]) => {
                 local_of(a.0)?;
@@ -75,7 +67,7 @@ fn chain_of(problem: &Problem, block: &Block) -> Option<Chain> {
             _ => return None,
         }
     }
-    if (0..n).any(|i| find(&mut parent, i) != 0) {
+    if (0..n).any(|i| sets.find(i) != 0) {
         return None;
     }
     let (mut lo, mut hi) = (i64::MIN, i64::MAX);

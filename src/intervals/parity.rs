@@ -48,7 +48,7 @@
 
 use super::tjoin;
 use crate::intervals::objective::{cmp_unit_steps, FastLevel, Level, ObjectiveKind};
-use crate::intervals::problem::{Block, Problem, RowRelation};
+use crate::intervals::problem::{Block, Problem, RowRelation, UnionFind};
 use std::cmp::Ordering;
 use std::collections::HashMap;
 
@@ -73,36 +73,6 @@ fn top<'s, 'a>(s: &'s Step<'a>) -> Option<&'s FastLevel<'a>> {
 /// Compare two steps' costs exactly (see [`cmp_unit_steps`]).
 fn cmp_steps(a: &Step<'_>, b: &Step<'_>) -> Ordering {
     cmp_unit_steps(&(a.levels, a.delta, a.var), &(b.levels, b.delta, b.var))
-}
-
-pub(super) struct UnionFind {
-    parent: Vec<usize>,
-}
-
-impl UnionFind {
-    pub(super) fn new(n: usize) -> UnionFind {
-        UnionFind {
-            parent: (0..n).collect(),
-        }
-    }
-    pub(super) fn find(&mut self, mut i: usize) -> usize {
-        while self.parent[i] != i {
-            self.parent[i] = self.parent[self.parent[i]];
-            i = self.parent[i];
-        }
-        i
-    }
-    /// Joins the two sets; returns the new root and the absorbed one, or `None` if they were
-    /// one set already.
-    pub(super) fn union(&mut self, a: usize, b: usize) -> Option<(usize, usize)> {
-        let (ra, rb) = (self.find(a), self.find(b));
-        if ra == rb {
-            return None;
-        }
-        let (keep, gone) = (ra.min(rb), ra.max(rb));
-        self.parent[gone] = keep;
-        Some((keep, gone))
-    }
 }
 
 /// The ideal count of a variable: the smaller best count of a soft curve, else the lower bound.

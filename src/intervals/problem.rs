@@ -251,28 +251,18 @@ impl Problem {
     /// can be solved alone and the answer does not depend on any hash order.
     pub fn blocks(&self) -> Vec<Block> {
         let n = self.variables.len();
-        let mut parent: Vec<usize> = (0..n).collect();
-        fn find(parent: &mut [usize], mut i: usize) -> usize {
-            while parent[i] != i {
-                parent[i] = parent[parent[i]];
-                i = parent[i];
-            }
-            i
-        }
+        let mut sets = UnionFind::new(n);
         for row in &self.rows {
             if let Some(&(_, first)) = row.terms.first() {
                 for &(_, v) in &row.terms[1..] {
-                    let (a, b) = (find(&mut parent, first.0), find(&mut parent, v.0));
-                    if a != b {
-                        parent[a.max(b)] = a.min(b);
-                    }
+                    sets.union(first.0, v.0);
                 }
             }
         }
         let mut index_of_root = vec![usize::MAX; n];
         let mut blocks: Vec<Block> = Vec::new();
         for v in 0..n {
-            let root = find(&mut parent, v);
+            let root = sets.find(v);
             if index_of_root[root] == usize::MAX {
                 index_of_root[root] = blocks.len();
                 blocks.push(Block {
@@ -284,7 +274,7 @@ impl Problem {
         }
         for (r, row) in self.rows.iter().enumerate() {
             if let Some(&(_, first)) = row.terms.first() {
-                let root = find(&mut parent, first.0);
+                let root = sets.find(first.0);
                 blocks[index_of_root[root]].rows.push(r);
             }
         }
@@ -330,4 +320,36 @@ pub(crate) fn network_signs(rows: usize, incidence: &[Vec<(usize, i64)>]) -> Opt
         }
     }
     Some(sign)
+}
+
+/// Disjoint sets over `0..n` (path halving; the smaller root is kept, so roots do not depend
+/// on the order of the unions).
+pub(crate) struct UnionFind {
+    parent: Vec<usize>,
+}
+
+impl UnionFind {
+    pub(crate) fn new(n: usize) -> UnionFind {
+        UnionFind {
+            parent: (0..n).collect(),
+        }
+    }
+    pub(crate) fn find(&mut self, mut i: usize) -> usize {
+        while self.parent[i] != i {
+            self.parent[i] = self.parent[self.parent[i]];
+            i = self.parent[i];
+        }
+        i
+    }
+    /// Joins the two sets; returns the new root and the absorbed one, or `None` if they were
+    /// one set already.
+    pub(crate) fn union(&mut self, a: usize, b: usize) -> Option<(usize, usize)> {
+        let (ra, rb) = (self.find(a), self.find(b));
+        if ra == rb {
+            return None;
+        }
+        let (keep, gone) = (ra.min(rb), ra.max(rb));
+        self.parent[gone] = keep;
+        Some((keep, gone))
+    }
 }

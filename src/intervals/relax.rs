@@ -35,7 +35,7 @@
 
 use crate::intervals::milp::{self, Backend, Base, Goal, LocalRow};
 use crate::intervals::objective::{deviation, Level, ObjectiveKind};
-use crate::intervals::problem::{Block, Problem, Row, RowRelation, VarId, Variable};
+use crate::intervals::problem::{Block, Problem, Row, RowRelation, UnionFind, VarId, Variable};
 
 /// The most curves one local repair frees: its MILP grows quickly with size.
 pub(crate) const LOCAL_VARIABLES: usize = 160;
@@ -258,19 +258,10 @@ fn repair_parity(
     moves.sort_by(|a, b| a.cost.total_cmp(&b.cost));
     // Kruskal, then the forest's join (rooted at FREE where it is in a tree).
     let nodes = free + 1;
-    let mut parent: Vec<usize> = (0..nodes).collect();
-    fn find(parent: &mut [usize], mut i: usize) -> usize {
-        while parent[i] != i {
-            parent[i] = parent[parent[i]];
-            i = parent[i];
-        }
-        i
-    }
+    let mut sets = UnionFind::new(nodes);
     let mut adjacency: Vec<Vec<(usize, usize)>> = vec![Vec::new(); nodes];
     for (m, mv) in moves.iter().enumerate() {
-        let (a, b) = (find(&mut parent, mv.ends.0), find(&mut parent, mv.ends.1));
-        if a != b {
-            parent[a.max(b)] = a.min(b);
+        if sets.union(mv.ends.0, mv.ends.1).is_some() {
             adjacency[mv.ends.0].push((mv.ends.1, m));
             adjacency[mv.ends.1].push((mv.ends.0, m));
         }

@@ -261,14 +261,7 @@ impl Builder {
     /// The model (with its components computed here by union-find) and its corners.
     pub fn finish(mut self) -> (Model, Corners) {
         let n = self.model.curves.len();
-        let mut parent: Vec<usize> = (0..n).collect();
-        fn find(p: &mut [usize], mut i: usize) -> usize {
-            while p[i] != i {
-                p[i] = p[p[i]];
-                i = p[i];
-            }
-            i
-        }
+        let mut sets = crate::intervals::problem::UnionFind::new(n);
         let mut groups: Vec<Vec<CurveId>> = Vec::new();
         for s in &self.model.surfaces {
             groups.push(
@@ -291,14 +284,13 @@ impl Builder {
         }
         for g in &groups {
             for w in g.windows(2) {
-                let (a, b) = (find(&mut parent, w[0].0), find(&mut parent, w[1].0));
-                parent[a.max(b)] = a.min(b);
+                sets.union(w[0].0, w[1].0);
             }
         }
         let mut components: Vec<Component> = Vec::new();
         let mut index = vec![usize::MAX; n];
         for c in 0..n {
-            let r = find(&mut parent, c);
+            let r = sets.find(c);
             if index[r] == usize::MAX {
                 index[r] = components.len();
                 components.push(Component::default());
@@ -307,7 +299,7 @@ impl Builder {
         }
         for (s, surface) in self.model.surfaces.iter().enumerate() {
             if let Some(u) = surface.outer.uses.first() {
-                let r = find(&mut parent, u.curve.0);
+                let r = sets.find(u.curve.0);
                 components[index[r]].surfaces.push(SurfaceId(s));
             }
         }

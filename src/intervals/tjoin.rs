@@ -31,7 +31,7 @@
 //! these integers as on any non-negative weights, and distinct joins have distinct costs: the
 //! optimum is unique, which is the tie-break of the general path.
 
-use super::parity::UnionFind;
+use crate::intervals::problem::UnionFind;
 use std::cmp::Ordering;
 use std::collections::{BinaryHeap, HashMap};
 
