@@ -205,7 +205,7 @@ fn to_i128(n: &BigInt) -> i128 {
 mod tests {
     use super::*;
     // The exact solver's test helpers: the same problems are built the same way.
-    use super::super::tests::{origin, row, settings};
+    use crate::intervals::exact::tests::{origin, row, settings};
     use crate::intervals::exact::{solve_block, solve_block_general};
     use crate::intervals::objective::{deviation, sorted_descending, Level};
     use crate::intervals::problem::{Bound, Goal, VarId, VarKind, Variable};

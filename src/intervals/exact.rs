@@ -39,23 +39,11 @@
 use super::milp::{self, Backend, Base, CountLimit, Failure, LocalRow};
 use super::objective::{counts_within, deviation, Level, ObjectiveKind};
 use super::problem::{Block, Problem};
+use super::{chain, ideal, network, parity, relax, star};
 use num_bigint::BigInt;
 use num_rational::BigRational;
 use num_traits::ToPrimitive;
 use std::time::Instant;
-
-#[path = "chain.rs"]
-mod chain;
-#[path = "ideal.rs"]
-mod ideal;
-#[path = "parity.rs"]
-mod parity;
-#[path = "relax.rs"]
-mod relax;
-#[path = "star.rs"]
-mod star;
-#[path = "tjoin.rs"]
-mod tjoin;
 
 #[derive(Debug, Clone, Copy)]
 pub struct Settings {
@@ -102,7 +90,7 @@ pub fn solve_block(
 }
 
 /// [`solve_block`] without the direct paths: the MILP method for every block.
-fn solve_block_general(
+pub(crate) fn solve_block_general(
     problem: &Problem,
     block: &Block,
     settings: Settings,
@@ -126,6 +114,8 @@ pub enum Method {
     Parity,
     /// One cycle of bundles ([`star`]).
     Necklace,
+    /// A network of any shape: shortest paths, then negative cycles ([`network`]).
+    Network,
     /// The network relaxation, whose optimum meets the other rows too ([`relax`]).
     Relaxation,
     /// The MILP method of this module.
@@ -133,11 +123,12 @@ pub enum Method {
 }
 
 impl Method {
-    pub const ALL: [Method; 6] = [
+    pub const ALL: [Method; 7] = [
         Method::Chain,
         Method::Ideal,
         Method::Parity,
         Method::Necklace,
+        Method::Network,
         Method::Relaxation,
         Method::General,
     ];
@@ -148,6 +139,7 @@ impl Method {
             Method::Ideal => "ideal",
             Method::Parity => "parity",
             Method::Necklace => "necklace",
+            Method::Network => "network",
             Method::Relaxation => "relaxation",
             Method::General => "general",
         }
@@ -202,6 +194,12 @@ pub fn settle(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Opt
     }
     if let Some(a) = star::single_row(problem, block, objective) {
         return Some(Exact(Method::Necklace, a));
+    }
+    match network::solve(problem, block, objective) {
+        Some(network::Outcome::Infeasible) => return Some(Exact(Method::Network, None)),
+        Some(network::Outcome::Optimal(x)) => return Some(Exact(Method::Network, Some(x))),
+        // Not proven: the methods below (and the general path) still may settle it.
+        Some(network::Outcome::Unproven) | None => {}
     }
     relax::solve(problem, block, objective).map(|r| match r.exact {
         true => Exact(Method::Relaxation, Some(r.values)),

@@ -19,16 +19,23 @@
 
 pub mod assemble;
 pub mod certificate;
+mod chain;
 pub mod check;
 pub mod exact;
 pub mod explain;
+mod ideal;
 pub mod milp;
+mod network;
 pub mod objective;
+mod parity;
 pub mod problem;
+mod relax;
+mod star;
 #[cfg(test)]
 pub(crate) mod testing;
 #[cfg(test)]
 mod tests;
+mod tjoin;
 
 use crate::codes::Code;
 use crate::corners::Corners;

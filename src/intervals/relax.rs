@@ -83,7 +83,7 @@ pub(crate) fn solve(problem: &Problem, block: &Block, objective: ObjectiveKind) 
     let subs = relaxed.blocks();
     let mut x = vec![0i64; n];
     for sub in &subs {
-        let (_, answer) = super::direct_method(&relaxed, sub, objective)?;
+        let (_, answer) = super::exact::direct_method(&relaxed, sub, objective)?;
         let values = answer?; // an infeasible relaxation: leave it to the general path
         for (k, id) in sub.variables.iter().enumerate() {
             x[id.0] = values[k];
@@ -396,7 +396,7 @@ fn closest(
     variables: &[usize],
     x: &[i64],
     deadline: std::time::Instant,
-) -> Result<Option<Vec<i64>>, super::Failure> {
+) -> Result<Option<Vec<i64>>, super::milp::Failure> {
     let (lo, hi) = sub_problem.variables.iter().map(Variable::range).unzip();
     let rows = sub_problem
         .rows

@@ -9,7 +9,7 @@ use crate::intervals::problem::{
 use crate::intervals::testing::Rng;
 use crate::model::CurveId;
 
-pub(super) fn origin() -> Origin {
+pub(crate) fn origin() -> Origin {
     Origin::new(Cause::Constrain { index: 0 }, vec![])
 }
 
@@ -33,7 +33,7 @@ pub(crate) fn var(p: &mut Problem, lo: i64, hi: i64, goal: Option<&str>) -> VarI
 /// A random variable: one in nine hard-set (to a value in `hard`, else in its bounds), one in
 /// nine don't-care, the rest soft with a goal from `goals`; `lo` drawn from `lo_range`, `hi`
 /// from `hi_range`.
-fn random_var(
+pub(crate) fn random_var(
     p: &mut Problem,
     rng: &mut Rng,
     lo_range: (u64, u64),
@@ -68,7 +68,7 @@ pub(crate) fn row(p: &mut Problem, terms: &[(i64, VarId)], relation: RowRelation
     ));
 }
 
-pub(super) fn settings(objective: ObjectiveKind) -> Settings {
+pub(crate) fn settings(objective: ObjectiveKind) -> Settings {
     Settings {
         objective,
         backend: Backend::default(),

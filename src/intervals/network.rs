@@ -1,0 +1,727 @@
+//! The exact method for a *network block*: every row an equality with coefficients ±1, every
+//! variable in at most two rows, and the rows signable into a circulation (maps of any shape,
+//! split sides, pieces of curves at mesh-node corners, hard curves as bounds).
+//!
+//! In: a [`Problem`], one of its [`Block`]s and the objective. Out: `None` when the block is not
+//! a network, else `Some(None)` when it has no integer point (proven: no flow meets the
+//! bounds), or `Some(Some(values))` in `block.variables` order: the optimum of
+//! `docs/solver.md` (sorted deviation vector, then the smallest values in variable order).
+//!
+//! # The method
+//! The rows are nodes (with one ground node for curves in a single row), the variables arcs,
+//! and the order of `docs/solver.md` is one separable convex cost (see
+//! [`super::certificate`]). So:
+//! 1. **Start.** Every soft curve at its own best count, every other variable at its lower
+//!    bound: each arc is at its own minimum, so every residual arc costs at least 0.
+//! 2. **Feasible first: successive shortest paths** carry the rows' imbalances from where
+//!    there is too much to where there is too little, one unit at a time along a cheapest
+//!    path (Dijkstra with potentials) under a floating-point stand-in for the ranked cost
+//!    (`exp(K·dev)`, steep enough that a larger deviation outweighs many smaller ones). When a
+//!    row cannot be balanced, no point exists: the search is a max-flow, and what it cannot
+//!    reach is a cut that no flow crosses (the proof of infeasibility).
+//! 3. **Exact polish: negative cycles.** With the exact cost (a count per deviation level,
+//!    then a step per variable, compared from the highest level down), a point is optimal
+//!    exactly when its residual graph has no negative cycle. A queue-based Bellman–Ford finds
+//!    one if there is one (a cycle in its parent graph is negative); its unit steps are
+//!    applied and the search repeats. The stand-in of step 2 makes the start nearly optimal,
+//!    so few cycles remain; the last search, which finds none, is the proof.
+//!
+//! A block that is still improving after [`POLISH_ROUNDS`] cycles is handed back as
+//! [`Outcome::Unproven`], with no point: nothing unproven is presented as the optimum, and the
+//! other methods (the relaxation, the general path) still run.
+
+use crate::intervals::objective::{FastLevel, ObjectiveKind};
+use crate::intervals::problem::{network_signs, Block, Problem, RowRelation, VarId};
+use std::cmp::{Ordering, Reverse};
+use std::collections::BinaryHeap;
+
+/// How many negative cycles the exact polish may cancel before it gives up (the block then
+/// goes on to the other methods). Measured: the stand-in's start leaves a handful.
+pub(crate) const POLISH_ROUNDS: usize = 20_000;
+
+/// Steepness of the floating-point stand-in `exp(K·dev)`: a step to a deviation larger by
+/// 0.1 weighs e³ ≈ 20 times more.
+const STEEPNESS: f64 = 30.0;
+
+/// What [`solve`] returns for a network block.
+pub(crate) enum Outcome {
+    /// No integer point: no flow meets the bounds.
+    Infeasible,
+    /// The exact optimum, proven by the last cycle search.
+    Optimal(Vec<i64>),
+    /// The polish ran out of rounds: nothing is claimed (the caller tries other methods).
+    Unproven,
+}
+
+/// An arc of the network: variable `var` flowing from row node `tail` to row node `head`.
+#[derive(Clone, Copy)]
+struct Arc {
+    tail: usize,
+    head: usize,
+}
+
+/// The block as a network: per variable its arc, per node its demand (inflow − outflow).
+struct Net {
+    nodes: usize,
+    arcs: Vec<Arc>,
+    demand: Vec<i64>,
+    lo: Vec<i64>,
+    hi: Vec<i64>,
+    /// Per variable: exact goal, its float and the variable's global index (tie-break order).
+    goals: Vec<Option<(num_rational::BigRational, f64)>>,
+    /// Arcs out of and into each node.
+    out_of: Vec<Vec<usize>>,
+    into: Vec<Vec<usize>>,
+}
+
+/// Bounds beyond this are treated as unbounded (no count meshc accepts comes near).
+const CAP: i64 = i64::MAX / 8;
+
+fn network(problem: &Problem, block: &Block) -> Option<Net> {
+    let n = block.variables.len();
+    let rows = block.rows.len();
+    let local = |v: VarId| block.variables.binary_search(&v).ok();
+    let mut incidence: Vec<Vec<(usize, i64)>> = vec![Vec::new(); n];
+    for (node, &r) in block.rows.iter().enumerate() {
+        let row = &problem.rows[r];
+        if row.relation != RowRelation::Eq {
+            return None;
+        }
+        for &(c, v) in &row.terms {
+            let k = local(v)?;
+            if c.abs() != 1 || incidence[k].len() == 2 {
+                return None;
+            }
+            incidence[k].push((node, c));
+        }
+    }
+    let sign = network_signs(rows, &incidence)?;
+    let ground = rows;
+    let nodes = rows + 1;
+    // Signed row r: Σ s·c·x = s·k. An arc enters the row where its signed coefficient is +1
+    // and leaves the one where it is −1, so each row reads inflow − outflow = s·k.
+    let mut demand = vec![0i64; nodes];
+    for (node, &r) in block.rows.iter().enumerate() {
+        demand[node] = sign[node] * problem.rows[r].constant;
+    }
+    demand[ground] = -demand[..rows].iter().sum::<i64>();
+    let mut arcs = Vec::with_capacity(n);
+    for inc in &incidence {
+        let arc = match inc[..] {
+            [] => Arc {
+                tail: ground,
+                head: ground,
+            },
+            [(a, ca)] => {
+                if sign[a] * ca > 0 {
+                    Arc {
+                        tail: ground,
+                        head: a,
+                    }
+                } else {
+                    Arc {
+                        tail: a,
+                        head: ground,
+                    }
+                }
+            }
+            [(a, ca), (b, _)] => {
+                if sign[a] * ca > 0 {
+                    Arc { tail: b, head: a }
+                } else {
+                    Arc { tail: a, head: b }
+                }
+            }
+            _ => unreachable!("at most two rows"),
+        };
+        arcs.push(arc);
+    }
+    let mut lo = Vec::with_capacity(n);
+    let mut hi = Vec::with_capacity(n);
+    let mut goals = Vec::with_capacity(n);
+    for &id in &block.variables {
+        let var = problem.variable(id);
+        let (a, b) = var.range();
+        lo.push(a.max(-CAP));
+        hi.push(b.min(CAP));
+        goals.push(var.goal.as_ref().map(|g| (g.exact.clone(), g.value)));
+    }
+    let mut out_of = vec![Vec::new(); nodes];
+    let mut into = vec![Vec::new(); nodes];
+    for (k, a) in arcs.iter().enumerate() {
+        if a.tail != a.head {
+            out_of[a.tail].push(k);
+            into[a.head].push(k);
+        }
+    }
+    Some(Net {
+        nodes,
+        arcs,
+        demand,
+        lo,
+        hi,
+        goals,
+        out_of,
+        into,
+    })
+}
+
+impl Net {
+    /// The count each variable would take alone: a soft curve's best count (the smaller of two
+    /// equally good ones), every other variable its lower bound.
+    fn start(&self, objective: ObjectiveKind) -> Vec<i64> {
+        (0..self.arcs.len())
+            .map(|k| {
+                let (lo, hi) = (self.lo[k], self.hi[k]);
+                let Some((goal, value)) = &self.goals[k] else {
+                    return lo;
+                };
+                let floor = goal.floor().to_integer();
+                let ceil = goal.ceil().to_integer();
+                let clamp = |b: &num_bigint::BigInt| -> i64 {
+                    use num_traits::ToPrimitive;
+                    b.to_i64().unwrap_or(CAP).clamp(lo, hi)
+                };
+                let (a, b) = (clamp(&floor), clamp(&ceil));
+                let level = |x: i64| FastLevel::new(objective, goal, *value, x);
+                match level(a).cmp(&level(b)) {
+                    Ordering::Greater => b,
+                    _ => a,
+                }
+            })
+            .collect()
+    }
+
+    /// The stand-in cost of variable `k` at count `x`.
+    fn approx(&self, objective: ObjectiveKind, k: usize, x: i64) -> f64 {
+        let Some((_, g)) = &self.goals[k] else {
+            // Don't-care and hard variables: only the tie-break pulls them down.
+            return 1e-9 * (x - self.lo[k]) as f64;
+        };
+        let xf = x as f64;
+        let dev = match objective {
+            ObjectiveKind::Relative => (xf - g).abs() / g,
+            ObjectiveKind::Ratio if x <= 0 => 1e3,
+            ObjectiveKind::Ratio => (xf / g).max(g / xf) - 1.0,
+        };
+        (STEEPNESS * dev.min(20.0)).exp()
+    }
+
+    /// Inflow − outflow at every node for values `x`.
+    fn balance(&self, x: &[i64]) -> Vec<i64> {
+        let mut b = vec![0i64; self.nodes];
+        for (k, a) in self.arcs.iter().enumerate() {
+            if a.tail != a.head {
+                b[a.head] += x[k];
+                b[a.tail] -= x[k];
+            }
+        }
+        b
+    }
+
+    /// Step 2: successive shortest paths from the start to a point meeting every row. `None`
+    /// when a row cannot be balanced (no point exists).
+    fn feasible(&self, objective: ObjectiveKind, x: &mut [i64]) -> Option<()> {
+        let nodes = self.nodes;
+        // excess[v] > 0: the row receives too much and must send it on.
+        let balance = self.balance(x);
+        let mut excess: Vec<i64> = (0..nodes).map(|v| balance[v] - self.demand[v]).collect();
+        let mut potential = vec![0f64; nodes];
+        let mut dist = vec![f64::INFINITY; nodes];
+        let mut via: Vec<Option<(usize, i64)>> = vec![None; nodes];
+        let mut done = vec![false; nodes];
+        loop {
+            if excess.iter().all(|&e| e == 0) {
+                return Some(());
+            }
+            // Dijkstra from every node with excess at once to the nearest node with a deficit.
+            dist.iter_mut().for_each(|d| *d = f64::INFINITY);
+            via.iter_mut().for_each(|v| *v = None);
+            done.iter_mut().for_each(|d| *d = false);
+            let mut heap = BinaryHeap::new();
+            for v in 0..nodes {
+                if excess[v] > 0 {
+                    dist[v] = 0.0;
+                    heap.push(Reverse((Ordered(0.0), v)));
+                }
+            }
+            let mut target = None;
+            while let Some(Reverse((Ordered(d), u))) = heap.pop() {
+                if done[u] || d > dist[u] {
+                    continue;
+                }
+                done[u] = true;
+                if excess[u] < 0 {
+                    target = Some(u);
+                    break;
+                }
+                // Residual arcs out of u: an arc leaving u stepped up, an arc entering u
+                // stepped down.
+                let mut relax = |k: usize, delta: i64, to: usize| {
+                    let next = x[k] + delta;
+                    if next < self.lo[k] || next > self.hi[k] || done[to] {
+                        return;
+                    }
+                    let step = self.approx(objective, k, next) - self.approx(objective, k, x[k]);
+                    let reduced = (step + potential[u] - potential[to]).max(0.0);
+                    let candidate = d + reduced;
+                    if candidate < dist[to] {
+                        dist[to] = candidate;
+                        via[to] = Some((k, delta));
+                        heap.push(Reverse((Ordered(candidate), to)));
+                    }
+                };
+                for &k in &self.out_of[u] {
+                    relax(k, 1, self.arcs[k].head);
+                }
+                for &k in &self.into[u] {
+                    relax(k, -1, self.arcs[k].tail);
+                }
+            }
+            let t = target?;
+            let reached = dist[t];
+            for v in 0..nodes {
+                potential[v] += dist[v].min(reached);
+            }
+            // Walk back from t, stepping each variable on the path.
+            let mut v = t;
+            while let Some((k, delta)) = via[v] {
+                x[k] += delta;
+                let a = self.arcs[k];
+                v = if delta > 0 { a.tail } else { a.head };
+            }
+            excess[v] -= 1;
+            excess[t] += 1;
+        }
+    }
+}
+
+/// An f64 with a total order, for the heap.
+#[derive(Clone, Copy, PartialEq)]
+struct Ordered(f64);
+impl Eq for Ordered {}
+impl PartialOrd for Ordered {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Ordered {
+    fn cmp(&self, other: &Self) -> Ordering {
+        self.0.total_cmp(&other.0)
+    }
+}
+
+/// An exact cost: a count per deviation level (by rank, highest first) and a net step per
+/// variable (lowest index first), both sorted and without zeros.
+#[derive(Clone, Default, PartialEq, Eq, Debug)]
+struct Cost {
+    levels: Vec<(u32, i32)>,
+    steps: Vec<(u32, i32)>,
+}
+
+/// Merge two sorted sparse vectors, adding counts; `desc` for levels (highest rank first).
+fn merge(a: &[(u32, i32)], b: &[(u32, i32)], desc: bool) -> Vec<(u32, i32)> {
+    let mut out = Vec::with_capacity(a.len() + b.len());
+    let (mut i, mut j) = (0, 0);
+    let before = |p: u32, q: u32| if desc { p > q } else { p < q };
+    while i < a.len() || j < b.len() {
+        if j == b.len() || (i < a.len() && before(a[i].0, b[j].0)) {
+            out.push(a[i]);
+            i += 1;
+        } else if i == a.len() || before(b[j].0, a[i].0) {
+            out.push(b[j]);
+            j += 1;
+        } else {
+            let n = a[i].1 + b[j].1;
+            if n != 0 {
+                out.push((a[i].0, n));
+            }
+            i += 1;
+            j += 1;
+        }
+    }
+    out
+}
+
+impl Cost {
+    fn add(&self, other: &Cost) -> Cost {
+        Cost {
+            levels: merge(&self.levels, &other.levels, true),
+            steps: merge(&self.steps, &other.steps, false),
+        }
+    }
+
+    /// `self < other` in the order of `docs/solver.md`.
+    fn less(&self, other: &Cost) -> bool {
+        let negated = Cost {
+            levels: other.levels.iter().map(|&(l, n)| (l, -n)).collect(),
+            steps: other.steps.iter().map(|&(v, n)| (v, -n)).collect(),
+        };
+        self.add(&negated).sign() == Ordering::Less
+    }
+
+    fn sign(&self) -> Ordering {
+        if let Some(&(_, n)) = self.levels.first() {
+            return n.cmp(&0);
+        }
+        self.steps
+            .first()
+            .map_or(Ordering::Equal, |&(_, n)| n.cmp(&0))
+    }
+}
+
+/// The deviation levels every variable can reach in one step from `x`, ranked.
+struct Ranks {
+    /// Per variable: the ranks of its deviation at x − 1, x, x + 1 (`None` without a goal).
+    at: Vec<Option<[u32; 3]>>,
+}
+
+fn ranks(net: &Net, objective: ObjectiveKind, x: &[i64]) -> Ranks {
+    let mut all: Vec<(FastLevel<'_>, usize, usize)> = Vec::new();
+    for (k, g) in net.goals.iter().enumerate() {
+        if let Some((goal, value)) = g {
+            for d in 0..3 {
+                all.push((
+                    FastLevel::new(objective, goal, *value, x[k] + d as i64 - 1),
+                    k,
+                    d,
+                ));
+            }
+        }
+    }
+    all.sort_by(|a, b| a.0.cmp(&b.0));
+    let mut at: Vec<Option<[u32; 3]>> = net
+        .goals
+        .iter()
+        .map(|g| g.as_ref().map(|_| [0; 3]))
+        .collect();
+    let mut rank = 0u32;
+    for i in 0..all.len() {
+        if i > 0 && all[i].0 != all[i - 1].0 {
+            rank += 1;
+        }
+        let (_, k, d) = &all[i];
+        if let Some(r) = at[*k].as_mut() {
+            r[*d] = rank;
+        }
+    }
+    Ranks { at }
+}
+
+/// A residual arc of the polish: variable `var` stepped by `delta`, from node `from` to `to`.
+struct Step {
+    var: usize,
+    delta: i64,
+    from: usize,
+    to: usize,
+    cost: Cost,
+}
+
+/// One search for a negative cycle; `None` when there is none (the point is optimal).
+fn negative_cycle(net: &Net, objective: ObjectiveKind, x: &[i64]) -> Option<Vec<(usize, i64)>> {
+    let ranks = ranks(net, objective, x);
+    let mut steps = Vec::with_capacity(2 * net.arcs.len());
+    let mut by_node: Vec<Vec<usize>> = vec![Vec::new(); net.nodes];
+    for (k, a) in net.arcs.iter().enumerate() {
+        for delta in [-1i64, 1] {
+            let next = x[k] + delta;
+            if next < net.lo[k] || next > net.hi[k] {
+                continue;
+            }
+            let mut cost = Cost {
+                levels: Vec::new(),
+                steps: vec![(k as u32, delta as i32)],
+            };
+            if let Some(r) = &ranks.at[k] {
+                let (now, then) = (r[1], r[if delta > 0 { 2 } else { 0 }]);
+                if now != then {
+                    cost.levels = if then > now {
+                        vec![(then, 1), (now, -1)]
+                    } else {
+                        vec![(now, -1), (then, 1)]
+                    };
+                }
+            }
+            if a.tail == a.head {
+                // A variable in no row (or whose two rows are the ground): a one-step cycle.
+                if cost.sign() == Ordering::Less {
+                    return Some(vec![(k, delta)]);
+                }
+                continue;
+            }
+            let (from, to) = if delta > 0 {
+                (a.tail, a.head)
+            } else {
+                (a.head, a.tail)
+            };
+            by_node[from].push(steps.len());
+            steps.push(Step {
+                var: k,
+                delta,
+                from,
+                to,
+                cost,
+            });
+        }
+    }
+    // Queue-based Bellman–Ford from a virtual source at cost 0 to every node; every `nodes`
+    // label changes, the parent graph is searched for a cycle (any cycle there is negative).
+    let nodes = net.nodes;
+    let mut dist = vec![Cost::default(); nodes];
+    let mut via: Vec<Option<usize>> = vec![None; nodes];
+    let mut queued = vec![true; nodes];
+    let mut queue: std::collections::VecDeque<usize> = (0..nodes).collect();
+    let mut changes = 0usize;
+    while let Some(u) = queue.pop_front() {
+        queued[u] = false;
+        for &s in &by_node[u] {
+            let step = &steps[s];
+            let candidate = dist[u].add(&step.cost);
+            if candidate.less(&dist[step.to]) {
+                dist[step.to] = candidate;
+                via[step.to] = Some(s);
+                if !queued[step.to] {
+                    queued[step.to] = true;
+                    queue.push_back(step.to);
+                }
+                changes += 1;
+                if changes % nodes == 0 {
+                    if let Some(cycle) = parent_cycle(&steps, &via, nodes) {
+                        return Some(cycle);
+                    }
+                }
+            }
+        }
+    }
+    None
+}
+
+/// A cycle of the parent graph, as unit steps, if there is one.
+fn parent_cycle(steps: &[Step], via: &[Option<usize>], nodes: usize) -> Option<Vec<(usize, i64)>> {
+    // 0 unseen, 1 on the current walk, 2 finished.
+    let mut state = vec![0u8; nodes];
+    for start in 0..nodes {
+        if state[start] != 0 {
+            continue;
+        }
+        let mut walk = Vec::new();
+        let mut v = start;
+        loop {
+            if state[v] == 2 {
+                break;
+            }
+            if state[v] == 1 {
+                // v is on this walk: the cycle runs from v back to v.
+                let mut cycle = Vec::new();
+                let mut w = v;
+                loop {
+                    let s = &steps[via[w].expect("on the walk")];
+                    cycle.push((s.var, s.delta));
+                    w = s.from;
+                    if w == v {
+                        break;
+                    }
+                }
+                return Some(cycle);
+            }
+            state[v] = 1;
+            walk.push(v);
+            match via[v] {
+                Some(s) => v = steps[s].from,
+                None => break,
+            }
+        }
+        for w in walk {
+            state[w] = 2;
+        }
+    }
+    None
+}
+
+/// The network method (see the module doc); `None` when the block is not a network.
+pub(crate) fn solve(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Option<Outcome> {
+    let net = network(problem, block)?;
+    let mut x = net.start(objective);
+    if net.feasible(objective, &mut x).is_none() {
+        return Some(Outcome::Infeasible);
+    }
+    debug_assert_eq!(
+        net.balance(&x)
+            .iter()
+            .zip(&net.demand)
+            .filter(|(b, d)| b != d)
+            .count(),
+        0
+    );
+    for _ in 0..POLISH_ROUNDS {
+        match negative_cycle(&net, objective, &x) {
+            None => return Some(Outcome::Optimal(x)),
+            Some(cycle) => {
+                if !improves(&net, objective, &x, &cycle) {
+                    // Cannot happen (a parent-graph cycle is negative); never claim more than
+                    // what was shown.
+                    return Some(Outcome::Unproven);
+                }
+                for (k, delta) in cycle {
+                    x[k] += delta;
+                }
+            }
+        }
+    }
+    Some(Outcome::Unproven)
+}
+
+/// Whether applying the unit steps of `cycle` to `x` gives a strictly better point: the sum of
+/// the steps' exact costs is negative.
+fn improves(net: &Net, objective: ObjectiveKind, x: &[i64], cycle: &[(usize, i64)]) -> bool {
+    use crate::intervals::objective::deviation;
+    use std::collections::BTreeMap;
+    let mut levels: BTreeMap<crate::intervals::objective::Level, i64> = BTreeMap::new();
+    let mut steps: BTreeMap<usize, i64> = BTreeMap::new();
+    for &(k, delta) in cycle {
+        *steps.entry(k).or_default() += delta;
+        if let Some((goal, _)) = &net.goals[k] {
+            *levels
+                .entry(deviation(objective, goal, x[k] + delta))
+                .or_default() += 1;
+            *levels.entry(deviation(objective, goal, x[k])).or_default() -= 1;
+        }
+    }
+    if let Some((_, &n)) = levels.iter().rev().find(|(_, &n)| n != 0) {
+        return n < 0;
+    }
+    steps.values().find(|&&n| n != 0).is_some_and(|&n| n < 0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::intervals::exact::solve_block_general;
+    use crate::intervals::exact::tests::{brute_force_point, random_var, row, settings, var};
+    use crate::intervals::testing::Rng;
+
+    /// A random network: rows with hidden signs, each variable in one row or two (with
+    /// coefficients that are opposite once signed), random constants, bounds, goals and hard
+    /// counts. `big` makes more and wider variables (compared with the general path, not
+    /// brute force).
+    fn random_network(rng: &mut Rng, big: bool) -> Problem {
+        const GOALS: [&str; 10] = ["1", "1.5", "2", "2.5", "3", "3.3", "4", "5", "0.5", "7.25"];
+        let mut p = Problem::default();
+        let rows = rng.range(1, if big { 6 } else { 3 }) as usize;
+        let count = rng.range(2, if big { 12 } else { 5 }) as usize;
+        let hidden: Vec<i64> = (0..rows)
+            .map(|_| if rng.range(0, 1) == 0 { 1 } else { -1 })
+            .collect();
+        let mut terms: Vec<Vec<(i64, VarId)>> = vec![Vec::new(); rows];
+        for _ in 0..count {
+            let v = if big {
+                random_var(&mut p, rng, (0, 2), (6, 14), Some((1, 6)), &GOALS)
+            } else {
+                random_var(&mut p, rng, (0, 1), (4, 6), Some((1, 4)), &GOALS)
+            };
+            let a = rng.range(0, rows as u64 - 1) as usize;
+            let s = if rng.range(0, 1) == 0 { 1 } else { -1 };
+            terms[a].push((s * hidden[a], v));
+            if rows > 1 && rng.range(0, 3) > 0 {
+                let mut b = rng.range(0, rows as u64 - 2) as usize;
+                if b >= a {
+                    b += 1;
+                }
+                // Opposite once signed: hidden[b]·c_b = −s.
+                terms[b].push((-s * hidden[b], v));
+            }
+        }
+        for t in terms {
+            let constant = if rng.range(0, 4) == 0 {
+                rng.range(0, 4) as i64 - 2
+            } else {
+                0
+            };
+            row(&mut p, &t, RowRelation::Eq, constant);
+        }
+        p
+    }
+
+    fn network_answer(
+        p: &Problem,
+        block: &Block,
+        objective: ObjectiveKind,
+    ) -> Option<Option<Vec<i64>>> {
+        match solve(p, block, objective)? {
+            Outcome::Infeasible => Some(None),
+            Outcome::Optimal(x) => Some(Some(x)),
+            Outcome::Unproven => panic!("small blocks are always proven"),
+        }
+    }
+
+    /// Wherever the network method claims a block, it returns exactly the brute-force optimum
+    /// (vector and tie-break), infeasibility included.
+    #[test]
+    fn network_blocks_match_brute_force() {
+        let mut rng = Rng::new(0x9e7);
+        let (mut claimed, mut feasible) = (0, 0);
+        for case in 0..1500 {
+            let p = random_network(&mut rng, false);
+            let blocks = p.blocks();
+            if blocks.len() != 1 || !p.failing_constant_rows().is_empty() {
+                continue;
+            }
+            for objective in [ObjectiveKind::Relative, ObjectiveKind::Ratio] {
+                let Some(got) = network_answer(&p, &blocks[0], objective) else {
+                    continue;
+                };
+                claimed += 1;
+                feasible += usize::from(got.is_some());
+                let expected = brute_force_point(&p, objective).map(|(_, x)| x);
+                assert_eq!(got, expected, "case {case} {objective:?}: {p:#?}");
+            }
+        }
+        assert!(
+            claimed >= 1500 && feasible >= 600,
+            "{claimed} claimed, {feasible} feasible"
+        );
+    }
+
+    /// On larger networks (up to 12 variables of range up to 14), the same point as the general
+    /// MILP path.
+    #[test]
+    fn network_blocks_match_the_general_path() {
+        let mut rng = Rng::new(0x4e7);
+        let mut compared = 0;
+        for case in 0..400 {
+            let p = random_network(&mut rng, true);
+            let blocks = p.blocks();
+            if !p.failing_constant_rows().is_empty() {
+                continue;
+            }
+            for block in &blocks {
+                for objective in [ObjectiveKind::Relative, ObjectiveKind::Ratio] {
+                    let Some(got) = network_answer(&p, block, objective) else {
+                        continue;
+                    };
+                    let general =
+                        solve_block_general(&p, block, settings(objective), &mut |_| {}).unwrap();
+                    assert_eq!(got, general, "case {case} {objective:?}: {p:#?}");
+                    compared += 1;
+                }
+            }
+        }
+        assert!(compared >= 600, "{compared}");
+    }
+
+    /// `a + b = a` with `b ≥ 1`: no flow meets the bounds.
+    #[test]
+    fn a_plus_b_equals_a_is_infeasible() {
+        let mut p = Problem::default();
+        let a = var(&mut p, 1, 10, Some("3"));
+        let b = var(&mut p, 1, 10, Some("2"));
+        let a2 = var(&mut p, 1, 10, Some("3"));
+        row(&mut p, &[(1, a), (1, b), (-1, a2)], RowRelation::Eq, 0);
+        row(&mut p, &[(1, a), (-1, a2)], RowRelation::Eq, 0);
+        let blocks = p.blocks();
+        assert!(matches!(
+            solve(&p, &blocks[0], ObjectiveKind::Relative),
+            Some(Outcome::Infeasible)
+        ));
+    }
+}
