@@ -26,7 +26,7 @@
 //!    applied and the search repeats. The stand-in of step 2 makes the start nearly optimal,
 //!    so few cycles remain; the last search, which finds none, is the proof.
 //!
-//! A block that is still improving after [`POLISH_ROUNDS`] cycles is handed back as
+//! A block that is still improving after its share of [`WORK`] in cycles is handed back as
 //! [`Outcome::Unproven`], with no point: nothing unproven is presented as the optimum, and the
 //! other methods (the relaxation, the general path) still run.
 
@@ -35,9 +35,17 @@ use crate::intervals::problem::{network_signs, Block, Problem, RowRelation, VarI
 use std::cmp::{Ordering, Reverse};
 use std::collections::BinaryHeap;
 
-/// How many negative cycles the exact polish may cancel before it gives up (the block then
-/// goes on to the other methods). Measured: the stand-in's start leaves a handful.
-pub(crate) const POLISH_ROUNDS: usize = 20_000;
+/// A bound on the work of one block, in arc visits: each shortest path and each cycle search
+/// visits every arc about once, so the method gives up (and the block goes on to the other
+/// methods, as before it existed) past about this many. Measured on a brick wall of mapped
+/// cells (`BENCHMARKS.md`): a 4,880-arc block is feasible after 0.3 s and optimal after 29
+/// cycles, 1.4 s in all.
+pub(crate) const WORK: usize = 400_000_000;
+
+/// How many negative cycles the exact polish may cancel for a block of `arcs` arcs.
+fn polish_rounds(arcs: usize) -> usize {
+    (WORK / arcs.max(1) / 8).max(50)
+}
 
 /// Steepness of the floating-point stand-in `exp(K·dev)`: a step to a deviation larger by
 /// 0.1 weighs e³ ≈ 20 times more.
@@ -49,7 +57,7 @@ pub(crate) enum Outcome {
     Infeasible,
     /// The exact optimum, proven by the last cycle search.
     Optimal(Vec<i64>),
-    /// The polish ran out of rounds: nothing is claimed (the caller tries other methods).
+    /// The work bound ran out: nothing is claimed (the caller tries other methods).
     Unproven,
 }
 
@@ -219,9 +227,10 @@ impl Net {
         b
     }
 
-    /// Step 2: successive shortest paths from the start to a point meeting every row. `None`
-    /// when a row cannot be balanced (no point exists).
-    fn feasible(&self, objective: ObjectiveKind, x: &mut [i64]) -> Option<()> {
+    /// Step 2: successive shortest paths from the start to a point meeting every row.
+    /// [`Stop::Infeasible`] when a row cannot be balanced (no point exists), [`Stop::GaveUp`]
+    /// past the work bound.
+    fn feasible(&self, objective: ObjectiveKind, x: &mut [i64]) -> Result<(), Stop> {
         let nodes = self.nodes;
         // excess[v] > 0: the row receives too much and must send it on.
         let balance = self.balance(x);
@@ -230,9 +239,10 @@ impl Net {
         let mut dist = vec![f64::INFINITY; nodes];
         let mut via: Vec<Option<(usize, i64)>> = vec![None; nodes];
         let mut done = vec![false; nodes];
-        loop {
+        let paths_allowed = WORK / (2 * self.arcs.len() + nodes).max(1);
+        for _ in 0..=paths_allowed {
             if excess.iter().all(|&e| e == 0) {
-                return Some(());
+                return Ok(());
             }
             // Dijkstra from every node with excess at once to the nearest node with a deficit.
             dist.iter_mut().for_each(|d| *d = f64::INFINITY);
@@ -278,7 +288,9 @@ impl Net {
                     relax(k, -1, self.arcs[k].tail);
                 }
             }
-            let t = target?;
+            let Some(t) = target else {
+                return Err(Stop::Infeasible);
+            };
             let reached = dist[t];
             for v in 0..nodes {
                 potential[v] += dist[v].min(reached);
@@ -293,7 +305,14 @@ impl Net {
             excess[v] -= 1;
             excess[t] += 1;
         }
+        Err(Stop::GaveUp)
     }
+}
+
+/// Why the shortest paths stopped before every row was balanced.
+enum Stop {
+    Infeasible,
+    GaveUp,
 }
 
 /// An f64 with a total order, for the heap.
@@ -542,8 +561,10 @@ fn parent_cycle(steps: &[Step], via: &[Option<usize>], nodes: usize) -> Option<V
 pub(crate) fn solve(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Option<Outcome> {
     let net = network(problem, block)?;
     let mut x = net.start(objective);
-    if net.feasible(objective, &mut x).is_none() {
-        return Some(Outcome::Infeasible);
+    match net.feasible(objective, &mut x) {
+        Ok(()) => {}
+        Err(Stop::Infeasible) => return Some(Outcome::Infeasible),
+        Err(Stop::GaveUp) => return Some(Outcome::Unproven),
     }
     debug_assert_eq!(
         net.balance(&x)
@@ -553,7 +574,7 @@ pub(crate) fn solve(problem: &Problem, block: &Block, objective: ObjectiveKind) 
             .count(),
         0
     );
-    for _ in 0..POLISH_ROUNDS {
+    for _ in 0..polish_rounds(net.arcs.len()) {
         match negative_cycle(&net, objective, &x) {
             None => return Some(Outcome::Optimal(x)),
             Some(cycle) => {
