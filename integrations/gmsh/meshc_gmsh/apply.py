@@ -47,7 +47,7 @@ def tag_of(conv, name):
 def node_corners(answer):
     """Corner nodes of maps with corners on mesh nodes: curve name -> sorted node indices."""
     out = {}
-    for surface in answer["surfaces"]:
+    for surface in answer.get("surfaces", []):
         if surface["scheme"] == "map":
             for c in surface["corners"]:
                 if "curve" in c:

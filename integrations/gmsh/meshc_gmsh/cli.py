@@ -213,8 +213,16 @@ def _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, tim
                 result.exit_code = 2
                 return result
             result.answer = answer
-            if answer.get("status") in ("solved", "time_limit"):
+            if answer.get("status") in ("solved", "time_limit") and "surfaces" in answer:
                 break
+            if answer.get("status") == "time_limit":
+                # The time limit ran out before any assignment (E0502): meshc's message and
+                # exit code (4), nothing meshed or written.
+                result.errors.extend(diagnostics_text(conv, answer, mesh_path if write_mesh else "model.mesh"))
+                if not result.errors:
+                    result.errors.append("meshc's time limit ran out before any interval assignment was found")
+                result.exit_code = code or 4
+                return result
             dropped = surfaces_meshc_rejects(conv, answer) if answer.get("status") == "error" else {}
             if not dropped:
                 result.errors.extend(diagnostics_text(conv, answer, mesh_path if write_mesh else "model.mesh"))

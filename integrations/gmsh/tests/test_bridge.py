@@ -178,6 +178,31 @@ class Bridge(unittest.TestCase):
         self.assertIn("(gmsh curve 1)", text)
         self.assertFalse(os.path.exists(self.out("c.msh")), "no mesh is written on an error")
 
+    def cli(self, *args):
+        return subprocess.run(
+            [sys.executable, "-m", "meshc_gmsh", *args], capture_output=True, text=True, cwd=os.path.dirname(HERE),
+        )
+
+    def test_a_time_limit_without_an_assignment_is_meshcs_message_and_exit_code(self):
+        path = self.out("many.geo")
+        with open(path, "w") as f:
+            f.write(many_surfaces(13, 12))
+        out = self.cli(path, "-o", self.out("many.msh"), "--time-limit", "0.0001")
+        self.assertEqual(out.returncode, 4, out.stderr)
+        self.assertNotIn("Traceback", out.stderr)
+        self.assertIn("error[E0502]: the time limit of 0.0001 s ran out before any interval assignment was found",
+                      out.stderr)
+        self.assertEqual(out.stdout, "")
+        self.assertFalse(os.path.exists(self.out("many.msh")), "no mesh is written without an assignment")
+
+    def test_an_infeasible_keep_is_meshcs_message_and_exit_code(self):
+        out = self.cli(os.path.join(MODELS, "conflicting_counts.geo"), "-o", self.out("c.msh"), "--keep",
+                       "--scheme", "map")
+        self.assertEqual(out.returncode, 3, out.stderr)
+        self.assertNotIn("Traceback", out.stderr)
+        self.assertIn("error[E0403]: no choice of corners lets `s1` (gmsh surface 1) be mapped", out.stderr)
+        self.assertFalse(os.path.exists(self.out("c.msh")))
+
     def test_compare_meshes_with_set_transfinite_automatic_too(self):
         t1 = next(t for t in tutorials() if os.path.basename(t) == "t1.geo")
         result = self.meshed(t1, compare=True)
