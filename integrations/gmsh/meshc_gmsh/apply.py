@@ -174,7 +174,15 @@ def apply(conv, answer):
     corner_points, conv.pieces = split_at_nodes(conv, answer)
     live = [t for tags in conv.curve_parts().values() for t in tags]
     dim_tags = [(1, c) for c in live] + [(2, s) for s in conv.surfaces]
+    # A converted curve whose periodic master is not converted: gmsh copies the master's mesh,
+    # so the master gets the same count.
+    counts = {c["name"]: c["intervals"] for c in answer.get("curves", [])}
+    masters = {m: f"c{c}" for c, m in sorted(conv.periodic.items(), reverse=True) if m not in conv.curves}
+    dim_tags += [(1, m) for m in masters]
     gmsh.model.mesh.removeConstraints(dim_tags)
+    for m, name in masters.items():
+        if name in counts:
+            gmsh.model.mesh.setTransfiniteCurve(m, counts[name] + 1)
     for curve in answer["curves"]:
         name = curve["name"]
         if name not in conv.entities:

@@ -78,10 +78,19 @@ class Conversion:
         lines = [self.head]
         for s in self.surfaces:
             lines.append(f"surface s{s} {{ {self.items[s]} }}")
+        # gmsh copies a periodic curve's mesh from its master: equal counts. A master that is
+        # not converted gets the count of its first converted copy (apply.py sets it).
+        first = {}
         for c in self.curves:
             m = self.periodic.get(c)
-            if m is not None:
+            if m is None:
+                continue
+            if m in self.curves:
                 lines.append(f"constrain c{c} = c{m}")
+            elif m in first:
+                lines.append(f"constrain c{c} = c{first[m]}")
+            else:
+                first[m] = c
         return "\n".join(lines) + "\n"
 
     def gmsh_name(self, meshc_name):
@@ -176,6 +185,33 @@ def split_loops(signed, ends):
     return loops
 
 
+def wires_of(surface, signed):
+    """The oriented boundary cut into OpenCASCADE's wires (`occ.getCurveLoops`), or None when
+    the surface is not an OpenCASCADE face or its wires do not partition the boundary in
+    order. Splitting where a walk returns to its start cannot tell a seam face's loop (a
+    circle, the seam, the other circle, the seam back) from separate loops; the wires can."""
+    try:
+        _, wires = gmsh.model.occ.getCurveLoops(surface)
+    except Exception:
+        return None
+    out, k = [], 0
+    for w in wires:
+        chunk = signed[k : k + len(w)]
+        if sorted(abs(t) for t in chunk) != sorted(abs(int(t)) for t in w):
+            return None
+        out.append(chunk)
+        k += len(w)
+    return out if k == len(signed) and out else None
+
+
+def is_closed_walk(loop, ends):
+    """Each curve starts where the one before it ends, and the last ends where the first
+    starts."""
+    heads = [ends[abs(t)][0 if t > 0 else 1] for t in loop]
+    tails = [ends[abs(t)][1 if t > 0 else 0] for t in loop]
+    return all(tails[k - 1] == heads[k] for k in range(len(loop)))
+
+
 def loop_extent(loop, coords, ends):
     pts = [coords[p] for s in loop for p in ends[abs(s)]]
     return max(max(p[k] for p in pts) - min(p[k] for p in pts) for k in range(3)) + sum(
@@ -245,19 +281,40 @@ def convert(scratch_dir, size=None, keep=False, scheme="auto", script=""):
     geo = unrolled(scratch_dir) + "\n" + script
     conv.transfinite = existing_transfinite(geo)
     compound_curves, compound_surfaces = compounds(geo)
-    goals = gmsh_goals() if size is None else {}
+    elements = gmsh_goals()
+    goals = elements if size is None else {}
     ends = {}
     for _, c in gmsh.model.getEntities(1):
         e = curve_ends(c)
         if e is not None:
             ends[c] = e
     coords = {p: point_of(p) for _, p in gmsh.model.getEntities(0)}
+    # gmsh meshes a degenerate edge (a cone's apex, a sphere's pole) with no elements, so
+    # meshc must not get it as a curve: it is dropped from the loops, the face having a vertex
+    # there. gmsh's own 1D mesh says which edges those are.
+    degenerate = {c for c, n in elements.items() if n == 0}
+    shapes = {}
+    unusable = {}
+    for c in ends:
+        if c in degenerate:
+            continue
+        a, b = ends[c]
+        via = []
+        if gmsh.model.getType(1, c) != "Line" or a == b:
+            via = samples(c, coords[a], coords[b])
+        shapes[c] = via
+        if not via and (a == b or distance(coords[a], coords[b]) <= 1e-12 * (1 + max(map(abs, coords[a])))):
+            unusable[c] = (
+                f"gmsh curve {c} ({gmsh.model.getType(1, c)}) is closed or has coincident ends "
+                "but is too short to sample"
+            )
     surfaces = []
     for _, s in gmsh.model.getEntities(2):
         boundary = gmsh.model.getBoundary([(2, s)], combined=False, oriented=True, recursive=False)
         signed = [t for _, t in boundary]
         tags = [abs(t) for t in signed]
         why = None
+        loops = None
         if "Partition" in gmsh.model.getType(2, s):
             why = "it is a mesh partition"
         elif s in compound_surfaces:
@@ -266,19 +323,20 @@ def convert(scratch_dir, size=None, keep=False, scheme="auto", script=""):
             why = "a boundary curve is part of a Compound Curve"
         elif not signed:
             why = "it has no boundary curves"
-        elif len(set(tags)) != len(tags):
-            why = "its boundary walks a curve twice (a seam)"
-        elif any(t not in ends for t in tags):
-            why = "a boundary curve has no end points"
-        elif any(curve_length(t) <= 1e-12 for t in tags):
-            why = "a boundary curve has no length (a degenerate edge)"
+        else:
+            no_ends = [t for t in tags if t not in ends]
+            bad = [t for t in tags if t in unusable]
+            if no_ends:
+                why = f"gmsh curve {no_ends[0]} on its boundary has no end points"
+            elif bad:
+                why = unusable[bad[0]]
         if why is None:
-            loops = split_loops(signed, ends)
-            if any(
-                (ends[abs(l[0])][0 if l[0] > 0 else 1]) != (ends[abs(l[-1])][1 if l[-1] > 0 else 0])
-                for l in loops
-            ):
-                why = "its boundary does not split into closed loops"
+            loops = wires_of(s, signed) or split_loops(signed, ends)
+            # Degenerate edges out: the walk stays closed, since such an edge starts and
+            # ends at one point.
+            loops = [[t for t in l if abs(t) not in degenerate] for l in loops]
+            loops = [l for l in loops if l]
+            why = loop_problem(loops, ends, degenerate & set(tags))
         if why is not None:
             conv.skipped[s] = why
             continue
@@ -300,10 +358,8 @@ def convert(scratch_dir, size=None, keep=False, scheme="auto", script=""):
         conv.entities[f"c{c}"] = (1, c)
         a, b = ends[c]
         shape = ""
-        if gmsh.model.getType(1, c) != "Line" or a == b:
-            via = samples(c, coords[a], coords[b])
-            if via:
-                shape = " via " + " ".join(point_text(p, three_d) for p in via)
+        if shapes[c]:
+            shape = " via " + " ".join(point_text(p, three_d) for p in shapes[c])
         firmness = ""
         if keep and c in conv.transfinite:
             firmness = f" hard {max(1, conv.transfinite[c][0] - 1)}"
@@ -324,14 +380,45 @@ def convert(scratch_dir, size=None, keep=False, scheme="auto", script=""):
     return conv
 
 
+def loop_problem(loops, ends, degenerate):
+    """Why these loops cannot be a meshc surface, naming gmsh tags, or None."""
+    dropped = f" (after dropping degenerate gmsh curve{'s' if len(degenerate) > 1 else ''} " \
+        f"{', '.join(map(str, sorted(degenerate)))})" if degenerate else ""
+    if not loops:
+        return f"its boundary is only degenerate edges{dropped}"
+    for l in loops:
+        if not is_closed_walk(l, ends):
+            return f"its boundary does not split into closed loops{dropped}"
+    seen = {}
+    for k, l in enumerate(loops):
+        for t in l:
+            seen.setdefault(abs(t), []).append((k, t > 0))
+    for c, uses in sorted(seen.items()):
+        if len(uses) == 1:
+            continue
+        if len(uses) > 2:
+            return f"its boundary walks gmsh curve {c} {len(uses)} times"
+        (k1, f1), (k2, f2) = uses
+        if k1 != k2:
+            return f"gmsh curve {c} is on two of its loops"
+        if f1 == f2:
+            return f"its boundary walks gmsh curve {c} twice the same way"
+        if len(loops) == 1 and len(loops[0]) == 2:
+            return f"its boundary is only gmsh curve {c} walked both ways (a seam){dropped}: it encloses no area"
+        return (
+            f"gmsh curve {c} is its seam (walked once each way){dropped}: meshc takes a curve "
+            "once per surface, and gmsh does not map a face across its seam"
+        )
+    return None
+
+
 def periodic_masters(curves):
-    """Each periodic curve's master, when both are converted: their counts must be equal."""
+    """Each converted periodic curve's master (converted or not): their counts must be equal."""
     out = {}
     if not curves:
         return out
     masters = gmsh.model.mesh.getPeriodic(1, curves)
-    used = set(curves)
     for c, m in zip(curves, masters):
-        if m != c and m in used:
+        if m != c:
             out[c] = int(m)
     return out

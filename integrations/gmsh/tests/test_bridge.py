@@ -116,7 +116,8 @@ class Bridge(unittest.TestCase):
     def test_3d_occ_model_maps_its_planar_faces_and_leaves_the_seam_face(self):
         result = self.meshed(os.path.join(MODELS, "box_occ.geo"), compare=True)
         self.assertIn(", 1)", result.mesh_text)  # written in 3D
-        self.assertEqual(list(result.conversion.skipped.values()), ["its boundary walks a curve twice (a seam)"])
+        self.assertEqual(len(result.conversion.skipped), 1)
+        self.assertRegex(list(result.conversion.skipped.values())[0], r"^gmsh curve \d+ is its seam \(walked once each way\)")
         self.assertGreaterEqual(len(result.mapped), 10)
         holes = [s for s in result.conversion.surfaces if "hole" in result.conversion.items[s]]
         self.assertEqual(len(holes), 2)

@@ -1,0 +1,194 @@
+"""Mechanical parts built with gmsh's OpenCASCADE API, for the bridge's CAD corpus.
+
+`build(name, path)` writes part `name` as a STEP file; `PARTS` lists every name. Each part is
+what a machined or turned part is made of: cylinders with holes, fillets and chamfers, bosses,
+cones (with an apex: a degenerate edge), tori, spheres (poles and a seam), revolved profiles,
+a pipe, a stepped shaft, a flange with bolt holes, elliptic and spline extrusions, and a plate
+of more than 200 faces. Sizes are chosen so that gmsh's default 1D sizing gives a few elements
+per edge (small models: the corpus runs in CI against a debug meshc).
+"""
+
+import math
+import os
+import sys
+
+import gmsh
+
+occ = None
+
+
+def _box_with_hole():
+    box = occ.addBox(0, 0, 0, 4, 3, 1)
+    hole = occ.addCylinder(2, 1.5, -1, 0, 0, 3, 0.6)
+    occ.cut([(3, box)], [(3, hole)])
+
+
+def _cylinder():
+    occ.addCylinder(0, 0, 0, 0, 0, 2, 1)
+
+
+def _filleted_box():
+    box = occ.addBox(0, 0, 0, 4, 3, 2)
+    occ.synchronize()
+    edges = sorted({abs(t) for d, t in gmsh.model.getBoundary(gmsh.model.getBoundary([(3, box)]), combined=False) if d == 1})
+    occ.fillet([box], edges, [0.4])
+
+
+def _chamfered_box():
+    box = occ.addBox(0, 0, 0, 4, 3, 2)
+    occ.synchronize()
+    top = [s for d, s in gmsh.model.getBoundary([(3, box)]) if d == 2]
+    edges = sorted({abs(t) for d, t in gmsh.model.getBoundary([(2, top[5])], combined=False)})
+    occ.chamfer([box], edges, [top[5]] * len(edges), [0.3] * len(edges))
+
+
+def _boss():
+    plate = occ.addBox(-3, -2, 0, 6, 4, 0.8)
+    boss = occ.addCylinder(0, 0, 0.8, 0, 0, 1.2, 1)
+    occ.fuse([(3, plate)], [(3, boss)])
+
+
+def _cone():
+    occ.addCone(0, 0, 0, 0, 0, 2, 1, 0)
+
+
+def _truncated_cone():
+    occ.addCone(0, 0, 0, 0, 0, 2, 1.2, 0.6)
+
+
+def _torus():
+    occ.addTorus(0, 0, 0, 2, 0.5)
+
+
+def _sphere():
+    occ.addSphere(0, 0, 0, 1)
+
+
+def _hemisphere():
+    ball = occ.addSphere(0, 0, 0, 1)
+    cut = occ.addBox(-2, -2, -2, 4, 4, 2)
+    occ.cut([(3, ball)], [(3, cut)])
+
+
+def _revolved_profile():
+    pts = [(1, 0), (2, 0), (2, 0.5), (1.5, 0.8), (1.5, 1.6), (1, 1.6)]
+    tags = [occ.addPoint(x, 0, z) for x, z in pts]
+    lines = [occ.addLine(tags[k], tags[(k + 1) % len(tags)]) for k in range(len(tags))]
+    face = occ.addPlaneSurface([occ.addCurveLoop(lines)])
+    occ.revolve([(2, face)], 0, 0, 0, 0, 0, 1, 2 * math.pi)
+
+
+def _quarter_revolution():
+    pts = [(1, 0), (2, 0), (2, 1), (1, 1)]
+    tags = [occ.addPoint(x, 0, z) for x, z in pts]
+    lines = [occ.addLine(tags[k], tags[(k + 1) % len(tags)]) for k in range(len(tags))]
+    face = occ.addPlaneSurface([occ.addCurveLoop(lines)])
+    occ.revolve([(2, face)], 0, 0, 0, 0, 0, 1, math.pi / 2)
+
+
+def _pipe():
+    outer = occ.addCylinder(0, 0, 0, 0, 0, 4, 1)
+    inner = occ.addCylinder(0, 0, -1, 0, 0, 6, 0.7)
+    occ.cut([(3, outer)], [(3, inner)])
+
+
+def _stepped_shaft():
+    parts = [occ.addCylinder(0, 0, 0, 0, 0, 2, 0.6), occ.addCylinder(0, 0, 2, 0, 0, 3, 0.9),
+             occ.addCylinder(0, 0, 5, 0, 0, 1.5, 0.5)]
+    occ.fuse([(3, parts[0])], [(3, p) for p in parts[1:]])
+
+
+def _flange():
+    disk = occ.addCylinder(0, 0, 0, 0, 0, 0.6, 3)
+    holes = [occ.addCylinder(0, 0, -1, 0, 0, 3, 1)]
+    for k in range(6):
+        a = 2 * math.pi * k / 6
+        holes.append(occ.addCylinder(2.2 * math.cos(a), 2.2 * math.sin(a), -1, 0, 0, 3, 0.3))
+    occ.cut([(3, disk)], [(3, h) for h in holes])
+
+
+def _elliptic_cylinder():
+    e = occ.addEllipse(0, 0, 0, 2, 1)
+    face = occ.addPlaneSurface([occ.addCurveLoop([e])])
+    occ.extrude([(2, face)], 0, 0, 1.5)
+
+
+def _spline_extrusion():
+    pts = [occ.addPoint(2 * math.cos(a) * (1 + 0.2 * math.sin(3 * a)), 1.5 * math.sin(a), 0)
+           for a in (2 * math.pi * k / 8 for k in range(8))]
+    curve = occ.addBSpline(pts + [pts[0]])
+    face = occ.addPlaneSurface([occ.addCurveLoop([curve])])
+    occ.extrude([(2, face)], 0, 0, 1)
+
+
+def _bracket():
+    base = occ.addBox(0, 0, 0, 4, 3, 0.5)
+    wall = occ.addBox(0, 0, 0, 0.5, 3, 3)
+    out, _ = occ.fuse([(3, base)], [(3, wall)])
+    occ.synchronize()
+    # The inner corner edge: along y at x = 0.5, z = 0.5.
+    inner = gmsh.model.getEntitiesInBoundingBox(0.49, -0.01, 0.49, 0.51, 3.01, 0.51, 1)
+    occ.fillet([out[0][1]], [t for _, t in inner], [0.3])
+    occ.synchronize()
+    hole = occ.addCylinder(2.5, 1.5, -1, 0, 0, 3, 0.5)
+    occ.cut(occ.getEntities(3)[:1], [(3, hole)])
+
+
+def _many_faces():
+    plate = occ.addBox(0, 0, 0, 18, 12, 0.5)
+    tools = []
+    for i in range(9):
+        for j in range(6):
+            x, y = 1 + 2 * i, 1 + 2 * j
+            if (i + j) % 3 == 0:
+                tools.append(occ.addCylinder(x, y, 0.5, 0, 0, 0.6, 0.4))
+            else:
+                tools.append(occ.addBox(x - 0.4, y - 0.4, 0.5, 0.8, 0.8, 0.6))
+    occ.fuse([(3, plate)], [(3, t) for t in tools])
+
+
+PARTS = {
+    "cylinder": _cylinder,
+    "box_with_hole": _box_with_hole,
+    "filleted_box": _filleted_box,
+    "chamfered_box": _chamfered_box,
+    "boss": _boss,
+    "cone": _cone,
+    "truncated_cone": _truncated_cone,
+    "torus": _torus,
+    "sphere": _sphere,
+    "hemisphere": _hemisphere,
+    "revolved_profile": _revolved_profile,
+    "quarter_revolution": _quarter_revolution,
+    "pipe": _pipe,
+    "stepped_shaft": _stepped_shaft,
+    "flange": _flange,
+    "elliptic_cylinder": _elliptic_cylinder,
+    "spline_extrusion": _spline_extrusion,
+    "bracket": _bracket,
+    "many_faces": _many_faces,
+}
+
+
+def build(name, path):
+    """Write part `name` to `path` (STEP). Opens and closes its own gmsh session."""
+    global occ
+    gmsh.initialize(readConfigFiles=False)
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.model.add(name)
+        occ = gmsh.model.occ
+        PARTS[name]()
+        occ.synchronize()
+        # OpenCASCADE's STEP writer prints its statistics on file descriptor 1.
+        sys.stdout.flush()
+        saved = os.dup(1)
+        try:
+            with open(os.devnull, "w") as null:
+                os.dup2(null.fileno(), 1)
+                gmsh.write(path)
+        finally:
+            os.dup2(saved, 1)
+            os.close(saved)
+    finally:
+        gmsh.finalize()

@@ -1,0 +1,144 @@
+"""The CAD corpus: real B-rep parts through `meshc-gmsh PART --compare`, as a user runs it.
+
+The parts are the STEP files that ship with gmsh's PyPI package (`share/doc/gmsh/examples/`
+and `tutorials/`, duplicates by content left out) and the parts `parts.py` builds with gmsh's
+OpenCASCADE API (cylinders, holes, fillets, chamfers, a boss, cones, a torus, spheres,
+revolved profiles, a pipe, a stepped shaft, a flange with bolt holes, elliptic and spline
+extrusions, a bracket, a plate of more than 200 faces). Each must exit 0 with no traceback and
+no `MISMATCH` (every curve meshed with meshc's count, every mapped face the assigned grid),
+and convert at least one face unless every face is one meshc cannot take (a sphere, a torus).
+With `MESHC_CORPUS_TABLE=FILE` the test writes the table of BENCHMARKS.md there.
+
+Needs `MESHC` and the `gmsh` package, like test_bridge.py.
+"""
+
+import glob
+import hashlib
+import os
+import re
+import subprocess
+import sys
+import tempfile
+import time
+import unittest
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.dirname(HERE))
+sys.path.insert(0, HERE)
+
+import parts  # noqa: E402
+from meshc_gmsh import run  # noqa: E402
+
+TIME_LIMIT = "60"
+"""meshc's interval time limit for each part (none of the corpus needs it today)."""
+
+# Parts every face of which meshc cannot take: nothing converted is expected.
+NOTHING_CONVERTED = {"sphere", "torus", "step_header_data.stp"}
+
+SUMMARY = re.compile(r"^meshed (\d+) surfaces \((\d+) mapped, (\d+) structured grids\), (\d+) curves", re.M)
+
+
+def gmsh_step_files():
+    """gmsh's own STEP examples, one per distinct content."""
+    prefix = os.path.dirname(os.path.dirname(os.path.abspath(sys.executable)))
+    doc = os.path.join(prefix, "share", "doc", "gmsh")
+    found, seen = [], set()
+    for path in sorted(glob.glob(os.path.join(doc, "**", "*.st*p"), recursive=True)):
+        with open(path, "rb") as f:
+            digest = hashlib.sha256(f.read()).hexdigest()
+        if digest not in seen:
+            seen.add(digest)
+            found.append(path)
+    return found
+
+
+class Corpus(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.TemporaryDirectory()
+        cls.models = {}
+        for path in gmsh_step_files():
+            cls.models[os.path.basename(path)] = path
+        for name in parts.PARTS:
+            path = os.path.join(cls.tmp.name, f"{name}.step")
+            parts.build(name, path)
+            cls.models[name] = path
+        cls.rows = []
+
+    @classmethod
+    def tearDownClass(cls):
+        table = os.environ.get("MESHC_CORPUS_TABLE")
+        if table:
+            with open(table, "w") as f:
+                f.write("| part | faces | converted | mapped | curves | result | minSJ meshc | minSJ gmsh auto | mapped gmsh auto | time |\n")
+                f.write("|---|---|---|---|---|---|---|---|---|---|\n")
+                for row in cls.rows:
+                    f.write("| " + " | ".join(row) + " |\n")
+        cls.tmp.cleanup()
+
+    def test_every_part_meshes_with_meshcs_counts(self):
+        self.assertGreaterEqual(len(gmsh_step_files()), 3, "gmsh's STEP examples were not found")
+        self.assertGreaterEqual(len(parts.PARTS), 15)
+        for name, path in self.models.items():
+            with self.subTest(part=name):
+                out_path = os.path.join(self.tmp.name, f"{name}.msh")
+                start = time.perf_counter()
+                done = subprocess.run(
+                    [sys.executable, "-m", "meshc_gmsh", path, "-o", out_path, "--compare",
+                     "--time-limit", TIME_LIMIT],
+                    capture_output=True, text=True, cwd=os.path.dirname(HERE),
+                )
+                seconds = time.perf_counter() - start
+                self.assertNotIn("Traceback", done.stderr)
+                self.assertNotIn("MISMATCH", done.stdout)
+                self.assertEqual(done.returncode, 0, done.stderr)
+                m = SUMMARY.search(done.stdout)
+                self.assertIsNotNone(m, done.stdout)
+                converted, mapped, structured, curves = map(int, m.groups())
+                self.assertLessEqual(mapped, structured, "every mapped face is a structured grid")
+                if name in NOTHING_CONVERTED:
+                    self.assertEqual(converted, 0)
+                else:
+                    self.assertGreater(converted, 0, done.stdout)
+                faces = converted + len(re.findall(r"^gmsh surface \d+ left to gmsh", done.stdout, re.M))
+                sj = re.search(r"^minimum scaled Jacobian\s+(\S+)\s+(\S+)", done.stdout, re.M)
+                auto = re.search(r"^mapped surfaces\s+\d+\s+(\d+)", done.stdout, re.M)
+                self.rows.append([
+                    name, str(faces), str(converted), str(mapped), str(curves), "exit 0",
+                    sj.group(1) if sj else "-", sj.group(2) if sj else "-", auto.group(1) if auto else "-",
+                    f"{seconds:.1f} s",
+                ])
+
+    def test_degenerate_edges_are_dropped_from_loops(self):
+        # A box with every edge filleted: its eight corner patches are spheres with a
+        # degenerate edge; gmsh meshes such an edge with no elements, so it must not reach meshc.
+        result = run(self.models["filleted_box"], os.path.join(self.tmp.name, "f.msh"))
+        self.assertEqual(result.exit_code, 0, result.errors)
+        self.assertEqual(result.mismatches, [])
+        self.assertEqual(result.conversion.skipped, {})
+        self.assertEqual(len(result.conversion.surfaces), 26)
+        # The cone's apex edge is dropped; its lateral face is left to gmsh for its seam, named.
+        result = run(self.models["cone"], os.path.join(self.tmp.name, "c.msh"))
+        self.assertEqual(result.exit_code, 0, result.errors)
+        (why,) = result.conversion.skipped.values()
+        m = re.match(r"^gmsh curve \d+ is its seam \(walked once each way\) \(after dropping degenerate gmsh curve (\d+)\)", why)
+        self.assertIsNotNone(m, why)
+        self.assertNotIn(f"curve c{m.group(1)} ", result.mesh_text, "no degenerate curve in the .mesh")
+
+    def test_closed_edges_are_closed_polylines(self):
+        # The caps of a cylinder, an ellipse and a closed B-spline: each one closed curve with
+        # its shape, a loop by itself.
+        for name in ("cylinder", "elliptic_cylinder", "spline_extrusion"):
+            with self.subTest(part=name):
+                result = run(self.models[name], os.path.join(self.tmp.name, f"{name}.msh"))
+                self.assertEqual(result.exit_code, 0, result.errors)
+                closed = re.findall(r"^curve (c\d+) (p\d+) -> (p\d+) via ", result.mesh_text, re.M)
+                closed = [c for c, a, b in closed if a == b]
+                self.assertEqual(len(closed), 2, result.mesh_text)
+                self.assertEqual(len(result.conversion.surfaces), 2)
+                for c in closed:
+                    self.assertEqual(result.meshc.edges[c], next(x["intervals"] for x in result.answer["curves"] if x["name"] == c))
+
+
+if __name__ == "__main__":
+    unittest.main()
