@@ -25,6 +25,7 @@ import gmsh
 from . import apply as apply_answer
 from . import convert as converter
 from . import report
+from . import seams
 
 
 @dataclass
@@ -54,6 +55,8 @@ class Result:
     output: str = ""
     # mapped surfaces whose mesh is not the grid meshc assigned: (tag, expected, got)
     mismatches: list = field(default_factory=list)
+    # the model's full cylinders and cones were split along their opposite ruling
+    split_seams: bool = False
 
 
 MAX_RESOLVES = 8
@@ -98,12 +101,18 @@ def find_meshc(given):
     return None
 
 
-def open_model(path):
+def open_model(path, split_seams=False):
+    """Read the model; with `split_seams`, cut its full cylinders and cones in two along the
+    ruling opposite their seam (`seams.py`). Returns notes on what was split."""
     gmsh.open(path)
     if path.lower().endswith(".msh"):
         # A mesh file has discrete entities: give them a parametrization so they can be
         # remeshed. Their existing 1D mesh is the sizing.
         gmsh.model.mesh.createGeometry()
+    if not split_seams:
+        return []
+    degenerate = {c for c, n in converter.gmsh_goals().items() if n == 0}
+    return seams.split_seams(degenerate)
 
 
 NAME = re.compile(r"`(-?)([pcs])(\d+)`")
@@ -165,7 +174,7 @@ def write_atomically(path):
 
 
 def run(model, output=None, size=None, keep=False, compare=False, meshc=None, scheme="auto",
-        write_mesh=None, dim=2, time_limit=None):
+        write_mesh=None, dim=2, time_limit=None, split_seams=False):
     """Convert, solve, apply, mesh; see the module documentation."""
     meshc = find_meshc(meshc)
     if meshc is None:
@@ -176,17 +185,18 @@ def run(model, output=None, size=None, keep=False, compare=False, meshc=None, sc
     gmsh.initialize(["meshc-gmsh"], readConfigFiles=False)
     try:
         gmsh.option.setNumber("General.Terminal", 0)
-        return _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, time_limit)
+        return _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, time_limit, split_seams)
     finally:
         gmsh.finalize()
 
 
-def _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, time_limit):
+def _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, time_limit, split_seams):
     try:
-        open_model(model)
+        split = open_model(model, split_seams)
     except Exception as e:  # gmsh raises a bare Exception with its own message
         return Result(2, errors=[f"gmsh cannot read {model}: {e}"])
-    result = Result(0, output=output)
+    result = Result(0, output=output, split_seams=split_seams)
+    result.notes.extend(split)
     with tempfile.TemporaryDirectory(prefix="meshc-gmsh.") as scratch:
         script = ""
         if model.lower().endswith(".geo"):
@@ -269,7 +279,8 @@ def finish(result, conv, model, output, compare, dim):
         return result
     if compare:
         gmsh.clear()
-        open_model(model)
+        # The same model meshc saw: split again the same way (the split is deterministic).
+        open_model(model, result.split_seams)
         gmsh.model.mesh.clearHomologyRequests()
         gmsh.model.mesh.setTransfiniteAutomatic(recombine=True)
         # The model as read again: every curve under its own tag.
@@ -347,9 +358,11 @@ def main(argv=None):
     p.add_argument("--write-mesh", metavar="FILE", help="also keep the .mesh file meshc solved")
     p.add_argument("--dim", type=int, default=2, choices=[2, 3], help="mesh dimension (default 2)")
     p.add_argument("--time-limit", type=float, help="meshc's interval time limit, seconds")
+    p.add_argument("--split-seams", action="store_true",
+                   help="cut full cylinders and cones in two along the ruling opposite their seam, so they can be mapped")
     args = p.parse_args(argv)
     result = run(args.model, args.output, args.size, args.keep, args.compare, args.meshc, args.scheme,
-                 args.write_mesh, args.dim, args.time_limit)
+                 args.write_mesh, args.dim, args.time_limit, args.split_seams)
     text = text_report(result)
     print(text, file=sys.stderr if result.errors else sys.stdout)
     return result.exit_code

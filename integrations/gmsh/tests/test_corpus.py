@@ -80,34 +80,61 @@ class Corpus(unittest.TestCase):
         self.assertGreaterEqual(len(gmsh_step_files()), 3, "gmsh's STEP examples were not found")
         self.assertGreaterEqual(len(parts.PARTS), 15)
         for name, path in self.models.items():
+            for flags in ([], ["--split-seams"]):
+                with self.subTest(part=name, flags=flags):
+                    self.part(name, path, flags)
+
+    def part(self, name, path, flags):
+        out_path = os.path.join(self.tmp.name, f"{name}.msh")
+        start = time.perf_counter()
+        done = subprocess.run(
+            [sys.executable, "-m", "meshc_gmsh", path, "-o", out_path, "--compare", "--time-limit", TIME_LIMIT,
+             *flags],
+            capture_output=True, text=True, cwd=os.path.dirname(HERE),
+        )
+        seconds = time.perf_counter() - start
+        self.assertNotIn("Traceback", done.stderr)
+        self.assertNotIn("MISMATCH", done.stdout)
+        self.assertEqual(done.returncode, 0, done.stderr)
+        m = SUMMARY.search(done.stdout)
+        self.assertIsNotNone(m, done.stdout)
+        converted, mapped, structured, curves = map(int, m.groups())
+        self.assertLessEqual(mapped, structured, "every mapped face is a structured grid")
+        if name in NOTHING_CONVERTED:
+            self.assertEqual(converted, 0)
+        else:
+            self.assertGreater(converted, 0, done.stdout)
+        faces = converted + len(re.findall(r"^gmsh surface \d+ left to gmsh", done.stdout, re.M))
+        sj = re.search(r"^minimum scaled Jacobian\s+(\S+)\s+(\S+)", done.stdout, re.M)
+        auto = re.search(r"^mapped surfaces\s+\d+\s+(\d+)", done.stdout, re.M)
+        self.rows.append([
+            name + (" (split seams)" if flags else ""), str(faces), str(converted), str(mapped), str(curves),
+            "exit 0", sj.group(1) if sj else "-", sj.group(2) if sj else "-", auto.group(1) if auto else "-",
+            f"{seconds:.1f} s",
+        ])
+
+    def test_split_seams_maps_the_cylinders_of_a_pipe_a_shaft_and_a_flange(self):
+        # Without --split-seams each cylinder is left to gmsh for its seam; with it, each is
+        # two four-sided halves, and every half is mapped.
+        for name, cylinders in (("pipe", 2), ("stepped_shaft", 3), ("flange", 8)):
             with self.subTest(part=name):
-                out_path = os.path.join(self.tmp.name, f"{name}.msh")
-                start = time.perf_counter()
-                done = subprocess.run(
-                    [sys.executable, "-m", "meshc_gmsh", path, "-o", out_path, "--compare",
-                     "--time-limit", TIME_LIMIT],
-                    capture_output=True, text=True, cwd=os.path.dirname(HERE),
-                )
-                seconds = time.perf_counter() - start
-                self.assertNotIn("Traceback", done.stderr)
-                self.assertNotIn("MISMATCH", done.stdout)
-                self.assertEqual(done.returncode, 0, done.stderr)
-                m = SUMMARY.search(done.stdout)
-                self.assertIsNotNone(m, done.stdout)
-                converted, mapped, structured, curves = map(int, m.groups())
-                self.assertLessEqual(mapped, structured, "every mapped face is a structured grid")
-                if name in NOTHING_CONVERTED:
-                    self.assertEqual(converted, 0)
-                else:
-                    self.assertGreater(converted, 0, done.stdout)
-                faces = converted + len(re.findall(r"^gmsh surface \d+ left to gmsh", done.stdout, re.M))
-                sj = re.search(r"^minimum scaled Jacobian\s+(\S+)\s+(\S+)", done.stdout, re.M)
-                auto = re.search(r"^mapped surfaces\s+\d+\s+(\d+)", done.stdout, re.M)
-                self.rows.append([
-                    name, str(faces), str(converted), str(mapped), str(curves), "exit 0",
-                    sj.group(1) if sj else "-", sj.group(2) if sj else "-", auto.group(1) if auto else "-",
-                    f"{seconds:.1f} s",
-                ])
+                plain = run(self.models[name], os.path.join(self.tmp.name, f"{name}-plain.msh"))
+                self.assertEqual(plain.exit_code, 0, plain.errors)
+                seams = [w for w in plain.conversion.skipped.values() if "is its seam" in w]
+                self.assertEqual(len(seams), cylinders)
+                result = run(self.models[name], os.path.join(self.tmp.name, f"{name}.msh"), split_seams=True,
+                             compare=True)
+                self.assertEqual(result.exit_code, 0, result.errors)
+                self.assertEqual(result.mismatches, [])
+                self.assertEqual(result.conversion.skipped, {})
+                self.assertEqual(sum("split in two along the ruling" in n for n in result.notes), cylinders)
+                halves = [s for s in result.conversion.surfaces
+                          if result.meshc.surfaces[s].structured and s in [m.surface for m in result.mapped]]
+                self.assertGreaterEqual(len(halves), 2 * cylinders)
+                for m in result.mapped:
+                    got = result.meshc.surfaces[m.surface]
+                    self.assertEqual(got.grid, tuple(sorted(m.grid)))
+                    self.assertGreater(got.min_sj, 0.2)
 
     def test_degenerate_edges_are_dropped_from_loops(self):
         # A box with every edge filleted: its eight corner patches are spheres with a
