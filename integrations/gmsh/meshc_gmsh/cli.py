@@ -342,6 +342,68 @@ def text_report(result):
     return "\n".join(out)
 
 
+def finite(x):
+    """A float for JSON: NaN (no elements) as null."""
+    return None if x is None or x != x else round(float(x), 6)
+
+
+def json_report(result, model):
+    """The `--report FILE` document (docs/gmsh.md): per face its scheme, grid, element counts
+    and minSJ, per curve its goal, meshc's count and gmsh's edges, faces left to gmsh and why."""
+    conv, m, a = result.conversion, result.meshc, result.automatic
+    doc = {
+        "version": 1,
+        "model": model,
+        "exit_code": result.exit_code,
+        "status": (result.answer or {}).get("status"),
+        "errors": result.errors,
+        "notes": result.notes,
+        "split_seams": result.split_seams,
+        "surfaces": [],
+        "left_to_gmsh": [],
+        "curves": [],
+        "mismatches": [{"entity": t, "meshc": e, "gmsh": g} for t, e, g in result.mismatches],
+    }
+    if conv is not None:
+        doc["left_to_gmsh"] = [{"surface": s, "reason": why} for s, why in sorted(conv.skipped.items())]
+    if conv is None or m is None:
+        return doc
+    answered = {int(s["name"][1:]): s for s in result.answer.get("surfaces", [])}
+    mapped = {x.surface: x for x in result.mapped}
+    for s in conv.surfaces:
+        sm, ans = m.surfaces[s], answered.get(s, {})
+        doc["surfaces"].append({
+            "surface": s,
+            "scheme": ans.get("scheme"),
+            "auto": ans.get("auto"),
+            "mapped": s in mapped,
+            "grid": list(sm.grid) if sm.grid else None,
+            "assigned_grid": sorted(mapped[s].grid) if s in mapped else None,
+            "structured": sm.structured,
+            "quads": sm.quads,
+            "other": sm.others,
+            "nodes": sm.nodes,
+            "min_sj": finite(sm.min_sj),
+        })
+    counts = {c["name"]: c for c in result.answer.get("curves", [])}
+    for c in conv.curves:
+        name = f"c{c}"
+        doc["curves"].append({
+            "curve": c,
+            "goal": conv.goals.get(name),
+            "intervals": counts.get(name, {}).get("intervals"),
+            "edges": m.edges.get(name),
+        })
+    doc["seconds"] = {"solve": round(result.solve_seconds, 3), "mesh": round(m.seconds, 3)}
+    if a is not None:
+        worst = lambda run: finite(min((run.surfaces[s].min_sj for s in conv.surfaces), default=None))
+        doc["compare"] = {
+            "structured": {"meshc": len(m.mapped()), "automatic": len(a.mapped())},
+            "min_sj": {"meshc": worst(m), "automatic": worst(a)},
+        }
+    return doc
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(
         prog="meshc-gmsh",
@@ -358,6 +420,7 @@ def main(argv=None):
     p.add_argument("--write-mesh", metavar="FILE", help="also keep the .mesh file meshc solved")
     p.add_argument("--dim", type=int, default=2, choices=[2, 3], help="mesh dimension (default 2)")
     p.add_argument("--time-limit", type=float, help="meshc's interval time limit, seconds")
+    p.add_argument("--report", metavar="FILE", help="also write the report as JSON (docs/gmsh.md)")
     p.add_argument("--split-seams", action="store_true",
                    help="cut full cylinders and cones in two along the ruling opposite their seam, so they can be mapped")
     args = p.parse_args(argv)
@@ -365,6 +428,14 @@ def main(argv=None):
                  args.write_mesh, args.dim, args.time_limit, args.split_seams)
     text = text_report(result)
     print(text, file=sys.stderr if result.errors else sys.stdout)
+    if args.report:
+        try:
+            with open(args.report, "w") as f:
+                json.dump(json_report(result, args.model), f, indent=1)
+                f.write("\n")
+        except OSError as e:
+            print(f"cannot write {args.report}: {e}", file=sys.stderr)
+            return 2
     return result.exit_code
 
 

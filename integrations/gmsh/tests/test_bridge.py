@@ -11,6 +11,7 @@ Needs `MESHC` (the meshc binary) and the `gmsh` package; `.ci/run` sets both.
 """
 
 import glob
+import json
 import os
 import subprocess
 import sys
@@ -188,8 +189,12 @@ class Bridge(unittest.TestCase):
         path = self.out("many.geo")
         with open(path, "w") as f:
             f.write(many_surfaces(13, 12))
-        out = self.cli(path, "-o", self.out("many.msh"), "--time-limit", "0.0001")
+        out = self.cli(path, "-o", self.out("many.msh"), "--time-limit", "0.0001", "--report", self.out("r.json"))
         self.assertEqual(out.returncode, 4, out.stderr)
+        with open(self.out("r.json")) as f:
+            doc = json.load(f)
+        self.assertEqual((doc["exit_code"], doc["status"], doc["surfaces"]), (4, "time_limit", []))
+        self.assertTrue(doc["errors"][0].startswith("error[E0502]"))
         self.assertNotIn("Traceback", out.stderr)
         self.assertIn("error[E0502]: the time limit of 0.0001 s ran out before any interval assignment was found",
                       out.stderr)

@@ -14,6 +14,7 @@ Needs `MESHC` and the `gmsh` package, like test_bridge.py.
 
 import glob
 import hashlib
+import json
 import os
 import re
 import subprocess
@@ -135,6 +136,34 @@ class Corpus(unittest.TestCase):
                     got = result.meshc.surfaces[m.surface]
                     self.assertEqual(got.grid, tuple(sorted(m.grid)))
                     self.assertGreater(got.min_sj, 0.2)
+
+    def test_report_file_lists_every_face_and_curve(self):
+        path = os.path.join(self.tmp.name, "pipe.json")
+        done = subprocess.run(
+            [sys.executable, "-m", "meshc_gmsh", self.models["pipe"], "-o", os.path.join(self.tmp.name, "p.msh"),
+             "--split-seams", "--compare", "--report", path],
+            capture_output=True, text=True, cwd=os.path.dirname(HERE),
+        )
+        self.assertEqual(done.returncode, 0, done.stderr)
+        with open(path) as f:
+            doc = json.load(f)
+        self.assertEqual((doc["version"], doc["exit_code"], doc["status"]), (1, 0, "solved"))
+        self.assertEqual(len(doc["surfaces"]), 6)
+        self.assertEqual(doc["left_to_gmsh"], [])
+        self.assertEqual(doc["mismatches"], [])
+        mapped = [s for s in doc["surfaces"] if s["mapped"]]
+        self.assertEqual(len(mapped), 4, "the four half cylinders")
+        for s in mapped:
+            self.assertEqual(s["scheme"], "map")
+            self.assertEqual(s["grid"], s["assigned_grid"])
+            self.assertEqual(s["quads"], s["grid"][0] * s["grid"][1])
+            self.assertEqual(s["other"], 0)
+            self.assertGreater(s["min_sj"], 0.2)
+        self.assertEqual(len(doc["curves"]), 12)
+        for c in doc["curves"]:
+            self.assertEqual(c["intervals"], c["edges"], c)
+            self.assertGreaterEqual(c["goal"], 1)
+        self.assertEqual(doc["compare"]["structured"], {"meshc": 4, "automatic": 4})
 
     def test_degenerate_edges_are_dropped_from_loops(self):
         # A box with every edge filleted: its eight corner patches are spheres with a
