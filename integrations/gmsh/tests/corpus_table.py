@@ -1,0 +1,69 @@
+"""Print the CAD corpus table of BENCHMARKS.md: `MESHC=... python corpus_table.py`.
+
+Every part of test_corpus.py (gmsh's STEP examples and the parts of parts.py), each with and
+without `--split-seams` where that splits something, through the bridge with `--compare`:
+faces, faces converted, faces mapped by meshc and structured by gmsh's setTransfiniteAutomatic,
+the worst and mean minSJ over those faces, the worst minSJ over every converted face (paved
+ones included) for both, the exit code and the wall time.
+"""
+
+import os
+import sys
+import tempfile
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.dirname(HERE))
+sys.path.insert(0, HERE)
+
+import parts  # noqa: E402
+from meshc_gmsh import run  # noqa: E402
+from test_corpus import TIME_LIMIT, gmsh_step_files  # noqa: E402
+
+
+def stats(values):
+    if not values:
+        return "-", "-"
+    return f"{min(values):.3f}", f"{sum(values) / len(values):.3f}"
+
+
+def row(name, path, out, split):
+    start = time.perf_counter()
+    r = run(path, out, compare=True, split_seams=split, time_limit=float(TIME_LIMIT))
+    seconds = time.perf_counter() - start
+    did_split = any("split in two" in n for n in r.notes)
+    if r.meshc is None:
+        return [name, "-", "-", "-", "-", "-", "-", "-", "-", f"exit {r.exit_code}", f"{seconds:.1f} s"], did_split
+    conv, m, a = r.conversion, r.meshc, r.automatic
+    faces = len(conv.surfaces) + len(conv.skipped)
+    mapped = [m.surfaces[x.surface].min_sj for x in r.mapped]
+    auto = [a.surfaces[s].min_sj for s in conv.surfaces if a.surfaces[s].structured]
+    every = lambda run_: min((run_.surfaces[s].min_sj for s in conv.surfaces), default=float("nan"))
+    mw, mm = stats(mapped)
+    aw, am = stats(auto)
+    return [name + (" (split seams)" if split else ""), str(faces), str(len(conv.surfaces)),
+            f"{len(mapped)} / {len(auto)}", f"{mw} / {aw}", f"{mm} / {am}",
+            f"{every(m):.3f} / {every(a):.3f}", str(len(conv.curves)), f"{r.solve_seconds:.2f} s",
+            f"exit {r.exit_code}", f"{seconds:.1f} s"], did_split
+
+
+def main():
+    print("| part | faces | converted | mapped: meshc / gmsh auto | worst minSJ of those | mean minSJ of those "
+          "| worst minSJ, every converted face | curves | meshc solve | result | end to end |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|")
+    with tempfile.TemporaryDirectory() as tmp:
+        models = [(os.path.basename(p), p) for p in gmsh_step_files()]
+        for name in parts.PARTS:
+            path = os.path.join(tmp, f"{name}.step")
+            parts.build(name, path)
+            models.append((name, path))
+        for name, path in models:
+            out = os.path.join(tmp, "out.msh")
+            print("| " + " | ".join(row(name, path, out, False)[0]) + " |", flush=True)
+            cells, did_split = row(name, path, out, True)
+            if did_split:
+                print("| " + " | ".join(cells) + " |", flush=True)
+
+
+if __name__ == "__main__":
+    main()
