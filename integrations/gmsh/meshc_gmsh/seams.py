@@ -1,4 +1,4 @@
-"""`--split-seams`: cut each full cylindrical or conical face in two along its opposite ruling.
+"""`--split-seams`: cut each full cylinder, cone or extrusion in two along its opposite ruling.
 
 In: the loaded gmsh model (OpenCASCADE). Out: the same model with every such face split, and a
 note per face. A cylinder between two circles has a boundary that walks its seam once each way;
@@ -8,10 +8,11 @@ line on the face; `occ.fragment` with it splits the face into two four-sided hal
 circle into two half circles, which meshc maps like any other face. A cone's halves have the
 apex (a degenerate edge, dropped by the converter) as one side.
 
-Only faces of type `Cylinder` or `Cone` whose boundary, degenerate edges aside, is the seam (a
-straight line walked both ways) and one or two closed curves, and whose opposite ruling ends on
-those curves, are split; the model's topology changes (the mesh is of the split model, its
-entities renumbered by the fragment).
+Only faces whose boundary, degenerate edges aside, is the seam (a straight line walked both ways)
+and one or two closed curves, and whose iso-line halfway round in the first parameter is a
+straight segment ending on those curves (a cylinder's or cone's ruling, the direction of an
+extruded ellipse or closed spline), are split; a sphere's or torus's is not. The model's
+topology changes: the mesh is of the split model, its entities renumbered by the fragment.
 """
 
 import math
@@ -40,8 +41,6 @@ def _on_curve(point, curves, tol):
 def ruling(s, degenerate, tol):
     """The two ends of the ruling opposite face s's seam, or None when s is not a full band
     the converter cannot take only for its seam."""
-    if gmsh.model.getType(2, s) not in ("Cylinder", "Cone"):
-        return None
     boundary = [t for _, t in gmsh.model.getBoundary([(2, s)], combined=False, oriented=True, recursive=False)]
     uses = [t for t in boundary if abs(t) not in degenerate]
     tags = [abs(t) for t in uses]
@@ -66,6 +65,13 @@ def ruling(s, degenerate, tol):
             return None
     if math.dist(a, b) <= tol:
         return None
+    # The iso-line must be the straight segment between its ends (a cylinder's or a cone's
+    # ruling, an extrusion's direction): points along it on the chord.
+    for f in (0.25, 0.5, 0.75):
+        p = gmsh.model.getValue(2, s, [u, lo[1] + f * (hi[1] - lo[1])])
+        q = [x + f * (y - x) for x, y in zip(a, b)]
+        if math.dist(p, q) > tol:
+            return None
     return a, b
 
 
@@ -81,7 +87,7 @@ def split_seams(degenerate=frozenset()):
     for s in faces:
         r = ruling(s, degenerate, tol)
         if r is not None:
-            found.append((s, gmsh.model.getType(2, s).lower(), r))
+            found.append((s, gmsh.model.getType(2, s), r))
     if not found:
         return []
     lines = []
@@ -96,4 +102,4 @@ def split_seams(degenerate=frozenset()):
     if free:
         gmsh.model.occ.remove(free, recursive=True)
         gmsh.model.occ.synchronize()
-    return [f"gmsh surface {s} (a {kind}) split in two along the ruling opposite its seam" for s, kind, _ in found]
+    return [f"gmsh surface {s} (gmsh type {kind}) split in two along the ruling opposite its seam" for s, kind, _ in found]
