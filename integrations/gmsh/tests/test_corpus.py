@@ -5,8 +5,8 @@ and `tutorials/`, duplicates by content left out) and the parts `parts.py` build
 OpenCASCADE API (cylinders, holes, fillets, chamfers, a boss, cones, a torus, spheres,
 revolved profiles, a pipe, a stepped shaft, a flange with bolt holes, elliptic and spline
 extrusions, a bracket, a plate of more than 200 faces). Each must exit 0 with no traceback and
-no `MISMATCH` (every curve meshed with meshc's count, every mapped face the assigned grid),
-and convert at least one face unless every face is one meshc cannot take (a sphere, a torus).
+no `MISMATCH` (every curve meshed with meshc's count, every mapped face the assigned grid of
+quads only, read from the `--report` JSON), no mapped face below minSJ 0.2, and convert at least one face unless every face is one meshc cannot take (a sphere, a torus).
 With `MESHC_CORPUS_TABLE=FILE` the test writes the table of BENCHMARKS.md there.
 
 Needs `MESHC` and the `gmsh` package, like test_bridge.py.
@@ -32,6 +32,9 @@ from meshc_gmsh import run  # noqa: E402
 
 TIME_LIMIT = "60"
 """meshc's interval time limit for each part (none of the corpus needs it today)."""
+
+MAPPED_MIN_SJ = 0.2
+"""No mapped face of the corpus is worse than this (gmsh's minSJ; the issue's bar)."""
 
 # Parts every face of which meshc cannot take: nothing converted is expected.
 NOTHING_CONVERTED = {"sphere", "torus", "step_header_data.stp"}
@@ -87,16 +90,27 @@ class Corpus(unittest.TestCase):
 
     def part(self, name, path, flags):
         out_path = os.path.join(self.tmp.name, f"{name}.msh")
+        report_path = os.path.join(self.tmp.name, f"{name}.json")
         start = time.perf_counter()
         done = subprocess.run(
             [sys.executable, "-m", "meshc_gmsh", path, "-o", out_path, "--compare", "--time-limit", TIME_LIMIT,
-             *flags],
+             "--report", report_path, *flags],
             capture_output=True, text=True, cwd=os.path.dirname(HERE),
         )
         seconds = time.perf_counter() - start
         self.assertNotIn("Traceback", done.stderr)
         self.assertNotIn("MISMATCH", done.stdout)
         self.assertEqual(done.returncode, 0, done.stderr)
+        with open(report_path) as f:
+            doc = json.load(f)
+        self.assertEqual(doc["mismatches"], [])
+        for c in doc["curves"]:
+            self.assertEqual(c["edges"], c["intervals"], f"gmsh curve {c['curve']}")
+        for face in doc["surfaces"]:
+            if face["mapped"]:
+                self.assertEqual(face["grid"], face["assigned_grid"], f"gmsh surface {face['surface']}")
+                self.assertEqual(face["other"], 0)
+                self.assertGreaterEqual(face["min_sj"], MAPPED_MIN_SJ, f"gmsh surface {face['surface']}")
         m = SUMMARY.search(done.stdout)
         self.assertIsNotNone(m, done.stdout)
         converted, mapped, structured, curves = map(int, m.groups())
