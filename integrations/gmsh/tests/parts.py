@@ -3,8 +3,9 @@
 `build(name, path)` writes part `name` as a STEP file; `PARTS` lists every name. Each part is
 what a machined or turned part is made of: cylinders with holes, fillets and chamfers, bosses,
 cones (with an apex: a degenerate edge), tori, spheres (poles and a seam), revolved profiles,
-a pipe, a stepped shaft, a flange with bolt holes, elliptic and spline extrusions, and a plate
-of more than 200 faces. Sizes are chosen so that gmsh's default 1D sizing gives a few elements
+a pipe, a stepped shaft, a flange with bolt holes, elliptic and spline extrusions, a filleted
+rim (a torus band), a countersunk hole, a slot, a spherical cut, and a plate of more than 200
+faces. Sizes are chosen so that gmsh's default 1D sizing gives a few elements
 per edge (small models: the corpus runs in CI against a debug meshc).
 """
 
@@ -147,6 +148,34 @@ def _many_faces():
     occ.fuse([(3, plate)], [(3, t) for t in tools])
 
 
+def _filleted_cylinder():
+    cyl = occ.addCylinder(0, 0, 0, 0, 0, 2, 1)
+    occ.synchronize()
+    top = gmsh.model.getEntitiesInBoundingBox(-1.1, -1.1, 1.9, 1.1, 1.1, 2.1, 1)
+    occ.fillet([cyl], [t for _, t in top], [0.3])
+
+
+def _countersunk_plate():
+    plate = occ.addBox(-2, -2, 0, 4, 4, 1)
+    hole = occ.addCylinder(0, 0, -1, 0, 0, 3, 0.4)
+    sink = occ.addCone(0, 0, 0.5, 0, 0, 0.6, 0.3, 0.9)
+    occ.cut([(3, plate)], [(3, hole), (3, sink)])
+
+
+def _slot():
+    plate = occ.addBox(-3, -2, 0, 6, 4, 0.6)
+    slot = occ.addBox(-1, -0.4, -1, 2, 0.8, 3)
+    ends = [occ.addCylinder(x, 0, -1, 0, 0, 3, 0.4) for x in (-1, 1)]
+    tool, _ = occ.fuse([(3, slot)], [(3, e) for e in ends])
+    occ.cut([(3, plate)], tool)
+
+
+def _sphere_corner():
+    box = occ.addBox(0, 0, 0, 2, 2, 2)
+    ball = occ.addSphere(2, 2, 2, 1.2)
+    occ.cut([(3, box)], [(3, ball)])
+
+
 PARTS = {
     "cylinder": _cylinder,
     "box_with_hole": _box_with_hole,
@@ -166,6 +195,10 @@ PARTS = {
     "elliptic_cylinder": _elliptic_cylinder,
     "spline_extrusion": _spline_extrusion,
     "bracket": _bracket,
+    "filleted_cylinder": _filleted_cylinder,
+    "countersunk_plate": _countersunk_plate,
+    "slot": _slot,
+    "sphere_corner": _sphere_corner,
     "many_faces": _many_faces,
 }
 
