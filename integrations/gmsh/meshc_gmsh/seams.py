@@ -1,18 +1,21 @@
-"""`--split-seams`: cut each full cylinder, cone or extrusion in two along its opposite ruling.
+"""`--split-seams`: cut each full cylinder, cone, extrusion or band of revolution in two along
+the iso-line opposite its seam.
 
 In: the loaded gmsh model (OpenCASCADE). Out: the same model with every such face split, and a
 note per face. A cylinder between two circles has a boundary that walks its seam once each way;
 meshc's language takes a curve once per surface, and gmsh cannot map such a face (it sees the
-two circles as a hole). The ruling opposite the seam (parameter u halfway round) is a straight
-line on the face; `occ.fragment` with it splits the face into two four-sided halves and each
-circle into two half circles, which meshc maps like any other face. A cone's halves have the
-apex (a degenerate edge, dropped by the converter) as one side.
+two circles as a hole). The iso-line opposite the seam (first parameter halfway round) lies on
+the face; `occ.fragment` with it splits the face into two four-sided halves and each circle into
+two half circles, which meshc maps like any other face. A cone's halves have the apex (a
+degenerate edge, dropped by the converter) as one side.
 
-Only faces whose boundary, degenerate edges aside, is the seam (a straight line walked both ways)
-and one or two closed curves, and whose iso-line halfway round in the first parameter is a
-straight segment ending on those curves (a cylinder's or cone's ruling, the direction of an
-extruded ellipse or closed spline), are split; a sphere's or torus's is not. The model's
-topology changes: the mesh is of the split model, its entities renumbered by the fragment.
+Only faces whose boundary, degenerate edges aside, is the seam walked both ways and one or two
+closed curves, and whose opposite iso-line ends on those curves (or an apex) and is either a
+straight segment (a cylinder's or cone's ruling, the direction of an extruded ellipse or closed
+spline) or an arc of a circle (a torus band's, a hemisphere's meridian), checked on points
+along it, are split: written as a line, or as two circle arcs through its middle. A full sphere
+(no closed curve besides its seam) and a full torus (two seams) are not. The model's topology
+changes: the mesh is of the split model, its entities renumbered by the fragment.
 """
 
 import math
@@ -49,7 +52,7 @@ def ruling(s, degenerate, tol):
     if len(seams) != 1 or len(uses) != 2 + len(others) or not 1 <= len(others) <= 2:
         return None
     seam = seams[0]
-    if sorted(t for t in uses if abs(t) == seam) != [-seam, seam] or gmsh.model.getType(1, seam) != "Line":
+    if sorted(t for t in uses if abs(t) == seam) != [-seam, seam]:
         return None
     if not all(_closed(c) for c in others):
         return None
@@ -65,14 +68,49 @@ def ruling(s, degenerate, tol):
             return None
     if math.dist(a, b) <= tol:
         return None
-    # The iso-line must be the straight segment between its ends (a cylinder's or a cone's
-    # ruling, an extrusion's direction): points along it on the chord.
-    for f in (0.25, 0.5, 0.75):
-        p = gmsh.model.getValue(2, s, [u, lo[1] + f * (hi[1] - lo[1])])
-        q = [x + f * (y - x) for x, y in zip(a, b)]
-        if math.dist(p, q) > tol:
+    along = {f: list(gmsh.model.getValue(2, s, [u, lo[1] + f * (hi[1] - lo[1])])) for f in (0.25, 0.5, 0.75)}
+    # The iso-line is the straight segment between its ends (a cylinder's or a cone's ruling,
+    # an extrusion's direction): points along it on the chord.
+    if all(math.dist(p, [x + f * (y - x) for x, y in zip(a, b)]) <= tol for f, p in along.items()):
+        return ("line", a, b)
+    # Or an arc of a circle (a torus band's or a sphere's meridian): through its ends and
+    # middle, with the quarter points on the same circle.
+    centre = circumcentre(a, along[0.5], b)
+    if centre is None:
+        return None
+    radius = math.dist(a, centre)
+    normal = cross(sub(a, centre), sub(b, centre))
+    if math.hypot(*normal) <= tol * radius:
+        normal = cross(sub(a, centre), sub(along[0.5], centre))
+    unit = [x / math.hypot(*normal) for x in normal]
+    for p in (along[0.25], along[0.75]):
+        if abs(math.dist(p, centre) - radius) > tol or abs(dot(sub(p, centre), unit)) > tol:
             return None
-    return a, b
+    return ("arc", a, along[0.5], b, centre)
+
+
+def sub(a, b):
+    return [x - y for x, y in zip(a, b)]
+
+
+def dot(a, b):
+    return sum(x * y for x, y in zip(a, b))
+
+
+def cross(a, b):
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
+def circumcentre(a, m, b):
+    """The centre of the circle through three points, or None when they are on one line."""
+    u, v = sub(m, a), sub(b, a)
+    w = cross(u, v)
+    w2 = dot(w, w)
+    if w2 <= 1e-24 * (dot(u, u) * dot(v, v) or 1.0):
+        return None
+    t = cross(w, u)
+    r = cross(v, w)
+    return [a[k] + (dot(u, u) * r[k] + dot(v, v) * t[k]) / (2 * w2) for k in range(3)]
 
 
 def split_seams(degenerate=frozenset()):
@@ -91,8 +129,15 @@ def split_seams(degenerate=frozenset()):
     if not found:
         return []
     lines = []
-    for _, _, (a, b) in found:
-        lines.append(gmsh.model.occ.addLine(gmsh.model.occ.addPoint(*a), gmsh.model.occ.addPoint(*b)))
+    point = lambda p: gmsh.model.occ.addPoint(*p)
+    for _, _, r in found:
+        if r[0] == "line":
+            lines.append(gmsh.model.occ.addLine(point(r[1]), point(r[2])))
+        else:
+            # Two arcs through the middle: each below half a turn, as addCircleArc needs.
+            _, a, m, b, centre = r
+            pa, pm, pb, pc = point(a), point(m), point(b), point(centre)
+            lines += [gmsh.model.occ.addCircleArc(pa, pc, pm), gmsh.model.occ.addCircleArc(pm, pc, pb)]
     top = max(d for d, _ in gmsh.model.occ.getEntities())
     objects = gmsh.model.occ.getEntities(top if top >= 2 else 2)
     gmsh.model.occ.fragment(objects, [(1, l) for l in lines])
@@ -102,4 +147,5 @@ def split_seams(degenerate=frozenset()):
     if free:
         gmsh.model.occ.remove(free, recursive=True)
         gmsh.model.occ.synchronize()
-    return [f"gmsh surface {s} (gmsh type {kind}) split in two along the ruling opposite its seam" for s, kind, _ in found]
+    return [f"gmsh surface {s} (gmsh type {kind}) split in two along the {'ruling' if r[0] == 'line' else 'arc'} "
+            "opposite its seam" for s, kind, r in found]
