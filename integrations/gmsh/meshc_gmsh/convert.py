@@ -8,15 +8,18 @@ In: the gmsh model currently loaded (any kernel; after `gmsh.open`). Out: a `Con
 - A straight curve (gmsh type `Line`) is a meshc line; any other curve is a polyline through
   points sampled along it (`via`, `SAMPLES` per curve, uniform in its parameter), so angles
   and turning are those of the real geometry to within half a sample's turn.
-- Each surface's loops come from gmsh's oriented boundary, split where a loop closes; the loop
-  with the largest bounding box is the outer one. Every curve is written with gmsh's sign
+- Each surface's loops are OpenCASCADE's wires in gmsh's oriented boundary order (other
+  kernels: the oriented boundary split where a loop closes); the loop with the largest
+  bounding box is the outer one. Degenerate edges (no elements in gmsh's own 1D mesh: a cone's
+  apex, a sphere's pole) are dropped from the loops and never become meshc curves. Every curve is written with gmsh's sign
   (`-c3` where gmsh walks curve 3 backwards), so the loops keep gmsh's orientation.
 - Goals: gmsh's own 1D mesh (the model's sizes, fields and constraints) gives each curve's
   element count, written `soft N`; with `size`, `default size H` instead. With `keep`, a curve
   that already has a `Transfinite Curve` count is `hard` to it (nodes − 1).
-- A surface meshc cannot describe (a curve walked twice, like a cylinder's seam; a curve of no
-  length; a curve without end points) is left out with the reason, and gmsh meshes it as the
-  model says.
+- A surface meshc cannot describe (a seam walked once each way, like a cylinder's; a closed
+  curve too short to sample; a curve without end points; loops that do not close) is left out
+  with the reason, naming the gmsh tags, and gmsh meshes it as the model says.
+- A closed curve (one end point: a circle, an ellipse, a closed spline) is a closed polyline.
 """
 
 import math
