@@ -24,7 +24,7 @@ import gmsh
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
 
-from meshc_gmsh import run  # noqa: E402
+from meshc_gmsh import report, run  # noqa: E402
 
 MODELS = os.path.join(HERE, "models")
 
@@ -170,6 +170,24 @@ class Bridge(unittest.TestCase):
         # Without --keep the counts are goals from gmsh's 1D mesh, which honours them too.
         result = self.meshed(os.path.join(MODELS, "transfinite_keep.geo"))
         self.assertIn("curve c1 p1 -> p2 soft 12", result.mesh_text)
+
+    def test_a_periodic_curve_whose_master_is_left_to_gmsh_gets_meshcs_count_on_both(self):
+        # gmsh copies curve 3's mesh onto curve 7; curve 3's surface is left to gmsh. Before,
+        # curve 3 kept its own 4 elements and the mapped plate came out 4 x 4 against meshc's
+        # 5 x 4 (exit 5, MISMATCH).
+        result = self.meshed(os.path.join(MODELS, "periodic_master.geo"))
+        self.assertEqual(result.conversion.periodic, {7: 3})
+        self.assertEqual([m.surface for m in result.mapped], [2])
+        count = next(c["intervals"] for c in result.answer["curves"] if c["name"] == "c7")
+        self.assertEqual(result.meshc.edges["c7"], count)
+        gmsh.initialize(readConfigFiles=False)
+        try:
+            gmsh.option.setNumber("General.Terminal", 0)
+            gmsh.open(result.output)
+            self.assertEqual(report.curve_edges(3), count, "the master has the copy's count")
+            self.assertEqual(report.curve_edges(7), count)
+        finally:
+            gmsh.finalize()
 
     def test_meshc_errors_name_gmsh_tags(self):
         result = run(os.path.join(MODELS, "conflicting_counts.geo"), self.out("c.msh"), keep=True, scheme="map")
