@@ -189,6 +189,15 @@ class Bridge(unittest.TestCase):
         finally:
             gmsh.finalize()
 
+    def test_a_closed_curve_too_short_to_sample_leaves_its_face_to_gmsh_named(self):
+        # Before, the spline became `curve c5 p5 -> p5` with no shape: meshc's E0304 ("line
+        # `c5` starts and ends at the same vertex") and exit 1 for the whole model.
+        result = self.meshed(os.path.join(MODELS, "tiny_closed_curve.geo"))
+        self.assertEqual(result.conversion.skipped,
+                         {1: "gmsh curve 5 (Nurb) is closed or has coincident ends but is too short to sample"})
+        self.assertEqual([m.surface for m in result.mapped], [2])
+        self.assertNotIn("curve c5 ", result.mesh_text)
+
     def test_meshc_errors_name_gmsh_tags(self):
         result = run(os.path.join(MODELS, "conflicting_counts.geo"), self.out("c.msh"), keep=True, scheme="map")
         self.assertEqual(result.exit_code, 3)
