@@ -42,8 +42,9 @@ def _on_curve(point, curves, tol):
 
 
 def ruling(s, degenerate, tol):
-    """The two ends of the ruling opposite face s's seam, or None when s is not a full band
-    the converter cannot take only for its seam."""
+    """The iso-line opposite face s's seam, as `("line", a, b)` or `("arc", a, middle, b,
+    centre)`, or None when s is not a band bounded by its seam and closed curves, or the
+    iso-line is neither straight nor circular."""
     boundary = [t for _, t in gmsh.model.getBoundary([(2, s)], combined=False, oriented=True, recursive=False)]
     uses = [t for t in boundary if abs(t) not in degenerate]
     tags = [abs(t) for t in uses]
@@ -114,8 +115,9 @@ def circumcentre(a, m, b):
 
 
 def split_seams(degenerate=frozenset()):
-    """Split every full cylindrical or conical face along its opposite ruling (see the module
-    documentation). Returns notes, one per split face, or why nothing was split."""
+    """Split every seamed face `ruling` accepts along its opposite iso-line (see the module
+    documentation). Returns notes, one per split face (its tag as read), or why nothing was
+    split."""
     occ_faces = {t for _, t in gmsh.model.occ.getEntities(2)}
     faces = [s for _, s in gmsh.model.getEntities(2)]
     if not faces or any(s not in occ_faces for s in faces):
