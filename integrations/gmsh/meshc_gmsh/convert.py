@@ -162,15 +162,6 @@ def samples(tag, start, end):
     return out
 
 
-def curve_length(tag):
-    """The length of a curve, from points along it."""
-    lo, hi = gmsh.model.getParametrizationBounds(1, tag)
-    params = [lo[0] + (hi[0] - lo[0]) * k / SAMPLES for k in range(SAMPLES + 1)]
-    flat = gmsh.model.getValue(1, tag, params)
-    pts = [flat[3 * k : 3 * k + 3] for k in range(SAMPLES + 1)]
-    return sum(distance(a, b) for a, b in zip(pts, pts[1:]))
-
-
 def split_loops(signed, ends):
     """The oriented boundary of a surface cut into closed loops, each a list of signed tags."""
     loops, current, loop_start = [], [], None

@@ -38,9 +38,10 @@ def _filleted_box():
 def _chamfered_box():
     box = occ.addBox(0, 0, 0, 4, 3, 2)
     occ.synchronize()
-    top = [s for d, s in gmsh.model.getBoundary([(3, box)]) if d == 2]
-    edges = sorted({abs(t) for d, t in gmsh.model.getBoundary([(2, top[5])], combined=False)})
-    occ.chamfer([box], edges, [top[5]] * len(edges), [0.3] * len(edges))
+    faces = [s for d, s in gmsh.model.getBoundary([(3, box)]) if d == 2]
+    # The four edges of the top face (z = 2, the box's sixth face), chamfered from it.
+    edges = sorted({abs(t) for d, t in gmsh.model.getBoundary([(2, faces[5])], combined=False)})
+    occ.chamfer([box], edges, [faces[5]] * len(edges), [0.3] * len(edges))
 
 
 def _boss():
