@@ -25,6 +25,7 @@ import gmsh
 from . import apply as apply_answer
 from . import convert as converter
 from . import report
+from . import seams
 
 
 @dataclass
@@ -54,6 +55,8 @@ class Result:
     output: str = ""
     # mapped surfaces whose mesh is not the grid meshc assigned: (tag, expected, got)
     mismatches: list = field(default_factory=list)
+    # the model's full cylinders and cones were split along their opposite ruling
+    split_seams: bool = False
 
 
 MAX_RESOLVES = 8
@@ -98,12 +101,18 @@ def find_meshc(given):
     return None
 
 
-def open_model(path):
+def open_model(path, split_seams=False):
+    """Read the model; with `split_seams`, cut its full cylinders and cones in two along the
+    ruling opposite their seam (`seams.py`). Returns notes on what was split."""
     gmsh.open(path)
     if path.lower().endswith(".msh"):
         # A mesh file has discrete entities: give them a parametrization so they can be
         # remeshed. Their existing 1D mesh is the sizing.
         gmsh.model.mesh.createGeometry()
+    if not split_seams:
+        return []
+    degenerate = {c for c, n in converter.gmsh_goals().items() if n == 0}
+    return seams.split_seams(degenerate)
 
 
 NAME = re.compile(r"`(-?)([pcs])(\d+)`")
@@ -165,7 +174,7 @@ def write_atomically(path):
 
 
 def run(model, output=None, size=None, keep=False, compare=False, meshc=None, scheme="auto",
-        write_mesh=None, dim=2, time_limit=None):
+        write_mesh=None, dim=2, time_limit=None, split_seams=False):
     """Convert, solve, apply, mesh; see the module documentation."""
     meshc = find_meshc(meshc)
     if meshc is None:
@@ -176,17 +185,18 @@ def run(model, output=None, size=None, keep=False, compare=False, meshc=None, sc
     gmsh.initialize(["meshc-gmsh"], readConfigFiles=False)
     try:
         gmsh.option.setNumber("General.Terminal", 0)
-        return _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, time_limit)
+        return _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, time_limit, split_seams)
     finally:
         gmsh.finalize()
 
 
-def _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, time_limit):
+def _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, time_limit, split_seams):
     try:
-        open_model(model)
+        split = open_model(model, split_seams)
     except Exception as e:  # gmsh raises a bare Exception with its own message
         return Result(2, errors=[f"gmsh cannot read {model}: {e}"])
-    result = Result(0, output=output)
+    result = Result(0, output=output, split_seams=split_seams)
+    result.notes.extend(split)
     with tempfile.TemporaryDirectory(prefix="meshc-gmsh.") as scratch:
         script = ""
         if model.lower().endswith(".geo"):
@@ -213,8 +223,16 @@ def _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, tim
                 result.exit_code = 2
                 return result
             result.answer = answer
-            if answer.get("status") in ("solved", "time_limit"):
+            if answer.get("status") in ("solved", "time_limit") and "surfaces" in answer:
                 break
+            if answer.get("status") == "time_limit":
+                # The time limit ran out before any assignment (E0502): meshc's message and
+                # exit code (4), nothing meshed or written.
+                result.errors.extend(diagnostics_text(conv, answer, mesh_path if write_mesh else "model.mesh"))
+                if not result.errors:
+                    result.errors.append("meshc's time limit ran out before any interval assignment was found")
+                result.exit_code = code or 4
+                return result
             dropped = surfaces_meshc_rejects(conv, answer) if answer.get("status") == "error" else {}
             if not dropped:
                 result.errors.extend(diagnostics_text(conv, answer, mesh_path if write_mesh else "model.mesh"))
@@ -261,7 +279,8 @@ def finish(result, conv, model, output, compare, dim):
         return result
     if compare:
         gmsh.clear()
-        open_model(model)
+        # The same model meshc saw: split again the same way (the split is deterministic).
+        open_model(model, result.split_seams)
         gmsh.model.mesh.clearHomologyRequests()
         gmsh.model.mesh.setTransfiniteAutomatic(recombine=True)
         # The model as read again: every curve under its own tag.
@@ -323,6 +342,68 @@ def text_report(result):
     return "\n".join(out)
 
 
+def finite(x):
+    """A float for JSON: NaN (no elements) as null."""
+    return None if x is None or x != x else round(float(x), 6)
+
+
+def json_report(result, model):
+    """The `--report FILE` document (docs/gmsh.md): per face its scheme, grid, element counts
+    and minSJ, per curve its goal, meshc's count and gmsh's edges, faces left to gmsh and why."""
+    conv, m, a = result.conversion, result.meshc, result.automatic
+    doc = {
+        "version": 1,
+        "model": model,
+        "exit_code": result.exit_code,
+        "status": (result.answer or {}).get("status"),
+        "errors": result.errors,
+        "notes": result.notes,
+        "split_seams": result.split_seams,
+        "surfaces": [],
+        "left_to_gmsh": [],
+        "curves": [],
+        "mismatches": [{"entity": t, "meshc": e, "gmsh": g} for t, e, g in result.mismatches],
+    }
+    if conv is not None:
+        doc["left_to_gmsh"] = [{"surface": s, "reason": why} for s, why in sorted(conv.skipped.items())]
+    if conv is None or m is None:
+        return doc
+    answered = {int(s["name"][1:]): s for s in result.answer.get("surfaces", [])}
+    mapped = {x.surface: x for x in result.mapped}
+    for s in conv.surfaces:
+        sm, ans = m.surfaces[s], answered.get(s, {})
+        doc["surfaces"].append({
+            "surface": s,
+            "scheme": ans.get("scheme"),
+            "auto": ans.get("auto"),
+            "mapped": s in mapped,
+            "grid": list(sm.grid) if sm.grid else None,
+            "assigned_grid": sorted(mapped[s].grid) if s in mapped else None,
+            "structured": sm.structured,
+            "quads": sm.quads,
+            "other": sm.others,
+            "nodes": sm.nodes,
+            "min_sj": finite(sm.min_sj),
+        })
+    counts = {c["name"]: c for c in result.answer.get("curves", [])}
+    for c in conv.curves:
+        name = f"c{c}"
+        doc["curves"].append({
+            "curve": c,
+            "goal": conv.goals.get(name),
+            "intervals": counts.get(name, {}).get("intervals"),
+            "edges": m.edges.get(name),
+        })
+    doc["seconds"] = {"solve": round(result.solve_seconds, 3), "mesh": round(m.seconds, 3)}
+    if a is not None:
+        worst = lambda run: finite(min((run.surfaces[s].min_sj for s in conv.surfaces), default=None))
+        doc["compare"] = {
+            "structured": {"meshc": len(m.mapped()), "automatic": len(a.mapped())},
+            "min_sj": {"meshc": worst(m), "automatic": worst(a)},
+        }
+    return doc
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(
         prog="meshc-gmsh",
@@ -339,11 +420,22 @@ def main(argv=None):
     p.add_argument("--write-mesh", metavar="FILE", help="also keep the .mesh file meshc solved")
     p.add_argument("--dim", type=int, default=2, choices=[2, 3], help="mesh dimension (default 2)")
     p.add_argument("--time-limit", type=float, help="meshc's interval time limit, seconds")
+    p.add_argument("--report", metavar="FILE", help="also write the report as JSON (docs/gmsh.md)")
+    p.add_argument("--split-seams", action="store_true",
+                   help="cut full cylinders and cones in two along the ruling opposite their seam, so they can be mapped")
     args = p.parse_args(argv)
     result = run(args.model, args.output, args.size, args.keep, args.compare, args.meshc, args.scheme,
-                 args.write_mesh, args.dim, args.time_limit)
+                 args.write_mesh, args.dim, args.time_limit, args.split_seams)
     text = text_report(result)
     print(text, file=sys.stderr if result.errors else sys.stdout)
+    if args.report:
+        try:
+            with open(args.report, "w") as f:
+                json.dump(json_report(result, args.model), f, indent=1)
+                f.write("\n")
+        except OSError as e:
+            print(f"cannot write {args.report}: {e}", file=sys.stderr)
+            return 2
     return result.exit_code
 
 

@@ -11,6 +11,7 @@ Needs `MESHC` (the meshc binary) and the `gmsh` package; `.ci/run` sets both.
 """
 
 import glob
+import json
 import os
 import subprocess
 import sys
@@ -23,7 +24,7 @@ import gmsh
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
 
-from meshc_gmsh import run  # noqa: E402
+from meshc_gmsh import report, run  # noqa: E402
 
 MODELS = os.path.join(HERE, "models")
 
@@ -116,7 +117,8 @@ class Bridge(unittest.TestCase):
     def test_3d_occ_model_maps_its_planar_faces_and_leaves_the_seam_face(self):
         result = self.meshed(os.path.join(MODELS, "box_occ.geo"), compare=True)
         self.assertIn(", 1)", result.mesh_text)  # written in 3D
-        self.assertEqual(list(result.conversion.skipped.values()), ["its boundary walks a curve twice (a seam)"])
+        self.assertEqual(len(result.conversion.skipped), 1)
+        self.assertRegex(list(result.conversion.skipped.values())[0], r"^gmsh curve \d+ is its seam \(walked once each way\)")
         self.assertGreaterEqual(len(result.mapped), 10)
         holes = [s for s in result.conversion.surfaces if "hole" in result.conversion.items[s]]
         self.assertEqual(len(holes), 2)
@@ -169,6 +171,33 @@ class Bridge(unittest.TestCase):
         result = self.meshed(os.path.join(MODELS, "transfinite_keep.geo"))
         self.assertIn("curve c1 p1 -> p2 soft 12", result.mesh_text)
 
+    def test_a_periodic_curve_whose_master_is_left_to_gmsh_gets_meshcs_count_on_both(self):
+        # gmsh copies curve 3's mesh onto curve 7; curve 3's surface is left to gmsh. Before,
+        # curve 3 kept its own 4 elements and the mapped plate came out 4 x 4 against meshc's
+        # 5 x 4 (exit 5, MISMATCH).
+        result = self.meshed(os.path.join(MODELS, "periodic_master.geo"))
+        self.assertEqual(result.conversion.periodic, {7: 3})
+        self.assertEqual([m.surface for m in result.mapped], [2])
+        count = next(c["intervals"] for c in result.answer["curves"] if c["name"] == "c7")
+        self.assertEqual(result.meshc.edges["c7"], count)
+        gmsh.initialize(readConfigFiles=False)
+        try:
+            gmsh.option.setNumber("General.Terminal", 0)
+            gmsh.open(result.output)
+            self.assertEqual(report.curve_edges(3), count, "the master has the copy's count")
+            self.assertEqual(report.curve_edges(7), count)
+        finally:
+            gmsh.finalize()
+
+    def test_a_closed_curve_too_short_to_sample_leaves_its_face_to_gmsh_named(self):
+        # Before, the spline became `curve c5 p5 -> p5` with no shape: meshc's E0304 ("line
+        # `c5` starts and ends at the same vertex") and exit 1 for the whole model.
+        result = self.meshed(os.path.join(MODELS, "tiny_closed_curve.geo"))
+        self.assertEqual(result.conversion.skipped,
+                         {1: "gmsh curve 5 (Nurb) is closed or has coincident ends but is too short to sample"})
+        self.assertEqual([m.surface for m in result.mapped], [2])
+        self.assertNotIn("curve c5 ", result.mesh_text)
+
     def test_meshc_errors_name_gmsh_tags(self):
         result = run(os.path.join(MODELS, "conflicting_counts.geo"), self.out("c.msh"), keep=True, scheme="map")
         self.assertEqual(result.exit_code, 3)
@@ -177,6 +206,35 @@ class Bridge(unittest.TestCase):
         self.assertIn("`s1` (gmsh surface 1)", text)
         self.assertIn("(gmsh curve 1)", text)
         self.assertFalse(os.path.exists(self.out("c.msh")), "no mesh is written on an error")
+
+    def cli(self, *args):
+        return subprocess.run(
+            [sys.executable, "-m", "meshc_gmsh", *args], capture_output=True, text=True, cwd=os.path.dirname(HERE),
+        )
+
+    def test_a_time_limit_without_an_assignment_is_meshcs_message_and_exit_code(self):
+        path = self.out("many.geo")
+        with open(path, "w") as f:
+            f.write(many_surfaces(13, 12))
+        out = self.cli(path, "-o", self.out("many.msh"), "--time-limit", "0.0001", "--report", self.out("r.json"))
+        self.assertEqual(out.returncode, 4, out.stderr)
+        with open(self.out("r.json")) as f:
+            doc = json.load(f)
+        self.assertEqual((doc["exit_code"], doc["status"], doc["surfaces"]), (4, "time_limit", []))
+        self.assertTrue(doc["errors"][0].startswith("error[E0502]"))
+        self.assertNotIn("Traceback", out.stderr)
+        self.assertIn("error[E0502]: the time limit of 0.0001 s ran out before any interval assignment was found",
+                      out.stderr)
+        self.assertEqual(out.stdout, "")
+        self.assertFalse(os.path.exists(self.out("many.msh")), "no mesh is written without an assignment")
+
+    def test_an_infeasible_keep_is_meshcs_message_and_exit_code(self):
+        out = self.cli(os.path.join(MODELS, "conflicting_counts.geo"), "-o", self.out("c.msh"), "--keep",
+                       "--scheme", "map")
+        self.assertEqual(out.returncode, 3, out.stderr)
+        self.assertNotIn("Traceback", out.stderr)
+        self.assertIn("error[E0403]: no choice of corners lets `s1` (gmsh surface 1) be mapped", out.stderr)
+        self.assertFalse(os.path.exists(self.out("c.msh")))
 
     def test_compare_meshes_with_set_transfinite_automatic_too(self):
         t1 = next(t for t in tutorials() if os.path.basename(t) == "t1.geo")
