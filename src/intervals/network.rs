@@ -85,7 +85,7 @@ struct Net {
 /// Bounds beyond this are treated as unbounded (no count meshc accepts comes near).
 const CAP: i64 = i64::MAX / 8;
 
-fn network(problem: &Problem, block: &Block) -> Option<Net> {
+fn network(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Option<Net> {
     let n = block.variables.len();
     let rows = block.rows.len();
     let local = |v: VarId| block.variables.binary_search(&v).ok();
@@ -150,6 +150,11 @@ fn network(problem: &Problem, block: &Block) -> Option<Net> {
     for &id in &block.variables {
         let var = problem.variable(id);
         let (a, b) = var.range();
+        // The ratio is infinite at every count below 1, so its ranked cost is convex only
+        // from 1 up: a soft curve that may go lower is outside the method's argument.
+        if objective == ObjectiveKind::Ratio && var.goal.is_some() && a < 1 {
+            return None;
+        }
         lo.push(a.max(-CAP));
         hi.push(b.min(CAP));
         goals.push(var.goal.as_ref().map(|g| (g.exact.clone(), g.value)));
@@ -235,77 +240,95 @@ impl Net {
         // excess[v] > 0: the row receives too much and must send it on.
         let balance = self.balance(x);
         let mut excess: Vec<i64> = (0..nodes).map(|v| balance[v] - self.demand[v]).collect();
+        // Potentials keep every residual arc's reduced cost at least 0. A search from one
+        // node stops at the nearest deficit; Johnson's update (`π += min(d, d_t)`) then
+        // changes only the nodes it settled, up to a constant shared by all, which cancels in
+        // every reduced cost: so each search costs only what it visits.
         let mut potential = vec![0f64; nodes];
         let mut dist = vec![f64::INFINITY; nodes];
         let mut via: Vec<Option<(usize, i64)>> = vec![None; nodes];
         let mut done = vec![false; nodes];
-        let paths_allowed = WORK / (2 * self.arcs.len() + nodes).max(1);
-        for _ in 0..=paths_allowed {
-            if excess.iter().all(|&e| e == 0) {
-                return Ok(());
-            }
-            // Dijkstra from every node with excess at once to the nearest node with a deficit.
-            dist.iter_mut().for_each(|d| *d = f64::INFINITY);
-            via.iter_mut().for_each(|v| *v = None);
-            done.iter_mut().for_each(|d| *d = false);
-            let mut heap = BinaryHeap::new();
-            for v in 0..nodes {
-                if excess[v] > 0 {
-                    dist[v] = 0.0;
-                    heap.push(Reverse((Ordered(0.0), v)));
+        let mut touched: Vec<usize> = Vec::new();
+        let mut settled: Vec<usize> = Vec::new();
+        let mut work = 0usize;
+        let sources: Vec<usize> = (0..nodes).filter(|&v| excess[v] > 0).collect();
+        for source in sources {
+            while excess[source] > 0 {
+                for &v in &touched {
+                    dist[v] = f64::INFINITY;
+                    via[v] = None;
+                    done[v] = false;
                 }
-            }
-            let mut target = None;
-            while let Some(Reverse((Ordered(d), u))) = heap.pop() {
-                if done[u] || d > dist[u] {
-                    continue;
-                }
-                done[u] = true;
-                if excess[u] < 0 {
-                    target = Some(u);
-                    break;
-                }
-                // Residual arcs out of u: an arc leaving u stepped up, an arc entering u
-                // stepped down.
-                let mut relax = |k: usize, delta: i64, to: usize| {
-                    let next = x[k] + delta;
-                    if next < self.lo[k] || next > self.hi[k] || done[to] {
-                        return;
+                touched.clear();
+                settled.clear();
+                let mut heap = BinaryHeap::new();
+                dist[source] = 0.0;
+                touched.push(source);
+                heap.push(Reverse((Ordered(0.0), source)));
+                let mut target = None;
+                while let Some(Reverse((Ordered(d), u))) = heap.pop() {
+                    if done[u] || d > dist[u] {
+                        continue;
                     }
-                    let step = self.approx(objective, k, next) - self.approx(objective, k, x[k]);
-                    let reduced = (step + potential[u] - potential[to]).max(0.0);
-                    let candidate = d + reduced;
-                    if candidate < dist[to] {
-                        dist[to] = candidate;
-                        via[to] = Some((k, delta));
-                        heap.push(Reverse((Ordered(candidate), to)));
+                    done[u] = true;
+                    settled.push(u);
+                    if excess[u] < 0 {
+                        target = Some(u);
+                        break;
                     }
+                    // Residual arcs out of u: an arc leaving u stepped up, an arc entering u
+                    // stepped down.
+                    let mut relax = |k: usize, delta: i64, to: usize| {
+                        let next = x[k] + delta;
+                        if next < self.lo[k] || next > self.hi[k] || done[to] {
+                            return;
+                        }
+                        let step =
+                            self.approx(objective, k, next) - self.approx(objective, k, x[k]);
+                        let reduced = (step + potential[u] - potential[to]).max(0.0);
+                        let candidate = d + reduced;
+                        if candidate < dist[to] {
+                            if dist[to] == f64::INFINITY {
+                                touched.push(to);
+                            }
+                            dist[to] = candidate;
+                            via[to] = Some((k, delta));
+                            heap.push(Reverse((Ordered(candidate), to)));
+                        }
+                    };
+                    work += self.out_of[u].len() + self.into[u].len() + 1;
+                    for &k in &self.out_of[u] {
+                        relax(k, 1, self.arcs[k].head);
+                    }
+                    for &k in &self.into[u] {
+                        relax(k, -1, self.arcs[k].tail);
+                    }
+                }
+                // Nothing with a deficit can be reached: what the search reached receives more
+                // than it may and no residual arc leaves it, a cut no point can cross.
+                let Some(t) = target else {
+                    return Err(Stop::Infeasible);
                 };
-                for &k in &self.out_of[u] {
-                    relax(k, 1, self.arcs[k].head);
+                let reached = dist[t];
+                for &v in &settled {
+                    potential[v] += dist[v] - reached;
                 }
-                for &k in &self.into[u] {
-                    relax(k, -1, self.arcs[k].tail);
+                // Walk back from t, stepping each variable on the path.
+                let mut v = t;
+                while let Some((k, delta)) = via[v] {
+                    x[k] += delta;
+                    let a = self.arcs[k];
+                    v = if delta > 0 { a.tail } else { a.head };
+                }
+                excess[v] -= 1;
+                excess[t] += 1;
+                if work > WORK {
+                    return Err(Stop::GaveUp);
                 }
             }
-            let Some(t) = target else {
-                return Err(Stop::Infeasible);
-            };
-            let reached = dist[t];
-            for v in 0..nodes {
-                potential[v] += dist[v].min(reached);
-            }
-            // Walk back from t, stepping each variable on the path.
-            let mut v = t;
-            while let Some((k, delta)) = via[v] {
-                x[k] += delta;
-                let a = self.arcs[k];
-                v = if delta > 0 { a.tail } else { a.head };
-            }
-            excess[v] -= 1;
-            excess[t] += 1;
         }
-        Err(Stop::GaveUp)
+        debug_assert!(excess.iter().all(|&e| e == 0), "every excess was sent on");
+        Ok(())
     }
 }
 
@@ -436,8 +459,9 @@ struct Step {
     cost: Cost,
 }
 
-/// One search for a negative cycle; `None` when there is none (the point is optimal).
-fn negative_cycle(net: &Net, objective: ObjectiveKind, x: &[i64]) -> Option<Vec<(usize, i64)>> {
+/// One search for negative cycles: every cycle of the parent graph when one appears (they
+/// share no variable), empty when there is none (the point is optimal).
+fn negative_cycles(net: &Net, objective: ObjectiveKind, x: &[i64]) -> Vec<Vec<(usize, i64)>> {
     let ranks = ranks(net, objective, x);
     let mut steps = Vec::with_capacity(2 * net.arcs.len());
     let mut by_node: Vec<Vec<usize>> = vec![Vec::new(); net.nodes];
@@ -464,7 +488,7 @@ fn negative_cycle(net: &Net, objective: ObjectiveKind, x: &[i64]) -> Option<Vec<
             if a.tail == a.head {
                 // A variable in no row (or whose two rows are the ground): a one-step cycle.
                 if cost.sign() == Ordering::Less {
-                    return Some(vec![(k, delta)]);
+                    return vec![vec![(k, delta)]];
                 }
                 continue;
             }
@@ -505,25 +529,29 @@ fn negative_cycle(net: &Net, objective: ObjectiveKind, x: &[i64]) -> Option<Vec<
                 }
                 changes += 1;
                 if changes % nodes == 0 {
-                    if let Some(cycle) = parent_cycle(&steps, &via, nodes) {
-                        return Some(cycle);
+                    let cycles = parent_cycles(&steps, &via, nodes);
+                    if !cycles.is_empty() {
+                        return cycles;
                     }
                 }
             }
         }
     }
-    None
+    Vec::new()
 }
 
-/// A cycle of the parent graph, as unit steps, if there is one.
-fn parent_cycle(steps: &[Step], via: &[Option<usize>], nodes: usize) -> Option<Vec<(usize, i64)>> {
+/// Every cycle of the parent graph, as unit steps (each node has one parent, so the cycles
+/// share no node, hence no variable); empty when there is none.
+fn parent_cycles(steps: &[Step], via: &[Option<usize>], nodes: usize) -> Vec<Vec<(usize, i64)>> {
     // 0 unseen, 1 on the current walk, 2 finished.
     let mut state = vec![0u8; nodes];
+    let mut cycles = Vec::new();
+    let mut walk = Vec::new();
     for start in 0..nodes {
         if state[start] != 0 {
             continue;
         }
-        let mut walk = Vec::new();
+        walk.clear();
         let mut v = start;
         loop {
             if state[v] == 2 {
@@ -541,7 +569,8 @@ fn parent_cycle(steps: &[Step], via: &[Option<usize>], nodes: usize) -> Option<V
                         break;
                     }
                 }
-                return Some(cycle);
+                cycles.push(cycle);
+                break;
             }
             state[v] = 1;
             walk.push(v);
@@ -550,16 +579,16 @@ fn parent_cycle(steps: &[Step], via: &[Option<usize>], nodes: usize) -> Option<V
                 None => break,
             }
         }
-        for w in walk {
+        for &w in &walk {
             state[w] = 2;
         }
     }
-    None
+    cycles
 }
 
 /// The network method (see the module doc); `None` when the block is not a network.
 pub(crate) fn solve(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Option<Outcome> {
-    let net = network(problem, block)?;
+    let net = network(problem, block, objective)?;
     let mut x = net.start(objective);
     match net.feasible(objective, &mut x) {
         Ok(()) => {}
@@ -575,17 +604,18 @@ pub(crate) fn solve(problem: &Problem, block: &Block, objective: ObjectiveKind) 
         0
     );
     for _ in 0..polish_rounds(net.arcs.len()) {
-        match negative_cycle(&net, objective, &x) {
-            None => return Some(Outcome::Optimal(x)),
-            Some(cycle) => {
-                if !improves(&net, objective, &x, &cycle) {
-                    // Cannot happen (a parent-graph cycle is negative); never claim more than
-                    // what was shown.
-                    return Some(Outcome::Unproven);
-                }
-                for (k, delta) in cycle {
-                    x[k] += delta;
-                }
+        let cycles = negative_cycles(&net, objective, &x);
+        if cycles.is_empty() {
+            return Some(Outcome::Optimal(x));
+        }
+        for cycle in cycles {
+            if !improves(&net, objective, &x, &cycle) {
+                // Cannot happen (a parent-graph cycle is negative, and these share no
+                // variable); never claim more than what was shown.
+                return Some(Outcome::Unproven);
+            }
+            for (k, delta) in cycle {
+                x[k] += delta;
             }
         }
     }
@@ -599,7 +629,12 @@ fn improves(net: &Net, objective: ObjectiveKind, x: &[i64], cycle: &[(usize, i64
     use std::collections::BTreeMap;
     let mut levels: BTreeMap<crate::intervals::objective::Level, i64> = BTreeMap::new();
     let mut steps: BTreeMap<usize, i64> = BTreeMap::new();
+    let mut seen = std::collections::HashSet::new();
     for &(k, delta) in cycle {
+        if !seen.insert(k) {
+            // One unit step per variable is what the costs below assume.
+            return false;
+        }
         *steps.entry(k).or_default() += delta;
         if let Some((goal, _)) = &net.goals[k] {
             *levels
@@ -709,7 +744,7 @@ mod tests {
     fn network_blocks_match_the_general_path() {
         let mut rng = Rng::new(0x4e7);
         let mut compared = 0;
-        for case in 0..400 {
+        for case in 0..500 {
             let p = random_network(&mut rng, true);
             let blocks = p.blocks();
             if !p.failing_constant_rows().is_empty() {

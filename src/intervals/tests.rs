@@ -545,9 +545,12 @@ fn a_constant_constraint_that_fails_is_infeasible() {
 
 #[test]
 fn a_deadline_in_the_past_gives_no_assignment_and_exit_4() {
+    // The general path, which the deadline stops (the network method settles this model at
+    // once, deadline or not).
     let (model, corners) = figure_one_right();
     let opts = IntervalOptions {
         time_limit: Some(Duration::from_nanos(1)),
+        general_only: true,
         ..IntervalOptions::default()
     };
     let (a, diags) = assign(&model, &corners, &opts);
