@@ -671,34 +671,68 @@ fn compile_files(files: &[String], options: &Options, until: Stage) -> Vec<(Sour
         .collect()
 }
 
-/// The interval stage's time limit for `meshc check` when `--time-limit` is not given, so that
-/// an editor's check always returns (the best assignment found is kept, with W0501).
+/// The time budget of `meshc check` and `meshc render` for each file when `--time-limit` is not
+/// given, so that an editor's check always returns: reading, corners, the interval stage and
+/// every round of `auto` choosing again share it. Running out is a warning (W0503), or W0501
+/// when an assignment was found.
 pub const CHECK_TIME_BUDGET: std::time::Duration = std::time::Duration::from_secs(10);
+
+/// `check` and `render` have a budget, not a limit: when it runs out before the interval stage
+/// has an answer (E0502), they say so with a warning (W0503, exit 0 when nothing else is wrong):
+/// nothing is known to be wrong with the model, and an editor checking on save should not show
+/// an error for it.
+fn budget_warnings(diagnostics: &mut [Diagnostic], command: &str, budget: std::time::Duration) {
+    for d in diagnostics.iter_mut().filter(|d| d.code == Code::E0502) {
+        let mut warning = Diagnostic::new(
+            Code::W0503,
+            format!(
+                "`meshc {command}` stopped the interval stage when its budget of {} s ran out: whether every curve can get an interval count is not known yet",
+                budget.as_secs_f64()
+            ),
+            d.primary.clone(),
+        )
+        .with_help(format!(
+            "run `meshc solve` on the file (no time limit) to decide, or give `{command}` longer with `--time-limit SECONDS`"
+        ));
+        warning.notes = d.notes.clone();
+        *d = warning;
+    }
+}
 
 /// `meshc check`: run every stage, print diagnostics only. Those of the stages before interval
 /// assignment, and the interval stage's warnings known before its search (W0502), are printed
-/// before the search starts; the interval stage has a default time limit.
+/// before the search starts; each file has a time budget ([`CHECK_TIME_BUDGET`]).
 pub fn check(args: &CheckArgs) -> i32 {
     let mut options = Options {
         intervals: args.assign.options(),
         ..args.common.options()
     };
-    options.intervals.time_limit = options.intervals.time_limit.or(Some(CHECK_TIME_BUDGET));
+    let budget = options.intervals.time_limit.unwrap_or(CHECK_TIME_BUDGET);
+    options.intervals.time_limit = Some(budget);
+    let progress = ProgressLine::start(&args.common, &mut options);
     let mut exit = 0;
     let mut json = Vec::new();
     let mut results = Vec::with_capacity(args.files.len());
     for path in &args.files {
+        options.intervals.deadline = Some(std::time::Instant::now() + budget);
         let (source, compiled) = match read_source(path) {
             Ok(source) => {
                 let mut compiled = compile(&source, &options, Stage::Corners);
-                print_diagnostics(&source, &compiled.diagnostics, &args.common);
+                ProgressLine::suspend(&progress, || {
+                    print_diagnostics(&source, &compiled.diagnostics, &args.common)
+                });
                 let printed = compiled.diagnostics.len();
                 let early = crate::assign_intervals(&mut compiled, &options, &mut |d| {
-                    print_diagnostics(&source, std::slice::from_ref(d), &args.common);
+                    ProgressLine::suspend(&progress, || {
+                        print_diagnostics(&source, std::slice::from_ref(d), &args.common)
+                    });
                 });
                 let mut late = compiled.diagnostics.split_off(printed + early);
+                budget_warnings(&mut late, "check", budget);
                 diagnostic::sort(&mut late);
-                print_diagnostics(&source, &late, &args.common);
+                ProgressLine::suspend(&progress, || {
+                    print_diagnostics(&source, &late, &args.common)
+                });
                 compiled.diagnostics.extend(late);
                 (source, compiled)
             }
@@ -720,6 +754,7 @@ pub fn check(args: &CheckArgs) -> i32 {
         exit = diagnostic::most_urgent(exit, compiled.exit_code());
         results.push((source, compiled));
     }
+    drop(progress);
     if args.common.format == Format::Json {
         let doc = serde_json::json!({ "version": 1, "diagnostics": json });
         out(&(serde_json::to_string_pretty(&doc).expect("diagnostics serialize") + "\n"));
@@ -748,17 +783,28 @@ pub fn solve(args: &SolveArgs) -> i32 {
             .print();
         return 2;
     }
-    let options = Options {
+    let started = std::time::Instant::now();
+    let mut options = Options {
         intervals: args.assign.options(),
         ..args.common.options()
     };
+    // The limit is the whole command's: `auto`'s rounds share it.
+    options.intervals.deadline = args.assign.time_limit.map(|t| started + t);
     let watchdog = args
         .assign
         .time_limit
         .map(|limit| Watchdog::start(limit, &args.file, args.common.format));
-    let Some((source, compiled)) =
-        compile_files(std::slice::from_ref(&args.file), &options, Stage::Intervals).pop()
-    else {
+    // An LP or MPS file is the problem, not its answer: it is written without solving.
+    let formulation_only = matches!(export, Some(Emit::Lp | Emit::Mps));
+    let until = if formulation_only {
+        Stage::Corners
+    } else {
+        Stage::Intervals
+    };
+    let progress = ProgressLine::start(&args.common, &mut options);
+    let compiled = compile_files(std::slice::from_ref(&args.file), &options, until).pop();
+    drop(progress);
+    let Some((source, compiled)) = compiled else {
         return 2;
     };
     if let Some(w) = &watchdog {
@@ -793,6 +839,7 @@ pub fn solve(args: &SolveArgs) -> i32 {
             .collect::<Vec<_>>()
     };
     let status = match exit {
+        0 if formulation_only => "not_solved",
         3 => "infeasible",
         4 => "time_limit",
         _ => "error",
@@ -814,20 +861,16 @@ pub fn solve(args: &SolveArgs) -> i32 {
             (Some(model), Some(corners)) if matches!(exit, 0 | 3 | 4) => {
                 let problem = intervals::assemble::assemble(model, corners);
                 let mut formulation = emit::formulation::build(model, &source, &problem);
-                if exit != 0 {
-                    formulation.header.push(format!(
-                        "meshc found no assignment (exit {exit}): {}",
-                        if exit == 3 {
-                            "a solver should report this model infeasible"
-                        } else {
-                            "its time limit ran out first"
-                        }
-                    ));
+                let auto = emit::formulation::auto_choices(model, corners);
+                if !auto.is_empty() {
                     note = Some(format!(
-                        "the {} file was written although meshc found no assignment: a MILP solver will report why",
-                        kind.as_str()
+                        "the {} file is written for `auto`'s first choices of scheme and corners on {} surface{} (listed in its header), without solving",
+                        kind.as_str(),
+                        auto.len() - 1,
+                        if auto.len() == 2 { "" } else { "s" }
                     ));
                 }
+                formulation.header.extend(auto);
                 if options.intervals.objective != intervals::ObjectiveKind::Relative {
                     note = Some(format!(
                         "the {} file minimises the relative deviation: the ratio measure is not linear",
@@ -904,15 +947,22 @@ pub fn solve(args: &SolveArgs) -> i32 {
 /// (in red, with its diagnostic) beside the others; without an assignment there are no mesh
 /// nodes or grids. Diagnostics are printed as `--format` says (JSON on stdout).
 pub fn render(args: &RenderArgs) -> i32 {
-    let options = Options {
+    let mut options = Options {
         intervals: args.assign.options(),
         ..args.common.options()
     };
-    let Some((source, compiled)) =
-        compile_files(std::slice::from_ref(&args.file), &options, Stage::Intervals).pop()
-    else {
+    let budget = options.intervals.time_limit.unwrap_or(CHECK_TIME_BUDGET);
+    options.intervals.time_limit = Some(budget);
+    options.intervals.deadline = Some(std::time::Instant::now() + budget);
+    let progress = ProgressLine::start(&args.common, &mut options);
+    let compiled =
+        compile_files(std::slice::from_ref(&args.file), &options, Stage::Intervals).pop();
+    drop(progress);
+    let Some((source, mut compiled)) = compiled else {
         return 2;
     };
+    // Out of time: the picture has what is known (corners, no counts), with a warning.
+    budget_warnings(&mut compiled.diagnostics, "render", budget);
     print_diagnostics(&source, &compiled.diagnostics, &args.common);
     let mut diagnostics: Vec<diagnostic::JsonDiagnostic> = compiled
         .diagnostics
@@ -1022,6 +1072,98 @@ impl Watchdog {
                 std::thread::park();
             }
         }
+    }
+}
+
+/// The progress line of a long run on a terminal: what the interval stage is doing (stage,
+/// block, worst deviation so far, `auto`'s round), on stderr, drawn only once the run has taken
+/// [`ProgressLine::AFTER`] and only when stderr is a terminal and the format is not JSON (so
+/// scripts, pipes and editors never see it). It is cleared before results are printed.
+struct ProgressLine {
+    bar: indicatif::ProgressBar,
+    /// Set once the run is over: the timer that would show the line must not draw it then.
+    over: std::sync::Arc<std::sync::Mutex<bool>>,
+}
+
+/// What the intervals stage tells the progress line, in words.
+struct Bar(indicatif::ProgressBar);
+
+impl intervals::Observe for Bar {
+    fn step(&self, step: intervals::Step) {
+        use intervals::Step;
+        self.0.set_message(match step {
+            Step::Direct { block, blocks } => {
+                format!("intervals: direct methods, block {block} of {blocks}")
+            }
+            Step::Search {
+                block,
+                blocks,
+                curves,
+                worst,
+            } => {
+                let worst = worst.map_or(String::new(), |w| {
+                    format!(", worst deviation so far {}", emit::text::level(&w))
+                });
+                format!(
+                    "intervals: searching block {block} of {blocks} ({curves} soft curves){worst}"
+                )
+            }
+            Step::Explain { block, blocks } => {
+                format!("intervals: explaining why block {block} of {blocks} has no assignment")
+            }
+            Step::Check => "intervals: checking every rule".to_string(),
+            Step::Round { round } => format!("auto: choosing again (round {round}), solving again"),
+        });
+    }
+}
+
+impl ProgressLine {
+    /// A run shorter than this shows no progress.
+    const AFTER: std::time::Duration = std::time::Duration::from_secs(1);
+
+    /// A progress line for this run if it may have one, observing `options`' interval stage.
+    fn start(common: &CommonArgs, options: &mut Options) -> Option<ProgressLine> {
+        if common.format == Format::Json || !std::io::stderr().is_terminal() {
+            return None;
+        }
+        let bar =
+            indicatif::ProgressBar::with_draw_target(None, indicatif::ProgressDrawTarget::hidden());
+        bar.set_style(
+            indicatif::ProgressStyle::with_template("{spinner} {elapsed:>3} {wide_msg}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_spinner()),
+        );
+        bar.set_message("reading the model and picking corners");
+        let over = std::sync::Arc::new(std::sync::Mutex::new(false));
+        let (timer_bar, timer_over) = (bar.clone(), std::sync::Arc::clone(&over));
+        // Without a thread the run simply has no progress line.
+        let _ = std::thread::Builder::new()
+            .name("meshc-progress".into())
+            .spawn(move || {
+                std::thread::sleep(Self::AFTER);
+                let over = timer_over.lock().unwrap_or_else(|e| e.into_inner());
+                if !*over {
+                    timer_bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());
+                    timer_bar.enable_steady_tick(std::time::Duration::from_millis(120));
+                }
+            });
+        options.observer = intervals::Observer::new(std::sync::Arc::new(Bar(bar.clone())));
+        Some(ProgressLine { bar, over })
+    }
+
+    /// Run `print` with the line (if any) out of the way.
+    fn suspend<R>(line: &Option<ProgressLine>, print: impl FnOnce() -> R) -> R {
+        match line {
+            Some(l) => l.bar.suspend(print),
+            None => print(),
+        }
+    }
+}
+
+impl Drop for ProgressLine {
+    fn drop(&mut self) {
+        let mut over = self.over.lock().unwrap_or_else(|e| e.into_inner());
+        *over = true;
+        self.bar.finish_and_clear();
     }
 }
 

@@ -107,6 +107,7 @@ codes! {
     E0502, TimeLimit, "time limit reached before any assignment";
     W0501, Advice, "time limit reached before the optimum";
     W0502, Advice, "model is large for the exact solver";
+    W0503, Advice, "time budget ran out before intervals were decided";
     E0503, Infeasible, "interval counts contradict each other";
     E0504, Infeasible, "parity or divisibility contradiction";
     E0505, Infeasible, "no whole-number interval counts";

@@ -156,6 +156,48 @@ pub struct Diagnostic {
     pub help: Option<String>,
     /// Machine-applicable alternatives, best first: applying any one removes this diagnostic.
     pub fixes: Vec<Fix>,
+    /// Every curve of a list the message or a note names, in full: the text names at most
+    /// [`MAX_NAMED`] of a list ([`name_list`]); the JSON keeps them all (`curves`).
+    pub curves: Vec<String>,
+    /// The same for a list of surfaces (`surfaces` in the JSON).
+    pub surfaces: Vec<String>,
+}
+
+/// A diagnostic's text names at most this many of a list of curves or surfaces, then says how
+/// many more there are.
+pub const MAX_NAMED: usize = 10;
+
+/// "`a`, `b` and `c`"; past [`MAX_NAMED`] names, the first of them and how many more:
+/// "`a`, `b`, …, `j`, … and 9,793 more".
+pub fn name_list<'a>(names: impl IntoIterator<Item = &'a str>) -> String {
+    let mut names = names.into_iter();
+    let shown: Vec<String> = names
+        .by_ref()
+        .take(MAX_NAMED)
+        .map(|n| format!("`{n}`"))
+        .collect();
+    let more = names.count();
+    if more > 0 {
+        return format!("{}, … and {} more", shown.join(", "), thousands(more));
+    }
+    match shown.as_slice() {
+        [] => String::new(),
+        [one] => one.clone(),
+        [init @ .., last] => format!("{} and {last}", init.join(", ")),
+    }
+}
+
+/// `9793` as "9,793".
+pub fn thousands(n: usize) -> String {
+    let digits = n.to_string();
+    let mut out = String::new();
+    for (i, c) in digits.chars().enumerate() {
+        if i > 0 && (digits.len() - i) % 3 == 0 {
+            out.push(',');
+        }
+        out.push(c);
+    }
+    out
 }
 
 /// At most this many fixes are offered per diagnostic (the help line stays one line).
@@ -178,7 +220,21 @@ impl Diagnostic {
             notes: Vec::new(),
             help: None,
             fixes: Vec::new(),
+            curves: Vec::new(),
+            surfaces: Vec::new(),
         }
+    }
+
+    /// Keep every curve of a list the text names (perhaps only in part) for the JSON.
+    pub fn with_curves(mut self, curves: impl IntoIterator<Item = impl Into<String>>) -> Self {
+        self.curves = curves.into_iter().map(Into::into).collect();
+        self
+    }
+
+    /// [`with_curves`](Self::with_curves) for surfaces.
+    pub fn with_surfaces(mut self, surfaces: impl IntoIterator<Item = impl Into<String>>) -> Self {
+        self.surfaces = surfaces.into_iter().map(Into::into).collect();
+        self
     }
 
     /// Shorthand: a diagnostic whose primary label carries `label`.
@@ -428,6 +484,12 @@ pub struct JsonDiagnostic {
     pub notes: Vec<String>,
     pub help: Option<String>,
     pub fixes: Vec<JsonFix>,
+    /// Every curve of the list the text names, when it names one (the text shows at most 10).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub curves: Vec<String>,
+    /// Every surface of such a list.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub surfaces: Vec<String>,
 }
 
 fn json_position(source: &Source, offset: usize) -> JsonPosition {
@@ -481,12 +543,34 @@ pub fn to_json(source: &Source, diagnostic: &Diagnostic) -> JsonDiagnostic {
             .iter()
             .map(|f| json_fix(source, f))
             .collect(),
+        curves: diagnostic.curves.clone(),
+        surfaces: diagnostic.surfaces.clone(),
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_long_list_of_names_shows_ten_and_counts_the_rest() {
+        assert_eq!(name_list([]), "");
+        assert_eq!(name_list(["a"]), "`a`");
+        assert_eq!(name_list(["a", "b", "c"]), "`a`, `b` and `c`");
+        let ten: Vec<String> = (0..10).map(|i| format!("c{i}")).collect();
+        let text = name_list(ten.iter().map(String::as_str));
+        assert!(text.ends_with("`c8` and `c9`"), "{text}");
+        let many: Vec<String> = (0..9_803).map(|i| format!("c{i}")).collect();
+        let text = name_list(many.iter().map(String::as_str));
+        assert_eq!(
+            text,
+            "`c0`, `c1`, `c2`, `c3`, `c4`, `c5`, `c6`, `c7`, `c8`, `c9`, … and 9,793 more"
+        );
+        assert_eq!(thousands(0), "0");
+        assert_eq!(thousands(999), "999");
+        assert_eq!(thousands(1_000), "1,000");
+        assert_eq!(thousands(1_234_567), "1,234,567");
+    }
 
     fn sample() -> (Source, Diagnostic) {
         let src = Source::new("plate.mesh", "vertex a (0, 0)\ncurve c a -> b\n");

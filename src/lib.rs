@@ -25,6 +25,8 @@ pub mod syntax;
 
 use diagnostic::Diagnostic;
 use source::Source;
+use std::sync::{mpsc, Arc};
+use std::time::{Duration, Instant};
 
 /// Syntax trees of at least this many statements are freed on a thread of their own.
 const BACKGROUND_DROP: usize = 20_000;
@@ -43,6 +45,8 @@ pub enum Stage {
 pub struct Options {
     pub corners: corners::CornerOptions,
     pub intervals: intervals::IntervalOptions,
+    /// Told what the interval stage is doing (the CLI's progress bar); nobody by default.
+    pub observer: intervals::Observer,
 }
 
 /// What a run produced: each stage's output if it got that far, and all diagnostics, sorted.
@@ -127,14 +131,130 @@ pub fn compile(source: &Source, options: &Options, until: Stage) -> Compiled {
 /// (W0502), as soon as it is known, so `meshc check` can print it before a long search; those
 /// diagnostics are appended too. Returns how many of the appended ones `early` saw (they come
 /// first).
+///
+/// With a deadline (`options.intervals.deadline`, else now plus the time limit) the whole
+/// stage, every round of `auto` choosing again included, ends by it: the rounds share it, and
+/// the stage runs on a worker thread that is abandoned [`DEADLINE_GRACE`] after it (the direct
+/// methods, an explanation or the checker on a huge block are not interrupted). An abandoned
+/// stage leaves the corners as they were picked and no assignment, with E0502.
 pub fn assign_intervals(
     out: &mut Compiled,
     options: &Options,
     early: &mut dyn FnMut(&Diagnostic),
 ) -> usize {
-    let (Some(model), Some(corners)) = (&out.model, &mut out.corners) else {
+    if out.model.is_none() || out.corners.is_none() {
         return 0;
+    }
+    let mut options = options.clone();
+    let intervals = &mut options.intervals;
+    intervals.deadline = intervals
+        .deadline
+        .or_else(|| intervals.time_limit.map(|t| Instant::now() + t));
+    let Some(deadline) = options.intervals.deadline else {
+        let (Some(model), Some(corners)) = (&out.model, &mut out.corners) else {
+            return 0;
+        };
+        return rounds(model, corners, &options, early).record(out);
     };
+    let model = Arc::new(out.model.take().expect("checked above"));
+    let mut corners = out.corners.clone().expect("checked above");
+    enum Message {
+        Early(Diagnostic),
+        Done(corners::Corners, Rounds),
+    }
+    let (tx, rx) = mpsc::channel();
+    let worker_model = Arc::clone(&model);
+    let worker_options = options.clone();
+    let worker = std::thread::Builder::new()
+        .name("meshc-interval-stage".into())
+        .spawn(move || {
+            let early_tx = tx.clone();
+            let mut early = |d: &Diagnostic| {
+                let _ = early_tx.send(Message::Early(d.clone()));
+            };
+            let done = rounds(&worker_model, &mut corners, &worker_options, &mut early);
+            let _ = tx.send(Message::Done(corners, done));
+        });
+    let Ok(worker) = worker else {
+        // No thread: the stage runs here, its deadlines still hold where they are checked.
+        let corners = out.corners.as_mut().expect("checked above");
+        let done = rounds(&model, corners, &options, early);
+        out.model = Some(Arc::try_unwrap(model).unwrap_or_else(|m| (*m).clone()));
+        return done.record(out);
+    };
+    let give_up = deadline + DEADLINE_GRACE;
+    let mut seen = Vec::new();
+    let result = loop {
+        match rx.recv_timeout(give_up.saturating_duration_since(Instant::now())) {
+            Ok(Message::Early(d)) => {
+                early(&d);
+                seen.push(d);
+            }
+            Ok(Message::Done(c, done)) => {
+                out.corners = Some(c);
+                break Some(done);
+            }
+            Err(mpsc::RecvTimeoutError::Timeout) => break None,
+            Err(mpsc::RecvTimeoutError::Disconnected) => {
+                // The worker panicked: the panic is meshc's bug, reported as the CLI reports any.
+                if let Err(panic) = worker.join() {
+                    std::panic::resume_unwind(panic);
+                }
+                break None;
+            }
+        }
+    };
+    // The worker dropped its handle on the model if it finished; else it is abandoned with it.
+    out.model = Some(Arc::try_unwrap(model).unwrap_or_else(|m| (*m).clone()));
+    match result {
+        Some(done) => done.record(out),
+        None => {
+            let early = seen.len();
+            out.diagnostics.extend(seen);
+            let seconds = options
+                .intervals
+                .time_limit
+                .map_or(0.0, |t| t.as_secs_f64());
+            out.diagnostics.push(
+                intervals::time_limit_ran_out(seconds).with_note(
+                    "the interval stage was still running: it was stopped at the deadline",
+                ),
+            );
+            out.assignment = None;
+            early
+        }
+    }
+}
+
+/// How long past its deadline the interval stage may take to report what it found before it is
+/// abandoned (`meshc solve`'s watchdog, at 0.7 s, comes after it).
+pub const DEADLINE_GRACE: Duration = Duration::from_millis(300);
+
+/// What the interval stage and its rounds found: the assignment, the diagnostics, and how many
+/// of them (the first) `early` saw.
+struct Rounds {
+    assignment: Option<intervals::Assignment>,
+    diagnostics: Vec<Diagnostic>,
+    early: usize,
+}
+
+impl Rounds {
+    fn record(self, out: &mut Compiled) -> usize {
+        out.diagnostics.extend(self.diagnostics);
+        out.assignment = self.assignment;
+        self.early
+    }
+}
+
+/// The interval stage with `auto`'s rounds of choosing again, each solving the model anew,
+/// until `options.intervals.deadline` if there is one.
+fn rounds(
+    model: &model::Model,
+    corners: &mut corners::Corners,
+    options: &Options,
+    early: &mut dyn FnMut(&Diagnostic),
+) -> Rounds {
+    let deadline = options.intervals.deadline;
     let mut seen = Vec::new();
     // Where `auto` may choose again, the direct methods' answers are kept, so that each new
     // round settles only the blocks its changed surfaces touch.
@@ -144,6 +264,7 @@ pub fn assign_intervals(
         .any(|s| s.scheme == syntax::ast::Scheme::Auto);
     let cache = intervals::BlockCache::default();
     let cache = may_revisit.then_some(&cache);
+    let observer = &options.observer;
     let (mut assignment, mut diags) = intervals::assign_reusing(
         model,
         corners,
@@ -153,6 +274,7 @@ pub fn assign_intervals(
             early(d);
         },
         cache,
+        observer,
     );
     // No assignment with `auto`'s choices: the `auto` surfaces of the explanation choose again
     // (`corners::revisit`). Only the last attempt's diagnostics are kept; those `early` saw
@@ -160,9 +282,15 @@ pub fn assign_intervals(
     // With an assignment, an `auto` map whose grid (as gmsh builds it from the counts) would
     // fold gives up map the same way.
     // A model that solved with a folding map is never traded for one that does not solve.
+    // Every round shares the deadline: one that ran out leaves no round to start.
     let mut revisits = corners::revisit::Revisits::default();
     let mut solved: Option<(corners::Corners, intervals::Assignment, Vec<Diagnostic>)> = None;
-    for _ in 0..corners::revisit::MAX_ROUNDS {
+    let mut out_of_time = false;
+    for round in 1..=corners::revisit::MAX_ROUNDS {
+        if deadline.is_some_and(|d| Instant::now() >= d) {
+            out_of_time = true;
+            break;
+        }
         let changed = match &assignment {
             None => {
                 let core = corners::revisit::core(model, corners, &diags);
@@ -194,8 +322,15 @@ pub fn assign_intervals(
         if !changed {
             break;
         }
-        (assignment, diags) =
-            intervals::assign_reusing(model, corners, &options.intervals, &mut |_| {}, cache);
+        observer.step(intervals::Step::Round { round });
+        (assignment, diags) = intervals::assign_reusing(
+            model,
+            corners,
+            &options.intervals,
+            &mut |_| {},
+            cache,
+            observer,
+        );
     }
     if assignment.is_none() {
         if let Some((c, a, d)) = solved {
@@ -203,7 +338,21 @@ pub fn assign_intervals(
             (assignment, diags) = (Some(a), d);
         }
     }
-    if !revisits.tried.is_empty() {
+    // Out of time with no assignment while `auto` would still choose again: what the last
+    // choice's explanation says is not the model's answer, so the stage reports the deadline.
+    let cut_short = assignment.is_none()
+        && out_of_time
+        && !corners::revisit::core(model, corners, &diags).is_empty();
+    if cut_short {
+        let seconds = options
+            .intervals
+            .time_limit
+            .map_or(0.0, |t| t.as_secs_f64());
+        diags = vec![intervals::time_limit_ran_out(seconds).with_note(
+            "`auto` would still choose other schemes for the surfaces of an infeasible choice, but the time limit ran out",
+        )];
+    }
+    if !revisits.tried.is_empty() || cut_short {
         let same = |a: &Diagnostic, b: &Diagnostic| {
             a.code == b.code && a.message == b.message && a.primary.span == b.primary.span
         };
@@ -218,7 +367,9 @@ pub fn assign_intervals(
         kept.extend(diags);
         diags = kept;
     }
-    out.diagnostics.extend(diags);
-    out.assignment = assignment;
-    seen.len()
+    Rounds {
+        assignment,
+        diagnostics: diags,
+        early: seen.len(),
+    }
 }

@@ -277,7 +277,8 @@ fn awkward_names_and_constraints_survive_both_formats() {
     }
 }
 
-/// An infeasible model still gets its file (exit 3), and the solver finds it infeasible too.
+/// An infeasible model still gets its file, written without solving (exit 0), and the solver
+/// finds it infeasible.
 #[test]
 fn infeasible_models_are_written_and_stay_infeasible() {
     let Some(python) = python("highspy") else {
@@ -295,7 +296,7 @@ fn infeasible_models_are_written_and_stay_infeasible() {
     .expect("write model");
     for kind in ["lp", "mps"] {
         let out = dir.path().join(format!("infeasible.{kind}"));
-        assert_eq!(emit(&path, kind, &out), 3, "{kind}");
+        assert_eq!(emit(&path, kind, &out), 0, "{kind}");
         let solution = tool(&python, "highs_solve.py", &out);
         assert_eq!(solution["status"], "Infeasible", "{kind}: {solution}");
     }

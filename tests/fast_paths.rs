@@ -260,9 +260,16 @@ fn a_block_cache_settles_only_the_blocks_that_changed() {
     let options = IntervalOptions::default();
     let (model, corners) = corners_of(&text);
     let solve = |m, c| {
-        intervals::assign_reusing(m, c, &options, &mut |_| {}, Some(&cache))
-            .0
-            .unwrap()
+        intervals::assign_reusing(
+            m,
+            c,
+            &options,
+            &mut |_| {},
+            Some(&cache),
+            &Default::default(),
+        )
+        .0
+        .unwrap()
     };
     let first = solve(&model, &corners);
     let blocks = cache.len();

@@ -24,6 +24,7 @@
 //! checked against all names given before it; a clash gets `_2`, `_3`, ... . Names are at most
 //! [`MAX_NAME`] bytes (the CPLEX LP limit).
 
+use crate::corners::{Corners, LayoutKind};
 use crate::intervals::problem::{Cause, Problem, RowRelation, VarKind};
 use crate::model::Model;
 use crate::source::Source;
@@ -503,6 +504,37 @@ pub fn build(model: &Model, source: &Source, problem: &Problem) -> Formulation {
         objective,
         variable_columns,
     }
+}
+
+/// The header lines of a file written for `auto`'s first choices (`--emit lp|mps` writes the
+/// problem without solving it, so `auto` has not chosen again yet): which scheme, and for a map
+/// or triangle which corners, each `auto` surface was written with. Empty without `auto`.
+pub fn auto_choices(model: &Model, corners: &Corners) -> Vec<String> {
+    let mut lines = Vec::new();
+    for layout in corners.layouts.iter().filter(|l| l.auto.is_some()) {
+        let surface = model.surface(layout.surface);
+        let named = |at: &[usize]| {
+            at.iter()
+                .map(|&p| model.vertex(surface.outer.uses[p].start).name.as_str())
+                .collect::<Vec<_>>()
+                .join(" ")
+        };
+        let choice = match &layout.kind {
+            LayoutKind::Map { corners: at, .. } => format!("map, corners {}", named(at)),
+            LayoutKind::Triangle { corners: at, .. } => format!("triangle, corners {}", named(at)),
+            LayoutKind::NodeMap { .. } => "map, corners on mesh nodes".to_string(),
+            LayoutKind::Submap { .. } => "submap".to_string(),
+            LayoutKind::Pave => "pave".to_string(),
+        };
+        lines.push(format!("  {}: {choice}", surface.name));
+    }
+    if !lines.is_empty() {
+        lines.insert(
+            0,
+            "written without solving, for `auto`'s first choices below; `meshc solve` chooses again for an `auto` surface that leaves the model without an assignment, or whose map folds with the assigned counts:".to_string(),
+        );
+    }
+    lines
 }
 
 #[cfg(test)]

@@ -52,8 +52,12 @@ pub const EXPLAIN_SECONDS: u64 = 10;
 #[derive(Debug, Clone, Copy, Default)]
 pub struct IntervalOptions {
     pub objective: ObjectiveKind,
-    /// `--time-limit`: wall-clock time for the whole stage.
+    /// `--time-limit`: wall-clock time for the whole stage (what its messages say).
     pub time_limit: Option<Duration>,
+    /// When the stage must end: the command's start plus its budget, shared by every round of
+    /// `auto` choosing again (`crate::assign_intervals`). Without it, the stage's own start
+    /// plus `time_limit`.
+    pub deadline: Option<Instant>,
     pub backend: Backend,
     /// Run the exact general path on every block, none of the direct methods: for comparing
     /// them with it (tests, benchmarks); the answer is the same, only slower.
@@ -74,6 +78,59 @@ impl Status {
             Status::Solved => "solved",
             Status::TimeLimit => "time_limit",
         }
+    }
+}
+
+/// What the stage is doing, for a progress display. Blocks are numbered from 1.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Step {
+    /// The direct methods on block `block` of `blocks` independent blocks.
+    Direct { block: usize, blocks: usize },
+    /// The general search on block `block` of `blocks` (`curves` soft curves); `worst` is the
+    /// worst deviation of its best point so far.
+    Search {
+        block: usize,
+        blocks: usize,
+        curves: usize,
+        worst: Option<Level>,
+    },
+    /// Explaining infeasible block `block` of `blocks`.
+    Explain { block: usize, blocks: usize },
+    /// The checker re-evaluates every rule.
+    Check,
+    /// `auto` chooses again (round `round`, from 1) and the model is solved again.
+    Round { round: usize },
+}
+
+/// Someone told what the stage is doing ([`Step`]): the CLI's progress bar. The stage calls it
+/// from its worker threads and never waits for it, so it must be cheap.
+pub trait Observe: Send + Sync {
+    fn step(&self, step: Step);
+}
+
+/// An [`Observe`] to tell, or nobody (the default): what `Options` carries.
+#[derive(Clone, Default)]
+pub struct Observer(Option<Arc<dyn Observe>>);
+
+impl Observer {
+    pub fn new(observe: Arc<dyn Observe>) -> Observer {
+        Observer(Some(observe))
+    }
+
+    pub fn step(&self, step: Step) {
+        if let Some(o) = &self.0 {
+            o.step(step);
+        }
+    }
+}
+
+impl std::fmt::Debug for Observer {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(if self.0.is_some() {
+            "Observer(Some)"
+        } else {
+            "Observer(None)"
+        })
     }
 }
 
@@ -286,6 +343,7 @@ fn solve_blocks(
     start: &[Start],
     settings: exact::Settings,
     progress: &Mutex<Progress>,
+    observer: &Observer,
 ) {
     let update = |f: &mut dyn FnMut(&mut Progress)| {
         let mut p = progress.lock().unwrap_or_else(|e| e.into_inner());
@@ -318,7 +376,23 @@ fn solve_blocks(
         .copied()
         .filter(|&b| matches!(start[b], Start::Nothing))
         .collect();
+    let soft = |b: usize| {
+        blocks[b]
+            .variables
+            .iter()
+            .filter(|v| problem.variable(**v).goal.is_some())
+            .count()
+    };
+    let searching = |b: usize, worst: Option<Level>| {
+        observer.step(Step::Search {
+            block: b + 1,
+            blocks: blocks.len(),
+            curves: soft(b),
+            worst,
+        })
+    };
     let seeded = in_parallel(&unseeded, |b| {
+        searching(b, None);
         match exact::feasible_point(problem, &blocks[b], settings) {
             Ok(Some(x)) => update(&mut |p| p.best[b] = Some(x.clone())),
             Ok(None) => update(&mut |p| p.infeasible.push(b)),
@@ -350,8 +424,10 @@ fn solve_blocks(
         )
     };
     let solved = in_parallel(&open, |b| {
+        searching(b, None);
         // The search's first points can be worse than a fast method's: keep the better.
         let mut report = |x: &[i64]| {
+            let mut worst = None;
             update(&mut |p| {
                 if p.best[b]
                     .as_ref()
@@ -359,7 +435,11 @@ fn solve_blocks(
                 {
                     p.best[b] = Some(x.to_vec());
                 }
-            })
+                worst = p.best[b]
+                    .as_ref()
+                    .and_then(|y| vector(b, y).first().cloned());
+            });
+            searching(b, worst);
         };
         match exact::solve_block(problem, &blocks[b], settings, &mut report) {
             Ok(Some(x)) => update(&mut |p| {
@@ -410,6 +490,7 @@ fn run(
     blocks: &[Block],
     direct: &[Start],
     settings: exact::Settings,
+    observer: &Observer,
 ) -> Progress {
     let fresh = || Progress {
         best: vec![None; blocks.len()],
@@ -421,7 +502,7 @@ fn run(
     };
     let Some(deadline) = settings.deadline else {
         let progress = Mutex::new(fresh());
-        solve_blocks(problem, blocks, direct, settings, &progress);
+        solve_blocks(problem, blocks, direct, settings, &progress, observer);
         return progress.into_inner().unwrap_or_else(|e| e.into_inner());
     };
     // The worker may outlive this call (it is abandoned at the deadline), so it owns copies.
@@ -433,6 +514,7 @@ fn run(
     let worker_problem = Arc::clone(&problem);
     let worker_blocks = blocks.clone();
     let worker_direct = direct.clone();
+    let worker_observer = observer.clone();
     let spawned = std::thread::Builder::new()
         .name("meshc-intervals".into())
         .spawn(move || {
@@ -442,11 +524,12 @@ fn run(
                 &worker_direct,
                 settings,
                 &worker_progress,
+                &worker_observer,
             );
             let _ = done_tx.send(());
         });
     if spawned.is_err() {
-        solve_blocks(&problem, &blocks, &direct, settings, &progress);
+        solve_blocks(&problem, &blocks, &direct, settings, &progress, observer);
     } else {
         let left = deadline.saturating_duration_since(Instant::now());
         let _ = done_rx.recv_timeout(left);
@@ -479,7 +562,7 @@ pub fn assign_with(
     options: &IntervalOptions,
     early: &mut dyn FnMut(&Diagnostic),
 ) -> (Option<Assignment>, Vec<Diagnostic>) {
-    assign_reusing(model, corners, options, early, None)
+    assign_reusing(model, corners, options, early, None, &Observer::default())
 }
 
 /// The direct methods' answers for blocks already seen, so that solving a model again after a
@@ -541,13 +624,15 @@ impl BlockCache {
     }
 }
 
-/// [`assign_with`], reusing (and filling) `cache` for the direct methods' answers.
+/// [`assign_with`], reusing (and filling) `cache` for the direct methods' answers, and telling
+/// `observer` what it is doing.
 pub fn assign_reusing(
     model: &Model,
     corners: &Corners,
     options: &IntervalOptions,
     early: &mut dyn FnMut(&Diagnostic),
     cache: Option<&BlockCache>,
+    observer: &Observer,
 ) -> (Option<Assignment>, Vec<Diagnostic>) {
     let started = Instant::now();
     let problem = assemble::assemble(model, corners);
@@ -589,7 +674,7 @@ pub fn assign_reusing(
     let settled = if options.general_only {
         vec![None; blocks.len()]
     } else {
-        settle_all(&problem, &blocks, options.objective, cache)
+        settle_all(&problem, &blocks, options.objective, cache, observer)
     };
     let mut methods: Vec<Option<(exact::Method, Option<Vec<i64>>)>> = Vec::new();
     let mut unproven = Vec::new();
@@ -666,11 +751,13 @@ pub fn assign_reusing(
     let settings = exact::Settings {
         objective: options.objective,
         backend: options.backend,
-        deadline: options.time_limit.map(|t| started + t),
+        deadline: options
+            .deadline
+            .or_else(|| options.time_limit.map(|t| started + t)),
         general_only: options.general_only,
     };
     diagnostics.iter().for_each(&mut *early);
-    let outcome = run(&problem, &blocks, &direct, settings);
+    let outcome = run(&problem, &blocks, &direct, settings, observer);
     let summaries: Vec<BlockSummary> = blocks
         .iter()
         .zip(&methods)
@@ -697,6 +784,7 @@ pub fn assign_reusing(
         outcome,
         summaries,
         diagnostics,
+        observer,
     )
 }
 
@@ -711,19 +799,26 @@ fn settle_all(
     blocks: &[Block],
     objective: ObjectiveKind,
     cache: Option<&BlockCache>,
+    observer: &Observer,
 ) -> Vec<Direct> {
-    let settle = |b: &Block| match cache {
-        Some(c) => c.settle(problem, b, objective),
-        None => exact::settle(problem, b, objective),
+    let settle = |b: usize| {
+        observer.step(Step::Direct {
+            block: b + 1,
+            blocks: blocks.len(),
+        });
+        match cache {
+            Some(c) => c.settle(problem, &blocks[b], objective),
+            None => exact::settle(problem, &blocks[b], objective),
+        }
     };
     let workers = threads().min(blocks.len().max(1));
     if workers <= 1 || problem.variables.len() < 2_000 {
-        return blocks.iter().map(settle).collect();
+        return (0..blocks.len()).map(settle).collect();
     }
     let answers = Mutex::new(vec![None; blocks.len()]);
     let items: Vec<usize> = (0..blocks.len()).collect();
     in_parallel(&items, |b| {
-        let answer = settle(&blocks[b]);
+        let answer = settle(b);
         answers.lock().unwrap_or_else(|e| e.into_inner())[b] = answer;
         true
     });
@@ -752,6 +847,7 @@ fn conclude(
     outcome: Progress,
     mut summaries: Vec<BlockSummary>,
     mut diagnostics: Vec<Diagnostic>,
+    observer: &Observer,
 ) -> (Option<Assignment>, Vec<Diagnostic>) {
     if let Some(message) = outcome.failure {
         diagnostics.push(
@@ -783,6 +879,10 @@ fn conclude(
             general_only: false,
         };
         for b in infeasible {
+            observer.step(Step::Explain {
+                block: b + 1,
+                blocks: blocks.len(),
+            });
             let block = &blocks[b];
             let explained = explain::explain(problem, block, explain_settings)
                 .ok()
@@ -815,6 +915,7 @@ fn conclude(
             intervals[c.0] = value;
         }
     }
+    observer.step(Step::Check);
     let violations = check::check(model, corners, &intervals);
     if !violations.is_empty() {
         for v in violations {
@@ -981,15 +1082,7 @@ fn surface_of(cause: &Cause) -> Option<SurfaceId> {
     }
 }
 
-/// "`a`, `b` and `c`"
-pub fn name_list<'a>(names: impl IntoIterator<Item = &'a str>) -> String {
-    let names: Vec<String> = names.into_iter().map(|n| format!("`{n}`")).collect();
-    match names.as_slice() {
-        [] => String::new(),
-        [one] => one.clone(),
-        [init @ .., last] => format!("{} and {last}", init.join(", ")),
-    }
-}
+pub use crate::diagnostic::name_list;
 
 /// E0502: the time limit of `seconds` ran out with no assignment (also raised by `meshc solve`
 /// when its whole run reaches the limit).
@@ -1013,6 +1106,7 @@ fn undecided_group(model: &Model, problem: &Problem, block: &Block) -> Diagnosti
         .map(|c| c.name.as_str())
         .collect();
     let curve_names = name_list(unbounded.iter().copied());
+    let all: Vec<String> = unbounded.iter().map(|n| n.to_string()).collect();
     Diagnostic::at(
         Code::E0506,
         format!(
@@ -1025,6 +1119,7 @@ fn undecided_group(model: &Model, problem: &Problem, block: &Block) -> Diagnosti
     )
     .with_note("the counts' real-valued relaxation has points, and a branch and bound over unbounded whole numbers need not end")
     .with_help("give these curves a `max` (the search is then finite), or run with `--time-limit` to search longer")
+    .with_curves(all)
 }
 
 /// E0501 for one block: names its surfaces and curves and points at the hard sets and
@@ -1050,18 +1145,43 @@ fn infeasible_group(model: &Model, problem: &Problem, block: &Block) -> Diagnost
     } else {
         "cannot be meshed with the others in its group"
     };
-    let mut d = Diagnostic::at(Code::E0501, message, group.span, label);
-    for s in group.surfaces.iter().skip(1) {
+    let mut d = Diagnostic::at(Code::E0501, message, group.span, label)
+        .with_curves(
+            group
+                .curves
+                .iter()
+                .map(|c| model.curves[c.0].name.to_string()),
+        )
+        .with_surfaces(
+            group
+                .surfaces
+                .iter()
+                .map(|s| model.surfaces[s.0].name.to_string()),
+        );
+    // As many labels as names: at most MAX_NAMED of each kind, then how many more.
+    let coupled = group.surfaces.iter().skip(1);
+    for s in coupled.clone().take(crate::diagnostic::MAX_NAMED) {
         d = d.with_secondary(
             model.surfaces[s.0].name_span,
             "coupled through shared curves",
         );
     }
-    for c in &group.curves {
-        let curve = &model.curves[c.0];
+    let hard: Vec<&crate::model::Curve> = group
+        .curves
+        .iter()
+        .map(|c| &model.curves[c.0])
+        .filter(|c| c.attrs.hard.is_some())
+        .collect();
+    for curve in hard.iter().take(crate::diagnostic::MAX_NAMED) {
         if let Some(span) = curve.attrs.hard {
             d = d.with_secondary(span, format!("`{}` is hard-set here", curve.name));
         }
+    }
+    if hard.len() > crate::diagnostic::MAX_NAMED {
+        d = d.with_note(format!(
+            "the group has {} more hard-set curves",
+            crate::diagnostic::thousands(hard.len() - crate::diagnostic::MAX_NAMED)
+        ));
     }
     let mut constraint_spans: Vec<Span> = block
         .rows

@@ -695,6 +695,7 @@ fn a_deadline_after_a_feasible_point_keeps_it_with_a_warning() {
         feasible_not_optimal(6),
         general(),
         Vec::new(),
+        &Observer::default(),
     );
     let a = a.expect("the feasible point is kept");
     assert_eq!(a.status, Status::TimeLimit);
@@ -721,6 +722,7 @@ fn a_deadline_after_a_feasible_point_keeps_it_with_a_warning() {
         broken,
         general(),
         Vec::new(),
+        &Observer::default(),
     );
     assert!(a.is_none());
     assert_eq!(diags[0].code, Code::E0901);

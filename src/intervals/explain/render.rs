@@ -486,6 +486,8 @@ pub fn diagnostic(
     let forms: Vec<LinearForm> = items.iter().map(|&i| linear_form(problem, i)).collect();
     let mut labels = Labels::default();
     let mut notes = Vec::new();
+    // The curves a note lists in full, for the JSON (the text names at most ten).
+    let mut listed: Vec<String> = Vec::new();
     let (code, message, primary, primary_text) = match &explanation.certificate {
         Certificate::Farkas { multipliers, .. } => {
             farkas_text(&ctx, items, &forms, multipliers, &mut notes)
@@ -499,12 +501,12 @@ pub fn diagnostic(
             rounding_text(&ctx, items, &forms, *lower, *upper, &mut notes)
         }
         Certificate::IntegerOnly => {
-            let curves = name_list(
-                block
-                    .variables
-                    .iter()
-                    .map(|&v| problem.variable(v).name.as_str()),
-            );
+            listed = block
+                .variables
+                .iter()
+                .map(|&v| problem.variable(v).name.to_string())
+                .collect();
+            let curves = name_list(listed.iter().map(String::as_str));
             notes.push(format!(
                 "the rules below have a fractional solution but no whole-number one; the curves involved: {curves}"
             ));
@@ -531,7 +533,7 @@ pub fn diagnostic(
     if !explanation.irreducible {
         notes.push("the search for the smallest set of rules stopped early; some of these may not be needed".to_string());
     }
-    let mut d = Diagnostic::at(code, message, primary, primary_text);
+    let mut d = Diagnostic::at(code, message, primary, primary_text).with_curves(listed);
     for (span, text) in labels.0.into_iter().filter(|(s, _)| *s != primary) {
         d = d.with_secondary(span, text);
     }
