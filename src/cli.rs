@@ -57,8 +57,10 @@ pub enum Command {
   meshc solve plate.mesh --emit mps -o plate.mps         # the same in free MPS
   meshc solve plate.mesh --emit geo -o plate.geo         # gmsh geometry with the counts
 
-`--emit lp|mps` writes the file also when no assignment exists (exit 3, or 4 for the time
-limit): the solver will then report the model infeasible. `--emit geo` needs an assignment.
+`--emit lp|mps` writes the problem as soon as corners are picked, without solving it (exit 0,
+also for a model without any assignment: the solver will report it infeasible); `auto` surfaces
+are written with their first choice of scheme and corners, listed in the file's header.
+`--emit geo` needs an assignment.
 
 Exit codes: 0 solved (also when the time limit stopped the search after an assignment was
 found: status `time_limit` and a warning), 1 errors in the input, 2 usage or I/O error,
@@ -86,6 +88,8 @@ of exactly those intervals (a triangle: its three quads) with its smallest scale
 surfaces with their vertex types (E end, S side, C corner, R reversal) and sides coloured by
 direction, and surfaces whose corners or intervals fail in red with the reason. The picture is
 written also when the model is infeasible (exit 3); input errors leave nothing to draw (exit 1).
+Like `check`, it has a budget of 10 s (`--time-limit`): when it runs out the picture is drawn
+with what is known (corners, no interval counts) and a warning (W0503).
 `-o` ending in `.png` writes PNG (text drawn with the system's fonts), anything else SVG.
 
 Examples:
@@ -203,9 +207,11 @@ pub struct AssignArgs {
     /// What "close to the goals" means.
     #[arg(long, value_enum, default_value_t = Objective::Relative)]
     pub objective: Objective,
-    /// Stop the interval search after this many seconds (the best assignment found is kept,
-    /// with a proven bound). Default: none for `solve`, 10 seconds for `check`. `solve` ends
-    /// within a second of it whatever stage it is in (E0502, exit 4).
+    /// Stop after this many seconds from the command's start, corner picking and every round of
+    /// `auto` choosing again included (the best assignment found is kept, with a proven bound).
+    /// Default: none for `solve`, 10 seconds per file for `check` and `render`, whose running
+    /// out is a warning (W0503). `solve` ends within a second of it whatever stage it is in
+    /// (E0502, exit 4).
     #[arg(long, value_name = "SECONDS", value_parser = parse_seconds)]
     pub time_limit: Option<std::time::Duration>,
 }
@@ -686,7 +692,7 @@ fn budget_warnings(diagnostics: &mut [Diagnostic], command: &str, budget: std::t
         let mut warning = Diagnostic::new(
             Code::W0503,
             format!(
-                "`meshc {command}` stopped the interval stage when its budget of {} s ran out: whether every curve can get an interval count is not known yet",
+                "`meshc {command}` ran out of its budget of {} s: whether every curve can get an interval count is not known yet",
                 budget.as_secs_f64()
             ),
             d.primary.clone(),
@@ -718,6 +724,7 @@ pub fn check(args: &CheckArgs) -> i32 {
         let (source, compiled) = match read_source(path) {
             Ok(source) => {
                 let mut compiled = compile(&source, &options, Stage::Corners);
+                budget_warnings(&mut compiled.diagnostics, "check", budget);
                 ProgressLine::suspend(&progress, || {
                     print_diagnostics(&source, &compiled.diagnostics, &args.common)
                 });
@@ -945,7 +952,9 @@ pub fn solve(args: &SolveArgs) -> i32 {
 /// `meshc render`: draw what every stage decided ([`emit::render`]) and write it atomically to
 /// `-o` as SVG or PNG. Corners are picked surface by surface, so a surface that fails is drawn
 /// (in red, with its diagnostic) beside the others; without an assignment there are no mesh
-/// nodes or grids. Diagnostics are printed as `--format` says (JSON on stdout).
+/// nodes or grids. The run has a budget ([`CHECK_TIME_BUDGET`] or `--time-limit`): when it runs
+/// out the picture has what is known, with W0503. Diagnostics are printed as `--format` says
+/// (JSON on stdout).
 pub fn render(args: &RenderArgs) -> i32 {
     let mut options = Options {
         intervals: args.assign.options(),
@@ -972,8 +981,11 @@ pub fn render(args: &RenderArgs) -> i32 {
     let mut exit = compiled.exit_code();
     if let Some(model) = &compiled.model {
         let each;
+        let out_of_time = compiled.diagnostics.iter().any(|d| d.code == Code::W0503);
         let layouts = match &compiled.corners {
             Some(corners) => emit::layout_of_surface(model, corners),
+            // The budget ran out while corners were picked: the surfaces without them.
+            None if out_of_time => vec![None; model.surfaces.len()],
             None => {
                 each = corners::pick_each(model, &options.corners).0;
                 each.iter().map(Option::as_ref).collect()

@@ -107,12 +107,42 @@ pub fn compile(source: &Source, options: &Options, until: Stage) -> Compiled {
     if until < Stage::Corners {
         return finish(out);
     }
-    let (corners, diags) = corners::pick(
-        out.model.as_ref().expect("resolved above"),
-        &options.corners,
-    );
-    out.diagnostics.extend(diags);
-    out.corners = corners;
+    // With a deadline, corner picking (the provable algorithm or an exhaustive search on a
+    // large surface can take long) ends by it too.
+    let model = out.model.take().expect("resolved above");
+    let picked = match options.intervals.deadline {
+        Some(deadline) => {
+            let model = Arc::new(model);
+            let (worker_model, corner_options) = (Arc::clone(&model), options.corners);
+            let picked = within(deadline, move || {
+                corners::pick(&worker_model, &corner_options)
+            });
+            out.model = Some(Arc::try_unwrap(model).unwrap_or_else(|m| (*m).clone()));
+            picked
+        }
+        None => {
+            let picked = corners::pick(&model, &options.corners);
+            out.model = Some(model);
+            Some(picked)
+        }
+    };
+    match picked {
+        Some((corners, diags)) => {
+            out.diagnostics.extend(diags);
+            out.corners = corners;
+        }
+        None => {
+            let seconds = options
+                .intervals
+                .time_limit
+                .map_or(0.0, |t| t.as_secs_f64());
+            out.diagnostics.push(
+                intervals::time_limit_ran_out(seconds)
+                    .with_note("corner picking was still running: it was stopped at the deadline"),
+            );
+            return finish(out);
+        }
+    }
     if let Some(thread) = freeing {
         // Only freeing memory: a panic there would have nothing to report. Waited for here so
         // that the interval stage, run now or by [`assign_intervals`], starts with it freed.
@@ -223,6 +253,38 @@ pub fn assign_intervals(
             out.assignment = None;
             early
         }
+    }
+}
+
+/// `work` on a thread of its own, abandoned if it has not finished [`DEADLINE_GRACE`] after
+/// `deadline` (`None` then); a panic in it is raised here.
+fn within<T: Send + 'static>(
+    deadline: Instant,
+    work: impl FnOnce() -> T + Send + 'static,
+) -> Option<T> {
+    let (tx, rx) = mpsc::channel();
+    // Shared so that without a thread it still runs, here.
+    let work = Arc::new(std::sync::Mutex::new(Some(work)));
+    let worker_work = Arc::clone(&work);
+    let worker = std::thread::Builder::new()
+        .name("meshc-stage".into())
+        .spawn(move || {
+            let work = worker_work.lock().ok().and_then(|mut w| w.take());
+            if let Some(work) = work {
+                let _ = tx.send(work());
+            }
+        });
+    let Ok(worker) = worker else {
+        let work = work.lock().ok().and_then(|mut w| w.take());
+        return work.map(|w| w());
+    };
+    match rx.recv_timeout((deadline + DEADLINE_GRACE).saturating_duration_since(Instant::now())) {
+        Ok(result) => Some(result),
+        Err(mpsc::RecvTimeoutError::Timeout) => None,
+        Err(mpsc::RecvTimeoutError::Disconnected) => match worker.join() {
+            Err(panic) => std::panic::resume_unwind(panic),
+            Ok(()) => None,
+        },
     }
 }
 

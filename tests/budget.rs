@@ -71,7 +71,7 @@ fn checks_budget_covers_autos_rounds_and_running_out_is_a_warning() {
     let stderr = text(&out.stderr);
     assert_eq!(out.status.code(), Some(0), "{stderr}");
     assert!(
-        stderr.contains("[W0503] Warning: `meshc check` stopped the interval stage when its budget of 3 s ran out"),
+        stderr.contains("[W0503] Warning: `meshc check` ran out of its budget of 3 s"),
         "{stderr}"
     );
     assert!(!stderr.contains("Error"), "{stderr}");
@@ -285,4 +285,45 @@ fn emit_lp_on_a_slow_auto_model_is_written_at_once() {
             "{header:#?}"
         );
     }
+}
+
+/// Corner picking is within the budget too: an exhaustive search over the 8 million corner sets
+/// of a 120-gon (about 3 s in a release build, more in a debug one) is stopped at the budget.
+#[test]
+fn checks_budget_covers_corner_picking() {
+    use std::fmt::Write;
+    let n = 120;
+    let mut model = String::new();
+    for k in 0..n {
+        let a = std::f64::consts::TAU * k as f64 / n as f64;
+        let _ = writeln!(
+            model,
+            "vertex p{k} ({:.6}, {:.6})",
+            1000.0 * a.cos(),
+            1000.0 * a.sin()
+        );
+    }
+    for k in 0..n {
+        let _ = writeln!(model, "curve c{k} p{k} -> p{} soft 3", (k + 1) % n);
+    }
+    let names: Vec<String> = (0..n).map(|k| format!("c{k}")).collect();
+    let _ = writeln!(model, "surface ring map {{ loop {} }}", names.join(" "));
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("ring.mesh");
+    std::fs::write(&path, model).unwrap();
+    let (out, took) = meshc(
+        &["check", "--corners", "exhaustive", "--time-limit", "0.5"],
+        &path,
+    );
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    assert!(
+        stderr.contains("[W0503] Warning: `meshc check` ran out of its budget of 0.5 s"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("corner picking was still running"),
+        "{stderr}"
+    );
+    assert!(took < Duration::from_millis(500) + ROOM, "took {took:?}");
 }

@@ -728,3 +728,72 @@ fn a_deadline_after_a_feasible_point_keeps_it_with_a_warning() {
     assert_eq!(diags[0].code, Code::E0901);
     assert_eq!(crate::diagnostic::exit_code(&diags), 101);
 }
+
+/// E0501 for a large group names at most ten surfaces and hard-set curves (labels included)
+/// and says how many more; the diagnostic keeps every name for the JSON.
+#[test]
+fn a_large_group_is_named_in_part_and_kept_whole() {
+    use std::fmt::Write;
+    let mut text = String::new();
+    for i in 0..=12 {
+        let _ = writeln!(text, "vertex a{i} ({i}, 0)\nvertex b{i} ({i}, 1)");
+        let _ = writeln!(text, "curve w{i} a{i} -> b{i} soft 2");
+    }
+    for i in 0..12 {
+        let j = i + 1;
+        let _ = writeln!(
+            text,
+            "curve bot{i} a{i} -> a{j} hard 2\ncurve top{i} b{i} -> b{j} hard 2"
+        );
+        let _ = writeln!(
+            text,
+            "surface c{i} map {{ loop bot{i} w{j} -top{i} -w{i} corners a{i} a{j} b{j} b{i} }}"
+        );
+    }
+    let source = crate::source::Source::new("strip.mesh", text);
+    let compiled = crate::compile(&source, &crate::Options::default(), crate::Stage::Corners);
+    let (model, corners) = (compiled.model.unwrap(), compiled.corners.unwrap());
+    let problem = assemble::assemble(&model, &corners);
+    let blocks = problem.blocks();
+    let block = blocks
+        .iter()
+        .max_by_key(|b| b.variables.len())
+        .expect("a block");
+    let d = infeasible_group(&model, &problem, block);
+    assert_eq!(
+        d.message,
+        "no interval assignment exists for surfaces `c0`, `c1`, `c2`, `c3`, `c4`, `c5`, `c6`, `c7`, `c8`, `c9`, … and 2 more"
+    );
+    let coupled = d
+        .secondary
+        .iter()
+        .filter(|l| l.message.as_deref() == Some("coupled through shared curves"))
+        .count();
+    let hard = d
+        .secondary
+        .iter()
+        .filter(|l| {
+            l.message
+                .as_deref()
+                .is_some_and(|m| m.ends_with("is hard-set here"))
+        })
+        .count();
+    assert_eq!((coupled, hard), (10, 10), "{:#?}", d.secondary);
+    assert!(
+        d.notes
+            .iter()
+            .any(|n| n == "the group has 14 more hard-set curves"),
+        "{:#?}",
+        d.notes
+    );
+    assert!(
+        d.notes
+            .iter()
+            .any(|n| n.starts_with("the group's curves: `w0`,") && n.ends_with("… and 27 more")),
+        "{:#?}",
+        d.notes
+    );
+    assert_eq!(d.curves.len(), 37);
+    assert_eq!(d.surfaces.len(), 12);
+    assert_eq!(d.surfaces[11], "c11");
+}
