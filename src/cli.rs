@@ -721,6 +721,10 @@ pub fn check(args: &CheckArgs) -> i32 {
     let mut results = Vec::with_capacity(args.files.len());
     for path in &args.files {
         options.intervals.deadline = Some(std::time::Instant::now() + budget);
+        ProgressLine::say(
+            &progress,
+            format!("{path}: reading the model and picking corners"),
+        );
         let (source, compiled) = match read_source(path) {
             Ok(source) => {
                 let mut compiled = compile(&source, &options, Stage::Corners);
@@ -1160,6 +1164,13 @@ impl ProgressLine {
             });
         options.observer = intervals::Observer::new(std::sync::Arc::new(Bar(bar.clone())));
         Some(ProgressLine { bar, over })
+    }
+
+    /// Say what the command does now (the interval stage says the rest).
+    fn say(line: &Option<ProgressLine>, what: String) {
+        if let Some(l) = line {
+            l.bar.set_message(what);
+        }
     }
 
     /// Run `print` with the line (if any) out of the way.
