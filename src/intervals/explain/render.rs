@@ -228,7 +228,17 @@ impl Ctx<'_> {
                                 self.model.curves[u.curve.0].name.to_string()
                             })
                             .collect();
-                        let text = format!("{which} `{}`", names.join(" "));
+                        // A side of a long strip has thousands of curves: ten are named.
+                        let max = crate::diagnostic::MAX_NAMED;
+                        let text = if names.len() > max {
+                            format!(
+                                "{which} `{}` … and {} more",
+                                names[..max].join(" "),
+                                crate::diagnostic::thousands(names.len() - max)
+                            )
+                        } else {
+                            format!("{which} `{}`", names.join(" "))
+                        };
                         for span in contiguous(
                             (0..side.len).map(|j| s.outer.uses[(side.first + j) % n].span),
                         ) {

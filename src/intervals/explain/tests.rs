@@ -541,3 +541,51 @@ fn every_help_fix_of_every_infeasible_fixture_makes_it_solve() {
     assert!(fixtures >= 26, "only {fixtures} infeasible fixtures");
     assert!(checked >= 81, "only {checked} fixes checked");
 }
+
+/// A mapped side of many curves is named by its first ten and how many more.
+#[test]
+fn a_long_side_is_named_in_part() {
+    use std::fmt::Write;
+    // `lower`'s bottom (12 curves) equals `mid`, which `upper` makes equal to its top, hard 5.
+    let mut text = String::from(
+        "vertex a (0, 0)\nvertex b (12, 0)\nvertex c (12, 1)\nvertex d (0, 1)\n\
+         vertex f (12, 2)\nvertex g (0, 2)\n",
+    );
+    for i in 1..12 {
+        let _ = writeln!(text, "vertex m{i} ({i}, 0)");
+    }
+    let stop = |i: usize| match i {
+        0 => "a".to_string(),
+        12 => "b".to_string(),
+        i => format!("m{i}"),
+    };
+    let mut bottom = Vec::new();
+    for i in 0..12 {
+        let _ = writeln!(text, "curve e{i} {} -> {} soft 1", stop(i), stop(i + 1));
+        bottom.push(format!("e{i}"));
+    }
+    text += "curve r1 b -> c\ncurve mid c -> d\ncurve l1 d -> a\n\
+             curve r2 c -> f\ncurve top f -> g hard 5\ncurve l2 g -> d\n";
+    let _ = writeln!(
+        text,
+        "surface lower map {{ loop {} r1 mid l1 corners a b c d }}",
+        bottom.join(" ")
+    );
+    text += "surface upper map { loop -mid r2 top l2 corners d c f g }\n";
+    let source = crate::source::Source::new("long.mesh", text);
+    let compiled = crate::compile(&source, &crate::Options::default(), crate::Stage::Intervals);
+    let d = compiled
+        .diagnostics
+        .iter()
+        .find(|d| d.is_error())
+        .expect("12 curves of at least 1 cannot add up to 5");
+    let labels: Vec<&str> = std::iter::once(&d.primary)
+        .chain(&d.secondary)
+        .filter_map(|l| l.message.as_deref())
+        .collect();
+    assert!(
+        labels.contains(&"side `e0 e1 e2 e3 e4 e5 e6 e7 e8 e9` … and 2 more"),
+        "{}: {labels:#?}",
+        d.message
+    );
+}
