@@ -228,7 +228,17 @@ impl Ctx<'_> {
                                 self.model.curves[u.curve.0].name.to_string()
                             })
                             .collect();
-                        let text = format!("{which} `{}`", names.join(" "));
+                        // A side of a long strip has thousands of curves: ten are named.
+                        let max = crate::diagnostic::MAX_NAMED;
+                        let text = if names.len() > max {
+                            format!(
+                                "{which} `{}` … and {} more",
+                                names[..max].join(" "),
+                                crate::diagnostic::thousands(names.len() - max)
+                            )
+                        } else {
+                            format!("{which} `{}`", names.join(" "))
+                        };
                         for span in contiguous(
                             (0..side.len).map(|j| s.outer.uses[(side.first + j) % n].span),
                         ) {
@@ -486,6 +496,8 @@ pub fn diagnostic(
     let forms: Vec<LinearForm> = items.iter().map(|&i| linear_form(problem, i)).collect();
     let mut labels = Labels::default();
     let mut notes = Vec::new();
+    // The curves a note lists in full, for the JSON (the text names at most ten).
+    let mut listed: Vec<String> = Vec::new();
     let (code, message, primary, primary_text) = match &explanation.certificate {
         Certificate::Farkas { multipliers, .. } => {
             farkas_text(&ctx, items, &forms, multipliers, &mut notes)
@@ -499,12 +511,12 @@ pub fn diagnostic(
             rounding_text(&ctx, items, &forms, *lower, *upper, &mut notes)
         }
         Certificate::IntegerOnly => {
-            let curves = name_list(
-                block
-                    .variables
-                    .iter()
-                    .map(|&v| problem.variable(v).name.as_str()),
-            );
+            listed = block
+                .variables
+                .iter()
+                .map(|&v| problem.variable(v).name.to_string())
+                .collect();
+            let curves = name_list(listed.iter().map(String::as_str));
             notes.push(format!(
                 "the rules below have a fractional solution but no whole-number one; the curves involved: {curves}"
             ));
@@ -531,7 +543,7 @@ pub fn diagnostic(
     if !explanation.irreducible {
         notes.push("the search for the smallest set of rules stopped early; some of these may not be needed".to_string());
     }
-    let mut d = Diagnostic::at(code, message, primary, primary_text);
+    let mut d = Diagnostic::at(code, message, primary, primary_text).with_curves(listed);
     for (span, text) in labels.0.into_iter().filter(|(s, _)| *s != primary) {
         d = d.with_secondary(span, text);
     }
