@@ -64,6 +64,15 @@ fn main() {
                 models::mixed_grid(ra, 13),
             )
             .expect("written");
+            // (d) the brick wall: about 2.5 curves per brick, bricks 3:2 wide as the rows.
+            let bricks = label.parse::<f64>().expect("a number") / 2.5;
+            let rows = (bricks / 1.5).sqrt().round() as usize;
+            let per_row = (bricks / rows as f64).round() as usize;
+            std::fs::write(
+                dir.join(format!("d-{label}.mesh")),
+                models::brick_wall(per_row, rows, 14, 3.3, 0),
+            )
+            .expect("written");
         }
         std::fs::write(dir.join("ring-99999.mesh"), models::paved_ring(99_999, 3))
             .expect("written");

@@ -160,6 +160,72 @@ fn mapped_grids_beyond_the_general_path_are_certified_optimal() {
     assert!(networks >= 100, "{networks} network blocks certified");
 }
 
+/// Brick walls (T-junctions: one network block that is neither a chain nor a necklace) go to
+/// the network method: on small walls the same counts as the general path, on walls too large
+/// for it every block certified optimal by the independent certificate; a wall whose hard
+/// counts contradict each other is reported infeasible (E0501), never solved wrongly.
+#[test]
+fn brick_walls_are_settled_exactly_by_the_network_method() {
+    let mut network_blocks = 0;
+    for seed in 0..30u64 {
+        let hard = if seed % 3 == 0 { 10 } else { 0 };
+        let scale = [1.0, 2.5, 3.3][(seed % 3) as usize];
+        let text = models::brick_wall(2 + (seed % 2) as usize, 2, seed, scale, hard);
+        let source = Source::new("brick.mesh", text.clone());
+        let out = compile(&source, &Options::default(), Stage::Corners);
+        if out.exit_code() != 0 {
+            continue;
+        }
+        let (model, corners) = (out.model.unwrap(), out.corners.unwrap());
+        let (a, da) = intervals::assign(&model, &corners, &IntervalOptions::default());
+        let general = IntervalOptions {
+            general_only: true,
+            ..IntervalOptions::default()
+        };
+        let (b, _) = intervals::assign(&model, &corners, &general);
+        match (a, b) {
+            (Some(a), Some(b)) => {
+                assert_eq!(a.intervals, b.intervals, "seed {seed}:\n{text}");
+                network_blocks += a
+                    .proof
+                    .blocks
+                    .iter()
+                    .filter(|s| s.method == meshc::intervals::exact::Method::Network)
+                    .count();
+            }
+            (None, None) => assert!(da.iter().any(|d| d.code == meshc::codes::Code::E0501)),
+            (a, b) => panic!(
+                "seed {seed}: fast {:?}, general {:?}",
+                a.is_some(),
+                b.is_some()
+            ),
+        }
+    }
+    assert!(
+        network_blocks >= 10,
+        "{network_blocks} blocks by the network method"
+    );
+    for seed in 0..4u64 {
+        let source = Source::new(
+            "brick.mesh",
+            models::brick_wall(8 + seed as usize, 6, seed, 3.3, 0),
+        );
+        let out = compile(&source, &Options::default(), Stage::Intervals);
+        assert_eq!(out.exit_code(), 0, "{:?}", out.diagnostics.first());
+        let a = out.assignment.as_ref().expect("solved");
+        assert!(a.proof.exact, "seed {seed}");
+        let (model, corners) = (out.model.as_ref().unwrap(), out.corners.as_ref().unwrap());
+        let certified = certified(
+            "brick.mesh",
+            model,
+            corners,
+            ObjectiveKind::Relative,
+            &a.values,
+        );
+        assert!(certified >= 1, "seed {seed}");
+    }
+}
+
 /// A mixed grid too large for the general path whose network relaxation breaks triangle and
 /// parity rows: it is repaired without proof, and says so everywhere: W0502, `exact: false`, a
 /// lower bound no larger than the worst deviation reached (here equal).

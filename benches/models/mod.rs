@@ -8,6 +8,11 @@
 //! * [`paved_grid`]: generator (b), an R × R grid of paved cells, every inner curve on two of
 //!   them, goals below and above 1 and halfway between counts, so odd sums are common.
 //! * [`paved_ring`]: one paved polygon of `n` curves, each with goal `goal`.
+//! * [`brick_wall`]: mapped cells laid like bricks (every other row shifted by half a cell), so
+//!   each cell's bottom and top are two curves shared with two different cells: one network
+//!   of T-junctions that is neither a chain nor a necklace, as in real models; goals from
+//!   length × `scale` ± 25%, about `hard_percent`% of the curves hard-set to their rounded
+//!   length (consistent only by chance: some seeds are infeasible).
 #![allow(dead_code)] // each bench or test uses some of these
 
 use std::fmt::Write;
@@ -233,5 +238,61 @@ pub fn paved_ring(n: usize, goal: u32) -> String {
         let _ = write!(t, " c{k}");
     }
     t.push_str(" }\n");
+    t
+}
+
+/// Generator (d): a brick wall of `nx` × `ny` mapped cells, two units wide and one high, every
+/// odd row shifted by one unit (see the module doc).
+pub fn brick_wall(nx: usize, ny: usize, seed: u64, scale: f64, hard_percent: u64) -> String {
+    let mut rng = Lcg(seed);
+    let width = 2 * nx;
+    let mut t = String::with_capacity(nx * ny * 300);
+    for x in 0..=width {
+        for y in 0..=ny {
+            let _ = writeln!(t, "vertex v{x}_{y} ({x}, {y})");
+        }
+    }
+    let goal = |rng: &mut Lcg| {
+        if rng.below(100) < hard_percent {
+            format!("hard {}", (scale.round() as i64).max(1))
+        } else {
+            // length 1 × scale × (0.75 … 1.25), two decimals
+            let g = scale * (75 + rng.below(51)) as f64 / 100.0;
+            format!("soft {:.2}", g.max(0.1))
+        }
+    };
+    for y in 0..=ny {
+        for x in 0..width {
+            let g = goal(&mut rng);
+            let _ = writeln!(t, "curve h{x}_{y} v{x}_{y} -> v{}_{y} {g}", x + 1);
+        }
+    }
+    for y in 0..ny {
+        let shift = y % 2;
+        let mut xs: Vec<usize> = (shift..=width).step_by(2).collect();
+        if xs[0] != 0 {
+            xs.insert(0, 0);
+        }
+        if *xs.last().unwrap() != width {
+            xs.push(width);
+        }
+        for &x in &xs {
+            let g = goal(&mut rng);
+            let _ = writeln!(t, "curve w{x}_{y} v{x}_{y} -> v{x}_{} {g}", y + 1);
+        }
+        for pair in xs.windows(2) {
+            let (a, b) = (pair[0], pair[1]);
+            let bottom: Vec<String> = (a..b).map(|x| format!("h{x}_{y}")).collect();
+            let top: Vec<String> = (a..b).rev().map(|x| format!("-h{x}_{}", y + 1)).collect();
+            let _ = writeln!(
+                t,
+                "surface c{a}_{y} map {{ loop {} w{b}_{y} {} -w{a}_{y} corners v{a}_{y} v{b}_{y} v{b}_{} v{a}_{} }}",
+                bottom.join(" "),
+                top.join(" "),
+                y + 1,
+                y + 1
+            );
+        }
+    }
     t
 }

@@ -12,14 +12,9 @@ use crate::intervals::{Assignment, Level, ObjectiveKind, Status};
 use crate::model::Model;
 
 /// A deviation for people: `0.125`, `1.333`, `inf`.
+/// A deviation as printed (see `impl Display for Level`).
 pub fn level(level: &Level) -> String {
-    match level {
-        Level::Infinite => "inf".to_string(),
-        l => {
-            let s = format!("{:.3}", l.to_f64());
-            s
-        }
-    }
+    level.to_string()
 }
 
 fn table(rows: &[Vec<String>]) -> String {

@@ -725,7 +725,7 @@ pub fn assign_reusing(
                 format!(
                     "{} coupled soft curves settled by {how} without a proof of optimality: the optimum's worst deviation is at least {}",
                     soft_in(block),
-                    crate::emit::text::level(&bound),
+                    bound,
                 ),
                 Label::new(names.span, "this group is solved as one"),
             )

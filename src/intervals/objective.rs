@@ -62,6 +62,16 @@ impl Level {
     }
 }
 
+/// As meshc prints a deviation: three decimals, or `inf`.
+impl std::fmt::Display for Level {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Level::Infinite => f.write_str("inf"),
+            l => write!(f, "{:.3}", l.to_f64()),
+        }
+    }
+}
+
 /// The deviation of `x` intervals from `goal`.
 pub fn deviation(kind: ObjectiveKind, goal: &BigRational, x: i64) -> Level {
     let x = BigRational::from_integer(BigInt::from(x));
