@@ -797,22 +797,25 @@ pub fn solve(args: &SolveArgs) -> i32 {
         4 => "time_limit",
         _ => "error",
     };
-    let json_document = || match solved {
+    // Written as it is produced, never held whole.
+    let json_document = |w: &mut dyn Write| match solved {
         Some((model, corners, assignment)) => {
-            emit::json::solved(model, corners, assignment, json_diagnostics())
+            emit::json::write_solved(model, corners, assignment, json_diagnostics(), w)
         }
-        None => emit::json::unsolved(status, json_diagnostics()),
+        None => emit::json::write_unsolved(status, json_diagnostics(), w),
     };
     let mut note: Option<String> = None;
+    // The LP and MPS comments are written from the problem, so it outlives the match.
+    let problem;
     let text: Option<Document> = match args.emit {
-        None if json_format => solved.map(|_| Document::Text(json_document())),
+        None if json_format => solved.map(|_| Document::Json(&json_document)),
         None => {
             solved.map(|(m, c, a)| Document::Text(emit::text::report_with(m, c, a, args.quality)))
         }
-        Some(Emit::Json) => Some(Document::Text(json_document())),
+        Some(Emit::Json) => Some(Document::Json(&json_document)),
         Some(kind @ (Emit::Lp | Emit::Mps)) => match (&compiled.model, &compiled.corners) {
             (Some(model), Some(corners)) if matches!(exit, 0 | 3 | 4) => {
-                let problem = intervals::assemble::assemble(model, corners);
+                problem = intervals::assemble::assemble(model, corners);
                 let mut formulation = emit::formulation::build(model, &source, &problem);
                 if exit != 0 {
                     formulation.header.push(format!(
@@ -845,12 +848,9 @@ pub fn solve(args: &SolveArgs) -> i32 {
             }
         },
         Some(Emit::Geo) => match solved {
-            Some((model, corners, assignment)) => Some(Document::Text(emit::geo::render(
-                model,
-                corners,
-                assignment,
-                &source.name,
-            ))),
+            Some((model, corners, assignment)) => {
+                Some(Document::Geo(model, corners, assignment, &source.name))
+            }
             None => {
                 note = Some("no geo file was written: it needs an interval assignment".to_string());
                 None
@@ -888,13 +888,13 @@ pub fn solve(args: &SolveArgs) -> i32 {
         },
         None => {
             if json_format && export.is_none() {
-                out(&json_document());
+                out_with(json_document);
             }
         }
     }
     // With `--format json` and an export, the JSON document still goes to stdout.
     if json_format && export.is_some() && !write_failed {
-        out(&json_document());
+        out_with(json_document);
     }
     exit
 }
@@ -1034,19 +1034,38 @@ fn out(text: &str) {
         .and_then(|()| stdout.flush());
 }
 
-/// What `meshc solve` writes: text made whole, or an LP or MPS file written as it is produced
-/// (on the largest models the file is larger than everything else meshc holds).
-enum Document {
-    Text(String),
-    Formulation(Emit, emit::formulation::Formulation),
+/// Write to stdout as `write` produces it (buffered), ignoring write errors as [`out`] does.
+fn out_with(write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) {
+    let stdout = std::io::stdout();
+    let mut w = std::io::BufWriter::with_capacity(1 << 16, stdout.lock());
+    let _ = write(&mut w).and_then(|()| w.flush());
 }
 
-impl Document {
+/// What `meshc solve` writes, each written as it is produced (on the largest models the
+/// document is larger than everything else meshc holds): the text report, the JSON document,
+/// an LP or MPS file, or a `.geo` script.
+enum Document<'a> {
+    Text(String),
+    Json(&'a dyn Fn(&mut dyn Write) -> std::io::Result<()>),
+    Formulation(Emit, emit::formulation::Formulation<'a>),
+    Geo(
+        &'a crate::model::Model,
+        &'a corners::Corners,
+        &'a intervals::Assignment,
+        &'a str,
+    ),
+}
+
+impl Document<'_> {
     fn write_to(&self, w: &mut dyn Write) -> std::io::Result<()> {
         match self {
             Document::Text(text) => w.write_all(text.as_bytes()),
+            Document::Json(write) => write(w),
             Document::Formulation(Emit::Lp, f) => emit::lp::write(f, w),
             Document::Formulation(_, f) => emit::mps::write(f, w),
+            Document::Geo(model, corners, assignment, name) => {
+                emit::geo::write(model, corners, assignment, name, w)
+            }
         }
     }
 }
@@ -1108,15 +1127,27 @@ pub fn corners_command(args: &CornersArgs) -> i32 {
             .iter()
             .map(|d| diagnostic::to_json(source, d))
             .collect();
-        let surfaces = report.map_or(serde_json::Value::Array(Vec::new()), |(m, c)| {
-            corners::report::json(m, c)
+        // Streamed: the document is never held whole (on a large model it is far larger
+        // than the corners it describes). Keys in alphabetical order, as always printed.
+        #[derive(serde::Serialize)]
+        struct Doc<'a> {
+            diagnostics: Vec<serde_json::Value>,
+            surfaces: corners::report::Surfaces<'a>,
+            version: u32,
+        }
+        let doc = Doc {
+            // As values, so their keys are sorted too.
+            diagnostics: diagnostics
+                .iter()
+                .map(|d| serde_json::to_value(d).expect("diagnostics serialize"))
+                .collect(),
+            surfaces: corners::report::Surfaces::new(report),
+            version: 1,
+        };
+        out_with(|w| {
+            serde_json::to_writer_pretty(&mut *w, &doc)?;
+            w.write_all(b"\n")
         });
-        let doc = serde_json::json!({
-            "version": 1,
-            "surfaces": surfaces,
-            "diagnostics": diagnostics,
-        });
-        out(&(serde_json::to_string_pretty(&doc).expect("report serializes") + "\n"));
     } else if let Some((model, corners)) = report {
         out(&corners::report::text(model, corners));
     }

@@ -10,7 +10,8 @@
 
 use super::{Corners, Layout, LayoutKind, Quality};
 use crate::model::Model;
-use serde_json::{json, Value};
+use serde::{Serialize, Serializer};
+use serde_json::Value;
 use std::fmt::Write;
 
 /// One side: its corner vertices and its curves as `(name, reversed)`.
@@ -175,97 +176,215 @@ fn round(x: f64) -> f64 {
     (x * 1e6).round() / 1e6
 }
 
-/// The JSON report: `[{"name", "scheme", "method", "corners", "sides", "quality", "auto"}]`.
+/// The JSON report as a value (for tests; the CLI streams [`Surfaces`]).
 pub fn json(model: &Model, corners: &Corners) -> Value {
-    let surfaces: Vec<Value> = corners
-        .layouts
-        .iter()
-        .map(|layout| {
-            let surface = model.surface(layout.surface);
-            let corners: Vec<Value> = corner_positions(layout)
+    serde_json::to_value(Surfaces::new(Some((model, corners)))).expect("plain data serializes")
+}
+
+/// The JSON report, `[{"auto", "corners", "loops", "method", "name", ...}]`, serialized surface
+/// by surface as it is written (never held whole: on a large model the document is much larger
+/// than the corners). Keys are in alphabetical order, as the report has always printed them.
+pub struct Surfaces<'a> {
+    report: Option<(&'a Model, &'a Corners)>,
+}
+
+impl<'a> Surfaces<'a> {
+    /// The surfaces of `corners` (an empty list without a model and its corners).
+    pub fn new(report: Option<(&'a Model, &'a Corners)>) -> Surfaces<'a> {
+        Surfaces { report }
+    }
+}
+
+impl Serialize for Surfaces<'_> {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let Some((model, corners)) = self.report else {
+            return serializer.collect_seq(std::iter::empty::<()>());
+        };
+        serializer.collect_seq(
+            corners
+                .layouts
                 .iter()
-                .map(|&p| json!({"vertex": model.vertex(surface.outer.uses[p].start).name}))
-                .collect();
-            let sides: Vec<Value> = sides(model, layout)
-                .iter()
-                .map(|s| {
-                    let pieces: Vec<Value> = s
-                        .curves
-                        .iter()
-                        .map(|(name, rev)| json!({"curve": name, "reversed": rev}))
-                        .collect();
-                    json!({"from": s.from, "to": s.to, "pieces": pieces})
-                })
-                .collect();
-            let total = quality(layout).map(|q| q.total());
-            let quality = quality(layout).map(|q| {
-                json!({
-                    "total": round(q.total()),
-                    "corner_angle": round(q.corner_angle),
-                    "turn_angle": round(q.turn_angle),
-                    "interval_ratio": round(q.interval_ratio),
-                })
-            });
-            let mut v = json!({
-                "name": surface.name,
-                "scheme": layout.scheme.as_str(),
-                "method": layout.method.map(|m| m.as_str()),
-                "corners": corners,
-                "sides": sides,
-                "quality": quality,
-            });
-            if let Some(p) = layout.provisional {
-                v["provisional"] = json!(p.describe());
-            }
-            if let Some(case) = layout.method.and_then(|m| m.provable_case()) {
-                v["provable_case"] = json!(case.as_str());
-            }
-            if let (Some(shift), Some(total)) = (layout.method.and_then(|m| m.shift()), total) {
-                v["shifted"] = json!({
-                    "moves": shift.moves,
-                    "quality_before": round(shift.before),
-                    "improvement": round(shift.before - total),
-                });
-            }
-            if let LayoutKind::Submap { typing } = &layout.kind {
-                let loops: Vec<Value> = surface
+                .map(|layout| SurfaceJson { model, layout }),
+        )
+    }
+}
+
+struct SurfaceJson<'a> {
+    model: &'a Model,
+    layout: &'a Layout,
+}
+
+#[derive(Serialize)]
+struct VertexJson<'a> {
+    vertex: &'a str,
+}
+
+#[derive(Serialize)]
+struct PieceJson<'a> {
+    curve: &'a str,
+    reversed: bool,
+}
+
+#[derive(Serialize)]
+struct SideJson<'a> {
+    from: &'a str,
+    pieces: Vec<PieceJson<'a>>,
+    to: &'a str,
+}
+
+#[derive(Serialize)]
+struct QualityJson {
+    corner_angle: f64,
+    interval_ratio: f64,
+    total: f64,
+    turn_angle: f64,
+}
+
+#[derive(Serialize)]
+struct ShiftedJson {
+    improvement: f64,
+    moves: u32,
+    quality_before: f64,
+}
+
+#[derive(Serialize)]
+struct LoopUseJson<'a> {
+    curve: &'a str,
+    direction: &'a str,
+    reversed: bool,
+    #[serde(rename = "type")]
+    kind: &'a str,
+    vertex: &'a str,
+}
+
+#[derive(Serialize)]
+struct CandidateJson<'a> {
+    feasible: bool,
+    note: &'a str,
+    scheme: &'a str,
+}
+
+#[derive(Serialize)]
+struct AutoJson<'a> {
+    candidates: Vec<CandidateJson<'a>>,
+    map_quality: Option<f64>,
+    threshold: f64,
+    why: &'a str,
+}
+
+/// One surface's object, keys in alphabetical order.
+#[derive(Serialize)]
+struct SurfaceFields<'a> {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    auto: Option<AutoJson<'a>>,
+    corners: Vec<VertexJson<'a>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    loops: Option<Vec<Vec<LoopUseJson<'a>>>>,
+    method: Option<&'a str>,
+    name: &'a str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    provable_case: Option<&'a str>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    provisional: Option<&'a str>,
+    quality: Option<QualityJson>,
+    scheme: &'a str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    shifted: Option<ShiftedJson>,
+    sides: Vec<SideJson<'a>>,
+}
+
+impl Serialize for SurfaceJson<'_> {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let (model, layout) = (self.model, self.layout);
+        let surface = model.surface(layout.surface);
+        let vertex = |p: usize| model.vertex(surface.outer.uses[p].start).name.as_str();
+        let uses = &surface.outer.uses;
+        let n = uses.len();
+        let sides = layout
+            .sides(n)
+            .iter()
+            .map(|side| SideJson {
+                from: vertex(side.first % n),
+                pieces: (0..side.len)
+                    .map(|k| {
+                        let u = &uses[(side.first + k) % n];
+                        PieceJson {
+                            curve: model.curve(u.curve).name.as_str(),
+                            reversed: u.reversed,
+                        }
+                    })
+                    .collect(),
+                to: vertex((side.first + side.len) % n),
+            })
+            .collect();
+        let total = quality(layout).map(|q| q.total());
+        let loops = match &layout.kind {
+            LayoutKind::Submap { typing } => Some(
+                surface
                     .loops()
                     .enumerate()
                     .map(|(l, lp)| {
-                        let uses: Vec<Value> = lp
-                            .uses
+                        lp.uses
                             .iter()
                             .enumerate()
-                            .map(|(i, u)| {
-                                json!({
-                                    "vertex": model.vertex(u.start).name,
-                                    "type": typing.vertex_types[l][i].as_str(),
-                                    "curve": model.curve(u.curve).name,
-                                    "reversed": u.reversed,
-                                    "direction": typing.directions[l][i].as_str(),
-                                })
+                            .map(|(i, u)| LoopUseJson {
+                                curve: model.curve(u.curve).name.as_str(),
+                                direction: typing.directions[l][i].as_str(),
+                                reversed: u.reversed,
+                                kind: typing.vertex_types[l][i].as_str(),
+                                vertex: model.vertex(u.start).name.as_str(),
                             })
-                            .collect();
-                        Value::Array(uses)
+                            .collect()
                     })
-                    .collect();
-                v["loops"] = Value::Array(loops);
-            }
-            if let Some(auto) = &layout.auto {
-                let candidates: Vec<Value> = auto
+                    .collect(),
+            ),
+            _ => None,
+        };
+        SurfaceFields {
+            auto: layout.auto.as_ref().map(|auto| AutoJson {
+                candidates: auto
                     .candidates
                     .iter()
-                    .map(|c| json!({"scheme": c.scheme.as_str(), "feasible": c.feasible, "note": c.note}))
-                    .collect();
-                v["auto"] = json!({
-                    "why": auto.why,
-                    "map_quality": auto.map_quality.map(round),
-                    "threshold": auto.threshold,
-                    "candidates": candidates,
-                });
-            }
-            v
-        })
-        .collect();
-    Value::Array(surfaces)
+                    .map(|c| CandidateJson {
+                        feasible: c.feasible,
+                        note: &c.note,
+                        scheme: c.scheme.as_str(),
+                    })
+                    .collect(),
+                map_quality: auto.map_quality.map(round),
+                threshold: auto.threshold,
+                why: &auto.why,
+            }),
+            corners: corner_positions(layout)
+                .iter()
+                .map(|&p| VertexJson { vertex: vertex(p) })
+                .collect(),
+            loops,
+            method: layout.method.map(|m| m.as_str()),
+            name: &surface.name,
+            provable_case: layout
+                .method
+                .and_then(|m| m.provable_case())
+                .map(|c| c.as_str()),
+            provisional: layout.provisional.map(|p| p.describe()),
+            quality: quality(layout).map(|q| QualityJson {
+                corner_angle: round(q.corner_angle),
+                interval_ratio: round(q.interval_ratio),
+                total: round(q.total()),
+                turn_angle: round(q.turn_angle),
+            }),
+            scheme: layout.scheme.as_str(),
+            shifted: layout
+                .method
+                .and_then(|m| m.shift())
+                .zip(total)
+                .map(|(shift, total)| ShiftedJson {
+                    improvement: round(shift.before - total),
+                    moves: shift.moves,
+                    quality_before: round(shift.before),
+                }),
+            sides,
+        }
+        .serialize(serializer)
+    }
 }

@@ -28,8 +28,8 @@ use crate::intervals::problem::{Cause, Problem, RowRelation, VarKind};
 use crate::model::Model;
 use crate::source::Source;
 use compact_str::CompactString;
-use std::collections::HashSet;
 use std::fmt;
+use std::hash::BuildHasher;
 
 /// The longest name any LP reader must accept.
 pub const MAX_NAME: usize = 255;
@@ -87,8 +87,8 @@ pub struct Column {
     pub lower: Option<Num>,
     /// `None` is +∞.
     pub upper: Option<Num>,
-    /// What the column stands for, in the user's words.
-    pub comment: String,
+    /// What the column stands for, in the user's words ([`Formulation::comment`]).
+    pub comment: Comment,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -115,12 +115,49 @@ pub struct LinearRow {
     pub terms: Vec<(Num, usize)>,
     pub sense: Sense,
     pub rhs: Num,
-    /// Why the row exists, in the user's words.
-    pub comment: String,
+    /// Why the row exists, in the user's words ([`Formulation::comment`]).
+    pub comment: Comment,
+}
+
+/// A row's or column's comment, written out only as the file is (a large model has hundreds
+/// of thousands: as text they were a quarter of the formulation). The indices are into the
+/// [`Problem`] the formulation was built from, or into its own rows and columns.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Comment {
+    Text(Box<str>),
+    Static(&'static str),
+    /// Problem variable `i`: what it counts and its goal.
+    Variable(u32),
+    /// Problem row `i`: its origin.
+    Row(u32),
+    /// The slack of the even row `i` of the formulation.
+    Slack(u32),
+    /// The deviation column of problem variable `i`.
+    Deviation(u32),
+    /// The deviation rows of problem variable `i`.
+    Over(u32),
+    Under(u32),
+    WithinMax(u32),
+}
+
+/// What the comments are written from.
+#[derive(Debug, Clone, Copy)]
+pub struct Context<'a> {
+    pub model: &'a Model,
+    pub source: &'a Source,
+    pub problem: &'a Problem,
+}
+
+impl PartialEq for Context<'_> {
+    fn eq(&self, other: &Self) -> bool {
+        std::ptr::eq(self.model, other.model)
+            && std::ptr::eq(self.source, other.source)
+            && std::ptr::eq(self.problem, other.problem)
+    }
 }
 
 #[derive(Debug, Clone, PartialEq)]
-pub struct Formulation {
+pub struct Formulation<'a> {
     /// Lines that open the file (what it is, the objective, how to solve it).
     pub header: Vec<String>,
     pub columns: Vec<Column>,
@@ -129,9 +166,80 @@ pub struct Formulation {
     pub objective: Vec<(Num, usize)>,
     /// The column of each problem variable, in problem order.
     pub variable_columns: Vec<usize>,
+    /// What the comments other than [`Comment::Text`] and [`Comment::Static`] are written from
+    /// (`None` for a formulation made by hand, which has no others).
+    pub context: Option<Context<'a>>,
 }
 
-impl Formulation {
+impl Formulation<'_> {
+    /// The text of a comment.
+    pub fn comment<'c>(&'c self, comment: &'c Comment) -> std::borrow::Cow<'c, str> {
+        use std::borrow::Cow;
+        let (Some(cx), false) = (
+            self.context,
+            matches!(comment, Comment::Text(_) | Comment::Static(_)),
+        ) else {
+            return match comment {
+                Comment::Text(t) => Cow::Borrowed(t),
+                Comment::Static(t) => Cow::Borrowed(t),
+                _ => Cow::Borrowed(""),
+            };
+        };
+        let curve_name = |c: crate::model::CurveId| {
+            cx.model
+                .curves
+                .get(c.0)
+                .map_or("?".to_string(), |c| c.name.to_string())
+        };
+        let variable = |i: u32| &cx.problem.variables[i as usize];
+        let user = |i: u32| match variable(i).kind {
+            VarKind::Curve(c) => format!("curve `{}`", curve_name(c)),
+            VarKind::Piece { curve, index } => {
+                format!("piece {index} of curve `{}`", curve_name(curve))
+            }
+        };
+        let goal = |i: u32| Num::Real(variable(i).goal.as_ref().map_or(0.0, |g| g.value));
+        Cow::Owned(match *comment {
+            Comment::Text(_) | Comment::Static(_) => String::new(),
+            Comment::Variable(i) => {
+                let v = variable(i);
+                let what = match v.kind {
+                    VarKind::Curve(c) => format!("intervals of curve `{}`", curve_name(c)),
+                    VarKind::Piece { curve, index } => format!(
+                        "intervals of piece {index} of curve `{}`",
+                        curve_name(curve)
+                    ),
+                };
+                match &v.goal {
+                    Some(g) => format!("{what}, soft goal {}", Num::Real(g.value)),
+                    None if v.upper.as_ref().is_some_and(|u| u.value == v.lower.value) => {
+                        format!("{what}, hard {}", v.lower.value)
+                    }
+                    None => format!("{what}, no goal"),
+                }
+            }
+            Comment::Row(i) => {
+                describe(
+                    cx.model,
+                    cx.source,
+                    &cx.problem.rows[i as usize].origin.cause,
+                )
+                .1
+            }
+            Comment::Slack(r) => {
+                format!("half of the even sum of row {}", self.rows[r as usize].name)
+            }
+            Comment::Deviation(i) => format!(
+                "relative deviation of {} from its goal {}",
+                self.columns[self.variable_columns[i as usize]].name,
+                goal(i)
+            ),
+            Comment::Over(i) => format!("{}: g*d >= x - g, goal g = {}", user(i), goal(i)),
+            Comment::Under(i) => format!("{}: g*d >= g - x", user(i)),
+            Comment::WithinMax(i) => format!("{}: max_dev >= d", user(i)),
+        })
+    }
+
     /// The column name of each problem variable (what a solver's solution is keyed by).
     pub fn variable_names(&self) -> Vec<&str> {
         self.variable_columns
@@ -142,8 +250,32 @@ impl Formulation {
 }
 
 /// Hands out names that are unique, bounded and safe for LP readers.
+///
+/// The names given are held only where they are used (the columns and rows): this table keeps
+/// their ids (column `i` is `i`, row `i` is `ROW | i`) and finds a name through the caller's
+/// `name_of`, since a second copy of every name was a tenth of the LP export's peak memory
+/// (600,000 names, 25 MB, at 100,000 curves).
 struct Names {
-    used: HashSet<CompactString, foldhash::fast::FixedState>,
+    table: hashbrown::HashTable<u32>,
+    hasher: foldhash::fast::FixedState,
+}
+
+/// The id of row `i` in [`Names`].
+const ROW: u32 = 1 << 31;
+
+fn hash(hasher: &foldhash::fast::FixedState, name: &str) -> u64 {
+    hasher.hash_one(name)
+}
+
+/// The name of a [`Names`] id among the columns and rows built so far.
+fn name_of<'n>(columns: &'n [Column], rows: &'n [LinearRow]) -> impl Fn(u32) -> &'n str + 'n {
+    move |id| {
+        if id & ROW != 0 {
+            rows[(id & !ROW) as usize].name.as_str()
+        } else {
+            columns[id as usize].name.as_str()
+        }
+    }
 }
 
 /// Words that LP readers take as section keywords or infinities (compared case-insensitively).
@@ -169,16 +301,24 @@ pub fn looks_special(name: &str) -> bool {
 }
 
 impl Names {
-    fn new() -> Names {
-        let mut used = HashSet::default();
-        used.insert(CompactString::const_new(OBJECTIVE));
-        used.insert(CompactString::const_new(MAX_DEVIATION));
-        Names { used }
+    fn new(capacity: usize) -> Names {
+        Names {
+            table: hashbrown::HashTable::with_capacity(capacity),
+            hasher: foldhash::fast::FixedState::default(),
+        }
     }
 
     /// A unique name from `wanted`: characters outside `[A-Za-z0-9_]` become `_`, a name a
-    /// reader could misread gets `fallback_prefix`, a long one is cut, a taken one numbered.
-    fn give(&mut self, wanted: &str, fallback_prefix: &str) -> CompactString {
+    /// reader could misread gets `fallback_prefix`, a long one is cut, a taken one (or `obj`,
+    /// `max_dev`) numbered. `id` is where the caller puts the name before asking for another;
+    /// `name_of` gives the names of the ids given so far.
+    fn give<'n>(
+        &mut self,
+        wanted: &str,
+        fallback_prefix: &str,
+        id: u32,
+        name_of: impl Fn(u32) -> &'n str,
+    ) -> CompactString {
         let mut base: CompactString = wanted
             .chars()
             .map(|c| {
@@ -197,13 +337,23 @@ impl Names {
         if base.len() > cut {
             base.truncate(cut);
         }
+        let taken = |name: &str| {
+            name == OBJECTIVE
+                || name == MAX_DEVIATION
+                || self
+                    .table
+                    .find(hash(&self.hasher, name), |&id| name_of(id) == name)
+                    .is_some()
+        };
         let mut name = base.clone();
         let mut k = 2;
-        while self.used.contains(&name) {
+        while taken(&name) {
             name = compact_str::format_compact!("{base}_{k}");
             k += 1;
         }
-        self.used.insert(name.clone());
+        let hasher = &self.hasher;
+        self.table
+            .insert_unique(hash(hasher, &name), id, |&id| hash(hasher, name_of(id)));
         name
     }
 }
@@ -347,9 +497,23 @@ fn describe(model: &Model, source: &Source, cause: &Cause) -> (String, String) {
 }
 
 /// Build the MILP for a problem.
-pub fn build(model: &Model, source: &Source, problem: &Problem) -> Formulation {
-    let mut names = Names::new();
-    let mut columns: Vec<Column> = Vec::new();
+pub fn build<'a>(model: &'a Model, source: &'a Source, problem: &'a Problem) -> Formulation<'a> {
+    // Sized in advance: every variable, one slack per even row, max_dev and one deviation per
+    // soft curve; every problem row and three per soft curve.
+    let soft_curves = problem
+        .variables
+        .iter()
+        .filter(|v| v.goal.is_some())
+        .count();
+    let even_rows = problem
+        .rows
+        .iter()
+        .filter(|r| r.relation == RowRelation::Even)
+        .count();
+    let mut columns: Vec<Column> =
+        Vec::with_capacity(problem.variables.len() + even_rows + 1 + soft_curves);
+    let row_count = problem.rows.len() + 3 * soft_curves;
+    let mut names = Names::new(columns.capacity() + row_count);
     let curve_name = |c: crate::model::CurveId| {
         model
             .curves
@@ -358,41 +522,28 @@ pub fn build(model: &Model, source: &Source, problem: &Problem) -> Formulation {
     };
     // Columns of the problem's variables first, in problem order.
     let mut variable_columns = Vec::with_capacity(problem.variables.len());
-    for v in &problem.variables {
-        let (wanted, what) = match v.kind {
-            VarKind::Curve(c) => (
-                format!("c_{}", curve_name(c)),
-                format!("intervals of curve `{}`", curve_name(c)),
-            ),
-            VarKind::Piece { curve, index } => (
-                format!("p_{}_{index}", curve_name(curve)),
-                format!(
-                    "intervals of piece {index} of curve `{}`",
-                    curve_name(curve)
-                ),
-            ),
+    for (i, v) in problem.variables.iter().enumerate() {
+        let wanted = match v.kind {
+            VarKind::Curve(c) => format!("c_{}", curve_name(c)),
+            VarKind::Piece { curve, index } => format!("p_{}_{index}", curve_name(curve)),
         };
-        let comment = match &v.goal {
-            Some(g) => format!("{what}, soft goal {}", Num::Real(g.value)),
-            None if v.upper.as_ref().is_some_and(|u| u.value == v.lower.value) => {
-                format!("{what}, hard {}", v.lower.value)
-            }
-            None => format!("{what}, no goal"),
-        };
+        let comment = Comment::Variable(i as u32);
         variable_columns.push(columns.len());
+        let name = names.give(&wanted, "c_", columns.len() as u32, name_of(&columns, &[]));
         columns.push(Column {
-            name: names.give(&wanted, "c_"),
+            name,
             integer: true,
             lower: Some(Num::Int(v.lower.value)),
             upper: v.upper.as_ref().map(|b| Num::Int(b.value)),
             comment,
         });
     }
-    let mut rows: Vec<LinearRow> = Vec::new();
-    for row in &problem.rows {
-        let (wanted, what) = describe(model, source, &row.origin.cause);
-        let name = names.give(&wanted, "r_");
-        let mut terms: Vec<(Num, usize)> = row
+    let mut rows: Vec<LinearRow> = Vec::with_capacity(row_count);
+    for (i, row) in problem.rows.iter().enumerate() {
+        let (wanted, _) = describe(model, source, &row.origin.cause);
+        let r = rows.len();
+        let name = names.give(&wanted, "r_", ROW | r as u32, name_of(&columns, &rows));
+        let terms: Vec<(Num, usize)> = row
             .terms
             .iter()
             .map(|&(c, v)| (Num::Int(c), variable_columns[v.0]))
@@ -402,24 +553,26 @@ pub fn build(model: &Model, source: &Source, problem: &Problem) -> Formulation {
             RowRelation::Le => Sense::Le,
             RowRelation::Ge => Sense::Ge,
         };
-        if row.relation == RowRelation::Even {
-            let slack = columns.len();
-            columns.push(Column {
-                name: names.give(&format!("k_{name}"), "k_"),
-                integer: true,
-                lower: None,
-                upper: None,
-                comment: format!("half of the even sum of row {name}"),
-            });
-            terms.push((Num::Int(-2), slack));
-        }
         rows.push(LinearRow {
             name,
             terms,
             sense,
             rhs: Num::Int(row.constant),
-            comment: what,
+            comment: Comment::Row(i as u32),
         });
+        if row.relation == RowRelation::Even {
+            let slack = columns.len();
+            let wanted = format!("k_{}", rows[r].name);
+            let name = names.give(&wanted, "k_", slack as u32, name_of(&columns, &rows));
+            columns.push(Column {
+                name,
+                integer: true,
+                lower: None,
+                upper: None,
+                comment: Comment::Slack(r as u32),
+            });
+            rows[r].terms.push((Num::Int(-2), slack));
+        }
     }
     // The objective: max_dev + ε Σ d.
     let soft: Vec<usize> = (0..problem.variables.len())
@@ -431,7 +584,7 @@ pub fn build(model: &Model, source: &Source, problem: &Problem) -> Formulation {
         integer: false,
         lower: Some(Num::Int(0)),
         upper: None,
-        comment: "the largest relative deviation |x - g| / g of any soft curve".to_string(),
+        comment: Comment::Static("the largest relative deviation |x - g| / g of any soft curve"),
     });
     let weight = max_weight(soft.len());
     let mut objective = vec![(Num::Int(weight), max_dev)];
@@ -442,45 +595,57 @@ pub fn build(model: &Model, source: &Source, problem: &Problem) -> Formulation {
         let x = variable_columns[i];
         let base = columns[x].name.trim_start_matches("c_").to_string();
         let d = columns.len();
+        let name = names.give(
+            &format!("d_{base}"),
+            "d_",
+            d as u32,
+            name_of(&columns, &rows),
+        );
         columns.push(Column {
-            name: names.give(&format!("d_{base}"), "d_"),
+            name,
             integer: false,
             lower: Some(Num::Int(0)),
             upper: None,
-            comment: format!(
-                "relative deviation of {} from its goal {g}",
-                columns[x].name
-            ),
+            comment: Comment::Deviation(i as u32),
         });
-        let user = match v.kind {
-            VarKind::Curve(c) => format!("curve `{}`", curve_name(c)),
-            VarKind::Piece { curve, index } => {
-                format!("piece {index} of curve `{}`", curve_name(curve))
-            }
-        };
-        let over = names.give(&format!("{base}_over"), "r_");
+        let over = names.give(
+            &format!("{base}_over"),
+            "r_",
+            ROW | rows.len() as u32,
+            name_of(&columns, &rows),
+        );
         rows.push(LinearRow {
             name: over,
             terms: vec![(Num::Int(1), x), (Num::Real(-goal.value), d)],
             sense: Sense::Le,
             rhs: g,
-            comment: format!("{user}: g*d >= x - g, goal g = {g}"),
+            comment: Comment::Over(i as u32),
         });
-        let under = names.give(&format!("{base}_under"), "r_");
+        let under = names.give(
+            &format!("{base}_under"),
+            "r_",
+            ROW | rows.len() as u32,
+            name_of(&columns, &rows),
+        );
         rows.push(LinearRow {
             name: under,
             terms: vec![(Num::Int(1), x), (g, d)],
             sense: Sense::Ge,
             rhs: g,
-            comment: format!("{user}: g*d >= g - x"),
+            comment: Comment::Under(i as u32),
         });
-        let bound = names.give(&format!("{base}_within_max"), "r_");
+        let bound = names.give(
+            &format!("{base}_within_max"),
+            "r_",
+            ROW | rows.len() as u32,
+            name_of(&columns, &rows),
+        );
         rows.push(LinearRow {
             name: bound,
             terms: vec![(Num::Int(1), max_dev), (Num::Int(-1), d)],
             sense: Sense::Ge,
             rhs: Num::Int(0),
-            comment: format!("{user}: max_dev >= d"),
+            comment: Comment::WithinMax(i as u32),
         });
         objective.push((Num::Int(1), d));
     }
@@ -502,6 +667,11 @@ pub fn build(model: &Model, source: &Source, problem: &Problem) -> Formulation {
         rows,
         objective,
         variable_columns,
+        context: Some(Context {
+            model,
+            source,
+            problem,
+        }),
     }
 }
 
@@ -512,10 +682,16 @@ mod tests {
     use crate::intervals::testing::Builder;
     use crate::syntax::ast::Relation;
 
-    fn formulation(b: Builder) -> Formulation {
+    /// The formulation of a built model (which it borrows, so the model is leaked: tests only).
+    fn formulation(b: Builder) -> Formulation<'static> {
         let (model, corners) = b.finish();
-        let problem = assemble(&model, &corners);
-        build(&model, &Source::new("t.mesh", ""), &problem)
+        let problem = Box::leak(Box::new(assemble(&model, &corners)));
+        let model = Box::leak(Box::new(model));
+        build(
+            model,
+            Box::leak(Box::new(Source::new("t.mesh", ""))),
+            problem,
+        )
     }
 
     fn row<'a>(f: &'a Formulation, name: &str) -> &'a LinearRow {
@@ -525,7 +701,7 @@ mod tests {
             .unwrap_or_else(|| panic!("no row {name} in {:?}", names(f)))
     }
 
-    fn names(f: &Formulation) -> Vec<&str> {
+    fn names<'a>(f: &'a Formulation) -> Vec<&'a str> {
         f.rows.iter().map(|r| r.name.as_str()).collect()
     }
 
@@ -547,7 +723,7 @@ mod tests {
         let con = row(&f, "con_line1");
         assert_eq!(con.sense, Sense::Ge);
         assert_eq!(con.rhs, Num::Int(-3));
-        assert_eq!(con.comment, "`constrain` on line 1");
+        assert_eq!(f.comment(&con.comment), "`constrain` on line 1");
         // The hard curve is fixed by its bounds and has no deviation.
         let c_inf = &f.columns[2];
         assert_eq!(
@@ -611,14 +787,26 @@ mod tests {
         for name in ["c_free", "e", "ex1", "plate_side0_eq_side2", "con_line3"] {
             assert!(!looks_special(name), "{name}");
         }
-        let mut names = Names::new();
+        let mut names = Names::new(0);
+        let mut given: Vec<CompactString> = Vec::new();
+        let mut give = |wanted: &str, prefix: &str| {
+            let id = given.len() as u32;
+            let name = names.give(wanted, prefix, id, |i| given[i as usize].as_str());
+            given.push(name.clone());
+            name
+        };
         let long = "x".repeat(400);
-        let first = names.give(&long, "r_");
-        let second = names.give(&long, "r_");
+        let first = give(&long, "r_");
+        let second = give(&long, "r_");
         assert!(first.len() <= MAX_NAME && second.len() <= MAX_NAME);
         assert_ne!(first, second);
-        assert_eq!(names.give("a[2]", "p_"), "a_2_");
-        assert_eq!(names.give("obj", "r_"), "obj_2");
+        assert_eq!(give("a[2]", "p_"), "a_2_");
+        assert_eq!(give("obj", "r_"), "obj_2");
+        assert_eq!(give("max_dev", "r_"), "max_dev_2");
+        // Enough names to make the table grow: every one stays unique.
+        let many: Vec<CompactString> = (0..100).map(|_| give("a[2]", "p_")).collect();
+        assert_eq!(many[0], "a_2__2");
+        assert_eq!(many[99], "a_2__101");
     }
 
     #[test]
@@ -644,7 +832,7 @@ mod tests {
             integer: true,
             lower,
             upper,
-            comment: String::new(),
+            comment: Comment::Static(""),
         };
         let f = Formulation {
             header: vec!["test".to_string()],
@@ -665,18 +853,19 @@ mod tests {
                     terms: Vec::new(),
                     sense: Sense::Ge,
                     rhs: Num::Int(3),
-                    comment: "0 >= 3".to_string(),
+                    comment: Comment::Text("0 >= 3".into()),
                 },
                 LinearRow {
                     name: "mixed".into(),
                     terms: vec![(Num::Int(-1), 0), (Num::Real(2.5), 1), (Num::Int(1), 2)],
                     sense: Sense::Le,
                     rhs: Num::Int(-7),
-                    comment: String::new(),
+                    comment: Comment::Static(""),
                 },
             ],
             objective: vec![(Num::Int(1), 5)],
             variable_columns: vec![0, 1, 2, 3, 4],
+            context: None,
         };
         let lp = super::super::lp::render(&f);
         for line in [

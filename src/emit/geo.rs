@@ -89,16 +89,45 @@ pub fn arc_pieces(sweep: f64, intervals: i64) -> Option<Vec<i64>> {
     Some((0..pieces).map(|k| q + i64::from(k < r)).collect())
 }
 
+/// Where the script goes: `write!` into any `io::Write` as the script is produced (a large
+/// model's script is never held whole). The first error is kept and later writes are skipped.
+struct Sink<'w> {
+    out: &'w mut dyn std::io::Write,
+    error: Option<std::io::Error>,
+}
+
+impl std::fmt::Write for Sink<'_> {
+    fn write_str(&mut self, s: &str) -> std::fmt::Result {
+        if self.error.is_some() {
+            return Err(std::fmt::Error);
+        }
+        self.out.write_all(s.as_bytes()).map_err(|e| {
+            self.error = Some(e);
+            std::fmt::Error
+        })
+    }
+}
+
+impl Sink<'_> {
+    fn push_str(&mut self, s: &str) {
+        let _ = self.write_str(s);
+    }
+
+    fn push(&mut self, c: char) {
+        self.push_str(c.encode_utf8(&mut [0; 4]));
+    }
+}
+
 /// The script being written, and the tags handed out so far.
-struct Geo {
-    out: String,
+struct Geo<'w> {
+    out: Sink<'w>,
     next_point: usize,
     next_curve: usize,
     next_loop: usize,
     size: f64,
 }
 
-impl Geo {
+impl Geo<'_> {
     fn point(&mut self, p: Vec3) -> usize {
         let tag = self.next_point;
         self.next_point += 1;
@@ -685,15 +714,29 @@ fn write_triangle(
     }
 }
 
-/// Render the `.geo` script.
+/// The `.geo` script as text (for tests and small models; the CLI streams with [`write`]).
 pub fn render(
     model: &Model,
     corners: &Corners,
     assignment: &Assignment,
     source_name: &str,
 ) -> String {
+    let mut out = Vec::new();
+    write(model, corners, assignment, source_name, &mut out)
+        .expect("writing to memory cannot fail");
+    String::from_utf8(out).expect("the script is UTF-8")
+}
+
+/// Write the `.geo` script to `out` as it is produced.
+pub fn write(
+    model: &Model,
+    corners: &Corners,
+    assignment: &Assignment,
+    source_name: &str,
+    out: &mut dyn std::io::Write,
+) -> std::io::Result<()> {
     let mut geo = Geo {
-        out: String::new(),
+        out: Sink { out, error: None },
         next_point: model.vertices.len() + 1,
         next_curve: 1,
         next_loop: 1,
@@ -901,7 +944,7 @@ pub fn render(
             v + 1
         );
     }
-    geo.out
+    geo.out.error.map_or(Ok(()), Err)
 }
 
 /// Write each volume whose surfaces close into one shell as a `Surface Loop` (a surface that

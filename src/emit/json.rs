@@ -13,16 +13,17 @@ use crate::corners::{Corners, LayoutKind};
 use crate::diagnostic::JsonDiagnostic;
 use crate::intervals::Assignment;
 use crate::model::Model;
-use serde::Serialize;
+use serde::{Serialize, Serializer};
+use std::io::{self, Write};
 
 #[derive(Serialize)]
 struct Document<'a> {
     version: u32,
     status: &'a str,
     #[serde(skip_serializing_if = "Option::is_none")]
-    curves: Option<Vec<CurveJson<'a>>>,
+    curves: Option<Curves<'a>>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    surfaces: Option<Vec<SurfaceJson<'a>>>,
+    surfaces: Option<Surfaces<'a>>,
     #[serde(skip_serializing_if = "Option::is_none")]
     volumes: Option<Vec<VolumeJson<'a>>>,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -31,6 +32,46 @@ struct Document<'a> {
     solver: Option<SolverJson>,
     #[serde(skip_serializing_if = "Vec::is_empty")]
     diagnostics: Vec<JsonDiagnostic>,
+}
+
+/// Every curve with its count, serialized one at a time as the document is written.
+struct Curves<'a> {
+    model: &'a Model,
+    assignment: &'a Assignment,
+}
+
+impl Serialize for Curves<'_> {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.collect_seq(
+            self.model
+                .curves
+                .iter()
+                .enumerate()
+                .map(|(i, c)| CurveJson {
+                    name: &c.name,
+                    goal: c.goal,
+                    firmness: c.firmness.as_str(),
+                    intervals: self.assignment.intervals[i],
+                }),
+        )
+    }
+}
+
+/// Every surface with a layout, each built and serialized in turn as the document is written
+/// (never all at once: with their sides and pieces they are most of a large document).
+struct Surfaces<'a> {
+    model: &'a Model,
+    corners: &'a Corners,
+    assignment: &'a Assignment,
+}
+
+impl Serialize for Surfaces<'_> {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let (model, corners, assignment) = (self.model, self.corners, self.assignment);
+        serializer.collect_seq(
+            layouts(model, corners).map(|at| surface_json(model, corners, assignment, at)),
+        )
+    }
 }
 
 /// How the interval stage settled the model's independent blocks.
@@ -167,70 +208,78 @@ pub fn solved(
     assignment: &Assignment,
     diagnostics: Vec<JsonDiagnostic>,
 ) -> String {
-    let curves = model
-        .curves
-        .iter()
-        .enumerate()
-        .map(|(i, c)| CurveJson {
-            name: &c.name,
-            goal: c.goal,
-            firmness: c.firmness.as_str(),
-            intervals: assignment.intervals[i],
-        })
-        .collect();
-    let surfaces = layouts(model, corners)
-        .map(|(surface, layout)| {
-            let (corner_list, sides) =
-                surface_sides(model, corners, surface, layout, &assignment.values);
-            SurfaceJson {
-                name: &surface.name,
-                scheme: layout.scheme.as_str(),
-                auto: layout.auto.as_ref().map(|a| a.why.as_str()),
-                corners: corner_list
+    let mut out = Vec::new();
+    write_solved(model, corners, assignment, diagnostics, &mut out)
+        .expect("writing to memory cannot fail");
+    String::from_utf8(out).expect("JSON is UTF-8")
+}
+
+/// One surface's object.
+fn surface_json<'a>(
+    model: &'a Model,
+    corners: &'a Corners,
+    assignment: &'a Assignment,
+    (surface, layout): (&'a crate::model::Surface, &'a crate::corners::Layout),
+) -> SurfaceJson<'a> {
+    let (corner_list, sides) = surface_sides(model, corners, surface, layout, &assignment.values);
+    SurfaceJson {
+        name: &surface.name,
+        scheme: layout.scheme.as_str(),
+        auto: layout.auto.as_ref().map(|a| a.why.as_str()),
+        corners: corner_list
+            .iter()
+            .map(|c| match *c {
+                CornerAt::Vertex(v) => CornerJson::Vertex {
+                    vertex: &model.vertex(v).name,
+                },
+                CornerAt::Node { curve, node } => CornerJson::Node {
+                    curve: &model.curve(curve).name,
+                    node,
+                },
+            })
+            .collect(),
+        sides: sides
+            .iter()
+            .map(|s| side_json(model, None, s))
+            .chain(
+                submap_sides(surface, layout, &assignment.values)
                     .iter()
-                    .map(|c| match *c {
-                        CornerAt::Vertex(v) => CornerJson::Vertex {
-                            vertex: &model.vertex(v).name,
-                        },
-                        CornerAt::Node { curve, node } => CornerJson::Node {
-                            curve: &model.curve(curve).name,
-                            node,
-                        },
-                    })
-                    .collect(),
-                sides: sides
-                    .iter()
-                    .map(|s| side_json(model, None, s))
-                    .chain(
-                        submap_sides(surface, layout, &assignment.values)
-                            .iter()
-                            .map(|s| side_json(model, Some((s.loop_index, s.direction)), &s.side)),
-                    )
-                    .collect(),
-                vertex_types: matches!(layout.kind, LayoutKind::Submap { .. }).then(|| {
-                    submap_vertex_types(surface, layout)
+                    .map(|s| side_json(model, Some((s.loop_index, s.direction)), &s.side)),
+            )
+            .collect(),
+        vertex_types: matches!(layout.kind, LayoutKind::Submap { .. }).then(|| {
+            submap_vertex_types(surface, layout)
+                .into_iter()
+                .map(|types| {
+                    types
                         .into_iter()
-                        .map(|types| {
-                            types
-                                .into_iter()
-                                .map(|(v, t)| VertexTypeJson {
-                                    vertex: &model.vertex(v).name,
-                                    kind: t.as_str(),
-                                })
-                                .collect()
+                        .map(|(v, t)| VertexTypeJson {
+                            vertex: &model.vertex(v).name,
+                            kind: t.as_str(),
                         })
                         .collect()
-                }),
-                quality: preview::surface_quality(model, corners, (surface, layout), assignment)
-                    .map(|q| QualityJson {
-                        min_scaled_jacobian: q.min_scaled_jacobian,
-                        mean_scaled_jacobian: q.mean_scaled_jacobian,
-                        inverted: q.inverted,
-                        cells: q.cells,
-                    }),
+                })
+                .collect()
+        }),
+        quality: preview::surface_quality(model, corners, (surface, layout), assignment).map(|q| {
+            QualityJson {
+                min_scaled_jacobian: q.min_scaled_jacobian,
+                mean_scaled_jacobian: q.mean_scaled_jacobian,
+                inverted: q.inverted,
+                cells: q.cells,
             }
-        })
-        .collect();
+        }),
+    }
+}
+
+/// [`solved`], written to `out` as it is produced.
+pub fn write_solved(
+    model: &Model,
+    corners: &Corners,
+    assignment: &Assignment,
+    diagnostics: Vec<JsonDiagnostic>,
+    out: &mut dyn Write,
+) -> io::Result<()> {
     let volumes: Vec<VolumeJson> = super::volumes::statements(model, corners, assignment)
         .into_iter()
         .map(|st| VolumeJson {
@@ -252,58 +301,79 @@ pub fn solved(
         })
         .collect();
     let (relative, ratio) = assignment.maxima(model);
-    render(&Document {
-        version: 1,
-        status: assignment.status.as_str(),
-        curves: Some(curves),
-        surfaces: Some(surfaces),
-        volumes: (!volumes.is_empty()).then_some(volumes),
-        objective: Some(ObjectiveJson {
-            max_relative_deviation: relative.to_f64(),
-            max_ratio: ratio.to_f64(),
-            exact: assignment.proof.exact,
-            lower_bound: assignment
-                .proof
-                .lower_bound
-                .as_ref()
-                .map_or(0.0, |l| l.to_f64()),
-        }),
-        solver: Some(SolverJson {
-            blocks: assignment.proof.blocks.len(),
-            exact_blocks: assignment.proof.blocks.iter().filter(|b| b.exact).count(),
-            methods: assignment
-                .proof
-                .by_method()
-                .into_iter()
-                .map(|(m, blocks, exact_blocks)| MethodJson {
-                    method: m.as_str(),
-                    blocks,
-                    exact: exact_blocks == blocks,
-                    exact_blocks,
-                })
-                .collect(),
-        }),
-        diagnostics,
-    })
+    write(
+        &Document {
+            version: 1,
+            status: assignment.status.as_str(),
+            curves: Some(Curves { model, assignment }),
+            surfaces: Some(Surfaces {
+                model,
+                corners,
+                assignment,
+            }),
+            volumes: (!volumes.is_empty()).then_some(volumes),
+            objective: Some(ObjectiveJson {
+                max_relative_deviation: relative.to_f64(),
+                max_ratio: ratio.to_f64(),
+                exact: assignment.proof.exact,
+                lower_bound: assignment
+                    .proof
+                    .lower_bound
+                    .as_ref()
+                    .map_or(0.0, |l| l.to_f64()),
+            }),
+            solver: Some(SolverJson {
+                blocks: assignment.proof.blocks.len(),
+                exact_blocks: assignment.proof.blocks.iter().filter(|b| b.exact).count(),
+                methods: assignment
+                    .proof
+                    .by_method()
+                    .into_iter()
+                    .map(|(m, blocks, exact_blocks)| MethodJson {
+                        method: m.as_str(),
+                        blocks,
+                        exact: exact_blocks == blocks,
+                        exact_blocks,
+                    })
+                    .collect(),
+            }),
+            diagnostics,
+        },
+        out,
+    )
 }
 
 /// The document when there is no assignment: `status` is `infeasible`, `time_limit` or
 /// `error`, and `diagnostics` says why.
 pub fn unsolved(status: &str, diagnostics: Vec<JsonDiagnostic>) -> String {
-    render(&Document {
-        version: 1,
-        status,
-        curves: None,
-        surfaces: None,
-        volumes: None,
-        objective: None,
-        solver: None,
-        diagnostics,
-    })
+    let mut out = Vec::new();
+    write_unsolved(status, diagnostics, &mut out).expect("writing to memory cannot fail");
+    String::from_utf8(out).expect("JSON is UTF-8")
 }
 
-fn render(doc: &Document) -> String {
-    let mut s = serde_json::to_string_pretty(doc).expect("plain data serializes");
-    s.push('\n');
-    s
+/// [`unsolved`], written to `out`.
+pub fn write_unsolved(
+    status: &str,
+    diagnostics: Vec<JsonDiagnostic>,
+    out: &mut dyn Write,
+) -> io::Result<()> {
+    write(
+        &Document {
+            version: 1,
+            status,
+            curves: None,
+            surfaces: None,
+            volumes: None,
+            objective: None,
+            solver: None,
+            diagnostics,
+        },
+        out,
+    )
+}
+
+/// Pretty-printed, as it is serialized, and a final line feed.
+fn write(doc: &Document, out: &mut dyn Write) -> io::Result<()> {
+    serde_json::to_writer_pretty(&mut *out, doc)?;
+    out.write_all(b"\n")
 }

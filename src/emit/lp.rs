@@ -111,13 +111,13 @@ pub fn write(f: &Formulation, out: &mut dyn Write) -> io::Result<()> {
     )?;
     out.write_all(b"\nSubject To\n")?;
     for r in &f.rows {
-        writeln!(out, "\\ {}", r.comment)?;
+        writeln!(out, "\\ {}", f.comment(&r.comment))?;
         expression(out, &r.name, r.terms.iter().copied(), f)?;
         writeln!(out, " {} {}", r.sense.lp(), r.rhs)?;
     }
     out.write_all(b"Bounds\n")?;
     for c in &f.columns {
-        writeln!(out, "\\ {}", c.comment)?;
+        writeln!(out, "\\ {}", f.comment(&c.comment))?;
         match (c.lower, c.upper) {
             (Some(lo), Some(hi)) if lo == hi => writeln!(out, " {} = {lo}", c.name),
             (Some(lo), Some(hi)) => writeln!(out, " {lo} <= {} <= {hi}", c.name),

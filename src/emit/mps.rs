@@ -26,7 +26,7 @@ pub fn write(f: &Formulation, out: &mut dyn Write) -> io::Result<()> {
     out.write_all(b"ROWS\n")?;
     writeln!(out, " N {OBJECTIVE}")?;
     for r in &f.rows {
-        writeln!(out, "* {}", r.comment)?;
+        writeln!(out, "* {}", f.comment(&r.comment))?;
         let kind = match r.sense {
             Sense::Eq => "E",
             Sense::Le => "L",
@@ -35,13 +35,20 @@ pub fn write(f: &Formulation, out: &mut dyn Write) -> io::Result<()> {
         writeln!(out, " {kind} {}", r.name)?;
     }
     // Column-major entries, the objective first, then the rows in order: one flat list
-    // grouped by column (`entries[starts[col]..starts[col + 1]]`), not a list per column.
+    // grouped by column (`entries[starts[col]..starts[col + 1]]`), not a list per column. An
+    // entry is where the term is, (row, term), 8 bytes (the objective's row is `u32::MAX`).
+    const OBJECTIVE_ROW: u32 = u32::MAX;
     let cells = || {
-        let objective = f.objective.iter().map(|&(c, col)| (col, OBJECTIVE, c));
-        let rows = f.rows.iter().flat_map(|r| {
-            r.terms
+        let objective = f
+            .objective
+            .iter()
+            .enumerate()
+            .map(|(k, &(_, col))| (col, OBJECTIVE_ROW, k as u32));
+        let rows = f.rows.iter().enumerate().flat_map(|(r, row)| {
+            row.terms
                 .iter()
-                .map(move |&(c, col)| (col, r.name.as_str(), c))
+                .enumerate()
+                .map(move |(k, &(_, col))| (col, r as u32, k as u32))
         });
         objective.chain(rows)
     };
@@ -53,11 +60,20 @@ pub fn write(f: &Formulation, out: &mut dyn Write) -> io::Result<()> {
         starts[col + 1] += starts[col];
     }
     let mut filled = starts.clone();
-    let mut entries: Vec<(&str, Num)> = vec![("", Num::Int(0)); starts[f.columns.len()]];
-    for (col, row, c) in cells() {
-        entries[filled[col]] = (row, c);
+    let mut entries: Vec<(u32, u32)> = vec![(0, 0); starts[f.columns.len()]];
+    for (col, row, k) in cells() {
+        entries[filled[col]] = (row, k);
         filled[col] += 1;
     }
+    drop(filled);
+    let entry = |(row, k): (u32, u32)| -> (&str, Num) {
+        if row == OBJECTIVE_ROW {
+            (OBJECTIVE, f.objective[k as usize].0)
+        } else {
+            let row = &f.rows[row as usize];
+            (row.name.as_str(), row.terms[k as usize].0)
+        }
+    };
     out.write_all(b"COLUMNS\n")?;
     let mut in_integers = false;
     let mut marker = 0;
@@ -68,13 +84,14 @@ pub fn write(f: &Formulation, out: &mut dyn Write) -> io::Result<()> {
             marker += 1;
             in_integers = column.integer;
         }
-        writeln!(out, "* {}", column.comment)?;
+        writeln!(out, "* {}", f.comment(&column.comment))?;
         let column_entries = &entries[starts[col]..starts[col + 1]];
         if column_entries.is_empty() {
             // A column in no row still has to be declared.
             writeln!(out, "    {} {OBJECTIVE} 0", column.name)?;
         }
-        for (row, c) in column_entries {
+        for &at in column_entries {
+            let (row, c) = entry(at);
             writeln!(out, "    {} {row} {c}", column.name)?;
         }
     }
