@@ -27,7 +27,11 @@ pub fn range(source: &Source, span: Span) -> Range {
 /// past the end of its line is the end of the line; a column inside a surrogate pair is the
 /// start of its character.
 pub fn offset(source: &Source, position: Position) -> usize {
-    let text = source.text.as_str();
+    text_offset(&source.text, position)
+}
+
+/// [`offset`] in a bare text (no line index needed: a change applies to the old text).
+pub fn text_offset(text: &str, position: Position) -> usize {
     let mut line_start = 0;
     for _ in 0..position.line {
         match text[line_start..].find('\n') {
@@ -49,6 +53,21 @@ pub fn offset(source: &Source, position: Position) -> usize {
     line_end
 }
 
+/// The text after one `didChange` content change: with a range, the range (through
+/// [`text_offset`], so a position past the end of a line or inside a surrogate pair is clamped
+/// as there, and a reversed range is empty at its start) replaced by the change's text;
+/// without one, the change's text whole.
+pub fn apply_change(text: &mut String, range: Option<Range>, new_text: &str) {
+    match range {
+        Some(r) => {
+            let start = text_offset(text, r.start);
+            let end = text_offset(text, r.end).max(start);
+            text.replace_range(start..end, new_text);
+        }
+        None => new_text.clone_into(text),
+    }
+}
+
 /// A byte span of an LSP range (start and end each through [`offset`]).
 pub fn span(source: &Source, range: Range) -> Span {
     let start = offset(source, range.start);
@@ -58,6 +77,34 @@ pub fn span(source: &Source, range: Range) -> Span {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn changes_apply_in_utf16_with_clamped_positions() {
+        let mut t = String::from("ab𝔸c\nxyz");
+        // Inside the pair: from the start of `𝔸`.
+        apply_change(
+            &mut t,
+            Some(Range::new(Position::new(0, 3), Position::new(0, 4))),
+            "-",
+        );
+        assert_eq!(t, "ab-c\nxyz");
+        // Past the end of the line: its end (the line feed stays).
+        apply_change(
+            &mut t,
+            Some(Range::new(Position::new(0, 2), Position::new(0, 99))),
+            "!",
+        );
+        assert_eq!(t, "ab!\nxyz");
+        // Past the last line: the end of the text; a reversed range inserts at its start.
+        apply_change(
+            &mut t,
+            Some(Range::new(Position::new(7, 0), Position::new(1, 1))),
+            "?",
+        );
+        assert_eq!(t, "ab!\nxyz?");
+        apply_change(&mut t, None, "whole");
+        assert_eq!(t, "whole");
+    }
 
     #[test]
     fn columns_count_utf16_units_after_non_ascii_comments() {

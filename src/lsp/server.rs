@@ -226,10 +226,19 @@ impl Server<'_> {
             DidChangeTextDocument::METHOD => {
                 if let Ok(p) = serde_json::from_value::<lsp::DidChangeTextDocumentParams>(n.params)
                 {
-                    // Full synchronisation: the last change holds the whole text.
-                    if let Some(change) = p.content_changes.into_iter().last() {
-                        self.update(p.text_document.uri, p.text_document.version, change.text);
+                    // Each change in order: one without a range is the whole text (what the
+                    // advertised full synchronisation sends); one with a range edits the text
+                    // so far, its positions clamped as everywhere ([`position::apply_change`]).
+                    let key = p.text_document.uri.as_str();
+                    let mut text = self
+                        .documents
+                        .get(key)
+                        .map(|d| d.snapshot.source.text.clone())
+                        .unwrap_or_default();
+                    for change in p.content_changes {
+                        super::position::apply_change(&mut text, change.range, &change.text);
                     }
+                    self.update(p.text_document.uri, p.text_document.version, text);
                 }
             }
             DidSaveTextDocument::METHOD => {
