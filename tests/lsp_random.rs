@@ -466,3 +466,47 @@ fn the_client_arithmetic_clamps_like_the_protocol_says() {
     assert_eq!(apply_ranged(t, (9, 0, 1, 1), "?"), "ab𝔸c\nxyz?");
     assert_eq!(apply_ranged(t, (1, 1, 0, 0), "?"), "ab𝔸c\nx?yz");
 }
+
+#[path = "../benches/models/mod.rs"]
+mod models;
+
+/// The 100k-curve mapped grid (216 × 216 cells, `benches/scale.rs`) opened in the server and
+/// edited one character at a time with ranged changes (`MESHC_LSP_EDITS`, default 200: a
+/// digit of a vertex coordinate replaced, or a space inserted after a name), a completion after
+/// every edit: every answer arrives, and the final diagnostics equal `meshc check`'s.
+///
+/// Ignored in the default run: every keystroke parses and resolves the whole 11 MB file
+/// (about 1 s in a release build), so 200 edits take minutes. Run it with
+/// `cargo test --release --test lsp_random -- --ignored`.
+#[test]
+#[ignore = "minutes: each of the 200 edits re-parses a 100,000-curve file (release build)"]
+fn a_100k_curve_file_survives_single_character_edits() {
+    let edits: usize = std::env::var("MESHC_LSP_EDITS")
+        .ok()
+        .and_then(|n| n.parse().ok())
+        .unwrap_or(200);
+    let start = models::mapped_grid(216, 11);
+    let lines: Vec<&str> = start.lines().collect();
+    // Vertex lines `vertex v3_4 (3, 4)`: edit the last digit before `)`.
+    let vertices: Vec<u32> = (0..lines.len() as u32)
+        .filter(|&l| lines[l as usize].starts_with("vertex"))
+        .collect();
+    let mut ops = Vec::new();
+    let mut seed = 7u64;
+    for k in 0..edits {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        let line = vertices[(seed >> 33) as usize % vertices.len()];
+        let text = lines[line as usize];
+        let close = text.rfind(')').expect("a vertex line ends with `)`") as u32;
+        if k % 2 == 0 {
+            let digit = char::from(b'0' + (seed >> 20) as u8 % 10).to_string();
+            ops.push(Op::Ranged(line, close - 1, line, close, digit));
+        } else {
+            ops.push(Op::Ranged(line, 6, line, 6, " ".to_string()));
+        }
+        ops.push(Op::Completion(line, 3));
+    }
+    session(&start, &ops);
+}
