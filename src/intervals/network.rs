@@ -385,6 +385,38 @@ fn merge(a: &[(u32, i32)], b: &[(u32, i32)], desc: bool) -> Vec<(u32, i32)> {
     out
 }
 
+/// The sign of `a + c − b` at the first key (in order: descending when `desc`) where it is not
+/// zero; all three sorted by key in that order, without zeros.
+fn first_difference(a: &[(u32, i32)], c: &[(u32, i32)], b: &[(u32, i32)], desc: bool) -> Ordering {
+    let (mut i, mut j, mut k) = (0, 0, 0);
+    let first = |p: u32, q: u32| if desc { p.max(q) } else { p.min(q) };
+    loop {
+        let mut key: Option<u32> = None;
+        for head in [a.get(i), c.get(j), b.get(k)].into_iter().flatten() {
+            key = Some(key.map_or(head.0, |q| first(q, head.0)));
+        }
+        let Some(key) = key else {
+            return Ordering::Equal;
+        };
+        let mut net = 0i64;
+        if a.get(i).is_some_and(|e| e.0 == key) {
+            net += i64::from(a[i].1);
+            i += 1;
+        }
+        if c.get(j).is_some_and(|e| e.0 == key) {
+            net += i64::from(c[j].1);
+            j += 1;
+        }
+        if b.get(k).is_some_and(|e| e.0 == key) {
+            net -= i64::from(b[k].1);
+            k += 1;
+        }
+        if net != 0 {
+            return net.cmp(&0);
+        }
+    }
+}
+
 impl Cost {
     fn add(&self, other: &Cost) -> Cost {
         Cost {
@@ -393,13 +425,15 @@ impl Cost {
         }
     }
 
-    /// `self < other` in the order of `docs/solver.md`.
-    fn less(&self, other: &Cost) -> bool {
-        let negated = Cost {
-            levels: other.levels.iter().map(|&(l, n)| (l, -n)).collect(),
-            steps: other.steps.iter().map(|&(v, n)| (v, -n)).collect(),
-        };
-        self.add(&negated).sign() == Ordering::Less
+    /// `self + step < other` in the order of `docs/solver.md`, without building the sum: the
+    /// first key (highest level, then lowest variable) where the three do not cancel decides.
+    fn sum_less(&self, step: &Cost, other: &Cost) -> bool {
+        match first_difference(&self.levels, &step.levels, &other.levels, true) {
+            Ordering::Equal => {
+                first_difference(&self.steps, &step.steps, &other.steps, false) == Ordering::Less
+            }
+            o => o == Ordering::Less,
+        }
     }
 
     fn sign(&self) -> Ordering {
@@ -519,9 +553,8 @@ fn negative_cycles(net: &Net, objective: ObjectiveKind, x: &[i64]) -> Vec<Vec<(u
         queued[u] = false;
         for &s in &by_node[u] {
             let step = &steps[s];
-            let candidate = dist[u].add(&step.cost);
-            if candidate.less(&dist[step.to]) {
-                dist[step.to] = candidate;
+            if dist[u].sum_less(&step.cost, &dist[step.to]) {
+                dist[step.to] = dist[u].add(&step.cost);
                 via[step.to] = Some(s);
                 if !queued[step.to] {
                     queued[step.to] = true;
