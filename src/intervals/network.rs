@@ -48,8 +48,14 @@ fn polish_rounds(arcs: usize) -> usize {
 }
 
 /// Steepness of the floating-point stand-in `exp(K·dev)`: a step to a deviation larger by
-/// 0.1 weighs e³ ≈ 20 times more.
-const STEEPNESS: f64 = 30.0;
+/// 0.01 weighs e² ≈ 7 times more, so the shortest paths already come close to the
+/// lexicographic order and few exact cycles are left to cancel (on the 100k brick wall, K = 30
+/// left 75 searches and 16.9 s, K = 200 about 2 s in all).
+const STEEPNESS: f64 = 200.0;
+
+/// Deviations above this are all one to the stand-in (`exp(200 · 3.4) ≈ 10²⁹⁵` stays finite,
+/// with room for sums); only the start's quality depends on it, never the answer.
+const MAX_DEVIATION: f64 = 3.4;
 
 /// What [`solve`] returns for a network block.
 pub(crate) enum Outcome {
@@ -217,7 +223,7 @@ impl Net {
             ObjectiveKind::Ratio if x <= 0 => 1e3,
             ObjectiveKind::Ratio => (xf / g).max(g / xf) - 1.0,
         };
-        (STEEPNESS * dev.min(20.0)).exp()
+        (STEEPNESS * dev.min(MAX_DEVIATION)).exp()
     }
 
     /// Inflow − outflow at every node for values `x`.
@@ -285,8 +291,10 @@ impl Net {
                         }
                         let step =
                             self.approx(objective, k, next) - self.approx(objective, k, x[k]);
+                        // `max` also maps a NaN from overflowing potentials to 0, and the sum is
+                        // kept finite: whether a row is reached never depends on the floats.
                         let reduced = (step + potential[u] - potential[to]).max(0.0);
-                        let candidate = d + reduced;
+                        let candidate = (d + reduced).min(f64::MAX);
                         if candidate < dist[to] {
                             if dist[to] == f64::INFINITY {
                                 touched.push(to);
@@ -311,7 +319,7 @@ impl Net {
                 };
                 let reached = dist[t];
                 for &v in &settled {
-                    potential[v] += dist[v] - reached;
+                    potential[v] = (potential[v] + (dist[v] - reached)).clamp(-f64::MAX, f64::MAX);
                 }
                 // Walk back from t, stepping each variable on the path.
                 let mut v = t;
