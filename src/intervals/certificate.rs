@@ -26,7 +26,7 @@
 //! solving.
 
 use crate::intervals::objective::{deviation, Level, ObjectiveKind};
-use crate::intervals::problem::{network_signs, Block, Problem, RowRelation, VarId};
+use crate::intervals::problem::{network_incidence, network_signs, Block, Problem};
 use std::cmp::Ordering;
 use std::collections::BTreeMap;
 
@@ -45,13 +45,36 @@ pub enum Verdict {
 /// The exact cost of a set of unit steps: a count per deviation level, and a net step per
 /// variable for the tie-break.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
-struct Cost {
+pub(crate) struct Cost {
     levels: BTreeMap<Level, i64>,
     steps: BTreeMap<usize, i64>,
 }
 
 impl Cost {
-    fn add(&self, other: &Cost) -> Cost {
+    /// The cost of stepping variable `k` (with `goal`, if soft) from `now` to `now + delta`.
+    pub(crate) fn unit_step(
+        objective: ObjectiveKind,
+        goal: Option<&num_rational::BigRational>,
+        k: usize,
+        now: i64,
+        delta: i64,
+    ) -> Cost {
+        let mut cost = Cost::default();
+        if let Some(g) = goal {
+            let (from, to) = (
+                deviation(objective, g, now),
+                deviation(objective, g, now + delta),
+            );
+            if from != to {
+                *cost.levels.entry(to).or_default() += 1;
+                *cost.levels.entry(from).or_default() -= 1;
+            }
+        }
+        cost.steps.insert(k, delta);
+        cost
+    }
+
+    pub(crate) fn add(&self, other: &Cost) -> Cost {
         let mut sum = self.clone();
         for (level, n) in &other.levels {
             *sum.levels.entry(level.clone()).or_default() += n;
@@ -66,7 +89,7 @@ impl Cost {
 
     /// The sign of the cost: the highest level that does not cancel decides, then the first
     /// variable whose steps do not cancel.
-    fn sign(&self) -> Ordering {
+    pub(crate) fn sign(&self) -> Ordering {
         if let Some((_, n)) = self.levels.iter().next_back() {
             return n.cmp(&0);
         }
@@ -100,25 +123,11 @@ pub fn certify(
     objective: ObjectiveKind,
     values: &[i64],
 ) -> Verdict {
-    let local = |v: VarId| block.variables.binary_search(&v).ok();
-    // Rows with their signs; each variable's (row, coefficient) pairs.
+    // Each variable's (row, coefficient) pairs, then the rows' signs.
     let rows = &block.rows;
-    let mut incidence: Vec<Vec<(usize, i64)>> = vec![Vec::new(); block.variables.len()];
-    for (node, &r) in rows.iter().enumerate() {
-        let row = &problem.rows[r];
-        if row.relation != RowRelation::Eq {
-            return Verdict::NotNetwork;
-        }
-        for &(c, v) in &row.terms {
-            let Some(k) = local(v) else {
-                return Verdict::NotNetwork;
-            };
-            if c.abs() != 1 || incidence[k].len() == 2 {
-                return Verdict::NotNetwork;
-            }
-            incidence[k].push((node, c));
-        }
-    }
+    let Some(incidence) = network_incidence(problem, block) else {
+        return Verdict::NotNetwork;
+    };
     // Sign the rows (a 2-colouring): a variable in two rows has opposite signed coefficients.
     let Some(sign) = network_signs(rows.len(), &incidence) else {
         return Verdict::NotNetwork;
@@ -131,19 +140,8 @@ pub fn certify(
         if to < lo || to > hi {
             return None;
         }
-        let mut cost = Cost::default();
-        if let Some(g) = &var.goal {
-            let (now, then) = (
-                deviation(objective, &g.exact, values[k]),
-                deviation(objective, &g.exact, to),
-            );
-            if now != then {
-                *cost.levels.entry(then).or_default() += 1;
-                *cost.levels.entry(now).or_default() -= 1;
-            }
-        }
-        cost.steps.insert(k, delta);
-        Some(cost)
+        let goal = var.goal.as_ref().map(|g| &g.exact);
+        Some(Cost::unit_step(objective, goal, k, values[k], delta))
     };
     // Residual arcs. Stepping variable k by `delta` adds `delta · s·c` to each of its signed
     // rows; a traversal from `p` to `q` takes −1 from `p` and gives +1 to `q`. A variable in no
@@ -224,6 +222,7 @@ mod tests {
     use super::*;
     use crate::intervals::exact::tests::{row, var};
     use crate::intervals::exact::{solve_block, Settings};
+    use crate::intervals::problem::{RowRelation, VarId};
     use crate::intervals::testing::Rng;
 
     fn equal_sums(p: &mut Problem, plus: &[VarId], minus: &[VarId]) {

@@ -16,7 +16,7 @@
 //! goals — a paved ring whose goals add up to an even number, a grid of consistent cells — is
 //! settled in one linear pass instead of one MILP per level.
 
-use crate::intervals::objective::{FastLevel, ObjectiveKind};
+use crate::intervals::objective::ObjectiveKind;
 use crate::intervals::problem::{Block, Problem};
 
 /// The ideal point of the block, if it is feasible and unique (see the module doc).
@@ -27,29 +27,8 @@ pub(super) fn solve(
 ) -> Option<Vec<i64>> {
     let mut values = Vec::with_capacity(block.variables.len());
     for &id in &block.variables {
-        let var = problem.variable(id);
-        let (lo, hi) = var.range();
-        let Some(goal) = &var.goal else {
-            values.push(lo);
-            continue;
-        };
-        // Deviations fall up to the goal and rise after it: the best count in [lo, hi] is the
-        // floor or the ceiling of the goal, clamped.
-        let floor = i64::try_from(goal.exact.floor().to_integer()).ok()?;
-        let ceil = i64::try_from(goal.exact.ceil().to_integer()).ok()?;
-        let (a, b) = (floor.clamp(lo, hi), ceil.clamp(lo, hi));
-        let best = if a == b {
-            a
-        } else {
-            let level = |x: i64| FastLevel::new(objective, &goal.exact, goal.value, x);
-            match level(a).cmp(&level(b)) {
-                std::cmp::Ordering::Less => a,
-                std::cmp::Ordering::Greater => b,
-                // Two counts deviate equally: the tie-break takes the smaller.
-                std::cmp::Ordering::Equal => a,
-            }
-        };
-        values.push(best);
+        // Two counts that deviate equally: the tie-break takes the smaller.
+        values.push(problem.variable(id).ideal_count(objective)?);
     }
     let local = |v: usize| block.variables.binary_search_by_key(&v, |id| id.0).ok();
     // A block's rows only name its own variables.

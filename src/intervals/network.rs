@@ -3,9 +3,10 @@
 //! split sides, pieces of curves at mesh-node corners, hard curves as bounds).
 //!
 //! In: a [`Problem`], one of its [`Block`]s and the objective. Out: `None` when the block is not
-//! a network, else `Some(None)` when it has no integer point (proven: no flow meets the
-//! bounds), or `Some(Some(values))` in `block.variables` order: the optimum of
-//! `docs/solver.md` (sorted deviation vector, then the smallest values in variable order).
+//! a network, else an [`Outcome`]: `Infeasible` (proven: no flow meets the bounds),
+//! `Optimal(values)` in `block.variables` order, the optimum of `docs/solver.md` (sorted
+//! deviation vector, then the smallest values in variable order), or `Unproven` past the work
+//! bound.
 //!
 //! # The method
 //! The rows are nodes (with one ground node for curves in a single row), the variables arcs,
@@ -31,15 +32,14 @@
 //! other methods (the relaxation, the general path) still run.
 
 use crate::intervals::objective::{FastLevel, ObjectiveKind};
-use crate::intervals::problem::{network_signs, Block, Problem, RowRelation, VarId};
+use crate::intervals::problem::{network_incidence, network_signs, Block, Problem};
 use std::cmp::{Ordering, Reverse};
 use std::collections::BinaryHeap;
 
 /// A bound on the work of one block, in arc visits: each shortest path and each cycle search
 /// visits every arc about once, so the method gives up (and the block goes on to the other
-/// methods, as before it existed) past about this many. Measured on a brick wall of mapped
-/// cells (`BENCHMARKS.md`): a 4,880-arc block is feasible after 0.3 s and optimal after 29
-/// cycles, 1.4 s in all.
+/// methods, as before it existed) past about this many. Measured on brick walls of mapped
+/// cells (`BENCHMARKS.md`): a block of about 670,000 arcs stays within it (57.7 s).
 pub(crate) const WORK: usize = 400_000_000;
 
 /// How many negative cycles the exact polish may cancel for a block of `arcs` arcs.
@@ -94,21 +94,7 @@ const CAP: i64 = i64::MAX / 8;
 fn network(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Option<Net> {
     let n = block.variables.len();
     let rows = block.rows.len();
-    let local = |v: VarId| block.variables.binary_search(&v).ok();
-    let mut incidence: Vec<Vec<(usize, i64)>> = vec![Vec::new(); n];
-    for (node, &r) in block.rows.iter().enumerate() {
-        let row = &problem.rows[r];
-        if row.relation != RowRelation::Eq {
-            return None;
-        }
-        for &(c, v) in &row.terms {
-            let k = local(v)?;
-            if c.abs() != 1 || incidence[k].len() == 2 {
-                return None;
-            }
-            incidence[k].push((node, c));
-        }
-    }
+    let incidence = network_incidence(problem, block)?;
     let sign = network_signs(rows, &incidence)?;
     let ground = rows;
     let nodes = rows + 1;
@@ -186,31 +172,6 @@ fn network(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Option
 }
 
 impl Net {
-    /// The count each variable would take alone: a soft curve's best count (the smaller of two
-    /// equally good ones), every other variable its lower bound.
-    fn start(&self, objective: ObjectiveKind) -> Vec<i64> {
-        (0..self.arcs.len())
-            .map(|k| {
-                let (lo, hi) = (self.lo[k], self.hi[k]);
-                let Some((goal, value)) = &self.goals[k] else {
-                    return lo;
-                };
-                let floor = goal.floor().to_integer();
-                let ceil = goal.ceil().to_integer();
-                let clamp = |b: &num_bigint::BigInt| -> i64 {
-                    use num_traits::ToPrimitive;
-                    b.to_i64().unwrap_or(CAP).clamp(lo, hi)
-                };
-                let (a, b) = (clamp(&floor), clamp(&ceil));
-                let level = |x: i64| FastLevel::new(objective, goal, *value, x);
-                match level(a).cmp(&level(b)) {
-                    Ordering::Greater => b,
-                    _ => a,
-                }
-            })
-            .collect()
-    }
-
     /// The stand-in cost of variable `k` at count `x`.
     fn approx(&self, objective: ObjectiveKind, k: usize, x: i64) -> f64 {
         let Some((_, g)) = &self.goals[k] else {
@@ -630,7 +591,14 @@ fn parent_cycles(steps: &[Step], via: &[Option<usize>], nodes: usize) -> Vec<Vec
 /// The network method (see the module doc); `None` when the block is not a network.
 pub(crate) fn solve(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Option<Outcome> {
     let net = network(problem, block, objective)?;
-    let mut x = net.start(objective);
+    let mut x = block
+        .variables
+        .iter()
+        .map(|&id| problem.variable(id).ideal_count(objective))
+        .collect::<Option<Vec<i64>>>()?;
+    if (0..x.len()).any(|k| x[k] < net.lo[k] || x[k] > net.hi[k]) {
+        return None; // a goal beyond the counts the method handles
+    }
     match net.feasible(objective, &mut x) {
         Ok(()) => {}
         Err(Stop::Infeasible) => return Some(Outcome::Infeasible),
@@ -664,30 +632,22 @@ pub(crate) fn solve(problem: &Problem, block: &Block, objective: ObjectiveKind) 
 }
 
 /// Whether applying the unit steps of `cycle` to `x` gives a strictly better point: the sum of
-/// the steps' exact costs is negative.
+/// the steps' exact costs ([`super::certificate`]'s, independent of the ranks used in the
+/// search) is negative.
 fn improves(net: &Net, objective: ObjectiveKind, x: &[i64], cycle: &[(usize, i64)]) -> bool {
-    use crate::intervals::objective::deviation;
-    use std::collections::BTreeMap;
-    let mut levels: BTreeMap<crate::intervals::objective::Level, i64> = BTreeMap::new();
-    let mut steps: BTreeMap<usize, i64> = BTreeMap::new();
     let mut seen = std::collections::HashSet::new();
+    let mut total = super::certificate::Cost::default();
     for &(k, delta) in cycle {
         if !seen.insert(k) {
             // One unit step per variable is what the costs below assume.
             return false;
         }
-        *steps.entry(k).or_default() += delta;
-        if let Some((goal, _)) = &net.goals[k] {
-            *levels
-                .entry(deviation(objective, goal, x[k] + delta))
-                .or_default() += 1;
-            *levels.entry(deviation(objective, goal, x[k])).or_default() -= 1;
-        }
+        let goal = net.goals[k].as_ref().map(|(g, _)| g);
+        total = total.add(&super::certificate::Cost::unit_step(
+            objective, goal, k, x[k], delta,
+        ));
     }
-    if let Some((_, &n)) = levels.iter().rev().find(|(_, &n)| n != 0) {
-        return n < 0;
-    }
-    steps.values().find(|&&n| n != 0).is_some_and(|&n| n < 0)
+    total.sign() == Ordering::Less
 }
 
 #[cfg(test)]
@@ -695,6 +655,7 @@ mod tests {
     use super::*;
     use crate::intervals::exact::solve_block_general;
     use crate::intervals::exact::tests::{brute_force_point, random_var, row, settings, var};
+    use crate::intervals::problem::{RowRelation, VarId};
     use crate::intervals::testing::Rng;
 
     /// A random network: rows with hidden signs, each variable in one row or two (with

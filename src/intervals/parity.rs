@@ -75,21 +75,6 @@ fn cmp_steps(a: &Step<'_>, b: &Step<'_>) -> Ordering {
     cmp_unit_steps(&(a.levels, a.delta, a.var), &(b.levels, b.delta, b.var))
 }
 
-/// The ideal count of a variable: the smaller best count of a soft curve, else the lower bound.
-fn ideal(
-    objective: ObjectiveKind,
-    goal: Option<&crate::intervals::problem::Goal>,
-    lo: i64,
-    hi: i64,
-) -> Option<i64> {
-    let Some(g) = goal else { return Some(lo) };
-    let floor = i64::try_from(g.exact.floor().to_integer()).ok()?;
-    let ceil = i64::try_from(g.exact.ceil().to_integer()).ok()?;
-    let (a, b) = (floor.clamp(lo, hi), ceil.clamp(lo, hi));
-    let level = |x: i64| FastLevel::new(objective, &g.exact, g.value, x);
-    Some(if level(b) < level(a) { b } else { a })
-}
-
 /// The block's proven optimum if it is of the parity class (see the module doc for the return
 /// value; a join that ties is `None`).
 #[cfg(test)]
@@ -147,7 +132,7 @@ pub(crate) fn settle_with(
     for &id in &block.variables {
         let var = problem.variable(id);
         let (lo, hi) = var.range();
-        x.push(ideal(objective, var.goal.as_ref(), lo, hi)?);
+        x.push(var.ideal_count(objective)?);
         ranges.push((lo, hi));
     }
     // Rows: parity rows become nodes; implied `≥` rows are dropped; anything else is not ours.

@@ -116,6 +116,20 @@ pub struct Variable {
 }
 
 impl Variable {
+    /// The count this variable would take alone: for a soft curve the best count within its
+    /// bounds (deviations fall up to the goal and rise after it, so the floor or the ceiling
+    /// of the goal, clamped; the smaller when both deviate equally), else the lower bound.
+    /// `None` for a goal beyond `i64`.
+    pub fn ideal_count(&self, objective: super::objective::ObjectiveKind) -> Option<i64> {
+        let (lo, hi) = self.range();
+        let Some(g) = &self.goal else { return Some(lo) };
+        let floor = i64::try_from(g.exact.floor().to_integer()).ok()?;
+        let ceil = i64::try_from(g.exact.ceil().to_integer()).ok()?;
+        let (a, b) = (floor.clamp(lo, hi), ceil.clamp(lo, hi));
+        let level = |x: i64| super::objective::FastLevel::new(objective, &g.exact, g.value, x);
+        Some(if level(b) < level(a) { b } else { a })
+    }
+
     /// The bounds as a closed range (`i64::MAX` when there is no upper bound).
     pub fn range(&self) -> (i64, i64) {
         (
@@ -280,6 +294,31 @@ impl Problem {
         }
         blocks
     }
+}
+
+/// Each of the block's variables' `(row, coefficient)` pairs, rows numbered in `block.rows`
+/// order, when the block has the shape of a network: every row an equality, every coefficient
+/// ±1, every variable in at most two rows. `None` otherwise. (Whether the rows also sign into a
+/// circulation is [`network_signs`].)
+pub(crate) fn network_incidence(
+    problem: &Problem,
+    block: &Block,
+) -> Option<Vec<Vec<(usize, i64)>>> {
+    let mut incidence: Vec<Vec<(usize, i64)>> = vec![Vec::new(); block.variables.len()];
+    for (node, &r) in block.rows.iter().enumerate() {
+        let row = &problem.rows[r];
+        if row.relation != RowRelation::Eq {
+            return None;
+        }
+        for &(c, v) in &row.terms {
+            let k = block.variables.binary_search(&v).ok()?;
+            if c.abs() != 1 || incidence[k].len() == 2 {
+                return None;
+            }
+            incidence[k].push((node, c));
+        }
+    }
+    Some(incidence)
 }
 
 /// Signs for `rows` rows (each ±1; a row times −1 says the same) such that every variable in

@@ -312,21 +312,7 @@ pub(super) fn single_row(
         .collect();
     let mut x: Vec<i64> = Vec::with_capacity(n);
     for v in &vars {
-        let (lo, hi) = v.range();
-        let best = match &v.goal {
-            None => lo,
-            Some(g) => {
-                let floor = i64::try_from(g.exact.floor().to_integer()).ok()?;
-                let (a, b) = (floor.clamp(lo, hi), floor.saturating_add(1).clamp(lo, hi));
-                let dev = |x: i64| FastLevel::new(objective, &g.exact, g.value, x);
-                if dev(b) < dev(a) {
-                    b
-                } else {
-                    a
-                }
-            }
-        };
-        x.push(best);
+        x.push(v.ideal_count(objective)?);
     }
     // Terms are sorted by variable, as the block's variables are.
     let coefficient: Vec<i64> = row.terms.iter().map(|t| t.0).collect();
