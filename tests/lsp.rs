@@ -11,115 +11,23 @@
 //! sessions: a stale analysis is dropped; `exit` without `shutdown` is status 1.
 
 use serde_json::{json, Value};
-use std::io::{BufRead, BufReader, Read, Write};
-use std::process::{Child, ChildStdin, Command, Stdio};
-use std::sync::mpsc::{self, Receiver};
+use std::io::Write;
+use std::process::{Child, Command, Stdio};
 use std::time::Duration;
 
 const URI: &str = "file:///tmp/plate.mesh";
-const WAIT: Duration = Duration::from_secs(60);
 
-/// The test's client: writes requests and notifications, reads whatever the server sends.
-struct Client {
-    child: Child,
-    stdin: ChildStdin,
-    incoming: Receiver<Value>,
-    next_id: i64,
-    /// Diagnostics published so far: (version, diagnostics), in order.
-    published: Vec<(Option<i64>, Vec<Value>)>,
+#[path = "support/lsp_client.rs"]
+mod lsp_client;
+use lsp_client::{Client, WAIT};
+
+/// What the editor session needs on top of the shared client.
+trait Session {
+    fn diagnostics(&mut self, version: i64) -> Vec<Value>;
+    fn change(&mut self, version: i64, text: &str);
 }
 
-impl Client {
-    fn start() -> Client {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_meshc"))
-            .args(["lsp", "--time-budget", "10"])
-            .stdin(Stdio::piped())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::inherit())
-            .spawn()
-            .expect("start meshc lsp");
-        let stdin = child.stdin.take().expect("stdin");
-        let stdout = child.stdout.take().expect("stdout");
-        let (tx, incoming) = mpsc::channel();
-        std::thread::spawn(move || {
-            let mut reader = BufReader::new(stdout);
-            loop {
-                let mut length = None;
-                loop {
-                    let mut line = String::new();
-                    if reader.read_line(&mut line).unwrap_or(0) == 0 {
-                        return;
-                    }
-                    let line = line.trim_end();
-                    if line.is_empty() {
-                        break;
-                    }
-                    if let Some(n) = line.strip_prefix("Content-Length: ") {
-                        length = n.parse::<usize>().ok();
-                    }
-                }
-                let mut body = vec![0; length.expect("Content-Length header")];
-                reader.read_exact(&mut body).expect("message body");
-                let value: Value = serde_json::from_slice(&body).expect("JSON message");
-                if tx.send(value).is_err() {
-                    return;
-                }
-            }
-        });
-        Client {
-            child,
-            stdin,
-            incoming,
-            next_id: 1,
-            published: Vec::new(),
-        }
-    }
-
-    fn send(&mut self, message: Value) {
-        let body = message.to_string();
-        write!(self.stdin, "Content-Length: {}\r\n\r\n{body}", body.len()).expect("write");
-        self.stdin.flush().expect("flush");
-    }
-
-    fn notify(&mut self, method: &str, params: Value) {
-        self.send(json!({"jsonrpc": "2.0", "method": method, "params": params}));
-    }
-
-    fn receive(&mut self) -> Value {
-        let message = self
-            .incoming
-            .recv_timeout(WAIT)
-            .expect("the server answers within a minute");
-        if message["method"] == "textDocument/publishDiagnostics" {
-            let p = &message["params"];
-            assert_eq!(p["uri"], URI);
-            let diagnostics = p["diagnostics"].as_array().cloned().unwrap_or_default();
-            self.published.push((p["version"].as_i64(), diagnostics));
-        }
-        message
-    }
-
-    /// Send a request and wait for its response: `Ok(result)` or `Err(error)`.
-    fn call(&mut self, method: &str, params: Value) -> Result<Value, Value> {
-        let id = self.next_id;
-        self.next_id += 1;
-        self.send(json!({"jsonrpc": "2.0", "id": id, "method": method, "params": params}));
-        loop {
-            let m = self.receive();
-            if m["id"] == id && m.get("method").is_none() {
-                return match m.get("error") {
-                    Some(e) => Err(e.clone()),
-                    None => Ok(m["result"].clone()),
-                };
-            }
-        }
-    }
-
-    fn request(&mut self, method: &str, params: Value) -> Value {
-        self.call(method, params)
-            .unwrap_or_else(|e| panic!("{method} failed: {e}"))
-    }
-
+impl Session for Client {
     /// The diagnostics of `version` once the whole pipeline has run on it: the last of the
     /// (one or two) publications for that version, taken when hover, which waits for the
     /// pipeline, has answered.
@@ -217,7 +125,7 @@ fn hover_text(client: &mut Client, line: u32, character: u32) -> String {
 
 #[test]
 fn an_editor_session_over_stdio() {
-    let mut client = Client::start();
+    let mut client = Client::start(URI, Stdio::inherit());
     let init = client.request(
         "initialize",
         json!({"processId": null, "rootUri": null, "capabilities": {}}),
@@ -548,7 +456,7 @@ fn grid(n: usize) -> String {
 
 #[test]
 fn results_for_a_version_the_editor_has_left_are_dropped() {
-    let mut client = Client::start();
+    let mut client = Client::start(URI, Stdio::inherit());
     client.request(
         "initialize",
         json!({"processId": null, "rootUri": null, "capabilities": {}}),
@@ -609,7 +517,7 @@ fn results_for_a_version_the_editor_has_left_are_dropped() {
 
 #[test]
 fn exit_without_shutdown_is_status_1() {
-    let mut client = Client::start();
+    let mut client = Client::start(URI, Stdio::inherit());
     client.request(
         "initialize",
         json!({"processId": null, "rootUri": null, "capabilities": {}}),

@@ -16,114 +16,34 @@
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
 use serde_json::{json, Value};
-use std::io::{BufRead, BufReader, Read, Write};
-use std::process::{Child, ChildStdin, Command, Stdio};
-use std::sync::mpsc::{self, Receiver};
-use std::time::Duration;
+use std::io::Read;
+use std::process::{Command, Stdio};
 
 #[path = "support/random_model.rs"]
 mod random_model;
 
 const URI: &str = "file:///tmp/random.mesh";
-const WAIT: Duration = Duration::from_secs(60);
 
-struct Client {
-    child: Child,
-    stdin: ChildStdin,
-    incoming: Receiver<Value>,
-    next_id: i64,
-    /// Diagnostics published so far: (version, diagnostics), in order.
-    published: Vec<(Option<i64>, Vec<Value>)>,
+#[path = "support/lsp_client.rs"]
+mod lsp_client;
+use lsp_client::Client;
+
+/// The server, initialized, its standard error kept for [`Finish::finish`].
+fn start_server() -> Client {
+    let mut client = Client::start(URI, Stdio::piped());
+    client
+        .call("initialize", json!({"capabilities": {}}))
+        .expect("initialized");
+    client.notify("initialized", json!({}));
+    client
 }
 
-impl Client {
-    fn start() -> Client {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_meshc"))
-            .args(["lsp", "--time-budget", "10"])
-            .stdin(Stdio::piped())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .expect("start meshc lsp");
-        let stdin = child.stdin.take().expect("stdin");
-        let stdout = child.stdout.take().expect("stdout");
-        let (tx, incoming) = mpsc::channel();
-        std::thread::spawn(move || {
-            let mut reader = BufReader::new(stdout);
-            loop {
-                let mut length = None;
-                loop {
-                    let mut line = String::new();
-                    if reader.read_line(&mut line).unwrap_or(0) == 0 {
-                        return;
-                    }
-                    let line = line.trim_end();
-                    if line.is_empty() {
-                        break;
-                    }
-                    if let Some(n) = line.strip_prefix("Content-Length: ") {
-                        length = n.parse::<usize>().ok();
-                    }
-                }
-                let mut body = vec![0; length.expect("Content-Length header")];
-                reader.read_exact(&mut body).expect("message body");
-                let value: Value = serde_json::from_slice(&body).expect("JSON message");
-                if tx.send(value).is_err() {
-                    return;
-                }
-            }
-        });
-        let mut client = Client {
-            child,
-            stdin,
-            incoming,
-            next_id: 1,
-            published: Vec::new(),
-        };
-        client
-            .call("initialize", json!({"capabilities": {}}))
-            .expect("initialized");
-        client.notify("initialized", json!({}));
-        client
-    }
+/// Shutting down, on top of the shared client.
+trait Finish {
+    fn finish(self) -> String;
+}
 
-    fn send(&mut self, message: Value) {
-        let body = message.to_string();
-        write!(self.stdin, "Content-Length: {}\r\n\r\n{body}", body.len()).expect("write");
-        self.stdin.flush().expect("flush");
-    }
-
-    fn notify(&mut self, method: &str, params: Value) {
-        self.send(json!({"jsonrpc": "2.0", "method": method, "params": params}));
-    }
-
-    /// Send a request and wait for its response: `Ok(result)` or `Err(error)`.
-    fn call(&mut self, method: &str, params: Value) -> Result<Value, Value> {
-        let id = self.next_id;
-        self.next_id += 1;
-        self.send(json!({"jsonrpc": "2.0", "id": id, "method": method, "params": params}));
-        loop {
-            let m = self
-                .incoming
-                .recv_timeout(WAIT)
-                .unwrap_or_else(|_| panic!("no answer to {method} within a minute"));
-            if m["method"] == "textDocument/publishDiagnostics" {
-                let p = &m["params"];
-                let diagnostics = p["diagnostics"].as_array().cloned().unwrap_or_default();
-                self.published.push((p["version"].as_i64(), diagnostics));
-            }
-            if m["id"] == id && m.get("method").is_none() {
-                return match m.get("error") {
-                    Some(e) => {
-                        assert_ne!(e["code"], -32603, "{method} failed inside the server: {e}");
-                        Err(e.clone())
-                    }
-                    None => Ok(m["result"].clone()),
-                };
-            }
-        }
-    }
-
+impl Finish for Client {
     /// Shut down, and what the server wrote on standard error.
     fn finish(mut self) -> String {
         self.call("shutdown", Value::Null).expect("shutdown");
@@ -262,7 +182,7 @@ fn published(diagnostics: &[Value]) -> Vec<(String, i64, String, [u32; 4])> {
 
 /// Run one session and check it.
 fn session(start: &str, ops: &[Op]) {
-    let mut client = Client::start();
+    let mut client = start_server();
     let mut text = start.to_string();
     let mut version = 1;
     client.notify(
