@@ -226,9 +226,9 @@ fn brick_walls_are_settled_exactly_by_the_network_method() {
     }
 }
 
-/// A mixed grid too large for the general path whose network relaxation breaks triangle and
-/// parity rows: it is repaired without proof, and says so everywhere: W0502, `exact: false`, a
-/// lower bound no larger than the worst deviation reached (here equal).
+/// A mixed grid too large for the general path (maps, paved cells and triangles in one block)
+/// that the bidirected method settles without a proof, and says so everywhere: W0502,
+/// `exact: false`, a lower bound no larger than the worst deviation reached (here equal).
 #[test]
 fn a_large_block_settled_without_proof_says_so() {
     let source = Source::new("c.mesh", models::mixed_grid(22, 13));
@@ -242,13 +242,13 @@ fn a_large_block_settled_without_proof_says_so() {
         .iter()
         .max_by_key(|b| b.variables)
         .expect("a block");
-    assert_eq!(big.method.as_str(), "relaxation");
+    assert_eq!(big.method.as_str(), "bidirected");
     let bound = a.proof.lower_bound.clone().expect("a bound");
     let (worst, _) = a.maxima(out.model.as_ref().unwrap());
     assert!(bound <= worst, "{bound:?} {worst:?}");
     assert_eq!(
         bound, worst,
-        "the repair reaches the relaxation's worst deviation"
+        "the point reaches the relaxation's worst deviation"
     );
     let w = out
         .diagnostics
@@ -390,5 +390,75 @@ fn tied_pave_only_grids_are_matched_exactly() {
     assert!(
         tied * 4 >= 2 * seeds as usize,
         "only {tied} solves had a tie to match"
+    );
+}
+
+/// Generator (e) with random parameters per seed (issue 23's families: paved share 0–100%,
+/// split sides, hard chains, goal scales 0.5–10, cell widths 1–20): every model gets an answer —
+/// an assignment (checked by the independent checker inside the stage) or an explained
+/// infeasibility — never a time limit or an undecided group; and where the fast methods call
+/// their answer exact, it is the general path's, tie-break included.
+#[test]
+fn every_surface_grid_gets_an_answer() {
+    let mut rng = models::Lcg(0x5eed23);
+    let mut pick = |options: &[u64]| options[(rng.next() % options.len() as u64) as usize];
+    let (mut solved, mut infeasible, mut exact, mut bidirected) = (0, 0, 0, 0);
+    for seed in 0..160 {
+        let grid = models::SurfaceGrid {
+            nx: pick(&[2, 3, 4, 5]) as usize,
+            ny: pick(&[1, 2, 3, 4, 5]) as usize,
+            seed,
+            paved_percent: pick(&[0, 5, 10, 30, 60, 100]),
+            split_percent: pick(&[0, 15, 30]),
+            hard_percent: pick(&[0, 5, 10]),
+            scale: [0.5, 1.0, 3.0, 10.0][pick(&[0, 1, 2, 3]) as usize],
+            wmin: pick(&[1, 2]),
+            wmax: pick(&[3, 12, 20]),
+        };
+        let name = format!("e-{seed}.mesh");
+        let source = Source::new(&name, models::surface_grid(&grid));
+        let out = compile(&source, &Options::default(), Stage::Corners);
+        if out.exit_code() != 0 {
+            // Hard counts that no corner choice can meet: explained by the corner stage.
+            let first = out.diagnostics.first().expect("a diagnostic");
+            assert!(first.help.is_some(), "{grid:?}: {first:?}");
+            infeasible += 1;
+            continue;
+        }
+        let (model, corners) = (out.model.unwrap(), out.corners.unwrap());
+        let fast = IntervalOptions::default();
+        let (a, diagnostics) = intervals::assign(&model, &corners, &fast);
+        let Some(a) = a else {
+            infeasible += 1;
+            let codes: Vec<String> = diagnostics.iter().map(|d| d.code.to_string()).collect();
+            assert!(
+                codes
+                    .iter()
+                    .any(|c| c.starts_with("E050") && c != "E0502" && c != "E0506"),
+                "{grid:?}: {codes:?}"
+            );
+            continue;
+        };
+        solved += 1;
+        bidirected += a
+            .proof
+            .by_method()
+            .iter()
+            .filter(|(m, _, _)| m.as_str() == "bidirected")
+            .count();
+        if a.proof.exact {
+            exact += 1;
+            let general = IntervalOptions {
+                general_only: true,
+                ..fast
+            };
+            let (b, db) = intervals::assign(&model, &corners, &general);
+            let b = b.unwrap_or_else(|| panic!("{grid:?}: {db:?}"));
+            assert_eq!(a.values, b.values, "{grid:?}:\n{}", source.text);
+        }
+    }
+    assert!(
+        solved >= 120 && infeasible >= 1 && exact >= 120 && bidirected >= 40,
+        "{solved} solved, {infeasible} infeasible, {exact} exact, {bidirected} by the bidirected method"
     );
 }

@@ -13,6 +13,9 @@
 //!   of T-junctions that is neither a chain nor a necklace, as in real models; goals from
 //!   length × `scale` ± 25%, about `hard_percent`% of the curves hard-set to their rounded
 //!   length (consistent only by chance: some seeds are infeasible).
+//! * [`surface_grid`]: generator (e), a grid of cells of random widths, each mapped or paved,
+//!   with split sides and hard chains in the proportions asked for (see [`SurfaceGrid`]): the
+//!   families of issue 23, where maps and paved cells share one block.
 #![allow(dead_code)] // each bench or test uses some of these
 
 use std::fmt::Write;
@@ -292,6 +295,119 @@ pub fn brick_wall(nx: usize, ny: usize, seed: u64, scale: f64, hard_percent: u64
                 y + 1,
                 y + 1
             );
+        }
+    }
+    t
+}
+
+/// The parameters of [`surface_grid`].
+#[derive(Debug, Clone, Copy)]
+pub struct SurfaceGrid {
+    pub nx: usize,
+    pub ny: usize,
+    pub seed: u64,
+    /// Percent of the cells paved (the others mapped).
+    pub paved_percent: u64,
+    /// Percent of the horizontal sides split into two curves.
+    pub split_percent: u64,
+    /// Percent of the columns and rows whose curves may be hard-set (each curve of such a chain
+    /// with probability one third, to its rounded width × scale: consistent along the chain, not
+    /// across split sides or other chains, so some seeds are infeasible).
+    pub hard_percent: u64,
+    /// Goals are the width × scale ± 25%.
+    pub scale: f64,
+    /// Cell widths are drawn from `wmin..=wmax` units.
+    pub wmin: u64,
+    pub wmax: u64,
+}
+
+/// Generator (e): see [`SurfaceGrid`].
+pub fn surface_grid(p: &SurfaceGrid) -> String {
+    let mut rng = Lcg(p.seed);
+    let widths = |n: usize, rng: &mut Lcg| -> Vec<u64> {
+        let mut at = vec![0u64];
+        for _ in 0..n {
+            let w = p.wmin + rng.below(p.wmax - p.wmin + 1);
+            at.push(at.last().unwrap() + w);
+        }
+        at
+    };
+    let xs = widths(p.nx, &mut rng);
+    let ys = widths(p.ny, &mut rng);
+    let mut t = String::with_capacity(p.nx * p.ny * 260);
+    for (i, x) in xs.iter().enumerate() {
+        for (j, y) in ys.iter().enumerate() {
+            let _ = writeln!(t, "vertex v{i}_{j} ({x}, {y})");
+        }
+    }
+    let goal = |w: f64, rng: &mut Lcg| {
+        let g = w * p.scale * (75 + rng.below(51)) as f64 / 100.0;
+        format!("soft {:.2}", g.max(0.1))
+    };
+    let chain = |w: u64, rng: &mut Lcg| -> Option<i64> {
+        (rng.below(100) < 3 * p.hard_percent).then(|| ((w as f64 * p.scale).round() as i64).max(1))
+    };
+    let hard_col: Vec<Option<i64>> = (0..p.nx)
+        .map(|i| chain(xs[i + 1] - xs[i], &mut rng))
+        .collect();
+    let hard_row: Vec<Option<i64>> = (0..p.ny)
+        .map(|j| chain(ys[j + 1] - ys[j], &mut rng))
+        .collect();
+    let mut split = vec![vec![false; p.ny + 1]; p.nx];
+    for i in 0..p.nx {
+        let w = (xs[i + 1] - xs[i]) as f64;
+        for j in 0..=p.ny {
+            split[i][j] = rng.below(100) < p.split_percent;
+            if split[i][j] {
+                let _ = writeln!(t, "vertex m{i}_{j} ({}, {})", xs[i] as f64 + w / 2.0, ys[j]);
+                let (a, b) = (goal(w / 2.0, &mut rng), goal(w / 2.0, &mut rng));
+                let _ = writeln!(t, "curve h{i}_{j}a v{i}_{j} -> m{i}_{j} {a}");
+                let _ = writeln!(t, "curve h{i}_{j}b m{i}_{j} -> v{}_{j} {b}", i + 1);
+            } else {
+                let g = match hard_col[i] {
+                    Some(n) if rng.below(3) == 0 => format!("hard {n}"),
+                    _ => goal(w, &mut rng),
+                };
+                let _ = writeln!(t, "curve h{i}_{j} v{i}_{j} -> v{}_{j} {g}", i + 1);
+            }
+        }
+    }
+    for j in 0..p.ny {
+        let w = (ys[j + 1] - ys[j]) as f64;
+        for i in 0..=p.nx {
+            let g = match hard_row[j] {
+                Some(n) if rng.below(3) == 0 => format!("hard {n}"),
+                _ => goal(w, &mut rng),
+            };
+            let _ = writeln!(t, "curve w{i}_{j} v{i}_{j} -> v{i}_{} {g}", j + 1);
+        }
+    }
+    let side = |i: usize, j: usize, reverse: bool| match (split[i][j], reverse) {
+        (true, false) => format!("h{i}_{j}a h{i}_{j}b"),
+        (true, true) => format!("-h{i}_{j}b -h{i}_{j}a"),
+        (false, false) => format!("h{i}_{j}"),
+        (false, true) => format!("-h{i}_{j}"),
+    };
+    for i in 0..p.nx {
+        for j in 0..p.ny {
+            let lp = format!(
+                "loop {} w{}_{j} {} -w{i}_{j}",
+                side(i, j, false),
+                i + 1,
+                side(i, j + 1, true)
+            );
+            if rng.below(100) < p.paved_percent {
+                let _ = writeln!(t, "surface s{i}_{j} pave {{ {lp} }}");
+            } else {
+                let _ = writeln!(
+                    t,
+                    "surface s{i}_{j} map {{ {lp} corners v{i}_{j} v{}_{j} v{}_{} v{i}_{} }}",
+                    i + 1,
+                    i + 1,
+                    j + 1,
+                    j + 1
+                );
+            }
         }
     }
     t

@@ -39,7 +39,7 @@
 use super::milp::{self, Backend, Base, CountLimit, Failure, LocalRow};
 use super::objective::{counts_within, deviation, Level, ObjectiveKind};
 use super::problem::{Block, Problem};
-use super::{chain, ideal, network, parity, relax, star};
+use super::{bidirected, chain, ideal, network, parity, relax, star};
 use num_bigint::BigInt;
 use num_rational::BigRational;
 use num_traits::ToPrimitive;
@@ -116,6 +116,9 @@ pub enum Method {
     Necklace,
     /// A network of any shape: shortest paths, then negative cycles ([`network`]).
     Network,
+    /// Surfaces of every scheme as one bidirected graph: walks, then negative cycles of its
+    /// doubled graph ([`bidirected`]).
+    Bidirected,
     /// The network relaxation, whose optimum meets the other rows too ([`relax`]).
     Relaxation,
     /// The MILP method of this module.
@@ -123,12 +126,13 @@ pub enum Method {
 }
 
 impl Method {
-    pub const ALL: [Method; 7] = [
+    pub const ALL: [Method; 8] = [
         Method::Chain,
         Method::Ideal,
         Method::Parity,
         Method::Necklace,
         Method::Network,
+        Method::Bidirected,
         Method::Relaxation,
         Method::General,
     ];
@@ -140,6 +144,7 @@ impl Method {
             Method::Parity => "parity",
             Method::Necklace => "necklace",
             Method::Network => "network",
+            Method::Bidirected => "bidirected",
             Method::Relaxation => "relaxation",
             Method::General => "general",
         }
@@ -183,6 +188,13 @@ pub fn settle(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Opt
     if let Some(s) = parity::settle(problem, block, objective) {
         return Some(match s.values {
             Some(x) if !s.proven => {
+                // A join not proven least: the cycles of the bidirected graph may prove one.
+                // (With a smaller share of the work: the join is already a point.)
+                if let Some(bidirected::Outcome::Optimal(y)) =
+                    bidirected::solve_within(problem, block, objective, network::WORK / 16)
+                {
+                    return Some(Exact(Method::Bidirected, Some(y)));
+                }
                 let worst = s.worst_moved.unwrap_or_else(|| Level::best(objective));
                 Unproven(Method::Parity, x, worst)
             }
@@ -200,6 +212,19 @@ pub fn settle(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Opt
         Some(network::Outcome::Optimal(x)) => return Some(Exact(Method::Network, Some(x))),
         // Not proven: the methods below (and the general path) still may settle it.
         Some(network::Outcome::Unproven) | None => {}
+    }
+    match bidirected::solve(problem, block, objective) {
+        Some(bidirected::Outcome::Infeasible) => return Some(Exact(Method::Bidirected, None)),
+        Some(bidirected::Outcome::Optimal(x)) => return Some(Exact(Method::Bidirected, Some(x))),
+        Some(bidirected::Outcome::Feasible(x)) => {
+            // Not proven by the cycles; the relaxation may still prove it, or bounds it.
+            return Some(match relax::optimum_or_bound(problem, block, objective) {
+                Some(Ok(y)) => Exact(Method::Relaxation, Some(y)),
+                Some(Err(bound)) => Unproven(Method::Bidirected, x, bound),
+                None => Unproven(Method::Bidirected, x, Level::best(objective)),
+            });
+        }
+        Some(bidirected::Outcome::Unproven) | None => {}
     }
     relax::solve(problem, block, objective).map(|r| match r.exact {
         true => Exact(Method::Relaxation, Some(r.values)),
@@ -236,8 +261,11 @@ pub fn feasible_point(
     settings: Settings,
 ) -> Result<Option<Vec<i64>>, Failure> {
     if !settings.general_only {
-        if let Some(answer) = direct_solution(problem, block, settings.objective) {
-            return Ok(answer);
+        // Any point will do here, proven optimal or not.
+        match settle(problem, block, settings.objective) {
+            Some(Settlement::Exact(_, answer)) => return Ok(answer),
+            Some(Settlement::Unproven(_, x, _)) => return Ok(Some(x)),
+            None => {}
         }
     }
     if super::explain::integer_contradiction(problem, block).is_some() {

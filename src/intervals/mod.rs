@@ -19,6 +19,7 @@
 //! warning that it may take long.
 
 pub mod assemble;
+mod bidirected;
 pub mod certificate;
 mod chain;
 pub mod check;
@@ -718,6 +719,7 @@ pub fn assign_reusing(
         let names = group_names(model, &problem, block);
         let how = match method {
             exact::Method::Parity => "the fast parity method",
+            exact::Method::Bidirected => "walks and cycles of its bidirected graph",
             _ => "a repair of its network relaxation",
         };
         diagnostics.push(

@@ -89,7 +89,7 @@ struct Net {
 }
 
 /// Bounds beyond this are treated as unbounded (no count meshc accepts comes near).
-const CAP: i64 = i64::MAX / 8;
+pub(crate) const CAP: i64 = i64::MAX / 8;
 
 fn network(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Option<Net> {
     let n = block.variables.len();
@@ -174,17 +174,12 @@ fn network(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Option
 impl Net {
     /// The stand-in cost of variable `k` at count `x`.
     fn approx(&self, objective: ObjectiveKind, k: usize, x: i64) -> f64 {
-        let Some((_, g)) = &self.goals[k] else {
-            // Don't-care and hard variables: only the tie-break pulls them down.
-            return 1e-9 * (x - self.lo[k]) as f64;
-        };
-        let xf = x as f64;
-        let dev = match objective {
-            ObjectiveKind::Relative => (xf - g).abs() / g,
-            ObjectiveKind::Ratio if x <= 0 => 1e3,
-            ObjectiveKind::Ratio => (xf / g).max(g / xf) - 1.0,
-        };
-        (STEEPNESS * dev.min(MAX_DEVIATION)).exp()
+        stand_in(
+            objective,
+            self.goals[k].as_ref().map(|g| g.1),
+            self.lo[k],
+            x,
+        )
     }
 
     /// Inflow − outflow at every node for values `x`.
@@ -301,6 +296,22 @@ impl Net {
     }
 }
 
+/// The floating-point stand-in for the ranked cost of a variable with goal `goal` (`None`:
+/// hard or don't-care) and lower bound `lo` at count `x`.
+pub(crate) fn stand_in(objective: ObjectiveKind, goal: Option<f64>, lo: i64, x: i64) -> f64 {
+    let Some(g) = goal else {
+        // Don't-care and hard variables: only the tie-break pulls them down.
+        return 1e-9 * (x - lo) as f64;
+    };
+    let xf = x as f64;
+    let dev = match objective {
+        ObjectiveKind::Relative => (xf - g).abs() / g,
+        ObjectiveKind::Ratio if x <= 0 => 1e3,
+        ObjectiveKind::Ratio => (xf / g).max(g / xf) - 1.0,
+    };
+    (STEEPNESS * dev.min(MAX_DEVIATION)).exp()
+}
+
 /// Why the shortest paths stopped before every row was balanced.
 enum Stop {
     Infeasible,
@@ -309,7 +320,7 @@ enum Stop {
 
 /// An f64 with a total order, for the heap.
 #[derive(Clone, Copy, PartialEq)]
-struct Ordered(f64);
+pub(crate) struct Ordered(pub f64);
 impl Eq for Ordered {}
 impl PartialOrd for Ordered {
     fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
@@ -325,9 +336,9 @@ impl Ord for Ordered {
 /// An exact cost: a count per deviation level (by rank, highest first) and a net step per
 /// variable (lowest index first), both sorted and without zeros.
 #[derive(Clone, Default, PartialEq, Eq, Debug)]
-struct Cost {
-    levels: Vec<(u32, i32)>,
-    steps: Vec<(u32, i32)>,
+pub(crate) struct Cost {
+    pub levels: Vec<(u32, i32)>,
+    pub steps: Vec<(u32, i32)>,
 }
 
 /// Merge two sorted sparse vectors, adding counts; `desc` for levels (highest rank first).
@@ -387,7 +398,7 @@ fn first_difference(a: &[(u32, i32)], c: &[(u32, i32)], b: &[(u32, i32)], desc: 
 }
 
 impl Cost {
-    fn add(&self, other: &Cost) -> Cost {
+    pub(crate) fn add(&self, other: &Cost) -> Cost {
         Cost {
             levels: merge(&self.levels, &other.levels, true),
             steps: merge(&self.steps, &other.steps, false),
@@ -396,7 +407,7 @@ impl Cost {
 
     /// `self + step < other` in the order of `docs/solver.md`, without building the sum: the
     /// first key (highest level, then lowest variable) where the three do not cancel decides.
-    fn sum_less(&self, step: &Cost, other: &Cost) -> bool {
+    pub(crate) fn sum_less(&self, step: &Cost, other: &Cost) -> bool {
         match first_difference(&self.levels, &step.levels, &other.levels, true) {
             Ordering::Equal => {
                 first_difference(&self.steps, &step.steps, &other.steps, false) == Ordering::Less
@@ -405,7 +416,7 @@ impl Cost {
         }
     }
 
-    fn sign(&self) -> Ordering {
+    pub(crate) fn sign(&self) -> Ordering {
         if let Some(&(_, n)) = self.levels.first() {
             return n.cmp(&0);
         }
@@ -415,19 +426,56 @@ impl Cost {
     }
 }
 
-/// The deviation levels every variable can reach in one step from `x`, ranked.
-struct Ranks {
-    /// Per variable: the ranks of its deviation at x − 1, x, x + 1 (`None` without a goal).
-    at: Vec<Option<[u32; 3]>>,
+/// The deviation levels every variable can reach in `W / 2` steps from `x`, ranked (`W` odd:
+/// 3 for one step each way, 5 for two).
+pub(crate) struct Ranks<const W: usize = 3> {
+    /// Per variable: the ranks of its deviation at x − W/2 ..= x + W/2 (`None` without a goal).
+    pub at: Vec<Option<[u32; W]>>,
 }
 
-fn ranks(net: &Net, objective: ObjectiveKind, x: &[i64]) -> Ranks {
+impl<const W: usize> Ranks<W> {
+    /// The exact cost of stepping variable `k` by `delta` (±1) from the point ranked.
+    pub(crate) fn step(&self, k: usize, delta: i64) -> Cost {
+        self.step_from(k, 0, delta)
+    }
+
+    /// The exact cost of stepping variable `k` by `delta` (±1) from `offset` away from the
+    /// point ranked (`|offset + delta| ≤ W / 2`).
+    pub(crate) fn step_from(&self, k: usize, offset: i64, delta: i64) -> Cost {
+        let mut cost = Cost {
+            levels: Vec::new(),
+            steps: vec![(k as u32, delta as i32)],
+        };
+        if let Some(r) = &self.at[k] {
+            let c = (W / 2) as i64;
+            let (now, then) = (r[(c + offset) as usize], r[(c + offset + delta) as usize]);
+            if now != then {
+                cost.levels = if then > now {
+                    vec![(then, 1), (now, -1)]
+                } else {
+                    vec![(now, -1), (then, 1)]
+                };
+            }
+        }
+        cost
+    }
+}
+
+/// The goals of a block's variables: exact, and as a float.
+pub(crate) type Goals = [Option<(num_rational::BigRational, f64)>];
+
+pub(crate) fn ranks<const W: usize>(
+    goals: &Goals,
+    objective: ObjectiveKind,
+    x: &[i64],
+) -> Ranks<W> {
     let mut all: Vec<(FastLevel<'_>, usize, usize)> = Vec::new();
-    for (k, g) in net.goals.iter().enumerate() {
+    let half = (W / 2) as i64;
+    for (k, g) in goals.iter().enumerate() {
         if let Some((goal, value)) = g {
-            for d in 0..3 {
+            for d in 0..W {
                 all.push((
-                    FastLevel::new(objective, goal, *value, x[k] + d as i64 - 1),
+                    FastLevel::new(objective, goal, *value, x[k] + d as i64 - half),
                     k,
                     d,
                 ));
@@ -435,11 +483,7 @@ fn ranks(net: &Net, objective: ObjectiveKind, x: &[i64]) -> Ranks {
         }
     }
     all.sort_by(|a, b| a.0.cmp(&b.0));
-    let mut at: Vec<Option<[u32; 3]>> = net
-        .goals
-        .iter()
-        .map(|g| g.as_ref().map(|_| [0; 3]))
-        .collect();
+    let mut at: Vec<Option<[u32; W]>> = goals.iter().map(|g| g.as_ref().map(|_| [0; W])).collect();
     let mut rank = 0u32;
     for i in 0..all.len() {
         if i > 0 && all[i].0 != all[i - 1].0 {
@@ -465,7 +509,7 @@ struct Step {
 /// One search for negative cycles: every cycle of the parent graph when one appears (they
 /// share no variable), empty when there is none (the point is optimal).
 fn negative_cycles(net: &Net, objective: ObjectiveKind, x: &[i64]) -> Vec<Vec<(usize, i64)>> {
-    let ranks = ranks(net, objective, x);
+    let ranks: Ranks = ranks(&net.goals, objective, x);
     let mut steps = Vec::with_capacity(2 * net.arcs.len());
     let mut by_node: Vec<Vec<usize>> = vec![Vec::new(); net.nodes];
     for (k, a) in net.arcs.iter().enumerate() {
@@ -474,20 +518,7 @@ fn negative_cycles(net: &Net, objective: ObjectiveKind, x: &[i64]) -> Vec<Vec<(u
             if next < net.lo[k] || next > net.hi[k] {
                 continue;
             }
-            let mut cost = Cost {
-                levels: Vec::new(),
-                steps: vec![(k as u32, delta as i32)],
-            };
-            if let Some(r) = &ranks.at[k] {
-                let (now, then) = (r[1], r[if delta > 0 { 2 } else { 0 }]);
-                if now != then {
-                    cost.levels = if then > now {
-                        vec![(then, 1), (now, -1)]
-                    } else {
-                        vec![(now, -1), (then, 1)]
-                    };
-                }
-            }
+            let cost = ranks.step(k, delta);
             if a.tail == a.head {
                 // A variable in no row (or whose two rows are the ground): a one-step cycle.
                 if cost.sign() == Ordering::Less {

@@ -52,7 +52,18 @@ pub(crate) struct Relaxed {
     pub bound: Level,
 }
 
-pub(crate) fn solve(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Option<Relaxed> {
+/// Step 1 alone: the relaxation, its sub-blocks, its optimum, the rows it dropped and its
+/// worst deviation (a proven lower bound on the block's). `None` when nothing is dropped or
+/// a sub-block is not settled by a direct method.
+struct Relaxation {
+    relaxed: Problem,
+    subs: Vec<Block>,
+    x: Vec<i64>,
+    dropped: Vec<usize>,
+    bound: Level,
+}
+
+fn relaxation(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Option<Relaxation> {
     let n = block.variables.len();
     let local = |v: VarId| block.variables.binary_search(&v).ok();
     // The relaxation: the block's variables with only its equality rows.
@@ -99,6 +110,41 @@ pub(crate) fn solve(problem: &Problem, block: &Block, objective: ObjectiveKind) 
             .unwrap_or_else(|| Level::best(objective))
     };
     let bound = worst(&x);
+    Some(Relaxation {
+        relaxed,
+        subs,
+        x,
+        dropped,
+        bound,
+    })
+}
+
+/// The relaxation's optimum when it meets every row of the block (then it is the block's
+/// optimum, step 2), else its proven bound on the optimum's worst deviation.
+pub(crate) fn optimum_or_bound(
+    problem: &Problem,
+    block: &Block,
+    objective: ObjectiveKind,
+) -> Option<Result<Vec<i64>, Level>> {
+    let r = relaxation(problem, block, objective)?;
+    let local = |v: VarId| block.variables.binary_search(&v).ok();
+    let holds = |r_: usize| problem.rows[r_].holds_with(|v| local(v).map_or(0, |k| r.x[k]));
+    Some(match r.dropped.iter().all(|&d| holds(d)) {
+        true => Ok(r.x),
+        false => Err(r.bound),
+    })
+}
+
+pub(crate) fn solve(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Option<Relaxed> {
+    let local = |v: VarId| block.variables.binary_search(&v).ok();
+    let Relaxation {
+        relaxed,
+        subs,
+        mut x,
+        dropped,
+        bound,
+    } = relaxation(problem, block, objective)?;
+
     let holds = |x: &[i64], r: usize| problem.rows[r].holds_with(|v| local(v).map_or(0, |k| x[k]));
     let failing: Vec<usize> = dropped.iter().copied().filter(|&r| !holds(&x, r)).collect();
     if failing.is_empty() {

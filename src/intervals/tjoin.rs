@@ -99,6 +99,9 @@ fn cmp_costs(x: (&[i64], (usize, i64)), y: (&[i64], (usize, i64))) -> Ordering {
 /// integers.
 pub(crate) const MAX_ODD_KERNEL_NODES: usize = 600;
 
+/// The most rank counts (arcs × ranks) the reductions may carry; see [`solve`].
+const DENSE_LEVELS: u128 = 2_000_000;
+
 /// The most work one matching may take, in `V³ · words` (its time is `O(V³)` operations on
 /// integers of `words` 64-bit words): about 3 s on the 2-core machine of `BENCHMARKS.md`
 /// (measured: 554 odd nodes at 32 words, 5.4·10⁹, took 37 s). A part beyond it keeps the level
@@ -114,6 +117,12 @@ pub(crate) fn solve(
     ranks: usize,
     max_odd: usize,
 ) -> Option<Vec<usize>> {
+    // Every arc carries a count per rank, and every reduction and path search works on them:
+    // past this much, the component is left to the caller unproven (it was minutes, on a
+    // pave-only grid of 10,000 curves with 4,000 ranks).
+    if (ranks as u128) * (arcs.len() as u128) > DENSE_LEVELS {
+        return None;
+    }
     let mut t = t.to_vec();
     let mut chosen = vec![false; arcs.len()];
     let mut kernel: Vec<KernelArc> = Vec::with_capacity(arcs.len());

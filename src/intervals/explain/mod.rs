@@ -220,7 +220,23 @@ pub fn explain(
         }
     }
     let sub = |kept: &[Item]| subproblem(problem, block, kept);
-    if let Some(support) = integer_contradiction(problem, block) {
+    if let Some(core) = super::bidirected::infeasible_core(problem, block) {
+        // The rows a failed walk reached, with their curves' bounds: infeasible on their own
+        // (see `bidirected`), and small, so the filter below starts from them.
+        let mut vars: Vec<VarId> = core
+            .iter()
+            .flat_map(|&r| problem.rows[r].terms.iter().map(|t| t.1))
+            .collect();
+        vars.sort_unstable();
+        vars.dedup();
+        items = core.iter().map(|&r| Item::Row(r)).collect();
+        for v in vars {
+            items.push(Item::Lower(v));
+            if problem.variable(v).upper.is_some() {
+                items.push(Item::Upper(v));
+            }
+        }
+    } else if let Some(support) = integer_contradiction(problem, block) {
         // These items alone have no integer point: search among them only, so every query
         // below is small (and those that keep the contradiction never reach a MILP backend).
         items = support;

@@ -1,0 +1,1354 @@
+//! The method for a block whose rows come from surfaces of every scheme at once (maps, split
+//! sides, submaps, paved cells, triangle primitives, pieces of curves) — a *bidirected* block,
+//! as `../shared/design/intervals-at-scale.md` ("Every surface row is bidirected") describes it.
+//!
+//! In: a [`Problem`], one of its [`Block`]s and the objective. Out: `None` when the block is not
+//! of the class below, else an [`Outcome`]: `Optimal(values)` (proven: the optimum of
+//! `docs/solver.md`), `Feasible(values)` (every row and bound met, not proven optimal),
+//! `Infeasible` (proven: no integer point), or `Unproven` (no point found within the work
+//! bound; other methods still run).
+//!
+//! # The class, as a bidirected graph
+//! Every row becomes a node and every variable an edge with at most two ends, coefficient ±1 at
+//! each (a variable in a single row ends at a ground node, which takes anything):
+//! - an equality row with coefficients ±1 is a node as it stands (maps, split sides, submaps,
+//!   pieces, `constrain` equalities);
+//! - a parity row `Σ x even` is a node `Σ x − 2s = c` with a slack `s` of coefficient 2 (a loop
+//!   edge); a pave's "at least 4 in all" is a lower bound on `s`, and "loop `k` at least 3" a
+//!   node `Σ loop − t_k = 0` with `t_k ≥ 3` whose `t_k` replace the loop's curves in the parity
+//!   node;
+//! - a triangle primitive with sides a, b, c is three nodes `a = y + z`, `b = z + x`, `c = x + y`
+//!   with spokes `x, y, z ≥ 1`: exactly "a + b + c even and each side at most the other two
+//!   minus 2".
+//!
+//! The added variables (slacks, loop totals, spokes) are fixed by the curves, so they cost
+//! nothing and take no part in the tie-break. Any other row (an inequality of `constrain`, a
+//! curve's own `even`, a coefficient other than ±1, a variable in three rows) puts the block
+//! outside the class.
+//!
+//! # The method
+//! Doubling every node into "one unit too much" and "one unit too little" makes the bidirected
+//! graph a directed one, `D`: a walk in `D` steps one variable per arc, and a closed walk keeps
+//! every row (a slack's arc turns "too much" into "too little" at its node by 2).
+//! 1. **Start** with every soft curve at its best count, the added variables as close as they
+//!    come to balancing their nodes.
+//! 2. **Feasible first**: walks in `D` (Dijkstra with potentials under the stand-in cost of
+//!    [`super::network`]) carry each node's imbalance to a node short of the opposite sign, to
+//!    an odd parity node, or to the ground. When one can be carried nowhere, the block has no
+//!    point (`Infeasible`): every way from here to a point meeting the rows would begin with
+//!    such a walk, each step within bounds. The rows the search reached are infeasible on
+//!    their own ([`infeasible_core`]), where the explanation starts. A walk that steps a
+//!    variable twice past its bound is undone and searched again without that arc; after a few
+//!    such tries, or past the work bound, nothing is claimed (`Unproven`).
+//! 3. **Exact polish**: negative cycles under the exact cost (a count per deviation level, then
+//!    the tie-break). Every integer improvement is a conformal sum of primitive ones (Graver),
+//!    each a closed walk of `D` that steps a variable at most twice; by convexity it improves
+//!    only if a primitive one does. `D` prices a walk at its first units, so a walk that steps
+//!    a variable twice is priced low. The search therefore runs on `D` refined at its *turns*
+//!    (a parity node's slack, the ground), where a walk remembers the variable it came in by
+//!    and leaving by it again costs the second unit ([`Refined`]); the one walk this prices
+//!    high, a variable turning at both ends (a *bounce*), is checked alone
+//!    ([`Graph::bounces`]). So a point with no improving bounce and no negative cycle of the
+//!    refined graph is optimal: that last search is the proof. A cycle that steps a variable
+//!    twice away from a turn (around a triangle's spokes, a loop of a holed pave, an odd ring
+//!    of paved cells) is still priced low; each cycle found is re-costed exactly and applied
+//!    only if it improves, and when none does (or after a bounded number of searches) the
+//!    point is returned as `Feasible`: it meets every row, and the caller states the bound that
+//!    is proven. Deciding those cycles exactly needs a minimum-cost perfect matching (Bi-MDF's
+//!    refinement), not built here.
+
+use super::certificate;
+use super::network::{ranks, stand_in, Cost, Ordered, Ranks, CAP, WORK};
+use super::objective::ObjectiveKind;
+use super::problem::{Block, Cause, Problem, RowRelation};
+use std::cmp::{Ordering, Reverse};
+use std::collections::{BinaryHeap, HashMap};
+
+/// What [`solve`] found.
+pub(crate) enum Outcome {
+    /// No integer point: an imbalance reaches nothing that could take it.
+    Infeasible,
+    /// The exact optimum, proven by the last cycle search.
+    Optimal(Vec<i64>),
+    /// A point meeting every row and bound of the block, not proven optimal.
+    Feasible(Vec<i64>),
+    /// No point within the work bound: nothing is claimed.
+    Unproven,
+}
+
+/// Why the walks stopped before every node was balanced.
+enum Stop {
+    /// The nodes the failed search reached: their rows and bounds have no point on their own.
+    Infeasible(Vec<usize>),
+    GaveUp,
+}
+
+/// Where a variable's edge ends.
+#[derive(Clone, Copy, Debug)]
+enum Ends {
+    /// In no node (only its bounds hold it).
+    Loose,
+    /// One node with coefficient ±1; the other end is the ground.
+    One(usize, i64),
+    /// Two nodes, coefficient ±1 at each.
+    Two((usize, i64), (usize, i64)),
+    /// A parity slack: coefficient −2 in one node.
+    Slack(usize),
+}
+
+/// The block as a bidirected graph. Variables `0..real` are the block's, in block order; the
+/// rest are added (slacks, loop totals, spokes).
+struct Graph {
+    nodes: usize,
+    constant: Vec<i64>,
+    ends: Vec<Ends>,
+    lo: Vec<i64>,
+    hi: Vec<i64>,
+    goals: Vec<Option<(num_rational::BigRational, f64)>>,
+    real: usize,
+    /// Per node: the block's rows it stands for.
+    rows: Vec<Vec<usize>>,
+    /// Per added variable (index − `real`): how it starts.
+    start: Vec<Start>,
+    /// Per node: `(variable, coefficient)` of every edge end there (a slack: −2).
+    at: Vec<Vec<(usize, i64)>>,
+    /// Variables with one end: the ground's arcs.
+    grounded: Vec<usize>,
+    /// The bound on the work, in arc visits, past which nothing more is claimed.
+    limit: usize,
+}
+
+/// One node under construction: its terms over real (`Ok`) or added (`Err`) variables.
+struct NodeRows {
+    terms: Vec<Vec<(i64, usize)>>,
+    constant: Vec<i64>,
+    /// Per node: the block's rows it stands for (with their companions), for explanations.
+    rows: Vec<Vec<usize>>,
+    /// The rows the nodes pushed next stand for.
+    origin: Vec<usize>,
+}
+
+impl NodeRows {
+    fn push(&mut self, terms: Vec<(i64, usize)>, constant: i64) -> usize {
+        self.terms.push(terms);
+        self.constant.push(constant);
+        self.rows.push(self.origin.clone());
+        self.terms.len() - 1
+    }
+}
+
+/// Added variables: per variable its bounds, filled in as the gadgets are built.
+struct Added {
+    lo: Vec<i64>,
+    slack_of: Vec<Option<usize>>,
+    start: Vec<Start>,
+}
+
+/// How an added variable starts: the value that balances the rows it stands for.
+#[derive(Clone, Copy)]
+enum Start {
+    /// A parity slack: half the node's sum, rounded down.
+    Slack,
+    /// A loop's total: the loop's sum.
+    Total,
+    /// Spoke `k` of the triangle whose first spoke is variable `first`: half of the two other
+    /// sides' sum minus side `k`.
+    Spoke { first: usize, k: usize },
+}
+
+fn graph(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Option<Graph> {
+    let real = block.variables.len();
+    let local = |v: super::problem::VarId| block.variables.binary_search(&v).ok();
+    let mut nodes = NodeRows {
+        terms: Vec::new(),
+        constant: Vec::new(),
+        rows: Vec::new(),
+        origin: Vec::new(),
+    };
+    let mut added = Added {
+        lo: Vec::new(),
+        slack_of: Vec::new(),
+        start: Vec::new(),
+    };
+    let mut new_var = |added: &mut Added, lo: i64, start: Start| {
+        added.lo.push(lo);
+        added.slack_of.push(None);
+        added.start.push(start);
+        real + added.lo.len() - 1
+    };
+    // Rows by role: parity rows of paves and triangles gather their companions by surface.
+    let mut pave_minima: HashMap<usize, Vec<usize>> = HashMap::new();
+    let mut triangle_sides: HashMap<usize, Vec<usize>> = HashMap::new();
+    let mut parity_rows = Vec::new();
+    for &r in &block.rows {
+        let row = &problem.rows[r];
+        if row.terms.iter().any(|&(c, _)| c.abs() != 1) {
+            return None;
+        }
+        match (row.relation, &row.origin.cause) {
+            (RowRelation::Eq, _) => {
+                let terms = row
+                    .terms
+                    .iter()
+                    .map(|&(c, v)| Some((c, local(v)?)))
+                    .collect::<Option<Vec<_>>>()?;
+                nodes.origin = vec![r];
+                nodes.push(terms, row.constant);
+            }
+            (RowRelation::Even, _) => parity_rows.push(r),
+            (
+                RowRelation::Ge,
+                Cause::PaveLoopMinimum { surface, .. } | Cause::PaveDiskMinimum { surface },
+            ) => pave_minima.entry(surface.0).or_default().push(r),
+            (RowRelation::Le, Cause::TriangleInequality { surface, .. }) => {
+                triangle_sides.entry(surface.0).or_default().push(r)
+            }
+            _ => return None,
+        }
+    }
+    let local_terms = |r: usize| -> Option<Vec<(i64, usize)>> {
+        problem.rows[r]
+            .terms
+            .iter()
+            .map(|&(c, v)| Some((c, local(v)?)))
+            .collect()
+    };
+    for r in parity_rows {
+        let row = &problem.rows[r];
+        let mut terms = local_terms(r)?;
+        nodes.origin = vec![r];
+        match row.origin.cause {
+            Cause::TriangleParity { surface } => {
+                let sides = triangle_sides.remove(&surface.0)?;
+                nodes.origin.extend(&sides);
+                triangle(
+                    &mut nodes,
+                    &mut added,
+                    &mut new_var,
+                    problem,
+                    block,
+                    &sides,
+                    &terms,
+                )?;
+                if row.constant != 0 {
+                    return None;
+                }
+                continue;
+            }
+            Cause::PaveParity { surface } => {
+                let mut min_s = -CAP;
+                let minima = pave_minima.remove(&surface.0).unwrap_or_default();
+                nodes.origin.extend(&minima);
+                for m in minima {
+                    let mrow = &problem.rows[m];
+                    let mterms = local_terms(m)?;
+                    if mterms.iter().any(|&(c, _)| c != 1) {
+                        return None;
+                    }
+                    if mterms == terms {
+                        // Σ = c + 2s ≥ m  ⇔  s ≥ ⌈(m − c) / 2⌉.
+                        min_s = min_s.max((mrow.constant - row.constant + 1).div_euclid(2));
+                        continue;
+                    }
+                    // A loop of several: its curves leave the parity node for a total t ≥ m.
+                    let before = terms.len();
+                    terms.retain(|t| !mterms.contains(t));
+                    if before - terms.len() != mterms.len() {
+                        return None;
+                    }
+                    let t = new_var(&mut added, mrow.constant, Start::Total);
+                    let mut loop_terms = mterms;
+                    loop_terms.push((-1, t));
+                    nodes.push(loop_terms, 0);
+                    terms.push((1, t));
+                }
+                parity_node(
+                    &mut nodes,
+                    &mut added,
+                    &mut new_var,
+                    terms,
+                    row.constant,
+                    min_s,
+                );
+            }
+            _ => parity_node(
+                &mut nodes,
+                &mut added,
+                &mut new_var,
+                terms,
+                row.constant,
+                -CAP,
+            ),
+        }
+    }
+    if !pave_minima.is_empty() || !triangle_sides.is_empty() {
+        return None; // minima or inequalities without their parity row: not a scheme's rows
+    }
+    let total = real + added.lo.len();
+    let mut incidence: Vec<Vec<(usize, i64)>> = vec![Vec::new(); total];
+    for (node, terms) in nodes.terms.iter().enumerate() {
+        for &(c, k) in terms {
+            if added.slack_of.get(k.wrapping_sub(real)).copied().flatten() == Some(node) {
+                continue; // the slack's loop, below
+            }
+            if incidence[k].len() == 2 {
+                return None; // a variable in three rows
+            }
+            incidence[k].push((node, c));
+        }
+    }
+    let mut ends = Vec::with_capacity(total);
+    for (k, inc) in incidence.iter().enumerate() {
+        let slack = (k >= real).then(|| added.slack_of[k - real]).flatten();
+        ends.push(match (slack, &inc[..]) {
+            (Some(node), []) => Ends::Slack(node),
+            (Some(_), _) => return None,
+            (None, []) => Ends::Loose,
+            (None, &[(a, ca)]) => Ends::One(a, ca),
+            (None, &[a, b]) => Ends::Two(a, b),
+            _ => return None,
+        });
+    }
+    let mut lo = Vec::with_capacity(total);
+    let mut hi = Vec::with_capacity(total);
+    let mut goals = Vec::with_capacity(total);
+    for &id in &block.variables {
+        let var = problem.variable(id);
+        let (a, b) = var.range();
+        // As for networks: the ratio's ranked cost is convex only from 1 up.
+        if objective == ObjectiveKind::Ratio && var.goal.is_some() && a < 1 {
+            return None;
+        }
+        lo.push(a.max(-CAP));
+        hi.push(b.min(CAP));
+        goals.push(var.goal.as_ref().map(|g| (g.exact.clone(), g.value)));
+    }
+    for &a in &added.lo {
+        lo.push(a);
+        hi.push(CAP);
+        goals.push(None);
+    }
+    let node_count = nodes.terms.len();
+    let mut at = vec![Vec::new(); node_count];
+    let mut grounded = Vec::new();
+    for (k, e) in ends.iter().enumerate() {
+        match *e {
+            Ends::Loose => {}
+            Ends::One(a, c) => {
+                at[a].push((k, c));
+                grounded.push(k);
+            }
+            Ends::Two((a, ca), (b, cb)) => {
+                at[a].push((k, ca));
+                at[b].push((k, cb));
+            }
+            Ends::Slack(a) => at[a].push((k, -2)),
+        }
+    }
+    Some(Graph {
+        nodes: node_count,
+        constant: nodes.constant,
+        ends,
+        lo,
+        hi,
+        goals,
+        real,
+        rows: nodes.rows,
+        start: added.start,
+        at,
+        grounded,
+        limit: WORK,
+    })
+}
+
+/// A parity node `Σ terms − 2s = constant`, `s ≥ min_s`.
+fn parity_node(
+    nodes: &mut NodeRows,
+    added: &mut Added,
+    new_var: &mut impl FnMut(&mut Added, i64, Start) -> usize,
+    mut terms: Vec<(i64, usize)>,
+    constant: i64,
+    min_s: i64,
+) {
+    let s = new_var(added, min_s, Start::Slack);
+    terms.push((-2, s));
+    let node = nodes.push(terms, constant);
+    if let Some(last) = added.slack_of.last_mut() {
+        *last = Some(node);
+    }
+}
+
+/// The three side nodes and spokes of a triangle primitive whose parity row has `all` terms and
+/// whose inequality rows are `sides` (`side k − the other two ≤ −2`).
+fn triangle(
+    nodes: &mut NodeRows,
+    added: &mut Added,
+    new_var: &mut impl FnMut(&mut Added, i64, Start) -> usize,
+    problem: &Problem,
+    block: &Block,
+    sides: &[usize],
+    all: &[(i64, usize)],
+) -> Option<()> {
+    let [a, b, c] = sides else { return None };
+    if all.iter().any(|&(coef, _)| coef != 1) {
+        return None;
+    }
+    let mut side_terms = Vec::new();
+    let mut count = 0;
+    for &r in [a, b, c] {
+        let row = &problem.rows[r];
+        if row.constant != -2 || row.terms.len() != all.len() {
+            return None; // not the three sides of `all` (a curve on two sides, say)
+        }
+        let plus = row
+            .terms
+            .iter()
+            .filter(|t| t.0 == 1)
+            .map(|t| block.variables.binary_search(&t.1).ok())
+            .collect::<Option<Vec<usize>>>()?;
+        count += plus.len();
+        side_terms.push(plus);
+    }
+    if count != all.len() {
+        return None;
+    }
+    let first = new_var(added, 1, Start::Spoke { first: 0, k: 0 });
+    let spokes = [
+        first,
+        new_var(added, 1, Start::Spoke { first, k: 1 }),
+        new_var(added, 1, Start::Spoke { first, k: 2 }),
+    ];
+    let at = added.start.len() - 3;
+    added.start[at] = Start::Spoke { first, k: 0 };
+    for (k, plus) in side_terms.into_iter().enumerate() {
+        let mut terms: Vec<(i64, usize)> = plus.into_iter().map(|v| (1, v)).collect();
+        // Side k is the sum of the two spokes not opposite it.
+        for (j, &s) in spokes.iter().enumerate() {
+            if j != k {
+                terms.push((-1, s));
+            }
+        }
+        nodes.push(terms, 0);
+    }
+    Some(())
+}
+
+/// The states of `D`: node `v` with one unit too much (`2v`) or too little (`2v + 1`), and the
+/// ground (`2 · nodes`), which takes anything.
+impl Graph {
+    fn state(v: usize, sigma: i64) -> usize {
+        2 * v + usize::from(sigma < 0)
+    }
+
+    fn ground(&self) -> usize {
+        2 * self.nodes
+    }
+
+    fn states(&self) -> usize {
+        2 * self.nodes + 1
+    }
+
+    /// Σ coefficient · value − constant at every node.
+    fn excess(&self, x: &[i64]) -> Vec<i64> {
+        (0..self.nodes)
+            .map(|v| self.at[v].iter().map(|&(k, c)| c * x[k]).sum::<i64>() - self.constant[v])
+            .collect()
+    }
+
+    fn within(&self, k: usize, value: i64) -> bool {
+        self.lo[k] <= value && value <= self.hi[k]
+    }
+
+    /// Every arc of `D` out of state `s` at point `x`: `(variable, step, next state)`.
+    fn arcs(&self, s: usize, x: &[i64], mut arc: impl FnMut(usize, i64, usize)) {
+        if s == self.ground() {
+            for &k in &self.grounded {
+                if let Ends::One(w, b) = self.ends[k] {
+                    for delta in [1, -1] {
+                        if self.within(k, x[k] + delta) {
+                            arc(k, delta, Self::state(w, b * delta));
+                        }
+                    }
+                }
+            }
+            return;
+        }
+        let v = s / 2;
+        let sigma = if s % 2 == 0 { 1 } else { -1 };
+        for &(k, a) in &self.at[v] {
+            // The step that cancels the unit at v, and where it leaves one.
+            let (delta, to) = match self.ends[k] {
+                Ends::Slack(_) => (sigma, Self::state(v, -sigma)),
+                Ends::One(..) => (-sigma * a, self.ground()),
+                Ends::Two((p, _), (q, cq)) if p == v => {
+                    (-sigma * a, Self::state(q, -sigma * a * cq))
+                }
+                Ends::Two((p, cp), _) => (-sigma * a, Self::state(p, -sigma * a * cp)),
+                Ends::Loose => continue,
+            };
+            if self.within(k, x[k] + delta) {
+                arc(k, delta, to);
+            }
+        }
+    }
+
+    /// Step 1: the block's soft curves at their best counts, the others at their lower bounds,
+    /// the added variables balancing what they stand for. `None` for a goal beyond `i64`.
+    fn start(
+        &self,
+        problem: &Problem,
+        block: &Block,
+        objective: ObjectiveKind,
+    ) -> Option<Vec<i64>> {
+        let mut x: Vec<i64> = block
+            .variables
+            .iter()
+            .map(|&id| problem.variable(id).ideal_count(objective))
+            .collect::<Option<Vec<i64>>>()?;
+        if (0..self.real).any(|k| !self.within(k, x[k])) {
+            return None;
+        }
+        x.extend((self.real..self.ends.len()).map(|k| self.lo[k].max(0)));
+        let real_sum = |x: &[i64], v: usize| -> i64 {
+            self.at[v]
+                .iter()
+                .filter(|&&(k, _)| k < self.real)
+                .map(|&(k, c)| c * x[k])
+                .sum()
+        };
+        let ends_of = |k: usize| match self.ends[k] {
+            Ends::Two((p, cp), (q, cq)) => Some(((p, cp), (q, cq))),
+            _ => None,
+        };
+        for k in self.real..self.ends.len() {
+            match self.start[k - self.real] {
+                Start::Total => {
+                    let ((p, cp), (q, _)) = ends_of(k)?;
+                    let loop_node = if cp < 0 { p } else { q };
+                    x[k] = real_sum(&x, loop_node).max(self.lo[k]);
+                }
+                Start::Spoke { first, k: side } => {
+                    // Side j's node is the end of spoke j + 1 that spoke j does not reach.
+                    let node_of_side = |j: usize| -> Option<usize> {
+                        let ((a, _), (b, _)) = ends_of(first + j)?;
+                        let ((c, _), (d, _)) = ends_of(first + (j + 1) % 3)?;
+                        [c, d].into_iter().find(|&n| n != a && n != b)
+                    };
+                    let sums =
+                        [0, 1, 2].map(|j| node_of_side(j).map(|n| real_sum(&x, n)).unwrap_or(0));
+                    let others = sums.iter().sum::<i64>() - 2 * sums[side];
+                    x[k] = others.div_euclid(2).max(self.lo[k]);
+                }
+                Start::Slack => {}
+            }
+        }
+        for k in self.real..self.ends.len() {
+            if let (Start::Slack, Ends::Slack(v)) = (self.start[k - self.real], self.ends[k]) {
+                let rest: i64 = self.at[v]
+                    .iter()
+                    .filter(|&&(j, _)| j != k)
+                    .map(|&(j, c)| c * x[j])
+                    .sum();
+                x[k] = (rest - self.constant[v]).div_euclid(2).max(self.lo[k]);
+            }
+        }
+        Some(x)
+    }
+
+    /// The stand-in cost of stepping variable `k` by `delta` from `x`.
+    fn step_approx(&self, objective: ObjectiveKind, k: usize, x: i64, delta: i64) -> f64 {
+        if k >= self.real {
+            return 0.0;
+        }
+        let goal = self.goals[k].as_ref().map(|g| g.1);
+        stand_in(objective, goal, self.lo[k], x + delta) - stand_in(objective, goal, self.lo[k], x)
+    }
+
+    /// Step 2: walks in `D` until every node is balanced. [`Stop::Infeasible`] when an
+    /// imbalance can be carried nowhere (no point exists), [`Stop::GaveUp`] past the work bound
+    /// or when a walk kept stepping a variable past its bound.
+    fn feasible(
+        &self,
+        objective: ObjectiveKind,
+        x: &mut [i64],
+        work: &mut usize,
+    ) -> Result<(), Stop> {
+        let states = self.states();
+        let mut excess = self.excess(x);
+        let mut potential = vec![0f64; states];
+        let mut dist = vec![f64::INFINITY; states];
+        let mut via: Vec<Option<(usize, i64, usize)>> = vec![None; states];
+        let mut done = vec![false; states];
+        let mut touched: Vec<usize> = Vec::new();
+        let mut settled: Vec<usize> = Vec::new();
+        for v in 0..self.nodes {
+            while excess[v] != 0 {
+                let sigma = excess[v].signum();
+                excess[v] -= sigma;
+                let source = Self::state(v, sigma);
+                // Arcs `(variable, from state)` this unit may not take: a walk that stepped a
+                // variable past its bound by taking it twice is undone and searched again.
+                let mut banned: Vec<(usize, usize)> = Vec::new();
+                let t = 'unit: loop {
+                    for &s in &touched {
+                        dist[s] = f64::INFINITY;
+                        via[s] = None;
+                        done[s] = false;
+                    }
+                    touched.clear();
+                    settled.clear();
+                    let mut heap = BinaryHeap::new();
+                    dist[source] = 0.0;
+                    touched.push(source);
+                    heap.push(Reverse((Ordered(0.0), source)));
+                    let mut target = None;
+                    while let Some(Reverse((Ordered(d), u))) = heap.pop() {
+                        if done[u] || d > dist[u] {
+                            continue;
+                        }
+                        done[u] = true;
+                        settled.push(u);
+                        let takes = u == self.ground() || {
+                            let tau = if u % 2 == 0 { 1 } else { -1 };
+                            excess[u / 2] * tau < 0
+                        };
+                        if takes && u != source {
+                            target = Some(u);
+                            break;
+                        }
+                        let mut relax = |k: usize, delta: i64, to: usize| {
+                            *work += 1;
+                            if done[to] || banned.contains(&(k, u)) {
+                                return;
+                            }
+                            let step = self.step_approx(objective, k, x[k], delta);
+                            let reduced = (step + potential[u] - potential[to]).max(0.0);
+                            let candidate = (d + reduced).min(f64::MAX);
+                            if candidate < dist[to] {
+                                if dist[to] == f64::INFINITY {
+                                    touched.push(to);
+                                }
+                                dist[to] = candidate;
+                                via[to] = Some((k, delta, u));
+                                heap.push(Reverse((Ordered(candidate), to)));
+                            }
+                        };
+                        self.arcs(u, x, &mut relax);
+                    }
+                    let Some(t) = target else {
+                        // Every improvement from here to a point meeting the rows would start
+                        // with a walk from this source to such a state, each step within bounds:
+                        // there is none, so there is no point (unless arcs were banned).
+                        if !banned.is_empty() {
+                            return Err(Stop::GaveUp);
+                        }
+                        let mut reached: Vec<usize> = settled
+                            .iter()
+                            .filter(|&&u| u < 2 * self.nodes)
+                            .map(|&u| u / 2)
+                            .collect();
+                        reached.sort_unstable();
+                        reached.dedup();
+                        return Err(Stop::Infeasible(reached));
+                    };
+                    let reached = dist[t];
+                    for &s in &settled {
+                        potential[s] =
+                            (potential[s] + (dist[s] - reached)).clamp(-f64::MAX, f64::MAX);
+                    }
+                    let mut s = t;
+                    let mut moved: Vec<(usize, i64, usize)> = Vec::new();
+                    while let Some((k, delta, from)) = via[s] {
+                        x[k] += delta;
+                        moved.push((k, delta, from));
+                        s = from;
+                        if s == source {
+                            break;
+                        }
+                    }
+                    // A walk may step one variable twice: each step alone was within bounds.
+                    if let Some(&(k, _, from)) = moved.iter().find(|m| !self.within(m.0, x[m.0])) {
+                        for &(k, delta, _) in &moved {
+                            x[k] -= delta;
+                        }
+                        banned.push((k, from));
+                        if banned.len() > 16 {
+                            return Err(Stop::GaveUp);
+                        }
+                        continue 'unit;
+                    }
+                    break 'unit t;
+                };
+                if t != self.ground() {
+                    excess[t / 2] += if t % 2 == 0 { 1 } else { -1 };
+                }
+                if *work > self.limit {
+                    return Err(Stop::GaveUp);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The exact cost of the steps `(variable, ±1)` applied to `x` in turn (added variables
+    /// cost nothing), or `None` when a bound fails on the way.
+    fn exact_cost(
+        &self,
+        objective: ObjectiveKind,
+        x: &[i64],
+        steps: &[(usize, i64)],
+    ) -> Option<certificate::Cost> {
+        let mut now: HashMap<usize, i64> = HashMap::new();
+        let mut total = certificate::Cost::default();
+        for &(k, delta) in steps {
+            let value = now.entry(k).or_insert(x[k]);
+            if !self.within(k, *value + delta) {
+                return None;
+            }
+            if k < self.real {
+                let goal = self.goals[k].as_ref().map(|(g, _)| g);
+                total = total.add(&certificate::Cost::unit_step(
+                    objective, goal, k, *value, delta,
+                ));
+            }
+            *value += delta;
+        }
+        Some(total)
+    }
+
+    /// One search for negative cycles: the cycles of the parent graph when one appears, empty
+    /// when there is none (the point is optimal). The search runs on `D` refined at every place
+    /// where a walk can turn ("one unit too much" into "too little"): a parity node's slack and
+    /// the ground. There a turn remembers the variable it came in by, so that leaving by the
+    /// same variable again (the same step twice) is priced at its true cost, the second unit's
+    /// (see [`Refined`]); the one walk this prices too high, a variable turning at both ends,
+    /// is checked alone first ([`Graph::bounces`]).
+    fn negative_cycles(
+        &self,
+        objective: ObjectiveKind,
+        x: &[i64],
+        work: &mut usize,
+    ) -> Vec<Vec<(usize, i64)>> {
+        for (k, e) in self.ends.iter().enumerate() {
+            // A variable in no row: its own cycle.
+            if matches!(e, Ends::Loose) && k < self.real {
+                let ranks: Ranks = ranks(&self.goals, objective, x);
+                for delta in [1, -1] {
+                    if self.within(k, x[k] + delta) && ranks.step(k, delta).sign() == Ordering::Less
+                    {
+                        return vec![vec![(k, delta)]];
+                    }
+                }
+            }
+        }
+        let refined = Refined::new(self, objective, x);
+        let states = refined.states;
+        let mut by_state: Vec<Vec<usize>> = vec![Vec::new(); states];
+        for (i, a) in refined.arcs.iter().enumerate() {
+            by_state[a.from].push(i);
+        }
+        let arcs = &refined.arcs;
+        let mut dist = vec![Cost::default(); states];
+        let mut via: Vec<Option<usize>> = vec![None; states];
+        let mut queued = vec![true; states];
+        let mut queue: std::collections::VecDeque<usize> = (0..states).collect();
+        let mut changes = 0usize;
+        while let Some(u) = queue.pop_front() {
+            queued[u] = false;
+            *work += by_state[u].len();
+            for &i in &by_state[u] {
+                let a = &arcs[i];
+                if dist[u].sum_less(&a.cost, &dist[a.to]) {
+                    dist[a.to] = dist[u].add(&a.cost);
+                    via[a.to] = Some(i);
+                    if !queued[a.to] {
+                        queued[a.to] = true;
+                        queue.push_back(a.to);
+                    }
+                    changes += 1;
+                    if changes % states == 0 {
+                        let cycles = parent_cycles(arcs, &via);
+                        if !cycles.is_empty() {
+                            return cycles;
+                        }
+                    }
+                }
+            }
+            if *work > self.limit {
+                break;
+            }
+        }
+        parent_cycles(arcs, &via)
+    }
+}
+
+impl Graph {
+    /// The improving *bounces*: a variable whose two ends can both turn (a parity node's slack,
+    /// or the ground) stepped twice the same way, each slack taking its end's change of 2. The
+    /// one closed walk of `D` that the refined graph prices above its cost (two turns by one
+    /// variable), so it is checked exactly, one variable at a time.
+    fn bounces(&self, objective: ObjectiveKind, x: &[i64]) -> Vec<Vec<(usize, i64)>> {
+        let mut slack_at = vec![None; self.nodes];
+        for (k, e) in self.ends.iter().enumerate() {
+            if let Ends::Slack(v) = *e {
+                slack_at[v] = Some(k);
+            }
+        }
+        let mut found: Vec<Vec<(usize, i64)>> = Vec::new();
+        let mut used = vec![false; self.ends.len()];
+        for k in 0..self.real {
+            let turns: Option<Vec<(usize, i64)>> = match self.ends[k] {
+                Ends::One(p, a) => slack_at[p].map(|s| vec![(s, a)]),
+                Ends::Two((p, a), (q, b)) => match (slack_at[p], slack_at[q]) {
+                    (Some(s), Some(t)) => Some(vec![(s, a), (t, b)]),
+                    _ => None,
+                },
+                _ => None,
+            };
+            let Some(turns) = turns else { continue };
+            for delta in [1, -1] {
+                let mut steps = vec![(k, delta), (k, delta)];
+                // The slack of a node with coefficient a takes a·δ per unit of k.
+                steps.extend(turns.iter().map(|&(s, a)| (s, a * delta)));
+                if steps.iter().any(|&(j, _)| used[j]) {
+                    continue;
+                }
+                if self
+                    .exact_cost(objective, x, &steps)
+                    .is_some_and(|c| c.sign() == Ordering::Less)
+                {
+                    steps.iter().for_each(|&(j, _)| used[j] = true);
+                    found.push(steps);
+                    break;
+                }
+            }
+        }
+        found
+    }
+}
+
+/// An arc of the refined graph: the unit steps it takes (none, one or two) and their exact
+/// cost.
+struct RefinedArc {
+    from: usize,
+    to: usize,
+    cost: Cost,
+    steps: [Option<(usize, i64)>; 2],
+}
+
+/// `D` refined at its turns. States: those of `D` (the ground's is not used), then per parity
+/// node and sign a block of `3d` states (`d` the node's ends) and for the ground one of `3p`
+/// (`p` the grounded variables' steps): *arrived by end `i`, turning* (`F`), and two chains
+/// over the ends, `P` (ends `0..=j`) and `S` (ends `j..`). An arc into a node's state also has
+/// a twin into the turn state of the end it arrives by; a turn by end `i` goes on to `P(i − 1)`
+/// and `S(i + 1)`, whose arcs leave by any other end at its first unit's cost, or leaves by end
+/// `i` again at its second unit's cost. So every closed walk of `D` is here, priced at most at
+/// its true cost (the optimality argument holds), and a walk that steps a variable twice around
+/// one turn is priced exactly.
+struct Refined {
+    states: usize,
+    arcs: Vec<RefinedArc>,
+}
+
+impl Refined {
+    fn new(g: &Graph, objective: ObjectiveKind, x: &[i64]) -> Refined {
+        let ranks: Ranks<5> = ranks(&g.goals, objective, x);
+        let cost = |k: usize, offset: i64, delta: i64| {
+            if k < g.real {
+                ranks.step_from(k, offset, delta)
+            } else {
+                Cost::default()
+            }
+        };
+        let mut slack_at = vec![None; g.nodes];
+        for (k, e) in g.ends.iter().enumerate() {
+            if let Ends::Slack(v) = *e {
+                slack_at[v] = Some(k);
+            }
+        }
+        // Block starts: per parity node (both signs), then the ground.
+        let mut next = g.states();
+        let mut turn_base = vec![usize::MAX; g.nodes];
+        for v in 0..g.nodes {
+            if slack_at[v].is_some() {
+                turn_base[v] = next;
+                next += 6 * g.at[v].len();
+            }
+        }
+        let ports: Vec<(usize, i64)> = g.grounded.iter().flat_map(|&k| [(k, 1), (k, -1)]).collect();
+        let ground_base = next;
+        next += 3 * ports.len();
+        let port_of_ground = |k: usize, delta: i64| -> usize {
+            let i = g.grounded.binary_search(&k).expect("grounded");
+            2 * i + usize::from(delta < 0)
+        };
+        // Block of node v, sign t (0: +, 1: −), part (0 F, 1 P, 2 S), end i.
+        let turn = |v: usize, t: usize, part: usize, i: usize| {
+            let d = g.at[v].len();
+            turn_base[v] + t * 3 * d + part * d + i
+        };
+        let ground_turn = |part: usize, p: usize| ground_base + part * ports.len() + p;
+        let mut arcs: Vec<RefinedArc> = Vec::new();
+        // Arcs into `to` (a state of D) by variable k stepped by delta from `offset`: the plain
+        // arc and its twin into the turn, or for the ground only the turn.
+        let into = |arcs: &mut Vec<RefinedArc>,
+                    from: usize,
+                    to: usize,
+                    k: usize,
+                    delta: i64,
+                    offset: i64,
+                    first: Option<(usize, i64)>| {
+            let c = cost(k, offset, delta);
+            let steps = match first {
+                Some(f) => [Some(f), Some((k, delta))],
+                None => [Some((k, delta)), None],
+            };
+            if to == g.ground() {
+                let p = port_of_ground(k, delta);
+                arcs.push(RefinedArc {
+                    from,
+                    to: ground_turn(0, p),
+                    cost: c,
+                    steps,
+                });
+                return;
+            }
+            let (w, t) = (to / 2, to % 2);
+            if slack_at[w].is_some() {
+                let i = g.at[w]
+                    .iter()
+                    .position(|&(j, _)| j == k)
+                    .expect("an end at w");
+                arcs.push(RefinedArc {
+                    from,
+                    to: turn(w, t, 0, i),
+                    cost: c.clone(),
+                    steps,
+                });
+            }
+            arcs.push(RefinedArc {
+                from,
+                to,
+                cost: c,
+                steps,
+            });
+        };
+        // Plain arcs of D out of every node state (no slack arcs: turns go through F).
+        for s in 0..2 * g.nodes {
+            g.arcs(s, x, |k, delta, to| {
+                if !matches!(g.ends[k], Ends::Slack(_)) {
+                    into(&mut arcs, s, to, k, delta, 0, None);
+                }
+            });
+        }
+        // Turns at parity nodes.
+        for (v, slack) in slack_at.iter().enumerate() {
+            let Some(slack) = *slack else { continue };
+            let d = g.at[v].len();
+            for t in 0..2 {
+                let tau: i64 = if t == 0 { 1 } else { -1 };
+                // Turning (v, τ) into (v, −τ) steps the slack by τ.
+                if !g.within(slack, x[slack] + tau) {
+                    continue;
+                }
+                // Leaving (v, −τ) by end j: its step and the state it leads to.
+                let leave = |j: usize| -> Option<(usize, i64, usize)> {
+                    let (k, a) = g.at[v][j];
+                    if k == slack {
+                        return None;
+                    }
+                    let delta = tau * a; // cancels −τ at v
+                    let to = match g.ends[k] {
+                        Ends::One(..) => g.ground(),
+                        Ends::Two((p, _), (q, cq)) if p == v => Graph::state(q, cq * delta),
+                        Ends::Two((p, cp), _) => Graph::state(p, cp * delta),
+                        _ => return None,
+                    };
+                    Some((k, delta, to))
+                };
+                for i in 0..d {
+                    let f = turn(v, t, 0, i);
+                    let slack_step = Some((slack, tau));
+                    for (j, part) in [(i.wrapping_sub(1), 1), (i + 1, 2)] {
+                        if j < d {
+                            arcs.push(RefinedArc {
+                                from: f,
+                                to: turn(v, t ^ 1, part, j),
+                                cost: Cost::default(),
+                                steps: [slack_step, None],
+                            });
+                        }
+                    }
+                    // Out by the end it came in by: the second unit of the same step.
+                    if let Some((k, delta, to)) = leave(i) {
+                        if g.within(k, x[k] + 2 * delta) {
+                            into(&mut arcs, f, to, k, delta, delta, slack_step);
+                        }
+                    }
+                }
+                // The chains of (v, −τ): states of sign t ^ 1 hold the ends to leave by.
+                for j in 0..d {
+                    let (p, q) = (turn(v, t ^ 1, 1, j), turn(v, t ^ 1, 2, j));
+                    if j > 0 {
+                        arcs.push(RefinedArc {
+                            from: p,
+                            to: turn(v, t ^ 1, 1, j - 1),
+                            cost: Cost::default(),
+                            steps: [None, None],
+                        });
+                    }
+                    if j + 1 < d {
+                        arcs.push(RefinedArc {
+                            from: q,
+                            to: turn(v, t ^ 1, 2, j + 1),
+                            cost: Cost::default(),
+                            steps: [None, None],
+                        });
+                    }
+                    if let Some((k, delta, to)) = leave(j) {
+                        if g.within(k, x[k] + delta) {
+                            into(&mut arcs, p, to, k, delta, 0, None);
+                            into(&mut arcs, q, to, k, delta, 0, None);
+                        }
+                    }
+                }
+            }
+        }
+        // Turns at the ground: in by one step, out by any other, or by the same step again.
+        for (p, &(k, delta)) in ports.iter().enumerate() {
+            let Ends::One(w, b) = g.ends[k] else { continue };
+            let out = Graph::state(w, b * delta);
+            let f = ground_turn(0, p);
+            if p > 0 {
+                arcs.push(RefinedArc {
+                    from: f,
+                    to: ground_turn(1, p - 1),
+                    cost: Cost::default(),
+                    steps: [None, None],
+                });
+                arcs.push(RefinedArc {
+                    from: ground_turn(1, p),
+                    to: ground_turn(1, p - 1),
+                    cost: Cost::default(),
+                    steps: [None, None],
+                });
+            }
+            if p + 1 < ports.len() {
+                arcs.push(RefinedArc {
+                    from: f,
+                    to: ground_turn(2, p + 1),
+                    cost: Cost::default(),
+                    steps: [None, None],
+                });
+                arcs.push(RefinedArc {
+                    from: ground_turn(2, p),
+                    to: ground_turn(2, p + 1),
+                    cost: Cost::default(),
+                    steps: [None, None],
+                });
+            }
+            if g.within(k, x[k] + delta) {
+                into(&mut arcs, ground_turn(1, p), out, k, delta, 0, None);
+                into(&mut arcs, ground_turn(2, p), out, k, delta, 0, None);
+            }
+            if g.within(k, x[k] + 2 * delta) {
+                into(&mut arcs, f, out, k, delta, delta, None);
+            }
+        }
+        Refined { states: next, arcs }
+    }
+}
+
+/// Every cycle of the parent graph, as unit steps in walking order.
+fn parent_cycles(arcs: &[RefinedArc], via: &[Option<usize>]) -> Vec<Vec<(usize, i64)>> {
+    let states = via.len();
+    let mut mark = vec![0u8; states];
+    let mut cycles = Vec::new();
+    let mut walk = Vec::new();
+    for start in 0..states {
+        if mark[start] != 0 {
+            continue;
+        }
+        walk.clear();
+        let mut v = start;
+        loop {
+            if mark[v] == 2 {
+                break;
+            }
+            if mark[v] == 1 {
+                let mut taken: Vec<&RefinedArc> = Vec::new();
+                let mut w = v;
+                loop {
+                    let a = &arcs[via[w].expect("on the walk")];
+                    taken.push(a);
+                    w = a.from;
+                    if w == v {
+                        break;
+                    }
+                }
+                taken.reverse();
+                cycles.push(
+                    taken
+                        .iter()
+                        .flat_map(|a| a.steps.iter().flatten().copied())
+                        .collect(),
+                );
+                break;
+            }
+            mark[v] = 1;
+            walk.push(v);
+            match via[v] {
+                Some(i) => v = arcs[i].from,
+                None => break,
+            }
+        }
+        for &w in &walk {
+            mark[w] = 2;
+        }
+    }
+    cycles
+}
+
+/// The method of the module doc; `None` when the block is not of the class.
+pub(crate) fn solve(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Option<Outcome> {
+    solve_within(problem, block, objective, WORK)
+}
+
+/// [`solve`] with its own bound on the work (in arc visits) instead of [`WORK`].
+pub(crate) fn solve_within(
+    problem: &Problem,
+    block: &Block,
+    objective: ObjectiveKind,
+    limit: usize,
+) -> Option<Outcome> {
+    let mut g = graph(problem, block, objective)?;
+    g.limit = limit;
+    let mut x = g.start(problem, block, objective)?;
+    let mut work = 0usize;
+    match g.feasible(objective, &mut x, &mut work) {
+        Ok(()) => {}
+        Err(Stop::Infeasible(_)) => return Some(Outcome::Infeasible),
+        Err(Stop::GaveUp) => return Some(Outcome::Unproven),
+    }
+    let holds = |x: &[i64]| {
+        g.excess(x).iter().all(|&e| e == 0)
+            && (0..x.len()).all(|k| g.within(k, x[k]))
+            && block.rows.iter().all(|&r| {
+                problem.rows[r].holds_with(|v| x[block.variables.binary_search(&v).unwrap_or(0)])
+            })
+    };
+    if !holds(&x) {
+        return Some(Outcome::Unproven); // never claim what was not met
+    }
+    // Each search passes over the refined graph (about ten arcs per variable) a few times;
+    // on large blocks the last searches mostly find cycles that do not improve, so their
+    // number is bounded like the network's (at least 8, fewer for larger blocks).
+    let rounds = (g.limit / (32 * g.ends.len().max(1))).max(8);
+    for _ in 0..rounds {
+        let mut cycles = g.bounces(objective, &x);
+        if cycles.is_empty() {
+            cycles = g.negative_cycles(objective, &x, &mut work);
+        }
+        if cycles.is_empty() {
+            let proven = work <= g.limit;
+            x.truncate(g.real);
+            return Some(if proven {
+                Outcome::Optimal(x)
+            } else {
+                Outcome::Feasible(x)
+            });
+        }
+        let mut applied = false;
+        for cycle in cycles {
+            let better = g
+                .exact_cost(objective, &x, &cycle)
+                .is_some_and(|c| c.sign() == Ordering::Less);
+            if better {
+                for (k, delta) in cycle {
+                    x[k] += delta;
+                }
+                applied = true;
+            }
+        }
+        if !applied || work > g.limit {
+            break; // only cycles that step a variable twice and do not improve: no proof
+        }
+    }
+    debug_assert!(holds(&x));
+    x.truncate(g.real);
+    Some(Outcome::Feasible(x))
+}
+
+/// When the walks of step 2 prove the block infeasible: the rows of what the failed search
+/// reached, which have no common point with the bounds of their variables (the argument of
+/// [`Graph::feasible`] holds for them alone). Small, so an explanation can start from it.
+pub(crate) fn infeasible_core(problem: &Problem, block: &Block) -> Option<Vec<usize>> {
+    let objective = ObjectiveKind::Relative;
+    let g = graph(problem, block, objective)?;
+    let mut x = g.start(problem, block, objective)?;
+    match g.feasible(objective, &mut x, &mut 0) {
+        Err(Stop::Infeasible(nodes)) => {
+            let mut rows: Vec<usize> = nodes.iter().flat_map(|&v| g.rows[v].clone()).collect();
+            rows.sort_unstable();
+            rows.dedup();
+            Some(rows)
+        }
+        _ => None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::intervals::exact::tests::{brute_force_point, random_var};
+    use crate::intervals::problem::{Origin, Row, VarId};
+    use crate::intervals::testing::Rng;
+    use crate::model::SurfaceId;
+
+    /// A random block of surface rows: maps (`a − b = 0`, coefficients ±1 at random), paved
+    /// cells (parity, "at least 4", and for some a loop of at least 3) and triangles (parity and
+    /// the three inequalities), each curve in one or two of them.
+    fn random_surfaces(rng: &mut Rng) -> Problem {
+        const GOALS: [&str; 9] = ["1", "1.5", "2", "2.5", "3", "3.3", "4", "0.5", "5"];
+        let mut p = Problem::default();
+        let count = rng.range(2, 6) as usize;
+        let vars: Vec<VarId> = (0..count)
+            .map(|_| random_var(&mut p, rng, (0, 1), (4, 6), Some((1, 4)), &GOALS))
+            .collect();
+        let kinds = rng.range(1, 3) as usize;
+        // Each variable joins one or two distinct surfaces.
+        let mut members: Vec<Vec<VarId>> = vec![Vec::new(); kinds];
+        for &v in &vars {
+            let a = rng.range(0, kinds as u64 - 1) as usize;
+            members[a].push(v);
+            if kinds > 1 && rng.range(0, 2) > 0 {
+                let b = (a + 1 + rng.range(0, kinds as u64 - 2) as usize) % kinds;
+                members[b].push(v);
+            }
+        }
+        let origin = |cause: Cause| Origin::new(cause, Vec::new());
+        for (s, m) in members.into_iter().enumerate() {
+            let surface = SurfaceId(s);
+            let ones: Vec<(i64, VarId)> = m.iter().map(|&v| (1, v)).collect();
+            match rng.range(0, 2) {
+                0 => {
+                    let terms: Vec<(i64, VarId)> = m
+                        .iter()
+                        .map(|&v| (if rng.range(0, 1) == 0 { 1 } else { -1 }, v))
+                        .collect();
+                    let cause = Cause::MapOpposite {
+                        surface,
+                        sides: (0, 2),
+                    };
+                    let constant = rng.range(0, 3) as i64 - 1;
+                    p.rows
+                        .push(Row::new(terms, RowRelation::Eq, constant, origin(cause)));
+                }
+                1 => {
+                    p.rows.push(Row::new(
+                        ones.clone(),
+                        RowRelation::Even,
+                        0,
+                        origin(Cause::PaveParity { surface }),
+                    ));
+                    if rng.range(0, 1) == 0 || m.len() < 2 {
+                        p.rows.push(Row::new(
+                            ones,
+                            RowRelation::Ge,
+                            4,
+                            origin(Cause::PaveDiskMinimum { surface }),
+                        ));
+                    } else {
+                        // Two loops: the first curve alone, the rest.
+                        for (index, part) in [&ones[..1], &ones[1..]].into_iter().enumerate() {
+                            p.rows.push(Row::new(
+                                part.to_vec(),
+                                RowRelation::Ge,
+                                3,
+                                origin(Cause::PaveLoopMinimum { surface, index }),
+                            ));
+                        }
+                    }
+                }
+                _ if m.len() >= 3 => {
+                    p.rows.push(Row::new(
+                        ones,
+                        RowRelation::Even,
+                        0,
+                        origin(Cause::TriangleParity { surface }),
+                    ));
+                    // Sides: the first curve, the second, the rest.
+                    let side_of = |i: usize| i.min(2);
+                    for side in 0..3 {
+                        let terms = m
+                            .iter()
+                            .enumerate()
+                            .map(|(i, &v)| (if side_of(i) == side { 1 } else { -1 }, v));
+                        p.rows.push(Row::new(
+                            terms,
+                            RowRelation::Le,
+                            -2,
+                            origin(Cause::TriangleInequality { surface, side }),
+                        ));
+                    }
+                }
+                _ => p.rows.push(Row::new(
+                    ones,
+                    RowRelation::Even,
+                    1,
+                    origin(Cause::PaveParity { surface }),
+                )),
+            }
+        }
+        p
+    }
+
+    /// Every claim checked against brute force: a proven optimum is the optimum (vector and
+    /// tie-break), a point that is not proven meets every row, "infeasible" is, and so are the
+    /// rows of its core on their own.
+    #[test]
+    fn bidirected_claims_hold_against_brute_force() {
+        let mut rng = Rng::new(0xb1d);
+        let (mut optimal, mut feasible, mut infeasible) = (0, 0, 0);
+        for case in 0..2500 {
+            let p = random_surfaces(&mut rng);
+            let blocks = p.blocks();
+            if blocks.len() != 1 || !p.failing_constant_rows().is_empty() {
+                continue;
+            }
+            let block = &blocks[0];
+            for objective in [ObjectiveKind::Relative, ObjectiveKind::Ratio] {
+                let Some(outcome) = solve(&p, block, objective) else {
+                    continue;
+                };
+                let expected = brute_force_point(&p, objective).map(|(_, x)| x);
+                match outcome {
+                    Outcome::Optimal(x) => {
+                        optimal += 1;
+                        assert_eq!(Some(x), expected, "case {case} {objective:?}: {p:#?}");
+                    }
+                    Outcome::Feasible(x) => {
+                        feasible += 1;
+                        assert!(p.is_satisfied_by(&x), "case {case}: {x:?} {p:#?}");
+                        assert!(expected.is_some());
+                    }
+                    Outcome::Infeasible => {
+                        infeasible += 1;
+                        assert_eq!(expected, None, "case {case} {objective:?}: {p:#?}");
+                        let core = infeasible_core(&p, block).expect("a core");
+                        let only = Problem {
+                            variables: p.variables.clone(),
+                            rows: core.iter().map(|&r| p.rows[r].clone()).collect(),
+                        };
+                        assert_eq!(brute_force_point(&only, objective), None, "case {case}");
+                    }
+                    Outcome::Unproven => {}
+                }
+            }
+        }
+        assert!(
+            optimal >= 1000 && feasible >= 50 && infeasible >= 100,
+            "{optimal} optimal, {feasible} feasible, {infeasible} infeasible"
+        );
+    }
+}
