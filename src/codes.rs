@@ -23,6 +23,83 @@ pub enum Class {
     Advice,
 }
 
+/// The exit status of a `meshc` run (see `docs/language.md`, "Exit codes"). Each [`Class`] but
+/// `Advice` has one; the CLI and the language server return these, never bare integers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ExitCode {
+    /// Done (warnings allowed): 0.
+    Success,
+    /// Errors in the input (also `fmt --check` finding a file to change): 1.
+    Input,
+    /// Usage or I/O error: 2.
+    Usage,
+    /// Well-formed but infeasible: 3.
+    Infeasible,
+    /// The time limit ran out with no assignment: 4.
+    TimeLimit,
+    /// A bug in meshc: 101.
+    Internal,
+}
+
+impl ExitCode {
+    /// The number the process exits with.
+    pub fn code(self) -> i32 {
+        match self {
+            ExitCode::Success => 0,
+            ExitCode::Input => 1,
+            ExitCode::Usage => 2,
+            ExitCode::Infeasible => 3,
+            ExitCode::TimeLimit => 4,
+            ExitCode::Internal => 101,
+        }
+    }
+
+    /// Of two exit codes, the one to report: internal > input > usage/I/O > infeasible > time
+    /// limit > success.
+    pub fn most_urgent(self, other: ExitCode) -> ExitCode {
+        let rank = |c: ExitCode| match c {
+            ExitCode::Internal => 5,
+            ExitCode::Input => 4,
+            ExitCode::Usage => 3,
+            ExitCode::Infeasible => 2,
+            ExitCode::TimeLimit => 1,
+            ExitCode::Success => 0,
+        };
+        if rank(other) > rank(self) {
+            other
+        } else {
+            self
+        }
+    }
+}
+
+impl Class {
+    /// The exit status an error of this class calls for (`Advice`: none, so success).
+    pub fn exit_code(self) -> ExitCode {
+        match self {
+            Class::Internal => ExitCode::Internal,
+            Class::Io => ExitCode::Usage,
+            Class::Input => ExitCode::Input,
+            Class::Infeasible => ExitCode::Infeasible,
+            Class::TimeLimit => ExitCode::TimeLimit,
+            Class::Advice => ExitCode::Success,
+        }
+    }
+}
+
+/// So that a test can say `assert_eq!(compiled.exit_code(), 3)`, as the docs number them.
+impl PartialEq<i32> for ExitCode {
+    fn eq(&self, other: &i32) -> bool {
+        self.code() == *other
+    }
+}
+
+impl std::fmt::Display for ExitCode {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}", self.code())
+    }
+}
+
 macro_rules! codes {
     ($($name:ident, $class:ident, $title:literal;)*) => {
         /// A diagnostic code such as `E0202`.

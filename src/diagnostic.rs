@@ -9,7 +9,7 @@
 //! this diagnostic go away (like rustc's suggestions; the language server turns them into code
 //! actions). Where a diagnostic has fixes, its help line is written from their descriptions.
 
-use crate::codes::{Class, Code};
+use crate::codes::{Class, Code, ExitCode};
 use crate::source::{Source, Span};
 use serde::Serialize;
 
@@ -288,37 +288,13 @@ impl Diagnostic {
     }
 }
 
-/// The exit status a set of diagnostics calls for (0 when there are only warnings).
-pub fn exit_code(diagnostics: &[Diagnostic]) -> i32 {
+/// The exit status a set of diagnostics calls for (success when there are only warnings).
+pub fn exit_code(diagnostics: &[Diagnostic]) -> ExitCode {
     diagnostics
         .iter()
         .filter(|d| d.is_error())
-        .map(|d| match d.code.class() {
-            Class::Internal => 101,
-            Class::Io => 2,
-            Class::Input => 1,
-            Class::Infeasible => 3,
-            Class::TimeLimit => 4,
-            Class::Advice => 0,
-        })
-        .fold(0, most_urgent)
-}
-
-/// Of two exit codes, the one to report: internal > input > I/O > infeasible > time limit > 0.
-pub fn most_urgent(a: i32, b: i32) -> i32 {
-    let rank = |c: i32| match c {
-        101 => 5,
-        1 => 4,
-        2 => 3,
-        3 => 2,
-        4 => 1,
-        _ => 0,
-    };
-    if rank(b) > rank(a) {
-        b
-    } else {
-        a
-    }
+        .map(|d| d.code.class().exit_code())
+        .fold(ExitCode::Success, ExitCode::most_urgent)
 }
 
 /// Sort diagnostics by position, then code, so output does not depend on stage order.

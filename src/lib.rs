@@ -61,7 +61,7 @@ pub struct Compiled {
 }
 
 impl Compiled {
-    pub fn exit_code(&self) -> i32 {
+    pub fn exit_code(&self) -> codes::ExitCode {
         diagnostic::exit_code(&self.diagnostics)
     }
 }

@@ -1,3 +1,3 @@
 fn main() {
-    std::process::exit(meshc::cli::run(std::env::args_os()));
+    std::process::exit(meshc::cli::run(std::env::args_os()).code());
 }

@@ -50,7 +50,7 @@ proptest! {
                 "{}\n{:#?}", text, d
             );
         }
-        let exit = compiled.exit_code();
+        let exit = compiled.exit_code().code();
         prop_assert!(matches!(exit, 0 | 3 | 4), "exit {} for\n{}", exit, text);
         let (Some(model), Some(corners)) = (&compiled.model, &compiled.corners) else {
             // No corners: an E04xx says which surface, at its name.
@@ -155,7 +155,7 @@ fn random_models_cover_solved_and_infeasible_outcomes() {
             &options(),
             Stage::Intervals,
         );
-        let kind = match (compiled.corners.is_some(), compiled.exit_code()) {
+        let kind = match (compiled.corners.is_some(), compiled.exit_code().code()) {
             (_, 0) => "solved",
             (false, 3) => "no corners",
             (true, 3) => "no intervals",

@@ -145,6 +145,49 @@ fn time_limit_must_be_a_positive_number() {
     );
 }
 
+/// `--emit lp --objective ratio` on an `auto` model has two things to say about the file: it is
+/// written for `auto`'s first choices, unsolved, and it minimises the relative deviation. Both
+/// notes are printed (the second once replaced the first).
+#[test]
+fn emit_lp_with_ratio_on_an_auto_model_keeps_both_notes() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("auto.mesh");
+    std::fs::write(
+        &model,
+        "vertex t0 (0, 0)\nvertex t1 (20, 0)\nvertex t2 (20, 5)\nvertex t3 (0, 5)\n\
+         curve t01 t0 -> t1 soft 8\ncurve t12 t1 -> t2 soft 2\n\
+         curve t23 t2 -> t3 soft 8\ncurve t30 t3 -> t0 soft 2\n\
+         surface tab auto { loop t01 t12 t23 t30 }\n",
+    )
+    .unwrap();
+    for kind in ["lp", "mps"] {
+        let file = dir.path().join(format!("auto.{kind}"));
+        let run = meshc(
+            &[
+                "solve",
+                "--emit",
+                kind,
+                "--objective",
+                "ratio",
+                "-o",
+                file.to_str().unwrap(),
+                model.to_str().unwrap(),
+            ],
+            &[],
+        );
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(0), "{stderr}");
+        assert_eq!(
+            stderr,
+            format!(
+                "note: the {kind} file is written for `auto`'s first choices of scheme and corners on 1 surface (listed in its header), without solving\n\
+                 note: the {kind} file minimises the relative deviation: the ratio measure is not linear\n"
+            ),
+        );
+        assert!(file.exists());
+    }
+}
+
 /// The solve JSON of a submapped surface lists its sides with their loop, direction and
 /// pieces, and its vertex types: per axis the +i sides sum to the −i sides and +j to −j, and
 /// every side's sum is its pieces' counts, which are the curves'.

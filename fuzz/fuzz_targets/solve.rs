@@ -31,5 +31,5 @@ fuzz_target!(|data: &[u8]| {
         let broken = meshc::intervals::check::check(model, corners, &a.intervals);
         assert!(broken.is_empty(), "{text}\n{broken:?}");
     }
-    assert!(matches!(compiled.exit_code(), 0 | 3 | 4), "{text}\n{compiled:#?}");
+    assert!(matches!(compiled.exit_code().code(), 0 | 3 | 4), "{text}\n{compiled:#?}");
 });

@@ -10,6 +10,7 @@
 
 use super::handlers;
 use super::snapshot::{analyse, Snapshot};
+use crate::codes::ExitCode;
 use crate::{Compiled, Options};
 use lsp_server::{Connection, ErrorCode, Message, Notification, Request, RequestId, Response};
 use lsp_types as lsp;
@@ -32,14 +33,15 @@ pub struct Config {
 /// Run the server on standard input and output until the editor says `exit`. Returns the
 /// process exit code: 0 after `shutdown` then `exit`, 1 for `exit` without `shutdown` (as the
 /// protocol asks), 2 if the connection failed.
-pub fn run(config: Config) -> i32 {
+pub fn run(config: Config) -> ExitCode {
     let (connection, io_threads) = Connection::stdio();
     let code = match serve(&connection, &config) {
-        Ok(true) => 0,
-        Ok(false) => 1,
+        Ok(true) => ExitCode::Success,
+        // The client broke the protocol: an error in meshc's input.
+        Ok(false) => ExitCode::Input,
         Err(e) => {
             eprintln!("meshc lsp: {e}");
-            2
+            ExitCode::Usage
         }
     };
     drop(connection);

@@ -1,0 +1,186 @@
+//! What every subcommand reads and writes: a source file (or stdin) within the size limit,
+//! diagnostics in the chosen format, stdout that tolerates a closed pipe, and output files
+//! written atomically.
+//!
+//! In: paths and documents. Out: [`Source`]s, bytes on stdout/stderr, files.
+
+use super::args::{CommonArgs, Format};
+use crate::codes::Code;
+use crate::diagnostic::{self, Diagnostic, Label};
+use crate::limits::MAX_FILE_BYTES;
+use crate::source::{Source, Span};
+use crate::{compile, Compiled, Options, Stage};
+use std::io::{Read, Write};
+
+/// Read a file (or stdin for `-`) into a [`Source`], or explain why not.
+// Called once per file, so the large error (it carries the source for rendering) costs nothing.
+#[allow(clippy::result_large_err)]
+pub fn read_source(path: &str) -> Result<Source, (Source, Diagnostic)> {
+    // One byte past the limit is read, to tell a file of exactly the limit from a larger one
+    // without reading (or holding) all of a huge one.
+    let read_limited = |reader: &mut dyn Read| {
+        let mut buf = Vec::new();
+        reader
+            .take(MAX_FILE_BYTES + 1)
+            .read_to_end(&mut buf)
+            .map(|_| buf)
+    };
+    let (name, bytes) = if path == "-" {
+        ("<stdin>".to_string(), read_limited(&mut std::io::stdin()))
+    } else {
+        let file = std::fs::File::open(path);
+        (
+            path.to_string(),
+            file.and_then(|mut f| read_limited(&mut f)),
+        )
+    };
+    let bytes = match bytes {
+        Ok(b) => b,
+        Err(e) => {
+            let reason = match e.kind() {
+                std::io::ErrorKind::NotFound => "no such file".to_string(),
+                std::io::ErrorKind::PermissionDenied => "permission denied".to_string(),
+                _ => e.to_string(),
+            };
+            let d = Diagnostic::new(
+                Code::E0001,
+                format!("cannot read `{name}`: {reason}"),
+                Label::bare(Span::new(0, 0)),
+            )
+            .with_help("check the path; use `-` to read standard input");
+            return Err((Source::new(name, ""), d));
+        }
+    };
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        let d = Diagnostic::new(
+            Code::E0003,
+            format!(
+                "`{name}` is larger than the {} MiB meshc reads",
+                MAX_FILE_BYTES >> 20
+            ),
+            Label::bare(Span::new(0, 0)),
+        )
+        .with_help("split the model into several files");
+        return Err((Source::new(name, ""), d));
+    }
+    match String::from_utf8(bytes) {
+        Ok(text) => Ok(Source::new(name, text)),
+        Err(e) => {
+            let at = e.utf8_error().valid_up_to();
+            let bad = e.utf8_error().error_len().unwrap_or(1);
+            let text = String::from_utf8_lossy(e.as_bytes()).into_owned();
+            // In the lossy text, the first bad byte became U+FFFD (3 bytes) at the same offset.
+            let _ = bad;
+            let d = Diagnostic::at(
+                Code::E0002,
+                format!("`{name}` is not valid UTF-8"),
+                Span::new(at, at + '\u{FFFD}'.len_utf8()),
+                format!("invalid byte at offset {at}"),
+            )
+            .with_help("save the file as UTF-8; .mesh files are text");
+            Err((Source::new(name, text), d))
+        }
+    }
+}
+
+/// Print diagnostics for one source in the chosen format. JSON is collected by the caller.
+pub(super) fn print_diagnostics(source: &Source, diagnostics: &[Diagnostic], common: &CommonArgs) {
+    let stderr = std::io::stderr();
+    let mut err = stderr.lock();
+    match common.format {
+        Format::Text => {
+            let color = common.color();
+            for d in diagnostics {
+                let _ = err.write_all(diagnostic::render_text(source, d, color).as_bytes());
+            }
+        }
+        Format::Short => {
+            for d in diagnostics {
+                let _ = writeln!(err, "{}", diagnostic::render_short(source, d));
+            }
+        }
+        Format::Json => {}
+    }
+}
+
+/// Run the pipeline on every file given, collecting each source with its result.
+pub(super) fn compile_files(
+    files: &[String],
+    options: &Options,
+    until: Stage,
+) -> Vec<(Source, Compiled)> {
+    files
+        .iter()
+        .map(|path| match read_source(path) {
+            Ok(source) => {
+                let compiled = compile(&source, options, until);
+                (source, compiled)
+            }
+            Err((source, d)) => (
+                source,
+                Compiled {
+                    diagnostics: vec![d],
+                    ..Compiled::default()
+                },
+            ),
+        })
+        .collect()
+}
+
+/// Write to stdout. A reader that stops early (`meshc solve m.mesh | head`) closes the pipe;
+/// that is no reason to panic, so write errors are ignored here.
+pub(super) fn out(text: &str) {
+    let mut stdout = std::io::stdout().lock();
+    let _ = stdout
+        .write_all(text.as_bytes())
+        .and_then(|()| stdout.flush());
+}
+
+/// Write to stdout as `write` produces it (buffered), ignoring write errors as [`out`] does.
+pub(super) fn out_with(write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) {
+    let stdout = std::io::stdout();
+    let mut w = std::io::BufWriter::with_capacity(1 << 16, stdout.lock());
+    let _ = write(&mut w).and_then(|()| w.flush());
+}
+
+/// Write to `path` through a temporary file in the same directory, so readers never see a
+/// half-written file and an existing one survives any failure: `write` fills the temporary
+/// file (buffered), which replaces `path` only once complete and synced.
+pub(super) fn write_atomically(
+    path: &str,
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<(), Box<Diagnostic>> {
+    let target = std::path::Path::new(path);
+    let dir = match target.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    };
+    let fail = |e: std::io::Error| {
+        Diagnostic::new(
+            Code::E0004,
+            format!("cannot write `{path}`: {e}"),
+            Label::bare(Span::new(0, 0)),
+        )
+        .with_help("check that the directory exists and is writable")
+    };
+    let mut file = tempfile::NamedTempFile::new_in(&dir).map_err(fail)?;
+    {
+        let mut buffered = std::io::BufWriter::with_capacity(1 << 16, file.as_file_mut());
+        write(&mut buffered)
+            .and_then(|()| buffered.flush())
+            .map_err(fail)?;
+    }
+    file.as_file().sync_all().map_err(fail)?;
+    // A temporary file is private (0600); give the result the permissions an ordinary new file
+    // gets, or keep those of the file it replaces.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let mode = std::fs::metadata(target).map_or(0o644, |m| m.permissions().mode() & 0o777);
+        file.as_file()
+            .set_permissions(std::fs::Permissions::from_mode(mode))
+            .map_err(fail)?;
+    }
+    file.persist(target).map_err(|e| fail(e.error))?;
+    Ok(())
+}
