@@ -21,8 +21,11 @@
 //! | `triangle.rs` | triangle corners: quality, the triangle rules, search |
 //! | `nodes.rs` | corners on mesh nodes: the piece plan before assignment, node positions after |
 //! | `tfi.rs` | the transfinite (Coons) patch of a mapped surface as gmsh builds it; cell quality |
-//! | `pick.rs` | per-surface strategy, pins, schemes, diagnostics |
-//! | `auto.rs` | `auto`: each candidate scheme checked on its own rules, the choice and why |
+//! | `pick/mod.rs` | per-model and per-surface picking: strategy, the map search paths |
+//! | `pick/pins.rs`, `pick/map.rs`, `pick/triangle.rs`, `pick/submap.rs` | per scheme: pins, the layout |
+//! | `pick/auto.rs` | `auto`: each candidate scheme checked on its own rules, the choice and why; its thresholds |
+//! | `pick/infeasible.rs` | the wording of the corner stage's infeasibility errors (E0402, E0403) |
+//! | `pick/surface_fixes.rs` | the fixes those errors offer, each checked on the surface first |
 //! | `report.rs` | `meshc corners` output (text and JSON) |
 //! | `revisit.rs` | whole-model feasibility: `auto` surfaces of an infeasible explanation choose again |
 
@@ -32,8 +35,6 @@ pub mod nodes;
 #[cfg(test)]
 mod paper_tests;
 mod pick;
-#[cfg(test)]
-mod pick_tests;
 pub mod provable;
 pub mod quality;
 pub mod report;

@@ -8,7 +8,7 @@
 //!
 //! Preferred, in order: map when its best feasible corners score at most
 //! [`AUTO_MAP_THRESHOLD`] and its sides pass at most one vertex above [`AUTO_REFLEX_DEGREES`];
-//! submap when every angle is within [`SUBMAP_ANGLE_TOLERANCE`](super::SUBMAP_ANGLE_TOLERANCE) of a multiple of 90°, no curve
+//! submap when every angle is within [`SUBMAP_ANGLE_TOLERANCE`] of a multiple of 90°, no curve
 //! turns more, and its rules hold; triangle when its best feasible corners score at most
 //! [`AUTO_TRIANGLE_THRESHOLD`]; pave when its rules hold. When none of these can work, the first
 //! scheme whose rules hold at all (map, submap, triangle, in that order) is taken, so `auto`
@@ -18,15 +18,27 @@
 //! The checks are exact for one surface; rules that couple surfaces (shared curves,
 //! `constrain`) are the interval stage's.
 
-use super::{plural, SurfaceCtx, AUTO_REFLEX_DEGREES};
+use super::infeasible::plural;
+use super::SurfaceCtx;
 use crate::corners::quality::{better, map_feasible, map_quality};
 use crate::corners::submap::{SubmapError, UseRef};
 use crate::corners::view::{compatible, Count, LoopView, Pins, Tally};
 use crate::corners::MapPick;
-use crate::corners::{
-    AutoCandidate, AutoChoice, Layout, LayoutKind, Method, Strategy, AUTO_MAP_THRESHOLD,
-};
+use crate::corners::{AutoCandidate, AutoChoice, Layout, LayoutKind, Method, Strategy};
 use crate::syntax::ast::Scheme;
+
+/// `auto` maps a surface when its best feasible map choice has at most this total quality.
+/// Four corners of 150° alone cost 4 · 2 · (2/3 · 7/6)^1.7 ≈ 5.2, so 5.0 maps the octagon of
+/// Figure 2 (3.79: corners of 135° plus turning) and rejects coarse circles (a 12-gon: 7.38).
+pub const AUTO_MAP_THRESHOLD: f64 = 5.0;
+
+/// `auto` does not map a surface whose map sides would pass more than one vertex above this
+/// angle (degrees): an L bends its side around one reflex vertex well, a comb of fins does not.
+pub const AUTO_REFLEX_DEGREES: f64 = 225.0;
+
+/// `auto` submaps only when every vertex angle is within this many degrees of a multiple of
+/// 90 and no curve turns by more.
+pub const SUBMAP_ANGLE_TOLERANCE: f64 = 20.0;
 
 /// `auto` takes a triangle when its best feasible corners score at most this (the map's
 /// threshold: a corner between 60° and 90° costs nothing, a sliver's 10° tip about 1.5).

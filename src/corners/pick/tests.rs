@@ -1,8 +1,8 @@
 //! [`pick`] on hand-built models: schemes, pins and the diagnostics users see. (The `.mesh`
 //! fixtures under `tests/cases/corners/` run the same through the whole pipeline.)
 
-use super::{pick, CornerOptions, LayoutKind, Method, Provisional, Strategy};
 use crate::codes::Code;
+use crate::corners::{pick, CornerOptions, LayoutKind, Method, Provisional, Strategy};
 use crate::diagnostic::Diagnostic;
 use crate::model::{
     AttrSpans, Curve, CurveId, CurveUse, Firmness, Loop, LoopKind, Model, Pin, Surface, Vertex,
@@ -252,8 +252,8 @@ fn figure_1_unpinned_finds_the_only_kind_of_choice_that_works() {
     // punishes hard: it is the best the hard counts allow.
     assert!(corners.iter().any(|&c| (1..=3).contains(&c)), "{corners:?}");
     assert!(quality.corner_angle > 1e5);
-    assert!(super::quality::map_feasible(
-        &super::view::LoopView::of_surface(&m, &m.surfaces[0]),
+    assert!(crate::corners::quality::map_feasible(
+        &crate::corners::view::LoopView::of_surface(&m, &m.surfaces[0]),
         corners
     ));
 }
@@ -516,12 +516,12 @@ fn the_report_lists_corners_sides_and_quality_terms() {
     let (c, _) = pick(&m, &auto());
     let c = c.unwrap();
     assert_eq!(
-        super::report::text(&m, &c),
+        crate::corners::report::text(&m, &c),
         "surface plate: map (exhaustive)\n  corners  a b c d\n  side 1   a -> b: bottom\n  \
          side 2   b -> c: right\n  side 3   c -> d: top\n  side 4   d -> a: -left\n  \
          quality  0.000 = corner angle 0.000 + turn angle 0.000 + interval ratio 0.000\n"
     );
-    let json = super::report::json(&m, &c);
+    let json = crate::corners::report::json(&m, &c);
     assert_eq!(json[0]["method"], "exhaustive");
     assert_eq!(json[0]["corners"][3]["vertex"], "d");
     assert_eq!(json[0]["sides"][3]["pieces"][0]["curve"], "left");

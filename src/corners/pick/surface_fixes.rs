@@ -8,8 +8,9 @@
 //! pave: when the loop can take an even count of at least 4), so each help line says an edit
 //! that works for this surface. With two conflicts, a curve fix is one edit per conflict.
 
-use super::{Conflict, SurfaceCtx};
-use crate::corners::pick::pick_map;
+use super::infeasible::Conflict;
+use super::pick_map;
+use super::SurfaceCtx;
 use crate::corners::triangle::pick_triangle;
 use crate::corners::view::{compatible, Achievable, Count, LoopView, Pins, Step, Tally};
 use crate::corners::Strategy;
