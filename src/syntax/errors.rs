@@ -5,7 +5,8 @@
 //! that says what was expected in the user's words, points at the offending token and gives a
 //! help line; and [`resync`], the next place a statement can start.
 
-use super::parser::{is_keyword, Rule, STATEMENT_KEYWORDS};
+use super::grammar::{is_keyword, Rule, STATEMENT_KEYWORDS};
+use super::scan::{is_ident_char, is_ident_start, is_statement, skip_trivia, starts_line, word_at};
 use crate::codes::Code;
 use crate::diagnostic::Diagnostic;
 use crate::source::Span;
@@ -336,37 +337,6 @@ fn unclosed_block(text: &str, start: usize, open: usize, found: Option<Token<'_>
     d.with_help(format!("add `}}` to close {what}"))
 }
 
-/// Where to resume after an error in the statement at `start` detected at `at`: the first
-/// statement keyword at or after `at` (and after `start`) that is the first token on its line.
-/// `None` when there is none left. Never before `at`, so no text is read twice and each error
-/// is reported once.
-pub(super) fn resync(text: &str, start: usize, at: usize) -> Option<usize> {
-    let at = at.min(text.len());
-    let mut line = line_start(text, at);
-    loop {
-        let first = line + text[line..].len() - text[line..].trim_start_matches([' ', '\t']).len();
-        if first >= at && first > start && word_at(text, first).is_some_and(is_statement) {
-            return Some(first);
-        }
-        line = next_line(text, line)?;
-    }
-}
-
-/// Skip whitespace and comments from `pos`.
-pub(super) fn skip_trivia(text: &str, mut pos: usize) -> usize {
-    let bytes = text.as_bytes();
-    loop {
-        let rest = &text[pos..];
-        let trimmed = rest.trim_start_matches([' ', '\t', '\r', '\n']);
-        pos += rest.len() - trimmed.len();
-        if bytes.get(pos) == Some(&b'#') {
-            pos = text[pos..].find('\n').map_or(text.len(), |i| pos + i);
-        } else {
-            return pos;
-        }
-    }
-}
-
 /// The `{` of the statement `start..at` that no `}` closes yet, ignoring comments.
 fn unclosed_brace(text: &str, start: usize, at: usize) -> Option<usize> {
     let mut open = None;
@@ -381,42 +351,6 @@ fn unclosed_brace(text: &str, start: usize, at: usize) -> Option<usize> {
         pos += text[pos..].chars().next().map_or(1, char::len_utf8);
     }
     open
-}
-
-fn line_start(text: &str, pos: usize) -> usize {
-    text[..pos].rfind('\n').map_or(0, |i| i + 1)
-}
-
-fn next_line(text: &str, pos: usize) -> Option<usize> {
-    text[pos..].find('\n').map(|i| pos + i + 1)
-}
-
-fn starts_line(text: &str, pos: usize) -> bool {
-    text[line_start(text, pos)..pos]
-        .chars()
-        .all(|c| c == ' ' || c == '\t' || c == '\u{feff}')
-}
-
-fn is_statement(word: &str) -> bool {
-    STATEMENT_KEYWORDS.contains(&word)
-}
-
-fn is_ident_start(c: char) -> bool {
-    c.is_ascii_alphabetic() || c == '_'
-}
-
-fn is_ident_char(c: char) -> bool {
-    c.is_ascii_alphanumeric() || c == '_'
-}
-
-/// The word (`[A-Za-z_][A-Za-z0-9_]*`) at `pos`, if one starts there.
-fn word_at(text: &str, pos: usize) -> Option<&str> {
-    let rest = text.get(pos..)?;
-    if !rest.starts_with(is_ident_start) {
-        return None;
-    }
-    let len = rest.find(|c| !is_ident_char(c)).unwrap_or(rest.len());
-    Some(&rest[..len])
 }
 
 fn skip_word_and_trivia(text: &str, pos: usize) -> usize {

@@ -2,16 +2,29 @@
 //!
 //! In: a [`Source`]. Out: the AST with byte spans, or diagnostics (E01xx) that say in words what
 //! was expected. The grammar is `grammar/mesh.pest`; `docs/language.md` is its reference.
+//!
+//! | file | what |
+//! |---|---|
+//! | `grammar.rs` | the pest parser, its `Rule`s, the one keyword list (checked against the grammar) |
+//! | `scan.rs` | text scanning both recovery and lowering need: trivia, lines, statement starts |
+//! | `errors.rs` | syntax errors in words: what each rule means to a user, recovery points |
+//! | `parser.rs` | chunking (in parallel for large files), recovery, lowering to the AST |
+//! | `ast.rs` | the syntax tree with byte spans |
+//! | `format.rs` | `meshc fmt`: the canonical layout |
+//!
+//! Each file imports only those above it in this order: grammar, scan, errors, parser.
 
 pub mod ast;
 mod errors;
 pub mod format;
+mod grammar;
 mod parser;
+mod scan;
 
 use crate::diagnostic::Diagnostic;
 use crate::source::Source;
 
-pub use parser::{is_keyword, KEYWORDS, STATEMENT_KEYWORDS};
+pub use grammar::{is_keyword, KEYWORDS, STATEMENT_KEYWORDS};
 
 /// Parse a whole file. On failure, every syntax error found is returned (the parser
 /// resynchronises at the next statement after each one).

@@ -1,4 +1,5 @@
-//! pest binding, error recovery and lowering to the AST.
+//! Parsing with the pest grammar ([`grammar`](super::grammar)), error recovery and lowering to
+//! the AST.
 //!
 //! In: a [`Source`]. Out: an [`Ast`] whose nodes carry byte spans, or every syntax diagnostic
 //! found (E01xx). Text is parsed in chunks of whole statements (large files on several threads);
@@ -10,101 +11,15 @@
 //! `errors::expectation` turns each rule into the words a user would use, in one place.
 
 use super::ast::*;
-use super::errors::{resync, skip_trivia, syntax_error};
+use super::errors::syntax_error;
+use super::grammar::{is_keyword, MeshParser, Rule};
+use super::scan::{chunk_end, resync, skip_trivia, starts_statement, without_trailing_trivia};
 use crate::codes::Code;
 use crate::diagnostic::Diagnostic;
 use crate::limits::{abbreviate, MAX_NAME_BYTES, MAX_NUMBER_CHARS};
 use crate::source::{Source, Span};
 use pest::iterators::Pair;
 use pest::Parser as _;
-
-#[derive(pest_derive::Parser)]
-#[grammar = "../grammar/mesh.pest"]
-struct MeshParser;
-
-/// Every keyword of the language; none of them can be used as a name.
-pub const KEYWORDS: &[&str] = &[
-    "angle",
-    "arc",
-    "auto",
-    "ccw",
-    "center",
-    "circle",
-    "constrain",
-    "corners",
-    "curve",
-    "cw",
-    "default",
-    "even",
-    "hard",
-    "hexable",
-    "hole",
-    "loop",
-    "map",
-    "max",
-    "min",
-    "normal",
-    "pave",
-    "scheme",
-    "size",
-    "soft",
-    "submap",
-    "surface",
-    "surfaces",
-    "triangle",
-    "vertex",
-    "via",
-    "volume",
-];
-
-/// The keywords that start a statement (and where the parser resynchronises after an error).
-pub const STATEMENT_KEYWORDS: &[&str] = &[
-    "default",
-    "vertex",
-    "curve",
-    "surface",
-    "volume",
-    "constrain",
-];
-
-pub fn is_keyword(word: &str) -> bool {
-    // A `match` on strings compiles to a length switch and a compare: cheaper than a search,
-    // and every name goes through here. A test keeps it equal to `KEYWORDS`.
-    matches!(
-        word,
-        "angle"
-            | "arc"
-            | "auto"
-            | "ccw"
-            | "center"
-            | "circle"
-            | "constrain"
-            | "corners"
-            | "curve"
-            | "cw"
-            | "default"
-            | "even"
-            | "hard"
-            | "hexable"
-            | "hole"
-            | "loop"
-            | "map"
-            | "max"
-            | "min"
-            | "normal"
-            | "pave"
-            | "scheme"
-            | "size"
-            | "soft"
-            | "submap"
-            | "surface"
-            | "surfaces"
-            | "triangle"
-            | "vertex"
-            | "via"
-            | "volume"
-    )
-}
 
 /// How much text the parser hands pest at once when it expects no errors (see [`parse`]).
 const CHUNK_BYTES: usize = 32 * 1024;
@@ -294,47 +209,6 @@ fn parse_chunk(text: &str, start: usize, end: usize) -> ChunkResult {
 
 fn line_count(text: &str) -> usize {
     text.bytes().filter(|&b| b == b'\n').count() + 1
-}
-
-/// The first position from `from` on where a line starts with a statement keyword (the
-/// keyword's offset), or the end of the text.
-fn chunk_end(text: &str, from: usize) -> usize {
-    if from >= text.len() {
-        return text.len();
-    }
-    let mut line = match text.as_bytes()[from..].iter().position(|&b| b == b'\n') {
-        Some(i) => from + i + 1,
-        None => return text.len(),
-    };
-    while line < text.len() {
-        let first = skip_blanks(text, line);
-        if starts_statement(text, first) {
-            return first;
-        }
-        line = match text.as_bytes()[line..].iter().position(|&b| b == b'\n') {
-            Some(i) => line + i + 1,
-            None => return text.len(),
-        };
-    }
-    text.len()
-}
-
-/// Skip spaces and tabs (not newlines) from `pos`.
-fn skip_blanks(text: &str, pos: usize) -> usize {
-    pos + text.as_bytes()[pos..]
-        .iter()
-        .take_while(|&&b| b == b' ' || b == b'\t')
-        .count()
-}
-
-/// True if a statement keyword, as a whole word, starts at `pos`.
-fn starts_statement(text: &str, pos: usize) -> bool {
-    let rest = &text.as_bytes()[pos.min(text.len())..];
-    let len = rest
-        .iter()
-        .take_while(|b| b.is_ascii_alphanumeric() || **b == b'_')
-        .count();
-    std::str::from_utf8(&rest[..len]).is_ok_and(|w| STATEMENT_KEYWORDS.contains(&w))
 }
 
 struct StatementParser<'t> {
@@ -1000,20 +874,6 @@ fn next_pair<'i>(it: &mut impl Iterator<Item = Pair<'i, Rule>>) -> Pair<'i, Rule
         .expect("the grammar gives this rule a fixed number of children")
 }
 
-/// `text` without the whitespace and comments at its end. The language has no strings, so a
-/// `#` always starts a comment.
-fn without_trailing_trivia(text: &str) -> &str {
-    let mut text = text;
-    loop {
-        text = text.trim_end_matches([' ', '\t', '\r', '\n', '\u{feff}']);
-        let line = text.rfind('\n').map_or(0, |i| i + 1);
-        match text[line..].find('#') {
-            Some(hash) => text = &text[..line + hash],
-            None => return text,
-        }
-    }
-}
-
 fn missing(span: Span) -> Ident {
     Ident {
         name: Default::default(),
@@ -1025,6 +885,7 @@ fn missing(span: Span) -> Ident {
 mod tests {
     use super::*;
     use crate::diagnostic::Label;
+    use crate::syntax::grammar::KEYWORDS;
 
     fn parse_ok(text: &str) -> Vec<Statement> {
         match parse(&Source::new("t.mesh", text)) {
@@ -1555,26 +1416,8 @@ mod tests {
     }
 
     #[test]
-    fn every_keyword_is_rejected_as_a_name_and_the_list_matches_the_grammar() {
-        let mut sorted = KEYWORDS.to_vec();
-        sorted.sort_unstable();
-        assert_eq!(sorted, KEYWORDS, "KEYWORDS is listed in alphabetical order");
-        assert!(KEYWORDS.iter().all(|k| is_keyword(k)));
-        for word in ["", "a", "curves", "Curve", "soft_", "mapp", "surfac"] {
-            assert!(!is_keyword(word), "{word}");
-        }
-        let grammar = include_str!("../../grammar/mesh.pest");
-        // every quoted word in the grammar (outside comments) is a keyword, but for the
-        // exponent's `e`
-        let mut in_grammar: Vec<&str> = grammar
-            .lines()
-            .filter(|l| !l.trim_start().starts_with("//"))
-            .flat_map(|l| l.split('"').skip(1).step_by(2))
-            .filter(|w| w.len() > 1 && w.starts_with(|c: char| c.is_ascii_alphabetic()))
-            .collect();
-        in_grammar.sort_unstable();
-        in_grammar.dedup();
-        assert_eq!(in_grammar, KEYWORDS);
+    fn every_keyword_is_rejected_as_a_name() {
+        // That the list is the grammar's is `grammar`'s test.
         for kw in KEYWORDS {
             let d = only_error(&format!("vertex {kw} (0, 0)"));
             assert_eq!(d.code, Code::E0103, "{kw}");
