@@ -17,7 +17,7 @@ fn picture_of(compiled: &meshc::Compiled, title: &str) -> String {
     let corners = compiled.corners.as_ref().expect("corners");
     svg(&Picture {
         model,
-        layouts: meshc::emit::layout_of_surface(model, corners),
+        layouts: meshc::solution::layout_of_surface(model, corners),
         solved: Some((corners, compiled.assignment.as_ref().expect("assignment"))),
         errors: Vec::new(),
         title,

@@ -366,8 +366,8 @@ fn gmsh_meshes_every_example_with_meshcs_counts() {
 fn check_quality(reference: &Reference, stats: &Value, what: &str) -> Vec<String> {
     let assignment = reference.assignment.as_ref().expect("the model solves");
     let mut compared = Vec::new();
-    for (surface, layout) in meshc::emit::layouts(&reference.model, &reference.corners) {
-        let Some(q) = meshc::emit::preview::surface_quality(
+    for (surface, layout) in meshc::solution::layouts(&reference.model, &reference.corners) {
+        let Some(q) = meshc::solution::preview::surface_quality(
             &reference.model,
             &reference.corners,
             (surface, layout),
@@ -410,7 +410,7 @@ fn check_surfaces(reference: &Reference, stats: &Value, what: &str) -> Vec<(Stri
             LayoutKind::Triangle { .. } if surface.holes.is_empty() => {
                 // Three transfinite quads meeting at a centre: with sides a, b, c and s half
                 // their sum, the quads are (s − a)(s − b) + (s − b)(s − c) + (s − c)(s − a).
-                let (_, sides) = meshc::emit::surface_sides(
+                let (_, sides) = meshc::solution::surface_sides(
                     model,
                     &reference.corners,
                     surface,
@@ -442,7 +442,7 @@ fn check_surfaces(reference: &Reference, stats: &Value, what: &str) -> Vec<(Stri
                 continue;
             }
         };
-        let (_, sides) = meshc::emit::surface_sides(
+        let (_, sides) = meshc::solution::surface_sides(
             model,
             &reference.corners,
             surface,
@@ -715,7 +715,7 @@ fn gmsh_maps_surfaces_whose_corners_sit_on_shared_curves() {
             .iter()
             .find(|l| l.surface.0 == s)
             .unwrap();
-        let (at, _) = meshc::emit::surface_sides(
+        let (at, _) = meshc::solution::surface_sides(
             model,
             &reference.corners,
             &model.surfaces[s],
@@ -724,7 +724,7 @@ fn gmsh_maps_surfaces_whose_corners_sit_on_shared_curves() {
         );
         at.iter()
             .filter_map(|c| match c {
-                meshc::emit::CornerAt::Node { curve: c, node }
+                meshc::solution::CornerAt::Node { curve: c, node }
                     if model.curves[c.0].name == curve =>
                 {
                     Some(*node)

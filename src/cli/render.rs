@@ -70,7 +70,7 @@ pub fn render(args: &RenderArgs) -> ExitCode {
         let each;
         let out_of_time = compiled.diagnostics.iter().any(|d| d.code == Code::W0503);
         let layouts = match &compiled.corners {
-            Some(corners) => emit::layout_of_surface(model, corners),
+            Some(corners) => crate::solution::layout_of_surface(model, corners),
             // The budget ran out while corners were picked: the surfaces without them.
             None if out_of_time => vec![None; model.surfaces.len()],
             None => {

@@ -90,7 +90,7 @@ pub fn solve(args: &SolveArgs) -> ExitCode {
     // never change the exit status).
     let export_warnings = match (args.emit, solved) {
         (Some(Emit::Geo), Some((model, corners, assignment))) => {
-            emit::geo::fold_warnings(model, corners, assignment)
+            crate::solution::folds::fold_warnings(model, corners, assignment)
         }
         _ => Vec::new(),
     };

@@ -433,7 +433,7 @@ impl<'a> Profile<'a> {
 /// positions `p` make of the boundary nodes, as the smallest sine of a cell angle over all cell
 /// corners but the patch's four (boundary angles, which the cheap measure scores): negative for
 /// a folded or non-convex cell. The patch is gmsh's, built by [`tfi`](super::tfi), which the
-/// `.geo` export's fold check (`emit::geo::fold_warnings`) uses too. `p` must divide the loop
+/// `.geo` export's fold check (`solution::folds::fold_warnings`) uses too. `p` must divide the loop
 /// into sides a, b, a, b (`total` = 2(a + b)), nodes counter-clockwise; otherwise the patch is
 /// as bad as can be (-1).
 pub(crate) fn coons_worst_cell(nodes: &[[f64; 2]], total: i64, p: &[i64; 4]) -> f64 {

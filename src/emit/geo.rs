@@ -35,19 +35,16 @@
 //!
 //! gmsh meshes a `Transfinite Surface` by transfinite (Coons) interpolation of its four sides
 //! with no smoothing, so a map whose side runs over a reflex vertex (an L-shape) folds.
-//! [`fold_warnings`] builds the same patch on the same nodes and warns (`W0601`) for every
+//! [`fold_warnings`](crate::solution::folds::fold_warnings) builds the same patch on the same nodes and warns (`W0601`) for every
 //! mapped surface whose patch has a folded or non-convex cell; the file is written anyway. The
-//! patch is [`emit::preview`](crate::emit::preview)'s, on [`corners::tfi`](crate::corners::tfi).
+//! patch is [`solution::preview`](crate::solution::preview)'s, on [`corners::tfi`](crate::corners::tfi).
 
-use crate::codes::Code;
-use crate::corners::tfi;
 use crate::corners::{Corners, Layout, LayoutKind};
-use crate::diagnostic::Diagnostic;
-use crate::emit::preview::{mapped_patch, triangle_split, MappedPatch, TriangleSplit};
-use crate::emit::{surface_sides, CornerAt};
 use crate::intervals::Assignment;
 use crate::model::geometry::{add, distance, rotate, scale, Shape, Vec3};
 use crate::model::{CurveId, Model, Surface};
+use crate::solution::preview::{one_disk_for_gmsh, triangle_split, TriangleSplit};
+use crate::solution::{layout_of_surface, surface_sides, CornerAt};
 use std::collections::{BTreeMap, BTreeSet};
 use std::f64::consts::PI;
 use std::fmt::Write;
@@ -419,7 +416,7 @@ fn corners_on_nodes(
     corners: &Corners,
     assignment: &Assignment,
 ) -> Vec<Option<Vec<CornerAt>>> {
-    let layouts = crate::emit::layout_of_surface(model, corners);
+    let layouts = layout_of_surface(model, corners);
     model
         .surfaces
         .iter()
@@ -436,163 +433,6 @@ fn corners_on_nodes(
             (at.len() == 4).then_some(at)
         })
         .collect()
-}
-
-/// Whether gmsh sees the surface as one disk it can map: no holes and no curve walked twice
-/// (a cut), so its `Plane Surface` has one curve loop.
-pub(crate) fn one_disk_for_gmsh(surface: &Surface) -> bool {
-    let uses = &surface.outer.uses;
-    let walked_twice = uses
-        .iter()
-        .enumerate()
-        .any(|(k, u)| uses[..k].iter().any(|v| v.curve == u.curve));
-    !uses.is_empty() && surface.holes.is_empty() && !walked_twice
-}
-
-/// Below this sine a cell angle counts as folded or not convex (0 up to rounding: a cell angle
-/// of exactly π, a corner inside a straight stretch, is degenerate).
-const FOLDED_SINE: f64 = 1e-9;
-
-/// The smallest sine of any cell angle of gmsh's transfinite mesh of a surface with its layout
-/// (the patch's own four corners included, as gmsh's elements have them), or `None` when gmsh
-/// does not map it ([`mapped_patch`]). Negative where a cell is folded, at most 0 where one is
-/// not convex.
-pub fn gmsh_worst_sine(
-    model: &Model,
-    corners: &Corners,
-    surface: (&Surface, &Layout),
-    assignment: &Assignment,
-) -> Option<f64> {
-    worst_cell(model, corners, surface, assignment).map(|(sine, _)| sine)
-}
-
-/// [`gmsh_worst_sine`], and the use of the outer loop whose nodes lie nearest to that angle.
-fn worst_cell(
-    model: &Model,
-    corners: &Corners,
-    surface: (&Surface, &Layout),
-    assignment: &Assignment,
-) -> Option<(f64, usize)> {
-    let MappedPatch {
-        nodes,
-        lengths,
-        corners: p,
-        ..
-    } = mapped_patch(model, corners, surface, assignment)?;
-    let total = nodes.len() as i64;
-    let inside = tfi::worst_interior_corner(&nodes, p)?;
-    // The corner cells' angles at the patch corners are the boundary's own.
-    let at = |x: i64| nodes[x.rem_euclid(total) as usize];
-    let (sine, point) = p
-        .iter()
-        .map(|&x| {
-            let o = at(x);
-            (tfi::corner_sine(o, at(x + 1), at(x - 1)), o)
-        })
-        .fold(inside, |w, c| if c.0 < w.0 { c } else { w });
-    let far = |q: &[f64; 2]| (q[0] - point[0]).hypot(q[1] - point[1]);
-    let nearest = (0..nodes.len()).min_by(|&a, &b| far(&nodes[a]).total_cmp(&far(&nodes[b])))?;
-    // The use holding loop node `nearest` (node 0 of a use is its start vertex).
-    let mut start = 0;
-    let mut near_use = 0;
-    for (u, n) in lengths.iter().enumerate() {
-        if (start..start + n).contains(&(nearest as i64)) {
-            near_use = u;
-            break;
-        }
-        start += n;
-    }
-    Some((sine, near_use))
-}
-
-/// `W0601` for every surface that gmsh will map (`Transfinite Surface`) into a grid with a
-/// folded or non-convex cell, on the surface's name; it names the sharpest reflex vertex
-/// inside a side, where such a patch folds, when there is one.
-pub fn fold_warnings(model: &Model, corners: &Corners, assignment: &Assignment) -> Vec<Diagnostic> {
-    let mut out = Vec::new();
-    for (surface, layout) in crate::emit::layouts(model, corners) {
-        let Some((worst, near_use)) = worst_cell(model, corners, (surface, layout), assignment)
-        else {
-            continue;
-        };
-        if worst > FOLDED_SINE {
-            continue;
-        }
-        // Reflex vertices that are not corners (a node map has none on vertices).
-        let corner_vertices: &[usize] = match &layout.kind {
-            LayoutKind::Map { corners, .. } => corners,
-            _ => &[],
-        };
-        let reflex = surface
-            .outer
-            .uses
-            .iter()
-            .enumerate()
-            .filter(|(k, u)| !corner_vertices.contains(k) && u.angle > PI + 1e-6)
-            .map(|(_, u)| u)
-            .fold(None::<&crate::model::CurveUse>, |best, u| match best {
-                Some(b) if b.angle >= u.angle => Some(b),
-                _ => Some(u),
-            })
-            .and_then(|u| model.vertices.get(u.start.0));
-        let name = &surface.name;
-        let d = match reflex {
-            Some(v) => Diagnostic::at(
-                Code::W0601,
-                format!(
-                    "gmsh's transfinite mesh of `{name}` folds near `{}`",
-                    v.name
-                ),
-                surface.name_span,
-                "gmsh maps this surface by pure transfinite interpolation",
-            )
-            .with_secondary(
-                v.name_span,
-                "this reflex vertex lies inside a side of the map",
-            ),
-            None => {
-                // No reflex vertex to blame: name the curve nearest the worst cell angle.
-                let d = Diagnostic::at(
-                    Code::W0601,
-                    format!("gmsh's transfinite mesh of `{name}` folds"),
-                    surface.name_span,
-                    "gmsh maps this surface by pure transfinite interpolation",
-                );
-                match surface.outer.uses.get(near_use) {
-                    Some(u) => {
-                        let curve = &model.curve(u.curve).name;
-                        Diagnostic {
-                            message: format!(
-                                "gmsh's transfinite mesh of `{name}` folds near curve `{curve}`"
-                            ),
-                            ..d
-                        }
-                        .with_secondary(u.span, "the worst cell of the grid is next to this curve")
-                    }
-                    None => d,
-                }
-            }
-        };
-        let help = match layout.kind {
-            LayoutKind::NodeMap { .. } => format!(
-                "mesh `{name}` with `pave` instead of `map`: the export writes it as \
-                 unstructured quads with the same curve counts"
-            ),
-            _ => format!(
-                "mesh `{name}` with `submap` or `pave` instead of `map`: the export writes \
-                 either as unstructured quads with the same curve counts"
-            ),
-        };
-        out.push(
-            d.with_note(format!(
-                "its worst cell angle has a sine of {} (at most 0: folded or not convex); \
-                 the file is written as asked",
-                crate::emit::number(worst)
-            ))
-            .with_help(help),
-        );
-    }
-    out
 }
 
 /// Write a triangle surface as three transfinite quads ([`TriangleSplit`]) with gmsh surface
@@ -777,7 +617,7 @@ pub fn write(
     }
     geo.out.push('\n');
     let node_corners = corners_on_nodes(model, corners, assignment);
-    let layouts = crate::emit::layout_of_surface(model, corners);
+    let layouts = layout_of_surface(model, corners);
     let triangles: Vec<Option<TriangleSplit>> = model
         .surfaces
         .iter()
@@ -1088,6 +928,9 @@ fn cube_corners(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::codes::Code;
+    use crate::diagnostic::Diagnostic;
+    use crate::solution::folds::{fold_warnings, gmsh_worst_sine};
 
     #[test]
     fn short_arcs_stay_whole() {
@@ -1159,7 +1002,7 @@ mod tests {
             compiled.corners.expect("corners"),
             compiled.assignment.expect("assignment"),
         );
-        let sines = crate::emit::layouts(&model, &corners)
+        let sines = crate::solution::layouts(&model, &corners)
             .filter_map(|(s, l)| {
                 gmsh_worst_sine(&model, &corners, (s, l), &assignment)
                     .map(|w| (s.name.to_string(), w))

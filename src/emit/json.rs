@@ -5,14 +5,14 @@
 //! pretty-printed JSON string with fields in a fixed order, so output is byte-identical
 //! across runs.
 
-use super::{
-    layouts, preview, submap_sides, submap_vertex_types, surface_sides, CornerAt, SideOut,
-};
 use crate::corners::submap::Direction;
 use crate::corners::{Corners, LayoutKind};
 use crate::diagnostic::JsonDiagnostic;
 use crate::intervals::Assignment;
 use crate::model::Model;
+use crate::solution::{
+    layouts, preview, submap_sides, submap_vertex_types, surface_sides, CornerAt, SideOut,
+};
 use serde::{Serialize, Serializer};
 use std::io::{self, Write};
 

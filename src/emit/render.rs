@@ -14,13 +14,13 @@
 //! with the diagnostic's message. A legend on the right explains every mark; all sizes are in
 //! the document's own units, so it reads the same at any zoom.
 
-use super::preview;
 use crate::corners::submap::{Direction, VertexType};
 use crate::corners::{Layout, LayoutKind};
 use crate::diagnostic::Diagnostic;
 use crate::intervals::Assignment;
 use crate::model::geometry::{cross, dot, normalize, Shape, Vec3};
 use crate::model::{Model, Surface};
+use crate::solution::preview;
 use std::fmt::Write;
 
 /// What to draw.
@@ -484,7 +484,7 @@ pub fn svg(picture: &Picture) -> String {
         }
         // Submap vertex types.
         if let Some(layout) = layout.filter(|_| failed.is_none()) {
-            for (l, types) in super::submap_vertex_types(surface, layout)
+            for (l, types) in crate::solution::submap_vertex_types(surface, layout)
                 .iter()
                 .enumerate()
             {
@@ -653,7 +653,7 @@ fn side_stretches(
         LayoutKind::Pave => Vec::new(),
         LayoutKind::Submap { .. } => {
             let values: &[i64] = solved.map_or(&[], |(_, a)| &a.values);
-            super::submap_sides(surface, layout, values)
+            crate::solution::submap_sides(surface, layout, values)
                 .into_iter()
                 .map(|s| {
                     let lp = surface.loops().nth(s.loop_index).expect("loop");
@@ -677,7 +677,7 @@ fn side_stretches(
                 return Vec::new();
             };
             let (_, sides) =
-                super::surface_sides(model, corners, surface, layout, &assignment.values);
+                crate::solution::surface_sides(model, corners, surface, layout, &assignment.values);
             sides
                 .iter()
                 .enumerate()
@@ -737,11 +737,12 @@ fn corner_points(
             let Some((corners, assignment)) = solved else {
                 return Vec::new();
             };
-            let (at, _) = super::surface_sides(model, corners, surface, layout, &assignment.values);
+            let (at, _) =
+                crate::solution::surface_sides(model, corners, surface, layout, &assignment.values);
             at.iter()
                 .filter_map(|c| match *c {
-                    super::CornerAt::Vertex(v) => Some(model.vertex(v).position),
-                    super::CornerAt::Node { curve, node } => {
+                    crate::solution::CornerAt::Vertex(v) => Some(model.vertex(v).position),
+                    crate::solution::CornerAt::Node { curve, node } => {
                         let g = model.curve(curve).geometry.as_ref()?;
                         let n = assignment.intervals[curve.0].max(1) as f64;
                         Some(g.point_at(node as f64 / n))
@@ -1052,7 +1053,7 @@ mod tests {
         let c = crate::compile(&source, &crate::Options::default(), crate::Stage::Intervals);
         let model = c.model.expect("model");
         let layouts = match &c.corners {
-            Some(corners) => super::super::layout_of_surface(&model, corners),
+            Some(corners) => crate::solution::layout_of_surface(&model, corners),
             None => vec![None; model.surfaces.len()],
         };
         svg(&Picture {

@@ -6,10 +6,10 @@
 //! maxima and the five curves furthest from their goals. Columns are padded to fixed widths
 //! computed from the content, so the text is stable across runs.
 
-use super::{layouts, number, surface_sides, CornerAt};
 use crate::corners::{Corners, LayoutKind};
 use crate::intervals::{Assignment, Level, ObjectiveKind, Status};
 use crate::model::Model;
+use crate::solution::{layouts, number, preview, submap_sides, surface_sides, CornerAt};
 
 /// A deviation for people: `0.125`, `1.333`, `inf`.
 /// A deviation as printed (see `impl Display for Level`).
@@ -48,7 +48,7 @@ pub fn report(model: &Model, corners: &Corners, assignment: &Assignment) -> Stri
 }
 
 /// [`report`]; `with_quality` adds the quality of each surface's preview grid
-/// (`meshc solve --quality`, [`super::preview`]).
+/// (`meshc solve --quality`, [`preview`]).
 pub fn report_with(
     model: &Model,
     corners: &Corners,
@@ -89,7 +89,7 @@ pub fn report_with(
             LayoutKind::Submap { .. } => {
                 // Per direction, the sum of its sides (opposite directions are equal).
                 use crate::corners::submap::Direction::*;
-                let submap = super::submap_sides(surface, layout, &assignment.values);
+                let submap = submap_sides(surface, layout, &assignment.values);
                 [PlusI, MinusI, PlusJ, MinusJ]
                     .iter()
                     .map(|&d| {
@@ -206,8 +206,7 @@ fn quality_table(model: &Model, corners: &Corners, assignment: &Assignment) -> S
         "inverted".into(),
     ]];
     for (surface, layout) in layouts(model, corners) {
-        let quality =
-            super::preview::surface_quality(model, corners, (surface, layout), assignment);
+        let quality = preview::surface_quality(model, corners, (surface, layout), assignment);
         rows.push(match quality {
             Some(q) => vec![
                 surface.name.to_string(),
@@ -222,7 +221,7 @@ fn quality_table(model: &Model, corners: &Corners, assignment: &Assignment) -> S
                 "-".into(),
                 "-".into(),
                 "-".into(),
-                super::preview::no_grid_reason(surface, layout).to_string(),
+                preview::no_grid_reason(surface, layout).to_string(),
             ],
         });
     }

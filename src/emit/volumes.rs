@@ -16,11 +16,11 @@
 //! one note: which surfaces are odd, whether the total is then even or odd, and that an odd
 //! total is made even by opening a pair of mesh edges that share a node into a quad.
 
-use super::{layout_of_surface, surface_sides};
 use crate::corners::{Corners, LayoutKind};
 use crate::intervals::Assignment;
 use crate::model::shell::{self, NotDisk};
 use crate::model::{CurveId, Model, SurfaceId, VolumeId};
+use crate::solution::{layout_of_surface, surface_sides, SideOut};
 
 /// Odd curves named in a reason before the rest are counted.
 const MAX_NAMED: usize = 5;
@@ -190,7 +190,7 @@ fn quads(
 ) -> Quads {
     let surface = model.surface(s);
     let sides = || surface_sides(model, corners, surface, layout, &assignment.values).1;
-    let side = |sides: &[super::SideOut], k: usize| sides.get(k).map_or(0, |s| s.intervals);
+    let side = |sides: &[SideOut], k: usize| sides.get(k).map_or(0, |s| s.intervals);
     match &layout.kind {
         LayoutKind::Map { .. } | LayoutKind::Submap { .. } => Quads::Even,
         LayoutKind::NodeMap { .. } => {

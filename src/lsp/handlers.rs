@@ -232,7 +232,7 @@ pub fn inlay_hints(s: &Snapshot, p: &lsp::InlayHintParams) -> Vec<lsp::InlayHint
             }
         }
     }
-    let layouts = crate::emit::layout_of_surface(model, corners);
+    let layouts = crate::solution::layout_of_surface(model, corners);
     for (surface, layout) in model.surfaces.iter().zip(layouts) {
         let Some(layout) = layout else { continue };
         // After the surface's own scheme keyword, or after its name.

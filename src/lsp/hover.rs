@@ -9,8 +9,8 @@
 use super::snapshot::Snapshot;
 use super::symbols::{NameKind, Occurrence};
 use crate::corners::{Layout, LayoutKind, Quality};
-use crate::emit::{layout_of_surface, number, surface_sides, CornerAt};
 use crate::model::{CurveId, Model, SurfaceId, VertexId};
+use crate::solution::{layout_of_surface, number, surface_sides, CornerAt};
 use std::fmt::Write;
 
 /// The Markdown for the name `at`, or `None` if meshc knows nothing about it.

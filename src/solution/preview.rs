@@ -5,20 +5,30 @@
 //! assigned intervals ([`tfi::grid`], lifted back into space) and the grid's
 //! [`CellQuality`] (min and mean scaled Jacobian, inverted cells). `meshc render` draws the
 //! grids, `meshc solve --quality` and the solve JSON print the qualities, and the `.geo` export
-//! checks the same patch for folds (`geo::fold_warnings`): all see the mesh gmsh will make.
+//! checks the same patch for folds ([`fold_warnings`](super::folds::fold_warnings)): all see the mesh gmsh will make.
 //!
 //! A surface is previewed when gmsh maps it from the `.geo` export: scheme `map` (corners on
 //! vertices or on mesh nodes) or `triangle` (three quads meeting at a centre), one loop and no
-//! curve walked twice ([`geo::one_disk_for_gmsh`]).
+//! curve walked twice ([`one_disk_for_gmsh`]).
 
-use super::geo;
+use super::sides::{surface_sides, CornerAt};
 use crate::corners::tfi::{self, CellQuality};
 use crate::corners::tfi::{boundary_nodes, Plane};
 use crate::corners::{Corners, Layout, LayoutKind};
-use crate::emit::{surface_sides, CornerAt};
 use crate::intervals::Assignment;
 use crate::model::geometry::Vec3;
 use crate::model::{Model, Surface};
+
+/// Whether gmsh sees the surface as one disk it can map: no holes and no curve walked twice
+/// (a cut), so its `Plane Surface` has one curve loop.
+pub fn one_disk_for_gmsh(surface: &Surface) -> bool {
+    let uses = &surface.outer.uses;
+    let walked_twice = uses
+        .iter()
+        .enumerate()
+        .any(|(k, u)| uses[..k].iter().any(|v| v.curve == u.curve));
+    !uses.is_empty() && surface.holes.is_empty() && !walked_twice
+}
 
 /// The boundary of a mapped surface as its patch sees it.
 #[derive(Debug, Clone)]
@@ -46,7 +56,7 @@ pub fn mapped_patch(
     if !matches!(
         layout.kind,
         LayoutKind::Map { .. } | LayoutKind::NodeMap { .. }
-    ) || !geo::one_disk_for_gmsh(surface)
+    ) || !one_disk_for_gmsh(surface)
     {
         return None;
     }
@@ -122,7 +132,7 @@ pub(crate) fn triangle_split(
     let LayoutKind::Triangle { corners: at, .. } = layout.kind else {
         return None;
     };
-    if !geo::one_disk_for_gmsh(surface) {
+    if !one_disk_for_gmsh(surface) {
         return None;
     }
     let uses = &surface.outer.uses;
@@ -185,12 +195,12 @@ pub(crate) fn triangle_split(
 /// Why a surface has no preview grid, in a few words for reports.
 pub fn no_grid_reason(surface: &Surface, layout: &Layout) -> &'static str {
     match layout.kind {
-        LayoutKind::Map { .. } | LayoutKind::NodeMap { .. } if !geo::one_disk_for_gmsh(surface) => {
+        LayoutKind::Map { .. } | LayoutKind::NodeMap { .. } if !one_disk_for_gmsh(surface) => {
             "mapped, but holes or cuts: gmsh meshes it unstructured"
         }
         LayoutKind::Map { .. } | LayoutKind::NodeMap { .. } => "its corners make no grid",
         LayoutKind::Submap { .. } => "submapped: no single grid",
-        LayoutKind::Triangle { .. } if !geo::one_disk_for_gmsh(surface) => {
+        LayoutKind::Triangle { .. } if !one_disk_for_gmsh(surface) => {
             "triangle, but holes or cuts: gmsh meshes it unstructured"
         }
         LayoutKind::Triangle { .. } => "its corners make no grid",
@@ -341,7 +351,7 @@ mod tests {
     use super::*;
 
     fn solved(example: &str, strategy: crate::corners::Strategy) -> (Model, Corners, Assignment) {
-        let text = super::super::tests::example(example);
+        let text = crate::emit::tests::example(example);
         let source = crate::source::Source::new(format!("{example}.mesh"), text);
         let mut options = crate::Options::default();
         options.corners.strategy = strategy;
@@ -351,14 +361,14 @@ mod tests {
 
     fn quality_of(example: &str, strategy: crate::corners::Strategy) -> CellQuality {
         let (m, c, a) = solved(example, strategy);
-        let (s, l) = crate::emit::layouts(&m, &c).next().unwrap();
+        let (s, l) = crate::solution::layouts(&m, &c).next().unwrap();
         surface_quality(&m, &c, (s, l), &a).unwrap()
     }
 
     #[test]
     fn the_plate_previews_as_its_exact_grid_in_its_own_coordinates() {
         let (m, c, a) = solved("plate", crate::corners::Strategy::Auto);
-        let (s, l) = crate::emit::layouts(&m, &c).next().unwrap();
+        let (s, l) = crate::solution::layouts(&m, &c).next().unwrap();
         let (grids, _) = surface_grids(&m, &c, (s, l), &a).unwrap();
         let g = &grids[0];
         let (_, sides) = surface_sides(&m, &c, s, l, &a.values);
