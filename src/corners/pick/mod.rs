@@ -40,6 +40,7 @@ use crate::model::{Model, Surface, SurfaceId};
 use crate::syntax::ast::Scheme;
 
 mod auto;
+mod conflict;
 mod infeasible;
 mod map;
 mod pins;

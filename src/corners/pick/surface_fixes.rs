@@ -8,7 +8,7 @@
 //! pave: when the loop can take an even count of at least 4), so each help line says an edit
 //! that works for this surface. With two conflicts, a curve fix is one edit per conflict.
 
-use super::infeasible::Conflict;
+use super::conflict::Conflict;
 use super::pick_map;
 use super::SurfaceCtx;
 use crate::corners::triangle::pick_triangle;
