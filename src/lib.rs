@@ -9,8 +9,13 @@
 //!
 //! Each stage returns what it could build plus every diagnostic it found, so one run reports as
 //! many problems as possible. [`compile`] (in `pipeline.rs`) chains the stages; the CLI, the language server
-//! ([`lsp`]) and the tests call it. [`syntax::format`] is the formatter of `meshc fmt`.
+//! (`lsp`) and the tests call it. [`syntax::format`] is the formatter of `meshc fmt`.
+//!
+//! The command line (`cli`) and the language server (`lsp`) are behind the default features
+//! `cli` and `lsp` (and PNG output behind `png`), so that a library user who turns default
+//! features off builds neither clap, lsp-server nor resvg.
 
+#[cfg(feature = "cli")]
 pub mod cli;
 pub mod codes;
 pub mod corners;
@@ -18,6 +23,7 @@ pub mod diagnostic;
 pub mod emit;
 pub mod intervals;
 pub mod limits;
+#[cfg(feature = "lsp")]
 pub mod lsp;
 pub mod model;
 mod pipeline;

@@ -965,6 +965,7 @@ fn legend(x: f64, y: f64, unsolved: bool, errors: &[&Diagnostic]) -> String {
 /// the whole file again for every text that uses it (without memory maps): 2,000 labels made
 /// a large picture take seconds. Without such a face, any one the system has; without fonts,
 /// none (the picture without text).
+#[cfg(feature = "png")]
 fn fonts() -> resvg::usvg::fontdb::Database {
     use resvg::usvg::fontdb::{Database, Family, Query, Source, Weight};
     let mut system = Database::new();
@@ -1016,10 +1017,12 @@ fn fonts() -> resvg::usvg::fontdb::Database {
 }
 
 /// The most pixels a PNG may have (256 MB of pixmap).
+#[cfg(feature = "png")]
 pub const MAX_PIXELS: u64 = 64_000_000;
 
 /// The document rasterised to PNG at `zoom` pixels per unit, with the system's fonts for its
 /// text (none found: the picture without text).
+#[cfg(feature = "png")]
 pub fn png(svg: &str, zoom: f32) -> Result<Vec<u8>, String> {
     let options = resvg::usvg::Options {
         fontdb: std::sync::Arc::new(fonts()),
