@@ -15,12 +15,18 @@
 //! `cli` and `lsp` (and PNG output behind `png`), so that a library user who turns default
 //! features off builds neither clap, lsp-server nor resvg.
 
+// No function over 150 lines (clippy.toml): a reader wants a name for the parts.
+#![warn(clippy::too_many_lines)]
+
 #[cfg(feature = "cli")]
 pub mod cli;
 pub mod codes;
 pub mod corners;
 pub mod diagnostic;
 pub mod emit;
+// The interval stage's own layout is settled by its own issue (its longest functions are split
+// there), so it is not held to the limit here yet.
+#[allow(clippy::too_many_lines)]
 pub mod intervals;
 pub mod limits;
 #[cfg(feature = "lsp")]

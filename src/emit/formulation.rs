@@ -592,62 +592,16 @@ pub fn build<'a>(model: &'a Model, source: &'a Source, problem: &'a Problem) -> 
     for &i in &soft {
         let v = &problem.variables[i];
         let Some(goal) = &v.goal else { continue };
-        let g = Num::Real(goal.value);
         let x = variable_columns[i];
-        let base = columns[x].name.trim_start_matches("c_").to_string();
-        let d = columns.len();
-        let name = names.give(
-            &format!("d_{base}"),
-            "d_",
-            d as u32,
-            name_of(&columns, &rows),
+        let d = add_deviation(
+            &mut names,
+            &mut columns,
+            &mut rows,
+            i,
+            x,
+            goal.value,
+            max_dev,
         );
-        columns.push(Column {
-            name,
-            integer: false,
-            lower: Some(Num::Int(0)),
-            upper: None,
-            comment: Comment::Deviation(i as u32),
-        });
-        let over = names.give(
-            &format!("{base}_over"),
-            "r_",
-            ROW | rows.len() as u32,
-            name_of(&columns, &rows),
-        );
-        rows.push(LinearRow {
-            name: over,
-            terms: vec![(Num::Int(1), x), (Num::Real(-goal.value), d)],
-            sense: Sense::Le,
-            rhs: g,
-            comment: Comment::Over(i as u32),
-        });
-        let under = names.give(
-            &format!("{base}_under"),
-            "r_",
-            ROW | rows.len() as u32,
-            name_of(&columns, &rows),
-        );
-        rows.push(LinearRow {
-            name: under,
-            terms: vec![(Num::Int(1), x), (g, d)],
-            sense: Sense::Ge,
-            rhs: g,
-            comment: Comment::Under(i as u32),
-        });
-        let bound = names.give(
-            &format!("{base}_within_max"),
-            "r_",
-            ROW | rows.len() as u32,
-            name_of(&columns, &rows),
-        );
-        rows.push(LinearRow {
-            name: bound,
-            terms: vec![(Num::Int(1), max_dev), (Num::Int(-1), d)],
-            sense: Sense::Ge,
-            rhs: Num::Int(0),
-            comment: Comment::WithinMax(i as u32),
-        });
         objective.push((Num::Int(1), d));
     }
     let header = vec![
@@ -674,6 +628,71 @@ pub fn build<'a>(model: &'a Model, source: &'a Source, problem: &'a Problem) -> 
             problem,
         }),
     }
+}
+
+/// The deviation column `d_<curve>` of soft curve `i` (its column `x`, its goal `goal`) and
+/// its three rows: `x - goal·d <= goal` (over), `x + goal·d >= goal` (under) and
+/// `max_dev - d >= 0` (within max). Returns the deviation's column.
+fn add_deviation(
+    names: &mut Names,
+    columns: &mut Vec<Column>,
+    rows: &mut Vec<LinearRow>,
+    i: usize,
+    x: usize,
+    goal: f64,
+    max_dev: usize,
+) -> usize {
+    let g = Num::Real(goal);
+    let base = columns[x].name.trim_start_matches("c_").to_string();
+    let d = columns.len();
+    let name = names.give(&format!("d_{base}"), "d_", d as u32, name_of(columns, rows));
+    columns.push(Column {
+        name,
+        integer: false,
+        lower: Some(Num::Int(0)),
+        upper: None,
+        comment: Comment::Deviation(i as u32),
+    });
+    let over = names.give(
+        &format!("{base}_over"),
+        "r_",
+        ROW | rows.len() as u32,
+        name_of(columns, rows),
+    );
+    rows.push(LinearRow {
+        name: over,
+        terms: vec![(Num::Int(1), x), (Num::Real(-goal), d)],
+        sense: Sense::Le,
+        rhs: g,
+        comment: Comment::Over(i as u32),
+    });
+    let under = names.give(
+        &format!("{base}_under"),
+        "r_",
+        ROW | rows.len() as u32,
+        name_of(columns, rows),
+    );
+    rows.push(LinearRow {
+        name: under,
+        terms: vec![(Num::Int(1), x), (g, d)],
+        sense: Sense::Ge,
+        rhs: g,
+        comment: Comment::Under(i as u32),
+    });
+    let bound = names.give(
+        &format!("{base}_within_max"),
+        "r_",
+        ROW | rows.len() as u32,
+        name_of(columns, rows),
+    );
+    rows.push(LinearRow {
+        name: bound,
+        terms: vec![(Num::Int(1), max_dev), (Num::Int(-1), d)],
+        sense: Sense::Ge,
+        rhs: Num::Int(0),
+        comment: Comment::WithinMax(i as u32),
+    });
+    d
 }
 
 /// The header lines of a file written for `auto`'s first choices (`--emit lp|mps` writes the

@@ -582,40 +582,7 @@ pub fn write(
         next_loop: 1,
         size: model.size,
     };
-    let _ = writeln!(
-        geo.out,
-        "// gmsh geometry written by meshc from {source_name} (see docs/gmsh.md)"
-    );
-    geo.out.push_str(
-        "// Sizes come from the fixed boundary counts only; unstructured surfaces are meshed\n\
-         // with Delaunay and blossom recombination, which keeps every curve's count.\n\
-         Mesh.MeshSizeFromPoints = 0;\n\
-         Mesh.MeshSizeExtendFromBoundary = 1;\n\
-         Mesh.Algorithm = 5;\n\
-         Mesh.RecombinationAlgorithm = 1;\n\n",
-    );
-    let mut used_vertex = vec![false; model.vertices.len()];
-    for c in &model.curves {
-        if let (Some(_), Some((a, b))) = (&c.geometry, c.ends) {
-            used_vertex[a.0] = true;
-            used_vertex[b.0] = true;
-        }
-    }
-    for (i, v) in model.vertices.iter().enumerate() {
-        if used_vertex[i] {
-            let _ = writeln!(
-                geo.out,
-                "Point({}) = {{{}, {}, {}, {}}}; // {}",
-                i + 1,
-                coordinate(v.position[0]),
-                coordinate(v.position[1]),
-                coordinate(v.position[2]),
-                geo.size,
-                v.name
-            );
-        }
-    }
-    geo.out.push('\n');
+    write_header_and_points(&mut geo, model, source_name);
     let node_corners = corners_on_nodes(model, corners, assignment);
     let layouts = layout_of_surface(model, corners);
     let triangles: Vec<Option<TriangleSplit>> = model
@@ -689,73 +656,154 @@ pub fn write(
                 .collect();
             let _ = writeln!(geo.out, "Curve {{{}}} In Surface {{{tag}}};", list(tags));
         }
-        // The same test the fold check uses (`mapped_patch`): only a disk gets a transfinite grid.
-        let disk = one_disk_for_gmsh(surface);
-        match &layout.kind {
-            LayoutKind::Map { corners, .. } if disk => {
-                let uses = &surface.outer.uses;
-                let points: Vec<usize> = corners
-                    .iter()
-                    .filter_map(|&k| uses.get(k).map(|u| u.start.0 + 1))
-                    .collect();
-                let _ = writeln!(
-                    geo.out,
-                    "Transfinite Surface {{{tag}}} = {{{}}};",
-                    list(points)
-                );
-            }
-            LayoutKind::Map { .. } => {
-                let _ = writeln!(
-                    geo.out,
-                    "// not a disk for gmsh (holes or cuts): meshed unstructured with the same counts"
-                );
-            }
-            LayoutKind::NodeMap { .. } if disk => {
-                // The corners are the points written where the curves were cut on them.
-                let points: Option<Vec<usize>> = node_corners[s].as_ref().and_then(|at| {
-                    at.iter()
-                        .map(|c| match c {
-                            CornerAt::Vertex(v) => Some(v.0 + 1),
-                            CornerAt::Node { curve, node } => {
-                                curves.get(curve.0)?.points.get(node).copied()
-                            }
-                        })
-                        .collect()
-                });
-                match points {
-                    Some(points) => {
-                        let _ = writeln!(
-                            geo.out,
-                            "Transfinite Surface {{{tag}}} = {{{}}}; // corners on mesh nodes",
-                            list(points)
-                        );
-                    }
-                    None => {
-                        let _ = writeln!(
-                            geo.out,
-                            "// its corners could not be placed on nodes: meshed unstructured with the same counts"
-                        );
-                    }
-                }
-            }
-            LayoutKind::NodeMap { .. } => {
-                let _ = writeln!(
-                    geo.out,
-                    "// not a disk for gmsh (holes or cuts): meshed unstructured with the same counts"
-                );
-            }
-            LayoutKind::Submap { .. } => {
-                let _ = writeln!(
-                    geo.out,
-                    "// submapped in meshc: gmsh meshes it unstructured with the same counts"
-                );
-            }
-            LayoutKind::Triangle { .. } | LayoutKind::Pave => {}
-        }
+        write_transfinite(
+            &mut geo,
+            tag,
+            surface,
+            layout,
+            node_corners[s].as_deref(),
+            &curves,
+        );
         let _ = writeln!(geo.out, "Recombine Surface {{{tag}}};");
     }
     geo.out.push('\n');
     let written_volumes = write_volumes(&mut geo, model, &layouts, &surface_tags);
+    write_physical_groups(
+        &mut geo,
+        model,
+        &curves,
+        &layouts,
+        &surface_tags,
+        &written_volumes,
+    );
+    geo.out.error.map_or(Ok(()), Err)
+}
+
+/// The script's header (where it comes from, the mesh options) and a `Point` for every vertex
+/// a curve with geometry ends at.
+fn write_header_and_points(geo: &mut Geo, model: &Model, source_name: &str) {
+    let _ = writeln!(
+        geo.out,
+        "// gmsh geometry written by meshc from {source_name} (see docs/gmsh.md)"
+    );
+    geo.out.push_str(
+        "// Sizes come from the fixed boundary counts only; unstructured surfaces are meshed\n\
+         // with Delaunay and blossom recombination, which keeps every curve's count.\n\
+         Mesh.MeshSizeFromPoints = 0;\n\
+         Mesh.MeshSizeExtendFromBoundary = 1;\n\
+         Mesh.Algorithm = 5;\n\
+         Mesh.RecombinationAlgorithm = 1;\n\n",
+    );
+    let mut used_vertex = vec![false; model.vertices.len()];
+    for c in &model.curves {
+        if let (Some(_), Some((a, b))) = (&c.geometry, c.ends) {
+            used_vertex[a.0] = true;
+            used_vertex[b.0] = true;
+        }
+    }
+    for (i, v) in model.vertices.iter().enumerate() {
+        if used_vertex[i] {
+            let _ = writeln!(
+                geo.out,
+                "Point({}) = {{{}, {}, {}, {}}}; // {}",
+                i + 1,
+                coordinate(v.position[0]),
+                coordinate(v.position[1]),
+                coordinate(v.position[2]),
+                geo.size,
+                v.name
+            );
+        }
+    }
+    geo.out.push('\n');
+}
+
+/// How gmsh meshes the surface `tag` written as a `Plane Surface`: `Transfinite Surface` with
+/// its four corners for a map that is one disk for gmsh (`node_corners`: where a node map's
+/// corners were placed), else a comment saying why it is meshed unstructured.
+fn write_transfinite(
+    geo: &mut Geo,
+    tag: usize,
+    surface: &Surface,
+    layout: &Layout,
+    node_corners: Option<&[CornerAt]>,
+    curves: &[Written],
+) {
+    // The same test the fold check uses (`mapped_patch`): only a disk gets a transfinite grid.
+    let disk = one_disk_for_gmsh(surface);
+    match &layout.kind {
+        LayoutKind::Map { corners, .. } if disk => {
+            let uses = &surface.outer.uses;
+            let points: Vec<usize> = corners
+                .iter()
+                .filter_map(|&k| uses.get(k).map(|u| u.start.0 + 1))
+                .collect();
+            let _ = writeln!(
+                geo.out,
+                "Transfinite Surface {{{tag}}} = {{{}}};",
+                list(points)
+            );
+        }
+        LayoutKind::Map { .. } => {
+            let _ = writeln!(
+                geo.out,
+                "// not a disk for gmsh (holes or cuts): meshed unstructured with the same counts"
+            );
+        }
+        LayoutKind::NodeMap { .. } if disk => {
+            // The corners are the points written where the curves were cut on them.
+            let points: Option<Vec<usize>> = node_corners.and_then(|at| {
+                at.iter()
+                    .map(|c| match c {
+                        CornerAt::Vertex(v) => Some(v.0 + 1),
+                        CornerAt::Node { curve, node } => {
+                            curves.get(curve.0)?.points.get(node).copied()
+                        }
+                    })
+                    .collect()
+            });
+            match points {
+                Some(points) => {
+                    let _ = writeln!(
+                        geo.out,
+                        "Transfinite Surface {{{tag}}} = {{{}}}; // corners on mesh nodes",
+                        list(points)
+                    );
+                }
+                None => {
+                    let _ = writeln!(
+                        geo.out,
+                        "// its corners could not be placed on nodes: meshed unstructured with the same counts"
+                    );
+                }
+            }
+        }
+        LayoutKind::NodeMap { .. } => {
+            let _ = writeln!(
+                geo.out,
+                "// not a disk for gmsh (holes or cuts): meshed unstructured with the same counts"
+            );
+        }
+        LayoutKind::Submap { .. } => {
+            let _ = writeln!(
+                geo.out,
+                "// submapped in meshc: gmsh meshes it unstructured with the same counts"
+            );
+        }
+        LayoutKind::Triangle { .. } | LayoutKind::Pave => {}
+    }
+}
+
+/// `Physical Curve`, `Physical Surface` and `Physical Volume`, named as in the model, for every
+/// curve, laid-out surface and written volume.
+fn write_physical_groups(
+    geo: &mut Geo,
+    model: &Model,
+    curves: &[Written],
+    layouts: &[Option<&Layout>],
+    surface_tags: &[Vec<usize>],
+    written_volumes: &[usize],
+) {
     for (i, curve) in model.curves.iter().enumerate() {
         if !curves[i].pieces.is_empty() {
             let _ = writeln!(
@@ -776,7 +824,7 @@ pub fn write(
             );
         }
     }
-    for &v in &written_volumes {
+    for &v in written_volumes {
         let _ = writeln!(
             geo.out,
             "Physical Volume(\"{}\") = {{{}}};",
@@ -784,7 +832,6 @@ pub fn write(
             v + 1
         );
     }
-    geo.out.error.map_or(Ok(()), Err)
 }
 
 /// Write each volume whose surfaces close into one shell as a `Surface Loop` (a surface that

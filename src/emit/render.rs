@@ -237,6 +237,40 @@ fn plane_of(surface: &Surface) -> (Vec3, Vec3) {
 /// The document.
 pub fn svg(picture: &Picture) -> String {
     let model = picture.model;
+    let (panels, panel_of, drawing_height) = lay_out_panels(model);
+    let (failure, unplaced) = failures(picture);
+    let mut layers = Layers::default();
+    for (s, surface) in model.surfaces.iter().enumerate() {
+        draw_surface(
+            picture,
+            surface,
+            s,
+            panels[panel_of[s]],
+            failure[s],
+            &mut layers,
+        );
+    }
+    draw_curves(picture, &panels, &panel_of, &mut layers);
+    draw_vertices_and_corners(picture, &panels, &panel_of, &failure, &mut layers);
+    document(picture, drawing_height, &layers, &unplaced)
+}
+
+/// The document's layers, drawn in this order (each on top of the ones before it).
+#[derive(Default)]
+struct Layers {
+    /// Per surface: its area, grid, sides and failure outline.
+    body: String,
+    curves: String,
+    nodes: String,
+    vertices: String,
+    corner_marks: String,
+    /// Surface labels and submap vertex types.
+    labels: String,
+}
+
+/// One panel per surface of a 3D model (each in its own plane), or one for a 2D model, laid
+/// out in rows: the panels, each surface's panel, and the height of the drawing.
+fn lay_out_panels(model: &Model) -> (Vec<Panel>, Vec<usize>, f64) {
     // Without surfaces there is nothing to lay out in planes: the curves as seen from +z.
     let flat =
         model.surfaces.is_empty() || model.vertices.iter().all(|v| v.position[2].abs() < 1e-12);
@@ -261,38 +295,7 @@ pub fn svg(picture: &Picture) -> String {
     // Each panel's extent in its plane.
     let extents: Vec<[f64; 4]> = groups
         .iter()
-        .map(|(surfaces, e1, e2)| {
-            let mut b = [
-                f64::INFINITY,
-                f64::INFINITY,
-                f64::NEG_INFINITY,
-                f64::NEG_INFINITY,
-            ];
-            let mut add = |p: Vec3| {
-                let (u, v) = (dot(p, *e1), dot(p, *e2));
-                b = [b[0].min(u), b[1].min(v), b[2].max(u), b[3].max(v)];
-            };
-            for &s in surfaces {
-                for l in model.surfaces[s].loops() {
-                    loop_points(model, l).into_iter().for_each(&mut add);
-                }
-            }
-            if surfaces.is_empty() || groups.len() == 1 {
-                // A 2D model: every curve and vertex, surfaces or not.
-                for v in &model.vertices {
-                    add(v.position);
-                }
-                for curve in &model.curves {
-                    if let Some(g) = &curve.geometry {
-                        samples(g, 0.0, 1.0).into_iter().for_each(&mut add);
-                    }
-                }
-            }
-            if !b[0].is_finite() {
-                b = [0.0, 0.0, 1.0, 1.0];
-            }
-            b
-        })
+        .map(|group| extent(model, group, groups.len() == 1))
         .collect();
     let columns = (groups.len() as f64).sqrt().ceil().max(1.0) as usize;
     let rows = groups.len().div_ceil(columns).max(1);
@@ -343,7 +346,48 @@ pub fn svg(picture: &Picture) -> String {
             panel_of[s] = g;
         }
     }
-    // Errors on a surface: the first whose primary span lies in it.
+    (panels, panel_of, drawing_height)
+}
+
+/// A panel's extent in its plane: its surfaces' loops, and for a 2D model (`single` panel or
+/// no surfaces) every curve and vertex.
+fn extent(model: &Model, (surfaces, e1, e2): &(Vec<usize>, Vec3, Vec3), single: bool) -> [f64; 4] {
+    let mut b = [
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NEG_INFINITY,
+    ];
+    let mut add = |p: Vec3| {
+        let (u, v) = (dot(p, *e1), dot(p, *e2));
+        b = [b[0].min(u), b[1].min(v), b[2].max(u), b[3].max(v)];
+    };
+    for &s in surfaces {
+        for l in model.surfaces[s].loops() {
+            loop_points(model, l).into_iter().for_each(&mut add);
+        }
+    }
+    if surfaces.is_empty() || single {
+        // A 2D model: every curve and vertex, surfaces or not.
+        for v in &model.vertices {
+            add(v.position);
+        }
+        for curve in &model.curves {
+            if let Some(g) = &curve.geometry {
+                samples(g, 0.0, 1.0).into_iter().for_each(&mut add);
+            }
+        }
+    }
+    if !b[0].is_finite() {
+        b = [0.0, 0.0, 1.0, 1.0];
+    }
+    b
+}
+
+/// Errors on a surface: per surface the first whose primary span lies in it; and those that
+/// lie in no surface (listed under the legend).
+fn failures<'a>(picture: &Picture<'a>) -> (Vec<Option<&'a Diagnostic>>, Vec<&'a Diagnostic>) {
+    let model = picture.model;
     let mut failure: Vec<Option<&Diagnostic>> = vec![None; model.surfaces.len()];
     let mut unplaced: Vec<&Diagnostic> = Vec::new();
     for d in &picture.errors {
@@ -357,160 +401,201 @@ pub fn svg(picture: &Picture) -> String {
             None => unplaced.push(d),
         }
     }
+    (failure, unplaced)
+}
 
-    let mut body = String::new();
+/// One surface: its area, preview grid, sides and failure outline into `layers.body`, its
+/// label and submap vertex types into `layers.labels`.
+fn draw_surface(
+    picture: &Picture,
+    surface: &Surface,
+    s: usize,
+    panel: Panel,
+    failed: Option<&Diagnostic>,
+    layers: &mut Layers,
+) {
+    let model = picture.model;
+    let body = &mut layers.body;
+    let layout = picture.layouts.get(s).copied().flatten();
+    let outline: Vec<Vec<[f64; 2]>> = surface
+        .loops()
+        .map(|l| {
+            loop_points(model, l)
+                .into_iter()
+                .map(|p| panel.at(p))
+                .collect()
+        })
+        .collect();
+    let d: String = outline.iter().map(|l| path_of(l) + "Z").collect();
+    let _ = writeln!(
+        body,
+        "<g class=\"surface\" id=\"surface-{}\">",
+        escape(&surface.name)
+    );
+    let _ = writeln!(
+        body,
+        "<path d=\"{d}\" fill=\"{}\" fill-rule=\"evenodd\" stroke=\"none\"/>",
+        if failed.is_some() {
+            "#fbe3e3"
+        } else {
+            "#f4f4f0"
+        }
+    );
+    // The grid.
+    let grids = match (layout, picture.solved) {
+        (Some(layout), Some((corners, assignment))) => {
+            preview::surface_grids(model, corners, (surface, layout), assignment)
+        }
+        _ => None,
+    };
+    for g in grids.iter().flat_map(|(g, _)| g) {
+        let at = |i: usize, j: usize| panel.at(g.points[j * (g.columns + 1) + i]);
+        let step = |n: usize| n.div_ceil(MAX_GRID_LINES).max(1);
+        let mut d = String::new();
+        // Every grid line, the grid's own boundary too: where grids meet inside a surface
+        // (a triangle's three quads) it is no curve.
+        for j in (0..=g.rows).step_by(step(g.rows)) {
+            d.push_str(&path_of(
+                &(0..=g.columns).map(|i| at(i, j)).collect::<Vec<_>>(),
+            ));
+        }
+        for i in (0..=g.columns).step_by(step(g.columns)) {
+            d.push_str(&path_of(
+                &(0..=g.rows).map(|j| at(i, j)).collect::<Vec<_>>(),
+            ));
+        }
+        let _ = writeln!(
+            body,
+            "<path d=\"{d}\" fill=\"none\" stroke=\"{GRID}\" stroke-width=\"0.6\"/>"
+        );
+    }
+    // Sides, in their colours, on the inside of the boundary.
+    let mut strokes = String::new();
+    if let (Some(layout), None) = (layout, failed) {
+        for (colour, stretch) in side_stretches(model, surface, layout, picture.solved) {
+            let mut points = Vec::new();
+            for (curve, from, to) in stretch {
+                if let Some(g) = &model.curve(curve).geometry {
+                    points.extend(samples(g, from, to).into_iter().map(|p| panel.at(p)));
+                }
+            }
+            points.dedup();
+            let _ = writeln!(
+                strokes,
+                "<path d=\"{}\" fill=\"none\" stroke=\"{colour}\" stroke-width=\"{SIDE_WIDTH}\"/>",
+                path_of(&inside(&points, SIDE_WIDTH / 2.0))
+            );
+        }
+    }
+    body.push_str(&strokes);
+    if failed.is_some() {
+        let _ = writeln!(
+            body,
+            "<path d=\"{d}\" fill=\"none\" stroke=\"{FAILED}\" stroke-width=\"3\"/>"
+        );
+    }
+    let _ = writeln!(body, "</g>");
+    let centre = centroid(outline.first().map_or(&[][..], |l| l.as_slice()));
+    draw_label(
+        surface,
+        layout,
+        failed,
+        grids.as_ref(),
+        centre,
+        &mut layers.labels,
+    );
+    if let Some(layout) = layout.filter(|_| failed.is_none()) {
+        draw_vertex_types(model, surface, layout, panel, &mut layers.labels);
+    }
+}
+
+/// The label of a surface at `centre` (its outline's centre): name and scheme, then the
+/// failure or the preview grid's size and quality.
+fn draw_label(
+    surface: &Surface,
+    layout: Option<&Layout>,
+    failed: Option<&Diagnostic>,
+    grids: Option<&(Vec<preview::SpaceGrid>, crate::corners::tfi::CellQuality)>,
+    centre: [f64; 2],
+    labels: &mut String,
+) {
+    let mut lines = vec![match layout {
+        Some(l) => format!("{} ({})", surface.name, l.scheme.as_str()),
+        None => surface.name.to_string(),
+    }];
+    if let Some(d) = failed {
+        lines.extend(wrap(&d.message, 44));
+    } else if let Some((grids, quality)) = grids {
+        let size = match grids.as_slice() {
+            [g] => format!("{}×{}", g.columns, g.rows),
+            _ => format!("{} quads in {} grids", quality.cells, grids.len()),
+        };
+        lines.push(format!(
+            "{size}, min SJ {:.3}{}",
+            quality.min_scaled_jacobian,
+            if quality.inverted > 0 {
+                format!(", {} inverted", quality.inverted)
+            } else {
+                String::new()
+            }
+        ));
+    }
+    let colour = if failed.is_some() { FAILED } else { "#111111" };
+    for (k, line) in lines.iter().enumerate() {
+        let dy = (k as f64 - (lines.len() as f64 - 1.0) / 2.0) * 15.0;
+        let _ = writeln!(
+            labels,
+            "<text x=\"{}\" y=\"{}\" fill=\"{colour}\" font-size=\"{}\" text-anchor=\"middle\" class=\"label\">{}</text>",
+            c(centre[0]),
+            c(centre[1] + dy + 4.0),
+            if k == 0 { 13 } else { 11 },
+            escape(line)
+        );
+    }
+}
+
+/// The vertex types (E, S, C, R) of a submapped surface, inside each loop.
+fn draw_vertex_types(
+    model: &Model,
+    surface: &Surface,
+    layout: &Layout,
+    panel: Panel,
+    labels: &mut String,
+) {
+    for (l, types) in crate::solution::submap_vertex_types(surface, layout)
+        .iter()
+        .enumerate()
+    {
+        let outline = loop_points(model, surface.loops().nth(l).expect("loop"));
+        let inner = centroid(&outline.iter().map(|&p| panel.at(p)).collect::<Vec<_>>());
+        for &(v, t) in types {
+            let p = panel.at(model.vertex(v).position);
+            // Towards the loop's centre for the outer loop, away from it for a hole.
+            let (dx, dy) = (inner[0] - p[0], inner[1] - p[1]);
+            let len = dx.hypot(dy).max(1e-9);
+            let sign = if l == 0 { 1.0 } else { -1.0 };
+            let q = [p[0] + sign * 16.0 * dx / len, p[1] + sign * 16.0 * dy / len];
+            let _ = writeln!(
+                labels,
+                "<text x=\"{}\" y=\"{}\" font-size=\"11\" font-weight=\"bold\" text-anchor=\"middle\" fill=\"#333\" class=\"label\">{}</text>",
+                c(q[0]),
+                c(q[1] + 4.0),
+                type_letter(t)
+            );
+        }
+    }
+}
+
+/// Every curve with its mesh nodes, in the panel of every surface that uses it (or the first).
+fn draw_curves(picture: &Picture, panels: &[Panel], panel_of: &[usize], layers: &mut Layers) {
+    // Curves, their mesh nodes, vertices and corners on top of every surface.
+    let model = picture.model;
     let counts = |curve: crate::model::CurveId| -> Option<i64> {
         picture
             .solved
             .and_then(|(_, a)| a.intervals.get(curve.0).copied())
     };
-    let mut labels = String::new();
-    for (s, surface) in model.surfaces.iter().enumerate() {
-        let panel = panels[panel_of[s]];
-        let layout = picture.layouts.get(s).copied().flatten();
-        let outline: Vec<Vec<[f64; 2]>> = surface
-            .loops()
-            .map(|l| {
-                loop_points(model, l)
-                    .into_iter()
-                    .map(|p| panel.at(p))
-                    .collect()
-            })
-            .collect();
-        let d: String = outline.iter().map(|l| path_of(l) + "Z").collect();
-        let failed = failure[s];
-        let _ = writeln!(
-            body,
-            "<g class=\"surface\" id=\"surface-{}\">",
-            escape(&surface.name)
-        );
-        let _ = writeln!(
-            body,
-            "<path d=\"{d}\" fill=\"{}\" fill-rule=\"evenodd\" stroke=\"none\"/>",
-            if failed.is_some() {
-                "#fbe3e3"
-            } else {
-                "#f4f4f0"
-            }
-        );
-        // The grid.
-        let grids = match (layout, picture.solved) {
-            (Some(layout), Some((corners, assignment))) => {
-                preview::surface_grids(model, corners, (surface, layout), assignment)
-            }
-            _ => None,
-        };
-        for g in grids.iter().flat_map(|(g, _)| g) {
-            let at = |i: usize, j: usize| panel.at(g.points[j * (g.columns + 1) + i]);
-            let step = |n: usize| n.div_ceil(MAX_GRID_LINES).max(1);
-            let mut d = String::new();
-            // Every grid line, the grid's own boundary too: where grids meet inside a surface
-            // (a triangle's three quads) it is no curve.
-            for j in (0..=g.rows).step_by(step(g.rows)) {
-                d.push_str(&path_of(
-                    &(0..=g.columns).map(|i| at(i, j)).collect::<Vec<_>>(),
-                ));
-            }
-            for i in (0..=g.columns).step_by(step(g.columns)) {
-                d.push_str(&path_of(
-                    &(0..=g.rows).map(|j| at(i, j)).collect::<Vec<_>>(),
-                ));
-            }
-            let _ = writeln!(
-                body,
-                "<path d=\"{d}\" fill=\"none\" stroke=\"{GRID}\" stroke-width=\"0.6\"/>"
-            );
-        }
-        // Sides, in their colours, on the inside of the boundary.
-        let mut strokes = String::new();
-        if let (Some(layout), None) = (layout, failed) {
-            for (colour, stretch) in side_stretches(model, surface, layout, picture.solved) {
-                let mut points = Vec::new();
-                for (curve, from, to) in stretch {
-                    if let Some(g) = &model.curve(curve).geometry {
-                        points.extend(samples(g, from, to).into_iter().map(|p| panel.at(p)));
-                    }
-                }
-                points.dedup();
-                let _ = writeln!(
-                    strokes,
-                    "<path d=\"{}\" fill=\"none\" stroke=\"{colour}\" stroke-width=\"{SIDE_WIDTH}\"/>",
-                    path_of(&inside(&points, SIDE_WIDTH / 2.0))
-                );
-            }
-        }
-        body.push_str(&strokes);
-        if failed.is_some() {
-            let _ = writeln!(
-                body,
-                "<path d=\"{d}\" fill=\"none\" stroke=\"{FAILED}\" stroke-width=\"3\"/>"
-            );
-        }
-        let _ = writeln!(body, "</g>");
-        // The label: name, scheme and quality (or the failure), at the outline's centre.
-        let centre = centroid(outline.first().map_or(&[][..], |l| l.as_slice()));
-        let mut lines = vec![match layout {
-            Some(l) => format!("{} ({})", surface.name, l.scheme.as_str()),
-            None => surface.name.to_string(),
-        }];
-        if let Some(d) = failed {
-            lines.extend(wrap(&d.message, 44));
-        } else if let Some((grids, quality)) = &grids {
-            let size = match grids.as_slice() {
-                [g] => format!("{}×{}", g.columns, g.rows),
-                _ => format!("{} quads in {} grids", quality.cells, grids.len()),
-            };
-            lines.push(format!(
-                "{size}, min SJ {:.3}{}",
-                quality.min_scaled_jacobian,
-                if quality.inverted > 0 {
-                    format!(", {} inverted", quality.inverted)
-                } else {
-                    String::new()
-                }
-            ));
-        }
-        let colour = if failed.is_some() { FAILED } else { "#111111" };
-        for (k, line) in lines.iter().enumerate() {
-            let dy = (k as f64 - (lines.len() as f64 - 1.0) / 2.0) * 15.0;
-            let _ = writeln!(
-                labels,
-                "<text x=\"{}\" y=\"{}\" fill=\"{colour}\" font-size=\"{}\" text-anchor=\"middle\" class=\"label\">{}</text>",
-                c(centre[0]),
-                c(centre[1] + dy + 4.0),
-                if k == 0 { 13 } else { 11 },
-                escape(line)
-            );
-        }
-        // Submap vertex types.
-        if let Some(layout) = layout.filter(|_| failed.is_none()) {
-            for (l, types) in crate::solution::submap_vertex_types(surface, layout)
-                .iter()
-                .enumerate()
-            {
-                let outline = loop_points(model, surface.loops().nth(l).expect("loop"));
-                let inner = centroid(&outline.iter().map(|&p| panel.at(p)).collect::<Vec<_>>());
-                for &(v, t) in types {
-                    let p = panel.at(model.vertex(v).position);
-                    // Towards the loop's centre for the outer loop, away from it for a hole.
-                    let (dx, dy) = (inner[0] - p[0], inner[1] - p[1]);
-                    let len = dx.hypot(dy).max(1e-9);
-                    let sign = if l == 0 { 1.0 } else { -1.0 };
-                    let q = [p[0] + sign * 16.0 * dx / len, p[1] + sign * 16.0 * dy / len];
-                    let _ = writeln!(
-                        labels,
-                        "<text x=\"{}\" y=\"{}\" font-size=\"11\" font-weight=\"bold\" text-anchor=\"middle\" fill=\"#333\" class=\"label\">{}</text>",
-                        c(q[0]),
-                        c(q[1] + 4.0),
-                        type_letter(t)
-                    );
-                }
-            }
-        }
-    }
-    // Curves, their mesh nodes, vertices and corners on top of every surface.
-    let mut curves = String::new();
-    let mut nodes = String::new();
+    let (curves, nodes) = (&mut layers.curves, &mut layers.nodes);
     let mut panels_of_curve: Vec<Vec<usize>> = vec![Vec::new(); model.curves.len()];
     for (s, surface) in model.surfaces.iter().enumerate() {
         for u in surface.loops().flat_map(|l| &l.uses) {
@@ -551,8 +636,18 @@ pub fn svg(picture: &Picture) -> String {
             }
         }
     }
-    let mut vertices = String::new();
-    let mut corner_marks = String::new();
+}
+
+/// Every loop's vertices and each laid-out surface's chosen corners.
+fn draw_vertices_and_corners(
+    picture: &Picture,
+    panels: &[Panel],
+    panel_of: &[usize],
+    failure: &[Option<&Diagnostic>],
+    layers: &mut Layers,
+) {
+    let model = picture.model;
+    let (vertices, corner_marks) = (&mut layers.vertices, &mut layers.corner_marks);
     for (s, surface) in model.surfaces.iter().enumerate() {
         let panel = panels[panel_of[s]];
         for l in surface.loops() {
@@ -582,7 +677,15 @@ pub fn svg(picture: &Picture) -> String {
             );
         }
     }
+}
 
+/// The whole document: title, the layers, the legend with the errors of no surface.
+fn document(
+    picture: &Picture,
+    drawing_height: f64,
+    layers: &Layers,
+    unplaced: &[&Diagnostic],
+) -> String {
     let height = (MARGIN + 40.0 + drawing_height).max(560.0) + MARGIN;
     let width = MARGIN + DRAWING + LEGEND;
     let mut out = String::new();
@@ -611,20 +714,25 @@ pub fn svg(picture: &Picture) -> String {
         MARGIN + 8.0,
         escape(picture.title)
     );
-    out.push_str(&body);
-    let _ = writeln!(out, "<g class=\"curves\">\n{curves}</g>");
-    let _ = writeln!(out, "<g class=\"nodes\" fill=\"#333\">{nodes}</g>");
-    let _ = writeln!(out, "<g class=\"vertices\" fill=\"#000\">{vertices}</g>");
+    out.push_str(&layers.body);
+    let _ = writeln!(out, "<g class=\"curves\">\n{}</g>", layers.curves);
+    let _ = writeln!(out, "<g class=\"nodes\" fill=\"#333\">{}</g>", layers.nodes);
     let _ = writeln!(
         out,
-        "<g class=\"corners\" fill=\"#ffd92f\" stroke=\"{CORNER}\" stroke-width=\"2\">{corner_marks}</g>"
+        "<g class=\"vertices\" fill=\"#000\">{}</g>",
+        layers.vertices
     );
-    let _ = writeln!(out, "<g class=\"labels\">\n{labels}</g>");
+    let _ = writeln!(
+        out,
+        "<g class=\"corners\" fill=\"#ffd92f\" stroke=\"{CORNER}\" stroke-width=\"2\">{}</g>",
+        layers.corner_marks
+    );
+    let _ = writeln!(out, "<g class=\"labels\">\n{}</g>", layers.labels);
     out.push_str(&legend(
         MARGIN + DRAWING,
         MARGIN,
         picture.solved.is_none(),
-        &unplaced,
+        unplaced,
     ));
     out.push_str("</svg>\n");
     out
@@ -933,7 +1041,14 @@ fn legend(x: f64, y: f64, unsolved: bool, errors: &[&Diagnostic]) -> String {
         );
         row += 14.0;
     }
-    row += 10.0;
+    legend_notes(&mut out, x0, row + 10.0, unsolved, errors);
+    out.push_str("</g>\n");
+    out
+}
+
+/// Under the legend's marks at `row`, in red: that there is no assignment, and the errors that
+/// belong to no surface.
+fn legend_notes(out: &mut String, x0: f64, mut row: f64, unsolved: bool, errors: &[&Diagnostic]) {
     let mut notes: Vec<String> = Vec::new();
     if unsolved {
         notes.push("no interval assignment: no mesh nodes or grids".to_string());
@@ -956,8 +1071,6 @@ fn legend(x: f64, y: f64, unsolved: bool, errors: &[&Diagnostic]) -> String {
         }
         row += 4.0;
     }
-    out.push_str("</g>\n");
-    out
 }
 
 /// The fonts the picture's text is drawn with: the system's faces for the document's families

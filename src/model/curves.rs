@@ -465,46 +465,7 @@ fn build_shape(
 ) -> Option<Geometry> {
     let name = site.name;
     match shape {
-        CurveShape::Line => {
-            if site.same_vertex {
-                diags.push(
-                    Diagnostic::at(
-                        Code::E0304,
-                        format!("line `{name}` starts and ends at the same vertex"),
-                        site.to.1,
-                        format!("`{}` is also the start", site.to.0),
-                    )
-                    .with_secondary(site.from.1, "starts here")
-                    .with_help(
-                        "a closed curve needs a shape: use `circle center (x, y)` or `via` points",
-                    ),
-                );
-                return None;
-            }
-            match Geometry::line(start, end) {
-                Ok(g) => Some(g),
-                Err(GeometryError::TooLarge) => {
-                    diags.push(too_large(site));
-                    None
-                }
-                Err(_) => {
-                    diags.push(
-                        Diagnostic::at(
-                            Code::E0304,
-                            format!("line `{name}` has zero length"),
-                            site.to.1,
-                            format!(
-                                "`{}` is at the same position as `{}`",
-                                site.to.0, site.from.0
-                            ),
-                        )
-                        .with_secondary(site.from.1, "starts here")
-                        .with_help("move one of the vertices, or use one vertex for both"),
-                    );
-                    None
-                }
-            }
-        }
+        CurveShape::Line => line_shape(site, start, end, diags),
         CurveShape::Arc {
             center,
             sense,
@@ -579,63 +540,121 @@ fn build_shape(
                 .map_err(|e| diags.push(arc_error(site, &parts, e)))
                 .ok()
         }
-        CurveShape::Via { points, span } => {
-            let mut pts = Vec::with_capacity(points.len() + 2);
-            pts.push(start);
-            for p in points {
-                pts.push(position(p, diags)?);
-            }
-            pts.push(end);
-            // Point k of the polyline (0 = start vertex) as written.
-            let point_span = |k: usize| match k {
-                0 => site.from.1,
-                k if k <= points.len() => points[k - 1].span,
-                _ => site.to.1,
-            };
-            match Geometry::polyline(pts) {
-                Ok(g) => Some(g),
-                Err(GeometryError::TooLarge) => {
-                    diags.push(too_large(site));
-                    None
-                }
-                Err(GeometryError::RepeatedPoint { index }) => {
-                    diags.push(
-                        Diagnostic::at(
-                            Code::E0304,
-                            format!("polyline `{name}` has a zero-length piece"),
-                            point_span(index + 1),
-                            "same position as the point before it",
-                        )
-                        .with_secondary(point_span(index), "the point before")
-                        .with_help("remove the repeated point"),
-                    );
-                    None
-                }
-                Err(GeometryError::DoublesBack { index }) => {
-                    diags.push(
-                        Diagnostic::at(
-                            Code::E0304,
-                            format!("polyline `{name}` turns straight back on itself"),
-                            point_span(index),
-                            "the polyline reverses here",
-                        )
-                        .with_help("remove the point, or move it off the line"),
-                    );
-                    None
-                }
-                Err(_) => {
-                    diags.push(
-                        Diagnostic::at(
-                            Code::E0304,
-                            format!("polyline `{name}` has zero length"),
-                            *span,
-                            "no length",
-                        )
-                        .with_help("give points that are apart from each other"),
-                    );
-                    None
-                }
-            }
+        CurveShape::Via { points, span } => polyline_shape(site, points, *span, start, end, diags),
+    }
+}
+
+/// A straight `curve a -> b`: E0304 when it starts and ends at one vertex or has no length.
+fn line_shape(
+    site: &ShapeSite<'_>,
+    start: Vec3,
+    end: Vec3,
+    diags: &mut Vec<Diagnostic>,
+) -> Option<Geometry> {
+    let name = site.name;
+    if site.same_vertex {
+        diags.push(
+            Diagnostic::at(
+                Code::E0304,
+                format!("line `{name}` starts and ends at the same vertex"),
+                site.to.1,
+                format!("`{}` is also the start", site.to.0),
+            )
+            .with_secondary(site.from.1, "starts here")
+            .with_help("a closed curve needs a shape: use `circle center (x, y)` or `via` points"),
+        );
+        return None;
+    }
+    match Geometry::line(start, end) {
+        Ok(g) => Some(g),
+        Err(GeometryError::TooLarge) => {
+            diags.push(too_large(site));
+            None
+        }
+        Err(_) => {
+            diags.push(
+                Diagnostic::at(
+                    Code::E0304,
+                    format!("line `{name}` has zero length"),
+                    site.to.1,
+                    format!(
+                        "`{}` is at the same position as `{}`",
+                        site.to.0, site.from.0
+                    ),
+                )
+                .with_secondary(site.from.1, "starts here")
+                .with_help("move one of the vertices, or use one vertex for both"),
+            );
+            None
+        }
+    }
+}
+
+/// `via` points: the polyline from the start vertex through `points` to the end; E0304 for a
+/// zero-length piece, a piece that turns straight back, or no length at all.
+fn polyline_shape(
+    site: &ShapeSite<'_>,
+    points: &[Point],
+    span: Span,
+    start: Vec3,
+    end: Vec3,
+    diags: &mut Vec<Diagnostic>,
+) -> Option<Geometry> {
+    let name = site.name;
+    let mut pts = Vec::with_capacity(points.len() + 2);
+    pts.push(start);
+    for p in points {
+        pts.push(position(p, diags)?);
+    }
+    pts.push(end);
+    // Point k of the polyline (0 = start vertex) as written.
+    let point_span = |k: usize| match k {
+        0 => site.from.1,
+        k if k <= points.len() => points[k - 1].span,
+        _ => site.to.1,
+    };
+    match Geometry::polyline(pts) {
+        Ok(g) => Some(g),
+        Err(GeometryError::TooLarge) => {
+            diags.push(too_large(site));
+            None
+        }
+        Err(GeometryError::RepeatedPoint { index }) => {
+            diags.push(
+                Diagnostic::at(
+                    Code::E0304,
+                    format!("polyline `{name}` has a zero-length piece"),
+                    point_span(index + 1),
+                    "same position as the point before it",
+                )
+                .with_secondary(point_span(index), "the point before")
+                .with_help("remove the repeated point"),
+            );
+            None
+        }
+        Err(GeometryError::DoublesBack { index }) => {
+            diags.push(
+                Diagnostic::at(
+                    Code::E0304,
+                    format!("polyline `{name}` turns straight back on itself"),
+                    point_span(index),
+                    "the polyline reverses here",
+                )
+                .with_help("remove the point, or move it off the line"),
+            );
+            None
+        }
+        Err(_) => {
+            diags.push(
+                Diagnostic::at(
+                    Code::E0304,
+                    format!("polyline `{name}` has zero length"),
+                    span,
+                    "no length",
+                )
+                .with_help("give points that are apart from each other"),
+            );
+            None
         }
     }
 }

@@ -896,7 +896,6 @@ impl<'a> Resolver<'a> {
         vertices: &[Vertex],
         curve_used: &mut [bool],
     ) -> Draft<'a> {
-        let name = s.name.name.as_str();
         let (scheme, scheme_span) = match (s.scheme, default_scheme) {
             (Some((sc, span)), _) => (sc, Some(span)),
             (None, Some((sc, span))) => (sc, Some(span)),
@@ -916,6 +915,32 @@ impl<'a> Resolver<'a> {
         // A new stamp: no curve has been used in this surface yet.
         self.surface_stamp += 1;
         self.first_use.resize(curves.len(), (0, Span::default()));
+        let outer_span = self.surface_loops(s, &mut draft, curves, has_ends, vertices, curve_used);
+        let pins_or_angles = s
+            .items
+            .iter()
+            .any(|i| matches!(i, SurfaceItem::Corners { .. } | SurfaceItem::Angle { .. }));
+        if !pins_or_angles {
+            return draft;
+        }
+        self.pins_and_angles(s, &mut draft, outer_span);
+        draft
+    }
+
+    /// The loops of surface `s` bound and walked into `draft` (E0107 for a second outer loop,
+    /// E0205 for a hole its scheme allows none of, E0305 for no outer loop); `draft.walked`
+    /// stays true only when every loop walked. Returns the span of the outer loop.
+    fn surface_loops(
+        &mut self,
+        s: &'a SurfaceDecl,
+        draft: &mut Draft<'a>,
+        curves: &[Curve],
+        has_ends: &[bool],
+        vertices: &[Vertex],
+        curve_used: &mut [bool],
+    ) -> Option<Span> {
+        let name = s.name.name.as_str();
+        let (scheme, scheme_span) = (draft.scheme, draft.scheme_span);
         let mut outer_span: Option<Span> = None;
         let holes_allowed = matches!(scheme, Scheme::Submap | Scheme::Pave | Scheme::Auto);
         // Loops first (pins and angles are checked against them).
@@ -993,13 +1018,18 @@ impl<'a> Resolver<'a> {
         if outer_span.is_none() || draft.outer.is_none() {
             draft.walked = false;
         }
-        let pins_or_angles = s
-            .items
-            .iter()
-            .any(|i| matches!(i, SurfaceItem::Corners { .. } | SurfaceItem::Angle { .. }));
-        if !pins_or_angles {
-            return draft;
-        }
+        outer_span
+    }
+
+    /// The `corners` pins and `angle` overrides of surface `s` into `draft`, each checked
+    /// against its loops once they are known (E0107, E0109, E0207).
+    fn pins_and_angles(
+        &mut self,
+        s: &'a SurfaceDecl,
+        draft: &mut Draft<'a>,
+        outer_span: Option<Span>,
+    ) {
+        let name = s.name.name.as_str();
         // Vertices of the outer loop and of all loops, for pin and angle checks.
         let outer_vertices: HashSet<VertexId> = draft
             .outer
@@ -1117,7 +1147,6 @@ impl<'a> Resolver<'a> {
                 SurfaceItem::Loop { .. } | SurfaceItem::Hole { .. } => {}
             }
         }
-        draft
     }
 
     /// Bring a constraint to `Σ coefficient·curve relation constant` form.

@@ -16,7 +16,7 @@
 //! Which way a surface faces is its outer loop's direction as written (its normal is the Newell
 //! normal of that loop); of two groups of surfaces facing opposite ways, the smaller is named.
 
-use super::{CurveId, Model, SurfaceId, VertexId, VolumeId};
+use super::{CurveId, Model, SurfaceId, VertexId, Volume, VolumeId};
 use crate::codes::Code;
 use crate::diagnostic::{Diagnostic, Fix};
 use crate::source::Span;
@@ -298,175 +298,200 @@ pub fn check(model: &Model) -> Vec<Diagnostic> {
             continue;
         }
         let shell = analyze(model, VolumeId(v));
-        let hexable = volume.hexable.is_some();
-        let kind = if hexable { "hexable volume" } else { "volume" };
-        let vname = &volume.name;
-        let curve = |c: CurveId| model.curve(c).name.as_str();
-        let surface = |s: SurfaceId| model.surface(s).name.as_str();
-        let shell_code = if hexable { Code::E0210 } else { Code::W0203 };
-        let why = if hexable {
-            "Theorem 1 promises a hex mesh only for a closed shell: every curve on exactly two of \
-             the volume's surfaces (a cut counts on both of its sides)"
-        } else {
-            "a volume is bounded by a closed shell: every curve on exactly two of its surfaces"
-        };
-        if !shell.open.is_empty() {
-            let n = shell.open.len();
-            let mut d = Diagnostic::at(
-                shell_code,
-                format!("the surfaces of {kind} `{vname}` do not close"),
-                volume.name_span,
-                format!("open along {n} curve{}", if n == 1 { "" } else { "s" }),
-            );
-            for (c, side) in shell.open.iter().take(MAX_LABELS) {
-                d = d.with_secondary(
-                    side.span,
-                    format!("`{}` lies only on `{}`", curve(*c), surface(side.surface)),
-                );
-            }
-            d = d.with_note(why).with_note(format!(
-                "open curves: {}",
-                names(shell.open.iter().map(|(c, _)| curve(*c)))
-            ));
-            out.push(d.with_help(format!(
-                "list the surfaces that close `{vname}` along these curves{}",
-                if hexable {
-                    ", or drop `hexable` if no hex mesh is needed"
-                } else {
-                    ""
-                }
-            )));
-        }
-        for (c, list) in &shell.crowded {
-            let mut d = Diagnostic::at(
-                shell_code,
-                format!(
-                    "curve `{}` lies on {} surfaces of {kind} `{vname}`",
-                    curve(*c),
-                    list.len()
-                ),
-                volume.name_span,
-                "more than two surfaces meet along one curve",
-            );
-            for side in list.iter().take(MAX_LABELS) {
-                d = d.with_secondary(side.span, format!("on `{}`", surface(side.surface)));
-            }
-            out.push(d.with_note(why).with_help(format!(
-                "split `{vname}` into volumes whose surfaces each close, sharing the surfaces between them"
-            )));
-        }
-        if shell.pieces.len() > 1 && shell.open.is_empty() && shell.crowded.is_empty() {
-            let mut d = Diagnostic::at(
-                shell_code,
-                format!(
-                    "the surfaces of {kind} `{vname}` form {} separate shells",
-                    shell.pieces.len()
-                ),
-                volume.name_span,
-                "its surfaces share no curve across these groups",
-            );
-            for piece in &shell.pieces {
-                let first = piece[0];
-                d = d.with_secondary(
-                    model.surface(first).name_span,
-                    format!("one shell: {}", names(piece.iter().map(|&s| surface(s)))),
-                );
-            }
-            out.push(
-                d.with_note("the surfaces of a volume must be connected through shared curves")
-                    .with_help(format!("make one volume per shell instead of `{vname}`")),
-            );
-        }
-        let flip_code = if hexable { Code::E0211 } else { Code::W0204 };
-        for f in &shell.flipped {
-            let s = model.surface(f.surface);
-            let c = curve(f.curve);
-            let way = model.curve(f.curve).ends.map_or(String::new(), |(a, b)| {
-                let (a, b) = if f.reversed { (b, a) } else { (a, b) };
-                format!(
-                    " from `{}` to `{}`",
-                    model.vertex(a).name,
-                    model.vertex(b).name
-                )
-            });
-            let mut d = Diagnostic::at(
-                flip_code,
-                format!(
-                    "surface `{}` faces the other way from the rest of {kind} `{vname}`",
-                    s.name
-                ),
-                f.here,
-                format!("`{}` walks `{c}`{way}", s.name),
-            )
-            .with_secondary(f.there, format!("so does `{}`", surface(f.other)))
-            .with_note(
-                "in a closed shell the two surfaces on a curve walk it once each way, so that \
-                 every surface has the volume on the same side",
-            );
-            d = match reversed_loop(model, f.surface) {
-                Some(text) => d.with_fix(Fix::replace(
-                    s.outer.span,
-                    text.clone(),
-                    format!("write the loop of `{}` the other way round: `{text}`", s.name),
-                )),
-                None => d.with_help(format!(
-                    "write each loop of `{}` the other way round: the curves in reverse order, each negated (`a` ↔ `-a`)",
-                    s.name
-                )),
-            };
-            out.push(d);
-        }
-        if let Some((c, here, there)) = shell.twisted {
-            out.push(
-                Diagnostic::at(
-                    flip_code,
-                    format!("the surfaces of {kind} `{vname}` cannot all face one way"),
-                    here.span,
-                    format!("`{}` walks `{}` this way", surface(here.surface), curve(c)),
-                )
-                .with_secondary(
-                    there.span,
-                    format!("and `{}` the same way", surface(there.surface)),
-                )
-                .with_note(
-                    "turning surfaces round to agree along every curve comes back to this curve \
-                     disagreeing: the shell is one-sided and bounds no volume",
-                )
-                .with_help(format!("check which surfaces `{vname}` lists")),
-            );
-        }
-        if hexable {
-            for nd in &shell.not_disks {
-                let NotDisk::Touches {
-                    surface: s,
-                    vertex,
-                    first,
-                    again,
-                } = nd
-                else {
-                    // A hexable volume's holes are always cut.
-                    continue;
-                };
-                let p = &model.vertex(*vertex).name;
-                let sname = surface(*s);
-                out.push(
-                    Diagnostic::at(
-                        Code::E0212,
-                        format!("surface `{sname}` of hexable volume `{vname}` is not a disk"),
-                        *again,
-                        format!("its boundary comes back to `{p}` here"),
-                    )
-                    .with_secondary(*first, format!("and passes `{p}` here"))
-                    .with_note(
-                        "Theorem 1 needs every surface of a hexable volume to be a topological \
-                         disk; meshc cuts holes, but a boundary that touches itself stays pinched",
-                    )
-                    .with_help(format!(
-                        "split `{sname}` at `{p}` into surfaces that each pass it once, or give the hole its own vertices so meshc can cut it"
-                    )),
-                );
-            }
+        closing_errors(model, volume, &shell, &mut out);
+        facing_errors(model, volume, &shell, &mut out);
+        if volume.hexable.is_some() {
+            disk_errors(model, volume, &shell, &mut out);
         }
     }
     out
+}
+
+/// Whether the volume's surfaces close into one shell: open curves, curves on more than two
+/// surfaces, separate shells (E0210 for a hexable volume, else W0203).
+fn closing_errors(model: &Model, volume: &Volume, shell: &Shell, out: &mut Vec<Diagnostic>) {
+    let hexable = volume.hexable.is_some();
+    let kind = if hexable { "hexable volume" } else { "volume" };
+    let vname = &volume.name;
+    let curve = |c: CurveId| model.curve(c).name.as_str();
+    let surface = |s: SurfaceId| model.surface(s).name.as_str();
+    let shell_code = if hexable { Code::E0210 } else { Code::W0203 };
+    let why = if hexable {
+        "Theorem 1 promises a hex mesh only for a closed shell: every curve on exactly two of \
+         the volume's surfaces (a cut counts on both of its sides)"
+    } else {
+        "a volume is bounded by a closed shell: every curve on exactly two of its surfaces"
+    };
+    if !shell.open.is_empty() {
+        let n = shell.open.len();
+        let mut d = Diagnostic::at(
+            shell_code,
+            format!("the surfaces of {kind} `{vname}` do not close"),
+            volume.name_span,
+            format!("open along {n} curve{}", if n == 1 { "" } else { "s" }),
+        );
+        for (c, side) in shell.open.iter().take(MAX_LABELS) {
+            d = d.with_secondary(
+                side.span,
+                format!("`{}` lies only on `{}`", curve(*c), surface(side.surface)),
+            );
+        }
+        d = d.with_note(why).with_note(format!(
+            "open curves: {}",
+            names(shell.open.iter().map(|(c, _)| curve(*c)))
+        ));
+        out.push(d.with_help(format!(
+            "list the surfaces that close `{vname}` along these curves{}",
+            if hexable {
+                ", or drop `hexable` if no hex mesh is needed"
+            } else {
+                ""
+            }
+        )));
+    }
+    for (c, list) in &shell.crowded {
+        let mut d = Diagnostic::at(
+            shell_code,
+            format!(
+                "curve `{}` lies on {} surfaces of {kind} `{vname}`",
+                curve(*c),
+                list.len()
+            ),
+            volume.name_span,
+            "more than two surfaces meet along one curve",
+        );
+        for side in list.iter().take(MAX_LABELS) {
+            d = d.with_secondary(side.span, format!("on `{}`", surface(side.surface)));
+        }
+        out.push(d.with_note(why).with_help(format!(
+            "split `{vname}` into volumes whose surfaces each close, sharing the surfaces between them"
+        )));
+    }
+    if shell.pieces.len() > 1 && shell.open.is_empty() && shell.crowded.is_empty() {
+        let mut d = Diagnostic::at(
+            shell_code,
+            format!(
+                "the surfaces of {kind} `{vname}` form {} separate shells",
+                shell.pieces.len()
+            ),
+            volume.name_span,
+            "its surfaces share no curve across these groups",
+        );
+        for piece in &shell.pieces {
+            let first = piece[0];
+            d = d.with_secondary(
+                model.surface(first).name_span,
+                format!("one shell: {}", names(piece.iter().map(|&s| surface(s)))),
+            );
+        }
+        out.push(
+            d.with_note("the surfaces of a volume must be connected through shared curves")
+                .with_help(format!("make one volume per shell instead of `{vname}`")),
+        );
+    }
+}
+
+/// Whether the volume's surfaces all face one way: surfaces that face against the rest, and a
+/// one-sided shell (E0211 for a hexable volume, else W0204).
+fn facing_errors(model: &Model, volume: &Volume, shell: &Shell, out: &mut Vec<Diagnostic>) {
+    let hexable = volume.hexable.is_some();
+    let kind = if hexable { "hexable volume" } else { "volume" };
+    let vname = &volume.name;
+    let curve = |c: CurveId| model.curve(c).name.as_str();
+    let surface = |s: SurfaceId| model.surface(s).name.as_str();
+    let flip_code = if hexable { Code::E0211 } else { Code::W0204 };
+    for f in &shell.flipped {
+        let s = model.surface(f.surface);
+        let c = curve(f.curve);
+        let way = model.curve(f.curve).ends.map_or(String::new(), |(a, b)| {
+            let (a, b) = if f.reversed { (b, a) } else { (a, b) };
+            format!(
+                " from `{}` to `{}`",
+                model.vertex(a).name,
+                model.vertex(b).name
+            )
+        });
+        let mut d = Diagnostic::at(
+            flip_code,
+            format!(
+                "surface `{}` faces the other way from the rest of {kind} `{vname}`",
+                s.name
+            ),
+            f.here,
+            format!("`{}` walks `{c}`{way}", s.name),
+        )
+        .with_secondary(f.there, format!("so does `{}`", surface(f.other)))
+        .with_note(
+            "in a closed shell the two surfaces on a curve walk it once each way, so that \
+             every surface has the volume on the same side",
+        );
+        d = match reversed_loop(model, f.surface) {
+            Some(text) => d.with_fix(Fix::replace(
+                s.outer.span,
+                text.clone(),
+                format!("write the loop of `{}` the other way round: `{text}`", s.name),
+            )),
+            None => d.with_help(format!(
+                "write each loop of `{}` the other way round: the curves in reverse order, each negated (`a` ↔ `-a`)",
+                s.name
+            )),
+        };
+        out.push(d);
+    }
+    if let Some((c, here, there)) = shell.twisted {
+        out.push(
+            Diagnostic::at(
+                flip_code,
+                format!("the surfaces of {kind} `{vname}` cannot all face one way"),
+                here.span,
+                format!("`{}` walks `{}` this way", surface(here.surface), curve(c)),
+            )
+            .with_secondary(
+                there.span,
+                format!("and `{}` the same way", surface(there.surface)),
+            )
+            .with_note(
+                "turning surfaces round to agree along every curve comes back to this curve \
+                 disagreeing: the shell is one-sided and bounds no volume",
+            )
+            .with_help(format!("check which surfaces `{vname}` lists")),
+        );
+    }
+}
+
+/// Every surface of a hexable volume must be a disk: one whose boundary touches itself is
+/// E0212.
+fn disk_errors(model: &Model, volume: &Volume, shell: &Shell, out: &mut Vec<Diagnostic>) {
+    let vname = &volume.name;
+    let surface = |s: SurfaceId| model.surface(s).name.as_str();
+    for nd in &shell.not_disks {
+        let NotDisk::Touches {
+            surface: s,
+            vertex,
+            first,
+            again,
+        } = nd
+        else {
+            // A hexable volume's holes are always cut.
+            continue;
+        };
+        let p = &model.vertex(*vertex).name;
+        let sname = surface(*s);
+        out.push(
+            Diagnostic::at(
+                Code::E0212,
+                format!("surface `{sname}` of hexable volume `{vname}` is not a disk"),
+                *again,
+                format!("its boundary comes back to `{p}` here"),
+            )
+            .with_secondary(*first, format!("and passes `{p}` here"))
+            .with_note(
+                "Theorem 1 needs every surface of a hexable volume to be a topological \
+                 disk; meshc cuts holes, but a boundary that touches itself stays pinched",
+            )
+            .with_help(format!(
+                "split `{sname}` at `{p}` into surfaces that each pass it once, or give the hole its own vertices so meshc can cut it"
+            )),
+        );
+    }
 }
