@@ -332,7 +332,7 @@ fn rounds(
     let mut revisits = corners::revisit::Revisits::default();
     let mut solved: Option<(corners::Corners, intervals::Assignment, Vec<Diagnostic>)> = None;
     let mut out_of_time = false;
-    for round in 1..=corners::revisit::MAX_ROUNDS {
+    for round in 1..=corners::MAX_ROUNDS {
         if deadline.is_some_and(|d| Instant::now() >= d) {
             out_of_time = true;
             break;
@@ -356,7 +356,7 @@ fn rounds(
                             let surface = (model.surface(s), &corners.layouts[s.0]);
                             let sine =
                                 solution::folds::gmsh_worst_sine(model, corners, surface, a)?;
-                            (sine < corners::revisit::AUTO_MIN_SINE).then_some((s, sine))
+                            (sine < corners::AUTO_MIN_SINE).then_some((s, sine))
                         })
                         .collect();
                 if folds.is_empty() {

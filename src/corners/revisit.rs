@@ -12,20 +12,12 @@
 //! order is the model's, so the result is deterministic.
 
 use super::pick::pick_surface;
-use super::{CornerOptions, Corners, Excluded, LayoutKind};
+use super::{CornerOptions, Corners, Excluded, LayoutKind, AUTO_MIN_SINE, MAX_CORNER_SETS};
 use crate::codes::Class;
 use crate::diagnostic::Diagnostic;
 use crate::model::{Model, SurfaceId};
 use crate::syntax::ast::Scheme;
 use std::collections::BTreeMap;
-
-/// At most this many rounds of choosing again (each changes one surface's scheme).
-pub const MAX_ROUNDS: usize = 64;
-
-/// `auto` maps a surface only if every cell of the grid gmsh builds from its assigned counts
-/// (transfinite interpolation, no smoothing) has corner angles whose sine is at least this:
-/// below it a cell is folded (negative), not convex (0) or a sliver.
-pub const AUTO_MIN_SINE: f64 = 0.1;
 
 /// The schemes each revisited surface had, in order, and why each was given up.
 #[derive(Debug, Default)]
@@ -134,9 +126,6 @@ pub fn maps_at_risk(model: &Model, corners: &Corners) -> Vec<SurfaceId> {
         })
         .collect()
 }
-
-/// A folding map tries at most this many corner sets before map is given up as a whole.
-pub const MAX_CORNER_SETS: usize = 3;
 
 /// Give up the maps of `folds` (surface and its grid's worst sine, below [`AUTO_MIN_SINE`]):
 /// each tries its next corner set, and after [`MAX_CORNER_SETS`] chooses again without map.

@@ -15,6 +15,10 @@
 //! never chooses a scheme that fails where another would not. When no scheme can work, the
 //! surface is paved and the interval stage explains why that fails.
 //!
+//! Every threshold `auto` uses is here, each with its reason: the four above for the choice on
+//! one surface, and [`MAX_ROUNDS`], [`AUTO_MIN_SINE`] and [`MAX_CORNER_SETS`] for choosing
+//! again over the whole model (`corners::revisit`).
+//!
 //! The checks are exact for one surface; rules that couple surfaces (shared curves,
 //! `constrain`) are the interval stage's.
 
@@ -43,6 +47,18 @@ pub const SUBMAP_ANGLE_TOLERANCE: f64 = 20.0;
 /// `auto` takes a triangle when its best feasible corners score at most this (the map's
 /// threshold: a corner between 60° and 90° costs nothing, a sliver's 10° tip about 1.5).
 pub const AUTO_TRIANGLE_THRESHOLD: f64 = 5.0;
+
+/// `auto` chooses again at most this many rounds (each changes one surface's scheme), so a
+/// model whose `auto` surfaces keep failing ends in bounded time (`corners::revisit`).
+pub const MAX_ROUNDS: usize = 64;
+
+/// `auto` maps a surface only if every cell of the grid gmsh builds from its assigned counts
+/// (transfinite interpolation, no smoothing) has corner angles whose sine is at least this:
+/// below it a cell is folded (negative), not convex (0) or a sliver.
+pub const AUTO_MIN_SINE: f64 = 0.1;
+
+/// A folding map tries at most this many corner sets before map is given up as a whole.
+pub const MAX_CORNER_SETS: usize = 3;
 
 /// What one candidate would give, before it is chosen.
 struct Trial {

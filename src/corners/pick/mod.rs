@@ -50,7 +50,9 @@ mod surface_fixes;
 mod tests;
 mod triangle;
 
-pub use auto::{AUTO_MAP_THRESHOLD, AUTO_TRIANGLE_THRESHOLD};
+pub use auto::{
+    AUTO_MAP_THRESHOLD, AUTO_MIN_SINE, AUTO_TRIANGLE_THRESHOLD, MAX_CORNER_SETS, MAX_ROUNDS,
+};
 
 /// A vertex whose interior angle exceeds 180° by more than this is reflex (radians, 1°).
 const REFLEX_TOLERANCE: f64 = std::f64::consts::PI / 180.0;
