@@ -35,19 +35,16 @@
 //!
 //! gmsh meshes a `Transfinite Surface` by transfinite (Coons) interpolation of its four sides
 //! with no smoothing, so a map whose side runs over a reflex vertex (an L-shape) folds.
-//! [`fold_warnings`] builds the same patch on the same nodes and warns (`W0601`) for every
+//! [`fold_warnings`](crate::solution::folds::fold_warnings) builds the same patch on the same nodes and warns (`W0601`) for every
 //! mapped surface whose patch has a folded or non-convex cell; the file is written anyway. The
-//! patch is [`emit::preview`](crate::emit::preview)'s, on [`corners::tfi`](crate::corners::tfi).
+//! patch is [`solution::preview`](crate::solution::preview)'s, on [`corners::tfi`](crate::corners::tfi).
 
-use crate::codes::Code;
-use crate::corners::tfi;
 use crate::corners::{Corners, Layout, LayoutKind};
-use crate::diagnostic::Diagnostic;
-use crate::emit::preview::{mapped_patch, triangle_split, MappedPatch, TriangleSplit};
-use crate::emit::{surface_sides, CornerAt};
 use crate::intervals::Assignment;
 use crate::model::geometry::{add, distance, rotate, scale, Shape, Vec3};
 use crate::model::{CurveId, Model, Surface};
+use crate::solution::preview::{one_disk_for_gmsh, triangle_split, TriangleSplit};
+use crate::solution::{layout_of_surface, surface_sides, CornerAt};
 use std::collections::{BTreeMap, BTreeSet};
 use std::f64::consts::PI;
 use std::fmt::Write;
@@ -419,7 +416,7 @@ fn corners_on_nodes(
     corners: &Corners,
     assignment: &Assignment,
 ) -> Vec<Option<Vec<CornerAt>>> {
-    let layouts = crate::emit::layout_of_surface(model, corners);
+    let layouts = layout_of_surface(model, corners);
     model
         .surfaces
         .iter()
@@ -436,163 +433,6 @@ fn corners_on_nodes(
             (at.len() == 4).then_some(at)
         })
         .collect()
-}
-
-/// Whether gmsh sees the surface as one disk it can map: no holes and no curve walked twice
-/// (a cut), so its `Plane Surface` has one curve loop.
-pub(crate) fn one_disk_for_gmsh(surface: &Surface) -> bool {
-    let uses = &surface.outer.uses;
-    let walked_twice = uses
-        .iter()
-        .enumerate()
-        .any(|(k, u)| uses[..k].iter().any(|v| v.curve == u.curve));
-    !uses.is_empty() && surface.holes.is_empty() && !walked_twice
-}
-
-/// Below this sine a cell angle counts as folded or not convex (0 up to rounding: a cell angle
-/// of exactly π, a corner inside a straight stretch, is degenerate).
-const FOLDED_SINE: f64 = 1e-9;
-
-/// The smallest sine of any cell angle of gmsh's transfinite mesh of a surface with its layout
-/// (the patch's own four corners included, as gmsh's elements have them), or `None` when gmsh
-/// does not map it ([`mapped_patch`]). Negative where a cell is folded, at most 0 where one is
-/// not convex.
-pub fn gmsh_worst_sine(
-    model: &Model,
-    corners: &Corners,
-    surface: (&Surface, &Layout),
-    assignment: &Assignment,
-) -> Option<f64> {
-    worst_cell(model, corners, surface, assignment).map(|(sine, _)| sine)
-}
-
-/// [`gmsh_worst_sine`], and the use of the outer loop whose nodes lie nearest to that angle.
-fn worst_cell(
-    model: &Model,
-    corners: &Corners,
-    surface: (&Surface, &Layout),
-    assignment: &Assignment,
-) -> Option<(f64, usize)> {
-    let MappedPatch {
-        nodes,
-        lengths,
-        corners: p,
-        ..
-    } = mapped_patch(model, corners, surface, assignment)?;
-    let total = nodes.len() as i64;
-    let inside = tfi::worst_interior_corner(&nodes, p)?;
-    // The corner cells' angles at the patch corners are the boundary's own.
-    let at = |x: i64| nodes[x.rem_euclid(total) as usize];
-    let (sine, point) = p
-        .iter()
-        .map(|&x| {
-            let o = at(x);
-            (tfi::corner_sine(o, at(x + 1), at(x - 1)), o)
-        })
-        .fold(inside, |w, c| if c.0 < w.0 { c } else { w });
-    let far = |q: &[f64; 2]| (q[0] - point[0]).hypot(q[1] - point[1]);
-    let nearest = (0..nodes.len()).min_by(|&a, &b| far(&nodes[a]).total_cmp(&far(&nodes[b])))?;
-    // The use holding loop node `nearest` (node 0 of a use is its start vertex).
-    let mut start = 0;
-    let mut near_use = 0;
-    for (u, n) in lengths.iter().enumerate() {
-        if (start..start + n).contains(&(nearest as i64)) {
-            near_use = u;
-            break;
-        }
-        start += n;
-    }
-    Some((sine, near_use))
-}
-
-/// `W0601` for every surface that gmsh will map (`Transfinite Surface`) into a grid with a
-/// folded or non-convex cell, on the surface's name; it names the sharpest reflex vertex
-/// inside a side, where such a patch folds, when there is one.
-pub fn fold_warnings(model: &Model, corners: &Corners, assignment: &Assignment) -> Vec<Diagnostic> {
-    let mut out = Vec::new();
-    for (surface, layout) in crate::emit::layouts(model, corners) {
-        let Some((worst, near_use)) = worst_cell(model, corners, (surface, layout), assignment)
-        else {
-            continue;
-        };
-        if worst > FOLDED_SINE {
-            continue;
-        }
-        // Reflex vertices that are not corners (a node map has none on vertices).
-        let corner_vertices: &[usize] = match &layout.kind {
-            LayoutKind::Map { corners, .. } => corners,
-            _ => &[],
-        };
-        let reflex = surface
-            .outer
-            .uses
-            .iter()
-            .enumerate()
-            .filter(|(k, u)| !corner_vertices.contains(k) && u.angle > PI + 1e-6)
-            .map(|(_, u)| u)
-            .fold(None::<&crate::model::CurveUse>, |best, u| match best {
-                Some(b) if b.angle >= u.angle => Some(b),
-                _ => Some(u),
-            })
-            .and_then(|u| model.vertices.get(u.start.0));
-        let name = &surface.name;
-        let d = match reflex {
-            Some(v) => Diagnostic::at(
-                Code::W0601,
-                format!(
-                    "gmsh's transfinite mesh of `{name}` folds near `{}`",
-                    v.name
-                ),
-                surface.name_span,
-                "gmsh maps this surface by pure transfinite interpolation",
-            )
-            .with_secondary(
-                v.name_span,
-                "this reflex vertex lies inside a side of the map",
-            ),
-            None => {
-                // No reflex vertex to blame: name the curve nearest the worst cell angle.
-                let d = Diagnostic::at(
-                    Code::W0601,
-                    format!("gmsh's transfinite mesh of `{name}` folds"),
-                    surface.name_span,
-                    "gmsh maps this surface by pure transfinite interpolation",
-                );
-                match surface.outer.uses.get(near_use) {
-                    Some(u) => {
-                        let curve = &model.curve(u.curve).name;
-                        Diagnostic {
-                            message: format!(
-                                "gmsh's transfinite mesh of `{name}` folds near curve `{curve}`"
-                            ),
-                            ..d
-                        }
-                        .with_secondary(u.span, "the worst cell of the grid is next to this curve")
-                    }
-                    None => d,
-                }
-            }
-        };
-        let help = match layout.kind {
-            LayoutKind::NodeMap { .. } => format!(
-                "mesh `{name}` with `pave` instead of `map`: the export writes it as \
-                 unstructured quads with the same curve counts"
-            ),
-            _ => format!(
-                "mesh `{name}` with `submap` or `pave` instead of `map`: the export writes \
-                 either as unstructured quads with the same curve counts"
-            ),
-        };
-        out.push(
-            d.with_note(format!(
-                "its worst cell angle has a sine of {} (at most 0: folded or not convex); \
-                 the file is written as asked",
-                crate::emit::number(worst)
-            ))
-            .with_help(help),
-        );
-    }
-    out
 }
 
 /// Write a triangle surface as three transfinite quads ([`TriangleSplit`]) with gmsh surface
@@ -742,42 +582,9 @@ pub fn write(
         next_loop: 1,
         size: model.size,
     };
-    let _ = writeln!(
-        geo.out,
-        "// gmsh geometry written by meshc from {source_name} (see docs/gmsh.md)"
-    );
-    geo.out.push_str(
-        "// Sizes come from the fixed boundary counts only; unstructured surfaces are meshed\n\
-         // with Delaunay and blossom recombination, which keeps every curve's count.\n\
-         Mesh.MeshSizeFromPoints = 0;\n\
-         Mesh.MeshSizeExtendFromBoundary = 1;\n\
-         Mesh.Algorithm = 5;\n\
-         Mesh.RecombinationAlgorithm = 1;\n\n",
-    );
-    let mut used_vertex = vec![false; model.vertices.len()];
-    for c in &model.curves {
-        if let (Some(_), Some((a, b))) = (&c.geometry, c.ends) {
-            used_vertex[a.0] = true;
-            used_vertex[b.0] = true;
-        }
-    }
-    for (i, v) in model.vertices.iter().enumerate() {
-        if used_vertex[i] {
-            let _ = writeln!(
-                geo.out,
-                "Point({}) = {{{}, {}, {}, {}}}; // {}",
-                i + 1,
-                coordinate(v.position[0]),
-                coordinate(v.position[1]),
-                coordinate(v.position[2]),
-                geo.size,
-                v.name
-            );
-        }
-    }
-    geo.out.push('\n');
+    write_header_and_points(&mut geo, model, source_name);
     let node_corners = corners_on_nodes(model, corners, assignment);
-    let layouts = crate::emit::layout_of_surface(model, corners);
+    let layouts = layout_of_surface(model, corners);
     let triangles: Vec<Option<TriangleSplit>> = model
         .surfaces
         .iter()
@@ -849,73 +656,154 @@ pub fn write(
                 .collect();
             let _ = writeln!(geo.out, "Curve {{{}}} In Surface {{{tag}}};", list(tags));
         }
-        // The same test the fold check uses (`mapped_patch`): only a disk gets a transfinite grid.
-        let disk = one_disk_for_gmsh(surface);
-        match &layout.kind {
-            LayoutKind::Map { corners, .. } if disk => {
-                let uses = &surface.outer.uses;
-                let points: Vec<usize> = corners
-                    .iter()
-                    .filter_map(|&k| uses.get(k).map(|u| u.start.0 + 1))
-                    .collect();
-                let _ = writeln!(
-                    geo.out,
-                    "Transfinite Surface {{{tag}}} = {{{}}};",
-                    list(points)
-                );
-            }
-            LayoutKind::Map { .. } => {
-                let _ = writeln!(
-                    geo.out,
-                    "// not a disk for gmsh (holes or cuts): meshed unstructured with the same counts"
-                );
-            }
-            LayoutKind::NodeMap { .. } if disk => {
-                // The corners are the points written where the curves were cut on them.
-                let points: Option<Vec<usize>> = node_corners[s].as_ref().and_then(|at| {
-                    at.iter()
-                        .map(|c| match c {
-                            CornerAt::Vertex(v) => Some(v.0 + 1),
-                            CornerAt::Node { curve, node } => {
-                                curves.get(curve.0)?.points.get(node).copied()
-                            }
-                        })
-                        .collect()
-                });
-                match points {
-                    Some(points) => {
-                        let _ = writeln!(
-                            geo.out,
-                            "Transfinite Surface {{{tag}}} = {{{}}}; // corners on mesh nodes",
-                            list(points)
-                        );
-                    }
-                    None => {
-                        let _ = writeln!(
-                            geo.out,
-                            "// its corners could not be placed on nodes: meshed unstructured with the same counts"
-                        );
-                    }
-                }
-            }
-            LayoutKind::NodeMap { .. } => {
-                let _ = writeln!(
-                    geo.out,
-                    "// not a disk for gmsh (holes or cuts): meshed unstructured with the same counts"
-                );
-            }
-            LayoutKind::Submap { .. } => {
-                let _ = writeln!(
-                    geo.out,
-                    "// submapped in meshc: gmsh meshes it unstructured with the same counts"
-                );
-            }
-            LayoutKind::Triangle { .. } | LayoutKind::Pave => {}
-        }
+        write_transfinite(
+            &mut geo,
+            tag,
+            surface,
+            layout,
+            node_corners[s].as_deref(),
+            &curves,
+        );
         let _ = writeln!(geo.out, "Recombine Surface {{{tag}}};");
     }
     geo.out.push('\n');
     let written_volumes = write_volumes(&mut geo, model, &layouts, &surface_tags);
+    write_physical_groups(
+        &mut geo,
+        model,
+        &curves,
+        &layouts,
+        &surface_tags,
+        &written_volumes,
+    );
+    geo.out.error.map_or(Ok(()), Err)
+}
+
+/// The script's header (where it comes from, the mesh options) and a `Point` for every vertex
+/// a curve with geometry ends at.
+fn write_header_and_points(geo: &mut Geo, model: &Model, source_name: &str) {
+    let _ = writeln!(
+        geo.out,
+        "// gmsh geometry written by meshc from {source_name} (see docs/gmsh.md)"
+    );
+    geo.out.push_str(
+        "// Sizes come from the fixed boundary counts only; unstructured surfaces are meshed\n\
+         // with Delaunay and blossom recombination, which keeps every curve's count.\n\
+         Mesh.MeshSizeFromPoints = 0;\n\
+         Mesh.MeshSizeExtendFromBoundary = 1;\n\
+         Mesh.Algorithm = 5;\n\
+         Mesh.RecombinationAlgorithm = 1;\n\n",
+    );
+    let mut used_vertex = vec![false; model.vertices.len()];
+    for c in &model.curves {
+        if let (Some(_), Some((a, b))) = (&c.geometry, c.ends) {
+            used_vertex[a.0] = true;
+            used_vertex[b.0] = true;
+        }
+    }
+    for (i, v) in model.vertices.iter().enumerate() {
+        if used_vertex[i] {
+            let _ = writeln!(
+                geo.out,
+                "Point({}) = {{{}, {}, {}, {}}}; // {}",
+                i + 1,
+                coordinate(v.position[0]),
+                coordinate(v.position[1]),
+                coordinate(v.position[2]),
+                geo.size,
+                v.name
+            );
+        }
+    }
+    geo.out.push('\n');
+}
+
+/// How gmsh meshes the surface `tag` written as a `Plane Surface`: `Transfinite Surface` with
+/// its four corners for a map that is one disk for gmsh (`node_corners`: where a node map's
+/// corners were placed), else a comment saying why it is meshed unstructured.
+fn write_transfinite(
+    geo: &mut Geo,
+    tag: usize,
+    surface: &Surface,
+    layout: &Layout,
+    node_corners: Option<&[CornerAt]>,
+    curves: &[Written],
+) {
+    // The same test the fold check uses (`mapped_patch`): only a disk gets a transfinite grid.
+    let disk = one_disk_for_gmsh(surface);
+    match &layout.kind {
+        LayoutKind::Map { corners, .. } if disk => {
+            let uses = &surface.outer.uses;
+            let points: Vec<usize> = corners
+                .iter()
+                .filter_map(|&k| uses.get(k).map(|u| u.start.0 + 1))
+                .collect();
+            let _ = writeln!(
+                geo.out,
+                "Transfinite Surface {{{tag}}} = {{{}}};",
+                list(points)
+            );
+        }
+        LayoutKind::Map { .. } => {
+            let _ = writeln!(
+                geo.out,
+                "// not a disk for gmsh (holes or cuts): meshed unstructured with the same counts"
+            );
+        }
+        LayoutKind::NodeMap { .. } if disk => {
+            // The corners are the points written where the curves were cut on them.
+            let points: Option<Vec<usize>> = node_corners.and_then(|at| {
+                at.iter()
+                    .map(|c| match c {
+                        CornerAt::Vertex(v) => Some(v.0 + 1),
+                        CornerAt::Node { curve, node } => {
+                            curves.get(curve.0)?.points.get(node).copied()
+                        }
+                    })
+                    .collect()
+            });
+            match points {
+                Some(points) => {
+                    let _ = writeln!(
+                        geo.out,
+                        "Transfinite Surface {{{tag}}} = {{{}}}; // corners on mesh nodes",
+                        list(points)
+                    );
+                }
+                None => {
+                    let _ = writeln!(
+                        geo.out,
+                        "// its corners could not be placed on nodes: meshed unstructured with the same counts"
+                    );
+                }
+            }
+        }
+        LayoutKind::NodeMap { .. } => {
+            let _ = writeln!(
+                geo.out,
+                "// not a disk for gmsh (holes or cuts): meshed unstructured with the same counts"
+            );
+        }
+        LayoutKind::Submap { .. } => {
+            let _ = writeln!(
+                geo.out,
+                "// submapped in meshc: gmsh meshes it unstructured with the same counts"
+            );
+        }
+        LayoutKind::Triangle { .. } | LayoutKind::Pave => {}
+    }
+}
+
+/// `Physical Curve`, `Physical Surface` and `Physical Volume`, named as in the model, for every
+/// curve, laid-out surface and written volume.
+fn write_physical_groups(
+    geo: &mut Geo,
+    model: &Model,
+    curves: &[Written],
+    layouts: &[Option<&Layout>],
+    surface_tags: &[Vec<usize>],
+    written_volumes: &[usize],
+) {
     for (i, curve) in model.curves.iter().enumerate() {
         if !curves[i].pieces.is_empty() {
             let _ = writeln!(
@@ -936,7 +824,7 @@ pub fn write(
             );
         }
     }
-    for &v in &written_volumes {
+    for &v in written_volumes {
         let _ = writeln!(
             geo.out,
             "Physical Volume(\"{}\") = {{{}}};",
@@ -944,7 +832,6 @@ pub fn write(
             v + 1
         );
     }
-    geo.out.error.map_or(Ok(()), Err)
 }
 
 /// Write each volume whose surfaces close into one shell as a `Surface Loop` (a surface that
@@ -1088,6 +975,9 @@ fn cube_corners(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::codes::Code;
+    use crate::diagnostic::Diagnostic;
+    use crate::solution::folds::{fold_warnings, gmsh_worst_sine};
 
     #[test]
     fn short_arcs_stay_whole() {
@@ -1159,7 +1049,7 @@ mod tests {
             compiled.corners.expect("corners"),
             compiled.assignment.expect("assignment"),
         );
-        let sines = crate::emit::layouts(&model, &corners)
+        let sines = crate::solution::layouts(&model, &corners)
             .filter_map(|(s, l)| {
                 gmsh_worst_sine(&model, &corners, (s, l), &assignment)
                     .map(|w| (s.name.to_string(), w))
