@@ -39,6 +39,20 @@ fn bench(c: &mut Criterion) {
     group.bench_function("b pave-only 10k", |bench| {
         bench.iter(|| solve("b.mesh", b.clone()))
     });
+    let e = models::surface_grid(&models::SurfaceGrid {
+        nx: 67,
+        ny: 67,
+        seed: 15,
+        paved_percent: 10,
+        split_percent: 15,
+        hard_percent: 10,
+        scale: 1.0,
+        wmin: 2,
+        wmax: 12,
+    });
+    group.bench_function("e mixed maps and paved cells 10k", |bench| {
+        bench.iter(|| solve("e.mesh", e.clone()))
+    });
     group.finish();
 }
 
@@ -71,6 +85,49 @@ fn main() {
             std::fs::write(
                 dir.join(format!("d-{label}.mesh")),
                 models::brick_wall(per_row, rows, 14, 3.3, 0),
+            )
+            .expect("written");
+        }
+        // (e) the surface-grid families of issue 23 (about 2.2 curves per cell), and the long
+        // pave-only strip of three rows.
+        for (label, curves) in [("10000", 10_000.0), ("100000", 100_000.0), ("1000000", 1e6)] {
+            let r = (curves / 2.2f64).sqrt().round() as usize;
+            for (family, paved, split, hard) in [
+                ("mixed", 10, 15, 10),
+                ("paveheavy", 60, 30, 10),
+                ("pave", 100, 0, 0),
+            ] {
+                let grid = models::SurfaceGrid {
+                    nx: r,
+                    ny: r,
+                    seed: 15,
+                    paved_percent: paved,
+                    split_percent: split,
+                    hard_percent: hard,
+                    scale: 1.0,
+                    wmin: 2,
+                    wmax: 12,
+                };
+                std::fs::write(
+                    dir.join(format!("e-{family}-{label}.mesh")),
+                    models::surface_grid(&grid),
+                )
+                .expect("written");
+            }
+            let strip = models::SurfaceGrid {
+                nx: (curves / 7.0) as usize,
+                ny: 3,
+                seed: 16,
+                paved_percent: 100,
+                split_percent: 0,
+                hard_percent: 0,
+                scale: 1.0,
+                wmin: 2,
+                wmax: 12,
+            };
+            std::fs::write(
+                dir.join(format!("e-strip-{label}.mesh")),
+                models::surface_grid(&strip),
             )
             .expect("written");
         }
