@@ -17,12 +17,12 @@ for f in "$dir"/$pattern.mesh; do
   t1=$(date +%s.%N)
   "$bin" corners --format json "$f" >/dev/null 2>&1 || true
   t2=$(date +%s.%N)
-  read -r curves exact < <(python3 -c "import json;j=json.load(open('/tmp/families.json'));print(len(j.get('curves',[])), j.get('objective',{}).get('exact'))" 2>/dev/null || echo "? ?")
+  read -r curves exact < <(python3 -c "import json;j=json.load(open('/tmp/families.json'));print(len(j.get('curves',[])), j.get('objective',{}).get('exact') if j.get('curves') else j.get('status'))" 2>/dev/null || echo "? ?")
   python3 - "$f" "$curves" "$t0" "$t1" "$t2" "$mem" "$exact" <<'PY'
 import sys, os
 f, curves, t0, t1, t2, mem, exact = sys.argv[1:]
 solve, corners = float(t1) - float(t0), float(t2) - float(t1)
-per = int(mem) / int(curves) if curves.isdigit() and mem.isdigit() else float('nan')
+per = int(mem) / int(curves) if curves.isdigit() and int(curves) > 0 and mem.isdigit() else float('nan')
 print(f"{os.path.basename(f):28s} {curves:>9s} {solve:8.2f} {per:8.2f} {corners:9.2f} {solve / max(corners, 1e-9):6.2f} {exact}")
 PY
 done
