@@ -8,7 +8,8 @@
 //! The stage: [`assemble`] turns model and layouts into a [`problem::Problem`] (rows with
 //! origins), [`problem::Problem::blocks`] splits it into independent groups, [`exact`] solves
 //! each one exactly in a fixed order (first the direct methods, each its own module here:
-//! `chain`, `ideal`, `parity` with `tjoin`, `star`, `network`, `relax`; then its MILP method) (no thread pool: the answer cannot depend on the number of
+//! `chain`, `ideal`, `parity` with `tjoin`, `star`, `network`, `bidirected`, `relax`; then its
+//! MILP method) (no thread pool: the answer cannot depend on the number of
 //! threads), and [`check`] re-evaluates every rule from the model before anything is printed.
 //! With a time limit the solve runs on a worker thread that is abandoned at the deadline (a MILP
 //! call cannot always be interrupted); the best complete assignment found so far is then
