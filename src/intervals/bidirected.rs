@@ -58,7 +58,9 @@
 //!    refinement), not built here.
 
 use super::certificate;
-use super::network::{ranks, stand_in, Cost, Ordered, Ranks, CAP, WORK};
+use super::network::{
+    negative_cycle_arcs, ranks, stand_in, Cost, CostedArc, Ordered, Ranks, CAP, WORK,
+};
 use super::objective::ObjectiveKind;
 use super::problem::{Block, Cause, Problem, RowRelation};
 use std::cmp::{Ordering, Reverse};
@@ -742,43 +744,15 @@ impl Graph {
             }
         }
         let refined = Refined::new(self, objective, x);
-        let states = refined.states;
-        let mut by_state: Vec<Vec<usize>> = vec![Vec::new(); states];
-        for (i, a) in refined.arcs.iter().enumerate() {
-            by_state[a.from].push(i);
-        }
-        let arcs = &refined.arcs;
-        let mut dist = vec![Cost::default(); states];
-        let mut via: Vec<Option<usize>> = vec![None; states];
-        let mut queued = vec![true; states];
-        let mut queue: std::collections::VecDeque<usize> = (0..states).collect();
-        let mut changes = 0usize;
-        while let Some(u) = queue.pop_front() {
-            queued[u] = false;
-            *work += by_state[u].len();
-            for &i in &by_state[u] {
-                let a = &arcs[i];
-                if dist[u].sum_less(&a.cost, &dist[a.to]) {
-                    dist[a.to] = dist[u].add(&a.cost);
-                    via[a.to] = Some(i);
-                    if !queued[a.to] {
-                        queued[a.to] = true;
-                        queue.push_back(a.to);
-                    }
-                    changes += 1;
-                    if changes % states == 0 {
-                        let cycles = parent_cycles(arcs, &via);
-                        if !cycles.is_empty() {
-                            return cycles;
-                        }
-                    }
-                }
-            }
-            if *work > self.limit {
-                break;
-            }
-        }
-        parent_cycles(arcs, &via)
+        let cycles = negative_cycle_arcs(refined.states, &refined.arcs, work, self.limit);
+        cycles
+            .into_iter()
+            .map(|c| {
+                c.into_iter()
+                    .flat_map(|i| refined.arcs[i].steps.iter().flatten().copied())
+                    .collect()
+            })
+            .collect()
     }
 }
 
@@ -824,6 +798,18 @@ impl Graph {
             }
         }
         found
+    }
+}
+
+impl CostedArc for RefinedArc {
+    fn from(&self) -> usize {
+        self.from
+    }
+    fn to(&self) -> usize {
+        self.to
+    }
+    fn cost(&self) -> &Cost {
+        &self.cost
     }
 }
 
@@ -1057,56 +1043,6 @@ impl Refined {
         }
         Refined { states: next, arcs }
     }
-}
-
-/// Every cycle of the parent graph, as unit steps in walking order.
-fn parent_cycles(arcs: &[RefinedArc], via: &[Option<usize>]) -> Vec<Vec<(usize, i64)>> {
-    let states = via.len();
-    let mut mark = vec![0u8; states];
-    let mut cycles = Vec::new();
-    let mut walk = Vec::new();
-    for start in 0..states {
-        if mark[start] != 0 {
-            continue;
-        }
-        walk.clear();
-        let mut v = start;
-        loop {
-            if mark[v] == 2 {
-                break;
-            }
-            if mark[v] == 1 {
-                let mut taken: Vec<&RefinedArc> = Vec::new();
-                let mut w = v;
-                loop {
-                    let a = &arcs[via[w].expect("on the walk")];
-                    taken.push(a);
-                    w = a.from;
-                    if w == v {
-                        break;
-                    }
-                }
-                taken.reverse();
-                cycles.push(
-                    taken
-                        .iter()
-                        .flat_map(|a| a.steps.iter().flatten().copied())
-                        .collect(),
-                );
-                break;
-            }
-            mark[v] = 1;
-            walk.push(v);
-            match via[v] {
-                Some(i) => v = arcs[i].from,
-                None => break,
-            }
-        }
-        for &w in &walk {
-            mark[w] = 2;
-        }
-    }
-    cycles
 }
 
 /// The method of the module doc; `None` when the block is not of the class.

@@ -511,7 +511,6 @@ struct Step {
 fn negative_cycles(net: &Net, objective: ObjectiveKind, x: &[i64]) -> Vec<Vec<(usize, i64)>> {
     let ranks: Ranks = ranks(&net.goals, objective, x);
     let mut steps = Vec::with_capacity(2 * net.arcs.len());
-    let mut by_node: Vec<Vec<usize>> = vec![Vec::new(); net.nodes];
     for (k, a) in net.arcs.iter().enumerate() {
         for delta in [-1i64, 1] {
             let next = x[k] + delta;
@@ -531,7 +530,6 @@ fn negative_cycles(net: &Net, objective: ObjectiveKind, x: &[i64]) -> Vec<Vec<(u
             } else {
                 (a.head, a.tail)
             };
-            by_node[from].push(steps.len());
             steps.push(Step {
                 var: k,
                 delta,
@@ -541,9 +539,51 @@ fn negative_cycles(net: &Net, objective: ObjectiveKind, x: &[i64]) -> Vec<Vec<(u
             });
         }
     }
-    // Queue-based Bellman–Ford from a virtual source at cost 0 to every node; every `nodes`
-    // label changes, the parent graph is searched for a cycle (any cycle there is negative).
-    let nodes = net.nodes;
+    let cycles = negative_cycle_arcs(net.nodes, &steps, &mut 0, usize::MAX);
+    cycles
+        .into_iter()
+        .map(|c| {
+            c.into_iter()
+                .map(|s| (steps[s].var, steps[s].delta))
+                .collect()
+        })
+        .collect()
+}
+
+impl CostedArc for Step {
+    fn from(&self) -> usize {
+        self.from
+    }
+    fn to(&self) -> usize {
+        self.to
+    }
+    fn cost(&self) -> &Cost {
+        &self.cost
+    }
+}
+
+/// An arc of a residual graph with its exact cost, for [`negative_cycle_arcs`].
+pub(crate) trait CostedArc {
+    fn from(&self) -> usize;
+    fn to(&self) -> usize;
+    fn cost(&self) -> &Cost;
+}
+
+/// Queue-based Bellman–Ford over `nodes` nodes from a virtual source at cost 0 to every node:
+/// every `nodes` label changes, the parent graph is searched for a cycle (any cycle there is
+/// negative). Returns the parent graph's cycles as arc indices in walking order (each node has
+/// one parent, so they share no node), or nothing when there is no negative cycle — or when
+/// `work` (arc visits, added to) passes `limit`, which the caller checks.
+pub(crate) fn negative_cycle_arcs<A: CostedArc>(
+    nodes: usize,
+    arcs: &[A],
+    work: &mut usize,
+    limit: usize,
+) -> Vec<Vec<usize>> {
+    let mut by_node: Vec<Vec<usize>> = vec![Vec::new(); nodes];
+    for (i, a) in arcs.iter().enumerate() {
+        by_node[a.from()].push(i);
+    }
     let mut dist = vec![Cost::default(); nodes];
     let mut via: Vec<Option<usize>> = vec![None; nodes];
     let mut queued = vec![true; nodes];
@@ -551,31 +591,36 @@ fn negative_cycles(net: &Net, objective: ObjectiveKind, x: &[i64]) -> Vec<Vec<(u
     let mut changes = 0usize;
     while let Some(u) = queue.pop_front() {
         queued[u] = false;
-        for &s in &by_node[u] {
-            let step = &steps[s];
-            if dist[u].sum_less(&step.cost, &dist[step.to]) {
-                dist[step.to] = dist[u].add(&step.cost);
-                via[step.to] = Some(s);
-                if !queued[step.to] {
-                    queued[step.to] = true;
-                    queue.push_back(step.to);
+        *work += by_node[u].len();
+        for &i in &by_node[u] {
+            let (to, cost) = (arcs[i].to(), arcs[i].cost());
+            if dist[u].sum_less(cost, &dist[to]) {
+                dist[to] = dist[u].add(cost);
+                via[to] = Some(i);
+                if !queued[to] {
+                    queued[to] = true;
+                    queue.push_back(to);
                 }
                 changes += 1;
                 if changes % nodes == 0 {
-                    let cycles = parent_cycles(&steps, &via, nodes);
+                    let cycles = parent_cycles(arcs, &via);
                     if !cycles.is_empty() {
                         return cycles;
                     }
                 }
             }
         }
+        if *work > limit {
+            break;
+        }
     }
     Vec::new()
 }
 
-/// Every cycle of the parent graph, as unit steps (each node has one parent, so the cycles
-/// share no node, hence no variable); empty when there is none.
-fn parent_cycles(steps: &[Step], via: &[Option<usize>], nodes: usize) -> Vec<Vec<(usize, i64)>> {
+/// Every cycle of the parent graph `via` (per node, the arc that last lowered its label), as
+/// arc indices in walking order; empty when there is none.
+fn parent_cycles<A: CostedArc>(arcs: &[A], via: &[Option<usize>]) -> Vec<Vec<usize>> {
+    let nodes = via.len();
     // 0 unseen, 1 on the current walk, 2 finished.
     let mut state = vec![0u8; nodes];
     let mut cycles = Vec::new();
@@ -595,20 +640,21 @@ fn parent_cycles(steps: &[Step], via: &[Option<usize>], nodes: usize) -> Vec<Vec
                 let mut cycle = Vec::new();
                 let mut w = v;
                 loop {
-                    let s = &steps[via[w].expect("on the walk")];
-                    cycle.push((s.var, s.delta));
-                    w = s.from;
+                    let i = via[w].expect("on the walk");
+                    cycle.push(i);
+                    w = arcs[i].from();
                     if w == v {
                         break;
                     }
                 }
+                cycle.reverse();
                 cycles.push(cycle);
                 break;
             }
             state[v] = 1;
             walk.push(v);
             match via[v] {
-                Some(s) => v = steps[s].from,
+                Some(i) => v = arcs[i].from(),
                 None => break,
             }
         }
