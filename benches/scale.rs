@@ -27,6 +27,27 @@ fn solve(name: &str, text: String) {
     assert_eq!(out.exit_code(), 0, "{:?}", out.diagnostics.first());
 }
 
+/// Generator (e) as issue 23's families use it: cells 2–12 units wide, goals width ± 25%, and
+/// `(paved, split, hard)` percentages.
+fn surface_family(
+    nx: usize,
+    ny: usize,
+    seed: u64,
+    (paved, split, hard): (u64, u64, u64),
+) -> String {
+    models::surface_grid(&models::SurfaceGrid {
+        nx,
+        ny,
+        seed,
+        paved_percent: paved,
+        split_percent: split,
+        hard_percent: hard,
+        scale: 1.0,
+        wmin: 2,
+        wmax: 12,
+    })
+}
+
 fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("scale");
     group.sample_size(10);
@@ -39,17 +60,7 @@ fn bench(c: &mut Criterion) {
     group.bench_function("b pave-only 10k", |bench| {
         bench.iter(|| solve("b.mesh", b.clone()))
     });
-    let e = models::surface_grid(&models::SurfaceGrid {
-        nx: 67,
-        ny: 67,
-        seed: 15,
-        paved_percent: 10,
-        split_percent: 15,
-        hard_percent: 10,
-        scale: 1.0,
-        wmin: 2,
-        wmax: 12,
-    });
+    let e = surface_family(67, 67, 15, (10, 15, 10));
     group.bench_function("e mixed maps and paved cells 10k", |bench| {
         bench.iter(|| solve("e.mesh", e.clone()))
     });
@@ -97,37 +108,15 @@ fn main() {
                 ("paveheavy", 60, 30, 10),
                 ("pave", 100, 0, 0),
             ] {
-                let grid = models::SurfaceGrid {
-                    nx: r,
-                    ny: r,
-                    seed: 15,
-                    paved_percent: paved,
-                    split_percent: split,
-                    hard_percent: hard,
-                    scale: 1.0,
-                    wmin: 2,
-                    wmax: 12,
-                };
                 std::fs::write(
                     dir.join(format!("e-{family}-{label}.mesh")),
-                    models::surface_grid(&grid),
+                    surface_family(r, r, 15, (paved, split, hard)),
                 )
                 .expect("written");
             }
-            let strip = models::SurfaceGrid {
-                nx: (curves / 7.0) as usize,
-                ny: 3,
-                seed: 16,
-                paved_percent: 100,
-                split_percent: 0,
-                hard_percent: 0,
-                scale: 1.0,
-                wmin: 2,
-                wmax: 12,
-            };
             std::fs::write(
                 dir.join(format!("e-strip-{label}.mesh")),
-                models::surface_grid(&strip),
+                surface_family((curves / 7.0) as usize, 3, 16, (100, 0, 0)),
             )
             .expect("written");
         }

@@ -731,10 +731,13 @@ impl Graph {
         x: &[i64],
         work: &mut usize,
     ) -> Vec<Vec<(usize, i64)>> {
-        for (k, e) in self.ends.iter().enumerate() {
-            // A variable in no row: its own cycle.
-            if matches!(e, Ends::Loose) && k < self.real {
-                let ranks: Ranks = ranks(&self.goals, objective, x);
+        // A variable in no row: its own cycle.
+        let loose: Vec<usize> = (0..self.real)
+            .filter(|&k| matches!(self.ends[k], Ends::Loose))
+            .collect();
+        if !loose.is_empty() {
+            let ranks: Ranks = ranks(&self.goals, objective, x);
+            for k in loose {
                 for delta in [1, -1] {
                     if self.within(k, x[k] + delta) && ranks.step(k, delta).sign() == Ordering::Less
                     {

@@ -204,6 +204,18 @@ pub fn origin(problem: &Problem, item: Item) -> Option<&Origin> {
     }
 }
 
+/// The items of `rows` and of the bounds of `vars` (the upper one where there is one).
+fn rows_and_bounds(problem: &Problem, rows: &[usize], vars: &[VarId]) -> Vec<Item> {
+    let mut items: Vec<Item> = rows.iter().map(|&r| Item::Row(r)).collect();
+    for &v in vars {
+        items.push(Item::Lower(v));
+        if problem.variable(v).upper.is_some() {
+            items.push(Item::Upper(v));
+        }
+    }
+    items
+}
+
 /// Find a small contradiction in an infeasible block. `settings.deadline` bounds the search: when
 /// it passes, the items found so far are returned with `irreducible: false`. `Ok(None)` if the
 /// block is feasible after all.
@@ -212,13 +224,7 @@ pub fn explain(
     block: &Block,
     settings: Settings,
 ) -> Result<Option<Explanation>, Failure> {
-    let mut items: Vec<Item> = block.rows.iter().map(|&r| Item::Row(r)).collect();
-    for &v in &block.variables {
-        items.push(Item::Lower(v));
-        if problem.variable(v).upper.is_some() {
-            items.push(Item::Upper(v));
-        }
-    }
+    let mut items = rows_and_bounds(problem, &block.rows, &block.variables);
     let sub = |kept: &[Item]| subproblem(problem, block, kept);
     if let Some(core) = super::bidirected::infeasible_core(problem, block) {
         // The rows a failed walk reached, with their curves' bounds: infeasible on their own
@@ -229,13 +235,7 @@ pub fn explain(
             .collect();
         vars.sort_unstable();
         vars.dedup();
-        items = core.iter().map(|&r| Item::Row(r)).collect();
-        for v in vars {
-            items.push(Item::Lower(v));
-            if problem.variable(v).upper.is_some() {
-                items.push(Item::Upper(v));
-            }
-        }
+        items = rows_and_bounds(problem, &core, &vars);
     } else if let Some(support) = integer_contradiction(problem, block) {
         // These items alone have no integer point: search among them only, so every query
         // below is small (and those that keep the contradiction never reach a MILP backend).
