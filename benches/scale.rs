@@ -45,6 +45,7 @@ fn surface_family(
         scale: 1.0,
         wmin: 2,
         wmax: 12,
+        ..models::SurfaceGrid::default()
     })
 }
 

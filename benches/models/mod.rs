@@ -301,7 +301,7 @@ pub fn brick_wall(nx: usize, ny: usize, seed: u64, scale: f64, hard_percent: u64
 }
 
 /// The parameters of [`surface_grid`].
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct SurfaceGrid {
     pub nx: usize,
     pub ny: usize,
@@ -319,11 +319,39 @@ pub struct SurfaceGrid {
     /// Cell widths are drawn from `wmin..=wmax` units.
     pub wmin: u64,
     pub wmax: u64,
+    /// Percent of the cells that are triangle primitives (three of their four grid vertices
+    /// pinned as corners; the fourth lies on a side).
+    pub triangle_percent: u64,
+    /// Percent of the cells with a hole in the middle: a square one (four vertices, the cell
+    /// paved or submapped) or a round one (one closed circle, the cell paved; half of these
+    /// disks are themselves mapped surfaces, whose corners lie on the circle's mesh nodes).
+    pub hole_percent: u64,
+    /// Percent of the cells that become the corner of an L-shaped submapped surface over that
+    /// cell and its neighbours to the right and above (the two curves between them left out).
+    pub l_percent: u64,
 }
 
-/// Generator (e): see [`SurfaceGrid`].
+/// What one cell of [`surface_grid`] is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Cell {
+    Map,
+    Pave,
+    Triangle,
+    /// Paved (`false`) or submapped (`true`) around a square hole.
+    SquareHole(bool),
+    /// Paved around a circle, the disk inside mapped (`true`) or empty.
+    RoundHole(bool),
+    /// The corner cell of an L-shaped submap.
+    L,
+    /// Part of an L-shaped submap whose corner cell is below or to the left.
+    InL,
+}
+
+/// Generator (e): see [`SurfaceGrid`]. The cell kinds beyond map and pave come from a random
+/// stream of their own, so with their percentages at 0 the models are those of earlier runs.
 pub fn surface_grid(p: &SurfaceGrid) -> String {
     let mut rng = Lcg(p.seed);
+    let (cells, mut kinds) = l_shapes(p);
     let widths = |n: usize, rng: &mut Lcg| -> Vec<u64> {
         let mut at = vec![0u64];
         for _ in 0..n {
@@ -353,11 +381,15 @@ pub fn surface_grid(p: &SurfaceGrid) -> String {
     let hard_row: Vec<Option<i64>> = (0..p.ny)
         .map(|j| chain(ys[j + 1] - ys[j], &mut rng))
         .collect();
+    // The sides inside an L: the horizontal one above its corner cell, the vertical one to
+    // its right.
+    let inside_h = |i: usize, j: usize| j > 0 && j < p.ny && cells[i][j - 1] == Cell::L;
+    let inside_w = |i: usize, j: usize| i > 0 && i < p.nx && cells[i - 1][j] == Cell::L;
     let mut split = vec![vec![false; p.ny + 1]; p.nx];
     for i in 0..p.nx {
         let w = (xs[i + 1] - xs[i]) as f64;
         for j in 0..=p.ny {
-            split[i][j] = rng.below(100) < p.split_percent;
+            split[i][j] = rng.below(100) < p.split_percent && !inside_h(i, j);
             if split[i][j] {
                 let _ = writeln!(t, "vertex m{i}_{j} ({}, {})", xs[i] as f64 + w / 2.0, ys[j]);
                 let (a, b) = (goal(w / 2.0, &mut rng), goal(w / 2.0, &mut rng));
@@ -368,7 +400,9 @@ pub fn surface_grid(p: &SurfaceGrid) -> String {
                     Some(n) if rng.below(3) == 0 => format!("hard {n}"),
                     _ => goal(w, &mut rng),
                 };
-                let _ = writeln!(t, "curve h{i}_{j} v{i}_{j} -> v{}_{j} {g}", i + 1);
+                if !inside_h(i, j) {
+                    let _ = writeln!(t, "curve h{i}_{j} v{i}_{j} -> v{}_{j} {g}", i + 1);
+                }
             }
         }
     }
@@ -379,7 +413,9 @@ pub fn surface_grid(p: &SurfaceGrid) -> String {
                 Some(n) if rng.below(3) == 0 => format!("hard {n}"),
                 _ => goal(w, &mut rng),
             };
-            let _ = writeln!(t, "curve w{i}_{j} v{i}_{j} -> v{i}_{} {g}", j + 1);
+            if !inside_w(i, j) {
+                let _ = writeln!(t, "curve w{i}_{j} v{i}_{j} -> v{i}_{} {g}", j + 1);
+            }
         }
     }
     let side = |i: usize, j: usize, reverse: bool| match (split[i][j], reverse) {
@@ -388,27 +424,150 @@ pub fn surface_grid(p: &SurfaceGrid) -> String {
         (false, false) => format!("h{i}_{j}"),
         (false, true) => format!("-h{i}_{j}"),
     };
+    let mut holes = Lcg(p.seed ^ 0x6a09_e667_f3bc_c908);
     for i in 0..p.nx {
         for j in 0..p.ny {
+            let (x0, x1, y0, y1) = (
+                xs[i] as f64,
+                xs[i + 1] as f64,
+                ys[j] as f64,
+                ys[j + 1] as f64,
+            );
             let lp = format!(
                 "loop {} w{}_{j} {} -w{i}_{j}",
                 side(i, j, false),
                 i + 1,
                 side(i, j + 1, true)
             );
-            if rng.below(100) < p.paved_percent {
-                let _ = writeln!(t, "surface s{i}_{j} pave {{ {lp} }}");
-            } else {
-                let _ = writeln!(
-                    t,
-                    "surface s{i}_{j} map {{ {lp} corners v{i}_{j} v{}_{j} v{}_{} v{i}_{} }}",
-                    i + 1,
-                    i + 1,
-                    j + 1,
-                    j + 1
-                );
+            let hole_goal = |length: f64, rng: &mut Lcg| goal(length, rng);
+            let cell = match cells[i][j] {
+                Cell::Map => {
+                    let paved = rng.below(100) < p.paved_percent;
+                    other_kind(p, paved, &mut kinds)
+                }
+                kind => kind,
+            };
+            match cell {
+                Cell::InL => {}
+                Cell::L => {
+                    let _ = writeln!(
+                        t,
+                        "surface s{i}_{j} submap {{ loop {} {} w{}_{j} {} w{}_{} {} -w{i}_{} -w{i}_{j} }}",
+                        side(i, j, false),
+                        side(i + 1, j, false),
+                        i + 2,
+                        side(i + 1, j + 1, true),
+                        i + 1,
+                        j + 1,
+                        side(i, j + 2, true),
+                        j + 1,
+                    );
+                }
+                Cell::Pave => {
+                    let _ = writeln!(t, "surface s{i}_{j} pave {{ {lp} }}");
+                }
+                Cell::Map => {
+                    let _ = writeln!(
+                        t,
+                        "surface s{i}_{j} map {{ {lp} corners v{i}_{j} v{}_{j} v{}_{} v{i}_{} }}",
+                        i + 1,
+                        i + 1,
+                        j + 1,
+                        j + 1
+                    );
+                }
+                Cell::Triangle => {
+                    let _ = writeln!(
+                        t,
+                        "surface s{i}_{j} triangle {{ {lp} corners v{i}_{j} v{}_{j} v{}_{} }}",
+                        i + 1,
+                        i + 1,
+                        j + 1
+                    );
+                }
+                Cell::SquareHole(submapped) => {
+                    let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
+                    let r = (x1 - x0).min(y1 - y0) / 4.0;
+                    let q = [
+                        (cx - r, cy - r),
+                        (cx + r, cy - r),
+                        (cx + r, cy + r),
+                        (cx - r, cy + r),
+                    ];
+                    for (k, (x, y)) in q.iter().enumerate() {
+                        let _ = writeln!(t, "vertex q{i}_{j}_{k} ({x}, {y})");
+                    }
+                    for k in 0..4 {
+                        let g = hole_goal(2.0 * r, &mut holes);
+                        let _ = writeln!(
+                            t,
+                            "curve g{i}_{j}_{k} q{i}_{j}_{k} -> q{i}_{j}_{} {g}",
+                            (k + 1) % 4
+                        );
+                    }
+                    let scheme = if submapped { "submap" } else { "pave" };
+                    let _ = writeln!(
+                        t,
+                        "surface s{i}_{j} {scheme} {{ {lp} hole g{i}_{j}_0 g{i}_{j}_1 g{i}_{j}_2 g{i}_{j}_3 }}"
+                    );
+                }
+                Cell::RoundHole(disk) => {
+                    let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
+                    let r = (x1 - x0).min(y1 - y0) / 4.0;
+                    let _ = writeln!(t, "vertex b{i}_{j} ({}, {cy})", cx + r);
+                    let g = hole_goal(std::f64::consts::TAU * r, &mut holes);
+                    let _ = writeln!(
+                        t,
+                        "curve bore{i}_{j} b{i}_{j} -> b{i}_{j} circle center ({cx}, {cy}) {g}"
+                    );
+                    let _ = writeln!(t, "surface s{i}_{j} pave {{ {lp} hole bore{i}_{j} }}");
+                    if disk {
+                        let _ = writeln!(t, "surface d{i}_{j} map {{ loop bore{i}_{j} }}");
+                    }
+                }
             }
         }
     }
     t
+}
+
+/// Where the L shapes go (each needs its two neighbours free); every other cell is `Map` here
+/// and gets its kind from [`other_kind`]. Returns the random stream of the kinds beyond map and
+/// pave, which the stream of the mapped grid does not see.
+fn l_shapes(p: &SurfaceGrid) -> (Vec<Vec<Cell>>, Lcg) {
+    let mut kinds = Lcg(p.seed ^ 0xbb67_ae85_84ca_a73b);
+    let mut cells = vec![vec![Cell::Map; p.ny]; p.nx];
+    for i in 0..p.nx.saturating_sub(1) {
+        for j in 0..p.ny.saturating_sub(1) {
+            let free = cells[i][j] == Cell::Map
+                && cells[i + 1][j] == Cell::Map
+                && cells[i][j + 1] == Cell::Map;
+            if free && p.l_percent > 0 && kinds.below(100) < p.l_percent {
+                cells[i][j] = Cell::L;
+                cells[i + 1][j] = Cell::InL;
+                cells[i][j + 1] = Cell::InL;
+            }
+        }
+    }
+    (cells, kinds)
+}
+
+/// A cell that is not part of an L: a triangle, a holed cell, or mapped or paved as `paved`.
+fn other_kind(p: &SurfaceGrid, paved: bool, kinds: &mut Lcg) -> Cell {
+    if p.triangle_percent > 0 && kinds.below(100) < p.triangle_percent {
+        return Cell::Triangle;
+    }
+    if p.hole_percent > 0 && kinds.below(100) < p.hole_percent {
+        return match kinds.below(4) {
+            0 => Cell::SquareHole(false),
+            1 => Cell::SquareHole(true),
+            2 => Cell::RoundHole(false),
+            _ => Cell::RoundHole(true),
+        };
+    }
+    if paved {
+        Cell::Pave
+    } else {
+        Cell::Map
+    }
 }

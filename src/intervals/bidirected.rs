@@ -116,6 +116,11 @@ struct Graph {
     at: Vec<Vec<(usize, i64)>>,
     /// Variables with one end: the ground's arcs.
     grounded: Vec<usize>,
+    /// Curves whose pieces only a surface of their own holds; the pieces are loose in the
+    /// graph and follow from their curve ([`Pieces::fill`]).
+    pieces: Vec<Pieces>,
+    /// Per real variable: whether it is one of those pieces (never stepped by a cycle).
+    is_piece: Vec<bool>,
     /// The bound on the work, in arc visits, past which nothing more is claimed.
     limit: usize,
 }
@@ -158,6 +163,190 @@ enum Start {
     Spoke { first: usize, k: usize },
 }
 
+/// A curve split by mesh-node corners whose pieces lie on one mapped or submapped surface and
+/// nowhere else (a disk on one circle, the commonest case in real parts): each row of that
+/// surface sets one group of pieces equal to another, every piece in one such row. The
+/// curve's count is then exactly any even number from `2 · min_half` up, so the pieces and
+/// their rows become one parity node `curve − 2s = 0`, `s ≥ min_half`, and the pieces are
+/// loose in the graph. This is what makes the method exact here: the pieces' rows are odd
+/// cycles of the bidirected graph (`p₁ − p₃ = 0` with both in the sum), which the refined
+/// graph only knows as turns at a parity node.
+struct Pieces {
+    /// The curve (local index).
+    curve: usize,
+    /// Per row of the surface: the pieces on its `+1` side and on its `−1` side (local
+    /// indices), each with its lower bound.
+    rows: Vec<(Vec<Piece>, Vec<Piece>)>,
+    /// The rows this stands for: the piece sum first.
+    origin: Vec<usize>,
+}
+
+/// A piece (local index) and its lower bound.
+type Piece = (usize, i64);
+
+impl Pieces {
+    /// The least half count: every row's two sides at least their pieces' lower bounds.
+    fn min_half(&self) -> i64 {
+        let least = |side: &[Piece]| side.iter().map(|p| p.1).sum::<i64>();
+        self.rows
+            .iter()
+            .map(|(plus, minus)| least(plus).max(least(minus)))
+            .sum()
+    }
+
+    /// The pieces for the curve's count in `x`: in variable order, each the least value that
+    /// still lets the rest meet every row (the tie-break of `docs/solver.md`, which reads
+    /// pieces after every curve, so their choice never changes a curve's).
+    fn fill(&self, x: &mut [i64]) {
+        let half = x[self.curve].div_euclid(2);
+        let mut order: Vec<usize> = self
+            .rows
+            .iter()
+            .flat_map(|(a, b)| a.iter().chain(b).map(|p| p.0))
+            .collect();
+        order.sort_unstable();
+        let mut set: HashMap<usize, i64> = HashMap::new();
+        for &k in &order {
+            let lo = self.lower(k);
+            let value = (lo..=half.max(lo))
+                .find(|&v| {
+                    set.insert(k, v);
+                    let ok = self.completes(&set, half);
+                    set.remove(&k);
+                    ok
+                })
+                .unwrap_or(lo);
+            set.insert(k, value);
+        }
+        for (k, v) in set {
+            x[k] = v;
+        }
+    }
+
+    fn lower(&self, k: usize) -> i64 {
+        self.rows
+            .iter()
+            .flat_map(|(a, b)| a.iter().chain(b))
+            .find(|p| p.0 == k)
+            .map_or(1, |p| p.1)
+    }
+
+    /// Whether the pieces not in `set` can be chosen so that every row holds and the row
+    /// sums add up to `half`: a row side with a free piece can take any sum from its least
+    /// up, a side without one has its sum.
+    fn completes(&self, set: &HashMap<usize, i64>, half: i64) -> bool {
+        let side = |pieces: &[Piece]| {
+            let least: i64 = pieces
+                .iter()
+                .map(|p| set.get(&p.0).copied().unwrap_or(p.1))
+                .sum();
+            (least, pieces.iter().any(|p| !set.contains_key(&p.0)))
+        };
+        let (mut least, mut open) = (0i64, false);
+        for (plus, minus) in &self.rows {
+            let ((a, free_a), (b, free_b)) = (side(plus), side(minus));
+            let row_least = match (free_a, free_b) {
+                (false, false) if a != b => return false,
+                (false, true) if b > a => return false,
+                (true, false) if a > b => return false,
+                (false, _) => a,
+                (_, false) => b,
+                (true, true) => a.max(b),
+            };
+            least += row_least;
+            open |= free_a && free_b;
+        }
+        least == half || (open && least <= half)
+    }
+}
+
+/// The curves of the block whose pieces make a [`Pieces`].
+fn piece_gadgets(problem: &Problem, block: &Block) -> Vec<Pieces> {
+    let local = |v: super::problem::VarId| block.variables.binary_search(&v).ok();
+    let mut rows_of: HashMap<usize, Vec<usize>> = HashMap::new();
+    for &r in &block.rows {
+        for &(_, v) in &problem.rows[r].terms {
+            if let Some(k) = local(v) {
+                rows_of.entry(k).or_default().push(r);
+            }
+        }
+    }
+    let mut found = Vec::new();
+    'sums: for &r in &block.rows {
+        let row = &problem.rows[r];
+        let Cause::PieceSum { .. } = row.origin.cause else {
+            continue;
+        };
+        let mut curve = None;
+        let mut pieces = Vec::new();
+        for &(c, v) in &row.terms {
+            let Some(k) = local(v) else { continue 'sums };
+            match c {
+                -1 if curve.is_none() => curve = Some(k),
+                1 => pieces.push(k),
+                _ => continue 'sums,
+            }
+        }
+        let Some(curve) = curve else { continue };
+        if row.relation != RowRelation::Eq || row.constant != 0 || pieces.is_empty() {
+            continue;
+        }
+        let mut surface_rows: Vec<usize> = Vec::new();
+        for &k in &pieces {
+            let var = problem.variable(block.variables[k]);
+            let (_, hi) = var.range();
+            if var.goal.is_some() || hi < CAP {
+                continue 'sums; // a piece with a cost or a ceiling of its own
+            }
+            let others: Vec<usize> = rows_of[&k].iter().copied().filter(|&o| o != r).collect();
+            let [other] = others[..] else { continue 'sums };
+            surface_rows.push(other);
+        }
+        surface_rows.sort_unstable();
+        surface_rows.dedup();
+        let mut rows = Vec::new();
+        let mut count = 0;
+        for &o in &surface_rows {
+            let orow = &problem.rows[o];
+            let opposite = matches!(
+                orow.origin.cause,
+                Cause::MapOpposite { .. } | Cause::SubmapOpposite { .. }
+            );
+            if !opposite || orow.relation != RowRelation::Eq || orow.constant != 0 {
+                continue 'sums;
+            }
+            let (mut plus, mut minus) = (Vec::new(), Vec::new());
+            for &(c, v) in &orow.terms {
+                let Some(k) = local(v).filter(|k| pieces.contains(k)) else {
+                    continue 'sums; // the surface's row holds another curve
+                };
+                let lo = problem.variable(v).range().0;
+                match c {
+                    1 => plus.push((k, lo)),
+                    -1 => minus.push((k, lo)),
+                    _ => continue 'sums,
+                }
+            }
+            if plus.is_empty() || minus.is_empty() {
+                continue 'sums;
+            }
+            count += plus.len() + minus.len();
+            rows.push((plus, minus));
+        }
+        if count != pieces.len() {
+            continue; // a piece twice in the surface's rows
+        }
+        let mut origin = vec![r];
+        origin.extend(surface_rows);
+        found.push(Pieces {
+            curve,
+            rows,
+            origin,
+        });
+    }
+    found
+}
+
 fn graph(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Option<Graph> {
     let real = block.variables.len();
     let local = |v: super::problem::VarId| block.variables.binary_search(&v).ok();
@@ -182,8 +371,27 @@ fn graph(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Option<G
     let mut pave_minima: HashMap<usize, Vec<usize>> = HashMap::new();
     let mut triangle_sides: HashMap<usize, Vec<usize>> = HashMap::new();
     let mut parity_rows = Vec::new();
+    let pieces = piece_gadgets(problem, block);
+    let gadget_rows: std::collections::HashSet<usize> = pieces
+        .iter()
+        .flat_map(|p| p.origin.iter().copied())
+        .collect();
+    for p in &pieces {
+        nodes.origin = p.origin.clone();
+        parity_node(
+            &mut nodes,
+            &mut added,
+            &mut new_var,
+            vec![(1, p.curve)],
+            0,
+            p.min_half(),
+        );
+    }
     for &r in &block.rows {
         let row = &problem.rows[r];
+        if gadget_rows.contains(&r) {
+            continue;
+        }
         if row.terms.iter().any(|&(c, _)| c.abs() != 1) {
             return None;
         }
@@ -246,6 +454,16 @@ fn graph(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Option<G
                     let mterms = local_terms(m)?;
                     if mterms.iter().any(|&(c, _)| c != 1) {
                         return None;
+                    }
+                    let least: i64 = mterms
+                        .iter()
+                        .map(|&(_, k)| problem.variable(block.variables[k]).range().0)
+                        .sum();
+                    if least >= mrow.constant {
+                        // Met by the curves' own lower bounds (a hole of three or more
+                        // curves): no node, so a walk from the hole's curve reaches the parity
+                        // node's turn in one step, where the refined graph prices it exactly.
+                        continue;
                     }
                     if mterms == terms {
                         // Σ = c + 2s ≥ m  ⇔  s ≥ ⌈(m − c) / 2⌉.
@@ -330,6 +548,13 @@ fn graph(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Option<G
         hi.push(CAP);
         goals.push(None);
     }
+    let mut is_piece = vec![false; real];
+    for (k, _) in pieces
+        .iter()
+        .flat_map(|p| p.rows.iter().flat_map(|(a, b)| a.iter().chain(b)))
+    {
+        is_piece[*k] = true;
+    }
     let node_count = nodes.terms.len();
     let mut at = vec![Vec::new(); node_count];
     let mut grounded = Vec::new();
@@ -359,6 +584,8 @@ fn graph(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Option<G
         start: added.start,
         at,
         grounded,
+        is_piece,
+        pieces,
         limit: WORK,
     })
 }
@@ -731,9 +958,9 @@ impl Graph {
         x: &[i64],
         work: &mut usize,
     ) -> Vec<Vec<(usize, i64)>> {
-        // A variable in no row: its own cycle.
+        // A variable in no row: its own cycle (not a piece: its curve sets it).
         let loose: Vec<usize> = (0..self.real)
-            .filter(|&k| matches!(self.ends[k], Ends::Loose))
+            .filter(|&k| matches!(self.ends[k], Ends::Loose) && !self.is_piece[k])
             .collect();
         if !loose.is_empty() {
             let ranks: Ranks = ranks(&self.goals, objective, x);
@@ -1069,6 +1296,8 @@ pub(crate) fn solve_within(
         Err(Stop::Infeasible(_)) => return Some(Outcome::Infeasible),
         Err(Stop::GaveUp) => return Some(Outcome::Unproven),
     }
+    let fill = |x: &mut Vec<i64>| g.pieces.iter().for_each(|p| p.fill(x));
+    fill(&mut x);
     let holds = |x: &[i64]| {
         g.excess(x).iter().all(|&e| e == 0)
             && (0..x.len()).all(|k| g.within(k, x[k]))
@@ -1090,6 +1319,7 @@ pub(crate) fn solve_within(
         }
         if cycles.is_empty() {
             let proven = work <= g.limit;
+            fill(&mut x);
             x.truncate(g.real);
             return Some(if proven {
                 Outcome::Optimal(x)
@@ -1113,6 +1343,7 @@ pub(crate) fn solve_within(
             break; // only cycles that step a variable twice and do not improve: no proof
         }
     }
+    fill(&mut x);
     debug_assert!(holds(&x));
     x.truncate(g.real);
     Some(Outcome::Feasible(x))

@@ -97,7 +97,7 @@ pub(crate) fn solve_block_general(
     report: &mut dyn FnMut(&[i64]),
 ) -> Result<Option<Vec<i64>>, Failure> {
     // No integer point at all: say so before a MILP backend searches forever for one.
-    if super::explain::integer_contradiction(problem, block).is_some() {
+    if super::contradiction::integer_contradiction(problem, block).is_some() {
         return Ok(None);
     }
     Lex::new(problem, block, settings, report).run()
@@ -268,7 +268,7 @@ pub fn feasible_point(
             None => {}
         }
     }
-    if super::explain::integer_contradiction(problem, block).is_some() {
+    if super::contradiction::integer_contradiction(problem, block).is_some() {
         return Ok(None);
     }
     Lex::new(problem, block, settings, &mut |_| {}).query(&[], &[], &milp::Goal::Feasible)

@@ -24,6 +24,7 @@ mod bidirected;
 pub mod certificate;
 mod chain;
 pub mod check;
+pub mod contradiction;
 pub mod exact;
 pub mod explain;
 mod ideal;
@@ -313,8 +314,12 @@ struct Progress {
     optimal: Vec<bool>,
     infeasible: Vec<usize>,
     failure: Option<String>,
-    /// A block whose search was given up without a deadline ([`milp::Failure::Undecided`]).
+    /// A block whose search was given up without a deadline ([`milp::Failure::Undecided`])
+    /// before it had any point.
     undecided: Option<usize>,
+    /// Blocks whose search for the optimum was given up so, each with the point of a fast
+    /// method kept in `best` and the proven lower bound on its worst deviation.
+    gave_up: Vec<(usize, Level)>,
     finished: bool,
 }
 
@@ -338,8 +343,9 @@ enum Start {
     /// Decided before the search (a direct method's answer, or the point of a large block no
     /// direct method proves): nothing to search.
     Done(Option<Vec<i64>>),
-    /// A valid point no direct method proves optimal: the general path looks for the optimum.
-    From(Vec<i64>),
+    /// A valid point no direct method proves optimal, with the proven lower bound on the
+    /// optimum's worst deviation: the general path looks for the optimum.
+    From(Vec<i64>, Level),
     /// No direct method applies: the general path finds a point, then the optimum.
     Nothing,
 }
@@ -369,7 +375,7 @@ fn solve_blocks(
         match how {
             Start::Done(Some(x)) => update(&mut |p| p.best[b] = Some(x.clone())),
             Start::Done(None) => update(&mut |p| p.infeasible.push(b)),
-            Start::From(x) => {
+            Start::From(x, _) => {
                 update(&mut |p| p.best[b] = Some(x.clone()));
                 open.push(b);
             }
@@ -457,6 +463,13 @@ fn solve_blocks(
                 p.optimal[b] = true;
             }),
             Ok(None) => update(&mut |p| p.infeasible.push(b)),
+            // A search over unbounded counts that gives up does not undo a fast method's
+            // point: the block keeps it, not proven, and the other blocks go on.
+            Err(milp::Failure::Undecided) if matches!(start[b], Start::From(..)) => {
+                if let Start::From(_, bound) = &start[b] {
+                    update(&mut |p| p.gave_up.push((b, bound.clone())));
+                }
+            }
             Err(f) => return stop(b, f),
         }
         true
@@ -508,6 +521,7 @@ fn run(
         infeasible: Vec::new(),
         failure: None,
         undecided: None,
+        gave_up: Vec::new(),
         finished: false,
     };
     let Some(deadline) = settings.deadline else {
@@ -551,6 +565,7 @@ fn run(
         infeasible: p.infeasible.clone(),
         failure: p.failure.clone(),
         undecided: p.undecided,
+        gave_up: p.gave_up.clone(),
         finished: p.finished,
     }
 }
@@ -702,7 +717,7 @@ pub fn assign_reusing(
         .zip(&unproven)
         .map(|(m, u)| match (m, u) {
             (Some((_, a)), _) => Start::Done(a.clone()),
-            (None, Some((_, x, _))) => Start::From(x.clone()),
+            (None, Some((_, x, bound))) => Start::From(x.clone(), bound.clone()),
             (None, None) => Start::Nothing,
         })
         .collect();
@@ -959,6 +974,11 @@ fn conclude(
         );
         Status::TimeLimit
     };
+    for (b, bound) in &outcome.gave_up {
+        let bound = block_bound(problem, &blocks[*b], options.objective).max(bound.clone());
+        diagnostics.push(gave_up_group(model, problem, &blocks[*b], &bound));
+        summaries[*b].bound = Some(bound);
+    }
     // Blocks the general path finished are exact too; a block settled without proof never is.
     for (b, done) in summaries.iter_mut().zip(&outcome.optimal) {
         b.exact |= *done && b.bound.is_none();
@@ -1131,6 +1151,26 @@ fn undecided_group(model: &Model, problem: &Problem, block: &Block) -> Diagnosti
     .with_note("the counts' real-valued relaxation has points, and a branch and bound over unbounded whole numbers need not end")
     .with_help("give these curves a `max` (the search is then finite), or run with `--time-limit` to search longer")
     .with_curves(all)
+}
+
+/// W0502 for a block that keeps a fast method's point because the search for its optimum
+/// gave up ([`Progress::gave_up`]).
+fn gave_up_group(model: &Model, problem: &Problem, block: &Block, bound: &Level) -> Diagnostic {
+    let group = group_names(model, problem, block);
+    let soft = block
+        .variables
+        .iter()
+        .filter(|v| problem.variable(**v).goal.is_some())
+        .count();
+    Diagnostic::new(
+        Code::W0502,
+        format!(
+            "{soft} coupled soft curves settled without a proof of optimality: the search for their optimum over counts without `max` did not end within its budget ({} s without `--time-limit`); the optimum's worst deviation is at least {bound}",
+            milp::UNBOUNDED_QUERY_BUDGET.as_secs(),
+        ),
+        Label::new(group.span, "this group is solved as one"),
+    )
+    .with_help("the assignment meets every rule; give these curves a `max` (the search is then finite), or run with `--time-limit` to search longer")
 }
 
 /// E0501 for one block: names its surfaces and curves and points at the hard sets and

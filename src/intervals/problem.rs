@@ -234,6 +234,39 @@ pub struct Block {
 }
 
 impl Problem {
+    /// The block as a problem of its own: its variables renumbered `0..k` in block order and
+    /// the given rows (indices into [`Problem::rows`]) over them, terms still sorted (block order
+    /// is variable order); the returned block is all of it. `None` when a row uses a variable
+    /// outside the block. (The relaxation, the subsets of an explanation and the tests all
+    /// restrict a problem this one way.)
+    pub fn restrict(
+        &self,
+        block: &Block,
+        rows: impl IntoIterator<Item = usize>,
+    ) -> Option<(Problem, Block)> {
+        let local = |v: VarId| block.variables.binary_search(&v).ok().map(VarId);
+        let rows = rows
+            .into_iter()
+            .map(|r| {
+                let mut row = self.rows[r].clone();
+                for term in &mut row.terms {
+                    term.1 = local(term.1)?;
+                }
+                Some(row)
+            })
+            .collect::<Option<Vec<Row>>>()?;
+        let variables = block
+            .variables
+            .iter()
+            .map(|&id| self.variable(id).clone())
+            .collect();
+        let restricted = Block {
+            variables: (0..block.variables.len()).map(VarId).collect(),
+            rows: (0..rows.len()).collect(),
+        };
+        Some((Problem { variables, rows }, restricted))
+    }
+
     pub fn add_variable(&mut self, variable: Variable) -> VarId {
         self.variables.push(variable);
         VarId(self.variables.len() - 1)

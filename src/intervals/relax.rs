@@ -65,29 +65,12 @@ struct Relaxation {
 
 fn relaxation(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Option<Relaxation> {
     let n = block.variables.len();
-    let local = |v: VarId| block.variables.binary_search(&v).ok();
     // The relaxation: the block's variables with only its equality rows.
-    let mut relaxed = Problem {
-        variables: block
-            .variables
-            .iter()
-            .map(|&id| problem.variable(id).clone())
-            .collect(),
-        rows: Vec::new(),
-    };
-    let mut dropped = Vec::new();
-    for &r in &block.rows {
-        let row = &problem.rows[r];
-        if row.relation == RowRelation::Eq {
-            let mut kept = row.clone();
-            for t in &mut kept.terms {
-                t.1 = VarId(local(t.1)?);
-            }
-            relaxed.rows.push(kept);
-        } else {
-            dropped.push(r);
-        }
-    }
+    let (equalities, dropped): (Vec<usize>, Vec<usize>) = block
+        .rows
+        .iter()
+        .partition(|&&r| problem.rows[r].relation == RowRelation::Eq);
+    let (relaxed, _) = problem.restrict(block, equalities)?;
     if dropped.is_empty() {
         return None; // nothing relaxed: the direct methods already said no
     }
@@ -468,7 +451,7 @@ fn closest(
         variables: (0..variables.len()).map(VarId).collect(),
         rows: (0..sub_problem.rows.len()).collect(),
     };
-    if crate::intervals::explain::integer_contradiction(sub_problem, &all).is_some() {
+    if super::contradiction::integer_contradiction(sub_problem, &all).is_some() {
         return Ok(None);
     }
     let base = Base { lo, hi, rows };

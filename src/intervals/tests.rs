@@ -674,6 +674,7 @@ fn a_deadline_after_a_feasible_point_keeps_it_with_a_warning() {
         infeasible: Vec::new(),
         failure: None,
         undecided: None,
+        gave_up: Vec::new(),
         finished: false,
     };
     let general = || {

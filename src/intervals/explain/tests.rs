@@ -13,6 +13,8 @@ use crate::intervals::{Backend, ObjectiveKind};
 use crate::model::CurveId;
 use crate::source::Span;
 use crate::syntax::ast::Relation;
+use num_bigint::BigInt;
+use num_traits::Zero;
 
 fn settings() -> Settings {
     Settings {
