@@ -433,6 +433,12 @@ fn check_surfaces(reference: &Reference, stats: &Value, what: &str) -> Vec<(Stri
                 grids.push((surface.name.to_string(), "triangle"));
                 continue;
             }
+            LayoutKind::Submap { .. }
+                if check_submap(reference, surface, layout, stats, what).is_some() =>
+            {
+                grids.push((surface.name.to_string(), "submap"));
+                continue;
+            }
             LayoutKind::Triangle { .. } | LayoutKind::Pave | LayoutKind::Submap { .. } => {
                 assert!(
                     got["quads"].as_i64().is_some_and(|q| q > 0),
@@ -488,6 +494,165 @@ fn check_surfaces(reference: &Reference, stats: &Value, what: &str) -> Vec<(Stri
         grids.push((surface.name.to_string(), kind));
     }
     grids
+}
+
+/// A submapped surface as gmsh meshed it from the `.geo` export, when meshc cut it into
+/// patches (else `None`): only quads, its interior nodes each in four quads, and its gmsh
+/// surfaces exactly meshc's patches, each its own i × j grid with (i + 1)(j + 1) nodes, every
+/// interior node in four quads, and gmsh's `minSJ` the patch's own as meshc computes it (to
+/// 1e-6). Returns each patch's (i, j) and `minSJ`.
+fn check_submap(
+    reference: &Reference,
+    surface: &meshc::model::Surface,
+    layout: &meshc::corners::Layout,
+    stats: &Value,
+    what: &str,
+) -> Option<Vec<(i64, i64, f64)>> {
+    use meshc::solution::submap::{submap_geometry, submap_layout};
+    let model = &reference.model;
+    let values = &reference
+        .assignment
+        .as_ref()
+        .expect("the model solves")
+        .values;
+    let l = submap_layout(model, surface, layout, values).ok()?;
+    let g = submap_geometry(model, surface, &l, values).expect("patch geometry");
+    let name = surface.name.as_str();
+    let got = &stats["surfaces"][name];
+    let mut expected: Vec<(i64, i64, f64)> = l
+        .patches
+        .iter()
+        .zip(&g.patches)
+        .map(|(p, n)| {
+            let q = meshc::corners::tfi::quality(&n.nodes, n.corners).expect("a grid");
+            // Sorted: gmsh's element counts tell i × j from j × i only by the patch's place.
+            let (a, b) = p.size();
+            (a.min(b), a.max(b), q.min_scaled_jacobian)
+        })
+        .collect();
+    let cells: i64 = expected.iter().map(|&(a, b, _)| a * b).sum();
+    let inside: i64 = expected.iter().map(|&(a, b, _)| (a - 1) * (b - 1)).sum();
+    assert_eq!(got["triangles"], 0, "{what}: submap `{name}`: {got}");
+    assert_eq!(got["other"], 0, "{what}: submap `{name}`: {got}");
+    assert_eq!(got["quads"], cells, "{what}: submap `{name}`: {got}");
+    let valence = got["interior_valence"].as_object().expect("valences");
+    if inside > 0 {
+        assert_eq!(valence.len(), 1, "{what}: `{name}`: {valence:?}");
+        assert_eq!(valence["4"], inside, "{what}: `{name}`: {valence:?}");
+    }
+    let entities = got["entities"].as_array().expect("entities");
+    assert_eq!(entities.len(), l.patches.len(), "{what}: `{name}`: {got}");
+    let mut meshed: Vec<(i64, i64, f64)> = Vec::new();
+    for e in entities {
+        let patch = &stats["surface_entities"][e.to_string().as_str()];
+        assert_eq!(patch["triangles"], 0, "{what}: `{name}` patch {e}: {patch}");
+        let quads = patch["quads"].as_i64().expect("quads");
+        let nodes = patch["nodes"].as_i64().expect("nodes");
+        let sj = patch["min_sj"].as_f64().expect("min_sj");
+        // The patch with this many quads and nodes: i × j and (i + 1)(j + 1) fix {i, j}.
+        let size = expected
+            .iter()
+            .find(|&&(a, b, _)| a * b == quads && (a + 1) * (b + 1) == nodes)
+            .unwrap_or_else(|| {
+                panic!("{what}: `{name}` patch {e} is no patch of meshc's: {patch} {expected:?}")
+            });
+        let interior = (size.0 - 1) * (size.1 - 1);
+        let v = patch["interior_valence"].as_object().expect("valences");
+        if interior > 0 {
+            assert_eq!(v.len(), 1, "{what}: `{name}` patch {e}: {patch}");
+            assert_eq!(v["4"], interior, "{what}: `{name}` patch {e}: {patch}");
+        }
+        meshed.push((size.0, size.1, sj));
+    }
+    let key = |x: &(i64, i64, f64)| (x.0, x.1, (x.2 * 1e6).round() as i64);
+    expected.sort_by_key(key);
+    meshed.sort_by_key(key);
+    assert_eq!(expected.len(), meshed.len());
+    for (m, e) in meshed.iter().zip(&expected) {
+        assert!(
+            m.0 == e.0 && m.1 == e.1 && (m.2 - e.2).abs() < 1e-6,
+            "{what}: `{name}`: gmsh {meshed:?}, meshc {expected:?}"
+        );
+    }
+    Some(meshed)
+}
+
+/// Every example and fixture with a submapped surface, through `--emit geo` and gmsh: each
+/// submap meshed as meshc's structured patches (`check_submap`), every curve with exactly its
+/// count (`mesh_and_check_curves`). The examples' patches have `minSJ` at least 0.3.
+#[test]
+fn gmsh_meshes_every_submap_as_its_structured_patches() {
+    let Some(python) = python("gmsh") else {
+        return;
+    };
+    let dir = tempfile::tempdir().expect("temp dir");
+    let mut files = examples();
+    for area in ["corners", "emit", "syntax", "solve"] {
+        let mut more: Vec<PathBuf> = std::fs::read_dir(root().join("tests/cases").join(area))
+            .expect("fixtures")
+            .map(|e| e.expect("entry").path())
+            .filter(|p| p.extension().is_some_and(|e| e == "mesh"))
+            .collect();
+        more.sort();
+        files.extend(more);
+    }
+    let mut patched: Vec<String> = Vec::new();
+    for path in files {
+        // Only files that solve (the fixtures include errors and infeasible models).
+        let text = std::fs::read_to_string(&path).expect("readable");
+        let compiled = compile(
+            &Source::new("f", text),
+            &Options::default(),
+            Stage::Intervals,
+        );
+        if compiled.assignment.is_none() || compiled.corners.is_none() {
+            continue;
+        }
+        let r = reference(&path);
+        let Some(assignment) = &r.assignment else {
+            continue;
+        };
+        let submaps: Vec<_> = meshc::solution::layouts(&r.model, &r.corners)
+            .filter(|(_, l)| matches!(l.kind, LayoutKind::Submap { .. }))
+            .filter(|(s, l)| {
+                meshc::solution::submap::submap_layout(&r.model, s, l, &assignment.values).is_ok()
+            })
+            .map(|(s, l)| (s.clone(), l.clone()))
+            .collect();
+        if submaps.is_empty() {
+            continue;
+        }
+        let stem = path.file_stem().unwrap().to_string_lossy().to_string();
+        let out = dir.path().join(format!("{stem}.geo"));
+        let (reference, stats) = mesh_and_check_curves(&python, &path, &out);
+        for (surface, layout) in &submaps {
+            let patches =
+                check_submap(&reference, surface, layout, &stats, &stem).expect("laid out");
+            let example = path.starts_with(root().join("examples"));
+            for &(a, b, sj) in &patches {
+                eprintln!(
+                    "{stem}/{}: patch {a} x {b}, gmsh minSJ {sj:.3}",
+                    surface.name
+                );
+                if example {
+                    assert!(sj >= 0.3, "{stem}/{}: {patches:?}", surface.name);
+                }
+            }
+            patched.push(format!("{stem}/{}", surface.name));
+        }
+    }
+    for expected in [
+        "heat-sink/sink",
+        "l-block/front",
+        "l-block/back",
+        "submap-square-hole/frame",
+        "submap-sides-json/frame",
+    ] {
+        assert!(
+            patched.iter().any(|p| p == expected),
+            "{expected} not in {patched:?}"
+        );
+    }
 }
 
 /// The worst quad a mapped surface may have, as gmsh's minSICN and as the sine of its worst

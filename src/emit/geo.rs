@@ -31,6 +31,11 @@
 //!   are cut on the nodes where the quads meet, like corners on mesh nodes, and its
 //!   `Physical Surface` (and any `Surface Loop`) lists the three; blossom left triangles on
 //!   such surfaces;
+//! * a submapped surface whose (i, j) layout cuts into rectangles
+//!   ([`solution::submap`](crate::solution::submap)) is written as one transfinite
+//!   `Plane Surface` per rectangle: each cut a `Line` (cut again where another cut ends on it
+//!   or a rectangle has a corner), its boundary curves cut at the rectangles' corners like
+//!   corners on mesh nodes, and its `Physical Surface` lists them all;
 //! * `Physical Curve("name")` and `Physical Surface("name")` name every curve and surface.
 //!
 //! gmsh meshes a `Transfinite Surface` by transfinite (Coons) interpolation of its four sides
@@ -44,6 +49,9 @@ use crate::intervals::Assignment;
 use crate::model::geometry::{add, distance, rotate, scale, Shape, Vec3};
 use crate::model::{CurveId, Model, Surface};
 use crate::solution::preview::{one_disk_for_gmsh, triangle_split, TriangleSplit};
+use crate::solution::submap::{
+    submap_geometry, submap_layout, PatchNode, PatchPiece, SubmapGeometry, SubmapLayout,
+};
 use crate::solution::{layout_of_surface, surface_sides, CornerAt};
 use std::collections::{BTreeMap, BTreeSet};
 use std::f64::consts::PI;
@@ -554,6 +562,199 @@ fn write_triangle(
     }
 }
 
+/// How a submapped surface's patches are written: per cut, the nodes it is cut at (its ends,
+/// where another cut ends on it, a patch corner on it); per patch, its loop as (gmsh pieces of
+/// boundary curves, signed) or (cut, from node, to node) stretches between those nodes.
+struct SubmapPlan {
+    cut_splits: Vec<BTreeSet<i64>>,
+    loops: Vec<Vec<LoopPart>>,
+}
+
+enum LoopPart {
+    Curve(i64),
+    Cut { cut: usize, from: i64, to: i64 },
+}
+
+/// The gmsh pieces of `curve` from node `from` to node `to` (signed, in walking order), or
+/// `None` when the curve is not cut at both.
+fn curve_stretch(curves: &[Written], curve: CurveId, from: i64, to: i64) -> Option<Vec<i64>> {
+    let w = curves.get(curve.0)?;
+    let (lo, hi) = (from.min(to), from.max(to));
+    let mut at = 0;
+    let mut out = Vec::new();
+    let (mut starts, mut ends) = (false, false);
+    for &(t, n) in &w.pieces {
+        if at >= lo && at + n <= hi {
+            starts |= at == lo;
+            ends |= at + n == hi;
+            out.push(t as i64);
+        }
+        at += n;
+    }
+    if !starts || !ends {
+        return None;
+    }
+    if from > to {
+        out.reverse();
+        out.iter_mut().for_each(|t| *t = -*t);
+    }
+    Some(out)
+}
+
+/// The [`SubmapPlan`] of a laid-out submap, or `None` when a patch side does not start and end
+/// where the curves were cut (then the surface is written unstructured).
+fn plan_submap(layout: &SubmapLayout, curves: &[Written]) -> Option<SubmapPlan> {
+    if layout.patches.is_empty() {
+        return None;
+    }
+    let mut cut_splits: Vec<BTreeSet<i64>> = layout
+        .cuts
+        .iter()
+        .map(|c| BTreeSet::from([0, c.intervals]))
+        .collect();
+    let on_cuts = layout
+        .patches
+        .iter()
+        .flat_map(|p| p.corners.iter())
+        .chain(layout.cuts.iter().map(|c| &c.end));
+    for n in on_cuts {
+        if let PatchNode::Cut { cut, node } = *n {
+            cut_splits.get_mut(cut)?.insert(node);
+        }
+    }
+    let mut loops = Vec::with_capacity(layout.patches.len());
+    for p in &layout.patches {
+        let mut parts = Vec::new();
+        for piece in p.sides.iter().flat_map(|s| &s.pieces) {
+            match *piece {
+                PatchPiece::Boundary(ref b) => parts.extend(
+                    curve_stretch(curves, b.curve, b.from_node, b.to_node)?
+                        .into_iter()
+                        .map(LoopPart::Curve),
+                ),
+                PatchPiece::Cut {
+                    cut,
+                    from_node,
+                    to_node,
+                } => {
+                    let splits = cut_splits.get(cut)?;
+                    if !splits.contains(&from_node) || !splits.contains(&to_node) {
+                        return None;
+                    }
+                    parts.push(LoopPart::Cut {
+                        cut,
+                        from: from_node,
+                        to: to_node,
+                    });
+                }
+            }
+        }
+        loops.push(parts);
+    }
+    Some(SubmapPlan { cut_splits, loops })
+}
+
+/// Write a laid-out submap as one transfinite surface per patch with gmsh surface tags `tags`
+/// (the first is the model surface's own): the cuts as `Line`s between their split points,
+/// then per patch its `Curve Loop`, `Plane Surface`, `Transfinite Surface` on its four corners
+/// and `Recombine Surface`.
+fn write_submap(
+    geo: &mut Geo,
+    surface: &Surface,
+    (layout, geometry): (&SubmapLayout, &SubmapGeometry),
+    plan: &SubmapPlan,
+    curves: &[Written],
+    tags: &[usize],
+) {
+    let _ = writeln!(
+        geo.out,
+        "// surface {}: submap, as {} transfinite patches between {} cuts",
+        surface.name,
+        layout.patches.len(),
+        layout.cuts.len()
+    );
+    let boundary_point = |at: &CornerAt| match *at {
+        CornerAt::Vertex(v) => v.0 + 1,
+        CornerAt::Node { curve, node } => curves
+            .get(curve.0)
+            .and_then(|w| w.points.get(&node).copied())
+            .unwrap_or(0),
+    };
+    // Per cut, the point at each split node, and its lines (from node, to node, tag).
+    let mut points: Vec<BTreeMap<i64, usize>> = Vec::with_capacity(layout.cuts.len());
+    let mut lines: Vec<Vec<(i64, i64, usize)>> = Vec::with_capacity(layout.cuts.len());
+    for (c, cut) in layout.cuts.iter().enumerate() {
+        let mut at = BTreeMap::new();
+        for &k in &plan.cut_splits[c] {
+            let end = |n: &PatchNode, points: &[BTreeMap<i64, usize>]| match n {
+                PatchNode::Boundary(b) => boundary_point(b),
+                PatchNode::Cut { cut, node } => points
+                    .get(*cut)
+                    .and_then(|p| p.get(node).copied())
+                    .unwrap_or(0),
+            };
+            let tag = if k == 0 {
+                end(&cut.start, &points)
+            } else if k == cut.intervals {
+                end(&cut.end, &points)
+            } else {
+                geo.point(geometry.cut_points[c][k as usize])
+            };
+            at.insert(k, tag);
+        }
+        let splits: Vec<i64> = plan.cut_splits[c].iter().copied().collect();
+        let mut own = Vec::new();
+        for w in splits.windows(2) {
+            let t = geo.curve();
+            let _ = writeln!(geo.out, "Line({t}) = {{{}, {}}};", at[&w[0]], at[&w[1]]);
+            let _ = writeln!(geo.out, "Transfinite Curve {{{t}}} = {};", w[1] - w[0] + 1);
+            own.push((w[0], w[1], t));
+        }
+        points.push(at);
+        lines.push(own);
+    }
+    for ((patch, parts), &tag) in layout.patches.iter().zip(&plan.loops).zip(tags) {
+        let mut loop_tags: Vec<i64> = Vec::new();
+        for part in parts {
+            match *part {
+                LoopPart::Curve(t) => loop_tags.push(t),
+                LoopPart::Cut { cut, from, to } => {
+                    let (lo, hi) = (from.min(to), from.max(to));
+                    let mut run: Vec<i64> = lines[cut]
+                        .iter()
+                        .filter(|&&(a, b, _)| a >= lo && b <= hi)
+                        .map(|&(_, _, t)| t as i64)
+                        .collect();
+                    if from > to {
+                        run.reverse();
+                        run.iter_mut().for_each(|t| *t = -*t);
+                    }
+                    loop_tags.extend(run);
+                }
+            }
+        }
+        let corner_points: Vec<usize> = patch
+            .corners
+            .iter()
+            .map(|c| match c {
+                PatchNode::Boundary(b) => boundary_point(b),
+                PatchNode::Cut { cut, node } => points[*cut].get(node).copied().unwrap_or(0),
+            })
+            .collect();
+        let l = geo.next_loop;
+        geo.next_loop += 1;
+        let (a, b) = patch.size();
+        let _ = writeln!(geo.out, "Curve Loop({l}) = {{{}}};", list(&loop_tags));
+        let _ = writeln!(geo.out, "Plane Surface({tag}) = {{{l}}};");
+        let _ = writeln!(
+            geo.out,
+            "Transfinite Surface {{{tag}}} = {{{}}}; // {a} x {b}",
+            list(corner_points)
+        );
+        let _ = writeln!(geo.out, "Recombine Surface {{{tag}}};");
+    }
+}
+
 /// The `.geo` script as text (for tests and small models; the CLI streams with [`write`]).
 pub fn render(
     model: &Model,
@@ -591,9 +792,33 @@ pub fn write(
         .zip(&layouts)
         .map(|(surface, layout)| triangle_split(model, corners, (surface, (*layout)?), assignment))
         .collect();
+    let submaps: Vec<Option<(SubmapLayout, SubmapGeometry)>> = model
+        .surfaces
+        .iter()
+        .zip(&layouts)
+        .map(|(surface, layout)| {
+            let l = submap_layout(model, surface, (*layout)?, &assignment.values).ok()?;
+            let g = submap_geometry(model, surface, &l, &assignment.values)?;
+            Some((l, g))
+        })
+        .collect();
     let mut cuts = vec![BTreeSet::new(); model.curves.len()];
     let split_points = triangles.iter().flatten().flat_map(|t| t.splits.iter());
-    for at in node_corners.iter().flatten().flatten().chain(split_points) {
+    let patch_corners = submaps
+        .iter()
+        .flatten()
+        .flat_map(|(l, _)| l.patches.iter().flat_map(|p| p.corners.iter()))
+        .filter_map(|c| match c {
+            PatchNode::Boundary(at) => Some(at),
+            PatchNode::Cut { .. } => None,
+        });
+    for at in node_corners
+        .iter()
+        .flatten()
+        .flatten()
+        .chain(split_points)
+        .chain(patch_corners)
+    {
         if let CornerAt::Node { curve, node } = at {
             if let Some(cut) = cuts.get_mut(curve.0) {
                 cut.insert(*node);
@@ -631,6 +856,16 @@ pub fn write(
                     [tag, extra[0], extra[1]],
                 );
                 surface_tags[s] = vec![tag, extra[0], extra[1]];
+                continue;
+            }
+        }
+        if let Some((l, g)) = &submaps[s] {
+            if let Some(plan) = plan_submap(l, &curves) {
+                let mut tags = vec![tag];
+                tags.extend(next_surface..next_surface + l.patches.len() - 1);
+                next_surface += l.patches.len() - 1;
+                write_submap(&mut geo, surface, (l, g), &plan, &curves, &tags);
+                surface_tags[s] = tags;
                 continue;
             }
         }
@@ -787,7 +1022,7 @@ fn write_transfinite(
         LayoutKind::Submap { .. } => {
             let _ = writeln!(
                 geo.out,
-                "// submapped in meshc: gmsh meshes it unstructured with the same counts"
+                "// submapped in meshc, but its (i, j) layout cuts into no rectangles: gmsh meshes it unstructured with the same counts"
             );
         }
         LayoutKind::Triangle { .. } | LayoutKind::Pave => {}

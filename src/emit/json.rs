@@ -10,6 +10,7 @@ use crate::corners::{Corners, LayoutKind};
 use crate::diagnostic::JsonDiagnostic;
 use crate::intervals::Assignment;
 use crate::model::Model;
+use crate::solution::submap::{submap_geometry, submap_layout, PatchNode, PatchPiece, SubmapPatch};
 use crate::solution::{
     layouts, preview, submap_sides, submap_vertex_types, surface_sides, CornerAt, SideOut,
 };
@@ -136,9 +137,63 @@ struct SurfaceJson<'a> {
     /// Submap only: per loop, the type of each vertex in walking order.
     #[serde(skip_serializing_if = "Option::is_none")]
     vertex_types: Option<Vec<Vec<VertexTypeJson<'a>>>>,
+    /// Submap only: the rectangles its cuts leave (`solution::submap`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    patches: Option<Vec<PatchJson<'a>>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    cuts: Option<Vec<CutJson<'a>>>,
+    /// Submap only, when it has no patches: why.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    no_patches: Option<&'static str>,
     /// For surfaces with preview grids.
     #[serde(skip_serializing_if = "Option::is_none")]
     quality: Option<QualityJson>,
+}
+
+/// A node of a submap patch: a vertex, a curve's mesh node, or a cut's.
+#[derive(Serialize)]
+#[serde(untagged)]
+enum NodeJson<'a> {
+    Vertex { vertex: &'a str },
+    Node { curve: &'a str, node: i64 },
+    Cut { cut: usize, node: i64 },
+}
+
+#[derive(Serialize)]
+#[serde(untagged)]
+enum PatchPieceJson<'a> {
+    Curve(PieceJson<'a>),
+    Cut {
+        cut: usize,
+        from_node: i64,
+        to_node: i64,
+    },
+}
+
+#[derive(Serialize)]
+struct PatchSideJson<'a> {
+    intervals: i64,
+    pieces: Vec<PatchPieceJson<'a>>,
+}
+
+#[derive(Serialize)]
+struct PatchJson<'a> {
+    i: [i64; 2],
+    j: [i64; 2],
+    corners: Vec<NodeJson<'a>>,
+    sides: Vec<PatchSideJson<'a>>,
+}
+
+#[derive(Serialize)]
+struct CutJson<'a> {
+    from: NodeJson<'a>,
+    to: NodeJson<'a>,
+    direction: &'static str,
+    intervals: i64,
+    /// The end points in (i, j).
+    ij: [[i64; 2]; 2],
+    /// The end points in space.
+    points: [[f64; 3]; 2],
 }
 
 #[derive(Serialize)]
@@ -200,6 +255,55 @@ fn side_json<'a>(
     }
 }
 
+fn node_json<'a>(model: &'a Model, node: &PatchNode) -> NodeJson<'a> {
+    match *node {
+        PatchNode::Boundary(CornerAt::Vertex(v)) => NodeJson::Vertex {
+            vertex: &model.vertex(v).name,
+        },
+        PatchNode::Boundary(CornerAt::Node { curve, node }) => NodeJson::Node {
+            curve: &model.curve(curve).name,
+            node,
+        },
+        PatchNode::Cut { cut, node } => NodeJson::Cut { cut, node },
+    }
+}
+
+fn patch_json<'a>(model: &'a Model, p: &SubmapPatch) -> PatchJson<'a> {
+    PatchJson {
+        i: [p.lo.0, p.hi.0],
+        j: [p.lo.1, p.hi.1],
+        corners: p.corners.iter().map(|c| node_json(model, c)).collect(),
+        sides: p
+            .sides
+            .iter()
+            .map(|s| PatchSideJson {
+                intervals: s.intervals,
+                pieces: s
+                    .pieces
+                    .iter()
+                    .map(|piece| match piece {
+                        PatchPiece::Boundary(b) => PatchPieceJson::Curve(PieceJson {
+                            curve: &model.curve(b.curve).name,
+                            reversed: b.reversed,
+                            from_node: b.from_node,
+                            to_node: b.to_node,
+                        }),
+                        &PatchPiece::Cut {
+                            cut,
+                            from_node,
+                            to_node,
+                        } => PatchPieceJson::Cut {
+                            cut,
+                            from_node,
+                            to_node,
+                        },
+                    })
+                    .collect(),
+            })
+            .collect(),
+    }
+}
+
 /// The document for a solved model (status `solved` or `time_limit`), with the quality of
 /// every surface that has preview grids ([`preview::surface_quality`]).
 pub fn solved(
@@ -222,6 +326,17 @@ fn surface_json<'a>(
     (surface, layout): (&'a crate::model::Surface, &'a crate::corners::Layout),
 ) -> SurfaceJson<'a> {
     let (corner_list, sides) = surface_sides(model, corners, surface, layout, &assignment.values);
+    let values = &assignment.values;
+    let (submap, no_patches) = match &layout.kind {
+        LayoutKind::Submap { .. } => match submap_layout(model, surface, layout, values) {
+            Ok(l) => {
+                let g = submap_geometry(model, surface, &l, values);
+                (Some((l, g)), None)
+            }
+            Err(why) => (None, Some(why.as_str())),
+        },
+        _ => (None, None),
+    };
     SurfaceJson {
         name: &surface.name,
         scheme: layout.scheme.as_str(),
@@ -261,6 +376,28 @@ fn surface_json<'a>(
                 })
                 .collect()
         }),
+        patches: submap
+            .as_ref()
+            .map(|(l, _)| l.patches.iter().map(|p| patch_json(model, p)).collect()),
+        cuts: submap.as_ref().map(|(l, g)| {
+            l.cuts
+                .iter()
+                .enumerate()
+                .map(|(k, c)| CutJson {
+                    from: node_json(model, &c.start),
+                    to: node_json(model, &c.end),
+                    direction: c.direction.as_str(),
+                    intervals: c.intervals,
+                    ij: [[c.from.0, c.from.1], [c.to.0, c.to.1]],
+                    points: g
+                        .as_ref()
+                        .and_then(|g| g.cut_points.get(k))
+                        .and_then(|p| Some([*p.first()?, *p.last()?]))
+                        .unwrap_or([[f64::NAN; 3]; 2]),
+                })
+                .collect()
+        }),
+        no_patches,
         quality: preview::surface_quality(model, corners, (surface, layout), assignment).map(|q| {
             QualityJson {
                 min_scaled_jacobian: q.min_scaled_jacobian,

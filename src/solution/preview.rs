@@ -9,9 +9,11 @@
 //!
 //! A surface is previewed when gmsh maps it from the `.geo` export: scheme `map` (corners on
 //! vertices or on mesh nodes) or `triangle` (three quads meeting at a centre), one loop and no
-//! curve walked twice ([`one_disk_for_gmsh`]).
+//! curve walked twice ([`one_disk_for_gmsh`]); or `submap` when its logical layout cuts into
+//! rectangles ([`submap_patches`]), holes included.
 
 use super::sides::{surface_sides, CornerAt};
+use super::submap::{submap_geometry, submap_layout};
 use crate::corners::tfi::{self, CellQuality};
 use crate::corners::tfi::{boundary_nodes, Plane};
 use crate::corners::{Corners, Layout, LayoutKind};
@@ -199,7 +201,7 @@ pub fn no_grid_reason(surface: &Surface, layout: &Layout) -> &'static str {
             "mapped, but holes or cuts: gmsh meshes it unstructured"
         }
         LayoutKind::Map { .. } | LayoutKind::NodeMap { .. } => "its corners make no grid",
-        LayoutKind::Submap { .. } => "submapped: no single grid",
+        LayoutKind::Submap { .. } => "submapped, but its (i, j) layout cuts into no rectangles",
         LayoutKind::Triangle { .. } if !one_disk_for_gmsh(surface) => {
             "triangle, but holes or cuts: gmsh meshes it unstructured"
         }
@@ -260,8 +262,34 @@ pub fn triangle_patches(
     Some(patches)
 }
 
+/// The mapped patches of a submapped surface ([`submap_layout`], one per rectangle, their cut
+/// sides straight with evenly spaced nodes as gmsh meshes them from the `.geo` export), or
+/// `None` when it has no layout.
+pub fn submap_patches(
+    model: &Model,
+    (surface, layout): (&Surface, &Layout),
+    assignment: &Assignment,
+) -> Option<Vec<MappedPatch>> {
+    let values = &assignment.values;
+    let rectangles = submap_layout(model, surface, layout, values).ok()?;
+    let geometry = submap_geometry(model, surface, &rectangles, values)?;
+    Some(
+        geometry
+            .patches
+            .into_iter()
+            .map(|p| MappedPatch {
+                nodes: p.nodes,
+                lengths: Vec::new(),
+                corners: p.corners,
+                plane: geometry.plane,
+            })
+            .collect(),
+    )
+}
+
 /// Every structured patch gmsh meshes a surface with from the `.geo` export: one for a map
-/// ([`mapped_patch`]), three for a triangle ([`triangle_patches`]), none for the others.
+/// ([`mapped_patch`]), three for a triangle ([`triangle_patches`]), one per rectangle for a
+/// submap ([`submap_patches`]), none for the others.
 pub fn surface_patches(
     model: &Model,
     corners: &Corners,
@@ -272,6 +300,7 @@ pub fn surface_patches(
         LayoutKind::Triangle { .. } => {
             triangle_patches(model, corners, surface, assignment).unwrap_or_default()
         }
+        LayoutKind::Submap { .. } => submap_patches(model, surface, assignment).unwrap_or_default(),
         _ => mapped_patch(model, corners, surface, assignment)
             .into_iter()
             .collect(),

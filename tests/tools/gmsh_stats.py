@@ -5,11 +5,14 @@ Usage: gmsh_stats.py FILE.geo [3]
 
 Prints {"warnings": [...], "errors": [...], "curves": {name: {"nodes": n, "elements": e}},
 "curve_entities": {tag: {"nodes": n, "elements": e}},
-"surfaces": {name: {"quads": q, "triangles": t, "other": o, "nodes": n,
+"surface_entities": {tag: {"quads": q, "triangles": t, "nodes": n, "interior_valence": {...},
+"min_sj": j}},
+"surfaces": {name: {"entities": [tags], "quads": q, "triangles": t, "other": o, "nodes": n,
 "interior_valence": {...}, "min_sicn": m, "inverted": k, "min_corner_sine": c,
 "folded": f, "min_sj": j, "mean_sj": s}}},
 keyed by the names of the file's physical groups (`curve_entities`: every gmsh curve, by tag,
-so the pieces of one named curve can be checked one by one). Node counts include the entity's boundary
+so the pieces of one named curve can be checked one by one; `surface_entities`: every gmsh
+surface, by tag, so the patches of one named surface can be checked one by one). Node counts include the entity's boundary
 (a curve of n intervals has n + 1 nodes). `interior_valence` counts the interior nodes of a
 surface by how many of its elements meet there (a structured grid has only 4). `min_sicn` is
 the smallest of gmsh's `minSICN` element qualities (signed inverse condition number: 1 for a
@@ -74,7 +77,14 @@ def main() -> int:
     gmsh.initialize(["gmsh", "-nopopup"], readConfigFiles=False)
     gmsh.option.setNumber("General.Terminal", 0)
     gmsh.logger.start()
-    result = {"warnings": [], "errors": [], "curves": {}, "curve_entities": {}, "surfaces": {}}
+    result = {
+        "warnings": [],
+        "errors": [],
+        "curves": {},
+        "curve_entities": {},
+        "surface_entities": {},
+        "surfaces": {},
+    }
     if dimension == 3:
         result["volumes"] = {}
     try:
@@ -93,6 +103,31 @@ def main() -> int:
         types, _, conn = gmsh.model.mesh.getElements(1, tag)
         lines = sum(len(c) // 2 for t, c in zip(types, conn) if int(t) == LINE)
         result["curve_entities"][str(tag)] = {"nodes": len(set(node_tags)), "elements": lines}
+    for _, tag in gmsh.model.getEntities(2):
+        node_tags, _, _ = gmsh.model.mesh.getNodes(2, tag, includeBoundary=True)
+        types, tags, conn = gmsh.model.mesh.getElements(2, tag)
+        counts = Counter()
+        own_tags = []
+        on_boundary = set()
+        for bdim, btag in gmsh.model.getBoundary([(2, tag)], oriented=False):
+            bn, _, _ = gmsh.model.mesh.getNodes(bdim, abs(btag), includeBoundary=True)
+            on_boundary.update(int(n) for n in bn)
+        valence = Counter()
+        for t, e, c in zip(types, tags, conn):
+            per = gmsh.model.mesh.getElementProperties(t)[3]
+            counts[int(t)] += len(c) // per
+            own_tags.extend(int(x) for x in e)
+            for n in c:
+                if int(n) not in on_boundary:
+                    valence[int(n)] += 1
+        jacobians = list(gmsh.model.mesh.getElementQualities(own_tags, "minSJ")) if own_tags else []
+        result["surface_entities"][str(tag)] = {
+            "quads": counts[QUAD],
+            "triangles": counts[TRIANGLE],
+            "nodes": len(set(int(n) for n in node_tags)),
+            "interior_valence": {str(k): v for k, v in sorted(Counter(valence.values()).items())},
+            "min_sj": min(jacobians) if jacobians else None,
+        }
     for dim, tag in gmsh.model.getPhysicalGroups():
         name = gmsh.model.getPhysicalName(dim, tag)
         nodes = set()
@@ -140,6 +175,7 @@ def main() -> int:
                 else []
             )
             result["surfaces"][name] = {
+                "entities": sorted(int(e) for e in gmsh.model.getEntitiesForPhysicalGroup(dim, tag)),
                 "min_sj": min(jacobians) if jacobians else None,
                 "mean_sj": sum(jacobians) / len(jacobians) if jacobians else None,
                 "min_sicn": round(min(qualities), 4) if qualities else None,
