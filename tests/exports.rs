@@ -647,6 +647,7 @@ fn gmsh_meshes_every_submap_as_its_structured_patches() {
         "l-block/back",
         "submap-square-hole/frame",
         "submap-sides-json/frame",
+        "submap-u-slanted/u_plate",
     ] {
         assert!(
             patched.iter().any(|p| p == expected),

@@ -182,6 +182,9 @@ struct PatchJson<'a> {
     j: [i64; 2],
     corners: Vec<NodeJson<'a>>,
     sides: Vec<PatchSideJson<'a>>,
+    /// The patch's own grid, as `quality` for a map.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    quality: Option<QualityJson>,
 }
 
 #[derive(Serialize)]
@@ -255,6 +258,15 @@ fn side_json<'a>(
     }
 }
 
+fn quality_json(q: crate::corners::tfi::CellQuality) -> QualityJson {
+    QualityJson {
+        min_scaled_jacobian: q.min_scaled_jacobian,
+        mean_scaled_jacobian: q.mean_scaled_jacobian,
+        inverted: q.inverted,
+        cells: q.cells,
+    }
+}
+
 fn node_json<'a>(model: &'a Model, node: &PatchNode) -> NodeJson<'a> {
     match *node {
         PatchNode::Boundary(CornerAt::Vertex(v)) => NodeJson::Vertex {
@@ -268,8 +280,13 @@ fn node_json<'a>(model: &'a Model, node: &PatchNode) -> NodeJson<'a> {
     }
 }
 
-fn patch_json<'a>(model: &'a Model, p: &SubmapPatch) -> PatchJson<'a> {
+fn patch_json<'a>(
+    model: &'a Model,
+    p: &SubmapPatch,
+    quality: Option<crate::corners::tfi::CellQuality>,
+) -> PatchJson<'a> {
     PatchJson {
+        quality: quality.map(quality_json),
         i: [p.lo.0, p.hi.0],
         j: [p.lo.1, p.hi.1],
         corners: p.corners.iter().map(|c| node_json(model, c)).collect(),
@@ -376,9 +393,19 @@ fn surface_json<'a>(
                 })
                 .collect()
         }),
-        patches: submap
-            .as_ref()
-            .map(|(l, _)| l.patches.iter().map(|p| patch_json(model, p)).collect()),
+        patches: submap.as_ref().map(|(l, g)| {
+            l.patches
+                .iter()
+                .enumerate()
+                .map(|(k, p)| {
+                    let quality = g
+                        .as_ref()
+                        .and_then(|g| g.patches.get(k))
+                        .and_then(|n| crate::corners::tfi::quality(&n.nodes, n.corners));
+                    patch_json(model, p, quality)
+                })
+                .collect()
+        }),
         cuts: submap.as_ref().map(|(l, g)| {
             l.cuts
                 .iter()
@@ -398,14 +425,8 @@ fn surface_json<'a>(
                 .collect()
         }),
         no_patches,
-        quality: preview::surface_quality(model, corners, (surface, layout), assignment).map(|q| {
-            QualityJson {
-                min_scaled_jacobian: q.min_scaled_jacobian,
-                mean_scaled_jacobian: q.mean_scaled_jacobian,
-                inverted: q.inverted,
-                cells: q.cells,
-            }
-        }),
+        quality: preview::surface_quality(model, corners, (surface, layout), assignment)
+            .map(quality_json),
     }
 }
 

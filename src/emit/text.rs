@@ -207,6 +207,7 @@ fn quality_table(model: &Model, corners: &Corners, assignment: &Assignment) -> S
     ]];
     for (surface, layout) in layouts(model, corners) {
         let quality = preview::surface_quality(model, corners, (surface, layout), assignment);
+        let patches = preview::submap_patch_qualities(model, (surface, layout), assignment);
         rows.push(match quality {
             Some(q) => vec![
                 surface.name.to_string(),
@@ -224,6 +225,16 @@ fn quality_table(model: &Model, corners: &Corners, assignment: &Assignment) -> S
                 preview::no_grid_reason(surface, layout).to_string(),
             ],
         });
+        // A submap's patches one by one, each measured like a map.
+        for (k, ((a, b), q)) in patches.iter().enumerate() {
+            rows.push(vec![
+                format!("  patch {} ({a}×{b})", k + 1),
+                q.cells.to_string(),
+                format!("{:.3}", q.min_scaled_jacobian),
+                format!("{:.3}", q.mean_scaled_jacobian),
+                q.inverted.to_string(),
+            ]);
+        }
     }
     format!(
         "\nquality of the preview grids (scaled Jacobian of each cell as gmsh's minSJ)\n{}",

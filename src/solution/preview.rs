@@ -287,6 +287,24 @@ pub fn submap_patches(
     )
 }
 
+/// The quality of each patch of a submapped surface ([`submap_patches`]), in the layout's
+/// order, with its (i, j) size; empty when it has none.
+pub fn submap_patch_qualities(
+    model: &Model,
+    surface: (&Surface, &Layout),
+    assignment: &Assignment,
+) -> Vec<((i64, i64), CellQuality)> {
+    submap_patches(model, surface, assignment)
+        .unwrap_or_default()
+        .iter()
+        .filter_map(|p| {
+            let a = p.corners[1] - p.corners[0];
+            let b = p.corners[2] - p.corners[1];
+            Some(((a, b), tfi::quality(&p.nodes, p.corners)?))
+        })
+        .collect()
+}
+
 /// Every structured patch gmsh meshes a surface with from the `.geo` export: one for a map
 /// ([`mapped_patch`]), three for a triangle ([`triangle_patches`]), one per rectangle for a
 /// submap ([`submap_patches`]), none for the others.
