@@ -44,6 +44,10 @@ pub type Lattice = (i64, i64);
 /// At most this many distinct coordinates per axis (the grid of cells is their product).
 const MAX_COORDINATES: usize = 2048;
 
+/// At most this many boundary nodes, and as many cut nodes, per surface (each is held in a
+/// map from its lattice point).
+const MAX_NODES: i64 = 4_000_000;
+
 /// A node of a patch: on the boundary (a vertex or a curve's node), or on a cut.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum PatchNode {
@@ -137,7 +141,7 @@ pub enum NoLayout {
     Open,
     /// The loops' logical polygons are not one simple region (touching, crossing, a slit).
     NotSimple,
-    /// More distinct coordinates than [`MAX_COORDINATES`].
+    /// More distinct coordinates than [`MAX_COORDINATES`], or more nodes than [`MAX_NODES`].
     TooLarge,
 }
 
@@ -313,6 +317,9 @@ fn walks(surface: &Surface, layout: &Layout, values: &[i64]) -> Result<Vec<LoopW
     }
     if out.len() != surface.holes.len() + 1 {
         return Err(NoLayout::Degenerate);
+    }
+    if out.iter().map(|w| w.total).sum::<i64>() > MAX_NODES {
+        return Err(NoLayout::TooLarge);
     }
     Ok(out)
 }
@@ -703,6 +710,7 @@ fn trace_cuts(
     origins: &[Lattice],
 ) -> Result<Vec<Cut>, NoLayout> {
     let mut cuts: Vec<Cut> = Vec::new();
+    let mut cut_nodes = 0;
     for (w, &o) in nodes.walks.iter().zip(origins) {
         let vs = vertices(w, o);
         for k in 0..vs.len() {
@@ -750,6 +758,10 @@ fn trace_cuts(
             let to_point = (cells.xs[to.0 as usize], cells.ys[to.1 as usize]);
             let id = cuts.len();
             let intervals = (to_point.0 - vs[k].0).abs() + (to_point.1 - vs[k].1).abs();
+            cut_nodes += intervals;
+            if cut_nodes > MAX_NODES {
+                return Err(NoLayout::TooLarge);
+            }
             let end = nodes.node(to_point).ok_or(NoLayout::NotSimple)?;
             let start = nodes.node(vs[k]).ok_or(NoLayout::NotSimple)?;
             let (di, dj) = step(direction);
@@ -1108,12 +1120,14 @@ mod tests {
                     },
                     Some(&PatchPiece::Cut {
                         cut: c2, from_node, ..
-                    }) => match c {
-                        PatchNode::Cut { cut, node } => *cut == c2 && *node == from_node,
-                        PatchNode::Boundary(_) => {
-                            from_node == 0 || from_node == l.cuts[c2].intervals
-                        }
-                    },
+                    }) => {
+                        // On the cut itself, or at one of its ends (which names the node it
+                        // starts or stops at: the boundary or an earlier cut).
+                        let cut = &l.cuts[c2];
+                        matches!(c, PatchNode::Cut { cut, node } if *cut == c2 && *node == from_node)
+                            || (from_node == 0 && *c == cut.start)
+                            || (from_node == cut.intervals && *c == cut.end)
+                    }
                     None => false,
                 };
                 assert!(first, "{what}: corner {k} {c:?} of {p:?}");
@@ -1173,6 +1187,114 @@ mod tests {
             without,
             vec!["w0403-deep-notch: u_plate: NotSimple".to_string()]
         );
+    }
+
+    /// A `.mesh` text of a column polygon: column k spans `widths[k]` in x and `[bottom[k],
+    /// top[k]]` in y (consecutive columns overlap in y), every curve hard-set to its length,
+    /// and a rectangular hole one unit inside each column wide and tall enough when `holes`.
+    fn columns(widths: &[i64], bottom: &[i64], top: &[i64], holes: bool) -> String {
+        let mut points: Vec<(i64, i64)> = Vec::new();
+        let mut x = 0;
+        // Along the bottom, left to right, then the top right to left.
+        for (k, &w) in widths.iter().enumerate() {
+            points.push((x, bottom[k]));
+            points.push((x + w, bottom[k]));
+            x += w;
+        }
+        for k in (0..widths.len()).rev() {
+            points.push((x, top[k]));
+            points.push((x - widths[k], top[k]));
+            x -= widths[k];
+        }
+        points.dedup();
+        if points.first() == points.last() {
+            points.pop();
+        }
+        let mut text = String::new();
+        let mut loop_of = |name: &str, points: &[(i64, i64)], text: &mut String| -> String {
+            let mut names = Vec::new();
+            for (k, p) in points.iter().enumerate() {
+                text.push_str(&format!(
+                    "vertex {name}v{k} ({}, {})
+",
+                    p.0, p.1
+                ));
+            }
+            for k in 0..points.len() {
+                let (p, q) = (points[k], points[(k + 1) % points.len()]);
+                let n = (q.0 - p.0).abs() + (q.1 - p.1).abs();
+                let next = (k + 1) % points.len();
+                text.push_str(&format!(
+                    "curve {name}c{k} {name}v{k} -> {name}v{next} hard {n}
+"
+                ));
+                names.push(format!("{name}c{k}"));
+            }
+            names.join(" ")
+        };
+        // Drop the vertices inside straight runs (a column as tall as the next).
+        let straight = |ps: &[(i64, i64)]| -> Vec<(i64, i64)> {
+            let n = ps.len();
+            (0..n)
+                .filter(|&k| {
+                    let (a, b, c) = (ps[(k + n - 1) % n], ps[k], ps[(k + 1) % n]);
+                    (b.0 - a.0) * (c.1 - b.1) - (b.1 - a.1) * (c.0 - b.0) != 0
+                })
+                .map(|k| ps[k])
+                .collect()
+        };
+        let outer = loop_of("o", &straight(&points), &mut text);
+        let mut hole_lines = String::new();
+        if holes {
+            let mut x = 0;
+            for (k, &w) in widths.iter().enumerate() {
+                if w >= 3 && top[k] - bottom[k] >= 3 {
+                    let (x0, x1, y0, y1) = (x + 1, x + w - 1, bottom[k] + 1, top[k] - 1);
+                    let ps = [(x0, y0), (x1, y0), (x1, y1), (x0, y1)];
+                    let names = loop_of(&format!("h{k}"), &ps, &mut text);
+                    hole_lines.push_str(&format!("    hole {names}\n"));
+                }
+                x += w;
+            }
+        }
+        text.push_str(&format!(
+            "surface p submap {{\n    loop {outer}\n{hole_lines}}}\n"
+        ));
+        text
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+        /// Random column polygons, with and without holes, counts equal to their lengths: the
+        /// layout exists, its patches tile the region with equal opposite sides and every
+        /// boundary interval once, and every patch's grid is exact rectangles (minSJ 1).
+        #[test]
+        fn random_column_polygons_tile_exactly(
+            shape in proptest::collection::vec((1i64..5, 0i64..4, 1i64..8), 1..7),
+            holes in proptest::bool::ANY,
+        ) {
+            let widths: Vec<i64> = shape.iter().map(|s| s.0).collect();
+            let bottom: Vec<i64> = shape.iter().map(|s| s.1).collect();
+            let mut top: Vec<i64> = shape.iter().map(|s| s.1 + s.2).collect();
+            // Consecutive columns overlap in y by at least one.
+            for k in 1..top.len() {
+                top[k] = top[k].max(bottom[k - 1] + 1);
+                top[k - 1] = top[k - 1].max(bottom[k] + 1);
+            }
+            let text = columns(&widths, &bottom, &top, holes);
+            let source = crate::source::Source::new("p.mesh", text.clone());
+            let c = crate::compile(&source, &crate::Options::default(), crate::Stage::Intervals);
+            let (m, corners, a) = (c.model.unwrap(), c.corners.unwrap(), c.assignment.unwrap());
+            let (s, l) = crate::solution::layouts(&m, &corners).next().unwrap();
+            let layout = submap_layout(&m, s, l, &a.values)
+                .unwrap_or_else(|e| panic!("{e:?}\n{text}"));
+            check(&m, s, &a.values, &layout, &text);
+            let g = submap_geometry(&m, s, &layout, &a.values).expect("geometry");
+            for n in &g.patches {
+                let q = crate::corners::tfi::quality(&n.nodes, n.corners).unwrap();
+                proptest::prop_assert!((q.min_scaled_jacobian - 1.0).abs() < 1e-9, "{q:?}\n{text}");
+            }
+        }
     }
 
     #[test]
