@@ -1211,7 +1211,7 @@ mod tests {
             points.pop();
         }
         let mut text = String::new();
-        let mut loop_of = |name: &str, points: &[(i64, i64)], text: &mut String| -> String {
+        let loop_of = |name: &str, points: &[(i64, i64)], text: &mut String| -> String {
             let mut names = Vec::new();
             for (k, p) in points.iter().enumerate() {
                 text.push_str(&format!(
