@@ -1359,10 +1359,17 @@ mod tests {
     #[test]
     fn other_volumes_are_written_without_a_transfinite_volume_and_open_ones_not_at_all() {
         let geo = geo_of(&example("l-block"));
+        // The two submapped faces are two patches each (gmsh surfaces 1 and 9, 2 and 10),
+        // all in the shell and in their physical surfaces.
         assert!(
-            geo.contains("Surface Loop(9) = {1, 2, 3, 4, 5, 6, 7, 8};"),
+            geo.contains("Surface Loop(11) = {1, 9, 2, 10, 3, 4, 5, 6, 7, 8};"),
             "{geo}"
         );
+        assert!(
+            geo.contains("Physical Surface(\"front\") = {1, 9};"),
+            "{geo}"
+        );
+        assert!(geo.contains("Transfinite Surface {9} = {13, 4, 5, 6}; // 2 x 4"));
         assert!(geo.contains("// not six mapped faces on eight corners"));
         assert!(!geo.contains("Transfinite Volume"));
         let open = example("box")

@@ -144,8 +144,9 @@ pub fn fold_warnings(model: &Model, corners: &Corners, assignment: &Assignment) 
                  unstructured quads with the same curve counts"
             ),
             _ => format!(
-                "mesh `{name}` with `submap` or `pave` instead of `map`: the export writes \
-                 either as unstructured quads with the same curve counts"
+                "mesh `{name}` with `submap` or `pave` instead of `map`: the export writes a \
+                 submap as structured patches between cuts from its reflex vertices, a pave as \
+                 unstructured quads, with the same curve counts"
             ),
         };
         out.push(
