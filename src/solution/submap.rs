@@ -12,7 +12,8 @@
 //! - **Lattice.** Walking each loop, every mesh node of the boundary gets an integer point
 //!   (i, j): the outer loop starts at (0, 0), each use steps its count in its direction. A hole
 //!   is placed where an affine fit of the outer loop's vertices (logical to plane) puts its
-//!   vertices, rounded. The layout exists only when the loops close and make a simple
+//!   vertices, rounded (or, when that touches the boundary or an earlier hole, at the nearest
+//!   offset within two steps that does not). The layout exists only when the loops close and make a simple
 //!   rectilinear region: every boundary segment walked once with the region on its left, no two
 //!   loops touching, the winding number 0 or 1 everywhere (a reversal vertex, a slit, or counts
 //!   that make the logical polygon touch itself (W0403) give none).
@@ -43,6 +44,9 @@ pub type Lattice = (i64, i64);
 
 /// At most this many distinct coordinates per axis (the grid of cells is their product).
 const MAX_COORDINATES: usize = 2048;
+
+/// How far (in lattice steps, each axis) a hole may move from where the affine fit puts it.
+const HOLE_SEARCH: i64 = 2;
 
 /// At most this many boundary nodes, and as many cut nodes, per surface (each is held in a
 /// map from its lattice point).
@@ -664,7 +668,21 @@ pub fn submap_layout(
         let outer_counts = &walks[0].counts;
         let (_, plane) =
             boundary_nodes(model, surface, outer_counts).ok_or(NoLayout::Degenerate)?;
-        origins.extend(hole_origins(model, surface, &walks, &plane).ok_or(NoLayout::Degenerate)?);
+        let fitted = hole_origins(model, surface, &walks, &plane).ok_or(NoLayout::Degenerate)?;
+        // Each hole where the fit puts it, or, when that touches the boundary or an earlier
+        // hole, the nearest lattice offset (within HOLE_SEARCH) that does not.
+        for (h, &(oi, oj)) in fitted.iter().enumerate() {
+            let mut candidates: Vec<Lattice> = (-HOLE_SEARCH..=HOLE_SEARCH)
+                .flat_map(|di| (-HOLE_SEARCH..=HOLE_SEARCH).map(move |dj| (di, dj)))
+                .collect();
+            candidates.sort_by_key(|&(di, dj)| (di * di + dj * dj, di, dj));
+            let placed = candidates.into_iter().find(|&(di, dj)| {
+                let mut trial = origins.clone();
+                trial.push((oi + di, oj + dj));
+                region(&walks[..h + 2], &trial).is_ok()
+            });
+            origins.push(placed.map_or((oi, oj), |(di, dj)| (oi + di, oj + dj)));
+        }
     }
     let mut cells = region(&walks, &origins)?;
     // Every boundary node's lattice point.
@@ -1295,6 +1313,26 @@ mod tests {
                 proptest::prop_assert!((q.min_scaled_jacobian - 1.0).abs() < 1e-9, "{q:?}\n{text}");
             }
         }
+    }
+
+    #[test]
+    fn a_hole_the_fit_puts_on_the_boundary_moves_one_step_in() {
+        // The hole's left side is 0.4 from the plate's: the affine fit rounds it onto the
+        // plate's left side (i = 0), which would pinch the region; one step right it is free.
+        let text = "vertex a (0, 0)\nvertex b (6, 0)\nvertex c (6, 4)\nvertex d (0, 4)\n\
+                    vertex p (0.4, 1.5)\nvertex q (1.4, 1.5)\nvertex r (1.4, 2.5)\nvertex s (0.4, 2.5)\n\
+                    curve s1 a -> b hard 6\ncurve s2 b -> c hard 4\ncurve s3 c -> d hard 6\n\
+                    curve s4 d -> a hard 4\ncurve h1 p -> q hard 1\ncurve h2 q -> r hard 1\n\
+                    curve h3 r -> s hard 1\ncurve h4 s -> p hard 1\n\
+                    surface p submap { loop s1 s2 s3 s4 hole h1 h2 h3 h4 }\n";
+        let source = crate::source::Source::new("p.mesh", text);
+        let c = crate::compile(&source, &crate::Options::default(), crate::Stage::Intervals);
+        let (m, corners, a) = (c.model.unwrap(), c.corners.unwrap(), c.assignment.unwrap());
+        let (s, l) = crate::solution::layouts(&m, &corners).next().unwrap();
+        let layout = submap_layout(&m, s, l, &a.values).unwrap();
+        check(&m, s, &a.values, &layout, "moved hole");
+        let hole_i = layout.loop_points[1].iter().map(|p| p.0).min();
+        assert_eq!(hole_i, Some(1));
     }
 
     #[test]
