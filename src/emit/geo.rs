@@ -33,8 +33,9 @@
 //!   such surfaces;
 //! * a submapped surface whose (i, j) layout cuts into rectangles
 //!   ([`solution::submap`](crate::solution::submap)) is written as one transfinite
-//!   `Plane Surface` per rectangle: each cut a `Line` (cut again where another cut ends on it
-//!   or a rectangle has a corner), its boundary curves cut at the rectangles' corners like
+//!   `Plane Surface` per rectangle: each cut a `Line`, or a `BSpline` through the points the
+//!   boundary interpolates (tripled, so exactly that polyline), cut again where another cut
+//!   ends on it or a rectangle has a corner, its boundary curves cut at the rectangles' corners like
 //!   corners on mesh nodes, and its `Physical Surface` lists them all;
 //! * `Physical Curve("name")` and `Physical Surface("name")` name every curve and surface.
 //!
@@ -607,21 +608,7 @@ fn plan_submap(layout: &SubmapLayout, curves: &[Written]) -> Option<SubmapPlan> 
     if layout.patches.is_empty() {
         return None;
     }
-    let mut cut_splits: Vec<BTreeSet<i64>> = layout
-        .cuts
-        .iter()
-        .map(|c| BTreeSet::from([0, c.intervals]))
-        .collect();
-    let on_cuts = layout
-        .patches
-        .iter()
-        .flat_map(|p| p.corners.iter())
-        .chain(layout.cuts.iter().map(|c| &c.end));
-    for n in on_cuts {
-        if let PatchNode::Cut { cut, node } = *n {
-            cut_splits.get_mut(cut)?.insert(node);
-        }
-    }
+    let cut_splits = layout.cut_splits();
     let mut loops = Vec::with_capacity(layout.patches.len());
     for p in &layout.patches {
         let mut parts = Vec::new();
@@ -706,7 +693,29 @@ fn write_submap(
         let mut own = Vec::new();
         for w in splits.windows(2) {
             let t = geo.curve();
-            let _ = writeln!(geo.out, "Line({t}) = {{{}, {}}};", at[&w[0]], at[&w[1]]);
+            let (k0, k1) = (w[0] as usize, w[1] as usize);
+            // Straight: a `Line`; else the polyline of the points the boundary interpolates,
+            // one `BSpline` with each interior point tripled (exactly the polyline).
+            let controls = &geometry.cut_controls[c][k0..=k1];
+            let (a, b) = (controls[0], controls[controls.len() - 1]);
+            let length = distance(a, b);
+            let straight = controls[1..controls.len() - 1].iter().all(|&p| {
+                let along = crate::model::geometry::sub(p, a);
+                let chord = crate::model::geometry::sub(b, a);
+                let off = crate::model::geometry::cross(along, chord);
+                crate::model::geometry::dot(off, off).sqrt() <= 1e-9 * length * length
+            });
+            if straight {
+                let _ = writeln!(geo.out, "Line({t}) = {{{}, {}}};", at[&w[0]], at[&w[1]]);
+            } else {
+                let mut tags = vec![at[&w[0]]];
+                for &p in &controls[1..controls.len() - 1] {
+                    let tag = geo.point(p);
+                    tags.extend([tag, tag, tag]);
+                }
+                tags.push(at[&w[1]]);
+                let _ = writeln!(geo.out, "BSpline({t}) = {{{}}};", list(&tags));
+            }
             let _ = writeln!(geo.out, "Transfinite Curve {{{t}}} = {};", w[1] - w[0] + 1);
             own.push((w[0], w[1], t));
         }

@@ -263,8 +263,8 @@ pub fn triangle_patches(
 }
 
 /// The mapped patches of a submapped surface ([`submap_layout`], one per rectangle, their cut
-/// sides straight with evenly spaced nodes as gmsh meshes them from the `.geo` export), or
-/// `None` when it has no layout.
+/// sides' nodes where gmsh puts them on the cut curves of the `.geo` export), or `None` when
+/// it has no layout.
 pub fn submap_patches(
     model: &Model,
     (surface, layout): (&Surface, &Layout),

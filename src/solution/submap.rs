@@ -26,10 +26,13 @@
 //!   [j0, j1], walked counter-clockwise from (i0, j0): side 0 runs +i, side 1 +j, side 2 −i,
 //!   side 3 −j, so opposite sides have equal counts by construction.
 //! - **Geometry.** Boundary nodes sit where gmsh puts them (fraction k / n of a curve's length).
-//!   A cut is the straight segment between its end points (a boundary node, or the node of an
-//!   earlier cut it stops on), its nodes evenly spaced: what gmsh makes of a `Line` with a
-//!   `Transfinite Curve`. Each patch is then one transfinite patch
-//!   ([`tfi`](crate::corners::tfi)), like a map.
+//!   A cut's nodes interpolate the boundary over the layout ([`blend`]: along the node's row
+//!   and column to the boundary nodes first met, weighted to the nearer pair; exact where the
+//!   boundary is an affine image of the lattice), its ends exact (a boundary node, or the node
+//!   of an earlier cut it stops on). Those points are the polyline the cut's curves follow;
+//!   its nodes are then spaced evenly by arc length between the cut's split points
+//!   ([`SubmapLayout::cut_splits`]), as gmsh spaces a transfinite curve's. Each patch is then
+//!   one transfinite patch ([`tfi`](crate::corners::tfi)), like a map.
 
 use super::sides::{CornerAt, Piece};
 use crate::corners::submap::Direction;
@@ -115,6 +118,31 @@ pub struct SubmapPatch {
     pub corners: [PatchNode; 4],
     /// Side k from corner k to corner k + 1 (+i, +j, −i, −j).
     pub sides: [PatchSide; 4],
+}
+
+impl SubmapLayout {
+    /// Per cut, the nodes where its curves in gmsh end: its two ends, where a later cut stops
+    /// on it, and every patch corner on it.
+    pub fn cut_splits(&self) -> Vec<std::collections::BTreeSet<i64>> {
+        let mut out: Vec<std::collections::BTreeSet<i64>> = self
+            .cuts
+            .iter()
+            .map(|c| [0, c.intervals].into_iter().collect())
+            .collect();
+        let on_cuts = self
+            .patches
+            .iter()
+            .flat_map(|p| p.corners.iter())
+            .chain(self.cuts.iter().map(|c| &c.end));
+        for n in on_cuts {
+            if let PatchNode::Cut { cut, node } = *n {
+                if let Some(s) = out.get_mut(cut) {
+                    s.insert(node);
+                }
+            }
+        }
+        out
+    }
 }
 
 impl SubmapPatch {
@@ -898,8 +926,12 @@ pub struct SubmapGeometry {
     pub plane: Plane,
     /// Per patch of the layout, in order.
     pub patches: Vec<PatchNodes>,
-    /// Per cut, its nodes in space from start to end (`intervals + 1` points).
+    /// Per cut, its nodes in space from start to end (`intervals + 1` points): evenly spaced
+    /// by arc length along `cut_controls` between its [`SubmapLayout::cut_splits`].
     pub cut_points: Vec<Vec<Vec3>>,
+    /// Per cut, the points the boundary interpolates at its nodes ([`blend`]): the polyline
+    /// its curves follow.
+    pub cut_controls: Vec<Vec<Vec3>>,
 }
 
 /// The nodes of every patch of `layout` ([module docs](self)), or `None` when a curve has no
@@ -930,19 +962,48 @@ pub fn submap_geometry(
             }
         }
     }
+    let boundary = at.clone();
+    let extent = layout
+        .loop_points
+        .iter()
+        .flatten()
+        .fold((i64::MAX, i64::MIN), |(lo, hi), p| {
+            (lo.min(p.0.min(p.1)), hi.max(p.0.max(p.1)))
+        });
+    let mut budget = BLEND_STEPS;
+    let splits = layout.cut_splits();
     let mut cut_points = Vec::with_capacity(layout.cuts.len());
-    for c in &layout.cuts {
-        let (p, q) = (*at.get(&c.from)?, *at.get(&c.to)?);
-        let (di, dj) = step(c.direction);
-        let mut points = Vec::with_capacity(c.intervals as usize + 1);
-        for t in 0..=c.intervals {
-            let s = t as f64 / c.intervals as f64;
-            let x = [p[0] + s * (q[0] - p[0]), p[1] + s * (q[1] - p[1])];
-            at.entry((c.from.0 + di * t, c.from.1 + dj * t))
-                .or_insert(x);
-            points.push(plane.lift(x));
+    let mut cut_controls = Vec::with_capacity(layout.cuts.len());
+    for (c, cut) in layout.cuts.iter().enumerate() {
+        let (p, q) = (*at.get(&cut.from)?, *at.get(&cut.to)?);
+        let (di, dj) = step(cut.direction);
+        let n = cut.intervals;
+        let lattice = |t: i64| (cut.from.0 + di * t, cut.from.1 + dj * t);
+        let blended: Vec<[f64; 2]> = (0..=n)
+            .map(|t| {
+                let s = t as f64 / n as f64;
+                let straight = [p[0] + s * (q[0] - p[0]), p[1] + s * (q[1] - p[1])];
+                match t {
+                    0 => p,
+                    _ if t == n => q,
+                    _ => blend(&boundary, lattice(t), extent.1 - extent.0, &mut budget)
+                        .unwrap_or(straight),
+                }
+            })
+            .collect();
+        // Evenly spaced by arc length between the points gmsh's curves of the cut end at.
+        let mut points = blended.clone();
+        let ks: Vec<i64> = splits.get(c)?.iter().copied().collect();
+        for w in ks.windows(2) {
+            let (k0, k1) = (w[0] as usize, w[1] as usize);
+            let even = respace(&blended[k0..=k1]);
+            points[k0..=k1].copy_from_slice(&even);
         }
-        cut_points.push(points);
+        for (t, &x) in points.iter().enumerate() {
+            at.entry(lattice(t as i64)).or_insert(x);
+        }
+        cut_points.push(points.iter().map(|&x| plane.lift(x)).collect());
+        cut_controls.push(blended.iter().map(|&x| plane.lift(x)).collect());
     }
     let mut patches = Vec::with_capacity(layout.patches.len());
     for p in &layout.patches {
@@ -966,7 +1027,84 @@ pub fn submap_geometry(
         plane,
         patches,
         cut_points,
+        cut_controls,
     })
+}
+
+/// At most this many lattice steps in all for the rays of [`blend`] (past them, cuts are
+/// straight).
+const BLEND_STEPS: i64 = 50_000_000;
+
+/// Where the boundary puts lattice point `at` inside the region: along its row, the boundary
+/// nodes first met to the left and the right, interpolated by lattice distance; the same along
+/// its column; the two averaged with weights 1 / span², so the nearer pair counts more. Exact
+/// where the boundary is an affine image of its lattice. `None` when a ray runs past `extent`
+/// steps or the budget is spent.
+fn blend(
+    boundary: &HashMap<Lattice, [f64; 2]>,
+    at: Lattice,
+    extent: i64,
+    budget: &mut i64,
+) -> Option<[f64; 2]> {
+    let mut ray = |d: Lattice| -> Option<(i64, [f64; 2])> {
+        for k in 1..=extent.max(1) {
+            *budget -= 1;
+            if *budget < 0 {
+                return None;
+            }
+            if let Some(&x) = boundary.get(&(at.0 + d.0 * k, at.1 + d.1 * k)) {
+                return Some((k, x));
+            }
+        }
+        None
+    };
+    let mut pair = |a: Lattice, b: Lattice| -> Option<([f64; 2], f64)> {
+        let ((ka, pa), (kb, pb)) = (ray(a)?, ray(b)?);
+        let s = ka as f64 / (ka + kb) as f64;
+        let span = (ka + kb) as f64;
+        Some((
+            [pa[0] + s * (pb[0] - pa[0]), pa[1] + s * (pb[1] - pa[1])],
+            1.0 / (span * span),
+        ))
+    };
+    let (h, wh) = pair((-1, 0), (1, 0))?;
+    let (v, wv) = pair((0, -1), (0, 1))?;
+    let w = wh + wv;
+    Some([(wh * h[0] + wv * v[0]) / w, (wh * h[1] + wv * v[1]) / w])
+}
+
+/// The points of a polyline moved along it to even arc length (the ends stay), as gmsh spaces
+/// a transfinite curve's nodes.
+fn respace(points: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    let m = points.len().saturating_sub(1);
+    let mut lengths = vec![0.0];
+    for w in points.windows(2) {
+        let d = ((w[1][0] - w[0][0]).powi(2) + (w[1][1] - w[0][1]).powi(2)).sqrt();
+        lengths.push(lengths.last().copied().unwrap_or(0.0) + d);
+    }
+    let total = lengths.last().copied().unwrap_or(0.0);
+    if m < 2 || total <= 0.0 {
+        return points.to_vec();
+    }
+    let mut out = Vec::with_capacity(points.len());
+    out.push(points[0]);
+    let mut seg = 0;
+    for t in 1..m {
+        let target = total * t as f64 / m as f64;
+        while seg + 1 < m && lengths[seg + 1] < target {
+            seg += 1;
+        }
+        let span = lengths[seg + 1] - lengths[seg];
+        let f = if span > 0.0 {
+            (target - lengths[seg]) / span
+        } else {
+            0.0
+        };
+        let (a, b) = (points[seg], points[seg + 1]);
+        out.push([a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])]);
+    }
+    out.push(points[m]);
+    out
 }
 
 #[cfg(test)]
@@ -1333,6 +1471,16 @@ mod tests {
         check(&m, s, &a.values, &layout, "moved hole");
         let hole_i = layout.loop_points[1].iter().map(|p| p.0).min();
         assert_eq!(hole_i, Some(1));
+    }
+
+    #[test]
+    fn respacing_moves_nodes_to_even_arc_length_and_keeps_the_ends() {
+        let even = respace(&[[0.0, 0.0], [3.0, 0.0], [3.0, 1.0]]);
+        assert_eq!(even, vec![[0.0, 0.0], [2.0, 0.0], [3.0, 1.0]]);
+        let bent = respace(&[[0.0, 0.0], [0.5, 0.0], [1.0, 0.0], [1.0, 3.0]]);
+        let near = |p: [f64; 2], q: [f64; 2]| (p[0] - q[0]).abs() + (p[1] - q[1]).abs() < 1e-12;
+        assert!(near(bent[1], [1.0, 1.0 / 3.0]), "{bent:?}");
+        assert!(near(bent[2], [1.0, 5.0 / 3.0]), "{bent:?}");
     }
 
     #[test]
