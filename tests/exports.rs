@@ -656,6 +656,109 @@ fn gmsh_meshes_every_submap_as_its_structured_patches() {
     }
 }
 
+/// Twenty column polygons (a pseudo-random sequence: column k spans its width in x and
+/// [bottom, top] in y, neighbours overlapping, every curve `size 0.5` so counts are twice the
+/// lengths), half with a square hole in each wide and tall column: gmsh meshes every one as
+/// meshc's structured patches, quads only, with every curve's count (`check_submap`).
+#[test]
+fn gmsh_meshes_random_stepped_submaps_as_their_patches() {
+    let Some(python) = python("gmsh") else {
+        return;
+    };
+    let dir = tempfile::tempdir().expect("temp dir");
+    let mut seed: u64 = 0x5eed;
+    let mut next = |n: u64| {
+        seed = seed
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        ((seed >> 33) % n) as i64
+    };
+    let mut patches = 0;
+    for case in 0..20 {
+        let columns = 1 + next(5) as usize;
+        let widths: Vec<i64> = (0..columns).map(|_| 1 + next(4)).collect();
+        let bottom: Vec<i64> = (0..columns).map(|_| next(3)).collect();
+        let mut top: Vec<i64> = bottom.iter().map(|b| b + 1 + next(6)).collect();
+        for k in 1..columns {
+            top[k] = top[k].max(bottom[k - 1] + 1);
+            top[k - 1] = top[k - 1].max(bottom[k] + 1);
+        }
+        let mut outer: Vec<(i64, i64)> = Vec::new();
+        let mut x = 0;
+        for k in 0..columns {
+            outer.push((x, bottom[k]));
+            outer.push((x + widths[k], bottom[k]));
+            x += widths[k];
+        }
+        for k in (0..columns).rev() {
+            outer.push((x, top[k]));
+            outer.push((x - widths[k], top[k]));
+            x -= widths[k];
+        }
+        outer.dedup();
+        if outer.first() == outer.last() {
+            outer.pop();
+        }
+        let n = outer.len();
+        let outer: Vec<(i64, i64)> = (0..n)
+            .filter(|&k| {
+                let (a, b, c) = (outer[(k + n - 1) % n], outer[k], outer[(k + 1) % n]);
+                (b.0 - a.0) * (c.1 - b.1) - (b.1 - a.1) * (c.0 - b.0) != 0
+            })
+            .map(|k| outer[k])
+            .collect();
+        let mut text = String::from("default size 0.5\n");
+        let mut loop_of = |name: &str, points: &[(i64, i64)], text: &mut String| {
+            for (k, p) in points.iter().enumerate() {
+                text.push_str(&format!("vertex {name}v{k} ({}, {})\n", p.0, p.1));
+            }
+            (0..points.len())
+                .map(|k| {
+                    let next = (k + 1) % points.len();
+                    text.push_str(&format!("curve {name}c{k} {name}v{k} -> {name}v{next}\n"));
+                    format!("{name}c{k}")
+                })
+                .collect::<Vec<_>>()
+                .join(" ")
+        };
+        let names = loop_of("o", &outer, &mut text);
+        let mut holes = String::new();
+        let mut x = 0;
+        for k in 0..columns {
+            if case % 2 == 1 && widths[k] >= 3 && top[k] - bottom[k] >= 3 {
+                let (x0, x1, y0, y1) = (x + 1, x + widths[k] - 1, bottom[k] + 1, top[k] - 1);
+                let h = loop_of(
+                    &format!("h{k}"),
+                    &[(x0, y0), (x1, y0), (x1, y1), (x0, y1)],
+                    &mut text,
+                );
+                holes.push_str(&format!("    hole {h}\n"));
+            }
+            x += widths[k];
+        }
+        text.push_str(&format!(
+            "surface p submap {{\n    loop {names}\n{holes}}}\n"
+        ));
+        let path = dir.path().join(format!("stepped-{case}.mesh"));
+        std::fs::write(&path, &text).expect("written");
+        let (reference, stats) = mesh_and_check_curves(
+            &python,
+            &path,
+            &dir.path().join(format!("stepped-{case}.geo")),
+        );
+        let (surface, layout) = meshc::solution::layouts(&reference.model, &reference.corners)
+            .next()
+            .expect("laid out");
+        let meshed = check_submap(&reference, surface, layout, &stats, &text)
+            .unwrap_or_else(|| panic!("no patches:\n{text}"));
+        for &(_, _, sj) in &meshed {
+            assert!((sj - 1.0).abs() < 1e-6, "{text}: {meshed:?}");
+        }
+        patches += meshed.len();
+    }
+    assert!(patches > 40, "{patches} patches");
+}
+
 /// The worst quad a mapped surface may have, as gmsh's minSICN and as the sine of its worst
 /// corner angle (1 for a square, 0 for a degenerate quad, below for a folded one).
 const MIN_QUALITY: f64 = 0.1;
