@@ -708,7 +708,7 @@ fn gmsh_meshes_random_stepped_submaps_as_their_patches() {
             .map(|k| outer[k])
             .collect();
         let mut text = String::from("default size 0.5\n");
-        let mut loop_of = |name: &str, points: &[(i64, i64)], text: &mut String| {
+        let loop_of = |name: &str, points: &[(i64, i64)], text: &mut String| {
             for (k, p) in points.iter().enumerate() {
                 text.push_str(&format!("vertex {name}v{k} ({}, {})\n", p.0, p.1));
             }
