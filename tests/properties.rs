@@ -3,6 +3,7 @@
 //! - Solving ends in an assignment that the independent checker accepts, or in infeasibility
 //!   whose every infeasible block has an explanation that verifies (a certificate re-checked in
 //!   exact arithmetic), or in the time limit; never in an internal error or an input error.
+//! - Every writer (solve JSON, `.geo`, previews, submap layouts) handles every solved model.
 //! - `meshc fmt`: the model written with random spacing, line breaks and comments formats to
 //!   text that parses to the same statements (spans aside), is a fixed point of formatting, and
 //!   compiles to the same diagnostics and assignment.
@@ -85,6 +86,41 @@ proptest! {
             prop_assert!(explain::verify(&problem, &e), "{}\n{:?}", text, e.items);
         }
         prop_assert!(infeasible > 0, "exit 3 but every block is feasible:\n{}", text);
+    }
+
+    /// The writers that read the solution layer (the solve JSON, the `.geo` script, the
+    /// previews and their qualities, the submap layouts) handle every solved random model
+    /// without a panic, and a submap's layout, when it has one, tiles with rectangles whose
+    /// opposite sides are equal.
+    #[test]
+    fn every_writer_handles_every_solved_model(choices in choices()) {
+        let text = model_text(&choices);
+        let source = Source::new("random.mesh", text.as_str());
+        let compiled = compile(&source, &options(), Stage::Intervals);
+        let (Some(model), Some(corners), Some(a)) =
+            (&compiled.model, &compiled.corners, &compiled.assignment)
+        else {
+            return Ok(());
+        };
+        let json = meshc::emit::json::solved(model, corners, a, Vec::new());
+        prop_assert!(serde_json::from_str::<serde_json::Value>(&json).is_ok(), "{}", text);
+        let geo = meshc::emit::geo::render(model, corners, a, "random.mesh");
+        prop_assert!(geo.contains("Physical"), "{}", text);
+        for (surface, layout) in meshc::solution::layouts(model, corners) {
+            let _ = meshc::solution::preview::surface_quality(model, corners, (surface, layout), a);
+            let Ok(l) = meshc::solution::submap::submap_layout(model, surface, layout, &a.values)
+            else {
+                continue;
+            };
+            prop_assert!(!l.patches.is_empty(), "{}", text);
+            for p in &l.patches {
+                let (i, j) = p.size();
+                let sides: Vec<i64> = p.sides.iter().map(|s| s.intervals).collect();
+                prop_assert_eq!(sides, vec![i, j, i, j], "{}", text);
+            }
+            let g = meshc::solution::submap::submap_geometry(model, surface, &l, &a.values);
+            prop_assert!(g.is_some_and(|g| g.patches.len() == l.patches.len()), "{}", text);
+        }
     }
 
     #[test]
