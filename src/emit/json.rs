@@ -195,8 +195,9 @@ struct CutJson<'a> {
     intervals: i64,
     /// The end points in (i, j).
     ij: [[i64; 2]; 2],
-    /// The end points in space.
-    points: [[f64; 3]; 2],
+    /// The end points in space (absent when a curve of the surface has no geometry).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    points: Option<[[f64; 3]; 2]>,
 }
 
 #[derive(Serialize)]
@@ -419,8 +420,7 @@ fn surface_json<'a>(
                     points: g
                         .as_ref()
                         .and_then(|g| g.cut_points.get(k))
-                        .and_then(|p| Some([*p.first()?, *p.last()?]))
-                        .unwrap_or([[f64::NAN; 3]; 2]),
+                        .and_then(|p| Some([*p.first()?, *p.last()?])),
                 })
                 .collect()
         }),
