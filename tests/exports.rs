@@ -433,6 +433,12 @@ fn check_surfaces(reference: &Reference, stats: &Value, what: &str) -> Vec<(Stri
                 grids.push((surface.name.to_string(), "triangle"));
                 continue;
             }
+            LayoutKind::Submap { .. }
+                if check_submap(reference, surface, layout, stats, what).is_some() =>
+            {
+                grids.push((surface.name.to_string(), "submap"));
+                continue;
+            }
             LayoutKind::Triangle { .. } | LayoutKind::Pave | LayoutKind::Submap { .. } => {
                 assert!(
                     got["quads"].as_i64().is_some_and(|q| q > 0),
@@ -488,6 +494,269 @@ fn check_surfaces(reference: &Reference, stats: &Value, what: &str) -> Vec<(Stri
         grids.push((surface.name.to_string(), kind));
     }
     grids
+}
+
+/// A submapped surface as gmsh meshed it from the `.geo` export, when meshc cut it into
+/// patches (else `None`): only quads, its interior nodes each in four quads, and its gmsh
+/// surfaces exactly meshc's patches, each its own i × j grid with (i + 1)(j + 1) nodes, every
+/// interior node in four quads, and gmsh's `minSJ` the patch's own as meshc computes it (to
+/// 1e-6). Returns each patch's (i, j) and `minSJ`.
+fn check_submap(
+    reference: &Reference,
+    surface: &meshc::model::Surface,
+    layout: &meshc::corners::Layout,
+    stats: &Value,
+    what: &str,
+) -> Option<Vec<(i64, i64, f64)>> {
+    use meshc::solution::submap::{submap_geometry, submap_layout};
+    let model = &reference.model;
+    let values = &reference
+        .assignment
+        .as_ref()
+        .expect("the model solves")
+        .values;
+    let l = submap_layout(model, surface, layout, values).ok()?;
+    let g = submap_geometry(model, surface, &l, values).expect("patch geometry");
+    let name = surface.name.as_str();
+    let got = &stats["surfaces"][name];
+    let mut expected: Vec<(i64, i64, f64)> = l
+        .patches
+        .iter()
+        .zip(&g.patches)
+        .map(|(p, n)| {
+            let q = meshc::corners::tfi::quality(&n.nodes, n.corners).expect("a grid");
+            // Sorted: gmsh's element counts tell i × j from j × i only by the patch's place.
+            let (a, b) = p.size();
+            (a.min(b), a.max(b), q.min_scaled_jacobian)
+        })
+        .collect();
+    let cells: i64 = expected.iter().map(|&(a, b, _)| a * b).sum();
+    let inside: i64 = expected.iter().map(|&(a, b, _)| (a - 1) * (b - 1)).sum();
+    assert_eq!(got["triangles"], 0, "{what}: submap `{name}`: {got}");
+    assert_eq!(got["other"], 0, "{what}: submap `{name}`: {got}");
+    assert_eq!(got["quads"], cells, "{what}: submap `{name}`: {got}");
+    let valence = got["interior_valence"].as_object().expect("valences");
+    if inside > 0 {
+        assert_eq!(valence.len(), 1, "{what}: `{name}`: {valence:?}");
+        assert_eq!(valence["4"], inside, "{what}: `{name}`: {valence:?}");
+    }
+    let entities = got["entities"].as_array().expect("entities");
+    assert_eq!(entities.len(), l.patches.len(), "{what}: `{name}`: {got}");
+    let mut meshed: Vec<(i64, i64, f64)> = Vec::new();
+    for e in entities {
+        let patch = &stats["surface_entities"][e.to_string().as_str()];
+        assert_eq!(patch["triangles"], 0, "{what}: `{name}` patch {e}: {patch}");
+        let quads = patch["quads"].as_i64().expect("quads");
+        let nodes = patch["nodes"].as_i64().expect("nodes");
+        let sj = patch["min_sj"].as_f64().expect("min_sj");
+        // The patch with this many quads and nodes: i × j and (i + 1)(j + 1) fix {i, j}.
+        let size = expected
+            .iter()
+            .find(|&&(a, b, _)| a * b == quads && (a + 1) * (b + 1) == nodes)
+            .unwrap_or_else(|| {
+                panic!("{what}: `{name}` patch {e} is no patch of meshc's: {patch} {expected:?}")
+            });
+        let interior = (size.0 - 1) * (size.1 - 1);
+        let v = patch["interior_valence"].as_object().expect("valences");
+        if interior > 0 {
+            assert_eq!(v.len(), 1, "{what}: `{name}` patch {e}: {patch}");
+            assert_eq!(v["4"], interior, "{what}: `{name}` patch {e}: {patch}");
+        }
+        meshed.push((size.0, size.1, sj));
+    }
+    let key = |x: &(i64, i64, f64)| (x.0, x.1, (x.2 * 1e6).round() as i64);
+    expected.sort_by_key(key);
+    meshed.sort_by_key(key);
+    assert_eq!(expected.len(), meshed.len());
+    for (m, e) in meshed.iter().zip(&expected) {
+        assert!(
+            m.0 == e.0 && m.1 == e.1 && (m.2 - e.2).abs() < 1e-6,
+            "{what}: `{name}`: gmsh {meshed:?}, meshc {expected:?}"
+        );
+    }
+    Some(meshed)
+}
+
+/// Every example and fixture with a submapped surface, through `--emit geo` and gmsh: each
+/// submap meshed as meshc's structured patches (`check_submap`), every curve with exactly its
+/// count (`mesh_and_check_curves`). The examples' patches have `minSJ` at least 0.3.
+#[test]
+fn gmsh_meshes_every_submap_as_its_structured_patches() {
+    let Some(python) = python("gmsh") else {
+        return;
+    };
+    let dir = tempfile::tempdir().expect("temp dir");
+    let mut files = examples();
+    for area in ["corners", "emit", "syntax", "solve"] {
+        let mut more: Vec<PathBuf> = std::fs::read_dir(root().join("tests/cases").join(area))
+            .expect("fixtures")
+            .map(|e| e.expect("entry").path())
+            .filter(|p| p.extension().is_some_and(|e| e == "mesh"))
+            .collect();
+        more.sort();
+        files.extend(more);
+    }
+    let mut patched: Vec<String> = Vec::new();
+    for path in files {
+        // Only files that solve (the fixtures include errors and infeasible models).
+        let text = std::fs::read_to_string(&path).expect("readable");
+        let compiled = compile(
+            &Source::new("f", text),
+            &Options::default(),
+            Stage::Intervals,
+        );
+        if compiled.assignment.is_none() || compiled.corners.is_none() {
+            continue;
+        }
+        let r = reference(&path);
+        let Some(assignment) = &r.assignment else {
+            continue;
+        };
+        let submaps: Vec<_> = meshc::solution::layouts(&r.model, &r.corners)
+            .filter(|(_, l)| matches!(l.kind, LayoutKind::Submap { .. }))
+            .filter(|(s, l)| {
+                meshc::solution::submap::submap_layout(&r.model, s, l, &assignment.values).is_ok()
+            })
+            .map(|(s, l)| (s.clone(), l.clone()))
+            .collect();
+        if submaps.is_empty() {
+            continue;
+        }
+        let stem = path.file_stem().unwrap().to_string_lossy().to_string();
+        let out = dir.path().join(format!("{stem}.geo"));
+        let (reference, stats) = mesh_and_check_curves(&python, &path, &out);
+        for (surface, layout) in &submaps {
+            let patches =
+                check_submap(&reference, surface, layout, &stats, &stem).expect("laid out");
+            let example = path.starts_with(root().join("examples"));
+            for &(a, b, sj) in &patches {
+                eprintln!(
+                    "{stem}/{}: patch {a} x {b}, gmsh minSJ {sj:.3}",
+                    surface.name
+                );
+                if example {
+                    assert!(sj >= 0.3, "{stem}/{}: {patches:?}", surface.name);
+                }
+            }
+            patched.push(format!("{stem}/{}", surface.name));
+        }
+    }
+    for expected in [
+        "heat-sink/sink",
+        "l-block/front",
+        "l-block/back",
+        "submap-square-hole/frame",
+        "submap-sides-json/frame",
+        "submap-u-slanted/u_plate",
+    ] {
+        assert!(
+            patched.iter().any(|p| p == expected),
+            "{expected} not in {patched:?}"
+        );
+    }
+}
+
+/// Twenty column polygons (a pseudo-random sequence: column k spans its width in x and
+/// [bottom, top] in y, neighbours overlapping, every curve `size 0.5` so counts are twice the
+/// lengths), half with a square hole in each wide and tall column: gmsh meshes every one as
+/// meshc's structured patches, quads only, with every curve's count (`check_submap`).
+#[test]
+fn gmsh_meshes_random_stepped_submaps_as_their_patches() {
+    let Some(python) = python("gmsh") else {
+        return;
+    };
+    let dir = tempfile::tempdir().expect("temp dir");
+    let mut seed: u64 = 0x5eed;
+    let mut next = |n: u64| {
+        seed = seed
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        ((seed >> 33) % n) as i64
+    };
+    let mut patches = 0;
+    for case in 0..20 {
+        let columns = 1 + next(5) as usize;
+        let widths: Vec<i64> = (0..columns).map(|_| 1 + next(4)).collect();
+        let bottom: Vec<i64> = (0..columns).map(|_| next(3)).collect();
+        let mut top: Vec<i64> = bottom.iter().map(|b| b + 1 + next(6)).collect();
+        for k in 1..columns {
+            top[k] = top[k].max(bottom[k - 1] + 1);
+            top[k - 1] = top[k - 1].max(bottom[k] + 1);
+        }
+        let mut outer: Vec<(i64, i64)> = Vec::new();
+        let mut x = 0;
+        for k in 0..columns {
+            outer.push((x, bottom[k]));
+            outer.push((x + widths[k], bottom[k]));
+            x += widths[k];
+        }
+        for k in (0..columns).rev() {
+            outer.push((x, top[k]));
+            outer.push((x - widths[k], top[k]));
+            x -= widths[k];
+        }
+        outer.dedup();
+        if outer.first() == outer.last() {
+            outer.pop();
+        }
+        let n = outer.len();
+        let outer: Vec<(i64, i64)> = (0..n)
+            .filter(|&k| {
+                let (a, b, c) = (outer[(k + n - 1) % n], outer[k], outer[(k + 1) % n]);
+                (b.0 - a.0) * (c.1 - b.1) - (b.1 - a.1) * (c.0 - b.0) != 0
+            })
+            .map(|k| outer[k])
+            .collect();
+        let mut text = String::from("default size 0.5\n");
+        let loop_of = |name: &str, points: &[(i64, i64)], text: &mut String| {
+            for (k, p) in points.iter().enumerate() {
+                text.push_str(&format!("vertex {name}v{k} ({}, {})\n", p.0, p.1));
+            }
+            (0..points.len())
+                .map(|k| {
+                    let next = (k + 1) % points.len();
+                    text.push_str(&format!("curve {name}c{k} {name}v{k} -> {name}v{next}\n"));
+                    format!("{name}c{k}")
+                })
+                .collect::<Vec<_>>()
+                .join(" ")
+        };
+        let names = loop_of("o", &outer, &mut text);
+        let mut holes = String::new();
+        let mut x = 0;
+        for k in 0..columns {
+            if case % 2 == 1 && widths[k] >= 3 && top[k] - bottom[k] >= 3 {
+                let (x0, x1, y0, y1) = (x + 1, x + widths[k] - 1, bottom[k] + 1, top[k] - 1);
+                let h = loop_of(
+                    &format!("h{k}"),
+                    &[(x0, y0), (x1, y0), (x1, y1), (x0, y1)],
+                    &mut text,
+                );
+                holes.push_str(&format!("    hole {h}\n"));
+            }
+            x += widths[k];
+        }
+        text.push_str(&format!(
+            "surface p submap {{\n    loop {names}\n{holes}}}\n"
+        ));
+        let path = dir.path().join(format!("stepped-{case}.mesh"));
+        std::fs::write(&path, &text).expect("written");
+        let (reference, stats) = mesh_and_check_curves(
+            &python,
+            &path,
+            &dir.path().join(format!("stepped-{case}.geo")),
+        );
+        let (surface, layout) = meshc::solution::layouts(&reference.model, &reference.corners)
+            .next()
+            .expect("laid out");
+        let meshed = check_submap(&reference, surface, layout, &stats, &text)
+            .unwrap_or_else(|| panic!("no patches:\n{text}"));
+        for &(_, _, sj) in &meshed {
+            assert!((sj - 1.0).abs() < 1e-6, "{text}: {meshed:?}");
+        }
+        patches += meshed.len();
+    }
+    assert!(patches > 40, "{patches} patches");
 }
 
 /// The worst quad a mapped surface may have, as gmsh's minSICN and as the sine of its worst
