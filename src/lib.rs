@@ -37,4 +37,6 @@ pub mod solution;
 pub mod source;
 pub mod syntax;
 
-pub use pipeline::{assign_intervals, compile, Compiled, Options, Stage, DEADLINE_GRACE};
+pub use pipeline::{
+    assign_intervals, compile, compile_unless, Compiled, Options, Stage, DEADLINE_GRACE,
+};

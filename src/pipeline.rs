@@ -55,10 +55,22 @@ impl Compiled {
 /// A stage runs only if the one before it produced output without errors, so a later stage
 /// never sees a half-resolved model.
 pub fn compile(source: &Source, options: &Options, until: Stage) -> Compiled {
+    compile_unless(source, options, until, &|| false).unwrap_or_default()
+}
+
+/// [`compile`], stopped between stages (after parsing, resolving and picking corners) as soon
+/// as `cancelled` says so: `None` then. The language server cancels the run of a text the
+/// editor has changed since.
+pub fn compile_unless(
+    source: &Source,
+    options: &Options,
+    until: Stage,
+    cancelled: &dyn Fn() -> bool,
+) -> Option<Compiled> {
     let mut out = Compiled::default();
     let finish = |mut out: Compiled| {
         diagnostic::sort(&mut out.diagnostics);
-        out
+        Some(out)
     };
     let ast = match syntax::parse(source) {
         Ok(ast) => ast,
@@ -70,6 +82,9 @@ pub fn compile(source: &Source, options: &Options, until: Stage) -> Compiled {
     if until < Stage::Resolve {
         out.ast = Some(ast);
         return finish(out);
+    }
+    if cancelled() {
+        return None;
     }
     // The model carries every span later stages need; the syntax tree (a third of the memory
     // on large files) goes before intervals allocate theirs. Freeing 200,000 statements takes
@@ -90,6 +105,9 @@ pub fn compile(source: &Source, options: &Options, until: Stage) -> Compiled {
     out.model = model;
     if until < Stage::Corners {
         return finish(out);
+    }
+    if cancelled() {
+        return None;
     }
     // With a deadline, corner picking (the provable algorithm or an exhaustive search on a
     // large surface can take long) ends by it too.
@@ -134,6 +152,9 @@ pub fn compile(source: &Source, options: &Options, until: Stage) -> Compiled {
     }
     if until < Stage::Intervals {
         return finish(out);
+    }
+    if cancelled() {
+        return None;
     }
     assign_intervals(&mut out, options, &mut |_| {});
     finish(out)

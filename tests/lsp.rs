@@ -486,9 +486,8 @@ fn results_for_a_version_the_editor_has_left_are_dropped() {
     assert_eq!(
         versions.iter().filter(|v| **v == 1).count(),
         1,
-        "version 1: parse and resolve only, its whole analysis dropped: {versions:?}"
+        "version 1: its syntax only, its whole analysis cancelled or dropped: {versions:?}"
     );
-    assert!(versions.contains(&2), "{versions:?}");
     assert_eq!(versions.last(), Some(&3));
     assert!(client.published.last().unwrap().1.is_empty());
     let curve = hover_text(&mut client, 14, 18);

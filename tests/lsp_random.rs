@@ -395,11 +395,11 @@ mod models;
 /// digit of a vertex coordinate replaced, or a space inserted after a name), a completion after
 /// every edit: every answer arrives, and the final diagnostics equal `meshc check`'s.
 ///
-/// Ignored in the default run: every keystroke parses and resolves the whole 11 MB file
-/// (about 1 s in a release build), so 200 edits take minutes. Run it with
+/// Ignored in the default run: generating the 11 MB file, opening it and checking it (in the
+/// server and in `meshc check`) take a while, most of all in a debug build. Run it with
 /// `cargo test --release --test lsp_random -- --ignored`.
 #[test]
-#[ignore = "minutes: each of the 200 edits re-parses a 100,000-curve file (release build)"]
+#[ignore = "slow: a 100,000-curve file checked by the server and by `meshc check`"]
 fn a_100k_curve_file_survives_single_character_edits() {
     let edits: usize = std::env::var("MESHC_LSP_EDITS")
         .ok()

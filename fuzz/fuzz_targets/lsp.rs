@@ -3,8 +3,10 @@
 //! (positions in UTF-16, also past the end of a line or the text and inside surrogate pairs),
 //! hover, definition, references, completion, prepareRename/rename, inlay hints, code actions,
 //! symbols and formatting on the snapshot each change makes, and the whole pipeline on the last
-//! one (small texts). Checks: no panic (the server would catch it and answer with an error);
-//! every range and position handed back lies in the text; a change never splits a character.
+//! one (small texts). Each change is parsed again incrementally, as the server does
+//! (`Parsed::edit`). Checks: no panic (the server would catch it and answer with an error);
+//! every range and position handed back lies in the text; a change never splits a character;
+//! the incremental parse equals a whole parse of the text.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
@@ -12,6 +14,8 @@ use lsp_types as lsp;
 use meshc::lsp::handlers;
 use meshc::lsp::position;
 use meshc::lsp::snapshot::{analyse, Snapshot};
+use meshc::source::Source;
+use meshc::syntax::Parsed;
 use meshc::Options;
 
 /// Pieces a step inserts: names, keywords, punctuation, line feeds, 2-4 byte characters.
@@ -158,8 +162,10 @@ fuzz_target!(|data: &[u8]| {
     let mut text = String::from_utf8_lossy(&data[..split]).into_owned();
     let mut steps = Steps(data.get(split + 1..).unwrap_or(&[]));
     let mut version = 1;
-    let mut snapshot = Snapshot::quick(uri(), version, text.clone());
+    let mut parsed = Parsed::new(&text);
+    let mut snapshot = Snapshot::syntax(uri(), version, text.clone(), &parsed);
     while let Some(kind) = steps.byte() {
+        let old = text.clone();
         match kind % 4 {
             0 | 1 => {
                 let (Some(a), Some(b), Some(piece)) =
@@ -196,12 +202,17 @@ fuzz_target!(|data: &[u8]| {
             }
         }
         version += 1;
-        snapshot = Snapshot::quick(uri(), version, text.clone());
+        parsed.edit(&old, &text);
+        let (ast, diagnostics) = meshc::syntax::parse_recovering(&Source::new("t", text.as_str()));
+        assert_eq!(parsed.statements(), ast.statements.as_slice(), "{text:?}");
+        assert_eq!(parsed.diagnostics(), diagnostics.as_slice(), "{text:?}");
+        snapshot = Snapshot::syntax(uri(), version, text.clone(), &parsed);
     }
     if text.len() <= 4096 && !snapshot.complete {
         let mut options = Options::default();
         options.intervals.time_limit = Some(std::time::Duration::from_millis(500));
-        if let Some(compiled) = analyse(&snapshot.source, &options) {
+        let never = std::sync::atomic::AtomicBool::new(false);
+        if let Ok(compiled) = analyse(&snapshot.source, &options, &never) {
             let full = snapshot.with_full(compiled);
             for kind in 0..8 {
                 request(&full, kind, lsp::Position::new(0, 0), "x");

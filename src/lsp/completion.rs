@@ -184,7 +184,7 @@ mod tests {
     fn labels(before: &str) -> Vec<String> {
         let text = "vertex a (0, 0)\nvertex b (1, 0)\ncurve c1 a -> b\ncurve c2 b -> a\nsurface s pave { loop c1 c2 }\n";
         let (ast, _) = crate::syntax::parse_recovering(&Source::new("t", text));
-        let index = Index::build(&ast);
+        let index = Index::build(&ast.statements);
         complete(&index, &format!("{text}{before}"))
             .into_iter()
             .map(|i| i.label)

@@ -62,7 +62,7 @@ pub fn publish(s: &Snapshot) -> lsp::PublishDiagnosticsParams {
 }
 
 fn name_at(s: &Snapshot, p: lsp::Position) -> Option<&Occurrence> {
-    s.index.at(offset(&s.source, p))
+    s.index().at(offset(&s.source, p))
 }
 
 fn location(s: &Snapshot, o: &Occurrence) -> lsp::Location {
@@ -86,14 +86,14 @@ pub fn definition(
     p: &lsp::GotoDefinitionParams,
 ) -> Option<lsp::GotoDefinitionResponse> {
     let at = name_at(s, p.text_document_position_params.position)?;
-    let decl = s.index.declaration(at.kind, &at.name)?;
+    let decl = s.index().declaration(at.kind, &at.name)?;
     Some(lsp::GotoDefinitionResponse::Scalar(location(s, decl)))
 }
 
 pub fn references(s: &Snapshot, p: &lsp::ReferenceParams) -> Option<Vec<lsp::Location>> {
     let at = name_at(s, p.text_document_position.position)?;
     Some(
-        s.index
+        s.index()
             .uses(at.kind, &at.name)
             .filter(|o| p.context.include_declaration || !o.declaration)
             .map(|o| location(s, o))
@@ -129,14 +129,14 @@ pub fn rename(s: &Snapshot, p: &lsp::RenameParams) -> Result<Option<lsp::Workspa
     if crate::syntax::is_keyword(new) {
         return Err(format!("`{new}` is a keyword and cannot be a name"));
     }
-    if new != at.name && s.index.declaration(at.kind, new).is_some() {
+    if new != at.name && s.index().declaration(at.kind, new).is_some() {
         return Err(format!(
             "a {} named `{new}` exists already",
             at.kind.as_str()
         ));
     }
     let edits: Vec<lsp::TextEdit> = s
-        .index
+        .index()
         .uses(at.kind, &at.name)
         .map(|o| lsp::TextEdit::new(range(&s.source, o.span), new.to_string()))
         .collect();
@@ -202,7 +202,7 @@ pub fn document_symbols(s: &Snapshot) -> Vec<lsp::DocumentSymbol> {
 
 pub fn completion(s: &Snapshot, p: &lsp::CompletionParams) -> Vec<lsp::CompletionItem> {
     let at = offset(&s.source, p.text_document_position.position);
-    super::completion::complete(&s.index, &s.source.text[..at])
+    super::completion::complete(s.index(), &s.source.text[..at])
 }
 
 /// Each curve's assigned count after its declaration, each surface's corners after its scheme.

@@ -16,7 +16,7 @@ use std::fmt::Write;
 /// The Markdown for the name `at`, or `None` if meshc knows nothing about it.
 pub fn describe(s: &Snapshot, at: &Occurrence) -> Option<String> {
     let Some(model) = &s.model else {
-        let decl = s.index.declaration(at.kind, &at.name)?;
+        let decl = s.index().declaration(at.kind, &at.name)?;
         let line = s.source.line_col(decl.span.start).line;
         return Some(format!(
             "**{} `{}`** (line {line})\n\nFix the errors above to see what meshc decides.",

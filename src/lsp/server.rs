@@ -2,21 +2,26 @@
 //!
 //! In: messages from the editor (through lsp-server's reader thread) and finished analyses
 //! (from one analysis thread per document at a time). Out: responses and notifications. A
-//! change replaces the document's snapshot at once with [`Snapshot::quick`] and publishes its
-//! diagnostics; if the model resolved, the whole pipeline runs on a thread, and its result is
-//! kept only if the document has not changed since (otherwise the newest version is analysed
-//! next). Hover, inlay hints and code actions wait for that result, up to the time budget and
-//! a second; a change answers waiting requests from the version they were asked about.
+//! change is applied to the document's text and to its syntax ([`Parsed::edit`]: only the
+//! statements the edit touches are parsed again), which replaces the document's snapshot at
+//! once ([`Snapshot::syntax`]); its syntax errors are published right away (and so is their
+//! clearing). Without syntax errors, the whole pipeline runs on a thread, cancelled between
+//! stages when the text changes again; its result is kept only if the document has not changed
+//! since (otherwise the newest version is analysed next). Hover, inlay hints and code actions
+//! wait for that result, up to the time budget and a second; a change answers waiting requests
+//! from the version they were asked about.
 
 use super::handlers;
-use super::snapshot::{analyse, Snapshot};
+use super::snapshot::{analyse, Snapshot, Unfinished};
 use crate::codes::ExitCode;
+use crate::syntax::Parsed;
 use crate::{Compiled, Options};
 use lsp_server::{Connection, ErrorCode, Message, Notification, Request, RequestId, Response};
 use lsp_types as lsp;
 use lsp_types::notification::Notification as _;
 use lsp_types::request::Request as _;
 use std::collections::HashMap;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -56,7 +61,8 @@ pub fn capabilities() -> lsp::ServerCapabilities {
         text_document_sync: Some(lsp::TextDocumentSyncCapability::Options(
             lsp::TextDocumentSyncOptions {
                 open_close: Some(true),
-                change: Some(lsp::TextDocumentSyncKind::FULL),
+                // Ranged changes: a keystroke in a large file sends one character, not the file.
+                change: Some(lsp::TextDocumentSyncKind::INCREMENTAL),
                 save: Some(lsp::TextDocumentSyncSaveOptions::Supported(true)),
                 ..lsp::TextDocumentSyncOptions::default()
             },
@@ -86,19 +92,31 @@ enum Event {
     Message(Message),
     Analysed {
         uri: String,
-        version: i32,
-        compiled: Option<Box<Compiled>>,
+        /// The snapshot that was analysed (the result is kept only if it is still current).
+        snapshot: Arc<Snapshot>,
+        compiled: Result<Box<Compiled>, Unfinished>,
     },
     Disconnected,
 }
 
 struct Document {
     snapshot: Arc<Snapshot>,
-    /// An analysis thread is running for this document (of this or an older version).
-    running: bool,
+    /// The syntax of the snapshot's text, edited along with it.
+    syntax: Parsed,
+    /// The cancel flag of the analysis thread running for this document (of this or an older
+    /// version), if one is.
+    running: Option<Arc<AtomicBool>>,
     /// Requests waiting for the whole pipeline, with the time they stop waiting.
     waiting: Vec<(Request, Instant)>,
+    /// The diagnostics last published are syntax errors (a change that removes them
+    /// publishes at once).
+    shows_syntax_errors: bool,
+    /// When the analysis of the current text is to start (if it has not).
+    analyse_at: Option<Instant>,
 }
+
+/// How long after a change the whole check of a document starts, if no other change came.
+const SETTLE: Duration = Duration::from_millis(150);
 
 struct Server<'c> {
     connection: &'c Connection,
@@ -135,13 +153,18 @@ fn serve(connection: &Connection, config: &Config) -> Result<bool, String> {
         let next_deadline = server
             .documents
             .values()
-            .flat_map(|d| d.waiting.iter().map(|(_, t)| *t))
+            .flat_map(|d| {
+                // An analysis due while one is running starts when that one ends.
+                let start = d.analyse_at.filter(|_| d.running.is_none());
+                d.waiting.iter().map(|(_, t)| *t).chain(start)
+            })
             .min();
         let event = match next_deadline {
             Some(t) => match inbox.recv_timeout(t.saturating_duration_since(Instant::now())) {
                 Ok(e) => e,
                 Err(mpsc::RecvTimeoutError::Timeout) => {
                     server.answer_overdue();
+                    server.start_due_analyses();
                     continue;
                 }
                 Err(mpsc::RecvTimeoutError::Disconnected) => return Ok(server.shutdown),
@@ -162,9 +185,9 @@ fn serve(connection: &Connection, config: &Config) -> Result<bool, String> {
             Event::Message(Message::Response(_)) => {}
             Event::Analysed {
                 uri,
-                version,
+                snapshot,
                 compiled,
-            } => server.analysed(&uri, version, compiled),
+            } => server.analysed(&uri, &snapshot, compiled),
             Event::Disconnected => return Ok(server.shutdown),
         }
     }
@@ -212,6 +235,7 @@ impl Server<'_> {
             doc.waiting.push((req, deadline));
             return;
         }
+        doc.snapshot.names_from(&doc.syntax);
         let snapshot = Arc::clone(&doc.snapshot);
         self.send(answer(&snapshot, req).into());
     }
@@ -259,6 +283,12 @@ impl Server<'_> {
                 if let Ok(p) = serde_json::from_value::<lsp::DidCloseTextDocumentParams>(n.params) {
                     let key = p.text_document.uri.as_str().to_string();
                     if let Some(doc) = self.documents.remove(&key) {
+                        if let Some(cancel) = &doc.running {
+                            cancel.store(true, Ordering::Relaxed);
+                        }
+                        if !doc.waiting.is_empty() {
+                            doc.snapshot.names_from(&doc.syntax);
+                        }
                         for (req, _) in doc.waiting {
                             self.send(answer(&doc.snapshot, req).into());
                         }
@@ -278,35 +308,74 @@ impl Server<'_> {
         }
     }
 
-    /// A new text for a document: quick snapshot, diagnostics, analysis.
+    /// A new text for a document: its syntax (parsed again where it changed), a snapshot,
+    /// its syntax errors published, the analysis of the last text cancelled and this one's
+    /// started.
     fn update(&mut self, uri: lsp::Uri, version: i32, text: String) {
         let key = uri.as_str().to_string();
-        let snapshot = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            Snapshot::quick(uri.clone(), version, text)
+        let mut previous = self.documents.remove(&key);
+        if let Some(doc) = previous.as_ref().filter(|d| !d.waiting.is_empty()) {
+            // Its waiting requests are answered from the old text, with its names.
+            doc.snapshot.names_from(&doc.syntax);
+        }
+        let mut syntax = previous.as_mut().map(|d| std::mem::take(&mut d.syntax));
+        let old_text = previous.as_ref().map(|d| d.snapshot.source.text.as_str());
+        let unchanged = old_text == Some(text.as_str());
+        let built = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            let parsed = match (syntax.take(), old_text) {
+                (Some(mut parsed), Some(old)) => {
+                    parsed.edit(old, &text);
+                    parsed
+                }
+                _ => Parsed::new(&text),
+            };
+            let snapshot = Snapshot::without_names(uri.clone(), version, text, &parsed);
+            (parsed, snapshot)
         }));
-        let Ok(snapshot) = snapshot else {
+        let Ok((syntax, snapshot)) = built else {
             eprintln!("meshc lsp: analysing {key} failed (a bug in meshc)");
+            // The old text stays, with no syntax kept: the next change parses it whole.
+            if let Some(doc) = previous {
+                self.documents.insert(key, doc);
+            }
             return;
         };
-        let snapshot = Arc::new(snapshot);
-        let mut running = false;
-        if let Some(doc) = self.documents.remove(&key) {
+        let opened = previous.is_none();
+        let has_syntax_errors = !snapshot.diagnostics.is_empty();
+        let (mut running, mut showed) = (None, true);
+        if let Some(doc) = previous {
+            if let Some(cancel) = &doc.running {
+                if !unchanged {
+                    cancel.store(true, Ordering::Relaxed);
+                }
+            }
             running = doc.running;
+            showed = doc.shows_syntax_errors;
             // Requests asked about the old text are answered from it.
             for (req, _) in doc.waiting {
                 self.send(answer(&doc.snapshot, req).into());
             }
         }
-        self.publish(&snapshot);
+        // Syntax errors at once, and their clearing; other diagnostics stay until the
+        // analysis of the new text replaces them. The names wait for a request that needs them.
+        if has_syntax_errors || showed {
+            self.publish(&snapshot);
+        }
+        // A change waits a moment before the whole check starts: a typist's next keystroke
+        // comes sooner, and a check started now would only be cancelled.
+        let analyse_at = Instant::now() + if opened { Duration::ZERO } else { SETTLE };
         self.documents.insert(
             key.clone(),
             Document {
-                snapshot,
+                snapshot: Arc::new(snapshot),
+                syntax,
                 running,
                 waiting: Vec::new(),
+                shows_syntax_errors: has_syntax_errors,
+                analyse_at: Some(analyse_at),
             },
         );
-        self.start_analysis(&key);
+        self.start_due_analyses();
     }
 
     fn publish(&self, snapshot: &Snapshot) {
@@ -320,50 +389,89 @@ impl Server<'_> {
         );
     }
 
-    /// Start the whole pipeline on the document's current text, unless it has run already or
-    /// a thread is still busy with an older text (its result will start the next one).
+    /// Start the analyses whose time has come.
+    fn start_due_analyses(&mut self) {
+        let now = Instant::now();
+        let due: Vec<String> = self
+            .documents
+            .iter()
+            .filter(|(_, d)| d.analyse_at.is_some_and(|t| t <= now))
+            .map(|(k, _)| k.clone())
+            .collect();
+        for key in due {
+            self.start_analysis(&key);
+        }
+    }
+
+    /// Start the whole pipeline on the document's current text once its time has come, unless
+    /// it has run already or a thread is still busy with an older text (cancelled: its end
+    /// starts the next one).
     fn start_analysis(&mut self, key: &str) {
         let Some(doc) = self.documents.get_mut(key) else {
             return;
         };
-        if doc.running || doc.snapshot.complete {
+        if doc.snapshot.complete {
+            doc.analyse_at = None;
+        }
+        let due = doc.analyse_at.is_some_and(|t| t <= Instant::now());
+        if doc.running.is_some() || !due {
             return;
         }
-        doc.running = true;
+        doc.analyse_at = None;
+        let cancel = Arc::new(AtomicBool::new(false));
+        doc.running = Some(Arc::clone(&cancel));
         let snapshot = Arc::clone(&doc.snapshot);
         let options = self.config.options.clone();
         let events = self.events.clone();
         let uri = key.to_string();
         std::thread::spawn(move || {
-            let compiled = analyse(&snapshot.source, &options).map(Box::new);
+            let compiled = analyse(&snapshot.source, &options, &cancel).map(Box::new);
             let _ = events.send(Event::Analysed {
                 uri,
-                version: snapshot.version,
+                snapshot,
                 compiled,
             });
         });
     }
 
-    fn analysed(&mut self, key: &str, version: i32, compiled: Option<Box<Compiled>>) {
+    fn analysed(
+        &mut self,
+        key: &str,
+        analysed: &Arc<Snapshot>,
+        compiled: Result<Box<Compiled>, Unfinished>,
+    ) {
         let Some(doc) = self.documents.get_mut(key) else {
             return;
         };
-        doc.running = false;
-        if doc.snapshot.version != version || doc.snapshot.complete {
+        doc.running = None;
+        if !Arc::ptr_eq(&doc.snapshot, analysed) || doc.snapshot.complete {
             // The editor has moved on: this result is stale; analyse the newest text.
             self.start_analysis(key);
             return;
         }
-        let compiled = compiled.map(|c| *c).unwrap_or_else(|| {
-            eprintln!("meshc lsp: the corner or interval stage failed on {key} (a bug in meshc)");
-            // Nothing more will come for this version: keep what parse and resolve found.
-            Compiled {
-                diagnostics: doc.snapshot.diagnostics.clone(),
-                ..Compiled::default()
+        let compiled = match compiled {
+            Ok(compiled) => *compiled,
+            Err(Unfinished::Cancelled) => {
+                // Cancelled although current (a save of the same text): run it again.
+                doc.analyse_at = Some(Instant::now());
+                self.start_analysis(key);
+                return;
             }
-        });
+            Err(Unfinished::Failed) => {
+                eprintln!("meshc lsp: the pipeline failed on {key} (a bug in meshc)");
+                // Nothing more will come for this version: keep what parsing found.
+                Compiled {
+                    diagnostics: doc.snapshot.diagnostics.clone(),
+                    ..Compiled::default()
+                }
+            }
+        };
+        if !doc.waiting.is_empty() {
+            doc.snapshot.names_from(&doc.syntax);
+        }
         let full = Arc::new(doc.snapshot.with_full(compiled));
         doc.snapshot = Arc::clone(&full);
+        doc.shows_syntax_errors = false;
         let waiting = std::mem::take(&mut doc.waiting);
         self.publish(&full);
         for (req, _) in waiting {
@@ -380,6 +488,9 @@ impl Server<'_> {
                 .into_iter()
                 .partition(|(_, t)| *t <= now);
             doc.waiting = keep;
+            if !late.is_empty() {
+                doc.snapshot.names_from(&doc.syntax);
+            }
             due.extend(
                 late.into_iter()
                     .map(|(r, _)| (Arc::clone(&doc.snapshot), r)),

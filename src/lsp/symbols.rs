@@ -1,12 +1,13 @@
 //! Every name in a document, where it is declared and where it is used.
 //!
-//! In: a syntax tree (possibly of a half-typed file: the statements that parsed). Out: an
+//! In: the statements of a syntax tree (possibly of a half-typed file: those that parsed). Out: an
 //! [`Index`] of [`Occurrence`]s, sorted by position, each with its [`NameKind`] (one namespace
 //! per kind, decided by where the name is written). Definition, references, rename, completion
 //! and document symbols are all answered from it.
 
 use crate::source::Span;
-use crate::syntax::ast::{Ast, Ident, Statement, SurfaceItem};
+use crate::syntax::ast::{Ident, Statement, SurfaceItem};
+use compact_str::CompactString;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum NameKind {
@@ -31,7 +32,9 @@ impl NameKind {
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Occurrence {
     pub kind: NameKind,
-    pub name: String,
+    /// Inline up to 24 bytes, as in the syntax tree: the index of a large file is rebuilt on
+    /// every change, without an allocation per name.
+    pub name: CompactString,
     /// The name alone (no `-` of a reversed curve).
     pub span: Span,
     pub declaration: bool,
@@ -44,17 +47,17 @@ pub struct Index {
 }
 
 impl Index {
-    pub fn build(ast: &Ast) -> Index {
-        let mut out = Vec::new();
+    pub fn build(statements: &[Statement]) -> Index {
+        let mut out = Vec::with_capacity(statements.len() * 3);
         let mut add = |kind, ident: &Ident, declaration| {
             out.push(Occurrence {
                 kind,
-                name: ident.name.to_string(),
+                name: ident.name.clone(),
                 span: ident.span,
                 declaration,
             })
         };
-        for statement in &ast.statements {
+        for statement in statements {
             match statement {
                 Statement::Vertex(v) => add(NameKind::Vertex, &v.name, true),
                 Statement::Curve(c) => {
@@ -100,7 +103,10 @@ impl Index {
                 Statement::DefaultSize { .. } | Statement::DefaultScheme { .. } => {}
             }
         }
-        out.sort_by_key(|o| (o.span.start, o.span.end));
+        // In the order of the text already, but for a statement's parts written out of order.
+        if !out.is_sorted_by_key(|o| (o.span.start, o.span.end)) {
+            out.sort_by_key(|o| (o.span.start, o.span.end));
+        }
         Index { occurrences: out }
     }
 

@@ -122,7 +122,9 @@ fn every_prefix_of_every_example_is_answered_without_a_panic() {
             every_handler(&quick);
             // The whole pipeline on every eighth prefix and on the whole file.
             if (k % 8 == 0 || cut == text.len()) && !quick.complete {
-                let compiled = analyse(&quick.source, &Options::default()).expect("no panic");
+                let never = std::sync::atomic::AtomicBool::new(false);
+                let compiled =
+                    analyse(&quick.source, &Options::default(), &never).expect("no panic");
                 let full = quick.with_full(compiled);
                 every_handler(&full);
             }

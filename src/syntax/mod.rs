@@ -9,15 +9,18 @@
 //! | `scan.rs` | text scanning both recovery and lowering need: trivia, lines, statement starts |
 //! | `errors.rs` | syntax errors in words: what each rule means to a user, recovery points |
 //! | `parser.rs` | chunking (in parallel for large files), recovery, lowering to the AST |
+//! | `incremental.rs` | parsing again after an edit: only the statements it can change |
 //! | `ast.rs` | the syntax tree with byte spans |
 //! | `format.rs` | `meshc fmt`: the canonical layout |
 //!
-//! Each file imports only those above it in this order: grammar, scan, errors, parser.
+//! Each file imports only those above it in this order: grammar, scan, errors, parser,
+//! incremental.
 
 pub mod ast;
 mod errors;
 pub mod format;
 mod grammar;
+mod incremental;
 mod parser;
 mod scan;
 
@@ -25,6 +28,7 @@ use crate::diagnostic::Diagnostic;
 use crate::source::Source;
 
 pub use grammar::{is_keyword, KEYWORDS, STATEMENT_KEYWORDS};
+pub use incremental::{Parsed, Reparsed};
 
 /// Parse a whole file. On failure, every syntax error found is returned (the parser
 /// resynchronises at the next statement after each one).

@@ -58,13 +58,89 @@ pub fn parse_recovering(source: &Source) -> (Ast, Vec<Diagnostic>) {
     } else {
         1
     };
-    let parser = parse_statements(source, Some(CHUNK_BYTES), threads);
+    let parser = parse_statements(&source.text, Some(CHUNK_BYTES), threads, false);
     (
         Ast {
             statements: parser.statements,
         },
         parser.lower.diagnostics,
     )
+}
+
+/// What a parse that keeps its [`Step`]s found: the statements and diagnostics of
+/// [`parse_recovering`], in the same order, and the turns that produced them.
+pub(super) struct Stepped {
+    pub statements: Vec<Statement>,
+    pub diagnostics: Vec<Diagnostic>,
+    pub steps: Vec<Step>,
+    /// Where [`reparse`] stopped because the caller's old steps take over (a turn's first
+    /// token), or `None` if it parsed to the end of the text.
+    pub resumed: Option<usize>,
+}
+
+/// [`parse_recovering`] of a whole text, keeping its steps (chunks that parse whole are one
+/// step each).
+pub(super) fn parse_stepping(text: &str) -> Stepped {
+    let threads = if text.len() >= PARALLEL_BYTES {
+        std::thread::available_parallelism().map_or(1, |n| n.get().min(8))
+    } else {
+        1
+    };
+    let parser = parse_statements(text, Some(CHUNK_BYTES), threads, true);
+    Stepped {
+        statements: parser.statements,
+        diagnostics: parser.lower.diagnostics,
+        steps: parser.steps.unwrap_or_default(),
+        resumed: None,
+    }
+}
+
+/// Where the statement loop starts on `text`: after a byte-order mark, if there is one.
+pub(super) fn first_position(text: &str) -> usize {
+    if text.starts_with('\u{feff}') {
+        3
+    } else {
+        0
+    }
+}
+
+/// The statement loop from `from` (the start of a turn of a parse of `text`, or
+/// [`first_position`]), one turn at a time, until the end of the text or until `resume` says
+/// yes to the first token of the next turn (never asked of the turn at `from`): the turns from
+/// there on are known to the caller.
+pub(super) fn reparse(text: &str, from: usize, mut resume: impl FnMut(usize) -> bool) -> Stepped {
+    let mut parser = StatementParser {
+        text,
+        window: WINDOW_BYTES,
+        lower: Lower {
+            base: 0,
+            diagnostics: Vec::new(),
+        },
+        statements: Vec::new(),
+        steps: Some(Vec::new()),
+    };
+    let mut pos = from;
+    let mut resumed = None;
+    loop {
+        let start = skip_trivia(text, pos);
+        if start >= text.len() {
+            break;
+        }
+        if pos != from && resume(start) {
+            resumed = Some(start);
+            break;
+        }
+        match parser.turn(pos, start) {
+            Some(next) => pos = next,
+            None => break,
+        }
+    }
+    Stepped {
+        statements: parser.statements,
+        diagnostics: parser.lower.diagnostics,
+        steps: parser.steps.unwrap_or_default(),
+        resumed,
+    }
 }
 
 /// What a worker thread found in one chunk: `None` if the chunk does not parse.
@@ -81,16 +157,17 @@ fn parse_in_chunks(
     chunk_bytes: Option<usize>,
     threads: usize,
 ) -> Result<Ast, Vec<Diagnostic>> {
-    parse_statements(source, chunk_bytes, threads).finish()
+    parse_statements(&source.text, chunk_bytes, threads, false).finish()
 }
 
-/// The statement loop behind [`parse_in_chunks`] and [`parse_recovering`].
+/// The statement loop behind [`parse_in_chunks`], [`parse_recovering`] and [`parse_stepping`];
+/// with `record`, every turn of the loop is kept as a [`Step`].
 fn parse_statements(
-    source: &Source,
+    text: &str,
     chunk_bytes: Option<usize>,
     threads: usize,
+    record: bool,
 ) -> StatementParser<'_> {
-    let text = source.text.as_str();
     let mut parser = StatementParser {
         text,
         // Statement by statement throughout, the windows start as the whole text: the plain
@@ -103,9 +180,10 @@ fn parse_statements(
         // Room for one statement a line, the usual layout: growing a vector of 200,000
         // statements by doubling would copy it several times over.
         statements: Vec::with_capacity(line_count(text)),
+        steps: record.then(Vec::new),
     };
     // A byte-order mark, which some editors write, is not part of the text.
-    let start = if text.starts_with('\u{feff}') { 3 } else { 0 };
+    let start = first_position(text);
     let Some(bytes) = chunk_bytes else {
         parser.one_by_one(start, text.len());
         return parser;
@@ -159,7 +237,9 @@ fn parse_statements(
             if pos >= to {
                 continue; // an error's recovery already read past this chunk
             }
+            let before = (parser.statements.len(), parser.lower.diagnostics.len());
             pos = if pos == from && parser.chunk(from, to) {
+                parser.record(from, to, before);
                 to
             } else {
                 parser.one_by_one(pos, to)
@@ -180,8 +260,10 @@ fn parse_statements(
         }
         match chunk.parsed {
             Some((statements, diagnostics)) if pos == chunk.start => {
+                let before = (parser.statements.len(), parser.lower.diagnostics.len());
                 parser.statements.extend(statements);
                 parser.lower.diagnostics.extend(diagnostics);
+                parser.record(chunk.start, chunk.end, before);
                 pos = chunk.end;
             }
             _ => pos = parser.one_by_one(pos, chunk.end),
@@ -200,6 +282,7 @@ fn parse_chunk(text: &str, start: usize, end: usize) -> ChunkResult {
             diagnostics: Vec::new(),
         },
         statements: Vec::with_capacity(line_count(&text[start..end])),
+        steps: None,
     };
     let parsed = parser
         .chunk(start, end)
@@ -217,9 +300,47 @@ struct StatementParser<'t> {
     window: usize,
     lower: Lower,
     statements: Vec<Statement>,
+    /// Every turn of the loop, when kept (for [`reparse`]).
+    steps: Option<Vec<Step>>,
+}
+
+/// One turn of the statement loop (or one chunk that parsed whole), as [`reparse`] needs it:
+/// where it started, what it produced (the statements and diagnostics it appended, in order)
+/// and how far its result depends on the text.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) struct Step {
+    /// The first token of the turn (or the start of a chunk that parsed whole). The result of
+    /// a turn depends on where it starts only through this token: from the end of the statement
+    /// before it or from the token itself, pest skips the same whitespace and comments.
+    pub start: usize,
+    /// The furthest offset the turn read forwards, up to which its result may depend on the
+    /// text: the end of its last pest window, the statement its error resynchronised at, the end
+    /// of its chunk, or the end of the text. Every read stays on the line of `reach` (a window
+    /// ends before a statement keyword, which is read to its end) or before it; backwards, no
+    /// read goes before the line on which `start` lies.
+    pub reach: usize,
+    pub statements: u32,
+    pub diagnostics: u32,
 }
 
 impl StatementParser<'_> {
+    /// Keep a step that started at `start`, read up to `reach`, and appended everything past
+    /// `before` (the lengths of the statement and diagnostic lists when it began).
+    fn record(&mut self, start: usize, reach: usize, before: (usize, usize)) {
+        let produced = (
+            self.statements.len() - before.0,
+            self.lower.diagnostics.len() - before.1,
+        );
+        if let Some(steps) = &mut self.steps {
+            steps.push(Step {
+                start,
+                reach,
+                statements: u32::try_from(produced.0).unwrap_or(u32::MAX),
+                diagnostics: u32::try_from(produced.1).unwrap_or(u32::MAX),
+            });
+        }
+    }
+
     fn finish(self) -> Result<Ast, Vec<Diagnostic>> {
         if self.lower.diagnostics.is_empty() {
             Ok(Ast {
@@ -255,52 +376,70 @@ impl StatementParser<'_> {
             if start >= until || start >= text.len() {
                 return start;
             }
-            let (result, window_end) = parse_window(text, Rule::next, pos, self.window);
-            let error = match result {
-                Ok(mut pairs) => match pairs.next() {
-                    Some(pair) if pair.as_rule() != Rule::EOI => {
-                        let end = pos + pair.as_span().end();
-                        // When something that cannot start a statement follows, parse again
-                        // with the lookahead so that pest reports all that could have come
-                        // instead.
-                        let checked = if can_follow_a_statement(text, end) {
-                            Ok(())
-                        } else {
-                            parse_window(text, Rule::next_checked, pos, self.window)
-                                .0
-                                .map(|_| ())
-                        };
-                        match checked {
-                            Ok(()) => {
-                                self.lower.base = pos;
-                                let statement = self.lower.statement(pair);
-                                self.statements.push(statement);
-                                pos = end;
-                                continue;
-                            }
-                            Err(error) => error,
-                        }
-                    }
-                    // Only whitespace and comments up to the window's end.
-                    _ if window_end < text.len() => {
-                        pos = window_end;
-                        continue;
-                    }
-                    _ => return text.len(),
-                },
-                Err(error) => error,
-            };
-            let at = (pos + error_offset(&error)).min(text.len());
-            let positives = match &error.variant {
-                pest::error::ErrorVariant::ParsingError { positives, .. } => positives.as_slice(),
-                pest::error::ErrorVariant::CustomError { .. } => &[],
-            };
-            let diagnostic = syntax_error(text, start, at, positives);
-            self.lower.diagnostics.push(diagnostic);
-            match resync(text, start, at) {
+            match self.turn(pos, start) {
                 Some(next) => pos = next,
                 None => return text.len(),
             }
+        }
+    }
+
+    /// One turn of the statement loop at `pos` (whose first token is at `start`, before the end
+    /// of the text): a statement, or a syntax error and the resynchronisation after it, or the
+    /// whitespace up to a window's end; kept as a [`Step`] when steps are kept. Returns where the
+    /// next turn starts, or `None` if the text is done.
+    fn turn(&mut self, pos: usize, start: usize) -> Option<usize> {
+        let before = (self.statements.len(), self.lower.diagnostics.len());
+        let (next, reach) = self.turn_inner(pos, start);
+        self.record(start, reach, before);
+        next
+    }
+
+    /// [`turn`](Self::turn) without the record; also returns the turn's reach.
+    fn turn_inner(&mut self, pos: usize, start: usize) -> (Option<usize>, usize) {
+        let text = self.text;
+        let (result, window_end) = parse_window(text, Rule::next, pos, self.window);
+        let mut reach = window_end;
+        let error = match result {
+            Ok(mut pairs) => match pairs.next() {
+                Some(pair) if pair.as_rule() != Rule::EOI => {
+                    let end = pos + pair.as_span().end();
+                    // When something that cannot start a statement follows, parse again
+                    // with the lookahead so that pest reports all that could have come
+                    // instead.
+                    let checked = if can_follow_a_statement(text, end) {
+                        Ok(())
+                    } else {
+                        let (checked, checked_end) =
+                            parse_window(text, Rule::next_checked, pos, self.window);
+                        reach = reach.max(checked_end);
+                        checked.map(|_| ())
+                    };
+                    match checked {
+                        Ok(()) => {
+                            self.lower.base = pos;
+                            let statement = self.lower.statement(pair);
+                            self.statements.push(statement);
+                            return (Some(end), reach);
+                        }
+                        Err(error) => error,
+                    }
+                }
+                // Only whitespace and comments up to the window's end.
+                _ if window_end < text.len() => return (Some(window_end), reach),
+                _ => return (None, text.len()),
+            },
+            Err(error) => error,
+        };
+        let at = (pos + error_offset(&error)).min(text.len());
+        let positives = match &error.variant {
+            pest::error::ErrorVariant::ParsingError { positives, .. } => positives.as_slice(),
+            pest::error::ErrorVariant::CustomError { .. } => &[],
+        };
+        let diagnostic = syntax_error(text, start, at, positives);
+        self.lower.diagnostics.push(diagnostic);
+        match resync(text, start, at) {
+            Some(next) => (Some(next), reach.max(next)),
+            None => (None, text.len()),
         }
     }
 }

@@ -25,7 +25,12 @@ pub struct Client {
 impl Client {
     /// `meshc lsp --time-budget 10`, its standard error as given (not initialized yet).
     pub fn start(uri: &'static str, stderr: Stdio) -> Client {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_meshc"))
+        Client::start_binary(env!("CARGO_BIN_EXE_meshc"), uri, stderr)
+    }
+
+    /// [`start`](Self::start) with another `meshc` binary.
+    pub fn start_binary(binary: &str, uri: &'static str, stderr: Stdio) -> Client {
+        let mut child = Command::new(binary)
             .args(["lsp", "--time-budget", "10"])
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
