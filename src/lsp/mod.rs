@@ -1,10 +1,11 @@
 //! `meshc lsp`: a language server for `.mesh` files over standard input and output.
 //!
 //! In: LSP messages from an editor. Out: diagnostics as the document is opened, changed and
-//! saved (parse and resolve first, then the corner and interval stages' results when they are
-//! ready, on another thread and bounded by a time budget; results for a version the editor has
-//! moved past are dropped), and answers to hover, definition, references, rename, document
-//! symbols, completion, inlay hints, code actions (meshc's fixes) and formatting.
+//! saved (syntax errors at once, parsing again only the statements a change touches; then the
+//! whole pipeline's results when they are ready, on another thread, bounded by a time budget
+//! and cancelled when the text changes; results for a version the editor has moved past are
+//! dropped), and answers to hover, definition, references, rename, document symbols,
+//! completion, inlay hints, code actions (meshc's fixes) and formatting.
 //!
 //! | file | what |
 //! |---|---|

@@ -465,8 +465,16 @@ mod tests {
         at
     }
 
+    /// 200 cases, or `PROPTEST_CASES`.
+    fn cases() -> u32 {
+        std::env::var("PROPTEST_CASES")
+            .ok()
+            .and_then(|n| n.parse().ok())
+            .unwrap_or(200)
+    }
+
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(200))]
+        #![proptest_config(ProptestConfig::with_cases(cases()))]
 
         /// After any sequence of edits, the result is what a full parse of the text gives:
         /// the same statements (spans included) and the same diagnostics, in the same order.
