@@ -411,6 +411,14 @@ fn an_editor_session_over_stdio() {
     assert!(client.published.len() > before, "saving publishes again");
     assert_eq!(diags.len(), 1, "{diags:?}");
     assert_eq!(diags[0]["code"], "E0105", "{diags:?}");
+    // Saving again, the text as it is: the same diagnostics, published again.
+    let before = client.published.len();
+    client.notify(
+        "textDocument/didSave",
+        json!({"textDocument": {"uri": URI}}),
+    );
+    assert_eq!(client.diagnostics(7), diags);
+    assert!(client.published.len() > before, "saving publishes again");
 
     // Every publication carried the version it was computed for, in order.
     let versions: Vec<i64> = client.published.iter().filter_map(|(v, _)| *v).collect();

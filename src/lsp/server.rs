@@ -313,6 +313,15 @@ impl Server<'_> {
     /// started.
     fn update(&mut self, uri: lsp::Uri, version: i32, text: String) {
         let key = uri.as_str().to_string();
+        if let Some(doc) = self.documents.get(&key) {
+            if doc.snapshot.version == version && doc.snapshot.source.text == text {
+                // A save of the text as it is: what is known, again; an analysis under way
+                // goes on and is kept.
+                let snapshot = Arc::clone(&doc.snapshot);
+                self.publish(&snapshot);
+                return;
+            }
+        }
         let mut previous = self.documents.remove(&key);
         if let Some(doc) = previous.as_ref().filter(|d| !d.waiting.is_empty()) {
             // Its waiting requests are answered from the old text, with its names.
@@ -320,7 +329,6 @@ impl Server<'_> {
         }
         let mut syntax = previous.as_mut().map(|d| std::mem::take(&mut d.syntax));
         let old_text = previous.as_ref().map(|d| d.snapshot.source.text.as_str());
-        let unchanged = old_text == Some(text.as_str());
         let built = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             let parsed = match (syntax.take(), old_text) {
                 (Some(mut parsed), Some(old)) => {
@@ -345,9 +353,7 @@ impl Server<'_> {
         let (mut running, mut showed) = (None, true);
         if let Some(doc) = previous {
             if let Some(cancel) = &doc.running {
-                if !unchanged {
-                    cancel.store(true, Ordering::Relaxed);
-                }
+                cancel.store(true, Ordering::Relaxed);
             }
             running = doc.running;
             showed = doc.shows_syntax_errors;
@@ -452,7 +458,7 @@ impl Server<'_> {
         let compiled = match compiled {
             Ok(compiled) => *compiled,
             Err(Unfinished::Cancelled) => {
-                // Cancelled although current (a save of the same text): run it again.
+                // Only a stale run is cancelled; should a current one ever be, run it again.
                 doc.analyse_at = Some(Instant::now());
                 self.start_analysis(key);
                 return;
