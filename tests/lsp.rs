@@ -411,6 +411,14 @@ fn an_editor_session_over_stdio() {
     assert!(client.published.len() > before, "saving publishes again");
     assert_eq!(diags.len(), 1, "{diags:?}");
     assert_eq!(diags[0]["code"], "E0105", "{diags:?}");
+    // Saving again, the text as it is: the same diagnostics, published again.
+    let before = client.published.len();
+    client.notify(
+        "textDocument/didSave",
+        json!({"textDocument": {"uri": URI}}),
+    );
+    assert_eq!(client.diagnostics(7), diags);
+    assert!(client.published.len() > before, "saving publishes again");
 
     // Every publication carried the version it was computed for, in order.
     let versions: Vec<i64> = client.published.iter().filter_map(|(v, _)| *v).collect();
@@ -486,9 +494,8 @@ fn results_for_a_version_the_editor_has_left_are_dropped() {
     assert_eq!(
         versions.iter().filter(|v| **v == 1).count(),
         1,
-        "version 1: parse and resolve only, its whole analysis dropped: {versions:?}"
+        "version 1: its syntax only, its whole analysis cancelled or dropped: {versions:?}"
     );
-    assert!(versions.contains(&2), "{versions:?}");
     assert_eq!(versions.last(), Some(&3));
     assert!(client.published.last().unwrap().1.is_empty());
     let curve = hover_text(&mut client, 14, 18);
