@@ -580,13 +580,18 @@ struct Nodes<'a> {
 }
 
 impl Nodes<'_> {
-    fn boundary_node(&self, l: usize, x: i64) -> CornerAt {
-        let walk = &self.walks[l];
-        let lp = if l == 0 {
+    /// Loop `l` of the surface: 0 the outer one, then the holes.
+    fn loop_of(&self, l: usize) -> &crate::model::Loop {
+        if l == 0 {
             &self.surface.outer
         } else {
             &self.surface.holes[l - 1]
-        };
+        }
+    }
+
+    fn boundary_node(&self, l: usize, x: i64) -> CornerAt {
+        let walk = &self.walks[l];
+        let lp = self.loop_of(l);
         let (u, t) = walk.use_at(x);
         let cu = &lp.uses[u];
         if t == 0 {
@@ -614,11 +619,7 @@ impl Nodes<'_> {
         if let (Some(&(l, x)), Some(&(l2, y))) = (self.boundary.get(&p), self.boundary.get(&q)) {
             let walk = &self.walks[l];
             if l == l2 && (x + 1) % walk.total == y {
-                let lp = if l == 0 {
-                    &self.surface.outer
-                } else {
-                    &self.surface.holes[l - 1]
-                };
+                let lp = self.loop_of(l);
                 let (u, t) = walk.use_at(x);
                 let cu = &lp.uses[u];
                 let n = walk.counts[u];

@@ -109,16 +109,7 @@ pub(super) fn first_position(text: &str) -> usize {
 /// yes to the first token of the next turn (never asked of the turn at `from`): the turns from
 /// there on are known to the caller.
 pub(super) fn reparse(text: &str, from: usize, mut resume: impl FnMut(usize) -> bool) -> Stepped {
-    let mut parser = StatementParser {
-        text,
-        window: WINDOW_BYTES,
-        lower: Lower {
-            base: 0,
-            diagnostics: Vec::new(),
-        },
-        statements: Vec::new(),
-        steps: Some(Vec::new()),
-    };
+    let mut parser = StatementParser::new(text, WINDOW_BYTES, Vec::new(), Some(Vec::new()));
     let mut pos = from;
     let mut resumed = None;
     loop {
@@ -169,18 +160,17 @@ fn parse_statements(
     record: bool,
 ) -> StatementParser<'_> {
     let mut parser = StatementParser {
-        text,
         // Statement by statement throughout, the windows start as the whole text: the plain
         // algorithm the chunked one is tested against.
         window: chunk_bytes.map_or(usize::MAX / 4, |bytes| bytes.min(WINDOW_BYTES)),
-        lower: Lower {
-            base: 0,
-            diagnostics: Vec::new(),
-        },
         // Room for one statement a line, the usual layout: growing a vector of 200,000
         // statements by doubling would copy it several times over.
-        statements: Vec::with_capacity(line_count(text)),
-        steps: record.then(Vec::new),
+        ..StatementParser::new(
+            text,
+            WINDOW_BYTES,
+            Vec::with_capacity(line_count(text)),
+            record.then(Vec::new),
+        )
     };
     // A byte-order mark, which some editors write, is not part of the text.
     let start = first_position(text);
@@ -274,16 +264,8 @@ fn parse_statements(
 
 /// Parse one chunk on its own (on any thread).
 fn parse_chunk(text: &str, start: usize, end: usize) -> ChunkResult {
-    let mut parser = StatementParser {
-        text,
-        window: WINDOW_BYTES,
-        lower: Lower {
-            base: 0,
-            diagnostics: Vec::new(),
-        },
-        statements: Vec::with_capacity(line_count(&text[start..end])),
-        steps: None,
-    };
+    let statements = Vec::with_capacity(line_count(&text[start..end]));
+    let mut parser = StatementParser::new(text, WINDOW_BYTES, statements, None);
     let parsed = parser
         .chunk(start, end)
         .then_some((parser.statements, parser.lower.diagnostics));
@@ -302,6 +284,26 @@ struct StatementParser<'t> {
     statements: Vec<Statement>,
     /// Every turn of the loop, when kept (for [`reparse`]).
     steps: Option<Vec<Step>>,
+}
+
+impl<'t> StatementParser<'t> {
+    fn new(
+        text: &'t str,
+        window: usize,
+        statements: Vec<Statement>,
+        steps: Option<Vec<Step>>,
+    ) -> Self {
+        StatementParser {
+            text,
+            window,
+            lower: Lower {
+                base: 0,
+                diagnostics: Vec::new(),
+            },
+            statements,
+            steps,
+        }
+    }
 }
 
 /// One turn of the statement loop (or one chunk that parsed whole), as [`reparse`] needs it:
