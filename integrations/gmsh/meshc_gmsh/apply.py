@@ -19,7 +19,11 @@ corners and expected grid):
   the uncut curve would put it. With the built-in kernel there is no general split: the
   surface is meshed unstructured with the same counts, and the report says so;
 - `submap`, `triangle` and `pave` surfaces are meshed unstructured (Delaunay, then blossom
-  recombination), which keeps every curve's count.
+  recombination), which keeps every curve's count;
+- with `--dim 3` (`structure_volumes`): a volume whose six faces are all maps on four corners,
+  joined like a cube's with opposite sides of equal counts, gets `Transfinite Volume` on its
+  eight corners and is recombined (an i x j x k block of hexahedra); every other volume keeps
+  gmsh's unstructured 3D mesh, with the reason.
 """
 
 import math
@@ -221,3 +225,113 @@ def apply(conv, answer):
         read_as = int(surface["name"][1:])
         mapped.append(Mapped(read_as, points, (sides[0]["intervals"], sides[1]["intervals"])))
     return mapped, notes
+
+
+@dataclass
+class Block:
+    # the volume's gmsh tag
+    volume: int
+    # the eight corners: one face's four in loop order, then the corner across from each
+    corners: list
+    # intervals along the block's three directions: i x j x k hexahedra
+    counts: tuple
+
+
+SCHEME_WORDS = {"pave": "paved", "submap": "submapped (gmsh meshes it unstructured)",
+                "triangle": "a triangle (three patches, meshed unstructured)"}
+
+
+def _hexahedron(maps):
+    """The eight corners (one face's four in loop order, then the corner across from each) and
+    the three counts of a volume whose six faces are maps, or the reason it is not a
+    topological hexahedron with opposite sides of equal counts. `maps` is, per face, its four
+    corner points in meshc's corner order and its sides' intervals (side k from corner k to
+    k + 1; a side may be a chain of curves, which gmsh's transfinite volume accepts)."""
+    for f, (corners, _) in maps.items():
+        if len(set(corners)) != 4:
+            return None, f"face {f}'s map corners are not four distinct points"
+    points = sorted({p for corners, _ in maps.values() for p in corners})
+    if len(points) != 8:
+        return None, f"its faces' map corners are {len(points)} points, not a hexahedron's 8"
+    sides = {}
+    for f, (corners, counts) in maps.items():
+        for k in range(4):
+            sides.setdefault(frozenset((corners[k], corners[(k + 1) % 4])), []).append((f, counts[k]))
+    if len(sides) != 12 or any(len(on) != 2 for on in sides.values()):
+        return None, f"its faces' map sides are {len(sides)} pairs of corners, not 12 each on two faces"
+    for pair, on in sides.items():
+        if on[0][1] != on[1][1]:
+            (f, a), (g, b) = on
+            return None, f"the side between points {' and '.join(map(str, sorted(pair)))} has {a} intervals on face {f}, {b} on face {g}"
+    around = {p: [pair for pair in sides if p in pair] for p in points}
+    if any(len(pairs) != 3 for pairs in around.values()):
+        p = next(p for p, pairs in around.items() if len(pairs) != 3)
+        return None, f"point {p} is the corner of {len(around[p])} sides, not three"
+    first = next(iter(maps))
+    loop = list(maps[first][0])
+    bottom = {frozenset((loop[k], loop[(k + 1) % 4])) for k in range(4)}
+    above = []
+    for p in loop:
+        (up,) = [pair for pair in around[p] if pair not in bottom]
+        above.append(next(q for q in up if q != p))
+    corner_sets = {frozenset(corners) for corners, _ in maps.values()}
+    wanted = [frozenset(above)] + [frozenset((loop[k], loop[(k + 1) % 4], above[k], above[(k + 1) % 4]))
+                                   for k in range(4)]
+    if len(set(above) | set(loop)) != 8 or any(w not in corner_sets for w in wanted):
+        return None, "its faces are not joined like a cube's"
+    count = lambda a, b: sides[frozenset((a, b))][0][1]
+    block = []
+    for pairs in (
+        [(loop[0], loop[1]), (loop[3], loop[2]), (above[0], above[1]), (above[3], above[2])],
+        [(loop[1], loop[2]), (loop[0], loop[3]), (above[1], above[2]), (above[0], above[3])],
+        [(loop[k], above[k]) for k in range(4)],
+    ):
+        got = [count(a, b) for a, b in pairs]
+        if len(set(got)) != 1:
+            text = ", ".join(f"points {a}-{b}: {n}" for (a, b), n in zip(pairs, got))
+            return None, f"opposite sides have different counts ({text})"
+        block.append(got[0])
+    return (loop + above, tuple(block)), None
+
+
+def structure_volumes(conv, answer, mapped):
+    """For `--dim 3`: every volume whose six faces are maps on four corners each and that is a
+    topological hexahedron gets `Transfinite Volume` on its eight corners and is recombined,
+    so gmsh meshes it as an i x j x k block of hexahedra. Returns the blocks and, for every
+    other volume, why it is left to gmsh's unstructured 3D mesher: volume tag -> reason."""
+    blocks, why = [], {}
+    now_of = {s: conv.entities[f"s{s}"][1] for s in conv.surfaces}
+    read_of = {now: s for s, now in now_of.items()}
+    answered = {tag_of(conv, s["name"]): s for s in answer.get("surfaces", [])}
+    maps = {}
+    for m in mapped:
+        if m.surface in now_of:
+            now = now_of[m.surface]
+            maps[now] = ([int(p) for p in m.corners], [side["intervals"] for side in answered[now]["sides"]])
+    for _, v in gmsh.model.getEntities(3):
+        faces = sorted({int(abs(t)) for _, t in gmsh.model.getBoundary([(3, v)], combined=False, oriented=False)})
+        if len(faces) != 6:
+            why[v] = f"{len(faces)} faces, not a six-sided block"
+            continue
+        reasons = []
+        for f in faces:
+            if f not in read_of:
+                skipped = conv.skipped.get(f)
+                reasons.append(f"face {f} is left to gmsh" + (f" ({skipped})" if skipped else ""))
+            elif answered.get(f, {}).get("scheme") != "map":
+                scheme = answered.get(f, {}).get("scheme")
+                reasons.append(f"face {f} is {SCHEME_WORDS.get(scheme, scheme or 'not solved')}")
+            elif f not in maps:
+                reasons.append(f"face {f} is meshed unstructured (its map's corners are on mesh nodes)")
+        if reasons:
+            why[v] = "; ".join(reasons)
+            continue
+        found, reason = _hexahedron({f: maps[f] for f in faces})
+        if found is None:
+            why[v] = reason
+            continue
+        corners, block = found
+        gmsh.model.mesh.setTransfiniteVolume(v, corners)
+        gmsh.model.mesh.setRecombine(3, v)
+        blocks.append(Block(v, corners, block))
+    return blocks, why

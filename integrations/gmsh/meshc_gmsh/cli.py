@@ -4,7 +4,7 @@ In: a model gmsh reads (`.geo`, `.step`/`.stp`, `.brep`, `.msh`) and the options
 mesh (`-o`, default `MODEL` with `.msh`, written atomically), a short report on stdout, and an
 exit code: 0 meshed, 1 meshc found errors in the converted model, 2 usage or I/O error, 3 meshc
 found no assignment, 4 meshc's time limit, 5 a mapped surface did not come out as the grid
-meshc assigned.
+meshc assigned (or, with `--dim 3`, a structured block not as hexahedra only).
 
 `run()` is the same as a function returning a `Result`, for tests and scripts.
 """
@@ -30,14 +30,19 @@ from . import seams
 
 @dataclass
 class Run:
-    """One meshing of the model: per surface its mesh, per curve its edge count."""
+    """One meshing of the model: per surface its mesh, per curve its edge count, per volume
+    (in 3D) its elements by type."""
 
     surfaces: dict = field(default_factory=dict)
     edges: dict = field(default_factory=dict)
+    volumes: dict = field(default_factory=dict)
     seconds: float = 0.0
 
     def mapped(self):
         return [s for s, m in self.surfaces.items() if m.structured]
+
+    def hexahedral(self):
+        return [v for v, m in self.volumes.items() if m.hexahedra and not m.others]
 
 
 @dataclass
@@ -57,6 +62,10 @@ class Result:
     mismatches: list = field(default_factory=list)
     # the model's full cylinders and cones were split along their opposite ruling
     split_seams: bool = False
+    # with --dim 3: the volumes set to be structured blocks (apply.Block), and why each other
+    # volume is not (volume tag -> reason)
+    blocks: list = field(default_factory=list)
+    unstructured: dict = field(default_factory=dict)
 
 
 MAX_RESOLVES = 8
@@ -157,7 +166,23 @@ def mesh_and_measure(surfaces, curves, dim):
         run.surfaces[s] = report.surface_mesh(now)
     for name, tags in curves.items():
         run.edges[name] = sum(report.curve_edges(t) for t in tags)
+    if dim == 3:
+        for _, v in gmsh.model.getEntities(3):
+            run.volumes[v] = report.volume_mesh(v)
     return run
+
+
+def block_mismatches(blocks, run):
+    """Each volume set to be a structured block whose mesh is not its i x j x k hexahedra and
+    nothing else: (`volume V`, expected, got), counted from gmsh's mesh per element type."""
+    out = []
+    for b in blocks:
+        got = run.volumes.get(b.volume)
+        i, j, k = b.counts
+        if got is None or got.others or got.hexahedra != i * j * k:
+            what = f"{got.hexahedra} hexahedra, {got.others_text()}" if got else "no elements"
+            out.append((f"volume {b.volume}", f"{i} x {j} x {k} = {i * j * k} hexahedra only", what))
+    return out
 
 
 def write_atomically(path):
@@ -257,12 +282,21 @@ def _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, tim
 
 
 def finish(result, conv, model, output, compare, dim):
-    """Mesh the model as constrained, check the mapped grids and curve counts, write the mesh,
-    and with `compare` mesh it again with gmsh's setTransfiniteAutomatic."""
+    """With `dim` 3 make every mapped six-sided block a transfinite volume; mesh the model as
+    constrained, check the mapped grids, the blocks' hexahedra and the curve counts, write the
+    mesh, and with `compare` mesh it again with gmsh's setTransfiniteAutomatic."""
     answer = result.answer
+    if dim == 3:
+        result.blocks, result.unstructured = apply_answer.structure_volumes(conv, answer, result.mapped)
     gmsh.model.mesh.clearHomologyRequests()
     now = {s: conv.entities[f"s{s}"][1] for s in conv.surfaces}
-    result.meshc = mesh_and_measure(now, conv.curve_parts(), dim)
+    try:
+        result.meshc = mesh_and_measure(now, conv.curve_parts(), dim)
+    except Exception as e:  # gmsh raises a bare Exception with its own message
+        result.errors.append(f"gmsh could not mesh the model: {e}")
+        result.exit_code = 2
+        return result
+    result.mismatches.extend(block_mismatches(result.blocks, result.meshc))
     for m in result.mapped:
         got = result.meshc.surfaces[m.surface]
         if not got.structured or got.grid != tuple(sorted(m.grid)):
@@ -284,12 +318,23 @@ def finish(result, conv, model, output, compare, dim):
         gmsh.model.mesh.clearHomologyRequests()
         gmsh.model.mesh.setTransfiniteAutomatic(recombine=True)
         # The model as read again: every curve under its own tag.
-        result.automatic = mesh_and_measure(
-            {s: s for s in conv.surfaces}, {f"c{c}": [c] for c in conv.curves}, dim
-        )
+        try:
+            result.automatic = mesh_and_measure(
+                {s: s for s in conv.surfaces}, {f"c{c}": [c] for c in conv.curves}, dim
+            )
+        except Exception as e:  # gmsh raises a bare Exception with its own message
+            result.notes.append(f"--compare: gmsh's setTransfiniteAutomatic could not mesh the model: {e}")
     if result.mismatches:
         result.exit_code = 5
     return result
+
+
+def volume_summary(result):
+    """`, 3 volumes (2 structured blocks)` with --dim 3, else nothing."""
+    volumes = result.meshc.volumes if result.meshc else {}
+    if not volumes:
+        return ""
+    return f", {len(volumes)} volumes ({len(result.blocks)} structured blocks)"
 
 
 def deviation(run, goals):
@@ -307,12 +352,17 @@ def text_report(result):
         schemes[int(s["name"][1:])] = s["scheme"]
     out.append(
         f"meshed {len(conv.surfaces)} surfaces ({len(result.mapped)} mapped, {len(m.mapped())} structured grids), "
-        f"{len(conv.curves)} curves; meshc solve {result.solve_seconds:.2f} s, gmsh mesh {m.seconds:.2f} s"
+        f"{len(conv.curves)} curves{volume_summary(result)}; meshc solve {result.solve_seconds:.2f} s, gmsh mesh {m.seconds:.2f} s"
     )
     out.append(f"wrote {result.output}")
     for s, why in sorted(conv.skipped.items()):
         out.append(f"gmsh surface {s} left to gmsh: {why}")
     out.extend(result.notes)
+    for b in result.blocks:
+        out.append(f"volume {b.volume}: a structured block of {b.counts[0]} x {b.counts[1]} x {b.counts[2]} "
+                   "hexahedra (six mapped faces, eight corners)")
+    for v, why in sorted(result.unstructured.items()):
+        out.append(f"volume {v} not structured, meshed by gmsh's 3D mesher: {why}")
     for tag, expected, got in result.mismatches:
         out.append(f"MISMATCH {tag}: meshc assigned {expected}, gmsh meshed {got}")
     out.append("")
@@ -321,6 +371,13 @@ def text_report(result):
         sm = m.surfaces[s]
         grid = f"{sm.grid[0]} x {sm.grid[1]}" if sm.grid else "-"
         out.append(f"{s:<8} {schemes.get(s, '?'):<9} {grid:<10} {sm.quads:<6} {sm.others:<6} {sm.min_sj:.3f}")
+    if m.volumes:
+        blocks = {b.volume: b.counts for b in result.blocks}
+        out.append("")
+        out.append("volume   block          hexahedra  other  minSJ")
+        for v, vm in sorted(m.volumes.items()):
+            block = " x ".join(map(str, blocks[v])) if v in blocks else "-"
+            out.append(f"{v:<8} {block:<14} {vm.hexahedra:<10} {vm.other_count():<6} {vm.min_sj:.3f}")
     if conv.goals:
         out.append("")
         out.append("furthest from gmsh's 1D sizing")
@@ -337,6 +394,8 @@ def text_report(result):
         out.append("                          meshc   gmsh setTransfiniteAutomatic")
         out.append(f"mapped surfaces           {len(m.mapped()):<7} {len(a.mapped())}")
         out.append(f"minimum scaled Jacobian   {worst(m):<7.3f} {worst(a):.3f}")
+        if m.volumes:
+            out.append(f"hexahedral volumes        {len(m.hexahedral()):<7} {len(a.hexahedral())}")
         if conv.goals:
             out.append(f"largest deviation (1D)    {deviation(m, conv.goals):<7.3f} {deviation(a, conv.goals):.3f}")
     return "\n".join(out)
@@ -363,6 +422,7 @@ def json_report(result, model):
         "left_to_gmsh": [],
         "curves": [],
         "mismatches": [{"entity": t, "meshc": e, "gmsh": g} for t, e, g in result.mismatches],
+        "volumes": [],
     }
     if conv is not None:
         doc["left_to_gmsh"] = [{"surface": s, "reason": why} for s, why in sorted(conv.skipped.items())]
@@ -394,6 +454,19 @@ def json_report(result, model):
             "intervals": counts.get(name, {}).get("intervals"),
             "edges": m.edges.get(name),
         })
+    blocks = {b.volume: b for b in result.blocks}
+    for v, vm in sorted(m.volumes.items()):
+        b = blocks.get(v)
+        doc["volumes"].append({
+            "volume": v,
+            "structured": b is not None,
+            "block": list(b.counts) if b else None,
+            "corners": b.corners if b else None,
+            "reason": result.unstructured.get(v),
+            "hexahedra": vm.hexahedra,
+            "other": dict(sorted(vm.others.items())),
+            "min_sj": finite(vm.min_sj),
+        })
     doc["seconds"] = {"solve": round(result.solve_seconds, 3), "mesh": round(m.seconds, 3)}
     if a is not None:
         worst = lambda run: finite(min((run.surfaces[s].min_sj for s in conv.surfaces), default=None))
@@ -401,6 +474,8 @@ def json_report(result, model):
             "structured": {"meshc": len(m.mapped()), "automatic": len(a.mapped())},
             "min_sj": {"meshc": worst(m), "automatic": worst(a)},
         }
+        if m.volumes:
+            doc["compare"]["hexahedral_volumes"] = {"meshc": len(m.hexahedral()), "automatic": len(a.hexahedral())}
     return doc
 
 

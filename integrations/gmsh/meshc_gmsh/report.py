@@ -3,7 +3,8 @@
 In: a meshed gmsh model. Out: per surface its element counts, whether it is a structured grid
 (every element a quad, every interior node in four quads, exactly four boundary nodes in one
 quad: the corners), its grid size when it is, and its minimum scaled Jacobian (gmsh's
-`getElementQualities(..., "minSJ")`); per curve its number of mesh edges.
+`getElementQualities(..., "minSJ")`); per curve its number of mesh edges; per volume (`--dim
+3`) its hexahedra, every other element type counted, and its minimum scaled Jacobian.
 """
 
 from collections import Counter
@@ -71,3 +72,40 @@ def furthest(edges, goals, count=5):
     rows = [(c, g, edges[c], abs(edges[c] - g) / g) for c, g in goals.items() if g and c in edges]
     rows.sort(key=lambda r: (-r[3], r[0]))
     return rows[:count]
+
+
+HEXAHEDRON = 5
+"""gmsh's element type of an 8-node hexahedron."""
+
+
+@dataclass
+class VolumeMesh:
+    tag: int
+    hexahedra: int
+    # every other element type in the volume: gmsh's name (plural, lower case) -> count
+    others: dict
+    min_sj: float
+
+    def other_count(self):
+        return sum(self.others.values())
+
+    def others_text(self):
+        return ", ".join(f"{n} {name}" for name, n in sorted(self.others.items())) or "nothing else"
+
+
+NAMES = {4: "tetrahedra", 6: "prisms", 7: "pyramids"}
+
+
+def volume_mesh(tag):
+    """A volume's 3D elements by type (counted from gmsh's own mesh) and their worst minSJ."""
+    types, elements, _ = gmsh.model.mesh.getElements(3, tag)
+    hexahedra, others, all_tags = 0, {}, []
+    for t, e in zip(types, elements):
+        all_tags.extend(int(x) for x in e)
+        if t == HEXAHEDRON:
+            hexahedra += len(e)
+        else:
+            name = NAMES.get(int(t)) or gmsh.model.mesh.getElementProperties(int(t))[0]
+            others[name] = others.get(name, 0) + len(e)
+    min_sj = min(gmsh.model.mesh.getElementQualities(all_tags, "minSJ")) if all_tags else float("nan")
+    return VolumeMesh(tag, hexahedra, others, float(min_sj))
