@@ -2,7 +2,8 @@
 
 The parts are built on the fly with gmsh's OpenCASCADE API (as `parts.py` does) and written as
 BREP (which keeps the faces the fused blocks share; a STEP file writes each solid with its own
-copy of them): a box, a box with a point imprinted on an edge, two and three boxes fused with `occ.fragment` (sharing faces), and volumes that
+copy of them): a box, a box with a point imprinted on an edge, two and three boxes fused with `occ.fragment` (sharing faces), a block fused to a box with a
+hole, and volumes that
 are not six-sided mapped blocks (a cylinder, a box with a hole, a box whose faces are paved),
 which are meshed by gmsh's unstructured 3D mesher with the reason printed; plus the corpus's
 quarter revolution (`parts.py`, STEP), a curved block. Element counts come
@@ -68,6 +69,16 @@ def box_with_a_split_edge(occ):
     # still four-cornered maps, and the block is the same 8 x 6 x 4.
     b = occ.addBox(0, 0, 0, 4, 3, 2)
     occ.fragment([(3, b)], [(0, occ.addPoint(1.5, 0, 0))])
+
+
+def block_and_holed_box(occ):
+    # A block fused to a box with a hole through it: the block stays six-sided, the other
+    # volume has seven faces.
+    a = occ.addBox(0, 0, 0, 2, 1, 1)
+    b = occ.addBox(2, 0, 0, 2, 1, 1)
+    hole = occ.addCylinder(3, 0.5, -1, 0, 0, 3, 0.3)
+    holed, _ = occ.cut([(3, b)], [(3, hole)])
+    occ.fragment([(3, a)], holed)
 
 
 def cylinder(occ):
@@ -189,6 +200,19 @@ class Volumes(unittest.TestCase):
         # a 4 x 2 x 2, b 2 x 2 x 2, c 4 x 3 x 2 hexahedra; nodes 5 x 3 x 3 for a, 2 x 3 x 3 more
         # for b (a's x = 2 face shared), 5 x 3 x 3 more for c (its y = 1 face shared with a).
         self.blocks("three_boxes", three_boxes, 3, 16 + 8 + 24, 45 + 18 + 45)
+
+    def test_a_block_beside_a_volume_that_is_not_one_is_hexahedra_the_other_unstructured(self):
+        path = self.part("mixed", block_and_holed_box)
+        msh = self.out("mixed.msh")
+        done = self.cli(path, "-o", msh, "--dim", "3", "--size", str(H))
+        self.assertEqual(done.returncode, 0, done.stdout + done.stderr)
+        self.assertIn("2 volumes (1 structured blocks)", done.stdout)
+        self.assertIn("volume 1: a structured block of ", done.stdout)
+        self.assertIn("volume 2 not structured, meshed by gmsh's 3D mesher: 7 faces, not a six-sided block",
+                      done.stdout)
+        got, *_ = read_mesh(msh)
+        self.assertEqual(got[1], {"Hexahedron 8": 4 * 2 * 2})
+        self.assertEqual(sorted(got[2]), ["Pyramid 5", "Tetrahedron 4"], "pyramids on its quads, tetrahedra inside")
 
     def not_blocks(self, name, build, reason, *flags):
         path = self.part(name, build)
