@@ -317,9 +317,9 @@ struct Progress {
     /// A block whose search was given up without a deadline ([`milp::Failure::Undecided`])
     /// before it had any point.
     undecided: Option<usize>,
-    /// Blocks whose search for the optimum was given up so, each with the point of a fast
-    /// method kept in `best` and the proven lower bound on its worst deviation.
-    gave_up: Vec<(usize, Level)>,
+    /// Blocks whose search for the optimum was given up so, each with the fast method whose
+    /// point is kept in `best` and the proven lower bound on its worst deviation.
+    gave_up: Vec<(usize, exact::Method, Level)>,
     finished: bool,
 }
 
@@ -343,9 +343,9 @@ enum Start {
     /// Decided before the search (a direct method's answer, or the point of a large block no
     /// direct method proves): nothing to search.
     Done(Option<Vec<i64>>),
-    /// A valid point no direct method proves optimal, with the proven lower bound on the
-    /// optimum's worst deviation: the general path looks for the optimum.
-    From(Vec<i64>, Level),
+    /// A valid point no direct method proves optimal, the method that found it and the proven
+    /// lower bound on the optimum's worst deviation: the general path looks for the optimum.
+    From(Vec<i64>, exact::Method, Level),
     /// No direct method applies: the general path finds a point, then the optimum.
     Nothing,
 }
@@ -375,7 +375,7 @@ fn solve_blocks(
         match how {
             Start::Done(Some(x)) => update(&mut |p| p.best[b] = Some(x.clone())),
             Start::Done(None) => update(&mut |p| p.infeasible.push(b)),
-            Start::From(x, _) => {
+            Start::From(x, ..) => {
                 update(&mut |p| p.best[b] = Some(x.clone()));
                 open.push(b);
             }
@@ -466,8 +466,8 @@ fn solve_blocks(
             // A search over unbounded counts that gives up does not undo a fast method's
             // point: the block keeps it, not proven, and the other blocks go on.
             Err(milp::Failure::Undecided) if matches!(start[b], Start::From(..)) => {
-                if let Start::From(_, bound) = &start[b] {
-                    update(&mut |p| p.gave_up.push((b, bound.clone())));
+                if let Start::From(_, method, bound) = &start[b] {
+                    update(&mut |p| p.gave_up.push((b, *method, bound.clone())));
                 }
             }
             Err(f) => return stop(b, f),
@@ -717,7 +717,7 @@ pub fn assign_reusing(
         .zip(&unproven)
         .map(|(m, u)| match (m, u) {
             (Some((_, a)), _) => Start::Done(a.clone()),
-            (None, Some((_, x, bound))) => Start::From(x.clone(), bound.clone()),
+            (None, Some((m, x, bound))) => Start::From(x.clone(), *m, bound.clone()),
             (None, None) => Start::Nothing,
         })
         .collect();
@@ -974,9 +974,10 @@ fn conclude(
         );
         Status::TimeLimit
     };
-    for (b, bound) in &outcome.gave_up {
+    for (b, method, bound) in &outcome.gave_up {
         let bound = block_bound(problem, &blocks[*b], options.objective).max(bound.clone());
         diagnostics.push(gave_up_group(model, problem, &blocks[*b], &bound));
+        summaries[*b].method = *method;
         summaries[*b].bound = Some(bound);
     }
     // Blocks the general path finished are exact too; a block settled without proof never is.
