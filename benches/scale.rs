@@ -29,13 +29,18 @@ fn solve(name: &str, text: String) {
 
 /// Generator (e) as issue 23's families use it: cells 2–12 units wide, goals width ± 25%, and
 /// `(paved, split, hard)` percentages.
-fn surface_family(
+fn surface_family(nx: usize, ny: usize, seed: u64, percents: (u64, u64, u64)) -> String {
+    models::surface_grid(&family_grid(nx, ny, seed, percents))
+}
+
+/// The parameters of [`surface_family`], for a family that sets more of them.
+fn family_grid(
     nx: usize,
     ny: usize,
     seed: u64,
     (paved, split, hard): (u64, u64, u64),
-) -> String {
-    models::surface_grid(&models::SurfaceGrid {
+) -> models::SurfaceGrid {
+    models::SurfaceGrid {
         nx,
         ny,
         seed,
@@ -46,7 +51,7 @@ fn surface_family(
         wmin: 2,
         wmax: 12,
         ..models::SurfaceGrid::default()
-    })
+    }
 }
 
 fn bench(c: &mut Criterion) {
@@ -118,6 +123,20 @@ fn main() {
             std::fs::write(
                 dir.join(format!("e-strip-{label}.mesh")),
                 surface_family((curves / 7.0) as usize, 3, 16, (100, 0, 0)),
+            )
+            .expect("written");
+            // Every scheme at once: 30% paved, 5% triangles, 10% holes (half of the round
+            // ones with a disk mapped on the circle's nodes), 10% L-shaped submaps; no hard
+            // chains, which make some triangles infeasible at 1M (E0402, explained).
+            let every = models::SurfaceGrid {
+                triangle_percent: 5,
+                hole_percent: 10,
+                l_percent: 10,
+                ..family_grid(r, r, 17, (30, 15, 0))
+            };
+            std::fs::write(
+                dir.join(format!("e-every-{label}.mesh")),
+                models::surface_grid(&every),
             )
             .expect("written");
         }
