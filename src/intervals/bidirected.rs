@@ -262,6 +262,10 @@ impl Pieces {
 
 /// The curves of the block whose pieces make a [`Pieces`].
 fn piece_gadgets(problem: &Problem, block: &Block) -> Vec<Pieces> {
+    let is_sum = |&r: &usize| matches!(problem.rows[r].origin.cause, Cause::PieceSum { .. });
+    if !block.rows.iter().any(is_sum) {
+        return Vec::new(); // no pieces: no index of every row's variables to build
+    }
     let local = |v: super::problem::VarId| block.variables.binary_search(&v).ok();
     let mut rows_of: HashMap<usize, Vec<usize>> = HashMap::new();
     for &r in &block.rows {

@@ -392,13 +392,7 @@ fn solve_blocks(
         .copied()
         .filter(|&b| matches!(start[b], Start::Nothing))
         .collect();
-    let soft = |b: usize| {
-        blocks[b]
-            .variables
-            .iter()
-            .filter(|v| problem.variable(**v).goal.is_some())
-            .count()
-    };
+    let soft = |b: usize| problem.soft_curves(&blocks[b]);
     let searching = |b: usize, worst: Option<Level>| {
         observer.step(Step::Search {
             block: b + 1,
@@ -457,20 +451,21 @@ fn solve_blocks(
             });
             searching(b, worst);
         };
-        match exact::solve_block(problem, &blocks[b], settings, &mut report) {
-            Ok(Some(x)) => update(&mut |p| {
+        match (
+            exact::solve_block(problem, &blocks[b], settings, &mut report),
+            &start[b],
+        ) {
+            (Ok(Some(x)), _) => update(&mut |p| {
                 p.best[b] = Some(x.clone());
                 p.optimal[b] = true;
             }),
-            Ok(None) => update(&mut |p| p.infeasible.push(b)),
+            (Ok(None), _) => update(&mut |p| p.infeasible.push(b)),
             // A search over unbounded counts that gives up does not undo a fast method's
             // point: the block keeps it, not proven, and the other blocks go on.
-            Err(milp::Failure::Undecided) if matches!(start[b], Start::From(..)) => {
-                if let Start::From(_, method, bound) = &start[b] {
-                    update(&mut |p| p.gave_up.push((b, *method, bound.clone())));
-                }
+            (Err(milp::Failure::Undecided), Start::From(_, method, bound)) => {
+                update(&mut |p| p.gave_up.push((b, *method, bound.clone())))
             }
-            Err(f) => return stop(b, f),
+            (Err(f), _) => return stop(b, f),
         }
         true
     });
@@ -689,12 +684,7 @@ pub fn assign_reusing(
         return (None, diagnostics);
     }
     let blocks = problem.blocks();
-    let soft_in = |b: &Block| {
-        b.variables
-            .iter()
-            .filter(|v| problem.variable(**v).goal.is_some())
-            .count()
-    };
+    let soft_in = |b: &Block| problem.soft_curves(b);
     // Direct answers first: they need no deadline and decide the large-block warning.
     let settled = if options.general_only {
         vec![None; blocks.len()]
@@ -1158,11 +1148,7 @@ fn undecided_group(model: &Model, problem: &Problem, block: &Block) -> Diagnosti
 /// gave up ([`Progress::gave_up`]).
 fn gave_up_group(model: &Model, problem: &Problem, block: &Block, bound: &Level) -> Diagnostic {
     let group = group_names(model, problem, block);
-    let soft = block
-        .variables
-        .iter()
-        .filter(|v| problem.variable(**v).goal.is_some())
-        .count();
+    let soft = problem.soft_curves(block);
     Diagnostic::new(
         Code::W0502,
         format!(

@@ -267,6 +267,15 @@ impl Problem {
         Some((Problem { variables, rows }, restricted))
     }
 
+    /// How many of the block's variables have a soft goal (its soft curves).
+    pub fn soft_curves(&self, block: &Block) -> usize {
+        block
+            .variables
+            .iter()
+            .filter(|&&v| self.variable(v).goal.is_some())
+            .count()
+    }
+
     pub fn add_variable(&mut self, variable: Variable) -> VarId {
         self.variables.push(variable);
         VarId(self.variables.len() - 1)
