@@ -220,6 +220,10 @@ def _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, tim
         split = open_model(model, split_seams)
     except Exception as e:  # gmsh raises a bare Exception with its own message
         return Result(2, errors=[f"gmsh cannot read {model}: {e}"])
+    if not gmsh.model.getEntities():
+        # A post-processing file (views only, like gmsh's tutorial t9): gmsh cannot even write
+        # it back, so say what it is instead of failing on the way.
+        return Result(2, errors=[f"{model} holds no geometry (no points, curves, surfaces or volumes): nothing to mesh"])
     result = Result(0, output=output, split_seams=split_seams)
     result.notes.extend(split)
     with tempfile.TemporaryDirectory(prefix="meshc-gmsh.") as scratch:

@@ -89,6 +89,15 @@ class Bridge(unittest.TestCase):
                     self.assertTrue(result.conversion.surfaces, t)
         self.assertGreater(mapped, 100)
 
+    def test_a_tutorial_without_geometry_is_named_not_a_traceback(self):
+        # t9 holds post-processing views only: gmsh cannot even write it back as .geo.
+        t9 = next(t for t in tutorials() if os.path.basename(t) == "t9.geo")
+        out = self.cli(t9, "-o", self.out("t9.msh"))
+        self.assertEqual(out.returncode, 2, out.stderr)
+        self.assertNotIn("Traceback", out.stderr)
+        self.assertIn("holds no geometry (no points, curves, surfaces or volumes): nothing to mesh", out.stderr)
+        self.assertFalse(os.path.exists(self.out("t9.msh")))
+
     def test_plate_with_a_hole_of_arcs_is_paved_with_the_hole(self):
         result = self.meshed(os.path.join(MODELS, "plate_with_hole.geo"))
         self.assertIn("hole -c8 -c7 -c6 -c5", result.mesh_text)  # as gmsh orients it
