@@ -375,8 +375,7 @@ fn rounds(
                         .into_iter()
                         .filter_map(|s| {
                             let surface = (model.surface(s), &corners.layouts[s.0]);
-                            let sine =
-                                solution::folds::gmsh_worst_sine(model, corners, surface, a)?;
+                            let sine = solution::folds::gmsh_worst_sine(model, surface, a)?;
                             (sine < corners::AUTO_MIN_SINE).then_some((s, sine))
                         })
                         .collect();

@@ -198,6 +198,7 @@ fn max_relative(model: &Model, intervals: Vec<i64>) -> Level {
         values: intervals.clone(),
         intervals,
         proof: meshc::intervals::Proof::default(),
+        piece_bases: Vec::new(),
     }
     .maxima(model)
     .0
@@ -369,7 +370,6 @@ fn check_quality(reference: &Reference, stats: &Value, what: &str) -> Vec<String
     for (surface, layout) in meshc::solution::layouts(&reference.model, &reference.corners) {
         let Some(q) = meshc::solution::preview::surface_quality(
             &reference.model,
-            &reference.corners,
             (surface, layout),
             assignment,
         ) else {
@@ -410,13 +410,7 @@ fn check_surfaces(reference: &Reference, stats: &Value, what: &str) -> Vec<(Stri
             LayoutKind::Triangle { .. } if surface.holes.is_empty() => {
                 // Three transfinite quads meeting at a centre: with sides a, b, c and s half
                 // their sum, the quads are (s − a)(s − b) + (s − b)(s − c) + (s − c)(s − a).
-                let (_, sides) = meshc::solution::surface_sides(
-                    model,
-                    &reference.corners,
-                    surface,
-                    layout,
-                    &assignment.values,
-                );
+                let (_, sides) = meshc::solution::surface_sides(model, surface, layout, assignment);
                 let s: i64 = sides.iter().map(|x| x.intervals).sum::<i64>() / 2;
                 let k: Vec<i64> = sides.iter().map(|x| s - x.intervals).collect();
                 assert_eq!(
@@ -448,13 +442,7 @@ fn check_surfaces(reference: &Reference, stats: &Value, what: &str) -> Vec<(Stri
                 continue;
             }
         };
-        let (_, sides) = meshc::solution::surface_sides(
-            model,
-            &reference.corners,
-            surface,
-            layout,
-            &assignment.values,
-        );
+        let (_, sides) = meshc::solution::surface_sides(model, surface, layout, assignment);
         let (i, j) = (sides[0].intervals, sides[1].intervals);
         assert_eq!(
             got["quads"],
@@ -986,10 +974,9 @@ fn gmsh_maps_surfaces_whose_corners_sit_on_shared_curves() {
             .unwrap();
         let (at, _) = meshc::solution::surface_sides(
             model,
-            &reference.corners,
             &model.surfaces[s],
             layout,
-            &reference.assignment.as_ref().unwrap().values,
+            reference.assignment.as_ref().unwrap(),
         );
         at.iter()
             .filter_map(|c| match c {

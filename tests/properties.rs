@@ -107,7 +107,7 @@ proptest! {
         let geo = meshc::emit::geo::render(model, corners, a, "random.mesh");
         prop_assert!(geo.contains("Physical"), "{}", text);
         for (surface, layout) in meshc::solution::layouts(model, corners) {
-            let _ = meshc::solution::preview::surface_quality(model, corners, (surface, layout), a);
+            let _ = meshc::solution::preview::surface_quality(model, (surface, layout), a);
             let Ok(l) = meshc::solution::submap::submap_layout(model, surface, layout, &a.values)
             else {
                 continue;

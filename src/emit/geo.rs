@@ -438,7 +438,7 @@ fn corners_on_nodes(
             if !one_disk_for_gmsh(surface) {
                 return None;
             }
-            let (at, _) = surface_sides(model, corners, surface, layout, &assignment.values);
+            let (at, _) = surface_sides(model, surface, layout, assignment);
             (at.len() == 4).then_some(at)
         })
         .collect()
@@ -799,7 +799,7 @@ pub fn write(
         .surfaces
         .iter()
         .zip(&layouts)
-        .map(|(surface, layout)| triangle_split(model, corners, (surface, (*layout)?), assignment))
+        .map(|(surface, layout)| triangle_split(model, (surface, (*layout)?), assignment))
         .collect();
     let submaps: Vec<Option<(SubmapLayout, SubmapGeometry)>> = model
         .surfaces
@@ -1295,8 +1295,7 @@ mod tests {
         );
         let sines = crate::solution::layouts(&model, &corners)
             .filter_map(|(s, l)| {
-                gmsh_worst_sine(&model, &corners, (s, l), &assignment)
-                    .map(|w| (s.name.to_string(), w))
+                gmsh_worst_sine(&model, (s, l), &assignment).map(|w| (s.name.to_string(), w))
             })
             .collect();
         (fold_warnings(&model, &corners, &assignment), sines, source)

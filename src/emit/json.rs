@@ -69,9 +69,8 @@ struct Surfaces<'a> {
 impl Serialize for Surfaces<'_> {
     fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
         let (model, corners, assignment) = (self.model, self.corners, self.assignment);
-        serializer.collect_seq(
-            layouts(model, corners).map(|at| surface_json(model, corners, assignment, at)),
-        )
+        serializer
+            .collect_seq(layouts(model, corners).map(|at| surface_json(model, assignment, at)))
     }
 }
 
@@ -339,11 +338,10 @@ pub fn solved(
 /// One surface's object.
 fn surface_json<'a>(
     model: &'a Model,
-    corners: &'a Corners,
     assignment: &'a Assignment,
     (surface, layout): (&'a crate::model::Surface, &'a crate::corners::Layout),
 ) -> SurfaceJson<'a> {
-    let (corner_list, sides) = surface_sides(model, corners, surface, layout, &assignment.values);
+    let (corner_list, sides) = surface_sides(model, surface, layout, assignment);
     let values = &assignment.values;
     let (submap, no_patches) = match &layout.kind {
         LayoutKind::Submap { .. } => match submap_layout(model, surface, layout, values) {
@@ -425,8 +423,7 @@ fn surface_json<'a>(
                 .collect()
         }),
         no_patches,
-        quality: preview::surface_quality(model, corners, (surface, layout), assignment)
-            .map(quality_json),
+        quality: preview::surface_quality(model, (surface, layout), assignment).map(quality_json),
     }
 }
 

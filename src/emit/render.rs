@@ -443,8 +443,8 @@ fn draw_surface(
     );
     // The grid.
     let grids = match (layout, picture.solved) {
-        (Some(layout), Some((corners, assignment))) => {
-            preview::surface_grids(model, corners, (surface, layout), assignment)
+        (Some(layout), Some((_, assignment))) => {
+            preview::surface_grids(model, (surface, layout), assignment)
         }
         _ => None,
     };
@@ -781,11 +781,10 @@ fn side_stretches(
                 .collect()
         }
         LayoutKind::NodeMap { .. } => {
-            let Some((corners, assignment)) = solved else {
+            let Some((_, assignment)) = solved else {
                 return Vec::new();
             };
-            let (_, sides) =
-                crate::solution::surface_sides(model, corners, surface, layout, &assignment.values);
+            let (_, sides) = crate::solution::surface_sides(model, surface, layout, assignment);
             sides
                 .iter()
                 .enumerate()
@@ -842,11 +841,10 @@ fn corner_points(
         LayoutKind::Map { corners, .. } => at_uses(corners),
         LayoutKind::Triangle { corners, .. } => at_uses(corners),
         LayoutKind::NodeMap { .. } => {
-            let Some((corners, assignment)) = solved else {
+            let Some((_, assignment)) = solved else {
                 return Vec::new();
             };
-            let (at, _) =
-                crate::solution::surface_sides(model, corners, surface, layout, &assignment.values);
+            let (at, _) = crate::solution::surface_sides(model, surface, layout, assignment);
             at.iter()
                 .filter_map(|c| match *c {
                     crate::solution::CornerAt::Vertex(v) => Some(model.vertex(v).position),

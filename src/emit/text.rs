@@ -69,8 +69,7 @@ pub fn report_with(
         "sides".into(),
     ]];
     for (surface, layout) in layouts(model, corners) {
-        let (corner_list, sides) =
-            surface_sides(model, corners, surface, layout, &assignment.values);
+        let (corner_list, sides) = surface_sides(model, surface, layout, assignment);
         let corner_text: Vec<String> = corner_list
             .iter()
             .map(|c| match *c {
@@ -206,7 +205,7 @@ fn quality_table(model: &Model, corners: &Corners, assignment: &Assignment) -> S
         "inverted".into(),
     ]];
     for (surface, layout) in layouts(model, corners) {
-        let quality = preview::surface_quality(model, corners, (surface, layout), assignment);
+        let quality = preview::surface_quality(model, (surface, layout), assignment);
         let patches = preview::submap_patch_qualities(model, (surface, layout), assignment);
         rows.push(match quality {
             Some(q) => vec![

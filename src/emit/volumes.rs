@@ -152,7 +152,7 @@ pub fn statements(model: &Model, corners: &Corners, assignment: &Assignment) -> 
             }
             let hexable = volume.hexable.is_some();
             let notes = if hexable {
-                quad_note(model, corners, &layouts, &volume.surfaces, assignment)
+                quad_note(model, &layouts, &volume.surfaces, assignment)
                     .into_iter()
                     .collect()
             } else {
@@ -183,13 +183,12 @@ enum Quads {
 
 fn quads(
     model: &Model,
-    corners: &Corners,
     s: SurfaceId,
     layout: &crate::corners::Layout,
     assignment: &Assignment,
 ) -> Quads {
     let surface = model.surface(s);
-    let sides = || surface_sides(model, corners, surface, layout, &assignment.values).1;
+    let sides = || surface_sides(model, surface, layout, assignment).1;
     let side = |sides: &[SideOut], k: usize| sides.get(k).map_or(0, |s| s.intervals);
     match &layout.kind {
         LayoutKind::Map { .. } | LayoutKind::Submap { .. } => Quads::Even,
@@ -212,7 +211,6 @@ fn quads(
 /// count is even.
 fn quad_note(
     model: &Model,
-    corners: &Corners,
     layouts: &[Option<&crate::corners::Layout>],
     surfaces: &[SurfaceId],
     assignment: &Assignment,
@@ -224,7 +222,7 @@ fn quad_note(
         let Some(layout) = layouts.get(s.0).copied().flatten() else {
             continue;
         };
-        match quads(model, corners, s, layout, assignment) {
+        match quads(model, s, layout, assignment) {
             Quads::Count(n) if n % 2 != 0 => odd.push((s, n)),
             Quads::Count(_) | Quads::Even => {}
             Quads::Unknown => paved.push(s),

@@ -84,9 +84,10 @@ pub fn assemble(model: &Model, corners: &Corners) -> Problem {
             ));
         }
     }
+    let mut pieces_so_far = vec![0usize; model.curves.len()];
     for layout in &corners.layouts {
         if let Some(surface) = model.surfaces.get(layout.surface.0) {
-            scheme_rows(&mut problem, surface, layout);
+            scheme_rows(&mut problem, surface, layout, &mut pieces_so_far);
         }
     }
     for (index, c) in model.constraints.iter().enumerate() {
@@ -157,7 +158,15 @@ fn side_spans(surface: &Surface, side: Side) -> Vec<Span> {
 }
 
 /// The rows of one surface's scheme.
-pub fn scheme_rows(problem: &mut Problem, surface: &Surface, layout: &Layout) {
+///
+/// `pieces_so_far` counts, per curve, the pieces earlier node maps cut it into (their numbers
+/// continue past them).
+pub fn scheme_rows(
+    problem: &mut Problem,
+    surface: &Surface,
+    layout: &Layout,
+    pieces_so_far: &mut [usize],
+) {
     let id: SurfaceId = layout.surface;
     let n = surface.outer.uses.len();
     let sides = if n == 0 { Vec::new() } else { layout.sides(n) };
@@ -244,7 +253,7 @@ pub fn scheme_rows(problem: &mut Problem, surface: &Surface, layout: &Layout) {
                 ));
             }
         }
-        LayoutKind::NodeMap { plan } => node_map_rows(problem, surface, id, plan),
+        LayoutKind::NodeMap { plan } => node_map_rows(problem, surface, id, plan, pieces_so_far),
         LayoutKind::Submap { .. } => {
             let loops: Vec<&crate::model::Loop> = surface.loops().collect();
             let uses = |list: &[(usize, usize)]| -> Vec<&crate::model::CurveUse> {
@@ -273,23 +282,25 @@ pub fn scheme_rows(problem: &mut Problem, surface: &Surface, layout: &Layout) {
     }
 }
 
-/// The first piece variable of `surface`'s node map: piece variables follow the curves, one
-/// block per node-map layout in layout order, each use's pieces in walking order (the order
-/// [`assemble`] adds them in). `None` unless the surface has a node-map layout.
-pub fn piece_base(model: &Model, corners: &Corners, surface: SurfaceId) -> Option<usize> {
+/// The first piece variable of each node-map surface, sorted by surface: piece variables
+/// follow the curves, one block per node-map layout in layout order, each use's pieces in
+/// walking order (the order [`assemble`] adds them in). One pass over the layouts.
+pub fn piece_bases(model: &Model, corners: &Corners) -> Vec<(SurfaceId, usize)> {
     let mut base = model.curves.len();
+    let mut bases = Vec::new();
     for layout in &corners.layouts {
         if let LayoutKind::NodeMap { plan } = &layout.kind {
-            if layout.surface == surface {
-                return Some(base);
-            }
+            bases.push((layout.surface, base));
             let surface = model.surfaces.get(layout.surface.0);
             if surface.is_some_and(|s| s.outer.uses.len() == plan.corners_per_use.len()) {
                 base += plan.corners_per_use.iter().map(|k| k + 1).sum::<usize>();
             }
         }
     }
-    None
+    // A surface's first node map is the one its sides are read from (the sort is stable).
+    bases.sort_by_key(|&(s, _)| s);
+    bases.dedup_by_key(|&mut (s, _)| s);
+    bases
 }
 
 /// Node map: a variable per piece (≥ 1), the pieces of a use add up to its curve, and the
@@ -299,6 +310,7 @@ fn node_map_rows(
     surface: &Surface,
     id: SurfaceId,
     plan: &crate::corners::nodes::PiecePlan,
+    pieces_so_far: &mut [usize],
 ) {
     let uses = &surface.outer.uses;
     if plan.corners_per_use.len() != uses.len() {
@@ -309,11 +321,10 @@ fn node_map_rows(
         let pieces = plan.pieces_of(u);
         let curve = curve_use.curve;
         // Piece numbers per curve continue past earlier splits of the same curve.
-        let earlier = problem
-            .variables
-            .iter()
-            .filter(|v| matches!(v.kind, VarKind::Piece { curve: c, .. } if c == curve))
-            .count();
+        let earlier = pieces_so_far.get(curve.0).copied().unwrap_or(0);
+        if let Some(n) = pieces_so_far.get_mut(curve.0) {
+            *n += pieces;
+        }
         let name = problem.variables[curve.0].name.clone();
         first_of_use.push(problem.variables.len());
         for j in 0..pieces {

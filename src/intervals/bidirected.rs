@@ -32,14 +32,15 @@
 //! every row (a slack's arc turns "too much" into "too little" at its node by 2).
 //! 1. **Start** with every soft curve at its best count, the added variables as close as they
 //!    come to balancing their nodes.
-//! 2. **Feasible first**: walks in `D` (Dijkstra with potentials under the stand-in cost of
-//!    [`super::network`]) carry each node's imbalance to a node short of the opposite sign, to
-//!    an odd parity node, or to the ground. When one can be carried nowhere, the block has no
+//! 2. **Feasible first**: walks in `D` carry each node's imbalance to a node short of the
+//!    opposite sign, to an odd parity node, or to the ground: first each within a few cells
+//!    (Dijkstra with potentials under the stand-in cost of [`super::network`]), then the units
+//!    left over by the fewest steps to the nearest taker (the polish prices them). When one can be carried nowhere, the block has no
 //!    point (`Infeasible`): every way from here to a point meeting the rows would begin with
 //!    such a walk, each step within bounds. The rows the search reached are infeasible on
 //!    their own ([`infeasible_core`]), where the explanation starts. A walk that steps a
 //!    variable twice past its bound is undone and searched again without that arc; after a few
-//!    such tries, or past the work bound, nothing is claimed (`Unproven`).
+//!    such tries, or past the work bound or the deadline, nothing is claimed (`Unproven`).
 //! 3. **Exact polish**: negative cycles under the exact cost (a count per deviation level, then
 //!    the tie-break). Every integer improvement is a conformal sum of primitive ones (Graver),
 //!    each a closed walk of `D` that steps a variable at most twice; by convexity it improves
@@ -52,14 +53,14 @@
 //!    refined graph is optimal: that last search is the proof. A cycle that steps a variable
 //!    twice away from a turn (around a triangle's spokes, a loop of a holed pave, an odd ring
 //!    of paved cells) is still priced low; each cycle found is re-costed exactly and applied
-//!    only if it improves, and when none does (or after a bounded number of searches) the
-//!    point is returned as `Feasible`: it meets every row, and the caller states the bound that
-//!    is proven. Deciding those cycles exactly needs a minimum-cost perfect matching (Bi-MDF's
+//!    only if it improves, and when none does (or after a bounded number of searches, or at
+//!    the deadline) the point is returned as `Feasible`: it meets every row, and the caller
+//!    states the bound that is proven. Deciding those cycles exactly needs a minimum-cost perfect matching (Bi-MDF's
 //!    refinement), not built here.
 
 use super::certificate;
 use super::network::{
-    negative_cycle_arcs, ranks, stand_in, Cost, CostedArc, Ordered, Ranks, CAP, WORK,
+    negative_cycle_arcs, ranks, stand_in, Budget, Cost, CostedArc, Ordered, Ranks, CAP,
 };
 use super::objective::ObjectiveKind;
 use super::problem::{Block, Cause, Problem, RowRelation};
@@ -76,6 +77,44 @@ pub(crate) enum Outcome {
     Feasible(Vec<i64>),
     /// No point within the work bound: nothing is claimed.
     Unproven,
+}
+
+/// How many states the first pass of [`Graph::feasible`] settles per unit before it leaves the
+/// unit to the unbounded pass: a few cells around the imbalance.
+const LOCAL_REACH: usize = 256;
+
+/// The scratch of [`Graph::carry`]'s searches, kept across units: the potentials carry over,
+/// the rest is reset over the states the last search touched.
+struct Search {
+    potential: Vec<f64>,
+    dist: Vec<f64>,
+    via: Vec<Option<(usize, i64, usize)>>,
+    done: Vec<bool>,
+    touched: Vec<usize>,
+    settled: Vec<usize>,
+}
+
+impl Search {
+    fn new(states: usize) -> Search {
+        Search {
+            potential: vec![0.0; states],
+            dist: vec![f64::INFINITY; states],
+            via: vec![None; states],
+            done: vec![false; states],
+            touched: Vec::new(),
+            settled: Vec::new(),
+        }
+    }
+
+    fn reset(&mut self) {
+        for &s in &self.touched {
+            self.dist[s] = f64::INFINITY;
+            self.via[s] = None;
+            self.done[s] = false;
+        }
+        self.touched.clear();
+        self.settled.clear();
+    }
 }
 
 /// Why the walks stopped before every node was balanced.
@@ -121,8 +160,8 @@ struct Graph {
     pieces: Vec<Pieces>,
     /// Per real variable: whether it is one of those pieces (never stepped by a cycle).
     is_piece: Vec<bool>,
-    /// The bound on the work, in arc visits, past which nothing more is claimed.
-    limit: usize,
+    /// The bound on the work (arc visits) and the clock, past which nothing more is claimed.
+    budget: Budget,
 }
 
 /// One node under construction: its terms over real (`Ok`) or added (`Err`) variables.
@@ -590,7 +629,7 @@ fn graph(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Option<G
         grounded,
         is_piece,
         pieces,
-        limit: WORK,
+        budget: Budget::work(),
     })
 }
 
@@ -798,129 +837,184 @@ impl Graph {
     }
 
     /// Step 2: walks in `D` until every node is balanced. [`Stop::Infeasible`] when an
-    /// imbalance can be carried nowhere (no point exists), [`Stop::GaveUp`] past the work bound
-    /// or when a walk kept stepping a variable past its bound.
+    /// imbalance can be carried nowhere (no point exists), [`Stop::GaveUp`] past the budget or
+    /// when a walk kept stepping a variable past its bound.
+    ///
+    /// Two passes. The first carries each unit only as far as a search of [`LOCAL_REACH`]
+    /// states goes, and leaves the units it cannot carry so for the second, whose searches are
+    /// unbounded: rounding every curve to its goal leaves small imbalances everywhere, mostly
+    /// next to one another, and unbounded searches from each of them (the potentials flatten as
+    /// the walks go) grew faster than the block (17M arc visits at 100k curves, past 400M at
+    /// 1M). Only the second pass claims infeasibility, from a search that reached everything
+    /// it could.
     fn feasible(
         &self,
         objective: ObjectiveKind,
         x: &mut [i64],
         work: &mut usize,
     ) -> Result<(), Stop> {
-        let states = self.states();
+        let mut search = Search::new(self.states());
         let mut excess = self.excess(x);
-        let mut potential = vec![0f64; states];
-        let mut dist = vec![f64::INFINITY; states];
-        let mut via: Vec<Option<(usize, i64, usize)>> = vec![None; states];
-        let mut done = vec![false; states];
-        let mut touched: Vec<usize> = Vec::new();
-        let mut settled: Vec<usize> = Vec::new();
-        for v in 0..self.nodes {
-            while excess[v] != 0 {
-                let sigma = excess[v].signum();
-                excess[v] -= sigma;
-                let source = Self::state(v, sigma);
-                // Arcs `(variable, from state)` this unit may not take: a walk that stepped a
-                // variable past its bound by taking it twice is undone and searched again.
-                let mut banned: Vec<(usize, usize)> = Vec::new();
-                let t = 'unit: loop {
-                    for &s in &touched {
-                        dist[s] = f64::INFINITY;
-                        via[s] = None;
-                        done[s] = false;
-                    }
-                    touched.clear();
-                    settled.clear();
-                    let mut heap = BinaryHeap::new();
-                    dist[source] = 0.0;
-                    touched.push(source);
-                    heap.push(Reverse((Ordered(0.0), source)));
-                    let mut target = None;
-                    while let Some(Reverse((Ordered(d), u))) = heap.pop() {
-                        if done[u] || d > dist[u] {
-                            continue;
+        for reach in [Some(LOCAL_REACH), None] {
+            for v in 0..self.nodes {
+                while excess[v] != 0 {
+                    let sigma = excess[v].signum();
+                    excess[v] -= sigma;
+                    match self.carry(
+                        objective,
+                        x,
+                        &excess,
+                        &mut search,
+                        Self::state(v, sigma),
+                        reach,
+                        work,
+                    ) {
+                        Ok(Some(t)) => {
+                            if t != self.ground() {
+                                excess[t / 2] += if t % 2 == 0 { 1 } else { -1 };
+                            }
                         }
-                        done[u] = true;
-                        settled.push(u);
-                        let takes = u == self.ground() || {
-                            let tau = if u % 2 == 0 { 1 } else { -1 };
-                            excess[u / 2] * tau < 0
-                        };
-                        if takes && u != source {
-                            target = Some(u);
+                        Ok(None) => {
+                            excess[v] += sigma; // left for the unbounded pass
                             break;
                         }
-                        let mut relax = |k: usize, delta: i64, to: usize| {
-                            *work += 1;
-                            if done[to] || banned.contains(&(k, u)) {
-                                return;
-                            }
-                            let step = self.step_approx(objective, k, x[k], delta);
-                            let reduced = (step + potential[u] - potential[to]).max(0.0);
-                            let candidate = (d + reduced).min(f64::MAX);
-                            if candidate < dist[to] {
-                                if dist[to] == f64::INFINITY {
-                                    touched.push(to);
-                                }
-                                dist[to] = candidate;
-                                via[to] = Some((k, delta, u));
-                                heap.push(Reverse((Ordered(candidate), to)));
-                            }
-                        };
-                        self.arcs(u, x, &mut relax);
+                        Err(stop) => return Err(stop),
                     }
-                    let Some(t) = target else {
-                        // Every improvement from here to a point meeting the rows would start
-                        // with a walk from this source to such a state, each step within bounds:
-                        // there is none, so there is no point (unless arcs were banned).
-                        if !banned.is_empty() {
-                            return Err(Stop::GaveUp);
-                        }
-                        let mut reached: Vec<usize> = settled
-                            .iter()
-                            .filter(|&&u| u < 2 * self.nodes)
-                            .map(|&u| u / 2)
-                            .collect();
-                        reached.sort_unstable();
-                        reached.dedup();
-                        return Err(Stop::Infeasible(reached));
-                    };
-                    let reached = dist[t];
-                    for &s in &settled {
-                        potential[s] =
-                            (potential[s] + (dist[s] - reached)).clamp(-f64::MAX, f64::MAX);
+                    if self.budget.spent(*work) {
+                        return Err(Stop::GaveUp);
                     }
-                    let mut s = t;
-                    let mut moved: Vec<(usize, i64, usize)> = Vec::new();
-                    while let Some((k, delta, from)) = via[s] {
-                        x[k] += delta;
-                        moved.push((k, delta, from));
-                        s = from;
-                        if s == source {
-                            break;
-                        }
-                    }
-                    // A walk may step one variable twice: each step alone was within bounds.
-                    if let Some(&(k, _, from)) = moved.iter().find(|m| !self.within(m.0, x[m.0])) {
-                        for &(k, delta, _) in &moved {
-                            x[k] -= delta;
-                        }
-                        banned.push((k, from));
-                        if banned.len() > 16 {
-                            return Err(Stop::GaveUp);
-                        }
-                        continue 'unit;
-                    }
-                    break 'unit t;
-                };
-                if t != self.ground() {
-                    excess[t / 2] += if t % 2 == 0 { 1 } else { -1 };
-                }
-                if *work > self.limit {
-                    return Err(Stop::GaveUp);
                 }
             }
         }
         Ok(())
+    }
+
+    /// Carry one unit from `source` (a node's "too much" or "too little" state) along the
+    /// cheapest walk in `D` to a state that takes it (the opposite imbalance, or the ground),
+    /// stepping `x` along it; the state reached. With `reach`, a search that settles that many
+    /// states without a taker (or whose walks keep overstepping a bound) gives up and changes
+    /// nothing: `Ok(None)`.
+    #[allow(clippy::too_many_arguments)] // one unit's search: the graph's state passed through
+    fn carry(
+        &self,
+        objective: ObjectiveKind,
+        x: &mut [i64],
+        excess: &[i64],
+        search: &mut Search,
+        source: usize,
+        reach: Option<usize>,
+        work: &mut usize,
+    ) -> Result<Option<usize>, Stop> {
+        // Arcs `(variable, from state)` this unit may not take: a walk that stepped a variable
+        // past its bound by taking it twice is undone and searched again.
+        let mut banned: Vec<(usize, usize)> = Vec::new();
+        loop {
+            search.reset();
+            let Search {
+                potential,
+                dist,
+                via,
+                done,
+                touched,
+                settled,
+            } = &mut *search;
+            let mut heap = BinaryHeap::new();
+            dist[source] = 0.0;
+            touched.push(source);
+            heap.push(Reverse((Ordered(0.0), source)));
+            let mut target = None;
+            while let Some(Reverse((Ordered(d), u))) = heap.pop() {
+                if done[u] || d > dist[u] {
+                    continue;
+                }
+                if reach.is_some_and(|r| settled.len() >= r) {
+                    return Ok(None);
+                }
+                done[u] = true;
+                settled.push(u);
+                let takes = u == self.ground() || {
+                    let tau = if u % 2 == 0 { 1 } else { -1 };
+                    excess[u / 2] * tau < 0
+                };
+                if takes && u != source {
+                    target = Some(u);
+                    break;
+                }
+                let mut relax = |k: usize, delta: i64, to: usize| {
+                    *work += 1;
+                    if done[to] || banned.contains(&(k, u)) {
+                        return;
+                    }
+                    // The unbounded pass counts steps: the nearest taker, not the cheapest, so
+                    // that a search ends where the next taker is instead of spreading over
+                    // every cheap step first (the polish takes care of the cost).
+                    let reduced = match reach {
+                        Some(_) => {
+                            let step = self.step_approx(objective, k, x[k], delta);
+                            (step + potential[u] - potential[to]).max(0.0)
+                        }
+                        None => 1.0,
+                    };
+                    let candidate = (d + reduced).min(f64::MAX);
+                    if candidate < dist[to] {
+                        if dist[to] == f64::INFINITY {
+                            touched.push(to);
+                        }
+                        dist[to] = candidate;
+                        via[to] = Some((k, delta, u));
+                        heap.push(Reverse((Ordered(candidate), to)));
+                    }
+                };
+                self.arcs(u, x, &mut relax);
+            }
+            let Some(t) = target else {
+                // Every improvement from here to a point meeting the rows would start with a
+                // walk from this source to such a state, each step within bounds: there is
+                // none, so there is no point (unless arcs were banned).
+                if !banned.is_empty() {
+                    return Err(Stop::GaveUp);
+                }
+                let mut reached: Vec<usize> = settled
+                    .iter()
+                    .filter(|&&u| u < 2 * self.nodes)
+                    .map(|&u| u / 2)
+                    .collect();
+                reached.sort_unstable();
+                reached.dedup();
+                return Err(Stop::Infeasible(reached));
+            };
+            let reached = dist[t];
+            if reach.is_some() {
+                for &s in settled.iter() {
+                    potential[s] = (potential[s] + (dist[s] - reached)).clamp(-f64::MAX, f64::MAX);
+                }
+            }
+            let mut s = t;
+            let mut moved: Vec<(usize, i64, usize)> = Vec::new();
+            while let Some((k, delta, from)) = via[s] {
+                x[k] += delta;
+                moved.push((k, delta, from));
+                s = from;
+                if s == source {
+                    break;
+                }
+            }
+            // A walk may step one variable twice: each step alone was within bounds.
+            if let Some(&(k, _, from)) = moved.iter().find(|m| !self.within(m.0, x[m.0])) {
+                for &(k, delta, _) in &moved {
+                    x[k] -= delta;
+                }
+                banned.push((k, from));
+                if banned.len() > 16 {
+                    return match reach {
+                        Some(_) => Ok(None),
+                        None => Err(Stop::GaveUp),
+                    };
+                }
+                continue;
+            }
+            return Ok(Some(t));
+        }
     }
 
     /// The exact cost of the steps `(variable, ±1)` applied to `x` in turn (added variables
@@ -978,7 +1072,7 @@ impl Graph {
             }
         }
         let refined = Refined::new(self, objective, x);
-        let cycles = negative_cycle_arcs(refined.states, &refined.arcs, work, self.limit);
+        let cycles = negative_cycle_arcs(refined.states, &refined.arcs, work, &self.budget);
         cycles
             .into_iter()
             .map(|c| {
@@ -1280,19 +1374,21 @@ impl Refined {
 }
 
 /// The method of the module doc; `None` when the block is not of the class.
+#[cfg(test)]
 pub(crate) fn solve(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Option<Outcome> {
-    solve_within(problem, block, objective, WORK)
+    solve_within(problem, block, objective, Budget::work())
 }
 
-/// [`solve`] with its own bound on the work (in arc visits) instead of [`WORK`].
+/// [`solve`] within `budget` (arc visits and the clock) instead of [`super::network::WORK`]. Past it, a
+/// point already found is handed back as [`Outcome::Feasible`], none as [`Outcome::Unproven`].
 pub(crate) fn solve_within(
     problem: &Problem,
     block: &Block,
     objective: ObjectiveKind,
-    limit: usize,
+    budget: Budget,
 ) -> Option<Outcome> {
     let mut g = graph(problem, block, objective)?;
-    g.limit = limit;
+    g.budget = budget;
     let mut x = g.start(problem, block, objective)?;
     let mut work = 0usize;
     match g.feasible(objective, &mut x, &mut work) {
@@ -1315,14 +1411,14 @@ pub(crate) fn solve_within(
     // Each search passes over the refined graph (about ten arcs per variable) a few times;
     // on large blocks the last searches mostly find cycles that do not improve, so their
     // number is bounded like the network's (at least 8, fewer for larger blocks).
-    let rounds = (g.limit / (32 * g.ends.len().max(1))).max(8);
+    let rounds = (g.budget.limit / (32 * g.ends.len().max(1))).max(8);
     for _ in 0..rounds {
         let mut cycles = g.bounces(objective, &x);
         if cycles.is_empty() {
             cycles = g.negative_cycles(objective, &x, &mut work);
         }
         if cycles.is_empty() {
-            let proven = work <= g.limit;
+            let proven = !g.budget.spent(work);
             fill(&mut x);
             x.truncate(g.real);
             return Some(if proven {
@@ -1343,7 +1439,7 @@ pub(crate) fn solve_within(
                 applied = true;
             }
         }
-        if !applied || work > g.limit {
+        if !applied || g.budget.spent(work) {
             break; // only cycles that step a variable twice and do not improve: no proof
         }
     }
@@ -1523,6 +1619,44 @@ mod tests {
         assert!(
             optimal >= 1000 && feasible >= 50 && infeasible >= 100,
             "{optimal} optimal, {feasible} feasible, {infeasible} infeasible"
+        );
+    }
+    /// Past its deadline the method proves nothing it has not proven: no optimum is claimed,
+    /// and a point it hands back (the walks' point, when the start needed none) meets every row.
+    #[test]
+    fn past_its_deadline_it_keeps_its_point_and_claims_no_optimum() {
+        let mut rng = Rng::new(0xdead);
+        let spent = Budget {
+            limit: super::super::network::WORK,
+            deadline: Some(std::time::Instant::now()),
+        };
+        let (mut kept, mut claimed_before) = (0, 0);
+        for case in 0..1500 {
+            let p = random_surfaces(&mut rng);
+            let blocks = p.blocks();
+            if blocks.len() != 1 || !p.failing_constant_rows().is_empty() {
+                continue;
+            }
+            let block = &blocks[0];
+            let objective = ObjectiveKind::Relative;
+            if let Some(Outcome::Optimal(_)) = solve(&p, block, objective) {
+                claimed_before += 1;
+            }
+            match solve_within(&p, block, objective, spent) {
+                Some(Outcome::Optimal(x)) => panic!("case {case}: optimum {x:?} claimed late"),
+                Some(Outcome::Feasible(x)) => {
+                    kept += 1;
+                    assert!(p.is_satisfied_by(&x), "case {case}: {x:?} {p:#?}");
+                }
+                Some(Outcome::Infeasible) => {
+                    assert_eq!(brute_force_point(&p, objective), None, "case {case}");
+                }
+                Some(Outcome::Unproven) | None => {}
+            }
+        }
+        assert!(
+            kept >= 50 && claimed_before >= 100,
+            "{kept} kept, {claimed_before} optimal in time"
         );
     }
 }

@@ -178,7 +178,22 @@ pub fn parity_ties(problem: &Problem, objective: ObjectiveKind) -> usize {
 /// ([`star`]), the network relaxation ([`relax`]: exact when it fits, else a repair bounded by
 /// the relaxation's worst deviation). `None` when none applies (the general path must run).
 pub fn settle(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Option<Settlement> {
+    settle_until(problem, block, objective, None)
+}
+
+/// [`settle`] that stops the walks and cycles of [`bidirected`] at `deadline`: a point they have
+/// by then is kept (not proven, [`Settlement::Unproven`]), and what would only tighten the bound
+/// or repair another method's point is skipped once the deadline has passed. So a block too
+/// large to polish in the time given still gets the point that meets every row.
+pub fn settle_until(
+    problem: &Problem,
+    block: &Block,
+    objective: ObjectiveKind,
+    deadline: Option<Instant>,
+) -> Option<Settlement> {
     use Settlement::{Exact, Unproven};
+    let budget = |limit| network::Budget { limit, deadline };
+    let late = || deadline.is_some_and(|d| Instant::now() >= d);
     if let Some(a) = chain::solve(problem, block, objective) {
         return Some(Exact(Method::Chain, a));
     }
@@ -191,7 +206,7 @@ pub fn settle(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Opt
                 // A join not proven least: the cycles of the bidirected graph may prove one.
                 // (With a smaller share of the work: the join is already a point.)
                 if let Some(bidirected::Outcome::Optimal(y)) =
-                    bidirected::solve_within(problem, block, objective, network::WORK / 16)
+                    bidirected::solve_within(problem, block, objective, budget(network::WORK / 16))
                 {
                     return Some(Exact(Method::Bidirected, Some(y)));
                 }
@@ -213,11 +228,15 @@ pub fn settle(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Opt
         // Not proven: the methods below (and the general path) still may settle it.
         Some(network::Outcome::Unproven) | None => {}
     }
-    match bidirected::solve(problem, block, objective) {
+    match bidirected::solve_within(problem, block, objective, budget(network::WORK)) {
         Some(bidirected::Outcome::Infeasible) => return Some(Exact(Method::Bidirected, None)),
         Some(bidirected::Outcome::Optimal(x)) => return Some(Exact(Method::Bidirected, Some(x))),
         Some(bidirected::Outcome::Feasible(x)) => {
-            // Not proven by the cycles; the relaxation may still prove it, or bounds it.
+            // Not proven by the cycles; the relaxation may still prove it, or bounds it (when
+            // there is time left for it: else the point goes with the bound that holds anyway).
+            if late() {
+                return Some(Unproven(Method::Bidirected, x, Level::best(objective)));
+            }
             return Some(match relax::optimum_or_bound(problem, block, objective) {
                 Some(Ok(y)) => Exact(Method::Relaxation, Some(y)),
                 Some(Err(bound)) => Unproven(Method::Bidirected, x, bound),
@@ -225,6 +244,9 @@ pub fn settle(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Opt
             });
         }
         Some(bidirected::Outcome::Unproven) | None => {}
+    }
+    if late() {
+        return None; // the general path, under the same deadline, says what it finds
     }
     relax::solve(problem, block, objective).map(|r| match r.exact {
         true => Exact(Method::Relaxation, Some(r.values)),

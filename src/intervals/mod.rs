@@ -156,6 +156,9 @@ pub struct Assignment {
     pub values: Vec<i64>,
     /// What is proven about the assignment.
     pub proof: Proof,
+    /// Where each node-map surface's pieces start in `values`, sorted by surface
+    /// ([`assemble::piece_bases`]; see [`Assignment::piece_base`]).
+    pub piece_bases: Vec<(SurfaceId, usize)>,
 }
 
 /// How one independent block was settled.
@@ -206,6 +209,16 @@ pub struct CurveDeviation {
 }
 
 impl Assignment {
+    /// The index in [`Assignment::values`] of the first piece of `surface`'s node map; `None`
+    /// unless the surface has one.
+    pub fn piece_base(&self, surface: SurfaceId) -> Option<usize> {
+        let i = self
+            .piece_bases
+            .binary_search_by_key(&surface, |&(s, _)| s)
+            .ok()?;
+        Some(self.piece_bases[i].1)
+    }
+
     /// The soft curves' deviations, in curve order (hard and don't-care curves have none).
     pub fn deviations(&self, model: &Model) -> Vec<CurveDeviation> {
         (0..model.curves.len())
@@ -627,7 +640,15 @@ impl BlockCache {
         self.len() == 0
     }
 
-    fn settle(&self, problem: &Problem, block: &Block, objective: ObjectiveKind) -> Direct {
+    /// The block's answer, from the cache or [`exact::settle_until`]; an answer cut short by the
+    /// deadline is not kept (a later round with more time would settle it further).
+    fn settle(
+        &self,
+        problem: &Problem,
+        block: &Block,
+        objective: ObjectiveKind,
+        deadline: Option<Instant>,
+    ) -> Direct {
         let key = BlockCache::key(problem, block, objective);
         if let Some(k) = &key {
             let answers = self.answers.lock().unwrap_or_else(|e| e.into_inner());
@@ -635,8 +656,9 @@ impl BlockCache {
                 return answer.clone();
             }
         }
-        let answer = exact::settle(problem, block, objective);
-        if let Some(k) = key {
+        let answer = exact::settle_until(problem, block, objective, deadline);
+        let cut_short = deadline.is_some_and(|d| Instant::now() >= d);
+        if let Some(k) = key.filter(|_| !cut_short) {
             let mut answers = self.answers.lock().unwrap_or_else(|e| e.into_inner());
             answers.insert(k, answer.clone());
         }
@@ -685,11 +707,16 @@ pub fn assign_reusing(
     }
     let blocks = problem.blocks();
     let soft_in = |b: &Block| problem.soft_curves(b);
-    // Direct answers first: they need no deadline and decide the large-block warning.
+    let deadline = options
+        .deadline
+        .or_else(|| options.time_limit.map(|t| started + t));
+    // Direct answers first: they decide the large-block warning. Under a deadline they stop in
+    // time for the rest of the stage to report what they found.
     let settled = if options.general_only {
         vec![None; blocks.len()]
     } else {
-        settle_all(&problem, &blocks, options.objective, cache, observer)
+        let until = deadline.map(|d| direct_deadline(d, problem.variables.len()));
+        settle_all(&problem, &blocks, options.objective, until, cache, observer)
     };
     let mut methods: Vec<Option<(exact::Method, Option<Vec<i64>>)>> = Vec::new();
     let mut unproven = Vec::new();
@@ -767,9 +794,7 @@ pub fn assign_reusing(
     let settings = exact::Settings {
         objective: options.objective,
         backend: options.backend,
-        deadline: options
-            .deadline
-            .or_else(|| options.time_limit.map(|t| started + t)),
+        deadline,
         general_only: options.general_only,
     };
     diagnostics.iter().for_each(&mut *early);
@@ -807,13 +832,23 @@ pub fn assign_reusing(
 /// What the direct methods make of one block (see [`exact::settle`]).
 type Direct = Option<exact::Settlement>;
 
-/// [`exact::settle`] for every block, on up to [`threads`] threads. Each thread takes
+/// When the direct methods stop under the stage's `deadline`: early enough that checking and
+/// reporting the answer for `variables` variables still fits before it (measured on the 1M-curve
+/// `e-every` model: about 2 µs per variable; 4 are kept, and at most half the time left).
+fn direct_deadline(deadline: Instant, variables: usize) -> Instant {
+    let reserve = Duration::from_micros(4 * variables as u64);
+    let left = deadline.saturating_duration_since(Instant::now());
+    deadline - reserve.min(left / 2)
+}
+
+/// [`exact::settle_until`] for every block, on up to [`threads`] threads. Each thread takes
 /// the next block from a shared counter and the answers are put back in block order, so the
 /// result is the same for any number of threads.
 fn settle_all(
     problem: &Problem,
     blocks: &[Block],
     objective: ObjectiveKind,
+    deadline: Option<Instant>,
     cache: Option<&BlockCache>,
     observer: &Observer,
 ) -> Vec<Direct> {
@@ -823,8 +858,8 @@ fn settle_all(
             blocks: blocks.len(),
         });
         match cache {
-            Some(c) => c.settle(problem, &blocks[b], objective),
-            None => exact::settle(problem, &blocks[b], objective),
+            Some(c) => c.settle(problem, &blocks[b], objective, deadline),
+            None => exact::settle_until(problem, &blocks[b], objective, deadline),
         }
     };
     let workers = threads().min(blocks.len().max(1));
@@ -987,6 +1022,7 @@ fn conclude(
             intervals,
             values,
             proof,
+            piece_bases: assemble::piece_bases(model, corners),
         }),
         diagnostics,
     )

@@ -42,6 +42,33 @@ use std::collections::BinaryHeap;
 /// cells (`BENCHMARKS.md`): a block of about 670,000 arcs stays within it (57.7 s).
 pub(crate) const WORK: usize = 400_000_000;
 
+/// What a method may spend on one block: [`WORK`] (or a share of it) in arc visits, and the
+/// interval stage's deadline if it has one. Past either, the method stops and claims only what
+/// it has proven (a point found so far is kept, never presented as the optimum).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Budget {
+    pub limit: usize,
+    pub deadline: Option<std::time::Instant>,
+}
+
+impl Budget {
+    /// [`WORK`] and no deadline.
+    pub(crate) fn work() -> Budget {
+        Budget {
+            limit: WORK,
+            deadline: None,
+        }
+    }
+
+    /// Whether `work` arc visits, or the clock, are past the budget.
+    pub(crate) fn spent(&self, work: usize) -> bool {
+        work > self.limit
+            || self
+                .deadline
+                .is_some_and(|d| std::time::Instant::now() >= d)
+    }
+}
+
 /// How many negative cycles the exact polish may cancel for a block of `arcs` arcs.
 fn polish_rounds(arcs: usize) -> usize {
     (WORK / arcs.max(1) / 8).max(50)
@@ -539,7 +566,15 @@ fn negative_cycles(net: &Net, objective: ObjectiveKind, x: &[i64]) -> Vec<Vec<(u
             });
         }
     }
-    let cycles = negative_cycle_arcs(net.nodes, &steps, &mut 0, usize::MAX);
+    let cycles = negative_cycle_arcs(
+        net.nodes,
+        &steps,
+        &mut 0,
+        &Budget {
+            limit: usize::MAX,
+            deadline: None,
+        },
+    );
     cycles
         .into_iter()
         .map(|c| {
@@ -573,12 +608,12 @@ pub(crate) trait CostedArc {
 /// every `nodes` label changes, the parent graph is searched for a cycle (any cycle there is
 /// negative). Returns the parent graph's cycles as arc indices in walking order (each node has
 /// one parent, so they share no node), or nothing when there is no negative cycle — or when
-/// `work` (arc visits, added to) passes `limit`, which the caller checks.
+/// `work` (arc visits, added to) or the clock passes `budget`, which the caller checks.
 pub(crate) fn negative_cycle_arcs<A: CostedArc>(
     nodes: usize,
     arcs: &[A],
     work: &mut usize,
-    limit: usize,
+    budget: &Budget,
 ) -> Vec<Vec<usize>> {
     let mut by_node: Vec<Vec<usize>> = vec![Vec::new(); nodes];
     for (i, a) in arcs.iter().enumerate() {
@@ -588,9 +623,10 @@ pub(crate) fn negative_cycle_arcs<A: CostedArc>(
     let mut via: Vec<Option<usize>> = vec![None; nodes];
     let mut queued = vec![true; nodes];
     let mut queue: std::collections::VecDeque<usize> = (0..nodes).collect();
-    let mut changes = 0usize;
+    let (mut changes, mut taken) = (0usize, 0usize);
     while let Some(u) = queue.pop_front() {
         queued[u] = false;
+        taken += 1;
         *work += by_node[u].len();
         for &i in &by_node[u] {
             let (to, cost) = (arcs[i].to(), arcs[i].cost());
@@ -610,7 +646,8 @@ pub(crate) fn negative_cycle_arcs<A: CostedArc>(
                 }
             }
         }
-        if *work > limit {
+        // The clock is read once per thousand nodes taken from the queue, not per arc.
+        if *work > budget.limit || (taken % 1024 == 0 && budget.spent(*work)) {
             break;
         }
     }

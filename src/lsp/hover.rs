@@ -160,12 +160,11 @@ fn places(s: &Snapshot, model: &Model, id: CurveId) -> Vec<String> {
 
 /// The sides (1-based) of a node-mapped surface that run over a curve.
 fn node_sides_of(s: &Snapshot, model: &Model, surface: SurfaceId, id: CurveId) -> Vec<String> {
-    let (Some(corners), Some(a), Some(layout)) =
-        (&s.corners, &s.assignment, layout(s, model, surface))
+    let (Some(_), Some(a), Some(layout)) = (&s.corners, &s.assignment, layout(s, model, surface))
     else {
         return Vec::new();
     };
-    let (_, sides) = surface_sides(model, corners, model.surface(surface), layout, &a.values);
+    let (_, sides) = surface_sides(model, model.surface(surface), layout, a);
     sides
         .iter()
         .enumerate()
@@ -202,8 +201,8 @@ pub fn corner_names(s: &Snapshot, model: &Model, layout: &Layout) -> Option<Vec<
                 .collect(),
         ),
         LayoutKind::NodeMap { .. } => {
-            let (corners, a) = (s.corners.as_ref()?, s.assignment.as_ref()?);
-            let (at, _) = surface_sides(model, corners, surface, layout, &a.values);
+            let a = s.assignment.as_ref()?;
+            let (at, _) = surface_sides(model, surface, layout, a);
             Some(at.iter().map(|c| corner_name(model, c)).collect())
         }
         LayoutKind::Submap { typing } => Some(
@@ -262,7 +261,7 @@ fn surface(s: &Snapshot, model: &Model, id: SurfaceId) -> String {
         None => {}
     }
     match (&s.corners, &s.assignment) {
-        (Some(corners), Some(a)) => match layout.kind {
+        (Some(_), Some(a)) => match layout.kind {
             LayoutKind::Pave | LayoutKind::Submap { .. } => {
                 let sums: Vec<String> = surface
                     .loops()
@@ -274,7 +273,7 @@ fn surface(s: &Snapshot, model: &Model, id: SurfaceId) -> String {
                 let _ = writeln!(out, "- loop sums: {}", sums.join(" "));
             }
             _ => {
-                let (_, sides) = surface_sides(model, corners, surface, layout, &a.values);
+                let (_, sides) = surface_sides(model, surface, layout, a);
                 let sums: Vec<String> = sides.iter().map(|s| s.intervals.to_string()).collect();
                 let _ = writeln!(out, "- side sums: {}", sums.join(" "));
             }

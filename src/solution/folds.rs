@@ -24,17 +24,15 @@ const FOLDED_SINE: f64 = 1e-9;
 /// not convex.
 pub fn gmsh_worst_sine(
     model: &Model,
-    corners: &Corners,
     surface: (&Surface, &Layout),
     assignment: &Assignment,
 ) -> Option<f64> {
-    worst_cell(model, corners, surface, assignment).map(|(sine, _)| sine)
+    worst_cell(model, surface, assignment).map(|(sine, _)| sine)
 }
 
 /// [`gmsh_worst_sine`], and the use of the outer loop whose nodes lie nearest to that angle.
 fn worst_cell(
     model: &Model,
-    corners: &Corners,
     surface: (&Surface, &Layout),
     assignment: &Assignment,
 ) -> Option<(f64, usize)> {
@@ -43,7 +41,7 @@ fn worst_cell(
         lengths,
         corners: p,
         ..
-    } = mapped_patch(model, corners, surface, assignment)?;
+    } = mapped_patch(model, surface, assignment)?;
     let total = nodes.len() as i64;
     let inside = tfi::worst_interior_corner(&nodes, p)?;
     // The corner cells' angles at the patch corners are the boundary's own.
@@ -76,8 +74,7 @@ fn worst_cell(
 pub fn fold_warnings(model: &Model, corners: &Corners, assignment: &Assignment) -> Vec<Diagnostic> {
     let mut out = Vec::new();
     for (surface, layout) in layouts(model, corners) {
-        let Some((worst, near_use)) = worst_cell(model, corners, (surface, layout), assignment)
-        else {
+        let Some((worst, near_use)) = worst_cell(model, (surface, layout), assignment) else {
             continue;
         };
         if worst > FOLDED_SINE {

@@ -16,7 +16,7 @@ use super::sides::{surface_sides, CornerAt};
 use super::submap::{submap_geometry, submap_layout};
 use crate::corners::tfi::{self, CellQuality};
 use crate::corners::tfi::{boundary_nodes, Plane};
-use crate::corners::{Corners, Layout, LayoutKind};
+use crate::corners::{Layout, LayoutKind};
 use crate::intervals::Assignment;
 use crate::model::geometry::Vec3;
 use crate::model::{Model, Surface};
@@ -51,7 +51,6 @@ pub struct MappedPatch {
 /// scheme other than map, corners that could not be placed) or the patch cannot be built.
 pub fn mapped_patch(
     model: &Model,
-    corners: &Corners,
     (surface, layout): (&Surface, &Layout),
     assignment: &Assignment,
 ) -> Option<MappedPatch> {
@@ -72,7 +71,7 @@ pub fn mapped_patch(
         return None;
     }
     let total: i64 = lengths.iter().sum();
-    let (_, sides) = surface_sides(model, corners, surface, layout, values);
+    let (_, sides) = surface_sides(model, surface, layout, assignment);
     if sides.len() != 4 || sides.iter().any(|s| s.intervals < 1) {
         return None;
     }
@@ -127,7 +126,6 @@ pub(crate) struct TriangleSplit {
 /// The [`TriangleSplit`] of a triangle surface gmsh sees as one disk, or `None`.
 pub(crate) fn triangle_split(
     model: &Model,
-    corners: &Corners,
     (surface, layout): (&Surface, &Layout),
     assignment: &Assignment,
 ) -> Option<TriangleSplit> {
@@ -138,7 +136,7 @@ pub(crate) fn triangle_split(
         return None;
     }
     let uses = &surface.outer.uses;
-    let (_, sides) = surface_sides(model, corners, surface, layout, &assignment.values);
+    let (_, sides) = surface_sides(model, surface, layout, assignment);
     let lengths: Vec<i64> = sides.iter().map(|s| s.intervals).collect();
     if lengths.len() != 3 {
         return None;
@@ -217,11 +215,10 @@ pub fn no_grid_reason(surface: &Surface, layout: &Layout) -> &'static str {
 /// edges as on any `Line`. `None` when the export writes the surface unstructured.
 pub fn triangle_patches(
     model: &Model,
-    corners: &Corners,
     (surface, layout): (&Surface, &Layout),
     assignment: &Assignment,
 ) -> Option<Vec<MappedPatch>> {
-    let split = triangle_split(model, corners, (surface, layout), assignment)?;
+    let split = triangle_split(model, (surface, layout), assignment)?;
     let lengths: Vec<i64> = surface
         .outer
         .uses
@@ -310,16 +307,15 @@ pub fn submap_patch_qualities(
 /// submap ([`submap_patches`]), none for the others.
 pub fn surface_patches(
     model: &Model,
-    corners: &Corners,
     surface: (&Surface, &Layout),
     assignment: &Assignment,
 ) -> Vec<MappedPatch> {
     match surface.1.kind {
         LayoutKind::Triangle { .. } => {
-            triangle_patches(model, corners, surface, assignment).unwrap_or_default()
+            triangle_patches(model, surface, assignment).unwrap_or_default()
         }
         LayoutKind::Submap { .. } => submap_patches(model, surface, assignment).unwrap_or_default(),
-        _ => mapped_patch(model, corners, surface, assignment)
+        _ => mapped_patch(model, surface, assignment)
             .into_iter()
             .collect(),
     }
@@ -330,11 +326,10 @@ pub fn surface_patches(
 /// ([`surface_patches`]).
 pub fn surface_quality(
     model: &Model,
-    corners: &Corners,
     surface: (&Surface, &Layout),
     assignment: &Assignment,
 ) -> Option<CellQuality> {
-    let qualities: Vec<CellQuality> = surface_patches(model, corners, surface, assignment)
+    let qualities: Vec<CellQuality> = surface_patches(model, surface, assignment)
         .iter()
         .map(|p| tfi::quality(&p.nodes, p.corners))
         .collect::<Option<_>>()?;
@@ -373,11 +368,10 @@ pub struct SpaceGrid {
 /// their quality together.
 pub fn surface_grids(
     model: &Model,
-    corners: &Corners,
     surface: (&Surface, &Layout),
     assignment: &Assignment,
 ) -> Option<(Vec<SpaceGrid>, CellQuality)> {
-    let grids: Vec<SpaceGrid> = surface_patches(model, corners, surface, assignment)
+    let grids: Vec<SpaceGrid> = surface_patches(model, surface, assignment)
         .iter()
         .map(|patch| {
             let grid = tfi::grid(&patch.nodes, patch.corners)?;
@@ -397,7 +391,10 @@ pub fn surface_grids(
 mod tests {
     use super::*;
 
-    fn solved(example: &str, strategy: crate::corners::Strategy) -> (Model, Corners, Assignment) {
+    fn solved(
+        example: &str,
+        strategy: crate::corners::Strategy,
+    ) -> (Model, crate::corners::Corners, Assignment) {
         let text = crate::emit::tests::example(example);
         let source = crate::source::Source::new(format!("{example}.mesh"), text);
         let mut options = crate::Options::default();
@@ -409,16 +406,16 @@ mod tests {
     fn quality_of(example: &str, strategy: crate::corners::Strategy) -> CellQuality {
         let (m, c, a) = solved(example, strategy);
         let (s, l) = crate::solution::layouts(&m, &c).next().unwrap();
-        surface_quality(&m, &c, (s, l), &a).unwrap()
+        surface_quality(&m, (s, l), &a).unwrap()
     }
 
     #[test]
     fn the_plate_previews_as_its_exact_grid_in_its_own_coordinates() {
         let (m, c, a) = solved("plate", crate::corners::Strategy::Auto);
         let (s, l) = crate::solution::layouts(&m, &c).next().unwrap();
-        let (grids, _) = surface_grids(&m, &c, (s, l), &a).unwrap();
+        let (grids, _) = surface_grids(&m, (s, l), &a).unwrap();
         let g = &grids[0];
-        let (_, sides) = surface_sides(&m, &c, s, l, &a.values);
+        let (_, sides) = surface_sides(&m, s, l, &a);
         assert_eq!(
             (g.columns as i64, g.rows as i64),
             (sides[0].intervals, sides[1].intervals)

@@ -8,6 +8,7 @@
 use crate::corners::nodes::PiecePlan;
 use crate::corners::submap::{Direction, VertexType};
 use crate::corners::{Corners, Layout, LayoutKind};
+use crate::intervals::Assignment;
 use crate::model::{CurveId, Model, Surface, VertexId};
 
 /// A corner as the JSON and the report name it.
@@ -38,20 +39,19 @@ pub struct SideOut {
     pub pieces: Vec<Piece>,
 }
 
-/// The corners and sides of one surface under an assignment (none for pave). `values` is one
-/// value per problem variable (curves first, then pieces, as in
-/// [`Assignment::values`](crate::intervals::Assignment)); a node map reads its pieces there.
+/// The corners and sides of one surface under an assignment (none for pave). A node map reads
+/// its pieces in [`Assignment::values`] (curves first, then pieces), from its
+/// [`Assignment::piece_base`].
 pub fn surface_sides(
     model: &Model,
-    corners: &Corners,
     surface: &Surface,
     layout: &Layout,
-    values: &[i64],
+    assignment: &Assignment,
 ) -> (Vec<CornerAt>, Vec<SideOut>) {
+    let values = &assignment.values;
     let uses = &surface.outer.uses;
     if let LayoutKind::NodeMap { plan } = &layout.kind {
-        let base = crate::intervals::assemble::piece_base(model, corners, layout.surface);
-        return match base {
+        return match assignment.piece_base(layout.surface) {
             Some(base) => node_sides(model, surface, plan, values, base),
             None => (Vec::new(), Vec::new()),
         };
