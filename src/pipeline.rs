@@ -12,6 +12,9 @@ use crate::{codes, corners, intervals, model, solution, syntax};
 use std::sync::{mpsc, Arc};
 use std::time::{Duration, Instant};
 
+#[cfg(test)]
+mod tests;
+
 /// Syntax trees of at least this many statements are freed on a thread of their own.
 const BACKGROUND_DROP: usize = 20_000;
 
@@ -332,7 +335,11 @@ fn rounds(
     let cache = intervals::BlockCache::default();
     let cache = may_revisit.then_some(&cache);
     let observer = &options.observer;
-    let (mut assignment, mut diags) = intervals::assign_reusing(
+    let intervals::Answer {
+        mut assignment,
+        diagnostics: mut diags,
+        mut infeasible_surfaces,
+    } = intervals::assign_answering(
         model,
         corners,
         &options.intervals,
@@ -343,8 +350,8 @@ fn rounds(
         cache,
         observer,
     );
-    // No assignment with `auto`'s choices: the `auto` surfaces of the explanation choose again
-    // (`corners::revisit`). Only the last attempt's diagnostics are kept; those `early` saw
+    // No assignment with `auto`'s choices: the `auto` surfaces whose rows are in the reason
+    // (`infeasible_surfaces`, from the rows' causes) choose again (`corners::revisit`). Only the last attempt's diagnostics are kept; those `early` saw
     // already stay first.
     // With an assignment, an `auto` map whose grid (as gmsh builds it from the counts) would
     // fold gives up map the same way.
@@ -360,7 +367,7 @@ fn rounds(
         }
         let changed = match &assignment {
             None => {
-                let core = corners::revisit::core(model, corners, &diags);
+                let core = corners::revisit::core(corners, &infeasible_surfaces);
                 corners::revisit::choose_again(
                     model,
                     &options.corners,
@@ -391,7 +398,11 @@ fn rounds(
             break;
         }
         observer.step(intervals::Step::Round { round });
-        (assignment, diags) = intervals::assign_reusing(
+        intervals::Answer {
+            assignment,
+            diagnostics: diags,
+            infeasible_surfaces,
+        } = intervals::assign_answering(
             model,
             corners,
             &options.intervals,
@@ -410,7 +421,7 @@ fn rounds(
     // choice's explanation says is not the model's answer, so the stage reports the deadline.
     let cut_short = assignment.is_none()
         && out_of_time
-        && !corners::revisit::core(model, corners, &diags).is_empty();
+        && !corners::revisit::core(corners, &infeasible_surfaces).is_empty();
     if cut_short {
         let seconds = options
             .intervals

@@ -48,7 +48,7 @@ pub mod view;
 
 pub use pick::{
     pick, pick_each, pick_map, pick_map_unshifted, pick_surface, MapPick, AUTO_MAP_THRESHOLD,
-    AUTO_MIN_SINE, AUTO_TRIANGLE_THRESHOLD, MAX_CORNER_SETS, MAX_ROUNDS,
+    AUTO_MIN_SINE, AUTO_TRIANGLE_THRESHOLD, MAX_CORNER_SETS, MAX_ROUNDS, STRAIGHT_TOLERANCE,
 };
 
 use crate::model::SurfaceId;

@@ -1,20 +1,23 @@
 //! Whole-model feasibility for `auto`: each surface's choice can work alone while the mix does
 //! not (shared curves tie the maps together). When the interval stage finds no assignment, the
-//! first `auto` surface its explanation touches chooses again without the scheme it had (map,
-//! then submap, then pave), and the model is solved again, one surface per round, until it
-//! solves or no surface in the explanation has a scheme left. Once it solves, an `auto` map
-//! whose grid gmsh would fold (the caller measures it) takes its next corner set, up to
+//! first `auto` surface whose rules are in its reason chooses again without the scheme it had
+//! (map, then submap, then pave), and the model is solved again, one surface per round, until
+//! it solves or no surface in the reason has a scheme left. Once it solves, an `auto` map whose
+//! grid gmsh would fold (the caller measures it) takes its next corner set, up to
 //! [`MAX_CORNER_SETS`], then submap, then pave ([`unfold`]).
 //!
-//! In: the model, its corners and the interval stage's diagnostics. Out: which surfaces to
-//! revisit ([`core`]), their new layouts ([`choose_again`]), and the note for an explanation
-//! that still fails ([`Revisits::note`]). Surfaces with an explicit scheme never change; the
-//! order is the model's, so the result is deterministic.
+//! In: the model, its corners, and the surfaces whose layouts wrote rules of the interval
+//! stage's reason for no assignment (`intervals::Answer::infeasible_surfaces`, read from the
+//! rows' causes, never from the diagnostics' spans). Out: which surfaces to revisit
+//! ([`core`]), their new layouts ([`choose_again`]), and the note for a reason that still
+//! holds ([`Revisits::note`]). Surfaces with an explicit scheme never change; the order is the
+//! model's, so the result is deterministic.
 
 use super::pick::pick_surface;
-use super::{CornerOptions, Corners, Excluded, LayoutKind, AUTO_MIN_SINE, MAX_CORNER_SETS};
-use crate::codes::Class;
-use crate::diagnostic::Diagnostic;
+use super::{
+    CornerOptions, Corners, Excluded, LayoutKind, AUTO_MIN_SINE, MAX_CORNER_SETS,
+    STRAIGHT_TOLERANCE,
+};
 use crate::model::{Model, SurfaceId};
 use crate::syntax::ast::Scheme;
 use std::collections::BTreeMap;
@@ -47,28 +50,22 @@ impl Revisits {
     }
 }
 
-/// The `auto` surfaces, not paved yet, whose statement holds a label of an infeasibility
-/// diagnostic.
-pub fn core(model: &Model, corners: &Corners, diagnostics: &[Diagnostic]) -> Vec<SurfaceId> {
-    let mut out = Vec::new();
-    // Surfaces are in source order, so each label's surface is found by binary search.
-    let starts: Vec<usize> = model.surfaces.iter().map(|s| s.span.start).collect();
-    let infeasible = diagnostics
+/// The `auto` surfaces, not paved yet, among `infeasible` (the surfaces whose layouts wrote
+/// rules of the interval stage's reason for no assignment,
+/// [`crate::intervals::Answer::infeasible_surfaces`]), in source order: the ones that may
+/// choose again. Taken from the rows' causes, not from where the diagnostic points, so the
+/// wording and the spans of an explanation never change which surface is re-chosen.
+pub fn core(corners: &Corners, infeasible: &[SurfaceId]) -> Vec<SurfaceId> {
+    let mut out: Vec<SurfaceId> = infeasible
         .iter()
-        .filter(|d| d.is_error() && d.code.class() == Class::Infeasible);
-    for d in infeasible {
-        for label in std::iter::once(&d.primary).chain(&d.secondary) {
-            let span = label.span;
-            let i = starts.partition_point(|&s| s <= span.start);
-            let Some(i) = i.checked_sub(1) else { continue };
-            let surface = &model.surfaces[i];
-            let layout = &corners.layouts[i];
-            let inside = span.end <= surface.span.end;
-            if inside && layout.auto.is_some() && layout.scheme != Scheme::Pave {
-                out.push(SurfaceId(i));
-            }
-        }
-    }
+        .copied()
+        .filter(|s| {
+            corners
+                .layouts
+                .get(s.0)
+                .is_some_and(|layout| layout.auto.is_some() && layout.scheme != Scheme::Pave)
+        })
+        .collect();
     out.sort_unstable_by_key(|s| s.0);
     out.dedup();
     out
@@ -107,9 +104,10 @@ pub fn choose_again(
 }
 
 /// The `auto` surfaces mapped on vertex corners whose map is at risk of folding (a vertex
-/// inside a side that is not straight, or a curve that turns): only their grids are checked.
+/// inside a side that is not straight, or a curve that turns, by more than
+/// [`STRAIGHT_TOLERANCE`]): only their grids are checked.
 pub fn maps_at_risk(model: &Model, corners: &Corners) -> Vec<SurfaceId> {
-    let straight = |angle: f64| (angle - std::f64::consts::PI).abs() < 1e-6;
+    let straight = |angle: f64| (angle - std::f64::consts::PI).abs() < STRAIGHT_TOLERANCE;
     corners
         .layouts
         .iter()
@@ -118,7 +116,7 @@ pub fn maps_at_risk(model: &Model, corners: &Corners) -> Vec<SurfaceId> {
             LayoutKind::Map { corners: c, .. } => {
                 let uses = &model.surface(l.surface).outer.uses;
                 let risky = uses.iter().enumerate().any(|(i, u)| {
-                    (!c.contains(&i) && !straight(u.angle)) || u.turning.abs() > 1e-6
+                    (!c.contains(&i) && !straight(u.angle)) || u.turning.abs() > STRAIGHT_TOLERANCE
                 });
                 risky.then_some(l.surface)
             }

@@ -490,7 +490,7 @@ fn describe(model: &Model, source: &Source, cause: &Cause) -> (String, String) {
                 ),
             )
         }
-        Cause::PieceSum { curve: c } => (
+        Cause::PieceSum { curve: c, .. } => (
             format!("{}_pieces", curve(*c)),
             format!("the pieces of curve `{}` add up to it", curve(*c)),
         ),

@@ -342,7 +342,7 @@ fn node_map_rows(
             RowRelation::Eq,
             0,
             Origin::new(
-                Cause::PieceSum { curve },
+                Cause::PieceSum { curve, surface: id },
                 vec![curve_use.span, surface.name_span],
             ),
         ));

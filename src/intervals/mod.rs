@@ -145,6 +145,48 @@ impl std::fmt::Debug for Observer {
     }
 }
 
+/// What the stage answers: the assignment, or the diagnostics that say why there is none and,
+/// when the rules contradict, which surfaces' layouts wrote rules of the contradiction.
+#[derive(Debug, Default)]
+pub struct Answer {
+    pub assignment: Option<Assignment>,
+    pub diagnostics: Vec<Diagnostic>,
+    /// The surfaces whose scheme rows ([`problem::Cause::scheme_surface`]) are in a reason for
+    /// no assignment: a constant rule that can never hold, an explanation's rows, or every row
+    /// of a block no explanation was found for. In source order, each once; empty when the
+    /// stage did not find the rules contradictory. `auto` chooses again among these
+    /// (`corners::revisit`); the diagnostics' spans are only for showing the reason.
+    pub infeasible_surfaces: Vec<SurfaceId>,
+}
+
+impl Answer {
+    /// No assignment, for a reason that is not a contradiction of the rules (a deadline, an
+    /// internal failure).
+    fn none(diagnostics: Vec<Diagnostic>) -> Answer {
+        Answer {
+            assignment: None,
+            diagnostics,
+            infeasible_surfaces: Vec::new(),
+        }
+    }
+
+    /// The assignment and the diagnostics, as [`assign`] returns them.
+    pub fn into_pair(self) -> (Option<Assignment>, Vec<Diagnostic>) {
+        (self.assignment, self.diagnostics)
+    }
+}
+
+/// The surfaces whose layouts wrote any of `rows`, in source order, each once.
+fn scheme_surfaces(problem: &Problem, rows: impl IntoIterator<Item = usize>) -> Vec<SurfaceId> {
+    let mut surfaces: Vec<SurfaceId> = rows
+        .into_iter()
+        .filter_map(|r| problem.rows.get(r)?.origin.cause.scheme_surface())
+        .collect();
+    surfaces.sort_unstable();
+    surfaces.dedup();
+    surfaces
+}
+
 /// The stage's output.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Assignment {
@@ -654,11 +696,25 @@ pub fn assign_reusing(
     cache: Option<&BlockCache>,
     observer: &Observer,
 ) -> (Option<Assignment>, Vec<Diagnostic>) {
+    assign_answering(model, corners, options, early, cache, observer).into_pair()
+}
+
+/// [`assign_reusing`], answering also which surfaces' rows are in the reason when there is no
+/// assignment ([`Answer::infeasible_surfaces`]): what the pipeline's `auto` rounds need.
+pub fn assign_answering(
+    model: &Model,
+    corners: &Corners,
+    options: &IntervalOptions,
+    early: &mut dyn FnMut(&Diagnostic),
+    cache: Option<&BlockCache>,
+    observer: &Observer,
+) -> Answer {
     let started = Instant::now();
     let problem = assemble::assemble(model, corners);
     let mut diagnostics = Vec::new();
     let failing = problem.failing_constant_rows();
     if !failing.is_empty() {
+        let infeasible_surfaces = scheme_surfaces(&problem, failing.iter().copied());
         for r in failing {
             let span = problem.rows[r]
                 .origin
@@ -681,7 +737,11 @@ pub fn assign_reusing(
                 None => d.with_help("remove the constraint or correct its constants"),
             });
         }
-        return (None, diagnostics);
+        return Answer {
+            assignment: None,
+            diagnostics,
+            infeasible_surfaces,
+        };
     }
     let blocks = problem.blocks();
     let soft_in = |b: &Block| problem.soft_curves(b);
@@ -864,7 +924,7 @@ fn conclude(
     mut summaries: Vec<BlockSummary>,
     mut diagnostics: Vec<Diagnostic>,
     observer: &Observer,
-) -> (Option<Assignment>, Vec<Diagnostic>) {
+) -> Answer {
     if let Some(message) = outcome.failure {
         diagnostics.push(
             Diagnostic::new(
@@ -874,15 +934,16 @@ fn conclude(
             )
             .with_help("this is a bug in meshc: please report it with this input file"),
         );
-        return (None, diagnostics);
+        return Answer::none(diagnostics);
     }
     if let Some(b) = outcome.undecided {
         diagnostics.push(undecided_group(model, problem, &blocks[b]));
-        return (None, diagnostics);
+        return Answer::none(diagnostics);
     }
     if !outcome.infeasible.is_empty() {
         let mut infeasible = outcome.infeasible.clone();
         infeasible.sort();
+        let mut infeasible_surfaces = Vec::new();
         // Explaining costs one feasibility query per rule of the block: give it its own budget
         // (EXPLAIN_SECONDS), within the time limit if there is one (what is left of it, so
         // that `--time-limit` bounds the whole stage; a proof cut short falls back to naming
@@ -906,18 +967,30 @@ fn conclude(
                 .filter(|e| explain::verify(problem, e));
             diagnostics.push(match explained {
                 Some(e) => {
+                    infeasible_surfaces.extend(scheme_surfaces(problem, explanation_rows(&e)));
                     let counts = explain::hard_counts(model, problem, block, &e, explain_settings);
                     explain::render::diagnostic(model, corners, problem, block, &e, &counts)
                 }
-                None => infeasible_group(model, problem, block),
+                None => {
+                    // No smaller reason was found: the whole block is the reason.
+                    infeasible_surfaces
+                        .extend(scheme_surfaces(problem, block.rows.iter().copied()));
+                    infeasible_group(model, problem, block)
+                }
             });
         }
-        return (None, diagnostics);
+        infeasible_surfaces.sort_unstable();
+        infeasible_surfaces.dedup();
+        return Answer {
+            assignment: None,
+            diagnostics,
+            infeasible_surfaces,
+        };
     }
     if outcome.best.iter().any(Option::is_none) {
         let seconds = options.time_limit.map_or(0.0, |t| t.as_secs_f64());
         diagnostics.push(time_limit_ran_out(seconds));
-        return (None, diagnostics);
+        return Answer::none(diagnostics);
     }
     let mut values: Vec<i64> = problem.variables.iter().map(|v| v.lower.value).collect();
     for (block, best) in blocks.iter().zip(&outcome.best) {
@@ -948,7 +1021,7 @@ fn conclude(
                 .with_help("this is a bug in meshc: please report it with this input file"),
             );
         }
-        return (None, diagnostics);
+        return Answer::none(diagnostics);
     }
     let status = if outcome.finished {
         Status::Solved
@@ -980,8 +1053,8 @@ fn conclude(
         lower_bound: Some(lower_bound),
         blocks: summaries,
     };
-    (
-        Some(Assignment {
+    Answer {
+        assignment: Some(Assignment {
             status,
             objective: options.objective,
             intervals,
@@ -989,7 +1062,17 @@ fn conclude(
             proof,
         }),
         diagnostics,
-    )
+        infeasible_surfaces: Vec::new(),
+    }
+}
+
+/// The rows among an explanation's items. Its bounds add no surface: a bound is in a reason
+/// only with a row on its variable, and the only rows on a node map's pieces are its surface's.
+fn explanation_rows(explanation: &explain::Explanation) -> impl Iterator<Item = usize> + '_ {
+    explanation.items.iter().filter_map(|item| match *item {
+        explain::Item::Row(r) => Some(r),
+        explain::Item::Lower(_) | explain::Item::Upper(_) => None,
+    })
 }
 
 /// A proven lower bound on the optimum's worst deviation: an exact block contributes its own

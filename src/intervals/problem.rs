@@ -50,10 +50,37 @@ pub enum Cause {
         surface: SurfaceId,
         curve: CurveId,
     },
-    /// The pieces of a curve split by mesh-node corners add up to the curve.
-    PieceSum { curve: CurveId },
+    /// The pieces of a curve split by the mesh-node corners of `surface`'s layout add up to the
+    /// curve.
+    PieceSum { curve: CurveId, surface: SurfaceId },
     /// Submap: the curves running +i (axis 0) or +j (axis 1) sum to those running the other way.
     SubmapOpposite { surface: SurfaceId, axis: usize },
+}
+
+impl Cause {
+    /// The surface whose layout (its scheme and corners) wrote this row: choosing another
+    /// scheme or other corners for it changes or drops the row. `None` for rows the user wrote
+    /// on curves or in `constrain`, and for a hexable volume's `even`, which holds whatever
+    /// the surface's scheme (it names the surface only to say where the curve was met).
+    pub fn scheme_surface(&self) -> Option<SurfaceId> {
+        match *self {
+            Cause::MapOpposite { surface, .. }
+            | Cause::TriangleParity { surface }
+            | Cause::TriangleInequality { surface, .. }
+            | Cause::PaveParity { surface }
+            | Cause::PaveLoopMinimum { surface, .. }
+            | Cause::PaveDiskMinimum { surface }
+            | Cause::SubmapOpposite { surface, .. }
+            | Cause::PieceSum { surface, .. } => Some(surface),
+            Cause::Hard { .. }
+            | Cause::Min { .. }
+            | Cause::DefaultMin { .. }
+            | Cause::Max { .. }
+            | Cause::Even { .. }
+            | Cause::Constrain { .. }
+            | Cause::HexableEven { .. } => None,
+        }
+    }
 }
 
 /// A cause and the source spans an explanation should point at (most relevant first).

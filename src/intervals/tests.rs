@@ -700,7 +700,8 @@ fn a_deadline_after_a_feasible_point_keeps_it_with_a_warning() {
         general(),
         Vec::new(),
         &Observer::default(),
-    );
+    )
+    .into_pair();
     let a = a.expect("the feasible point is kept");
     assert_eq!(a.status, Status::TimeLimit);
     // Not proven: the bound is what each curve could reach alone (every goal is reachable: 0).
@@ -727,7 +728,8 @@ fn a_deadline_after_a_feasible_point_keeps_it_with_a_warning() {
         general(),
         Vec::new(),
         &Observer::default(),
-    );
+    )
+    .into_pair();
     assert!(a.is_none());
     assert_eq!(diags[0].code, Code::E0901);
     assert_eq!(crate::diagnostic::exit_code(&diags), 101);

@@ -16,8 +16,9 @@
 //! surface is paved and the interval stage explains why that fails.
 //!
 //! Every threshold `auto` uses is here, each with its reason: the four above for the choice on
-//! one surface, and [`MAX_ROUNDS`], [`AUTO_MIN_SINE`] and [`MAX_CORNER_SETS`] for choosing
-//! again over the whole model (`corners::revisit`).
+//! one surface, and [`MAX_ROUNDS`], [`AUTO_MIN_SINE`], [`MAX_CORNER_SETS`],
+//! [`NEXT_MAP_LIMIT`] and [`STRAIGHT_TOLERANCE`] for choosing again over the whole model
+//! (`corners::revisit`).
 //!
 //! The checks are exact for one surface; rules that couple surfaces (shared curves,
 //! `constrain`) are the interval stage's.
@@ -59,6 +60,12 @@ pub const AUTO_MIN_SINE: f64 = 0.1;
 
 /// A folding map tries at most this many corner sets before map is given up as a whole.
 pub const MAX_CORNER_SETS: usize = 3;
+
+/// Radians: a vertex within this of 180° lies on a straight side, and a curve that turns by
+/// less is straight. Only an `auto` map with a side that bends (at a vertex or along a curve)
+/// can have a grid that folds, so only those grids are measured after solving; this is well
+/// below a degree (0.017) and well above the rounding of computed angles.
+pub const STRAIGHT_TOLERANCE: f64 = 1e-6;
 
 /// What one candidate would give, before it is chosen.
 struct Trial {

@@ -52,6 +52,7 @@ mod triangle;
 
 pub use auto::{
     AUTO_MAP_THRESHOLD, AUTO_MIN_SINE, AUTO_TRIANGLE_THRESHOLD, MAX_CORNER_SETS, MAX_ROUNDS,
+    STRAIGHT_TOLERANCE,
 };
 
 /// A vertex whose interior angle exceeds 180° by more than this is reflex (radians, 1°).

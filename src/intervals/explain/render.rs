@@ -165,7 +165,7 @@ impl Ctx<'_> {
                     self.model.curves[curve.0].name
                 )
             }
-            Cause::PieceSum { curve } => format!(
+            Cause::PieceSum { curve, .. } => format!(
                 "the pieces of `{}` add up to the curve",
                 self.model.curves[curve.0].name
             ),
