@@ -24,9 +24,6 @@ pub mod codes;
 pub mod corners;
 pub mod diagnostic;
 pub mod emit;
-// The interval stage's own layout is settled by its own issue (its longest functions are split
-// there), so it is not held to the limit here yet.
-#[allow(clippy::too_many_lines)]
 pub mod intervals;
 pub mod limits;
 #[cfg(feature = "lsp")]

@@ -6,8 +6,8 @@
 //! internal error instead of a wrong answer. [`Rules`] also lets the brute-force oracle in the
 //! tests evaluate rules as soon as their curves have values.
 
-use crate::corners::{Corners, LayoutKind};
-use crate::model::{CurveId, Model};
+use crate::corners::{Corners, Layout, LayoutKind};
+use crate::model::{CurveId, Model, Surface};
 use crate::source::Span;
 use crate::syntax::ast::Relation;
 use compact_str::CompactString;
@@ -266,10 +266,47 @@ impl Rules {
     }
 }
 
-/// Hand every rule of the model and its layouts to `emit`, in a fixed order; returns what is
-/// wrong with the layouts themselves.
+/// Hand every rule of the model and its layouts to `emit`, in a fixed order (curves, surfaces,
+/// `constrain`, hexable volumes); returns what is wrong with the layouts themselves.
 fn each_rule(model: &Model, corners: &Corners, emit: &mut dyn FnMut(Rule)) -> Vec<Violation> {
     let mut structural = Vec::new();
+    curve_rules(model, emit);
+    // Group the layouts by surface once (a scan per surface would be quadratic).
+    let mut layouts_of: Vec<Vec<&Layout>> = vec![Vec::new(); model.surfaces.len()];
+    for l in &corners.layouts {
+        if let Some(list) = layouts_of.get_mut(l.surface.0) {
+            list.push(l);
+        }
+    }
+    for (surface, layouts) in model.surfaces.iter().zip(&layouts_of) {
+        let [layout] = layouts.as_slice() else {
+            structural.push(Violation {
+                message: format!(
+                    "{} has {} layouts instead of one",
+                    What::named("", "surface", &surface.name, ""),
+                    layouts.len()
+                ),
+                span: surface.name_span,
+            });
+            continue;
+        };
+        if let Err(wrong) = surface_rules(surface, layout, emit) {
+            structural.push(wrong);
+        }
+    }
+    for c in &model.constraints {
+        emit(Rule::new(
+            Test::Linear(c.terms.clone(), c.relation, c.constant),
+            What::Text("constraint".to_string()),
+            c.span,
+        ));
+    }
+    hexable_rules(model, emit);
+    structural
+}
+
+/// Each curve's own rules: `hard`, `min` (written or the built-in 1), `max`, `even`.
+fn curve_rules(model: &Model, emit: &mut dyn FnMut(Rule)) {
     for (i, c) in model.curves.iter().enumerate() {
         let id = CurveId(i);
         let what = What::curve(&c.name);
@@ -300,151 +337,158 @@ fn each_rule(model: &Model, corners: &Corners, emit: &mut dyn FnMut(Rule)) -> Ve
             ));
         }
     }
-    // Group the layouts by surface once (a scan per surface would be quadratic).
-    let mut layouts_of: Vec<Vec<&crate::corners::Layout>> = vec![Vec::new(); model.surfaces.len()];
-    for l in &corners.layouts {
-        if let Some(list) = layouts_of.get_mut(l.surface.0) {
-            list.push(l);
-        }
-    }
-    for (surface, layouts) in model.surfaces.iter().zip(&layouts_of) {
-        let what = What::named("", "surface", &surface.name, "");
-        let about = |before, after| What::named(before, "surface", &surface.name, after);
-        let [layout] = layouts.as_slice() else {
-            structural.push(Violation {
-                message: format!("{what} has {} layouts instead of one", layouts.len()),
-                span: surface.name_span,
-            });
-            continue;
-        };
-        let uses: Vec<CurveId> = surface.outer.uses.iter().map(|u| u.curve).collect();
-        // The uses from corner `a` up to (not including) corner `b`, walking the loop.
-        let walk = |a: usize, b: usize| -> Vec<CurveId> {
-            let mut out = vec![uses[a]];
-            let mut k = (a + 1) % uses.len();
-            while k != b {
-                out.push(uses[k]);
-                k = (k + 1) % uses.len();
-            }
-            out
-        };
-        let corner_list: &[usize] = match &layout.kind {
-            LayoutKind::Map { corners, .. } => corners,
-            LayoutKind::Triangle { corners, .. } => corners,
-            LayoutKind::Pave | LayoutKind::Submap { .. } | LayoutKind::NodeMap { .. } => &[],
-        };
-        if let LayoutKind::NodeMap { plan } = &layout.kind {
+}
+
+/// The rules of one surface's layout, or what is wrong with the layout itself (node corners
+/// that do not fit the loop, corners that do not go round it): then it has no rules to check.
+fn surface_rules(
+    surface: &Surface,
+    layout: &Layout,
+    emit: &mut dyn FnMut(Rule),
+) -> Result<(), Violation> {
+    let what = What::named("", "surface", &surface.name, "");
+    let about = |before, after| What::named(before, "surface", &surface.name, after);
+    let uses: Vec<CurveId> = surface.outer.uses.iter().map(|u| u.curve).collect();
+    let corner_list: &[usize] = match &layout.kind {
+        LayoutKind::Map { corners, .. } => corners,
+        LayoutKind::Triangle { corners, .. } => corners,
+        LayoutKind::NodeMap { plan } => {
             let per_use = &plan.corners_per_use;
             if per_use.len() != uses.len() || per_use.iter().sum::<usize>() != 4 {
-                structural.push(Violation {
+                return Err(Violation {
                     message: format!(
                         "{what} has node corners {per_use:?} that do not fit its loop of {} curves",
                         uses.len()
                     ),
                     span: surface.name_span,
                 });
-                continue;
             }
             emit(Rule::new(
                 Test::NodeCorners(uses.iter().copied().zip(per_use.iter().copied()).collect()),
                 about("mapped ", " (corners on mesh nodes)"),
                 surface.name_span,
             ));
-            continue;
+            return Ok(());
         }
-        // Distinct and increasing around the loop: exactly one wrap-around.
-        let wraps = (0..corner_list.len())
-            .filter(|&k| corner_list[k] >= corner_list[(k + 1) % corner_list.len()])
-            .count();
-        let in_order =
-            corner_list.iter().all(|&c| c < uses.len()) && (corner_list.is_empty() || wraps == 1);
-        if !in_order {
-            structural.push(Violation {
-                message: format!(
-                    "{what} has corners {corner_list:?} that do not go round its loop of {} curves",
-                    uses.len()
-                ),
-                span: surface.name_span,
-            });
-            continue;
+        LayoutKind::Pave => {
+            pave_rules(surface, emit);
+            return Ok(());
         }
-        let sides: Vec<Vec<CurveId>> = (0..corner_list.len())
-            .map(|k| walk(corner_list[k], corner_list[(k + 1) % corner_list.len()]))
-            .collect();
-        match &layout.kind {
-            LayoutKind::Map { .. } => {
-                for (a, b) in [(0, 2), (1, 3)] {
-                    emit(Rule::new(
-                        Test::EqualSums(sides[a].clone(), sides[b].clone()),
-                        about("mapped ", [" (sides 0 and 2)", " (sides 1 and 3)"][a]),
-                        surface.name_span,
-                    ));
-                }
-            }
-            LayoutKind::Triangle { .. } => {
-                emit(Rule::new(
-                    Test::EvenSum(sides.concat()),
-                    about("triangle ", ""),
-                    surface.name_span,
-                ));
-                emit(Rule::new(
-                    Test::TriangleSides([sides[0].clone(), sides[1].clone(), sides[2].clone()]),
-                    about("triangle ", ""),
-                    surface.name_span,
-                ));
-            }
-            LayoutKind::Submap { .. } => {
-                let loops: Vec<&crate::model::Loop> = surface.loops().collect();
-                let curves = |list: &[(usize, usize)]| -> Vec<CurveId> {
-                    list.iter()
-                        .filter_map(|&(l, i)| loops.get(l)?.uses.get(i).map(|u| u.curve))
-                        .collect()
-                };
-                for (axis, (plus, minus)) in layout.equal_sums().iter().enumerate() {
-                    emit(Rule::new(
-                        Test::EqualSums(curves(plus), curves(minus)),
-                        about("submapped ", [" (axis i)", " (axis j)"][axis]),
-                        surface.name_span,
-                    ));
-                }
-            }
-            // Handled above, before the corner order check.
-            LayoutKind::NodeMap { .. } => {}
-            LayoutKind::Pave => {
-                let all: Vec<CurveId> = surface
-                    .loops()
-                    .flat_map(|l| l.uses.iter().map(|u| u.curve))
-                    .collect();
-                emit(Rule::new(
-                    Test::EvenSum(all),
-                    about("paved ", ""),
-                    surface.name_span,
-                ));
-                for (k, l) in surface.loops().enumerate() {
-                    let cs: Vec<CurveId> = l.uses.iter().map(|u| u.curve).collect();
-                    emit(Rule::new(
-                        Test::SumAtLeast(cs.clone(), 3),
-                        What::Text(format!("loop {k} of paved {what}")),
-                        l.span,
-                    ));
-                    if surface.holes.is_empty() {
-                        emit(Rule::new(
-                            Test::SumAtLeast(cs, 4),
-                            about("paved ", ""),
-                            l.span,
-                        ));
-                    }
-                }
-            }
+        LayoutKind::Submap { .. } => {
+            submap_rules(surface, layout, emit);
+            return Ok(());
         }
-    }
-    for c in &model.constraints {
+    };
+    let Some(sides) = sides_between(&uses, corner_list) else {
+        return Err(Violation {
+            message: format!(
+                "{what} has corners {corner_list:?} that do not go round its loop of {} curves",
+                uses.len()
+            ),
+            span: surface.name_span,
+        });
+    };
+    if let LayoutKind::Map { .. } = layout.kind {
+        for (a, b) in [(0, 2), (1, 3)] {
+            emit(Rule::new(
+                Test::EqualSums(sides[a].clone(), sides[b].clone()),
+                about("mapped ", [" (sides 0 and 2)", " (sides 1 and 3)"][a]),
+                surface.name_span,
+            ));
+        }
+    } else {
         emit(Rule::new(
-            Test::Linear(c.terms.clone(), c.relation, c.constant),
-            What::Text("constraint".to_string()),
-            c.span,
+            Test::EvenSum(sides.concat()),
+            about("triangle ", ""),
+            surface.name_span,
+        ));
+        emit(Rule::new(
+            Test::TriangleSides([sides[0].clone(), sides[1].clone(), sides[2].clone()]),
+            about("triangle ", ""),
+            surface.name_span,
         ));
     }
+    Ok(())
+}
+
+/// The curves of each side between consecutive corners (indices into `uses`), or `None` when
+/// the corners are not distinct and increasing around the loop (exactly one wrap-around).
+fn sides_between(uses: &[CurveId], corner_list: &[usize]) -> Option<Vec<Vec<CurveId>>> {
+    let n = corner_list.len();
+    let wraps = (0..n)
+        .filter(|&k| corner_list[k] >= corner_list[(k + 1) % n])
+        .count();
+    let in_order = corner_list.iter().all(|&c| c < uses.len()) && (n == 0 || wraps == 1);
+    if !in_order {
+        return None;
+    }
+    // The uses from corner `a` up to (not including) corner `b`, walking the loop.
+    let walk = |a: usize, b: usize| -> Vec<CurveId> {
+        let mut out = vec![uses[a]];
+        let mut k = (a + 1) % uses.len();
+        while k != b {
+            out.push(uses[k]);
+            k = (k + 1) % uses.len();
+        }
+        out
+    };
+    Some(
+        (0..n)
+            .map(|k| walk(corner_list[k], corner_list[(k + 1) % n]))
+            .collect(),
+    )
+}
+
+/// Submap: along each axis, the curves running one way sum to those running the other.
+fn submap_rules(surface: &Surface, layout: &Layout, emit: &mut dyn FnMut(Rule)) {
+    let about = |before, after| What::named(before, "surface", &surface.name, after);
+    let loops: Vec<&crate::model::Loop> = surface.loops().collect();
+    let curves = |list: &[(usize, usize)]| -> Vec<CurveId> {
+        list.iter()
+            .filter_map(|&(l, i)| loops.get(l)?.uses.get(i).map(|u| u.curve))
+            .collect()
+    };
+    for (axis, (plus, minus)) in layout.equal_sums().iter().enumerate() {
+        emit(Rule::new(
+            Test::EqualSums(curves(plus), curves(minus)),
+            about("submapped ", [" (axis i)", " (axis j)"][axis]),
+            surface.name_span,
+        ));
+    }
+}
+
+/// Pave: an even total over all loops, at least 3 on each loop, and at least 4 on a disk.
+fn pave_rules(surface: &Surface, emit: &mut dyn FnMut(Rule)) {
+    let what = What::named("", "surface", &surface.name, "");
+    let about = |before, after| What::named(before, "surface", &surface.name, after);
+    let all: Vec<CurveId> = surface
+        .loops()
+        .flat_map(|l| l.uses.iter().map(|u| u.curve))
+        .collect();
+    emit(Rule::new(
+        Test::EvenSum(all),
+        about("paved ", ""),
+        surface.name_span,
+    ));
+    for (k, l) in surface.loops().enumerate() {
+        let cs: Vec<CurveId> = l.uses.iter().map(|u| u.curve).collect();
+        emit(Rule::new(
+            Test::SumAtLeast(cs.clone(), 3),
+            What::Text(format!("loop {k} of paved {what}")),
+            l.span,
+        ));
+        if surface.holes.is_empty() {
+            emit(Rule::new(
+                Test::SumAtLeast(cs, 4),
+                about("paved ", ""),
+                l.span,
+            ));
+        }
+    }
+}
+
+/// A hexable volume: every curve of each of its surfaces is even.
+fn hexable_rules(model: &Model, emit: &mut dyn FnMut(Rule)) {
     for volume in &model.volumes {
         let Some(hexable) = volume.hexable else {
             continue;
@@ -464,7 +508,6 @@ fn each_rule(model: &Model, corners: &Corners, emit: &mut dyn FnMut(Rule)) -> Ve
             }
         }
     }
-    structural
 }
 
 /// Check an assignment from scratch.

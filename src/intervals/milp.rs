@@ -154,6 +154,9 @@ fn capped(base: &Base, boxes: &[(usize, i64, i64)]) -> Option<Base> {
     Some(capped)
 }
 
+/// One query: the base problem within `boxes`, at most `count.max` members of each of
+/// `counts` outside their ranges, towards `goal`, by `deadline`. `Ok(None)` when it has no
+/// integer point (some of it is seen before the backend is asked).
 fn solve_once(
     backend: Backend,
     base: &Base,
@@ -162,107 +165,17 @@ fn solve_once(
     goal: &Goal,
     deadline: Option<Instant>,
 ) -> Result<Option<Vec<i64>>, Failure> {
-    let n = base.lo.len();
-    let mut lo: Vec<i64> = base
-        .lo
-        .iter()
-        .map(|&v| v.clamp(-VALUE_CAP, VALUE_CAP))
-        .collect();
-    let mut hi: Vec<i64> = base
-        .hi
-        .iter()
-        .map(|&v| v.clamp(-VALUE_CAP, VALUE_CAP))
-        .collect();
-    for &(i, a, b) in boxes {
-        lo[i] = lo[i].max(a);
-        hi[i] = hi[i].min(b);
-    }
-    if (0..n).any(|i| lo[i] > hi[i]) {
+    let Some((lo, hi)) = boxed_bounds(base, boxes) else {
+        return Ok(None);
+    };
+    let mut formulation = Formulation::new(&lo, &hi);
+    if !formulation.add_rows(&base.rows, &lo, &hi) {
         return Ok(None);
     }
-    let mut vars = ProblemVariables::new();
-    let x: Vec<good_lp::Variable> = (0..n)
-        .map(|i| vars.add(variable().integer().min(lo[i] as f64).max(hi[i] as f64)))
-        .collect();
-    let mut constraints = Vec::new();
-    for row in &base.rows {
-        let mut e = Expression::with_capacity(row.terms.len() + 1);
-        for &(c, v) in &row.terms {
-            e.add_mul(c as f64, x[v]);
-        }
-        let k = row.constant as f64;
-        match row.relation {
-            RowRelation::Eq => constraints.push(e.eq(k)),
-            RowRelation::Le => constraints.push(e.leq(k)),
-            RowRelation::Ge => constraints.push(e.geq(k)),
-            RowRelation::Even => {
-                // Σ c·x − constant = 2·half, half an integer within what the bounds allow.
-                let (min, max) = sum_range(&row.terms, &lo, &hi);
-                let c = row.constant as i128;
-                let cap = VALUE_CAP as i128;
-                // ⌈(min − c)/2⌉ ≤ half ≤ ⌊(max − c)/2⌋
-                let half_lo = min.map_or(-cap, |m| (m - c + 1).div_euclid(2)).max(-cap) as f64;
-                let half_hi = max.map_or(cap, |m| (m - c).div_euclid(2)).min(cap) as f64;
-                if half_lo > half_hi {
-                    return Ok(None);
-                }
-                let half = vars.add(variable().integer().min(half_lo).max(half_hi));
-                e.add_mul(-2.0, half);
-                constraints.push(e.eq(k));
-            }
-        }
-    }
-    let mut indicator_sets: Vec<Vec<good_lp::Variable>> = Vec::with_capacity(counts.len());
-    for count in counts {
-        let mut indicators = Vec::new();
-        let mut forced_outside = 0usize;
-        for &(i, a, b) in &count.members {
-            let (a, b) = (a.max(lo[i]), b.min(hi[i]));
-            if a > b {
-                forced_outside += 1;
-                continue;
-            }
-            if a <= lo[i] && b >= hi[i] {
-                continue; // always inside
-            }
-            let y = vars.add(variable().binary());
-            // y = 0 ⇒ a ≤ x ≤ b; y = 1 leaves x anywhere within its bounds.
-            if a > lo[i] {
-                constraints.push((x[i] + (a - lo[i]) as f64 * y).geq(a as f64));
-            }
-            if b < hi[i] {
-                constraints.push((x[i] - (hi[i] - b) as f64 * y).leq(b as f64));
-            }
-            indicators.push(y);
-        }
-        if forced_outside > count.max {
-            return Ok(None);
-        }
-        let room = (count.max - forced_outside) as f64;
-        if !indicators.is_empty() {
-            let total: Expression = indicators.iter().copied().sum();
-            constraints.push(total.leq(room));
-        }
-        indicator_sets.push(indicators);
-    }
-    let objective: Expression = match goal {
-        Goal::Feasible => Expression::from(0.0),
-        Goal::FewestOutside(index) => indicator_sets
-            .get(*index)
-            .map(|ys| ys.iter().copied().sum())
-            .unwrap_or_else(|| Expression::from(0.0)),
-        Goal::Closest(targets) => {
-            let mut e = Expression::from(0.0);
-            for &(i, target, weight) in targets {
-                // d ≥ |x − target|
-                let d = vars.add(variable().min(0.0));
-                constraints.push((d - x[i]).geq(-target));
-                constraints.push((d + x[i]).geq(target));
-                e.add_mul(weight, d);
-            }
-            e
-        }
+    let Some(indicator_sets) = formulation.add_count_limits(counts, &lo, &hi) else {
+        return Ok(None);
     };
+    let objective = formulation.objective(goal, &indicator_sets);
     let seconds = match deadline {
         Some(d) => {
             let left = d.saturating_duration_since(Instant::now()).as_secs_f64();
@@ -273,44 +186,7 @@ fn solve_once(
         }
         None => None,
     };
-    let unsolved = vars.minimise(objective);
-    let result: Result<Vec<f64>, ResolutionError> = match backend {
-        Backend::Microlp => {
-            let mut model = unsolved.using(good_lp::microlp);
-            if let Some(s) = seconds {
-                model = good_lp::WithTimeLimit::with_time_limit(model, s);
-            }
-            for c in constraints {
-                model.add_constraint(c);
-            }
-            let solve = move || {
-                model.solve().and_then(|s| {
-                    time_limit_is_failure(&s).map(|()| x.iter().map(|&v| s.value(v)).collect())
-                })
-            };
-            within_memory_budget(solve)?
-        }
-        #[cfg(feature = "highs")]
-        Backend::Highs => {
-            let mut model = unsolved
-                .using(good_lp::highs)
-                .set_threads(1)
-                .set_parallel(good_lp::solvers::highs::HighsParallelType::Off);
-            if let Some(s) = seconds {
-                model = model.set_time_limit(s);
-            }
-            model = model
-                .set_mip_rel_gap(0.0)
-                .map_err(|e| Failure::Backend(e.to_string()))?;
-            for c in constraints {
-                model.add_constraint(c);
-            }
-            model.solve().and_then(|s| {
-                time_limit_is_failure(&s).map(|()| x.iter().map(|&v| s.value(v)).collect())
-            })
-        }
-    };
-    match result {
+    match formulation.solve(backend, objective, seconds)? {
         Ok(values) => Ok(Some(values.iter().map(|v| v.round() as i64).collect())),
         Err(ResolutionError::Infeasible) => Ok(None),
         Err(ResolutionError::Other(m)) if m.contains("Time limit") => Err(Failure::TimeLimit),
@@ -319,6 +195,207 @@ fn solve_once(
                 Err(Failure::TimeLimit)
             } else {
                 Err(Failure::Backend(e.to_string()))
+            }
+        }
+    }
+}
+
+/// Each variable's bounds, capped at [`VALUE_CAP`] and narrowed by `boxes`; `None` when a box
+/// leaves a variable no value.
+fn boxed_bounds(base: &Base, boxes: &[(usize, i64, i64)]) -> Option<(Vec<i64>, Vec<i64>)> {
+    let capped = |bounds: &[i64]| -> Vec<i64> {
+        bounds
+            .iter()
+            .map(|&v| v.clamp(-VALUE_CAP, VALUE_CAP))
+            .collect()
+    };
+    let (mut lo, mut hi) = (capped(&base.lo), capped(&base.hi));
+    for &(i, a, b) in boxes {
+        lo[i] = lo[i].max(a);
+        hi[i] = hi[i].min(b);
+    }
+    let empty = lo.iter().zip(&hi).any(|(l, h)| l > h);
+    (!empty).then_some((lo, hi))
+}
+
+/// The query as good_lp builds it: one integer variable per problem variable (`x`), the
+/// helper variables added on the way, and the constraints.
+struct Formulation {
+    vars: ProblemVariables,
+    x: Vec<good_lp::Variable>,
+    constraints: Vec<good_lp::Constraint>,
+}
+
+impl Formulation {
+    fn new(lo: &[i64], hi: &[i64]) -> Formulation {
+        let mut vars = ProblemVariables::new();
+        let x = lo
+            .iter()
+            .zip(hi)
+            .map(|(&l, &h)| vars.add(variable().integer().min(l as f64).max(h as f64)))
+            .collect();
+        Formulation {
+            vars,
+            x,
+            constraints: Vec::new(),
+        }
+    }
+
+    /// The block's rows; a parity row becomes `Σ c·x − constant = 2·half`. False when a parity
+    /// row's sum cannot reach an allowed value within the bounds (no point then).
+    fn add_rows(&mut self, rows: &[LocalRow], lo: &[i64], hi: &[i64]) -> bool {
+        for row in rows {
+            let mut e = Expression::with_capacity(row.terms.len() + 1);
+            for &(c, v) in &row.terms {
+                e.add_mul(c as f64, self.x[v]);
+            }
+            let k = row.constant as f64;
+            let constraint = match row.relation {
+                RowRelation::Eq => e.eq(k),
+                RowRelation::Le => e.leq(k),
+                RowRelation::Ge => e.geq(k),
+                RowRelation::Even => {
+                    // Σ c·x − constant = 2·half, half an integer within what the bounds allow.
+                    let (min, max) = sum_range(&row.terms, lo, hi);
+                    let c = row.constant as i128;
+                    let cap = VALUE_CAP as i128;
+                    // ⌈(min − c)/2⌉ ≤ half ≤ ⌊(max − c)/2⌋
+                    let half_lo = min.map_or(-cap, |m| (m - c + 1).div_euclid(2)).max(-cap) as f64;
+                    let half_hi = max.map_or(cap, |m| (m - c).div_euclid(2)).min(cap) as f64;
+                    if half_lo > half_hi {
+                        return false;
+                    }
+                    let half = self
+                        .vars
+                        .add(variable().integer().min(half_lo).max(half_hi));
+                    e.add_mul(-2.0, half);
+                    e.eq(k)
+                }
+            };
+            self.constraints.push(constraint);
+        }
+        true
+    }
+
+    /// Each limit's binary indicators (1: the member may leave its range), at most `max` of
+    /// them set, big-M from the member's own bounds. `None` when more members than allowed
+    /// cannot be inside their ranges at all.
+    fn add_count_limits(
+        &mut self,
+        counts: &[CountLimit],
+        lo: &[i64],
+        hi: &[i64],
+    ) -> Option<Vec<Vec<good_lp::Variable>>> {
+        let mut indicator_sets = Vec::with_capacity(counts.len());
+        for count in counts {
+            let mut indicators = Vec::new();
+            let mut forced_outside = 0usize;
+            for &(i, a, b) in &count.members {
+                let (a, b) = (a.max(lo[i]), b.min(hi[i]));
+                if a > b {
+                    forced_outside += 1;
+                    continue;
+                }
+                if a <= lo[i] && b >= hi[i] {
+                    continue; // always inside
+                }
+                let y = self.vars.add(variable().binary());
+                let x = self.x[i];
+                // y = 0 ⇒ a ≤ x ≤ b; y = 1 leaves x anywhere within its bounds.
+                if a > lo[i] {
+                    self.constraints
+                        .push((x + (a - lo[i]) as f64 * y).geq(a as f64));
+                }
+                if b < hi[i] {
+                    self.constraints
+                        .push((x - (hi[i] - b) as f64 * y).leq(b as f64));
+                }
+                indicators.push(y);
+            }
+            if forced_outside > count.max {
+                return None;
+            }
+            let room = (count.max - forced_outside) as f64;
+            if !indicators.is_empty() {
+                let total: Expression = indicators.iter().copied().sum();
+                self.constraints.push(total.leq(room));
+            }
+            indicator_sets.push(indicators);
+        }
+        Some(indicator_sets)
+    }
+
+    /// What to minimise: nothing, the members of one count limit outside their ranges, or the
+    /// weighted distances to targets (each `d ≥ |x − target|`).
+    fn objective(&mut self, goal: &Goal, indicator_sets: &[Vec<good_lp::Variable>]) -> Expression {
+        match goal {
+            Goal::Feasible => Expression::from(0.0),
+            Goal::FewestOutside(index) => indicator_sets
+                .get(*index)
+                .map(|ys| ys.iter().copied().sum())
+                .unwrap_or_else(|| Expression::from(0.0)),
+            Goal::Closest(targets) => {
+                let mut e = Expression::from(0.0);
+                for &(i, target, weight) in targets {
+                    let d = self.vars.add(variable().min(0.0));
+                    self.constraints.push((d - self.x[i]).geq(-target));
+                    self.constraints.push((d + self.x[i]).geq(target));
+                    e.add_mul(weight, d);
+                }
+                e
+            }
+        }
+    }
+
+    /// Hand the query to `backend`, with `seconds` to answer: the values of `x`, or what the
+    /// backend said instead. `Err` only for what stops the query before an answer (the memory
+    /// budget, a backend option refused).
+    fn solve(
+        self,
+        backend: Backend,
+        objective: Expression,
+        seconds: Option<f64>,
+    ) -> Result<Result<Vec<f64>, ResolutionError>, Failure> {
+        let Formulation {
+            vars,
+            x,
+            constraints,
+        } = self;
+        let unsolved = vars.minimise(objective);
+        match backend {
+            Backend::Microlp => {
+                let mut model = unsolved.using(good_lp::microlp);
+                if let Some(s) = seconds {
+                    model = good_lp::WithTimeLimit::with_time_limit(model, s);
+                }
+                for c in constraints {
+                    model.add_constraint(c);
+                }
+                let solve = move || {
+                    model.solve().and_then(|s| {
+                        time_limit_is_failure(&s).map(|()| x.iter().map(|&v| s.value(v)).collect())
+                    })
+                };
+                within_memory_budget(solve)
+            }
+            #[cfg(feature = "highs")]
+            Backend::Highs => {
+                let mut model = unsolved
+                    .using(good_lp::highs)
+                    .set_threads(1)
+                    .set_parallel(good_lp::solvers::highs::HighsParallelType::Off);
+                if let Some(s) = seconds {
+                    model = model.set_time_limit(s);
+                }
+                model = model
+                    .set_mip_rel_gap(0.0)
+                    .map_err(|e| Failure::Backend(e.to_string()))?;
+                for c in constraints {
+                    model.add_constraint(c);
+                }
+                Ok(model.solve().and_then(|s| {
+                    time_limit_is_failure(&s).map(|()| x.iter().map(|&v| s.value(v)).collect())
+                }))
             }
         }
     }

@@ -122,21 +122,112 @@ pub(crate) fn settle_with(
     objective: ObjectiveKind,
     max_odd: usize,
 ) -> Option<Settled> {
-    let mut worst_moved: Option<Level> = None;
-    let mut proven = true;
-    let mut tied_components = 0;
     let local = |v: usize| block.variables.binary_search_by_key(&v, |id| id.0).ok();
+    let (x, ranges) = ideal_point(problem, block, objective)?;
+    let (incidence, odd_rows) = parity_graph(problem, block, &x, &ranges)?;
+    let free = odd_rows.len();
+    let steps = cheapest_steps(problem, block, objective, &x, &ranges, &incidence, free);
+    let mut t = odd_rows;
+    t.push(false);
+    let mut join = Join {
+        x,
+        t,
+        proven: true,
+        tied: 0,
+    };
+    let mut worst_moved: Option<Level> = None;
+    // Steps still allowed: a prefix of `steps` (everything at the levels already done is gone).
+    let mut allowed = steps.len();
+    while join.t.iter().any(|&b| b) {
+        let Some(i) = bottleneck(&steps[..allowed], &join.t, free) else {
+            // Some component has an odd number of odd rows: no point.
+            return Some(Settled {
+                values: None,
+                worst_moved: None,
+                proven: true,
+                tied: join.tied,
+            });
+        };
+        let level = steps[i].levels.as_ref().map(|l| l.0);
+        if worst_moved.is_none() {
+            worst_moved = level.map(|l| l.exact());
+        }
+        let (first, last) = level_bounds(&steps[..allowed], level.as_ref());
+        let chosen = if level.is_none() {
+            free_join(&steps, first..last, &join.t, free)?
+        } else {
+            level_join(&steps, first..last, &mut join, free, max_odd)?
+        };
+        for j in chosen {
+            let s = &steps[j];
+            join.x[s.var] += s.delta;
+            join.t[s.ends.0] ^= true;
+            join.t[s.ends.1] ^= true;
+        }
+        join.t[free] = false;
+        if level.is_none() {
+            break;
+        }
+        allowed = first;
+    }
+    // The join is checked: every row of the block holds.
+    let x = join.x;
+    let value = |v: crate::intervals::problem::VarId| local(v.0).map_or(0, |k| x[k]);
+    block
+        .rows
+        .iter()
+        .all(|&r| problem.rows[r].holds_with(value))
+        .then_some(Settled {
+            values: Some(x),
+            worst_moved,
+            proven: join.proven,
+            tied: join.tied,
+        })
+}
+
+/// The join being built: the values (`x`, in `block.variables` order), the rows still odd
+/// (`t`, the last node `FREE`), whether every level so far was settled exactly, and how many
+/// tied components went to the matching.
+struct Join {
+    x: Vec<i64>,
+    t: Vec<bool>,
+    proven: bool,
+    tied: usize,
+}
+
+/// Each variable's `(lower, upper)` range, in `block.variables` order.
+type Ranges = Vec<(i64, i64)>;
+
+/// The ideal point `x*` of the block's variables (in `block.variables` order) and their
+/// ranges; `None` when a variable has no ideal count.
+fn ideal_point(
+    problem: &Problem,
+    block: &Block,
+    objective: ObjectiveKind,
+) -> Option<(Vec<i64>, Ranges)> {
     let n = block.variables.len();
     let mut x = Vec::with_capacity(n);
     let mut ranges = Vec::with_capacity(n);
     for &id in &block.variables {
         let var = problem.variable(id);
-        let (lo, hi) = var.range();
         x.push(var.ideal_count(objective)?);
-        ranges.push((lo, hi));
+        ranges.push(var.range());
     }
-    // Rows: parity rows become nodes; implied `≥` rows are dropped; anything else is not ours.
-    let mut incidence: Vec<Vec<usize>> = vec![Vec::new(); n];
+    Some((x, ranges))
+}
+
+/// The graph of the class: for each variable the parity rows (nodes) where its coefficient is
+/// odd, and for each parity row whether its sum is odd at `x`. `None` when the block is not of
+/// the class: a row neither parity nor an implied `≥`, a variable odd in three rows, a term on
+/// a variable outside the block.
+fn parity_graph(
+    problem: &Problem,
+    block: &Block,
+    x: &[i64],
+    ranges: &[(i64, i64)],
+) -> Option<(Vec<Vec<usize>>, Vec<bool>)> {
+    let local = |v: usize| block.variables.binary_search_by_key(&v, |id| id.0).ok();
+    let mut incidence: Vec<Vec<usize>> = vec![Vec::new(); x.len()];
     let mut odd_rows: Vec<bool> = Vec::new();
     for &r in &block.rows {
         let row = &problem.rows[r];
@@ -156,6 +247,7 @@ pub(crate) fn settle_with(
                 }
                 odd_rows.push(sum.rem_euclid(2) == 1);
             }
+            // Implied by the lower bounds (a pave loop's minimum): dropped.
             RowRelation::Ge => {
                 let mut least: i128 = 0;
                 for &(c, v) in &row.terms {
@@ -172,18 +264,28 @@ pub(crate) fn settle_with(
             _ => return None,
         }
     }
-    if odd_rows.is_empty() {
-        return None;
-    }
-    let free = odd_rows.len();
+    (!odd_rows.is_empty()).then_some((incidence, odd_rows))
+}
+
+/// Each variable's cheaper step of ±1 from `x` within its range, as an edge between the rows
+/// it flips (`free` for a variable in one row), sorted by cost. A variable twice in one row
+/// never changes its parity and has no step.
+fn cheapest_steps<'a>(
+    problem: &'a Problem,
+    block: &Block,
+    objective: ObjectiveKind,
+    x: &[i64],
+    ranges: &[(i64, i64)],
+    incidence: &[Vec<usize>],
+    free: usize,
+) -> Vec<Step<'a>> {
     let mut steps: Vec<Step> = Vec::new();
-    for k in 0..n {
-        let ends = match incidence[k].as_slice() {
-            [] => continue,
+    for (k, rows) in incidence.iter().enumerate() {
+        let ends = match rows.as_slice() {
             [a] => (*a, free),
-            [a, b] if a == b => continue, // twice in one row: its parity never changes it
-            [a, b] => (*a, *b),
-            _ => unreachable!("at most two rows per variable"),
+            [a, b] if a != b => (*a, *b),
+            // None, twice in one row, or (never: `parity_graph` refuses it) more than two.
+            _ => continue,
         };
         let goal = problem.variable(block.variables[k]).goal.as_ref();
         let mut best: Option<Step> = None;
@@ -210,180 +312,172 @@ pub(crate) fn settle_with(
         steps.extend(best);
     }
     steps.sort_by(cmp_steps);
-    let nodes = free + 1;
-    let mut t = odd_rows;
-    t.push(false);
-    // Steps still allowed: a prefix of `steps` (everything at the levels already done is gone).
-    let mut allowed = steps.len();
-    loop {
-        if !t.iter().any(|&b| b) {
-            break;
+    steps
+}
+
+/// Step 1 of the method, the bottleneck: the index of the step that ends the first prefix of
+/// `steps` after which no component holds an odd number of odd rows (`t`) without `free`.
+/// `None`: no prefix does, and the block has no point.
+fn bottleneck(steps: &[Step<'_>], t: &[bool], free: usize) -> Option<usize> {
+    let nodes = t.len();
+    let mut uf = UnionFind::new(nodes);
+    let mut odd: Vec<bool> = t.to_vec();
+    let mut has_free = vec![false; nodes];
+    has_free[free] = true;
+    let mut bad = t.iter().filter(|&&b| b).count();
+    for (i, s) in steps.iter().enumerate() {
+        if let Some((keep, gone)) = uf.union(s.ends.0, s.ends.1) {
+            let was_bad = |o: bool, f: bool| usize::from(o && !f);
+            bad -= was_bad(odd[keep], has_free[keep]) + was_bad(odd[gone], has_free[gone]);
+            odd[keep] ^= odd[gone];
+            has_free[keep] |= has_free[gone];
+            bad += was_bad(odd[keep], has_free[keep]);
         }
-        // 1. The bottleneck: the first prefix of steps after which no component is odd.
-        let mut uf = UnionFind::new(nodes);
-        let mut odd: Vec<bool> = t.clone();
-        let mut has_free = vec![false; nodes];
-        has_free[free] = true;
-        let mut bad = t.iter().filter(|&&b| b).count();
-        let mut reached = None;
-        for (i, s) in steps[..allowed].iter().enumerate() {
-            if let Some((keep, gone)) = uf.union(s.ends.0, s.ends.1) {
-                let was_bad = |o: bool, f: bool| usize::from(o && !f);
-                bad -= was_bad(odd[keep], has_free[keep]) + was_bad(odd[gone], has_free[gone]);
-                odd[keep] ^= odd[gone];
-                has_free[keep] |= has_free[gone];
-                bad += was_bad(odd[keep], has_free[keep]);
-            }
-            if bad == 0 {
-                reached = Some(i);
-                break;
-            }
+        if bad == 0 {
+            return Some(i);
         }
-        let Some(i) = reached else {
-            // Some component has an odd number of odd rows: no point.
-            return Some(Settled {
-                values: None,
-                worst_moved: None,
-                proven: true,
-                tied: tied_components,
-            });
-        };
-        let level = steps[i].levels.as_ref().map(|l| l.0);
-        if worst_moved.is_none() {
-            worst_moved = level.map(|l| l.exact());
-        }
-        // The steps of this level: [first, last).
-        let first = steps[..allowed].partition_point(|s| match (top(s), level.as_ref()) {
-            (_, None) => false,
-            (None, Some(_)) => true,
-            (Some(a), Some(l)) => a < l,
-        });
-        let last = if level.is_none() {
-            steps[..allowed].partition_point(|s| s.levels.is_none())
-        } else {
-            steps[..allowed].partition_point(|s| top(s) <= level.as_ref())
-        };
-        let chosen = if level.is_none() {
-            // 3. Free steps only: Kruskal in cost order, then the forest's unique join.
-            let mut forest_uf = UnionFind::new(nodes);
-            let forest: Vec<usize> = (first..last)
-                .filter(|&j| forest_uf.union(steps[j].ends.0, steps[j].ends.1).is_some())
-                .collect();
-            forest_join(&steps, &forest, (0..nodes).collect(), &t, free)?
-        } else {
-            // 2. Contract the cheaper steps, keep the cheapest of parallel steps, join.
-            let mut below = UnionFind::new(nodes);
-            for s in &steps[..first] {
-                below.union(s.ends.0, s.ends.1);
-            }
-            let comp: Vec<usize> = (0..nodes).map(|v| below.find(v)).collect();
-            // Of steps joining the same two contracted nodes, the cheapest is enough only when
-            // they join the same two rows: otherwise each leaves a different row of a
-            // contracted node odd, and the levels below may prefer either. Such a pair is a
-            // cycle for what follows.
-            let mut seen: std::collections::HashMap<(usize, usize), usize> = Default::default();
-            let mut candidates = Vec::new();
-            let mut parallel = Vec::new();
-            let rows_of = |j: usize| {
-                let (a, b) = steps[j].ends;
-                (a.min(b), a.max(b))
-            };
-            for j in first..last {
-                let (a, b) = (comp[steps[j].ends.0], comp[steps[j].ends.1]);
-                if a == b {
-                    continue;
-                }
-                match seen.entry((a.min(b), a.max(b))) {
-                    std::collections::hash_map::Entry::Vacant(e) => {
-                        e.insert(j);
-                        candidates.push(j);
-                    }
-                    std::collections::hash_map::Entry::Occupied(e) => {
-                        if rows_of(*e.get()) != rows_of(j) {
-                            parallel.push(j);
-                        }
-                    }
-                }
-            }
-            // A cycle among the candidates where it matters: not proven, leave it.
-            let mut cycle_uf = UnionFind::new(nodes);
-            let mut cyclic = parallel;
-            for &j in &candidates {
-                if cycle_uf
-                    .union(comp[steps[j].ends.0], comp[steps[j].ends.1])
-                    .is_none()
-                {
-                    cyclic.push(j);
-                }
-            }
-            if !cyclic.is_empty() {
-                // Harmless only where the cycle's component needs no step of this level: no
-                // contracted node in it (other than the one holding FREE) is odd.
-                let mut odd_contracted = vec![false; nodes];
-                for v in 0..nodes {
-                    odd_contracted[comp[v]] ^= t[v];
-                }
-                let mut needs = vec![false; nodes];
-                for v in 0..nodes {
-                    if comp[v] == v && v != comp[free] && odd_contracted[v] {
-                        needs[cycle_uf.find(v)] = true;
-                    }
-                }
-                let tied: Vec<usize> = cyclic
-                    .iter()
-                    .copied()
-                    .filter(|&j| needs[cycle_uf.find(comp[steps[j].ends.0])])
-                    .collect();
-                if !tied.is_empty() {
-                    // The connected components of the steps at this level and below: the
-                    // cheaper ones are contracted in `comp`, this level's join them.
-                    let component: Vec<usize> =
-                        (0..nodes).map(|v| cycle_uf.find(comp[v])).collect();
-                    let (all, count) = join_tied_exactly(
-                        &steps[..last],
-                        &component,
-                        &tied,
-                        &mut x,
-                        &mut t,
-                        max_odd,
-                    );
-                    proven &= all;
-                    tied_components += count;
-                }
-            }
-            // (A set, not a search of the list: there can be hundreds of thousands.)
-            let closes: std::collections::HashSet<usize> = cyclic.iter().copied().collect();
-            let forest: Vec<usize> = candidates
-                .iter()
-                .copied()
-                .filter(|j| !closes.contains(j))
-                .collect();
-            forest_join(&steps, &forest, comp, &t, free)?
-        };
-        for j in chosen {
-            let s = &steps[j];
-            x[s.var] += s.delta;
-            t[s.ends.0] ^= true;
-            t[s.ends.1] ^= true;
-        }
-        t[free] = false;
-        if level.is_none() {
-            break;
-        }
-        allowed = first;
     }
-    // The join is checked: every row of the block holds.
-    let value = |v: crate::intervals::problem::VarId| local(v.0).map_or(0, |k| x[k]);
-    block
-        .rows
+    None
+}
+
+/// The steps of `level` among the sorted `steps`: `[first, last)` (`None`: the free steps).
+fn level_bounds(steps: &[Step<'_>], level: Option<&FastLevel<'_>>) -> (usize, usize) {
+    let first = steps.partition_point(|s| match (top(s), level) {
+        (_, None) => false,
+        (None, Some(_)) => true,
+        (Some(a), Some(l)) => a < l,
+    });
+    let last = match level {
+        None => steps.partition_point(|s| s.levels.is_none()),
+        Some(_) => steps.partition_point(|s| top(s) <= level),
+    };
+    (first, last)
+}
+
+/// Step 3 of the method, free steps only: Kruskal in cost order, then the forest's unique join.
+fn free_join(
+    steps: &[Step<'_>],
+    level: std::ops::Range<usize>,
+    t: &[bool],
+    free: usize,
+) -> Option<Vec<usize>> {
+    let nodes = t.len();
+    let mut forest_uf = UnionFind::new(nodes);
+    let forest: Vec<usize> = level
+        .filter(|&j| forest_uf.union(steps[j].ends.0, steps[j].ends.1).is_some())
+        .collect();
+    forest_join(steps, &forest, (0..nodes).collect(), t, free)
+}
+
+/// Step 2 of the method, the join at a level with a cost: contract the cheaper steps, keep the
+/// cheapest of parallel steps, settle the components where a cycle ties
+/// ([`join_tied_exactly`]), and take the forest's join of the rest.
+fn level_join(
+    steps: &[Step<'_>],
+    level: std::ops::Range<usize>,
+    join: &mut Join,
+    free: usize,
+    max_odd: usize,
+) -> Option<Vec<usize>> {
+    let nodes = join.t.len();
+    let (first, last) = (level.start, level.end);
+    let mut below = UnionFind::new(nodes);
+    for s in &steps[..first] {
+        below.union(s.ends.0, s.ends.1);
+    }
+    let comp: Vec<usize> = (0..nodes).map(|v| below.find(v)).collect();
+    let (candidates, parallel) = level_candidates(steps, level, &comp);
+    // A cycle among the candidates where it matters: not proven, leave it.
+    let mut cycle_uf = UnionFind::new(nodes);
+    let mut cyclic = parallel;
+    for &j in &candidates {
+        if cycle_uf
+            .union(comp[steps[j].ends.0], comp[steps[j].ends.1])
+            .is_none()
+        {
+            cyclic.push(j);
+        }
+    }
+    if !cyclic.is_empty() {
+        // Harmless only where the cycle's component needs no step of this level: no
+        // contracted node in it (other than the one holding FREE) is odd.
+        let mut odd_contracted = vec![false; nodes];
+        for v in 0..nodes {
+            odd_contracted[comp[v]] ^= join.t[v];
+        }
+        let mut needs = vec![false; nodes];
+        for v in 0..nodes {
+            if comp[v] == v && v != comp[free] && odd_contracted[v] {
+                needs[cycle_uf.find(v)] = true;
+            }
+        }
+        let tied: Vec<usize> = cyclic
+            .iter()
+            .copied()
+            .filter(|&j| needs[cycle_uf.find(comp[steps[j].ends.0])])
+            .collect();
+        if !tied.is_empty() {
+            // The connected components of the steps at this level and below: the cheaper
+            // ones are contracted in `comp`, this level's join them.
+            let component: Vec<usize> = (0..nodes).map(|v| cycle_uf.find(comp[v])).collect();
+            let (all, count) = join_tied_exactly(
+                &steps[..last],
+                &component,
+                &tied,
+                &mut join.x,
+                &mut join.t,
+                max_odd,
+            );
+            join.proven &= all;
+            join.tied += count;
+        }
+    }
+    // (A set, not a search of the list: there can be hundreds of thousands.)
+    let closes: std::collections::HashSet<usize> = cyclic.iter().copied().collect();
+    let forest: Vec<usize> = candidates
         .iter()
-        .all(|&r| problem.rows[r].holds_with(value))
-        .then_some(Settled {
-            values: Some(x),
-            worst_moved,
-            proven,
-            tied: tied_components,
-        })
+        .copied()
+        .filter(|j| !closes.contains(j))
+        .collect();
+    forest_join(steps, &forest, comp, &join.t, free)
+}
+
+/// The level's steps between different contracted nodes (`comp`): the first of each pair of
+/// contracted nodes (the candidates), and the later ones that join other rows of the same
+/// pair (parallel: a cycle for what follows).
+fn level_candidates(
+    steps: &[Step<'_>],
+    level: std::ops::Range<usize>,
+    comp: &[usize],
+) -> (Vec<usize>, Vec<usize>) {
+    // Of steps joining the same two contracted nodes, the cheapest is enough only when they
+    // join the same two rows: otherwise each leaves a different row of a contracted node odd,
+    // and the levels below may prefer either. Such a pair is a cycle for what follows.
+    let mut seen: HashMap<(usize, usize), usize> = HashMap::new();
+    let mut candidates = Vec::new();
+    let mut parallel = Vec::new();
+    let rows_of = |j: usize| {
+        let (a, b) = steps[j].ends;
+        (a.min(b), a.max(b))
+    };
+    for j in level {
+        let (a, b) = (comp[steps[j].ends.0], comp[steps[j].ends.1]);
+        if a == b {
+            continue;
+        }
+        match seen.entry((a.min(b), a.max(b))) {
+            std::collections::hash_map::Entry::Vacant(e) => {
+                e.insert(j);
+                candidates.push(j);
+            }
+            std::collections::hash_map::Entry::Occupied(e) => {
+                if rows_of(*e.get()) != rows_of(j) {
+                    parallel.push(j);
+                }
+            }
+        }
+    }
+    (candidates, parallel)
 }
 
 /// Settles the components of `steps` (every step at the tied level or below; `root_of` names
