@@ -24,6 +24,7 @@ import gmsh
 
 from . import apply as apply_answer
 from . import convert as converter
+from . import quadify
 from . import report
 from . import seams
 
@@ -37,6 +38,10 @@ class Run:
     edges: dict = field(default_factory=dict)
     volumes: dict = field(default_factory=dict)
     seconds: float = 0.0
+    # unstructured surfaces whose triangles were removed (quadify.py): tag -> its stats, and
+    # those where that failed: tag -> why
+    quadified: dict = field(default_factory=dict)
+    quadify_failed: dict = field(default_factory=dict)
 
     def mapped(self):
         return [s for s, m in self.surfaces.items() if m.structured]
@@ -156,12 +161,28 @@ def diagnostics_text(conv, answer, path):
     return lines
 
 
-def mesh_and_measure(surfaces, curves, dim):
+def mesh_and_measure(surfaces, curves, dim, all_quads=()):
     """Mesh; `surfaces` maps each surface's tag as read to its tag now, `curves` each curve's
-    name to its gmsh curves now (pieces after a split). Results are keyed as read."""
+    name to its gmsh curves now (pieces after a split). Results are keyed as read. The surfaces
+    in `all_quads` (tags as read) are meshed in 2D first and their triangles removed
+    (`quadify.py`) before any 3D mesh."""
     start = time.perf_counter()
-    gmsh.model.mesh.generate(dim)
-    run = Run(seconds=time.perf_counter() - start)
+    run = Run()
+    if all_quads:
+        gmsh.model.mesh.generate(2)
+        for s in all_quads:
+            try:
+                stats = quadify.surface(surfaces[s])
+            except ValueError as e:
+                run.quadify_failed[s] = str(e)
+                continue
+            if stats is not None:
+                run.quadified[s] = stats
+        if dim == 3:
+            gmsh.model.mesh.generate(3)
+    else:
+        gmsh.model.mesh.generate(dim)
+    run.seconds = time.perf_counter() - start
     for s, now in surfaces.items():
         run.surfaces[s] = report.surface_mesh(now)
     for name, tags in curves.items():
@@ -294,13 +315,28 @@ def finish(result, conv, model, output, compare, dim):
         result.blocks, result.unstructured = apply_answer.structure_volumes(conv, answer, result.mapped)
     gmsh.model.mesh.clearHomologyRequests()
     now = {s: conv.entities[f"s{s}"][1] for s in conv.surfaces}
+    # Every converted surface that is not a transfinite grid is meshed unstructured; meshc gave
+    # it an even boundary sum, so its triangles pair up and are removed.
+    structured = {m.surface for m in result.mapped}
+    unstructured = [s for s in conv.surfaces if s not in structured]
     try:
-        result.meshc = mesh_and_measure(now, conv.curve_parts(), dim)
+        result.meshc = mesh_and_measure(now, conv.curve_parts(), dim, unstructured)
     except Exception as e:  # gmsh raises a bare Exception with its own message
         result.errors.append(f"gmsh could not mesh the model: {e}")
         result.exit_code = 2
         return result
     result.mismatches.extend(block_mismatches(result.blocks, result.meshc))
+    for s, why in sorted(result.meshc.quadify_failed.items()):
+        result.notes.append(f"surface {s}: its triangles could not be removed: {why}")
+    for s, stats in sorted(result.meshc.quadified.items()):
+        result.notes.append(
+            f"surface {s}: {stats['triangles']} triangles left by gmsh's recombination removed "
+            f"({stats['pairs']} pairings, {stats['nodes_added']} nodes added, worst corner sine {stats['worst']:.2f})"
+        )
+    for s in unstructured:
+        got = result.meshc.surfaces[s]
+        if got.others and s not in result.meshc.quadify_failed:
+            result.mismatches.append((f"surface {s}", "all quads", f"{got.quads} quads and {got.others} other elements"))
     for m in result.mapped:
         got = result.meshc.surfaces[m.surface]
         if not got.structured or got.grid != tuple(sorted(m.grid)):

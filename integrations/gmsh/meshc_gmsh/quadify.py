@@ -1,0 +1,610 @@
+"""All quads on an unstructured surface without touching its boundary: the triangles that gmsh's
+recombination leaves are removed in pairs.
+
+In: one surface's mesh as arrays: node coordinates (N x 3), quads (Q x 4 node indices), triangles
+(T x 3), and per node whether it is fixed (on the surface's boundary curves or points). Out: the
+new coordinates (the N old nodes first, moved only if not fixed, then the new ones) and the quads.
+Only the elements a pairing reaches are made Python objects; the rest stay numpy rows, so a
+surface of 100,000 quads with a few triangles costs a few tenths of a second (BENCHMARKS.md).
+
+Why the triangles pair up: with T triangles, Q quads, B boundary edges and E interior edges,
+3T + 4Q = 2E + B, so T and B have the same parity; meshc gives every paved surface an even
+boundary sum, so T is even.
+
+How (issue 25), one pair at a time on the updated mesh:
+
+1. From a triangle, a breadth-first search of the dual graph (elements, joined across interior
+   edges) through quads only finds the nearest other triangle: a path t0, q1 .. qk, t1.
+2. Every interior edge the path crosses is split at its midpoint. Each quad on the path becomes
+   two quads when the path enters and leaves it through opposite edges, or three around a new
+   node at its centre when through adjacent edges; each end triangle becomes a quad (its split
+   edge gives it a fourth node). Two triangles next to each other (k = 0) are merged into one
+   quad instead (a split there would leave a node in only two elements); when that quad has a
+   corner no smoothing can mend (a sine below 0.2 between three fixed nodes), the longer path
+   is taken if there is one, else the quad is re-cut with a neighbouring quad (`rotate`), else
+   the pair is moved one layer inward (`move_inward`) and paired again.
+3. No boundary edge, and no edge in `walls` (curves embedded in the surface), is ever crossed
+   (a path only crosses edges between two elements), so every curve keeps its count, and every
+   node of the input stays where it was until 4.
+4. Smoothing, on the nodes the splits created or whose elements changed, and one ring of nodes
+   around them (never a fixed node): a constrained Laplacian (a node moves to the mean of its
+   edge neighbours, or half way, only if the worst corner of its quads does not get worse, or
+   stays above 0.5), then, for every node of a quad whose worst corner is still below 0.2, a
+   compass search that maximizes that worst corner (untangling). A corner's quality is the sine
+   of its angle signed by the surface's normal at the node (the normals come from the input
+   elements' own orientation), so a quad whose four corners are positive is convex and not
+   inverted. An optional `project` callback puts moved nodes back on a curved surface.
+"""
+
+import math
+from collections import deque
+
+import numpy as np
+
+
+class OddTriangles(ValueError):
+    """The surface has an odd number of triangles (an odd boundary sum): one cannot go."""
+
+
+def _normals(xyz, elements):
+    """Per node, the normalized sum of its elements' area vectors (the elements' orientation)."""
+    n = np.zeros_like(xyz)
+    for conn in elements:
+        if len(conn) == 0:
+            continue
+        p = xyz[conn]
+        if conn.shape[1] == 3:
+            a = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
+        else:
+            a = np.cross(p[:, 2] - p[:, 0], p[:, 3] - p[:, 1])
+        nodes = conn.reshape(-1)
+        for x in range(3):
+            n[:, x] += np.bincount(nodes, weights=np.repeat(a[:, x], conn.shape[1]), minlength=len(xyz))
+    length = np.linalg.norm(n, axis=1)
+    length[length == 0] = 1.0
+    return n / length[:, None]
+
+
+class _Lazy:
+    """A list over the rows of numpy arrays, each row made a Python object on first use (most
+    of a big surface is never looked at); assignments and appends live in Python."""
+
+    def __init__(self, count, row):
+        self.n0, self.row, self.over, self.extra = count, row, {}, []
+
+    def __len__(self):
+        return self.n0 + len(self.extra)
+
+    def __getitem__(self, i):
+        if i >= self.n0:
+            return self.extra[i - self.n0]
+        try:
+            return self.over[i]
+        except KeyError:
+            got = self.over[i] = self.row(i)
+            return got
+
+    def __setitem__(self, i, value):
+        if i >= self.n0:
+            self.extra[i - self.n0] = value
+        else:
+            self.over[i] = value
+
+    def append(self, value):
+        self.extra.append(value)
+
+    def pop(self):
+        return self.extra.pop()
+
+
+def _neighbours(quads, triangles, walls):
+    """Per element (quads first, then triangles), per local edge k (nodes k, k + 1), the
+    element across it, or -1 on the boundary and across a wall (vectorized)."""
+    halves = []
+    for first, conn in ((0, quads), (len(quads), triangles)):
+        m = conn.shape[1]
+        ids = first + np.arange(len(conn))
+        for k in range(m):
+            a, b = conn[:, k], conn[:, (k + 1) % m]
+            halves.append(np.stack([np.minimum(a, b), np.maximum(a, b), ids, np.full(len(conn), k)], axis=1))
+    h = np.concatenate(halves)
+    order = np.lexsort((h[:, 1], h[:, 0]))
+    h = h[order]
+    same = (h[1:, 0] == h[:-1, 0]) & (h[1:, 1] == h[:-1, 1])
+    if np.any(same[1:] & same[:-1]):
+        raise ValueError("an edge is in more than two elements: the surface mesh is not a manifold")
+    i = np.nonzero(same)[0]
+    if len(walls) and len(i):
+        top = int(h[:, 1].max()) + 1
+        w = np.asarray(walls, dtype=np.int64).reshape(-1, 2)
+        keys = np.minimum(w[:, 0], w[:, 1]) * top + np.maximum(w[:, 0], w[:, 1])
+        i = i[~np.isin(h[i, 0] * top + h[i, 1], keys)]
+    nbr = np.full((len(quads) + len(triangles), 4), -1, dtype=np.int64)
+    nbr[h[i, 2], h[i, 3]] = h[i + 1, 2]
+    nbr[h[i + 1, 2], h[i + 1, 3]] = h[i, 2]
+    return nbr
+
+
+class _Mesh:
+    def __init__(self, xyz, quads, triangles, normals, fixed, walls=()):
+        nq, n = len(quads), len(quads) + len(triangles)
+        self.xyz = _Lazy(len(xyz), lambda i: tuple(xyz[i].tolist()))
+        self.normals = _Lazy(len(xyz), lambda i: tuple(normals[i].tolist()))
+        self.fixed = _Lazy(len(xyz), lambda i: bool(fixed[i]))
+        self.quads, self.nq = quads, nq
+        self.elems = _Lazy(n, lambda e: quads[e].tolist() if e < nq else triangles[e - nq].tolist())
+        nbr = _neighbours(quads, triangles, walls)
+        self.nbr = _Lazy(n, lambda e: nbr[e].tolist() if e < nq else nbr[e, :3].tolist())
+        # how many more times a poor corner pair may be moved inward (a guard, never reached)
+        self.inward = 64
+        self.triangles = set(range(nq, n))
+        self.changed = set()
+
+    def output(self, xyz):
+        """The coordinates (the input's `xyz` as moved, then the new nodes) and the quads, as
+        arrays."""
+        out = xyz.copy()
+        for v, p in self.xyz.over.items():
+            out[v] = p
+        out = np.concatenate([out, np.asarray(self.xyz.extra, dtype=float).reshape(-1, 3)])
+        keep = np.ones(self.nq, dtype=bool)
+        for e, conn in self.elems.over.items():
+            if conn is None and e < self.nq:
+                keep[e] = False
+        new = [conn for conn in self.elems.extra if conn is not None]
+        quads = np.concatenate([self.quads[keep], np.asarray(new, dtype=np.int64).reshape(-1, 4)])
+        return out, quads
+
+    def path(self, start, avoid=-1):
+        """The nearest other triangle through quads: the elements from `start` to it (not
+        stepping from `start` straight to `avoid`)."""
+        parent = {start: None}
+        queue = deque([start])
+        while queue:
+            e = queue.popleft()
+            for f in self.nbr[e]:
+                if f < 0 or f in parent or (e == start and f == avoid):
+                    continue
+                parent[f] = e
+                if f in self.triangles:
+                    out = [f]
+                    while parent[out[-1]] is not None:
+                        out.append(parent[out[-1]])
+                    return out[::-1]
+                queue.append(f)
+        return None
+
+    def local(self, e, f):
+        """The local edge of element e that it shares with f."""
+        return self.nbr[e].index(f)
+
+    def add_node(self, around):
+        """A new node at the mean of the nodes `around`, its normal the mean of theirs."""
+        self.xyz.append(tuple(sum(self.xyz[v][x] for v in around) / len(around) for x in range(3)))
+        n = [sum(self.normals[v][x] for v in around) for x in range(3)]
+        length = math.sqrt(sum(x * x for x in n)) or 1.0
+        self.normals.append(tuple(x / length for x in n))
+        self.fixed.append(False)
+        return len(self.xyz) - 1
+
+    def midpoint(self, a, b):
+        return self.add_node((a, b))
+
+    def merged(self, path, poor_too=False):
+        """The quad that two neighbouring triangles make, or None if it is poor (a corner's
+        sine below 0.2: a straight or reflex corner, which smoothing cannot always mend when
+        its nodes are on the boundary)."""
+        t0, t1 = path
+        k = self.local(t0, t1)
+        a, b, c = (self.elems[t0][(k + i) % 3] for i in range(3))
+        (d,) = [v for v in self.elems[t1] if v not in (a, b)]
+        quad = [a, d, b, c]
+        return quad if poor_too or quad_quality(self.xyz, quad, self.normals) >= 0.2 else None
+
+    def replace(self, old, new):
+        """Replace the elements `old` by the node lists `new`, keeping the neighbours right."""
+        outside = set()
+        for e in old:
+            outside.update(f for f in self.nbr[e] if f >= 0 and f not in old)
+        ids = []
+        for conn in new:
+            self.elems.append(conn)
+            self.nbr.append([-1] * len(conn))
+            ids.append(len(self.elems) - 1)
+        for e in old:
+            self.elems[e] = None
+            self.nbr[e] = []
+            self.triangles.discard(e)
+        edges = {}
+        for e in ids + sorted(outside):
+            conn = self.elems[e]
+            for k in range(len(conn)):
+                a, b = conn[k], conn[(k + 1) % len(conn)]
+                edges.setdefault((min(a, b), max(a, b)), []).append((e, k))
+        for on in edges.values():
+            if len(on) == 2:
+                (e1, k1), (e2, k2) = on
+                self.nbr[e1][k1] = e2
+                self.nbr[e2][k2] = e1
+        for e in outside:
+            # an outside element's edge to an old element that is not shared any more
+            self.nbr[e] = [f if f < 0 or self.elems[f] is not None else -1 for f in self.nbr[e]]
+        self.changed.update(ids)
+        self.changed.difference_update(old)
+
+    def settled(self, conn):
+        """The worst corner of a quad among those smoothing cannot change (a fixed node between
+        two fixed nodes), and its worst corner of all."""
+        fixed = self.fixed
+        worst, every = 1.0, 1.0
+        for k in range(4):
+            p, a, b = conn[k], conn[k - 1], conn[(k + 1) % 4]
+            q = _corner(self.xyz[p], self.xyz[a], self.xyz[b], self.normals[p])
+            every = min(every, q)
+            if fixed[p] and fixed[a] and fixed[b]:
+                worst = min(worst, q)
+        return worst, every
+
+    def rotate(self, e):
+        """Mend a poor quad (two merged triangles whose nodes are all on the boundary, say) with
+        a neighbouring quad: of the hexagon the two make, take the split into two quads by the
+        diagonal between opposite nodes that is best, if better than now: first by the worst
+        corner smoothing cannot change, then by the worst corner."""
+        conn = self.elems[e]
+        best = (self.settled(conn), None)
+        for k, f in enumerate(self.nbr[e]):
+            if f < 0 or len(self.elems[f]) != 4:
+                continue
+            other = self.elems[f]
+            j = other.index(conn[(k + 1) % 4])
+            h = [conn[(k + 1) % 4], conn[(k + 2) % 4], conn[(k + 3) % 4], conn[k], other[(j + 2) % 4], other[(j + 3) % 4]]
+            if len(set(h)) != 6:
+                continue
+            for i in (1, 2):
+                a = [h[(i + m) % 6] for m in range(4)]
+                b = [h[(i + 3 + m) % 6] for m in range(4)]
+                sa, sb = self.settled(a), self.settled(b)
+                q = (min(sa[0], sb[0]), min(sa[1], sb[1]))
+                if q > best[0] and q[0] >= 0.2:
+                    best = (q, (f, h, [a, b]))
+            # three quads around a node at the hexagon's centre (kept only if chosen)
+            o = self.add_node(h)
+            for i in (0, 1):
+                fan = [[h[(i + 2 * m) % 6], h[(i + 2 * m + 1) % 6], h[(i + 2 * m + 2) % 6], o] for m in range(3)]
+                got = [self.settled(c) for c in fan]
+                q = (min(g[0] for g in got), min(g[1] for g in got))
+                if q > best[0] and q[0] >= 0.2:
+                    best = (q, (f, h, fan))
+            self.drop_last_node()
+        if best[1] is not None:
+            f, h, quads = best[1]
+            if len(quads) == 3:
+                o = self.add_node(h)
+                quads = [[o if v == len(self.xyz) - 1 else v for v in c] for c in quads]
+            self.replace([e, f], quads)
+        return best[0][0] >= 0.2
+
+    def move_inward(self, e):
+        """A poor quad that no split with a neighbour mends (two triangles merged in a corner
+        whose sides' nodes are collinear): split its edge to a neighbouring quad at the
+        midpoint and cut each of the two pentagons into a quad and a triangle, so the pair of
+        triangles sits one layer further in, where the next pairing takes them through a quad."""
+        conn = self.elems[e]
+        best = None
+        for k, f in enumerate(self.nbr[e]):
+            if f < 0 or len(self.elems[f]) != 4:
+                continue
+            other = self.elems[f]
+            j = other.index(conn[(k + 1) % 4])
+            # the pentagons, both from the shared edge's end: Q = p0 m p1 p2 p3, N = n0 m n1 n2 n3
+            m = self.midpoint(conn[k], conn[(k + 1) % 4])
+            p = [conn[(k + 1) % 4], conn[(k + 2) % 4], conn[(k + 3) % 4], conn[k]]
+            n = [other[(j + 1) % 4], other[(j + 2) % 4], other[(j + 3) % 4], other[j]]
+            for side_p in (0, 1):
+                for side_n in (0, 1):
+                    # a triangle at m's one neighbour or the other, the rest a quad
+                    if side_p == 0:
+                        tp, qp = [m, p[0], p[1]], [m, p[1], p[2], p[3]]
+                    else:
+                        tp, qp = [p[2], p[3], m], [m, p[0], p[1], p[2]]
+                    if side_n == 0:
+                        tn, qn = [m, n[0], n[1]], [m, n[1], n[2], n[3]]
+                    else:
+                        tn, qn = [n[2], n[3], m], [m, n[0], n[1], n[2]]
+                    if side_p == side_n:
+                        continue  # the triangles would share an edge at m
+                    sp, sn = self.settled(qp), self.settled(qn)
+                    q = (min(sp[0], sn[0]), min(sp[1], sn[1]))
+                    if best is None or q > best[0]:
+                        best = (q, f, [qp, qn, tp, tn])
+            self.drop_last_node()
+        if best is None:
+            return
+        _, f, new = best
+        m = self.midpoint(conn[self.local(e, f)], conn[(self.local(e, f) + 1) % 4])
+        self.replace([e, f], new)
+        for t in range(len(self.elems) - 2, len(self.elems)):
+            self.triangles.add(t)
+        self.inward -= 1
+        assert m == len(self.xyz) - 1
+
+    def drop_last_node(self):
+        self.xyz.pop()
+        self.normals.pop()
+        self.fixed.pop()
+
+    def remove_pair(self, path):
+        """Turn the two end triangles of `path` into quads (see the module documentation)."""
+        elems = self.elems
+        if len(path) == 2:
+            self.replace(path, [self.merged(path, poor_too=True)])
+            q = len(self.elems) - 1
+            if self.settled(self.elems[q])[0] < 0.2 and not self.rotate(q) and self.inward:
+                self.move_inward(q)
+            return
+        # the node splitting each crossed edge, by the edge's two elements
+        mids = {}
+        for e, f in zip(path, path[1:]):
+            k = self.local(e, f)
+            conn = elems[e]
+            m = self.midpoint(conn[k], conn[(k + 1) % len(conn)])
+            mids[(e, f)] = mids[(f, e)] = m
+        new = []
+        for i, e in enumerate(path):
+            conn = elems[e]
+            if i in (0, len(path) - 1):
+                f = path[1] if i == 0 else path[-2]
+                k = self.local(e, f)
+                a, b, c = (conn[(k + j) % 3] for j in range(3))
+                new.append([a, mids[(e, f)], b, c])
+                continue
+            ki, ko = self.local(e, path[i - 1]), self.local(e, path[i + 1])
+            mi, mo = mids[(e, path[i - 1])], mids[(e, path[i + 1])]
+            if (ko - ki) % 4 == 2:
+                a, b, c, d = (conn[(ki + j) % 4] for j in range(4))
+                new += [[a, mi, mo, d], [mi, b, c, mo]]
+                continue
+            # adjacent: the first of the two edges (in the quad's order) at local 0
+            if (ko - ki) % 4 == 1:
+                k, m1, m2 = ki, mi, mo
+            else:
+                k, m1, m2 = ko, mo, mi
+            a, b, c, d = (conn[(k + j) % 4] for j in range(4))
+            o = self.add_node((a, b, c, d))
+            new += [[a, m1, o, d], [m1, b, m2, o], [m2, c, d, o]]
+        self.replace(path, new)
+
+
+def _corner(p, prev, nxt, n):
+    """The sine of the corner at p (from prev to next), signed by the normal n."""
+    ux, uy, uz = nxt[0] - p[0], nxt[1] - p[1], nxt[2] - p[2]
+    vx, vy, vz = prev[0] - p[0], prev[1] - p[1], prev[2] - p[2]
+    cx, cy, cz = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx
+    lu = math.sqrt(ux * ux + uy * uy + uz * uz)
+    lv = math.sqrt(vx * vx + vy * vy + vz * vz)
+    if lu == 0 or lv == 0:
+        return -1.0
+    return (cx * n[0] + cy * n[1] + cz * n[2]) / (lu * lv)
+
+
+def quad_quality(xyz, conn, normals):
+    """The worst corner of one quad (the sine of its angle, signed by the nodes' normals)."""
+    return min(
+        _corner(xyz[conn[k]], xyz[conn[k - 1]], xyz[conn[(k + 1) % 4]], normals[conn[k]])
+        for k in range(4)
+    )
+
+
+def _smooth(xyz, quads, movable, normals, project, sweeps=12):
+    """Constrained Laplacian then compass-search untangling of the `movable` nodes, in place.
+    `quads`: the quads (node lists) that hold them."""
+    around = {v: [] for v in movable}
+    edge_nb = {v: set() for v in movable}
+    for conn in quads:
+        for k, v in enumerate(conn):
+            if v in around:
+                around[v].append(conn)
+                edge_nb[v].add(conn[k - 1])
+                edge_nb[v].add(conn[(k + 1) % 4])
+    order = sorted(movable)
+    corner = _corner
+
+    def worst(v):
+        w = 1.0
+        for conn in around[v]:
+            for k in range(4):
+                p = conn[k]
+                q = corner(xyz[p], xyz[conn[k - 1]], xyz[conn[(k + 1) % 4]], normals[p])
+                if q < w:
+                    w = q
+        return w
+
+    def place(p):
+        return project(p) if project is not None else p
+
+    for _ in range(sweeps):
+        moved = 0.0
+        for v in order:
+            p = xyz[v]
+            nb = edge_nb[v]
+            sx = sy = sz = 0.0
+            for u in nb:
+                x, y, z = xyz[u]
+                sx += x
+                sy += y
+                sz += z
+            k = len(nb)
+            target = (sx / k, sy / k, sz / k)
+            old = worst(v)
+            for t in (1.0, 0.5):
+                cand = place((p[0] + t * (target[0] - p[0]), p[1] + t * (target[1] - p[1]), p[2] + t * (target[2] - p[2])))
+                xyz[v] = cand
+                new = worst(v)
+                if new >= old or new >= 0.5:
+                    d = math.dist(p, cand) / (math.dist(p, xyz[next(iter(nb))]) or 1.0)
+                    moved = max(moved, d)
+                    break
+                xyz[v] = p
+        # converged: no node moved by more than 1% of an edge
+        if moved < 0.01:
+            break
+    for _ in range(3):
+        bad = [v for v in order if worst(v) < 0.2]
+        if not bad:
+            break
+        for v in bad:
+            _compass(xyz, v, edge_nb[v], worst, place, normals[v])
+
+
+def _compass(xyz, v, nb, worst, place, n):
+    """Move node v to maximize the worst corner of its quads: a compass search in the tangent
+    plane, steps from half its shortest edge down to a thousandth of it."""
+    p = xyz[v]
+    h = min(math.dist(p, xyz[u]) for u in nb) if nb else 0.0
+    if h == 0.0:
+        return
+    # two tangent directions
+    a = (1.0, 0.0, 0.0) if abs(n[0]) < 0.9 else (0.0, 1.0, 0.0)
+    t1 = (n[1] * a[2] - n[2] * a[1], n[2] * a[0] - n[0] * a[2], n[0] * a[1] - n[1] * a[0])
+    l1 = math.sqrt(sum(x * x for x in t1)) or 1.0
+    t1 = tuple(x / l1 for x in t1)
+    t2 = (n[1] * t1[2] - n[2] * t1[1], n[2] * t1[0] - n[0] * t1[2], n[0] * t1[1] - n[1] * t1[0])
+    best = worst(v)
+    step = h / 2
+    dirs = [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)]
+    while step > h / 1000:
+        base = xyz[v]
+        improved = False
+        for a1, a2 in dirs:
+            cand = place(tuple(base[x] + step * (a1 * t1[x] + a2 * t2[x]) for x in range(3)))
+            xyz[v] = cand
+            q = worst(v)
+            if q > best + 1e-12:
+                best, improved, base = q, True, cand
+                break
+            xyz[v] = base
+        if not improved:
+            step /= 2
+
+
+def quadify(xyz, quads, triangles, fixed, project=None, walls=()):
+    """Remove every triangle of a surface mesh (module documentation).
+
+    xyz: (N, 3) floats; quads: (Q, 4) and triangles: (T, 3) node indices, both oriented alike;
+    fixed: N booleans (boundary nodes, never moved). `project(point) -> point` puts a moved node
+    back on the surface (None: a plane). `walls`: pairs of nodes whose edge no path may cross
+    (the edges of curves embedded in the surface). Returns (xyz, quads, stats): N + new nodes, the quads,
+    and a dict with `pairs`, `nodes_added` and `worst` (the worst corner sine of the quads whose
+    nodes moved or were added; all corners of a quad positive = convex). Raises OddTriangles
+    when the number of triangles is odd.
+    """
+    xyz = np.asarray(xyz, dtype=float).reshape(-1, 3)
+    quads = np.asarray(quads, dtype=np.int64).reshape(-1, 4)
+    triangles = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
+    n0 = len(xyz)
+    if len(triangles) % 2:
+        raise OddTriangles(f"{len(triangles)} triangles, an odd number (the boundary sum is odd)")
+    stats = {"triangles": len(triangles), "pairs": 0, "nodes_added": 0, "worst": None}
+    if len(triangles) == 0:
+        return xyz, quads, stats
+    normals = _normals(xyz, [quads, triangles])
+    mesh = _Mesh(xyz, quads, triangles, normals, np.asarray(fixed, dtype=bool), walls)
+    while mesh.triangles:
+        start = min(mesh.triangles)
+        path = mesh.path(start)
+        if path is None:
+            raise ValueError("a triangle is cut off from every other one through quads")
+        if len(path) == 2 and mesh.merged(path) is None:
+            path = mesh.path(start, avoid=path[1]) or path
+        mesh.remove_pair(path)
+        stats["pairs"] += 1
+    extra = len(mesh.xyz) - n0
+    touched = {v for e in mesh.changed for v in mesh.elems[e]}
+    _, arr = mesh.output(xyz)
+    # one ring: every node of a quad that holds a touched node
+    near = np.isin(arr, np.fromiter(touched, dtype=np.int64, count=len(touched))).any(axis=1)
+    ring = np.unique(arr[near])
+    movable = {v for v in ring.tolist() if not mesh.fixed[v]}
+    moving = np.fromiter(movable, dtype=np.int64, count=len(movable))
+    holding = np.isin(arr, moving).any(axis=1)
+    _smooth(mesh.xyz, arr[holding].tolist(), movable, mesh.normals, project)
+    near_quads = arr[near | holding].tolist()
+    stats["nodes_added"] = extra
+    stats["worst"] = min(quad_quality(mesh.xyz, c, mesh.normals) for c in near_quads) if near_quads else None
+    out_xyz, out_quads = mesh.output(xyz)
+    return out_xyz, out_quads, stats
+
+
+QUAD, TRIANGLE = 3, 2
+"""gmsh's element types of 4-node quadrangles and 3-node triangles."""
+
+
+def _coordinates(tags):
+    """Coordinates of the given node tags, from one call for every node of the model."""
+    import gmsh
+
+    every, xyz, _ = gmsh.model.mesh.getNodes(returnParametricCoord=False)
+    every = np.asarray(every, dtype=np.int64)
+    xyz = np.asarray(xyz, dtype=float).reshape(-1, 3)
+    order = np.argsort(every)
+    return xyz[order[np.searchsorted(every[order], tags)]]
+
+
+def surface(tag):
+    """Remove the triangles of gmsh surface `tag`'s mesh in place (the model must be meshed in
+    2D). Its quads and triangles are replaced by quads through the gmsh API; the nodes on its
+    boundary curves and points are fixed, its interior nodes may move (put back on the CAD
+    surface with `getClosestPoint` when it is not a plane). Returns the stats of `quadify`,
+    or None when the surface has no triangles; raises OddTriangles or ValueError."""
+    import gmsh
+
+    types, elements, nodes = gmsh.model.mesh.getElements(2, tag)
+    by_type = {int(t): (np.asarray(e, dtype=np.int64), np.asarray(n, dtype=np.int64)) for t, e, n in zip(types, elements, nodes)}
+    if set(by_type) - {QUAD, TRIANGLE}:
+        raise ValueError(f"surface {tag} has elements other than 3-node triangles and 4-node quads")
+    if TRIANGLE not in by_type or len(by_type[TRIANGLE][0]) == 0:
+        return None
+    inner, _, _ = gmsh.model.mesh.getNodes(2, tag, includeBoundary=False, returnParametricCoord=False)
+    # every node of the elements (nodes of embedded curves and points too), fixed unless
+    # classified on the surface itself
+    used = [by_type[t][1] for t in by_type]
+    tags = np.unique(np.concatenate(used))
+    xyz = np.array([gmsh.model.mesh.getNode(int(t))[0] for t in tags.tolist()], dtype=float).reshape(-1, 3) \
+        if len(tags) < 64 else _coordinates(tags)
+    fixed = ~np.isin(tags, np.asarray(inner, dtype=np.int64))
+    quads = np.searchsorted(tags, by_type[QUAD][1]).reshape(-1, 4) if QUAD in by_type else np.zeros((0, 4), np.int64)
+    tris = np.searchsorted(tags, by_type[TRIANGLE][1]).reshape(-1, 3)
+    # edges of curves (boundary or embedded): never split
+    _, lines = gmsh.model.mesh.getElementsByType(1)
+    lines = np.asarray(lines, dtype=np.int64).reshape(-1, 2)
+    on = np.isin(lines, tags).all(axis=1)
+    walls = np.searchsorted(tags, lines[on])
+    project = None
+    if gmsh.model.getType(2, tag) != "Plane":
+        def project(p):
+            got, _ = gmsh.model.getClosestPoint(2, tag, list(p))
+            return tuple(got)
+    new_xyz, new_quads, stats = quadify(xyz, quads, tris, fixed, project, walls)
+    n0 = len(tags)
+    moved = np.nonzero(~fixed & np.any(new_xyz[:n0] != xyz, axis=1))[0].tolist()
+    first_new = int(gmsh.model.mesh.getMaxNodeTag()) + 1
+    new_tags = list(range(first_new, first_new + len(new_xyz) - n0))
+    all_tags = np.concatenate([tags, np.asarray(new_tags, dtype=np.int64)])
+    # parametric coordinates of every moved or new interior node, where the surface has them
+    def on_surface(points):
+        flat = [x for p in points for x in p]
+        got, uv = gmsh.model.getClosestPoint(2, tag, flat)
+        return list(got), list(uv)
+
+    gmsh.model.mesh.removeElements(2, tag)
+    if moved:
+        pts, uv = on_surface(new_xyz[moved].tolist())
+        for k, i in enumerate(moved):
+            gmsh.model.mesh.setNode(int(tags[i]), pts[3 * k: 3 * k + 3], uv[2 * k: 2 * k + 2])
+    if new_tags:
+        pts, uv = on_surface(new_xyz[n0:].tolist())
+        gmsh.model.mesh.addNodes(2, tag, new_tags, pts, uv)
+    first_elem = int(gmsh.model.mesh.getMaxElementTag()) + 1
+    conn = all_tags[new_quads].reshape(-1).tolist()
+    gmsh.model.mesh.addElementsByType(tag, QUAD, list(range(first_elem, first_elem + len(new_quads))), conn)
+    return stats
