@@ -25,7 +25,9 @@
 //!   corners of its `Transfinite Surface`;
 //! * mapped surfaces get `Transfinite Surface {..} = {corners}`; every surface gets
 //!   `Recombine Surface`; unstructured ones are meshed with Delaunay (`Mesh.Algorithm = 5`) and
-//!   blossom recombination, with sizes taken from the boundary only;
+//!   blossom recombination, with sizes taken from the boundary only; blossom can leave a few
+//!   triangles there, so the header says the file cannot guarantee all quads on those
+//!   surfaces and that `meshc-gmsh` (which removes them, every count kept) does;
 //! * a triangle primitive that is one disk for gmsh is written as three transfinite quads that
 //!   meet at a centre point (the primitive's own decomposition, [`TriangleSplit`]): its sides
 //!   are cut on the nodes where the quads meet, like corners on mesh nodes, and its
@@ -933,6 +935,9 @@ fn write_header_and_points(geo: &mut Geo, model: &Model, source_name: &str) {
     geo.out.push_str(
         "// Sizes come from the fixed boundary counts only; unstructured surfaces are meshed\n\
          // with Delaunay and blossom recombination, which keeps every curve's count.\n\
+         // Blossom cannot always pair every triangle, so this file cannot guarantee all quads\n\
+         // on paved (unstructured) surfaces; `meshc-gmsh FILE.geo --keep` does (it removes the\n\
+         // triangles left and keeps every count; docs/gmsh.md).\n\
          Mesh.MeshSizeFromPoints = 0;\n\
          Mesh.MeshSizeExtendFromBoundary = 1;\n\
          Mesh.Algorithm = 5;\n\
