@@ -208,6 +208,10 @@ pub fn assign_intervals(
                 let _ = early_tx.send(Message::Early(d.clone()));
             };
             let done = rounds(&worker_model, &mut corners, &worker_options, &mut early);
+            // Let go of the model before saying so: the receiver takes it back with
+            // `Arc::try_unwrap`, and a handle still held here would make it clone the whole
+            // model (100 MB at 100,000 curves) instead.
+            drop(worker_model);
             let _ = tx.send(Message::Done(corners, done));
         });
     let Ok(worker) = worker else {
