@@ -99,7 +99,10 @@ impl Fix {
         let mut edits: Vec<Edit> = fixes.iter().flat_map(|f| f.edits.clone()).collect();
         edits.sort();
         edits.dedup();
-        if edits.windows(2).any(|w| w[1].span.start < w[0].span.end) {
+        if edits
+            .windows(2)
+            .any(|w| w[1].span.start() < w[0].span.end())
+        {
             return None;
         }
         // "hard-set `a` to 4 and `b` to 3": a verb said once for a run of fixes that share it.
@@ -131,7 +134,7 @@ impl Fix {
 /// whose span does not fit the text (or splits a character) is skipped.
 pub fn apply_edits<'a>(text: &str, edits: impl Iterator<Item = &'a Edit>) -> String {
     let mut sorted: Vec<&Edit> = edits.collect();
-    sorted.sort_by_key(|e| std::cmp::Reverse((e.span.start, e.span.end)));
+    sorted.sort_by_key(|e| std::cmp::Reverse((e.span.start(), e.span.end())));
     let mut out = text.to_string();
     for e in sorted {
         if out.get(e.span.range()).is_some() {
@@ -300,12 +303,18 @@ pub fn exit_code(diagnostics: &[Diagnostic]) -> ExitCode {
 /// Sort diagnostics by position, then code, so output does not depend on stage order.
 pub fn sort(diagnostics: &mut [Diagnostic]) {
     diagnostics.sort_by(|a, b| {
-        (a.primary.span.start, a.primary.span.end, a.code, &a.message).cmp(&(
-            b.primary.span.start,
-            b.primary.span.end,
-            b.code,
-            &b.message,
-        ))
+        (
+            a.primary.span.start(),
+            a.primary.span.end(),
+            a.code,
+            &a.message,
+        )
+            .cmp(&(
+                b.primary.span.start(),
+                b.primary.span.end(),
+                b.code,
+                &b.message,
+            ))
     });
 }
 
@@ -341,8 +350,8 @@ pub fn render_text(source: &Source, diagnostic: &Diagnostic, color: bool) -> Str
     }
     let clamp = |span: Span| {
         let len = source.text.len();
-        let start = span.start.min(len);
-        start..span.end.clamp(start, len)
+        let start = span.start().min(len);
+        start..span.end().clamp(start, len)
     };
     let kind = match diagnostic.severity {
         Severity::Error => ReportKind::Error,
@@ -363,7 +372,7 @@ pub fn render_text(source: &Source, diagnostic: &Diagnostic, color: bool) -> Str
     };
     // ariadne starts a new excerpt whenever a label sits on an earlier line than the one before
     // it, so order labels by position rather than primary first.
-    let order = |span: Span| i32::try_from(span.start).unwrap_or(i32::MAX);
+    let order = |span: Span| i32::try_from(span.start()).unwrap_or(i32::MAX);
     let mut label = ariadne::Label::new((name, clamp(diagnostic.primary.span)))
         .with_order(order(diagnostic.primary.span));
     if color {
@@ -408,7 +417,7 @@ pub fn render_text(source: &Source, diagnostic: &Diagnostic, color: bool) -> Str
 
 /// `file:line:col: error[E0102]: message`, for editors' problem matchers.
 pub fn render_short(source: &Source, diagnostic: &Diagnostic) -> String {
-    let at = source.line_col(diagnostic.primary.span.start);
+    let at = source.line_col(diagnostic.primary.span.start());
     format!(
         "{}:{}:{}: {}[{}]: {}",
         source.name,
@@ -479,8 +488,8 @@ fn json_position(source: &Source, offset: usize) -> JsonPosition {
 
 fn json_label(source: &Source, label: &Label) -> JsonLabel {
     JsonLabel {
-        start: json_position(source, label.span.start),
-        end: json_position(source, label.span.end),
+        start: json_position(source, label.span.start()),
+        end: json_position(source, label.span.end()),
         message: label.message.clone(),
     }
 }
@@ -492,8 +501,8 @@ fn json_fix(source: &Source, fix: &Fix) -> JsonFix {
             .edits
             .iter()
             .map(|e| JsonEdit {
-                start: json_position(source, e.span.start),
-                end: json_position(source, e.span.end),
+                start: json_position(source, e.span.start()),
+                end: json_position(source, e.span.end()),
                 replacement: e.replacement.clone(),
             })
             .collect(),

@@ -7,24 +7,73 @@
 use serde::Serialize;
 
 /// A half-open byte range `start..end` into one [`Source`]'s text.
+///
+/// Stored as two `u32`s: every syntax node, model item and diagnostic label carries one, and a
+/// 100,000-curve model holds about two million of them, so 8 bytes instead of 16 is a tenth of
+/// `meshc check`'s peak memory. Files are at most [`MAX_FILE_BYTES`] (128 MiB) long, far below
+/// `u32::MAX`; an offset past it (a text the language server was sent, which has no limit) is
+/// clamped to `u32::MAX`, where slicing finds nothing.
+///
+/// [`MAX_FILE_BYTES`]: crate::limits::MAX_FILE_BYTES
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Default, Serialize)]
 pub struct Span {
-    pub start: usize,
-    pub end: usize,
+    start: u32,
+    end: u32,
+}
+
+/// A byte offset as a span stores it (clamped, see [`Span`]).
+const fn offset(at: usize) -> u32 {
+    if at > u32::MAX as usize {
+        u32::MAX
+    } else {
+        at as u32
+    }
 }
 
 impl Span {
     pub const fn new(start: usize, end: usize) -> Self {
-        Span { start, end }
+        Span {
+            start: offset(start),
+            end: offset(end),
+        }
+    }
+
+    /// The first byte.
+    pub const fn start(self) -> usize {
+        self.start as usize
+    }
+
+    /// One past the last byte.
+    pub const fn end(self) -> usize {
+        self.end as usize
+    }
+
+    /// The same span with its start moved to `start`.
+    pub fn with_start(self, start: usize) -> Span {
+        Span {
+            start: offset(start),
+            ..self
+        }
+    }
+
+    /// The same span with its end moved to `end`.
+    pub fn with_end(self, end: usize) -> Span {
+        Span {
+            end: offset(end),
+            ..self
+        }
     }
 
     /// The smallest span covering both.
     pub fn to(self, other: Span) -> Span {
-        Span::new(self.start.min(other.start), self.end.max(other.end))
+        Span {
+            start: self.start.min(other.start),
+            end: self.end.max(other.end),
+        }
     }
 
     pub fn range(self) -> std::ops::Range<usize> {
-        self.start..self.end
+        self.start()..self.end()
     }
 
     pub fn is_empty(self) -> bool {
@@ -38,7 +87,9 @@ pub struct Source {
     /// The name shown in diagnostics: the path as given, or `<stdin>`.
     pub name: String,
     pub text: String,
-    line_starts: Vec<usize>,
+    /// The byte offset of each line's first byte, as [`Span`] stores offsets (files are far
+    /// below 4 GiB; see there).
+    line_starts: Vec<u32>,
 }
 
 /// A 1-based line and column; `column` counts Unicode scalar values, `column_utf16` UTF-16 units
@@ -54,8 +105,11 @@ pub struct LineCol {
 impl Source {
     pub fn new(name: impl Into<String>, text: impl Into<String>) -> Self {
         let text = text.into();
-        let mut line_starts = vec![0];
-        line_starts.extend(text.match_indices('\n').map(|(i, _)| i + 1));
+        // Counted first: one allocation of the final size (a million lines by doubling would
+        // end with up to twice the slots).
+        let mut line_starts = Vec::with_capacity(1 + text.bytes().filter(|&b| b == b'\n').count());
+        line_starts.push(0);
+        line_starts.extend(text.match_indices('\n').map(|(i, _)| offset(i + 1)));
         Source {
             name: name.into(),
             text,
@@ -74,11 +128,11 @@ impl Source {
         while !self.text.is_char_boundary(offset) {
             offset -= 1;
         }
-        let line = match self.line_starts.binary_search(&offset) {
+        let line = match self.line_starts.binary_search(&self::offset(offset)) {
             Ok(i) => i,
             Err(i) => i - 1,
         };
-        let prefix = &self.text[self.line_starts[line]..offset];
+        let prefix = &self.text[self.line_starts[line] as usize..offset];
         LineCol {
             line: line + 1,
             column: prefix.chars().count() + 1,
@@ -94,13 +148,10 @@ impl Source {
             return span;
         }
         let blank = |c: char| c == ' ' || c == '\t' || c == '\r';
-        let line_start = text[..span.start].rfind('\n').map_or(0, |i| i + 1);
-        let line_end = text[span.end..]
-            .find('\n')
-            .map_or(text.len(), |i| span.end + i);
-        if text[line_start..span.start].chars().all(blank)
-            && text[span.end..line_end].chars().all(blank)
-        {
+        let (start, end) = (span.start(), span.end());
+        let line_start = text[..start].rfind('\n').map_or(0, |i| i + 1);
+        let line_end = text[end..].find('\n').map_or(text.len(), |i| end + i);
+        if text[line_start..start].chars().all(blank) && text[end..line_end].chars().all(blank) {
             let end = if line_end < text.len() {
                 line_end + 1
             } else {
@@ -108,8 +159,8 @@ impl Source {
             };
             Span::new(line_start, end)
         } else {
-            let before = text[line_start..span.start].trim_end_matches(blank).len();
-            Span::new(line_start + before, span.end)
+            let before = text[line_start..start].trim_end_matches(blank).len();
+            Span::new(line_start + before, end)
         }
     }
 

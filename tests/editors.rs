@@ -176,7 +176,7 @@ fn expected_scopes(text: &str) -> Option<Vec<(usize, usize, usize, &'static str)
     let ast = meshc::syntax::parse(&source).ok()?;
     let mut known: BTreeMap<usize, (usize, &'static str)> = BTreeMap::new();
     let mut name = |span: meshc::source::Span, scope: &'static str| {
-        known.insert(span.start, (span.end, scope));
+        known.insert(span.start(), (span.end(), scope));
     };
     let numeric = "constant.numeric.mesh";
     let mut numbers: Vec<&Number> = Vec::new();
@@ -194,15 +194,14 @@ fn expected_scopes(text: &str) -> Option<Vec<(usize, usize, usize, &'static str)
                     name(b.span, "variable.other.vertex.mesh");
                 }
                 match &c.shape {
-                    CurveShape::Arc { center, normal, .. }
-                    | CurveShape::Circle { center, normal, .. } => {
-                        numbers.extend(&center.coords);
-                        if let Some(n) = normal {
+                    CurveShape::Arc(round) | CurveShape::Circle(round) => {
+                        numbers.extend(&round.center.coords);
+                        if let Some(n) = &round.normal {
                             numbers.extend(&n.coords);
                         }
                     }
-                    CurveShape::Via { points, .. } => {
-                        numbers.extend(points.iter().flat_map(|p| &p.coords));
+                    CurveShape::Via(via) => {
+                        numbers.extend(via.points.iter().flat_map(|p| &p.coords));
                     }
                     CurveShape::Line => {}
                 }
@@ -265,7 +264,7 @@ fn expected_scopes(text: &str) -> Option<Vec<(usize, usize, usize, &'static str)
         .filter(|s| matches!(s, Statement::Constrain(_)))
         .map(Statement::span)
         .collect();
-    let in_constrain = |at: usize| constrains.iter().any(|s| s.start <= at && at < s.end);
+    let in_constrain = |at: usize| constrains.iter().any(|s| s.start() <= at && at < s.end());
     let bytes = text.as_bytes();
     let mut tokens = Vec::new();
     let mut pos = if text.starts_with('\u{feff}') { 3 } else { 0 };

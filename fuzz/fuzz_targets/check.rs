@@ -17,6 +17,6 @@ fuzz_target!(|data: &[u8]| {
     let compiled = compile(&source, &options, Stage::Intervals);
     for d in &compiled.diagnostics {
         assert_ne!(d.code.class(), Class::Internal, "internal error: {d:#?}");
-        assert!(d.primary.span.end <= text.len(), "a span past the end: {d:?}");
+        assert!(d.primary.span.end() <= text.len(), "a span past the end: {d:?}");
     }
 });

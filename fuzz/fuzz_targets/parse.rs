@@ -32,7 +32,7 @@ fuzz_target!(|data: &[u8]| {
         Err(diagnostics) => {
             assert!(!diagnostics.is_empty(), "a failed parse reports an error");
             for d in diagnostics {
-                assert!(d.primary.span.end <= text.len(), "a span past the end: {d:?}");
+                assert!(d.primary.span.end() <= text.len(), "a span past the end: {d:?}");
             }
         }
     }

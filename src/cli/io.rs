@@ -18,20 +18,28 @@ use std::io::{Read, Write};
 pub fn read_source(path: &str) -> Result<Source, (Source, Diagnostic)> {
     // One byte past the limit is read, to tell a file of exactly the limit from a larger one
     // without reading (or holding) all of a huge one.
-    let read_limited = |reader: &mut dyn Read| {
-        let mut buf = Vec::new();
+    // `size` is the file's length when known: the buffer is then allocated once at its final
+    // size (grown by doubling, an 11 MB file held 16 MB).
+    let read_limited = |reader: &mut dyn Read, size: u64| {
+        let mut buf = Vec::with_capacity(size.min(MAX_FILE_BYTES) as usize + 1);
         reader
             .take(MAX_FILE_BYTES + 1)
             .read_to_end(&mut buf)
             .map(|_| buf)
     };
     let (name, bytes) = if path == "-" {
-        ("<stdin>".to_string(), read_limited(&mut std::io::stdin()))
+        (
+            "<stdin>".to_string(),
+            read_limited(&mut std::io::stdin(), 0),
+        )
     } else {
         let file = std::fs::File::open(path);
         (
             path.to_string(),
-            file.and_then(|mut f| read_limited(&mut f)),
+            file.and_then(|mut f| {
+                let size = f.metadata().map_or(0, |m| m.len());
+                read_limited(&mut f, size)
+            }),
         )
     };
     let bytes = match bytes {

@@ -52,18 +52,18 @@ impl Revisits {
 pub fn core(model: &Model, corners: &Corners, diagnostics: &[Diagnostic]) -> Vec<SurfaceId> {
     let mut out = Vec::new();
     // Surfaces are in source order, so each label's surface is found by binary search.
-    let starts: Vec<usize> = model.surfaces.iter().map(|s| s.span.start).collect();
+    let starts: Vec<usize> = model.surfaces.iter().map(|s| s.span.start()).collect();
     let infeasible = diagnostics
         .iter()
         .filter(|d| d.is_error() && d.code.class() == Class::Infeasible);
     for d in infeasible {
         for label in std::iter::once(&d.primary).chain(&d.secondary) {
             let span = label.span;
-            let i = starts.partition_point(|&s| s <= span.start);
+            let i = starts.partition_point(|&s| s <= span.start());
             let Some(i) = i.checked_sub(1) else { continue };
             let surface = &model.surfaces[i];
             let layout = &corners.layouts[i];
-            let inside = span.end <= surface.span.end;
+            let inside = span.end() <= surface.span.end();
             if inside && layout.auto.is_some() && layout.scheme != Scheme::Pave {
                 out.push(SurfaceId(i));
             }

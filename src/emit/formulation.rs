@@ -466,7 +466,7 @@ fn describe(model: &Model, source: &Source, cause: &Cause) -> (String, String) {
             let line = model
                 .constraints
                 .get(*index)
-                .map_or(0, |c| source.line_col(c.span.start).line);
+                .map_or(0, |c| source.line_col(c.span.start()).line);
             (
                 format!("con_line{line}"),
                 format!("`constrain` on line {line}"),

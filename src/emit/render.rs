@@ -391,10 +391,9 @@ fn failures<'a>(picture: &Picture<'a>) -> (Vec<Option<&'a Diagnostic>>, Vec<&'a 
     let mut failure: Vec<Option<&Diagnostic>> = vec![None; model.surfaces.len()];
     let mut unplaced: Vec<&Diagnostic> = Vec::new();
     for d in &picture.errors {
-        let at = model
-            .surfaces
-            .iter()
-            .position(|s| s.span.start <= d.primary.span.start && d.primary.span.end <= s.span.end);
+        let at = model.surfaces.iter().position(|s| {
+            s.span.start() <= d.primary.span.start() && d.primary.span.end() <= s.span.end()
+        });
         match at {
             Some(s) if failure[s].is_none() => failure[s] = Some(d),
             Some(_) => {}

@@ -78,7 +78,7 @@ impl Builder {
         let attrs = AttrSpans {
             hard: hard_span,
             // `hard N`: the number after the keyword.
-            hard_value: hard_span.map(|s| Span::new(s.start + 4, s.end)),
+            hard_value: hard_span.map(|s| Span::new(s.start() + 4, s.end())),
             soft: goal.map(|_| self.span()),
             ..AttrSpans::default()
         };

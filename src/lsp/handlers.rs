@@ -211,7 +211,7 @@ pub fn inlay_hints(s: &Snapshot, p: &lsp::InlayHintParams) -> Vec<lsp::InlayHint
         return Vec::new();
     };
     let wanted = position::span(&s.source, p.range);
-    let inside = |at: usize| wanted.start <= at && at <= wanted.end;
+    let inside = |at: usize| wanted.start() <= at && at <= wanted.end();
     let hint = |at: usize, label: String| lsp::InlayHint {
         position: position::position(&s.source, at),
         label: lsp::InlayHintLabel::String(label),
@@ -225,10 +225,10 @@ pub fn inlay_hints(s: &Snapshot, p: &lsp::InlayHintParams) -> Vec<lsp::InlayHint
     let mut hints = Vec::new();
     if let Some(a) = &s.assignment {
         for (i, c) in model.curves.iter().enumerate() {
-            if !c.generated && inside(c.span.end) {
+            if !c.generated && inside(c.span.end()) {
                 let n = a.intervals[i];
                 let unit = if n == 1 { "interval" } else { "intervals" };
-                hints.push(hint(c.span.end, format!("{n} {unit}")));
+                hints.push(hint(c.span.end(), format!("{n} {unit}")));
             }
         }
     }
@@ -238,9 +238,9 @@ pub fn inlay_hints(s: &Snapshot, p: &lsp::InlayHintParams) -> Vec<lsp::InlayHint
         // After the surface's own scheme keyword, or after its name.
         let at = surface
             .scheme_span
-            .filter(|sp| surface.span.start <= sp.start && sp.end <= surface.span.end)
+            .filter(|sp| surface.span.start() <= sp.start() && sp.end() <= surface.span.end())
             .unwrap_or(surface.name_span)
-            .end;
+            .end();
         if !inside(at) {
             continue;
         }
@@ -270,7 +270,7 @@ pub fn code_actions(s: &Snapshot, p: &lsp::CodeActionParams) -> Vec<lsp::CodeAct
     let mut out = Vec::new();
     for d in &s.diagnostics {
         let span = d.primary.span;
-        if span.start > wanted.end || wanted.start > span.end {
+        if span.start() > wanted.end() || wanted.start() > span.end() {
             continue;
         }
         for (k, fix) in d.fixes.iter().enumerate() {

@@ -17,7 +17,7 @@ use std::fmt::Write;
 pub fn describe(s: &Snapshot, at: &Occurrence) -> Option<String> {
     let Some(model) = &s.model else {
         let decl = s.index().declaration(at.kind, &at.name)?;
-        let line = s.source.line_col(decl.span.start).line;
+        let line = s.source.line_col(decl.span.start()).line;
         return Some(format!(
             "**{} `{}`** (line {line})\n\nFix the errors above to see what meshc decides.",
             at.kind.as_str(),

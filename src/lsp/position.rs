@@ -20,7 +20,7 @@ pub fn position(source: &Source, offset: usize) -> Position {
 
 /// The LSP range of a byte span.
 pub fn range(source: &Source, span: Span) -> Range {
-    Range::new(position(source, span.start), position(source, span.end))
+    Range::new(position(source, span.start()), position(source, span.end()))
 }
 
 /// The byte offset of an LSP position. A line past the end is the end of the text; a column

@@ -104,18 +104,18 @@ impl Index {
             }
         }
         // In the order of the text already, but for a statement's parts written out of order.
-        if !out.is_sorted_by_key(|o| (o.span.start, o.span.end)) {
-            out.sort_by_key(|o| (o.span.start, o.span.end));
+        if !out.is_sorted_by_key(|o| (o.span.start(), o.span.end())) {
+            out.sort_by_key(|o| (o.span.start(), o.span.end()));
         }
         Index { occurrences: out }
     }
 
     /// The name under a cursor at byte `offset` (touching its start or its end).
     pub fn at(&self, offset: usize) -> Option<&Occurrence> {
-        let i = self.occurrences.partition_point(|o| o.span.end < offset);
+        let i = self.occurrences.partition_point(|o| o.span.end() < offset);
         self.occurrences[i..]
             .iter()
-            .take_while(|o| o.span.start <= offset)
+            .take_while(|o| o.span.start() <= offset)
             .next()
     }
 

@@ -14,7 +14,7 @@ use super::{AttrSpans, Firmness, MAX_INTERVALS};
 use crate::codes::Code;
 use crate::diagnostic::Diagnostic;
 use crate::source::Span;
-use crate::syntax::ast::{CurveAttr, CurveAttrKind, CurveShape, Number, Point};
+use crate::syntax::ast::{CurveAttr, CurveAttrKind, CurveShape, Number, Point, RoundShape};
 
 /// The automatic size is the model's bounding-box diagonal divided by this.
 pub const AUTOMATIC_SIZE_DIVISOR: f64 = 20.0;
@@ -466,12 +466,13 @@ fn build_shape(
     let name = site.name;
     match shape {
         CurveShape::Line => line_shape(site, start, end, diags),
-        CurveShape::Arc {
-            center,
-            sense,
-            normal,
-            span,
-        } => {
+        CurveShape::Arc(round) => {
+            let RoundShape {
+                center,
+                sense,
+                normal,
+                span,
+            } = &**round;
             let c = position(center, diags)?;
             let n = match normal {
                 Some(p) => Some(position(p, diags)?),
@@ -503,12 +504,13 @@ fn build_shape(
                 .map_err(|e| diags.push(arc_error(site, &parts, e)))
                 .ok()
         }
-        CurveShape::Circle {
-            center,
-            sense,
-            normal,
-            span,
-        } => {
+        CurveShape::Circle(round) => {
+            let RoundShape {
+                center,
+                sense,
+                normal,
+                span,
+            } = &**round;
             let c = position(center, diags)?;
             let n = match normal {
                 Some(p) => Some(position(p, diags)?),
@@ -540,7 +542,7 @@ fn build_shape(
                 .map_err(|e| diags.push(arc_error(site, &parts, e)))
                 .ok()
         }
-        CurveShape::Via { points, span } => polyline_shape(site, points, *span, start, end, diags),
+        CurveShape::Via(via) => polyline_shape(site, &via.points, via.span, start, end, diags),
     }
 }
 

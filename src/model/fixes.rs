@@ -15,7 +15,7 @@ use crate::syntax::ast::Relation;
 pub fn make_soft(curve: &Curve) -> Option<Fix> {
     let hard = curve.attrs.hard?;
     // The attribute starts with its keyword, so the keyword is its first four bytes.
-    let keyword = Span::new(hard.start, hard.start + "hard".len());
+    let keyword = Span::new(hard.start(), hard.start() + "hard".len());
     Some(Fix::replace(
         keyword,
         "soft",
@@ -65,11 +65,11 @@ pub fn drop_max(curve: &Curve) -> Option<Fix> {
 pub fn mesh_with(surface: &Surface, scheme: &str) -> Fix {
     let description = format!("mesh `{}` with {scheme}", surface.name);
     match surface.scheme_span {
-        Some(span) if span.start >= surface.span.start && span.end <= surface.span.end => {
+        Some(span) if span.start() >= surface.span.start() && span.end() <= surface.span.end() => {
             Fix::replace(span, scheme, description)
         }
         _ => Fix::replace(
-            Span::new(surface.name_span.end, surface.name_span.end),
+            Span::new(surface.name_span.end(), surface.name_span.end()),
             format!(" {scheme}"),
             description,
         ),

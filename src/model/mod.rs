@@ -106,7 +106,7 @@ impl AttrSpans {
         self.removals
             .iter()
             .copied()
-            .find(|r| r.end == attr.end && r.start <= attr.start)
+            .find(|r| r.end() == attr.end() && r.start() <= attr.start())
             .unwrap_or(attr)
     }
 }

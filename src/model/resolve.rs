@@ -70,24 +70,17 @@ fn line_removals(model: &mut Model, ast: &Ast, source: &Source) {
 /// Each attribute of a curve declaration with the blanks before it: from the end of the token
 /// before it (the previous attribute, the shape, the `to` vertex or the name).
 fn attribute_removals(c: &CurveDecl) -> Vec<Span> {
-    let mut before = match &c.shape {
-        CurveShape::Arc { span, .. }
-        | CurveShape::Circle { span, .. }
-        | CurveShape::Via { span, .. }
-            if c.ends.is_some() =>
-        {
-            span.end
-        }
-        _ => c
-            .ends
+    let mut before = match (c.shape.span(), &c.ends) {
+        (Some(shape), Some(_)) => shape.end(),
+        (_, ends) => ends
             .as_ref()
-            .map_or(c.name.span.end, |(_, to)| to.span.end),
+            .map_or(c.name.span.end(), |(_, to)| to.span.end()),
     };
     c.attrs
         .iter()
         .map(|a| {
-            let r = Span::new(before.min(a.span.start), a.span.end);
-            before = a.span.end;
+            let r = Span::new(before.min(a.span.start()), a.span.end());
+            before = a.span.end();
             r
         })
         .collect()
@@ -269,10 +262,14 @@ impl<'a> Resolver<'a> {
             model_is_2d: decls.model_is_2d,
         };
         // A surface without an outer loop is left out (and was reported, so no model is made).
-        let surfaces: Vec<Surface> = drafts
-            .into_iter()
-            .filter_map(|d| self.surface_geometry(d, &mut curves, &ctx))
-            .collect();
+        // Sized up front: a filtered collect grows by doubling, and this list is the model's
+        // second largest (14 MB for 10 MB of surfaces at 100,000 curves).
+        let mut surfaces: Vec<Surface> = Vec::with_capacity(drafts.len());
+        surfaces.extend(
+            drafts
+                .into_iter()
+                .filter_map(|d| self.surface_geometry(d, &mut curves, &ctx)),
+        );
         // Generated cuts are used by construction, and constraints may name them.
         for c in curves.iter().filter(|c| c.generated) {
             // Cut names were chosen to be free, so this cannot clash.
@@ -438,10 +435,10 @@ impl<'a> Resolver<'a> {
                     // Normals are directions, always (x, y, z): only points count.
                     let points: &[Point] = match &c.shape {
                         CurveShape::Line => &[],
-                        CurveShape::Arc { center, .. } | CurveShape::Circle { center, .. } => {
-                            std::slice::from_ref(center)
+                        CurveShape::Arc(round) | CurveShape::Circle(round) => {
+                            std::slice::from_ref(&round.center)
                         }
-                        CurveShape::Via { points, .. } => points,
+                        CurveShape::Via(via) => &via.points,
                     };
                     for p in points {
                         d.model_is_2d &= point_is_flat(p);
@@ -666,7 +663,7 @@ impl<'a> Resolver<'a> {
                 hexable: v.hexable,
                 hexable_removal: v
                     .hexable
-                    .map(|h| Span::new(v.name.span.end.min(h.start), h.end)),
+                    .map(|h| Span::new(v.name.span.end().min(h.start()), h.end())),
                 surfaces,
             });
         }

@@ -580,9 +580,9 @@ fn e0201_duplicate_labels_both() {
     let text = format!("{SQUARE}vertex b (5, 5)\nsurface s {{ loop bottom right top left }}\n");
     let d = only(&text, Code::E0201);
     assert_eq!(d.message, "vertex `b` is defined twice");
-    assert_eq!(d.primary.span.start, text.rfind("vertex b").unwrap() + 7);
+    assert_eq!(d.primary.span.start(), text.rfind("vertex b").unwrap() + 7);
     assert_eq!(
-        d.secondary[0].span.start,
+        d.secondary[0].span.start(),
         text.find("vertex b").unwrap() + 7
     );
 }
@@ -618,7 +618,7 @@ fn e0203_loop_gap_labels_the_curve_and_the_previous_end() {
     let text = format!("{SQUARE}surface s {{ loop bottom top right left }}\n");
     let d = only(&text, Code::E0203);
     assert_eq!(d.message, "loop of surface `s` does not close");
-    assert_eq!(d.primary.span.start, text.find("top right").unwrap());
+    assert_eq!(d.primary.span.start(), text.find("top right").unwrap());
     assert_eq!(under(&text, d.primary.span), "top");
     assert_eq!(
         d.primary.message.as_deref(),
@@ -693,9 +693,9 @@ fn e0204_curve_listed_twice() {
     assert_eq!(d.len(), 1, "only the repeat, not a gap: {d:#?}");
     assert_eq!(d[0].code, Code::E0204);
     assert_eq!(d[0].message, "curve `bottom` is used twice in surface `s`");
-    assert_eq!(d[0].primary.span.start, text.rfind("bottom").unwrap());
+    assert_eq!(d[0].primary.span.start(), text.rfind("bottom").unwrap());
     assert_eq!(
-        d[0].secondary[0].span.start,
+        d[0].secondary[0].span.start(),
         text.find("bottom right top").unwrap()
     );
 }
@@ -718,8 +718,8 @@ fn e0206_geometry_less_curve_in_a_loop() {
         d.message,
         "curve `ghost` has no geometry, so it cannot bound a surface"
     );
-    assert_eq!(d.primary.span.start, text.rfind("ghost").unwrap());
-    assert_eq!(d.secondary[0].span.start, text.find("ghost").unwrap());
+    assert_eq!(d.primary.span.start(), text.rfind("ghost").unwrap());
+    assert_eq!(d.secondary[0].span.start(), text.find("ghost").unwrap());
 }
 
 #[test]
@@ -732,7 +732,7 @@ fn e0207_pin_and_angle_off_the_surface() {
         e[0].message,
         "corner `far` is not on the outer loop of surface `s`"
     );
-    assert_eq!(e[0].primary.span.start, text.find("far angle").unwrap());
+    assert_eq!(e[0].primary.span.start(), text.find("far angle").unwrap());
     assert_eq!(e[1].message, "angle vertex `far` is not on surface `s`");
 }
 
@@ -766,7 +766,7 @@ fn e0209_surface_twice_in_a_volume() {
     );
     let d = only(&text, Code::E0209);
     assert_eq!(d.message, "surface `s` is listed twice in volume `v`");
-    assert_eq!(d.primary.span.start, text.rfind('s').unwrap());
+    assert_eq!(d.primary.span.start(), text.rfind('s').unwrap());
 }
 
 #[test]
@@ -889,7 +889,7 @@ fn e0304_degenerate_curves() {
     let text = "vertex a (1, 0)\nvertex b (1, 0)\ncurve z a -> b\nconstrain z >= 1\n";
     let d = only(text, Code::E0304);
     assert_eq!(d.message, "line `z` has zero length");
-    assert_eq!(d.primary.span.start, text.find("-> b").unwrap() + 3);
+    assert_eq!(d.primary.span.start(), text.find("-> b").unwrap() + 3);
     let text = "vertex a (0, 0)\nvertex b (1, 0)\ncurve z a -> b via (2, 0)\nconstrain z >= 1\n";
     let d = only(text, Code::E0304);
     assert_eq!(d.message, "polyline `z` turns straight back on itself");
@@ -924,7 +924,7 @@ fn e0307_circle_must_close() {
         "vertex a (1, 0)\nvertex b (0, 1)\ncurve c a -> b circle center (0, 0)\nconstrain c >= 1\n";
     let d = only(text, Code::E0307);
     assert_eq!(d.message, "circle `c` must start and end at one vertex");
-    assert_eq!(d.primary.span.start, text.find("-> b").unwrap() + 3);
+    assert_eq!(d.primary.span.start(), text.find("-> b").unwrap() + 3);
 }
 
 #[test]
@@ -1067,7 +1067,7 @@ mod properties {
             let (model, diags) = resolve(&ast, &source);
             for d in &diags {
                 for l in std::iter::once(&d.primary).chain(&d.secondary) {
-                    prop_assert!(l.span.end <= text.len() && l.span.start <= l.span.end, "{d:?}");
+                    prop_assert!(l.span.end() <= text.len() && l.span.start() <= l.span.end(), "{d:?}");
                 }
                 prop_assert!(d.help.is_some(), "no help: {d:?}");
             }
@@ -1368,7 +1368,7 @@ fn e0210_an_open_hexable_shell_names_its_open_curves() {
     );
     // Each label is in the loop of the surface it names.
     let front = text.find("surface front").unwrap();
-    assert!(d.secondary[0].span.start > front);
+    assert!(d.secondary[0].span.start() > front);
     assert_eq!(d.notes[1], "open curves: `ef`, `fg`, `gh` and `he`");
     assert!(d.help.as_deref().unwrap().contains("drop `hexable`"));
 }

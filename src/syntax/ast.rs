@@ -114,26 +114,48 @@ pub enum Sense {
     Cw,
 }
 
+/// The shape after `from -> to`. Anything but a line is boxed: the statement list is sized by
+/// its largest statement, and an inline arc made every statement of a large (mostly straight)
+/// model 72 bytes longer.
 #[derive(Debug, Clone, PartialEq)]
 pub enum CurveShape {
     /// `a -> b` with no shape keyword: a straight line.
     Line,
     /// `arc center (..) [ccw|cw] [normal (..)]`.
-    Arc {
-        center: Point,
-        sense: Option<(Sense, Span)>,
-        normal: Option<Point>,
-        span: Span,
-    },
+    Arc(Box<RoundShape>),
     /// `circle center (..) [cw] [normal (..)]`.
-    Circle {
-        center: Point,
-        sense: Option<(Sense, Span)>,
-        normal: Option<Point>,
-        span: Span,
-    },
+    Circle(Box<RoundShape>),
     /// `via (..) (..)`: a polyline through the given interior points.
-    Via { points: Vec<Point>, span: Span },
+    Via(Box<ViaShape>),
+}
+
+/// What an `arc` or a `circle` says.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RoundShape {
+    pub center: Point,
+    pub sense: Option<(Sense, Span)>,
+    pub normal: Option<Point>,
+    /// From the keyword to the end of the shape.
+    pub span: Span,
+}
+
+/// What a `via` says.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ViaShape {
+    pub points: Vec<Point>,
+    /// From the keyword to the end of the shape.
+    pub span: Span,
+}
+
+impl CurveShape {
+    /// The shape as written, keyword included; `None` for a line (nothing is written).
+    pub fn span(&self) -> Option<Span> {
+        match self {
+            CurveShape::Line => None,
+            CurveShape::Arc(round) | CurveShape::Circle(round) => Some(round.span),
+            CurveShape::Via(via) => Some(via.span),
+        }
+    }
 }
 
 #[derive(Debug, Clone, PartialEq)]

@@ -275,7 +275,7 @@ pub(super) fn syntax_error(text: &str, start: usize, at: usize, tried: &[Rule]) 
     if expected.contains(&&CLOSE_BRACE) {
         let at_end = found.is_none();
         let next_statement =
-            found.filter(|t| starts_line(text, t.span.start) && is_statement(t.text));
+            found.filter(|t| starts_line(text, t.span.start()) && is_statement(t.text));
         if at_end || next_statement.is_some() {
             if let Some(open) = unclosed_brace(text, start, at) {
                 return unclosed_block(text, start, open, found);
@@ -294,7 +294,7 @@ pub(super) fn syntax_error(text: &str, start: usize, at: usize, tried: &[Rule]) 
     // statement above is unfinished: show where it stopped too.
     if let Some(t) = found.filter(|_| !expected.contains(&&NEW_STATEMENT)) {
         let stopped = last_token_end(text, start, at);
-        if stopped > start && text[stopped..t.span.start].contains('\n') {
+        if stopped > start && text[stopped..t.span.start()].contains('\n') {
             let last = token_before(text, stopped);
             d = d.with_secondary(last, "the statement stops here");
         }

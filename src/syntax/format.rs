@@ -114,7 +114,8 @@ impl<'t> Formatter<'t> {
                 && kinds[j] == kinds[i]
                 && kinds[i] != Kind::Other
                 && !has_blank_line(
-                    &self.text[ast.statements[j - 1].span().end..ast.statements[j].span().start],
+                    &self.text
+                        [ast.statements[j - 1].span().end()..ast.statements[j].span().start()],
                 )
             {
                 j += 1;
@@ -142,7 +143,7 @@ impl<'t> Formatter<'t> {
     }
 
     fn statement(&mut self, statement: &Statement, kind: Kind, pad: usize) {
-        let start = statement.span().start;
+        let start = statement.span().start();
         let text = match statement {
             Statement::DefaultSize { size, .. } => format!("default size {}", size.text),
             Statement::DefaultScheme { scheme, .. } => {
@@ -171,14 +172,14 @@ impl<'t> Formatter<'t> {
     }
 
     fn close_block(&mut self, span: Span) {
-        self.push("}".to_string(), span.end.saturating_sub(1), 0, false);
+        self.push("}".to_string(), span.end().saturating_sub(1), 0, false);
         if let Some(last) = self.lines.last_mut() {
             last.comment_indent = 4;
         }
     }
 
     fn surface_block(&mut self, s: &SurfaceDecl) {
-        self.open_block(format!("{} {{", surface_header(s, 0)), s.span.start);
+        self.open_block(format!("{} {{", surface_header(s, 0)), s.span.start());
         for item in &s.items {
             match item {
                 SurfaceItem::Loop { curves, span } | SurfaceItem::Hole { curves, span } => {
@@ -189,14 +190,14 @@ impl<'t> Formatter<'t> {
                     };
                     let words: Vec<(String, Span)> =
                         curves.iter().map(|r| (curve_ref(r), r.span)).collect();
-                    self.list(keyword, span.start, &words);
+                    self.list(keyword, span.start(), &words);
                 }
                 SurfaceItem::Corners { vertices, span } => {
                     let words: Vec<(String, Span)> = vertices
                         .iter()
                         .map(|v| (v.name.to_string(), v.span))
                         .collect();
-                    self.list("corners", span.start, &words);
+                    self.list("corners", span.start(), &words);
                 }
                 SurfaceItem::Angle {
                     vertex,
@@ -204,7 +205,7 @@ impl<'t> Formatter<'t> {
                     span,
                 } => self.push(
                     format!("angle {} {}", vertex.name, degrees.text),
-                    span.start,
+                    span.start(),
                     4,
                     true,
                 ),
@@ -214,16 +215,16 @@ impl<'t> Formatter<'t> {
     }
 
     fn volume_block(&mut self, v: &VolumeDecl) {
-        self.open_block(format!("{} {{", volume_header(v, 0)), v.span.start);
+        self.open_block(format!("{} {{", volume_header(v, 0)), v.span.start());
         let words: Vec<(String, Span)> = v
             .surfaces
             .iter()
             .map(|s| (s.name.to_string(), s.span))
             .collect();
         // The item starts at its `surfaces` keyword: the first token after the header.
-        let item_start = self.text[..v.surfaces.first().map_or(v.span.end, |s| s.span.start)]
+        let item_start = self.text[..v.surfaces.first().map_or(v.span.end(), |s| s.span.start())]
             .rfind("surfaces")
-            .unwrap_or(v.span.start);
+            .unwrap_or(v.span.start());
         self.list("surfaces", item_start, &words);
         self.close_block(v.span);
     }
@@ -238,7 +239,7 @@ impl<'t> Formatter<'t> {
         let mut first_line = true;
         let mut on_line = 0;
         for (k, (word, span)) in words.iter().enumerate() {
-            let broken_here = k > 0 && self.text[words[k - 1].1.end..span.start].contains('\n');
+            let broken_here = k > 0 && self.text[words[k - 1].1.end()..span.start()].contains('\n');
             let column = if first_line { indent } else { continuation };
             let too_wide =
                 on_line > 0 && column + text.chars().count() + 1 + word.chars().count() > WIDTH;
@@ -246,7 +247,7 @@ impl<'t> Formatter<'t> {
                 self.push(text, line_start, column, first_line);
                 first_line = false;
                 text = String::new();
-                line_start = span.start;
+                line_start = span.start();
                 on_line = 0;
             }
             if !text.is_empty() {
@@ -347,19 +348,14 @@ fn curve(c: &CurveDecl, pad: usize) -> String {
         parts.push(format!("{} -> {}", from.name, to.name));
         match &c.shape {
             CurveShape::Line => {}
-            CurveShape::Arc {
-                center,
-                sense,
-                normal,
-                ..
-            }
-            | CurveShape::Circle {
-                center,
-                sense,
-                normal,
-                ..
-            } => {
-                let word = if matches!(c.shape, CurveShape::Arc { .. }) {
+            CurveShape::Arc(round) | CurveShape::Circle(round) => {
+                let RoundShape {
+                    center,
+                    sense,
+                    normal,
+                    ..
+                } = &**round;
+                let word = if matches!(c.shape, CurveShape::Arc(_)) {
                     "arc"
                 } else {
                     "circle"
@@ -375,8 +371,8 @@ fn curve(c: &CurveDecl, pad: usize) -> String {
                     parts.push(format!("normal {}", point(n)));
                 }
             }
-            CurveShape::Via { points, .. } => {
-                let ps: Vec<String> = points.iter().map(point).collect();
+            CurveShape::Via(via) => {
+                let ps: Vec<String> = via.points.iter().map(point).collect();
                 parts.push(format!("via {}", ps.join(" ")));
             }
         }

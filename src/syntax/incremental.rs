@@ -223,8 +223,7 @@ impl Shift {
     }
 
     fn span(self, span: &mut Span) {
-        span.start = self.apply(span.start);
-        span.end = self.apply(span.end);
+        *span = Span::new(self.apply(span.start()), self.apply(span.end()));
     }
 }
 
@@ -269,18 +268,13 @@ fn shift_statement(statement: &mut Statement, by: Shift) {
             }
             match &mut c.shape {
                 CurveShape::Line => {}
-                CurveShape::Arc {
-                    center,
-                    sense,
-                    normal,
-                    span,
-                }
-                | CurveShape::Circle {
-                    center,
-                    sense,
-                    normal,
-                    span,
-                } => {
+                CurveShape::Arc(round) | CurveShape::Circle(round) => {
+                    let RoundShape {
+                        center,
+                        sense,
+                        normal,
+                        span,
+                    } = &mut **round;
                     point(center);
                     if let Some((_, s)) = sense {
                         by.span(s);
@@ -290,9 +284,9 @@ fn shift_statement(statement: &mut Statement, by: Shift) {
                     }
                     by.span(span);
                 }
-                CurveShape::Via { points, span } => {
-                    points.iter_mut().for_each(point);
-                    by.span(span);
+                CurveShape::Via(via) => {
+                    via.points.iter_mut().for_each(point);
+                    by.span(&mut via.span);
                 }
             }
             for attr in &mut c.attrs {

@@ -504,8 +504,21 @@ struct Lower {
 }
 
 /// The meaningful children of a pair: punctuation and keyword tokens dropped.
-fn parts(pair: Pair<'_, Rule>) -> impl Iterator<Item = Pair<'_, Rule>> {
+fn parts(pair: Pair<'_, Rule>) -> impl Iterator<Item = Pair<'_, Rule>> + Clone {
     pair.into_inner().filter(|p| !is_token(p.as_rule()))
+}
+
+/// `items` mapped by `lower` into a vector of exactly their number. A growing vector ends with
+/// up to twice the slots it needs (a surface's two items got four, a loop of five curves
+/// eight), and a large model's syntax tree holds hundreds of thousands of these lists; counting
+/// the pest pairs first is cheap (they are indexes into one token queue).
+fn lower_exact<'i, T>(
+    items: impl Iterator<Item = Pair<'i, Rule>> + Clone,
+    lower: impl FnMut(Pair<'i, Rule>) -> T,
+) -> Vec<T> {
+    let mut out = Vec::with_capacity(items.clone().count());
+    out.extend(items.map(lower));
+    out
 }
 
 fn is_token(rule: Rule) -> bool {
@@ -635,26 +648,22 @@ impl Lower {
             }
         }
         match rule {
-            Rule::via => CurveShape::Via { points, span },
+            Rule::via => CurveShape::Via(Box::new(ViaShape { points, span })),
             _ => {
                 let center = points.into_iter().next().unwrap_or(Point {
                     coords: Vec::new(),
                     span,
                 });
+                let round = Box::new(RoundShape {
+                    center,
+                    sense,
+                    normal,
+                    span,
+                });
                 if rule == Rule::arc {
-                    CurveShape::Arc {
-                        center,
-                        sense,
-                        normal,
-                        span,
-                    }
+                    CurveShape::Arc(round)
                 } else {
-                    CurveShape::Circle {
-                        center,
-                        sense,
-                        normal,
-                        span,
-                    }
+                    CurveShape::Circle(round)
                 }
             }
         }
@@ -683,7 +692,10 @@ impl Lower {
     fn surface(&mut self, pair: Pair<'_, Rule>, span: Span) -> SurfaceDecl {
         let mut name = None;
         let mut scheme = None;
-        let mut items = Vec::new();
+        let item_count = parts(pair.clone())
+            .filter(|p| !matches!(p.as_rule(), Rule::surface_decl_name | Rule::scheme))
+            .count();
+        let mut items = Vec::with_capacity(item_count);
         for part in parts(pair) {
             match part.as_rule() {
                 Rule::surface_decl_name => name = Some(self.name(part, "surface")),
@@ -704,7 +716,7 @@ impl Lower {
         let rule = pair.as_rule();
         match rule {
             Rule::loop_item | Rule::hole_item => {
-                let curves = parts(pair).map(|r| self.curve_ref(r)).collect();
+                let curves = lower_exact(parts(pair), |r| self.curve_ref(r));
                 if rule == Rule::loop_item {
                     SurfaceItem::Loop { curves, span }
                 } else {
@@ -712,7 +724,7 @@ impl Lower {
                 }
             }
             Rule::corners_item => SurfaceItem::Corners {
-                vertices: parts(pair).map(|v| self.name(v, "vertex")).collect(),
+                vertices: lower_exact(parts(pair), |v| self.name(v, "vertex")),
                 span,
             },
             _ => {
@@ -1220,7 +1232,7 @@ mod tests {
             .collect();
         assert_eq!(
             *shapes[0],
-            CurveShape::Arc {
+            CurveShape::Arc(Box::new(RoundShape {
                 center: Point {
                     coords: vec![num(t, "2", 0, 2.0), num(t, "3", 0, 3.0)],
                     span: span_of(t, "(2, 3)", 0),
@@ -1228,17 +1240,17 @@ mod tests {
                 sense: None,
                 normal: None,
                 span: span_of(t, "arc center (2, 3)", 0),
-            }
+            }))
         );
-        let CurveShape::Arc {
+        let CurveShape::Arc(round) = shapes[1] else {
+            panic!()
+        };
+        let RoundShape {
             sense,
             normal,
             span,
             ..
-        } = shapes[1]
-        else {
-            panic!()
-        };
+        } = &**round;
         assert_eq!(*sense, Some((Sense::Ccw, span_of(t, "ccw", 0))));
         assert_eq!(
             normal.as_ref().map(|p| p.span),
@@ -1248,9 +1260,10 @@ mod tests {
             *span,
             span_of(t, "arc center (2, 3) ccw normal (0, 0, 1)", 0)
         );
-        let CurveShape::Arc { sense, normal, .. } = shapes[2] else {
+        let CurveShape::Arc(round) = shapes[2] else {
             panic!()
         };
+        let RoundShape { sense, normal, .. } = &**round;
         assert_eq!(*sense, Some((Sense::Cw, span_of(t, "cw", 1))));
         let z: Vec<f64> = normal
             .as_ref()
@@ -1270,7 +1283,7 @@ mod tests {
         };
         assert_eq!(
             rim.shape,
-            CurveShape::Circle {
+            CurveShape::Circle(Box::new(RoundShape {
                 center: Point {
                     coords: vec![num(t, "0", 0, 0.0), num(t, "0", 1, 0.0)],
                     span: span_of(t, "(0, 0)", 0),
@@ -1278,13 +1291,14 @@ mod tests {
                 sense: Some((Sense::Cw, span_of(t, "cw", 0))),
                 normal: None,
                 span: span_of(t, "circle center (0, 0) cw", 0),
-            }
+            }))
         );
         assert_eq!(rim.ends, Some((ident(t, "e", 0), ident(t, "e", 1))));
         let Statement::Curve(w) = &s[1] else { panic!() };
-        let CurveShape::Via { points, span } = &w.shape else {
+        let CurveShape::Via(via) = &w.shape else {
             panic!("{w:?}")
         };
+        let ViaShape { points, span } = &**via;
         assert_eq!(*span, span_of(t, "via (1, 2) (0.5, 1)", 0));
         let spans: Vec<Span> = points.iter().map(|p| p.span).collect();
         assert_eq!(
@@ -1876,7 +1890,7 @@ mod tests {
             panic!()
         };
         assert_eq!(last.name.name, "c1999");
-        assert_eq!(last.span.end, t.len() - 1);
+        assert_eq!(last.span.end(), t.len() - 1);
     }
 
     mod properties {
@@ -1982,8 +1996,8 @@ mod tests {
                     for d in &diagnostics {
                         for label in std::iter::once(&d.primary).chain(&d.secondary) {
                             let sp = label.span;
-                            prop_assert!(sp.start <= sp.end && sp.end <= text.len(), "{sp:?} {text:?}");
-                            prop_assert!(text.is_char_boundary(sp.start) && text.is_char_boundary(sp.end));
+                            prop_assert!(sp.start() <= sp.end() && sp.end() <= text.len(), "{sp:?} {text:?}");
+                            prop_assert!(text.is_char_boundary(sp.start()) && text.is_char_boundary(sp.end()));
                             prop_assert!(!internal_name(label.message.as_deref().unwrap_or("")));
                         }
                         prop_assert!(d.help.is_some(), "{d:?}");

@@ -650,5 +650,5 @@ surface plate map {
     );
     // The pins' labels point into the `corners` line, not at the vertex declarations.
     let pins_line = text.find("corners a b c d").unwrap();
-    assert!(d.secondary[..4].iter().all(|l| l.span.start > pins_line));
+    assert!(d.secondary[..4].iter().all(|l| l.span.start() > pins_line));
 }

@@ -362,7 +362,9 @@ fn contiguous(spans: impl Iterator<Item = Span>) -> Vec<Span> {
     let mut out: Vec<Span> = Vec::new();
     for s in spans {
         match out.last_mut() {
-            Some(last) if s.start >= last.end && s.start <= last.end + 8 => last.end = s.end,
+            Some(last) if s.start() >= last.end() && s.start() <= last.end() + 8 => {
+                *last = last.with_end(s.end())
+            }
             _ => out.push(s),
         }
     }
