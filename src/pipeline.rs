@@ -119,7 +119,7 @@ pub fn compile_unless(
             let picked = within(deadline, move || {
                 corners::pick(&worker_model, &corner_options)
             });
-            out.model = Some(Arc::try_unwrap(model).unwrap_or_else(|m| (*m).clone()));
+            out.model = Some(sole(model));
             picked
         }
         None => {
@@ -149,6 +149,7 @@ pub fn compile_unless(
         // Only freeing memory: a panic there would have nothing to report. Waited for here so
         // that the interval stage, run now or by [`assign_intervals`], starts with it freed.
         let _ = thread.join();
+        give_back_freed_memory();
     }
     if until < Stage::Intervals {
         return finish(out);
@@ -158,6 +159,28 @@ pub fn compile_unless(
     }
     assign_intervals(&mut out, options, &mut |_| {});
     finish(out)
+}
+
+/// Hand the pages of freed memory back to the system, after a large syntax tree was dropped.
+///
+/// glibc keeps freed memory in the arena of the thread that allocated it: the tree (60 MB at
+/// 100,000 curves) was built on the main thread and the parser's workers, while the interval
+/// stage allocates on a thread of its own, so without this the tree's pages stayed resident
+/// beside everything the interval stage allocates (measured: 30 MB of `meshc check`'s peak RSS
+/// on the 100k-curve grid). `malloc_trim` has been in glibc since 2.8 (2008); elsewhere the
+/// system allocator behaves differently and nothing is done.
+fn give_back_freed_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    {
+        extern "C" {
+            fn malloc_trim(pad: usize) -> std::os::raw::c_int;
+        }
+        // SAFETY: `malloc_trim` only returns free pages of glibc's own arenas to the kernel;
+        // it takes no pointer and touches no memory in use.
+        unsafe {
+            malloc_trim(0);
+        }
+    }
 }
 
 /// The interval stage, on a run that [`compile`] stopped after corners (it is what `compile`
@@ -186,16 +209,23 @@ pub fn assign_intervals(
         .deadline
         .or_else(|| intervals.time_limit.map(|t| Instant::now() + t));
     let Some(deadline) = options.intervals.deadline else {
-        let (Some(model), Some(corners)) = (&out.model, &mut out.corners) else {
+        let (Some(model), Some(picked)) = (&out.model, out.corners.take()) else {
             return 0;
         };
-        return rounds(model, corners, &options, early).record(out);
+        let mut corners = Arc::new(picked);
+        let done = rounds(model, &mut corners, &options, early);
+        out.corners = Some(sole(corners));
+        return done.record(out);
     };
     let model = Arc::new(out.model.take().expect("checked above"));
-    let mut corners = out.corners.clone().expect("checked above");
+    // The corners as picked, shared with the worker: they are what an abandoned stage leaves,
+    // and the worker copies them only if a round changes them (a copy up front was 11 MB at
+    // 100,000 curves, made on every run).
+    let picked = Arc::new(out.corners.take().expect("checked above"));
+    let mut corners = Arc::clone(&picked);
     enum Message {
         Early(Diagnostic),
-        Done(corners::Corners, Rounds),
+        Done(Arc<corners::Corners>, Rounds),
     }
     let (tx, rx) = mpsc::channel();
     let worker_model = Arc::clone(&model);
@@ -215,12 +245,15 @@ pub fn assign_intervals(
             let _ = tx.send(Message::Done(corners, done));
         });
     let Ok(worker) = worker else {
-        // No thread: the stage runs here, its deadlines still hold where they are checked.
-        let corners = out.corners.as_mut().expect("checked above");
-        let done = rounds(&model, corners, &options, early);
-        out.model = Some(Arc::try_unwrap(model).unwrap_or_else(|m| (*m).clone()));
+        // No thread (the worker's handle went with its closure): the stage runs here, its
+        // deadlines still hold where they are checked.
+        let mut corners = picked;
+        let done = rounds(&model, &mut corners, &options, early);
+        out.corners = Some(sole(corners));
+        out.model = Some(sole(model));
         return done.record(out);
     };
+    let mut picked = Some(picked);
     let give_up = deadline + DEADLINE_GRACE;
     let mut seen = Vec::new();
     let result = loop {
@@ -230,7 +263,9 @@ pub fn assign_intervals(
                 seen.push(d);
             }
             Ok(Message::Done(c, done)) => {
-                out.corners = Some(c);
+                // This handle first, so that the worker's is the only one left.
+                drop(picked.take());
+                out.corners = Some(sole(c));
                 break Some(done);
             }
             Err(mpsc::RecvTimeoutError::Timeout) => break None,
@@ -244,7 +279,10 @@ pub fn assign_intervals(
         }
     };
     // The worker dropped its handle on the model if it finished; else it is abandoned with it.
-    out.model = Some(Arc::try_unwrap(model).unwrap_or_else(|m| (*m).clone()));
+    out.model = Some(sole(model));
+    if let Some(picked) = picked {
+        out.corners = Some(sole(picked));
+    }
     match result {
         Some(done) => done.record(out),
         None => {
@@ -263,6 +301,12 @@ pub fn assign_intervals(
             early
         }
     }
+}
+
+/// What `shared` holds: moved out when this is the last handle, else copied (a worker abandoned
+/// at the deadline still holds one).
+fn sole<T: Clone>(shared: Arc<T>) -> T {
+    Arc::try_unwrap(shared).unwrap_or_else(|still_shared| (*still_shared).clone())
 }
 
 /// `work` on a thread of its own, abandoned if it has not finished [`DEADLINE_GRACE`] after
@@ -319,9 +363,12 @@ impl Rounds {
 
 /// The interval stage with `auto`'s rounds of choosing again, each solving the model anew,
 /// until `options.intervals.deadline` if there is one.
+///
+/// `corners` are copied only when a round changes them (`Arc::make_mut`): the caller may hold
+/// the corners as picked, and most models never choose again.
 fn rounds(
     model: &model::Model,
-    corners: &mut corners::Corners,
+    corners: &mut Arc<corners::Corners>,
     options: &Options,
     early: &mut dyn FnMut(&Diagnostic),
 ) -> Rounds {
@@ -355,7 +402,11 @@ fn rounds(
     // A model that solved with a folding map is never traded for one that does not solve.
     // Every round shares the deadline: one that ran out leaves no round to start.
     let mut revisits = corners::revisit::Revisits::default();
-    let mut solved: Option<(corners::Corners, intervals::Assignment, Vec<Diagnostic>)> = None;
+    let mut solved: Option<(
+        Arc<corners::Corners>,
+        intervals::Assignment,
+        Vec<Diagnostic>,
+    )> = None;
     let mut out_of_time = false;
     for round in 1..=corners::MAX_ROUNDS {
         if deadline.is_some_and(|d| Instant::now() >= d) {
@@ -368,7 +419,7 @@ fn rounds(
                 corners::revisit::choose_again(
                     model,
                     &options.corners,
-                    corners,
+                    Arc::make_mut(corners),
                     &core,
                     &mut revisits,
                 )
@@ -387,7 +438,8 @@ fn rounds(
                 if folds.is_empty() {
                     break;
                 }
-                solved = Some((corners.clone(), a.clone(), diags.clone()));
+                solved = Some((Arc::clone(corners), a.clone(), diags.clone()));
+                let corners = Arc::make_mut(corners);
                 corners::revisit::unfold(model, &options.corners, corners, &folds, &mut revisits)
             }
         };

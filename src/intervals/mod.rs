@@ -504,7 +504,7 @@ fn in_parallel(items: &[usize], work: impl Fn(usize) -> bool + Sync) -> bool {
 /// Run the worker, on this thread or (with a deadline) on one that is abandoned when time is
 /// up; returns what it found and whether it finished.
 fn run(
-    problem: &Problem,
+    problem: &Arc<Problem>,
     blocks: &[Block],
     direct: &[Start],
     settings: exact::Settings,
@@ -524,15 +524,14 @@ fn run(
         solve_blocks(problem, blocks, direct, settings, &progress, observer);
         return progress.into_inner().unwrap_or_else(|e| e.into_inner());
     };
-    // The worker may outlive this call (it is abandoned at the deadline), so it owns copies.
-    let (problem, blocks, direct) = (problem.clone(), blocks.to_vec(), direct.to_vec());
+    // The worker may outlive this call (it is abandoned at the deadline), so it holds the
+    // problem too (shared: a copy was 40 MB at 100,000 curves) and owns copies of the rest.
     let progress = Arc::new(Mutex::new(fresh()));
     let (done_tx, done_rx) = std::sync::mpsc::channel();
     let worker_progress = Arc::clone(&progress);
-    let problem = Arc::new(problem);
-    let worker_problem = Arc::clone(&problem);
-    let worker_blocks = blocks.clone();
-    let worker_direct = direct.clone();
+    let worker_problem = Arc::clone(problem);
+    let worker_blocks = blocks.to_vec();
+    let worker_direct = direct.to_vec();
     let worker_observer = observer.clone();
     let spawned = std::thread::Builder::new()
         .name("meshc-intervals".into())
@@ -548,7 +547,7 @@ fn run(
             let _ = done_tx.send(());
         });
     if spawned.is_err() {
-        solve_blocks(&problem, &blocks, &direct, settings, &progress, observer);
+        solve_blocks(problem, blocks, direct, settings, &progress, observer);
     } else {
         let left = deadline.saturating_duration_since(Instant::now());
         let _ = done_rx.recv_timeout(left);
@@ -655,7 +654,8 @@ pub fn assign_reusing(
     observer: &Observer,
 ) -> (Option<Assignment>, Vec<Diagnostic>) {
     let started = Instant::now();
-    let problem = assemble::assemble(model, corners);
+    // Shared with the search's worker thread, which may outlive this call.
+    let problem = Arc::new(assemble::assemble(model, corners));
     let mut diagnostics = Vec::new();
     let failing = problem.failing_constant_rows();
     if !failing.is_empty() {
