@@ -167,8 +167,8 @@ pub fn compile_unless(
 /// 100,000 curves) was built on the main thread and the parser's workers, while the interval
 /// stage allocates on a thread of its own, so without this the tree's pages stayed resident
 /// beside everything the interval stage allocates (measured: 30 MB of `meshc check`'s peak RSS
-/// on the 100k-curve grid). `malloc_trim` has been in glibc since 2.8 (2008); elsewhere the
-/// system allocator behaves differently and nothing is done.
+/// on the 100k-curve grid). `malloc_trim` has been in glibc since 2.8 (2008); elsewhere
+/// nothing is done.
 fn give_back_freed_memory() {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
     {
