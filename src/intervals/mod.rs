@@ -736,38 +736,11 @@ pub fn assign_answering(
     let started = Instant::now();
     // Shared with the search's worker thread, which may outlive this call.
     let problem = Arc::new(assemble::assemble(model, corners));
-    let mut diagnostics = Vec::new();
     let failing = problem.failing_constant_rows();
     if !failing.is_empty() {
-        let infeasible_surfaces = scheme_surfaces(&problem, failing.iter().copied());
-        for r in failing {
-            let span = problem.rows[r]
-                .origin
-                .spans
-                .first()
-                .copied()
-                .unwrap_or_default();
-            let d = Diagnostic::at(
-                Code::E0501,
-                "this constraint can never hold",
-                span,
-                "no curve values can change it",
-            );
-            let written = match problem.rows[r].origin.cause {
-                problem::Cause::Constrain { index } => model.constraints.get(index),
-                _ => None,
-            };
-            diagnostics.push(match written {
-                Some(c) => d.with_fix(crate::model::fixes::remove_constraint(model, c)),
-                None => d.with_help("remove the constraint or correct its constants"),
-            });
-        }
-        return Answer {
-            assignment: None,
-            diagnostics,
-            infeasible_surfaces,
-        };
+        return constant_rows_fail(model, &problem, &failing);
     }
+    let mut diagnostics = Vec::new();
     let blocks = problem.blocks();
     let soft_in = |b: &Block| problem.soft_curves(b);
     let deadline = options
@@ -890,6 +863,39 @@ pub fn assign_answering(
         diagnostics,
         observer,
     )
+}
+
+/// No assignment because rows without variables left fail (`0 = 3`, a `constrain` whose
+/// curves are all fixed): E0501 on each, with the surfaces whose layouts wrote them.
+fn constant_rows_fail(model: &Model, problem: &Problem, failing: &[usize]) -> Answer {
+    let mut diagnostics = Vec::new();
+    for &r in failing {
+        let span = problem.rows[r]
+            .origin
+            .spans
+            .first()
+            .copied()
+            .unwrap_or_default();
+        let d = Diagnostic::at(
+            Code::E0501,
+            "this constraint can never hold",
+            span,
+            "no curve values can change it",
+        );
+        let written = match problem.rows[r].origin.cause {
+            problem::Cause::Constrain { index } => model.constraints.get(index),
+            _ => None,
+        };
+        diagnostics.push(match written {
+            Some(c) => d.with_fix(crate::model::fixes::remove_constraint(model, c)),
+            None => d.with_help("remove the constraint or correct its constants"),
+        });
+    }
+    Answer {
+        assignment: None,
+        diagnostics,
+        infeasible_surfaces: scheme_surfaces(problem, failing.iter().copied()),
+    }
 }
 
 /// What the direct methods make of one block (see [`exact::settle`]).
