@@ -1220,15 +1220,9 @@ fn group_names(model: &Model, problem: &Problem, block: &Block) -> GroupNames {
 
 fn surface_of(cause: &Cause) -> Option<SurfaceId> {
     match cause {
-        Cause::MapOpposite { surface, .. }
-        | Cause::TriangleParity { surface }
-        | Cause::TriangleInequality { surface, .. }
-        | Cause::PaveParity { surface }
-        | Cause::PaveLoopMinimum { surface, .. }
-        | Cause::PaveDiskMinimum { surface }
-        | Cause::SubmapOpposite { surface, .. }
-        | Cause::HexableEven { surface, .. } => Some(*surface),
-        _ => None,
+        // Not written by the surface's layout, but met there: the group includes it.
+        Cause::HexableEven { surface, .. } => Some(*surface),
+        _ => cause.scheme_surface(),
     }
 }
 
