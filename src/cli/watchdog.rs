@@ -11,8 +11,8 @@ use crate::{diagnostic, emit, intervals};
 use std::io::Write;
 
 /// After `--time-limit` seconds and [`Watchdog::GRACE`], `meshc solve` ends with E0502 (exit 4)
-/// whatever stage it is in: the interval stage stops at its deadline, but parsing and corner
-/// picking on a huge model, and the direct methods, are not interrupted. Whichever comes first
+/// whatever stage it is in: the interval stage (its direct methods included) stops at its
+/// deadline, but parsing on a huge model is not interrupted. Whichever comes first
 /// claims the output, the watchdog or the command's result, so the two never mix.
 pub(super) struct Watchdog {
     claimed: std::sync::Arc<std::sync::atomic::AtomicBool>,
