@@ -224,6 +224,18 @@ struct Pieces {
 type Piece = (usize, i64);
 
 impl Pieces {
+    /// Per real variable: whether it is a piece of one of `pieces`.
+    fn flags(pieces: &[Pieces], real: usize) -> Vec<bool> {
+        let mut is_piece = vec![false; real];
+        for (k, _) in pieces
+            .iter()
+            .flat_map(|p| p.rows.iter().flat_map(|(a, b)| a.iter().chain(b)))
+        {
+            is_piece[*k] = true;
+        }
+        is_piece
+    }
+
     /// The least half count: every row's two sides at least their pieces' lower bounds.
     fn min_half(&self) -> i64 {
         let least = |side: &[Piece]| side.iter().map(|p| p.1).sum::<i64>();
@@ -468,7 +480,7 @@ fn graph(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Option<G
     };
     for r in parity_rows {
         let row = &problem.rows[r];
-        let mut terms = local_terms(r)?;
+        let terms = local_terms(r)?;
         nodes.origin = vec![r];
         match row.origin.cause {
             Cause::TriangleParity { surface } => {
@@ -489,50 +501,21 @@ fn graph(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Option<G
                 continue;
             }
             Cause::PaveParity { surface } => {
-                let mut min_s = -CAP;
                 let minima = pave_minima.remove(&surface.0).unwrap_or_default();
                 nodes.origin.extend(&minima);
-                for m in minima {
-                    let mrow = &problem.rows[m];
-                    let mterms = local_terms(m)?;
-                    if mterms.iter().any(|&(c, _)| c != 1) {
-                        return None;
-                    }
-                    let least: i64 = mterms
-                        .iter()
-                        .map(|&(_, k)| problem.variable(block.variables[k]).range().0)
-                        .sum();
-                    if least >= mrow.constant {
-                        // Met by the curves' own lower bounds (a hole of three or more
-                        // curves): no node, so a walk from the hole's curve reaches the parity
-                        // node's turn in one step, where the refined graph prices it exactly.
-                        continue;
-                    }
-                    if mterms == terms {
-                        // Σ = c + 2s ≥ m  ⇔  s ≥ ⌈(m − c) / 2⌉.
-                        min_s = min_s.max((mrow.constant - row.constant + 1).div_euclid(2));
-                        continue;
-                    }
-                    // A loop of several: its curves leave the parity node for a total t ≥ m.
-                    let before = terms.len();
-                    terms.retain(|t| !mterms.contains(t));
-                    if before - terms.len() != mterms.len() {
-                        return None;
-                    }
-                    let t = new_var(&mut added, mrow.constant, Start::Total);
-                    let mut loop_terms = mterms;
-                    loop_terms.push((-1, t));
-                    nodes.push(loop_terms, 0);
-                    terms.push((1, t));
-                }
-                parity_node(
+                let pave = PaveRows {
+                    parity: r,
+                    minima: &minima,
+                };
+                pave.node(
+                    problem,
+                    block,
+                    &local_terms,
                     &mut nodes,
                     &mut added,
                     &mut new_var,
                     terms,
-                    row.constant,
-                    min_s,
-                );
+                )?;
             }
             _ => parity_node(
                 &mut nodes,
@@ -547,6 +530,32 @@ fn graph(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Option<G
     if !pave_minima.is_empty() || !triangle_sides.is_empty() {
         return None; // minima or inequalities without their parity row: not a scheme's rows
     }
+    let ends = edge_ends(&nodes, &added, real)?;
+    let (lo, hi, goals) = variable_ranges(problem, block, objective, &added)?;
+    let is_piece = Pieces::flags(&pieces, real);
+    let node_count = nodes.terms.len();
+    let (at, grounded) = ends_at_nodes(&ends, node_count);
+    Some(Graph {
+        nodes: node_count,
+        constant: nodes.constant,
+        ends,
+        lo,
+        hi,
+        goals,
+        real,
+        rows: nodes.rows,
+        start: added.start,
+        at,
+        grounded,
+        is_piece,
+        pieces,
+        budget: Budget::work(),
+    })
+}
+
+/// Every variable's ends in the graph: the nodes whose rows hold it (a slack: its own node's
+/// loop). `None` when a variable is in three rows, or a slack elsewhere than its node.
+fn edge_ends(nodes: &NodeRows, added: &Added, real: usize) -> Option<Vec<Ends>> {
     let total = real + added.lo.len();
     let mut incidence: Vec<Vec<(usize, i64)>> = vec![Vec::new(); total];
     for (node, terms) in nodes.terms.iter().enumerate() {
@@ -572,6 +581,46 @@ fn graph(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Option<G
             _ => return None,
         });
     }
+    Some(ends)
+}
+
+/// Per node, the `(variable, coefficient)` of every edge end there (a slack: −2), and the
+/// variables with one end (the ground's arcs).
+#[allow(clippy::type_complexity)] // the graph's two adjacency lists, named by the caller
+fn ends_at_nodes(ends: &[Ends], nodes: usize) -> (Vec<Vec<(usize, i64)>>, Vec<usize>) {
+    let mut at = vec![Vec::new(); nodes];
+    let mut grounded = Vec::new();
+    for (k, e) in ends.iter().enumerate() {
+        match *e {
+            Ends::Loose => {}
+            Ends::One(a, c) => {
+                at[a].push((k, c));
+                grounded.push(k);
+            }
+            Ends::Two((a, ca), (b, cb)) => {
+                at[a].push((k, ca));
+                at[b].push((k, cb));
+            }
+            Ends::Slack(a) => at[a].push((k, -2)),
+        }
+    }
+    (at, grounded)
+}
+
+/// Per-unit bounds and goals of the block's variables, then the added ones (free above their
+/// least value, no goal). `None` when the ratio objective meets a soft curve that may be 0.
+#[allow(clippy::type_complexity)] // three parallel columns, named where they are used
+fn variable_ranges(
+    problem: &Problem,
+    block: &Block,
+    objective: ObjectiveKind,
+    added: &Added,
+) -> Option<(
+    Vec<i64>,
+    Vec<i64>,
+    Vec<Option<(num_rational::BigRational, f64)>>,
+)> {
+    let total = block.variables.len() + added.lo.len();
     let mut lo = Vec::with_capacity(total);
     let mut hi = Vec::with_capacity(total);
     let mut goals = Vec::with_capacity(total);
@@ -591,46 +640,69 @@ fn graph(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Option<G
         hi.push(CAP);
         goals.push(None);
     }
-    let mut is_piece = vec![false; real];
-    for (k, _) in pieces
-        .iter()
-        .flat_map(|p| p.rows.iter().flat_map(|(a, b)| a.iter().chain(b)))
-    {
-        is_piece[*k] = true;
-    }
-    let node_count = nodes.terms.len();
-    let mut at = vec![Vec::new(); node_count];
-    let mut grounded = Vec::new();
-    for (k, e) in ends.iter().enumerate() {
-        match *e {
-            Ends::Loose => {}
-            Ends::One(a, c) => {
-                at[a].push((k, c));
-                grounded.push(k);
+    Some((lo, hi, goals))
+}
+
+/// A pave's parity row and its minima ("at least 4 in all", "loop k at least 3").
+struct PaveRows<'a> {
+    parity: usize,
+    minima: &'a [usize],
+}
+
+impl PaveRows<'_> {
+    /// The pave's parity node over `terms` (the parity row's, local), with its minima: a
+    /// minimum over all of it bounds the slack, one over a loop of several curves takes them
+    /// out for a loop total `t ≥ m` of its own, one the curves' lower bounds already meet adds
+    /// nothing. `None` when a minimum is not of those shapes.
+    #[allow(clippy::too_many_arguments)] // the graph under construction, passed through once
+    fn node(
+        &self,
+        problem: &Problem,
+        block: &Block,
+        local_terms: &dyn Fn(usize) -> Option<Vec<(i64, usize)>>,
+        nodes: &mut NodeRows,
+        added: &mut Added,
+        new_var: &mut impl FnMut(&mut Added, i64, Start) -> usize,
+        mut terms: Vec<(i64, usize)>,
+    ) -> Option<()> {
+        let row = &problem.rows[self.parity];
+        let mut min_s = -CAP;
+        for &m in self.minima {
+            let mrow = &problem.rows[m];
+            let mterms = local_terms(m)?;
+            if mterms.iter().any(|&(c, _)| c != 1) {
+                return None;
             }
-            Ends::Two((a, ca), (b, cb)) => {
-                at[a].push((k, ca));
-                at[b].push((k, cb));
+            let least: i64 = mterms
+                .iter()
+                .map(|&(_, k)| problem.variable(block.variables[k]).range().0)
+                .sum();
+            if least >= mrow.constant {
+                // Met by the curves' own lower bounds (a hole of three or more curves): no
+                // node, so a walk from the hole's curve reaches the parity node's turn in one
+                // step, where the refined graph prices it exactly.
+                continue;
             }
-            Ends::Slack(a) => at[a].push((k, -2)),
+            if mterms == terms {
+                // Σ = c + 2s ≥ m  ⇔  s ≥ ⌈(m − c) / 2⌉.
+                min_s = min_s.max((mrow.constant - row.constant + 1).div_euclid(2));
+                continue;
+            }
+            // A loop of several: its curves leave the parity node for a total t ≥ m.
+            let before = terms.len();
+            terms.retain(|t| !mterms.contains(t));
+            if before - terms.len() != mterms.len() {
+                return None;
+            }
+            let t = new_var(added, mrow.constant, Start::Total);
+            let mut loop_terms = mterms;
+            loop_terms.push((-1, t));
+            nodes.push(loop_terms, 0);
+            terms.push((1, t));
         }
+        parity_node(nodes, added, new_var, terms, row.constant, min_s);
+        Some(())
     }
-    Some(Graph {
-        nodes: node_count,
-        constant: nodes.constant,
-        ends,
-        lo,
-        hi,
-        goals,
-        real,
-        rows: nodes.rows,
-        start: added.start,
-        at,
-        grounded,
-        is_piece,
-        pieces,
-        budget: Budget::work(),
-    })
 }
 
 /// A parity node `Σ terms − 2s = constant`, `s ≥ min_s`.
@@ -1164,6 +1236,90 @@ struct Refined {
     arcs: Vec<RefinedArc>,
 }
 
+/// The arcs of parity node `v`'s turns (its slack `slack` stepped, both signs): from the turn
+/// state of each end into the chains of the other sign, out by the same end again at its
+/// second unit, and the chains' arcs out by every other end (see [`Refined`]). `turn(v, sign,
+/// part, end)` numbers the states; `into` adds an arc into a state of `D` with its twin.
+#[allow(clippy::type_complexity)] // the two numbering and arc-adding rules of `Refined::new`
+fn parity_turns(
+    g: &Graph,
+    x: &[i64],
+    (v, slack): (usize, usize),
+    turn: &dyn Fn(usize, usize, usize, usize) -> usize,
+    into: &dyn Fn(&mut Vec<RefinedArc>, usize, usize, usize, i64, i64, Option<(usize, i64)>),
+    arcs: &mut Vec<RefinedArc>,
+) {
+    let d = g.at[v].len();
+    for t in 0..2 {
+        let tau: i64 = if t == 0 { 1 } else { -1 };
+        // Turning (v, τ) into (v, −τ) steps the slack by τ.
+        if !g.within(slack, x[slack] + tau) {
+            continue;
+        }
+        // Leaving (v, −τ) by end j: its step and the state it leads to.
+        let leave = |j: usize| -> Option<(usize, i64, usize)> {
+            let (k, a) = g.at[v][j];
+            if k == slack {
+                return None;
+            }
+            let delta = tau * a; // cancels −τ at v
+            let to = match g.ends[k] {
+                Ends::One(..) => g.ground(),
+                Ends::Two((p, _), (q, cq)) if p == v => Graph::state(q, cq * delta),
+                Ends::Two((p, cp), _) => Graph::state(p, cp * delta),
+                _ => return None,
+            };
+            Some((k, delta, to))
+        };
+        for i in 0..d {
+            let f = turn(v, t, 0, i);
+            let slack_step = Some((slack, tau));
+            for (j, part) in [(i.wrapping_sub(1), 1), (i + 1, 2)] {
+                if j < d {
+                    arcs.push(RefinedArc {
+                        from: f,
+                        to: turn(v, t ^ 1, part, j),
+                        cost: Cost::default(),
+                        steps: [slack_step, None],
+                    });
+                }
+            }
+            // Out by the end it came in by: the second unit of the same step.
+            if let Some((k, delta, to)) = leave(i) {
+                if g.within(k, x[k] + 2 * delta) {
+                    into(arcs, f, to, k, delta, delta, slack_step);
+                }
+            }
+        }
+        // The chains of (v, −τ): states of sign t ^ 1 hold the ends to leave by.
+        for j in 0..d {
+            let (p, q) = (turn(v, t ^ 1, 1, j), turn(v, t ^ 1, 2, j));
+            if j > 0 {
+                arcs.push(RefinedArc {
+                    from: p,
+                    to: turn(v, t ^ 1, 1, j - 1),
+                    cost: Cost::default(),
+                    steps: [None, None],
+                });
+            }
+            if j + 1 < d {
+                arcs.push(RefinedArc {
+                    from: q,
+                    to: turn(v, t ^ 1, 2, j + 1),
+                    cost: Cost::default(),
+                    steps: [None, None],
+                });
+            }
+            if let Some((k, delta, to)) = leave(j) {
+                if g.within(k, x[k] + delta) {
+                    into(arcs, p, to, k, delta, 0, None);
+                    into(arcs, q, to, k, delta, 0, None);
+                }
+            }
+        }
+    }
+}
+
 impl Refined {
     fn new(g: &Graph, objective: ObjectiveKind, x: &[i64]) -> Refined {
         let ranks: Ranks<5> = ranks(&g.goals, objective, x);
@@ -1257,75 +1413,8 @@ impl Refined {
         }
         // Turns at parity nodes.
         for (v, slack) in slack_at.iter().enumerate() {
-            let Some(slack) = *slack else { continue };
-            let d = g.at[v].len();
-            for t in 0..2 {
-                let tau: i64 = if t == 0 { 1 } else { -1 };
-                // Turning (v, τ) into (v, −τ) steps the slack by τ.
-                if !g.within(slack, x[slack] + tau) {
-                    continue;
-                }
-                // Leaving (v, −τ) by end j: its step and the state it leads to.
-                let leave = |j: usize| -> Option<(usize, i64, usize)> {
-                    let (k, a) = g.at[v][j];
-                    if k == slack {
-                        return None;
-                    }
-                    let delta = tau * a; // cancels −τ at v
-                    let to = match g.ends[k] {
-                        Ends::One(..) => g.ground(),
-                        Ends::Two((p, _), (q, cq)) if p == v => Graph::state(q, cq * delta),
-                        Ends::Two((p, cp), _) => Graph::state(p, cp * delta),
-                        _ => return None,
-                    };
-                    Some((k, delta, to))
-                };
-                for i in 0..d {
-                    let f = turn(v, t, 0, i);
-                    let slack_step = Some((slack, tau));
-                    for (j, part) in [(i.wrapping_sub(1), 1), (i + 1, 2)] {
-                        if j < d {
-                            arcs.push(RefinedArc {
-                                from: f,
-                                to: turn(v, t ^ 1, part, j),
-                                cost: Cost::default(),
-                                steps: [slack_step, None],
-                            });
-                        }
-                    }
-                    // Out by the end it came in by: the second unit of the same step.
-                    if let Some((k, delta, to)) = leave(i) {
-                        if g.within(k, x[k] + 2 * delta) {
-                            into(&mut arcs, f, to, k, delta, delta, slack_step);
-                        }
-                    }
-                }
-                // The chains of (v, −τ): states of sign t ^ 1 hold the ends to leave by.
-                for j in 0..d {
-                    let (p, q) = (turn(v, t ^ 1, 1, j), turn(v, t ^ 1, 2, j));
-                    if j > 0 {
-                        arcs.push(RefinedArc {
-                            from: p,
-                            to: turn(v, t ^ 1, 1, j - 1),
-                            cost: Cost::default(),
-                            steps: [None, None],
-                        });
-                    }
-                    if j + 1 < d {
-                        arcs.push(RefinedArc {
-                            from: q,
-                            to: turn(v, t ^ 1, 2, j + 1),
-                            cost: Cost::default(),
-                            steps: [None, None],
-                        });
-                    }
-                    if let Some((k, delta, to)) = leave(j) {
-                        if g.within(k, x[k] + delta) {
-                            into(&mut arcs, p, to, k, delta, 0, None);
-                            into(&mut arcs, q, to, k, delta, 0, None);
-                        }
-                    }
-                }
+            if let Some(slack) = *slack {
+                parity_turns(g, x, (v, slack), &turn, &into, &mut arcs);
             }
         }
         // Turns at the ground: in by one step, out by any other, or by the same step again.

@@ -20,9 +20,6 @@
 //! warning that it may take long.
 
 pub mod assemble;
-// Its two longest functions are being reworked with the exact solver (the interval issue) and
-// are split there; until then this module alone is not held to the 150-line limit.
-#[allow(clippy::too_many_lines)]
 mod bidirected;
 pub mod certificate;
 mod chain;
