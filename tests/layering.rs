@@ -7,7 +7,9 @@
 //! of the longest module prefix of the imported path. A `pub use` of a module's own descendant
 //! (a folder's `mod.rs` re-exporting its files) is the module's front door, not a dependency,
 //! so it makes no edge; nor do the `use` lines of inline modules (unit tests), which are
-//! indented.
+//! indented. Paths written inline in code (`crate::a::b::f(..)`, `super::x::T`) make edges
+//! too, up to the file's inline test module (comments and doc links do not). Files that are
+//! unit tests (`#[cfg(test)] mod tests;`) make no edges, like inline test modules.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -134,6 +136,64 @@ fn use_items(text: &str) -> Vec<(bool, String)> {
     items
 }
 
+/// Every `crate::…`, `super::…` or `self::…` path written inline in the code of `text` (not in
+/// comments), up to its inline test module: the paths `use` lines do not show.
+fn inline_paths(text: &str) -> Vec<String> {
+    let mut paths = Vec::new();
+    let mut lines = text.lines().peekable();
+    while let Some(line) = lines.next() {
+        // An inline test module ends the code (a test file's `mod tests;` does not).
+        if line.starts_with("#[cfg(test)]") && lines.peek().is_some_and(|l| l.ends_with('{')) {
+            break;
+        }
+        let code = line.split("//").next().unwrap_or("");
+        if code.trim_start().starts_with("use ") || code.contains(" use ") {
+            continue; // the `use` items, read whole by `use_items`
+        }
+        for root in ["crate::", "super::", "self::"] {
+            let mut from = 0;
+            while let Some(at) = code[from..].find(root) {
+                let start = from + at;
+                from = start + root.len();
+                let before = code[..start].chars().next_back();
+                if before.is_some_and(|c| c.is_alphanumeric() || c == '_' || c == ':') {
+                    continue; // part of a longer path or name
+                }
+                let path: String = code[start..]
+                    .chars()
+                    .take_while(|c| c.is_alphanumeric() || *c == '_' || *c == ':')
+                    .collect();
+                paths.push(path.trim_end_matches(':').to_string());
+            }
+        }
+    }
+    paths
+}
+
+/// The files that are unit tests: declared `mod name;` right under `#[cfg(test)]`.
+fn test_modules(src: &Path, files: &[PathBuf]) -> BTreeSet<String> {
+    let mut out = BTreeSet::new();
+    for file in files {
+        let module = module_of(src, file);
+        let text = std::fs::read_to_string(file).expect("source readable");
+        let mut lines = text.lines().peekable();
+        while let Some(line) = lines.next() {
+            if line.trim() != "#[cfg(test)]" {
+                continue;
+            }
+            let Some(next) = lines.peek() else { break };
+            let declared = next.trim().trim_start_matches("pub(crate) ");
+            if let Some(name) = declared
+                .strip_prefix("mod ")
+                .and_then(|r| r.strip_suffix(';'))
+            {
+                out.insert(format!("{module}::{name}"));
+            }
+        }
+    }
+    out
+}
+
 struct Graph {
     modules: BTreeSet<String>,
     edges: BTreeMap<String, BTreeSet<String>>,
@@ -145,12 +205,20 @@ fn graph() -> Graph {
     rust_files(&src, &mut files);
     files.retain(|f| !f.ends_with("main.rs"));
     let modules: BTreeSet<String> = files.iter().map(|f| module_of(&src, f)).collect();
+    let test_only = test_modules(&src, &files);
     let mut edges: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
     for file in &files {
         let module = module_of(&src, file);
+        if test_only.contains(&module) {
+            continue; // unit tests may use any stage, like the inline ones
+        }
         let text = std::fs::read_to_string(file).expect("source readable");
-        for (public, tree) in use_items(&text) {
-            for path in expand(&tree) {
+        let used = use_items(&text)
+            .into_iter()
+            .flat_map(|(public, tree)| expand(&tree).into_iter().map(move |p| (public, p)));
+        let inline = inline_paths(&text).into_iter().map(|p| (false, p));
+        {
+            for (public, path) in used.chain(inline) {
                 let mut segments: Vec<&str> = path.split("::").collect();
                 let mut full: Vec<&str> = match segments.first() {
                     Some(&"crate") => Vec::new(),
@@ -255,6 +323,10 @@ fn no_file_imports_a_file_that_imports_it_back() {
     assert!(
         g.edges["crate::syntax::parser"].contains("crate::syntax::errors"),
         "the graph sees `use super::…` lines"
+    );
+    assert!(
+        g.edges["crate::intervals"].contains("crate::model::fixes"),
+        "the graph sees paths written inline (`crate::model::fixes::remove_constraint`)"
     );
     let found = cycles(&g);
     assert!(found.is_empty(), "import cycles between files: {found:#?}");

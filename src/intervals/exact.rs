@@ -194,6 +194,7 @@ pub fn settle_until(
     use Settlement::{Exact, Unproven};
     let budget = |limit| network::Budget { limit, deadline };
     let late = || deadline.is_some_and(|d| Instant::now() >= d);
+    let sub_blocks = |p: &Problem, b: &Block| direct_solution(p, b, objective);
     if let Some(a) = chain::solve(problem, block, objective) {
         return Some(Exact(Method::Chain, a));
     }
@@ -237,18 +238,20 @@ pub fn settle_until(
             if late() {
                 return Some(Unproven(Method::Bidirected, x, Level::best(objective)));
             }
-            return Some(match relax::optimum_or_bound(problem, block, objective) {
-                Some(Ok(y)) => Exact(Method::Relaxation, Some(y)),
-                Some(Err(bound)) => Unproven(Method::Bidirected, x, bound),
-                None => Unproven(Method::Bidirected, x, Level::best(objective)),
-            });
+            return Some(
+                match relax::optimum_or_bound(problem, block, objective, &sub_blocks) {
+                    Some(Ok(y)) => Exact(Method::Relaxation, Some(y)),
+                    Some(Err(bound)) => Unproven(Method::Bidirected, x, bound),
+                    None => Unproven(Method::Bidirected, x, Level::best(objective)),
+                },
+            );
         }
         Some(bidirected::Outcome::Unproven) | None => {}
     }
     if late() {
         return None; // the general path, under the same deadline, says what it finds
     }
-    relax::solve(problem, block, objective).map(|r| match r.exact {
+    relax::solve(problem, block, objective, &sub_blocks).map(|r| match r.exact {
         true => Exact(Method::Relaxation, Some(r.values)),
         false => Unproven(Method::Relaxation, r.values, r.bound),
     })

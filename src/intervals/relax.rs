@@ -63,7 +63,17 @@ struct Relaxation {
     bound: Level,
 }
 
-fn relaxation(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Option<Relaxation> {
+/// How the relaxation's sub-blocks are settled: the direct methods of [`super::exact`] (`Some`
+/// of their answer, `None` when none proves it), passed in by the caller so that this file and
+/// the dispatcher that calls it do not import each other.
+pub(crate) type SubBlocks<'a> = &'a dyn Fn(&Problem, &Block) -> Option<Option<Vec<i64>>>;
+
+fn relaxation(
+    problem: &Problem,
+    block: &Block,
+    objective: ObjectiveKind,
+    settle: SubBlocks,
+) -> Option<Relaxation> {
     let n = block.variables.len();
     // The relaxation: the block's variables with only its equality rows.
     let (equalities, dropped): (Vec<usize>, Vec<usize>) = block
@@ -77,7 +87,7 @@ fn relaxation(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Opt
     let subs = relaxed.blocks();
     let mut x = vec![0i64; n];
     for sub in &subs {
-        let (_, answer) = super::exact::direct_method(&relaxed, sub, objective)?;
+        let answer = settle(&relaxed, sub)?;
         let values = answer?; // an infeasible relaxation: leave it to the general path
         for (k, id) in sub.variables.iter().enumerate() {
             x[id.0] = values[k];
@@ -108,8 +118,9 @@ pub(crate) fn optimum_or_bound(
     problem: &Problem,
     block: &Block,
     objective: ObjectiveKind,
+    settle: SubBlocks,
 ) -> Option<Result<Vec<i64>, Level>> {
-    let r = relaxation(problem, block, objective)?;
+    let r = relaxation(problem, block, objective, settle)?;
     let local = |v: VarId| block.variables.binary_search(&v).ok();
     let holds = |r_: usize| problem.rows[r_].holds_with(|v| local(v).map_or(0, |k| r.x[k]));
     Some(match r.dropped.iter().all(|&d| holds(d)) {
@@ -118,7 +129,12 @@ pub(crate) fn optimum_or_bound(
     })
 }
 
-pub(crate) fn solve(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Option<Relaxed> {
+pub(crate) fn solve(
+    problem: &Problem,
+    block: &Block,
+    objective: ObjectiveKind,
+    settle: SubBlocks,
+) -> Option<Relaxed> {
     let local = |v: VarId| block.variables.binary_search(&v).ok();
     let Relaxation {
         relaxed,
@@ -126,7 +142,7 @@ pub(crate) fn solve(problem: &Problem, block: &Block, objective: ObjectiveKind) 
         mut x,
         dropped,
         bound,
-    } = relaxation(problem, block, objective)?;
+    } = relaxation(problem, block, objective, settle)?;
 
     let holds = |x: &[i64], r: usize| problem.rows[r].holds_with(|v| local(v).map_or(0, |k| x[k]));
     let failing: Vec<usize> = dropped.iter().copied().filter(|&r| !holds(&x, r)).collect();

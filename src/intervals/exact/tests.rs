@@ -534,7 +534,10 @@ fn the_relaxation_repair_meets_every_row_within_its_bound() {
     let mut repaired = 0;
     for objective in [ObjectiveKind::Relative, ObjectiveKind::Ratio] {
         let (best, best_x) = brute_force_point(&p, objective).expect("feasible");
-        let r = relax::solve(&p, block, objective).expect("the relaxation applies");
+        let r = relax::solve(&p, block, objective, &|p, b| {
+            super::direct_solution(p, b, objective)
+        })
+        .expect("the relaxation applies");
         assert!(p.is_satisfied_by(&r.values), "{:?}", r.values);
         assert!(r.bound <= best[0] && best[0] <= vector(&p, objective, &r.values)[0]);
         if r.exact {
@@ -582,7 +585,9 @@ fn the_relaxation_repairs_triangle_rules_within_its_bound() {
         let block = &p.blocks()[0];
         for objective in [ObjectiveKind::Relative, ObjectiveKind::Ratio] {
             let best = brute_force_point(&p, objective);
-            let Some(r) = relax::solve(&p, block, objective) else {
+            let Some(r) = relax::solve(&p, block, objective, &|p, b| {
+                super::direct_solution(p, b, objective)
+            }) else {
                 continue;
             };
             let (best, best_x) = best.expect("the relaxation found a point, so one exists");
