@@ -194,7 +194,11 @@ pub fn settle_until(
     use Settlement::{Exact, Unproven};
     let budget = |limit| network::Budget { limit, deadline };
     let late = || deadline.is_some_and(|d| Instant::now() >= d);
-    let sub_blocks = |p: &Problem, b: &Block| direct_solution(p, b, objective);
+    // The relaxation's sub-blocks are settled the same way, under the same deadline.
+    let sub_blocks = |p: &Problem, b: &Block| match settle_until(p, b, objective, deadline)? {
+        Exact(_, answer) => Some(answer),
+        Unproven(..) => None,
+    };
     if let Some(a) = chain::solve(problem, block, objective) {
         return Some(Exact(Method::Chain, a));
     }
