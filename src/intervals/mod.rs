@@ -899,8 +899,9 @@ fn constant_rows_fail(model: &Model, problem: &Problem, failing: &[usize]) -> An
 type Direct = Option<exact::Settlement>;
 
 /// When the direct methods stop under the stage's `deadline`: early enough that checking and
-/// reporting the answer for `variables` variables still fits before it (measured on the 1M-curve
-/// `e-every` model: about 2 µs per variable; 4 are kept, and at most half the time left).
+/// reporting the answer for `variables` variables still fits before it. The allowance, 4 µs per
+/// variable (4 s at 1M curves) and at most half the time left, is an estimate, not a
+/// measurement of the checker alone: the stage abandons its worker 0.3 s past the deadline.
 fn direct_deadline(deadline: Instant, variables: usize) -> Instant {
     let reserve = Duration::from_micros(4 * variables as u64);
     let left = deadline.saturating_duration_since(Instant::now());
