@@ -917,8 +917,8 @@ impl Graph {
     /// unbounded: rounding every curve to its goal leaves small imbalances everywhere, mostly
     /// next to one another, and unbounded searches from each of them (the potentials flatten as
     /// the walks go) grew faster than the block (17M arc visits at 100k curves, past 400M at
-    /// 1M). Only the second pass claims infeasibility, from a search that reached everything
-    /// it could.
+    /// 1M). Infeasibility is claimed only from a search that reached everything it could: a
+    /// first-pass search that ends below its reach without a taker is such a search too.
     fn feasible(
         &self,
         objective: ObjectiveKind,
@@ -1041,10 +1041,14 @@ impl Graph {
             }
             let Some(t) = target else {
                 // Every improvement from here to a point meeting the rows would start with a
-                // walk from this source to such a state, each step within bounds: there is
-                // none, so there is no point (unless arcs were banned).
+                // walk from this source to such a state, each step within bounds: the search
+                // reached every state it could (in either pass) and found none, so there is no
+                // point (unless arcs were banned: then the unbounded pass, or nothing, decides).
                 if !banned.is_empty() {
-                    return Err(Stop::GaveUp);
+                    return match reach {
+                        Some(_) => Ok(None),
+                        None => Err(Stop::GaveUp),
+                    };
                 }
                 let mut reached: Vec<usize> = settled
                     .iter()
