@@ -5,7 +5,8 @@
 //! ones `docs/solver.md` reports.
 
 use criterion::{criterion_group, BenchmarkId, Criterion};
-use meshc::intervals::exact::{solve_block, Settings};
+use meshc::intervals::dispatch::solve_block;
+use meshc::intervals::general::Settings;
 use meshc::intervals::problem::{
     Bound, Cause, Goal, Origin, Problem, Row, RowRelation, VarId, VarKind, Variable,
 };

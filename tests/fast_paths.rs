@@ -48,7 +48,7 @@ fn both_ways(name: &str, text: String, objective: ObjectiveKind) -> (bool, Vec<S
         .proof
         .by_method()
         .iter()
-        .filter(|(m, _, _)| *m != intervals::exact::Method::General)
+        .filter(|(m, _, _)| *m != intervals::dispatch::Method::General)
         .map(|(m, n, _)| format!("{} {n}", m.as_str()))
         .collect();
     (a.proof.exact, methods)
@@ -190,7 +190,7 @@ fn brick_walls_are_settled_exactly_by_the_network_method() {
                     .proof
                     .blocks
                     .iter()
-                    .filter(|s| s.method == meshc::intervals::exact::Method::Network)
+                    .filter(|s| s.method == meshc::intervals::dispatch::Method::Network)
                     .count();
             }
             (None, None) => assert!(da.iter().any(|d| d.code == meshc::codes::Code::E0501)),
@@ -383,7 +383,7 @@ fn tied_pave_only_grids_are_matched_exactly() {
             let out = compile(&source, &Options::default(), Stage::Corners);
             let problem =
                 assemble::assemble(out.model.as_ref().unwrap(), out.corners.as_ref().unwrap());
-            tied += usize::from(intervals::exact::parity_ties(&problem, objective) > 0);
+            tied += usize::from(intervals::dispatch::parity_ties(&problem, objective) > 0);
         }
     }
     eprintln!("{tied} of {} solves had tied levels", 2 * seeds);

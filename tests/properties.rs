@@ -14,7 +14,7 @@ mod random_model;
 mod spans;
 
 use meshc::codes::Class;
-use meshc::intervals::{assemble, check, exact, explain};
+use meshc::intervals::{assemble, check, dispatch, explain, general};
 use meshc::source::Source;
 use meshc::{compile, Options, Stage};
 use proptest::prelude::*;
@@ -68,7 +68,7 @@ proptest! {
             return Ok(());
         }
         let problem = assemble::assemble(model, corners);
-        let settings = exact::Settings {
+        let settings = general::Settings {
             objective: options().intervals.objective,
             backend: Default::default(),
             deadline: Some(Instant::now() + Duration::from_secs(10)),
@@ -76,7 +76,7 @@ proptest! {
         };
         let mut infeasible = 0;
         for block in problem.blocks() {
-            if exact::feasible_point(&problem, &block, settings).expect("no failure").is_some() {
+            if dispatch::feasible_point(&problem, &block, settings).expect("no failure").is_some() {
                 continue;
             }
             infeasible += 1;

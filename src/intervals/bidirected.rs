@@ -59,6 +59,7 @@
 //!    refinement), not built here.
 
 use super::certificate;
+use super::general::EXACT_COMFORT;
 use super::network::{
     negative_cycle_arcs, ranks, stand_in, Budget, Cost, CostedArc, Ordered, Ranks, CAP,
 };
@@ -1095,6 +1096,17 @@ impl Graph {
 
     /// The exact cost of the steps `(variable, ±1)` applied to `x` in turn (added variables
     /// cost nothing), or `None` when a bound fails on the way.
+    /// The number of soft variables (curves with a goal).
+    fn soft(&self) -> usize {
+        self.goals.iter().filter(|g| g.is_some()).count()
+    }
+
+    /// Whether stepping `steps` from `x` keeps every bound and lowers the exact cost.
+    fn improves(&self, objective: ObjectiveKind, x: &[i64], steps: &[(usize, i64)]) -> bool {
+        self.exact_cost(objective, x, steps)
+            .is_some_and(|c| c.sign() == Ordering::Less)
+    }
+
     fn exact_cost(
         &self,
         objective: ObjectiveKind,
@@ -1131,6 +1143,7 @@ impl Graph {
         objective: ObjectiveKind,
         x: &[i64],
         work: &mut usize,
+        pricing: Pricing,
     ) -> Vec<Vec<(usize, i64)>> {
         // A variable in no row: its own cycle (not a piece: its curve sets it).
         let loose: Vec<usize> = (0..self.real)
@@ -1147,7 +1160,7 @@ impl Graph {
                 }
             }
         }
-        let refined = Refined::new(self, objective, x);
+        let refined = Refined::new(self, objective, x, pricing);
         let cycles = negative_cycle_arcs(refined.states, &refined.arcs, work, &self.budget);
         cycles
             .into_iter()
@@ -1235,6 +1248,16 @@ struct RefinedArc {
 /// `i` again at its second unit's cost. So every closed walk of `D` is here, priced at most at
 /// its true cost (the optimality argument holds), and a walk that steps a variable twice around
 /// one turn is priced exactly.
+/// How [`Refined`] prices a variable's first unit: at its own cost (a walk that steps the
+/// variable twice away from a turn is then priced too low, so a negative cycle may not
+/// improve), or, where a second unit exists, at the second's (never lower than the truth, so
+/// every negative cycle improves, but a walk stepping it once is priced too high).
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Pricing {
+    Exact,
+    Dearer,
+}
+
 struct Refined {
     states: usize,
     arcs: Vec<RefinedArc>,
@@ -1325,11 +1348,17 @@ fn parity_turns(
 }
 
 impl Refined {
-    fn new(g: &Graph, objective: ObjectiveKind, x: &[i64]) -> Refined {
+    fn new(g: &Graph, objective: ObjectiveKind, x: &[i64], pricing: Pricing) -> Refined {
         let ranks: Ranks<5> = ranks(&g.goals, objective, x);
         let cost = |k: usize, offset: i64, delta: i64| {
             if k < g.real {
-                ranks.step_from(k, offset, delta)
+                let second =
+                    pricing == Pricing::Dearer && offset == 0 && g.within(k, x[k] + 2 * delta);
+                if second {
+                    ranks.step_from(k, delta, delta)
+                } else {
+                    ranks.step_from(k, offset, delta)
+                }
             } else {
                 Cost::default()
             }
@@ -1505,41 +1534,66 @@ pub(crate) fn solve_within(
     // on large blocks the last searches mostly find cycles that do not improve, so their
     // number is bounded like the network's (at least 8, fewer for larger blocks).
     let rounds = (g.budget.limit / (32 * g.ends.len().max(1))).max(8);
+    let proven = polish(&g, objective, &mut x, &mut work, rounds);
+    fill(&mut x);
+    debug_assert!(holds(&x));
+    x.truncate(g.real);
+    Some(if proven {
+        Outcome::Optimal(x)
+    } else {
+        Outcome::Feasible(x)
+    })
+}
+
+/// Step 3 of the module doc on a point meeting every row: improving cycles applied until a
+/// search under [`Pricing::Exact`] finds none (true: the point is optimal) or the rounds or
+/// the budget run out (false). When every cycle of the exact pricing fails to improve (it
+/// stepped a variable twice away from a turn), a block of more than [`EXACT_COMFORT`] soft
+/// curves, whose point is kept as it is, goes on under [`Pricing::Dearer`], whose cycles all
+/// improve, until it finds none; then one more exact search may still prove the point.
+fn polish(
+    g: &Graph,
+    objective: ObjectiveKind,
+    x: &mut [i64],
+    work: &mut usize,
+    rounds: usize,
+) -> bool {
+    let mut pricing = Pricing::Exact;
     for _ in 0..rounds {
-        let mut cycles = g.bounces(objective, &x);
+        let mut cycles = g.bounces(objective, x);
         if cycles.is_empty() {
-            cycles = g.negative_cycles(objective, &x, &mut work);
+            cycles = g.negative_cycles(objective, x, work, pricing);
         }
-        if cycles.is_empty() {
-            let proven = !g.budget.spent(work);
-            fill(&mut x);
-            x.truncate(g.real);
-            return Some(if proven {
-                Outcome::Optimal(x)
-            } else {
-                Outcome::Feasible(x)
-            });
-        }
+        let found = !cycles.is_empty();
         let mut applied = false;
         for cycle in cycles {
-            let better = g
-                .exact_cost(objective, &x, &cycle)
-                .is_some_and(|c| c.sign() == Ordering::Less);
-            if better {
+            if g.improves(objective, x, &cycle) {
                 for (k, delta) in cycle {
                     x[k] += delta;
                 }
                 applied = true;
             }
         }
-        if !applied || g.budget.spent(work) {
-            break; // only cycles that step a variable twice and do not improve: no proof
+        if g.budget.spent(*work) {
+            return false;
+        }
+        match (found, applied, pricing) {
+            (false, _, Pricing::Exact) => return true,
+            (true, true, _) => {}
+            // A block this small goes to the general path from here (`super::assign`), which
+            // further searches would only delay.
+            (true, false, Pricing::Exact) if g.soft() <= EXACT_COMFORT => return false,
+            (true, false, Pricing::Exact) => pricing = Pricing::Dearer,
+            (_, _, Pricing::Dearer) => {
+                // Nothing more under the dearer pricing; a last exact search may prove it.
+                return g.bounces(objective, x).is_empty()
+                    && g.negative_cycles(objective, x, work, Pricing::Exact)
+                        .is_empty()
+                    && !g.budget.spent(*work);
+            }
         }
     }
-    fill(&mut x);
-    debug_assert!(holds(&x));
-    x.truncate(g.real);
-    Some(Outcome::Feasible(x))
+    false
 }
 
 /// When the walks of step 2 prove the block infeasible: the rows of what the failed search
@@ -1563,7 +1617,7 @@ pub(crate) fn infeasible_core(problem: &Problem, block: &Block) -> Option<Vec<us
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::intervals::exact::tests::{brute_force_point, random_var};
+    use crate::intervals::dispatch::tests::{brute_force_point, random_var};
     use crate::intervals::problem::{Origin, Row, VarId};
     use crate::intervals::testing::Rng;
     use crate::model::SurfaceId;

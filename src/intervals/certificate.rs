@@ -220,8 +220,9 @@ pub fn certify(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::intervals::exact::tests::{row, var};
-    use crate::intervals::exact::{solve_block, Settings};
+    use crate::intervals::dispatch::solve_block;
+    use crate::intervals::dispatch::tests::{row, var};
+    use crate::intervals::general::Settings;
     use crate::intervals::problem::{RowRelation, VarId};
     use crate::intervals::testing::Rng;
 

@@ -205,8 +205,9 @@ fn to_i128(n: &BigInt) -> i128 {
 mod tests {
     use super::*;
     // The exact solver's test helpers: the same problems are built the same way.
-    use crate::intervals::exact::tests::{origin, row, settings};
-    use crate::intervals::exact::{solve_block, solve_block_general};
+    use crate::intervals::dispatch::solve_block;
+    use crate::intervals::dispatch::tests::{origin, row, settings};
+    use crate::intervals::general::solve as solve_block_general;
     use crate::intervals::objective::{deviation, sorted_descending, Level};
     use crate::intervals::problem::{Bound, Goal, VarId, VarKind, Variable};
     use crate::intervals::testing::Rng;

@@ -6,10 +6,10 @@
 //! assignment (exit 3), E0502/W0501 for the time limit, E0901/E0902 for internal failures.
 //!
 //! The stage: [`assemble`] turns model and layouts into a [`problem::Problem`] (rows with
-//! origins), [`problem::Problem::blocks`] splits it into independent groups, [`exact`] solves
-//! each one exactly in a fixed order (first the direct methods, each its own module here:
-//! `chain`, `ideal`, `parity` with `tjoin`, `star`, `network`, `bidirected`, `relax`; then its
-//! MILP method) (no thread pool: the answer cannot depend on the number of
+//! origins), [`problem::Problem::blocks`] splits it into independent groups, [`dispatch`] solves
+//! each one in a fixed order (first the direct methods, each its own module here: `chain`,
+//! `ideal`, `parity` with `tjoin`, `star`, `network`, `bidirected`, `relax`; then the MILP
+//! method of [`general`]) (no thread pool: the answer cannot depend on the number of
 //! threads), and [`check`] re-evaluates every rule from the model before anything is printed.
 //! With a time limit the solve runs on a worker thread that is abandoned at the deadline (a MILP
 //! call cannot always be interrupted); the best complete assignment found so far is then
@@ -25,8 +25,9 @@ pub mod certificate;
 mod chain;
 pub mod check;
 pub mod contradiction;
-pub mod exact;
+pub mod dispatch;
 pub mod explain;
+pub mod general;
 mod ideal;
 pub mod milp;
 mod network;
@@ -53,8 +54,7 @@ use problem::{Block, Cause, Goal, Problem, VarKind};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-/// Blocks with more soft curves than this get a warning that the exact solver may be slow.
-pub const EXACT_COMFORT: usize = 150;
+pub use general::EXACT_COMFORT;
 
 /// At most this many seconds go into explaining each infeasible block.
 pub const EXPLAIN_SECONDS: u64 = 10;
@@ -206,7 +206,7 @@ pub struct Assignment {
 /// How one independent block was settled.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BlockSummary {
-    pub method: exact::Method,
+    pub method: dispatch::Method,
     /// The method finished: the block's values are its exact optimum.
     pub exact: bool,
     pub variables: usize,
@@ -227,8 +227,8 @@ pub struct Proof {
 
 impl Proof {
     /// How many blocks each method settled, and how many of those are exact.
-    pub fn by_method(&self) -> Vec<(exact::Method, usize, usize)> {
-        exact::Method::ALL
+    pub fn by_method(&self) -> Vec<(dispatch::Method, usize, usize)> {
+        dispatch::Method::ALL
             .iter()
             .map(|&m| {
                 let of = self.blocks.iter().filter(|b| b.method == m);
@@ -374,7 +374,7 @@ struct Progress {
     undecided: Option<usize>,
     /// Blocks whose search for the optimum was given up so, each with the fast method whose
     /// point is kept in `best` and the proven lower bound on its worst deviation.
-    gave_up: Vec<(usize, exact::Method, Level)>,
+    gave_up: Vec<(usize, dispatch::Method, Level)>,
     finished: bool,
 }
 
@@ -400,7 +400,7 @@ enum Start {
     Done(Option<Vec<i64>>),
     /// A valid point no direct method proves optimal, the method that found it and the proven
     /// lower bound on the optimum's worst deviation: the general path looks for the optimum.
-    From(Vec<i64>, exact::Method, Level),
+    From(Vec<i64>, dispatch::Method, Level),
     /// No direct method applies: the general path finds a point, then the optimum.
     Nothing,
 }
@@ -412,7 +412,7 @@ fn solve_blocks(
     problem: &Problem,
     blocks: &[Block],
     start: &[Start],
-    settings: exact::Settings,
+    settings: general::Settings,
     progress: &Mutex<Progress>,
     observer: &Observer,
 ) {
@@ -421,7 +421,7 @@ fn solve_blocks(
         f(&mut p);
     };
     // The direct methods ran before: the general path alone from here.
-    let settings = exact::Settings {
+    let settings = general::Settings {
         general_only: true,
         ..settings
     };
@@ -458,7 +458,7 @@ fn solve_blocks(
     };
     let seeded = in_parallel(&unseeded, |b| {
         searching(b, None);
-        match exact::feasible_point(problem, &blocks[b], settings) {
+        match dispatch::feasible_point(problem, &blocks[b], settings) {
             Ok(Some(x)) => update(&mut |p| p.best[b] = Some(x.clone())),
             Ok(None) => update(&mut |p| p.infeasible.push(b)),
             Err(f) => return stop(b, f),
@@ -507,7 +507,7 @@ fn solve_blocks(
             searching(b, worst);
         };
         match (
-            exact::solve_block(problem, &blocks[b], settings, &mut report),
+            dispatch::solve_block(problem, &blocks[b], settings, &mut report),
             &start[b],
         ) {
             (Ok(Some(x)), _) => update(&mut |p| {
@@ -562,7 +562,7 @@ fn run(
     problem: &Arc<Problem>,
     blocks: &[Block],
     direct: &[Start],
-    settings: exact::Settings,
+    settings: general::Settings,
     observer: &Observer,
 ) -> Progress {
     let fresh = || Progress {
@@ -681,7 +681,7 @@ impl BlockCache {
         self.len() == 0
     }
 
-    /// The block's answer, from the cache or [`exact::settle_until`]; an answer cut short by the
+    /// The block's answer, from the cache or [`dispatch::settle_until`]; an answer cut short by the
     /// deadline is not kept (a later round with more time would settle it further).
     fn settle(
         &self,
@@ -697,7 +697,7 @@ impl BlockCache {
                 return answer.clone();
             }
         }
-        let answer = exact::settle_until(problem, block, objective, deadline);
+        let answer = dispatch::settle_until(problem, block, objective, deadline);
         let cut_short = deadline.is_some_and(|d| Instant::now() >= d);
         if let Some(k) = key.filter(|_| !cut_short) {
             let mut answers = self.answers.lock().unwrap_or_else(|e| e.into_inner());
@@ -751,12 +751,12 @@ pub fn assign_answering(
         let until = deadline.map(|d| direct_deadline(d, problem.variables.len()));
         settle_all(&problem, &blocks, options.objective, until, cache, observer)
     };
-    let mut methods: Vec<Option<(exact::Method, Option<Vec<i64>>)>> = Vec::new();
+    let mut methods: Vec<Option<(dispatch::Method, Option<Vec<i64>>)>> = Vec::new();
     let mut unproven = Vec::new();
     for s in settled {
         let (exact, rest) = match s {
-            Some(exact::Settlement::Exact(m, a)) => (Some((m, a)), None),
-            Some(exact::Settlement::Unproven(m, x, bound)) => (None, Some((m, x, bound))),
+            Some(dispatch::Settlement::Exact(m, a)) => (Some((m, a)), None),
+            Some(dispatch::Settlement::Unproven(m, x, bound)) => (None, Some((m, x, bound))),
             None => (None, None),
         };
         methods.push(exact);
@@ -773,7 +773,7 @@ pub fn assign_answering(
         .collect();
     // A block too large for the general path that a fast method settles without proving it
     // optimal: its point is used, with what is proven (the worst deviation, for parity).
-    let mut approximated: Vec<Option<(exact::Method, Level)>> = vec![None; blocks.len()];
+    let mut approximated: Vec<Option<(dispatch::Method, Level)>> = vec![None; blocks.len()];
     for (b, block) in blocks.iter().enumerate() {
         if soft_in(block) <= EXACT_COMFORT {
             continue;
@@ -784,8 +784,8 @@ pub fn assign_answering(
         let bound = block_bound(&problem, block, options.objective).max(worst);
         let names = group_names(model, &problem, block);
         let how = match method {
-            exact::Method::Parity => "the fast parity method",
-            exact::Method::Bidirected => "walks and cycles of its bidirected graph",
+            dispatch::Method::Parity => "the fast parity method",
+            dispatch::Method::Bidirected => "walks and cycles of its bidirected graph",
             _ => "a repair of its network relaxation",
         };
         diagnostics.push(
@@ -824,7 +824,7 @@ pub fn assign_answering(
             .with_help("use --time-limit to get the best assignment found in a given time, with a proven bound"),
         );
     }
-    let settings = exact::Settings {
+    let settings = general::Settings {
         objective: options.objective,
         backend: options.backend,
         deadline,
@@ -840,7 +840,7 @@ pub fn assign_answering(
             method: match (m, &approx) {
                 (Some((m, _)), _) => *m,
                 (None, Some((m, _))) => *m,
-                (None, None) => exact::Method::General,
+                (None, None) => dispatch::Method::General,
             },
             exact: m.is_some(),
             variables: b.variables.len(),
@@ -895,8 +895,8 @@ fn constant_rows_fail(model: &Model, problem: &Problem, failing: &[usize]) -> An
     }
 }
 
-/// What the direct methods make of one block (see [`exact::settle`]).
-type Direct = Option<exact::Settlement>;
+/// What the direct methods make of one block (see [`dispatch::settle`]).
+type Direct = Option<dispatch::Settlement>;
 
 /// When the direct methods stop under the stage's `deadline`: early enough that checking and
 /// reporting the answer for `variables` variables still fits before it. The allowance, 4 µs per
@@ -908,7 +908,7 @@ fn direct_deadline(deadline: Instant, variables: usize) -> Instant {
     deadline - reserve.min(left / 2)
 }
 
-/// [`exact::settle_until`] for every block, on up to [`threads`] threads. Each thread takes
+/// [`dispatch::settle_until`] for every block, on up to [`threads`] threads. Each thread takes
 /// the next block from a shared counter and the answers are put back in block order, so the
 /// result is the same for any number of threads.
 fn settle_all(
@@ -926,7 +926,7 @@ fn settle_all(
         });
         match cache {
             Some(c) => c.settle(problem, &blocks[b], objective, deadline),
-            None => exact::settle_until(problem, &blocks[b], objective, deadline),
+            None => dispatch::settle_until(problem, &blocks[b], objective, deadline),
         }
     };
     let workers = threads().min(blocks.len().max(1));
@@ -991,7 +991,7 @@ fn conclude(
         // that `--time-limit` bounds the whole stage; a proof cut short falls back to naming
         // the group).
         let explain_deadline = Instant::now() + Duration::from_secs(EXPLAIN_SECONDS);
-        let explain_settings = exact::Settings {
+        let explain_settings = general::Settings {
             objective: options.objective,
             backend: options.backend,
             deadline: Some(deadline.map_or(explain_deadline, |d| d.min(explain_deadline))),

@@ -767,8 +767,8 @@ fn improves(net: &Net, objective: ObjectiveKind, x: &[i64], cycle: &[(usize, i64
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::intervals::exact::solve_block_general;
-    use crate::intervals::exact::tests::{brute_force_point, random_var, row, settings, var};
+    use crate::intervals::dispatch::tests::{brute_force_point, random_var, row, settings, var};
+    use crate::intervals::general::solve as solve_block_general;
     use crate::intervals::problem::{RowRelation, VarId};
     use crate::intervals::testing::Rng;
 

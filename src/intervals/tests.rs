@@ -681,7 +681,7 @@ fn a_deadline_after_a_feasible_point_keeps_it_with_a_warning() {
         blocks
             .iter()
             .map(|b| BlockSummary {
-                method: exact::Method::General,
+                method: dispatch::Method::General,
                 exact: false,
                 variables: b.variables.len(),
                 soft_curves: b.variables.len(),

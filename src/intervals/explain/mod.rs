@@ -17,7 +17,7 @@
 //!   certificate of the kinds above was found.
 //!
 //! The subset comes from deletion filtering: each item in turn is dropped if the rest stay
-//! infeasible, asked of the exact MILP feasibility query ([`super::exact::feasible_point`]). A
+//! infeasible, asked of the exact MILP feasibility query ([`super::dispatch::feasible_point`]). A
 //! dropped lower bound becomes [`RELAXED_LOWER`], a dropped upper bound moves up by [`RELAXED_MARGIN`]. Certificates are found in exact
 //! rational arithmetic (the null space of the subset's coefficients; Gaussian elimination mod
 //! small primes) and every one is re-checked in integers by [`verify`] before anyone prints it.
@@ -27,7 +27,8 @@ pub mod render;
 #[cfg(test)]
 mod tests;
 
-use super::exact::{self, Settings};
+use super::dispatch;
+use super::general::Settings;
 use super::milp::Failure;
 
 /// What a dropped lower bound becomes: far below any count (not the MILP cap, which makes
@@ -227,11 +228,11 @@ fn trial_feasible(
     }
     let parts = problem.blocks();
     if parts.len() <= 1 {
-        return exact::feasible_point(problem, block, settings);
+        return dispatch::feasible_point(problem, block, settings);
     }
     let mut point = vec![0; block.variables.len()];
     for part in &parts {
-        let Some(x) = exact::feasible_point(problem, part, settings)? else {
+        let Some(x) = dispatch::feasible_point(problem, part, settings)? else {
             return Ok(None);
         };
         for (v, value) in part.variables.iter().zip(x) {

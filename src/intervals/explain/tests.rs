@@ -4,7 +4,7 @@
 
 use super::*;
 use crate::intervals::assemble::assemble;
-use crate::intervals::exact::Settings;
+use crate::intervals::general::Settings;
 use crate::intervals::problem::{
     Bound, Cause, Goal, Origin, Problem, Row, RowRelation, VarKind, Variable,
 };
@@ -158,7 +158,7 @@ fn unbounded_three_a_equals_three_b_plus_one_is_settled_without_a_milp_query() {
         ..settings()
     };
     assert_eq!(
-        crate::intervals::exact::feasible_point(&problem, &block, no_deadline),
+        crate::intervals::dispatch::feasible_point(&problem, &block, no_deadline),
         Ok(None)
     );
     let e = explain(&problem, &block, no_deadline).unwrap().unwrap();
@@ -197,7 +197,7 @@ fn an_unbounded_range_without_a_whole_value_is_settled_without_a_milp_query() {
         ..settings()
     };
     assert_eq!(
-        crate::intervals::exact::feasible_point(&problem, &block, no_deadline),
+        crate::intervals::dispatch::feasible_point(&problem, &block, no_deadline),
         Ok(None)
     );
     let started = std::time::Instant::now();
@@ -210,7 +210,7 @@ fn an_unbounded_range_without_a_whole_value_is_settled_without_a_milp_query() {
     // `3 a − 3 b ≥ 1` with unbounded curves).
     for kept in [0usize, 1] {
         let (sub, sub_block) = subproblem(&problem, &block, &[Item::Row(kept)]);
-        let point = crate::intervals::exact::feasible_point(&sub, &sub_block, no_deadline)
+        let point = crate::intervals::dispatch::feasible_point(&sub, &sub_block, no_deadline)
             .unwrap()
             .expect("one row alone has a point");
         assert!(sub.rows.iter().all(|r| r.holds(&point)), "{point:?}");

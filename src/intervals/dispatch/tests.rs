@@ -2,6 +2,9 @@
 //! "which curves are held" subtle.
 
 use super::*;
+use crate::intervals::general::solve as solve_block_general;
+use crate::intervals::milp::Backend;
+use crate::intervals::objective::deviation;
 use crate::intervals::objective::sorted_descending;
 use crate::intervals::problem::{
     Bound, Cause, Goal, Origin, Row, RowRelation, VarId, VarKind, Variable,
