@@ -197,6 +197,10 @@ struct CutJson<'a> {
     /// The end points in space (absent when a curve of the surface has no geometry).
     #[serde(skip_serializing_if = "Option::is_none")]
     points: Option<[[f64; 3]; 2]>,
+    /// Every node in space from `from` to `to` (`intervals + 1` points), as `render` and the
+    /// `.geo` export place them (absent with `points`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    nodes: Option<Vec<[f64; 3]>>,
 }
 
 #[derive(Serialize)]
@@ -419,6 +423,7 @@ fn surface_json<'a>(
                         .as_ref()
                         .and_then(|g| g.cut_points.get(k))
                         .and_then(|p| Some([*p.first()?, *p.last()?])),
+                    nodes: g.as_ref().and_then(|g| g.cut_points.get(k)).cloned(),
                 })
                 .collect()
         }),

@@ -175,7 +175,9 @@ def split_at_nodes(conv, answer):
 def apply(conv, answer):
     """Set the constraints; return (mapped surfaces, notes on surfaces not mapped as asked)."""
     notes = []
-    corner_points, conv.pieces = split_at_nodes(conv, answer)
+    # (patches.py may have split curves already: its pieces stay.)
+    corner_points, pieces = split_at_nodes(conv, answer)
+    conv.pieces.update(pieces)
     live = [t for tags in conv.curve_parts().values() for t in tags]
     dim_tags = [(1, c) for c in live] + [(2, s) for s in conv.surfaces]
     # A converted curve whose periodic master is not converted: gmsh copies the master's mesh,
@@ -237,8 +239,8 @@ class Block:
     counts: tuple
 
 
-SCHEME_WORDS = {"pave": "paved", "submap": "submapped (gmsh meshes it unstructured)",
-                "triangle": "a triangle (three patches, meshed unstructured)"}
+SCHEME_WORDS = {"pave": "paved", "submap": "submapped (its patches are not one block's face)",
+                "triangle": "a triangle (three patches, not one block's face)"}
 
 
 def _hexahedron(maps):

@@ -24,6 +24,7 @@ import gmsh
 
 from . import apply as apply_answer
 from . import convert as converter
+from . import patches
 from . import quadify
 from . import report
 from . import seams
@@ -71,6 +72,10 @@ class Result:
     # volume is not (volume tag -> reason)
     blocks: list = field(default_factory=list)
     unstructured: dict = field(default_factory=dict)
+    # submapped and triangle surfaces cut into their patches (patches.Patched), and after
+    # meshing each one's patches with their meshes: surface tag as read -> [(Patch, SurfaceMesh)]
+    patched: list = field(default_factory=list)
+    patch_meshes: dict = field(default_factory=dict)
 
 
 MAX_RESOLVES = 8
@@ -298,8 +303,15 @@ def _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, tim
             result.errors.extend(diagnostics_text(conv, answer, "model.mesh"))
             result.exit_code = 1
             return result
+    def reopen():
+        gmsh.clear()
+        open_model(model, split_seams)
+
+    result.patched, notes = patches.split(conv, answer, reopen)
+    result.notes.extend(notes)
     result.mapped, notes = apply_answer.apply(conv, answer)
     result.notes.extend(notes)
+    patches.constrain(result.patched)
     if gmsh.option.getNumber("Mesh.SubdivisionAlgorithm") != 0:
         gmsh.option.setNumber("Mesh.SubdivisionAlgorithm", 0)
         result.notes.append("Mesh.SubdivisionAlgorithm set to 0: subdividing would change every count")
@@ -317,7 +329,7 @@ def finish(result, conv, model, output, compare, dim):
     now = {s: conv.entities[f"s{s}"][1] for s in conv.surfaces}
     # Every converted surface that is not a transfinite grid is meshed unstructured; meshc gave
     # it an even boundary sum, so its triangles pair up and are removed.
-    structured = {m.surface for m in result.mapped}
+    structured = {m.surface for m in result.mapped} | {p.surface for p in result.patched}
     unstructured = [s for s in conv.surfaces if s not in structured]
     try:
         result.meshc = mesh_and_measure(now, conv.curve_parts(), dim, unstructured)
@@ -326,6 +338,8 @@ def finish(result, conv, model, output, compare, dim):
         result.exit_code = 2
         return result
     result.mismatches.extend(block_mismatches(result.blocks, result.meshc))
+    result.patch_meshes, wrong = patches.check(result.patched, result.meshc, report.surface_mesh, report.curve_edges)
+    result.mismatches.extend(wrong)
     for s, why in sorted(result.meshc.quadify_failed.items()):
         result.notes.append(f"surface {s}: its triangles could not be removed: {why}")
     for s, stats in sorted(result.meshc.quadified.items()):
@@ -411,6 +425,13 @@ def text_report(result):
         sm = m.surfaces[s]
         grid = f"{sm.grid[0]} x {sm.grid[1]}" if sm.grid else "-"
         out.append(f"{s:<8} {schemes.get(s, '?'):<9} {grid:<10} {sm.quads:<6} {sm.others:<6} {sm.min_sj:.3f}")
+    for s, rows in sorted(result.patch_meshes.items()):
+        out.append("")
+        out.append(f"surface {s}: {schemes.get(s, '?')} in {len(rows)} patches")
+        out.append("patch  face   assigned  grid       quads  other  minSJ")
+        for k, (p, pm) in enumerate(rows):
+            grid = f"{pm.grid[0]} x {pm.grid[1]}" if pm.grid else "-"
+            out.append(f"{k:<6} {p.face:<6} {p.grid[0]} x {p.grid[1]:<5} {grid:<10} {pm.quads:<6} {pm.others:<6} {pm.min_sj:.3f}")
     if m.volumes:
         blocks = {b.volume: b.counts for b in result.blocks}
         out.append("")
@@ -485,6 +506,16 @@ def json_report(result, model):
             "nodes": sm.nodes,
             "min_sj": finite(sm.min_sj),
         })
+        if s in result.patch_meshes:
+            doc["surfaces"][-1]["patches"] = [{
+                "face": p.face,
+                "assigned_grid": list(p.grid),
+                "grid": list(pm.grid) if pm.grid else None,
+                "structured": pm.structured,
+                "quads": pm.quads,
+                "other": pm.others,
+                "min_sj": finite(pm.min_sj),
+            } for p, pm in result.patch_meshes[s]]
     counts = {c["name"]: c for c in result.answer.get("curves", [])}
     for c in conv.curves:
         name = f"c{c}"
