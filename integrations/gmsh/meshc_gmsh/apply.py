@@ -179,7 +179,7 @@ def apply(conv, answer):
     corner_points, pieces = split_at_nodes(conv, answer)
     conv.pieces.update(pieces)
     live = [t for tags in conv.curve_parts().values() for t in tags]
-    dim_tags = [(1, c) for c in live] + [(2, s) for s in conv.surfaces]
+    dim_tags = [(1, c) for c in live] + [(2, tag_of(conv, f"s{s}")) for s in conv.surfaces]
     # A converted curve whose periodic master is not converted: gmsh copies the master's mesh,
     # so the master gets the same count.
     counts = {c["name"]: c["intervals"] for c in answer.get("curves", [])}

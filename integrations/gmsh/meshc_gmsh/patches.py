@@ -38,7 +38,12 @@ TOLERANCE = 1e-7
 
 
 class Unsupported(Exception):
-    """This surface cannot be cut into its patches; the message says why."""
+    """This surface cannot be cut into its patches; the message says why. `surface` names the
+    surface at fault (its meshc name), when one is."""
+
+    def __init__(self, message, surface=None):
+        super().__init__(message)
+        self.surface = surface
 
 
 @dataclass
@@ -166,9 +171,6 @@ class Geometry:
 
 def project(face, x, eps, what):
     """`x` moved onto the face, or Unsupported when it lands outside the face."""
-    if gmsh.model.getType(2, face) == "Plane":
-        closest, uv = gmsh.model.getClosestPoint(2, face, x)
-        return list(closest)
     closest, uv = gmsh.model.getClosestPoint(2, face, x)
     if not gmsh.model.isInside(2, face, list(uv), parametric=True):
         raise Unsupported(f"{what} projects outside the face")
@@ -276,16 +278,21 @@ def split(conv, answer, reopen):
     if not placed:
         return [], notes
     saved = dict(conv.entities)
-    try:
-        return _fragment(conv, geometry, placed), notes
-    except Unsupported as e:
-        conv.entities.clear()
-        conv.entities.update(saved)
-        conv.pieces.clear()
-        reopen()
-        for name, (scheme, *_) in placed.items():
-            notes.append(f"surface {name[1:]}: {scheme} not cut into patches: {e}; the split was undone, meshed unstructured")
-        return [], notes
+    while placed:
+        try:
+            return _fragment(conv, geometry, placed), notes
+        except Unsupported as e:
+            conv.entities.clear()
+            conv.entities.update(saved)
+            conv.pieces.clear()
+            reopen()
+            # Without the surface at fault the others may still be cut; with none named, give up.
+            at_fault = [e.surface] if e.surface in placed else list(placed)
+            for name in at_fault:
+                notes.append(f"surface {name[1:]}: {placed[name][0]} not cut into patches: {e}; "
+                             "the split was undone, meshed unstructured")
+                del placed[name]
+    return [], notes
 
 
 def _fragment(conv, geometry, placed):
@@ -349,18 +356,18 @@ def _fragment(conv, geometry, placed):
         for p in patches:
             points = [found_point(at[key(n)], eps * 10) for n in p["corners"]]
             if None in points:
-                raise Unsupported(f"a corner of a patch of gmsh surface {name[1:]} not found after the split")
+                raise Unsupported(f"a corner of a patch of gmsh surface {name[1:]} not found after the split", name)
             mean = [sum(at[key(n)][d] for n in p["corners"]) / 4 for d in range(3)]
             match = sorted((math.dist(measures[t][1], mean), t) for t in measures
                            if t not in used and set(points) <= corners_of[t])
             if not match:
-                raise Unsupported(f"no face of gmsh surface {name[1:]} has the corners of its patch {p['grid'][0]} x {p['grid'][1]}")
+                raise Unsupported(f"no face of gmsh surface {name[1:]} has the corners of its patch {p['grid'][0]} x {p['grid'][1]}", name)
             face = match[0][1]
             used.add(face)
             area += measures[face][0]
             surface.patches.append(Patch(face, points, tuple(p["grid"])))
         if abs(area - faces_before[name][0]) > 1e-6 * faces_before[name][0]:
-            raise Unsupported(f"the patches of gmsh surface {name[1:]} do not tile it (area {area:.6g} of {faces_before[name][0]:.6g})")
+            raise Unsupported(f"the patches of gmsh surface {name[1:]} do not tile it (area {area:.6g} of {faces_before[name][0]:.6g})", name)
         conv.entities[name] = (2, surface.patches[0].face)
         for k, (c, points) in enumerate(zip(cuts, lines)):
             pieces = []
@@ -369,7 +376,7 @@ def _fragment(conv, geometry, placed):
                         gmsh.model.getBoundary([(1, t)], combined=False, oriented=False)]
                 index = [min(range(len(points)), key=lambda i: math.dist(points[i], x)) for x in ends]
                 if len(index) != 2 or any(math.dist(points[i], x) > eps * 100 for i, x in zip(index, ends)):
-                    raise Unsupported(f"a piece of a cut of gmsh surface {name[1:]} does not end on its nodes")
+                    raise Unsupported(f"a piece of a cut of gmsh surface {name[1:]} does not end on its nodes", name)
                 pieces.append((t, abs(index[1] - index[0])))
             surface.cuts.append((f"cut {k} of surface {name[1:]}", pieces, c["intervals"]))
         out.append(surface)

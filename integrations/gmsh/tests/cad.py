@@ -64,7 +64,7 @@ def geo_of(text, counts):
             for part in re.split(r"\b(?:loop|hole)\b", m.group(2))[1:]:
                 names = part.split()
                 loop = len(surfaces) * 10 + len(loops) + 1
-                signed = [(-1 if n.startswith("-") else 1) * curves[n.lstrip("-")] for n in names]
+                signed = [curves[n.lstrip("-")] for n in names]
                 out.append(f"Curve Loop({loop}) = {{{', '.join(map(str, signed))}}};")
                 loops.append(loop)
             surfaces.append(m.group(1))
