@@ -427,7 +427,7 @@ def text_report(result):
         out.append(f"{s:<8} {schemes.get(s, '?'):<9} {grid:<10} {sm.quads:<6} {sm.others:<6} {sm.min_sj:.3f}")
     for s, rows in sorted(result.patch_meshes.items()):
         out.append("")
-        out.append(f"surface {s}: {schemes.get(s, '?')} in {len(rows)} patches")
+        out.append(f"surface {s}: {schemes.get(s, '?')} in {len(rows)} patch{'' if len(rows) == 1 else 'es'}")
         out.append("patch  face   assigned  grid       quads  other  minSJ")
         for k, (p, pm) in enumerate(rows):
             grid = f"{pm.grid[0]} x {pm.grid[1]}" if pm.grid else "-"
