@@ -208,6 +208,15 @@ def place(geometry, face, cuts, patches):
         else:
             inner = [[a[d] + (b[d] - a[d]) * t / n for d in range(3)] for t in range(1, n)]
         points = [a] + [project(face, x, geometry.eps, f"a node of a cut from {c['from']}") for x in inner] + [b]
+        if gmsh.model.getType(2, face) != "Plane":
+            # The cut is a line or spline through its nodes: on a curved face it must still lie
+            # on the face for the fragment to split it, checked halfway between nodes.
+            for x, y in zip(points, points[1:]):
+                mid = [(u + v) / 2 for u, v in zip(x, y)]
+                on, _ = gmsh.model.getClosestPoint(2, face, mid)
+                if math.dist(on, mid) > geometry.eps * 10:
+                    raise Unsupported(f"the face is curved ({gmsh.model.getType(2, face)}) and a cut through "
+                                      f"meshc's nodes leaves it by {math.dist(on, mid):.3g}")
         lines.append(points)
         index = len(lines) - 1
         for m, x in enumerate(points[1:-1], start=1):
@@ -281,13 +290,13 @@ def split(conv, answer, reopen):
     while placed:
         try:
             return _fragment(conv, geometry, placed), notes
-        except Unsupported as e:
+        except Exception as e:  # Unsupported, or gmsh's bare Exception on the cut model
             conv.entities.clear()
             conv.entities.update(saved)
             conv.pieces.clear()
             reopen()
             # Without the surface at fault the others may still be cut; with none named, give up.
-            at_fault = [e.surface] if e.surface in placed else list(placed)
+            at_fault = [e.surface] if getattr(e, "surface", None) in placed else list(placed)
             for name in at_fault:
                 notes.append(f"surface {name[1:]}: {placed[name][0]} not cut into patches: {e}; "
                              "the split was undone, meshed unstructured")
@@ -318,7 +327,12 @@ def _fragment(conv, geometry, placed):
     for name, (scheme, cuts, patches, at, lines) in placed.items():
         for k, (c, points) in enumerate(zip(cuts, lines)):
             ends = [(name, *key(c["from"])), (name, *key(c["to"]))]
-            tools.append((1, add_cut(points, point_tags, ends[0], ends[1], eps)))
+            if math.dist(points[0], points[-1]) <= eps * 10:
+                raise Unsupported(f"cut {k} of gmsh surface {name[1:]} starts where it ends", name)
+            try:
+                tools.append((1, add_cut(points, point_tags, ends[0], ends[1], eps)))
+            except Exception as e:  # gmsh raises a bare Exception with its own message
+                raise Unsupported(f"gmsh could not make cut {k} of gmsh surface {name[1:]}: {e}", name)
             labels.append((name, k))
     top = max(d for d, _ in gmsh.model.getEntities())
     objects = gmsh.model.occ.getEntities(top)
@@ -341,10 +355,14 @@ def _fragment(conv, geometry, placed):
     for name, (mass, centre) in faces_before.items():
         if name in placed:
             continue
-        match = [t for t, (m, c) in measures.items()
-                 if abs(m - mass) <= 1e-9 * (1 + mass) and math.dist(c, centre) <= eps * 10 and t not in used]
-        if len(match) != 1:
-            raise Unsupported(f"gmsh surface {name[1:]} not found after the split")
+        # A face beside a cut boundary curve is rebuilt by the fragment, which can move its
+        # area and centre a little (5e-6 of its area seen on a B-spline face of tutorial t20).
+        match = sorted((math.dist(c, centre), t) for t, (m, c) in measures.items()
+                       if abs(m - mass) <= 1e-4 * mass and math.dist(c, centre) <= 1e-4 * geometry.size and t not in used)
+        match = [t for _, t in match[:1]]
+        if not match:
+            near = min(((abs(m - mass) / mass, math.dist(c, centre), t) for t, (m, c) in measures.items()), default=None)
+            raise Unsupported(f"gmsh surface {name[1:]} not found after the split (nearest: {near})")
         used.add(match[0])
         conv.entities[name] = (2, match[0])
     corners_of = {t: {abs(p) for _, p in gmsh.model.getBoundary([(2, t)], combined=False, oriented=False, recursive=True)}
