@@ -18,8 +18,9 @@ corners and expected grid):
   model with those points; each piece gets its share of the count, so every node stays where
   the uncut curve would put it. With the built-in kernel there is no general split: the
   surface is meshed unstructured with the same counts, and the report says so;
-- `submap`, `triangle` and `pave` surfaces are meshed unstructured (Delaunay, then blossom
-  recombination), which keeps every curve's count;
+- `submap` and `triangle` surfaces that `patches.py` cut into their patches get those
+  constraints from it (`patches.constrain`); `pave` surfaces and the others are meshed
+  unstructured (Delaunay, then blossom recombination), which keeps every curve's count;
 - with `--dim 3` (`structure_volumes`): a volume whose six faces are all maps on four corners,
   joined like a cube's with opposite sides of equal counts, gets `Transfinite Volume` on its
   eight corners and is recombined (an i x j x k block of hexahedra); every other volume keeps

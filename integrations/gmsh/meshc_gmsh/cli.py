@@ -3,8 +3,9 @@
 In: a model gmsh reads (`.geo`, `.step`/`.stp`, `.brep`, `.msh`) and the options below. Out: the
 mesh (`-o`, default `MODEL` with `.msh`, written atomically), a short report on stdout, and an
 exit code: 0 meshed, 1 meshc found errors in the converted model, 2 usage or I/O error, 3 meshc
-found no assignment, 4 meshc's time limit, 5 a mapped surface did not come out as the grid
-meshc assigned (or, with `--dim 3`, a structured block not as hexahedra only).
+found no assignment, 4 meshc's time limit, 5 a mapped surface or a patch of a submapped or
+triangle surface did not come out as the grid meshc assigned, or a curve not with its count
+(or, with `--dim 3`, a structured block not as hexahedra only).
 
 `run()` is the same as a function returning a `Result`, for tests and scripts.
 """

@@ -30,8 +30,9 @@ import math
 from dataclasses import dataclass, field
 
 import gmsh
+import numpy as np
 
-from .apply import along, fraction_of, is_occ, node_corners, tag_of
+from .apply import DENSE, is_occ, node_corners, tag_of
 
 TOLERANCE = 1e-7
 """Relative (to the model's size) distance under which two points are one."""
@@ -161,9 +162,9 @@ class Geometry:
         ts, _, cum = self.samples(name)
         n = self.counts[name]
         target = cum[-1] * k / n
-        i = next((i for i in range(len(cum) - 1) if cum[i] <= target <= cum[i + 1]), len(cum) - 2)
+        i = min(max(int(np.searchsorted(cum, target)) - 1, 0), len(cum) - 2)
         f = (target - cum[i]) / (cum[i + 1] - cum[i]) if cum[i + 1] > cum[i] else 0.0
-        return list(gmsh.model.getValue(1, tag_of(self.conv, name), [ts[i] + f * (ts[i + 1] - ts[i])]))
+        return list(gmsh.model.getValue(1, tag_of(self.conv, name), [float(ts[i] + f * (ts[i + 1] - ts[i]))]))
 
     def vertex(self, name):
         return list(gmsh.model.getValue(0, tag_of(self.conv, name), []))
@@ -250,6 +251,30 @@ def add_cut(points, tags, k_from, k_to, eps):
         return gmsh.model.occ.addLine(*ends)
     inner = [gmsh.model.occ.addPoint(*x) for x in points[1:-1]]
     return gmsh.model.occ.addSpline([ends[0], *inner, ends[1]])
+
+
+def along(tag):
+    """Dense points along a curve with their parameters and cumulative lengths (numpy arrays;
+    `apply.along`'s samples)."""
+    lo, hi = gmsh.model.getParametrizationBounds(1, tag)
+    ts = np.linspace(lo[0], hi[0], DENSE + 1)
+    pts = np.asarray(gmsh.model.getValue(1, tag, ts.tolist()), dtype=float).reshape(-1, 3)
+    cum = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
+    return ts, pts, cum
+
+
+def fraction_of(samples, point):
+    """Where along a sampled curve a point lies (fraction of its length) and how far off it is
+    (`apply.fraction_of`, with numpy: a curve has 4096 samples)."""
+    _, pts, cum = samples
+    a = pts[:-1]
+    ab = pts[1:] - a
+    length2 = (ab * ab).sum(axis=1)
+    p = np.asarray(point, dtype=float)
+    t = np.where(length2 > 0, ((p - a) * ab).sum(axis=1) / np.where(length2 > 0, length2, 1), 0.0).clip(0, 1)
+    d = np.linalg.norm(a + t[:, None] * ab - p, axis=1)
+    i = int(d.argmin())
+    return float((cum[i] + t[i] * (cum[i + 1] - cum[i])) / cum[-1]), float(d[i])
 
 
 def found_point(x, eps):
@@ -410,7 +435,7 @@ def _find_curves(conv, geometry, curve_names, splits, cut_pieces):
     for old in curve_names:
         _, pts, cum = geometry.sampled[old]
         e = 1e-5 * (1 + cum[-1])
-        boxes[old] = [(min(p[k] for p in pts) - e, max(p[k] for p in pts) + e) for k in range(3)]
+        boxes[old] = list(zip(pts.min(axis=0) - e, pts.max(axis=0) + e))
     for _, t in gmsh.model.getEntities(1):
         if t in on_cut:
             continue
