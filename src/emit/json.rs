@@ -144,9 +144,32 @@ struct SurfaceJson<'a> {
     /// Submap only, when it has no patches: why.
     #[serde(skip_serializing_if = "Option::is_none")]
     no_patches: Option<&'static str>,
+    /// Triangle only, when it is one disk: its three quads around a centre.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    triangle_quads: Option<TriangleQuadsJson<'a>>,
     /// For surfaces with preview grids.
     #[serde(skip_serializing_if = "Option::is_none")]
     quality: Option<QualityJson>,
+}
+
+/// A triangle primitive's three quads ([`crate::solution::preview::TriangleSplit`]): side k
+/// is split at `splits[k]`, and the spoke from there to the centre has `spokes[k]` intervals.
+#[derive(Serialize)]
+struct TriangleQuadsJson<'a> {
+    splits: Vec<CornerJson<'a>>,
+    spokes: [i64; 3],
+}
+
+fn corner_json<'a>(model: &'a Model, corner: &CornerAt) -> CornerJson<'a> {
+    match *corner {
+        CornerAt::Vertex(v) => CornerJson::Vertex {
+            vertex: &model.vertex(v).name,
+        },
+        CornerAt::Node { curve, node } => CornerJson::Node {
+            curve: &model.curve(curve).name,
+            node,
+        },
+    }
 }
 
 /// A node of a submap patch: a vertex, a curve's mesh node, or a cut's.
@@ -361,18 +384,7 @@ fn surface_json<'a>(
         name: &surface.name,
         scheme: layout.scheme.as_str(),
         auto: layout.auto.as_ref().map(|a| a.why.as_str()),
-        corners: corner_list
-            .iter()
-            .map(|c| match *c {
-                CornerAt::Vertex(v) => CornerJson::Vertex {
-                    vertex: &model.vertex(v).name,
-                },
-                CornerAt::Node { curve, node } => CornerJson::Node {
-                    curve: &model.curve(curve).name,
-                    node,
-                },
-            })
-            .collect(),
+        corners: corner_list.iter().map(|c| corner_json(model, c)).collect(),
         sides: sides
             .iter()
             .map(|s| side_json(model, None, s))
@@ -428,6 +440,12 @@ fn surface_json<'a>(
                 .collect()
         }),
         no_patches,
+        triangle_quads: preview::triangle_split(model, (surface, layout), assignment).map(|t| {
+            TriangleQuadsJson {
+                splits: t.splits.iter().map(|c| corner_json(model, c)).collect(),
+                spokes: t.ks,
+            }
+        }),
         quality: preview::surface_quality(model, (surface, layout), assignment).map(quality_json),
     }
 }

@@ -9,11 +9,11 @@ model cut along meshc's cuts, each patch a face of its own with its four corners
   them, every node projected onto the CAD face (`getClosestPoint`, checked inside the face).
   A cut's ends are exact: a vertex, node k of n of a curve at fraction k / n of its length (gmsh
   spaces a uniform transfinite curve's nodes evenly in length), or node m of an earlier cut.
-- A `triangle` surface (one loop, no hole) is cut into the primitive's three quads: with sides
-  a, b, c (corner k to corner k + 1) and s = (a + b + c) / 2, side k is cut s - (side k - 1)
-  intervals after corner k, and a spoke of s - (side k) intervals runs from there to the
-  centre, the mean of the three cut points projected onto the face (the same quads as the
-  `.geo` export, docs/gmsh.md).
+- A `triangle` surface with `triangle_quads` (one loop, no hole; docs/json.md) is cut into the
+  primitive's three quads: with sides a, b, c (corner k to corner k + 1) and s = (a + b + c) /
+  2, side k is split s - (side k - 1) intervals after corner k (meshc's `splits`), and a spoke
+  of s - (side k) intervals (`spokes`) runs from there to the centre, the mean of the three
+  split points projected onto the face (the same quads as the `.geo` export, docs/gmsh.md).
 - `occ.fragment` of the model's top-dimensional entities with every cut curve at once splits
   the faces and the boundary curves the cuts end on (a neighbouring face's too, so the mesh
   stays conformal). Everything is found again afterwards: unchanged faces by area and centre
@@ -77,28 +77,15 @@ def key(node):
 
 
 def triangle_layout(surface):
-    """The triangle primitive's three quads as cuts and patches, in submap form."""
-    corners, sides = surface["corners"], surface["sides"]
-    counts = [s["intervals"] for s in sides]
-    half = sum(counts) // 2
-    splits = []
-    for k in range(3):
-        t = half - counts[k - 1]
-        for piece in sides[k]["pieces"]:
-            span = abs(piece["to_node"] - piece["from_node"])
-            if t <= span:
-                step = -1 if piece["to_node"] < piece["from_node"] else 1
-                splits.append({"curve": piece["curve"], "node": piece["from_node"] + step * t})
-                break
-            t -= span
-        else:
-            raise Unsupported("its sides are shorter than their counts")
+    """The triangle primitive's three quads (meshc's `triangle_quads`, docs/json.md) as cuts and
+    patches, in submap form: spoke k from side k's split point to the centre, quad k at corner
+    k (corner k, split k, centre, split k - 1)."""
+    corners, quads = surface["corners"], surface["triangle_quads"]
+    splits, spokes = quads["splits"], quads["spokes"]
     centre = {"centre": True}
-    cuts = [{"from": splits[k], "to": centre, "intervals": half - counts[k], "nodes": None} for k in range(3)]
-    patches = [
-        {"corners": [corners[k], splits[k], centre, splits[k - 1]], "grid": (half - counts[k - 1], half - counts[k])}
-        for k in range(3)
-    ]
+    cuts = [{"from": splits[k], "to": centre, "intervals": spokes[k], "nodes": None} for k in range(3)]
+    patches = [{"corners": [corners[k], splits[k], centre, splits[k - 1]], "grid": (spokes[k - 1], spokes[k])}
+               for k in range(3)]
     return cuts, patches
 
 
@@ -123,13 +110,10 @@ def wanted(conv, answer):
                 continue
             out[s["name"]] = ("submap", *submap_layout(s))
         elif s["scheme"] == "triangle":
-            if " hole " in f" {conv.items.get(tag, '')} ":
+            if "triangle_quads" not in s:
                 notes.append(f"surface {tag}: a triangle with holes has no three quads: meshed unstructured")
                 continue
-            try:
-                out[s["name"]] = ("triangle", *triangle_layout(s))
-            except Unsupported as e:
-                notes.append(f"surface {tag}: a triangle not cut into its three quads ({e}): meshed unstructured")
+            out[s["name"]] = ("triangle", *triangle_layout(s))
     return out, notes
 
 

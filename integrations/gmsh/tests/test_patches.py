@@ -66,9 +66,11 @@ def layout_grids(surface):
     if surface["scheme"] == "submap":
         return sorted(tuple(sorted((p["sides"][0]["intervals"], p["sides"][1]["intervals"])))
                       for p in surface["patches"])
+    # meshc's spokes are s - (side k), s half the boundary
     counts = [s["intervals"] for s in surface["sides"]]
-    half = sum(counts) // 2
-    return sorted(tuple(sorted((half - counts[k - 1], half - counts[k]))) for k in range(3))
+    spokes = surface["triangle_quads"]["spokes"]
+    assert spokes == [sum(counts) // 2 - c for c in counts], (spokes, counts)
+    return sorted(tuple(sorted((spokes[k - 1], spokes[k]))) for k in range(3))
 
 
 def read_mesh(path):
