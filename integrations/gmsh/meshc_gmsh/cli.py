@@ -432,7 +432,8 @@ def text_report(result):
         out.append("patch  face   assigned  grid       quads  other  minSJ")
         for k, (p, pm) in enumerate(rows):
             grid = f"{pm.grid[0]} x {pm.grid[1]}" if pm.grid else "-"
-            out.append(f"{k:<6} {p.face:<6} {p.grid[0]} x {p.grid[1]:<5} {grid:<10} {pm.quads:<6} {pm.others:<6} {pm.min_sj:.3f}")
+            assigned = f"{p.grid[0]} x {p.grid[1]}"
+            out.append(f"{k:<6} {p.face:<6} {assigned:<9} {grid:<10} {pm.quads:<6} {pm.others:<6} {pm.min_sj:.3f}")
     if m.volumes:
         blocks = {b.volume: b.counts for b in result.blocks}
         out.append("")

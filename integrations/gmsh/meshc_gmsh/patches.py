@@ -76,6 +76,17 @@ def key(node):
     return ("o",)
 
 
+def node_text(node):
+    """A node spec in gmsh's words: `gmsh point 4`, `node 2 of gmsh curve 7`, `node 1 of cut 0`."""
+    if "vertex" in node:
+        return f"gmsh point {node['vertex'][1:]}"
+    if "curve" in node:
+        return f"node {node['node']} of gmsh curve {node['curve'][1:]}"
+    if "cut" in node:
+        return f"node {node['node']} of cut {node['cut']}"
+    return "the centre"
+
+
 def triangle_layout(surface):
     """The triangle primitive's three quads (meshc's `triangle_quads`, docs/json.md) as cuts and
     patches, in submap form: spoke k from side k's split point to the centre, quad k at corner
@@ -111,7 +122,8 @@ def wanted(conv, answer):
             out[s["name"]] = ("submap", *submap_layout(s))
         elif s["scheme"] == "triangle":
             if "triangle_quads" not in s:
-                notes.append(f"surface {tag}: a triangle with holes has no three quads: meshed unstructured")
+                notes.append(f"surface {tag}: a triangle, but with a hole or a cut meshc gives it no three "
+                             "quads: meshed unstructured")
                 continue
             out[s["name"]] = ("triangle", *triangle_layout(s))
     return out, notes
@@ -192,7 +204,7 @@ def place(geometry, face, cuts, patches):
             inner = c["nodes"][1:-1]
         else:
             inner = [[a[d] + (b[d] - a[d]) * t / n for d in range(3)] for t in range(1, n)]
-        points = [a] + [project(face, x, geometry.eps, f"a node of a cut from {c['from']}") for x in inner] + [b]
+        points = [a] + [project(face, x, geometry.eps, f"a node of the cut from {node_text(c['from'])}") for x in inner] + [b]
         if gmsh.model.getType(2, face) != "Plane":
             # The cut is a line or spline through its nodes: on a curved face it must still lie
             # on the face for the fragment to split it, checked halfway between nodes.
@@ -209,7 +221,7 @@ def place(geometry, face, cuts, patches):
     for p in patches:
         for node in p["corners"]:
             if where(node) is None:
-                raise Unsupported(f"patch corner {node} is not a node meshc placed")
+                raise Unsupported(f"patch corner {node_text(node)} is not a node meshc placed")
     return at, lines
 
 
