@@ -116,8 +116,8 @@ def wanted(conv, answer):
         tag = int(s["name"][1:])
         if s["scheme"] == "submap":
             if "patches" not in s:
-                notes.append(f"surface {tag}: submapped, but meshc cut it into no patches "
-                             f"({s.get('no_patches', 'no layout')}): meshed unstructured")
+                # meshc's own words: `submapped, but ...: gmsh meshes it unstructured`
+                notes.append(f"surface {tag}: {s.get('no_patches', 'submapped, but meshc cut it into no patches')}")
                 continue
             out[s["name"]] = ("submap", *submap_layout(s))
         elif s["scheme"] == "triangle":

@@ -232,6 +232,18 @@ class Patches(unittest.TestCase):
                       "meshed unstructured", result.notes)
         self.assertEqual(result.meshc.surfaces[1].others, 0)
 
+    def test_a_submap_meshc_lays_out_in_no_patches_keeps_the_unstructured_path(self):
+        # The U plate whose notch is deeper than the plate (W0403): its logical polygon touches
+        # itself.
+        geo, *_ = self.build("tests/cases/corners/w0403-deep-notch.mesh")
+        result = run(geo, self.out("notch.msh"), keep=True)
+        self.assertEqual(result.answer["surfaces"][0]["scheme"], "submap")
+        self.assertEqual(result.exit_code, 0, result.mismatches)
+        self.assertEqual(result.patched, [])
+        self.assertIn("surface 1: submapped, but its logical polygon touches itself: gmsh meshes it unstructured",
+                      result.notes)
+        self.assertEqual(result.meshc.surfaces[1].others, 0)
+
     def test_a_triangle_on_a_curved_face_keeps_the_unstructured_path_with_a_note(self):
         # The filleted box's corner faces are spherical triangles: meshc lays their spokes out
         # on a plane, and a cut through those nodes leaves the sphere.
