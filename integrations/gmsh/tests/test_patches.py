@@ -9,7 +9,8 @@ patch exactly its i x j grid of quads with (i + 1)(j + 1) nodes (read back from 
 `.msh`), every curve exactly meshc's count, and on the examples every patch's minSJ >= 0.3.
 Plus: a box with a tunnel built with the OpenCASCADE API (its two end faces submapped around
 the hole) in 2D and with `--dim 3`; the fallbacks (a built-in-kernel `.geo`, a triangle whose
-centre falls outside its face, the filleted box's spherical corner triangles) with their notes; a patch meshed otherwise is a MISMATCH naming
+centre falls outside its face, the filleted box's spherical corner triangles, the deep-notch U
+plate meshc lays out in no patches) with their notes; a patch meshed otherwise is a MISMATCH naming
 it (exit 5); the `--report` JSON lists every patch with its minSJ.
 
 Needs `MESHC` and the `gmsh` package, like test_bridge.py.
