@@ -18,8 +18,9 @@ corners and expected grid):
   model with those points; each piece gets its share of the count, so every node stays where
   the uncut curve would put it. With the built-in kernel there is no general split: the
   surface is meshed unstructured with the same counts, and the report says so;
-- `submap`, `triangle` and `pave` surfaces are meshed unstructured (Delaunay, then blossom
-  recombination), which keeps every curve's count;
+- `submap` and `triangle` surfaces that `patches.py` cut into their patches get those
+  constraints from it (`patches.constrain`); `pave` surfaces and the others are meshed
+  unstructured (Delaunay, then blossom recombination), which keeps every curve's count;
 - with `--dim 3` (`structure_volumes`): a volume whose six faces are all maps on four corners,
   joined like a cube's with opposite sides of equal counts, gets `Transfinite Volume` on its
   eight corners and is recombined (an i x j x k block of hexahedra); every other volume keeps
@@ -175,9 +176,11 @@ def split_at_nodes(conv, answer):
 def apply(conv, answer):
     """Set the constraints; return (mapped surfaces, notes on surfaces not mapped as asked)."""
     notes = []
-    corner_points, conv.pieces = split_at_nodes(conv, answer)
+    # (patches.py may have split curves already: its pieces stay.)
+    corner_points, pieces = split_at_nodes(conv, answer)
+    conv.pieces.update(pieces)
     live = [t for tags in conv.curve_parts().values() for t in tags]
-    dim_tags = [(1, c) for c in live] + [(2, s) for s in conv.surfaces]
+    dim_tags = [(1, c) for c in live] + [(2, tag_of(conv, f"s{s}")) for s in conv.surfaces]
     # A converted curve whose periodic master is not converted: gmsh copies the master's mesh,
     # so the master gets the same count.
     counts = {c["name"]: c["intervals"] for c in answer.get("curves", [])}
@@ -237,8 +240,8 @@ class Block:
     counts: tuple
 
 
-SCHEME_WORDS = {"pave": "paved", "submap": "submapped (gmsh meshes it unstructured)",
-                "triangle": "a triangle (three patches, meshed unstructured)"}
+SCHEME_WORDS = {"pave": "paved", "submap": "submapped (its patches are not one block's face)",
+                "triangle": "a triangle (three patches, not one block's face)"}
 
 
 def _hexahedron(maps):
