@@ -61,12 +61,12 @@
 use super::certificate;
 use super::general::EXACT_COMFORT;
 use super::network::{
-    negative_cycle_arcs, ranks, stand_in, Budget, Cost, CostedArc, Ordered, Ranks, CAP,
+    negative_cycle_arcs, ranks, stand_in, Budget, Cost, CostedArc, Ranks, Reached, Walks, CAP,
 };
 use super::objective::ObjectiveKind;
 use super::problem::{Block, Cause, Problem, RowRelation};
-use std::cmp::{Ordering, Reverse};
-use std::collections::{BinaryHeap, HashMap};
+use std::cmp::Ordering;
+use std::collections::HashMap;
 
 /// What [`solve`] found.
 pub(crate) enum Outcome {
@@ -83,40 +83,6 @@ pub(crate) enum Outcome {
 /// How many states the first pass of [`Graph::feasible`] settles per unit before it leaves the
 /// unit to the unbounded pass: a few cells around the imbalance.
 const LOCAL_REACH: usize = 256;
-
-/// The scratch of [`Graph::carry`]'s searches, kept across units: the potentials carry over,
-/// the rest is reset over the states the last search touched.
-struct Search {
-    potential: Vec<f64>,
-    dist: Vec<f64>,
-    via: Vec<Option<(usize, i64, usize)>>,
-    done: Vec<bool>,
-    touched: Vec<usize>,
-    settled: Vec<usize>,
-}
-
-impl Search {
-    fn new(states: usize) -> Search {
-        Search {
-            potential: vec![0.0; states],
-            dist: vec![f64::INFINITY; states],
-            via: vec![None; states],
-            done: vec![false; states],
-            touched: Vec::new(),
-            settled: Vec::new(),
-        }
-    }
-
-    fn reset(&mut self) {
-        for &s in &self.touched {
-            self.dist[s] = f64::INFINITY;
-            self.via[s] = None;
-            self.done[s] = false;
-        }
-        self.touched.clear();
-        self.settled.clear();
-    }
-}
 
 /// Why the walks stopped before every node was balanced.
 enum Stop {
@@ -926,22 +892,15 @@ impl Graph {
         x: &mut [i64],
         work: &mut usize,
     ) -> Result<(), Stop> {
-        let mut search = Search::new(self.states());
+        let mut search = Walks::new(self.states());
         let mut excess = self.excess(x);
         for reach in [Some(LOCAL_REACH), None] {
             for v in 0..self.nodes {
                 while excess[v] != 0 {
                     let sigma = excess[v].signum();
                     excess[v] -= sigma;
-                    match self.carry(
-                        objective,
-                        x,
-                        &excess,
-                        &mut search,
-                        Self::state(v, sigma),
-                        reach,
-                        work,
-                    ) {
+                    let unit = (Self::state(v, sigma), reach);
+                    match self.carry(objective, x, &excess, &mut search, unit, work) {
                         Ok(Some(t)) => {
                             if t != self.ground() {
                                 excess[t / 2] += if t % 2 == 0 { 1 } else { -1 };
@@ -966,109 +925,69 @@ impl Graph {
     /// cheapest walk in `D` to a state that takes it (the opposite imbalance, or the ground),
     /// stepping `x` along it; the state reached. With `reach`, a search that settles that many
     /// states without a taker (or whose walks keep overstepping a bound) gives up and changes
-    /// nothing: `Ok(None)`.
-    #[allow(clippy::too_many_arguments)] // one unit's search: the graph's state passed through
+    /// nothing: `Ok(None)`. Without, the walk of fewest steps ([`Walks::search`]).
     fn carry(
         &self,
         objective: ObjectiveKind,
         x: &mut [i64],
         excess: &[i64],
-        search: &mut Search,
-        source: usize,
-        reach: Option<usize>,
+        search: &mut Walks<(usize, i64, usize)>,
+        (source, reach): (usize, Option<usize>),
         work: &mut usize,
     ) -> Result<Option<usize>, Stop> {
         // Arcs `(variable, from state)` this unit may not take: a walk that stepped a variable
         // past its bound by taking it twice is undone and searched again.
         let mut banned: Vec<(usize, usize)> = Vec::new();
+        let takes = |u: usize| {
+            u == self.ground() || {
+                let tau = if u % 2 == 0 { 1 } else { -1 };
+                excess[u / 2] * tau < 0
+            }
+        };
         loop {
-            search.reset();
-            let Search {
-                potential,
-                dist,
-                via,
-                done,
-                touched,
-                settled,
-            } = &mut *search;
-            let mut heap = BinaryHeap::new();
-            dist[source] = 0.0;
-            touched.push(source);
-            heap.push(Reverse((Ordered(0.0), source)));
-            let mut target = None;
-            while let Some(Reverse((Ordered(d), u))) = heap.pop() {
-                if done[u] || d > dist[u] {
-                    continue;
-                }
-                if reach.is_some_and(|r| settled.len() >= r) {
-                    return Ok(None);
-                }
-                done[u] = true;
-                settled.push(u);
-                let takes = u == self.ground() || {
-                    let tau = if u % 2 == 0 { 1 } else { -1 };
-                    excess[u / 2] * tau < 0
-                };
-                if takes && u != source {
-                    target = Some(u);
-                    break;
-                }
-                let mut relax = |k: usize, delta: i64, to: usize| {
+            let arcs = |u: usize, relax: &mut dyn FnMut(usize, f64, (usize, i64, usize))| {
+                self.arcs(u, x, |k, delta, to| {
                     *work += 1;
-                    if done[to] || banned.contains(&(k, u)) {
+                    if banned.contains(&(k, u)) {
                         return;
                     }
-                    // The unbounded pass counts steps: the nearest taker, not the cheapest, so
-                    // that a search ends where the next taker is instead of spreading over
-                    // every cheap step first (the polish takes care of the cost).
-                    let reduced = match reach {
-                        Some(_) => {
-                            let step = self.step_approx(objective, k, x[k], delta);
-                            (step + potential[u] - potential[to]).max(0.0)
-                        }
+                    // The unbounded pass counts steps (the search ignores this cost): the
+                    // nearest taker, not the cheapest, so that a search ends where the next
+                    // taker is instead of spreading over every cheap step first (the polish
+                    // takes care of the cost).
+                    let step = match reach {
+                        Some(_) => self.step_approx(objective, k, x[k], delta),
                         None => 1.0,
                     };
-                    let candidate = (d + reduced).min(f64::MAX);
-                    if candidate < dist[to] {
-                        if dist[to] == f64::INFINITY {
-                            touched.push(to);
-                        }
-                        dist[to] = candidate;
-                        via[to] = Some((k, delta, u));
-                        heap.push(Reverse((Ordered(candidate), to)));
-                    }
-                };
-                self.arcs(u, x, &mut relax);
-            }
-            let Some(t) = target else {
+                    relax(to, step, (k, delta, u));
+                });
+            };
+            let t = match search.search(source, reach, reach.is_some(), takes, arcs) {
+                Reached::Taker(t) => t,
+                Reached::OutOfReach => return Ok(None),
                 // Every improvement from here to a point meeting the rows would start with a
                 // walk from this source to such a state, each step within bounds: the search
                 // reached every state it could (in either pass) and found none, so there is no
                 // point (unless arcs were banned: then the unbounded pass, or nothing, decides).
-                if !banned.is_empty() {
+                Reached::Nothing if !banned.is_empty() => {
                     return match reach {
                         Some(_) => Ok(None),
                         None => Err(Stop::GaveUp),
                     };
                 }
-                let mut reached: Vec<usize> = settled
-                    .iter()
-                    .filter(|&&u| u < 2 * self.nodes)
-                    .map(|&u| u / 2)
-                    .collect();
-                reached.sort_unstable();
-                reached.dedup();
-                return Err(Stop::Infeasible(reached));
-            };
-            let reached = dist[t];
-            if reach.is_some() {
-                for &s in settled.iter() {
-                    potential[s] = (potential[s] + (dist[s] - reached)).clamp(-f64::MAX, f64::MAX);
+                Reached::Nothing => {
+                    let mut reached: Vec<usize> = (search.settled.iter())
+                        .filter(|&&u| u < 2 * self.nodes)
+                        .map(|&u| u / 2)
+                        .collect();
+                    reached.sort_unstable();
+                    reached.dedup();
+                    return Err(Stop::Infeasible(reached));
                 }
-            }
+            };
             let mut s = t;
             let mut moved: Vec<(usize, i64, usize)> = Vec::new();
-            while let Some((k, delta, from)) = via[s] {
+            while let Some((k, delta, from)) = search.via[s] {
                 x[k] += delta;
                 moved.push((k, delta, from));
                 s = from;
@@ -1094,8 +1013,6 @@ impl Graph {
         }
     }
 
-    /// The exact cost of the steps `(variable, ±1)` applied to `x` in turn (added variables
-    /// cost nothing), or `None` when a bound fails on the way.
     /// The number of soft variables (curves with a goal).
     fn soft(&self) -> usize {
         self.goals.iter().filter(|g| g.is_some()).count()
@@ -1559,11 +1476,19 @@ fn polish(
     rounds: usize,
 ) -> bool {
     let mut pricing = Pricing::Exact;
+    let mut last = std::time::Duration::ZERO;
     for _ in 0..rounds {
+        // A round's graph is built whole: one that would end past the deadline is not begun,
+        // so the point reaches the checker in time.
+        if !g.budget.affords(last) {
+            return false;
+        }
+        let began = std::time::Instant::now();
         let mut cycles = g.bounces(objective, x);
         if cycles.is_empty() {
             cycles = g.negative_cycles(objective, x, work, pricing);
         }
+        last = began.elapsed();
         let found = !cycles.is_empty();
         let mut applied = false;
         for cycle in cycles {
@@ -1586,7 +1511,8 @@ fn polish(
             (true, false, Pricing::Exact) => pricing = Pricing::Dearer,
             (_, _, Pricing::Dearer) => {
                 // Nothing more under the dearer pricing; a last exact search may prove it.
-                return g.bounces(objective, x).is_empty()
+                return g.budget.affords(last)
+                    && g.bounces(objective, x).is_empty()
                     && g.negative_cycles(objective, x, work, Pricing::Exact)
                         .is_empty()
                     && !g.budget.spent(*work);

@@ -60,6 +60,13 @@ impl Budget {
         }
     }
 
+    /// Whether a step that took `last` the time before still ends before the deadline (the
+    /// steps that cannot be interrupted: a search's set-up, say).
+    pub(crate) fn affords(&self, last: std::time::Duration) -> bool {
+        self.deadline
+            .is_none_or(|d| std::time::Instant::now() + last < d)
+    }
+
     /// Whether `work` arc visits, or the clock, are past the budget.
     pub(crate) fn spent(&self, work: usize) -> bool {
         work > self.limit
@@ -229,84 +236,37 @@ impl Net {
         // excess[v] > 0: the row receives too much and must send it on.
         let balance = self.balance(x);
         let mut excess: Vec<i64> = (0..nodes).map(|v| balance[v] - self.demand[v]).collect();
-        // Potentials keep every residual arc's reduced cost at least 0. A search from one
-        // node stops at the nearest deficit; Johnson's update (`π += min(d, d_t)`) then
-        // changes only the nodes it settled, up to a constant shared by all, which cancels in
-        // every reduced cost: so each search costs only what it visits.
-        let mut potential = vec![0f64; nodes];
-        let mut dist = vec![f64::INFINITY; nodes];
-        let mut via: Vec<Option<(usize, i64)>> = vec![None; nodes];
-        let mut done = vec![false; nodes];
-        let mut touched: Vec<usize> = Vec::new();
-        let mut settled: Vec<usize> = Vec::new();
+        // Potentials keep every residual arc's reduced cost at least 0 ([`Walks`]).
+        let mut walks: Walks<(usize, i64)> = Walks::new(nodes);
         let mut work = 0usize;
         let sources: Vec<usize> = (0..nodes).filter(|&v| excess[v] > 0).collect();
         for source in sources {
             while excess[source] > 0 {
-                for &v in &touched {
-                    dist[v] = f64::INFINITY;
-                    via[v] = None;
-                    done[v] = false;
-                }
-                touched.clear();
-                settled.clear();
-                let mut heap = BinaryHeap::new();
-                dist[source] = 0.0;
-                touched.push(source);
-                heap.push(Reverse((Ordered(0.0), source)));
-                let mut target = None;
-                while let Some(Reverse((Ordered(d), u))) = heap.pop() {
-                    if done[u] || d > dist[u] {
-                        continue;
-                    }
-                    done[u] = true;
-                    settled.push(u);
-                    if excess[u] < 0 {
-                        target = Some(u);
-                        break;
-                    }
-                    // Residual arcs out of u: an arc leaving u stepped up, an arc entering u
-                    // stepped down.
-                    let mut relax = |k: usize, delta: i64, to: usize| {
+                // Residual arcs out of u: an arc leaving u stepped up, an arc entering u
+                // stepped down.
+                let arcs = |u: usize, relax: &mut dyn FnMut(usize, f64, (usize, i64))| {
+                    work += self.out_of[u].len() + self.into[u].len() + 1;
+                    let ways = self.out_of[u].iter().map(|&k| (k, 1, self.arcs[k].head));
+                    let back = self.into[u].iter().map(|&k| (k, -1, self.arcs[k].tail));
+                    for (k, delta, to) in ways.chain(back) {
                         let next = x[k] + delta;
-                        if next < self.lo[k] || next > self.hi[k] || done[to] {
-                            return;
+                        if next < self.lo[k] || next > self.hi[k] {
+                            continue;
                         }
                         let step =
                             self.approx(objective, k, next) - self.approx(objective, k, x[k]);
-                        // `max` also maps a NaN from overflowing potentials to 0, and the sum is
-                        // kept finite: whether a row is reached never depends on the floats.
-                        let reduced = (step + potential[u] - potential[to]).max(0.0);
-                        let candidate = (d + reduced).min(f64::MAX);
-                        if candidate < dist[to] {
-                            if dist[to] == f64::INFINITY {
-                                touched.push(to);
-                            }
-                            dist[to] = candidate;
-                            via[to] = Some((k, delta));
-                            heap.push(Reverse((Ordered(candidate), to)));
-                        }
-                    };
-                    work += self.out_of[u].len() + self.into[u].len() + 1;
-                    for &k in &self.out_of[u] {
-                        relax(k, 1, self.arcs[k].head);
+                        relax(to, step, (k, delta));
                     }
-                    for &k in &self.into[u] {
-                        relax(k, -1, self.arcs[k].tail);
-                    }
-                }
+                };
                 // Nothing with a deficit can be reached: what the search reached receives more
                 // than it may and no residual arc leaves it, a cut no point can cross.
-                let Some(t) = target else {
+                let Reached::Taker(t) = walks.search(source, None, true, |u| excess[u] < 0, arcs)
+                else {
                     return Err(Stop::Infeasible);
                 };
-                let reached = dist[t];
-                for &v in &settled {
-                    potential[v] = (potential[v] + (dist[v] - reached)).clamp(-f64::MAX, f64::MAX);
-                }
                 // Walk back from t, stepping each variable on the path.
                 let mut v = t;
-                while let Some((k, delta)) = via[v] {
+                while let Some((k, delta)) = walks.via[v] {
                     x[k] += delta;
                     let a = self.arcs[k];
                     v = if delta > 0 { a.tail } else { a.head };
@@ -320,6 +280,122 @@ impl Net {
         }
         debug_assert!(excess.iter().all(|&e| e == 0), "every excess was sent on");
         Ok(())
+    }
+}
+
+/// The scratch of successive shortest-path searches from one unit of imbalance to the nearest
+/// state that takes it (Dijkstra), kept across units: the potentials carry over (Johnson:
+/// after a search that reached `t`, `π += min(d, d_t)` changes only the states it settled, up
+/// to a constant shared by all, which cancels in every reduced cost, so each search costs only
+/// what it visits), the rest is reset over the states the last search touched. `L` labels the
+/// arc a state was reached by. Used by the walks of this module and of `bidirected`.
+pub(crate) struct Walks<L> {
+    pub(crate) potential: Vec<f64>,
+    dist: Vec<f64>,
+    pub(crate) via: Vec<Option<L>>,
+    done: Vec<bool>,
+    touched: Vec<usize>,
+    /// The states the last search settled, in order.
+    pub(crate) settled: Vec<usize>,
+}
+
+/// How a search of [`Walks`] ended.
+pub(crate) enum Reached {
+    /// This state takes the unit.
+    Taker(usize),
+    /// `reach` states were settled first.
+    OutOfReach,
+    /// Every state the search could reach was settled: none takes the unit.
+    Nothing,
+}
+
+impl<L: Copy> Walks<L> {
+    pub(crate) fn new(states: usize) -> Walks<L> {
+        Walks {
+            potential: vec![0.0; states],
+            dist: vec![f64::INFINITY; states],
+            via: vec![None; states],
+            done: vec![false; states],
+            touched: Vec::new(),
+            settled: Vec::new(),
+        }
+    }
+
+    /// One search from `source` to the nearest state (other than `source`) that `takes`,
+    /// settling at most `reach` states. `arcs(u, relax)` offers every residual arc out of `u`
+    /// as `relax(to, cost, label)`. With `potentials`, `cost` is the step's stand-in cost,
+    /// made a reduced cost by the potentials; without, every step costs 1 (the fewest steps)
+    /// and the potentials are left alone.
+    pub(crate) fn search(
+        &mut self,
+        source: usize,
+        reach: Option<usize>,
+        potentials: bool,
+        takes: impl Fn(usize) -> bool,
+        mut arcs: impl FnMut(usize, &mut dyn FnMut(usize, f64, L)),
+    ) -> Reached {
+        for &s in &self.touched {
+            self.dist[s] = f64::INFINITY;
+            self.via[s] = None;
+            self.done[s] = false;
+        }
+        self.touched.clear();
+        self.settled.clear();
+        let Walks {
+            potential,
+            dist,
+            via,
+            done,
+            touched,
+            settled,
+        } = self;
+        let mut heap = BinaryHeap::new();
+        dist[source] = 0.0;
+        touched.push(source);
+        heap.push(Reverse((Ordered(0.0), source)));
+        while let Some(Reverse((Ordered(d), u))) = heap.pop() {
+            if done[u] || d > dist[u] {
+                continue;
+            }
+            if reach.is_some_and(|r| settled.len() >= r) {
+                return Reached::OutOfReach;
+            }
+            done[u] = true;
+            settled.push(u);
+            if u != source && takes(u) {
+                if potentials {
+                    let reached = dist[u];
+                    for &s in settled.iter() {
+                        potential[s] =
+                            (potential[s] + (dist[s] - reached)).clamp(-f64::MAX, f64::MAX);
+                    }
+                }
+                return Reached::Taker(u);
+            }
+            let mut relax = |to: usize, cost: f64, label: L| {
+                if done[to] {
+                    return;
+                }
+                // `max` also maps a NaN from overflowing potentials to 0, and the sum is kept
+                // finite: whether a state is reached never depends on the floats.
+                let reduced = if potentials {
+                    (cost + potential[u] - potential[to]).max(0.0)
+                } else {
+                    1.0
+                };
+                let candidate = (d + reduced).min(f64::MAX);
+                if candidate < dist[to] {
+                    if dist[to] == f64::INFINITY {
+                        touched.push(to);
+                    }
+                    dist[to] = candidate;
+                    via[to] = Some(label);
+                    heap.push(Reverse((Ordered(candidate), to)));
+                }
+            };
+            arcs(u, &mut relax);
+        }
+        Reached::Nothing
     }
 }
 
