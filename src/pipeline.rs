@@ -118,7 +118,7 @@ pub fn compile_unless(
     let picked = match options.intervals.deadline {
         Some(deadline) => {
             let model = Arc::new(model);
-            let (worker_model, corner_options) = (Arc::clone(&model), options.corners);
+            let (worker_model, corner_options) = (Arc::clone(&model), options.corners.clone());
             let picked = within(deadline, move || {
                 corners::pick(&worker_model, &corner_options)
             });
@@ -408,7 +408,10 @@ fn rounds(
     // fold gives up map the same way.
     // A model that solved with a folding map is never traded for one that does not solve.
     // Every round shares the deadline: one that ran out leaves no round to start.
-    let mut revisits = corners::revisit::Revisits::default();
+    // Maps given up by `--avoid-map` count as tried: later rounds keep them given up.
+    let mut revisits = corners::revisit::Revisits {
+        tried: corners::revisit::avoided(model, &options.corners.avoid),
+    };
     let mut solved: Option<(
         Arc<corners::Corners>,
         intervals::Assignment,

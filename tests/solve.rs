@@ -268,3 +268,97 @@ fn submapped_surfaces_have_four_directions_with_equal_opposite_sums() {
     }
     assert!(seen >= 1, "no submapped surface among the examples");
 }
+
+/// `--avoid-map`: an `auto` octagon gives up the corner sets named one by one, as a folding
+/// map does (the next best set each time), and after the third set, or with no corners, map
+/// altogether (then pave: its 135° vertices do not submap). Names that are not there are a
+/// usage error.
+#[test]
+fn avoid_map_gives_up_corner_sets_then_map() {
+    let text = std::fs::read_to_string(root().join("examples/octagon.mesh"))
+        .expect("example")
+        .replace("surface octagon map", "surface octagon auto");
+    let solve = |avoid: &[&str]| -> (Option<i32>, serde_json::Value, String) {
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_meshc"));
+        cmd.args(["solve", "-", "--format", "json"]);
+        for a in avoid {
+            cmd.args(["--avoid-map", a]);
+        }
+        let mut child = cmd
+            .stdin(std::process::Stdio::piped())
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .expect("meshc runs");
+        use std::io::Write;
+        child
+            .stdin
+            .take()
+            .expect("stdin")
+            .write_all(text.as_bytes())
+            .expect("written");
+        let out = child.wait_with_output().expect("meshc ends");
+        let doc = serde_json::from_slice(&out.stdout).unwrap_or(serde_json::Value::Null);
+        let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+        (out.status.code(), doc, stderr)
+    };
+    let layout = |doc: &serde_json::Value| -> (String, Vec<String>, String) {
+        let s = &doc["surfaces"][0];
+        let corners = s["corners"]
+            .as_array()
+            .map(|a| {
+                a.iter()
+                    .map(|c| c["vertex"].as_str().unwrap_or("").to_string())
+                    .collect()
+            })
+            .unwrap_or_default();
+        let auto = s["auto"].as_str().unwrap_or("").to_string();
+        (
+            s["scheme"].as_str().unwrap_or("").to_string(),
+            corners,
+            auto,
+        )
+    };
+    let (code, doc, _) = solve(&[]);
+    assert_eq!(code, Some(0));
+    let (scheme, first, _) = layout(&doc);
+    assert_eq!(scheme, "map");
+    let mut given_up: Vec<String> = Vec::new();
+    let mut sets = vec![first];
+    for round in 1..=3 {
+        given_up.push(format!("octagon={}", sets.last().unwrap().join(",")));
+        let args: Vec<&str> = given_up.iter().map(String::as_str).collect();
+        let (code, doc, stderr) = solve(&args);
+        assert_eq!(code, Some(0), "{stderr}");
+        let (scheme, corners, auto) = layout(&doc);
+        assert!(
+            auto.contains(&format!(
+                "(corner set {round} of at most 3) is given up by --avoid-map"
+            )),
+            "{auto}"
+        );
+        if round < 3 {
+            assert_eq!(scheme, "map", "{auto}");
+            assert!(!sets.contains(&corners), "round {round}: {corners:?} again");
+            sets.push(corners);
+        } else {
+            assert_eq!(scheme, "pave", "{auto}");
+        }
+    }
+    let (code, doc, _) = solve(&["octagon"]);
+    assert_eq!(code, Some(0));
+    assert_eq!(layout(&doc).0, "pave");
+    for (bad, says) in [
+        ("nowhere", "there is no surface `nowhere`"),
+        (
+            "octagon=p0,p1,p2,zz",
+            "`zz` is not a vertex of the outer loop",
+        ),
+        ("octagon=p0,p1,p1,p2", "four distinct corners"),
+        ("octagon=p0,p1", "four vertex names"),
+    ] {
+        let (code, _, stderr) = solve(&[bad]);
+        assert_eq!(code, Some(2), "{bad}: {stderr}");
+        assert!(stderr.contains(says), "{bad}: {stderr}");
+    }
+}

@@ -107,7 +107,10 @@ impl CommonArgs {
             CornerStrategy::SmallestAngle => corners::Strategy::SmallestAngle,
         };
         Options {
-            corners: corners::CornerOptions { strategy },
+            corners: corners::CornerOptions {
+                strategy,
+                ..Default::default()
+            },
             ..Options::default()
         }
     }

@@ -34,6 +34,12 @@ pub struct SolveArgs {
     /// (CPLEX LP or free MPS, also for infeasible models), or a gmsh `.geo` script.
     #[arg(long, value_enum, value_name = "KIND")]
     pub emit: Option<Emit>,
+    /// Give up the map of an `auto` surface on these four corners (vertex names), or without
+    /// corners its map altogether, as if gmsh's grid of it folded: it takes its next corner set
+    /// (a third set named gives up map: then submap, then pave). Repeatable; for tools that
+    /// measured the map on geometry meshc does not have (the gmsh bridge on CAD faces).
+    #[arg(long, value_name = "SURFACE[=V1,V2,V3,V4]", value_parser = parse_avoid)]
+    pub avoid_map: Vec<corners::AvoidMap>,
     #[command(flatten)]
     pub common: CommonArgs,
     #[command(flatten)]
@@ -79,6 +85,16 @@ pub fn solve(args: &SolveArgs) -> ExitCode {
     let Some((source, compiled, options)) = run_stages(args, formulation_only) else {
         return ExitCode::Usage;
     };
+    if let Some(model) = &compiled.model {
+        if let Some(why) = options
+            .corners
+            .avoid
+            .iter()
+            .find_map(|a| corners::revisit::resolve_avoid(model, a).err())
+        {
+            return usage_error(&format!("--avoid-map: {why}"));
+        }
+    }
     let mut exit = compiled.exit_code();
     let solved = match (&compiled.model, &compiled.corners, &compiled.assignment) {
         (Some(model), Some(corners), Some(assignment)) if exit == ExitCode::Success => {
@@ -186,17 +202,38 @@ pub fn solve(args: &SolveArgs) -> ExitCode {
 
 /// `--format json` with an export but no `-o`: the usage error, as clap reports its own.
 fn json_export_needs_output(export: Option<Emit>) -> ExitCode {
+    usage_error(&format!(
+        "`--format json` prints the result on standard output, so `--emit {}` needs `-o FILE`",
+        export.map_or("", Emit::as_str)
+    ))
+}
+
+/// A usage error (exit 2), printed as clap prints its own.
+fn usage_error(message: &str) -> ExitCode {
     let mut cmd = <Cli as clap::CommandFactory>::command();
     let _ = cmd
-        .error(
-            clap::error::ErrorKind::ArgumentConflict,
-            format!(
-                "`--format json` prints the result on standard output, so `--emit {}` needs `-o FILE`",
-                export.map_or("", Emit::as_str)
-            ),
-        )
+        .error(clap::error::ErrorKind::ArgumentConflict, message)
         .print();
     ExitCode::Usage
+}
+
+/// `--avoid-map SURFACE[=V1,V2,V3,V4]`.
+fn parse_avoid(text: &str) -> Result<corners::AvoidMap, String> {
+    let (surface, corners) = match text.split_once('=') {
+        Some((s, list)) => (s, list.split(',').map(|v| v.trim().to_string()).collect()),
+        None => (text, Vec::new()),
+    };
+    let surface = surface.trim().to_string();
+    if surface.is_empty() {
+        return Err(format!("`{text}` names no surface"));
+    }
+    let corners: Vec<String> = corners;
+    if !corners.is_empty() && (corners.len() != 4 || corners.iter().any(String::is_empty)) {
+        return Err(format!(
+            "`{text}`: a map's corners are four vertex names separated by commas"
+        ));
+    }
+    Ok(corners::AvoidMap { surface, corners })
 }
 
 /// The pipeline up to corners (`formulation_only`) or intervals, under the command's time limit
@@ -207,6 +244,7 @@ fn run_stages(args: &SolveArgs, formulation_only: bool) -> Option<(Source, Compi
         intervals: args.assign.options(),
         ..args.common.options()
     };
+    options.corners.avoid = args.avoid_map.clone();
     // The limit is the whole command's: `auto`'s rounds share it.
     options.intervals.deadline = args.assign.time_limit.map(|t| started + t);
     let watchdog = args

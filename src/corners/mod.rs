@@ -71,9 +71,21 @@ pub enum Strategy {
     SmallestAngle,
 }
 
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Default)]
 pub struct CornerOptions {
     pub strategy: Strategy,
+    /// `meshc solve --avoid-map`: map corner sets (or whole maps) that `auto` surfaces give up
+    /// from the start, as if gmsh's grid of them had folded (`revisit::avoided`).
+    pub avoid: Vec<AvoidMap>,
+}
+
+/// One `--avoid-map SURFACE[=V1,V2,V3,V4]`: the map of `surface` on those four corners (by
+/// vertex name), or with no corners the whole map, is not `auto`'s choice. A tool that measured
+/// the map on geometry meshc does not have (the gmsh bridge, on the CAD face) passes it back.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct AvoidMap {
+    pub surface: String,
+    pub corners: Vec<String>,
 }
 
 /// The quality of a corner choice, broken into the paper's three terms (smaller is better).

@@ -25,6 +25,7 @@ import gmsh
 from . import apply as apply_answer
 from . import convert as converter
 from . import quadify
+from . import quality
 from . import report
 from . import seams
 
@@ -71,15 +72,20 @@ class Result:
     # volume is not (volume tag -> reason)
     blocks: list = field(default_factory=list)
     unstructured: dict = field(default_factory=dict)
+    # the auto maps given back to meshc for their minSJ on the real face (quality.Outcome)
+    real_faces: object = None
 
 
 MAX_RESOLVES = 8
 """How many times the model is solved again after leaving to gmsh surfaces meshc rejects."""
 
 
-def solve(meshc, mesh_path, time_limit):
-    """meshc's JSON answer (or None), its exit code and the seconds it took."""
+def solve(meshc, mesh_path, time_limit, avoid=()):
+    """meshc's JSON answer (or None), its exit code and the seconds it took; `avoid`: the
+    `--avoid-map` values (quality.py)."""
     command = [meshc, "solve", mesh_path, "--format", "json"]
+    for a in avoid:
+        command += ["--avoid-map", a]
     if time_limit is not None:
         command += ["--time-limit", str(time_limit)]
     start = time.perf_counter()
@@ -299,7 +305,28 @@ def _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, tim
             result.exit_code = 1
             return result
     result.mapped, notes = apply_answer.apply(conv, answer)
+
+    def solve_again(avoid):
+        with tempfile.TemporaryDirectory(prefix="meshc-gmsh.") as scratch:
+            path = write_mesh or os.path.join(scratch, "model.mesh")
+            with open(path, "w") as f:
+                f.write(conv.text)
+            again, code, seconds = solve(meshc, path, time_limit, avoid)
+        result.solve_seconds += seconds
+        if again is None or again.get("status") not in ("solved", "time_limit") or "surfaces" not in again:
+            why = "; ".join(diagnostics_text(conv, again or {}, "model.mesh")[:1]) or f"meshc exit {code}"
+            return None, why
+        return again, None
+
+    def reapply(again):
+        nonlocal notes
+        mapped, notes = apply_answer.apply(conv, again)
+        return mapped
+
+    outcome = quality.real_faces(conv, answer, result.mapped, solve_again, reapply)
+    result.real_faces, result.answer, result.mapped = outcome, outcome.answer, outcome.mapped
     result.notes.extend(notes)
+    result.notes.extend(outcome.notes)
     if gmsh.option.getNumber("Mesh.SubdivisionAlgorithm") != 0:
         gmsh.option.setNumber("Mesh.SubdivisionAlgorithm", 0)
         result.notes.append("Mesh.SubdivisionAlgorithm set to 0: subdividing would change every count")
@@ -398,6 +425,10 @@ def text_report(result):
     for s, why in sorted(conv.skipped.items()):
         out.append(f"gmsh surface {s} left to gmsh: {why}")
     out.extend(result.notes)
+    if result.real_faces is not None:
+        out.extend(quality.change_lines(result.real_faces.changes, m.surfaces))
+        for s, (sj, why) in sorted(result.real_faces.kept.items()):
+            out.append(f"surface {s}: mapped with minSJ {sj:.3f} < {quality.MIN_SJ} on the real face, kept: {why}")
     for b in result.blocks:
         out.append(f"volume {b.volume}: a structured block of {b.counts[0]} x {b.counts[1]} x {b.counts[2]} "
                    "hexahedra (six mapped faces, eight corners)")
@@ -507,6 +538,8 @@ def json_report(result, model):
             "other": dict(sorted(vm.others.items())),
             "min_sj": finite(vm.min_sj),
         })
+    if result.real_faces is not None:
+        doc["real_faces"] = quality.report_json(result.real_faces, m.surfaces)
     doc["seconds"] = {"solve": round(result.solve_seconds, 3), "mesh": round(m.seconds, 3)}
     if a is not None:
         worst = lambda run: finite(min((run.surfaces[s].min_sj for s in conv.surfaces), default=None))

@@ -344,7 +344,13 @@ fn an_odd_total_of_hard_counts_has_no_feasible_corners() {
         &[],
     );
     for strategy in [Strategy::Auto, Strategy::Heuristic, Strategy::Exhaustive] {
-        let (_, diags) = pick(&m, &CornerOptions { strategy });
+        let (_, diags) = pick(
+            &m,
+            &CornerOptions {
+                strategy,
+                ..Default::default()
+            },
+        );
         let d = only(&diags);
         assert_eq!(d.code, Code::E0403, "{strategy:?}");
         assert_eq!(d.message, "no choice of corners lets `plate` be mapped");
@@ -546,6 +552,7 @@ fn exhaustive_on_a_huge_loop_warns_and_uses_the_heuristic() {
         &model(&pts, &curves, Scheme::Map, &[]),
         &CornerOptions {
             strategy: Strategy::Exhaustive,
+            ..Default::default()
         },
     );
     assert_eq!(only(&d).code, Code::W0402);
@@ -556,7 +563,10 @@ fn exhaustive_on_a_huge_loop_warns_and_uses_the_heuristic() {
 fn compile(text: &str, strategy: Strategy) -> (crate::source::Source, crate::Compiled) {
     let source = crate::source::Source::new("t.mesh", text);
     let options = crate::Options {
-        corners: CornerOptions { strategy },
+        corners: CornerOptions {
+            strategy,
+            ..Default::default()
+        },
         ..crate::Options::default()
     };
     let compiled = crate::compile(&source, &options, crate::Stage::Corners);
