@@ -4,7 +4,8 @@ Every part of test_corpus.py (gmsh's STEP examples and the parts of parts.py), e
 without `--split-seams` where that splits something, through the bridge with `--compare`:
 faces, faces converted, faces mapped by meshc and structured by gmsh's setTransfiniteAutomatic,
 the worst and mean minSJ over those faces, the worst minSJ over every converted face (paved
-ones included) for both, the exit code and the wall time.
+ones included) for both, the faces whose map was given back to meshc for its minSJ on the real
+face (`quality.py`; `-` for a bridge without that), the exit code and the wall time.
 """
 
 import os
@@ -27,13 +28,26 @@ def stats(values):
     return f"{min(values):.3f}", f"{sum(values) / len(values):.3f}"
 
 
+def given_back(r):
+    """The faces whose map was below minSJ 0.2 on the real face: `surface (minSJ before ->
+    scheme after)`, or `-` for a bridge that does not measure it."""
+    real = getattr(r, "real_faces", None)
+    if real is None:
+        return "-"
+    if not real.changes:
+        return "0"
+    return ", ".join(
+        f"{s} ({min(sj for _, sj in c.tried):.3f} -> {c.scheme})" for s, c in sorted(real.changes.items())
+    )
+
+
 def row(name, path, out, split):
     start = time.perf_counter()
     r = run(path, out, compare=True, split_seams=split, time_limit=float(TIME_LIMIT))
     seconds = time.perf_counter() - start
     did_split = any("split in two" in n for n in r.notes)
     if r.meshc is None:
-        return [name, "-", "-", "-", "-", "-", "-", "-", "-", f"exit {r.exit_code}", f"{seconds:.1f} s"], did_split
+        return [name, "-", "-", "-", "-", "-", "-", "-", "-", "-", f"exit {r.exit_code}", f"{seconds:.1f} s"], did_split
     conv, m, a = r.conversion, r.meshc, r.automatic
     faces = len(conv.surfaces) + len(conv.skipped)
     mapped = [m.surfaces[x.surface].min_sj for x in r.mapped]
@@ -43,14 +57,14 @@ def row(name, path, out, split):
     aw, am = stats(auto)
     return [name + (" (split seams)" if split else ""), str(faces), str(len(conv.surfaces)),
             f"{len(mapped)} / {len(auto)}", f"{mw} / {aw}", f"{mm} / {am}",
-            f"{every(m):.3f} / {every(a):.3f}", str(len(conv.curves)), f"{r.solve_seconds:.2f} s",
+            f"{every(m):.3f} / {every(a):.3f}", str(len(conv.curves)), given_back(r), f"{r.solve_seconds:.2f} s",
             f"exit {r.exit_code}", f"{seconds:.1f} s"], did_split
 
 
 def main():
     print("| part | faces | converted | mapped: meshc / gmsh auto | worst minSJ of those | mean minSJ of those "
-          "| worst minSJ, every converted face | curves | meshc solve | result | end to end |")
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|")
+          "| worst minSJ, every converted face | curves | given back on the real face | meshc solve | result | end to end |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---|---:|---|---:|")
     with tempfile.TemporaryDirectory() as tmp:
         models = [(os.path.basename(p), p) for p in gmsh_step_files()]
         for name in parts.PARTS:

@@ -136,6 +136,30 @@ def _bracket():
     occ.cut(occ.getEntities(3)[:1], [(3, hole)])
 
 
+def _thin_bracket():
+    # The bracket with thin legs and a small inner fillet: its two L faces map (one reflex
+    # vertex passed) with a cell whose sine meshc's check lets through (above 0.1) but whose
+    # gmsh minSJ is 0.135, below the corpus's 0.2: the bridge gives them back to meshc.
+    base = occ.addBox(0, 0, 0, 3, 3, 0.2)
+    wall = occ.addBox(0, 0, 0, 0.2, 3, 3)
+    out, _ = occ.fuse([(3, base)], [(3, wall)])
+    occ.synchronize()
+    inner = gmsh.model.getEntitiesInBoundingBox(0.19, -0.01, 0.19, 0.21, 3.01, 0.21, 1)
+    occ.fillet([out[0][1]], [t for _, t in inner], [0.1])
+
+
+def _curved_bracket():
+    # An L-shaped strip of a cylinder wall (radius 2 to 2.3): its inner and outer faces are
+    # L shapes on cylinders; meshc maps the inner one with gmsh minSJ 0.186 on the real face.
+    wall = occ.addCylinder(0, 0, -1, 0, 0, 4, 2.3)
+    bore = occ.addCylinder(0, 0, -1.5, 0, 0, 5, 2)
+    occ.cut([(3, wall)], [(3, bore)])
+    foot = occ.addBox(0, -1.75, 0, 4, 3.5, 0.3)
+    leg = occ.addBox(0, -1.75, 0, 4, 0.3, 2)
+    occ.fuse([(3, foot)], [(3, leg)])
+    occ.intersect([(3, wall)], [(3, foot)])
+
+
 def _many_faces():
     plate = occ.addBox(0, 0, 0, 18, 12, 0.5)
     tools = []
@@ -200,6 +224,8 @@ PARTS = {
     "countersunk_plate": _countersunk_plate,
     "slot": _slot,
     "sphere_corner": _sphere_corner,
+    "thin_bracket": _thin_bracket,
+    "curved_bracket": _curved_bracket,
     "many_faces": _many_faces,
 }
 

@@ -106,6 +106,8 @@ class Corpus(unittest.TestCase):
         self.assertEqual(doc["mismatches"], [])
         for c in doc["curves"]:
             self.assertEqual(c["edges"], c["intervals"], f"gmsh curve {c['curve']}")
+        # Every auto map below minSJ 0.2 on the real face was given back to meshc and none kept.
+        self.assertEqual(doc.get("real_faces", {}).get("kept", []), [])
         for face in doc["surfaces"]:
             if face["mapped"]:
                 self.assertEqual(face["grid"], face["assigned_grid"], f"gmsh surface {face['surface']}")
@@ -150,6 +152,68 @@ class Corpus(unittest.TestCase):
                     got = result.meshc.surfaces[m.surface]
                     self.assertEqual(got.grid, tuple(sorted(m.grid)))
                     self.assertGreater(got.min_sj, 0.2)
+
+    def test_maps_below_minsj_on_the_real_face_are_given_back_to_meshc(self):
+        # The thin bracket's two planar L faces and the curved bracket's inner L face (a
+        # cylinder): meshc's own check lets their maps through, gmsh's mesh of them on the CAD
+        # face has minSJ below 0.2. The bridge gives each back (`--avoid-map`), meshc takes the
+        # next corner set, then submap, then pave, and no mapped face is left below 0.2.
+        for name, faces in (("thin_bracket", 2), ("curved_bracket", 1)):
+            with self.subTest(part=name):
+                mesh = os.path.join(self.tmp.name, f"{name}.mesh")
+                result = run(self.models[name], os.path.join(self.tmp.name, f"{name}.msh"), write_mesh=mesh)
+                self.assertEqual(result.exit_code, 0, result.errors)
+                self.assertEqual(result.mismatches, [])
+                changes = result.real_faces.changes
+                self.assertEqual(len(changes), faces, result.real_faces)
+                self.assertEqual(result.real_faces.kept, {})
+                # Without the feedback meshc maps each of them on the corners given up first.
+                done = subprocess.run([os.environ["MESHC"], "solve", mesh, "--format", "json"],
+                                      capture_output=True, text=True)
+                self.assertEqual(done.returncode, 0, done.stderr)
+                plain = {s["name"]: s for s in json.loads(done.stdout)["surfaces"]}
+                answer = {s["name"]: s for s in result.answer["surfaces"]}
+                for s, change in changes.items():
+                    first, sj = change.tried[0]
+                    self.assertLess(sj, 0.2)
+                    self.assertEqual(plain[f"s{s}"]["scheme"], "map")
+                    self.assertEqual([c["vertex"] for c in plain[f"s{s}"]["corners"]], first)
+                    self.assertNotEqual((answer[f"s{s}"]["scheme"], answer[f"s{s}"]["corners"]),
+                                        ("map", plain[f"s{s}"]["corners"]))
+                    self.assertEqual(change.scheme, answer[f"s{s}"]["scheme"])
+                    if change.scheme == "map":
+                        self.assertNotIn(change.corners, [k for k, _ in change.tried])
+                for m in result.mapped:
+                    self.assertGreaterEqual(result.meshc.surfaces[m.surface].min_sj, 0.2, f"gmsh surface {m.surface}")
+                # The --avoid-map values reproduce the answer with meshc alone.
+                args = [x for a in result.real_faces.avoid for x in ("--avoid-map", a)]
+                again = subprocess.run([os.environ["MESHC"], "solve", mesh, "--format", "json", *args],
+                                       capture_output=True, text=True)
+                self.assertEqual(json.loads(again.stdout)["surfaces"], result.answer["surfaces"])
+
+    def test_report_says_which_faces_changed_on_the_real_face(self):
+        path = os.path.join(self.tmp.name, "thin.json")
+        done = subprocess.run(
+            [sys.executable, "-m", "meshc_gmsh", self.models["thin_bracket"], "-o",
+             os.path.join(self.tmp.name, "t.msh"), "--report", path],
+            capture_output=True, text=True, cwd=os.path.dirname(HERE),
+        )
+        self.assertEqual(done.returncode, 0, done.stderr)
+        lines = re.findall(r"^surface (\d+): map below minSJ 0.2 on the real face \(map on [p\d ]+ gmsh minSJ (0\.\d+)\): now (\w+)",
+                           done.stdout, re.M)
+        self.assertEqual(len(lines), 2, done.stdout)
+        with open(path) as f:
+            real = json.load(f)["real_faces"]
+        self.assertEqual(real["min_sj"], 0.2)
+        self.assertEqual(real["kept"], [])
+        self.assertEqual(sorted(c["surface"] for c in real["changed"]), sorted(int(s) for s, _, _ in lines))
+        for c, (s, sj, scheme) in zip(sorted(real["changed"], key=lambda c: c["surface"]), sorted(lines)):
+            self.assertEqual(c["scheme"], scheme)
+            self.assertAlmostEqual(c["given_up"][0]["min_sj"], float(sj), places=3)
+            self.assertLess(c["given_up"][0]["min_sj"], 0.2)
+            self.assertEqual(len(c["given_up"][0]["corners"]), 4)
+            self.assertGreaterEqual(c["min_sj"], 0.2)
+        self.assertEqual(len(real["avoid_map"]), 2)
 
     def test_report_file_lists_every_face_and_curve(self):
         path = os.path.join(self.tmp.name, "pipe.json")
