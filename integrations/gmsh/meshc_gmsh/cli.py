@@ -427,6 +427,7 @@ def text_report(result):
     out.extend(result.notes)
     if result.real_faces is not None:
         out.extend(quality.change_lines(result.real_faces.changes, m.surfaces))
+        out.extend(quality.also_lines(result.real_faces.also))
         for s, (sj, why) in sorted(result.real_faces.kept.items()):
             out.append(f"surface {s}: mapped with minSJ {sj:.3f} < {quality.MIN_SJ} on the real face, kept: {why}")
     for b in result.blocks:

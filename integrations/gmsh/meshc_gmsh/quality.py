@@ -57,6 +57,10 @@ class Outcome:
     notes: list = field(default_factory=list)
     # mapped faces still below MIN_SJ in the end, with why they were kept: tag -> (minSJ, why)
     kept: dict = field(default_factory=dict)
+    # faces not given back whose layout changed anyway (the counts moved with the faces given
+    # back, and meshc's own check or its feasibility chose again): tag -> (scheme, corners)
+    # before, then after, and meshc's `auto` reason
+    also: dict = field(default_factory=dict)
 
 
 def vertex_corners(surface):
@@ -121,6 +125,13 @@ def real_faces(conv, answer, mapped, solve_again, apply):
         out.avoid, out.answer = avoid, new
         out.mapped = apply(new)
     surfaces = {int(s["name"][1:]): s for s in out.answer["surfaces"]}
+    layout = lambda face: (face.get("scheme"), vertex_corners(face) if face.get("scheme") == "map" else None)
+    if out.answer is not answer:
+        for face in answer["surfaces"]:
+            s = int(face["name"][1:])
+            after = surfaces.get(s)
+            if s not in out.changes and after is not None and layout(after) != layout(face):
+                out.also[s] = (layout(face), layout(after), after.get("auto"))
     for s, change in out.changes.items():
         face = surfaces.get(s, {})
         change.scheme = face.get("scheme")
@@ -143,6 +154,16 @@ def change_lines(changes, meshed):
     return lines
 
 
+def also_lines(also):
+    """The text report's lines for faces that changed without being given back."""
+    words = lambda scheme, corners: f"{scheme} on {' '.join(corners)}" if corners else scheme
+    return [
+        f"surface {s}: {words(*before)} in meshc's first answer, now {words(*after)} "
+        f"(the counts moved with the faces given back; meshc: {why})"
+        for s, (before, after, why) in sorted(also.items())
+    ]
+
+
 def report_json(outcome, meshed):
     """The `real_faces` part of the `--report` document (docs/gmsh.md)."""
     finite = lambda x: None if x is None or x != x else round(float(x), 6)
@@ -158,6 +179,11 @@ def report_json(outcome, meshed):
                 "min_sj": finite(meshed[s].min_sj) if s in meshed else None,
             }
             for s, c in sorted(outcome.changes.items())
+        ],
+        "also_changed": [
+            {"surface": s, "before": {"scheme": b[0], "corners": b[1]}, "scheme": a[0], "corners": a[1], "auto": why,
+             "min_sj": finite(meshed[s].min_sj) if s in meshed else None}
+            for s, (b, a, why) in sorted(outcome.also.items())
         ],
         "kept": [{"surface": s, "min_sj": finite(sj), "reason": why} for s, (sj, why) in sorted(outcome.kept.items())],
         "avoid_map": outcome.avoid,

@@ -183,6 +183,11 @@ class Corpus(unittest.TestCase):
                     self.assertEqual(change.scheme, answer[f"s{s}"]["scheme"])
                     if change.scheme == "map":
                         self.assertNotIn(change.corners, [k for k, _ in change.tried])
+                # Every face whose layout differs from meshc's first answer is reported: given
+                # back, or changed with them (`also`).
+                layout = lambda f: (f["scheme"], f["corners"])
+                moved = {int(n[1:]) for n, f in answer.items() if layout(f) != layout(plain[n])}
+                self.assertEqual(moved, set(changes) | set(result.real_faces.also))
                 for m in result.mapped:
                     self.assertGreaterEqual(result.meshc.surfaces[m.surface].min_sj, 0.2, f"gmsh surface {m.surface}")
                 # The --avoid-map values reproduce the answer with meshc alone.
