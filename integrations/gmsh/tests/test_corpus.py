@@ -220,6 +220,19 @@ class Corpus(unittest.TestCase):
             self.assertGreaterEqual(c["min_sj"], 0.2)
         self.assertEqual(len(real["avoid_map"]), 2)
 
+    def test_an_explicit_map_below_minsj_on_the_real_face_is_kept_and_named(self):
+        # `--scheme map`: meshc never changes an explicit scheme, so the bridge gives nothing
+        # back; the two L faces, folded on the real face, are named with the reason.
+        result = run(self.models["thin_bracket"], os.path.join(self.tmp.name, "tm.msh"), scheme="map")
+        self.assertEqual(result.exit_code, 0, result.errors)
+        self.assertEqual(result.real_faces.changes, {})
+        self.assertEqual(result.real_faces.avoid, [])
+        self.assertEqual(len(result.real_faces.kept), 2, result.real_faces.kept)
+        for s, (sj, why) in result.real_faces.kept.items():
+            self.assertLess(sj, 0.2)
+            self.assertAlmostEqual(sj, result.meshc.surfaces[s].min_sj, places=6)
+            self.assertIn("explicit map", why)
+
     def test_report_file_lists_every_face_and_curve(self):
         path = os.path.join(self.tmp.name, "pipe.json")
         done = subprocess.run(
