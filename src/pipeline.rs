@@ -410,7 +410,7 @@ fn rounds(
     // Every round shares the deadline: one that ran out leaves no round to start.
     // Maps given up by `--avoid-map` count as tried: later rounds keep them given up.
     let mut revisits = corners::revisit::Revisits {
-        tried: corners::revisit::avoided(model, &options.corners.avoid),
+        tried: corners::avoid::avoided(model, &options.corners.avoid),
     };
     let mut solved: Option<(
         Arc<corners::Corners>,

@@ -90,7 +90,7 @@ pub fn solve(args: &SolveArgs) -> ExitCode {
             .corners
             .avoid
             .iter()
-            .find_map(|a| corners::revisit::resolve_avoid(model, a).err())
+            .find_map(|a| corners::avoid::resolve_avoid(model, a).err())
         {
             return usage_error(&format!("--avoid-map: {why}"));
         }

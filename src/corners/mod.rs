@@ -28,7 +28,9 @@
 //! | `pick/surface_fixes.rs` | the fixes those errors offer, each checked on the surface first |
 //! | `report.rs` | `meshc corners` output (text and JSON) |
 //! | `revisit.rs` | whole-model feasibility: `auto` surfaces of an infeasible explanation choose again |
+//! | `avoid.rs` | `solve --avoid-map`: maps `auto` gives up from the start, measured by another tool |
 
+pub mod avoid;
 pub mod exhaustive;
 pub mod heuristic;
 pub mod nodes;

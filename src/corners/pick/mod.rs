@@ -240,11 +240,11 @@ pub fn pick(model: &Model, options: &CornerOptions) -> (Option<Corners>, Vec<Dia
 pub fn pick_each(model: &Model, options: &CornerOptions) -> (Vec<Option<Layout>>, Vec<Diagnostic>) {
     let mut diagnostics = Vec::new();
     let mut layouts = Vec::with_capacity(model.surfaces.len());
-    let avoided = super::revisit::avoided(model, &options.avoid);
+    let avoided = crate::corners::avoid::avoided(model, &options.avoid);
     for i in 0..model.surfaces.len() {
         let excluded = avoided
             .get(&SurfaceId(i))
-            .map(|e| super::revisit::with_triangle_excluded(e.as_slice()))
+            .map(|e| crate::corners::avoid::with_triangle_excluded(e.as_slice()))
             .unwrap_or_default();
         layouts.push(pick_surface(
             model,
