@@ -13,6 +13,7 @@
 //! holds ([`Revisits::note`]). Surfaces with an explicit scheme never change; the order is the
 //! model's, so the result is deterministic.
 
+use super::avoid::with_triangle_excluded;
 use super::pick::pick_surface;
 use super::{
     CornerOptions, Corners, Excluded, LayoutKind, AUTO_MIN_SINE, MAX_CORNER_SETS,
@@ -176,14 +177,7 @@ fn give_up(
     let before = corners.layouts[s.0].kind.clone();
     let tried = revisits.tried.entry(s).or_default();
     tried.push(scheme);
-    // Map, submap, then pave: a triangle is `auto`'s choice only where it is the shape's own
-    // (it would put a corner of the primitive inside a side of a map-like surface).
-    let mut excluded = tried.clone();
-    excluded.push(Excluded {
-        scheme: Scheme::Triangle,
-        corners: None,
-        why: "triangle is taken only as the first choice".to_string(),
-    });
+    let excluded = with_triangle_excluded(tried);
     // The diagnostics are the first choice's, already reported, or not errors of its own.
     let mut ignored = Vec::new();
     match pick_surface(model, s, options, &excluded, &mut ignored) {
