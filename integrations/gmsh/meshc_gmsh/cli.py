@@ -344,8 +344,9 @@ def _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, tim
         result.patched, cut_notes = patches.split(conv, result.answer, reopen)
         result.notes.extend(cut_notes)
         result.mapped, notes = apply_answer.apply(conv, result.answer)
-    elif patches.wanted(conv, result.answer)[0]:
-        result.notes.extend(patches.split(conv, result.answer, reopen)[1])  # says why not
+    else:
+        # Nothing to cut, or the curves were split already: the notes say why (no change).
+        result.notes.extend(patches.split(conv, result.answer, reopen)[1])
     result.notes.extend(notes)
     patches.constrain(result.patched)
     if gmsh.option.getNumber("Mesh.SubdivisionAlgorithm") != 0:
