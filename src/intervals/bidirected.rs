@@ -61,7 +61,7 @@
 use super::certificate;
 use super::general::EXACT_COMFORT;
 use super::network::{
-    negative_cycle_arcs, ranks, stand_in, Budget, Cost, CostedArc, Ranks, Reached, Walks, CAP,
+    negative_cycle_arcs, ranks, stand_in, Budget, CostedArc, Ranks, Reached, StepCost, Walks, CAP,
 };
 use super::objective::ObjectiveKind;
 use super::problem::{Block, Cause, Problem, RowRelation};
@@ -1083,7 +1083,7 @@ impl Graph {
             .into_iter()
             .map(|c| {
                 c.into_iter()
-                    .flat_map(|i| refined.arcs[i].steps.iter().flatten().copied())
+                    .flat_map(|i| refined.arcs[i].steps())
                     .collect()
             })
             .collect()
@@ -1137,23 +1137,44 @@ impl Graph {
 
 impl CostedArc for RefinedArc {
     fn from(&self) -> usize {
-        self.from
+        self.from as usize
     }
     fn to(&self) -> usize {
-        self.to
+        self.to as usize
     }
-    fn cost(&self) -> &Cost {
+    fn cost(&self) -> &StepCost {
         &self.cost
+    }
+}
+
+impl RefinedArc {
+    /// An arc from state `from` to `to` taking `steps` (variable, ±1) at `cost`.
+    fn new(from: usize, to: usize, cost: StepCost, steps: [Option<(usize, i64)>; 2]) -> RefinedArc {
+        let narrow = |s: Option<(usize, i64)>| s.map(|(k, d)| (k as u32, d as i32));
+        RefinedArc {
+            from: from as u32,
+            to: to as u32,
+            cost,
+            steps: steps.map(narrow),
+        }
+    }
+
+    /// The unit steps it takes, in order.
+    fn steps(&self) -> impl Iterator<Item = (usize, i64)> + '_ {
+        self.steps
+            .iter()
+            .flatten()
+            .map(|&(k, d)| (k as usize, i64::from(d)))
     }
 }
 
 /// An arc of the refined graph: the unit steps it takes (none, one or two) and their exact
 /// cost.
 struct RefinedArc {
-    from: usize,
-    to: usize,
-    cost: Cost,
-    steps: [Option<(usize, i64)>; 2],
+    from: u32,
+    to: u32,
+    cost: StepCost,
+    steps: [Option<(u32, i32)>; 2],
 }
 
 /// `D` refined at its turns. States: those of `D` (the ground's is not used), then per parity
@@ -1220,12 +1241,12 @@ fn parity_turns(
             let slack_step = Some((slack, tau));
             for (j, part) in [(i.wrapping_sub(1), 1), (i + 1, 2)] {
                 if j < d {
-                    arcs.push(RefinedArc {
-                        from: f,
-                        to: turn(v, t ^ 1, part, j),
-                        cost: Cost::default(),
-                        steps: [slack_step, None],
-                    });
+                    arcs.push(RefinedArc::new(
+                        f,
+                        turn(v, t ^ 1, part, j),
+                        StepCost::default(),
+                        [slack_step, None],
+                    ));
                 }
             }
             // Out by the end it came in by: the second unit of the same step.
@@ -1239,20 +1260,20 @@ fn parity_turns(
         for j in 0..d {
             let (p, q) = (turn(v, t ^ 1, 1, j), turn(v, t ^ 1, 2, j));
             if j > 0 {
-                arcs.push(RefinedArc {
-                    from: p,
-                    to: turn(v, t ^ 1, 1, j - 1),
-                    cost: Cost::default(),
-                    steps: [None, None],
-                });
+                arcs.push(RefinedArc::new(
+                    p,
+                    turn(v, t ^ 1, 1, j - 1),
+                    StepCost::default(),
+                    [None, None],
+                ));
             }
             if j + 1 < d {
-                arcs.push(RefinedArc {
-                    from: q,
-                    to: turn(v, t ^ 1, 2, j + 1),
-                    cost: Cost::default(),
-                    steps: [None, None],
-                });
+                arcs.push(RefinedArc::new(
+                    q,
+                    turn(v, t ^ 1, 2, j + 1),
+                    StepCost::default(),
+                    [None, None],
+                ));
             }
             if let Some((k, delta, to)) = leave(j) {
                 if g.within(k, x[k] + delta) {
@@ -1277,7 +1298,7 @@ impl Refined {
                     ranks.step_from(k, offset, delta)
                 }
             } else {
-                Cost::default()
+                StepCost::default()
             }
         };
         let mut slack_at = vec![None; g.nodes];
@@ -1325,12 +1346,7 @@ impl Refined {
             };
             if to == g.ground() {
                 let p = port_of_ground(k, delta);
-                arcs.push(RefinedArc {
-                    from,
-                    to: ground_turn(0, p),
-                    cost: c,
-                    steps,
-                });
+                arcs.push(RefinedArc::new(from, ground_turn(0, p), c, steps));
                 return;
             }
             let (w, t) = (to / 2, to % 2);
@@ -1339,19 +1355,9 @@ impl Refined {
                     .iter()
                     .position(|&(j, _)| j == k)
                     .expect("an end at w");
-                arcs.push(RefinedArc {
-                    from,
-                    to: turn(w, t, 0, i),
-                    cost: c.clone(),
-                    steps,
-                });
+                arcs.push(RefinedArc::new(from, turn(w, t, 0, i), c, steps));
             }
-            arcs.push(RefinedArc {
-                from,
-                to,
-                cost: c,
-                steps,
-            });
+            arcs.push(RefinedArc::new(from, to, c, steps));
         };
         // Plain arcs of D out of every node state (no slack arcs: turns go through F).
         for s in 0..2 * g.nodes {
@@ -1373,32 +1379,32 @@ impl Refined {
             let out = Graph::state(w, b * delta);
             let f = ground_turn(0, p);
             if p > 0 {
-                arcs.push(RefinedArc {
-                    from: f,
-                    to: ground_turn(1, p - 1),
-                    cost: Cost::default(),
-                    steps: [None, None],
-                });
-                arcs.push(RefinedArc {
-                    from: ground_turn(1, p),
-                    to: ground_turn(1, p - 1),
-                    cost: Cost::default(),
-                    steps: [None, None],
-                });
+                arcs.push(RefinedArc::new(
+                    f,
+                    ground_turn(1, p - 1),
+                    StepCost::default(),
+                    [None, None],
+                ));
+                arcs.push(RefinedArc::new(
+                    ground_turn(1, p),
+                    ground_turn(1, p - 1),
+                    StepCost::default(),
+                    [None, None],
+                ));
             }
             if p + 1 < ports.len() {
-                arcs.push(RefinedArc {
-                    from: f,
-                    to: ground_turn(2, p + 1),
-                    cost: Cost::default(),
-                    steps: [None, None],
-                });
-                arcs.push(RefinedArc {
-                    from: ground_turn(2, p),
-                    to: ground_turn(2, p + 1),
-                    cost: Cost::default(),
-                    steps: [None, None],
-                });
+                arcs.push(RefinedArc::new(
+                    f,
+                    ground_turn(2, p + 1),
+                    StepCost::default(),
+                    [None, None],
+                ));
+                arcs.push(RefinedArc::new(
+                    ground_turn(2, p),
+                    ground_turn(2, p + 1),
+                    StepCost::default(),
+                    [None, None],
+                ));
             }
             if g.within(k, x[k] + delta) {
                 into(&mut arcs, ground_turn(1, p), out, k, delta, 0, None);

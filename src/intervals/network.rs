@@ -444,6 +444,54 @@ pub(crate) struct Cost {
     pub steps: Vec<(u32, i32)>,
 }
 
+/// The exact cost of one residual arc, inline: a unit step of one variable moves it between
+/// two levels, so at most two level entries and one step (the same order as [`Cost`]; an
+/// added variable's step costs nothing). The searches hold millions of these; a [`Cost`]
+/// would be two heap lists each.
+#[derive(Clone, Copy, Default, PartialEq, Eq, Debug)]
+pub(crate) struct StepCost {
+    levels: [(u32, i32); 2],
+    steps: [(u32, i32); 1],
+    lens: [u8; 2],
+}
+
+impl StepCost {
+    fn levels(&self) -> &[(u32, i32)] {
+        &self.levels[..usize::from(self.lens[0])]
+    }
+
+    fn steps(&self) -> &[(u32, i32)] {
+        &self.steps[..usize::from(self.lens[1])]
+    }
+
+    /// Variable `k` stepped by `delta` from rank `now` to rank `then` (`None`: no goal).
+    fn unit(k: usize, delta: i64, ranks: Option<(u32, u32)>) -> StepCost {
+        let mut cost = StepCost {
+            steps: [(k as u32, delta as i32)],
+            lens: [0, 1],
+            ..StepCost::default()
+        };
+        if let Some((now, then)) = ranks.filter(|(now, then)| now != then) {
+            cost.levels = if then > now {
+                [(then, 1), (now, -1)]
+            } else {
+                [(now, -1), (then, 1)]
+            };
+            cost.lens[0] = 2;
+        }
+        cost
+    }
+
+    pub(crate) fn sign(&self) -> Ordering {
+        if let Some(&(_, n)) = self.levels().first() {
+            return n.cmp(&0);
+        }
+        self.steps()
+            .first()
+            .map_or(Ordering::Equal, |&(_, n)| n.cmp(&0))
+    }
+}
+
 /// Merge two sorted sparse vectors, adding counts; `desc` for levels (highest rank first).
 fn merge(a: &[(u32, i32)], b: &[(u32, i32)], desc: bool) -> Vec<(u32, i32)> {
     let mut out = Vec::with_capacity(a.len() + b.len());
@@ -501,31 +549,22 @@ fn first_difference(a: &[(u32, i32)], c: &[(u32, i32)], b: &[(u32, i32)], desc: 
 }
 
 impl Cost {
-    pub(crate) fn add(&self, other: &Cost) -> Cost {
+    pub(crate) fn add(&self, step: &StepCost) -> Cost {
         Cost {
-            levels: merge(&self.levels, &other.levels, true),
-            steps: merge(&self.steps, &other.steps, false),
+            levels: merge(&self.levels, step.levels(), true),
+            steps: merge(&self.steps, step.steps(), false),
         }
     }
 
     /// `self + step < other` in the order of `docs/solver.md`, without building the sum: the
     /// first key (highest level, then lowest variable) where the three do not cancel decides.
-    pub(crate) fn sum_less(&self, step: &Cost, other: &Cost) -> bool {
-        match first_difference(&self.levels, &step.levels, &other.levels, true) {
+    pub(crate) fn sum_less(&self, step: &StepCost, other: &Cost) -> bool {
+        match first_difference(&self.levels, step.levels(), &other.levels, true) {
             Ordering::Equal => {
-                first_difference(&self.steps, &step.steps, &other.steps, false) == Ordering::Less
+                first_difference(&self.steps, step.steps(), &other.steps, false) == Ordering::Less
             }
             o => o == Ordering::Less,
         }
-    }
-
-    pub(crate) fn sign(&self) -> Ordering {
-        if let Some(&(_, n)) = self.levels.first() {
-            return n.cmp(&0);
-        }
-        self.steps
-            .first()
-            .map_or(Ordering::Equal, |&(_, n)| n.cmp(&0))
     }
 }
 
@@ -538,29 +577,18 @@ pub(crate) struct Ranks<const W: usize = 3> {
 
 impl<const W: usize> Ranks<W> {
     /// The exact cost of stepping variable `k` by `delta` (±1) from the point ranked.
-    pub(crate) fn step(&self, k: usize, delta: i64) -> Cost {
+    pub(crate) fn step(&self, k: usize, delta: i64) -> StepCost {
         self.step_from(k, 0, delta)
     }
 
     /// The exact cost of stepping variable `k` by `delta` (±1) from `offset` away from the
     /// point ranked (`|offset + delta| ≤ W / 2`).
-    pub(crate) fn step_from(&self, k: usize, offset: i64, delta: i64) -> Cost {
-        let mut cost = Cost {
-            levels: Vec::new(),
-            steps: vec![(k as u32, delta as i32)],
-        };
-        if let Some(r) = &self.at[k] {
-            let c = (W / 2) as i64;
-            let (now, then) = (r[(c + offset) as usize], r[(c + offset + delta) as usize]);
-            if now != then {
-                cost.levels = if then > now {
-                    vec![(then, 1), (now, -1)]
-                } else {
-                    vec![(now, -1), (then, 1)]
-                };
-            }
-        }
-        cost
+    pub(crate) fn step_from(&self, k: usize, offset: i64, delta: i64) -> StepCost {
+        let c = (W / 2) as i64;
+        let ranks = self.at[k]
+            .as_ref()
+            .map(|r| (r[(c + offset) as usize], r[(c + offset + delta) as usize]));
+        StepCost::unit(k, delta, ranks)
     }
 }
 
@@ -606,7 +634,7 @@ struct Step {
     delta: i64,
     from: usize,
     to: usize,
-    cost: Cost,
+    cost: StepCost,
 }
 
 /// One search for negative cycles: every cycle of the parent graph when one appears (they
@@ -668,7 +696,7 @@ impl CostedArc for Step {
     fn to(&self) -> usize {
         self.to
     }
-    fn cost(&self) -> &Cost {
+    fn cost(&self) -> &StepCost {
         &self.cost
     }
 }
@@ -677,7 +705,7 @@ impl CostedArc for Step {
 pub(crate) trait CostedArc {
     fn from(&self) -> usize;
     fn to(&self) -> usize;
-    fn cost(&self) -> &Cost;
+    fn cost(&self) -> &StepCost;
 }
 
 /// Queue-based Bellman–Ford over `nodes` nodes from a virtual source at cost 0 to every node:
