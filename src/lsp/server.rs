@@ -7,7 +7,10 @@
 //! once ([`Snapshot::syntax`]); its syntax errors are published right away (and so is their
 //! clearing). Without syntax errors, the whole pipeline runs on a thread, cancelled between
 //! stages when the text changes again; its result is kept only if the document has not changed
-//! since (otherwise the newest version is analysed next). Hover, inlay hints and code actions
+//! since (otherwise the newest version is analysed next). That thread, and the threads the
+//! pipeline starts from it, run at a lower priority than the main loop, make the full snapshot
+//! and its published diagnostics themselves, and old snapshots are freed on a thread too: the
+//! main loop's work for a keystroke never waits behind a whole check. Hover, inlay hints and code actions
 //! wait for that result, up to the time budget and a second; a change answers waiting requests
 //! from the version they were asked about.
 
@@ -94,9 +97,17 @@ enum Event {
         uri: String,
         /// The snapshot that was analysed (the result is kept only if it is still current).
         snapshot: Arc<Snapshot>,
-        compiled: Result<Box<Compiled>, Unfinished>,
+        result: Result<Analysis, Unfinished>,
     },
     Disconnected,
+}
+
+/// What an analysis thread hands back: the snapshot with the whole pipeline's result and its
+/// diagnostics as they are published, both made on that thread (an 11 MB text is copied, and
+/// every diagnostic's range computed) so that the main loop only swaps and sends.
+struct Analysis {
+    full: Arc<Snapshot>,
+    published: lsp::PublishDiagnosticsParams,
 }
 
 struct Document {
@@ -186,8 +197,8 @@ fn serve(connection: &Connection, config: &Config) -> Result<bool, String> {
             Event::Analysed {
                 uri,
                 snapshot,
-                compiled,
-            } => server.analysed(&uri, &snapshot, compiled),
+                result,
+            } => server.analysed(&uri, &snapshot, result),
             Event::Disconnected => return Ok(server.shutdown),
         }
     }
@@ -361,6 +372,8 @@ impl Server<'_> {
             for (req, _) in doc.waiting {
                 self.send(answer(&doc.snapshot, req).into());
             }
+            // The old text's snapshot may be the last holder of a whole check's result.
+            drop_elsewhere(doc.snapshot);
         }
         // Syntax errors at once, and their clearing; other diagnostics stay until the
         // analysis of the new text replaces them. The names wait for a request that needs them.
@@ -431,11 +444,21 @@ impl Server<'_> {
         let events = self.events.clone();
         let uri = key.to_string();
         std::thread::spawn(move || {
-            let compiled = analyse(&snapshot.source, &options, &cancel).map(Box::new);
+            // This thread and every thread the pipeline starts from it (the parser's, the
+            // interval stage's) yield the cores to the main loop: a keystroke's syntax
+            // diagnostics must not wait behind the whole check of the text before it.
+            lower_priority();
+            let result = analyse(&snapshot.source, &options, &cancel).and_then(|compiled| {
+                if cancel.load(Ordering::Relaxed) {
+                    // Stale already: dropped here, not on the main loop.
+                    return Err(Unfinished::Cancelled);
+                }
+                Ok(full_analysis(&snapshot, compiled))
+            });
             let _ = events.send(Event::Analysed {
                 uri,
                 snapshot,
-                compiled,
+                result,
             });
         });
     }
@@ -444,19 +467,21 @@ impl Server<'_> {
         &mut self,
         key: &str,
         analysed: &Arc<Snapshot>,
-        compiled: Result<Box<Compiled>, Unfinished>,
+        result: Result<Analysis, Unfinished>,
     ) {
         let Some(doc) = self.documents.get_mut(key) else {
+            drop_elsewhere(result);
             return;
         };
         doc.running = None;
         if !Arc::ptr_eq(&doc.snapshot, analysed) || doc.snapshot.complete {
             // The editor has moved on: this result is stale; analyse the newest text.
+            drop_elsewhere(result);
             self.start_analysis(key);
             return;
         }
-        let compiled = match compiled {
-            Ok(compiled) => *compiled,
+        let Analysis { full, published } = match result {
+            Ok(analysis) => analysis,
             Err(Unfinished::Cancelled) => {
                 // Only a stale run is cancelled; should a current one ever be, run it again.
                 doc.analyse_at = Some(Instant::now());
@@ -466,23 +491,30 @@ impl Server<'_> {
             Err(Unfinished::Failed) => {
                 eprintln!("meshc lsp: the pipeline failed on {key} (a bug in meshc)");
                 // Nothing more will come for this version: keep what parsing found.
-                Compiled {
+                let compiled = Compiled {
                     diagnostics: doc.snapshot.diagnostics.clone(),
                     ..Compiled::default()
-                }
+                };
+                full_analysis(&doc.snapshot, compiled)
             }
         };
         if !doc.waiting.is_empty() {
-            doc.snapshot.names_from(&doc.syntax);
+            full.names_from(&doc.syntax);
         }
-        let full = Arc::new(doc.snapshot.with_full(compiled));
-        doc.snapshot = Arc::clone(&full);
+        let replaced = std::mem::replace(&mut doc.snapshot, Arc::clone(&full));
         doc.shows_syntax_errors = false;
         let waiting = std::mem::take(&mut doc.waiting);
-        self.publish(&full);
+        self.send(
+            Notification::new(
+                lsp::notification::PublishDiagnostics::METHOD.to_string(),
+                published,
+            )
+            .into(),
+        );
         for (req, _) in waiting {
             self.send(answer(&full, req).into());
         }
+        drop_elsewhere(replaced);
     }
 
     /// Answer requests that have waited out the budget with what is known.
@@ -505,6 +537,50 @@ impl Server<'_> {
         for (snapshot, req) in due {
             self.send(answer(&snapshot, req).into());
         }
+    }
+}
+
+/// The snapshot `analysed` with the pipeline's result, and its diagnostics as published.
+fn full_analysis(analysed: &Snapshot, compiled: Compiled) -> Analysis {
+    let full = Arc::new(analysed.with_full(compiled));
+    let published = handlers::publish(&full);
+    Analysis { full, published }
+}
+
+/// Lower the calling thread's scheduling priority (nice 10; threads it starts inherit it), so
+/// that the main loop, at the normal priority, gets a core whenever it has work. On Linux the
+/// nice value is a thread's own (`setpriority(PRIO_PROCESS, 0, ..)` sets the caller's);
+/// elsewhere nothing is done.
+fn lower_priority() {
+    #[cfg(target_os = "linux")]
+    {
+        extern "C" {
+            fn setpriority(
+                which: std::os::raw::c_int,
+                who: u32,
+                prio: std::os::raw::c_int,
+            ) -> std::os::raw::c_int;
+        }
+        const PRIO_PROCESS: std::os::raw::c_int = 0;
+        // SAFETY: `setpriority` only changes the calling thread's nice value; a failure (it
+        // cannot fail for raising one's own nice value) leaves it as it was.
+        unsafe {
+            setpriority(PRIO_PROCESS, 0, 10);
+        }
+    }
+}
+
+/// Drop `value` on a thread of its own (at the analyses' priority): an old snapshot of a large
+/// file holds its model, corners and assignment, hundreds of thousands of allocations whose
+/// freeing would hold up the next keystroke's answer.
+fn drop_elsewhere<T: Send + 'static>(value: T) {
+    let spawned = std::thread::Builder::new().spawn(move || {
+        lower_priority();
+        drop(value);
+    });
+    // Without a thread (the system is out of them), the value has been dropped here.
+    if let Err(e) = spawned {
+        eprintln!("meshc lsp: {e}");
     }
 }
 
