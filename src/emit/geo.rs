@@ -49,7 +49,7 @@
 
 use crate::corners::{Corners, Layout, LayoutKind};
 use crate::intervals::Assignment;
-use crate::model::geometry::{add, distance, rotate, scale, Shape, Vec3};
+use crate::model::geometry::{add, distance, rotate, scale, ArcShape, Shape, Vec3};
 use crate::model::{CurveId, Model, Surface};
 use crate::solution::preview::{one_disk_for_gmsh, triangle_split, TriangleSplit};
 use crate::solution::submap::{
@@ -308,20 +308,23 @@ fn write_curves(
                     let _ = writeln!(geo.out, "Line({t}) = {{{start}, {end}}};");
                     pieces.push((t, k1 - k0));
                 }
-                Shape::Arc {
-                    center,
-                    axis,
-                    sweep,
-                    ..
-                } => write_arc(
-                    geo,
-                    (g.start, *center, *axis),
-                    (sweep * f0, sweep * f1),
-                    k1 - k0,
-                    (start, end),
-                    &mut center_tag,
-                    &mut pieces,
-                ),
+                Shape::Arc(arc) => {
+                    let ArcShape {
+                        center,
+                        axis,
+                        sweep,
+                        ..
+                    } = &**arc;
+                    write_arc(
+                        geo,
+                        (g.start, *center, *axis),
+                        (sweep * f0, sweep * f1),
+                        k1 - k0,
+                        (start, end),
+                        &mut center_tag,
+                        &mut pieces,
+                    )
+                }
                 Shape::Polyline { points } => {
                     let inside = polyline_between(points, g.length, f0, f1);
                     let t = geo.curve();

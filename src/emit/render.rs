@@ -18,7 +18,7 @@ use crate::corners::submap::{Direction, VertexType};
 use crate::corners::{Layout, LayoutKind};
 use crate::diagnostic::Diagnostic;
 use crate::intervals::Assignment;
-use crate::model::geometry::{cross, dot, normalize, Shape, Vec3};
+use crate::model::geometry::{cross, dot, normalize, ArcShape, Shape, Vec3};
 use crate::model::{Model, Surface};
 use crate::solution::preview;
 use std::fmt::Write;
@@ -118,7 +118,9 @@ fn samples(g: &crate::model::geometry::Geometry, from: f64, to: f64) -> Vec<Vec3
     let point = |t: f64| g.point_at(t);
     match &g.shape {
         Shape::Line => vec![point(from), point(to)],
-        Shape::Arc { sweep, .. } => {
+        Shape::Arc(arc) => {
+            let ArcShape { sweep, .. } = &**arc;
+
             let n = ((sweep.abs() * (to - from).abs() / std::f64::consts::TAU)
                 * ARC_SAMPLES_PER_TURN)
                 .ceil()

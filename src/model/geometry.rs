@@ -31,18 +31,24 @@ const SAMPLES_PER_TURN: f64 = 64.0;
 #[derive(Debug, Clone, PartialEq)]
 pub enum Shape {
     Line,
-    /// A circular arc (a full circle when `sweep` is 2π): it starts at the curve's start and
-    /// turns by `sweep` (> 0) counter-clockwise about the unit `axis`.
-    Arc {
-        center: Vec3,
-        axis: Vec3,
-        radius: f64,
-        sweep: f64,
-    },
+    /// A circular arc (a full circle when `sweep` is 2π). Boxed: every curve's geometry is
+    /// sized by its largest shape, and an inline arc made each of a large (mostly straight)
+    /// model's curves 48 bytes longer.
+    Arc(Box<ArcShape>),
     /// A polyline through `points` (both ends included).
     Polyline {
         points: Vec<Vec3>,
     },
+}
+
+/// A circular arc: it starts at the curve's start and turns by `sweep` (> 0)
+/// counter-clockwise about the unit `axis`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArcShape {
+    pub center: Vec3,
+    pub axis: Vec3,
+    pub radius: f64,
+    pub sweep: f64,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -269,12 +275,15 @@ impl Geometry {
     pub fn point_at(&self, fraction: f64) -> Vec3 {
         match &self.shape {
             Shape::Line => add(self.start, scale(sub(self.end, self.start), fraction)),
-            Shape::Arc {
-                center,
-                axis,
-                sweep,
-                ..
-            } => rotate(self.start, *center, *axis, sweep * fraction),
+            Shape::Arc(arc) => {
+                let ArcShape {
+                    center,
+                    axis,
+                    sweep,
+                    ..
+                } = &**arc;
+                rotate(self.start, *center, *axis, sweep * fraction)
+            }
             Shape::Polyline { points } => {
                 let mut left = self.length * fraction;
                 for w in points.windows(2) {
@@ -344,12 +353,12 @@ impl Geometry {
         };
         let radius = 0.5 * (r1 + r2);
         Ok(Geometry {
-            shape: Shape::Arc {
+            shape: Shape::Arc(Box::new(ArcShape {
                 center,
                 axis,
                 radius,
                 sweep,
-            },
+            })),
             start,
             end,
             length: radius * sweep,
@@ -380,12 +389,12 @@ impl Geometry {
         };
         let t = scale(cross(axis, u), 1.0 / r);
         Ok(Geometry {
-            shape: Shape::Arc {
+            shape: Shape::Arc(Box::new(ArcShape {
                 center,
                 axis,
                 radius: r,
                 sweep: TAU,
-            },
+            })),
             start: point,
             end: point,
             length: r * TAU,
@@ -476,12 +485,14 @@ impl Geometry {
                     points.iter().take(points.len() - 1).for_each(|p| f(*p));
                 }
             }
-            Shape::Arc {
-                center,
-                axis,
-                sweep,
-                ..
-            } => {
+            Shape::Arc(arc) => {
+                let ArcShape {
+                    center,
+                    axis,
+                    sweep,
+                    ..
+                } = &**arc;
+
                 let n = ((sweep / TAU) * SAMPLES_PER_TURN).ceil().max(2.0) as usize;
                 let at = |k: usize| self.arc_point(*center, *axis, sweep * k as f64 / n as f64);
                 if reversed {
@@ -501,12 +512,14 @@ impl Geometry {
         match &self.shape {
             Shape::Line => {}
             Shape::Polyline { points } => points.iter().for_each(|p| bounds.include(*p)),
-            Shape::Arc {
-                center,
-                axis,
-                sweep,
-                ..
-            } => {
+            Shape::Arc(arc) => {
+                let ArcShape {
+                    center,
+                    axis,
+                    sweep,
+                    ..
+                } = &**arc;
+
                 let u = sub(self.start, *center);
                 let w = cross(*axis, u);
                 for i in 0..3 {
@@ -538,12 +551,14 @@ impl Geometry {
                     .collect();
                 dirs.windows(2).map(|w| signed_angle(w[0], w[1], n)).sum()
             }
-            Shape::Arc {
-                center,
-                axis,
-                sweep,
-                ..
-            } => {
+            Shape::Arc(arc) => {
+                let ArcShape {
+                    center,
+                    axis,
+                    sweep,
+                    ..
+                } = &**arc;
+
                 let k = dot(*axis, n);
                 if k.abs() >= 1.0 - 1e-12 {
                     k.signum() * sweep
@@ -636,9 +651,10 @@ mod tests {
         // (0,1) → (1,0) about the origin, shorter way = clockwise.
         let g = Geometry::arc([0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0; 3], None, None).unwrap();
         assert_close(g.turning(Z, false), -PI / 2.0);
-        let Shape::Arc { axis, sweep, .. } = g.shape else {
+        let Shape::Arc(arc) = &g.shape else {
             panic!("not an arc")
         };
+        let ArcShape { axis, sweep, .. } = **arc;
         assert_vec_close(axis, [0.0, 0.0, -1.0]);
         assert_close(sweep, PI / 2.0);
     }
