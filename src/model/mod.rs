@@ -96,7 +96,8 @@ pub struct AttrSpans {
     pub hard_value: Option<Span>,
     /// Each attribute as deleting it removes it: from the end of the token before it, so
     /// deleting `even` from `curve c a -> b even` removes ` even`. See [`AttrSpans::removal`].
-    pub removals: Vec<Span>,
+    /// A boxed slice: written once, and 8 bytes shorter than a `Vec` on every curve.
+    pub removals: Box<[Span]>,
 }
 
 impl AttrSpans {

@@ -65,6 +65,11 @@ impl<'a> Names<'a> {
         }
     }
 
+    /// Forget every name and free the tables (once nothing is looked up any more).
+    pub fn release(&mut self) {
+        *self = Names::with_capacity(self.kind, 0);
+    }
+
     /// Bind `ident` to the next index, or report E0201 (labelling both) if it is taken.
     /// Returns the new index.
     pub fn define(&mut self, ident: &'a Ident) -> Result<usize, Box<Diagnostic>> {

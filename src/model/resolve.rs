@@ -69,7 +69,7 @@ fn line_removals(model: &mut Model, ast: &Ast, source: &Source) {
 
 /// Each attribute of a curve declaration with the blanks before it: from the end of the token
 /// before it (the previous attribute, the shape, the `to` vertex or the name).
-fn attribute_removals(c: &CurveDecl) -> Vec<Span> {
+fn attribute_removals(c: &CurveDecl) -> Box<[Span]> {
     let mut before = match (c.shape.span(), &c.ends) {
         (Some(shape), Some(_)) => shape.end(),
         (_, ends) => ends
@@ -254,6 +254,10 @@ impl<'a> Resolver<'a> {
                 )
             })
             .collect();
+        // Only loop walking reads these (4 MB at 100,000 curves): freed before the surfaces
+        // are built, which allocate about as much.
+        self.ends = Vec::new();
+        self.first_use = Vec::new();
         let volumes = self.volumes(&decls.volumes, &mut drafts);
         let ctx = GeometryContext {
             vertices: &vertices,
@@ -288,6 +292,16 @@ impl<'a> Resolver<'a> {
             self.warn_unused(&vertices, &vertex_used, &curves, &curve_used);
         }
 
+        // Every name is resolved: the tables (8 MB at 100,000 curves) go before the graph,
+        // the components and the shell checks allocate theirs.
+        for table in [
+            &mut self.vertex_names,
+            &mut self.curve_names,
+            &mut self.surface_names,
+            &mut self.volume_names,
+        ] {
+            table.release();
+        }
         if self.diags.iter().any(Diagnostic::is_error) {
             return None;
         }
