@@ -5,6 +5,7 @@
 //! Line/column conversion lives here so that the terminal, JSON and LSP renderers agree.
 
 use serde::Serialize;
+use std::num::NonZeroU32;
 
 /// A half-open byte range `start..end` into one [`Source`]'s text.
 ///
@@ -12,12 +13,17 @@ use serde::Serialize;
 /// 100,000-curve model holds about two million of them, so 8 bytes instead of 16 is a tenth of
 /// `meshc check`'s peak memory. Files are at most [`MAX_FILE_BYTES`] (128 MiB) long, far below
 /// `u32::MAX`; an offset past it (a text the language server was sent, which has no limit) is
-/// clamped to `u32::MAX`, where slicing finds nothing.
+/// clamped to `u32::MAX` (a start to `u32::MAX - 1`), where slicing finds nothing.
+///
+/// The start is kept as its bitwise complement, which is never zero: `Option<Span>` (seven of
+/// them on every curve of the model) is 8 bytes, not 12. Equality, order (start, then end),
+/// hashing, `Debug` and the serialized form are those of the plain `{ start, end }` pair.
 ///
 /// [`MAX_FILE_BYTES`]: crate::limits::MAX_FILE_BYTES
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Default, Serialize)]
+#[derive(Clone, Copy, PartialEq, Eq)]
 pub struct Span {
-    start: u32,
+    /// `!start`.
+    start_complement: NonZeroU32,
     end: u32,
 }
 
@@ -30,17 +36,34 @@ const fn offset(at: usize) -> u32 {
     }
 }
 
+/// A span's start as it stores it: clamped below `u32::MAX`, complemented.
+const fn start_complement(at: usize) -> NonZeroU32 {
+    let start = if at >= u32::MAX as usize {
+        u32::MAX - 1
+    } else {
+        at as u32
+    };
+    match NonZeroU32::new(!start) {
+        Some(c) => c,
+        None => NonZeroU32::MAX,
+    }
+}
+
 impl Span {
     pub const fn new(start: usize, end: usize) -> Self {
         Span {
-            start: offset(start),
+            start_complement: start_complement(start),
             end: offset(end),
         }
     }
 
+    const fn start_u32(self) -> u32 {
+        !self.start_complement.get()
+    }
+
     /// The first byte.
     pub const fn start(self) -> usize {
-        self.start as usize
+        self.start_u32() as usize
     }
 
     /// One past the last byte.
@@ -51,7 +74,7 @@ impl Span {
     /// The same span with its start moved to `start`.
     pub fn with_start(self, start: usize) -> Span {
         Span {
-            start: offset(start),
+            start_complement: start_complement(start),
             ..self
         }
     }
@@ -67,7 +90,7 @@ impl Span {
     /// The smallest span covering both.
     pub fn to(self, other: Span) -> Span {
         Span {
-            start: self.start.min(other.start),
+            start_complement: start_complement(self.start().min(other.start())),
             end: self.end.max(other.end),
         }
     }
@@ -77,7 +100,51 @@ impl Span {
     }
 
     pub fn is_empty(self) -> bool {
-        self.start >= self.end
+        self.start_u32() >= self.end
+    }
+}
+
+impl Default for Span {
+    fn default() -> Self {
+        Span::new(0, 0)
+    }
+}
+
+impl Ord for Span {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        (self.start_u32(), self.end).cmp(&(other.start_u32(), other.end))
+    }
+}
+
+impl PartialOrd for Span {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl std::hash::Hash for Span {
+    fn hash<H: std::hash::Hasher>(&self, state: &mut H) {
+        self.start_u32().hash(state);
+        self.end.hash(state);
+    }
+}
+
+impl std::fmt::Debug for Span {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Span")
+            .field("start", &self.start_u32())
+            .field("end", &self.end)
+            .finish()
+    }
+}
+
+impl Serialize for Span {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let mut s = serializer.serialize_struct("Span", 2)?;
+        s.serialize_field("start", &self.start_u32())?;
+        s.serialize_field("end", &self.end)?;
+        s.end()
     }
 }
 
@@ -177,6 +244,35 @@ impl Source {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_span_is_its_start_and_end_and_an_optional_one_is_no_larger() {
+        assert_eq!(std::mem::size_of::<Option<Span>>(), 8);
+        let s = Span::new(3, 9);
+        assert_eq!((s.start(), s.end()), (3, 9));
+        assert_eq!(format!("{s:?}"), "Span { start: 3, end: 9 }");
+        assert_eq!(serde_json::to_string(&s).unwrap(), r#"{"start":3,"end":9}"#);
+        assert_eq!(Span::default(), Span::new(0, 0));
+        // Ordered by start, then end, as the pair is.
+        let mut v = vec![
+            Span::new(4, 5),
+            Span::new(0, 7),
+            Span::new(4, 4),
+            Span::new(1, 1),
+        ];
+        v.sort();
+        let pairs: Vec<_> = v.iter().map(|s| (s.start(), s.end())).collect();
+        assert_eq!(pairs, [(0, 7), (1, 1), (4, 4), (4, 5)]);
+        assert_eq!(s.to(Span::new(1, 4)), Span::new(1, 9));
+        assert_eq!(s.with_start(5), Span::new(5, 9));
+        // Offsets past u32 are clamped where slicing finds nothing.
+        let far = Span::new(usize::MAX, usize::MAX);
+        assert_eq!(
+            (far.start(), far.end()),
+            (u32::MAX as usize - 1, u32::MAX as usize)
+        );
+        assert!(Span::new(5, 5).is_empty() && !s.is_empty());
+    }
 
     #[test]
     fn line_col_counts_from_one_and_handles_multibyte() {

@@ -101,18 +101,24 @@ struct Resolver<'a> {
     ends: Vec<Option<(VertexId, VertexId)>>,
 }
 
-/// A surface while it is being built: `None` fields failed and were reported.
-struct Draft<'a> {
-    decl: &'a SurfaceDecl,
-    scheme: Scheme,
-    scheme_span: Option<Span>,
-    outer: Option<Loop>,
-    holes: Vec<Loop>,
+/// A surface while it is being built: the surface itself (its orientation, normal and angles
+/// still to come) and what building it needs besides. The surface is held whole, so that a
+/// draft is larger than a surface and the list of drafts becomes the list of surfaces in its
+/// own memory (`Vec`'s in-place collect), not beside a second list (10 MB at 100,000 curves).
+struct Draft {
+    surface: Surface,
+    /// Whether `surface.outer` is the outer loop (else it is an empty placeholder: there was
+    /// none, or it failed and was reported).
+    has_outer: bool,
     /// False when a loop or hole could not be walked.
     walked: bool,
-    pins: Vec<Pin>,
     overrides: Vec<(VertexId, f64, Span)>,
-    volumes: Vec<VolumeId>,
+}
+
+impl Draft {
+    fn outer(&self) -> Option<&Loop> {
+        self.has_outer.then_some(&self.surface.outer)
+    }
 }
 
 /// `default size` and `default scheme`.
@@ -238,6 +244,8 @@ impl<'a> Resolver<'a> {
         let (mut curves, attrs, has_ends) = self.curves(&decls.curves, &vertices, &mut vertex_used);
         let (size, size_is_automatic) =
             self.goals(&mut curves, &attrs, &has_ends, &vertices, &defaults);
+        // Read by the goals only (5 MB at 100,000 curves): its memory serves the surfaces.
+        drop(attrs);
         let mut curve_used = vec![false; curves.len()];
         self.ends = curves.iter().map(|c| c.ends).collect();
         let mut drafts: Vec<Draft> = decls
@@ -266,14 +274,12 @@ impl<'a> Resolver<'a> {
             model_is_2d: decls.model_is_2d,
         };
         // A surface without an outer loop is left out (and was reported, so no model is made).
-        // Sized up front: a filtered collect grows by doubling, and this list is the model's
-        // second largest (14 MB for 10 MB of surfaces at 100,000 curves).
-        let mut surfaces: Vec<Surface> = Vec::with_capacity(drafts.len());
-        surfaces.extend(
-            drafts
-                .into_iter()
-                .filter_map(|d| self.surface_geometry(d, &mut curves, &ctx)),
-        );
+        // Collected in the drafts' memory (see [`Draft`]): no second list, and none grown by
+        // doubling.
+        let surfaces: Vec<Surface> = drafts
+            .into_iter()
+            .filter_map(|d| self.surface_geometry(d, &mut curves, &ctx))
+            .collect();
         // Generated cuts are used by construction, and constraints may name them.
         for c in curves.iter().filter(|c| c.generated) {
             // Cut names were chosen to be free, so this cannot clash.
@@ -668,7 +674,7 @@ impl<'a> Resolver<'a> {
                 }
                 listed.insert(si, ident.span);
                 surfaces.push(SurfaceId(si));
-                drafts[si].volumes.push(VolumeId(vi));
+                drafts[si].surface.volumes.push(VolumeId(vi));
             }
             volumes.push(Volume {
                 name: v.name.name.clone(),
@@ -692,20 +698,10 @@ impl<'a> Resolver<'a> {
         model_curves: &mut Vec<Curve>,
         ctx: &GeometryContext,
     ) -> Option<Surface> {
-        let mut surface = Surface {
-            name: d.decl.name.name.clone(),
-            name_span: d.decl.name.span,
-            span: d.decl.span,
-            scheme: d.scheme,
-            scheme_span: d.scheme_span,
-            outer: d.outer?,
-            holes: d.holes,
-            pins: d.pins,
-            corners_items: Vec::new(),
-            normal: [0.0, 0.0, 1.0],
-            planar: true,
-            volumes: d.volumes,
-        };
+        if !d.has_outer {
+            return None;
+        }
+        let mut surface = d.surface;
         let usable = d.walked
             && surface
                 .loops()
@@ -906,22 +902,34 @@ impl<'a> Resolver<'a> {
         has_ends: &[bool],
         vertices: &[Vertex],
         curve_used: &mut [bool],
-    ) -> Draft<'a> {
+    ) -> Draft {
         let (scheme, scheme_span) = match (s.scheme, default_scheme) {
             (Some((sc, span)), _) => (sc, Some(span)),
             (None, Some((sc, span))) => (sc, Some(span)),
             (None, None) => (Scheme::Auto, None),
         };
         let mut draft = Draft {
-            decl: s,
-            scheme,
-            scheme_span,
-            outer: None,
-            holes: Vec::new(),
+            surface: Surface {
+                name: s.name.name.clone(),
+                name_span: s.name.span,
+                span: s.span,
+                scheme,
+                scheme_span,
+                outer: Loop {
+                    kind: LoopKind::Outer,
+                    uses: Vec::new(),
+                    span: s.span,
+                },
+                holes: Vec::new(),
+                pins: Vec::new(),
+                corners_items: Vec::new(),
+                normal: [0.0, 0.0, 1.0],
+                planar: true,
+                volumes: Vec::new(),
+            },
+            has_outer: false,
             walked: true,
-            pins: Vec::new(),
             overrides: Vec::new(),
-            volumes: Vec::new(),
         };
         // A new stamp: no curve has been used in this surface yet.
         self.surface_stamp += 1;
@@ -944,14 +952,14 @@ impl<'a> Resolver<'a> {
     fn surface_loops(
         &mut self,
         s: &'a SurfaceDecl,
-        draft: &mut Draft<'a>,
+        draft: &mut Draft,
         curves: &[Curve],
         has_ends: &[bool],
         vertices: &[Vertex],
         curve_used: &mut [bool],
     ) -> Option<Span> {
         let name = s.name.name.as_str();
-        let (scheme, scheme_span) = (draft.scheme, draft.scheme_span);
+        let (scheme, scheme_span) = (draft.surface.scheme, draft.surface.scheme_span);
         let mut outer_span: Option<Span> = None;
         let holes_allowed = matches!(scheme, Scheme::Submap | Scheme::Pave | Scheme::Auto);
         // Loops first (pins and angles are checked against them).
@@ -1004,8 +1012,8 @@ impl<'a> Resolver<'a> {
                 Ok(uses) => {
                     let l = Loop { kind, uses, span };
                     match kind {
-                        LoopKind::Outer => draft.outer = Some(l),
-                        LoopKind::Hole => draft.holes.push(l),
+                        LoopKind::Outer => (draft.surface.outer, draft.has_outer) = (l, true),
+                        LoopKind::Hole => draft.surface.holes.push(l),
                     }
                 }
                 Err(d) => {
@@ -1026,7 +1034,7 @@ impl<'a> Resolver<'a> {
                 .with_help("list its boundary curves in order with `loop CURVES`"),
             );
         }
-        if outer_span.is_none() || draft.outer.is_none() {
+        if outer_span.is_none() || !draft.has_outer {
             draft.walked = false;
         }
         outer_span
@@ -1034,20 +1042,16 @@ impl<'a> Resolver<'a> {
 
     /// The `corners` pins and `angle` overrides of surface `s` into `draft`, each checked
     /// against its loops once they are known (E0107, E0109, E0207).
-    fn pins_and_angles(
-        &mut self,
-        s: &'a SurfaceDecl,
-        draft: &mut Draft<'a>,
-        outer_span: Option<Span>,
-    ) {
+    fn pins_and_angles(&mut self, s: &'a SurfaceDecl, draft: &mut Draft, outer_span: Option<Span>) {
         let name = s.name.name.as_str();
         // Vertices of the outer loop and of all loops, for pin and angle checks.
         let outer_vertices: HashSet<VertexId> = draft
-            .outer
-            .iter()
+            .outer()
+            .into_iter()
             .flat_map(|l| l.uses.iter().map(|u| u.start))
             .collect();
         let all_vertices: HashSet<VertexId> = draft
+            .surface
             .holes
             .iter()
             .flat_map(|l| l.uses.iter().map(|u| u.start))
@@ -1104,7 +1108,7 @@ impl<'a> Resolver<'a> {
                             continue;
                         }
                         pinned.insert(v, ident.span);
-                        draft.pins.push(Pin {
+                        draft.surface.pins.push(Pin {
                             vertex: v,
                             span: ident.span,
                         });
