@@ -186,6 +186,34 @@ fn give_back_freed_memory() {
     }
 }
 
+/// Keep glibc's threshold for serving an allocation with its own `mmap` at its default
+/// (128 KiB) for the whole run, called once at start-up by the CLI.
+///
+/// glibc raises the threshold each time a large mapped block is freed (up to 32 MiB): once the
+/// syntax tree's 29 MB statement list has gone, every later buffer below that size comes from
+/// the arenas, and when the interval stage frees and grows its large buffers the freed pages
+/// stay resident in its thread's arena beside the new ones. A fixed threshold keeps large
+/// buffers mapped, so freeing one hands its pages back at once (measured on the 100k-curve
+/// grid: `meshc check` 187 MB peak RSS against 165 MB). `mallopt` has been in glibc since
+/// its first releases; elsewhere nothing is done.
+pub fn fix_allocator_thresholds() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    {
+        extern "C" {
+            fn mallopt(
+                param: std::os::raw::c_int,
+                value: std::os::raw::c_int,
+            ) -> std::os::raw::c_int;
+        }
+        const M_MMAP_THRESHOLD: std::os::raw::c_int = -3;
+        // SAFETY: `mallopt` only sets a tunable of glibc's allocator; a refused value leaves
+        // the default in place.
+        unsafe {
+            mallopt(M_MMAP_THRESHOLD, 128 * 1024);
+        }
+    }
+}
+
 /// The interval stage, on a run that [`compile`] stopped after corners (it is what `compile`
 /// does last): assigns intervals if the model and its corners are there, appending the
 /// stage's diagnostics. `early` sees each diagnostic the stage knows before its search starts

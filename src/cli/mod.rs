@@ -164,6 +164,7 @@ pub fn run(args: impl IntoIterator<Item = std::ffi::OsString>) -> ExitCode {
             };
         }
     };
+    crate::pipeline::fix_allocator_thresholds();
     match cli.command {
         Command::Check(args) => guarded(Crash::of(args.common.format, false), || check(&args)),
         Command::Solve(args) => guarded(Crash::of(args.common.format, true), || solve(&args)),
