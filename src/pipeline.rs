@@ -89,6 +89,11 @@ pub fn compile_unless(
     if cancelled() {
         return None;
     }
+    if ast.statements.len() >= BACKGROUND_DROP {
+        // The parser's workers freed their scratch memory (pest's token queues) in arenas
+        // the resolver, on this thread, does not allocate from.
+        give_back_freed_memory();
+    }
     // The model carries every span later stages need; the syntax tree (a third of the memory
     // on large files) goes before intervals allocate theirs. Freeing 200,000 statements takes
     // a while, so a large tree is freed on another thread while corners are picked, and that
