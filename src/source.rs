@@ -254,7 +254,7 @@ mod tests {
         assert_eq!(serde_json::to_string(&s).unwrap(), r#"{"start":3,"end":9}"#);
         assert_eq!(Span::default(), Span::new(0, 0));
         // Ordered by start, then end, as the pair is.
-        let mut v = vec![
+        let mut v = [
             Span::new(4, 5),
             Span::new(0, 7),
             Span::new(4, 4),

@@ -8,7 +8,7 @@
 #[path = "support/random_model.rs"]
 mod random_model;
 
-use meshc::model::geometry::Shape;
+use meshc::model::geometry::{ArcShape, Shape};
 use meshc::model::{Firmness, Model};
 use meshc::source::Source;
 use meshc::syntax::ast::Relation;
@@ -36,7 +36,7 @@ fn print(m: &Model) -> String {
         || m.curves
             .iter()
             .any(|c| match c.geometry.as_ref().map(|g| &g.shape) {
-                Some(Shape::Arc { axis, .. }) => axis[0] != 0.0 || axis[1] != 0.0,
+                Some(Shape::Arc(arc)) => arc.axis[0] != 0.0 || arc.axis[1] != 0.0,
                 _ => false,
             });
     let mut t = String::new();
@@ -51,12 +51,13 @@ fn print(m: &Model) -> String {
         if let Some((a, b)) = c.ends {
             let _ = write!(t, " {} -> {}", m.vertex(a).name, m.vertex(b).name);
             match c.geometry.as_ref().map(|g| &g.shape) {
-                Some(Shape::Arc {
-                    center,
-                    axis,
-                    sweep,
-                    ..
-                }) => {
+                Some(Shape::Arc(arc)) => {
+                    let ArcShape {
+                        center,
+                        axis,
+                        sweep,
+                        ..
+                    } = &**arc;
                     let full = (*sweep - std::f64::consts::TAU).abs() < 1e-12;
                     let _ = write!(
                         t,
