@@ -174,9 +174,12 @@ impl Source {
         let text = text.into();
         // Counted first: one allocation of the final size (a million lines by doubling would
         // end with up to twice the slots).
-        let mut line_starts = Vec::with_capacity(1 + text.bytes().filter(|&b| b == b'\n').count());
+        // memchr's vectorised search: the language server builds this index again on every
+        // keystroke, and on an 11 MB file a byte-at-a-time scan was its largest cost.
+        let newlines = || memchr::memchr_iter(b'\n', text.as_bytes());
+        let mut line_starts = Vec::with_capacity(1 + newlines().count());
         line_starts.push(0);
-        line_starts.extend(text.match_indices('\n').map(|(i, _)| offset(i + 1)));
+        line_starts.extend(newlines().map(|i| offset(i + 1)));
         Source {
             name: name.into(),
             text,
