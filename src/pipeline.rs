@@ -89,6 +89,11 @@ pub fn compile_unless(
     if cancelled() {
         return None;
     }
+    if ast.statements.len() >= BACKGROUND_DROP {
+        // The parser's workers freed their scratch memory (pest's token queues) in arenas
+        // the resolver, on this thread, does not allocate from.
+        give_back_freed_memory();
+    }
     // The model carries every span later stages need; the syntax tree (a third of the memory
     // on large files) goes before intervals allocate theirs. Freeing 200,000 statements takes
     // a while, so a large tree is freed on another thread while corners are picked, and that
@@ -182,6 +187,34 @@ fn give_back_freed_memory() {
         // it takes no pointer and touches no memory in use.
         unsafe {
             malloc_trim(0);
+        }
+    }
+}
+
+/// Keep glibc's threshold for serving an allocation with its own `mmap` at its default
+/// (128 KiB) for the whole run, called once at start-up by the CLI.
+///
+/// glibc raises the threshold each time a large mapped block is freed (up to 32 MiB): once the
+/// syntax tree's 29 MB statement list has gone, every later buffer below that size comes from
+/// the arenas, and when the interval stage frees and grows its large buffers the freed pages
+/// stay resident in its thread's arena beside the new ones. A fixed threshold keeps large
+/// buffers mapped, so freeing one hands its pages back at once (measured on the 100k-curve
+/// grid: `meshc check` 187 MB peak RSS against 165 MB). `mallopt` has been in glibc since
+/// its first releases; elsewhere nothing is done.
+pub fn fix_allocator_thresholds() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    {
+        extern "C" {
+            fn mallopt(
+                param: std::os::raw::c_int,
+                value: std::os::raw::c_int,
+            ) -> std::os::raw::c_int;
+        }
+        const M_MMAP_THRESHOLD: std::os::raw::c_int = -3;
+        // SAFETY: `mallopt` only sets a tunable of glibc's allocator; a refused value leaves
+        // the default in place.
+        unsafe {
+            mallopt(M_MMAP_THRESHOLD, 128 * 1024);
         }
     }
 }
