@@ -344,14 +344,33 @@ def finish(result, conv, model, output, compare, dim):
     for s, why in sorted(result.meshc.quadify_failed.items()):
         result.notes.append(f"surface {s}: its triangles could not be removed: {why}")
     for s, stats in sorted(result.meshc.quadified.items()):
+        flips = stats.get("flips", 0)
+        folded = f", {flips} folded triangles of gmsh's re-cut first" if flips else ""
+        # the worst corner of the face's quads against the CAD face's own normal
+        worst = stats.get("worst_face")
+        if worst is None:
+            worst = stats["worst"]
         result.notes.append(
             f"surface {s}: {stats['triangles']} triangles left by gmsh's recombination removed "
-            f"({stats['pairs']} pairings, {stats['nodes_added']} nodes added, worst corner sine {stats['worst']:.2f})"
+            f"({stats['pairs']} pairings, {stats['nodes_added']} nodes added{folded}, worst corner sine {worst:.2f})"
         )
     for s in unstructured:
         got = result.meshc.surfaces[s]
         if got.others and s not in result.meshc.quadify_failed:
             result.mismatches.append((f"surface {s}", "all quads", f"{got.quads} quads and {got.others} other elements"))
+        # all quads is only kept if none is inverted or degenerate: measured against the CAD
+        # face's own normal (quadify.inverted), and by gmsh's minSJ
+        stats = result.meshc.quadified.get(s)
+        if stats is None:
+            continue
+        bad = stats.get("inverted", 0)
+        if bad or (got.min_sj is not None and got.min_sj <= 0):
+            result.mismatches.append((
+                f"surface {s}",
+                "all quads, none inverted",
+                f"{bad} quads inverted against the face's normal after the triangles' removal "
+                f"(worst corner sine {stats['worst_face']:.2f}, minSJ {got.min_sj:.3f})",
+            ))
     for m in result.mapped:
         got = result.meshc.surfaces[m.surface]
         if not got.structured or got.grid != tuple(sorted(m.grid)):

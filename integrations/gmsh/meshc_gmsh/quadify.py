@@ -11,7 +11,11 @@ Why the triangles pair up: with T triangles, Q quads, B boundary edges and E int
 3T + 4Q = 2E + B, so T and B have the same parity; meshc gives every paved surface an even
 boundary sum, so T is even.
 
-How (issue 25), one pair at a time on the updated mesh:
+How (issue 25). First, every triangle of gmsh's that is inverted against the normals (on a face
+whose curves have one or two edges, gmsh can cut a non-convex quadrilateral by the wrong
+diagonal: a triangle folded over the chord of an arc) has its diagonal with a neighbouring
+triangle flipped, when both new triangles are then the right way round (`_untangle`). Then one
+pair at a time on the updated mesh:
 
 1. From a triangle, a breadth-first search of the dual graph (elements, joined across interior
    edges) through quads only finds the nearest other triangle: a path t0, q1 .. qk, t1.
@@ -31,9 +35,17 @@ How (issue 25), one pair at a time on the updated mesh:
    edge neighbours, or half way, only if the worst corner of its quads does not get worse, or
    stays above 0.5), then, for every node of a quad whose worst corner is still below 0.2, a
    compass search that maximizes that worst corner (untangling). A corner's quality is the sine
-   of its angle signed by the surface's normal at the node (the normals come from the input
-   elements' own orientation), so a quad whose four corners are positive is convex and not
-   inverted. An optional `project` callback puts moved nodes back on a curved surface.
+   of its angle signed by the surface's normal at the node (the CAD face's, `getNormal`, from
+   `surface`; without them, the input elements' own orientation), so a quad whose four corners
+   are positive is convex and not inverted; once they are, a quad also counts its worst corner
+   Jacobian over the mean of its four (`_shape`, gmsh's minSJ of a planar quad), so that no
+   edge shrinks to nothing. An optional `project` callback puts moved nodes back on a curved
+   surface.
+5. A small surface whose worst quad is still poor is paired again from other triangles, and
+   the best of those meshes kept (`ATTEMPTS`).
+
+`surface` then measures every quad of the surface as gmsh holds it against the CAD face's
+normal (`inverted`); the bridge says MISMATCH for a surface with an inverted quad.
 """
 
 import math
@@ -63,6 +75,62 @@ def _normals(xyz, elements):
     length = np.linalg.norm(n, axis=1)
     length[length == 0] = 1.0
     return n / length[:, None]
+
+
+def _tri_quality(xyz, t, normals):
+    """The worst corner sine of triangle t, signed by its nodes' normals."""
+    return min(_corner(xyz[t[k]], xyz[t[k - 1]], xyz[t[(k + 1) % 3]], normals[t[k]]) for k in range(3))
+
+
+def _untangle(xyz, triangles, normals, walls):
+    """gmsh's triangles can be folded over (on a face whose curves have one or two edges, a
+    triangle across the chord of an arc covers the hole the arc bounds): each triangle that is
+    inverted against the normals gets the diagonal it shares with a neighbouring triangle
+    flipped, when both new triangles are then the right way round and their worst corner is
+    better. Returns the triangles (a new array if any was flipped) and how many flips."""
+    if len(triangles) == 0:
+        return triangles, 0
+    p = xyz[triangles]
+    area = np.einsum("ij,ij->i", np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), normals[triangles].sum(axis=1))
+    if np.all(area > 0):
+        return triangles, 0
+    tris = triangles.tolist()
+    wall = {(min(int(a), int(b)), max(int(a), int(b))) for a, b in np.asarray(walls, dtype=np.int64).reshape(-1, 2)}
+    xyz_l, nrm = xyz.tolist(), normals.tolist()
+    flips = 0
+    for _ in range(4 * len(tris)):
+        edges = {}
+        for i, t in enumerate(tris):
+            for k in range(3):
+                a, b = t[k], t[(k + 1) % 3]
+                edges.setdefault((min(a, b), max(a, b)), []).append(i)
+        done = False
+        for i, t in enumerate(tris):
+            qi = _tri_quality(xyz_l, t, nrm)
+            if qi > 0:
+                continue
+            for k in range(3):
+                a, b = t[k], t[(k + 1) % 3]
+                key = (min(a, b), max(a, b))
+                on = edges[key]
+                if len(on) != 2 or key in wall:
+                    continue
+                j = on[0] if on[1] == i else on[1]
+                (c,) = [v for v in t if v not in key]
+                (d,) = [v for v in tris[j] if v not in key]
+                # t is (a, b, c) in its order; the quad a d b c, cut along c-d instead
+                n1, n2 = [a, d, c], [d, b, c]
+                q = min(_tri_quality(xyz_l, n1, nrm), _tri_quality(xyz_l, n2, nrm))
+                if q > 0 and q > min(qi, _tri_quality(xyz_l, tris[j], nrm)):
+                    tris[i], tris[j] = n1, n2
+                    flips += 1
+                    done = True
+                    break
+            if done:
+                break
+        if not done:
+            break
+    return (np.asarray(tris, dtype=np.int64).reshape(-1, 3), flips) if flips else (triangles, 0)
 
 
 class _Lazy:
@@ -387,6 +455,31 @@ def _corner(p, prev, nxt, n):
     return (cx * n[0] + cy * n[1] + cz * n[2]) / (lu * lv)
 
 
+def _shape(xyz, conn, normals):
+    """The quality smoothing maximizes for one quad: its worst corner sine (signed by the
+    normals), or, if lower, its worst corner's Jacobian over the mean of its four (what gmsh's
+    minSJ measures of a planar quad: 1 for any parallelogram, 0 when a corner is flat or an
+    edge has shrunk to nothing), once every sine is positive. The sine alone does not see an edge shrink: a
+    node pushed onto its neighbour keeps every sine and makes a degenerate quad."""
+    js, worst = [], 1.0
+    for k in range(4):
+        p, a, b = xyz[conn[k]], xyz[conn[k - 1]], xyz[conn[(k + 1) % 4]]
+        n = normals[conn[k]]
+        ux, uy, uz = b[0] - p[0], b[1] - p[1], b[2] - p[2]
+        vx, vy, vz = a[0] - p[0], a[1] - p[1], a[2] - p[2]
+        j = (uy * vz - uz * vy) * n[0] + (uz * vx - ux * vz) * n[1] + (ux * vy - uy * vx) * n[2]
+        lu = math.sqrt(ux * ux + uy * uy + uz * uz)
+        lv = math.sqrt(vx * vx + vy * vy + vz * vz)
+        q = j / (lu * lv) if lu and lv else -1.0
+        if q < worst:
+            worst = q
+        js.append(j)
+    if worst <= 0:
+        return worst  # untangling: the sines alone, which vary smoothly through zero
+    ratio = min(js) / (sum(js) / 4)
+    return ratio if ratio < worst else worst
+
+
 def quad_quality(xyz, conn, normals):
     """The worst corner of one quad (the sine of its angle, signed by the nodes' normals)."""
     return min(
@@ -398,6 +491,17 @@ def quad_quality(xyz, conn, normals):
 def _smooth(xyz, quads, movable, normals, project, sweeps=12):
     """Constrained Laplacian then compass-search untangling of the `movable` nodes, in place.
     `quads`: the quads (node lists) that hold them."""
+    # the nodes involved as a plain dict (the lazy lists' lookups cost more than the geometry),
+    # the movable ones written back at the end
+    lazy = xyz
+    xyz = {v: lazy[v] for conn in quads for v in conn}
+    normals = {v: normals[v] for v in xyz}
+    _smooth_nodes(xyz, quads, movable, normals, project, sweeps)
+    for v in movable:
+        lazy[v] = xyz[v]
+
+
+def _smooth_nodes(xyz, quads, movable, normals, project, sweeps):
     around = {v: [] for v in movable}
     edge_nb = {v: set() for v in movable}
     for conn in quads:
@@ -407,16 +511,13 @@ def _smooth(xyz, quads, movable, normals, project, sweeps=12):
                 edge_nb[v].add(conn[k - 1])
                 edge_nb[v].add(conn[(k + 1) % 4])
     order = sorted(movable)
-    corner = _corner
 
     def worst(v):
         w = 1.0
         for conn in around[v]:
-            for k in range(4):
-                p = conn[k]
-                q = corner(xyz[p], xyz[conn[k - 1]], xyz[conn[(k + 1) % 4]], normals[p])
-                if q < w:
-                    w = q
+            q = _shape(xyz, conn, normals)
+            if q < w:
+                w = q
         return w
 
     def place(p):
@@ -448,19 +549,30 @@ def _smooth(xyz, quads, movable, normals, project, sweeps=12):
         # converged: no node moved by more than 1% of an edge
         if moved < 0.01:
             break
-    for _ in range(3):
+    # untangling: rounds of compass searches on the nodes of poor quads, until a round mends
+    # nothing more (a node whose neighbour moved may now find a better place)
+    for _ in range(UNTANGLE_ROUNDS):
         bad = [v for v in order if worst(v) < 0.2]
         if not bad:
             break
+        before = sum(worst(v) for v in bad)
         for v in bad:
             _compass(xyz, v, edge_nb[v], worst, place, normals[v])
+        if sum(worst(v) for v in bad) <= before + 1e-9:
+            break
+
+
+UNTANGLE_ROUNDS = 8
+"""At most this many rounds of compass searches (`_smooth`)."""
 
 
 def _compass(xyz, v, nb, worst, place, n):
     """Move node v to maximize the worst corner of its quads: a compass search in the tangent
-    plane, steps from half its shortest edge down to a thousandth of it."""
+    plane, steps from half its mean edge down to 1/256 of it."""
     p = xyz[v]
-    h = min(math.dist(p, xyz[u]) for u in nb) if nb else 0.0
+    # steps from half the mean edge (not the shortest: a node next to a neighbour it nearly
+    # touches must be able to leave it)
+    h = sum(math.dist(p, xyz[u]) for u in nb) / len(nb) if nb else 0.0
     if h == 0.0:
         return
     # two tangent directions
@@ -472,7 +584,7 @@ def _compass(xyz, v, nb, worst, place, n):
     best = worst(v)
     step = h / 2
     dirs = [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)]
-    while step > h / 1000:
+    while step > h / 256:
         base = xyz[v]
         improved = False
         for a1, a2 in dirs:
@@ -487,13 +599,15 @@ def _compass(xyz, v, nb, worst, place, n):
             step /= 2
 
 
-def quadify(xyz, quads, triangles, fixed, project=None, walls=()):
+def quadify(xyz, quads, triangles, fixed, project=None, walls=(), normals=None):
     """Remove every triangle of a surface mesh (module documentation).
 
     xyz: (N, 3) floats; quads: (Q, 4) and triangles: (T, 3) node indices, both oriented alike;
     fixed: N booleans (boundary nodes, never moved). `project(point) -> point` puts a moved node
     back on the surface (None: a plane). `walls`: pairs of nodes whose edge no path may cross
-    (the edges of curves embedded in the surface). Returns (xyz, quads, stats): N + new nodes, the quads,
+    (the edges of curves embedded in the surface). `normals`: (N, 3) the surface's own normal at
+    each node (the CAD face's, `surface` gives them), oriented by the elements' majority; None:
+    from the elements' own orientation. Returns (xyz, quads, stats): N + new nodes, the quads,
     and a dict with `pairs`, `nodes_added` and `worst` (the worst corner sine of the quads whose
     nodes moved or were added; all corners of a quad positive = convex). Raises OddTriangles
     when the number of triangles is odd.
@@ -504,13 +618,59 @@ def quadify(xyz, quads, triangles, fixed, project=None, walls=()):
     n0 = len(xyz)
     if len(triangles) % 2:
         raise OddTriangles(f"{len(triangles)} triangles, an odd number (the boundary sum is odd)")
-    stats = {"triangles": len(triangles), "pairs": 0, "nodes_added": 0, "worst": None}
+    stats = {"triangles": len(triangles), "pairs": 0, "nodes_added": 0, "worst": None, "flips": 0}
     if len(triangles) == 0:
         return xyz, quads, stats
-    normals = _normals(xyz, [quads, triangles])
-    mesh = _Mesh(xyz, quads, triangles, normals, np.asarray(fixed, dtype=bool), walls)
+    own = _normals(xyz, [quads, triangles])
+    if normals is None:
+        normals = own
+    else:
+        normals = _trusted(np.asarray(normals, dtype=float).reshape(-1, 3), own)
+    triangles, stats["flips"] = _untangle(xyz, triangles, normals, walls)
+    fixed = np.asarray(fixed, dtype=bool)
+    best = None
+    for attempt in range(ATTEMPTS if len(quads) + len(triangles) <= RETRY_SIZE else 1):
+        got = _attempt(xyz, quads, triangles, normals, fixed, walls, project, attempt)
+        if best is None or got[3] > best[3]:
+            best = got
+        if best[3] >= GOOD:
+            break
+    out_xyz, out_quads, got_stats, _ = best
+    stats.update(got_stats)
+    return out_xyz, out_quads, stats
+
+
+ATTEMPTS = 6
+"""A small surface whose quads come out poor (a worst quad below GOOD, `_shape`) is paired again
+from other triangles first, up to this many times in all, and the best mesh kept: on a face
+with few elements and every node fixed (a plate around a hole whose arcs have one edge each),
+which pairs go through which quads decides what smoothing can reach."""
+
+RETRY_SIZE = 2000
+"""Only surfaces of at most this many elements are paired more than once."""
+
+GOOD = 0.2
+"""A worst quad (`_shape`) at least this good is kept without trying other pairings."""
+
+
+def _attempt(xyz, quads, triangles, normals, fixed, walls, project, attempt):
+    """One pairing of every triangle and the smoothing after it (`quadify`): attempt 0 starts
+    each pairing from the lowest-numbered triangle left, 1 from the highest, the others from
+    one picked at random (seeded by the attempt, so runs are reproducible). Returns (xyz, quads,
+    stats, the worst `_shape` of the quads near the changes)."""
+    import random
+
+    pick = random.Random(attempt)
+    n0 = len(xyz)
+    stats = {"pairs": 0}
+    mesh = _Mesh(xyz, quads, triangles, normals, fixed, walls)
     while mesh.triangles:
-        start = min(mesh.triangles)
+        if attempt == 0:
+            start = min(mesh.triangles)
+        elif attempt == 1:
+            start = max(mesh.triangles)
+        else:
+            start = pick.choice(sorted(mesh.triangles))
         path = mesh.path(start)
         if path is None:
             raise ValueError("a triangle is cut off from every other one through quads")
@@ -531,8 +691,9 @@ def quadify(xyz, quads, triangles, fixed, project=None, walls=()):
     near_quads = arr[near | holding].tolist()
     stats["nodes_added"] = extra
     stats["worst"] = min(quad_quality(mesh.xyz, c, mesh.normals) for c in near_quads) if near_quads else None
+    shape = min(_shape(mesh.xyz, c, mesh.normals) for c in near_quads) if near_quads else 1.0
     out_xyz, out_quads = mesh.output(xyz)
-    return out_xyz, out_quads, stats
+    return out_xyz, out_quads, stats, shape
 
 
 QUAD, TRIANGLE = 3, 2
@@ -580,11 +741,12 @@ def surface(tag):
     on = np.isin(lines, tags).all(axis=1)
     walls = np.searchsorted(tags, lines[on])
     project = None
-    if gmsh.model.getType(2, tag) != "Plane":
+    plane = gmsh.model.getType(2, tag) == "Plane"
+    if not plane:
         def project(p):
             got, _ = gmsh.model.getClosestPoint(2, tag, list(p))
             return tuple(got)
-    new_xyz, new_quads, stats = quadify(xyz, quads, tris, fixed, project, walls)
+    new_xyz, new_quads, stats = quadify(xyz, quads, tris, fixed, project, walls, face_normals(tag, xyz, plane))
     n0 = len(tags)
     moved = np.nonzero(~fixed & np.any(new_xyz[:n0] != xyz, axis=1))[0].tolist()
     first_new = int(gmsh.model.mesh.getMaxNodeTag()) + 1
@@ -607,4 +769,75 @@ def surface(tag):
     first_elem = int(gmsh.model.mesh.getMaxElementTag()) + 1
     conn = all_tags[new_quads].reshape(-1).tolist()
     gmsh.model.mesh.addElementsByType(tag, QUAD, list(range(first_elem, first_elem + len(new_quads))), conn)
+    stats["inverted"], stats["worst_face"] = inverted(tag)
     return stats
+
+
+TRUSTED = 0.7
+"""The CAD face's normal at a node is used where it is within about 45 degrees of the normal
+of the node's elements (`_trusted`)."""
+
+
+def _trusted(normals, own):
+    """The CAD face's normals (N x 3), turned to agree with the elements' majority (gmsh's
+    elements may face the other way than the face), except at a node where the face's normal is
+    not defined or far from its elements' own (`own`, `_normals`): a cone's apex, a sphere's
+    pole, where `getNormal` gives the normal of one ruling or nothing; there the elements'."""
+    normals = np.nan_to_num(normals)
+    if np.einsum("ij,ij->", normals, own) < 0:
+        normals = -normals
+    length = np.linalg.norm(normals, axis=1)
+    agree = np.einsum("ij,ij->i", normals, own)
+    bad = (np.abs(length - 1) > 1e-6) | (agree < TRUSTED * np.maximum(length, 1e-300))
+    return np.where(bad[:, None], own, normals)
+
+
+def face_normals(tag, xyz, plane=False):
+    """The CAD face's unit normal (`getNormal`) at each point of `xyz` (N x 3), at the
+    parametric coordinates of its closest point on the face; one normal for a plane."""
+    import gmsh
+
+    xyz = np.asarray(xyz, dtype=float).reshape(-1, 3)
+    if plane:
+        lo, hi = gmsh.model.getParametrizationBounds(2, tag)
+        mid = [(a + b) / 2 for a, b in zip(lo, hi)]
+        n = np.asarray(gmsh.model.getNormal(tag, mid), dtype=float)
+        return np.tile(n, (len(xyz), 1))
+    _, uv = gmsh.model.getClosestPoint(2, tag, xyz.reshape(-1).tolist())
+    n = np.asarray(gmsh.model.getNormal(tag, list(uv)), dtype=float).reshape(-1, 3)
+    length = np.linalg.norm(n, axis=1)
+    length[length == 0] = 1.0
+    return n / length[:, None]
+
+
+def corner_sines(xyz, quads, normals):
+    """Per quad (Q x 4 node indices), the sine of each corner (Q x 4), signed by the normal at
+    the corner's node: all four positive is a convex quad, the right way round."""
+    p = xyz[quads]
+    nxt, prev = np.roll(p, -1, axis=1) - p, np.roll(p, 1, axis=1) - p
+    c = np.einsum("qkx,qkx->qk", np.cross(nxt, prev), normals[quads])
+    lengths = np.linalg.norm(nxt, axis=2) * np.linalg.norm(prev, axis=2)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        out = np.where(lengths > 0, c / np.where(lengths > 0, lengths, 1.0), -1.0)
+    return out
+
+
+def inverted(tag):
+    """Surface `tag`'s quads as gmsh now holds them, measured against the CAD face's own normal
+    (oriented by the quads' majority, since gmsh's elements may face the other way): how many
+    have a corner whose sine is not positive (inverted, folded or degenerate), and the worst
+    corner sine of all."""
+    import gmsh
+
+    _, nodes = gmsh.model.mesh.getElementsByType(QUAD, tag)
+    conn = np.asarray(nodes, dtype=np.int64).reshape(-1, 4)
+    if len(conn) == 0:
+        return 0, None
+    tags, index = np.unique(conn, return_inverse=True)
+    quads = index.reshape(-1, 4)
+    xyz = _coordinates(tags)
+    normals = face_normals(tag, xyz, gmsh.model.getType(2, tag) == "Plane")
+    normals = _trusted(normals, _normals(xyz, [quads]))
+    sines = corner_sines(xyz, quads, normals)
+    worst = sines.min(axis=1)
+    return int(np.count_nonzero(worst <= 0)), float(worst.min())

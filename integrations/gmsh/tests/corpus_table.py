@@ -3,8 +3,8 @@
 Every part of test_corpus.py (gmsh's STEP examples and the parts of parts.py), each with and
 without `--split-seams` where that splits something, through the bridge with `--compare`:
 faces, faces converted, faces mapped by meshc and structured by gmsh's setTransfiniteAutomatic,
-the worst and mean minSJ over those faces, the worst minSJ over every converted face (paved
-ones included) for both, the exit code and the wall time.
+the worst and mean minSJ over those faces, the worst and the mean minSJ over every converted
+face (paved ones included) for both, the exit code and the wall time.
 """
 
 import os
@@ -33,24 +33,27 @@ def row(name, path, out, split):
     seconds = time.perf_counter() - start
     did_split = any("split in two" in n for n in r.notes)
     if r.meshc is None:
-        return [name, "-", "-", "-", "-", "-", "-", "-", "-", f"exit {r.exit_code}", f"{seconds:.1f} s"], did_split
+        return [name, "-", "-", "-", "-", "-", "-", "-", "-", "-", f"exit {r.exit_code}", f"{seconds:.1f} s"], did_split
     conv, m, a = r.conversion, r.meshc, r.automatic
     faces = len(conv.surfaces) + len(conv.skipped)
     mapped = [m.surfaces[x.surface].min_sj for x in r.mapped]
     auto = [a.surfaces[s].min_sj for s in conv.surfaces if a.surfaces[s].structured]
     every = lambda run_: min((run_.surfaces[s].min_sj for s in conv.surfaces), default=float("nan"))
+    mean = lambda run_: (sum(run_.surfaces[s].min_sj for s in conv.surfaces) / len(conv.surfaces)
+                         if conv.surfaces else float("nan"))
     mw, mm = stats(mapped)
     aw, am = stats(auto)
     return [name + (" (split seams)" if split else ""), str(faces), str(len(conv.surfaces)),
             f"{len(mapped)} / {len(auto)}", f"{mw} / {aw}", f"{mm} / {am}",
-            f"{every(m):.3f} / {every(a):.3f}", str(len(conv.curves)), f"{r.solve_seconds:.2f} s",
+            f"{every(m):.3f} / {every(a):.3f}", f"{mean(m):.3f} / {mean(a):.3f}", str(len(conv.curves)), f"{r.solve_seconds:.2f} s",
             f"exit {r.exit_code}", f"{seconds:.1f} s"], did_split
 
 
 def main():
     print("| part | faces | converted | mapped: meshc / gmsh auto | worst minSJ of those | mean minSJ of those "
-          "| worst minSJ, every converted face | curves | meshc solve | result | end to end |")
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|")
+          "| worst minSJ, every converted face | mean minSJ, every converted face | curves | meshc solve | result "
+          "| end to end |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|")
     with tempfile.TemporaryDirectory() as tmp:
         models = [(os.path.basename(p), p) for p in gmsh_step_files()]
         for name in parts.PARTS:

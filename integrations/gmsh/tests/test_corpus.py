@@ -6,7 +6,8 @@ OpenCASCADE API (cylinders, holes, fillets, chamfers, a boss, cones, a torus, sp
 revolved profiles, a pipe, a stepped shaft, a flange with bolt holes, elliptic and spline
 extrusions, a bracket, a plate of more than 200 faces). Each must exit 0 with no traceback and
 no `MISMATCH` (every curve meshed with meshc's count, every mapped face the assigned grid of
-quads only, read from the `--report` JSON), no mapped face below minSJ 0.2, and convert at least one face unless every face is one meshc cannot take (a sphere, a torus).
+quads only, read from the `--report` JSON), no mapped face below minSJ 0.2, no face with an
+inverted or degenerate element (minSJ > 0), and convert at least one face unless every face is one meshc cannot take (a sphere, a torus).
 With `MESHC_CORPUS_TABLE=FILE` the test writes the table of BENCHMARKS.md there.
 
 Needs `MESHC` and the `gmsh` package, like test_bridge.py.
@@ -107,6 +108,9 @@ class Corpus(unittest.TestCase):
         for c in doc["curves"]:
             self.assertEqual(c["edges"], c["intervals"], f"gmsh curve {c['curve']}")
         for face in doc["surfaces"]:
+            # no inverted or degenerate element on any face meshc took (issue 25: the quads
+            # the triangles' removal makes included)
+            self.assertGreater(face["min_sj"], 0, f"gmsh surface {face['surface']} ({face['scheme']})")
             if face["mapped"]:
                 self.assertEqual(face["grid"], face["assigned_grid"], f"gmsh surface {face['surface']}")
                 self.assertEqual(face["other"], 0)

@@ -255,10 +255,14 @@ class Pure(unittest.TestCase):
         edges = {tuple(sorted((int(c[k]), int(c[(k + 1) % 4])))) for c in quads for k in range(4)}
         for boundary in ((0, 1), (1, 2), (2, 3), (3, 4), (4, 5), (0, 5)):
             self.assertIn(boundary, edges, "a boundary edge was split")
-        # the boundary nodes did not move; the two new ones were smoothed to (1.25, 0.5) and
-        # (1.75, 0.5) (to 1% of an edge, where the smoothing stops), where every quad is convex
+        # the boundary nodes did not move; the two new ones stay on the line y = 0.5 between
+        # the quad's sides (the mesh is symmetric about it), where every quad is convex
         np.testing.assert_allclose(out[:6], np.array(xyz, float))
-        np.testing.assert_allclose(sorted(out[6:, 0].tolist()), [1.25, 1.75], atol=0.02)
+        np.testing.assert_allclose(out[6:, 1], [0.5, 0.5], atol=1e-9)
+        a, b = sorted(out[6:, 0].tolist())
+        self.assertLess(1.0, a)
+        self.assertLess(a, b)
+        self.assertLess(b, 2.0)
         for c in quads.tolist():
             self.assertGreater(quadify.quad_quality([tuple(p) for p in out.tolist()], c, [(0, 0, 1)] * len(out)), 0.3)
 
