@@ -5,7 +5,8 @@ mesh (`-o`, default `MODEL` with `.msh`, written atomically), a short report on 
 exit code: 0 meshed, 1 meshc found errors in the converted model, 2 usage or I/O error, 3 meshc
 found no assignment, 4 meshc's time limit, 5 a mapped surface or a patch of a submapped or
 triangle surface did not come out as the grid meshc assigned, or a curve not with its count
-(or, with `--dim 3`, a structured block not as hexahedra only).
+(or, with `--dim 3`, a structured block not as hexahedra only), or an unstructured surface
+left with triangles or with a quad inverted against its face's normal (`quadify.inverted`).
 
 `run()` is the same as a function returning a `Result`, for tests and scripts.
 """
