@@ -10,7 +10,9 @@ them: exit 0, no MISMATCH, and every face of the report has minSJ > 0 (gmsh's
 `getElementQualities`); the bridge itself measures every quad it made against the CAD face's
 normal and says MISMATCH when one is inverted, so exit 0 means none is.
 
-Also the pure function on the folded triangulation gmsh gives one of those plates.
+Also: with the folded triangles not re-cut (the fix disabled), the bridge names each face left
+with an inverted quad in a MISMATCH and exits 5; the pure function on the folded triangulation
+gmsh gives one of those plates; and the measure of a quad inverted on purpose.
 
 Needs `MESHC` and the `gmsh` package, like test_bridge.py.
 """
@@ -76,6 +78,24 @@ class Parts(unittest.TestCase):
         # the curved triangle faces 2, 11 and 14 (meshed unstructured: patches.py does not cut
         # curved faces whose cuts leave the surface) had minSJ 0.000
         self.check("boolean/component8.step", [2, 11, 14])
+
+    def test_a_face_left_with_inverted_quads_is_named_and_exit_5(self):
+        # without re-cutting gmsh's folded triangles the plates of as1-tu-203 cannot come out
+        # right: the bridge must say so, per face, not write inverted quads silently
+        from unittest import mock
+
+        from meshc_gmsh import run
+
+        if not os.environ.get("MESHC"):
+            self.skipTest("MESHC is not set")
+        with tempfile.TemporaryDirectory() as tmp, \
+                mock.patch.object(quadify, "_untangle", lambda xyz, triangles, normals, walls: (triangles, 0)):
+            result = run(example("api/as1-tu-203.stp"), os.path.join(tmp, "out.msh"))
+        self.assertEqual(result.exit_code, 5)
+        named = {tag for tag, expected, _ in result.mismatches if expected == "all quads, none inverted"}
+        self.assertIn("surface 47", named)
+        for tag, _, got in result.mismatches:
+            self.assertIn("inverted against the face's normal", got, tag)
 
 
 class Folded(unittest.TestCase):
