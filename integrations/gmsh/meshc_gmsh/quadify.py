@@ -628,9 +628,11 @@ def quadify(xyz, quads, triangles, fixed, project=None, walls=(), normals=None):
         normals = _trusted(np.asarray(normals, dtype=float).reshape(-1, 3), own)
     triangles, stats["flips"] = _untangle(xyz, triangles, normals, walls)
     fixed = np.asarray(fixed, dtype=bool)
-    best = None
+    best, seen = None, set()
     for attempt in range(ATTEMPTS if len(quads) + len(triangles) <= RETRY_SIZE else 1):
-        got = _attempt(xyz, quads, triangles, normals, fixed, walls, project, attempt)
+        got = _attempt(xyz, quads, triangles, normals, fixed, walls, project, attempt, seen)
+        if got is None:
+            continue  # the same quads as an earlier attempt
         if best is None or got[3] > best[3]:
             best = got
         if best[3] >= GOOD:
@@ -653,11 +655,13 @@ GOOD = 0.2
 """A worst quad (`_shape`) at least this good is kept without trying other pairings."""
 
 
-def _attempt(xyz, quads, triangles, normals, fixed, walls, project, attempt):
+def _attempt(xyz, quads, triangles, normals, fixed, walls, project, attempt, seen):
     """One pairing of every triangle and the smoothing after it (`quadify`): attempt 0 starts
     each pairing from the lowest-numbered triangle left, 1 from the highest, the others from
     one picked at random (seeded by the attempt, so runs are reproducible). Returns (xyz, quads,
-    stats, the worst `_shape` of the quads near the changes)."""
+    stats, the worst `_shape` of the quads near the changes), or None when the pairing made
+    the same quads as an earlier attempt (`seen`: the quads of those, before smoothing, a new
+    node known by where it was placed)."""
     import random
 
     pick = random.Random(attempt)
@@ -678,6 +682,14 @@ def _attempt(xyz, quads, triangles, normals, fixed, walls, project, attempt):
             path = mesh.path(start, avoid=path[1]) or path
         mesh.remove_pair(path)
         stats["pairs"] += 1
+
+    def label(v):
+        return v if v < n0 else tuple(round(x, 9) for x in mesh.xyz[v])
+
+    key = frozenset(tuple(sorted((label(v) for v in mesh.elems[e]), key=repr)) for e in mesh.changed)
+    if key in seen:
+        return None
+    seen.add(key)
     extra = len(mesh.xyz) - n0
     touched = {v for e in mesh.changed for v in mesh.elems[e]}
     _, arr = mesh.output(xyz)
