@@ -3,9 +3,9 @@
 Every part of test_corpus.py (gmsh's STEP examples and the parts of parts.py), each with and
 without `--split-seams` where that splits something, through the bridge with `--compare`:
 faces, faces converted, faces mapped by meshc and structured by gmsh's setTransfiniteAutomatic,
-the worst and mean minSJ over those faces, the worst minSJ over every converted face (paved
-ones included) for both, the faces whose map was given back to meshc for its minSJ on the real
-face (`quality.py`; `-` for a bridge without that), the exit code and the wall time.
+the worst and mean minSJ over those faces, the worst and the mean minSJ over every converted
+face (paved ones included) for both, the faces whose map was given back to meshc for its minSJ
+on the real face (`quality.py`; `-` for a bridge without that), the exit code and the wall time.
 """
 
 import os
@@ -53,18 +53,22 @@ def row(name, path, out, split):
     mapped = [m.surfaces[x.surface].min_sj for x in r.mapped]
     auto = [a.surfaces[s].min_sj for s in conv.surfaces if a.surfaces[s].structured]
     every = lambda run_: min((run_.surfaces[s].min_sj for s in conv.surfaces), default=float("nan"))
+    mean = lambda run_: (sum(run_.surfaces[s].min_sj for s in conv.surfaces) / len(conv.surfaces)
+                         if conv.surfaces else float("nan"))
     mw, mm = stats(mapped)
     aw, am = stats(auto)
     return [name + (" (split seams)" if split else ""), str(faces), str(len(conv.surfaces)),
             f"{len(mapped)} / {len(auto)}", f"{mw} / {aw}", f"{mm} / {am}",
-            f"{every(m):.3f} / {every(a):.3f}", str(len(conv.curves)), given_back(r), f"{r.solve_seconds:.2f} s",
+            f"{every(m):.3f} / {every(a):.3f}", f"{mean(m):.3f} / {mean(a):.3f}", str(len(conv.curves)),
+            given_back(r), f"{r.solve_seconds:.2f} s",
             f"exit {r.exit_code}", f"{seconds:.1f} s"], did_split
 
 
 def main():
     print("| part | faces | converted | mapped: meshc / gmsh auto | worst minSJ of those | mean minSJ of those "
-          "| worst minSJ, every converted face | curves | given back on the real face | meshc solve | result | end to end |")
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---|---:|---|---:|")
+          "| worst minSJ, every converted face | mean minSJ, every converted face | curves "
+          "| given back on the real face | meshc solve | result | end to end |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---|---:|")
     with tempfile.TemporaryDirectory() as tmp:
         models = [(os.path.basename(p), p) for p in gmsh_step_files()]
         for name in parts.PARTS:
