@@ -84,6 +84,9 @@ pub(crate) enum Outcome {
 /// unit to the unbounded pass: a few cells around the imbalance.
 const LOCAL_REACH: usize = 256;
 
+/// [`Graph::mend_worst`] tries one curve in this many (at least 64).
+const MEND_SHARE: usize = 64;
+
 /// Why the walks stopped before every node was balanced.
 enum Stop {
     /// The nodes the failed search reached: their rows and bounds have no point on their own.
@@ -921,6 +924,82 @@ impl Graph {
         Ok(())
     }
 
+    /// Between the walks and the cycles: each of the worst curves (at most [`MEND_SHARE`] of
+    /// them, by the stand-in cost of their deviation) stepped once toward its goal, the
+    /// imbalance at its ends carried within [`LOCAL_REACH`] states, and the whole kept only if
+    /// its exact cost is lower. The walks of fewest steps leave a few curves far from their
+    /// goals (at 1M curves the cycle searches, 20–40 s each there, ran out before reaching
+    /// them); this reaches each of those directly, in a search of its own.
+    fn mend_worst(&self, objective: ObjectiveKind, x: &mut [i64], work: &mut usize) {
+        let mut worst: Vec<(f64, usize)> = (0..self.real)
+            .filter(|&k| !self.is_piece[k] && !matches!(self.ends[k], Ends::Loose))
+            .filter_map(|k| {
+                let (_, goal) = self.goals[k].as_ref()?;
+                Some((stand_in(objective, Some(*goal), self.lo[k], x[k]), k))
+            })
+            .collect();
+        worst.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+        worst.truncate((self.real / MEND_SHARE).max(64));
+        let mut excess = vec![0i64; self.nodes];
+        let mut search = Walks::new(self.states());
+        for (_, k) in worst {
+            let goal = self.goals[k].as_ref().map_or(0.0, |g| g.1);
+            let delta = if (x[k] as f64) > goal { -1 } else { 1 };
+            if !self.within(k, x[k] + delta) || self.budget.spent(*work) {
+                continue;
+            }
+            let mut steps = vec![(k, delta)];
+            x[k] += delta;
+            let ends: Vec<(usize, i64)> = match self.ends[k] {
+                Ends::One(v, c) => vec![(v, c)],
+                Ends::Two(a, b) => vec![a, b],
+                _ => Vec::new(),
+            };
+            for &(v, c) in &ends {
+                excess[v] += c * delta;
+            }
+            let mut carried = true;
+            'ends: for &(v, _) in &ends {
+                while excess[v] != 0 {
+                    let sigma = excess[v].signum();
+                    excess[v] -= sigma;
+                    let source = Self::state(v, sigma);
+                    let unit = (source, Some(LOCAL_REACH));
+                    let Ok(Some(t)) = self.carry(objective, x, &excess, &mut search, unit, work)
+                    else {
+                        excess[v] += sigma;
+                        carried = false;
+                        break 'ends;
+                    };
+                    if t != self.ground() {
+                        excess[t / 2] += if t % 2 == 0 { 1 } else { -1 };
+                    }
+                    let mut s = t;
+                    while let Some((j, d, from)) = search.via[s] {
+                        steps.push((j, d));
+                        s = from;
+                        if s == source {
+                            break;
+                        }
+                    }
+                }
+            }
+            // Undone first, so that the exact cost is taken from the point before.
+            for &(j, d) in steps.iter().rev() {
+                x[j] -= d;
+            }
+            let balanced = carried && ends.iter().all(|&(v, _)| excess[v] == 0);
+            if balanced && self.improves(objective, x, &steps) {
+                for &(j, d) in &steps {
+                    x[j] += d;
+                }
+            }
+            for &(v, _) in &ends {
+                excess[v] = 0; // the point before (or the one kept) balances every node
+            }
+        }
+    }
+
     /// Carry one unit from `source` (a node's "too much" or "too little" state) along the
     /// cheapest walk in `D` to a state that takes it (the opposite imbalance, or the ground),
     /// stepping `x` along it; the state reached. With `reach`, a search that settles that many
@@ -1441,6 +1520,7 @@ pub(crate) fn solve_within(
         Err(Stop::Infeasible(_)) => return Some(Outcome::Infeasible),
         Err(Stop::GaveUp) => return Some(Outcome::Unproven),
     }
+    g.mend_worst(objective, &mut x, &mut work);
     let fill = |x: &mut Vec<i64>| g.pieces.iter().for_each(|p| p.fill(x));
     fill(&mut x);
     let holds = |x: &[i64]| {
