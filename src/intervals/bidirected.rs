@@ -63,7 +63,7 @@ use super::general::EXACT_COMFORT;
 use super::network::{
     negative_cycle_arcs, ranks, stand_in, Budget, CostedArc, Ranks, Reached, StepCost, Walks, CAP,
 };
-use super::objective::ObjectiveKind;
+use super::objective::{FastLevel, ObjectiveKind};
 use super::problem::{Block, Cause, Problem, RowRelation};
 use std::cmp::Ordering;
 use std::collections::HashMap;
@@ -1174,6 +1174,39 @@ impl Graph {
     /// or the ground) stepped twice the same way, each slack taking its end's change of 2. The
     /// one closed walk of `D` that the refined graph prices above its cost (two turns by one
     /// variable), so it is checked exactly, one variable at a time.
+    /// [`Graph::improves`] for a bounce (`k` twice, then slacks, which cost nothing), without
+    /// the big-number deviations: every bound, then `k`'s deviation at `x + 2δ` against at `x`
+    /// (exact, [`FastLevel`]), the tie-break (`δ < 0`) when they are equal. Every variable is
+    /// tried each round, so this is most of a round's cost otherwise.
+    fn bounce_improves(&self, objective: ObjectiveKind, x: &[i64], steps: &[(usize, i64)]) -> bool {
+        let mut now: Vec<(usize, i64)> = Vec::with_capacity(steps.len());
+        for &(j, d) in steps {
+            let value = match now.iter_mut().find(|(i, _)| *i == j) {
+                Some((_, v)) => {
+                    *v += d;
+                    *v
+                }
+                None => {
+                    now.push((j, x[j] + d));
+                    x[j] + d
+                }
+            };
+            if !self.within(j, value) {
+                return false;
+            }
+        }
+        let (k, delta) = steps[0];
+        let Some((goal, goal_f64)) = self.goals[k].as_ref() else {
+            return delta < 0;
+        };
+        let at = |v: i64| FastLevel::new(objective, goal, *goal_f64, v);
+        match at(x[k] + 2 * delta).cmp(&at(x[k])) {
+            Ordering::Less => true,
+            Ordering::Greater => false,
+            Ordering::Equal => delta < 0,
+        }
+    }
+
     fn bounces(&self, objective: ObjectiveKind, x: &[i64]) -> Vec<Vec<(usize, i64)>> {
         let mut slack_at = vec![None; self.nodes];
         for (k, e) in self.ends.iter().enumerate() {
@@ -1200,10 +1233,7 @@ impl Graph {
                 if steps.iter().any(|&(j, _)| used[j]) {
                     continue;
                 }
-                if self
-                    .exact_cost(objective, x, &steps)
-                    .is_some_and(|c| c.sign() == Ordering::Less)
-                {
+                if self.bounce_improves(objective, x, &steps) {
                     steps.iter().for_each(|&(j, _)| used[j] = true);
                     found.push(steps);
                     break;
