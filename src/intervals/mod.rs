@@ -899,11 +899,14 @@ fn constant_rows_fail(model: &Model, problem: &Problem, failing: &[usize]) -> An
 type Direct = Option<dispatch::Settlement>;
 
 /// When the direct methods stop under the stage's `deadline`: early enough that checking and
-/// reporting the answer for `variables` variables still fits before it. The allowance, 4 µs per
-/// variable (4 s at 1M curves) and at most half the time left, is an estimate, not a
-/// measurement of the checker alone: the stage abandons its worker 0.3 s past the deadline.
+/// printing the answer for `variables` variables still fits before it (`solve --time-limit`
+/// ends the command, not only the stage, by the limit). The allowance is at most half the time
+/// left and 15 µs per variable: 4 µs for the checker (an estimate; the stage abandons its
+/// worker 0.3 s past the deadline) and 11 µs for the output, measured on e-every-1000000
+/// (1.1M variables, 828 MB of JSON) at load 3: the answer was ready by the limit and printed
+/// 12 s after it.
 fn direct_deadline(deadline: Instant, variables: usize) -> Instant {
-    let reserve = Duration::from_micros(4 * variables as u64);
+    let reserve = Duration::from_micros(15 * variables as u64);
     let left = deadline.saturating_duration_since(Instant::now());
     deadline - reserve.min(left / 2)
 }
