@@ -87,6 +87,9 @@ const LOCAL_REACH: usize = 256;
 /// [`Graph::mend_worst`] tries one curve in this many (at least 64).
 const MEND_SHARE: usize = 64;
 
+/// A walk of [`Graph::carry`]: per step the variable, its step and the state it left.
+type Walk = Vec<(usize, i64, usize)>;
+
 /// Why the walks stopped before every node was balanced.
 enum Stop {
     /// The nodes the failed search reached: their rows and bounds have no point on their own.
@@ -904,7 +907,7 @@ impl Graph {
                     excess[v] -= sigma;
                     let unit = (Self::state(v, sigma), reach);
                     match self.carry(objective, x, &excess, &mut search, unit, work) {
-                        Ok(Some(t)) => {
+                        Ok(Some((t, _))) => {
                             if t != self.ground() {
                                 excess[t / 2] += if t % 2 == 0 { 1 } else { -1 };
                             }
@@ -965,7 +968,8 @@ impl Graph {
                     excess[v] -= sigma;
                     let source = Self::state(v, sigma);
                     let unit = (source, Some(LOCAL_REACH));
-                    let Ok(Some(t)) = self.carry(objective, x, &excess, &mut search, unit, work)
+                    let Ok(Some((t, walk))) =
+                        self.carry(objective, x, &excess, &mut search, unit, work)
                     else {
                         excess[v] += sigma;
                         carried = false;
@@ -974,14 +978,7 @@ impl Graph {
                     if t != self.ground() {
                         excess[t / 2] += if t % 2 == 0 { 1 } else { -1 };
                     }
-                    let mut s = t;
-                    while let Some((j, d, from)) = search.via[s] {
-                        steps.push((j, d));
-                        s = from;
-                        if s == source {
-                            break;
-                        }
-                    }
+                    steps.extend(walk.iter().map(|&(j, d, _)| (j, d)));
                 }
             }
             // Undone first, so that the exact cost is taken from the point before.
@@ -1004,7 +1001,8 @@ impl Graph {
     /// cheapest walk in `D` to a state that takes it (the opposite imbalance, or the ground),
     /// stepping `x` along it; the state reached. With `reach`, a search that settles that many
     /// states without a taker (or whose walks keep overstepping a bound) gives up and changes
-    /// nothing: `Ok(None)`. Without, the walk of fewest steps ([`Walks::search`]).
+    /// nothing: `Ok(None)`. Without, the walk of fewest steps ([`Walks::search`]). With the
+    /// state, the walk it stepped (from the state back to `source`).
     fn carry(
         &self,
         objective: ObjectiveKind,
@@ -1013,7 +1011,7 @@ impl Graph {
         search: &mut Walks<(usize, i64, usize)>,
         (source, reach): (usize, Option<usize>),
         work: &mut usize,
-    ) -> Result<Option<usize>, Stop> {
+    ) -> Result<Option<(usize, Walk)>, Stop> {
         // Arcs `(variable, from state)` this unit may not take: a walk that stepped a variable
         // past its bound by taking it twice is undone and searched again.
         let mut banned: Vec<(usize, usize)> = Vec::new();
@@ -1065,7 +1063,7 @@ impl Graph {
                 }
             };
             let mut s = t;
-            let mut moved: Vec<(usize, i64, usize)> = Vec::new();
+            let mut moved: Walk = Vec::new();
             while let Some((k, delta, from)) = search.via[s] {
                 x[k] += delta;
                 moved.push((k, delta, from));
@@ -1088,7 +1086,7 @@ impl Graph {
                 }
                 continue;
             }
-            return Ok(Some(t));
+            return Ok(Some((t, moved)));
         }
     }
 
