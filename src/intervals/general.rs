@@ -460,20 +460,30 @@ impl Lex<'_> {
                 max: k,
                 members: active.clone(),
             };
-            let mut escaped = None;
-            for &i in &held {
-                let Some((a, b)) = self.within(i, &t, true) else {
-                    continue; // its box admits nothing below t
-                };
-                if let Some(x) = self.query(
-                    &[(i, a, b)],
+            // Whether some of them can go below t is one question, not one per curve: a
+            // point with at least one of `free` below t and at most `k` at t or above. Most
+            // levels hold all of theirs, and one proof of that replaces `k` of them.
+            let free: Vec<(usize, i64, i64)> = held
+                .iter()
+                .filter_map(|&i| self.within(i, &t, true).map(|(a, b)| (i, a, b)))
+                .collect();
+            let escaped = match free.as_slice() {
+                [] => None,
+                &[single] => self.query(
+                    &[single],
                     std::slice::from_ref(&limit),
                     &milp::Goal::Feasible,
-                )? {
-                    escaped = Some(x);
-                    break;
+                )?,
+                _ => {
+                    let one_below = Count {
+                        level: t.clone(),
+                        strict: true,
+                        max: free.len() - 1,
+                        members: free.iter().map(|f| f.0).collect(),
+                    };
+                    self.query(&[], &[limit.clone(), one_below], &milp::Goal::Feasible)?
                 }
-            }
+            };
             match escaped {
                 None => {
                     let rest: Vec<usize> = active
