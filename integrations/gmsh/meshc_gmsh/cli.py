@@ -244,12 +244,41 @@ def run(model, output=None, size=None, keep=False, compare=False, meshc=None, sc
     gmsh.initialize(["meshc-gmsh"], readConfigFiles=False)
     try:
         gmsh.option.setNumber("General.Terminal", 0)
-        return _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, time_limit, split_seams)
+        uncut = {}
+        while True:
+            result = _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, time_limit,
+                          split_seams, uncut)
+            bad = inverted_patches(result)
+            if not bad or len(uncut) >= MAX_UNCUT:
+                return result
+            # A patch came out inverted (its corners and sides as meshc laid them out, on a face
+            # curved too far from that layout): mesh its surface unstructured instead, from the
+            # start, with the reason in the notes.
+            uncut.update(bad)
+            gmsh.clear()
     finally:
         gmsh.finalize()
 
 
-def _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, time_limit, split_seams):
+MAX_UNCUT = 64
+"""How many patched surfaces `run` meshes again unstructured for an inverted patch at most."""
+
+
+def inverted_patches(result):
+    """The patched surfaces with a patch whose mesh has an inverted or degenerate element
+    (gmsh's minSJ <= 0): surface tag as read -> why."""
+    bad = {}
+    for s, rows in (result.patch_meshes or {}).items():
+        for k, (p, m) in enumerate(rows):
+            if m.min_sj is not None and m.min_sj <= 0:
+                bad[s] = (f"its patch {k} ({p.grid[0]} x {p.grid[1]}) meshed with minSJ {m.min_sj:.3f} "
+                          "(inverted elements)")
+                break
+    return bad
+
+
+def _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, time_limit, split_seams,
+         uncut=None):
     try:
         split = open_model(model, split_seams)
     except Exception as e:  # gmsh raises a bare Exception with its own message
@@ -342,12 +371,12 @@ def _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, tim
     if patches.wanted(conv, result.answer)[0] and not conv.pieces:
         # Cut on the model read again (without the maps' constraints), then applied again.
         reopen()
-        result.patched, cut_notes = patches.split(conv, result.answer, reopen)
+        result.patched, cut_notes = patches.split(conv, result.answer, reopen, uncut)
         result.notes.extend(cut_notes)
         result.mapped, notes = apply_answer.apply(conv, result.answer)
     else:
         # Nothing to cut, or the curves were split already: the notes say why (no change).
-        result.notes.extend(patches.split(conv, result.answer, reopen)[1])
+        result.notes.extend(patches.split(conv, result.answer, reopen, uncut)[1])
     result.notes.extend(notes)
     patches.constrain(result.patched)
     if gmsh.option.getNumber("Mesh.SubdivisionAlgorithm") != 0:

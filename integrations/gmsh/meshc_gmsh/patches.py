@@ -14,16 +14,34 @@ model cut along meshc's cuts, each patch a face of its own with its four corners
   2, side k is split s - (side k - 1) intervals after corner k (meshc's `splits`), and a spoke
   of s - (side k) intervals (`spokes`) runs from there to the centre, the mean of the three
   split points projected onto the face (the same quads as the `.geo` export, docs/gmsh.md).
+- On a curved face (any gmsh type but `Plane`: cylinders, cones, spheres, tori, B-spline
+  faces) meshc laid the cut nodes out in space, off the face, and a line or spline through
+  them leaves it. There the cuts are laid out in the face's parameters (u, v) (`place`): the
+  ends from their boundary curve or point (`reparametrizeOnSurface`), meshc's interior nodes
+  by their closest points on the face, a spoke's evenly between its ends in (u, v); the cut is
+  the smooth (Catmull-Rom) path in (u, v) through its nodes, mapped onto the face
+  (`getValue`) at enough points (4 to 64 per interval, more at the ends) that the OCC spline
+  through them stays within 1e-6 of the model's size of the face (`on_face`), so the
+  fragment splits the face along it. The nodes are among those points, so every cut ends
+  exactly on the nodes of the cuts it meets. A periodic face is taken as it is: its (u, v)
+  are those of its own boundary (with `--split-seams` a full cylinder or cone is two faces,
+  each without a seam inside it); a path that leaves the face's parameter domain is a
+  fallback, as below.
 - `occ.fragment` of the model's top-dimensional entities with every cut curve at once splits
   the faces and the boundary curves the cuts end on (a neighbouring face's too, so the mesh
   stays conformal). Everything is found again afterwards: unchanged faces by area and centre
   of mass, patch faces by their four corners, points by position, curve pieces by where their
-  midpoints lie on the old curves, cut pieces through the fragment's map; every piece gets
-  its share of the count (the nodes between its ends).
+  midpoints lie on the old curves (a degenerate edge, at a pole or an apex, is none), cut
+  pieces through the fragment's map; every piece gets its share of the count (the nodes
+  between its ends).
 - A surface that cannot be cut (not OpenCASCADE, a curve with a progression or bump, a node
-  projecting outside the face, a curve without end points) keeps the unstructured path with a
-  note naming the face; when the cut model cannot be matched back the whole split is undone
-  (the model read again) and every such surface is meshed unstructured, with the reason.
+  projecting outside the face, a cut on a curved face leaving it, a curve without end points)
+  keeps the unstructured path with a note naming the face; when the cut model cannot be
+  matched back the split is undone (the model read again) and the surfaces at fault (named,
+  or those cut beside a face the fragment rebuilt, else the curved ones first) are meshed
+  unstructured, with the reason, and the others cut again. A patch that meshes with an
+  inverted element (gmsh's minSJ <= 0: a layout too far from the curved face) has its surface
+  meshed unstructured by the bridge's second run (`cli.run`), with a note.
 """
 
 import math
@@ -40,7 +58,7 @@ TOLERANCE = 1e-7
 
 class Unsupported(Exception):
     """This surface cannot be cut into its patches; the message says why. `surface` names the
-    surface at fault (its meshc name), when one is."""
+    surface at fault (its meshc name), or lists those that may be, when it is known."""
 
     def __init__(self, message, surface=None):
         super().__init__(message)
@@ -150,7 +168,8 @@ class Geometry:
             self.sampled[tag] = along(tag)
         return self.sampled[tag]
 
-    def curve_node(self, name, k):
+    def curve_param(self, name, k):
+        """Node k of curve `name` as (gmsh tag, parameter on the curve)."""
         _, kind, coef = self.conv.transfinite.get(int(name[1:]), (0, "Progression", 1.0))
         if kind != "Progression" or abs(coef - 1.0) > 1e-12:
             raise Unsupported(f"gmsh curve {name[1:]} has a {kind.lower()} {coef}: its nodes are not where "
@@ -160,7 +179,29 @@ class Geometry:
         target = cum[-1] * k / n
         i = min(max(int(np.searchsorted(cum, target)) - 1, 0), len(cum) - 2)
         f = (target - cum[i]) / (cum[i + 1] - cum[i]) if cum[i + 1] > cum[i] else 0.0
-        return list(gmsh.model.getValue(1, tag_of(self.conv, name), [float(ts[i] + f * (ts[i + 1] - ts[i]))]))
+        return tag_of(self.conv, name), float(ts[i] + f * (ts[i + 1] - ts[i]))
+
+    def curve_node(self, name, k):
+        tag, t = self.curve_param(name, k)
+        return list(gmsh.model.getValue(1, tag, [t]))
+
+    def node_uv(self, node, face, x):
+        """The parameters (u, v) on `face` of a boundary node at `x`: the boundary entity's own
+        reparametrization on the face (right on either side of a periodic face's parameter
+        range), or the closest point's when gmsh cannot reparametrize it there."""
+        try:
+            if "vertex" in node:
+                uv = gmsh.model.reparametrizeOnSurface(0, tag_of(self.conv, node["vertex"]), [], face)
+            else:
+                tag, t = self.curve_param(node["curve"], node["node"])
+                uv = gmsh.model.reparametrizeOnSurface(1, tag, [t], face)
+            uv = [float(uv[0]), float(uv[1])]
+            if math.dist(gmsh.model.getValue(2, face, uv), x) <= self.eps * 10:
+                return uv
+        except Exception:  # gmsh raises a bare Exception when it cannot
+            pass
+        _, uv = gmsh.model.getClosestPoint(2, face, x)
+        return [float(uv[0]), float(uv[1])]
 
     def vertex(self, name):
         return list(gmsh.model.getValue(0, tag_of(self.conv, name), []))
@@ -174,10 +215,83 @@ def project(face, x, eps, what):
     return list(closest)
 
 
+def inside_uv(face, uv):
+    """`uv` on the face, or shifted by a turn in u or v (a periodic face's parameters), or None."""
+    for du, dv in ((0, 0), (TURN, 0), (-TURN, 0), (0, TURN), (0, -TURN)):
+        shifted = [uv[0] + du, uv[1] + dv]
+        if gmsh.model.isInside(2, face, shifted, parametric=True):
+            return shifted
+    return None
+
+
+TURN = 2 * math.pi
+"""The period of a periodic OCC face's angular parameter (cylinders, cones, spheres, tori)."""
+
+DENSE_PER_INTERVAL = (4, 8, 16, 32, 64)
+"""Samples per cut interval tried, fewest first, for a cut on a curved face (module docs)."""
+
+
+def smooth_uv(nodes, m):
+    """Points along the uniform Catmull-Rom curve through `nodes` in (u, v), the nodes
+    themselves included, and the index of every node among them: `m` points per stretch
+    between nodes, four times as many on the first and the last stretch (where the spline's
+    end conditions make it least exact)."""
+    p = np.asarray(nodes, dtype=float)
+    n = len(p) - 1
+    ext = np.vstack([2 * p[0] - p[1], p, 2 * p[-1] - p[-2]])
+    out, index = [], [0]
+    for i in range(n):
+        p0, p1, p2, p3 = ext[i], ext[i + 1], ext[i + 2], ext[i + 3]
+        k = 4 * m if i in (0, n - 1) else m
+        for s in range(k):
+            t = s / k
+            out.append(0.5 * ((2 * p1) + (-p0 + p2) * t + (2 * p0 - 5 * p1 + 4 * p2 - p3) * t * t
+                              + (-p0 + 3 * p1 - 3 * p2 + p3) * t ** 3))
+        index.append(index[-1] + k)
+    out.append(p[-1])
+    return np.asarray(out), index
+
+
+def on_face(face, uvs, a, b, eps, what):
+    """The cut through node parameters `uvs` on a curved face as dense points in space (the
+    first and last exactly `a` and `b`), dense enough that the spline through them stays on
+    the face: its midpoints between samples, estimated by cubic interpolation of the four
+    samples around them, within 10 eps of the face; with the index of every node among them.
+    Unsupported when no density does, or when the path leaves the face's parameter domain."""
+    worst = None
+    for m in DENSE_PER_INTERVAL:
+        dense, index = smooth_uv(uvs, m)
+        for uv in dense[1:-1]:
+            if not gmsh.model.isInside(2, face, uv.tolist(), parametric=True):
+                raise Unsupported(f"{what} leaves the face in its parameters")
+        pts = np.asarray(gmsh.model.getValue(2, face, dense.ravel().tolist()), dtype=float).reshape(-1, 3)
+        pts[0], pts[-1] = a, b
+        # the spline's midpoints between samples, estimated by the cubic through the four
+        # samples around them (at the ends, through the end's three and a cubic extrapolation)
+        ext = np.vstack([3 * pts[0] - 3 * pts[1] + pts[2], pts, 3 * pts[-1] - 3 * pts[-2] + pts[-3]])
+        mids = (-ext[:-3] + 9 * ext[1:-2] + 9 * ext[2:-1] - ext[3:]) / 16
+        on, _ = gmsh.model.getClosestPoint(2, face, mids.ravel().tolist())
+        worst = float(np.linalg.norm(np.asarray(on).reshape(-1, 3) - mids, axis=1).max())
+        if worst <= 10 * eps:
+            return pts.tolist(), index
+    raise Unsupported(f"{what} does not stay on the face ({gmsh.model.getType(2, face)}) within "
+                      f"{10 * eps:.3g}: {worst:.3g} off with {DENSE_PER_INTERVAL[-1]} samples per interval")
+
+
 def place(geometry, face, cuts, patches):
-    """Every node the cuts go through and every corner, in space: key -> point, and per cut its
-    points from `from` to `to` (interior nodes projected onto the face)."""
-    at = {}
+    """Every node the cuts go through and every corner, in space: key -> point; per cut its
+    nodes' points from `from` to `to` (interior nodes on the face); and per cut the points the
+    OCC curve goes through (None: its nodes; on a curved face the dense points of `on_face`).
+
+    On a plane the interior nodes are meshc's projected onto the face. On a curved face
+    everything is laid out in the face's parameters (u, v): a boundary node's from its curve or
+    point (`reparametrizeOnSurface`), meshc's interior nodes by their closest points; a
+    triangle's spokes, which meshc gives no nodes, evenly between their ends in (u, v), or
+    along their chord onto the face when that leaves the face; its centre the split points'
+    mean in space onto the face, or their mean in (u, v) when that is off the face. The cut
+    is the smooth path in (u, v) through its nodes, mapped onto the face (`getValue`)."""
+    curved = gmsh.model.getType(2, face) != "Plane"
+    at, uvs = {}, {}
 
     def where(node):
         k = key(node)
@@ -189,40 +303,93 @@ def place(geometry, face, cuts, patches):
             at[k] = geometry.curve_node(node["curve"], node["node"])
         elif "cut" in node:
             raise Unsupported(f"cut {node['cut']} is used before it is placed")
-        return at.get(k)
+        else:
+            return None
+        if curved:
+            uvs[k] = geometry.node_uv(node, face, at[k])
+        return at[k]
 
-    lines = []
+    def uv_of(node):
+        where(node)
+        return uvs[key(node)]
+
+    lines, shapes = [], []
     for c in cuts:
         a = where(c["from"])
         if "centre" in c["to"] and key(c["to"]) not in at:
-            ends = [where(x["from"]) for x in cuts]
-            mean = [sum(p[d] for p in ends) / len(ends) for d in range(3)]
-            at[key(c["to"])] = project(face, mean, geometry.eps, "the triangle's centre")
+            if curved:
+                # the mean of the split points in space onto the face, else their mean in
+                # (u, v) (which a pole or an apex among the corners distorts)
+                ends = [where(x["from"]) for x in cuts]
+                mean = [sum(p[d] for p in ends) / len(ends) for d in range(3)]
+                _, uv = gmsh.model.getClosestPoint(2, face, mean)
+                uv = inside_uv(face, [float(uv[0]), float(uv[1])])
+                if uv is None:
+                    ends = [uv_of(x["from"]) for x in cuts]
+                    uv = [sum(p[d] for p in ends) / len(ends) for d in range(2)]
+                    if not gmsh.model.isInside(2, face, uv, parametric=True):
+                        raise Unsupported("the triangle's centre is outside the face, in space and in its parameters")
+                uvs[key(c["to"])] = uv
+                at[key(c["to"])] = list(gmsh.model.getValue(2, face, uv))
+            else:
+                ends = [where(x["from"]) for x in cuts]
+                mean = [sum(p[d] for p in ends) / len(ends) for d in range(3)]
+                at[key(c["to"])] = project(face, mean, geometry.eps, "the triangle's centre")
         b = where(c["to"])
         n = c["intervals"]
-        if c["nodes"] and len(c["nodes"]) == n + 1:
-            inner = c["nodes"][1:-1]
+        what = f"the cut from {node_text(c['from'])}"
+        if curved:
+            ua, ub = uv_of(c["from"]), uvs[key(c["to"])]
+            # meshc's interior nodes onto the face; a spoke's (meshc gives it none) evenly
+            # between its ends in (u, v), else (when that path leaves the face) evenly along
+            # the chord onto the face
+            given = c["nodes"] and len(c["nodes"]) == n + 1
+            tries = []
+            if not given:
+                tries.append([[ua[d] + (ub[d] - ua[d]) * t / n for d in range(2)] for t in range(1, n)])
+            chord = c["nodes"][1:-1] if given else [[a[d] + (b[d] - a[d]) * t / n for d in range(3)]
+                                                    for t in range(1, n)]
+            inner = []
+            for x in chord:
+                _, uv = gmsh.model.getClosestPoint(2, face, x)
+                uv = inside_uv(face, [float(uv[0]), float(uv[1])])
+                if uv is None:
+                    if given:
+                        raise Unsupported(f"a node of {what} projects outside the face")
+                    break
+                inner.append(uv)
+            else:
+                tries.append(inner)
+            for k, inner in enumerate(tries):
+                path = [ua] + inner + [ub]
+                try:
+                    dense, index = on_face(face, path, a, b, geometry.eps, what)
+                    break
+                except Unsupported:
+                    if k == len(tries) - 1:
+                        raise
+            nodes_uv = path
+            # the nodes are dense points too, so the spline passes through them
+            points = [a] + [dense[index[t]] for t in range(1, n)] + [b]
+            shapes.append(dense)
         else:
-            inner = [[a[d] + (b[d] - a[d]) * t / n for d in range(3)] for t in range(1, n)]
-        points = [a] + [project(face, x, geometry.eps, f"a node of the cut from {node_text(c['from'])}") for x in inner] + [b]
-        if gmsh.model.getType(2, face) != "Plane":
-            # The cut is a line or spline through its nodes: on a curved face it must still lie
-            # on the face for the fragment to split it, checked halfway between nodes.
-            for x, y in zip(points, points[1:]):
-                mid = [(u + v) / 2 for u, v in zip(x, y)]
-                on, _ = gmsh.model.getClosestPoint(2, face, mid)
-                if math.dist(on, mid) > geometry.eps * 10:
-                    raise Unsupported(f"the face is curved ({gmsh.model.getType(2, face)}) and a cut through "
-                                      f"meshc's nodes leaves it by {math.dist(on, mid):.3g}")
+            if c["nodes"] and len(c["nodes"]) == n + 1:
+                inner = c["nodes"][1:-1]
+            else:
+                inner = [[a[d] + (b[d] - a[d]) * t / n for d in range(3)] for t in range(1, n)]
+            points = [a] + [project(face, x, geometry.eps, f"a node of {what}") for x in inner] + [b]
+            shapes.append(None)
         lines.append(points)
         index = len(lines) - 1
         for m, x in enumerate(points[1:-1], start=1):
             at[("k", index, m)] = x
+            if curved:
+                uvs[("k", index, m)] = nodes_uv[m]
     for p in patches:
         for node in p["corners"]:
             if where(node) is None:
                 raise Unsupported(f"patch corner {node_text(node)} is not a node meshc placed")
-    return at, lines
+    return at, lines, shapes
 
 
 def off_line(points):
@@ -236,16 +403,18 @@ def off_line(points):
     return worst
 
 
-def add_cut(points, tags, k_from, k_to, eps):
-    """The cut's OCC curve through its points (a line when they are collinear)."""
+def add_cut(points, tags, k_from, k_to, eps, shape=None):
+    """The cut's OCC curve through its points, or through `shape` (the dense points on a
+    curved face) when given: a line when they are collinear, else a spline."""
+    through = shape if shape is not None else points
     ends = []
     for k, x in ((k_from, points[0]), (k_to, points[-1])):
         if k not in tags:
             tags[k] = gmsh.model.occ.addPoint(*x)
         ends.append(tags[k])
-    if off_line(points) <= eps:
+    if off_line(through) <= eps:
         return gmsh.model.occ.addLine(*ends)
-    inner = [gmsh.model.occ.addPoint(*x) for x in points[1:-1]]
+    inner = [gmsh.model.occ.addPoint(*x) for x in through[1:-1]]
     return gmsh.model.occ.addSpline([ends[0], *inner, ends[1]])
 
 
@@ -279,12 +448,19 @@ def found_point(x, eps):
     return found[0][1] if len(found) == 1 else None
 
 
-def split(conv, answer, reopen):
+def split(conv, answer, reopen, uncut=None):
     """Cut every submapped and triangle surface of `answer` into its patches (module docs).
     Returns (the `Patched` surfaces, notes). `reopen()` reads the model again as it was (used
-    when the cut model cannot be matched back). `conv` is updated: every entity's tag now, the
-    split curves' pieces in `conv.pieces`, a patched surface named by its first patch face."""
+    when the cut model cannot be matched back). `uncut`: surface tag as read -> why it is not
+    to be cut (a patch of it meshed inverted before). `conv` is updated: every entity's tag
+    now, the split curves' pieces in `conv.pieces`, a patched surface named by its first patch
+    face."""
     todo, notes = wanted(conv, answer)
+    for s, why in sorted((uncut or {}).items()):
+        name = f"s{s}"
+        if name in todo:
+            notes.append(f"surface {s}: {todo[name][0]} not cut into patches: {why}; meshed unstructured")
+            del todo[name]
     if not todo:
         return [], notes
     why = None
@@ -316,8 +492,7 @@ def split(conv, answer, reopen):
             conv.entities.update(saved)
             conv.pieces.clear()
             reopen()
-            # Without the surface at fault the others may still be cut; with none named, give up.
-            at_fault = [e.surface] if getattr(e, "surface", None) in placed else list(placed)
+            at_fault = suspects(placed, getattr(e, "surface", None))
             for name in at_fault:
                 notes.append(f"surface {name[1:]}: {placed[name][0]} not cut into patches: {e}; "
                              "the split was undone, meshed unstructured")
@@ -325,13 +500,29 @@ def split(conv, answer, reopen):
     return [], notes
 
 
+def suspects(placed, named):
+    """The surfaces to leave uncut after a failed split: those at fault when they are named;
+    else the curved ones (their cuts are splines on the face, the planar ones' exact lines), the
+    later half of them when all are curved, so that the others may still be cut; else all."""
+    named = [x for x in (named if isinstance(named, list) else [named]) if x in placed]
+    if named:
+        return named
+    curved = [name for name, (*_, shapes) in placed.items() if any(x is not None for x in shapes)]
+    if curved and len(curved) < len(placed):
+        return curved
+    if len(curved) > 1:
+        return curved[len(curved) // 2:]
+    return list(placed)
+
+
 def _fragment(conv, geometry, placed):
     eps = geometry.eps
     # Before: what every converted face, point and curve is, to find them again.
-    faces_before = {}
+    faces_before, bounds = {}, {}
     for s in conv.surfaces:
         tag = conv.entities[f"s{s}"][1]
         faces_before[f"s{s}"] = (gmsh.model.occ.getMass(2, tag), gmsh.model.occ.getCenterOfMass(2, tag))
+        bounds[f"s{s}"] = {abs(t) for _, t in gmsh.model.getBoundary([(2, tag)], combined=False, oriented=False)}
     point_names = {t: name for name, (d, t) in conv.entities.items() if d == 0}
     curve_names = {t: name for name, (d, t) in conv.entities.items() if d == 1}
     old_points = {t: gmsh.model.getValue(0, t, []) for t in point_names}
@@ -340,18 +531,18 @@ def _fragment(conv, geometry, placed):
             geometry.sampled[t] = along(t)
     # The split nodes of every boundary curve: where cuts end and patches have corners.
     splits = {}
-    for _, cuts, patches, _, _ in placed.values():
+    for _, cuts, patches, _, _, _ in placed.values():
         for node in [c[e] for c in cuts for e in ("from", "to")] + [n for p in patches for n in p["corners"]]:
             if "curve" in node:
                 splits.setdefault(node["curve"], set()).add(node["node"])
     point_tags, tools, labels = {}, [], []
-    for name, (scheme, cuts, patches, at, lines) in placed.items():
-        for k, (c, points) in enumerate(zip(cuts, lines)):
+    for name, (scheme, cuts, patches, at, lines, shapes) in placed.items():
+        for k, (c, points, shape) in enumerate(zip(cuts, lines, shapes)):
             ends = [(name, *key(c["from"])), (name, *key(c["to"]))]
             if math.dist(points[0], points[-1]) <= eps * 10:
                 raise Unsupported(f"cut {k} of gmsh surface {name[1:]} starts where it ends", name)
             try:
-                tools.append((1, add_cut(points, point_tags, ends[0], ends[1], eps)))
+                tools.append((1, add_cut(points, point_tags, ends[0], ends[1], eps, shape)))
             except Exception as e:  # gmsh raises a bare Exception with its own message
                 raise Unsupported(f"gmsh could not make cut {k} of gmsh surface {name[1:]}: {e}", name)
             labels.append((name, k))
@@ -383,13 +574,15 @@ def _fragment(conv, geometry, placed):
         match = [t for _, t in match[:1]]
         if not match:
             near = min(((abs(m - mass) / mass, math.dist(c, centre), t) for t, (m, c) in measures.items()), default=None)
-            raise Unsupported(f"gmsh surface {name[1:]} not found after the split (nearest: {near})")
+            # the fragment rebuilt it: the surfaces cut beside it are at fault
+            beside = [p for p in placed if bounds[p] & bounds[name]] or None
+            raise Unsupported(f"gmsh surface {name[1:]} not found after the split (nearest: {near})", beside)
         used.add(match[0])
         conv.entities[name] = (2, match[0])
     corners_of = {t: {abs(p) for _, p in gmsh.model.getBoundary([(2, t)], combined=False, oriented=False, recursive=True)}
                   for t in measures}
     out = []
-    for name, (scheme, cuts, patches, at, lines) in placed.items():
+    for name, (scheme, cuts, patches, at, lines, _) in placed.items():
         surface = Patched(int(name[1:]), scheme)
         area = 0.0
         for p in patches:
@@ -405,7 +598,10 @@ def _fragment(conv, geometry, placed):
             used.add(face)
             area += measures[face][0]
             surface.patches.append(Patch(face, points, tuple(p["grid"])))
-        if abs(area - faces_before[name][0]) > 1e-6 * faces_before[name][0]:
+        # OpenCASCADE integrates a curved face's area to about 1e-5 of it (6e-6 seen on a
+        # sphere's octant cut in three), a plane's exactly
+        share = 1e-6 if gmsh.model.getType(2, surface.patches[0].face) == "Plane" else 1e-4
+        if abs(area - faces_before[name][0]) > share * faces_before[name][0]:
             raise Unsupported(f"the patches of gmsh surface {name[1:]} do not tile it (area {area:.6g} of {faces_before[name][0]:.6g})", name)
         conv.entities[name] = (2, surface.patches[0].face)
         for k, (c, points) in enumerate(zip(cuts, lines)):
@@ -436,7 +632,10 @@ def _find_curves(conv, geometry, curve_names, splits, cut_pieces):
         if t in on_cut:
             continue
         lo, hi = gmsh.model.getParametrizationBounds(1, t)
-        mid = gmsh.model.getValue(1, t, [(lo[0] + hi[0]) / 2])
+        ends = np.asarray(gmsh.model.getValue(1, t, [lo[0], (lo[0] + hi[0]) / 2, hi[0]])).reshape(-1, 3)
+        if np.linalg.norm(ends - ends[0], axis=1).max() <= geometry.eps:
+            continue  # a degenerate edge (a sphere's or a cone's pole): no piece of any curve
+        mid = ends[1].tolist()
         for old in curve_names:
             if not all(a <= x <= b for x, (a, b) in zip(mid, boxes[old])):
                 continue

@@ -75,9 +75,12 @@ class Parts(unittest.TestCase):
         self.check("api/as1-tu-203.stp", [47, 62, 141])
 
     def test_component8_has_no_degenerate_quad(self):
-        # the curved triangle faces 2, 11 and 14 (meshed unstructured: patches.py does not cut
-        # curved faces whose cuts leave the surface) had minSJ 0.000
-        self.check("boolean/component8.step", [2, 11, 14])
+        # the curved triangle faces 2, 11 and 14 (then meshed unstructured) had minSJ 0.000;
+        # 10 to 14 are now cut into their three quads on the B-spline face (patches.py), 2
+        # still is not (its spokes do not stay on the face) and is meshed unstructured
+        doc = self.check("boolean/component8.step", [2])
+        cut = sorted(face["surface"] for face in doc["surfaces"] if face.get("patches"))
+        self.assertEqual(cut, [10, 11, 12, 13, 14])
 
     def test_a_face_left_with_inverted_quads_is_named_and_exit_5(self):
         # without re-cutting gmsh's folded triangles the plates of as1-tu-203 cannot come out

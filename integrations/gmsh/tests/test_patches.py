@@ -9,8 +9,8 @@ patch exactly its i x j grid of quads with (i + 1)(j + 1) nodes (read back from 
 `.msh`), every curve exactly meshc's count, and on the examples every patch's minSJ >= 0.3.
 Plus: a box with a tunnel built with the OpenCASCADE API (its two end faces submapped around
 the hole) in 2D and with `--dim 3`; the fallbacks (a built-in-kernel `.geo`, a triangle whose
-centre falls outside its face, the filleted box's spherical corner triangles, the deep-notch U
-plate meshc lays out in no patches) with their notes; a patch meshed otherwise is a MISMATCH naming
+centre falls outside its face, the deep-notch U plate meshc lays out in no patches) with their
+notes (faces on curved CAD surfaces: test_curved_patches.py); a patch meshed otherwise is a MISMATCH naming
 it (exit 5); the `--report` JSON lists every patch with its minSJ.
 
 Needs `MESHC` and the `gmsh` package, like test_bridge.py.
@@ -244,23 +244,6 @@ class Patches(unittest.TestCase):
         self.assertIn("surface 1: submapped, but its logical polygon touches itself: gmsh meshes it unstructured",
                       result.notes)
         self.assertEqual(result.meshc.surfaces[1].others, 0)
-
-    def test_a_triangle_on_a_curved_face_keeps_the_unstructured_path_with_a_note(self):
-        # The filleted box's corner faces are spherical triangles: meshc lays their spokes out
-        # on a plane, and a cut through those nodes leaves the sphere.
-        import parts
-
-        path = self.out("filleted_box.step")
-        parts.build("filleted_box", path)
-        result = run(path, self.out("filleted_box.msh"))
-        self.assertEqual(result.exit_code, 0, result.mismatches)
-        triangles = [int(s["name"][1:]) for s in result.answer["surfaces"] if s["scheme"] == "triangle"]
-        self.assertEqual(len(triangles), 8)
-        self.assertEqual(result.patched, [])
-        for s in triangles:
-            self.assertTrue(any(n.startswith(f"surface {s}: triangle not cut into patches: the face is curved (Sphere)")
-                                for n in result.notes), result.notes)
-            self.assertEqual(result.meshc.surfaces[s].others, 0, f"surface {s} all quads")
 
     def test_a_patch_meshed_otherwise_is_a_mismatch_naming_it(self):
         geo, *_ = self.build("examples/heat-sink.mesh")

@@ -1,0 +1,197 @@
+"""Submapped and triangle faces on curved CAD faces come out as meshc's structured patches.
+
+The cuts are laid out in the face's parameters (u, v) and built as splines on the face
+(`patches.py`, docs/gmsh.md "Submapped and triangle faces as their patches"). Built with
+gmsh's OpenCASCADE API and run through the bridge as a user runs it: a quarter of a cylinder
+wall with a notch at one end (its outer face an L on the cylinder) and with a slot in the
+middle of its top (both cylinder faces U shapes), a spherical triangle (a box's corner cut by a
+ball turned so that no pole is on it) and a sphere's octant (a pole at a corner), and the
+corpus parts whose curved faces were left unstructured before (`filleted_box`'s eight
+spherical corners, `curved_bracket`'s two L faces on cylinders, `sphere_corner`'s spherical
+triangle): exit 0, no MISMATCH, every such face cut into meshc's patches, quads only, each patch
+exactly its i x j grid with (i + 1)(j + 1) nodes in the written mesh, every curve and cut its
+count, minSJ above 0.3 per patch. And the fallbacks that stay: a triangle on a cone half whose
+patch would be inverted, a spoke that leaves its face, each with its note.
+
+Needs `MESHC` and the `gmsh` package, like test_bridge.py.
+"""
+
+import math
+import os
+import sys
+import tempfile
+import time
+import unittest
+
+import gmsh
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.dirname(HERE))
+sys.path.insert(0, HERE)
+
+import parts  # noqa: E402
+import test_patches  # noqa: E402
+
+from meshc_gmsh import run  # noqa: E402
+
+MIN_SJ = 0.3
+
+
+def wall(occ):
+    """A quarter of a cylinder wall, radius 2 to 2.3, height 3 (the solid's tag)."""
+    outer = occ.addCylinder(0, 0, 0, 0, 0, 3, 2.3, angle=math.pi / 2)
+    bore = occ.addCylinder(0, 0, -1, 0, 0, 5, 2)
+    occ.cut([(3, outer)], [(3, bore)])
+    return outer
+
+
+def notched_wall(occ):
+    # the top corner near the y axis cut away: the outer cylinder face is an L
+    w = wall(occ)
+    occ.cut([(3, w)], [(3, occ.addBox(-1, -1, 1.5, 2.6, 2.6, 2))])
+
+
+def slotted_wall(occ):
+    # a slot 1 wide and 1.5 deep down the middle of the top: both cylinder faces are Us
+    w = wall(occ)
+    slot = occ.addBox(-0.5, -0.5, 1.5, 1, 1, 2)
+    occ.rotate([(3, slot)], 0, 0, 0, 0, 0, 1, math.pi / 4)
+    occ.translate([(3, slot)], 2.15 * math.cos(math.pi / 4), 2.15 * math.sin(math.pi / 4), 0)
+    occ.cut([(3, w)], [(3, slot)])
+
+
+def spherical_corner(occ):
+    # a box's corner cut by a ball turned about a horizontal axis: its poles are off the face
+    box = occ.addBox(0, 0, 0, 2, 2, 2)
+    ball = occ.addSphere(2, 2, 2, 1.2)
+    occ.rotate([(3, ball)], 2, 2, 2, 1, -1, 0, 0.6)
+    occ.cut([(3, box)], [(3, ball)])
+
+
+def octant(occ):
+    occ.addSphere(0, 0, 0, 1, angle1=0, angle2=math.pi / 2, angle3=math.pi / 2)
+
+
+def write(build, path):
+    gmsh.initialize(readConfigFiles=False)
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        build(gmsh.model.occ)
+        gmsh.model.occ.synchronize()
+        gmsh.write(path)
+    finally:
+        gmsh.finalize()
+
+
+def face_types(path):
+    gmsh.initialize(readConfigFiles=False)
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.open(path)
+        return {t: gmsh.model.getType(2, t) for _, t in gmsh.model.getEntities(2)}
+    finally:
+        gmsh.finalize()
+
+
+class CurvedPatches(unittest.TestCase):
+    def setUp(self):
+        test_patches.meshc()
+        self.tmp = tempfile.TemporaryDirectory()
+        self.addCleanup(self.tmp.cleanup)
+
+    def out(self, name):
+        return os.path.join(self.tmp.name, name)
+
+    check_patched = test_patches.Patches.check_patched
+
+    def mesh(self, name, build=None, **options):
+        """The part through the bridge; its faces' gmsh types (as read) and the result."""
+        path = self.out(f"{name}.brep" if build else f"{name}.step")
+        if build:
+            write(build, path)
+        else:
+            parts.build(name, path)
+        start = time.perf_counter()
+        result = run(path, self.out(f"{name}.msh"), **options)
+        seconds = time.perf_counter() - start
+        # the faces' types as read (with split seams, of the faces as the bridge split them)
+        types = face_types(path) if not options.get("split_seams") else None
+        print(f"{name}: {seconds:.2f} s", file=sys.stderr)
+        return types, result
+
+    def expect(self, name, result, surfaces, counts):
+        """Every surface in `surfaces` (tags as read) cut into patches of the grids `counts`
+        (sorted list of sorted grids; None: any), quads only, each its grid, minSJ > 0.3."""
+        expected = {}
+        by_tag = {int(s["name"][1:]): s for s in result.answer["surfaces"]}
+        for s in surfaces:
+            grids = test_patches.layout_grids(by_tag[s])
+            if counts is not None:
+                self.assertEqual(grids, counts, f"{name}: surface {s}")
+            expected[s] = grids
+        self.check_patched(result, self.out(f"{name}.msh"), expected, MIN_SJ)
+        for s in surfaces:
+            sjs = ", ".join(f"{p.grid[0]} x {p.grid[1]} {pm.min_sj:.3f}" for p, pm in result.patch_meshes[s])
+            print(f"{name} s{s} ({by_tag[s]['scheme']}): {sjs}", file=sys.stderr)
+
+    def curved(self, types, result, scheme):
+        return [int(s["name"][1:]) for s in result.answer["surfaces"]
+                if s["scheme"] == scheme and types[int(s["name"][1:])] != "Plane"]
+
+    def test_an_l_shaped_face_on_a_cylinder_comes_out_as_its_patches(self):
+        types, result = self.mesh("notched_wall", notched_wall, size=0.25)
+        submaps = self.curved(types, result, "submap")
+        self.assertEqual([types[s] for s in submaps], ["Cylinder"], result.answer["surfaces"])
+        self.expect("notched_wall", result, submaps, [(5, 6), (6, 6), (6, 13)])
+
+    def test_u_shaped_faces_on_a_cylinder_come_out_as_their_patches(self):
+        types, result = self.mesh("slotted_wall", slotted_wall, size=0.25)
+        submaps = self.curved(types, result, "submap")
+        # the outer face and the bore's
+        self.assertEqual([types[s] for s in submaps], ["Cylinder", "Cylinder"], result.answer["surfaces"])
+        self.expect("slotted_wall", result, submaps, [(5, 6), (5, 6), (6, 14)])
+
+    def test_a_spherical_triangle_comes_out_as_its_three_quads(self):
+        types, result = self.mesh("spherical_corner", spherical_corner, size=0.15)
+        triangles = self.curved(types, result, "triangle")
+        self.assertEqual([types[s] for s in triangles], ["Sphere"])
+        self.expect("spherical_corner", result, triangles, [(8, 8), (8, 9), (8, 9)])
+
+    def test_a_sphere_octant_with_a_pole_at_a_corner_comes_out_as_its_three_quads(self):
+        types, result = self.mesh("octant", octant, size=0.15)
+        triangles = self.curved(types, result, "triangle")
+        self.assertEqual([types[s] for s in triangles], ["Sphere"])
+        self.expect("octant", result, triangles, [(5, 5)] * 3)
+
+    def test_the_corpus_parts_curved_triangles_and_submaps_are_cut(self):
+        # left unstructured before, each with "the face is curved (...)" in its note
+        for name, scheme, kind, n in [("filleted_box", "triangle", "Sphere", 8),
+                                      ("curved_bracket", "submap", "Cylinder", 2),
+                                      ("sphere_corner", "triangle", "Sphere", 1)]:
+            with self.subTest(name):
+                types, result = self.mesh(name)
+                faces = self.curved(types, result, scheme)
+                self.assertEqual([types[s] for s in faces], [kind] * n, result.notes)
+                self.expect(name, result, faces, None)
+
+    def test_curved_faces_that_cannot_be_cut_keep_the_unstructured_path_with_a_note(self):
+        # The countersink's cone, split in two: meshc's triangle on one half has a corner at
+        # a flat angle, whose patch meshes inverted; the bridge meshes the face again
+        # unstructured. On the other half a spoke leaves the face.
+        _, result = self.mesh("countersunk_plate", split_seams=True)
+        self.assertEqual(result.exit_code, 0, result.mismatches)
+        self.assertEqual(result.mismatches, [])
+        self.assertEqual(result.patched, [])
+        notes = [n for n in result.notes if "not cut into patches" in n]
+        self.assertEqual(len(notes), 2, result.notes)
+        self.assertTrue(any("meshed with minSJ -" in n and "(inverted elements); meshed unstructured" in n
+                            for n in notes), notes)
+        self.assertTrue(any("leaves the face in its parameters; meshed unstructured" in n for n in notes), notes)
+        for s in result.conversion.surfaces:
+            got = result.meshc.surfaces[s]
+            self.assertEqual(got.others, 0, f"surface {s}")
+            self.assertGreater(got.min_sj, 0, f"surface {s}")
+
+
+if __name__ == "__main__":
+    unittest.main()
