@@ -195,7 +195,7 @@ class Geometry:
             else:
                 tag, t = self.curve_param(node["curve"], node["node"])
                 uv = gmsh.model.reparametrizeOnSurface(1, tag, [t], face)
-            uv = [float(uv[0]), float(uv[1])]
+            uv = in_bounds(face, [float(uv[0]), float(uv[1])])
             if math.dist(gmsh.model.getValue(2, face, uv), x) <= self.eps * 10:
                 return uv
         except Exception:  # gmsh raises a bare Exception when it cannot
@@ -222,6 +222,25 @@ def inside_uv(face, uv):
         if gmsh.model.isInside(2, face, shifted, parametric=True):
             return shifted
     return None
+
+
+def in_bounds(face, uv):
+    """`uv` shifted by a turn in u or v into the face's parameter bounds when it is outside
+    them and the shift brings it in (a point on a periodic face's seam has two parameters; the
+    face's own boundary is on one side), else as it is."""
+    lo, hi = gmsh.model.getParametrizationBounds(2, face)
+    tol = [1e-9 * (1 + h - l) for l, h in zip(lo, hi)]
+
+    def inside(p):
+        return all(l - t <= x <= h + t for x, l, h, t in zip(p, lo, hi, tol))
+
+    if inside(uv):
+        return uv
+    for du, dv in ((TURN, 0), (-TURN, 0), (0, TURN), (0, -TURN)):
+        shifted = [uv[0] + du, uv[1] + dv]
+        if inside(shifted):
+            return shifted
+    return uv
 
 
 TURN = 2 * math.pi
@@ -415,7 +434,12 @@ def add_cut(points, tags, k_from, k_to, eps, shape=None):
     if off_line(through) <= eps:
         return gmsh.model.occ.addLine(*ends)
     inner = [gmsh.model.occ.addPoint(*x) for x in through[1:-1]]
-    return gmsh.model.occ.addSpline([ends[0], *inner, ends[1]])
+    tag = gmsh.model.occ.addSpline([ends[0], *inner, ends[1]])
+    if shape is not None:
+        # the dense points are no vertices of the spline: left in the model they would be
+        # free points, one of them maybe where a vertex is (a point found twice)
+        gmsh.model.occ.remove([(0, t) for t in inner])
+    return tag
 
 
 def along(tag):
@@ -442,10 +466,14 @@ def fraction_of(samples, point):
     return float((cum[i] + t[i] * (cum[i + 1] - cum[i])) / cum[-1]), float(d[i])
 
 
-def found_point(x, eps):
+def found_point(x, eps, prefer=None):
+    """The one point at `x`; where there are several (a model with two vertices in one place,
+    as at the ends of a degenerate edge), `prefer` when it is one of them, else None."""
     found = gmsh.model.getEntitiesInBoundingBox(x[0] - eps, x[1] - eps, x[2] - eps,
                                                 x[0] + eps, x[1] + eps, x[2] + eps, 0)
-    return found[0][1] if len(found) == 1 else None
+    if len(found) == 1:
+        return found[0][1]
+    return prefer if prefer is not None and (0, prefer) in found else None
 
 
 def split(conv, answer, reopen, uncut=None):
@@ -556,7 +584,7 @@ def _fragment(conv, geometry, placed):
     cut_pieces = dict(zip(labels, mapping[len(objects):]))
     # Points by position.
     for old, name in point_names.items():
-        tag = found_point(old_points[old], eps * 10)
+        tag = found_point(old_points[old], eps * 10, old)
         if tag is None:
             raise Unsupported(f"gmsh point {old} not found after the split")
         conv.entities[name] = (0, tag)
@@ -586,7 +614,8 @@ def _fragment(conv, geometry, placed):
         surface = Patched(int(name[1:]), scheme)
         area = 0.0
         for p in patches:
-            points = [found_point(at[key(n)], eps * 10) for n in p["corners"]]
+            points = [found_point(at[key(n)], eps * 10, conv.entities[n["vertex"]][1] if "vertex" in n else None)
+                      for n in p["corners"]]
             if None in points:
                 raise Unsupported(f"a corner of a patch of gmsh surface {name[1:]} not found after the split", name)
             mean = [sum(at[key(n)][d] for n in p["corners"]) / 4 for d in range(3)]

@@ -10,8 +10,10 @@ corpus parts whose curved faces were left unstructured before (`filleted_box`'s 
 spherical corners, `curved_bracket`'s two L faces on cylinders, `sphere_corner`'s spherical
 triangle): exit 0, no MISMATCH, every such face cut into meshc's patches, quads only, each patch
 exactly its i x j grid with (i + 1)(j + 1) nodes in the written mesh, every curve and cut its
-count, minSJ above 0.3 per patch. And the fallbacks that stay: a triangle on a cone half whose
-patch would be inverted, a spoke that leaves its face, each with its note.
+count, minSJ above 0.3 per patch; a cone split in two (`--split-seams`), each half a triangle
+with the apex as a corner, its halves cut likewise (the patch at the apex minSJ 0.21). And the
+fallback that stays: triangles on the countersink's cone halves whose patches would be
+inverted, meshed unstructured with a note.
 
 Needs `MESHC` and the `gmsh` package, like test_bridge.py.
 """
@@ -174,23 +176,40 @@ class CurvedPatches(unittest.TestCase):
                 self.assertEqual([types[s] for s in faces], [kind] * n, result.notes)
                 self.expect(name, result, faces, None)
 
-    def test_curved_faces_that_cannot_be_cut_keep_the_unstructured_path_with_a_note(self):
-        # The countersink's cone, split in two: meshc's triangle on one half has a corner at
-        # a flat angle, whose patch meshes inverted; the bridge meshes the face again
-        # unstructured. On the other half a spoke leaves the face.
+    def test_curved_faces_whose_patches_would_be_inverted_keep_the_unstructured_path_with_a_note(self):
+        # The countersink's cone, split in two: meshc's triangle on each half has a corner at
+        # a flat angle, whose patch meshes inverted (minSJ -5.5); the bridge meshes both faces
+        # again unstructured, all quads, none inverted.
         _, result = self.mesh("countersunk_plate", split_seams=True)
         self.assertEqual(result.exit_code, 0, result.mismatches)
         self.assertEqual(result.mismatches, [])
         self.assertEqual(result.patched, [])
         notes = [n for n in result.notes if "not cut into patches" in n]
         self.assertEqual(len(notes), 2, result.notes)
-        self.assertTrue(any("meshed with minSJ -" in n and "(inverted elements); meshed unstructured" in n
-                            for n in notes), notes)
-        self.assertTrue(any("leaves the face in its parameters; meshed unstructured" in n for n in notes), notes)
+        for n in notes:
+            self.assertRegex(n, r"^surface \d+: triangle not cut into patches: its patch \d \(\d x \d\) meshed with "
+                                r"minSJ -[\d.]+ \(inverted elements\); meshed unstructured$")
         for s in result.conversion.surfaces:
             got = result.meshc.surfaces[s]
             self.assertEqual(got.others, 0, f"surface {s}")
             self.assertGreater(got.min_sj, 0, f"surface {s}")
+
+    def test_a_split_cone_has_both_halves_cut_across_the_apex(self):
+        # --split-seams: each half cone is a triangle (the base half circle and two rulings
+        # meeting at the apex, a degenerate edge); one ruling is the old seam, whose (u, v)
+        # on the half is a turn from the other half's
+        _, result = self.mesh("cone", split_seams=True)
+        halves = [int(s["name"][1:]) for s in result.answer["surfaces"] if s["scheme"] == "triangle"]
+        self.assertEqual(len(halves), 2, result.answer["surfaces"])
+        self.expect_cut("cone", result, halves, 0.2)
+
+    def expect_cut(self, name, result, surfaces, min_sj):
+        by_tag = {int(s["name"][1:]): s for s in result.answer["surfaces"]}
+        expected = {s: test_patches.layout_grids(by_tag[s]) for s in surfaces}
+        self.check_patched(result, self.out(f"{name}.msh"), expected, min_sj)
+        for s in surfaces:
+            sjs = ", ".join(f"{p.grid[0]} x {p.grid[1]} {pm.min_sj:.3f}" for p, pm in result.patch_meshes[s])
+            print(f"{name} s{s} ({by_tag[s]['scheme']}): {sjs}", file=sys.stderr)
 
 
 if __name__ == "__main__":
