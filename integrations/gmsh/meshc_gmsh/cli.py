@@ -248,12 +248,11 @@ def run(model, output=None, size=None, keep=False, compare=False, meshc=None, sc
         while True:
             result = _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, time_limit,
                           split_seams, uncut)
-            bad = inverted_patches(result)
+            bad = weak_patches(result)
             if not bad or len(uncut) >= MAX_UNCUT:
                 return result
-            # A patch came out inverted (its corners and sides as meshc laid them out, on a face
-            # curved too far from that layout): mesh its surface unstructured instead, from the
-            # start, with the reason in the notes.
+            # A patch came out inverted, or poor on a curved face: mesh its surface unstructured
+            # instead, from the start, with the reason in the notes.
             uncut.update(bad)
             gmsh.clear()
     finally:
@@ -261,18 +260,27 @@ def run(model, output=None, size=None, keep=False, compare=False, meshc=None, sc
 
 
 MAX_UNCUT = 64
-"""How many patched surfaces `run` meshes again unstructured for an inverted patch at most."""
+"""How many patched surfaces `run` meshes again unstructured for a weak patch at most."""
 
 
-def inverted_patches(result):
+def weak_patches(result):
     """The patched surfaces with a patch whose mesh has an inverted or degenerate element
-    (gmsh's minSJ <= 0): surface tag as read -> why."""
+    (gmsh's minSJ <= 0), or, on a curved face (whose cuts the bridge laid out, not meshc), a
+    minSJ below `quality.MIN_SJ`, the bar maps are held to on the real face: surface tag as
+    read -> why."""
     bad = {}
+    by_surface = {p.surface: p for p in result.patched}
     for s, rows in (result.patch_meshes or {}).items():
         for k, (p, m) in enumerate(rows):
-            if m.min_sj is not None and m.min_sj <= 0:
+            if m.min_sj is None:
+                continue
+            if m.min_sj <= 0:
                 bad[s] = (f"its patch {k} ({p.grid[0]} x {p.grid[1]}) meshed with minSJ {m.min_sj:.3f} "
                           "(inverted elements)")
+                break
+            if by_surface[s].curved and m.min_sj < quality.MIN_SJ:
+                bad[s] = (f"its patch {k} ({p.grid[0]} x {p.grid[1]}) meshed with minSJ {m.min_sj:.3f} "
+                          f"on the curved face, below {quality.MIN_SJ}")
                 break
     return bad
 

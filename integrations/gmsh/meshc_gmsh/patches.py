@@ -40,8 +40,9 @@ model cut along meshc's cuts, each patch a face of its own with its four corners
   matched back the split is undone (the model read again) and the surfaces at fault (named,
   or those cut beside a face the fragment rebuilt, else the curved ones first) are meshed
   unstructured, with the reason, and the others cut again. A patch that meshes with an
-  inverted element (gmsh's minSJ <= 0: a layout too far from the curved face) has its surface
-  meshed unstructured by the bridge's second run (`cli.run`), with a note.
+  inverted element (gmsh's minSJ <= 0), or on a curved face below minSJ 0.2 (the bar maps are
+  held to on the real face, `quality.py`), has its surface meshed unstructured by the
+  bridge's second run (`cli.run`), with a note.
 """
 
 import math
@@ -81,6 +82,8 @@ class Patched:
     scheme: str
     patches: list = field(default_factory=list)
     cuts: list = field(default_factory=list)
+    # on a curved CAD face: its cuts laid out in the face's (u, v) by the bridge
+    curved: bool = False
 
 
 def key(node):
@@ -591,7 +594,7 @@ def _fragment(conv, geometry, placed):
     # Faces: unchanged ones by area and centre of mass; patch faces by their corners.
     now_faces = gmsh.model.getEntities(2)
     measures = {t: (gmsh.model.occ.getMass(2, t), gmsh.model.occ.getCenterOfMass(2, t)) for _, t in now_faces}
-    used = set()
+    used, lost = set(), []
     for name, (mass, centre) in faces_before.items():
         if name in placed:
             continue
@@ -602,16 +605,21 @@ def _fragment(conv, geometry, placed):
         match = [t for _, t in match[:1]]
         if not match:
             near = min(((abs(m - mass) / mass, math.dist(c, centre), t) for t, (m, c) in measures.items()), default=None)
-            # the fragment rebuilt it: the surfaces cut beside it are at fault
-            beside = [p for p in placed if bounds[p] & bounds[name]] or None
-            raise Unsupported(f"gmsh surface {name[1:]} not found after the split (nearest: {near})", beside)
+            lost.append((name, near))
+            continue
         used.add(match[0])
         conv.entities[name] = (2, match[0])
+    if lost:
+        # the fragment rebuilt them: the surfaces cut beside any of them are at fault
+        beside = [p for p in placed if any(bounds[p] & bounds[name] for name, _ in lost)] or None
+        name, near = lost[0]
+        more = f" (and {len(lost) - 1} more)" if len(lost) > 1 else ""
+        raise Unsupported(f"gmsh surface {name[1:]}{more} not found after the split (nearest: {near})", beside)
     corners_of = {t: {abs(p) for _, p in gmsh.model.getBoundary([(2, t)], combined=False, oriented=False, recursive=True)}
                   for t in measures}
     out = []
-    for name, (scheme, cuts, patches, at, lines, _) in placed.items():
-        surface = Patched(int(name[1:]), scheme)
+    for name, (scheme, cuts, patches, at, lines, shapes) in placed.items():
+        surface = Patched(int(name[1:]), scheme, curved=any(x is not None for x in shapes))
         area = 0.0
         for p in patches:
             points = [found_point(at[key(n)], eps * 10, conv.entities[n["vertex"]][1] if "vertex" in n else None)

@@ -75,12 +75,14 @@ class Parts(unittest.TestCase):
         self.check("api/as1-tu-203.stp", [47, 62, 141])
 
     def test_component8_has_no_degenerate_quad(self):
-        # the curved triangle faces 2, 11 and 14 (then meshed unstructured) had minSJ 0.000;
-        # 10 to 14 are now cut into their three quads on the B-spline face (patches.py), 2
-        # still is not (its spokes do not stay on the face) and is meshed unstructured
-        doc = self.check("boolean/component8.step", [2])
-        cut = sorted(face["surface"] for face in doc["surfaces"] if face.get("patches"))
-        self.assertEqual(cut, [10, 11, 12, 13, 14])
+        # the curved triangle faces 2, 11 and 14 (meshed unstructured) had minSJ 0.000. The
+        # bridge now cuts 10 to 14 on their B-spline faces into the triangle's three quads, but
+        # those come out below minSJ 0.2 (a 1 x 1 patch at 0.09), so it meshes them
+        # unstructured again (patches.py); 2's spokes do not stay on its face.
+        doc = self.check("boolean/component8.step", [2, 11, 14])
+        self.assertEqual([face["surface"] for face in doc["surfaces"] if face.get("patches")], [])
+        weak = sorted(int(n.split(":")[0].split()[1]) for n in doc["notes"] if "on the curved face, below 0.2" in n)
+        self.assertEqual(weak, [10, 11, 12, 13, 14])
 
     def test_a_face_left_with_inverted_quads_is_named_and_exit_5(self):
         # without re-cutting gmsh's folded triangles the plates of as1-tu-203 cannot come out
