@@ -79,6 +79,8 @@ class Result:
     # meshing each one's patches with their meshes: surface tag as read -> [(Patch, SurfaceMesh)]
     patched: list = field(default_factory=list)
     patch_meshes: dict = field(default_factory=dict)
+    # patched surfaces whose patches came out inverted, or poor on a curved face: tag -> why
+    weak: dict = field(default_factory=dict)
     # the auto maps given back to meshc for their minSJ on the real face (quality.Outcome)
     real_faces: object = None
 
@@ -248,7 +250,7 @@ def run(model, output=None, size=None, keep=False, compare=False, meshc=None, sc
         while True:
             result = _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, time_limit,
                           split_seams, uncut)
-            bad = weak_patches(result)
+            bad = result.weak
             if not bad or len(uncut) >= MAX_UNCUT:
                 return result
             # A patch came out inverted, or poor on a curved face: mesh its surface unstructured
@@ -390,10 +392,10 @@ def _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, tim
     if gmsh.option.getNumber("Mesh.SubdivisionAlgorithm") != 0:
         gmsh.option.setNumber("Mesh.SubdivisionAlgorithm", 0)
         result.notes.append("Mesh.SubdivisionAlgorithm set to 0: subdividing would change every count")
-    return finish(result, conv, model, output, compare, dim)
+    return finish(result, conv, model, output, compare, dim, uncut)
 
 
-def finish(result, conv, model, output, compare, dim):
+def finish(result, conv, model, output, compare, dim, uncut=None):
     """With `dim` 3 make every mapped six-sided block a transfinite volume; mesh the model as
     constrained, check the mapped grids, the blocks' hexahedra and the curve counts, write the
     mesh, and with `compare` mesh it again with gmsh's setTransfiniteAutomatic."""
@@ -453,6 +455,9 @@ def finish(result, conv, model, output, compare, dim):
         got = result.meshc.edges.get(c["name"])
         if got != c["intervals"]:
             result.mismatches.append((f"curve {c['name'][1:]}", c["intervals"], got))
+    result.weak = weak_patches(result)
+    if result.weak and uncut is not None and len(uncut) < MAX_UNCUT:
+        return result  # `run` meshes the model again without these cuts: no file, no comparison
     try:
         write_atomically(output)
     except Exception as e:

@@ -360,6 +360,8 @@ def place(geometry, face, cuts, patches):
         b = where(c["to"])
         n = c["intervals"]
         what = f"the cut from {node_text(c['from'])}"
+        if math.dist(a, b) <= geometry.eps * 10:
+            raise Unsupported(f"cut {len(lines)} starts where it ends")
         if curved:
             ua, ub = uv_of(c["from"]), uvs[key(c["to"])]
             # meshc's interior nodes onto the face; a spoke's (meshc gives it none) evenly
@@ -515,6 +517,7 @@ def split(conv, answer, reopen, uncut=None):
     if not placed:
         return [], notes
     saved = dict(conv.entities)
+    failed = 0
     while placed:
         try:
             return _fragment(conv, geometry, placed), notes
@@ -523,12 +526,25 @@ def split(conv, answer, reopen, uncut=None):
             conv.entities.update(saved)
             conv.pieces.clear()
             reopen()
+            failed += 1
             at_fault = suspects(placed, getattr(e, "surface", None))
             for name in at_fault:
                 notes.append(f"surface {name[1:]}: {placed[name][0]} not cut into patches: {e}; "
                              "the split was undone, meshed unstructured")
                 del placed[name]
+            if failed >= CURVED_RETRIES:
+                # each retry is a fragment of the whole model: after a few, the curved faces
+                # left (whose cuts are the ones that fail) are given up together
+                for name, (scheme, *_, shapes) in list(placed.items()):
+                    if any(x is not None for x in shapes):
+                        notes.append(f"surface {name[1:]}: {scheme} not cut into patches: {failed} splits failed "
+                                     "before it, the curved faces left are meshed unstructured")
+                        del placed[name]
     return [], notes
+
+
+CURVED_RETRIES = 3
+"""After this many failed splits, the curved faces not yet at fault are meshed unstructured too."""
 
 
 def suspects(placed, named):
