@@ -247,22 +247,24 @@ def run(model, output=None, size=None, keep=False, compare=False, meshc=None, sc
     try:
         gmsh.option.setNumber("General.Terminal", 0)
         uncut = {}
-        while True:
+        for round in range(MAX_ROUNDS):
+            last = round == MAX_ROUNDS - 1
             result = _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, time_limit,
-                          split_seams, uncut)
-            bad = result.weak
-            if not bad or len(uncut) >= MAX_UNCUT:
+                          split_seams, uncut, not last)
+            if not result.weak or last:
                 return result
             # A patch came out inverted, or poor on a curved face: mesh its surface unstructured
-            # instead, from the start, with the reason in the notes.
-            uncut.update(bad)
+            # instead, from the start, with the reason in the notes (and, in `uncut` already,
+            # every surface whose cuts failed this time, so they are not tried again).
+            uncut.update(result.weak)
             gmsh.clear()
     finally:
         gmsh.finalize()
 
 
-MAX_UNCUT = 64
-"""How many patched surfaces `run` meshes again unstructured for a weak patch at most."""
+MAX_ROUNDS = 4
+"""How many times `run` meshes the model at most, each time without the cuts of the surfaces
+whose patches came out weak the time before."""
 
 
 def weak_patches(result):
@@ -288,7 +290,7 @@ def weak_patches(result):
 
 
 def _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, time_limit, split_seams,
-         uncut=None):
+         uncut=None, may_retry=False):
     try:
         split = open_model(model, split_seams)
     except Exception as e:  # gmsh raises a bare Exception with its own message
@@ -392,10 +394,10 @@ def _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, tim
     if gmsh.option.getNumber("Mesh.SubdivisionAlgorithm") != 0:
         gmsh.option.setNumber("Mesh.SubdivisionAlgorithm", 0)
         result.notes.append("Mesh.SubdivisionAlgorithm set to 0: subdividing would change every count")
-    return finish(result, conv, model, output, compare, dim, uncut)
+    return finish(result, conv, model, output, compare, dim, may_retry)
 
 
-def finish(result, conv, model, output, compare, dim, uncut=None):
+def finish(result, conv, model, output, compare, dim, may_retry=False):
     """With `dim` 3 make every mapped six-sided block a transfinite volume; mesh the model as
     constrained, check the mapped grids, the blocks' hexahedra and the curve counts, write the
     mesh, and with `compare` mesh it again with gmsh's setTransfiniteAutomatic."""
@@ -456,7 +458,7 @@ def finish(result, conv, model, output, compare, dim, uncut=None):
         if got != c["intervals"]:
             result.mismatches.append((f"curve {c['name'][1:]}", c["intervals"], got))
     result.weak = weak_patches(result)
-    if result.weak and uncut is not None and len(uncut) < MAX_UNCUT:
+    if result.weak and may_retry:
         return result  # `run` meshes the model again without these cuts: no file, no comparison
     try:
         write_atomically(output)

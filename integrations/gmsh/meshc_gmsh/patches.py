@@ -283,9 +283,8 @@ def on_face(face, uvs, a, b, eps, what):
     worst = None
     for m in DENSE_PER_INTERVAL:
         dense, index = smooth_uv(uvs, m)
-        for uv in dense[1:-1]:
-            if not gmsh.model.isInside(2, face, uv.tolist(), parametric=True):
-                raise Unsupported(f"{what} leaves the face in its parameters")
+        if gmsh.model.isInside(2, face, dense[1:-1].ravel().tolist(), parametric=True) != len(dense) - 2:
+            raise Unsupported(f"{what} leaves the face in its parameters")
         pts = np.asarray(gmsh.model.getValue(2, face, dense.ravel().tolist()), dtype=float).reshape(-1, 3)
         pts[0], pts[-1] = a, b
         # the spline's midpoints between samples, estimated by the cubic through the four
@@ -485,7 +484,8 @@ def split(conv, answer, reopen, uncut=None):
     """Cut every submapped and triangle surface of `answer` into its patches (module docs).
     Returns (the `Patched` surfaces, notes). `reopen()` reads the model again as it was (used
     when the cut model cannot be matched back). `uncut`: surface tag as read -> why it is not
-    to be cut (a patch of it meshed inverted before). `conv` is updated: every entity's tag
+    to be cut (a patch of it meshed weak before); the surfaces whose split fails are added to
+    it. `conv` is updated: every entity's tag
     now, the split curves' pieces in `conv.pieces`, a patched surface named by its first patch
     face."""
     todo, notes = wanted(conv, answer)
@@ -531,14 +531,18 @@ def split(conv, answer, reopen, uncut=None):
             for name in at_fault:
                 notes.append(f"surface {name[1:]}: {placed[name][0]} not cut into patches: {e}; "
                              "the split was undone, meshed unstructured")
+                if uncut is not None:
+                    uncut[int(name[1:])] = f"{e}; the split was undone"  # not tried again
                 del placed[name]
             if failed >= CURVED_RETRIES:
                 # each retry is a fragment of the whole model: after a few, the curved faces
                 # left (whose cuts are the ones that fail) are given up together
                 for name, (scheme, *_, shapes) in list(placed.items()):
                     if any(x is not None for x in shapes):
-                        notes.append(f"surface {name[1:]}: {scheme} not cut into patches: {failed} splits failed "
-                                     "before it, the curved faces left are meshed unstructured")
+                        why = f"{failed} splits failed before it (the curved faces left are given up together)"
+                        notes.append(f"surface {name[1:]}: {scheme} not cut into patches: {why}; meshed unstructured")
+                        if uncut is not None:
+                            uncut[int(name[1:])] = why
                         del placed[name]
     return [], notes
 
