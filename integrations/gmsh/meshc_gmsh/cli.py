@@ -79,6 +79,8 @@ class Result:
     # meshing each one's patches with their meshes: surface tag as read -> [(Patch, SurfaceMesh)]
     patched: list = field(default_factory=list)
     patch_meshes: dict = field(default_factory=dict)
+    # patched surfaces whose patches came out inverted, or poor on a curved face: tag -> why
+    weak: dict = field(default_factory=dict)
     # the auto maps given back to meshc for their minSJ on the real face (quality.Outcome)
     real_faces: object = None
 
@@ -244,12 +246,51 @@ def run(model, output=None, size=None, keep=False, compare=False, meshc=None, sc
     gmsh.initialize(["meshc-gmsh"], readConfigFiles=False)
     try:
         gmsh.option.setNumber("General.Terminal", 0)
-        return _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, time_limit, split_seams)
+        uncut = {}
+        for round in range(MAX_ROUNDS):
+            last = round == MAX_ROUNDS - 1
+            result = _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, time_limit,
+                          split_seams, uncut, not last)
+            if not result.weak or last:
+                return result
+            # A patch came out inverted, or poor on a curved face: mesh its surface unstructured
+            # instead, from the start, with the reason in the notes (and, in `uncut` already,
+            # every surface whose cuts failed this time, so they are not tried again).
+            uncut.update(result.weak)
+            gmsh.clear()
     finally:
         gmsh.finalize()
 
 
-def _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, time_limit, split_seams):
+MAX_ROUNDS = 4
+"""How many times `run` meshes the model at most, each time without the cuts of the surfaces
+whose patches came out weak the time before."""
+
+
+def weak_patches(result):
+    """The patched surfaces with a patch whose mesh has an inverted or degenerate element
+    (gmsh's minSJ <= 0), or, on a curved face (whose cuts the bridge laid out, not meshc), a
+    minSJ below `quality.MIN_SJ`, the bar maps are held to on the real face: surface tag as
+    read -> why."""
+    bad = {}
+    by_surface = {p.surface: p for p in result.patched}
+    for s, rows in (result.patch_meshes or {}).items():
+        for k, (p, m) in enumerate(rows):
+            if m.min_sj is None:
+                continue
+            if m.min_sj <= 0:
+                bad[s] = (f"its patch {k} ({p.grid[0]} x {p.grid[1]}) meshed with minSJ {m.min_sj:.3f} "
+                          "(inverted elements)")
+                break
+            if by_surface[s].curved and m.min_sj < quality.MIN_SJ:
+                bad[s] = (f"its patch {k} ({p.grid[0]} x {p.grid[1]}) meshed with minSJ {m.min_sj:.3f} "
+                          f"on the curved face, below {quality.MIN_SJ}")
+                break
+    return bad
+
+
+def _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, time_limit, split_seams,
+         uncut=None, may_retry=False):
     try:
         split = open_model(model, split_seams)
     except Exception as e:  # gmsh raises a bare Exception with its own message
@@ -342,21 +383,21 @@ def _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, tim
     if patches.wanted(conv, result.answer)[0] and not conv.pieces:
         # Cut on the model read again (without the maps' constraints), then applied again.
         reopen()
-        result.patched, cut_notes = patches.split(conv, result.answer, reopen)
+        result.patched, cut_notes = patches.split(conv, result.answer, reopen, uncut)
         result.notes.extend(cut_notes)
         result.mapped, notes = apply_answer.apply(conv, result.answer)
     else:
         # Nothing to cut, or the curves were split already: the notes say why (no change).
-        result.notes.extend(patches.split(conv, result.answer, reopen)[1])
+        result.notes.extend(patches.split(conv, result.answer, reopen, uncut)[1])
     result.notes.extend(notes)
     patches.constrain(result.patched)
     if gmsh.option.getNumber("Mesh.SubdivisionAlgorithm") != 0:
         gmsh.option.setNumber("Mesh.SubdivisionAlgorithm", 0)
         result.notes.append("Mesh.SubdivisionAlgorithm set to 0: subdividing would change every count")
-    return finish(result, conv, model, output, compare, dim)
+    return finish(result, conv, model, output, compare, dim, may_retry)
 
 
-def finish(result, conv, model, output, compare, dim):
+def finish(result, conv, model, output, compare, dim, may_retry=False):
     """With `dim` 3 make every mapped six-sided block a transfinite volume; mesh the model as
     constrained, check the mapped grids, the blocks' hexahedra and the curve counts, write the
     mesh, and with `compare` mesh it again with gmsh's setTransfiniteAutomatic."""
@@ -416,6 +457,9 @@ def finish(result, conv, model, output, compare, dim):
         got = result.meshc.edges.get(c["name"])
         if got != c["intervals"]:
             result.mismatches.append((f"curve {c['name'][1:]}", c["intervals"], got))
+    result.weak = weak_patches(result)
+    if result.weak and may_retry:
+        return result  # `run` meshes the model again without these cuts: no file, no comparison
     try:
         write_atomically(output)
     except Exception as e:
