@@ -12,6 +12,7 @@ left with triangles or with a quad inverted against its face's normal (`quadify.
 """
 
 import argparse
+import dataclasses
 import json
 import os
 import re
@@ -176,15 +177,16 @@ def diagnostics_text(conv, answer, path):
     return lines
 
 
-def mesh_and_measure(surfaces, curves, dim, all_quads=()):
+def mesh_and_measure(surfaces, curves, dim, all_quads=(), meshed_2d=False):
     """Mesh; `surfaces` maps each surface's tag as read to its tag now, `curves` each curve's
     name to its gmsh curves now (pieces after a split). Results are keyed as read. The surfaces
     in `all_quads` (tags as read) are meshed in 2D first and their triangles removed
-    (`quadify.py`) before any 3D mesh."""
+    (`quadify.py`) before any 3D mesh; with `meshed_2d` their 2D mesh is there already."""
     start = time.perf_counter()
     run = Run()
     if all_quads:
-        gmsh.model.mesh.generate(2)
+        if not meshed_2d:
+            gmsh.model.mesh.generate(2)
         for s in all_quads:
             try:
                 stats = quadify.surface(surfaces[s])
@@ -246,18 +248,20 @@ def run(model, output=None, size=None, keep=False, compare=False, meshc=None, sc
     gmsh.initialize(["meshc-gmsh"], readConfigFiles=False)
     try:
         gmsh.option.setNumber("General.Terminal", 0)
-        uncut = {}
-        for round in range(MAX_ROUNDS):
-            last = round == MAX_ROUNDS - 1
-            result = _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, time_limit,
-                          split_seams, uncut, not last)
-            if not result.weak or last:
-                return result
+        uncut, cuts = {}, Cuts()
+        result = _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, time_limit,
+                      split_seams, uncut, MAX_ROUNDS > 1, cuts)
+        for round in range(1, MAX_ROUNDS):
+            if not result.weak or cuts.before is None:
+                break
             # A patch came out inverted, or poor on a curved face: mesh its surface unstructured
-            # instead, from the start, with the reason in the notes (and, in `uncut` already,
-            # every surface whose cuts failed this time, so they are not tried again).
+            # instead, with the reason in the notes (and, in `uncut` already, every surface whose
+            # cuts failed this time, so they are not tried again). meshc's answer and the real
+            # faces' outcome do not depend on the cuts: only the cutting and the meshing are
+            # done again, on the model read again.
             uncut.update(result.weak)
-            gmsh.clear()
+            result = _cut(cuts, uncut, round < MAX_ROUNDS - 1)
+        return result
     finally:
         gmsh.finalize()
 
@@ -267,14 +271,34 @@ MAX_ROUNDS = 4
 whose patches came out weak the time before."""
 
 
+@dataclass
+class Cuts:
+    """What `_run` hands the rounds after the first (`run`): the result as it stood before the
+    patches were cut, the conversion with its entities and pieces then, what the cut and the
+    mesh need, and every surface's placed cuts (`patches.split`'s `placed`)."""
+
+    before: Result = None
+    conv: object = None
+    entities: dict = None
+    pieces: dict = None
+    finish: tuple = ()
+    reopen: object = None
+    placed: dict = field(default_factory=dict)
+
+
 def weak_patches(result):
     """The patched surfaces with a patch whose mesh has an inverted or degenerate element
     (gmsh's minSJ <= 0), or, on a curved face (whose cuts the bridge laid out, not meshc), a
     minSJ below `quality.MIN_SJ`, the bar maps are held to on the real face: surface tag as
     read -> why."""
+    return weak_of(result.patched, result.patch_meshes)
+
+
+def weak_of(patched, patch_meshes):
+    """`weak_patches` of the patched surfaces and their patches' meshes."""
     bad = {}
-    by_surface = {p.surface: p for p in result.patched}
-    for s, rows in (result.patch_meshes or {}).items():
+    by_surface = {p.surface: p for p in patched}
+    for s, rows in (patch_meshes or {}).items():
         for k, (p, m) in enumerate(rows):
             if m.min_sj is None:
                 continue
@@ -290,7 +314,7 @@ def weak_patches(result):
 
 
 def _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, time_limit, split_seams,
-         uncut=None, may_retry=False):
+         uncut=None, may_retry=False, cuts=None):
     try:
         split = open_model(model, split_seams)
     except Exception as e:  # gmsh raises a bare Exception with its own message
@@ -382,14 +406,39 @@ def _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, tim
     result.notes.extend(outcome.notes)
     if patches.wanted(conv, result.answer)[0] and not conv.pieces:
         # Cut on the model read again (without the maps' constraints), then applied again.
-        reopen()
-        result.patched, cut_notes = patches.split(conv, result.answer, reopen, uncut)
-        result.notes.extend(cut_notes)
-        result.mapped, notes = apply_answer.apply(conv, result.answer)
-    else:
-        # Nothing to cut, or the curves were split already: the notes say why (no change).
-        result.notes.extend(patches.split(conv, result.answer, reopen, uncut)[1])
+        cuts = cuts if cuts is not None else Cuts()
+        cuts.before = result
+        cuts.conv, cuts.entities = conv, dict(conv.entities)
+        cuts.pieces = {name: list(p) for name, p in conv.pieces.items()}
+        cuts.finish, cuts.reopen = (model, output, compare, dim), reopen
+        return _cut(cuts, uncut, may_retry)
+    # Nothing to cut, or the curves were split already: the notes say why (no change).
+    result.notes.extend(patches.split(conv, result.answer, reopen, uncut)[1])
     result.notes.extend(notes)
+    return _constrain_and_finish(result, conv, model, output, compare, dim, may_retry)
+
+
+def _cut(cuts, uncut, may_retry):
+    """Cut the patches (`patches.split`) without the surfaces in `uncut`, apply meshc's answer
+    again and mesh: on a copy of the result as it was before the cut, the conversion as it was
+    then, the model read again (the first time too: the cuts are made without the maps'
+    constraints)."""
+    before, conv = cuts.before, cuts.conv
+    result = dataclasses.replace(before, notes=list(before.notes), errors=list(before.errors),
+                                 mismatches=list(before.mismatches))
+    conv.entities.clear()
+    conv.entities.update(cuts.entities)
+    conv.pieces.clear()
+    conv.pieces.update({name: list(p) for name, p in cuts.pieces.items()})
+    cuts.reopen()
+    result.patched, cut_notes = patches.split(conv, result.answer, cuts.reopen, uncut, cuts.placed)
+    result.notes.extend(cut_notes)
+    result.mapped, notes = apply_answer.apply(conv, result.answer)
+    result.notes.extend(notes)
+    return _constrain_and_finish(result, conv, *cuts.finish, may_retry)
+
+
+def _constrain_and_finish(result, conv, model, output, compare, dim, may_retry):
     patches.constrain(result.patched)
     if gmsh.option.getNumber("Mesh.SubdivisionAlgorithm") != 0:
         gmsh.option.setNumber("Mesh.SubdivisionAlgorithm", 0)
@@ -410,8 +459,25 @@ def finish(result, conv, model, output, compare, dim, may_retry=False):
     # it an even boundary sum, so its triangles pair up and are removed.
     structured = {m.surface for m in result.mapped} | {p.surface for p in result.patched}
     unstructured = [s for s in conv.surfaces if s not in structured]
+    meshed = False
+    if may_retry and dim == 2 and result.patched and unstructured:
+        # The patches are looked at in the 2D mesh first: when one is weak the model is meshed
+        # again without its cuts (`run`), and the unstructured surfaces' triangles (most of the
+        # meshing time) are not removed for nothing. (In 3D the volumes are meshed after the
+        # triangles' removal, which could fail first: that stays as it was.)
+        try:
+            gmsh.model.mesh.generate(2)
+            meshed = True
+        except Exception:  # gmsh raises a bare Exception: meshed again below, which says why
+            gmsh.model.mesh.clear()
+        if meshed:
+            rows, _ = patches.check(result.patched, Run(), report.surface_mesh, report.curve_edges)
+            weak = weak_of(result.patched, rows)
+            if weak:
+                result.patch_meshes, result.weak = rows, weak
+                return result  # no file, no comparison: `run` meshes the model again
     try:
-        result.meshc = mesh_and_measure(now, conv.curve_parts(), dim, unstructured)
+        result.meshc = mesh_and_measure(now, conv.curve_parts(), dim, unstructured, meshed)
     except Exception as e:  # gmsh raises a bare Exception with its own message
         result.errors.append(f"gmsh could not mesh the model: {e}")
         result.exit_code = 2

@@ -42,7 +42,9 @@ model cut along meshc's cuts, each patch a face of its own with its four corners
   unstructured, with the reason, and the others cut again. A patch that meshes with an
   inverted element (gmsh's minSJ <= 0), or on a curved face below minSJ 0.2 (the bar maps are
   held to on the real face, `quality.py`), has its surface meshed unstructured by the
-  bridge's second run (`cli.run`), with a note.
+  bridge's next round (`cli.run`), with a note: the model is read again and cut without it,
+  meshc's answer and the real faces' outcome kept (they do not depend on the cuts), every
+  other surface's placed cuts too (`split`'s `memo`).
 """
 
 import math
@@ -480,12 +482,14 @@ def found_point(x, eps, prefer=None):
     return prefer if prefer is not None and (0, prefer) in found else None
 
 
-def split(conv, answer, reopen, uncut=None):
+def split(conv, answer, reopen, uncut=None, memo=None):
     """Cut every submapped and triangle surface of `answer` into its patches (module docs).
     Returns (the `Patched` surfaces, notes). `reopen()` reads the model again as it was (used
     when the cut model cannot be matched back). `uncut`: surface tag as read -> why it is not
     to be cut (a patch of it meshed weak before); the surfaces whose split fails are added to
-    it. `conv` is updated: every entity's tag
+    it. `memo`: surface name -> its `place` (or the Unsupported it raised), kept from an
+    earlier call on the same model and answer (`cli.run`'s rounds), filled in. `conv` is
+    updated: every entity's tag
     now, the split curves' pieces in `conv.pieces`, a patched surface named by its first patch
     face."""
     todo, notes = wanted(conv, answer)
@@ -510,10 +514,19 @@ def split(conv, answer, reopen, uncut=None):
     geometry = Geometry(conv, answer)
     placed = {}
     for name, (scheme, cuts, patches) in todo.items():
-        try:
-            placed[name] = (scheme, cuts, patches, *place(geometry, tag_of(conv, name), cuts, patches))
-        except Unsupported as e:
-            notes.append(f"surface {name[1:]}: {scheme} not cut into patches: {e}; meshed unstructured")
+        if memo is not None and name in memo:
+            got = memo[name]
+        else:
+            try:
+                got = place(geometry, tag_of(conv, name), cuts, patches)
+            except Unsupported as e:
+                got = e
+            if memo is not None:
+                memo[name] = got
+        if isinstance(got, Unsupported):
+            notes.append(f"surface {name[1:]}: {scheme} not cut into patches: {got}; meshed unstructured")
+        else:
+            placed[name] = (scheme, cuts, patches, *got)
     if not placed:
         return [], notes
     saved = dict(conv.entities)

@@ -194,6 +194,25 @@ class CurvedPatches(unittest.TestCase):
             self.assertEqual(got.others, 0, f"surface {s}")
             self.assertGreater(got.min_sj, 0, f"surface {s}")
 
+    def test_a_weak_patch_retry_does_not_solve_again(self):
+        # The countersink's weak patches make `run` cut and mesh the model again without them;
+        # meshc's answer and the real faces' outcome do not depend on the cuts, so the retry
+        # reuses them: meshc runs as often as without any retry (here once: no map is given
+        # back on the real face). Counted by a wrapper passed as the meshc binary.
+        log = self.out("meshc-calls.log")
+        wrapper = self.out("meshc-counting")
+        with open(wrapper, "w") as f:
+            f.write(f"#!/bin/sh\necho \"$*\" >> '{log}'\nexec '{os.environ['MESHC']}' \"$@\"\n")
+        os.chmod(wrapper, 0o755)
+        _, result = self.mesh("countersunk_plate", split_seams=True, meshc=wrapper)
+        self.assertEqual(result.exit_code, 0, result.mismatches)
+        weak = [n for n in result.notes if "(inverted elements); meshed unstructured" in n]
+        self.assertEqual(len(weak), 2, result.notes)  # the retry did happen
+        with open(log) as f:
+            calls = [line for line in f if line.startswith("solve ")]
+        self.assertEqual(result.real_faces.changes, {})
+        self.assertEqual(len(calls), 1, calls)
+
     def test_a_split_cone_has_both_halves_cut_across_the_apex(self):
         # --split-seams: each half cone is a triangle (the base half circle and two rulings
         # meeting at the apex, a degenerate edge); one ruling is the old seam, whose (u, v)
