@@ -57,20 +57,13 @@ pub struct Settings {
     pub general_only: bool,
 }
 
-/// "At most `max` of `members` have a deviation outside `≤ level`" (`< level` when `strict`).
-#[derive(Debug, Clone)]
-struct Count {
-    level: Level,
-    strict: bool,
-    max: usize,
-    members: Vec<usize>,
-}
-
 struct Lex<'a> {
     settings: Settings,
     base: Base,
     goals: Vec<Option<BigRational>>,
-    counts: Vec<Count>,
+    /// The counting constraints in force, each member's box computed once: a box is a
+    /// big-number division per member, and every query passes every count.
+    counts: Vec<CountLimit>,
     best: Option<(Vec<Level>, Vec<i64>)>,
     report: &'a mut dyn FnMut(&[i64]),
 }
@@ -97,10 +90,19 @@ pub(crate) fn feasible_point(
     block: &Block,
     settings: Settings,
 ) -> Result<Option<Vec<i64>>, Failure> {
+    let mut ignore = |_: &[i64]| {};
+    let mut lex = Lex::new(problem, block, settings, &mut ignore);
+    // Most trials of an explanation are cones whose relaxation, scaled to whole numbers, is a
+    // point (see `milp::relaxation`): then neither the contradiction checks nor a MILP run.
+    match milp::relaxation(settings.backend, &lex.base, settings.deadline)? {
+        milp::Relaxation::Scaled(point) => return Ok(Some(point)),
+        milp::Relaxation::Infeasible => return Ok(None),
+        milp::Relaxation::Unused => {}
+    }
     if super::contradiction::integer_contradiction(problem, block).is_some() {
         return Ok(None);
     }
-    Lex::new(problem, block, settings, &mut |_| {}).query(&[], &[], &milp::Goal::Feasible)
+    lex.query(&[], &[], &milp::Goal::Feasible)
 }
 
 impl<'a> Lex<'a> {
@@ -167,19 +169,20 @@ impl Lex<'_> {
         counts_within(self.kind(), self.goal(i), level, strict)
     }
 
-    fn limit(&self, count: &Count) -> CountLimit {
+    /// "At most `max` of `members` have a deviation outside `≤ level`" (`< level` when
+    /// `strict`), with each member's box of counts.
+    fn count(&self, level: &Level, strict: bool, max: usize, members: &[usize]) -> CountLimit {
         CountLimit {
-            members: count
-                .members
+            members: members
                 .iter()
                 .map(|&i| {
                     let (a, b) = self
-                        .within(i, &count.level, count.strict)
+                        .within(i, level, strict)
                         .unwrap_or((i64::MAX, i64::MIN));
                     (i, a, b)
                 })
                 .collect(),
-            max: count.max,
+            max,
         }
     }
 
@@ -188,15 +191,10 @@ impl Lex<'_> {
     fn query(
         &mut self,
         boxes: &[(usize, i64, i64)],
-        extra: &[Count],
+        extra: &[CountLimit],
         goal: &milp::Goal,
     ) -> Result<Option<Vec<i64>>, Failure> {
-        let limits: Vec<CountLimit> = self
-            .counts
-            .iter()
-            .chain(extra)
-            .map(|c| self.limit(c))
-            .collect();
+        let limits: Vec<CountLimit> = self.counts.iter().chain(extra).cloned().collect();
         let goal = match goal {
             milp::Goal::FewestOutside(i) => milp::Goal::FewestOutside(self.counts.len() + i),
             g => g.clone(),
@@ -308,12 +306,7 @@ impl Lex<'_> {
             }
             self.query(&boxes, &[], &milp::Goal::Feasible)
         } else {
-            let count = Count {
-                level: level.clone(),
-                strict,
-                max: carry,
-                members: active.to_vec(),
-            };
+            let count = self.count(level, strict, carry, active);
             self.query(&[], &[count], &milp::Goal::Feasible)
         }
     }
@@ -421,20 +414,11 @@ impl Lex<'_> {
                     self.base.hi[i] = self.base.hi[i].min(b);
                 }
             } else {
-                self.counts.push(Count {
-                    level: t.clone(),
-                    strict: false,
-                    max: carry,
-                    members: active.clone(),
-                });
+                let count = self.count(&t, false, carry, &active);
+                self.counts.push(count);
             }
             // Step 2: as few as possible at t or above.
-            let at_or_above = Count {
-                level: t.clone(),
-                strict: true,
-                max: active.len(),
-                members: active.clone(),
-            };
+            let at_or_above = self.count(&t, true, active.len(), &active);
             let fewest = match self.query(&[], &[at_or_above], &milp::Goal::FewestOutside(0))? {
                 Some(x) => x,
                 None => {
@@ -454,12 +438,7 @@ impl Lex<'_> {
                 break;
             }
             // Step 3: is each of them held at t in every solution?
-            let limit = Count {
-                level: t.clone(),
-                strict: true,
-                max: k,
-                members: active.clone(),
-            };
+            let limit = self.count(&t, true, k, &active);
             // Whether some of them can go below t is one question, not one per curve: a
             // point with at least one of `free` below t and at most `k` at t or above. Most
             // levels hold all of theirs, and one proof of that replaces `k` of them.
@@ -475,11 +454,9 @@ impl Lex<'_> {
                     &milp::Goal::Feasible,
                 )?,
                 _ => {
-                    let one_below = Count {
-                        level: t.clone(),
-                        strict: true,
+                    let one_below = CountLimit {
+                        members: free.clone(),
                         max: free.len() - 1,
-                        members: free.iter().map(|f| f.0).collect(),
                     };
                     self.query(&[], &[limit.clone(), one_below], &milp::Goal::Feasible)?
                 }
@@ -500,7 +477,7 @@ impl Lex<'_> {
                     }
                     // The rest can no longer reach any earlier level: drop them from counts.
                     for count in &mut self.counts {
-                        count.members.retain(|m| !rest.contains(m));
+                        count.members.retain(|m| !rest.contains(&m.0));
                     }
                     self.counts.retain(|c| c.members.len() > c.max);
                     active = rest;

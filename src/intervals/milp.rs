@@ -99,6 +99,11 @@ pub fn solve(
 ) -> Result<Option<Vec<i64>>, Failure> {
     let capped_base = capped(base, boxes);
     if matches!(goal, Goal::Feasible) && boxes.is_empty() && counts.is_empty() {
+        match relaxation(backend, base, deadline)? {
+            Relaxation::Infeasible => return Ok(None),
+            Relaxation::Scaled(point) => return Ok(Some(point)),
+            Relaxation::Unused => {}
+        }
         if let Some(capped) = &capped_base {
             if let Some(point) = solve_once(backend, capped, boxes, counts, goal, deadline)? {
                 return Ok(Some(point));
@@ -115,6 +120,127 @@ pub fn solve(
         }
         _ => solve_once(backend, base, boxes, counts, goal, deadline),
     }
+}
+
+/// What the linear relaxation of a feasibility query says, before branch and bound.
+pub(crate) enum Relaxation {
+    /// No real point: no integer point either.
+    Infeasible,
+    /// An integer point, checked against every row and bound.
+    Scaled(Vec<i64>),
+    /// Neither: ask the MILP.
+    Unused,
+}
+
+/// Largest denominator [`small_fraction`] reads off the relaxation's vertex.
+const RELAXATION_DENOMINATOR: i64 = 64;
+
+/// The linear relaxation of `base` (least sum of values), read as exact fractions and scaled
+/// by the least common denominator, or twice it, to a whole-number point. Most surface rows
+/// are cones: equalities with constant 0, `≤` with constant ≤ 0, `≥` with constant ≥ 0,
+/// `even` with an even constant, curves with no upper bound. There a real point scaled up by
+/// an even whole number meets every row, `even` included, and branch and bound (which can
+/// take a second on 86 curves with such rows, a trial of the explanation's deletion filter)
+/// is not needed. Anywhere else the scaled point fails the exact check below and the MILP is
+/// asked as before; nothing is claimed from floating point except infeasibility, which the
+/// MILP's own first relaxation would report the same way.
+pub(crate) fn relaxation(
+    backend: Backend,
+    base: &Base,
+    deadline: Option<Instant>,
+) -> Result<Relaxation, Failure> {
+    if base.lo.is_empty() {
+        return Ok(Relaxation::Unused);
+    }
+    let Some((lo, hi)) = boxed_bounds(base, &[]) else {
+        return Ok(Relaxation::Infeasible);
+    };
+    let mut formulation = Formulation::relaxed(&lo, &hi);
+    if !formulation.add_rows(&base.rows, &lo, &hi) {
+        return Ok(Relaxation::Infeasible);
+    }
+    let objective: Expression = formulation.x.iter().copied().sum();
+    let seconds = match deadline {
+        Some(d) => {
+            let left = d.saturating_duration_since(Instant::now()).as_secs_f64();
+            if left <= 0.0 {
+                return Err(Failure::TimeLimit);
+            }
+            Some(left)
+        }
+        None => None,
+    };
+    let values = match formulation.solve(backend, objective, seconds)? {
+        Ok(values) => values,
+        Err(ResolutionError::Infeasible) => return Ok(Relaxation::Infeasible),
+        Err(_) => return Ok(Relaxation::Unused),
+    };
+    let mut fractions = Vec::with_capacity(values.len());
+    let mut denominator: i64 = 1;
+    for &v in &values {
+        let Some((n, d)) = small_fraction(v) else {
+            return Ok(Relaxation::Unused);
+        };
+        denominator = lcm(denominator, d);
+        if denominator > RELAXATION_DENOMINATOR * RELAXATION_DENOMINATOR {
+            return Ok(Relaxation::Unused);
+        }
+        fractions.push((n, d));
+    }
+    for scale in [denominator, 2 * denominator] {
+        let point: Option<Vec<i64>> = fractions
+            .iter()
+            .map(|&(n, d)| n.checked_mul(scale / d).filter(|x| x.abs() < VALUE_CAP))
+            .collect();
+        if let Some(point) = point.filter(|p| meets(base, p)) {
+            return Ok(Relaxation::Scaled(point));
+        }
+    }
+    Ok(Relaxation::Unused)
+}
+
+/// `v` as `n / d` with `d` at most [`RELAXATION_DENOMINATOR`], if it is one within 1e-7.
+fn small_fraction(v: f64) -> Option<(i64, i64)> {
+    if !v.is_finite() || v.abs() >= VALUE_CAP as f64 {
+        return None;
+    }
+    (1..=RELAXATION_DENOMINATOR).find_map(|d| {
+        let n = (v * d as f64).round();
+        ((v - n / d as f64).abs() < 1e-7).then_some((n as i64, d))
+    })
+}
+
+fn lcm(a: i64, b: i64) -> i64 {
+    let gcd = |mut x: i64, mut y: i64| {
+        while y != 0 {
+            (x, y) = (y, x % y);
+        }
+        x
+    };
+    a / gcd(a, b) * b
+}
+
+/// Whether `x` meets every bound and row of `base`, in integers.
+fn meets(base: &Base, x: &[i64]) -> bool {
+    let bounded = x
+        .iter()
+        .zip(base.lo.iter().zip(&base.hi))
+        .all(|(v, (l, h))| l <= v && v <= h);
+    bounded
+        && base.rows.iter().all(|row| {
+            let sum: i128 = row
+                .terms
+                .iter()
+                .map(|&(c, v)| c as i128 * x[v] as i128)
+                .sum();
+            let k = row.constant as i128;
+            match row.relation {
+                RowRelation::Eq => sum == k,
+                RowRelation::Le => sum <= k,
+                RowRelation::Ge => sum >= k,
+                RowRelation::Even => (sum - k).rem_euclid(2) == 0,
+            }
+        })
 }
 
 /// How long a query with unbounded variables may run when the caller set no deadline (see
@@ -218,26 +344,46 @@ fn boxed_bounds(base: &Base, boxes: &[(usize, i64, i64)]) -> Option<(Vec<i64>, V
     (!empty).then_some((lo, hi))
 }
 
+/// `v`, an integer variable when `integer`.
+fn whole(v: good_lp::VariableDefinition, integer: bool) -> good_lp::VariableDefinition {
+    if integer {
+        v.integer()
+    } else {
+        v
+    }
+}
+
 /// The query as good_lp builds it: one integer variable per problem variable (`x`), the
 /// helper variables added on the way, and the constraints.
 struct Formulation {
     vars: ProblemVariables,
     x: Vec<good_lp::Variable>,
     constraints: Vec<good_lp::Constraint>,
+    /// False for the linear relaxation: every variable, parity halves included, real.
+    integer: bool,
 }
 
 impl Formulation {
     fn new(lo: &[i64], hi: &[i64]) -> Formulation {
+        Formulation::with(lo, hi, true)
+    }
+
+    fn relaxed(lo: &[i64], hi: &[i64]) -> Formulation {
+        Formulation::with(lo, hi, false)
+    }
+
+    fn with(lo: &[i64], hi: &[i64], integer: bool) -> Formulation {
         let mut vars = ProblemVariables::new();
         let x = lo
             .iter()
             .zip(hi)
-            .map(|(&l, &h)| vars.add(variable().integer().min(l as f64).max(h as f64)))
+            .map(|(&l, &h)| vars.add(whole(variable().min(l as f64).max(h as f64), integer)))
             .collect();
         Formulation {
             vars,
             x,
             constraints: Vec::new(),
+            integer,
         }
     }
 
@@ -267,7 +413,7 @@ impl Formulation {
                     }
                     let half = self
                         .vars
-                        .add(variable().integer().min(half_lo).max(half_hi));
+                        .add(whole(variable().min(half_lo).max(half_hi), self.integer));
                     e.add_mul(-2.0, half);
                     e.eq(k)
                 }
@@ -360,6 +506,7 @@ impl Formulation {
             vars,
             x,
             constraints,
+            ..
         } = self;
         let unsolved = vars.minimise(objective);
         match backend {

@@ -17,7 +17,7 @@
 //!   certificate of the kinds above was found.
 //!
 //! The subset comes from deletion filtering: each item in turn is dropped if the rest stay
-//! infeasible, asked of the exact MILP feasibility query ([`super::dispatch::feasible_point`]). A
+//! infeasible (runs of items at once where they can all go, with the same result), asked of the exact MILP feasibility query ([`super::dispatch::feasible_point`]). A
 //! dropped lower bound becomes [`RELAXED_LOWER`], a dropped upper bound moves up by [`RELAXED_MARGIN`]. Certificates are found in exact
 //! rational arithmetic (the null space of the subset's coefficients; Gaussian elimination mod
 //! small primes) and every one is re-checked in integers by [`verify`] before anyone prints it.
@@ -106,15 +106,29 @@ pub fn explain(
             return Ok(None);
         }
     }
+    // Deletion filtering in runs: dropping a run of items whose removal leaves the rest
+    // infeasible is what dropping them one at a time would do (each of those trials keeps a
+    // superset of this one's items, so it is infeasible too). A run that cannot go is halved
+    // down to the single item, which is then tested as before, so the items kept are exactly
+    // the one-at-a-time filter's, in fewer queries when most items are not in the core.
     let mut irreducible = true;
     let mut k = 0;
+    let mut run = 1;
     while k < items.len() {
+        let end = items.len().min(k + run);
         let mut trial = items.clone();
-        trial.remove(k);
+        trial.drain(k..end);
         let (p, b) = sub(&trial);
         match trial_feasible(&p, &b, settings) {
-            Ok(None) => items = trial,
-            Ok(Some(_)) => k += 1,
+            Ok(None) => {
+                items = trial;
+                run *= 2;
+            }
+            Ok(Some(_)) if end - k > 1 => run = (end - k) / 2,
+            Ok(Some(_)) => {
+                k += 1;
+                run = 1;
+            }
             Err(Failure::TimeLimit) => {
                 irreducible = false;
                 break;
