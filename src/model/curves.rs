@@ -437,7 +437,7 @@ pub fn build(
 ) -> Option<Geometry> {
     let g = build_shape(site, shape, start, end, diags)?;
     let finite = |v: Vec3| v.iter().all(|x| x.is_finite());
-    if g.length.is_finite() && finite(g.start_tangent) && finite(g.end_tangent) {
+    if g.length.is_finite() && finite(g.start_tangent()) && finite(g.end_tangent()) {
         return Some(g);
     }
     diags.push(too_large(site));

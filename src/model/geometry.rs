@@ -35,9 +35,10 @@ pub enum Shape {
     /// sized by its largest shape, and an inline arc made each of a large (mostly straight)
     /// model's curves 48 bytes longer.
     Arc(Box<ArcShape>),
-    /// A polyline through `points` (both ends included).
+    /// A polyline through `points` (both ends included). Boxed for the same reason as an
+    /// arc: a line's shape is then 16 bytes, not 24.
     Polyline {
-        points: Vec<Vec3>,
+        points: Box<Vec<Vec3>>,
     },
 }
 
@@ -57,9 +58,9 @@ pub struct Geometry {
     pub start: Vec3,
     pub end: Vec3,
     pub length: f64,
-    /// Unit tangents in the curve's own direction.
-    pub start_tangent: Vec3,
-    pub end_tangent: Vec3,
+    // The unit tangents are not stored: [`Geometry::start_tangent`] and
+    // [`Geometry::end_tangent`] compute them from the shape exactly as the constructors did
+    // (48 bytes less on every curve of the model).
 }
 
 /// Why a curve has no usable geometry.
@@ -125,6 +126,19 @@ pub fn rotate(p: Vec3, center: Vec3, axis: Vec3, angle: f64) -> Vec3 {
 pub fn distance(a: Vec3, b: Vec3) -> f64 {
     norm(sub(a, b))
 }
+/// `a` scaled by the inverse of its norm, unchecked (what [`normalize`] returns when it
+/// returns a vector).
+fn unit(a: Vec3) -> Vec3 {
+    scale(a, 1.0 / norm(a))
+}
+
+/// The unit tangent of `arc` at `point` on it, in its direction of turning: the radius at
+/// `point` turned a quarter about the axis, over its own length.
+fn arc_tangent(arc: &ArcShape, point: Vec3) -> Vec3 {
+    let u = sub(point, arc.center);
+    scale(cross(arc.axis, u), 1.0 / norm(u))
+}
+
 /// `a / |a|`, or `None` for a zero (or non-finite) vector.
 pub fn normalize(a: Vec3) -> Option<Vec3> {
     let n = norm(a);
@@ -304,14 +318,12 @@ impl Geometry {
         if !norm(d).is_finite() {
             return Err(GeometryError::TooLarge);
         }
-        let t = normalize(d).ok_or(GeometryError::ZeroLength)?;
+        normalize(d).ok_or(GeometryError::ZeroLength)?;
         Ok(Geometry {
             shape: Shape::Line,
             start,
             end,
             length: norm(d),
-            start_tangent: t,
-            end_tangent: t,
         })
     }
 
@@ -362,8 +374,6 @@ impl Geometry {
             start,
             end,
             length: radius * sweep,
-            start_tangent: scale(cross(axis, u), 1.0 / r1),
-            end_tangent: scale(cross(axis, v), 1.0 / r2),
         })
     }
 
@@ -387,7 +397,6 @@ impl Geometry {
             Some(Sense::Cw) => scale(n, -1.0),
             _ => n,
         };
-        let t = scale(cross(axis, u), 1.0 / r);
         Ok(Geometry {
             shape: Shape::Arc(Box::new(ArcShape {
                 center,
@@ -398,8 +407,6 @@ impl Geometry {
             start: point,
             end: point,
             length: r * TAU,
-            start_tangent: t,
-            end_tangent: t,
         })
     }
 
@@ -431,27 +438,46 @@ impl Geometry {
                 return Err(GeometryError::DoublesBack { index: i + 1 });
             }
         }
-        let start_tangent = dirs[0];
-        let end_tangent = dirs[dirs.len() - 1];
         Ok(Geometry {
             start: points[0],
             end: points[points.len() - 1],
-            shape: Shape::Polyline { points },
+            shape: Shape::Polyline {
+                points: Box::new(points),
+            },
             length,
-            start_tangent,
-            end_tangent,
         })
+    }
+
+    /// The unit tangent at the start, in the curve's own direction: computed as the
+    /// constructor computed it when it checked the shape, so always the same value.
+    pub fn start_tangent(&self) -> Vec3 {
+        match &self.shape {
+            Shape::Line => unit(sub(self.end, self.start)),
+            Shape::Arc(arc) => arc_tangent(arc, self.start),
+            Shape::Polyline { points } => unit(sub(points[1], points[0])),
+        }
+    }
+
+    /// The unit tangent at the end, in the curve's own direction (see
+    /// [`Geometry::start_tangent`]).
+    pub fn end_tangent(&self) -> Vec3 {
+        match &self.shape {
+            Shape::Line => unit(sub(self.end, self.start)),
+            Shape::Arc(arc) => arc_tangent(arc, self.end),
+            Shape::Polyline { points } => {
+                let n = points.len();
+                unit(sub(points[n - 1], points[n - 2]))
+            }
+        }
     }
 
     /// Start and end unit tangents in the walking direction.
     pub fn tangents(&self, reversed: bool) -> (Vec3, Vec3) {
+        let (start, end) = (self.start_tangent(), self.end_tangent());
         if reversed {
-            (
-                scale(self.end_tangent, -1.0),
-                scale(self.start_tangent, -1.0),
-            )
+            (scale(end, -1.0), scale(start, -1.0))
         } else {
-            (self.start_tangent, self.end_tangent)
+            (start, end)
         }
     }
 
@@ -610,8 +636,8 @@ mod tests {
     fn line_has_length_and_constant_tangent() {
         let g = Geometry::line([0.0, 0.0, 0.0], [3.0, 4.0, 0.0]).unwrap();
         assert_close(g.length, 5.0);
-        assert_vec_close(g.start_tangent, [0.6, 0.8, 0.0]);
-        assert_vec_close(g.end_tangent, [0.6, 0.8, 0.0]);
+        assert_vec_close(g.start_tangent(), [0.6, 0.8, 0.0]);
+        assert_vec_close(g.end_tangent(), [0.6, 0.8, 0.0]);
         assert_eq!(
             Geometry::line([1.0, 1.0, 0.0], [1.0, 1.0, 0.0]),
             Err(GeometryError::ZeroLength)
@@ -627,8 +653,8 @@ mod tests {
         // (1,0) → (0,1) about the origin: counter-clockwise about +z.
         let g = Geometry::arc([1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0; 3], None, None).unwrap();
         assert_close(g.length, PI / 2.0);
-        assert_vec_close(g.start_tangent, [0.0, 1.0, 0.0]);
-        assert_vec_close(g.end_tangent, [-1.0, 0.0, 0.0]);
+        assert_vec_close(g.start_tangent(), [0.0, 1.0, 0.0]);
+        assert_vec_close(g.end_tangent(), [-1.0, 0.0, 0.0]);
         assert_close(g.turning(Z, false), PI / 2.0);
         assert_close(g.turning(Z, true), -PI / 2.0);
         assert_close(g.turning([0.0, 0.0, -1.0], false), -PI / 2.0);
@@ -643,7 +669,7 @@ mod tests {
         .unwrap();
         assert_close(cw.length, 1.5 * PI);
         assert_close(cw.turning(Z, false), -1.5 * PI);
-        assert_vec_close(cw.start_tangent, [0.0, -1.0, 0.0]);
+        assert_vec_close(cw.start_tangent(), [0.0, -1.0, 0.0]);
     }
 
     #[test]
@@ -669,9 +695,9 @@ mod tests {
         let ccw = Geometry::arc(a, b, c, Some(Sense::Ccw), None).unwrap();
         assert_close(ccw.length, PI);
         // Counter-clockwise from (0,0) about (1,0) dips below the axis first.
-        assert_vec_close(ccw.start_tangent, [0.0, -1.0, 0.0]);
+        assert_vec_close(ccw.start_tangent(), [0.0, -1.0, 0.0]);
         let cw = Geometry::arc(a, b, c, Some(Sense::Cw), None).unwrap();
-        assert_vec_close(cw.start_tangent, [0.0, 1.0, 0.0]);
+        assert_vec_close(cw.start_tangent(), [0.0, 1.0, 0.0]);
     }
 
     #[test]
@@ -705,7 +731,7 @@ mod tests {
         let g = Geometry::arc(a, b, c, Some(Sense::Ccw), Some([0.0, -2.0, 0.0])).unwrap();
         // About −y, x turns towards +z.
         assert_close(g.length, PI / 2.0);
-        assert_vec_close(g.start_tangent, [0.0, 0.0, 1.0]);
+        assert_vec_close(g.start_tangent(), [0.0, 0.0, 1.0]);
         assert_eq!(
             Geometry::arc(a, b, c, None, Some([0.0, 0.0, 1.0])),
             Err(GeometryError::NormalNotPerpendicular)
@@ -729,8 +755,8 @@ mod tests {
     fn circle_is_closed_with_equal_end_tangents() {
         let g = Geometry::circle([2.0, 0.0, 0.0], [0.0; 3], None, None).unwrap();
         assert_close(g.length, 4.0 * PI);
-        assert_vec_close(g.start_tangent, [0.0, 1.0, 0.0]);
-        assert_eq!(g.start_tangent, g.end_tangent);
+        assert_vec_close(g.start_tangent(), [0.0, 1.0, 0.0]);
+        assert_eq!(g.start_tangent(), g.end_tangent());
         assert_close(g.turning(Z, false), TAU);
         let cw = Geometry::circle([2.0, 0.0, 0.0], [0.0; 3], Some(Sense::Cw), None).unwrap();
         assert_close(cw.turning(Z, false), -TAU);
@@ -750,8 +776,8 @@ mod tests {
         ];
         let g = Geometry::polyline(pts).unwrap();
         assert_close(g.length, 3.0);
-        assert_vec_close(g.start_tangent, [1.0, 0.0, 0.0]);
-        assert_vec_close(g.end_tangent, [1.0, 0.0, 0.0]);
+        assert_vec_close(g.start_tangent(), [1.0, 0.0, 0.0]);
+        assert_vec_close(g.end_tangent(), [1.0, 0.0, 0.0]);
         // Left then right: no net turning.
         assert_close(g.turning(Z, false), 0.0);
         let g = Geometry::polyline(vec![[0.0; 3], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0]]).unwrap();
