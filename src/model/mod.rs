@@ -84,7 +84,7 @@ impl Firmness {
 }
 
 /// Where the attributes of a curve were written, for explanations.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub struct AttrSpans {
     pub hard: Option<Span>,
     pub soft: Option<Span>,
@@ -94,20 +94,44 @@ pub struct AttrSpans {
     pub max: Option<Span>,
     /// The number of `hard N` (what setting another count replaces).
     pub hard_value: Option<Span>,
-    /// Each attribute as deleting it removes it: from the end of the token before it, so
-    /// deleting `even` from `curve c a -> b even` removes ` even`. See [`AttrSpans::removal`].
-    /// A boxed slice: written once, and 8 bytes shorter than a `Vec` on every curve.
-    pub removals: Box<[Span]>,
+    /// Where deleting `even`, `min` and `max` (in that order) starts: at the end of the token
+    /// before the attribute, so deleting `even` from `curve c a -> b even` removes ` even`;
+    /// [`AttrSpans::NO_REMOVAL`] when not known. See [`AttrSpans::removal`]. Three offsets
+    /// inline, not a list of every attribute's removal span: only these three are ever
+    /// deleted, and the list was an allocation of its own on every curve.
+    pub removal_starts: [u32; 3],
+}
+
+impl Default for AttrSpans {
+    fn default() -> Self {
+        AttrSpans {
+            hard: None,
+            soft: None,
+            size: None,
+            even: None,
+            min: None,
+            max: None,
+            hard_value: None,
+            removal_starts: [AttrSpans::NO_REMOVAL; 3],
+        }
+    }
 }
 
 impl AttrSpans {
-    /// What deleting the attribute written at `attr` removes (the attribute with the blanks
-    /// before it; `attr` itself when unknown).
+    /// A removal start that is not known (no span starts there: see [`Span`]).
+    pub const NO_REMOVAL: u32 = u32::MAX;
+
+    /// What deleting the attribute written at `attr` (the `even`, `min` or `max` of this
+    /// curve) removes: the attribute with the blanks before it; `attr` itself when unknown.
     pub fn removal(&self, attr: Span) -> Span {
-        self.removals
-            .iter()
-            .copied()
-            .find(|r| r.end() == attr.end() && r.start() <= attr.start())
+        [self.even, self.min, self.max]
+            .into_iter()
+            .zip(self.removal_starts)
+            .find_map(|(kept, start)| {
+                let start = (start != AttrSpans::NO_REMOVAL).then_some(start as usize)?;
+                (kept?.end() == attr.end() && start <= attr.start())
+                    .then(|| Span::new(start, attr.end()))
+            })
             .unwrap_or(attr)
     }
 }

@@ -67,23 +67,30 @@ fn line_removals(model: &mut Model, ast: &Ast, source: &Source) {
     }
 }
 
-/// Each attribute of a curve declaration with the blanks before it: from the end of the token
-/// before it (the previous attribute, the shape, the `to` vertex or the name).
-fn attribute_removals(c: &CurveDecl) -> Box<[Span]> {
+/// Where deleting the `even`, `min` and `max` kept in `spans` starts (see
+/// [`AttrSpans::removal_starts`](crate::model::AttrSpans::removal_starts)): each attribute of
+/// the declaration is removed with the blanks before it, from the end of the token before it
+/// (the previous attribute, the shape, the `to` vertex or the name).
+fn attribute_removal_starts(c: &CurveDecl, spans: &crate::model::AttrSpans) -> [u32; 3] {
     let mut before = match (c.shape.span(), &c.ends) {
         (Some(shape), Some(_)) => shape.end(),
         (_, ends) => ends
             .as_ref()
             .map_or(c.name.span.end(), |(_, to)| to.span.end()),
     };
-    c.attrs
-        .iter()
-        .map(|a| {
-            let r = Span::new(before.min(a.span.start()), a.span.end());
-            before = a.span.end();
-            r
-        })
-        .collect()
+    let mut starts = [crate::model::AttrSpans::NO_REMOVAL; 3];
+    for a in &c.attrs {
+        let (start, end) = (before.min(a.span.start()), a.span.end());
+        for (slot, kept) in starts.iter_mut().zip([spans.even, spans.min, spans.max]) {
+            let ends_there = kept.is_some_and(|k| k.end() == end && start <= k.start());
+            if *slot == crate::model::AttrSpans::NO_REMOVAL && ends_there {
+                // A span's start fits in a `u32` below `NO_REMOVAL`.
+                *slot = Span::new(start, end).start() as u32;
+            }
+        }
+        before = a.span.end();
+    }
+    starts
 }
 
 struct Resolver<'a> {
@@ -580,7 +587,7 @@ impl<'a> Resolver<'a> {
                 min: attrs.min,
                 max: attrs.max,
                 attrs: crate::model::AttrSpans {
-                    removals: attribute_removals(c),
+                    removal_starts: attribute_removal_starts(c, &attrs.spans),
                     ..attrs.spans
                 },
                 generated: false,
