@@ -32,7 +32,7 @@ pub fn grid(r: usize, seed: u64) -> Problem {
         let id = p.variables.len();
         let goal = 2.0 + (rng.next() % 80) as f64 / 10.0;
         p.add_variable(Variable {
-            name: compact_str::format_compact!("c{id}"),
+            name: meshc::name::Name::from(format!("c{id}")),
             kind: VarKind::Curve(CurveId(id)),
             lower: Bound {
                 value: 1,

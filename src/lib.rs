@@ -29,6 +29,7 @@ pub mod limits;
 #[cfg(feature = "lsp")]
 pub mod lsp;
 pub mod model;
+pub mod name;
 mod pipeline;
 pub mod solution;
 pub mod source;

@@ -341,7 +341,7 @@ fn node_map_rows(
             };
             let index = earlier + along_curve;
             problem.add_variable(Variable {
-                name: compact_str::format_compact!("{name}[{index}]"),
+                name: crate::name::Name::from(format!("{name}[{index}]")),
                 kind: VarKind::Piece { curve, index },
                 lower: Bound {
                     value: 1,

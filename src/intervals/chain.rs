@@ -216,7 +216,7 @@ mod tests {
     fn var(p: &mut Problem, lo: i64, hi: Option<i64>, goal: Option<f64>) -> VarId {
         let id = p.variables.len();
         p.add_variable(Variable {
-            name: compact_str::format_compact!("v{id}"),
+            name: crate::name::Name::from(format!("v{id}")),
             kind: VarKind::Curve(CurveId(id)),
             lower: Bound {
                 value: lo,

@@ -8,9 +8,9 @@
 
 use crate::corners::{Corners, Layout, LayoutKind};
 use crate::model::{CurveId, Model, Surface};
+use crate::name::Name;
 use crate::source::Span;
 use crate::syntax::ast::Relation;
-use compact_str::CompactString;
 
 /// A broken rule.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -45,23 +45,18 @@ enum What {
     Named {
         before: &'static str,
         kind: &'static str,
-        name: CompactString,
+        name: Name,
         after: &'static str,
     },
     Text(String),
 }
 
 impl What {
-    fn curve(name: &CompactString) -> What {
+    fn curve(name: &Name) -> What {
         What::named("", "curve", name, "")
     }
 
-    fn named(
-        before: &'static str,
-        kind: &'static str,
-        name: &CompactString,
-        after: &'static str,
-    ) -> What {
+    fn named(before: &'static str, kind: &'static str, name: &Name, after: &'static str) -> What {
         What::Named {
             before,
             kind,

@@ -134,7 +134,7 @@ impl Goal {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Variable {
     /// The curve's name (pieces: `name[k]`), for messages and exports.
-    pub name: compact_str::CompactString,
+    pub name: crate::name::Name,
     pub kind: VarKind,
     pub lower: Bound,
     pub upper: Option<Bound>,

@@ -137,10 +137,10 @@ impl Builder {
             .map(|(k, &curve)| {
                 let span = self.span();
                 self.model.vertices.push(Vertex {
-                    name: compact_str::format_compact!(
+                    name: crate::name::Name::from(format!(
                         "{surface}_{}{k}",
                         if kind == LoopKind::Hole { "h" } else { "" }
-                    ),
+                    )),
                     name_span: span,
                     span,
                     position: [k as f64, 0.0, 0.0],

@@ -5,9 +5,9 @@
 //! per kind, decided by where the name is written). Definition, references, rename, completion
 //! and document symbols are all answered from it.
 
+use crate::name::Name;
 use crate::source::Span;
 use crate::syntax::ast::{Ident, Statement, SurfaceItem};
-use compact_str::CompactString;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum NameKind {
@@ -34,7 +34,7 @@ pub struct Occurrence {
     pub kind: NameKind,
     /// Inline up to 24 bytes, as in the syntax tree: the index of a large file is rebuilt on
     /// every change, without an allocation per name.
-    pub name: CompactString,
+    pub name: Name,
     /// The name alone (no `-` of a reversed curve).
     pub span: Span,
     pub declaration: bool,

@@ -16,9 +16,9 @@ pub mod shell;
 mod tests;
 mod topology;
 
+use crate::name::Name;
 use crate::source::Span;
 use crate::syntax::ast::{Relation, Scheme};
-use compact_str::CompactString;
 
 pub use resolve::resolve;
 
@@ -56,7 +56,7 @@ pub struct Model {
 
 #[derive(Debug, Clone)]
 pub struct Vertex {
-    pub name: CompactString,
+    pub name: Name,
     pub name_span: Span,
     pub span: Span,
     /// 2D vertices have z = 0.
@@ -138,7 +138,7 @@ impl AttrSpans {
 
 #[derive(Debug, Clone)]
 pub struct Curve {
-    pub name: CompactString,
+    pub name: Name,
     pub name_span: Span,
     pub span: Span,
     /// `(from, to)`; `None` for a curve without geometry.
@@ -209,7 +209,7 @@ pub struct Pin {
 
 #[derive(Debug, Clone)]
 pub struct Surface {
-    pub name: CompactString,
+    pub name: Name,
     pub name_span: Span,
     pub span: Span,
     /// As written, or from `default scheme`, or `auto`.
@@ -240,7 +240,7 @@ impl Surface {
 
 #[derive(Debug, Clone)]
 pub struct Volume {
-    pub name: CompactString,
+    pub name: Name,
     pub name_span: Span,
     pub span: Span,
     /// Span of `hexable`, if given.

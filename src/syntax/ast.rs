@@ -5,8 +5,8 @@
 //! point at it. No name is resolved and no value is range-checked here, beyond what parsing a
 //! number needs: the model stage does that and reports it.
 
+use crate::name::Name;
 use crate::source::Span;
-use compact_str::CompactString;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Ast {
@@ -16,8 +16,8 @@ pub struct Ast {
 /// A name as written, with its span.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Ident {
-    /// Inline up to 24 bytes: names in generated files cost no allocation.
-    pub name: CompactString,
+    /// Inline up to 14 bytes: names in generated files cost no allocation.
+    pub name: Name,
     pub span: Span,
 }
 
@@ -26,7 +26,7 @@ pub struct Ident {
 pub struct Number {
     pub value: f64,
     /// The literal as written, for messages (`1.5e-3`).
-    pub text: CompactString,
+    pub text: Name,
     pub span: Span,
 }
 

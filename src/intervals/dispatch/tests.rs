@@ -19,7 +19,7 @@ pub(crate) fn origin() -> Origin {
 pub(crate) fn var(p: &mut Problem, lo: i64, hi: i64, goal: Option<&str>) -> VarId {
     let id = p.variables.len();
     p.add_variable(Variable {
-        name: compact_str::format_compact!("v{id}"),
+        name: crate::name::Name::from(format!("v{id}")),
         kind: VarKind::Curve(CurveId(id)),
         lower: Bound {
             value: lo,

@@ -313,7 +313,7 @@ fn random_problem(rng: &mut Rng) -> Problem {
             Cause::Min { curve }
         };
         p.add_variable(Variable {
-            name: compact_str::format_compact!("x{i}"),
+            name: crate::name::Name::from(format!("x{i}")),
             kind: VarKind::Curve(curve),
             lower: Bound {
                 value: lo,
