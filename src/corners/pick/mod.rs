@@ -226,12 +226,11 @@ pub fn pick(model: &Model, options: &CornerOptions) -> (Option<Corners>, Vec<Dia
     if layouts.iter().any(Option::is_none) || diagnostics.iter().any(Diagnostic::is_error) {
         return (None, diagnostics);
     }
-    (
-        Some(Corners {
-            layouts: layouts.into_iter().flatten().collect(),
-        }),
-        diagnostics,
-    )
+    // Allocated at its size: collecting a `flatten` grows the list by doubling (it cannot
+    // tell how many are `Some`), up to 4 MB too long at 100,000 curves.
+    let mut picked = Vec::with_capacity(layouts.len());
+    picked.extend(layouts.into_iter().flatten());
+    (Some(Corners { layouts: picked }), diagnostics)
 }
 
 /// [`pick`] surface by surface: the layout of every surface that has one (`None` where the
