@@ -87,12 +87,49 @@ impl Cause {
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Origin {
     pub cause: Cause,
-    pub spans: Vec<Span>,
+    pub spans: OriginSpans,
 }
 
 impl Origin {
     pub fn new(cause: Cause, spans: Vec<Span>) -> Self {
-        Origin { cause, spans }
+        Origin {
+            cause,
+            spans: spans.into(),
+        }
+    }
+}
+
+/// The spans of an [`Origin`], read as a slice: a single span is kept in place (every curve's
+/// bound has one: a list of its own was an allocation per variable, 3 MB at 100,000 curves),
+/// more in one boxed slice. The same size as a `Vec`.
+#[derive(Clone, PartialEq, Eq)]
+pub enum OriginSpans {
+    One(Span),
+    Many(Box<[Span]>),
+}
+
+impl From<Vec<Span>> for OriginSpans {
+    fn from(spans: Vec<Span>) -> Self {
+        match spans[..] {
+            [one] => OriginSpans::One(one),
+            _ => OriginSpans::Many(spans.into_boxed_slice()),
+        }
+    }
+}
+
+impl std::ops::Deref for OriginSpans {
+    type Target = [Span];
+    fn deref(&self) -> &[Span] {
+        match self {
+            OriginSpans::One(one) => std::slice::from_ref(one),
+            OriginSpans::Many(spans) => spans,
+        }
+    }
+}
+
+impl std::fmt::Debug for OriginSpans {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        <[Span] as std::fmt::Debug>::fmt(self, f)
     }
 }
 
