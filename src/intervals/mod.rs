@@ -848,7 +848,7 @@ pub fn assign_answering(
             bound: approx.map(|a| a.1),
         })
         .collect();
-    conclude(
+    let (answer, before_check) = conclude(
         model,
         corners,
         options,
@@ -859,7 +859,50 @@ pub fn assign_answering(
         summaries,
         diagnostics,
         observer,
-    )
+    );
+    // The checker reads only the model and the corners: the problem (about 45 MB at 100,000
+    // curves: variables, rows, their origins) goes first, so that it is not alive beside the
+    // checker's own tables at the stage's end, where `check`'s peak was.
+    drop(blocks);
+    drop(problem);
+    checked(model, corners, answer, before_check, observer)
+}
+
+/// `answer` once the independent checker agrees with its assignment; if it does not, no
+/// assignment, with the first `before_check` diagnostics (those that came before the check)
+/// and an internal error for each rule the assignment breaks.
+fn checked(
+    model: &Model,
+    corners: &Corners,
+    answer: Answer,
+    before_check: usize,
+    observer: &Observer,
+) -> Answer {
+    let Some(assignment) = &answer.assignment else {
+        return answer;
+    };
+    observer.step(Step::Check);
+    let violations = check::check(model, corners, &assignment.intervals);
+    if violations.is_empty() {
+        return answer;
+    }
+    let mut diagnostics = answer.diagnostics;
+    diagnostics.truncate(before_check);
+    for v in violations {
+        diagnostics.push(
+            Diagnostic::at(
+                Code::E0901,
+                format!(
+                    "internal error: the assignment breaks a rule: {}",
+                    v.message
+                ),
+                v.span,
+                "rule broken here",
+            )
+            .with_help("this is a bug in meshc: please report it with this input file"),
+        );
+    }
+    Answer::none(diagnostics)
 }
 
 /// No assignment because rows without variables left fail (`0 = 3`, a `constrain` whose
@@ -957,7 +1000,8 @@ pub fn threads() -> usize {
 
 #[allow(clippy::too_many_arguments)] // the stage's pieces, passed through once
 /// Turn what the worker found into the stage's answer: diagnostics for failure, infeasible
-/// blocks or a deadline with nothing found; otherwise the assignment, once the checker agrees.
+/// blocks or a deadline with nothing found; otherwise the assignment, still to be checked
+/// ([`checked`]), and how many of the diagnostics came before the check.
 fn conclude(
     model: &Model,
     corners: &Corners,
@@ -969,7 +1013,7 @@ fn conclude(
     mut summaries: Vec<BlockSummary>,
     mut diagnostics: Vec<Diagnostic>,
     observer: &Observer,
-) -> Answer {
+) -> (Answer, usize) {
     if let Some(message) = outcome.failure {
         diagnostics.push(
             Diagnostic::new(
@@ -979,11 +1023,11 @@ fn conclude(
             )
             .with_help("this is a bug in meshc: please report it with this input file"),
         );
-        return Answer::none(diagnostics);
+        return (Answer::none(diagnostics), 0);
     }
     if let Some(b) = outcome.undecided {
         diagnostics.push(undecided_group(model, problem, &blocks[b]));
-        return Answer::none(diagnostics);
+        return (Answer::none(diagnostics), 0);
     }
     if !outcome.infeasible.is_empty() {
         let mut infeasible = outcome.infeasible.clone();
@@ -1026,16 +1070,17 @@ fn conclude(
         }
         infeasible_surfaces.sort_unstable();
         infeasible_surfaces.dedup();
-        return Answer {
+        let answer = Answer {
             assignment: None,
             diagnostics,
             infeasible_surfaces,
         };
+        return (answer, 0);
     }
     if outcome.best.iter().any(Option::is_none) {
         let seconds = options.time_limit.map_or(0.0, |t| t.as_secs_f64());
         diagnostics.push(time_limit_ran_out(seconds));
-        return Answer::none(diagnostics);
+        return (Answer::none(diagnostics), 0);
     }
     let mut values: Vec<i64> = problem.variables.iter().map(|v| v.lower.value).collect();
     for (block, best) in blocks.iter().zip(&outcome.best) {
@@ -1049,25 +1094,7 @@ fn conclude(
             intervals[c.0] = value;
         }
     }
-    observer.step(Step::Check);
-    let violations = check::check(model, corners, &intervals);
-    if !violations.is_empty() {
-        for v in violations {
-            diagnostics.push(
-                Diagnostic::at(
-                    Code::E0901,
-                    format!(
-                        "internal error: the assignment breaks a rule: {}",
-                        v.message
-                    ),
-                    v.span,
-                    "rule broken here",
-                )
-                .with_help("this is a bug in meshc: please report it with this input file"),
-            );
-        }
-        return Answer::none(diagnostics);
-    }
+    let before_check = diagnostics.len();
     let status = if outcome.finished {
         Status::Solved
     } else {
@@ -1098,7 +1125,7 @@ fn conclude(
         lower_bound: Some(lower_bound),
         blocks: summaries,
     };
-    Answer {
+    let answer = Answer {
         assignment: Some(Assignment {
             status,
             objective: options.objective,
@@ -1109,7 +1136,8 @@ fn conclude(
         }),
         diagnostics,
         infeasible_surfaces: Vec::new(),
-    }
+    };
+    (answer, before_check)
 }
 
 /// The rows among an explanation's items. Its bounds add no surface: a bound is in a reason

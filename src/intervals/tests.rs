@@ -689,7 +689,7 @@ fn a_deadline_after_a_feasible_point_keeps_it_with_a_warning() {
             })
             .collect::<Vec<_>>()
     };
-    let (a, diags) = conclude(
+    let (answer, before_check) = conclude(
         &model,
         &corners,
         &opts,
@@ -700,8 +700,9 @@ fn a_deadline_after_a_feasible_point_keeps_it_with_a_warning() {
         general(),
         Vec::new(),
         &Observer::default(),
-    )
-    .into_pair();
+    );
+    let (a, diags) =
+        checked(&model, &corners, answer, before_check, &Observer::default()).into_pair();
     let a = a.expect("the feasible point is kept");
     assert_eq!(a.status, Status::TimeLimit);
     // Not proven: the bound is what each curve could reach alone (every goal is reachable: 0).
@@ -717,7 +718,7 @@ fn a_deadline_after_a_feasible_point_keeps_it_with_a_warning() {
     // A point that breaks a rule never gets out, deadline or not: internal error, exit 101.
     let mut broken = feasible_not_optimal(6);
     broken.best[0].as_mut().unwrap()[0] = 7;
-    let (a, diags) = conclude(
+    let (answer, before_check) = conclude(
         &model,
         &corners,
         &opts,
@@ -728,8 +729,9 @@ fn a_deadline_after_a_feasible_point_keeps_it_with_a_warning() {
         general(),
         Vec::new(),
         &Observer::default(),
-    )
-    .into_pair();
+    );
+    let (a, diags) =
+        checked(&model, &corners, answer, before_check, &Observer::default()).into_pair();
     assert!(a.is_none());
     assert_eq!(diags[0].code, Code::E0901);
     assert_eq!(crate::diagnostic::exit_code(&diags), 101);
