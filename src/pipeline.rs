@@ -191,6 +191,10 @@ fn give_back_freed_memory() {
     }
 }
 
+/// The most malloc arenas the CLI lets glibc keep (see [`fix_allocator_thresholds`]).
+#[cfg(all(target_os = "linux", target_env = "gnu"))]
+const ARENAS: std::os::raw::c_int = 2;
+
 /// Keep glibc's threshold for serving an allocation with its own `mmap` at its default
 /// (128 KiB) for the whole run, called once at start-up by the CLI.
 ///
@@ -201,6 +205,14 @@ fn give_back_freed_memory() {
 /// buffers mapped, so freeing one hands its pages back at once (measured on the 100k-curve
 /// grid: `meshc check` 187 MB peak RSS against 165 MB). `mallopt` has been in glibc since
 /// its first releases; elsewhere nothing is done.
+///
+/// And at most two arenas ([`ARENAS`]): glibc gives a new thread an arena of its own (up to 8
+/// per core), and the interval stage's threads (the stage's own, the direct methods' workers,
+/// the search's worker) then allocate beside the freed but still resident pages of the
+/// parser's and corner picking's arenas instead of reusing them (measured on the 100k-curve
+/// grid: `meshc check` 150–151 MiB peak RSS against 136–137 with two arenas, the same with one;
+/// 1M curves: the same either way; no slower on 2 cores, and each thread's cache serves most
+/// small allocations without the arena's lock).
 pub fn fix_allocator_thresholds() {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
     {
@@ -211,10 +223,12 @@ pub fn fix_allocator_thresholds() {
             ) -> std::os::raw::c_int;
         }
         const M_MMAP_THRESHOLD: std::os::raw::c_int = -3;
+        const M_ARENA_MAX: std::os::raw::c_int = -8;
         // SAFETY: `mallopt` only sets a tunable of glibc's allocator; a refused value leaves
         // the default in place.
         unsafe {
             mallopt(M_MMAP_THRESHOLD, 128 * 1024);
+            mallopt(M_ARENA_MAX, ARENAS);
         }
     }
 }
