@@ -19,6 +19,7 @@ use std::path::{Path, PathBuf};
 const STAGES: &[(&str, u32)] = &[
     ("source", 0),
     ("limits", 0),
+    ("name", 0),
     ("codes", 1),
     ("diagnostic", 2),
     ("syntax", 3),
