@@ -34,6 +34,11 @@ pub struct Options {
     pub intervals: intervals::IntervalOptions,
     /// Told what the interval stage is doing (the CLI's progress bar); nobody by default.
     pub observer: intervals::Observer,
+    /// The caller has no use for the model once a stage has run out of time (`check`, which
+    /// only prints): a worker abandoned at the deadline still holds the model, and taking it
+    /// back would copy all of it (about 260 MB at 1,000,000 curves, a quarter of the peak).
+    /// Then [`Compiled::model`] is `None` after a stage stopped at the deadline.
+    pub drop_model_past_deadline: bool,
 }
 
 /// What a run produced: each stage's output if it got that far, and all diagnostics, sorted.
@@ -127,7 +132,7 @@ pub fn compile_unless(
             let picked = within(deadline, move || {
                 corners::pick(&worker_model, &corner_options)
             });
-            out.model = Some(sole(model));
+            out.model = taken_back(model, picked.is_none(), options);
             picked
         }
         None => {
@@ -329,7 +334,7 @@ pub fn assign_intervals(
         }
     };
     // The worker dropped its handle on the model if it finished; else it is abandoned with it.
-    out.model = Some(sole(model));
+    out.model = taken_back(model, result.is_none(), &options);
     if let Some(picked) = picked {
         out.corners = Some(sole(picked));
     }
@@ -350,6 +355,17 @@ pub fn assign_intervals(
             out.assignment = None;
             early
         }
+    }
+}
+
+/// The model back from a stage's worker: copied if the worker was abandoned at the deadline
+/// still holding it, unless the caller has no use for it then
+/// ([`Options::drop_model_past_deadline`]).
+fn taken_back(model: Arc<model::Model>, ran_out: bool, options: &Options) -> Option<model::Model> {
+    if ran_out && options.drop_model_past_deadline {
+        Arc::try_unwrap(model).ok()
+    } else {
+        Some(sole(model))
     }
 }
 

@@ -59,6 +59,9 @@ pub(super) fn budget_warnings(
 pub fn check(args: &CheckArgs) -> ExitCode {
     let mut options = Options {
         intervals: args.assign.options(),
+        // Only diagnostics are printed: a stage that runs out of time need not hand back
+        // (copy) the model its abandoned worker holds.
+        drop_model_past_deadline: true,
         ..args.common.options()
     };
     let budget = options.intervals.time_limit.unwrap_or(CHECK_TIME_BUDGET);
