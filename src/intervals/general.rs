@@ -234,19 +234,7 @@ impl Lex<'_> {
             }
         }
         for (r, row) in self.base.rows.iter().enumerate() {
-            let lhs: i128 = row
-                .terms
-                .iter()
-                .map(|&(c, v)| c as i128 * x[v] as i128)
-                .sum();
-            let k = row.constant as i128;
-            let ok = match row.relation {
-                super::problem::RowRelation::Eq => lhs == k,
-                super::problem::RowRelation::Le => lhs <= k,
-                super::problem::RowRelation::Ge => lhs >= k,
-                super::problem::RowRelation::Even => (lhs - k).rem_euclid(2) == 0,
-            };
-            if !ok {
+            if !row.holds(x) {
                 return Some(format!("row {r}"));
             }
         }

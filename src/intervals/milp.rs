@@ -22,6 +22,24 @@ pub struct LocalRow {
     pub constant: i64,
 }
 
+impl LocalRow {
+    /// Whether the values `x` (indexed by local variable) meet this row, in integers.
+    pub fn holds(&self, x: &[i64]) -> bool {
+        let sum: i128 = self
+            .terms
+            .iter()
+            .map(|&(c, v)| c as i128 * x[v] as i128)
+            .sum();
+        let k = self.constant as i128;
+        match self.relation {
+            RowRelation::Eq => sum == k,
+            RowRelation::Le => sum <= k,
+            RowRelation::Ge => sum >= k,
+            RowRelation::Even => (sum - k).rem_euclid(2) == 0,
+        }
+    }
+}
+
 /// At most `max` of `members` lie outside their range `[lo, hi]`.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct CountLimit {
@@ -160,16 +178,7 @@ pub(crate) fn relaxation(
         return Ok(Relaxation::Infeasible);
     }
     let objective: Expression = formulation.x.iter().copied().sum();
-    let seconds = match deadline {
-        Some(d) => {
-            let left = d.saturating_duration_since(Instant::now()).as_secs_f64();
-            if left <= 0.0 {
-                return Err(Failure::TimeLimit);
-            }
-            Some(left)
-        }
-        None => None,
-    };
+    let seconds = seconds_left(deadline)?;
     let values = match formulation.solve(backend, objective, seconds)? {
         Ok(values) => values,
         Err(ResolutionError::Infeasible) => return Ok(Relaxation::Infeasible),
@@ -226,21 +235,17 @@ fn meets(base: &Base, x: &[i64]) -> bool {
         .iter()
         .zip(base.lo.iter().zip(&base.hi))
         .all(|(v, (l, h))| l <= v && v <= h);
-    bounded
-        && base.rows.iter().all(|row| {
-            let sum: i128 = row
-                .terms
-                .iter()
-                .map(|&(c, v)| c as i128 * x[v] as i128)
-                .sum();
-            let k = row.constant as i128;
-            match row.relation {
-                RowRelation::Eq => sum == k,
-                RowRelation::Le => sum <= k,
-                RowRelation::Ge => sum >= k,
-                RowRelation::Even => (sum - k).rem_euclid(2) == 0,
-            }
-        })
+    bounded && base.rows.iter().all(|row| row.holds(x))
+}
+
+/// The seconds left until `deadline` (`None`: no deadline), or the time limit if none is.
+fn seconds_left(deadline: Option<Instant>) -> Result<Option<f64>, Failure> {
+    let Some(d) = deadline else { return Ok(None) };
+    let left = d.saturating_duration_since(Instant::now()).as_secs_f64();
+    if left <= 0.0 {
+        return Err(Failure::TimeLimit);
+    }
+    Ok(Some(left))
 }
 
 /// How long a query with unbounded variables may run when the caller set no deadline (see
@@ -302,16 +307,7 @@ fn solve_once(
         return Ok(None);
     };
     let objective = formulation.objective(goal, &indicator_sets);
-    let seconds = match deadline {
-        Some(d) => {
-            let left = d.saturating_duration_since(Instant::now()).as_secs_f64();
-            if left <= 0.0 {
-                return Err(Failure::TimeLimit);
-            }
-            Some(left)
-        }
-        None => None,
-    };
+    let seconds = seconds_left(deadline)?;
     match formulation.solve(backend, objective, seconds)? {
         Ok(values) => Ok(Some(values.iter().map(|v| v.round() as i64).collect())),
         Err(ResolutionError::Infeasible) => Ok(None),
