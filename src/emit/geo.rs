@@ -49,7 +49,7 @@
 
 use crate::corners::{Corners, Layout, LayoutKind};
 use crate::intervals::Assignment;
-use crate::model::geometry::{add, distance, rotate, scale, ArcShape, Shape, Vec3};
+use crate::model::geometry::{add, distance, rotate, scale, Shape, Vec3};
 use crate::model::{CurveId, Model, Surface};
 use crate::solution::preview::{one_disk_for_gmsh, triangle_split, TriangleSplit};
 use crate::solution::submap::{
@@ -309,15 +309,10 @@ fn write_curves(
                     pieces.push((t, k1 - k0));
                 }
                 Shape::Arc(arc) => {
-                    let ArcShape {
-                        center,
-                        axis,
-                        sweep,
-                        ..
-                    } = &**arc;
+                    let (center, axis, sweep) = (arc.center, arc.axis, arc.sweep);
                     write_arc(
                         geo,
-                        (g.start, *center, *axis),
+                        (g.start, center, axis),
                         (sweep * f0, sweep * f1),
                         k1 - k0,
                         (start, end),

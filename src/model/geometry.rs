@@ -290,13 +290,8 @@ impl Geometry {
         match &self.shape {
             Shape::Line => add(self.start, scale(sub(self.end, self.start), fraction)),
             Shape::Arc(arc) => {
-                let ArcShape {
-                    center,
-                    axis,
-                    sweep,
-                    ..
-                } = &**arc;
-                rotate(self.start, *center, *axis, sweep * fraction)
+                let (center, axis, sweep) = (arc.center, arc.axis, arc.sweep);
+                rotate(self.start, center, axis, sweep * fraction)
             }
             Shape::Polyline { points } => {
                 let mut left = self.length * fraction;
@@ -512,15 +507,9 @@ impl Geometry {
                 }
             }
             Shape::Arc(arc) => {
-                let ArcShape {
-                    center,
-                    axis,
-                    sweep,
-                    ..
-                } = &**arc;
-
+                let (center, axis, sweep) = (arc.center, arc.axis, arc.sweep);
                 let n = ((sweep / TAU) * SAMPLES_PER_TURN).ceil().max(2.0) as usize;
-                let at = |k: usize| self.arc_point(*center, *axis, sweep * k as f64 / n as f64);
+                let at = |k: usize| self.arc_point(center, axis, sweep * k as f64 / n as f64);
                 if reversed {
                     f(self.end);
                     (1..n).rev().for_each(|k| f(at(k)));
@@ -539,22 +528,16 @@ impl Geometry {
             Shape::Line => {}
             Shape::Polyline { points } => points.iter().for_each(|p| bounds.include(*p)),
             Shape::Arc(arc) => {
-                let ArcShape {
-                    center,
-                    axis,
-                    sweep,
-                    ..
-                } = &**arc;
-
-                let u = sub(self.start, *center);
-                let w = cross(*axis, u);
+                let (center, axis, sweep) = (arc.center, arc.axis, arc.sweep);
+                let u = sub(self.start, center);
+                let w = cross(axis, u);
                 for i in 0..3 {
                     // d/dt (u_i cos t + w_i sin t) = 0 at t = atan2(w_i, u_i) and t + π.
                     let t0 = w[i].atan2(u[i]);
                     for t in [t0, t0 + PI] {
                         let t = t.rem_euclid(TAU);
-                        if t <= *sweep {
-                            bounds.include(self.arc_point(*center, *axis, t));
+                        if t <= sweep {
+                            bounds.include(self.arc_point(center, axis, t));
                         }
                     }
                 }
@@ -578,22 +561,16 @@ impl Geometry {
                 dirs.windows(2).map(|w| signed_angle(w[0], w[1], n)).sum()
             }
             Shape::Arc(arc) => {
-                let ArcShape {
-                    center,
-                    axis,
-                    sweep,
-                    ..
-                } = &**arc;
-
-                let k = dot(*axis, n);
+                let (center, axis, sweep) = (arc.center, arc.axis, arc.sweep);
+                let k = dot(axis, n);
                 if k.abs() >= 1.0 - 1e-12 {
                     k.signum() * sweep
                 } else {
                     // A tilted arc: sum the turns of its projected tangent at fine steps.
                     let steps = ((sweep / TAU) * 4.0 * SAMPLES_PER_TURN).ceil().max(8.0) as usize;
                     let tangent = |t: f64| {
-                        let p = sub(self.arc_point(*center, *axis, t), *center);
-                        project(cross(*axis, p), n)
+                        let p = sub(self.arc_point(center, axis, t), center);
+                        project(cross(axis, p), n)
                     };
                     (0..steps)
                         .map(|i| {
