@@ -30,13 +30,7 @@ impl LocalRow {
             .iter()
             .map(|&(c, v)| c as i128 * x[v] as i128)
             .sum();
-        let k = self.constant as i128;
-        match self.relation {
-            RowRelation::Eq => sum == k,
-            RowRelation::Le => sum <= k,
-            RowRelation::Ge => sum >= k,
-            RowRelation::Even => (sum - k).rem_euclid(2) == 0,
-        }
+        self.relation.admits(sum, self.constant)
     }
 }
 

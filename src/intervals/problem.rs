@@ -213,6 +213,17 @@ pub enum RowRelation {
 }
 
 impl RowRelation {
+    /// Whether a row's left-hand side `lhs` stands in this relation to its `constant`.
+    pub fn admits(self, lhs: i128, constant: i64) -> bool {
+        let k = constant as i128;
+        match self {
+            RowRelation::Eq => lhs == k,
+            RowRelation::Le => lhs <= k,
+            RowRelation::Ge => lhs >= k,
+            RowRelation::Even => (lhs - k).rem_euclid(2) == 0,
+        }
+    }
+
     pub fn symbol(self) -> &'static str {
         match self {
             RowRelation::Eq => "=",
@@ -271,13 +282,7 @@ impl Row {
             .iter()
             .map(|&(c, v)| c as i128 * value(v) as i128)
             .sum();
-        let k = self.constant as i128;
-        match self.relation {
-            RowRelation::Eq => lhs == k,
-            RowRelation::Le => lhs <= k,
-            RowRelation::Ge => lhs >= k,
-            RowRelation::Even => (lhs - k).rem_euclid(2) == 0,
-        }
+        self.relation.admits(lhs, self.constant)
     }
 }
 
