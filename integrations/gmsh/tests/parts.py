@@ -232,14 +232,24 @@ PARTS = {
 
 def build(name, path):
     """Write part `name` to `path` (STEP). Opens and closes its own gmsh session."""
-    global occ
+
+    def make(kernel):
+        global occ
+        occ = kernel
+        PARTS[name]()
+
+    write_built(path, make, name)
+
+
+def write_built(path, make, name="part"):
+    """Write the model `make(occ)` builds to `path` (STEP, BREP: by its extension), in a gmsh
+    session of its own."""
     gmsh.initialize(readConfigFiles=False)
     try:
         gmsh.option.setNumber("General.Terminal", 0)
         gmsh.model.add(name)
-        occ = gmsh.model.occ
-        PARTS[name]()
-        occ.synchronize()
+        make(gmsh.model.occ)
+        gmsh.model.occ.synchronize()
         # OpenCASCADE's STEP writer prints its statistics on file descriptor 1.
         sys.stdout.flush()
         saved = os.dup(1)

@@ -74,17 +74,6 @@ def octant(occ):
     occ.addSphere(0, 0, 0, 1, angle1=0, angle2=math.pi / 2, angle3=math.pi / 2)
 
 
-def write(build, path):
-    gmsh.initialize(readConfigFiles=False)
-    try:
-        gmsh.option.setNumber("General.Terminal", 0)
-        build(gmsh.model.occ)
-        gmsh.model.occ.synchronize()
-        gmsh.write(path)
-    finally:
-        gmsh.finalize()
-
-
 def face_types(path):
     gmsh.initialize(readConfigFiles=False)
     try:
@@ -110,7 +99,7 @@ class CurvedPatches(unittest.TestCase):
         """The part through the bridge; its faces' gmsh types (as read) and the result."""
         path = self.out(f"{name}.brep" if build else f"{name}.step")
         if build:
-            write(build, path)
+            parts.write_built(path, build)
         else:
             parts.build(name, path)
         start = time.perf_counter()

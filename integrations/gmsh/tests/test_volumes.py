@@ -33,18 +33,6 @@ H = 0.5
 """`--size`: every curve's goal is its length / H, which the boxes below honour exactly."""
 
 
-def write_part(path, build):
-    gmsh.initialize(readConfigFiles=False)
-    try:
-        gmsh.option.setNumber("General.Terminal", 0)
-        gmsh.model.add("part")
-        build(gmsh.model.occ)
-        gmsh.model.occ.synchronize()
-        gmsh.write(path)
-    finally:
-        gmsh.finalize()
-
-
 def box(occ):
     occ.addBox(0, 0, 0, 4, 3, 2)
 
@@ -132,7 +120,7 @@ class Volumes(unittest.TestCase):
 
     def part(self, name, build):
         path = self.out(f"{name}.brep")
-        write_part(path, build)
+        parts.write_built(path, build)
         return path
 
     def cli(self, *args):
