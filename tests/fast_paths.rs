@@ -588,13 +588,9 @@ fn every_family_agrees_with_the_general_path() {
         unproven.len(),
         unproven.join("\n")
     );
-    // Issue 23 asks for none; until the matching of Bi-MDF settles the cycles that step a curve
-    // twice, at most 1% may stay unproven (measured: see BENCHMARKS.md).
-    assert!(
-        unproven.len() * 100 <= models.max(100),
-        "{} unproven",
-        unproven.len()
-    );
+    // Issue 23 asks for none: a block of these sizes that the cycles do not prove is proven
+    // within two steps of its point (`intervals::proximity`).
+    assert!(unproven.is_empty(), "{} unproven", unproven.len());
     assert!(
         failures.is_empty(),
         "{} of {models} models failed:\n{}",

@@ -1636,6 +1636,57 @@ fn polish(
     false
 }
 
+/// The box of [`super::proximity`] around `x` (values in block order, a point of the block):
+/// per block variable the least and largest value it takes at any point whose curves are
+/// within `reach` of `x`'s in the graph's formulation, clamped to its bounds. A curve and any
+/// edge of the graph get `x ± reach`. A piece that [`Pieces`] makes loose follows from its
+/// curve ([`Pieces::fill`], the tie-break's choice), so it gets the range of its fills over
+/// its curve's counts within reach. `None` when the block is not of the class.
+pub(crate) fn proximity_box(
+    problem: &Problem,
+    block: &Block,
+    objective: ObjectiveKind,
+    x: &[i64],
+    reach: i64,
+) -> Option<Vec<(i64, i64)>> {
+    let g = graph(problem, block, objective)?;
+    let mut boxes: Vec<(i64, i64)> = (0..g.real)
+        .map(|k| {
+            let (lo, hi) = (g.lo[k], g.hi[k]);
+            (
+                lo.max(x[k].saturating_sub(reach)),
+                hi.min(x[k].saturating_add(reach)),
+            )
+        })
+        .collect();
+    for pieces in &g.pieces {
+        let c = pieces.curve;
+        let members: Vec<usize> = pieces
+            .rows
+            .iter()
+            .flat_map(|(a, b)| a.iter().chain(b).map(|p| p.0))
+            .collect();
+        let mut range: Option<Vec<(i64, i64)>> = None;
+        let least = 2 * pieces.min_half();
+        for v in x[c].saturating_sub(reach)..=x[c].saturating_add(reach) {
+            if v < least || v % 2 != 0 || !g.within(c, v) {
+                continue;
+            }
+            let mut y = x.to_vec();
+            y[c] = v;
+            pieces.fill(&mut y);
+            let r = range.get_or_insert_with(|| members.iter().map(|&k| (y[k], y[k])).collect());
+            for (slot, &k) in r.iter_mut().zip(&members) {
+                *slot = (slot.0.min(y[k]), slot.1.max(y[k]));
+            }
+        }
+        for (&k, &(a, b)) in members.iter().zip(range.iter().flatten()) {
+            boxes[k] = (a.max(g.lo[k]), b.min(g.hi[k]));
+        }
+    }
+    Some(boxes)
+}
+
 /// When the walks of step 2 prove the block infeasible: the rows of what the failed search
 /// reached, which have no common point with the bounds of their variables (the argument of
 /// [`Graph::feasible`] holds for them alone). Small, so an explanation can start from it.
@@ -1655,7 +1706,7 @@ pub(crate) fn infeasible_core(problem: &Problem, block: &Block) -> Option<Vec<us
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::intervals::dispatch::tests::{brute_force_point, random_var};
     use crate::intervals::problem::{Origin, Row, VarId};
@@ -1665,7 +1716,7 @@ mod tests {
     /// A random block of surface rows: maps (`a − b = 0`, coefficients ±1 at random), paved
     /// cells (parity, "at least 4", and for some a loop of at least 3) and triangles (parity and
     /// the three inequalities), each curve in one or two of them.
-    fn random_surfaces(rng: &mut Rng) -> Problem {
+    pub(crate) fn random_surfaces(rng: &mut Rng) -> Problem {
         const GOALS: [&str; 9] = ["1", "1.5", "2", "2.5", "3", "3.3", "4", "0.5", "5"];
         let mut p = Problem::default();
         let count = rng.range(2, 6) as usize;

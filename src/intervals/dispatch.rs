@@ -8,11 +8,11 @@
 //! [`feasible_point`] fall back on the general MILP method ([`general`]) for what the direct
 //! methods leave; `docs/solver.md` says which method takes which block and what each proves.
 
-use super::general::{self, Settings};
-use super::milp::Failure;
+use super::general::{self, Settings, EXACT_COMFORT};
+use super::milp::{Backend, Failure};
 use super::objective::{Level, ObjectiveKind};
 use super::problem::{Block, Problem};
-use super::{bidirected, chain, ideal, network, parity, relax, star};
+use super::{bidirected, chain, ideal, network, parity, proximity, relax, star};
 use std::time::Instant;
 
 /// Solve one block exactly. `report` is called with every strictly better solution found on
@@ -120,11 +120,42 @@ pub fn settle_until(
     objective: ObjectiveKind,
     deadline: Option<Instant>,
 ) -> Option<Settlement> {
+    settle_for(problem, block, objective, deadline, Want::Optimum)
+}
+
+/// What a caller of [`settle_for`] needs: the optimum, or any point (then a point not proven
+/// optimal is not taken further).
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Want {
+    Optimum,
+    AnyPoint,
+}
+
+fn settle_for(
+    problem: &Problem,
+    block: &Block,
+    objective: ObjectiveKind,
+    deadline: Option<Instant>,
+    want: Want,
+) -> Option<Settlement> {
     use Settlement::{Exact, Unproven};
     let budget = |limit| network::Budget { limit, deadline };
     let late = || deadline.is_some_and(|d| Instant::now() >= d);
+    // A point of a bidirected block not proven optimal: the optimum is within two steps of it
+    // ([`proximity`]), which the general path finds quickly on a block this small (on a larger
+    // one its MILP queries take seconds each, so the point keeps its bound there).
+    let near_optimum = |x: &[i64]| {
+        let small = want == Want::Optimum && problem.soft_curves(block) <= EXACT_COMFORT;
+        let settings = Settings {
+            objective,
+            backend: Backend::default(),
+            deadline,
+            general_only: false,
+        };
+        small.then(|| proximity::optimum_near(problem, block, x, settings))?
+    };
     // The relaxation's sub-blocks are settled the same way, under the same deadline.
-    let sub_blocks = |p: &Problem, b: &Block| match settle_until(p, b, objective, deadline)? {
+    let sub_blocks = |p: &Problem, b: &Block| match settle_for(p, b, objective, deadline, want)? {
         Exact(_, answer) => Some(answer),
         Unproven(..) => None,
     };
@@ -143,6 +174,9 @@ pub fn settle_until(
                     bidirected::solve_within(problem, block, objective, budget(network::WORK / 16))
                 {
                     return Some(Exact(Method::Bidirected, Some(y)));
+                }
+                if let Some(y) = near_optimum(&x) {
+                    return Some(Exact(Method::Parity, Some(y)));
                 }
                 let worst = s.worst_moved.unwrap_or_else(|| Level::best(objective));
                 Unproven(Method::Parity, x, worst)
@@ -171,6 +205,9 @@ pub fn settle_until(
             if late() {
                 return Some(Unproven(Method::Bidirected, x, Level::best(objective)));
             }
+            if let Some(y) = near_optimum(&x) {
+                return Some(Exact(Method::Bidirected, Some(y)));
+            }
             return Some(
                 match relax::optimum_or_bound(problem, block, objective, &sub_blocks) {
                     Some(Ok(y)) => Exact(Method::Relaxation, Some(y)),
@@ -181,8 +218,11 @@ pub fn settle_until(
         }
         Some(bidirected::Outcome::Unproven) | None => {}
     }
-    if late() {
-        return None; // the general path, under the same deadline, says what it finds
+    if late() || want == Want::AnyPoint {
+        // Past the deadline the general path, under the same deadline, says what it finds.
+        // For any point, one query of the general path costs less than the relaxation's
+        // optimum and its repair (most trials of an explanation are cones it answers at once).
+        return None;
     }
     relax::solve(problem, block, objective, &sub_blocks).map(|r| match r.exact {
         true => Exact(Method::Relaxation, Some(r.values)),
@@ -220,7 +260,7 @@ pub fn feasible_point(
 ) -> Result<Option<Vec<i64>>, Failure> {
     if !settings.general_only {
         // Any point will do here, proven optimal or not.
-        match settle(problem, block, settings.objective) {
+        match settle_for(problem, block, settings.objective, None, Want::AnyPoint) {
             Some(Settlement::Exact(_, answer)) => return Ok(answer),
             Some(Settlement::Unproven(_, x, _)) => return Ok(Some(x)),
             None => {}

@@ -34,6 +34,7 @@ mod network;
 pub mod objective;
 mod parity;
 pub mod problem;
+mod proximity;
 mod relax;
 mod star;
 #[cfg(test)]

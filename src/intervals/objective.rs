@@ -108,6 +108,17 @@ pub fn counts_within(
         }
         Level::Finite(v) => v,
     };
+    counts_within_small(kind, goal, v, strict)
+        .unwrap_or_else(|| counts_within_big(kind, goal, v, strict))
+}
+
+/// [`counts_within`] for a finite level, in big numbers (whatever the fractions' size).
+fn counts_within_big(
+    kind: ObjectiveKind,
+    goal: &BigRational,
+    v: &BigRational,
+    strict: bool,
+) -> Option<(i64, i64)> {
     // The real interval [a, b] where the deviation is ≤ v; the integer range is [⌈a⌉, ⌊b⌋],
     // or with `strict` the open (a, b): [⌊a⌋ + 1, ⌈b⌉ − 1].
     let (a, b) = match kind {
@@ -135,6 +146,49 @@ pub fn counts_within(
     };
     let (lo, hi) = (saturate(&lo), saturate(&hi));
     (lo <= hi).then_some((lo, hi))
+}
+
+/// [`counts_within`] for a finite level in machine integers, when the goal's and the level's
+/// fractions fit in `i64` (decimal goals and the deviations of counts from them do): the same
+/// interval ends as exact fractions `N / D` of `i128`, without a big-number division. `None`
+/// when a fraction does not fit or a product would overflow.
+fn counts_within_small(
+    kind: ObjectiveKind,
+    goal: &BigRational,
+    v: &BigRational,
+    strict: bool,
+) -> Option<Option<(i64, i64)>> {
+    let small = |r: &BigRational| Some((r.numer().to_i64()? as i128, r.denom().to_i64()? as i128));
+    let ((n, d), (p, q)) = (small(goal)?, small(v)?);
+    // Ends a = an / ad and b = bn / bd, denominators positive.
+    let ((an, ad), (bn, bd)) = match kind {
+        ObjectiveKind::Relative => {
+            if p < 0 || (strict && p == 0) {
+                return Some(None);
+            }
+            let den = d.checked_mul(q)?;
+            ((n.checked_mul(q - p)?, den), (n.checked_mul(q + p)?, den))
+        }
+        ObjectiveKind::Ratio => {
+            if p < q || (strict && p == q) {
+                return Some(None);
+            }
+            (
+                (n.checked_mul(q)?, d.checked_mul(p)?),
+                (n.checked_mul(p)?, d.checked_mul(q)?),
+            )
+        }
+    };
+    let floor = |num: i128, den: i128| num.div_euclid(den);
+    let ceil = |num: i128, den: i128| -(-num).div_euclid(den);
+    let (lo, hi) = if strict {
+        (floor(an, ad) + 1, ceil(bn, bd) - 1)
+    } else {
+        (ceil(an, ad), floor(bn, bd))
+    };
+    let clamp = |x: i128| x.clamp(i64::MIN as i128, i64::MAX as i128) as i64;
+    let (lo, hi) = (clamp(lo), clamp(hi));
+    Some((lo <= hi).then_some((lo, hi)))
 }
 
 fn saturate(n: &BigInt) -> i64 {
@@ -390,6 +444,10 @@ mod tests {
                 for level in &levels {
                     for strict in [false, true] {
                         let range = counts_within(kind, &g, level, strict);
+                        if let Level::Finite(v) = level {
+                            let big = counts_within_big(kind, &g, v, strict);
+                            assert_eq!(range, big, "{kind:?} g={goal} {level:?} {strict}");
+                        }
                         for x in 0..30 {
                             let d = deviation(kind, &g, x);
                             let inside = if strict { d < *level } else { d <= *level };
