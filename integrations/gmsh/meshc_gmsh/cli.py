@@ -70,8 +70,10 @@ class Result:
     output: str = ""
     # mapped surfaces whose mesh is not the grid meshc assigned: (tag, expected, got)
     mismatches: list = field(default_factory=list)
-    # the model's full cylinders and cones were split along their opposite ruling
-    split_seams: bool = False
+    # the model's full cylinders, cones and bands of revolution were split along the iso-line
+    # opposite their seam (the default; off with --keep-seams), and what that did (seams.Split)
+    split_seams: bool = True
+    seams: object = None
     # with --dim 3: the volumes set to be structured blocks (apply.Block), and why each other
     # volume is not (volume tag -> reason)
     blocks: list = field(default_factory=list)
@@ -131,18 +133,18 @@ def find_meshc(given):
     return None
 
 
-def open_model(path, split_seams=False):
-    """Read the model; with `split_seams`, cut its full cylinders and cones in two along the
-    ruling opposite their seam (`seams.py`). Returns notes on what was split."""
+def open_model(path, split_seams=True):
+    """Read the model; with `split_seams` (the default), cut its full cylinders, cones and
+    bands of revolution in two along the iso-line opposite their seam (`seams.py`). Returns
+    the `seams.Split`: notes on what was split, and why each face left with a seam was not."""
     gmsh.open(path)
     if path.lower().endswith(".msh"):
         # A mesh file has discrete entities: give them a parametrization so they can be
         # remeshed. Their existing 1D mesh is the sizing.
         gmsh.model.mesh.createGeometry()
     if not split_seams:
-        return []
-    degenerate = {c for c, n in converter.gmsh_goals().items() if n == 0}
-    return seams.split_seams(degenerate)
+        return seams.Split()
+    return seams.split_seams(lambda: {c for c, n in converter.gmsh_goals().items() if n == 0})
 
 
 NAME = re.compile(r"`(-?)([pcs])(\d+)`")
@@ -237,7 +239,7 @@ def write_atomically(path):
 
 
 def run(model, output=None, size=None, keep=False, compare=False, meshc=None, scheme="auto",
-        write_mesh=None, dim=2, time_limit=None, split_seams=False):
+        write_mesh=None, dim=2, time_limit=None, split_seams=True):
     """Convert, solve, apply, mesh; see the module documentation."""
     meshc = find_meshc(meshc)
     if meshc is None:
@@ -323,8 +325,8 @@ def _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, tim
         # A post-processing file (views only, like gmsh's tutorial t9): gmsh cannot even write
         # it back, so say what it is instead of failing on the way.
         return Result(2, errors=[f"{model} holds no geometry (no points, curves, surfaces or volumes): nothing to mesh"])
-    result = Result(0, output=output, split_seams=split_seams)
-    result.notes.extend(split)
+    result = Result(0, output=output, split_seams=split_seams, seams=split)
+    result.notes.extend(split.notes)
     with tempfile.TemporaryDirectory(prefix="meshc-gmsh.") as scratch:
         script = ""
         if model.lower().endswith(".geo"):
@@ -332,6 +334,12 @@ def _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, tim
                 script = f.read()
         conv = converter.convert(scratch, size=size, keep=keep, scheme=scheme, script=script)
         result.conversion = conv
+        for s, why in conv.skipped.items():
+            # A seamed face left to gmsh: why the split did not cut it, or that it was not asked.
+            if not split_seams and "is its seam" in why:
+                conv.skipped[s] = f"{why} (kept whole: --keep-seams)"
+            elif s in split.kept:
+                conv.skipped[s] = f"{why}; not split: {split.kept[s]}"
         result.mesh_text = conv.text
         mesh_path = write_mesh or os.path.join(scratch, "model.mesh")
         if not conv.surfaces:
@@ -652,6 +660,10 @@ def json_report(result, model):
         "errors": result.errors,
         "notes": result.notes,
         "split_seams": result.split_seams,
+        "seams": {
+            "split": (result.seams.faces if result.seams else []),
+            "not_split": [{"surface": s, "reason": why} for s, why in sorted((result.seams.kept if result.seams else {}).items())],
+        },
         "surfaces": [],
         "left_to_gmsh": [],
         "curves": [],
@@ -742,8 +754,12 @@ def main(argv=None):
     p.add_argument("--dim", type=int, default=2, choices=[2, 3], help="mesh dimension (default 2)")
     p.add_argument("--time-limit", type=float, help="meshc's interval time limit, seconds")
     p.add_argument("--report", metavar="FILE", help="also write the report as JSON (docs/gmsh.md)")
-    p.add_argument("--split-seams", action="store_true",
-                   help="cut full cylinders and cones in two along the ruling opposite their seam, so they can be mapped")
+    seam = p.add_mutually_exclusive_group()
+    seam.add_argument("--split-seams", dest="split_seams", action="store_true", default=True,
+                      help="cut full cylinders, cones and bands of revolution in two along the iso-line opposite "
+                           "their seam, so they can be mapped (the default)")
+    seam.add_argument("--keep-seams", dest="split_seams", action="store_false",
+                      help="do not split seamed faces: they are left to gmsh, as gmsh cannot map a face across its seam")
     args = p.parse_args(argv)
     result = run(args.model, args.output, args.size, args.keep, args.compare, args.meshc, args.scheme,
                  args.write_mesh, args.dim, args.time_limit, args.split_seams)

@@ -16,7 +16,8 @@ In: the gmsh model currently loaded (any kernel; after `gmsh.open`). Out: a `Con
 - Goals: gmsh's own 1D mesh (the model's sizes, fields and constraints) gives each curve's
   element count, written `soft N`; with `size`, `default size H` instead. With `keep`, a curve
   that already has a `Transfinite Curve` count is `hard` to it (nodes − 1).
-- A surface meshc cannot describe (a seam walked once each way, like a cylinder's; a closed
+- A surface meshc cannot describe (a seam walked once each way, like a cylinder's, when the
+  bridge did not split it first, `seams.py`; a closed
   curve too short to sample; a curve without end points; loops that do not close) is left out
   with the reason, naming the gmsh tags, and gmsh meshes it as the model says.
 - A closed curve (one end point: a circle, an ellipse, a closed spline) is a closed polyline.

@@ -1,7 +1,8 @@
 """Print the CAD corpus table of BENCHMARKS.md: `MESHC=... python corpus_table.py`.
 
-Every part of test_corpus.py (gmsh's STEP examples and the parts of parts.py), each with and
-without `--split-seams` where that splits something, through the bridge with `--compare`:
+Every part of test_corpus.py (gmsh's STEP examples and the parts of parts.py), each with the
+default flags (seamed faces split) and, where that splits something, again with `--keep-seams`,
+through the bridge with `--compare`:
 faces, faces converted, faces mapped by meshc and structured by gmsh's setTransfiniteAutomatic,
 the worst and mean minSJ over those faces, the worst and the mean minSJ over every converted
 face (paved ones included) for both, the faces whose map was given back to meshc for its minSJ
@@ -57,7 +58,7 @@ def row(name, path, out, split):
                          if conv.surfaces else float("nan"))
     mw, mm = stats(mapped)
     aw, am = stats(auto)
-    return [name + (" (split seams)" if split else ""), str(faces), str(len(conv.surfaces)),
+    return [name + ("" if split else " (keep seams)"), str(faces), str(len(conv.surfaces)),
             f"{len(mapped)} / {len(auto)}", f"{mw} / {aw}", f"{mm} / {am}",
             f"{every(m):.3f} / {every(a):.3f}", f"{mean(m):.3f} / {mean(a):.3f}", str(len(conv.curves)),
             given_back(r), f"{r.solve_seconds:.2f} s",
@@ -77,10 +78,10 @@ def main():
             models.append((name, path))
         for name, path in models:
             out = os.path.join(tmp, "out.msh")
-            print("| " + " | ".join(row(name, path, out, False)[0]) + " |", flush=True)
             cells, did_split = row(name, path, out, True)
+            print("| " + " | ".join(cells) + " |", flush=True)
             if did_split:
-                print("| " + " | ".join(cells) + " |", flush=True)
+                print("| " + " | ".join(row(name, path, out, False)[0]) + " |", flush=True)
 
 
 if __name__ == "__main__":

@@ -3,7 +3,7 @@
 `build(name, path)` writes part `name` as a STEP file; `PARTS` lists every name. Each part is
 what a machined or turned part is made of: cylinders with holes, fillets and chamfers, bosses,
 cones (with an apex: a degenerate edge), tori, spheres (poles and a seam), revolved profiles,
-a pipe, a stepped shaft, a flange with bolt holes, elliptic and spline extrusions, a filleted
+a pipe, a stepped shaft, a flange with bolt holes, a cross-drilled pipe, elliptic and spline extrusions, a filleted
 rim (a torus band), a countersunk hole, a slot, a spherical cut, and a plate of more than 200
 faces. Sizes are chosen so that gmsh's default 1D sizing gives a few elements
 per edge (small models: the corpus runs in CI against a debug meshc).
@@ -107,6 +107,14 @@ def _flange():
         a = 2 * math.pi * k / 6
         holes.append(occ.addCylinder(2.2 * math.cos(a), 2.2 * math.sin(a), -1, 0, 0, 3, 0.3))
     occ.cut([(3, disk)], [(3, h) for h in holes])
+
+
+def _cross_drilled_pipe():
+    # The pipe with a radial hole through both walls at half height, on the side opposite the
+    # cylinders' seams (where the seam split would cut first): each wall has a hole, and the
+    # hole's own wall is a cylinder between two closed saddle curves.
+    _pipe()
+    occ.cut([(3, 1)], [(3, occ.addCylinder(0, 0, 2, -2, 0, 0, 0.25))])
 
 
 def _elliptic_cylinder():
@@ -217,6 +225,7 @@ PARTS = {
     "pipe": _pipe,
     "stepped_shaft": _stepped_shaft,
     "flange": _flange,
+    "cross_drilled_pipe": _cross_drilled_pipe,
     "elliptic_cylinder": _elliptic_cylinder,
     "spline_extrusion": _spline_extrusion,
     "bracket": _bracket,

@@ -123,12 +123,34 @@ class Bridge(unittest.TestCase):
         self.assertEqual(self.scheme_of(result, 1), "triangle")
         self.assertEqual(self.scheme_of(result, 2), "map")
 
-    def test_3d_occ_model_maps_its_planar_faces_and_leaves_the_seam_face(self):
-        result = self.meshed(os.path.join(MODELS, "box_occ.geo"), compare=True)
+    def test_3d_occ_model_maps_its_planar_faces_and_leaves_the_seam_face_with_keep_seams(self):
+        result = self.meshed(os.path.join(MODELS, "box_occ.geo"), compare=True, split_seams=False)
         self.assertIn(", 1)", result.mesh_text)  # written in 3D
         self.assertEqual(len(result.conversion.skipped), 1)
-        self.assertRegex(list(result.conversion.skipped.values())[0], r"^gmsh curve \d+ is its seam \(walked once each way\)")
+        self.assertRegex(list(result.conversion.skipped.values())[0],
+                         r"^gmsh curve \d+ is its seam \(walked once each way\).* \(kept whole: --keep-seams\)$")
         self.assertGreaterEqual(len(result.mapped), 10)
+        holes = [s for s in result.conversion.surfaces if "hole" in result.conversion.items[s]]
+        self.assertEqual(len(holes), 2)
+
+    def test_3d_occ_model_maps_both_halves_of_its_seam_face_by_default(self):
+        # The hole's cylinder is split along the ruling opposite its seam: two half cylinders,
+        # each a map (its halves of the two circles and the two rulings), and the faces around
+        # the hole keep their hole (of two half circles now).
+        result = self.meshed(os.path.join(MODELS, "box_occ.geo"), compare=True)
+        self.assertEqual(result.conversion.skipped, {})
+        (split,) = result.seams.faces
+        self.assertEqual((split["type"], split["along"], len(split["halves"])), ("Cylinder", "ruling", 2))
+        mapped = {m.surface: m for m in result.mapped}
+        grids = []
+        for h in split["halves"]:
+            self.assertIn(h, mapped)
+            got = result.meshc.surfaces[h]
+            self.assertEqual(got.grid, tuple(sorted(mapped[h].grid)))
+            self.assertEqual(got.others, 0)
+            self.assertGreaterEqual(got.min_sj, 0.2)
+            grids.append(got.grid)
+        self.assertEqual(grids[0], grids[1])
         holes = [s for s in result.conversion.surfaces if "hole" in result.conversion.items[s]]
         self.assertEqual(len(holes), 2)
 

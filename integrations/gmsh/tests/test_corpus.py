@@ -57,6 +57,24 @@ def gmsh_step_files():
     return found
 
 
+def msh_elements(path, surfaces):
+    """Per surface in `surfaces`, its 2D elements in the `.msh` file at `path` by gmsh element
+    type: tag -> {type: count}."""
+    import gmsh
+
+    gmsh.initialize(readConfigFiles=False)
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.open(path)
+        out = {}
+        for s in surfaces:
+            types, tags, _ = gmsh.model.mesh.getElements(2, s)
+            out[s] = {int(t): len(e) for t, e in zip(types, tags) if len(e)}
+        return out
+    finally:
+        gmsh.finalize()
+
+
 class Corpus(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
@@ -85,7 +103,7 @@ class Corpus(unittest.TestCase):
         self.assertGreaterEqual(len(gmsh_step_files()), 3, "gmsh's STEP examples were not found")
         self.assertGreaterEqual(len(parts.PARTS), 15)
         for name, path in self.models.items():
-            for flags in ([], ["--split-seams"]):
+            for flags in ([], ["--keep-seams"]):
                 with self.subTest(part=name, flags=flags):
                     self.part(name, path, flags)
 
@@ -129,33 +147,129 @@ class Corpus(unittest.TestCase):
         sj = re.search(r"^minimum scaled Jacobian\s+(\S+)\s+(\S+)", done.stdout, re.M)
         auto = re.search(r"^mapped surfaces\s+\d+\s+(\d+)", done.stdout, re.M)
         self.rows.append([
-            name + (" (split seams)" if flags else ""), str(faces), str(converted), str(mapped), str(curves),
+            name + (" (keep seams)" if flags else ""), str(faces), str(converted), str(mapped), str(curves),
             "exit 0", sj.group(1) if sj else "-", sj.group(2) if sj else "-", auto.group(1) if auto else "-",
             f"{seconds:.1f} s",
         ])
 
-    def test_split_seams_maps_the_cylinders_of_a_pipe_a_shaft_and_a_flange(self):
-        # Without --split-seams each cylinder is left to gmsh for its seam; with it, each is
-        # two four-sided halves, and every half is mapped.
+    def test_cylinders_of_a_pipe_a_shaft_and_a_flange_are_mapped_by_default(self):
+        # With default flags every full cylinder between two circles is split along the ruling
+        # opposite its seam (gmsh cannot map a face across its seam: it sees the two circles
+        # as a hole) and both halves are mapped: from the --report JSON, each half the grid
+        # meshc assigned, quads only, i x j of them, minSJ at least 0.2; nothing left to gmsh.
+        # The pipe's bore and outside (2 cylinders), the shaft's three steps, the flange's rim,
+        # bore and six bolt holes (8).
         for name, cylinders in (("pipe", 2), ("stepped_shaft", 3), ("flange", 8)):
             with self.subTest(part=name):
-                plain = run(self.models[name], os.path.join(self.tmp.name, f"{name}-plain.msh"))
-                self.assertEqual(plain.exit_code, 0, plain.errors)
-                seams = [w for w in plain.conversion.skipped.values() if "is its seam" in w]
-                self.assertEqual(len(seams), cylinders)
-                result = run(self.models[name], os.path.join(self.tmp.name, f"{name}.msh"), split_seams=True,
-                             compare=True)
-                self.assertEqual(result.exit_code, 0, result.errors)
-                self.assertEqual(result.mismatches, [])
-                self.assertEqual(result.conversion.skipped, {})
-                self.assertEqual(sum("split in two along the ruling" in n for n in result.notes), cylinders)
-                halves = [s for s in result.conversion.surfaces
-                          if result.meshc.surfaces[s].structured and s in [m.surface for m in result.mapped]]
-                self.assertGreaterEqual(len(halves), 2 * cylinders)
-                for m in result.mapped:
-                    got = result.meshc.surfaces[m.surface]
-                    self.assertEqual(got.grid, tuple(sorted(m.grid)))
-                    self.assertGreater(got.min_sj, 0.2)
+                doc, out = self.report(name)
+                self.assertEqual(doc["exit_code"], 0, doc["errors"])
+                self.assertEqual(doc["mismatches"], [])
+                self.assertEqual(doc["left_to_gmsh"], [])
+                self.assertTrue(doc["split_seams"])
+                split = doc["seams"]["split"]
+                self.assertEqual([f["type"] for f in split], ["Cylinder"] * cylinders)
+                self.assertEqual(doc["seams"]["not_split"], [])
+                self.assertEqual(sum("split in two along the ruling opposite its seam: now gmsh surfaces" in n
+                                     for n in doc["notes"]), cylinders)
+                faces = {f["surface"]: f for f in doc["surfaces"]}
+                halves = [h for f in split for h in f["halves"]]
+                self.assertEqual(len(halves), 2 * cylinders)
+                self.assertEqual(len(set(halves)), len(halves))
+                for f in split:
+                    self.assertEqual(f["along"], "ruling")
+                    a, b = (faces[h] for h in f["halves"])
+                    # the two halves of one cylinder: the same grid (its circles' halves and
+                    # the seam and the ruling are opposite sides)
+                    self.assertEqual(a["assigned_grid"], b["assigned_grid"])
+                for h in halves:
+                    face = faces[h]
+                    self.assertEqual(face["scheme"], "map", face)
+                    self.assertTrue(face["mapped"] and face["structured"], face)
+                    self.assertEqual(face["grid"], face["assigned_grid"], face)
+                    i, j = face["grid"]
+                    self.assertEqual((face["quads"], face["other"]), (i * j, 0), face)
+                    self.assertEqual(face["nodes"], (i + 1) * (j + 1), face)
+                    self.assertGreaterEqual(face["min_sj"], MAPPED_MIN_SJ, face)
+                for c in doc["curves"]:
+                    self.assertEqual(c["edges"], c["intervals"], c)
+                # The written mesh: exactly those quads on each half (element type 3, 4-node
+                # quadrangle), nothing else.
+                quads = msh_elements(out, halves)
+                for h in halves:
+                    self.assertEqual(quads[h], {3: faces[h]["quads"]}, f"gmsh surface {h}")
+
+    def test_a_cylinder_with_a_hole_is_split_clear_of_it(self):
+        # The cross-drilled pipe: a radial hole through both walls on the side opposite the
+        # seams, where the cut would go first. Each wall is cut along the ruling 3/8 of the way
+        # round instead, clear of the hole: the half without the hole is mapped, the half with
+        # it converted (paved, quads only). The drilled hole's own wall, a cylinder between two
+        # closed saddle curves, is cut along its opposite ruling (its ends found where the
+        # iso-line leaves the trimmed face) and both its halves are mapped.
+        doc, _ = self.report("cross_drilled_pipe")
+        self.assertEqual(doc["exit_code"], 0, doc["errors"])
+        self.assertEqual(doc["mismatches"], [])
+        self.assertEqual(doc["left_to_gmsh"], [])
+        faces = {f["surface"]: f for f in doc["surfaces"]}
+        split = doc["seams"]["split"]
+        self.assertEqual(sorted(f["at"] for f in split), [0.375, 0.375, 0.5])
+        for f in split:
+            halves = [faces[h] for h in f["halves"]]
+            self.assertEqual(len(halves), 2)
+            mapped = [h for h in halves if h["mapped"]]
+            self.assertEqual(len(mapped), 1 if f["at"] == 0.375 else 2, halves)
+            for h in halves:
+                self.assertEqual(h["other"], 0, h)
+                self.assertGreater(h["min_sj"], 0, h)
+            for h in mapped:
+                i, j = h["grid"]
+                self.assertEqual(h["grid"], h["assigned_grid"], h)
+                self.assertEqual(h["quads"], i * j, h)
+                self.assertGreaterEqual(h["min_sj"], MAPPED_MIN_SJ, h)
+
+    def test_keep_seams_leaves_the_cylinders_to_gmsh_and_names_each_seam(self):
+        for name, cylinders in (("pipe", 2), ("stepped_shaft", 3), ("flange", 8)):
+            with self.subTest(part=name):
+                doc, _ = self.report(name, "--keep-seams")
+                self.assertEqual(doc["exit_code"], 0, doc["errors"])
+                self.assertFalse(doc["split_seams"])
+                self.assertEqual(doc["seams"], {"split": [], "not_split": []})
+                left = [f["reason"] for f in doc["left_to_gmsh"]]
+                self.assertEqual(len(left), cylinders)
+                for why in left:
+                    self.assertRegex(why, r"^gmsh curve \d+ is its seam \(walked once each way\).*"
+                                          r" \(kept whole: --keep-seams\)$")
+                self.assertFalse(any(f["mapped"] for f in doc["surfaces"] if f["surface"] in [1, 4]))
+        # The Python API: run(..., split_seams=False) is the same.
+        plain = run(self.models["pipe"], os.path.join(self.tmp.name, "pipe-plain.msh"), split_seams=False)
+        self.assertEqual(plain.exit_code, 0, plain.errors)
+        self.assertEqual(len([w for w in plain.conversion.skipped.values() if "is its seam" in w]), 2)
+
+    def test_a_seamed_face_that_cannot_be_split_says_why(self):
+        # A full torus has two seams and a sphere only its seam (and poles): one cut would
+        # not open either, so each is left to gmsh with the reason; the report lists it.
+        for name, why in (("torus", "it has 2 seams"), ("sphere", "its boundary is only its seam")):
+            with self.subTest(part=name):
+                doc, _ = self.report(name)
+                self.assertEqual(doc["exit_code"], 0, doc["errors"])
+                self.assertEqual(doc["seams"]["split"], [])
+                (kept,) = doc["seams"]["not_split"]
+                self.assertTrue(kept["reason"].startswith(why), kept)
+                (left,) = doc["left_to_gmsh"]
+                self.assertEqual(left["surface"], kept["surface"])
+                self.assertIn(f"; not split: {kept['reason']}", left["reason"])
+
+    def report(self, name, *flags):
+        """`meshc-gmsh PART --report FILE` with `flags`: the report's JSON and the mesh's path."""
+        out = os.path.join(self.tmp.name, f"{name}-default.msh")
+        path = os.path.join(self.tmp.name, f"{name}-default.json")
+        done = subprocess.run(
+            [sys.executable, "-m", "meshc_gmsh", self.models[name], "-o", out, "--report", path, *flags],
+            capture_output=True, text=True, cwd=os.path.dirname(HERE),
+        )
+        self.assertNotIn("Traceback", done.stderr)
+        self.assertNotIn("MISMATCH", done.stdout)
+        with open(path) as f:
+            return json.load(f), out
 
     def test_maps_below_minsj_on_the_real_face_are_given_back_to_meshc(self):
         # The thin bracket's two planar L faces and the curved bracket's inner L face (a
@@ -273,20 +387,31 @@ class Corpus(unittest.TestCase):
         self.assertEqual(result.mismatches, [])
         self.assertEqual(result.conversion.skipped, {})
         self.assertEqual(len(result.conversion.surfaces), 26)
-        # The cone's apex edge is dropped; its lateral face is left to gmsh for its seam, named.
-        result = run(self.models["cone"], os.path.join(self.tmp.name, "c.msh"))
+        # The cone's apex edge is dropped; kept whole (--keep-seams), its lateral face is left
+        # to gmsh for its seam, named.
+        result = run(self.models["cone"], os.path.join(self.tmp.name, "c.msh"), split_seams=False)
         self.assertEqual(result.exit_code, 0, result.errors)
         (why,) = result.conversion.skipped.values()
         m = re.match(r"^gmsh curve \d+ is its seam \(walked once each way\) \(after dropping degenerate gmsh curve (\d+)\)", why)
         self.assertIsNotNone(m, why)
         self.assertNotIn(f"curve c{m.group(1)} ", result.mesh_text, "no degenerate curve in the .mesh")
+        # Split (the default), both halves are converted, each with the apex as a vertex and
+        # no degenerate curve (the split renumbers them: gmsh's 1D mesh of the split model says
+        # which they are).
+        result = run(self.models["cone"], os.path.join(self.tmp.name, "c2.msh"))
+        self.assertEqual(result.exit_code, 0, result.errors)
+        self.assertEqual(result.conversion.skipped, {})
+        self.assertEqual(len(result.conversion.surfaces), 3)
+        self.assertEqual([f["type"] for f in result.seams.faces], ["Cone"])
+        self.assertEqual(sorted(result.seams.faces[0]["halves"]), sorted(result.conversion.surfaces)[:2])
+        self.assertEqual(result.mismatches, [])
 
     def test_closed_edges_are_closed_polylines(self):
         # The caps of a cylinder, an ellipse and a closed B-spline: each one closed curve with
-        # its shape, a loop by itself.
+        # its shape, a loop by itself (the seams kept: split, each cap is two half curves).
         for name in ("cylinder", "elliptic_cylinder", "spline_extrusion"):
             with self.subTest(part=name):
-                result = run(self.models[name], os.path.join(self.tmp.name, f"{name}.msh"))
+                result = run(self.models[name], os.path.join(self.tmp.name, f"{name}.msh"), split_seams=False)
                 self.assertEqual(result.exit_code, 0, result.errors)
                 closed = re.findall(r"^curve (c\d+) (p\d+) -> (p\d+) via ", result.mesh_text, re.M)
                 closed = [c for c, a, b in closed if a == b]

@@ -106,7 +106,7 @@ class CurvedPatches(unittest.TestCase):
         result = run(path, self.out(f"{name}.msh"), **options)
         seconds = time.perf_counter() - start
         # the faces' types as read (with split seams, of the faces as the bridge split them)
-        types = face_types(path) if not options.get("split_seams") else None
+        types = None if any("split in two" in n for n in result.notes) else face_types(path)
         print(f"{name}: {seconds:.2f} s", file=sys.stderr)
         return types, result
 

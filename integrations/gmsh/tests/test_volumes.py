@@ -61,7 +61,7 @@ def box_with_a_split_edge(occ):
 
 def block_and_holed_box(occ):
     # A block fused to a box with a hole through it: the block stays six-sided, the other
-    # volume has seven faces.
+    # volume has seven faces, eight with its hole's cylinder split in two (the default).
     a = occ.addBox(0, 0, 0, 2, 1, 1)
     b = occ.addBox(2, 0, 0, 2, 1, 1)
     hole = occ.addCylinder(3, 0.5, -1, 0, 0, 3, 0.3)
@@ -196,7 +196,7 @@ class Volumes(unittest.TestCase):
         self.assertEqual(done.returncode, 0, done.stdout + done.stderr)
         self.assertIn("2 volumes (1 structured blocks)", done.stdout)
         self.assertIn("volume 1: a structured block of ", done.stdout)
-        self.assertIn("volume 2 not structured, meshed by gmsh's 3D mesher: 7 faces, not a six-sided block",
+        self.assertIn("volume 2 not structured, meshed by gmsh's 3D mesher: 8 faces, not a six-sided block",
                       done.stdout)
         got, *_ = read_mesh(msh)
         self.assertEqual(got[1], {"Hexahedron 8": 4 * 2 * 2})
@@ -216,10 +216,10 @@ class Volumes(unittest.TestCase):
         return done
 
     def test_a_cylinder_is_not_claimed_structured_and_says_why(self):
-        self.not_blocks("cylinder", cylinder, "3 faces, not a six-sided block")
+        self.not_blocks("cylinder", cylinder, "4 faces, not a six-sided block")  # its wall split in two
 
     def test_a_box_with_a_hole_is_not_claimed_structured_and_says_why(self):
-        self.not_blocks("box_with_hole", box_with_hole, "7 faces, not a six-sided block")
+        self.not_blocks("box_with_hole", box_with_hole, "8 faces, not a six-sided block")
 
     def test_a_box_of_paved_faces_is_not_claimed_structured_and_names_the_faces(self):
         done = self.not_blocks("paved_box", box, "face 1 is paved; face 2 is paved", "--scheme", "pave")
