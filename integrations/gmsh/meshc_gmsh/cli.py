@@ -243,9 +243,10 @@ def run(model, output=None, size=None, keep=False, compare=False, meshc=None, sc
     """Convert, solve, apply, mesh; see the module documentation."""
     meshc = find_meshc(meshc)
     if meshc is None:
-        return Result(2, errors=["meshc not found: pass --meshc PATH, set MESHC, or put meshc on PATH"])
+        return Result(2, errors=["meshc not found: pass --meshc PATH, set MESHC, or put meshc on PATH"],
+                      split_seams=split_seams)
     if not os.path.exists(model):
-        return Result(2, errors=[f"cannot read {model}: no such file"])
+        return Result(2, errors=[f"cannot read {model}: no such file"], split_seams=split_seams)
     output = output or os.path.splitext(model)[0] + ".msh"
     gmsh.initialize(["meshc-gmsh"], readConfigFiles=False)
     try:
@@ -320,11 +321,12 @@ def _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, tim
     try:
         split = open_model(model, split_seams)
     except Exception as e:  # gmsh raises a bare Exception with its own message
-        return Result(2, errors=[f"gmsh cannot read {model}: {e}"])
+        return Result(2, errors=[f"gmsh cannot read {model}: {e}"], split_seams=split_seams)
     if not gmsh.model.getEntities():
         # A post-processing file (views only, like gmsh's tutorial t9): gmsh cannot even write
         # it back, so say what it is instead of failing on the way.
-        return Result(2, errors=[f"{model} holds no geometry (no points, curves, surfaces or volumes): nothing to mesh"])
+        return Result(2, errors=[f"{model} holds no geometry (no points, curves, surfaces or volumes): nothing to mesh"],
+                      split_seams=split_seams)
     result = Result(0, output=output, split_seams=split_seams, seams=split)
     result.notes.extend(split.notes)
     with tempfile.TemporaryDirectory(prefix="meshc-gmsh.") as scratch:
@@ -661,8 +663,9 @@ def json_report(result, model):
         "notes": result.notes,
         "split_seams": result.split_seams,
         "seams": {
-            "split": (result.seams.faces if result.seams else []),
-            "not_split": [{"surface": s, "reason": why} for s, why in sorted((result.seams.kept if result.seams else {}).items())],
+            "split": result.seams.faces if result.seams else [],
+            "not_split": [{"surface": s, "reason": why}
+                          for s, why in sorted(result.seams.kept.items() if result.seams else [])],
         },
         "surfaces": [],
         "left_to_gmsh": [],

@@ -24,9 +24,9 @@ model cut along meshc's cuts, each patch a face of its own with its four corners
   through them stays within 1e-6 of the model's size of the face (`on_face`), so the
   fragment splits the face along it. The nodes are among those points, so every cut ends
   exactly on the nodes of the cuts it meets. A periodic face is taken as it is: its (u, v)
-  are those of its own boundary (with `--split-seams` a full cylinder or cone is two faces,
-  each without a seam inside it); a path that leaves the face's parameter domain is a
-  fallback, as below.
+  are those of its own boundary (with its seam split, the default, a full cylinder or cone
+  is two faces, each without a seam inside it); a path that leaves the face's parameter
+  domain is a fallback, as below.
 - `occ.fragment` of the model's top-dimensional entities with every cut curve at once splits
   the faces and the boundary curves the cuts end on (a neighbouring face's too, so the mesh
   stays conformal). Everything is found again afterwards: unchanged faces by area and centre
