@@ -154,6 +154,40 @@ class Bridge(unittest.TestCase):
         holes = [s for s in result.conversion.surfaces if "hole" in result.conversion.items[s]]
         self.assertEqual(len(holes), 2)
 
+    def test_gmsh_does_not_map_a_face_across_its_seam(self):
+        # Why the bridge splits seamed faces instead of handing meshc a loop that walks its
+        # seam both ways: gmsh's transfinite mesher, given a cylinder's wall with transfinite
+        # circles and seam and the seam's ends as corners (four, two or none), takes the
+        # second circle for a hole and meshes nothing. If a gmsh release maps it, this test
+        # says so, and the split could become optional again.
+        for corners in ("four", "two", "none"):
+            with self.subTest(corners=corners):
+                gmsh.initialize(readConfigFiles=False)
+                try:
+                    gmsh.option.setNumber("General.Terminal", 0)
+                    gmsh.logger.start()
+                    gmsh.model.occ.addCylinder(0, 0, 0, 0, 0, 3, 1)
+                    gmsh.model.occ.synchronize()
+                    (wall,) = [s for _, s in gmsh.model.getEntities(2) if gmsh.model.getType(2, s) == "Cylinder"]
+                    uses = [abs(t) for _, t in gmsh.model.getBoundary([(2, wall)], combined=False, oriented=True)]
+                    (seam,) = {c for c in uses if uses.count(c) == 2}
+                    for c in set(uses):
+                        gmsh.model.mesh.setTransfiniteCurve(c, 6 if c == seam else 13)
+                    a, b = (p for _, p in gmsh.model.getBoundary([(1, seam)], combined=False))
+                    tags = {"four": [a, b, b, a], "two": [a, b], "none": []}[corners]
+                    gmsh.model.mesh.setTransfiniteSurface(wall, cornerTags=tags)
+                    gmsh.model.mesh.setRecombine(2, wall)
+                    try:
+                        gmsh.model.mesh.generate(2)
+                    except Exception:  # gmsh raises on its own logged error
+                        pass
+                    types, elements, _ = gmsh.model.mesh.getElements(2, wall)
+                    self.assertEqual(sum(len(e) for e in elements), 0, "gmsh meshed the seamed face")
+                    self.assertIn(f"Surface {wall} is transfinite but has 1 hole", "\n".join(gmsh.logger.get()))
+                finally:
+                    gmsh.logger.stop()
+                    gmsh.finalize()
+
     def test_corners_on_mesh_nodes_split_the_occ_curves_there(self):
         result = self.meshed(os.path.join(MODELS, "disks_occ.geo"), scheme="map")
         self.assertEqual(len(result.mapped), 2, result.notes)
