@@ -245,7 +245,14 @@ pub fn place(shape: &LoopShape) -> Option<[i64; 4]> {
             break;
         }
         spent += cells;
-        let worst = coons_worst_cell(&nodes, total, &p);
+        // Only a patch better than the best so far (or safe, which is better) matters: the
+        // scan of one that is not stops at its first cell as bad as the best (the budget is
+        // charged in full all the same, so the choice does not depend on where it stopped).
+        // (Below the safe sine too, so that a stopped scan is never taken for a safe one.)
+        let enough = best.map_or(f64::NEG_INFINITY, |(b, _)| {
+            (b + 1e-9).min(SAFE_PATCH - f64::EPSILON)
+        });
+        let worst = coons_worst_cell_until(&nodes, total, &p, enough);
         if worst >= SAFE_PATCH {
             return Some(p);
         }
@@ -436,9 +443,16 @@ impl<'a> Profile<'a> {
 /// `.geo` export's fold check (`solution::folds::fold_warnings`) uses too. `p` must divide the loop
 /// into sides a, b, a, b (`total` = 2(a + b)), nodes counter-clockwise; otherwise the patch is
 /// as bad as can be (-1).
+#[cfg(test)]
 pub(crate) fn coons_worst_cell(nodes: &[[f64; 2]], total: i64, p: &[i64; 4]) -> f64 {
+    coons_worst_cell_until(nodes, total, p, f64::NEG_INFINITY)
+}
+
+/// [`coons_worst_cell`], or any cell's sine at most `enough` when the worst is there or below
+/// ([`super::tfi::worst_interior_corner_until`]).
+fn coons_worst_cell_until(nodes: &[[f64; 2]], total: i64, p: &[i64; 4], enough: f64) -> f64 {
     let nodes = nodes.get(..total.max(0) as usize).unwrap_or(nodes);
-    super::tfi::worst_interior_corner(nodes, *p).map_or(-1.0, |(sine, _)| sine)
+    super::tfi::worst_interior_corner_until(nodes, *p, enough).map_or(-1.0, |(sine, _)| sine)
 }
 
 /// Whether four corners fit on interior nodes of the uses of a loop of `lengths` intervals,

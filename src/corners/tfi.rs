@@ -245,11 +245,21 @@ impl<'a> Patch<'a> {
     /// rows are kept at a time, so a fine patch (a 12,000 × 4,000 plate) costs time in its cells
     /// but memory only in its width.
     fn for_each_cell(&self, mut f: impl FnMut(usize, usize, &[[f64; 2]; 4])) {
+        self.for_each_cell_while(|i, j, cell| {
+            f(i, j, cell);
+            true
+        });
+    }
+
+    /// [`Patch::for_each_cell`] until `f` returns false (the rows after are not built).
+    fn for_each_cell_while(&self, mut f: impl FnMut(usize, usize, &[[f64; 2]; 4]) -> bool) {
         let mut lower = self.row(0);
         for j in 0..self.b {
             let upper = self.row(j + 1);
             for i in 0..self.a {
-                f(i, j, &[lower[i], lower[i + 1], upper[i + 1], upper[i]]);
+                if !f(i, j, &[lower[i], lower[i + 1], upper[i + 1], upper[i]]) {
+                    return;
+                }
             }
             lower = upper;
         }
@@ -399,10 +409,30 @@ pub fn inverted(cell: &[[f64; 2]; 4]) -> bool {
 /// four (boundary angles, which corner placement scores on its own), and the grid point where
 /// it is; negative for a folded or non-convex cell. `None` as for [`grid`].
 pub fn worst_interior_corner(nodes: &[[f64; 2]], corners: [i64; 4]) -> Option<(f64, [f64; 2])> {
+    worst_interior_corner_until(nodes, corners, f64::NEG_INFINITY)
+}
+
+/// [`worst_interior_corner`], but the scan stops at the first cell corner whose sine is at most
+/// `enough` (then that corner is returned, not necessarily the worst): for a caller that only
+/// asks whether the worst is above `enough`, and scans many patches.
+pub fn worst_interior_corner_until(
+    nodes: &[[f64; 2]],
+    corners: [i64; 4],
+    enough: f64,
+) -> Option<(f64, [f64; 2])> {
     let patch = Patch::new(nodes, corners)?;
     let (a, b) = (patch.a, patch.b);
     let mut worst = (f64::INFINITY, patch.bottom(0));
-    patch.for_each_cell(|i, j, cell| {
+    patch.for_each_cell_while(|i, j, cell| {
+        // Each edge's vector and length once per cell (two corners use it): the same values
+        // as `corner_sine` at each corner, with half its square roots (the negated vector of
+        // an edge walked back is exact, and so is its length).
+        let edge = |k: usize| {
+            let (o, next) = (cell[k], cell[(k + 1) % 4]);
+            let e = [next[0] - o[0], next[1] - o[1]];
+            (e, e[0].hypot(e[1]))
+        };
+        let edges = [edge(0), edge(1), edge(2), edge(3)];
         for k in 0..4 {
             let patch_corner = matches!(
                 (k, i == 0, i + 1 == a, j == 0, j + 1 == b),
@@ -414,12 +444,19 @@ pub fn worst_interior_corner(nodes: &[[f64; 2]], corners: [i64; 4]) -> Option<(f
             if patch_corner {
                 continue;
             }
-            let o = cell[k];
-            let sine = corner_sine(o, cell[(k + 1) % 4], cell[(k + 3) % 4]);
+            let ((e1, l1), (back, l2)) = (edges[k], edges[(k + 3) % 4]);
+            let e2 = [-back[0], -back[1]];
+            let l = l1 * l2;
+            let sine = if l > 0.0 {
+                (e1[0] * e2[1] - e1[1] * e2[0]) / l
+            } else {
+                0.0
+            };
             if sine < worst.0 {
-                worst = (sine, o);
+                worst = (sine, cell[k]);
             }
         }
+        worst.0 > enough
     });
     Some(worst)
 }
@@ -478,6 +515,44 @@ mod tests {
         // Starting the corners one side later turns the grid, not its quality.
         let turned = quality(&nodes, [3, 7, 10, 14]).unwrap();
         assert_eq!((turned.cells, turned.inverted), (12, 0));
+    }
+
+    /// The worst interior corner is exactly (bit for bit) the least `corner_sine` over every
+    /// cell corner but the patch's four, on patches with jittered, folded and repeated nodes.
+    #[test]
+    fn the_worst_interior_corner_is_the_least_corner_sine() {
+        let mut state = 0x5eed_u64;
+        let mut jitter = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((state >> 33) as f64 / (1u64 << 31) as f64 - 0.5) * 0.8
+        };
+        for case in 0..60 {
+            let (a, b) = (1 + case % 5, 1 + case % 7);
+            let (mut nodes, corners) = rectangle(2.0, 1.5, a, b);
+            for n in nodes.iter_mut().skip(1) {
+                n[0] += jitter() * if case % 3 == 0 { 3.0 } else { 0.5 };
+                n[1] += jitter() * 0.5;
+            }
+            if case % 4 == 1 {
+                nodes[2] = nodes[1]; // an edge of no length
+            }
+            let patch = Patch::new(&nodes, corners).unwrap();
+            let mut expected = (f64::INFINITY, patch.bottom(0));
+            patch.for_each_cell(|i, j, cell| {
+                for k in 0..4 {
+                    let own = [(0, 0), (a - 1, 0), (a - 1, b - 1), (0, b - 1)][k] == (i, j);
+                    let sine = corner_sine(cell[k], cell[(k + 1) % 4], cell[(k + 3) % 4]);
+                    if !own && sine < expected.0 {
+                        expected = (sine, cell[k]);
+                    }
+                }
+            });
+            let got = worst_interior_corner(&nodes, corners).unwrap();
+            assert_eq!(got.0.to_bits(), expected.0.to_bits(), "case {case}");
+            assert_eq!(got.1, expected.1, "case {case}");
+        }
     }
 
     #[test]
