@@ -84,6 +84,18 @@ pub(crate) enum Outcome {
 /// unit to the unbounded pass: a few cells around the imbalance.
 const LOCAL_REACH: usize = 256;
 
+/// The dearer searches of [`polish`] stop once they have done this many times the work (arc
+/// visits) done before them (at least [`DEARER_LEAST`]): they only improve the lower ranks of
+/// a point whose proof failed, and on 2,000–5,000-curve grids with goals of hundreds of
+/// intervals they had taken 15–60 s for that.
+const DEARER_SHARE: usize = 2;
+
+/// See [`DEARER_SHARE`].
+const DEARER_LEAST: usize = 4_000_000;
+
+/// How many times [`polish`] applies one cycle found, while each time still improves.
+const CYCLE_REPEATS: usize = 1 << 16;
+
 /// [`Graph::mend_worst`] tries one curve in this many (at least 64).
 const MEND_SHARE: usize = 64;
 
@@ -1591,10 +1603,17 @@ fn polish(
 ) -> bool {
     let mut pricing = Pricing::Exact;
     let mut last = std::time::Duration::ZERO;
+    // The dearer searches prove nothing and their last ones take longest (their labels grow
+    // with the paths): they get at most DEARER_SHARE times the work done before them (work,
+    // not time, so that the point is the same on every machine).
+    let mut dearer_until: Option<usize> = None;
     for _ in 0..rounds {
         // A round's graph is built whole: one that would end past the deadline is not begun,
         // so the point reaches the checker in time.
         if !g.budget.affords(last) {
+            return false;
+        }
+        if dearer_until.is_some_and(|limit| *work > limit) {
             return false;
         }
         let began = std::time::Instant::now();
@@ -1606,8 +1625,14 @@ fn polish(
         let found = !cycles.is_empty();
         let mut applied = false;
         for cycle in cycles {
-            if g.improves(objective, x, &cycle) {
-                for (k, delta) in cycle {
+            // As often as it still improves: with goals of hundreds of intervals the walks
+            // leave curves many units off along one path, and a search per unit took
+            // thousands of rounds (a 3,900-curve grid with goals ×50: 24 s).
+            for _ in 0..CYCLE_REPEATS {
+                if !g.improves(objective, x, &cycle) {
+                    break;
+                }
+                for &(k, delta) in &cycle {
                     x[k] += delta;
                 }
                 applied = true;
@@ -1622,7 +1647,10 @@ fn polish(
             // A block this small goes to the general path from here (`super::assign`), which
             // further searches would only delay.
             (true, false, Pricing::Exact) if g.soft() <= EXACT_COMFORT => return false,
-            (true, false, Pricing::Exact) => pricing = Pricing::Dearer,
+            (true, false, Pricing::Exact) => {
+                pricing = Pricing::Dearer;
+                dearer_until = Some(*work + (*work).max(DEARER_LEAST) * DEARER_SHARE);
+            }
             (_, _, Pricing::Dearer) => {
                 // Nothing more under the dearer pricing; a last exact search may prove it.
                 return g.budget.affords(last)
