@@ -1839,20 +1839,28 @@ pub(crate) mod tests {
         p
     }
 
+    /// The first `cases` draws of [`random_surfaces`] from `seed` that make one block and no
+    /// failing constant row, each with its draw's number.
+    pub(crate) fn random_blocks(seed: u64, cases: usize) -> Vec<(usize, Problem, Block)> {
+        let mut rng = Rng::new(seed);
+        (0..cases)
+            .filter_map(|case| {
+                let p = random_surfaces(&mut rng);
+                let mut blocks = p.blocks();
+                (blocks.len() == 1 && p.failing_constant_rows().is_empty())
+                    .then(|| (case, p, blocks.remove(0)))
+            })
+            .collect()
+    }
+
     /// Every claim checked against brute force: a proven optimum is the optimum (vector and
     /// tie-break), a point that is not proven meets every row, "infeasible" is, and so are the
     /// rows of its core on their own.
     #[test]
     fn bidirected_claims_hold_against_brute_force() {
-        let mut rng = Rng::new(0xb1d);
         let (mut optimal, mut feasible, mut infeasible) = (0, 0, 0);
-        for case in 0..2500 {
-            let p = random_surfaces(&mut rng);
-            let blocks = p.blocks();
-            if blocks.len() != 1 || !p.failing_constant_rows().is_empty() {
-                continue;
-            }
-            let block = &blocks[0];
+        for (case, p, block) in random_blocks(0xb1d, 2500) {
+            let block = &block;
             for objective in [ObjectiveKind::Relative, ObjectiveKind::Ratio] {
                 let Some(outcome) = solve(&p, block, objective) else {
                     continue;
@@ -1891,19 +1899,13 @@ pub(crate) mod tests {
     /// and a point it hands back (the walks' point, when the start needed none) meets every row.
     #[test]
     fn past_its_deadline_it_keeps_its_point_and_claims_no_optimum() {
-        let mut rng = Rng::new(0xdead);
         let spent = Budget {
             limit: super::super::network::WORK,
             deadline: Some(std::time::Instant::now()),
         };
         let (mut kept, mut claimed_before) = (0, 0);
-        for case in 0..1500 {
-            let p = random_surfaces(&mut rng);
-            let blocks = p.blocks();
-            if blocks.len() != 1 || !p.failing_constant_rows().is_empty() {
-                continue;
-            }
-            let block = &blocks[0];
+        for (case, p, block) in random_blocks(0xdead, 1500) {
+            let block = &block;
             let objective = ObjectiveKind::Relative;
             if let Some(Outcome::Optimal(_)) = solve(&p, block, objective) {
                 claimed_before += 1;

@@ -83,25 +83,18 @@ pub(crate) fn optimum_near(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::intervals::bidirected::tests::random_surfaces;
+    use crate::intervals::bidirected::tests::random_blocks;
     use crate::intervals::dispatch::tests::brute_force_point;
     use crate::intervals::objective::ObjectiveKind;
-    use crate::intervals::testing::Rng;
 
     /// From the bidirected method's point when it is not proven, and from the general path's
     /// first point (any point, often far from the optimum): an answer is always brute force's
     /// optimum (vector and tie-break), and from the method's points one always comes.
     #[test]
     fn the_optimum_near_a_point_is_the_optimum() {
-        let mut rng = Rng::new(0x9a2);
         let (mut from_feasible, mut from_any, mut far) = (0, 0, 0);
-        for case in 0..2500 {
-            let p = random_surfaces(&mut rng);
-            let blocks = p.blocks();
-            if blocks.len() != 1 || !p.failing_constant_rows().is_empty() {
-                continue;
-            }
-            let block = &blocks[0];
+        for (case, p, block) in random_blocks(0x9a2, 2500) {
+            let block = &block;
             for objective in [ObjectiveKind::Relative, ObjectiveKind::Ratio] {
                 let Some(expected) = brute_force_point(&p, objective).map(|(_, x)| x) else {
                     continue;
