@@ -1744,7 +1744,7 @@ pub(crate) mod tests {
     /// A random block of surface rows: maps (`a − b = 0`, coefficients ±1 at random), paved
     /// cells (parity, "at least 4", and for some a loop of at least 3) and triangles (parity and
     /// the three inequalities), each curve in one or two of them.
-    pub(crate) fn random_surfaces(rng: &mut Rng) -> Problem {
+    fn random_surfaces(rng: &mut Rng) -> Problem {
         const GOALS: [&str; 9] = ["1", "1.5", "2", "2.5", "3", "3.3", "4", "0.5", "5"];
         let mut p = Problem::default();
         let count = rng.range(2, 6) as usize;

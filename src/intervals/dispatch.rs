@@ -3,10 +3,12 @@
 //! In: a [`Problem`], one of its [`Block`]s, the objective and an optional deadline. Out: a
 //! [`Settlement`] — the block's optimum proven by one of the direct methods (`chain`, `ideal`,
 //! `parity`, `star`, `network`, `bidirected`, `relax`, each for its class of blocks, whatever
-//! its size), or a point that meets every row with a proven bound on the optimum's worst
-//! deviation, or nothing, when no direct method applies. [`solve_block`] and
-//! [`feasible_point`] fall back on the general MILP method ([`general`]) for what the direct
-//! methods leave; `docs/solver.md` says which method takes which block and what each proves.
+//! its size; a bidirected point they leave unproven on a block of up to 150 soft curves is
+//! proven within two steps of it by the general path, [`proximity`]), or a point that meets
+//! every row with a proven bound on the optimum's worst deviation, or nothing, when no direct
+//! method applies. [`solve_block`] and [`feasible_point`] fall back on the general MILP method
+//! ([`general`]) for what the direct methods leave; `docs/solver.md` says which method takes
+//! which block and what each proves.
 
 use super::general::{self, Settings, EXACT_COMFORT};
 use super::milp::{Backend, Failure};
