@@ -108,3 +108,123 @@ fn a_failed_write_leaves_the_old_file() {
         "the temporary file is removed"
     );
 }
+
+/// `-o /dev/null` (the usual way to time a run without keeping its output) writes into the
+/// device: a rename over it would leave a regular file at `/dev/null`, which every later program
+/// on the machine then reads back (cargo's own rustc probe among them).
+#[cfg(unix)]
+#[test]
+fn writing_to_dev_null_leaves_the_device_a_device() {
+    use std::os::unix::fs::FileTypeExt;
+    let null = Path::new("/dev/null");
+    if !std::fs::metadata(null).is_ok_and(|m| m.file_type().is_char_device()) {
+        panic!("/dev/null on this machine is not a character device before the test ran");
+    }
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("m.mesh"), "curve a soft 4\n").unwrap();
+    for emit in ["lp", "json"] {
+        let args: &[&str] = if emit == "json" {
+            &["solve", "m.mesh", "--format", "json", "-o", "/dev/null"]
+        } else {
+            &["solve", "m.mesh", "--emit", "lp", "-o", "/dev/null"]
+        };
+        let out = meshc().args(args).current_dir(dir.path()).output().unwrap();
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let kind = std::fs::metadata(null).unwrap().file_type();
+        assert!(
+            kind.is_char_device(),
+            "{args:?} replaced /dev/null: {kind:?}"
+        );
+    }
+}
+
+/// A named pipe given to `-o` gets the output through the pipe and stays a pipe.
+#[cfg(unix)]
+#[test]
+fn a_named_pipe_gets_the_output_and_stays_a_pipe() {
+    use std::io::Read;
+    use std::os::unix::fs::FileTypeExt;
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("m.mesh"),
+        "curve a soft 4\ncurve b soft 6\n",
+    )
+    .unwrap();
+    let pipe = dir.path().join("out.lp");
+    let made = Command::new("mkfifo").arg(&pipe).status();
+    if !made.is_ok_and(|s| s.success()) {
+        eprintln!("skipped: no mkfifo to make a named pipe");
+        return;
+    }
+    let reader = {
+        let pipe = pipe.clone();
+        std::thread::spawn(move || {
+            let mut text = String::new();
+            std::fs::File::open(pipe)
+                .unwrap()
+                .read_to_string(&mut text)
+                .unwrap();
+            text
+        })
+    };
+    let out = meshc()
+        .args(["solve", "m.mesh", "--emit", "lp", "-o", "out.lp"])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // Checked before the reader is joined: a pipe renamed over would keep it waiting forever.
+    let kind = std::fs::symlink_metadata(&pipe).unwrap().file_type();
+    assert!(kind.is_fifo(), "the pipe was replaced: {kind:?}");
+    let text = reader.join().unwrap();
+    assert!(
+        text.contains("Minimize") || text.contains("minimize"),
+        "{text}"
+    );
+    assert!(text.contains(" a") && text.contains(" b"), "{text}");
+    assert!(
+        temporaries(dir.path()).is_empty(),
+        "no temporary file is left"
+    );
+}
+
+/// A symbolic link given to `-o` (a results folder linked into a work tree) is written
+/// through: the file it points to gets the output, atomically, and the link stays a link.
+#[cfg(unix)]
+#[test]
+fn a_symbolic_link_is_written_through() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("m.mesh"), "curve a soft 4\n").unwrap();
+    std::fs::create_dir(dir.path().join("results")).unwrap();
+    std::fs::write(dir.path().join("results/m.json"), b"old").unwrap();
+    std::os::unix::fs::symlink("results/m.json", dir.path().join("m.json")).unwrap();
+    let out = meshc()
+        .args(["solve", "m.mesh", "--format", "json", "-o", "m.json"])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let link = std::fs::symlink_metadata(dir.path().join("m.json")).unwrap();
+    assert!(
+        link.file_type().is_symlink(),
+        "the link was replaced by a file"
+    );
+    let written = std::fs::read_to_string(dir.path().join("results/m.json")).unwrap();
+    assert!(written.contains("\"curves\""), "{written}");
+    assert!(temporaries(&dir.path().join("results")).is_empty());
+}

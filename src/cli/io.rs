@@ -154,15 +154,15 @@ pub(super) fn out_with(write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>
 /// Write to `path` through a temporary file in the same directory, so readers never see a
 /// half-written file and an existing one survives any failure: `write` fills the temporary
 /// file (buffered), which replaces `path` only once complete and synced.
+///
+/// A symbolic link is written through (its target is replaced, the link stays), and a path
+/// that is not a regular file (`/dev/null`, `/dev/stdout`, a named pipe) is written in place:
+/// renaming over it would put a regular file where the device or pipe was — which, for
+/// `/dev/null`, breaks every later program on the machine that reads it.
 pub(super) fn write_atomically(
     path: &str,
     write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> Result<(), Box<Diagnostic>> {
-    let target = std::path::Path::new(path);
-    let dir = match target.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => std::path::PathBuf::from("."),
-    };
     let fail = |e: std::io::Error| {
         Diagnostic::new(
             Code::E0004,
@@ -170,6 +170,22 @@ pub(super) fn write_atomically(
             Label::bare(Span::new(0, 0)),
         )
         .with_help("check that the directory exists and is writable")
+    };
+    let target = written_through_links(std::path::Path::new(path));
+    if std::fs::metadata(&target).is_ok_and(|m| !m.is_file() && !m.is_dir()) {
+        let file = std::fs::OpenOptions::new()
+            .write(true)
+            .open(&target)
+            .map_err(fail)?;
+        let mut buffered = std::io::BufWriter::with_capacity(1 << 16, file);
+        return write(&mut buffered)
+            .and_then(|()| buffered.flush())
+            .map_err(|e| Box::new(fail(e)));
+    }
+    let target = target.as_path();
+    let dir = match target.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
     };
     let mut file = tempfile::NamedTempFile::new_in(&dir).map_err(fail)?;
     {
@@ -191,4 +207,27 @@ pub(super) fn write_atomically(
     }
     file.persist(target).map_err(|e| fail(e.error))?;
     Ok(())
+}
+
+/// The file that writing `path` should change: `path` itself, or, where it is a symbolic link,
+/// what the link points to (through every link of a chain; a dangling link's target is where
+/// the new file goes).
+fn written_through_links(path: &std::path::Path) -> std::path::PathBuf {
+    let mut at = path.to_path_buf();
+    // A bounded walk, so that a loop of links ends (the write then fails with the OS's error).
+    for _ in 0..40 {
+        match std::fs::symlink_metadata(&at) {
+            Ok(m) if m.file_type().is_symlink() => match std::fs::read_link(&at) {
+                Ok(next) => {
+                    at = match at.parent() {
+                        Some(dir) if next.is_relative() => dir.join(next),
+                        _ => next,
+                    }
+                }
+                Err(_) => break,
+            },
+            _ => break,
+        }
+    }
+    at
 }

@@ -226,13 +226,26 @@ def block_mismatches(blocks, run):
 
 
 def write_atomically(path):
-    directory = os.path.dirname(os.path.abspath(path))
+    """gmsh writes the mesh to a temporary file beside `path`, which then replaces `path`.
+    A symbolic link is written through (the link stays); a path that is not a regular file
+    (`/dev/null`, a named pipe) gets the bytes copied in, since a rename would put a regular
+    file where the device was."""
+    target = os.path.realpath(path)
+    special = os.path.exists(target) and not os.path.isfile(target) and not os.path.isdir(target)
+    # gmsh picks the format from the extension: `path`'s, or .msh for a device without one.
     stem, ext = os.path.splitext(os.path.basename(path))
+    if special and not ext:
+        ext = ".msh"
+    directory = tempfile.gettempdir() if special else os.path.dirname(target)
     fd, tmp = tempfile.mkstemp(prefix=f".{stem}.", suffix=ext, dir=directory)
     os.close(fd)
     try:
         gmsh.write(tmp)
-        os.replace(tmp, path)
+        if special:
+            with open(tmp, "rb") as src, open(target, "wb") as dst:
+                shutil.copyfileobj(src, dst)
+        else:
+            os.replace(tmp, target)
     finally:
         if os.path.exists(tmp):
             os.remove(tmp)

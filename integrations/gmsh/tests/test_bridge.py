@@ -13,9 +13,11 @@ Needs `MESHC` (the meshc binary) and the `gmsh` package; `.ci/run` sets both.
 import glob
 import json
 import os
+import stat
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 import unittest
 
@@ -88,6 +90,30 @@ class Bridge(unittest.TestCase):
                 else:
                     self.assertTrue(result.conversion.surfaces, t)
         self.assertGreater(mapped, 100)
+
+    def test_output_through_a_symbolic_link_and_into_a_named_pipe(self):
+        # A link is written through and stays a link; a pipe (or /dev/null) gets the bytes and
+        # stays what it was, where a rename would have put a regular file in its place.
+        model = os.path.join(MODELS, "sliver.geo")
+        os.mkdir(self.out("results"))
+        os.symlink(os.path.join("results", "m.msh"), self.out("m.msh"))
+        result = run(model, self.out("m.msh"))
+        self.assertEqual(result.errors, [])
+        self.assertTrue(os.path.islink(self.out("m.msh")))
+        with open(self.out("results/m.msh")) as f:
+            self.assertIn("$MeshFormat", f.read())
+        pipe = self.out("pipe.msh")
+        os.mkfifo(pipe)
+        got = []
+        reader = threading.Thread(target=lambda: got.append(open(pipe).read()), daemon=True)
+        reader.start()
+        result = run(model, pipe)
+        self.assertEqual(result.errors, [])
+        self.assertTrue(stat.S_ISFIFO(os.lstat(pipe).st_mode), "the pipe was replaced")
+        reader.join(30)
+        self.assertIn("$MeshFormat", got[0])
+        run(model, os.devnull)
+        self.assertTrue(stat.S_ISCHR(os.stat(os.devnull).st_mode), "/dev/null was replaced")
 
     def test_a_tutorial_without_geometry_is_named_not_a_traceback(self):
         # t9 holds post-processing views only: gmsh cannot even write it back as .geo.
