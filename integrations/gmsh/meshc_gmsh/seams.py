@@ -226,13 +226,19 @@ def seamed(degenerate=frozenset()):
     return out
 
 
-def any_repeated():
-    """Whether some face's boundary walks a curve twice (a cheap test before `split_seams`)."""
+def repeated_faces():
+    """The faces whose boundary walks a curve twice, from the topology alone (nothing evaluated)."""
+    out = []
     for _, s in gmsh.model.getEntities(2):
         tags = [abs(t) for _, t in gmsh.model.getBoundary([(2, s)], combined=False, oriented=True, recursive=False)]
         if len(set(tags)) < len(tags):
-            return True
-    return False
+            out.append(s)
+    return out
+
+
+def any_repeated():
+    """Whether some face's boundary walks a curve twice (a cheap test before `split_seams`)."""
+    return bool(repeated_faces())
 
 
 def split_seams(degenerate_of=frozenset):
@@ -241,16 +247,19 @@ def split_seams(degenerate_of=frozenset):
     again after the split, which renumbers them). Returns a `Split`."""
     if not any_repeated():
         return Split()
-    degenerate = degenerate_of()
     occ_faces = {t for _, t in gmsh.model.occ.getEntities(2)}
     faces = [s for _, s in gmsh.model.getEntities(2)]
-    found = seamed(degenerate)
     if not faces or any(s not in occ_faces for s in faces):
         # Only an OpenCASCADE model can be fragmented; say so only when a face has a seam.
+        # Nothing is evaluated on such a model: asking a discrete face (an STL's, gmsh's t13)
+        # for its parametrization makes gmsh build one, which moves the model's points.
+        found = repeated_faces()
         kept = {s: "splitting a seam needs an OpenCASCADE model" for s in found}
         notes = [f"gmsh surfaces {', '.join(map(str, sorted(found)))} have a seam, but splitting needs an "
                  "OpenCASCADE model: nothing split"] if found else []
         return Split(notes, [], kept)
+    degenerate = degenerate_of()
+    found = seamed(degenerate)
     cut = [(s, gmsh.model.getType(2, s), r, f) for s, (r, _, f) in sorted(found.items()) if r is not None]
     if not cut:
         return Split([], [], {s: why for s, (_, why, _) in found.items()})

@@ -105,7 +105,12 @@ class Bridge(unittest.TestCase):
         pipe = self.out("pipe.msh")
         os.mkfifo(pipe)
         got = []
-        reader = threading.Thread(target=lambda: got.append(open(pipe).read()), daemon=True)
+
+        def read():
+            with open(pipe) as f:
+                got.append(f.read())
+
+        reader = threading.Thread(target=read, daemon=True)
         reader.start()
         result = run(model, pipe)
         self.assertEqual(result.errors, [])
