@@ -75,6 +75,46 @@ fn bench(c: &mut Criterion) {
         b.iter(|| compile(&source, &Options::default(), Stage::Intervals))
     });
     group.finish();
+    render_warnings(c, &source);
+}
+
+/// Printing 2,000 warnings spread over the 7.6 MB grid, as `meshc check` does on a model with a
+/// warning on every fiftieth surface: in proportion to the warnings, not to warnings × file
+/// (ariadne indexes the lines of the text it is given; once per file, not per warning).
+fn render_warnings(c: &mut Criterion, source: &Source) {
+    use meshc::codes::Code;
+    use meshc::diagnostic::{Diagnostic, Label, TextRenderer};
+    use meshc::source::Span;
+    let surfaces: Vec<usize> = source
+        .text
+        .match_indices("surface ")
+        .map(|(at, _)| at)
+        .collect();
+    let warnings: Vec<Diagnostic> = surfaces
+        .iter()
+        .step_by(surfaces.len() / 2000)
+        .map(|&at| {
+            Diagnostic::new(
+                Code::W0403,
+                "the submap shape overlaps itself",
+                Label::new(Span::new(at, at + 7), "here"),
+            )
+            .with_help("mesh it with pave")
+        })
+        .collect();
+    let mut group = c.benchmark_group("render");
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(warnings.len() as u64));
+    group.bench_function("2,000 warnings on the 100,800-curve grid", |b| {
+        b.iter(|| {
+            let renderer = TextRenderer::new(source);
+            warnings
+                .iter()
+                .map(|d| renderer.render(d, false).len())
+                .sum::<usize>()
+        })
+    });
+    group.finish();
 }
 
 criterion_group!(benches, bench);

@@ -320,6 +320,41 @@ pub fn sort(diagnostics: &mut [Diagnostic]) {
 
 /// Terminal rendering through ariadne, byte-indexed.
 pub fn render_text(source: &Source, diagnostic: &Diagnostic, color: bool) -> String {
+    TextRenderer::new(source).render(diagnostic, color)
+}
+
+/// Renders the diagnostics of one source through ariadne, which indexes the lines of the text
+/// it is given: once here, for every diagnostic of the file. (Indexed per diagnostic, the 2,054
+/// warnings of a 110 MB model took over ten minutes to print.)
+pub struct TextRenderer<'a> {
+    source: &'a Source,
+    lines: std::cell::OnceCell<ariadne::Source<&'a str>>,
+}
+
+impl<'a> TextRenderer<'a> {
+    pub fn new(source: &'a Source) -> Self {
+        TextRenderer {
+            source,
+            lines: std::cell::OnceCell::new(),
+        }
+    }
+
+    /// [`render_text`] of `diagnostic`.
+    pub fn render(&self, diagnostic: &Diagnostic, color: bool) -> String {
+        let lines = || {
+            self.lines
+                .get_or_init(|| ariadne::Source::from(self.source.text.as_str()))
+        };
+        render_with(self.source, lines, diagnostic, color)
+    }
+}
+
+fn render_with<'a>(
+    source: &Source,
+    lines: impl FnOnce() -> &'a ariadne::Source<&'a str>,
+    diagnostic: &Diagnostic,
+    color: bool,
+) -> String {
     use ariadne::{Config, IndexType, Report, ReportKind};
     let name = source.name.as_str();
     if source.text.is_empty()
@@ -399,7 +434,7 @@ pub fn render_text(source: &Source, diagnostic: &Diagnostic, color: bool) -> Str
         report = report.with_help(h);
     }
     let mut out = Vec::new();
-    let cache = (name, ariadne::Source::from(source.text.as_str()));
+    let cache = (name, lines());
     if report.finish().write(cache, &mut out).is_err() {
         // ariadne only fails on I/O to `out`, which is a Vec: fall back to the short form.
         return render_short(source, diagnostic) + "\n";

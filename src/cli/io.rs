@@ -98,8 +98,9 @@ pub(super) fn print_diagnostics(source: &Source, diagnostics: &[Diagnostic], com
     match common.format {
         Format::Text => {
             let color = common.color();
+            let renderer = diagnostic::TextRenderer::new(source);
             for d in diagnostics {
-                let _ = err.write_all(diagnostic::render_text(source, d, color).as_bytes());
+                let _ = err.write_all(renderer.render(d, color).as_bytes());
             }
         }
         Format::Short => {
