@@ -32,6 +32,7 @@ from . import quadify
 from . import quality
 from . import report
 from . import seams
+from . import uv
 
 
 @dataclass
@@ -355,6 +356,11 @@ def _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, tim
                 conv.skipped[s] = f"{why} (kept whole: --keep-seams)"
             elif s in split.kept:
                 conv.skipped[s] = f"{why}; not split: {split.kept[s]}"
+        if scheme == "auto":
+            # A seam's half that is a patch in (u, v) is mapped as gmsh meshes it; meshc's own
+            # judgement, on a planar projection of the face, would not map it.
+            result.notes.extend(uv.force_halves(conv, split))
+            conv.text = conv.render()
         result.mesh_text = conv.text
         mesh_path = write_mesh or os.path.join(scratch, "model.mesh")
         if not conv.surfaces:
@@ -385,6 +391,18 @@ def _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, tim
                 result.exit_code = code or 4
                 return result
             dropped = surfaces_meshc_rejects(conv, answer) if answer.get("status") == "error" else {}
+            # A map pinned from (u, v) that meshc cannot take, alone or with the rest of the
+            # model: the face is meshc's `auto` again, rather than the model failing.
+            pinned = sorted(conv.forced) if answer.get("status") == "infeasible" else \
+                sorted(s for s in dropped if s in conv.forced)
+            if pinned:
+                why = "no interval assignment" if answer.get("status") == "infeasible" else \
+                    "; ".join(dropped[s] for s in pinned)
+                result.notes.append(f"surfaces {', '.join(map(str, pinned))}: the maps pinned from their (u, v) "
+                                    f"parametrization gave {why}: their scheme is meshc's `auto` again")
+                for s in pinned:
+                    del conv.forced[s]
+                continue
             if not dropped:
                 result.errors.extend(diagnostics_text(conv, answer, mesh_path if write_mesh else "model.mesh"))
                 result.exit_code = code or 1
@@ -698,6 +716,7 @@ def json_report(result, model):
             "surface": s,
             "scheme": ans.get("scheme"),
             "auto": ans.get("auto"),
+            "pinned": [f"p{p}" for p in conv.forced[s]] if s in conv.forced else None,
             "mapped": s in mapped,
             "grid": list(sm.grid) if sm.grid else None,
             "assigned_grid": sorted(mapped[s].grid) if s in mapped else None,

@@ -21,6 +21,9 @@ In: the gmsh model currently loaded (any kernel; after `gmsh.open`). Out: a `Con
   curve too short to sample; a curve without end points; loops that do not close) is left out
   with the reason, naming the gmsh tags, and gmsh meshes it as the model says.
 - A closed curve (one end point: a circle, an ellipse, a closed spline) is a closed polyline.
+- Every surface takes the `default scheme`, but for those in `Conversion.forced` (the bridge
+  pins a seam's half that is four-sided in its (u, v) parametrization, `uv.py`): `surface sN
+  map { loop ... corners pA pB pC pD }`. `render` writes the text as `forced` stands.
 """
 
 import math
@@ -51,9 +54,17 @@ class Conversion:
     items: dict = field(default_factory=dict)
     # gmsh curve tag -> its periodic master's tag
     periodic: dict = field(default_factory=dict)
+    # gmsh curve tag -> its start and end point tags
+    ends: dict = field(default_factory=dict)
 
     # curve name -> its pieces (gmsh tag, intervals) after the bridge split it at corner nodes
     pieces: dict = field(default_factory=dict)
+    # gmsh surface tag -> its loops (signed curve tags, outer first, degenerate edges dropped)
+    loops: dict = field(default_factory=dict)
+    # gmsh surface tag -> the corner point tags of the map it is written with instead of the
+    # default scheme (`surface sN map { ... corners pA pB pC pD }`: a seam's half, four-sided
+    # in its (u, v) parametrization, `uv.py`)
+    forced: dict = field(default_factory=dict)
 
     def curve_parts(self):
         """Each converted curve's name and its gmsh curves now: itself, or its pieces after
@@ -81,7 +92,11 @@ class Conversion:
         """The `.mesh` text of the surfaces still converted."""
         lines = [self.head]
         for s in self.surfaces:
-            lines.append(f"surface s{s} {{ {self.items[s]} }}")
+            if s in self.forced:
+                pins = " ".join(f"p{p}" for p in self.forced[s])
+                lines.append(f"surface s{s} map {{ {self.items[s]} corners {pins} }}")
+            else:
+                lines.append(f"surface s{s} {{ {self.items[s]} }}")
         # gmsh copies a periodic curve's mesh from its master: equal counts. A master that is
         # not converted gets the count of its first converted copy (apply.py sets it).
         first = {}
@@ -367,6 +382,8 @@ def convert(scratch_dir, size=None, keep=False, scheme="auto", script=""):
         conv.entities[f"s{s}"] = (2, s)
         refs = lambda l: " ".join(f"-c{-t}" if t < 0 else f"c{t}" for t in l)
         conv.items[s] = " ".join([f"loop {refs(loops[0])}"] + [f"hole {refs(l)}" for l in loops[1:]])
+        conv.loops[s] = loops
+    conv.ends = ends
     conv.surfaces = [s for s, _ in surfaces]
     conv.curves = used_curves
     conv.periodic = periodic_masters(used_curves)

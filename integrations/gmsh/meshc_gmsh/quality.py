@@ -8,7 +8,10 @@ grid can be far worse than meshc's estimate. Here each mapped `auto` face is mes
 face and measured with gmsh's own `minSJ`; every one below `MIN_SJ` is given back to meshc
 (`meshc solve --avoid-map sN=pA,pB,pC,pD`, `docs/language.md`) and the model is solved again:
 the face takes its next corner set, and after `MAX_CORNER_SETS` sets map is given up (then
-submap, then pave), the rule meshc applies on its own geometry.
+submap, then pave), the rule meshc applies on its own geometry. A map the bridge pinned from the
+face's (u, v) parametrization (`conv.forced`, `uv.py`: written `map ... corners`, not `auto`)
+is held to the same rule: below `MIN_SJ` the face is written as `auto` again, without its pins,
+and those corners are its first set given up.
 
 In: the model with meshc's answer applied (`apply.py`), the conversion, the answer, a function
 that solves the model again with a list of `--avoid-map` values and one that applies an answer.
@@ -41,6 +44,8 @@ class Change:
     surface: int
     # the maps given up, in order: (corner vertex names, gmsh minSJ on the real face)
     tried: list = field(default_factory=list)
+    # the first map given up was pinned from the face's (u, v) parametrization (`uv.py`)
+    forced: bool = False
     # meshc's choice in the end (scheme, corner vertex names, meshc's `auto` reason)
     scheme: str = None
     corners: list = None
@@ -101,27 +106,39 @@ def real_faces(conv, answer, mapped, solve_again, apply):
         surfaces = {int(s["name"][1:]): s for s in out.answer["surfaces"]}
         bad = {s: sj for s, sj in real.items() if sj != sj or sj < MIN_SJ}
         given = []
+        unforced = {}
         for s, sj in sorted(bad.items()):
             face = surfaces[s]
             corners = vertex_corners(face)
-            if face.get("auto") is None:
+            if face.get("auto") is None and s not in conv.forced:
                 out.kept[s] = (sj, "an explicit map keeps its map (--scheme map)")
             elif corners is None:
                 out.kept[s] = (sj, "its corners are on mesh nodes")
             elif round_ == MAX_ROUNDS:
                 out.kept[s] = (sj, f"still below after {MAX_ROUNDS} rounds of solving again")
             else:
+                if s in conv.forced:
+                    # A map pinned from the (u, v) parametrization is held to the same rule:
+                    # the face goes back to `auto` with that corner set given up (its first),
+                    # so it takes meshc's next corner set, then submap, then pave.
+                    unforced[s] = conv.forced.pop(s)
                 given.append((s, corners, sj))
         if not given:
             break
         avoid = out.avoid + [f"s{s}=" + ",".join(corners) for s, corners, _ in given]
+        if unforced:
+            conv.text = conv.render()
         new, why = solve_again(avoid)
         if new is None:
+            # The answer stays the one measured: so does the text it was solved from.
+            conv.forced.update(unforced)
+            conv.text = conv.render()
             for s, corners, sj in given:
                 out.kept[s] = (sj, f"meshc found no assignment with its map given up: {why}")
             break
         for s, corners, sj in given:
-            out.changes.setdefault(s, Change(s)).tried.append((corners, sj))
+            change = out.changes.setdefault(s, Change(s, forced=s in unforced))
+            change.tried.append((corners, sj))
         out.avoid, out.answer = avoid, new
         out.mapped = apply(new)
     surfaces = {int(s["name"][1:]): s for s in out.answer["surfaces"]}
@@ -145,7 +162,8 @@ def change_lines(changes, meshed):
     its minSJ in the mesh written (`meshed`: tag -> report.SurfaceMesh)."""
     lines = []
     for s, c in sorted(changes.items()):
-        tried = "; ".join(f"map on {' '.join(k)} gmsh minSJ {sj:.3f}" for k, sj in c.tried)
+        tried = "; ".join(f"map on {' '.join(k)}{' (pinned from its (u, v) parametrization)' if c.forced and i == 0 else ''} "
+                          f"gmsh minSJ {sj:.3f}" for i, (k, sj) in enumerate(c.tried))
         now = f"{c.scheme} on {' '.join(c.corners)}" if c.corners else c.scheme
         sj = meshed[s].min_sj if s in meshed else float("nan")
         lines.append(
@@ -173,6 +191,7 @@ def report_json(outcome, meshed):
             {
                 "surface": s,
                 "given_up": [{"corners": k, "min_sj": finite(sj)} for k, sj in c.tried],
+                "pinned_from_uv": c.forced,
                 "scheme": c.scheme,
                 "corners": c.corners,
                 "auto": c.why,

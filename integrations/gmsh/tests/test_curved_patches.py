@@ -13,7 +13,8 @@ exactly its i x j grid with (i + 1)(j + 1) nodes in the written mesh, every curv
 count, minSJ above 0.3 per patch; a cone split in two (`--split-seams`), each half a triangle
 with the apex as a corner, its halves cut likewise (the patch at the apex minSJ 0.21). And the
 fallback that stays: triangles on the countersink's cone halves whose patches would be
-inverted, meshed unstructured with a note.
+inverted (with the halves left to meshc's `auto`, not pinned from (u, v)), meshed unstructured
+with a note.
 
 Needs `MESHC` and the `gmsh` package, like test_bridge.py.
 """
@@ -24,6 +25,7 @@ import sys
 import tempfile
 import time
 import unittest
+from unittest import mock
 
 import gmsh
 
@@ -34,7 +36,7 @@ sys.path.insert(0, HERE)
 import parts  # noqa: E402
 import test_patches  # noqa: E402
 
-from meshc_gmsh import run  # noqa: E402
+from meshc_gmsh import run, uv  # noqa: E402
 
 MIN_SJ = 0.3
 
@@ -72,6 +74,12 @@ def spherical_corner(occ):
 
 def octant(occ):
     occ.addSphere(0, 0, 0, 1, angle1=0, angle2=math.pi / 2, angle3=math.pi / 2)
+
+
+def unpinned():
+    """The bridge without its maps pinned from (u, v) (`uv.force_halves`): seam halves are
+    meshc's `auto`, as before those maps."""
+    return mock.patch.object(uv, "force_halves", lambda conv, split: [])
 
 
 def face_types(path):
@@ -166,10 +174,13 @@ class CurvedPatches(unittest.TestCase):
                 self.expect(name, result, faces, None)
 
     def test_curved_faces_whose_patches_would_be_inverted_keep_the_unstructured_path_with_a_note(self):
-        # The countersink's cone, split in two: meshc's triangle on each half has a corner at
-        # a flat angle, whose patch meshes inverted (minSJ -5.5); the bridge meshes both faces
-        # again unstructured, all quads, none inverted.
-        _, result = self.mesh("countersunk_plate", split_seams=True)
+        # The countersink's cone, split in two, left to meshc's `auto` (the bridge now pins
+        # each half's map from its (u, v) parametrization, test_seam_halves.py; without that,
+        # as here): meshc's triangle on each half has a corner inside a side where the face
+        # turns 90 degrees in (u, v), whose patch meshes inverted (minSJ -5.5); the bridge
+        # meshes both faces again unstructured, all quads, none inverted.
+        with unpinned():
+            _, result = self.mesh("countersunk_plate", split_seams=True)
         self.assertEqual(result.exit_code, 0, result.mismatches)
         self.assertEqual(result.mismatches, [])
         self.assertEqual(result.patched, [])
@@ -193,7 +204,8 @@ class CurvedPatches(unittest.TestCase):
         with open(wrapper, "w") as f:
             f.write(f"#!/bin/sh\necho \"$*\" >> '{log}'\nexec '{os.environ['MESHC']}' \"$@\"\n")
         os.chmod(wrapper, 0o755)
-        _, result = self.mesh("countersunk_plate", split_seams=True, meshc=wrapper)
+        with unpinned():
+            _, result = self.mesh("countersunk_plate", split_seams=True, meshc=wrapper)
         self.assertEqual(result.exit_code, 0, result.mismatches)
         weak = [n for n in result.notes if "(inverted elements); meshed unstructured" in n]
         self.assertEqual(len(weak), 2, result.notes)  # the retry did happen

@@ -30,7 +30,7 @@ def face(tag, corners, auto="map corners score 1.0 <= 5", scheme="map"):
 
 class Rounds(unittest.TestCase):
     def setUp(self):
-        self.conv = SimpleNamespace(pieces={})
+        self.conv = SimpleNamespace(pieces={}, forced={}, render=lambda: "")
         self.solves = []
 
     def run_rounds(self, answer, real, solve):
@@ -102,6 +102,35 @@ class Rounds(unittest.TestCase):
         self.assertEqual(self.solves, [])
         self.assertIn("explicit map", out.kept[1][1])
         self.assertIn("mesh nodes", out.kept[2][1])
+
+    def test_a_pinned_map_below_the_bar_is_auto_again_with_its_corners_given_up(self):
+        # Face 1 is pinned from (u, v): an explicit map in meshc's answer (no `auto`), held to
+        # the rule all the same; written without its pins for the solve that gives it up.
+        self.conv.forced = {1: [1, 2, 3, 4], 2: [5, 6, 7, 8]}
+        texts = []
+        self.conv.render = lambda: texts.append(dict(self.conv.forced)) or "text"
+        first = {"surfaces": [face(1, ["p1", "p2", "p3", "p4"], auto=None), face(2, ["p5", "p6", "p7", "p8"], auto=None)]}
+        second = {"surfaces": [face(1, None, scheme="pave", auto="...: pave"), face(2, ["p5", "p6", "p7", "p8"], auto=None)]}
+        out = self.run_rounds(first, lambda ans: {1: 0.1 if ans is first else 0.9, 2: 0.9}, lambda avoid: second)
+        self.assertEqual(self.solves, [["s1=p1,p2,p3,p4"]])
+        self.assertEqual(texts, [{2: [5, 6, 7, 8]}])
+        self.assertEqual(self.conv.forced, {2: [5, 6, 7, 8]})
+        c = out.changes[1]
+        self.assertEqual((c.forced, c.tried, c.scheme), (True, [(["p1", "p2", "p3", "p4"], 0.1)], "pave"))
+        self.assertEqual(out.kept, {})
+        line, = quality.change_lines(out.changes, {})
+        self.assertIn("map on p1 p2 p3 p4 (pinned from its (u, v) parametrization) gmsh minSJ 0.100", line)
+
+    def test_a_pinned_map_given_up_without_an_assignment_stays_pinned(self):
+        self.conv.forced = {1: [1, 2, 3, 4]}
+        self.conv.text = "pinned"
+        self.conv.render = lambda: "pinned" if self.conv.forced else "unpinned"
+        first = {"surfaces": [face(1, ["p1", "p2", "p3", "p4"], auto=None)]}
+        out = self.run_rounds(first, lambda ans: {1: 0.1}, lambda avoid: None)
+        self.assertIs(out.answer, first)
+        self.assertEqual((self.conv.forced, self.conv.text), ({1: [1, 2, 3, 4]}, "pinned"))
+        self.assertIn("no assignment", out.kept[1][1])
+        self.assertEqual(out.changes, {})
 
 
 if __name__ == "__main__":
