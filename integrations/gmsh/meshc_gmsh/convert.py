@@ -23,7 +23,8 @@ In: the gmsh model currently loaded (any kernel; after `gmsh.open`). Out: a `Con
 - A closed curve (one end point: a circle, an ellipse, a closed spline) is a closed polyline.
 - Every surface takes the `default scheme`, but for those in `Conversion.forced` (the bridge
   pins a seam's half that is four-sided in its (u, v) parametrization, `uv.py`): `surface sN
-  map { loop ... corners pA pB pC pD }`. `render` writes the text as `forced` stands.
+  map { loop ... corners pA pB pC pD }`, or `triangle` on three corners where one side is a
+  point. `render` writes the text as `forced` stands.
 """
 
 import math
@@ -61,9 +62,9 @@ class Conversion:
     pieces: dict = field(default_factory=dict)
     # gmsh surface tag -> its loops (signed curve tags, outer first, degenerate edges dropped)
     loops: dict = field(default_factory=dict)
-    # gmsh surface tag -> the corner point tags of the map it is written with instead of the
-    # default scheme (`surface sN map { ... corners pA pB pC pD }`: a seam's half, four-sided
-    # in its (u, v) parametrization, `uv.py`)
+    # gmsh surface tag -> the corner point tags of the map (four) or triangle (three) it is
+    # written with instead of the default scheme (`surface sN map { ... corners pA pB pC pD }`:
+    # a seam's half, four-sided in its (u, v) parametrization, `uv.py`)
     forced: dict = field(default_factory=dict)
 
     def curve_parts(self):
@@ -94,7 +95,8 @@ class Conversion:
         for s in self.surfaces:
             if s in self.forced:
                 pins = " ".join(f"p{p}" for p in self.forced[s])
-                lines.append(f"surface s{s} map {{ {self.items[s]} corners {pins} }}")
+                scheme = "map" if len(self.forced[s]) == 4 else "triangle"
+                lines.append(f"surface s{s} {scheme} {{ {self.items[s]} corners {pins} }}")
             else:
                 lines.append(f"surface s{s} {{ {self.items[s]} }}")
         # gmsh copies a periodic curve's mesh from its master: equal counts. A master that is

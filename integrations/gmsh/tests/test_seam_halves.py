@@ -5,7 +5,8 @@ cone, a cylinder with a filleted top edge (its fillet a quarter torus band), a s
 a concave fillet at the step (another torus band) and a plate with a countersunk hole (a cone
 between the hole's cylinder and the top face). Each seamed face is split in two (`seams.py`),
 and each half, four-sided in its (u, v) parametrization, is written to meshc as a map pinned on
-its four patch corners (`uv.py`): exit 0, no MISMATCH, every half mapped on those corners, its
+its four patch corners (`uv.py`; a full cone's halves, whose apex is one side in (u, v), as
+triangles pinned on their three vertices): exit 0, no MISMATCH, every half mapped on those corners, its
 gmsh mesh in the written file exactly meshc's i x j quads on (i + 1)(j + 1) nodes, minSJ at least
 0.3. Before, meshc's `auto` paved the cone and torus halves (their map scored on a planar
 projection) and gave the countersink's halves a triangle whose patches meshed inverted.
@@ -212,6 +213,35 @@ class SeamHalves(unittest.TestCase):
         self.assertEqual(len(hard), 4)
         for name, n in hard:
             self.assertEqual(counts[name], int(n))
+
+    def test_a_full_cones_halves_are_triangles_pinned_with_the_apex_as_a_corner(self):
+        # Each half's apex is a degenerate edge, dropped from meshc's loop: in (u, v) it is one
+        # of the four sides, a point in space, so the half is a triangle on the other three
+        # vertices, one of them the apex.
+        result = self.mesh("cone")
+        self.assertEqual(result.exit_code, 0, (result.errors, result.mismatches))
+        self.assertEqual(result.mismatches, [])
+        with open(self.out("cone.mesh")) as f:
+            text = f.read()
+        # the apex: the one vertex at z = 2 (on the axis to rounding)
+        apex = [name for name, x, y, z in re.findall(r"^vertex (p\d+) \((\S+), (\S+), (\S+)\)$", text, re.M)
+                if float(z) == 2 and abs(float(x)) + abs(float(y)) < 1e-9]
+        self.assertEqual(len(apex), 1, text)
+        halves = sorted(self.halves(result))
+        self.assertEqual(len(halves), 2)
+        answered = {int(s["name"][1:]): s for s in result.answer["surfaces"]}
+        for h in halves:
+            pins = [f"p{p}" for p in result.conversion.forced[h]]
+            self.assertEqual(len(pins), 3)
+            self.assertIn(apex[0], pins)
+            self.assertRegex(text, rf"surface s{h} triangle \{{ loop [^}}]* corners {' '.join(pins)} \}}")
+            self.assertEqual(answered[h]["scheme"], "triangle")
+            self.assertEqual(sorted(c["vertex"] for c in answered[h]["corners"]), sorted(pins))
+            self.assertRegex(cli.text_report(result), rf"(?m)^surface {h} \(half of gmsh surface 1, Cone\): four-sided "
+                                                      rf"in its \(u, v\) parametrization, one side a point \(a "
+                                                      rf"degenerate edge\): triangle pinned on {' '.join(pins)}$")
+        # cut into meshc's three patches, each its grid (test_curved_patches.py checks them)
+        self.assertEqual(sorted(p.surface for p in result.patched), halves)
 
     def test_keep_seams_and_explicit_schemes_pin_nothing(self):
         for options in ({"split_seams": False}, {"scheme": "pave"}):
