@@ -162,8 +162,8 @@ def change_lines(changes, meshed):
     its minSJ in the mesh written (`meshed`: tag -> report.SurfaceMesh)."""
     lines = []
     for s, c in sorted(changes.items()):
-        tried = "; ".join(f"map on {' '.join(k)}{' (pinned from its (u, v) parametrization)' if c.forced and i == 0 else ''} "
-                          f"gmsh minSJ {sj:.3f}" for i, (k, sj) in enumerate(c.tried))
+        pinned = lambda i: " (pinned from its (u, v) parametrization)" if c.forced and i == 0 else ""
+        tried = "; ".join(f"map on {' '.join(k)}{pinned(i)} gmsh minSJ {sj:.3f}" for i, (k, sj) in enumerate(c.tried))
         now = f"{c.scheme} on {' '.join(c.corners)}" if c.corners else c.scheme
         sj = meshed[s].min_sj if s in meshed else float("nan")
         lines.append(

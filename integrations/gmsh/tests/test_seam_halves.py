@@ -19,7 +19,6 @@ their first corner set) and the report says so; a pinned map meshc finds no assi
 Needs `MESHC` and the `gmsh` package, like test_bridge.py.
 """
 
-import json
 import os
 import re
 import sys
@@ -109,6 +108,10 @@ class SeamHalves(unittest.TestCase):
         for c in result.answer["curves"]:
             tags = result.conversion.curve_parts()[c["name"]]
             self.assertEqual(sum(edges[t] for t in tags), c["intervals"], c["name"])
+        doc = {f["surface"]: f for f in cli.json_report(result, name)["surfaces"]}
+        for h, f in doc.items():
+            pins = result.conversion.forced.get(h)
+            self.assertEqual(f["pinned"], [f"p{p}" for p in pins] if pins else None, f"{name}: surface {h}")
         report = cli.text_report(result)
         self.assertNotIn("MISMATCH", report)
         for h in halves:
