@@ -127,6 +127,12 @@ def surfaces_meshc_rejects(conv, answer):
     return out
 
 
+def lines_of(answer):
+    """Every `.mesh` line an error of meshc's answer points at, its primary span or another."""
+    return {span["start"]["line"] for d in answer.get("diagnostics", []) if d["severity"] == "error"
+            for span in [d["primary"]] + d.get("secondary", []) if "start" in span}
+
+
 def find_meshc(given):
     for candidate in (given, os.environ.get("MESHC"), shutil.which("meshc")):
         if candidate:
@@ -391,15 +397,22 @@ def _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, tim
                 result.exit_code = code or 4
                 return result
             dropped = surfaces_meshc_rejects(conv, answer) if answer.get("status") == "error" else {}
-            # A map pinned from (u, v) that meshc cannot take, alone or with the rest of the
+            # Corners pinned from (u, v) that meshc cannot take, alone or with the rest of the
             # model: the face is meshc's `auto` again, rather than the model failing.
-            pinned = sorted(conv.forced) if answer.get("status") == "infeasible" else \
-                sorted(s for s in dropped if s in conv.forced)
+            pinned = sorted(s for s in dropped if s in conv.forced)
+            if answer.get("status") == "infeasible" and conv.forced:
+                # The pinned faces the explanation points at (their statements' lines), else all.
+                pinned = sorted(s for s in conv.forced if conv.line_of(f"s{s}") in lines_of(answer)) or \
+                    sorted(conv.forced)
             if pinned:
-                why = "no interval assignment" if answer.get("status") == "infeasible" else \
-                    "; ".join(dropped[s] for s in pinned)
-                result.notes.append(f"surfaces {', '.join(map(str, pinned))}: the maps pinned from their (u, v) "
-                                    f"parametrization gave {why}: their scheme is meshc's `auto` again")
+                if answer.get("status") == "infeasible":
+                    first = next((d for d in answer.get("diagnostics", []) if d["severity"] == "error"), None)
+                    why = "no interval assignment" + (f" (meshc: {with_tags(conv, first['message'])})" if first else "")
+                else:
+                    why = "; ".join(dropped[s] for s in pinned)
+                what = f"surface {pinned[0]}" if len(pinned) == 1 else f"surfaces {', '.join(map(str, pinned))}"
+                result.notes.append(f"{what}: the corners pinned from {'its' if len(pinned) == 1 else 'their'} (u, v) "
+                                    f"parametrization gave {why}: meshc's `auto` chooses again")
                 for s in pinned:
                     del conv.forced[s]
                 continue

@@ -203,9 +203,15 @@ class SeamHalves(unittest.TestCase):
         self.assertEqual(result.mismatches, [])
         halves = sorted(self.halves(result))
         self.assertEqual(result.conversion.forced, {})
-        notes = [n for n in result.notes if "pinned from their (u, v)" in n]
-        self.assertEqual(notes, [f"surfaces {', '.join(map(str, halves))}: the maps pinned from their (u, v) "
-                                 "parametrization gave no interval assignment: their scheme is meshc's `auto` again"])
+        notes = [n for n in result.notes if "pinned from" in n]
+        self.assertTrue(notes)
+        named = []
+        for n in notes:
+            m = re.fullmatch(r"surfaces? ([\d, ]+): the corners pinned from (?:its|their) \(u, v\) parametrization "
+                             r"gave no interval assignment \(meshc: .+\): meshc's `auto` chooses again", n)
+            self.assertIsNotNone(m, n)
+            named += [int(x) for x in m.group(1).split(", ")]
+        self.assertEqual(sorted(named), halves)
         for h in halves:
             face = next(s for s in result.answer["surfaces"] if s["name"] == f"s{h}")
             self.assertIsNotNone(face["auto"])
