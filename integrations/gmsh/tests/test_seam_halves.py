@@ -14,7 +14,8 @@ projection) and gave the countersink's halves a triangle whose patches meshed in
 The pinned maps are held to the real-face rule like any `auto` map: with the bar raised above
 the countersink halves' minSJ they are given back to meshc (the parametrization's corners as
 their first corner set) and the report says so; a pinned map meshc finds no assignment for
-(hard counts that opposite sides cannot share) leaves the face to meshc's `auto`, with a note.
+(hard counts that opposite sides cannot share) leaves the face to meshc's `auto`, with a note;
+so does a boundary gmsh cannot put on the face (its error named with the surface's tag).
 
 Needs `MESHC` and the `gmsh` package, like test_bridge.py.
 """
@@ -251,6 +252,23 @@ class SeamHalves(unittest.TestCase):
                                                       rf"degenerate edge\): triangle pinned on {' '.join(pins)}$")
         # cut into meshc's three patches, each its grid (test_curved_patches.py checks them)
         self.assertEqual(sorted(p.surface for p in result.patched), halves)
+
+    def test_a_boundary_gmsh_cannot_put_on_the_face_keeps_meshcs_auto_with_the_tag_named(self):
+        # gmsh's reparametrization failing (as it may on a broken pcurve): no traceback, each
+        # half named with gmsh's message, and meshed as meshc's `auto` chooses.
+        import gmsh
+
+        def broken(*args, **kwargs):
+            raise Exception("reparametrization failed")
+
+        with mock.patch.object(gmsh.model, "reparametrizeOnSurface", broken):
+            result = self.mesh("truncated_cone")
+        self.assertEqual(result.exit_code, 0, (result.errors, result.mismatches))
+        self.assertEqual(result.conversion.forced, {})
+        for h in sorted(self.halves(result)):
+            self.assertIn(f"surface {h} (half of gmsh surface 1, Cone): not a four-sided patch in its (u, v) "
+                          "parametrization (gmsh could not put its boundary on the face: reparametrization "
+                          "failed): its scheme is meshc's", result.notes)
 
     def test_keep_seams_and_explicit_schemes_pin_nothing(self):
         for options in ({"split_seams": False}, {"scheme": "pave"}):
