@@ -32,6 +32,7 @@ from . import quadify
 from . import quality
 from . import report
 from . import seams
+from . import uv
 
 
 @dataclass
@@ -124,6 +125,12 @@ def surfaces_meshc_rejects(conv, answer):
             for s in lines.get(d["primary"]["start"]["line"], []):
                 out.setdefault(s, with_tags(conv, d["message"]))
     return out
+
+
+def lines_of(answer):
+    """Every `.mesh` line an error of meshc's answer points at, its primary span or another."""
+    return {span["start"]["line"] for d in answer.get("diagnostics", []) if d["severity"] == "error"
+            for span in [d["primary"]] + d.get("secondary", []) if "start" in span}
 
 
 def find_meshc(given):
@@ -355,6 +362,11 @@ def _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, tim
                 conv.skipped[s] = f"{why} (kept whole: --keep-seams)"
             elif s in split.kept:
                 conv.skipped[s] = f"{why}; not split: {split.kept[s]}"
+        if scheme == "auto":
+            # A seam's half that is a patch in (u, v) is mapped as gmsh meshes it; meshc's own
+            # judgement, on a planar projection of the face, would not map it.
+            result.notes.extend(uv.force_halves(conv, split))
+            conv.text = conv.render()
         result.mesh_text = conv.text
         mesh_path = write_mesh or os.path.join(scratch, "model.mesh")
         if not conv.surfaces:
@@ -385,6 +397,25 @@ def _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, tim
                 result.exit_code = code or 4
                 return result
             dropped = surfaces_meshc_rejects(conv, answer) if answer.get("status") == "error" else {}
+            # Corners pinned from (u, v) that meshc cannot take, alone or with the rest of the
+            # model: the face is meshc's `auto` again, rather than the model failing.
+            pinned = sorted(s for s in dropped if s in conv.forced)
+            if answer.get("status") == "infeasible" and conv.forced:
+                # The pinned faces the explanation points at (their statements' lines), else all.
+                pinned = sorted(s for s in conv.forced if conv.line_of(f"s{s}") in lines_of(answer)) or \
+                    sorted(conv.forced)
+            if pinned:
+                if answer.get("status") == "infeasible":
+                    first = next((d for d in answer.get("diagnostics", []) if d["severity"] == "error"), None)
+                    why = "no interval assignment" + (f" (meshc: {with_tags(conv, first['message'])})" if first else "")
+                else:
+                    why = "; ".join(dropped[s] for s in pinned)
+                what = f"surface {pinned[0]}" if len(pinned) == 1 else f"surfaces {', '.join(map(str, pinned))}"
+                result.notes.append(f"{what}: the corners pinned from {'its' if len(pinned) == 1 else 'their'} (u, v) "
+                                    f"parametrization gave {why}: meshc's `auto` chooses again")
+                for s in pinned:
+                    del conv.forced[s]
+                continue
             if not dropped:
                 result.errors.extend(diagnostics_text(conv, answer, mesh_path if write_mesh else "model.mesh"))
                 result.exit_code = code or 1
@@ -698,6 +729,7 @@ def json_report(result, model):
             "surface": s,
             "scheme": ans.get("scheme"),
             "auto": ans.get("auto"),
+            "pinned": [f"p{p}" for p in conv.forced[s]] if s in conv.forced else None,
             "mapped": s in mapped,
             "grid": list(sm.grid) if sm.grid else None,
             "assigned_grid": sorted(mapped[s].grid) if s in mapped else None,
