@@ -414,6 +414,7 @@ fn solve_blocks(
     blocks: &[Block],
     start: &[Start],
     settings: general::Settings,
+    improve_until: Option<Instant>,
     progress: &Mutex<Progress>,
     observer: &Observer,
 ) {
@@ -488,6 +489,12 @@ fn solve_blocks(
                 })
                 .collect(),
         )
+    };
+    // A point for every block may take until the deadline; the search for the optimum stops
+    // earlier, so that the checker and the output still fit before the deadline.
+    let settings = general::Settings {
+        deadline: improve_until.or(settings.deadline),
+        ..settings
     };
     let solved = in_parallel(&open, |b| {
         searching(b, None);
@@ -564,6 +571,7 @@ fn run(
     blocks: &[Block],
     direct: &[Start],
     settings: general::Settings,
+    improve_until: Option<Instant>,
     observer: &Observer,
 ) -> Progress {
     let fresh = || Progress {
@@ -577,7 +585,7 @@ fn run(
     };
     let Some(deadline) = settings.deadline else {
         let progress = Mutex::new(fresh());
-        solve_blocks(problem, blocks, direct, settings, &progress, observer);
+        solve_blocks(problem, blocks, direct, settings, None, &progress, observer);
         return progress.into_inner().unwrap_or_else(|e| e.into_inner());
     };
     // The worker may outlive this call (it is abandoned at the deadline), so it holds the
@@ -597,13 +605,22 @@ fn run(
                 &worker_blocks,
                 &worker_direct,
                 settings,
+                improve_until,
                 &worker_progress,
                 &worker_observer,
             );
             let _ = done_tx.send(());
         });
     if spawned.is_err() {
-        solve_blocks(problem, blocks, direct, settings, &progress, observer);
+        solve_blocks(
+            problem,
+            blocks,
+            direct,
+            settings,
+            improve_until,
+            &progress,
+            observer,
+        );
     } else {
         let left = deadline.saturating_duration_since(Instant::now());
         let _ = done_rx.recv_timeout(left);
@@ -744,13 +761,21 @@ pub fn assign_answering(
     let deadline = options
         .deadline
         .or_else(|| options.time_limit.map(|t| started + t));
-    // Direct answers first: they decide the large-block warning. Under a deadline they stop in
-    // time for the rest of the stage to report what they found.
+    // Under a deadline the searches (the direct methods, then the general path on what they
+    // leave) stop in time for the checker and the output to follow by it.
+    let searches_end = deadline.map(|d| searches_deadline(d, problem.variables.len()));
+    // Direct answers first: they decide the large-block warning.
     let settled = if options.general_only {
         vec![None; blocks.len()]
     } else {
-        let until = deadline.map(|d| direct_deadline(d, problem.variables.len()));
-        settle_all(&problem, &blocks, options.objective, until, cache, observer)
+        settle_all(
+            &problem,
+            &blocks,
+            options.objective,
+            searches_end,
+            cache,
+            observer,
+        )
     };
     let mut methods: Vec<Option<(dispatch::Method, Option<Vec<i64>>)>> = Vec::new();
     let mut unproven = Vec::new();
@@ -832,7 +857,7 @@ pub fn assign_answering(
         general_only: options.general_only,
     };
     diagnostics.iter().for_each(&mut *early);
-    let outcome = run(&problem, &blocks, &direct, settings, observer);
+    let outcome = run(&problem, &blocks, &direct, settings, searches_end, observer);
     let summaries: Vec<BlockSummary> = blocks
         .iter()
         .zip(&methods)
@@ -942,14 +967,16 @@ fn constant_rows_fail(model: &Model, problem: &Problem, failing: &[usize]) -> An
 /// What the direct methods make of one block (see [`dispatch::settle`]).
 type Direct = Option<dispatch::Settlement>;
 
-/// When the direct methods stop under the stage's `deadline`: early enough that checking and
-/// printing the answer for `variables` variables still fits before it (`solve --time-limit`
-/// ends the command, not only the stage, by the limit). The allowance is at most half the time
-/// left and 15 µs per variable: 4 µs for the checker (an estimate; the stage abandons its
-/// worker 0.3 s past the deadline) and 11 µs for the output, measured on e-every-1000000
-/// (1.1M variables, 828 MB of JSON) at load 3: the answer was ready by the limit and printed
-/// 12 s after it.
-fn direct_deadline(deadline: Instant, variables: usize) -> Instant {
+/// When the searches stop under the stage's `deadline` (the direct methods, then the general
+/// path on the blocks they leave): early enough that checking and printing the answer for
+/// `variables` variables still fits before it (`solve --time-limit` ends the command, not only
+/// the stage, by the limit). The allowance is at most half the time left and 15 µs per
+/// variable: 4 µs for the checker (an estimate; the stage abandons its worker 0.3 s past the
+/// deadline) and 11 µs for the output, measured on e-every-1000000 (1.1M variables, 828 MB of
+/// JSON) at load 3: the answer was ready by the limit and printed 12 s after it. (With only the
+/// direct methods stopping early, the general path ran on to the deadline itself and the text
+/// output ended 1.5 s past the limit.)
+fn searches_deadline(deadline: Instant, variables: usize) -> Instant {
     let reserve = Duration::from_micros(15 * variables as u64);
     let left = deadline.saturating_duration_since(Instant::now());
     deadline - reserve.min(left / 2)
