@@ -51,7 +51,7 @@ use crate::source::Span;
 pub use milp::Backend;
 use num_traits::ToPrimitive;
 pub use objective::{Level, ObjectiveKind};
-use problem::{Block, Cause, Goal, Problem, VarKind};
+use problem::{Block, Cause, Goal, Problem, RowRelation, VarKind};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -1202,10 +1202,10 @@ fn lower_bound(
             }
             worst.map_or_else(|| Level::best(objective), |w| w.exact())
         } else {
-            let own = block_bound(problem, block, objective);
+            // A block settled without proof carries its bound (block_bound's included).
             match &summary.bound {
-                Some(b) => own.max(b.clone()),
-                None => own,
+                Some(b) => b.clone(),
+                None => block_bound(problem, block, objective),
             }
         };
         bound = bound.max(level);
@@ -1213,9 +1213,131 @@ fn lower_bound(
     bound
 }
 
+/// A level no point of the block does better than: the largest of the least deviation each
+/// soft curve can have within its bounds ([`curves_bound`]) and the levels at which a row of
+/// the block cannot hold by itself ([`rows_bound`]).
+fn block_bound(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Level {
+    rows_bound(
+        problem,
+        block,
+        objective,
+        curves_bound(problem, block, objective),
+    )
+}
+
+/// Raises `bound` to a level at which some row of the block, alone with the bounds of its
+/// curves, cannot hold with every soft curve of it within the level: every point meets that
+/// row, so at some curve of it the optimum's worst deviation is above the level. This is what
+/// a triangle's rule forces (a side of 133 against two of 45 and 48: every point moves a curve
+/// of it by at least 18%), which no curve's own bounds show.
+///
+/// Only rows whose coefficients are all ±1 (every surface's rows): such a row's left-hand side
+/// takes every integer between its least and its largest value over the curves' boxes, so
+/// whether it can hold is exact from those two numbers. The level is found by bisection in
+/// floats; only a level at which the row was checked (exactly) not to hold is returned.
+fn rows_bound(problem: &Problem, block: &Block, objective: ObjectiveKind, bound: Level) -> Level {
+    let mut bound = bound;
+    let best = Level::best(objective).to_f64();
+    let level_at = |t: f64| num_rational::BigRational::from_float(t).map(Level::Finite);
+    for &r in &block.rows {
+        let row = &problem.rows[r];
+        let shaped = row.terms.iter().all(|&(c, _)| c.abs() == 1)
+            && row
+                .terms
+                .iter()
+                .any(|&(_, v)| problem.variable(v).goal.is_some());
+        if !shaped || row_holds_within(problem, row, objective, &bound) {
+            continue;
+        }
+        let mut fails = bound.to_f64();
+        if !fails.is_finite() {
+            continue;
+        }
+        // A level where the row holds (doubling the distance from the best level), then
+        // bisection between the two.
+        let mut holds = best + 2.0 * (fails - best).max(1e-3);
+        let mut found = false;
+        for _ in 0..64 {
+            let Some(level) = level_at(holds) else { break };
+            if row_holds_within(problem, row, objective, &level) {
+                found = true;
+                break;
+            }
+            fails = holds;
+            holds = best + 2.0 * (holds - best);
+        }
+        if !found {
+            // Not at any level: the row cannot hold at all, which the search reports itself.
+            continue;
+        }
+        for _ in 0..48 {
+            let mid = 0.5 * (fails + holds);
+            let Some(level) = level_at(mid) else { break };
+            if row_holds_within(problem, row, objective, &level) {
+                holds = mid;
+            } else {
+                fails = mid;
+            }
+        }
+        if let Some(level) = level_at(fails) {
+            if level > bound && !row_holds_within(problem, row, objective, &level) {
+                bound = level;
+            }
+        }
+    }
+    bound
+}
+
+/// Whether `row` can hold with every soft curve of it within `level` (and every variable in
+/// its own bounds), its coefficients all ±1 ([`rows_bound`]).
+fn row_holds_within(
+    problem: &Problem,
+    row: &problem::Row,
+    objective: ObjectiveKind,
+    level: &Level,
+) -> bool {
+    // The left-hand side's least and largest values; `None` for no bound that way.
+    let (mut least, mut most) = (Some(0i128), Some(0i128));
+    for &(c, v) in &row.terms {
+        let var = problem.variable(v);
+        let (mut lo, mut hi) = var.range();
+        if let Some(goal) = &var.goal {
+            let Some((a, b)) = objective::counts_within(objective, &goal.exact, level, false)
+            else {
+                return false;
+            };
+            (lo, hi) = (lo.max(a), hi.min(b));
+        }
+        if lo > hi {
+            return false;
+        }
+        let hi = (hi < i64::MAX).then_some(i128::from(hi));
+        let lo = i128::from(lo);
+        if c > 0 {
+            least = least.map(|l| l + lo);
+            most = most.zip(hi).map(|(m, h)| m + h);
+        } else {
+            most = most.map(|m| m - lo);
+            least = least.zip(hi).map(|(l, h)| l - h);
+        }
+    }
+    let k = i128::from(row.constant);
+    let below = least.is_none_or(|l| l <= k);
+    let above = most.is_none_or(|m| m >= k);
+    match row.relation {
+        RowRelation::Eq => below && above,
+        RowRelation::Le => below,
+        RowRelation::Ge => above,
+        RowRelation::Even => match (least, most) {
+            (Some(l), Some(m)) if l == m => (l - k).rem_euclid(2) == 0,
+            _ => true,
+        },
+    }
+}
+
 /// The least deviation each soft curve of the block can have within its bounds, the largest of
 /// them: no point of the block does better.
-fn block_bound(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Level {
+fn curves_bound(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Level {
     let mut bound: Option<objective::FastLevel> = None;
     for &id in &block.variables {
         let var = problem.variable(id);

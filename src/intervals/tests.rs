@@ -374,6 +374,81 @@ fn random_models_match_brute_force() {
     );
 }
 
+/// The bound a block settled without proof is reported with never exceeds the optimum: on the
+/// random models of [`random_models_match_brute_force`], every block's [`block_bound`] is at
+/// most the worst deviation of brute force's optimum (both objectives), and the rows raise it
+/// above the curves' own bounds on some of them.
+#[test]
+fn block_bounds_never_exceed_brute_forces_optimum() {
+    let mut rng = Rng::new(20241224);
+    let (mut compared, mut raised) = (0, 0);
+    for case in 0..500 {
+        let (model, corners) = random_model(&mut rng);
+        let problem = assemble::assemble(&model, &corners);
+        if !problem.failing_constant_rows().is_empty() {
+            continue;
+        }
+        let blocks = problem.blocks();
+        for objective in [ObjectiveKind::Relative, ObjectiveKind::Ratio] {
+            let Some(optimum) = brute_force(&model, &corners, objective) else {
+                continue;
+            };
+            let worst = optimum
+                .first()
+                .cloned()
+                .unwrap_or_else(|| Level::best(objective));
+            for block in &blocks {
+                let bound = block_bound(&problem, block, objective);
+                assert!(
+                    bound <= worst,
+                    "case {case} {objective:?}: bound {bound:?} above the optimum's worst {worst:?}\n{}",
+                    describe(&model, &corners)
+                );
+                compared += 1;
+                raised += usize::from(bound > curves_bound(&problem, block, objective));
+            }
+        }
+    }
+    assert!(
+        compared > 500 && raised > 20,
+        "{compared} compared, {raised} raised by a row"
+    );
+}
+
+/// A triangle whose third side (two curves, goals 72 and 61.2) is far longer than the other two
+/// (45 and 48): its rule moves some curve by at least 18%, which the bound shows and the
+/// curves' own bounds (each goal within a count) do not.
+#[test]
+fn a_triangles_rule_bounds_the_worst_deviation() {
+    let mut b = Builder::new();
+    let sides = [
+        b.soft("a", 45.0),
+        b.soft("b", 48.0),
+        b.soft("c1", 72.0),
+        b.soft("c2", 61.2),
+    ];
+    b.triangle("t", &sides, [0, 1, 2]);
+    let (model, corners) = b.finish();
+    let problem = assemble::assemble(&model, &corners);
+    let blocks = problem.blocks();
+    assert_eq!(blocks.len(), 1);
+    let bound = block_bound(&problem, &blocks[0], ObjectiveKind::Relative).to_f64();
+    let own = curves_bound(&problem, &blocks[0], ObjectiveKind::Relative).to_f64();
+    assert!(own < 0.01, "{own}");
+    let (assignment, _) = assign(&model, &corners, &options(ObjectiveKind::Relative));
+    let worst = solved_vector(
+        &model,
+        &assignment.expect("a point"),
+        ObjectiveKind::Relative,
+    )[0]
+    .to_f64();
+    // (133.2 − 93) / 226.2 = 0.178 for real counts; the optimum's integers do a little worse.
+    assert!(
+        bound > 0.177 && bound <= worst,
+        "bound {bound}, optimum's worst {worst}"
+    );
+}
+
 /// Two curves on opposite sides of a map, the other sides hard: goals 2 and 8.
 fn two_and_eight() -> (Model, Corners) {
     let mut b = Builder::new();
