@@ -780,12 +780,12 @@ fn a_deadline_after_a_feasible_point_keeps_it_with_a_warning() {
         checked(&model, &corners, answer, before_check, &Observer::default()).into_pair();
     let a = a.expect("the feasible point is kept");
     assert_eq!(a.status, Status::TimeLimit);
-    // Not proven: the bound is what each curve could reach alone (every goal is reachable: 0).
+    // Not proven: the bound is what the map's row forces by itself (goals 2 and 8 on opposite
+    // sides: some curve moves by 5/8 at least; each curve alone could reach its goal), just
+    // below the optimum's 0.625, which the kept point (6, 6) does not reach.
     assert!(!a.proof.exact);
-    assert_eq!(
-        a.proof.lower_bound,
-        Some(Level::best(ObjectiveKind::Relative))
-    );
+    let bound = a.proof.lower_bound.as_ref().expect("a bound").to_f64();
+    assert!(bound > 0.62 && bound <= 0.625, "{bound}");
     assert_eq!(a.intervals, vec![6, 5, 6, 5]);
     assert_eq!(diags.len(), 1);
     assert_eq!(diags[0].code, Code::W0501);

@@ -615,7 +615,6 @@ def quadify(xyz, quads, triangles, fixed, project=None, walls=(), normals=None):
     xyz = np.asarray(xyz, dtype=float).reshape(-1, 3)
     quads = np.asarray(quads, dtype=np.int64).reshape(-1, 4)
     triangles = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
-    n0 = len(xyz)
     if len(triangles) % 2:
         raise OddTriangles(f"{len(triangles)} triangles, an odd number (the boundary sum is odd)")
     stats = {"triangles": len(triangles), "pairs": 0, "nodes_added": 0, "worst": None, "flips": 0}
@@ -752,12 +751,13 @@ def surface(tag):
     lines = np.asarray(lines, dtype=np.int64).reshape(-1, 2)
     on = np.isin(lines, tags).all(axis=1)
     walls = np.searchsorted(tags, lines[on])
-    project = None
     plane = gmsh.model.getType(2, tag) == "Plane"
-    if not plane:
-        def project(p):
-            got, _ = gmsh.model.getClosestPoint(2, tag, list(p))
-            return tuple(got)
+
+    def onto_face(p):
+        got, _ = gmsh.model.getClosestPoint(2, tag, list(p))
+        return tuple(got)
+
+    project = None if plane else onto_face
     new_xyz, new_quads, stats = quadify(xyz, quads, tris, fixed, project, walls, face_normals(tag, xyz, plane))
     n0 = len(tags)
     moved = np.nonzero(~fixed & np.any(new_xyz[:n0] != xyz, axis=1))[0].tolist()
