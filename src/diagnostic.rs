@@ -341,113 +341,104 @@ impl<'a> TextRenderer<'a> {
 
     /// [`render_text`] of `diagnostic`.
     pub fn render(&self, diagnostic: &Diagnostic, color: bool) -> String {
-        let lines = || {
-            self.lines
-                .get_or_init(|| ariadne::Source::from(self.source.text.as_str()))
+        use ariadne::{Config, IndexType, Report, ReportKind};
+        let source = self.source;
+        let name = source.name.as_str();
+        if source.text.is_empty()
+            && matches!(
+                diagnostic.code.class(),
+                Class::Io | Class::Internal | Class::TimeLimit
+            )
+        {
+            // Nothing was read (a missing file) or nothing in it is to blame (a crash, the time
+            // limit of the whole run): no excerpt.
+            let mut out = format!(
+                "[{}] {}: {}\n",
+                diagnostic.code,
+                if diagnostic.is_error() {
+                    "Error"
+                } else {
+                    "Warning"
+                },
+                diagnostic.message
+            );
+            for note in &diagnostic.notes {
+                out.push_str(&format!("    Note: {note}\n"));
+            }
+            if let Some(help) = &diagnostic.help {
+                out.push_str(&format!("    Help: {help}\n"));
+            }
+            return out;
+        }
+        let clamp = |span: Span| {
+            let len = source.text.len();
+            let start = span.start().min(len);
+            start..span.end().clamp(start, len)
         };
-        render_with(self.source, lines, diagnostic, color)
-    }
-}
-
-fn render_with<'a>(
-    source: &Source,
-    lines: impl FnOnce() -> &'a ariadne::Source<&'a str>,
-    diagnostic: &Diagnostic,
-    color: bool,
-) -> String {
-    use ariadne::{Config, IndexType, Report, ReportKind};
-    let name = source.name.as_str();
-    if source.text.is_empty()
-        && matches!(
-            diagnostic.code.class(),
-            Class::Io | Class::Internal | Class::TimeLimit
-        )
-    {
-        // Nothing was read (a missing file) or nothing in it is to blame (a crash, the time
-        // limit of the whole run): no excerpt.
-        let mut out = format!(
-            "[{}] {}: {}\n",
-            diagnostic.code,
-            if diagnostic.is_error() {
-                "Error"
-            } else {
-                "Warning"
-            },
-            diagnostic.message
-        );
-        for note in &diagnostic.notes {
-            out.push_str(&format!("    Note: {note}\n"));
-        }
-        if let Some(help) = &diagnostic.help {
-            out.push_str(&format!("    Help: {help}\n"));
-        }
-        return out;
-    }
-    let clamp = |span: Span| {
-        let len = source.text.len();
-        let start = span.start().min(len);
-        start..span.end().clamp(start, len)
-    };
-    let kind = match diagnostic.severity {
-        Severity::Error => ReportKind::Error,
-        Severity::Warning => ReportKind::Warning,
-        Severity::Note => ReportKind::Advice,
-    };
-    let config = Config::default()
-        .with_index_type(IndexType::Byte)
-        .with_color(color);
-    let mut report = Report::build(kind, (name, clamp(diagnostic.primary.span)))
-        .with_config(config)
-        .with_code(diagnostic.code)
-        .with_message(&diagnostic.message);
-    let primary_color = match diagnostic.severity {
-        Severity::Error => ariadne::Color::Red,
-        Severity::Warning => ariadne::Color::Yellow,
-        Severity::Note => ariadne::Color::Cyan,
-    };
-    // ariadne starts a new excerpt whenever a label sits on an earlier line than the one before
-    // it, so order labels by position rather than primary first.
-    let order = |span: Span| i32::try_from(span.start()).unwrap_or(i32::MAX);
-    let mut label = ariadne::Label::new((name, clamp(diagnostic.primary.span)))
-        .with_order(order(diagnostic.primary.span));
-    if color {
-        label = label.with_color(primary_color);
-    }
-    if let Some(m) = &diagnostic.primary.message {
-        label = label.with_message(m);
-    }
-    report = report.with_label(label);
-    for l in &diagnostic.secondary {
-        let mut label = ariadne::Label::new((name, clamp(l.span))).with_order(order(l.span));
+        let kind = match diagnostic.severity {
+            Severity::Error => ReportKind::Error,
+            Severity::Warning => ReportKind::Warning,
+            Severity::Note => ReportKind::Advice,
+        };
+        let config = Config::default()
+            .with_index_type(IndexType::Byte)
+            .with_color(color);
+        let mut report = Report::build(kind, (name, clamp(diagnostic.primary.span)))
+            .with_config(config)
+            .with_code(diagnostic.code)
+            .with_message(&diagnostic.message);
+        let primary_color = match diagnostic.severity {
+            Severity::Error => ariadne::Color::Red,
+            Severity::Warning => ariadne::Color::Yellow,
+            Severity::Note => ariadne::Color::Cyan,
+        };
+        // ariadne starts a new excerpt whenever a label sits on an earlier line than the one before
+        // it, so order labels by position rather than primary first.
+        let order = |span: Span| i32::try_from(span.start()).unwrap_or(i32::MAX);
+        let mut label = ariadne::Label::new((name, clamp(diagnostic.primary.span)))
+            .with_order(order(diagnostic.primary.span));
         if color {
-            label = label.with_color(ariadne::Color::Blue);
+            label = label.with_color(primary_color);
         }
-        if let Some(m) = &l.message {
+        if let Some(m) = &diagnostic.primary.message {
             label = label.with_message(m);
         }
         report = report.with_label(label);
+        for l in &diagnostic.secondary {
+            let mut label = ariadne::Label::new((name, clamp(l.span))).with_order(order(l.span));
+            if color {
+                label = label.with_color(ariadne::Color::Blue);
+            }
+            if let Some(m) = &l.message {
+                label = label.with_message(m);
+            }
+            report = report.with_label(label);
+        }
+        for n in &diagnostic.notes {
+            report = report.with_note(n);
+        }
+        if let Some(h) = &diagnostic.help {
+            report = report.with_help(h);
+        }
+        let mut out = Vec::new();
+        let lines = self
+            .lines
+            .get_or_init(|| ariadne::Source::from(source.text.as_str()));
+        let cache = (name, lines);
+        if report.finish().write(cache, &mut out).is_err() {
+            // ariadne only fails on I/O to `out`, which is a Vec: fall back to the short form.
+            return render_short(source, diagnostic) + "\n";
+        }
+        let text = String::from_utf8_lossy(&out).into_owned();
+        // ariadne pads some lines with trailing spaces; strip them so snapshots and terminals agree.
+        let mut cleaned: String = text
+            .lines()
+            .map(|l| l.trim_end())
+            .collect::<Vec<_>>()
+            .join("\n");
+        cleaned.push('\n');
+        cleaned
     }
-    for n in &diagnostic.notes {
-        report = report.with_note(n);
-    }
-    if let Some(h) = &diagnostic.help {
-        report = report.with_help(h);
-    }
-    let mut out = Vec::new();
-    let cache = (name, lines());
-    if report.finish().write(cache, &mut out).is_err() {
-        // ariadne only fails on I/O to `out`, which is a Vec: fall back to the short form.
-        return render_short(source, diagnostic) + "\n";
-    }
-    let text = String::from_utf8_lossy(&out).into_owned();
-    // ariadne pads some lines with trailing spaces; strip them so snapshots and terminals agree.
-    let mut cleaned: String = text
-        .lines()
-        .map(|l| l.trim_end())
-        .collect::<Vec<_>>()
-        .join("\n");
-    cleaned.push('\n');
-    cleaned
 }
 
 /// `file:line:col: error[E0102]: message`, for editors' problem matchers.

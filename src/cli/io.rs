@@ -147,9 +147,16 @@ pub(super) fn out(text: &str) {
 
 /// Write to stdout as `write` produces it (buffered), ignoring write errors as [`out`] does.
 pub(super) fn out_with(write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) {
-    let stdout = std::io::stdout();
-    let mut w = std::io::BufWriter::with_capacity(1 << 16, stdout.lock());
-    let _ = write(&mut w).and_then(|()| w.flush());
+    let _ = write_buffered(std::io::stdout().lock(), write);
+}
+
+/// `write` into `to` through a 64 KB buffer, flushed at the end.
+fn write_buffered(
+    to: impl Write,
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> std::io::Result<()> {
+    let mut w = std::io::BufWriter::with_capacity(1 << 16, to);
+    write(&mut w).and_then(|()| w.flush())
 }
 
 /// Write to `path` through a temporary file in the same directory, so readers never see a
@@ -178,10 +185,7 @@ pub(super) fn write_atomically(
             .write(true)
             .open(&target)
             .map_err(fail)?;
-        let mut buffered = std::io::BufWriter::with_capacity(1 << 16, file);
-        return write(&mut buffered)
-            .and_then(|()| buffered.flush())
-            .map_err(|e| Box::new(fail(e)));
+        return write_buffered(file, write).map_err(|e| Box::new(fail(e)));
     }
     let target = target.as_path();
     let dir = match target.parent() {
@@ -189,12 +193,7 @@ pub(super) fn write_atomically(
         _ => std::path::PathBuf::from("."),
     };
     let mut file = tempfile::NamedTempFile::new_in(&dir).map_err(fail)?;
-    {
-        let mut buffered = std::io::BufWriter::with_capacity(1 << 16, file.as_file_mut());
-        write(&mut buffered)
-            .and_then(|()| buffered.flush())
-            .map_err(fail)?;
-    }
+    write_buffered(file.as_file_mut(), write).map_err(fail)?;
     file.as_file().sync_all().map_err(fail)?;
     // A temporary file is private (0600); give the result the permissions an ordinary new file
     // gets, or keep those of the file it replaces.
