@@ -22,6 +22,17 @@ fn temporaries(dir: &Path) -> Vec<String> {
         .collect()
 }
 
+/// `meshc ARGS` run in `dir`, which must succeed (exit 0).
+fn succeeds_in(dir: &Path, args: &[&str]) {
+    let out = meshc().args(args).current_dir(dir).output().unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
 #[cfg(unix)]
 #[test]
 fn sigkill_while_writing_leaves_the_old_file_or_the_whole_new_one() {
@@ -128,13 +139,7 @@ fn writing_to_dev_null_leaves_the_device_a_device() {
         } else {
             &["solve", "m.mesh", "--emit", "lp", "-o", "/dev/null"]
         };
-        let out = meshc().args(args).current_dir(dir.path()).output().unwrap();
-        assert_eq!(
-            out.status.code(),
-            Some(0),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        succeeds_in(dir.path(), args);
         let kind = std::fs::metadata(null).unwrap().file_type();
         assert!(
             kind.is_char_device(),
@@ -172,16 +177,9 @@ fn a_named_pipe_gets_the_output_and_stays_a_pipe() {
             text
         })
     };
-    let out = meshc()
-        .args(["solve", "m.mesh", "--emit", "lp", "-o", "out.lp"])
-        .current_dir(dir.path())
-        .output()
-        .unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    succeeds_in(
+        dir.path(),
+        &["solve", "m.mesh", "--emit", "lp", "-o", "out.lp"],
     );
     // Checked before the reader is joined: a pipe renamed over would keep it waiting forever.
     let kind = std::fs::symlink_metadata(&pipe).unwrap().file_type();
@@ -208,16 +206,9 @@ fn a_symbolic_link_is_written_through() {
     std::fs::create_dir(dir.path().join("results")).unwrap();
     std::fs::write(dir.path().join("results/m.json"), b"old").unwrap();
     std::os::unix::fs::symlink("results/m.json", dir.path().join("m.json")).unwrap();
-    let out = meshc()
-        .args(["solve", "m.mesh", "--format", "json", "-o", "m.json"])
-        .current_dir(dir.path())
-        .output()
-        .unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    succeeds_in(
+        dir.path(),
+        &["solve", "m.mesh", "--format", "json", "-o", "m.json"],
     );
     let link = std::fs::symlink_metadata(dir.path().join("m.json")).unwrap();
     assert!(

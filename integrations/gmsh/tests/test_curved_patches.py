@@ -22,7 +22,6 @@ Needs `MESHC` and the `gmsh` package, like test_bridge.py.
 import math
 import os
 import sys
-import tempfile
 import time
 import unittest
 from unittest import mock
@@ -92,15 +91,7 @@ def face_types(path):
         gmsh.finalize()
 
 
-class CurvedPatches(unittest.TestCase):
-    def setUp(self):
-        test_patches.meshc()
-        self.tmp = tempfile.TemporaryDirectory()
-        self.addCleanup(self.tmp.cleanup)
-
-    def out(self, name):
-        return os.path.join(self.tmp.name, name)
-
+class CurvedPatches(test_patches.Scratch):
     check_patched = test_patches.Patches.check_patched
 
     def mesh(self, name, build=None, **options):

@@ -106,7 +106,9 @@ def tunnel_box(path):
         gmsh.finalize()
 
 
-class Patches(unittest.TestCase):
+class Scratch(unittest.TestCase):
+    """A test case with meshc found (`meshc()`) and a scratch directory for its files."""
+
     def setUp(self):
         meshc()
         self.tmp = tempfile.TemporaryDirectory()
@@ -114,6 +116,9 @@ class Patches(unittest.TestCase):
 
     def out(self, name):
         return os.path.join(self.tmp.name, name)
+
+
+class Patches(Scratch):
 
     def build(self, rel):
         """The file as an OpenCASCADE `.geo` with meshc's counts; meshc's answer for it."""

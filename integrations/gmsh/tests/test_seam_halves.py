@@ -23,7 +23,6 @@ Needs `MESHC` and the `gmsh` package, like test_bridge.py.
 import os
 import re
 import sys
-import tempfile
 import unittest
 from unittest import mock
 
@@ -52,15 +51,7 @@ def filleted_shaft(occ):
     occ.fillet([t for _, t in fused], step, [0.2])
 
 
-class SeamHalves(unittest.TestCase):
-    def setUp(self):
-        test_patches.meshc()
-        self.tmp = tempfile.TemporaryDirectory()
-        self.addCleanup(self.tmp.cleanup)
-
-    def out(self, name):
-        return os.path.join(self.tmp.name, name)
-
+class SeamHalves(test_patches.Scratch):
     def mesh(self, name, build=None, **options):
         path = self.out(f"{name}.brep" if build else f"{name}.step")
         if build:
