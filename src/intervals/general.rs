@@ -405,14 +405,22 @@ impl Lex<'_> {
                 let count = self.count(&t, false, carry, &active);
                 self.counts.push(count);
             }
-            // Step 2: as few as possible at t or above.
-            let at_or_above = self.count(&t, true, active.len(), &active);
-            let fewest = match self.query(&[], &[at_or_above], &milp::Goal::FewestOutside(0))? {
-                Some(x) => x,
-                None => {
-                    return Err(Failure::Backend(format!(
-                        "the MILP backend found no point although one exists ({at_t:?})"
-                    )))
+            // Step 2: as few as possible at t or above. Every point has more than `carry` of
+            // `active` at t or above (t is the least level with at most `carry` above it, and
+            // no curve can take a value between t and the level below, which failed), so a
+            // point at the level with just `carry + 1` there needs no query.
+            let reached = active.iter().filter(|&&i| self.dev(i, &at_t) >= t).count();
+            let fewest = if reached == carry + 1 {
+                at_t
+            } else {
+                let at_or_above = self.count(&t, true, active.len(), &active);
+                match self.query(&[], &[at_or_above], &milp::Goal::FewestOutside(0))? {
+                    Some(x) => x,
+                    None => {
+                        return Err(Failure::Backend(format!(
+                            "the MILP backend found no point although one exists ({at_t:?})"
+                        )))
+                    }
                 }
             };
             let held: Vec<usize> = active
@@ -488,8 +496,16 @@ impl Lex<'_> {
     fn polish(&mut self, current: Vec<i64>) -> Result<Vec<i64>, Failure> {
         let target = self.vector(&current);
         let mut point = current;
+        // What the rows force on the bounds, the variables fixed so far included (the counting
+        // constraints left out, so these bounds hold for the points that meet them too): a
+        // value already at its least possible needs no query. Fixing only narrows, so the
+        // bounds carry over from one variable to the next.
+        let (mut lo, mut hi) = (self.base.lo.clone(), self.base.hi.clone());
+        let mut propagated = true;
         for i in 0..point.len() {
-            if point[i] > self.base.lo[i] {
+            propagated = propagated && tighten(&self.base.rows, &mut lo, &mut hi);
+            let least = if propagated { lo[i] } else { self.base.lo[i] };
+            if point[i] > self.base.lo[i] && point[i] > least {
                 let lo = self.base.lo[i];
                 let goal = milp::Goal::Closest(vec![(i, lo as f64, 1.0)]);
                 match self.query(&[], &[], &goal)? {
@@ -503,12 +519,200 @@ impl Lex<'_> {
             }
             self.base.lo[i] = point[i];
             self.base.hi[i] = point[i];
+            (lo[i], hi[i]) = (point[i], point[i]);
         }
         Ok(point)
     }
 }
 
+/// `lo`/`hi` narrowed by `rows` (each row's other terms at their extremes) until nothing moves,
+/// at most [`PROPAGATION_PASSES`] times over the rows: bounds that every integer point of the
+/// rows within the old bounds keeps. False when they leave some variable no value.
+fn tighten(rows: &[LocalRow], lo: &mut [i64], hi: &mut [i64]) -> bool {
+    for _ in 0..PROPAGATION_PASSES {
+        let mut changed = false;
+        for row in rows {
+            match narrow(row, lo, hi) {
+                Narrowed::Empty => return false,
+                Narrowed::Moved => changed = true,
+                Narrowed::Same => {}
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    true
+}
+
+/// How often [`tighten`] goes over the rows at most.
+const PROPAGATION_PASSES: usize = 8;
+
+/// What [`narrow`] did to the bounds.
+#[derive(Debug, PartialEq, Eq)]
+enum Narrowed {
+    Same,
+    Moved,
+    /// A variable has no value left.
+    Empty,
+}
+
+/// Narrow `lo`/`hi` by one row: each term's bounds from the row's constant and the extremes of
+/// its other terms (`Σ c·x` on `[min, max]`). Parity rows narrow nothing.
+fn narrow(row: &LocalRow, lo: &mut [i64], hi: &mut [i64]) -> Narrowed {
+    use super::problem::RowRelation;
+    let k = row.constant as i128;
+    // What the left-hand side may reach: for `=` both sides, for `≤` only the top, `≥` the
+    // bottom.
+    let (upper, lower) = match row.relation {
+        RowRelation::Eq => (Some(k), Some(k)),
+        RowRelation::Le => (Some(k), None),
+        RowRelation::Ge => (None, Some(k)),
+        RowRelation::Even => return Narrowed::Same,
+    };
+    let term_range = |c: i64, v: usize, lo: &[i64], hi: &[i64]| -> (i128, i128) {
+        let (a, b) = (c as i128 * lo[v] as i128, c as i128 * hi[v] as i128);
+        (a.min(b), a.max(b))
+    };
+    let (mut min, mut max) = (0i128, 0i128);
+    for &(c, v) in &row.terms {
+        let (a, b) = term_range(c, v, lo, hi);
+        min += a;
+        max += b;
+    }
+    let mut changed = false;
+    for &(c, v) in &row.terms {
+        if c == 0 {
+            continue;
+        }
+        let (a, b) = term_range(c, v, lo, hi);
+        // c·x ≤ upper − (min of the others), c·x ≥ lower − (max of the others).
+        let top = upper.map(|u| u - (min - a));
+        let bottom = lower.map(|l| l - (max - b));
+        let c = c as i128;
+        let (new_lo, new_hi) = if c > 0 {
+            (bottom.map(|m| div_ceil(m, c)), top.map(|m| m.div_euclid(c)))
+        } else {
+            (
+                top.map(|m| div_ceil(-m, -c)),
+                bottom.map(|m| (-m).div_euclid(-c)),
+            )
+        };
+        let mut moved = false;
+        if let Some(l) = new_lo.filter(|&l| l > lo[v] as i128) {
+            lo[v] = l.min(i64::MAX as i128) as i64;
+            moved = true;
+        }
+        if let Some(h) = new_hi.filter(|&h| h < hi[v] as i128) {
+            hi[v] = h.max(i64::MIN as i128) as i64;
+            moved = true;
+        }
+        if moved {
+            if lo[v] > hi[v] {
+                return Narrowed::Empty;
+            }
+            // The extremes of the left-hand side move with this term's range.
+            let (na, nb) = term_range(c as i64, v, lo, hi);
+            min += na - a;
+            max += nb - b;
+            changed = true;
+        }
+    }
+    if changed {
+        Narrowed::Moved
+    } else {
+        Narrowed::Same
+    }
+}
+
+/// ⌈a / b⌉ for b > 0.
+fn div_ceil(a: i128, b: i128) -> i128 {
+    -((-a).div_euclid(b))
+}
+
 fn floor(q: &BigRational) -> i64 {
     let f: BigInt = q.floor().to_integer();
     f.to_i64().unwrap_or(i64::MAX)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{narrow, LocalRow, Narrowed};
+    use crate::intervals::problem::RowRelation;
+
+    /// Narrowing never cuts off a point of the rows: on random rows over three variables with
+    /// small bounds, every integer point meeting all rows stays within the narrowed bounds, and
+    /// the narrowing does tighten some bounds (so the test is not vacuous).
+    #[test]
+    fn narrowing_keeps_every_point_of_the_rows() {
+        let mut seed = 12345u64;
+        let mut next = |n: i64| -> i64 {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 33) % n as u64) as i64
+        };
+        let mut tightened = 0;
+        for _ in 0..3000 {
+            let lo: Vec<i64> = (0..3).map(|_| next(3)).collect();
+            let hi: Vec<i64> = lo.iter().map(|&l| l + next(4)).collect();
+            let rows: Vec<LocalRow> = (0..1 + next(3))
+                .map(|_| LocalRow {
+                    terms: (0..3)
+                        .filter_map(|v| {
+                            let c = next(5) - 2;
+                            (c != 0).then_some((c, v as usize))
+                        })
+                        .collect(),
+                    relation: [
+                        RowRelation::Eq,
+                        RowRelation::Le,
+                        RowRelation::Ge,
+                        RowRelation::Even,
+                    ][next(4) as usize],
+                    constant: next(9) - 3,
+                })
+                .collect();
+            let (mut nlo, mut nhi) = (lo.clone(), hi.clone());
+            let mut empty = false;
+            for _ in 0..8 {
+                let mut changed = false;
+                for row in &rows {
+                    match narrow(row, &mut nlo, &mut nhi) {
+                        Narrowed::Moved => changed = true,
+                        Narrowed::Same => {}
+                        // No point left: every point must then fail some row.
+                        Narrowed::Empty => empty = true,
+                    }
+                }
+                if empty {
+                    break;
+                }
+                if !changed {
+                    break;
+                }
+            }
+            tightened += usize::from(nlo != lo || nhi != hi);
+            for a in lo[0]..=hi[0] {
+                for b in lo[1]..=hi[1] {
+                    for c in lo[2]..=hi[2] {
+                        let x = [a, b, c];
+                        if rows.iter().all(|r| r.holds(&x)) {
+                            assert!(!empty, "{x:?} meets {rows:?}, said to have no point");
+                            for v in 0..3 {
+                                assert!(
+                                    nlo[v] <= x[v] && x[v] <= nhi[v],
+                                    "{x:?} meets {rows:?} but was cut off: {nlo:?}..{nhi:?}"
+                                );
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        assert!(
+            tightened > 500,
+            "narrowing tightened only {tightened} cases"
+        );
+    }
 }
