@@ -266,7 +266,7 @@ fn a_large_block_settled_without_proof_says_so() {
         a,
     );
     assert!(
-        text.contains("optimum: not proven; the worst deviation is within 0.000 of optimal"),
+        text.contains("optimum: not proven; the worst deviation is optimal (it is the lower bound"),
         "{text}"
     );
 }

@@ -264,6 +264,12 @@ fn proof_line(assignment: &Assignment, relative: &Level, ratio: &Level) -> Strin
     };
     let exact = proof.blocks.iter().filter(|b| b.exact).count();
     match &proof.lower_bound {
+        // The bound is exact, and the point reaches it: its worst deviation is the optimum's,
+        // only the order below it is not proven.
+        Some(bound) if bound == worst => format!(
+            "optimum: not proven; the worst deviation is optimal (it is the lower bound {}), {settled}, {exact} exact\n",
+            level(bound)
+        ),
         Some(bound) => format!(
             "optimum: not proven; the worst deviation is within {} of optimal (lower bound {}), {settled}, {exact} exact\n",
             level(&gap(worst, bound)),

@@ -1246,7 +1246,7 @@ fn rows_bound(problem: &Problem, block: &Block, objective: ObjectiveKind, bound:
                 .terms
                 .iter()
                 .any(|&(_, v)| problem.variable(v).goal.is_some());
-        if !shaped || row_holds_within(problem, row, objective, &bound) {
+        if !shaped || row_holds_within(problem, row, objective, &bound, false) {
             continue;
         }
         let mut fails = bound.to_f64();
@@ -1259,7 +1259,7 @@ fn rows_bound(problem: &Problem, block: &Block, objective: ObjectiveKind, bound:
         let mut found = false;
         for _ in 0..64 {
             let Some(level) = level_at(holds) else { break };
-            if row_holds_within(problem, row, objective, &level) {
+            if row_holds_within(problem, row, objective, &level, false) {
                 found = true;
                 break;
             }
@@ -1273,28 +1273,63 @@ fn rows_bound(problem: &Problem, block: &Block, objective: ObjectiveKind, bound:
         for _ in 0..48 {
             let mid = 0.5 * (fails + holds);
             let Some(level) = level_at(mid) else { break };
-            if row_holds_within(problem, row, objective, &level) {
+            if row_holds_within(problem, row, objective, &level, false) {
                 holds = mid;
             } else {
                 fails = mid;
             }
         }
-        if let Some(level) = level_at(fails) {
-            if level > bound && !row_holds_within(problem, row, objective, &level) {
-                bound = level;
-            }
+        let (Some(failing), Some(holding)) = (level_at(fails), level_at(holds)) else {
+            continue;
+        };
+        if failing <= bound || row_holds_within(problem, row, objective, &failing, false) {
+            continue;
         }
+        bound = exact_row_level(problem, row, objective, &failing, &holding).unwrap_or(failing);
     }
     bound
 }
 
-/// Whether `row` can hold with every soft curve of it within `level` (and every variable in
-/// its own bounds), its coefficients all ±1 ([`rows_bound`]).
+/// The exact level from which `row` can hold, found between `failing` (where it cannot) and
+/// `holding` (where it can), when one of the deviations at the ends of its curves' boxes at
+/// `holding` is it: the largest such deviation strictly below which the row cannot hold. Every
+/// point reaches that level at some curve of the row, so it is a bound; the float bisection of
+/// [`rows_bound`] only gets within a rounding of it.
+fn exact_row_level(
+    problem: &Problem,
+    row: &problem::Row,
+    objective: ObjectiveKind,
+    failing: &Level,
+    holding: &Level,
+) -> Option<Level> {
+    let mut candidates = Vec::new();
+    for &(_, v) in &row.terms {
+        let var = problem.variable(v);
+        let Some(goal) = &var.goal else { continue };
+        let Some((a, b)) = objective::counts_within(objective, &goal.exact, holding, false) else {
+            continue;
+        };
+        let (lo, hi) = var.range();
+        for x in [a.saturating_sub(1), a, b, b.saturating_add(1)] {
+            if (lo..=hi).contains(&x) {
+                candidates.push(objective::deviation(objective, &goal.exact, x));
+            }
+        }
+    }
+    candidates
+        .into_iter()
+        .filter(|d| d > failing && !row_holds_within(problem, row, objective, d, true))
+        .max()
+}
+
+/// Whether `row` can hold with every soft curve of it within `level` (strictly below it when
+/// `strict`), every variable in its own bounds, its coefficients all ±1 ([`rows_bound`]).
 fn row_holds_within(
     problem: &Problem,
     row: &problem::Row,
     objective: ObjectiveKind,
     level: &Level,
+    strict: bool,
 ) -> bool {
     // The left-hand side's least and largest values; `None` for no bound that way.
     let (mut least, mut most) = (Some(0i128), Some(0i128));
@@ -1302,7 +1337,7 @@ fn row_holds_within(
         let var = problem.variable(v);
         let (mut lo, mut hi) = var.range();
         if let Some(goal) = &var.goal {
-            let Some((a, b)) = objective::counts_within(objective, &goal.exact, level, false)
+            let Some((a, b)) = objective::counts_within(objective, &goal.exact, level, strict)
             else {
                 return false;
             };

@@ -781,11 +781,14 @@ fn a_deadline_after_a_feasible_point_keeps_it_with_a_warning() {
     let a = a.expect("the feasible point is kept");
     assert_eq!(a.status, Status::TimeLimit);
     // Not proven: the bound is what the map's row forces by itself (goals 2 and 8 on opposite
-    // sides: some curve moves by 5/8 at least; each curve alone could reach its goal), just
-    // below the optimum's 0.625, which the kept point (6, 6) does not reach.
+    // sides: some curve moves by 5/8 at least; each curve alone could reach its goal): exactly
+    // the optimum's 0.625, which the kept point (6, 6) does not reach.
     assert!(!a.proof.exact);
-    let bound = a.proof.lower_bound.as_ref().expect("a bound").to_f64();
-    assert!(bound > 0.62 && bound <= 0.625, "{bound}");
+    let bound = a.proof.lower_bound.as_ref().expect("a bound");
+    assert_eq!(
+        bound,
+        &Level::Finite(num_rational::BigRational::new(5.into(), 8.into()))
+    );
     assert_eq!(a.intervals, vec![6, 5, 6, 5]);
     assert_eq!(diags.len(), 1);
     assert_eq!(diags[0].code, Code::W0501);
