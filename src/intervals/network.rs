@@ -495,6 +495,14 @@ impl StepCost {
 /// Merge two sorted sparse vectors, adding counts; `desc` for levels (highest rank first).
 fn merge(a: &[(u32, i32)], b: &[(u32, i32)], desc: bool) -> Vec<(u32, i32)> {
     let mut out = Vec::with_capacity(a.len() + b.len());
+    merge_into(a, b, desc, &mut out);
+    out
+}
+
+/// [`merge`] into `out` (cleared first), reusing its allocation.
+fn merge_into(a: &[(u32, i32)], b: &[(u32, i32)], desc: bool, out: &mut Vec<(u32, i32)>) {
+    out.clear();
+    out.reserve(a.len() + b.len());
     let (mut i, mut j) = (0, 0);
     let before = |p: u32, q: u32| if desc { p > q } else { p < q };
     while i < a.len() || j < b.len() {
@@ -513,7 +521,6 @@ fn merge(a: &[(u32, i32)], b: &[(u32, i32)], desc: bool) -> Vec<(u32, i32)> {
             j += 1;
         }
     }
-    out
 }
 
 /// The sign of `a + c − b` at the first key (in order: descending when `desc`) where it is not
@@ -554,6 +561,13 @@ impl Cost {
             levels: merge(&self.levels, step.levels(), true),
             steps: merge(&self.steps, step.steps(), false),
         }
+    }
+
+    /// `self + step`, written into `out`'s lists: the searches replace millions of labels, and
+    /// a fresh pair of lists each was a tenth of their time in the allocator.
+    fn add_into(&self, step: &StepCost, out: &mut Cost) {
+        merge_into(&self.levels, step.levels(), true, &mut out.levels);
+        merge_into(&self.steps, step.steps(), false, &mut out.steps);
     }
 
     /// `self + step < other` in the order of `docs/solver.md`, without building the sum: the
@@ -735,7 +749,13 @@ pub(crate) fn negative_cycle_arcs<A: CostedArc>(
         for &i in &by_node[u] {
             let (to, cost) = (arcs[i].to(), arcs[i].cost());
             if dist[u].sum_less(cost, &dist[to]) {
-                dist[to] = dist[u].add(cost);
+                if to == u {
+                    dist[to] = dist[u].add(cost);
+                } else {
+                    let mut label = std::mem::take(&mut dist[to]);
+                    dist[u].add_into(cost, &mut label);
+                    dist[to] = label;
+                }
                 via[to] = Some(i);
                 if !queued[to] {
                     queued[to] = true;
