@@ -16,6 +16,7 @@
 //!    down to the level its solution reached, so each step drops at least a quarter of them.
 //! 2. **Fewest at the level.** Minimise `k`, the number of curves of `A` at `t` or above
 //!    (binary indicators, big-M from the curves' own boxes), keeping "at most `c` above `t`".
+//!    No query when step 1's point has `c + 1` there: no point has fewer.
 //! 3. **Held or not.** Two optimal solutions may each put a different curve at `t` with no
 //!    solution putting neither there, so "the curves at `t`" is not a fact of the problem. Each
 //!    curve at `t` in one optimal solution is tested: can it go below `t` while at most `k`
@@ -27,7 +28,8 @@
 //! The loop ends when every curve of `A` is at its level. Every point satisfying the
 //! constraints then in force has an element-wise no-worse sorted vector than the optimum,
 //! hence the same one; among those the tie-break takes the smallest values in variable order
-//! (one minimisation per variable that is not already at its lower bound). The tests of
+//! (one minimisation per variable that is not already at the least value its bounds and the
+//! rows allow, [`tighten`]). The tests of
 //! `dispatch` check the whole method against brute force, tie-break included.
 //!
 //! # Size
