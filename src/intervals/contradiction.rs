@@ -5,7 +5,7 @@
 //! Out: a small infeasible set found without a search (a fixed row that cannot hold, two rows
 //! with no whole number between them, a contradiction of the lattice mod a few primes), or a
 //! [`Certificate`] that proves a set infeasible in exact integer arithmetic, re-checked before
-//! anyone relies on it. The exact methods ([`super::exact`], [`super::relax`]) ask
+//! anyone relies on it. The exact methods ([`super::general`], [`super::relax`]) ask
 //! [`integer_contradiction`] before a MILP backend searches for a point that does not exist;
 //! [`super::explain`] builds its explanations from the rest. Neither depends on the other
 //! through this module.

@@ -93,7 +93,7 @@ pub enum Settlement {
 }
 
 /// How many components of the problem's parity blocks tie at some level and so go to the
-/// matching of [`tjoin`] (for tests that must know the matching ran).
+/// matching of [`super::tjoin`] (for tests that must know the matching ran).
 pub fn parity_ties(problem: &Problem, objective: ObjectiveKind) -> usize {
     problem
         .blocks()

@@ -29,7 +29,7 @@
 //! constraints then in force has an element-wise no-worse sorted vector than the optimum,
 //! hence the same one; among those the tie-break takes the smallest values in variable order
 //! (one minimisation per variable that is not already at the least value its bounds and the
-//! rows allow, [`tighten`]). The tests of
+//! rows allow, `tighten`). The tests of
 //! `dispatch` check the whole method against brute force, tie-break included.
 //!
 //! # Size

@@ -5,7 +5,7 @@
 //! big-M taken from the variables' own bounds), and an objective. Out: integer values that the
 //! caller re-verifies exactly, or "infeasible". Backends: microlp (pure Rust, the default) and
 //! HiGHS behind the `highs` cargo feature. Nothing here is trusted: the solver in
-//! [`super::exact`] checks every returned point in integers before using it.
+//! [`super::general`] checks every returned point in integers before using it.
 
 use super::problem::RowRelation;
 use good_lp::{variable, Expression, ProblemVariables, ResolutionError, Solution, SolverModel};

@@ -63,7 +63,7 @@ struct Relaxation {
     bound: Level,
 }
 
-/// How the relaxation's sub-blocks are settled: the direct methods of [`super::exact`] (`Some`
+/// How the relaxation's sub-blocks are settled: the direct methods of [`super::dispatch`] (`Some`
 /// of their answer, `None` when none proves it), passed in by the caller so that this file and
 /// the dispatcher that calls it do not import each other.
 pub(crate) type SubBlocks<'a> = &'a dyn Fn(&Problem, &Block) -> Option<Option<Vec<i64>>>;
