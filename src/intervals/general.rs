@@ -294,6 +294,16 @@ impl Lex<'_> {
                     None => return Ok(None),
                 }
             }
+            // Bounds propagated through the rows often show at once that a level is out of
+            // reach (a chain of equal sides whose boxes do not meet): no MILP then.
+            let (mut lo, mut hi) = (self.base.lo.clone(), self.base.hi.clone());
+            for &(i, a, b) in &boxes {
+                (lo[i], hi[i]) = (lo[i].max(a), hi[i].min(b));
+            }
+            if lo.iter().zip(&hi).any(|(l, h)| l > h) || !tighten(&self.base.rows, &mut lo, &mut hi)
+            {
+                return Ok(None);
+            }
             self.query(&boxes, &[], &milp::Goal::Feasible)
         } else {
             let count = self.count(level, strict, carry, active);
