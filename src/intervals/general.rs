@@ -296,12 +296,7 @@ impl Lex<'_> {
             }
             // Bounds propagated through the rows often show at once that a level is out of
             // reach (a chain of equal sides whose boxes do not meet): no MILP then.
-            let (mut lo, mut hi) = (self.base.lo.clone(), self.base.hi.clone());
-            for &(i, a, b) in &boxes {
-                (lo[i], hi[i]) = (lo[i].max(a), hi[i].min(b));
-            }
-            if lo.iter().zip(&hi).any(|(l, h)| l > h) || !tighten(&self.base.rows, &mut lo, &mut hi)
-            {
+            if !self.propagates(&boxes) {
                 return Ok(None);
             }
             self.query(&boxes, &[], &milp::Goal::Feasible)
@@ -456,6 +451,9 @@ impl Lex<'_> {
                 .collect();
             let escaped = match free.as_slice() {
                 [] => None,
+                // Curves the rows' bounds already keep at t or above, each of them, cannot go
+                // below it.
+                _ if free.iter().all(|&f| !self.propagates(&[f])) => None,
                 &[single] => self.query(
                     &[single],
                     std::slice::from_ref(&limit),
@@ -534,6 +532,19 @@ impl Lex<'_> {
             (lo[i], hi[i]) = (point[i], point[i]);
         }
         Ok(point)
+    }
+}
+
+impl Lex<'_> {
+    /// Whether the bounds in force, narrowed by `boxes`, survive propagation through the rows
+    /// ([`tighten`]); false proves that no point lies within the boxes (the counting
+    /// constraints left out: they only take points away).
+    fn propagates(&self, boxes: &[(usize, i64, i64)]) -> bool {
+        let (mut lo, mut hi) = (self.base.lo.clone(), self.base.hi.clone());
+        for &(i, a, b) in boxes {
+            (lo[i], hi[i]) = (lo[i].max(a), hi[i].min(b));
+        }
+        lo.iter().zip(&hi).all(|(l, h)| l <= h) && tighten(&self.base.rows, &mut lo, &mut hi)
     }
 }
 
