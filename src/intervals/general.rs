@@ -416,8 +416,17 @@ impl Lex<'_> {
             // `active` at t or above (t is the least level with at most `carry` above it, and
             // no curve can take a value between t and the level below, which failed), so a
             // point at the level with just `carry + 1` there needs no query.
-            let reached = active.iter().filter(|&&i| self.dev(i, &at_t) >= t).count();
-            let fewest = if reached == carry + 1 {
+            // Likewise when every curve at t or above there is one the rows' bounds keep there
+            // in every point.
+            let at_or_above_t: Vec<usize> = active
+                .iter()
+                .copied()
+                .filter(|&i| self.dev(i, &at_t) >= t)
+                .collect();
+            let reached = at_or_above_t.len();
+            let fewest = if reached == carry + 1
+                || at_or_above_t.iter().all(|&i| self.kept_at_least(i, &t))
+            {
                 at_t
             } else {
                 let at_or_above = self.count(&t, true, active.len(), &active);
@@ -453,7 +462,7 @@ impl Lex<'_> {
                 [] => None,
                 // Curves the rows' bounds already keep at t or above, each of them, cannot go
                 // below it.
-                _ if free.iter().all(|&f| !self.propagates(&[f])) => None,
+                _ if held.iter().all(|&i| self.kept_at_least(i, &t)) => None,
                 &[single] => self.query(
                     &[single],
                     std::slice::from_ref(&limit),
@@ -536,6 +545,15 @@ impl Lex<'_> {
 }
 
 impl Lex<'_> {
+    /// Whether curve `i` is at `level` or above in every point: no count below the level, or
+    /// none that survives propagation through the rows.
+    fn kept_at_least(&self, i: usize, level: &Level) -> bool {
+        match self.within(i, level, true) {
+            None => true,
+            Some((a, b)) => !self.propagates(&[(i, a, b)]),
+        }
+    }
+
     /// Whether the bounds in force, narrowed by `boxes`, survive propagation through the rows
     /// ([`tighten`]); false proves that no point lies within the boxes (the counting
     /// constraints left out: they only take points away).
