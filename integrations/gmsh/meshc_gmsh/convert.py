@@ -293,6 +293,11 @@ def convert(scratch_dir, size=None, keep=False, scheme="auto", script=""):
     geo = unrolled(scratch_dir) + "\n" + script
     conv.transfinite = existing_transfinite(geo)
     compound_curves, compound_surfaces = compounds(geo)
+    # The points' coordinates before gmsh_goals meshes and clears the mesh: a discrete point
+    # (an STL classified into a model, gmsh's tutorial t13) is where its mesh node was, and
+    # after `mesh.clear()` gmsh reads it from freed memory (t13's `p11` came out as
+    # (-15.358, 4.7e-310, 0) in some runs, its curve then a zero-length piece, E0304).
+    coords = {p: point_of(p) for _, p in gmsh.model.getEntities(0)}
     elements = gmsh_goals()
     goals = elements if size is None else {}
     ends = {}
@@ -300,7 +305,6 @@ def convert(scratch_dir, size=None, keep=False, scheme="auto", script=""):
         e = curve_ends(c)
         if e is not None:
             ends[c] = e
-    coords = {p: point_of(p) for _, p in gmsh.model.getEntities(0)}
     # gmsh meshes a degenerate edge (a cone's apex, a sphere's pole) with no elements, so
     # meshc must not get it as a curve: it is dropped from the loops, the face having a vertex
     # there. gmsh's own 1D mesh says which edges those are.
