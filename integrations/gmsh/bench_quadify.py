@@ -21,7 +21,6 @@ through the gmsh API, replacing the face's elements):
 """
 
 import argparse
-import math
 import os
 import sys
 import time

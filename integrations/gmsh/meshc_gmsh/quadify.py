@@ -33,16 +33,22 @@ pair at a time on the updated mesh:
 4. Smoothing, on the nodes the splits created or whose elements changed, and one ring of nodes
    around them (never a fixed node): a constrained Laplacian (a node moves to the mean of its
    edge neighbours, or half way, only if the worst corner of its quads does not get worse, or
-   stays above 0.5), then, for every node of a quad whose worst corner is still below 0.2, a
-   compass search that maximizes that worst corner (untangling). A corner's quality is the sine
+   stays above 0.5), then, for every node of a quad whose worst quality is still below 0.35
+   (`UNTANGLE_BELOW`), a compass search that maximizes that worst quality (untangling, and
+   mending poor quads: stopping at 0.2 left quads at minSJ 0.16 on component8.step). A corner's quality is the sine
    of its angle signed by the surface's normal at the node (the CAD face's, `getNormal`, from
    `surface`; without them, the input elements' own orientation), so a quad whose four corners
    are positive is convex and not inverted; once they are, a quad also counts its worst corner
    Jacobian over the mean of its four (`_shape`, gmsh's minSJ of a planar quad), so that no
    edge shrinks to nothing. An optional `project` callback puts moved nodes back on a curved
    surface.
-5. A small surface whose worst quad is still poor is paired again from other triangles, and
-   the best of those meshes kept (`ATTEMPTS`).
+5. A small surface whose worst quad is still poor (below 0.4 with at most 24 triangles, else
+   below 0.2) is paired again from other triangles, and the best of those meshes kept
+   (`ATTEMPTS`).
+6. Every poor quad of the whole surface (`_shape` below 0.3, `POOR`), gmsh's own quads far from
+   any triangle included, has its nodes and one ring around them smoothed the same way
+   (`_polish`): on gmsh's tutorial t13 gmsh's own quads went down to minSJ 0.007 and were left
+   so. `surface` does this also on a surface without triangles (its elements stay, nodes move).
 
 `surface` then measures every quad of the surface as gmsh holds it against the CAD face's
 normal (`inverted`); the bridge says MISMATCH for a surface with an inverted quad.
@@ -552,7 +558,7 @@ def _smooth_nodes(xyz, quads, movable, normals, project, sweeps):
     # untangling: rounds of compass searches on the nodes of poor quads, until a round mends
     # nothing more (a node whose neighbour moved may now find a better place)
     for _ in range(UNTANGLE_ROUNDS):
-        bad = [v for v in order if worst(v) < 0.2]
+        bad = [v for v in order if worst(v) < UNTANGLE_BELOW]
         if not bad:
             break
         before = sum(worst(v) for v in bad)
@@ -564,6 +570,10 @@ def _smooth_nodes(xyz, quads, movable, normals, project, sweeps):
 
 UNTANGLE_ROUNDS = 8
 """At most this many rounds of compass searches (`_smooth`)."""
+
+UNTANGLE_BELOW = 0.35
+"""The compass search runs on every node of a quad whose `_shape` is below this (`_smooth`):
+not only inverted quads, but poor ones (gmsh's `minSJ` of a quad is its `_shape` on a plane)."""
 
 
 def _compass(xyz, v, nb, worst, place, n):
@@ -617,14 +627,20 @@ def quadify(xyz, quads, triangles, fixed, project=None, walls=(), normals=None):
     triangles = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
     if len(triangles) % 2:
         raise OddTriangles(f"{len(triangles)} triangles, an odd number (the boundary sum is odd)")
-    stats = {"triangles": len(triangles), "pairs": 0, "nodes_added": 0, "worst": None, "flips": 0}
-    if len(triangles) == 0:
+    stats = {"triangles": len(triangles), "pairs": 0, "nodes_added": 0, "worst": None, "flips": 0,
+             "polished": 0}
+    if len(triangles) == 0 and len(quads) == 0:
         return xyz, quads, stats
     own = _normals(xyz, [quads, triangles])
     if normals is None:
         normals = own
     else:
         normals = _trusted(np.asarray(normals, dtype=float).reshape(-1, 3), own)
+    if len(triangles) == 0:
+        # nothing to pair: only gmsh's own poor quads smoothed
+        out = xyz.copy()
+        stats["polished"], stats["worst"] = _polish(out, quads, normals, np.asarray(fixed, dtype=bool), project)
+        return out, quads, stats
     triangles, stats["flips"] = _untangle(xyz, triangles, normals, walls)
     fixed = np.asarray(fixed, dtype=bool)
     best, seen = None, set()
@@ -634,11 +650,49 @@ def quadify(xyz, quads, triangles, fixed, project=None, walls=(), normals=None):
             continue  # the same quads as an earlier attempt
         if best is None or got[3] > best[3]:
             best = got
-        if best[3] >= GOOD:
+        if best[3] >= (GOOD if len(triangles) <= FEW else FAIR):
             break
-    out_xyz, out_quads, got_stats, _ = best
+    out_xyz, out_quads, got_stats, _, out_normals = best
     stats.update(got_stats)
+    stats["polished"], worst = _polish(out_xyz, out_quads, out_normals, fixed, project)
+    if worst is not None and stats["worst"] is not None:
+        stats["worst"] = min(stats["worst"], worst)
     return out_xyz, out_quads, stats
+
+
+def _polish(xyz, quads, normals, fixed, project):
+    """The last step of `quadify`: every poor quad of the whole surface (`_shape` below POOR,
+    gmsh's own quads far from any triangle included) has its movable nodes and one ring around
+    them smoothed like the pairing's changes (`_smooth`), in place in `xyz`. Returns how many
+    poor quads there were and the worst corner sine of the quads that hold a moved node (None
+    when none moved)."""
+    poor = quads[shapes(xyz, quads, normals) < POOR]
+    if len(poor) == 0:
+        return 0, None
+    n0 = len(fixed)
+    movable_of = np.concatenate([~np.asarray(fixed, dtype=bool), np.ones(len(xyz) - n0, dtype=bool)])
+    near = np.isin(quads, np.unique(poor)).any(axis=1)
+    ring = np.unique(quads[near])
+    moving = ring[movable_of[ring]]
+    if len(moving) == 0:
+        return len(poor), None
+    holding = quads[np.isin(quads, moving).any(axis=1)].tolist()
+    points, nrm = _Points(xyz), _Points(normals)
+    _smooth(points, holding, set(moving.tolist()), nrm, project)
+    return len(poor), min(quad_quality(points, c, nrm) for c in holding)
+
+
+class _Points:
+    """Rows of an (N, 3) array read as tuples and written back (what `_smooth` expects)."""
+
+    def __init__(self, array):
+        self.array = array
+
+    def __getitem__(self, v):
+        return tuple(self.array[v].tolist())
+
+    def __setitem__(self, v, p):
+        self.array[v] = p
 
 
 ATTEMPTS = 6
@@ -650,8 +704,38 @@ which pairs go through which quads decides what smoothing can reach."""
 RETRY_SIZE = 2000
 """Only surfaces of at most this many elements are paired more than once."""
 
-GOOD = 0.2
-"""A worst quad (`_shape`) at least this good is kept without trying other pairings."""
+GOOD = 0.4
+"""A worst quad (`_shape`) at least this good is kept without trying other pairings..."""
+
+FEW = 24
+"""... on a surface with at most this many triangles (the bridge's faces have a few: 8 on
+component8's, 22 on t13's). On one with more, each pairing and its smoothing costs more and
+the next pairing is tried only while the worst quad is below FAIR."""
+
+FAIR = 0.2
+
+POOR = 0.3
+"""gmsh's own quads whose `_shape` is below this (wherever they are on the surface, not only
+next to a triangle) have their nodes smoothed with the nodes the pairing changed: on gmsh's
+tutorial t13 (an STL remeshed) the worst quads of the paved faces were gmsh's, far from any
+triangle, at minSJ 0.007, and stayed so when only the changes' ring was smoothed."""
+
+
+def shapes(xyz, quads, normals):
+    """`_shape` of every quad (Q x 4 node indices) at once: the worst corner sine signed by the
+    normals, or, when every sine is positive and it is lower, the worst corner Jacobian over
+    the mean of the four."""
+    if len(quads) == 0:
+        return np.zeros(0)
+    p = xyz[quads]
+    nxt, prev = np.roll(p, -1, axis=1) - p, np.roll(p, 1, axis=1) - p
+    j = np.einsum("qkx,qkx->qk", np.cross(nxt, prev), normals[quads])
+    lengths = np.linalg.norm(nxt, axis=2) * np.linalg.norm(prev, axis=2)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        sines = np.where(lengths > 0, j / np.where(lengths > 0, lengths, 1.0), -1.0).min(axis=1)
+        mean = j.mean(axis=1)
+        ratio = np.where(mean > 0, j.min(axis=1) / np.where(mean > 0, mean, 1.0), -1.0)
+    return np.where(sines <= 0, sines, np.minimum(sines, ratio))
 
 
 def _attempt(xyz, quads, triangles, normals, fixed, walls, project, attempt, seen):
@@ -704,7 +788,8 @@ def _attempt(xyz, quads, triangles, normals, fixed, walls, project, attempt, see
     stats["worst"] = min(quad_quality(mesh.xyz, c, mesh.normals) for c in near_quads) if near_quads else None
     shape = min(_shape(mesh.xyz, c, mesh.normals) for c in near_quads) if near_quads else 1.0
     out_xyz, out_quads = mesh.output(xyz)
-    return out_xyz, out_quads, stats, shape
+    out_normals = np.concatenate([normals, np.asarray(mesh.normals.extra, dtype=float).reshape(-1, 3)])
+    return out_xyz, out_quads, stats, shape, out_normals
 
 
 QUAD, TRIANGLE = 3, 2
@@ -722,19 +807,32 @@ def _coordinates(tags):
     return xyz[order[np.searchsorted(every[order], tags)]]
 
 
+def _any_poor(conn):
+    """Whether any quad of these gmsh node tags (flat, 4 per quad) has a `_shape` below POOR,
+    measured against the quads' own orientation (a cheap first look: `surface` measures again
+    against the CAD face's normals)."""
+    tags, index = np.unique(np.asarray(conn, dtype=np.int64), return_inverse=True)
+    quads = index.reshape(-1, 4)
+    xyz = _coordinates(tags)
+    return bool(np.any(shapes(xyz, quads, _normals(xyz, [quads])) < POOR))
+
+
 def surface(tag):
     """Remove the triangles of gmsh surface `tag`'s mesh in place (the model must be meshed in
     2D). Its quads and triangles are replaced by quads through the gmsh API; the nodes on its
     boundary curves and points are fixed, its interior nodes may move (put back on the CAD
-    surface with `getClosestPoint` when it is not a plane). Returns the stats of `quadify`,
-    or None when the surface has no triangles; raises OddTriangles or ValueError."""
+    surface with `getClosestPoint` when it is not a plane). A surface without triangles keeps
+    its elements, but its poor quads are smoothed all the same (`_polish`). Returns the stats
+    of `quadify`, or None when the surface has no triangles; raises OddTriangles or
+    ValueError."""
     import gmsh
 
     types, elements, nodes = gmsh.model.mesh.getElements(2, tag)
     by_type = {int(t): (np.asarray(e, dtype=np.int64), np.asarray(n, dtype=np.int64)) for t, e, n in zip(types, elements, nodes)}
     if set(by_type) - {QUAD, TRIANGLE}:
         raise ValueError(f"surface {tag} has elements other than 3-node triangles and 4-node quads")
-    if TRIANGLE not in by_type or len(by_type[TRIANGLE][0]) == 0:
+    paired = TRIANGLE in by_type and len(by_type[TRIANGLE][0]) > 0
+    if not paired and (QUAD not in by_type or not _any_poor(by_type[QUAD][1])):
         return None
     inner, _, _ = gmsh.model.mesh.getNodes(2, tag, includeBoundary=False, returnParametricCoord=False)
     # every node of the elements (nodes of embedded curves and points too), fixed unless
@@ -745,7 +843,7 @@ def surface(tag):
         if len(tags) < 64 else _coordinates(tags)
     fixed = ~np.isin(tags, np.asarray(inner, dtype=np.int64))
     quads = np.searchsorted(tags, by_type[QUAD][1]).reshape(-1, 4) if QUAD in by_type else np.zeros((0, 4), np.int64)
-    tris = np.searchsorted(tags, by_type[TRIANGLE][1]).reshape(-1, 3)
+    tris = np.searchsorted(tags, by_type[TRIANGLE][1]).reshape(-1, 3) if paired else np.zeros((0, 3), np.int64)
     # edges of curves (boundary or embedded): never split
     _, lines = gmsh.model.mesh.getElementsByType(1)
     lines = np.asarray(lines, dtype=np.int64).reshape(-1, 2)
@@ -770,11 +868,14 @@ def surface(tag):
         got, uv = gmsh.model.getClosestPoint(2, tag, flat)
         return list(got), list(uv)
 
-    gmsh.model.mesh.removeElements(2, tag)
+    if paired:
+        gmsh.model.mesh.removeElements(2, tag)
     if moved:
         pts, uv = on_surface(new_xyz[moved].tolist())
         for k, i in enumerate(moved):
             gmsh.model.mesh.setNode(int(tags[i]), pts[3 * k: 3 * k + 3], uv[2 * k: 2 * k + 2])
+    if not paired:
+        return None
     if new_tags:
         pts, uv = on_surface(new_xyz[n0:].tolist())
         gmsh.model.mesh.addNodes(2, tag, new_tags, pts, uv)

@@ -83,6 +83,18 @@ class Parts(unittest.TestCase):
         self.assertEqual([face["surface"] for face in doc["surfaces"] if face.get("patches")], [])
         weak = sorted(int(n.split(":")[0].split()[1]) for n in doc["notes"] if "on the curved face, below 0.2" in n)
         self.assertEqual(weak, [10, 11, 12, 13, 14])
+        # the faces whose triangles were removed: 15 and 16 (8 triangles, two quads of 0.693,
+        # every node on the boundary) came out at 0.243 and 0.157, 19 at 0.205, when only the
+        # first pairing whose worst quad reached 0.2 was smoothed; now the small faces try
+        # pairings up to 0.4 and the compass search runs below 0.35 (quadify.py): 0.403,
+        # 0.403, 0.477, 0.477, and the 4-triangle faces 2, 10-14 0.287
+        sj = {face["surface"]: face["min_sj"] for face in doc["surfaces"]}
+        removed = [int(m.group(1)) for m in (NOTE.match(n) for n in doc["notes"]) if m]
+        self.assertEqual(sorted(removed), [2, 10, 11, 12, 13, 14, 15, 16, 19, 20])
+        for s in removed:
+            self.assertGreater(sj[s], 0.25, f"surface {s}")
+        for s in (15, 16, 19, 20):
+            self.assertGreater(sj[s], 0.35, f"surface {s}")
 
     def test_a_face_left_with_inverted_quads_is_named_and_exit_5(self):
         # without re-cutting gmsh's folded triangles the plates of as1-tu-203 cannot come out

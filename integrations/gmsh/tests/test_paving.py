@@ -158,6 +158,58 @@ class Fixtures(unittest.TestCase):
             self.assertEqual(result.meshc.edges, counts)
 
 
+def gmsh_example(*parts):
+    """A file shipped with the gmsh package (share/doc/gmsh/...)."""
+    return os.path.join(sys.prefix, "share", "doc", "gmsh", *parts)
+
+
+class RealParts(unittest.TestCase):
+    """gmsh's tutorial t13 (an STL classified into discrete faces) through the bridge: gmsh's
+    own quads on its paved faces were as poor as minSJ 0.007 (face 2, far from any triangle),
+    and only the quads near a removed triangle were smoothed; now every poor quad of a paved
+    face is (`quadify._polish`). Measured: every converted face at minSJ 0.325 or more."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.model = gmsh_example("tutorials", "t13.geo")
+        with tempfile.TemporaryDirectory() as tmp:
+            cls.result = run(cls.model, os.path.join(tmp, "t13.msh"), meshc=meshc())
+
+    def test_t13s_paved_faces_have_min_sj_above_0_3(self):
+        result = self.result
+        self.assertEqual((result.exit_code, result.errors, result.mismatches), (0, [], []))
+        paved = [s for s in result.answer["surfaces"] if s["scheme"] == "pave"]
+        self.assertGreaterEqual(len(paved), 8)
+        self.assertGreaterEqual(len(result.meshc.quadified), 6)
+        for s, got in result.meshc.surfaces.items():
+            self.assertEqual(got.others, 0, f"surface {s}")
+            self.assertGreater(got.min_sj, 0.3, f"surface {s}")
+        for s, stats in result.meshc.quadified.items():
+            self.assertEqual(stats["inverted"], 0, f"surface {s}")
+
+    def test_t13s_discrete_points_are_read_before_gmshs_1d_mesh_is_cleared(self):
+        # A discrete point sits where its mesh node is; once the bridge has measured gmsh's 1D
+        # mesh and cleared it, gmsh read t13's point 11 from freed memory, (-15.358, 4.7e-310,
+        # 0) in some runs: a wrong vertex, or a zero-length piece (E0304). The converted
+        # vertices must be the model's points as gmsh reads them before any mesh.
+        gmsh.initialize(readConfigFiles=False)
+        try:
+            gmsh.option.setNumber("General.Terminal", 0)
+            gmsh.open(self.model)
+            points = {t: list(gmsh.model.getValue(0, t, [])) for _, t in gmsh.model.getEntities(0)}
+        finally:
+            gmsh.finalize()
+        self.assertEqual(self.result.exit_code, 0, self.result.errors)
+        written = {}
+        for line in self.result.mesh_text.splitlines():
+            if line.startswith("vertex p"):
+                name, rest = line.split(" ", 2)[1:]
+                written[int(name[1:])] = [float(x) for x in rest.strip("()").split(",")]
+        self.assertEqual(set(written), set(points))
+        for t, xyz in written.items():
+            self.assertLess(math.dist(xyz, points[t]), 1e-6, f"point {t}: {xyz}, gmsh {points[t]}")
+
+
 def random_polygon(rng, model):
     """A random simple polygon (star-shaped around the origin), maybe with a polygonal hole,
     with random counts whose sum is even, meshed as the bridge meshes unstructured surfaces.
@@ -204,7 +256,7 @@ class Property(unittest.TestCase):
         rng = random.Random(25)
         gmsh.initialize(readConfigFiles=False)
         quadified = removed = 0
-        worst_all = 1.0
+        worst_all = sj_all = 1.0
         try:
             gmsh.option.setNumber("General.Terminal", 0)
             gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
@@ -226,10 +278,17 @@ class Property(unittest.TestCase):
                 worst = worst_corner(s)
                 self.assertGreater(worst, 0.01, f"case {case}: a quad is not convex")
                 worst_all = min(worst_all, worst)
+                # gmsh's own measure: 0.304 at worst (0.212 when only the first pairing to
+                # reach 0.2 was smoothed and the compass search stopped at 0.2)
+                tags, _ = gmsh.model.mesh.getElementsByType(QUAD, s)
+                sj = min(gmsh.model.mesh.getElementQualities(list(tags), "minSJ"))
+                self.assertGreater(sj, 0.25, f"case {case}: minSJ")
+                sj_all = min(sj_all, sj)
         finally:
             gmsh.finalize()
         self.assertGreater(quadified, 120, "too few polygons had triangles to remove")
-        print(f"\n240 polygons, {quadified} with triangles ({removed} removed), worst corner sine {worst_all:.3f}")
+        print(f"\n240 polygons, {quadified} with triangles ({removed} removed), worst corner sine {worst_all:.3f}, "
+              f"worst minSJ {sj_all:.3f}")
 
 
 def surface_mesh(quads, triangles, xyz, fixed):
