@@ -548,9 +548,18 @@ def finish(result, conv, model, output, compare, dim, may_retry=False):
         worst = stats.get("worst_face")
         if worst is None:
             worst = stats["worst"]
+        recut = stats.get("recut", 0)
+        if not stats["triangles"]:
+            result.notes.append(
+                f"surface {s}: {recut} of gmsh's quads with a corner no node can move (its three nodes on "
+                f"curves) re-cut with a neighbouring quad (worst corner sine {worst:.2f})"
+            )
+            continue
+        recut_text = f", {recut} of gmsh's quads re-cut" if recut else ""
         result.notes.append(
             f"surface {s}: {stats['triangles']} triangles left by gmsh's recombination removed "
-            f"({stats['pairs']} pairings, {stats['nodes_added']} nodes added{folded}, worst corner sine {worst:.2f})"
+            f"({stats['pairs']} pairings, {stats['nodes_added']} nodes added{folded}{recut_text}, "
+            f"worst corner sine {worst:.2f})"
         )
     for s in unstructured:
         got = result.meshc.surfaces[s]

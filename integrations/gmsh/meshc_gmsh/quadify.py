@@ -45,6 +45,9 @@ pair at a time on the updated mesh:
 5. A small surface whose worst quad is still poor (below 0.4 with at most 24 triangles, else
    below 0.2) is paired again from other triangles, and the best of those meshes kept
    (`ATTEMPTS`).
+0. (Before 1, after the untangling.) gmsh's own quads with a corner below 0.2 between three
+   fixed nodes, which no smoothing can move, are re-cut with a neighbouring quad when that is
+   better (`_recut`, `rotate`).
 6. Every poor quad of the whole surface (`_shape` below 0.3, `POOR`), gmsh's own quads far from
    any triangle included, has its nodes and one ring around them smoothed the same way
    (`_polish`): on gmsh's tutorial t13 gmsh's own quads went down to minSJ 0.007 and were left
@@ -619,8 +622,9 @@ def quadify(xyz, quads, triangles, fixed, project=None, walls=(), normals=None):
     each node (the CAD face's, `surface` gives them), oriented by the elements' majority; None:
     from the elements' own orientation. Returns (xyz, quads, stats): N + new nodes, the quads,
     and a dict with `pairs`, `nodes_added` and `worst` (the worst corner sine of the quads whose
-    nodes moved or were added; all corners of a quad positive = convex). Raises OddTriangles
-    when the number of triangles is odd.
+    nodes moved or were added; all corners of a quad positive = convex), `recut` (gmsh's quads
+    re-cut with a neighbour, `_recut`) and `polished` (the poor quads smoothed at the end).
+    Raises OddTriangles when the number of triangles is odd.
     """
     xyz = np.asarray(xyz, dtype=float).reshape(-1, 3)
     quads = np.asarray(quads, dtype=np.int64).reshape(-1, 4)
@@ -628,7 +632,7 @@ def quadify(xyz, quads, triangles, fixed, project=None, walls=(), normals=None):
     if len(triangles) % 2:
         raise OddTriangles(f"{len(triangles)} triangles, an odd number (the boundary sum is odd)")
     stats = {"triangles": len(triangles), "pairs": 0, "nodes_added": 0, "worst": None, "flips": 0,
-             "polished": 0}
+             "polished": 0, "recut": 0}
     if len(triangles) == 0 and len(quads) == 0:
         return xyz, quads, stats
     own = _normals(xyz, [quads, triangles])
@@ -636,13 +640,34 @@ def quadify(xyz, quads, triangles, fixed, project=None, walls=(), normals=None):
         normals = own
     else:
         normals = _trusted(np.asarray(normals, dtype=float).reshape(-1, 3), own)
-    if len(triangles) == 0:
-        # nothing to pair: only gmsh's own poor quads smoothed
-        out = xyz.copy()
-        stats["polished"], stats["worst"] = _polish(out, quads, normals, np.asarray(fixed, dtype=bool), project)
-        return out, quads, stats
-    triangles, stats["flips"] = _untangle(xyz, triangles, normals, walls)
     fixed = np.asarray(fixed, dtype=bool)
+    got = _quadify(xyz, quads, triangles, normals, fixed, walls, project, True)
+    if got[2]["recut"]:
+        # a re-cut is judged on the whole result: kept only if the surface's worst quad,
+        # smoothed, is better than without it
+        other = _quadify(xyz, quads, triangles, normals, fixed, walls, project, False)
+        if other[3] >= got[3]:
+            got = other
+    out_xyz, out_quads, got_stats, _ = got
+    stats.update(got_stats)
+    return out_xyz, out_quads, stats
+
+
+def _quadify(xyz, quads, triangles, normals, fixed, walls, project, recut):
+    """`quadify` after the normals, with gmsh's stuck quads re-cut first or not (`recut`).
+    Returns the coordinates, quads, stats and the worst `_shape` of the surface's quads."""
+    stats = {}
+    n0 = len(xyz)
+    stats["recut"] = 0
+    if recut:
+        xyz, quads, normals, fixed, stats["recut"] = _recut(xyz, quads, triangles, normals, fixed, walls)
+    if len(triangles) == 0:
+        # nothing to pair: only gmsh's own poor quads re-cut and smoothed
+        out = xyz.copy()
+        stats["polished"], stats["worst"] = _polish(out, quads, normals, fixed, project)
+        stats["nodes_added"] = len(out) - n0
+        return out, quads, stats, float(shapes(out, quads, normals).min())
+    triangles, stats["flips"] = _untangle(xyz, triangles, normals, walls)
     best, seen = None, set()
     for attempt in range(ATTEMPTS if len(quads) + len(triangles) <= RETRY_SIZE else 1):
         got = _attempt(xyz, quads, triangles, normals, fixed, walls, project, attempt, seen)
@@ -654,10 +679,47 @@ def quadify(xyz, quads, triangles, fixed, project=None, walls=(), normals=None):
             break
     out_xyz, out_quads, got_stats, _, out_normals = best
     stats.update(got_stats)
+    stats["nodes_added"] = len(out_xyz) - n0
     stats["polished"], worst = _polish(out_xyz, out_quads, out_normals, fixed, project)
     if worst is not None and stats["worst"] is not None:
         stats["worst"] = min(stats["worst"], worst)
-    return out_xyz, out_quads, stats
+    return out_xyz, out_quads, stats, float(shapes(out_xyz, out_quads, out_normals).min())
+
+
+def _recut(xyz, quads, triangles, normals, fixed, walls):
+    """gmsh's own quads with a corner below 0.2 between three fixed nodes, which no smoothing
+    can mend (on the plate with 54 bosses, a quad whose four nodes are on the plate's edge and
+    a boss's circle: minSJ 0.010), each re-cut with a neighbouring quad when that is better
+    (`_Mesh.rotate`: the hexagon of the two split by another diagonal, or into three quads
+    around its centre). Only quads change; no boundary or wall edge is crossed. Returns the
+    coordinates, quads, normals and fixed flags (a centre node appended, not fixed) and how
+    many quads were re-cut."""
+    sh = shapes(xyz, quads, normals)
+    p = xyz[quads]
+    nxt, prev = np.roll(p, -1, axis=1) - p, np.roll(p, 1, axis=1) - p
+    lengths = np.linalg.norm(nxt, axis=2) * np.linalg.norm(prev, axis=2)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        sines = np.einsum("qkx,qkx->qk", np.cross(nxt, prev), normals[quads]) / np.where(lengths > 0, lengths, 1.0)
+    f = fixed[quads]
+    stuck = f & np.roll(f, 1, axis=1) & np.roll(f, -1, axis=1) & (sines < 0.2)
+    candidates = np.nonzero((sh < FAIR) & stuck.any(axis=1))[0].tolist()
+    if not candidates:
+        return xyz, quads, normals, fixed, 0
+    mesh = _Mesh(xyz, quads, triangles, normals, fixed, walls)
+    count = 0
+    for e in candidates:
+        conn = mesh.elems[e]
+        if conn is None or mesh.settled(conn)[0] >= 0.2:
+            continue  # replaced by an earlier re-cut, or mended by it
+        if mesh.rotate(e):
+            count += 1
+    if not count:
+        return xyz, quads, normals, fixed, 0
+    out_xyz, out_quads = mesh.output(xyz)
+    extra = len(out_xyz) - len(xyz)
+    out_normals = np.concatenate([normals, np.asarray(mesh.normals.extra, dtype=float).reshape(-1, 3)])
+    out_fixed = np.concatenate([fixed, np.zeros(extra, dtype=bool)])
+    return out_xyz, out_quads, out_normals, out_fixed, count
 
 
 def _polish(xyz, quads, normals, fixed, project):
@@ -868,13 +930,14 @@ def surface(tag):
         got, uv = gmsh.model.getClosestPoint(2, tag, flat)
         return list(got), list(uv)
 
-    if paired:
+    rewrite = paired or stats["recut"] > 0
+    if rewrite:
         gmsh.model.mesh.removeElements(2, tag)
     if moved:
         pts, uv = on_surface(new_xyz[moved].tolist())
         for k, i in enumerate(moved):
             gmsh.model.mesh.setNode(int(tags[i]), pts[3 * k: 3 * k + 3], uv[2 * k: 2 * k + 2])
-    if not paired:
+    if not rewrite:
         return None
     if new_tags:
         pts, uv = on_surface(new_xyz[n0:].tolist())

@@ -325,6 +325,17 @@ class Pure(unittest.TestCase):
         for c in quads.tolist():
             self.assertGreater(quadify.quad_quality([tuple(p) for p in out.tolist()], c, [(0, 0, 1)] * len(out)), 0.3)
 
+    def test_a_quad_no_node_can_mend_is_recut_with_its_neighbour(self):
+        # a 2 x 1 rectangle, every node on the boundary, cut by the diagonal 2-5 into two quads
+        # with a straight corner each (at 1 and at 4, between three fixed nodes): re-cut along
+        # 1-4 into the two unit squares (the plate with 54 bosses had such a quad at minSJ 0.010)
+        xyz = [(0, 0, 0), (1, 0, 0), (2, 0, 0), (2, 1, 0), (1, 1, 0), (0, 1, 0)]
+        out, quads, stats = surface_mesh([(0, 1, 2, 5), (2, 3, 4, 5)], [], xyz, [True] * 6)
+        self.assertEqual(stats["recut"], 1)
+        self.assertEqual(sorted(sorted(q) for q in quads.tolist()), [[0, 1, 4, 5], [1, 2, 3, 4]])
+        np.testing.assert_allclose(out, np.array(xyz, float))
+        self.assertGreater(quadify.corner_sines(out, quads, np.tile([0.0, 0.0, 1.0], (len(out), 1))).min(), 0.99)
+
     def test_an_odd_number_of_triangles_is_an_error(self):
         xyz = [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0), (2, 0.5, 0)]
         with self.assertRaises(quadify.OddTriangles):
