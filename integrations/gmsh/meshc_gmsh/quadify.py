@@ -646,27 +646,27 @@ def quadify(xyz, quads, triangles, fixed, project=None, walls=(), normals=None):
         # a re-cut is judged on the whole result: kept only if the surface's worst quad,
         # smoothed, is better than without it
         other = _quadify(xyz, quads, triangles, normals, fixed, walls, project, False)
-        if other[3] >= got[3]:
+        if shapes(other[0], other[1], other[4]).min() >= shapes(got[0], got[1], got[4]).min():
             got = other
-    out_xyz, out_quads, got_stats, _ = got
+    out_xyz, out_quads, got_stats = got[:3]
     stats.update(got_stats)
     return out_xyz, out_quads, stats
 
 
 def _quadify(xyz, quads, triangles, normals, fixed, walls, project, recut):
     """`quadify` after the normals, with gmsh's stuck quads re-cut first or not (`recut`).
-    Returns the coordinates, quads, stats and the worst `_shape` of the surface's quads."""
+    Returns the coordinates, the quads, the stats, nothing, and every node's normal."""
     stats = {}
     n0 = len(xyz)
-    stats["recut"] = 0
+    stats["recut"], sh = 0, None
     if recut:
-        xyz, quads, normals, fixed, stats["recut"] = _recut(xyz, quads, triangles, normals, fixed, walls)
+        xyz, quads, normals, fixed, stats["recut"], sh = _recut(xyz, quads, triangles, normals, fixed, walls)
     if len(triangles) == 0:
         # nothing to pair: only gmsh's own poor quads re-cut and smoothed
         out = xyz.copy()
-        stats["polished"], stats["worst"] = _polish(out, quads, normals, fixed, project)
+        stats["polished"], stats["worst"] = _polish(out, quads, normals, fixed, project, sh)
         stats["nodes_added"] = len(out) - n0
-        return out, quads, stats, float(shapes(out, quads, normals).min())
+        return out, quads, stats, None, normals
     triangles, stats["flips"] = _untangle(xyz, triangles, normals, walls)
     best, seen = None, set()
     for attempt in range(ATTEMPTS if len(quads) + len(triangles) <= RETRY_SIZE else 1):
@@ -683,7 +683,7 @@ def _quadify(xyz, quads, triangles, normals, fixed, walls, project, recut):
     stats["polished"], worst = _polish(out_xyz, out_quads, out_normals, fixed, project)
     if worst is not None and stats["worst"] is not None:
         stats["worst"] = min(stats["worst"], worst)
-    return out_xyz, out_quads, stats, float(shapes(out_xyz, out_quads, out_normals).min())
+    return out_xyz, out_quads, stats, None, out_normals
 
 
 def _recut(xyz, quads, triangles, normals, fixed, walls):
@@ -693,42 +693,46 @@ def _recut(xyz, quads, triangles, normals, fixed, walls):
     (`_Mesh.rotate`: the hexagon of the two split by another diagonal, or into three quads
     around its centre). Only quads change; no boundary or wall edge is crossed. Returns the
     coordinates, quads, normals and fixed flags (a centre node appended, not fixed) and how
-    many quads were re-cut."""
-    sh = shapes(xyz, quads, normals)
-    p = xyz[quads]
-    nxt, prev = np.roll(p, -1, axis=1) - p, np.roll(p, 1, axis=1) - p
-    lengths = np.linalg.norm(nxt, axis=2) * np.linalg.norm(prev, axis=2)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        sines = np.einsum("qkx,qkx->qk", np.cross(nxt, prev), normals[quads]) / np.where(lengths > 0, lengths, 1.0)
+    many quads were re-cut, and, when none was, every quad's `_shape` (`shapes`)."""
+    sh, sines = shapes(xyz, quads, normals, corners=True)
     f = fixed[quads]
     stuck = f & np.roll(f, 1, axis=1) & np.roll(f, -1, axis=1) & (sines < 0.2)
     candidates = np.nonzero((sh < FAIR) & stuck.any(axis=1))[0].tolist()
     if not candidates:
-        return xyz, quads, normals, fixed, 0
-    mesh = _Mesh(xyz, quads, triangles, normals, fixed, walls)
+        return xyz, quads, normals, fixed, 0, sh
+    # only the quads around the candidates get a dual graph (a big surface's would cost more
+    # than the rest of the removal): a neighbour outside them is a wall for `rotate`
+    near = np.isin(quads, np.unique(quads[candidates])).any(axis=1)
+    sub = np.nonzero(near)[0]
+    nodes = np.unique(quads[sub])
+    w = np.asarray(walls, dtype=np.int64).reshape(-1, 2)
+    w = w[np.isin(w, nodes).all(axis=1)]
+    mesh = _Mesh(xyz, quads[sub], np.zeros((0, 3), np.int64), normals, fixed, w)
+    local = {int(e): k for k, e in enumerate(sub.tolist())}
     count = 0
     for e in candidates:
-        conn = mesh.elems[e]
+        conn = mesh.elems[local[e]]
         if conn is None or mesh.settled(conn)[0] >= 0.2:
             continue  # replaced by an earlier re-cut, or mended by it
-        if mesh.rotate(e):
+        if mesh.rotate(local[e]):
             count += 1
     if not count:
-        return xyz, quads, normals, fixed, 0
-    out_xyz, out_quads = mesh.output(xyz)
+        return xyz, quads, normals, fixed, 0, sh
+    out_xyz, sub_quads = mesh.output(xyz)
+    out_quads = np.concatenate([quads[~near], sub_quads])
     extra = len(out_xyz) - len(xyz)
     out_normals = np.concatenate([normals, np.asarray(mesh.normals.extra, dtype=float).reshape(-1, 3)])
     out_fixed = np.concatenate([fixed, np.zeros(extra, dtype=bool)])
-    return out_xyz, out_quads, out_normals, out_fixed, count
+    return out_xyz, out_quads, out_normals, out_fixed, count, None
 
 
-def _polish(xyz, quads, normals, fixed, project):
+def _polish(xyz, quads, normals, fixed, project, sh=None):
     """The last step of `quadify`: every poor quad of the whole surface (`_shape` below POOR,
     gmsh's own quads far from any triangle included) has its movable nodes and one ring around
     them smoothed like the pairing's changes (`_smooth`), in place in `xyz`. Returns how many
     poor quads there were and the worst corner sine of the quads that hold a moved node (None
-    when none moved)."""
-    poor = quads[shapes(xyz, quads, normals) < POOR]
+    when none moved). `sh`: every quad's `shapes`, if known."""
+    poor = quads[(shapes(xyz, quads, normals) if sh is None else sh) < POOR]
     if len(poor) == 0:
         return 0, None
     n0 = len(fixed)
@@ -783,21 +787,23 @@ tutorial t13 (an STL remeshed) the worst quads of the paved faces were gmsh's, f
 triangle, at minSJ 0.007, and stayed so when only the changes' ring was smoothed."""
 
 
-def shapes(xyz, quads, normals):
+def shapes(xyz, quads, normals, corners=False):
     """`_shape` of every quad (Q x 4 node indices) at once: the worst corner sine signed by the
     normals, or, when every sine is positive and it is lower, the worst corner Jacobian over
-    the mean of the four."""
+    the mean of the four. With `corners`, also every corner's sine (Q x 4)."""
     if len(quads) == 0:
-        return np.zeros(0)
+        return (np.zeros(0), np.zeros((0, 4))) if corners else np.zeros(0)
     p = xyz[quads]
     nxt, prev = np.roll(p, -1, axis=1) - p, np.roll(p, 1, axis=1) - p
     j = np.einsum("qkx,qkx->qk", np.cross(nxt, prev), normals[quads])
     lengths = np.linalg.norm(nxt, axis=2) * np.linalg.norm(prev, axis=2)
     with np.errstate(invalid="ignore", divide="ignore"):
-        sines = np.where(lengths > 0, j / np.where(lengths > 0, lengths, 1.0), -1.0).min(axis=1)
+        every = np.where(lengths > 0, j / np.where(lengths > 0, lengths, 1.0), -1.0)
+        sines = every.min(axis=1)
         mean = j.mean(axis=1)
         ratio = np.where(mean > 0, j.min(axis=1) / np.where(mean > 0, mean, 1.0), -1.0)
-    return np.where(sines <= 0, sines, np.minimum(sines, ratio))
+    out = np.where(sines <= 0, sines, np.minimum(sines, ratio))
+    return (out, every) if corners else out
 
 
 def _attempt(xyz, quads, triangles, normals, fixed, walls, project, attempt, seen):
