@@ -33,16 +33,25 @@ pair at a time on the updated mesh:
 4. Smoothing, on the nodes the splits created or whose elements changed, and one ring of nodes
    around them (never a fixed node): a constrained Laplacian (a node moves to the mean of its
    edge neighbours, or half way, only if the worst corner of its quads does not get worse, or
-   stays above 0.5), then, for every node of a quad whose worst corner is still below 0.2, a
-   compass search that maximizes that worst corner (untangling). A corner's quality is the sine
+   stays above 0.5), then, for every node of a quad whose worst quality is still below 0.35
+   (`UNTANGLE_BELOW`), a compass search that maximizes that worst quality (untangling, and
+   mending poor quads: stopping at 0.2 left quads at minSJ 0.16 on component8.step). A corner's quality is the sine
    of its angle signed by the surface's normal at the node (the CAD face's, `getNormal`, from
    `surface`; without them, the input elements' own orientation), so a quad whose four corners
    are positive is convex and not inverted; once they are, a quad also counts its worst corner
    Jacobian over the mean of its four (`_shape`, gmsh's minSJ of a planar quad), so that no
    edge shrinks to nothing. An optional `project` callback puts moved nodes back on a curved
    surface.
-5. A small surface whose worst quad is still poor is paired again from other triangles, and
-   the best of those meshes kept (`ATTEMPTS`).
+5. A small surface whose worst quad is still poor (below 0.4 with at most 24 triangles, else
+   below 0.2) is paired again from other triangles, and the best of those meshes kept
+   (`ATTEMPTS`).
+0. (Before 1, after the untangling.) gmsh's own quads with a corner below 0.2 between three
+   fixed nodes, which no smoothing can move, are re-cut with a neighbouring quad when that is
+   better (`_recut`, `rotate`).
+6. Every poor quad of the whole surface (`_shape` below 0.3, `POOR`), gmsh's own quads far from
+   any triangle included, has its nodes and one ring around them smoothed the same way
+   (`_polish`): on gmsh's tutorial t13 gmsh's own quads went down to minSJ 0.007 and were left
+   so. `surface` does this also on a surface without triangles (its elements stay, nodes move).
 
 `surface` then measures every quad of the surface as gmsh holds it against the CAD face's
 normal (`inverted`); the bridge says MISMATCH for a surface with an inverted quad.
@@ -552,7 +561,7 @@ def _smooth_nodes(xyz, quads, movable, normals, project, sweeps):
     # untangling: rounds of compass searches on the nodes of poor quads, until a round mends
     # nothing more (a node whose neighbour moved may now find a better place)
     for _ in range(UNTANGLE_ROUNDS):
-        bad = [v for v in order if worst(v) < 0.2]
+        bad = [v for v in order if worst(v) < UNTANGLE_BELOW]
         if not bad:
             break
         before = sum(worst(v) for v in bad)
@@ -564,6 +573,10 @@ def _smooth_nodes(xyz, quads, movable, normals, project, sweeps):
 
 UNTANGLE_ROUNDS = 8
 """At most this many rounds of compass searches (`_smooth`)."""
+
+UNTANGLE_BELOW = 0.35
+"""The compass search runs on every node of a quad whose `_shape` is below this (`_smooth`):
+not only inverted quads, but poor ones (gmsh's `minSJ` of a quad is its `_shape` on a plane)."""
 
 
 def _compass(xyz, v, nb, worst, place, n):
@@ -609,24 +622,52 @@ def quadify(xyz, quads, triangles, fixed, project=None, walls=(), normals=None):
     each node (the CAD face's, `surface` gives them), oriented by the elements' majority; None:
     from the elements' own orientation. Returns (xyz, quads, stats): N + new nodes, the quads,
     and a dict with `pairs`, `nodes_added` and `worst` (the worst corner sine of the quads whose
-    nodes moved or were added; all corners of a quad positive = convex). Raises OddTriangles
-    when the number of triangles is odd.
+    nodes moved or were added; all corners of a quad positive = convex), `recut` (gmsh's quads
+    re-cut with a neighbour, `_recut`) and `polished` (the poor quads smoothed at the end).
+    Raises OddTriangles when the number of triangles is odd.
     """
     xyz = np.asarray(xyz, dtype=float).reshape(-1, 3)
     quads = np.asarray(quads, dtype=np.int64).reshape(-1, 4)
     triangles = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
     if len(triangles) % 2:
         raise OddTriangles(f"{len(triangles)} triangles, an odd number (the boundary sum is odd)")
-    stats = {"triangles": len(triangles), "pairs": 0, "nodes_added": 0, "worst": None, "flips": 0}
-    if len(triangles) == 0:
+    stats = {"triangles": len(triangles), "pairs": 0, "nodes_added": 0, "worst": None, "flips": 0,
+             "polished": 0, "recut": 0}
+    if len(triangles) == 0 and len(quads) == 0:
         return xyz, quads, stats
     own = _normals(xyz, [quads, triangles])
     if normals is None:
         normals = own
     else:
         normals = _trusted(np.asarray(normals, dtype=float).reshape(-1, 3), own)
-    triangles, stats["flips"] = _untangle(xyz, triangles, normals, walls)
     fixed = np.asarray(fixed, dtype=bool)
+    got = _quadify(xyz, quads, triangles, normals, fixed, walls, project, True)
+    if got[2]["recut"]:
+        # a re-cut is judged on the whole result: kept only if the surface's worst quad,
+        # smoothed, is better than without it
+        other = _quadify(xyz, quads, triangles, normals, fixed, walls, project, False)
+        if shapes(other[0], other[1], other[4]).min() >= shapes(got[0], got[1], got[4]).min():
+            got = other
+    out_xyz, out_quads, got_stats = got[:3]
+    stats.update(got_stats)
+    return out_xyz, out_quads, stats
+
+
+def _quadify(xyz, quads, triangles, normals, fixed, walls, project, recut):
+    """`quadify` after the normals, with gmsh's stuck quads re-cut first or not (`recut`).
+    Returns the coordinates, the quads, the stats, nothing, and every node's normal."""
+    stats = {}
+    n0 = len(xyz)
+    stats["recut"], sh = 0, None
+    if recut:
+        xyz, quads, normals, fixed, stats["recut"], sh = _recut(xyz, quads, triangles, normals, fixed, walls)
+    if len(triangles) == 0:
+        # nothing to pair: only gmsh's own poor quads re-cut and smoothed
+        out = xyz.copy()
+        stats["polished"], stats["worst"] = _polish(out, quads, normals, fixed, project, sh)
+        stats["nodes_added"] = len(out) - n0
+        return out, quads, stats, None, normals
+    triangles, stats["flips"] = _untangle(xyz, triangles, normals, walls)
     best, seen = None, set()
     for attempt in range(ATTEMPTS if len(quads) + len(triangles) <= RETRY_SIZE else 1):
         got = _attempt(xyz, quads, triangles, normals, fixed, walls, project, attempt, seen)
@@ -634,11 +675,90 @@ def quadify(xyz, quads, triangles, fixed, project=None, walls=(), normals=None):
             continue  # the same quads as an earlier attempt
         if best is None or got[3] > best[3]:
             best = got
-        if best[3] >= GOOD:
+        if best[3] >= (GOOD if len(triangles) <= FEW else FAIR):
             break
-    out_xyz, out_quads, got_stats, _ = best
+    out_xyz, out_quads, got_stats, _, out_normals = best
     stats.update(got_stats)
-    return out_xyz, out_quads, stats
+    stats["nodes_added"] = len(out_xyz) - n0
+    stats["polished"], worst = _polish(out_xyz, out_quads, out_normals, fixed, project)
+    if worst is not None and stats["worst"] is not None:
+        stats["worst"] = min(stats["worst"], worst)
+    return out_xyz, out_quads, stats, None, out_normals
+
+
+def _recut(xyz, quads, triangles, normals, fixed, walls):
+    """gmsh's own quads with a corner below 0.2 between three fixed nodes, which no smoothing
+    can mend (on the plate with 54 bosses, a quad whose four nodes are on the plate's edge and
+    a boss's circle: minSJ 0.010), each re-cut with a neighbouring quad when that is better
+    (`_Mesh.rotate`: the hexagon of the two split by another diagonal, or into three quads
+    around its centre). Only quads change; no boundary or wall edge is crossed. Returns the
+    coordinates, quads, normals and fixed flags (a centre node appended, not fixed) and how
+    many quads were re-cut, and, when none was, every quad's `_shape` (`shapes`)."""
+    sh, sines = shapes(xyz, quads, normals, corners=True)
+    f = fixed[quads]
+    stuck = f & np.roll(f, 1, axis=1) & np.roll(f, -1, axis=1) & (sines < 0.2)
+    candidates = np.nonzero((sh < FAIR) & stuck.any(axis=1))[0].tolist()
+    if not candidates:
+        return xyz, quads, normals, fixed, 0, sh
+    # only the quads around the candidates get a dual graph (a big surface's would cost more
+    # than the rest of the removal): a neighbour outside them is a wall for `rotate`
+    near = np.isin(quads, np.unique(quads[candidates])).any(axis=1)
+    sub = np.nonzero(near)[0]
+    nodes = np.unique(quads[sub])
+    w = np.asarray(walls, dtype=np.int64).reshape(-1, 2)
+    w = w[np.isin(w, nodes).all(axis=1)]
+    mesh = _Mesh(xyz, quads[sub], np.zeros((0, 3), np.int64), normals, fixed, w)
+    local = {int(e): k for k, e in enumerate(sub.tolist())}
+    count = 0
+    for e in candidates:
+        conn = mesh.elems[local[e]]
+        if conn is None or mesh.settled(conn)[0] >= 0.2:
+            continue  # replaced by an earlier re-cut, or mended by it
+        if mesh.rotate(local[e]):
+            count += 1
+    if not count:
+        return xyz, quads, normals, fixed, 0, sh
+    out_xyz, sub_quads = mesh.output(xyz)
+    out_quads = np.concatenate([quads[~near], sub_quads])
+    extra = len(out_xyz) - len(xyz)
+    out_normals = np.concatenate([normals, np.asarray(mesh.normals.extra, dtype=float).reshape(-1, 3)])
+    out_fixed = np.concatenate([fixed, np.zeros(extra, dtype=bool)])
+    return out_xyz, out_quads, out_normals, out_fixed, count, None
+
+
+def _polish(xyz, quads, normals, fixed, project, sh=None):
+    """The last step of `quadify`: every poor quad of the whole surface (`_shape` below POOR,
+    gmsh's own quads far from any triangle included) has its movable nodes and one ring around
+    them smoothed like the pairing's changes (`_smooth`), in place in `xyz`. Returns how many
+    poor quads there were and the worst corner sine of the quads that hold a moved node (None
+    when none moved). `sh`: every quad's `shapes`, if known."""
+    poor = quads[(shapes(xyz, quads, normals) if sh is None else sh) < POOR]
+    if len(poor) == 0:
+        return 0, None
+    n0 = len(fixed)
+    movable_of = np.concatenate([~np.asarray(fixed, dtype=bool), np.ones(len(xyz) - n0, dtype=bool)])
+    near = np.isin(quads, np.unique(poor)).any(axis=1)
+    ring = np.unique(quads[near])
+    moving = ring[movable_of[ring]]
+    if len(moving) == 0:
+        return len(poor), None
+    holding = quads[np.isin(quads, moving).any(axis=1)].tolist()
+    points, nrm = _Points(xyz), _Points(normals)
+    _smooth(points, holding, set(moving.tolist()), nrm, project)
+    return len(poor), min(quad_quality(points, c, nrm) for c in holding)
+
+
+class _Points:
+    """Rows of an (N, 3) array read as tuples and written back (what `_smooth` expects)."""
+
+    def __init__(self, array):
+        self.array = array
+
+    def __getitem__(self, v):
+        return tuple(self.array[v].tolist())
+
+    def __setitem__(self, v, p):
+        self.array[v] = p
 
 
 ATTEMPTS = 6
@@ -650,8 +770,40 @@ which pairs go through which quads decides what smoothing can reach."""
 RETRY_SIZE = 2000
 """Only surfaces of at most this many elements are paired more than once."""
 
-GOOD = 0.2
-"""A worst quad (`_shape`) at least this good is kept without trying other pairings."""
+GOOD = 0.4
+"""A worst quad (`_shape`) at least this good is kept without trying other pairings..."""
+
+FEW = 24
+"""... on a surface with at most this many triangles (the bridge's faces have a few: 8 on
+component8's, 22 on t13's). On one with more, each pairing and its smoothing costs more and
+the next pairing is tried only while the worst quad is below FAIR."""
+
+FAIR = 0.2
+
+POOR = 0.3
+"""gmsh's own quads whose `_shape` is below this (wherever they are on the surface, not only
+next to a triangle) have their nodes smoothed with the nodes the pairing changed: on gmsh's
+tutorial t13 (an STL remeshed) the worst quads of the paved faces were gmsh's, far from any
+triangle, at minSJ 0.007, and stayed so when only the changes' ring was smoothed."""
+
+
+def shapes(xyz, quads, normals, corners=False):
+    """`_shape` of every quad (Q x 4 node indices) at once: the worst corner sine signed by the
+    normals, or, when every sine is positive and it is lower, the worst corner Jacobian over
+    the mean of the four. With `corners`, also every corner's sine (Q x 4)."""
+    if len(quads) == 0:
+        return (np.zeros(0), np.zeros((0, 4))) if corners else np.zeros(0)
+    p = xyz[quads]
+    nxt, prev = np.roll(p, -1, axis=1) - p, np.roll(p, 1, axis=1) - p
+    j = np.einsum("qkx,qkx->qk", np.cross(nxt, prev), normals[quads])
+    lengths = np.linalg.norm(nxt, axis=2) * np.linalg.norm(prev, axis=2)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        every = np.where(lengths > 0, j / np.where(lengths > 0, lengths, 1.0), -1.0)
+        sines = every.min(axis=1)
+        mean = j.mean(axis=1)
+        ratio = np.where(mean > 0, j.min(axis=1) / np.where(mean > 0, mean, 1.0), -1.0)
+    out = np.where(sines <= 0, sines, np.minimum(sines, ratio))
+    return (out, every) if corners else out
 
 
 def _attempt(xyz, quads, triangles, normals, fixed, walls, project, attempt, seen):
@@ -704,7 +856,8 @@ def _attempt(xyz, quads, triangles, normals, fixed, walls, project, attempt, see
     stats["worst"] = min(quad_quality(mesh.xyz, c, mesh.normals) for c in near_quads) if near_quads else None
     shape = min(_shape(mesh.xyz, c, mesh.normals) for c in near_quads) if near_quads else 1.0
     out_xyz, out_quads = mesh.output(xyz)
-    return out_xyz, out_quads, stats, shape
+    out_normals = np.concatenate([normals, np.asarray(mesh.normals.extra, dtype=float).reshape(-1, 3)])
+    return out_xyz, out_quads, stats, shape, out_normals
 
 
 QUAD, TRIANGLE = 3, 2
@@ -722,19 +875,32 @@ def _coordinates(tags):
     return xyz[order[np.searchsorted(every[order], tags)]]
 
 
+def _any_poor(conn):
+    """Whether any quad of these gmsh node tags (flat, 4 per quad) has a `_shape` below POOR,
+    measured against the quads' own orientation (a cheap first look: `surface` measures again
+    against the CAD face's normals)."""
+    tags, index = np.unique(np.asarray(conn, dtype=np.int64), return_inverse=True)
+    quads = index.reshape(-1, 4)
+    xyz = _coordinates(tags)
+    return bool(np.any(shapes(xyz, quads, _normals(xyz, [quads])) < POOR))
+
+
 def surface(tag):
     """Remove the triangles of gmsh surface `tag`'s mesh in place (the model must be meshed in
     2D). Its quads and triangles are replaced by quads through the gmsh API; the nodes on its
     boundary curves and points are fixed, its interior nodes may move (put back on the CAD
-    surface with `getClosestPoint` when it is not a plane). Returns the stats of `quadify`,
-    or None when the surface has no triangles; raises OddTriangles or ValueError."""
+    surface with `getClosestPoint` when it is not a plane). A surface without triangles keeps
+    its elements, but its poor quads are smoothed all the same (`_polish`). Returns the stats
+    of `quadify`, or None when the surface has no triangles; raises OddTriangles or
+    ValueError."""
     import gmsh
 
     types, elements, nodes = gmsh.model.mesh.getElements(2, tag)
     by_type = {int(t): (np.asarray(e, dtype=np.int64), np.asarray(n, dtype=np.int64)) for t, e, n in zip(types, elements, nodes)}
     if set(by_type) - {QUAD, TRIANGLE}:
         raise ValueError(f"surface {tag} has elements other than 3-node triangles and 4-node quads")
-    if TRIANGLE not in by_type or len(by_type[TRIANGLE][0]) == 0:
+    paired = TRIANGLE in by_type and len(by_type[TRIANGLE][0]) > 0
+    if not paired and (QUAD not in by_type or not _any_poor(by_type[QUAD][1])):
         return None
     inner, _, _ = gmsh.model.mesh.getNodes(2, tag, includeBoundary=False, returnParametricCoord=False)
     # every node of the elements (nodes of embedded curves and points too), fixed unless
@@ -745,7 +911,7 @@ def surface(tag):
         if len(tags) < 64 else _coordinates(tags)
     fixed = ~np.isin(tags, np.asarray(inner, dtype=np.int64))
     quads = np.searchsorted(tags, by_type[QUAD][1]).reshape(-1, 4) if QUAD in by_type else np.zeros((0, 4), np.int64)
-    tris = np.searchsorted(tags, by_type[TRIANGLE][1]).reshape(-1, 3)
+    tris = np.searchsorted(tags, by_type[TRIANGLE][1]).reshape(-1, 3) if paired else np.zeros((0, 3), np.int64)
     # edges of curves (boundary or embedded): never split
     _, lines = gmsh.model.mesh.getElementsByType(1)
     lines = np.asarray(lines, dtype=np.int64).reshape(-1, 2)
@@ -770,11 +936,15 @@ def surface(tag):
         got, uv = gmsh.model.getClosestPoint(2, tag, flat)
         return list(got), list(uv)
 
-    gmsh.model.mesh.removeElements(2, tag)
+    rewrite = paired or stats["recut"] > 0
+    if rewrite:
+        gmsh.model.mesh.removeElements(2, tag)
     if moved:
         pts, uv = on_surface(new_xyz[moved].tolist())
         for k, i in enumerate(moved):
             gmsh.model.mesh.setNode(int(tags[i]), pts[3 * k: 3 * k + 3], uv[2 * k: 2 * k + 2])
+    if not rewrite:
+        return None
     if new_tags:
         pts, uv = on_surface(new_xyz[n0:].tolist())
         gmsh.model.mesh.addNodes(2, tag, new_tags, pts, uv)
