@@ -636,6 +636,8 @@ fn gmsh_meshes_every_submap_as_its_structured_patches() {
         "submap-square-hole/frame",
         "submap-sides-json/frame",
         "submap-u-slanted/u_plate",
+        "submap-tunnel-box-geo/left",
+        "submap-tunnel-box-geo/right",
     ] {
         assert!(
             patched.iter().any(|p| p == expected),
