@@ -301,6 +301,18 @@ impl Lex<'_> {
             }
             self.query(&boxes, &[], &milp::Goal::Feasible)
         } else {
+            // More than `carry` curves that the rows' bounds each keep outside the level: no
+            // point has at most `carry` there.
+            let outside = active
+                .iter()
+                .filter(|&&i| match self.within(i, level, strict) {
+                    None => true,
+                    Some((a, b)) => !self.propagates(&[(i, a, b)]),
+                })
+                .count();
+            if outside > carry {
+                return Ok(None);
+            }
             let count = self.count(level, strict, carry, active);
             self.query(&[], &[count], &milp::Goal::Feasible)
         }
