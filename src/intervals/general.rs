@@ -305,10 +305,7 @@ impl Lex<'_> {
             // point has at most `carry` there.
             let outside = active
                 .iter()
-                .filter(|&&i| match self.within(i, level, strict) {
-                    None => true,
-                    Some((a, b)) => !self.propagates(&[(i, a, b)]),
-                })
+                .filter(|&&i| self.never_within(i, level, strict))
                 .count();
             if outside > carry {
                 return Ok(None);
@@ -437,7 +434,9 @@ impl Lex<'_> {
                 .collect();
             let reached = at_or_above_t.len();
             let fewest = if reached == carry + 1
-                || at_or_above_t.iter().all(|&i| self.kept_at_least(i, &t))
+                || at_or_above_t
+                    .iter()
+                    .all(|&i| self.never_within(i, &t, true))
             {
                 at_t
             } else {
@@ -474,7 +473,7 @@ impl Lex<'_> {
                 [] => None,
                 // Curves the rows' bounds already keep at t or above, each of them, cannot go
                 // below it.
-                _ if held.iter().all(|&i| self.kept_at_least(i, &t)) => None,
+                _ if held.iter().all(|&i| self.never_within(i, &t, true)) => None,
                 &[single] => self.query(
                     &[single],
                     std::slice::from_ref(&limit),
@@ -557,10 +556,10 @@ impl Lex<'_> {
 }
 
 impl Lex<'_> {
-    /// Whether curve `i` is at `level` or above in every point: no count below the level, or
-    /// none that survives propagation through the rows.
-    fn kept_at_least(&self, i: usize, level: &Level) -> bool {
-        match self.within(i, level, true) {
+    /// Whether curve `i` is outside `level` (at or above it when `strict`) in every point: no
+    /// count within the level, or none that survives propagation through the rows.
+    fn never_within(&self, i: usize, level: &Level, strict: bool) -> bool {
+        match self.within(i, level, strict) {
             None => true,
             Some((a, b)) => !self.propagates(&[(i, a, b)]),
         }
