@@ -253,6 +253,15 @@ impl Lex<'_> {
         None
     }
 
+    /// The curves of `active` whose deviation at `x` is `level` or above.
+    fn reaching(&self, active: &[usize], x: &[i64], level: &Level) -> Vec<usize> {
+        active
+            .iter()
+            .copied()
+            .filter(|&i| self.dev(i, x) >= *level)
+            .collect()
+    }
+
     /// The soft curves' deviations at `x`, worst first.
     fn vector(&self, x: &[i64]) -> Vec<Level> {
         let mut v: Vec<Level> = (0..x.len())
@@ -427,11 +436,7 @@ impl Lex<'_> {
             // point at the level with just `carry + 1` there needs no query.
             // Likewise when every curve at t or above there is one the rows' bounds keep there
             // in every point.
-            let at_or_above_t: Vec<usize> = active
-                .iter()
-                .copied()
-                .filter(|&i| self.dev(i, &at_t) >= t)
-                .collect();
+            let at_or_above_t = self.reaching(&active, &at_t, &t);
             let reached = at_or_above_t.len();
             let fewest = if reached == carry + 1
                 || at_or_above_t
@@ -450,11 +455,7 @@ impl Lex<'_> {
                     }
                 }
             };
-            let held: Vec<usize> = active
-                .iter()
-                .copied()
-                .filter(|&i| self.dev(i, &fewest) >= t)
-                .collect();
+            let held = self.reaching(&active, &fewest, &t);
             let k = held.len();
             if k == active.len() {
                 current = fewest;

@@ -793,12 +793,8 @@ def shapes(xyz, quads, normals, corners=False):
     the mean of the four. With `corners`, also every corner's sine (Q x 4)."""
     if len(quads) == 0:
         return (np.zeros(0), np.zeros((0, 4))) if corners else np.zeros(0)
-    p = xyz[quads]
-    nxt, prev = np.roll(p, -1, axis=1) - p, np.roll(p, 1, axis=1) - p
-    j = np.einsum("qkx,qkx->qk", np.cross(nxt, prev), normals[quads])
-    lengths = np.linalg.norm(nxt, axis=2) * np.linalg.norm(prev, axis=2)
+    j, every = _corners(xyz, quads, normals)
     with np.errstate(invalid="ignore", divide="ignore"):
-        every = np.where(lengths > 0, j / np.where(lengths > 0, lengths, 1.0), -1.0)
         sines = every.min(axis=1)
         mean = j.mean(axis=1)
         ratio = np.where(mean > 0, j.min(axis=1) / np.where(mean > 0, mean, 1.0), -1.0)
@@ -995,13 +991,19 @@ def face_normals(tag, xyz, plane=False):
 def corner_sines(xyz, quads, normals):
     """Per quad (Q x 4 node indices), the sine of each corner (Q x 4), signed by the normal at
     the corner's node: all four positive is a convex quad, the right way round."""
+    return _corners(xyz, quads, normals)[1]
+
+
+def _corners(xyz, quads, normals):
+    """Per quad and corner (Q x 4): the corner's Jacobian (the cross product of its two edges
+    along the node's normal) and its sine (-1 where an edge has no length)."""
     p = xyz[quads]
     nxt, prev = np.roll(p, -1, axis=1) - p, np.roll(p, 1, axis=1) - p
-    c = np.einsum("qkx,qkx->qk", np.cross(nxt, prev), normals[quads])
+    j = np.einsum("qkx,qkx->qk", np.cross(nxt, prev), normals[quads])
     lengths = np.linalg.norm(nxt, axis=2) * np.linalg.norm(prev, axis=2)
     with np.errstate(invalid="ignore", divide="ignore"):
-        out = np.where(lengths > 0, c / np.where(lengths > 0, lengths, 1.0), -1.0)
-    return out
+        sines = np.where(lengths > 0, j / np.where(lengths > 0, lengths, 1.0), -1.0)
+    return j, sines
 
 
 def inverted(tag):
