@@ -312,12 +312,14 @@ impl Lex<'_> {
         } else {
             // More than `carry` curves that the rows' bounds each keep outside the level: no
             // point has at most `carry` there.
-            let outside = active
-                .iter()
-                .filter(|&&i| self.never_within(i, level, strict))
-                .count();
-            if outside > carry {
-                return Ok(None);
+            if self.can_propagate(active.len()) {
+                let outside = active
+                    .iter()
+                    .filter(|&&i| self.never_within(i, level, strict))
+                    .count();
+                if outside > carry {
+                    return Ok(None);
+                }
             }
             let count = self.count(level, strict, carry, active);
             self.query(&[], &[count], &milp::Goal::Feasible)
@@ -439,9 +441,10 @@ impl Lex<'_> {
             let at_or_above_t = self.reaching(&active, &at_t, &t);
             let reached = at_or_above_t.len();
             let fewest = if reached == carry + 1
-                || at_or_above_t
-                    .iter()
-                    .all(|&i| self.never_within(i, &t, true))
+                || (self.can_propagate(reached)
+                    && at_or_above_t
+                        .iter()
+                        .all(|&i| self.never_within(i, &t, true)))
             {
                 at_t
             } else {
@@ -474,7 +477,11 @@ impl Lex<'_> {
                 [] => None,
                 // Curves the rows' bounds already keep at t or above, each of them, cannot go
                 // below it.
-                _ if held.iter().all(|&i| self.never_within(i, &t, true)) => None,
+                _ if self.can_propagate(k)
+                    && held.iter().all(|&i| self.never_within(i, &t, true)) =>
+                {
+                    None
+                }
                 &[single] => self.query(
                     &[single],
                     std::slice::from_ref(&limit),
@@ -557,6 +564,15 @@ impl Lex<'_> {
 }
 
 impl Lex<'_> {
+    /// Whether `calls` propagations fit in [`PROPAGATION_WORK`]: each is a few passes over the
+    /// block's rows, so on a block of thousands of curves one per curve would cost more than
+    /// the query it saves, and nothing checks the deadline inside them.
+    fn can_propagate(&self, calls: usize) -> bool {
+        let terms: usize = self.base.rows.iter().map(|r| r.terms.len()).sum();
+        let one = PROPAGATION_PASSES * (terms + self.base.lo.len());
+        calls.saturating_mul(one) <= PROPAGATION_WORK
+    }
+
     /// Whether curve `i` is outside `level` (at or above it when `strict`) in every point: no
     /// count within the level, or none that survives propagation through the rows.
     fn never_within(&self, i: usize, level: &Level, strict: bool) -> bool {
@@ -600,6 +616,10 @@ fn tighten(rows: &[LocalRow], lo: &mut [i64], hi: &mut [i64]) -> bool {
 
 /// How often [`tighten`] goes over the rows at most.
 const PROPAGATION_PASSES: usize = 8;
+
+/// The term visits the per-curve propagations of one step of [`Lex::run`] may take (tens of
+/// milliseconds): t20's 128 curves need about a million.
+const PROPAGATION_WORK: usize = 50_000_000;
 
 /// What [`narrow`] did to the bounds.
 #[derive(Debug, PartialEq, Eq)]
