@@ -428,6 +428,7 @@ impl Lex<'_> {
                     self.base.lo[i] = self.base.lo[i].max(a);
                     self.base.hi[i] = self.base.hi[i].min(b);
                 }
+                self.tighten_base();
             } else {
                 let count = self.count(&t, false, carry, &active);
                 self.counts.push(count);
@@ -509,6 +510,7 @@ impl Lex<'_> {
                         self.base.lo[j] = self.base.lo[j].max(a);
                         self.base.hi[j] = self.base.hi[j].min(b);
                     }
+                    self.tighten_base();
                     // The rest can no longer reach any earlier level: drop them from counts.
                     for count in &mut self.counts {
                         count.members.retain(|m| !rest.contains(&m.0));
@@ -564,6 +566,24 @@ impl Lex<'_> {
 }
 
 impl Lex<'_> {
+    /// The bounds in force narrowed to what the rows imply ([`tighten`]): the same integer
+    /// points, smaller boxes for the queries (their big-M comes from the bounds) and for the
+    /// propagations after. Left as they are if propagation found no point (a query says so).
+    /// A count without an upper bound keeps none: a query over such counts gets a budget
+    /// ([`milp::solve`]), and branch and bound over the bounds propagation gives it need not
+    /// end sooner (one of the family test's models ran past 60 s, against 3 s with the budget).
+    fn tighten_base(&mut self) {
+        let (mut lo, mut hi) = (self.base.lo.clone(), self.base.hi.clone());
+        if tighten(&self.base.rows, &mut lo, &mut hi) {
+            for (h, &old) in hi.iter_mut().zip(&self.base.hi) {
+                if old >= milp::VALUE_CAP {
+                    *h = old;
+                }
+            }
+            (self.base.lo, self.base.hi) = (lo, hi);
+        }
+    }
+
     /// Whether `calls` propagations fit in [`PROPAGATION_WORK`]: each is a few passes over the
     /// block's rows, so on a block of thousands of curves one per curve would cost more than
     /// the query it saves, and nothing checks the deadline inside them.
@@ -662,14 +682,21 @@ fn narrow(row: &LocalRow, lo: &mut [i64], hi: &mut [i64]) -> Narrowed {
         // c·x ≤ upper − (min of the others), c·x ≥ lower − (max of the others).
         let top = upper.map(|u| u - (min - a));
         let bottom = lower.map(|l| l - (max - b));
-        let c = c as i128;
-        let (new_lo, new_hi) = if c > 0 {
-            (bottom.map(|m| div_ceil(m, c)), top.map(|m| m.div_euclid(c)))
-        } else {
-            (
-                top.map(|m| div_ceil(-m, -c)),
-                bottom.map(|m| (-m).div_euclid(-c)),
-            )
+        let (new_lo, new_hi) = match c {
+            // Surface rows: no division (a wide one is most of the cost here).
+            1 => (bottom, top),
+            -1 => (top.map(|m| -m), bottom.map(|m| -m)),
+            _ => {
+                let c = c as i128;
+                if c > 0 {
+                    (bottom.map(|m| div_ceil(m, c)), top.map(|m| m.div_euclid(c)))
+                } else {
+                    (
+                        top.map(|m| div_ceil(-m, -c)),
+                        bottom.map(|m| (-m).div_euclid(-c)),
+                    )
+                }
+            }
         };
         let mut moved = false;
         if let Some(l) = new_lo.filter(|&l| l > lo[v] as i128) {
@@ -685,7 +712,7 @@ fn narrow(row: &LocalRow, lo: &mut [i64], hi: &mut [i64]) -> Narrowed {
                 return Narrowed::Empty;
             }
             // The extremes of the left-hand side move with this term's range.
-            let (na, nb) = term_range(c as i64, v, lo, hi);
+            let (na, nb) = term_range(c, v, lo, hi);
             min += na - a;
             max += nb - b;
             changed = true;
