@@ -646,7 +646,7 @@ def quadify(xyz, quads, triangles, fixed, project=None, walls=(), normals=None):
         # a re-cut is judged on the whole result: kept only if the surface's worst quad,
         # smoothed, is better than without it
         other = _quadify(xyz, quads, triangles, normals, fixed, walls, project, False)
-        if shapes(other[0], other[1], other[4]).min() >= shapes(got[0], got[1], got[4]).min():
+        if shapes(other[0], other[1], other[3]).min() >= shapes(got[0], got[1], got[3]).min():
             got = other
     out_xyz, out_quads, got_stats = got[:3]
     stats.update(got_stats)
@@ -655,7 +655,7 @@ def quadify(xyz, quads, triangles, fixed, project=None, walls=(), normals=None):
 
 def _quadify(xyz, quads, triangles, normals, fixed, walls, project, recut):
     """`quadify` after the normals, with gmsh's stuck quads re-cut first or not (`recut`).
-    Returns the coordinates, the quads, the stats, nothing, and every node's normal."""
+    Returns the coordinates, the quads, the stats and every node's normal."""
     stats = {}
     n0 = len(xyz)
     stats["recut"], sh = 0, None
@@ -666,7 +666,7 @@ def _quadify(xyz, quads, triangles, normals, fixed, walls, project, recut):
         out = xyz.copy()
         stats["polished"], stats["worst"] = _polish(out, quads, normals, fixed, project, sh)
         stats["nodes_added"] = len(out) - n0
-        return out, quads, stats, None, normals
+        return out, quads, stats, normals
     triangles, stats["flips"] = _untangle(xyz, triangles, normals, walls)
     best, seen = None, set()
     for attempt in range(ATTEMPTS if len(quads) + len(triangles) <= RETRY_SIZE else 1):
@@ -683,7 +683,7 @@ def _quadify(xyz, quads, triangles, normals, fixed, walls, project, recut):
     stats["polished"], worst = _polish(out_xyz, out_quads, out_normals, fixed, project)
     if worst is not None and stats["worst"] is not None:
         stats["worst"] = min(stats["worst"], worst)
-    return out_xyz, out_quads, stats, None, out_normals
+    return out_xyz, out_quads, stats, out_normals
 
 
 def _recut(xyz, quads, triangles, normals, fixed, walls):
