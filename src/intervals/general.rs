@@ -540,12 +540,17 @@ impl Lex<'_> {
         // constraints left out, so these bounds hold for the points that meet them too): a
         // value already at its least possible needs no query. Fixing only narrows, so the
         // bounds carry over from one variable to the next.
-        let (mut lo, mut hi) = (self.base.lo.clone(), self.base.hi.clone());
+        let (mut floor, mut ceiling) = (self.base.lo.clone(), self.base.hi.clone());
         let mut propagated = true;
         for i in 0..point.len() {
-            propagated = propagated && tighten(&self.base.rows, &mut lo, &mut hi);
-            let least = if propagated { lo[i] } else { self.base.lo[i] };
-            if point[i] > self.base.lo[i] && point[i] > least {
+            propagated = propagated && tighten(&self.base.rows, &mut floor, &mut ceiling);
+            // Propagation only narrows, so this is at least the variable's lower bound.
+            let least = if propagated {
+                floor[i]
+            } else {
+                self.base.lo[i]
+            };
+            if point[i] > least {
                 let lo = self.base.lo[i];
                 let goal = milp::Goal::Closest(vec![(i, lo as f64, 1.0)]);
                 match self.query(&[], &[], &goal)? {
@@ -559,7 +564,7 @@ impl Lex<'_> {
             }
             self.base.lo[i] = point[i];
             self.base.hi[i] = point[i];
-            (lo[i], hi[i]) = (point[i], point[i]);
+            (floor[i], ceiling[i]) = (point[i], point[i]);
         }
         Ok(point)
     }

@@ -598,7 +598,11 @@ fn time_limit_is_failure(s: &impl Solution) -> Result<(), ResolutionError> {
 }
 
 /// The least and greatest value of Σ c·x over the box, `None` where unbounded.
-fn sum_range(terms: &[(i64, usize)], lo: &[i64], hi: &[i64]) -> (Option<i128>, Option<i128>) {
+pub(crate) fn sum_range(
+    terms: &[(i64, usize)],
+    lo: &[i64],
+    hi: &[i64],
+) -> (Option<i128>, Option<i128>) {
     let mut min = Some(0i128);
     let mut max = Some(0i128);
     for &(c, v) in terms {

@@ -1331,9 +1331,9 @@ fn row_holds_within(
     level: &Level,
     strict: bool,
 ) -> bool {
-    // The left-hand side's least and largest values; `None` for no bound that way.
-    let (mut least, mut most) = (Some(0i128), Some(0i128));
-    for &(c, v) in &row.terms {
+    // Each term's box (its bounds, within the level for a soft curve), by its place in the row.
+    let (mut los, mut his) = (Vec::new(), Vec::new());
+    for &(_, v) in &row.terms {
         let var = problem.variable(v);
         let (mut lo, mut hi) = var.range();
         if let Some(goal) = &var.goal {
@@ -1346,16 +1346,17 @@ fn row_holds_within(
         if lo > hi {
             return false;
         }
-        let hi = (hi < i64::MAX).then_some(i128::from(hi));
-        let lo = i128::from(lo);
-        if c > 0 {
-            least = least.map(|l| l + lo);
-            most = most.zip(hi).map(|(m, h)| m + h);
-        } else {
-            most = most.map(|m| m - lo);
-            least = least.zip(hi).map(|(l, h)| l - h);
-        }
+        los.push(lo);
+        his.push(hi);
     }
+    let terms: Vec<(i64, usize)> = row
+        .terms
+        .iter()
+        .enumerate()
+        .map(|(k, &(c, _))| (c, k))
+        .collect();
+    // The left-hand side's least and largest values; `None` for no bound that way.
+    let (least, most) = milp::sum_range(&terms, &los, &his);
     let k = i128::from(row.constant);
     let below = least.is_none_or(|l| l <= k);
     let above = most.is_none_or(|m| m >= k);
