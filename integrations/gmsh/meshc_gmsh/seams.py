@@ -245,7 +245,8 @@ def split_seams(degenerate_of=frozenset):
     """Split every seamed face `classify` accepts along its opposite iso-line (see the module
     documentation). `degenerate_of()`: the degenerate curves of the model as it stands (asked
     again after the split, which renumbers them). Returns a `Split`."""
-    if not any_repeated():
+    repeated = repeated_faces()
+    if not repeated:
         return Split()
     occ_faces = {t for _, t in gmsh.model.occ.getEntities(2)}
     faces = [s for _, s in gmsh.model.getEntities(2)]
@@ -253,7 +254,7 @@ def split_seams(degenerate_of=frozenset):
         # Only an OpenCASCADE model can be fragmented; say so only when a face has a seam.
         # Nothing is evaluated on such a model: asking a discrete face (an STL's, gmsh's t13)
         # for its parametrization makes gmsh build one, which moves the model's points.
-        found = repeated_faces()
+        found = repeated
         kept = {s: "splitting a seam needs an OpenCASCADE model" for s in found}
         notes = [f"gmsh surfaces {', '.join(map(str, sorted(found)))} have a seam, but splitting needs an "
                  "OpenCASCADE model: nothing split"] if found else []
