@@ -565,6 +565,11 @@ impl Cost {
 
     /// `self + step`, written into `out`'s lists: the searches replace millions of labels, and
     /// a fresh pair of lists each was a tenth of their time in the allocator.
+    /// How many entries the label holds (what [`negative_cycle_arcs`] counts).
+    fn entries(&self) -> usize {
+        self.levels.len() + self.steps.len()
+    }
+
     fn add_into(&self, step: &StepCost, out: &mut Cost) {
         merge_into(&self.levels, step.levels(), true, &mut out.levels);
         merge_into(&self.steps, step.steps(), false, &mut out.steps);
@@ -722,16 +727,40 @@ pub(crate) trait CostedArc {
     fn cost(&self) -> &StepCost;
 }
 
+/// How many label entries (a rank's count or a step, 8 bytes each) [`negative_cycle_arcs`]
+/// may hold per arc of its graph, beside [`LABEL_ENTRIES_LEAST`]. A label is the exact cost of
+/// a path, so it grows with the path: on a pave-only strip of 100,000 curves one search's
+/// labels took 5 GB (a graph of about 90 MB).
+const LABEL_ENTRIES_PER_ARC: usize = 16;
+
+/// See [`LABEL_ENTRIES_PER_ARC`]: 8 MB of labels, whatever the graph.
+const LABEL_ENTRIES_LEAST: usize = 1 << 20;
+
 /// Queue-based Bellman–Ford over `nodes` nodes from a virtual source at cost 0 to every node:
 /// every `nodes` label changes, the parent graph is searched for a cycle (any cycle there is
 /// negative). Returns the parent graph's cycles as arc indices in walking order (each node has
 /// one parent, so they share no node), or nothing when there is no negative cycle — or when
-/// `work` (arc visits, added to) or the clock passes `budget`, which the caller checks.
+/// `work` (arc visits, added to) or the clock passes `budget`, which the caller checks. Under a
+/// bounded budget, labels that outgrow [`LABEL_ENTRIES_PER_ARC`] stop the search the same way:
+/// `work` is then set past the budget, so that the caller never reads the empty answer as a
+/// proof.
 pub(crate) fn negative_cycle_arcs<A: CostedArc>(
     nodes: usize,
     arcs: &[A],
     work: &mut usize,
     budget: &Budget,
+) -> Vec<Vec<usize>> {
+    let label_cap = LABEL_ENTRIES_LEAST.max(arcs.len().saturating_mul(LABEL_ENTRIES_PER_ARC));
+    negative_cycles_within(nodes, arcs, work, budget, label_cap)
+}
+
+/// [`negative_cycle_arcs`] with labels of at most `label_cap` entries in all.
+fn negative_cycles_within<A: CostedArc>(
+    nodes: usize,
+    arcs: &[A],
+    work: &mut usize,
+    budget: &Budget,
+    label_cap: usize,
 ) -> Vec<Vec<usize>> {
     let mut by_node: Vec<Vec<usize>> = vec![Vec::new(); nodes];
     for (i, a) in arcs.iter().enumerate() {
@@ -742,6 +771,7 @@ pub(crate) fn negative_cycle_arcs<A: CostedArc>(
     let mut queued = vec![true; nodes];
     let mut queue: std::collections::VecDeque<usize> = (0..nodes).collect();
     let (mut changes, mut taken) = (0usize, 0usize);
+    let mut label_entries = 0usize;
     while let Some(u) = queue.pop_front() {
         queued[u] = false;
         taken += 1;
@@ -749,6 +779,7 @@ pub(crate) fn negative_cycle_arcs<A: CostedArc>(
         for &i in &by_node[u] {
             let (to, cost) = (arcs[i].to(), arcs[i].cost());
             if dist[u].sum_less(cost, &dist[to]) {
+                label_entries -= dist[to].entries();
                 if to == u {
                     dist[to] = dist[u].add(cost);
                 } else {
@@ -756,6 +787,7 @@ pub(crate) fn negative_cycle_arcs<A: CostedArc>(
                     dist[u].add_into(cost, &mut label);
                     dist[to] = label;
                 }
+                label_entries += dist[to].entries();
                 via[to] = Some(i);
                 if !queued[to] {
                     queued[to] = true;
@@ -769,6 +801,10 @@ pub(crate) fn negative_cycle_arcs<A: CostedArc>(
                     }
                 }
             }
+        }
+        if label_entries > label_cap && budget.limit < usize::MAX {
+            *work = (*work).max(budget.limit + 1);
+            break;
         }
         // The clock is read once per thousand nodes taken from the queue, not per arc.
         if *work > budget.limit || (taken % 1024 == 0 && budget.spent(*work)) {
@@ -892,6 +928,51 @@ fn improves(net: &Net, objective: ObjectiveKind, x: &[i64], cycle: &[(usize, i64
 mod tests {
     use super::*;
     use crate::intervals::dispatch::tests::{brute_force_point, random_var, row, settings, var};
+
+    struct TestArc(usize, usize, StepCost);
+
+    impl CostedArc for TestArc {
+        fn from(&self) -> usize {
+            self.0
+        }
+        fn to(&self) -> usize {
+            self.1
+        }
+        fn cost(&self) -> &StepCost {
+            &self.2
+        }
+    }
+
+    /// A search whose labels outgrow their cap stops as if out of work (so its empty answer
+    /// is never read as "no negative cycle"), and only under a bounded budget.
+    #[test]
+    fn labels_past_their_cap_end_the_search_as_spent() {
+        // One cycle of 300 arcs, each a different variable stepped from rank 1 down to 0:
+        // negative, and a label along it holds a step per arc.
+        let n = 300;
+        let arcs: Vec<TestArc> = (0..n)
+            .map(|k| TestArc(k, (k + 1) % n, StepCost::unit(k, -1, Some((1, 0)))))
+            .collect();
+        let bounded = Budget {
+            limit: 1 << 40,
+            deadline: None,
+        };
+        let unbounded = Budget {
+            limit: usize::MAX,
+            deadline: None,
+        };
+        let mut work = 0;
+        let found = negative_cycles_within(n, &arcs, &mut work, &bounded, usize::MAX);
+        assert_eq!(found.len(), 1);
+        assert_eq!(found[0].len(), n);
+        assert!(!bounded.spent(work));
+        let mut work = 0;
+        assert!(negative_cycles_within(n, &arcs, &mut work, &bounded, 1_000).is_empty());
+        assert!(bounded.spent(work), "a capped search must read as spent");
+        let mut work = 0;
+        let found = negative_cycles_within(n, &arcs, &mut work, &unbounded, 1_000);
+        assert_eq!(found.len(), 1, "no cap under an unbounded budget");
+    }
     use crate::intervals::general::solve as solve_block_general;
     use crate::intervals::problem::{RowRelation, VarId};
     use crate::intervals::testing::Rng;

@@ -53,8 +53,8 @@ pub(crate) struct Arc {
 struct KernelArc {
     a: usize,
     b: usize,
-    /// Count change per rank.
-    level: Vec<i64>,
+    /// Count change per rank (see [`Counts`]).
+    level: Counts,
     /// The input arcs whose membership flips when this arc is taken.
     toggles: Vec<usize>,
     /// The smallest variable among the toggles, and what taking this arc does to it.
@@ -78,15 +78,84 @@ fn cmp_arcs(x: &KernelArc, y: &KernelArc) -> Ordering {
     cmp_costs((&x.level, x.lead), (&y.level, y.lead))
 }
 
+/// Count changes per rank, sparse: `(rank, count)` with no zero count, highest rank first.
+/// A merged arc or a path changes few of a component's hundreds of ranks, and the reductions'
+/// path searches copy these at every step (dense, they were most of a pave grid's solve).
+type Counts = Vec<(usize, i64)>;
+
+/// `a + sign · b`.
+fn add_counts(a: &[(usize, i64)], b: &[(usize, i64)], sign: i64) -> Counts {
+    let mut out = Vec::with_capacity(a.len() + b.len());
+    let (mut i, mut j) = (0, 0);
+    while i < a.len() || j < b.len() {
+        let take_a = j == b.len() || (i < a.len() && a[i].0 > b[j].0);
+        let take_b = i == a.len() || (j < b.len() && b[j].0 > a[i].0);
+        if take_a {
+            out.push(a[i]);
+            i += 1;
+        } else if take_b {
+            out.push((b[j].0, sign * b[j].1));
+            j += 1;
+        } else {
+            let c = a[i].1 + sign * b[j].1;
+            if c != 0 {
+                out.push((a[i].0, c));
+            }
+            i += 1;
+            j += 1;
+        }
+    }
+    out
+}
+
+/// The counts of `(rank, coefficient)` pairs, summed per rank.
+fn counts_of(pairs: &[(usize, i64)]) -> Counts {
+    let mut sorted = pairs.to_vec();
+    sorted.sort_unstable_by_key(|p| std::cmp::Reverse(p.0));
+    let mut out: Counts = Vec::with_capacity(sorted.len());
+    for (r, c) in sorted {
+        match out.last_mut() {
+            Some(last) if last.0 == r => last.1 += c,
+            _ => out.push((r, c)),
+        }
+    }
+    out.retain(|&(_, c)| c != 0);
+    out
+}
+
+/// The highest rank at which two sparse counts differ, compared there.
+fn cmp_counts(x: &[(usize, i64)], y: &[(usize, i64)]) -> Ordering {
+    let (mut i, mut j) = (0, 0);
+    loop {
+        match (x.get(i), y.get(j)) {
+            (None, None) => return Ordering::Equal,
+            (Some(&(_, c)), None) => return c.cmp(&0),
+            (None, Some(&(_, c))) => return 0.cmp(&c),
+            (Some(&(r, c)), Some(&(q, d))) => {
+                if r > q {
+                    return c.cmp(&0);
+                }
+                if q > r {
+                    return 0.cmp(&d);
+                }
+                match c.cmp(&d) {
+                    Ordering::Equal => {}
+                    other => return other,
+                }
+                i += 1;
+                j += 1;
+            }
+        }
+    }
+}
+
 /// The comparison of two costs given as count changes per rank and leading variable (exact for
 /// disjoint sets of variables): the highest rank that differs, then the smaller leading
 /// variable, which makes its side dearer when it raises it.
-fn cmp_costs(x: (&[i64], (usize, i64)), y: (&[i64], (usize, i64))) -> Ordering {
-    for r in (0..x.0.len()).rev() {
-        match x.0[r].cmp(&y.0[r]) {
-            Ordering::Equal => {}
-            other => return other,
-        }
+fn cmp_costs(x: (&[(usize, i64)], (usize, i64)), y: (&[(usize, i64)], (usize, i64))) -> Ordering {
+    match cmp_counts(x.0, y.0) {
+        Ordering::Equal => {}
+        other => return other,
     }
     match x.1 .0.cmp(&y.1 .0) {
         Ordering::Less => x.1 .1.cmp(&0),
@@ -131,10 +200,7 @@ pub(crate) fn solve(
         if arc.a == arc.b {
             continue; // flips no parity and costs more than nothing
         }
-        let mut level = vec![0; ranks];
-        for &(r, c) in &arc.levels {
-            level[r] += c;
-        }
+        let level = counts_of(&arc.levels);
         adjacency[arc.a].push(kernel.len());
         adjacency[arc.b].push(kernel.len());
         kernel.push(KernelArc {
@@ -284,7 +350,7 @@ fn reduce(
                         let end = kernel[cheap].across(v);
                         t[end] ^= true;
                         let (c, d) = (&kernel[cheap], &kernel[dear]);
-                        let level = d.level.iter().zip(&c.level).map(|(x, y)| x - y).collect();
+                        let level = add_counts(&d.level, &c.level, -1);
                         let lead = if c.lead.0 < d.lead.0 {
                             (c.lead.0, -c.lead.1)
                         } else {
@@ -293,7 +359,7 @@ fn reduce(
                         (level, lead)
                     } else {
                         let (c, d) = (&kernel[cheap], &kernel[dear]);
-                        let level = d.level.iter().zip(&c.level).map(|(x, y)| x + y).collect();
+                        let level = add_counts(&d.level, &c.level, 1);
                         (level, c.lead.min(d.lead))
                     };
                     let mut toggles = std::mem::take(&mut kernel[cheap].toggles);
@@ -389,7 +455,19 @@ fn match_odd_nodes(
 /// `terms` sets of live arcs need.
 fn layout(kernel: &[KernelArc], terms: usize) -> (Layout, usize) {
     let live: Vec<usize> = (0..kernel.len()).filter(|&k| kernel[k].alive).collect();
-    let ranks = live.first().map_or(0, |&k| kernel[k].level.len());
+    // (Ranks above every live arc's highest take no room, so they need no field.)
+    let ranks = live
+        .iter()
+        .filter_map(|&k| kernel[k].level.first())
+        .map(|&(r, _)| r + 1)
+        .max()
+        .unwrap_or(0);
+    let mut totals = vec![0i64; ranks];
+    for &k in &live {
+        for &(r, c) in &kernel[k].level {
+            totals[r] += c.abs();
+        }
+    }
     // Tie-break bits: one per live arc, the smallest leading variable highest.
     let mut by_lead = live.clone();
     by_lead.sort_by_key(|&k| kernel[k].lead.0);
@@ -402,8 +480,7 @@ fn layout(kernel: &[KernelArc], terms: usize) -> (Layout, usize) {
     let base = live.len() + 2;
     let mut offset = Vec::with_capacity(ranks);
     let mut top = base;
-    for r in 0..ranks {
-        let total: i64 = live.iter().map(|&k| kernel[k].level[r].abs()).sum();
+    for &total in &totals {
         offset.push(top);
         if total > 0 {
             top += (u64::BITS - total.unsigned_abs().leading_zeros()) as usize + 2;
@@ -423,7 +500,7 @@ fn costs<const N: usize>(kernel: &[KernelArc], layout: &Layout) -> Vec<Wide<N>> 
                 return Wide::ZERO;
             }
             let mut w = Wide::ZERO;
-            for (r, &c) in arc.level.iter().enumerate() {
+            for &(r, c) in &arc.level {
                 w.add_shifted(c, layout.offset[r]);
             }
             w.add_shifted(arc.lead.1, layout.position[k]);
@@ -440,26 +517,21 @@ fn costs<const N: usize>(kernel: &[KernelArc], layout: &Layout) -> Vec<Wide<N>> 
 /// soundness.
 #[derive(Clone, PartialEq, Eq)]
 struct PathCost {
-    level: Vec<i64>,
+    level: Counts,
     lead: (usize, i64),
 }
 
 impl PathCost {
     /// The empty path: no change, and a leading variable after every real one.
-    fn empty(ranks: usize) -> PathCost {
+    fn empty() -> PathCost {
         PathCost {
-            level: vec![0; ranks],
+            level: Vec::new(),
             lead: (usize::MAX, 0),
         }
     }
     fn plus(&self, arc: &KernelArc) -> PathCost {
         PathCost {
-            level: self
-                .level
-                .iter()
-                .zip(&arc.level)
-                .map(|(a, b)| a + b)
-                .collect(),
+            level: add_counts(&self.level, &arc.level, 1),
             lead: self.lead.min(arc.lead),
         }
     }
@@ -563,7 +635,7 @@ fn prune_dominated(kernel: &mut [KernelArc], adjacency: &[Vec<usize>]) -> bool {
         let (from, to) = (kernel[k].a, kernel[k].b);
         best.clear();
         // The empty path is cheaper than any other, so no path back to `from` is kept.
-        let start = PathCost::empty(kernel[k].level.len());
+        let start = PathCost::empty();
         best.insert(from, start.clone());
         let mut heap = BinaryHeap::new();
         heap.push(std::cmp::Reverse((start, from)));
@@ -840,6 +912,44 @@ mod tests {
     use super::*;
     use crate::intervals::testing::Rng;
     use integer_blossom::Weight;
+
+    /// Sparse counts add and compare as the dense vectors they stand for (compared from the
+    /// highest rank), zeros dropped.
+    #[test]
+    fn sparse_counts_are_the_dense_vectors() {
+        let mut rng = Rng::new(0x5ca7);
+        let dense = |c: &[(usize, i64)]| {
+            let mut v = vec![0i64; 8];
+            for &(r, x) in c {
+                v[r] += x;
+            }
+            v.reverse();
+            v
+        };
+        for _ in 0..2_000 {
+            let draw = |rng: &mut Rng| -> Vec<(usize, i64)> {
+                (0..rng.range(0, 6))
+                    .map(|_| (rng.range(0, 7) as usize, rng.range(0, 4) as i64 - 2))
+                    .collect()
+            };
+            let (a, b) = (counts_of(&draw(&mut rng)), counts_of(&draw(&mut rng)));
+            for c in [&a, &b] {
+                assert!(c.windows(2).all(|w| w[0].0 > w[1].0), "{c:?}");
+                assert!(c.iter().all(|&(_, x)| x != 0), "{c:?}");
+            }
+            assert_eq!(cmp_counts(&a, &b), dense(&a).cmp(&dense(&b)), "{a:?} {b:?}");
+            for sign in [1, -1] {
+                let sum = add_counts(&a, &b, sign);
+                let want: Vec<i64> = dense(&a)
+                    .iter()
+                    .zip(dense(&b))
+                    .map(|(x, y)| x + sign * y)
+                    .collect();
+                assert_eq!(dense(&sum), want, "{a:?} {sign} {b:?}");
+                assert!(sum.iter().all(|&(_, x)| x != 0), "{sum:?}");
+            }
+        }
+    }
 
     /// The order of `docs/solver.md` on a set of arcs, as brute force sees it: counts per rank
     /// from the top, then the values in variable order (smaller first).
