@@ -563,8 +563,13 @@ def finish(result, conv, model, output, compare, dim, may_retry=False):
         )
     for s in unstructured:
         got = result.meshc.surfaces[s]
-        if got.others and s not in result.meshc.quadify_failed:
-            result.mismatches.append((f"surface {s}", "all quads", f"{got.quads} quads and {got.others} other elements"))
+        if got.others:
+            # every scheme meshc assigns is quads only: a face whose triangles could not be
+            # removed is named too (the note above says why), not passed as meshed
+            failed = result.meshc.quadify_failed.get(s)
+            why = f" (its triangles could not be removed: {failed})" if failed else ""
+            result.mismatches.append((f"surface {s}", "all quads",
+                                      f"{got.quads} quads and {got.others} other elements{why}"))
         # all quads is only kept if none is inverted or degenerate: measured against the CAD
         # face's own normal (quadify.inverted), and by gmsh's minSJ
         stats = result.meshc.quadified.get(s)

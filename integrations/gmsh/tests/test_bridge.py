@@ -136,6 +136,31 @@ class Bridge(unittest.TestCase):
         self.assertEqual(self.scheme_of(result, 1), "pave")
         self.assertEqual(result.meshc.surfaces[1].others, 0, "all quads")
 
+    def test_an_unstructured_face_whose_triangles_stay_is_a_mismatch_naming_it(self):
+        # Every scheme meshc assigns is quads only: when the triangles' removal fails on a face
+        # meshed unstructured (here made to fail, on the sliver's triangle, which a built-in
+        # kernel model cannot cut into its patches), gmsh's triangles stay and the bridge names
+        # the face in a MISMATCH with why, exit 5, rather than passing it with a note only.
+        from unittest import mock
+
+        from meshc_gmsh import quadify
+
+        def fails(tag):
+            raise ValueError("made to fail")
+
+        with mock.patch.object(quadify, "surface", fails):
+            result = run(os.path.join(MODELS, "sliver.geo"), self.out("s.msh"))
+        self.assertEqual(self.scheme_of(result, 1), "triangle")
+        self.assertEqual(result.patched, [])
+        got = result.meshc.surfaces[1]
+        self.assertGreater(got.others, 0, "gmsh's recombination leaves triangles on this face")
+        self.assertEqual(result.exit_code, 5)
+        self.assertEqual(result.mismatches, [
+            ("surface 1", "all quads",
+             f"{got.quads} quads and {got.others} other elements (its triangles could not be removed: made to fail)"),
+        ])
+        self.assertIn("surface 1: its triangles could not be removed: made to fail", result.notes)
+
     def test_spline_sides_are_mapped(self):
         result = self.meshed(os.path.join(MODELS, "spline_patch.geo"))
         self.assertEqual(sorted(m.surface for m in result.mapped), [1, 2])

@@ -5,9 +5,11 @@ and `tutorials/`, duplicates by content left out) and the parts `parts.py` build
 OpenCASCADE API (cylinders, holes, fillets, chamfers, a boss, cones, a torus, spheres,
 revolved profiles, a pipe, a stepped shaft, a flange with bolt holes, elliptic and spline
 extrusions, a bracket, a plate of more than 200 faces). Each must exit 0 with no traceback and
-no `MISMATCH` (every curve meshed with meshc's count, every mapped face the assigned grid of
-quads only, read from the `--report` JSON), no mapped face below minSJ 0.2, no face with an
-inverted or degenerate element (minSJ > 0), and convert at least one face unless every face is one meshc cannot take (a sphere, a torus).
+no `MISMATCH` (every curve meshed with meshc's count, every face quads only, every mapped face
+and every patch of a submapped or triangle face its assigned grid, read from the `--report`
+JSON), no mapped face below minSJ 0.2, no face with an inverted or degenerate element (minSJ >
+0), and convert at least one face unless every face is one meshc cannot take (a sphere, a
+torus); the largest part has more than 200 faces.
 With `MESHC_CORPUS_TABLE=FILE` the test writes the table of BENCHMARKS.md there.
 
 Needs `MESHC` and the `gmsh` package, like test_bridge.py.
@@ -87,6 +89,7 @@ class Corpus(unittest.TestCase):
             parts.build(name, path)
             cls.models[name] = path
         cls.rows = []
+        cls.faces = {}  # (part, flags) -> its faces, converted or left to gmsh
 
     @classmethod
     def tearDownClass(cls):
@@ -106,6 +109,8 @@ class Corpus(unittest.TestCase):
             for flags in ([], ["--keep-seams"]):
                 with self.subTest(part=name, flags=flags):
                     self.part(name, path, flags)
+        # the part of more than 200 faces (many_faces) is there and went through
+        self.assertGreaterEqual(max(n for (name, _), n in self.faces.items() if name in parts.PARTS), 200)
 
     def part(self, name, path, flags):
         out_path = os.path.join(self.tmp.name, f"{name}.msh")
@@ -131,6 +136,15 @@ class Corpus(unittest.TestCase):
             # no inverted or degenerate element on any face meshc took (issue 25: the quads
             # the triangles' removal makes included)
             self.assertGreater(face["min_sj"], 0, f"gmsh surface {face['surface']} ({face['scheme']})")
+            # every scheme is quads only (a map its grid, a submap or triangle its patches'
+            # grids, a pave and any face meshed unstructured all quads), read from the report
+            # itself, not only from the bridge's exit code
+            self.assertEqual(face["other"], 0, f"gmsh surface {face['surface']} ({face['scheme']})")
+            self.assertGreater(face["quads"], 0, f"gmsh surface {face['surface']} ({face['scheme']})")
+            for k, patch in enumerate(face.get("patches", [])):
+                i, j = patch["assigned_grid"]
+                self.assertEqual((sorted(patch["grid"] or []), patch["quads"], patch["other"]),
+                                 (sorted((i, j)), i * j, 0), f"gmsh surface {face['surface']} patch {k}")
             if face["mapped"]:
                 self.assertEqual(face["grid"], face["assigned_grid"], f"gmsh surface {face['surface']}")
                 self.assertEqual(face["other"], 0)
@@ -144,6 +158,7 @@ class Corpus(unittest.TestCase):
         else:
             self.assertGreater(converted, 0, done.stdout)
         faces = converted + len(re.findall(r"^gmsh surface \d+ left to gmsh", done.stdout, re.M))
+        self.faces[name, tuple(flags)] = faces
         sj = re.search(r"^minimum scaled Jacobian\s+(\S+)\s+(\S+)", done.stdout, re.M)
         auto = re.search(r"^mapped surfaces\s+\d+\s+(\d+)", done.stdout, re.M)
         self.rows.append([
