@@ -85,6 +85,9 @@ class Result:
     patch_meshes: dict = field(default_factory=dict)
     # patched surfaces whose patches came out inverted, or poor on a curved face: tag -> why
     weak: dict = field(default_factory=dict)
+    # patches of curved faces whose interior nodes were moved after meshing (patches.polish):
+    # (surface tag as read, patch index, grid, minSJ before, after)
+    polished: list = field(default_factory=list)
     # the auto maps given back to meshc for their minSJ on the real face (quality.Outcome)
     real_faces: object = None
 
@@ -186,16 +189,19 @@ def diagnostics_text(conv, answer, path):
     return lines
 
 
-def mesh_and_measure(surfaces, curves, dim, all_quads=(), meshed_2d=False):
+def mesh_and_measure(surfaces, curves, dim, all_quads=(), meshed_2d=False, after_2d=None):
     """Mesh; `surfaces` maps each surface's tag as read to its tag now, `curves` each curve's
     name to its gmsh curves now (pieces after a split). Results are keyed as read. The surfaces
     in `all_quads` (tags as read) are meshed in 2D first and their triangles removed
-    (`quadify.py`) before any 3D mesh; with `meshed_2d` their 2D mesh is there already."""
+    (`quadify.py`) before any 3D mesh; with `meshed_2d` their 2D mesh is there already.
+    `after_2d()`, if given, runs on the 2D mesh before any 3D mesh (`patches.polish`)."""
     start = time.perf_counter()
     run = Run()
-    if all_quads:
+    if all_quads or after_2d is not None:
         if not meshed_2d:
             gmsh.model.mesh.generate(2)
+        if after_2d is not None:
+            after_2d()
         for s in all_quads:
             try:
                 stats = quadify.surface(surfaces[s])
@@ -525,17 +531,28 @@ def finish(result, conv, model, output, compare, dim, may_retry=False):
         except Exception:  # gmsh raises a bare Exception: meshed again below, which says why
             gmsh.model.mesh.clear()
         if meshed:
+            # the curved faces' patches below 0.3 have their interior nodes moved first
+            result.polished = patches.polish(result.patched)
             rows, _ = patches.check(result.patched, Run(), report.surface_mesh, report.curve_edges)
             weak = weak_of(result.patched, rows)
             if weak:
                 result.patch_meshes, result.weak = rows, weak
                 return result  # no file, no comparison: `run` meshes the model again
+
+    def polish():
+        # the curved faces' weak patches mended in the 2D mesh (in the 2D pass above already)
+        result.polished = patches.polish(result.patched)
+
     try:
-        result.meshc = mesh_and_measure(now, conv.curve_parts(), dim, unstructured, meshed)
+        result.meshc = mesh_and_measure(now, conv.curve_parts(), dim, unstructured, meshed,
+                                        polish if result.patched and not meshed else None)
     except Exception as e:  # gmsh raises a bare Exception with its own message
         result.errors.append(f"gmsh could not mesh the model: {e}")
         result.exit_code = 2
         return result
+    for s, k, grid, before, after in result.polished:
+        result.notes.append(f"surface {s}: patch {k} ({grid[0]} x {grid[1]}) meshed with minSJ {before:.3f} on the "
+                            f"curved face: its interior nodes moved, now {after:.3f}")
     result.mismatches.extend(block_mismatches(result.blocks, result.meshc))
     result.patch_meshes, wrong = patches.check(result.patched, result.meshc, report.surface_mesh, report.curve_edges)
     result.mismatches.extend(wrong)

@@ -13,7 +13,8 @@ model cut along meshc's cuts, each patch a face of its own with its four corners
   primitive's three quads: with sides a, b, c (corner k to corner k + 1) and s = (a + b + c) /
   2, side k is split s - (side k - 1) intervals after corner k (meshc's `splits`), and a spoke
   of s - (side k) intervals (`spokes`) runs from there to the centre, the mean of the three
-  split points projected onto the face (the same quads as the `.geo` export, docs/gmsh.md).
+  split points projected onto the face (the same quads as the `.geo` export, docs/gmsh.md;
+  on a curved face, for a triangle pinned from (u, v), their mean in (u, v), `place`).
 - On a curved face (any gmsh type but `Plane`: cylinders, cones, spheres, tori, B-spline
   faces) meshc laid the cut nodes out in space, off the face, and a line or spline through
   them leaves it. There the cuts are laid out in the face's parameters (u, v) (`place`): the
@@ -39,7 +40,9 @@ model cut along meshc's cuts, each patch a face of its own with its four corners
   keeps the unstructured path with a note naming the face; when the cut model cannot be
   matched back the split is undone (the model read again) and the surfaces at fault (named,
   or those cut beside a face the fragment rebuilt, else the curved ones first) are meshed
-  unstructured, with the reason, and the others cut again. A patch that meshes with an
+  unstructured, with the reason, and the others cut again. A patch of a curved face that
+  gmsh meshes below minSJ 0.3 has its interior nodes moved first, the grid the same
+  (`polish`). A patch that meshes with an
   inverted element (gmsh's minSJ <= 0), or on a curved face below minSJ 0.2 (the bar maps are
   held to on the real face, `quality.py`), has its surface meshed unstructured by the
   bridge's next round (`cli.run`), with a note: the model is read again and cut without it,
@@ -301,7 +304,7 @@ def on_face(face, uvs, a, b, eps, what):
                       f"{10 * eps:.3g}: {worst:.3g} off with {DENSE_PER_INTERVAL[-1]} samples per interval")
 
 
-def place(geometry, face, cuts, patches):
+def place(geometry, face, cuts, patches, uv_centre=False):
     """Every node the cuts go through and every corner, in space: key -> point; per cut its
     nodes' points from `from` to `to` (interior nodes on the face); and per cut the points the
     OCC curve goes through (None: its nodes; on a curved face the dense points of `on_face`).
@@ -312,7 +315,15 @@ def place(geometry, face, cuts, patches):
     triangle's spokes, which meshc gives no nodes, evenly between their ends in (u, v), or
     along their chord onto the face when that leaves the face; its centre the split points'
     mean in space onto the face, or their mean in (u, v) when that is off the face. The cut
-    is the smooth path in (u, v) through its nodes, mapped onto the face (`getValue`)."""
+    is the smooth path in (u, v) through its nodes, mapped onto the face (`getValue`).
+
+    With `uv_centre` (a triangle pinned from the face's (u, v) parametrization, one side of
+    which is a point there: a full cone's half, a quarter sphere) the centre is the split
+    points' mean in (u, v) first: the face is a rectangle in (u, v) with one side collapsed,
+    where the spokes are laid out, and the mean in space onto the face is pulled towards the
+    collapsed side (the quarter sphere's centre at latitude 27 degrees, between splits at 0 and
+    15: the two spokes to the meridians then meet at more than 180 degrees in the patch at the
+    pole)."""
     curved = gmsh.model.getType(2, face) != "Plane"
     at, uvs = {}, {}
 
@@ -342,11 +353,19 @@ def place(geometry, face, cuts, patches):
         if "centre" in c["to"] and key(c["to"]) not in at:
             if curved:
                 # the mean of the split points in space onto the face, else their mean in
-                # (u, v) (which a pole or an apex among the corners distorts)
-                ends = [where(x["from"]) for x in cuts]
-                mean = [sum(p[d] for p in ends) / len(ends) for d in range(3)]
-                _, uv = gmsh.model.getClosestPoint(2, face, mean)
-                uv = inside_uv(face, [float(uv[0]), float(uv[1])])
+                # (u, v) (which a pole or an apex among the corners distorts); for a triangle
+                # pinned from (u, v), the mean in (u, v) first (docs above)
+                uv = None
+                if uv_centre:
+                    ends = [uv_of(x["from"]) for x in cuts]
+                    mean_uv = [sum(p[d] for p in ends) / len(ends) for d in range(2)]
+                    if gmsh.model.isInside(2, face, mean_uv, parametric=True):
+                        uv = mean_uv
+                if uv is None:
+                    ends = [where(x["from"]) for x in cuts]
+                    mean = [sum(p[d] for p in ends) / len(ends) for d in range(3)]
+                    _, uv = gmsh.model.getClosestPoint(2, face, mean)
+                    uv = inside_uv(face, [float(uv[0]), float(uv[1])])
                 if uv is None:
                     ends = [uv_of(x["from"]) for x in cuts]
                     uv = [sum(p[d] for p in ends) / len(ends) for d in range(2)]
@@ -518,7 +537,9 @@ def split(conv, answer, reopen, uncut=None, memo=None):
             got = memo[name]
         else:
             try:
-                got = place(geometry, tag_of(conv, name), cuts, patches)
+                # a triangle pinned on three vertices from its (u, v) parametrization (`uv.py`)
+                pinned = scheme == "triangle" and len(conv.forced.get(int(name[1:]), ())) == 3
+                got = place(geometry, tag_of(conv, name), cuts, patches, uv_centre=pinned)
             except Unsupported as e:
                 got = e
             if memo is not None:
@@ -743,6 +764,109 @@ def constrain(patched):
         for p in surface.patches:
             gmsh.model.mesh.setRecombine(2, p.face)
             gmsh.model.mesh.setTransfiniteSurface(p.face, "Left", p.corners)
+
+
+POLISH_BELOW = 0.3
+"""A patch on a curved face whose gmsh minSJ is below this has its interior nodes moved
+(`polish`)."""
+
+
+def polish(patched):
+    """After the 2D mesh, before any 3D mesh: every patch of a curved face (`Patched.curved`)
+    whose gmsh minSJ is below POLISH_BELOW has its interior nodes moved, one at a time, each
+    where the worst gmsh minSJ of its quads is highest: a compass search in the face's tangent
+    plane (steps from half its mean edge down to 1/256 of it, `getClosestPoint` back onto the
+    face, kept inside it), a few sweeps until none moves. gmsh's transfinite mesher lays the
+    nodes out by interpolation in the face's (u, v), where an apex or a pole (a corner of a
+    full cone's or a quarter sphere's patch) is one point for a whole side: the quads around it
+    come out skewed (the cone's apex patch 0.212), which moving the nodes mends. The grid is
+    the same (no element changes, boundary and cut nodes stay). Returns (surface tag as read,
+    patch index, grid, minSJ before, after) per patch moved."""
+    out = []
+    for surface in patched:
+        if not surface.curved:
+            continue
+        for k, p in enumerate(surface.patches):
+            got = _polish_face(p.face)
+            if got is not None:
+                out.append((surface.surface, k, p.grid, *got))
+    return out
+
+
+POLISH_SWEEPS = 6
+"""At most this many sweeps over a patch's interior nodes (`polish`)."""
+
+POLISH_FINEST = 256
+"""The compass search's last step is the node's mean edge over this (`polish`)."""
+
+
+def _polish_face(face):
+    types, elements, nodes = gmsh.model.mesh.getElements(2, face)
+    tags = [int(e) for t, es in zip(types, elements) for e in es]
+    if not tags:
+        return None
+    before = float(min(gmsh.model.mesh.getElementQualities(tags, "minSJ")))
+    if before >= POLISH_BELOW:
+        return None
+    conn = {}
+    for t, es, ns in zip(types, elements, nodes):
+        k = len(ns) // len(es)
+        for i, e in enumerate(es):
+            conn[int(e)] = [int(x) for x in ns[k * i:k * i + k]]
+    inner, _, _ = gmsh.model.mesh.getNodes(2, face, includeBoundary=False, returnParametricCoord=False)
+    inner = [int(x) for x in inner]
+    holding = {v: [] for v in inner}
+    for e, ns in conn.items():
+        for v in ns:
+            if v in holding:
+                holding[v].append(e)
+
+    def node(v):
+        got = gmsh.model.mesh.getNode(v)
+        return [float(x) for x in got[0]], [float(x) for x in got[1]]
+
+    def worst(v):
+        return min(gmsh.model.mesh.getElementQualities(holding[v], "minSJ"))
+
+    def put(v, point):
+        """Node v at `point` moved onto the face, if that is inside it: its place, else None
+        (the node is not moved)."""
+        on, uv = gmsh.model.getClosestPoint(2, face, point)
+        if not gmsh.model.isInside(2, face, list(uv), parametric=True):
+            return None
+        gmsh.model.mesh.setNode(v, list(on), list(uv))
+        return [float(x) for x in on], [float(x) for x in uv]
+
+    for _ in range(POLISH_SWEEPS):
+        moved = False
+        for v in inner:
+            base = node(v)
+            nb = {u for e in holding[v] for u in conn[e]} - {v}
+            h = sum(math.dist(base[0], node(u)[0]) for u in nb) / len(nb) if nb else 0.0
+            n = np.asarray(gmsh.model.getNormal(face, base[1]), dtype=float)
+            if h == 0.0 or not np.linalg.norm(n) > 0:
+                continue
+            # two tangent directions
+            t1 = np.cross(n, (1.0, 0.0, 0.0) if abs(n[0]) < 0.9 * np.linalg.norm(n) else (0.0, 1.0, 0.0))
+            t1 /= np.linalg.norm(t1)
+            t2 = np.cross(n / np.linalg.norm(n), t1)
+            best, step = worst(v), h / 2
+            while step > h / POLISH_FINEST:
+                improved = False
+                for a1, a2 in ((1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)):
+                    cand = put(v, (np.asarray(base[0]) + step * (a1 * t1 + a2 * t2)).tolist())
+                    if cand is None:
+                        continue
+                    q = worst(v)
+                    if q > best + 1e-9:
+                        best, base, improved, moved = q, cand, True, True
+                        break
+                    gmsh.model.mesh.setNode(v, base[0], base[1])
+                if not improved:
+                    step /= 2
+        if not moved:
+            break
+    return before, float(min(gmsh.model.mesh.getElementQualities(tags, "minSJ")))
 
 
 def check(patched, run, surface_mesh, curve_edges):

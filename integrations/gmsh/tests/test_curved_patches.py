@@ -11,7 +11,9 @@ spherical corners, `curved_bracket`'s two L faces on cylinders, `sphere_corner`'
 triangle): exit 0, no MISMATCH, every such face cut into meshc's patches, quads only, each patch
 exactly its i x j grid with (i + 1)(j + 1) nodes in the written mesh, every curve and cut its
 count, minSJ above 0.3 per patch; a cone split in two (`--split-seams`), each half a triangle
-with the apex as a corner, its halves cut likewise (the patch at the apex minSJ 0.21). And the
+with the apex as a corner, its halves cut likewise (the patch at the apex minSJ 0.21 as gmsh
+meshes it, above 0.8 once the bridge moves its interior nodes), and a hemisphere's quarter
+spheres (their centre in (u, v), the pole's patch's nodes moved: every patch above 0.4). And the
 fallback that stays: triangles on the countersink's cone halves whose patches would be
 inverted (with the halves left to meshc's `auto`, not pinned from (u, v)), meshed unstructured
 with a note.
@@ -35,7 +37,7 @@ sys.path.insert(0, HERE)
 import parts  # noqa: E402
 import test_patches  # noqa: E402
 
-from meshc_gmsh import run, uv  # noqa: E402
+from meshc_gmsh import patches, run, uv  # noqa: E402
 
 MIN_SJ = 0.3
 
@@ -208,11 +210,52 @@ class CurvedPatches(test_patches.Scratch):
     def test_a_split_cone_has_both_halves_cut_across_the_apex(self):
         # --split-seams: each half cone is a triangle (the base half circle and two rulings
         # meeting at the apex, a degenerate edge); one ruling is the old seam, whose (u, v)
-        # on the half is a turn from the other half's
+        # on the half is a turn from the other half's. gmsh's transfinite mesher lays the apex
+        # patch out in (u, v), where the apex is one point for a whole side, and its quads
+        # around the apex come out skewed (minSJ 0.212); the bridge moves that patch's
+        # interior nodes (`patches.polish`), the grid the same: above 0.8.
         _, result = self.mesh("cone", split_seams=True)
         halves = [int(s["name"][1:]) for s in result.answer["surfaces"] if s["scheme"] == "triangle"]
         self.assertEqual(len(halves), 2, result.answer["surfaces"])
-        self.expect_cut("cone", result, halves, 0.2)
+        self.expect_cut("cone", result, halves, 0.8)
+        self.assertEqual(sorted(s for s, *_ in result.polished), halves)
+        for s, k, grid, before, after in result.polished:
+            self.assertLess(before, 0.3)
+            self.assertEqual(after, result.patch_meshes[s][k][1].min_sj)
+            self.assertIn(f"surface {s}: patch {k} ({grid[0]} x {grid[1]}) meshed with minSJ {before:.3f} on the "
+                          f"curved face: its interior nodes moved, now {after:.3f}", result.notes)
+        # Without the nodes moved, as gmsh meshes it: the apex patch below 0.3.
+        with mock.patch.object(patches, "polish", lambda patched: []):
+            _, plain = self.mesh("cone", split_seams=True)
+        self.assertLess(min(pm.min_sj for s in halves for _, pm in plain.patch_meshes[s]), 0.3)
+
+    def test_a_hemispheres_quarter_spheres_are_cut_with_the_centre_in_uv(self):
+        # Each quarter sphere is a triangle pinned from (u, v) (the half equator and two
+        # meridians meeting at the pole, a degenerate edge). With the centre at the split
+        # points' mean in space onto the sphere (latitude 27 degrees, the meridians' splits at
+        # 15), the two spokes to the meridians meet at more than 180 degrees in the patch at
+        # the pole, whose minSJ is 0.086 however its interior nodes move, and both faces went
+        # back to unstructured; with the centre at their mean in (u, v) (latitude 10) and the
+        # pole patch's interior nodes moved, every patch is above 0.4 and both faces stay
+        # structured.
+        _, result = self.mesh("hemisphere")
+        halves = [int(s["name"][1:]) for s in result.answer["surfaces"] if s["scheme"] == "triangle"]
+        self.assertEqual(len(halves), 2, result.answer["surfaces"])
+        self.assertEqual(sorted(result.conversion.forced), halves, "pinned from (u, v)")
+        self.assertEqual(result.weak, {})
+        self.assertFalse([n for n in result.notes if "not cut into patches" in n], result.notes)
+        self.expect_cut("hemisphere", result, halves, 0.4)
+        self.assertEqual(sorted(s for s, *_ in result.polished), halves)
+        # The centre as before (the mean in space onto the face): the pole patch is weak again.
+        place = patches.place
+        with mock.patch.object(patches, "place", lambda g, f, c, p, uv_centre=False: place(g, f, c, p)):
+            _, before = self.mesh("hemisphere")
+        self.assertEqual(before.patched, [])
+        weak = [n for n in before.notes if "not cut into patches" in n]
+        self.assertEqual(len(weak), 2, before.notes)
+        for n in weak:
+            self.assertRegex(n, r"^surface \d+: triangle not cut into patches: its patch \d \(5 x 5\) meshed with "
+                                r"minSJ 0.086 on the curved face, below 0.2; meshed unstructured$")
 
     def expect_cut(self, name, result, surfaces, min_sj):
         by_tag = {int(s["name"][1:]): s for s in result.answer["surfaces"]}
