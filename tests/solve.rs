@@ -362,3 +362,87 @@ fn avoid_map_gives_up_corner_sets_then_map() {
         assert!(stderr.contains(says), "{bad}: {stderr}");
     }
 }
+
+/// `--avoid-scheme`: an `auto` triangle gives up the triangle primitive (then pave), an `auto`
+/// L gives up submap (then pave), and the reason says so; other schemes, surfaces that are not
+/// `auto` or not there are usage errors (exit 2).
+#[test]
+fn avoid_scheme_gives_up_triangle_and_submap() {
+    let triangle = std::fs::read_to_string(root().join("examples/triangle.mesh"))
+        .expect("example")
+        .replace("surface gusset triangle", "surface gusset auto");
+    let l_block = std::fs::read_to_string(root().join("examples/l-block.mesh"))
+        .expect("example")
+        .replace("surface front submap", "surface front auto");
+    let solve = |text: &str, avoid: &[&str]| -> (Option<i32>, serde_json::Value, String) {
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_meshc"));
+        cmd.args(["solve", "-", "--format", "json"]);
+        for a in avoid {
+            cmd.args(["--avoid-scheme", a]);
+        }
+        let mut child = cmd
+            .stdin(std::process::Stdio::piped())
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .expect("meshc runs");
+        use std::io::Write;
+        child
+            .stdin
+            .take()
+            .expect("stdin")
+            .write_all(text.as_bytes())
+            .expect("written");
+        let out = child.wait_with_output().expect("meshc ends");
+        let doc = serde_json::from_slice(&out.stdout).unwrap_or(serde_json::Value::Null);
+        (
+            out.status.code(),
+            doc,
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    };
+    let scheme_of = |doc: &serde_json::Value, name: &str| -> (String, String) {
+        let s = doc["surfaces"]
+            .as_array()
+            .and_then(|a| a.iter().find(|s| s["name"] == name))
+            .cloned()
+            .unwrap_or_default();
+        (
+            s["scheme"].as_str().unwrap_or("").to_string(),
+            s["auto"].as_str().unwrap_or("").to_string(),
+        )
+    };
+    for (text, surface, first) in [
+        (&triangle, "gusset", "triangle"),
+        (&l_block, "front", "submap"),
+    ] {
+        let (code, doc, stderr) = solve(text, &[]);
+        assert_eq!(code, Some(0), "{stderr}");
+        assert_eq!(scheme_of(&doc, surface).0, first);
+        let avoid = format!("{surface}={first}");
+        let (code, doc, stderr) = solve(text, &[&avoid]);
+        assert_eq!(code, Some(0), "{stderr}");
+        let (scheme, auto) = scheme_of(&doc, surface);
+        assert_eq!(scheme, "pave", "{auto}");
+        assert!(
+            auto.contains(&format!("{first} is given up by --avoid-scheme")),
+            "{auto}"
+        );
+        // Every curve still gets a count the paved surface takes (an even loop).
+        assert_eq!(doc["status"], "solved");
+    }
+    for (bad, says) in [
+        ("gusset=pave", "`pave` cannot be given up here"),
+        ("gusset=map", "`map` cannot be given up here"),
+        ("gusset", "write SURFACE=triangle"),
+        ("nowhere=triangle", "there is no surface `nowhere`"),
+    ] {
+        let (code, _, stderr) = solve(&triangle, &[bad]);
+        assert_eq!(code, Some(2), "{bad}: {stderr}");
+        assert!(stderr.contains(says), "{bad}: {stderr}");
+    }
+    let plain = std::fs::read_to_string(root().join("examples/triangle.mesh")).expect("example");
+    let (code, _, stderr) = solve(&plain, &["gusset=triangle"]);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(stderr.contains("is not an `auto` surface"), "{stderr}");
+}

@@ -11,6 +11,7 @@ use super::Cli;
 use crate::codes::ExitCode;
 use crate::diagnostic::{self, Diagnostic};
 use crate::source::Source;
+use crate::syntax::ast::Scheme;
 use crate::{corners, emit, intervals, Compiled, Options, Stage};
 use clap::{Args, ValueEnum};
 use std::io::Write;
@@ -39,7 +40,13 @@ pub struct SolveArgs {
     /// (a third set named gives up map: then submap, then pave). Repeatable; for tools that
     /// measured the map on geometry meshc does not have (the gmsh bridge on CAD faces).
     #[arg(long, value_name = "SURFACE[=V1,V2,V3,V4]", value_parser = parse_avoid)]
-    pub avoid_map: Vec<corners::AvoidMap>,
+    pub avoid_map: Vec<corners::Avoid>,
+    /// Give up `triangle` or `submap` for an `auto` surface, as if gmsh's mesh of its patches
+    /// were too poor: it takes the next scheme `auto` can (a three-vertex face: pave).
+    /// Repeatable; for tools that measured the patches on geometry meshc does not have (the
+    /// gmsh bridge on CAD faces).
+    #[arg(long, value_name = "SURFACE=SCHEME", value_parser = parse_avoid_scheme)]
+    pub avoid_scheme: Vec<corners::Avoid>,
     #[command(flatten)]
     pub common: CommonArgs,
     #[command(flatten)]
@@ -92,7 +99,7 @@ pub fn solve(args: &SolveArgs) -> ExitCode {
             .iter()
             .find_map(|a| corners::avoid::resolve_avoid(model, a).err())
         {
-            return usage_error(&format!("--avoid-map: {why}"));
+            return usage_error(&format!("--avoid-map/--avoid-scheme: {why}"));
         }
     }
     let mut exit = compiled.exit_code();
@@ -218,7 +225,7 @@ fn usage_error(message: &str) -> ExitCode {
 }
 
 /// `--avoid-map SURFACE[=V1,V2,V3,V4]`.
-fn parse_avoid(text: &str) -> Result<corners::AvoidMap, String> {
+fn parse_avoid(text: &str) -> Result<corners::Avoid, String> {
     let (surface, corners) = match text.split_once('=') {
         Some((s, list)) => (s, list.split(',').map(|v| v.trim().to_string()).collect()),
         None => (text, Vec::new()),
@@ -233,7 +240,39 @@ fn parse_avoid(text: &str) -> Result<corners::AvoidMap, String> {
             "`{text}`: a map's corners are four vertex names separated by commas"
         ));
     }
-    Ok(corners::AvoidMap { surface, corners })
+    Ok(corners::Avoid {
+        surface,
+        scheme: Scheme::Map,
+        corners,
+    })
+}
+
+/// `--avoid-scheme SURFACE=SCHEME` (`triangle` or `submap`).
+fn parse_avoid_scheme(text: &str) -> Result<corners::Avoid, String> {
+    let Some((surface, scheme)) = text.split_once('=') else {
+        return Err(format!(
+            "`{text}`: write SURFACE=triangle or SURFACE=submap (maps: --avoid-map)"
+        ));
+    };
+    let surface = surface.trim().to_string();
+    if surface.is_empty() {
+        return Err(format!("`{text}` names no surface"));
+    }
+    let scheme = match scheme.trim() {
+        "triangle" => Scheme::Triangle,
+        "submap" => Scheme::Submap,
+        other => {
+            return Err(format!(
+                "`{other}` cannot be given up here: triangle or submap (maps: --avoid-map; \
+                 pave is what every surface can take)"
+            ))
+        }
+    };
+    Ok(corners::Avoid {
+        surface,
+        scheme,
+        corners: Vec::new(),
+    })
 }
 
 /// The pipeline up to corners (`formulation_only`) or intervals, under the command's time limit
@@ -245,6 +284,10 @@ fn run_stages(args: &SolveArgs, formulation_only: bool) -> Option<(Source, Compi
         ..args.common.options()
     };
     options.corners.avoid = args.avoid_map.clone();
+    options
+        .corners
+        .avoid
+        .extend(args.avoid_scheme.iter().cloned());
     // The limit is the whole command's: `auto`'s rounds share it.
     options.intervals.deadline = args.assign.time_limit.map(|t| started + t);
     let watchdog = args

@@ -1,13 +1,14 @@
-//! `meshc solve --avoid-map`: map corner sets, or whole maps, that `auto` surfaces give up
-//! from the start, for a tool that measured them on geometry meshc does not have (the gmsh
-//! bridge, on the CAD face). Counted as `revisit::unfold` counts folding maps.
+//! `meshc solve --avoid-map` and `--avoid-scheme`: map corner sets, whole maps, triangles and
+//! submaps that `auto` surfaces give up from the start, for a tool that measured them on
+//! geometry meshc does not have (the gmsh bridge, on the CAD face). Map sets are counted as
+//! `revisit::unfold` counts folding maps.
 //!
-//! In: the model and the `--avoid-map` values ([`AvoidMap`]). Out: per surface the schemes and
+//! In: the model and the `--avoid-map`/`--avoid-scheme` values ([`Avoid`]). Out: per surface the schemes and
 //! corner sets it may not choose ([`avoided`]), or why a value names nothing in the model
 //! ([`resolve_avoid`]). Used by corner picking (the first choice) and by `revisit` (later
 //! rounds keep them given up), so it imports neither.
 
-use super::{AvoidMap, Excluded, MAX_CORNER_SETS};
+use super::{Avoid, Excluded, MAX_CORNER_SETS};
 use crate::model::{Model, SurfaceId};
 use crate::syntax::ast::Scheme;
 use std::collections::BTreeMap;
@@ -25,18 +26,19 @@ pub fn with_triangle_excluded(excluded: &[Excluded]) -> Vec<Excluded> {
     out
 }
 
-/// One `--avoid-map` entry on `model`: the `auto` surface it names and its corners as
-/// outer-loop positions (sorted; `None`: the whole map), or why it names nothing there.
+/// One `--avoid-map` or `--avoid-scheme` entry on `model`: the `auto` surface it names and its
+/// map corners as outer-loop positions (sorted; `None`: the whole scheme), or why it names
+/// nothing there.
 pub fn resolve_avoid(
     model: &Model,
-    avoid: &AvoidMap,
+    avoid: &Avoid,
 ) -> Result<(SurfaceId, Option<[usize; 4]>), String> {
     let s = model
         .surface_named(&avoid.surface)
         .ok_or_else(|| format!("there is no surface `{}`", avoid.surface))?;
     if model.surface(s).scheme != Scheme::Auto {
         return Err(format!(
-            "`{}` is not an `auto` surface: only `auto` chooses its corners",
+            "`{}` is not an `auto` surface: only `auto` chooses its scheme and corners",
             avoid.surface
         ));
     }
@@ -69,21 +71,32 @@ pub fn resolve_avoid(
     }
 }
 
-/// The maps `--avoid-map` gives up, per surface, as `revisit::unfold` gives up folding ones: the
-/// first [`MAX_CORNER_SETS`] − 1 sets named for a surface are each given up alone, the next
-/// (or an entry without corners) gives up map. Entries that [`resolve_avoid`] rejects are left
-/// out (the command line reports them).
-pub fn avoided(model: &Model, avoid: &[AvoidMap]) -> BTreeMap<SurfaceId, Vec<Excluded>> {
+/// The schemes `--avoid-map` and `--avoid-scheme` give up, per surface. Maps as
+/// `revisit::unfold` gives up folding ones: the first [`MAX_CORNER_SETS`] − 1 sets named for a
+/// surface are each given up alone, the next (or an entry without corners) gives up map.
+/// Entries that [`resolve_avoid`] rejects are left out (the command line reports them).
+pub fn avoided(model: &Model, avoid: &[Avoid]) -> BTreeMap<SurfaceId, Vec<Excluded>> {
     let mut out: BTreeMap<SurfaceId, Vec<Excluded>> = BTreeMap::new();
     for entry in avoid {
         let Ok((s, at)) = resolve_avoid(model, entry) else {
             continue;
         };
         let tried = out.entry(s).or_default();
-        if tried.iter().any(|e| e.corners.is_none()) {
+        if entry.scheme != Scheme::Map {
+            if !tried.iter().any(|e| e.scheme == entry.scheme) {
+                tried.push(Excluded {
+                    scheme: entry.scheme,
+                    corners: None,
+                    why: format!("{} is given up by --avoid-scheme", entry.scheme.as_str()),
+                });
+            }
             continue;
         }
-        let sets = tried.len();
+        let maps = || tried.iter().filter(|e| e.scheme == Scheme::Map);
+        if maps().any(|e| e.corners.is_none()) {
+            continue;
+        }
+        let sets = maps().count();
         let why = match at {
             Some(_) => format!(
                 "the map on {} (corner set {} of at most {MAX_CORNER_SETS}) is given up by --avoid-map",

@@ -76,17 +76,21 @@ pub enum Strategy {
 #[derive(Debug, Clone, Default)]
 pub struct CornerOptions {
     pub strategy: Strategy,
-    /// `meshc solve --avoid-map`: map corner sets (or whole maps) that `auto` surfaces give up
-    /// from the start, as if gmsh's grid of them had folded (`revisit::avoided`).
-    pub avoid: Vec<AvoidMap>,
+    /// `meshc solve --avoid-map` and `--avoid-scheme`: map corner sets, whole maps and other
+    /// schemes that `auto` surfaces give up from the start, as if gmsh's mesh of them had
+    /// failed (`avoid::avoided`).
+    pub avoid: Vec<Avoid>,
 }
 
 /// One `--avoid-map SURFACE[=V1,V2,V3,V4]`: the map of `surface` on those four corners (by
-/// vertex name), or with no corners the whole map, is not `auto`'s choice. A tool that measured
-/// the map on geometry meshc does not have (the gmsh bridge, on the CAD face) passes it back.
+/// vertex name), or with no corners the whole map, is not `auto`'s choice; or one
+/// `--avoid-scheme SURFACE=SCHEME`: that scheme (`triangle` or `submap`, no corners) is not. A
+/// tool that measured the mesh on geometry meshc does not have (the gmsh bridge, on the CAD
+/// face) passes it back.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct AvoidMap {
+pub struct Avoid {
     pub surface: String,
+    pub scheme: Scheme,
     pub corners: Vec<String>,
 }
 
