@@ -76,7 +76,8 @@ pub enum Failure {
     /// The deadline passed.
     TimeLimit,
     /// No deadline was given, and a query with unbounded variables ran past
-    /// [`UNBOUNDED_QUERY_BUDGET`] (branch and bound on it need not end).
+    /// [`UNBOUNDED_QUERY_BUDGET`] (branch and bound on it need not end), or one over bounded
+    /// variables past [`BOUNDED_QUERY_BUDGET`].
     Undecided,
     /// The backend failed (reported as an internal error).
     Backend(String),
@@ -100,7 +101,9 @@ pub const FEASIBILITY_CAP_MARGIN: i64 = 1024;
 /// [`UNBOUNDED_QUERY_BUDGET`] and then fails with [`Failure::Undecided`]: branch and bound on
 /// `3 a ≥ 3 c + 1, c ≥ b, 3 a ≤ 3 b + 2` (no whole-number point, but none of its rows alone
 /// shows it) never ends and grows by hundreds of megabytes a second. Queries whose variables are
-/// all bounded are finite and run to the end.
+/// all bounded are finite, but not small: they run for at most [`BOUNDED_QUERY_BUDGET`] (t20
+/// with twelve of its faces paved asked level queries of 3, 4 and 12 s, each slower than the
+/// one before, and ran for minutes).
 pub fn solve(
     backend: Backend,
     base: &Base,
@@ -122,15 +125,25 @@ pub fn solve(
             }
         }
     }
-    match (deadline, &capped_base) {
-        (None, Some(_)) => {
-            let budget = Some(Instant::now() + UNBOUNDED_QUERY_BUDGET);
-            match solve_once(backend, base, boxes, counts, goal, budget) {
+    match deadline {
+        None => {
+            let budget = match capped_base {
+                Some(_) => UNBOUNDED_QUERY_BUDGET,
+                None => BOUNDED_QUERY_BUDGET,
+            };
+            match solve_once(
+                backend,
+                base,
+                boxes,
+                counts,
+                goal,
+                Some(Instant::now() + budget),
+            ) {
                 Err(Failure::TimeLimit) => Err(Failure::Undecided),
                 other => other,
             }
         }
-        _ => solve_once(backend, base, boxes, counts, goal, deadline),
+        Some(_) => solve_once(backend, base, boxes, counts, goal, deadline),
     }
 }
 
@@ -245,6 +258,10 @@ fn seconds_left(deadline: Option<Instant>) -> Result<Option<f64>, Failure> {
 /// How long a query with unbounded variables may run when the caller set no deadline (see
 /// [`solve`]); up to about a gigabyte of branch and bound at the rate measured on microlp (0.9 GB/s).
 pub const UNBOUNDED_QUERY_BUDGET: std::time::Duration = std::time::Duration::from_secs(1);
+
+/// How long a query whose variables are all bounded may run when the caller set no deadline
+/// (see [`solve`]). On the real models of `BENCHMARKS.md` no query takes a tenth of it.
+pub const BOUNDED_QUERY_BUDGET: std::time::Duration = std::time::Duration::from_secs(5);
 
 /// `base` with every variable that has no upper bound (and no box giving one) capped at the
 /// largest number of the query plus [`FEASIBILITY_CAP_MARGIN`]; `None` if there is none.

@@ -523,11 +523,19 @@ fn solve_blocks(
                 p.optimal[b] = true;
             }),
             (Ok(None), _) => update(&mut |p| p.infeasible.push(b)),
-            // A search over unbounded counts that gives up does not undo a fast method's
-            // point: the block keeps it, not proven, and the other blocks go on.
+            // A search that gives up without a deadline does not undo the block's point (a
+            // fast method's, or the general path's own first one): the block keeps the best
+            // found, not proven, and the other blocks go on.
             (Err(milp::Failure::Undecided), Start::From(_, method, bound)) => {
                 update(&mut |p| p.gave_up.push((b, *method, bound.clone())))
             }
+            (Err(milp::Failure::Undecided), Start::Nothing) => update(&mut |p| {
+                p.gave_up.push((
+                    b,
+                    dispatch::Method::General,
+                    Level::best(settings.objective),
+                ))
+            }),
             (Err(f), _) => return stop(b, f),
         }
         true
@@ -1464,6 +1472,26 @@ fn undecided_group(model: &Model, problem: &Problem, block: &Block) -> Diagnosti
         .filter(|c| c.max.is_none())
         .map(|c| c.name.as_str())
         .collect();
+    if unbounded.is_empty() {
+        // Every count bounded: a finite search, only longer than its budget.
+        let all: Vec<String> = group
+            .curves
+            .iter()
+            .map(|c| model.curves[c.0].name.to_string())
+            .collect();
+        return Diagnostic::at(
+            Code::E0506,
+            format!(
+                "meshc cannot decide whether these {} curves have whole-number counts: a search over their counts did not end within its budget ({} s without `--time-limit`)",
+                all.len(),
+                milp::BOUNDED_QUERY_BUDGET.as_secs(),
+            ),
+            group.span,
+            "the search gave up on this group",
+        )
+        .with_help("run with `--time-limit` to search longer")
+        .with_curves(all);
+    }
     let curve_names = name_list(unbounded.iter().copied());
     let all: Vec<String> = unbounded.iter().map(|n| n.to_string()).collect();
     Diagnostic::at(
@@ -1489,8 +1517,9 @@ fn gave_up_group(model: &Model, problem: &Problem, block: &Block, bound: &Level)
     Diagnostic::new(
         Code::W0502,
         format!(
-            "{soft} coupled soft curves settled without a proof of optimality: the search for their optimum over counts without `max` did not end within its budget ({} s without `--time-limit`); the optimum's worst deviation is at least {bound}",
+            "{soft} coupled soft curves settled without a proof of optimality: the search for their optimum did not end within its budget without `--time-limit` ({} s per query over counts without `max`, {} s otherwise); the optimum's worst deviation is at least {bound}",
             milp::UNBOUNDED_QUERY_BUDGET.as_secs(),
+            milp::BOUNDED_QUERY_BUDGET.as_secs(),
         ),
         Label::new(group.span, "this group is solved as one"),
     )
