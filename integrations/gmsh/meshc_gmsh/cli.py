@@ -96,12 +96,14 @@ MAX_RESOLVES = 8
 """How many times the model is solved again after leaving to gmsh surfaces meshc rejects."""
 
 
-def solve(meshc, mesh_path, time_limit, avoid=()):
+def solve(meshc, mesh_path, time_limit, avoid=(), schemes=()):
     """meshc's JSON answer (or None), its exit code and the seconds it took; `avoid`: the
-    `--avoid-map` values (quality.py)."""
+    `--avoid-map` values (quality.py), `schemes` the `--avoid-scheme` values (`run`)."""
     command = [meshc, "solve", mesh_path, "--format", "json"]
     for a in avoid:
         command += ["--avoid-map", a]
+    for a in schemes:
+        command += ["--avoid-scheme", a]
     if time_limit is not None:
         command += ["--time-limit", str(time_limit)]
     start = time.perf_counter()
@@ -277,17 +279,39 @@ def run(model, output=None, size=None, keep=False, compare=False, meshc=None, sc
     gmsh.initialize(["meshc-gmsh"], readConfigFiles=False)
     try:
         gmsh.option.setNumber("General.Terminal", 0)
-        uncut, cuts = {}, Cuts()
+        uncut, cuts, given_back = {}, Cuts(), GivenBack()
         result = _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, time_limit,
-                      split_seams, uncut, MAX_ROUNDS > 1, cuts)
+                      split_seams, uncut, MAX_ROUNDS > 1, cuts, given_back)
         for round in range(1, MAX_ROUNDS):
-            if not result.weak or cuts.before is None:
+            if cuts.before is None:
                 break
-            # A patch came out inverted, or poor on a curved face: mesh its surface unstructured
-            # instead, with the reason in the notes (and, in `uncut` already, every surface whose
-            # cuts failed this time, so they are not tried again). meshc's answer and the real
-            # faces' outcome do not depend on the cuts: only the cutting and the meshing are
-            # done again, on the model read again.
+            if given_back.limit is None:
+                given_back.limit = max(GIVE_BACK_LEAST, GIVE_BACK_FACTOR * result.solve_seconds)
+            if scheme == "auto" and given_back.add(result, uncut):
+                # An `auto` triangle or submap that could not be cut into its patches, or whose
+                # patches came out inverted or poor: meshc gives that scheme up
+                # (`--avoid-scheme`) and chooses again, so the face comes out as the scheme
+                # meshc's answer names (a three-vertex face: pave). The counts may move with
+                # it, so the whole model is solved, cut and meshed again.
+                gmsh.clear()
+                again_uncut, again_cuts = {}, Cuts()
+                again = _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, time_limit,
+                             split_seams, again_uncut, round < MAX_ROUNDS - 1, again_cuts, given_back)
+                if again is not None:
+                    result, uncut, cuts = again, again_uncut, again_cuts
+                    result.notes[:0] = given_back.notes
+                    continue
+                # meshc did not settle the model within the limit with them given back: they
+                # are meshed unstructured with meshc's first counts, as with an explicit scheme
+                result.notes.extend(given_back.undo())
+            if not result.weak:
+                break
+            # A patch came out inverted, or poor on a curved face, and meshc cannot be asked for
+            # another scheme (an explicit scheme): mesh its surface unstructured instead, with
+            # the reason in the notes (and, in `uncut` already, every surface whose cuts failed
+            # this time, so they are not tried again). meshc's answer and the real faces'
+            # outcome do not depend on the cuts: only the cutting and the meshing are done
+            # again, on the model read again.
             uncut.update(result.weak)
             result = _cut(cuts, uncut, round < MAX_ROUNDS - 1)
         return result
@@ -296,8 +320,74 @@ def run(model, output=None, size=None, keep=False, compare=False, meshc=None, sc
 
 
 MAX_ROUNDS = 4
-"""How many times `run` meshes the model at most, each time without the cuts of the surfaces
-whose patches came out weak the time before."""
+"""How many times `run` meshes the model at most, each time with the schemes of the surfaces
+whose patches came out weak the time before given back to meshc, or without their cuts."""
+
+
+GIVE_BACK_LEAST = 3.0
+"""Seconds meshc's solve with triangles or submaps given back may take at least, when no
+`--time-limit` was given (`run`)."""
+
+GIVE_BACK_FACTOR = 3.0
+"""... and at most this many times the first solve, if longer: a model whose solve with them
+given back does not settle by then keeps its first answer, those faces meshed unstructured
+(on t20.geo giving twelve triangles back made meshc's solve 0.7 s -> 88 s: its curves on three
+faces leave it to the general MILP path, whose queries grow with every paved face)."""
+
+
+@dataclass
+class GivenBack:
+    """The `auto` triangles and submaps `run` gave back to meshc (`meshc solve --avoid-scheme`):
+    the values, and the faces pinned from (u, v) written as `auto` again for it (`uv.py`)."""
+
+    schemes: list = field(default_factory=list)
+    unpinned: set = field(default_factory=set)
+    # what was given back and why, for the notes of every round after
+    notes: list = field(default_factory=list)
+    # seconds a solve with them given back may take (None: not yet set; `run`)
+    limit: float = None
+    # the values of the last `add`, and those given back that did not settle (not tried again)
+    last: list = field(default_factory=list)
+    refused: set = field(default_factory=set)
+
+    def undo(self):
+        """The last `add` taken back (its solve did not settle within `limit`): the notes."""
+        notes = []
+        for value, note, pinned in self.last:
+            self.schemes.remove(value)
+            self.notes.remove(note)
+            if pinned is not None:
+                self.unpinned.discard(pinned)
+            self.refused.add(value)
+            surface, chosen = value[1:].split("=")
+            notes.append(f"surface {surface}: giving its {chosen} back to meshc (`--avoid-scheme {value}`) did "
+                         f"not settle the model within {self.limit:.1f} s; meshed unstructured with meshc's "
+                         f"first counts")
+        self.last = []
+        return notes
+
+    def add(self, result, uncut):
+        """Give back the scheme of every surface of `result` meshc made a triangle or a submap
+        (`auto`, pinned from (u, v) or not) whose patches came out weak, or that could not be
+        cut (`uncut`: surface -> why): whether there was any."""
+        conv = result.conversion
+        schemes = {s.get("name"): s.get("scheme") for s in (result.answer or {}).get("surfaces", [])}
+        self.last = []
+        for s, why in sorted({**uncut, **(result.weak or {})}.items()):
+            chosen = schemes.get(f"s{s}")
+            value = f"s{s}={chosen}"
+            if chosen not in ("triangle", "submap") or value in self.schemes or value in self.refused:
+                continue
+            self.schemes.append(value)
+            pinned = conv is not None and s in conv.forced
+            if pinned:
+                self.unpinned.add(s)
+            note = (f"surface {s}: {chosen} given back to meshc (`meshc solve --avoid-scheme {value}`"
+                    f"{', its corners pinned from (u, v) dropped' if pinned else ''}), which chose "
+                    f"again: {why}")
+            self.notes.append(note)
+            self.last.append((value, note, s if pinned else None))
+        return bool(self.last)
 
 
 @dataclass
@@ -343,7 +433,7 @@ def weak_of(patched, patch_meshes):
 
 
 def _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, time_limit, split_seams,
-         uncut=None, may_retry=False, cuts=None):
+         uncut=None, may_retry=False, cuts=None, given_back=None):
     try:
         split = open_model(model, split_seams)
     except Exception as e:  # gmsh raises a bare Exception with its own message
@@ -355,6 +445,13 @@ def _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, tim
                       split_seams=split_seams)
     result = Result(0, output=output, split_seams=split_seams, seams=split)
     result.notes.extend(split.notes)
+    schemes = tuple(given_back.schemes) if given_back else ()
+    # With schemes given back and no --time-limit of the user's, meshc's solve has
+    # `given_back.limit`; an answer cut short by it is not taken (`run`).
+    limited = given_back.limit if schemes and time_limit is None else time_limit
+
+    def unsettled(answer):
+        return limited is not time_limit and answer is not None and answer.get("status") == "time_limit"
     with tempfile.TemporaryDirectory(prefix="meshc-gmsh.") as scratch:
         script = ""
         if model.lower().endswith(".geo"):
@@ -372,6 +469,8 @@ def _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, tim
             # A seam's half that is a patch in (u, v) is mapped as gmsh meshes it; meshc's own
             # judgement, on a planar projection of the face, would not map it.
             result.notes.extend(uv.force_halves(conv, split))
+            for s in (given_back.unpinned if given_back else ()):
+                conv.forced.pop(s, None)  # its scheme is given back to meshc's `auto` (`run`)
             conv.text = conv.render()
         result.mesh_text = conv.text
         mesh_path = write_mesh or os.path.join(scratch, "model.mesh")
@@ -385,8 +484,10 @@ def _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, tim
             result.mesh_text = conv.text
             with open(mesh_path, "w") as f:
                 f.write(conv.text)
-            answer, code, seconds = solve(meshc, mesh_path, time_limit)
+            answer, code, seconds = solve(meshc, mesh_path, limited, (), schemes)
             result.solve_seconds += seconds
+            if unsettled(answer):
+                return None  # `run` keeps the answer before the schemes were given back
             if answer is None:
                 result.errors.append(f"meshc failed (exit {code})")
                 result.exit_code = 2
@@ -449,8 +550,10 @@ def _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, tim
             path = write_mesh or os.path.join(scratch, "model.mesh")
             with open(path, "w") as f:
                 f.write(conv.text)
-            again, code, seconds = solve(meshc, path, time_limit, avoid)
+            again, code, seconds = solve(meshc, path, limited, avoid, schemes)
         result.solve_seconds += seconds
+        if unsettled(again):
+            return None, f"meshc did not settle within {limited:.1f} s"
         if again is None or again.get("status") not in ("solved", "time_limit") or "surfaces" not in again:
             why = "; ".join(diagnostics_text(conv, again or {}, "model.mesh")[:1]) or f"meshc exit {code}"
             return None, why

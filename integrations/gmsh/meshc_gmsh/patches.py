@@ -505,8 +505,8 @@ def split(conv, answer, reopen, uncut=None, memo=None):
     """Cut every submapped and triangle surface of `answer` into its patches (module docs).
     Returns (the `Patched` surfaces, notes). `reopen()` reads the model again as it was (used
     when the cut model cannot be matched back). `uncut`: surface tag as read -> why it is not
-    to be cut (a patch of it meshed weak before); the surfaces whose split fails are added to
-    it. `memo`: surface name -> its `place` (or the Unsupported it raised), kept from an
+    to be cut (a patch of it meshed weak before); the surfaces whose cuts cannot be placed or
+    whose split fails are added to it. `memo`: surface name -> its `place` (or the Unsupported it raised), kept from an
     earlier call on the same model and answer (`cli.run`'s rounds), filled in. `conv` is
     updated: every entity's tag
     now, the split curves' pieces in `conv.pieces`, a patched surface named by its first patch
@@ -546,6 +546,8 @@ def split(conv, answer, reopen, uncut=None, memo=None):
                 memo[name] = got
         if isinstance(got, Unsupported):
             notes.append(f"surface {name[1:]}: {scheme} not cut into patches: {got}; meshed unstructured")
+            if uncut is not None:
+                uncut[int(name[1:])] = str(got)  # the same cuts would fail again
         else:
             placed[name] = (scheme, cuts, patches, *got)
     if not placed:

@@ -22,6 +22,7 @@ Needs `MESHC` and the `gmsh` package, like test_bridge.py.
 """
 
 import math
+import re
 import os
 import sys
 import time
@@ -37,7 +38,7 @@ sys.path.insert(0, HERE)
 import parts  # noqa: E402
 import test_patches  # noqa: E402
 
-from meshc_gmsh import patches, run, uv  # noqa: E402
+from meshc_gmsh import cli, patches, run, uv  # noqa: E402
 
 MIN_SJ = 0.3
 
@@ -81,6 +82,13 @@ def unpinned():
     """The bridge without its maps pinned from (u, v) (`uv.force_halves`): seam halves are
     meshc's `auto`, as before those maps."""
     return mock.patch.object(uv, "force_halves", lambda conv, split: [])
+
+
+def kept_by_meshc():
+    """The bridge without giving weak or uncut triangles and submaps back to meshc
+    (`cli.GivenBack`): their faces take the unstructured path, as with an explicit scheme or a
+    solve that does not settle with them given back."""
+    return mock.patch.object(cli.GivenBack, "add", lambda self, result, uncut: False)
 
 
 def face_types(path):
@@ -160,7 +168,9 @@ class CurvedPatches(test_patches.Scratch):
         for name, scheme, kind, n in [("filleted_box", "triangle", "Sphere", 8),
                                       ("curved_bracket", "submap", "Cylinder", 2),
                                       ("sphere_corner", "triangle", "Sphere", 1)]:
-            with self.subTest(name):
+            with self.subTest(name), kept_by_meshc():
+                # (curved_bracket's two triangles whose centre is off the face, given back to
+                # meshc, change its counts so that its curved L faces are mapped instead)
                 types, result = self.mesh(name)
                 faces = self.curved(types, result, scheme)
                 self.assertEqual([types[s] for s in faces], [kind] * n, result.notes)
@@ -172,7 +182,7 @@ class CurvedPatches(test_patches.Scratch):
         # as here): meshc's triangle on each half has a corner inside a side where the face
         # turns 90 degrees in (u, v), whose patch meshes inverted (minSJ -5.5); the bridge
         # meshes both faces again unstructured, all quads, none inverted.
-        with unpinned():
+        with unpinned(), kept_by_meshc():
             _, result = self.mesh("countersunk_plate", split_seams=True)
         self.assertEqual(result.exit_code, 0, result.mismatches)
         self.assertEqual(result.mismatches, [])
@@ -197,7 +207,7 @@ class CurvedPatches(test_patches.Scratch):
         with open(wrapper, "w") as f:
             f.write(f"#!/bin/sh\necho \"$*\" >> '{log}'\nexec '{os.environ['MESHC']}' \"$@\"\n")
         os.chmod(wrapper, 0o755)
-        with unpinned():
+        with unpinned(), kept_by_meshc():
             _, result = self.mesh("countersunk_plate", split_seams=True, meshc=wrapper)
         self.assertEqual(result.exit_code, 0, result.mismatches)
         weak = [n for n in result.notes if "(inverted elements); meshed unstructured" in n]
@@ -206,6 +216,41 @@ class CurvedPatches(test_patches.Scratch):
             calls = [line for line in f if line.startswith("solve ")]
         self.assertEqual(result.real_faces.changes, {})
         self.assertEqual(len(calls), 1, calls)
+
+    def test_weak_patches_of_auto_faces_are_given_back_to_meshc(self):
+        # The countersink's cone halves as meshc's `auto` (unpinned): their triangles' patches
+        # mesh inverted, so each triangle goes back to meshc (`--avoid-scheme`), which chooses
+        # another scheme; meshc runs once more, with those values, and no face of the part is
+        # left a triangle meshed unstructured.
+        log = self.out("meshc-calls.log")
+        wrapper = self.out("meshc-counting")
+        with open(wrapper, "w") as f:
+            f.write(f"#!/bin/sh\necho \"$*\" >> '{log}'\nexec '{os.environ['MESHC']}' \"$@\"\n")
+        os.chmod(wrapper, 0o755)
+        with unpinned():
+            _, result = self.mesh("countersunk_plate", split_seams=True, meshc=wrapper)
+        self.assertEqual(result.exit_code, 0, result.mismatches)
+        self.assertEqual(result.mismatches, [])
+        given = [n for n in result.notes if "given back to meshc" in n]
+        self.assertEqual(len(given), 2, result.notes)
+        values = []
+        for n in given:
+            m = re.match(r"^surface (\d+): triangle given back to meshc \(`meshc solve --avoid-scheme "
+                         r"(s\d+=triangle)`\), which chose again: its patch \d \(\d x \d\) meshed with "
+                         r"minSJ -[\d.]+ \(inverted elements\)$", n)
+            self.assertIsNotNone(m, n)
+            values.append(m.group(2))
+            scheme = next(s["scheme"] for s in result.answer["surfaces"] if s["name"] == f"s{m.group(1)}")
+            self.assertNotEqual(scheme, "triangle")
+        with open(log) as f:
+            calls = [line for line in f if line.startswith("solve ")]
+        self.assertEqual(len(calls), 2, calls)
+        self.assertNotIn("--avoid-scheme", calls[0])
+        self.assertEqual(sorted(re.findall(r"--avoid-scheme (\S+)", calls[1])), sorted(values))
+        for s in result.conversion.surfaces:
+            got = result.meshc.surfaces[s]
+            self.assertEqual(got.others, 0, f"surface {s}")
+            self.assertGreater(got.min_sj, 0, f"surface {s}")
 
     def test_a_split_cone_has_both_halves_cut_across_the_apex(self):
         # --split-seams: each half cone is a triangle (the base half circle and two rulings
@@ -248,7 +293,8 @@ class CurvedPatches(test_patches.Scratch):
         self.assertEqual(sorted(s for s, *_ in result.polished), halves)
         # The centre as before (the mean in space onto the face): the pole patch is weak again.
         place = patches.place
-        with mock.patch.object(patches, "place", lambda g, f, c, p, uv_centre=False: place(g, f, c, p)):
+        with mock.patch.object(patches, "place", lambda g, f, c, p, uv_centre=False: place(g, f, c, p)), \
+                kept_by_meshc():
             _, before = self.mesh("hemisphere")
         self.assertEqual(before.patched, [])
         weak = [n for n in before.notes if "not cut into patches" in n]

@@ -34,7 +34,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(HERE)))
 
 import cad  # noqa: E402
 
-from meshc_gmsh import patches, run  # noqa: E402
+from meshc_gmsh import cli, patches, run  # noqa: E402
 
 QUAD = 3
 
@@ -226,11 +226,25 @@ class Patches(Scratch):
         self.assertTrue(any("only in OpenCASCADE models" in n for n in result.notes), result.notes)
         self.assertEqual(result.meshc.surfaces[1].others, 0, "all quads still (quadify)")
 
-    def test_a_triangle_whose_centre_is_outside_its_face_keeps_the_unstructured_path(self):
+    def test_a_triangle_whose_centre_is_outside_its_face_is_given_back_to_meshc(self):
         # `auto` takes the U plate as a triangle in the bridge's conversion; its centre is in
-        # the notch.
+        # the notch, so it cannot be cut: meshc is asked again without the triangle and paves
+        # the plate.
         geo, *_ = self.build("tests/cases/solve/submap-u-slanted.mesh")
         result = run(geo, self.out("u.msh"), keep=True)
+        self.assertEqual(result.exit_code, 0, result.mismatches)
+        self.assertEqual(result.answer["surfaces"][0]["scheme"], "pave")
+        self.assertIn("triangle is given up by --avoid-scheme", result.answer["surfaces"][0]["auto"])
+        self.assertIn("surface 1: triangle given back to meshc (`meshc solve --avoid-scheme s1=triangle`), which "
+                      "chose again: the triangle's centre projects outside the face", result.notes)
+        self.assertEqual(result.meshc.surfaces[1].others, 0)
+
+    def test_a_triangle_whose_centre_is_outside_its_face_keeps_the_unstructured_path(self):
+        # The same plate when the triangle stays meshc's answer (an explicit scheme, or a solve
+        # that does not settle with it given back): meshed unstructured, all quads, with a note.
+        geo, *_ = self.build("tests/cases/solve/submap-u-slanted.mesh")
+        with mock.patch.object(cli.GivenBack, "add", lambda self, result, uncut: False):
+            result = run(geo, self.out("u.msh"), keep=True)
         self.assertEqual(result.answer["surfaces"][0]["scheme"], "triangle")
         self.assertEqual(result.exit_code, 0, result.mismatches)
         self.assertEqual(result.patched, [])
