@@ -269,6 +269,37 @@ fn submapped_surfaces_have_four_directions_with_equal_opposite_sums() {
     assert!(seen >= 1, "no submapped surface among the examples");
 }
 
+/// `meshc solve - --format json` on `text` with `flag VALUE` for each of `values`: the exit
+/// code, the JSON document (null when there is none) and stderr.
+fn solve_avoiding(
+    text: &str,
+    flag: &str,
+    values: &[&str],
+) -> (Option<i32>, serde_json::Value, String) {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_meshc"));
+    cmd.args(["solve", "-", "--format", "json"]);
+    for v in values {
+        cmd.args([flag, v]);
+    }
+    let mut child = cmd
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("meshc runs");
+    use std::io::Write;
+    child
+        .stdin
+        .take()
+        .expect("stdin")
+        .write_all(text.as_bytes())
+        .expect("written");
+    let out = child.wait_with_output().expect("meshc ends");
+    let doc = serde_json::from_slice(&out.stdout).unwrap_or(serde_json::Value::Null);
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    (out.status.code(), doc, stderr)
+}
+
 /// `--avoid-map`: an `auto` octagon gives up the corner sets named one by one, as a folding
 /// map does (the next best set each time), and after the third set, or with no corners, map
 /// altogether (then pave: its 135° vertices do not submap). Names that are not there are a
@@ -278,30 +309,7 @@ fn avoid_map_gives_up_corner_sets_then_map() {
     let text = std::fs::read_to_string(root().join("examples/octagon.mesh"))
         .expect("example")
         .replace("surface octagon map", "surface octagon auto");
-    let solve = |avoid: &[&str]| -> (Option<i32>, serde_json::Value, String) {
-        let mut cmd = Command::new(env!("CARGO_BIN_EXE_meshc"));
-        cmd.args(["solve", "-", "--format", "json"]);
-        for a in avoid {
-            cmd.args(["--avoid-map", a]);
-        }
-        let mut child = cmd
-            .stdin(std::process::Stdio::piped())
-            .stdout(std::process::Stdio::piped())
-            .stderr(std::process::Stdio::piped())
-            .spawn()
-            .expect("meshc runs");
-        use std::io::Write;
-        child
-            .stdin
-            .take()
-            .expect("stdin")
-            .write_all(text.as_bytes())
-            .expect("written");
-        let out = child.wait_with_output().expect("meshc ends");
-        let doc = serde_json::from_slice(&out.stdout).unwrap_or(serde_json::Value::Null);
-        let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
-        (out.status.code(), doc, stderr)
-    };
+    let solve = |avoid: &[&str]| solve_avoiding(&text, "--avoid-map", avoid);
     let layout = |doc: &serde_json::Value| -> (String, Vec<String>, String) {
         let s = &doc["surfaces"][0];
         let corners = s["corners"]
@@ -374,33 +382,7 @@ fn avoid_scheme_gives_up_triangle_and_submap() {
     let l_block = std::fs::read_to_string(root().join("examples/l-block.mesh"))
         .expect("example")
         .replace("surface front submap", "surface front auto");
-    let solve = |text: &str, avoid: &[&str]| -> (Option<i32>, serde_json::Value, String) {
-        let mut cmd = Command::new(env!("CARGO_BIN_EXE_meshc"));
-        cmd.args(["solve", "-", "--format", "json"]);
-        for a in avoid {
-            cmd.args(["--avoid-scheme", a]);
-        }
-        let mut child = cmd
-            .stdin(std::process::Stdio::piped())
-            .stdout(std::process::Stdio::piped())
-            .stderr(std::process::Stdio::piped())
-            .spawn()
-            .expect("meshc runs");
-        use std::io::Write;
-        child
-            .stdin
-            .take()
-            .expect("stdin")
-            .write_all(text.as_bytes())
-            .expect("written");
-        let out = child.wait_with_output().expect("meshc ends");
-        let doc = serde_json::from_slice(&out.stdout).unwrap_or(serde_json::Value::Null);
-        (
-            out.status.code(),
-            doc,
-            String::from_utf8_lossy(&out.stderr).into_owned(),
-        )
-    };
+    let solve = |text: &str, avoid: &[&str]| solve_avoiding(text, "--avoid-scheme", avoid);
     let scheme_of = |doc: &serde_json::Value, name: &str| -> (String, String) {
         let s = doc["surfaces"]
             .as_array()

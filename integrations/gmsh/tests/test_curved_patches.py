@@ -104,6 +104,16 @@ def face_types(path):
 class CurvedPatches(test_patches.Scratch):
     check_patched = test_patches.Patches.check_patched
 
+    def counting_meshc(self):
+        """A wrapper passed as the meshc binary that logs every call's arguments: (its path,
+        the log's path)."""
+        log = self.out("meshc-calls.log")
+        wrapper = self.out("meshc-counting")
+        with open(wrapper, "w") as f:
+            f.write(f"#!/bin/sh\necho \"$*\" >> '{log}'\nexec '{os.environ['MESHC']}' \"$@\"\n")
+        os.chmod(wrapper, 0o755)
+        return wrapper, log
+
     def mesh(self, name, build=None, **options):
         """The part through the bridge; its faces' gmsh types (as read) and the result."""
         path = self.out(f"{name}.brep" if build else f"{name}.step")
@@ -202,11 +212,7 @@ class CurvedPatches(test_patches.Scratch):
         # meshc's answer and the real faces' outcome do not depend on the cuts, so the retry
         # reuses them: meshc runs as often as without any retry (here once: no map is given
         # back on the real face). Counted by a wrapper passed as the meshc binary.
-        log = self.out("meshc-calls.log")
-        wrapper = self.out("meshc-counting")
-        with open(wrapper, "w") as f:
-            f.write(f"#!/bin/sh\necho \"$*\" >> '{log}'\nexec '{os.environ['MESHC']}' \"$@\"\n")
-        os.chmod(wrapper, 0o755)
+        wrapper, log = self.counting_meshc()
         with unpinned(), kept_by_meshc():
             _, result = self.mesh("countersunk_plate", split_seams=True, meshc=wrapper)
         self.assertEqual(result.exit_code, 0, result.mismatches)
@@ -222,11 +228,7 @@ class CurvedPatches(test_patches.Scratch):
         # mesh inverted, so each triangle goes back to meshc (`--avoid-scheme`), which chooses
         # another scheme; meshc runs once more, with those values, and no face of the part is
         # left a triangle meshed unstructured.
-        log = self.out("meshc-calls.log")
-        wrapper = self.out("meshc-counting")
-        with open(wrapper, "w") as f:
-            f.write(f"#!/bin/sh\necho \"$*\" >> '{log}'\nexec '{os.environ['MESHC']}' \"$@\"\n")
-        os.chmod(wrapper, 0o755)
+        wrapper, log = self.counting_meshc()
         with unpinned():
             _, result = self.mesh("countersunk_plate", split_seams=True, meshc=wrapper)
         self.assertEqual(result.exit_code, 0, result.mismatches)
