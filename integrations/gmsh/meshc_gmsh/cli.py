@@ -297,13 +297,14 @@ def run(model, output=None, size=None, keep=False, compare=False, meshc=None, sc
                 again_uncut, again_cuts = {}, Cuts()
                 again = _run(model, output, size, keep, compare, meshc, scheme, write_mesh, dim, time_limit,
                              split_seams, again_uncut, round < MAX_ROUNDS - 1, again_cuts, given_back)
-                if again is not None:
+                if again is not None and again.exit_code == 0:
                     result, uncut, cuts = again, again_uncut, again_cuts
                     result.notes[:0] = given_back.notes
                     continue
-                # meshc did not settle the model within the limit with them given back: they
-                # are meshed unstructured with meshc's first counts, as with an explicit scheme
-                result.notes.extend(given_back.undo())
+                # meshc did not settle the model within the limit with them given back (or the
+                # round failed): they are meshed unstructured with meshc's first counts, as with
+                # an explicit scheme
+                result.notes.extend(given_back.undo(again))
             if not result.weak:
                 break
             # A patch came out inverted, or poor on a curved face, and meshc cannot be asked for
@@ -350,9 +351,12 @@ class GivenBack:
     last: list = field(default_factory=list)
     refused: set = field(default_factory=set)
 
-    def undo(self):
-        """The last `add` taken back (its solve did not settle within `limit`): the notes."""
+    def undo(self, failed=None):
+        """The last `add` taken back: its solve did not settle within `limit`, or its round
+        ended with `failed` (a Result with an exit code): the notes."""
         notes = []
+        why = (f"did not settle the model within {self.limit:.1f} s" if failed is None else
+               f"ended with exit {failed.exit_code} ({'; '.join((failed.errors or [])[:1]) or 'see its notes'})")
         for value, note, pinned in self.last:
             self.schemes.remove(value)
             self.notes.remove(note)
@@ -360,9 +364,8 @@ class GivenBack:
                 self.unpinned.discard(pinned)
             self.refused.add(value)
             surface, chosen = value[1:].split("=")
-            notes.append(f"surface {surface}: giving its {chosen} back to meshc (`--avoid-scheme {value}`) did "
-                         f"not settle the model within {self.limit:.1f} s; meshed unstructured with meshc's "
-                         f"first counts")
+            notes.append(f"surface {surface}: giving its {chosen} back to meshc (`--avoid-scheme {value}`) {why}; "
+                         f"meshed unstructured with meshc's first counts")
         self.last = []
         return notes
 
