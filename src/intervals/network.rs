@@ -493,7 +493,7 @@ impl StepCost {
 }
 
 /// Merge two sorted sparse vectors, adding counts; `desc` for levels (highest rank first).
-fn merge(a: &[(u32, i32)], b: &[(u32, i32)], desc: bool) -> Vec<(u32, i32)> {
+pub(crate) fn merge(a: &[(u32, i32)], b: &[(u32, i32)], desc: bool) -> Vec<(u32, i32)> {
     let mut out = Vec::with_capacity(a.len() + b.len());
     merge_into(a, b, desc, &mut out);
     out
@@ -525,7 +525,12 @@ fn merge_into(a: &[(u32, i32)], b: &[(u32, i32)], desc: bool, out: &mut Vec<(u32
 
 /// The sign of `a + c − b` at the first key (in order: descending when `desc`) where it is not
 /// zero; all three sorted by key in that order, without zeros.
-fn first_difference(a: &[(u32, i32)], c: &[(u32, i32)], b: &[(u32, i32)], desc: bool) -> Ordering {
+pub(crate) fn first_difference(
+    a: &[(u32, i32)],
+    c: &[(u32, i32)],
+    b: &[(u32, i32)],
+    desc: bool,
+) -> Ordering {
     let (mut i, mut j, mut k) = (0, 0, 0);
     let first = |p: u32, q: u32| if desc { p.max(q) } else { p.min(q) };
     loop {

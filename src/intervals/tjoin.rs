@@ -31,6 +31,7 @@
 //! these integers as on any non-negative weights, and distinct joins have distinct costs: the
 //! optimum is unique, which is the tie-break of the general path.
 
+use super::network;
 use crate::intervals::problem::UnionFind;
 use std::cmp::Ordering;
 use std::collections::{BinaryHeap, HashMap};
@@ -78,82 +79,40 @@ fn cmp_arcs(x: &KernelArc, y: &KernelArc) -> Ordering {
     cmp_costs((&x.level, x.lead), (&y.level, y.lead))
 }
 
-/// Count changes per rank, sparse: `(rank, count)` with no zero count, highest rank first.
-/// A merged arc or a path changes few of a component's hundreds of ranks, and the reductions'
-/// path searches copy these at every step (dense, they were most of a pave grid's solve).
-type Counts = Vec<(usize, i64)>;
+/// Count changes per rank, sparse: `(rank, count)` with no zero count, highest rank first,
+/// the form of [`network::Cost`]'s levels, so that [`network::merge`] adds them and
+/// [`network::first_difference`] compares them. A merged arc or a path changes few of a
+/// component's hundreds of ranks, and the reductions' path searches copy these at every step
+/// (dense, they were most of a pave grid's solve).
+type Counts = Vec<(u32, i32)>;
 
-/// `a + sign · b`.
-fn add_counts(a: &[(usize, i64)], b: &[(usize, i64)], sign: i64) -> Counts {
-    let mut out = Vec::with_capacity(a.len() + b.len());
-    let (mut i, mut j) = (0, 0);
-    while i < a.len() || j < b.len() {
-        let take_a = j == b.len() || (i < a.len() && a[i].0 > b[j].0);
-        let take_b = i == a.len() || (j < b.len() && b[j].0 > a[i].0);
-        if take_a {
-            out.push(a[i]);
-            i += 1;
-        } else if take_b {
-            out.push((b[j].0, sign * b[j].1));
-            j += 1;
-        } else {
-            let c = a[i].1 + sign * b[j].1;
-            if c != 0 {
-                out.push((a[i].0, c));
-            }
-            i += 1;
-            j += 1;
-        }
-    }
-    out
+/// `a − b`.
+fn minus(a: &[(u32, i32)], b: &[(u32, i32)]) -> Counts {
+    let negated: Counts = b.iter().map(|&(r, c)| (r, -c)).collect();
+    network::merge(a, &negated, true)
 }
 
 /// The counts of `(rank, coefficient)` pairs, summed per rank.
 fn counts_of(pairs: &[(usize, i64)]) -> Counts {
-    let mut sorted = pairs.to_vec();
-    sorted.sort_unstable_by_key(|p| std::cmp::Reverse(p.0));
-    let mut out: Counts = Vec::with_capacity(sorted.len());
-    for (r, c) in sorted {
-        match out.last_mut() {
-            Some(last) if last.0 == r => last.1 += c,
-            _ => out.push((r, c)),
-        }
-    }
-    out.retain(|&(_, c)| c != 0);
-    out
-}
-
-/// The highest rank at which two sparse counts differ, compared there.
-fn cmp_counts(x: &[(usize, i64)], y: &[(usize, i64)]) -> Ordering {
-    let (mut i, mut j) = (0, 0);
-    loop {
-        match (x.get(i), y.get(j)) {
-            (None, None) => return Ordering::Equal,
-            (Some(&(_, c)), None) => return c.cmp(&0),
-            (None, Some(&(_, c))) => return 0.cmp(&c),
-            (Some(&(r, c)), Some(&(q, d))) => {
-                if r > q {
-                    return c.cmp(&0);
-                }
-                if q > r {
-                    return 0.cmp(&d);
-                }
-                match c.cmp(&d) {
-                    Ordering::Equal => {}
-                    other => return other,
-                }
-                i += 1;
-                j += 1;
-            }
-        }
-    }
+    // (`merge` drops a sum that cancels, not a zero it is given.)
+    pairs
+        .iter()
+        .filter(|&&(_, c)| c != 0)
+        .fold(Vec::new(), |sum, &(r, c)| {
+            let rank = u32::try_from(r).expect("ranks fit in 32 bits");
+            network::merge(
+                &sum,
+                &[(rank, i32::try_from(c).expect("a unit step's count"))],
+                true,
+            )
+        })
 }
 
 /// The comparison of two costs given as count changes per rank and leading variable (exact for
 /// disjoint sets of variables): the highest rank that differs, then the smaller leading
 /// variable, which makes its side dearer when it raises it.
-fn cmp_costs(x: (&[(usize, i64)], (usize, i64)), y: (&[(usize, i64)], (usize, i64))) -> Ordering {
-    match cmp_counts(x.0, y.0) {
+fn cmp_costs(x: (&[(u32, i32)], (usize, i64)), y: (&[(u32, i32)], (usize, i64))) -> Ordering {
+    match network::first_difference(x.0, &[], y.0, true) {
         Ordering::Equal => {}
         other => return other,
     }
@@ -350,7 +309,7 @@ fn reduce(
                         let end = kernel[cheap].across(v);
                         t[end] ^= true;
                         let (c, d) = (&kernel[cheap], &kernel[dear]);
-                        let level = add_counts(&d.level, &c.level, -1);
+                        let level = minus(&d.level, &c.level);
                         let lead = if c.lead.0 < d.lead.0 {
                             (c.lead.0, -c.lead.1)
                         } else {
@@ -359,7 +318,7 @@ fn reduce(
                         (level, lead)
                     } else {
                         let (c, d) = (&kernel[cheap], &kernel[dear]);
-                        let level = add_counts(&d.level, &c.level, 1);
+                        let level = network::merge(&d.level, &c.level, true);
                         (level, c.lead.min(d.lead))
                     };
                     let mut toggles = std::mem::take(&mut kernel[cheap].toggles);
@@ -459,13 +418,13 @@ fn layout(kernel: &[KernelArc], terms: usize) -> (Layout, usize) {
     let ranks = live
         .iter()
         .filter_map(|&k| kernel[k].level.first())
-        .map(|&(r, _)| r + 1)
+        .map(|&(r, _)| r as usize + 1)
         .max()
         .unwrap_or(0);
     let mut totals = vec![0i64; ranks];
     for &k in &live {
         for &(r, c) in &kernel[k].level {
-            totals[r] += c.abs();
+            totals[r as usize] += i64::from(c).abs();
         }
     }
     // Tie-break bits: one per live arc, the smallest leading variable highest.
@@ -501,7 +460,7 @@ fn costs<const N: usize>(kernel: &[KernelArc], layout: &Layout) -> Vec<Wide<N>> 
             }
             let mut w = Wide::ZERO;
             for &(r, c) in &arc.level {
-                w.add_shifted(c, layout.offset[r]);
+                w.add_shifted(i64::from(c), layout.offset[r as usize]);
             }
             w.add_shifted(arc.lead.1, layout.position[k]);
             debug_assert!(w > Wide::ZERO, "every arc costs more than nothing");
@@ -531,7 +490,7 @@ impl PathCost {
     }
     fn plus(&self, arc: &KernelArc) -> PathCost {
         PathCost {
-            level: add_counts(&self.level, &arc.level, 1),
+            level: network::merge(&self.level, &arc.level, true),
             lead: self.lead.min(arc.lead),
         }
     }
@@ -918,10 +877,10 @@ mod tests {
     #[test]
     fn sparse_counts_are_the_dense_vectors() {
         let mut rng = Rng::new(0x5ca7);
-        let dense = |c: &[(usize, i64)]| {
+        let dense = |c: &[(u32, i32)]| {
             let mut v = vec![0i64; 8];
             for &(r, x) in c {
-                v[r] += x;
+                v[r as usize] += i64::from(x);
             }
             v.reverse();
             v
@@ -937,9 +896,18 @@ mod tests {
                 assert!(c.windows(2).all(|w| w[0].0 > w[1].0), "{c:?}");
                 assert!(c.iter().all(|&(_, x)| x != 0), "{c:?}");
             }
-            assert_eq!(cmp_counts(&a, &b), dense(&a).cmp(&dense(&b)), "{a:?} {b:?}");
+            let no_lead = (usize::MAX, 0);
+            assert_eq!(
+                cmp_costs((&a, no_lead), (&b, no_lead)),
+                dense(&a).cmp(&dense(&b)),
+                "{a:?} {b:?}"
+            );
             for sign in [1, -1] {
-                let sum = add_counts(&a, &b, sign);
+                let sum = if sign == 1 {
+                    network::merge(&a, &b, true)
+                } else {
+                    minus(&a, &b)
+                };
                 let want: Vec<i64> = dense(&a)
                     .iter()
                     .zip(dense(&b))
