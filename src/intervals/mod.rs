@@ -29,6 +29,7 @@ pub mod dispatch;
 pub mod explain;
 pub mod general;
 mod ideal;
+mod matching;
 pub mod milp;
 mod network;
 pub mod objective;

@@ -111,17 +111,18 @@ pub(crate) fn settle(
     block: &Block,
     objective: ObjectiveKind,
 ) -> Option<Settled> {
-    settle_with(problem, block, objective, tjoin::MAX_ODD_KERNEL_NODES)
+    settle_with(problem, block, objective, tjoin::MATCHING_BUDGET)
 }
 
-/// [`settle`], matching tied components only up to `max_odd` odd kernel nodes (0: tied
-/// components are not settled exactly at all).
+/// [`settle`], its tied components' matchings within `budget` (see
+/// [`tjoin::MATCHING_BUDGET`]; 0: tied components are not settled exactly at all).
 pub(crate) fn settle_with(
     problem: &Problem,
     block: &Block,
     objective: ObjectiveKind,
-    max_odd: usize,
+    budget: u64,
 ) -> Option<Settled> {
+    let mut budget = budget;
     let local = |v: usize| block.variables.binary_search_by_key(&v, |id| id.0).ok();
     let (x, ranges) = ideal_point(problem, block, objective)?;
     let (incidence, odd_rows) = parity_graph(problem, block, &x, &ranges)?;
@@ -156,7 +157,7 @@ pub(crate) fn settle_with(
         let chosen = if level.is_none() {
             free_join(&steps, first..last, &join.t, free)?
         } else {
-            level_join(&steps, first..last, &mut join, free, max_odd)?
+            level_join(&steps, first..last, &mut join, free, &mut budget)?
         };
         for j in chosen {
             let s = &steps[j];
@@ -377,7 +378,7 @@ fn level_join(
     level: std::ops::Range<usize>,
     join: &mut Join,
     free: usize,
-    max_odd: usize,
+    budget: &mut u64,
 ) -> Option<Vec<usize>> {
     let nodes = join.t.len();
     let (first, last) = (level.start, level.end);
@@ -426,7 +427,7 @@ fn level_join(
                 &tied,
                 &mut join.x,
                 &mut join.t,
-                max_odd,
+                budget,
             );
             join.proven &= all;
             join.tied += count;
@@ -491,9 +492,9 @@ fn join_tied_exactly(
     tied: &[usize],
     x: &mut [i64],
     t: &mut [bool],
-    max_odd: usize,
+    budget: &mut u64,
 ) -> (bool, usize) {
-    if max_odd == 0 {
+    if *budget == 0 {
         return (false, 0);
     }
     let nodes = t.len();
@@ -551,7 +552,7 @@ fn join_tied_exactly(
             odd[f] = false;
             odd[f] = odd.iter().filter(|&&b| b).count() % 2 == 1;
         }
-        match tjoin::solve(members.len(), &arcs, &odd, levels.len(), max_odd) {
+        match tjoin::solve(members.len(), &arcs, &odd, budget) {
             Some(join) => {
                 for i in join {
                     let s = &steps[mine[i]];

@@ -16,9 +16,11 @@
 //!    for which a path of other arcs is cheaper is in no least join; a bridge is taken iff the
 //!    side it cuts off holds an odd number of odd nodes. What is left, the kernel, has every
 //!    node on at least three arcs.
-//! 2. For each connected part of the kernel, **shortest paths** between its odd nodes, then a
-//!    **minimum-cost perfect matching** on them (`integer-blossom`, the `O(V³)` primal–dual blossom algorithm); the
-//!    join is the symmetric difference of the matched paths.
+//! 2. For each connected part of the kernel, a **minimum-cost perfect matching** on the kernel
+//!    itself ([`gadget_matching`]: a port per arc end, paired at no cost inside each node,
+//!    so that the matchings are the joins), by the sparse blossom algorithm of
+//!    [`super::matching`], whose certificate is checked. Its work is bounded per block
+//!    ([`MATCHING_BUDGET`]); a part beyond it is left to the caller, unproven.
 //!
 //! # The cost as one integer
 //! A join's cost is a vector: a count per deviation level (highest first), then the tie-break
@@ -27,9 +29,9 @@
 //! above all tie-break bits; and because kernel arcs stand for disjoint sets of variables, two
 //! joins compare on the tie-break by the arc holding the smallest variable where they differ,
 //! so arc `k` needs only one bit, `±2^pos(k)`, at the position of its smallest variable's rank
-//! among the arcs. Every arc costs more than nothing, so shortest paths and the matching work on
-//! these integers as on any non-negative weights, and distinct joins have distinct costs: the
-//! optimum is unique, which is the tie-break of the general path.
+//! among the arcs. Every arc costs more than nothing, so the matching works on these integers as
+//! on any non-negative weights, and distinct joins have distinct costs: the optimum is unique,
+//! which is the tie-break of the general path.
 
 use super::network;
 use crate::intervals::problem::UnionFind;
@@ -123,18 +125,12 @@ fn cmp_costs(x: (&[(u32, i32)], (usize, i64)), y: (&[(u32, i32)], (usize, i64)))
     }
 }
 
-/// The most odd nodes of one kernel part the matching is run on: its tables take `O(V²)` wide
-/// integers.
-pub(crate) const MAX_ODD_KERNEL_NODES: usize = 600;
-
-/// The most rank counts (arcs × ranks) the reductions may carry; see [`solve`].
-const DENSE_LEVELS: u128 = 2_000_000;
-
-/// The most work one matching may take, in `V³ · words` (its time is `O(V³)` operations on
-/// integers of `words` 64-bit words): about 3 s on the 2-core machine of `BENCHMARKS.md`
-/// (measured: 554 odd nodes at 32 words, 5.4·10⁹, took 37 s). A part beyond it keeps the level
-/// method's join, not proven, so that a solve's time stays bounded.
-const MATCHING_WORK: u128 = 400_000_000;
+/// The work the matchings of one block may take, in events times the words of their wide
+/// integers (an event, an edge met, a vertex of a blossom relabeled or a blossom expanded,
+/// costs a few wide additions): about 5 s on the 2-core machine of `BENCHMARKS.md`, which
+/// does 5·10⁸ of them a second. A part beyond what is left keeps the level method's join,
+/// not proven, so that a solve's time stays bounded.
+pub(crate) const MATCHING_BUDGET: u64 = 2_500_000_000;
 
 /// The least-cost join (see the module doc), `None` when the kernel is too large or the
 /// component has no join (an odd number of odd nodes somewhere).
@@ -142,13 +138,9 @@ pub(crate) fn solve(
     nodes: usize,
     arcs: &[Arc],
     t: &[bool],
-    ranks: usize,
-    max_odd: usize,
+    budget: &mut u64,
 ) -> Option<Vec<usize>> {
-    // Every arc carries a count per rank, and every reduction and path search works on them:
-    // past this much, the component is left to the caller unproven (it was minutes, on a
-    // pave-only grid of 10,000 curves with 4,000 ranks).
-    if (ranks as u128) * (arcs.len() as u128) > DENSE_LEVELS {
+    if *budget == 0 {
         return None;
     }
     let mut t = t.to_vec();
@@ -185,11 +177,11 @@ pub(crate) fn solve(
     }
     // The reductions can split the kernel: each connected part is matched on its own.
     for (part, odd) in kernel_parts(&kernel, &t) {
-        if odd.len() > max_odd || odd.len() % 2 == 1 {
+        if *budget == 0 || odd.len() % 2 == 1 {
             return None;
         }
         let (sub, sub_adjacency, local_odd) = restrict(&kernel, &part, &odd);
-        let taken = match_odd_nodes(&sub, &sub_adjacency, &local_odd)?;
+        let taken = match_odd_nodes(&sub, &sub_adjacency, &local_odd, budget)?;
         for k in taken {
             take(&sub[k], &mut chosen);
         }
@@ -393,20 +385,17 @@ fn match_odd_nodes(
     kernel: &[KernelArc],
     adjacency: &[Vec<usize>],
     odd: &[usize],
+    budget: &mut u64,
 ) -> Option<Vec<usize>> {
     let (layout, bits) = layout(kernel, odd.len());
-    let work = |words: usize| (odd.len() as u128).pow(3) * words as u128;
     macro_rules! with_width {
         ($($n:literal),*) => {
             $(if bits < 64 * $n - 8 {
-                if work($n) > MATCHING_WORK {
-                    return None;
-                }
-                return Some(paths_and_matching::<$n>(kernel, adjacency, odd, &layout));
+                return gadget_matching::<$n>(kernel, adjacency, odd, &layout, budget);
             })*
         };
     }
-    with_width!(2, 4, 8, 16, 32, 64);
+    with_width!(2, 4, 8, 16, 32, 64, 128, 256);
     None
 }
 
@@ -645,67 +634,111 @@ thread_local! {
     static MATCHINGS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
 }
 
-fn paths_and_matching<const N: usize>(
+/// The least join of one kernel part as a minimum-cost perfect matching on the kernel itself
+/// (no shortest paths between odd nodes): every node becomes one *port* per arc end, plus a
+/// dummy when its degree and its parity differ, with the ports and the dummy joined pairwise at
+/// no cost, and each arc joins its two ports at its cost. A perfect matching takes an arc where
+/// it matches the arc's ports, and pairs the ports it does not take at each node, which can be
+/// done exactly when the node's taken arcs have its parity: the matchings are the joins, at
+/// their costs. A node of more than [`GADGET_DEGREE`] arcs is first split into a path of nodes
+/// joined by arcs of no cost (parity moves along them freely), so that no node's pairwise
+/// edges grow with the square of its degree. `None` if the matching's certificate fails.
+fn gadget_matching<const N: usize>(
     kernel: &[KernelArc],
     adjacency: &[Vec<usize>],
     odd: &[usize],
     layout: &Layout,
-) -> Vec<usize> {
+    budget: &mut u64,
+) -> Option<Vec<usize>> {
     #[cfg(test)]
     MATCHINGS.with(|m| m.set(m.get() + 1));
     let cost = costs::<N>(kernel, layout);
-    let nodes = adjacency.len();
-    let m = odd.len();
-    let mut distance = vec![Wide::<N>::ZERO; m * m];
-    // The arc each node is reached by, per source.
-    let mut via: Vec<Vec<usize>> = Vec::with_capacity(m);
-    for (i, &source) in odd.iter().enumerate() {
-        let mut dist: Vec<Option<Wide<N>>> = vec![None; nodes];
-        let mut pred = vec![usize::MAX; nodes];
-        let mut done = vec![false; nodes];
-        let mut heap = BinaryHeap::new();
-        dist[source] = Some(Wide::ZERO);
-        heap.push(std::cmp::Reverse((Wide::<N>::ZERO, source)));
-        while let Some(std::cmp::Reverse((d, v))) = heap.pop() {
-            if done[v] {
-                continue;
-            }
-            done[v] = true;
-            for &k in &adjacency[v] {
-                if !kernel[k].alive {
-                    continue;
-                }
-                let u = kernel[k].across(v);
-                let nd = d + cost[k];
-                if dist[u].is_none_or(|old| nd < old) {
-                    dist[u] = Some(nd);
-                    pred[u] = k;
-                    heap.push(std::cmp::Reverse((nd, u)));
-                }
-            }
-        }
-        for (j, &target) in odd.iter().enumerate() {
-            // Components are connected: every odd node is reached.
-            distance[i * m + j] = dist[target].unwrap_or(Wide::INF_COST);
-        }
-        via.push(pred);
+    let mut parity = vec![false; adjacency.len()];
+    for &v in odd {
+        parity[v] = true;
     }
-    let mate = integer_blossom::min_weight_perfect_matching(&distance, m);
-    let mut in_join = vec![false; kernel.len()];
-    for i in 0..m {
-        let j = mate[i];
-        if j <= i {
+    // The split graph: arcs (ends, cost, the kernel arc or none) and each node's arcs.
+    let mut arcs: Vec<(usize, usize, Wide<N>, Option<usize>)> = Vec::new();
+    let mut incident: Vec<Vec<usize>> = Vec::new();
+    let mut odd_split: Vec<bool> = Vec::new();
+    let mut end_node: HashMap<(usize, usize), usize> = HashMap::new();
+    for (v, around) in adjacency.iter().enumerate() {
+        let live: Vec<usize> = around
+            .iter()
+            .copied()
+            .filter(|&k| kernel[k].alive)
+            .collect();
+        let chunks: Vec<&[usize]> = if live.len() <= GADGET_DEGREE {
+            vec![&live[..]]
+        } else {
+            live.chunks(2).collect()
+        };
+        let first = incident.len();
+        for (c, chunk) in chunks.iter().enumerate() {
+            let node = incident.len();
+            incident.push(Vec::new());
+            odd_split.push(c == 0 && parity[v]);
+            for &k in *chunk {
+                end_node.insert((k, v), node);
+            }
+            if c > 0 {
+                incident[node - 1].push(arcs.len());
+                incident[node].push(arcs.len());
+                arcs.push((node - 1, node, Wide::ZERO, None));
+            }
+        }
+        debug_assert!(incident.len() > first || live.is_empty());
+    }
+    for (k, arc) in kernel.iter().enumerate() {
+        if !arc.alive {
             continue;
         }
-        let (mut v, source) = (odd[j], odd[i]);
-        while v != source {
-            let k = via[i][v];
-            in_join[k] ^= true;
-            v = kernel[k].across(v);
+        let (a, b) = (end_node[&(k, arc.a)], end_node[&(k, arc.b)]);
+        incident[a].push(arcs.len());
+        incident[b].push(arcs.len());
+        arcs.push((a, b, cost[k], Some(k)));
+    }
+    // Ports and dummies, and the matching's edges.
+    let mut vertices = 0;
+    let mut port: HashMap<(usize, usize), usize> = HashMap::new();
+    let mut edges: Vec<(usize, usize, Wide<N>)> = Vec::new();
+    for (x, around) in incident.iter().enumerate() {
+        let first = vertices;
+        for &e in around {
+            port.insert((e, x), vertices);
+            vertices += 1;
+        }
+        if (around.len() + usize::from(odd_split[x])) % 2 == 1 {
+            vertices += 1; // the dummy
+        }
+        for p in first..vertices {
+            for q in p + 1..vertices {
+                edges.push((p, q, Wide::ZERO));
+            }
         }
     }
-    (0..kernel.len()).filter(|&k| in_join[k]).collect()
+    let mut arc_edge = Vec::with_capacity(arcs.len());
+    for (e, &(a, b, w, _)) in arcs.iter().enumerate() {
+        arc_edge.push((port[&(e, a)], port[&(e, b)]));
+        edges.push((port[&(e, a)], port[&(e, b)], w));
+    }
+    // The budget counts events times words (an event's work is a few wide additions).
+    let words = N as u64;
+    let mut events = *budget / words;
+    let allowed = events;
+    let mate = super::matching::min_cost_perfect(vertices, &edges, &mut events);
+    *budget = budget.saturating_sub((allowed - events) * words);
+    let mate = mate?;
+    Some(
+        arcs.iter()
+            .zip(&arc_edge)
+            .filter_map(|(&(_, _, _, k), &(p, q))| k.filter(|_| mate[p] == q))
+            .collect(),
+    )
 }
+
+/// The most arcs a node of [`gadget_matching`] keeps before it is split.
+const GADGET_DEGREE: usize = 4;
 
 /// A signed two's-complement integer of `64·N` bits (little-endian words): the cost of a set of
 /// kernel arcs.
@@ -713,14 +746,7 @@ fn paths_and_matching<const N: usize>(
 struct Wide<const N: usize>([u64; N]);
 
 impl<const N: usize> Wide<N> {
-    /// Far above any real distance, used only between nodes that are not connected (never, in
-    /// one component), below the matching's `inf()`.
-    const INF_COST: Self = {
-        let mut w = [0u64; N];
-        w[N - 1] = 1 << 56;
-        Wide(w)
-    };
-
+    #[inline(always)]
     fn negative(&self) -> bool {
         (self.0[N - 1] as i64) < 0
     }
@@ -750,6 +776,7 @@ impl<const N: usize> Wide<N> {
 }
 
 impl<const N: usize> Ord for Wide<N> {
+    #[inline(always)]
     fn cmp(&self, other: &Self) -> Ordering {
         match (self.negative(), other.negative()) {
             (true, false) => return Ordering::Less,
@@ -774,6 +801,7 @@ impl<const N: usize> PartialOrd for Wide<N> {
 
 impl<const N: usize> std::ops::Add for Wide<N> {
     type Output = Self;
+    #[inline(always)]
     fn add(self, other: Self) -> Self {
         let mut out = [0u64; N];
         let mut carry = false;
@@ -789,6 +817,7 @@ impl<const N: usize> std::ops::Add for Wide<N> {
 
 impl<const N: usize> std::ops::Sub for Wide<N> {
     type Output = Self;
+    #[inline(always)]
     fn sub(self, other: Self) -> Self {
         let mut out = [0u64; N];
         let mut borrow = false;
@@ -803,12 +832,14 @@ impl<const N: usize> std::ops::Sub for Wide<N> {
 }
 
 impl<const N: usize> std::ops::AddAssign for Wide<N> {
+    #[inline(always)]
     fn add_assign(&mut self, other: Self) {
         *self = *self + other;
     }
 }
 
 impl<const N: usize> std::ops::SubAssign for Wide<N> {
+    #[inline(always)]
     fn sub_assign(&mut self, other: Self) {
         *self = *self - other;
     }
@@ -818,6 +849,46 @@ impl<const N: usize> Wide<N> {
     const ZERO: Self = Wide([0; N]);
 }
 
+impl<const N: usize> super::matching::Weight for Wide<N> {
+    const ZERO: Self = Wide([0; N]);
+    #[inline]
+    fn add_in(&mut self, other: &Self) {
+        let mut carry = false;
+        for (slot, &o) in self.0.iter_mut().zip(other.0.iter()) {
+            let (s, c1) = slot.overflowing_add(o);
+            let (s, c2) = s.overflowing_add(u64::from(carry));
+            *slot = s;
+            carry = c1 || c2;
+        }
+    }
+    #[inline]
+    fn sub_in(&mut self, other: &Self) {
+        let mut borrow = false;
+        for (slot, &o) in self.0.iter_mut().zip(other.0.iter()) {
+            let (s, b1) = slot.overflowing_sub(o);
+            let (s, b2) = s.overflowing_sub(u64::from(borrow));
+            *slot = s;
+            borrow = b1 || b2;
+        }
+    }
+    /// An arithmetic shift right by one (exact: only even values are halved).
+    #[inline]
+    fn halve_in(&mut self) {
+        let negative = self.negative();
+        for i in 0..N {
+            let high = if i + 1 < N {
+                self.0[i + 1] << 63
+            } else if negative {
+                1 << 63
+            } else {
+                0
+            };
+            self.0[i] = (self.0[i] >> 1) | high;
+        }
+    }
+}
+
+#[cfg(test)]
 impl<const N: usize> integer_blossom::Weight for Wide<N> {
     const ZERO: Self = Wide([0; N]);
     const ONE: Self = {
@@ -1014,7 +1085,7 @@ mod tests {
                     best = Some((level, values, chosen));
                 }
             }
-            let got = solve(nodes, &arcs, &t, ranks + 1, MAX_ODD_KERNEL_NODES);
+            let got = solve(nodes, &arcs, &t, &mut u64::MAX.clone());
             match best {
                 None => assert_eq!(got, None, "case {case}: {arcs:?} {t:?}"),
                 Some((_, _, want)) => {
