@@ -167,7 +167,7 @@ fn settle_for(
     if let Some(x) = ideal::solve(problem, block, objective) {
         return Some(Exact(Method::Ideal, Some(x)));
     }
-    if let Some(s) = parity::settle(problem, block, objective) {
+    if let Some(s) = parity::settle_until(problem, block, objective, deadline) {
         return Some(match s.values {
             Some(x) if !s.proven => {
                 // A join not proven least: the cycles of the bidirected graph may prove one.

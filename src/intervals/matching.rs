@@ -177,12 +177,14 @@ const T: u8 = 2;
 const CRUMB: u8 = 4;
 
 /// A least-cost perfect matching of the graph: `mate[v]` for every vertex, or `None` when there
-/// is none (see the module doc) or when it would take more than `budget` events (edges met
-/// and blossoms expanded; `budget` is lowered by those taken).
+/// is none (see the module doc) or when it would take more than `budget` events (edges met,
+/// vertices of blossoms relabeled, blossoms expanded; `budget` is lowered by those taken) or
+/// run past `deadline`.
 pub(crate) fn min_cost_perfect<W: Weight>(
     vertices: usize,
     edges: &[(usize, usize, W)],
     budget: &mut u64,
+    deadline: Option<std::time::Instant>,
 ) -> Option<Vec<usize>> {
     if vertices == 0 {
         return Some(Vec::new());
@@ -192,6 +194,7 @@ pub(crate) fn min_cost_perfect<W: Weight>(
     }
     let mut m = Matcher::new(vertices, edges);
     m.budget = *budget;
+    m.deadline = deadline;
     m.greedy();
     let grown = m.grow();
     *budget = budget.saturating_sub(m.events);
@@ -247,6 +250,14 @@ struct Matcher<'a, W: Weight> {
     /// The most events [`Matcher::grow`] takes before it gives up, and how many it took.
     budget: u64,
     events: u64,
+    /// When [`Matcher::grow`] gives up, whatever its budget.
+    deadline: Option<std::time::Instant>,
+    /// Per vertex, the sum of the duals of the blossoms holding it below `summed_to`'s
+    /// blossom (of that `shape`); see [`Matcher::refresh_between`].
+    between: Vec<W>,
+    summed_to: Vec<(usize, u32)>,
+    /// Bumped when a blossom number is given a new blossom or its blossom is expanded.
+    shape: Vec<u32>,
     /// The root of the tree each vertex or blossom is in (`NONE`: in none).
     owner: Vec<usize>,
     /// Per root, what its tree has held (some may have left it since: see `owner`).
@@ -293,6 +304,10 @@ impl<'a, W: Weight> Matcher<'a, W> {
             tight: Vec::new(),
             budget: u64::MAX,
             events: 0,
+            deadline: None,
+            between: vec![W::ZERO; n],
+            summed_to: vec![(NONE, 0); n],
+            shape: vec![0; 2 * n],
             owner: vec![NONE; 2 * n],
             members: vec![Vec::new(); n],
             _costs: std::marker::PhantomData,
@@ -312,21 +327,45 @@ impl<'a, W: Weight> Matcher<'a, W> {
     }
 
     /// The dual of vertex or blossom `x` now.
-    fn value(&self, x: usize) -> W {
+    fn value(&mut self, x: usize) -> W {
         let mut out = W::ZERO;
         self.add_value(x, false, &mut out);
         out
     }
 
-    /// `out ± value(x)`. A vertex inside a blossom has its own part, less the dual of its
-    /// top-level blossom (the duals of the blossoms between are in its part already).
-    fn add_value(&self, x: usize, negate: bool, out: &mut W) {
+    /// `out ± value(x)`. A vertex inside a blossom has its own part, less the (frozen) duals
+    /// of the blossoms between it and its top-level blossom, less that one's dual.
+    fn add_value(&mut self, x: usize, negate: bool, out: &mut W) {
         if x < self.n && self.in_blossom[x] != x {
             apply(out, &self.dual[x], negate);
+            self.refresh_between(x);
+            apply(out, &self.between[x], !negate);
             self.add_moving(self.in_blossom[x], !negate, out);
         } else {
             self.add_moving(x, negate, out);
         }
+    }
+
+    /// Brings `between[v]` (the sum of the duals of the blossoms holding `v` below its
+    /// top-level one) up to date: from the blossom it was last summed up to, if that one
+    /// still exists, adding the blossoms formed above it since; else from `v` itself.
+    fn refresh_between(&mut self, v: usize) {
+        let top = self.in_blossom[v];
+        let (mut at, shape) = self.summed_to[v];
+        if at == top && self.shape[at] == shape {
+            return;
+        }
+        if at == NONE || self.shape[at] != shape {
+            self.between[v] = W::ZERO;
+            at = self.parent[v];
+        }
+        // `at` is an ancestor of `v` (or `top`): add every blossom from it up to `top`.
+        while at != top {
+            let z = self.dual[at];
+            self.between[v].add_in(&z);
+            at = self.parent[at];
+        }
+        self.summed_to[v] = (top, self.shape[top]);
     }
 
     /// The dual of a vertex standing alone, or of a blossom, now.
@@ -369,7 +408,7 @@ impl<'a, W: Weight> Matcher<'a, W> {
     }
 
     /// The slack of an edge between two top-level blossoms (doubled).
-    fn slack(&self, k: usize) -> W {
+    fn slack(&mut self, k: usize) -> W {
         let (i, j) = (self.edges[k].0, self.edges[k].1);
         let mut out = W::ZERO;
         self.add_value(i, false, &mut out);
@@ -487,9 +526,16 @@ impl<'a, W: Weight> Matcher<'a, W> {
         let roots: Vec<usize> = (0..self.n).filter(|&v| self.mate[v] == NONE).collect();
         let mut unmatched = roots.len();
         let mut next_root = 0;
+        let mut rounds = 0u32;
         while unmatched > 0 {
             self.events += 1;
-            if self.events > self.budget {
+            rounds = rounds.wrapping_add(1);
+            if self.events > self.budget
+                || (rounds % 4096 == 0
+                    && self
+                        .deadline
+                        .is_some_and(|d| std::time::Instant::now() >= d))
+            {
                 return false;
             }
             if self.heap.is_empty() && self.tight.is_empty() {
@@ -602,7 +648,7 @@ impl<'a, W: Weight> Matcher<'a, W> {
             }
         }
         // Write every dual down: each vertex's whole dual, then each blossom's.
-        let vertex_duals: Vec<W> = (0..self.n).map(|v| self.value(v)).collect();
+        let vertex_duals: Vec<W> = (0..self.n).map(|v| self.value(v)).collect::<Vec<_>>();
         for x in self.n..2 * self.n {
             self.set_direction(x, 0);
         }
@@ -672,6 +718,7 @@ impl<'a, W: Weight> Matcher<'a, W> {
         let mut bv = self.in_blossom[v];
         let mut bw = self.in_blossom[w];
         let b = self.unused.pop().expect("at most n/2 blossoms");
+        self.shape[b] += 1;
         self.base[b] = base;
         self.parent[b] = NONE;
         self.parent[bb] = b;
@@ -709,14 +756,8 @@ impl<'a, W: Weight> Matcher<'a, W> {
         for &child in &path {
             self.set_direction(child, 0);
             let was_t = self.label[child] == T;
-            let z = self.dual[child];
-            for leaf in self.leaves(child) {
-                if child >= self.n {
-                    self.dual[leaf].sub_in(&z);
-                }
-                if was_t {
-                    rescan.push(leaf);
-                }
+            if was_t {
+                rescan.extend(self.leaves(child));
             }
         }
         self.children[b] = path;
@@ -735,6 +776,8 @@ impl<'a, W: Weight> Matcher<'a, W> {
 
     fn expand(&mut self, b: usize) {
         let root = self.owner[b];
+        // Sums up to `b` are void from here (its vertices' duals are read while relabeling).
+        self.shape[b] += 1;
         // Its dual is zero, so its vertices' duals are their parts (less the children's).
         debug_assert!(
             self.moving(b) == W::ZERO,
@@ -750,10 +793,8 @@ impl<'a, W: Weight> Matcher<'a, W> {
             if s < self.n {
                 self.in_blossom[s] = s;
             } else {
-                let z = self.dual[s];
-                for leaf in self.leaves(s) {
+                for leaf in self.leaves_of(s) {
                     self.in_blossom[leaf] = s;
-                    self.dual[leaf].add_in(&z);
                 }
             }
         }
@@ -1068,7 +1109,7 @@ mod tests {
                 }
             }
             let want = brute(n, &edges);
-            let got = min_cost_perfect(n, &edges, &mut u64::MAX.clone());
+            let got = min_cost_perfect(n, &edges, &mut u64::MAX.clone(), None);
             match (want, got) {
                 (None, None) => {}
                 (Some(w), Some(mate)) => {
@@ -1100,7 +1141,7 @@ mod tests {
                     edges.push((a, b, rng.range(0, 50) as i64));
                 }
             }
-            let mate = min_cost_perfect(n, &edges, &mut u64::MAX.clone())
+            let mate = min_cost_perfect(n, &edges, &mut u64::MAX.clone(), None)
                 .expect("a ring has a perfect matching");
             let inf = i64::MAX / 16;
             let mut dense = vec![inf; n * n];

@@ -111,18 +111,46 @@ pub(crate) fn settle(
     block: &Block,
     objective: ObjectiveKind,
 ) -> Option<Settled> {
-    settle_with(problem, block, objective, tjoin::MATCHING_BUDGET)
+    settle_until(problem, block, objective, None)
+}
+
+/// [`settle`], its matchings stopped at `deadline` (a component they leave keeps its join,
+/// not proven).
+pub(crate) fn settle_until(
+    problem: &Problem,
+    block: &Block,
+    objective: ObjectiveKind,
+    deadline: Option<std::time::Instant>,
+) -> Option<Settled> {
+    let mut budget = tjoin::Budget {
+        left: tjoin::MATCHING_BUDGET,
+        deadline,
+    };
+    settle_within(problem, block, objective, &mut budget)
 }
 
 /// [`settle`], its tied components' matchings within `budget` (see
 /// [`tjoin::MATCHING_BUDGET`]; 0: tied components are not settled exactly at all).
+#[cfg(test)]
 pub(crate) fn settle_with(
     problem: &Problem,
     block: &Block,
     objective: ObjectiveKind,
     budget: u64,
 ) -> Option<Settled> {
-    let mut budget = budget;
+    let mut budget = tjoin::Budget {
+        left: budget,
+        deadline: None,
+    };
+    settle_within(problem, block, objective, &mut budget)
+}
+
+fn settle_within(
+    problem: &Problem,
+    block: &Block,
+    objective: ObjectiveKind,
+    budget: &mut tjoin::Budget,
+) -> Option<Settled> {
     let local = |v: usize| block.variables.binary_search_by_key(&v, |id| id.0).ok();
     let (x, ranges) = ideal_point(problem, block, objective)?;
     let (incidence, odd_rows) = parity_graph(problem, block, &x, &ranges)?;
@@ -157,7 +185,7 @@ pub(crate) fn settle_with(
         let chosen = if level.is_none() {
             free_join(&steps, first..last, &join.t, free)?
         } else {
-            level_join(&steps, first..last, &mut join, free, &mut budget)?
+            level_join(&steps, first..last, &mut join, free, budget)?
         };
         for j in chosen {
             let s = &steps[j];
@@ -378,7 +406,7 @@ fn level_join(
     level: std::ops::Range<usize>,
     join: &mut Join,
     free: usize,
-    budget: &mut u64,
+    budget: &mut tjoin::Budget,
 ) -> Option<Vec<usize>> {
     let nodes = join.t.len();
     let (first, last) = (level.start, level.end);
@@ -492,9 +520,9 @@ fn join_tied_exactly(
     tied: &[usize],
     x: &mut [i64],
     t: &mut [bool],
-    budget: &mut u64,
+    budget: &mut tjoin::Budget,
 ) -> (bool, usize) {
-    if *budget == 0 {
+    if budget.left == 0 {
         return (false, 0);
     }
     let nodes = t.len();

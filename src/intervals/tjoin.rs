@@ -127,10 +127,16 @@ fn cmp_costs(x: (&[(u32, i32)], (usize, i64)), y: (&[(u32, i32)], (usize, i64)))
 
 /// The work the matchings of one block may take, in events times the words of their wide
 /// integers (an event, an edge met, a vertex of a blossom relabeled or a blossom expanded,
-/// costs a few wide additions): about 5 s on the 2-core machine of `BENCHMARKS.md`, which
-/// does 5·10⁸ of them a second. A part beyond what is left keeps the level method's join,
+/// costs a few wide additions): about 15 s on the 2-core machine of `BENCHMARKS.md`, which
+/// does about 4·10⁸ of them a second (less where the solve's deadline comes first). A part beyond what is left keeps the level method's join,
 /// not proven, so that a solve's time stays bounded.
-pub(crate) const MATCHING_BUDGET: u64 = 2_500_000_000;
+pub(crate) const MATCHING_BUDGET: u64 = 6_000_000_000;
+
+/// What the matchings of one block may still take: work (see [`MATCHING_BUDGET`]) and time.
+pub(crate) struct Budget {
+    pub left: u64,
+    pub deadline: Option<std::time::Instant>,
+}
 
 /// The least-cost join (see the module doc), `None` when the kernel is too large or the
 /// component has no join (an odd number of odd nodes somewhere).
@@ -138,9 +144,9 @@ pub(crate) fn solve(
     nodes: usize,
     arcs: &[Arc],
     t: &[bool],
-    budget: &mut u64,
+    budget: &mut Budget,
 ) -> Option<Vec<usize>> {
-    if *budget == 0 {
+    if budget.left == 0 {
         return None;
     }
     let mut t = t.to_vec();
@@ -177,7 +183,7 @@ pub(crate) fn solve(
     }
     // The reductions can split the kernel: each connected part is matched on its own.
     for (part, odd) in kernel_parts(&kernel, &t) {
-        if *budget == 0 || odd.len() % 2 == 1 {
+        if budget.left == 0 || odd.len() % 2 == 1 {
             return None;
         }
         let (sub, sub_adjacency, local_odd) = restrict(&kernel, &part, &odd);
@@ -385,7 +391,7 @@ fn match_odd_nodes(
     kernel: &[KernelArc],
     adjacency: &[Vec<usize>],
     odd: &[usize],
-    budget: &mut u64,
+    budget: &mut Budget,
 ) -> Option<Vec<usize>> {
     let (layout, bits) = layout(kernel, odd.len());
     macro_rules! with_width {
@@ -648,7 +654,7 @@ fn gadget_matching<const N: usize>(
     adjacency: &[Vec<usize>],
     odd: &[usize],
     layout: &Layout,
-    budget: &mut u64,
+    budget: &mut Budget,
 ) -> Option<Vec<usize>> {
     #[cfg(test)]
     MATCHINGS.with(|m| m.set(m.get() + 1));
@@ -724,10 +730,10 @@ fn gadget_matching<const N: usize>(
     }
     // The budget counts events times words (an event's work is a few wide additions).
     let words = N as u64;
-    let mut events = *budget / words;
+    let mut events = budget.left / words;
     let allowed = events;
-    let mate = super::matching::min_cost_perfect(vertices, &edges, &mut events);
-    *budget = budget.saturating_sub((allowed - events) * words);
+    let mate = super::matching::min_cost_perfect(vertices, &edges, &mut events, budget.deadline);
+    budget.left = budget.left.saturating_sub((allowed - events) * words);
     let mate = mate?;
     Some(
         arcs.iter()
@@ -1085,7 +1091,15 @@ mod tests {
                     best = Some((level, values, chosen));
                 }
             }
-            let got = solve(nodes, &arcs, &t, &mut u64::MAX.clone());
+            let got = solve(
+                nodes,
+                &arcs,
+                &t,
+                &mut Budget {
+                    left: u64::MAX,
+                    deadline: None,
+                },
+            );
             match best {
                 None => assert_eq!(got, None, "case {case}: {arcs:?} {t:?}"),
                 Some((_, _, want)) => {
