@@ -55,8 +55,9 @@
 //!    of paved cells) is still priced low; each cycle found is re-costed exactly and applied
 //!    only if it improves, and when none does (or after a bounded number of searches, or at
 //!    the deadline) the point is returned as `Feasible`: it meets every row, and the caller
-//!    states the bound that is proven. Deciding those cycles exactly needs a minimum-cost perfect matching (Bi-MDF's
-//!    refinement), not built here.
+//!    states the bound that is proven. Deciding those cycles exactly needs a minimum-cost
+//!    perfect matching (Bi-MDF's refinement): [`super::matching`] is one, used so far only by
+//!    the parity method's T-joins; the refinement on top of it is not built.
 
 use super::certificate;
 use super::general::EXACT_COMFORT;

@@ -14,9 +14,17 @@
 //!   keep their duals, and reaching one is the augmenting path);
 //! - **events in a heap**, keyed by the dual change at which they happen: an edge from the tree
 //!   becomes tight, or a T-blossom's dual reaches zero. The duals of the tree are kept lazily
-//!   (a value, the change at which it was last written, and its direction), so a dual change
-//!   costs nothing and a stage costs `O(r log r)` for the `r` edges around its tree. A greedy
-//!   matching of tight edges under `y_v = max` of the incident weights starts it.
+//!   (a value, the change at which it was last written, and its direction; a vertex inside a
+//!   blossom moves with its top-level blossom's dual), so a dual change costs nothing, and a
+//!   stage's work is the events around its tree. Every vertex starts at one dual, the largest
+//!   weight, and a greedy matching of the edges tight there starts it (on the gadgets of
+//!   [`super::tjoin`], every pair of ports at no cost).
+//! - S-blossoms whose dual is zero are kept between stages, as in Blossom V (`mwmatching`
+//!   expands them at the end of every stage).
+//!
+//! The budget counts events, and the caller's deadline stops it; either way it returns `None`.
+//! Its worst case is Edmonds' `O(V · E)` stages' work; on the kernels of pave-only grids it is
+//! most of a parity block's time (`BENCHMARKS.md`).
 //!
 //! # The certificate
 //! The duals (`u_v` per vertex and `z_B ≥ 0` per blossom, doubled as in `mwmatching`) are
@@ -519,9 +527,12 @@ impl<'a, W: Weight> Matcher<'a, W> {
         }
     }
 
-    /// Grows a tree from every unmatched vertex at once, all under one dual change `now`,
-    /// until every vertex is matched; `false` if that cannot be (no perfect matching). Where
-    /// two trees meet, the path through them is augmented and only those two trees dissolve.
+    /// Grows one tree at a time, from the next unmatched vertex, until it reaches another
+    /// unmatched vertex, and augments the path between them; `false` if a tree cannot reach
+    /// one (no perfect matching), past the budget, or past the deadline. (Meeting another
+    /// tree, an S–S edge between two roots, is handled too; with one tree it does not occur.
+    /// Growing every tree at once measured slower on the kernels of pave-only grids: each
+    /// augmentation dissolved two trees whose region the others then grew over again.)
     fn grow(&mut self) -> bool {
         let roots: Vec<usize> = (0..self.n).filter(|&v| self.mate[v] == NONE).collect();
         let mut unmatched = roots.len();
@@ -611,13 +622,8 @@ impl<'a, W: Weight> Matcher<'a, W> {
                                 self.add_blossom(base, k, self.owner[bi]);
                                 continue;
                             }
-                            let (a, b) = (self.owner[bi], self.owner[bj]);
-                            self.augment_matching(k);
-                            self.dissolve(a);
-                            self.dissolve(b);
+                            self.augment_between(k, self.owner[bi], self.owner[bj]);
                             unmatched -= 2;
-                            self.heap.clear();
-                            self.tight.clear();
                         }
                         FREE_LABEL => {
                             if slack > W::ZERO {
@@ -628,16 +634,12 @@ impl<'a, W: Weight> Matcher<'a, W> {
                             }
                             if self.mate[self.base[bj]] == NONE {
                                 // An unmatched vertex outside every tree: augment to it.
-                                let (a, b) = (self.owner[bi], self.base[bj]);
+                                let lone = self.base[bj];
                                 self.label[bj] = S;
                                 self.label_end[bj] = NONE;
-                                self.mark(bj, b);
-                                self.augment_matching(k);
-                                self.dissolve(a);
-                                self.dissolve(b);
+                                self.mark(bj, lone);
+                                self.augment_between(k, self.owner[bi], lone);
                                 unmatched -= 2;
-                                self.heap.clear();
-                                self.tight.clear();
                                 continue;
                             }
                             self.assign_label(j, T, p_i, self.owner[bi]);
@@ -656,10 +658,18 @@ impl<'a, W: Weight> Matcher<'a, W> {
         true
     }
 
-    /// Ends the tree of `root` after an augmentation: its duals are written down, its
-    /// S-blossoms whose dual is zero are expanded, its labels cleared, and the edges from the
-    /// other trees to its vertices get their events again (they were T or S, and are now
-    /// reachable at another rate).
+    /// Augments along tight edge `k` between the trees of roots `a` and `b`, ends both, and
+    /// drops every pending event (the next tree starts afresh).
+    fn augment_between(&mut self, k: usize, a: usize, b: usize) {
+        self.augment_matching(k);
+        self.dissolve(a);
+        self.dissolve(b);
+        self.heap.clear();
+        self.tight.clear();
+    }
+
+    /// Ends the tree of `root` after an augmentation: its duals are written down and its
+    /// labels cleared.
     fn dissolve(&mut self, root: usize) {
         let list = std::mem::take(&mut self.members[root]);
         let owned: Vec<usize> = list

@@ -38,8 +38,8 @@
 //!    method goes on below `L` with the new `T`. If they close a cycle there, several joins tie
 //!    on the count, and the lower levels decide between them: each connected component of the
 //!    steps at `L` and below that holds such a cycle is settled whole, at every level left, by
-//!    the exact matching of [`super::tjoin`]. Only a component too large for it keeps the join
-//!    of a minimum spanning forest, and then the result is not proven.
+//!    the exact matching of [`super::tjoin`]. Only a component its work budget or the deadline
+//!    leaves keeps the join of a minimum spanning forest, and then the result is not proven.
 //! 3. **Free steps** (a tie: a goal halfway between two counts, or a don't-care curve) cost
 //!    only `ε^i`, distinct and each larger than all later ones together, so a minimum spanning
 //!    forest in cost order holds the unique optimal join (the cycle argument).
@@ -513,7 +513,7 @@ fn level_candidates(
 /// each node's component) that hold a tied step exactly, with [`tjoin::solve`]: everything they
 /// still need, at every level left. Their rows are even afterwards, so the forest join and the
 /// lower levels leave them alone. Returns whether every such component was settled, and how
-/// many there were (a component too large is left as it was).
+/// many there were (a component beyond the budget or the deadline is left as it was).
 fn join_tied_exactly(
     steps: &[Step<'_>],
     root_of: &[usize],

@@ -5,7 +5,7 @@
 //! In: the component's nodes (rows, and `FREE` as an ordinary node whose parity the caller has
 //! made even overall), its arcs (one unit step each: the levels it adds and removes, its variable
 //! and direction) and the set `T` of odd nodes. Out ([`solve`]): the arcs of the unique least
-//! join, or `None` when the component is too large for this method (the caller then keeps its
+//! join, or `None` when the work budget or the deadline runs out first (the caller then keeps its
 //! unproven join and says so).
 //!
 //! # The method (Edmonds–Johnson)
@@ -138,7 +138,7 @@ pub(crate) struct Budget {
     pub deadline: Option<std::time::Instant>,
 }
 
-/// The least-cost join (see the module doc), `None` when the kernel is too large or the
+/// The least-cost join (see the module doc), `None` when the budget runs out or the
 /// component has no join (an odd number of odd nodes somewhere).
 pub(crate) fn solve(
     nodes: usize,
@@ -808,32 +808,18 @@ impl<const N: usize> PartialOrd for Wide<N> {
 impl<const N: usize> std::ops::Add for Wide<N> {
     type Output = Self;
     #[inline(always)]
-    fn add(self, other: Self) -> Self {
-        let mut out = [0u64; N];
-        let mut carry = false;
-        for (i, slot) in out.iter_mut().enumerate() {
-            let (s, c1) = self.0[i].overflowing_add(other.0[i]);
-            let (s, c2) = s.overflowing_add(u64::from(carry));
-            *slot = s;
-            carry = c1 || c2;
-        }
-        Wide(out)
+    fn add(mut self, other: Self) -> Self {
+        super::matching::Weight::add_in(&mut self, &other);
+        self
     }
 }
 
 impl<const N: usize> std::ops::Sub for Wide<N> {
     type Output = Self;
     #[inline(always)]
-    fn sub(self, other: Self) -> Self {
-        let mut out = [0u64; N];
-        let mut borrow = false;
-        for (i, slot) in out.iter_mut().enumerate() {
-            let (s, b1) = self.0[i].overflowing_sub(other.0[i]);
-            let (s, b2) = s.overflowing_sub(u64::from(borrow));
-            *slot = s;
-            borrow = b1 || b2;
-        }
-        Wide(out)
+    fn sub(mut self, other: Self) -> Self {
+        super::matching::Weight::sub_in(&mut self, &other);
+        self
     }
 }
 
