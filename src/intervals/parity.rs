@@ -580,7 +580,7 @@ fn join_tied_exactly(
             odd[f] = false;
             odd[f] = odd.iter().filter(|&&b| b).count() % 2 == 1;
         }
-        match tjoin::solve(members.len(), &arcs, &odd, budget) {
+        match tjoin::solve(members.len(), &arcs, &odd, levels.len(), budget) {
             Some(join) => {
                 for i in join {
                     let s = &steps[mine[i]];

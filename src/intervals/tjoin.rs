@@ -127,10 +127,15 @@ fn cmp_costs(x: (&[(u32, i32)], (usize, i64)), y: (&[(u32, i32)], (usize, i64)))
 
 /// The work the matchings of one block may take, in events times the words of their wide
 /// integers (an event, an edge met, a vertex of a blossom relabeled or a blossom expanded,
-/// costs a few wide additions): about 15 s on the 2-core machine of `BENCHMARKS.md`, which
-/// does about 4·10⁸ of them a second (less where the solve's deadline comes first). A part beyond what is left keeps the level method's join,
+/// costs a few wide additions), the reductions' path searches included: about 20 s on the
+/// 2-core machine of `BENCHMARKS.md`, which does about 4·10⁸ of them a second (less where
+/// the solve's deadline comes first). A part beyond what is left keeps the level method's join,
 /// not proven, so that a solve's time stays bounded.
-pub(crate) const MATCHING_BUDGET: u64 = 6_000_000_000;
+pub(crate) const MATCHING_BUDGET: u64 = 8_000_000_000;
+
+/// The most rank counts (arcs × ranks) a component may carry into the reductions; see
+/// [`solve`].
+const MOST_LEVELS: u128 = 4_000_000;
 
 /// What the matchings of one block may still take: work (see [`MATCHING_BUDGET`]) and time.
 pub(crate) struct Budget {
@@ -144,9 +149,14 @@ pub(crate) fn solve(
     nodes: usize,
     arcs: &[Arc],
     t: &[bool],
+    ranks: usize,
     budget: &mut Budget,
 ) -> Option<Vec<usize>> {
-    if budget.left == 0 {
+    // The reductions and their path searches work on every arc's counts and are not under
+    // the budget: past this much, the component is left to the caller unproven (the
+    // reductions alone ran for minutes on a pave-only strip of 100,000 curves; a pave-only
+    // grid of 10,000 curves has components of 3.3·10⁶; larger ones are not settled yet).
+    if budget.left == 0 || (ranks as u128) * (arcs.len() as u128) > MOST_LEVELS {
         return None;
     }
     let mut t = t.to_vec();
@@ -174,7 +184,7 @@ pub(crate) fn solve(
     // over every arc).
     reduce(&mut kernel, &mut adjacency, &mut t, &mut chosen)?;
     for _ in 0..PRUNE_ROUNDS {
-        let pruned = prune_dominated(&mut kernel, &adjacency);
+        let pruned = prune_dominated(&mut kernel, &adjacency, budget)?;
         let cut = cut_bridges(&mut kernel, &adjacency, &mut t, &mut chosen);
         if !pruned && !cut {
             break;
@@ -570,6 +580,9 @@ fn cut_bridges(
     !bridges.is_empty()
 }
 
+/// What one node settled by [`prune_dominated`]'s searches takes of the block's budget.
+const PRUNE_NODE_WORK: u64 = 1_000;
+
 /// How many rounds of pruning and reductions run at most.
 const PRUNE_ROUNDS: usize = 16;
 
@@ -578,8 +591,13 @@ const PRUNE_ROUNDS: usize = 16;
 const PRUNE_SEARCH_NODES: usize = 64;
 
 /// Removes every live arc for which a path of other live arcs between its ends is cheaper: no
-/// least join uses it (swapping it for the path would cost less). Returns whether any went.
-fn prune_dominated(kernel: &mut [KernelArc], adjacency: &[Vec<usize>]) -> bool {
+/// least join uses it (swapping it for the path would cost less). Returns whether any went,
+/// or `None` once the block's budget is spent (the component is then left unproven).
+fn prune_dominated(
+    kernel: &mut [KernelArc],
+    adjacency: &[Vec<usize>],
+    budget: &mut Budget,
+) -> Option<bool> {
     let mut removed = false;
     let mut best: HashMap<usize, PathCost> = HashMap::new();
     for k in 0..kernel.len() {
@@ -609,6 +627,8 @@ fn prune_dominated(kernel: &mut [KernelArc], adjacency: &[Vec<usize>]) -> bool {
             }
             // (The search's own start does not count against its budget.)
             settled += usize::from(v != from);
+            // Each node settled costs about as much as 1,000 word-events of a matching.
+            budget.left = budget.left.checked_sub(PRUNE_NODE_WORK)?;
             for &j in &adjacency[v] {
                 if j == k || !kernel[j].alive {
                     continue;
@@ -622,7 +642,7 @@ fn prune_dominated(kernel: &mut [KernelArc], adjacency: &[Vec<usize>]) -> bool {
             }
         }
     }
-    removed
+    Some(removed)
 }
 
 /// Where each part of a kernel arc's cost sits in the wide integer.
@@ -1081,6 +1101,7 @@ mod tests {
                 nodes,
                 &arcs,
                 &t,
+                ranks + 1,
                 &mut Budget {
                     left: u64::MAX,
                     deadline: None,
