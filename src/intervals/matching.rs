@@ -266,10 +266,13 @@ struct Matcher<'a, W: Weight> {
     summed_to: Vec<(usize, u32)>,
     /// Bumped when a blossom number is given a new blossom or its blossom is expanded.
     shape: Vec<u32>,
-    /// The root of the tree each vertex or blossom is in (`NONE`: in none).
-    owner: Vec<usize>,
-    /// Per root, what its tree has held (some may have left it since: see `owner`).
-    members: Vec<Vec<usize>>,
+    /// Whether each vertex or blossom is in the tree now grown.
+    in_tree: Vec<bool>,
+    /// What the tree has held (some may have left it since: see `in_tree`).
+    labeled: Vec<usize>,
+    /// Scratch for [`Matcher::leaves`]: the leaves found, and the walk's stack.
+    found: Vec<usize>,
+    walk: Vec<usize>,
     _costs: std::marker::PhantomData<&'a W>,
 }
 
@@ -316,8 +319,10 @@ impl<'a, W: Weight> Matcher<'a, W> {
             between: vec![W::ZERO; n],
             summed_to: vec![(NONE, 0); n],
             shape: vec![0; 2 * n],
-            owner: vec![NONE; 2 * n],
-            members: vec![Vec::new(); n],
+            in_tree: vec![false; 2 * n],
+            labeled: Vec::new(),
+            found: Vec::new(),
+            walk: Vec::new(),
             _costs: std::marker::PhantomData,
         }
     }
@@ -407,11 +412,11 @@ impl<'a, W: Weight> Matcher<'a, W> {
         self.direction[x] = direction;
     }
 
-    /// Puts `x` in the tree of `root`.
-    fn mark(&mut self, x: usize, root: usize) {
-        if self.owner[x] != root {
-            self.owner[x] = root;
-            self.members[root].push(x);
+    /// Puts `x` in the tree.
+    fn mark(&mut self, x: usize) {
+        if !self.in_tree[x] {
+            self.in_tree[x] = true;
+            self.labeled.push(x);
         }
     }
 
@@ -447,16 +452,23 @@ impl<'a, W: Weight> Matcher<'a, W> {
         self.heap.push(at, event);
     }
 
-    /// The vertices of `b` (each counts as an event of work).
+    /// The vertices of `b` (each counts as an event of work), in the scratch buffer the caller
+    /// hands back with [`Matcher::done_with`]: a labeled blossom is walked often, and its
+    /// leaves need no allocation each time.
     fn leaves(&mut self, b: usize) -> Vec<usize> {
-        let out = self.leaves_of(b);
+        let mut out = std::mem::take(&mut self.found);
+        let mut stack = std::mem::take(&mut self.walk);
+        self.collect_leaves(b, &mut out, &mut stack);
+        self.walk = stack;
         self.events += out.len() as u64;
         out
     }
 
-    fn leaves_of(&self, b: usize) -> Vec<usize> {
-        let mut out = Vec::new();
-        let mut stack = vec![b];
+    /// The vertices of `b` into `out`, with `stack` as the walk's scratch.
+    fn collect_leaves(&self, b: usize, out: &mut Vec<usize>, stack: &mut Vec<usize>) {
+        out.clear();
+        stack.clear();
+        stack.push(b);
         while let Some(x) = stack.pop() {
             if x < self.n {
                 out.push(x);
@@ -464,7 +476,13 @@ impl<'a, W: Weight> Matcher<'a, W> {
                 stack.extend(self.children[x].iter().copied());
             }
         }
-        out
+    }
+
+    /// Returns a buffer from [`Matcher::leaves`] for reuse.
+    fn done_with(&mut self, buffer: Vec<usize>) {
+        if buffer.capacity() > self.found.capacity() {
+            self.found = buffer;
+        }
     }
 
     /// A greedy matching of the edges tight under the starting duals.
@@ -502,19 +520,21 @@ impl<'a, W: Weight> Matcher<'a, W> {
         }
     }
 
-    fn assign_label(&mut self, w: usize, t: u8, p: usize, root: usize) {
+    fn assign_label(&mut self, w: usize, t: u8, p: usize) {
         let b = self.in_blossom[w];
         self.label[b] = t;
         self.label_end[b] = p;
         self.generation[b] += 1;
-        self.mark(b, root);
+        self.mark(b);
         // A blossom's vertices move with its dual (see `value`): one write for all of them.
         let up = if b >= self.n { t == S } else { t == T };
         self.set_direction(b, if up { 1 } else { -1 });
         if t == S {
-            for v in self.leaves(b) {
+            let leaves = self.leaves(b);
+            for &v in &leaves {
                 self.scan(v);
             }
+            self.done_with(leaves);
         } else {
             if b >= self.n {
                 let at = self.now + self.value(b);
@@ -523,16 +543,15 @@ impl<'a, W: Weight> Matcher<'a, W> {
             let base = self.base[b];
             let mate = self.mate[base];
             debug_assert!(mate != NONE);
-            self.assign_label(self.endpoint(mate), S, mate ^ 1, root);
+            self.assign_label(self.endpoint(mate), S, mate ^ 1);
         }
     }
 
     /// Grows one tree at a time, from the next unmatched vertex, until it reaches another
     /// unmatched vertex, and augments the path between them; `false` if a tree cannot reach
-    /// one (no perfect matching), past the budget, or past the deadline. (Meeting another
-    /// tree, an S–S edge between two roots, is handled too; with one tree it does not occur.
-    /// Growing every tree at once measured slower on the kernels of pave-only grids: each
-    /// augmentation dissolved two trees whose region the others then grew over again.)
+    /// one (no perfect matching), past the budget, or past the deadline. (Growing every tree
+    /// at once measured slower on the kernels of pave-only grids: each augmentation
+    /// dissolved two trees whose region the others then grew over again.)
     fn grow(&mut self) -> bool {
         let roots: Vec<usize> = (0..self.n).filter(|&v| self.mate[v] == NONE).collect();
         let mut unmatched = roots.len();
@@ -557,10 +576,10 @@ impl<'a, W: Weight> Matcher<'a, W> {
                 if next_root == roots.len() {
                     return false;
                 }
-                if self.owner[roots[next_root]] != NONE {
+                if self.in_tree[roots[next_root]] {
                     return false; // its tree found no partner
                 }
-                self.assign_label(roots[next_root], S, NONE, roots[next_root]);
+                self.assign_label(roots[next_root], S, NONE);
             }
             let event = if let Some(event) = self.tight.pop() {
                 event
@@ -617,13 +636,14 @@ impl<'a, W: Weight> Matcher<'a, W> {
                                 self.push(half, Event::Edge(k));
                                 continue;
                             }
+                            // Two S-blossoms of the one tree: their paths meet, and the
+                            // edge closes a blossom.
                             let base = self.scan_blossom(i, j);
-                            if base != NONE {
-                                self.add_blossom(base, k, self.owner[bi]);
-                                continue;
+                            debug_assert!(base != NONE, "one tree: S–S edges close blossoms");
+                            if base == NONE {
+                                return false;
                             }
-                            self.augment_between(k, self.owner[bi], self.owner[bj]);
-                            unmatched -= 2;
+                            self.add_blossom(base, k);
                         }
                         FREE_LABEL => {
                             if slack > W::ZERO {
@@ -633,16 +653,15 @@ impl<'a, W: Weight> Matcher<'a, W> {
                                 continue;
                             }
                             if self.mate[self.base[bj]] == NONE {
-                                // An unmatched vertex outside every tree: augment to it.
-                                let lone = self.base[bj];
+                                // An unmatched vertex outside the tree: augment to it.
                                 self.label[bj] = S;
                                 self.label_end[bj] = NONE;
-                                self.mark(bj, lone);
-                                self.augment_between(k, self.owner[bi], lone);
+                                self.mark(bj);
+                                self.augment(k);
                                 unmatched -= 2;
                                 continue;
                             }
-                            self.assign_label(j, T, p_i, self.owner[bi]);
+                            self.assign_label(j, T, p_i);
                         }
                         _ => {}
                     }
@@ -658,24 +677,20 @@ impl<'a, W: Weight> Matcher<'a, W> {
         true
     }
 
-    /// Augments along tight edge `k` between the trees of roots `a` and `b`, ends both, and
+    /// Augments along tight edge `k` from the tree to an unmatched vertex, ends the tree, and
     /// drops every pending event (the next tree starts afresh).
-    fn augment_between(&mut self, k: usize, a: usize, b: usize) {
+    fn augment(&mut self, k: usize) {
         self.augment_matching(k);
-        self.dissolve(a);
-        self.dissolve(b);
+        self.dissolve();
         self.heap.clear();
         self.tight.clear();
     }
 
-    /// Ends the tree of `root` after an augmentation: its duals are written down and its
-    /// labels cleared.
-    fn dissolve(&mut self, root: usize) {
-        let list = std::mem::take(&mut self.members[root]);
-        let owned: Vec<usize> = list
-            .into_iter()
-            .filter(|&x| self.owner[x] == root)
-            .collect();
+    /// Ends the tree after an augmentation: its duals are written down and its labels
+    /// cleared.
+    fn dissolve(&mut self) {
+        let mut owned = std::mem::take(&mut self.labeled);
+        owned.retain(|&x| self.in_tree[x]);
         for &x in &owned {
             self.set_direction(x, 0);
         }
@@ -685,13 +700,15 @@ impl<'a, W: Weight> Matcher<'a, W> {
         for &x in &owned {
             self.label[x] = FREE_LABEL;
             self.label_end[x] = NONE;
-            self.owner[x] = NONE;
+            self.in_tree[x] = false;
             self.generation[x] += 1;
         }
+        owned.clear();
+        self.labeled = owned;
     }
 
-    /// The base of the blossom that tight edge `v`–`w` between two S-blossoms closes, or
-    /// `NONE` when they are in different trees (never, with one tree).
+    /// The base of the blossom that tight edge `v`–`w` between two S-blossoms closes (`NONE`
+    /// were they in different trees, which with one tree they never are).
     fn scan_blossom(&mut self, mut v: usize, mut w: usize) -> usize {
         let mut path = Vec::new();
         let mut base = NONE;
@@ -722,7 +739,7 @@ impl<'a, W: Weight> Matcher<'a, W> {
         base
     }
 
-    fn add_blossom(&mut self, base: usize, k: usize, root: usize) {
+    fn add_blossom(&mut self, base: usize, k: usize) {
         let (mut v, mut w, _) = self.edges[k];
         let bb = self.in_blossom[base];
         let mut bv = self.in_blossom[v];
@@ -759,7 +776,7 @@ impl<'a, W: Weight> Matcher<'a, W> {
         self.since[b] = self.now;
         self.direction[b] = 0;
         self.set_direction(b, 1);
-        self.mark(b, root);
+        self.mark(b);
         // The sub-blossoms stop moving: their duals are written down, and into their
         // vertices' parts (which from now on move with `b`); their T-vertices turn S.
         let mut rescan = Vec::new();
@@ -767,14 +784,18 @@ impl<'a, W: Weight> Matcher<'a, W> {
             self.set_direction(child, 0);
             let was_t = self.label[child] == T;
             if was_t {
-                rescan.extend(self.leaves(child));
+                let leaves = self.leaves(child);
+                rescan.extend_from_slice(&leaves);
+                self.done_with(leaves);
             }
         }
         self.children[b] = path;
         self.ends[b] = ends;
-        for leaf in self.leaves(b) {
+        let leaves = self.leaves(b);
+        for &leaf in &leaves {
             self.in_blossom[leaf] = b;
         }
+        self.done_with(leaves);
         for leaf in rescan {
             self.scan(leaf);
         }
@@ -785,7 +806,6 @@ impl<'a, W: Weight> Matcher<'a, W> {
     }
 
     fn expand(&mut self, b: usize) {
-        let root = self.owner[b];
         // Sums up to `b` are void from here (its vertices' duals are read while relabeling).
         self.shape[b] += 1;
         // Its dual is zero, so its vertices' duals are their parts (less the children's).
@@ -803,9 +823,11 @@ impl<'a, W: Weight> Matcher<'a, W> {
             if s < self.n {
                 self.in_blossom[s] = s;
             } else {
-                for leaf in self.leaves_of(s) {
+                let leaves = self.leaves(s);
+                for &leaf in &leaves {
                     self.in_blossom[leaf] = s;
                 }
+                self.done_with(leaves);
             }
         }
         if self.label[b] == T {
@@ -822,7 +844,7 @@ impl<'a, W: Weight> Matcher<'a, W> {
             let mut p = self.label_end[b];
             while j != 0 {
                 let t_vertex = self.endpoint(p ^ 1);
-                self.assign_label(t_vertex, T, p, root);
+                self.assign_label(t_vertex, T, p);
                 j += step;
                 p = end_at(self, j) ^ trick;
                 j += step;
@@ -831,7 +853,7 @@ impl<'a, W: Weight> Matcher<'a, W> {
             let bv = children[Self::index(len, j)];
             self.label[bv] = T;
             self.label_end[bv] = p;
-            self.mark(bv, root);
+            self.mark(bv);
             self.generation[bv] += 1;
             if bv >= self.n {
                 self.set_direction(bv, -1);
@@ -848,9 +870,11 @@ impl<'a, W: Weight> Matcher<'a, W> {
                 if self.label[bv] == S {
                     continue;
                 }
-                self.owner[bv] = NONE;
+                self.in_tree[bv] = false;
                 self.set_direction(bv, 0);
-                rest.extend(self.leaves(bv));
+                let leaves = self.leaves(bv);
+                rest.extend_from_slice(&leaves);
+                self.done_with(leaves);
             }
             // The unlabeled sub-blossoms may be reached from the tree: their edges to it.
             for v in rest {
@@ -871,7 +895,7 @@ impl<'a, W: Weight> Matcher<'a, W> {
         self.base[b] = NONE;
         self.dual[b] = W::ZERO;
         self.generation[b] += 1;
-        self.owner[b] = NONE;
+        self.in_tree[b] = false;
         self.unused.push(b);
     }
 
@@ -1023,7 +1047,8 @@ impl<'a, W: Weight> Matcher<'a, W> {
             if self.base[b] == NONE || self.dual[b] == W::ZERO {
                 continue;
             }
-            let leaves = self.leaves_of(b);
+            let mut leaves = Vec::new();
+            self.collect_leaves(b, &mut leaves, &mut Vec::new());
             let inside = |x: usize| {
                 let mut y = x;
                 while y != NONE && y != b {
