@@ -104,6 +104,46 @@ fn solve_ends_by_its_time_limit_with_autos_rounds() {
     assert!(took < Duration::from_secs(3) + ROOM, "took {took:?}");
 }
 
+/// A pave-only grid of about 10,000 curves (e-pave-10000 of `BENCHMARKS.md`): one parity
+/// block whose tied join the matching settles in about 8 s of a release build. Under a shorter
+/// limit the level method's join is the answer, not proven, with the bound it reaches. (The
+/// matching's reductions and pruning did not look at the deadline, so the direct methods ran
+/// on past it, and the stage was abandoned with no assignment: E0502 at 3 s and at 5 s.)
+#[test]
+fn solve_under_a_short_limit_keeps_the_parity_join_with_its_bound() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("pave.mesh");
+    let grid = models::SurfaceGrid {
+        nx: 67,
+        ny: 67,
+        seed: 15,
+        paved_percent: 100,
+        scale: 1.0,
+        wmin: 2,
+        wmax: 12,
+        ..models::SurfaceGrid::default()
+    };
+    std::fs::write(&path, models::surface_grid(&grid)).unwrap();
+    let (out, took) = meshc(&["solve", "--time-limit", "4", "--format", "json"], &path);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    assert_eq!(doc["status"], "solved");
+    let curves = doc["curves"].as_array().unwrap();
+    assert!(curves.len() > 9_000, "{} curves", curves.len());
+    assert!(curves.iter().all(|c| c["intervals"].as_i64() >= Some(1)));
+    let objective = &doc["objective"];
+    if objective["exact"] == false {
+        // Not proven: the bound is stated, and (the parity method's first level is exact)
+        // the worst deviation meets it.
+        assert_eq!(
+            objective["lower_bound"], objective["max_relative_deviation"],
+            "{objective}"
+        );
+        assert_eq!(doc["diagnostics"][0]["code"], "W0502", "{doc:?}");
+    }
+    assert!(took < Duration::from_secs(4) + ROOM, "took {took:?}");
+}
+
 #[test]
 fn render_draws_without_counts_when_its_budget_runs_out() {
     let dir = tempfile::tempdir().unwrap();

@@ -428,18 +428,10 @@ fn solve_blocks(
         general_only: true,
         ..settings
     };
-    let mut open = Vec::new();
-    for (b, how) in start.iter().enumerate() {
-        match how {
-            Start::Done(Some(x)) => update(&mut |p| p.best[b] = Some(x.clone())),
-            Start::Done(None) => update(&mut |p| p.infeasible.push(b)),
-            Start::From(x, ..) => {
-                update(&mut |p| p.best[b] = Some(x.clone()));
-                open.push(b);
-            }
-            Start::Nothing => open.push(b),
-        }
-    }
+    // What the direct methods found is in `progress` already (see [`run`]).
+    let open: Vec<usize> = (0..start.len())
+        .filter(|&b| matches!(start[b], Start::From(..) | Start::Nothing))
+        .collect();
     // A failure stops every thread; the deadline stops each at its next query.
     let stop = |b: usize, failure: milp::Failure| {
         update(&mut |p| p.stopped(b, &failure));
@@ -583,14 +575,26 @@ fn run(
     improve_until: Option<Instant>,
     observer: &Observer,
 ) -> Progress {
-    let fresh = || Progress {
-        best: vec![None; blocks.len()],
-        optimal: vec![false; blocks.len()],
-        infeasible: Vec::new(),
-        failure: None,
-        undecided: None,
-        gave_up: Vec::new(),
-        finished: false,
+    // The direct methods' points are recorded before any worker starts: a deadline that has
+    // passed while they ran (the worker then gets no time at all) still finds them.
+    let fresh = || {
+        let mut p = Progress {
+            best: vec![None; blocks.len()],
+            optimal: vec![false; blocks.len()],
+            infeasible: Vec::new(),
+            failure: None,
+            undecided: None,
+            gave_up: Vec::new(),
+            finished: false,
+        };
+        for (b, how) in direct.iter().enumerate() {
+            match how {
+                Start::Done(Some(x)) | Start::From(x, ..) => p.best[b] = Some(x.clone()),
+                Start::Done(None) => p.infeasible.push(b),
+                Start::Nothing => {}
+            }
+        }
+        p
     };
     let Some(deadline) = settings.deadline else {
         let progress = Mutex::new(fresh());

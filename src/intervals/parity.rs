@@ -182,6 +182,20 @@ fn settle_within(
             worst_moved = level.map(|l| l.exact());
         }
         let (first, last) = level_bounds(&steps[..allowed], level.as_ref());
+        if budget.late() {
+            // Past the deadline the levels left (one pass over the steps each, hundreds of
+            // them on a pave-only grid) are not walked: one minimum spanning forest of the
+            // steps left, in cost order, and its join. Its steps at this level and below
+            // connect every component of the steps up to this level, each even, so the join
+            // takes no step above it: the worst deviation stays the proven first bottleneck.
+            let chosen = free_join(&steps, 0..allowed, &join.t, free)?;
+            for j in chosen {
+                let s = &steps[j];
+                join.x[s.var] += s.delta;
+            }
+            join.proven = false;
+            break;
+        }
         let chosen = if level.is_none() {
             free_join(&steps, first..last, &join.t, free)?
         } else {
@@ -547,6 +561,12 @@ fn join_tied_exactly(
     }
     let mut local = vec![usize::MAX; nodes];
     for (members, mine) in member_lists.into_iter().zip(step_lists) {
+        // Past the budget or the deadline a component is not even prepared (its ranks take a
+        // sort of its levels): it keeps the forest's join.
+        if budget.left == 0 || budget.late() {
+            all = false;
+            continue;
+        }
         for (i, &v) in members.iter().enumerate() {
             local[v] = i;
         }

@@ -127,11 +127,14 @@ fn cmp_costs(x: (&[(u32, i32)], (usize, i64)), y: (&[(u32, i32)], (usize, i64)))
 
 /// The work the matchings of one block may take, in events times the words of their wide
 /// integers (an event, an edge met, a vertex of a blossom relabeled or a blossom expanded,
-/// costs a few wide additions), the reductions' path searches included: about 20 s on the
-/// 2-core machine of `BENCHMARKS.md`, which does about 4·10⁸ of them a second (less where
-/// the solve's deadline comes first). A part beyond what is left keeps the level method's join,
-/// not proven, so that a solve's time stays bounded.
-pub(crate) const MATCHING_BUDGET: u64 = 8_000_000_000;
+/// costs a few wide additions), the reductions' path searches included: about 10 s on the
+/// 2-core machine of `BENCHMARKS.md`, whose matcher did 1.9·10⁹ of them a second and whose
+/// pruning was charged 1.1·10⁹ a second on e-pave-10000 (less where the solve's deadline comes
+/// first). That model's one tied component took 8·10⁹, half of this: a budget at the edge of
+/// what a model needs turns a small change of the accounting into a lost proof. A part beyond
+/// what is left keeps the level method's join, not proven, so that a solve's time stays
+/// bounded.
+pub(crate) const MATCHING_BUDGET: u64 = 16_000_000_000;
 
 /// The most rank counts (arcs × ranks) a component may carry into the reductions; see
 /// [`solve`].
@@ -141,6 +144,16 @@ const MOST_LEVELS: u128 = 4_000_000;
 pub(crate) struct Budget {
     pub left: u64,
     pub deadline: Option<std::time::Instant>,
+}
+
+impl Budget {
+    /// Whether the deadline has passed: then no further search starts (a component's
+    /// reductions and pruning run for seconds on a large kernel, and the caller keeps its
+    /// join, not proven).
+    pub(crate) fn late(&self) -> bool {
+        self.deadline
+            .is_some_and(|d| std::time::Instant::now() >= d)
+    }
 }
 
 /// The least-cost join (see the module doc), `None` when the budget runs out or the
@@ -156,7 +169,7 @@ pub(crate) fn solve(
     // the budget: past this much, the component is left to the caller unproven (the
     // reductions alone ran for minutes on a pave-only strip of 100,000 curves; a pave-only
     // grid of 10,000 curves has components of 3.3·10⁶; larger ones are not settled yet).
-    if budget.left == 0 || (ranks as u128) * (arcs.len() as u128) > MOST_LEVELS {
+    if budget.left == 0 || budget.late() || (ranks as u128) * (arcs.len() as u128) > MOST_LEVELS {
         return None;
     }
     let mut t = t.to_vec();
@@ -184,6 +197,9 @@ pub(crate) fn solve(
     // over every arc).
     reduce(&mut kernel, &mut adjacency, &mut t, &mut chosen)?;
     for _ in 0..PRUNE_ROUNDS {
+        if budget.late() {
+            return None;
+        }
         let pruned = prune_dominated(&mut kernel, &adjacency, budget)?;
         let cut = cut_bridges(&mut kernel, &adjacency, &mut t, &mut chosen);
         if !pruned && !cut {
@@ -193,7 +209,7 @@ pub(crate) fn solve(
     }
     // The reductions can split the kernel: each connected part is matched on its own.
     for (part, odd) in kernel_parts(&kernel, &t) {
-        if budget.left == 0 || odd.len() % 2 == 1 {
+        if budget.left == 0 || budget.late() || odd.len() % 2 == 1 {
             return None;
         }
         let (sub, sub_adjacency, local_odd) = restrict(&kernel, &part, &odd);
@@ -604,6 +620,11 @@ fn prune_dominated(
         if !kernel[k].alive {
             continue;
         }
+        // A pass takes about 0.2 s on a kernel of 25,000 arcs: the deadline is looked at
+        // every 256 arcs.
+        if k % 256 == 0 && budget.late() {
+            return None;
+        }
         let (from, to) = (kernel[k].a, kernel[k].b);
         best.clear();
         // The empty path is cheaper than any other, so no path back to `from` is kept.
@@ -687,7 +708,9 @@ fn gadget_matching<const N: usize>(
     let mut arcs: Vec<(usize, usize, Wide<N>, Option<usize>)> = Vec::new();
     let mut incident: Vec<Vec<usize>> = Vec::new();
     let mut odd_split: Vec<bool> = Vec::new();
-    let mut end_node: HashMap<(usize, usize), usize> = HashMap::new();
+    const NONE: usize = usize::MAX;
+    // Per kernel arc, the split nodes its ends `a` and `b` are on.
+    let mut end_node = vec![[NONE; 2]; kernel.len()];
     for (v, around) in adjacency.iter().enumerate() {
         let live: Vec<usize> = around
             .iter()
@@ -705,7 +728,8 @@ fn gadget_matching<const N: usize>(
             incident.push(Vec::new());
             odd_split.push(c == 0 && parity[v]);
             for &k in *chunk {
-                end_node.insert((k, v), node);
+                let side = usize::from(kernel[k].a != v || end_node[k][0] != NONE);
+                end_node[k][side] = node;
             }
             if c > 0 {
                 incident[node - 1].push(arcs.len());
@@ -719,19 +743,21 @@ fn gadget_matching<const N: usize>(
         if !arc.alive {
             continue;
         }
-        let (a, b) = (end_node[&(k, arc.a)], end_node[&(k, arc.b)]);
+        let [a, b] = end_node[k];
         incident[a].push(arcs.len());
         incident[b].push(arcs.len());
         arcs.push((a, b, cost[k], Some(k)));
     }
     // Ports and dummies, and the matching's edges.
     let mut vertices = 0;
-    let mut port: HashMap<(usize, usize), usize> = HashMap::new();
+    // Per split arc, the ports of its two ends.
+    let mut port = vec![[NONE; 2]; arcs.len()];
     let mut edges: Vec<(usize, usize, Wide<N>)> = Vec::new();
     for (x, around) in incident.iter().enumerate() {
         let first = vertices;
         for &e in around {
-            port.insert((e, x), vertices);
+            let side = usize::from(arcs[e].0 != x || port[e][0] != NONE);
+            port[e][side] = vertices;
             vertices += 1;
         }
         if (around.len() + usize::from(odd_split[x])) % 2 == 1 {
@@ -744,9 +770,9 @@ fn gadget_matching<const N: usize>(
         }
     }
     let mut arc_edge = Vec::with_capacity(arcs.len());
-    for (e, &(a, b, w, _)) in arcs.iter().enumerate() {
-        arc_edge.push((port[&(e, a)], port[&(e, b)]));
-        edges.push((port[&(e, a)], port[&(e, b)], w));
+    for (&(_, _, w, _), &[p, q]) in arcs.iter().zip(&port) {
+        arc_edge.push((p, q));
+        edges.push((p, q, w));
     }
     // The budget counts events times words (an event's work is a few wide additions).
     let words = N as u64;
@@ -927,21 +953,12 @@ impl<const N: usize> integer_blossom::Weight for Wide<N> {
     }
 
     fn half(self) -> Self {
-        // Division by two rounding toward zero, as `/ 2` does for machine integers.
+        // Division by two rounding toward zero, as `/ 2` does for machine integers: the
+        // arithmetic shift (which rounds down), corrected for odd negative values.
         let negative = self.negative();
         let odd = self.0[0] & 1 == 1;
-        let mut out = [0u64; N];
-        for (i, slot) in out.iter_mut().enumerate() {
-            let high = if i + 1 < N {
-                self.0[i + 1] << 63
-            } else if negative {
-                1 << 63
-            } else {
-                0
-            };
-            *slot = (self.0[i] >> 1) | high;
-        }
-        let mut w = Wide(out);
+        let mut w = self;
+        super::matching::Weight::halve_in(&mut w);
         if negative && odd {
             w += <Self as integer_blossom::Weight>::ONE;
         }

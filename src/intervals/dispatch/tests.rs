@@ -519,6 +519,63 @@ fn tied_parity_joins_are_matched_exactly_and_the_fallback_keeps_the_worst_deviat
     }
 }
 
+/// The level method past its deadline (a deadline already gone when it starts): on random
+/// rings of paved cells with chords, every curve in two cells, it walks no level after the
+/// first bottleneck and takes one minimum spanning forest's join of the steps left. Its point
+/// meets every row, claims no proof, its worst deviation is the optimum's (brute force), and
+/// the bound it states holds.
+#[test]
+fn the_parity_join_past_its_deadline_meets_every_row_at_the_optimums_worst_deviation() {
+    let mut rng = Rng::new(23);
+    let goals = ["1.5", "2", "2.5", "3", "3.4", "4.5", "5"];
+    let past = Some(std::time::Instant::now());
+    let mut late = 0;
+    for case in 0..300 {
+        let mut p = Problem::default();
+        let cells = rng.range(3, 5) as usize;
+        // The ring's curves: curve r between cells r and r + 1; a chord between two cells.
+        let ring: Vec<VarId> = (0..cells)
+            .map(|_| {
+                let goal = goals[rng.range(0, goals.len() as u64 - 1) as usize];
+                var(&mut p, 1, 6, Some(goal))
+            })
+            .collect();
+        let chord = var(&mut p, 1, 6, Some(goals[rng.range(0, 6) as usize]));
+        let far = 1 + rng.range(0, cells as u64 - 2) as usize;
+        for r in 0..cells {
+            let mut terms = vec![(1, ring[r]), (1, ring[(r + cells - 1) % cells])];
+            if r == 0 || r == far {
+                terms.push((1, chord));
+            }
+            row(&mut p, &terms, RowRelation::Even, rng.range(0, 1) as i64);
+        }
+        let blocks = p.blocks();
+        if blocks.len() != 1 {
+            continue;
+        }
+        for objective in [ObjectiveKind::Relative, ObjectiveKind::Ratio] {
+            let settled =
+                parity::settle_until(&p, &blocks[0], objective, past).expect("a parity block");
+            let Some((best, _)) = brute_force_point(&p, objective) else {
+                assert!(
+                    settled.values.is_none(),
+                    "case {case}: a point where none is"
+                );
+                continue;
+            };
+            let x = settled.values.expect("a point");
+            assert!(p.is_satisfied_by(&x), "case {case}: {x:?}");
+            assert_eq!(vector(&p, objective, &x)[0], best[0], "case {case}");
+            // The bound stated (the worst deviation among the curves that move) holds.
+            if let Some(worst) = &settled.worst_moved {
+                assert!(worst <= &best[0], "case {case}: {worst:?} {:?}", best[0]);
+            }
+            late += usize::from(!settled.proven);
+        }
+    }
+    assert!(late >= 100, "the late join ran in only {late} cases");
+}
+
 /// A paved cell next to a chain of equal sides: the network relaxation (the chain alone) puts
 /// the cell's sum odd; the repair moves the cell's free side, meets every row, and its bound
 /// (the relaxation's worst deviation) is below the optimum's, which is below the point's.
