@@ -830,7 +830,9 @@ impl<'a> Resolver<'a> {
 
     /// Bind a loop's curve references. Unknown names (E0202), curves without geometry (E0206)
     /// and curves already used in this surface (E0204) are reported and left out; the result
-    /// is `None` if anything other than a repeat was wrong (the loop cannot be walked).
+    /// is `None` if anything other than a repeat was wrong (the loop cannot be walked), else
+    /// the references without the repeats and, when there were repeats, all of them as
+    /// written (see [`Resolver::surface_loops`]).
     fn bind_loop(
         &mut self,
         refs: &[CurveRef],
@@ -838,8 +840,10 @@ impl<'a> Resolver<'a> {
         curves: &[Curve],
         has_ends: &[bool],
         curve_used: &mut [bool],
-    ) -> Option<Vec<BoundRef>> {
+    ) -> Option<(Vec<BoundRef>, Option<Vec<BoundRef>>)> {
         let mut bound = Vec::with_capacity(refs.len());
+        let mut written = Vec::with_capacity(refs.len());
+        let mut repeated = false;
         let mut ok = true;
         for r in refs {
             let Some(ci) = self.lookup(Kind::Curve, &r.name) else {
@@ -889,16 +893,24 @@ impl<'a> Resolver<'a> {
                         "a surface's boundary uses each curve once; split the curve if it must appear twice",
                     ),
                 );
+                repeated = true;
+                written.push(BoundRef {
+                    curve: id,
+                    forced_reverse: r.reversed,
+                    span: r.span,
+                });
                 continue;
             }
             self.first_use[ci] = (self.surface_stamp, r.span);
-            bound.push(BoundRef {
+            let reference = BoundRef {
                 curve: id,
                 forced_reverse: r.reversed,
                 span: r.span,
-            });
+            };
+            bound.push(reference);
+            written.push(reference);
         }
-        (ok && !bound.is_empty()).then_some(bound)
+        (ok && !bound.is_empty()).then_some((bound, repeated.then_some(written)))
     }
 
     fn surface(
@@ -1010,12 +1022,27 @@ impl<'a> Resolver<'a> {
                 )));
                 draft.walked = false;
             }
-            let Some(bound) = self.bind_loop(refs, name, curves, has_ends, curve_used) else {
+            let Some((bound, written)) = self.bind_loop(refs, name, curves, has_ends, curve_used)
+            else {
                 draft.walked = false;
                 continue;
             };
             let search_all = self.suggestions_left > 0;
-            match topology::walk(name, kind, &bound, &self.ends, curves, vertices, search_all) {
+            let walked =
+                topology::walk(name, kind, &bound, &self.ends, curves, vertices, search_all);
+            if let (Err(_), Some(written)) = (&walked, &written) {
+                // A loop with a repeat (E0204, reported) that closes only as written, such as
+                // a seam walked once each way (`loop c1 c2 -c2 -c1`), has no gap: no E0203
+                // (the loop without its repeats does not close, so the surface is not walked).
+                let closes = |refs: &[BoundRef]| {
+                    topology::walk(name, kind, refs, &self.ends, curves, vertices, false).is_ok()
+                };
+                if closes(written) {
+                    draft.walked = false;
+                    continue;
+                }
+            }
+            match walked {
                 Ok(uses) => {
                     let l = Loop { kind, uses, span };
                     match kind {

@@ -700,6 +700,28 @@ fn e0204_curve_listed_twice() {
     );
 }
 
+/// A seam walked once each way closes as written but not without its repeats: the repeats are
+/// the error (E0204 each), not a gap. A loop that closes neither way still gets its E0203.
+#[test]
+fn e0204_a_seam_walked_both_ways_is_not_also_a_gap() {
+    let text = format!("{SQUARE}surface s pave {{ loop bottom right -right -bottom }}\n");
+    // (`top` and `left` are unused: W0202 each.)
+    let errors = |text: &str| -> Vec<Diagnostic> {
+        diagnostics(text)
+            .into_iter()
+            .filter(|d| d.severity == crate::diagnostic::Severity::Error)
+            .collect()
+    };
+    let d = errors(&text);
+    let codes: Vec<Code> = d.iter().map(|d| d.code).collect();
+    assert_eq!(codes, [Code::E0204, Code::E0204], "{d:#?}");
+    assert_eq!(d[0].message, "curve `right` is used twice in surface `s`");
+    assert_eq!(d[1].message, "curve `bottom` is used twice in surface `s`");
+    let open = format!("{SQUARE}surface s pave {{ loop bottom right -right top }}\n");
+    let codes: Vec<Code> = errors(&open).iter().map(|d| d.code).collect();
+    assert_eq!(codes, [Code::E0204, Code::E0203]);
+}
+
 #[test]
 fn e0205_hole_in_a_map_points_at_the_scheme() {
     let text = format!("default scheme map\n{SQUARE}vertex p (0.5, 0.5)\ncurve o p -> p circle center (0.5, 0.4)\nsurface s {{ loop bottom right top left hole o }}\n");
