@@ -427,7 +427,9 @@ fn match_odd_nodes(
             })*
         };
     }
-    with_width!(2, 4, 8, 16, 32, 64, 128, 256);
+    // Widths about 1.25–1.5 apart: the work grows with the width, and a cost of 8,323 bits
+    // (e-pave-10000) took 256 words where 144 hold it.
+    with_width!(2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64, 96, 128, 144, 160, 192, 224, 256);
     None
 }
 
@@ -620,9 +622,9 @@ fn prune_dominated(
         if !kernel[k].alive {
             continue;
         }
-        // A pass takes about 0.2 s on a kernel of 25,000 arcs: the deadline is looked at
-        // every 256 arcs.
-        if k % 256 == 0 && budget.late() {
+        // A search costs microseconds (tens of them in a debug build), the clock tens of
+        // nanoseconds: the deadline is looked at before each.
+        if budget.late() {
             return None;
         }
         let (from, to) = (kernel[k].a, kernel[k].b);
