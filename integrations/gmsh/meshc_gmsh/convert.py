@@ -247,7 +247,13 @@ def unrolled(scratch_dir):
     """The loaded model as gmsh's own `.geo_unrolled` text: it lists the meshing constraints
     the API has no getter for."""
     path = f"{scratch_dir}/model.geo_unrolled"
-    gmsh.write(path)
+    try:
+        gmsh.write(path)
+    except Exception:  # gmsh raises a bare Exception with its last error
+        # gmsh cannot unroll every model: a surface mesh merged under an OpenCASCADE script
+        # (its example simple_geo/sphere-discrete.geo) fails with "No OpenCASCADE model
+        # found". Its constraints are then read from the script alone.
+        return ""
     with open(path) as f:
         return f.read()
 

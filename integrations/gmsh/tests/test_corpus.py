@@ -476,3 +476,22 @@ class Corpus(unittest.TestCase):
 
 if __name__ == "__main__":
     unittest.main()
+
+
+class GmshExamples(unittest.TestCase):
+    def test_a_surface_mesh_merged_under_an_opencascade_script_is_left_to_gmsh(self):
+        # gmsh's simple_geo/sphere-discrete.geo merges an STL: gmsh cannot write that model
+        # unrolled ("No OpenCASCADE model found"), which the bridge raised as a traceback.
+        prefix = os.path.dirname(os.path.dirname(os.path.abspath(sys.executable)))
+        model = os.path.join(prefix, "share", "doc", "gmsh", "examples", "simple_geo", "sphere-discrete.geo")
+        if not os.path.exists(model):
+            self.skipTest(f"gmsh's example {model} is not installed")
+        with tempfile.TemporaryDirectory() as tmp:
+            done = subprocess.run(
+                [sys.executable, "-m", "meshc_gmsh", model, "-o", os.path.join(tmp, "sphere.msh")],
+                capture_output=True, text=True, cwd=os.path.dirname(HERE),
+            )
+        self.assertNotIn("Traceback", done.stderr)
+        self.assertEqual(done.returncode, 0, done.stderr)
+        self.assertIn("gmsh surface 1 left to gmsh: it has no boundary curves", done.stdout)
+        self.assertIn("no surface could be converted", done.stdout)
