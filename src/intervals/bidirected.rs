@@ -60,12 +60,11 @@
 //!    the parity method's T-joins; the refinement on top of it is not built.
 
 use super::certificate;
-use super::general::EXACT_COMFORT;
 use super::network::{
     negative_cycle_arcs, ranks, stand_in, Budget, CostedArc, Ranks, Reached, StepCost, Walks, CAP,
 };
 use super::objective::{FastLevel, ObjectiveKind};
-use super::problem::{Block, Cause, Problem, RowRelation};
+use super::problem::{Block, Cause, Problem, RowRelation, EXACT_COMFORT};
 use std::cmp::Ordering;
 use std::collections::HashMap;
 
@@ -1542,6 +1541,37 @@ impl Refined {
 #[cfg(test)]
 pub(crate) fn solve(problem: &Problem, block: &Block, objective: ObjectiveKind) -> Option<Outcome> {
     solve_within(problem, block, objective, Budget::work())
+}
+
+/// Whether the block has a point, by step 2 of the module doc alone (walks that carry every
+/// imbalance away, no polish): `Feasible(point)`, `Infeasible` (proven), `Unproven` (no verdict
+/// within `budget`), `None` when the block is not of the class. The general path asks it
+/// instead of a MILP feasibility query on a bidirected block ([`super::general`]): a box
+/// that no integer point of the parity rows meets has points of their relaxation, and
+/// branch and bound can search for its integer point for seconds.
+pub(crate) fn feasibility(
+    problem: &Problem,
+    block: &Block,
+    objective: ObjectiveKind,
+    budget: Budget,
+) -> Option<Outcome> {
+    let mut g = graph(problem, block, objective)?;
+    g.budget = budget;
+    let mut x = g.start(problem, block, objective)?;
+    let mut work = 0usize;
+    match g.feasible(objective, &mut x, &mut work) {
+        Ok(()) => {}
+        Err(Stop::Infeasible(_)) => return Some(Outcome::Infeasible),
+        Err(Stop::GaveUp) => return Some(Outcome::Unproven),
+    }
+    g.pieces.iter().for_each(|p| p.fill(&mut x));
+    x.truncate(g.real);
+    Some(Outcome::Feasible(x))
+}
+
+/// Whether the block is of the class of the module doc.
+pub(crate) fn in_class(problem: &Problem, block: &Block, objective: ObjectiveKind) -> bool {
+    graph(problem, block, objective).is_some()
 }
 
 /// [`solve`] within `budget` (arc visits and the clock) instead of [`super::network::WORK`]. Past it, a

@@ -16,7 +16,10 @@
 //!    down to the level its solution reached, so each step drops at least a quarter of them.
 //! 2. **Fewest at the level.** Minimise `k`, the number of curves of `A` at `t` or above
 //!    (binary indicators, big-M from the curves' own boxes), keeping "at most `c` above `t`".
-//!    No query when step 1's point has `c + 1` there: no point has fewer.
+//!    No point has fewer than `c + 1` there, nor fewer than the curves that propagation
+//!    through the rows keeps at `t` or above: when step 1's point has just that many, no
+//!    query; else one feasibility query for a point with just that many (the others boxed
+//!    below `t`), and the minimisation only when there is none.
 //! 3. **Held or not.** Two optimal solutions may each put a different curve at `t` with no
 //!    solution putting neither there, so "the curves at `t`" is not a fact of the problem. Each
 //!    curve at `t` in one optimal solution is tested: can it go below `t` while at most `k`
@@ -38,17 +41,17 @@
 //! `docs/solver.md` for measured sizes; beyond them this path still runs (with a warning from
 //! [`super::assign`]), only slowly.
 
+use super::bidirected;
 use super::milp::{self, Backend, Base, CountLimit, Failure, LocalRow};
+use super::network::Budget;
 use super::objective::{counts_within, deviation, Level, ObjectiveKind};
-use super::problem::{Block, Problem};
+use super::problem::{Block, Bound, Problem};
 use num_bigint::BigInt;
 use num_rational::BigRational;
 use num_traits::ToPrimitive;
 use std::time::Instant;
 
-/// Blocks with more soft curves than this get a warning that this method may be slow; a
-/// direct method's point not proven optimal is kept for them instead of handed to it.
-pub const EXACT_COMFORT: usize = 150;
+pub use super::problem::EXACT_COMFORT;
 
 #[derive(Debug, Clone, Copy)]
 pub struct Settings {
@@ -68,6 +71,10 @@ struct Lex<'a> {
     counts: Vec<CountLimit>,
     best: Option<(Vec<Level>, Vec<i64>)>,
     report: &'a mut dyn FnMut(&[i64]),
+    /// The block alone (variables in the block's order), when it is of the bidirected class:
+    /// its feasibility queries without counting constraints go to the graph's walks first
+    /// ([`bidirected::feasibility`]).
+    graph: Option<(Problem, Block)>,
 }
 
 /// The MILP method for one block, whatever its class. `report` is called with every strictly
@@ -83,7 +90,12 @@ pub(crate) fn solve(
     if super::contradiction::integer_contradiction(problem, block).is_some() {
         return Ok(None);
     }
-    Lex::new(problem, block, settings, report).run()
+    let mut lex = Lex::new(problem, block, settings, report);
+    // The reference of the comparisons (`general_only`) keeps to the MILP alone.
+    if !settings.general_only && bidirected::in_class(problem, block, settings.objective) {
+        lex.graph = problem.restrict(block, block.rows.iter().copied());
+    }
+    lex.run()
 }
 
 /// Any point of the block by one MILP feasibility query, or `None` if it has none.
@@ -149,6 +161,7 @@ impl<'a> Lex<'a> {
             counts: Vec::new(),
             best: None,
             report,
+            graph: None,
         }
     }
 }
@@ -197,6 +210,17 @@ impl Lex<'_> {
         goal: &milp::Goal,
     ) -> Result<Option<Vec<i64>>, Failure> {
         let limits: Vec<CountLimit> = self.counts.iter().chain(extra).cloned().collect();
+        if limits.is_empty() && matches!(goal, milp::Goal::Feasible) {
+            match self.by_graph(boxes) {
+                Some(None) => return Ok(None),
+                Some(Some(x)) if self.violation(&x, boxes, &limits).is_none() => {
+                    self.offer(&x);
+                    return Ok(Some(x));
+                }
+                // Not decided (or, never expected, a point that misses something): the MILP.
+                _ => {}
+            }
+        }
         let goal = match goal {
             milp::Goal::FewestOutside(i) => milp::Goal::FewestOutside(self.counts.len() + i),
             g => g.clone(),
@@ -217,6 +241,40 @@ impl Lex<'_> {
         }
         self.offer(&x);
         Ok(Some(x))
+    }
+
+    /// A feasibility query under the bounds in force and `boxes` (no counting constraint)
+    /// answered by the bidirected graph's walks: `Some(None)` proven without a point,
+    /// `Some(Some(point))`, `None` when not decided (not of the class, or past its budget).
+    fn by_graph(&self, boxes: &[(usize, i64, i64)]) -> Option<Option<Vec<i64>>> {
+        let (problem, block) = self.graph.as_ref()?;
+        let mut problem = problem.clone();
+        let (mut lo, mut hi) = (self.base.lo.clone(), self.base.hi.clone());
+        for &(i, a, b) in boxes {
+            (lo[i], hi[i]) = (lo[i].max(a), hi[i].min(b));
+        }
+        for (i, var) in problem.variables.iter_mut().enumerate() {
+            if lo[i] > hi[i] {
+                return Some(None);
+            }
+            var.lower.value = lo[i];
+            if hi[i] < i64::MAX {
+                let origin = var.upper.as_ref().unwrap_or(&var.lower).origin.clone();
+                var.upper = Some(Bound {
+                    value: hi[i],
+                    origin,
+                });
+            }
+        }
+        let budget = Budget {
+            deadline: self.settings.deadline,
+            ..Budget::work()
+        };
+        match bidirected::feasibility(&problem, block, self.settings.objective, budget)? {
+            bidirected::Outcome::Infeasible => Some(None),
+            bidirected::Outcome::Feasible(x) | bidirected::Outcome::Optimal(x) => Some(Some(x)),
+            bidirected::Outcome::Unproven => None,
+        }
     }
 
     fn violation(
@@ -441,23 +499,28 @@ impl Lex<'_> {
             // in every point.
             let at_or_above_t = self.reaching(&active, &at_t, &t);
             let reached = at_or_above_t.len();
-            let fewest = if reached == carry + 1
-                || (self.can_propagate(reached)
-                    && at_or_above_t
-                        .iter()
-                        .all(|&i| self.never_within(i, &t, true)))
-            {
+            // The curves the rows' bounds keep at t or above in every point (all of them are
+            // among those of `at_t`): no point has fewer than `least` there.
+            let kept: Vec<usize> = match self.can_propagate(reached) {
+                true => at_or_above_t
+                    .iter()
+                    .copied()
+                    .filter(|&i| self.never_within(i, &t, true))
+                    .collect(),
+                false => Vec::new(),
+            };
+            let least = kept.len().max(carry + 1);
+            let fewest = if reached == least {
                 at_t
-            } else {
-                let at_or_above = self.count(&t, true, active.len(), &active);
-                match self.query(&[], &[at_or_above], &milp::Goal::FewestOutside(0))? {
+            } else if let Some(found) = self.just(least, &kept, &active, &t)? {
+                match found {
                     Some(x) => x,
-                    None => {
-                        return Err(Failure::Backend(format!(
-                            "the MILP backend found no point although one exists ({at_t:?})"
-                        )))
-                    }
+                    // None has just `least` there: step 1's point, with one more, has fewest.
+                    None if reached == least + 1 => at_t,
+                    None => self.fewest_at(&active, &t, &at_t)?,
                 }
+            } else {
+                self.fewest_at(&active, &t, &at_t)?
             };
             let held = self.reaching(&active, &fewest, &t);
             let k = held.len();
@@ -528,6 +591,65 @@ impl Lex<'_> {
             }
         }
         Ok(Some(self.polish(current)?))
+    }
+
+    /// A point with as few of `active` at `t` or above as any: the minimisation over an
+    /// indicator per curve. `at_t` is a point there (so there is an answer).
+    fn fewest_at(
+        &mut self,
+        active: &[usize],
+        t: &Level,
+        at_t: &[i64],
+    ) -> Result<Vec<i64>, Failure> {
+        let at_or_above = self.count(t, true, active.len(), active);
+        match self.query(&[], &[at_or_above], &milp::Goal::FewestOutside(0))? {
+            Some(x) => Ok(x),
+            None => Err(Failure::Backend(format!(
+                "the MILP backend found no point although one exists ({at_t:?})"
+            ))),
+        }
+    }
+
+    /// Whether a point has just `least` of `active` at `t` or above, where no point has fewer
+    /// and `kept` are at `t` or above in every point: `Some(Some(point))`, `Some(None)` when
+    /// none has (so every point has more), `None` when not asked (no query cheaper than
+    /// minimising the count). One feasibility query instead of
+    /// a minimisation over an indicator per curve: with `least` equal to the number kept,
+    /// every other curve of `active` is boxed below `t` and the query has no indicator at all.
+    /// (On gmsh's `boolean/fragment_numbering` the minimisation, 25 indicators over eleven
+    /// parity rows, ran microlp's branch and bound into its budget; the boxes took 1 ms.)
+    fn just(
+        &mut self,
+        least: usize,
+        kept: &[usize],
+        active: &[usize],
+        t: &Level,
+    ) -> Result<Option<Option<Vec<i64>>>, Failure> {
+        let others: Vec<usize> = active
+            .iter()
+            .copied()
+            .filter(|i| !kept.contains(i))
+            .collect();
+        let room = least - kept.len();
+        if room == 0 {
+            let mut boxes = Vec::with_capacity(others.len());
+            for &j in &others {
+                // A curve that cannot be below t would be at t or above in every point.
+                let Some((a, b)) = self.within(j, t, true) else {
+                    return Ok(Some(None));
+                };
+                boxes.push((j, a, b));
+            }
+            self.query(&boxes, &[], &milp::Goal::Feasible).map(Some)
+        } else if kept.is_empty() {
+            // "At most `least`" over every curve: the minimisation's own indicators, and a
+            // point with `least` there is what the minimisation would find first anyway.
+            Ok(None)
+        } else {
+            let others_at_or_above = self.count(t, true, room, &others);
+            self.query(&[], &[others_at_or_above], &milp::Goal::Feasible)
+                .map(Some)
+        }
     }
 
     /// Among points with the optimal vector, the one with the smallest values in variable order
@@ -742,8 +864,80 @@ fn floor(q: &BigRational) -> i64 {
 
 #[cfg(test)]
 mod tests {
-    use super::{narrow, LocalRow, Narrowed};
-    use crate::intervals::problem::RowRelation;
+    use super::{bidirected, narrow, Lex, LocalRow, Narrowed, Settings};
+    use crate::intervals::bidirected::tests::random_blocks;
+    use crate::intervals::dispatch::tests::brute_force_point;
+    use crate::intervals::objective::ObjectiveKind;
+    use crate::intervals::problem::{Bound, RowRelation};
+
+    /// A feasibility query on a bidirected block answered by the graph's walks: "no point" only
+    /// where brute force finds none in the box, and a point only one that meets every row and
+    /// the box; on random blocks of every scheme with random boxes, both verdicts come often.
+    #[test]
+    fn the_graphs_verdict_on_a_box_is_brute_forces() {
+        let mut seed = 0x6a09e667u64;
+        let mut next = |n: i64| -> i64 {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 33) % n as u64) as i64
+        };
+        let (mut empty, mut points, mut undecided) = (0, 0, 0);
+        for (case, p, block) in random_blocks(0x51ce, 1500) {
+            let objective = ObjectiveKind::Relative;
+            if block.variables.len() != p.variables.len()
+                || !bidirected::in_class(&p, &block, objective)
+            {
+                continue;
+            }
+            let settings = Settings {
+                objective,
+                backend: Default::default(),
+                deadline: None,
+                general_only: false,
+            };
+            let mut ignore = |_: &[i64]| {};
+            let mut lex = Lex::new(&p, &block, settings, &mut ignore);
+            lex.graph = p.restrict(&block, block.rows.iter().copied());
+            let mut boxed = p.clone();
+            let mut boxes = Vec::new();
+            for (i, var) in boxed.variables.iter_mut().enumerate() {
+                let (lo, hi) = var.range();
+                if next(2) == 0 || hi - lo < 1 {
+                    continue;
+                }
+                let a = lo + next(hi - lo + 1);
+                let b = (a + next(3)).min(hi);
+                boxes.push((i, a, b));
+                var.lower.value = a;
+                let origin = var.lower.origin.clone();
+                var.upper = Some(Bound { value: b, origin });
+            }
+            let expected = brute_force_point(&boxed, objective).is_some();
+            match lex.by_graph(&boxes) {
+                Some(None) => {
+                    assert!(
+                        !expected,
+                        "case {case}: no point claimed in {boxes:?}: {p:#?}"
+                    );
+                    empty += 1;
+                }
+                Some(Some(x)) => {
+                    assert!(
+                        boxed.is_satisfied_by(&x),
+                        "case {case}: {x:?} misses {boxes:?}"
+                    );
+                    points += 1;
+                }
+                None => undecided += 1,
+            }
+        }
+        eprintln!("{empty} without a point, {points} with one, {undecided} undecided");
+        assert!(
+            empty >= 50 && points >= 50,
+            "{empty} without a point, {points} with one, {undecided} undecided"
+        );
+    }
 
     /// Narrowing never cuts off a point of the rows: on random rows over three variables with
     /// small bounds, every integer point meeting all rows stays within the narrowed bounds, and

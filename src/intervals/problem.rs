@@ -10,6 +10,12 @@ use crate::model::{CurveId, SurfaceId, VolumeId};
 use crate::source::Span;
 use num_rational::BigRational;
 
+/// Blocks with more soft curves than this get a warning that the general path (MILP queries,
+/// [`super::general`]) may be slow; a direct method's point not proven optimal is kept for
+/// them instead of handed to it. Here, below both, because the direct methods and the
+/// general path each ask it.
+pub const EXACT_COMFORT: usize = 150;
+
 /// Index of a variable in [`Problem::variables`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct VarId(pub usize);
