@@ -18,8 +18,8 @@
 //!    (binary indicators, big-M from the curves' own boxes), keeping "at most `c` above `t`".
 //!    No point has fewer than `c + 1` there, nor fewer than the curves that propagation
 //!    through the rows keeps at `t` or above: when step 1's point has just that many, no
-//!    query; else one feasibility query for a point with just that many (the others boxed
-//!    below `t`), and the minimisation only when there is none.
+//!    query. On a bidirected block, when the bound is the curves kept there, the graph's
+//!    walks look for a point with just those ([`Lex::just`]) before the minimisation runs.
 //! 3. **Held or not.** Two optimal solutions may each put a different curve at `t` with no
 //!    solution putting neither there, so "the curves at `t`" is not a fact of the problem. Each
 //!    curve at `t` in one optimal solution is tested: can it go below `t` while at most `k`
@@ -512,7 +512,7 @@ impl Lex<'_> {
             let least = kept.len().max(carry + 1);
             let fewest = if reached == least {
                 at_t
-            } else if let Some(found) = self.just(least, &kept, &active, &t)? {
+            } else if let Some(found) = self.just(least, &kept, &active, &t) {
                 match found {
                     Some(x) => x,
                     // None has just `least` there: step 1's point, with one more, has fewest.
@@ -612,43 +612,36 @@ impl Lex<'_> {
 
     /// Whether a point has just `least` of `active` at `t` or above, where no point has fewer
     /// and `kept` are at `t` or above in every point: `Some(Some(point))`, `Some(None)` when
-    /// none has (so every point has more), `None` when not asked (no query cheaper than
-    /// minimising the count). One feasibility query instead of
-    /// a minimisation over an indicator per curve: with `least` equal to the number kept,
-    /// every other curve of `active` is boxed below `t` and the query has no indicator at all.
-    /// (On gmsh's `boolean/fragment_numbering` the minimisation, 25 indicators over eleven
-    /// parity rows, ran microlp's branch and bound into its budget; the boxes took 1 ms.)
+    /// none has (so every point has more), `None` when not asked. Asked only when `least` is
+    /// the number kept, so every other curve of `active` is boxed below `t`, and only of the
+    /// bidirected graph's walks ([`Lex::by_graph`]), which decide such a box in about a
+    /// millisecond: on gmsh's `boolean/fragment_numbering` the minimisation (25 indicators
+    /// over eleven parity rows) and the same box as a MILP each ran microlp's branch and
+    /// bound into its 5 s budget. A count or a MILP here would only add a query as hard as
+    /// the minimisation (measured: 1.6 s more on `simple_geo/machine`).
     fn just(
         &mut self,
         least: usize,
         kept: &[usize],
         active: &[usize],
         t: &Level,
-    ) -> Result<Option<Option<Vec<i64>>>, Failure> {
-        let others: Vec<usize> = active
-            .iter()
-            .copied()
-            .filter(|i| !kept.contains(i))
-            .collect();
-        let room = least - kept.len();
-        if room == 0 {
-            let mut boxes = Vec::with_capacity(others.len());
-            for &j in &others {
-                // A curve that cannot be below t would be at t or above in every point.
-                let Some((a, b)) = self.within(j, t, true) else {
-                    return Ok(Some(None));
-                };
-                boxes.push((j, a, b));
+    ) -> Option<Option<Vec<i64>>> {
+        if least != kept.len() || self.graph.is_none() {
+            return None;
+        }
+        let mut boxes = Vec::with_capacity(active.len());
+        for &j in active.iter().filter(|j| !kept.contains(j)) {
+            // A curve that cannot be below t would be at t or above in every point.
+            let (a, b) = self.within(j, t, true)?;
+            boxes.push((j, a, b));
+        }
+        match self.by_graph(&boxes)? {
+            None => Some(None),
+            Some(x) if self.violation(&x, &boxes, &self.counts).is_none() => {
+                self.offer(&x);
+                Some(Some(x))
             }
-            self.query(&boxes, &[], &milp::Goal::Feasible).map(Some)
-        } else if kept.is_empty() {
-            // "At most `least`" over every curve: the minimisation's own indicators, and a
-            // point with `least` there is what the minimisation would find first anyway.
-            Ok(None)
-        } else {
-            let others_at_or_above = self.count(t, true, room, &others);
-            self.query(&[], &[others_at_or_above], &milp::Goal::Feasible)
-                .map(Some)
+            Some(_) => None,
         }
     }
 
