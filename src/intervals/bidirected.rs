@@ -1555,18 +1555,36 @@ pub(crate) fn feasibility(
     objective: ObjectiveKind,
     budget: Budget,
 ) -> Option<Outcome> {
+    let (g, mut x, _) = match first_point(problem, block, objective, budget)? {
+        Ok(found) => found,
+        Err(verdict) => return Some(verdict),
+    };
+    g.pieces.iter().for_each(|p| p.fill(&mut x));
+    x.truncate(g.real);
+    Some(Outcome::Feasible(x))
+}
+
+/// The graph, a point meeting every node, and the work spent reaching it.
+type FirstPoint = (Graph, Vec<i64>, usize);
+
+/// Steps 1 and 2 of the module doc within `budget`: the graph, a point meeting every node and
+/// the work spent, or the verdict without one (`Infeasible`, `Unproven`). `None` when the
+/// block is not of the class.
+fn first_point(
+    problem: &Problem,
+    block: &Block,
+    objective: ObjectiveKind,
+    budget: Budget,
+) -> Option<Result<FirstPoint, Outcome>> {
     let mut g = graph(problem, block, objective)?;
     g.budget = budget;
     let mut x = g.start(problem, block, objective)?;
     let mut work = 0usize;
-    match g.feasible(objective, &mut x, &mut work) {
-        Ok(()) => {}
-        Err(Stop::Infeasible(_)) => return Some(Outcome::Infeasible),
-        Err(Stop::GaveUp) => return Some(Outcome::Unproven),
-    }
-    g.pieces.iter().for_each(|p| p.fill(&mut x));
-    x.truncate(g.real);
-    Some(Outcome::Feasible(x))
+    Some(match g.feasible(objective, &mut x, &mut work) {
+        Ok(()) => Ok((g, x, work)),
+        Err(Stop::Infeasible(_)) => Err(Outcome::Infeasible),
+        Err(Stop::GaveUp) => Err(Outcome::Unproven),
+    })
 }
 
 /// Whether the block is of the class of the module doc.
@@ -1582,15 +1600,10 @@ pub(crate) fn solve_within(
     objective: ObjectiveKind,
     budget: Budget,
 ) -> Option<Outcome> {
-    let mut g = graph(problem, block, objective)?;
-    g.budget = budget;
-    let mut x = g.start(problem, block, objective)?;
-    let mut work = 0usize;
-    match g.feasible(objective, &mut x, &mut work) {
-        Ok(()) => {}
-        Err(Stop::Infeasible(_)) => return Some(Outcome::Infeasible),
-        Err(Stop::GaveUp) => return Some(Outcome::Unproven),
-    }
+    let (g, mut x, mut work) = match first_point(problem, block, objective, budget)? {
+        Ok(found) => found,
+        Err(verdict) => return Some(verdict),
+    };
     g.mend_worst(objective, &mut x, &mut work);
     let fill = |x: &mut Vec<i64>| g.pieces.iter().for_each(|p| p.fill(x));
     fill(&mut x);

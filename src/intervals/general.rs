@@ -862,19 +862,15 @@ mod tests {
     use crate::intervals::dispatch::tests::brute_force_point;
     use crate::intervals::objective::ObjectiveKind;
     use crate::intervals::problem::{Bound, RowRelation};
+    use crate::intervals::testing::Rng;
 
     /// A feasibility query on a bidirected block answered by the graph's walks: "no point" only
     /// where brute force finds none in the box, and a point only one that meets every row and
     /// the box; on random blocks of every scheme with random boxes, both verdicts come often.
     #[test]
     fn the_graphs_verdict_on_a_box_is_brute_forces() {
-        let mut seed = 0x6a09e667u64;
-        let mut next = |n: i64| -> i64 {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((seed >> 33) % n as u64) as i64
-        };
+        let mut rng = Rng::new(0x6a09e667);
+        let mut next = |n: i64| rng.range(0, n as u64 - 1) as i64;
         let (mut empty, mut points, mut undecided) = (0, 0, 0);
         for (case, p, block) in random_blocks(0x51ce, 1500) {
             let objective = ObjectiveKind::Relative;
